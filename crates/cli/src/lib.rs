@@ -1,0 +1,50 @@
+//! The `househelper` command line: argument parsing and the commands, over the core
+//! and store crates. The binary at the workspace root only calls [`main`].
+
+mod args;
+mod layout_cmd;
+mod solve_cmd;
+
+use std::path::Path;
+use std::process::ExitCode;
+
+use anyhow::Context as _;
+use clap::Parser as _;
+use househelper_core::House;
+
+pub use args::Cli;
+
+/// Runs the command line and returns the process exit code: 0 on success, 1 on an
+/// error (printed with its whole chain of causes), 2 on bad usage (clap's).
+pub fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            let _ = e.print();
+            return if e.use_stderr() { ExitCode::from(2) } else { ExitCode::SUCCESS };
+        }
+    };
+    match run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run(cli: Cli) -> anyhow::Result<()> {
+    match cli.command {
+        args::Command::Layout(a) => layout_cmd::run(&a),
+        args::Command::Solve(a) => solve_cmd::run(&a),
+    }
+}
+
+/// The house of a layout file, or the default house.
+pub(crate) fn load_house(layout: Option<&Path>) -> anyhow::Result<House> {
+    let Some(path) = layout else { return Ok(House::default()) };
+    let bytes = std::fs::read(path).with_context(|| format!("cannot read layout file `{}`", path.display()))?;
+    let text = String::from_utf8(bytes)
+        .map_err(|e| anyhow::anyhow!("layout file `{}` is not UTF-8 text: {e}", path.display()))?;
+    House::from_toml(&text).with_context(|| format!("in layout file `{}`", path.display()))
+}

@@ -1,0 +1,137 @@
+//! The one error type of the core crate: everything a layout or a situation can get wrong.
+
+use crate::geometry::Cell;
+
+/// What went wrong while reading a layout or checking a situation.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// The layout text is not valid TOML or does not have the expected shape.
+    #[error("layout is not a valid house: {0}")]
+    Toml(String),
+    /// A width or height of zero.
+    #[error("house size `{width}x{height}` is empty: width and height must be at least 1")]
+    ZeroSize {
+        /// The width given.
+        width: i64,
+        /// The height given.
+        height: i64,
+    },
+    /// A width or height beyond what the index supports.
+    #[error("house size `{width}x{height}` is too large: width and height must be at most {max}")]
+    SizeTooLarge {
+        /// The width given.
+        width: i64,
+        /// The height given.
+        height: i64,
+        /// The largest side supported.
+        max: u32,
+    },
+    /// A cell outside the grid.
+    #[error("{what} cell `({x},{y})` is outside the {width}x{height} house")]
+    CellOutside {
+        /// What the cell belongs to, e.g. ``furniture `sofa` `` or `robot`.
+        what: String,
+        /// The x given.
+        x: i64,
+        /// The y given.
+        y: i64,
+        /// The house width.
+        width: u32,
+        /// The house height.
+        height: u32,
+    },
+    /// A furniture piece without a name.
+    #[error("furniture number {index} has an empty name")]
+    EmptyName {
+        /// Its position in the list, from 1.
+        index: usize,
+    },
+    /// Two furniture pieces with one name.
+    #[error("furniture name `{name}` is used twice")]
+    DuplicateName {
+        /// The name.
+        name: String,
+    },
+    /// A furniture piece without cells.
+    #[error("furniture `{name}` has no cells")]
+    EmptyFurniture {
+        /// The name.
+        name: String,
+    },
+    /// A cell listed twice in one furniture piece.
+    #[error("furniture `{name}` lists cell {cell} twice")]
+    DuplicateCell {
+        /// The name.
+        name: String,
+        /// The cell.
+        cell: Cell,
+    },
+    /// Two furniture pieces on one cell.
+    #[error("furniture `{first}` and `{second}` overlap at cell {cell}")]
+    FurnitureOverlap {
+        /// The first piece.
+        first: String,
+        /// The second piece.
+        second: String,
+        /// The shared cell.
+        cell: Cell,
+    },
+    /// A robot, obstacle or human on furniture.
+    #[error("{object} cell {cell} is on furniture `{furniture}`")]
+    OnFurniture {
+        /// `robot`, `obstacle` or `human`.
+        object: &'static str,
+        /// The cell.
+        cell: Cell,
+        /// The furniture there.
+        furniture: String,
+    },
+    /// Two objects of a situation on one cell.
+    #[error("{first} and {second} are both at cell {cell}")]
+    Overlap {
+        /// The first object.
+        first: &'static str,
+        /// The second object.
+        second: &'static str,
+        /// The shared cell.
+        cell: Cell,
+    },
+    /// A ball on furniture that no free cell touches.
+    #[error("ball cell {cell} on furniture `{furniture}` has no free neighbour: the robot could never reach it")]
+    BallUnreachable {
+        /// The cell.
+        cell: Cell,
+        /// The furniture there.
+        furniture: String,
+    },
+    /// A start situation with the ball held.
+    #[error("a start situation must not have the ball held")]
+    StartHeld,
+    /// Not enough free cells for a valid start.
+    #[error(
+        "house has {free} free cells and {ball} ball cells: a start needs 3 distinct free cells and a ball cell apart from them"
+    )]
+    TooFewCells {
+        /// Free cells.
+        free: usize,
+        /// Ball cells.
+        ball: usize,
+    },
+    /// More states than the dense index and Q table support.
+    #[error("house has {states} states; at most {max} are supported (the Q table would not fit in memory)")]
+    TooManyStates {
+        /// States of this house.
+        states: u128,
+        /// The limit.
+        max: u64,
+    },
+    /// A state index past the end of the state space.
+    #[error("state `{state}` is outside the state space of {states} states")]
+    StateOutOfRange {
+        /// The index given.
+        state: u64,
+        /// The number of states.
+        states: u64,
+    },
+}

@@ -1,0 +1,676 @@
+//! The house: a checked layout plus every table a step needs, and the dense state
+//! index of situations (SPEC §1-2).
+//!
+//! The state index puts the human and the ball outermost and the obstacle and the
+//! robot innermost: `((human * (balls + 1) + ball) * free + obstacle) * free + robot`,
+//! with `ball == balls` meaning *held*. The human and the ball are fixed for a whole
+//! episode, so an episode only touches two slices of `free * free` states (about
+//! 17 KB of Q values in the default house) instead of the whole 25 MB table.
+
+use crate::geometry::{Action, Cell};
+use crate::layout::{DEFAULT_LAYOUT_TOML, Layout, StartSpec, Xy};
+use crate::{Error, Result};
+
+/// A dense state index, `0..house.state_count()`.
+pub type State = u32;
+
+/// Largest width or height accepted.
+pub const MAX_SIDE: u32 = 256;
+/// Largest number of states accepted (a Q table of 2 GiB).
+pub const MAX_STATES: u64 = 1 << 27;
+
+/// A situation in the task's own words: where everything is, `ball == None` when held.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct Situation {
+    /// The robot's cell (free).
+    pub robot: Cell,
+    /// The obstacle's cell (free).
+    pub obstacle: Cell,
+    /// The human's cell (free).
+    pub human: Cell,
+    /// The ball's cell (a ball cell), or `None` when the robot holds it.
+    pub ball: Option<Cell>,
+}
+
+/// A situation as indices: free-cell indices for the robot, the obstacle and the
+/// human, and a ball-cell index for the ball (`House::held()` when held). This is the
+/// form the hot loop works on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct Parts {
+    /// Free-cell index of the robot.
+    pub robot: u32,
+    /// Free-cell index of the obstacle.
+    pub obstacle: u32,
+    /// Free-cell index of the human.
+    pub human: u32,
+    /// Ball-cell index of the ball, or [`House::held`].
+    pub ball: u32,
+}
+
+/// The obstacle's possible moves from one cell with the human at another.
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct ObstacleMoves {
+    pub(crate) len: u8,
+    pub(crate) to: [u16; 4],
+}
+
+/// A checked house with its precomputed tables. Build it once; it is immutable.
+#[derive(Debug, Clone)]
+pub struct House {
+    layout: Layout,
+    width: u32,
+    height: u32,
+    /// Per grid cell: index into `layout.furniture`, or `u16::MAX` when free.
+    furniture_at: Vec<u16>,
+    free_cells: Vec<Cell>,
+    /// Per grid cell: free-cell index or `u32::MAX`.
+    free_index: Vec<u32>,
+    ball_cells: Vec<Cell>,
+    /// Per grid cell: ball-cell index or `u32::MAX`.
+    ball_index: Vec<u32>,
+    /// Per free cell and action: the robot's free cell after the move (bumps stay).
+    pub(crate) robot_moves: Vec<[u16; 4]>,
+    /// Per `human * free + obstacle`: the obstacle's moves.
+    pub(crate) obstacle_moves: Vec<ObstacleMoves>,
+    /// Per `ball * free + robot`: robot within Manhattan distance 1 of the ball.
+    pub(crate) near_ball: Vec<bool>,
+    start: Option<Parts>,
+}
+
+impl Default for House {
+    /// The default house of SPEC §1 (the paper's Table 1) with the Table 1 start.
+    fn default() -> Self {
+        House::from_toml(DEFAULT_LAYOUT_TOML).expect("the shipped default layout is valid")
+    }
+}
+
+impl House {
+    /// Reads and checks layout TOML.
+    pub fn from_toml(text: &str) -> Result<House> {
+        House::from_layout(Layout::from_toml(text)?)
+    }
+
+    /// Checks a layout and builds the house. Every problem is an [`Error`] naming it.
+    pub fn from_layout(layout: Layout) -> Result<House> {
+        let (width, height) = check_size(layout.width, layout.height)?;
+        let cells = (width * height) as usize;
+        let mut furniture_at = vec![u16::MAX; cells];
+        for (i, piece) in layout.furniture.iter().enumerate() {
+            if piece.name.trim().is_empty() {
+                return Err(Error::EmptyName { index: i + 1 });
+            }
+            if layout.furniture[..i].iter().any(|p| p.name == piece.name) {
+                return Err(Error::DuplicateName { name: piece.name.clone() });
+            }
+            if piece.cells.is_empty() {
+                return Err(Error::EmptyFurniture { name: piece.name.clone() });
+            }
+            for &Xy([x, y]) in &piece.cells {
+                let what = format!("furniture `{}`", piece.name);
+                let cell = check_cell(&what, x, y, width, height)?;
+                let slot = &mut furniture_at[(cell.y * width + cell.x) as usize];
+                if *slot == i as u16 {
+                    return Err(Error::DuplicateCell { name: piece.name.clone(), cell });
+                }
+                if *slot != u16::MAX {
+                    return Err(Error::FurnitureOverlap {
+                        first: layout.furniture[*slot as usize].name.clone(),
+                        second: piece.name.clone(),
+                        cell,
+                    });
+                }
+                *slot = i as u16;
+            }
+        }
+        if layout.furniture.len() >= u16::MAX as usize {
+            // Every cell would be furniture long before this; keep the index honest.
+            return Err(Error::TooFewCells { free: 0, ball: 0 });
+        }
+
+        let mut house = House {
+            layout,
+            width,
+            height,
+            furniture_at,
+            free_cells: Vec::new(),
+            free_index: vec![u32::MAX; cells],
+            ball_cells: Vec::new(),
+            ball_index: vec![u32::MAX; cells],
+            robot_moves: Vec::new(),
+            obstacle_moves: Vec::new(),
+            near_ball: Vec::new(),
+            start: None,
+        };
+        house.index_cells()?;
+        house.build_tables();
+        if let Some(spec) = house.layout.start {
+            house.start = Some(house.check_start(spec)?);
+        }
+        Ok(house)
+    }
+
+    fn index_cells(&mut self) -> Result<()> {
+        for y in 0..self.height {
+            for x in 0..self.width {
+                let cell = Cell::new(x, y);
+                if self.is_free(cell) {
+                    let g = self.grid(cell);
+                    self.free_index[g] = self.free_cells.len() as u32;
+                    self.free_cells.push(cell);
+                }
+            }
+        }
+        for y in 0..self.height {
+            for x in 0..self.width {
+                let cell = Cell::new(x, y);
+                if self.is_free(cell) || self.neighbours(cell).any(|n| self.is_free(n)) {
+                    let g = self.grid(cell);
+                    self.ball_index[g] = self.ball_cells.len() as u32;
+                    self.ball_cells.push(cell);
+                }
+            }
+        }
+        let (free, ball) = (self.free_cells.len(), self.ball_cells.len());
+        // Every free cell is a ball cell, so a start exists iff there are 3 free cells
+        // and a fourth ball cell.
+        if free < 3 || ball < 4 {
+            return Err(Error::TooFewCells { free, ball });
+        }
+        let states = (free as u128).pow(3) * (ball as u128 + 1);
+        if states > u128::from(MAX_STATES) {
+            return Err(Error::TooManyStates { states, max: MAX_STATES });
+        }
+        Ok(())
+    }
+
+    fn build_tables(&mut self) {
+        let free = self.free_cells.len();
+        self.robot_moves = self
+            .free_cells
+            .iter()
+            .map(|&c| {
+                Action::ALL.map(|a| {
+                    let target = self.offset(c, a).filter(|&t| self.is_free(t)).unwrap_or(c);
+                    self.free_index[self.grid(target)] as u16
+                })
+            })
+            .collect();
+        self.obstacle_moves = vec![ObstacleMoves::default(); free * free];
+        for h in 0..free {
+            for o in 0..free {
+                let mut moves = ObstacleMoves::default();
+                for a in Action::ALL {
+                    if let Some(t) = self.offset(self.free_cells[o], a) {
+                        let idx = self.free_index[self.grid(t)];
+                        if idx != u32::MAX && idx as usize != h {
+                            moves.to[moves.len as usize] = idx as u16;
+                            moves.len += 1;
+                        }
+                    }
+                }
+                self.obstacle_moves[h * free + o] = moves;
+            }
+        }
+        self.near_ball = Vec::with_capacity(self.ball_cells.len() * free);
+        for &b in &self.ball_cells {
+            for &r in &self.free_cells {
+                self.near_ball.push(b.manhattan(r) <= 1);
+            }
+        }
+    }
+
+    fn check_start(&self, spec: StartSpec) -> Result<Parts> {
+        let at = |what: &str, Xy([x, y]): Xy| check_cell(what, x, y, self.width, self.height);
+        let situation = Situation {
+            robot: at("robot", spec.robot)?,
+            obstacle: at("obstacle", spec.obstacle)?,
+            human: at("human", spec.human)?,
+            ball: Some(at("ball", spec.ball)?),
+        };
+        self.check_live(&situation)?;
+        self.parts(&situation)
+    }
+
+    /// Checks that a situation can occur before a step: robot, obstacle and human on
+    /// distinct free cells, an unheld ball on a ball cell apart from the robot and the
+    /// human. Errors name the object and the cell.
+    pub fn check_live(&self, s: &Situation) -> Result<()> {
+        self.parts(s)?;
+        let pairs = [
+            ("robot", s.robot, "obstacle", s.obstacle),
+            ("robot", s.robot, "human", s.human),
+            ("obstacle", s.obstacle, "human", s.human),
+        ];
+        for (first, a, second, b) in pairs {
+            if a == b {
+                return Err(Error::Overlap { first, second, cell: a });
+            }
+        }
+        if let Some(ball) = s.ball {
+            for (other, cell) in [("robot", s.robot), ("human", s.human)] {
+                if ball == cell {
+                    return Err(Error::Overlap { first: "ball", second: other, cell });
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The layout this house was built from.
+    pub fn layout(&self) -> &Layout {
+        &self.layout
+    }
+
+    /// The layout as TOML text that [`House::from_toml`] reads back to the same house.
+    pub fn to_toml(&self) -> String {
+        self.layout.to_toml()
+    }
+
+    /// Columns.
+    pub fn width(&self) -> u32 {
+        self.width
+    }
+
+    /// Rows.
+    pub fn height(&self) -> u32 {
+        self.height
+    }
+
+    /// Whether `cell` is inside the grid.
+    pub fn contains(&self, cell: Cell) -> bool {
+        cell.x < self.width && cell.y < self.height
+    }
+
+    /// The name of the furniture at `cell`, if any (`None` outside the grid too).
+    pub fn furniture_at(&self, cell: Cell) -> Option<&str> {
+        if !self.contains(cell) {
+            return None;
+        }
+        match self.furniture_at[self.grid(cell)] {
+            u16::MAX => None,
+            i => Some(&self.layout.furniture[i as usize].name),
+        }
+    }
+
+    /// Whether `cell` is in the grid and not furniture.
+    pub fn is_free(&self, cell: Cell) -> bool {
+        self.contains(cell) && self.furniture_at[self.grid(cell)] == u16::MAX
+    }
+
+    /// The free cells, row by row from the top; a free cell's position here is its index.
+    pub fn free_cells(&self) -> &[Cell] {
+        &self.free_cells
+    }
+
+    /// The ball cells (free, or furniture with a free neighbour), row by row.
+    pub fn ball_cells(&self) -> &[Cell] {
+        &self.ball_cells
+    }
+
+    /// The free-cell index of `cell`, if it is free.
+    pub fn free_index(&self, cell: Cell) -> Option<u32> {
+        self.is_free(cell).then(|| self.free_index[self.grid(cell)])
+    }
+
+    /// The ball-cell index of `cell`, if it is a ball cell.
+    pub fn ball_index(&self, cell: Cell) -> Option<u32> {
+        if !self.contains(cell) {
+            return None;
+        }
+        let i = self.ball_index[self.grid(cell)];
+        (i != u32::MAX).then_some(i)
+    }
+
+    /// The ball index meaning *held*: one past the last ball cell.
+    pub fn held(&self) -> u32 {
+        self.ball_cells.len() as u32
+    }
+
+    /// Number of dense states: `free^3 * (ball cells + 1)`.
+    pub fn state_count(&self) -> usize {
+        let f = self.free_cells.len();
+        f * f * f * (self.ball_cells.len() + 1)
+    }
+
+    /// Number of valid starts (SPEC §2): ordered distinct robot, obstacle, human and a
+    /// ball cell apart from the three.
+    pub fn valid_start_count(&self) -> u64 {
+        let f = self.free_cells.len() as u64;
+        f * (f - 1) * (f - 2) * (self.ball_cells.len() as u64 - 3)
+    }
+
+    /// The layout's start situation, if the layout has one.
+    pub fn start(&self) -> Option<Situation> {
+        self.start.map(|p| self.situation(p))
+    }
+
+    /// The layout's start as indices.
+    pub fn start_parts(&self) -> Option<Parts> {
+        self.start
+    }
+
+    /// Whether `p` is a valid start (SPEC §2).
+    pub fn is_valid_start(&self, p: Parts) -> bool {
+        let held = self.held();
+        p.robot != p.obstacle
+            && p.robot != p.human
+            && p.obstacle != p.human
+            && p.ball != held
+            && [p.robot, p.obstacle, p.human].iter().all(|&c| self.free_to_ball(c) != p.ball)
+    }
+
+    /// The ball index of free cell `free` (every free cell is a ball cell).
+    fn free_to_ball(&self, free: u32) -> u32 {
+        self.ball_index[self.grid(self.free_cells[free as usize])]
+    }
+
+    /// The indices of a situation. Positions must be free cells (a ball cell for the
+    /// ball); overlaps are allowed here: see [`House::check_live`].
+    pub fn parts(&self, s: &Situation) -> Result<Parts> {
+        let free = |object: &'static str, cell: Cell| {
+            if !self.contains(cell) {
+                return Err(self.outside(object, cell));
+            }
+            match self.furniture_at(cell) {
+                Some(f) => Err(Error::OnFurniture { object, cell, furniture: f.to_owned() }),
+                None => Ok(self.free_index[self.grid(cell)]),
+            }
+        };
+        let ball = match s.ball {
+            None => self.held(),
+            Some(cell) => {
+                if !self.contains(cell) {
+                    return Err(self.outside("ball", cell));
+                }
+                self.ball_index(cell).ok_or_else(|| Error::BallUnreachable {
+                    cell,
+                    furniture: self.furniture_at(cell).unwrap_or_default().to_owned(),
+                })?
+            }
+        };
+        Ok(Parts {
+            robot: free("robot", s.robot)?,
+            obstacle: free("obstacle", s.obstacle)?,
+            human: free("human", s.human)?,
+            ball,
+        })
+    }
+
+    /// The situation of some indices. Panics if an index is out of range.
+    pub fn situation(&self, p: Parts) -> Situation {
+        Situation {
+            robot: self.free_cells[p.robot as usize],
+            obstacle: self.free_cells[p.obstacle as usize],
+            human: self.free_cells[p.human as usize],
+            ball: (p.ball != self.held()).then(|| self.ball_cells[p.ball as usize]),
+        }
+    }
+
+    /// The dense state index of some indices.
+    #[inline]
+    pub fn index(&self, p: Parts) -> State {
+        let f = self.free_cells.len() as u32;
+        let balls = self.held() + 1;
+        ((p.human * balls + p.ball) * f + p.obstacle) * f + p.robot
+    }
+
+    /// The indices of a dense state. Panics if `state` is out of range.
+    pub fn parts_of(&self, state: State) -> Parts {
+        assert!((state as usize) < self.state_count(), "state {state} out of range");
+        let f = self.free_cells.len() as u32;
+        let balls = self.held() + 1;
+        let robot = state % f;
+        let rest = state / f;
+        let obstacle = rest % f;
+        let rest = rest / f;
+        Parts { robot, obstacle, human: rest / balls, ball: rest % balls }
+    }
+
+    /// The dense state of a situation.
+    pub fn encode(&self, s: &Situation) -> Result<State> {
+        Ok(self.index(self.parts(s)?))
+    }
+
+    /// The situation of a dense state.
+    pub fn decode(&self, state: u64) -> Result<Situation> {
+        let states = self.state_count() as u64;
+        if state >= states {
+            return Err(Error::StateOutOfRange { state, states });
+        }
+        Ok(self.situation(self.parts_of(state as State)))
+    }
+
+    /// The first state of the slice where the human and the ball are fixed; the slice
+    /// holds `free * free` states, robot innermost.
+    pub fn slice_start(&self, human: u32, ball: u32) -> State {
+        self.index(Parts { robot: 0, obstacle: 0, human, ball })
+    }
+
+    fn grid(&self, c: Cell) -> usize {
+        (c.y * self.width + c.x) as usize
+    }
+
+    fn offset(&self, c: Cell, a: Action) -> Option<Cell> {
+        let (dx, dy) = a.delta();
+        let x = i64::from(c.x) + dx;
+        let y = i64::from(c.y) + dy;
+        let inside = (0..i64::from(self.width)).contains(&x) && (0..i64::from(self.height)).contains(&y);
+        inside.then(|| Cell::new(x as u32, y as u32))
+    }
+
+    fn neighbours(&self, c: Cell) -> impl Iterator<Item = Cell> + '_ {
+        Action::ALL.into_iter().filter_map(move |a| self.offset(c, a))
+    }
+
+    fn outside(&self, object: &str, cell: Cell) -> Error {
+        Error::CellOutside {
+            what: object.to_owned(),
+            x: i64::from(cell.x),
+            y: i64::from(cell.y),
+            width: self.width,
+            height: self.height,
+        }
+    }
+
+    /// A text plan of the house, one character a cell: the first letter of each
+    /// furniture piece, `.` for free cells, and `R O H b` for a situation's objects.
+    pub fn plan(&self, situation: Option<&Situation>) -> String {
+        let mut out = String::new();
+        for y in 0..self.height {
+            for x in 0..self.width {
+                let cell = Cell::new(x, y);
+                let mut ch =
+                    self.furniture_at(cell).and_then(|n| n.chars().next()).map_or('.', |c| c.to_ascii_uppercase());
+                if let Some(s) = situation {
+                    if s.ball == Some(cell) {
+                        ch = 'b';
+                    }
+                    if s.human == cell {
+                        ch = 'H';
+                    }
+                    if s.obstacle == cell {
+                        ch = 'O';
+                    }
+                    if s.robot == cell {
+                        ch = 'R';
+                    }
+                }
+                if x > 0 {
+                    out.push(' ');
+                }
+                out.push(ch);
+            }
+            out.push('\n');
+        }
+        out
+    }
+}
+
+fn check_size(width: i64, height: i64) -> Result<(u32, u32)> {
+    if width < 1 || height < 1 {
+        return Err(Error::ZeroSize { width, height });
+    }
+    if width > i64::from(MAX_SIDE) || height > i64::from(MAX_SIDE) {
+        return Err(Error::SizeTooLarge { width, height, max: MAX_SIDE });
+    }
+    Ok((width as u32, height as u32))
+}
+
+fn check_cell(what: &str, x: i64, y: i64, width: u32, height: u32) -> Result<Cell> {
+    if (0..i64::from(width)).contains(&x) && (0..i64::from(height)).contains(&y) {
+        Ok(Cell::new(x as u32, y as u32))
+    } else {
+        Err(Error::CellOutside { what: what.to_owned(), x, y, width, height })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn house(text: &str) -> Result<House> {
+        House::from_toml(text)
+    }
+
+    const SMALL: &str = "width = 4\nheight = 3\n";
+
+    #[test]
+    fn default_house_is_table_1() {
+        let h = House::default();
+        assert_eq!((h.width(), h.height()), (9, 5));
+        let expect = [
+            ("bed", vec![(0, 3), (0, 4), (1, 3), (1, 4)]),
+            ("sofa", vec![(2, 2), (2, 3), (2, 4)]),
+            ("stove", vec![(8, 0), (8, 1)]),
+            ("table", vec![(8, 3), (8, 4)]),
+            ("chair", vec![(6, 4)]),
+        ];
+        for (name, cells) in expect {
+            for (x, y) in cells {
+                assert_eq!(h.furniture_at(Cell::new(x, y)), Some(name));
+            }
+        }
+        assert_eq!(h.free_cells().len(), 33);
+        assert_eq!(h.ball_cells().len(), 43);
+        assert!(h.ball_index(Cell::new(0, 4)).is_none());
+        assert!(h.ball_index(Cell::new(1, 4)).is_none());
+        assert!(h.ball_index(Cell::new(8, 4)).is_some());
+        assert_eq!(h.state_count(), 33 * 33 * 33 * 44);
+        assert_eq!(h.valid_start_count(), 1_309_440);
+        let start = h.start().unwrap();
+        assert_eq!(start.robot, Cell::new(0, 0));
+        assert_eq!(start.obstacle, Cell::new(5, 1));
+        assert_eq!(start.human, Cell::new(4, 4));
+        assert_eq!(start.ball, Some(Cell::new(8, 4)));
+    }
+
+    #[test]
+    fn valid_start_count_matches_enumeration() {
+        let h = House::default();
+        let mut count = 0u64;
+        for state in 0..h.state_count() as State {
+            if h.is_valid_start(h.parts_of(state)) {
+                count += 1;
+            }
+        }
+        assert_eq!(count, 1_309_440);
+    }
+
+    #[test]
+    fn encode_decode_round_trip() {
+        let h = House::default();
+        for state in (0..h.state_count() as State).step_by(7) {
+            let s = h.decode(u64::from(state)).unwrap();
+            assert_eq!(h.encode(&s).unwrap(), state);
+        }
+        let last = h.state_count() as u64 - 1;
+        assert_eq!(u64::from(h.encode(&h.decode(last).unwrap()).unwrap()), last);
+        assert!(matches!(h.decode(last + 1), Err(Error::StateOutOfRange { .. })));
+    }
+
+    #[test]
+    fn an_episode_stays_in_its_slice() {
+        // Human and ball outermost: robot and obstacle moves stay within free^2 states.
+        let h = House::default();
+        let p = h.start_parts().unwrap();
+        let base = h.slice_start(p.human, p.ball);
+        let s = h.index(p);
+        assert!(s >= base && s < base + 33 * 33);
+    }
+
+    #[test]
+    fn sizes_are_checked() {
+        assert!(matches!(house("width = 0\nheight = 5\n"), Err(Error::ZeroSize { .. })));
+        assert!(matches!(house("width = 5\nheight = -2\n"), Err(Error::ZeroSize { .. })));
+        assert!(matches!(house("width = 1000000000\nheight = 5\n"), Err(Error::SizeTooLarge { .. })));
+        let err = house("width = 200\nheight = 200\n").unwrap_err();
+        assert!(matches!(err, Error::TooManyStates { .. }), "{err}");
+        assert!(matches!(house("width = 2\nheight = 1\n"), Err(Error::TooFewCells { .. })));
+        assert!(matches!(house("width = 3\nheight = 1\n"), Err(Error::TooFewCells { .. })));
+        // 3 free cells and a table the ball can lie on: just enough.
+        assert!(house("width = 4\nheight = 1\n[[furniture]]\nname='t'\ncells=[[3,0]]\n").is_ok());
+    }
+
+    #[test]
+    fn furniture_is_checked() {
+        let outside = house(&format!("{SMALL}[[furniture]]\nname='bed'\ncells=[[4,0]]\n")).unwrap_err();
+        assert_eq!(outside.to_string(), "furniture `bed` cell `(4,0)` is outside the 4x3 house");
+        let negative = house(&format!("{SMALL}[[furniture]]\nname='bed'\ncells=[[-1,0]]\n")).unwrap_err();
+        assert!(negative.to_string().contains("`(-1,0)`"), "{negative}");
+        let overlap = house(&format!(
+            "{SMALL}[[furniture]]\nname='bed'\ncells=[[0,0]]\n[[furniture]]\nname='sofa'\ncells=[[1,0],[0,0]]\n"
+        ))
+        .unwrap_err();
+        assert_eq!(overlap.to_string(), "furniture `bed` and `sofa` overlap at cell `(0,0)`");
+        let dup = house(&format!("{SMALL}[[furniture]]\nname='bed'\ncells=[[0,0],[0,0]]\n")).unwrap_err();
+        assert!(matches!(dup, Error::DuplicateCell { .. }), "{dup}");
+        let name = house(&format!(
+            "{SMALL}[[furniture]]\nname='bed'\ncells=[[0,0]]\n[[furniture]]\nname='bed'\ncells=[[1,1]]\n"
+        ))
+        .unwrap_err();
+        assert!(matches!(name, Error::DuplicateName { .. }), "{name}");
+        let empty = house(&format!("{SMALL}[[furniture]]\nname='bed'\ncells=[]\n")).unwrap_err();
+        assert!(matches!(empty, Error::EmptyFurniture { .. }), "{empty}");
+        let blank = house(&format!("{SMALL}[[furniture]]\nname=' '\ncells=[[0,0]]\n")).unwrap_err();
+        assert!(matches!(blank, Error::EmptyName { index: 1 }), "{blank}");
+    }
+
+    #[test]
+    fn starts_are_checked() {
+        let bed = "[[furniture]]\nname='bed'\ncells=[[0,0],[1,0],[0,1],[1,1]]\n";
+        let with = |start: &str| house(&format!("{SMALL}{bed}[start]\n{start}"));
+        let ok = "robot=[3,0]\nobstacle=[3,1]\nhuman=[3,2]\nball=[2,2]\n";
+        assert!(with(ok).is_ok());
+        let err = with("robot=[0,0]\nobstacle=[3,1]\nhuman=[3,2]\nball=[2,2]\n").unwrap_err();
+        assert_eq!(err.to_string(), "robot cell `(0,0)` is on furniture `bed`");
+        let err = with("robot=[3,0]\nobstacle=[3,0]\nhuman=[3,2]\nball=[2,2]\n").unwrap_err();
+        assert_eq!(err.to_string(), "robot and obstacle are both at cell `(3,0)`");
+        let err = with("robot=[3,0]\nobstacle=[3,1]\nhuman=[3,2]\nball=[3,2]\n").unwrap_err();
+        assert_eq!(err.to_string(), "ball and human are both at cell `(3,2)`");
+        let err = with("robot=[3,0]\nobstacle=[3,1]\nhuman=[3,2]\nball=[0,0]\n").unwrap_err();
+        assert!(matches!(err, Error::BallUnreachable { .. }), "{err}");
+        let err = with("robot=[3,0]\nobstacle=[3,1]\nhuman=[3,9]\nball=[2,2]\n").unwrap_err();
+        assert_eq!(err.to_string(), "human cell `(3,9)` is outside the 4x3 house");
+        let err = with("robot=[3,0]\nobstacle=[3,1]\nhuman=[3,2]\n").unwrap_err();
+        assert!(err.to_string().contains("ball"), "{err}");
+        // The ball may lie on furniture that a free cell touches.
+        assert!(with("robot=[3,0]\nobstacle=[3,1]\nhuman=[3,2]\nball=[1,1]\n").is_ok());
+    }
+
+    #[test]
+    fn robot_moves_bump_on_edges_and_furniture() {
+        let h = House::default();
+        let at = |x, y| h.free_index(Cell::new(x, y)).unwrap() as u16;
+        assert_eq!(h.robot_moves[at(0, 0) as usize], [at(0, 0), at(0, 1), at(0, 0), at(1, 0)]);
+        // (1,2): the sofa is to the right, the bed below.
+        assert_eq!(h.robot_moves[at(1, 2) as usize], [at(1, 1), at(1, 2), at(0, 2), at(1, 2)]);
+    }
+
+    #[test]
+    fn plan_marks_objects() {
+        let h = House::default();
+        let plan = h.plan(h.start().as_ref());
+        assert_eq!(plan.lines().next().unwrap(), "R . . . . . . . S");
+        assert_eq!(plan.lines().nth(4).unwrap(), "B B S . H . C . b");
+    }
+}

@@ -1,0 +1,35 @@
+//! The house task of the househelper robot: the grid model, situations and their
+//! dense state index, the sampled step and the exact transition model of
+//! `shared/SPEC.md`, and the finite-horizon solver.
+//!
+//! ```
+//! use househelper_core::{House, Solver};
+//!
+//! let house = House::default();
+//! assert_eq!(house.free_cells().len(), 33);
+//! assert_eq!(house.valid_start_count(), 1_309_440);
+//! let solution = Solver::new(&house).solve(10);
+//! assert!(solution.success_uniform() > 0.0);
+//! ```
+#![deny(missing_docs)]
+
+mod error;
+mod geometry;
+mod house;
+mod layout;
+mod model;
+mod solver;
+mod start;
+mod step;
+
+pub use error::Error;
+pub use geometry::{Action, Cell};
+pub use house::{House, Parts, Situation, State};
+pub use layout::{DEFAULT_LAYOUT_TOML, FurnitureSpec, Layout, StartSpec, Xy};
+pub use model::Transitions;
+pub use solver::{Solution, Solver};
+pub use start::StartDistribution;
+pub use step::{Outcome, Step};
+
+/// A `Result` whose error is this crate's [`Error`].
+pub type Result<T, E = Error> = std::result::Result<T, E>;

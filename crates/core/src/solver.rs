@@ -1,0 +1,244 @@
+//! The optimal solver: finite-horizon dynamic programming over the exact model for
+//! the highest probability of success within `max_steps` steps, from every state.
+
+use rayon::prelude::*;
+
+use crate::geometry::Action;
+use crate::house::{House, State};
+
+/// Finite-horizon value iteration over a house.
+#[derive(Debug, Clone, Copy)]
+pub struct Solver<'h> {
+    house: &'h House,
+}
+
+/// The solver's result for one horizon.
+#[derive(Debug, Clone)]
+pub struct Solution {
+    max_steps: u32,
+    values: Vec<f64>,
+    actions: Vec<u8>,
+    success_uniform: f64,
+    success_start: Option<f64>,
+}
+
+impl<'h> Solver<'h> {
+    /// A solver for `house`.
+    pub fn new(house: &'h House) -> Self {
+        Self { house }
+    }
+
+    /// The best success probability within `max_steps` steps from every state, and
+    /// the action that reaches it at the first step. Parallel over the slices of fixed
+    /// human and ball (rayon's global pool).
+    ///
+    /// Only *live* states (robot, obstacle and human apart, an unheld ball apart from
+    /// the robot and the human) are computed: no step leads from a live state to
+    /// another kind, and the others hold 0.
+    pub fn solve(&self, max_steps: u32) -> Solution {
+        let house = self.house;
+        let free = house.free_cells().len();
+        let slice = free * free;
+        let balls = house.held() as usize + 1;
+        let mut values = vec![0.0f64; house.state_count()];
+        let mut next = vec![0.0f64; house.state_count()];
+        let mut actions = vec![0u8; house.state_count()];
+        for step in 0..max_steps {
+            let last = step + 1 == max_steps;
+            let old = &values;
+            next.par_chunks_mut(slice).zip(actions.par_chunks_mut(slice)).enumerate().for_each(
+                |(chunk, (out, acts))| {
+                    let human = (chunk / balls) as u32;
+                    let ball = (chunk % balls) as u32;
+                    backup_slice(house, old, human, ball, out, last.then_some(acts));
+                },
+            );
+            std::mem::swap(&mut values, &mut next);
+        }
+        let mut sum = 0.0;
+        let mut count = 0u64;
+        for (state, &v) in values.iter().enumerate() {
+            if house.is_valid_start(house.parts_of(state as State)) {
+                sum += v;
+                count += 1;
+            }
+        }
+        let success_start = house.start_parts().map(|p| values[house.index(p) as usize]);
+        Solution { max_steps, values, actions, success_uniform: sum / count as f64, success_start }
+    }
+}
+
+/// One Bellman backup of the slice with this human and ball.
+///
+/// This is [`House::transitions_of`] unrolled for a whole slice: the robot's half of
+/// SPEC §3 (move, collision, grasp, meeting the human) then the mean over the
+/// obstacle's moves, reading the old values of this slice or of the human's held
+/// slice. Building a `Transitions` per (state, action) cost 3x more; the test
+/// `matches_the_exact_model` holds the two to the same numbers.
+fn backup_slice(house: &House, old: &[f64], human: u32, ball: u32, out: &mut [f64], mut acts: Option<&mut [u8]>) {
+    let free = house.free_cells().len();
+    let held = house.held();
+    let slice = free * free;
+    let old_same = &old[house.slice_start(human, ball) as usize..][..slice];
+    let old_held = &old[house.slice_start(human, held) as usize..][..slice];
+    let grasp_at: Vec<bool> = (0..free).map(|r| ball == held || house.near_ball[ball as usize * free + r]).collect();
+    let ball_cell = |cell: usize| ball != held && house.ball_index(house.free_cells()[cell]) == Some(ball);
+    let human_ = human as usize;
+    let ball_on_human = ball_cell(human_);
+    let mut i = 0;
+    for obstacle in 0..free {
+        let moves = &house.obstacle_moves[human_ * free + obstacle];
+        let to = &moves.to[..moves.len as usize];
+        let share = if to.is_empty() { 1.0 } else { 1.0 / to.len() as f64 };
+        for robot in 0..free {
+            let live =
+                robot != obstacle && robot != human_ && obstacle != human_ && !ball_on_human && !ball_cell(robot);
+            let (mut best, mut best_action) = (0.0f64, 0u8);
+            if live {
+                best = f64::NEG_INFINITY;
+                for (a, &target) in house.robot_moves[robot].iter().enumerate() {
+                    let target = usize::from(target);
+                    let v = if target == obstacle {
+                        0.0
+                    } else {
+                        let holding = grasp_at[target];
+                        if target == human_ {
+                            if holding { 1.0 } else { 0.0 }
+                        } else {
+                            let next = if holding { old_held } else { old_same };
+                            if to.is_empty() {
+                                next[obstacle * free + target]
+                            } else {
+                                let mut sum = 0.0;
+                                for &o in to {
+                                    let o = usize::from(o);
+                                    if o != target {
+                                        sum += next[o * free + target];
+                                    }
+                                }
+                                sum * share
+                            }
+                        }
+                    };
+                    if v > best {
+                        best = v;
+                        best_action = a as u8;
+                    }
+                }
+            }
+            out[i] = best;
+            if let Some(acts) = acts.as_deref_mut() {
+                acts[i] = best_action;
+            }
+            i += 1;
+        }
+    }
+}
+
+impl Solution {
+    /// The horizon solved for.
+    pub fn max_steps(&self) -> u32 {
+        self.max_steps
+    }
+
+    /// The best success probability within `max_steps` steps from `state`.
+    pub fn value(&self, state: State) -> f64 {
+        self.values[state as usize]
+    }
+
+    /// The values of all states (0 for states that cannot occur).
+    pub fn values(&self) -> &[f64] {
+        &self.values
+    }
+
+    /// The optimal first action from `state` with `max_steps` steps to go; ties go to
+    /// the lowest action id.
+    pub fn action(&self, state: State) -> Action {
+        Action::from_id(self.actions[state as usize]).unwrap_or(Action::Up)
+    }
+
+    /// The best success probability from the uniform start distribution (the mean over
+    /// all valid starts).
+    pub fn success_uniform(&self) -> f64 {
+        self.success_uniform
+    }
+
+    /// The best success probability from the layout's start, if it has one.
+    pub fn success_start(&self) -> Option<f64> {
+        self.success_start
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn horizon_one_is_one_step_success() {
+        // With one step, only a robot next to the human while holding the ball (or
+        // grasping on the way) succeeds.
+        let house = House::default();
+        let solution = Solver::new(&house).solve(1);
+        let s = crate::Situation { robot: (4, 2).into(), obstacle: (0, 0).into(), human: (4, 3).into(), ball: None };
+        let state = house.encode(&s).unwrap();
+        assert_eq!(solution.value(state), 1.0);
+        assert_eq!(solution.action(state), Action::Down);
+        assert_eq!(solution.success_start(), Some(0.0));
+    }
+
+    /// The same finite-horizon DP written plainly on [`House::transitions`].
+    fn reference(house: &House, max_steps: u32) -> Vec<f64> {
+        let n = house.state_count();
+        let mut v = vec![0.0; n];
+        for _ in 0..max_steps {
+            let mut next = vec![0.0; n];
+            for s in 0..n as State {
+                let p = house.parts_of(s);
+                let held = house.held();
+                let free = house.free_cells();
+                let ball_on = |c: u32| p.ball != held && house.ball_index(free[c as usize]) == Some(p.ball);
+                if p.robot == p.obstacle
+                    || p.robot == p.human
+                    || p.obstacle == p.human
+                    || ball_on(p.robot)
+                    || ball_on(p.human)
+                {
+                    continue;
+                }
+                next[s as usize] = Action::ALL
+                    .iter()
+                    .map(|&a| {
+                        let t = house.transitions(s, a);
+                        t.success + t.next().iter().map(|&(n, q)| q * v[n as usize]).sum::<f64>()
+                    })
+                    .fold(f64::NEG_INFINITY, f64::max);
+            }
+            v = next;
+        }
+        v
+    }
+
+    #[test]
+    fn matches_the_exact_model() {
+        let house = House::from_toml(
+            "width = 5\nheight = 3\n[[furniture]]\nname='t'\ncells=[[4,2],[2,1]]\n[[furniture]]\nname='b'\ncells=[[0,0]]\n",
+        )
+        .unwrap();
+        let solution = Solver::new(&house).solve(6);
+        let expect = reference(&house, 6);
+        for (s, (a, b)) in solution.values().iter().zip(&expect).enumerate() {
+            assert!((a - b).abs() < 1e-12, "state {s}: {a} vs {b}");
+        }
+    }
+
+    #[test]
+    fn values_grow_with_the_horizon() {
+        let house = House::from_toml("width = 4\nheight = 3\n[[furniture]]\nname='t'\ncells=[[3,2]]\n").unwrap();
+        let short = Solver::new(&house).solve(3);
+        let long = Solver::new(&house).solve(12);
+        for (a, b) in short.values().iter().zip(long.values()) {
+            assert!(b + 1e-12 >= *a);
+        }
+        assert!(long.success_uniform() > short.success_uniform());
+    }
+}

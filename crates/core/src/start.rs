@@ -1,0 +1,106 @@
+//! Where episodes start: uniformly over all valid starts, or at the layout's start.
+
+use rand::{Rng, RngExt};
+
+use crate::house::{House, Parts};
+
+/// The distribution episodes start from (SPEC §2, §5).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum StartDistribution {
+    /// Uniform over all valid starts.
+    #[default]
+    Uniform,
+    /// Always the layout's start (Table 1 for the default house).
+    Layout,
+}
+
+impl StartDistribution {
+    /// The name used on the command line and in files: `uniform` or `layout`.
+    pub const fn name(self) -> &'static str {
+        match self {
+            StartDistribution::Uniform => "uniform",
+            StartDistribution::Layout => "layout",
+        }
+    }
+
+    /// The distribution with this name.
+    pub fn from_name(name: &str) -> Option<StartDistribution> {
+        match name {
+            "uniform" => Some(StartDistribution::Uniform),
+            "layout" => Some(StartDistribution::Layout),
+            _ => None,
+        }
+    }
+
+    /// One start. `Layout` on a house without a start falls back to `Uniform`; check
+    /// [`House::start`] first where that matters.
+    #[inline]
+    pub fn sample<R: Rng + ?Sized>(self, house: &House, rng: &mut R) -> Parts {
+        if let (StartDistribution::Layout, Some(p)) = (self, house.start_parts()) {
+            return p;
+        }
+        house.sample_uniform_start(rng)
+    }
+}
+
+impl House {
+    /// A start drawn uniformly from all valid starts, by rejection: each object
+    /// uniformly over its cells, redrawn until valid. Exact, and about 1.2 draws of
+    /// four numbers each in the default house.
+    #[inline]
+    pub fn sample_uniform_start<R: Rng + ?Sized>(&self, rng: &mut R) -> Parts {
+        let free = self.free_cells().len() as u32;
+        let balls = self.held();
+        loop {
+            let p = Parts {
+                robot: rng.random_range(0..free),
+                obstacle: rng.random_range(0..free),
+                human: rng.random_range(0..free),
+                ball: rng.random_range(0..balls),
+            };
+            if self.is_valid_start(p) {
+                return p;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+    use rand_pcg::Pcg64Mcg;
+
+    #[test]
+    fn uniform_starts_are_valid_and_cover_every_cell() {
+        let h = House::default();
+        let mut rng = Pcg64Mcg::seed_from_u64(1);
+        let mut robot = vec![0u32; h.free_cells().len()];
+        let mut ball = vec![0u32; h.ball_cells().len()];
+        let n = 200_000;
+        for _ in 0..n {
+            let p = StartDistribution::Uniform.sample(&h, &mut rng);
+            assert!(h.is_valid_start(p));
+            robot[p.robot as usize] += 1;
+            ball[p.ball as usize] += 1;
+        }
+        // Each robot cell has probability 1/33; each free ball cell 30/(33*40) and each
+        // furniture ball cell 1/40 (derivable from the count of valid starts).
+        for &c in &robot {
+            let expect = f64::from(n) / 33.0;
+            assert!((f64::from(c) - expect).abs() < 5.0 * expect.sqrt(), "{c} vs {expect}");
+        }
+        for (i, &c) in ball.iter().enumerate() {
+            let p = if h.is_free(h.ball_cells()[i]) { 30.0 / (33.0 * 40.0) } else { 1.0 / 40.0 };
+            let expect = f64::from(n) * p;
+            assert!((f64::from(c) - expect).abs() < 5.0 * expect.sqrt(), "ball {i}: {c} vs {expect}");
+        }
+    }
+
+    #[test]
+    fn layout_start_is_table_1() {
+        let h = House::default();
+        let mut rng = Pcg64Mcg::seed_from_u64(1);
+        assert_eq!(StartDistribution::Layout.sample(&h, &mut rng), h.start_parts().unwrap());
+    }
+}

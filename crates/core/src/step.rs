@@ -1,0 +1,231 @@
+//! One step of the house task, sampled, exactly in the order of SPEC §3.
+//!
+//! The robot's half of a step (move, collision, grasp, meeting the human) is
+//! deterministic and shared with the exact model; only the obstacle's move is drawn.
+
+use rand::{Rng, RngExt};
+
+use crate::geometry::Action;
+use crate::house::{House, Parts};
+
+/// How an episode ends, other than by timeout.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Outcome {
+    /// The robot reached the human holding the ball.
+    Success,
+    /// The robot and the obstacle shared a cell.
+    Collision,
+    /// The robot reached the human without the ball.
+    EmptyHanded,
+}
+
+impl Outcome {
+    /// The lowercase name used in files and JSON: `success`, `collision`, `empty_handed`.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Outcome::Success => "success",
+            Outcome::Collision => "collision",
+            Outcome::EmptyHanded => "empty_handed",
+        }
+    }
+}
+
+/// The result of one sampled step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Step {
+    /// Not terminal: the next situation.
+    Continue(Parts),
+    /// Terminal.
+    End(Outcome),
+}
+
+impl House {
+    /// SPEC §3 steps 1-4: the robot moves (bumping on the edge and on furniture),
+    /// collides with the obstacle, grasps a ball within distance 1, meets the human.
+    /// `Ok` is the situation before the obstacle moves.
+    #[inline]
+    pub(crate) fn robot_phase(&self, p: Parts, action: Action) -> Result<Parts, Outcome> {
+        let free = self.free_cells().len();
+        let robot = u32::from(self.robot_moves[p.robot as usize][action as usize]);
+        if robot == p.obstacle {
+            return Err(Outcome::Collision);
+        }
+        let held = self.held();
+        let mut ball = p.ball;
+        if ball != held && self.near_ball[ball as usize * free + robot as usize] {
+            ball = held;
+        }
+        if robot == p.human {
+            return Err(if ball == held { Outcome::Success } else { Outcome::EmptyHanded });
+        }
+        Ok(Parts { robot, ball, ..p })
+    }
+
+    /// One step of SPEC §3 from `p` with `action`, the obstacle's move drawn from `rng`.
+    /// `max_steps` truncation is the caller's: this is one step.
+    #[inline]
+    pub fn step<R: Rng + ?Sized>(&self, p: Parts, action: Action, rng: &mut R) -> Step {
+        let p = match self.robot_phase(p, action) {
+            Ok(p) => p,
+            Err(outcome) => return Step::End(outcome),
+        };
+        let free = self.free_cells().len();
+        let moves = &self.obstacle_moves[p.human as usize * free + p.obstacle as usize];
+        let obstacle = match moves.len {
+            0 => p.obstacle,
+            1 => u32::from(moves.to[0]),
+            n => u32::from(moves.to[rng.random_range(0..u32::from(n)) as usize]),
+        };
+        if obstacle == p.robot {
+            return Step::End(Outcome::Collision);
+        }
+        Step::Continue(Parts { obstacle, ..p })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    //! One test per rule of SPEC §3, on hand-made situations in the default house.
+    use super::*;
+    use crate::geometry::Cell;
+    use crate::house::Situation;
+    use rand::SeedableRng;
+    use rand_pcg::Pcg64Mcg;
+
+    fn sit(r: (u32, u32), o: (u32, u32), h: (u32, u32), b: Option<(u32, u32)>) -> Situation {
+        Situation { robot: r.into(), obstacle: o.into(), human: h.into(), ball: b.map(Cell::from) }
+    }
+
+    /// Every outcome of a step over many draws, as situations.
+    fn outcomes(house: &House, s: Situation, a: Action) -> Vec<Result<Situation, Outcome>> {
+        let mut rng = Pcg64Mcg::seed_from_u64(7);
+        let p = house.parts(&s).unwrap();
+        let mut seen = Vec::new();
+        for _ in 0..400 {
+            let o = match house.step(p, a, &mut rng) {
+                Step::Continue(n) => Ok(house.situation(n)),
+                Step::End(o) => Err(o),
+            };
+            if !seen.contains(&o) {
+                seen.push(o);
+            }
+        }
+        seen
+    }
+
+    fn robots(v: &[Result<Situation, Outcome>]) -> Vec<Cell> {
+        v.iter().filter_map(|o| o.as_ref().ok().map(|s| s.robot)).collect()
+    }
+
+    #[test]
+    fn bump_on_the_grid_edge() {
+        let h = House::default();
+        let o = outcomes(&h, sit((0, 0), (5, 1), (4, 4), Some((8, 4))), Action::Up);
+        assert!(robots(&o).iter().all(|&r| r == Cell::new(0, 0)));
+        let o = outcomes(&h, sit((0, 0), (5, 1), (4, 4), Some((8, 4))), Action::Left);
+        assert!(robots(&o).iter().all(|&r| r == Cell::new(0, 0)));
+        assert_eq!(o.len(), 4, "the obstacle still moves: {o:?}");
+    }
+
+    #[test]
+    fn bump_on_furniture() {
+        let h = House::default();
+        // (1,2) with the sofa at (2,2) to the right and the bed at (1,3) below.
+        for a in [Action::Right, Action::Down] {
+            let o = outcomes(&h, sit((1, 2), (5, 1), (4, 4), Some((8, 4))), a);
+            assert!(robots(&o).iter().all(|&r| r == Cell::new(1, 2)), "{a}: {o:?}");
+        }
+    }
+
+    #[test]
+    fn entering_the_obstacle_cell_collides() {
+        let h = House::default();
+        let o = outcomes(&h, sit((4, 1), (5, 1), (4, 4), Some((8, 4))), Action::Right);
+        assert_eq!(o, vec![Err(Outcome::Collision)]);
+    }
+
+    #[test]
+    fn obstacle_entering_the_robot_cell_collides() {
+        let h = House::default();
+        // Robot moves (3,1) -> (4,1), next to the obstacle at (5,1): one of its 4
+        // moves lands on the robot.
+        let o = outcomes(&h, sit((3, 1), (5, 1), (4, 4), Some((8, 4))), Action::Right);
+        assert!(o.contains(&Err(Outcome::Collision)));
+        assert_eq!(o.len(), 4, "{o:?}");
+        // A bump keeps the robot where the obstacle can still reach it.
+        let o = outcomes(&h, sit((0, 0), (1, 0), (4, 4), Some((8, 4))), Action::Up);
+        assert!(o.contains(&Err(Outcome::Collision)));
+    }
+
+    #[test]
+    fn grasp_at_distance_0_and_1_and_on_furniture() {
+        let h = House::default();
+        // Distance 0: the robot steps onto the ball.
+        let o = outcomes(&h, sit((3, 0), (5, 3), (4, 4), Some((4, 0))), Action::Right);
+        assert!(o.iter().all(|s| s.as_ref().unwrap().ball.is_none()), "{o:?}");
+        // Distance 1 after the move: (3,0) -> (3,1), ball at (3,2).
+        let o = outcomes(&h, sit((3, 0), (5, 3), (4, 4), Some((3, 2))), Action::Down);
+        assert!(o.iter().all(|s| s.as_ref().unwrap().ball.is_none()), "{o:?}");
+        // Distance 2 after the move: no grasp.
+        let o = outcomes(&h, sit((3, 0), (5, 3), (4, 4), Some((3, 3))), Action::Down);
+        assert!(o.iter().all(|s| s.as_ref().unwrap().ball == Some(Cell::new(3, 3))), "{o:?}");
+        // On the table (8,4), from (7,4).
+        let o = outcomes(&h, sit((7, 3), (5, 0), (4, 4), Some((8, 4))), Action::Down);
+        assert!(o.iter().all(|s| s.as_ref().unwrap().ball.is_none()), "{o:?}");
+        // Bumping while next to the ball grasps it too (the check is after the move).
+        let o = outcomes(&h, sit((7, 4), (5, 0), (4, 4), Some((8, 4))), Action::Right);
+        assert!(o.iter().all(|s| s.as_ref().unwrap().ball.is_none()), "{o:?}");
+    }
+
+    #[test]
+    fn grasp_and_delivery_in_the_same_step() {
+        let h = House::default();
+        // Ball at (5,3), human at (4,3): moving onto the human grasps first.
+        let o = outcomes(&h, sit((4, 2), (0, 0), (4, 3), Some((5, 3))), Action::Down);
+        assert_eq!(o, vec![Err(Outcome::Success)]);
+    }
+
+    #[test]
+    fn meeting_without_the_ball_is_empty_handed() {
+        let h = House::default();
+        let o = outcomes(&h, sit((4, 2), (0, 0), (4, 3), Some((8, 4))), Action::Down);
+        assert_eq!(o, vec![Err(Outcome::EmptyHanded)]);
+        let o = outcomes(&h, sit((4, 2), (0, 0), (4, 3), None), Action::Down);
+        assert_eq!(o, vec![Err(Outcome::Success)]);
+    }
+
+    #[test]
+    fn collision_comes_before_grasp_and_delivery() {
+        let h = House::default();
+        // The robot enters the obstacle's cell next to the ball: collision, no grasp.
+        let o = outcomes(&h, sit((6, 3), (7, 3), (4, 4), Some((8, 3))), Action::Right);
+        assert_eq!(o, vec![Err(Outcome::Collision)]);
+    }
+
+    #[test]
+    fn the_obstacle_never_enters_the_human_cell() {
+        let h = House::default();
+        // Obstacle at (4,3) above the human at (4,4): moves to (4,2), (3,3), (5,3) only.
+        let o = outcomes(&h, sit((0, 0), (4, 3), (4, 4), Some((8, 4))), Action::Down);
+        let obstacles: Vec<Cell> = o.iter().map(|s| s.as_ref().unwrap().obstacle).collect();
+        assert_eq!(obstacles.len(), 3, "{o:?}");
+        assert!(!obstacles.contains(&Cell::new(4, 4)));
+    }
+
+    #[test]
+    fn the_obstacle_moves_onto_the_ball() {
+        let h = House::default();
+        let o = outcomes(&h, sit((0, 0), (4, 1), (4, 4), Some((4, 2))), Action::Up);
+        assert!(o.iter().any(|s| s.as_ref().unwrap().obstacle == Cell::new(4, 2)), "{o:?}");
+    }
+
+    #[test]
+    fn a_boxed_in_obstacle_stays() {
+        // A corridor: the obstacle at (0,0) with the human at (1,0) has no move.
+        let h = House::from_toml("width = 5\nheight = 1\n").unwrap();
+        let o = outcomes(&h, sit((3, 0), (0, 0), (1, 0), Some((4, 0))), Action::Left);
+        assert_eq!(o.len(), 1);
+        let s = o[0].unwrap();
+        assert_eq!((s.robot, s.obstacle), (Cell::new(2, 0), Cell::new(0, 0)));
+    }
+}

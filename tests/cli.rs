@@ -1,0 +1,110 @@
+//! The `househelper` binary end to end: `layout` and `solve`.
+
+use std::process::{Command, Output};
+
+pub fn househelper(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_househelper")).args(args).output().expect("the binary runs")
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// A failure: non-zero exit, the message on stderr, no panic.
+pub fn assert_fails(o: &Output, message: &str) {
+    assert!(!o.status.success(), "expected failure, got {}", stdout(o));
+    let err = stderr(o);
+    assert!(err.contains(message), "stderr lacks {message:?}: {err}");
+    assert!(!err.contains("panicked"), "{err}");
+}
+
+#[test]
+fn solve_reproduces_the_spec_reference_figures() {
+    let o = househelper(&["solve", "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(v["max_steps"], 100);
+    let uniform = v["success_uniform"].as_f64().unwrap();
+    let start = v["success_start"].as_f64().unwrap();
+    assert_eq!(format!("{uniform:.4}"), "0.9958");
+    assert_eq!(format!("{start:.4}"), "1.0000");
+    assert_eq!(v["valid_starts"], 1_309_440);
+}
+
+#[test]
+fn solve_text_and_a_layout_without_start() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("corridor.toml");
+    std::fs::write(&path, "width = 6\nheight = 2\n[[furniture]]\nname = \"wall\"\ncells = [[2, 0]]\n").unwrap();
+    let o = househelper(&["solve", "--layout", path.to_str().unwrap(), "--max-steps", "30", "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert!(v["success_start"].is_null());
+    assert!(v["success_uniform"].as_f64().unwrap() > 0.5);
+    let o = househelper(&["solve", "--max-steps", "5"]);
+    assert!(stdout(&o).contains("best success from uniform starts"), "{}", stdout(&o));
+}
+
+#[test]
+fn solve_rejects_bad_arguments() {
+    for bad in ["--max-steps=0", "--max-steps=-3", "--max-steps=1e9", "--max-steps=x", "--max-steps=100001"] {
+        let o = househelper(&["solve", bad]);
+        assert_eq!(o.status.code(), Some(2), "{bad:?}");
+        assert!(stderr(&o).contains("--max-steps"), "{}", stderr(&o));
+    }
+}
+
+#[test]
+fn layout_default_prints_the_shipped_file() {
+    let o = househelper(&["layout", "--default"]);
+    assert!(o.status.success());
+    assert_eq!(stdout(&o), include_str!("../crates/core/layouts/default.toml"));
+    let o = househelper(&["layout", "--default", "--plan"]);
+    assert!(stdout(&o).starts_with("R . . . . . . . S\n"), "{}", stdout(&o));
+    assert!(stdout(&o).contains("1309440 valid starts"));
+}
+
+#[test]
+fn layout_file_round_trips() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("house.toml");
+    std::fs::write(&path, include_str!("../crates/core/layouts/default.toml")).unwrap();
+    let o = househelper(&["layout", path.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let again = dir.path().join("again.toml");
+    std::fs::write(&again, stdout(&o)).unwrap();
+    let o2 = househelper(&["layout", again.to_str().unwrap()]);
+    assert_eq!(stdout(&o), stdout(&o2));
+}
+
+#[test]
+fn bad_layouts_are_named_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let cases: &[(&[u8], &str)] = &[
+        (b"width = 9\nheight = 5\ncolour = \"red\"\n", "colour"),
+        (b"width = 9\nheight = ", "layout is not a valid house"),
+        (b"width = 0\nheight = 5\n", "`0x5` is empty"),
+        (b"width = 1000000000\nheight = 5\n", "too large"),
+        (
+            b"width = 9\nheight = 5\n[[furniture]]\nname = \"bed\"\ncells = [[9, 0]]\n",
+            "furniture `bed` cell `(9,0)` is outside",
+        ),
+        (
+            b"width = 9\nheight = 5\n[start]\nrobot=[0,0]\nobstacle=[0,0]\nhuman=[1,1]\nball=[2,2]\n",
+            "robot and obstacle are both at cell `(0,0)`",
+        ),
+        (b"width = 9\nheight = 5\n\xff\xfe\n", "not UTF-8"),
+    ];
+    for (i, (text, message)) in cases.iter().enumerate() {
+        let path = dir.path().join(format!("bad{i}.toml"));
+        std::fs::write(&path, text).unwrap();
+        let o = househelper(&["solve", "--layout", path.to_str().unwrap()]);
+        assert_fails(&o, message);
+        assert!(stderr(&o).contains(path.to_str().unwrap()), "the file is named: {}", stderr(&o));
+    }
+    assert_fails(&househelper(&["layout", dir.path().to_str().unwrap()]), "cannot read layout file");
+}

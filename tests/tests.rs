@@ -1,0 +1,5 @@
+//! End-to-end tests: the real `househelper` binary, the shared test vectors, and
+//! the SPEC's reference figures.
+
+mod cli;
+mod vectors;
