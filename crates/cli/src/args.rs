@@ -19,6 +19,8 @@ pub struct Cli {
 pub enum Command {
     /// Print a house layout as TOML (or as a plan), after checking it.
     Layout(LayoutArgs),
+    /// Learn the house task with tabular Q-learning and write a SQLite policy file.
+    Train(Box<TrainArgs>),
     /// Compute the best success probability any policy can reach (exact dynamic
     /// programming over the transition model).
     Solve(SolveArgs),
@@ -48,6 +50,111 @@ pub struct SolveArgs {
     #[arg(long, default_value_t = 100, value_parser = clap::value_parser!(u32).range(1..=100_000))]
     pub max_steps: u32,
     /// Print one JSON object instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// How the learner explores, as named on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ExplorationName {
+    /// The paper's method: greedy, ties broken uniformly at random.
+    Paper,
+    /// Epsilon-greedy with a decaying epsilon (see --epsilon-*).
+    Epsilon,
+}
+
+/// Where episodes start.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum StartName {
+    /// Uniformly over all valid starts.
+    Uniform,
+    /// The layout's start (Table 1 for the default house).
+    Layout,
+}
+
+/// The shape of epsilon's fall.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum DecayName {
+    /// A straight line from start to end.
+    Linear,
+    /// Geometric, from start to end (both above 0).
+    Exponential,
+}
+
+/// `househelper train`.
+#[derive(Debug, Args)]
+#[allow(clippy::struct_excessive_bools)]
+pub struct TrainArgs {
+    /// Episodes per run: 5e6, 5000000 and 5_000_000 all work.
+    #[arg(long, default_value = "5e6", value_parser = crate::count::parse_count)]
+    pub episodes: u64,
+    /// Independent runs, trained in parallel; the best one becomes the default policy.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=1024))]
+    pub seeds: u32,
+    /// Master seed; run i is seeded from (seed, i).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Worker threads (default: one per core). Results do not depend on it.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1024))]
+    pub threads: Option<u32>,
+    /// The house layout (TOML); the default house when absent.
+    #[arg(long, value_name = "FILE")]
+    pub layout: Option<PathBuf>,
+    /// Where episodes start.
+    #[arg(long, value_enum, default_value = "uniform")]
+    pub start: StartName,
+    /// How the learner explores.
+    #[arg(long, value_enum, default_value = "epsilon")]
+    pub exploration: ExplorationName,
+    /// Epsilon at the first episode (with --exploration epsilon).
+    #[arg(long, default_value_t = 1.0)]
+    pub epsilon_start: f64,
+    /// Epsilon once the decay is over.
+    #[arg(long, default_value_t = 0.0)]
+    pub epsilon_end: f64,
+    /// The shape of epsilon's fall.
+    #[arg(long, value_enum, default_value = "linear")]
+    pub epsilon_decay: DecayName,
+    /// Episodes over which epsilon falls [default: 80% of --episodes].
+    #[arg(long, value_parser = crate::count::parse_count)]
+    pub epsilon_episodes: Option<u64>,
+    /// Learning rate alpha, in (0, 1].
+    #[arg(long, default_value_t = 0.3)]
+    pub alpha: f32,
+    /// Discount gamma, in [0, 1].
+    #[arg(long, default_value_t = 0.99)]
+    pub gamma: f32,
+    /// Reward for reaching the human with the ball.
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+    pub reward_success: f32,
+    /// Reward for a collision with the obstacle.
+    #[arg(long, default_value_t = -1.0, allow_negative_numbers = true)]
+    pub reward_collision: f32,
+    /// Reward for reaching the human without the ball.
+    #[arg(long, default_value_t = -1.0, allow_negative_numbers = true)]
+    pub reward_empty_handed: f32,
+    /// Reward for any other step.
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub reward_step: f32,
+    /// Steps before an episode is truncated.
+    #[arg(long, default_value_t = 100, value_parser = clap::value_parser!(u32).range(1..=100_000))]
+    pub max_steps: u32,
+    /// Episodes per block of statistics (the learning curves).
+    #[arg(long, default_value_t = 10_000, value_parser = clap::value_parser!(u32).range(1..=100_000_000))]
+    pub block: u32,
+    /// Greedy evaluation episodes per run at the end (fixed evaluation seed).
+    #[arg(long, default_value = "100000", value_parser = crate::count::parse_count)]
+    pub eval_episodes: u64,
+    /// The policy file to write.
+    #[arg(long, default_value = "policy.sqlite", value_name = "FILE")]
+    pub out: PathBuf,
+    /// Replace --out if it exists (only if it is a househelper policy file).
+    #[arg(long)]
+    pub force: bool,
+    /// No progress output.
+    #[arg(long)]
+    pub quiet: bool,
+    /// Print the summary as one JSON object.
     #[arg(long)]
     pub json: bool,
 }

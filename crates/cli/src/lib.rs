@@ -2,8 +2,10 @@
 //! and store crates. The binary at the workspace root only calls [`main`].
 
 mod args;
+mod count;
 mod layout_cmd;
 mod solve_cmd;
+mod train_cmd;
 
 use std::path::Path;
 use std::process::ExitCode;
@@ -37,6 +39,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         args::Command::Layout(a) => layout_cmd::run(&a),
         args::Command::Solve(a) => solve_cmd::run(&a),
+        args::Command::Train(a) => train_cmd::run(&a),
     }
 }
 

@@ -126,6 +126,9 @@ pub enum Error {
         /// The limit.
         max: u64,
     },
+    /// A training setting out of range.
+    #[error("invalid training setting: {0}")]
+    Config(String),
     /// A state index past the end of the state space.
     #[error("state `{state}` is outside the state space of {states} states")]
     StateOutOfRange {

@@ -13,23 +13,31 @@
 //! ```
 #![deny(missing_docs)]
 
+mod episode;
 mod error;
+mod eval;
 mod geometry;
 mod house;
 mod layout;
 mod model;
+mod qtable;
 mod solver;
 mod start;
 mod step;
+mod train;
 
+pub use episode::{Agent, End, Episode, Next, Policy};
 pub use error::Error;
+pub use eval::{EVAL_SEED, Evaluation, evaluate};
 pub use geometry::{Action, Cell};
 pub use house::{House, Parts, Situation, State};
 pub use layout::{DEFAULT_LAYOUT_TOML, FurnitureSpec, Layout, StartSpec, Xy};
 pub use model::Transitions;
+pub use qtable::{QTable, best_lowest, best_random_tie, max4};
 pub use solver::{Solution, Solver};
 pub use start::StartDistribution;
 pub use step::{Outcome, Step};
+pub use train::{Block, Decay, Exploration, Progress, Rewards, Run, RunRng, TrainConfig, run_seed, train};
 
 /// A `Result` whose error is this crate's [`Error`].
 pub type Result<T, E = Error> = std::result::Result<T, E>;

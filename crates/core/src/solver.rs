@@ -18,6 +18,8 @@ pub struct Solution {
     max_steps: u32,
     values: Vec<f64>,
     actions: Vec<u8>,
+    /// `policy[k - 1][state]`: the optimal action with `k` steps to go (kept on request).
+    policy: Vec<Vec<u8>>,
     success_uniform: f64,
     success_start: Option<f64>,
 }
@@ -36,6 +38,17 @@ impl<'h> Solver<'h> {
     /// the robot and the human) are computed: no step leads from a live state to
     /// another kind, and the others hold 0.
     pub fn solve(&self, max_steps: u32) -> Solution {
+        self.solve_inner(max_steps, false)
+    }
+
+    /// As [`Solver::solve`], and also keeps the optimal action for every number of
+    /// steps to go (one byte per state and step: 158 MB for the default house at 100
+    /// steps), so that [`Solution::action_with`] plays the exact optimal policy.
+    pub fn solve_with_policy(&self, max_steps: u32) -> Solution {
+        self.solve_inner(max_steps, true)
+    }
+
+    fn solve_inner(&self, max_steps: u32, keep: bool) -> Solution {
         let house = self.house;
         let free = house.free_cells().len();
         let slice = free * free;
@@ -43,8 +56,9 @@ impl<'h> Solver<'h> {
         let mut values = vec![0.0f64; house.state_count()];
         let mut next = vec![0.0f64; house.state_count()];
         let mut actions = vec![0u8; house.state_count()];
+        let mut policy = Vec::new();
         for step in 0..max_steps {
-            let last = step + 1 == max_steps;
+            let last = keep || step + 1 == max_steps;
             let old = &values;
             next.par_chunks_mut(slice).zip(actions.par_chunks_mut(slice)).enumerate().for_each(
                 |(chunk, (out, acts))| {
@@ -54,6 +68,9 @@ impl<'h> Solver<'h> {
                 },
             );
             std::mem::swap(&mut values, &mut next);
+            if keep {
+                policy.push(actions.clone());
+            }
         }
         let mut sum = 0.0;
         let mut count = 0u64;
@@ -64,7 +81,7 @@ impl<'h> Solver<'h> {
             }
         }
         let success_start = house.start_parts().map(|p| values[house.index(p) as usize]);
-        Solution { max_steps, values, actions, success_uniform: sum / count as f64, success_start }
+        Solution { max_steps, values, actions, policy, success_uniform: sum / count as f64, success_start }
     }
 }
 
@@ -155,6 +172,17 @@ impl Solution {
     /// the lowest action id.
     pub fn action(&self, state: State) -> Action {
         Action::from_id(self.actions[state as usize]).unwrap_or(Action::Up)
+    }
+
+    /// The optimal action from `state` with `steps_left` steps to go (1..=max_steps),
+    /// if the solution kept its policy ([`Solver::solve_with_policy`]).
+    ///
+    /// Why this exists: with many steps to go, several actions reach the same value up
+    /// to rounding, so the first-step action played at every step can loop until the
+    /// time runs out; the optimal policy of a finite horizon depends on the time left.
+    pub fn action_with(&self, state: State, steps_left: u32) -> Option<Action> {
+        let k = steps_left.checked_sub(1)? as usize;
+        self.policy.get(k).and_then(|p| Action::from_id(p[state as usize]))
     }
 
     /// The best success probability from the uniform start distribution (the mean over

@@ -5,7 +5,8 @@ use rand::{Rng, RngExt};
 use crate::house::{House, Parts};
 
 /// The distribution episodes start from (SPEC §2, §5).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum StartDistribution {
     /// Uniform over all valid starts.
     #[default]

@@ -1,1 +1,21 @@
-//! placeholder
+//! The househelper policy file: a SQLite database that plain SQL, the command line
+//! and the Python bindings all read. [`save`] writes one atomically; [`PolicyFile`]
+//! opens one and reads its runs and Q tables back. The schema is [`SCHEMA_SQL`],
+//! documented in `docs/policy-file.md`.
+#![deny(missing_docs)]
+
+mod error;
+mod read;
+mod schema;
+mod write;
+
+pub use error::Error;
+pub use read::{PolicyFile, RunInfo};
+pub use schema::{FORMAT, SCHEMA_SQL, SCHEMA_VERSION};
+pub use write::{RunRecord, save};
+
+/// A `Result` whose error is this crate's [`Error`].
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,152 @@
+//! The Q table: a flat array of four `f32` action values per dense state, and the
+//! greedy choices read from it.
+
+use rand::{Rng, RngExt};
+
+use crate::geometry::Action;
+use crate::house::State;
+
+/// Action values, one row of four (`up, down, left, right`) per dense state, all 0 at
+/// the start (SPEC §5), and which states were ever the origin of a training step.
+///
+/// The visited marks are a bitset (200 KB for the default house) rather than counts:
+/// it stays in the L2 cache, where a `u32` per state (6 MB) cost a second cache miss
+/// per step.
+#[derive(Debug, Clone, PartialEq)]
+pub struct QTable {
+    rows: Vec<[f32; 4]>,
+    visited: Vec<u64>,
+}
+
+impl QTable {
+    /// A table of `states` rows of zeros, none visited.
+    pub fn new(states: usize) -> Self {
+        Self { rows: vec![[0.0; 4]; states], visited: vec![0; states.div_ceil(64)] }
+    }
+
+    /// A table from its rows and the states marked visited (as read from a policy file).
+    pub fn from_rows(rows: Vec<[f32; 4]>, visited: impl IntoIterator<Item = State>) -> Self {
+        let mut q = Self { visited: vec![0; rows.len().div_ceil(64)], rows };
+        for s in visited {
+            q.visit(s);
+        }
+        q
+    }
+
+    /// Number of states.
+    pub fn len(&self) -> usize {
+        self.rows.len()
+    }
+
+    /// Whether the table has no states.
+    pub fn is_empty(&self) -> bool {
+        self.rows.is_empty()
+    }
+
+    /// The four values of `state`.
+    #[inline]
+    pub fn row(&self, state: State) -> &[f32; 4] {
+        &self.rows[state as usize]
+    }
+
+    /// The four values of `state`, writable.
+    #[inline]
+    pub fn row_mut(&mut self, state: State) -> &mut [f32; 4] {
+        &mut self.rows[state as usize]
+    }
+
+    /// All rows.
+    pub fn rows(&self) -> &[[f32; 4]] {
+        &self.rows
+    }
+
+    /// Whether `state` was ever the origin of a training step.
+    #[inline]
+    pub fn is_visited(&self, state: State) -> bool {
+        self.visited[state as usize / 64] >> (state % 64) & 1 == 1
+    }
+
+    /// Marks `state` visited.
+    #[inline]
+    pub fn visit(&mut self, state: State) {
+        self.visited[state as usize / 64] |= 1 << (state % 64);
+    }
+
+    /// Number of states visited at least once.
+    pub fn visited(&self) -> usize {
+        self.visited.iter().map(|w| w.count_ones() as usize).sum()
+    }
+
+    /// The visited states, in increasing order.
+    pub fn visited_states(&self) -> impl Iterator<Item = State> + '_ {
+        (0..self.rows.len() as State).filter(|&s| self.is_visited(s))
+    }
+
+    /// The greedy action of `state` with ties to the lowest id: the deterministic
+    /// policy that evaluation, the policy file's view and the Python lookup all use.
+    #[inline]
+    pub fn best_action(&self, state: State) -> Action {
+        best_lowest(self.row(state))
+    }
+
+    /// The greedy action of `state` with ties broken uniformly at random (the paper's
+    /// action choice, SPEC §5). Draws from `rng` only on a tie.
+    #[inline]
+    pub fn best_action_random_tie<R: Rng + ?Sized>(&self, state: State, rng: &mut R) -> Action {
+        best_random_tie(self.row(state), rng)
+    }
+}
+
+/// The highest of four values.
+#[inline]
+pub fn max4(q: &[f32; 4]) -> f32 {
+    q[0].max(q[1]).max(q[2].max(q[3]))
+}
+
+/// The first action with the highest value.
+#[inline]
+pub fn best_lowest(q: &[f32; 4]) -> Action {
+    let m = max4(q);
+    let i = q.iter().position(|&v| v == m).unwrap_or(0);
+    Action::ALL[i]
+}
+
+/// An action with the highest value, ties broken uniformly at random.
+#[inline]
+pub fn best_random_tie<R: Rng + ?Sized>(q: &[f32; 4], rng: &mut R) -> Action {
+    let m = max4(q);
+    let ties = u32::from(q[0] == m) | u32::from(q[1] == m) << 1 | u32::from(q[2] == m) << 2 | u32::from(q[3] == m) << 3;
+    let n = ties.count_ones();
+    if n <= 1 {
+        return Action::ALL[ties.trailing_zeros() as usize & 3];
+    }
+    // The k-th set bit, k uniform in 0..n.
+    let mut bits = ties;
+    for _ in 0..rng.random_range(0..n) {
+        bits &= bits - 1;
+    }
+    Action::ALL[bits.trailing_zeros() as usize]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+    use rand_pcg::Pcg64Mcg;
+
+    #[test]
+    fn greedy_ties() {
+        assert_eq!(best_lowest(&[0.0, 0.5, 0.5, -1.0]), Action::Down);
+        assert_eq!(best_lowest(&[0.0; 4]), Action::Up);
+        let mut rng = Pcg64Mcg::seed_from_u64(9);
+        let mut counts = [0u32; 4];
+        for _ in 0..40_000 {
+            counts[best_random_tie(&[0.2, -1.0, 0.2, 0.2], &mut rng) as usize] += 1;
+        }
+        assert_eq!(counts[1], 0);
+        for c in [counts[0], counts[2], counts[3]] {
+            assert!((f64::from(c) - 40_000.0 / 3.0).abs() < 400.0, "{counts:?}");
+        }
+        assert_eq!(best_random_tie(&[0.0, 0.1, 0.0, 0.0], &mut rng), Action::Down);
+    }
+}

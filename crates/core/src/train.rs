@@ -1,0 +1,562 @@
+//! Tabular Q-learning (SPEC §5): the configuration, one run's learning loop with its
+//! per-block statistics (SPEC §6), and many seeded runs in parallel.
+
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+use rand::{Rng, RngExt, SeedableRng};
+use rand_pcg::Pcg64Mcg;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::episode::{Agent, End, Next};
+use crate::geometry::Action;
+use crate::house::{House, Parts, State};
+use crate::qtable::{QTable, best_random_tie, max4};
+use crate::start::StartDistribution;
+use crate::step::Outcome;
+use crate::{Error, Result};
+
+/// The generator every run owns; seeded from (master seed, run index).
+pub type RunRng = Pcg64Mcg;
+
+/// The reward of each kind of step (SPEC §4 defaults: `+1, -1, -1, 0`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Rewards {
+    /// Reaching the human with the ball.
+    pub success: f32,
+    /// Sharing a cell with the obstacle.
+    pub collision: f32,
+    /// Reaching the human without the ball.
+    pub empty_handed: f32,
+    /// Any other step.
+    pub step: f32,
+}
+
+impl Default for Rewards {
+    fn default() -> Self {
+        Self { success: 1.0, collision: -1.0, empty_handed: -1.0, step: 0.0 }
+    }
+}
+
+impl Rewards {
+    /// The reward of a terminal outcome.
+    #[inline]
+    pub fn of(&self, outcome: Outcome) -> f32 {
+        match outcome {
+            Outcome::Success => self.success,
+            Outcome::Collision => self.collision,
+            Outcome::EmptyHanded => self.empty_handed,
+        }
+    }
+}
+
+/// How epsilon falls from `start` to `end` over the first `episodes` episodes of a run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Decay {
+    /// A straight line, then `end`.
+    Linear,
+    /// Geometric interpolation (`start * (end/start)^(e/episodes)`), then `end`.
+    Exponential,
+}
+
+/// How the learner explores (SPEC §5): named and recorded with every run.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
+pub enum Exploration {
+    /// The paper's method: always the action with the highest Q value, ties broken
+    /// uniformly at random.
+    Paper,
+    /// Epsilon-greedy: a uniformly random action with probability epsilon, else the
+    /// paper's greedy choice; epsilon follows a schedule over episodes.
+    Epsilon {
+        /// Epsilon at episode 0.
+        start: f64,
+        /// Epsilon from episode `episodes` on.
+        end: f64,
+        /// The shape of the fall.
+        decay: Decay,
+        /// Episodes over which epsilon falls (counted from the run's first episode,
+        /// so a resumed run continues the schedule).
+        episodes: u64,
+    },
+}
+
+impl Exploration {
+    /// The name used on the command line and in files: `paper` or `epsilon`.
+    pub const fn name(&self) -> &'static str {
+        match self {
+            Exploration::Paper => "paper",
+            Exploration::Epsilon { .. } => "epsilon",
+        }
+    }
+
+    /// Epsilon for the run's episode number `episode` (0 for `paper`).
+    pub fn epsilon(&self, episode: u64) -> f64 {
+        match *self {
+            Exploration::Paper => 0.0,
+            Exploration::Epsilon { start, end, decay, episodes } => {
+                if episode >= episodes {
+                    return end;
+                }
+                let t = episode as f64 / episodes as f64;
+                match decay {
+                    Decay::Linear => start + (end - start) * t,
+                    Decay::Exponential => start * (end / start).powf(t),
+                }
+            }
+        }
+    }
+}
+
+/// Everything a run's learning depends on, apart from the house and the seed.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrainConfig {
+    /// Learning rate `alpha`, in `(0, 1]`.
+    pub alpha: f32,
+    /// Discount `gamma`, in `[0, 1]`.
+    pub gamma: f32,
+    /// The action choice while learning.
+    pub exploration: Exploration,
+    /// Where episodes start.
+    pub start: StartDistribution,
+    /// Rewards.
+    pub rewards: Rewards,
+    /// Steps before an episode is truncated.
+    pub max_steps: u32,
+    /// Episodes per block of statistics (SPEC §6: 10,000).
+    pub block: u32,
+}
+
+impl Default for TrainConfig {
+    /// The project's defaults for 5e6 episodes of the default house, the ones measured
+    /// to learn best (see the README's "Choosing the defaults"): epsilon-greedy falling
+    /// linearly from 1 to 0 over the first 4e6 episodes, alpha 0.3, gamma 0.99.
+    fn default() -> Self {
+        Self {
+            alpha: 0.3,
+            gamma: 0.99,
+            exploration: Exploration::Epsilon { start: 1.0, end: 0.0, decay: Decay::Linear, episodes: 4_000_000 },
+            start: StartDistribution::Uniform,
+            rewards: Rewards::default(),
+            max_steps: 100,
+            block: 10_000,
+        }
+    }
+}
+
+impl TrainConfig {
+    /// Checks every value, naming the first one out of range.
+    pub fn check(&self, house: &House) -> Result<()> {
+        let bad = |what: String| Err(Error::Config(what));
+        if !(self.alpha > 0.0 && self.alpha <= 1.0) {
+            return bad(format!("alpha `{}` must be in (0, 1]", self.alpha));
+        }
+        if !(0.0..=1.0).contains(&self.gamma) {
+            return bad(format!("gamma `{}` must be in [0, 1]", self.gamma));
+        }
+        let r = &self.rewards;
+        for (name, v) in
+            [("success", r.success), ("collision", r.collision), ("empty-handed", r.empty_handed), ("step", r.step)]
+        {
+            if !v.is_finite() || v.abs() > 1e6 {
+                return bad(format!("{name} reward `{v}` must be a finite number of at most 1e6 in size"));
+            }
+        }
+        if self.max_steps == 0 {
+            return bad("max steps must be at least 1".to_owned());
+        }
+        if self.block == 0 {
+            return bad("block must be at least 1 episode".to_owned());
+        }
+        if let Exploration::Epsilon { start, end, decay, episodes } = self.exploration {
+            for (name, v) in [("start", start), ("end", end)] {
+                if !(0.0..=1.0).contains(&v) {
+                    return bad(format!("epsilon {name} `{v}` must be in [0, 1]"));
+                }
+            }
+            if episodes == 0 {
+                return bad("epsilon decay episodes must be at least 1".to_owned());
+            }
+            if decay == Decay::Exponential && (start <= 0.0 || end <= 0.0) {
+                return bad(format!(
+                    "exponential decay needs epsilon start and end above 0, not `{start}` and `{end}`"
+                ));
+            }
+        }
+        if self.start == StartDistribution::Layout && house.start().is_none() {
+            return bad("`--start layout` needs a layout with a [start] table".to_owned());
+        }
+        Ok(())
+    }
+}
+
+/// The statistics of one block of episodes (SPEC §6).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct Block {
+    /// Episodes in the block (the configured block size, or fewer for the last one).
+    pub episodes: u32,
+    /// Episodes ended in success.
+    pub success: u32,
+    /// Episodes ended in a collision.
+    pub collision: u32,
+    /// Episodes ended empty-handed.
+    pub empty_handed: u32,
+    /// Episodes truncated at `max_steps`.
+    pub timeout: u32,
+    /// Steps of all its episodes.
+    pub steps: u64,
+}
+
+impl Block {
+    /// Counts one episode.
+    #[inline]
+    pub fn record(&mut self, end: End, steps: u32) {
+        self.episodes += 1;
+        self.steps += u64::from(steps);
+        match end {
+            End::Outcome(Outcome::Success) => self.success += 1,
+            End::Outcome(Outcome::Collision) => self.collision += 1,
+            End::Outcome(Outcome::EmptyHanded) => self.empty_handed += 1,
+            End::Timeout => self.timeout += 1,
+        }
+    }
+
+    /// Mean episode length.
+    pub fn mean_length(&self) -> f64 {
+        if self.episodes == 0 { 0.0 } else { self.steps as f64 / f64::from(self.episodes) }
+    }
+
+    /// Fraction of episodes that succeeded.
+    pub fn success_rate(&self) -> f64 {
+        rate(self.success, self.episodes)
+    }
+
+    /// Fraction of episodes that collided.
+    pub fn collision_rate(&self) -> f64 {
+        rate(self.collision, self.episodes)
+    }
+}
+
+fn rate(n: u32, of: u32) -> f64 {
+    if of == 0 { 0.0 } else { f64::from(n) / f64::from(of) }
+}
+
+/// One learning run: its seed, Q table, curves and generator.
+#[derive(Debug, Clone)]
+pub struct Run {
+    /// Its index among the runs of one training (0-based).
+    pub index: u32,
+    /// The seed of its generator, derived from the master seed and the index.
+    pub seed: u64,
+    /// What it learned.
+    pub q: QTable,
+    /// One entry per block of episodes, in order.
+    pub blocks: Vec<Block>,
+    /// Episodes played.
+    pub episodes: u64,
+    /// Steps taken.
+    pub steps: u64,
+    /// Seconds spent learning.
+    pub seconds: f64,
+    /// Whether learning was stopped before the requested episodes.
+    pub interrupted: bool,
+    /// The generator as it is after the last episode (saved, so that a run can resume).
+    pub rng: RunRng,
+}
+
+/// What a progress callback is told after each chunk of episodes.
+#[derive(Debug, Clone, Copy)]
+pub struct Progress {
+    /// The run.
+    pub run: u32,
+    /// Episodes of this run played in this call, so far.
+    pub episodes: u64,
+    /// Steps of this run taken in this call, so far.
+    pub steps: u64,
+    /// The latest block so far (possibly partial).
+    pub block: Block,
+}
+
+/// The seed of run `index` under master seed `master` (SplitMix64 of both, so that
+/// nearby master seeds and indices give unrelated generators).
+pub fn run_seed(master: u64, index: u32) -> u64 {
+    splitmix64(splitmix64(master) ^ u64::from(index).wrapping_mul(0xD1B5_4A32_D192_ED03))
+}
+
+fn splitmix64(mut x: u64) -> u64 {
+    x = x.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    x = (x ^ (x >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    x = (x ^ (x >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    x ^ (x >> 31)
+}
+
+impl Run {
+    /// A fresh run: all Q values 0, its generator seeded from `(master, index)`.
+    pub fn new(house: &House, master: u64, index: u32) -> Run {
+        let seed = run_seed(master, index);
+        Run {
+            index,
+            seed,
+            q: QTable::new(house.state_count()),
+            blocks: Vec::new(),
+            episodes: 0,
+            steps: 0,
+            seconds: 0.0,
+            interrupted: false,
+            rng: RunRng::seed_from_u64(seed),
+        }
+    }
+
+    /// Plays `episodes` more episodes, learning. Stops early (and marks the run
+    /// interrupted) when `stop` becomes true, checked every 1,000 episodes.
+    /// `progress` is called at least once a block and at the end.
+    pub fn train(
+        &mut self,
+        house: &House,
+        config: &TrainConfig,
+        episodes: u64,
+        stop: &AtomicBool,
+        progress: &(dyn Fn(&Progress) + Sync),
+    ) {
+        let clock = Instant::now();
+        let (done_before, steps_before) = (self.episodes, self.steps);
+        let block_size = u64::from(config.block);
+        let target = self.episodes + episodes;
+        // Continue a partial last block (after a resume) before opening new ones.
+        let mut block = match self.blocks.last() {
+            Some(b) if u64::from(b.episodes) < block_size => self.blocks.pop().unwrap_or_default(),
+            _ => Block::default(),
+        };
+        let mut rng = self.rng.clone();
+        let mut learner = Learner { q: &mut self.q, config, epsilon: 0.0 };
+        let mut batch = Vec::new();
+        while self.episodes < target {
+            if stop.load(Ordering::Relaxed) {
+                self.interrupted = true;
+                break;
+            }
+            let chunk = (target - self.episodes).min(MAX_BATCH).min(block_size - u64::from(block.episodes));
+            draw_batch(house, config.start, chunk as usize, &mut rng, &mut batch);
+            for &start in &batch {
+                learner.epsilon = config.exploration.epsilon(self.episodes) as f32;
+                let episode = house.play(start, config.max_steps, &mut rng, &mut learner);
+                block.record(episode.end, episode.steps);
+                self.episodes += 1;
+                self.steps += u64::from(episode.steps);
+            }
+            let full = u64::from(block.episodes) == block_size;
+            if full || self.episodes == target {
+                progress(&Progress {
+                    run: self.index,
+                    episodes: self.episodes - done_before,
+                    steps: self.steps - steps_before,
+                    block,
+                });
+            }
+            if full {
+                self.blocks.push(block);
+                block = Block::default();
+            }
+        }
+        if block.episodes > 0 {
+            self.blocks.push(block);
+        }
+        self.rng = rng;
+        self.seconds += clock.elapsed().as_secs_f64();
+    }
+}
+
+/// Most episodes drawn and ordered at once (a block is played in batches of at most
+/// this many).
+const MAX_BATCH: u64 = 100_000;
+
+/// Draws the starts of `n` episodes, all from `start`, and puts them in the order of
+/// their Q-table slice (human, then ball), keeping draw order within a slice.
+///
+/// Why: a step reads one Q row at random within its episode's 17 KB slice, but the
+/// next episode is usually in another of the 1,452 slices of the default house, so
+/// the whole 25 MB table cycles through a cache that holds a fraction of it, and
+/// nearly every step paid a cache miss (perf: 46% of the loop on one load). Played in
+/// slice order, the episodes of one slice follow each other and find its rows in
+/// cache. Every start is still an independent draw from the start distribution and
+/// a block counts the same episodes; only the order within a batch changes, and
+/// episodes in different slices touch different Q rows (apart from the held-ball
+/// slice of a human), so what a slice learns is what it would learn in draw order.
+fn draw_batch<R: Rng + ?Sized>(house: &House, start: StartDistribution, n: usize, rng: &mut R, out: &mut Vec<Parts>) {
+    // A counting sort on the slice number `human * (balls + 1) + ball`: stable, O(n).
+    let balls = house.held() as usize + 1;
+    let slice = |p: &Parts| p.human as usize * balls + p.ball as usize;
+    let drawn: Vec<Parts> = (0..n).map(|_| start.sample(house, rng)).collect();
+    let mut first = vec![0usize; house.free_cells().len() * balls + 1];
+    for p in &drawn {
+        first[slice(p) + 1] += 1;
+    }
+    for i in 1..first.len() {
+        first[i] += first[i - 1];
+    }
+    out.clear();
+    out.resize(n, Parts { robot: 0, obstacle: 0, human: 0, ball: 0 });
+    for p in drawn {
+        let at = &mut first[slice(&p)];
+        out[*at] = p;
+        *at += 1;
+    }
+}
+
+/// The learning agent: Q-learning updates on a table with the configured action choice.
+struct Learner<'q> {
+    q: &'q mut QTable,
+    config: &'q TrainConfig,
+    epsilon: f32,
+}
+
+impl<R: Rng + ?Sized> Agent<R> for Learner<'_> {
+    #[inline]
+    fn choose(&mut self, rng: &mut R, state: State, _: Parts) -> Action {
+        if self.epsilon > 0.0 && rng.random::<f32>() < self.epsilon {
+            return Action::ALL[rng.random_range(0..4usize)];
+        }
+        best_random_tie(self.q.row(state), rng)
+    }
+
+    #[inline]
+    fn learn(&mut self, state: State, action: Action, next: Next) {
+        let c = self.config;
+        let target = match next {
+            Next::End(outcome) => c.rewards.of(outcome),
+            Next::State(s) => c.rewards.step + c.gamma * max4(self.q.row(s)),
+        };
+        self.q.visit(state);
+        let v = &mut self.q.row_mut(state)[action as usize];
+        *v += c.alpha * (target - *v);
+    }
+}
+
+/// Trains `seeds` runs of `episodes` episodes each, in parallel on the current rayon
+/// pool. Run `i` is seeded from `(master, i)` and its results do not depend on the
+/// number of threads.
+pub fn train(
+    house: &House,
+    config: &TrainConfig,
+    master: u64,
+    seeds: u32,
+    episodes: u64,
+    stop: &AtomicBool,
+    progress: &(dyn Fn(&Progress) + Sync),
+) -> Result<Vec<Run>> {
+    config.check(house)?;
+    let mut runs: Vec<Run> = (0..seeds).map(|i| Run::new(house, master, i)).collect();
+    runs.par_iter_mut().with_max_len(1).for_each(|run| run.train(house, config, episodes, stop, progress));
+    Ok(runs)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn quiet(_: &Progress) {}
+
+    #[test]
+    fn epsilon_schedules() {
+        let lin = Exploration::Epsilon { start: 1.0, end: 0.1, decay: Decay::Linear, episodes: 100 };
+        assert_eq!(lin.epsilon(0), 1.0);
+        assert!((lin.epsilon(50) - 0.55).abs() < 1e-12);
+        assert_eq!(lin.epsilon(100), 0.1);
+        assert_eq!(lin.epsilon(10_000), 0.1);
+        let exp = Exploration::Epsilon { start: 1.0, end: 0.01, decay: Decay::Exponential, episodes: 100 };
+        assert!((exp.epsilon(50) - 0.1).abs() < 1e-12);
+        assert_eq!(Exploration::Paper.epsilon(7), 0.0);
+    }
+
+    #[test]
+    fn bad_configs_are_named() {
+        let house = House::from_toml("width = 4\nheight = 2\n").unwrap();
+        let check = |c: TrainConfig| c.check(&house).unwrap_err().to_string();
+        let base = TrainConfig::default();
+        assert!(check(TrainConfig { alpha: 0.0, ..base }).contains("alpha `0`"));
+        assert!(check(TrainConfig { alpha: f32::NAN, ..base }).contains("alpha `NaN`"));
+        assert!(check(TrainConfig { gamma: 1.5, ..base }).contains("gamma `1.5`"));
+        assert!(check(TrainConfig { block: 0, ..base }).contains("block"));
+        assert!(check(TrainConfig { start: StartDistribution::Layout, ..base }).contains("[start]"));
+        let rewards = Rewards { step: f32::INFINITY, ..Rewards::default() };
+        assert!(check(TrainConfig { rewards, ..base }).contains("step reward"));
+        let e = Exploration::Epsilon { start: 1.2, end: 0.0, decay: Decay::Linear, episodes: 5 };
+        assert!(check(TrainConfig { exploration: e, ..base }).contains("epsilon start `1.2`"));
+    }
+
+    #[test]
+    fn the_update_is_spec_q_learning() {
+        // One terminal and one bootstrapped update by hand.
+        let house = House::default();
+        let config = TrainConfig { alpha: 0.5, gamma: 0.9, ..TrainConfig::default() };
+        let mut q = QTable::new(house.state_count());
+        q.row_mut(7)[2] = 0.4;
+        q.row_mut(9)[1] = 0.8;
+        let mut l = Learner { q: &mut q, config: &config, epsilon: 0.0 };
+        <Learner as Agent<RunRng>>::learn(&mut l, 3, Action::Right, Next::State(7));
+        <Learner as Agent<RunRng>>::learn(&mut l, 9, Action::Down, Next::End(Outcome::Collision));
+        assert_eq!(q.row(3)[3], 0.5 * (0.9 * 0.4));
+        assert_eq!(q.row(9)[1], 0.8 + 0.5 * (-1.0 - 0.8));
+        assert!(q.is_visited(3) && !q.is_visited(7));
+        assert_eq!(q.visited(), 2);
+    }
+
+    #[test]
+    fn blocks_count_every_episode() {
+        let house = House::default();
+        let config = TrainConfig { block: 300, ..TrainConfig::default() };
+        let runs = train(&house, &config, 5, 1, 1000, &AtomicBool::new(false), &quiet).unwrap();
+        let run = &runs[0];
+        assert_eq!(run.blocks.iter().map(|b| b.episodes).collect::<Vec<_>>(), vec![300, 300, 300, 100]);
+        for b in &run.blocks {
+            assert_eq!(b.success + b.collision + b.empty_handed + b.timeout, b.episodes);
+        }
+        assert_eq!(run.blocks.iter().map(|b| b.steps).sum::<u64>(), run.steps);
+        assert!(!run.interrupted);
+    }
+
+    #[test]
+    fn results_do_not_depend_on_the_thread_count() {
+        let house = House::default();
+        let config = TrainConfig::default();
+        let with = |threads| {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            pool.install(|| train(&house, &config, 11, 3, 3000, &AtomicBool::new(false), &quiet).unwrap())
+        };
+        let (one, two) = (with(1), with(2));
+        for (a, b) in one.iter().zip(&two) {
+            assert_eq!(a.seed, b.seed);
+            assert_eq!(a.blocks, b.blocks);
+            assert!(a.q.rows().iter().zip(b.q.rows()).all(|(x, y)| x.map(f32::to_bits) == y.map(f32::to_bits)));
+        }
+        assert_ne!(one[0].blocks, one[1].blocks, "runs differ from each other");
+    }
+
+    #[test]
+    fn resuming_equals_one_go() {
+        let house = House::default();
+        let e = Exploration::Epsilon { start: 0.5, end: 0.0, decay: Decay::Linear, episodes: 2000 };
+        let config = TrainConfig { exploration: e, block: 700, ..TrainConfig::default() };
+        let stop = AtomicBool::new(false);
+        let mut once = Run::new(&house, 1, 0);
+        once.train(&house, &config, 3000, &stop, &quiet);
+        let mut twice = Run::new(&house, 1, 0);
+        twice.train(&house, &config, 1500, &stop, &quiet);
+        twice.train(&house, &config, 1500, &stop, &quiet);
+        assert_eq!(once.blocks, twice.blocks);
+        assert_eq!(once.q, twice.q);
+        assert_eq!(once.rng, twice.rng);
+    }
+
+    #[test]
+    fn a_stop_request_interrupts() {
+        let house = House::default();
+        let runs = train(&house, &TrainConfig::default(), 1, 1, 100_000, &AtomicBool::new(true), &quiet).unwrap();
+        assert!(runs[0].interrupted);
+        assert_eq!(runs[0].episodes, 0);
+    }
+}

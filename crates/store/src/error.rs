@@ -1,0 +1,77 @@
+//! The one error type of the store: what can go wrong reading or writing a policy file.
+
+use std::path::PathBuf;
+
+/// What went wrong with a policy file.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// A file could not be read, written or renamed.
+    #[error("{what} `{path}`: {source}")]
+    Io {
+        /// What was being done.
+        what: &'static str,
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// The file does not exist.
+    #[error("policy file `{0}` does not exist")]
+    Missing(PathBuf),
+    /// The file is not a househelper policy file.
+    #[error("`{path}` is not a househelper policy file: {reason}")]
+    NotAPolicy {
+        /// The file.
+        path: PathBuf,
+        /// Why not.
+        reason: String,
+    },
+    /// A policy file of a schema version this build cannot read.
+    #[error("policy file `{path}` has schema version {found}; this househelper reads version {supported}{hint}")]
+    SchemaVersion {
+        /// The file.
+        path: PathBuf,
+        /// Its version.
+        found: String,
+        /// The version this build reads.
+        supported: u32,
+        /// Advice.
+        hint: &'static str,
+    },
+    /// The output exists and replacing it was not allowed.
+    #[error("`{0}` already exists; pass --force to replace it")]
+    Exists(PathBuf),
+    /// A run id the file does not have.
+    #[error("policy file has no run {id}; its runs are {known}")]
+    UnknownRun {
+        /// The id asked for.
+        id: i64,
+        /// The ids it has.
+        known: String,
+    },
+    /// The file's content breaks the schema's rules.
+    #[error("policy file `{path}` is damaged: {reason}")]
+    Corrupt {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        reason: String,
+    },
+    /// The layout stored in the file is not a valid house.
+    #[error("policy file `{path}` holds an invalid layout: {source}")]
+    Layout {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        source: househelper_core::Error,
+    },
+    /// SQLite failed.
+    #[error("sqlite error on `{path}`: {source}")]
+    Sqlite {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        source: rusqlite::Error,
+    },
+}

@@ -1,0 +1,93 @@
+//! The SQL schema of the policy file (version 1), kept in one place.
+
+/// The value of `meta.format` in every policy file.
+pub const FORMAT: &str = "househelper-policy";
+
+/// The schema version this build writes and reads (`meta.schema_version`).
+pub const SCHEMA_VERSION: u32 = 1;
+
+/// The tables, index and views of a policy file. Coordinates follow SPEC §1 (x left
+/// to right, y top to bottom); action ids are `0 up, 1 down, 2 left, 3 right`.
+pub const SCHEMA_SQL: &str = r"
+CREATE TABLE meta (
+    key   TEXT PRIMARY KEY NOT NULL,
+    value TEXT NOT NULL
+) WITHOUT ROWID;
+
+CREATE TABLE runs (
+    run_id            INTEGER PRIMARY KEY,
+    seed              INTEGER NOT NULL,
+    master_seed       INTEGER NOT NULL,
+    exploration       TEXT NOT NULL,
+    start             TEXT NOT NULL,
+    alpha             REAL NOT NULL,
+    gamma             REAL NOT NULL,
+    max_steps         INTEGER NOT NULL,
+    block_size        INTEGER NOT NULL,
+    config            TEXT NOT NULL,
+    episodes          INTEGER NOT NULL,
+    steps             INTEGER NOT NULL,
+    wall_seconds      REAL NOT NULL,
+    interrupted       INTEGER NOT NULL,
+    visited_states    INTEGER NOT NULL,
+    eval_episodes     INTEGER NOT NULL,
+    eval_seed         INTEGER NOT NULL,
+    eval_success      REAL NOT NULL,
+    eval_collision    REAL NOT NULL,
+    eval_empty_handed REAL NOT NULL,
+    eval_timeout      REAL NOT NULL,
+    eval_mean_steps   REAL NOT NULL,
+    is_default        INTEGER NOT NULL,
+    rng_state         TEXT NOT NULL
+);
+
+CREATE TABLE blocks (
+    run_id        INTEGER NOT NULL REFERENCES runs (run_id),
+    block         INTEGER NOT NULL,
+    first_episode INTEGER NOT NULL,
+    episodes      INTEGER NOT NULL,
+    success       INTEGER NOT NULL,
+    collision     INTEGER NOT NULL,
+    empty_handed  INTEGER NOT NULL,
+    timeout       INTEGER NOT NULL,
+    steps         INTEGER NOT NULL,
+    mean_length   REAL NOT NULL,
+    PRIMARY KEY (run_id, block)
+) WITHOUT ROWID;
+
+CREATE TABLE q_values (
+    run_id     INTEGER NOT NULL REFERENCES runs (run_id),
+    robot_x    INTEGER NOT NULL,
+    robot_y    INTEGER NOT NULL,
+    obstacle_x INTEGER NOT NULL,
+    obstacle_y INTEGER NOT NULL,
+    human_x    INTEGER NOT NULL,
+    human_y    INTEGER NOT NULL,
+    holding    INTEGER NOT NULL,
+    ball_key   INTEGER NOT NULL,
+    ball_x     INTEGER,
+    ball_y     INTEGER,
+    state      INTEGER NOT NULL,
+    q_up       REAL NOT NULL,
+    q_down     REAL NOT NULL,
+    q_left     REAL NOT NULL,
+    q_right    REAL NOT NULL,
+    PRIMARY KEY (run_id, robot_x, robot_y, obstacle_x, obstacle_y, human_x, human_y, holding, ball_key)
+) WITHOUT ROWID;
+
+CREATE VIEW best_actions AS
+SELECT run_id, robot_x, robot_y, obstacle_x, obstacle_y, human_x, human_y, ball_x, ball_y, holding,
+       CASE WHEN q_up >= q_down AND q_up >= q_left AND q_up >= q_right THEN 0
+            WHEN q_down >= q_left AND q_down >= q_right THEN 1
+            WHEN q_left >= q_right THEN 2
+            ELSE 3 END AS action,
+       CASE WHEN q_up >= q_down AND q_up >= q_left AND q_up >= q_right THEN 'up'
+            WHEN q_down >= q_left AND q_down >= q_right THEN 'down'
+            WHEN q_left >= q_right THEN 'left'
+            ELSE 'right' END AS action_name,
+       max(q_up, q_down, q_left, q_right) AS q_best
+FROM q_values;
+
+CREATE VIEW policy AS
+SELECT b.* FROM best_actions AS b JOIN runs AS r ON r.run_id = b.run_id WHERE r.is_default = 1;
+";
