@@ -2,4 +2,5 @@
 //! the SPEC's reference figures.
 
 mod cli;
+mod train;
 mod vectors;

@@ -98,18 +98,31 @@ mod tests {
     use super::*;
     use crate::solver::Solver;
 
+    /// A corridor where the obstacle is boxed in by the human: always moving left
+    /// grasps the ball and delivers it in 3 steps, every time.
+    const CORRIDOR: &str =
+        "width = 5\nheight = 1\n[start]\nrobot = [4, 0]\nobstacle = [0, 0]\nhuman = [1, 0]\nball = [3, 0]\n";
+
     #[test]
-    fn the_optimal_policy_evaluates_near_its_value() {
-        let house = House::from_toml("width = 5\nheight = 3\n[[furniture]]\nname='t'\ncells=[[2,1]]\n").unwrap();
-        let solution = Solver::new(&house).solve(30);
-        let e = evaluate(&house, StartDistribution::Uniform, 30, 20_000, EVAL_SEED, |s, _| solution.action(s));
-        let p = solution.success_uniform();
-        let sd = (p * (1.0 - p) / 20_000.0).sqrt();
-        // The first-step action of a 30-step horizon is used at every step, so the
-        // policy can only fall short of the value; by little on a small house.
-        assert!(e.success_rate() <= p + 5.0 * sd && e.success_rate() > p - 0.02, "{} vs {p}", e.success_rate());
+    fn a_sure_policy_always_succeeds() {
+        let house = House::from_toml(CORRIDOR).unwrap();
+        let e = evaluate(&house, StartDistribution::Layout, 100, 50, EVAL_SEED, |_, _| Action::Left);
+        assert_eq!((e.episodes, e.success, e.steps, e.success_steps), (50, 50, 150, 150));
+        assert_eq!(e.mean_success_steps(), 3.0);
+        let short = evaluate(&house, StartDistribution::Layout, 2, 50, EVAL_SEED, |_, _| Action::Left);
+        assert_eq!((short.timeout, short.timeout_rate()), (50, 1.0));
+        let wrong = evaluate(&house, StartDistribution::Layout, 100, 50, EVAL_SEED, |_, _| Action::Right);
+        assert_eq!(wrong.timeout, 50, "bumping on the wall forever times out");
+    }
+
+    #[test]
+    fn evaluation_is_reproducible_and_counts_every_episode() {
+        let house = House::default();
+        let solution = Solver::new(&house).solve(20);
+        let policy = |s, _| solution.action(s);
+        let e = evaluate(&house, StartDistribution::Uniform, 100, 5_000, EVAL_SEED, policy);
         assert_eq!(e.success + e.collision + e.empty_handed + e.timeout, e.episodes);
-        let again = evaluate(&house, StartDistribution::Uniform, 30, 20_000, EVAL_SEED, |s, _| solution.action(s));
-        assert_eq!(e, again);
+        assert_eq!(e, evaluate(&house, StartDistribution::Uniform, 100, 5_000, EVAL_SEED, policy));
+        assert_ne!(e, evaluate(&house, StartDistribution::Uniform, 100, 5_000, EVAL_SEED + 1, policy));
     }
 }

@@ -266,6 +266,9 @@ pub struct Run {
     pub interrupted: bool,
     /// The generator as it is after the last episode (saved, so that a run can resume).
     pub rng: RunRng,
+    /// Starts drawn for the current batch but not played yet, next first (saved, so
+    /// that a resumed run plays exactly the episodes it would have played in one go).
+    pub pending: Vec<Parts>,
 }
 
 /// What a progress callback is told after each chunk of episodes.
@@ -308,6 +311,7 @@ impl Run {
             seconds: 0.0,
             interrupted: false,
             rng: RunRng::seed_from_u64(seed),
+            pending: Vec::new(),
         }
     }
 
@@ -333,15 +337,23 @@ impl Run {
         };
         let mut rng = self.rng.clone();
         let mut learner = Learner { q: &mut self.q, config, epsilon: 0.0 };
-        let mut batch = Vec::new();
+        // `pending` is kept next-last so that popping plays it in order.
+        let mut pending: Vec<Parts> = std::mem::take(&mut self.pending).into_iter().rev().collect();
         while self.episodes < target {
             if stop.load(Ordering::Relaxed) {
                 self.interrupted = true;
                 break;
             }
-            let chunk = (target - self.episodes).min(MAX_BATCH).min(block_size - u64::from(block.episodes));
-            draw_batch(house, config.start, chunk as usize, &mut rng, &mut batch);
-            for &start in &batch {
+            if pending.is_empty() {
+                // Batches depend on the block position only, never on `target`, so
+                // that stopping and resuming anywhere plays the same episodes.
+                let size = MAX_BATCH.min(block_size - u64::from(block.episodes));
+                draw_batch(house, config.start, size as usize, &mut rng, &mut pending);
+                pending.reverse();
+            }
+            let chunk = (target - self.episodes).min(block_size - u64::from(block.episodes));
+            for _ in 0..chunk {
+                let Some(start) = pending.pop() else { break };
                 learner.epsilon = config.exploration.epsilon(self.episodes) as f32;
                 let episode = house.play(start, config.max_steps, &mut rng, &mut learner);
                 block.record(episode.end, episode.steps);
@@ -366,6 +378,7 @@ impl Run {
             self.blocks.push(block);
         }
         self.rng = rng;
+        self.pending = pending.into_iter().rev().collect();
         self.seconds += clock.elapsed().as_secs_f64();
     }
 }
@@ -546,6 +559,7 @@ mod tests {
         once.train(&house, &config, 3000, &stop, &quiet);
         let mut twice = Run::new(&house, 1, 0);
         twice.train(&house, &config, 1500, &stop, &quiet);
+        assert!(!twice.pending.is_empty(), "the cut falls inside a batch");
         twice.train(&house, &config, 1500, &stop, &quiet);
         assert_eq!(once.blocks, twice.blocks);
         assert_eq!(once.q, twice.q);

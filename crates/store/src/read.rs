@@ -292,10 +292,24 @@ impl PolicyFile {
     /// A whole run as training left it (Q table, curves, generator), to resume it.
     pub fn load_run(&self, id: u32) -> Result<Run> {
         let info = self.run(Some(i64::from(id)))?.clone();
-        let rng: String = self
+        let (rng, pending): (String, String) = self
             .conn
-            .query_row("SELECT rng_state FROM runs WHERE run_id = ?1", [id], |r| r.get(0))
+            .query_row("SELECT rng_state, pending_starts FROM runs WHERE run_id = ?1", [id], |r| {
+                Ok((r.get(0)?, r.get(1)?))
+            })
             .map_err(|e| self.sql(e))?;
+        let pending: Vec<u64> = serde_json::from_str(&pending)
+            .map_err(|e| corrupt(&self.path, &format!("run {id} has unreadable pending starts ({e})")))?;
+        let mut starts = Vec::with_capacity(pending.len());
+        for s in pending {
+            if s >= self.house.state_count() as u64 || !self.house.is_valid_start(self.house.parts_of(s as State)) {
+                return Err(corrupt(
+                    &self.path,
+                    &format!("run {id} has a pending start `{s}` that is not a valid start"),
+                ));
+            }
+            starts.push(self.house.parts_of(s as State));
+        }
         let rng: RunRng = serde_json::from_str(&rng)
             .map_err(|e| corrupt(&self.path, &format!("run {id} has an unreadable generator state ({e})")))?;
         Ok(Run {
@@ -308,6 +322,7 @@ impl PolicyFile {
             seconds: info.wall_seconds,
             interrupted: info.interrupted,
             rng,
+            pending: starts,
         })
     }
 }

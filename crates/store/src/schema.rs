@@ -38,7 +38,8 @@ CREATE TABLE runs (
     eval_timeout      REAL NOT NULL,
     eval_mean_steps   REAL NOT NULL,
     is_default        INTEGER NOT NULL,
-    rng_state         TEXT NOT NULL
+    rng_state         TEXT NOT NULL,
+    pending_starts    TEXT NOT NULL
 );
 
 CREATE TABLE blocks (

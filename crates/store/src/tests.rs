@@ -27,7 +27,7 @@ fn records<'a>(house: &House, runs: &'a [Run], config: &'a TrainConfig) -> Vec<R
 #[test]
 fn a_saved_file_reads_back_bit_for_bit() {
     let house = House::default();
-    let config = TrainConfig { block: 1000, ..TrainConfig::default() };
+    let config = TrainConfig { block: 1300, ..TrainConfig::default() };
     let runs = trained(&house, &config, 2);
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("p.sqlite");
@@ -41,6 +41,8 @@ fn a_saved_file_reads_back_bit_for_bit() {
         assert_eq!(back.q, run.q);
         assert_eq!(back.blocks, run.blocks);
         assert_eq!(back.rng, run.rng);
+        assert!(!run.pending.is_empty());
+        assert_eq!(back.pending, run.pending);
         assert_eq!((back.seed, back.episodes, back.steps), (run.seed, run.episodes, run.steps));
         let info = file.run(Some(i64::from(run.index))).unwrap();
         assert_eq!(info.config, config);

@@ -114,9 +114,11 @@ fn write_run(tx: &rusqlite::Transaction<'_>, house: &House, r: &RunRecord<'_>) -
     let e = &r.evaluation;
     let config = serde_json::to_string(c).expect("a config serialises");
     let rng = serde_json::to_string(&run.rng).expect("a generator serialises");
+    let pending: Vec<u32> = run.pending.iter().map(|&p| house.index(p)).collect();
+    let pending = serde_json::to_string(&pending).expect("numbers serialise");
     tx.execute(
         "INSERT INTO runs VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17, ?18, ?19,
-                                  ?20, ?21, ?22, ?23, ?24)",
+                                  ?20, ?21, ?22, ?23, ?24, ?25)",
         params![
             run.index,
             run.seed as i64,
@@ -142,6 +144,7 @@ fn write_run(tx: &rusqlite::Transaction<'_>, house: &House, r: &RunRecord<'_>) -
             e.mean_success_steps(),
             r.is_default,
             rng,
+            pending,
         ],
     )?;
     let mut block_row = tx.prepare("INSERT INTO blocks VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10)")?;

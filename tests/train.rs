@@ -1,0 +1,214 @@
+//! `househelper train` end to end: the policy file it writes, read with plain SQL.
+
+use std::path::Path;
+
+use rusqlite::Connection;
+
+use crate::cli::{assert_fails, househelper};
+
+fn train(out: &Path, extra: &[&str]) -> serde_json::Value {
+    let mut args =
+        vec!["train", "--episodes", "20000", "--eval-episodes", "2000", "--json", "--out", out.to_str().unwrap()];
+    args.extend_from_slice(extra);
+    let o = househelper(&args);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    serde_json::from_slice(&o.stdout).expect("one JSON object")
+}
+
+/// Every row of a query as text, to compare files.
+fn dump(path: &Path, sql: &str) -> Vec<String> {
+    let conn = Connection::open(path).unwrap();
+    let mut st = conn.prepare(sql).unwrap();
+    let n = st.column_count();
+    st.query_map([], |r| {
+        let mut row = String::new();
+        for i in 0..n {
+            let v: rusqlite::types::Value = r.get(i)?;
+            row.push_str(&format!("{v:?}|"));
+        }
+        Ok(row)
+    })
+    .unwrap()
+    .map(Result::unwrap)
+    .collect()
+}
+
+#[test]
+fn the_policy_file_follows_the_documented_schema() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("p.sqlite");
+    let summary = train(&out, &["--seeds", "2"]);
+    assert_eq!(summary["runs"].as_array().unwrap().len(), 2);
+    let default = summary["default_run"].as_u64().unwrap();
+    let conn = Connection::open(&out).unwrap();
+    let meta =
+        |k: &str| -> String { conn.query_row("SELECT value FROM meta WHERE key = ?1", [k], |r| r.get(0)).unwrap() };
+    assert_eq!(meta("format"), "househelper-policy");
+    assert_eq!(meta("schema_version"), "1");
+    assert_eq!(meta("layout_toml"), househelper_core::House::default().to_toml());
+    assert!(meta("created_at").ends_with('Z'));
+    let columns: Vec<String> = dump(&out, "SELECT name FROM pragma_table_info('q_values')")
+        .into_iter()
+        .map(|c| c.trim_start_matches("Text(\"").trim_end_matches("\")|").to_owned())
+        .collect();
+    for want in [
+        "run_id",
+        "robot_x",
+        "robot_y",
+        "obstacle_x",
+        "obstacle_y",
+        "human_x",
+        "human_y",
+        "ball_x",
+        "ball_y",
+        "holding",
+        "q_up",
+        "q_down",
+        "q_left",
+        "q_right",
+    ] {
+        assert!(columns.iter().any(|c| c == want), "q_values lacks {want}: {columns:?}");
+    }
+    let defaults: i64 = conn.query_row("SELECT count(*) FROM runs WHERE is_default = 1", [], |r| r.get(0)).unwrap();
+    assert_eq!(defaults, 1);
+    let run: i64 = conn.query_row("SELECT run_id FROM runs WHERE is_default = 1", [], |r| r.get(0)).unwrap();
+    assert_eq!(run as u64, default);
+    let blocks: i64 = conn.query_row("SELECT count(*) FROM blocks", [], |r| r.get(0)).unwrap();
+    assert_eq!(blocks, 4, "2 runs x 20,000 episodes / 10,000");
+    let bad: i64 = conn
+        .query_row(
+            "SELECT count(*) FROM blocks WHERE success + collision + empty_handed + timeout != episodes",
+            [],
+            |r| r.get(0),
+        )
+        .unwrap();
+    assert_eq!(bad, 0);
+    let held_with_coords: i64 = conn
+        .query_row(
+            "SELECT count(*) FROM q_values WHERE holding = 1 AND (ball_x IS NOT NULL OR ball_y IS NOT NULL)",
+            [],
+            |r| r.get(0),
+        )
+        .unwrap();
+    assert_eq!(held_with_coords, 0);
+    let visited: i64 = conn.query_row("SELECT visited_states FROM runs WHERE run_id = 0", [], |r| r.get(0)).unwrap();
+    let rows: i64 = conn.query_row("SELECT count(*) FROM q_values WHERE run_id = 0", [], |r| r.get(0)).unwrap();
+    assert_eq!(visited, rows);
+    // The robot controller's one SELECT, at the Table 1 start.
+    let action: i64 = conn
+        .query_row(
+            "SELECT action FROM policy WHERE robot_x = 0 AND robot_y = 0 AND obstacle_x = 5 AND obstacle_y = 1
+             AND human_x = 4 AND human_y = 4 AND holding = 0 AND ball_x = 8 AND ball_y = 4",
+            [],
+            |r| r.get(0),
+        )
+        .unwrap();
+    assert!((0..4).contains(&action));
+}
+
+#[test]
+fn results_are_bit_identical_whatever_the_thread_count() {
+    let dir = tempfile::tempdir().unwrap();
+    let one = dir.path().join("one.sqlite");
+    let two = dir.path().join("two.sqlite");
+    train(&one, &["--seeds", "3", "--threads", "1", "--seed", "9"]);
+    train(&two, &["--seeds", "3", "--threads", "2", "--seed", "9"]);
+    for sql in [
+        "SELECT run_id, state, q_up, q_down, q_left, q_right FROM q_values ORDER BY run_id, state",
+        "SELECT * FROM blocks ORDER BY run_id, block",
+        "SELECT run_id, seed, episodes, steps, eval_success, rng_state, pending_starts, is_default FROM runs",
+    ] {
+        assert_eq!(dump(&one, sql), dump(&two, sql), "{sql}");
+    }
+    let other = dir.path().join("other.sqlite");
+    train(&other, &["--seeds", "1", "--seed", "10"]);
+    assert_ne!(
+        dump(&one, "SELECT * FROM blocks WHERE run_id = 0"),
+        dump(&other, "SELECT * FROM blocks WHERE run_id = 0")
+    );
+}
+
+#[test]
+fn existing_files_are_never_lost() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("p.sqlite");
+    train(&out, &[]);
+    let before = std::fs::read(&out).unwrap();
+    let o = househelper(&["train", "--episodes", "1000", "--out", out.to_str().unwrap()]);
+    assert_fails(&o, "already exists; pass --force");
+    assert_eq!(std::fs::read(&out).unwrap(), before);
+    train(&out, &["--force", "--seed", "5"]);
+    assert_ne!(std::fs::read(&out).unwrap(), before, "--force replaces a policy file");
+
+    let notes = dir.path().join("notes.sqlite");
+    std::fs::write(&notes, "not a policy").unwrap();
+    let o = househelper(&["train", "--episodes", "1000", "--force", "--out", notes.to_str().unwrap()]);
+    assert_fails(&o, "is not a househelper policy file");
+    assert_eq!(std::fs::read_to_string(&notes).unwrap(), "not a policy");
+    let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert_eq!(names.len(), 2, "no temporary files left: {names:?}");
+}
+
+#[test]
+fn episode_counts_are_read_as_people_write_them() {
+    let dir = tempfile::tempdir().unwrap();
+    for (i, text) in ["3e3", "3000", "3_000"].iter().enumerate() {
+        let out = dir.path().join(format!("p{i}.sqlite"));
+        let o = househelper(&[
+            "train",
+            "--episodes",
+            text,
+            "--eval-episodes",
+            "10",
+            "--json",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{text}: {}", String::from_utf8_lossy(&o.stderr));
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        assert_eq!(v["runs"][0]["episodes"], 3000, "{text}");
+    }
+}
+
+#[test]
+fn bad_arguments_are_refused_before_training() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("p.sqlite");
+    let out = out.to_str().unwrap();
+    let no_start = dir.path().join("no_start.toml");
+    std::fs::write(&no_start, "width = 5\nheight = 4\n").unwrap();
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (vec!["--episodes=0"], "at least 1"),
+        (vec!["--episodes=-5"], "negative"),
+        (vec!["--episodes=2.5"], "whole number"),
+        (vec!["--episodes=NaN"], "NaN"),
+        (vec!["--episodes=1e30"], "too large"),
+        (vec!["--alpha=0"], "alpha `0`"),
+        (vec!["--alpha=1.5"], "alpha `1.5`"),
+        (vec!["--gamma=-0.1"], "gamma `-0.1`"),
+        (vec!["--epsilon-start=2"], "epsilon start `2`"),
+        (vec!["--reward-step=inf"], "step reward"),
+        (vec!["--seeds=0"], "--seeds"),
+        (vec!["--threads=0"], "--threads"),
+        (vec!["--block=0"], "--block"),
+        (vec!["--max-steps=0"], "--max-steps"),
+        (vec!["--exploration=greedy"], "--exploration"),
+        (vec!["--start=layout", "--layout", no_start.to_str().unwrap()], "[start]"),
+        (vec!["--out", "/nonexistent-dir/p.sqlite"], "does not exist"),
+        (vec!["--out", dir.path().to_str().unwrap()], "is a directory"),
+        (vec!["--layout", "/nonexistent.toml"], "cannot read layout file"),
+    ];
+    for (extra, message) in cases {
+        let mut args = vec!["train"];
+        if !extra[0].starts_with("--episodes") {
+            args.extend(["--episodes", "1000"]);
+        }
+        if extra[0] != "--out" {
+            args.extend(["--out", out]);
+        }
+        args.extend(extra.iter().copied());
+        let o = househelper(&args);
+        assert_fails(&o, message);
+    }
+    assert!(!Path::new(out).exists(), "nothing was written");
+}
