@@ -21,12 +21,12 @@ fn dump(path: &Path, sql: &str) -> Vec<String> {
     let mut st = conn.prepare(sql).unwrap();
     let n = st.column_count();
     st.query_map([], |r| {
-        let mut row = String::new();
+        let mut row = Vec::with_capacity(n);
         for i in 0..n {
             let v: rusqlite::types::Value = r.get(i)?;
-            row.push_str(&format!("{v:?}|"));
+            row.push(format!("{v:?}"));
         }
-        Ok(row)
+        Ok(row.join("|"))
     })
     .unwrap()
     .map(Result::unwrap)
@@ -49,7 +49,7 @@ fn the_policy_file_follows_the_documented_schema() {
     assert!(meta("created_at").ends_with('Z'));
     let columns: Vec<String> = dump(&out, "SELECT name FROM pragma_table_info('q_values')")
         .into_iter()
-        .map(|c| c.trim_start_matches("Text(\"").trim_end_matches("\")|").to_owned())
+        .map(|c| c.trim_start_matches("Text(\"").trim_end_matches("\")").to_owned())
         .collect();
     for want in [
         "run_id",
