@@ -74,10 +74,20 @@ pub(crate) fn run(args: &TrainArgs) -> anyhow::Result<()> {
         .with_context(|| format!("cannot write policy file `{}`", args.out.display()))?;
     let save_seconds = save_clock.elapsed().as_secs_f64();
 
+    let summary = Summary {
+        args,
+        house: &house,
+        config: &config,
+        runs: &runs,
+        evaluations: &evaluations,
+        best,
+        train_seconds,
+        save_seconds,
+    };
     if args.json {
-        println!("{}", summary_json(args, &house, &config, &runs, &evaluations, best, train_seconds, save_seconds));
+        println!("{}", summary.json());
     } else {
-        print_summary(args, &house, &config, &runs, &evaluations, best, train_seconds, save_seconds);
+        summary.print();
     }
     Ok(())
 }
@@ -237,112 +247,111 @@ fn describe(config: &TrainConfig) -> String {
     )
 }
 
-#[allow(clippy::too_many_arguments)]
-fn print_summary(
-    args: &TrainArgs,
-    house: &House,
-    config: &TrainConfig,
-    runs: &[Run],
-    evaluations: &[Evaluation],
+/// What a training produced, for the summary at the end.
+#[derive(Clone, Copy)]
+struct Summary<'a> {
+    args: &'a TrainArgs,
+    house: &'a House,
+    config: &'a TrainConfig,
+    runs: &'a [Run],
+    evaluations: &'a [Evaluation],
     best: usize,
     train_seconds: f64,
     save_seconds: f64,
-) {
-    println!(
-        "trained {} run(s) x {} episodes on the {}x{} house in {train_seconds:.2} s",
-        runs.len(),
-        args.episodes,
-        house.width(),
-        house.height()
-    );
-    println!("{}", describe(config));
-    println!(
-        "{:>4} {:>20} | {:>26} | {:>33} | {:>9} {:>7}",
-        "run", "seed", "last block: success collide", "greedy eval: success collide timeout", "Msteps/s", "wall s"
-    );
-    for (run, e) in runs.iter().zip(evaluations) {
-        let last = run.blocks.last().copied().unwrap_or_default();
-        println!(
-            "{:>4} {:>20} | {:>19.4} {:>6.4} | {:>21.4} {:>7.4} {:>7.4} | {:>9.1} {:>7.2}{}",
-            run.index,
-            run.seed,
-            last.success_rate(),
-            last.collision_rate(),
-            e.success_rate(),
-            e.collision_rate(),
-            e.timeout_rate(),
-            run.steps as f64 / run.seconds.max(1e-9) / 1e6,
-            run.seconds,
-            if run.index as usize == best { "  <- default" } else { "" }
-        );
-    }
-    println!(
-        "evaluation: {} greedy episodes per run from {} starts (seed {EVAL_SEED:#x})",
-        args.eval_episodes,
-        config.start.name()
-    );
-    println!("wrote {} in {save_seconds:.2} s (default policy: run {best})", args.out.display());
 }
 
-#[allow(clippy::too_many_arguments)]
-fn summary_json(
-    args: &TrainArgs,
-    house: &House,
-    config: &TrainConfig,
-    runs: &[Run],
-    evaluations: &[Evaluation],
-    best: usize,
-    train_seconds: f64,
-    save_seconds: f64,
-) -> serde_json::Value {
-    let rates = |e: &Evaluation| {
-        serde_json::json!({
-            "episodes": e.episodes,
-            "success": e.success_rate(),
-            "collision": e.collision_rate(),
-            "empty_handed": e.empty_handed_rate(),
-            "timeout": e.timeout_rate(),
-            "mean_steps": e.mean_success_steps(),
-        })
-    };
-    let runs: Vec<serde_json::Value> = runs
-        .iter()
-        .zip(evaluations)
-        .map(|(run, e)| {
+impl Summary<'_> {
+    /// The text summary on stdout.
+    fn print(&self) {
+        let Summary { args, house, config, runs, evaluations, best, train_seconds, save_seconds } = *self;
+        println!(
+            "trained {} run(s) x {} episodes on the {}x{} house in {train_seconds:.2} s",
+            runs.len(),
+            args.episodes,
+            house.width(),
+            house.height()
+        );
+        println!("{}", describe(config));
+        println!(
+            "{:>4} {:>20} | {:>26} | {:>33} | {:>9} {:>7}",
+            "run", "seed", "last block: success collide", "greedy eval: success collide timeout", "Msteps/s", "wall s"
+        );
+        for (run, e) in runs.iter().zip(evaluations) {
             let last = run.blocks.last().copied().unwrap_or_default();
+            println!(
+                "{:>4} {:>20} | {:>19.4} {:>6.4} | {:>21.4} {:>7.4} {:>7.4} | {:>9.1} {:>7.2}{}",
+                run.index,
+                run.seed,
+                last.success_rate(),
+                last.collision_rate(),
+                e.success_rate(),
+                e.collision_rate(),
+                e.timeout_rate(),
+                run.steps as f64 / run.seconds.max(1e-9) / 1e6,
+                run.seconds,
+                if run.index as usize == best { "  <- default" } else { "" }
+            );
+        }
+        println!(
+            "evaluation: {} greedy episodes per run from {} starts (seed {EVAL_SEED:#x})",
+            args.eval_episodes,
+            config.start.name()
+        );
+        println!("wrote {} in {save_seconds:.2} s (default policy: run {best})", args.out.display());
+    }
+
+    /// The summary as one JSON object.
+    fn json(&self) -> serde_json::Value {
+        let Summary { args, house, config, runs, evaluations, best, train_seconds, save_seconds } = *self;
+        let rates = |e: &Evaluation| {
             serde_json::json!({
-                "run_id": run.index,
-                "seed": run.seed,
-                "episodes": run.episodes,
-                "steps": run.steps,
-                "wall_seconds": run.seconds,
-                "steps_per_second": run.steps as f64 / run.seconds.max(1e-9),
-                "interrupted": run.interrupted,
-                "visited_states": run.q.visited(),
-                "last_block": {
-                    "episodes": last.episodes,
-                    "success": last.success_rate(),
-                    "collision": last.collision_rate(),
-                    "empty_handed": f64::from(last.empty_handed) / f64::from(last.episodes.max(1)),
-                    "timeout": f64::from(last.timeout) / f64::from(last.episodes.max(1)),
-                    "mean_length": last.mean_length(),
-                },
-                "eval": rates(e),
-                "is_default": run.index as usize == best,
+                "episodes": e.episodes,
+                "success": e.success_rate(),
+                "collision": e.collision_rate(),
+                "empty_handed": e.empty_handed_rate(),
+                "timeout": e.timeout_rate(),
+                "mean_steps": e.mean_success_steps(),
             })
+        };
+        let runs: Vec<serde_json::Value> = runs
+            .iter()
+            .zip(evaluations)
+            .map(|(run, e)| {
+                let last = run.blocks.last().copied().unwrap_or_default();
+                serde_json::json!({
+                    "run_id": run.index,
+                    "seed": run.seed,
+                    "episodes": run.episodes,
+                    "steps": run.steps,
+                    "wall_seconds": run.seconds,
+                    "steps_per_second": run.steps as f64 / run.seconds.max(1e-9),
+                    "interrupted": run.interrupted,
+                    "visited_states": run.q.visited(),
+                    "last_block": {
+                        "episodes": last.episodes,
+                        "success": last.success_rate(),
+                        "collision": last.collision_rate(),
+                        "empty_handed": f64::from(last.empty_handed) / f64::from(last.episodes.max(1)),
+                        "timeout": f64::from(last.timeout) / f64::from(last.episodes.max(1)),
+                        "mean_length": last.mean_length(),
+                    },
+                    "eval": rates(e),
+                    "is_default": run.index as usize == best,
+                })
+            })
+            .collect();
+        serde_json::json!({
+            "out": args.out.display().to_string(),
+            "house": { "width": house.width(), "height": house.height(), "states": house.state_count() },
+            "config": config,
+            "master_seed": args.seed,
+            "seeds": args.seeds,
+            "episodes": args.episodes,
+            "eval_seed": EVAL_SEED,
+            "default_run": best,
+            "train_seconds": train_seconds,
+            "save_seconds": save_seconds,
+            "runs": runs,
         })
-        .collect();
-    serde_json::json!({
-        "out": args.out.display().to_string(),
-        "house": { "width": house.width(), "height": house.height(), "states": house.state_count() },
-        "config": config,
-        "master_seed": args.seed,
-        "seeds": args.seeds,
-        "episodes": args.episodes,
-        "eval_seed": EVAL_SEED,
-        "default_run": best,
-        "train_seconds": train_seconds,
-        "save_seconds": save_seconds,
-        "runs": runs,
-    })
+    }
 }
