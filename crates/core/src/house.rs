@@ -94,6 +94,11 @@ impl House {
     pub fn from_layout(layout: Layout) -> Result<House> {
         let (width, height) = check_size(layout.width, layout.height)?;
         let cells = (width * height) as usize;
+        if layout.furniture.len() >= cells {
+            // Each piece needs a cell of its own and a start needs 3 free cells, so this
+            // house has none; checking first also keeps piece numbers below `u16::MAX`.
+            return Err(Error::TooFewCells { free: 0, ball: 0 });
+        }
         let mut furniture_at = vec![u16::MAX; cells];
         for (i, piece) in layout.furniture.iter().enumerate() {
             if piece.name.trim().is_empty() {
@@ -121,10 +126,6 @@ impl House {
                 }
                 *slot = i as u16;
             }
-        }
-        if layout.furniture.len() >= u16::MAX as usize {
-            // Every cell would be furniture long before this; keep the index honest.
-            return Err(Error::TooFewCells { free: 0, ball: 0 });
         }
 
         let mut house = House {
