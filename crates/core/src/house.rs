@@ -360,6 +360,15 @@ impl House {
             && [p.robot, p.obstacle, p.human].iter().all(|&c| self.free_to_ball(c) != p.ball)
     }
 
+    /// Whether `p` can occur before a step (the index form of [`House::check_live`]):
+    /// robot, obstacle and human apart, an unheld ball apart from the robot and the
+    /// human. No step leads from a live situation to another kind.
+    #[inline]
+    pub fn is_live(&self, p: Parts) -> bool {
+        let ball_on = |c: u32| p.ball != self.held() && self.free_to_ball(c) == p.ball;
+        p.robot != p.obstacle && p.robot != p.human && p.obstacle != p.human && !ball_on(p.robot) && !ball_on(p.human)
+    }
+
     /// The ball index of free cell `free` (every free cell is a ball cell).
     fn free_to_ball(&self, free: u32) -> u32 {
         self.ball_index[self.grid(self.free_cells[free as usize])]

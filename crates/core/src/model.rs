@@ -88,12 +88,6 @@ mod tests {
     use rand::{RngExt, SeedableRng};
     use rand_pcg::Pcg64Mcg;
 
-    fn live(house: &House, p: Parts) -> bool {
-        let ball_on =
-            |c: u32| p.ball != house.held() && house.ball_index(house.free_cells()[c as usize]) == Some(p.ball);
-        p.robot != p.obstacle && p.robot != p.human && p.obstacle != p.human && !ball_on(p.robot) && !ball_on(p.human)
-    }
-
     #[test]
     fn probabilities_sum_to_one_and_next_states_are_distinct() {
         let house = House::default();
@@ -121,7 +115,7 @@ mod tests {
         while checked < 600 {
             let state = rng.random_range(0..house.state_count() as State);
             let p = house.parts_of(state);
-            if !live(&house, p) {
+            if !house.is_live(p) {
                 continue;
             }
             checked += 1;

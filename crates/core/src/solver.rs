@@ -4,7 +4,7 @@
 use rayon::prelude::*;
 
 use crate::geometry::Action;
-use crate::house::{House, State};
+use crate::house::{House, Parts, State};
 
 /// Finite-horizon value iteration over a house.
 #[derive(Debug, Clone, Copy)]
@@ -99,17 +99,14 @@ fn backup_slice(house: &House, old: &[f64], human: u32, ball: u32, out: &mut [f6
     let old_same = &old[house.slice_start(human, ball) as usize..][..slice];
     let old_held = &old[house.slice_start(human, held) as usize..][..slice];
     let grasp_at: Vec<bool> = (0..free).map(|r| ball == held || house.near_ball[ball as usize * free + r]).collect();
-    let ball_cell = |cell: usize| ball != held && house.ball_index(house.free_cells()[cell]) == Some(ball);
     let human_ = human as usize;
-    let ball_on_human = ball_cell(human_);
     let mut i = 0;
     for obstacle in 0..free {
         let moves = &house.obstacle_moves[human_ * free + obstacle];
         let to = &moves.to[..moves.len as usize];
         let share = if to.is_empty() { 1.0 } else { 1.0 / to.len() as f64 };
         for robot in 0..free {
-            let live =
-                robot != obstacle && robot != human_ && obstacle != human_ && !ball_on_human && !ball_cell(robot);
+            let live = house.is_live(Parts { robot: robot as u32, obstacle: obstacle as u32, human, ball });
             let (mut best, mut best_action) = (0.0f64, 0u8);
             if live {
                 best = f64::NEG_INFINITY;
@@ -221,16 +218,7 @@ mod tests {
         for _ in 0..max_steps {
             let mut next = vec![0.0; n];
             for s in 0..n as State {
-                let p = house.parts_of(s);
-                let held = house.held();
-                let free = house.free_cells();
-                let ball_on = |c: u32| p.ball != held && house.ball_index(free[c as usize]) == Some(p.ball);
-                if p.robot == p.obstacle
-                    || p.robot == p.human
-                    || p.obstacle == p.human
-                    || ball_on(p.robot)
-                    || ball_on(p.human)
-                {
+                if !house.is_live(house.parts_of(s)) {
                     continue;
                 }
                 next[s as usize] = Action::ALL
