@@ -24,6 +24,12 @@ pub enum Command {
     /// Compute the best success probability any policy can reach (exact dynamic
     /// programming over the transition model).
     Solve(SolveArgs),
+    /// Evaluate a policy file or a baseline: sampled rates with 95% intervals, the exact
+    /// success probability, path efficiency, never-visited states met.
+    Eval(EvalArgs),
+    /// Compare the baselines, a learned policy and the optimum in one table, from
+    /// uniform starts and from the layout's start.
+    Compare(CompareArgs),
 }
 
 /// `househelper layout`.
@@ -52,6 +58,61 @@ pub struct SolveArgs {
     /// Print one JSON object instead of text.
     #[arg(long)]
     pub json: bool,
+}
+
+/// What to evaluate and how: shared by `eval` and `compare`.
+#[derive(Debug, Args)]
+pub struct EvalSettings {
+    /// The run of the policy file to evaluate [default: the file's default run].
+    #[arg(long, value_name = "ID")]
+    pub run: Option<i64>,
+    /// The house layout (TOML) for baselines [default: the policy file's layout, or the
+    /// default house]. A policy file from another layout is refused.
+    #[arg(long, value_name = "FILE")]
+    pub layout: Option<PathBuf>,
+    /// Sampled episodes per evaluation: 1e5, 100000 and 100_000 all work.
+    #[arg(long, default_value = "100000", value_parser = crate::count::parse_count)]
+    pub episodes: u64,
+    /// Seed of the sampled episodes [default: the fixed evaluation seed of `train`].
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Episode length limit [default: the run's own, or 100 for a baseline].
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=100_000))]
+    pub max_steps: Option<u32>,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `househelper eval`.
+#[derive(Debug, Args)]
+pub struct EvalArgs {
+    /// The policy file to evaluate.
+    #[arg(value_name = "POLICY_FILE", required_unless_present = "policy", conflicts_with = "policy")]
+    pub file: Option<PathBuf>,
+    /// Evaluate a baseline instead of a file: random, astar, astar-replan or optimal.
+    #[arg(long, value_name = "NAME")]
+    pub policy: Option<String>,
+    /// Where episodes start.
+    #[arg(long, value_enum, default_value = "uniform")]
+    pub start: StartName,
+    /// Skip the exact evaluation (dynamic programming over every state, a few seconds).
+    #[arg(long)]
+    pub no_exact: bool,
+    /// What to evaluate and how.
+    #[command(flatten)]
+    pub settings: EvalSettings,
+}
+
+/// `househelper compare`.
+#[derive(Debug, Args)]
+pub struct CompareArgs {
+    /// A policy file whose learned policy joins the table.
+    #[arg(value_name = "POLICY_FILE")]
+    pub file: Option<PathBuf>,
+    /// What to evaluate and how.
+    #[command(flatten)]
+    pub settings: EvalSettings,
 }
 
 /// How the learner explores, as named on the command line.

@@ -2,7 +2,9 @@
 //! and store crates. The binary at the workspace root only calls [`main`].
 
 mod args;
+mod compare_cmd;
 mod count;
+mod eval_cmd;
 mod layout_cmd;
 mod solve_cmd;
 mod train_cmd;
@@ -40,6 +42,8 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         args::Command::Layout(a) => layout_cmd::run(&a),
         args::Command::Solve(a) => solve_cmd::run(&a),
         args::Command::Train(a) => train_cmd::run(&a),
+        args::Command::Eval(a) => eval_cmd::run(&a),
+        args::Command::Compare(a) => compare_cmd::run(&a),
     }
 }
 

@@ -1,9 +1,11 @@
-//! Greedy evaluation of a policy on fresh episodes with a fixed seed.
+//! Sampled evaluation of a policy on fresh episodes with a fixed seed: outcome
+//! counts, path efficiency, unvisited states met, and Wilson intervals.
 
 use rand::SeedableRng;
 use serde::{Deserialize, Serialize};
 
-use crate::episode::{End, Policy};
+use crate::controller::{Controller, Memory};
+use crate::episode::{Agent, End, Episode, Policy};
 use crate::geometry::Action;
 use crate::house::{House, Parts, State};
 use crate::start::StartDistribution;
@@ -31,6 +33,13 @@ pub struct Evaluation {
     pub steps: u64,
     /// Steps of the successful episodes.
     pub success_steps: u64,
+    /// The shortest obstacle-free success from each successful episode's start, summed
+    /// (see [`Evaluation::path_efficiency`]; 0 where it was not measured).
+    pub success_shortest: u64,
+    /// Decisions taken in a state the learner never visited (learned policies only).
+    pub unvisited_steps: u64,
+    /// Episodes that met at least one never-visited state (learned policies only).
+    pub unvisited_episodes: u64,
 }
 
 impl Evaluation {
@@ -54,6 +63,28 @@ impl Evaluation {
     pub fn mean_success_steps(&self) -> f64 {
         if self.success == 0 { 0.0 } else { self.success_steps as f64 / self.success as f64 }
     }
+    /// Path efficiency over the successful episodes: steps taken divided by the steps
+    /// of the shortest obstacle-free success from the same starts (a ratio of sums;
+    /// 1.0 means every success took a shortest path, 0 without any success).
+    pub fn path_efficiency(&self) -> f64 {
+        if self.success_shortest == 0 { 0.0 } else { self.success_steps as f64 / self.success_shortest as f64 }
+    }
+
+    /// Counts one episode.
+    pub fn record(&mut self, episode: Episode) {
+        self.episodes += 1;
+        self.steps += u64::from(episode.steps);
+        match episode.end {
+            End::Outcome(Outcome::Success) => {
+                self.success += 1;
+                self.success_steps += u64::from(episode.steps);
+            }
+            End::Outcome(Outcome::Collision) => self.collision += 1,
+            End::Outcome(Outcome::EmptyHanded) => self.empty_handed += 1,
+            End::Timeout => self.timeout += 1,
+        }
+    }
+
     fn share(&self, n: u64) -> f64 {
         if self.episodes == 0 { 0.0 } else { n as f64 / self.episodes as f64 }
     }
@@ -77,20 +108,72 @@ where
     let mut e = Evaluation::default();
     for _ in 0..episodes {
         let p = start.sample(house, &mut rng);
-        let episode = house.play(p, max_steps, &mut rng, &mut agent);
-        e.episodes += 1;
-        e.steps += u64::from(episode.steps);
-        match episode.end {
-            End::Outcome(Outcome::Success) => {
-                e.success += 1;
-                e.success_steps += u64::from(episode.steps);
-            }
-            End::Outcome(Outcome::Collision) => e.collision += 1,
-            End::Outcome(Outcome::EmptyHanded) => e.empty_handed += 1,
-            End::Timeout => e.timeout += 1,
-        }
+        e.record(house.play(p, max_steps, &mut rng, &mut agent));
     }
     e
+}
+
+/// Plays `episodes` episodes from `start` with `controller`, seeded with `seed`, and
+/// counts how they end, the path efficiency of the successes and (for a learned
+/// table) the never-visited states met. The same arguments give the same counts.
+pub fn evaluate_controller(
+    house: &House,
+    start: StartDistribution,
+    max_steps: u32,
+    episodes: u64,
+    seed: u64,
+    controller: &Controller<'_>,
+) -> Evaluation {
+    let mut rng = RunRng::seed_from_u64(seed);
+    let mut e = Evaluation::default();
+    for _ in 0..episodes {
+        let p = start.sample(house, &mut rng);
+        let mut player =
+            Player { house, controller, memory: controller.begin(house, p), steps_left: max_steps, unvisited: 0 };
+        let episode = house.play(p, max_steps, &mut rng, &mut player);
+        e.record(episode);
+        if episode.end == End::Outcome(Outcome::Success) {
+            e.success_shortest += u64::from(house.shortest_success(p).unwrap_or(episode.steps));
+        }
+        e.unvisited_steps += player.unvisited;
+        e.unvisited_episodes += u64::from(player.unvisited > 0);
+    }
+    e
+}
+
+/// A controller playing one episode.
+struct Player<'a, 'q> {
+    house: &'a House,
+    controller: &'a Controller<'q>,
+    memory: Memory,
+    steps_left: u32,
+    unvisited: u64,
+}
+
+impl Agent<RunRng> for Player<'_, '_> {
+    #[inline]
+    fn choose(&mut self, rng: &mut RunRng, state: State, parts: Parts) -> Action {
+        if let Some(q) = self.controller.table() {
+            self.unvisited += u64::from(!q.is_visited(state));
+        }
+        let a = self.controller.choose(self.house, &mut self.memory, state, parts, self.steps_left, rng);
+        self.steps_left -= 1;
+        a
+    }
+}
+
+/// The 95% Wilson score interval of `k` successes in `n` trials, as fractions.
+pub fn wilson_interval(k: u64, n: u64) -> (f64, f64) {
+    if n == 0 {
+        return (0.0, 1.0);
+    }
+    const Z: f64 = 1.959_963_984_540_054;
+    let (k, n) = (k as f64, n as f64);
+    let p = k / n;
+    let z2 = Z * Z;
+    let centre = (p + z2 / (2.0 * n)) / (1.0 + z2 / n);
+    let half = Z / (1.0 + z2 / n) * (p * (1.0 - p) / n + z2 / (4.0 * n * n)).sqrt();
+    ((centre - half).max(0.0), (centre + half).min(1.0))
 }
 
 #[cfg(test)]
@@ -124,5 +207,29 @@ mod tests {
         assert_eq!(e.success + e.collision + e.empty_handed + e.timeout, e.episodes);
         assert_eq!(e, evaluate(&house, StartDistribution::Uniform, 100, 5_000, EVAL_SEED, policy));
         assert_ne!(e, evaluate(&house, StartDistribution::Uniform, 100, 5_000, EVAL_SEED + 1, policy));
+    }
+
+    #[test]
+    fn wilson_matches_known_values() {
+        // Wilson (1927) / standard tables: 0 of 10 -> [0, 0.2775]; 50 of 100 ->
+        // [0.4038, 0.5962].
+        let (lo, hi) = wilson_interval(0, 10);
+        assert!(lo == 0.0 && (hi - 0.2775).abs() < 1e-4, "{hi}");
+        let (lo, hi) = wilson_interval(50, 100);
+        assert!((lo - 0.4038).abs() < 1e-4 && (hi - 0.5962).abs() < 1e-4, "{lo} {hi}");
+        assert_eq!(wilson_interval(0, 0), (0.0, 1.0));
+    }
+
+    #[test]
+    fn a_sure_controller_has_path_efficiency_one() {
+        let house = House::from_toml(CORRIDOR).unwrap();
+        let astar = Controller::Baseline(crate::Baseline::Astar);
+        let e = evaluate_controller(&house, StartDistribution::Layout, 100, 20, EVAL_SEED, &astar);
+        assert_eq!((e.success, e.success_shortest, e.path_efficiency()), (20, 60, 1.0));
+        assert_eq!(e.unvisited_steps, 0);
+        // An untrained table: every decision is in a never-visited state.
+        let q = crate::QTable::new(house.state_count());
+        let e = evaluate_controller(&house, StartDistribution::Layout, 100, 20, EVAL_SEED, &Controller::Greedy(&q));
+        assert_eq!((e.unvisited_episodes, e.unvisited_steps), (20, e.steps));
     }
 }

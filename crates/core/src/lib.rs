@@ -13,22 +13,27 @@
 //! ```
 #![deny(missing_docs)]
 
+mod controller;
 mod episode;
 mod error;
 mod eval;
+mod exact;
 mod geometry;
 mod house;
 mod layout;
 mod model;
+mod plan;
 mod qtable;
 mod solver;
 mod start;
 mod step;
 mod train;
 
+pub use controller::{Baseline, Controller, Memory};
 pub use episode::{Agent, End, Episode, Next, Policy};
 pub use error::Error;
-pub use eval::{EVAL_SEED, Evaluation, evaluate};
+pub use eval::{EVAL_SEED, Evaluation, evaluate, evaluate_controller, wilson_interval};
+pub use exact::{ExactEvaluation, Rates, exact_evaluate};
 pub use geometry::{Action, Cell};
 pub use house::{House, Parts, Situation, State};
 pub use layout::{DEFAULT_LAYOUT_TOML, FurnitureSpec, Layout, StartSpec, Xy};

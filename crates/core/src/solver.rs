@@ -57,17 +57,30 @@ impl<'h> Solver<'h> {
         let mut next = vec![0.0f64; house.state_count()];
         let mut actions = vec![0u8; house.state_count()];
         let mut policy = Vec::new();
+        // Expected steps to the end under the kept policy (only when keeping it).
+        let states_if_kept = if keep { house.state_count() } else { 0 };
+        let mut steps = vec![0.0f32; states_if_kept];
+        let mut steps_next = vec![0.0f32; states_if_kept];
         for step in 0..max_steps {
             let last = keep || step + 1 == max_steps;
             let old = &values;
-            next.par_chunks_mut(slice).zip(actions.par_chunks_mut(slice)).enumerate().for_each(
-                |(chunk, (out, acts))| {
-                    let human = (chunk / balls) as u32;
-                    let ball = (chunk % balls) as u32;
-                    backup_slice(house, old, human, ball, out, last.then_some(acts));
-                },
-            );
+            let old_steps = &steps;
+            let slice_of = |chunk: usize| ((chunk / balls) as u32, (chunk % balls) as u32);
+            let outs = next.par_chunks_mut(slice).zip(actions.par_chunks_mut(slice)).enumerate();
+            if keep {
+                outs.zip(steps_next.par_chunks_mut(slice)).for_each(|((chunk, (out, acts)), steps_out)| {
+                    let (human, ball) = slice_of(chunk);
+                    let steps = Steps { old: old_steps, out: steps_out };
+                    backup_slice(house, old, human, ball, out, Some(acts), Some(steps));
+                });
+            } else {
+                outs.for_each(|(chunk, (out, acts))| {
+                    let (human, ball) = slice_of(chunk);
+                    backup_slice(house, old, human, ball, out, last.then_some(acts), None);
+                });
+            }
             std::mem::swap(&mut values, &mut next);
+            std::mem::swap(&mut steps, &mut steps_next);
             if keep {
                 policy.push(actions.clone());
             }
@@ -85,6 +98,19 @@ impl<'h> Solver<'h> {
     }
 }
 
+/// Two actions whose success probabilities differ by less than this are equally good
+/// to the policy kept by [`Solver::solve_with_policy`], which then takes the one that
+/// ends the episode in fewer expected steps. Rounding alone makes values near 1 differ
+/// by about 1e-16 a step.
+const TIE: f64 = 1e-12;
+
+/// What a kept policy needs from one backup: the expected steps to the end under the
+/// kept actions, old (one step fewer to go) and new.
+struct Steps<'a> {
+    old: &'a [f32],
+    out: &'a mut [f32],
+}
+
 /// One Bellman backup of the slice with this human and ball.
 ///
 /// This is [`House::transitions_of`] unrolled for a whole slice: the robot's half of
@@ -92,12 +118,25 @@ impl<'h> Solver<'h> {
 /// obstacle's moves, reading the old values of this slice or of the human's held
 /// slice. Building a `Transitions` per (state, action) cost 3x more; the test
 /// `matches_the_exact_model` holds the two to the same numbers.
-fn backup_slice(house: &House, old: &[f64], human: u32, ball: u32, out: &mut [f64], mut acts: Option<&mut [u8]>) {
+///
+/// Without `steps` the action kept is the first with the highest value (lowest id on
+/// ties); with it, the fastest among those within [`TIE`] of the highest.
+fn backup_slice(
+    house: &House,
+    old: &[f64],
+    human: u32,
+    ball: u32,
+    out: &mut [f64],
+    mut acts: Option<&mut [u8]>,
+    mut steps: Option<Steps<'_>>,
+) {
     let free = house.free_cells().len();
     let held = house.held();
     let slice = free * free;
-    let old_same = &old[house.slice_start(human, ball) as usize..][..slice];
-    let old_held = &old[house.slice_start(human, held) as usize..][..slice];
+    let start_same = house.slice_start(human, ball) as usize;
+    let start_held = house.slice_start(human, held) as usize;
+    let old_same = &old[start_same..][..slice];
+    let old_held = &old[start_held..][..slice];
     let grasp_at: Vec<bool> = (0..free).map(|r| ball == held || house.near_ball[ball as usize * free + r]).collect();
     let human_ = human as usize;
     let mut i = 0;
@@ -108,6 +147,9 @@ fn backup_slice(house: &House, old: &[f64], human: u32, ball: u32, out: &mut [f6
         for robot in 0..free {
             let live = house.is_live(Parts { robot: robot as u32, obstacle: obstacle as u32, human, ball });
             let (mut best, mut best_action) = (0.0f64, 0u8);
+            let mut value = [0.0f64; 4];
+            // Per action, where a step that does not end the episode leads: (holding, robot).
+            let mut after = [None; 4];
             if live {
                 best = f64::NEG_INFINITY;
                 for (a, &target) in house.robot_moves[robot].iter().enumerate() {
@@ -120,6 +162,7 @@ fn backup_slice(house: &House, old: &[f64], human: u32, ball: u32, out: &mut [f6
                             if holding { 1.0 } else { 0.0 }
                         } else {
                             let next = if holding { old_held } else { old_same };
+                            after[a] = Some((holding, target));
                             if to.is_empty() {
                                 next[obstacle * free + target]
                             } else {
@@ -134,11 +177,42 @@ fn backup_slice(house: &House, old: &[f64], human: u32, ball: u32, out: &mut [f6
                             }
                         }
                     };
+                    value[a] = v;
                     if v > best {
                         best = v;
                         best_action = a as u8;
                     }
                 }
+            }
+            if let Some(st) = steps.as_mut() {
+                let mut fastest = f32::INFINITY;
+                for a in 0..4 {
+                    if !live || value[a] < best - TIE {
+                        continue;
+                    }
+                    // 1 for this step, plus the expected steps after it if it goes on.
+                    let mut e = 1.0f32;
+                    if let Some((holding, target)) = after[a] {
+                        let old_steps = &st.old[if holding { start_held } else { start_same }..][..slice];
+                        if to.is_empty() {
+                            e += old_steps[obstacle * free + target];
+                        } else {
+                            let mut sum = 0.0f32;
+                            for &o in to {
+                                let o = usize::from(o);
+                                if o != target {
+                                    sum += old_steps[o * free + target];
+                                }
+                            }
+                            e += sum * share as f32;
+                        }
+                    }
+                    if e < fastest {
+                        fastest = e;
+                        best_action = a as u8;
+                    }
+                }
+                st.out[i] = if live { fastest } else { 0.0 };
             }
             out[i] = best;
             if let Some(acts) = acts.as_deref_mut() {

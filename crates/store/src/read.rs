@@ -197,6 +197,7 @@ impl PolicyFile {
                 timeout: count(rates[3]),
                 steps: 0,
                 success_steps: (mean * count(rates[0]) as f64).round() as u64,
+                ..Evaluation::default()
             };
             runs.push(RunInfo {
                 run_id,

@@ -1,0 +1,229 @@
+//! `househelper eval`: one policy (a file's run or a baseline) evaluated by sampling
+//! and exactly, and the pieces `compare` shares with it.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{Context as _, bail};
+use househelper_core::{
+    Baseline, Controller, EVAL_SEED, Evaluation, ExactEvaluation, House, QTable, Rates, StartDistribution, State,
+    evaluate_controller, exact_evaluate, wilson_interval,
+};
+use househelper_store::PolicyFile;
+use serde_json::{Value, json};
+
+use crate::args::{EvalArgs, EvalSettings, StartName};
+
+/// A learned policy read from a file.
+pub(crate) struct Learned {
+    pub(crate) path: PathBuf,
+    pub(crate) run_id: u32,
+    pub(crate) table: QTable,
+    pub(crate) max_steps: u32,
+}
+
+/// The house to evaluate in and the learned policy, if a file was given.
+pub(crate) fn load(file: Option<&Path>, settings: &EvalSettings) -> anyhow::Result<(House, Option<Learned>)> {
+    let layout = settings.layout.as_deref().map(|p| crate::load_house(Some(p))).transpose()?;
+    let Some(path) = file else {
+        if settings.run.is_some() {
+            bail!("--run selects a run of a policy file, and no policy file was given");
+        }
+        return Ok((layout.unwrap_or_default(), None));
+    };
+    let policy = PolicyFile::open(path).with_context(|| format!("cannot evaluate `{}`", path.display()))?;
+    if let (Some(house), Some(layout_path)) = (&layout, &settings.layout)
+        && house.layout() != policy.house().layout()
+    {
+        bail!(
+            "policy file `{}` was trained on another layout than `{}`; evaluate it without --layout (its own \
+             layout is stored in the file) or train on that layout",
+            path.display(),
+            layout_path.display()
+        );
+    }
+    let run = policy.run(settings.run)?;
+    let (run_id, max_steps) = (run.run_id, run.config.max_steps);
+    let table = policy.q_table(run_id)?;
+    Ok((policy.house().clone(), Some(Learned { path: path.to_owned(), run_id, table, max_steps })))
+}
+
+/// The start distribution of a command-line name, checked against the house.
+pub(crate) fn start_of(name: StartName, house: &House) -> anyhow::Result<StartDistribution> {
+    match name {
+        StartName::Uniform => Ok(StartDistribution::Uniform),
+        StartName::Layout if house.start().is_none() => {
+            bail!("--start layout needs a layout with a [start] table, and this one has none")
+        }
+        StartName::Layout => Ok(StartDistribution::Layout),
+    }
+}
+
+/// A baseline's controller from its command-line name.
+pub(crate) fn baseline_named(name: &str) -> anyhow::Result<Baseline> {
+    Baseline::from_name(name)
+        .with_context(|| format!("unknown policy `{name}`: the baselines are {}", Baseline::names()))
+}
+
+/// The sampled figures of one policy from one start distribution.
+pub(crate) struct Sampled {
+    pub(crate) evaluation: Evaluation,
+    pub(crate) seconds: f64,
+}
+
+/// Plays the episodes of `settings` with `controller`.
+pub(crate) fn sample(
+    house: &House,
+    controller: &Controller<'_>,
+    start: StartDistribution,
+    max_steps: u32,
+    settings: &EvalSettings,
+) -> Sampled {
+    let clock = Instant::now();
+    let seed = settings.seed.unwrap_or(EVAL_SEED);
+    let evaluation = evaluate_controller(house, start, max_steps, settings.episodes, seed, controller);
+    Sampled { evaluation, seconds: clock.elapsed().as_secs_f64() }
+}
+
+/// The exact rates of `controller` and the seconds they took.
+pub(crate) fn exact(house: &House, controller: &Controller<'_>, max_steps: u32) -> (ExactEvaluation, f64) {
+    let clock = Instant::now();
+    let exact = exact_evaluate(house, controller, max_steps);
+    (exact, clock.elapsed().as_secs_f64())
+}
+
+/// The exact rates for one start distribution.
+pub(crate) fn rates_for(exact: &ExactEvaluation, start: StartDistribution) -> Rates {
+    match start {
+        StartDistribution::Uniform => exact.uniform,
+        StartDistribution::Layout => exact.layout.unwrap_or(exact.uniform),
+    }
+}
+
+/// Live states (situations that can occur) that the learner never visited.
+fn unvisited_live(house: &House, table: &QTable) -> (u64, u64) {
+    let (mut live, mut unvisited) = (0u64, 0u64);
+    for s in 0..house.state_count() as State {
+        if house.is_live(house.parts_of(s)) {
+            live += 1;
+            unvisited += u64::from(!table.is_visited(s));
+        }
+    }
+    (unvisited, live)
+}
+
+pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
+    let settings = &args.settings;
+    let baseline = args.policy.as_deref().map(baseline_named).transpose()?;
+    let (house, learned) = load(args.file.as_deref(), settings)?;
+    let start = start_of(args.start, &house)?;
+    let max_steps = settings.max_steps.or(learned.as_ref().map(|l| l.max_steps)).unwrap_or(100);
+    let controller = match (&learned, baseline) {
+        (Some(l), _) => Controller::Greedy(&l.table),
+        (None, Some(b)) => Controller::baseline(&house, b, max_steps),
+        (None, None) => unreachable!("clap requires a file or --policy"),
+    };
+    let sampled = sample(&house, &controller, start, max_steps, settings);
+    let exact = (!args.no_exact).then(|| exact(&house, &controller, max_steps));
+    let unvisited = learned.as_ref().map(|l| unvisited_live(&house, &l.table));
+    let e = &sampled.evaluation;
+    let interval = |k| {
+        let (lo, hi) = wilson_interval(k, e.episodes);
+        json!([lo, hi])
+    };
+    let exact_rates = exact.as_ref().map(|(x, _)| rates_for(x, start));
+    let mut out = json!({
+        "policy": controller.name(),
+        "file": learned.as_ref().map(|l| l.path.display().to_string()),
+        "run": learned.as_ref().map(|l| l.run_id),
+        "start": start.name(),
+        "max_steps": max_steps,
+        "episodes": e.episodes,
+        "seed": settings.seed.unwrap_or(EVAL_SEED),
+        "success": e.success_rate(),
+        "collision": e.collision_rate(),
+        "empty_handed": e.empty_handed_rate(),
+        "timeout": e.timeout_rate(),
+        "interval": {
+            "success": interval(e.success),
+            "collision": interval(e.collision),
+            "empty_handed": interval(e.empty_handed),
+            "timeout": interval(e.timeout),
+        },
+        "mean_steps": e.mean_success_steps(),
+        "path_efficiency": e.path_efficiency(),
+        "exact_success": exact_rates.map(|r| r.success),
+        "exact": exact_rates,
+        "seconds": { "sampled": sampled.seconds, "exact": exact.as_ref().map(|x| x.1) },
+    });
+    if let Some((never, live)) = unvisited {
+        out["unvisited"] = json!({
+            "live_states": live,
+            "never_visited": never,
+            "steps": e.unvisited_steps,
+            "episodes": e.unvisited_episodes,
+            "episode_share": share(e.unvisited_episodes, e.episodes),
+        });
+    }
+    if settings.json {
+        println!("{out}");
+    } else {
+        print_text(&out, exact_rates);
+    }
+    Ok(())
+}
+
+fn share(k: u64, n: u64) -> f64 {
+    if n == 0 { 0.0 } else { k as f64 / n as f64 }
+}
+
+fn print_text(out: &Value, exact: Option<Rates>) {
+    let who = match (out["file"].as_str(), out["run"].as_u64()) {
+        (Some(file), Some(run)) => format!("run {run} of `{file}`"),
+        _ => format!("baseline `{}`", out["policy"].as_str().unwrap_or("?")),
+    };
+    println!(
+        "{who}: {} episodes from {} starts, at most {} steps, seed {}",
+        out["episodes"],
+        out["start"].as_str().unwrap_or("?"),
+        out["max_steps"],
+        out["seed"]
+    );
+    println!("{:<14} {:>9}  {:<22} {:>9}", "", "sampled", "95% interval", "exact");
+    for (label, key) in
+        [("success", "success"), ("collision", "collision"), ("empty-handed", "empty_handed"), ("timeout", "timeout")]
+    {
+        let lo = out["interval"][key][0].as_f64().unwrap_or(0.0);
+        let hi = out["interval"][key][1].as_f64().unwrap_or(0.0);
+        let exact = exact.map_or("-".to_owned(), |r| {
+            let v = match key {
+                "success" => r.success,
+                "collision" => r.collision,
+                "empty_handed" => r.empty_handed,
+                _ => r.timeout,
+            };
+            format!("{v:.6}")
+        });
+        println!("{label:<14} {:>9.6}  [{lo:.6}, {hi:.6}]   {exact:>9}", out[key].as_f64().unwrap_or(0.0));
+    }
+    println!("mean steps of successes: {:.2}", out["mean_steps"].as_f64().unwrap_or(0.0));
+    println!(
+        "path efficiency: {:.3} (steps taken / shortest obstacle-free path, over successes)",
+        out["path_efficiency"].as_f64().unwrap_or(0.0)
+    );
+    if let Some(u) = out.get("unvisited") {
+        println!(
+            "never-visited states: {} of {} live states; met in {} episodes ({:.3}%), {} decisions",
+            u["never_visited"],
+            u["live_states"],
+            u["episodes"],
+            100.0 * u["episode_share"].as_f64().unwrap_or(0.0),
+            u["steps"]
+        );
+    }
+    let seconds = &out["seconds"];
+    match seconds["exact"].as_f64() {
+        Some(x) => println!("sampled in {:.2} s, exact in {x:.2} s", seconds["sampled"].as_f64().unwrap_or(0.0)),
+        None => println!("sampled in {:.2} s (exact skipped)", seconds["sampled"].as_f64().unwrap_or(0.0)),
+    }
+}

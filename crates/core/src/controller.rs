@@ -1,0 +1,216 @@
+//! The policies that evaluation plays and solves: a learned Q table read greedily, and
+//! the named baselines (`random`, `astar`, `astar-replan`, `optimal`).
+
+use rand::{Rng, RngExt};
+
+use crate::geometry::Action;
+use crate::house::{House, Parts, State};
+use crate::qtable::QTable;
+use crate::solver::{Solution, Solver};
+
+/// A baseline policy, by name.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Baseline {
+    /// Each action uniformly at random.
+    Random,
+    /// A shortest path to the ball and then to the human, planned once at the start
+    /// and ignoring the obstacle (the paper's A* strawman).
+    Astar,
+    /// Replans a shortest path every step, treating the obstacle's cell and the cells
+    /// it can reach next as blocked; waits when no path exists.
+    AstarReplan,
+    /// The solver's optimal policy for the episode's horizon (time-dependent).
+    Optimal,
+}
+
+impl Baseline {
+    /// Every baseline, in the order tables list them.
+    pub const ALL: [Baseline; 4] = [Baseline::Random, Baseline::Astar, Baseline::AstarReplan, Baseline::Optimal];
+
+    /// The name used on the command line and in JSON.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Baseline::Random => "random",
+            Baseline::Astar => "astar",
+            Baseline::AstarReplan => "astar-replan",
+            Baseline::Optimal => "optimal",
+        }
+    }
+
+    /// The baseline with this name.
+    pub fn from_name(name: &str) -> Option<Baseline> {
+        Baseline::ALL.into_iter().find(|b| b.name() == name)
+    }
+
+    /// The names of all baselines, comma-separated (for error messages and help).
+    pub fn names() -> String {
+        Baseline::ALL.map(Baseline::name).join(", ")
+    }
+}
+
+/// A policy that can be played (sampled) and evaluated exactly.
+#[derive(Debug)]
+pub enum Controller<'q> {
+    /// A learned table, greedy with ties to the lowest action id (as the CLI's
+    /// evaluation, the policy file's view and the Python lookup).
+    Greedy(&'q QTable),
+    /// A baseline other than `optimal`.
+    Baseline(Baseline),
+    /// The optimal policy: the solver's action for the state and the steps left.
+    Optimal(Box<Solution>),
+}
+
+/// What a controller does in a state, as the exact evaluation needs it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Choice {
+    /// This action.
+    Act(Action),
+    /// Each action with probability 1/4.
+    Uniform,
+}
+
+/// A controller's memory within one episode (the plan of `astar`).
+#[derive(Debug, Clone, Default)]
+pub struct Memory {
+    plan: Vec<Action>,
+    next: usize,
+}
+
+impl Controller<'_> {
+    /// The controller of a baseline for episodes of at most `max_steps` steps
+    /// (`optimal` solves the house for that horizon: a few seconds for the default
+    /// house, and 1 byte per state and step of memory).
+    pub fn baseline(house: &House, baseline: Baseline, max_steps: u32) -> Controller<'static> {
+        match baseline {
+            Baseline::Optimal => Controller::Optimal(Box::new(Solver::new(house).solve_with_policy(max_steps))),
+            b => Controller::Baseline(b),
+        }
+    }
+
+    /// The name of the policy: `learned` or the baseline's name.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Controller::Greedy(_) => "learned",
+            Controller::Baseline(b) => b.name(),
+            Controller::Optimal(_) => Baseline::Optimal.name(),
+        }
+    }
+
+    /// The learned table, if this is one.
+    pub fn table(&self) -> Option<&QTable> {
+        match self {
+            Controller::Greedy(q) => Some(q),
+            _ => None,
+        }
+    }
+
+    /// Prepares an episode from `start` (plans `astar`'s path).
+    pub fn begin(&self, house: &House, start: Parts) -> Memory {
+        match self {
+            Controller::Baseline(Baseline::Astar) => {
+                Memory { plan: house.shortest_plan(start, &[]).unwrap_or_default(), next: 0 }
+            }
+            _ => Memory::default(),
+        }
+    }
+
+    /// The action in `state` (also given as `p`) with `steps_left` steps to go
+    /// (`max_steps` at the first step). `random` draws from `rng`; nothing else does.
+    #[inline]
+    pub fn choose<R: Rng + ?Sized>(
+        &self,
+        house: &House,
+        memory: &mut Memory,
+        state: State,
+        p: Parts,
+        steps_left: u32,
+        rng: &mut R,
+    ) -> Action {
+        if let Controller::Baseline(Baseline::Astar) = self {
+            // A plan ends at the human, so it never runs out while the episode lasts;
+            // a start without a plan bumps or wanders with `up`.
+            let a = memory.plan.get(memory.next).copied().unwrap_or(Action::Up);
+            memory.next += 1;
+            return a;
+        }
+        match self.markov(house, state, p, steps_left) {
+            Choice::Act(a) => a,
+            Choice::Uniform => Action::ALL[rng.random_range(0..4usize)],
+        }
+    }
+
+    /// The choice of a controller that depends only on the state and the steps left
+    /// (every one but `astar`, whose plan depends on the episode's start).
+    #[inline]
+    pub(crate) fn markov(&self, house: &House, state: State, p: Parts, steps_left: u32) -> Choice {
+        match self {
+            Controller::Greedy(q) => Choice::Act(q.best_action(state)),
+            Controller::Baseline(Baseline::Random) => Choice::Uniform,
+            Controller::Baseline(Baseline::AstarReplan) => Choice::Act(replan(house, p)),
+            Controller::Optimal(solution) => Choice::Act(solution.action_with(state, steps_left).unwrap_or(Action::Up)),
+            Controller::Baseline(Baseline::Astar | Baseline::Optimal) => {
+                unreachable!("astar is open-loop and optimal is Controller::Optimal")
+            }
+        }
+    }
+}
+
+/// `astar-replan`'s move: the first action of a shortest path that avoids the
+/// obstacle's cell and every cell it can move to next. Without such a path it waits:
+/// it stays put (a bump) when its own cell is safe, else steps to a safe neighbour, else
+/// stays, else moves up.
+pub(crate) fn replan(house: &House, p: Parts) -> Action {
+    let free = house.free_cells().len();
+    let moves = &house.obstacle_moves[p.human as usize * free + p.obstacle as usize];
+    let mut blocked = [p.obstacle; 5];
+    for (i, &to) in moves.to[..moves.len as usize].iter().enumerate() {
+        blocked[i + 1] = u32::from(to);
+    }
+    let blocked = &blocked[..=moves.len as usize];
+    if let Some((a, _)) = house.first_move(p, blocked) {
+        return a;
+    }
+    let targets = house.robot_moves[p.robot as usize];
+    let stay = Action::ALL.into_iter().find(|&a| u32::from(targets[a as usize]) == p.robot);
+    let safe_step = Action::ALL.into_iter().find(|&a| {
+        let to = usize::from(targets[a as usize]);
+        to != p.robot as usize && !blocked.contains(&(to as u32)) && to != p.human as usize
+    });
+    let first_choice = if blocked.contains(&p.robot) { safe_step.or(stay) } else { stay.or(safe_step) };
+    first_choice.unwrap_or(Action::Up)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::house::Situation;
+
+    #[test]
+    fn names_round_trip() {
+        for b in Baseline::ALL {
+            assert_eq!(Baseline::from_name(b.name()), Some(b));
+        }
+        assert_eq!(Baseline::from_name("dijkstra"), None);
+        assert_eq!(Baseline::names(), "random, astar, astar-replan, optimal");
+    }
+
+    #[test]
+    fn replan_goes_around_the_obstacle_and_waits_when_cut_off() {
+        let house = House::from_toml("width = 5\nheight = 2\n").unwrap();
+        // Ball right of the robot, human far left; the obstacle sits on the straight way.
+        let s = Situation { robot: (3, 0).into(), obstacle: (1, 0).into(), human: (0, 0).into(), ball: None };
+        let p = house.parts(&s).unwrap();
+        // Blocked: (1,0) and its moves (2,0), (1,1); (0,0) is the human. No path: the
+        // robot's cell (3,0) is safe and `up` bumps, so it waits in place.
+        assert_eq!(replan(&house, p), Action::Up);
+        let s = Situation { obstacle: (2, 1).into(), ..s };
+        let p = house.parts(&s).unwrap();
+        // Blocked: (2,1), (1,1), (3,1), (2,0): no way left through row 0 or row 1.
+        assert_eq!(house.first_move(p, &[]).map(|m| m.0), Some(Action::Left));
+        assert_eq!(replan(&house, p), Action::Up);
+        // Next to the obstacle but with a safe way round: it takes the way.
+        let s = Situation { robot: (3, 0).into(), obstacle: (3, 1).into(), human: (0, 0).into(), ball: None };
+        let p = house.parts(&s).unwrap();
+        assert_eq!(replan(&house, p), Action::Left);
+    }
+}

@@ -1,0 +1,323 @@
+//! Exact evaluation: a policy's outcome probabilities within `max_steps` steps, by
+//! dynamic programming on the Markov chain it makes of the exact model, with no
+//! sampling noise.
+
+use rand::SeedableRng;
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::controller::{Baseline, Choice, Controller};
+use crate::house::{House, Parts, State};
+use crate::train::RunRng;
+
+/// Probabilities of the four ends of an episode; they sum to 1.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct Rates {
+    /// Success within `max_steps`.
+    pub success: f64,
+    /// A collision.
+    pub collision: f64,
+    /// Meeting the human empty-handed.
+    pub empty_handed: f64,
+    /// Neither within `max_steps` (truncation).
+    pub timeout: f64,
+}
+
+impl Rates {
+    fn from_terminal([success, collision, empty_handed]: [f64; 3]) -> Rates {
+        Rates { success, collision, empty_handed, timeout: (1.0 - success - collision - empty_handed).max(0.0) }
+    }
+}
+
+/// A policy's exact outcome probabilities from both start distributions.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ExactEvaluation {
+    /// From the uniform start distribution (the mean over all valid starts).
+    pub uniform: Rates,
+    /// From the layout's start, if the layout has one.
+    pub layout: Option<Rates>,
+}
+
+/// The exact outcome probabilities of `controller` in episodes of at most `max_steps`
+/// steps. Parallel over slices (rayon's current pool); the result is the same bits
+/// whatever the thread count.
+///
+/// Every controller but `astar` chooses from the state and the steps left, so its
+/// chain is solved backwards over the whole state space (one sweep per step, about
+/// 1.6 M states for the default house). `astar` follows a plan fixed at the start, so
+/// for each (robot, human, ball) start the obstacle's distribution is carried forward
+/// along the plan instead.
+pub fn exact_evaluate(house: &House, controller: &Controller<'_>, max_steps: u32) -> ExactEvaluation {
+    match controller {
+        Controller::Baseline(Baseline::Astar) => open_loop(house, controller, max_steps),
+        _ => markov_chain(house, controller, max_steps),
+    }
+}
+
+/// Action code for "each action with probability 1/4" in a fixed action table.
+const UNIFORM: u8 = 4;
+
+fn markov_chain(house: &House, controller: &Controller<'_>, max_steps: u32) -> ExactEvaluation {
+    let free = house.free_cells().len();
+    let slice = free * free;
+    let n = house.state_count();
+    let code = |c: Choice| match c {
+        Choice::Act(a) => a as u8,
+        Choice::Uniform => UNIFORM,
+    };
+    // Controllers that ignore the steps left choose once per state, not once per sweep.
+    let fixed: Option<Vec<u8>> = (!matches!(controller, Controller::Optimal(_))).then(|| {
+        (0..n as State)
+            .into_par_iter()
+            .map(|s| {
+                let p = house.parts_of(s);
+                if house.is_live(p) { code(controller.markov(house, s, p, max_steps)) } else { 0 }
+            })
+            .collect()
+    });
+    let mut values = vec![[0.0f64; 3]; n];
+    let mut next = vec![[0.0f64; 3]; n];
+    let balls = house.held() as usize + 1;
+    for k in 1..=max_steps {
+        let old = &values;
+        next.par_chunks_mut(slice).enumerate().for_each(|(chunk, out)| {
+            let (human, ball) = ((chunk / balls) as u32, (chunk % balls) as u32);
+            let choose = |state: State, p: Parts| match &fixed {
+                Some(actions) => actions[state as usize],
+                None => code(controller.markov(house, state, p, k)),
+            };
+            chain_slice(house, old, human, ball, out, choose);
+        });
+        std::mem::swap(&mut values, &mut next);
+    }
+    let mut sum = [0.0; 3];
+    let mut count = 0u64;
+    for (state, v) in values.iter().enumerate() {
+        if house.is_valid_start(house.parts_of(state as State)) {
+            for j in 0..3 {
+                sum[j] += v[j];
+            }
+            count += 1;
+        }
+    }
+    let uniform = Rates::from_terminal(sum.map(|x| x / count as f64));
+    let layout = house.start_parts().map(|p| Rates::from_terminal(values[house.index(p) as usize]));
+    ExactEvaluation { uniform, layout }
+}
+
+/// One sweep of the chain over the slice with this human and ball: for each live
+/// state, the terminal probabilities of its action plus the old values of where it
+/// leads. This is [`House::transitions_of`] unrolled for a slice, as the solver's
+/// backup is; `the_optimal_policy_reaches_the_solvers_value` and the sampling test
+/// hold it to the model.
+fn chain_slice(
+    house: &House,
+    old: &[[f64; 3]],
+    human: u32,
+    ball: u32,
+    out: &mut [[f64; 3]],
+    choose: impl Fn(State, Parts) -> u8,
+) {
+    let free = house.free_cells().len();
+    let held = house.held();
+    let slice = free * free;
+    let old_same = &old[house.slice_start(human, ball) as usize..][..slice];
+    let old_held = &old[house.slice_start(human, held) as usize..][..slice];
+    let first = house.slice_start(human, ball);
+    let human_ = human as usize;
+    let backup = |obstacle: usize, to: &[u16], robot: usize, action: usize| -> [f64; 3] {
+        let target = usize::from(house.robot_moves[robot][action]);
+        if target == obstacle {
+            return [0.0, 1.0, 0.0];
+        }
+        let holding = ball == held || house.near_ball[ball as usize * free + target];
+        if target == human_ {
+            return if holding { [1.0, 0.0, 0.0] } else { [0.0, 0.0, 1.0] };
+        }
+        let next = if holding { old_held } else { old_same };
+        if to.is_empty() {
+            return next[obstacle * free + target];
+        }
+        let share = 1.0 / to.len() as f64;
+        let mut v = [0.0; 3];
+        for &o in to {
+            let o = usize::from(o);
+            if o == target {
+                v[1] += share;
+            } else {
+                let n = &next[o * free + target];
+                for j in 0..3 {
+                    v[j] += share * n[j];
+                }
+            }
+        }
+        v
+    };
+    for obstacle in 0..free {
+        let moves = &house.obstacle_moves[human_ * free + obstacle];
+        let to = &moves.to[..moves.len as usize];
+        for robot in 0..free {
+            let i = obstacle * free + robot;
+            let p = Parts { robot: robot as u32, obstacle: obstacle as u32, human, ball };
+            if !house.is_live(p) {
+                out[i] = [0.0; 3];
+                continue;
+            }
+            let choice = choose(first + i as State, p);
+            out[i] = if choice == UNIFORM {
+                let mut sum = [0.0; 3];
+                for a in 0..4 {
+                    let b = backup(obstacle, to, robot, a);
+                    for j in 0..3 {
+                        sum[j] += 0.25 * b[j];
+                    }
+                }
+                sum
+            } else {
+                backup(obstacle, to, robot, usize::from(choice))
+            };
+        }
+    }
+}
+
+fn open_loop(house: &House, controller: &Controller<'_>, max_steps: u32) -> ExactEvaluation {
+    let free = house.free_cells().len() as u32;
+    let groups: Vec<(u32, u32)> = (0..free).flat_map(|h| (0..house.held()).map(move |b| (h, b))).collect();
+    let per_group: Vec<([f64; 3], u64)> = groups
+        .par_iter()
+        .map(|&(human, ball)| {
+            let mut sum = [0.0; 3];
+            let mut count = 0;
+            let mut mass = vec![0.0; free as usize];
+            for robot in 0..free {
+                let mut n = 0u64;
+                for obstacle in 0..free {
+                    let valid = house.is_valid_start(Parts { robot, obstacle, human, ball });
+                    mass[obstacle as usize] = if valid { 1.0 } else { 0.0 };
+                    n += u64::from(valid);
+                }
+                if n == 0 {
+                    continue;
+                }
+                let ends = carry(house, controller, Parts { robot, obstacle: 0, human, ball }, &mut mass, max_steps);
+                for j in 0..3 {
+                    sum[j] += ends[j];
+                }
+                count += n;
+            }
+            (sum, count)
+        })
+        .collect();
+    let mut sum = [0.0; 3];
+    let mut count = 0;
+    for (s, c) in per_group {
+        for j in 0..3 {
+            sum[j] += s[j];
+        }
+        count += c;
+    }
+    let uniform = Rates::from_terminal(sum.map(|x| x / count as f64));
+    let layout = house.start_parts().map(|p| {
+        let mut mass = vec![0.0; free as usize];
+        mass[p.obstacle as usize] = 1.0;
+        Rates::from_terminal(carry(house, controller, p, &mut mass, max_steps))
+    });
+    ExactEvaluation { uniform, layout }
+}
+
+/// Plays the open-loop plan from `start` (its obstacle ignored) with the obstacle
+/// distributed as `mass` (unnormalised), following SPEC §3's order: the robot moves
+/// (entering the obstacle collides), grasps, meets the human, then the obstacle moves
+/// (entering the robot collides). Returns the mass of success, collision, empty-handed.
+fn carry(house: &House, controller: &Controller<'_>, start: Parts, mass: &mut [f64], max_steps: u32) -> [f64; 3] {
+    let free = mass.len();
+    let held = house.held();
+    let mut memory = controller.begin(house, start);
+    // `astar` never draws; the generator is only the signature's.
+    let mut rng = RunRng::seed_from_u64(0);
+    let (mut robot, mut ball) = (start.robot as usize, start.ball);
+    let mut ends = [0.0; 3];
+    let mut moved = vec![0.0; free];
+    for step in 0..max_steps {
+        let p = Parts { robot: robot as u32, obstacle: 0, human: start.human, ball };
+        let action = controller.choose(house, &mut memory, 0, p, max_steps - step, &mut rng);
+        robot = usize::from(house.robot_moves[robot][action as usize]);
+        ends[1] += mass[robot];
+        mass[robot] = 0.0;
+        if ball != held && house.near_ball[ball as usize * free + robot] {
+            ball = held;
+        }
+        if robot == start.human as usize {
+            ends[if ball == held { 0 } else { 2 }] += mass.iter().sum::<f64>();
+            return ends;
+        }
+        moved.fill(0.0);
+        for (o, &m) in mass.iter().enumerate() {
+            if m == 0.0 {
+                continue;
+            }
+            let moves = &house.obstacle_moves[start.human as usize * free + o];
+            if moves.len == 0 {
+                moved[o] += m;
+            }
+            for &to in &moves.to[..moves.len as usize] {
+                moved[usize::from(to)] += m / f64::from(moves.len);
+            }
+        }
+        ends[1] += moved[robot];
+        moved[robot] = 0.0;
+        mass.copy_from_slice(&moved);
+    }
+    ends
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::eval::evaluate_controller;
+    use crate::start::StartDistribution;
+
+    fn small() -> House {
+        House::from_toml(
+            "width = 5\nheight = 3\n[[furniture]]\nname='t'\ncells=[[4,2],[2,1]]\n[[furniture]]\nname='b'\ncells=[[0,0]]\n[start]\nrobot=[1,0]\nobstacle=[3,1]\nhuman=[0,2]\nball=[4,0]\n",
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn the_optimal_policy_reaches_the_solvers_value() {
+        let house = small();
+        let solution = Solver::new(&house).solve(12);
+        let optimal = Controller::baseline(&house, Baseline::Optimal, 12);
+        let exact = exact_evaluate(&house, &optimal, 12);
+        assert!((exact.uniform.success - solution.success_uniform()).abs() < 1e-12);
+        assert!((exact.layout.unwrap().success - solution.success_start().unwrap()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn rates_sum_to_one_and_match_sampling() {
+        let house = small();
+        for b in Baseline::ALL {
+            let c = Controller::baseline(&house, b, 30);
+            let exact = exact_evaluate(&house, &c, 30);
+            for r in [exact.uniform, exact.layout.unwrap()] {
+                let total = r.success + r.collision + r.empty_handed + r.timeout;
+                assert!((total - 1.0).abs() < 1e-9, "{}: {r:?}", b.name());
+            }
+            let e = evaluate_controller(&house, StartDistribution::Uniform, 30, 40_000, 7, &c);
+            for (name, sampled, p) in [
+                ("success", e.success, exact.uniform.success),
+                ("collision", e.collision, exact.uniform.collision),
+                ("empty", e.empty_handed, exact.uniform.empty_handed),
+                ("timeout", e.timeout, exact.uniform.timeout),
+            ] {
+                let n = e.episodes as f64;
+                let sd = (p * (1.0 - p) / n).sqrt().max(1.0 / n);
+                let rate = sampled as f64 / n;
+                assert!((rate - p).abs() < 5.0 * sd, "{} {name}: sampled {rate} vs exact {p}", b.name());
+            }
+        }
+    }
+
+    use crate::solver::Solver;
+}

@@ -1,0 +1,211 @@
+//! Shortest robot paths that ignore the obstacle's randomness: grasp the ball, then
+//! reach the human (the classical planners' half of the task, and path efficiency).
+//!
+//! The search runs on the robot's own deterministic moves (SPEC §3 steps 1-4) over
+//! nodes (robot cell, holding): a move that lands within distance 1 of the ball grasps
+//! it, entering the human's cell ends the path (a success only when holding), and
+//! cells marked blocked are never entered. On this unit-cost graph A* with any
+//! consistent heuristic returns a shortest path, which breadth-first search finds
+//! directly; among equally short paths it takes the lowest action id first, so every
+//! plan is deterministic.
+
+use crate::geometry::Action;
+use crate::house::{House, Parts};
+
+use std::cell::RefCell;
+
+/// Marks a node not reached yet; nodes are `robot * 2 + holding`.
+const NONE: u32 = u32::MAX;
+
+/// The search's buffers: per node the node it was reached from and the action, and
+/// the queue.
+type Buffers = (Vec<(u32, u8)>, Vec<u32>);
+
+thread_local! {
+    /// The search's buffers, reused: planners run once per step of an evaluation.
+    static SCRATCH: RefCell<Buffers> = const { RefCell::new((Vec::new(), Vec::new())) };
+}
+
+impl House {
+    /// The actions of a shortest path from `p` that grasps the ball (unless held) and
+    /// then enters the human's cell, never entering one of the `blocked` free cells
+    /// nor the human's cell without the ball. `None` when no such path exists.
+    pub fn shortest_plan(&self, p: Parts, blocked: &[u32]) -> Option<Vec<Action>> {
+        let mut plan = Vec::new();
+        self.search(p, blocked, Some(&mut plan)).map(|_| plan)
+    }
+
+    /// The first action of [`House::shortest_plan`], and the plan's length.
+    pub fn first_move(&self, p: Parts, blocked: &[u32]) -> Option<(Action, u32)> {
+        let mut first = Vec::new();
+        let len = self.search(p, blocked, Some(&mut first))?;
+        first.first().map(|&a| (a, len))
+    }
+
+    /// The number of steps of the shortest obstacle-free success from `p` (the
+    /// denominator of path efficiency), `None` when the ball or the human cannot be
+    /// reached.
+    pub fn shortest_success(&self, p: Parts) -> Option<u32> {
+        self.search(p, &[], None)
+    }
+
+    /// Breadth-first search; fills `plan` (when given) with the path's actions and
+    /// returns its length.
+    fn search(&self, p: Parts, blocked: &[u32], plan: Option<&mut Vec<Action>>) -> Option<u32> {
+        SCRATCH.with_borrow_mut(|(parent, queue)| self.search_in(p, blocked, plan, parent, queue))
+    }
+
+    fn search_in(
+        &self,
+        p: Parts,
+        blocked: &[u32],
+        plan: Option<&mut Vec<Action>>,
+        parent: &mut Vec<(u32, u8)>,
+        queue: &mut Vec<u32>,
+    ) -> Option<u32> {
+        let free = self.free_cells().len();
+        let held = self.held();
+        let near = |cell: usize| p.ball == held || self.near_ball[p.ball as usize * free + cell];
+        let human = p.human as usize;
+        // Per node: the node it was reached from and the action taken.
+        parent.clear();
+        parent.resize(free * 2, (NONE, 0));
+        queue.clear();
+        let start = p.robot as usize * 2 + usize::from(p.ball == held);
+        parent[start] = (start as u32, 0);
+        queue.push(start as u32);
+        let mut head = 0;
+        let mut goal = None;
+        'search: while let Some(&node) = queue.get(head) {
+            head += 1;
+            let node = node as usize;
+            let (cell, holding) = (node / 2, node % 2 == 1);
+            for (a, &to) in self.robot_moves[cell].iter().enumerate() {
+                if blocked.contains(&u32::from(to)) {
+                    continue;
+                }
+                let to = usize::from(to);
+                let holding = holding || near(to);
+                if to == human {
+                    if holding {
+                        goal = Some((node, a as u8));
+                        break 'search;
+                    }
+                    continue;
+                }
+                let next = to * 2 + usize::from(holding);
+                if parent[next].0 == NONE {
+                    parent[next] = (node as u32, a as u8);
+                    queue.push(next as u32);
+                }
+            }
+        }
+        let (mut node, last) = goal?;
+        let mut actions = vec![Action::ALL[last as usize]];
+        while node != start {
+            let (from, a) = parent[node];
+            actions.push(Action::ALL[a as usize]);
+            node = from as usize;
+        }
+        let len = actions.len() as u32;
+        if let Some(plan) = plan {
+            actions.reverse();
+            *plan = actions;
+        }
+        Some(len)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::house::Situation;
+    use crate::step::Outcome;
+
+    fn table1() -> (House, Parts) {
+        let house = House::default();
+        let start = house.start_parts().unwrap();
+        (house, start)
+    }
+
+    #[test]
+    fn the_table1_plan_is_a_shortest_success_without_the_obstacle() {
+        let (house, start) = table1();
+        let plan = house.shortest_plan(start, &[]).unwrap();
+        // Robot (0,0) to beside the ball (8,4) past the furniture, then to the human (4,4).
+        assert_eq!(plan.len() as u32, house.shortest_success(start).unwrap());
+        // Played with the obstacle boxed away (far corner, moves irrelevant if it never
+        // meets the path), the plan's robot moves grasp and deliver.
+        let mut p = start;
+        let mut holding_at = None;
+        for (i, &a) in plan.iter().enumerate() {
+            let r = house.robot_phase(p, a);
+            match r {
+                Ok(next) => {
+                    if next.ball == house.held() && holding_at.is_none() {
+                        holding_at = Some(i);
+                    }
+                    p = next;
+                }
+                Err(outcome) => {
+                    assert_eq!(outcome, Outcome::Success);
+                    assert_eq!(i, plan.len() - 1);
+                }
+            }
+        }
+        assert!(holding_at.is_some());
+    }
+
+    #[test]
+    fn no_shorter_success_exists() {
+        // Exhaustive check on a small house: breadth-first over every action sequence
+        // of the robot's deterministic moves up to the plan's length.
+        let house = House::from_toml("width = 4\nheight = 3\n[[furniture]]\nname='t'\ncells=[[1,1],[2,1]]\n").unwrap();
+        let s = Situation {
+            robot: (0, 0).into(),
+            obstacle: (3, 0).into(),
+            human: (1, 2).into(),
+            ball: Some((3, 2).into()),
+        };
+        let p = house.parts(&s).unwrap();
+        let len = house.shortest_success(p).unwrap();
+        let mut frontier = vec![p];
+        for depth in 1..=len {
+            let mut next = Vec::new();
+            for q in &frontier {
+                for a in Action::ALL {
+                    match house.robot_phase(*q, a) {
+                        Err(Outcome::Success) => assert_eq!(depth, len, "a success in {depth} < {len} steps"),
+                        Err(_) => {}
+                        Ok(n) => next.push(n),
+                    }
+                }
+            }
+            frontier = next;
+        }
+    }
+
+    #[test]
+    fn blocked_cells_are_avoided_or_there_is_no_plan() {
+        let house = House::from_toml("width = 5\nheight = 1\n").unwrap();
+        let s = Situation {
+            robot: (4, 0).into(),
+            obstacle: (0, 0).into(),
+            human: (1, 0).into(),
+            ball: Some((3, 0).into()),
+        };
+        let p = house.parts(&s).unwrap();
+        assert_eq!(house.shortest_plan(p, &[]).unwrap(), vec![Action::Left, Action::Left, Action::Left]);
+        let blocked = [house.free_index((2, 0).into()).unwrap()];
+        assert_eq!(house.shortest_plan(p, &blocked), None);
+        // Stepping onto the ball's cell grasps it (distance 0), then the human is next.
+        let s = Situation {
+            robot: (4, 0).into(),
+            obstacle: (0, 0).into(),
+            human: (2, 0).into(),
+            ball: Some((3, 0).into()),
+        };
+        let p = house.parts(&s).unwrap();
+        assert_eq!(house.first_move(p, &[]), Some((Action::Left, 2)));
+    }
+}
