@@ -2,5 +2,6 @@
 //! the SPEC's reference figures.
 
 mod cli;
+mod eval;
 mod train;
 mod vectors;

@@ -57,8 +57,10 @@ pub(crate) fn run(args: &CompareArgs) -> anyhow::Result<()> {
 
 fn print_table(out: &Value) {
     println!(
-        "{} sampled episodes per row (seed {}), at most {} steps; exact success by dynamic programming",
-        out["episodes"], out["seed"], out["max_steps"]
+        "{} sampled episodes per row (seed {:#x}), at most {} steps; exact success by dynamic programming",
+        out["episodes"],
+        out["seed"].as_u64().unwrap_or(0),
+        out["max_steps"]
     );
     println!(
         "| {:<12} | {:<7} | {:>7} | {:>13} | {:>9} | {:>12} | {:>7} | {:>10} | {:>15} |",

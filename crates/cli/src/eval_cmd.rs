@@ -183,11 +183,11 @@ fn print_text(out: &Value, exact: Option<Rates>) {
         _ => format!("baseline `{}`", out["policy"].as_str().unwrap_or("?")),
     };
     println!(
-        "{who}: {} episodes from {} starts, at most {} steps, seed {}",
+        "{who}: {} episodes from {} starts, at most {} steps, seed {:#x}",
         out["episodes"],
         out["start"].as_str().unwrap_or("?"),
         out["max_steps"],
-        out["seed"]
+        out["seed"].as_u64().unwrap_or(0)
     );
     println!("{:<14} {:>9}  {:<22} {:>9}", "", "sampled", "95% interval", "exact");
     for (label, key) in

@@ -1,0 +1,144 @@
+//! `househelper eval` and `compare` end to end: baselines, exact against sampled,
+//! reproducibility, and the refusals.
+
+use std::path::{Path, PathBuf};
+
+use serde_json::Value;
+
+use crate::cli::{assert_fails, househelper};
+
+/// A 5x3 house with a table, a bed and a start: small enough to train and solve in
+/// well under a second.
+const SMALL: &str = "width = 5\nheight = 3\n[[furniture]]\nname = 'table'\ncells = [[4, 2], [2, 1]]\n\
+[[furniture]]\nname = 'bed'\ncells = [[0, 0]]\n\
+[start]\nrobot = [1, 0]\nobstacle = [3, 1]\nhuman = [0, 2]\nball = [4, 0]\n";
+
+fn small_layout(dir: &Path) -> PathBuf {
+    let path = dir.join("small.toml");
+    std::fs::write(&path, SMALL).unwrap();
+    path
+}
+
+fn json(args: &[&str]) -> Value {
+    let o = househelper(args);
+    assert!(o.status.success(), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
+    serde_json::from_slice(&o.stdout).expect("one JSON object")
+}
+
+fn f(v: &Value, key: &str) -> f64 {
+    v[key].as_f64().unwrap_or_else(|| panic!("{key} missing in {v}"))
+}
+
+/// A policy trained on the small house.
+fn trained(dir: &Path) -> PathBuf {
+    let layout = small_layout(dir);
+    let out = dir.join("small.sqlite");
+    let o = househelper(&[
+        "train",
+        "--layout",
+        layout.to_str().unwrap(),
+        "--episodes",
+        "60000",
+        "--max-steps",
+        "40",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    out
+}
+
+#[test]
+fn the_optimal_policys_exact_success_is_the_solvers_figure() {
+    let dir = tempfile::tempdir().unwrap();
+    let layout = small_layout(dir.path());
+    let layout = layout.to_str().unwrap();
+    let solved = json(&["solve", "--layout", layout, "--max-steps", "40", "--json"]);
+    for (start, key) in [("uniform", "success_uniform"), ("layout", "success_start")] {
+        let e =
+            json(&["eval", "--policy", "optimal", "--layout", layout, "--max-steps", "40", "--start", start, "--json"]);
+        assert!((f(&e, "exact_success") - f(&solved, key)).abs() < 1e-9, "{start}: {e} vs {solved}");
+        let total: f64 = ["success", "collision", "empty_handed", "timeout"].iter().map(|k| f(&e["exact"], k)).sum();
+        assert!((total - 1.0).abs() < 1e-9);
+    }
+}
+
+#[test]
+fn astar_collides_more_often_than_astar_replan() {
+    let eval = |name| json(&["eval", "--policy", name, "--episodes", "20000", "--no-exact", "--json"]);
+    let (astar, replan) = (eval("astar"), eval("astar-replan"));
+    assert!(f(&astar, "collision") > 10.0 * f(&replan, "collision"), "{astar} vs {replan}");
+    assert!(astar["exact_success"].is_null(), "--no-exact skips the exact figure");
+    // The plan-once planner takes shortest paths: path efficiency exactly 1.
+    assert_eq!(f(&astar, "path_efficiency"), 1.0);
+}
+
+#[test]
+fn a_learned_policy_exact_and_sampled_agree_and_eval_is_reproducible() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = trained(dir.path());
+    let file = file.to_str().unwrap();
+    let a = json(&["eval", file, "--episodes", "40000", "--json"]);
+    let exact = f(&a, "exact_success");
+    let (lo, hi) = (a["interval"]["success"][0].as_f64().unwrap(), a["interval"]["success"][1].as_f64().unwrap());
+    assert!(lo <= exact && exact <= hi, "exact {exact} outside [{lo}, {hi}]");
+    assert_eq!(a["max_steps"], 40, "the run's own horizon by default");
+    assert_eq!(a["policy"], "learned");
+    assert!(a["unvisited"]["live_states"].as_u64().unwrap() >= a["unvisited"]["never_visited"].as_u64().unwrap());
+    // Same file and seed: the same figures to the bit (timings aside).
+    let b = json(&["eval", file, "--episodes", "40000", "--json"]);
+    let strip = |mut v: Value| {
+        v["seconds"] = Value::Null;
+        v
+    };
+    assert_eq!(strip(a.clone()), strip(b));
+    let c = json(&["eval", file, "--episodes", "40000", "--seed", "9", "--json"]);
+    assert_ne!(strip(a)["success"], Value::Null);
+    assert_eq!(c["seed"], 9);
+}
+
+#[test]
+fn compare_lists_every_policy_and_the_optimum_is_best() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = trained(dir.path());
+    let v = json(&["compare", file.to_str().unwrap(), "--episodes", "5000", "--json"]);
+    let rows = v["rows"].as_array().unwrap();
+    let names: Vec<_> = rows.iter().map(|r| format!("{}/{}", r["policy"].as_str().unwrap(), r["start"])).collect();
+    assert_eq!(rows.len(), 10, "{names:?}");
+    for start in ["uniform", "layout"] {
+        let of = |name: &str| {
+            rows.iter().find(|r| r["policy"] == name && r["start"] == start).unwrap_or_else(|| panic!("{name}"))
+        };
+        let best = f(of("optimal"), "exact_success");
+        for name in ["random", "astar", "astar-replan", "learned"] {
+            assert!(f(of(name), "exact_success") <= best + 1e-9, "{name} beats the optimum from {start}");
+        }
+    }
+    let o = househelper(&["compare", file.to_str().unwrap(), "--episodes", "2000"]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("| astar-replan |") && text.contains("| learned"), "{text}");
+}
+
+#[test]
+fn bad_eval_arguments_are_refused_clearly() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = trained(dir.path());
+    let file = file.to_str().unwrap();
+    // A policy file from another layout.
+    let default = dir.path().join("default.toml");
+    let o = househelper(&["layout", "--default"]);
+    std::fs::write(&default, &o.stdout).unwrap();
+    assert_fails(&househelper(&["eval", file, "--layout", default.to_str().unwrap()]), "another layout");
+    assert_fails(&househelper(&["compare", file, "--layout", default.to_str().unwrap()]), "another layout");
+    assert_fails(&househelper(&["eval", "--policy", "dijkstra"]), "unknown policy `dijkstra`: the baselines are");
+    assert_fails(&househelper(&["eval", file, "--run", "7"]), "has no run 7");
+    assert_fails(&househelper(&["eval", "--policy", "random", "--run", "1"]), "no policy file");
+    assert_fails(&househelper(&["eval", "--policy", "astar", "--episodes", "0"]), "episodes");
+    assert_fails(&househelper(&["eval", dir.path().join("none.sqlite").to_str().unwrap()]), "none.sqlite");
+    let corridor = dir.path().join("corridor.toml");
+    std::fs::write(&corridor, "width = 6\nheight = 2\n").unwrap();
+    let corridor = corridor.to_str().unwrap();
+    assert_fails(&househelper(&["eval", "--policy", "astar", "--layout", corridor, "--start", "layout"]), "[start]");
+    assert_fails(&househelper(&["eval"]), "POLICY_FILE");
+}
