@@ -195,6 +195,42 @@ mod tests {
     }
 
     #[test]
+    fn the_optimal_policy_takes_the_shortest_sure_way() {
+        // The obstacle is boxed in by the human: every action sequence that reaches the
+        // ball and then the human succeeds, so success alone does not pick one. Bumping
+        // (up, down) ties with moving on; the kept policy must not dawdle.
+        let corridor =
+            "width = 5\nheight = 1\n[start]\nrobot = [4, 0]\nobstacle = [0, 0]\nhuman = [1, 0]\nball = [3, 0]\n";
+        let house = House::from_toml(corridor).unwrap();
+        let optimal = Controller::baseline(&house, Baseline::Optimal, 100);
+        let e = crate::evaluate_controller(&house, crate::StartDistribution::Layout, 100, 10, 1, &optimal);
+        assert_eq!((e.success, e.steps), (10, 30));
+    }
+
+    #[test]
+    fn the_optimal_policy_does_not_fail_on_purpose() {
+        // Hopeless: the human stands between the robot and the ball in a corridor, so
+        // success is 0 whatever it does; walking into the human would end the episode
+        // soonest, and the kept policy waits out the clock instead.
+        let house = House::from_toml("width = 6\nheight = 1\n").unwrap();
+        let s = Situation {
+            robot: (2, 0).into(),
+            obstacle: (0, 0).into(),
+            human: (3, 0).into(),
+            ball: Some((5, 0).into()),
+        };
+        let p = house.parts(&s).unwrap();
+        let optimal = Controller::baseline(&house, Baseline::Optimal, 10);
+        let Controller::Optimal(solution) = &optimal else { unreachable!() };
+        assert_eq!(solution.value(house.index(p)), 0.0);
+        for k in 1..=10 {
+            let a = solution.action_with(house.index(p), k).unwrap();
+            // Right meets the human empty-handed; left walks into the obstacle's only move.
+            assert!(matches!(a, Action::Up | Action::Down), "{k} steps to go: {a:?}");
+        }
+    }
+
+    #[test]
     fn replan_goes_around_the_obstacle_and_waits_when_cut_off() {
         let house = House::from_toml("width = 5\nheight = 2\n").unwrap();
         // Ball right of the robot, human far left; the obstacle sits on the straight way.

@@ -57,10 +57,10 @@ impl<'h> Solver<'h> {
         let mut next = vec![0.0f64; house.state_count()];
         let mut actions = vec![0u8; house.state_count()];
         let mut policy = Vec::new();
-        // Expected steps to the end under the kept policy (only when keeping it).
+        // The kept policy's cost (see `Cost`) with 0 steps to go: a timeout, 1.
         let states_if_kept = if keep { house.state_count() } else { 0 };
-        let mut steps = vec![0.0f32; states_if_kept];
-        let mut steps_next = vec![0.0f32; states_if_kept];
+        let mut steps = vec![1.0f32; states_if_kept];
+        let mut steps_next = vec![1.0f32; states_if_kept];
         for step in 0..max_steps {
             let last = keep || step + 1 == max_steps;
             let old = &values;
@@ -70,7 +70,7 @@ impl<'h> Solver<'h> {
             if keep {
                 outs.zip(steps_next.par_chunks_mut(slice)).for_each(|((chunk, (out, acts)), steps_out)| {
                     let (human, ball) = slice_of(chunk);
-                    let steps = Steps { old: old_steps, out: steps_out };
+                    let steps = Cost { old: old_steps, out: steps_out, to_go: step + 1 };
                     backup_slice(house, old, human, ball, out, Some(acts), Some(steps));
                 });
             } else {
@@ -99,16 +99,29 @@ impl<'h> Solver<'h> {
 }
 
 /// Two actions whose success probabilities differ by less than this are equally good
-/// to the policy kept by [`Solver::solve_with_policy`], which then takes the one that
-/// ends the episode in fewer expected steps. Rounding alone makes values near 1 differ
-/// by about 1e-16 a step.
+/// to the policy kept by [`Solver::solve_with_policy`], which then takes the cheaper
+/// one (see [`Cost`]). Rounding alone makes values near 1 differ by about 1e-16 a step.
 const TIE: f64 = 1e-12;
 
-/// What a kept policy needs from one backup: the expected steps to the end under the
-/// kept actions, old (one step fewer to go) and new.
-struct Steps<'a> {
+/// The second criterion of a kept policy, among actions of the same success
+/// probability: the expected *cost* with `to_go` steps to go, where a success at step
+/// `t` costs `t`, a timeout costs `to_go + 1` and a collision or meeting the human
+/// empty-handed costs `to_go + 2`. So the policy takes the fastest way to succeed and
+/// never fails on purpose, even where success is out of reach. `old` holds the costs
+/// with one step fewer to go, `out` receives this step's.
+struct Cost<'a> {
     old: &'a [f32],
     out: &'a mut [f32],
+    to_go: u32,
+}
+
+/// Where one action of a backup leads.
+#[derive(Clone, Copy)]
+enum Lead {
+    Success,
+    Failure,
+    /// On, holding the ball or not, with the robot at this free cell.
+    On(bool, usize),
 }
 
 /// One Bellman backup of the slice with this human and ball.
@@ -119,8 +132,8 @@ struct Steps<'a> {
 /// slice. Building a `Transitions` per (state, action) cost 3x more; the test
 /// `matches_the_exact_model` holds the two to the same numbers.
 ///
-/// Without `steps` the action kept is the first with the highest value (lowest id on
-/// ties); with it, the fastest among those within [`TIE`] of the highest.
+/// Without `cost` the action kept is the first with the highest value (lowest id on
+/// ties); with it, the cheapest among those within [`TIE`] of the highest.
 fn backup_slice(
     house: &House,
     old: &[f64],
@@ -128,7 +141,7 @@ fn backup_slice(
     ball: u32,
     out: &mut [f64],
     mut acts: Option<&mut [u8]>,
-    mut steps: Option<Steps<'_>>,
+    mut cost: Option<Cost<'_>>,
 ) {
     let free = house.free_cells().len();
     let held = house.held();
@@ -148,8 +161,7 @@ fn backup_slice(
             let live = house.is_live(Parts { robot: robot as u32, obstacle: obstacle as u32, human, ball });
             let (mut best, mut best_action) = (0.0f64, 0u8);
             let mut value = [0.0f64; 4];
-            // Per action, where a step that does not end the episode leads: (holding, robot).
-            let mut after = [None; 4];
+            let mut lead = [Lead::Failure; 4];
             if live {
                 best = f64::NEG_INFINITY;
                 for (a, &target) in house.robot_moves[robot].iter().enumerate() {
@@ -159,10 +171,15 @@ fn backup_slice(
                     } else {
                         let holding = grasp_at[target];
                         if target == human_ {
-                            if holding { 1.0 } else { 0.0 }
+                            if holding {
+                                lead[a] = Lead::Success;
+                                1.0
+                            } else {
+                                0.0
+                            }
                         } else {
                             let next = if holding { old_held } else { old_same };
-                            after[a] = Some((holding, target));
+                            lead[a] = Lead::On(holding, target);
                             if to.is_empty() {
                                 next[obstacle * free + target]
                             } else {
@@ -184,35 +201,36 @@ fn backup_slice(
                     }
                 }
             }
-            if let Some(st) = steps.as_mut() {
-                let mut fastest = f32::INFINITY;
+            if let Some(c) = cost.as_mut() {
+                let fail = c.to_go as f32 + 2.0;
+                let mut cheapest = f32::INFINITY;
                 for a in 0..4 {
                     if !live || value[a] < best - TIE {
                         continue;
                     }
-                    // 1 for this step, plus the expected steps after it if it goes on.
-                    let mut e = 1.0f32;
-                    if let Some((holding, target)) = after[a] {
-                        let old_steps = &st.old[if holding { start_held } else { start_same }..][..slice];
-                        if to.is_empty() {
-                            e += old_steps[obstacle * free + target];
-                        } else {
-                            let mut sum = 0.0f32;
-                            for &o in to {
-                                let o = usize::from(o);
-                                if o != target {
-                                    sum += old_steps[o * free + target];
+                    let e = match lead[a] {
+                        Lead::Success => 1.0,
+                        Lead::Failure => fail,
+                        Lead::On(holding, target) => {
+                            let old_cost = &c.old[if holding { start_held } else { start_same }..][..slice];
+                            if to.is_empty() {
+                                1.0 + old_cost[obstacle * free + target]
+                            } else {
+                                let mut sum = 0.0f32;
+                                for &o in to {
+                                    let o = usize::from(o);
+                                    sum += if o == target { fail } else { 1.0 + old_cost[o * free + target] };
                                 }
+                                sum * share as f32
                             }
-                            e += sum * share as f32;
                         }
-                    }
-                    if e < fastest {
-                        fastest = e;
+                    };
+                    if e < cheapest {
+                        cheapest = e;
                         best_action = a as u8;
                     }
                 }
-                st.out[i] = if live { fastest } else { 0.0 };
+                c.out[i] = if live { cheapest } else { 1.0 };
             }
             out[i] = best;
             if let Some(acts) = acts.as_deref_mut() {
