@@ -2,6 +2,7 @@
 //! counts, path efficiency, unvisited states met, and Wilson intervals.
 
 use rand::SeedableRng;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::controller::{Controller, Memory};
@@ -10,7 +11,7 @@ use crate::geometry::Action;
 use crate::house::{House, Parts, State};
 use crate::start::StartDistribution;
 use crate::step::Outcome;
-use crate::train::RunRng;
+use crate::train::{RunRng, run_seed};
 
 /// The default evaluation seed: every evaluation of the same policy with the same
 /// settings plays the same episodes.
@@ -70,6 +71,23 @@ impl Evaluation {
         if self.success_shortest == 0 { 0.0 } else { self.success_steps as f64 / self.success_shortest as f64 }
     }
 
+    /// The counts of both evaluations together.
+    #[must_use]
+    pub fn plus(&self, o: &Evaluation) -> Evaluation {
+        Evaluation {
+            episodes: self.episodes + o.episodes,
+            success: self.success + o.success,
+            collision: self.collision + o.collision,
+            empty_handed: self.empty_handed + o.empty_handed,
+            timeout: self.timeout + o.timeout,
+            steps: self.steps + o.steps,
+            success_steps: self.success_steps + o.success_steps,
+            success_shortest: self.success_shortest + o.success_shortest,
+            unvisited_steps: self.unvisited_steps + o.unvisited_steps,
+            unvisited_episodes: self.unvisited_episodes + o.unvisited_episodes,
+        }
+    }
+
     /// Counts one episode.
     pub fn record(&mut self, episode: Episode) {
         self.episodes += 1;
@@ -90,32 +108,56 @@ impl Evaluation {
     }
 }
 
+/// Episodes per chunk of an evaluation. Chunk `i` plays with its own generator,
+/// seeded from (`seed`, `i`) as runs are, so chunks run in parallel and the counts are
+/// the same whatever the thread count.
+pub const EVAL_CHUNK: u64 = 10_000;
+
+/// Plays `episodes` episodes in chunks of [`EVAL_CHUNK`] on rayon's current pool;
+/// `play` plays one episode from a start with a chunk's generator and counts it.
+fn chunked<P>(house: &House, start: StartDistribution, episodes: u64, seed: u64, play: P) -> Evaluation
+where
+    P: Fn(&mut RunRng, Parts, &mut Evaluation) + Sync,
+{
+    let chunks = episodes.div_ceil(EVAL_CHUNK);
+    let parts: Vec<Evaluation> = (0..chunks)
+        .into_par_iter()
+        .map(|i| {
+            let mut rng = RunRng::seed_from_u64(run_seed(seed, i as u32));
+            let mut e = Evaluation::default();
+            for _ in 0..EVAL_CHUNK.min(episodes - i * EVAL_CHUNK) {
+                let p = start.sample(house, &mut rng);
+                play(&mut rng, p, &mut e);
+            }
+            e
+        })
+        .collect();
+    parts.iter().fold(Evaluation::default(), |sum, e| sum.plus(e))
+}
+
 /// Plays `episodes` episodes from `start` with the deterministic `policy`, seeded with
-/// `seed`, and counts how they end.
+/// `seed`, and counts how they end (in parallel chunks: see [`EVAL_CHUNK`]).
 pub fn evaluate<F>(
     house: &House,
     start: StartDistribution,
     max_steps: u32,
     episodes: u64,
     seed: u64,
-    mut policy: F,
+    policy: F,
 ) -> Evaluation
 where
-    F: FnMut(State, Parts) -> Action,
+    F: Fn(State, Parts) -> Action + Sync,
 {
-    let mut rng = RunRng::seed_from_u64(seed);
-    let mut agent = Policy(|_: &mut RunRng, s, p| policy(s, p));
-    let mut e = Evaluation::default();
-    for _ in 0..episodes {
-        let p = start.sample(house, &mut rng);
-        e.record(house.play(p, max_steps, &mut rng, &mut agent));
-    }
-    e
+    chunked(house, start, episodes, seed, |rng, p, e| {
+        let mut agent = Policy(|_: &mut RunRng, s, p| policy(s, p));
+        e.record(house.play(p, max_steps, rng, &mut agent));
+    })
 }
 
 /// Plays `episodes` episodes from `start` with `controller`, seeded with `seed`, and
 /// counts how they end, the path efficiency of the successes and (for a learned
-/// table) the never-visited states met. The same arguments give the same counts.
+/// table) the never-visited states met. The same arguments give the same counts,
+/// whatever the thread count (parallel chunks: see [`EVAL_CHUNK`]).
 pub fn evaluate_controller(
     house: &House,
     start: StartDistribution,
@@ -124,21 +166,17 @@ pub fn evaluate_controller(
     seed: u64,
     controller: &Controller<'_>,
 ) -> Evaluation {
-    let mut rng = RunRng::seed_from_u64(seed);
-    let mut e = Evaluation::default();
-    for _ in 0..episodes {
-        let p = start.sample(house, &mut rng);
+    chunked(house, start, episodes, seed, |rng, p, e| {
         let mut player =
             Player { house, controller, memory: controller.begin(house, p), steps_left: max_steps, unvisited: 0 };
-        let episode = house.play(p, max_steps, &mut rng, &mut player);
+        let episode = house.play(p, max_steps, rng, &mut player);
         e.record(episode);
         if episode.end == End::Outcome(Outcome::Success) {
             e.success_shortest += u64::from(house.shortest_success(p).unwrap_or(episode.steps));
         }
         e.unvisited_steps += player.unvisited;
         e.unvisited_episodes += u64::from(player.unvisited > 0);
-    }
-    e
+    })
 }
 
 /// A controller playing one episode.
@@ -207,6 +245,22 @@ mod tests {
         assert_eq!(e.success + e.collision + e.empty_handed + e.timeout, e.episodes);
         assert_eq!(e, evaluate(&house, StartDistribution::Uniform, 100, 5_000, EVAL_SEED, policy));
         assert_ne!(e, evaluate(&house, StartDistribution::Uniform, 100, 5_000, EVAL_SEED + 1, policy));
+    }
+
+    #[test]
+    fn counts_do_not_depend_on_the_thread_count() {
+        let house = House::default();
+        let random = Controller::Baseline(crate::Baseline::Random);
+        // 2.5 chunks, so that the last chunk is partial.
+        let n = EVAL_CHUNK * 5 / 2;
+        let on = |threads| {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            pool.install(|| evaluate_controller(&house, StartDistribution::Uniform, 100, n, EVAL_SEED, &random))
+        };
+        let one = on(1);
+        assert_eq!(one.episodes, n);
+        assert_eq!(one, on(2));
+        assert_eq!(one, on(3));
     }
 
     #[test]

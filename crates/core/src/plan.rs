@@ -17,13 +17,13 @@ use std::cell::RefCell;
 /// Marks a node not reached yet; nodes are `robot * 2 + holding`.
 const NONE: u32 = u32::MAX;
 
-/// The search's buffers: per node the node it was reached from and the action, and
-/// the queue.
-type Buffers = (Vec<(u32, u8)>, Vec<u32>);
+/// The search's buffers: per node the node it was reached from and the action; the
+/// queue; per free cell whether it is blocked.
+type Buffers = (Vec<(u32, u8)>, Vec<u32>, Vec<bool>);
 
 thread_local! {
     /// The search's buffers, reused: planners run once per step of an evaluation.
-    static SCRATCH: RefCell<Buffers> = const { RefCell::new((Vec::new(), Vec::new())) };
+    static SCRATCH: RefCell<Buffers> = const { RefCell::new((Vec::new(), Vec::new(), Vec::new())) };
 }
 
 impl House {
@@ -37,32 +37,40 @@ impl House {
 
     /// The first action of [`House::shortest_plan`], and the plan's length.
     pub fn first_move(&self, p: Parts, blocked: &[u32]) -> Option<(Action, u32)> {
-        let mut first = Vec::new();
-        let len = self.search(p, blocked, Some(&mut first))?;
-        first.first().map(|&a| (a, len))
+        self.search(p, blocked, None).map(|(len, first)| (first, len))
     }
 
     /// The number of steps of the shortest obstacle-free success from `p` (the
     /// denominator of path efficiency), `None` when the ball or the human cannot be
     /// reached.
     pub fn shortest_success(&self, p: Parts) -> Option<u32> {
-        self.search(p, &[], None)
+        self.search(p, &[], None).map(|(len, _)| len)
     }
 
     /// Breadth-first search; fills `plan` (when given) with the path's actions and
-    /// returns its length.
-    fn search(&self, p: Parts, blocked: &[u32], plan: Option<&mut Vec<Action>>) -> Option<u32> {
-        SCRATCH.with_borrow_mut(|(parent, queue)| self.search_in(p, blocked, plan, parent, queue))
+    /// returns its length and first action.
+    fn search(&self, p: Parts, blocked: &[u32], plan: Option<&mut Vec<Action>>) -> Option<(u32, Action)> {
+        SCRATCH.with_borrow_mut(|(parent, queue, is_blocked)| {
+            is_blocked.resize(self.free_cells().len(), false);
+            for &b in blocked {
+                is_blocked[b as usize] = true;
+            }
+            let found = self.search_in(p, is_blocked, plan, parent, queue);
+            for &b in blocked {
+                is_blocked[b as usize] = false;
+            }
+            found
+        })
     }
 
     fn search_in(
         &self,
         p: Parts,
-        blocked: &[u32],
+        blocked: &[bool],
         plan: Option<&mut Vec<Action>>,
         parent: &mut Vec<(u32, u8)>,
         queue: &mut Vec<u32>,
-    ) -> Option<u32> {
+    ) -> Option<(u32, Action)> {
         let free = self.free_cells().len();
         let held = self.held();
         let near = |cell: usize| p.ball == held || self.near_ball[p.ball as usize * free + cell];
@@ -81,10 +89,10 @@ impl House {
             let node = node as usize;
             let (cell, holding) = (node / 2, node % 2 == 1);
             for (a, &to) in self.robot_moves[cell].iter().enumerate() {
-                if blocked.contains(&u32::from(to)) {
+                let to = usize::from(to);
+                if blocked[to] {
                     continue;
                 }
-                let to = usize::from(to);
                 let holding = holding || near(to);
                 if to == human {
                     if holding {
@@ -100,19 +108,26 @@ impl House {
                 }
             }
         }
-        let (mut node, last) = goal?;
-        let mut actions = vec![Action::ALL[last as usize]];
+        let (mut node, mut action) = goal?;
+        let mut len = 1;
+        let mut actions = plan;
+        if let Some(plan) = actions.as_deref_mut() {
+            plan.clear();
+            plan.push(Action::ALL[action as usize]);
+        }
         while node != start {
             let (from, a) = parent[node];
-            actions.push(Action::ALL[a as usize]);
+            action = a;
+            len += 1;
+            if let Some(plan) = actions.as_deref_mut() {
+                plan.push(Action::ALL[a as usize]);
+            }
             node = from as usize;
         }
-        let len = actions.len() as u32;
-        if let Some(plan) = plan {
-            actions.reverse();
-            *plan = actions;
+        if let Some(plan) = actions {
+            plan.reverse();
         }
-        Some(len)
+        Some((len, Action::ALL[action as usize]))
     }
 }
 
