@@ -1,39 +1,26 @@
 //! `househelper train`: learn, evaluate each run, write the policy file, summarise.
 
 use std::io::IsTerminal as _;
-use std::path::Path;
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
-use anyhow::{Context as _, bail};
+use anyhow::Context as _;
 use househelper_core::{
-    Decay, EVAL_SEED, Evaluation, Exploration, House, Progress, Rewards, Run, StartDistribution, TrainConfig, evaluate,
+    Decay, EVAL_SEED, Evaluation, Exploration, House, Progress, Rewards, Run, StartDistribution, TrainConfig, best_run,
+    check_table_memory, evaluate_runs,
 };
-use househelper_store::{PolicyFile, RunRecord};
+use househelper_store::RunRecord;
 use indicatif::{ProgressBar, ProgressStyle};
-use rayon::prelude::*;
 
 use crate::args::{DecayName, ExplorationName, StartName, TrainArgs};
-
-/// Q tables of all runs together may use at most this much memory.
-const MAX_TABLE_BYTES: u64 = 16 << 30;
 
 pub(crate) fn run(args: &TrainArgs) -> anyhow::Result<()> {
     let house = crate::load_house(args.layout.as_deref())?;
     let config = config_of(args);
     config.check(&house)?;
-    let table_bytes = house.state_count() as u64 * 16;
-    if u64::from(args.seeds) * table_bytes > MAX_TABLE_BYTES {
-        bail!(
-            "{} seeds need {} MiB of Q tables ({} MiB each); at most {} MiB are allowed: use fewer seeds",
-            args.seeds,
-            (u64::from(args.seeds) * table_bytes) >> 20,
-            table_bytes >> 20,
-            MAX_TABLE_BYTES >> 20
-        );
-    }
-    check_output(&args.out, args.force)?;
+    check_table_memory(&house, args.seeds)?;
+    househelper_store::check_output(&args.out, args.force)?;
     let threads =
         args.threads.map_or_else(|| std::thread::available_parallelism().map_or(1, usize::from), |t| t as usize);
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().context("cannot start worker threads")?;
@@ -47,28 +34,9 @@ pub(crate) fn run(args: &TrainArgs) -> anyhow::Result<()> {
     reporter.finish();
     let train_seconds = clock.elapsed().as_secs_f64();
 
-    let evaluations: Vec<Evaluation> = pool.install(|| {
-        runs.par_iter()
-            .map(|run| {
-                evaluate(&house, config.start, config.max_steps, args.eval_episodes, EVAL_SEED, |s, _| {
-                    run.q.best_action(s)
-                })
-            })
-            .collect()
-    });
+    let evaluations = pool.install(|| evaluate_runs(&house, &config, &runs, args.eval_episodes, EVAL_SEED));
     let best = best_run(&evaluations);
-    let records: Vec<RunRecord<'_>> = runs
-        .iter()
-        .zip(&evaluations)
-        .map(|(run, &evaluation)| RunRecord {
-            run,
-            config: &config,
-            master_seed: args.seed,
-            evaluation,
-            eval_seed: EVAL_SEED,
-            is_default: run.index as usize == best,
-        })
-        .collect();
+    let records = RunRecord::of_training(&runs, &evaluations, &config, args.seed, EVAL_SEED);
     let save_clock = Instant::now();
     househelper_store::save(&args.out, &house, &records, args.force)
         .with_context(|| format!("cannot write policy file `{}`", args.out.display()))?;
@@ -102,7 +70,7 @@ fn config_of(args: &TrainArgs) -> TrainConfig {
                 DecayName::Linear => Decay::Linear,
                 DecayName::Exponential => Decay::Exponential,
             },
-            episodes: args.epsilon_episodes.unwrap_or((args.episodes * 4 / 5).max(1)),
+            episodes: args.epsilon_episodes.unwrap_or_else(|| Exploration::default_decay_episodes(args.episodes)),
         },
     };
     TrainConfig {
@@ -122,44 +90,6 @@ fn config_of(args: &TrainArgs) -> TrainConfig {
         max_steps: args.max_steps,
         block: args.block,
     }
-}
-
-/// Fails before any training when the output could not be written at the end.
-fn check_output(out: &Path, force: bool) -> anyhow::Result<()> {
-    if out.is_dir() {
-        bail!("output `{}` is a directory; give a file name", out.display());
-    }
-    if out.exists() {
-        if !force {
-            bail!("output `{}` already exists; pass --force to replace it", out.display());
-        }
-        PolicyFile::open(out).with_context(|| format!("refusing to replace `{}`", out.display()))?;
-    }
-    let dir = match out.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
-    if !dir.is_dir() {
-        bail!("output folder `{}` does not exist", dir.display());
-    }
-    tempfile::Builder::new()
-        .prefix(".househelper-check-")
-        .tempfile_in(dir)
-        .with_context(|| format!("cannot write in output folder `{}`", dir.display()))?;
-    Ok(())
-}
-
-/// The run with the best evaluation: most successes, then fewest collisions, then
-/// the lowest index.
-fn best_run(evaluations: &[Evaluation]) -> usize {
-    let mut best = 0;
-    for (i, e) in evaluations.iter().enumerate() {
-        let b = &evaluations[best];
-        if (e.success, std::cmp::Reverse(e.collision)) > (b.success, std::cmp::Reverse(b.collision)) {
-            best = i;
-        }
-    }
-    best
 }
 
 /// Progress on stderr: a bar on a terminal, a line every few seconds otherwise.

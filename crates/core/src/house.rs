@@ -236,7 +236,13 @@ impl House {
     /// distinct free cells, an unheld ball on a ball cell apart from the robot and the
     /// human. Errors name the object and the cell.
     pub fn check_live(&self, s: &Situation) -> Result<()> {
-        self.parts(s)?;
+        self.live_parts(s).map(drop)
+    }
+
+    /// The indices of a situation that can occur before a step (see
+    /// [`House::check_live`]): the checked form a policy lookup starts from.
+    pub fn live_parts(&self, s: &Situation) -> Result<Parts> {
+        let parts = self.parts(s)?;
         let pairs = [
             ("robot", s.robot, "obstacle", s.obstacle),
             ("robot", s.robot, "human", s.human),
@@ -254,7 +260,13 @@ impl House {
                 }
             }
         }
-        Ok(())
+        Ok(parts)
+    }
+
+    /// The cell `(x, y)` of `what` (`robot`, `ball`, ...), if it is inside the grid;
+    /// coordinates as given (negative ones too), so that the error names them.
+    pub fn cell_at(&self, what: &str, x: i64, y: i64) -> Result<Cell> {
+        check_cell(what, x, y, self.width, self.height)
     }
 
     /// The layout this house was built from.
@@ -665,6 +677,18 @@ mod tests {
         assert!(err.to_string().contains("ball"), "{err}");
         // The ball may lie on furniture that a free cell touches.
         assert!(with("robot=[3,0]\nobstacle=[3,1]\nhuman=[3,2]\nball=[1,1]\n").is_ok());
+    }
+
+    #[test]
+    fn live_parts_and_cell_at_name_the_problem() {
+        let h = House::default();
+        let err = h.cell_at("robot", -1, 2).unwrap_err();
+        assert_eq!(err.to_string(), "robot cell `(-1,2)` is outside the 9x5 house");
+        assert_eq!(h.cell_at("ball", 8, 4), Ok(Cell::new(8, 4)));
+        let s = h.start().unwrap();
+        assert_eq!(h.live_parts(&s), Ok(h.start_parts().unwrap()));
+        let err = h.live_parts(&Situation { ball: Some(s.robot), ..s }).unwrap_err();
+        assert_eq!(err.to_string(), "ball and robot are both at cell `(0,0)`");
     }
 
     #[test]

@@ -39,6 +39,9 @@ pub enum Error {
         /// Advice.
         hint: &'static str,
     },
+    /// A policy file could not be written at this path (checked before training).
+    #[error("{0}")]
+    Output(String),
     /// The output exists and replacing it was not allowed.
     #[error("`{0}` already exists; pass --force to replace it")]
     Exists(PathBuf),

@@ -12,7 +12,7 @@ mod write;
 pub use error::Error;
 pub use read::{PolicyFile, RunInfo};
 pub use schema::{FORMAT, SCHEMA_SQL, SCHEMA_VERSION};
-pub use write::{RunRecord, save};
+pub use write::{RunRecord, check_output, save};
 
 /// A `Result` whose error is this crate's [`Error`].
 pub type Result<T, E = Error> = std::result::Result<T, E>;

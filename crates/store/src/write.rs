@@ -26,6 +26,32 @@ pub struct RunRecord<'a> {
     pub is_default: bool,
 }
 
+impl<'a> RunRecord<'a> {
+    /// The records of one training: run `i` with `evaluations[i]`, the default being
+    /// the best evaluation ([`househelper_core::best_run`]).
+    pub fn of_training(
+        runs: &'a [Run],
+        evaluations: &[Evaluation],
+        config: &'a TrainConfig,
+        master_seed: u64,
+        eval_seed: u64,
+    ) -> Vec<RunRecord<'a>> {
+        let best = househelper_core::best_run(evaluations);
+        runs.iter()
+            .zip(evaluations)
+            .enumerate()
+            .map(|(i, (run, &evaluation))| RunRecord {
+                run,
+                config,
+                master_seed,
+                evaluation,
+                eval_seed,
+                is_default: i == best,
+            })
+            .collect()
+    }
+}
+
 /// Writes a policy file for `house` with `runs` at `path`, atomically.
 ///
 /// An existing `path` is replaced only when `force` is set and it is itself a
@@ -77,6 +103,35 @@ pub fn save(path: &Path, house: &House, runs: &[RunRecord<'_>], force: bool) -> 
             Error::Io { what: "cannot move the new policy file to", path: path.to_owned(), source: e.error }
         }
     })
+}
+
+/// Fails when a policy file could not be written at `path` later: `path` is a
+/// directory, its folder is missing or not writable, or it exists and `force` is not
+/// set or it is not a househelper policy file. Training calls this first, so that a
+/// long training never ends in an unwritable output.
+pub fn check_output(path: &Path, force: bool) -> Result<()> {
+    if path.is_dir() {
+        return Err(Error::Output(format!("output `{}` is a directory; give a file name", path.display())));
+    }
+    if path.exists() {
+        if !force {
+            return Err(Error::Exists(path.to_owned()));
+        }
+        PolicyFile::open(path)?;
+    }
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    if !dir.is_dir() {
+        return Err(Error::Output(format!("output folder `{}` does not exist", dir.display())));
+    }
+    tempfile::Builder::new().prefix(".househelper-check-").tempfile_in(dir).map_err(|source| Error::Io {
+        what: "cannot write in output folder",
+        path: dir.to_owned(),
+        source,
+    })?;
+    Ok(())
 }
 
 fn write_all(conn: &mut Connection, house: &House, runs: &[RunRecord<'_>]) -> rusqlite::Result<()> {

@@ -1,0 +1,88 @@
+//! After training: each run's greedy evaluation, the choice of the best run (the policy
+//! file's default) and the limits and defaults a training is set up with. The command
+//! line and the Python bindings both call these, so they pick the same policy.
+
+use rayon::prelude::*;
+
+use crate::eval::{Evaluation, evaluate};
+use crate::house::House;
+use crate::train::{Exploration, Run, TrainConfig};
+use crate::{Error, Result};
+
+/// The Q tables of all runs of one training may use at most this much memory.
+pub const MAX_TABLE_BYTES: u64 = 16 << 30;
+
+/// Refuses `seeds` runs whose Q tables together would pass [`MAX_TABLE_BYTES`].
+pub fn check_table_memory(house: &House, seeds: u32) -> Result<()> {
+    let table_bytes = house.state_count() as u64 * 16;
+    let total = u64::from(seeds) * table_bytes;
+    if total > MAX_TABLE_BYTES {
+        return Err(Error::Config(format!(
+            "{seeds} seeds need {} MiB of Q tables ({} MiB each); at most {} MiB are allowed: use fewer seeds",
+            total >> 20,
+            table_bytes >> 20,
+            MAX_TABLE_BYTES >> 20
+        )));
+    }
+    Ok(())
+}
+
+impl Exploration {
+    /// The episodes over which epsilon falls unless set: the first 80% of a run of
+    /// `episodes` episodes (the measured default, see the README).
+    pub fn default_decay_episodes(episodes: u64) -> u64 {
+        (episodes * 4 / 5).max(1)
+    }
+}
+
+/// Evaluates every run greedily (ties to the lowest action id) on `episodes` fresh
+/// episodes from the training's start distribution, all with the same `seed`, in
+/// parallel on the current rayon pool.
+pub fn evaluate_runs(house: &House, config: &TrainConfig, runs: &[Run], episodes: u64, seed: u64) -> Vec<Evaluation> {
+    runs.par_iter()
+        .map(|run| evaluate(house, config.start, config.max_steps, episodes, seed, |s, _| run.q.best_action(s)))
+        .collect()
+}
+
+/// The run with the best evaluation: most successes, then fewest collisions, then the
+/// lowest index (the rule of `is_default` in the policy file). 0 for no runs.
+pub fn best_run(evaluations: &[Evaluation]) -> usize {
+    let mut best = 0;
+    for (i, e) in evaluations.iter().enumerate() {
+        let b = &evaluations[best];
+        if (e.success, std::cmp::Reverse(e.collision)) > (b.success, std::cmp::Reverse(b.collision)) {
+            best = i;
+        }
+    }
+    best
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn eval(success: u64, collision: u64) -> Evaluation {
+        Evaluation { episodes: 100, success, collision, ..Evaluation::default() }
+    }
+
+    #[test]
+    fn the_best_run_succeeds_most_then_collides_least_then_comes_first() {
+        assert_eq!(best_run(&[eval(90, 5), eval(95, 5), eval(95, 3), eval(95, 3)]), 2);
+        assert_eq!(best_run(&[eval(90, 5), eval(90, 5)]), 0);
+        assert_eq!(best_run(&[]), 0);
+    }
+
+    #[test]
+    fn table_memory_is_limited() {
+        let house = House::default();
+        assert!(check_table_memory(&house, 1).is_ok());
+        let err = check_table_memory(&house, 1024).unwrap_err();
+        assert!(err.to_string().contains("use fewer seeds"), "{err}");
+    }
+
+    #[test]
+    fn epsilon_falls_over_80_percent_by_default() {
+        assert_eq!(Exploration::default_decay_episodes(5_000_000), 4_000_000);
+        assert_eq!(Exploration::default_decay_episodes(1), 1);
+    }
+}

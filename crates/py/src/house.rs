@@ -1,0 +1,179 @@
+//! `House`: a checked house layout and its read-only facts.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use househelper_core::{Cell, House, State};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::convert::{self, pair};
+use crate::errors;
+
+/// A checked house: the grid, its furniture and (optionally) its start situation.
+///
+/// Cells are ``(x, y)`` tuples: ``x`` from 0 at the left, ``y`` from 0 at the top row
+/// (SPEC §1, as a ceiling camera sees the house).
+#[pyclass(name = "House", module = "househelper", frozen, eq)]
+pub struct PyHouse {
+    pub house: Arc<House>,
+}
+
+impl PartialEq for PyHouse {
+    fn eq(&self, other: &Self) -> bool {
+        self.house.layout() == other.house.layout()
+    }
+}
+
+impl PyHouse {
+    pub fn new(house: House) -> Self {
+        Self { house: Arc::new(house) }
+    }
+}
+
+#[pymethods]
+impl PyHouse {
+    /// The default house of SPEC §1 (the paper's Table 1), with the Table 1 start.
+    #[staticmethod]
+    fn default() -> Self {
+        Self::new(House::default())
+    }
+
+    /// Reads and checks a layout TOML file (see the README's "Layout files").
+    ///
+    /// Raises ``FileNotFoundError`` (or another ``OSError``) when it cannot be read and
+    /// ``LayoutError`` (a ``ValueError``) naming the problem when it is not a valid house.
+    #[staticmethod]
+    fn from_toml(path: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let path: PathBuf = path.extract()?;
+        let bytes = std::fs::read(&path)
+            .map_err(|e| errors::io(&e, format!("cannot read layout file `{}`: {e}", path.display())))?;
+        let text = String::from_utf8(bytes).map_err(|e| {
+            errors::LayoutError::new_err(format!("layout file `{}` is not UTF-8 text: {e}", path.display()))
+        })?;
+        House::from_toml(&text)
+            .map(Self::new)
+            .map_err(|e| errors::LayoutError::new_err(format!("in layout file `{}`: {e}", path.display())))
+    }
+
+    /// Reads and checks layout TOML text; ``LayoutError`` when it is not a valid house.
+    #[staticmethod]
+    fn from_toml_text(text: &str) -> PyResult<Self> {
+        House::from_toml(text).map(Self::new).map_err(|e| errors::layout(&e))
+    }
+
+    /// The layout as TOML text that ``House.from_toml_text`` reads back to an equal house.
+    fn to_toml(&self) -> String {
+        self.house.to_toml()
+    }
+
+    /// Columns.
+    #[getter]
+    fn width(&self) -> u32 {
+        self.house.width()
+    }
+
+    /// Rows.
+    #[getter]
+    fn height(&self) -> u32 {
+        self.house.height()
+    }
+
+    /// The furniture: name to its cells, in layout order.
+    #[getter]
+    fn furniture<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        for piece in &self.house.layout().furniture {
+            let cells: Vec<(i64, i64)> = piece.cells.iter().map(|c| (c.0[0], c.0[1])).collect();
+            d.set_item(&piece.name, cells)?;
+        }
+        Ok(d)
+    }
+
+    /// The free cells (not furniture), row by row from the top.
+    #[getter]
+    fn free_cells(&self) -> Vec<(u32, u32)> {
+        self.house.free_cells().iter().copied().map(pair).collect()
+    }
+
+    /// The cells the ball may lie on (free, or furniture with a free neighbour).
+    #[getter]
+    fn ball_cells(&self) -> Vec<(u32, u32)> {
+        self.house.ball_cells().iter().copied().map(pair).collect()
+    }
+
+    /// Number of dense states (the size of the Q table and of the observation space).
+    #[getter]
+    fn state_count(&self) -> usize {
+        self.house.state_count()
+    }
+
+    /// Number of valid starts (SPEC §2): 1,309,440 in the default house.
+    #[getter]
+    fn valid_start_count(&self) -> u64 {
+        self.house.valid_start_count()
+    }
+
+    /// The layout's start situation as a dict, or ``None`` when the layout has none.
+    #[getter]
+    fn start<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        self.house.start().map(|s| convert::situation_dict(py, &s)).transpose()
+    }
+
+    /// Whether ``cell`` is inside the house and not furniture.
+    fn is_free(&self, cell: &Bound<'_, PyAny>) -> PyResult<bool> {
+        let (x, y) = convert::xy(cell, "cell")?;
+        Ok(cell_of(x, y).is_some_and(|c| self.house.is_free(c)))
+    }
+
+    /// The name of the furniture at ``cell``, or ``None`` (also outside the house).
+    fn furniture_at(&self, cell: &Bound<'_, PyAny>) -> PyResult<Option<String>> {
+        let (x, y) = convert::xy(cell, "cell")?;
+        Ok(cell_of(x, y).and_then(|c| self.house.furniture_at(c)).map(str::to_owned))
+    }
+
+    /// The dense state index of a situation (``ball=None`` when held), checked as
+    /// ``Policy.best_action`` checks it; ``SituationError`` names a bad object and cell.
+    #[pyo3(signature = (robot, obstacle, human, ball=None, holding=false))]
+    fn encode(
+        &self,
+        robot: &Bound<'_, PyAny>,
+        obstacle: &Bound<'_, PyAny>,
+        human: &Bound<'_, PyAny>,
+        ball: Option<&Bound<'_, PyAny>>,
+        holding: bool,
+    ) -> PyResult<State> {
+        let p = convert::live_parts(&self.house, robot, obstacle, human, ball, holding)?;
+        Ok(self.house.index(p))
+    }
+
+    /// The situation of a dense state index, as a dict.
+    fn decode<'py>(&self, py: Python<'py>, state: u64) -> PyResult<Bound<'py, PyDict>> {
+        let s = self.house.decode(state).map_err(|e| errors::situation(&e))?;
+        convert::situation_dict(py, &s)
+    }
+
+    /// A text plan, one character a cell: furniture initials, ``.`` for free cells, and
+    /// ``R O H b`` for the robot, obstacle, human and ball of ``state`` if given.
+    #[pyo3(signature = (state=None))]
+    fn plan(&self, state: Option<u64>) -> PyResult<String> {
+        let situation = state.map(|s| self.house.decode(s)).transpose().map_err(|e| errors::situation(&e))?;
+        Ok(self.house.plan(situation.as_ref()))
+    }
+
+    fn __repr__(&self) -> String {
+        let h = &self.house;
+        format!(
+            "House({}x{}, {} furniture pieces, {} free cells, {} states)",
+            h.width(),
+            h.height(),
+            h.layout().furniture.len(),
+            h.free_cells().len(),
+            h.state_count()
+        )
+    }
+}
+
+fn cell_of(x: i64, y: i64) -> Option<Cell> {
+    Some(Cell::new(u32::try_from(x).ok()?, u32::try_from(y).ok()?))
+}

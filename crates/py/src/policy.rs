@@ -1,0 +1,412 @@
+//! `Policy`: a learned Q table in memory, read from a policy file or fresh from
+//! training, and the greedy move for one situation or a numpy batch of them.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use househelper_core::{Action, Block, Evaluation, House, QTable, Situation, TrainConfig};
+use househelper_store::PolicyFile;
+use numpy::ndarray::ArrayView2;
+use numpy::{
+    PyArray1, PyArrayDescrMethods as _, PyArrayMethods as _, PyReadonlyArray2, PyUntypedArray,
+    PyUntypedArrayMethods as _,
+};
+use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::sync::PyOnceLock;
+use pyo3::types::{PyDict, PyTuple};
+
+use crate::convert;
+use crate::errors;
+use crate::house::PyHouse;
+
+/// What is known about the run a policy comes from.
+#[derive(Debug, Clone)]
+pub struct About {
+    pub run_id: u32,
+    pub seed: u64,
+    pub master_seed: u64,
+    pub episodes: u64,
+    pub steps: u64,
+    pub config: TrainConfig,
+    pub evaluation: Evaluation,
+    pub blocks: Vec<Block>,
+    pub path: Option<PathBuf>,
+    pub run_ids: Vec<u32>,
+}
+
+/// A greedy policy: a Q table over the dense states of a house.
+///
+/// The greedy action is the one with the highest Q value, ties to the lowest action id
+/// (``UP`` first): the rule of the command line's evaluation and of the policy file's
+/// ``best_actions`` view. A situation training never visited has all values 0, so its
+/// action is ``UP``.
+#[pyclass(name = "Policy", module = "househelper", frozen)]
+pub struct PyPolicy {
+    pub house: Arc<House>,
+    pub q: Arc<QTable>,
+    pub about: About,
+}
+
+/// The members of `househelper.Action`, by id, fetched once.
+static ACTIONS: PyOnceLock<Py<PyTuple>> = PyOnceLock::new();
+
+/// The `househelper.Action` member of `a`.
+pub fn action_member(py: Python<'_>, a: Action) -> PyResult<Bound<'_, PyAny>> {
+    let members = ACTIONS.get_or_try_init(py, || -> PyResult<Py<PyTuple>> {
+        Ok(py.import("househelper._action")?.getattr("ACTIONS")?.cast_into::<PyTuple>()?.unbind())
+    })?;
+    members.bind(py).get_item(a.id() as usize)
+}
+
+#[pymethods]
+impl PyPolicy {
+    /// Reads run ``run`` (the file's default run when ``None``) of a policy file into a
+    /// dense in-memory table. The GIL is released while the file is read.
+    ///
+    /// Raises ``FileNotFoundError`` for a missing file, ``PolicyFileError`` (a
+    /// ``ValueError``) for a file that is not a househelper policy file, has another
+    /// schema version or is damaged, and ``UnknownRunError`` (a ``PolicyFileError`` and a
+    /// ``KeyError``) for a run the file does not have.
+    #[staticmethod]
+    #[pyo3(signature = (path, run=None))]
+    fn load(py: Python<'_>, path: &Bound<'_, PyAny>, run: Option<i64>) -> PyResult<Self> {
+        let path: PathBuf = path.extract()?;
+        let read = || -> househelper_store::Result<PyPolicy> {
+            let file = PolicyFile::open(&path)?;
+            let info = file.run(run)?.clone();
+            let q = file.q_table(info.run_id)?;
+            let blocks = file.blocks(info.run_id)?;
+            Ok(PyPolicy {
+                house: Arc::new(file.house().clone()),
+                q: Arc::new(q),
+                about: About {
+                    run_id: info.run_id,
+                    seed: info.seed,
+                    master_seed: info.master_seed,
+                    episodes: info.episodes,
+                    steps: info.steps,
+                    config: info.config,
+                    evaluation: info.evaluation,
+                    blocks,
+                    path: Some(path.clone()),
+                    run_ids: file.runs().iter().map(|r| r.run_id).collect(),
+                },
+            })
+        };
+        py.detach(read).map_err(|e| errors::store(&e, true))
+    }
+
+    /// The greedy action (an ``Action``) in a situation: positions are ``(x, y)`` cells,
+    /// ``ball=None`` when the robot holds the ball (``holding=True`` says the same).
+    ///
+    /// Raises ``SituationError`` (a ``ValueError``) naming the object and the cell for a
+    /// position outside the house, on furniture (the ball may lie on furniture with a
+    /// free neighbour) or shared by two objects.
+    #[pyo3(signature = (robot, obstacle, human, ball=None, holding=false))]
+    fn best_action<'py>(
+        &self,
+        py: Python<'py>,
+        robot: &Bound<'py, PyAny>,
+        obstacle: &Bound<'py, PyAny>,
+        human: &Bound<'py, PyAny>,
+        ball: Option<&Bound<'py, PyAny>>,
+        holding: bool,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let p = convert::live_parts(&self.house, robot, obstacle, human, ball, holding)?;
+        action_member(py, self.q.best_action(self.house.index(p)))
+    }
+
+    /// The four Q values ``(up, down, left, right)`` of a situation, checked as in
+    /// ``best_action``.
+    #[pyo3(signature = (robot, obstacle, human, ball=None, holding=false))]
+    fn q_values(
+        &self,
+        robot: &Bound<'_, PyAny>,
+        obstacle: &Bound<'_, PyAny>,
+        human: &Bound<'_, PyAny>,
+        ball: Option<&Bound<'_, PyAny>>,
+        holding: bool,
+    ) -> PyResult<(f32, f32, f32, f32)> {
+        let p = convert::live_parts(&self.house, robot, obstacle, human, ball, holding)?;
+        let [u, d, l, r] = *self.q.row(self.house.index(p));
+        Ok((u, d, l, r))
+    }
+
+    /// The greedy action ids of a batch: an integer array of shape ``(N, 8)``, one row
+    /// per situation ``robot x, y, obstacle x, y, human x, y, ball x, y`` with ball
+    /// ``-1, -1`` when held. Returns an ``int64`` array of ``N`` action ids. The GIL is
+    /// released for the lookups.
+    ///
+    /// Raises ``TypeError`` for a non-integer array, ``ValueError`` for another shape, and
+    /// ``SituationError`` naming the first bad row, its object and its cell.
+    fn best_actions<'py>(
+        &self,
+        py: Python<'py>,
+        situations: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<i64>>> {
+        let array = batch_array(py, situations)?;
+        let view = array.as_array();
+        let mut out = vec![0i64; view.nrows()];
+        let (house, q) = (&*self.house, &*self.q);
+        py.detach(|| best_rows(house, q, &view, &mut out))
+            .map_err(|(row, e)| errors::SituationError::new_err(format!("situations row {row}: {e}")))?;
+        Ok(PyArray1::from_vec(py, out))
+    }
+
+    /// The whole Q table as a new ``float32`` array of shape ``(state_count, 4)``,
+    /// indexed by dense state (see ``House.encode``).
+    fn q_table<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, numpy::PyArray2<f32>>> {
+        let flat: Vec<f32> = self.q.rows().iter().flatten().copied().collect();
+        PyArray1::from_vec(py, flat).reshape([self.q.len(), 4])
+    }
+
+    /// The house the policy was trained on.
+    #[getter]
+    fn house(&self) -> PyHouse {
+        PyHouse { house: Arc::clone(&self.house) }
+    }
+
+    /// The id of its run in the policy file (its index among the runs of a training).
+    #[getter]
+    fn run_id(&self) -> u32 {
+        self.about.run_id
+    }
+
+    /// The ids of all runs in its policy file (of its training).
+    #[getter]
+    fn run_ids(&self) -> Vec<u32> {
+        self.about.run_ids.clone()
+    }
+
+    /// The policy file it was read from, or ``None`` when it comes from ``train``.
+    #[getter]
+    fn path(&self) -> Option<PathBuf> {
+        self.about.path.clone()
+    }
+
+    /// The run's generator seed.
+    #[getter]
+    fn seed(&self) -> u64 {
+        self.about.seed
+    }
+
+    /// The master seed of the training the run belongs to.
+    #[getter]
+    fn master_seed(&self) -> u64 {
+        self.about.master_seed
+    }
+
+    /// Episodes the run learned from.
+    #[getter]
+    fn episodes(&self) -> u64 {
+        self.about.episodes
+    }
+
+    /// Steps the run learned from.
+    #[getter]
+    fn steps(&self) -> u64 {
+        self.about.steps
+    }
+
+    /// States with at least one training step (the rows of the policy file).
+    #[getter]
+    fn visited_states(&self) -> usize {
+        self.q.visited()
+    }
+
+    /// The training settings (rewards, exploration, ...) as a dict.
+    #[getter]
+    fn config<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        config_dict(py, &self.about.config)
+    }
+
+    /// The greedy evaluation at the end of training: ``episodes`` and the fractions
+    /// ``success``, ``collision``, ``empty_handed``, ``timeout``, plus ``mean_steps`` of
+    /// the successful episodes.
+    #[getter]
+    fn evaluation<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        evaluation_dict(py, &self.about.evaluation)
+    }
+
+    /// The run's learning curves, one entry per block of episodes.
+    #[getter]
+    fn curves(&self) -> Curves {
+        Curves { blocks: self.about.blocks.clone() }
+    }
+
+    fn __repr__(&self) -> String {
+        let where_ = self.about.path.as_ref().map_or_else(|| "trained".to_owned(), |p| format!("{:?}", p.display()));
+        format!(
+            "Policy({where_}, run {}, {} episodes, {}x{} house)",
+            self.about.run_id,
+            self.about.episodes,
+            self.house.width(),
+            self.house.height()
+        )
+    }
+}
+
+/// A batch as a readonly `int64` array of shape `(N, 8)`, converting other integer
+/// dtypes and array-likes, refusing anything else with a message.
+fn batch_array<'py>(py: Python<'py>, obj: &Bound<'py, PyAny>) -> PyResult<PyReadonlyArray2<'py, i64>> {
+    let array = if obj.is_instance_of::<PyUntypedArray>() {
+        obj.clone()
+    } else {
+        py.import("numpy")?.call_method1("asarray", (obj,))?
+    };
+    let untyped = array.cast::<PyUntypedArray>()?;
+    let dtype = untyped.dtype();
+    let kind = dtype.kind();
+    if kind != b'i' && kind != b'u' {
+        return Err(PyTypeError::new_err(format!(
+            "situations must be an integer array, not dtype {}",
+            dtype.str().map_or_else(|_| "?".to_owned(), |s| s.to_string())
+        )));
+    }
+    let shape = untyped.shape();
+    if shape.len() != 2 || shape[1] != 8 {
+        return Err(PyValueError::new_err(format!(
+            "situations must have shape (N, 8): robot x, y, obstacle x, y, human x, y, ball x, y; got shape {shape:?}"
+        )));
+    }
+    let array =
+        if dtype.is_equiv_to(&numpy::dtype::<i64>(py)) { array } else { array.call_method1("astype", ("int64",))? };
+    array.extract()
+}
+
+/// The greedy action of each row; the first bad row's index and error otherwise.
+fn best_rows(
+    house: &House,
+    q: &QTable,
+    rows: &ArrayView2<'_, i64>,
+    out: &mut [i64],
+) -> Result<(), (usize, househelper_core::Error)> {
+    let one = |r: &[i64]| -> househelper_core::Result<i64> {
+        let ball = if r[6] == -1 && r[7] == -1 { None } else { Some(house.cell_at("ball", r[6], r[7])?) };
+        let s = Situation {
+            robot: house.cell_at("robot", r[0], r[1])?,
+            obstacle: house.cell_at("obstacle", r[2], r[3])?,
+            human: house.cell_at("human", r[4], r[5])?,
+            ball,
+        };
+        Ok(i64::from(q.best_action(house.index(house.live_parts(&s)?)).id()))
+    };
+    if let Some(flat) = rows.as_slice() {
+        for (i, (r, slot)) in flat.chunks_exact(8).zip(out.iter_mut()).enumerate() {
+            *slot = one(r).map_err(|e| (i, e))?;
+        }
+    } else {
+        for (i, (r, slot)) in rows.rows().into_iter().zip(out.iter_mut()).enumerate() {
+            let r: Vec<i64> = r.to_vec();
+            *slot = one(&r).map_err(|e| (i, e))?;
+        }
+    }
+    Ok(())
+}
+
+/// A training configuration as a dict (its JSON form, as stored in policy files).
+pub fn config_dict<'py>(py: Python<'py>, config: &TrainConfig) -> PyResult<Bound<'py, PyAny>> {
+    let value = serde_json::to_value(config).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    convert::json(py, &value)
+}
+
+/// An evaluation as a dict of rates.
+pub fn evaluation_dict<'py>(py: Python<'py>, e: &Evaluation) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("episodes", e.episodes)?;
+    d.set_item("success", e.success_rate())?;
+    d.set_item("collision", e.collision_rate())?;
+    d.set_item("empty_handed", e.empty_handed_rate())?;
+    d.set_item("timeout", e.timeout_rate())?;
+    d.set_item("mean_steps", e.mean_success_steps())?;
+    Ok(d)
+}
+
+/// Learning curves (SPEC §6): per block of episodes, how many ended in each way and the
+/// mean episode length, each as a numpy array with one entry per block.
+#[pyclass(module = "househelper", frozen)]
+pub struct Curves {
+    pub blocks: Vec<Block>,
+}
+
+impl Curves {
+    fn column<'py, T: numpy::Element>(
+        &self,
+        py: Python<'py>,
+        mut f: impl FnMut(&Block) -> T,
+    ) -> Bound<'py, PyArray1<T>> {
+        PyArray1::from_vec(py, self.blocks.iter().map(&mut f).collect())
+    }
+}
+
+#[pymethods]
+impl Curves {
+    /// The first episode of each block (0-based, counted over the run).
+    #[getter]
+    fn first_episode<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<u64>> {
+        let mut first = 0u64;
+        self.column(py, |b| {
+            let f = first;
+            first += u64::from(b.episodes);
+            f
+        })
+    }
+
+    /// Episodes in each block (the block size; the last block may be shorter).
+    #[getter]
+    fn episodes<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<u32>> {
+        self.column(py, |b| b.episodes)
+    }
+
+    /// Episodes of each block that ended in success.
+    #[getter]
+    fn success<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<u32>> {
+        self.column(py, |b| b.success)
+    }
+
+    /// Episodes of each block that ended in a collision.
+    #[getter]
+    fn collision<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<u32>> {
+        self.column(py, |b| b.collision)
+    }
+
+    /// Episodes of each block that met the human empty-handed.
+    #[getter]
+    fn empty_handed<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<u32>> {
+        self.column(py, |b| b.empty_handed)
+    }
+
+    /// Episodes of each block truncated at ``max_steps``.
+    #[getter]
+    fn timeout<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<u32>> {
+        self.column(py, |b| b.timeout)
+    }
+
+    /// The fraction of each block's episodes that succeeded.
+    #[getter]
+    fn success_rate<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.column(py, Block::success_rate)
+    }
+
+    /// The fraction of each block's episodes that collided.
+    #[getter]
+    fn collision_rate<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.column(py, Block::collision_rate)
+    }
+
+    /// The mean episode length of each block.
+    #[getter]
+    fn mean_length<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.column(py, Block::mean_length)
+    }
+
+    /// Number of blocks.
+    fn __len__(&self) -> usize {
+        self.blocks.len()
+    }
+
+    fn __repr__(&self) -> String {
+        format!("Curves({} blocks)", self.blocks.len())
+    }
+}

@@ -1,0 +1,38 @@
+"""househelper: a household robot's learned policy from Python.
+
+Look up the robot's move in a trained policy file (``Policy``), map ceiling-camera
+coordinates to the grid (``GridMap``), simulate the house task as a Gymnasium
+environment (``HouseEnv``, ``househelper/House-v0``) and train (``train``), all backed
+by the Rust core. Cells are ``(x, y)`` with ``y = 0`` the top row (SPEC §1).
+"""
+
+from __future__ import annotations
+
+from ._action import Action
+from ._errors import LayoutError, PolicyFileError, SituationError, UnknownRunError
+from ._native import Curves, House, Policy, Simulator, Training, TrainedRun, Transitions, train
+from ._types import Cell, CellLike, Situation
+from .env import ENV_ID, HouseEnv
+from .gridmap import GridMap
+
+__all__ = [
+    "ENV_ID",
+    "Action",
+    "Cell",
+    "CellLike",
+    "Curves",
+    "GridMap",
+    "House",
+    "HouseEnv",
+    "LayoutError",
+    "Policy",
+    "PolicyFileError",
+    "Simulator",
+    "Situation",
+    "SituationError",
+    "TrainedRun",
+    "Training",
+    "Transitions",
+    "UnknownRunError",
+    "train",
+]

@@ -1,0 +1,25 @@
+"""The exceptions of househelper; every one is a ``ValueError``."""
+
+from __future__ import annotations
+
+
+class PolicyFileError(ValueError):
+    """A file that is not a househelper policy file, has a schema version this
+    househelper cannot read, or is damaged."""
+
+
+class UnknownRunError(PolicyFileError, KeyError):
+    """A run id the policy file does not have (a ``KeyError`` too)."""
+
+    def __str__(self) -> str:
+        # KeyError would quote the message.
+        return str(self.args[0]) if self.args else ""
+
+
+class LayoutError(ValueError):
+    """A house layout that is not valid: the message names the problem and the cell."""
+
+
+class SituationError(ValueError):
+    """A situation that cannot occur: a position outside the house, on furniture, or
+    shared by two objects. The message names the object and the cell."""

@@ -1,0 +1,287 @@
+"""Stubs of ``househelper._native``, the Rust module (crates/py)."""
+
+import os
+from pathlib import Path
+from typing import Any, final
+
+import numpy as np
+import numpy.typing as npt
+
+from ._action import Action
+from ._types import Cell, CellLike, Situation
+
+__all__ = ["Curves", "House", "Policy", "Simulator", "TrainedRun", "Training", "Transitions", "train"]
+
+@final
+class House:
+    """A checked house: the grid, its furniture and (optionally) its start situation."""
+
+    @staticmethod
+    def default() -> House:
+        """The default house of SPEC §1 (the paper's Table 1), with the Table 1 start."""
+    @staticmethod
+    def from_toml(path: str | os.PathLike[str]) -> House:
+        """Reads and checks a layout TOML file; ``LayoutError`` names a problem."""
+    @staticmethod
+    def from_toml_text(text: str) -> House:
+        """Reads and checks layout TOML text; ``LayoutError`` names a problem."""
+    def to_toml(self) -> str:
+        """The layout as TOML text that ``from_toml_text`` reads back to an equal house."""
+    @property
+    def width(self) -> int:
+        """Columns."""
+    @property
+    def height(self) -> int:
+        """Rows."""
+    @property
+    def furniture(self) -> dict[str, list[Cell]]:
+        """The furniture: name to its cells, in layout order."""
+    @property
+    def free_cells(self) -> list[Cell]:
+        """The free cells (not furniture), row by row from the top."""
+    @property
+    def ball_cells(self) -> list[Cell]:
+        """The cells the ball may lie on (free, or furniture with a free neighbour)."""
+    @property
+    def state_count(self) -> int:
+        """Number of dense states."""
+    @property
+    def valid_start_count(self) -> int:
+        """Number of valid starts (SPEC §2)."""
+    @property
+    def start(self) -> Situation | None:
+        """The layout's start situation, or ``None``."""
+    def is_free(self, cell: CellLike) -> bool:
+        """Whether ``cell`` is inside the house and not furniture."""
+    def furniture_at(self, cell: CellLike) -> str | None:
+        """The name of the furniture at ``cell``, or ``None``."""
+    def encode(
+        self, robot: CellLike, obstacle: CellLike, human: CellLike, ball: CellLike | None = None, holding: bool = False
+    ) -> int:
+        """The dense state index of a situation, checked as ``Policy.best_action`` does."""
+    def decode(self, state: int) -> Situation:
+        """The situation of a dense state index."""
+    def plan(self, state: int | None = None) -> str:
+        """A text plan, with the objects of ``state`` if given."""
+    def __eq__(self, other: object, /) -> bool: ...
+    def __ne__(self, other: object, /) -> bool: ...
+    __hash__: None  # type: ignore[assignment]
+
+@final
+class Curves:
+    """Learning curves (SPEC §6): one entry per block of episodes."""
+
+    @property
+    def first_episode(self) -> npt.NDArray[np.uint64]:
+        """The first episode of each block."""
+    @property
+    def episodes(self) -> npt.NDArray[np.uint32]:
+        """Episodes in each block."""
+    @property
+    def success(self) -> npt.NDArray[np.uint32]:
+        """Episodes of each block that ended in success."""
+    @property
+    def collision(self) -> npt.NDArray[np.uint32]:
+        """Episodes of each block that ended in a collision."""
+    @property
+    def empty_handed(self) -> npt.NDArray[np.uint32]:
+        """Episodes of each block that met the human empty-handed."""
+    @property
+    def timeout(self) -> npt.NDArray[np.uint32]:
+        """Episodes of each block truncated at ``max_steps``."""
+    @property
+    def success_rate(self) -> npt.NDArray[np.float64]:
+        """The fraction of each block's episodes that succeeded."""
+    @property
+    def collision_rate(self) -> npt.NDArray[np.float64]:
+        """The fraction of each block's episodes that collided."""
+    @property
+    def mean_length(self) -> npt.NDArray[np.float64]:
+        """The mean episode length of each block."""
+    def __len__(self) -> int: ...
+
+@final
+class Policy:
+    """A greedy policy: a Q table over the dense states of a house; ties go to the
+    lowest action id."""
+
+    @staticmethod
+    def load(path: str | os.PathLike[str], run: int | None = None) -> Policy:
+        """Reads run ``run`` (the default run when ``None``) of a policy file."""
+    def best_action(
+        self, robot: CellLike, obstacle: CellLike, human: CellLike, ball: CellLike | None = None, holding: bool = False
+    ) -> Action:
+        """The greedy action in a situation (``ball=None`` when held)."""
+    def q_values(
+        self, robot: CellLike, obstacle: CellLike, human: CellLike, ball: CellLike | None = None, holding: bool = False
+    ) -> tuple[float, float, float, float]:
+        """The four Q values ``(up, down, left, right)`` of a situation."""
+    def best_actions(self, situations: npt.ArrayLike) -> npt.NDArray[np.int64]:
+        """The greedy action ids of an ``(N, 8)`` integer batch of situations."""
+    def q_table(self) -> npt.NDArray[np.float32]:
+        """The whole Q table, shape ``(state_count, 4)``."""
+    @property
+    def house(self) -> House:
+        """The house the policy was trained on."""
+    @property
+    def run_id(self) -> int:
+        """The id of its run."""
+    @property
+    def run_ids(self) -> list[int]:
+        """The ids of all runs of its policy file (or training)."""
+    @property
+    def path(self) -> Path | None:
+        """The policy file it was read from, or ``None``."""
+    @property
+    def seed(self) -> int:
+        """The run's generator seed."""
+    @property
+    def master_seed(self) -> int:
+        """The training's master seed."""
+    @property
+    def episodes(self) -> int:
+        """Episodes the run learned from."""
+    @property
+    def steps(self) -> int:
+        """Steps the run learned from."""
+    @property
+    def visited_states(self) -> int:
+        """States with at least one training step."""
+    @property
+    def config(self) -> dict[str, Any]:
+        """The training settings."""
+    @property
+    def evaluation(self) -> dict[str, float]:
+        """The greedy evaluation at the end of training."""
+    @property
+    def curves(self) -> Curves:
+        """The run's learning curves."""
+
+@final
+class Transitions:
+    """The exact outcomes of one action from one state."""
+
+    @property
+    def success(self) -> float:
+        """Probability of success."""
+    @property
+    def collision(self) -> float:
+        """Probability of a collision."""
+    @property
+    def empty_handed(self) -> float:
+        """Probability of reaching the human without the ball."""
+    @property
+    def next(self) -> list[tuple[int, float]]:
+        """The non-terminal next states with their probabilities."""
+
+@final
+class Simulator:
+    """Episodes of the house task stepped by the Rust core (the engine of ``HouseEnv``)."""
+
+    def __new__(
+        cls,
+        house: House,
+        *,
+        max_steps: int = 100,
+        start: str = "uniform",
+        success: float = 1.0,
+        collision: float = -1.0,
+        empty_handed: float = -1.0,
+        step: float = 0.0,
+        seed: int = 0,
+    ) -> Simulator:
+        """A simulator of ``house`` (see ``HouseEnv`` for the rules)."""
+    def seed(self, seed: int) -> None:
+        """Seeds the ``Pcg64Mcg`` generator."""
+    def reset(self) -> int:
+        """Starts an episode; returns its dense state."""
+    def step(self, action: int) -> tuple[int, float, bool, bool, str | None]:
+        """One step: ``(state, reward, terminated, truncated, outcome)``."""
+    @property
+    def state(self) -> int:
+        """The dense state of the current situation."""
+    @property
+    def steps(self) -> int:
+        """Steps taken in the current episode."""
+    def situation(self) -> Situation:
+        """The current situation."""
+    def plan(self) -> str:
+        """The current situation as a text plan."""
+    def transitions(self, state: int, action: int) -> Transitions:
+        """The exact outcomes of ``action`` from ``state``."""
+
+@final
+class TrainedRun:
+    """One trained run."""
+
+    @property
+    def index(self) -> int:
+        """Its index among the runs."""
+    @property
+    def seed(self) -> int:
+        """Its generator seed."""
+    @property
+    def episodes(self) -> int:
+        """Episodes played."""
+    @property
+    def steps(self) -> int:
+        """Steps taken."""
+    @property
+    def seconds(self) -> float:
+        """Seconds spent learning."""
+    @property
+    def interrupted(self) -> bool:
+        """Whether learning stopped early."""
+    @property
+    def is_default(self) -> bool:
+        """Whether it is the default (best) run."""
+    @property
+    def evaluation(self) -> dict[str, float]:
+        """Its greedy evaluation."""
+    @property
+    def curves(self) -> Curves:
+        """Its learning curves."""
+    @property
+    def policy(self) -> Policy:
+        """What it learned."""
+
+@final
+class Training:
+    """What ``train`` returns."""
+
+    @property
+    def runs(self) -> list[TrainedRun]:
+        """The runs, by index."""
+    @property
+    def default(self) -> TrainedRun:
+        """The default run (the best greedy evaluation)."""
+    @property
+    def house(self) -> House:
+        """The house trained on."""
+    @property
+    def config(self) -> dict[str, Any]:
+        """The training settings."""
+    @property
+    def seed(self) -> int:
+        """The master seed."""
+    @property
+    def seconds(self) -> float:
+        """Wall seconds of learning and evaluation."""
+    @property
+    def path(self) -> Path | None:
+        """The policy file written, or ``None``."""
+    def __len__(self) -> int: ...
+
+def train(
+    episodes: float,
+    seeds: int = 1,
+    *,
+    seed: int = 1,
+    house: House | None = None,
+    threads: int | None = None,
+    eval_episodes: float | None = None,
+    out: str | os.PathLike[str] | None = None,
+    force: bool = False,
+    **config: Any,
+) -> Training:
+    """Trains ``seeds`` runs of ``episodes`` episodes as ``househelper train`` does."""

@@ -1,0 +1,21 @@
+"""Type names shared by the stubs and the pure-Python modules."""
+
+from __future__ import annotations
+
+from typing import TypedDict
+
+#: A cell ``(x, y)``: ``x`` from 0 at the left, ``y`` from 0 at the top row (SPEC §1).
+Cell = tuple[int, int]
+
+#: What a cell argument accepts: an ``(x, y)`` tuple or a two-item list of integers.
+CellLike = tuple[int, int] | list[int]
+
+
+class Situation(TypedDict):
+    """Where everything is: ``ball`` is ``None`` (and ``holding`` true) when held."""
+
+    robot: Cell
+    obstacle: Cell
+    human: Cell
+    ball: Cell | None
+    holding: bool

@@ -1,0 +1,143 @@
+"""Camera or world coordinates in metres to the cells of the house grid and back, the
+way the paper turned the 3D positions a camera saw into its 2D grid."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+from ._native import House
+from ._types import Cell
+
+
+class GridMap:
+    """Maps points in metres to house cells: a rectangle of ``width x height`` square
+    cells of ``cell_size`` metres, its corner at ``origin``.
+
+    The house covers ``x`` in ``[origin_x, origin_x + width * cell_size)`` and ``y`` in
+    ``[origin_y, origin_y + height * cell_size)``; a point on a shared edge belongs to
+    the cell right of it (or below it). Cell ``x`` grows with the point's ``x``.
+
+    Which way ``y`` runs: by default (``y_up=False``) as in SPEC §1 and in a ceiling
+    camera's image, downwards: ``origin`` is the top-left corner and row 0 is the top
+    row. With ``y_up=True`` (a floor plan or a world frame with ``y`` pointing away from
+    the camera's top edge, e.g. ROS), ``y`` runs upwards: ``origin`` is the bottom-left
+    corner, and the grid row is counted from the top, ``row = height - 1 - floor(...)``.
+
+    Points may have a third coordinate (height above the floor): it is ignored, as the
+    paper projected 3D positions onto the floor grid.
+    """
+
+    __slots__ = ("_origin", "_cell_size", "_width", "_height", "_y_up")
+
+    def __init__(
+        self,
+        *,
+        origin: Sequence[float] = (0.0, 0.0),
+        cell_size: float,
+        width: int | None = None,
+        height: int | None = None,
+        house: House | None = None,
+        y_up: bool = False,
+    ) -> None:
+        """A map with ``origin`` ``(x, y)`` in metres and square cells of ``cell_size``
+        metres. The grid size is ``house``'s, or ``width`` by ``height``, or the
+        default house's 9 x 5."""
+        if house is not None and (width is not None or height is not None):
+            raise ValueError("give either house or width and height, not both")
+        if house is None and (width is None) != (height is None):
+            raise ValueError("give both width and height")
+        if house is not None:
+            width, height = house.width, house.height
+        elif width is None or height is None:
+            width, height = 9, 5
+        for name, side in (("width", width), ("height", height)):
+            if isinstance(side, bool) or not isinstance(side, int) or side < 1:
+                raise ValueError(f"{name} must be a whole number of cells, at least 1, not {side!r}")
+        size = _number(cell_size, "cell_size")
+        if size <= 0:
+            raise ValueError(f"cell_size must be above 0 metres, not {cell_size!r}")
+        if len(origin) != 2:
+            raise ValueError(f"origin must be an (x, y) point in metres, not {origin!r}")
+        self._origin = (_number(origin[0], "origin x"), _number(origin[1], "origin y"))
+        self._cell_size = size
+        self._width = width
+        self._height = height
+        self._y_up = bool(y_up)
+
+    @property
+    def origin(self) -> tuple[float, float]:
+        """The corner of the house in metres: top-left, or bottom-left with ``y_up``."""
+        return self._origin
+
+    @property
+    def cell_size(self) -> float:
+        """The side of a cell in metres."""
+        return self._cell_size
+
+    @property
+    def width(self) -> int:
+        """Columns of the grid."""
+        return self._width
+
+    @property
+    def height(self) -> int:
+        """Rows of the grid."""
+        return self._height
+
+    @property
+    def y_up(self) -> bool:
+        """Whether the world's ``y`` runs upwards (against the grid's rows)."""
+        return self._y_up
+
+    def to_cell(self, point: Sequence[float], what: str = "point") -> Cell:
+        """The cell ``(x, y)`` of a point ``(x, y)`` or ``(x, y, z)`` in metres.
+
+        Raises ``ValueError`` naming ``what`` and the point when it lies outside the
+        house or is not a pair of finite numbers.
+        """
+        if len(point) not in (2, 3):
+            raise ValueError(f"{what} must be an (x, y) or (x, y, z) point in metres, not {point!r}")
+        x = _number(point[0], f"{what} x")
+        y = _number(point[1], f"{what} y")
+        (ox, oy), s = self._origin, self._cell_size
+        column = math.floor((x - ox) / s)
+        band = math.floor((y - oy) / s)
+        if not (0 <= column < self._width and 0 <= band < self._height):
+            raise ValueError(
+                f"{what} at ({x:g}, {y:g}) m is outside the house: x must be in "
+                f"[{ox:g}, {ox + self._width * s:g}) and y in [{oy:g}, {oy + self._height * s:g}) m"
+            )
+        row = self._height - 1 - band if self._y_up else band
+        return (column, row)
+
+    def cell_center(self, cell: Sequence[int]) -> tuple[float, float]:
+        """The centre ``(x, y)`` in metres of a cell ``(x, y)`` (the inverse of
+        ``to_cell``); ``ValueError`` for a cell outside the grid."""
+        if len(cell) != 2 or not all(isinstance(c, int) and not isinstance(c, bool) for c in cell):
+            raise ValueError(f"cell must be an (x, y) pair of integers, not {cell!r}")
+        cx, cy = cell
+        if not (0 <= cx < self._width and 0 <= cy < self._height):
+            raise ValueError(f"cell ({cx}, {cy}) is outside the {self._width}x{self._height} house")
+        band = self._height - 1 - cy if self._y_up else cy
+        (ox, oy), s = self._origin, self._cell_size
+        return (ox + (cx + 0.5) * s, oy + (band + 0.5) * s)
+
+    def __repr__(self) -> str:
+        return (
+            f"GridMap(origin={self._origin}, cell_size={self._cell_size}, width={self._width}, "
+            f"height={self._height}, y_up={self._y_up})"
+        )
+
+
+def _number(value: object, name: str) -> float:
+    """A finite float, or ``ValueError`` naming ``name``."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        try:
+            value = float(value)  # type: ignore[arg-type]  # numpy scalars
+        except (TypeError, ValueError):
+            raise ValueError(f"{name} must be a number of metres, not {value!r}") from None
+    number = float(value)
+    if not math.isfinite(number):
+        raise ValueError(f"{name} must be a finite number of metres, not {value!r}")
+    return number

@@ -1,0 +1,61 @@
+"""``GridMap``: metres to cells and back, both ways ``y`` can run."""
+
+from __future__ import annotations
+
+import itertools
+
+import pytest
+
+import househelper as hh
+
+
+def test_points_in_one_cell_map_to_that_cell_y_down() -> None:
+    m = hh.GridMap(origin=(1.0, 2.0), cell_size=0.5)
+    assert (m.width, m.height, m.y_up) == (9, 5, False)
+    assert m.to_cell((1.0, 2.0)) == (0, 0), "the origin is the top-left corner of (0, 0)"
+    for point in [(1.01, 2.01), (1.49, 2.49), (1.25, 2.25)]:
+        assert m.to_cell(point) == (0, 0)
+    assert m.to_cell((1.5, 2.0)) == (1, 0), "an edge belongs to the cell right of it"
+    assert m.to_cell((5.49, 4.49)) == (8, 4), "the bottom-right cell"
+    assert m.to_cell((3.3, 3.1, 1.7)) == (4, 2), "a height above the floor is ignored"
+
+
+def test_y_up_counts_rows_from_the_top() -> None:
+    m = hh.GridMap(origin=(0.0, 0.0), cell_size=1.0, y_up=True)
+    assert m.to_cell((0.5, 0.5)) == (0, 4), "the origin is the bottom-left corner"
+    assert m.to_cell((8.5, 4.5)) == (8, 0)
+    assert m.cell_center((0, 0)) == (0.5, 4.5)
+
+
+@pytest.mark.parametrize("y_up", [False, True])
+def test_cell_center_is_the_inverse(y_up: bool) -> None:
+    m = hh.GridMap(origin=(-3.2, 7.5), cell_size=0.4, width=6, height=4, y_up=y_up)
+    for cell in itertools.product(range(6), range(4)):
+        assert m.to_cell(m.cell_center(cell)) == cell
+    with pytest.raises(ValueError, match=r"cell \(6, 0\) is outside the 6x4 house"):
+        m.cell_center((6, 0))
+
+
+def test_points_outside_the_house_are_refused_by_name() -> None:
+    m = hh.GridMap(origin=(0.0, 0.0), cell_size=0.5)
+    for point in [(4.5, 0.0), (-0.01, 1.0), (1.0, 2.5), (1.0, -3.0)]:
+        with pytest.raises(ValueError, match=r"robot at .* m is outside the house: x must be in \[0, 4.5\)"):
+            m.to_cell(point, "robot")
+    for bad in [(1.0,), (float("nan"), 1.0), ("a", 1.0)]:
+        with pytest.raises(ValueError, match="ball"):
+            m.to_cell(bad, "ball")  # type: ignore[arg-type]
+
+
+def test_the_grid_size_comes_from_a_house() -> None:
+    house = hh.House.from_toml_text("width = 4\nheight = 3\n")
+    m = hh.GridMap(origin=(0, 0), cell_size=2.0, house=house)
+    assert (m.width, m.height) == (4, 3)
+    assert m.to_cell((7.9, 5.9)) == (3, 2)
+    with pytest.raises(ValueError, match="outside"):
+        m.to_cell((8.0, 1.0))
+    with pytest.raises(ValueError, match="either house or width"):
+        hh.GridMap(cell_size=1.0, house=house, width=4)
+    with pytest.raises(ValueError, match="cell_size must be above 0"):
+        hh.GridMap(cell_size=0.0)
+    with pytest.raises(ValueError, match="width must be"):
+        hh.GridMap(cell_size=1.0, width=0, height=3)

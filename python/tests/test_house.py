@@ -1,0 +1,84 @@
+"""``House``: the default house of SPEC §1, layout files and the state index."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+import househelper as hh
+
+
+def test_default_house_is_table_1() -> None:
+    h = hh.House.default()
+    assert (h.width, h.height) == (9, 5)
+    assert h.furniture == {
+        "bed": [(0, 3), (0, 4), (1, 3), (1, 4)],
+        "sofa": [(2, 2), (2, 3), (2, 4)],
+        "stove": [(8, 0), (8, 1)],
+        "table": [(8, 3), (8, 4)],
+        "chair": [(6, 4)],
+    }
+    assert len(h.free_cells) == 33
+    assert len(h.ball_cells) == 43
+    assert (0, 4) not in h.ball_cells and (8, 4) in h.ball_cells
+    assert h.state_count == 33**3 * 44
+    assert h.valid_start_count == 1_309_440
+    assert h.start == {"robot": (0, 0), "obstacle": (5, 1), "human": (4, 4), "ball": (8, 4), "holding": False}
+    assert h.is_free((0, 0)) and not h.is_free((0, 3)) and not h.is_free((9, 0)) and not h.is_free((-1, 0))
+    assert h.furniture_at((2, 2)) == "sofa"
+    assert h.furniture_at((3, 3)) is None
+
+
+def test_layout_files_round_trip(tmp_path: Path) -> None:
+    path = tmp_path / "house.toml"
+    path.write_text(hh.House.default().to_toml())
+    h = hh.House.from_toml(path)
+    assert h == hh.House.default()
+    assert hh.House.from_toml_text(h.to_toml()) == h
+    small = hh.House.from_toml_text("width = 4\nheight = 3\n")
+    assert small != h and small.start is None and small.furniture == {}
+
+
+def test_bad_layouts_name_the_problem(tmp_path: Path) -> None:
+    with pytest.raises(FileNotFoundError, match="nowhere.toml"):
+        hh.House.from_toml(tmp_path / "nowhere.toml")
+    bad = tmp_path / "bad.toml"
+    bad.write_text("width = 9\nheight = 5\n[[furniture]]\nname = \"bed\"\ncells = [[9, 0]]\n")
+    with pytest.raises(hh.LayoutError, match=r"furniture `bed` cell `\(9,0\)` is outside the 9x5 house") as e:
+        hh.House.from_toml(bad)
+    assert str(bad) in str(e.value)
+    bad.write_bytes(b"width = 9\nheight = 5\n\xff\n")
+    with pytest.raises(hh.LayoutError, match="not UTF-8"):
+        hh.House.from_toml(bad)
+    with pytest.raises(ValueError, match="colour"):
+        hh.House.from_toml_text("width = 3\nheight = 3\ncolour = 1\n")
+
+
+def test_encode_and_decode_are_inverse() -> None:
+    h = hh.House.default()
+    state = h.encode(robot=(0, 0), obstacle=(5, 1), human=(4, 4), ball=(8, 4))
+    assert h.decode(state) == h.start
+    held = h.encode((0, 0), (5, 1), (4, 4), holding=True)
+    assert h.encode((0, 0), (5, 1), (4, 4), None) == held
+    assert h.decode(held)["holding"] is True and h.decode(held)["ball"] is None
+    for s in range(0, h.state_count, 9973):
+        d = h.decode(s)
+        if h.is_free(d["robot"]) and len({d["robot"], d["obstacle"], d["human"]}) == 3 and d["ball"] not in (
+            d["robot"],
+            d["human"],
+        ):
+            assert h.encode(d["robot"], d["obstacle"], d["human"], d["ball"]) == s
+    with pytest.raises(hh.SituationError, match="outside the state space"):
+        h.decode(h.state_count)
+    with pytest.raises(hh.SituationError, match=r"human cell `\(0,4\)` is on furniture `bed`"):
+        h.encode((0, 0), (5, 1), (0, 4), (8, 4))
+
+
+def test_plan_marks_the_objects() -> None:
+    h = hh.House.default()
+    assert h.plan().splitlines()[0] == ". . . . . . . . S"
+    start = h.encode((0, 0), (5, 1), (4, 4), (8, 4))
+    lines = h.plan(start).splitlines()
+    assert lines[0] == "R . . . . . . . S"
+    assert lines[4] == "B B S . H . C . b"

@@ -1,0 +1,191 @@
+"""``Policy``: loading a policy file, the greedy move for one situation or a batch,
+and every kind of bad input."""
+
+from __future__ import annotations
+
+import sqlite3
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import househelper as hh
+
+START = {"robot": (0, 0), "obstacle": (5, 1), "human": (4, 4), "ball": (8, 4)}
+
+
+def view_rows(path: Path, limit: int = 400) -> list[tuple[int, ...]]:
+    """Rows of the file's `policy` view (the default run): situation, action, Q values."""
+    with sqlite3.connect(path) as db:
+        return db.execute(
+            "SELECT q.robot_x, q.robot_y, q.obstacle_x, q.obstacle_y, q.human_x, q.human_y, "
+            "coalesce(q.ball_x, -1), coalesce(q.ball_y, -1), "
+            "(SELECT p.action FROM policy p WHERE p.robot_x = q.robot_x AND p.robot_y = q.robot_y "
+            " AND p.obstacle_x = q.obstacle_x AND p.obstacle_y = q.obstacle_y AND p.human_x = q.human_x "
+            " AND p.human_y = q.human_y AND p.holding = q.holding AND p.ball_x IS q.ball_x AND p.ball_y IS q.ball_y), "
+            "q.q_up, q.q_down, q.q_left, q.q_right "
+            "FROM (SELECT q_values.* FROM q_values JOIN runs USING (run_id) WHERE is_default = 1 "
+            "      ORDER BY state LIMIT ?) AS q",
+            (limit,),
+        ).fetchall()
+
+
+def test_best_action_agrees_with_the_policy_files_sql_view(policy: hh.Policy, policy_path: Path) -> None:
+    rows = view_rows(policy_path)
+    assert len(rows) == 400
+    for r in rows:
+        ball = None if r[6] == -1 else (r[6], r[7])
+        kw = {"robot": (r[0], r[1]), "obstacle": (r[2], r[3]), "human": (r[4], r[5]), "ball": ball}
+        action = policy.best_action(**kw)
+        assert isinstance(action, hh.Action)
+        assert action == r[8]
+        assert policy.q_values(**kw) == pytest.approx(r[9:], rel=1e-6)
+    batch = np.array([r[:8] for r in rows])
+    assert policy.best_actions(batch).tolist() == [r[8] for r in rows]
+
+
+def test_ties_go_to_the_lowest_action_id(policy: hh.Policy) -> None:
+    q = policy.q_table()
+    values = q.max(axis=1, keepdims=True)
+    first_best = (q == values).argmax(axis=1)
+    h = policy.house
+    checked = 0
+    for state in range(0, h.state_count, 4999):
+        d = h.decode(state)
+        try:
+            action = policy.best_action(d["robot"], d["obstacle"], d["human"], d["ball"])
+        except hh.SituationError:
+            continue  # not a live situation
+        assert action == first_best[state]
+        checked += 1
+    assert checked > 100
+    # A situation training never visited: all values 0, the action is UP.
+    unvisited = np.flatnonzero((q == 0).all(axis=1))
+    d = h.decode(int(next(s for s in unvisited if _live(h.decode(int(s))))))
+    assert policy.q_values(d["robot"], d["obstacle"], d["human"], d["ball"]) == (0.0, 0.0, 0.0, 0.0)
+    assert policy.best_action(d["robot"], d["obstacle"], d["human"], d["ball"]) is hh.Action.UP
+
+
+def _live(d: hh.Situation) -> bool:
+    return len({d["robot"], d["obstacle"], d["human"]}) == 3 and d["ball"] not in (d["robot"], d["human"])
+
+
+def test_a_held_ball_is_none_or_holding(policy: hh.Policy) -> None:
+    held = policy.q_values((0, 0), (5, 1), (4, 4), None)
+    assert policy.q_values((0, 0), (5, 1), (4, 4), holding=True) == held
+    assert policy.q_values(robot=[0, 0], obstacle=[5, 1], human=[4, 4]) == held
+    with pytest.raises(ValueError, match=r"holding=True but the ball is at cell `\(8,4\)`"):
+        policy.best_action((0, 0), (5, 1), (4, 4), (8, 4), holding=True)
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        ({"robot": (0, 3)}, r"robot cell `\(0,3\)` is on furniture `bed`"),
+        ({"obstacle": (9, 0)}, r"obstacle cell `\(9,0\)` is outside the 9x5 house"),
+        ({"human": (-1, 2)}, r"human cell `\(-1,2\)` is outside the 9x5 house"),
+        ({"ball": (0, 4)}, r"ball cell `\(0,4\)` on furniture `bed` has no free neighbour"),
+        ({"ball": (3, 7)}, r"ball cell `\(3,7\)` is outside"),
+        ({"obstacle": (0, 0)}, r"robot and obstacle are both at cell `\(0,0\)`"),
+        ({"human": (5, 1)}, r"obstacle and human are both at cell `\(5,1\)`"),
+        ({"ball": (0, 0)}, r"ball and robot are both at cell `\(0,0\)`"),
+        ({"ball": (4, 4)}, r"ball and human are both at cell `\(4,4\)`"),
+    ],
+)
+def test_impossible_situations_name_the_object_and_cell(
+    policy: hh.Policy, change: dict[str, tuple[int, int]], message: str
+) -> None:
+    kw = {**START, **change}
+    with pytest.raises(hh.SituationError, match=message):
+        policy.best_action(**kw)
+    with pytest.raises(ValueError, match=message):
+        policy.q_values(**kw)
+
+
+def test_positions_must_be_integer_pairs(policy: hh.Policy) -> None:
+    for bad in [(0,), (0, 0, 0), (0.5, 0), "00", 3, None]:
+        with pytest.raises(TypeError, match="robot must be an"):
+            policy.best_action(robot=bad, obstacle=(5, 1), human=(4, 4), ball=(8, 4))  # type: ignore[arg-type]
+    assert policy.best_action(robot=(np.int64(0), np.int32(0)), obstacle=(5, 1), human=(4, 4), ball=(8, 4)) in hh.Action  # type: ignore[arg-type]
+
+
+def test_batches_accept_integer_arrays_of_any_layout(policy: hh.Policy, policy_path: Path) -> None:
+    rows = np.array([r[:8] for r in view_rows(policy_path, 50)], dtype=np.int64)
+    expect = policy.best_actions(rows)
+    assert expect.dtype == np.int64 and expect.shape == (50,)
+    assert policy.best_actions(rows.astype(np.int32)).tolist() == expect.tolist()
+    assert policy.best_actions(rows.astype(np.uint16)).tolist() == expect.tolist()
+    assert policy.best_actions(rows.tolist()).tolist() == expect.tolist()
+    wide = np.zeros((50, 16), dtype=np.int64)
+    wide[:, ::2] = rows
+    assert policy.best_actions(wide[:, ::2]).tolist() == expect.tolist(), "a strided view"
+    assert policy.best_actions(np.asfortranarray(rows)).tolist() == expect.tolist()
+    assert policy.best_actions(np.zeros((0, 8), dtype=np.int64)).shape == (0,)
+
+
+def test_bad_batches_are_refused_naming_the_row(policy: hh.Policy) -> None:
+    good = [0, 0, 5, 1, 4, 4, 8, 4]
+    with pytest.raises(TypeError, match="integer array, not dtype float64"):
+        policy.best_actions(np.array([good], dtype=float))
+    with pytest.raises(TypeError, match="integer array"):
+        policy.best_actions(np.array([[True] * 8]))
+    with pytest.raises(ValueError, match=r"shape \(N, 8\).*got shape \[1, 7\]"):
+        policy.best_actions(np.array([good[:7]]))
+    with pytest.raises(ValueError, match=r"shape \(N, 8\).*got shape \[8\]"):
+        policy.best_actions(np.array(good))
+    bad = np.array([good, good, [0, 3, 5, 1, 4, 4, 8, 4], [9, 9, 5, 1, 4, 4, 8, 4]])
+    with pytest.raises(hh.SituationError, match=r"situations row 2: robot cell `\(0,3\)` is on furniture `bed`"):
+        policy.best_actions(bad)
+    with pytest.raises(hh.SituationError, match=r"row 0: ball cell `\(-1,4\)` is outside"):
+        policy.best_actions(np.array([[0, 0, 5, 1, 4, 4, -1, 4]]))
+    with pytest.raises(hh.SituationError, match=r"row 0: robot and human are both at cell `\(4,4\)`"):
+        policy.best_actions(np.array([[4, 4, 5, 1, 4, 4, -1, -1]]))
+
+
+def test_loading_reads_the_default_run_or_the_one_asked(
+    training: hh.Training, policy: hh.Policy, policy_path: Path
+) -> None:
+    assert policy.run_id == training.default.index
+    assert policy.run_ids == [0, 1]
+    assert policy.path == policy_path
+    assert policy.house == hh.House.default()
+    assert policy.episodes == 3000
+    assert policy.seed == training.default.seed and policy.master_seed == 7
+    assert policy.visited_states > 1000
+    assert set(policy.evaluation) == {"episodes", "success", "collision", "empty_handed", "timeout", "mean_steps"}
+    assert policy.evaluation == pytest.approx(training.default.evaluation)
+    assert policy.config == training.config
+    other = 1 - policy.run_id
+    run = hh.Policy.load(str(policy_path), run=other)
+    assert run.run_id == other
+    assert not np.array_equal(run.q_table(), policy.q_table())
+    np.testing.assert_array_equal(run.q_table(), training.runs[other].policy.q_table())
+    curves = policy.curves
+    assert len(curves) == 1 and curves.episodes.tolist() == [3000]
+    total = curves.success + curves.collision + curves.empty_handed + curves.timeout
+    assert total.tolist() == curves.episodes.tolist()
+
+
+def test_load_errors(tmp_path: Path, policy_path: Path) -> None:
+    with pytest.raises(FileNotFoundError, match="does not exist"):
+        hh.Policy.load(tmp_path / "missing.sqlite")
+    text = tmp_path / "notes.sqlite"
+    text.write_text("not a database, just notes " * 100)
+    with pytest.raises(hh.PolicyFileError, match="is not a househelper policy file"):
+        hh.Policy.load(text)
+    empty = tmp_path / "empty.sqlite"
+    sqlite3.connect(empty).execute("CREATE TABLE t (x)").connection.close()
+    with pytest.raises(hh.PolicyFileError, match="has no `meta` table"):
+        hh.Policy.load(empty)
+    with pytest.raises(hh.PolicyFileError, match="is a directory"):
+        hh.Policy.load(tmp_path)
+    newer = tmp_path / "newer.sqlite"
+    newer.write_bytes(policy_path.read_bytes())
+    with sqlite3.connect(newer) as db:
+        db.execute("UPDATE meta SET value = '2' WHERE key = 'schema_version'")
+    with pytest.raises(hh.PolicyFileError, match="schema version 2; this househelper reads version 1.*upgrade"):
+        hh.Policy.load(newer)
+    with pytest.raises(hh.UnknownRunError, match="policy file has no run 5; its runs are 0, 1") as e:
+        hh.Policy.load(policy_path, run=5)
+    assert isinstance(e.value, KeyError) and isinstance(e.value, ValueError)
+    assert str(e.value) == "policy file has no run 5; its runs are 0, 1"

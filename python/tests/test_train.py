@@ -1,0 +1,131 @@
+"""``train``: the command line's trainer from Python, its results, its policy file and
+its refusals."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import househelper as hh
+
+
+def test_runs_carry_curves_evaluations_and_policies(training: hh.Training) -> None:
+    assert len(training) == 2 and [r.index for r in training.runs] == [0, 1]
+    assert sum(r.is_default for r in training.runs) == 1 and training.default.is_default
+    best = max(training.runs, key=lambda r: (r.evaluation["success"], -r.evaluation["collision"], -r.index))
+    assert training.default.index == best.index, "most successes, then fewest collisions, then the lowest id"
+    for run in training.runs:
+        assert run.episodes == 3000 and not run.interrupted and run.steps > 3000
+        curves = run.curves
+        assert isinstance(curves.success, np.ndarray) and len(curves) == 1
+        assert (curves.success + curves.collision + curves.empty_handed + curves.timeout).tolist() == [3000]
+        assert curves.success_rate.tolist() == pytest.approx((curves.success / 3000).tolist())
+        assert run.evaluation["episodes"] == 300
+        assert run.policy.house == training.house
+
+
+def test_blocks_make_the_curves() -> None:
+    t = hh.train(2500, seed=3, block=1000, eval_episodes=10)
+    curves = t.default.curves
+    assert curves.episodes.tolist() == [1000, 1000, 500]
+    assert curves.first_episode.tolist() == [0, 1000, 2000]
+    assert (curves.mean_length > 0).all()
+
+
+def test_same_seed_same_bits_whatever_the_threads() -> None:
+    one = hh.train(2000, 2, seed=9, threads=1, eval_episodes=50)
+    two = hh.train(2e3, 2, seed=9, threads=2, eval_episodes=50)
+    for a, b in zip(one.runs, two.runs):
+        assert a.seed == b.seed
+        assert a.curves.success.tolist() == b.curves.success.tolist()
+        np.testing.assert_array_equal(a.policy.q_table(), b.policy.q_table())
+    other = hh.train(2000, 1, seed=10, eval_episodes=50)
+    assert not np.array_equal(other.runs[0].policy.q_table(), one.runs[0].policy.q_table())
+
+
+def test_settings_are_the_command_lines(training: hh.Training) -> None:
+    config = training.config
+    assert config["alpha"] == pytest.approx(0.3) and config["gamma"] == pytest.approx(0.99)
+    assert config["exploration"] == {"kind": "epsilon", "start": 1.0, "end": 0.0, "decay": "linear", "episodes": 2400}
+    assert config["rewards"] == {"success": 1.0, "collision": -1.0, "empty_handed": -1.0, "step": 0.0}
+    assert (config["start"], config["max_steps"], config["block"]) == ("uniform", 100, 10_000)
+    t = hh.train(
+        500,
+        exploration="paper",
+        alpha=0.5,
+        gamma=0.9,
+        start="layout",
+        max_steps=50,
+        reward_step=-0.01,
+        eval_episodes=5,
+    )
+    c = t.config
+    assert c["exploration"] == {"kind": "paper"} and c["start"] == "layout" and c["max_steps"] == 50
+    assert c["rewards"]["step"] == pytest.approx(-0.01)
+    t = hh.train(500, epsilon_start=0.5, epsilon_decay="exponential", epsilon_end=0.01, epsilon_episodes=100, eval_episodes=5)
+    assert t.config["exploration"]["episodes"] == 100 and t.config["exploration"]["decay"] == "exponential"
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "error", "message"),
+    [
+        ({"episodes": 0}, ValueError, "episodes must be at least 1"),
+        ({"episodes": 2.5}, ValueError, "episodes `2.5` must be a whole number"),
+        ({"episodes": "many"}, TypeError, "episodes must be a whole number"),
+        ({"seeds": 0}, ValueError, "seeds must be at least 1"),
+        ({"threads": 0}, ValueError, "threads must be at least 1"),
+        ({"alpha": 0}, ValueError, "alpha `0` must be in"),
+        ({"gamma": 1.5}, ValueError, "gamma `1.5` must be in"),
+        ({"alpha": "high"}, TypeError, "alpha must be a number"),
+        ({"exploration": "greedy"}, ValueError, "exploration `greedy` must be one of paper, epsilon"),
+        ({"epsilon_start": 2}, ValueError, "epsilon start `2`"),
+        ({"reward_step": float("inf")}, ValueError, "step reward"),
+        ({"max_steps": 0}, ValueError, "max_steps must be at least 1"),
+        ({"colour": "red"}, TypeError, "unknown setting `colour`"),
+        ({"seeds": 1024}, ValueError, "use fewer seeds"),
+    ],
+)
+def test_bad_settings_are_refused_before_training(
+    kwargs: dict[str, object], error: type[Exception], message: str, tmp_path: Path
+) -> None:
+    args: dict[str, object] = {"episodes": 100, "eval_episodes": 5, "out": tmp_path / "p.sqlite", **kwargs}
+    with pytest.raises(error, match=message):
+        hh.train(**args)  # type: ignore[arg-type]
+    assert not (tmp_path / "p.sqlite").exists()
+
+
+def test_a_layout_start_needs_a_layout_with_one() -> None:
+    with pytest.raises(ValueError, match=r"\[start\] table"):
+        hh.train(100, house=hh.House.from_toml_text("width = 5\nheight = 4\n"), start="layout")
+
+
+def test_the_policy_file_is_what_training_returned(training: hh.Training, policy_path: Path) -> None:
+    for run in training.runs:
+        loaded = hh.Policy.load(policy_path, run=run.index)
+        np.testing.assert_array_equal(loaded.q_table(), run.policy.q_table())
+        assert loaded.curves.success.tolist() == run.curves.success.tolist()
+        assert loaded.visited_states == run.policy.visited_states
+    assert hh.Policy.load(policy_path).run_id == training.default.index
+
+
+def test_existing_files_are_never_lost(tmp_path: Path) -> None:
+    out = tmp_path / "p.sqlite"
+    hh.train(300, eval_episodes=5, out=out)
+    before = out.read_bytes()
+    with pytest.raises(FileExistsError, match="already exists; pass force=True"):
+        hh.train(300, eval_episodes=5, out=out)
+    assert out.read_bytes() == before
+    replaced = hh.train(300, seed=5, eval_episodes=5, out=str(out), force=True)
+    assert replaced.path == out and out.read_bytes() != before
+    notes = tmp_path / "notes.sqlite"
+    notes.write_text("not a policy")
+    with pytest.raises(hh.PolicyFileError, match="is not a househelper policy file"):
+        hh.train(300, eval_episodes=5, out=notes, force=True)
+    assert notes.read_text() == "not a policy"
+    with pytest.raises(OSError, match="does not exist"):
+        hh.train(300, out=tmp_path / "no" / "p.sqlite")
+    with pytest.raises(OSError, match="is a directory"):
+        hh.train(300, out=tmp_path)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["notes.sqlite", "p.sqlite"], "no temporary files left"
