@@ -20,7 +20,7 @@ def default_with_start(robot: str, obstacle: str, human: str, ball: str) -> hh.H
 
 
 def test_gymnasium_env_checker_passes() -> None:
-    check_env(hh.HouseEnv(render_mode="ansi"))
+    check_env(gym.make("househelper/House-v0", render_mode="ansi").unwrapped)
     check_env(hh.HouseEnv(hh.House.from_toml_text(CORRIDOR), start="layout", max_steps=5))
 
 

@@ -11,7 +11,7 @@ HERE = Path(__file__).resolve().parents[1]
 
 def test_stubtest_finds_no_mismatch() -> None:
     o = subprocess.run(
-        [sys.executable, "-m", "mypy.stubtest", "househelper", "--allowlist", str(HERE / "stubtest-allowlist.txt")],
+        [sys.executable, "-m", "mypy.stubtest", "househelper"],
         capture_output=True,
         text=True,
         timeout=600,

@@ -3,6 +3,10 @@ its refusals."""
 
 from __future__ import annotations
 
+import signal
+import subprocess
+import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -129,3 +133,19 @@ def test_existing_files_are_never_lost(tmp_path: Path) -> None:
     with pytest.raises(OSError, match="is a directory"):
         hh.train(300, out=tmp_path)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["notes.sqlite", "p.sqlite"], "no temporary files left"
+
+
+def test_ctrl_c_stops_training_and_writes_nothing(tmp_path: Path) -> None:
+    out = tmp_path / "p.sqlite"
+    script = (
+        "import sys, househelper as hh\n"
+        "print('training', flush=True)\n"
+        f"hh.train(1e9, out={str(out)!r})\n"
+    )
+    proc = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    assert proc.stdout is not None and proc.stdout.readline() == "training\n"
+    time.sleep(1.0)  # into the training loop (not an assertion on time)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode != 0 and "KeyboardInterrupt" in err, err
+    assert not out.exists() and list(tmp_path.iterdir()) == []
