@@ -89,6 +89,13 @@ impl QTable {
         best_lowest(self.row(state))
     }
 
+    /// The greedy action of every state (ties to the lowest id), by state: one byte a
+    /// state, so that batch lookups read a table that fits in the cache (1.6 MB for
+    /// the default house instead of 25 MB of values).
+    pub fn best_actions(&self) -> Vec<Action> {
+        self.rows.iter().map(best_lowest).collect()
+    }
+
     /// The greedy action of `state` with ties broken uniformly at random (the paper's
     /// action choice, SPEC §5). Draws from `rng` only on a tie.
     #[inline]
@@ -133,6 +140,12 @@ mod tests {
     use super::*;
     use rand::SeedableRng;
     use rand_pcg::Pcg64Mcg;
+
+    #[test]
+    fn best_actions_are_the_greedy_action_of_each_state() {
+        let q = QTable::from_rows(vec![[0.0; 4], [0.0, 0.5, 0.5, -1.0], [-1.0, -1.0, -1.0, -0.5]], []);
+        assert_eq!(q.best_actions(), vec![Action::Up, Action::Down, Action::Right]);
+    }
 
     #[test]
     fn greedy_ties() {

@@ -14,17 +14,19 @@ pub fn xy(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<(i64, i64)> {
         let shown = obj.repr().map_or_else(|_| "?".to_owned(), |r| r.to_string());
         PyTypeError::new_err(format!("{what} must be an (x, y) pair of integers, not {shown}"))
     };
-    let items: Vec<Bound<'_, PyAny>> = if let Ok(t) = obj.cast::<PyTuple>() {
-        t.iter().collect()
-    } else if let Ok(l) = obj.cast::<PyList>() {
-        l.iter().collect()
-    } else {
-        return Err(bad());
+    let pair = |x: Bound<'_, PyAny>, y: Bound<'_, PyAny>| {
+        Ok((x.extract().map_err(|_| bad())?, y.extract().map_err(|_| bad())?))
     };
-    match &items[..] {
-        [x, y] => Ok((x.extract().map_err(|_| bad())?, y.extract().map_err(|_| bad())?)),
-        _ => Err(bad()),
+    if let Ok(t) = obj.cast::<PyTuple>() {
+        if t.len() == 2 {
+            return pair(t.get_item(0)?, t.get_item(1)?);
+        }
+    } else if let Ok(l) = obj.cast::<PyList>()
+        && l.len() == 2
+    {
+        return pair(l.get_item(0)?, l.get_item(1)?);
     }
+    Err(bad())
 }
 
 /// The cell of `what` at an `(x, y)` pair, which must be inside the house.

@@ -2,11 +2,10 @@
 //! training, and the greedy move for one situation or a numpy batch of them.
 
 use std::path::PathBuf;
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 
-use househelper_core::{Action, Block, Evaluation, House, QTable, Situation, TrainConfig};
+use househelper_core::{Action, Block, Cell, Evaluation, House, Parts, QTable, Situation, TrainConfig};
 use househelper_store::PolicyFile;
-use numpy::ndarray::ArrayView2;
 use numpy::{
     PyArray1, PyArrayDescrMethods as _, PyArrayMethods as _, PyReadonlyArray2, PyUntypedArray,
     PyUntypedArrayMethods as _,
@@ -15,6 +14,7 @@ use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
 use pyo3::types::{PyDict, PyTuple};
+use rayon::prelude::*;
 
 use crate::convert;
 use crate::errors;
@@ -46,6 +46,14 @@ pub struct PyPolicy {
     pub house: Arc<House>,
     pub q: Arc<QTable>,
     pub about: About,
+    /// The greedy action of every state, made on the first batch lookup.
+    pub greedy: OnceLock<Vec<Action>>,
+}
+
+impl PyPolicy {
+    pub fn new(house: Arc<House>, q: Arc<QTable>, about: About) -> Self {
+        Self { house, q, about, greedy: OnceLock::new() }
+    }
 }
 
 /// The members of `househelper.Action`, by id, fetched once.
@@ -77,10 +85,10 @@ impl PyPolicy {
             let info = file.run(run)?.clone();
             let q = file.q_table(info.run_id)?;
             let blocks = file.blocks(info.run_id)?;
-            Ok(PyPolicy {
-                house: Arc::new(file.house().clone()),
-                q: Arc::new(q),
-                about: About {
+            Ok(PyPolicy::new(
+                Arc::new(file.house().clone()),
+                Arc::new(q),
+                About {
                     run_id: info.run_id,
                     seed: info.seed,
                     master_seed: info.master_seed,
@@ -92,7 +100,7 @@ impl PyPolicy {
                     path: Some(path.clone()),
                     run_ids: file.runs().iter().map(|r| r.run_id).collect(),
                 },
-            })
+            ))
         };
         py.detach(read).map_err(|e| errors::store(&e, true))
     }
@@ -146,11 +154,14 @@ impl PyPolicy {
         situations: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<i64>>> {
         let array = batch_array(py, situations)?;
-        let view = array.as_array();
-        let mut out = vec![0i64; view.nrows()];
+        let flat = array.as_slice()?;
+        let mut out = vec![0i64; flat.len() / 8];
         let (house, q) = (&*self.house, &*self.q);
-        py.detach(|| best_rows(house, q, &view, &mut out))
-            .map_err(|(row, e)| errors::SituationError::new_err(format!("situations row {row}: {e}")))?;
+        py.detach(|| {
+            let greedy = self.greedy.get_or_init(|| q.best_actions());
+            best_rows(house, greedy, flat, &mut out)
+        })
+        .map_err(|(row, e)| errors::SituationError::new_err(format!("situations row {row}: {e}")))?;
         Ok(PyArray1::from_vec(py, out))
     }
 
@@ -275,34 +286,59 @@ fn batch_array<'py>(py: Python<'py>, obj: &Bound<'py, PyAny>) -> PyResult<PyRead
     array.extract()
 }
 
+/// Rows per parallel chunk of a batch lookup.
+const CHUNK_ROWS: usize = 1 << 15;
+
 /// The greedy action of each row; the first bad row's index and error otherwise.
 fn best_rows(
     house: &House,
-    q: &QTable,
-    rows: &ArrayView2<'_, i64>,
+    greedy: &[Action],
+    flat: &[i64],
     out: &mut [i64],
 ) -> Result<(), (usize, househelper_core::Error)> {
     let one = |r: &[i64]| -> househelper_core::Result<i64> {
-        let ball = if r[6] == -1 && r[7] == -1 { None } else { Some(house.cell_at("ball", r[6], r[7])?) };
-        let s = Situation {
-            robot: house.cell_at("robot", r[0], r[1])?,
-            obstacle: house.cell_at("obstacle", r[2], r[3])?,
-            human: house.cell_at("human", r[4], r[5])?,
-            ball,
+        let state = match fast_parts(house, r) {
+            Some(p) => house.index(p),
+            None => house.index(house.live_parts(&checked_situation(house, r)?)?),
         };
-        Ok(i64::from(q.best_action(house.index(house.live_parts(&s)?)).id()))
+        Ok(i64::from(greedy[state as usize].id()))
     };
-    if let Some(flat) = rows.as_slice() {
-        for (i, (r, slot)) in flat.chunks_exact(8).zip(out.iter_mut()).enumerate() {
-            *slot = one(r).map_err(|e| (i, e))?;
-        }
-    } else {
-        for (i, (r, slot)) in rows.rows().into_iter().zip(out.iter_mut()).enumerate() {
-            let r: Vec<i64> = r.to_vec();
-            *slot = one(&r).map_err(|e| (i, e))?;
-        }
-    }
-    Ok(())
+    // Chunks in parallel: a lookup is a cache miss on a random state, and misses on
+    // several cores overlap. The first error in row order wins, as in one loop.
+    let chunks: Vec<Result<(), (usize, househelper_core::Error)>> = flat
+        .par_chunks(8 * CHUNK_ROWS)
+        .zip(out.par_chunks_mut(CHUNK_ROWS))
+        .enumerate()
+        .map(|(c, (rows, out))| {
+            for (i, (r, slot)) in rows.chunks_exact(8).zip(out.iter_mut()).enumerate() {
+                *slot = one(r).map_err(|e| (c * CHUNK_ROWS + i, e))?;
+            }
+            Ok(())
+        })
+        .collect();
+    chunks.into_iter().find(Result::is_err).unwrap_or(Ok(()))
+}
+
+/// The indices of a live row by table lookups alone, or `None` for any problem (the
+/// checked path then names it).
+#[inline]
+fn fast_parts(house: &House, r: &[i64]) -> Option<Parts> {
+    let cell = |x: i64, y: i64| Some(Cell::new(u32::try_from(x).ok()?, u32::try_from(y).ok()?));
+    let free = |x, y| house.free_index(cell(x, y)?);
+    let ball = if r[6] == -1 && r[7] == -1 { house.held() } else { house.ball_index(cell(r[6], r[7])?)? };
+    let p = Parts { robot: free(r[0], r[1])?, obstacle: free(r[2], r[3])?, human: free(r[4], r[5])?, ball };
+    house.is_live(p).then_some(p)
+}
+
+/// The situation of a row with each cell checked to be inside the house.
+fn checked_situation(house: &House, r: &[i64]) -> househelper_core::Result<Situation> {
+    let ball = if r[6] == -1 && r[7] == -1 { None } else { Some(house.cell_at("ball", r[6], r[7])?) };
+    Ok(Situation {
+        robot: house.cell_at("robot", r[0], r[1])?,
+        obstacle: house.cell_at("obstacle", r[2], r[3])?,
+        human: house.cell_at("human", r[4], r[5])?,
+        ball,
+    })
 }
 
 /// A training configuration as a dict (its JSON form, as stored in policy files).

@@ -282,7 +282,7 @@ impl TrainedRun {
             path: None,
             run_ids: ids.to_vec(),
         };
-        let policy = PyPolicy { house: Arc::clone(house), q: Arc::new(q), about };
+        let policy = PyPolicy::new(Arc::clone(house), Arc::new(q), about);
         Python::attach(|py| {
             Ok(Self { policy: Py::new(py, policy)?, seconds, is_default: index as usize == best, interrupted })
         })
