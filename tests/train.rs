@@ -94,12 +94,21 @@ fn the_policy_file_follows_the_documented_schema() {
     let visited: i64 = conn.query_row("SELECT visited_states FROM runs WHERE run_id = 0", [], |r| r.get(0)).unwrap();
     let rows: i64 = conn.query_row("SELECT count(*) FROM q_values WHERE run_id = 0", [], |r| r.get(0)).unwrap();
     assert_eq!(visited, rows);
-    // The robot controller's one SELECT, at the Table 1 start.
+    // The robot controller's one SELECT, at a situation the default run learned from
+    // (the first stored row of its table; situations never visited have no row).
+    let (rx, ry, ox, oy, hx, hy, bx, by): (i64, i64, i64, i64, i64, i64, i64, i64) = conn
+        .query_row(
+            "SELECT robot_x, robot_y, obstacle_x, obstacle_y, human_x, human_y, ball_x, ball_y FROM q_values
+             WHERE run_id = ?1 AND holding = 0 LIMIT 1",
+            [default as i64],
+            |r| Ok((r.get(0)?, r.get(1)?, r.get(2)?, r.get(3)?, r.get(4)?, r.get(5)?, r.get(6)?, r.get(7)?)),
+        )
+        .unwrap();
     let action: i64 = conn
         .query_row(
-            "SELECT action FROM policy WHERE robot_x = 0 AND robot_y = 0 AND obstacle_x = 5 AND obstacle_y = 1
-             AND human_x = 4 AND human_y = 4 AND holding = 0 AND ball_x = 8 AND ball_y = 4",
-            [],
+            "SELECT action FROM policy WHERE robot_x = ?1 AND robot_y = ?2 AND obstacle_x = ?3 AND obstacle_y = ?4
+             AND human_x = ?5 AND human_y = ?6 AND holding = 0 AND ball_x = ?7 AND ball_y = ?8",
+            [rx, ry, ox, oy, hx, hy, bx, by],
             |r| r.get(0),
         )
         .unwrap();
