@@ -281,9 +281,9 @@ fn batch_array<'py>(py: Python<'py>, obj: &Bound<'py, PyAny>) -> PyResult<PyRead
             "situations must have shape (N, 8): robot x, y, obstacle x, y, human x, y, ball x, y; got shape {shape:?}"
         )));
     }
-    let array =
-        if dtype.is_equiv_to(&numpy::dtype::<i64>(py)) { array } else { array.call_method1("astype", ("int64",))? };
-    array.extract()
+    // Contiguous int64 rows: the same array when it already is one, else a copy (other
+    // integer dtypes, strided views, Fortran order).
+    py.import("numpy")?.call_method1("ascontiguousarray", (array, "int64"))?.extract()
 }
 
 /// Rows per parallel chunk of a batch lookup.
