@@ -24,6 +24,13 @@ pub enum Command {
     /// Compute the best success probability any policy can reach (exact dynamic
     /// programming over the transition model).
     Solve(SolveArgs),
+    /// Draw the learning curves of a policy file's runs (PNG or SVG).
+    Plot(PlotArgs),
+    /// Draw the house as a plan with a situation (PNG or SVG), or print it as text.
+    Render(RenderArgs),
+    /// Play one episode greedily with a policy and draw it (GIF, PNG, SVG) or print it
+    /// step by step.
+    Replay(ReplayArgs),
 }
 
 /// `househelper layout`.
@@ -157,4 +164,78 @@ pub struct TrainArgs {
     /// Print the summary as one JSON object.
     #[arg(long)]
     pub json: bool,
+}
+
+/// `househelper plot`.
+#[derive(Debug, Args)]
+pub struct PlotArgs {
+    /// The policy file whose runs to plot.
+    #[arg(value_name = "POLICY_FILE")]
+    pub policy: PathBuf,
+    /// The picture to write: `.png` or `.svg`.
+    #[arg(long, default_value = "curves.png", value_name = "FILE")]
+    pub out: PathBuf,
+    /// Picture size in pixels, `WIDTHxHEIGHT`.
+    #[arg(long, default_value = "1200x800", value_parser = crate::plot_cmd::parse_size)]
+    pub size: (u32, u32),
+}
+
+/// Where the ball is, as typed: a cell or `held`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BallAt {
+    /// The robot holds it.
+    Held,
+    /// On the cell `(x, y)` as typed.
+    Cell(i64, i64),
+}
+
+/// `househelper render`.
+#[derive(Debug, Args)]
+pub struct RenderArgs {
+    /// The house layout (TOML); the default house when absent.
+    #[arg(long, value_name = "FILE")]
+    pub layout: Option<PathBuf>,
+    /// The robot's cell [default: the layout's start].
+    #[arg(long, value_name = "X,Y", value_parser = crate::render_cmd::parse_xy, allow_hyphen_values = true)]
+    pub robot: Option<(i64, i64)>,
+    /// The obstacle's cell [default: the layout's start].
+    #[arg(long, value_name = "X,Y", value_parser = crate::render_cmd::parse_xy, allow_hyphen_values = true)]
+    pub obstacle: Option<(i64, i64)>,
+    /// The human's cell [default: the layout's start].
+    #[arg(long, value_name = "X,Y", value_parser = crate::render_cmd::parse_xy, allow_hyphen_values = true)]
+    pub human: Option<(i64, i64)>,
+    /// The ball's cell, or `held` when the robot holds it [default: the layout's start].
+    #[arg(long, value_name = "X,Y|held", value_parser = crate::render_cmd::parse_ball, allow_hyphen_values = true)]
+    pub ball: Option<BallAt>,
+    /// The picture to write: `.png` or `.svg`. Without it the plan is printed as text.
+    #[arg(long, value_name = "FILE")]
+    pub out: Option<PathBuf>,
+    /// Pixels per cell.
+    #[arg(long, default_value_t = 80, value_parser = clap::value_parser!(u32).range(16..=400))]
+    pub cell_px: u32,
+}
+
+/// `househelper replay`.
+#[derive(Debug, Args)]
+pub struct ReplayArgs {
+    /// The policy file to play.
+    #[arg(value_name = "POLICY_FILE")]
+    pub policy: PathBuf,
+    /// The run to play [default: the file's default run].
+    #[arg(long, value_name = "ID")]
+    pub run: Option<i64>,
+    /// Seed of the episode: its start and the obstacle's moves. Seed S plays the first
+    /// episode of a greedy evaluation seeded with S.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Where the episode starts [default: as the run was trained].
+    #[arg(long, value_enum)]
+    pub start: Option<StartName>,
+    /// The picture to write: `.gif` (a frame a step), or `.png` / `.svg` (the last
+    /// frame with the whole paths). Without it the episode is printed step by step.
+    #[arg(long, value_name = "FILE")]
+    pub out: Option<PathBuf>,
+    /// Pixels per cell.
+    #[arg(long, default_value_t = 80, value_parser = clap::value_parser!(u32).range(16..=400))]
+    pub cell_px: u32,
 }

@@ -4,6 +4,9 @@
 mod args;
 mod count;
 mod layout_cmd;
+mod plot_cmd;
+mod render_cmd;
+mod replay_cmd;
 mod solve_cmd;
 mod train_cmd;
 
@@ -40,6 +43,9 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         args::Command::Layout(a) => layout_cmd::run(&a),
         args::Command::Solve(a) => solve_cmd::run(&a),
         args::Command::Train(a) => train_cmd::run(&a),
+        args::Command::Plot(a) => plot_cmd::run(&a),
+        args::Command::Render(a) => render_cmd::run(&a),
+        args::Command::Replay(a) => replay_cmd::run(&a),
     }
 }
 

@@ -229,7 +229,8 @@ impl Reporter {
     }
 }
 
-fn describe(config: &TrainConfig) -> String {
+/// The training settings in one line (also the learning curves' subtitle).
+pub(crate) fn describe(config: &TrainConfig) -> String {
     let exploration = match config.exploration {
         Exploration::Paper => "paper (greedy, random ties)".to_owned(),
         Exploration::Epsilon { start, end, decay, episodes } => {

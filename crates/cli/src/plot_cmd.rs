@@ -1,0 +1,117 @@
+//! `househelper plot`: the learning curves of every run of a policy file, grouped by
+//! training configuration, with the optimum success from the solver.
+
+use std::collections::BTreeMap;
+use std::time::Instant;
+
+use anyhow::Context as _;
+use househelper_core::{Solver, StartDistribution, TrainConfig};
+use househelper_render::{CurveGroup, Format, Optimum, write_curves};
+use househelper_store::PolicyFile;
+
+use crate::args::PlotArgs;
+
+pub(crate) fn run(args: &PlotArgs) -> anyhow::Result<()> {
+    Format::of_path(&args.out, &[Format::Png, Format::Svg])?;
+    let file = PolicyFile::open(&args.policy)?;
+    let house = file.house();
+
+    // Runs of one configuration share a panel; the file of one `train` has one.
+    let mut groups: Vec<(TrainConfig, Vec<u32>)> = Vec::new();
+    for run in file.runs() {
+        match groups.iter_mut().find(|(c, _)| *c == run.config) {
+            Some((_, ids)) => ids.push(run.run_id),
+            None => groups.push((run.config, vec![run.run_id])),
+        }
+    }
+
+    let clock = Instant::now();
+    let mut optimum_of: BTreeMap<u32, (f64, Option<f64>)> = BTreeMap::new();
+    for (config, _) in &groups {
+        optimum_of.entry(config.max_steps).or_insert_with(|| {
+            let solution = Solver::new(house).solve(config.max_steps);
+            (solution.success_uniform(), solution.success_start())
+        });
+    }
+    let solve_seconds = clock.elapsed().as_secs_f64();
+
+    let mut curves = Vec::new();
+    for (config, ids) in &groups {
+        let runs = ids.iter().map(|&id| file.blocks(id)).collect::<Result<Vec<_>, _>>()?;
+        let (uniform, start) = optimum_of[&config.max_steps];
+        let optimum = match config.start {
+            StartDistribution::Uniform => Some(uniform),
+            StartDistribution::Layout => start,
+        }
+        .map(|success| Optimum {
+            success,
+            label: format!("solver, {} starts, {} steps", config.start.name(), config.max_steps),
+        });
+        let title = format!(
+            "{} run(s), blocks of {} episodes; {}",
+            ids.len(),
+            thousands(u64::from(config.block)),
+            crate::train_cmd::describe(config)
+        );
+        curves.push(CurveGroup { title, runs, optimum });
+    }
+    let episodes: Vec<u64> = file.runs().iter().map(|r| r.episodes).collect();
+    let most = episodes.iter().copied().max().unwrap_or(0);
+    let name =
+        args.policy.file_name().map_or_else(|| args.policy.display().to_string(), |n| n.to_string_lossy().into());
+    let title = format!(
+        "Learning curves of {name}: {} run(s) x {} episodes, {}x{} house",
+        file.runs().len(),
+        thousands(most),
+        house.width(),
+        house.height()
+    );
+    write_curves(&args.out, &title, &curves, args.size)
+        .with_context(|| format!("cannot plot the runs of `{}`", args.policy.display()))?;
+    let blocks: usize = curves.iter().map(|g| g.runs.iter().map(Vec::len).max().unwrap_or(0)).sum();
+    println!(
+        "wrote {}: {} run(s) in {} configuration(s), {blocks} blocks; optimum from the solver in {solve_seconds:.1} s",
+        args.out.display(),
+        file.runs().len(),
+        curves.len()
+    );
+    Ok(())
+}
+
+/// `5000000` as `5,000,000`.
+fn thousands(n: u64) -> String {
+    let digits = n.to_string();
+    let mut out = String::new();
+    for (i, ch) in digits.chars().enumerate() {
+        if i > 0 && (digits.len() - i).is_multiple_of(3) {
+            out.push(',');
+        }
+        out.push(ch);
+    }
+    out
+}
+
+/// Parses a picture size `WIDTHxHEIGHT` (200 to 8000 pixels a side).
+pub(crate) fn parse_size(text: &str) -> Result<(u32, u32), String> {
+    let bad = || format!("`{text}` is not a size: write WIDTHxHEIGHT such as 1200x800");
+    let (w, h) = text.trim().split_once(['x', 'X']).ok_or_else(bad)?;
+    let (w, h): (u32, u32) = (w.trim().parse().map_err(|_| bad())?, h.trim().parse().map_err(|_| bad())?);
+    if !(200..=8000).contains(&w) || !(200..=8000).contains(&h) {
+        return Err(format!("`{text}`: each side must be 200 to 8000 pixels"));
+    }
+    Ok((w, h))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sizes_and_counts() {
+        assert_eq!(parse_size("1200x800"), Ok((1200, 800)));
+        assert!(parse_size("12x8").unwrap_err().contains("200 to 8000"));
+        assert!(parse_size("big").unwrap_err().contains("WIDTHxHEIGHT"));
+        assert_eq!(thousands(5_000_000), "5,000,000");
+        assert_eq!(thousands(999), "999");
+    }
+}

@@ -1,0 +1,117 @@
+//! `househelper render`: the house as a plan with a situation, as a picture or text.
+
+use std::io::IsTerminal as _;
+
+use anyhow::{Context as _, bail};
+use househelper_core::{Cell, House, Situation};
+use househelper_render::{Format, Paths, Scene, situation_text, write_scene};
+
+use crate::args::{BallAt, RenderArgs};
+
+pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
+    if let Some(out) = &args.out {
+        Format::of_path(out, &[Format::Png, Format::Svg])?;
+    }
+    let house = crate::load_house(args.layout.as_deref())?;
+    let situation = situation_of(&house, args)?;
+    match &args.out {
+        Some(out) => {
+            let scene = Scene { situation, paths: Paths::default(), caption: None };
+            write_scene(out, &house, &scene, args.cell_px)?;
+            println!("wrote {}", out.display());
+        }
+        None => print!("{}", situation_text(&house, &situation, std::io::stdout().is_terminal())),
+    }
+    Ok(())
+}
+
+/// The situation of the flags, each object defaulting to the layout's start, checked
+/// by the core: on the grid, off furniture, apart.
+fn situation_of(house: &House, args: &RenderArgs) -> anyhow::Result<Situation> {
+    let start = house.start();
+    let missing: Vec<&str> = [
+        ("--robot", args.robot.is_none()),
+        ("--obstacle", args.obstacle.is_none()),
+        ("--human", args.human.is_none()),
+        ("--ball", args.ball.is_none()),
+    ]
+    .into_iter()
+    .filter_map(|(flag, absent)| absent.then_some(flag))
+    .collect();
+    let Some(start) = start.or_else(|| {
+        missing.is_empty().then_some(Situation {
+            robot: Cell::new(0, 0),
+            obstacle: Cell::new(0, 0),
+            human: Cell::new(0, 0),
+            ball: None,
+        })
+    }) else {
+        bail!("the layout has no [start] table to take positions from: give {}", missing.join(", "));
+    };
+    let cell = |what: &str, xy: Option<(i64, i64)>, default: Cell| match xy {
+        None => Ok(default),
+        Some(xy) => cell_of(house, what, xy),
+    };
+    let situation = Situation {
+        robot: cell("robot", args.robot, start.robot)?,
+        obstacle: cell("obstacle", args.obstacle, start.obstacle)?,
+        human: cell("human", args.human, start.human)?,
+        ball: match args.ball {
+            None => start.ball,
+            Some(BallAt::Held) => None,
+            Some(BallAt::Cell(x, y)) => Some(cell_of(house, "ball", (x, y))?),
+        },
+    };
+    house.check_live(&situation).context("cannot draw this situation")?;
+    Ok(situation)
+}
+
+/// A cell of the house from coordinates as typed; outside the grid is an error.
+pub(crate) fn cell_of(house: &House, what: &str, (x, y): (i64, i64)) -> anyhow::Result<Cell> {
+    let inside = |v: i64, side: u32| (0..i64::from(side)).contains(&v);
+    if inside(x, house.width()) && inside(y, house.height()) {
+        return Ok(Cell::new(x as u32, y as u32));
+    }
+    Err(househelper_core::Error::CellOutside {
+        what: what.to_owned(),
+        x,
+        y,
+        width: house.width(),
+        height: house.height(),
+    })
+    .context("cannot draw this situation")
+}
+
+/// Parses `X,Y` (spaces allowed) into two integers.
+pub(crate) fn parse_xy(text: &str) -> Result<(i64, i64), String> {
+    let mut parts = text.split(',').map(str::trim);
+    let (Some(x), Some(y), None) = (parts.next(), parts.next(), parts.next()) else {
+        return Err(format!("`{text}` is not a cell: write X,Y such as 3,4"));
+    };
+    let number = |s: &str| s.parse::<i64>().map_err(|_| format!("`{text}` is not a cell: `{s}` is not an integer"));
+    Ok((number(x)?, number(y)?))
+}
+
+/// Parses `X,Y`, or `held` for a ball the robot holds.
+pub(crate) fn parse_ball(text: &str) -> Result<BallAt, String> {
+    if text.trim().eq_ignore_ascii_case("held") {
+        return Ok(BallAt::Held);
+    }
+    parse_xy(text).map(|(x, y)| BallAt::Cell(x, y))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cells_are_parsed() {
+        assert_eq!(parse_xy("3,4"), Ok((3, 4)));
+        assert_eq!(parse_xy(" -1 , 2 "), Ok((-1, 2)));
+        assert!(parse_xy("3").unwrap_err().contains("X,Y"));
+        assert!(parse_xy("3,4,5").is_err());
+        assert!(parse_xy("a,4").unwrap_err().contains("`a` is not an integer"));
+        assert_eq!(parse_ball("held"), Ok(BallAt::Held));
+        assert_eq!(parse_ball("8,4"), Ok(BallAt::Cell(8, 4)));
+    }
+}

@@ -1,0 +1,61 @@
+//! Pictures of the househelper task, the same in the command line and in Python: the
+//! house as a plan (the paper's Figure 1), learning curves per block of episodes (the
+//! paper's Figures 2-6) and replays of one episode, as PNG, SVG, animated GIF or text.
+//!
+//! Drawing is [plotters](https://docs.rs/plotters) (bitmap and SVG backends), PNG and
+//! GIF encoding the `png` and `gif` crates. Text uses the DejaVu Sans font bundled in
+//! `fonts/` (registered with plotters' `ab_glyph` backend), never a system font, so a
+//! fresh machine draws the same pixels.
+//!
+//! # The API
+//! - The house: [`render_rgb`] draws a [`Situation`] (and optional [`Paths`]) into an
+//!   RGB [`Image`], `cell_px` pixels a cell: what `HouseEnv.render()` returns as
+//!   `rgb_array`. [`scene_rgb`] and [`scene_svg`] draw a [`Scene`] (a situation, paths
+//!   and a caption); [`write_scene`] writes one as `.png` or `.svg`.
+//!   [`PlanGeometry`] says where each cell lands in the picture.
+//! - Text: [`situation_text`] is one situation as a text grid (with ANSI colours or
+//!   plain), what `HouseEnv.render()` returns as `ansi`.
+//! - Episodes: [`Replay::play`] plays one episode with any core [`Agent`] through
+//!   `House::play` and records every situation; [`replay_text`] prints it step by
+//!   step, [`write_replay`] writes an animated `.gif` (one frame a step) or the last
+//!   frame with the whole paths as `.png` or `.svg`.
+//! - Learning curves: [`CurveGroup`] holds the per-block counts of the runs of one
+//!   training configuration; [`curve_stats`] reduces them to mean, minimum and maximum
+//!   over the runs; [`curves_rgb`], [`curves_svg`] and [`write_curves`] draw them.
+//! - Encoding: [`Image::to_png`], [`gif_bytes`].
+//!
+//! ```
+//! use househelper_core::House;
+//! use househelper_render::{Paths, PlanGeometry, render_rgb};
+//!
+//! let house = House::default();
+//! let start = house.start().unwrap();
+//! let image = render_rgb(&house, &start, &Paths::default(), 40).unwrap();
+//! let geometry = PlanGeometry::new(&house, 40, false);
+//! assert_eq!((image.width, image.height), geometry.size());
+//! assert_eq!(image.rgb.len(), (image.width * image.height * 3) as usize);
+//! ```
+#![deny(missing_docs)]
+
+mod colours;
+mod curves;
+mod encode;
+mod error;
+mod font;
+mod plan;
+mod replay;
+mod text;
+
+pub use colours::{BALL, FREE, HUMAN, OBSTACLE, ROBOT, furniture_colour};
+pub use curves::{BlockStats, CurveGroup, Optimum, curve_stats, curves_rgb, curves_svg, write_curves};
+pub use encode::{Format, Image, gif_bytes};
+pub use error::Error;
+pub use plan::{Paths, PlanGeometry, Scene, render_rgb, scene_rgb, scene_svg, write_scene};
+pub use replay::{Frame, Replay, write_replay};
+pub use text::{replay_text, situation_text};
+
+#[doc(no_inline)]
+pub use househelper_core::{Agent, House, Situation};
+
+/// A `Result` whose error is this crate's [`Error`].
+pub type Result<T, E = Error> = std::result::Result<T, E>;

@@ -1,0 +1,430 @@
+//! The house as a plan (the paper's Figure 1): the grid with its coordinates, each
+//! furniture piece coloured and labelled, the human, the ball, the robot and the
+//! obstacle, and optionally the paths the robot and the obstacle took.
+
+use std::path::Path;
+
+use househelper_core::{Cell, House, Situation};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters::style::text_anchor::HPos;
+
+use crate::colours::{BALL, FREE, GRID, HUMAN, INK, MUTED, OBSTACLE, ROBOT, furniture_colour};
+use crate::encode::{Format, Image, write_file};
+use crate::font::{self, Label, Pen, text_width};
+use crate::{Error, Result};
+
+/// The smallest cell size drawn, in pixels.
+pub(crate) const MIN_CELL_PX: u32 = 16;
+/// The largest cell size drawn, in pixels.
+pub(crate) const MAX_CELL_PX: u32 = 400;
+
+/// Where the robot and the obstacle have been, one cell per step from the start.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct Paths {
+    /// The robot's cells, first the start.
+    pub robot: Vec<Cell>,
+    /// The obstacle's cells, first the start.
+    pub obstacle: Vec<Cell>,
+}
+
+/// What one plan shows: a situation, the paths so far and a caption line above.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Scene {
+    /// Where everything is.
+    pub situation: Situation,
+    /// The paths to draw (empty for none).
+    pub paths: Paths,
+    /// A line of text above the grid, if any.
+    pub caption: Option<String>,
+}
+
+/// Where things land in a plan picture: the grid's place and each cell's square.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct PlanGeometry {
+    /// Pixels per cell side.
+    pub cell_px: u32,
+    /// Columns and rows of the house.
+    pub columns: u32,
+    /// Rows of the house.
+    pub rows: u32,
+    /// The grid's left edge, in pixels.
+    pub left: u32,
+    /// The grid's top edge, in pixels.
+    pub top: u32,
+    /// The caption band's height (0 without a caption).
+    pub caption_px: u32,
+}
+
+impl PlanGeometry {
+    /// The geometry of a plan of `house` at `cell_px` pixels a cell, with or without a
+    /// caption line.
+    pub fn new(house: &House, cell_px: u32, caption: bool) -> PlanGeometry {
+        let caption_px = if caption { cell_px * 3 / 5 } else { 0 };
+        PlanGeometry {
+            cell_px,
+            columns: house.width(),
+            rows: house.height(),
+            left: cell_px * 2 / 5,
+            top: caption_px + cell_px * 2 / 5,
+            caption_px,
+        }
+    }
+
+    /// The picture's size: the grid, its coordinate margins and the legend below.
+    pub fn size(&self) -> (u32, u32) {
+        let c = self.cell_px;
+        (self.left + self.columns * c + c / 5, self.top + self.rows * c + c * 3 / 5)
+    }
+
+    /// The top-left pixel of `cell`'s square.
+    pub fn corner(&self, cell: Cell) -> (i32, i32) {
+        ((self.left + cell.x * self.cell_px) as i32, (self.top + cell.y * self.cell_px) as i32)
+    }
+
+    /// The centre pixel of `cell`'s square.
+    pub fn centre(&self, cell: Cell) -> (i32, i32) {
+        let (x, y) = self.corner(cell);
+        let half = (self.cell_px / 2) as i32;
+        (x + half, y + half)
+    }
+
+    fn f(&self, fraction: f64) -> i32 {
+        (f64::from(self.cell_px) * fraction).round() as i32
+    }
+}
+
+fn check_cell_px(cell_px: u32) -> Result<()> {
+    if (MIN_CELL_PX..=MAX_CELL_PX).contains(&cell_px) { Ok(()) } else { Err(Error::CellSize(cell_px)) }
+}
+
+/// The house with `situation` and `paths`, `cell_px` pixels a cell, as RGB: the
+/// picture `HouseEnv.render()` returns. Its size is [`PlanGeometry::size`] (without a
+/// caption), the same for every situation of a house. The situation is drawn as
+/// given; overlapping objects share their cell.
+pub fn render_rgb(house: &House, situation: &Situation, paths: &Paths, cell_px: u32) -> Result<Image> {
+    let scene = Scene { situation: *situation, paths: paths.clone(), caption: None };
+    scene_rgb(house, &scene, cell_px)
+}
+
+/// A scene as RGB, `cell_px` pixels a cell.
+pub fn scene_rgb(house: &House, scene: &Scene, cell_px: u32) -> Result<Image> {
+    check_cell_px(cell_px)?;
+    font::ensure();
+    let geometry = PlanGeometry::new(house, cell_px, scene.caption.is_some());
+    let (w, h) = geometry.size();
+    let mut image = Image::white(w, h);
+    {
+        let root = BitMapBackend::with_buffer(&mut image.rgb, (w, h)).into_drawing_area();
+        draw_scene(&root, house, scene, &geometry, Pen::Bitmap).map_err(Error::draw)?;
+        root.present().map_err(Error::draw)?;
+    }
+    Ok(image)
+}
+
+/// A scene as SVG text, `cell_px` pixels a cell.
+pub fn scene_svg(house: &House, scene: &Scene, cell_px: u32) -> Result<String> {
+    check_cell_px(cell_px)?;
+    font::ensure();
+    let geometry = PlanGeometry::new(house, cell_px, scene.caption.is_some());
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, geometry.size()).into_drawing_area();
+        draw_scene(&root, house, scene, &geometry, Pen::Svg).map_err(Error::draw)?;
+        root.present().map_err(Error::draw)?;
+    }
+    Ok(svg)
+}
+
+/// Writes a scene to `path`, as PNG or SVG by its extension.
+pub fn write_scene(path: &Path, house: &House, scene: &Scene, cell_px: u32) -> Result<()> {
+    match Format::of_path(path, &[Format::Png, Format::Svg])? {
+        Format::Svg => write_file(path, scene_svg(house, scene, cell_px)?.as_bytes()),
+        _ => write_file(path, &scene_rgb(house, scene, cell_px)?.to_png()?),
+    }
+}
+
+type Drawn<DB> = std::result::Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
+
+/// Centred text at `(x, y)`, `size` pixels an em.
+fn label<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    pen: Pen,
+    text: &str,
+    at: (i32, i32),
+    size: i32,
+    colour: RGBColor,
+    h: HPos,
+) -> Drawn<DB> {
+    pen.write(root, text, at, Label::new(f64::from(size.max(6)), colour, h))
+}
+
+/// Draws a whole plan on `root`, which has the size of `g`.
+pub(crate) fn draw_scene<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    house: &House,
+    scene: &Scene,
+    g: &PlanGeometry,
+    pen: Pen,
+) -> Drawn<DB> {
+    root.fill(&WHITE)?;
+    if let Some(caption) = &scene.caption {
+        let at = (g.left as i32, (g.caption_px / 2) as i32 + g.f(0.05));
+        label(root, pen, caption, at, g.f(0.25), INK, HPos::Left)?;
+    }
+    draw_grid(root, house, g, pen)?;
+    draw_paths(root, &scene.paths, g)?;
+    draw_objects(root, &scene.situation, g, pen)?;
+    draw_legend(root, g, pen, !scene.paths.robot.is_empty())
+}
+
+fn draw_grid<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    house: &House,
+    g: &PlanGeometry,
+    pen: Pen,
+) -> Drawn<DB> {
+    let c = g.cell_px as i32;
+    let names: Vec<&str> = house.layout().furniture.iter().map(|p| p.name.as_str()).collect();
+    for y in 0..g.rows {
+        for x in 0..g.columns {
+            let cell = Cell::new(x, y);
+            let fill = match house.furniture_at(cell) {
+                Some(name) => furniture_colour(name, names.iter().position(|n| *n == name).unwrap_or(0)),
+                None => FREE,
+            };
+            let (x0, y0) = g.corner(cell);
+            root.draw(&Rectangle::new([(x0, y0), (x0 + c, y0 + c)], fill.filled()))?;
+        }
+    }
+    // Grid lines over the fills, then a frame around the whole house.
+    let line = GRID.stroke_width(1);
+    let (gx, gy) = (g.left as i32, g.top as i32);
+    let (gw, gh) = (g.columns as i32 * c, g.rows as i32 * c);
+    for x in 0..=g.columns as i32 {
+        root.draw(&PathElement::new(vec![(gx + x * c, gy), (gx + x * c, gy + gh)], line))?;
+    }
+    for y in 0..=g.rows as i32 {
+        root.draw(&PathElement::new(vec![(gx, gy + y * c), (gx + gw, gy + y * c)], line))?;
+    }
+    root.draw(&Rectangle::new([(gx, gy), (gx + gw, gy + gh)], INK.stroke_width(2)))?;
+    // Coordinates: x along the top, y down the left (row 0 is the top row).
+    let small = g.f(0.2);
+    for x in 0..g.columns {
+        let (cx, _) = g.centre(Cell::new(x, 0));
+        label(root, pen, &x.to_string(), (cx, gy - g.f(0.2)), small, MUTED, HPos::Center)?;
+    }
+    for y in 0..g.rows {
+        let (_, cy) = g.centre(Cell::new(0, y));
+        label(root, pen, &y.to_string(), (gx - g.f(0.2), cy), small, MUTED, HPos::Center)?;
+    }
+    for piece in &house.layout().furniture {
+        let cells: Vec<Cell> = piece.cells.iter().map(|xy| Cell::new(xy.0[0] as u32, xy.0[1] as u32)).collect();
+        let size = label_size(&piece.name, cells.len(), g);
+        label(root, pen, &piece.name, label_point(&cells, g), size, INK, HPos::Center)?;
+    }
+    Ok(())
+}
+
+/// Where a piece's name goes: the middle of its cells, or its cell nearest to that
+/// middle when the middle is not on the piece (an L shape).
+fn label_point(cells: &[Cell], g: &PlanGeometry) -> (i32, i32) {
+    let n = cells.len() as f64;
+    let mx = cells.iter().map(|c| f64::from(c.x)).sum::<f64>() / n;
+    let my = cells.iter().map(|c| f64::from(c.y)).sum::<f64>() / n;
+    let on_piece = cells.iter().any(|c| (f64::from(c.x) - mx).abs() <= 0.5 && (f64::from(c.y) - my).abs() <= 0.5);
+    let (x, y) = if on_piece {
+        (mx, my)
+    } else {
+        let d = |c: &Cell| (f64::from(c.x) - mx).powi(2) + (f64::from(c.y) - my).powi(2);
+        let nearest = cells.iter().min_by(|a, b| d(a).total_cmp(&d(b))).expect("a piece has cells");
+        (f64::from(nearest.x), f64::from(nearest.y))
+    };
+    let c = f64::from(g.cell_px);
+    ((f64::from(g.left) + (x + 0.5) * c).round() as i32, (f64::from(g.top) + (y + 0.5) * c).round() as i32)
+}
+
+/// A label size that fits a one-cell piece's name in its cell.
+fn label_size(name: &str, cells: usize, g: &PlanGeometry) -> i32 {
+    let chars = name.chars().count().max(1) as f64;
+    let width = if cells == 1 { 0.9 } else { 1.6 };
+    // DejaVu Sans letters average about 0.6 em wide.
+    let fit = f64::from(g.cell_px) * width / (chars * 0.6);
+    (fit.min(f64::from(g.cell_px) * 0.22)).round() as i32
+}
+
+/// `colour` lightened towards white: paths are opaque so that a stretch walked twice
+/// looks like one walked once.
+fn light(colour: RGBColor) -> RGBColor {
+    let mix = |c: u8| (f64::from(c) * 0.55 + 255.0 * 0.45).round() as u8;
+    RGBColor(mix(colour.0), mix(colour.1), mix(colour.2))
+}
+
+fn draw_paths<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, paths: &Paths, g: &PlanGeometry) -> Drawn<DB> {
+    // The two paths are offset a little so that a shared stretch shows both.
+    let half = (g.cell_px as i32 / 32).max(1);
+    for (cells, colour, shift) in [(&paths.obstacle, OBSTACLE, g.f(0.08)), (&paths.robot, ROBOT, -g.f(0.08))] {
+        if cells.is_empty() {
+            continue;
+        }
+        let points: Vec<(i32, i32)> = cells
+            .iter()
+            .map(|&c| {
+                let (x, y) = g.centre(c);
+                (x + shift, y + shift)
+            })
+            .collect();
+        let fill = light(colour).filled();
+        // Moves are between 4-neighbours, so each stretch is a horizontal or vertical
+        // bar: drawn as a rectangle, its width is exact.
+        for pair in points.windows(2) {
+            let ((x0, y0), (x1, y1)) = (pair[0], pair[1]);
+            let corner = (x0.min(x1) - half, y0.min(y1) - half);
+            let far = (x0.max(x1) + half, y0.max(y1) + half);
+            root.draw(&Rectangle::new([corner, far], fill))?;
+        }
+        for &p in &points {
+            root.draw(&Circle::new(p, half * 2 + 1, fill))?;
+        }
+        // The start: a ring.
+        root.draw(&Circle::new(points[0], g.f(0.09), colour.stroke_width((half * 2) as u32)))?;
+    }
+    Ok(())
+}
+
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Object {
+    Human,
+    Obstacle,
+    Robot,
+}
+
+fn draw_objects<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    s: &Situation,
+    g: &PlanGeometry,
+    pen: Pen,
+) -> Drawn<DB> {
+    let placed = [(Object::Human, s.human), (Object::Obstacle, s.obstacle), (Object::Robot, s.robot)];
+    let mut robot_at = g.centre(s.robot);
+    let mut robot_r = g.f(0.3);
+    for &(object, cell) in &placed {
+        let sharing: Vec<Object> = placed.iter().filter(|(_, c)| *c == cell).map(|(o, _)| *o).collect();
+        let k = sharing.len() as i32;
+        let i = sharing.iter().position(|o| *o == object).unwrap_or(0) as i32;
+        let (cx, cy) = g.centre(cell);
+        // Objects sharing a cell stand side by side, smaller.
+        let (r, x) = match k {
+            1 => (g.f(0.3), cx),
+            2 => (g.f(0.2), cx + (2 * i - 1) * g.f(0.22)),
+            _ => (g.f(0.15), cx + (i - 1) * g.f(0.3)),
+        };
+        draw_object(root, pen, object, (x, cy), r)?;
+        if object == Object::Robot {
+            (robot_at, robot_r) = ((x, cy), r);
+        }
+    }
+    let ball_r = g.f(0.13);
+    let ball_at = match s.ball {
+        // Held: at the robot's lower right.
+        None => (robot_at.0 + robot_r * 3 / 4, robot_at.1 + robot_r * 3 / 4),
+        Some(cell) if placed.iter().any(|(_, c)| *c == cell) => {
+            let (cx, cy) = g.centre(cell);
+            (cx + g.f(0.32), cy + g.f(0.32))
+        }
+        Some(cell) => g.centre(cell),
+    };
+    draw_ball(root, ball_at, ball_r)
+}
+
+fn draw_object<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    pen: Pen,
+    object: Object,
+    (x, y): (i32, i32),
+    r: i32,
+) -> Drawn<DB> {
+    let (colour, letter) = match object {
+        Object::Human => (HUMAN, "H"),
+        Object::Obstacle => (OBSTACLE, "O"),
+        Object::Robot => (ROBOT, "R"),
+    };
+    let outline = INK.stroke_width(1);
+    match object {
+        // The robot is a square, the others are discs: distinct even without colour.
+        Object::Robot => {
+            let d = r * 17 / 20;
+            root.draw(&Rectangle::new([(x - d, y - d), (x + d, y + d)], colour.filled()))?;
+            root.draw(&Rectangle::new([(x - d, y - d), (x + d, y + d)], outline))?;
+        }
+        Object::Human | Object::Obstacle => {
+            root.draw(&Circle::new((x, y), r, colour.filled()))?;
+            root.draw(&Circle::new((x, y), r, outline))?;
+        }
+    }
+    label(root, pen, letter, (x, y), r, WHITE, HPos::Center)
+}
+
+fn draw_ball<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, at: (i32, i32), r: i32) -> Drawn<DB> {
+    root.draw(&Circle::new(at, r, BALL.filled()))?;
+    root.draw(&Circle::new(at, r, INK.stroke_width(1)))
+}
+
+fn draw_legend<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    g: &PlanGeometry,
+    pen: Pen,
+    paths: bool,
+) -> Drawn<DB> {
+    let (_, h) = g.size();
+    let y = h as i32 - g.f(0.3);
+    let size = g.f(0.21);
+    let r = g.f(0.15);
+    let gap = g.f(0.1);
+    let mut x = g.left as i32 + r;
+    let advance = |x: &mut i32, text: &str| -> Drawn<DB> {
+        label(root, pen, text, (*x + r + gap, y), size, INK, HPos::Left)?;
+        *x += 2 * r + 2 * gap + text_width(text, f64::from(size)).round() as i32 + g.f(0.25);
+        Ok(())
+    };
+    for (object, name) in [(Object::Robot, "robot"), (Object::Obstacle, "obstacle"), (Object::Human, "human")] {
+        draw_object(root, pen, object, (x, y), r)?;
+        advance(&mut x, name)?;
+    }
+    draw_ball(root, (x, y), g.f(0.11))?;
+    advance(&mut x, "ball")?;
+    if paths {
+        for (colour, name) in [(ROBOT, "robot path"), (OBSTACLE, "obstacle path")] {
+            let half = (g.cell_px as i32 / 32).max(1);
+            root.draw(&Rectangle::new([(x - r, y - half), (x + r, y + half)], light(colour).filled()))?;
+            advance(&mut x, name)?;
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn geometry_places_cells_in_a_grid() {
+        let house = House::default();
+        let g = PlanGeometry::new(&house, 80, false);
+        assert_eq!(g.size(), (32 + 9 * 80 + 16, 32 + 5 * 80 + 48));
+        assert_eq!(g.centre(Cell::new(0, 0)), (72, 72));
+        assert_eq!(g.centre(Cell::new(8, 4)), (72 + 8 * 80, 72 + 4 * 80));
+        let with_caption = PlanGeometry::new(&house, 80, true);
+        assert_eq!(with_caption.size().1, g.size().1 + 48);
+    }
+
+    #[test]
+    fn cell_sizes_are_checked() {
+        let house = House::default();
+        let s = house.start().unwrap();
+        for bad in [0, 15, 401] {
+            let err = render_rgb(&house, &s, &Paths::default(), bad).unwrap_err();
+            assert!(matches!(err, Error::CellSize(_)), "{err}");
+        }
+    }
+}

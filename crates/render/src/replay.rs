@@ -1,0 +1,213 @@
+//! One episode, recorded situation by situation while `House::play` plays it, and its
+//! pictures: an animated GIF a frame a step, or the last frame with the whole paths.
+
+use std::path::Path;
+
+use househelper_core::{Action, Agent, Cell, End, House, Next, Outcome, Parts, Situation, State};
+use rand::Rng;
+
+use crate::encode::{Format, gif_bytes, write_file};
+use crate::plan::{Paths, Scene, scene_rgb, scene_svg};
+use crate::{Error, Result};
+
+/// One situation of an episode.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Frame {
+    /// Steps taken so far (0 for the start).
+    pub step: u32,
+    /// The action of the step that led here (`None` at the start).
+    pub action: Option<Action>,
+    /// Where everything is after that step. After a terminal step the objects are
+    /// where the step left them: on a success or an empty-handed end the robot is on
+    /// the human's cell; on a collision the robot and the obstacle share a cell.
+    pub situation: Situation,
+}
+
+/// A recorded episode.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Replay {
+    /// The start, then one frame per step.
+    pub frames: Vec<Frame>,
+    /// How it ended.
+    pub end: End,
+    /// The step limit it was played with.
+    pub max_steps: u32,
+}
+
+/// Wraps an agent and records each situation it sees.
+struct Recorder<'a, A: ?Sized> {
+    house: &'a House,
+    agent: &'a mut A,
+    before: Parts,
+    frames: Vec<Frame>,
+}
+
+impl<R: ?Sized, A: Agent<R> + ?Sized> Agent<R> for Recorder<'_, A> {
+    fn choose(&mut self, rng: &mut R, state: State, parts: Parts) -> Action {
+        self.before = parts;
+        self.agent.choose(rng, state, parts)
+    }
+
+    fn learn(&mut self, state: State, action: Action, next: Next) {
+        self.agent.learn(state, action, next);
+        let situation = match next {
+            Next::State(s) => self.house.situation(self.house.parts_of(s)),
+            Next::End(outcome) => terminal_situation(self.house, self.before, action, outcome),
+        };
+        let step = self.frames.len() as u32;
+        self.frames.push(Frame { step, action: Some(action), situation });
+    }
+}
+
+/// Where a terminal step left the objects (the core reports only the outcome).
+fn terminal_situation(house: &House, before: Parts, action: Action, outcome: Outcome) -> Situation {
+    let s = house.situation(before);
+    let target = robot_target(house, s.robot, action);
+    match outcome {
+        // SPEC §3 steps 3-4: a success grasped the ball on this step or before.
+        Outcome::Success => Situation { robot: target, ball: None, ..s },
+        Outcome::EmptyHanded => Situation { robot: target, ..s },
+        Outcome::Collision => {
+            // Step 2 (the robot walked into the obstacle) or step 6 (the obstacle
+            // moved onto the robot, which may have grasped the ball on the way).
+            let ran_in = target == s.obstacle;
+            let ball = if ran_in { s.ball } else { s.ball.filter(|&b| b.manhattan(target) > 1) };
+            Situation { robot: target, obstacle: target, ball, ..s }
+        }
+    }
+}
+
+/// SPEC §3 step 1: the robot's cell after `action`; a move off the grid or onto
+/// furniture leaves it in place.
+fn robot_target(house: &House, from: Cell, action: Action) -> Cell {
+    let (dx, dy) = action.delta();
+    let x = i64::from(from.x) + dx;
+    let y = i64::from(from.y) + dy;
+    if x < 0 || y < 0 {
+        return from;
+    }
+    let to = Cell::new(x as u32, y as u32);
+    if house.is_free(to) { to } else { from }
+}
+
+impl Replay {
+    /// Plays one episode from `start` with `agent` (at most `max_steps` steps, the
+    /// obstacle's moves drawn from `rng`) through `House::play`, recording every
+    /// situation. The agent sees and learns exactly what it would without recording.
+    pub fn play<R, A>(house: &House, start: Parts, max_steps: u32, rng: &mut R, agent: &mut A) -> Replay
+    where
+        R: Rng + ?Sized,
+        A: Agent<R> + ?Sized,
+    {
+        let first = Frame { step: 0, action: None, situation: house.situation(start) };
+        let mut recorder = Recorder { house, agent, before: start, frames: vec![first] };
+        let episode = house.play(start, max_steps, rng, &mut recorder);
+        debug_assert_eq!(recorder.frames.len() as u32, episode.steps + 1);
+        Replay { frames: recorder.frames, end: episode.end, max_steps }
+    }
+
+    /// Steps taken.
+    pub fn steps(&self) -> u32 {
+        self.frames.len() as u32 - 1
+    }
+
+    /// The robot's and the obstacle's cells from the start to frame `frame`.
+    pub fn paths_until(&self, frame: usize) -> Paths {
+        let upto = &self.frames[..=frame.min(self.frames.len() - 1)];
+        Paths {
+            robot: upto.iter().map(|f| f.situation.robot).collect(),
+            obstacle: upto.iter().map(|f| f.situation.obstacle).collect(),
+        }
+    }
+
+    /// How the episode ended, in words: `success after 12 steps`.
+    pub fn outcome_text(&self) -> String {
+        let n = self.steps();
+        let steps = if n == 1 { "1 step".to_owned() } else { format!("{n} steps") };
+        match self.end {
+            End::Outcome(Outcome::Success) => format!("success: the ball delivered after {steps}"),
+            End::Outcome(Outcome::Collision) => format!("collision with the obstacle after {steps}"),
+            End::Outcome(Outcome::EmptyHanded) => format!("empty-handed: met the human without the ball after {steps}"),
+            End::Timeout => format!("timeout: no outcome within {steps}"),
+        }
+    }
+
+    /// The caption of frame `frame`: the step and its action, and the outcome on the
+    /// last frame.
+    pub fn caption(&self, frame: usize) -> String {
+        let f = &self.frames[frame];
+        let last = frame + 1 == self.frames.len();
+        match f.action {
+            None => format!("start (at most {} steps)", self.max_steps),
+            Some(a) if last => format!("step {}: {a}  \u{2014}  {}", f.step, self.outcome_text()),
+            Some(a) => format!("step {}: {a}", f.step),
+        }
+    }
+
+    /// The scene of frame `frame`, with the paths up to it.
+    pub fn scene(&self, frame: usize) -> Scene {
+        Scene {
+            situation: self.frames[frame].situation,
+            paths: self.paths_until(frame),
+            caption: Some(self.caption(frame)),
+        }
+    }
+}
+
+/// Writes a replay to `path`: `.gif` is an animation a frame a step (the last frame
+/// held 3 s); `.png` and `.svg` are the last frame with the whole paths.
+pub fn write_replay(path: &Path, house: &House, replay: &Replay, cell_px: u32) -> Result<()> {
+    let format = Format::of_path(path, &[Format::Gif, Format::Png, Format::Svg])?;
+    let last = replay.frames.len().checked_sub(1).ok_or_else(|| Error::Empty("the replay has no frames".to_owned()))?;
+    match format {
+        Format::Gif => {
+            let frames = (0..=last).map(|i| scene_rgb(house, &replay.scene(i), cell_px)).collect::<Result<Vec<_>>>()?;
+            write_file(path, &gif_bytes(&frames, 50, 300)?)
+        }
+        Format::Png => write_file(path, &scene_rgb(house, &replay.scene(last), cell_px)?.to_png()?),
+        Format::Svg => write_file(path, scene_svg(house, &replay.scene(last), cell_px)?.as_bytes()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use househelper_core::{Policy, RunRng};
+    use rand::SeedableRng;
+
+    /// A corridor whose obstacle is boxed in by the human: left, left, left succeeds.
+    const CORRIDOR: &str =
+        "width = 5\nheight = 1\n[start]\nrobot = [4, 0]\nobstacle = [0, 0]\nhuman = [1, 0]\nball = [3, 0]\n";
+
+    #[test]
+    fn a_replay_records_each_step_and_the_terminal_one() {
+        let house = House::from_toml(CORRIDOR).unwrap();
+        let mut rng = RunRng::seed_from_u64(1);
+        let mut agent = Policy(|_: &mut RunRng, _, _| Action::Left);
+        let replay = Replay::play(&house, house.start_parts().unwrap(), 100, &mut rng, &mut agent);
+        assert_eq!(replay.end, End::Outcome(Outcome::Success));
+        assert_eq!(replay.steps(), 3);
+        let robots: Vec<u32> = replay.frames.iter().map(|f| f.situation.robot.x).collect();
+        assert_eq!(robots, vec![4, 3, 2, 1], "the last frame has the robot on the human");
+        assert_eq!(replay.frames[1].situation.ball, None, "grasped on the first step");
+        assert_eq!(replay.paths_until(1).robot, vec![Cell::new(4, 0), Cell::new(3, 0)]);
+        assert_eq!(replay.outcome_text(), "success: the ball delivered after 3 steps");
+    }
+
+    #[test]
+    fn a_collision_puts_both_on_one_cell() {
+        let house = House::from_toml("width = 5\nheight = 1\n").unwrap();
+        let s = Situation {
+            robot: Cell::new(2, 0),
+            obstacle: Cell::new(3, 0),
+            human: Cell::new(0, 0),
+            ball: Some(Cell::new(4, 0)),
+        };
+        let mut rng = RunRng::seed_from_u64(1);
+        let mut agent = Policy(|_: &mut RunRng, _, _| Action::Right);
+        let replay = Replay::play(&house, house.parts(&s).unwrap(), 100, &mut rng, &mut agent);
+        assert_eq!(replay.end, End::Outcome(Outcome::Collision));
+        let last = replay.frames.last().unwrap().situation;
+        assert_eq!(last.robot, last.obstacle);
+    }
+}
