@@ -15,11 +15,12 @@ pub enum Error {
         allowed: &'static str,
     },
     /// Writing the file failed.
-    #[error("cannot write `{path}`: {source}")]
+    #[error("cannot write `{path}`")]
     Io {
         /// The file.
         path: PathBuf,
         /// Why.
+        #[source]
         source: std::io::Error,
     },
     /// Plotters could not draw.
