@@ -1,53 +1,88 @@
-//! `househelper replay`: one episode played greedily with a policy, drawn or printed
-//! step by step.
+//! `househelper replay`: one episode played by a policy file's greedy policy or a
+//! baseline, drawn or printed step by step.
 
 use std::io::IsTerminal as _;
 
-use anyhow::{Context as _, bail};
-use househelper_core::{Policy, RunRng, StartDistribution};
+use anyhow::Context as _;
+use househelper_core::{Action, Agent, Controller, House, Memory, Parts, RunRng, StartDistribution, State};
 use househelper_render::{Format, Replay, replay_text, write_replay};
 use househelper_store::PolicyFile;
 use rand::SeedableRng as _;
 
-use crate::args::{ReplayArgs, StartName};
+use crate::args::ReplayArgs;
+use crate::eval_cmd::{baseline_named, start_of};
 
 pub(crate) fn run(args: &ReplayArgs) -> anyhow::Result<()> {
     if let Some(out) = &args.out {
         Format::of_path(out, &[Format::Gif, Format::Png, Format::Svg])?;
     }
-    let file = PolicyFile::open(&args.policy)?;
-    let house = file.house();
-    let run = file.run(args.run)?;
-    let start = match args.start {
-        None => run.config.start,
-        Some(StartName::Uniform) => StartDistribution::Uniform,
-        Some(StartName::Layout) => StartDistribution::Layout,
+    let baseline = args.policy.as_deref().map(baseline_named).transpose()?;
+    let (house, file) = match &args.file {
+        Some(path) => {
+            let file = PolicyFile::open(path).with_context(|| format!("cannot replay `{}`", path.display()))?;
+            (file.house().clone(), Some(file))
+        }
+        None => (crate::load_house(args.layout.as_deref())?, None),
     };
-    if start == StartDistribution::Layout && house.start().is_none() {
-        bail!("`--start layout` needs a layout with a [start] table; this policy file's house has none");
+    let run = file.as_ref().map(|f| f.run(args.run)).transpose()?;
+    if run.is_none() && args.run.is_some() {
+        anyhow::bail!("--run selects a run of a policy file, and no policy file was given");
     }
-    let q = file.q_table(run.run_id)?;
-    // The same draws as the first episode of `evaluate` with this seed: the start,
-    // then the obstacle's moves; ties go to the lowest action id, as in evaluation.
-    let mut rng = RunRng::seed_from_u64(args.seed);
-    let first = start.sample(house, &mut rng);
-    let mut greedy = Policy(|_: &mut RunRng, s, _| q.best_action(s));
-    let replay = Replay::play(house, first, run.config.max_steps, &mut rng, &mut greedy);
+    let start = match (args.start, run) {
+        (Some(name), _) => start_of(name, &house)?,
+        (None, Some(run)) => run.config.start,
+        (None, None) => StartDistribution::Uniform,
+    };
+    let max_steps = args.max_steps.or(run.map(|r| r.config.max_steps)).unwrap_or(100);
+    let table = match (&file, run) {
+        (Some(f), Some(r)) => Some(f.q_table(r.run_id)?),
+        _ => None,
+    };
+    let (controller, name) = match (&table, baseline) {
+        (Some(q), _) => (Controller::Greedy(q), format!("run {}", run.map_or(0, |r| r.run_id))),
+        (None, Some(b)) => (Controller::baseline(&house, b, max_steps), format!("baseline {}", b.name())),
+        (None, None) => unreachable!("clap requires a policy file or --policy"),
+    };
+    let replay = play(&house, &controller, start, max_steps, args.seed).with_name(name.clone());
     let Some(out) = &args.out else {
-        println!("run {} of {}, seed {}, {} start", run.run_id, args.policy.display(), args.seed, start.name());
-        print!("{}", replay_text(house, &replay, std::io::stdout().is_terminal()));
+        println!("{name}, seed {}, {} start", args.seed, start.name());
+        print!("{}", replay_text(&house, &replay, std::io::stdout().is_terminal()));
         return Ok(());
     };
-    write_replay(out, house, &replay, args.cell_px)
-        .with_context(|| format!("cannot draw the replay of run {}", run.run_id))?;
+    write_replay(out, &house, &replay, args.cell_px).with_context(|| format!("cannot draw the replay of {name}"))?;
     println!(
-        "wrote {} ({} frame(s)): run {}, seed {}, {} start; {}",
+        "wrote {} ({} frame(s)): {name}, seed {}, {} start; {}",
         out.display(),
         replay.frames.len(),
-        run.run_id,
         args.seed,
         start.name(),
         replay.outcome_text()
     );
     Ok(())
+}
+
+/// The first episode that `evaluate_controller` plays with this seed: the same start,
+/// the same obstacle moves, the same choices (a learned table's ties go to the lowest
+/// action id).
+fn play(house: &House, controller: &Controller<'_>, start: StartDistribution, max_steps: u32, seed: u64) -> Replay {
+    let mut rng = RunRng::seed_from_u64(seed);
+    let first = start.sample(house, &mut rng);
+    let mut player = Player { house, controller, memory: controller.begin(house, first), steps_left: max_steps };
+    Replay::play(house, first, max_steps, &mut rng, &mut player)
+}
+
+/// A controller playing one episode, counting down the steps left.
+struct Player<'a, 'q> {
+    house: &'a House,
+    controller: &'a Controller<'q>,
+    memory: Memory,
+    steps_left: u32,
+}
+
+impl Agent<RunRng> for Player<'_, '_> {
+    fn choose(&mut self, rng: &mut RunRng, state: State, parts: Parts) -> Action {
+        let a = self.controller.choose(self.house, &mut self.memory, state, parts, self.steps_left, rng);
+        self.steps_left -= 1;
+        a
+    }
 }

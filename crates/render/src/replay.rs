@@ -32,6 +32,8 @@ pub struct Replay {
     pub end: End,
     /// The step limit it was played with.
     pub max_steps: u32,
+    /// What played it (e.g. `run 0`, `baseline astar`), shown in captions; may be empty.
+    pub name: String,
 }
 
 /// Wraps an agent and records each situation it sees.
@@ -103,7 +105,13 @@ impl Replay {
         let mut recorder = Recorder { house, agent, before: start, frames: vec![first] };
         let episode = house.play(start, max_steps, rng, &mut recorder);
         debug_assert_eq!(recorder.frames.len() as u32, episode.steps + 1);
-        Replay { frames: recorder.frames, end: episode.end, max_steps }
+        Replay { frames: recorder.frames, end: episode.end, max_steps, name: String::new() }
+    }
+
+    /// The replay with this name in its captions.
+    #[must_use]
+    pub fn with_name(self, name: impl Into<String>) -> Replay {
+        Replay { name: name.into(), ..self }
     }
 
     /// Steps taken.
@@ -132,16 +140,24 @@ impl Replay {
         }
     }
 
-    /// The caption of frame `frame`: the step and its action, and the outcome on the
-    /// last frame.
-    pub fn caption(&self, frame: usize) -> String {
+    /// What frame `frame` shows: `start (at most 100 steps)` or `step 3: left`, and
+    /// with `outcome` on the last frame, how the episode ended.
+    pub fn step_text(&self, frame: usize, outcome: bool) -> String {
         let f = &self.frames[frame];
-        let last = frame + 1 == self.frames.len();
         match f.action {
             None => format!("start (at most {} steps)", self.max_steps),
-            Some(a) if last => format!("step {}: {a}  \u{2014}  {}", f.step, self.outcome_text()),
+            Some(a) if outcome && frame + 1 == self.frames.len() => {
+                format!("step {}: {a}  \u{2014}  {}", f.step, self.outcome_text())
+            }
             Some(a) => format!("step {}: {a}", f.step),
         }
+    }
+
+    /// The caption of frame `frame` in pictures: the name, the step and its action,
+    /// and the outcome on the last frame.
+    pub fn caption(&self, frame: usize) -> String {
+        let text = self.step_text(frame, true);
+        if self.name.is_empty() { text } else { format!("{}, {text}", self.name) }
     }
 
     /// The scene of frame `frame`, with the paths up to it.

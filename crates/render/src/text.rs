@@ -78,14 +78,7 @@ fn positions(s: &Situation) -> String {
 pub fn replay_text(house: &House, replay: &Replay, ansi: bool) -> String {
     let mut out = String::new();
     for (i, frame) in replay.frames.iter().enumerate() {
-        let caption = if i + 1 == replay.frames.len() {
-            match frame.action {
-                Some(a) => format!("step {}: {a}", frame.step),
-                None => replay.caption(i),
-            }
-        } else {
-            replay.caption(i)
-        };
+        let caption = replay.step_text(i, false);
         let _ = writeln!(out, "{caption}\n{}", positions(&frame.situation));
         out.push_str(&situation_text(house, &frame.situation, ansi));
         out.push('\n');
