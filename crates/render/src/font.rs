@@ -109,7 +109,9 @@ impl Pen {
             Pen::Bitmap => area.draw(&GlyphText { at, text: text.to_owned(), label }),
             Pen::Svg => {
                 let colour: &RGBColor = &label.colour;
-                let style = TextStyle::from((FAMILY, label.size).into_font())
+                // Plotters writes an SVG font size of `size / 1.24`; undo that so that
+                // an em is `label.size` pixels, as on bitmaps.
+                let style = TextStyle::from((FAMILY, label.size * 1.24).into_font())
                     .color(colour)
                     .pos(Pos::new(label.h, VPos::Center));
                 area.draw(&(EmptyElement::at(at) + Text::new(text.to_owned(), label.offset, style)))

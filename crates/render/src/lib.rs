@@ -59,3 +59,6 @@ pub use househelper_core::{Agent, House, Situation};
 
 /// A `Result` whose error is this crate's [`Error`].
 pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+#[cfg(test)]
+mod tests;

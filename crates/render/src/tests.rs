@@ -1,0 +1,183 @@
+//! The pictures as a person sees them: sizes, colours at known places, the text
+//! replay of a fixed seed against its committed snapshot.
+
+use househelper_core::{Action, Cell, End, House, Outcome, Parts, Policy, RunRng, Situation, StartDistribution};
+use rand::SeedableRng;
+
+use crate::{
+    CurveGroup, FREE, HUMAN, Image, PlanGeometry, ROBOT, Replay, Scene, curves_rgb, furniture_colour, gif_bytes,
+    render_rgb, replay_text, scene_rgb, scene_svg,
+};
+
+fn rgb(c: plotters::style::RGBColor) -> [u8; 3] {
+    [c.0, c.1, c.2]
+}
+
+/// The default house with every object on a free cell.
+fn free_situation() -> Situation {
+    Situation { robot: Cell::new(0, 0), obstacle: Cell::new(5, 1), human: Cell::new(4, 4), ball: Some(Cell::new(7, 2)) }
+}
+
+/// A point in the upper left of a cell, clear of the grid lines, of the labels
+/// (centred on a piece) and of the objects' letters.
+fn probe(g: &PlanGeometry, cell: Cell) -> (u32, u32) {
+    let (x, y) = g.centre(cell);
+    let d = (g.cell_px as i32 * 3) / 10;
+    ((x - d) as u32, (y - d) as u32)
+}
+
+#[test]
+fn each_furniture_cell_has_its_piece_colour() {
+    let house = House::default();
+    let cell_px = 80;
+    let image = render_rgb(&house, &free_situation(), &crate::Paths::default(), cell_px).unwrap();
+    let g = PlanGeometry::new(&house, cell_px, false);
+    assert_eq!((image.width, image.height), g.size());
+    for (i, piece) in house.layout().furniture.iter().enumerate() {
+        for xy in &piece.cells {
+            let cell = Cell::new(xy.0[0] as u32, xy.0[1] as u32);
+            let (x, y) = probe(&g, cell);
+            assert_eq!(image.pixel(x, y), rgb(furniture_colour(&piece.name, i)), "{} at {cell}", piece.name);
+        }
+    }
+    let (x, y) = probe(&g, Cell::new(3, 3));
+    assert_eq!(image.pixel(x, y), rgb(FREE));
+    // The robot is a blue square, the human a green disc.
+    let (cx, cy) = g.centre(Cell::new(0, 0));
+    assert_eq!(image.pixel((cx - 16) as u32, (cy - 16) as u32), rgb(ROBOT));
+    let (hx, hy) = g.centre(Cell::new(4, 4));
+    assert_eq!(image.pixel((hx - 14) as u32, (hy - 14) as u32), rgb(HUMAN));
+}
+
+#[test]
+fn the_plan_keeps_its_size_and_scales_with_the_cell() {
+    let house = House::default();
+    let s = free_situation();
+    let small = render_rgb(&house, &s, &crate::Paths::default(), 20).unwrap();
+    assert_eq!((small.width, small.height), PlanGeometry::new(&house, 20, false).size());
+    let held = Situation { ball: None, ..s };
+    let other = render_rgb(&house, &held, &crate::Paths::default(), 20).unwrap();
+    assert_eq!((other.width, other.height), (small.width, small.height), "rgb_array frames share one size");
+    assert_ne!(other.rgb, small.rgb);
+    let corridor = House::from_toml("width = 5\nheight = 1\n").unwrap();
+    let s = Situation { robot: Cell::new(0, 0), obstacle: Cell::new(1, 0), human: Cell::new(2, 0), ball: None };
+    let image = render_rgb(&corridor, &s, &crate::Paths::default(), 40).unwrap();
+    assert_eq!((image.width, image.height), PlanGeometry::new(&corridor, 40, false).size());
+}
+
+#[test]
+fn png_and_svg_encode_the_plan() {
+    let house = House::default();
+    let scene = Scene { situation: free_situation(), paths: crate::Paths::default(), caption: Some("t".into()) };
+    let image = scene_rgb(&house, &scene, 40).unwrap();
+    let decoded = decode_png(&image.to_png().unwrap());
+    assert_eq!(decoded, image);
+    let svg = scene_svg(&house, &scene, 40).unwrap();
+    let (w, h) = PlanGeometry::new(&house, 40, true).size();
+    assert!(svg.starts_with("<svg"), "{}", &svg[..60]);
+    assert!(svg.contains(&format!("width=\"{w}\" height=\"{h}\"")), "{}", &svg[..200]);
+    for name in ["bed", "sofa", "stove", "table", "chair"] {
+        assert!(svg.contains(&format!(">\n{name}\n</text>")), "no label {name}");
+    }
+}
+
+pub(crate) fn decode_png(bytes: &[u8]) -> Image {
+    let decoder = png::Decoder::new(std::io::Cursor::new(bytes));
+    let mut reader = decoder.read_info().unwrap();
+    let mut rgb = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut rgb).unwrap();
+    assert_eq!(info.color_type, png::ColorType::Rgb);
+    rgb.truncate(info.buffer_size());
+    Image { width: info.width, height: info.height, rgb }
+}
+
+/// Walks to the ball (columns first), then to the human: a fixed policy for the
+/// snapshot that needs no training and no solver.
+fn walker(house: &House) -> impl FnMut(&mut RunRng, u32, Parts) -> Action + '_ {
+    move |_, _, p| {
+        let s = house.situation(p);
+        let goal = s.ball.unwrap_or(s.human);
+        if goal.x > s.robot.x {
+            Action::Right
+        } else if goal.x < s.robot.x {
+            Action::Left
+        } else if goal.y > s.robot.y {
+            Action::Down
+        } else {
+            Action::Up
+        }
+    }
+}
+
+fn seeded_replay(house: &House, seed: u64) -> Replay {
+    let mut rng = RunRng::seed_from_u64(seed);
+    let start = StartDistribution::Uniform.sample(house, &mut rng);
+    Replay::play(house, start, 100, &mut rng, &mut Policy(walker(house)))
+}
+
+#[test]
+fn the_text_replay_of_seed_7_matches_its_snapshot() {
+    let house = House::default();
+    let replay = seeded_replay(&house, 7);
+    let text = replay_text(&house, &replay, false);
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/replay_seed_7.txt");
+    if std::env::var_os("UPDATE_SNAPSHOTS").is_some() {
+        std::fs::write(path, &text).unwrap();
+    }
+    let snapshot = std::fs::read_to_string(path).expect("the committed snapshot");
+    assert_eq!(text, snapshot, "the replay changed; rerun with UPDATE_SNAPSHOTS=1 if that is intended");
+    assert!(!text.contains('\x1b'));
+    let ansi = replay_text(&house, &replay, true);
+    assert!(ansi.contains("\x1b[1;34mR\x1b[0m"));
+    // Same lines once the colours are taken out.
+    assert_eq!(strip_ansi(&ansi), text);
+}
+
+fn strip_ansi(s: &str) -> String {
+    let mut out = String::new();
+    let mut chars = s.chars();
+    while let Some(c) = chars.next() {
+        if c == '\x1b' {
+            for d in chars.by_ref() {
+                if d == 'm' {
+                    break;
+                }
+            }
+        } else {
+            out.push(c);
+        }
+    }
+    out
+}
+
+#[test]
+fn a_gif_has_a_frame_per_step() {
+    let house = House::default();
+    let replay = seeded_replay(&house, 7);
+    let frames: Vec<Image> =
+        (0..replay.frames.len()).map(|i| scene_rgb(&house, &replay.scene(i), 24).unwrap()).collect();
+    let bytes = gif_bytes(&frames, 50, 300).unwrap();
+    let mut options = gif::DecodeOptions::new();
+    options.set_color_output(gif::ColorOutput::RGBA);
+    let mut decoder = options.read_info(std::io::Cursor::new(bytes)).unwrap();
+    let (w, h) = PlanGeometry::new(&house, 24, true).size();
+    assert_eq!((u32::from(decoder.width()), u32::from(decoder.height())), (w, h));
+    let mut count = 0;
+    while let Some(frame) = decoder.read_next_frame().unwrap() {
+        assert_eq!((u32::from(frame.width), u32::from(frame.height)), (w, h));
+        count += 1;
+    }
+    assert_eq!(count, replay.frames.len());
+    assert_eq!(replay.frames.len() as u32, replay.steps() + 1);
+    assert_eq!(replay.end, End::Outcome(Outcome::Success), "the snapshot's episode succeeds");
+}
+
+#[test]
+fn curves_draw_at_the_size_asked() {
+    let block =
+        househelper_core::Block { episodes: 100, success: 60, collision: 30, empty_handed: 5, timeout: 5, steps: 900 };
+    let group = CurveGroup { title: "test".to_owned(), runs: vec![vec![block; 5], vec![block; 4]], optimum: None };
+    let image = curves_rgb("curves", &[group], (640, 480)).unwrap();
+    assert_eq!((image.width, image.height), (640, 480));
+    assert!(image.rgb.chunks(3).any(|p| p == [0, 128, 64]), "the success line is drawn");
+}
