@@ -3,5 +3,6 @@
 
 mod cli;
 mod eval;
+mod pictures;
 mod train;
 mod vectors;
