@@ -47,9 +47,9 @@ pub(crate) fn run(args: &PlotArgs) -> anyhow::Result<()> {
             success,
             label: format!("solver, {} starts, {} steps", config.start.name(), config.max_steps),
         });
+        let runs_note = if groups.len() > 1 { format!("{} run(s), ", ids.len()) } else { String::new() };
         let title = format!(
-            "{} run(s), blocks of {} episodes; {}",
-            ids.len(),
+            "{runs_note}blocks of {} episodes; {}",
             thousands(u64::from(config.block)),
             crate::train_cmd::describe(config)
         );
@@ -60,7 +60,7 @@ pub(crate) fn run(args: &PlotArgs) -> anyhow::Result<()> {
     let name =
         args.policy.file_name().map_or_else(|| args.policy.display().to_string(), |n| n.to_string_lossy().into());
     let title = format!(
-        "Learning curves of {name}: {} run(s) x {} episodes, {}x{} house",
+        "Learning curves of {name}: {} run(s) \u{d7} {} episodes, {}x{} house",
         file.runs().len(),
         thousands(most),
         house.width(),

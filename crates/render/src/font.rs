@@ -189,7 +189,9 @@ mod tests {
     #[test]
     fn the_bundled_font_has_the_glyphs_used() {
         let font = dejavu();
-        for c in "robot obstacle human ball 0123456789%,.:-() success collision empty-handed timeout".chars() {
+        for c in
+            "robot obstacle human ball 0123456789%,.:-() success collision empty-handed timeout \u{d7}\u{2014}".chars()
+        {
             assert_ne!(font.glyph_id(c).0, 0, "no glyph for {c:?}");
         }
         assert!(text_width("obstacle", 20.0) > text_width("ball", 20.0));

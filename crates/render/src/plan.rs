@@ -26,6 +26,8 @@ pub struct Paths {
     pub robot: Vec<Cell>,
     /// The obstacle's cells, first the start.
     pub obstacle: Vec<Cell>,
+    /// Where the ball lay at the start: a ring marks it once the ball has left.
+    pub ball_start: Option<Cell>,
 }
 
 /// What one plan shows: a situation, the paths so far and a caption line above.
@@ -174,6 +176,9 @@ pub(crate) fn draw_scene<DB: DrawingBackend>(
     }
     draw_grid(root, house, g, pen)?;
     draw_paths(root, &scene.paths, g)?;
+    if let Some(cell) = scene.paths.ball_start.filter(|&c| scene.situation.ball != Some(c)) {
+        root.draw(&Circle::new(g.centre(cell), g.f(0.13), BALL.stroke_width((g.cell_px / 30).max(1))))?;
+    }
     draw_objects(root, &scene.situation, g, pen)?;
     draw_legend(root, g, pen, !scene.paths.robot.is_empty())
 }

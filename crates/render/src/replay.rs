@@ -125,6 +125,7 @@ impl Replay {
         Paths {
             robot: upto.iter().map(|f| f.situation.robot).collect(),
             obstacle: upto.iter().map(|f| f.situation.obstacle).collect(),
+            ball_start: self.frames[0].situation.ball,
         }
     }
 
@@ -207,6 +208,7 @@ mod tests {
         assert_eq!(robots, vec![4, 3, 2, 1], "the last frame has the robot on the human");
         assert_eq!(replay.frames[1].situation.ball, None, "grasped on the first step");
         assert_eq!(replay.paths_until(1).robot, vec![Cell::new(4, 0), Cell::new(3, 0)]);
+        assert_eq!(replay.paths_until(1).ball_start, Some(Cell::new(3, 0)));
         assert_eq!(replay.outcome_text(), "success: the ball delivered after 3 steps");
     }
 
