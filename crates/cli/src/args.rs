@@ -34,8 +34,8 @@ pub enum Command {
     Plot(PlotArgs),
     /// Draw the house as a plan with a situation (PNG or SVG), or print it as text.
     Render(RenderArgs),
-    /// Play one episode greedily with a policy and draw it (GIF, PNG, SVG) or print it
-    /// step by step.
+    /// Play one episode with a policy file's greedy policy or a baseline, and draw it
+    /// (GIF, PNG, SVG) or print it step by step.
     Replay(ReplayArgs),
 }
 

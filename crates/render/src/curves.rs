@@ -101,7 +101,7 @@ const LEGEND_PX: u32 = 290;
 
 fn check(groups: &[CurveGroup], (w, h): (u32, u32)) -> Result<()> {
     if !(200..=8000).contains(&w) || !(200..=8000).contains(&h) {
-        return Err(Error::Size { width: w, height: h });
+        return Err(Error::Size { width: w, height: h, min: 200, max: 8000 });
     }
     if groups.is_empty() || groups.iter().all(|g| g.runs.iter().all(Vec::is_empty)) {
         return Err(Error::Empty("the runs have no blocks of episodes".to_owned()));

@@ -33,12 +33,16 @@ pub enum Error {
     #[error("cell size `{0}` px is out of range: use {min} to {max}", min = crate::plan::MIN_CELL_PX, max = crate::plan::MAX_CELL_PX)]
     CellSize(u32),
     /// A picture size outside the range drawn well.
-    #[error("picture size `{width}x{height}` px is out of range: each side must be 200 to 8000")]
+    #[error("picture size `{width}x{height}` px is out of range: each side must be {min} to {max} px")]
     Size {
         /// Width asked for.
         width: u32,
         /// Height asked for.
         height: u32,
+        /// The smallest side allowed.
+        min: u32,
+        /// The largest side allowed.
+        max: u32,
     },
     /// A picture too large for the GIF format (at most 65535 pixels a side).
     #[error("a {width}x{height} px picture is too large for GIF (at most 65535 px a side)")]

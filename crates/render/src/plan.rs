@@ -96,8 +96,20 @@ impl PlanGeometry {
     }
 }
 
-fn check_cell_px(cell_px: u32) -> Result<()> {
-    if (MIN_CELL_PX..=MAX_CELL_PX).contains(&cell_px) { Ok(()) } else { Err(Error::CellSize(cell_px)) }
+/// The largest side of a plan picture, in pixels (a 256x256 house at 80 px a cell
+/// would need 1.2 GB).
+const MAX_PLAN_PX: u32 = 16_384;
+
+fn check_size(house: &House, cell_px: u32, caption: bool) -> Result<PlanGeometry> {
+    if !(MIN_CELL_PX..=MAX_CELL_PX).contains(&cell_px) {
+        return Err(Error::CellSize(cell_px));
+    }
+    let geometry = PlanGeometry::new(house, cell_px, caption);
+    let (width, height) = geometry.size();
+    if width > MAX_PLAN_PX || height > MAX_PLAN_PX {
+        return Err(Error::Size { width, height, min: 1, max: MAX_PLAN_PX });
+    }
+    Ok(geometry)
 }
 
 /// The house with `situation` and `paths`, `cell_px` pixels a cell, as RGB: the
@@ -111,9 +123,8 @@ pub fn render_rgb(house: &House, situation: &Situation, paths: &Paths, cell_px: 
 
 /// A scene as RGB, `cell_px` pixels a cell.
 pub fn scene_rgb(house: &House, scene: &Scene, cell_px: u32) -> Result<Image> {
-    check_cell_px(cell_px)?;
+    let geometry = check_size(house, cell_px, scene.caption.is_some())?;
     font::ensure();
-    let geometry = PlanGeometry::new(house, cell_px, scene.caption.is_some());
     let (w, h) = geometry.size();
     let mut image = Image::white(w, h);
     {
@@ -126,9 +137,8 @@ pub fn scene_rgb(house: &House, scene: &Scene, cell_px: u32) -> Result<Image> {
 
 /// A scene as SVG text, `cell_px` pixels a cell.
 pub fn scene_svg(house: &House, scene: &Scene, cell_px: u32) -> Result<String> {
-    check_cell_px(cell_px)?;
+    let geometry = check_size(house, cell_px, scene.caption.is_some())?;
     font::ensure();
-    let geometry = PlanGeometry::new(house, cell_px, scene.caption.is_some());
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, geometry.size()).into_drawing_area();
@@ -421,6 +431,19 @@ mod tests {
         assert_eq!(g.centre(Cell::new(8, 4)), (72 + 8 * 80, 72 + 4 * 80));
         let with_caption = PlanGeometry::new(&house, 80, true);
         assert_eq!(with_caption.size().1, g.size().1 + 48);
+    }
+
+    #[test]
+    fn a_huge_plan_is_refused() {
+        // 210 cells in a row, the right 110 a wall: few enough states for the core.
+        let wall: Vec<String> = (100..210).map(|x| format!("[{x}, 0]")).collect();
+        let toml = format!("width = 210\nheight = 1\n[[furniture]]\nname = 'wall'\ncells = [{}]\n", wall.join(", "));
+        let house = House::from_toml(&toml).unwrap();
+        let cell = |x| Cell::new(x, 0);
+        let s = Situation { robot: cell(0), obstacle: cell(1), human: cell(2), ball: None };
+        let err = render_rgb(&house, &s, &Paths::default(), 80).unwrap_err();
+        assert!(matches!(err, Error::Size { .. }), "{err}");
+        assert!(render_rgb(&house, &s, &Paths::default(), 16).is_ok());
     }
 
     #[test]
