@@ -4,7 +4,7 @@
 use std::io::IsTerminal as _;
 
 use anyhow::Context as _;
-use househelper_core::{Action, Agent, Controller, House, Memory, Parts, RunRng, StartDistribution, State};
+use househelper_core::{Action, Agent, Controller, House, Memory, Parts, RunRng, StartDistribution, State, run_seed};
 use househelper_render::{Format, Replay, replay_text, write_replay};
 use househelper_store::PolicyFile;
 use rand::SeedableRng as _;
@@ -61,11 +61,12 @@ pub(crate) fn run(args: &ReplayArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// The first episode that `evaluate_controller` plays with this seed: the same start,
-/// the same obstacle moves, the same choices (a learned table's ties go to the lowest
+/// The first episode that `evaluate_controller` plays with this seed (the first of
+/// its first chunk, whose generator is seeded from `(seed, 0)`): the same start, the
+/// same obstacle moves, the same choices (a learned table's ties go to the lowest
 /// action id).
 fn play(house: &House, controller: &Controller<'_>, start: StartDistribution, max_steps: u32, seed: u64) -> Replay {
-    let mut rng = RunRng::seed_from_u64(seed);
+    let mut rng = RunRng::seed_from_u64(run_seed(seed, 0));
     let first = start.sample(house, &mut rng);
     let mut player = Player { house, controller, memory: controller.begin(house, first), steps_left: max_steps };
     Replay::play(house, first, max_steps, &mut rng, &mut player)
