@@ -1,11 +1,13 @@
 //! Pictures of the househelper task, the same in the command line and in Python: the
 //! house as a plan (the paper's Figure 1), learning curves per block of episodes (the
-//! paper's Figures 2-6) and replays of one episode, as PNG, SVG, animated GIF or text.
+//! paper's curves of successes and collisions per 10,000 periods) and replays of one
+//! episode, as PNG, SVG, animated GIF or text.
 //!
 //! Drawing is [plotters](https://docs.rs/plotters) (bitmap and SVG backends), PNG and
-//! GIF encoding the `png` and `gif` crates. Text uses the DejaVu Sans font bundled in
-//! `fonts/` (registered with plotters' `ab_glyph` backend), never a system font, so a
-//! fresh machine draws the same pixels.
+//! GIF encoding the `png` and `gif` crates. Text on bitmaps is laid out with
+//! `ab_glyph` from the DejaVu Sans font bundled in `fonts/` (also registered with
+//! plotters), never a system font, so a fresh machine draws the same pixels; SVG text
+//! is left to the viewer.
 //!
 //! # The API
 //! - The house: [`render_rgb`] draws a [`Situation`] (and optional [`Paths`]) into an
