@@ -6,6 +6,9 @@ mod compare_cmd;
 mod count;
 mod eval_cmd;
 mod layout_cmd;
+mod plot_cmd;
+mod render_cmd;
+mod replay_cmd;
 mod solve_cmd;
 mod train_cmd;
 
@@ -44,6 +47,9 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         args::Command::Train(a) => train_cmd::run(&a),
         args::Command::Eval(a) => eval_cmd::run(&a),
         args::Command::Compare(a) => compare_cmd::run(&a),
+        args::Command::Plot(a) => plot_cmd::run(&a),
+        args::Command::Render(a) => render_cmd::run(&a),
+        args::Command::Replay(a) => replay_cmd::run(&a),
     }
 }
 
