@@ -2,15 +2,15 @@
 
 Look up the robot's move in a trained policy file (``Policy``), map ceiling-camera
 coordinates to the grid (``GridMap``), simulate the house task as a Gymnasium
-environment (``HouseEnv``, ``househelper/House-v0``) and train (``train``), all backed
-by the Rust core. Cells are ``(x, y)`` with ``y = 0`` the top row (SPEC §1).
+environment (``HouseEnv``, ``househelper/House-v0``), draw the house (``render``)
+and train (``train``), all backed by the Rust core. Cells are ``(x, y)`` with ``y = 0`` the top row (SPEC §1).
 """
 
 from __future__ import annotations
 
 from ._action import Action
 from ._errors import LayoutError, PolicyFileError, SituationError, UnknownRunError
-from ._native import Curves, House, Policy, Simulator, Training, TrainedRun, Transitions, train
+from ._native import Curves, House, Policy, Simulator, Training, TrainedRun, Transitions, render, train
 from ._types import Cell, CellLike, Situation
 from .env import ENV_ID, HouseEnv
 from .gridmap import GridMap
@@ -34,5 +34,6 @@ __all__ = [
     "Training",
     "Transitions",
     "UnknownRunError",
+    "render",
     "train",
 ]

@@ -10,7 +10,7 @@ import numpy.typing as npt
 from ._action import Action
 from ._types import Cell, CellLike, Situation
 
-__all__ = ["Curves", "House", "Policy", "Simulator", "TrainedRun", "Training", "Transitions", "train"]
+__all__ = ["Curves", "House", "Policy", "Simulator", "TrainedRun", "Training", "Transitions", "render", "train"]
 
 @final
 class House:
@@ -207,6 +207,10 @@ class Simulator:
         """The current situation."""
     def plan(self) -> str:
         """The current situation as a text plan."""
+    def render_rgb(self, cell_px: int = 40) -> npt.NDArray[np.uint8]:
+        """The current situation as an RGB array ``(height, width, 3)``."""
+    def render_text(self, ansi: bool = True) -> str:
+        """The current situation as a text grid, in ANSI colours when ``ansi``."""
     def transitions(self, state: int, action: int) -> Transitions:
         """The exact outcomes of ``action`` from ``state``."""
 
@@ -285,3 +289,17 @@ def train(
     **config: Any,
 ) -> Training:
     """Trains ``seeds`` runs of ``episodes`` episodes as ``househelper train`` does."""
+
+def render(
+    house: House | None = None,
+    *,
+    robot: CellLike | None = None,
+    obstacle: CellLike | None = None,
+    human: CellLike | None = None,
+    ball: CellLike | None = None,
+    holding: bool = False,
+    cell_px: int = 40,
+    out: str | os.PathLike[str] | None = None,
+) -> npt.NDArray[np.uint8] | None:
+    """The house as a picture (the layout's start without positions): an RGB array
+    ``(height, width, 3)``, or ``None`` after writing ``out`` (``.png`` or ``.svg``)."""

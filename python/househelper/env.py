@@ -20,13 +20,20 @@ _REWARD_KEYS = ("success", "collision", "empty_handed", "step")
 
 
 def _render_ansi(env: HouseEnv) -> str:
-    """The situation as a text plan (``House.plan``): furniture initials, ``.`` free,
-    ``R`` robot, ``O`` obstacle, ``H`` human, ``b`` ball."""
-    return env._sim.plan()
+    """The situation as a text grid in ANSI colours, with column and row numbers:
+    furniture initials, ``.`` free, ``R`` robot, ``O`` obstacle, ``H`` human, ``b``
+    ball (the text of ``househelper replay``)."""
+    return env._sim.render_text(ansi=True)
 
 
-# One function per render mode: a new mode (rgb_array) is one function and one entry.
-_RENDERERS: dict[str, Callable[[HouseEnv], Any]] = {"ansi": _render_ansi}
+def _render_rgb(env: HouseEnv) -> Any:
+    """The situation as an RGB ``uint8`` array ``(height, width, 3)``, 40 pixels a
+    cell (the picture of ``househelper render``)."""
+    return env._sim.render_rgb(40)
+
+
+# One function per render mode, all drawn by the Rust renderer of the command line.
+_RENDERERS: dict[str, Callable[[HouseEnv], Any]] = {"ansi": _render_ansi, "rgb_array": _render_rgb}
 
 
 class HouseEnv(gym.Env[int, int]):
@@ -47,7 +54,9 @@ class HouseEnv(gym.Env[int, int]):
     - ``reset(seed=s)`` seeds the Rust ``Pcg64Mcg`` generator with ``s`` (modulo
       2**64); without a seed the first reset seeds it from Gymnasium's ``np_random``.
       Starts are uniform over all valid starts, or the layout's with ``start="layout"``.
-    - ``render_mode="ansi"``: ``render()`` returns the text plan.
+    - ``render_mode="ansi"``: ``render()`` returns the situation as text in ANSI
+      colours; ``render_mode="rgb_array"``: an RGB ``uint8`` array of shape
+      ``(height, width, 3)``. Both come from the command line's renderer.
     """
 
     metadata: dict[str, Any] = {"render_modes": list(_RENDERERS), "render_fps": 4}

@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+import re
 from collections import Counter
+from pathlib import Path
 
 import gymnasium as gym
+import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 
@@ -21,6 +24,7 @@ def default_with_start(robot: str, obstacle: str, human: str, ball: str) -> hh.H
 
 def test_gymnasium_env_checker_passes() -> None:
     check_env(gym.make("househelper/House-v0", render_mode="ansi").unwrapped)
+    check_env(gym.make("househelper/House-v0", render_mode="rgb_array").unwrapped)
     check_env(hh.HouseEnv(hh.House.from_toml_text(CORRIDOR), start="layout", max_steps=5))
 
 
@@ -107,12 +111,47 @@ def test_bad_arguments_are_refused() -> None:
         env.step(4)
 
 
-def test_ansi_render_is_the_plan() -> None:
-    assert hh.HouseEnv.metadata["render_modes"] == ["ansi"]
+def test_render_modes_are_the_cli_renderers() -> None:
+    assert hh.HouseEnv.metadata["render_modes"] == ["ansi", "rgb_array"]
     env = hh.HouseEnv(start="layout", render_mode="ansi")
-    state, _ = env.reset(seed=0)
-    assert env.render() == env.house.plan(state)
-    assert env.render().splitlines()[0] == "R . . . . . . . S"
+    env.reset(seed=0)
+    text = env.render()
+    assert "\x1b[" in text, "ANSI colours"
+    plain = re.sub(r"\x1b\[[0-9;]*m", "", text).splitlines()
+    assert plain[0].split() == [str(x) for x in range(9)], "column numbers"
+    assert plain[1].split() == ["0", "R", ".", ".", ".", ".", ".", ".", ".", "S"]
+    rgb_env = hh.HouseEnv(start="layout", render_mode="rgb_array")
+    rgb_env.reset(seed=0)
+    frame = rgb_env.render()
+    assert frame.dtype == np.uint8 and frame.ndim == 3 and frame.shape[2] == 3
+    assert np.array_equal(frame, hh.render()), "the same picture as render() at the Table 1 start"
+    rgb_env.step(hh.Action.RIGHT)
+    assert rgb_env.render().shape == frame.shape and not np.array_equal(rgb_env.render(), frame)
+
+
+def test_render_draws_situations_and_refuses_bad_ones(tmp_path: Path) -> None:
+    house = hh.House.default()
+    image = hh.render(house, robot=(1, 0), obstacle=(5, 1), human=(4, 4), ball=None, cell_px=20)
+    assert image is not None and image.shape[2] == 3
+    assert image.shape[0] < hh.render(house, cell_px=40).shape[0], "cell_px scales the picture"
+    out = tmp_path / "house.png"
+    assert hh.render(house, out=out) is None
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    svg = tmp_path / "house.svg"
+    hh.render(house, out=svg)
+    assert svg.read_text().lstrip().startswith("<svg")
+    with pytest.raises(hh.SituationError, match="robot"):
+        hh.render(house, robot=(8, 0), obstacle=(5, 1), human=(4, 4), ball=(8, 4))
+    with pytest.raises(ValueError, match="all of robot, obstacle and human"):
+        hh.render(house, robot=(0, 0))
+    with pytest.raises(ValueError, match="cell size"):
+        hh.render(house, cell_px=2)
+    with pytest.raises(ValueError, match=".png"):
+        hh.render(house, out=tmp_path / "house.bmp")
+    with pytest.raises(OSError):
+        hh.render(house, out=tmp_path / "missing" / "house.png")
+    with pytest.raises(ValueError, match="no \\[start\\]"):
+        hh.render(hh.House.from_toml_text("width = 4\nheight = 3\n"))
 
 
 def test_transitions_are_the_exact_model_and_agree_with_steps() -> None:

@@ -7,6 +7,7 @@
 mod convert;
 mod errors;
 mod house;
+mod picture;
 mod policy;
 mod sim;
 mod training;
@@ -24,5 +25,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<training::TrainedRun>()?;
     m.add_class::<training::Training>()?;
     m.add_function(wrap_pyfunction!(training::train, m)?)?;
+    m.add_function(wrap_pyfunction!(picture::render, m)?)?;
     Ok(())
 }

@@ -136,6 +136,20 @@ impl Simulator {
         self.house.plan(Some(&self.house.situation(self.parts)))
     }
 
+    /// The current situation as an RGB ``uint8`` array of shape ``(height, width, 3)``,
+    /// ``cell_px`` pixels a cell (the picture of ``househelper render``).
+    #[pyo3(signature = (cell_px=40))]
+    fn render_rgb<'py>(&self, py: Python<'py>, cell_px: u32) -> PyResult<Bound<'py, numpy::PyArray3<u8>>> {
+        crate::picture::rgb(py, &self.house, &self.house.situation(self.parts), cell_px)
+    }
+
+    /// The current situation as a text grid with column and row numbers, in ANSI
+    /// colours when ``ansi`` (the text of ``househelper replay``).
+    #[pyo3(signature = (ansi=true))]
+    fn render_text(&self, ansi: bool) -> String {
+        crate::picture::text(&self.house, &self.house.situation(self.parts), ansi)
+    }
+
     /// The exact outcomes of action id ``action`` from dense state ``state`` (SPEC §3).
     fn transitions(&self, state: u64, action: i64) -> PyResult<PyTransitions> {
         transitions(&self.house, state, action)

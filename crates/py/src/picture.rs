@@ -1,0 +1,89 @@
+//! Pictures from Python: `househelper.render(...)` and `HouseEnv`'s `rgb_array` and
+//! `ansi` frames, drawn by the same renderer as the command line (`househelper-render`).
+
+use std::path::PathBuf;
+
+use househelper_core::{House, Situation};
+use househelper_render::{Image, Paths, Scene, render_rgb, situation_text, write_scene};
+use numpy::{PyArray1, PyArray3, PyArrayMethods as _};
+use pyo3::exceptions::{PyOSError, PyValueError};
+use pyo3::prelude::*;
+
+use crate::convert;
+use crate::house::PyHouse;
+
+/// A situation as an RGB array of shape ``(height, width, 3)``, ``cell_px`` pixels a
+/// cell: the same picture as ``househelper render``.
+pub fn rgb<'py>(py: Python<'py>, house: &House, s: &Situation, cell_px: u32) -> PyResult<Bound<'py, PyArray3<u8>>> {
+    let Image { width, height, rgb } =
+        py.detach(|| render_rgb(house, s, &Paths::default(), cell_px)).map_err(|e| error(&e))?;
+    PyArray1::from_vec(py, rgb).reshape([height as usize, width as usize, 3])
+}
+
+/// A situation as a text grid (column and row numbers, furniture initials, `R O H b`),
+/// with ANSI colours when `ansi`: the same text as ``househelper replay`` prints.
+pub fn text(house: &House, s: &Situation, ansi: bool) -> String {
+    situation_text(house, s, ansi)
+}
+
+/// A renderer error as a Python exception: `OSError` for a file that cannot be
+/// written, `ValueError` otherwise; the message carries the cause.
+fn error(e: &househelper_render::Error) -> PyErr {
+    let mut message = e.to_string();
+    let mut source = std::error::Error::source(e);
+    while let Some(s) = source {
+        message = format!("{message}: {s}");
+        source = s.source();
+    }
+    match e {
+        househelper_render::Error::Io { .. } => PyOSError::new_err(message),
+        _ => PyValueError::new_err(message),
+    }
+}
+
+/// The house as a picture (the paper's Figure 1): furniture coloured and labelled, the
+/// robot, the obstacle, the human and the ball. Positions are ``(x, y)`` cells as in
+/// ``Policy.best_action`` (``ball=None`` when held); without any of robot, obstacle
+/// and human, the layout's start. Returns an RGB ``uint8`` array of shape ``(height,
+/// width, 3)``; with ``out``, writes a ``.png`` or ``.svg`` file instead and returns
+/// ``None``.
+///
+/// Raises ``SituationError`` naming the object and the cell for positions outside the
+/// house, on furniture or shared; ``ValueError`` for a ``cell_px`` outside 8 to 200 (as
+/// the command line), an ``out`` name not ending in ``.png`` or ``.svg``, or missing
+/// positions on a layout without a start; ``OSError`` when ``out`` cannot be written.
+#[pyfunction]
+#[pyo3(signature = (house=None, *, robot=None, obstacle=None, human=None, ball=None, holding=false, cell_px=40, out=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn render<'py>(
+    py: Python<'py>,
+    house: Option<&PyHouse>,
+    robot: Option<&Bound<'py, PyAny>>,
+    obstacle: Option<&Bound<'py, PyAny>>,
+    human: Option<&Bound<'py, PyAny>>,
+    ball: Option<&Bound<'py, PyAny>>,
+    holding: bool,
+    cell_px: u32,
+    out: Option<PathBuf>,
+) -> PyResult<Option<Bound<'py, PyArray3<u8>>>> {
+    let default_house;
+    let house = if let Some(h) = house {
+        &*h.house
+    } else {
+        default_house = House::default();
+        &default_house
+    };
+    let situation = match (robot, obstacle, human) {
+        (None, None, None) if ball.is_none() && !holding => house.start().ok_or_else(|| {
+            PyValueError::new_err("the layout has no [start]: give robot, obstacle and human positions")
+        })?,
+        (Some(r), Some(o), Some(h)) => house.situation(convert::live_parts(house, r, o, h, ball, holding)?),
+        _ => {
+            return Err(PyValueError::new_err("give all of robot, obstacle and human, or none for the layout's start"));
+        }
+    };
+    let Some(path) = out else { return rgb(py, house, &situation, cell_px).map(Some) };
+    let scene = Scene { situation, paths: Paths::default(), caption: None };
+    py.detach(|| write_scene(&path, house, &scene, cell_px)).map_err(|e| error(&e))?;
+    Ok(None)
+}
