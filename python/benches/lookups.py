@@ -2,8 +2,8 @@
 """Speed of the Python lookups (a benchmark, not a test): one ``best_action`` call,
 ``best_actions`` on 1,000,000 rows and ``Policy.load`` of a full default-house policy.
 
-    python bench.py --policy policy.sqlite     # a file from `househelper train --episodes 5e6`
-    python bench.py --train /tmp/x.sqlite      # train one first (5e6 episodes, ~10 s)
+    python python/benches/lookups.py --policy policy.sqlite     # a file from `househelper train --episodes 5e6`
+    python python/benches/lookups.py --train /tmp/x.sqlite      # train one first (5e6 episodes, ~10 s)
 
 Targets (issue 5): best_action at most 1 us, best_actions at least 10 M lookups/s,
 Policy.load under 1 s. The machine's load average is printed with the figures: other
