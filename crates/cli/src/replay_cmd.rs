@@ -4,10 +4,9 @@
 use std::io::IsTerminal as _;
 
 use anyhow::Context as _;
-use househelper_core::{Action, Agent, Controller, House, Memory, Parts, RunRng, StartDistribution, State, run_seed};
+use househelper_core::{Controller, House, Player, StartDistribution, chunk_rng};
 use househelper_render::{Format, Replay, replay_text, write_replay};
 use househelper_store::PolicyFile;
-use rand::SeedableRng as _;
 
 use crate::args::ReplayArgs;
 use crate::eval_cmd::{baseline_named, start_of};
@@ -66,24 +65,8 @@ pub(crate) fn run(args: &ReplayArgs) -> anyhow::Result<()> {
 /// same obstacle moves, the same choices (a learned table's ties go to the lowest
 /// action id).
 fn play(house: &House, controller: &Controller<'_>, start: StartDistribution, max_steps: u32, seed: u64) -> Replay {
-    let mut rng = RunRng::seed_from_u64(run_seed(seed, 0));
+    let mut rng = chunk_rng(seed, 0);
     let first = start.sample(house, &mut rng);
-    let mut player = Player { house, controller, memory: controller.begin(house, first), steps_left: max_steps };
+    let mut player = Player::new(house, controller, first, max_steps);
     Replay::play(house, first, max_steps, &mut rng, &mut player)
-}
-
-/// A controller playing one episode, counting down the steps left.
-struct Player<'a, 'q> {
-    house: &'a House,
-    controller: &'a Controller<'q>,
-    memory: Memory,
-    steps_left: u32,
-}
-
-impl Agent<RunRng> for Player<'_, '_> {
-    fn choose(&mut self, rng: &mut RunRng, state: State, parts: Parts) -> Action {
-        let a = self.controller.choose(self.house, &mut self.memory, state, parts, self.steps_left, rng);
-        self.steps_left -= 1;
-        a
-    }
 }

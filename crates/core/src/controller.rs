@@ -3,6 +3,7 @@
 
 use rand::{Rng, RngExt};
 
+use crate::episode::Agent;
 use crate::geometry::Action;
 use crate::house::{House, Parts, State};
 use crate::qtable::QTable;
@@ -152,6 +153,40 @@ impl Controller<'_> {
                 unreachable!("astar is open-loop and optimal is Controller::Optimal")
             }
         }
+    }
+}
+
+/// A controller playing one episode as an [`Agent`]: it counts down the steps left and
+/// (for a learned table) the decisions taken in never-visited states.
+pub struct Player<'a, 'q> {
+    house: &'a House,
+    controller: &'a Controller<'q>,
+    memory: Memory,
+    steps_left: u32,
+    unvisited: u64,
+}
+
+impl<'a, 'q> Player<'a, 'q> {
+    /// A player of `controller` for an episode from `start` of at most `max_steps`.
+    pub fn new(house: &'a House, controller: &'a Controller<'q>, start: Parts, max_steps: u32) -> Self {
+        Player { house, controller, memory: controller.begin(house, start), steps_left: max_steps, unvisited: 0 }
+    }
+
+    /// Decisions taken so far in states the learner never visited (0 for baselines).
+    pub fn unvisited(&self) -> u64 {
+        self.unvisited
+    }
+}
+
+impl<R: Rng + ?Sized> Agent<R> for Player<'_, '_> {
+    #[inline]
+    fn choose(&mut self, rng: &mut R, state: State, parts: Parts) -> Action {
+        if let Some(q) = self.controller.table() {
+            self.unvisited += u64::from(!q.is_visited(state));
+        }
+        let a = self.controller.choose(self.house, &mut self.memory, state, parts, self.steps_left, rng);
+        self.steps_left = self.steps_left.saturating_sub(1);
+        a
     }
 }
 

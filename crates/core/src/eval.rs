@@ -5,8 +5,8 @@ use rand::SeedableRng;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::controller::{Controller, Memory};
-use crate::episode::{Agent, End, Episode, Policy};
+use crate::controller::{Controller, Player};
+use crate::episode::{End, Episode, Policy};
 use crate::geometry::Action;
 use crate::house::{House, Parts, State};
 use crate::start::StartDistribution;
@@ -113,6 +113,12 @@ impl Evaluation {
 /// the same whatever the thread count.
 pub const EVAL_CHUNK: u64 = 10_000;
 
+/// The generator of chunk `chunk` of an evaluation seeded with `seed`: chunk 0's first
+/// episode is the first one an evaluation plays (what `househelper replay` shows).
+pub fn chunk_rng(seed: u64, chunk: u64) -> RunRng {
+    RunRng::seed_from_u64(run_seed(seed, chunk as u32))
+}
+
 /// Plays `episodes` episodes in chunks of [`EVAL_CHUNK`] on rayon's current pool;
 /// `play` plays one episode from a start with a chunk's generator and counts it.
 fn chunked<P>(house: &House, start: StartDistribution, episodes: u64, seed: u64, play: P) -> Evaluation
@@ -123,7 +129,7 @@ where
     let parts: Vec<Evaluation> = (0..chunks)
         .into_par_iter()
         .map(|i| {
-            let mut rng = RunRng::seed_from_u64(run_seed(seed, i as u32));
+            let mut rng = chunk_rng(seed, i);
             let mut e = Evaluation::default();
             for _ in 0..EVAL_CHUNK.min(episodes - i * EVAL_CHUNK) {
                 let p = start.sample(house, &mut rng);
@@ -167,37 +173,15 @@ pub fn evaluate_controller(
     controller: &Controller<'_>,
 ) -> Evaluation {
     chunked(house, start, episodes, seed, |rng, p, e| {
-        let mut player =
-            Player { house, controller, memory: controller.begin(house, p), steps_left: max_steps, unvisited: 0 };
+        let mut player = Player::new(house, controller, p, max_steps);
         let episode = house.play(p, max_steps, rng, &mut player);
         e.record(episode);
         if episode.end == End::Outcome(Outcome::Success) {
             e.success_shortest += u64::from(house.shortest_success(p).unwrap_or(episode.steps));
         }
-        e.unvisited_steps += player.unvisited;
-        e.unvisited_episodes += u64::from(player.unvisited > 0);
+        e.unvisited_steps += player.unvisited();
+        e.unvisited_episodes += u64::from(player.unvisited() > 0);
     })
-}
-
-/// A controller playing one episode.
-struct Player<'a, 'q> {
-    house: &'a House,
-    controller: &'a Controller<'q>,
-    memory: Memory,
-    steps_left: u32,
-    unvisited: u64,
-}
-
-impl Agent<RunRng> for Player<'_, '_> {
-    #[inline]
-    fn choose(&mut self, rng: &mut RunRng, state: State, parts: Parts) -> Action {
-        if let Some(q) = self.controller.table() {
-            self.unvisited += u64::from(!q.is_visited(state));
-        }
-        let a = self.controller.choose(self.house, &mut self.memory, state, parts, self.steps_left, rng);
-        self.steps_left -= 1;
-        a
-    }
 }
 
 /// The 95% Wilson score interval of `k` successes in `n` trials, as fractions.

@@ -30,10 +30,10 @@ mod start;
 mod step;
 mod train;
 
-pub use controller::{Baseline, Controller, Memory};
+pub use controller::{Baseline, Controller, Memory, Player};
 pub use episode::{Agent, End, Episode, Next, Policy};
 pub use error::Error;
-pub use eval::{EVAL_CHUNK, EVAL_SEED, Evaluation, evaluate, evaluate_controller, wilson_interval};
+pub use eval::{EVAL_CHUNK, EVAL_SEED, Evaluation, chunk_rng, evaluate, evaluate_controller, wilson_interval};
 pub use exact::{ExactEvaluation, Rates, exact_evaluate};
 pub use geometry::{Action, Cell};
 pub use house::{House, Parts, Situation, State};
