@@ -4,6 +4,7 @@
 //! documented in `docs/policy-file.md`.
 #![deny(missing_docs)]
 
+mod check;
 mod error;
 mod read;
 mod schema;

@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use househelper_core::{Block, Evaluation, House, QTable, Run, RunRng, State, TrainConfig};
 use rusqlite::{Connection, OpenFlags, OptionalExtension};
 
+use crate::check::{BlockRow, QRow, QRowCheck, RunNumbers, check_block, check_default, check_run_numbers};
 use crate::schema::{FORMAT, SCHEMA_VERSION};
 use crate::{Error, Result};
 
@@ -89,14 +90,20 @@ impl PolicyFile {
         }
         let layout = meta.get("layout_toml").ok_or_else(|| corrupt(path, "`meta.layout_toml` is missing"))?;
         let house = House::from_toml(layout).map_err(|source| Error::Layout { path: path.to_owned(), source })?;
+        if let Some(states) = meta.get("states")
+            && *states != house.state_count().to_string()
+        {
+            let reason = format!("`meta.states` is `{states}` but its layout has {} states", house.state_count());
+            return Err(corrupt(path, &reason));
+        }
         let mut file = PolicyFile { path: path.to_owned(), conn, meta, house, runs: Vec::new() };
         file.runs = file.read_runs()?;
         if file.runs.is_empty() {
-            return Err(corrupt(path, "it has no runs"));
+            return Err(corrupt(path, "its `runs` table has no runs"));
         }
-        if file.runs.iter().filter(|r| r.is_default).count() != 1 {
-            return Err(corrupt(path, "exactly one run must be marked `is_default`"));
-        }
+        let marked: Vec<u32> = file.runs.iter().filter(|r| r.is_default).map(|r| r.run_id).collect();
+        check_default(&marked, file.meta.get("default_run").map(String::as_str))
+            .map_err(|reason| corrupt(path, &reason))?;
         Ok(file)
     }
 
@@ -147,67 +154,62 @@ impl PolicyFile {
                         eval_mean_steps, is_default
                  FROM runs ORDER BY run_id",
             )
-            .map_err(|e| self.sql(e))?;
+            .map_err(|e| self.table_error("runs", &e))?;
         let rows = st
             .query_map([], |r| {
+                let numbers = RunNumbers {
+                    episodes: r.get(4)?,
+                    steps: r.get(5)?,
+                    wall_seconds: r.get(6)?,
+                    visited_states: r.get(8)?,
+                    eval_episodes: r.get(9)?,
+                    eval_rates: [r.get(11)?, r.get(12)?, r.get(13)?, r.get(14)?],
+                    eval_mean_steps: r.get(15)?,
+                };
                 Ok((
                     r.get::<_, i64>(0)?,
-                    r.get::<_, i64>(1)?,
-                    r.get::<_, i64>(2)?,
+                    [r.get::<_, i64>(1)?, r.get::<_, i64>(2)?, r.get::<_, i64>(10)?],
                     r.get::<_, String>(3)?,
-                    [r.get::<_, i64>(4)?, r.get::<_, i64>(5)?],
-                    r.get::<_, f64>(6)?,
+                    numbers,
                     r.get::<_, bool>(7)?,
-                    r.get::<_, i64>(8)?,
-                    [r.get::<_, i64>(9)?, r.get::<_, i64>(10)?],
-                    [r.get::<_, f64>(11)?, r.get::<_, f64>(12)?, r.get::<_, f64>(13)?, r.get::<_, f64>(14)?],
-                    r.get::<_, f64>(15)?,
                     r.get::<_, bool>(16)?,
                 ))
             })
-            .map_err(|e| self.sql(e))?;
-        let mut runs = Vec::new();
-        for row in rows {
-            let (
-                id,
-                seed,
-                master,
-                config,
-                [episodes, steps],
-                wall,
-                interrupted,
-                visited,
-                [eval_n, eval_seed],
-                rates,
-                mean,
-                is_default,
-            ) = row.map_err(|e| self.sql(e))?;
-            let run_id =
-                u32::try_from(id).map_err(|_| corrupt(&self.path, &format!("run id `{id}` is out of range")))?;
-            let config: TrainConfig = serde_json::from_str(&config)
-                .map_err(|e| corrupt(&self.path, &format!("run {id} has an unreadable config ({e})")))?;
-            config.check(&self.house).map_err(|e| corrupt(&self.path, &format!("run {id}: {e}")))?;
-            let n = eval_n as u64;
-            let count = |rate: f64| (rate * n as f64).round() as u64;
+            .map_err(|e| self.table_error("runs", &e))?;
+        let mut runs: Vec<RunInfo> = Vec::new();
+        for (i, row) in rows.enumerate() {
+            let (id, [seed, master, eval_seed], config, n, interrupted, is_default) =
+                row.map_err(|e| corrupt(&self.path, &format!("row {} of table `runs` is unreadable ({e})", i + 1)))?;
+            let bad = |reason: &str| corrupt(&self.path, &format!("run {id} (table `runs`): {reason}"));
+            let run_id = u32::try_from(id).map_err(|_| bad("the run id is out of range"))?;
+            if runs.last().is_some_and(|r| r.run_id == run_id) {
+                return Err(bad("the run id appears twice"));
+            }
+            check_run_numbers(&n, self.house.state_count()).map_err(|e| bad(&e))?;
+            let config: TrainConfig =
+                serde_json::from_str(&config).map_err(|e| bad(&format!("its `config` is unreadable ({e})")))?;
+            config.check(&self.house).map_err(|e| bad(&format!("its `config` is refused: {e}")))?;
+            let count = |rate: f64| (rate * n.eval_episodes as f64).round() as u64;
+            let success = count(n.eval_rates[0]);
             let evaluation = Evaluation {
-                episodes: n,
-                success: count(rates[0]),
-                collision: count(rates[1]),
-                empty_handed: count(rates[2]),
-                timeout: count(rates[3]),
+                episodes: n.eval_episodes as u64,
+                success,
+                collision: count(n.eval_rates[1]),
+                empty_handed: count(n.eval_rates[2]),
+                timeout: count(n.eval_rates[3]),
                 steps: 0,
-                success_steps: (mean * count(rates[0]) as f64).round() as u64,
+                success_steps: (n.eval_mean_steps * success as f64).round() as u64,
             };
             runs.push(RunInfo {
                 run_id,
                 seed: seed as u64,
                 master_seed: master as u64,
                 config,
-                episodes: episodes as u64,
-                steps: steps as u64,
-                wall_seconds: wall,
+                episodes: n.episodes as u64,
+                steps: n.steps as u64,
+                wall_seconds: n.wall_seconds,
                 interrupted,
-                visited_states: visited as u64,
+                visited_states: n.visited_states as u64,
                 evaluation,
                 eval_seed: eval_seed as u64,
                 is_default,
@@ -216,75 +218,87 @@ impl PolicyFile {
         Ok(runs)
     }
 
+    /// A SQLite failure on a whole table, named.
+    fn table_error(&self, table: &str, e: &rusqlite::Error) -> Error {
+        corrupt(&self.path, &format!("table `{table}` is unreadable ({e})"))
+    }
+
     /// The per-block curves of a run.
     pub fn blocks(&self, id: u32) -> Result<Vec<Block>> {
+        self.run(Some(i64::from(id)))?;
         let mut st = self
             .conn
             .prepare(
                 "SELECT block, episodes, success, collision, empty_handed, timeout, steps FROM blocks
                  WHERE run_id = ?1 ORDER BY block",
             )
-            .map_err(|e| self.sql(e))?;
+            .map_err(|e| self.table_error("blocks", &e))?;
         let rows = st
             .query_map([id], |r| {
-                Ok((
-                    r.get::<_, i64>(0)?,
-                    Block {
-                        episodes: r.get(1)?,
-                        success: r.get(2)?,
-                        collision: r.get(3)?,
-                        empty_handed: r.get(4)?,
-                        timeout: r.get(5)?,
-                        steps: r.get::<_, i64>(6)? as u64,
-                    },
-                ))
+                Ok(BlockRow {
+                    block: r.get(0)?,
+                    counts: [r.get(1)?, r.get(2)?, r.get(3)?, r.get(4)?, r.get(5)?],
+                    steps: r.get(6)?,
+                })
             })
-            .map_err(|e| self.sql(e))?;
+            .map_err(|e| self.table_error("blocks", &e))?;
         let mut blocks = Vec::new();
         for (i, row) in rows.enumerate() {
-            let (number, b) = row.map_err(|e| self.sql(e))?;
-            if number != i as i64 || b.success + b.collision + b.empty_handed + b.timeout != b.episodes {
-                return Err(corrupt(&self.path, &format!("block {number} of run {id} is inconsistent")));
-            }
-            blocks.push(b);
+            let bad =
+                |reason: String| corrupt(&self.path, &format!("row {} of run {id} in table `blocks`: {reason}", i + 1));
+            let row = row.map_err(|e| bad(format!("unreadable ({e})")))?;
+            blocks.push(check_block(&row, i).map_err(bad)?);
         }
         Ok(blocks)
     }
 
     /// The dense Q table of a run: its stored rows, zeros (unvisited) elsewhere.
+    ///
+    /// Every row is checked (see `check.rs`): a row outside the house, on furniture,
+    /// of a situation no step starts from, with a `state` that does not match its
+    /// coordinates, repeated, or with a NaN or infinite value is an error naming the
+    /// run and the row; so is a row count other than the run's `visited_states`.
     pub fn q_table(&self, id: u32) -> Result<QTable> {
+        let info = self.run(Some(i64::from(id)))?;
         let states = self.house.state_count();
         let mut rows = vec![[0.0f32; 4]; states];
         let mut visited = Vec::new();
         let mut st = self
             .conn
-            .prepare("SELECT state, q_up, q_down, q_left, q_right FROM q_values WHERE run_id = ?1")
-            .map_err(|e| self.sql(e))?;
-        let mut q = st.query([id]).map_err(|e| self.sql(e))?;
-        while let Some(r) = q.next().map_err(|e| self.sql(e))? {
-            let read = |i| r.get::<_, Option<f64>>(i);
-            let state: i64 = r.get(0).map_err(|e| self.sql(e))?;
-            let values = [read(1), read(2), read(3), read(4)];
-            if state < 0 || state as usize >= states {
-                return Err(corrupt(
-                    &self.path,
-                    &format!("q_values of run {id} has state `{state}` outside the house"),
-                ));
-            }
-            let mut row = [0.0f32; 4];
-            for (slot, v) in row.iter_mut().zip(values) {
-                match v {
-                    Ok(Some(v)) if v.is_finite() => *slot = v as f32,
-                    _ => {
-                        return Err(corrupt(
-                            &self.path,
-                            &format!("q_values of run {id} has a missing, NaN or infinite value at state {state}"),
-                        ));
-                    }
-                }
-            }
-            rows[state as usize] = row;
+            .prepare(
+                "SELECT robot_x, robot_y, obstacle_x, obstacle_y, human_x, human_y, holding, ball_key, ball_x, ball_y,
+                        state, q_up, q_down, q_left, q_right
+                 FROM q_values WHERE run_id = ?1",
+            )
+            .map_err(|e| self.table_error("q_values", &e))?;
+        let mut q = st.query([id]).map_err(|e| self.table_error("q_values", &e))?;
+        let mut check = QRowCheck::new(&self.house);
+        let mut number = 0usize;
+        let bad = |number: usize, reason: &str| {
+            corrupt(&self.path, &format!("row {number} of run {id} in table `q_values`: {reason}"))
+        };
+        loop {
+            number += 1;
+            let r = match q.next() {
+                Ok(Some(r)) => r,
+                Ok(None) => break,
+                Err(e) => return Err(bad(number, &format!("unreadable ({e})"))),
+            };
+            let row = read_q_row(r).map_err(|e| bad(number, &format!("unreadable ({e})")))?;
+            let (state, values) =
+                check.check(&row).map_err(|reason| bad(number, &format!("{reason} (at {})", row.describe())))?;
+            rows[state as usize] = values;
             visited.push(state as State);
+        }
+        if visited.len() as u64 != info.visited_states {
+            return Err(corrupt(
+                &self.path,
+                &format!(
+                    "run {id} has {} rows in table `q_values` but `runs.visited_states` says {}",
+                    visited.len(),
+                    info.visited_states
+                ),
+            ));
         }
         Ok(QTable::from_rows(rows, visited))
     }
@@ -325,6 +339,20 @@ impl PolicyFile {
             pending: starts,
         })
     }
+}
+
+/// One `q_values` row in the column order of the query in [`PolicyFile::q_table`].
+fn read_q_row(r: &rusqlite::Row<'_>) -> rusqlite::Result<QRow> {
+    Ok(QRow {
+        robot: [r.get(0)?, r.get(1)?],
+        obstacle: [r.get(2)?, r.get(3)?],
+        human: [r.get(4)?, r.get(5)?],
+        holding: r.get(6)?,
+        ball_key: r.get(7)?,
+        ball: [r.get(8)?, r.get(9)?],
+        state: r.get(10)?,
+        q: [r.get(11)?, r.get(12)?, r.get(13)?, r.get(14)?],
+    })
 }
 
 fn corrupt(path: &Path, reason: &str) -> Error {
