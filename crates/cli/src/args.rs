@@ -47,7 +47,12 @@ pub struct SolveArgs {
     #[arg(long, value_name = "FILE")]
     pub layout: Option<PathBuf>,
     /// Episode length limit: success must come within this many steps.
-    #[arg(long, default_value_t = 100, value_parser = clap::value_parser!(u32).range(1..=100_000))]
+    #[arg(
+        long,
+        allow_negative_numbers = true,
+        default_value_t = 100,
+        value_parser = clap::value_parser!(u32).range(1..=100_000),
+    )]
     pub max_steps: u32,
     /// Print one JSON object instead of text.
     #[arg(long)]
@@ -86,16 +91,21 @@ pub enum DecayName {
 #[allow(clippy::struct_excessive_bools)]
 pub struct TrainArgs {
     /// Episodes per run: 5e6, 5000000 and 5_000_000 all work.
-    #[arg(long, default_value = "5e6", value_parser = crate::count::parse_count)]
+    #[arg(long, allow_negative_numbers = true, default_value = "5e6", value_parser = crate::count::parse_count)]
     pub episodes: u64,
     /// Independent runs, trained in parallel; the best one becomes the default policy.
-    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=1024))]
+    #[arg(
+        long,
+        allow_negative_numbers = true,
+        default_value_t = 1,
+        value_parser = clap::value_parser!(u32).range(1..=1024),
+    )]
     pub seeds: u32,
     /// Master seed; run i is seeded from (seed, i).
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 1)]
     pub seed: u64,
     /// Worker threads (default: one per core). Results do not depend on it.
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1024))]
+    #[arg(long, allow_negative_numbers = true, value_parser = clap::value_parser!(u32).range(1..=1024))]
     pub threads: Option<u32>,
     /// The house layout (TOML); the default house when absent.
     #[arg(long, value_name = "FILE")]
@@ -107,22 +117,22 @@ pub struct TrainArgs {
     #[arg(long, value_enum, default_value = "epsilon")]
     pub exploration: ExplorationName,
     /// Epsilon at the first episode (with --exploration epsilon).
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 1.0)]
     pub epsilon_start: f64,
     /// Epsilon once the decay is over.
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0.0)]
     pub epsilon_end: f64,
     /// The shape of epsilon's fall.
     #[arg(long, value_enum, default_value = "linear")]
     pub epsilon_decay: DecayName,
     /// Episodes over which epsilon falls [default: 80% of --episodes].
-    #[arg(long, value_parser = crate::count::parse_count)]
+    #[arg(long, allow_negative_numbers = true, value_parser = crate::count::parse_count)]
     pub epsilon_episodes: Option<u64>,
     /// Learning rate alpha, in (0, 1].
-    #[arg(long, default_value_t = 0.3)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0.3)]
     pub alpha: f32,
     /// Discount gamma, in [0, 1].
-    #[arg(long, default_value_t = 0.99)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0.99)]
     pub gamma: f32,
     /// Reward for reaching the human with the ball.
     #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
@@ -137,13 +147,23 @@ pub struct TrainArgs {
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub reward_step: f32,
     /// Steps before an episode is truncated.
-    #[arg(long, default_value_t = 100, value_parser = clap::value_parser!(u32).range(1..=100_000))]
+    #[arg(
+        long,
+        allow_negative_numbers = true,
+        default_value_t = 100,
+        value_parser = clap::value_parser!(u32).range(1..=100_000),
+    )]
     pub max_steps: u32,
     /// Episodes per block of statistics (the learning curves).
-    #[arg(long, default_value_t = 10_000, value_parser = clap::value_parser!(u32).range(1..=100_000_000))]
+    #[arg(
+        long,
+        allow_negative_numbers = true,
+        default_value_t = 10_000,
+        value_parser = clap::value_parser!(u32).range(1..=100_000_000),
+    )]
     pub block: u32,
     /// Greedy evaluation episodes per run at the end (fixed evaluation seed).
-    #[arg(long, default_value = "100000", value_parser = crate::count::parse_count)]
+    #[arg(long, allow_negative_numbers = true, default_value = "100000", value_parser = crate::count::parse_count)]
     pub eval_episodes: u64,
     /// The policy file to write.
     #[arg(long, default_value = "policy.sqlite", value_name = "FILE")]
