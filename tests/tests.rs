@@ -2,5 +2,6 @@
 //! the SPEC's reference figures.
 
 mod cli;
+mod corpus;
 mod train;
 mod vectors;

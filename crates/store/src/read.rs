@@ -67,7 +67,7 @@ impl PolicyFile {
         let has_meta: Option<i64> = conn
             .query_row("SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = 'meta'", [], |r| r.get(0))
             .optional()
-            .map_err(|e| not(format!("not a SQLite database ({e})")))?;
+            .map_err(|e| not(format!("SQLite cannot read it ({e})")))?;
         if has_meta.is_none() {
             return Err(not("it has no `meta` table".to_owned()));
         }
