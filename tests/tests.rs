@@ -3,5 +3,6 @@
 
 mod cli;
 mod corpus;
+mod eval;
 mod train;
 mod vectors;

@@ -57,17 +57,30 @@ impl<'h> Solver<'h> {
         let mut next = vec![0.0f64; house.state_count()];
         let mut actions = vec![0u8; house.state_count()];
         let mut policy = Vec::new();
+        // The kept policy's cost (see `Cost`) with 0 steps to go: a timeout, 1.
+        let states_if_kept = if keep { house.state_count() } else { 0 };
+        let mut steps = vec![1.0f32; states_if_kept];
+        let mut steps_next = vec![1.0f32; states_if_kept];
         for step in 0..max_steps {
             let last = keep || step + 1 == max_steps;
             let old = &values;
-            next.par_chunks_mut(slice).zip(actions.par_chunks_mut(slice)).enumerate().for_each(
-                |(chunk, (out, acts))| {
-                    let human = (chunk / balls) as u32;
-                    let ball = (chunk % balls) as u32;
-                    backup_slice(house, old, human, ball, out, last.then_some(acts));
-                },
-            );
+            let old_steps = &steps;
+            let slice_of = |chunk: usize| ((chunk / balls) as u32, (chunk % balls) as u32);
+            let outs = next.par_chunks_mut(slice).zip(actions.par_chunks_mut(slice)).enumerate();
+            if keep {
+                outs.zip(steps_next.par_chunks_mut(slice)).for_each(|((chunk, (out, acts)), steps_out)| {
+                    let (human, ball) = slice_of(chunk);
+                    let steps = Cost { old: old_steps, out: steps_out, to_go: step + 1 };
+                    backup_slice(house, old, human, ball, out, Some(acts), Some(steps));
+                });
+            } else {
+                outs.for_each(|(chunk, (out, acts))| {
+                    let (human, ball) = slice_of(chunk);
+                    backup_slice(house, old, human, ball, out, last.then_some(acts), None);
+                });
+            }
             std::mem::swap(&mut values, &mut next);
+            std::mem::swap(&mut steps, &mut steps_next);
             if keep {
                 policy.push(actions.clone());
             }
@@ -85,6 +98,32 @@ impl<'h> Solver<'h> {
     }
 }
 
+/// Two actions whose success probabilities differ by less than this are equally good
+/// to the policy kept by [`Solver::solve_with_policy`], which then takes the cheaper
+/// one (see [`Cost`]). Rounding alone makes values near 1 differ by about 1e-16 a step.
+const TIE: f64 = 1e-12;
+
+/// The second criterion of a kept policy, among actions of the same success
+/// probability: the expected *cost* with `to_go` steps to go, where a success at step
+/// `t` costs `t`, a timeout costs `to_go + 1` and a collision or meeting the human
+/// empty-handed costs `to_go + 2`. So the policy takes the fastest way to succeed and
+/// never fails on purpose, even where success is out of reach. `old` holds the costs
+/// with one step fewer to go, `out` receives this step's.
+struct Cost<'a> {
+    old: &'a [f32],
+    out: &'a mut [f32],
+    to_go: u32,
+}
+
+/// Where one action of a backup leads.
+#[derive(Clone, Copy)]
+enum Lead {
+    Success,
+    Failure,
+    /// On, holding the ball or not, with the robot at this free cell.
+    On(bool, usize),
+}
+
 /// One Bellman backup of the slice with this human and ball.
 ///
 /// This is [`House::transitions_of`] unrolled for a whole slice: the robot's half of
@@ -92,12 +131,25 @@ impl<'h> Solver<'h> {
 /// obstacle's moves, reading the old values of this slice or of the human's held
 /// slice. Building a `Transitions` per (state, action) cost 3x more; the test
 /// `matches_the_exact_model` holds the two to the same numbers.
-fn backup_slice(house: &House, old: &[f64], human: u32, ball: u32, out: &mut [f64], mut acts: Option<&mut [u8]>) {
+///
+/// Without `cost` the action kept is the first with the highest value (lowest id on
+/// ties); with it, the cheapest among those within [`TIE`] of the highest.
+fn backup_slice(
+    house: &House,
+    old: &[f64],
+    human: u32,
+    ball: u32,
+    out: &mut [f64],
+    mut acts: Option<&mut [u8]>,
+    mut cost: Option<Cost<'_>>,
+) {
     let free = house.free_cells().len();
     let held = house.held();
     let slice = free * free;
-    let old_same = &old[house.slice_start(human, ball) as usize..][..slice];
-    let old_held = &old[house.slice_start(human, held) as usize..][..slice];
+    let start_same = house.slice_start(human, ball) as usize;
+    let start_held = house.slice_start(human, held) as usize;
+    let old_same = &old[start_same..][..slice];
+    let old_held = &old[start_held..][..slice];
     let grasp_at: Vec<bool> = (0..free).map(|r| ball == held || house.near_ball[ball as usize * free + r]).collect();
     let human_ = human as usize;
     let mut i = 0;
@@ -108,6 +160,8 @@ fn backup_slice(house: &House, old: &[f64], human: u32, ball: u32, out: &mut [f6
         for robot in 0..free {
             let live = house.is_live(Parts { robot: robot as u32, obstacle: obstacle as u32, human, ball });
             let (mut best, mut best_action) = (0.0f64, 0u8);
+            let mut value = [0.0f64; 4];
+            let mut lead = [Lead::Failure; 4];
             if live {
                 best = f64::NEG_INFINITY;
                 for (a, &target) in house.robot_moves[robot].iter().enumerate() {
@@ -117,9 +171,15 @@ fn backup_slice(house: &House, old: &[f64], human: u32, ball: u32, out: &mut [f6
                     } else {
                         let holding = grasp_at[target];
                         if target == human_ {
-                            if holding { 1.0 } else { 0.0 }
+                            if holding {
+                                lead[a] = Lead::Success;
+                                1.0
+                            } else {
+                                0.0
+                            }
                         } else {
                             let next = if holding { old_held } else { old_same };
+                            lead[a] = Lead::On(holding, target);
                             if to.is_empty() {
                                 next[obstacle * free + target]
                             } else {
@@ -134,11 +194,43 @@ fn backup_slice(house: &House, old: &[f64], human: u32, ball: u32, out: &mut [f6
                             }
                         }
                     };
+                    value[a] = v;
                     if v > best {
                         best = v;
                         best_action = a as u8;
                     }
                 }
+            }
+            if let Some(c) = cost.as_mut() {
+                let fail = c.to_go as f32 + 2.0;
+                let mut cheapest = f32::INFINITY;
+                for a in 0..4 {
+                    if !live || value[a] < best - TIE {
+                        continue;
+                    }
+                    let e = match lead[a] {
+                        Lead::Success => 1.0,
+                        Lead::Failure => fail,
+                        Lead::On(holding, target) => {
+                            let old_cost = &c.old[if holding { start_held } else { start_same }..][..slice];
+                            if to.is_empty() {
+                                1.0 + old_cost[obstacle * free + target]
+                            } else {
+                                let mut sum = 0.0f32;
+                                for &o in to {
+                                    let o = usize::from(o);
+                                    sum += if o == target { fail } else { 1.0 + old_cost[o * free + target] };
+                                }
+                                sum * share as f32
+                            }
+                        }
+                    };
+                    if e < cheapest {
+                        cheapest = e;
+                        best_action = a as u8;
+                    }
+                }
+                c.out[i] = if live { cheapest } else { 1.0 };
             }
             out[i] = best;
             if let Some(acts) = acts.as_deref_mut() {

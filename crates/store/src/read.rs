@@ -199,6 +199,7 @@ impl PolicyFile {
                 timeout: count(n.eval_rates[3]),
                 steps: 0,
                 success_steps: (n.eval_mean_steps * success as f64).round() as u64,
+                ..Evaluation::default()
             };
             runs.push(RunInfo {
                 run_id,
