@@ -61,9 +61,7 @@ impl PolicyFile {
             return Err(Error::NotAPolicy { path: path.to_owned(), reason: "it is a directory".to_owned() });
         }
         let not = |reason: String| Error::NotAPolicy { path: path.to_owned(), reason };
-        let conn =
-            Connection::open_with_flags(path, OpenFlags::SQLITE_OPEN_READ_ONLY | OpenFlags::SQLITE_OPEN_NO_MUTEX)
-                .map_err(|e| not(format!("cannot open it as SQLite ({e})")))?;
+        let conn = connect(path).map_err(|e| not(format!("cannot open it as SQLite ({e})")))?;
         let has_meta: Option<i64> = conn
             .query_row("SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = 'meta'", [], |r| r.get(0))
             .optional()
@@ -261,35 +259,35 @@ impl PolicyFile {
     /// run and the row; so is a row count other than the run's `visited_states`.
     pub fn q_table(&self, id: u32) -> Result<QTable> {
         let info = self.run(Some(i64::from(id)))?;
-        let states = self.house.state_count();
-        let mut rows = vec![[0.0f32; 4]; states];
-        let mut visited = Vec::new();
-        let mut st = self
+        let bad = |reason: &str| corrupt(&self.path, &format!("run {id} in table `q_values`: {reason}"));
+        // The two halves below are key ranges of `robot_x`, which a NULL is in neither of.
+        let null: Option<i64> = self
             .conn
-            .prepare(
-                "SELECT robot_x, robot_y, obstacle_x, obstacle_y, human_x, human_y, holding, ball_key, ball_x, ball_y,
-                        state, q_up, q_down, q_left, q_right
-                 FROM q_values WHERE run_id = ?1",
-            )
+            .query_row("SELECT 1 FROM q_values WHERE run_id = ?1 AND robot_x IS NULL LIMIT 1", [id], |r| r.get(0))
+            .optional()
             .map_err(|e| self.table_error("q_values", &e))?;
-        let mut q = st.query([id]).map_err(|e| self.table_error("q_values", &e))?;
-        let mut check = QRowCheck::new(&self.house);
-        let mut number = 0usize;
-        let bad = |number: usize, reason: &str| {
-            corrupt(&self.path, &format!("row {number} of run {id} in table `q_values`: {reason}"))
-        };
-        loop {
-            number += 1;
-            let r = match q.next() {
-                Ok(Some(r)) => r,
-                Ok(None) => break,
-                Err(e) => return Err(bad(number, &format!("unreadable ({e})"))),
-            };
-            let row = read_q_row(r).map_err(|e| bad(number, &format!("unreadable ({e})")))?;
-            let (state, values) =
-                check.check(&row).map_err(|reason| bad(number, &format!("{reason} (at {})", row.describe())))?;
+        if null.is_some() {
+            return Err(bad("a row has a NULL `robot_x`"));
+        }
+        // Checking every column costs about as much as reading it, so the rows are read
+        // and checked in two halves (robot left or right of a middle column) on two
+        // threads, each with its own connection.
+        let split = self.middle_column();
+        let (path, house) = (&self.path, &self.house);
+        let (left, right) = std::thread::scope(|scope| {
+            let right = scope.spawn(move || {
+                let conn = connect(path).map_err(|e| format!("cannot open the file a second time ({e})"))?;
+                read_q_rows(&conn, house, id, ">=", split)
+            });
+            let left = read_q_rows(&self.conn, house, id, "<", split);
+            (left, right.join().unwrap_or_else(|panic| std::panic::resume_unwind(panic)))
+        });
+        let (left, right) = (left.map_err(|e| bad(&e))?, right.map_err(|e| bad(&e))?);
+        let mut rows = vec![[0.0f32; 4]; house.state_count()];
+        let mut visited = Vec::with_capacity(left.len() + right.len());
+        for &(state, values) in left.iter().chain(&right) {
             rows[state as usize] = values;
-            visited.push(state as State);
+            visited.push(state);
         }
         if visited.len() as u64 != info.visited_states {
             return Err(corrupt(
@@ -302,6 +300,15 @@ impl PolicyFile {
             ));
         }
         Ok(QTable::from_rows(rows, visited))
+    }
+
+    /// The column that splits the free cells most evenly into those left of it and
+    /// those from it on.
+    fn middle_column(&self) -> i64 {
+        let free = self.house.free_cells();
+        let left = |x: u32| free.iter().filter(|c| c.x < x).count();
+        let best = (0..=self.house.width()).min_by_key(|&x| left(x).abs_diff(free.len() - left(x))).unwrap_or(0);
+        i64::from(best)
     }
 
     /// A whole run as training left it (Q table, curves, generator), to resume it.
@@ -342,7 +349,38 @@ impl PolicyFile {
     }
 }
 
-/// One `q_values` row in the column order of the query in [`PolicyFile::q_table`].
+/// Opens a file read-only, as every reader connection is.
+fn connect(path: &Path) -> rusqlite::Result<Connection> {
+    Connection::open_with_flags(path, OpenFlags::SQLITE_OPEN_READ_ONLY | OpenFlags::SQLITE_OPEN_NO_MUTEX)
+}
+
+/// The checked rows of run `id` whose `robot_x` compares to `split` by `op` (`<` or
+/// `>=`; text and blobs sort above numbers, so the two halves hold every non-NULL row).
+fn read_q_rows(
+    conn: &Connection,
+    house: &House,
+    id: u32,
+    op: &str,
+    split: i64,
+) -> Result<Vec<(State, [f32; 4])>, String> {
+    let sql = format!(
+        "SELECT robot_x, robot_y, obstacle_x, obstacle_y, human_x, human_y, holding, ball_key, ball_x, ball_y,
+                state, q_up, q_down, q_left, q_right
+         FROM q_values WHERE run_id = ?1 AND robot_x {op} ?2"
+    );
+    let unreadable = |e: rusqlite::Error| format!("a row is unreadable ({e})");
+    let mut st = conn.prepare(&sql).map_err(|e| format!("the table is unreadable ({e})"))?;
+    let mut q = st.query(rusqlite::params![id, split]).map_err(unreadable)?;
+    let mut check = QRowCheck::new(house);
+    let mut out = Vec::new();
+    while let Some(r) = q.next().map_err(unreadable)? {
+        let row = read_q_row(r).map_err(unreadable)?;
+        out.push(check.check(&row).map_err(|reason| format!("the row of {}: {reason}", row.describe()))?);
+    }
+    Ok(out)
+}
+
+/// One `q_values` row in the column order of the query in [`read_q_rows`].
 fn read_q_row(r: &rusqlite::Row<'_>) -> rusqlite::Result<QRow> {
     Ok(QRow {
         robot: [r.get(0)?, r.get(1)?],
