@@ -41,6 +41,14 @@ pub enum Error {
         /// The house height.
         height: u32,
     },
+    /// More furniture pieces than any house can hold.
+    #[error("layout has {pieces} furniture pieces; at most {max} are supported")]
+    TooManyPieces {
+        /// Pieces given.
+        pieces: usize,
+        /// The limit.
+        max: usize,
+    },
     /// A furniture piece without a name.
     #[error("furniture number {index} has an empty name")]
     EmptyName {

@@ -94,17 +94,19 @@ impl House {
     pub fn from_layout(layout: Layout) -> Result<House> {
         let (width, height) = check_size(layout.width, layout.height)?;
         let cells = (width * height) as usize;
-        if layout.furniture.len() >= cells {
-            // Each piece needs a cell of its own and a start needs 3 free cells, so this
-            // house has none; checking first also keeps piece numbers below `u16::MAX`.
-            return Err(Error::TooFewCells { free: 0, ball: 0 });
+        // Piece numbers must stay below `u16::MAX`, the free-cell mark. More pieces than
+        // cells fail below anyway (overlap, or no free cell left), with the real reason.
+        let max_pieces = usize::from(u16::MAX - 1);
+        if layout.furniture.len() > max_pieces {
+            return Err(Error::TooManyPieces { pieces: layout.furniture.len(), max: max_pieces });
         }
         let mut furniture_at = vec![u16::MAX; cells];
+        let mut names = std::collections::HashSet::with_capacity(layout.furniture.len());
         for (i, piece) in layout.furniture.iter().enumerate() {
             if piece.name.trim().is_empty() {
                 return Err(Error::EmptyName { index: i + 1 });
             }
-            if layout.furniture[..i].iter().any(|p| p.name == piece.name) {
+            if !names.insert(piece.name.as_str()) {
                 return Err(Error::DuplicateName { name: piece.name.clone() });
             }
             if piece.cells.is_empty() {
@@ -619,6 +621,15 @@ mod tests {
         assert!(matches!(house("width = 3\nheight = 1\n"), Err(Error::TooFewCells { .. })));
         // 3 free cells and a table the ball can lie on: just enough.
         assert!(house("width = 4\nheight = 1\n[[furniture]]\nname='t'\ncells=[[3,0]]\n").is_ok());
+        // More pieces than cells: the error says what is wrong with them.
+        let pieces =
+            |n: usize| (0..n).map(|i| format!("[[furniture]]\nname='p{i}'\ncells=[[0,0]]\n")).collect::<Vec<_>>();
+        let stacked = pieces(5).concat();
+        let err = house(&format!("width = 2\nheight = 2\n{stacked}")).unwrap_err();
+        assert_eq!(err.to_string(), "furniture `p0` and `p1` overlap at cell `(0,0)`");
+        let many = pieces(70_000).concat();
+        let err = house(&format!("width = 2\nheight = 2\n{many}")).unwrap_err();
+        assert!(matches!(err, Error::TooManyPieces { pieces: 70_000, .. }), "{err}");
     }
 
     #[test]
