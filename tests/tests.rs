@@ -2,6 +2,7 @@
 //! the SPEC's reference figures.
 
 mod cli;
+mod corpus;
 mod eval;
 mod pictures;
 mod train;
