@@ -34,9 +34,11 @@ pub(crate) fn run(args: &TrainArgs) -> anyhow::Result<()> {
     reporter.finish();
     let train_seconds = clock.elapsed().as_secs_f64();
 
-    let evaluations = pool.install(|| evaluate_runs(&house, &config, &runs, args.eval_episodes, EVAL_SEED));
+    let configs = vec![config; runs.len()];
+    let evaluations = pool.install(|| evaluate_runs(&house, &runs, &configs, args.eval_episodes, EVAL_SEED));
     let best = best_run(&evaluations);
-    let records = RunRecord::of_training(&runs, &evaluations, &config, args.seed, EVAL_SEED);
+    let masters = vec![args.seed; runs.len()];
+    let records = RunRecord::of_training(&runs, &evaluations, &configs, &masters, EVAL_SEED);
     let save_clock = Instant::now();
     househelper_store::save(&args.out, &house, &records, args.force)
         .with_context(|| format!("cannot write policy file `{}`", args.out.display()))?;

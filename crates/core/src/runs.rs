@@ -36,11 +36,22 @@ impl Exploration {
 }
 
 /// Evaluates every run greedily (ties to the lowest action id) on `episodes` fresh
-/// episodes from the training's start distribution, all with the same `seed`, in
-/// parallel on the current rayon pool.
-pub fn evaluate_runs(house: &House, config: &TrainConfig, runs: &[Run], episodes: u64, seed: u64) -> Vec<Evaluation> {
+/// episodes from its own configuration's start distribution and horizon (`configs[i]`
+/// for `runs[i]`: a resumed file may hold runs of several trainings), all with the same
+/// `seed`, in parallel on the current rayon pool.
+pub fn evaluate_runs(
+    house: &House,
+    runs: &[Run],
+    configs: &[TrainConfig],
+    episodes: u64,
+    seed: u64,
+) -> Vec<Evaluation> {
+    assert_eq!(runs.len(), configs.len(), "one configuration per run");
     runs.par_iter()
-        .map(|run| evaluate(house, config.start, config.max_steps, episodes, seed, |s, _| run.q.best_action(s)))
+        .zip(configs)
+        .map(|(run, config)| {
+            evaluate(house, config.start, config.max_steps, episodes, seed, |s, _| run.q.best_action(s))
+        })
         .collect()
 }
 

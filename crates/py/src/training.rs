@@ -193,7 +193,8 @@ pub fn train(
             if stop.load(Ordering::Relaxed) {
                 return Ok(None);
             }
-            let evaluations = evaluate_runs(&house, &config, &runs, eval_episodes, EVAL_SEED);
+            let configs = vec![config; runs.len()];
+            let evaluations = evaluate_runs(&house, &runs, &configs, eval_episodes, EVAL_SEED);
             Ok(Some((runs, evaluations)))
         })
     };
@@ -206,7 +207,8 @@ pub fn train(
     };
     let seconds = clock.elapsed().as_secs_f64();
     if let Some(out) = &out {
-        let records = RunRecord::of_training(&runs, &evaluations, &config, seed, EVAL_SEED);
+        let (configs, masters) = (vec![config; runs.len()], vec![seed; runs.len()]);
+        let records = RunRecord::of_training(&runs, &evaluations, &configs, &masters, EVAL_SEED);
         py.detach(|| househelper_store::save(out, &house, &records, force)).map_err(|e| errors::store(&e, false))?;
     }
     let best = best_run(&evaluations);

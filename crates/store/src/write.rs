@@ -27,20 +27,23 @@ pub struct RunRecord<'a> {
 }
 
 impl<'a> RunRecord<'a> {
-    /// The records of one training: run `i` with `evaluations[i]`, the default being
-    /// the best evaluation ([`househelper_core::best_run`]).
+    /// The records of one training: run `i` with `configs[i]`, `master_seeds[i]` and
+    /// `evaluations[i]`, the default being the best evaluation
+    /// ([`househelper_core::best_run`]).
     pub fn of_training(
         runs: &'a [Run],
         evaluations: &[Evaluation],
-        config: &'a TrainConfig,
-        master_seed: u64,
+        configs: &'a [TrainConfig],
+        master_seeds: &[u64],
         eval_seed: u64,
     ) -> Vec<RunRecord<'a>> {
         let best = househelper_core::best_run(evaluations);
         runs.iter()
             .zip(evaluations)
+            .zip(configs)
+            .zip(master_seeds)
             .enumerate()
-            .map(|(i, (run, &evaluation))| RunRecord {
+            .map(|(i, (((run, &evaluation), config), &master_seed))| RunRecord {
                 run,
                 config,
                 master_seed,
