@@ -2,5 +2,7 @@
 //! the SPEC's reference figures.
 
 mod cli;
+mod resume;
+mod signals;
 mod train;
 mod vectors;

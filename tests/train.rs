@@ -16,7 +16,7 @@ fn train(out: &Path, extra: &[&str]) -> serde_json::Value {
 }
 
 /// Every row of a query as text, to compare files.
-fn dump(path: &Path, sql: &str) -> Vec<String> {
+pub fn dump(path: &Path, sql: &str) -> Vec<String> {
     let conn = Connection::open(path).unwrap();
     let mut st = conn.prepare(sql).unwrap();
     let n = st.column_count();

@@ -85,9 +85,25 @@ pub enum DecayName {
 #[derive(Debug, Args)]
 #[allow(clippy::struct_excessive_bools)]
 pub struct TrainArgs {
-    /// Episodes per run: 5e6, 5000000 and 5_000_000 all work.
+    /// Episodes per run: 5e6, 5000000 and 5_000_000 all work. With --resume: this
+    /// many more episodes for every run of the file.
     #[arg(long, default_value = "5e6", value_parser = crate::count::parse_count)]
     pub episodes: u64,
+    /// Continue the runs of this policy file instead of starting new ones: each plays
+    /// --episodes more episodes with the settings, house and generator state stored
+    /// in the file (the epsilon schedule goes on in the run's own episode numbers), so
+    /// that N episodes then M more are the same bits as N + M in one go. Writes back
+    /// to FILE unless --out is given. Learning settings cannot be changed on resume.
+    #[arg(
+        long,
+        value_name = "FILE",
+        conflicts_with_all = [
+            "seeds", "seed", "layout", "start", "exploration", "epsilon_start", "epsilon_end",
+            "epsilon_decay", "epsilon_episodes", "alpha", "gamma", "reward_success",
+            "reward_collision", "reward_empty_handed", "reward_step", "max_steps", "block",
+        ]
+    )]
+    pub resume: Option<PathBuf>,
     /// Independent runs, trained in parallel; the best one becomes the default policy.
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=1024))]
     pub seeds: u32,
@@ -145,10 +161,12 @@ pub struct TrainArgs {
     /// Greedy evaluation episodes per run at the end (fixed evaluation seed).
     #[arg(long, default_value = "100000", value_parser = crate::count::parse_count)]
     pub eval_episodes: u64,
-    /// The policy file to write.
-    #[arg(long, default_value = "policy.sqlite", value_name = "FILE")]
-    pub out: PathBuf,
-    /// Replace --out if it exists (only if it is a househelper policy file).
+    /// The policy file to write [default: policy.sqlite; with --resume, the resumed
+    /// file].
+    #[arg(long, value_name = "FILE")]
+    pub out: Option<PathBuf>,
+    /// Replace --out if it exists (only if it is a househelper policy file). Not
+    /// needed to write a resumed file back to itself.
     #[arg(long)]
     pub force: bool,
     /// No progress output.

@@ -17,7 +17,8 @@ use househelper_core::House;
 pub use args::Cli;
 
 /// Runs the command line and returns the process exit code: 0 on success, 1 on an
-/// error (printed with its whole chain of causes), 2 on bad usage (clap's).
+/// error (printed with its whole chain of causes), 2 on bad usage (clap's), 130 when
+/// Ctrl-C stopped a training (after saving what it learned).
 pub fn main() -> ExitCode {
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
@@ -27,7 +28,7 @@ pub fn main() -> ExitCode {
         }
     };
     match run(cli) {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(code) => code,
         Err(e) => {
             eprintln!("error: {e:#}");
             ExitCode::FAILURE
@@ -35,10 +36,11 @@ pub fn main() -> ExitCode {
     }
 }
 
-fn run(cli: Cli) -> anyhow::Result<()> {
+fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli.command {
-        args::Command::Layout(a) => layout_cmd::run(&a),
-        args::Command::Solve(a) => solve_cmd::run(&a),
+        args::Command::Layout(a) => layout_cmd::run(&a).map(|()| ExitCode::SUCCESS),
+        args::Command::Solve(a) => solve_cmd::run(&a).map(|()| ExitCode::SUCCESS),
+        // 130 when a signal stopped the training (what was learned is saved).
         args::Command::Train(a) => train_cmd::run(&a),
     }
 }

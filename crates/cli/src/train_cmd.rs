@@ -1,9 +1,10 @@
 //! `househelper train`: learn, evaluate each run, write the policy file, summarise.
 
 use std::io::IsTerminal as _;
-use std::path::Path;
-use std::sync::Mutex;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::{Mutex, OnceLock};
 use std::time::{Duration, Instant};
 
 use anyhow::{Context as _, bail};
@@ -19,37 +20,53 @@ use crate::args::{DecayName, ExplorationName, StartName, TrainArgs};
 /// Q tables of all runs together may use at most this much memory.
 const MAX_TABLE_BYTES: u64 = 16 << 30;
 
-pub(crate) fn run(args: &TrainArgs) -> anyhow::Result<()> {
-    let house = crate::load_house(args.layout.as_deref())?;
-    let config = config_of(args);
-    config.check(&house)?;
-    let table_bytes = house.state_count() as u64 * 16;
-    if u64::from(args.seeds) * table_bytes > MAX_TABLE_BYTES {
-        bail!(
-            "{} seeds need {} MiB of Q tables ({} MiB each); at most {} MiB are allowed: use fewer seeds",
-            args.seeds,
-            (u64::from(args.seeds) * table_bytes) >> 20,
-            table_bytes >> 20,
-            MAX_TABLE_BYTES >> 20
-        );
-    }
-    check_output(&args.out, args.force)?;
+/// Set by the first Ctrl-C (SIGINT) or SIGTERM: the runs stop at their next look at
+/// it (within [`househelper_core::STOP_CHECK`] episodes) and what they learned is
+/// evaluated and saved, marked interrupted. A second signal exits at once.
+static STOP: AtomicBool = AtomicBool::new(false);
+
+/// The exit status of a training stopped by a signal (128 + SIGINT, as shells do).
+const EXIT_INTERRUPTED: u8 = 130;
+
+/// What a training starts from: new runs, or the runs of a file to continue.
+struct Start {
+    house: House,
+    /// Each run with the settings it learns with.
+    runs: Vec<(Run, TrainConfig)>,
+    /// The master seed of each run.
+    masters: Vec<u64>,
+    /// The file written at the end.
+    out: PathBuf,
+    /// Whether `out` may be replaced if it exists (`--force`, or it is the resumed file).
+    replace: bool,
+}
+
+pub(crate) fn run(args: &TrainArgs) -> anyhow::Result<ExitCode> {
+    let Start { house, mut runs, masters, out, replace } = match &args.resume {
+        Some(file) => resumed(args, file)?,
+        None => fresh(args)?,
+    };
+    check_output(&out, replace)?;
     let threads =
         args.threads.map_or_else(|| std::thread::available_parallelism().map_or(1, usize::from), |t| t as usize);
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().context("cannot start worker threads")?;
+    stop_on_signals()?;
 
-    let reporter = Reporter::new(args.seeds, args.episodes, args.quiet || args.json);
+    let reporter = Reporter::new(runs.len() as u32, args.episodes, args.quiet || args.json);
     let clock = Instant::now();
-    let stop = AtomicBool::new(false);
-    let runs = pool.install(|| {
-        househelper_core::train(&house, &config, args.seed, args.seeds, args.episodes, &stop, &|p| reporter.on(p))
-    })?;
+    pool.install(|| househelper_core::continue_runs(&house, &mut runs, args.episodes, &STOP, &|p| reporter.on(p)))?;
     reporter.finish();
     let train_seconds = clock.elapsed().as_secs_f64();
+    let (runs, configs): (Vec<Run>, Vec<TrainConfig>) = runs.into_iter().unzip();
+    let interrupted = runs.iter().any(|r| r.interrupted);
+    if interrupted && !args.quiet {
+        eprintln!("interrupted: evaluating and saving what was learned (press Ctrl-C again to abort)");
+    }
 
     let evaluations: Vec<Evaluation> = pool.install(|| {
         runs.par_iter()
-            .map(|run| {
+            .zip(&configs)
+            .map(|(run, config)| {
                 evaluate(&house, config.start, config.max_steps, args.eval_episodes, EVAL_SEED, |s, _| {
                     run.q.best_action(s)
                 })
@@ -59,28 +76,32 @@ pub(crate) fn run(args: &TrainArgs) -> anyhow::Result<()> {
     let best = best_run(&evaluations);
     let records: Vec<RunRecord<'_>> = runs
         .iter()
+        .zip(&configs)
+        .zip(&masters)
         .zip(&evaluations)
-        .map(|(run, &evaluation)| RunRecord {
+        .map(|(((run, config), &master_seed), &evaluation)| RunRecord {
             run,
-            config: &config,
-            master_seed: args.seed,
+            config,
+            master_seed,
             evaluation,
             eval_seed: EVAL_SEED,
             is_default: run.index as usize == best,
         })
         .collect();
     let save_clock = Instant::now();
-    househelper_store::save(&args.out, &house, &records, args.force)
-        .with_context(|| format!("cannot write policy file `{}`", args.out.display()))?;
+    househelper_store::save(&out, &house, &records, replace)
+        .with_context(|| format!("cannot write policy file `{}`", out.display()))?;
     let save_seconds = save_clock.elapsed().as_secs_f64();
 
     let summary = Summary {
         args,
         house: &house,
-        config: &config,
+        config: &configs[0],
         runs: &runs,
         evaluations: &evaluations,
         best,
+        out: &out,
+        master_seed: masters[0],
         train_seconds,
         save_seconds,
     };
@@ -89,7 +110,90 @@ pub(crate) fn run(args: &TrainArgs) -> anyhow::Result<()> {
     } else {
         summary.print();
     }
+    if interrupted {
+        if !args.quiet {
+            eprintln!(
+                "training was interrupted; `{}` holds what was learned, marked interrupted; continue it with \
+                 `househelper train --resume {} --episodes N`",
+                out.display(),
+                out.display()
+            );
+        }
+        return Ok(ExitCode::from(EXIT_INTERRUPTED));
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// New runs from the command line's settings.
+fn fresh(args: &TrainArgs) -> anyhow::Result<Start> {
+    let house = crate::load_house(args.layout.as_deref())?;
+    let config = config_of(args);
+    config.check(&house)?;
+    check_memory(&house, args.seeds)?;
+    let runs = (0..args.seeds).map(|i| (Run::new(&house, args.seed, i), config)).collect();
+    Ok(Start {
+        house,
+        runs,
+        masters: vec![args.seed; args.seeds as usize],
+        out: args.out.clone().unwrap_or_else(|| PathBuf::from("policy.sqlite")),
+        replace: args.force,
+    })
+}
+
+/// The runs of a policy file, exactly as their training left them.
+fn resumed(args: &TrainArgs, file: &Path) -> anyhow::Result<Start> {
+    let policy = PolicyFile::open(file).with_context(|| format!("cannot resume from `{}`", file.display()))?;
+    let house = policy.house().clone();
+    check_memory(&house, policy.runs().len() as u32)?;
+    let mut runs = Vec::with_capacity(policy.runs().len());
+    let mut masters = Vec::with_capacity(policy.runs().len());
+    for info in policy.runs() {
+        let run = policy.load_run(info.run_id).with_context(|| format!("cannot resume from `{}`", file.display()))?;
+        runs.push((run, info.config));
+        masters.push(info.master_seed);
+    }
+    let out = args.out.clone().unwrap_or_else(|| file.to_owned());
+    let replace = args.force || same_file(&out, file);
+    Ok(Start { house, runs, masters, out, replace })
+}
+
+/// Whether two paths name the same existing file.
+fn same_file(a: &Path, b: &Path) -> bool {
+    match (std::fs::canonicalize(a), std::fs::canonicalize(b)) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => false,
+    }
+}
+
+fn check_memory(house: &House, seeds: u32) -> anyhow::Result<()> {
+    let table_bytes = house.state_count() as u64 * 16;
+    if u64::from(seeds) * table_bytes > MAX_TABLE_BYTES {
+        bail!(
+            "{seeds} seeds need {} MiB of Q tables ({} MiB each); at most {} MiB are allowed: use fewer seeds",
+            (u64::from(seeds) * table_bytes) >> 20,
+            table_bytes >> 20,
+            MAX_TABLE_BYTES >> 20
+        );
+    }
     Ok(())
+}
+
+/// Installs the handler of Ctrl-C and SIGTERM (once per process): the first signal
+/// asks the runs to stop, a second one exits at once (the output file is then left
+/// as it was: only the temporary file is lost).
+fn stop_on_signals() -> anyhow::Result<()> {
+    static INSTALLED: OnceLock<Result<(), String>> = OnceLock::new();
+    let installed = INSTALLED.get_or_init(|| {
+        ctrlc::set_handler(|| {
+            if STOP.swap(true, Ordering::SeqCst) {
+                eprintln!("aborted by a second interrupt; the output file was not changed");
+                std::process::exit(i32::from(EXIT_INTERRUPTED));
+            }
+            eprintln!("interrupt: stopping the runs (press Ctrl-C again to abort without saving)");
+        })
+        .map_err(|e| e.to_string())
+    });
+    installed.clone().map_err(|e| anyhow::anyhow!("cannot install the Ctrl-C handler: {e}"))
 }
 
 fn config_of(args: &TrainArgs) -> TrainConfig {
@@ -125,12 +229,12 @@ fn config_of(args: &TrainArgs) -> TrainConfig {
 }
 
 /// Fails before any training when the output could not be written at the end.
-fn check_output(out: &Path, force: bool) -> anyhow::Result<()> {
+fn check_output(out: &Path, replace: bool) -> anyhow::Result<()> {
     if out.is_dir() {
         bail!("output `{}` is a directory; give a file name", out.display());
     }
     if out.exists() {
-        if !force {
+        if !replace {
             bail!("output `{}` already exists; pass --force to replace it", out.display());
         }
         PolicyFile::open(out).with_context(|| format!("refusing to replace `{}`", out.display()))?;
@@ -186,6 +290,9 @@ impl Reporter {
             );
             bar
         });
+        if bar.is_none() && !quiet {
+            eprintln!("training {seeds} run(s) x {episodes} episodes (Ctrl-C stops them and saves what they learned)");
+        }
         Reporter {
             bar,
             quiet,
@@ -256,6 +363,8 @@ struct Summary<'a> {
     runs: &'a [Run],
     evaluations: &'a [Evaluation],
     best: usize,
+    out: &'a Path,
+    master_seed: u64,
     train_seconds: f64,
     save_seconds: f64,
 }
@@ -263,14 +372,14 @@ struct Summary<'a> {
 impl Summary<'_> {
     /// The text summary on stdout.
     fn print(&self) {
-        let Summary { args, house, config, runs, evaluations, best, train_seconds, save_seconds } = *self;
-        println!(
-            "trained {} run(s) x {} episodes on the {}x{} house in {train_seconds:.2} s",
-            runs.len(),
-            args.episodes,
-            house.width(),
-            house.height()
-        );
+        let Summary { args, house, config, runs, evaluations, best, out, train_seconds, save_seconds, .. } = *self;
+        let what = match &args.resume {
+            Some(file) => {
+                format!("resumed {} run(s) of {} for {} more episodes each", runs.len(), file.display(), args.episodes)
+            }
+            None => format!("trained {} run(s) x {} episodes", runs.len(), args.episodes),
+        };
+        println!("{what} on the {}x{} house in {train_seconds:.2} s", house.width(), house.height());
         println!("{}", describe(config));
         println!(
             "{:>4} {:>20} | {:>26} | {:>33} | {:>9} {:>7}",
@@ -291,18 +400,22 @@ impl Summary<'_> {
                 run.seconds,
                 if run.index as usize == best { "  <- default" } else { "" }
             );
+            if run.interrupted {
+                println!("     run {} was interrupted after {} episodes in all", run.index, run.episodes);
+            }
         }
         println!(
             "evaluation: {} greedy episodes per run from {} starts (seed {EVAL_SEED:#x})",
             args.eval_episodes,
             config.start.name()
         );
-        println!("wrote {} in {save_seconds:.2} s (default policy: run {best})", args.out.display());
+        println!("wrote {} in {save_seconds:.2} s (default policy: run {best})", out.display());
     }
 
     /// The summary as one JSON object.
     fn json(&self) -> serde_json::Value {
-        let Summary { args, house, config, runs, evaluations, best, train_seconds, save_seconds } = *self;
+        let Summary { args, house, config, runs, evaluations, best, out, master_seed, train_seconds, save_seconds } =
+            *self;
         let rates = |e: &Evaluation| {
             serde_json::json!({
                 "episodes": e.episodes,
@@ -341,11 +454,13 @@ impl Summary<'_> {
             })
             .collect();
         serde_json::json!({
-            "out": args.out.display().to_string(),
+            "out": out.display().to_string(),
+            "resumed_from": args.resume.as_ref().map(|f| f.display().to_string()),
+            "interrupted": self.runs.iter().any(|r| r.interrupted),
             "house": { "width": house.width(), "height": house.height(), "states": house.state_count() },
             "config": config,
-            "master_seed": args.seed,
-            "seeds": args.seeds,
+            "master_seed": master_seed,
+            "seeds": runs.len(),
             "episodes": args.episodes,
             "eval_seed": EVAL_SEED,
             "default_run": best,

@@ -37,7 +37,9 @@ pub use qtable::{QTable, best_lowest, best_random_tie, max4};
 pub use solver::{Solution, Solver};
 pub use start::StartDistribution;
 pub use step::{Outcome, Step};
-pub use train::{Block, Decay, Exploration, Progress, Rewards, Run, RunRng, TrainConfig, run_seed, train};
+pub use train::{
+    Block, Decay, Exploration, Progress, Rewards, Run, RunRng, STOP_CHECK, TrainConfig, continue_runs, run_seed, train,
+};
 
 /// A `Result` whose error is this crate's [`Error`].
 pub type Result<T, E = Error> = std::result::Result<T, E>;

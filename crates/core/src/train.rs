@@ -316,8 +316,13 @@ impl Run {
     }
 
     /// Plays `episodes` more episodes, learning. Stops early (and marks the run
-    /// interrupted) when `stop` becomes true, checked every 1,000 episodes.
-    /// `progress` is called at least once a block and at the end.
+    /// interrupted; otherwise it is marked not interrupted) when `stop` becomes true,
+    /// checked at least every [`STOP_CHECK`] episodes. `progress` is called at least
+    /// once a block and at the end.
+    ///
+    /// Everything the next episode depends on stays in the run (Q table, partial
+    /// block, generator, pending starts), so `train(a)` then `train(b)` plays exactly
+    /// the episodes of `train(a + b)`, also when the first call was stopped.
     pub fn train(
         &mut self,
         house: &House,
@@ -327,6 +332,7 @@ impl Run {
         progress: &(dyn Fn(&Progress) + Sync),
     ) {
         let clock = Instant::now();
+        self.interrupted = false;
         let (done_before, steps_before) = (self.episodes, self.steps);
         let block_size = u64::from(config.block);
         let target = self.episodes + episodes;
@@ -351,7 +357,7 @@ impl Run {
                 draw_batch(house, config.start, size as usize, &mut rng, &mut pending);
                 pending.reverse();
             }
-            let chunk = (target - self.episodes).min(block_size - u64::from(block.episodes));
+            let chunk = (target - self.episodes).min(block_size - u64::from(block.episodes)).min(STOP_CHECK);
             for _ in 0..chunk {
                 let Some(start) = pending.pop() else { break };
                 learner.epsilon = config.exploration.epsilon(self.episodes) as f32;
@@ -382,6 +388,9 @@ impl Run {
         self.seconds += clock.elapsed().as_secs_f64();
     }
 }
+
+/// Most episodes played between two looks at the stop flag (a few milliseconds).
+pub const STOP_CHECK: u64 = 10_000;
 
 /// Most episodes drawn and ordered at once (a block is played in batches of at most
 /// this many).
@@ -461,10 +470,26 @@ pub fn train(
     stop: &AtomicBool,
     progress: &(dyn Fn(&Progress) + Sync),
 ) -> Result<Vec<Run>> {
-    config.check(house)?;
-    let mut runs: Vec<Run> = (0..seeds).map(|i| Run::new(house, master, i)).collect();
-    runs.par_iter_mut().with_max_len(1).for_each(|run| run.train(house, config, episodes, stop, progress));
-    Ok(runs)
+    let mut runs: Vec<(Run, TrainConfig)> = (0..seeds).map(|i| (Run::new(house, master, i), *config)).collect();
+    continue_runs(house, &mut runs, episodes, stop, progress)?;
+    Ok(runs.into_iter().map(|(run, _)| run).collect())
+}
+
+/// Plays `episodes` more episodes of every run, each with its own settings, in
+/// parallel on the current rayon pool (a resumed training: runs read back from a
+/// policy file continue exactly where they stopped).
+pub fn continue_runs(
+    house: &House,
+    runs: &mut [(Run, TrainConfig)],
+    episodes: u64,
+    stop: &AtomicBool,
+    progress: &(dyn Fn(&Progress) + Sync),
+) -> Result<()> {
+    for (_, config) in runs.iter() {
+        config.check(house)?;
+    }
+    runs.par_iter_mut().with_max_len(1).for_each(|(run, config)| run.train(house, config, episodes, stop, progress));
+    Ok(())
 }
 
 #[cfg(test)]

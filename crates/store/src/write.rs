@@ -76,7 +76,13 @@ pub fn save(path: &Path, house: &House, runs: &[RunRecord<'_>], force: bool) -> 
         } else {
             Error::Io { what: "cannot move the new policy file to", path: path.to_owned(), source: e.error }
         }
-    })
+    })?;
+    // The rename is durable once the folder is flushed (a power cut could undo it
+    // before); where a folder cannot be opened for that, the rename stands anyway.
+    if let Ok(folder) = std::fs::File::open(&dir) {
+        let _ = folder.sync_all();
+    }
+    Ok(())
 }
 
 fn write_all(conn: &mut Connection, house: &House, runs: &[RunRecord<'_>]) -> rusqlite::Result<()> {

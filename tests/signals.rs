@@ -1,0 +1,279 @@
+//! `househelper train` under signals and races: Ctrl-C saves what was learned
+//! (marked interrupted, resumable), SIGKILL at any moment leaves the old file or a
+//! complete new one, and two writers of one path never mix their files.
+
+use std::io::{BufRead as _, BufReader, Read as _};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, ExitStatus, Stdio};
+use std::time::{Duration, Instant};
+
+use househelper_store::PolicyFile;
+use rusqlite::Connection;
+
+use crate::cli::househelper;
+use crate::train::dump;
+
+fn spawn(args: &[&str]) -> Child {
+    Command::new(env!("CARGO_BIN_EXE_househelper"))
+        .args(args)
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("the binary starts")
+}
+
+/// Waits until the child says on stderr that training began (its signal handler is
+/// then installed); returns the reader for the rest of stderr.
+fn wait_for_training(child: &mut Child) -> BufReader<std::process::ChildStderr> {
+    let mut err = BufReader::new(child.stderr.take().unwrap());
+    let mut line = String::new();
+    loop {
+        line.clear();
+        assert!(err.read_line(&mut line).unwrap() > 0, "train exited before training");
+        if line.starts_with("training ") {
+            return err;
+        }
+    }
+}
+
+fn signal(child: &Child, name: &str) {
+    let ok = Command::new("kill").args(["-s", name, &child.id().to_string()]).status().unwrap().success();
+    assert!(ok, "kill -s {name}");
+}
+
+/// Waits for the child to exit, at most `limit`; kills it and fails past that.
+fn wait_at_most(child: &mut Child, limit: Duration) -> ExitStatus {
+    let clock = Instant::now();
+    loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            return status;
+        }
+        if clock.elapsed() > limit {
+            child.kill().unwrap();
+            panic!("train did not stop within {limit:?}");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+fn integrity(path: &Path) -> String {
+    let conn = Connection::open(path).unwrap();
+    conn.query_row("PRAGMA integrity_check", [], |r| r.get(0)).unwrap()
+}
+
+/// A complete policy file: SQLite says it is intact, the reader opens it and reads
+/// every run's Q table, and every run has all its Q rows.
+fn assert_complete(path: &Path) -> PolicyFile {
+    assert_eq!(integrity(path), "ok", "{}", path.display());
+    let file = PolicyFile::open(path).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(file.meta()["schema_version"], "1");
+    for run in file.runs() {
+        let q = file.q_table(run.run_id).unwrap();
+        assert_eq!(q.visited() as u64, run.visited_states);
+    }
+    file
+}
+
+/// What a training learned (apart from times and dates, which differ between runs).
+fn learned(path: &Path) -> Vec<Vec<String>> {
+    [
+        "SELECT * FROM q_values ORDER BY run_id, state",
+        "SELECT * FROM blocks ORDER BY run_id, block",
+        "SELECT run_id, seed, episodes, steps, eval_success, rng_state, pending_starts FROM runs ORDER BY run_id",
+    ]
+    .iter()
+    .map(|sql| dump(path, sql))
+    .collect()
+}
+
+fn temporary_files(dir: &Path) -> Vec<PathBuf> {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.file_name().unwrap().to_string_lossy().starts_with(".househelper-"))
+        .collect()
+}
+
+#[test]
+fn ctrl_c_saves_what_was_learned_marked_interrupted_and_resumable() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("p.sqlite");
+    let path = out.to_str().unwrap();
+    let mut child = spawn(&["train", "--episodes", "1e9", "--seeds", "2", "--eval-episodes", "2000", "--out", path]);
+    let mut err = wait_for_training(&mut child);
+    std::thread::sleep(Duration::from_millis(300));
+    signal(&child, "INT");
+    let status = wait_at_most(&mut child, Duration::from_secs(60));
+    let mut rest = String::new();
+    err.read_to_string(&mut rest).unwrap();
+    assert_eq!(status.code(), Some(130), "{rest}");
+    assert!(rest.contains("interrupted"), "{rest}");
+    assert!(rest.contains("--resume"), "the message says how to continue: {rest}");
+    assert!(!rest.contains("panicked"), "{rest}");
+
+    let file = assert_complete(&out);
+    let done: Vec<u64> = file.runs().iter().map(|r| r.episodes).collect();
+    for run in file.runs() {
+        assert!(run.interrupted, "run {} is marked interrupted", run.run_id);
+        assert!(run.episodes < 1_000_000_000);
+    }
+    assert!(done.iter().any(|&e| e > 0), "something was learned: {done:?}");
+    drop(file);
+
+    let o = househelper(&["train", "--resume", path, "--episodes", "1000", "--eval-episodes", "100", "--quiet"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let file = assert_complete(&out);
+    for (run, before) in file.runs().iter().zip(&done) {
+        assert!(!run.interrupted);
+        assert_eq!(run.episodes, before + 1000);
+    }
+}
+
+#[test]
+fn a_second_ctrl_c_aborts_and_leaves_the_old_file_or_a_complete_new_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("p.sqlite");
+    let path = out.to_str().unwrap();
+    let o = househelper(&["train", "--episodes", "2000", "--eval-episodes", "10", "--quiet", "--out", path]);
+    assert!(o.status.success());
+    let old = std::fs::read(&out).unwrap();
+    let mut child = spawn(&["train", "--episodes", "1e9", "--seed", "2", "--force", "--out", path]);
+    let mut err = wait_for_training(&mut child);
+    signal(&child, "INT");
+    std::thread::sleep(Duration::from_millis(5));
+    signal(&child, "INT");
+    let status = wait_at_most(&mut child, Duration::from_secs(60));
+    let mut rest = String::new();
+    err.read_to_string(&mut rest).unwrap();
+    assert_eq!(status.code(), Some(130), "{rest}");
+    assert!(!rest.contains("panicked"), "{rest}");
+    if std::fs::read(&out).unwrap() != old {
+        assert_complete(&out);
+    }
+}
+
+#[test]
+fn sigkill_at_any_moment_leaves_the_old_file_or_a_complete_new_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("p.sqlite");
+    let path = out.to_str().unwrap();
+    let train = |seed: &str| -> Vec<String> {
+        [
+            "train",
+            "--episodes",
+            "300000",
+            "--eval-episodes",
+            "2000",
+            "--seed",
+            seed,
+            "--force",
+            "--quiet",
+            "--out",
+            path,
+        ]
+        .iter()
+        .map(|s| (*s).to_owned())
+        .collect()
+    };
+    let o = househelper(&["train", "--episodes", "3000", "--eval-episodes", "10", "--quiet", "--out", path]);
+    assert!(o.status.success());
+    let old = std::fs::read(&out).unwrap();
+
+    // One uninterrupted run gives the time a whole training takes here.
+    let clock = Instant::now();
+    let o = Command::new(env!("CARGO_BIN_EXE_househelper")).args(train("2")).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let whole = clock.elapsed();
+    let new = learned(&out);
+    std::fs::write(&out, &old).unwrap();
+
+    let (mut kept_old, mut got_new, mut during_write) = (0, 0, 0);
+    // Ten kills spread over the whole command, four while the new file is being
+    // written (its temporary file exists), and one when it should be done.
+    let moments: Vec<(bool, Duration)> = (0..10)
+        .map(|i| (false, whole.mul_f64(f64::from(i) / 10.0)))
+        .chain((0..4).map(|i| (true, Duration::from_millis(40 * i))))
+        .chain([(false, whole * 2)])
+        .collect();
+    for &(in_write, delay) in &moments {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_househelper"))
+            .args(train("2"))
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        if in_write {
+            let clock = Instant::now();
+            while temporary_files(dir.path()).is_empty() && clock.elapsed() < whole * 4 {
+                std::thread::sleep(Duration::from_millis(2));
+            }
+        }
+        std::thread::sleep(delay);
+        let writing = !temporary_files(dir.path()).is_empty();
+        child.kill().unwrap();
+        let status = child.wait().unwrap();
+        let bytes = std::fs::read(&out).unwrap();
+        if bytes == old {
+            kept_old += 1;
+        } else {
+            assert_complete(&out);
+            assert!(learned(&out) == new, "after a kill at {delay:?} the file is the complete new one ({status})");
+            got_new += 1;
+        }
+        during_write += usize::from(writing && status.code().is_none());
+        // A killed writer leaves its temporary file behind, never the target.
+        for tmp in temporary_files(dir.path()) {
+            std::fs::remove_file(tmp).unwrap();
+        }
+        std::fs::write(&out, &old).unwrap();
+    }
+    assert_eq!(kept_old + got_new, moments.len());
+    assert!(during_write >= 1, "at least one kill hit the write");
+    eprintln!(
+        "{} kills survived: {kept_old} left the old file, {got_new} the new one, {during_write} hit the write",
+        moments.len()
+    );
+}
+
+#[test]
+fn two_writers_of_one_path_never_mix_their_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("p.sqlite");
+    let path = out.to_str().unwrap();
+    for force in [true, false] {
+        let _ = std::fs::remove_file(&out);
+        let children: Vec<Child> = ["5", "6"]
+            .iter()
+            .map(|seed| {
+                let mut args = vec!["train", "--episodes", "200000", "--eval-episodes", "2000", "--json", "--quiet"];
+                args.extend(["--seed", seed, "--out", path]);
+                if force {
+                    args.push("--force");
+                }
+                spawn(&args)
+            })
+            .collect();
+        let outputs: Vec<_> = children.into_iter().map(|c| c.wait_with_output().unwrap()).collect();
+        let file = assert_complete(&out);
+        let run = file.default_run().clone();
+        let winners: Vec<serde_json::Value> = outputs
+            .iter()
+            .filter(|o| o.status.success())
+            .map(|o| serde_json::from_slice(&o.stdout).unwrap())
+            .filter(|v: &serde_json::Value| v["runs"][0]["seed"].as_u64() == Some(run.seed))
+            .collect();
+        assert_eq!(winners.len(), 1, "the file is one writer's (force {force})");
+        let w = &winners[0]["runs"][0];
+        assert_eq!(w["steps"].as_u64(), Some(run.steps));
+        assert_eq!(w["visited_states"].as_u64(), Some(run.visited_states));
+        assert_eq!(dump(&out, "SELECT count(*) FROM q_values"), vec![format!("Integer({})", run.visited_states)]);
+        if !force {
+            let failed: Vec<_> = outputs.iter().filter(|o| !o.status.success()).collect();
+            assert_eq!(failed.len(), 1, "without --force one writer is refused");
+            assert!(String::from_utf8_lossy(&failed[0].stderr).contains("already exists"));
+        }
+        drop(file);
+        assert!(temporary_files(dir.path()).is_empty());
+    }
+}
