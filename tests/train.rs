@@ -94,16 +94,40 @@ fn the_policy_file_follows_the_documented_schema() {
     let visited: i64 = conn.query_row("SELECT visited_states FROM runs WHERE run_id = 0", [], |r| r.get(0)).unwrap();
     let rows: i64 = conn.query_row("SELECT count(*) FROM q_values WHERE run_id = 0", [], |r| r.get(0)).unwrap();
     assert_eq!(visited, rows);
-    // The robot controller's one SELECT, at the Table 1 start.
-    let action: i64 = conn
-        .query_row(
-            "SELECT action FROM policy WHERE robot_x = 0 AND robot_y = 0 AND obstacle_x = 5 AND obstacle_y = 1
-             AND human_x = 4 AND human_y = 4 AND holding = 0 AND ball_x = 8 AND ball_y = 4",
-            [],
-            |r| r.get(0),
-        )
+    // The robot controller's one SELECT, for situations of the default run: the
+    // greedy action of its Q values, ties to the lowest id.
+    let mut rows = conn
+        .prepare(&format!(
+            "SELECT robot_x, robot_y, obstacle_x, obstacle_y, human_x, human_y, holding, ball_x, ball_y,
+                    q_up, q_down, q_left, q_right FROM q_values WHERE run_id = {default} AND state % 97 = 0"
+        ))
         .unwrap();
-    assert!((0..4).contains(&action));
+    // (coordinates and holding, ball x and y, Q values)
+    type Row = ([i64; 7], [Option<i64>; 2], [f64; 4]);
+    let situations: Vec<Row> = rows
+        .query_map([], |r| {
+            Ok((
+                [r.get(0)?, r.get(1)?, r.get(2)?, r.get(3)?, r.get(4)?, r.get(5)?, r.get(6)?],
+                [r.get(7)?, r.get(8)?],
+                [r.get(9)?, r.get(10)?, r.get(11)?, r.get(12)?],
+            ))
+        })
+        .unwrap()
+        .map(Result::unwrap)
+        .collect();
+    assert!(situations.len() > 100);
+    for (c, ball, q) in situations {
+        let action: i64 = conn
+            .query_row(
+                "SELECT action FROM policy WHERE robot_x = ?1 AND robot_y = ?2 AND obstacle_x = ?3 AND obstacle_y = ?4
+                 AND human_x = ?5 AND human_y = ?6 AND holding = ?7 AND ball_x IS ?8 AND ball_y IS ?9",
+                rusqlite::params![c[0], c[1], c[2], c[3], c[4], c[5], c[6], ball[0], ball[1]],
+                |r| r.get(0),
+            )
+            .unwrap();
+        let best = q.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        assert_eq!(action, q.iter().position(|&v| v == best).unwrap() as i64, "{c:?} {ball:?} {q:?}");
+    }
 }
 
 #[test]

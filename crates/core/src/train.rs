@@ -9,12 +9,14 @@ use rand_pcg::Pcg64Mcg;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::episode::{Agent, End, Next};
+use prefetch_index::prefetch_index;
+
+use crate::episode::End;
 use crate::geometry::Action;
 use crate::house::{House, Parts, State};
 use crate::qtable::{QTable, best_random_tie, max4};
 use crate::start::StartDistribution;
-use crate::step::Outcome;
+use crate::step::{Outcome, Step};
 use crate::{Error, Result};
 
 /// The generator every run owns; seeded from (master seed, run index).
@@ -269,6 +271,28 @@ pub struct Run {
     /// Starts drawn for the current batch but not played yet, next first (saved, so
     /// that a resumed run plays exactly the episodes it would have played in one go).
     pub pending: Vec<Parts>,
+    /// The episodes being played when the last call returned, next to step first
+    /// (saved with the run: see [`InFlight`]).
+    pub in_flight: Vec<InFlight>,
+}
+
+/// Episodes played at once by one run, a step of each in turn (see [`Run::train`]).
+pub const LANES: usize = 8;
+
+/// An episode in progress, as a run keeps (and saves) it between calls.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InFlight {
+    /// Its number among the run's episodes, in the order they began (what epsilon
+    /// follows).
+    pub episode: u64,
+    /// The dense state it is in.
+    pub state: State,
+    /// Steps it has taken.
+    pub steps: u32,
+    /// Its last non-terminal transition `(state, action id, next state)`, whose Q
+    /// update is applied at the episode's next turn, before it chooses again.
+    pub update: Option<(State, u8, State)>,
 }
 
 /// What a progress callback is told after each chunk of episodes.
@@ -312,17 +336,30 @@ impl Run {
             interrupted: false,
             rng: RunRng::seed_from_u64(seed),
             pending: Vec::new(),
+            in_flight: Vec::new(),
         }
     }
 
-    /// Plays `episodes` more episodes, learning. Stops early (and marks the run
-    /// interrupted; otherwise it is marked not interrupted) when `stop` becomes true,
-    /// checked at least every [`STOP_CHECK`] episodes. `progress` is called at least
-    /// once a block and at the end.
+    /// Plays until `episodes` more episodes have ended, learning. Stops early (and
+    /// marks the run interrupted; otherwise it is marked not interrupted) when `stop`
+    /// becomes true, checked at the end of each block and at least every
+    /// [`STOP_CHECK`] episodes. `progress` is
+    /// called at least once a block and at the end.
     ///
-    /// Everything the next episode depends on stays in the run (Q table, partial
-    /// block, generator, pending starts), so `train(a)` then `train(b)` plays exactly
-    /// the episodes of `train(a + b)`, also when the first call was stopped.
+    /// The run plays [`LANES`] episodes at once, one step of each in turn, so that
+    /// the memory reads of one episode's next Q row (the table is larger than the
+    /// cache) overlap with the work of the others; each step prefetches the row its
+    /// episode reads next. Every episode is still SPEC §5 Q-learning on the one table:
+    /// an episode's update of `(s, a)` lands at its next turn, before it chooses in
+    /// `s'`, and different episodes' updates follow a fixed order. Episodes begin in
+    /// draw order; they end in any order, and `episodes`, `steps` and the blocks count
+    /// ended episodes. When a call returns, the episodes still going stay in
+    /// [`Run::in_flight`] (their updates so far are in the Q table).
+    ///
+    /// Everything the next step depends on stays in the run (Q table, partial block,
+    /// generator, pending starts, episodes in flight and whose turn is next), so
+    /// `train(a)` then `train(b)` is the same bits as `train(a + b)`, also when the
+    /// first call was stopped.
     pub fn train(
         &mut self,
         house: &House,
@@ -337,55 +374,193 @@ impl Run {
         let block_size = u64::from(config.block);
         let target = self.episodes + episodes;
         // Continue a partial last block (after a resume) before opening new ones.
-        let mut block = match self.blocks.last() {
+        let block = match self.blocks.last() {
             Some(b) if u64::from(b.episodes) < block_size => self.blocks.pop().unwrap_or_default(),
             _ => Block::default(),
         };
-        let mut rng = self.rng.clone();
-        let mut learner = Learner { q: &mut self.q, config, epsilon: 0.0 };
-        // `pending` is kept next-last so that popping plays it in order.
-        let mut pending: Vec<Parts> = std::mem::take(&mut self.pending).into_iter().rev().collect();
+        let mut play = Play {
+            house,
+            config,
+            q: &mut self.q,
+            rng: self.rng.clone(),
+            // Kept next-last, so that popping takes them in order.
+            pending: std::mem::take(&mut self.pending).into_iter().rev().collect(),
+            launched: self.episodes + self.in_flight.len() as u64,
+            block,
+            block_size,
+        };
+        let mut lanes: Vec<Lane> = std::mem::take(&mut self.in_flight).into_iter().map(|f| play.resume(f)).collect();
+        while lanes.len() < LANES {
+            let lane = play.launch();
+            lanes.push(lane);
+        }
+        let mut turn = 0;
+        let mut next_check = self.episodes;
         while self.episodes < target {
-            if stop.load(Ordering::Relaxed) {
-                self.interrupted = true;
-                break;
+            if self.episodes >= next_check {
+                next_check = self.episodes + STOP_CHECK;
+                if stop.load(Ordering::Relaxed) {
+                    self.interrupted = true;
+                    break;
+                }
             }
-            if pending.is_empty() {
-                // Batches depend on the block position only, never on `target`, so
-                // that stopping and resuming anywhere plays the same episodes.
-                let size = MAX_BATCH.min(block_size - u64::from(block.episodes));
-                draw_batch(house, config.start, size as usize, &mut rng, &mut pending);
-                pending.reverse();
-            }
-            let chunk = (target - self.episodes).min(block_size - u64::from(block.episodes)).min(STOP_CHECK);
-            for _ in 0..chunk {
-                let Some(start) = pending.pop() else { break };
-                learner.epsilon = config.exploration.epsilon(self.episodes) as f32;
-                let episode = house.play(start, config.max_steps, &mut rng, &mut learner);
-                block.record(episode.end, episode.steps);
-                self.episodes += 1;
-                self.steps += u64::from(episode.steps);
-            }
-            let full = u64::from(block.episodes) == block_size;
+            let ended = play.step(&mut lanes[turn]);
+            turn = (turn + 1) % LANES;
+            let Some(length) = ended else { continue };
+            self.episodes += 1;
+            self.steps += u64::from(length);
+            let full = u64::from(play.block.episodes) == block_size;
             if full || self.episodes == target {
                 progress(&Progress {
                     run: self.index,
                     episodes: self.episodes - done_before,
                     steps: self.steps - steps_before,
-                    block,
+                    block: play.block,
                 });
             }
             if full {
-                self.blocks.push(block);
-                block = Block::default();
+                self.blocks.push(std::mem::take(&mut play.block));
+                next_check = self.episodes;
             }
         }
-        if block.episodes > 0 {
-            self.blocks.push(block);
+        if play.block.episodes > 0 {
+            self.blocks.push(play.block);
         }
-        self.rng = rng;
-        self.pending = pending.into_iter().rev().collect();
+        // The lane whose turn is next goes first.
+        lanes.rotate_left(turn);
+        self.in_flight = lanes.iter().map(Lane::in_flight).collect();
+        self.rng = play.rng;
+        self.pending = play.pending.into_iter().rev().collect();
         self.seconds += clock.elapsed().as_secs_f64();
+    }
+}
+
+/// One run's training in progress: the table, the generator and the starts.
+struct Play<'a> {
+    house: &'a House,
+    config: &'a TrainConfig,
+    q: &'a mut QTable,
+    rng: RunRng,
+    /// Drawn starts, next last.
+    pending: Vec<Parts>,
+    /// Episodes begun so far (ended or in flight).
+    launched: u64,
+    /// The block being counted.
+    block: Block,
+    block_size: u64,
+}
+
+/// An episode in progress as the loop plays it: [`InFlight`] with what it derives.
+#[derive(Debug, Clone, Copy)]
+struct Lane {
+    episode: u64,
+    state: State,
+    parts: Parts,
+    steps: u32,
+    epsilon: f32,
+    update: Option<(State, u8, State)>,
+}
+
+impl Lane {
+    fn in_flight(&self) -> InFlight {
+        InFlight { episode: self.episode, state: self.state, steps: self.steps, update: self.update }
+    }
+}
+
+impl Play<'_> {
+    /// The lane of a saved episode.
+    fn resume(&self, f: InFlight) -> Lane {
+        let epsilon = self.config.exploration.epsilon(f.episode) as f32;
+        Lane {
+            episode: f.episode,
+            state: f.state,
+            parts: self.house.parts_of(f.state),
+            steps: f.steps,
+            epsilon,
+            update: f.update,
+        }
+    }
+
+    /// Begins the next episode, drawing a new batch of starts when none is left.
+    #[inline]
+    fn launch(&mut self) -> Lane {
+        if self.pending.is_empty() {
+            // Batches depend on the position in the block grid only, never on a call's
+            // target, so that stopping and resuming anywhere plays the same episodes.
+            let size = MAX_BATCH.min(self.block_size - self.launched % self.block_size);
+            draw_batch(self.house, self.config.start, size as usize, &mut self.rng, &mut self.pending);
+            self.pending.reverse();
+        }
+        let start = self.pending.pop().expect("a batch has at least one start");
+        let state = self.house.index(start);
+        prefetch_index(self.q.rows(), state as usize);
+        let episode = self.launched;
+        self.launched += 1;
+        let epsilon = self.config.exploration.epsilon(episode) as f32;
+        Lane { episode, state, parts: start, steps: 0, epsilon, update: None }
+    }
+
+    /// `Q[s,a] += alpha * (target - Q[s,a])` (SPEC §5), marking `s` visited.
+    #[inline]
+    fn update(&mut self, state: State, action: usize, target: f32) {
+        self.q.visit(state);
+        let v = &mut self.q.row_mut(state)[action];
+        *v += self.config.alpha * (target - *v);
+    }
+
+    /// The update of a non-terminal transition: it bootstraps from `max Q[next, .]`,
+    /// also after the last step of a truncated episode.
+    #[inline]
+    fn bootstrap(&mut self, state: State, action: usize, next: State) {
+        let c = self.config;
+        self.update(state, action, c.rewards.step + c.gamma * max4(self.q.row(next)));
+    }
+
+    /// The update of a terminal transition: the next state counts 0.
+    #[inline]
+    fn terminal(&mut self, state: State, action: usize, outcome: Outcome) {
+        self.update(state, action, self.config.rewards.of(outcome));
+    }
+
+    /// One step of the episode in `lane`: its pending update, its action choice, the
+    /// step and what it learns. Returns the length of the episode if it ended (the
+    /// lane then holds the next episode).
+    #[inline]
+    fn step(&mut self, lane: &mut Lane) -> Option<u32> {
+        if let Some((s, a, next)) = lane.update.take() {
+            self.bootstrap(s, a as usize, next);
+        }
+        let state = lane.state;
+        let action = if lane.epsilon > 0.0 && self.rng.random::<f32>() < lane.epsilon {
+            Action::ALL[self.rng.random_range(0..4usize)]
+        } else {
+            best_random_tie(self.q.row(state), &mut self.rng)
+        };
+        let steps = lane.steps + 1;
+        let end = match self.house.step(lane.parts, action, &mut self.rng) {
+            Step::End(outcome) => {
+                self.terminal(state, action as usize, outcome);
+                End::Outcome(outcome)
+            }
+            Step::Continue(parts) => {
+                let next = self.house.index(parts);
+                prefetch_index(self.q.rows(), next as usize);
+                lane.update = Some((state, action as u8, next));
+                lane.state = next;
+                lane.parts = parts;
+                lane.steps = steps;
+                if steps < self.config.max_steps {
+                    return None;
+                }
+                End::Timeout
+            }
+        };
+        self.block.record(end, steps);
+        // A truncated episode keeps its last update for the lane's next turn.
+        let update = lane.update.take();
+        *lane = self.launch();
+        lane.update = update;
+        Some(steps)
     }
 }
 
@@ -426,35 +601,6 @@ fn draw_batch<R: Rng + ?Sized>(house: &House, start: StartDistribution, n: usize
         let at = &mut first[slice(&p)];
         out[*at] = p;
         *at += 1;
-    }
-}
-
-/// The learning agent: Q-learning updates on a table with the configured action choice.
-struct Learner<'q> {
-    q: &'q mut QTable,
-    config: &'q TrainConfig,
-    epsilon: f32,
-}
-
-impl<R: Rng + ?Sized> Agent<R> for Learner<'_> {
-    #[inline]
-    fn choose(&mut self, rng: &mut R, state: State, _: Parts) -> Action {
-        if self.epsilon > 0.0 && rng.random::<f32>() < self.epsilon {
-            return Action::ALL[rng.random_range(0..4usize)];
-        }
-        best_random_tie(self.q.row(state), rng)
-    }
-
-    #[inline]
-    fn learn(&mut self, state: State, action: Action, next: Next) {
-        let c = self.config;
-        let target = match next {
-            Next::End(outcome) => c.rewards.of(outcome),
-            Next::State(s) => c.rewards.step + c.gamma * max4(self.q.row(s)),
-        };
-        self.q.visit(state);
-        let v = &mut self.q.row_mut(state)[action as usize];
-        *v += c.alpha * (target - *v);
     }
 }
 
@@ -528,15 +674,24 @@ mod tests {
 
     #[test]
     fn the_update_is_spec_q_learning() {
-        // One terminal and one bootstrapped update by hand.
+        // One bootstrapped and one terminal update by hand.
         let house = House::default();
         let config = TrainConfig { alpha: 0.5, gamma: 0.9, ..TrainConfig::default() };
         let mut q = QTable::new(house.state_count());
         q.row_mut(7)[2] = 0.4;
         q.row_mut(9)[1] = 0.8;
-        let mut l = Learner { q: &mut q, config: &config, epsilon: 0.0 };
-        <Learner as Agent<RunRng>>::learn(&mut l, 3, Action::Right, Next::State(7));
-        <Learner as Agent<RunRng>>::learn(&mut l, 9, Action::Down, Next::End(Outcome::Collision));
+        let mut play = Play {
+            house: &house,
+            config: &config,
+            q: &mut q,
+            rng: RunRng::seed_from_u64(1),
+            pending: Vec::new(),
+            launched: 0,
+            block: Block::default(),
+            block_size: 10,
+        };
+        play.bootstrap(3, Action::Right as usize, 7);
+        play.terminal(9, Action::Down as usize, Outcome::Collision);
         assert_eq!(q.row(3)[3], 0.5 * (0.9 * 0.4));
         assert_eq!(q.row(9)[1], 0.8 + 0.5 * (-1.0 - 0.8));
         assert!(q.is_visited(3) && !q.is_visited(7));
@@ -585,10 +740,47 @@ mod tests {
         let mut twice = Run::new(&house, 1, 0);
         twice.train(&house, &config, 1500, &stop, &quiet);
         assert!(!twice.pending.is_empty(), "the cut falls inside a batch");
+        assert_eq!(twice.in_flight.len(), LANES, "and episodes are in flight");
         twice.train(&house, &config, 1500, &stop, &quiet);
-        assert_eq!(once.blocks, twice.blocks);
-        assert_eq!(once.q, twice.q);
-        assert_eq!(once.rng, twice.rng);
+        let same = |a: &Run, b: &Run| {
+            assert_eq!(a.blocks, b.blocks);
+            assert_eq!(a.q, b.q);
+            assert_eq!(a.rng, b.rng);
+            assert_eq!(a.pending, b.pending);
+            assert_eq!(a.in_flight, b.in_flight);
+            assert_eq!((a.episodes, a.steps), (b.episodes, b.steps));
+        };
+        same(&once, &twice);
+
+        // Stopped by the flag after its first block, then resumed for the rest.
+        let mut stopped = Run::new(&house, 1, 0);
+        let flag = AtomicBool::new(false);
+        stopped.train(&house, &config, 3000, &flag, &|_| flag.store(true, Ordering::Relaxed));
+        assert!(stopped.interrupted);
+        assert!(stopped.episodes > 0 && stopped.episodes < 3000, "{}", stopped.episodes);
+        stopped.train(&house, &config, 3000 - stopped.episodes, &stop, &quiet);
+        assert!(!stopped.interrupted);
+        same(&once, &stopped);
+    }
+
+    #[test]
+    fn every_episode_is_counted_once_and_begins_in_draw_order() {
+        let house = House::default();
+        let config = TrainConfig { block: 500, ..TrainConfig::default() };
+        let mut run = Run::new(&house, 3, 0);
+        run.train(&house, &config, 2000, &AtomicBool::new(false), &quiet);
+        let launched = run.episodes + run.in_flight.len() as u64;
+        let mut numbers: Vec<u64> = run.in_flight.iter().map(|f| f.episode).collect();
+        numbers.sort_unstable();
+        numbers.dedup();
+        // The episodes in flight began last among those begun, none twice.
+        assert_eq!(numbers.len(), LANES);
+        let oldest = launched.saturating_sub(LANES as u64 * u64::from(config.max_steps));
+        assert!(numbers.iter().all(|&e| (oldest..launched).contains(&e)), "{numbers:?}");
+        for f in &run.in_flight {
+            assert!(f.steps < config.max_steps && house.is_live(house.parts_of(f.state)));
+        }
+        assert_eq!(run.blocks.iter().map(|b| u64::from(b.episodes)).sum::<u64>(), 2000);
     }
 
     #[test]

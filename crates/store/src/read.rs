@@ -4,7 +4,7 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use househelper_core::{Block, Evaluation, House, QTable, Run, RunRng, State, TrainConfig};
+use househelper_core::{Block, Evaluation, House, InFlight, LANES, QTable, Run, RunRng, State, TrainConfig};
 use rusqlite::{Connection, OpenFlags, OptionalExtension};
 
 use crate::schema::{FORMAT, SCHEMA_VERSION};
@@ -292,12 +292,15 @@ impl PolicyFile {
     /// A whole run as training left it (Q table, curves, generator), to resume it.
     pub fn load_run(&self, id: u32) -> Result<Run> {
         let info = self.run(Some(i64::from(id)))?.clone();
-        let (rng, pending): (String, String) = self
+        let (rng, pending, in_flight): (String, String, String) = self
             .conn
-            .query_row("SELECT rng_state, pending_starts FROM runs WHERE run_id = ?1", [id], |r| {
-                Ok((r.get(0)?, r.get(1)?))
+            .query_row("SELECT rng_state, pending_starts, in_flight FROM runs WHERE run_id = ?1", [id], |r| {
+                Ok((r.get(0)?, r.get(1)?, r.get(2)?))
             })
             .map_err(|e| self.sql(e))?;
+        let in_flight: Vec<InFlight> = serde_json::from_str(&in_flight)
+            .map_err(|e| corrupt(&self.path, &format!("run {id} has unreadable episodes in flight ({e})")))?;
+        self.check_in_flight(id, &info, &in_flight)?;
         let pending: Vec<u64> = serde_json::from_str(&pending)
             .map_err(|e| corrupt(&self.path, &format!("run {id} has unreadable pending starts ({e})")))?;
         let mut starts = Vec::with_capacity(pending.len());
@@ -323,7 +326,27 @@ impl PolicyFile {
             interrupted: info.interrupted,
             rng,
             pending: starts,
+            in_flight,
         })
+    }
+
+    /// Episodes in flight must be live situations within the run's limits, begun
+    /// after the ended ones, at most [`LANES`] of them.
+    fn check_in_flight(&self, id: u32, info: &RunInfo, in_flight: &[InFlight]) -> Result<()> {
+        let house = &self.house;
+        let states = house.state_count() as u64;
+        let live = |s: State| u64::from(s) < states && house.is_live(house.parts_of(s));
+        let launched = info.episodes + in_flight.len() as u64;
+        for f in in_flight {
+            let update_ok = f.update.is_none_or(|(s, a, next)| a < 4 && live(s) && live(next));
+            if !live(f.state) || f.steps >= info.config.max_steps || f.episode >= launched || !update_ok {
+                return Err(corrupt(&self.path, &format!("run {id} has an impossible episode in flight: {f:?}")));
+            }
+        }
+        if in_flight.len() > LANES {
+            return Err(corrupt(&self.path, &format!("run {id} has more than {LANES} episodes in flight")));
+        }
+        Ok(())
     }
 }
 

@@ -39,7 +39,8 @@ CREATE TABLE runs (
     eval_mean_steps   REAL NOT NULL,
     is_default        INTEGER NOT NULL,
     rng_state         TEXT NOT NULL,
-    pending_starts    TEXT NOT NULL
+    pending_starts    TEXT NOT NULL,
+    in_flight         TEXT NOT NULL
 );
 
 CREATE TABLE blocks (

@@ -43,6 +43,9 @@ fn a_saved_file_reads_back_bit_for_bit() {
         assert_eq!(back.rng, run.rng);
         assert!(!run.pending.is_empty());
         assert_eq!(back.pending, run.pending);
+        assert_eq!(run.in_flight.len(), househelper_core::LANES);
+        assert!(run.in_flight.iter().any(|f| f.update.is_some()));
+        assert_eq!(back.in_flight, run.in_flight);
         assert_eq!((back.seed, back.episodes, back.steps), (run.seed, run.episodes, run.steps));
         let info = file.run(Some(i64::from(run.index))).unwrap();
         assert_eq!(info.config, config);
