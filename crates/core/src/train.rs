@@ -4,7 +4,7 @@
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
-use rand::{Rng, RngExt, SeedableRng};
+use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -389,11 +389,11 @@ impl Run {
             block,
             block_size,
         };
-        let mut lanes: Vec<Lane> = std::mem::take(&mut self.in_flight).into_iter().map(|f| play.resume(f)).collect();
-        while lanes.len() < LANES {
-            let lane = play.launch();
-            lanes.push(lane);
-        }
+        let mut saved = std::mem::take(&mut self.in_flight).into_iter();
+        let mut lanes: [Lane; LANES] = std::array::from_fn(|_| match saved.next() {
+            Some(f) => play.resume(f),
+            None => play.launch(),
+        });
         let mut turn = 0;
         let mut next_check = self.episodes;
         while self.episodes < target {
@@ -457,7 +457,8 @@ struct Lane {
     state: State,
     parts: Parts,
     steps: u32,
-    epsilon: f32,
+    /// Explore when the high 32 bits of a draw are below this (`epsilon * 2^32`).
+    explore: u64,
     update: Option<(State, u8, State)>,
 }
 
@@ -470,13 +471,12 @@ impl Lane {
 impl Play<'_> {
     /// The lane of a saved episode.
     fn resume(&self, f: InFlight) -> Lane {
-        let epsilon = self.config.exploration.epsilon(f.episode) as f32;
         Lane {
             episode: f.episode,
             state: f.state,
             parts: self.house.parts_of(f.state),
             steps: f.steps,
-            epsilon,
+            explore: self.explore(f.episode),
             update: f.update,
         }
     }
@@ -496,8 +496,13 @@ impl Play<'_> {
         prefetch_index(self.q.rows(), state as usize);
         let episode = self.launched;
         self.launched += 1;
-        let epsilon = self.config.exploration.epsilon(episode) as f32;
-        Lane { episode, state, parts: start, steps: 0, epsilon, update: None }
+        let explore = self.explore(episode);
+        Lane { episode, state, parts: start, steps: 0, explore, update: None }
+    }
+
+    /// The exploration threshold of episode `episode`: epsilon in units of 2^-32.
+    fn explore(&self, episode: u64) -> u64 {
+        (self.config.exploration.epsilon(episode) * 4_294_967_296.0) as u64
     }
 
     /// `Q[s,a] += alpha * (target - Q[s,a])` (SPEC §5), marking `s` visited.
@@ -531,8 +536,11 @@ impl Play<'_> {
             self.bootstrap(s, a as usize, next);
         }
         let state = lane.state;
-        let action = if lane.epsilon > 0.0 && self.rng.random::<f32>() < lane.epsilon {
-            Action::ALL[self.rng.random_range(0..4usize)]
+        // One draw decides whether to explore (its high 32 bits) and, if so, the
+        // action (its low 2 bits): both exactly uniform.
+        let draw = if lane.explore > 0 { self.rng.next_u64() } else { u64::MAX };
+        let action = if draw >> 32 < lane.explore {
+            Action::ALL[(draw & 3) as usize]
         } else {
             best_random_tie(self.q.row(state), &mut self.rng)
         };
