@@ -186,7 +186,9 @@ fn stop_on_signals() -> anyhow::Result<()> {
     let installed = INSTALLED.get_or_init(|| {
         ctrlc::set_handler(|| {
             if STOP.swap(true, Ordering::SeqCst) {
-                eprintln!("aborted by a second interrupt; the output file was not changed");
+                eprintln!(
+                    "aborted by a second interrupt (the output file is whole: the old one, or the new one if written)"
+                );
                 std::process::exit(i32::from(EXIT_INTERRUPTED));
             }
             eprintln!("interrupt: stopping the runs (press Ctrl-C again to abort without saving)");
