@@ -97,11 +97,20 @@ impl QTable {
     }
 }
 
-/// The highest of four values.
+/// The highest of four values (none of them NaN).
+///
+/// Comparisons rather than `f32::max`: Q values are never NaN (rewards are finite,
+/// and the policy-file reader refuses NaN), and `f32::max`'s NaN handling cost about
+/// 30 instructions per training step, a tenth of it (callgrind).
 #[inline]
 pub fn max4(q: &[f32; 4]) -> f32 {
-    q[0].max(q[1]).max(q[2].max(q[3]))
+    let max = |a: f32, b: f32| if a > b { a } else { b };
+    max(max(q[0], q[1]), max(q[2], q[3]))
 }
+
+/// Set bits of each 4-bit number: the default x86-64 target has no `popcnt`
+/// instruction, and its software `count_ones` cost a dozen instructions a step.
+const BITS_SET: [u32; 16] = [0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4];
 
 /// The first action with the highest value.
 #[inline]
@@ -116,10 +125,11 @@ pub fn best_lowest(q: &[f32; 4]) -> Action {
 pub fn best_random_tie<R: Rng + ?Sized>(q: &[f32; 4], rng: &mut R) -> Action {
     let m = max4(q);
     let ties = u32::from(q[0] == m) | u32::from(q[1] == m) << 1 | u32::from(q[2] == m) << 2 | u32::from(q[3] == m) << 3;
-    let n = ties.count_ones();
-    if n <= 1 {
+    if ties & ties.wrapping_sub(1) == 0 {
+        // One best action (the usual case once learned).
         return Action::ALL[ties.trailing_zeros() as usize & 3];
     }
+    let n = BITS_SET[ties as usize & 15];
     // The k-th set bit, k uniform in 0..n.
     let mut bits = ties;
     for _ in 0..rng.random_range(0..n) {
