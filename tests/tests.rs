@@ -2,6 +2,9 @@
 //! the SPEC's reference figures.
 
 mod cli;
+mod corpus;
+mod eval;
+mod pictures;
 mod resume;
 mod signals;
 mod train;

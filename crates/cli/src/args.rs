@@ -24,6 +24,19 @@ pub enum Command {
     /// Compute the best success probability any policy can reach (exact dynamic
     /// programming over the transition model).
     Solve(SolveArgs),
+    /// Evaluate a policy file or a baseline: sampled rates with 95% intervals, the exact
+    /// success probability, path efficiency, never-visited states met.
+    Eval(EvalArgs),
+    /// Compare the baselines, a learned policy and the optimum in one table, from
+    /// uniform starts and from the layout's start.
+    Compare(CompareArgs),
+    /// Draw the learning curves of a policy file's runs (PNG or SVG).
+    Plot(PlotArgs),
+    /// Draw the house as a plan with a situation (PNG or SVG), or print it as text.
+    Render(RenderArgs),
+    /// Play one episode with a policy file's greedy policy or a baseline, and draw it
+    /// (GIF, PNG, SVG) or print it step by step.
+    Replay(ReplayArgs),
 }
 
 /// `househelper layout`.
@@ -47,11 +60,71 @@ pub struct SolveArgs {
     #[arg(long, value_name = "FILE")]
     pub layout: Option<PathBuf>,
     /// Episode length limit: success must come within this many steps.
-    #[arg(long, default_value_t = 100, value_parser = clap::value_parser!(u32).range(1..=100_000))]
+    #[arg(
+        long,
+        allow_negative_numbers = true,
+        default_value_t = 100,
+        value_parser = clap::value_parser!(u32).range(1..=100_000),
+    )]
     pub max_steps: u32,
     /// Print one JSON object instead of text.
     #[arg(long)]
     pub json: bool,
+}
+
+/// What to evaluate and how: shared by `eval` and `compare`.
+#[derive(Debug, Args)]
+pub struct EvalSettings {
+    /// The run of the policy file to evaluate [default: the file's default run].
+    #[arg(long, allow_negative_numbers = true, value_name = "ID")]
+    pub run: Option<i64>,
+    /// The house layout (TOML) for baselines [default: the policy file's layout, or the
+    /// default house]. A policy file from another layout is refused.
+    #[arg(long, value_name = "FILE")]
+    pub layout: Option<PathBuf>,
+    /// Sampled episodes per evaluation: 1e5, 100000 and 100_000 all work.
+    #[arg(long, allow_negative_numbers = true, default_value = "100000", value_parser = crate::count::parse_count)]
+    pub episodes: u64,
+    /// Seed of the sampled episodes [default: the fixed evaluation seed of `train`].
+    #[arg(long, allow_negative_numbers = true)]
+    pub seed: Option<u64>,
+    /// Episode length limit [default: the run's own, or 100 for a baseline].
+    #[arg(long, allow_negative_numbers = true, value_parser = clap::value_parser!(u32).range(1..=100_000))]
+    pub max_steps: Option<u32>,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `househelper eval`.
+#[derive(Debug, Args)]
+pub struct EvalArgs {
+    /// The policy file to evaluate.
+    #[arg(value_name = "POLICY_FILE", required_unless_present = "policy", conflicts_with = "policy")]
+    pub file: Option<PathBuf>,
+    /// Evaluate a baseline instead of a file: random, astar, astar-replan or optimal.
+    #[arg(long, value_name = "NAME")]
+    pub policy: Option<String>,
+    /// Where episodes start.
+    #[arg(long, value_enum, default_value = "uniform")]
+    pub start: StartName,
+    /// Skip the exact evaluation (dynamic programming over every state, a few seconds).
+    #[arg(long)]
+    pub no_exact: bool,
+    /// What to evaluate and how.
+    #[command(flatten)]
+    pub settings: EvalSettings,
+}
+
+/// `househelper compare`.
+#[derive(Debug, Args)]
+pub struct CompareArgs {
+    /// A policy file whose learned policy joins the table.
+    #[arg(value_name = "POLICY_FILE")]
+    pub file: Option<PathBuf>,
+    /// What to evaluate and how.
+    #[command(flatten)]
+    pub settings: EvalSettings,
 }
 
 /// How the learner explores, as named on the command line.
@@ -87,7 +160,7 @@ pub enum DecayName {
 pub struct TrainArgs {
     /// Episodes per run: 5e6, 5000000 and 5_000_000 all work. With --resume: this
     /// many more episodes for every run of the file.
-    #[arg(long, default_value = "5e6", value_parser = crate::count::parse_count)]
+    #[arg(long, allow_negative_numbers = true, default_value = "5e6", value_parser = crate::count::parse_count)]
     pub episodes: u64,
     /// Continue the runs of this policy file instead of starting new ones: each plays
     /// --episodes more episodes with the settings, house and generator state stored
@@ -105,13 +178,18 @@ pub struct TrainArgs {
     )]
     pub resume: Option<PathBuf>,
     /// Independent runs, trained in parallel; the best one becomes the default policy.
-    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=1024))]
+    #[arg(
+        long,
+        allow_negative_numbers = true,
+        default_value_t = 1,
+        value_parser = clap::value_parser!(u32).range(1..=1024),
+    )]
     pub seeds: u32,
     /// Master seed; run i is seeded from (seed, i).
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 1)]
     pub seed: u64,
     /// Worker threads (default: one per core). Results do not depend on it.
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1024))]
+    #[arg(long, allow_negative_numbers = true, value_parser = clap::value_parser!(u32).range(1..=1024))]
     pub threads: Option<u32>,
     /// The house layout (TOML); the default house when absent.
     #[arg(long, value_name = "FILE")]
@@ -123,22 +201,22 @@ pub struct TrainArgs {
     #[arg(long, value_enum, default_value = "epsilon")]
     pub exploration: ExplorationName,
     /// Epsilon at the first episode (with --exploration epsilon).
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 1.0)]
     pub epsilon_start: f64,
     /// Epsilon once the decay is over.
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0.0)]
     pub epsilon_end: f64,
     /// The shape of epsilon's fall.
     #[arg(long, value_enum, default_value = "linear")]
     pub epsilon_decay: DecayName,
     /// Episodes over which epsilon falls [default: 80% of --episodes].
-    #[arg(long, value_parser = crate::count::parse_count)]
+    #[arg(long, allow_negative_numbers = true, value_parser = crate::count::parse_count)]
     pub epsilon_episodes: Option<u64>,
     /// Learning rate alpha, in (0, 1].
-    #[arg(long, default_value_t = 0.3)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0.3)]
     pub alpha: f32,
     /// Discount gamma, in [0, 1].
-    #[arg(long, default_value_t = 0.99)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0.99)]
     pub gamma: f32,
     /// Reward for reaching the human with the ball.
     #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
@@ -153,13 +231,23 @@ pub struct TrainArgs {
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub reward_step: f32,
     /// Steps before an episode is truncated.
-    #[arg(long, default_value_t = 100, value_parser = clap::value_parser!(u32).range(1..=100_000))]
+    #[arg(
+        long,
+        allow_negative_numbers = true,
+        default_value_t = 100,
+        value_parser = clap::value_parser!(u32).range(1..=100_000),
+    )]
     pub max_steps: u32,
     /// Episodes per block of statistics (the learning curves).
-    #[arg(long, default_value_t = 10_000, value_parser = clap::value_parser!(u32).range(1..=100_000_000))]
+    #[arg(
+        long,
+        allow_negative_numbers = true,
+        default_value_t = 10_000,
+        value_parser = clap::value_parser!(u32).range(1..=100_000_000),
+    )]
     pub block: u32,
     /// Greedy evaluation episodes per run at the end (fixed evaluation seed).
-    #[arg(long, default_value = "100000", value_parser = crate::count::parse_count)]
+    #[arg(long, allow_negative_numbers = true, default_value = "100000", value_parser = crate::count::parse_count)]
     pub eval_episodes: u64,
     /// The policy file to write [default: policy.sqlite; with --resume, the resumed
     /// file].
@@ -175,4 +263,89 @@ pub struct TrainArgs {
     /// Print the summary as one JSON object.
     #[arg(long)]
     pub json: bool,
+}
+
+/// `househelper plot`.
+#[derive(Debug, Args)]
+pub struct PlotArgs {
+    /// The policy file whose runs to plot.
+    #[arg(value_name = "POLICY_FILE")]
+    pub policy: PathBuf,
+    /// The picture to write: `.png` or `.svg`.
+    #[arg(long, default_value = "curves.png", value_name = "FILE")]
+    pub out: PathBuf,
+    /// Picture size in pixels, `WIDTHxHEIGHT`.
+    #[arg(long, default_value = "1200x800", value_parser = crate::plot_cmd::parse_size)]
+    pub size: (u32, u32),
+}
+
+/// Where the ball is, as typed: a cell or `held`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BallAt {
+    /// The robot holds it.
+    Held,
+    /// On the cell `(x, y)` as typed.
+    Cell(i64, i64),
+}
+
+/// `househelper render`.
+#[derive(Debug, Args)]
+pub struct RenderArgs {
+    /// The house layout (TOML); the default house when absent.
+    #[arg(long, value_name = "FILE")]
+    pub layout: Option<PathBuf>,
+    /// The robot's cell [default: the layout's start].
+    #[arg(long, value_name = "X,Y", value_parser = crate::render_cmd::parse_xy, allow_hyphen_values = true)]
+    pub robot: Option<(i64, i64)>,
+    /// The obstacle's cell [default: the layout's start].
+    #[arg(long, value_name = "X,Y", value_parser = crate::render_cmd::parse_xy, allow_hyphen_values = true)]
+    pub obstacle: Option<(i64, i64)>,
+    /// The human's cell [default: the layout's start].
+    #[arg(long, value_name = "X,Y", value_parser = crate::render_cmd::parse_xy, allow_hyphen_values = true)]
+    pub human: Option<(i64, i64)>,
+    /// The ball's cell, or `held` when the robot holds it [default: the layout's start].
+    #[arg(long, value_name = "X,Y|held", value_parser = crate::render_cmd::parse_ball, allow_hyphen_values = true)]
+    pub ball: Option<BallAt>,
+    /// The picture to write: `.png` or `.svg`. Without it the plan is printed as text.
+    #[arg(long, value_name = "FILE")]
+    pub out: Option<PathBuf>,
+    /// Pixels per cell.
+    #[arg(long, default_value_t = 80, value_parser = clap::value_parser!(u32).range(16..=400))]
+    pub cell_px: u32,
+}
+
+/// `househelper replay`.
+#[derive(Debug, Args)]
+pub struct ReplayArgs {
+    /// The policy file to play (its default run unless --run).
+    #[arg(value_name = "POLICY_FILE", required_unless_present = "policy", conflicts_with = "policy")]
+    pub file: Option<PathBuf>,
+    /// Play a baseline instead of a file: random, astar, astar-replan or optimal.
+    #[arg(long, value_name = "NAME")]
+    pub policy: Option<String>,
+    /// The house for a baseline (TOML); the default house when absent. A policy file
+    /// plays in the house it was trained on.
+    #[arg(long, value_name = "FILE", conflicts_with = "file")]
+    pub layout: Option<PathBuf>,
+    /// The run to play [default: the file's default run].
+    #[arg(long, value_name = "ID")]
+    pub run: Option<i64>,
+    /// Seed of the episode: its start and the obstacle's moves. Seed S plays the first
+    /// episode of a greedy evaluation seeded with S.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Where the episode starts [default: as the run was trained; uniform for a
+    /// baseline].
+    #[arg(long, value_enum)]
+    pub start: Option<StartName>,
+    /// Steps before the episode is truncated [default: the run's; 100 for a baseline].
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=100_000))]
+    pub max_steps: Option<u32>,
+    /// The picture to write: `.gif` (a frame a step), or `.png` / `.svg` (the last
+    /// frame with the whole paths). Without it the episode is printed step by step.
+    #[arg(long, value_name = "FILE")]
+    pub out: Option<PathBuf>,
+    /// Pixels per cell.
+    #[arg(long, default_value_t = 80, value_parser = clap::value_parser!(u32).range(16..=400))]
+    pub cell_px: u32,
 }

@@ -2,8 +2,13 @@
 //! and store crates. The binary at the workspace root only calls [`main`].
 
 mod args;
+mod compare_cmd;
 mod count;
+mod eval_cmd;
 mod layout_cmd;
+mod plot_cmd;
+mod render_cmd;
+mod replay_cmd;
 mod solve_cmd;
 mod train_cmd;
 
@@ -42,6 +47,11 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         args::Command::Solve(a) => solve_cmd::run(&a).map(|()| ExitCode::SUCCESS),
         // 130 when a signal stopped the training (what was learned is saved).
         args::Command::Train(a) => train_cmd::run(&a),
+        args::Command::Eval(a) => eval_cmd::run(&a).map(|()| ExitCode::SUCCESS),
+        args::Command::Compare(a) => compare_cmd::run(&a).map(|()| ExitCode::SUCCESS),
+        args::Command::Plot(a) => plot_cmd::run(&a).map(|()| ExitCode::SUCCESS),
+        args::Command::Render(a) => render_cmd::run(&a).map(|()| ExitCode::SUCCESS),
+        args::Command::Replay(a) => replay_cmd::run(&a).map(|()| ExitCode::SUCCESS),
     }
 }
 

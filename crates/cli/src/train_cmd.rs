@@ -7,18 +7,16 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Mutex, OnceLock};
 use std::time::{Duration, Instant};
 
-use anyhow::{Context as _, bail};
+use anyhow::Context as _;
 use househelper_core::{
-    Decay, EVAL_SEED, Evaluation, Exploration, House, Progress, Rewards, Run, StartDistribution, TrainConfig, evaluate,
+    Decay, EVAL_SEED, Evaluation, Exploration, House, Progress, Rewards, Run, StartDistribution, TrainConfig, best_run,
+    check_table_memory, evaluate,
 };
 use househelper_store::{PolicyFile, RunRecord};
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 
 use crate::args::{DecayName, ExplorationName, StartName, TrainArgs};
-
-/// Q tables of all runs together may use at most this much memory.
-const MAX_TABLE_BYTES: u64 = 16 << 30;
 
 /// Set by the first Ctrl-C (SIGINT) or SIGTERM: the runs stop at their next look at
 /// it (within [`househelper_core::STOP_CHECK`] episodes) and what they learned is
@@ -46,7 +44,7 @@ pub(crate) fn run(args: &TrainArgs) -> anyhow::Result<ExitCode> {
         Some(file) => resumed(args, file)?,
         None => fresh(args)?,
     };
-    check_output(&out, replace)?;
+    househelper_store::check_output(&out, replace)?;
     let threads =
         args.threads.map_or_else(|| std::thread::available_parallelism().map_or(1, usize::from), |t| t as usize);
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().context("cannot start worker threads")?;
@@ -129,7 +127,7 @@ fn fresh(args: &TrainArgs) -> anyhow::Result<Start> {
     let house = crate::load_house(args.layout.as_deref())?;
     let config = config_of(args);
     config.check(&house)?;
-    check_memory(&house, args.seeds)?;
+    check_table_memory(&house, args.seeds)?;
     let runs = (0..args.seeds).map(|i| (Run::new(&house, args.seed, i), config)).collect();
     Ok(Start {
         house,
@@ -144,7 +142,7 @@ fn fresh(args: &TrainArgs) -> anyhow::Result<Start> {
 fn resumed(args: &TrainArgs, file: &Path) -> anyhow::Result<Start> {
     let policy = PolicyFile::open(file).with_context(|| format!("cannot resume from `{}`", file.display()))?;
     let house = policy.house().clone();
-    check_memory(&house, policy.runs().len() as u32)?;
+    check_table_memory(&house, policy.runs().len() as u32)?;
     let mut runs = Vec::with_capacity(policy.runs().len());
     let mut masters = Vec::with_capacity(policy.runs().len());
     for info in policy.runs() {
@@ -163,19 +161,6 @@ fn same_file(a: &Path, b: &Path) -> bool {
         (Ok(a), Ok(b)) => a == b,
         _ => false,
     }
-}
-
-fn check_memory(house: &House, seeds: u32) -> anyhow::Result<()> {
-    let table_bytes = house.state_count() as u64 * 16;
-    if u64::from(seeds) * table_bytes > MAX_TABLE_BYTES {
-        bail!(
-            "{seeds} seeds need {} MiB of Q tables ({} MiB each); at most {} MiB are allowed: use fewer seeds",
-            (u64::from(seeds) * table_bytes) >> 20,
-            table_bytes >> 20,
-            MAX_TABLE_BYTES >> 20
-        );
-    }
-    Ok(())
 }
 
 /// Installs the handler of Ctrl-C and SIGTERM (once per process): the first signal
@@ -208,7 +193,7 @@ fn config_of(args: &TrainArgs) -> TrainConfig {
                 DecayName::Linear => Decay::Linear,
                 DecayName::Exponential => Decay::Exponential,
             },
-            episodes: args.epsilon_episodes.unwrap_or((args.episodes * 4 / 5).max(1)),
+            episodes: args.epsilon_episodes.unwrap_or_else(|| Exploration::default_decay_episodes(args.episodes)),
         },
     };
     TrainConfig {
@@ -228,44 +213,6 @@ fn config_of(args: &TrainArgs) -> TrainConfig {
         max_steps: args.max_steps,
         block: args.block,
     }
-}
-
-/// Fails before any training when the output could not be written at the end.
-fn check_output(out: &Path, replace: bool) -> anyhow::Result<()> {
-    if out.is_dir() {
-        bail!("output `{}` is a directory; give a file name", out.display());
-    }
-    if out.exists() {
-        if !replace {
-            bail!("output `{}` already exists; pass --force to replace it", out.display());
-        }
-        PolicyFile::open(out).with_context(|| format!("refusing to replace `{}`", out.display()))?;
-    }
-    let dir = match out.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
-    if !dir.is_dir() {
-        bail!("output folder `{}` does not exist", dir.display());
-    }
-    tempfile::Builder::new()
-        .prefix(".househelper-check-")
-        .tempfile_in(dir)
-        .with_context(|| format!("cannot write in output folder `{}`", dir.display()))?;
-    Ok(())
-}
-
-/// The run with the best evaluation: most successes, then fewest collisions, then
-/// the lowest index.
-fn best_run(evaluations: &[Evaluation]) -> usize {
-    let mut best = 0;
-    for (i, e) in evaluations.iter().enumerate() {
-        let b = &evaluations[best];
-        if (e.success, std::cmp::Reverse(e.collision)) > (b.success, std::cmp::Reverse(b.collision)) {
-            best = i;
-        }
-    }
-    best
 }
 
 /// Progress on stderr: a bar on a terminal, a line every few seconds otherwise.
@@ -338,7 +285,8 @@ impl Reporter {
     }
 }
 
-fn describe(config: &TrainConfig) -> String {
+/// The training settings in one line (also the learning curves' subtitle).
+pub(crate) fn describe(config: &TrainConfig) -> String {
     let exploration = match config.exploration {
         Exploration::Paper => "paper (greedy, random ties)".to_owned(),
         Exploration::Epsilon { start, end, decay, episodes } => {

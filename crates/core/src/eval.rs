@@ -1,14 +1,17 @@
-//! Greedy evaluation of a policy on fresh episodes with a fixed seed.
+//! Sampled evaluation of a policy on fresh episodes with a fixed seed: outcome
+//! counts, path efficiency, unvisited states met, and Wilson intervals.
 
 use rand::SeedableRng;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::episode::{End, Policy};
+use crate::controller::{Controller, Player};
+use crate::episode::{End, Episode, Policy};
 use crate::geometry::Action;
 use crate::house::{House, Parts, State};
 use crate::start::StartDistribution;
 use crate::step::Outcome;
-use crate::train::RunRng;
+use crate::train::{RunRng, run_seed};
 
 /// The default evaluation seed: every evaluation of the same policy with the same
 /// settings plays the same episodes.
@@ -31,6 +34,13 @@ pub struct Evaluation {
     pub steps: u64,
     /// Steps of the successful episodes.
     pub success_steps: u64,
+    /// The shortest obstacle-free success from each successful episode's start, summed
+    /// (see [`Evaluation::path_efficiency`]; 0 where it was not measured).
+    pub success_shortest: u64,
+    /// Decisions taken in a state the learner never visited (learned policies only).
+    pub unvisited_steps: u64,
+    /// Episodes that met at least one never-visited state (learned policies only).
+    pub unvisited_episodes: u64,
 }
 
 impl Evaluation {
@@ -54,43 +64,138 @@ impl Evaluation {
     pub fn mean_success_steps(&self) -> f64 {
         if self.success == 0 { 0.0 } else { self.success_steps as f64 / self.success as f64 }
     }
+    /// Path efficiency over the successful episodes: steps taken divided by the steps
+    /// of the shortest obstacle-free success from the same starts (a ratio of sums;
+    /// 1.0 means every success took a shortest path, 0 without any success).
+    pub fn path_efficiency(&self) -> f64 {
+        if self.success_shortest == 0 { 0.0 } else { self.success_steps as f64 / self.success_shortest as f64 }
+    }
+
+    /// The counts of both evaluations together.
+    #[must_use]
+    pub fn plus(&self, o: &Evaluation) -> Evaluation {
+        Evaluation {
+            episodes: self.episodes + o.episodes,
+            success: self.success + o.success,
+            collision: self.collision + o.collision,
+            empty_handed: self.empty_handed + o.empty_handed,
+            timeout: self.timeout + o.timeout,
+            steps: self.steps + o.steps,
+            success_steps: self.success_steps + o.success_steps,
+            success_shortest: self.success_shortest + o.success_shortest,
+            unvisited_steps: self.unvisited_steps + o.unvisited_steps,
+            unvisited_episodes: self.unvisited_episodes + o.unvisited_episodes,
+        }
+    }
+
+    /// Counts one episode.
+    pub fn record(&mut self, episode: Episode) {
+        self.episodes += 1;
+        self.steps += u64::from(episode.steps);
+        match episode.end {
+            End::Outcome(Outcome::Success) => {
+                self.success += 1;
+                self.success_steps += u64::from(episode.steps);
+            }
+            End::Outcome(Outcome::Collision) => self.collision += 1,
+            End::Outcome(Outcome::EmptyHanded) => self.empty_handed += 1,
+            End::Timeout => self.timeout += 1,
+        }
+    }
+
     fn share(&self, n: u64) -> f64 {
         if self.episodes == 0 { 0.0 } else { n as f64 / self.episodes as f64 }
     }
 }
 
+/// Episodes per chunk of an evaluation. Chunk `i` plays with its own generator,
+/// seeded from (`seed`, `i`) as runs are, so chunks run in parallel and the counts are
+/// the same whatever the thread count.
+pub const EVAL_CHUNK: u64 = 10_000;
+
+/// The generator of chunk `chunk` of an evaluation seeded with `seed`: chunk 0's first
+/// episode is the first one an evaluation plays (what `househelper replay` shows).
+pub fn chunk_rng(seed: u64, chunk: u64) -> RunRng {
+    RunRng::seed_from_u64(run_seed(seed, chunk as u32))
+}
+
+/// Plays `episodes` episodes in chunks of [`EVAL_CHUNK`] on rayon's current pool;
+/// `play` plays one episode from a start with a chunk's generator and counts it.
+fn chunked<P>(house: &House, start: StartDistribution, episodes: u64, seed: u64, play: P) -> Evaluation
+where
+    P: Fn(&mut RunRng, Parts, &mut Evaluation) + Sync,
+{
+    let chunks = episodes.div_ceil(EVAL_CHUNK);
+    let parts: Vec<Evaluation> = (0..chunks)
+        .into_par_iter()
+        .map(|i| {
+            let mut rng = chunk_rng(seed, i);
+            let mut e = Evaluation::default();
+            for _ in 0..EVAL_CHUNK.min(episodes - i * EVAL_CHUNK) {
+                let p = start.sample(house, &mut rng);
+                play(&mut rng, p, &mut e);
+            }
+            e
+        })
+        .collect();
+    parts.iter().fold(Evaluation::default(), |sum, e| sum.plus(e))
+}
+
 /// Plays `episodes` episodes from `start` with the deterministic `policy`, seeded with
-/// `seed`, and counts how they end.
+/// `seed`, and counts how they end (in parallel chunks: see [`EVAL_CHUNK`]).
 pub fn evaluate<F>(
     house: &House,
     start: StartDistribution,
     max_steps: u32,
     episodes: u64,
     seed: u64,
-    mut policy: F,
+    policy: F,
 ) -> Evaluation
 where
-    F: FnMut(State, Parts) -> Action,
+    F: Fn(State, Parts) -> Action + Sync,
 {
-    let mut rng = RunRng::seed_from_u64(seed);
-    let mut agent = Policy(|_: &mut RunRng, s, p| policy(s, p));
-    let mut e = Evaluation::default();
-    for _ in 0..episodes {
-        let p = start.sample(house, &mut rng);
-        let episode = house.play(p, max_steps, &mut rng, &mut agent);
-        e.episodes += 1;
-        e.steps += u64::from(episode.steps);
-        match episode.end {
-            End::Outcome(Outcome::Success) => {
-                e.success += 1;
-                e.success_steps += u64::from(episode.steps);
-            }
-            End::Outcome(Outcome::Collision) => e.collision += 1,
-            End::Outcome(Outcome::EmptyHanded) => e.empty_handed += 1,
-            End::Timeout => e.timeout += 1,
+    chunked(house, start, episodes, seed, |rng, p, e| {
+        let mut agent = Policy(|_: &mut RunRng, s, p| policy(s, p));
+        e.record(house.play(p, max_steps, rng, &mut agent));
+    })
+}
+
+/// Plays `episodes` episodes from `start` with `controller`, seeded with `seed`, and
+/// counts how they end, the path efficiency of the successes and (for a learned
+/// table) the never-visited states met. The same arguments give the same counts,
+/// whatever the thread count (parallel chunks: see [`EVAL_CHUNK`]).
+pub fn evaluate_controller(
+    house: &House,
+    start: StartDistribution,
+    max_steps: u32,
+    episodes: u64,
+    seed: u64,
+    controller: &Controller<'_>,
+) -> Evaluation {
+    chunked(house, start, episodes, seed, |rng, p, e| {
+        let mut player = Player::new(house, controller, p, max_steps);
+        let episode = house.play(p, max_steps, rng, &mut player);
+        e.record(episode);
+        if episode.end == End::Outcome(Outcome::Success) {
+            e.success_shortest += u64::from(house.shortest_success(p).unwrap_or(episode.steps));
         }
+        e.unvisited_steps += player.unvisited();
+        e.unvisited_episodes += u64::from(player.unvisited() > 0);
+    })
+}
+
+/// The 95% Wilson score interval of `k` successes in `n` trials, as fractions.
+pub fn wilson_interval(k: u64, n: u64) -> (f64, f64) {
+    if n == 0 {
+        return (0.0, 1.0);
     }
-    e
+    const Z: f64 = 1.959_963_984_540_054;
+    let (k, n) = (k as f64, n as f64);
+    let p = k / n;
+    let z2 = Z * Z;
+    let centre = (p + z2 / (2.0 * n)) / (1.0 + z2 / n);
+    let half = Z / (1.0 + z2 / n) * (p * (1.0 - p) / n + z2 / (4.0 * n * n)).sqrt();
+    ((centre - half).max(0.0), (centre + half).min(1.0))
 }
 
 #[cfg(test)]
@@ -124,5 +229,45 @@ mod tests {
         assert_eq!(e.success + e.collision + e.empty_handed + e.timeout, e.episodes);
         assert_eq!(e, evaluate(&house, StartDistribution::Uniform, 100, 5_000, EVAL_SEED, policy));
         assert_ne!(e, evaluate(&house, StartDistribution::Uniform, 100, 5_000, EVAL_SEED + 1, policy));
+    }
+
+    #[test]
+    fn counts_do_not_depend_on_the_thread_count() {
+        let house = House::default();
+        let random = Controller::Baseline(crate::Baseline::Random);
+        // 2.5 chunks, so that the last chunk is partial.
+        let n = EVAL_CHUNK * 5 / 2;
+        let on = |threads| {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            pool.install(|| evaluate_controller(&house, StartDistribution::Uniform, 100, n, EVAL_SEED, &random))
+        };
+        let one = on(1);
+        assert_eq!(one.episodes, n);
+        assert_eq!(one, on(2));
+        assert_eq!(one, on(3));
+    }
+
+    #[test]
+    fn wilson_matches_known_values() {
+        // Wilson (1927) / standard tables: 0 of 10 -> [0, 0.2775]; 50 of 100 ->
+        // [0.4038, 0.5962].
+        let (lo, hi) = wilson_interval(0, 10);
+        assert!(lo == 0.0 && (hi - 0.2775).abs() < 1e-4, "{hi}");
+        let (lo, hi) = wilson_interval(50, 100);
+        assert!((lo - 0.4038).abs() < 1e-4 && (hi - 0.5962).abs() < 1e-4, "{lo} {hi}");
+        assert_eq!(wilson_interval(0, 0), (0.0, 1.0));
+    }
+
+    #[test]
+    fn a_sure_controller_has_path_efficiency_one() {
+        let house = House::from_toml(CORRIDOR).unwrap();
+        let astar = Controller::Baseline(crate::Baseline::Astar);
+        let e = evaluate_controller(&house, StartDistribution::Layout, 100, 20, EVAL_SEED, &astar);
+        assert_eq!((e.success, e.success_shortest, e.path_efficiency()), (20, 60, 1.0));
+        assert_eq!(e.unvisited_steps, 0);
+        // An untrained table: every decision is in a never-visited state.
+        let q = crate::QTable::new(house.state_count());
+        let e = evaluate_controller(&house, StartDistribution::Layout, 100, 20, EVAL_SEED, &Controller::Greedy(&q));
+        assert_eq!((e.unvisited_episodes, e.unvisited_steps), (20, e.steps));
     }
 }

@@ -94,17 +94,19 @@ impl House {
     pub fn from_layout(layout: Layout) -> Result<House> {
         let (width, height) = check_size(layout.width, layout.height)?;
         let cells = (width * height) as usize;
-        if layout.furniture.len() >= cells {
-            // Each piece needs a cell of its own and a start needs 3 free cells, so this
-            // house has none; checking first also keeps piece numbers below `u16::MAX`.
-            return Err(Error::TooFewCells { free: 0, ball: 0 });
+        // Piece numbers must stay below `u16::MAX`, the free-cell mark. More pieces than
+        // cells fail below anyway (overlap, or no free cell left), with the real reason.
+        let max_pieces = usize::from(u16::MAX - 1);
+        if layout.furniture.len() > max_pieces {
+            return Err(Error::TooManyPieces { pieces: layout.furniture.len(), max: max_pieces });
         }
         let mut furniture_at = vec![u16::MAX; cells];
+        let mut names = std::collections::HashSet::with_capacity(layout.furniture.len());
         for (i, piece) in layout.furniture.iter().enumerate() {
             if piece.name.trim().is_empty() {
                 return Err(Error::EmptyName { index: i + 1 });
             }
-            if layout.furniture[..i].iter().any(|p| p.name == piece.name) {
+            if !names.insert(piece.name.as_str()) {
                 return Err(Error::DuplicateName { name: piece.name.clone() });
             }
             if piece.cells.is_empty() {
@@ -236,7 +238,13 @@ impl House {
     /// distinct free cells, an unheld ball on a ball cell apart from the robot and the
     /// human. Errors name the object and the cell.
     pub fn check_live(&self, s: &Situation) -> Result<()> {
-        self.parts(s)?;
+        self.live_parts(s).map(drop)
+    }
+
+    /// The indices of a situation that can occur before a step (see
+    /// [`House::check_live`]): the checked form a policy lookup starts from.
+    pub fn live_parts(&self, s: &Situation) -> Result<Parts> {
+        let parts = self.parts(s)?;
         let pairs = [
             ("robot", s.robot, "obstacle", s.obstacle),
             ("robot", s.robot, "human", s.human),
@@ -254,7 +262,13 @@ impl House {
                 }
             }
         }
-        Ok(())
+        Ok(parts)
+    }
+
+    /// The cell `(x, y)` of `what` (`robot`, `ball`, ...), if it is inside the grid;
+    /// coordinates as given (negative ones too), so that the error names them.
+    pub fn cell_at(&self, what: &str, x: i64, y: i64) -> Result<Cell> {
+        check_cell(what, x, y, self.width, self.height)
     }
 
     /// The layout this house was built from.
@@ -619,6 +633,15 @@ mod tests {
         assert!(matches!(house("width = 3\nheight = 1\n"), Err(Error::TooFewCells { .. })));
         // 3 free cells and a table the ball can lie on: just enough.
         assert!(house("width = 4\nheight = 1\n[[furniture]]\nname='t'\ncells=[[3,0]]\n").is_ok());
+        // More pieces than cells: the error says what is wrong with them.
+        let pieces =
+            |n: usize| (0..n).map(|i| format!("[[furniture]]\nname='p{i}'\ncells=[[0,0]]\n")).collect::<Vec<_>>();
+        let stacked = pieces(5).concat();
+        let err = house(&format!("width = 2\nheight = 2\n{stacked}")).unwrap_err();
+        assert_eq!(err.to_string(), "furniture `p0` and `p1` overlap at cell `(0,0)`");
+        let many = pieces(70_000).concat();
+        let err = house(&format!("width = 2\nheight = 2\n{many}")).unwrap_err();
+        assert!(matches!(err, Error::TooManyPieces { pieces: 70_000, .. }), "{err}");
     }
 
     #[test]
@@ -665,6 +688,18 @@ mod tests {
         assert!(err.to_string().contains("ball"), "{err}");
         // The ball may lie on furniture that a free cell touches.
         assert!(with("robot=[3,0]\nobstacle=[3,1]\nhuman=[3,2]\nball=[1,1]\n").is_ok());
+    }
+
+    #[test]
+    fn live_parts_and_cell_at_name_the_problem() {
+        let h = House::default();
+        let err = h.cell_at("robot", -1, 2).unwrap_err();
+        assert_eq!(err.to_string(), "robot cell `(-1,2)` is outside the 9x5 house");
+        assert_eq!(h.cell_at("ball", 8, 4), Ok(Cell::new(8, 4)));
+        let s = h.start().unwrap();
+        assert_eq!(h.live_parts(&s), Ok(h.start_parts().unwrap()));
+        let err = h.live_parts(&Situation { ball: Some(s.robot), ..s }).unwrap_err();
+        assert_eq!(err.to_string(), "ball and robot are both at cell `(0,0)`");
     }
 
     #[test]

@@ -13,27 +13,34 @@
 //! ```
 #![deny(missing_docs)]
 
+mod controller;
 mod episode;
 mod error;
 mod eval;
+mod exact;
 mod geometry;
 mod house;
 mod layout;
 mod model;
+mod plan;
 mod qtable;
+mod runs;
 mod solver;
 mod start;
 mod step;
 mod train;
 
+pub use controller::{Baseline, Controller, Memory, Player};
 pub use episode::{Agent, End, Episode, Next, Policy};
 pub use error::Error;
-pub use eval::{EVAL_SEED, Evaluation, evaluate};
+pub use eval::{EVAL_CHUNK, EVAL_SEED, Evaluation, chunk_rng, evaluate, evaluate_controller, wilson_interval};
+pub use exact::{ExactEvaluation, Rates, exact_evaluate};
 pub use geometry::{Action, Cell};
 pub use house::{House, Parts, Situation, State};
 pub use layout::{DEFAULT_LAYOUT_TOML, FurnitureSpec, Layout, StartSpec, Xy};
 pub use model::Transitions;
 pub use qtable::{QTable, best_lowest, best_random_tie, max4};
+pub use runs::{MAX_TABLE_BYTES, best_run, check_table_memory, evaluate_runs};
 pub use solver::{Solution, Solver};
 pub use start::StartDistribution;
 pub use step::{Outcome, Step};
