@@ -5,5 +5,7 @@ mod cli;
 mod corpus;
 mod eval;
 mod pictures;
+mod resume;
+mod signals;
 mod train;
 mod vectors;

@@ -22,7 +22,8 @@ use househelper_core::House;
 pub use args::Cli;
 
 /// Runs the command line and returns the process exit code: 0 on success, 1 on an
-/// error (printed with its whole chain of causes), 2 on bad usage (clap's).
+/// error (printed with its whole chain of causes), 2 on bad usage (clap's), 130 when
+/// Ctrl-C stopped a training (after saving what it learned).
 pub fn main() -> ExitCode {
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
@@ -32,7 +33,7 @@ pub fn main() -> ExitCode {
         }
     };
     match run(cli) {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(code) => code,
         Err(e) => {
             eprintln!("error: {e:#}");
             ExitCode::FAILURE
@@ -40,16 +41,17 @@ pub fn main() -> ExitCode {
     }
 }
 
-fn run(cli: Cli) -> anyhow::Result<()> {
+fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli.command {
-        args::Command::Layout(a) => layout_cmd::run(&a),
-        args::Command::Solve(a) => solve_cmd::run(&a),
+        args::Command::Layout(a) => layout_cmd::run(&a).map(|()| ExitCode::SUCCESS),
+        args::Command::Solve(a) => solve_cmd::run(&a).map(|()| ExitCode::SUCCESS),
+        // 130 when a signal stopped the training (what was learned is saved).
         args::Command::Train(a) => train_cmd::run(&a),
-        args::Command::Eval(a) => eval_cmd::run(&a),
-        args::Command::Compare(a) => compare_cmd::run(&a),
-        args::Command::Plot(a) => plot_cmd::run(&a),
-        args::Command::Render(a) => render_cmd::run(&a),
-        args::Command::Replay(a) => replay_cmd::run(&a),
+        args::Command::Eval(a) => eval_cmd::run(&a).map(|()| ExitCode::SUCCESS),
+        args::Command::Compare(a) => compare_cmd::run(&a).map(|()| ExitCode::SUCCESS),
+        args::Command::Plot(a) => plot_cmd::run(&a).map(|()| ExitCode::SUCCESS),
+        args::Command::Render(a) => render_cmd::run(&a).map(|()| ExitCode::SUCCESS),
+        args::Command::Replay(a) => replay_cmd::run(&a).map(|()| ExitCode::SUCCESS),
     }
 }
 
