@@ -32,14 +32,14 @@ fn resume(file: &Path, episodes: &str, extra: &[&str]) -> serde_json::Value {
 }
 
 /// Everything a run learned and will continue from, as text: Q rows, curves, counts,
-/// generator state, pending starts, evaluation.
+/// evaluation.
 fn learned(path: &Path) -> Vec<Vec<String>> {
     [
         "SELECT run_id, state, robot_x, robot_y, obstacle_x, obstacle_y, human_x, human_y, holding, ball_x, ball_y,
                 q_up, q_down, q_left, q_right FROM q_values ORDER BY run_id, state",
         "SELECT * FROM blocks ORDER BY run_id, block",
         "SELECT run_id, seed, master_seed, config, episodes, steps, interrupted, visited_states, eval_success,
-                eval_collision, eval_timeout, is_default, rng_state, pending_starts FROM runs ORDER BY run_id",
+                eval_collision, eval_timeout, is_default FROM runs ORDER BY run_id",
     ]
     .iter()
     .map(|sql| dump(path, sql))
@@ -54,8 +54,8 @@ fn two_halves_with_a_resume_equal_one_go_bit_for_bit() {
     train(&once, "26000", SETTINGS);
     let first = train(&halves, "13000", SETTINGS);
     assert_eq!(first["runs"][0]["episodes"], 13000);
-    let pending = dump(&halves, "SELECT pending_starts FROM runs WHERE run_id = 0");
-    assert_ne!(pending, vec!["Text(\"[]\")"], "the cut falls inside a batch of drawn starts");
+    let partial = dump(&halves, "SELECT episodes FROM blocks WHERE run_id = 0 ORDER BY block DESC LIMIT 1");
+    assert_eq!(partial, vec!["Integer(3000)"], "the cut falls inside a block");
     let second = resume(&halves, "13000", &[]);
     assert_eq!(second["resumed_from"], halves.to_str().unwrap());
     assert_eq!(second["out"], halves.to_str().unwrap(), "written back to the resumed file");
@@ -64,7 +64,7 @@ fn two_halves_with_a_resume_equal_one_go_bit_for_bit() {
     assert!(a[0].len() > 10_000, "q_values has rows");
     assert_eq!(a[0], b[0], "Q values");
     assert_eq!(a[1], b[1], "learning curves");
-    assert_eq!(a[2], b[2], "runs, with generator state and pending starts");
+    assert_eq!(a[2], b[2], "runs");
 }
 
 #[test]

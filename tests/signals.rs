@@ -67,7 +67,7 @@ fn integrity(path: &Path) -> String {
 fn assert_complete(path: &Path) -> PolicyFile {
     assert_eq!(integrity(path), "ok", "{}", path.display());
     let file = PolicyFile::open(path).unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(file.meta()["schema_version"], "1");
+    assert_eq!(file.meta()["schema_version"], "2");
     for run in file.runs() {
         let q = file.q_table(run.run_id).unwrap();
         assert_eq!(q.visited() as u64, run.visited_states);
@@ -80,7 +80,7 @@ fn learned(path: &Path) -> Vec<Vec<String>> {
     [
         "SELECT * FROM q_values ORDER BY run_id, state",
         "SELECT * FROM blocks ORDER BY run_id, block",
-        "SELECT run_id, seed, episodes, steps, eval_success, rng_state, pending_starts FROM runs ORDER BY run_id",
+        "SELECT run_id, seed, episodes, steps, eval_success FROM runs ORDER BY run_id",
     ]
     .iter()
     .map(|sql| dump(path, sql))

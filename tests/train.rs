@@ -44,7 +44,7 @@ fn the_policy_file_follows_the_documented_schema() {
     let meta =
         |k: &str| -> String { conn.query_row("SELECT value FROM meta WHERE key = ?1", [k], |r| r.get(0)).unwrap() };
     assert_eq!(meta("format"), "househelper-policy");
-    assert_eq!(meta("schema_version"), "1");
+    assert_eq!(meta("schema_version"), "2");
     assert_eq!(meta("layout_toml"), househelper_core::House::default().to_toml());
     assert!(meta("created_at").ends_with('Z'));
     let columns: Vec<String> = dump(&out, "SELECT name FROM pragma_table_info('q_values')")
@@ -140,7 +140,7 @@ fn results_are_bit_identical_whatever_the_thread_count() {
     for sql in [
         "SELECT run_id, state, q_up, q_down, q_left, q_right FROM q_values ORDER BY run_id, state",
         "SELECT * FROM blocks ORDER BY run_id, block",
-        "SELECT run_id, seed, episodes, steps, eval_success, rng_state, pending_starts, is_default FROM runs",
+        "SELECT run_id, seed, episodes, steps, eval_success, is_default FROM runs",
     ] {
         assert_eq!(dump(&one, sql), dump(&two, sql), "{sql}");
     }

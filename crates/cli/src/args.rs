@@ -136,6 +136,20 @@ pub enum ExplorationName {
     Epsilon,
 }
 
+/// `--explore-floor`: a value, or none.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Floor(pub Option<f32>);
+
+fn parse_floor(text: &str) -> Result<Floor, String> {
+    if text == "none" {
+        return Ok(Floor(None));
+    }
+    match text.parse::<f32>() {
+        Ok(v) if v.is_finite() => Ok(Floor(Some(v))),
+        _ => Err(format!("`{text}` is not a finite number or `none`")),
+    }
+}
+
 /// Where episodes start.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum StartName {
@@ -172,7 +186,7 @@ pub struct TrainArgs {
         value_name = "FILE",
         conflicts_with_all = [
             "seeds", "seed", "layout", "start", "exploration", "epsilon_start", "epsilon_end",
-            "epsilon_decay", "epsilon_episodes", "alpha", "gamma", "reward_success",
+            "epsilon_decay", "epsilon_episodes", "explore_floor", "alpha", "gamma", "reward_success",
             "reward_collision", "reward_empty_handed", "reward_step", "max_steps", "block",
         ]
     )]
@@ -212,8 +226,14 @@ pub struct TrainArgs {
     /// Episodes over which epsilon falls [default: 80% of --episodes].
     #[arg(long, allow_negative_numbers = true, value_parser = crate::count::parse_count)]
     pub epsilon_episodes: Option<u64>,
+    /// With --exploration epsilon: a random action whose Q value is at or below this
+    /// is not explored (the greedy action is taken instead), so an action that led to
+    /// a collision or an empty-handed meeting is not tried at random again until its
+    /// value recovers. `none`: explore every random action.
+    #[arg(long, allow_negative_numbers = true, default_value = "-0.25", value_parser = parse_floor)]
+    pub explore_floor: Floor,
     /// Learning rate alpha, in (0, 1].
-    #[arg(long, allow_negative_numbers = true, default_value_t = 0.3)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0.6)]
     pub alpha: f32,
     /// Discount gamma, in [0, 1].
     #[arg(long, allow_negative_numbers = true, default_value_t = 0.99)]

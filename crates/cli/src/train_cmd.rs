@@ -18,7 +18,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use crate::args::{DecayName, ExplorationName, StartName, TrainArgs};
 
 /// Set by the first Ctrl-C (SIGINT) or SIGTERM: the runs stop at their next look at
-/// it (within [`househelper_core::STOP_CHECK`] episodes) and what they learned is
+/// it (before their next [`househelper_core::BATCH`] of episodes) and what they learned is
 /// evaluated and saved, marked interrupted. A second signal exits at once.
 static STOP: AtomicBool = AtomicBool::new(false);
 
@@ -171,6 +171,7 @@ fn config_of(args: &TrainArgs) -> TrainConfig {
                 DecayName::Exponential => Decay::Exponential,
             },
             episodes: args.epsilon_episodes.unwrap_or_else(|| Exploration::default_decay_episodes(args.episodes)),
+            floor: args.explore_floor.0,
         },
     };
     TrainConfig {
@@ -266,8 +267,9 @@ impl Reporter {
 pub(crate) fn describe(config: &TrainConfig) -> String {
     let exploration = match config.exploration {
         Exploration::Paper => "paper (greedy, random ties)".to_owned(),
-        Exploration::Epsilon { start, end, decay, episodes } => {
-            format!("epsilon {start} -> {end} ({decay:?} over {episodes} episodes)")
+        Exploration::Epsilon { start, end, decay, episodes, floor } => {
+            let floor = floor.map_or_else(String::new, |f| format!(", not exploring Q <= {f}"));
+            format!("epsilon {start} -> {end} ({decay:?} over {episodes} episodes{floor})")
                 .replace("Linear", "linear")
                 .replace("Exponential", "exponential")
         }

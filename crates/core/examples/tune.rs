@@ -1,5 +1,5 @@
 //! Trains one configuration and evaluates it greedily: the experiments behind the
-//! default settings. `cargo run --release -p househelper-core --example tune -- EPISODES ALPHA GAMMA [EPS_START EPS_END DECAY_EPISODES]`
+//! default settings. `[FLOOR=F] cargo run --release -p househelper-core --example tune -- EPISODES ALPHA GAMMA [EPS_START EPS_END DECAY_EPISODES [exp]]`
 use std::sync::atomic::AtomicBool;
 
 use househelper_core::{Decay, EVAL_SEED, Exploration, House, StartDistribution, TrainConfig, evaluate, train};
@@ -15,6 +15,7 @@ fn main() {
             end: a[4].parse().unwrap(),
             decay: if a.get(6).map(String::as_str) == Some("exp") { Decay::Exponential } else { Decay::Linear },
             episodes: a[5].parse::<f64>().unwrap() as u64,
+            floor: std::env::var("FLOOR").ok().map(|f| f.parse().unwrap()),
         }
     } else {
         Exploration::Paper

@@ -45,8 +45,8 @@ pub use solver::{Solution, Solver};
 pub use start::StartDistribution;
 pub use step::{Outcome, Step};
 pub use train::{
-    Block, Decay, Exploration, InFlight, LANES, Progress, Rewards, Run, RunRng, STOP_CHECK, TrainConfig, continue_runs,
-    run_seed, train,
+    BATCH, Block, DEFAULT_FLOOR, Decay, Exploration, Progress, Rewards, Run, RunRng, TrainConfig, continue_runs,
+    episode_rng, run_seed, train,
 };
 
 /// A `Result` whose error is this crate's [`Error`].

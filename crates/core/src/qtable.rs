@@ -9,28 +9,50 @@ use crate::house::State;
 /// Action values, one row of four (`up, down, left, right`) per dense state, all 0 at
 /// the start (SPEC §5), and which states were ever the origin of a training step.
 ///
-/// The visited marks are a bitset (200 KB for the default house) rather than counts:
-/// it stays in the L2 cache, where a `u32` per state (6 MB) cost a second cache miss
-/// per step.
+/// The visited marks are a byte per state (1.6 MB for the default house) so that the
+/// table splits into disjoint parts per human ([`QTable::parts_mut`]) that training
+/// updates in parallel.
 #[derive(Debug, Clone, PartialEq)]
 pub struct QTable {
     rows: Vec<[f32; 4]>,
-    visited: Vec<u64>,
+    visited: Vec<bool>,
+}
+
+/// One contiguous part of a [`QTable`], writable: the rows and visited marks of the
+/// states `base..base + rows.len()`.
+#[derive(Debug)]
+pub(crate) struct QPart<'a> {
+    /// The first state of the part.
+    pub base: usize,
+    /// Its rows.
+    pub rows: &'a mut [[f32; 4]],
+    /// Its visited marks.
+    pub visited: &'a mut [bool],
 }
 
 impl QTable {
     /// A table of `states` rows of zeros, none visited.
     pub fn new(states: usize) -> Self {
-        Self { rows: vec![[0.0; 4]; states], visited: vec![0; states.div_ceil(64)] }
+        Self { rows: vec![[0.0; 4]; states], visited: vec![false; states] }
     }
 
     /// A table from its rows and the states marked visited (as read from a policy file).
     pub fn from_rows(rows: Vec<[f32; 4]>, visited: impl IntoIterator<Item = State>) -> Self {
-        let mut q = Self { visited: vec![0; rows.len().div_ceil(64)], rows };
+        let mut q = Self { visited: vec![false; rows.len()], rows };
         for s in visited {
             q.visit(s);
         }
         q
+    }
+
+    /// The table cut into consecutive parts of `len` states (the last may be shorter).
+    pub(crate) fn parts_mut(&mut self, len: usize) -> Vec<QPart<'_>> {
+        self.rows
+            .chunks_mut(len)
+            .zip(self.visited.chunks_mut(len))
+            .enumerate()
+            .map(|(i, (rows, visited))| QPart { base: i * len, rows, visited })
+            .collect()
     }
 
     /// Number of states.
@@ -63,18 +85,18 @@ impl QTable {
     /// Whether `state` was ever the origin of a training step.
     #[inline]
     pub fn is_visited(&self, state: State) -> bool {
-        self.visited[state as usize / 64] >> (state % 64) & 1 == 1
+        self.visited[state as usize]
     }
 
     /// Marks `state` visited.
     #[inline]
     pub fn visit(&mut self, state: State) {
-        self.visited[state as usize / 64] |= 1 << (state % 64);
+        self.visited[state as usize] = true;
     }
 
     /// Number of states visited at least once.
     pub fn visited(&self) -> usize {
-        self.visited.iter().map(|w| w.count_ones() as usize).sum()
+        self.visited.iter().filter(|&&v| v).count()
     }
 
     /// The visited states, in increasing order.

@@ -9,12 +9,10 @@ use rand_pcg::Pcg64Mcg;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use prefetch_index::prefetch_index;
-
 use crate::episode::End;
 use crate::geometry::Action;
-use crate::house::{House, Parts, State};
-use crate::qtable::{QTable, best_random_tie, max4};
+use crate::house::{House, State};
+use crate::qtable::{QPart, QTable, best_random_tie, max4};
 use crate::start::StartDistribution;
 use crate::step::{Outcome, Step};
 use crate::{Error, Result};
@@ -83,6 +81,13 @@ pub enum Exploration {
         /// Episodes over which epsilon falls (counted from the run's first episode,
         /// so a resumed run continues the schedule).
         episodes: u64,
+        /// If set, a random action whose Q value is at or below it is not explored:
+        /// the greedy choice is taken instead. With the default `-0.25`, an action
+        /// that led to a collision or an empty-handed meeting is not tried at random
+        /// again until its value recovers, so exploring episodes last longer and
+        /// teach more (see the README's "Choosing the defaults").
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        floor: Option<f32>,
     },
 }
 
@@ -95,11 +100,20 @@ impl Exploration {
         }
     }
 
+    /// The value at or below which a random action is not explored (minus infinity
+    /// when every random action is).
+    pub fn floor(&self) -> f32 {
+        match *self {
+            Exploration::Epsilon { floor: Some(f), .. } => f,
+            _ => f32::NEG_INFINITY,
+        }
+    }
+
     /// Epsilon for the run's episode number `episode` (0 for `paper`).
     pub fn epsilon(&self, episode: u64) -> f64 {
         match *self {
             Exploration::Paper => 0.0,
-            Exploration::Epsilon { start, end, decay, episodes } => {
+            Exploration::Epsilon { start, end, decay, episodes, .. } => {
                 if episode >= episodes {
                     return end;
                 }
@@ -112,6 +126,9 @@ impl Exploration {
         }
     }
 }
+
+/// The default explore floor (see [`Exploration::Epsilon`]).
+pub const DEFAULT_FLOOR: f32 = -0.25;
 
 /// Everything a run's learning depends on, apart from the house and the seed.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -136,12 +153,19 @@ pub struct TrainConfig {
 impl Default for TrainConfig {
     /// The project's defaults for 5e6 episodes of the default house, the ones measured
     /// to learn best (see the README's "Choosing the defaults"): epsilon-greedy falling
-    /// linearly from 1 to 0 over the first 4e6 episodes, alpha 0.3, gamma 0.99.
+    /// linearly from 1 to 0 over the first 4e6 episodes, not exploring actions valued
+    /// at or below -0.25, alpha 0.6, gamma 0.99.
     fn default() -> Self {
         Self {
-            alpha: 0.3,
+            alpha: 0.6,
             gamma: 0.99,
-            exploration: Exploration::Epsilon { start: 1.0, end: 0.0, decay: Decay::Linear, episodes: 4_000_000 },
+            exploration: Exploration::Epsilon {
+                start: 1.0,
+                end: 0.0,
+                decay: Decay::Linear,
+                episodes: 4_000_000,
+                floor: Some(DEFAULT_FLOOR),
+            },
             start: StartDistribution::Uniform,
             rewards: Rewards::default(),
             max_steps: 100,
@@ -174,7 +198,12 @@ impl TrainConfig {
         if self.block == 0 {
             return bad("block must be at least 1 episode".to_owned());
         }
-        if let Exploration::Epsilon { start, end, decay, episodes } = self.exploration {
+        if let Exploration::Epsilon { start, end, decay, episodes, floor } = self.exploration {
+            if let Some(f) = floor
+                && !(f.is_finite() && f.abs() <= 1e6)
+            {
+                return bad(format!("explore floor `{f}` must be a finite number of at most 1e6 in size"));
+            }
             for (name, v) in [("start", start), ("end", end)] {
                 if !(0.0..=1.0).contains(&v) {
                     return bad(format!("epsilon {name} `{v}` must be in [0, 1]"));
@@ -227,6 +256,16 @@ impl Block {
         }
     }
 
+    /// Adds the counts of `other` (the same block, counted elsewhere).
+    pub fn add(&mut self, other: &Block) {
+        self.episodes += other.episodes;
+        self.success += other.success;
+        self.collision += other.collision;
+        self.empty_handed += other.empty_handed;
+        self.timeout += other.timeout;
+        self.steps += other.steps;
+    }
+
     /// Mean episode length.
     pub fn mean_length(&self) -> f64 {
         if self.episodes == 0 { 0.0 } else { self.steps as f64 / f64::from(self.episodes) }
@@ -247,12 +286,13 @@ fn rate(n: u32, of: u32) -> f64 {
     if of == 0 { 0.0 } else { f64::from(n) / f64::from(of) }
 }
 
-/// One learning run: its seed, Q table, curves and generator.
+/// One learning run: its seed, Q table and curves.
 #[derive(Debug, Clone)]
 pub struct Run {
     /// Its index among the runs of one training (0-based).
     pub index: u32,
-    /// The seed of its generator, derived from the master seed and the index.
+    /// The seed its episodes' generators derive from (see [`episode_rng`]), itself
+    /// derived from the master seed and the index.
     pub seed: u64,
     /// What it learned.
     pub q: QTable,
@@ -266,36 +306,9 @@ pub struct Run {
     pub seconds: f64,
     /// Whether learning was stopped before the requested episodes.
     pub interrupted: bool,
-    /// The generator as it is after the last episode (saved, so that a run can resume).
-    pub rng: RunRng,
-    /// Starts drawn for the current batch but not played yet, next first (saved, so
-    /// that a resumed run plays exactly the episodes it would have played in one go).
-    pub pending: Vec<Parts>,
-    /// The episodes being played when the last call returned, next to step first
-    /// (saved with the run: see [`InFlight`]).
-    pub in_flight: Vec<InFlight>,
 }
 
-/// Episodes played at once by one run, a step of each in turn (see [`Run::train`]).
-pub const LANES: usize = 8;
-
-/// An episode in progress, as a run keeps (and saves) it between calls.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct InFlight {
-    /// Its number among the run's episodes, in the order they began (what epsilon
-    /// follows).
-    pub episode: u64,
-    /// The dense state it is in.
-    pub state: State,
-    /// Steps it has taken.
-    pub steps: u32,
-    /// Its last non-terminal transition `(state, action id, next state)`, whose Q
-    /// update is applied at the episode's next turn, before it chooses again.
-    pub update: Option<(State, u8, State)>,
-}
-
-/// What a progress callback is told after each chunk of episodes.
+/// What a progress callback is told after each batch of episodes.
 #[derive(Debug, Clone, Copy)]
 pub struct Progress {
     /// The run.
@@ -308,10 +321,21 @@ pub struct Progress {
     pub block: Block,
 }
 
+/// Episodes drawn and then played at once (per human, in parallel); the stop flag is
+/// looked at between batches, a few tens of milliseconds apart.
+pub const BATCH: u64 = 500_000;
+
 /// The seed of run `index` under master seed `master` (SplitMix64 of both, so that
 /// nearby master seeds and indices give unrelated generators).
 pub fn run_seed(master: u64, index: u32) -> u64 {
     splitmix64(splitmix64(master) ^ u64::from(index).wrapping_mul(0xD1B5_4A32_D192_ED03))
+}
+
+/// The generator of episode `episode` of the run seeded `seed`: it draws the
+/// episode's start, its exploration and the obstacle's moves, and nothing else, so
+/// an episode plays the same whatever is played around it.
+pub fn episode_rng(seed: u64, episode: u64) -> RunRng {
+    RunRng::seed_from_u64(splitmix64(seed ^ splitmix64(episode)))
 }
 
 fn splitmix64(mut x: u64) -> u64 {
@@ -322,44 +346,38 @@ fn splitmix64(mut x: u64) -> u64 {
 }
 
 impl Run {
-    /// A fresh run: all Q values 0, its generator seeded from `(master, index)`.
+    /// A fresh run: all Q values 0, seeded from `(master, index)`.
     pub fn new(house: &House, master: u64, index: u32) -> Run {
-        let seed = run_seed(master, index);
         Run {
             index,
-            seed,
+            seed: run_seed(master, index),
             q: QTable::new(house.state_count()),
             blocks: Vec::new(),
             episodes: 0,
             steps: 0,
             seconds: 0.0,
             interrupted: false,
-            rng: RunRng::seed_from_u64(seed),
-            pending: Vec::new(),
-            in_flight: Vec::new(),
         }
     }
 
-    /// Plays until `episodes` more episodes have ended, learning. Stops early (and
-    /// marks the run interrupted; otherwise it is marked not interrupted) when `stop`
-    /// becomes true, checked at the end of each block and at least every
-    /// [`STOP_CHECK`] episodes. `progress` is
-    /// called at least once a block and at the end.
+    /// Plays episodes `self.episodes..self.episodes + episodes`, learning. Stops early
+    /// (and marks the run interrupted; otherwise it is marked not interrupted) when
+    /// `stop` becomes true, looked at before each [`BATCH`] of episodes. `progress` is
+    /// called after each batch.
     ///
-    /// The run plays [`LANES`] episodes at once, one step of each in turn, so that
-    /// the memory reads of one episode's next Q row (the table is larger than the
-    /// cache) overlap with the work of the others; each step prefetches the row its
-    /// episode reads next. Every episode is still SPEC §5 Q-learning on the one table:
-    /// an episode's update of `(s, a)` lands at its next turn, before it chooses in
-    /// `s'`, and different episodes' updates follow a fixed order. Episodes begin in
-    /// draw order; they end in any order, and `episodes`, `steps` and the blocks count
-    /// ended episodes. When a call returns, the episodes still going stay in
-    /// [`Run::in_flight`] (their updates so far are in the Q table).
+    /// **What is played.** Episode `e` starts from a draw of the start distribution and
+    /// plays with its own generator ([`episode_rng`]); epsilon follows `e`. Its Q
+    /// updates are SPEC §5's, applied at once, step by step.
     ///
-    /// Everything the next step depends on stays in the run (Q table, partial block,
-    /// generator, pending starts, episodes in flight and whose turn is next), so
-    /// `train(a)` then `train(b)` is the same bits as `train(a + b)`, also when the
-    /// first call was stopped.
+    /// **In which order.** An episode reads and writes only the Q rows of its human
+    /// (the human never moves, and the index puts each human's states in one
+    /// contiguous part of the table). So the episodes of each human are played in
+    /// episode order, one after the other, and the humans in parallel on the current
+    /// rayon pool. The result is the same bits as playing every episode one after the
+    /// other in episode order on one thread, whatever the thread count and however the
+    /// episodes are cut into calls: `train(a)` then `train(b)` equals `train(a + b)`.
+    /// (It is also fast: one human's part of the table, 750 KB for the default house,
+    /// stays in the core's cache while its episodes of a batch play.)
     pub fn train(
         &mut self,
         house: &House,
@@ -371,244 +389,141 @@ impl Run {
         let clock = Instant::now();
         self.interrupted = false;
         let (done_before, steps_before) = (self.episodes, self.steps);
-        let block_size = u64::from(config.block);
         let target = self.episodes + episodes;
-        // Continue a partial last block (after a resume) before opening new ones.
-        let block = match self.blocks.last() {
-            Some(b) if u64::from(b.episodes) < block_size => self.blocks.pop().unwrap_or_default(),
-            _ => Block::default(),
-        };
-        let mut play = Play {
-            house,
-            config,
-            q: &mut self.q,
-            rng: self.rng.clone(),
-            // Kept next-last, so that popping takes them in order.
-            pending: std::mem::take(&mut self.pending).into_iter().rev().collect(),
-            launched: self.episodes + self.in_flight.len() as u64,
-            block,
-            block_size,
-        };
-        let mut saved = std::mem::take(&mut self.in_flight).into_iter();
-        let mut lanes: [Lane; LANES] = std::array::from_fn(|_| match saved.next() {
-            Some(f) => play.resume(f),
-            None => play.launch(),
-        });
-        let mut turn = 0;
-        let mut next_check = self.episodes;
+        let humans = house.free_cells().len();
+        let part = house.state_count() / humans;
+        let block_size = u64::from(config.block);
+        let mut by_human: Vec<Vec<u64>> = vec![Vec::new(); humans];
         while self.episodes < target {
-            if self.episodes >= next_check {
-                next_check = self.episodes + STOP_CHECK;
-                if stop.load(Ordering::Relaxed) {
-                    self.interrupted = true;
-                    break;
+            if stop.load(Ordering::Relaxed) {
+                self.interrupted = true;
+                break;
+            }
+            let first = self.episodes;
+            let n = BATCH.min(target - first);
+            for list in &mut by_human {
+                list.clear();
+            }
+            for e in first..first + n {
+                let start = config.start.sample(house, &mut episode_rng(self.seed, e));
+                by_human[start.human as usize].push(e);
+            }
+            let first_block = first / block_size;
+            let blocks = ((first + n - 1) / block_size - first_block + 1) as usize;
+            let seed = self.seed;
+            let counted: Vec<Vec<Block>> = self
+                .q
+                .parts_mut(part)
+                .into_par_iter()
+                .zip(by_human.par_iter())
+                .with_max_len(1)
+                .map(|(q, list)| {
+                    let mut play = Play { house, config, q, blocks: vec![Block::default(); blocks] };
+                    for &e in list {
+                        let (end, steps) = play.episode(seed, e);
+                        play.blocks[(e / block_size - first_block) as usize].record(end, steps);
+                    }
+                    play.blocks
+                })
+                .collect();
+            for (i, b) in (first_block as usize..).zip(sum_blocks(&counted, blocks)) {
+                if i == self.blocks.len() {
+                    self.blocks.push(Block::default());
                 }
+                self.blocks[i].add(&b);
+                self.steps += b.steps;
             }
-            let ended = play.step(&mut lanes[turn]);
-            turn = (turn + 1) % LANES;
-            let Some(length) = ended else { continue };
-            self.episodes += 1;
-            self.steps += u64::from(length);
-            let full = u64::from(play.block.episodes) == block_size;
-            if full || self.episodes == target {
-                progress(&Progress {
-                    run: self.index,
-                    episodes: self.episodes - done_before,
-                    steps: self.steps - steps_before,
-                    block: play.block,
-                });
-            }
-            if full {
-                self.blocks.push(std::mem::take(&mut play.block));
-                next_check = self.episodes;
-            }
+            self.episodes += n;
+            progress(&Progress {
+                run: self.index,
+                episodes: self.episodes - done_before,
+                steps: self.steps - steps_before,
+                block: self.blocks.last().copied().unwrap_or_default(),
+            });
         }
-        if play.block.episodes > 0 {
-            self.blocks.push(play.block);
-        }
-        // The lane whose turn is next goes first.
-        lanes.rotate_left(turn);
-        self.in_flight = lanes.iter().map(Lane::in_flight).collect();
-        self.rng = play.rng;
-        self.pending = play.pending.into_iter().rev().collect();
         self.seconds += clock.elapsed().as_secs_f64();
     }
 }
 
-/// One run's training in progress: the table, the generator and the starts.
+/// The blocks of a batch: each human's counts, summed.
+fn sum_blocks(counted: &[Vec<Block>], blocks: usize) -> Vec<Block> {
+    let mut sum = vec![Block::default(); blocks];
+    for per_human in counted {
+        for (s, b) in sum.iter_mut().zip(per_human) {
+            s.add(b);
+        }
+    }
+    sum
+}
+
+/// The episodes of one human being played: its part of the Q table, and the counts
+/// of the blocks of the batch.
 struct Play<'a> {
     house: &'a House,
     config: &'a TrainConfig,
-    q: &'a mut QTable,
-    rng: RunRng,
-    /// Drawn starts, next last.
-    pending: Vec<Parts>,
-    /// Episodes begun so far (ended or in flight).
-    launched: u64,
-    /// The block being counted.
-    block: Block,
-    block_size: u64,
-}
-
-/// An episode in progress as the loop plays it: [`InFlight`] with what it derives.
-#[derive(Debug, Clone, Copy)]
-struct Lane {
-    episode: u64,
-    state: State,
-    parts: Parts,
-    steps: u32,
-    /// Explore when the high 32 bits of a draw are below this (`epsilon * 2^32`).
-    explore: u64,
-    update: Option<(State, u8, State)>,
-}
-
-impl Lane {
-    fn in_flight(&self) -> InFlight {
-        InFlight { episode: self.episode, state: self.state, steps: self.steps, update: self.update }
-    }
+    q: QPart<'a>,
+    blocks: Vec<Block>,
 }
 
 impl Play<'_> {
-    /// The lane of a saved episode.
-    fn resume(&self, f: InFlight) -> Lane {
-        Lane {
-            episode: f.episode,
-            state: f.state,
-            parts: self.house.parts_of(f.state),
-            steps: f.steps,
-            explore: self.explore(f.episode),
-            update: f.update,
-        }
-    }
-
-    /// Begins the next episode, drawing a new batch of starts when none is left.
+    /// The row of `state` (of this part's human).
     #[inline]
-    fn launch(&mut self) -> Lane {
-        if self.pending.is_empty() {
-            // Batches depend on the position in the block grid only, never on a call's
-            // target, so that stopping and resuming anywhere plays the same episodes.
-            let size = MAX_BATCH.min(self.block_size - self.launched % self.block_size);
-            draw_batch(self.house, self.config.start, size as usize, &mut self.rng, &mut self.pending);
-            self.pending.reverse();
-        }
-        let start = self.pending.pop().expect("a batch has at least one start");
-        let state = self.house.index(start);
-        prefetch_index(self.q.rows(), state as usize);
-        let episode = self.launched;
-        self.launched += 1;
-        let explore = self.explore(episode);
-        Lane { episode, state, parts: start, steps: 0, explore, update: None }
-    }
-
-    /// The exploration threshold of episode `episode`: epsilon in units of 2^-32.
-    fn explore(&self, episode: u64) -> u64 {
-        (self.config.exploration.epsilon(episode) * 4_294_967_296.0) as u64
+    fn row(&self, state: State) -> &[f32; 4] {
+        &self.q.rows[state as usize - self.q.base]
     }
 
     /// `Q[s,a] += alpha * (target - Q[s,a])` (SPEC §5), marking `s` visited.
     #[inline]
     fn update(&mut self, state: State, action: usize, target: f32) {
-        self.q.visit(state);
-        let v = &mut self.q.row_mut(state)[action];
+        let i = state as usize - self.q.base;
+        self.q.visited[i] = true;
+        let v = &mut self.q.rows[i][action];
         *v += self.config.alpha * (target - *v);
     }
 
-    /// The update of a non-terminal transition: it bootstraps from `max Q[next, .]`,
-    /// also after the last step of a truncated episode.
+    /// Plays episode `episode` of the run seeded `seed` to its end, learning from
+    /// every step: a terminal next state counts 0, and the last step of a truncated
+    /// episode still bootstraps. Returns how it ended and its length.
     #[inline]
-    fn bootstrap(&mut self, state: State, action: usize, next: State) {
+    fn episode(&mut self, seed: u64, episode: u64) -> (End, u32) {
         let c = self.config;
-        self.update(state, action, c.rewards.step + c.gamma * max4(self.q.row(next)));
-    }
-
-    /// The update of a terminal transition: the next state counts 0.
-    #[inline]
-    fn terminal(&mut self, state: State, action: usize, outcome: Outcome) {
-        self.update(state, action, self.config.rewards.of(outcome));
-    }
-
-    /// One step of the episode in `lane`: its pending update, its action choice, the
-    /// step and what it learns. Returns the length of the episode if it ended (the
-    /// lane then holds the next episode).
-    #[inline]
-    fn step(&mut self, lane: &mut Lane) -> Option<u32> {
-        if let Some((s, a, next)) = lane.update.take() {
-            self.bootstrap(s, a as usize, next);
-        }
-        let state = lane.state;
-        // One draw decides whether to explore (its high 32 bits) and, if so, the
-        // action (its low 2 bits): both exactly uniform.
-        let draw = if lane.explore > 0 { self.rng.next_u64() } else { u64::MAX };
-        let action = if draw >> 32 < lane.explore {
-            Action::ALL[(draw & 3) as usize]
-        } else {
-            best_random_tie(self.q.row(state), &mut self.rng)
-        };
-        let steps = lane.steps + 1;
-        let end = match self.house.step(lane.parts, action, &mut self.rng) {
-            Step::End(outcome) => {
-                self.terminal(state, action as usize, outcome);
-                End::Outcome(outcome)
-            }
-            Step::Continue(parts) => {
-                let next = self.house.index(parts);
-                prefetch_index(self.q.rows(), next as usize);
-                lane.update = Some((state, action as u8, next));
-                lane.state = next;
-                lane.parts = parts;
-                lane.steps = steps;
-                if steps < self.config.max_steps {
-                    return None;
+        let mut rng = episode_rng(seed, episode);
+        let mut parts = c.start.sample(self.house, &mut rng);
+        let mut state = self.house.index(parts);
+        // Explore when the high 32 bits of a draw are below this (`epsilon * 2^32`).
+        let explore = (c.exploration.epsilon(episode) * 4_294_967_296.0) as u64;
+        let floor = c.exploration.floor();
+        for steps in 1..=c.max_steps {
+            let action = choose(self.row(state), explore, floor, &mut rng);
+            match self.house.step(parts, action, &mut rng) {
+                Step::End(outcome) => {
+                    self.update(state, action as usize, c.rewards.of(outcome));
+                    return (End::Outcome(outcome), steps);
                 }
-                End::Timeout
+                Step::Continue(next_parts) => {
+                    let next = self.house.index(next_parts);
+                    let target = c.rewards.step + c.gamma * max4(self.row(next));
+                    self.update(state, action as usize, target);
+                    (state, parts) = (next, next_parts);
+                }
             }
-        };
-        self.block.record(end, steps);
-        // A truncated episode keeps its last update for the lane's next turn.
-        let update = lane.update.take();
-        *lane = self.launch();
-        lane.update = update;
-        Some(steps)
+        }
+        (End::Timeout, c.max_steps)
     }
 }
 
-/// Most episodes played between two looks at the stop flag (a few milliseconds).
-pub const STOP_CHECK: u64 = 10_000;
-
-/// Most episodes drawn and ordered at once (a block is played in batches of at most
-/// this many).
-const MAX_BATCH: u64 = 100_000;
-
-/// Draws the starts of `n` episodes, all from `start`, and puts them in the order of
-/// their Q-table slice (human, then ball), keeping draw order within a slice.
-///
-/// Why: a step reads one Q row at random within its episode's 17 KB slice, but the
-/// next episode is usually in another of the 1,452 slices of the default house, so
-/// the whole 25 MB table cycles through a cache that holds a fraction of it, and
-/// nearly every step paid a cache miss (perf: 46% of the loop on one load). Played in
-/// slice order, the episodes of one slice follow each other and find its rows in
-/// cache. Every start is still an independent draw from the start distribution and
-/// a block counts the same episodes; only the order within a batch changes, and
-/// episodes in different slices touch different Q rows (apart from the held-ball
-/// slice of a human), so what a slice learns is what it would learn in draw order.
-fn draw_batch<R: Rng + ?Sized>(house: &House, start: StartDistribution, n: usize, rng: &mut R, out: &mut Vec<Parts>) {
-    // A counting sort on the slice number `human * (balls + 1) + ball`: stable, O(n).
-    let balls = house.held() as usize + 1;
-    let slice = |p: &Parts| p.human as usize * balls + p.ball as usize;
-    let drawn: Vec<Parts> = (0..n).map(|_| start.sample(house, rng)).collect();
-    let mut first = vec![0usize; house.free_cells().len() * balls + 1];
-    for p in &drawn {
-        first[slice(p) + 1] += 1;
-    }
-    for i in 1..first.len() {
-        first[i] += first[i - 1];
-    }
-    out.clear();
-    out.resize(n, Parts { robot: 0, obstacle: 0, human: 0, ball: 0 });
-    for p in drawn {
-        let at = &mut first[slice(&p)];
-        out[*at] = p;
-        *at += 1;
+/// The learner's action in a state valued `row`: with probability `explore / 2^32`
+/// a uniformly random action, unless its value is at or below `floor`; otherwise (and
+/// then) the greedy action, ties broken uniformly at random (SPEC §5).
+#[inline]
+fn choose<R: Rng + ?Sized>(row: &[f32; 4], explore: u64, floor: f32, rng: &mut R) -> Action {
+    // One draw decides whether to explore (its high 32 bits) and, if so, the action
+    // (its low 2 bits): both exactly uniform.
+    let draw = if explore > 0 { rng.next_u64() } else { u64::MAX };
+    if draw >> 32 < explore && row[(draw & 3) as usize] > floor {
+        Action::ALL[(draw & 3) as usize]
+    } else {
+        best_random_tie(row, rng)
     }
 }
 
@@ -654,12 +569,12 @@ mod tests {
 
     #[test]
     fn epsilon_schedules() {
-        let lin = Exploration::Epsilon { start: 1.0, end: 0.1, decay: Decay::Linear, episodes: 100 };
+        let lin = Exploration::Epsilon { start: 1.0, end: 0.1, decay: Decay::Linear, episodes: 100, floor: None };
         assert_eq!(lin.epsilon(0), 1.0);
         assert!((lin.epsilon(50) - 0.55).abs() < 1e-12);
         assert_eq!(lin.epsilon(100), 0.1);
         assert_eq!(lin.epsilon(10_000), 0.1);
-        let exp = Exploration::Epsilon { start: 1.0, end: 0.01, decay: Decay::Exponential, episodes: 100 };
+        let exp = Exploration::Epsilon { start: 1.0, end: 0.01, decay: Decay::Exponential, episodes: 100, floor: None };
         assert!((exp.epsilon(50) - 0.1).abs() < 1e-12);
         assert_eq!(Exploration::Paper.epsilon(7), 0.0);
     }
@@ -676,34 +591,71 @@ mod tests {
         assert!(check(TrainConfig { start: StartDistribution::Layout, ..base }).contains("[start]"));
         let rewards = Rewards { step: f32::INFINITY, ..Rewards::default() };
         assert!(check(TrainConfig { rewards, ..base }).contains("step reward"));
-        let e = Exploration::Epsilon { start: 1.2, end: 0.0, decay: Decay::Linear, episodes: 5 };
+        let e = Exploration::Epsilon { start: 1.2, end: 0.0, decay: Decay::Linear, episodes: 5, floor: None };
         assert!(check(TrainConfig { exploration: e, ..base }).contains("epsilon start `1.2`"));
+        let e = Exploration::Epsilon { start: 1.0, end: 0.0, decay: Decay::Linear, episodes: 5, floor: Some(f32::NAN) };
+        assert!(check(TrainConfig { exploration: e, ..base }).contains("explore floor `NaN`"));
     }
 
     #[test]
     fn the_update_is_spec_q_learning() {
-        // One bootstrapped and one terminal update by hand.
+        // One bootstrapped and one terminal update by hand, on the part of human 0.
         let house = House::default();
         let config = TrainConfig { alpha: 0.5, gamma: 0.9, ..TrainConfig::default() };
         let mut q = QTable::new(house.state_count());
         q.row_mut(7)[2] = 0.4;
         q.row_mut(9)[1] = 0.8;
-        let mut play = Play {
-            house: &house,
-            config: &config,
-            q: &mut q,
-            rng: RunRng::seed_from_u64(1),
-            pending: Vec::new(),
-            launched: 0,
-            block: Block::default(),
-            block_size: 10,
-        };
-        play.bootstrap(3, Action::Right as usize, 7);
-        play.terminal(9, Action::Down as usize, Outcome::Collision);
+        let part = house.state_count() / house.free_cells().len();
+        {
+            let mut play = Play { house: &house, config: &config, q: q.parts_mut(part).remove(0), blocks: Vec::new() };
+            let target = config.gamma * max4(play.row(7));
+            play.update(3, Action::Right as usize, target);
+            play.update(9, Action::Down as usize, config.rewards.of(Outcome::Collision));
+        }
         assert_eq!(q.row(3)[3], 0.5 * (0.9 * 0.4));
         assert_eq!(q.row(9)[1], 0.8 + 0.5 * (-1.0 - 0.8));
         assert!(q.is_visited(3) && !q.is_visited(7));
         assert_eq!(q.visited(), 2);
+    }
+
+    /// Episode by episode on one thread, in episode order, with the plain update: what
+    /// the parallel per-human play must equal bit for bit.
+    fn sequential(house: &House, config: &TrainConfig, seed: u64, episodes: u64) -> QTable {
+        let mut q = QTable::new(house.state_count());
+        let mut play = Play { house, config, q: q.parts_mut(house.state_count()).remove(0), blocks: Vec::new() };
+        for e in 0..episodes {
+            play.episode(seed, e);
+        }
+        drop(play);
+        q
+    }
+
+    #[test]
+    fn parallel_play_equals_one_episode_after_the_other() {
+        let house = House::default();
+        let e = Exploration::Epsilon { start: 1.0, end: 0.0, decay: Decay::Linear, episodes: 3000, floor: Some(-0.25) };
+        let config = TrainConfig { exploration: e, ..TrainConfig::default() };
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+        let runs = pool.install(|| train(&house, &config, 4, 1, 4000, &AtomicBool::new(false), &quiet).unwrap());
+        let one_by_one = sequential(&house, &config, runs[0].seed, 4000);
+        assert_eq!(runs[0].q, one_by_one);
+        assert!(runs[0].q.visited() > 10_000);
+    }
+
+    #[test]
+    fn the_floor_keeps_exploration_off_bad_actions() {
+        // Exploring always: an action valued -1 is never taken under a floor of -0.25
+        // (the others are above it), and a quarter of the time without a floor.
+        let row = [-1.0, 0.5, 0.2, 0.1];
+        let mut rng = RunRng::seed_from_u64(5);
+        let taken = |floor: f32, rng: &mut RunRng| {
+            let always = 1u64 << 32;
+            (0..8000).filter(|_| choose(&row, always, floor, rng) == Action::Up).count()
+        };
+        assert_eq!(taken(-0.25, &mut rng), 0);
+        assert!((1800..2200).contains(&taken(f32::NEG_INFINITY, &mut rng)));
+        // Never exploring: the greedy action.
+        assert!((0..100).all(|_| choose(&row, 0, f32::NEG_INFINITY, &mut rng) == Action::Down));
     }
 
     #[test]
@@ -740,55 +692,35 @@ mod tests {
     #[test]
     fn resuming_equals_one_go() {
         let house = House::default();
-        let e = Exploration::Epsilon { start: 0.5, end: 0.0, decay: Decay::Linear, episodes: 2000 };
+        let e = Exploration::Epsilon { start: 0.5, end: 0.0, decay: Decay::Linear, episodes: 2000, floor: None };
         let config = TrainConfig { exploration: e, block: 700, ..TrainConfig::default() };
         let stop = AtomicBool::new(false);
         let mut once = Run::new(&house, 1, 0);
         once.train(&house, &config, 3000, &stop, &quiet);
-        let mut twice = Run::new(&house, 1, 0);
-        twice.train(&house, &config, 1500, &stop, &quiet);
-        assert!(!twice.pending.is_empty(), "the cut falls inside a batch");
-        assert_eq!(twice.in_flight.len(), LANES, "and episodes are in flight");
-        twice.train(&house, &config, 1500, &stop, &quiet);
         let same = |a: &Run, b: &Run| {
             assert_eq!(a.blocks, b.blocks);
             assert_eq!(a.q, b.q);
-            assert_eq!(a.rng, b.rng);
-            assert_eq!(a.pending, b.pending);
-            assert_eq!(a.in_flight, b.in_flight);
             assert_eq!((a.episodes, a.steps), (b.episodes, b.steps));
         };
+        // Cut inside a block, and twice.
+        let mut twice = Run::new(&house, 1, 0);
+        for n in [1234, 1000, 766] {
+            twice.train(&house, &config, n, &stop, &quiet);
+        }
         same(&once, &twice);
 
-        // Stopped by the flag after its first block, then resumed for the rest.
+        // Stopped by the flag after its first batch, then resumed for the rest.
+        let config = TrainConfig { block: 7, ..config };
+        let mut once = Run::new(&house, 1, 0);
+        once.train(&house, &config, BATCH + 500, &stop, &quiet);
         let mut stopped = Run::new(&house, 1, 0);
         let flag = AtomicBool::new(false);
-        stopped.train(&house, &config, 3000, &flag, &|_| flag.store(true, Ordering::Relaxed));
+        stopped.train(&house, &config, BATCH + 500, &flag, &|_| flag.store(true, Ordering::Relaxed));
         assert!(stopped.interrupted);
-        assert!(stopped.episodes > 0 && stopped.episodes < 3000, "{}", stopped.episodes);
-        stopped.train(&house, &config, 3000 - stopped.episodes, &stop, &quiet);
+        assert_eq!(stopped.episodes, BATCH);
+        stopped.train(&house, &config, 500, &stop, &quiet);
         assert!(!stopped.interrupted);
         same(&once, &stopped);
-    }
-
-    #[test]
-    fn every_episode_is_counted_once_and_begins_in_draw_order() {
-        let house = House::default();
-        let config = TrainConfig { block: 500, ..TrainConfig::default() };
-        let mut run = Run::new(&house, 3, 0);
-        run.train(&house, &config, 2000, &AtomicBool::new(false), &quiet);
-        let launched = run.episodes + run.in_flight.len() as u64;
-        let mut numbers: Vec<u64> = run.in_flight.iter().map(|f| f.episode).collect();
-        numbers.sort_unstable();
-        numbers.dedup();
-        // The episodes in flight began last among those begun, none twice.
-        assert_eq!(numbers.len(), LANES);
-        let oldest = launched.saturating_sub(LANES as u64 * u64::from(config.max_steps));
-        assert!(numbers.iter().all(|&e| (oldest..launched).contains(&e)), "{numbers:?}");
-        for f in &run.in_flight {
-            assert!(f.steps < config.max_steps && house.is_live(house.parts_of(f.state)));
-        }
-        assert_eq!(run.blocks.iter().map(|b| u64::from(b.episodes)).sum::<u64>(), 2000);
     }
 
     #[test]

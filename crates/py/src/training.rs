@@ -7,7 +7,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use househelper_core::{
-    Decay, EVAL_SEED, Evaluation, Exploration, House, Run, StartDistribution, TrainConfig, best_run,
+    DEFAULT_FLOOR, Decay, EVAL_SEED, Evaluation, Exploration, House, Run, StartDistribution, TrainConfig, best_run,
     check_table_memory, evaluate_runs,
 };
 use househelper_store::RunRecord;
@@ -21,7 +21,7 @@ use crate::policy::{About, Curves, PyPolicy, config_dict, evaluation_dict};
 
 /// The settings `train(**config)` takes, as the command line's flags (`--reward-step`
 /// is `reward_step`).
-const SETTINGS: [&str; 14] = [
+const SETTINGS: [&str; 15] = [
     "alpha",
     "gamma",
     "exploration",
@@ -29,6 +29,7 @@ const SETTINGS: [&str; 14] = [
     "epsilon_end",
     "epsilon_decay",
     "epsilon_episodes",
+    "explore_floor",
     "start",
     "max_steps",
     "block",
@@ -87,6 +88,7 @@ fn name(obj: &Bound<'_, PyAny>, setting: &str, choices: &[&'static str]) -> PyRe
 fn config_of(episodes: u64, config: Option<&Bound<'_, PyDict>>) -> PyResult<TrainConfig> {
     let mut c = TrainConfig::default();
     let (mut epsilon, mut explore) = ((1.0, 0.0, Decay::Linear, None), "epsilon");
+    let mut floor = Some(DEFAULT_FLOOR);
     if let Some(config) = config {
         for (key, value) in config.iter() {
             let key: String = key.extract()?;
@@ -104,6 +106,7 @@ fn config_of(episodes: u64, config: Option<&Bound<'_, PyDict>>) -> PyResult<Trai
                     }
                 }
                 "epsilon_episodes" => epsilon.3 = Some(count(v, &key)?),
+                "explore_floor" => floor = if v.is_none() { None } else { Some(number(v, &key)?) },
                 "start" => {
                     c.start = StartDistribution::from_name(name(v, &key, &["uniform", "layout"])?)
                         .unwrap_or(StartDistribution::Uniform);
@@ -130,6 +133,7 @@ fn config_of(episodes: u64, config: Option<&Bound<'_, PyDict>>) -> PyResult<Trai
             end: epsilon.1,
             decay: epsilon.2,
             episodes: epsilon.3.unwrap_or_else(|| Exploration::default_decay_episodes(episodes)),
+            floor,
         },
     };
     Ok(c)
@@ -141,7 +145,7 @@ fn config_of(episodes: u64, config: Option<&Bound<'_, PyDict>>) -> PyResult<Trai
 ///
 /// ``**config`` takes the command line's settings in Python spelling (``alpha``,
 /// ``gamma``, ``exploration``, ``epsilon_start``, ``epsilon_end``, ``epsilon_decay``,
-/// ``epsilon_episodes``, ``start``, ``max_steps``, ``block``, ``reward_success``,
+/// ``epsilon_episodes``, ``explore_floor`` (a number, or ``None`` for none), ``start``, ``max_steps``, ``block``, ``reward_success``,
 /// ``reward_collision``, ``reward_empty_handed``, ``reward_step``) with its defaults.
 /// Run ``i`` is seeded from ``(seed, i)``: the same arguments give the same bits
 /// whatever ``threads`` is. With ``out``, writes the policy file there (an existing file

@@ -4,7 +4,7 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use househelper_core::{Block, Evaluation, House, InFlight, LANES, QTable, Run, RunRng, State, TrainConfig};
+use househelper_core::{Block, Evaluation, House, QTable, Run, State, TrainConfig};
 use rusqlite::{Connection, OpenFlags, OptionalExtension};
 
 use crate::check::{BlockRow, QRow, QRowCheck, RunNumbers, check_block, check_default, check_run_numbers};
@@ -79,11 +79,18 @@ impl PolicyFile {
         let version = meta.get("schema_version").cloned().unwrap_or_else(|| "missing".to_owned());
         if version != SCHEMA_VERSION.to_string() {
             let newer = version.parse::<u32>().is_ok_and(|v| v > SCHEMA_VERSION);
+            let older = version.parse::<u32>().is_ok_and(|v| v < SCHEMA_VERSION);
             return Err(Error::SchemaVersion {
                 path: path.to_owned(),
                 found: version,
                 supported: SCHEMA_VERSION,
-                hint: if newer { " (written by a newer househelper: upgrade to read it)" } else { "" },
+                hint: if newer {
+                    " (written by a newer househelper: upgrade to read it)"
+                } else if older {
+                    " (written by an older househelper: train again)"
+                } else {
+                    ""
+                },
             });
         }
         let layout = meta.get("layout_toml").ok_or_else(|| corrupt(path, "`meta.layout_toml` is missing"))?;
@@ -137,10 +144,6 @@ impl PolicyFile {
             id,
             known: self.runs.iter().map(|r| r.run_id.to_string()).collect::<Vec<_>>().join(", "),
         })
-    }
-
-    fn sql(&self, source: rusqlite::Error) -> Error {
-        Error::Sqlite { path: self.path.clone(), source }
     }
 
     fn read_runs(&self) -> Result<Vec<RunInfo>> {
@@ -311,32 +314,11 @@ impl PolicyFile {
         i64::from(best)
     }
 
-    /// A whole run as training left it (Q table, curves, generator), to resume it.
+    /// A whole run as training left it (Q table, curves, counts), to resume it: every
+    /// episode of a run is a function of its seed and number, so nothing else is needed
+    /// to continue it exactly.
     pub fn load_run(&self, id: u32) -> Result<Run> {
         let info = self.run(Some(i64::from(id)))?.clone();
-        let (rng, pending, in_flight): (String, String, String) = self
-            .conn
-            .query_row("SELECT rng_state, pending_starts, in_flight FROM runs WHERE run_id = ?1", [id], |r| {
-                Ok((r.get(0)?, r.get(1)?, r.get(2)?))
-            })
-            .map_err(|e| self.sql(e))?;
-        let in_flight: Vec<InFlight> = serde_json::from_str(&in_flight)
-            .map_err(|e| corrupt(&self.path, &format!("run {id} has unreadable episodes in flight ({e})")))?;
-        self.check_in_flight(id, &info, &in_flight)?;
-        let pending: Vec<u64> = serde_json::from_str(&pending)
-            .map_err(|e| corrupt(&self.path, &format!("run {id} has unreadable pending starts ({e})")))?;
-        let mut starts = Vec::with_capacity(pending.len());
-        for s in pending {
-            if s >= self.house.state_count() as u64 || !self.house.is_valid_start(self.house.parts_of(s as State)) {
-                return Err(corrupt(
-                    &self.path,
-                    &format!("run {id} has a pending start `{s}` that is not a valid start"),
-                ));
-            }
-            starts.push(self.house.parts_of(s as State));
-        }
-        let rng: RunRng = serde_json::from_str(&rng)
-            .map_err(|e| corrupt(&self.path, &format!("run {id} has an unreadable generator state ({e})")))?;
         Ok(Run {
             index: id,
             seed: info.seed,
@@ -346,29 +328,7 @@ impl PolicyFile {
             steps: info.steps,
             seconds: info.wall_seconds,
             interrupted: info.interrupted,
-            rng,
-            pending: starts,
-            in_flight,
         })
-    }
-
-    /// Episodes in flight must be live situations within the run's limits, begun
-    /// after the ended ones, at most [`LANES`] of them.
-    fn check_in_flight(&self, id: u32, info: &RunInfo, in_flight: &[InFlight]) -> Result<()> {
-        let house = &self.house;
-        let states = house.state_count() as u64;
-        let live = |s: State| u64::from(s) < states && house.is_live(house.parts_of(s));
-        let launched = info.episodes + in_flight.len() as u64;
-        for f in in_flight {
-            let update_ok = f.update.is_none_or(|(s, a, next)| a < 4 && live(s) && live(next));
-            if !live(f.state) || f.steps >= info.config.max_steps || f.episode >= launched || !update_ok {
-                return Err(corrupt(&self.path, &format!("run {id} has an impossible episode in flight: {f:?}")));
-            }
-        }
-        if in_flight.len() > LANES {
-            return Err(corrupt(&self.path, &format!("run {id} has more than {LANES} episodes in flight")));
-        }
-        Ok(())
     }
 }
 

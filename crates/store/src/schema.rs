@@ -1,10 +1,10 @@
-//! The SQL schema of the policy file (version 1), kept in one place.
+//! The SQL schema of the policy file (version 2), kept in one place.
 
 /// The value of `meta.format` in every policy file.
 pub const FORMAT: &str = "househelper-policy";
 
 /// The schema version this build writes and reads (`meta.schema_version`).
-pub const SCHEMA_VERSION: u32 = 1;
+pub const SCHEMA_VERSION: u32 = 2;
 
 /// The tables, index and views of a policy file. Coordinates follow SPEC §1 (x left
 /// to right, y top to bottom); action ids are `0 up, 1 down, 2 left, 3 right`.
@@ -37,10 +37,7 @@ CREATE TABLE runs (
     eval_empty_handed REAL NOT NULL,
     eval_timeout      REAL NOT NULL,
     eval_mean_steps   REAL NOT NULL,
-    is_default        INTEGER NOT NULL,
-    rng_state         TEXT NOT NULL,
-    pending_starts    TEXT NOT NULL,
-    in_flight         TEXT NOT NULL
+    is_default        INTEGER NOT NULL
 );
 
 CREATE TABLE blocks (

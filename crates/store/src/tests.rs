@@ -40,19 +40,13 @@ fn a_saved_file_reads_back_bit_for_bit() {
         let back = file.load_run(run.index).unwrap();
         assert_eq!(back.q, run.q);
         assert_eq!(back.blocks, run.blocks);
-        assert_eq!(back.rng, run.rng);
-        assert!(!run.pending.is_empty());
-        assert_eq!(back.pending, run.pending);
-        assert_eq!(run.in_flight.len(), househelper_core::LANES);
-        assert!(run.in_flight.iter().any(|f| f.update.is_some()));
-        assert_eq!(back.in_flight, run.in_flight);
         assert_eq!((back.seed, back.episodes, back.steps), (run.seed, run.episodes, run.steps));
         let info = file.run(Some(i64::from(run.index))).unwrap();
         assert_eq!(info.config, config);
         assert_eq!(info.visited_states, run.q.visited() as u64);
     }
     assert!(matches!(file.run(Some(7)), Err(Error::UnknownRun { id: 7, .. })));
-    assert_eq!(file.meta()["schema_version"], "1");
+    assert_eq!(file.meta()["schema_version"], "2");
 }
 
 #[test]

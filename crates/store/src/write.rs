@@ -177,13 +177,9 @@ fn write_run(tx: &rusqlite::Transaction<'_>, house: &House, r: &RunRecord<'_>) -
     let c = r.config;
     let e = &r.evaluation;
     let config = serde_json::to_string(c).expect("a config serialises");
-    let rng = serde_json::to_string(&run.rng).expect("a generator serialises");
-    let pending: Vec<u32> = run.pending.iter().map(|&p| house.index(p)).collect();
-    let pending = serde_json::to_string(&pending).expect("numbers serialise");
-    let in_flight = serde_json::to_string(&run.in_flight).expect("episodes in flight serialise");
     tx.execute(
         "INSERT INTO runs VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17, ?18, ?19,
-                                  ?20, ?21, ?22, ?23, ?24, ?25, ?26)",
+                                  ?20, ?21, ?22, ?23)",
         params![
             run.index,
             run.seed as i64,
@@ -208,9 +204,6 @@ fn write_run(tx: &rusqlite::Transaction<'_>, house: &House, r: &RunRecord<'_>) -
             e.timeout_rate(),
             e.mean_success_steps(),
             r.is_default,
-            rng,
-            pending,
-            in_flight,
         ],
     )?;
     let mut block_row = tx.prepare("INSERT INTO blocks VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10)")?;
