@@ -55,7 +55,7 @@ fn two_halves_with_a_resume_equal_one_go_bit_for_bit() {
     let first = train(&halves, "13000", SETTINGS);
     assert_eq!(first["runs"][0]["episodes"], 13000);
     let partial = dump(&halves, "SELECT episodes FROM blocks WHERE run_id = 0 ORDER BY block DESC LIMIT 1");
-    assert_eq!(partial, vec!["Integer(3000)"], "the cut falls inside a block");
+    assert_eq!(partial, vec!["Integer(1000)"], "the cut falls inside a block");
     let second = resume(&halves, "13000", &[]);
     assert_eq!(second["resumed_from"], halves.to_str().unwrap());
     assert_eq!(second["out"], halves.to_str().unwrap(), "written back to the resumed file");
