@@ -1,5 +1,6 @@
 //! Step throughput (`cargo bench`): environment steps alone, training steps (step,
-//! action choice, update) on one thread, and K seeds on all threads. Criterion
+//! action choice, update) on one thread, and K seeds on all threads (one seed spreads
+//! its humans over the threads). Criterion
 //! reports elements/s, an element being one environment step.
 
 use std::hint::black_box;
@@ -10,7 +11,8 @@ use househelper_core::{Action, House, Run, RunRng, StartDistribution, Step, Trai
 use rand::{RngExt, SeedableRng};
 use rayon::prelude::*;
 
-const EPISODES: u64 = 20_000;
+/// Episodes a timed call plays: one batch, as the real command plays them.
+const EPISODES: u64 = househelper_core::BATCH;
 
 fn env_steps(c: &mut Criterion) {
     let house = House::default();
@@ -52,15 +54,16 @@ fn train_steps(c: &mut Criterion) {
     let stop = AtomicBool::new(false);
     let mut g = c.benchmark_group("train");
     g.sample_size(10);
+    let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
     // Early (epsilon near 1, long episodes) and late (epsilon 0, short episodes).
-    for (name, before) in [("one_thread_early", 0), ("one_thread_late", 4_500_000)] {
+    for (name, before) in [("one_thread_early", 0), ("one_thread_late", 4_000_000)] {
         let (run, steps) = warmed(&house, &config, before, 0);
         g.throughput(Throughput::Elements(steps));
         g.bench_function(name, |b| {
             b.iter_batched(
                 || run.clone(),
                 |mut r| {
-                    r.train(&house, &config, EPISODES, &stop, &|_| {});
+                    one.install(|| r.train(&house, &config, EPISODES, &stop, &|_| {}));
                     r
                 },
                 BatchSize::PerIteration,
@@ -68,7 +71,7 @@ fn train_steps(c: &mut Criterion) {
         });
     }
     for k in [1usize, 2] {
-        let runs: Vec<(Run, u64)> = (0..k).map(|i| warmed(&house, &config, 4_500_000, i as u32)).collect();
+        let runs: Vec<(Run, u64)> = (0..k).map(|i| warmed(&house, &config, 4_000_000, i as u32)).collect();
         g.throughput(Throughput::Elements(runs.iter().map(|r| r.1).sum()));
         g.bench_function(format!("{k}_seeds_all_threads_late"), |b| {
             b.iter_batched(

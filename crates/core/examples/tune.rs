@@ -42,7 +42,8 @@ fn main() {
     }
     let secs = t.elapsed().as_secs_f64();
     let run = &runs[0];
-    let e = evaluate(&house, StartDistribution::Uniform, 100, 200_000, EVAL_SEED, |s, _| run.q.best_action(s));
+    let eval_n = std::env::var("EVAL").map_or(200_000, |v| v.parse().unwrap());
+    let e = evaluate(&house, StartDistribution::Uniform, 100, eval_n, EVAL_SEED, |s, _| run.q.best_action(s));
     let last = run.blocks.last().unwrap();
     println!(
         "{config:?}\n  train {secs:.2}s {:.1} Msteps/s | last block success {:.4} collision {:.4} | eval success {:.4} collision {:.4} empty {:.4} timeout {:.4} | visited {}",

@@ -438,6 +438,15 @@ impl House {
         ((p.human * balls + p.ball) * f + p.obstacle) * f + p.robot
     }
 
+    /// The dense state index of some indices, counted from the first state of their
+    /// human (`index(p) - index` of the same human's first state): the states of
+    /// one human are contiguous.
+    #[inline]
+    pub fn index_within_human(&self, p: Parts) -> u32 {
+        let f = self.free_cells.len() as u32;
+        (p.ball * f + p.obstacle) * f + p.robot
+    }
+
     /// The indices of a dense state. Panics if `state` is out of range.
     pub fn parts_of(&self, state: State) -> Parts {
         assert!((state as usize) < self.state_count(), "state {state} out of range");

@@ -18,12 +18,9 @@ pub struct QTable {
     visited: Vec<bool>,
 }
 
-/// One contiguous part of a [`QTable`], writable: the rows and visited marks of the
-/// states `base..base + rows.len()`.
+/// One contiguous part of a [`QTable`], writable: its rows and visited marks.
 #[derive(Debug)]
 pub(crate) struct QPart<'a> {
-    /// The first state of the part.
-    pub base: usize,
     /// Its rows.
     pub rows: &'a mut [[f32; 4]],
     /// Its visited marks.
@@ -50,8 +47,7 @@ impl QTable {
         self.rows
             .chunks_mut(len)
             .zip(self.visited.chunks_mut(len))
-            .enumerate()
-            .map(|(i, (rows, visited))| QPart { base: i * len, rows, visited })
+            .map(|(rows, visited)| QPart { rows, visited })
             .collect()
     }
 

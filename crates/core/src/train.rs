@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::episode::End;
 use crate::geometry::Action;
-use crate::house::{House, State};
+use crate::house::{House, Parts};
 use crate::qtable::{QPart, QTable, best_random_tie, max4};
 use crate::start::StartDistribution;
 use crate::step::{Outcome, Step};
@@ -418,10 +418,15 @@ impl Run {
                 .zip(by_human.par_iter())
                 .with_max_len(1)
                 .map(|(q, list)| {
-                    let mut play = Play { house, config, q, blocks: vec![Block::default(); blocks] };
+                    let mut play = Play::new(house, config, q, blocks);
                     for &e in list {
-                        let (end, steps) = play.episode(seed, e);
-                        play.blocks[(e / block_size - first_block) as usize].record(end, steps);
+                        let mut live = play.begin(seed, e);
+                        let end = loop {
+                            if let Some(end) = play.step(&mut live) {
+                                break end;
+                            }
+                        };
+                        play.blocks[(e / block_size - first_block) as usize].record(end, live.steps);
                     }
                     play.blocks
                 })
@@ -461,55 +466,93 @@ fn sum_blocks(counted: &[Vec<Block>], blocks: usize) -> Vec<Block> {
 struct Play<'a> {
     house: &'a House,
     config: &'a TrainConfig,
+    /// `config.exploration.floor()`.
+    floor: f32,
     q: QPart<'a>,
     blocks: Vec<Block>,
 }
 
-impl Play<'_> {
-    /// The row of `state` (of this part's human).
-    #[inline]
-    fn row(&self, state: State) -> &[f32; 4] {
-        &self.q.rows[state as usize - self.q.base]
+impl<'a> Play<'a> {
+    /// The play of the human whose part of the table is `q`, counting `blocks` blocks.
+    fn new(house: &'a House, config: &'a TrainConfig, q: QPart<'a>, blocks: usize) -> Self {
+        Play { house, config, floor: config.exploration.floor(), q, blocks: vec![Block::default(); blocks] }
     }
 
-    /// `Q[s,a] += alpha * (target - Q[s,a])` (SPEC §5), marking `s` visited.
+    /// The row of `state` (of this part's human), counted from the part's first state.
     #[inline]
-    fn update(&mut self, state: State, action: usize, target: f32) {
-        let i = state as usize - self.q.base;
-        self.q.visited[i] = true;
-        let v = &mut self.q.rows[i][action];
+    fn row(&self, state: u32) -> &[f32; 4] {
+        &self.q.rows[state as usize]
+    }
+
+    /// `Q[s,a] += alpha * (target - Q[s,a])` (SPEC §5), marking `s` visited; `state`
+    /// counted from the part's first state.
+    #[inline]
+    fn update(&mut self, state: u32, action: usize, target: f32) {
+        self.q.visited[state as usize] = true;
+        let v = &mut self.q.rows[state as usize][action];
         *v += self.config.alpha * (target - *v);
     }
 
-    /// Plays episode `episode` of the run seeded `seed` to its end, learning from
-    /// every step: a terminal next state counts 0, and the last step of a truncated
-    /// episode still bootstraps. Returns how it ended and its length.
+    /// Episode `episode` of the run seeded `seed`, at its start.
     #[inline]
-    fn episode(&mut self, seed: u64, episode: u64) -> (End, u32) {
+    fn begin(&self, seed: u64, episode: u64) -> Live {
         let c = self.config;
         let mut rng = episode_rng(seed, episode);
-        let mut parts = c.start.sample(self.house, &mut rng);
-        let mut state = self.house.index(parts);
-        // Explore when the high 32 bits of a draw are below this (`epsilon * 2^32`).
-        let explore = (c.exploration.epsilon(episode) * 4_294_967_296.0) as u64;
-        let floor = c.exploration.floor();
-        for steps in 1..=c.max_steps {
-            let action = choose(self.row(state), explore, floor, &mut rng);
-            match self.house.step(parts, action, &mut rng) {
-                Step::End(outcome) => {
-                    self.update(state, action as usize, c.rewards.of(outcome));
-                    return (End::Outcome(outcome), steps);
-                }
-                Step::Continue(next_parts) => {
-                    let next = self.house.index(next_parts);
-                    let target = c.rewards.step + c.gamma * max4(self.row(next));
-                    self.update(state, action as usize, target);
-                    (state, parts) = (next, next_parts);
-                }
+        let parts = c.start.sample(self.house, &mut rng);
+        Live {
+            state: self.house.index_within_human(parts),
+            parts,
+            steps: 0,
+            explore: (c.exploration.epsilon(episode) * 4_294_967_296.0) as u64,
+            rng,
+        }
+    }
+
+    /// One step of `live`, learning from it (SPEC §5: a terminal next state counts 0,
+    /// and the last step of a truncated episode still bootstraps). Returns how the
+    /// episode ended, if it did.
+    #[inline]
+    fn step(&mut self, live: &mut Live) -> Option<End> {
+        let c = self.config;
+        let action = choose(self.row(live.state), live.explore, self.floor, &mut live.rng);
+        live.steps += 1;
+        match self.house.step(live.parts, action, &mut live.rng) {
+            Step::End(outcome) => {
+                self.update(live.state, action as usize, c.rewards.of(outcome));
+                Some(End::Outcome(outcome))
+            }
+            Step::Continue(parts) => {
+                let next = self.house.index_within_human(parts);
+                let target = c.rewards.step + c.gamma * max4(self.row(next));
+                self.update(live.state, action as usize, target);
+                (live.state, live.parts) = (next, parts);
+                (live.steps == c.max_steps).then_some(End::Timeout)
             }
         }
-        (End::Timeout, c.max_steps)
     }
+
+    /// Plays episode `episode` of the run seeded `seed` to its end, learning from
+    /// every step. Returns how it ended and its length.
+    #[cfg(test)]
+    fn episode(&mut self, seed: u64, episode: u64) -> (End, u32) {
+        let mut live = self.begin(seed, episode);
+        loop {
+            if let Some(end) = self.step(&mut live) {
+                return (end, live.steps);
+            }
+        }
+    }
+}
+
+/// An episode being played.
+struct Live {
+    /// Its state, counted from the first state of its human.
+    state: u32,
+    parts: Parts,
+    steps: u32,
+    /// Explore when the high 32 bits of a draw are below this (`epsilon * 2^32`).
+    explore: u64,
+    rng: RunRng,
 }
 
 /// The learner's action in a state valued `row`: with probability `explore / 2^32`
@@ -607,7 +650,7 @@ mod tests {
         q.row_mut(9)[1] = 0.8;
         let part = house.state_count() / house.free_cells().len();
         {
-            let mut play = Play { house: &house, config: &config, q: q.parts_mut(part).remove(0), blocks: Vec::new() };
+            let mut play = Play::new(&house, &config, q.parts_mut(part).remove(0), 0);
             let target = config.gamma * max4(play.row(7));
             play.update(3, Action::Right as usize, target);
             play.update(9, Action::Down as usize, config.rewards.of(Outcome::Collision));
@@ -622,11 +665,14 @@ mod tests {
     /// the parallel per-human play must equal bit for bit.
     fn sequential(house: &House, config: &TrainConfig, seed: u64, episodes: u64) -> QTable {
         let mut q = QTable::new(house.state_count());
-        let mut play = Play { house, config, q: q.parts_mut(house.state_count()).remove(0), blocks: Vec::new() };
+        let mut parts = q.parts_mut(house.state_count() / house.free_cells().len());
         for e in 0..episodes {
-            play.episode(seed, e);
+            let human = config.start.sample(house, &mut episode_rng(seed, e)).human as usize;
+            let p = &mut parts[human];
+            let part = QPart { rows: &mut *p.rows, visited: &mut *p.visited };
+            Play::new(house, config, part, 0).episode(seed, e);
         }
-        drop(play);
+        drop(parts);
         q
     }
 
