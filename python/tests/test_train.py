@@ -51,8 +51,15 @@ def test_same_seed_same_bits_whatever_the_threads() -> None:
 
 def test_settings_are_the_command_lines(training: hh.Training) -> None:
     config = training.config
-    assert config["alpha"] == pytest.approx(0.3) and config["gamma"] == pytest.approx(0.99)
-    assert config["exploration"] == {"kind": "epsilon", "start": 1.0, "end": 0.0, "decay": "linear", "episodes": 2400}
+    assert config["alpha"] == pytest.approx(0.6) and config["gamma"] == pytest.approx(0.99)
+    assert config["exploration"] == {
+        "kind": "epsilon",
+        "start": 1.0,
+        "end": 0.0,
+        "decay": "linear",
+        "episodes": 2400,
+        "floor": -0.25,
+    }
     assert config["rewards"] == {"success": 1.0, "collision": -1.0, "empty_handed": -1.0, "step": 0.0}
     assert (config["start"], config["max_steps"], config["block"]) == ("uniform", 100, 10_000)
     t = hh.train(
@@ -70,6 +77,10 @@ def test_settings_are_the_command_lines(training: hh.Training) -> None:
     assert c["rewards"]["step"] == pytest.approx(-0.01)
     t = hh.train(500, epsilon_start=0.5, epsilon_decay="exponential", epsilon_end=0.01, epsilon_episodes=100, eval_episodes=5)
     assert t.config["exploration"]["episodes"] == 100 and t.config["exploration"]["decay"] == "exponential"
+    t = hh.train(500, explore_floor=None, eval_episodes=5)
+    assert "floor" not in t.config["exploration"]
+    t = hh.train(500, explore_floor=-0.5, eval_episodes=5)
+    assert t.config["exploration"]["floor"] == pytest.approx(-0.5)
 
 
 @pytest.mark.parametrize(
@@ -84,6 +95,8 @@ def test_settings_are_the_command_lines(training: hh.Training) -> None:
         ({"gamma": 1.5}, ValueError, "gamma `1.5` must be in"),
         ({"alpha": "high"}, TypeError, "alpha must be a number"),
         ({"exploration": "greedy"}, ValueError, "exploration `greedy` must be one of paper, epsilon"),
+        ({"explore_floor": "low"}, TypeError, "explore_floor must be a number"),
+        ({"explore_floor": float("nan")}, ValueError, "explore floor `NaN` must be a finite number"),
         ({"epsilon_start": 2}, ValueError, "epsilon start `2`"),
         ({"reward_step": float("inf")}, ValueError, "step reward"),
         ({"max_steps": 0}, ValueError, "max_steps must be at least 1"),
