@@ -46,7 +46,8 @@ fn main() {
     let e = evaluate(&house, StartDistribution::Uniform, 100, eval_n, EVAL_SEED, |s, _| run.q.best_action(s));
     let last = run.blocks.last().unwrap();
     println!(
-        "{config:?}\n  train {secs:.2}s {:.1} Msteps/s | last block success {:.4} collision {:.4} | eval success {:.4} collision {:.4} empty {:.4} timeout {:.4} | visited {}",
+        "{config:?}\n  train {secs:.2}s {} steps {:.1} Msteps/s | last block success {:.4} collision {:.4} | eval success {:.4} collision {:.4} empty {:.4} timeout {:.4} | visited {}",
+        run.steps,
         run.steps as f64 / secs / 1e6,
         last.success_rate(),
         last.collision_rate(),

@@ -291,7 +291,7 @@ fn rate(n: u32, of: u32) -> f64 {
 pub struct Run {
     /// Its index among the runs of one training (0-based).
     pub index: u32,
-    /// The seed its episodes' generators derive from (see [`episode_rng`]), itself
+    /// The seed its episodes' generators derive from (see [`episode_rngs`]), itself
     /// derived from the master seed and the index.
     pub seed: u64,
     /// What it learned.
@@ -331,11 +331,17 @@ pub fn run_seed(master: u64, index: u32) -> u64 {
     splitmix64(splitmix64(master) ^ u64::from(index).wrapping_mul(0xD1B5_4A32_D192_ED03))
 }
 
-/// The generator of episode `episode` of the run seeded `seed`: it draws the
-/// episode's start, its exploration and the obstacle's moves, and nothing else, so
-/// an episode plays the same whatever is played around it.
-pub fn episode_rng(seed: u64, episode: u64) -> RunRng {
-    RunRng::seed_from_u64(splitmix64(seed ^ splitmix64(episode)))
+/// The generators of episode `episode` of the run seeded `seed`: the first draws the
+/// episode's start, the second its exploration and the obstacle's moves. They draw
+/// nothing else, so an episode plays the same whatever is played around it.
+pub fn episode_rngs(seed: u64, episode: u64) -> (RunRng, RunRng) {
+    let e = splitmix64(episode);
+    (RunRng::seed_from_u64(splitmix64(seed ^ e)), RunRng::seed_from_u64(splitmix64(seed.rotate_left(32) ^ e)))
+}
+
+/// The start of episode `episode` of the run seeded `seed` (its first generator).
+fn start_of(house: &House, config: &TrainConfig, seed: u64, episode: u64) -> Parts {
+    config.start.sample(house, &mut episode_rngs(seed, episode).0)
 }
 
 fn splitmix64(mut x: u64) -> u64 {
@@ -366,7 +372,7 @@ impl Run {
     /// called after each batch.
     ///
     /// **What is played.** Episode `e` starts from a draw of the start distribution and
-    /// plays with its own generator ([`episode_rng`]); epsilon follows `e`. Its Q
+    /// plays with its own generators ([`episode_rngs`]); epsilon follows `e`. Its Q
     /// updates are SPEC §5's, applied at once, step by step.
     ///
     /// **In which order.** An episode reads and writes only the Q rows of its human
@@ -393,7 +399,7 @@ impl Run {
         let humans = house.free_cells().len();
         let part = house.state_count() / humans;
         let block_size = u64::from(config.block);
-        let mut by_human: Vec<Vec<u64>> = vec![Vec::new(); humans];
+        let mut by_human: Vec<Vec<(u64, Parts)>> = vec![Vec::new(); humans];
         while self.episodes < target {
             if stop.load(Ordering::Relaxed) {
                 self.interrupted = true;
@@ -405,8 +411,8 @@ impl Run {
                 list.clear();
             }
             for e in first..first + n {
-                let start = config.start.sample(house, &mut episode_rng(self.seed, e));
-                by_human[start.human as usize].push(e);
+                let start = start_of(house, config, self.seed, e);
+                by_human[start.human as usize].push((e, start));
             }
             let first_block = first / block_size;
             let blocks = ((first + n - 1) / block_size - first_block + 1) as usize;
@@ -419,8 +425,8 @@ impl Run {
                 .with_max_len(1)
                 .map(|(q, list)| {
                     let mut play = Play::new(house, config, q, blocks);
-                    for &e in list {
-                        let mut live = play.begin(seed, e);
+                    for &(e, start) in list {
+                        let mut live = play.begin(seed, e, start);
                         let end = loop {
                             if let Some(end) = play.step(&mut live) {
                                 break end;
@@ -493,18 +499,15 @@ impl<'a> Play<'a> {
         *v += self.config.alpha * (target - *v);
     }
 
-    /// Episode `episode` of the run seeded `seed`, at its start.
+    /// Episode `episode` of the run seeded `seed`, at its start `parts`.
     #[inline]
-    fn begin(&self, seed: u64, episode: u64) -> Live {
-        let c = self.config;
-        let mut rng = episode_rng(seed, episode);
-        let parts = c.start.sample(self.house, &mut rng);
+    fn begin(&self, seed: u64, episode: u64, parts: Parts) -> Live {
         Live {
             state: self.house.index_within_human(parts),
             parts,
             steps: 0,
-            explore: (c.exploration.epsilon(episode) * 4_294_967_296.0) as u64,
-            rng,
+            explore: (self.config.exploration.epsilon(episode) * 4_294_967_296.0) as u64,
+            rng: episode_rngs(seed, episode).1,
         }
     }
 
@@ -535,7 +538,7 @@ impl<'a> Play<'a> {
     /// every step. Returns how it ended and its length.
     #[cfg(test)]
     fn episode(&mut self, seed: u64, episode: u64) -> (End, u32) {
-        let mut live = self.begin(seed, episode);
+        let mut live = self.begin(seed, episode, start_of(self.house, self.config, seed, episode));
         loop {
             if let Some(end) = self.step(&mut live) {
                 return (end, live.steps);
@@ -667,7 +670,7 @@ mod tests {
         let mut q = QTable::new(house.state_count());
         let mut parts = q.parts_mut(house.state_count() / house.free_cells().len());
         for e in 0..episodes {
-            let human = config.start.sample(house, &mut episode_rng(seed, e)).human as usize;
+            let human = start_of(house, config, seed, e).human as usize;
             let p = &mut parts[human];
             let part = QPart { rows: &mut *p.rows, visited: &mut *p.visited };
             Play::new(house, config, part, 0).episode(seed, e);
