@@ -325,6 +325,9 @@ pub struct Progress {
 /// looked at between batches, a few tens of milliseconds apart.
 pub const BATCH: u64 = 500_000;
 
+/// Starts drawn by one task when a batch's starts are drawn in parallel.
+const DRAW_CHUNK: usize = 20_000;
+
 /// The seed of run `index` under master seed `master` (SplitMix64 of both, so that
 /// nearby master seeds and indices give unrelated generators).
 pub fn run_seed(master: u64, index: u32) -> u64 {
@@ -410,13 +413,22 @@ impl Run {
             for list in &mut by_human {
                 list.clear();
             }
-            for e in first..first + n {
-                let start = start_of(house, config, self.seed, e);
+            // The starts are drawn in parallel chunks, then put in episode order per human.
+            let seed = self.seed;
+            let chunks: Vec<Vec<(u64, Parts)>> = (0..n as usize)
+                .into_par_iter()
+                .with_min_len(DRAW_CHUNK)
+                .fold(Vec::new, |mut v, i| {
+                    let e = first + i as u64;
+                    v.push((e, start_of(house, config, seed, e)));
+                    v
+                })
+                .collect();
+            for (e, start) in chunks.into_iter().flatten() {
                 by_human[start.human as usize].push((e, start));
             }
             let first_block = first / block_size;
             let blocks = ((first + n - 1) / block_size - first_block + 1) as usize;
-            let seed = self.seed;
             let counted: Vec<Vec<Block>> = self
                 .q
                 .parts_mut(part)
