@@ -4,7 +4,7 @@
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
-use rand::{Rng, SeedableRng};
+use rand::Rng;
 use rand_pcg::Pcg64Mcg;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -338,8 +338,14 @@ pub fn run_seed(master: u64, index: u32) -> u64 {
 /// episode's start, the second its exploration and the obstacle's moves. They draw
 /// nothing else, so an episode plays the same whatever is played around it.
 pub fn episode_rngs(seed: u64, episode: u64) -> (RunRng, RunRng) {
+    // Each 128-bit state is two SplitMix64 outputs: as well mixed as `seed_from_u64`
+    // and a fifth of its cost, which counts once an episode.
     let e = splitmix64(episode);
-    (RunRng::seed_from_u64(splitmix64(seed ^ e)), RunRng::seed_from_u64(splitmix64(seed.rotate_left(32) ^ e)))
+    let state = |x: u64| {
+        let a = splitmix64(x);
+        RunRng::new(u128::from(a) << 64 | u128::from(splitmix64(a)))
+    };
+    (state(seed ^ e), state(seed.rotate_left(32) ^ e))
 }
 
 /// The start of episode `episode` of the run seeded `seed` (its first generator).
@@ -622,6 +628,7 @@ pub fn continue_runs(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use rand::SeedableRng;
 
     fn quiet(_: &Progress) {}
 
