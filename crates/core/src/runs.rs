@@ -12,13 +12,15 @@ use crate::{Error, Result};
 /// The Q tables of all runs of one training may use at most this much memory.
 pub const MAX_TABLE_BYTES: u64 = 16 << 30;
 
-/// Refuses `seeds` runs whose Q tables together would pass [`MAX_TABLE_BYTES`].
+/// Refuses `seeds` runs whose Q tables together would pass [`MAX_TABLE_BYTES`]; a run
+/// counts its table (16 bytes a state), its visited marks (1 byte a state) and one
+/// batch of drawn starts (24 bytes an episode of [`crate::BATCH`]).
 pub fn check_table_memory(house: &House, seeds: u32) -> Result<()> {
-    let table_bytes = house.state_count() as u64 * 16;
+    let table_bytes = house.state_count() as u64 * 17 + crate::BATCH * 24;
     let total = u64::from(seeds) * table_bytes;
     if total > MAX_TABLE_BYTES {
         return Err(Error::Config(format!(
-            "{seeds} seeds need {} MiB of Q tables ({} MiB each); at most {} MiB are allowed: use fewer seeds",
+            "{seeds} seeds need {} MiB for their Q tables ({} MiB each, with their visited marks and a batch of starts); at most {} MiB are allowed: use fewer seeds",
             total >> 20,
             table_bytes >> 20,
             MAX_TABLE_BYTES >> 20
