@@ -4,6 +4,7 @@
 //! documented in `docs/policy-file.md`.
 #![deny(missing_docs)]
 
+mod btree;
 mod check;
 mod error;
 mod read;

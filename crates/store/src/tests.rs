@@ -3,7 +3,7 @@
 use std::sync::atomic::AtomicBool;
 
 use househelper_core::{EVAL_SEED, House, Run, TrainConfig, evaluate, train};
-use rusqlite::Connection;
+use rusqlite::{Connection, OptionalExtension as _};
 
 use crate::{Error, PolicyFile, RunRecord, save};
 
@@ -164,4 +164,156 @@ fn damaged_q_values_are_refused() {
         .unwrap();
     let err = PolicyFile::open(&path).unwrap().q_table(0).unwrap_err().to_string();
     assert!(err.contains("outside the house"), "{err}");
+}
+
+/// A 3x3 house with a table: a few thousand states, a file of a few pages.
+const TINY: &str = "width = 3\nheight = 3\n[[furniture]]\nname = \"table\"\ncells = [[2, 2]]\n";
+
+/// Every row of `q_values`, in key order, as SQLite reads it.
+fn all_q_rows(conn: &Connection) -> Vec<Vec<rusqlite::types::Value>> {
+    let mut st = conn.prepare("SELECT * FROM q_values").unwrap();
+    let n = st.column_count();
+    st.query_map([], |r| (0..n).map(|i| r.get(i)).collect()).unwrap().map(Result::unwrap).collect()
+}
+
+/// The bytes of all `q_values` records: equal when the records are encoded alike.
+fn payload_bytes(conn: &Connection) -> i64 {
+    conn.query_row("SELECT sum(payload) FROM dbstat WHERE name = 'q_values'", [], |r| r.get(0)).unwrap()
+}
+
+fn integrity(conn: &Connection) -> String {
+    conn.query_row("PRAGMA integrity_check", [], |r| r.get(0)).unwrap()
+}
+
+/// The rows SQLite itself makes of `runs` when they are INSERTed into the schema.
+fn inserted_by_sqlite(house: &House, runs: &[Run]) -> Connection {
+    let conn = Connection::open_in_memory().unwrap();
+    conn.execute_batch(crate::SCHEMA_SQL).unwrap();
+    conn.execute_batch("PRAGMA foreign_keys = OFF").unwrap();
+    let mut st = conn.prepare("INSERT INTO q_values VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)").unwrap();
+    for run in runs {
+        crate::write::rows_in_key_order::<()>(house, &run.q, |row| {
+            let values = row.values(run.index).map(|v| match v {
+                crate::btree::Value::Null => rusqlite::types::Value::Null,
+                crate::btree::Value::Int(i) => rusqlite::types::Value::Integer(i),
+                crate::btree::Value::Real(r) => rusqlite::types::Value::Real(r),
+            });
+            st.execute(rusqlite::params_from_iter(values)).unwrap();
+            Ok(())
+        })
+        .unwrap();
+    }
+    drop(st);
+    conn
+}
+
+#[test]
+fn the_q_values_tree_is_the_table_sqlite_builds_and_searches() {
+    let house = House::default();
+    let config = TrainConfig::default();
+    let runs = trained(&house, &config, 2);
+    let reference = inserted_by_sqlite(&house, &runs);
+    let expected = all_q_rows(&reference);
+    assert!(expected.len() > 20_000, "{}", expected.len());
+    let dir = tempfile::tempdir().unwrap();
+    // 512-byte pages give a B-tree of five levels, 64 KiB ones of two.
+    for page_size in [512, 65536] {
+        let path = dir.path().join(format!("p{page_size}.sqlite"));
+        crate::write::save_with_pages(&path, &house, &records(&house, &runs, &config), false, page_size).unwrap();
+        let conn = Connection::open(&path).unwrap();
+        assert_eq!(integrity(&conn), "ok");
+        let dangling: Option<i64> = conn.query_row("PRAGMA foreign_key_check", [], |r| r.get(1)).optional().unwrap();
+        assert_eq!(dangling, None);
+        let size: u32 = conn.query_row("PRAGMA page_size", [], |r| r.get(0)).unwrap();
+        assert_eq!(size, page_size);
+        let interior: i64 = conn
+            .query_row("SELECT count(*) FROM dbstat WHERE name = 'q_values' AND pagetype = 'internal'", [], |r| {
+                r.get(0)
+            })
+            .unwrap();
+        assert!(interior >= if page_size == 512 { 200 } else { 1 }, "{interior}");
+        let rows = all_q_rows(&conn);
+        assert_eq!(rows, expected);
+        assert_eq!(payload_bytes(&conn), payload_bytes(&reference));
+        // Every row is found by a search of its key from the root.
+        let mut find = conn
+            .prepare(
+                "SELECT state FROM q_values WHERE run_id = ?1 AND robot_x = ?2 AND robot_y = ?3 AND obstacle_x = ?4
+                 AND obstacle_y = ?5 AND human_x = ?6 AND human_y = ?7 AND holding = ?8 AND ball_key = ?9",
+            )
+            .unwrap();
+        for row in &rows {
+            let state: rusqlite::types::Value =
+                find.query_row(rusqlite::params_from_iter(&row[..9]), |r| r.get(0)).unwrap();
+            assert_eq!(state, row[11]);
+        }
+        let typed: Vec<String> = conn
+            .prepare("SELECT DISTINCT typeof(q_up) FROM q_values")
+            .unwrap()
+            .query_map([], |r| r.get(0))
+            .unwrap()
+            .map(Result::unwrap)
+            .collect();
+        assert_eq!(typed, ["real"]);
+    }
+}
+
+/// A run on [`TINY`] whose Q table has exactly the first `n` live states visited,
+/// with values of every kind a record stores differently.
+fn run_with_rows(house: &House, template: &Run, n: usize) -> Run {
+    // SQLite stores a REAL that is an integer as one, but -0.0 and from 2^47 on.
+    let kinds =
+        [0.0, -0.0, 1.0, -1.0, 0.5, -0.123_456_79, 3.0e38, 1.0e-38, 7.0, -300.25, 1.407_374_9e14, -1.407_374_9e14];
+    let live = (0..house.state_count() as u32).filter(|&s| house.is_live(house.parts_of(s)));
+    let visited: Vec<u32> = live.take(n).collect();
+    assert_eq!(visited.len(), n, "the house has fewer live states");
+    let mut rows = vec![[0.0f32; 4]; house.state_count()];
+    for (i, &s) in visited.iter().enumerate() {
+        rows[s as usize] = std::array::from_fn(|a| kinds[(i * 3 + a * 7) % kinds.len()]);
+    }
+    Run { q: househelper_core::QTable::from_rows(rows, visited), ..template.clone() }
+}
+
+#[test]
+fn every_row_count_gives_a_valid_tree_that_reads_back_bit_for_bit() {
+    let house = House::from_toml(TINY).unwrap();
+    let config = TrainConfig { block: 100, ..TrainConfig::default() };
+    let template = train(&house, &config, 3, 1, 200, &AtomicBool::new(false), &|_| {}).unwrap().remove(0);
+    let dir = tempfile::tempdir().unwrap();
+    // With 512-byte pages a leaf holds about 11 of these rows and an interior page 9:
+    // the counts up to 700 fill one leaf exactly, overflow it by a row, and end levels
+    // of one to seven interior pages in every way; 1500 and every live state make trees
+    // of four levels.
+    let live = (0..house.state_count() as u32).filter(|&s| house.is_live(house.parts_of(s))).count();
+    for n in (0..=700).chain([1500, live]) {
+        let run = run_with_rows(&house, &template, n);
+        let path = dir.path().join(format!("n{n}.sqlite"));
+        crate::write::save_with_pages(&path, &house, &records(&house, std::slice::from_ref(&run), &config), false, 512)
+            .unwrap();
+        let conn = Connection::open(&path).unwrap();
+        assert_eq!(integrity(&conn), "ok", "{n} rows");
+        if n > 0 {
+            let reference = inserted_by_sqlite(&house, std::slice::from_ref(&run));
+            assert_eq!(payload_bytes(&conn), payload_bytes(&reference), "{n} rows");
+        }
+        let back = PolicyFile::open(&path).unwrap().q_table(0).unwrap();
+        assert_eq!(back.visited_states().collect::<Vec<_>>(), run.q.visited_states().collect::<Vec<_>>(), "{n}");
+        let bits = |q: &househelper_core::QTable| q.rows().iter().flatten().map(|v| v.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&back), bits(&run.q), "{n} rows");
+    }
+}
+
+#[test]
+fn a_nan_q_value_is_refused_and_nothing_is_left_behind() {
+    let house = House::from_toml(TINY).unwrap();
+    let config = TrainConfig { block: 100, ..TrainConfig::default() };
+    let template = train(&house, &config, 3, 1, 200, &AtomicBool::new(false), &|_| {}).unwrap().remove(0);
+    let mut run = run_with_rows(&house, &template, 50);
+    let state = run.q.visited_states().nth(20).unwrap();
+    run.q.row_mut(state)[2] = f32::NAN;
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("p.sqlite");
+    let err = save(&path, &house, &records(&house, std::slice::from_ref(&run), &config), false).unwrap_err();
+    assert!(err.to_string().contains(&format!("Q value `NaN` in state {state}")), "{err}");
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
 }

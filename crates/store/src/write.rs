@@ -3,9 +3,10 @@
 
 use std::path::{Path, PathBuf};
 
-use househelper_core::{Cell, Evaluation, House, Parts, Run, TrainConfig};
+use househelper_core::{Cell, Evaluation, House, Parts, QTable, Run, TrainConfig};
 use rusqlite::{Connection, params};
 
+use crate::btree::{TreeWriter, Value, encode_record, record_buffer};
 use crate::schema::{FORMAT, SCHEMA_SQL, SCHEMA_VERSION};
 use crate::{Error, PolicyFile, Result};
 
@@ -60,6 +61,21 @@ impl<'a> RunRecord<'a> {
 /// An existing `path` is replaced only when `force` is set and it is itself a
 /// househelper policy file; anything else there is left untouched and is an error.
 pub fn save(path: &Path, house: &House, runs: &[RunRecord<'_>], force: bool) -> Result<()> {
+    save_with_pages(path, house, runs, force, PAGE_SIZE)
+}
+
+/// SQLite's largest page: the fewest pages and B-tree levels. (Tests use the smallest,
+/// 512 bytes, for deep trees of few rows.)
+const PAGE_SIZE: u32 = 65536;
+
+/// [`save`] with pages of `page_size` bytes.
+pub(crate) fn save_with_pages(
+    path: &Path,
+    house: &House,
+    runs: &[RunRecord<'_>],
+    force: bool,
+    page_size: u32,
+) -> Result<()> {
     if path.exists() {
         if !force {
             return Err(Error::Exists(path.to_owned()));
@@ -77,11 +93,17 @@ pub fn save(path: &Path, house: &House, runs: &[RunRecord<'_>], force: bool) -> 
         .tempfile_in(&dir)
         .map_err(|source| Error::Io { what: "cannot create a temporary file in", path: dir.clone(), source })?;
     let sql = |source| Error::Sqlite { path: path.to_owned(), source };
-    {
+    let root = {
         let mut conn = Connection::open(tmp.path()).map_err(sql)?;
-        write_all(&mut conn, house, runs).map_err(sql)?;
+        let root = write_all(&mut conn, house, runs, page_size).map_err(sql)?;
         conn.close().map_err(|(_, e)| sql(e))?;
-    }
+        root
+    };
+    write_q_values(tmp.as_file(), root, house, runs).map_err(|source| Error::Io {
+        what: "cannot write the Q values of",
+        path: path.to_owned(),
+        source,
+    })?;
     // A temporary file is private (0600); a policy file is an ordinary file.
     #[cfg(unix)]
     {
@@ -143,12 +165,13 @@ pub fn check_output(path: &Path, force: bool) -> Result<()> {
     Ok(())
 }
 
-fn write_all(conn: &mut Connection, house: &House, runs: &[RunRecord<'_>]) -> rusqlite::Result<()> {
+/// Writes everything but the rows of `q_values` (see [`write_q_values`]); returns the
+/// page of that table's root.
+fn write_all(conn: &mut Connection, house: &House, runs: &[RunRecord<'_>], page_size: u32) -> rusqlite::Result<u32> {
     // The file is private until the rename: no journal is needed for safety.
-    conn.execute_batch(
-        "PRAGMA page_size = 65536; PRAGMA journal_mode = OFF; PRAGMA synchronous = OFF; PRAGMA cache_size = -262144;
-         PRAGMA temp_store = MEMORY; PRAGMA threads = 2;",
-    )?;
+    conn.execute_batch(&format!(
+        "PRAGMA page_size = {page_size}; PRAGMA auto_vacuum = NONE; PRAGMA journal_mode = OFF; PRAGMA synchronous = OFF;"
+    ))?;
     let tx = conn.transaction()?;
     tx.execute_batch(SCHEMA_SQL)?;
     {
@@ -169,7 +192,9 @@ fn write_all(conn: &mut Connection, house: &House, runs: &[RunRecord<'_>]) -> ru
     for r in runs {
         write_run(&tx, house, r)?;
     }
-    tx.commit()
+    let root = tx.query_row("SELECT rootpage FROM sqlite_schema WHERE name = 'q_values'", [], |r| r.get(0))?;
+    tx.commit()?;
+    Ok(root)
 }
 
 fn write_run(tx: &rusqlite::Transaction<'_>, house: &House, r: &RunRecord<'_>) -> rusqlite::Result<()> {
@@ -230,85 +255,143 @@ fn write_run(tx: &rusqlite::Transaction<'_>, house: &House, r: &RunRecord<'_>) -
         ])?;
         first += u64::from(b.episodes);
     }
-    write_q_values(tx, house, run)?;
     Ok(())
 }
 
-/// Rows of `q_values` per INSERT statement: one statement per row cost 2 us a row,
-/// 256 per statement 1.5 us.
-const ROWS_PER_INSERT: usize = 256;
+/// One `q_values` row but its `run_id`.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct KeyedRow {
+    /// `robot_x, robot_y, obstacle_x, obstacle_y, human_x, human_y, holding, ball_key`.
+    key: [i64; 8],
+    /// `ball_x, ball_y`, NULL (`None`) when the ball is held.
+    ball: Option<[i64; 2]>,
+    state: i64,
+    q: [f32; 4],
+}
+
+/// Fills the `q_values` table (empty, its root at page `root`) of the file SQLite has
+/// just written with the rows of `runs`, in primary-key order: by run id, then as
+/// [`rows_in_key_order`] gives them. A NaN or infinite Q value is refused, as the
+/// reader would refuse it.
+fn write_q_values(file: &std::fs::File, root: u32, house: &House, runs: &[RunRecord<'_>]) -> std::io::Result<()> {
+    let mut runs: Vec<&Run> = runs.iter().map(|r| r.run).collect();
+    runs.sort_by_key(|r| r.index);
+    let mut tree = TreeWriter::new(file, root)?;
+    let mut record = [0u8; record_buffer(Q_COLUMNS)];
+    let mut last = None;
+    for run in runs {
+        rows_in_key_order(house, &run.q, |row| {
+            if let Some(v) = row.q.iter().find(|v| !v.is_finite()) {
+                let (id, state) = (run.index, row.state);
+                return Err(std::io::Error::other(format!("run {id} has the Q value `{v}` in state {state}")));
+            }
+            // A row out of order would make a B-tree that searches miss rows.
+            let key = Some((run.index, row.key));
+            if key <= last {
+                return Err(std::io::Error::other(format!(
+                    "run {} state {} is out of key order",
+                    run.index, row.state
+                )));
+            }
+            last = key;
+            let len = encode_record(&row.values(run.index), &mut record);
+            tree.push(&record[..len])
+        })?;
+    }
+    tree.finish()
+}
+
 /// Columns of `q_values`.
 const Q_COLUMNS: usize = 16;
 
-/// The visited states of a run, in primary-key order so that the B-tree only appends:
+impl KeyedRow {
+    /// The row's values in column order, for run `run`.
+    pub(crate) fn values(&self, run: u32) -> [Value; Q_COLUMNS] {
+        let k = self.key.map(Value::Int);
+        let [x, y] = self.ball.map_or([Value::Null; 2], |b| b.map(Value::Int));
+        let q = self.q.map(|v| Value::Real(f64::from(v)));
+        [
+            Value::Int(i64::from(run)),
+            k[0],
+            k[1],
+            k[2],
+            k[3],
+            k[4],
+            k[5],
+            k[6],
+            k[7],
+            x,
+            y,
+            Value::Int(self.state),
+            q[0],
+            q[1],
+            q[2],
+            q[3],
+        ]
+    }
+}
+
+/// Calls `emit` with the row of each visited state of `q`, in primary-key order:
 /// generated in that order (free cells by x then y; balls by `y * width + x`, which is
 /// ball-index order, held last) rather than sorted.
-fn write_q_values(tx: &rusqlite::Transaction<'_>, house: &House, run: &Run) -> rusqlite::Result<()> {
+///
+/// Key order walks the Q table with strides of thousands of rows (the ball is the last
+/// key column but a high digit of the state index), a cache miss per row (0.25 s for
+/// the default house); so the states of one robot cell are first gathered in memory
+/// order into a buffer (770 KB for the default house) that is then read in key order
+/// (0.05 s).
+pub(crate) fn rows_in_key_order<E>(
+    house: &House,
+    q: &QTable,
+    mut emit: impl FnMut(&KeyedRow) -> Result<(), E>,
+) -> Result<(), E> {
+    let free = house.free_cells().len() as u32;
+    let balls = house.held() + 1;
     let width = i64::from(house.width());
     let mut by_column: Vec<(u32, Cell)> = house.free_cells().iter().copied().zip(0..).map(|(c, i)| (i, c)).collect();
     by_column.sort_by_key(|&(_, c)| (c.x, c.y));
-    let held = house.held();
-    let mut rows: Vec<([i64; 12], [f64; 4])> = Vec::with_capacity(run.q.visited());
+    // Per ball index: `holding`, `ball_key` and the ball's cell (none when held).
+    let ball_columns: Vec<(i64, i64, Option<[i64; 2]>)> = house
+        .ball_cells()
+        .iter()
+        .map(|b| (0, i64::from(b.y) * width + i64::from(b.x), Some([i64::from(b.x), i64::from(b.y)])))
+        .chain(std::iter::once((1, -1, None)))
+        .collect();
+    // One robot cell's states, at `(obstacle * free + human) * balls + ball`.
+    let per_robot = (free * free * balls) as usize;
+    let mut values = vec![[0.0f32; 4]; per_robot];
+    let mut visited = vec![false; per_robot];
     for &(robot, rc) in &by_column {
+        let mut state = robot;
+        for human in 0..free {
+            for ball in 0..balls {
+                for obstacle in 0..free {
+                    debug_assert_eq!(state, house.index(Parts { robot, obstacle, human, ball }));
+                    let at = ((obstacle * free + human) * balls + ball) as usize;
+                    visited[at] = q.is_visited(state);
+                    values[at] = *q.row(state);
+                    state += free;
+                }
+            }
+        }
         for &(obstacle, oc) in &by_column {
             for &(human, hc) in &by_column {
-                // Not holding (balls in key order), then holding.
-                for ball in (0..held).chain(std::iter::once(held)) {
-                    let state = house.index(Parts { robot, obstacle, human, ball });
-                    if !run.q.is_visited(state) {
+                let first = ((obstacle * free + human) * balls) as usize;
+                for (ball, &(holding, ball_key, cell)) in (0..balls).zip(&ball_columns) {
+                    let at = first + ball as usize;
+                    if !visited[at] {
                         continue;
                     }
-                    let cell = (ball != held).then(|| house.ball_cells()[ball as usize]);
-                    let (bx, by) = cell.map_or((-1, -1), |b| (i64::from(b.x), i64::from(b.y)));
-                    let key = [
-                        i64::from(run.index),
-                        i64::from(rc.x),
-                        i64::from(rc.y),
-                        i64::from(oc.x),
-                        i64::from(oc.y),
-                        i64::from(hc.x),
-                        i64::from(hc.y),
-                        i64::from(cell.is_none()),
-                        if cell.is_none() { -1 } else { by * width + bx },
-                        bx,
-                        by,
-                        i64::from(state),
-                    ];
-                    rows.push((key, run.q.row(state).map(f64::from)));
+                    let key = [rc.x, rc.y, oc.x, oc.y, hc.x, hc.y].map(i64::from);
+                    emit(&KeyedRow {
+                        key: [key[0], key[1], key[2], key[3], key[4], key[5], holding, ball_key],
+                        ball: cell,
+                        state: i64::from(house.index(Parts { robot, obstacle, human, ball })),
+                        q: values[at],
+                    })?;
                 }
             }
         }
-    }
-    let placeholders = |n: usize| {
-        let one = format!("({})", vec!["?"; Q_COLUMNS].join(","));
-        format!("INSERT INTO q_values VALUES {}", vec![one; n].join(","))
-    };
-    let mut full = tx.prepare(&placeholders(ROWS_PER_INSERT))?;
-    for chunk in rows.chunks(ROWS_PER_INSERT) {
-        let mut partial;
-        let st = if chunk.len() == ROWS_PER_INSERT {
-            &mut full
-        } else {
-            partial = tx.prepare(&placeholders(chunk.len()))?;
-            &mut partial
-        };
-        let mut i = 1;
-        for (ints, q) in chunk {
-            for (c, &v) in ints.iter().enumerate() {
-                // Held balls have NULL coordinates (columns 9 and 10).
-                if (c == 9 || c == 10) && v < 0 {
-                    st.raw_bind_parameter(i, rusqlite::types::Null)?;
-                } else {
-                    st.raw_bind_parameter(i, v)?;
-                }
-                i += 1;
-            }
-            for &v in q {
-                st.raw_bind_parameter(i, v)?;
-                i += 1;
-            }
-        }
-        st.raw_execute()?;
     }
     Ok(())
 }
