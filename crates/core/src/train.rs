@@ -444,13 +444,8 @@ impl Run {
                 .map(|(q, list)| {
                     let mut play = Play::new(house, config, q, blocks);
                     for &(e, start) in list {
-                        let mut live = play.begin(seed, e, start);
-                        let end = loop {
-                            if let Some(end) = play.step(&mut live) {
-                                break end;
-                            }
-                        };
-                        play.blocks[(e / block_size - first_block) as usize].record(end, live.steps);
+                        let (end, steps) = play.episode(seed, e, start);
+                        play.blocks[(e / block_size - first_block) as usize].record(end, steps);
                     }
                     play.blocks
                 })
@@ -552,11 +547,11 @@ impl<'a> Play<'a> {
         }
     }
 
-    /// Plays episode `episode` of the run seeded `seed` to its end, learning from
-    /// every step. Returns how it ended and its length.
-    #[cfg(test)]
-    fn episode(&mut self, seed: u64, episode: u64) -> (End, u32) {
-        let mut live = self.begin(seed, episode, start_of(self.house, self.config, seed, episode));
+    /// Plays episode `episode` of the run seeded `seed` from `start` to its end,
+    /// learning from every step. Returns how it ended and its length.
+    #[inline]
+    fn episode(&mut self, seed: u64, episode: u64, start: Parts) -> (End, u32) {
+        let mut live = self.begin(seed, episode, start);
         loop {
             if let Some(end) = self.step(&mut live) {
                 return (end, live.steps);
@@ -689,10 +684,10 @@ mod tests {
         let mut q = QTable::new(house.state_count());
         let mut parts = q.parts_mut(house.state_count() / house.free_cells().len());
         for e in 0..episodes {
-            let human = start_of(house, config, seed, e).human as usize;
-            let p = &mut parts[human];
+            let start = start_of(house, config, seed, e);
+            let p = &mut parts[start.human as usize];
             let part = QPart { rows: &mut *p.rows, visited: &mut *p.visited };
-            Play::new(house, config, part, 0).episode(seed, e);
+            Play::new(house, config, part, 0).episode(seed, e, start);
         }
         drop(parts);
         q
