@@ -47,7 +47,9 @@ pub struct Parts {
     pub ball: u32,
 }
 
-/// The obstacle's possible moves from one cell with the human at another.
+/// The obstacle's possible moves from one cell with the human at another: `to[..len]`.
+/// When there is none, `to[0]` is the cell itself (where the obstacle stays), so that
+/// a sampled step can always read `to[k]` with `k < len.max(1)`.
 #[derive(Debug, Clone, Copy, Default)]
 pub(crate) struct ObstacleMoves {
     pub(crate) len: u8,
@@ -201,7 +203,7 @@ impl House {
         self.obstacle_moves = vec![ObstacleMoves::default(); free * free];
         for h in 0..free {
             for o in 0..free {
-                let mut moves = ObstacleMoves::default();
+                let mut moves = ObstacleMoves { len: 0, to: [o as u16; 4] };
                 for a in Action::ALL {
                     if let Some(t) = self.offset(self.free_cells[o], a) {
                         let idx = self.free_index[self.grid(t)];
@@ -384,7 +386,7 @@ impl House {
     }
 
     /// The ball index of free cell `free` (every free cell is a ball cell).
-    fn free_to_ball(&self, free: u32) -> u32 {
+    pub(crate) fn free_to_ball(&self, free: u32) -> u32 {
         self.ball_index[self.grid(self.free_cells[free as usize])]
     }
 

@@ -46,7 +46,7 @@ pub use start::StartDistribution;
 pub use step::{Outcome, Step};
 pub use train::{
     BATCH, Block, DEFAULT_FLOOR, Decay, Exploration, Progress, Rewards, Run, RunRng, TrainConfig, continue_runs,
-    episode_rngs, run_seed, train,
+    episode_rng, run_seed, start_of, train,
 };
 
 /// A `Result` whose error is this crate's [`Error`].

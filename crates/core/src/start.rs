@@ -42,6 +42,16 @@ impl StartDistribution {
         }
         house.sample_uniform_start(rng)
     }
+
+    /// One start from one uniformly random 64-bit `word` (the trainer's way: one hash
+    /// per episode instead of a generator). `Layout` falls back as in [`Self::sample`].
+    #[inline]
+    pub fn from_word(self, house: &House, word: u64) -> Parts {
+        if let (StartDistribution::Layout, Some(p)) = (self, house.start_parts()) {
+            return p;
+        }
+        house.uniform_start_from(word)
+    }
 }
 
 impl House {
@@ -64,6 +74,46 @@ impl House {
             }
         }
     }
+
+    /// The valid start numbered `floor(word * N / 2^64)` among the `N` valid starts
+    /// ([`House::valid_start_count`]), each number hit by `floor(2^64 / N)` or one more
+    /// words: for a uniform `word`, uniform over all valid starts to within `N / 2^64`
+    /// (7e-14 in the default house), with no rejection loop.
+    ///
+    /// The number's mixed-radix digits (robot among the free cells; obstacle among the
+    /// others; human among the rest; ball among the ball cells the three leave) come out
+    /// one multiplication each: `word * n = digit * 2^64 + rest`, then `rest` goes on.
+    #[inline]
+    pub fn uniform_start_from(&self, word: u64) -> Parts {
+        let free = self.free_cells().len() as u32;
+        let mut rest = word;
+        let mut digit = |n: u32| {
+            let m = u128::from(rest) * u128::from(n);
+            rest = m as u64;
+            (m >> 64) as u32
+        };
+        let robot = digit(free);
+        let obstacle = skip(digit(free - 1), &[robot]);
+        let human = skip(digit(free - 2), &sorted([robot, obstacle]));
+        let taken = sorted([robot, obstacle, human].map(|c| self.free_to_ball(c)));
+        let ball = skip(digit(self.held() - 3), &taken);
+        Parts { robot, obstacle, human, ball }
+    }
+}
+
+/// The `rank`-th number (from 0) that is not in `taken` (increasing).
+#[inline]
+fn skip(mut rank: u32, taken: &[u32]) -> u32 {
+    for &t in taken {
+        rank += u32::from(rank >= t);
+    }
+    rank
+}
+
+#[inline]
+fn sorted<const N: usize>(mut v: [u32; N]) -> [u32; N] {
+    v.sort_unstable();
+    v
 }
 
 #[cfg(test)]
@@ -95,6 +145,27 @@ mod tests {
             let p = if h.is_free(h.ball_cells()[i]) { 30.0 / (33.0 * 40.0) } else { 1.0 / 40.0 };
             let expect = f64::from(n) * p;
             assert!((f64::from(c) - expect).abs() < 5.0 * expect.sqrt(), "ball {i}: {c} vs {expect}");
+        }
+    }
+
+    #[test]
+    fn words_number_every_valid_start_once() {
+        // The word at the start of each number's share maps to that number: all N
+        // valid starts come out, each once, so the map from words is onto and uniform.
+        for house in [
+            House::default(),
+            House::from_toml("width = 3\nheight = 2\n[[furniture]]\nname = \"box\"\ncells = [[1, 1]]\n").unwrap(),
+        ] {
+            let n = house.valid_start_count();
+            let mut seen = std::collections::HashSet::new();
+            for i in 0..n {
+                let word = ((u128::from(i) << 64).div_ceil(u128::from(n))) as u64;
+                let p = house.uniform_start_from(word);
+                assert!(house.is_valid_start(p), "{i}: {p:?}");
+                assert!(seen.insert(p), "{i}: {p:?} twice");
+            }
+            assert_eq!(seen.len() as u64, n);
+            assert!(house.is_valid_start(house.uniform_start_from(u64::MAX)));
         }
     }
 

@@ -3,7 +3,7 @@
 //! The robot's half of a step (move, collision, grasp, meeting the human) is
 //! deterministic and shared with the exact model; only the obstacle's move is drawn.
 
-use rand::{Rng, RngExt};
+use rand::Rng;
 
 use crate::geometry::Action;
 use crate::house::{House, Parts};
@@ -71,11 +71,12 @@ impl House {
         };
         let free = self.free_cells().len();
         let moves = &self.obstacle_moves[p.human as usize * free + p.obstacle as usize];
-        let obstacle = match moves.len {
-            0 => p.obstacle,
-            1 => u32::from(moves.to[0]),
-            n => u32::from(moves.to[rng.random_range(0..u32::from(n)) as usize]),
-        };
+        // One 64-bit draw every step, whatever the number of moves: the move is
+        // `floor(draw * n / 2^64)`, uniform to within n / 2^64 (as `random_range`), and
+        // without the hard-to-predict branch on n. With no move `to[0]` is the cell itself.
+        let n = u64::from(moves.len.max(1));
+        let k = (u128::from(rng.next_u64()) * u128::from(n)) >> 64;
+        let obstacle = u32::from(moves.to[k as usize & 3]);
         if obstacle == p.robot {
             return Step::End(Outcome::Collision);
         }

@@ -291,7 +291,7 @@ fn rate(n: u32, of: u32) -> f64 {
 pub struct Run {
     /// Its index among the runs of one training (0-based).
     pub index: u32,
-    /// The seed its episodes' generators derive from (see [`episode_rngs`]), itself
+    /// The seed its episodes' starts and generators derive from (see [`episode_rng`]), itself
     /// derived from the master seed and the index.
     pub seed: u64,
     /// What it learned.
@@ -334,23 +334,20 @@ pub fn run_seed(master: u64, index: u32) -> u64 {
     splitmix64(splitmix64(master) ^ u64::from(index).wrapping_mul(0xD1B5_4A32_D192_ED03))
 }
 
-/// The generators of episode `episode` of the run seeded `seed`: the first draws the
-/// episode's start, the second its exploration and the obstacle's moves. They draw
-/// nothing else, so an episode plays the same whatever is played around it.
-pub fn episode_rngs(seed: u64, episode: u64) -> (RunRng, RunRng) {
-    // Each 128-bit state is two SplitMix64 outputs: as well mixed as `seed_from_u64`
+/// The generator of episode `episode` of the run seeded `seed`: it draws the episode's
+/// exploration and the obstacle's moves, and nothing else, so an episode plays the
+/// same whatever is played around it.
+pub fn episode_rng(seed: u64, episode: u64) -> RunRng {
+    // The 128-bit state is two SplitMix64 outputs: as well mixed as `seed_from_u64`
     // and a fifth of its cost, which counts once an episode.
-    let e = splitmix64(episode);
-    let state = |x: u64| {
-        let a = splitmix64(x);
-        RunRng::new(u128::from(a) << 64 | u128::from(splitmix64(a)))
-    };
-    (state(seed ^ e), state(seed.rotate_left(32) ^ e))
+    let a = splitmix64(seed ^ splitmix64(episode));
+    RunRng::new(u128::from(a) << 64 | u128::from(splitmix64(a)))
 }
 
-/// The start of episode `episode` of the run seeded `seed` (its first generator).
-fn start_of(house: &House, config: &TrainConfig, seed: u64, episode: u64) -> Parts {
-    config.start.sample(house, &mut episode_rngs(seed, episode).0)
+/// The start of episode `episode` of the run seeded `seed`: drawn from one SplitMix64
+/// word of its own ([`StartDistribution::from_word`]), unrelated to [`episode_rng`].
+pub fn start_of(house: &House, config: &TrainConfig, seed: u64, episode: u64) -> Parts {
+    config.start.from_word(house, splitmix64(seed.rotate_left(32) ^ splitmix64(episode)))
 }
 
 fn splitmix64(mut x: u64) -> u64 {
@@ -381,7 +378,7 @@ impl Run {
     /// called after each batch.
     ///
     /// **What is played.** Episode `e` starts from a draw of the start distribution and
-    /// plays with its own generators ([`episode_rngs`]); epsilon follows `e`. Its Q
+    /// plays with its own generator ([`episode_rng`]); epsilon follows `e`. Its Q
     /// updates are SPEC §5's, applied at once, step by step.
     ///
     /// **In which order.** An episode reads and writes only the Q rows of its human
@@ -443,9 +440,16 @@ impl Run {
                 .with_max_len(1)
                 .map(|(q, list)| {
                     let mut play = Play::new(house, config, q, blocks);
+                    // The block of episode `e` is `e / block_size - first_block`, followed
+                    // along the increasing episodes without a division each.
+                    let (mut block, mut next_block) = (0, (first_block + 1) * block_size);
                     for &(e, start) in list {
                         let (end, steps) = play.episode(seed, e, start);
-                        play.blocks[(e / block_size - first_block) as usize].record(end, steps);
+                        while e >= next_block {
+                            block += 1;
+                            next_block += block_size;
+                        }
+                        play.blocks[block].record(end, steps);
                     }
                     play.blocks
                 })
@@ -520,7 +524,7 @@ impl<'a> Play<'a> {
             parts,
             steps: 0,
             explore: (self.config.exploration.epsilon(episode) * 4_294_967_296.0) as u64,
-            rng: episode_rngs(seed, episode).1,
+            rng: episode_rng(seed, episode),
         }
     }
 
