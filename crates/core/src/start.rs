@@ -1,6 +1,6 @@
 //! Where episodes start: uniformly over all valid starts, or at the layout's start.
 
-use rand::{Rng, RngExt};
+use rand::Rng;
 
 use crate::house::{House, Parts};
 
@@ -33,18 +33,16 @@ impl StartDistribution {
         }
     }
 
-    /// One start. `Layout` on a house without a start falls back to `Uniform`; check
-    /// [`House::start`] first where that matters.
+    /// One start, from one 64-bit draw of `rng` (see [`Self::from_word`]).
     #[inline]
     pub fn sample<R: Rng + ?Sized>(self, house: &House, rng: &mut R) -> Parts {
-        if let (StartDistribution::Layout, Some(p)) = (self, house.start_parts()) {
-            return p;
-        }
-        house.sample_uniform_start(rng)
+        self.from_word(house, rng.next_u64())
     }
 
-    /// One start from one uniformly random 64-bit `word` (the trainer's way: one hash
-    /// per episode instead of a generator). `Layout` falls back as in [`Self::sample`].
+    /// One start from one uniformly random 64-bit `word` ([`House::uniform_start_from`]
+    /// for `Uniform`; the trainer hashes one word per episode). `Layout` on a house
+    /// without a start falls back to `Uniform`; check [`House::start`] first where that
+    /// matters.
     #[inline]
     pub fn from_word(self, house: &House, word: u64) -> Parts {
         if let (StartDistribution::Layout, Some(p)) = (self, house.start_parts()) {
@@ -55,26 +53,6 @@ impl StartDistribution {
 }
 
 impl House {
-    /// A start drawn uniformly from all valid starts, by rejection: each object
-    /// uniformly over its cells, redrawn until valid. Exact, and about 1.2 draws of
-    /// four numbers each in the default house.
-    #[inline]
-    pub fn sample_uniform_start<R: Rng + ?Sized>(&self, rng: &mut R) -> Parts {
-        let free = self.free_cells().len() as u32;
-        let balls = self.held();
-        loop {
-            let p = Parts {
-                robot: rng.random_range(0..free),
-                obstacle: rng.random_range(0..free),
-                human: rng.random_range(0..free),
-                ball: rng.random_range(0..balls),
-            };
-            if self.is_valid_start(p) {
-                return p;
-            }
-        }
-    }
-
     /// The valid start numbered `floor(word * N / 2^64)` among the `N` valid starts
     /// ([`House::valid_start_count`]), each number hit by `floor(2^64 / N)` or one more
     /// words: for a uniform `word`, uniform over all valid starts to within `N / 2^64`

@@ -116,11 +116,11 @@ fn seeded_replay(house: &House, seed: u64) -> Replay {
 }
 
 #[test]
-fn the_text_replay_of_seed_7_matches_its_snapshot() {
+fn the_text_replay_of_seed_3_matches_its_snapshot() {
     let house = House::default();
-    let replay = seeded_replay(&house, 7);
+    let replay = seeded_replay(&house, 3);
     let text = replay_text(&house, &replay, false);
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/replay_seed_7.txt");
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/replay_seed_3.txt");
     if std::env::var_os("UPDATE_SNAPSHOTS").is_some() {
         std::fs::write(path, &text).unwrap();
     }
@@ -153,7 +153,7 @@ fn strip_ansi(s: &str) -> String {
 #[test]
 fn a_gif_has_a_frame_per_step() {
     let house = House::default();
-    let replay = seeded_replay(&house, 7);
+    let replay = seeded_replay(&house, 3);
     let frames: Vec<Image> =
         (0..replay.frames.len()).map(|i| scene_rgb(&house, &replay.scene(i), 24).unwrap()).collect();
     let bytes = gif_bytes(&frames, 50, 300).unwrap();
@@ -181,3 +181,4 @@ fn curves_draw_at_the_size_asked() {
     assert_eq!((image.width, image.height), (640, 480));
     assert!(image.rgb.chunks(3).any(|p| p == [0, 128, 64]), "the success line is drawn");
 }
+
