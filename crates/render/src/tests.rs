@@ -181,4 +181,3 @@ fn curves_draw_at_the_size_asked() {
     assert_eq!((image.width, image.height), (640, 480));
     assert!(image.rgb.chunks(3).any(|p| p == [0, 128, 64]), "the success line is drawn");
 }
-

@@ -1,0 +1,29 @@
+//! A run cut in two for profilers: `WARM` episodes on the global pool, then `MORE`
+//! measured ones inside `phase2` on a 1-thread pool, so that
+//! `valgrind --tool=callgrind --collect-atstart=no --toggle-collect='*phase2*'` counts
+//! only those. `cargo build --profile profiling -p househelper-core --example profile_phase`,
+//! then run it with `WARM MORE` (e.g. `4e6 5e5` for the late phase, `0 5e5` for the early one).
+use std::sync::atomic::AtomicBool;
+
+use househelper_core::{House, Run, TrainConfig};
+
+#[inline(never)]
+fn phase2(run: &mut Run, house: &House, config: &TrainConfig, episodes: u64) {
+    run.train(house, config, episodes, &AtomicBool::new(false), &|_| {});
+}
+
+fn main() {
+    let arg = |i: usize| -> u64 {
+        let text = std::env::args().nth(i).expect("usage: profile_phase WARM MORE");
+        text.parse::<f64>().expect("WARM and MORE are episode counts, e.g. 4e6") as u64
+    };
+    let (warm, more) = (arg(1), arg(2));
+    let house = House::default();
+    let config = TrainConfig::default();
+    let mut run = Run::new(&house, 7, 0);
+    run.train(&house, &config, warm, &AtomicBool::new(false), &|_| {});
+    let before = run.steps;
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("a 1-thread pool");
+    pool.install(|| phase2(&mut run, &house, &config, more));
+    println!("{more} episodes after {warm}: {} steps", run.steps - before);
+}
