@@ -177,7 +177,7 @@ pub struct TrainArgs {
     #[arg(long, allow_negative_numbers = true, default_value = "5e6", value_parser = crate::count::parse_count)]
     pub episodes: u64,
     /// Continue the runs of this policy file instead of starting new ones: each plays
-    /// --episodes more episodes with the settings, house and generator state stored
+    /// --episodes more episodes with the settings, house, seed and episode count stored
     /// in the file (the epsilon schedule goes on in the run's own episode numbers), so
     /// that N episodes then M more are the same bits as N + M in one go. Writes back
     /// to FILE unless --out is given. Learning settings cannot be changed on resume.
