@@ -24,6 +24,11 @@ fn main() {
     run.train(&house, &config, warm, &AtomicBool::new(false), &|_| {});
     let before = run.steps;
     let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("a 1-thread pool");
+    let clock = std::time::Instant::now();
     pool.install(|| phase2(&mut run, &house, &config, more));
-    println!("{more} episodes after {warm}: {} steps", run.steps - before);
+    let (steps, seconds) = (run.steps - before, clock.elapsed().as_secs_f64());
+    println!(
+        "{more} episodes after {warm}: {steps} steps in {seconds:.3} s, {:.1} M steps/s",
+        steps as f64 / seconds / 1e6
+    );
 }

@@ -149,7 +149,15 @@ pub fn best_lowest(q: &[f32; 4]) -> Action {
 #[inline]
 pub fn best_random_tie<R: Rng + ?Sized>(q: &[f32; 4], rng: &mut R) -> Action {
     let m = max4(q);
-    let ties = u32::from(q[0] == m) | u32::from(q[1] == m) << 1 | u32::from(q[2] == m) << 2 | u32::from(q[3] == m) << 3;
+    // Equal values compared as bits (adding 0 turns -0 into +0, the one pair of
+    // values equal but unlike in bits): a few instructions less than four float
+    // compares, each of which tests for NaN.
+    let key = |v: f32| (v + 0.0).to_bits();
+    let m = key(m);
+    let ties = u32::from(key(q[0]) == m)
+        | u32::from(key(q[1]) == m) << 1
+        | u32::from(key(q[2]) == m) << 2
+        | u32::from(key(q[3]) == m) << 3;
     if ties & ties.wrapping_sub(1) == 0 {
         // One best action (the usual case once learned).
         return Action::ALL[ties.trailing_zeros() as usize & 3];
@@ -189,5 +197,8 @@ mod tests {
             assert!((f64::from(c) - 40_000.0 / 3.0).abs() < 400.0, "{counts:?}");
         }
         assert_eq!(best_random_tie(&[0.0, 0.1, 0.0, 0.0], &mut rng), Action::Down);
+        // 0 and -0 are equal values, so they tie.
+        let picked: Vec<Action> = (0..64).map(|_| best_random_tie(&[-0.0, -1.0, 0.0, -1.0], &mut rng)).collect();
+        assert!(picked.contains(&Action::Up) && picked.contains(&Action::Left), "{picked:?}");
     }
 }
