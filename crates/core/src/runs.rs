@@ -14,9 +14,10 @@ pub const MAX_TABLE_BYTES: u64 = 16 << 30;
 
 /// Refuses `seeds` runs whose Q tables together would pass [`MAX_TABLE_BYTES`]; a run
 /// counts its table (16 bytes a state), its visited marks (1 byte a state) and one
-/// batch of drawn starts (24 bytes an episode of [`crate::BATCH`]).
+/// batch of drawn starts (32 bytes an episode of [`crate::BATCH`]: the starts in
+/// episode order, then sorted by human).
 pub fn check_table_memory(house: &House, seeds: u32) -> Result<()> {
-    let table_bytes = house.state_count() as u64 * 17 + crate::BATCH * 24;
+    let table_bytes = house.state_count() as u64 * 17 + crate::BATCH * 32;
     let total = u64::from(seeds) * table_bytes;
     if total > MAX_TABLE_BYTES {
         return Err(Error::Config(format!(

@@ -405,7 +405,10 @@ impl Run {
         let humans = house.free_cells().len();
         let part = house.state_count() / humans;
         let block_size = u64::from(config.block);
-        let mut by_human: Vec<Vec<(u64, Parts)>> = vec![Vec::new(); humans];
+        // Reused from batch to batch, so that their memory is not allocated (and
+        // faulted in) again each time.
+        let mut starts: Vec<Parts> = Vec::new();
+        let mut by_human: Vec<Vec<Drawn>> = vec![Vec::new(); humans];
         while self.episodes < target {
             if stop.load(Ordering::Relaxed) {
                 self.interrupted = true;
@@ -416,19 +419,22 @@ impl Run {
             for list in &mut by_human {
                 list.clear();
             }
-            // The starts are drawn in parallel chunks, then put in episode order per human.
+            // The starts are drawn in parallel, then put in episode order per human.
             let seed = self.seed;
-            let chunks: Vec<Vec<(u64, Parts)>> = (0..n as usize)
-                .into_par_iter()
-                .with_min_len(DRAW_CHUNK)
-                .fold(Vec::new, |mut v, i| {
-                    let e = first + i as u64;
-                    v.push((e, start_of(house, config, seed, e)));
-                    v
-                })
-                .collect();
-            for (e, start) in chunks.into_iter().flatten() {
-                by_human[start.human as usize].push((e, start));
+            starts.clear();
+            starts.par_extend(
+                (0..n as usize)
+                    .into_par_iter()
+                    .with_min_len(DRAW_CHUNK)
+                    .map(|i| start_of(house, config, seed, first + i as u64)),
+            );
+            for (i, s) in (0u32..).zip(&starts) {
+                by_human[s.human as usize].push(Drawn {
+                    offset: i,
+                    robot: s.robot,
+                    obstacle: s.obstacle,
+                    ball: s.ball,
+                });
             }
             let first_block = first / block_size;
             let blocks = ((first + n - 1) / block_size - first_block + 1) as usize;
@@ -437,13 +443,16 @@ impl Run {
                 .parts_mut(part)
                 .into_par_iter()
                 .zip(by_human.par_iter())
+                .enumerate()
                 .with_max_len(1)
-                .map(|(q, list)| {
+                .map(|(human, (q, list))| {
                     let mut play = Play::new(house, config, q, blocks);
                     // The block of episode `e` is `e / block_size - first_block`, followed
                     // along the increasing episodes without a division each.
                     let (mut block, mut next_block) = (0, (first_block + 1) * block_size);
-                    for &(e, start) in list {
+                    for d in list {
+                        let e = first + u64::from(d.offset);
+                        let start = Parts { robot: d.robot, obstacle: d.obstacle, human: human as u32, ball: d.ball };
                         let (end, steps) = play.episode(seed, e, start);
                         while e >= next_block {
                             block += 1;
@@ -471,6 +480,17 @@ impl Run {
         }
         self.seconds += clock.elapsed().as_secs_f64();
     }
+}
+
+/// A start drawn for one human's episode of a batch: 16 bytes, a third less memory to
+/// write and read again than the episode number and all its parts.
+#[derive(Debug, Clone, Copy)]
+struct Drawn {
+    /// The episode, counted from the batch's first.
+    offset: u32,
+    robot: u32,
+    obstacle: u32,
+    ball: u32,
 }
 
 /// The blocks of a batch: each human's counts, summed.
