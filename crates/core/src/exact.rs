@@ -130,7 +130,7 @@ fn chain_slice(
         if target == obstacle {
             return [0.0, 1.0, 0.0];
         }
-        let holding = ball == held || house.near_ball[ball as usize * free + target];
+        let holding = house.holding[ball as usize * free + target];
         if target == human_ {
             return if holding { [1.0, 0.0, 0.0] } else { [0.0, 0.0, 1.0] };
         }
@@ -244,7 +244,7 @@ fn carry(house: &House, controller: &Controller<'_>, start: Parts, mass: &mut [f
         robot = usize::from(house.robot_moves[robot][action as usize]);
         ends[1] += mass[robot];
         mass[robot] = 0.0;
-        if ball != held && house.near_ball[ball as usize * free + robot] {
+        if house.holding[ball as usize * free + robot] {
             ball = held;
         }
         if robot == start.human as usize {

@@ -74,8 +74,10 @@ pub struct House {
     pub(crate) robot_moves: Vec<[u16; 4]>,
     /// Per `human * free + obstacle`: the obstacle's moves.
     pub(crate) obstacle_moves: Vec<ObstacleMoves>,
-    /// Per `ball * free + robot`: robot within Manhattan distance 1 of the ball.
-    pub(crate) near_ball: Vec<bool>,
+    /// Per `ball * free + robot`: whether the robot holds the ball once at `robot`,
+    /// having held it or now within Manhattan distance 1 of it (the row of
+    /// [`House::held`] is all true), so that grasping is a lookup without a branch.
+    pub(crate) holding: Vec<bool>,
     start: Option<Parts>,
 }
 
@@ -143,7 +145,7 @@ impl House {
             ball_index: vec![u32::MAX; cells],
             robot_moves: Vec::new(),
             obstacle_moves: Vec::new(),
-            near_ball: Vec::new(),
+            holding: Vec::new(),
             start: None,
         };
         house.index_cells()?;
@@ -216,12 +218,13 @@ impl House {
                 self.obstacle_moves[h * free + o] = moves;
             }
         }
-        self.near_ball = Vec::with_capacity(self.ball_cells.len() * free);
+        self.holding = Vec::with_capacity((self.ball_cells.len() + 1) * free);
         for &b in &self.ball_cells {
             for &r in &self.free_cells {
-                self.near_ball.push(b.manhattan(r) <= 1);
+                self.holding.push(b.manhattan(r) <= 1);
             }
         }
+        self.holding.extend(std::iter::repeat_n(true, free));
     }
 
     fn check_start(&self, spec: StartSpec) -> Result<Parts> {

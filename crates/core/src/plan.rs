@@ -73,7 +73,7 @@ impl House {
     ) -> Option<(u32, Action)> {
         let free = self.free_cells().len();
         let held = self.held();
-        let near = |cell: usize| p.ball == held || self.near_ball[p.ball as usize * free + cell];
+        let near = |cell: usize| self.holding[p.ball as usize * free + cell];
         let human = p.human as usize;
         // Per node: the node it was reached from and the action taken.
         parent.clear();

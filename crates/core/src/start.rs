@@ -88,9 +88,16 @@ fn skip(mut rank: u32, taken: &[u32]) -> u32 {
     rank
 }
 
+/// `v` in increasing order, by compare-exchanges that compile to conditional moves
+/// (`sort_unstable`'s branches mispredicted about once a start).
 #[inline]
 fn sorted<const N: usize>(mut v: [u32; N]) -> [u32; N] {
-    v.sort_unstable();
+    for i in 1..N {
+        for j in (0..i).rev() {
+            let (a, b) = (v[j], v[j + 1]);
+            (v[j], v[j + 1]) = (a.min(b), a.max(b));
+        }
+    }
     v
 }
 

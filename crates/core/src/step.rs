@@ -51,10 +51,9 @@ impl House {
             return Err(Outcome::Collision);
         }
         let held = self.held();
-        let mut ball = p.ball;
-        if ball != held && self.near_ball[ball as usize * free + robot as usize] {
-            ball = held;
-        }
+        // Held already, or grasped now: a select rather than a branch, which the
+        // processor could not predict.
+        let ball = if self.holding[p.ball as usize * free + robot as usize] { held } else { p.ball };
         if robot == p.human {
             return Err(if ball == held { Outcome::Success } else { Outcome::EmptyHanded });
         }
