@@ -54,6 +54,18 @@ impl Action {
     /// All actions in id order.
     pub const ALL: [Action; 4] = [Action::Up, Action::Down, Action::Left, Action::Right];
 
+    /// The action with id `i & 3`. Compiles to no instruction at all, where indexing
+    /// [`Action::ALL`] is a memory load, on the training step's critical path.
+    #[inline]
+    pub const fn from_low_bits(i: usize) -> Action {
+        match i & 3 {
+            0 => Action::Up,
+            1 => Action::Down,
+            2 => Action::Left,
+            _ => Action::Right,
+        }
+    }
+
     /// The action with this id (0..4), if any.
     pub const fn from_id(id: u8) -> Option<Action> {
         match id {

@@ -160,7 +160,7 @@ pub fn best_random_tie<R: Rng + ?Sized>(q: &[f32; 4], rng: &mut R) -> Action {
         | u32::from(key(q[3]) == m) << 3;
     if ties & ties.wrapping_sub(1) == 0 {
         // One best action (the usual case once learned).
-        return Action::ALL[ties.trailing_zeros() as usize & 3];
+        return Action::from_low_bits(ties.trailing_zeros() as usize);
     }
     let n = BITS_SET[ties as usize & 15];
     // The k-th set bit, k uniform in 0..n.
@@ -168,7 +168,7 @@ pub fn best_random_tie<R: Rng + ?Sized>(q: &[f32; 4], rng: &mut R) -> Action {
     for _ in 0..rng.random_range(0..n) {
         bits &= bits - 1;
     }
-    Action::ALL[bits.trailing_zeros() as usize]
+    Action::from_low_bits(bits.trailing_zeros() as usize)
 }
 
 #[cfg(test)]

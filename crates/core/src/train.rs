@@ -518,6 +518,10 @@ struct Play<'a> {
 impl<'a> Play<'a> {
     /// The play of the human whose part of the table is `q`, counting `blocks` blocks.
     fn new(house: &'a House, config: &'a TrainConfig, q: QPart<'a>, blocks: usize) -> Self {
+        // The marks cut to the rows' length (they are as long): the compiler then
+        // knows that a state in range for its row is in range for its mark.
+        let QPart { rows, visited } = q;
+        let q = QPart { visited: &mut visited[..rows.len()], rows };
         Play { house, config, floor: config.exploration.floor(), q, blocks: vec![Block::default(); blocks] }
     }
 
@@ -604,7 +608,7 @@ fn choose<R: Rng + ?Sized>(row: &[f32; 4], explore: u64, floor: f32, rng: &mut R
     // (its low 2 bits): both exactly uniform.
     let draw = if explore > 0 { rng.next_u64() } else { u64::MAX };
     if draw >> 32 < explore && row[(draw & 3) as usize] > floor {
-        Action::ALL[(draw & 3) as usize]
+        Action::from_low_bits(draw as usize)
     } else {
         best_random_tie(row, rng)
     }
