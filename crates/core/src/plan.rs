@@ -73,7 +73,7 @@ impl House {
     ) -> Option<(u32, Action)> {
         let free = self.free_cells().len();
         let held = self.held();
-        let near = |cell: usize| self.holding[p.ball as usize * free + cell];
+        let holds_at = &self.holding[p.ball as usize * free..][..free];
         let human = p.human as usize;
         // Per node: the node it was reached from and the action taken.
         parent.clear();
@@ -93,7 +93,7 @@ impl House {
                 if blocked[to] {
                     continue;
                 }
-                let holding = holding || near(to);
+                let holding = holding || holds_at[to];
                 if to == human {
                     if holding {
                         goal = Some((node, a as u8));

@@ -150,7 +150,7 @@ fn backup_slice(
     let start_held = house.slice_start(human, held) as usize;
     let old_same = &old[start_same..][..slice];
     let old_held = &old[start_held..][..slice];
-    let grasp_at: Vec<bool> = (0..free).map(|r| house.holding[ball as usize * free + r]).collect();
+    let grasp_at = &house.holding[ball as usize * free..][..free];
     let human_ = human as usize;
     let mut i = 0;
     for obstacle in 0..free {
