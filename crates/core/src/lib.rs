@@ -18,6 +18,7 @@ mod config;
 mod controller;
 mod episode;
 mod error;
+mod estimate;
 mod eval;
 mod exact;
 mod geometry;
@@ -42,10 +43,11 @@ pub use config::{
 pub use controller::{Baseline, Controller, Memory, Player};
 pub use episode::{Agent, End, Episode, Next, Policy};
 pub use error::Error;
+pub use estimate::{Estimate, EstimatedLaw, MOVE_NAMES, PICTURES, PRIOR_WEIGHT, Unexplained};
 pub use eval::{EVAL_CHUNK, EVAL_SEED, Evaluation, chunk_rng, evaluate, evaluate_controller, wilson_interval};
 pub use exact::{ExactEvaluation, Rates, exact_evaluate};
 pub use geometry::{Action, Cell};
-pub use house::{House, OBJECT_LETTERS, Obstacles, Parts, Situation, State};
+pub use house::{House, MoveLaw, OBJECT_LETTERS, Obstacles, Parts, Situation, SpecLaw, State};
 pub use layout::{DEFAULT_LAYOUT_TOML, FurnitureSpec, Layout, ObstaclesSpec, StartSpec, Xy};
 pub use memory::{
     bytes_text, check_memory, default_max_memory, exact_bytes, parse_bytes, policy_bytes, run_bytes, solver_bytes,

@@ -1,0 +1,378 @@
+//! The model learner's estimate of how the obstacles move: counts of every observed
+//! obstacle move by local picture, read from consecutive situations alone, and the law
+//! they give ([`EstimatedLaw`], with its prior for pictures seen rarely or never).
+
+use serde::{Deserialize, Serialize};
+
+use crate::house::{House, MoveLaw, Parts};
+
+/// The number of local pictures: every set of open directions (`1 << d` per open
+/// direction `d`, the [`crate::Action`] ids up, down, left, right).
+pub const PICTURES: usize = 16;
+
+/// The outcomes of one obstacle's turn, in this order: stay, then a move up, down, left
+/// or right.
+pub const MOVE_NAMES: [&str; 5] = ["stay", "up", "down", "left", "right"];
+
+/// How strongly the prior counts, in observations: a picture observed `n` times gets
+/// `n / (n + PRIOR_WEIGHT)` of its own frequencies and the rest from the prior.
+pub const PRIOR_WEIGHT: f64 = 1.0;
+
+/// Counts of observed obstacle moves: `counts[picture][outcome]` (outcomes as
+/// [`MOVE_NAMES`]). A move that two readings of the same pair of situations explain
+/// equally (alike obstacles trading places across a square) counts for each reading in
+/// equal parts, so counts may be fractional.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Estimate {
+    counts: [[f64; 5]; PICTURES],
+}
+
+impl Default for Estimate {
+    fn default() -> Self {
+        Estimate::new()
+    }
+}
+
+/// A pair of situations that no move of the obstacles explains: one jumped, or an
+/// object that cannot move did.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{0}")]
+pub struct Unexplained(pub String);
+
+impl Estimate {
+    /// No observation yet.
+    pub fn new() -> Estimate {
+        Estimate { counts: [[0.0; 5]; PICTURES] }
+    }
+
+    /// The estimate of these counts (`counts[picture][outcome]`); `None` when a count is
+    /// negative or not finite, or an outcome's direction is not open in its picture.
+    pub fn from_counts(counts: [[f64; 5]; PICTURES]) -> Option<Estimate> {
+        for (picture, row) in counts.iter().enumerate() {
+            for (o, &c) in row.iter().enumerate() {
+                let closed = o > 0 && picture & (1 << (o - 1)) == 0;
+                if !c.is_finite() || c < 0.0 || (closed && c != 0.0) {
+                    return None;
+                }
+            }
+        }
+        Some(Estimate { counts })
+    }
+
+    /// The counts, `counts[picture][outcome]`.
+    pub fn counts(&self) -> &[[f64; 5]; PICTURES] {
+        &self.counts
+    }
+
+    /// Obstacle turns observed in all.
+    pub fn observations(&self) -> f64 {
+        self.counts.iter().flatten().sum()
+    }
+
+    /// Adds the counts of `other`.
+    pub fn add(&mut self, other: &Estimate) {
+        for (a, b) in self.counts.iter_mut().zip(&other.counts) {
+            for (x, y) in a.iter_mut().zip(b) {
+                *x += y;
+            }
+        }
+    }
+
+    /// Counts the obstacles' moves of one step, from the situation `before` the step
+    /// and the one it ended in, `after` (what a camera sees at consecutive steps).
+    /// Returns the obstacle turns counted: none when the step ended before the
+    /// obstacles moved (the robot reached the human, or stepped onto an obstacle's
+    /// cell), else `K`. Everything read is in the two situations: the house's map and
+    /// the rules of SPEC §3 steps 1-4 and 6, never the obstacles' law.
+    pub fn observe(&mut self, house: &House, before: Parts, after: Parts) -> Result<u32, Unexplained> {
+        let turns = turns_of(house, before, after)?;
+        if turns == 0 {
+            return Ok(0);
+        }
+        // Count the readings, then give each an equal part.
+        let mut n = 0u32;
+        readings_each(house, before, after, &mut |_| n += 1);
+        let part = 1.0 / f64::from(n);
+        readings_each(house, before, after, &mut |reading| {
+            for &(picture, outcome) in reading {
+                self.counts[usize::from(picture)][usize::from(outcome)] += part;
+            }
+        });
+        Ok(turns)
+    }
+
+    /// The pooled rate of staying among turns with at least one open neighbour, and its
+    /// standard error `sqrt(p (1 - p) / n)`: the estimate of a lazy house's `p`.
+    pub fn stay_rate(&self) -> (f64, f64) {
+        let (stays, turns) = self.pooled_stays();
+        if turns == 0.0 {
+            return (0.0, f64::INFINITY);
+        }
+        let p = stays / turns;
+        (p, (p * (1.0 - p) / turns).sqrt())
+    }
+
+    fn pooled_stays(&self) -> (f64, f64) {
+        let rows = self.counts.iter().skip(1);
+        rows.fold((0.0, 0.0), |(s, n), row| (s + row[0], n + row.iter().sum::<f64>()))
+    }
+
+    /// The law this estimate gives: for each picture, the posterior mean of a
+    /// Dirichlet prior of weight [`PRIOR_WEIGHT`] whose mean stays with the pooled
+    /// stay rate `(stays + 1) / (turns + 2)` of all pictures with an open neighbour and
+    /// moves to each open neighbour alike with the rest (staying for sure with none
+    /// open). So a picture never seen moves as an average obstacle of this house, and
+    /// one seen often moves as observed.
+    pub fn law(&self) -> EstimatedLaw {
+        let (stays, turns) = self.pooled_stays();
+        let pooled = (stays + 1.0) / (turns + 2.0);
+        let mut shares = [[0.0; 5]; PICTURES];
+        for (picture, (row, out)) in self.counts.iter().zip(shares.iter_mut()).enumerate() {
+            let mut prior = [0.0; 5];
+            crate::house::SpecLaw { stay: pooled }.split(picture as u8, 1.0, &mut prior);
+            let n: f64 = row.iter().sum();
+            for o in 0..5 {
+                out[o] = (row[o] + PRIOR_WEIGHT * prior[o]) / (n + PRIOR_WEIGHT);
+            }
+        }
+        EstimatedLaw { shares }
+    }
+}
+
+/// A law of one obstacle's move by local picture: `shares[picture][outcome]`, each row
+/// summing to 1 over the open directions and staying.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EstimatedLaw {
+    shares: [[f64; 5]; PICTURES],
+}
+
+impl EstimatedLaw {
+    /// The law `law` as a table of pictures (the house's own law, for example).
+    pub fn of(law: &impl MoveLaw) -> EstimatedLaw {
+        let mut shares = [[0.0; 5]; PICTURES];
+        for (picture, row) in shares.iter_mut().enumerate() {
+            law.split(picture as u8, 1.0, row);
+        }
+        EstimatedLaw { shares }
+    }
+
+    /// The probabilities of the outcomes ([`MOVE_NAMES`]) in `picture`.
+    pub fn shares(&self, picture: u8) -> &[f64; 5] {
+        &self.shares[usize::from(picture) % PICTURES]
+    }
+}
+
+impl MoveLaw for EstimatedLaw {
+    #[inline]
+    fn split(&self, open: u8, mass: f64, out: &mut [f64; 5]) {
+        let row = &self.shares[usize::from(open)];
+        for o in 0..5 {
+            out[o] = mass * row[o];
+        }
+    }
+}
+
+/// Whether the obstacles moved in the step from `before` to `after`, after checking
+/// that nothing else changed that cannot: `K` turns, or 0 when the step ended before
+/// step 5 of SPEC §3.
+fn turns_of(house: &House, before: Parts, after: Parts) -> Result<u32, Unexplained> {
+    if before.human != after.human {
+        return Err(Unexplained("the human moved".into()));
+    }
+    let robot = house.free_cells()[before.robot as usize];
+    let robot_after = house.free_cells()[after.robot as usize];
+    if robot.manhattan(robot_after) > 1 {
+        return Err(Unexplained(format!("the robot jumped from {robot} to {robot_after}")));
+    }
+    let held_before = before.ball == house.held();
+    if held_before && after.ball != house.held() {
+        return Err(Unexplained("the held ball was put down".into()));
+    }
+    if !held_before && after.ball != before.ball && after.ball != house.held() {
+        return Err(Unexplained("the ball moved without being held".into()));
+    }
+    // The step ended at SPEC §3 step 4 (the human reached) or step 2 (the robot
+    // stepped onto an obstacle): the obstacles did not move.
+    if after.robot == after.human || house.set_has(before.obstacle, after.robot) {
+        if after.obstacle != before.obstacle {
+            return Err(Unexplained("the obstacles moved in a step that ended before they move".into()));
+        }
+        return Ok(0);
+    }
+    let mut found = false;
+    readings_each(house, before, after, &mut |_| found = true);
+    if !found {
+        let show = |set: u32| {
+            let cells: Vec<String> =
+                house.set_cells(set).iter().map(|&c| house.free_cells()[usize::from(c)].to_string()).collect();
+            cells.join(" ")
+        };
+        return Err(Unexplained(format!(
+            "no move of the obstacles leads from {} to {} (each moves at most one cell, to a free cell that is not \
+             the human's nor another obstacle's)",
+            show(before.obstacle),
+            show(after.obstacle)
+        )));
+    }
+    Ok(house.obstacle_count())
+}
+
+/// Calls `each` with every reading of the obstacles' move from `before` to `after`: one
+/// `(picture, outcome)` per obstacle, in their order of moving (SPEC §9: reading order
+/// of their cells before the step, each seeing the others where they are then).
+fn readings_each(house: &House, before: Parts, after: Parts, each: &mut dyn FnMut(&[(u8, u8)])) {
+    let k = house.obstacle_count() as usize;
+    let mut cells = [0u32; 4];
+    for (c, &f) in cells.iter_mut().zip(house.set_cells(before.obstacle)) {
+        *c = u32::from(f);
+    }
+    let target: Vec<u32> = house.set_cells(after.obstacle).iter().map(|&c| u32::from(c)).collect();
+    let mut reading = [(0u8, 0u8); 4];
+    walk(house, before.human, &target, 0, k, &mut cells, &mut reading, each);
+}
+
+#[allow(clippy::too_many_arguments)]
+fn walk(
+    house: &House,
+    human: u32,
+    target: &[u32],
+    i: usize,
+    k: usize,
+    cells: &mut [u32; 4],
+    reading: &mut [(u8, u8); 4],
+    each: &mut dyn FnMut(&[(u8, u8)]),
+) {
+    if i == k {
+        each(&reading[..k]);
+        return;
+    }
+    let from = cells[i];
+    let (open, to) = house.open_around(human, from, &cells[..k]);
+    // An obstacle moves once, so where it ends is where it went: one of the cells after.
+    if target.contains(&from) {
+        reading[i] = (open, 0);
+        walk(house, human, target, i + 1, k, cells, reading, each);
+    }
+    for d in 0..4 {
+        if open & (1 << d) != 0 && target.contains(&to[d]) && !cells[..i].contains(&to[d]) {
+            cells[i] = to[d];
+            reading[i] = (open, 1 + d as u8);
+            walk(house, human, target, i + 1, k, cells, reading, each);
+        }
+    }
+    cells[i] = from;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::Action;
+    use crate::seeding::episode_rng;
+    use crate::step::Step;
+    use rand::RngExt;
+
+    /// Random-policy episodes of `house`, every step observed.
+    fn observed(house: &House, episodes: u64) -> Estimate {
+        let mut estimate = Estimate::new();
+        for e in 0..episodes {
+            let mut rng = episode_rng(7, e);
+            let mut p = crate::StartDistribution::Uniform.sample(house, &mut rng);
+            for _ in 0..100 {
+                let action = Action::ALL[rng.random_range(0..4)];
+                let (step, after) = house.step_to(p, action, &mut rng);
+                estimate.observe(house, p, after).unwrap();
+                match step {
+                    Step::Continue(next) => p = next,
+                    Step::End(_) => break,
+                }
+            }
+        }
+        estimate
+    }
+
+    #[test]
+    fn the_lazy_house_stays_a_quarter_of_its_turns() {
+        let text = include_str!("../layouts/lazy-obstacle.toml");
+        let house = House::from_toml(text).unwrap();
+        let estimate = observed(&house, 3000);
+        let (p, se) = estimate.stay_rate();
+        assert!(estimate.observations() > 50_000.0, "{}", estimate.observations());
+        assert!((p - 0.25).abs() < 4.0 * se, "p {p} ± {se}");
+        assert!(se < 0.003, "{se}");
+    }
+
+    #[test]
+    fn the_moves_of_two_obstacles_are_read_as_the_law_says() {
+        let house = House::from_toml(include_str!("../layouts/two-obstacles.toml")).unwrap();
+        let estimate = observed(&house, 2000);
+        let law = estimate.law();
+        let (p, se) = estimate.stay_rate();
+        assert!(p < 3.0 * se + 1e-9, "the obstacles never stay: {p} ± {se}");
+        // Every open direction of a picture seen often is drawn alike.
+        for picture in 1..PICTURES as u8 {
+            let n = picture.count_ones() as f64;
+            let seen: f64 = estimate.counts()[usize::from(picture)].iter().sum();
+            if seen < 2000.0 {
+                continue;
+            }
+            for d in 0..4 {
+                if picture & (1 << d) != 0 {
+                    let share = law.shares(picture)[1 + d];
+                    let se = (share * (1.0 - share) / seen).sqrt();
+                    assert!((share - 1.0 / n).abs() < 5.0 * se + 1e-3, "picture {picture:04b} dir {d}: {share}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn steps_that_end_before_the_obstacles_move_count_nothing() {
+        let house = House::default();
+        let p = |robot: (u32, u32), obstacle: (u32, u32), ball: Option<(u32, u32)>| {
+            let s = crate::Situation {
+                robot: robot.into(),
+                obstacles: crate::Obstacles::one(obstacle.into()),
+                human: (4, 4).into(),
+                ball: ball.map(Into::into),
+            };
+            house.parts(&s).unwrap()
+        };
+        let mut e = Estimate::new();
+        // Onto the obstacle (step 2), onto the human (step 4): no turn.
+        assert_eq!(e.observe(&house, p((0, 0), (1, 0), Some((8, 4))), p((1, 0), (1, 0), Some((8, 4)))), Ok(0));
+        assert_eq!(e.observe(&house, p((4, 3), (0, 0), None), p((4, 4), (0, 0), None)), Ok(0));
+        assert_eq!(e.observations(), 0.0);
+        // The obstacle moving onto the robot (step 6) is a turn.
+        assert_eq!(e.observe(&house, p((0, 0), (2, 0), Some((8, 4))), p((1, 0), (1, 0), Some((8, 4)))), Ok(1));
+        assert_eq!(e.observations(), 1.0);
+        // From (2, 0) the obstacle can go left, right or down: picture 0b1110.
+        assert_eq!(e.counts()[0b1110][1 + Action::Left as usize], 1.0);
+        let jump = e.observe(&house, p((0, 0), (2, 0), Some((8, 4))), p((0, 0), (4, 0), Some((8, 4))));
+        assert!(jump.unwrap_err().0.contains("no move of the obstacles leads from `(2,0)` to `(4,0)`"));
+        let robot = e.observe(&house, p((0, 0), (2, 0), Some((8, 4))), p((2, 1), (3, 0), Some((8, 4))));
+        assert!(robot.unwrap_err().0.contains("the robot jumped"));
+    }
+
+    #[test]
+    fn the_law_of_the_true_counts_is_the_true_law_and_unseen_pictures_follow_the_prior() {
+        let house = House::from_toml(include_str!("../layouts/lazy-obstacle.toml")).unwrap();
+        let exact = EstimatedLaw::of(&house.spec_law());
+        let mut counts = [[0.0; 5]; PICTURES];
+        for (picture, row) in counts.iter_mut().enumerate() {
+            house.spec_law().split(picture as u8, 4e12, row);
+        }
+        let law = Estimate::from_counts(counts).unwrap().law();
+        for picture in 0..PICTURES as u8 {
+            for o in 0..5 {
+                assert!((law.shares(picture)[o] - exact.shares(picture)[o]).abs() < 1e-9);
+            }
+        }
+        let none = Estimate::new().law();
+        assert_eq!(none.shares(0), &[1.0, 0.0, 0.0, 0.0, 0.0]);
+        // No data: stay 1/2 (Laplace), the rest alike.
+        assert_eq!(none.shares(0b0011), &[0.5, 0.25, 0.25, 0.0, 0.0]);
+        let mut bad = [[0.0; 5]; PICTURES];
+        bad[0][1] = 1.0;
+        assert!(Estimate::from_counts(bad).is_none(), "a move up from a picture with nothing open");
+    }
+}
