@@ -82,6 +82,45 @@ impl House {
         }
         Episode { end: End::Timeout, steps: max_steps }
     }
+
+    /// As [`House::play`], and shows every situation of the episode as a camera sees
+    /// it: `frame(0, start)`, then `frame(t, p)` with the situation step `t` ended in
+    /// ([`House::step_to`]: a terminal step's too). The draws are [`House::play`]'s, so
+    /// the episode is the same.
+    pub fn play_frames<R, A>(
+        &self,
+        start: Parts,
+        max_steps: u32,
+        rng: &mut R,
+        agent: &mut A,
+        frame: &mut dyn FnMut(u32, Parts),
+    ) -> Episode
+    where
+        R: Rng + ?Sized,
+        A: Agent<R> + ?Sized,
+    {
+        let mut p = start;
+        let mut state = self.index(p);
+        frame(0, p);
+        for steps in 1..=max_steps {
+            let action = agent.choose(rng, state, p);
+            let (step, after) = self.step_to(p, action, rng);
+            frame(steps, after);
+            match step {
+                Step::End(outcome) => {
+                    agent.learn(state, action, Next::End(outcome));
+                    return Episode { end: End::Outcome(outcome), steps };
+                }
+                Step::Continue(next) => {
+                    let next_state = self.index(next);
+                    agent.learn(state, action, Next::State(next_state));
+                    p = next;
+                    state = next_state;
+                }
+            }
+        }
+        Episode { end: End::Timeout, steps: max_steps }
+    }
 }
 
 #[cfg(test)]
