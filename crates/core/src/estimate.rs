@@ -172,9 +172,14 @@ impl MoveLaw for EstimatedLaw {
     }
 }
 
-/// Whether the obstacles moved in the step from `before` to `after`, after checking
-/// that nothing else changed that cannot: `K` turns, or 0 when the step ended before
-/// step 5 of SPEC §3.
+/// Whether the step from `before` to `after` (consecutive situations of one episode)
+/// is one the rules allow, and the obstacle turns it holds: `K`, or 0 when the step
+/// ended before the obstacles move (SPEC §3 steps 2 and 4). The error says what no
+/// step can do: the human or a put-down ball moving, the robot or an obstacle jumping.
+pub fn explain_step(house: &House, before: Parts, after: Parts) -> Result<u32, Unexplained> {
+    turns_of(house, before, after)
+}
+
 fn turns_of(house: &House, before: Parts, after: Parts) -> Result<u32, Unexplained> {
     if before.human != after.human {
         return Err(Unexplained("the human moved".into()));

@@ -43,7 +43,7 @@ pub use config::{
 pub use controller::{Baseline, Controller, Memory, Player};
 pub use episode::{Agent, End, Episode, Next, Policy};
 pub use error::Error;
-pub use estimate::{Estimate, EstimatedLaw, MOVE_NAMES, PICTURES, PRIOR_WEIGHT, Unexplained};
+pub use estimate::{Estimate, EstimatedLaw, MOVE_NAMES, PICTURES, PRIOR_WEIGHT, Unexplained, explain_step};
 pub use eval::{EVAL_CHUNK, EVAL_SEED, Evaluation, chunk_rng, evaluate, evaluate_controller, wilson_interval};
 pub use exact::{ExactEvaluation, Rates, exact_evaluate};
 pub use geometry::{Action, Cell};
