@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand};
 
-use househelper_core::{Decay, ExplorationKind, Settings, StartDistribution, TrainSpec, limits, parse_bytes};
+use househelper_core::{Decay, ExplorationKind, Learner, Settings, StartDistribution, TrainSpec, limits, parse_bytes};
 
 use crate::parse::{
     BallAt, Floor, cell_px_parser, parse_ball, parse_count, parse_floor, parse_size, parse_xy, steps_parser,
@@ -25,7 +25,7 @@ pub struct Cli {
 pub enum Command {
     /// Print a house layout as TOML (or as a plan), after checking it.
     Layout(LayoutArgs),
-    /// Learn the house task with tabular Q-learning and write a SQLite policy file.
+    /// Learn the house task (tabular Q-learning, or the model learner) and write a SQLite policy file.
     Train(Box<TrainArgs>),
     /// Compute the best success probability any policy can reach (exact dynamic
     /// programming over the transition model).
@@ -154,6 +154,16 @@ pub struct CompareArgs {
     pub settings: EvalSettings,
 }
 
+/// The learner, as named on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum LearnerName {
+    /// The paper's tabular Q-learning.
+    Q,
+    /// Estimates how the obstacles move from the episodes it plays (or from
+    /// --experience) and plans on its estimate by value iteration.
+    Model,
+}
+
 /// How the learner explores, as named on the command line.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum ExplorationName {
@@ -198,12 +208,19 @@ pub struct TrainArgs {
         long,
         value_name = "FILE",
         conflicts_with_all = [
-            "seeds", "seed", "layout", "start", "exploration", "epsilon_start", "epsilon_end",
+            "learner", "seeds", "seed", "layout", "start", "exploration", "epsilon_start", "epsilon_end",
             "epsilon_decay", "epsilon_episodes", "explore_floor", "alpha", "gamma", "reward_success",
             "reward_collision", "reward_empty_handed", "reward_step", "max_steps", "block",
         ]
     )]
     pub resume: Option<PathBuf>,
+    /// The learner. `model` plays --episodes episodes of experience with random
+    /// actions, estimates from them how the obstacles move (never told the house's
+    /// law) and plans on its estimate by value iteration of the discounted task
+    /// (--gamma, the rewards), replanning after 100, 200, 500, 1000, ... episodes for
+    /// its learning curve; the exploration and alpha settings do not apply to it.
+    #[arg(long, value_enum, default_value_t = Settings::DEFAULT.learner.into())]
+    pub learner: LearnerName,
     /// Independent runs, trained in parallel; the best one becomes the default policy.
     #[arg(
         long,
@@ -400,6 +417,24 @@ impl From<StartName> for StartDistribution {
     }
 }
 
+impl From<Learner> for LearnerName {
+    fn from(l: Learner) -> Self {
+        match l {
+            Learner::Q => LearnerName::Q,
+            Learner::Model => LearnerName::Model,
+        }
+    }
+}
+
+impl From<LearnerName> for Learner {
+    fn from(l: LearnerName) -> Self {
+        match l {
+            LearnerName::Q => Learner::Q,
+            LearnerName::Model => Learner::Model,
+        }
+    }
+}
+
 impl From<ExplorationKind> for ExplorationName {
     fn from(k: ExplorationKind) -> Self {
         match k {
@@ -440,6 +475,7 @@ impl TrainArgs {
     /// The learning settings these flags give.
     pub fn settings(&self) -> Settings {
         Settings {
+            learner: self.learner.into(),
             exploration: self.exploration.into(),
             epsilon_start: self.epsilon_start,
             epsilon_end: self.epsilon_end,

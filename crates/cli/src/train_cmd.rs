@@ -9,7 +9,7 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Mutex, OnceLock};
 use std::time::{Duration, Instant};
 
-use househelper_core::{EVAL_SEED, Evaluation, Exploration, Progress, TrainConfig};
+use househelper_core::{EVAL_SEED, Evaluation, Exploration, Learner, Progress, TrainConfig};
 use househelper_store::{OnStop, Pipeline, TrainError, Trained, Watch};
 use indicatif::{ProgressBar, ProgressStyle};
 
@@ -164,6 +164,15 @@ impl Watch for Reporter {
 
 /// The training settings in one line (also the learning curves' subtitle).
 pub(crate) fn describe(config: &TrainConfig) -> String {
+    if config.learner == Learner::Model {
+        return format!(
+            "model learner: random-action experience, value iteration of gamma {} on the estimated law, {} starts, \
+             max {} steps",
+            config.gamma,
+            config.start.name(),
+            config.max_steps
+        );
+    }
     let exploration = match config.exploration {
         Exploration::Paper => "paper (greedy, random ties)".to_owned(),
         Exploration::Epsilon { start, end, decay, episodes, floor } => {

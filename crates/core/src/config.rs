@@ -144,6 +144,9 @@ impl Exploration {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TrainConfig {
+    /// The learner (Q-learning in files written before it was recorded).
+    #[serde(default)]
+    pub learner: Learner,
     /// Learning rate `alpha`, in `(0, 1]`.
     pub alpha: f32,
     /// Discount `gamma`, in `[0, 1]`.
@@ -234,6 +237,37 @@ pub fn check_count(name: &str, value: u64, max: u64) -> Result<()> {
     }
 }
 
+/// Which learner a run is (named on the command line, in Python and in files).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Learner {
+    /// The paper's tabular Q-learning (SPEC §5).
+    #[default]
+    Q,
+    /// Learns how the obstacles move from what it observes ([`crate::Estimate`]) and
+    /// plans on its estimate ([`crate::plan`]).
+    Model,
+}
+
+impl Learner {
+    /// The name: `q` or `model`.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Learner::Q => "q",
+            Learner::Model => "model",
+        }
+    }
+
+    /// The learner of this name.
+    pub fn from_name(name: &str) -> Option<Learner> {
+        match name {
+            "q" => Some(Learner::Q),
+            "model" => Some(Learner::Model),
+            _ => None,
+        }
+    }
+}
+
 /// The way a learner explores, by name (the settings of `epsilon` are in [`Settings`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ExplorationKind {
@@ -287,6 +321,8 @@ impl Decay {
 /// [`TrainConfig`] of a training of so many episodes.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Settings {
+    /// The learner.
+    pub learner: Learner,
     /// How the learner explores.
     pub exploration: ExplorationKind,
     /// Epsilon at the first episode (epsilon-greedy).
@@ -318,6 +354,7 @@ impl Settings {
     /// The project's defaults, measured to learn best on the default house
     /// (`docs/tuning.md`).
     pub const DEFAULT: Settings = Settings {
+        learner: Learner::Q,
         exploration: ExplorationKind::Epsilon,
         epsilon_start: 1.0,
         epsilon_end: 0.0,
@@ -345,6 +382,7 @@ impl Settings {
             },
         };
         TrainConfig {
+            learner: self.learner,
             alpha: self.alpha,
             gamma: self.gamma,
             exploration,

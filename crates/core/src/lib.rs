@@ -26,7 +26,9 @@ mod house;
 mod layout;
 mod memory;
 mod model;
+mod model_learner;
 mod plan;
+mod planner;
 mod qtable;
 mod runs;
 mod seeding;
@@ -37,7 +39,7 @@ mod train;
 
 pub use block::Block;
 pub use config::{
-    Decay, Exploration, ExplorationKind, Rewards, Settings, TrainConfig, TrainSpec, check_count, check_threads, limits,
+    Decay, Exploration, ExplorationKind, Learner, Rewards, Settings, TrainConfig, TrainSpec, check_count, check_threads, limits,
     thread_count,
 };
 pub use controller::{Baseline, Controller, Memory, Player};
@@ -54,6 +56,8 @@ pub use memory::{
     thousands,
 };
 pub use model::Transitions;
+pub use model_learner::{PLAN_EVAL_EPISODES, PlanPoint, observe_segments, plan_schedule};
+pub use planner::{Criterion, Planned, Until, plan};
 pub use qtable::{QTable, best_lowest, best_random_tie, max4};
 pub use runs::{best_run, check_table_memory, evaluate_runs};
 pub use seeding::{RunRng, episode_rng, run_seed, start_of};

@@ -37,6 +37,10 @@ pub struct Run {
     pub seconds: f64,
     /// Whether learning was stopped before the requested episodes.
     pub interrupted: bool,
+    /// The model learner's estimate of the obstacles' moves (`None` for Q-learning).
+    pub estimate: Option<crate::Estimate>,
+    /// The model learner's plans, in order (empty for Q-learning).
+    pub plans: Vec<crate::PlanPoint>,
 }
 
 /// What a progress callback is told after each batch of episodes.
@@ -71,6 +75,8 @@ impl Run {
             steps: 0,
             seconds: 0.0,
             interrupted: false,
+            estimate: None,
+            plans: Vec::new(),
         }
     }
 
@@ -346,7 +352,10 @@ pub fn continue_runs(
     for (_, config) in runs.iter() {
         config.check(house)?;
     }
-    runs.par_iter_mut().with_max_len(1).for_each(|(run, config)| run.train(house, config, episodes, stop, progress));
+    runs.par_iter_mut().with_max_len(1).for_each(|(run, config)| match config.learner {
+        crate::Learner::Q => run.train(house, config, episodes, stop, progress),
+        crate::Learner::Model => run.learn_model(house, config, episodes, stop, progress),
+    });
     Ok(())
 }
 #[cfg(test)]

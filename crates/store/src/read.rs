@@ -4,7 +4,9 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use househelper_core::{Block, Evaluation, House, QTable, Run, State, TrainConfig};
+use househelper_core::{
+    Block, Estimate, Evaluation, House, Learner, PICTURES, PlanPoint, QTable, Run, State, TrainConfig,
+};
 use rusqlite::{Connection, OpenFlags, OptionalExtension};
 
 use crate::check::{BlockRow, QRow, QRowCheck, RunNumbers, check_block, check_default, check_run_numbers};
@@ -328,7 +330,66 @@ impl PolicyFile {
             steps: info.steps,
             seconds: info.wall_seconds,
             interrupted: info.interrupted,
+            estimate: self.estimate(id)?,
+            plans: self.plans(id)?,
         })
+    }
+
+    /// The model learner's estimate of run `id` (table `model_counts`), `None` for a
+    /// run of another learner.
+    pub fn estimate(&self, id: u32) -> Result<Option<Estimate>> {
+        let info = self.run(Some(i64::from(id)))?;
+        if info.config.learner != Learner::Model {
+            return Ok(None);
+        }
+        let bad = |reason: String| corrupt(&self.path, &format!("run {id} (table `model_counts`): {reason}"));
+        let mut st = self
+            .conn
+            .prepare("SELECT picture, stay, up, down, left, right FROM model_counts WHERE run_id = ?1 ORDER BY picture")
+            .map_err(|e| self.table_error("model_counts", &e))?;
+        let rows = st
+            .query_map([id], |r| Ok((r.get::<_, i64>(0)?, [r.get(1)?, r.get(2)?, r.get(3)?, r.get(4)?, r.get(5)?])))
+            .map_err(|e| self.table_error("model_counts", &e))?;
+        let mut counts = [[0.0f64; 5]; PICTURES];
+        let mut seen = 0;
+        for row in rows {
+            let (picture, c): (i64, [f64; 5]) = row.map_err(|e| bad(format!("a row is unreadable ({e})")))?;
+            let slot = usize::try_from(picture).ok().filter(|&p| p < PICTURES);
+            let slot = slot.ok_or_else(|| bad(format!("picture `{picture}` is not between 0 and 15")))?;
+            counts[slot] = c;
+            seen += 1;
+        }
+        if seen != PICTURES {
+            return Err(bad(format!("{seen} pictures instead of {PICTURES}")));
+        }
+        Estimate::from_counts(counts)
+            .map(Some)
+            .ok_or_else(|| bad("a count is negative, not a number, or a move to a closed side".to_owned()))
+    }
+
+    /// The model learner's plans of run `id`, in order (table `plans`; none for a run
+    /// of another learner).
+    pub fn plans(&self, id: u32) -> Result<Vec<PlanPoint>> {
+        self.run(Some(i64::from(id)))?;
+        let bad = |reason: String| corrupt(&self.path, &format!("run {id} (table `plans`): {reason}"));
+        let mut st = self
+            .conn
+            .prepare("SELECT episodes, observations, sweeps, seconds, evaluation FROM plans WHERE run_id = ?1 ORDER BY plan")
+            .map_err(|e| self.table_error("plans", &e))?;
+        let rows = st
+            .query_map([id], |r| {
+                Ok((r.get::<_, i64>(0)?, r.get::<_, f64>(1)?, r.get::<_, u32>(2)?, r.get::<_, f64>(3)?, r.get::<_, String>(4)?))
+            })
+            .map_err(|e| self.table_error("plans", &e))?;
+        let mut plans = Vec::new();
+        for row in rows {
+            let (episodes, observations, sweeps, seconds, evaluation) =
+                row.map_err(|e| bad(format!("a row is unreadable ({e})")))?;
+            let evaluation = serde_json::from_str(&evaluation).map_err(|e| bad(format!("an evaluation is unreadable ({e})")))?;
+            let episodes = u64::try_from(episodes).map_err(|_| bad(format!("episodes `{episodes}` is negative")))?;
+            plans.push(PlanPoint { episodes, observations, sweeps, seconds, evaluation });
+        }
+        Ok(plans)
     }
 }
 

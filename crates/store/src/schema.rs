@@ -1,12 +1,13 @@
-//! The SQL schema of the policy file (version 3), kept in one place.
+//! The SQL schema of the policy file (version 4), kept in one place.
 
 /// The value of `meta.format` in every policy file.
 pub const FORMAT: &str = "househelper-policy";
 
 /// The schema version this build writes and reads (`meta.schema_version`).
-pub const SCHEMA_VERSION: u32 = 3;
+pub const SCHEMA_VERSION: u32 = 4;
 
-/// The tables before `q_values`: `meta`, `runs` and `blocks`, the same for every house.
+/// The tables before `q_values`: `meta`, `runs`, `blocks`, and the model learner's
+/// `model_counts` and `plans`, the same for every house.
 const FIXED_SQL: &str = r"
 CREATE TABLE meta (
     key   TEXT PRIMARY KEY NOT NULL,
@@ -36,7 +37,8 @@ CREATE TABLE runs (
     eval_empty_handed REAL NOT NULL,
     eval_timeout      REAL NOT NULL,
     eval_mean_steps   REAL NOT NULL,
-    is_default        INTEGER NOT NULL
+    is_default        INTEGER NOT NULL,
+    learner           TEXT NOT NULL
 );
 
 CREATE TABLE blocks (
@@ -51,6 +53,34 @@ CREATE TABLE blocks (
     steps         INTEGER NOT NULL,
     mean_length   REAL NOT NULL,
     PRIMARY KEY (run_id, block)
+) WITHOUT ROWID;
+
+CREATE TABLE model_counts (
+    run_id  INTEGER NOT NULL REFERENCES runs (run_id),
+    picture INTEGER NOT NULL,
+    open    TEXT NOT NULL,
+    stay    REAL NOT NULL,
+    up      REAL NOT NULL,
+    down    REAL NOT NULL,
+    left    REAL NOT NULL,
+    right   REAL NOT NULL,
+    PRIMARY KEY (run_id, picture)
+) WITHOUT ROWID;
+
+CREATE TABLE plans (
+    run_id         INTEGER NOT NULL REFERENCES runs (run_id),
+    plan           INTEGER NOT NULL,
+    episodes       INTEGER NOT NULL,
+    observations   REAL NOT NULL,
+    sweeps         INTEGER NOT NULL,
+    seconds        REAL NOT NULL,
+    eval_episodes  INTEGER NOT NULL,
+    success        REAL NOT NULL,
+    collision      REAL NOT NULL,
+    empty_handed   REAL NOT NULL,
+    timeout        REAL NOT NULL,
+    evaluation     TEXT NOT NULL,
+    PRIMARY KEY (run_id, plan)
 ) WITHOUT ROWID;
 ";
 

@@ -206,7 +206,7 @@ fn write_run(tx: &rusqlite::Transaction<'_>, r: &RunRecord<'_>) -> rusqlite::Res
     let config = serde_json::to_string(c).expect("a config serialises");
     tx.execute(
         "INSERT INTO runs VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17, ?18, ?19,
-                                  ?20, ?21, ?22, ?23)",
+                                  ?20, ?21, ?22, ?23, ?24)",
         params![
             run.index,
             run.seed as i64,
@@ -231,8 +231,35 @@ fn write_run(tx: &rusqlite::Transaction<'_>, r: &RunRecord<'_>) -> rusqlite::Res
             e.timeout_rate(),
             e.mean_success_steps(),
             r.is_default,
+            c.learner.name(),
         ],
     )?;
+    if let Some(estimate) = &run.estimate {
+        let mut row = tx.prepare("INSERT INTO model_counts VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)")?;
+        for (picture, c) in estimate.counts().iter().enumerate() {
+            let open: Vec<&str> =
+                (0..4).filter(|d| picture & (1 << d) != 0).map(|d| househelper_core::MOVE_NAMES[1 + d]).collect();
+            row.execute(params![run.index, picture as i64, open.join(" "), c[0], c[1], c[2], c[3], c[4]])?;
+        }
+    }
+    let mut plan_row = tx.prepare("INSERT INTO plans VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12)")?;
+    for (i, p) in run.plans.iter().enumerate() {
+        let e = &p.evaluation;
+        plan_row.execute(params![
+            run.index,
+            i as i64,
+            p.episodes as i64,
+            p.observations,
+            p.sweeps,
+            p.seconds,
+            e.episodes as i64,
+            e.success_rate(),
+            e.collision_rate(),
+            e.empty_handed_rate(),
+            e.timeout_rate(),
+            serde_json::to_string(e).expect("an evaluation serialises"),
+        ])?;
+    }
     let mut block_row = tx.prepare("INSERT INTO blocks VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10)")?;
     let mut first = 0u64;
     for (i, b) in run.blocks.iter().enumerate() {

@@ -1,0 +1,257 @@
+//! The model learner: plays episodes of experience (or reads them from a camera's
+//! log), estimates how the obstacles move from every move it sees ([`Estimate`]) and
+//! plans on its estimate ([`plan`]), replanning on a schedule of episodes.
+
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::block::Block;
+use crate::config::TrainConfig;
+use crate::controller::{Baseline, Controller, Player};
+use crate::episode::End;
+use crate::estimate::Estimate;
+use crate::eval::{EVAL_SEED, Evaluation, evaluate};
+use crate::house::{House, Parts};
+use crate::planner::{Criterion, Until, plan};
+use crate::seeding::{episode_rng, start_of};
+use crate::train::{Progress, Run};
+
+/// Episodes of experience played by one task; their counts are added in task order,
+/// so the estimate is the same whatever the thread count.
+const CHUNK: u64 = 1000;
+
+/// Greedy evaluation episodes of each plan of the learning curve (the last plan is
+/// also evaluated on the training's evaluation episodes, as every run is).
+pub const PLAN_EVAL_EPISODES: u64 = 10_000;
+
+/// One plan of a model run: how much experience it had, what planning took and how the
+/// planned policy did (greedy, on [`PLAN_EVAL_EPISODES`] episodes with [`EVAL_SEED`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PlanPoint {
+    /// Episodes of experience so far.
+    pub episodes: u64,
+    /// Obstacle turns observed so far.
+    pub observations: f64,
+    /// Value-iteration sweeps.
+    pub sweeps: u32,
+    /// Seconds of planning.
+    pub seconds: f64,
+    /// The planned policy's evaluation.
+    pub evaluation: Evaluation,
+}
+
+/// The episode counts after which the model learner plans, for a run of `total`
+/// episodes: 1, 2 and 5 times each power of ten from 100 on below `total`, and `total`.
+pub fn plan_schedule(total: u64) -> Vec<u64> {
+    let mut points = Vec::new();
+    let mut decade = 100u64;
+    'outer: loop {
+        for m in [1, 2, 5] {
+            let p = decade.saturating_mul(m);
+            if p >= total {
+                break 'outer;
+            }
+            points.push(p);
+        }
+        decade = decade.saturating_mul(10);
+    }
+    points.push(total);
+    points
+}
+
+impl Run {
+    /// Plays episodes `self.episodes..self.episodes + episodes` of experience with the
+    /// uniformly random policy (the obstacles move as they do whatever the robot does,
+    /// and random episodes last long, so each one shows many moves), counting every
+    /// obstacle move into the run's estimate, and plans at each point of
+    /// [`plan_schedule`] of the run's total episodes passed, warm-starting from the
+    /// previous plan. The last plan's Q values become the run's table. Episode `e`
+    /// plays as episode `e` of a Q-learning run of the same seed would start: from
+    /// [`start_of`] with [`episode_rng`]. Stops at the next chunk once `stop` is set
+    /// (and plans on what it saw).
+    pub(crate) fn learn_model(
+        &mut self,
+        house: &House,
+        config: &TrainConfig,
+        episodes: u64,
+        stop: &AtomicBool,
+        progress: &(dyn Fn(&Progress) + Sync),
+    ) {
+        let clock = Instant::now();
+        self.interrupted = false;
+        let (done_before, steps_before) = (self.episodes, self.steps);
+        let target = self.episodes + episodes;
+        let mut estimate = self.estimate.take().unwrap_or_default();
+        let mut warm = None;
+        let schedule: Vec<u64> = plan_schedule(target).into_iter().filter(|&p| p > self.episodes).collect();
+        for point in schedule {
+            while self.episodes < point {
+                if stop.load(Ordering::Relaxed) {
+                    self.interrupted = true;
+                    break;
+                }
+                let n = (point - self.episodes).min(crate::train::BATCH);
+                let (seen, ends) = experience(house, config, self.seed, self.episodes..self.episodes + n);
+                estimate.add(&seen);
+                self.record(config, &ends);
+                self.episodes += n;
+                progress(&Progress {
+                    run: self.index,
+                    episodes: self.episodes - done_before,
+                    steps: self.steps - steps_before,
+                    block: self.blocks.last().copied().unwrap_or_default(),
+                });
+            }
+            let values = self.replan(house, config, &estimate, warm.take());
+            warm = Some(values);
+            if self.interrupted {
+                break;
+            }
+        }
+        self.estimate = Some(estimate);
+        self.seconds += clock.elapsed().as_secs_f64();
+    }
+
+    /// Plans on `estimate` (from `warm` values), makes the plan the run's table and
+    /// adds its point to the curve; returns the plan's values.
+    fn replan(&mut self, house: &House, config: &TrainConfig, estimate: &Estimate, warm: Option<Vec<f64>>) -> Vec<f64> {
+        let criterion = Criterion::discounted(&config.rewards, config.gamma);
+        let planned = plan(house, &estimate.law(), criterion, Until::MODEL, warm);
+        let evaluation = evaluate(house, config.start, config.max_steps, PLAN_EVAL_EPISODES, EVAL_SEED, |s, _| {
+            planned.q.best_action(s)
+        });
+        self.plans.push(PlanPoint {
+            episodes: self.episodes,
+            observations: estimate.observations(),
+            sweeps: planned.sweeps,
+            seconds: planned.seconds,
+            evaluation,
+        });
+        self.q = planned.q;
+        planned.values
+    }
+
+    /// Counts episodes' ends into the run's blocks and steps.
+    fn record(&mut self, config: &TrainConfig, ends: &[(End, u32)]) {
+        let block = u64::from(config.block);
+        for (i, &(end, steps)) in (self.episodes..).zip(ends) {
+            let b = (i / block) as usize;
+            while self.blocks.len() <= b {
+                self.blocks.push(Block::default());
+            }
+            self.blocks[b].record(end, steps);
+            self.steps += u64::from(steps);
+        }
+    }
+
+    /// Learns from a log's episodes (each a run of consecutive situations) instead of
+    /// playing: counts their moves and plans once. `episodes` is the number of
+    /// distinct episodes of the log.
+    pub fn learn_from_log(&mut self, house: &House, config: &TrainConfig, segments: &[Vec<Parts>], episodes: u64) {
+        let clock = Instant::now();
+        let mut estimate = self.estimate.take().unwrap_or_default();
+        estimate.add(&observe_segments(house, segments));
+        self.episodes += episodes;
+        self.steps += segments.iter().map(|s| s.len().saturating_sub(1) as u64).sum::<u64>();
+        self.replan(house, config, &estimate, None);
+        self.estimate = Some(estimate);
+        self.seconds += clock.elapsed().as_secs_f64();
+    }
+}
+
+/// The estimate of consecutive situations' moves; steps that no move explains are
+/// left out (a log's reader reports them).
+pub fn observe_segments(house: &House, segments: &[Vec<Parts>]) -> Estimate {
+    let mut estimate = Estimate::new();
+    for segment in segments {
+        for pair in segment.windows(2) {
+            let _ = estimate.observe(house, pair[0], pair[1]);
+        }
+    }
+    estimate
+}
+
+/// Plays `episodes` of experience with the random policy: the moves seen, and each
+/// episode's end and steps in episode order.
+fn experience(
+    house: &House,
+    config: &TrainConfig,
+    seed: u64,
+    episodes: std::ops::Range<u64>,
+) -> (Estimate, Vec<(End, u32)>) {
+    let chunks: Vec<u64> = (episodes.start..episodes.end).step_by(CHUNK as usize).collect();
+    let random = Controller::Baseline(Baseline::Random);
+    let parts: Vec<(Estimate, Vec<(End, u32)>)> = chunks
+        .par_iter()
+        .map(|&first| {
+            let mut estimate = Estimate::new();
+            let mut ends = Vec::new();
+            for e in first..(first + CHUNK).min(episodes.end) {
+                let start = start_of(house, config, seed, e);
+                let mut rng = episode_rng(seed, e);
+                let mut player = Player::new(house, &random, start, config.max_steps);
+                let mut before = start;
+                let episode = house.play_frames(start, config.max_steps, &mut rng, &mut player, &mut |t, p| {
+                    if t > 0 {
+                        estimate.observe(house, before, p).expect("a simulated step follows the rules");
+                    }
+                    before = p;
+                });
+                ends.push((episode.end, episode.steps));
+            }
+            (estimate, ends)
+        })
+        .collect();
+    let mut estimate = Estimate::new();
+    let mut ends = Vec::with_capacity((episodes.end - episodes.start) as usize);
+    for (e, list) in parts {
+        estimate.add(&e);
+        ends.extend(list);
+    }
+    (estimate, ends)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::{Learner, Settings};
+
+    #[test]
+    fn plans_come_at_one_two_and_five_times_the_powers_of_ten() {
+        assert_eq!(plan_schedule(20_000), [100, 200, 500, 1000, 2000, 5000, 10_000, 20_000]);
+        assert_eq!(plan_schedule(100), [100]);
+        assert_eq!(plan_schedule(7), [7]);
+        assert_eq!(plan_schedule(150), [100, 150]);
+    }
+
+    fn config() -> TrainConfig {
+        Settings { learner: Learner::Model, ..Settings::DEFAULT }.config(3000)
+    }
+
+    #[test]
+    fn the_estimate_does_not_depend_on_the_threads_nor_on_the_cut_into_calls() {
+        let house = House::default();
+        let run = |threads: usize, cuts: &[u64]| {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            let mut run = Run::new(&house, 3, 0);
+            for &n in cuts {
+                pool.install(|| run.learn_model(&house, &config(), n, &AtomicBool::new(false), &|_| {}));
+            }
+            run
+        };
+        let a = run(1, &[3000]);
+        let b = run(2, &[3000]);
+        assert_eq!((&a.q, &a.estimate, &a.blocks), (&b.q, &b.estimate, &b.blocks), "bit for bit");
+        assert_eq!(a.episodes, 3000);
+        assert_eq!(a.plans.iter().map(|p| p.episodes).collect::<Vec<_>>(), [100, 200, 500, 1000, 2000, 3000]);
+        // Resumed: the same estimate and blocks; the plan, warm-started from other
+        // values, agrees to within the planning tolerance.
+        let c = run(2, &[1200, 1800]);
+        assert_eq!((&a.estimate, &a.blocks), (&c.estimate, &c.blocks));
+        let gap = a.q.rows().iter().zip(c.q.rows()).map(|(x, y)| (0..4).map(|i| (x[i] - y[i]).abs()).fold(0.0, f32::max));
+        assert!(gap.fold(0.0, f32::max) < 0.02);
+    }
+}

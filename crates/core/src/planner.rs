@@ -1,0 +1,306 @@
+//! Planning on a model of the obstacles: value iteration of the task with any obstacle
+//! law ([`MoveLaw`]), giving a Q table whose greedy policy is a stationary one.
+
+use std::time::Instant;
+
+use rayon::prelude::*;
+
+use crate::config::Rewards;
+use crate::house::{House, MoveLaw, Parts, State};
+use crate::qtable::QTable;
+
+/// What a plan maximises: the expected discounted sum of SPEC §4's rewards.
+/// [`Criterion::SUCCESS`] is the solver's: the probability of success.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Criterion {
+    /// The value of a success.
+    pub success: f64,
+    /// The value of a collision.
+    pub collision: f64,
+    /// The value of meeting the human empty-handed.
+    pub empty_handed: f64,
+    /// The reward of a step that is not terminal.
+    pub step: f64,
+    /// The discount of a step.
+    pub gamma: f64,
+}
+
+impl Criterion {
+    /// The probability of success, undiscounted ([`crate::Solver`]'s criterion).
+    pub const SUCCESS: Criterion = Criterion { success: 1.0, collision: 0.0, empty_handed: 0.0, step: 0.0, gamma: 1.0 };
+
+    /// The discounted task of Q-learning with these terminal rewards and discount.
+    pub fn discounted(rewards: &Rewards, gamma: f32) -> Criterion {
+        Criterion {
+            success: f64::from(rewards.success),
+            collision: f64::from(rewards.collision),
+            empty_handed: f64::from(rewards.empty_handed),
+            step: f64::from(rewards.step),
+            gamma: f64::from(gamma),
+        }
+    }
+}
+
+/// When value iteration stops: after `max_sweeps` sweeps, or once no value changed by
+/// more than `tolerance` in a sweep.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Until {
+    /// The largest change of a value in a sweep that counts as converged.
+    pub tolerance: f64,
+    /// The most sweeps.
+    pub max_sweeps: u32,
+}
+
+impl Until {
+    /// What the model learner plans with: changes below 1e-4, at most 2,000 sweeps (on the default house the greedy policy is the same from 1e-3 to 1e-7).
+    pub const MODEL: Until = Until { tolerance: 1e-4, max_sweeps: 2000 };
+}
+
+/// A plan's result.
+#[derive(Debug, Clone)]
+pub struct Planned {
+    /// The Q values: `q[s][a]` the value of action `a` in state `s` followed by the
+    /// greedy policy (f32); the live states are marked visited, the others hold 0.
+    pub q: QTable,
+    /// The values of every state (0 where no step can start).
+    pub values: Vec<f64>,
+    /// Sweeps made, the last (which writes the Q values) included.
+    pub sweeps: u32,
+    /// The largest change of a value in the last sweep but one.
+    pub change: f64,
+    /// Seconds spent.
+    pub seconds: f64,
+}
+
+/// Value iteration of `criterion` on `house` with the obstacles moving by `law`, from
+/// the values `warm` (all 0 when `None`), parallel over the slices of one human and
+/// ball on rayon's current pool (the same result whatever the thread count).
+///
+/// Each sweep is a Jacobi backup of every live state: the robot's half of SPEC §3
+/// (move, collision, grasp, meeting the human) by the rules, then the mean over the
+/// obstacles' next sets by `law`. The mean is taken once per (set, cell the robot
+/// moved to) and shared by every action that leads there. A last sweep after the stop
+/// writes the Q values.
+pub fn plan<L: MoveLaw + ?Sized>(
+    house: &House,
+    law: &L,
+    criterion: Criterion,
+    until: Until,
+    warm: Option<Vec<f64>>,
+) -> Planned {
+    let clock = Instant::now();
+    let n = house.state_count();
+    let mut values = warm.filter(|w| w.len() == n).unwrap_or_else(|| vec![0.0; n]);
+    let mut next = vec![0.0f64; n];
+    let slice = house.set_count() * house.free_cells().len();
+    let balls = house.held() as usize + 1;
+    let laws = Laws::new(house, law);
+    let mut sweeps = 0;
+    let mut change = f64::INFINITY;
+    while sweeps < until.max_sweeps && change > until.tolerance {
+        let old = &values;
+        change = next
+            .par_chunks_mut(slice)
+            .enumerate()
+            .map(|(chunk, out)| {
+                let (human, ball) = ((chunk / balls) as u32, (chunk % balls) as u32);
+                backup(house, &laws, &criterion, old, human, ball, out, None)
+            })
+            .reduce(|| 0.0, f64::max);
+        std::mem::swap(&mut values, &mut next);
+        sweeps += 1;
+    }
+    let mut rows = vec![[0.0f32; 4]; n];
+    {
+        let old = &values;
+        next.par_chunks_mut(slice).zip(rows.par_chunks_mut(slice)).enumerate().for_each(|(chunk, (out, q))| {
+            let (human, ball) = ((chunk / balls) as u32, (chunk % balls) as u32);
+            backup(house, &laws, &criterion, old, human, ball, out, Some(q));
+        });
+    }
+    std::mem::swap(&mut values, &mut next);
+    let live = (0..n as State).filter(|&s| house.is_live(house.parts_of(s)));
+    let q = QTable::from_rows(rows, live);
+    Planned { q, values, sweeps: sweeps + 1, change, seconds: clock.elapsed().as_secs_f64() }
+}
+
+/// The obstacles' law from every (human, set), computed once for all sweeps:
+/// `entries[offsets[i]..offsets[i + 1]]` for `i = human * sets + set`.
+struct Laws {
+    offsets: Vec<usize>,
+    entries: Vec<(u32, f64)>,
+}
+
+impl Laws {
+    fn new<L: MoveLaw + ?Sized>(house: &House, law: &L) -> Laws {
+        let sets = house.set_count();
+        let per_human: Vec<(Vec<usize>, Vec<(u32, f64)>)> = (0..house.free_cells().len() as u32)
+            .into_par_iter()
+            .map(|human| {
+                let (mut lens, mut entries, mut one) = (Vec::with_capacity(sets), Vec::new(), Vec::new());
+                for set in 0..sets as u32 {
+                    house.obstacle_law_with(law, human, set, &mut one);
+                    lens.push(one.len());
+                    entries.extend_from_slice(&one);
+                }
+                (lens, entries)
+            })
+            .collect();
+        let mut offsets = vec![0];
+        let mut entries = Vec::new();
+        for (lens, list) in per_human {
+            for len in lens {
+                offsets.push(offsets.last().copied().unwrap_or(0) + len);
+            }
+            entries.extend(list);
+        }
+        Laws { offsets, entries }
+    }
+
+    #[inline]
+    fn of(&self, i: usize) -> &[(u32, f64)] {
+        &self.entries[self.offsets[i]..self.offsets[i + 1]]
+    }
+}
+
+/// One backup of the slice of `human` and `ball` into `out` (and its Q rows into `q`);
+/// returns the largest change from `old`.
+#[allow(clippy::too_many_arguments)]
+fn backup(
+    house: &House,
+    laws: &Laws,
+    c: &Criterion,
+    old: &[f64],
+    human: u32,
+    ball: u32,
+    out: &mut [f64],
+    mut q: Option<&mut [[f32; 4]]>,
+) -> f64 {
+    let free = house.free_cells().len();
+    let slice = house.set_count() * free;
+    let start_same = house.slice_start(human, ball) as usize;
+    let start_held = house.slice_start(human, house.held()) as usize;
+    let old_same = &old[start_same..][..slice];
+    let old_held = &old[start_held..][..slice];
+    let grasp_at = &house.holding[ball as usize * free..][..free];
+    let human_ = human as usize;
+    // `after[t]`: the value of the robot at free cell `t` once it moved there (and
+    // grasped if it could), before the obstacles move; for `t` neither the human's
+    // cell nor an obstacle's.
+    let mut after = vec![0.0f64; free];
+    let mut change = 0.0f64;
+    for set in 0..house.set_count() as u32 {
+        let next_sets = laws.of(human_ * house.set_count() + set as usize);
+        for (t, slot) in after.iter_mut().enumerate() {
+            if t == human_ || house.set_has(set, t as u32) {
+                continue;
+            }
+            let next = if grasp_at[t] { old_held } else { old_same };
+            let mut sum = 0.0;
+            for &(o, share) in next_sets {
+                sum += share
+                    * if house.set_has(o, t as u32) {
+                        c.collision
+                    } else {
+                        c.step + c.gamma * next[o as usize * free + t]
+                    };
+            }
+            *slot = sum;
+        }
+        let row_start = set as usize * free;
+        for robot in 0..free {
+            let i = row_start + robot;
+            let p = Parts { robot: robot as u32, obstacle: set, human, ball };
+            if !house.is_live(p) {
+                out[i] = 0.0;
+                continue;
+            }
+            let mut row = [0.0f64; 4];
+            for (a, &target) in house.robot_moves[robot].iter().enumerate() {
+                let t = usize::from(target);
+                row[a] = if house.set_has(set, t as u32) {
+                    c.collision
+                } else if t == human_ {
+                    if grasp_at[t] { c.success } else { c.empty_handed }
+                } else {
+                    after[t]
+                };
+            }
+            let best = row.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            change = change.max((best - old_same[i]).abs());
+            out[i] = best;
+            if let Some(q) = q.as_deref_mut() {
+                q[i] = row.map(|x| x as f32);
+            }
+        }
+    }
+    change
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Solver;
+    use crate::estimate::EstimatedLaw;
+
+    fn small() -> House {
+        House::from_toml(
+            "width = 5\nheight = 3\n[[furniture]]\nname='t'\ncells=[[4,2],[2,1]]\n[[furniture]]\nname='b'\ncells=[[0,0]]\n",
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn planning_success_on_the_true_law_gives_the_solvers_values() {
+        for text in [None, Some("[obstacles]\ncount = 2\nstay = 0.25\n")] {
+            let house = match text {
+                None => small(),
+                Some(extra) => House::from_toml(&format!("width = 5\nheight = 3\n{extra}")).unwrap(),
+            };
+            let fixed = Until { tolerance: -1.0, max_sweeps: 11 };
+            let solver = Solver::new(&house).solve(12);
+            let laws: [&dyn MoveLaw; 2] = [&house.spec_law(), &EstimatedLaw::of(&house.spec_law())];
+            for law in laws {
+                let planned = plan(&house, law, Criterion::SUCCESS, fixed, None);
+                assert_eq!(planned.sweeps, 12);
+                for (s, (a, b)) in planned.values.iter().zip(solver.values()).enumerate() {
+                    assert!((a - b).abs() < 1e-12, "state {s}: {a} vs {b}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn q_rows_are_the_backup_of_the_values_and_only_live_states_are_visited() {
+        let house = small();
+        let gamma = 0.9;
+        let planned = plan(&house, &house.spec_law(), Criterion::discounted(&Rewards::SPEC, gamma), Until::MODEL, None);
+        assert!(planned.change <= Until::MODEL.tolerance);
+        for s in 0..house.state_count() as State {
+            let live = house.is_live(house.parts_of(s));
+            assert_eq!(planned.q.is_visited(s), live);
+            if !live {
+                continue;
+            }
+            for a in crate::Action::ALL {
+                let t = house.transitions(s, a);
+                let mut x = t.success - t.collision - t.empty_handed;
+                for &(n, p) in t.next() {
+                    x += p * f64::from(gamma) * planned.values[n as usize];
+                }
+                let got = f64::from(planned.q.row(s)[a as usize]);
+                assert!((got - x).abs() < 1e-5, "state {s} {a}: {got} vs {x}");
+            }
+        }
+    }
+
+    #[test]
+    fn a_warm_start_at_the_fixed_point_stops_at_once() {
+        let house = small();
+        let c = Criterion::discounted(&Rewards::SPEC, 0.99);
+        let cold = plan(&house, &house.spec_law(), c, Until::MODEL, None);
+        let warm = plan(&house, &house.spec_law(), c, Until::MODEL, Some(cold.values.clone()));
+        assert!(warm.sweeps <= 2, "{}", warm.sweeps);
+        assert_eq!(warm.q.best_actions(), cold.q.best_actions());
+    }
+}
