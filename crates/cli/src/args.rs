@@ -325,6 +325,15 @@ pub struct PlotArgs {
     /// The policy file whose runs to plot.
     #[arg(value_name = "POLICY_FILE")]
     pub policy: PathBuf,
+    /// More policy files, with --versus.
+    #[arg(value_name = "MORE", requires = "versus")]
+    pub more: Vec<PathBuf>,
+    /// Compare learners instead: greedy success and collisions against episodes of
+    /// experience (log scale), one column per house, from every run of every file given
+    /// (a Q-learning run is one point, its final evaluation; a model run is a point per
+    /// plan), with each house's optimum from the solver.
+    #[arg(long)]
+    pub versus: bool,
     /// The picture to write: `.png` or `.svg`.
     #[arg(long, default_value = "curves.png", value_name = "FILE")]
     pub out: PathBuf,

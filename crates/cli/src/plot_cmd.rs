@@ -5,14 +5,17 @@ use std::collections::BTreeMap;
 use std::time::Instant;
 
 use anyhow::Context as _;
-use househelper_core::{Solver, StartDistribution, TrainConfig, thousands};
-use househelper_render::{CurveGroup, Format, Optimum, write_curves};
+use househelper_core::{House, Learner, Solver, StartDistribution, TrainConfig, solver_bytes, thousands};
+use househelper_render::{CurveGroup, Format, HouseColumn, Optimum, Series, write_curves, write_versus};
 use househelper_store::PolicyFile;
 
 use crate::args::PlotArgs;
 
 pub(crate) fn run(args: &PlotArgs) -> anyhow::Result<()> {
     Format::of_path(&args.out, &[Format::Png, Format::Svg])?;
+    if args.versus {
+        return versus(args);
+    }
     let file = PolicyFile::open(&args.policy)?;
     let house = file.house();
 
@@ -81,6 +84,66 @@ pub(crate) fn run(args: &PlotArgs) -> anyhow::Result<()> {
         curves.len()
     );
     Ok(())
+}
+
+/// `plot --versus`: the learners compared over every file given.
+fn versus(args: &PlotArgs) -> anyhow::Result<()> {
+    let mut columns: Vec<(House, HouseColumn)> = Vec::new();
+    let mut runs = 0;
+    for path in std::iter::once(&args.policy).chain(&args.more) {
+        let file = PolicyFile::open(path)?;
+        let house = file.house();
+        let at = match columns.iter().position(|(h, _)| h.to_toml() == house.to_toml()) {
+            Some(i) => i,
+            None => {
+                columns.push((house.clone(), HouseColumn { title: house_title(house), series: vec![], optimum: None }));
+                columns.len() - 1
+            }
+        };
+        for run in file.runs() {
+            runs += 1;
+            let learner = run.config.learner.name().to_owned();
+            let points: Vec<(u64, f64, f64)> = match run.config.learner {
+                Learner::Q => {
+                    let e = &run.evaluation;
+                    vec![(run.episodes, e.success_rate(), e.collision_rate())]
+                }
+                Learner::Model => file
+                    .plans(run.run_id)?
+                    .iter()
+                    .map(|p| (p.episodes, p.evaluation.success_rate(), p.evaluation.collision_rate()))
+                    .collect(),
+            };
+            let column = &mut columns[at].1;
+            match column.series.iter_mut().find(|s| s.learner == learner) {
+                Some(s) => s.points.extend(points),
+                None => column.series.push(Series { learner, points }),
+            }
+        }
+    }
+    let limit = crate::memory_limit(None);
+    let clock = Instant::now();
+    for (house, column) in &mut columns {
+        househelper_core::check_memory("the optimum's solver layers", solver_bytes(house, false, 100), house, limit)?;
+        column.optimum = Some(Solver::new(house).solve(100).success_uniform());
+    }
+    let columns: Vec<HouseColumn> = columns.into_iter().map(|(_, c)| c).collect();
+    let title = "Greedy success and collisions against episodes of experience (uniform starts, max 100 steps)";
+    write_versus(&args.out, title, &columns, args.size).context("cannot draw the comparison")?;
+    println!(
+        "wrote {}: {runs} run(s) on {} house(s); optima from the solver in {:.1} s",
+        args.out.display(),
+        columns.len(),
+        clock.elapsed().as_secs_f64()
+    );
+    Ok(())
+}
+
+/// A house's name in a chart: its size, obstacles and stay probability.
+fn house_title(house: &House) -> String {
+    let k = house.obstacle_count();
+    let stay = if house.stay() > 0.0 { format!(", stay {}", house.stay()) } else { String::new() };
+    format!("{}x{}, {k} obstacle{}{stay}", house.width(), house.height(), if k == 1 { "" } else { "s" })
 }
 
 #[cfg(test)]

@@ -39,8 +39,8 @@ mod train;
 
 pub use block::Block;
 pub use config::{
-    Decay, Exploration, ExplorationKind, Learner, Rewards, Settings, TrainConfig, TrainSpec, check_count, check_threads, limits,
-    thread_count,
+    Decay, Exploration, ExplorationKind, Learner, Rewards, Settings, TrainConfig, TrainSpec, check_count,
+    check_threads, limits, thread_count,
 };
 pub use controller::{Baseline, Controller, Memory, Player};
 pub use episode::{Agent, End, Episode, Next, Policy};

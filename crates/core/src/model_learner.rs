@@ -251,7 +251,8 @@ mod tests {
         // values, agrees to within the planning tolerance.
         let c = run(2, &[1200, 1800]);
         assert_eq!((&a.estimate, &a.blocks), (&c.estimate, &c.blocks));
-        let gap = a.q.rows().iter().zip(c.q.rows()).map(|(x, y)| (0..4).map(|i| (x[i] - y[i]).abs()).fold(0.0, f32::max));
+        let gap =
+            a.q.rows().iter().zip(c.q.rows()).map(|(x, y)| (0..4).map(|i| (x[i] - y[i]).abs()).fold(0.0, f32::max));
         assert!(gap.fold(0.0, f32::max) < 0.02);
     }
 }

@@ -8,7 +8,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use househelper_core::{
-    Decay, Evaluation, ExplorationKind, House, Run, Settings, StartDistribution, TrainConfig, TrainSpec, limits,
+    Decay, Evaluation, ExplorationKind, House, Learner, Run, Settings, StartDistribution, TrainConfig, TrainSpec,
+    limits,
 };
 use househelper_store::{OnStop, Pipeline, Silent, TrainError};
 use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};
@@ -21,7 +22,8 @@ use crate::policy::{About, Curves, PyPolicy, config_dict, evaluation_dict};
 
 /// The settings `train(**config)` takes: the fields of [`Settings`], spelt as the
 /// command line's flags in Python (`--reward-step` is `reward_step`).
-const SETTINGS: [&str; 15] = [
+const SETTINGS: [&str; 16] = [
+    "learner",
     "alpha",
     "gamma",
     "exploration",
@@ -99,6 +101,7 @@ fn settings_of(config: Option<&Bound<'_, PyDict>>) -> PyResult<Settings> {
         let key: String = key.extract()?;
         let v = &value;
         match key.as_str() {
+            "learner" => s.learner = name(v, &key, Learner::from_name, &["q", "model"])?,
             "alpha" => s.alpha = number(v, &key)?,
             "gamma" => s.gamma = number(v, &key)?,
             "exploration" => s.exploration = name(v, &key, ExplorationKind::from_name, &["paper", "epsilon"])?,
@@ -140,7 +143,8 @@ fn train_error(e: &TrainError) -> PyErr {
 /// greedy evaluation of each run on ``eval_episodes`` episodes and the choice of the
 /// default run (most successes, then fewest collisions).
 ///
-/// ``**config`` takes the command line's settings in Python spelling (``alpha``,
+/// ``**config`` takes the command line's settings in Python spelling (``learner``:
+/// ``"q"`` or ``"model"``, ``alpha``,
 /// ``gamma``, ``exploration``, ``epsilon_start``, ``epsilon_end``, ``epsilon_decay``,
 /// ``epsilon_episodes``, ``explore_floor`` (a number, or ``None`` for none), ``start``,
 /// ``max_steps``, ``block``, ``reward_success``, ``reward_collision``,

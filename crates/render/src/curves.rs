@@ -143,10 +143,10 @@ pub fn write_curves(path: &Path, title: &str, groups: &[CurveGroup], size: (u32,
     }
 }
 
-type Drawn<DB> = std::result::Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
+pub(crate) type Drawn<DB> = std::result::Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
 
 /// The largest size up to `size` at which `text` fits in `width` pixels.
-fn fitted(text: &str, size: f64, width: f64) -> f64 {
+pub(crate) fn fitted(text: &str, size: f64, width: f64) -> f64 {
     let w = text_width(text, size);
     if w <= width { size } else { (size * width / w).max(8.0) }
 }
@@ -280,7 +280,7 @@ fn ticks(end: f64, most: u32) -> Vec<f64> {
 }
 
 /// `0`, `250k`, `1M`, `2.5M`.
-fn episodes_label(x: f64) -> String {
+pub(crate) fn episodes_label(x: f64) -> String {
     if x == 0.0 {
         "0".to_owned()
     } else if x.abs() >= 1e6 {

@@ -47,6 +47,7 @@ mod font;
 mod plan;
 mod replay;
 mod text;
+mod versus;
 
 pub use colours::{BALL, FREE, HUMAN, OBSTACLE, ROBOT, furniture_colour};
 pub use curves::{BlockStats, CurveGroup, Optimum, curve_stats, curves_rgb, curves_svg, write_curves};
@@ -55,6 +56,7 @@ pub use error::Error;
 pub use plan::{Paths, PlanGeometry, Scene, render_rgb, scene_rgb, scene_svg, write_scene};
 pub use replay::{Frame, Replay, write_replay};
 pub use text::{replay_text, situation_text};
+pub use versus::{HouseColumn, Series, versus_rgb, versus_svg, write_versus};
 
 #[doc(no_inline)]
 pub use househelper_core::{Agent, House, Situation};

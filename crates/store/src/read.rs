@@ -374,18 +374,27 @@ impl PolicyFile {
         let bad = |reason: String| corrupt(&self.path, &format!("run {id} (table `plans`): {reason}"));
         let mut st = self
             .conn
-            .prepare("SELECT episodes, observations, sweeps, seconds, evaluation FROM plans WHERE run_id = ?1 ORDER BY plan")
+            .prepare(
+                "SELECT episodes, observations, sweeps, seconds, evaluation FROM plans WHERE run_id = ?1 ORDER BY plan",
+            )
             .map_err(|e| self.table_error("plans", &e))?;
         let rows = st
             .query_map([id], |r| {
-                Ok((r.get::<_, i64>(0)?, r.get::<_, f64>(1)?, r.get::<_, u32>(2)?, r.get::<_, f64>(3)?, r.get::<_, String>(4)?))
+                Ok((
+                    r.get::<_, i64>(0)?,
+                    r.get::<_, f64>(1)?,
+                    r.get::<_, u32>(2)?,
+                    r.get::<_, f64>(3)?,
+                    r.get::<_, String>(4)?,
+                ))
             })
             .map_err(|e| self.table_error("plans", &e))?;
         let mut plans = Vec::new();
         for row in rows {
             let (episodes, observations, sweeps, seconds, evaluation) =
                 row.map_err(|e| bad(format!("a row is unreadable ({e})")))?;
-            let evaluation = serde_json::from_str(&evaluation).map_err(|e| bad(format!("an evaluation is unreadable ({e})")))?;
+            let evaluation =
+                serde_json::from_str(&evaluation).map_err(|e| bad(format!("an evaluation is unreadable ({e})")))?;
             let episodes = u64::try_from(episodes).map_err(|_| bad(format!("episodes `{episodes}` is negative")))?;
             plans.push(PlanPoint { episodes, observations, sweeps, seconds, evaluation });
         }
