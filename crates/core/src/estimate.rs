@@ -225,7 +225,10 @@ fn turns_of(house: &House, before: Parts, after: Parts) -> Result<u32, Unexplain
 /// Calls `each` with every reading of the obstacles' move from `before` to `after`: one
 /// `(picture, outcome)` per obstacle, in their order of moving (SPEC §9: reading order
 /// of their cells before the step, each seeing the others where they are then).
-fn readings_each(house: &House, before: Parts, after: Parts, each: &mut dyn FnMut(&[(u8, u8)])) {
+/// What sees each reading: one `(picture, outcome)` per obstacle.
+type EachReading<'a> = dyn FnMut(&[(u8, u8)]) + 'a;
+
+fn readings_each(house: &House, before: Parts, after: Parts, each: &mut EachReading<'_>) {
     let k = house.obstacle_count() as usize;
     let mut cells = [0u32; 4];
     for (c, &f) in cells.iter_mut().zip(house.set_cells(before.obstacle)) {
@@ -245,7 +248,7 @@ fn walk(
     k: usize,
     cells: &mut [u32; 4],
     reading: &mut [(u8, u8); 4],
-    each: &mut dyn FnMut(&[(u8, u8)]),
+    each: &mut EachReading<'_>,
 ) {
     if i == k {
         each(&reading[..k]);
@@ -258,9 +261,9 @@ fn walk(
         reading[i] = (open, 0);
         walk(house, human, target, i + 1, k, cells, reading, each);
     }
-    for d in 0..4 {
-        if open & (1 << d) != 0 && target.contains(&to[d]) && !cells[..i].contains(&to[d]) {
-            cells[i] = to[d];
+    for (d, &t) in to.iter().enumerate() {
+        if open & (1 << d) != 0 && target.contains(&t) && !cells[..i].contains(&t) {
+            cells[i] = t;
             reading[i] = (open, 1 + d as u8);
             walk(house, human, target, i + 1, k, cells, reading, each);
         }
@@ -315,7 +318,7 @@ mod tests {
         assert!(p < 3.0 * se + 1e-9, "the obstacles never stay: {p} ± {se}");
         // Every open direction of a picture seen often is drawn alike.
         for picture in 1..PICTURES as u8 {
-            let n = picture.count_ones() as f64;
+            let n = f64::from(picture.count_ones());
             let seen: f64 = estimate.counts()[usize::from(picture)].iter().sum();
             if seen < 2000.0 {
                 continue;
