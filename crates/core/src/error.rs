@@ -1,8 +1,10 @@
-//! The one error type of the core crate: everything a layout or a situation can get wrong.
+//! The one error type of the core crate: everything a layout, a situation or an
+//! experience log can get wrong.
 
 use crate::geometry::Cell;
 
-/// What went wrong while reading a layout or checking a situation.
+/// What went wrong while reading a layout, checking a situation or reading an
+/// experience log.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 #[non_exhaustive]
 pub enum Error {
@@ -214,5 +216,21 @@ pub enum Error {
         state: u64,
         /// The number of states.
         states: u64,
+    },
+    /// A line of an experience log that breaks the log's rules (read strictly).
+    #[error("experience log line {line}: {reason}")]
+    Experience {
+        /// Its number, from 1.
+        line: usize,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// An experience log that could not be read (the reader failed).
+    #[error("cannot read the experience log after line {line}: {reason}")]
+    ExperienceRead {
+        /// The lines read before the failure.
+        line: usize,
+        /// The reader's error.
+        reason: String,
     },
 }

@@ -6,6 +6,7 @@ use rand_pcg::Pcg64Mcg;
 
 use crate::config::TrainConfig;
 use crate::house::{House, Parts};
+use crate::start::StartDistribution;
 
 /// The generator every episode owns (see [`episode_rng`]).
 pub type RunRng = Pcg64Mcg;
@@ -29,7 +30,14 @@ pub fn episode_rng(seed: u64, episode: u64) -> RunRng {
 /// The start of episode `episode` of the run seeded `seed`: drawn from one SplitMix64
 /// word of its own ([`StartDistribution::from_word`]), unrelated to [`episode_rng`].
 pub fn start_of(house: &House, config: &TrainConfig, seed: u64, episode: u64) -> Parts {
-    config.start.from_word(house, splitmix64(seed.rotate_left(32) ^ splitmix64(episode)))
+    start_with(house, config.start, seed, episode)
+}
+
+/// The start of episode `episode` under seed `seed` from `start`: the draw of
+/// [`start_of`] for a configuration starting from `start` (the trainer's starts, for
+/// any player of episodes such as [`crate::simulate`]).
+pub fn start_with(house: &House, start: StartDistribution, seed: u64, episode: u64) -> Parts {
+    start.from_word(house, splitmix64(seed.rotate_left(32) ^ splitmix64(episode)))
 }
 
 fn splitmix64(mut x: u64) -> u64 {
