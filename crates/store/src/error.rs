@@ -1,8 +1,9 @@
-//! The one error type of the store: what can go wrong reading or writing a policy file.
+//! The one error type of the store: what can go wrong reading or writing a policy file
+//! or an experience log.
 
 use std::path::PathBuf;
 
-/// What went wrong with a policy file.
+/// What went wrong with a policy file or an experience log.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum Error {

@@ -3,18 +3,21 @@
 //! opens one and reads its runs and Q tables back; [`Pipeline`] is the one training
 //! pipeline (check, train, evaluate, choose the default run, save) of the command line
 //! and Python. The schema is [`schema_sql`],
-//! documented in `docs/policy-file.md`.
+//! documented in `docs/policy-file.md`. [`write_experience`] writes an experience log
+//! of simulated episodes (JSON lines, `docs/commands.md`), atomically too.
 #![deny(missing_docs)]
 
 mod btree;
 mod check;
 mod error;
+mod experience;
 mod read;
 mod schema;
 mod training;
 mod write;
 
 pub use error::Error;
+pub use experience::{Simulation, Written, check_experience_output, write_experience};
 pub use read::{PolicyFile, RunInfo};
 pub use schema::{FORMAT, SCHEMA_VERSION, obstacle_columns, schema_sql};
 pub use training::{OnStop, Pipeline, Silent, TrainError, Trained, Watch};
