@@ -221,6 +221,14 @@ pub struct TrainArgs {
     /// its learning curve; the exploration and alpha settings do not apply to it.
     #[arg(long, value_enum, default_value_t = Settings::DEFAULT.learner.into())]
     pub learner: LearnerName,
+    /// Learn from this experience log (JSON lines of a camera's frames, as
+    /// `househelper simulate` writes them) instead of playing episodes: the model
+    /// learner, one run. Bad lines are reported by number and skipped, unless --strict.
+    #[arg(long, value_name = "LOG", conflicts_with_all = ["resume", "episodes", "seeds"])]
+    pub experience: Option<PathBuf>,
+    /// With --experience: refuse a log with any bad line, naming the first.
+    #[arg(long, requires = "experience")]
+    pub strict: bool,
     /// Independent runs, trained in parallel; the best one becomes the default policy.
     #[arg(
         long,

@@ -37,7 +37,21 @@ pub(crate) fn run(args: &TrainArgs) -> anyhow::Result<ExitCode> {
     } else {
         let house = crate::load_house(args.layout.as_deref())?;
         let out = args.out.clone().unwrap_or_else(|| PathBuf::from("policy.sqlite"));
-        Pipeline::fresh(house, &args.spec(), Some(out), args.force)?
+        match &args.experience {
+            Some(log) => {
+                let pipeline = Pipeline::from_experience(house, &args.spec(), log, args.strict, Some(out), args.force)?;
+                if !args.quiet && !args.json {
+                    eprintln!(
+                        "learning from {} episode(s) of `{}`; {} bad line(s) skipped",
+                        pipeline.episodes(),
+                        log.display(),
+                        pipeline.bad_lines().unwrap_or(0)
+                    );
+                }
+                pipeline
+            }
+            None => Pipeline::fresh(house, &args.spec(), Some(out), args.force)?,
+        }
     };
     stop_on_signals()?;
     let reporter = Reporter::new(pipeline.run_count(), pipeline.episodes(), args.quiet || args.json);

@@ -8,7 +8,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use househelper_core::{
-    EVAL_SEED, Evaluation, House, Progress, Run, TrainConfig, TrainSpec, best_run, check_count, check_table_memory,
+    EVAL_SEED, Learner, read_experience, Evaluation, House, Progress, Run, TrainConfig, TrainSpec, best_run, check_count, check_table_memory,
     check_threads, continue_runs, evaluate_runs, limits, thread_count,
 };
 
@@ -31,6 +31,14 @@ pub enum TrainError {
         file: PathBuf,
         /// Why.
         source: crate::Error,
+    },
+    /// The experience log could not be read, or (strict) has a bad line.
+    #[error("cannot learn from the experience log `{file}`")]
+    Experience {
+        /// The log.
+        file: PathBuf,
+        /// Why.
+        source: househelper_core::Error,
     },
     /// The worker threads could not be started.
     #[error("cannot start worker threads: {0}")]
@@ -68,6 +76,8 @@ impl Watch for Silent {}
 /// result goes. Made by [`Pipeline::fresh`] or [`Pipeline::resume`], which check
 /// everything (settings, memory, the output path) before anything is learned.
 pub struct Pipeline {
+    /// The episodes of a camera's log the (model) runs learn from instead of playing.
+    experience: Option<Experience>,
     house: House,
     runs: Vec<(Run, TrainConfig)>,
     masters: Vec<u64>,
@@ -89,6 +99,7 @@ impl Pipeline {
         }
         let runs = (0..spec.seeds).map(|i| (Run::new(&house, spec.seed, i), config)).collect();
         Ok(Pipeline {
+            experience: None,
             house,
             runs,
             masters: vec![spec.seed; spec.seeds as usize],
@@ -132,6 +143,7 @@ impl Pipeline {
         let replace = force || same_file(&out, file);
         check_output(&out, replace)?;
         Ok(Pipeline {
+            experience: None,
             house,
             runs,
             masters,
@@ -142,6 +154,43 @@ impl Pipeline {
             replace,
             resumed_from: Some(file.to_owned()),
         })
+    }
+
+    /// One model run of `spec`'s settings that learns from the experience log at `log`
+    /// instead of playing episodes (`spec.episodes` is not used: the log's episodes are
+    /// the experience). Bad lines are skipped and counted, or with `strict` refused
+    /// naming the first.
+    pub fn from_experience(
+        house: House,
+        spec: &TrainSpec,
+        log: &Path,
+        strict: bool,
+        out: Option<PathBuf>,
+        force: bool,
+    ) -> Result<Pipeline, TrainError> {
+        let spec = TrainSpec {
+            settings: househelper_core::Settings { learner: Learner::Model, ..spec.settings },
+            seeds: 1,
+            ..*spec
+        };
+        let mut pipeline = Pipeline::fresh(house, &spec, out, force)?;
+        let file = std::fs::File::open(log).map_err(|e| TrainError::Experience {
+            file: log.to_owned(),
+            source: househelper_core::Error::Config(format!("cannot open it ({e})")),
+        })?;
+        let read = read_experience(&pipeline.house, std::io::BufReader::new(file), strict)
+            .map_err(|source| TrainError::Experience { file: log.to_owned(), source })?;
+        let mut episodes: Vec<u64> = read.segments.iter().filter_map(|s| s.first().map(|f| f.episode)).collect();
+        episodes.dedup();
+        let segments = read.segments.iter().map(|s| s.iter().map(|f| f.parts).collect()).collect();
+        pipeline.episodes = episodes.len() as u64;
+        pipeline.experience = Some(Experience { segments, episodes: episodes.len() as u64, bad: read.bad.len() as u64 });
+        Ok(pipeline)
+    }
+
+    /// The log's lines that were skipped as bad, when learning from one.
+    pub fn bad_lines(&self) -> Option<u64> {
+        self.experience.as_ref().map(|e| e.bad)
     }
 
     /// The house the runs learn in.
@@ -170,13 +219,21 @@ impl Pipeline {
     /// the policy file if there is one to write. With [`OnStop::Discard`], a stopped
     /// training returns [`TrainError::Stopped`] instead.
     pub fn run(self, stop: &AtomicBool, watch: &dyn Watch, on_stop: OnStop) -> Result<Trained, TrainError> {
-        let Pipeline { house, mut runs, masters, episodes, eval_episodes, threads, out, replace, resumed_from } = self;
+        let Pipeline { experience, house, mut runs, masters, episodes, eval_episodes, threads, out, replace, resumed_from } =
+            self;
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()
             .map_err(|e| TrainError::Threads(e.to_string()))?;
         let clock = Instant::now();
-        pool.install(|| continue_runs(&house, &mut runs, episodes, stop, &|p| watch.progress(p)))?;
+        match &experience {
+            Some(log) => pool.install(|| {
+                for (run, config) in &mut runs {
+                    run.learn_from_log(&house, config, &log.segments, log.episodes);
+                }
+            }),
+            None => pool.install(|| continue_runs(&house, &mut runs, episodes, stop, &|p| watch.progress(p)))?,
+        }
         let train_seconds = clock.elapsed().as_secs_f64();
         let (runs, configs): (Vec<Run>, Vec<TrainConfig>) = runs.into_iter().unzip();
         let interrupted = runs.iter().any(|r| r.interrupted);
@@ -213,6 +270,13 @@ impl Pipeline {
             interrupted,
         })
     }
+}
+
+/// A log's episodes, read and checked.
+struct Experience {
+    segments: Vec<Vec<househelper_core::Parts>>,
+    episodes: u64,
+    bad: u64,
 }
 
 /// What a training produced.
