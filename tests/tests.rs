@@ -8,5 +8,6 @@ mod examples;
 mod pictures;
 mod resume;
 mod signals;
+mod simulate;
 mod train;
 mod vectors;

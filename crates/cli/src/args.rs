@@ -43,6 +43,9 @@ pub enum Command {
     /// Play one episode with a policy file's greedy policy or a baseline, and draw it
     /// (GIF, PNG, SVG) or print it step by step.
     Replay(ReplayArgs),
+    /// Play episodes with a baseline or a policy file's greedy policy and write what a
+    /// ceiling camera sees, a frame a step, as an experience log (JSON lines).
+    Simulate(SimulateArgs),
 }
 
 /// `househelper layout`.
@@ -376,6 +379,47 @@ pub struct ReplayArgs {
     /// Pixels per cell.
     #[arg(long, default_value_t = 80, value_parser = cell_px_parser())]
     pub cell_px: u32,
+    /// The memory its tables may take (12G, 512M, ...), checked before they are
+    /// allocated [default: half of this machine's memory].
+    #[arg(long, value_name = "SIZE", value_parser = parse_bytes)]
+    pub max_memory: Option<u64>,
+}
+
+/// `househelper simulate`.
+#[derive(Debug, Args)]
+pub struct SimulateArgs {
+    /// Episodes to play: 5e3, 5000 and 5_000 all work.
+    #[arg(long, allow_negative_numbers = true, default_value_t = 1000, value_parser = parse_count)]
+    pub episodes: u64,
+    /// The experience log to write: one JSON line a frame (docs/commands.md).
+    #[arg(long, value_name = "LOG.jsonl")]
+    pub out: PathBuf,
+    /// Replace --out if it exists (only if it is an experience log).
+    #[arg(long)]
+    pub force: bool,
+    /// Who acts: a baseline (random, astar, astar-replan, optimal), or else a policy
+    /// file, whose default run plays greedily (`./random` for a file of that name).
+    #[arg(long, value_name = "FILE|NAME", default_value = "random")]
+    pub policy: PathBuf,
+    /// The house layout (TOML) [default: the policy file's layout, or the default
+    /// house]. A policy file from another layout is refused.
+    #[arg(long, value_name = "FILE")]
+    pub layout: Option<PathBuf>,
+    /// Seed of the episodes: episode E starts and draws as episode E of a training run
+    /// whose seed is S.
+    #[arg(long, value_name = "S", allow_negative_numbers = true, default_value_t = 1)]
+    pub seed: u64,
+    /// Where episodes start.
+    #[arg(long, value_enum, default_value = "uniform")]
+    pub start: StartName,
+    /// Steps before an episode is truncated.
+    #[arg(
+        long,
+        allow_negative_numbers = true,
+        default_value_t = Settings::DEFAULT.max_steps,
+        value_parser = steps_parser(),
+    )]
+    pub max_steps: u32,
     /// The memory its tables may take (12G, 512M, ...), checked before they are
     /// allocated [default: half of this machine's memory].
     #[arg(long, value_name = "SIZE", value_parser = parse_bytes)]

@@ -24,27 +24,41 @@ pub(crate) struct Learned {
 
 /// The house to evaluate in and the learned policy, if a file was given.
 pub(crate) fn load(file: Option<&Path>, settings: &EvalSettings) -> anyhow::Result<(House, Option<Learned>)> {
-    let layout = settings.layout.as_deref().map(|p| crate::load_house(Some(p))).transpose()?;
+    if file.is_none() && settings.run.is_some() {
+        bail!("--run selects a run of a policy file, and no policy file was given");
+    }
+    load_policy(file, settings.layout.as_deref(), settings.run, settings.max_memory, "evaluate")
+}
+
+/// The house of `layout` (else of the policy file, else the default house) and the
+/// learned policy of `file`'s run `run` (else its default run), if a file was given,
+/// once its table is known to fit in `--max-memory`. A layout other than the file's is
+/// refused; `verb` (`evaluate`, `simulate`) says what was to be done with the file.
+pub(crate) fn load_policy(
+    file: Option<&Path>,
+    layout: Option<&Path>,
+    run: Option<i64>,
+    max_memory: Option<u64>,
+    verb: &str,
+) -> anyhow::Result<(House, Option<Learned>)> {
+    let house = layout.map(|p| crate::load_house(Some(p))).transpose()?;
     let Some(path) = file else {
-        if settings.run.is_some() {
-            bail!("--run selects a run of a policy file, and no policy file was given");
-        }
-        return Ok((layout.unwrap_or_default(), None));
+        return Ok((house.unwrap_or_default(), None));
     };
-    let policy = PolicyFile::open(path).with_context(|| format!("cannot evaluate `{}`", path.display()))?;
-    if let (Some(house), Some(layout_path)) = (&layout, &settings.layout)
+    let policy = PolicyFile::open(path).with_context(|| format!("cannot {verb} `{}`", path.display()))?;
+    if let (Some(house), Some(layout_path)) = (&house, layout)
         && house.layout() != policy.house().layout()
     {
         bail!(
-            "policy file `{}` was trained on another layout than `{}`; evaluate it without --layout (its own \
+            "policy file `{}` was trained on another layout than `{}`; {verb} it without --layout (its own \
              layout is stored in the file) or train on that layout",
             path.display(),
             layout_path.display()
         );
     }
-    let run = policy.run(settings.run)?;
+    let run = policy.run(run)?;
     let (run_id, max_steps) = (run.run_id, run.config.max_steps);
-    let limit = crate::memory_limit(settings.max_memory);
+    let limit = crate::memory_limit(max_memory);
     check_memory("the policy's Q table", policy_bytes(policy.house()), policy.house(), limit)?;
     let table = policy.q_table(run_id)?;
     Ok((policy.house().clone(), Some(Learned { path: path.to_owned(), run_id, table, max_steps })))

@@ -9,6 +9,7 @@ mod parse;
 mod plot_cmd;
 mod render_cmd;
 mod replay_cmd;
+mod simulate_cmd;
 mod solve_cmd;
 mod train_cmd;
 
@@ -52,6 +53,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         args::Command::Plot(a) => plot_cmd::run(&a).map(|()| ExitCode::SUCCESS),
         args::Command::Render(a) => render_cmd::run(&a).map(|()| ExitCode::SUCCESS),
         args::Command::Replay(a) => replay_cmd::run(&a).map(|()| ExitCode::SUCCESS),
+        args::Command::Simulate(a) => simulate_cmd::run(&a).map(|()| ExitCode::SUCCESS),
     }
 }
 

@@ -298,7 +298,7 @@ impl Checker<'_> {
         let house = self.house;
         let cell = |what: &str, xy: &[i64]| match *xy {
             [x, y] => house.cell_at(what, x, y).map_err(|e| e.to_string()),
-            _ => Err(format!("not a frame: a cell [x, y] has two integers, and {what}'s has {}", xy.len())),
+            _ => Err(format!("not a frame: {what}: a cell is two integers `[x, y]`, not {} numbers", xy.len())),
         };
         let k = house.obstacle_count();
         if raw.obstacles.len() != k as usize {
@@ -555,8 +555,16 @@ mod tests {
         let cases: Vec<(Vec<String>, usize, &str)> = vec![
             (vec![s0(), r#"{"episode": 0, "step": 1,"#.into()], 2, "not a frame: EOF while parsing"),
             (vec![s0(), "[1, 2]".into()], 2, "not a frame: a frame is a JSON object"),
-            (vec![s0(), s1().replace("[1, 0]", "[1, 0, 2]")], 2, "a cell [x, y] has two integers, and robot's has 3"),
-            (vec![s0(), s1().replace("[[5, 0]]", "[[5]]")], 2, "and obstacle's has 1"),
+            (
+                vec![s0(), s1().replace("[1, 0]", "[1, 0, 2]")],
+                2,
+                "not a frame: robot: a cell is two integers `[x, y]`, not 3 numbers",
+            ),
+            (
+                vec![s0(), s1().replace("[[5, 0]]", "[[5]]")],
+                2,
+                "not a frame: obstacle: a cell is two integers `[x, y]`, not 1 numbers",
+            ),
             (vec![s0(), "{}".into()], 2, "not a frame: missing field `episode`"),
             (vec![s0(), s1().replace(r#", "ball": [8, 4]"#, "")], 2, "not a frame: missing field `ball`"),
             (

@@ -37,7 +37,7 @@ pub struct Written {
 }
 
 /// Fails when an experience log could not be written at `path`: `path` is a directory,
-/// its folder is missing, or it exists and `force` is not set or it is not an
+/// its folder is missing or not writable, or it exists and `force` is not set or it is not an
 /// experience log (an empty file, or one whose first line is a JSON object with the
 /// keys `episode` and `step`). [`write_experience`] checks this first; a caller with
 /// work to do before writing (solving for `optimal`) can check it sooner.
@@ -60,6 +60,11 @@ pub fn check_experience_output(path: &Path, force: bool) -> Result<()> {
     if !dir.is_dir() {
         return Err(Error::Output(format!("output folder `{}` does not exist", dir.display())));
     }
+    tempfile::Builder::new().prefix(".househelper-check-").tempfile_in(&dir).map_err(|source| Error::Io {
+        what: "cannot write in output folder",
+        path: dir.clone(),
+        source,
+    })?;
     Ok(())
 }
 

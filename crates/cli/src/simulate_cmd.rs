@@ -1,0 +1,61 @@
+//! `househelper simulate`: episodes played by a baseline or a policy file's greedy
+//! policy, written as an experience log (what a ceiling camera sees, a frame a step).
+
+use std::path::Path;
+
+use anyhow::bail;
+use househelper_core::{Baseline, Controller};
+use househelper_store::{Simulation, check_experience_output, write_experience};
+
+use crate::args::SimulateArgs;
+use crate::eval_cmd::{baseline_controller, load_policy, start_of};
+
+pub(crate) fn run(args: &SimulateArgs) -> anyhow::Result<()> {
+    // Before any work (solving for `optimal` takes seconds).
+    check_experience_output(&args.out, args.force)?;
+    let baseline = baseline_of(&args.policy)?;
+    let file = baseline.is_none().then_some(args.policy.as_path());
+    let (house, learned) = load_policy(file, args.layout.as_deref(), None, args.max_memory, "simulate")?;
+    let start = start_of(args.start, &house)?;
+    let controller = match (&learned, baseline) {
+        (Some(l), _) => Controller::Greedy(&l.table),
+        (None, Some(b)) => baseline_controller(&house, b, args.max_steps, crate::memory_limit(args.max_memory))?,
+        (None, None) => unreachable!("a policy that is no baseline is a file"),
+    };
+    let simulation =
+        Simulation { house: &house, controller: &controller, start, max_steps: args.max_steps, seed: args.seed };
+    let written = write_experience(&args.out, &simulation, 0..args.episodes, args.force)?;
+    let who = match &learned {
+        Some(l) => format!("run {} of `{}`", l.run_id, l.path.display()),
+        None => format!("baseline {}", controller.name()),
+    };
+    let plural = |n: u64| if n == 1 { "" } else { "s" };
+    println!(
+        "wrote {} ({} episode{}, {} frame{}): {who}, seed {}, {} starts, at most {} steps",
+        args.out.display(),
+        written.episodes,
+        plural(written.episodes),
+        written.frames,
+        plural(written.frames),
+        args.seed,
+        start.name(),
+        args.max_steps
+    );
+    Ok(())
+}
+
+/// The baseline `--policy` names, or `None` for a policy file; a name that is neither
+/// a baseline nor an existing file is refused naming the baselines.
+fn baseline_of(policy: &Path) -> anyhow::Result<Option<Baseline>> {
+    if let Some(b) = policy.to_str().and_then(Baseline::from_name) {
+        return Ok(Some(b));
+    }
+    if !policy.exists() {
+        bail!(
+            "--policy `{}` is neither a baseline ({}) nor an existing policy file",
+            policy.display(),
+            Baseline::names()
+        );
+    }
+    Ok(None)
+}
