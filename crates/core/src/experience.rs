@@ -137,11 +137,25 @@ pub fn simulate(
     frame: &mut dyn FnMut(u64, u32, Parts),
 ) {
     for e in episodes {
-        let first = start_with(house, start, seed, e);
-        let mut rng = episode_rng(seed, e);
-        let mut player = Player::new(house, controller, first, max_steps);
-        house.play_frames(first, max_steps, &mut rng, &mut player, &mut |t, p| frame(e, t, p));
+        simulate_episode(house, controller, start, max_steps, seed, e, &mut |t, p| frame(e, t, p));
     }
+}
+
+/// Episode `e` of [`simulate`]: shows its frames as `frame(t, p)` and returns how it
+/// ended (the model learner's experience is played by this too).
+pub fn simulate_episode(
+    house: &House,
+    controller: &Controller<'_>,
+    start: StartDistribution,
+    max_steps: u32,
+    seed: u64,
+    e: u64,
+    frame: &mut dyn FnMut(u32, Parts),
+) -> crate::Episode {
+    let first = start_with(house, start, seed, e);
+    let mut rng = episode_rng(seed, e);
+    let mut player = Player::new(house, controller, first, max_steps);
+    house.play_frames(first, max_steps, &mut rng, &mut player, frame)
 }
 
 /// Reads an experience log of `house` line by line and checks it (the rules are in

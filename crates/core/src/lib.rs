@@ -49,7 +49,7 @@ pub use error::Error;
 pub use estimate::{Estimate, EstimatedLaw, MOVE_NAMES, PICTURES, PRIOR_WEIGHT, Unexplained, explain_step};
 pub use eval::{EVAL_CHUNK, EVAL_SEED, Evaluation, chunk_rng, evaluate, evaluate_controller, wilson_interval};
 pub use exact::{ExactEvaluation, Rates, exact_evaluate};
-pub use experience::{BadLine, ExperienceLog, Frame, frame_line, read_experience, simulate};
+pub use experience::{BadLine, ExperienceLog, Frame, frame_line, read_experience, simulate, simulate_episode};
 pub use geometry::{Action, Cell};
 pub use house::{House, MoveLaw, OBJECT_LETTERS, Obstacles, Parts, Situation, SpecLaw, State};
 pub use layout::{DEFAULT_LAYOUT_TOML, FurnitureSpec, Layout, ObstaclesSpec, StartSpec, Xy};

@@ -10,13 +10,13 @@ use serde::{Deserialize, Serialize};
 
 use crate::block::Block;
 use crate::config::TrainConfig;
-use crate::controller::{Baseline, Controller, Player};
+use crate::controller::{Baseline, Controller};
 use crate::episode::End;
 use crate::estimate::Estimate;
 use crate::eval::{EVAL_SEED, Evaluation, evaluate};
+use crate::experience::simulate_episode;
 use crate::house::{House, Parts};
 use crate::planner::{Criterion, Until, plan};
-use crate::seeding::{episode_rng, start_of};
 use crate::train::{Progress, Run};
 
 /// Episodes of experience played by one task; their counts are added in task order,
@@ -68,9 +68,9 @@ impl Run {
     /// and random episodes last long, so each one shows many moves), counting every
     /// obstacle move into the run's estimate, and plans at each point of
     /// [`plan_schedule`] of the run's total episodes passed, warm-starting from the
-    /// previous plan. The last plan's Q values become the run's table. Episode `e`
-    /// plays as episode `e` of a Q-learning run of the same seed would start: from
-    /// [`start_of`] with [`episode_rng`]. Stops at the next chunk once `stop` is set
+    /// previous plan. The last plan's Q values become the run's table. Episode `e` is
+    /// [`crate::simulate`]'s episode `e` of the `random` baseline with the run's seed,
+    /// so that a log `househelper simulate` writes holds the same episodes. Stops at the next chunk once `stop` is set
     /// (and plans on what it saw).
     pub(crate) fn learn_model(
         &mut self,
@@ -105,7 +105,10 @@ impl Run {
                     block: self.blocks.last().copied().unwrap_or_default(),
                 });
             }
-            let values = self.replan(house, config, &estimate, warm.take());
+            // The curve's plans converge to 1e-3, the run's last one to 1e-4.
+            let last = point == target || self.interrupted || stop.load(Ordering::Relaxed);
+            let until = if last { Until::MODEL } else { Until { tolerance: 1e-3, ..Until::MODEL } };
+            let values = self.replan(house, config, &estimate, warm.take(), until);
             warm = Some(values);
             if self.interrupted {
                 break;
@@ -117,9 +120,16 @@ impl Run {
 
     /// Plans on `estimate` (from `warm` values), makes the plan the run's table and
     /// adds its point to the curve; returns the plan's values.
-    fn replan(&mut self, house: &House, config: &TrainConfig, estimate: &Estimate, warm: Option<Vec<f64>>) -> Vec<f64> {
+    fn replan(
+        &mut self,
+        house: &House,
+        config: &TrainConfig,
+        estimate: &Estimate,
+        warm: Option<Vec<f64>>,
+        until: Until,
+    ) -> Vec<f64> {
         let criterion = Criterion::discounted(&config.rewards, config.gamma);
-        let planned = plan(house, &estimate.law(), criterion, Until::MODEL, warm);
+        let planned = plan(house, &estimate.law(), criterion, until, warm);
         let evaluation = evaluate(house, config.start, config.max_steps, PLAN_EVAL_EPISODES, EVAL_SEED, |s, _| {
             planned.q.best_action(s)
         });
@@ -156,7 +166,7 @@ impl Run {
         estimate.add(&observe_segments(house, segments));
         self.episodes += episodes;
         self.steps += segments.iter().map(|s| s.len().saturating_sub(1) as u64).sum::<u64>();
-        self.replan(house, config, &estimate, None);
+        self.replan(house, config, &estimate, None, Until::MODEL);
         self.estimate = Some(estimate);
         self.seconds += clock.elapsed().as_secs_f64();
     }
@@ -190,15 +200,12 @@ fn experience(
             let mut estimate = Estimate::new();
             let mut ends = Vec::new();
             for e in first..(first + CHUNK).min(episodes.end) {
-                let start = start_of(house, config, seed, e);
-                let mut rng = episode_rng(seed, e);
-                let mut player = Player::new(house, &random, start, config.max_steps);
-                let mut before = start;
-                let episode = house.play_frames(start, config.max_steps, &mut rng, &mut player, &mut |t, p| {
-                    if t > 0 {
-                        estimate.observe(house, before, p).expect("a simulated step follows the rules");
+                let mut before = None;
+                let episode = simulate_episode(house, &random, config.start, config.max_steps, seed, e, &mut |_, p| {
+                    if let Some(b) = before {
+                        estimate.observe(house, b, p).expect("a simulated step follows the rules");
                     }
-                    before = p;
+                    before = Some(p);
                 });
                 ends.push((episode.end, episode.steps));
             }
@@ -231,9 +238,35 @@ mod tests {
         Settings { learner: Learner::Model, ..Settings::DEFAULT }.config(3000)
     }
 
+    /// A small lazy house of two obstacles (123,552 states): quick to plan.
+    fn small() -> House {
+        House::from_toml("width = 4\nheight = 3\n[obstacles]\ncount = 2\nstay = 0.25\n").unwrap()
+    }
+
+    #[test]
+    fn a_log_of_the_same_episodes_gives_the_same_estimate() {
+        let house = small();
+        let mut run = Run::new(&house, 3, 0);
+        run.learn_model(&house, &config(), 700, &AtomicBool::new(false), &|_| {});
+        let mut text = String::new();
+        let random = Controller::Baseline(Baseline::Random);
+        crate::simulate(&house, &random, config().start, config().max_steps, run.seed, 0..700, &mut |e, t, p| {
+            text.push_str(&crate::frame_line(&house, e, t, p));
+            text.push('\n');
+        });
+        let log = crate::read_experience(&house, text.as_bytes(), true).unwrap();
+        let segments: Vec<Vec<Parts>> = log.segments.iter().map(|s| s.iter().map(|f| f.parts).collect()).collect();
+        assert_eq!(segments.len(), 700);
+        assert_eq!(Some(observe_segments(&house, &segments)), run.estimate);
+        let mut from_log = Run::new(&house, 3, 0);
+        from_log.learn_from_log(&house, &config(), &segments, 700);
+        assert_eq!(from_log.estimate, run.estimate);
+        assert_eq!((from_log.episodes, from_log.steps), (run.episodes, run.steps));
+    }
+
     #[test]
     fn the_estimate_does_not_depend_on_the_threads_nor_on_the_cut_into_calls() {
-        let house = House::default();
+        let house = small();
         let run = |threads: usize, cuts: &[u64]| {
             let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
             let mut run = Run::new(&house, 3, 0);

@@ -8,8 +8,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use househelper_core::{
-    EVAL_SEED, Learner, read_experience, Evaluation, House, Progress, Run, TrainConfig, TrainSpec, best_run, check_count, check_table_memory,
-    check_threads, continue_runs, evaluate_runs, limits, thread_count,
+    EVAL_SEED, Evaluation, House, Learner, Progress, Run, TrainConfig, TrainSpec, best_run, check_count,
+    check_table_memory, check_threads, continue_runs, evaluate_runs, limits, read_experience, thread_count,
 };
 
 use crate::{PolicyFile, RunRecord, check_output, save};
@@ -184,7 +184,8 @@ impl Pipeline {
         episodes.dedup();
         let segments = read.segments.iter().map(|s| s.iter().map(|f| f.parts).collect()).collect();
         pipeline.episodes = episodes.len() as u64;
-        pipeline.experience = Some(Experience { segments, episodes: episodes.len() as u64, bad: read.bad.len() as u64 });
+        pipeline.experience =
+            Some(Experience { segments, episodes: episodes.len() as u64, bad: read.bad.len() as u64 });
         Ok(pipeline)
     }
 
@@ -219,8 +220,18 @@ impl Pipeline {
     /// the policy file if there is one to write. With [`OnStop::Discard`], a stopped
     /// training returns [`TrainError::Stopped`] instead.
     pub fn run(self, stop: &AtomicBool, watch: &dyn Watch, on_stop: OnStop) -> Result<Trained, TrainError> {
-        let Pipeline { experience, house, mut runs, masters, episodes, eval_episodes, threads, out, replace, resumed_from } =
-            self;
+        let Pipeline {
+            experience,
+            house,
+            mut runs,
+            masters,
+            episodes,
+            eval_episodes,
+            threads,
+            out,
+            replace,
+            resumed_from,
+        } = self;
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()
