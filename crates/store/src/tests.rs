@@ -78,7 +78,7 @@ fn round_trip(house: &House) {
         assert_eq!(info.visited_states, run.q.visited() as u64);
     }
     assert!(matches!(file.run(Some(7)), Err(Error::UnknownRun { id: 7, .. })));
-    assert_eq!(file.meta()["schema_version"], "3");
+    assert_eq!(file.meta()["schema_version"], "4");
     assert_eq!(file.meta()["obstacles"], house.obstacle_count().to_string());
 }
 
@@ -344,4 +344,33 @@ fn a_nan_q_value_is_refused_and_nothing_is_left_behind() {
     let err = save(&path, &house, &records(&house, std::slice::from_ref(&run), &config), false).unwrap_err();
     assert!(err.to_string().contains(&format!("Q value `NaN` in state {state}")), "{err}");
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+}
+
+#[test]
+fn a_model_run_reads_back_with_its_estimate_and_plans() {
+    let house = House::from_toml("width = 4\nheight = 3\n[obstacles]\nstay = 0.25\n").unwrap();
+    let config = househelper_core::Settings { learner: househelper_core::Learner::Model, ..Default::default() }
+        .config(700);
+    let runs = trained(&house, &config, 1);
+    assert!(runs[0].estimate.is_some() && runs[0].plans.len() == 6, "plans at 100 ... 2000, 3000");
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("m.sqlite");
+    save(&path, &house, &records(&house, &runs, &config), false).unwrap();
+    let file = PolicyFile::open(&path).unwrap();
+    let back = file.load_run(0).unwrap();
+    assert_eq!((&back.q, &back.estimate, &back.plans), (&runs[0].q, &runs[0].estimate, &runs[0].plans));
+    assert_eq!(file.run(None).unwrap().config.learner, househelper_core::Learner::Model);
+    let conn = Connection::open(&path).unwrap();
+    let learner: String = conn.query_row("SELECT learner FROM runs", [], |r| r.get(0)).unwrap();
+    let (pictures, open): (i64, String) = conn
+        .query_row("SELECT count(*), (SELECT open FROM model_counts WHERE picture = 13) FROM model_counts", [], |r| {
+            Ok((r.get(0)?, r.get(1)?))
+        })
+        .unwrap();
+    assert_eq!((learner.as_str(), pictures, open.as_str()), ("model", 16, "up left right"));
+    // A count that cannot be is refused by name.
+    conn.execute("UPDATE model_counts SET up = 5 WHERE picture = 0", []).unwrap();
+    drop(conn);
+    let err = PolicyFile::open(&path).unwrap().load_run(0).unwrap_err().to_string();
+    assert!(err.contains("model_counts") && err.contains("closed side"), "{err}");
 }
