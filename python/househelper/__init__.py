@@ -2,16 +2,30 @@
 
 Look up the robot's move in a trained policy file (``Policy``), map ceiling-camera
 coordinates to the grid (``GridMap``), simulate the house task as a Gymnasium
-environment (``HouseEnv``, ``househelper/House-v0``), draw the house (``render``)
-and train (``train``), all backed by the Rust core. Cells are ``(x, y)`` with ``y = 0`` the top row (SPEC §1).
+environment (``HouseEnv``, ``househelper/House-v0``), draw the house (``render``),
+train (``train``), and write and read experience logs, what a ceiling camera sees a
+step at a time (``simulate``, ``read_experience``), all backed by the Rust core.
+Cells are ``(x, y)`` with ``y = 0`` the top row (SPEC §1).
 """
 
 from __future__ import annotations
 
 from ._action import Action
 from ._errors import LayoutError, PolicyFileError, SituationError, UnknownRunError
-from ._native import Curves, House, Policy, Simulator, Training, TrainedRun, Transitions, render, train
-from ._types import Cell, CellLike, Situation
+from ._native import (
+    Curves,
+    House,
+    Policy,
+    Simulator,
+    Training,
+    TrainedRun,
+    Transitions,
+    read_experience,
+    render,
+    simulate,
+    train,
+)
+from ._types import Cell, CellLike, ExperienceLog, Frame, Situation
 from .env import ENV_ID, OUTCOMES, HouseEnv
 from .gridmap import GridMap
 
@@ -21,6 +35,8 @@ __all__ = [
     "Cell",
     "CellLike",
     "Curves",
+    "ExperienceLog",
+    "Frame",
     "GridMap",
     "House",
     "HouseEnv",
@@ -35,6 +51,8 @@ __all__ = [
     "Training",
     "Transitions",
     "UnknownRunError",
+    "read_experience",
     "render",
+    "simulate",
     "train",
 ]

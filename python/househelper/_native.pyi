@@ -9,7 +9,7 @@ import numpy as np
 import numpy.typing as npt
 
 from ._action import Action
-from ._types import Cell, CellLike, Situation
+from ._types import Cell, CellLike, ExperienceLog, Situation
 
 __all__ = [
     "DEFAULT_MAX_STEPS",
@@ -21,7 +21,9 @@ __all__ = [
     "TrainedRun",
     "Training",
     "Transitions",
+    "read_experience",
     "render",
+    "simulate",
     "train",
 ]
 
@@ -363,3 +365,26 @@ def render(
 ) -> npt.NDArray[np.uint8] | None:
     """The house as a picture (the layout's start without positions): an RGB array
     ``(height, width, 3)``, or ``None`` after writing ``out`` (``.png`` or ``.svg``)."""
+
+def read_experience(
+    path: str | os.PathLike[str],
+    house: House | None = None,
+    strict: bool = False,
+) -> ExperienceLog:
+    """Reads an experience log of ``house`` (the default house when ``None``) and checks
+    every line: its good frames in ``segments``, its bad lines in ``bad`` as ``(line,
+    reason)``; with ``strict``, the first bad line raises ``ValueError`` naming it."""
+
+def simulate(
+    path: str | os.PathLike[str],
+    episodes: float,
+    policy: str | os.PathLike[str] | Policy | None = "random",
+    house: House | None = None,
+    seed: int | None = 1,
+    start: str = "uniform",
+    max_steps: int | None = 100,
+    force: bool = False,
+) -> int:
+    """Plays ``episodes`` episodes with ``policy`` (a baseline's name, a policy file or a
+    ``Policy``) and writes their frames as an experience log at ``path``, as
+    ``househelper simulate`` does; returns the frames written."""

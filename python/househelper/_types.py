@@ -27,3 +27,28 @@ class Situation(TypedDict):
     human: Cell
     ball: Cell | None
     holding: bool
+
+
+class Frame(TypedDict):
+    """One frame of an experience log as its JSON line has it: the situation step
+    ``step`` of episode ``episode`` ended in (step 0: the start), cells as ``[x, y]``
+    lists, obstacles in reading order, ``ball`` ``None`` when the robot holds it."""
+
+    episode: int
+    step: int
+    robot: list[int]
+    obstacles: list[list[int]]
+    human: list[int]
+    ball: list[int] | None
+
+
+class ExperienceLog(TypedDict):
+    """An experience log as ``read_experience`` reads it."""
+
+    #: Runs of consecutive good frames of one episode (steps t, t + 1, ...): a bad
+    #: line, or a new episode, starts a new run.
+    segments: list[list[Frame]]
+    #: The bad lines: ``(line, reason)``, lines from 1.
+    bad: list[tuple[int, str]]
+    #: Lines read, empty ones included.
+    lines: int

@@ -6,6 +6,7 @@
 
 mod convert;
 mod errors;
+mod experience;
 mod house;
 mod picture;
 mod policy;
@@ -25,6 +26,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<training::TrainedRun>()?;
     m.add_class::<training::Training>()?;
     m.add_function(wrap_pyfunction!(training::train, m)?)?;
+    m.add_function(wrap_pyfunction!(experience::read_experience, m)?)?;
+    m.add_function(wrap_pyfunction!(experience::simulate, m)?)?;
     // The project's defaults, for the Python parts (`HouseEnv`): the horizon and SPEC
     // §4's rewards, as the trainer has them.
     m.add("DEFAULT_MAX_STEPS", househelper_core::Settings::DEFAULT.max_steps)?;

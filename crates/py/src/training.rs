@@ -42,7 +42,7 @@ const SETTINGS: [&str; 15] = [
 /// A whole number: an int (not a bool), or a float with no fraction (``5e6``), at most
 /// `max`. The pipeline checks the range; this refuses what does not fit its type,
 /// naming the value as given.
-fn whole(obj: &Bound<'_, PyAny>, name: &str, max: u64) -> PyResult<u64> {
+pub(crate) fn whole(obj: &Bound<'_, PyAny>, name: &str, max: u64) -> PyResult<u64> {
     if obj.is_instance_of::<PyBool>() {
         return Err(PyTypeError::new_err(format!("{name} must be a whole number, not a bool")));
     }
@@ -64,12 +64,12 @@ fn whole(obj: &Bound<'_, PyAny>, name: &str, max: u64) -> PyResult<u64> {
 }
 
 /// [`whole`] for a `u32` setting whose limit is `max`.
-fn whole_u32(obj: &Bound<'_, PyAny>, name: &str, max: u32) -> PyResult<u32> {
+pub(crate) fn whole_u32(obj: &Bound<'_, PyAny>, name: &str, max: u32) -> PyResult<u32> {
     whole(obj, name, u64::from(max)).map(|v| v as u32)
 }
 
 /// [`whole`] for a count of episodes.
-fn episode_count(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<u64> {
+pub(crate) fn episode_count(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<u64> {
     whole(obj, name, limits::MAX_EPISODES)
 }
 

@@ -1,0 +1,158 @@
+"""``simulate`` and ``read_experience``: the experience log (one JSON line a frame)
+written from Python as the command line writes it, read back, and its bad lines."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+from pathlib import Path
+
+import pytest
+
+import househelper as hh
+
+LAYOUTS = Path(__file__).resolve().parents[2] / "crates" / "core" / "layouts"
+
+
+def _cli() -> Path:
+    """The command line built by ``cargo test`` (``./scripts/test`` sets ``HOUSEHELPER_BIN``)."""
+    path = Path(os.environ.get("HOUSEHELPER_BIN", Path(__file__).parents[2] / "target" / "debug" / "househelper"))
+    if not path.is_file():
+        pytest.fail(f"the command line `{path}` is not built: run `cargo build` (./scripts/test does) or set HOUSEHELPER_BIN")
+    return path
+
+
+def test_a_simulated_log_reads_back_one_segment_an_episode(tmp_path: Path) -> None:
+    out = tmp_path / "log.jsonl"
+    frames = hh.simulate(out, 5e2, seed=4)
+    lines = out.read_text().splitlines()
+    assert frames == len(lines)
+    log = hh.read_experience(out)
+    assert log["bad"] == [] and log["lines"] == len(lines)
+    assert len(log["segments"]) == 500
+    assert [s[0]["episode"] for s in log["segments"]] == list(range(500))
+    flat = [f for s in log["segments"] for f in s]
+    # A frame is its line as JSON has it.
+    assert flat == [json.loads(line) for line in lines]
+    assert all(s[0]["step"] == 0 and [f["step"] for f in s] == list(range(len(s))) for s in log["segments"])
+    assert hh.read_experience(out, strict=True) == log
+
+
+def test_several_obstacles_are_listed_in_reading_order(tmp_path: Path) -> None:
+    house = hh.House.from_toml(LAYOUTS / "two-obstacles.toml")
+    out = tmp_path / "two.jsonl"
+    hh.simulate(out, 50, "astar-replan", house, start="layout", max_steps=30)
+    log = hh.read_experience(out, house)
+    assert log["bad"] == [] and len(log["segments"]) == 50
+    start = house.start
+    assert start is not None and "obstacles" in start
+    first = log["segments"][0][0]
+    assert first["obstacles"] == [list(c) for c in start["obstacles"]]
+    for frame in (f for s in log["segments"] for f in s):
+        cells = frame["obstacles"]
+        assert len(cells) == 2 and cells == sorted(cells, key=lambda c: (c[1], c[0]))
+    # Read in the default house, the same log is all bad lines.
+    wrong = hh.read_experience(out)
+    assert wrong["segments"] == [] and len(wrong["bad"]) == wrong["lines"]
+    assert "has 2 obstacle(s) and the house 1" in wrong["bad"][0][1]
+
+
+@pytest.mark.parametrize(
+    ("flags", "keywords"),
+    [
+        ([], {}),
+        (["--policy", "astar", "--seed", "3", "--start", "layout", "--max-steps", "20"], {"policy": "astar", "seed": 3, "start": "layout", "max_steps": 20}),
+        (["--policy", "optimal", "--max-steps", "15"], {"policy": "optimal", "max_steps": 15}),
+        (["--layout", str(LAYOUTS / "studio.toml"), "--seed", "11"], {"house": hh.House.from_toml(LAYOUTS / "studio.toml"), "seed": 11}),
+    ],
+)
+def test_the_command_lines_log_is_pythons(flags: list[str], keywords: dict[str, object], tmp_path: Path) -> None:
+    cli, python = tmp_path / "cli.jsonl", tmp_path / "python.jsonl"
+    o = subprocess.run([_cli(), "simulate", "--episodes", "300", "--out", cli, *flags], capture_output=True, text=True)
+    assert o.returncode == 0, o.stderr
+    frames = hh.simulate(python, 300, **keywords)  # type: ignore[arg-type]
+    assert python.read_bytes() == cli.read_bytes()
+    assert f"300 episodes, {frames} frames" in o.stdout
+
+
+def test_a_policy_file_or_a_policy_plays_as_the_command_line(policy_path: Path, policy: hh.Policy, tmp_path: Path) -> None:
+    cli = tmp_path / "cli.jsonl"
+    o = subprocess.run([_cli(), "simulate", "--episodes", "200", "--policy", policy_path, "--out", cli], capture_output=True, text=True)
+    assert o.returncode == 0, o.stderr
+    players: list[str | os.PathLike[str] | hh.Policy] = [policy_path, str(policy_path), policy]
+    for i, who in enumerate(players):
+        out = tmp_path / f"python{i}.jsonl"
+        hh.simulate(out, 200, who)
+        assert out.read_bytes() == cli.read_bytes(), who
+    with pytest.raises(ValueError, match="trained on another house"):
+        hh.simulate(tmp_path / "x.jsonl", 1, policy, hh.House.from_toml(LAYOUTS / "studio.toml"))
+    assert not (tmp_path / "x.jsonl").exists()
+
+
+def _line(episode: int, step: int, robot: hh.Cell, obstacle: hh.Cell, ball: hh.Cell | None = (8, 4)) -> str:
+    """A line of the default house, the human at (4, 4)."""
+    cells = {"robot": list(robot), "obstacles": [list(obstacle)], "human": [4, 4], "ball": None if ball is None else list(ball)}
+    return json.dumps({"episode": episode, "step": step, **cells})
+
+
+def test_bad_lines_are_reported_with_their_line_and_reason(tmp_path: Path) -> None:
+    lines = [
+        _line(0, 0, (0, 0), (5, 1)),  # 1: the start of SPEC's Table 1
+        _line(0, 1, (1, 0), (5, 0)),  # 2
+        "",  # 3: ignored
+        _line(0, 2, (2, 0), (5, 2)),  # 4: the obstacle jumped two cells
+        _line(0, 3, (3, 0), (5, 3)),  # 5: a new segment
+        '{"episode": 0, "step": 4,',  # 6: not JSON
+        _line(0, 5, (9, 0), (5, 3)),  # 7: off the map
+        _line(1, 1, (0, 0), (5, 1)),  # 8: a new segment (after a bad line, no step 0 needed)
+        _line(1, 3, (0, 1), (5, 1)),  # 9: step 2 is missing
+        _line(0, 0, (0, 0), (5, 1)),  # 10: episode 0 again
+        _line(2, 0, (0, 0), (5, 1), None),  # 11: a start with the ball held
+    ]
+    path = tmp_path / "bad.jsonl"
+    path.write_text("\n".join(lines) + "\n")
+    log = hh.read_experience(path)
+    assert log["lines"] == 11
+    assert [[f["step"] for f in s] for s in log["segments"]] == [[0, 1], [3], [1]]
+    bad = dict(log["bad"])
+    assert list(bad) == [4, 6, 7, 9, 10, 11]
+    assert "no move of the obstacles leads from `(5,0)` to `(5,2)`" in bad[4]
+    assert bad[6].startswith("not a frame")
+    assert "robot cell `(9,0)` is outside the 9x5 house" in bad[7]
+    assert "step 2 is missing" in bad[9]
+    assert "episode numbers must not go back" in bad[10]
+    assert "not a valid start: a start situation must not have the ball held" in bad[11]
+    with pytest.raises(ValueError, match=r"bad.jsonl` line 4: no step leads from step 1 to step 2 of episode 0"):
+        hh.read_experience(path, strict=True)
+    with pytest.raises(FileNotFoundError, match="cannot read experience log"):
+        hh.read_experience(tmp_path / "missing.jsonl")
+
+
+def test_simulate_refuses_what_it_cannot_do(tmp_path: Path) -> None:
+    out = tmp_path / "log.jsonl"
+    hh.simulate(out, 2)
+    first = out.read_bytes()
+    with pytest.raises(FileExistsError, match="pass force=True"):
+        hh.simulate(out, 3, seed=2)
+    assert out.read_bytes() == first
+    hh.simulate(out, 3, seed=2, force=True)
+    assert out.read_bytes() != first
+    notes = tmp_path / "notes.txt"
+    notes.write_text("not a log\n")
+    with pytest.raises(OSError, match="is not an experience log"):
+        hh.simulate(notes, 1, force=True)
+    assert notes.read_text() == "not a log\n"
+    for kwargs, message in [
+        ({"policy": "dijkstra"}, "neither a baseline"),
+        ({"start": "corner"}, "start `corner` must be one of uniform, layout"),
+        ({"max_steps": 0}, "max_steps `0` must be between 1 and 100000"),
+        ({"house": hh.House.from_toml_text("width = 5\nheight = 2\n"), "start": "layout"}, "needs a house with a start"),
+    ]:
+        with pytest.raises(ValueError, match=message):
+            hh.simulate(tmp_path / "x.jsonl", 1, **kwargs)  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match="episodes `0` must be between 1"):
+        hh.simulate(tmp_path / "x.jsonl", 0)
+    with pytest.raises(TypeError, match="policy must be"):
+        hh.simulate(tmp_path / "x.jsonl", 1, 3)  # type: ignore[arg-type]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["log.jsonl", "notes.txt"], "nothing else is written"
