@@ -722,4 +722,45 @@ mod tests {
         let err = read_experience(&house, std::io::BufReader::new(Failing), false).unwrap_err();
         assert_eq!(err.to_string(), "cannot read the experience log after line 0: disk on fire");
     }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(200))]
+
+        /// Damage anywhere (bytes changed, lines dropped or repeated) gives bad lines,
+        /// never a panic, and what is kept is still a log of steps.
+        #[test]
+        fn damage_gives_bad_lines_and_never_a_panic(
+            flips in proptest::collection::vec((0usize..1 << 20, proptest::num::u8::ANY), 0..6),
+            drop in proptest::option::of(0usize..1 << 20),
+            repeat in proptest::option::of(0usize..1 << 20),
+        ) {
+            let house = House::from_toml(include_str!("../layouts/two-obstacles.toml")).unwrap();
+            let (_, text) = simulated(&house, &Controller::Baseline(Baseline::Random), 0..3);
+            let mut lines: Vec<Vec<u8>> = text.lines().map(|l| l.as_bytes().to_vec()).collect();
+            if let Some(i) = drop {
+                lines.remove(i % lines.len());
+            }
+            if let Some(i) = repeat {
+                let i = i % lines.len();
+                lines.insert(i, lines[i].clone());
+            }
+            let mut bytes = lines.join(&b'\n');
+            for (at, byte) in flips {
+                let n = bytes.len();
+                bytes[at % n] = byte;
+            }
+            let log = read_experience(&house, bytes.as_slice(), false).unwrap();
+            proptest::prop_assert!(log.frame_count() + log.bad.len() <= log.lines);
+            for segment in &log.segments {
+                for w in segment.windows(2) {
+                    proptest::prop_assert_eq!((w[1].episode, w[1].step), (w[0].episode, w[0].step + 1));
+                    proptest::prop_assert!(check_step(&house, w[0].parts, w[1].parts).is_ok());
+                }
+            }
+            if let Some(first) = log.bad.first() {
+                let strict = read_experience(&house, bytes.as_slice(), true).unwrap_err();
+                proptest::prop_assert_eq!(strict, Error::Experience { line: first.line, reason: first.reason.clone() });
+            }
+        }
+    }
 }
