@@ -23,8 +23,9 @@
 //!   frame after a terminal one (the robot on the human's cell or an obstacle's);
 //! - a frame that no step explains from the one before: [`crate::explain_step`]'s
 //!   reasons (the human moved, the robot or an obstacle jumped, ...), and the robot
-//!   standing still where no move bumps, or holding the ball after a step exactly when
-//!   SPEC §3 says it grasps it. The reason is given on the later line.
+//!   standing still where no move bumps, or holding the ball after a step when SPEC §3
+//!   says it does not grasp it, or not holding it when it does. The reason is given on
+//!   the later line.
 //!
 //! A bad line breaks its episode: the next good frame starts a new segment and is not
 //! checked against the frames before the bad line, except that its episode must not go
