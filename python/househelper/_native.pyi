@@ -303,6 +303,12 @@ class TrainedRun:
     @property
     def policy(self) -> Policy:
         """What it learned."""
+    @property
+    def estimate(self) -> dict[str, Any] | None:
+        """The model learner's counts of the obstacles' moves by local picture."""
+    @property
+    def plans(self) -> list[dict[str, Any]]:
+        """The model learner's plans, in order."""
 
 @final
 class Training:
@@ -337,7 +343,7 @@ DEFAULT_MAX_STEPS: int
 SPEC_REWARDS: dict[str, float]
 
 def train(
-    episodes: float,
+    episodes: float | None = None,
     seeds: int | None = None,
     *,
     seed: int | None = None,
@@ -347,6 +353,8 @@ def train(
     max_memory: int | None = None,
     out: str | os.PathLike[str] | None = None,
     force: bool = False,
+    experience: str | os.PathLike[str] | None = None,
+    strict: bool = False,
     **config: Any,
 ) -> Training:
     """Trains ``seeds`` runs of ``episodes`` episodes as ``househelper train`` does."""

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import os
+import sqlite3
 import subprocess
 from pathlib import Path
 
@@ -156,3 +157,60 @@ def test_simulate_refuses_what_it_cannot_do(tmp_path: Path) -> None:
     with pytest.raises(TypeError, match="policy must be"):
         hh.simulate(tmp_path / "x.jsonl", 1, 3)  # type: ignore[arg-type]
     assert sorted(p.name for p in tmp_path.iterdir()) == ["log.jsonl", "notes.txt"], "nothing else is written"
+
+
+SMALL = "width = 4\nheight = 3\n[obstacles]\nstay = 0.25\n"
+
+
+def test_the_model_learner_learns_from_a_log_as_from_the_same_episodes(tmp_path: Path) -> None:
+    house = hh.House.from_toml_text(SMALL)
+    log = tmp_path / "log.jsonl"
+    played = hh.train(600, learner="model", house=house, seed=3, eval_episodes=2000, out=tmp_path / "played.sqlite")
+    # The run's episodes are simulate's `random` episodes with the run's own seed.
+    hh.simulate(log, 600, house=house, seed=played.runs[0].seed)
+    read = hh.train(experience=log, house=house, eval_episodes=2000, out=tmp_path / "read.sqlite")
+    assert read.config["learner"] == "model" and played.config["learner"] == "model"
+    assert read.runs[0].episodes == 600 and read.runs[0].steps == played.runs[0].steps
+    # The same estimate plans the same policy (the played run's last plan is warm-started,
+    # so values agree to the planning tolerance and the greedy moves, bar ties, match).
+    a, b = played.runs[0].policy, read.runs[0].policy
+    rows = [(r, o, h, None) for r in [(0, 0), (3, 2)] for o in [(1, 1), (2, 0)] for h in [(3, 0), (0, 2)]]
+    rows = [x for x in rows if len({x[0], x[1], x[2]}) == 3]
+    for robot, obstacle, human, ball in rows:
+        qa = a.q_values(robot=robot, obstacle=obstacle, human=human, ball=ball)
+        qb = b.q_values(robot=robot, obstacle=obstacle, human=human, ball=ball)
+        assert max(abs(x - y) for x, y in zip(qa, qb)) < 0.02
+    sql = sqlite3.connect(tmp_path / "read.sqlite")
+    assert sql.execute("SELECT learner FROM runs").fetchall() == [("model",)]
+    assert sql.execute("SELECT count(*) FROM model_counts").fetchone() == (16,)
+    sql.close()
+
+
+def test_a_log_with_bad_lines_is_learned_from_without_them_or_refused_with_strict(tmp_path: Path) -> None:
+    house = hh.House.from_toml_text(SMALL)
+    log = tmp_path / "log.jsonl"
+    hh.simulate(log, 50, house=house, seed=2)
+    lines = log.read_text().splitlines()
+    lines.insert(3, "{not json")
+    log.write_text("\n".join(lines) + "\n")
+    trained = hh.train(experience=log, house=house, eval_episodes=100)
+    assert trained.runs[0].episodes == 50
+    with pytest.raises(ValueError, match="line 4"):
+        hh.train(experience=log, house=house, strict=True)
+    with pytest.raises(ValueError, match="seeds"):
+        hh.train(experience=log, house=house, seeds=2)
+    with pytest.raises(TypeError, match="episodes"):
+        hh.train()
+
+
+def test_a_model_run_shows_its_estimate_and_plans_and_a_q_run_has_none() -> None:
+    lazy = hh.House.from_toml(LAYOUTS / "lazy-obstacle.toml")
+    trained = hh.train(1500, learner="model", house=lazy, eval_episodes=1000)
+    run = trained.runs[0]
+    p, se = run.estimate["stay_rate"]
+    assert abs(p - 0.25) < 4 * se, (p, se)
+    assert run.estimate["pictures"][""]["up"] == 0.0
+    assert [x["episodes"] for x in run.plans] == [100, 200, 500, 1000, 1500]
+    assert all(0.9 < x["evaluation"]["success"] <= 1.0 for x in run.plans)
+    q = hh.train(100, house=lazy, eval_episodes=10).runs[0]
+    assert q.estimate is None and q.plans == []

@@ -8,7 +8,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use househelper_core::{
-    Decay, Evaluation, ExplorationKind, House, Learner, Run, Settings, StartDistribution, TrainConfig, TrainSpec,
+    Decay, Estimate, Evaluation, ExplorationKind, House, Learner, MOVE_NAMES, PlanPoint, Run, Settings, StartDistribution, TrainConfig, TrainSpec,
     limits,
 };
 use househelper_store::{OnStop, Pipeline, Silent, TrainError};
@@ -134,6 +134,9 @@ fn train_error(e: &TrainError) -> PyErr {
     match e {
         TrainError::Config(e) => errors::config(e),
         TrainError::Store(e) | TrainError::Resume { source: e, .. } => errors::store(e, false),
+        TrainError::Experience { file, source } => {
+            PyValueError::new_err(format!("cannot learn from the experience log `{}`: {source}", file.display()))
+        }
         e => PyRuntimeError::new_err(e.to_string()),
     }
 }
@@ -155,15 +158,21 @@ fn train_error(e: &TrainError) -> PyErr {
 /// before training). A value out of range raises ``ValueError`` naming it, and so do
 /// tables larger than ``max_memory`` bytes (default: half of this machine's memory).
 ///
+/// ``learner="model"`` estimates how the obstacles move from the episodes it plays
+/// (random actions) and plans on its estimate; with ``experience`` (the path of an
+/// experience log, as :func:`simulate` writes it) it learns from the log's episodes
+/// instead (``episodes`` is then ignored, ``seeds`` must be 1 or ``None``), skipping
+/// bad lines, or with ``strict=True`` raising ``ValueError`` at the first.
+///
 /// The GIL is released while Rust works; Ctrl-C stops the training and raises
 /// ``KeyboardInterrupt`` without writing anything.
 #[pyfunction]
-#[pyo3(signature = (episodes, seeds=None, *, seed=None, house=None, threads=None, eval_episodes=None, max_memory=None, out=None, force=false, **config))]
+#[pyo3(signature = (episodes=None, seeds=None, *, seed=None, house=None, threads=None, eval_episodes=None, max_memory=None, out=None, force=false, experience=None, strict=false, **config))]
 #[allow(clippy::too_many_arguments)]
 #[allow(clippy::result_large_err)] // the pipeline's one result, moved once
 pub fn train(
     py: Python<'_>,
-    episodes: &Bound<'_, PyAny>,
+    episodes: Option<&Bound<'_, PyAny>>,
     seeds: Option<&Bound<'_, PyAny>>,
     seed: Option<&Bound<'_, PyAny>>,
     house: Option<&PyHouse>,
@@ -172,12 +181,22 @@ pub fn train(
     max_memory: Option<&Bound<'_, PyAny>>,
     out: Option<PathBuf>,
     force: bool,
+    experience: Option<PathBuf>,
+    strict: bool,
     config: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<Training> {
     let d = TrainSpec::DEFAULT;
+    if experience.is_some() && seeds.is_some_and(|s| !s.is_none()) {
+        return Err(PyValueError::new_err("train() learns one run from an experience log: do not give seeds"));
+    }
+    let episodes = match (episodes, &experience) {
+        (Some(e), _) if !e.is_none() => episode_count(e, "episodes")?,
+        (_, Some(_)) => d.episodes,
+        _ => return Err(PyTypeError::new_err("train() needs episodes, or an experience log")),
+    };
     let spec = TrainSpec {
         settings: settings_of(config)?,
-        episodes: episode_count(episodes, "episodes")?,
+        episodes,
         seeds: seeds.map_or(Ok(d.seeds), |s| whole_u32(s, "seeds", limits::MAX_SEEDS))?,
         seed: seed.map_or(Ok(d.seed), |s| whole(s, "seed", u64::MAX))?,
         threads: threads.map(|t| whole_u32(t, "threads", limits::MAX_THREADS)).transpose()?,
@@ -185,7 +204,11 @@ pub fn train(
         max_memory: max_memory.map(|m| whole(m, "max_memory", u64::MAX)).transpose()?,
     };
     let house = house.map_or_else(|| Arc::new(House::default()), |h| Arc::clone(&h.house));
-    let pipeline = Pipeline::fresh(House::clone(&house), &spec, out, force).map_err(|e| train_error(&e))?;
+    let pipeline = match &experience {
+        Some(log) => Pipeline::from_experience(House::clone(&house), &spec, log, strict, out, force),
+        None => Pipeline::fresh(House::clone(&house), &spec, out, force),
+    }
+    .map_err(|e| train_error(&e))?;
 
     let clock = Instant::now();
     let stop = AtomicBool::new(false);
@@ -248,6 +271,8 @@ pub struct TrainedRun {
     seconds: f64,
     is_default: bool,
     interrupted: bool,
+    estimate: Option<Estimate>,
+    plans: Vec<PlanPoint>,
 }
 
 impl TrainedRun {
@@ -260,7 +285,7 @@ impl TrainedRun {
         best: usize,
         ids: &[u32],
     ) -> PyResult<Self> {
-        let Run { index, seed, q, blocks, episodes, steps, seconds, interrupted, .. } = run;
+        let Run { index, seed, q, blocks, episodes, steps, seconds, interrupted, estimate, plans } = run;
         let about: About = About {
             run_id: index,
             seed,
@@ -275,7 +300,14 @@ impl TrainedRun {
         };
         let policy = PyPolicy::new(Arc::clone(house), Arc::new(q), about);
         Python::attach(|py| {
-            Ok(Self { policy: Py::new(py, policy)?, seconds, is_default: index as usize == best, interrupted })
+            Ok(Self {
+                policy: Py::new(py, policy)?,
+                seconds,
+                is_default: index as usize == best,
+                interrupted,
+                estimate,
+                plans,
+            })
         })
     }
 }
@@ -292,6 +324,48 @@ impl TrainedRun {
     #[getter]
     fn seed(&self, py: Python<'_>) -> u64 {
         self.policy.borrow(py).about.seed
+    }
+
+    /// The model learner's estimate of how the obstacles move: a dict from each local
+    /// picture (its open sides, e.g. ``"up left"``; ``""`` for none) to the counts of
+    /// the moves seen there (``stay``, ``up``, ``down``, ``left``, ``right``), and
+    /// ``stay_rate`` with its standard error; ``None`` for Q-learning.
+    #[getter]
+    fn estimate<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let Some(e) = &self.estimate else { return Ok(None) };
+        let d = PyDict::new(py);
+        let pictures = PyDict::new(py);
+        for (picture, counts) in e.counts().iter().enumerate() {
+            let open: Vec<&str> = (0..4).filter(|k| picture & (1 << k) != 0).map(|k| MOVE_NAMES[1 + k]).collect();
+            let row = PyDict::new(py);
+            for (name, c) in MOVE_NAMES.iter().zip(counts) {
+                row.set_item(name, c)?;
+            }
+            pictures.set_item(open.join(" "), row)?;
+        }
+        d.set_item("pictures", pictures)?;
+        d.set_item("stay_rate", e.stay_rate())?;
+        d.set_item("observations", e.observations())?;
+        Ok(Some(d))
+    }
+
+    /// The model learner's plans, in order: dicts of ``episodes`` (of experience so
+    /// far), ``observations``, ``sweeps``, ``seconds`` and ``evaluation`` (the planned
+    /// policy's greedy rates on 10,000 episodes); empty for Q-learning.
+    #[getter]
+    fn plans<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
+        self.plans
+            .iter()
+            .map(|p| {
+                let d = PyDict::new(py);
+                d.set_item("episodes", p.episodes)?;
+                d.set_item("observations", p.observations)?;
+                d.set_item("sweeps", p.sweeps)?;
+                d.set_item("seconds", p.seconds)?;
+                d.set_item("evaluation", evaluation_dict(py, &p.evaluation)?)?;
+                Ok(d)
+            })
+            .collect()
     }
 
     /// Episodes played.
