@@ -8,8 +8,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use househelper_core::{
-    Decay, Estimate, Evaluation, ExplorationKind, House, Learner, MOVE_NAMES, PlanPoint, Run, Settings, StartDistribution, TrainConfig, TrainSpec,
-    limits,
+    Decay, Estimate, Evaluation, ExplorationKind, House, Learner, MOVE_NAMES, PlanPoint, Run, Settings,
+    StartDistribution, TrainConfig, TrainSpec, limits,
 };
 use househelper_store::{OnStop, Pipeline, Silent, TrainError};
 use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};

@@ -349,8 +349,8 @@ fn a_nan_q_value_is_refused_and_nothing_is_left_behind() {
 #[test]
 fn a_model_run_reads_back_with_its_estimate_and_plans() {
     let house = House::from_toml("width = 4\nheight = 3\n[obstacles]\nstay = 0.25\n").unwrap();
-    let config = househelper_core::Settings { learner: househelper_core::Learner::Model, ..Default::default() }
-        .config(700);
+    let config =
+        househelper_core::Settings { learner: househelper_core::Learner::Model, ..Default::default() }.config(700);
     let runs = trained(&house, &config, 1);
     assert!(runs[0].estimate.is_some() && runs[0].plans.len() == 6, "plans at 100 ... 2000, 3000");
     let dir = tempfile::tempdir().unwrap();
