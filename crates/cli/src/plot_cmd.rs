@@ -93,12 +93,11 @@ fn versus(args: &PlotArgs) -> anyhow::Result<()> {
     for path in std::iter::once(&args.policy).chain(&args.more) {
         let file = PolicyFile::open(path)?;
         let house = file.house();
-        let at = match columns.iter().position(|(h, _)| h.to_toml() == house.to_toml()) {
-            Some(i) => i,
-            None => {
-                columns.push((house.clone(), HouseColumn { title: house_title(house), series: vec![], optimum: None }));
-                columns.len() - 1
-            }
+        let at = if let Some(i) = columns.iter().position(|(h, _)| h.to_toml() == house.to_toml()) {
+            i
+        } else {
+            columns.push((house.clone(), HouseColumn { title: house_title(house), series: vec![], optimum: None }));
+            columns.len() - 1
         };
         for run in file.runs() {
             runs += 1;

@@ -134,7 +134,9 @@ struct Laws {
 impl Laws {
     fn new<L: MoveLaw + ?Sized>(house: &House, law: &L) -> Laws {
         let sets = house.set_count();
-        let per_human: Vec<(Vec<usize>, Vec<(u32, f64)>)> = (0..house.free_cells().len() as u32)
+        // Per human: each set's number of entries, and the entries.
+        type OfHuman = (Vec<usize>, Vec<(u32, f64)>);
+        let per_human: Vec<OfHuman> = (0..house.free_cells().len() as u32)
             .into_par_iter()
             .map(|human| {
                 let (mut lens, mut entries, mut one) = (Vec::with_capacity(sets), Vec::new(), Vec::new());

@@ -204,8 +204,8 @@ pub fn train(
         max_memory: max_memory.map(|m| whole(m, "max_memory", u64::MAX)).transpose()?,
     };
     let house = house.map_or_else(|| Arc::new(House::default()), |h| Arc::clone(&h.house));
-    let pipeline = match &experience {
-        Some(log) => Pipeline::from_experience(House::clone(&house), &spec, log, strict, out, force),
+    let pipeline = match experience {
+        Some(log) => Pipeline::from_experience(House::clone(&house), &spec, &log, strict, out, force),
         None => Pipeline::fresh(House::clone(&house), &spec, out, force),
     }
     .map_err(|e| train_error(&e))?;
