@@ -445,7 +445,12 @@ impl TrainSpec {
         check_count("evaluation episodes", self.eval_episodes, limits::MAX_EPISODES)?;
         let config = self.settings.config(self.episodes);
         config.check(house)?;
-        check_table_memory(house, self.seeds, self.max_memory.unwrap_or_else(crate::default_max_memory))?;
+        check_table_memory(
+            house,
+            self.seeds,
+            config.learner,
+            self.max_memory.unwrap_or_else(crate::default_max_memory),
+        )?;
         Ok(config)
     }
 }

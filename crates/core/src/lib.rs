@@ -54,8 +54,8 @@ pub use geometry::{Action, Cell};
 pub use house::{House, MoveLaw, OBJECT_LETTERS, Obstacles, Parts, Situation, SpecLaw, State};
 pub use layout::{DEFAULT_LAYOUT_TOML, FurnitureSpec, Layout, ObstaclesSpec, StartSpec, Xy};
 pub use memory::{
-    bytes_text, check_memory, default_max_memory, exact_bytes, parse_bytes, policy_bytes, run_bytes, solver_bytes,
-    thousands,
+    bytes_text, check_memory, default_max_memory, exact_bytes, parse_bytes, plan_bytes, policy_bytes, run_bytes,
+    solver_bytes, thousands,
 };
 pub use model::Transitions;
 pub use model_learner::{PLAN_EVAL_EPISODES, PlanPoint, observe_segments, plan_schedule};

@@ -33,6 +33,12 @@ pub fn run_bytes(house: &House) -> u64 {
     house.state_count() as u64 * 17 + crate::BATCH * 32
 }
 
+/// Bytes a model run needs while it plans, beside its Q table and visited marks: two
+/// layers of values (8 bytes a state each) and the new Q rows (16 bytes a state).
+pub fn plan_bytes(house: &House) -> u64 {
+    house.state_count() as u64 * 32
+}
+
 /// Bytes of the solver's layers: two of values (8 bytes a state) and one of actions;
 /// with `keep_policy` also two of costs (4 bytes a state) and one byte a state for each
 /// of the `max_steps` steps.

@@ -10,10 +10,17 @@ use crate::house::House;
 use crate::train::Run;
 
 /// Refuses `seeds` runs whose tables together ([`crate::run_bytes`] each: Q table,
-/// visited marks, a batch of starts) would pass `limit` bytes.
-pub fn check_table_memory(house: &House, seeds: u32, limit: u64) -> Result<()> {
-    let what = format!("training {seeds} run(s) (Q tables, visited marks and a batch of starts)");
-    crate::check_memory(&what, u64::from(seeds) * crate::run_bytes(house), house, limit)
+/// visited marks, a batch of starts; and [`crate::plan_bytes`] for the model
+/// learner's planning) would pass `limit` bytes.
+pub fn check_table_memory(house: &House, seeds: u32, learner: crate::Learner, limit: u64) -> Result<()> {
+    let (what, each) = match learner {
+        crate::Learner::Q => ("Q tables, visited marks and a batch of starts", crate::run_bytes(house)),
+        crate::Learner::Model => (
+            "Q tables, visited marks, a batch of starts and planning",
+            crate::run_bytes(house) + crate::plan_bytes(house),
+        ),
+    };
+    crate::check_memory(&format!("training {seeds} run(s) ({what})"), u64::from(seeds) * each, house, limit)
 }
 
 /// Evaluates every run greedily (ties to the lowest action id) on `episodes` fresh
@@ -67,8 +74,8 @@ mod tests {
     #[test]
     fn table_memory_is_limited() {
         let house = House::default();
-        assert!(check_table_memory(&house, 1, 1 << 30).is_ok());
-        let err = check_table_memory(&house, 1024, 16 << 30).unwrap_err();
+        assert!(check_table_memory(&house, 1, crate::Learner::Q, 1 << 30).is_ok());
+        let err = check_table_memory(&house, 1024, crate::Learner::Model, 16 << 30).unwrap_err();
         assert!(err.to_string().contains("use fewer seeds"), "{err}");
     }
 }

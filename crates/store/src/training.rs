@@ -132,7 +132,9 @@ impl Pipeline {
         let policy = PolicyFile::open(file).map_err(unreadable)?;
         let house = policy.house().clone();
         let limit = max_memory.unwrap_or_else(househelper_core::default_max_memory);
-        check_table_memory(&house, policy.runs().len() as u32, limit)?;
+        let model = policy.runs().iter().any(|r| r.config.learner == Learner::Model);
+        let learner = if model { Learner::Model } else { Learner::Q };
+        check_table_memory(&house, policy.runs().len() as u32, learner, limit)?;
         let mut runs = Vec::with_capacity(policy.runs().len());
         let mut masters = Vec::with_capacity(policy.runs().len());
         for info in policy.runs() {
