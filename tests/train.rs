@@ -44,7 +44,7 @@ fn the_policy_file_follows_the_documented_schema() {
     let meta =
         |k: &str| -> String { conn.query_row("SELECT value FROM meta WHERE key = ?1", [k], |r| r.get(0)).unwrap() };
     assert_eq!(meta("format"), "househelper-policy");
-    assert_eq!(meta("schema_version"), "3");
+    assert_eq!(meta("schema_version"), "4");
     assert_eq!(meta("layout_toml"), househelper_core::House::default().to_toml());
     assert!(meta("created_at").ends_with('Z'));
     let columns: Vec<String> = dump(&out, "SELECT name FROM pragma_table_info('q_values')")
@@ -317,4 +317,78 @@ fn train_help_lists_every_setting_with_its_default() {
         let end = section[1..].find("\n      --").map_or(section.len(), |e| e + 1);
         assert!(section[..end].contains(&format!("[default: {default}]")), "{flag}: {}", &section[..end]);
     }
+}
+
+#[test]
+fn the_model_learner_writes_a_policy_file_that_every_command_reads() {
+    let dir = tempfile::tempdir().unwrap();
+    let layout = dir.path().join("small.toml");
+    std::fs::write(&layout, "width = 4\nheight = 3\n[obstacles]\nstay = 0.25\n").unwrap();
+    let (layout, out) = (layout.to_str().unwrap(), dir.path().join("m.sqlite"));
+    let summary = train(&out, &["--learner", "model", "--layout", layout]);
+    assert!(summary["runs"][0]["eval"]["success"].as_f64().unwrap() > 0.9, "{summary}");
+    let conn = Connection::open(&out).unwrap();
+    let learner: String = conn.query_row("SELECT learner FROM runs", [], |r| r.get(0)).unwrap();
+    assert_eq!(learner, "model");
+    let plans = dump(&out, "SELECT episodes FROM plans ORDER BY plan");
+    let at = [100, 200, 500, 1000, 2000, 5000, 10_000, 20_000].map(|e| format!("Integer({e})"));
+    assert_eq!(plans, at, "plans at 1, 2 and 5 times the powers of ten and at the end");
+    // The lazy obstacle's stay rate, read from the counts with plain SQL.
+    let stay: f64 = conn
+        .query_row(
+            "SELECT sum(stay) / sum(stay + up + down + left + right) FROM model_counts WHERE picture > 0",
+            [],
+            |r| r.get(0),
+        )
+        .unwrap();
+    assert!((stay - 0.25).abs() < 0.01, "{stay}");
+    let file = out.to_str().unwrap();
+    for args in [vec!["eval", file, "--episodes", "500"], vec!["compare", file, "--episodes", "300"]] {
+        let o = househelper(&args);
+        assert!(o.status.success(), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
+    }
+    let plot = dir.path().join("versus.png");
+    let o = househelper(&["plot", "--versus", file, "--out", plot.to_str().unwrap()]);
+    assert!(o.status.success() && plot.exists(), "{}", String::from_utf8_lossy(&o.stderr));
+    // Resumed, it goes on counting and plans again at the end.
+    let o = househelper(&["train", "--resume", file, "--episodes", "500", "--quiet"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(dump(&out, "SELECT max(episodes), count(*) FROM plans"), ["Integer(20500)|Integer(9)"]);
+    // From a log: the same episodes as the run's own give the same counts.
+    let log = dir.path().join("log.jsonl");
+    let seed: i64 = conn.query_row("SELECT seed FROM runs", [], |r| r.get(0)).unwrap();
+    let seed = (seed as u64).to_string();
+    let o = househelper(&[
+        "simulate",
+        "--layout",
+        layout,
+        "--episodes",
+        "20500",
+        "--seed",
+        &seed,
+        "--out",
+        log.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let from_log = dir.path().join("log.sqlite");
+    let log = log.to_str().unwrap();
+    let o = househelper(&[
+        "train",
+        "--experience",
+        log,
+        "--layout",
+        layout,
+        "--quiet",
+        "--out",
+        from_log.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let counts = "SELECT picture, stay, up, down, left, right FROM model_counts ORDER BY picture";
+    assert_eq!(dump(&from_log, counts), dump(&out, counts));
+    assert_fails(&househelper(&["train", "--experience", log, "--episodes", "5"]), "--episodes");
+    assert_fails(&househelper(&["train", "--strict"]), "--experience");
+    std::fs::write(dir.path().join("bad.jsonl"), "{\"episode\": 0}\n").unwrap();
+    let bad = dir.path().join("bad.jsonl");
+    let o = househelper(&["train", "--experience", bad.to_str().unwrap(), "--strict", "--layout", layout]);
+    assert_fails(&o, "line 1");
 }
