@@ -205,7 +205,7 @@ fn backup(
             }
             mass += share;
         }
-        for a in after.iter_mut() {
+        for a in &mut after {
             *a = c.step * mass + c.gamma * *a;
         }
         for &(o, share) in next_sets {
