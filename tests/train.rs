@@ -392,3 +392,22 @@ fn the_model_learner_writes_a_policy_file_that_every_command_reads() {
     let o = househelper(&["train", "--experience", bad.to_str().unwrap(), "--strict", "--layout", layout]);
     assert_fails(&o, "line 1");
 }
+
+#[test]
+fn a_log_with_bad_lines_is_learned_without_them_each_named_by_its_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("log.jsonl");
+    let o = househelper(&["simulate", "--episodes", "30", "--out", log.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let mut lines: Vec<String> = std::fs::read_to_string(&log).unwrap().lines().map(str::to_owned).collect();
+    lines[4] = "{\"episode\": 0, \"step\": 4".to_owned();
+    lines[9] = lines[9].replace("\"robot\": [", "\"robot\": [40, ");
+    std::fs::write(&log, lines.join("\n") + "\n").unwrap();
+    let out = dir.path().join("p.sqlite");
+    let o = househelper(&["train", "--experience", log.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(err.contains("skipped line 5: ") && err.contains("skipped line 10: "), "{err}");
+    assert!(err.contains("learning from 30 episode(s)") && err.contains("2 bad line(s) skipped"), "{err}");
+    assert_fails(&househelper(&["train", "--experience", log.to_str().unwrap(), "--strict"]), "line 5");
+}

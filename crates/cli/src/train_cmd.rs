@@ -23,6 +23,9 @@ static STOP: AtomicBool = AtomicBool::new(false);
 /// The exit status of a training stopped by a signal (128 + SIGINT, as shells do).
 const EXIT_INTERRUPTED: u8 = 130;
 
+/// The bad lines of an experience log shown one by one; the rest are counted.
+const SHOWN_BAD_LINES: usize = 10;
+
 pub(crate) fn run(args: &TrainArgs) -> anyhow::Result<ExitCode> {
     let pipeline = if let Some(file) = &args.resume {
         Pipeline::resume(
@@ -41,11 +44,18 @@ pub(crate) fn run(args: &TrainArgs) -> anyhow::Result<ExitCode> {
             Some(log) => {
                 let pipeline = Pipeline::from_experience(house, &args.spec(), log, args.strict, Some(out), args.force)?;
                 if !args.quiet && !args.json {
+                    let bad = pipeline.bad_lines().unwrap_or_default();
+                    for line in bad.iter().take(SHOWN_BAD_LINES) {
+                        eprintln!("skipped {line}");
+                    }
+                    if bad.len() > SHOWN_BAD_LINES {
+                        eprintln!("... and {} more bad line(s)", bad.len() - SHOWN_BAD_LINES);
+                    }
                     eprintln!(
                         "learning from {} episode(s) of `{}`; {} bad line(s) skipped",
                         pipeline.episodes(),
                         log.display(),
-                        pipeline.bad_lines().unwrap_or(0)
+                        bad.len()
                     );
                 }
                 pipeline

@@ -8,7 +8,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use househelper_core::{
-    EVAL_SEED, Evaluation, House, Learner, Progress, Run, TrainConfig, TrainSpec, best_run, check_count,
+    BadLine, EVAL_SEED, Evaluation, House, Learner, Progress, Run, TrainConfig, TrainSpec, best_run, check_count,
     check_table_memory, check_threads, continue_runs, evaluate_runs, limits, read_experience, thread_count,
 };
 
@@ -186,14 +186,13 @@ impl Pipeline {
         episodes.dedup();
         let segments = read.segments.iter().map(|s| s.iter().map(|f| f.parts).collect()).collect();
         pipeline.episodes = episodes.len() as u64;
-        pipeline.experience =
-            Some(Experience { segments, episodes: episodes.len() as u64, bad: read.bad.len() as u64 });
+        pipeline.experience = Some(Experience { segments, episodes: episodes.len() as u64, bad: read.bad });
         Ok(pipeline)
     }
 
     /// The log's lines that were skipped as bad, when learning from one.
-    pub fn bad_lines(&self) -> Option<u64> {
-        self.experience.as_ref().map(|e| e.bad)
+    pub fn bad_lines(&self) -> Option<&[BadLine]> {
+        self.experience.as_ref().map(|e| e.bad.as_slice())
     }
 
     /// The house the runs learn in.
@@ -289,7 +288,7 @@ impl Pipeline {
 struct Experience {
     segments: Vec<Vec<househelper_core::Parts>>,
     episodes: u64,
-    bad: u64,
+    bad: Vec<BadLine>,
 }
 
 /// What a training produced.
