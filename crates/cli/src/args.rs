@@ -36,7 +36,7 @@ pub enum Command {
     /// Compare the baselines, a learned policy and the optimum in one table, from
     /// uniform starts and from the layout's start.
     Compare(CompareArgs),
-    /// Draw the learning curves of a policy file's runs (PNG or SVG).
+    /// Draw the learning curves of a policy file's runs, or compare learners over several files (--versus); PNG or SVG.
     Plot(PlotArgs),
     /// Draw the house as a plan with a situation (PNG or SVG), or print it as text.
     Render(RenderArgs),
