@@ -59,7 +59,7 @@ pub use memory::{
 };
 pub use model::Transitions;
 pub use model_learner::{PLAN_EVAL_EPISODES, PlanPoint, observe_segments, plan_schedule};
-pub use planner::{Criterion, Planned, Until, plan};
+pub use planner::{Criterion, Planned, Until, plan, plan_or_stop};
 pub use qtable::{QTable, best_lowest, best_random_tie, max4};
 pub use runs::{best_run, check_table_memory, evaluate_runs};
 pub use seeding::{RunRng, episode_rng, run_seed, start_of, start_with};

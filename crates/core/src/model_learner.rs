@@ -16,7 +16,7 @@ use crate::estimate::Estimate;
 use crate::eval::{EVAL_SEED, Evaluation, evaluate};
 use crate::experience::simulate_episode;
 use crate::house::{House, Parts};
-use crate::planner::{Criterion, Until, plan};
+use crate::planner::{Criterion, Until, plan_or_stop};
 use crate::train::{Progress, Run};
 
 /// Episodes of experience played by one task; their counts are added in task order,
@@ -70,8 +70,9 @@ impl Run {
     /// [`plan_schedule`] of the run's total episodes passed, warm-starting from the
     /// previous plan. The last plan's Q values become the run's table. Episode `e` is
     /// [`crate::simulate`]'s episode `e` of the `random` baseline with the run's seed,
-    /// so that a log `househelper simulate` writes holds the same episodes. Stops at the next chunk once `stop` is set
-    /// (and plans on what it saw).
+    /// so that a log `househelper simulate` writes holds the same episodes. Once `stop`
+    /// is set it stops at the next batch of episodes or sweep of a plan, marks the run
+    /// interrupted, and keeps the plan it has.
     pub(crate) fn learn_model(
         &mut self,
         house: &House,
@@ -108,7 +109,7 @@ impl Run {
             // The curve's plans converge to 1e-3, the run's last one to 1e-4.
             let last = point == target || self.interrupted || stop.load(Ordering::Relaxed);
             let until = if last { Until::MODEL } else { Until { tolerance: 1e-3, ..Until::MODEL } };
-            let values = self.replan(house, config, &estimate, warm.take(), until);
+            let values = self.replan(house, config, &estimate, warm.take(), until, stop);
             warm = Some(values);
             if self.interrupted {
                 break;
@@ -127,9 +128,18 @@ impl Run {
         estimate: &Estimate,
         warm: Option<Vec<f64>>,
         until: Until,
+        stop: &AtomicBool,
     ) -> Vec<f64> {
         let criterion = Criterion::discounted(&config.rewards, config.gamma);
-        let planned = plan(house, &estimate.law(), criterion, until, warm);
+        // A stop that came before this plan lets it finish (a table of zeros is of no
+        // use); one that comes while it sweeps ends it with the values it reached.
+        let never = AtomicBool::new(false);
+        let stopped_before = stop.load(Ordering::Relaxed);
+        let planned =
+            plan_or_stop(house, &estimate.law(), criterion, until, warm, if stopped_before { &never } else { stop });
+        if stop.load(Ordering::Relaxed) {
+            self.interrupted = true;
+        }
         let evaluation = evaluate(house, config.start, config.max_steps, PLAN_EVAL_EPISODES, EVAL_SEED, |s, _| {
             planned.q.best_action(s)
         });
@@ -166,7 +176,7 @@ impl Run {
         estimate.add(&observe_segments(house, segments));
         self.episodes += episodes;
         self.steps += segments.iter().map(|s| s.len().saturating_sub(1) as u64).sum::<u64>();
-        self.replan(house, config, &estimate, None, Until::MODEL);
+        self.replan(house, config, &estimate, None, Until::MODEL, &AtomicBool::new(false));
         self.estimate = Some(estimate);
         self.seconds += clock.elapsed().as_secs_f64();
     }
@@ -287,5 +297,15 @@ mod tests {
         let gap =
             a.q.rows().iter().zip(c.q.rows()).map(|(x, y)| (0..4).map(|i| (x[i] - y[i]).abs()).fold(0.0, f32::max));
         assert!(gap.fold(0.0, f32::max) < 0.02);
+    }
+
+    #[test]
+    fn a_stop_before_the_first_plan_still_plans_and_marks_the_run_interrupted() {
+        let house = small();
+        let mut run = Run::new(&house, 3, 0);
+        run.learn_model(&house, &config(), 3000, &AtomicBool::new(true), &|_| {});
+        assert!(run.interrupted && run.episodes == 0);
+        assert_eq!(run.plans.len(), 1, "one plan, on no experience: the prior's law");
+        assert!(run.plans[0].sweeps > 10 && run.q.visited() > 0);
     }
 }

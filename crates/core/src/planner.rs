@@ -1,6 +1,7 @@
 //! Planning on a model of the obstacles: value iteration of the task with any obstacle
 //! law ([`MoveLaw`]), giving a Q table whose greedy policy is a stationary one.
 
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use rayon::prelude::*;
@@ -88,6 +89,20 @@ pub fn plan<L: MoveLaw + ?Sized>(
     until: Until,
     warm: Option<Vec<f64>>,
 ) -> Planned {
+    plan_or_stop(house, law, criterion, until, warm, &AtomicBool::new(false))
+}
+
+/// As [`plan`], and also stops sweeping once `stop` is set (looked at between sweeps);
+/// the Q values are then those of the values reached, and `change` tells how far they
+/// were from converged.
+pub fn plan_or_stop<L: MoveLaw + ?Sized>(
+    house: &House,
+    law: &L,
+    criterion: Criterion,
+    until: Until,
+    warm: Option<Vec<f64>>,
+    stop: &AtomicBool,
+) -> Planned {
     let clock = Instant::now();
     let n = house.state_count();
     let mut values = warm.filter(|w| w.len() == n).unwrap_or_else(|| vec![0.0; n]);
@@ -97,7 +112,7 @@ pub fn plan<L: MoveLaw + ?Sized>(
     let laws = Laws::new(house, law);
     let mut sweeps = 0;
     let mut change = f64::INFINITY;
-    while sweeps < until.max_sweeps && change > until.tolerance {
+    while sweeps < until.max_sweeps && change > until.tolerance && !stop.load(Ordering::Relaxed) {
         let old = &values;
         change = next
             .par_chunks_mut(slice)
