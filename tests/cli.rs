@@ -224,3 +224,18 @@ fn layout_derives_a_house_of_two_obstacles() {
     let o = househelper(&["layout", "--default", "--obstacles", "5"]);
     assert_fails(&o, "obstacle count `5` must be between 1 and 4");
 }
+
+#[test]
+fn output_into_a_closed_pipe_ends_quietly() {
+    // A pipe whose reading end is closed before the command writes: its first line fails.
+    let (reader, writer) = std::io::pipe().unwrap();
+    drop(reader);
+    let out = Command::new(env!("CARGO_BIN_EXE_househelper"))
+        .args(["layout", "--default"])
+        .stdout(writer)
+        .output()
+        .expect("the binary runs");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!err.contains("panicked"), "{err}");
+    assert_eq!(out.status.code(), Some(141), "{err}");
+}

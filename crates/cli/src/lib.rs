@@ -26,6 +26,7 @@ pub use args::Cli;
 /// error (printed with its whole chain of causes), 2 on bad usage (clap's), 130 when
 /// Ctrl-C stopped a training (after saving what it learned).
 pub fn main() -> ExitCode {
+    quiet_on_closed_output();
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => {
@@ -69,4 +70,20 @@ pub(crate) fn load_house(layout: Option<&Path>) -> anyhow::Result<House> {
     let text = String::from_utf8(bytes)
         .map_err(|e| anyhow::anyhow!("layout file `{}` is not UTF-8 text: {e}", path.display()))?;
     House::from_toml(&text).with_context(|| format!("in layout file `{}`", path.display()))
+}
+
+/// Output into a closed pipe (`househelper eval FILE | head -1`) ends the process
+/// quietly with status 141, as SIGPIPE ends other Unix tools, instead of as a panic
+/// of `println!`; every other panic is reported as before.
+fn quiet_on_closed_output() {
+    let report = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        let payload = info.payload();
+        let text =
+            payload.downcast_ref::<String>().map(String::as_str).or_else(|| payload.downcast_ref::<&str>().copied());
+        if text.is_some_and(|t| t.starts_with("failed printing to stdout") && t.contains("Broken pipe")) {
+            std::process::exit(141);
+        }
+        report(info);
+    }));
 }
