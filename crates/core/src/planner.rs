@@ -65,23 +65,25 @@ pub struct Planned {
     pub q: QTable,
     /// The values of every state (0 where no step can start).
     pub values: Vec<f64>,
-    /// Sweeps made, the last (which writes the Q values) included.
+    /// Sweeps made, the last (which writes the Q values) included: the most of any
+    /// human's part.
     pub sweeps: u32,
-    /// The largest change of a value in the last sweep but one.
+    /// The largest change of a value in the last sweep but one, over the humans.
     pub change: f64,
     /// Seconds spent.
     pub seconds: f64,
 }
 
 /// Value iteration of `criterion` on `house` with the obstacles moving by `law`, from
-/// the values `warm` (all 0 when `None`), parallel over the slices of one human and
-/// ball on rayon's current pool (the same result whatever the thread count).
+/// the values `warm` (all 0 when `None`), on rayon's current pool (the same result
+/// whatever the thread count).
 ///
 /// Each sweep is a Jacobi backup of every live state: the robot's half of SPEC §3
 /// (move, collision, grasp, meeting the human) by the rules, then the mean over the
 /// obstacles' next sets by `law`. The mean is taken once per (set, cell the robot
-/// moved to) and shared by every action that leads there. A last sweep after the stop
-/// writes the Q values.
+/// moved to) and shared by every action that leads there. The human never moves, so
+/// each human's part of the table is iterated on its own until it converges, the
+/// humans in parallel. A last sweep after the stop writes the Q values.
 pub fn plan<L: MoveLaw + ?Sized>(
     house: &House,
     law: &L,
@@ -106,37 +108,46 @@ pub fn plan_or_stop<L: MoveLaw + ?Sized>(
     let clock = Instant::now();
     let n = house.state_count();
     let mut values = warm.filter(|w| w.len() == n).unwrap_or_else(|| vec![0.0; n]);
-    let mut next = vec![0.0f64; n];
-    let slice = house.set_count() * house.free_cells().len();
-    let balls = house.held() as usize + 1;
-    let laws = Laws::new(house, law);
-    let mut sweeps = 0;
-    let mut change = f64::INFINITY;
-    while sweeps < until.max_sweeps && change > until.tolerance && !stop.load(Ordering::Relaxed) {
-        let old = &values;
-        change = next
-            .par_chunks_mut(slice)
-            .enumerate()
-            .map(|(chunk, out)| {
-                let (human, ball) = ((chunk / balls) as u32, (chunk % balls) as u32);
-                backup(house, &laws, &criterion, old, human, ball, out, None)
-            })
-            .reduce(|| 0.0, f64::max);
-        std::mem::swap(&mut values, &mut next);
-        sweeps += 1;
-    }
     let mut rows = vec![[0.0f32; 4]; n];
-    {
-        let old = &values;
-        next.par_chunks_mut(slice).zip(rows.par_chunks_mut(slice)).enumerate().for_each(|(chunk, (out, q))| {
-            let (human, ball) = ((chunk / balls) as u32, (chunk % balls) as u32);
-            backup(house, &laws, &criterion, old, human, ball, out, Some(q));
-        });
-    }
-    std::mem::swap(&mut values, &mut next);
+    let slice = house.set_count() * house.free_cells().len();
+    let part = (house.held() as usize + 1) * slice;
+    let laws = Laws::new(house, law);
+    // The human never moves: each human's part is planned on its own, all its sweeps
+    // one after the other in two buffers of its size (which stay in the core's cache
+    // far better than sweeps over the whole table), the humans in parallel.
+    let per_human: Vec<(u32, f64)> = values
+        .par_chunks_mut(part)
+        .zip(rows.par_chunks_mut(part))
+        .enumerate()
+        .with_max_len(1)
+        .map(|(human, (values, rows))| {
+            let human = human as u32;
+            let mut old = values.to_vec();
+            let mut next = vec![0.0f64; part];
+            let sweep = |old: &[f64], next: &mut [f64], mut rows: Option<&mut [[f32; 4]]>| {
+                let mut change = 0.0f64;
+                for (ball, out) in next.chunks_mut(slice).enumerate() {
+                    let q = rows.as_deref_mut().map(|r| &mut r[ball * slice..][..slice]);
+                    change = change.max(backup(house, &laws, &criterion, old, human, ball as u32, out, q));
+                }
+                change
+            };
+            let (mut sweeps, mut change) = (0, f64::INFINITY);
+            while sweeps < until.max_sweeps && change > until.tolerance && !stop.load(Ordering::Relaxed) {
+                change = sweep(&old, &mut next, None);
+                std::mem::swap(&mut old, &mut next);
+                sweeps += 1;
+            }
+            sweep(&old, &mut next, Some(rows));
+            values.copy_from_slice(&next);
+            (sweeps + 1, change)
+        })
+        .collect();
     let live = (0..n as State).filter(|&s| house.is_live(house.parts_of(s)));
     let q = QTable::from_rows(rows, live);
-    Planned { q, values, sweeps: sweeps + 1, change, seconds: clock.elapsed().as_secs_f64() }
+    let sweeps = per_human.iter().map(|h| h.0).max().unwrap_or(0);
+    let change = per_human.iter().map(|h| h.1).fold(0.0, f64::max);
+    Planned { q, values, sweeps, change, seconds: clock.elapsed().as_secs_f64() }
 }
 
 /// The obstacles' law from every (human, set), computed once for all sweeps:
@@ -180,8 +191,9 @@ impl Laws {
     }
 }
 
-/// One backup of the slice of `human` and `ball` into `out` (and its Q rows into `q`);
-/// returns the largest change from `old`.
+/// One backup of the slice of `human` and `ball` into `out` (and its Q rows into `q`),
+/// from `old`, the values of that human's part of the table; returns the largest
+/// change.
 #[allow(clippy::too_many_arguments)]
 fn backup(
     house: &House,
@@ -195,10 +207,8 @@ fn backup(
 ) -> f64 {
     let free = house.free_cells().len();
     let slice = house.set_count() * free;
-    let start_same = house.slice_start(human, ball) as usize;
-    let start_held = house.slice_start(human, house.held()) as usize;
-    let old_same = &old[start_same..][..slice];
-    let old_held = &old[start_held..][..slice];
+    let old_same = &old[ball as usize * slice..][..slice];
+    let old_held = &old[house.held() as usize * slice..][..slice];
     let grasp_at = &house.holding[ball as usize * free..][..free];
     let human_ = human as usize;
     // `after[t]`: the value of the robot at free cell `t` once it moved there (and
