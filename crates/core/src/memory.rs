@@ -33,8 +33,9 @@ pub fn run_bytes(house: &House) -> u64 {
     house.state_count() as u64 * 17 + crate::BATCH * 32
 }
 
-/// Bytes a model run needs while it plans, beside its Q table and visited marks: two
-/// layers of values (8 bytes a state each) and the new Q rows (16 bytes a state).
+/// Bytes a model run needs while it plans, beside its Q table and visited marks: the
+/// values (8 bytes a state), the new Q rows (16 bytes a state) and each thread's two
+/// buffers of one human's part (counted as 8 bytes a state more).
 pub fn plan_bytes(house: &House) -> u64 {
     house.state_count() as u64 * 32
 }
