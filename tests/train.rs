@@ -411,3 +411,42 @@ fn a_log_with_bad_lines_is_learned_without_them_each_named_by_its_line() {
     assert!(err.contains("learning from 30 episode(s)") && err.contains("2 bad line(s) skipped"), "{err}");
     assert_fails(&househelper(&["train", "--experience", log.to_str().unwrap(), "--strict"]), "line 5");
 }
+
+#[test]
+fn a_log_without_a_step_and_an_undiscounted_model_learner_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let empty = dir.path().join("empty.jsonl");
+    std::fs::write(&empty, "").unwrap();
+    let out = dir.path().join("p.sqlite");
+    let o = househelper(&["train", "--experience", empty.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert_fails(&o, "holds no step of this house");
+    // A log of another house: every line bad, named in the refusal.
+    let two = dir.path().join("two.jsonl");
+    let layout = "crates/core/layouts/two-obstacles.toml";
+    let layout = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(layout);
+    let o = househelper(&[
+        "simulate",
+        "--layout",
+        layout.to_str().unwrap(),
+        "--episodes",
+        "3",
+        "--out",
+        two.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = househelper(&["train", "--experience", two.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert_fails(&o, "the first bad one: line 1");
+    assert!(!out.exists(), "nothing written");
+    let o = househelper(&[
+        "train",
+        "--learner",
+        "model",
+        "--gamma",
+        "1",
+        "--episodes",
+        "10",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_fails(&o, "gamma `1` must be below 1 for the model learner");
+}

@@ -335,6 +335,9 @@ class Training:
     @property
     def path(self) -> Path | None:
         """The policy file written, or ``None``."""
+    @property
+    def bad_lines(self) -> list[tuple[int, str]] | None:
+        """The experience log's skipped bad lines, or ``None`` without a log."""
     def __len__(self) -> int: ...
 
 #: The default step limit of an episode (SPEC §3.7), as the trainer has it.

@@ -214,3 +214,19 @@ def test_a_model_run_shows_its_estimate_and_plans_and_a_q_run_has_none() -> None
     assert all(0.9 < x["evaluation"]["success"] <= 1.0 for x in run.plans)
     q = hh.train(100, house=lazy, eval_episodes=10).runs[0]
     assert q.estimate is None and q.plans == []
+
+
+def test_the_skipped_lines_are_on_the_training_and_an_empty_log_is_refused(tmp_path: Path) -> None:
+    house = hh.House.from_toml_text(SMALL)
+    log = tmp_path / "log.jsonl"
+    hh.simulate(log, 20, house=house, seed=2)
+    lines = log.read_text().splitlines()
+    lines[2] = "not json"
+    log.write_text("\n".join(lines) + "\n")
+    trained = hh.train(experience=log, house=house, eval_episodes=100)
+    assert [line for line, _ in trained.bad_lines] == [3]
+    assert hh.train(30, house=house, eval_episodes=10).bad_lines is None
+    empty = tmp_path / "empty.jsonl"
+    empty.write_text("")
+    with pytest.raises(ValueError, match="holds no step of this house"):
+        hh.train(experience=empty, house=house)

@@ -333,7 +333,8 @@ pub struct TrainArgs {
 /// `househelper plot`.
 #[derive(Debug, Args)]
 pub struct PlotArgs {
-    /// The policy file whose runs to plot.
+    /// The policy file whose runs to plot (a file of model runs is drawn as with
+    /// --versus: its runs' plans, since its blocks count random experience).
     #[arg(value_name = "POLICY_FILE")]
     pub policy: PathBuf,
     /// More policy files, with --versus.
@@ -342,7 +343,8 @@ pub struct PlotArgs {
     /// Compare learners instead: greedy success and collisions against episodes of
     /// experience (log scale), one column per house, from every run of every file given
     /// (a Q-learning run is one point, its final evaluation; a model run is a point per
-    /// plan), with each house's optimum from the solver.
+    /// plan), one column per house, start distribution and horizon, with the optimum
+    /// for them from the solver.
     #[arg(long)]
     pub versus: bool,
     /// The picture to write: `.png` or `.svg`.

@@ -13,9 +13,12 @@ use crate::args::PlotArgs;
 
 pub(crate) fn run(args: &PlotArgs) -> anyhow::Result<()> {
     Format::of_path(&args.out, &[Format::Png, Format::Svg])?;
-    if args.versus {
+    let file = PolicyFile::open(&args.policy)?;
+    // A model run's curve is its plans (its blocks count random experience).
+    if args.versus || file.runs().iter().any(|r| r.config.learner == Learner::Model) {
         return versus(args);
     }
+    drop(file);
     let file = PolicyFile::open(&args.policy)?;
     let house = file.house();
 
@@ -88,19 +91,23 @@ pub(crate) fn run(args: &PlotArgs) -> anyhow::Result<()> {
 
 /// `plot --versus`: the learners compared over every file given.
 fn versus(args: &PlotArgs) -> anyhow::Result<()> {
-    let mut columns: Vec<(House, HouseColumn)> = Vec::new();
+    let mut columns: Vec<ColumnOf> = Vec::new();
     let mut runs = 0;
     for path in std::iter::once(&args.policy).chain(&args.more) {
         let file = PolicyFile::open(path)?;
         let house = file.house();
-        let at = if let Some(i) = columns.iter().position(|(h, _)| h.to_toml() == house.to_toml()) {
-            i
-        } else {
-            columns.push((house.clone(), HouseColumn { title: house_title(house), series: vec![], optimum: None }));
-            columns.len() - 1
-        };
         for run in file.runs() {
             runs += 1;
+            // A column is a house, a start distribution and a horizon.
+            let key = (house.to_toml(), run.config.start, run.config.max_steps);
+            let at = if let Some(i) = columns.iter().position(|(k, ..)| *k == key) {
+                i
+            } else {
+                let title = column_title(house, run.config.start, run.config.max_steps);
+                let column = HouseColumn { title, series: vec![], optimum: None };
+                columns.push((key, house.clone(), column));
+                columns.len() - 1
+            };
             let learner = run.config.learner.name().to_owned();
             let points: Vec<(u64, f64, f64)> = match run.config.learner {
                 Learner::Q => {
@@ -113,7 +120,7 @@ fn versus(args: &PlotArgs) -> anyhow::Result<()> {
                     .map(|p| (p.episodes, p.evaluation.success_rate(), p.evaluation.collision_rate()))
                     .collect(),
             };
-            let column = &mut columns[at].1;
+            let column = &mut columns[at].2;
             match column.series.iter_mut().find(|s| s.learner == learner) {
                 Some(s) => s.points.extend(points),
                 None => column.series.push(Series { learner, points }),
@@ -122,12 +129,17 @@ fn versus(args: &PlotArgs) -> anyhow::Result<()> {
     }
     let limit = crate::memory_limit(None);
     let clock = Instant::now();
-    for (house, column) in &mut columns {
-        househelper_core::check_memory("the optimum's solver layers", solver_bytes(house, false, 100), house, limit)?;
-        column.optimum = Some(Solver::new(house).solve(100).success_uniform());
+    for ((_, start, max_steps), house, column) in &mut columns {
+        let bytes = solver_bytes(house, false, *max_steps);
+        househelper_core::check_memory("the optimum's solver layers", bytes, house, limit)?;
+        let solution = Solver::new(house).solve(*max_steps);
+        column.optimum = match start {
+            StartDistribution::Uniform => Some(solution.success_uniform()),
+            StartDistribution::Layout => solution.success_start(),
+        };
     }
-    let columns: Vec<HouseColumn> = columns.into_iter().map(|(_, c)| c).collect();
-    let title = "Greedy success and collisions against episodes of experience (uniform starts, max 100 steps)";
+    let columns: Vec<HouseColumn> = columns.into_iter().map(|(.., c)| c).collect();
+    let title = "Greedy success and collisions against episodes of experience";
     write_versus(&args.out, title, &columns, args.size).context("cannot draw the comparison")?;
     println!(
         "wrote {}: {runs} run(s) on {} house(s); optima from the solver in {:.1} s",
@@ -138,11 +150,16 @@ fn versus(args: &PlotArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// A house's name in a chart: its size, obstacles and stay probability.
-fn house_title(house: &House) -> String {
+/// The key of a column of `plot --versus` (house, start, horizon), its house and itself.
+type ColumnOf = ((String, StartDistribution, u32), House, HouseColumn);
+
+/// A column's name in a chart: the house's size, obstacles and stay probability, the
+/// starts and the horizon.
+fn column_title(house: &House, start: StartDistribution, max_steps: u32) -> String {
     let k = house.obstacle_count();
     let stay = if house.stay() > 0.0 { format!(", stay {}", house.stay()) } else { String::new() };
-    format!("{}x{}, {k} obstacle{}{stay}", house.width(), house.height(), if k == 1 { "" } else { "s" })
+    let s = if k == 1 { "" } else { "s" };
+    format!("{}x{}, {k} obstacle{s}{stay}; {} starts, {max_steps} steps", house.width(), house.height(), start.name())
 }
 
 #[cfg(test)]

@@ -324,6 +324,7 @@ impl Summary<'_> {
             "out": out.as_ref().map(|f| f.display().to_string()),
             "resumed_from": self.trained.resumed_from.as_ref().map(|f| f.display().to_string()),
             "interrupted": self.trained.interrupted,
+            "bad_lines": self.trained.bad_lines.as_ref().map(Vec::len),
             "house": { "width": house.width(), "height": house.height(), "states": house.state_count() },
             "config": configs[0],
             "master_seed": masters[0],

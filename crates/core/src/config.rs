@@ -183,6 +183,13 @@ impl TrainConfig {
         if !(0.0..=1.0).contains(&self.gamma) {
             return bad(format!("gamma `{}` must be in [0, 1]", self.gamma));
         }
+        if self.learner == Learner::Model && self.gamma >= 1.0 {
+            return bad(format!(
+                "gamma `{}` must be below 1 for the model learner: undiscounted, a plan values a success \
+                 reached late as much as one reached soon, and its greedy policy wanders",
+                self.gamma
+            ));
+        }
         let r = &self.rewards;
         for (name, v) in
             [("success", r.success), ("collision", r.collision), ("empty-handed", r.empty_handed), ("step", r.step)]

@@ -102,14 +102,16 @@ impl Estimate {
     }
 
     /// The pooled rate of staying among turns with at least one open neighbour, and its
-    /// standard error `sqrt(p (1 - p) / n)`: the estimate of a lazy house's `p`.
+    /// standard error `sqrt(q (1 - q) / n)` with `q = (stays + 0.5) / (n + 1)`, so that
+    /// a rate of 0 or 1 seen in `n` turns still has an error (about `sqrt(1 / 2) / n`):
+    /// the estimate of a lazy house's `p`.
     pub fn stay_rate(&self) -> (f64, f64) {
         let (stays, turns) = self.pooled_stays();
         if turns == 0.0 {
             return (0.0, f64::INFINITY);
         }
-        let p = stays / turns;
-        (p, (p * (1.0 - p) / turns).sqrt())
+        let q = (stays + 0.5) / (turns + 1.0);
+        (stays / turns, (q * (1.0 - q) / turns).sqrt())
     }
 
     fn pooled_stays(&self) -> (f64, f64) {

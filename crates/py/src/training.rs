@@ -134,9 +134,7 @@ fn train_error(e: &TrainError) -> PyErr {
     match e {
         TrainError::Config(e) => errors::config(e),
         TrainError::Store(e) | TrainError::Resume { source: e, .. } => errors::store(e, false),
-        TrainError::Experience { file, source } => {
-            PyValueError::new_err(format!("cannot learn from the experience log `{}`: {source}", file.display()))
-        }
+        e @ TrainError::Experience { .. } => PyValueError::new_err(e.to_string()),
         e => PyRuntimeError::new_err(e.to_string()),
     }
 }
@@ -161,8 +159,9 @@ fn train_error(e: &TrainError) -> PyErr {
 /// ``learner="model"`` estimates how the obstacles move from the episodes it plays
 /// (random actions) and plans on its estimate; with ``experience`` (the path of an
 /// experience log, as :func:`simulate` writes it) it learns from the log's episodes
-/// instead (``episodes`` is then ignored, ``seeds`` must be 1 or ``None``), skipping
-/// bad lines, or with ``strict=True`` raising ``ValueError`` at the first.
+/// instead (``episodes`` is then ignored and ``seeds`` may not be given), skipping bad
+/// lines (counted in ``Training.bad_lines``), or with ``strict=True`` raising
+/// ``ValueError`` at the first; a log with no step of the house raises ``ValueError``.
 ///
 /// The GIL is released while Rust works; Ctrl-C stops the training and raises
 /// ``KeyboardInterrupt`` without writing anything.
@@ -231,7 +230,17 @@ pub fn train(
         })
         .collect::<PyResult<_>>()?;
     let runs = runs.into_iter().map(|r| Py::new(py, r)).collect::<PyResult<Vec<_>>>()?;
-    Ok(Training { house: PyHouse { house }, config, runs, best, seed: spec.seed, seconds, path: trained.out })
+    let bad_lines = trained.bad_lines.map(|b| b.into_iter().map(|l| (l.line, l.reason)).collect());
+    Ok(Training {
+        house: PyHouse { house },
+        config,
+        runs,
+        best,
+        seed: spec.seed,
+        seconds,
+        path: trained.out,
+        bad_lines,
+    })
 }
 
 #[allow(clippy::redundant_closure_for_method_calls)] // the closure is needed for the lifetime
@@ -438,10 +447,18 @@ pub struct Training {
     seed: u64,
     seconds: f64,
     path: Option<PathBuf>,
+    bad_lines: Option<Vec<(usize, String)>>,
 }
 
 #[pymethods]
 impl Training {
+    /// The experience log's bad lines that were skipped, as ``(line, reason)`` pairs;
+    /// ``None`` for a training that did not learn from a log.
+    #[getter]
+    fn bad_lines(&self) -> Option<Vec<(usize, String)>> {
+        self.bad_lines.clone()
+    }
+
     /// The runs, by index.
     #[getter]
     fn runs(&self, py: Python<'_>) -> Vec<Py<TrainedRun>> {

@@ -139,7 +139,7 @@ fn draw<DB: DrawingBackend>(
     for e in DashedLineSeries::new([(lx, 20), (lx + 30, 20)], 8, 5, INK.stroke_width(2)) {
         legend.draw(&e)?;
     }
-    pen.write(&legend, "optimum (solver, 100 steps)", (lx + 38, 20), Label::new(14.0, INK, HPos::Left))?;
+    pen.write(&legend, "optimum (solver, the runs' horizon)", (lx + 38, 20), Label::new(14.0, INK, HPos::Left))?;
     Ok(())
 }
 

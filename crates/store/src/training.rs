@@ -32,13 +32,14 @@ pub enum TrainError {
         /// Why.
         source: crate::Error,
     },
-    /// The experience log could not be read, or (strict) has a bad line.
-    #[error("cannot learn from the experience log `{file}`")]
+    /// The experience log could not be read, has (strict) a bad line, or holds no
+    /// step of the house.
+    #[error("cannot learn from the experience log `{file}`: {reason}")]
     Experience {
         /// The log.
         file: PathBuf,
         /// Why.
-        source: househelper_core::Error,
+        reason: String,
     },
     /// The worker threads could not be started.
     #[error("cannot start worker threads: {0}")]
@@ -176,12 +177,18 @@ impl Pipeline {
             ..*spec
         };
         let mut pipeline = Pipeline::fresh(house, &spec, out, force)?;
-        let file = std::fs::File::open(log).map_err(|e| TrainError::Experience {
-            file: log.to_owned(),
-            source: househelper_core::Error::Config(format!("cannot open it ({e})")),
-        })?;
+        let refused = |reason: String| TrainError::Experience { file: log.to_owned(), reason };
+        let file = std::fs::File::open(log).map_err(|e| refused(format!("cannot open it ({e})")))?;
         let read = read_experience(&pipeline.house, std::io::BufReader::new(file), strict)
-            .map_err(|source| TrainError::Experience { file: log.to_owned(), source })?;
+            .map_err(|e| refused(e.to_string()))?;
+        if !read.segments.iter().any(|s| s.len() > 1) {
+            let first = read.bad.first().map_or_else(String::new, |b| format!("; the first bad one: {b}"));
+            return Err(refused(format!(
+                "it holds no step of this house ({} line(s), {} bad{first})",
+                read.lines,
+                read.bad.len()
+            )));
+        }
         let mut episodes: Vec<u64> = read.segments.iter().filter_map(|s| s.first().map(|f| f.episode)).collect();
         episodes.dedup();
         let segments = read.segments.iter().map(|s| s.iter().map(|f| f.parts).collect()).collect();
@@ -280,6 +287,7 @@ impl Pipeline {
             out,
             resumed_from,
             interrupted,
+            bad_lines: experience.map(|e| e.bad),
         })
     }
 }
@@ -320,6 +328,8 @@ pub struct Trained {
     pub resumed_from: Option<PathBuf>,
     /// Whether the stop flag stopped a run.
     pub interrupted: bool,
+    /// The bad lines skipped, when the run learned from an experience log.
+    pub bad_lines: Option<Vec<BadLine>>,
 }
 
 /// Whether two paths name the same existing file.
