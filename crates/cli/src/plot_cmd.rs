@@ -16,10 +16,8 @@ pub(crate) fn run(args: &PlotArgs) -> anyhow::Result<()> {
     let file = PolicyFile::open(&args.policy)?;
     // A model run's curve is its plans (its blocks count random experience).
     if args.versus || file.runs().iter().any(|r| r.config.learner == Learner::Model) {
-        return versus(args);
+        return versus(args, file);
     }
-    drop(file);
-    let file = PolicyFile::open(&args.policy)?;
     let house = file.house();
 
     // Runs of one configuration share a panel; the file of one `train` has one.
@@ -90,11 +88,12 @@ pub(crate) fn run(args: &PlotArgs) -> anyhow::Result<()> {
 }
 
 /// `plot --versus`: the learners compared over every file given.
-fn versus(args: &PlotArgs) -> anyhow::Result<()> {
+fn versus(args: &PlotArgs, first: PolicyFile) -> anyhow::Result<()> {
     let mut columns: Vec<ColumnOf> = Vec::new();
     let mut runs = 0;
-    for path in std::iter::once(&args.policy).chain(&args.more) {
-        let file = PolicyFile::open(path)?;
+    let files = std::iter::once(Ok(first)).chain(args.more.iter().map(|p| PolicyFile::open(p)));
+    for file in files {
+        let file = file?;
         let house = file.house();
         for run in file.runs() {
             runs += 1;

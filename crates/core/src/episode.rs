@@ -63,41 +63,26 @@ impl House {
         R: Rng + ?Sized,
         A: Agent<R> + ?Sized,
     {
-        let mut p = start;
-        let mut state = self.index(p);
-        for steps in 1..=max_steps {
-            let action = agent.choose(rng, state, p);
-            match self.step(p, action, rng) {
-                Step::End(outcome) => {
-                    agent.learn(state, action, Next::End(outcome));
-                    return Episode { end: End::Outcome(outcome), steps };
-                }
-                Step::Continue(next) => {
-                    let next_state = self.index(next);
-                    agent.learn(state, action, Next::State(next_state));
-                    p = next;
-                    state = next_state;
-                }
-            }
-        }
-        Episode { end: End::Timeout, steps: max_steps }
+        self.play_frames(start, max_steps, rng, agent, &mut |_, _| {})
     }
 
     /// As [`House::play`], and shows every situation of the episode as a camera sees
     /// it: `frame(0, start)`, then `frame(t, p)` with the situation step `t` ended in
     /// ([`House::step_to`]: a terminal step's too). The draws are [`House::play`]'s, so
     /// the episode is the same.
-    pub fn play_frames<R, A>(
+    #[inline]
+    pub fn play_frames<R, A, F>(
         &self,
         start: Parts,
         max_steps: u32,
         rng: &mut R,
         agent: &mut A,
-        frame: &mut dyn FnMut(u32, Parts),
+        frame: &mut F,
     ) -> Episode
     where
         R: Rng + ?Sized,
         A: Agent<R> + ?Sized,
+        F: FnMut(u32, Parts) + ?Sized,
     {
         let mut p = start;
         let mut state = self.index(p);

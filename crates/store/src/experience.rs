@@ -111,35 +111,7 @@ pub fn write_experience(
     }
     out.flush().map_err(write_error)?;
     drop(out);
-    // A temporary file is private (0600); a log is an ordinary file.
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt as _;
-        let perms = std::fs::Permissions::from_mode(0o644);
-        tmp.as_file().set_permissions(perms).map_err(|source| Error::Io {
-            what: "cannot set permissions of",
-            path: tmp.path().to_owned(),
-            source,
-        })?;
-    }
-    tmp.as_file().sync_all().map_err(|source| Error::Io {
-        what: "cannot flush",
-        path: tmp.path().to_owned(),
-        source,
-    })?;
-    let result = if force { tmp.persist(path).map(drop) } else { tmp.persist_noclobber(path).map(drop) };
-    result.map_err(|e| {
-        if e.error.kind() == std::io::ErrorKind::AlreadyExists {
-            Error::Exists(path.to_owned())
-        } else {
-            Error::Io { what: "cannot move the new experience log to", path: path.to_owned(), source: e.error }
-        }
-    })?;
-    // The rename is durable once the folder is flushed; where a folder cannot be
-    // opened for that, the rename stands anyway.
-    if let Ok(folder) = std::fs::File::open(&dir) {
-        let _ = folder.sync_all();
-    }
+    crate::write::publish(tmp, path, &dir, force, "cannot move the new experience log to")?;
     Ok(written)
 }
 

@@ -104,7 +104,23 @@ pub(crate) fn save_with_pages(
         path: path.to_owned(),
         source,
     })?;
-    // A temporary file is private (0600); a policy file is an ordinary file.
+    publish(tmp, path, &dir, force, "cannot move the new policy file to")
+}
+
+/// Makes the finished temporary file `tmp` (in folder `dir`) the file at `path`: an
+/// ordinary file's permissions, flushed, renamed into place (over an existing file
+/// only with `force`), the folder flushed so that the rename is durable (a power cut
+/// could undo it before; where a folder cannot be opened for that, the rename stands
+/// anyway). `moving` says what failed if the rename does (`cannot move the new policy
+/// file to`).
+pub(crate) fn publish(
+    tmp: tempfile::NamedTempFile,
+    path: &Path,
+    dir: &Path,
+    force: bool,
+    moving: &'static str,
+) -> Result<()> {
+    // A temporary file is private (0600); the file it becomes is an ordinary one.
     #[cfg(unix)]
     {
         use std::os::unix::fs::PermissionsExt as _;
@@ -125,12 +141,10 @@ pub(crate) fn save_with_pages(
         if e.error.kind() == std::io::ErrorKind::AlreadyExists {
             Error::Exists(path.to_owned())
         } else {
-            Error::Io { what: "cannot move the new policy file to", path: path.to_owned(), source: e.error }
+            Error::Io { what: moving, path: path.to_owned(), source: e.error }
         }
     })?;
-    // The rename is durable once the folder is flushed (a power cut could undo it
-    // before); where a folder cannot be opened for that, the rename stands anyway.
-    if let Ok(folder) = std::fs::File::open(&dir) {
+    if let Ok(folder) = std::fs::File::open(dir) {
         let _ = folder.sync_all();
     }
     Ok(())
