@@ -46,6 +46,27 @@ pub enum Command {
     /// Play episodes with a baseline or a policy file's greedy policy and write what a
     /// ceiling camera sees, a frame a step, as an experience log (JSON lines).
     Simulate(SimulateArgs),
+    /// Merge the parts of one training (`train --humans`) into its policy file: the
+    /// same Q values, curves and evaluation as the whole training, bit for bit.
+    Merge(MergeArgs),
+}
+
+/// `househelper merge`.
+#[derive(Debug, Args)]
+pub struct MergeArgs {
+    /// The parts: files written by `househelper train --humans` with the same house,
+    /// settings and seed, together covering every human exactly once.
+    #[arg(value_name = "PART", required = true)]
+    pub parts: Vec<PathBuf>,
+    /// The policy file to write.
+    #[arg(long, value_name = "FILE")]
+    pub out: PathBuf,
+    /// Replace --out if it exists (only if it is a househelper policy file).
+    #[arg(long)]
+    pub force: bool,
+    /// Print the summary as one JSON object.
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// `househelper layout`.
@@ -141,6 +162,12 @@ pub struct EvalArgs {
     /// Skip the exact evaluation (dynamic programming over every state, a few seconds).
     #[arg(long)]
     pub no_exact: bool,
+    /// Load only these humans' parts of the policy file (indices of the free cells in
+    /// reading order: `0-15,20`) and count only the episodes whose start has one of
+    /// them (the other episodes are drawn as in a whole evaluation, not played). The
+    /// exact evaluation, over every start, is skipped.
+    #[arg(long, value_name = "LIST", requires = "file")]
+    pub humans: Option<String>,
     /// What to evaluate and how.
     #[command(flatten)]
     pub settings: EvalSettings,
@@ -328,6 +355,14 @@ pub struct TrainArgs {
     /// allocated [default: half of this machine's memory].
     #[arg(long, value_name = "SIZE", value_parser = parse_bytes)]
     pub max_memory: Option<u64>,
+    /// Learn only the parts of these human cells (indices of the free cells in
+    /// reading order, as `househelper layout --plan` numbers them: ranges and commas,
+    /// `0-15,20`), in memory for those parts only. Episodes whose start has another
+    /// human are skipped, so each part is the same bits as in a whole training. --out
+    /// is then a part of the training: `househelper merge` makes the parts of every
+    /// human one policy file.
+    #[arg(long, value_name = "LIST", conflicts_with_all = ["resume", "experience"])]
+    pub humans: Option<String>,
 }
 
 /// `househelper plot`.

@@ -26,7 +26,7 @@ pub(crate) fn run(args: &CompareArgs) -> anyhow::Result<()> {
     for controller in &controllers {
         let (exact, _) = exact(&house, controller, max_steps, limit)?;
         for &start in &starts {
-            let e = sample(&house, controller, start, max_steps, settings).evaluation;
+            let e = sample(&house, controller, start, max_steps, settings, None).evaluation;
             rows.push(json!({
                 "policy": controller.name(),
                 "start": start.name(),

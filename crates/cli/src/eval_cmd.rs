@@ -6,8 +6,9 @@ use std::time::Instant;
 
 use anyhow::{Context as _, bail};
 use househelper_core::{
-    Baseline, Controller, EVAL_SEED, Evaluation, ExactEvaluation, House, QTable, Rates, Settings, StartDistribution,
-    State, check_memory, evaluate_controller, exact_bytes, exact_evaluate, policy_bytes, solver_bytes, wilson_interval,
+    Baseline, Controller, EVAL_SEED, Evaluation, ExactEvaluation, House, Humans, QTable, Rates, Settings,
+    StartDistribution, State, check_memory, evaluate_controller_humans, exact_bytes, exact_evaluate, policy_bytes,
+    solver_bytes, wilson_interval,
 };
 use househelper_store::PolicyFile;
 use serde_json::{Value, json};
@@ -20,6 +21,8 @@ pub(crate) struct Learned {
     pub(crate) run_id: u32,
     pub(crate) table: QTable,
     pub(crate) max_steps: u32,
+    /// The humans whose parts were loaded (`None`: all).
+    pub(crate) humans: Option<Humans>,
 }
 
 /// The house to evaluate in and the learned policy, if a file was given.
@@ -27,7 +30,7 @@ pub(crate) fn load(file: Option<&Path>, settings: &EvalSettings) -> anyhow::Resu
     if file.is_none() && settings.run.is_some() {
         bail!("--run selects a run of a policy file, and no policy file was given");
     }
-    load_policy(file, settings.layout.as_deref(), settings.run, settings.max_memory, "evaluate")
+    load_policy(file, settings.layout.as_deref(), settings.run, settings.max_memory, "evaluate", None)
 }
 
 /// The house of `layout` (else of the policy file, else the default house) and the
@@ -40,6 +43,7 @@ pub(crate) fn load_policy(
     run: Option<i64>,
     max_memory: Option<u64>,
     verb: &str,
+    humans: Option<&str>,
 ) -> anyhow::Result<(House, Option<Learned>)> {
     let house = layout.map(|p| crate::load_house(Some(p))).transpose()?;
     let Some(path) = file else {
@@ -59,9 +63,18 @@ pub(crate) fn load_policy(
     let run = policy.run(run)?;
     let (run_id, max_steps) = (run.run_id, run.config.max_steps);
     let limit = crate::memory_limit(max_memory);
-    check_memory("the policy's Q table", policy_bytes(policy.house()), policy.house(), limit)?;
-    let table = policy.q_table(run_id)?;
-    Ok((policy.house().clone(), Some(Learned { path: path.to_owned(), run_id, table, max_steps })))
+    let humans = humans.map(|h| Humans::parse(policy.house(), h)).transpose()?;
+    let free = policy.house().free_cells().len() as u64;
+    let bytes = match &humans {
+        Some(h) => policy_bytes(policy.house()).div_ceil(free) * h.count() as u64,
+        None => policy_bytes(policy.house()),
+    };
+    check_memory("the policy's Q table", bytes, policy.house(), limit)?;
+    let table = match &humans {
+        Some(h) => policy.q_table_of(run_id, h)?,
+        None => policy.q_table(run_id)?,
+    };
+    Ok((policy.house().clone(), Some(Learned { path: path.to_owned(), run_id, table, max_steps, humans })))
 }
 
 /// The start distribution of a command-line name, checked against the house.
@@ -87,17 +100,20 @@ pub(crate) struct Sampled {
     pub(crate) seconds: f64,
 }
 
-/// Plays the episodes of `settings` with `controller`.
+/// Plays the episodes of `settings` with `controller` (those whose start has one of
+/// `humans`, when given).
 pub(crate) fn sample(
     house: &House,
     controller: &Controller<'_>,
     start: StartDistribution,
     max_steps: u32,
     settings: &EvalSettings,
+    humans: Option<&Humans>,
 ) -> Sampled {
     let clock = Instant::now();
     let seed = settings.seed.unwrap_or(EVAL_SEED);
-    let evaluation = evaluate_controller(house, start, max_steps, settings.episodes, seed, controller);
+    let n = settings.episodes;
+    let evaluation = evaluate_controller_humans(house, start, max_steps, n, seed, humans, controller);
     Sampled { evaluation, seconds: clock.elapsed().as_secs_f64() }
 }
 
@@ -153,7 +169,19 @@ fn unvisited_live(house: &House, table: &QTable) -> (u64, u64) {
 pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
     let settings = &args.settings;
     let baseline = args.policy.as_deref().map(baseline_named).transpose()?;
-    let (house, learned) = load(args.file.as_deref(), settings)?;
+    if args.file.is_none() && settings.run.is_some() {
+        bail!("--run selects a run of a policy file, and no policy file was given");
+    }
+    let (house, learned) = load_policy(
+        args.file.as_deref(),
+        settings.layout.as_deref(),
+        settings.run,
+        settings.max_memory,
+        "evaluate",
+        args.humans.as_deref(),
+    )?;
+    let humans = learned.as_ref().and_then(|l| l.humans.as_ref());
+    let no_exact = args.no_exact || humans.is_some();
     let start = start_of(args.start, &house)?;
     let max_steps = settings.max_steps.or(learned.as_ref().map(|l| l.max_steps)).unwrap_or(Settings::DEFAULT.max_steps);
     let controller = match (&learned, baseline) {
@@ -162,13 +190,13 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
         (None, None) => unreachable!("clap requires a file or --policy"),
     };
     let limit = crate::memory_limit(settings.max_memory);
-    if !args.no_exact {
+    if !no_exact {
         // Refused before the sampling, which would be wasted.
         check_memory("the exact evaluation's layers", exact_bytes(&house), &house, limit)?;
     }
-    let sampled = sample(&house, &controller, start, max_steps, settings);
-    let exact = (!args.no_exact).then(|| exact(&house, &controller, max_steps, limit)).transpose()?;
-    let unvisited = learned.as_ref().map(|l| unvisited_live(&house, &l.table));
+    let sampled = sample(&house, &controller, start, max_steps, settings, humans);
+    let exact = (!no_exact).then(|| exact(&house, &controller, max_steps, limit)).transpose()?;
+    let unvisited = learned.as_ref().filter(|l| l.humans.is_none()).map(|l| unvisited_live(&house, &l.table));
     let e = &sampled.evaluation;
     let interval = |k| {
         let (lo, hi) = wilson_interval(k, e.episodes);
@@ -179,6 +207,7 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
         "policy": controller.name(),
         "file": learned.as_ref().map(|l| l.path.display().to_string()),
         "run": learned.as_ref().map(|l| l.run_id),
+        "humans": humans.map(ToString::to_string),
         "start": start.name(),
         "max_steps": max_steps,
         "episodes": e.episodes,
@@ -225,8 +254,9 @@ fn print_text(out: &Value, exact: Option<Rates>) {
         (Some(file), Some(run)) => format!("run {run} of `{file}`"),
         _ => format!("baseline `{}`", out["policy"].as_str().unwrap_or("?")),
     };
+    let of = out["humans"].as_str().map_or_else(String::new, |h| format!(" of humans {h}"));
     println!(
-        "{who}: {} episodes from {} starts, at most {} steps, seed {:#x}",
+        "{who}: {} episodes{of} from {} starts, at most {} steps, seed {:#x}",
         out["episodes"],
         out["start"].as_str().unwrap_or("?"),
         out["max_steps"],

@@ -5,6 +5,7 @@ mod args;
 mod compare_cmd;
 mod eval_cmd;
 mod layout_cmd;
+mod merge_cmd;
 mod parse;
 mod plot_cmd;
 mod render_cmd;
@@ -55,6 +56,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         args::Command::Render(a) => render_cmd::run(&a).map(|()| ExitCode::SUCCESS),
         args::Command::Replay(a) => replay_cmd::run(&a).map(|()| ExitCode::SUCCESS),
         args::Command::Simulate(a) => simulate_cmd::run(&a).map(|()| ExitCode::SUCCESS),
+        args::Command::Merge(a) => merge_cmd::run(&a).map(|()| ExitCode::SUCCESS),
     }
 }
 

@@ -4,7 +4,7 @@
 use std::io::IsTerminal as _;
 
 use anyhow::Context as _;
-use househelper_core::{Controller, House, Player, Settings, StartDistribution, check_memory, chunk_rng, policy_bytes};
+use househelper_core::{Controller, House, Player, Settings, StartDistribution, check_memory, eval_rng, policy_bytes};
 use househelper_render::{Format, Replay, replay_text, write_replay};
 use househelper_store::PolicyFile;
 
@@ -71,7 +71,7 @@ pub(crate) fn run(args: &ReplayArgs) -> anyhow::Result<()> {
 /// same obstacle moves, the same choices (a learned table's ties go to the lowest
 /// action id).
 fn play(house: &House, controller: &Controller<'_>, start: StartDistribution, max_steps: u32, seed: u64) -> Replay {
-    let mut rng = chunk_rng(seed, 0);
+    let mut rng = eval_rng(seed, 0);
     let first = start.sample(house, &mut rng);
     let mut player = Player::new(house, controller, first, max_steps);
     Replay::play(house, first, max_steps, &mut rng, &mut player)

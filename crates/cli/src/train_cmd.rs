@@ -9,7 +9,7 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Mutex, OnceLock};
 use std::time::{Duration, Instant};
 
-use househelper_core::{EVAL_SEED, Evaluation, Exploration, Learner, Progress, TrainConfig};
+use househelper_core::{EVAL_SEED, Evaluation, Exploration, Humans, Learner, Progress, TrainConfig};
 use househelper_store::{OnStop, Pipeline, TrainError, Trained, Watch};
 use indicatif::{ProgressBar, ProgressStyle};
 
@@ -40,8 +40,8 @@ pub(crate) fn run(args: &TrainArgs) -> anyhow::Result<ExitCode> {
     } else {
         let house = crate::load_house(args.layout.as_deref())?;
         let out = args.out.clone().unwrap_or_else(|| PathBuf::from("policy.sqlite"));
-        match &args.experience {
-            Some(log) => {
+        if let Some(log) = &args.experience {
+            {
                 let pipeline = Pipeline::from_experience(house, &args.spec(), log, args.strict, Some(out), args.force)?;
                 if !args.quiet && !args.json {
                     let bad = pipeline.bad_lines().unwrap_or_default();
@@ -60,7 +60,9 @@ pub(crate) fn run(args: &TrainArgs) -> anyhow::Result<ExitCode> {
                 }
                 pipeline
             }
-            None => Pipeline::fresh(house, &args.spec(), Some(out), args.force)?,
+        } else {
+            let humans = args.humans.as_deref().map(|h| Humans::parse(&house, h)).transpose()?;
+            Pipeline::fresh_part(house, &args.spec(), humans, Some(out), args.force)?
         }
     };
     stop_on_signals()?;
@@ -263,8 +265,22 @@ impl Summary<'_> {
             config.start.name()
         );
         if let (Some(out), Some(seconds)) = (&self.trained.out, self.trained.save_seconds) {
-            println!("wrote {} in {seconds:.2} s (default policy: run {best})", out.display());
-            println!("{}", next_steps(out));
+            if let Some(humans) = self.trained.runs.first().and_then(|r| r.humans.as_ref()) {
+                {
+                    println!(
+                        "wrote {} in {seconds:.2} s: the part of humans {humans} of {} (the figures above count \
+                         their episodes only)",
+                        out.display(),
+                        humans.free()
+                    );
+                    println!("next: househelper merge PART... --out policy.sqlite, with the parts of the other humans");
+                }
+            } else {
+                {
+                    println!("wrote {} in {seconds:.2} s (default policy: run {best})", out.display());
+                    println!("{}", next_steps(out));
+                }
+            }
         }
     }
 
@@ -325,6 +341,7 @@ impl Summary<'_> {
             "resumed_from": self.trained.resumed_from.as_ref().map(|f| f.display().to_string()),
             "interrupted": self.trained.interrupted,
             "bad_lines": self.trained.bad_lines.as_ref().map(Vec::len),
+            "humans": runs.first().and_then(|r| r.humans.as_ref()).map(ToString::to_string),
             "house": { "width": house.width(), "height": house.height(), "states": house.state_count() },
             "config": configs[0],
             "master_seed": masters[0],

@@ -7,7 +7,6 @@
 use serde::{Deserialize, Serialize};
 
 use crate::house::House;
-use crate::runs::check_table_memory;
 use crate::start::StartDistribution;
 use crate::step::Outcome;
 use crate::{Error, Result};
@@ -446,18 +445,20 @@ impl TrainSpec {
     /// the runs' tables against the memory limit, naming the first problem; returns
     /// the configuration the runs learn with.
     pub fn check(&self, house: &House) -> Result<TrainConfig> {
+        self.check_part(house, None)
+    }
+
+    /// [`TrainSpec::check`] of runs that learn the parts of `humans` only (all with
+    /// `None`): the memory limit applies to those parts.
+    pub fn check_part(&self, house: &House, humans: Option<&crate::Humans>) -> Result<TrainConfig> {
         check_count("episodes", self.episodes, limits::MAX_EPISODES)?;
         check_count("seeds", u64::from(self.seeds), u64::from(limits::MAX_SEEDS))?;
         check_threads(self.threads)?;
         check_count("evaluation episodes", self.eval_episodes, limits::MAX_EPISODES)?;
         let config = self.settings.config(self.episodes);
         config.check(house)?;
-        check_table_memory(
-            house,
-            self.seeds,
-            config.learner,
-            self.max_memory.unwrap_or_else(crate::default_max_memory),
-        )?;
+        let limit = self.max_memory.unwrap_or_else(crate::default_max_memory);
+        crate::check_part_memory(house, self.seeds, config.learner, humans, limit)?;
         Ok(config)
     }
 }

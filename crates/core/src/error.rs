@@ -138,7 +138,17 @@ pub enum Error {
         /// The limit.
         max: u64,
     },
-    /// A situation with another number of obstacles than its house.
+    /// A situation whose human's part of the table was not loaded.
+    #[error("the human's cell {cell} (human {human}) was not loaded: this policy holds only humans {loaded}")]
+    HumanNotLoaded {
+        /// The human's cell.
+        cell: crate::Cell,
+        /// Its index among the free cells.
+        human: u32,
+        /// The humans that were loaded.
+        loaded: String,
+    },
+    /// A situation with another number of obstacles than the house's.
     #[error("the situation has {given} obstacle(s) and the house {house}")]
     ObstacleNumber {
         /// Obstacles given.

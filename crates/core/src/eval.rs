@@ -1,7 +1,6 @@
 //! Sampled evaluation of a policy on fresh episodes with a fixed seed: outcome
 //! counts, path efficiency, unvisited states met, and Wilson intervals.
 
-use rand::SeedableRng;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -9,7 +8,8 @@ use crate::controller::{Controller, Player};
 use crate::episode::{End, Episode, Policy};
 use crate::geometry::Action;
 use crate::house::{House, Parts, State};
-use crate::seeding::{RunRng, run_seed};
+use crate::humans::Humans;
+use crate::seeding::RunRng;
 use crate::start::StartDistribution;
 use crate::step::Outcome;
 
@@ -108,20 +108,28 @@ impl Evaluation {
     }
 }
 
-/// Episodes per chunk of an evaluation. Chunk `i` plays with its own generator,
-/// seeded from (`seed`, `i`) as runs are, so chunks run in parallel and the counts are
-/// the same whatever the thread count.
+/// Episodes per parallel task of an evaluation (the counts do not depend on it).
 pub const EVAL_CHUNK: u64 = 10_000;
 
-/// The generator of chunk `chunk` of an evaluation seeded with `seed`: chunk 0's first
-/// episode is the first one an evaluation plays (what `househelper replay` shows).
-pub fn chunk_rng(seed: u64, chunk: u64) -> RunRng {
-    RunRng::seed_from_u64(run_seed(seed, chunk as u32))
+/// The generator of episode `episode` of an evaluation seeded with `seed`: it draws the
+/// episode's start, then the obstacles' moves. Episode 0 is the first one an
+/// evaluation plays (what `househelper replay` shows).
+pub fn eval_rng(seed: u64, episode: u64) -> RunRng {
+    crate::seeding::episode_rng(seed, episode)
 }
 
-/// Plays `episodes` episodes in chunks of [`EVAL_CHUNK`] on rayon's current pool;
-/// `play` plays one episode from a start with a chunk's generator and counts it.
-fn chunked<P>(house: &House, start: StartDistribution, episodes: u64, seed: u64, play: P) -> Evaluation
+/// Plays episodes `0..episodes` in tasks of [`EVAL_CHUNK`] on rayon's current pool;
+/// `play` plays one episode from a start with its generator and counts it. With
+/// `humans`, an episode whose start has another human is drawn but not played or
+/// counted: the evaluations of disjoint sets of humans add up to the whole one.
+fn chunked<P>(
+    house: &House,
+    start: StartDistribution,
+    episodes: u64,
+    seed: u64,
+    humans: Option<&Humans>,
+    play: P,
+) -> Evaluation
 where
     P: Fn(&mut RunRng, Parts, &mut Evaluation) + Sync,
 {
@@ -129,11 +137,13 @@ where
     let parts: Vec<Evaluation> = (0..chunks)
         .into_par_iter()
         .map(|i| {
-            let mut rng = chunk_rng(seed, i);
             let mut e = Evaluation::default();
-            for _ in 0..EVAL_CHUNK.min(episodes - i * EVAL_CHUNK) {
+            for episode in i * EVAL_CHUNK..episodes.min((i + 1) * EVAL_CHUNK) {
+                let mut rng = eval_rng(seed, episode);
                 let p = start.sample(house, &mut rng);
-                play(&mut rng, p, &mut e);
+                if humans.is_none_or(|h| h.contains(p.human)) {
+                    play(&mut rng, p, &mut e);
+                }
             }
             e
         })
@@ -154,7 +164,25 @@ pub fn evaluate<F>(
 where
     F: Fn(State, Parts) -> Action + Sync,
 {
-    chunked(house, start, episodes, seed, |rng, p, e| {
+    evaluate_humans(house, start, max_steps, episodes, seed, None, policy)
+}
+
+/// [`evaluate`] of the episodes whose start has one of `humans` (all with `None`):
+/// the others are drawn, so that every episode is the same as in the whole
+/// evaluation, but neither played nor counted.
+pub fn evaluate_humans<F>(
+    house: &House,
+    start: StartDistribution,
+    max_steps: u32,
+    episodes: u64,
+    seed: u64,
+    humans: Option<&Humans>,
+    policy: F,
+) -> Evaluation
+where
+    F: Fn(State, Parts) -> Action + Sync,
+{
+    chunked(house, start, episodes, seed, humans, |rng, p, e| {
         let mut agent = Policy(|_: &mut RunRng, s, p| policy(s, p));
         e.record(house.play(p, max_steps, rng, &mut agent));
     })
@@ -163,7 +191,7 @@ where
 /// Plays `episodes` episodes from `start` with `controller`, seeded with `seed`, and
 /// counts how they end, the path efficiency of the successes and (for a learned
 /// table) the never-visited states met. The same arguments give the same counts,
-/// whatever the thread count (parallel chunks: see [`EVAL_CHUNK`]).
+/// whatever the thread count (see [`evaluate`]).
 pub fn evaluate_controller(
     house: &House,
     start: StartDistribution,
@@ -172,7 +200,21 @@ pub fn evaluate_controller(
     seed: u64,
     controller: &Controller<'_>,
 ) -> Evaluation {
-    chunked(house, start, episodes, seed, |rng, p, e| {
+    evaluate_controller_humans(house, start, max_steps, episodes, seed, None, controller)
+}
+
+/// [`evaluate_controller`] of the episodes whose start has one of `humans` (all with
+/// `None`), as [`evaluate_humans`] chooses them.
+pub fn evaluate_controller_humans(
+    house: &House,
+    start: StartDistribution,
+    max_steps: u32,
+    episodes: u64,
+    seed: u64,
+    humans: Option<&Humans>,
+    controller: &Controller<'_>,
+) -> Evaluation {
+    chunked(house, start, episodes, seed, humans, |rng, p, e| {
         let mut player = Player::new(house, controller, p, max_steps);
         let episode = house.play(p, max_steps, rng, &mut player);
         e.record(episode);

@@ -24,6 +24,7 @@ mod exact;
 mod experience;
 mod geometry;
 mod house;
+mod humans;
 mod layout;
 mod memory;
 mod model;
@@ -47,11 +48,15 @@ pub use controller::{Baseline, Controller, Memory, Player};
 pub use episode::{Agent, End, Episode, Next, Policy};
 pub use error::Error;
 pub use estimate::{Estimate, EstimatedLaw, MOVE_NAMES, PICTURES, PRIOR_WEIGHT, Unexplained, explain_step};
-pub use eval::{EVAL_CHUNK, EVAL_SEED, Evaluation, chunk_rng, evaluate, evaluate_controller, wilson_interval};
+pub use eval::{
+    EVAL_CHUNK, EVAL_SEED, Evaluation, eval_rng, evaluate, evaluate_controller, evaluate_controller_humans,
+    evaluate_humans, wilson_interval,
+};
 pub use exact::{ExactEvaluation, Rates, exact_evaluate};
 pub use experience::{BadLine, ExperienceLog, Frame, frame_line, read_experience, simulate, simulate_episode};
 pub use geometry::{Action, Cell};
 pub use house::{House, MoveLaw, OBJECT_LETTERS, Obstacles, Parts, Situation, SpecLaw, State};
+pub use humans::Humans;
 pub use layout::{DEFAULT_LAYOUT_TOML, FurnitureSpec, Layout, ObstaclesSpec, StartSpec, Xy};
 pub use memory::{
     bytes_text, check_memory, default_max_memory, exact_bytes, parse_bytes, plan_bytes, policy_bytes, run_bytes,
@@ -61,7 +66,7 @@ pub use model::Transitions;
 pub use model_learner::{PLAN_EVAL_EPISODES, PlanPoint, observe_segments, plan_schedule};
 pub use planner::{Criterion, Planned, Until, plan, plan_or_stop};
 pub use qtable::{QTable, best_lowest, best_random_tie, max4};
-pub use runs::{best_run, check_table_memory, evaluate_runs};
+pub use runs::{best_run, check_part_memory, check_table_memory, evaluate_runs, training_bytes};
 pub use seeding::{RunRng, episode_rng, run_seed, start_of, start_with};
 pub use solver::{Solution, Solver};
 pub use start::StartDistribution;

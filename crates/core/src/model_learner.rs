@@ -13,7 +13,7 @@ use crate::config::TrainConfig;
 use crate::controller::{Baseline, Controller};
 use crate::episode::End;
 use crate::estimate::Estimate;
-use crate::eval::{EVAL_SEED, Evaluation, evaluate};
+use crate::eval::{EVAL_SEED, Evaluation, evaluate_humans};
 use crate::experience::simulate_episode;
 use crate::house::{House, Parts};
 use crate::planner::{Criterion, Until, plan_or_stop};
@@ -135,12 +135,14 @@ impl Run {
         // use); one that comes while it sweeps ends it with the values it reached.
         let never = AtomicBool::new(false);
         let stopped_before = stop.load(Ordering::Relaxed);
-        let planned =
-            plan_or_stop(house, &estimate.law(), criterion, until, warm, if stopped_before { &never } else { stop });
+        let stop = if stopped_before { &never } else { stop };
+        let humans = self.humans.as_ref();
+        let planned = plan_or_stop(house, &estimate.law(), criterion, until, warm, humans, stop);
         if stop.load(Ordering::Relaxed) {
             self.interrupted = true;
         }
-        let evaluation = evaluate(house, config.start, config.max_steps, PLAN_EVAL_EPISODES, EVAL_SEED, |s, _| {
+        let (start, max_steps) = (config.start, config.max_steps);
+        let evaluation = evaluate_humans(house, start, max_steps, PLAN_EVAL_EPISODES, EVAL_SEED, humans, |s, _| {
             planned.q.best_action(s)
         });
         self.plans.push(PlanPoint {
@@ -154,16 +156,18 @@ impl Run {
         planned.values
     }
 
-    /// Counts episodes' ends into the run's blocks and steps.
-    fn record(&mut self, config: &TrainConfig, ends: &[(End, u32)]) {
+    /// Counts episodes' ends into the run's blocks and steps (those of its humans).
+    fn record(&mut self, config: &TrainConfig, ends: &[Ended]) {
         let block = u64::from(config.block);
-        for (i, &(end, steps)) in (self.episodes..).zip(ends) {
+        for (i, e) in (self.episodes..).zip(ends) {
             let b = (i / block) as usize;
             while self.blocks.len() <= b {
                 self.blocks.push(Block::default());
             }
-            self.blocks[b].record(end, steps);
-            self.steps += u64::from(steps);
+            if self.learns(e.human) {
+                self.blocks[b].record(e.end, e.steps);
+                self.steps += u64::from(e.steps);
+            }
         }
     }
 
@@ -175,7 +179,8 @@ impl Run {
         let mut estimate = self.estimate.take().unwrap_or_default();
         estimate.add(&observe_segments(house, segments));
         self.episodes += episodes;
-        self.steps += segments.iter().map(|s| s.len().saturating_sub(1) as u64).sum::<u64>();
+        let learned = segments.iter().filter(|s| s.first().is_some_and(|p| self.learns(p.human)));
+        self.steps += learned.map(|s| s.len().saturating_sub(1) as u64).sum::<u64>();
         self.replan(house, config, &estimate, None, Until::MODEL, &AtomicBool::new(false));
         self.estimate = Some(estimate);
         self.seconds += clock.elapsed().as_secs_f64();
@@ -194,17 +199,24 @@ pub fn observe_segments(house: &House, segments: &[Vec<Parts>]) -> Estimate {
     estimate
 }
 
+/// How an episode of experience ended, its steps and its human.
+struct Ended {
+    end: End,
+    steps: u32,
+    human: u32,
+}
+
 /// Plays `episodes` of experience with the random policy: the moves seen, and each
-/// episode's end and steps in episode order.
+/// episode's end in episode order.
 fn experience(
     house: &House,
     config: &TrainConfig,
     seed: u64,
     episodes: std::ops::Range<u64>,
-) -> (Estimate, Vec<(End, u32)>) {
+) -> (Estimate, Vec<Ended>) {
     let chunks: Vec<u64> = (episodes.start..episodes.end).step_by(CHUNK as usize).collect();
     let random = Controller::Baseline(Baseline::Random);
-    let parts: Vec<(Estimate, Vec<(End, u32)>)> = chunks
+    let parts: Vec<(Estimate, Vec<Ended>)> = chunks
         .par_iter()
         .map(|&first| {
             let mut estimate = Estimate::new();
@@ -217,7 +229,7 @@ fn experience(
                     }
                     before = Some(p);
                 });
-                ends.push((episode.end, episode.steps));
+                ends.push(Ended { end: episode.end, steps: episode.steps, human: before.map_or(0, |p| p.human) });
             }
             (estimate, ends)
         })

@@ -8,6 +8,7 @@ use rayon::prelude::*;
 
 use crate::config::Rewards;
 use crate::house::{House, MoveLaw, Parts, State};
+use crate::humans::Humans;
 use crate::qtable::QTable;
 
 /// What a plan maximises: the expected discounted sum of SPEC §4's rewards.
@@ -91,18 +92,21 @@ pub fn plan<L: MoveLaw + ?Sized>(
     until: Until,
     warm: Option<Vec<f64>>,
 ) -> Planned {
-    plan_or_stop(house, law, criterion, until, warm, &AtomicBool::new(false))
+    plan_or_stop(house, law, criterion, until, warm, None, &AtomicBool::new(false))
 }
 
-/// As [`plan`], and also stops sweeping once `stop` is set (looked at between sweeps);
-/// the Q values are then those of the values reached, and `change` tells how far they
-/// were from converged.
+/// As [`plan`] of the parts of `humans` only (all with `None`; the others keep values
+/// and Q rows of 0, in memory never touched), and also stops sweeping once `stop` is
+/// set (looked at between sweeps); the Q values are then those of the values reached,
+/// and `change` tells how far they were from converged. Each human's part is the same
+/// bits whichever other humans are planned with it.
 pub fn plan_or_stop<L: MoveLaw + ?Sized>(
     house: &House,
     law: &L,
     criterion: Criterion,
     until: Until,
     warm: Option<Vec<f64>>,
+    humans: Option<&Humans>,
     stop: &AtomicBool,
 ) -> Planned {
     let clock = Instant::now();
@@ -120,6 +124,7 @@ pub fn plan_or_stop<L: MoveLaw + ?Sized>(
         .zip(rows.par_chunks_mut(part))
         .enumerate()
         .with_max_len(1)
+        .filter(|(human, _)| humans.is_none_or(|h| h.contains(*human as u32)))
         .map(|(human, (values, rows))| {
             let human = human as u32;
             let mut old = values.to_vec();
@@ -143,7 +148,12 @@ pub fn plan_or_stop<L: MoveLaw + ?Sized>(
             (sweeps + 1, change)
         })
         .collect();
-    let live = (0..n as State).filter(|&s| house.is_live(house.parts_of(s)));
+    let all = Humans::all(house.free_cells().len());
+    let live = humans
+        .unwrap_or(&all)
+        .indices()
+        .flat_map(|h| (h as usize * part) as State..((h as usize + 1) * part) as State)
+        .filter(|&s| house.is_live(house.parts_of(s)));
     let q = QTable::from_rows(rows, live);
     let sweeps = per_human.iter().map(|h| h.0).max().unwrap_or(0);
     let change = per_human.iter().map(|h| h.1).fold(0.0, f64::max);

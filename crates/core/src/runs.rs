@@ -5,28 +5,58 @@ use rayon::prelude::*;
 
 use crate::Result;
 use crate::config::TrainConfig;
-use crate::eval::{Evaluation, evaluate};
+use crate::eval::{Evaluation, evaluate_humans};
 use crate::house::House;
+use crate::humans::Humans;
 use crate::train::Run;
 
-/// Refuses `seeds` runs whose tables together ([`crate::run_bytes`] each: Q table,
-/// visited marks, a batch of starts; and [`crate::plan_bytes`] for the model
-/// learner's planning) would pass `limit` bytes.
+/// Refuses `seeds` runs whose tables together ([`training_bytes`]) would pass `limit`
+/// bytes.
 pub fn check_table_memory(house: &House, seeds: u32, learner: crate::Learner, limit: u64) -> Result<()> {
-    let (what, each) = match learner {
-        crate::Learner::Q => ("Q tables, visited marks and a batch of starts", crate::run_bytes(house)),
-        crate::Learner::Model => (
-            "Q tables, visited marks, a batch of starts and planning",
-            crate::run_bytes(house) + crate::plan_bytes(house),
-        ),
+    check_part_memory(house, seeds, learner, None, limit)
+}
+
+/// Bytes `seeds` runs of `learner` need for the parts of `humans` (all with `None`):
+/// each run's Q table and visited marks ([`crate::run_bytes`]) and, for the model
+/// learner, its planning ([`crate::plan_bytes`]), of those parts only (the rest of the
+/// table is never touched, so never in memory), and a batch of starts.
+pub fn training_bytes(house: &House, seeds: u32, learner: crate::Learner, humans: Option<&Humans>) -> u64 {
+    let batch = crate::BATCH * 32;
+    let tables = crate::run_bytes(house) - batch
+        + match learner {
+            crate::Learner::Q => 0,
+            crate::Learner::Model => crate::plan_bytes(house),
+        };
+    let free = house.free_cells().len() as u64;
+    let parts = match humans {
+        Some(h) if !h.is_all() => tables.div_ceil(free) * h.count() as u64,
+        _ => tables,
     };
-    crate::check_memory(&format!("training {seeds} run(s) ({what})"), u64::from(seeds) * each, house, limit)
+    u64::from(seeds) * (parts + batch)
+}
+
+/// [`check_table_memory`] of runs that learn the parts of `humans` only.
+pub fn check_part_memory(
+    house: &House,
+    seeds: u32,
+    learner: crate::Learner,
+    humans: Option<&Humans>,
+    limit: u64,
+) -> Result<()> {
+    let what = match learner {
+        crate::Learner::Q => "Q tables, visited marks and a batch of starts",
+        crate::Learner::Model => "Q tables, visited marks, a batch of starts and planning",
+    };
+    let of = humans.filter(|h| !h.is_all()).map_or_else(String::new, |h| format!(" of humans {h}"));
+    let bytes = training_bytes(house, seeds, learner, humans);
+    crate::check_memory(&format!("training {seeds} run(s){of} ({what})"), bytes, house, limit)
 }
 
 /// Evaluates every run greedily (ties to the lowest action id) on `episodes` fresh
 /// episodes from its own configuration's start distribution and horizon (`configs[i]`
 /// for `runs[i]`: a resumed file may hold runs of several trainings), all with the same
-/// `seed`, in parallel on the current rayon pool.
+/// `seed`, in parallel on the current rayon pool. A run of some humans counts the
+/// episodes of its humans only ([`crate::evaluate_humans`]).
 pub fn evaluate_runs(
     house: &House,
     runs: &[Run],
@@ -38,7 +68,8 @@ pub fn evaluate_runs(
     runs.par_iter()
         .zip(configs)
         .map(|(run, config)| {
-            evaluate(house, config.start, config.max_steps, episodes, seed, |s, _| run.q.best_action(s))
+            let humans = run.humans.as_ref();
+            evaluate_humans(house, config.start, config.max_steps, episodes, seed, humans, |s, _| run.q.best_action(s))
         })
         .collect()
 }

@@ -13,6 +13,7 @@ use crate::config::TrainConfig;
 use crate::episode::End;
 use crate::geometry::Action;
 use crate::house::{House, Parts};
+use crate::humans::Humans;
 use crate::qtable::{QPart, QTable, best_random_tie, max4};
 use crate::seeding::{RunRng, episode_rng, run_seed, start_of};
 use crate::step::Step;
@@ -41,6 +42,11 @@ pub struct Run {
     pub estimate: Option<crate::Estimate>,
     /// The model learner's plans, in order (empty for Q-learning).
     pub plans: Vec<crate::PlanPoint>,
+    /// The humans whose parts of the table it learns (`None`: all). The episodes whose
+    /// start has another human are skipped: not played, not counted in its blocks or
+    /// steps. So each of its parts is the same bits as in a run of every human, and the
+    /// counts of runs of disjoint sets of humans add up to that run's.
+    pub humans: Option<Humans>,
 }
 
 /// What a progress callback is told after each batch of episodes.
@@ -77,7 +83,14 @@ impl Run {
             interrupted: false,
             estimate: None,
             plans: Vec::new(),
+            humans: None,
         }
+    }
+
+    /// Whether the run learns the part of human `human`.
+    #[inline]
+    pub fn learns(&self, human: u32) -> bool {
+        self.humans.as_ref().is_none_or(|h| h.contains(human))
     }
 
     /// Plays episodes `self.episodes..self.episodes + episodes`, learning. Stops early
@@ -137,6 +150,9 @@ impl Run {
                     .map(|i| start_of(house, config, seed, first + i as u64)),
             );
             for (i, s) in (0u32..).zip(&starts) {
+                if !self.learns(s.human) {
+                    continue;
+                }
                 by_human[s.human as usize].push(Drawn {
                     offset: i,
                     robot: s.robot,

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use std::sync::{Arc, OnceLock};
 
 use househelper_core::{
-    Action, Block, Cell, Evaluation, House, Obstacles, Parts, QTable, Situation, TrainConfig, policy_bytes,
+    Action, Block, Cell, Evaluation, House, Humans, Obstacles, Parts, QTable, Situation, TrainConfig, policy_bytes,
 };
 use househelper_store::PolicyFile;
 use numpy::{
@@ -50,11 +50,22 @@ pub struct PyPolicy {
     pub about: About,
     /// The greedy action of every state, made on the first batch lookup.
     pub greedy: OnceLock<Vec<Action>>,
+    /// The humans whose parts of the table it holds (`None`: all); a lookup of another
+    /// human is a `SituationError`.
+    pub humans: Option<Humans>,
 }
 
 impl PyPolicy {
-    pub fn new(house: Arc<House>, q: Arc<QTable>, about: About) -> Self {
-        Self { house, q, about, greedy: OnceLock::new() }
+    pub fn new(house: Arc<House>, q: Arc<QTable>, about: About, humans: Option<Humans>) -> Self {
+        Self { house, q, about, greedy: OnceLock::new(), humans: humans.filter(|h| !h.is_all()) }
+    }
+
+    /// The state of situation `p`, once its human is known to be loaded.
+    fn state_of(&self, p: Parts) -> PyResult<u32> {
+        if let Some(h) = &self.humans {
+            h.check(&self.house, p.human).map_err(|e| errors::situation(&e))?;
+        }
+        Ok(self.house.index(p))
     }
 }
 
@@ -74,22 +85,42 @@ impl PyPolicy {
     /// Reads run ``run`` (the file's default run when ``None``) of a policy file into a
     /// dense in-memory table. The GIL is released while the file is read.
     ///
+    /// With ``humans`` (human cells ``[(x, y), ...]``, or indices of ``House.free_cells``
+    /// as ints or a string of ranges like ``"0-15,20"``), only those humans' parts of
+    /// the table are read (the human never moves during an episode), through the file's
+    /// index: memory and time for those parts only. A lookup of another human then
+    /// raises ``SituationError`` naming it.
+    ///
     /// Raises ``FileNotFoundError`` for a missing file, ``PolicyFileError`` (a
     /// ``ValueError``) for a file that is not a househelper policy file, has another
     /// schema version or is damaged, and ``UnknownRunError`` (a ``PolicyFileError`` and a
     /// ``KeyError``) for a run the file does not have.
     #[staticmethod]
-    #[pyo3(signature = (path, run=None))]
-    fn load(py: Python<'_>, path: &Bound<'_, PyAny>, run: Option<i64>) -> PyResult<Self> {
+    #[pyo3(signature = (path, run=None, humans=None))]
+    fn load(
+        py: Python<'_>,
+        path: &Bound<'_, PyAny>,
+        run: Option<i64>,
+        humans: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
         let path: PathBuf = path.extract()?;
-        let read = || -> househelper_store::Result<PyPolicy> {
-            let file = PolicyFile::open(&path)?;
+        // The humans are read from the file's house, so the file is opened first.
+        let file = py.detach(|| PolicyFile::open(&path)).map_err(|e| errors::store(&e, true))?;
+        let humans = humans.map(|h| humans_arg(file.house(), h)).transpose()?;
+        let read = move || -> househelper_store::Result<PyPolicy> {
             let info = file.run(run)?.clone();
             let (house, limit) = (file.house(), househelper_core::default_max_memory());
-            if let Err(e) = househelper_core::check_memory("the policy's Q table", policy_bytes(house), house, limit) {
+            let free = house.free_cells().len() as u64;
+            let bytes = humans
+                .as_ref()
+                .map_or_else(|| policy_bytes(house), |h| policy_bytes(house).div_ceil(free) * h.count() as u64);
+            if let Err(e) = househelper_core::check_memory("the policy's Q table", bytes, house, limit) {
                 return Err(househelper_store::Error::Output(e.to_string()));
             }
-            let q = file.q_table(info.run_id)?;
+            let q = match &humans {
+                Some(h) => file.q_table_of(info.run_id, h)?,
+                None => file.q_table(info.run_id)?,
+            };
             let blocks = file.blocks(info.run_id)?;
             Ok(PyPolicy::new(
                 Arc::new(file.house().clone()),
@@ -106,6 +137,7 @@ impl PyPolicy {
                     path: Some(path.clone()),
                     run_ids: file.runs().iter().map(|r| r.run_id).collect(),
                 },
+                humans.clone(),
             ))
         };
         py.detach(read).map_err(|e| errors::store(&e, true))
@@ -134,7 +166,7 @@ impl PyPolicy {
         obstacles: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let p = convert::lookup_parts(&self.house, robot, obstacle, human, ball, holding, obstacles)?;
-        action_member(py, self.q.best_action(self.house.index(p)))
+        action_member(py, self.q.best_action(self.state_of(p)?))
     }
 
     /// The four Q values ``(up, down, left, right)`` of a situation, checked as in
@@ -150,7 +182,7 @@ impl PyPolicy {
         obstacles: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<(f32, f32, f32, f32)> {
         let p = convert::lookup_parts(&self.house, robot, obstacle, human, ball, holding, obstacles)?;
-        let [u, d, l, r] = *self.q.row(self.house.index(p));
+        let [u, d, l, r] = *self.q.row(self.state_of(p)?);
         Ok((u, d, l, r))
     }
 
@@ -174,7 +206,7 @@ impl PyPolicy {
         let (house, q) = (&*self.house, &*self.q);
         py.detach(|| {
             let greedy = self.greedy.get_or_init(|| q.best_actions());
-            best_rows(house, greedy, flat, &mut out)
+            best_rows(house, greedy, self.humans.as_ref(), flat, &mut out)
         })
         .map_err(|(row, e)| errors::SituationError::new_err(format!("situations row {row}: {e}")))?;
         Ok(PyArray1::from_vec(py, out))
@@ -307,6 +339,39 @@ fn batch_array<'py>(py: Python<'py>, obj: &Bound<'py, PyAny>, columns: usize) ->
     numpy.call_method1("ascontiguousarray", (array, "int64"))?.extract()
 }
 
+/// A set of humans from Python: a string of ranges and commas (``"0-15,20"``), or a
+/// sequence of free-cell indices (ints) or of cells (``(x, y)`` pairs).
+pub fn humans_arg(house: &House, obj: &Bound<'_, PyAny>) -> PyResult<Humans> {
+    let refused = |e: househelper_core::Error| PyValueError::new_err(format!("humans: {e}"));
+    if let Ok(text) = obj.extract::<String>() {
+        return Humans::parse(house, &text).map_err(refused);
+    }
+    let items: Vec<Bound<'_, PyAny>> = obj
+        .try_iter()
+        .map_err(|_| {
+            PyTypeError::new_err("humans must be a string like \"0-15,20\" or a sequence of indices or cells")
+        })?
+        .collect::<PyResult<_>>()?;
+    let mut indices = Vec::with_capacity(items.len());
+    for item in &items {
+        if let Ok(i) = item.extract::<u64>()
+            && !item.is_instance_of::<pyo3::types::PyBool>()
+        {
+            indices.push(i);
+            continue;
+        }
+        let cell = convert::cell(house, item, "humans")?;
+        let at = house.free_cells().iter().position(|c| *c == cell).ok_or_else(|| {
+            errors::SituationError::new_err(format!(
+                "humans: cell ({}, {}) is not a free cell of the house",
+                cell.x, cell.y
+            ))
+        })?;
+        indices.push(at as u64);
+    }
+    Humans::from_indices(house.free_cells().len(), indices).map_err(refused)
+}
+
 /// Rows per parallel chunk of a batch lookup.
 const CHUNK_ROWS: usize = 1 << 15;
 
@@ -314,16 +379,20 @@ const CHUNK_ROWS: usize = 1 << 15;
 fn best_rows(
     house: &House,
     greedy: &[Action],
+    humans: Option<&Humans>,
     flat: &[i64],
     out: &mut [i64],
 ) -> Result<(), (usize, househelper_core::Error)> {
     let columns = 6 + 2 * house.obstacle_count() as usize;
     let one = |r: &[i64]| -> househelper_core::Result<i64> {
-        let state = match fast_parts(house, r) {
-            Some(p) => house.index(p),
-            None => house.index(house.live_parts(&checked_situation(house, r)?)?),
+        let p = match fast_parts(house, r) {
+            Some(p) => p,
+            None => house.live_parts(&checked_situation(house, r)?)?,
         };
-        Ok(i64::from(greedy[state as usize].id()))
+        if let Some(h) = humans {
+            h.check(house, p.human)?;
+        }
+        Ok(i64::from(greedy[house.index(p) as usize].id()))
     };
     // Chunks in parallel: a lookup is a cache miss on a random state, and misses on
     // several cores overlap. The first error in row order wins, as in one loop.

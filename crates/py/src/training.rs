@@ -163,10 +163,22 @@ fn train_error(e: &TrainError) -> PyErr {
 /// lines (counted in ``Training.bad_lines``), or with ``strict=True`` raising
 /// ``ValueError`` at the first; a log with no step of the house raises ``ValueError``.
 ///
+/// ``humans`` (indices of ``House.free_cells`` as ints, cells ``(x, y)``, or a string of
+/// ranges like ``"0-15,20"``) learns only those humans' parts of the table, as
+/// ``househelper train --humans`` does: episodes whose start has another human are
+/// skipped, so each part is the same bits as in a whole training, in memory for those
+/// parts only; ``out`` is then a part of the training, which :func:`merge` makes whole,
+/// and each run's evaluation and curves count its humans' episodes only.
+///
+/// ``resume`` (a policy file) continues every run of the file for ``episodes`` more
+/// episodes, as ``househelper train --resume`` does (N then M episodes are the same bits
+/// as N + M in one go), written to ``out`` or back to the file; the settings, house and
+/// seeds are the file's, so they may not be given.
+///
 /// The GIL is released while Rust works; Ctrl-C stops the training and raises
 /// ``KeyboardInterrupt`` without writing anything.
 #[pyfunction]
-#[pyo3(signature = (episodes=None, seeds=None, *, seed=None, house=None, threads=None, eval_episodes=None, max_memory=None, out=None, force=false, experience=None, strict=false, **config))]
+#[pyo3(signature = (episodes=None, seeds=None, *, seed=None, house=None, threads=None, eval_episodes=None, max_memory=None, out=None, force=false, experience=None, strict=false, humans=None, resume=None, **config))]
 #[allow(clippy::too_many_arguments)]
 #[allow(clippy::result_large_err)] // the pipeline's one result, moved once
 pub fn train(
@@ -182,9 +194,34 @@ pub fn train(
     force: bool,
     experience: Option<PathBuf>,
     strict: bool,
+    humans: Option<&Bound<'_, PyAny>>,
+    resume: Option<PathBuf>,
     config: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<Training> {
     let d = TrainSpec::DEFAULT;
+    if let Some(file) = resume {
+        let given =
+            [("seeds", seeds.is_some_and(|s| !s.is_none())), ("seed", seed.is_some()), ("house", house.is_some())]
+                .into_iter()
+                .chain([("experience", experience.is_some()), ("humans", humans.is_some())])
+                .chain([("settings", config.is_some_and(|c| !c.is_empty()))]);
+        if let Some((name, _)) = given.into_iter().find(|(_, g)| *g) {
+            return Err(PyValueError::new_err(format!(
+                "train(resume=...) continues the file's runs with their own {name}: do not give {name}"
+            )));
+        }
+        let episodes = match episodes {
+            Some(e) if !e.is_none() => episode_count(e, "episodes")?,
+            _ => return Err(PyTypeError::new_err("train(resume=...) needs episodes: how many more")),
+        };
+        let threads = threads.map(|t| whole_u32(t, "threads", limits::MAX_THREADS)).transpose()?;
+        let eval_episodes = eval_episodes.map_or(Ok(d.eval_episodes), |e| episode_count(e, "eval_episodes"))?;
+        let max_memory = max_memory.map(|m| whole(m, "max_memory", u64::MAX)).transpose()?;
+        let pipeline = py
+            .detach(|| Pipeline::resume(&file, episodes, threads, eval_episodes, max_memory, out.as_deref(), force))
+            .map_err(|e| train_error(&e))?;
+        return run_pipeline(py, pipeline);
+    }
     if experience.is_some() && seeds.is_some_and(|s| !s.is_none()) {
         return Err(PyValueError::new_err("train() learns one run from an experience log: do not give seeds"));
     }
@@ -203,12 +240,23 @@ pub fn train(
         max_memory: max_memory.map(|m| whole(m, "max_memory", u64::MAX)).transpose()?,
     };
     let house = house.map_or_else(|| Arc::new(House::default()), |h| Arc::clone(&h.house));
+    let humans = humans.map(|h| crate::policy::humans_arg(&house, h)).transpose()?;
+    if humans.is_some() && experience.is_some() {
+        return Err(PyValueError::new_err("train() learns from an experience log in one piece: do not give humans"));
+    }
     let pipeline = match experience {
         Some(log) => Pipeline::from_experience(House::clone(&house), &spec, &log, strict, out, force),
-        None => Pipeline::fresh(House::clone(&house), &spec, out, force),
+        None => Pipeline::fresh_part(House::clone(&house), &spec, humans, out, force),
     }
     .map_err(|e| train_error(&e))?;
+    run_pipeline(py, pipeline)
+}
 
+/// Runs a training's pipeline with the GIL released (Ctrl-C stops it) and makes its
+/// `Training`.
+#[allow(clippy::result_large_err)]
+fn run_pipeline(py: Python<'_>, pipeline: Pipeline) -> PyResult<Training> {
+    let house = Arc::new(pipeline.house().clone());
     let clock = Instant::now();
     let stop = AtomicBool::new(false);
     let (result, interrupt) = run_interruptibly(py, || pipeline.run(&stop, &Silent, OnStop::Discard), &stop);
@@ -236,11 +284,78 @@ pub fn train(
         config,
         runs,
         best,
-        seed: spec.seed,
+        seed: trained.masters[0],
         seconds,
         path: trained.out,
         bad_lines,
     })
+}
+
+/// Merges the parts of one training (files written by ``train(humans=..., out=...)``
+/// or ``househelper train --humans``) into the policy file ``out``, as ``househelper
+/// merge`` does: the parts must come from the same house, settings and seed and cover
+/// every human exactly once (``ValueError`` naming a missing, repeated or foreign
+/// part); the file has the same Q values, curves and greedy evaluation as the whole
+/// training, bit for bit. An existing ``out`` is replaced only with ``force=True``.
+/// Returns the ``Training`` read back from the file (its runs' ``seconds``: the parts'
+/// learning seconds summed).
+#[pyfunction]
+#[pyo3(signature = (parts, out, force=false))]
+#[allow(clippy::needless_pass_by_value)] // pyo3 extracts the list
+pub fn merge(py: Python<'_>, parts: Vec<PathBuf>, out: PathBuf, force: bool) -> PyResult<Training> {
+    let clock = Instant::now();
+    let read = || -> househelper_store::Result<_> {
+        househelper_store::merge(&parts, &out, force)?;
+        let file = househelper_store::PolicyFile::open(&out)?;
+        let runs: househelper_store::Result<Vec<_>> =
+            file.runs().iter().map(|info| file.load_run(info.run_id).map(|r| (r, info.clone()))).collect();
+        runs.map(|runs| (file.house().clone(), runs))
+    };
+    let (house, runs) = py.detach(read).map_err(|e| match e {
+        househelper_store::Error::Merge(m) => PyValueError::new_err(format!("cannot merge: {m}")),
+        e => errors::store(&e, false),
+    })?;
+    let house = Arc::new(house);
+    let best = runs.iter().position(|(_, info)| info.is_default).unwrap_or(0);
+    let ids: Vec<u32> = runs.iter().map(|(r, _)| r.index).collect();
+    let (config, seed) = (runs[0].1.config, runs[0].1.master_seed);
+    let runs = runs
+        .into_iter()
+        .map(|(run, info)| TrainedRun::new(&house, run, &info.config, info.master_seed, info.evaluation, best, &ids))
+        .collect::<PyResult<Vec<_>>>()?;
+    let runs = runs.into_iter().map(|r| Py::new(py, r)).collect::<PyResult<Vec<_>>>()?;
+    Ok(Training {
+        house: PyHouse { house },
+        config,
+        runs,
+        best,
+        seed,
+        seconds: clock.elapsed().as_secs_f64(),
+        path: Some(out),
+        bad_lines: None,
+    })
+}
+
+/// The bytes a training of ``seeds`` runs of ``learner`` (``"q"`` or ``"model"``) on
+/// ``house`` (the default house when ``None``) needs for the parts of ``humans`` (all
+/// when ``None``; as ``train`` takes them): what ``train(max_memory=...)`` is checked
+/// against before anything is allocated.
+#[pyfunction]
+#[pyo3(signature = (house=None, humans=None, seeds=1, learner="q"))]
+pub fn training_bytes(
+    house: Option<&PyHouse>,
+    humans: Option<&Bound<'_, PyAny>>,
+    seeds: u32,
+    learner: &str,
+) -> PyResult<u64> {
+    let house = house.map_or_else(|| Arc::new(House::default()), |h| Arc::clone(&h.house));
+    let humans = humans.map(|h| crate::policy::humans_arg(&house, h)).transpose()?;
+    let learner = match learner {
+        "q" => Learner::Q,
+        "model" => Learner::Model,
+        other => return Err(PyValueError::new_err(format!("learner `{other}` is not `q` or `model`"))),
+    };
+    Ok(househelper_core::training_bytes(&house, seeds, learner, humans.as_ref()))
 }
 
 #[allow(clippy::redundant_closure_for_method_calls)] // the closure is needed for the lifetime
@@ -294,7 +409,7 @@ impl TrainedRun {
         best: usize,
         ids: &[u32],
     ) -> PyResult<Self> {
-        let Run { index, seed, q, blocks, episodes, steps, seconds, interrupted, estimate, plans } = run;
+        let Run { index, seed, q, blocks, episodes, steps, seconds, interrupted, estimate, plans, humans } = run;
         let about: About = About {
             run_id: index,
             seed,
@@ -307,7 +422,7 @@ impl TrainedRun {
             path: None,
             run_ids: ids.to_vec(),
         };
-        let policy = PyPolicy::new(Arc::clone(house), Arc::new(q), about);
+        let policy = PyPolicy::new(Arc::clone(house), Arc::new(q), about, humans);
         Python::attach(|py| {
             Ok(Self {
                 policy: Py::new(py, policy)?,

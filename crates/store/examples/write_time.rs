@@ -14,6 +14,7 @@ fn main() {
             config: &info.config,
             master_seed: info.master_seed,
             evaluation: info.evaluation,
+            eval_episodes: info.eval_episodes,
             eval_seed: info.eval_seed,
             is_default: info.is_default,
         })

@@ -40,6 +40,19 @@ pub enum Error {
         /// Advice.
         hint: &'static str,
     },
+    /// A part of a training (`train --humans`) where a whole policy file is needed.
+    #[error(
+        "`{path}` is a part of a training (humans {humans}), not a whole policy file: merge it with the other parts first (`househelper merge PART... --out FILE`)"
+    )]
+    Part {
+        /// The file.
+        path: PathBuf,
+        /// Its humans.
+        humans: String,
+    },
+    /// Parts that do not make one training, or one whole.
+    #[error("cannot merge: {0}")]
+    Merge(String),
     /// A policy file could not be written at this path (checked before training).
     #[error("{0}")]
     Output(String),

@@ -11,6 +11,7 @@ mod btree;
 mod check;
 mod error;
 mod experience;
+mod merge;
 mod read;
 mod schema;
 mod training;
@@ -18,6 +19,7 @@ mod write;
 
 pub use error::Error;
 pub use experience::{Simulation, Written, check_experience_output, write_experience};
+pub use merge::{Merged, merge};
 pub use read::{PolicyFile, RunInfo};
 pub use schema::{FORMAT, SCHEMA_VERSION, obstacle_columns, schema_sql};
 pub use training::{OnStop, Pipeline, Silent, TrainError, Trained, Watch};

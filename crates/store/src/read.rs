@@ -5,7 +5,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use househelper_core::{
-    Block, Estimate, Evaluation, House, Learner, PICTURES, PlanPoint, QTable, Run, State, TrainConfig,
+    Block, Estimate, Evaluation, House, Humans, Learner, PICTURES, PlanPoint, QTable, Run, State, TrainConfig,
 };
 use rusqlite::{Connection, OpenFlags, OptionalExtension};
 
@@ -34,8 +34,11 @@ pub struct RunInfo {
     pub interrupted: bool,
     /// States with a row in `q_values`.
     pub visited_states: u64,
-    /// Its greedy evaluation (counts rebuilt from the stored rates).
+    /// Its greedy evaluation.
     pub evaluation: Evaluation,
+    /// The episodes that evaluation drew (`runs.eval_episodes`): `evaluation.episodes`,
+    /// or more in a part of a training, which counts only the episodes of its humans.
+    pub eval_episodes: u64,
     /// The evaluation's seed.
     pub eval_seed: u64,
     /// Whether it is the file's default policy.
@@ -50,12 +53,26 @@ pub struct PolicyFile {
     meta: BTreeMap<String, String>,
     house: House,
     runs: Vec<RunInfo>,
+    /// The humans of a part of a training (`meta.humans`); `None` for a whole file.
+    humans: Option<Humans>,
 }
 
 impl PolicyFile {
     /// Opens a policy file read-only and checks it: a SQLite database with this
-    /// format, this schema version, a valid layout and a readable run table.
+    /// format, this schema version, a valid layout and a readable run table. A part of
+    /// a training (`train --humans`) is refused: it is read by [`PolicyFile::open_part`]
+    /// until [`crate::merge`] makes it whole.
     pub fn open(path: &Path) -> Result<PolicyFile> {
+        let file = PolicyFile::open_part(path)?;
+        if let Some(humans) = &file.humans {
+            return Err(Error::Part { path: path.to_owned(), humans: humans.to_string() });
+        }
+        Ok(file)
+    }
+
+    /// Opens a policy file or a part of a training ([`PolicyFile::humans`] tells
+    /// which), read-only, checked as [`PolicyFile::open`] checks.
+    pub fn open_part(path: &Path) -> Result<PolicyFile> {
         if !path.exists() {
             return Err(Error::Missing(path.to_owned()));
         }
@@ -103,7 +120,11 @@ impl PolicyFile {
             let reason = format!("`meta.states` is `{states}` but its layout has {} states", house.state_count());
             return Err(corrupt(path, &reason));
         }
-        let mut file = PolicyFile { path: path.to_owned(), conn, meta, house, runs: Vec::new() };
+        let humans = match meta.get("humans") {
+            Some(text) => Some(Humans::parse(&house, text).map_err(|e| corrupt(path, &format!("`meta.humans`: {e}")))?),
+            None => None,
+        };
+        let mut file = PolicyFile { path: path.to_owned(), conn, meta, house, runs: Vec::new(), humans };
         file.runs = file.read_runs()?;
         if file.runs.is_empty() {
             return Err(corrupt(path, "its `runs` table has no runs"));
@@ -112,6 +133,11 @@ impl PolicyFile {
         check_default(&marked, file.meta.get("default_run").map(String::as_str))
             .map_err(|reason| corrupt(path, &reason))?;
         Ok(file)
+    }
+
+    /// The humans of a part of a training; `None` for a whole policy file.
+    pub fn humans(&self) -> Option<&Humans> {
+        self.humans.as_ref()
     }
 
     /// The path it was opened from.
@@ -154,7 +180,7 @@ impl PolicyFile {
             .prepare(
                 "SELECT run_id, seed, master_seed, config, episodes, steps, wall_seconds, interrupted, visited_states,
                         eval_episodes, eval_seed, eval_success, eval_collision, eval_empty_handed, eval_timeout,
-                        eval_mean_steps, is_default
+                        eval_mean_steps, is_default, evaluation
                  FROM runs ORDER BY run_id",
             )
             .map_err(|e| self.table_error("runs", &e))?;
@@ -176,12 +202,13 @@ impl PolicyFile {
                     numbers,
                     r.get::<_, bool>(7)?,
                     r.get::<_, bool>(16)?,
+                    r.get::<_, String>(17)?,
                 ))
             })
             .map_err(|e| self.table_error("runs", &e))?;
         let mut runs: Vec<RunInfo> = Vec::new();
         for (i, row) in rows.enumerate() {
-            let (id, [seed, master, eval_seed], config, n, interrupted, is_default) =
+            let (id, [seed, master, eval_seed], config, n, interrupted, is_default, evaluation) =
                 row.map_err(|e| corrupt(&self.path, &format!("row {} of table `runs` is unreadable ({e})", i + 1)))?;
             let bad = |reason: &str| corrupt(&self.path, &format!("run {id} (table `runs`): {reason}"));
             let run_id = u32::try_from(id).map_err(|_| bad("the run id is out of range"))?;
@@ -192,18 +219,15 @@ impl PolicyFile {
             let config: TrainConfig =
                 serde_json::from_str(&config).map_err(|e| bad(&format!("its `config` is unreadable ({e})")))?;
             config.check(&self.house).map_err(|e| bad(&format!("its `config` is refused: {e}")))?;
-            let count = |rate: f64| (rate * n.eval_episodes as f64).round() as u64;
-            let success = count(n.eval_rates[0]);
-            let evaluation = Evaluation {
-                episodes: n.eval_episodes as u64,
-                success,
-                collision: count(n.eval_rates[1]),
-                empty_handed: count(n.eval_rates[2]),
-                timeout: count(n.eval_rates[3]),
-                steps: 0,
-                success_steps: (n.eval_mean_steps * success as f64).round() as u64,
-                ..Evaluation::default()
-            };
+            let evaluation: Evaluation =
+                serde_json::from_str(&evaluation).map_err(|e| bad(&format!("its `evaluation` is unreadable ({e})")))?;
+            let drawn = n.eval_episodes as u64;
+            if evaluation.episodes > drawn || (self.humans.is_none() && evaluation.episodes != drawn) {
+                return Err(bad(&format!(
+                    "its `evaluation` counts {} episodes but `eval_episodes` is {drawn}",
+                    evaluation.episodes
+                )));
+            }
             runs.push(RunInfo {
                 run_id,
                 seed: seed as u64,
@@ -215,6 +239,7 @@ impl PolicyFile {
                 interrupted,
                 visited_states: n.visited_states as u64,
                 evaluation,
+                eval_episodes: drawn,
                 eval_seed: eval_seed as u64,
                 is_default,
             });
@@ -265,26 +290,26 @@ impl PolicyFile {
     pub fn q_table(&self, id: u32) -> Result<QTable> {
         let info = self.run(Some(i64::from(id)))?;
         let bad = |reason: &str| corrupt(&self.path, &format!("run {id} in table `q_values`: {reason}"));
-        // The two halves below are key ranges of `robot_x`, which a NULL is in neither of.
+        // The two halves below are key ranges of `human_x`, which a NULL is in neither of.
         let null: Option<i64> = self
             .conn
-            .query_row("SELECT 1 FROM q_values WHERE run_id = ?1 AND robot_x IS NULL LIMIT 1", [id], |r| r.get(0))
+            .query_row("SELECT 1 FROM q_values WHERE run_id = ?1 AND human_x IS NULL LIMIT 1", [id], |r| r.get(0))
             .optional()
             .map_err(|e| self.table_error("q_values", &e))?;
         if null.is_some() {
-            return Err(bad("a row has a NULL `robot_x`"));
+            return Err(bad("a row has a NULL `human_x`"));
         }
         // Checking every column costs about as much as reading it, so the rows are read
-        // and checked in two halves (robot left or right of a middle column) on two
+        // and checked in two halves (human left or right of a middle column) on two
         // threads, each with its own connection.
         let split = self.middle_column();
         let (path, house) = (&self.path, &self.house);
         let (left, right) = std::thread::scope(|scope| {
             let right = scope.spawn(move || {
                 let conn = connect(path).map_err(|e| format!("cannot open the file a second time ({e})"))?;
-                read_q_rows(&conn, house, id, ">=", split)
+                read_q_rows(&conn, house, id, "human_x >= ?2", &[split])
             });
-            let left = read_q_rows(&self.conn, house, id, "<", split);
+            let left = read_q_rows(&self.conn, house, id, "human_x < ?2", &[split]);
             (left, right.join().unwrap_or_else(|panic| std::panic::resume_unwind(panic)))
         });
         let (left, right) = (left.map_err(|e| bad(&e))?, right.map_err(|e| bad(&e))?);
@@ -305,6 +330,32 @@ impl PolicyFile {
             ));
         }
         Ok(QTable::from_rows(rows, visited))
+    }
+
+    /// The Q table of run `id` with the parts of `humans` only, read through the
+    /// primary key's human prefix (one range a human, every row checked as
+    /// [`PolicyFile::q_table`] checks); the other parts hold zeros, in memory never
+    /// touched, and are not visited.
+    pub fn q_table_of(&self, id: u32, humans: &Humans) -> Result<QTable> {
+        self.run(Some(i64::from(id)))?;
+        let mut rows = vec![[0.0f32; 4]; self.house.state_count()];
+        let mut visited = Vec::new();
+        for h in humans.indices() {
+            for (state, values) in self.human_rows(id, h)? {
+                rows[state as usize] = values;
+                visited.push(state);
+            }
+        }
+        Ok(QTable::from_rows(rows, visited))
+    }
+
+    /// The checked rows of run `id` (which must exist) whose human is free cell
+    /// `human`: one range of the primary key.
+    pub(crate) fn human_rows(&self, id: u32, human: u32) -> Result<Vec<(State, [f32; 4])>> {
+        let c = self.house.free_cells()[human as usize];
+        let filter = "human_x = ?2 AND human_y = ?3";
+        read_q_rows(&self.conn, &self.house, id, filter, &[i64::from(c.x), i64::from(c.y)])
+            .map_err(|e| corrupt(&self.path, &format!("run {id} in table `q_values`: {e}")))
     }
 
     /// The column that splits the free cells most evenly into those left of it and
@@ -332,6 +383,7 @@ impl PolicyFile {
             interrupted: info.interrupted,
             estimate: self.estimate(id)?,
             plans: self.plans(id)?,
+            humans: self.humans.clone(),
         })
     }
 
@@ -407,14 +459,15 @@ fn connect(path: &Path) -> rusqlite::Result<Connection> {
     Connection::open_with_flags(path, OpenFlags::SQLITE_OPEN_READ_ONLY | OpenFlags::SQLITE_OPEN_NO_MUTEX)
 }
 
-/// The checked rows of run `id` whose `robot_x` compares to `split` by `op` (`<` or
-/// `>=`; text and blobs sort above numbers, so the two halves hold every non-NULL row).
+/// The checked rows of run `id` that pass `filter`, an SQL condition on the columns
+/// with `?2, ?3, ...` for `values` (`human_x < ?2` and `human_x >= ?2` hold every
+/// non-NULL row between them: text and blobs sort above numbers).
 fn read_q_rows(
     conn: &Connection,
     house: &House,
     id: u32,
-    op: &str,
-    split: i64,
+    filter: &str,
+    values: &[i64],
 ) -> Result<Vec<(State, [f32; 4])>, String> {
     let k = house.obstacle_count();
     let obstacles: Vec<String> = obstacle_columns(k).iter().flatten().map(|c| format!("{c}, ")).collect();
@@ -422,11 +475,13 @@ fn read_q_rows(
     let sql = format!(
         "SELECT robot_x, robot_y, {obstacles}human_x, human_y, holding, ball_key, ball_x, ball_y,
                 state, q_up, q_down, q_left, q_right
-         FROM q_values WHERE run_id = ?1 AND robot_x {op} ?2"
+         FROM q_values WHERE run_id = ?1 AND {filter}"
     );
     let unreadable = |e: rusqlite::Error| format!("a row is unreadable ({e})");
     let mut st = conn.prepare(&sql).map_err(|e| format!("the table is unreadable ({e})"))?;
-    let mut q = st.query(rusqlite::params![id, split]).map_err(unreadable)?;
+    let params: Vec<&dyn rusqlite::ToSql> =
+        std::iter::once(&id as &dyn rusqlite::ToSql).chain(values.iter().map(|v| v as &dyn rusqlite::ToSql)).collect();
+    let mut q = st.query(params.as_slice()).map_err(unreadable)?;
     let mut check = QRowCheck::new(house);
     let mut out = Vec::new();
     while let Some(r) = q.next().map_err(unreadable)? {

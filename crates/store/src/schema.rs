@@ -1,10 +1,10 @@
-//! The SQL schema of the policy file (version 4), kept in one place.
+//! The SQL schema of the policy file (version 5), kept in one place.
 
 /// The value of `meta.format` in every policy file.
 pub const FORMAT: &str = "househelper-policy";
 
 /// The schema version this build writes and reads (`meta.schema_version`).
-pub const SCHEMA_VERSION: u32 = 4;
+pub const SCHEMA_VERSION: u32 = 5;
 
 /// The tables before `q_values`: `meta`, `runs`, `blocks`, and the model learner's
 /// `model_counts` and `plans`, the same for every house.
@@ -38,7 +38,8 @@ CREATE TABLE runs (
     eval_timeout      REAL NOT NULL,
     eval_mean_steps   REAL NOT NULL,
     is_default        INTEGER NOT NULL,
-    learner           TEXT NOT NULL
+    learner           TEXT NOT NULL,
+    evaluation        TEXT NOT NULL
 );
 
 CREATE TABLE blocks (
@@ -97,7 +98,9 @@ pub fn obstacle_columns(k: u32) -> Vec<[String; 2]> {
 
 /// The tables, index and views of the policy file of a house of `k` obstacles. The
 /// primary key of `q_values` runs over the coordinates up to `holding` and
-/// `ball_key`, so that a lookup by coordinates is a search of it. The `policy` view
+/// `ball_key`, so that a lookup by coordinates is a search of it; the human comes
+/// first, so that one human's part of the table (which never changes during an
+/// episode) is one range of it. The `policy` view
 /// picks the default run with a scalar subquery rather than a join, so that a lookup
 /// through it stays a search of that key (a join makes SQLite scan the whole table).
 /// Coordinates follow SPEC §1 (x left to right, y top to bottom); action ids are
@@ -124,7 +127,7 @@ CREATE TABLE q_values (
     q_down     REAL NOT NULL,
     q_left     REAL NOT NULL,
     q_right    REAL NOT NULL,
-    PRIMARY KEY (run_id, robot_x, robot_y, {names}, human_x, human_y, holding, ball_key)
+    PRIMARY KEY (run_id, human_x, human_y, robot_x, robot_y, {names}, holding, ball_key)
 ) WITHOUT ROWID;
 
 CREATE VIEW best_actions AS

@@ -18,6 +18,7 @@ fn records<'a>(house: &House, runs: &'a [Run], config: &'a TrainConfig) -> Vec<R
             config,
             master_seed: 42,
             evaluation: evaluate(house, config.start, config.max_steps, 500, EVAL_SEED, |s, _| run.q.best_action(s)),
+            eval_episodes: 500,
             eval_seed: EVAL_SEED,
             is_default: run.index as usize + 1 == runs.len(),
         })
@@ -220,7 +221,7 @@ fn inserted_by_sqlite(house: &House, runs: &[Run]) -> Connection {
     let marks = vec!["?"; 14 + 2 * house.obstacle_count() as usize].join(",");
     let mut st = conn.prepare(&format!("INSERT INTO q_values VALUES ({marks})")).unwrap();
     for run in runs {
-        crate::write::rows_in_key_order::<()>(house, &run.q, |row| {
+        crate::write::rows_in_key_order::<()>(house, &run.q, None, |row| {
             let values = row.values(run.index).into_iter().map(|v| match v {
                 crate::btree::Value::Null => rusqlite::types::Value::Null,
                 crate::btree::Value::Int(i) => rusqlite::types::Value::Integer(i),

@@ -8,8 +8,9 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use househelper_core::{
-    BadLine, EVAL_SEED, Evaluation, House, Learner, Progress, Run, TrainConfig, TrainSpec, best_run, check_count,
-    check_table_memory, check_threads, continue_runs, evaluate_runs, limits, read_experience, thread_count,
+    BadLine, EVAL_SEED, Evaluation, House, Humans, Learner, Progress, Run, TrainConfig, TrainSpec, best_run,
+    check_count, check_table_memory, check_threads, continue_runs, evaluate_runs, limits, read_experience,
+    thread_count,
 };
 
 use crate::{PolicyFile, RunRecord, check_output, save};
@@ -94,11 +95,27 @@ impl Pipeline {
     /// New runs of `spec` on `house`, written to `out` if given (an existing file
     /// only with `force`, and only if it is a policy file).
     pub fn fresh(house: House, spec: &TrainSpec, out: Option<PathBuf>, force: bool) -> Result<Pipeline, TrainError> {
-        let config = spec.check(&house)?;
+        Pipeline::fresh_part(house, spec, None, out, force)
+    }
+
+    /// [`Pipeline::fresh`] of runs that learn the parts of `humans` only (all with
+    /// `None`): the memory limit applies to those parts, and `out` becomes a part of the
+    /// training, which [`crate::merge`] makes whole with the parts of the other humans.
+    pub fn fresh_part(
+        house: House,
+        spec: &TrainSpec,
+        humans: Option<Humans>,
+        out: Option<PathBuf>,
+        force: bool,
+    ) -> Result<Pipeline, TrainError> {
+        let humans = humans.filter(|h| !h.is_all());
+        let config = spec.check_part(&house, humans.as_ref())?;
         if let Some(out) = &out {
             check_output(out, force)?;
         }
-        let runs = (0..spec.seeds).map(|i| (Run::new(&house, spec.seed, i), config)).collect();
+        let runs = (0..spec.seeds)
+            .map(|i| (Run { humans: humans.clone(), ..Run::new(&house, spec.seed, i) }, config))
+            .collect();
         Ok(Pipeline {
             experience: None,
             house,
@@ -267,7 +284,7 @@ impl Pipeline {
         let save_seconds = match &out {
             Some(out) => {
                 let clock = Instant::now();
-                let records = RunRecord::of_training(&runs, &evaluations, &configs, &masters, EVAL_SEED);
+                let records = RunRecord::of_training(&runs, &evaluations, &configs, &masters, eval_episodes, EVAL_SEED);
                 save(out, &house, &records, replace)?;
                 Some(clock.elapsed().as_secs_f64())
             }

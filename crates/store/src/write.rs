@@ -3,7 +3,9 @@
 
 use std::path::{Path, PathBuf};
 
-use househelper_core::{Cell, Evaluation, House, Parts, QTable, Run, TrainConfig};
+use househelper_core::{
+    Block, Cell, Estimate, Evaluation, House, Humans, Parts, PlanPoint, QTable, Run, State, TrainConfig,
+};
 use rusqlite::{Connection, params};
 
 use crate::btree::{TreeWriter, Value, encode_record, record_buffer};
@@ -21,6 +23,9 @@ pub struct RunRecord<'a> {
     pub master_seed: u64,
     /// Its greedy evaluation.
     pub evaluation: Evaluation,
+    /// The episodes that evaluation drew: `evaluation.episodes`, or more for a run of
+    /// some humans, which plays only the episodes of its humans.
+    pub eval_episodes: u64,
     /// The seed of that evaluation.
     pub eval_seed: u64,
     /// Whether it is the file's default policy (exactly one run should be).
@@ -36,6 +41,7 @@ impl<'a> RunRecord<'a> {
         evaluations: &[Evaluation],
         configs: &'a [TrainConfig],
         master_seeds: &[u64],
+        eval_episodes: u64,
         eval_seed: u64,
     ) -> Vec<RunRecord<'a>> {
         let best = househelper_core::best_run(evaluations);
@@ -49,6 +55,7 @@ impl<'a> RunRecord<'a> {
                 config,
                 master_seed,
                 evaluation,
+                eval_episodes,
                 eval_seed,
                 is_default: i == best,
             })
@@ -66,7 +73,7 @@ pub fn save(path: &Path, house: &House, runs: &[RunRecord<'_>], force: bool) -> 
 
 /// SQLite's largest page: the fewest pages and B-tree levels. (Tests use the smallest,
 /// 512 bytes, for deep trees of few rows.)
-const PAGE_SIZE: u32 = 65536;
+pub(crate) const PAGE_SIZE: u32 = 65536;
 
 /// [`save`] with pages of `page_size` bytes.
 pub(crate) fn save_with_pages(
@@ -76,12 +83,41 @@ pub(crate) fn save_with_pages(
     force: bool,
     page_size: u32,
 ) -> Result<()> {
+    let mut by_id: Vec<&RunRecord<'_>> = runs.iter().collect();
+    by_id.sort_by_key(|r| r.run.index);
+    let rows: Vec<RunRow<'_>> = runs.iter().map(RunRecord::row).collect();
+    let humans = runs.iter().find_map(|r| r.run.humans.as_ref());
+    write_file(path, house, &rows, humans, force, page_size, |emit| {
+        for r in &by_id {
+            let run = r.run;
+            rows_in_key_order(house, &run.q, run.humans.as_ref(), |row| emit(run.index, row))
+                .map_err(|source| Error::Io { what: "cannot write the Q values of", path: path.to_owned(), source })?;
+        }
+        Ok(())
+    })
+}
+
+/// Writes a policy file of `house` with the runs `runs` (a part of a training when
+/// `humans` is some but not all) at `path`, atomically: the `q_values` rows are those
+/// `q_rows` gives `emit`, by run id and in key order within each.
+pub(crate) fn write_file<F>(
+    path: &Path,
+    house: &House,
+    runs: &[RunRow<'_>],
+    humans: Option<&Humans>,
+    force: bool,
+    page_size: u32,
+    q_rows: F,
+) -> Result<()>
+where
+    F: FnOnce(&mut dyn FnMut(u32, &KeyedRow) -> std::io::Result<()>) -> Result<()>,
+{
     if path.exists() {
         if !force {
             return Err(Error::Exists(path.to_owned()));
         }
         // Refuses anything that is not one of ours, including future versions.
-        PolicyFile::open(path)?;
+        PolicyFile::open_part(path)?;
     }
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d.to_owned(),
@@ -95,15 +131,29 @@ pub(crate) fn save_with_pages(
     let sql = |source| Error::Sqlite { path: path.to_owned(), source };
     let root = {
         let mut conn = Connection::open(tmp.path()).map_err(sql)?;
-        let root = write_all(&mut conn, house, runs, page_size).map_err(sql)?;
+        let humans = humans.filter(|h| !h.is_all());
+        let root = write_all(&mut conn, house, runs, humans, page_size).map_err(sql)?;
         conn.close().map_err(|(_, e)| sql(e))?;
         root
     };
-    write_q_values(tmp.as_file(), root, house, runs).map_err(|source| Error::Io {
-        what: "cannot write the Q values of",
-        path: path.to_owned(),
-        source,
+    let io = |source| Error::Io { what: "cannot write the Q values of", path: path.to_owned(), source };
+    let mut tree = TreeWriter::new(tmp.as_file(), root).map_err(io)?;
+    let mut record = [0u8; record_buffer(MAX_KEY + 8)];
+    let mut last = None;
+    q_rows(&mut |run, row| {
+        if let Some(v) = row.q.iter().find(|v| !v.is_finite()) {
+            return Err(std::io::Error::other(format!("run {run} has the Q value `{v}` in state {}", row.state)));
+        }
+        // A row out of order would make a B-tree that searches miss rows.
+        let key = Some((run, row.key, row.key_len));
+        if key <= last {
+            return Err(std::io::Error::other(format!("run {run} state {} is out of key order", row.state)));
+        }
+        last = key;
+        let len = encode_record(&row.values(run), &mut record);
+        tree.push(&record[..len])
     })?;
+    tree.finish().map_err(io)?;
     publish(tmp, path, &dir, force, "cannot move the new policy file to")
 }
 
@@ -162,7 +212,7 @@ pub fn check_output(path: &Path, force: bool) -> Result<()> {
         if !force {
             return Err(Error::Exists(path.to_owned()));
         }
-        PolicyFile::open(path)?;
+        PolicyFile::open_part(path)?;
     }
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
@@ -181,7 +231,13 @@ pub fn check_output(path: &Path, force: bool) -> Result<()> {
 
 /// Writes everything but the rows of `q_values` (see [`write_q_values`]); returns the
 /// page of that table's root.
-fn write_all(conn: &mut Connection, house: &House, runs: &[RunRecord<'_>], page_size: u32) -> rusqlite::Result<u32> {
+fn write_all(
+    conn: &mut Connection,
+    house: &House,
+    runs: &[RunRow<'_>],
+    humans: Option<&Humans>,
+    page_size: u32,
+) -> rusqlite::Result<u32> {
     // The file is private until the rename: no journal is needed for safety.
     conn.execute_batch(&format!(
         "PRAGMA page_size = {page_size}; PRAGMA auto_vacuum = NONE; PRAGMA journal_mode = OFF; PRAGMA synchronous = OFF;"
@@ -190,7 +246,7 @@ fn write_all(conn: &mut Connection, house: &House, runs: &[RunRecord<'_>], page_
     tx.execute_batch(&schema_sql(house.obstacle_count()))?;
     {
         let mut meta = tx.prepare("INSERT INTO meta (key, value) VALUES (?1, ?2)")?;
-        let default_run = runs.iter().find(|r| r.is_default).map_or(0, |r| r.run.index);
+        let default_run = runs.iter().find(|r| r.is_default).map_or(0, |r| r.index);
         for (k, v) in [
             ("format", FORMAT.to_owned()),
             ("schema_version", SCHEMA_VERSION.to_string()),
@@ -204,6 +260,10 @@ fn write_all(conn: &mut Connection, house: &House, runs: &[RunRecord<'_>], page_
             meta.execute(params![k, v])?;
         }
         tx.execute("INSERT INTO meta (key, value) VALUES ('created_at', strftime('%Y-%m-%dT%H:%M:%SZ', 'now'))", [])?;
+        // A part of a training (see `merge`) names its humans; a whole file does not.
+        if let Some(humans) = humans {
+            meta.execute(params!["humans", humans.to_string()])?;
+        }
     }
     for r in runs {
         write_run(&tx, r)?;
@@ -213,14 +273,61 @@ fn write_all(conn: &mut Connection, house: &House, runs: &[RunRecord<'_>], page_
     Ok(root)
 }
 
-fn write_run(tx: &rusqlite::Transaction<'_>, r: &RunRecord<'_>) -> rusqlite::Result<()> {
-    let run = r.run;
+/// What one run puts in the tables but `q_values`: a [`RunRecord`]'s figures, or
+/// the sums of the parts of a merged training.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct RunRow<'a> {
+    pub index: u32,
+    pub seed: u64,
+    pub master_seed: u64,
+    pub config: &'a TrainConfig,
+    pub episodes: u64,
+    pub steps: u64,
+    pub seconds: f64,
+    pub interrupted: bool,
+    pub visited: u64,
+    pub evaluation: Evaluation,
+    pub eval_episodes: u64,
+    pub eval_seed: u64,
+    pub is_default: bool,
+    pub estimate: Option<&'a Estimate>,
+    pub plans: &'a [PlanPoint],
+    pub blocks: &'a [Block],
+}
+
+impl<'a> RunRecord<'a> {
+    /// Its row of the `runs` table and the tables of its curves.
+    fn row(&self) -> RunRow<'a> {
+        let run = self.run;
+        RunRow {
+            index: run.index,
+            seed: run.seed,
+            master_seed: self.master_seed,
+            config: self.config,
+            episodes: run.episodes,
+            steps: run.steps,
+            seconds: run.seconds,
+            interrupted: run.interrupted,
+            visited: run.q.visited() as u64,
+            evaluation: self.evaluation,
+            eval_episodes: self.eval_episodes,
+            eval_seed: self.eval_seed,
+            is_default: self.is_default,
+            estimate: run.estimate.as_ref(),
+            plans: &run.plans,
+            blocks: &run.blocks,
+        }
+    }
+}
+
+fn write_run(tx: &rusqlite::Transaction<'_>, r: &RunRow<'_>) -> rusqlite::Result<()> {
+    let run = r;
     let c = r.config;
     let e = &r.evaluation;
     let config = serde_json::to_string(c).expect("a config serialises");
     tx.execute(
         "INSERT INTO runs VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17, ?18, ?19,
-                                  ?20, ?21, ?22, ?23, ?24)",
+                                  ?20, ?21, ?22, ?23, ?24, ?25)",
         params![
             run.index,
             run.seed as i64,
@@ -236,8 +343,8 @@ fn write_run(tx: &rusqlite::Transaction<'_>, r: &RunRecord<'_>) -> rusqlite::Res
             run.steps as i64,
             run.seconds,
             run.interrupted,
-            run.q.visited() as i64,
-            e.episodes as i64,
+            run.visited as i64,
+            r.eval_episodes as i64,
             r.eval_seed as i64,
             e.success_rate(),
             e.collision_rate(),
@@ -246,9 +353,10 @@ fn write_run(tx: &rusqlite::Transaction<'_>, r: &RunRecord<'_>) -> rusqlite::Res
             e.mean_success_steps(),
             r.is_default,
             c.learner.name(),
+            serde_json::to_string(e).expect("an evaluation serialises"),
         ],
     )?;
-    if let Some(estimate) = &run.estimate {
+    if let Some(estimate) = run.estimate {
         let mut row = tx.prepare("INSERT INTO model_counts VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)")?;
         for (picture, c) in estimate.counts().iter().enumerate() {
             let open: Vec<&str> =
@@ -275,12 +383,11 @@ fn write_run(tx: &rusqlite::Transaction<'_>, r: &RunRecord<'_>) -> rusqlite::Res
         ])?;
     }
     let mut block_row = tx.prepare("INSERT INTO blocks VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10)")?;
-    let mut first = 0u64;
     for (i, b) in run.blocks.iter().enumerate() {
         block_row.execute(params![
             run.index,
             i as i64,
-            first as i64,
+            (i as u64 * u64::from(c.block)) as i64,
             b.episodes,
             b.success,
             b.collision,
@@ -289,58 +396,25 @@ fn write_run(tx: &rusqlite::Transaction<'_>, r: &RunRecord<'_>) -> rusqlite::Res
             b.steps as i64,
             b.mean_length()
         ])?;
-        first += u64::from(b.episodes);
     }
     Ok(())
 }
 
-/// Most key columns of a `q_values` row: the robot, four obstacles, the human,
+/// Most key columns of a `q_values` row: the human, the robot, four obstacles,
 /// `holding` and `ball_key`.
 const MAX_KEY: usize = 14;
 
 /// One `q_values` row but its `run_id`.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct KeyedRow {
-    /// `robot_x, robot_y`, each obstacle's `x, y` in reading order, `human_x, human_y,
-    /// holding, ball_key`: the first `key_len`.
+    /// `human_x, human_y, robot_x, robot_y`, each obstacle's `x, y` in reading order,
+    /// `holding, ball_key`: the first `key_len`.
     key: [i64; MAX_KEY],
     key_len: usize,
     /// `ball_x, ball_y`, NULL (`None`) when the ball is held.
     ball: Option<[i64; 2]>,
     state: i64,
     q: [f32; 4],
-}
-
-/// Fills the `q_values` table (empty, its root at page `root`) of the file SQLite has
-/// just written with the rows of `runs`, in primary-key order: by run id, then as
-/// [`rows_in_key_order`] gives them. A NaN or infinite Q value is refused, as the
-/// reader would refuse it.
-fn write_q_values(file: &std::fs::File, root: u32, house: &House, runs: &[RunRecord<'_>]) -> std::io::Result<()> {
-    let mut runs: Vec<&Run> = runs.iter().map(|r| r.run).collect();
-    runs.sort_by_key(|r| r.index);
-    let mut tree = TreeWriter::new(file, root)?;
-    let mut record = [0u8; record_buffer(MAX_KEY + 8)];
-    let mut last = None;
-    for run in runs {
-        rows_in_key_order(house, &run.q, |row| {
-            if let Some(v) = row.q.iter().find(|v| !v.is_finite()) {
-                let (id, state) = (run.index, row.state);
-                return Err(std::io::Error::other(format!("run {id} has the Q value `{v}` in state {state}")));
-            }
-            // A row out of order would make a B-tree that searches miss rows.
-            let key = Some((run.index, row.key, row.key_len));
-            if key <= last {
-                return Err(std::io::Error::other(format!(
-                    "run {} state {} is out of key order",
-                    run.index, row.state
-                )));
-            }
-            last = key;
-            let len = encode_record(&row.values(run.index), &mut record);
-            tree.push(&record[..len])
-        })?;
-    }
-    tree.finish()
 }
 
 impl KeyedRow {
@@ -357,81 +431,111 @@ impl KeyedRow {
     }
 }
 
-/// Calls `emit` with the row of each visited state of `q`, in primary-key order:
-/// generated in that order (free cells by x then y; balls by `y * width + x`, which is
-/// ball-index order, held last) rather than sorted.
-///
-/// Key order walks the Q table with strides of thousands of rows (the ball is the last
-/// key column but a high digit of the state index), a cache miss per row (0.25 s for
-/// the default house); so the states of one robot cell are first gathered in memory
-/// order into a buffer (770 KB for the default house) that is then read in key order
-/// (0.05 s).
+/// Calls `emit` with the row of each visited state of `q` among the parts of `humans`
+/// (all with `None`), in primary-key order: generated in that order (free cells by x
+/// then y; balls by `y * width + x`, which is ball-index order, held last) rather than
+/// sorted. The human comes first in the key and each human's part of the table is
+/// contiguous, so a human's rows come from its part alone (750 KB for the default
+/// house); the other humans' parts are never read.
 pub(crate) fn rows_in_key_order<E>(
     house: &House,
     q: &QTable,
+    humans: Option<&Humans>,
     mut emit: impl FnMut(&KeyedRow) -> Result<(), E>,
 ) -> Result<(), E> {
-    let free = house.free_cells().len() as u32;
-    let sets = house.set_count() as u32;
-    let balls = house.held() + 1;
-    let width = i64::from(house.width());
-    let xy = |c: Cell| [i64::from(c.x), i64::from(c.y)];
-    let mut by_column: Vec<(u32, Cell)> = house.free_cells().iter().copied().zip(0..).map(|(c, i)| (i, c)).collect();
-    by_column.sort_by_key(|&(_, c)| (c.x, c.y));
-    // The obstacle sets in key order: by their cells' (x, y), in reading order.
-    let set_key = |set: u32| -> Vec<i64> {
-        house.set_cells(set).iter().flat_map(|&f| xy(house.free_cells()[usize::from(f)])).collect()
-    };
-    let mut by_set: Vec<(u32, Vec<i64>)> = (0..sets).map(|s| (s, set_key(s))).collect();
-    by_set.sort_by(|a, b| a.1.cmp(&b.1));
-    // Per ball index: `holding`, `ball_key` and the ball's cell (none when held).
-    let ball_columns: Vec<(i64, i64, Option<[i64; 2]>)> = house
-        .ball_cells()
-        .iter()
-        .map(|b| (0, i64::from(b.y) * width + i64::from(b.x), Some([i64::from(b.x), i64::from(b.y)])))
-        .chain(std::iter::once((1, -1, None)))
-        .collect();
-    // One robot cell's states, at `(set * free + human) * balls + ball`.
-    let per_robot = (sets * free * balls) as usize;
-    let mut values = vec![[0.0f32; 4]; per_robot];
-    let mut visited = vec![false; per_robot];
-    for &(robot, rc) in &by_column {
-        let mut state = robot;
-        for human in 0..free {
-            for ball in 0..balls {
-                for set in 0..sets {
-                    debug_assert_eq!(state, house.index(Parts { robot, obstacle: set, human, ball }));
-                    let at = ((set * free + human) * balls + ball) as usize;
-                    visited[at] = q.is_visited(state);
-                    values[at] = *q.row(state);
-                    state += free;
-                }
-            }
+    let order = KeyOrder::new(house);
+    for &(human, _) in &order.by_column {
+        if humans.is_some_and(|h| !h.contains(human)) {
+            continue;
         }
-        for (set, obstacles) in &by_set {
-            for &(human, hc) in &by_column {
-                let first = ((set * free + human) * balls) as usize;
-                for (ball, &(holding, ball_key, cell)) in (0..balls).zip(&ball_columns) {
-                    let at = first + ball as usize;
-                    if !visited[at] {
-                        continue;
-                    }
+        order.human(house, human, |s| q.is_visited(s).then(|| *q.row(s)), &mut emit)?;
+    }
+    Ok(())
+}
+
+/// Calls `emit` with the rows `rows` (states of human `human`, in any order) in
+/// primary-key order, through `buffer` (one human's part of the table).
+pub(crate) fn human_rows_in_key_order<E>(
+    house: &House,
+    human: u32,
+    rows: &[(State, [f32; 4])],
+    buffer: &mut Vec<Option<[f32; 4]>>,
+    mut emit: impl FnMut(&KeyedRow) -> Result<(), E>,
+) -> Result<(), E> {
+    let part = house.state_count() / house.free_cells().len();
+    let first = human as usize * part;
+    buffer.clear();
+    buffer.resize(part, None);
+    for &(state, q) in rows {
+        buffer[state as usize - first] = Some(q);
+    }
+    KeyOrder::new(house).human(house, human, |s| buffer[s as usize - first], &mut emit)
+}
+
+/// The order of the key columns' values: free cells, obstacle sets and balls.
+struct KeyOrder {
+    /// The free cells by x, then y, with their indices.
+    by_column: Vec<(u32, Cell)>,
+    /// The obstacle sets by their cells' (x, y), in reading order, with their keys.
+    by_set: Vec<(u32, Vec<i64>)>,
+    /// Per ball index: `holding`, `ball_key` and the ball's cell (none when held).
+    ball_columns: Vec<(i64, i64, Option<[i64; 2]>)>,
+}
+
+impl KeyOrder {
+    fn new(house: &House) -> KeyOrder {
+        let sets = house.set_count() as u32;
+        let width = i64::from(house.width());
+        let set_key = |set: u32| -> Vec<i64> {
+            house.set_cells(set).iter().flat_map(|&f| xy(house.free_cells()[usize::from(f)])).collect()
+        };
+        let mut by_set: Vec<(u32, Vec<i64>)> = (0..sets).map(|s| (s, set_key(s))).collect();
+        by_set.sort_by(|a, b| a.1.cmp(&b.1));
+        let ball_columns = house
+            .ball_cells()
+            .iter()
+            .map(|b| (0, i64::from(b.y) * width + i64::from(b.x), Some([i64::from(b.x), i64::from(b.y)])))
+            .chain(std::iter::once((1, -1, None)))
+            .collect();
+        KeyOrder { by_column: cells_by_column(house), by_set, ball_columns }
+    }
+
+    /// Calls `emit` with the row of each state of human `human` that `row` gives
+    /// values for, in key order.
+    fn human<E>(
+        &self,
+        house: &House,
+        human: u32,
+        row: impl Fn(State) -> Option<[f32; 4]>,
+        emit: &mut impl FnMut(&KeyedRow) -> Result<(), E>,
+    ) -> Result<(), E> {
+        let hc = house.free_cells()[human as usize];
+        for &(robot, rc) in &self.by_column {
+            for (set, obstacles) in &self.by_set {
+                for (ball, &(holding, ball_key, cell)) in (0..).zip(&self.ball_columns) {
+                    let state = house.index(Parts { robot, obstacle: *set, human, ball });
+                    let Some(q) = row(state) else { continue };
                     let mut key = [0i64; MAX_KEY];
                     let mut n = 0;
-                    for v in xy(rc).iter().chain(obstacles).chain(&xy(hc)).chain(&[holding, ball_key]) {
+                    for v in xy(hc).iter().chain(&xy(rc)).chain(obstacles).chain(&[holding, ball_key]) {
                         key[n] = *v;
                         n += 1;
                     }
-                    emit(&KeyedRow {
-                        key,
-                        key_len: n,
-                        ball: cell,
-                        state: i64::from(house.index(Parts { robot, obstacle: *set, human, ball })),
-                        q: values[at],
-                    })?;
+                    emit(&KeyedRow { key, key_len: n, ball: cell, state: i64::from(state), q })?;
                 }
             }
         }
+        Ok(())
     }
-    Ok(())
+}
+
+fn xy(c: Cell) -> [i64; 2] {
+    [i64::from(c.x), i64::from(c.y)]
+}
+
+/// The free cells with their indices, in key order: by x, then y.
+pub(crate) fn cells_by_column(house: &House) -> Vec<(u32, Cell)> {
+    let mut by_column: Vec<(u32, Cell)> = house.free_cells().iter().copied().zip(0..).map(|(c, i)| (i, c)).collect();
+    by_column.sort_by_key(|&(_, c)| (c.x, c.y));
+    by_column
 }

@@ -31,6 +31,7 @@ fn valid_file() -> &'static (tempfile::TempDir, PathBuf) {
                 evaluation: evaluate(&house, config.start, config.max_steps, 50, EVAL_SEED, |s, _| {
                     run.q.best_action(s)
                 }),
+                eval_episodes: 50,
                 eval_seed: EVAL_SEED,
                 is_default: run.index == 1,
             })
