@@ -67,7 +67,7 @@ fn integrity(path: &Path) -> String {
 fn assert_complete(path: &Path) -> PolicyFile {
     assert_eq!(integrity(path), "ok", "{}", path.display());
     let file = PolicyFile::open(path).unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(file.meta()["schema_version"], "4");
+    assert_eq!(file.meta()["schema_version"], "5");
     for run in file.runs() {
         let q = file.q_table(run.run_id).unwrap();
         assert_eq!(q.visited() as u64, run.visited_states);

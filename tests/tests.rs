@@ -5,6 +5,7 @@ mod cli;
 mod corpus;
 mod eval;
 mod examples;
+mod parts;
 mod pictures;
 mod resume;
 mod signals;

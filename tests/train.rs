@@ -44,7 +44,7 @@ fn the_policy_file_follows_the_documented_schema() {
     let meta =
         |k: &str| -> String { conn.query_row("SELECT value FROM meta WHERE key = ?1", [k], |r| r.get(0)).unwrap() };
     assert_eq!(meta("format"), "househelper-policy");
-    assert_eq!(meta("schema_version"), "4");
+    assert_eq!(meta("schema_version"), "5");
     assert_eq!(meta("layout_toml"), househelper_core::House::default().to_toml());
     assert!(meta("created_at").ends_with('Z'));
     let columns: Vec<String> = dump(&out, "SELECT name FROM pragma_table_info('q_values')")

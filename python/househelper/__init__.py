@@ -20,10 +20,12 @@ from ._native import (
     Training,
     TrainedRun,
     Transitions,
+    merge,
     read_experience,
     render,
     simulate,
     train,
+    training_bytes,
 )
 from ._types import Cell, CellLike, ExperienceLog, Frame, Situation
 from .env import ENV_ID, OUTCOMES, HouseEnv
@@ -51,8 +53,10 @@ __all__ = [
     "Training",
     "Transitions",
     "UnknownRunError",
+    "merge",
     "read_experience",
     "render",
     "simulate",
     "train",
+    "training_bytes",
 ]

@@ -139,8 +139,16 @@ class Policy:
     lowest action id."""
 
     @staticmethod
-    def load(path: str | os.PathLike[str], run: int | None = None) -> Policy:
-        """Reads run ``run`` (the default run when ``None``) of a policy file."""
+    def load(
+        path: str | os.PathLike[str],
+        run: int | None = None,
+        humans: str | Sequence[int] | Sequence[CellLike] | None = None,
+        max_memory: int | None = None,
+    ) -> Policy:
+        """Reads run ``run`` (the default run when ``None``) of a policy file; with
+        ``humans``, only those humans' parts of the table (a lookup of another human
+        raises ``SituationError``); a table larger than ``max_memory`` is answered from
+        the file."""
     def best_action(
         self,
         robot: CellLike,
@@ -168,6 +176,9 @@ class Policy:
         obstacles; ``(N, 8)`` for one)."""
     def q_table(self) -> npt.NDArray[np.float32]:
         """The whole Q table, shape ``(state_count, 4)``."""
+    @property
+    def from_file(self) -> bool:
+        """Whether lookups are answered from the file (a table too large to load)."""
     @property
     def house(self) -> House:
         """The house the policy was trained on."""
@@ -358,9 +369,30 @@ def train(
     force: bool = False,
     experience: str | os.PathLike[str] | None = None,
     strict: bool = False,
+    humans: str | Sequence[int] | Sequence[CellLike] | None = None,
+    resume: str | os.PathLike[str] | None = None,
     **config: Any,
 ) -> Training:
-    """Trains ``seeds`` runs of ``episodes`` episodes as ``househelper train`` does."""
+    """Trains ``seeds`` runs of ``episodes`` episodes as ``househelper train`` does
+    (``humans``: only those humans' parts, into a part file; ``resume``: continue a
+    policy file's runs)."""
+
+def merge(
+    parts: Sequence[str | os.PathLike[str]],
+    out: str | os.PathLike[str],
+    force: bool = False,
+) -> Training:
+    """Merges the parts of one training into the policy file ``out``, as
+    ``househelper merge`` does, and returns it read back."""
+
+def training_bytes(
+    house: House | None = None,
+    humans: str | Sequence[int] | Sequence[CellLike] | None = None,
+    seeds: int = 1,
+    learner: str = "q",
+) -> int:
+    """The bytes a training of those humans' parts needs (what ``max_memory`` is
+    checked against)."""
 
 def render(
     house: House | None = None,

@@ -2,7 +2,7 @@
 //! training, and the greedy move for one situation or a numpy batch of them.
 
 use std::path::PathBuf;
-use std::sync::{Arc, OnceLock};
+use std::sync::{Arc, Mutex, OnceLock};
 
 use househelper_core::{
     Action, Block, Cell, Evaluation, House, Humans, Obstacles, Parts, QTable, Situation, TrainConfig, policy_bytes,
@@ -53,11 +53,36 @@ pub struct PyPolicy {
     /// The humans whose parts of the table it holds (`None`: all); a lookup of another
     /// human is a `SituationError`.
     pub humans: Option<Humans>,
+    /// A policy too large for its memory limit answers from its file (`q` is then
+    /// empty): one search of the primary key a lookup.
+    pub file: Option<FileTable>,
+}
+
+/// The policy file a policy answers from, and what it knows of its run.
+pub struct FileTable {
+    file: Mutex<PolicyFile>,
+    visited: u64,
+    /// The bytes loading it would take, and the limit it was given.
+    bytes: u64,
+    limit: u64,
 }
 
 impl PyPolicy {
     pub fn new(house: Arc<House>, q: Arc<QTable>, about: About, humans: Option<Humans>) -> Self {
-        Self { house, q, about, greedy: OnceLock::new(), humans: humans.filter(|h| !h.is_all()) }
+        Self { house, q, about, greedy: OnceLock::new(), humans: humans.filter(|h| !h.is_all()), file: None }
+    }
+
+    /// The Q values of situation `p`, once its human is known to be loaded.
+    fn row_of(&self, p: Parts) -> PyResult<[f32; 4]> {
+        let state = self.state_of(p)?;
+        match &self.file {
+            None => Ok(*self.q.row(state)),
+            Some(t) => {
+                let file = t.file.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+                let row = file.q_row(self.about.run_id, p).map_err(|e| errors::store(&e, true))?;
+                Ok(row.unwrap_or([0.0; 4]))
+            }
+        }
     }
 
     /// The state of situation `p`, once its human is known to be loaded.
@@ -91,54 +116,64 @@ impl PyPolicy {
     /// index: memory and time for those parts only. A lookup of another human then
     /// raises ``SituationError`` naming it.
     ///
+    /// A table (or those parts) larger than ``max_memory`` bytes (default: half of this
+    /// machine's memory) is not loaded: the policy then answers each lookup from the
+    /// file itself, by one search of its primary key (``from_file`` is ``True``;
+    /// ``q_table()`` is refused).
+    ///
     /// Raises ``FileNotFoundError`` for a missing file, ``PolicyFileError`` (a
     /// ``ValueError``) for a file that is not a househelper policy file, has another
     /// schema version or is damaged, and ``UnknownRunError`` (a ``PolicyFileError`` and a
     /// ``KeyError``) for a run the file does not have.
     #[staticmethod]
-    #[pyo3(signature = (path, run=None, humans=None))]
+    #[pyo3(signature = (path, run=None, humans=None, max_memory=None))]
     fn load(
         py: Python<'_>,
         path: &Bound<'_, PyAny>,
         run: Option<i64>,
         humans: Option<&Bound<'_, PyAny>>,
+        max_memory: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let path: PathBuf = path.extract()?;
+        let limit = max_memory
+            .map(|m| crate::training::whole(m, "max_memory", u64::MAX))
+            .transpose()?
+            .unwrap_or_else(househelper_core::default_max_memory);
         // The humans are read from the file's house, so the file is opened first.
         let file = py.detach(|| PolicyFile::open(&path)).map_err(|e| errors::store(&e, true))?;
         let humans = humans.map(|h| humans_arg(file.house(), h)).transpose()?;
         let read = move || -> househelper_store::Result<PyPolicy> {
             let info = file.run(run)?.clone();
-            let (house, limit) = (file.house(), househelper_core::default_max_memory());
+            let house = Arc::new(file.house().clone());
             let free = house.free_cells().len() as u64;
             let bytes = humans
                 .as_ref()
-                .map_or_else(|| policy_bytes(house), |h| policy_bytes(house).div_ceil(free) * h.count() as u64);
-            if let Err(e) = househelper_core::check_memory("the policy's Q table", bytes, house, limit) {
-                return Err(househelper_store::Error::Output(e.to_string()));
+                .map_or_else(|| policy_bytes(&house), |h| policy_bytes(&house).div_ceil(free) * h.count() as u64);
+            let about = About {
+                run_id: info.run_id,
+                seed: info.seed,
+                master_seed: info.master_seed,
+                episodes: info.episodes,
+                steps: info.steps,
+                config: info.config,
+                evaluation: info.evaluation,
+                blocks: file.blocks(info.run_id)?,
+                path: Some(path.clone()),
+                run_ids: file.runs().iter().map(|r| r.run_id).collect(),
+            };
+            if bytes > limit {
+                // Too large to load: answered from the file, a search a lookup.
+                let visited = info.visited_states;
+                let table = FileTable { file: Mutex::new(file), visited, bytes, limit };
+                let mut policy = PyPolicy::new(house, Arc::new(QTable::new(0)), about, humans);
+                policy.file = Some(table);
+                return Ok(policy);
             }
             let q = match &humans {
                 Some(h) => file.q_table_of(info.run_id, h)?,
                 None => file.q_table(info.run_id)?,
             };
-            let blocks = file.blocks(info.run_id)?;
-            Ok(PyPolicy::new(
-                Arc::new(file.house().clone()),
-                Arc::new(q),
-                About {
-                    run_id: info.run_id,
-                    seed: info.seed,
-                    master_seed: info.master_seed,
-                    episodes: info.episodes,
-                    steps: info.steps,
-                    config: info.config,
-                    evaluation: info.evaluation,
-                    blocks,
-                    path: Some(path.clone()),
-                    run_ids: file.runs().iter().map(|r| r.run_id).collect(),
-                },
-                humans.clone(),
-            ))
+            Ok(PyPolicy::new(house, Arc::new(q), about, humans))
         };
         py.detach(read).map_err(|e| errors::store(&e, true))
     }
@@ -166,7 +201,7 @@ impl PyPolicy {
         obstacles: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let p = convert::lookup_parts(&self.house, robot, obstacle, human, ball, holding, obstacles)?;
-        action_member(py, self.q.best_action(self.state_of(p)?))
+        action_member(py, househelper_core::best_lowest(&self.row_of(p)?))
     }
 
     /// The four Q values ``(up, down, left, right)`` of a situation, checked as in
@@ -182,7 +217,7 @@ impl PyPolicy {
         obstacles: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<(f32, f32, f32, f32)> {
         let p = convert::lookup_parts(&self.house, robot, obstacle, human, ball, holding, obstacles)?;
-        let [u, d, l, r] = *self.q.row(self.state_of(p)?);
+        let [u, d, l, r] = self.row_of(p)?;
         Ok((u, d, l, r))
     }
 
@@ -204,9 +239,21 @@ impl PyPolicy {
         let flat = array.as_slice()?;
         let mut out = vec![0i64; flat.len() / columns];
         let (house, q) = (&*self.house, &*self.q);
-        py.detach(|| {
-            let greedy = self.greedy.get_or_init(|| q.best_actions());
-            best_rows(house, greedy, self.humans.as_ref(), flat, &mut out)
+        py.detach(|| match &self.file {
+            None => {
+                let greedy = self.greedy.get_or_init(|| q.best_actions());
+                best_rows(house, |s, _| greedy[s as usize], self.humans.as_ref(), flat, &mut out)
+            }
+            Some(t) => {
+                // One search of the file's key a row (a row the file cannot answer,
+                // which its checks on opening make unlikely, counts as unvisited).
+                let run = self.about.run_id;
+                let greedy = |_, p| {
+                    let file = t.file.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+                    file.q_row(run, p).ok().flatten().map_or(Action::Up, |r| househelper_core::best_lowest(&r))
+                };
+                best_rows(house, greedy, self.humans.as_ref(), flat, &mut out)
+            }
         })
         .map_err(|(row, e)| errors::SituationError::new_err(format!("situations row {row}: {e}")))?;
         Ok(PyArray1::from_vec(py, out))
@@ -215,8 +262,22 @@ impl PyPolicy {
     /// The whole Q table as a new ``float32`` array of shape ``(state_count, 4)``,
     /// indexed by dense state (see ``House.encode``).
     fn q_table<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, numpy::PyArray2<f32>>> {
+        if let Some(t) = &self.file {
+            return Err(PyValueError::new_err(format!(
+                "this policy answers from its file: its Q table takes {} bytes, more than the memory limit of {} \
+                 given to Policy.load",
+                t.bytes, t.limit
+            )));
+        }
         let flat: Vec<f32> = self.q.rows().iter().flatten().copied().collect();
         PyArray1::from_vec(py, flat).reshape([self.q.len(), 4])
+    }
+
+    /// Whether the policy answers from its file (too large for the memory it was given)
+    /// rather than from a table in memory.
+    #[getter(from_file)]
+    fn answers_from_file(&self) -> bool {
+        self.file.is_some()
     }
 
     /// The house the policy was trained on.
@@ -270,7 +331,7 @@ impl PyPolicy {
     /// States with at least one training step (the rows of the policy file).
     #[getter]
     fn visited_states(&self) -> usize {
-        self.q.visited()
+        self.file.as_ref().map_or_else(|| self.q.visited(), |t| t.visited as usize)
     }
 
     /// The training settings (rewards, exploration, ...) as a dict.
@@ -378,7 +439,7 @@ const CHUNK_ROWS: usize = 1 << 15;
 /// The greedy action of each row; the first bad row's index and error otherwise.
 fn best_rows(
     house: &House,
-    greedy: &[Action],
+    greedy: impl Fn(u32, Parts) -> Action + Sync,
     humans: Option<&Humans>,
     flat: &[i64],
     out: &mut [i64],
@@ -392,7 +453,7 @@ fn best_rows(
         if let Some(h) = humans {
             h.check(house, p.human)?;
         }
-        Ok(i64::from(greedy[house.index(p) as usize].id()))
+        Ok(i64::from(greedy(house.index(p), p).id()))
     };
     // Chunks in parallel: a lookup is a cache miss on a random state, and misses on
     // several cores overlap. The first error in row order wins, as in one loop.

@@ -349,6 +349,45 @@ impl PolicyFile {
         Ok(QTable::from_rows(rows, visited))
     }
 
+    /// The Q values of run `id` in the situation `parts` read from the file itself, by
+    /// one search of `q_values`'s primary key (as a robot's controller looks its move
+    /// up in SQL): `None` for a situation training never visited (all its values 0).
+    /// For a policy too large to load; [`PolicyFile::q_table`] is far faster per
+    /// lookup.
+    pub fn q_row(&self, id: u32, parts: househelper_core::Parts) -> Result<Option<[f32; 4]>> {
+        let house = &self.house;
+        let k = house.obstacle_count();
+        let obstacles: Vec<String> =
+            obstacle_columns(k).iter().flatten().enumerate().map(|(i, c)| format!(" AND {c} = ?{}", 6 + i)).collect();
+        let sql = format!(
+            "SELECT q_up, q_down, q_left, q_right FROM q_values WHERE run_id = ?1 AND human_x = ?2 AND human_y = ?3
+             AND robot_x = ?4 AND robot_y = ?5{} AND holding = ?{} AND ball_key = ?{}",
+            obstacles.concat(),
+            6 + 2 * k,
+            7 + 2 * k
+        );
+        let xy = |c: househelper_core::Cell| [i64::from(c.x), i64::from(c.y)];
+        let free = house.free_cells();
+        let mut values: Vec<i64> = vec![i64::from(id)];
+        values.extend(xy(free[parts.human as usize]));
+        values.extend(xy(free[parts.robot as usize]));
+        for &o in house.set_cells(parts.obstacle) {
+            values.extend(xy(free[usize::from(o)]));
+        }
+        match house.ball_cells().get(parts.ball as usize) {
+            Some(b) => values.extend([0, i64::from(b.y) * i64::from(house.width()) + i64::from(b.x)]),
+            None => values.extend([1, -1]),
+        }
+        let mut st = self.conn.prepare_cached(&sql).map_err(|e| self.table_error("q_values", &e))?;
+        let row = st
+            .query_row(rusqlite::params_from_iter(values), |r| {
+                Ok([r.get::<_, f64>(0)?, r.get(1)?, r.get(2)?, r.get(3)?].map(|v| v as f32))
+            })
+            .optional()
+            .map_err(|e| self.table_error("q_values", &e))?;
+        Ok(row)
+    }
+
     /// The checked rows of run `id` (which must exist) whose human is free cell
     /// `human`: one range of the primary key.
     pub(crate) fn human_rows(&self, id: u32, human: u32) -> Result<Vec<(State, [f32; 4])>> {

@@ -157,11 +157,11 @@ mod tests {
     fn one_obstacle_keeps_the_columns_of_one_obstacle() {
         let sql = schema_sql(1);
         assert!(sql.contains(
-            "PRIMARY KEY (run_id, robot_x, robot_y, obstacle_x, obstacle_y, human_x, human_y, holding, ball_key)"
+            "PRIMARY KEY (run_id, human_x, human_y, robot_x, robot_y, obstacle_x, obstacle_y, holding, ball_key)"
         ));
         let two = schema_sql(2);
         assert!(two.contains("obstacle2_y INTEGER NOT NULL,"), "{two}");
-        assert!(two.contains("obstacle_x, obstacle_y, obstacle2_x, obstacle2_y, human_x"), "{two}");
+        assert!(two.contains("robot_y, obstacle_x, obstacle_y, obstacle2_x, obstacle2_y, holding"), "{two}");
         let conn = rusqlite::Connection::open_in_memory().unwrap();
         conn.execute_batch(&schema_sql(4)).unwrap();
     }

@@ -79,7 +79,7 @@ fn round_trip(house: &House) {
         assert_eq!(info.visited_states, run.q.visited() as u64);
     }
     assert!(matches!(file.run(Some(7)), Err(Error::UnknownRun { id: 7, .. })));
-    assert_eq!(file.meta()["schema_version"], "4");
+    assert_eq!(file.meta()["schema_version"], "5");
     assert_eq!(file.meta()["obstacles"], house.obstacle_count().to_string());
 }
 
@@ -219,7 +219,14 @@ fn inserted_by_sqlite(house: &House, runs: &[Run]) -> Connection {
     conn.execute_batch(&crate::schema_sql(house.obstacle_count())).unwrap();
     conn.execute_batch("PRAGMA foreign_keys = OFF").unwrap();
     let marks = vec!["?"; 14 + 2 * house.obstacle_count() as usize].join(",");
-    let mut st = conn.prepare(&format!("INSERT INTO q_values VALUES ({marks})")).unwrap();
+    // The values of a record: the key's columns in key order, then the others.
+    let obstacles: Vec<String> = crate::obstacle_columns(house.obstacle_count()).concat();
+    let columns = format!(
+        "run_id, human_x, human_y, robot_x, robot_y, {}, holding, ball_key, ball_x, ball_y, state, q_up, q_down, \
+         q_left, q_right",
+        obstacles.join(", ")
+    );
+    let mut st = conn.prepare(&format!("INSERT INTO q_values ({columns}) VALUES ({marks})")).unwrap();
     for run in runs {
         crate::write::rows_in_key_order::<()>(house, &run.q, None, |row| {
             let values = row.values(run.index).into_iter().map(|v| match v {

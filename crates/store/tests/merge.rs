@@ -1,0 +1,167 @@
+//! Parts of a training (`Pipeline::fresh_part`) merged into one policy file equal the
+//! whole training's file, row for row; parts that do not make one whole are refused.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
+
+use househelper_core::{House, Humans, Learner, Settings, TrainSpec};
+use househelper_store::{Error, OnStop, Pipeline, PolicyFile, Silent, merge};
+
+fn spec(learner: Learner) -> TrainSpec {
+    TrainSpec {
+        episodes: 6000,
+        seeds: 2,
+        eval_episodes: 3000,
+        settings: Settings { block: 700, learner, ..Settings::DEFAULT },
+        ..TrainSpec::DEFAULT
+    }
+}
+
+fn train(house: &House, spec: &TrainSpec, humans: Option<Humans>, out: &Path) {
+    let pipeline = Pipeline::fresh_part(house.clone(), spec, humans, Some(out.to_owned()), false).unwrap();
+    pipeline.run(&AtomicBool::new(false), &Silent, OnStop::Discard).unwrap();
+}
+
+/// Every row of `table`, in key order, as text (REALs printed exactly).
+fn rows(path: &Path, sql: &str) -> Vec<String> {
+    let conn = rusqlite::Connection::open(path).unwrap();
+    let mut st = conn.prepare(sql).unwrap();
+    let n = st.column_count();
+    st.query_map([], |r| {
+        Ok((0..n)
+            .map(|i| match r.get_ref(i).unwrap() {
+                rusqlite::types::ValueRef::Real(v) => format!("{:x}", v.to_bits()),
+                v => format!("{v:?}"),
+            })
+            .collect::<Vec<_>>()
+            .join("|"))
+    })
+    .unwrap()
+    .collect::<Result<_, _>>()
+    .unwrap()
+}
+
+/// The tables two files must agree on: every row but the seconds.
+fn same_files(a: &Path, b: &Path) {
+    for sql in [
+        "SELECT * FROM q_values",
+        "SELECT * FROM blocks ORDER BY run_id, block",
+        "SELECT run_id, seed, master_seed, config, episodes, steps, interrupted, visited_states, eval_episodes,
+                eval_seed, eval_success, eval_collision, eval_empty_handed, eval_timeout, eval_mean_steps,
+                is_default, learner, evaluation FROM runs ORDER BY run_id",
+        "SELECT * FROM model_counts ORDER BY run_id, picture",
+        "SELECT run_id, plan, episodes, observations, sweeps, eval_episodes, success, collision, evaluation
+         FROM plans ORDER BY run_id, plan",
+    ] {
+        let (x, y) = (rows(a, sql), rows(b, sql));
+        assert!(x == y, "{sql}: {} rows against {}", x.len(), y.len());
+    }
+}
+
+/// The parts of `cuts` (humans `cuts[i]..cuts[i + 1]`), trained and merged.
+fn merged(house: &House, spec: &TrainSpec, dir: &Path, cuts: &[u64]) -> PathBuf {
+    let free = house.free_cells().len();
+    let mut parts = Vec::new();
+    for w in cuts.windows(2) {
+        let path = dir.join(format!("part-{}-{}.sqlite", cuts.len() - 1, w[0]));
+        train(house, spec, Some(Humans::from_indices(free, w[0]..w[1]).unwrap()), &path);
+        parts.push(path);
+    }
+    let out = dir.join(format!("merged-{}.sqlite", cuts.len() - 1));
+    let m = merge(&parts, &out, false).unwrap();
+    assert_eq!((m.parts, m.runs), (cuts.len() - 1, spec.seeds as usize));
+    out
+}
+
+#[test]
+fn parts_merged_equal_the_whole_training() {
+    let house = House::default();
+    let dir = tempfile::tempdir().unwrap();
+    let spec = spec(Learner::Q);
+    let whole = dir.path().join("whole.sqlite");
+    train(&house, &spec, None, &whole);
+    for cuts in [vec![0, 16, 33], vec![0, 5, 20, 33], (0..=33).collect()] {
+        let out = merged(&house, &spec, dir.path(), &cuts);
+        same_files(&whole, &out);
+        assert!(PolicyFile::open(&out).unwrap().humans().is_none());
+    }
+}
+
+#[test]
+fn model_parts_merged_equal_the_whole_training() {
+    let house = House::default();
+    let dir = tempfile::tempdir().unwrap();
+    let spec = TrainSpec { episodes: 300, seeds: 1, ..spec(Learner::Model) };
+    let whole = dir.path().join("whole.sqlite");
+    train(&house, &spec, None, &whole);
+    let out = merged(&house, &spec, dir.path(), &[0, 12, 33]);
+    same_files(&whole, &out);
+    assert_eq!(rows(&out, "SELECT count(*) FROM plans")[0], "Integer(3)", "plans after 100, 200 and 300 episodes");
+}
+
+#[test]
+fn parts_that_are_not_one_whole_are_refused_by_name() {
+    let house = House::default();
+    let dir = tempfile::tempdir().unwrap();
+    let spec = TrainSpec { episodes: 500, seeds: 1, eval_episodes: 100, ..spec(Learner::Q) };
+    let part = |name: &str, from: u64, to: u64, spec: &TrainSpec| {
+        let path = dir.path().join(name);
+        train(&house, spec, Some(Humans::from_indices(33, from..to).unwrap()), &path);
+        path
+    };
+    let a = part("a.sqlite", 0, 20, &spec);
+    let b = part("b.sqlite", 20, 33, &spec);
+    let overlap = part("overlap.sqlite", 15, 33, &spec);
+    let foreign = part("foreign.sqlite", 20, 33, &TrainSpec { seed: 2, ..spec });
+    let out = dir.path().join("out.sqlite");
+    let refused = |parts: &[&PathBuf]| {
+        let parts: Vec<PathBuf> = parts.iter().map(|p| (*p).clone()).collect();
+        let err = merge(&parts, &out, false).unwrap_err();
+        assert!(matches!(err, Error::Merge(_)), "{err}");
+        assert!(!out.exists(), "nothing is written");
+        err.to_string()
+    };
+    assert!(refused(&[&a]).contains("humans 20-32 are in no part"), "{}", refused(&[&a]));
+    let repeated = refused(&[&a, &overlap]);
+    assert!(
+        repeated.contains("overlap.sqlite` repeats humans 15-19 of `") && repeated.contains("a.sqlite"),
+        "{repeated}"
+    );
+    let other = refused(&[&a, &foreign]);
+    assert!(other.contains("foreign.sqlite` is a part of another training") && other.contains("seeds"), "{other}");
+    // A part is not a policy file until merged.
+    let err = PolicyFile::open(&a).unwrap_err().to_string();
+    assert!(err.contains("is a part of a training (humans 0-19)") && err.contains("househelper merge"), "{err}");
+    merge(&[a, b], &out, false).unwrap();
+    assert!(PolicyFile::open(&out).is_ok());
+}
+
+#[test]
+fn a_part_is_loaded_alone_and_in_memory_for_its_parts() {
+    let house = House::default();
+    let dir = tempfile::tempdir().unwrap();
+    let spec = TrainSpec { episodes: 3000, seeds: 1, ..spec(Learner::Q) };
+    let whole = dir.path().join("whole.sqlite");
+    train(&house, &spec, None, &whole);
+    let file = PolicyFile::open(&whole).unwrap();
+    let all = file.q_table(0).unwrap();
+    let some = Humans::parse(&house, "3,7-8").unwrap();
+    let part = file.q_table_of(0, &some).unwrap();
+    let per = house.state_count() / 33;
+    for s in 0..house.state_count() as u32 {
+        let loaded = some.contains(s / per as u32);
+        assert_eq!(part.row(s), if loaded { all.row(s) } else { &[0.0; 4] }, "state {s}");
+        assert_eq!(part.is_visited(s), loaded && all.is_visited(s));
+    }
+    // The memory guard counts the parts learned.
+    let one = Humans::from_indices(33, [0]).unwrap();
+    let bytes = househelper_core::training_bytes(&house, 1, Learner::Q, Some(&one));
+    let whole_bytes = househelper_core::training_bytes(&house, 1, Learner::Q, None);
+    // Its tables are a 33rd of the whole's; a batch of drawn starts is the same.
+    let batch = househelper_core::BATCH * 32;
+    assert_eq!((bytes - batch) * 33, (whole_bytes - batch).div_ceil(33) * 33, "{bytes} of {whole_bytes}");
+    let tight = TrainSpec { max_memory: Some(bytes), ..spec };
+    assert!(Pipeline::fresh_part(house.clone(), &tight, Some(one.clone()), None, false).is_ok());
+    let err = Pipeline::fresh(house.clone(), &tight, None, false).err().unwrap().to_string();
+    assert!(err.contains("more than the memory limit"), "{err}");
+}

@@ -1,0 +1,46 @@
+//! `househelper train --humans`, `merge` and `eval --humans` end to end: parts trained
+//! apart and merged give the whole training's file; a part's humans evaluate alone.
+
+use crate::cli::househelper;
+use crate::train::dump;
+
+#[test]
+fn parts_trained_apart_and_merged_give_the_whole_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = |name: &str| dir.path().join(name).to_str().unwrap().to_owned();
+    let train = |out: &str, extra: &[&str]| {
+        let mut args = vec!["train", "--episodes", "30000", "--eval-episodes", "5000", "--seeds", "2", "--json"];
+        args.extend_from_slice(&["--out", out]);
+        args.extend_from_slice(extra);
+        let o = househelper(&args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        serde_json::from_slice::<serde_json::Value>(&o.stdout).unwrap()
+    };
+    let whole = train(&path("whole.sqlite"), &[]);
+    let a = train(&path("a.sqlite"), &["--humans", "0-9,20-32"]);
+    let b = train(&path("b.sqlite"), &["--humans", "10-19"]);
+    assert_eq!((a["humans"].as_str(), whole["humans"].as_str()), (Some("0-9,20-32"), None));
+    let counted = |s: &serde_json::Value| s["runs"][0]["eval"]["episodes"].as_u64().unwrap();
+    assert_eq!(counted(&a) + counted(&b), counted(&whole), "each evaluation episode counts in one part");
+    let o = househelper(&["merge", &path("b.sqlite"), &path("a.sqlite"), "--out", &path("merged.sqlite"), "--json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let merged: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(merged["parts"], 2);
+    for sql in [
+        "SELECT * FROM q_values",
+        "SELECT * FROM blocks",
+        "SELECT run_id, seed, episodes, steps, visited_states, eval_episodes, eval_success, eval_collision,
+                eval_mean_steps, is_default, evaluation FROM runs",
+    ] {
+        assert!(dump(path("whole.sqlite").as_ref(), sql) == dump(path("merged.sqlite").as_ref(), sql), "{sql}");
+    }
+    assert_eq!(merged["runs"][0]["eval"]["success"], whole["runs"][0]["eval"]["success"]);
+
+    // One human's part of the whole file, evaluated alone: its episodes only.
+    let o = househelper(&["eval", &path("whole.sqlite"), "--humans", "10-19", "--episodes", "5000", "--json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let e: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(e["episodes"].as_u64(), Some(counted(&b)));
+    assert_eq!(e["humans"], "10-19");
+    assert!(e["exact"].is_null(), "the exact evaluation needs every human");
+}
