@@ -21,10 +21,12 @@ __all__ = [
     "TrainedRun",
     "Training",
     "Transitions",
+    "merge",
     "read_experience",
     "render",
     "simulate",
     "train",
+    "training_bytes",
 ]
 
 @final

@@ -30,7 +30,7 @@ def test_the_documented_lookup_is_an_index_search(policy_path: Path) -> None:
             assert len(reads) == 1, f"SQLite {sqlite3.sqlite_version}: {plan}"
             how, _, rest = reads[0].groups()
             assert how == "SEARCH", f"SQLite {sqlite3.sqlite_version} scans q_values: {plan}"
-            key = "(run_id=? AND robot_x=? AND robot_y=? AND obstacle_x=? AND obstacle_y=? AND human_x=? AND human_y=? AND holding=?)"
+            key = "(run_id=? AND human_x=? AND human_y=? AND robot_x=? AND robot_y=? AND obstacle_x=? AND obstacle_y=? AND holding=?)"
             assert rest.strip() == f"USING PRIMARY KEY {key}", plan
 
 
@@ -67,8 +67,8 @@ def test_the_lookup_of_two_obstacles_is_an_index_search(tmp_path: Path) -> None:
         reads = [m for m in map(READS_Q_VALUES.match, plan) if m]
         assert len(reads) == 1 and reads[0].group(1) == "SEARCH", plan
         key = (
-            "(run_id=? AND robot_x=? AND robot_y=? AND obstacle_x=? AND obstacle_y=? AND obstacle2_x=? "
-            "AND obstacle2_y=? AND human_x=? AND human_y=? AND holding=?)"
+            "(run_id=? AND human_x=? AND human_y=? AND robot_x=? AND robot_y=? AND obstacle_x=? AND obstacle_y=? "
+            "AND obstacle2_x=? AND obstacle2_y=? AND holding=?)"
         )
         assert reads[0].group(3).strip() == f"USING PRIMARY KEY {key}", plan
         assert db.execute("SELECT value FROM meta WHERE key = 'obstacles'").fetchone() == ("2",)

@@ -216,6 +216,10 @@ pub enum Error {
         /// The limit.
         limit: u64,
     },
+    /// A list of humans (`--humans`) that names no human, one outside the house or one
+    /// twice.
+    #[error("{0}")]
+    Humans(String),
     /// A training setting out of range.
     #[error("invalid training setting: {0}")]
     Config(String),

@@ -28,15 +28,15 @@ impl Humans {
         let mut marks = vec![false; free];
         for i in indices {
             let at = usize::try_from(i).ok().filter(|&i| i < free).ok_or_else(|| {
-                Error::Config(format!("human `{i}` is out of range: the house has {free} free cells (0-{})", free - 1))
+                Error::Humans(format!("human `{i}` is out of range: the house has {free} free cells (0-{})", free - 1))
             })?;
             if marks[at] {
-                return Err(Error::Config(format!("human `{i}` is listed twice")));
+                return Err(Error::Humans(format!("human `{i}` is listed twice")));
             }
             marks[at] = true;
         }
         if !marks.contains(&true) {
-            return Err(Error::Config("no human is listed".to_owned()));
+            return Err(Error::Humans("no human is listed".to_owned()));
         }
         Ok(Humans { marks })
     }
@@ -48,14 +48,14 @@ impl Humans {
         for item in text.split(',').map(str::trim) {
             let number = |s: &str| {
                 s.trim().parse::<u64>().map_err(|_| {
-                    Error::Config(format!("humans `{text}`: `{item}` is not an index or a range like `0-15`"))
+                    Error::Humans(format!("humans `{text}`: `{item}` is not an index or a range like `0-15`"))
                 })
             };
             match item.split_once('-') {
                 Some((a, b)) => {
                     let (a, b) = (number(a)?, number(b)?);
                     if a > b {
-                        return Err(Error::Config(format!("humans `{text}`: the range `{item}` runs backwards")));
+                        return Err(Error::Humans(format!("humans `{text}`: the range `{item}` runs backwards")));
                     }
                     // The range's end is checked first, so that a huge range is not listed.
                     indices.push(b);

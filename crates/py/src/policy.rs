@@ -403,7 +403,7 @@ fn batch_array<'py>(py: Python<'py>, obj: &Bound<'py, PyAny>, columns: usize) ->
 /// A set of humans from Python: a string of ranges and commas (``"0-15,20"``), or a
 /// sequence of free-cell indices (ints) or of cells (``(x, y)`` pairs).
 pub fn humans_arg(house: &House, obj: &Bound<'_, PyAny>) -> PyResult<Humans> {
-    let refused = |e: househelper_core::Error| PyValueError::new_err(format!("humans: {e}"));
+    let refused = |e: househelper_core::Error| PyValueError::new_err(e.to_string());
     if let Ok(text) = obj.extract::<String>() {
         return Humans::parse(house, &text).map_err(refused);
     }
