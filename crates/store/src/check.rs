@@ -188,8 +188,9 @@ pub(crate) struct RunNumbers {
 }
 
 /// Checks a `runs` row's numbers: counts at least 0 (visited states at most the
-/// house's states), rates in [0, 1] adding up to 1, durations finite and at least 0.
-pub(crate) fn check_run_numbers(n: &RunNumbers, states: usize) -> Result<(), String> {
+/// house's states), rates in [0, 1] adding up to 1 (or all 0 in a part of a training
+/// that played no evaluation episode), durations finite and at least 0.
+pub(crate) fn check_run_numbers(n: &RunNumbers, states: usize, part: bool) -> Result<(), String> {
     for (name, v) in [
         ("episodes", n.episodes),
         ("steps", n.steps),
@@ -214,8 +215,10 @@ pub(crate) fn check_run_numbers(n: &RunNumbers, states: usize) -> Result<(), Str
             return Err(format!("`{name}` is `{v}`, not a rate in [0, 1]"));
         }
     }
+    // A part of a training may have drawn evaluation episodes and played none (none
+    // had its humans): its rates are then all 0.
     let sum: f64 = n.eval_rates.iter().sum();
-    if n.eval_episodes > 0 && (sum - 1.0).abs() > 1e-6 {
+    if n.eval_episodes > 0 && (sum - 1.0).abs() > 1e-6 && !(part && sum == 0.0) {
         return Err(format!("the evaluation rates add up to `{sum}`, not 1"));
     }
     Ok(())

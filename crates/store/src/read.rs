@@ -215,7 +215,7 @@ impl PolicyFile {
             if runs.last().is_some_and(|r| r.run_id == run_id) {
                 return Err(bad("the run id appears twice"));
             }
-            check_run_numbers(&n, self.house.state_count()).map_err(|e| bad(&e))?;
+            check_run_numbers(&n, self.house.state_count(), self.humans.is_some()).map_err(|e| bad(&e))?;
             let config: TrainConfig =
                 serde_json::from_str(&config).map_err(|e| bad(&format!("its `config` is unreadable ({e})")))?;
             config.check(&self.house).map_err(|e| bad(&format!("its `config` is refused: {e}")))?;

@@ -137,6 +137,18 @@ fn parts_that_are_not_one_whole_are_refused_by_name() {
 }
 
 #[test]
+fn a_part_that_played_no_evaluation_episode_merges() {
+    // One evaluation episode: one of the two parts plays it, the other none.
+    let house = House::default();
+    let dir = tempfile::tempdir().unwrap();
+    let spec = TrainSpec { episodes: 300, seeds: 1, eval_episodes: 1, ..spec(Learner::Q) };
+    let whole = dir.path().join("whole.sqlite");
+    train(&house, &spec, None, &whole);
+    let out = merged(&house, &spec, dir.path(), &[0, 1, 33]);
+    same_files(&whole, &out);
+}
+
+#[test]
 fn a_part_is_loaded_alone_and_in_memory_for_its_parts() {
     let house = House::default();
     let dir = tempfile::tempdir().unwrap();
