@@ -1,0 +1,373 @@
+"""Settings sweeps with Ray Tune: one trial per (settings, seed), each the native
+trainer in chunks reporting its learning curve, and ``python -m househelper.sweep
+CONFIG.toml`` to run one from a file and write its results table and best policy file
+(``pip install ./python[ray]``)."""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+import tomllib
+from collections.abc import Callable, Mapping, Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from . import _native
+from .distributed import ray_session
+
+if TYPE_CHECKING:
+    from ray.tune import ResultGrid
+    from ray.tune.schedulers import TrialScheduler
+
+__all__ = ["POLICY_FILE", "TABLE_COLUMNS", "main", "sweep", "write_table"]
+
+#: The name of the policy file in each trial's checkpoint folder.
+POLICY_FILE = "policy.sqlite"
+#: Beside it, the trial's episodes and seconds so far (JSON).
+TRIAL_FILE = "trial.json"
+
+#: The results table's columns after the settings' own (one column per swept setting,
+#: by name, before these).
+TABLE_COLUMNS = [
+    "seed",
+    "episodes",
+    "greedy_success",
+    "greedy_collision",
+    "exact_success",
+    "steps",
+    "seconds",
+    "stopped_early",
+    "policy",
+    "error",
+]
+
+
+def sweep(
+    param_space: Mapping[str, Any],
+    episodes: float,
+    seeds: int | Sequence[int] = 1,
+    *,
+    address: str | None = None,
+    scheduler: TrialScheduler | None = None,
+    house: _native.House | None = None,
+    chunks: int = 10,
+    eval_episodes: float | None = None,
+    num_samples: int = 1,
+    max_concurrent_trials: int | None = None,
+    workers: int | None = None,
+    storage_path: str | os.PathLike[str] | None = None,
+    name: str = "househelper-sweep",
+    exact: bool | None = None,
+    max_failures: int = 0,
+    object_store_memory: int | None = None,
+    quiet: bool = False,
+) -> ResultGrid:
+    """Runs one Ray Tune trial per (settings, seed) and returns Tune's ``ResultGrid``.
+
+    ``param_space`` maps settings keywords of ``househelper.train`` (``alpha``,
+    ``exploration``, ``max_steps``, ...) to values or Tune search spaces
+    (``tune.grid_search``, ``tune.choice``, ``tune.uniform``, ...); each sampled
+    configuration is trained once per seed of ``seeds`` (a list of master seeds, or a
+    count ``n`` for seeds ``1..n``), ``num_samples`` samples of the random spaces. A
+    trial trains one run of ``episodes`` episodes on ``house`` in ``chunks`` chunks
+    (the first fresh, each next one resuming the trial's policy file, the same bits as
+    one go) and reports after each chunk, under ``training_iteration``:
+    ``success`` and ``collision``, the rates of the latest block of its learning curve
+    (the metric Tune and ``scheduler`` rank by, ``mode="max"``; give the scheduler no
+    metric of its own), ``greedy_success`` and ``greedy_collision``, the greedy
+    evaluation of the file so far (``eval_episodes`` episodes), ``episodes``,
+    ``steps`` and ``seconds`` so far, ``finished`` (whether all episodes are done), and after the last chunk ``exact_success`` from
+    ``househelper eval`` (``exact=None``: when the command line is found, from
+    ``HOUSEHELPER_BIN`` or ``PATH``; ``True``: required; ``False``: never).
+
+    Each trial asks Tune for 1 CPU and its training's bytes of memory. Its policy file
+    is its checkpoint (``POLICY_FILE`` in ``Result.checkpoint``'s folder, the latest
+    kept); a trial that fails is restarted from it up to ``max_failures`` times. Tune's
+    files go under ``storage_path`` (default: a new temporary folder, kept; on a
+    cluster, a folder every node sees). Ray: as ``distributed.ray_session``
+    (``address=None`` starts a local Ray of ``workers`` CPUs)."""
+    from ray import tune
+
+    if chunks < 1:
+        raise ValueError(f"chunks `{chunks}` must be at least 1")
+    seed_list = list(range(1, seeds + 1)) if isinstance(seeds, int) else [int(s) for s in seeds]
+    if not seed_list:
+        raise ValueError("seeds must name at least one seed")
+    if "seed" in param_space:
+        raise ValueError("give the seeds as seeds=..., not in param_space")
+    house = house if house is not None else _native.House.default()
+    cli = _command_line(exact)
+    storage = Path(storage_path) if storage_path is not None else Path(tempfile.mkdtemp(prefix="househelper-sweep-"))
+    storage = storage.resolve()
+    storage.mkdir(parents=True, exist_ok=True)
+    learners = param_space.get("learner", "q")
+    learner = learners if isinstance(learners, str) else "q"
+    trainable = tune.with_resources(
+        tune.with_parameters(
+            _trial,
+            episodes=int(episodes),
+            house=house,
+            chunks=chunks,
+            eval_episodes=eval_episodes,
+            cli=cli,
+        ),
+        {"cpu": 1, "memory": _native.training_bytes(house, None, 1, learner)},
+    )
+    with ray_session(address, workers or os.cpu_count(), object_store_memory, quiet):
+        tuner = tune.Tuner(
+            trainable,
+            param_space={**param_space, "seed": tune.grid_search(seed_list)},
+            tune_config=tune.TuneConfig(
+                metric="success",
+                mode="max",
+                scheduler=scheduler,
+                num_samples=num_samples,
+                max_concurrent_trials=max_concurrent_trials,
+            ),
+            run_config=tune.RunConfig(
+                name=name,
+                storage_path=str(storage),
+                verbose=0 if quiet else 1,
+                checkpoint_config=tune.CheckpointConfig(num_to_keep=1),
+                failure_config=tune.FailureConfig(max_failures=max_failures),
+            ),
+        )
+        return tuner.fit()
+
+
+def _trial(
+    config: dict[str, Any],
+    *,
+    episodes: int,
+    house: _native.House,
+    chunks: int,
+    eval_episodes: float | None,
+    cli: str | None,
+) -> None:
+    """One Tune trial: trains the configuration's run in chunks of whole blocks, each
+    chunk's policy file reported to Tune as the trial's checkpoint (which Tune keeps
+    under its storage path, from whichever node); a trial Tune restarts continues its
+    last checkpoint, the same bits as one go."""
+    from ray import tune
+
+    settings = dict(config)
+    seed = int(settings.pop("seed"))
+    block = int(settings.get("block", 10_000))
+    # Whole blocks a chunk, so that the latest block reported is never a partial one.
+    chunk = max(block, math.ceil(episodes / chunks / block) * block)
+    with tempfile.TemporaryDirectory(prefix="househelper-trial-") as work:
+        path = Path(work, POLICY_FILE)
+        progress = Path(work, TRIAL_FILE)
+        done, seconds = 0, 0.0
+        restored = tune.get_checkpoint()
+        if restored is not None:
+            with restored.as_directory() as folder:
+                shutil.copyfile(Path(folder, POLICY_FILE), path)
+                shutil.copyfile(Path(folder, TRIAL_FILE), progress)
+            state = json.loads(progress.read_text())
+            done, seconds = int(state["episodes"]), float(state["seconds"])
+        while done < episodes:
+            n = min(chunk, episodes - done)
+            clock = time.perf_counter()
+            if done == 0:
+                trained = _native.train(
+                    n, 1, seed=seed, house=house, threads=1, eval_episodes=eval_episodes, out=path, force=True, **settings
+                )
+            else:
+                trained = _native.train(n, resume=path, threads=1, eval_episodes=eval_episodes, force=True)
+            seconds += time.perf_counter() - clock
+            done += n
+            run = trained.default
+            curves = run.curves
+            metrics: dict[str, Any] = {
+                "episodes": done,
+                "steps": run.steps,
+                "seconds": seconds,
+                "success": float(curves.success_rate[-1]),
+                "collision": float(curves.collision_rate[-1]),
+                "greedy_success": run.evaluation["success"],
+                "greedy_collision": run.evaluation["collision"],
+                "finished": done >= episodes,
+            }
+            if done >= episodes and cli is not None:
+                metrics["exact_success"] = _exact_success(cli, path, str(trained.config.get("start", "uniform")))
+            progress.write_text(json.dumps({"episodes": done, "seconds": seconds}))
+            tune.report(metrics, checkpoint=tune.Checkpoint.from_directory(work))
+
+
+def _command_line(exact: bool | None) -> str | None:
+    """The ``househelper`` command line for the exact evaluation, as ``exact`` asks."""
+    if exact is False:
+        return None
+    found = os.environ.get("HOUSEHELPER_BIN") or shutil.which("househelper")
+    if found is None and exact:
+        raise FileNotFoundError(
+            "exact=True needs the `househelper` command line (`cargo install --path .`) on PATH or in HOUSEHELPER_BIN"
+        )
+    return found
+
+
+def _exact_success(cli: str, path: Path, start: str) -> float:
+    """The exact success probability of a policy file's default run, from ``househelper
+    eval`` (its dynamic programming; one sampled episode, which is not used)."""
+    done = subprocess.run(
+        [cli, "eval", str(path), "--json", "--episodes", "1", "--start", start],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    if done.returncode != 0:
+        raise RuntimeError(f"`househelper eval {path}` failed: {done.stderr.strip()}")
+    return float(json.loads(done.stdout)["exact_success"])
+
+
+def write_table(results: ResultGrid, path: str | os.PathLike[str]) -> list[dict[str, Any]]:
+    """Writes ``results`` as a CSV table, one row a trial (in Tune's order): its swept
+    settings (one column each), then ``TABLE_COLUMNS``, each the trial's last report
+    (``stopped_early`` when its scheduler stopped it before its last chunk, ``policy``
+    its latest policy file, the checkpoint's); returns the rows."""
+    rows: list[dict[str, Any]] = []
+    for i in range(len(results)):
+        result = results[i]
+        config = dict(result.config or {})
+        metrics = result.metrics or {}
+        episodes = metrics.get("episodes")
+        rows.append(
+            {
+                **{k: v for k, v in sorted(config.items()) if k != "seed"},
+                "seed": config.get("seed"),
+                "episodes": episodes,
+                "greedy_success": metrics.get("greedy_success"),
+                "greedy_collision": metrics.get("greedy_collision"),
+                "exact_success": metrics.get("exact_success"),
+                "steps": metrics.get("steps"),
+                "seconds": metrics.get("seconds"),
+                "stopped_early": bool(metrics) and not metrics.get("finished", False),
+                "policy": str(Path(result.checkpoint.path, POLICY_FILE)) if result.checkpoint else None,
+                "error": _first_line(result.error) if result.error else None,
+            }
+        )
+    columns = list(dict.fromkeys(k for row in rows for k in row))
+    with open(path, "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=columns)
+        writer.writeheader()
+        writer.writerows({k: "" if v is None else v for k, v in row.items()} for row in rows)
+    return rows
+
+
+def _first_line(error: BaseException) -> str:
+    """The trial's own error, not Ray's wrapper of it, in one line."""
+    cause = getattr(error, "cause", None)
+    shown = cause if isinstance(cause, BaseException) else error
+    return f"{type(shown).__name__}: {str(shown).strip().splitlines()[-1] if str(shown).strip() else ''}"
+
+
+def _space(name: str, value: Any) -> Any:
+    """A TOML value of ``[params]`` as Tune takes it: ``{grid = [...]}``,
+    ``{choice = [...]}``, ``{uniform = [lo, hi]}``, ``{loguniform = [lo, hi]}``,
+    ``{randint = [lo, hi]}``, or a plain value (fixed)."""
+    from ray import tune
+
+    if not isinstance(value, dict):
+        return value
+    spaces: dict[str, Callable[[Any], Any]] = {
+        "grid": tune.grid_search,
+        "choice": tune.choice,
+        "uniform": lambda b: tune.uniform(*b),
+        "loguniform": lambda b: tune.loguniform(*b),
+        "randint": lambda b: tune.randint(*b),
+    }
+    if len(value) != 1 or next(iter(value)) not in spaces:
+        raise ValueError(f"params.{name} must be a value or one of {{{' | '.join(f'{k} = [...]' for k in spaces)}}}")
+    [(kind, arg)] = value.items()
+    return spaces[kind](arg)
+
+
+def _scheduler(table: Mapping[str, Any] | None, chunks: int) -> TrialScheduler | None:
+    """``[scheduler]``: ``kind = "asha"`` (with ``grace_period``, ``reduction_factor``,
+    ``max_t``, in chunks; default ``max_t`` all of them) or ``"fifo"`` (none)."""
+    if table is None:
+        return None
+    from ray.tune.schedulers import ASHAScheduler
+
+    options = dict(table)
+    kind = options.pop("kind", "asha")
+    if kind == "fifo":
+        return None
+    if kind != "asha":
+        raise ValueError(f"scheduler kind `{kind}` must be one of asha, fifo")
+    return ASHAScheduler(
+        time_attr="training_iteration",
+        max_t=int(options.pop("max_t", chunks)),
+        grace_period=int(options.pop("grace_period", 1)),
+        reduction_factor=float(options.pop("reduction_factor", 2)),
+    )
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """``python -m househelper.sweep CONFIG.toml``: runs the sweep CONFIG describes and
+    writes its results table and its best trial's policy file (by greedy success)."""
+    parser = argparse.ArgumentParser(
+        prog="python -m househelper.sweep",
+        description="Sweep training settings with Ray Tune; writes a CSV table and the best trial's policy file.",
+    )
+    parser.add_argument("config", type=Path, help="the sweep's TOML file (see docs/ray.md)")
+    parser.add_argument("--force", action="store_true", help="replace an existing table or best policy file")
+    args = parser.parse_args(argv)
+    with open(args.config, "rb") as f:
+        config = tomllib.load(f)
+    here = args.config.resolve().parent
+    known = {
+        "episodes", "seeds", "chunks", "eval_episodes", "samples", "address", "workers", "layout", "storage",
+        "table", "best", "exact", "quiet", "params", "scheduler", "max_concurrent_trials",
+    }  # fmt: skip
+    unknown = sorted(set(config) - known)
+    if unknown:
+        parser.error(f"{args.config}: unknown key(s) {', '.join(unknown)}; known: {', '.join(sorted(known))}")
+    if "episodes" not in config:
+        parser.error(f"{args.config}: needs `episodes`")
+    table = here / config.get("table", "sweep.csv")
+    best = here / config.get("best", "best.sqlite")
+    for target in (table, best):
+        if target.exists() and not args.force:
+            parser.error(f"`{target}` already exists; pass --force to replace it")
+    chunks = int(config.get("chunks", 10))
+    storage = here / config["storage"] if "storage" in config else None
+    results = sweep(
+        {k: _space(k, v) for k, v in config.get("params", {}).items()},
+        config["episodes"],
+        config.get("seeds", 1),
+        address=config.get("address"),
+        scheduler=_scheduler(config.get("scheduler"), chunks),
+        house=_native.House.from_toml(here / config["layout"]) if "layout" in config else None,
+        chunks=chunks,
+        eval_episodes=config.get("eval_episodes"),
+        num_samples=int(config.get("samples", 1)),
+        max_concurrent_trials=config.get("max_concurrent_trials"),
+        workers=config.get("workers"),
+        storage_path=storage,
+        exact=config.get("exact"),
+        quiet=bool(config.get("quiet", False)),
+    )
+    rows = write_table(results, table)
+    ranked = [r for r in rows if r["greedy_success"] is not None and not r["error"]]
+    if not ranked:
+        print(f"no trial finished a chunk; table in {table}", file=sys.stderr)
+        return 1
+    top = max(ranked, key=lambda r: (r["greedy_success"], -r["greedy_collision"]))
+    shutil.copyfile(top["policy"], best)
+    print(f"{len(rows)} trials: table in {table}; best (greedy success {top['greedy_success']:.4f}) in {best}")
+    print(f"trial folders under {results.experiment_path}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
