@@ -71,7 +71,8 @@ class Progress:
     def line(self) -> str:
         """The line ``train`` prints for this step when no ``progress`` is given."""
         if self.event == "started":
-            return f"househelper: Ray up in {self.ray_seconds:.1f} s; training {self.parts} parts"
+            ray = f"Ray up in {self.ray_seconds:.1f} s" if self.ray_seconds else "Ray already up"
+            return f"househelper: {ray}; training {self.parts} parts"
         if self.event == "part" and self.part is not None:
             return (
                 f"househelper: part {self.part.index + 1}/{self.parts} (humans {self.part.humans}) done: "
@@ -186,31 +187,18 @@ class _PartResult:
     node: str
 
 
-def _train_part(
-    episodes: float | None,
-    seeds: int | None,
-    humans: str,
-    options: dict[str, Any],
-    resume: bytes | None,
-    experience: bytes | None,
-) -> _PartResult:
+def _train_part(episodes: float | None, seeds: int | None, humans: str, options: dict[str, Any]) -> _PartResult:
     """A Ray task: trains the humans ``humans`` in this worker process (the GIL
     released) into a part file in a temporary folder and returns its bytes, so that no
     folder need be shared with the driver."""
     import ray
 
     with tempfile.TemporaryDirectory(prefix="househelper-part-") as tmp:
-        if resume is not None:
-            options["resume"] = Path(tmp, "resume.sqlite")
-            options["resume"].write_bytes(resume)
-        if experience is not None:
-            options["experience"] = Path(tmp, "experience.jsonl")
-            options["experience"].write_bytes(experience)
         out = Path(tmp, "part.sqlite")
         trained = _native.train(episodes, seeds, humans=humans, out=out, **options)
         return _PartResult(
             data=out.read_bytes(),
-            episodes=sum(run.episodes for run in trained.runs),
+            episodes=_episodes(trained),
             pid=os.getpid(),
             node=ray.get_runtime_context().get_node_id(),
         )
@@ -243,8 +231,10 @@ def train(
     spread over Ray: the humans split into parts (``plan_parts``), each trained in a
     Ray task by the native trainer (``threads`` threads, default 1, in its own
     process), at most ``workers`` at once (default: this machine's cores, or the
-    cluster's CPUs); each part's file comes back to this process as it is done and the
-    parts are merged into ``out`` (without ``out``, a temporary file, removed).
+    cluster's CPUs); each part's file comes back to this process as it is done, and the
+    parts are merged into the policy file ``out`` (required), whose ``Training`` is
+    returned. ``experience`` and ``resume`` are refused: the native trainer learns
+    those in one piece.
 
     ``address=None`` starts a local Ray of ``workers`` CPUs (unless this process is
     already connected to one); ``"auto"`` or ``"ray://HOST:PORT"`` joins a cluster.
@@ -256,18 +246,23 @@ def train(
     is printed to standard error for each, unless ``quiet``."""
     import ray
 
-    if out is not None and Path(out).exists() and not force:
+    for name, given in (("experience", experience), ("resume", resume)):
+        if given is not None:
+            raise ValueError(
+                f"distributed.train() spreads the parts of a fresh training; a training with {name}= is "
+                "learnt in one piece: use househelper.train()"
+            )
+    if out is None:
+        raise TypeError("distributed.train() needs out=, the policy file the parts are merged into")
+    # Refused before Ray starts, rather than after every part is trained.
+    if Path(out).exists() and not force:
         raise FileExistsError(f"`{out}` already exists; pass force=True to replace it")
-    if out is not None and not Path(out).resolve().parent.is_dir():
-        raise FileNotFoundError(f"output folder `{Path(out).resolve().parent}` does not exist")
-    if resume is not None:
-        resumed = _native.Policy.load(resume)
-        plan_house, plan_seeds = resumed.house, len(resumed.run_ids)
-        learner = str(resumed.config.get("learner", "q"))
-    else:
-        plan_house = house if house is not None else _native.House.default()
-        plan_seeds = 1 if seeds is None else seeds
-        learner = str(config.get("learner", "q"))
+    folder = Path(out).resolve().parent
+    if not folder.is_dir():
+        raise FileNotFoundError(f"output folder `{folder}` does not exist")
+    plan_house = house if house is not None else _native.House.default()
+    plan_seeds = 1 if seeds is None else seeds
+    learner = str(config.get("learner", "q"))
     threads = 1 if threads is None else threads
     local = address is None and not ray.is_initialized()
     if local and workers is None:
@@ -281,11 +276,8 @@ def train(
         "threads": threads,
         "eval_episodes": eval_episodes,
         "max_memory": max_memory,
-        "strict": strict,
         **config,
     }
-    resume_bytes = None if resume is None else Path(resume).read_bytes()
-    experience_bytes = None if experience is None else Path(experience).read_bytes()
     with ray_session(address, workers if local else None, object_store_memory, quiet) as session:
         if workers is None:
             workers = max(1, int(ray.cluster_resources().get("CPU", 1) // threads))
@@ -293,24 +285,25 @@ def train(
             plan = plan_parts(plan_house, workers, parts, plan_seeds, learner, max_memory)
         _check_nodes_fit(plan)
         report(Progress("started", 0, len(plan), 0, 0.0, session.seconds))
-        # Put once, read by every part's task.
-        resume_ref, experience_ref = ray.put(resume_bytes), ray.put(experience_bytes)
         task = ray.remote(_train_part)
+        parts_of = len(plan)
+
+        def submit(part: Part) -> ray.ObjectRef[_PartResult]:
+            # Ray places the task where its bytes fit, and runs it again if its worker dies.
+            return task.options(
+                max_retries=max_retries,
+                num_cpus=threads,
+                memory=max(part.bytes, 1),
+                name=f"househelper part {part.index + 1}/{parts_of}",
+            ).remote(episodes, seeds, part.humans, options)
+
         clock = time.perf_counter()
-        out_dir = Path(out).resolve().parent if out is not None else None
-        with tempfile.TemporaryDirectory(prefix=".househelper-parts-", dir=out_dir) as tmp:
-            paths = _run_parts(
-                plan, workers, Path(tmp), clock, session.seconds, report,
-                lambda part: task.options(
-                    max_retries=max_retries,
-                    num_cpus=threads,
-                    memory=max(part.bytes, 1),
-                    name=f"househelper part {part.index + 1}/{len(plan)}",
-                ).remote(episodes, seeds, part.humans, dict(options), resume_ref, experience_ref),
-            )
-            target = Path(out) if out is not None else Path(tmp, "policy.sqlite")
-            trained: _native.Training = _native.merge(paths, target, force=force)
-        report(Progress("merged", len(plan), len(plan), _episodes(trained), time.perf_counter() - clock, session.seconds, path=trained.path))
+        # The parts wait beside `out`, so that no other disk need hold them.
+        with tempfile.TemporaryDirectory(prefix=".househelper-parts-", dir=folder) as tmp:
+            paths = _run_parts(plan, workers, Path(tmp), clock, session.seconds, report, submit)
+            trained = _native.merge(paths, out, force=force)
+        seconds = time.perf_counter() - clock
+        report(Progress("merged", parts_of, parts_of, _episodes(trained), seconds, session.seconds, path=trained.path))
         return trained
 
 
@@ -379,7 +372,9 @@ def _largest(plan: list[Part]) -> Part:
 
 
 def _episodes(trained: _native.Training) -> int:
-    return sum(run.episodes for run in trained.runs)
+    """The episodes a training played, over its runs: a part's, only its humans' (its
+    curves count those alone)."""
+    return sum(int(run.curves.episodes.sum()) for run in trained.runs)
 
 
 def _mib(n: int) -> str:

@@ -182,7 +182,7 @@ def _trial(
                     n, 1, seed=seed, house=house, threads=1, eval_episodes=eval_episodes, out=path, force=True, **settings
                 )
             else:
-                trained = _native.train(n, resume=path, threads=1, eval_episodes=eval_episodes, force=True)
+                trained = _native.train(n, resume=path, threads=1, eval_episodes=eval_episodes)
             seconds += time.perf_counter() - clock
             done += n
             run = trained.default

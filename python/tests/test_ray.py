@@ -33,16 +33,18 @@ import househelper as hh  # noqa: E402
 from househelper import distributed  # noqa: E402
 from househelper import sweep as sweeps  # noqa: E402
 
-#: Episodes of the distributed trainings: enough that a part runs long enough to be
-#: killed mid-way, few enough that the file's tests take a couple of minutes.
-EPISODES = 200_000
+#: Episodes of the distributed trainings, on ``SMALL_HOUSE``.
+EPISODES = 100_000
+#: Enough that each of two parts trains for a good fraction of a second, for the
+#: killer to find it.
+KILLED_EPISODES = 1_000_000
 EVAL_EPISODES = 2_000
 #: The object store of each test's Ray: the part files pass through it.
 STORE_BYTES = 150 << 20
 #: Seconds any one test may take before it is failed.
 TEST_SECONDS = 150
-#: A small house for the sweeps: each trial trains in a fraction of a second, so that
-#: Tune's own work is what they measure.
+#: A small house (19 free cells, 144,039 states): a training of it trains and reads
+#: back in a fraction of a second, so that the tests measure Ray's and Tune's work.
 SMALL_HOUSE = 'width = 5\nheight = 4\n\n[[furniture]]\nname = "table"\ncells = [[4, 3]]\n'
 
 
@@ -67,7 +69,15 @@ def bounded() -> Iterator[None]:
 
 
 @pytest.fixture
-def local_ray() -> Iterator[None]:
+def away_from_the_sources(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Runs the test in its temporary folder: Ray puts the driver's folder first on its
+    workers' ``sys.path``, and ``python/househelper`` (the sources, no compiled part)
+    would hide the installed package from them."""
+    monkeypatch.chdir(tmp_path)
+
+
+@pytest.fixture
+def local_ray(away_from_the_sources: None) -> Iterator[None]:
     """A local Ray of 2 CPUs on the loopback address, no dashboard, shut down after."""
     assert not ray.is_initialized(), "a Ray left over from an earlier test"
     ray.init(
@@ -84,7 +94,7 @@ def local_ray() -> Iterator[None]:
 
 
 @pytest.fixture
-def two_nodes() -> Iterator[Cluster]:
+def two_nodes(away_from_the_sources: None) -> Iterator[Cluster]:
     """A Ray cluster of two nodes of 1 CPU each, both on this machine's loopback
     address, shut down after."""
     assert not ray.is_initialized(), "a Ray left over from an earlier test"
@@ -115,15 +125,19 @@ def _contents(path: Path) -> dict[str, list[tuple[Any, ...]]]:
         }
 
 
-def _one_machine(tmp_path: Path) -> Path:
+def _small_house() -> hh.House:
+    return hh.House.from_toml_text(SMALL_HOUSE)
+
+
+def _one_machine(tmp_path: Path, episodes: int = EPISODES) -> Path:
     out = tmp_path / "one.sqlite"
-    hh.train(EPISODES, 2, seed=11, eval_episodes=EVAL_EPISODES, out=out)
+    hh.train(episodes, 2, seed=11, house=_small_house(), eval_episodes=EVAL_EPISODES, out=out)
     return out
 
 
 def _assert_same_bits(one: Path, spread: Path, trained: hh.Training) -> None:
     a, b = _contents(one), _contents(spread)
-    assert len(a["q_values"]) > 10_000
+    assert len(a["q_values"]) > 100_000
     for table in a:
         assert a[table] == b[table], table
     for run in trained.runs:
@@ -136,14 +150,15 @@ def test_two_workers_make_the_one_machine_file(local_ray: None, tmp_path: Path) 
     one = _one_machine(tmp_path)
     steps: list[distributed.Progress] = []
     trained = distributed.train(
-        EPISODES, 2, seed=11, eval_episodes=EVAL_EPISODES, out=tmp_path / "two.sqlite", workers=2, progress=steps.append
-    )
+        EPISODES, 2, seed=11, house=_small_house(), eval_episodes=EVAL_EPISODES, out=tmp_path / "two.sqlite",
+        workers=2, progress=steps.append,
+    )  # fmt: skip
     assert trained.path == tmp_path / "two.sqlite"
     _assert_same_bits(one, tmp_path / "two.sqlite", trained)
-    assert [s.event for s in steps] == ["started"] + ["part"] * 8 + ["merged"]
+    assert [s.event for s in steps] == ["started"] + ["part"] * 8 + ["merged"], "4 parts a worker"
     parts = sorted((s.part for s in steps if s.part is not None), key=lambda p: p.first)
-    assert [(p.first, p.last) for p in parts] == [(0, 4)] + [(h, h + 3) for h in range(5, 33, 4)]
-    assert steps[-2].episodes == sum(r.episodes for r in trained.runs)
+    assert [(p.first, p.last) for p in parts] == [(0, 2), (3, 5), (6, 8)] + [(h, h + 1) for h in range(9, 19, 2)]
+    assert steps[-2].episodes == steps[-1].episodes == 2 * EPISODES, "each episode played in one part"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["one.sqlite", "two.sqlite"], "no part file left"
 
 
@@ -164,7 +179,7 @@ def _kill_first_part(killed: list[int], stop: threading.Event) -> None:
 
 
 def test_a_killed_worker_changes_no_bit(local_ray: None, tmp_path: Path) -> None:
-    one = _one_machine(tmp_path)
+    one = _one_machine(tmp_path, KILLED_EPISODES)
     killed: list[int] = []
     stop = threading.Event()
     killer = threading.Thread(target=_kill_first_part, args=(killed, stop), daemon=True)
@@ -172,8 +187,8 @@ def test_a_killed_worker_changes_no_bit(local_ray: None, tmp_path: Path) -> None
     killer.start()
     try:
         trained = distributed.train(
-            EPISODES, 2, seed=11, eval_episodes=EVAL_EPISODES, out=tmp_path / "two.sqlite",
-            workers=2, parts=2, progress=steps.append,
+            KILLED_EPISODES, 2, seed=11, house=_small_house(), eval_episodes=EVAL_EPISODES,
+            out=tmp_path / "two.sqlite", workers=2, parts=2, progress=steps.append,
         )  # fmt: skip
     finally:
         stop.set()
@@ -187,7 +202,7 @@ def test_a_two_node_cluster_makes_the_one_machine_file(two_nodes: Cluster, tmp_p
     one = _one_machine(tmp_path)
     steps: list[distributed.Progress] = []
     trained = distributed.train(
-        EPISODES, 2, seed=11, eval_episodes=EVAL_EPISODES, out=tmp_path / "two.sqlite",
+        EPISODES, 2, seed=11, house=_small_house(), eval_episodes=EVAL_EPISODES, out=tmp_path / "two.sqlite",
         address=two_nodes.address, workers=2, progress=steps.append,
     )  # fmt: skip
     _assert_same_bits(one, tmp_path / "two.sqlite", trained)
@@ -197,14 +212,16 @@ def test_a_two_node_cluster_makes_the_one_machine_file(two_nodes: Cluster, tmp_p
 
 def test_parts_fit_the_memory_of_a_worker(tmp_path: Path) -> None:
     house = hh.House.default()
-    whole = hh.training_bytes(house)
-    plan = distributed.plan_parts(house, workers=1, max_memory=whole // 10)
-    assert len(plan) == 16 and all(p.bytes <= whole // 10 for p in plan)
+    # Room for 5 humans a part: 4 parts (of 9 humans) are too big, 8 (of 5 or 4) fit.
+    room = hh.training_bytes(house, "0-4")
+    plan = distributed.plan_parts(house, workers=1, max_memory=room)
+    assert len(plan) == 8 and all(p.bytes <= room for p in plan)
     assert [h for p in plan for h in range(p.first, p.last + 1)] == list(range(33))
+    assert plan[0].bytes == room and plan[-1].bytes == hh.training_bytes(house, "29-32")
     with pytest.raises(ValueError, match=r"part 1/2 \(humans 0-16\) needs [0-9.]+ MiB \([0-9]+ bytes\), more than the memory limit of 10.00 MiB"):
         distributed.plan_parts(house, workers=1, parts=2, max_memory=10 << 20)
     # One human's part is the smallest there is: refused before Ray starts.
-    with pytest.raises(ValueError, match=r"humans 0\) needs [0-9.]+ MiB .* give more memory"):
+    with pytest.raises(ValueError, match=r"humans [0-9]+\) needs [0-9.]+ MiB .* give more memory"):
         distributed.train(1000, max_memory=1 << 20, workers=2, out=tmp_path / "p.sqlite")
     assert not ray.is_initialized() and not (tmp_path / "p.sqlite").exists()
 
