@@ -4,8 +4,9 @@ Look up the robot's move in a trained policy file (``Policy``), map ceiling-came
 coordinates to the grid (``GridMap``), simulate the house task as a Gymnasium
 environment (``HouseEnv``, ``househelper/House-v0``), draw the house (``render``),
 train (``train``), and write and read experience logs, what a ceiling camera sees a
-step at a time (``simulate``, ``read_experience``), all backed by the Rust core.
-Cells are ``(x, y)`` with ``y = 0`` the top row (SPEC §1).
+step at a time (``simulate``, ``read_experience``), all backed by the Rust core; with
+the ``ray`` extra, train over Ray workers (``distributed.train``) and sweep settings
+with Ray Tune (``sweep``). Cells are ``(x, y)`` with ``y = 0`` the top row (SPEC §1).
 """
 
 from __future__ import annotations
@@ -30,6 +31,11 @@ from ._native import (
 from ._types import Cell, CellLike, ExperienceLog, Frame, Situation
 from .env import ENV_ID, OUTCOMES, HouseEnv
 from .gridmap import GridMap
+# Ray is imported only when these are called (the `ray` extra). The function `sweep`
+# hides its module's name here; `from househelper.sweep import ...` and `python -m
+# househelper.sweep` reach the module.
+from . import distributed
+from .sweep import sweep
 
 __all__ = [
     "ENV_ID",
@@ -57,6 +63,7 @@ __all__ = [
     "read_experience",
     "render",
     "simulate",
+    "sweep",
     "train",
     "training_bytes",
 ]

@@ -105,7 +105,8 @@ def ray_session(
     ``None`` (on this machine's loopback address, no dashboard, shut down at the end),
     else the cluster at ``address`` (``"auto"``, ``"HOST:PORT"`` or ``"ray://HOST:PORT"``,
     disconnected at the end). Ray's usage statistics are off unless
-    ``RAY_USAGE_STATS_ENABLED`` says otherwise."""
+    ``RAY_USAGE_STATS_ENABLED`` says otherwise; ``quiet`` keeps Ray's messages and its
+    workers' output (of a Ray it starts) to warnings and errors."""
     import ray
 
     if ray.is_initialized():
@@ -122,6 +123,7 @@ def ray_session(
             object_store_memory=object_store_memory,
             include_dashboard=False,
             logging_level=level,
+            log_to_driver=not quiet,
             _node_ip_address="127.0.0.1",
         )
     else:

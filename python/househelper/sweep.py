@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import argparse
 import csv
+import functools
+import itertools
 import json
 import math
 import os
@@ -27,7 +29,7 @@ if TYPE_CHECKING:
     from ray.tune import ResultGrid
     from ray.tune.schedulers import TrialScheduler
 
-__all__ = ["POLICY_FILE", "TABLE_COLUMNS", "main", "sweep", "write_table"]
+__all__ = ["POLICY_FILE", "TABLE_COLUMNS", "TRIAL_FILE", "draw_settings", "main", "sweep", "write_table"]
 
 #: The name of the policy file in each trial's checkpoint folder.
 POLICY_FILE = "policy.sqlite"
@@ -37,6 +39,7 @@ TRIAL_FILE = "trial.json"
 #: The results table's columns after the settings' own (one column per swept setting,
 #: by name, before these).
 TABLE_COLUMNS = [
+    "variant",
     "seed",
     "episodes",
     "greedy_success",
@@ -61,6 +64,7 @@ def sweep(
     chunks: int = 10,
     eval_episodes: float | None = None,
     num_samples: int = 1,
+    sample_seed: int | None = None,
     max_concurrent_trials: int | None = None,
     workers: int | None = None,
     storage_path: str | os.PathLike[str] | None = None,
@@ -74,26 +78,33 @@ def sweep(
 
     ``param_space`` maps settings keywords of ``househelper.train`` (``alpha``,
     ``exploration``, ``max_steps``, ...) to values or Tune search spaces
-    (``tune.grid_search``, ``tune.choice``, ``tune.uniform``, ...); each sampled
-    configuration is trained once per seed of ``seeds`` (a list of master seeds, or a
-    count ``n`` for seeds ``1..n``), ``num_samples`` samples of the random spaces. A
-    trial trains one run of ``episodes`` episodes on ``house`` in ``chunks`` chunks
+    (``tune.grid_search``, or a sampled domain: ``tune.choice``, ``tune.uniform``,
+    ``tune.loguniform``, ``tune.randint``, ...). Its settings are drawn first, as Tune
+    would (every grid point, ``num_samples`` times, each sampled domain drawn anew,
+    from ``sample_seed``'s generator), and each drawn setting is then trained once per
+    seed of ``seeds`` (master seeds, or a count ``n`` for seeds ``1..n``), so that
+    every seed of a setting trains the same values. A trial's config is its settings,
+    ``seed`` and ``variant``, the index of its settings.
+
+    A trial trains one run of ``episodes`` episodes on ``house`` in ``chunks`` chunks
     (the first fresh, each next one resuming the trial's policy file, the same bits as
-    one go) and reports after each chunk, under ``training_iteration``:
-    ``success`` and ``collision``, the rates of the latest block of its learning curve
-    (the metric Tune and ``scheduler`` rank by, ``mode="max"``; give the scheduler no
-    metric of its own), ``greedy_success`` and ``greedy_collision``, the greedy
-    evaluation of the file so far (``eval_episodes`` episodes), ``episodes``,
-    ``steps`` and ``seconds`` so far, ``finished`` (whether all episodes are done), and after the last chunk ``exact_success`` from
-    ``househelper eval`` (``exact=None``: when the command line is found, from
-    ``HOUSEHELPER_BIN`` or ``PATH``; ``True``: required; ``False``: never).
+    one go) and reports after each chunk, under ``training_iteration``: ``success`` and
+    ``collision``, the rates of the latest block of its learning curve (the metric
+    Tune and ``scheduler`` rank by, ``mode="max"``: give the scheduler no metric of its
+    own), ``greedy_success`` and ``greedy_collision``, the greedy evaluation of the
+    file so far (``eval_episodes`` episodes), ``episodes``, ``steps`` and ``seconds``
+    so far, ``finished`` (whether all its episodes are done), and after the last chunk
+    ``exact_success`` from ``househelper eval`` (``exact=None``: when that command
+    line is found, in ``HOUSEHELPER_BIN`` or on ``PATH``; ``True``: required;
+    ``False``: never).
 
     Each trial asks Tune for 1 CPU and its training's bytes of memory. Its policy file
     is its checkpoint (``POLICY_FILE`` in ``Result.checkpoint``'s folder, the latest
     kept); a trial that fails is restarted from it up to ``max_failures`` times. Tune's
     files go under ``storage_path`` (default: a new temporary folder, kept; on a
     cluster, a folder every node sees). Ray: as ``distributed.ray_session``
-    (``address=None`` starts a local Ray of ``workers`` CPUs)."""
+    (``address=None`` starts a local Ray of ``workers`` CPUs, default this machine's
+    cores)."""
     from ray import tune
 
     if chunks < 1:
@@ -101,15 +112,16 @@ def sweep(
     seed_list = list(range(1, seeds + 1)) if isinstance(seeds, int) else [int(s) for s in seeds]
     if not seed_list:
         raise ValueError("seeds must name at least one seed")
-    if "seed" in param_space:
-        raise ValueError("give the seeds as seeds=..., not in param_space")
+    for reserved in ("seed", "variant"):
+        if reserved in param_space:
+            raise ValueError(f"param_space may not set `{reserved}`: give the seeds as seeds=...")
+    variants = draw_settings(param_space, num_samples, sample_seed)
     house = house if house is not None else _native.House.default()
     cli = _command_line(exact)
     storage = Path(storage_path) if storage_path is not None else Path(tempfile.mkdtemp(prefix="househelper-sweep-"))
     storage = storage.resolve()
     storage.mkdir(parents=True, exist_ok=True)
-    learners = param_space.get("learner", "q")
-    learner = learners if isinstance(learners, str) else "q"
+    memory = max(_native.training_bytes(house, None, 1, str(v.get("learner", "q"))) for v in variants)
     trainable = tune.with_resources(
         tune.with_parameters(
             _trial,
@@ -119,17 +131,23 @@ def sweep(
             eval_episodes=eval_episodes,
             cli=cli,
         ),
-        {"cpu": 1, "memory": _native.training_bytes(house, None, 1, learner)},
+        {"cpu": 1, "memory": memory},
     )
+    # Grid over (settings, seed); each setting's value read from its drawn variant.
+    space: dict[str, Any] = {
+        "variant": tune.grid_search(list(range(len(variants)))),
+        "seed": tune.grid_search(seed_list),
+    }
+    for key in dict.fromkeys(k for v in variants for k in v):
+        space[key] = tune.sample_from(functools.partial(_setting_of, variants, key))
     with ray_session(address, workers or os.cpu_count(), object_store_memory, quiet):
         tuner = tune.Tuner(
             trainable,
-            param_space={**param_space, "seed": tune.grid_search(seed_list)},
+            param_space=space,
             tune_config=tune.TuneConfig(
                 metric="success",
                 mode="max",
                 scheduler=scheduler,
-                num_samples=num_samples,
                 max_concurrent_trials=max_concurrent_trials,
             ),
             run_config=tune.RunConfig(
@@ -141,6 +159,39 @@ def sweep(
             ),
         )
         return tuner.fit()
+
+
+def _setting_of(variants: list[dict[str, Any]], key: str, spec: Any) -> Any:
+    """Setting ``key`` of the trial's variant, as Tune's ``sample_from`` resolves it."""
+    return variants[spec.config.variant].get(key)
+
+
+def draw_settings(
+    param_space: Mapping[str, Any], num_samples: int = 1, sample_seed: int | None = None
+) -> list[dict[str, Any]]:
+    """The settings a sweep trains, as Tune's basic search draws them: for each of
+    ``num_samples`` samples, every point of the grid (``tune.grid_search`` values, the
+    last key varying fastest), with each sampled domain (``tune.choice``, ...) drawn
+    anew from a generator seeded with ``sample_seed`` (fresh entropy when ``None``);
+    plain values as they are."""
+    import numpy as np
+    from ray.tune.search.sample import Domain
+
+    if num_samples < 1:
+        raise ValueError(f"num_samples `{num_samples}` must be at least 1")
+    grids = {k: list(v["grid_search"]) for k, v in param_space.items() if isinstance(v, dict) and set(v) == {"grid_search"}}
+    rng = np.random.default_rng(sample_seed)
+    drawn = []
+    for _ in range(num_samples):
+        for point in itertools.product(*grids.values()):
+            chosen = dict(zip(grids, point))
+            drawn.append(
+                {
+                    k: chosen[k] if k in grids else v.sample(random_state=rng) if isinstance(v, Domain) else v
+                    for k, v in param_space.items()
+                }
+            )
+    return drawn
 
 
 def _trial(
@@ -160,6 +211,7 @@ def _trial(
 
     settings = dict(config)
     seed = int(settings.pop("seed"))
+    settings.pop("variant", None)
     block = int(settings.get("block", 10_000))
     # Whole blocks a chunk, so that the latest block reported is never a partial one.
     chunk = max(block, math.ceil(episodes / chunks / block) * block)
@@ -242,7 +294,8 @@ def write_table(results: ResultGrid, path: str | os.PathLike[str]) -> list[dict[
         episodes = metrics.get("episodes")
         rows.append(
             {
-                **{k: v for k, v in sorted(config.items()) if k != "seed"},
+                **{k: v for k, v in sorted(config.items()) if k not in ("seed", "variant")},
+                "variant": config.get("variant"),
                 "seed": config.get("seed"),
                 "episodes": episodes,
                 "greedy_success": metrics.get("greedy_success"),
@@ -326,7 +379,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         config = tomllib.load(f)
     here = args.config.resolve().parent
     known = {
-        "episodes", "seeds", "chunks", "eval_episodes", "samples", "address", "workers", "layout", "storage",
+        "episodes", "seeds", "chunks", "eval_episodes", "samples", "sample_seed", "address", "workers", "layout", "storage",
         "table", "best", "exact", "quiet", "params", "scheduler", "max_concurrent_trials",
     }  # fmt: skip
     unknown = sorted(set(config) - known)
@@ -351,6 +404,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         chunks=chunks,
         eval_episodes=config.get("eval_episodes"),
         num_samples=int(config.get("samples", 1)),
+        sample_seed=config.get("sample_seed"),
         max_concurrent_trials=config.get("max_concurrent_trials"),
         workers=config.get("workers"),
         storage_path=storage,

@@ -31,7 +31,8 @@ from ray.tune.schedulers import ASHAScheduler  # noqa: E402
 
 import househelper as hh  # noqa: E402
 from househelper import distributed  # noqa: E402
-from househelper import sweep as sweeps  # noqa: E402
+from househelper.sweep import draw_settings, write_table  # noqa: E402
+from househelper.sweep import main as sweep_main  # noqa: E402
 
 #: Episodes of the distributed trainings, on ``SMALL_HOUSE``.
 EPISODES = 100_000
@@ -160,6 +161,10 @@ def test_two_workers_make_the_one_machine_file(local_ray: None, tmp_path: Path) 
     assert [(p.first, p.last) for p in parts] == [(0, 2), (3, 5), (6, 8)] + [(h, h + 1) for h in range(9, 19, 2)]
     assert steps[-2].episodes == steps[-1].episodes == 2 * EPISODES, "each episode played in one part"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["one.sqlite", "two.sqlite"], "no part file left"
+    # A setting the trainer refuses is refused as it refuses it, in its own words.
+    with pytest.raises(ValueError, match=r"alpha `5` must be in"):
+        distributed.train(100, house=_small_house(), out=tmp_path / "bad.sqlite", workers=2, alpha=5, quiet=True)
+    assert not (tmp_path / "bad.sqlite").exists()
 
 
 def _kill_first_part(killed: list[int], stop: threading.Event) -> None:
@@ -249,25 +254,33 @@ def test_a_grid_sweep_from_a_file(local_ray: None, tmp_path: Path) -> None:
         'episodes = 20_000\nseeds = [3, 4]\nchunks = 4\neval_episodes = 500\nlayout = "small.toml"\n'
         'storage = "trials"\nquiet = true\n\n[params]\nblock = 1000\nalpha = { grid = [0.3, 0.6] }\n'
     )
-    assert sweeps.main([str(config)]) == 0
+    assert sweep_main([str(config)]) == 0
     with open(tmp_path / "sweep.csv", newline="") as f:
         rows = list(csv.DictReader(f))
     assert len(rows) == 4 and {(r["alpha"], r["seed"]) for r in rows} == {
         (a, s) for a in ("0.3", "0.6") for s in ("3", "4")
     }
-    assert list(rows[0])[:3] == ["alpha", "block", "seed"]
+    assert list(rows[0])[:4] == ["alpha", "block", "variant", "seed"]
     _assert_table_is_the_files(rows, 20_000)
     assert all(r["stopped_early"] == "False" for r in rows)
     best = max(rows, key=lambda r: (float(r["greedy_success"]), -float(r["greedy_collision"])))
     assert (tmp_path / "best.sqlite").read_bytes() == Path(best["policy"]).read_bytes()
     assert all(Path(r["policy"]).is_relative_to(tmp_path / "trials") for r in rows)
     with pytest.raises(SystemExit):
-        sweeps.main([str(config)])  # the table is there: --force to replace it
+        sweep_main([str(config)])  # the table is there: --force to replace it
+
+
+def test_settings_are_drawn_once_for_every_seed() -> None:
+    space = {"alpha": tune.grid_search([0.1, 0.5]), "gamma": tune.uniform(0.9, 0.99), "block": 1000}
+    drawn = draw_settings(space, num_samples=3, sample_seed=5)
+    assert [d["alpha"] for d in drawn] == [0.1, 0.5] * 3 and {d["block"] for d in drawn} == {1000}
+    assert len({d["gamma"] for d in drawn}) == 6 and all(0.9 <= d["gamma"] <= 0.99 for d in drawn)
+    assert draw_settings(space, num_samples=3, sample_seed=5) == drawn
 
 
 def test_an_asha_sweep_stops_trials_early(local_ray: None, tmp_path: Path) -> None:
-    results = sweeps.sweep(
-        {"alpha": tune.grid_search([0.1, 0.5, 0.9]), "block": 1000},
+    results = hh.sweep(
+        {"alpha": tune.grid_search([0.1, 0.5, 0.9]), "gamma": tune.uniform(0.9, 0.99), "block": 1000},
         20_000,
         seeds=2,
         scheduler=ASHAScheduler(max_t=4, grace_period=1, reduction_factor=2),
@@ -278,9 +291,12 @@ def test_an_asha_sweep_stops_trials_early(local_ray: None, tmp_path: Path) -> No
         quiet=True,
     )
     assert len(results) == 6 and not results.errors
-    sweeps.write_table(results, tmp_path / "asha.csv")
+    write_table(results, tmp_path / "asha.csv")
     with open(tmp_path / "asha.csv", newline="") as f:
         rows = list(csv.DictReader(f))
     assert len(rows) == 6
     _assert_table_is_the_files(rows, 20_000)
+    for variant in ("0", "1", "2"):
+        gammas = {r["gamma"] for r in rows if r["variant"] == variant}
+        assert len(gammas) == 1, "both seeds of a setting train the same gamma"
     assert any(r["stopped_early"] == "False" for r in rows)
