@@ -105,8 +105,9 @@ def ray_session(
     ``None`` (on this machine's loopback address, no dashboard, shut down at the end),
     else the cluster at ``address`` (``"auto"``, ``"HOST:PORT"`` or ``"ray://HOST:PORT"``,
     disconnected at the end). Ray's usage statistics are off unless
-    ``RAY_USAGE_STATS_ENABLED`` says otherwise; ``quiet`` keeps Ray's messages and its
-    workers' output (of a Ray it starts) to warnings and errors."""
+    ``RAY_USAGE_STATS_ENABLED`` says otherwise. ``quiet`` keeps Ray's own messages to
+    warnings and errors and, in a Ray it starts, leaves its workers' output in Ray's
+    logs instead of printing it here."""
     import ray
 
     if ray.is_initialized():

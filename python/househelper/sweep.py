@@ -284,8 +284,9 @@ def _exact_success(cli: str, path: Path, start: str) -> float:
 def write_table(results: ResultGrid, path: str | os.PathLike[str]) -> list[dict[str, Any]]:
     """Writes ``results`` as a CSV table, one row a trial (in Tune's order): its swept
     settings (one column each), then ``TABLE_COLUMNS``, each the trial's last report
-    (``stopped_early`` when its scheduler stopped it before its last chunk, ``policy``
-    its latest policy file, the checkpoint's); returns the rows."""
+    (``stopped_early`` when it did not reach its last chunk, stopped by its scheduler or
+    by an error, ``policy`` its latest policy file, the checkpoint's, ``error`` its
+    error's type and first line); returns the rows."""
     rows: list[dict[str, Any]] = []
     for i in range(len(results)):
         result = results[i]
@@ -317,10 +318,12 @@ def write_table(results: ResultGrid, path: str | os.PathLike[str]) -> list[dict[
 
 
 def _first_line(error: BaseException) -> str:
-    """The trial's own error, not Ray's wrapper of it, in one line."""
+    """The trial's own error, not Ray's wrapper of it: its type and its message's first
+    line."""
     cause = getattr(error, "cause", None)
     shown = cause if isinstance(cause, BaseException) else error
-    return f"{type(shown).__name__}: {str(shown).strip().splitlines()[-1] if str(shown).strip() else ''}"
+    lines = str(shown).strip().splitlines()
+    return f"{type(shown).__name__}: {lines[0] if lines else ''}"
 
 
 def _space(name: str, value: Any) -> Any:

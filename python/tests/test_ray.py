@@ -299,4 +299,9 @@ def test_an_asha_sweep_stops_trials_early(local_ray: None, tmp_path: Path) -> No
     for variant in ("0", "1", "2"):
         gammas = {r["gamma"] for r in rows if r["variant"] == variant}
         assert len(gammas) == 1, "both seeds of a setting train the same gamma"
+    # A trial the trainer refuses is a row with the trainer's own error.
+    failed = hh.sweep({"alpha": 5}, 1000, house=_small_house(), storage_path=tmp_path / "bad", quiet=True)
+    [row] = write_table(failed, tmp_path / "bad.csv")
+    assert row["error"].startswith("ValueError: ") and "alpha `5` must be in" in row["error"]
+    assert row["policy"] is None
     assert any(r["stopped_early"] == "False" for r in rows)
