@@ -255,6 +255,10 @@ def train(
                 f"distributed.train() spreads the parts of a fresh training; a training with {name}= is "
                 "learnt in one piece: use househelper.train()"
             )
+    if "humans" in config:
+        raise TypeError("distributed.train() spreads every human over its parts: do not give humans=")
+    if parts == 1:
+        raise ValueError("parts=1 trains the whole table in one task: use househelper.train(), or at least 2 parts")
     if out is None:
         raise TypeError("distributed.train() needs out=, the policy file the parts are merged into")
     # Refused before Ray starts, rather than after every part is trained.

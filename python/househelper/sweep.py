@@ -213,6 +213,10 @@ def _trial(
     seed = int(settings.pop("seed"))
     settings.pop("variant", None)
     block = int(settings.get("block", 10_000))
+    # Epsilon falls over 80% of the whole training's episodes unless set, not of the
+    # first chunk's: the trial is then the same bits as `househelper train` in one go.
+    if settings.get("epsilon_episodes") is None:
+        settings["epsilon_episodes"] = max(episodes * 4 // 5, 1)
     # Whole blocks a chunk, so that the latest block reported is never a partial one.
     chunk = max(block, math.ceil(episodes / chunks / block) * block)
     with tempfile.TemporaryDirectory(prefix="househelper-trial-") as work:
@@ -360,12 +364,16 @@ def _scheduler(table: Mapping[str, Any] | None, chunks: int) -> TrialScheduler |
         return None
     if kind != "asha":
         raise ValueError(f"scheduler kind `{kind}` must be one of asha, fifo")
-    return ASHAScheduler(
+    scheduler = ASHAScheduler(
         time_attr="training_iteration",
         max_t=int(options.pop("max_t", chunks)),
         grace_period=int(options.pop("grace_period", 1)),
         reduction_factor=float(options.pop("reduction_factor", 2)),
     )
+    if options:
+        unknown = ", ".join(f"`{k}`" for k in sorted(options))
+        raise ValueError(f"[scheduler] has unknown key(s) {unknown}: asha takes grace_period, reduction_factor, max_t")
+    return scheduler
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -17,6 +17,7 @@ from pathlib import Path
 from types import FrameType
 from typing import Any
 
+import numpy as np
 import pytest
 
 # Before Ray is imported: every Ray address stays on the loopback (Ray otherwise puts a
@@ -31,7 +32,7 @@ from ray.tune.schedulers import ASHAScheduler  # noqa: E402
 
 import househelper as hh  # noqa: E402
 from househelper import distributed  # noqa: E402
-from househelper.sweep import draw_settings, write_table  # noqa: E402
+from househelper.sweep import _scheduler, draw_settings, write_table  # noqa: E402
 from househelper.sweep import main as sweep_main  # noqa: E402
 
 #: Episodes of the distributed trainings, on ``SMALL_HOUSE``.
@@ -228,6 +229,11 @@ def test_parts_fit_the_memory_of_a_worker(tmp_path: Path) -> None:
     # One human's part is the smallest there is: refused before Ray starts.
     with pytest.raises(ValueError, match=r"humans [0-9]+\) needs [0-9.]+ MiB .* give more memory"):
         distributed.train(1000, max_memory=1 << 20, workers=2, out=tmp_path / "p.sqlite")
+    # Arguments it cannot take are refused before Ray starts too.
+    with pytest.raises(TypeError, match="spreads every human over its parts: do not give humans="):
+        distributed.train(1000, humans="0-3", out=tmp_path / "p.sqlite")
+    with pytest.raises(ValueError, match="parts=1 trains the whole table in one task"):
+        distributed.train(1000, parts=1, out=tmp_path / "p.sqlite")
     assert not ray.is_initialized() and not (tmp_path / "p.sqlite").exists()
 
 
@@ -263,11 +269,25 @@ def test_a_grid_sweep_from_a_file(local_ray: None, tmp_path: Path) -> None:
     assert list(rows[0])[:4] == ["alpha", "block", "variant", "seed"]
     _assert_table_is_the_files(rows, 20_000)
     assert all(r["stopped_early"] == "False" for r in rows)
+    # A trial trained in resumed chunks is the training of its settings in one go.
+    row = rows[0]
+    one_go = hh.train(
+        20_000, seed=int(row["seed"]), house=_small_house(), alpha=float(row["alpha"]), block=1000, eval_episodes=500
+    )
+    trial = hh.Policy.load(row["policy"])
+    assert trial.config == one_go.default.policy.config
+    assert np.array_equal(trial.q_table(), one_go.default.policy.q_table())
     best = max(rows, key=lambda r: (float(r["greedy_success"]), -float(r["greedy_collision"])))
     assert (tmp_path / "best.sqlite").read_bytes() == Path(best["policy"]).read_bytes()
     assert all(Path(r["policy"]).is_relative_to(tmp_path / "trials") for r in rows)
     with pytest.raises(SystemExit):
         sweep_main([str(config)])  # the table is there: --force to replace it
+
+
+def test_a_scheduler_table_with_an_unknown_key_is_refused() -> None:
+    with pytest.raises(ValueError, match=r"\[scheduler\] has unknown key\(s\) `grace`: asha takes grace_period"):
+        _scheduler({"kind": "asha", "grace": 2}, 4)
+    assert isinstance(_scheduler({"kind": "asha", "grace_period": 2}, 4), ASHAScheduler)
 
 
 def test_settings_are_drawn_once_for_every_seed() -> None:

@@ -163,10 +163,10 @@ pub struct EvalArgs {
     #[arg(long)]
     pub no_exact: bool,
     /// Load only these humans' parts of the policy file (indices of the free cells in
-    /// reading order: `0-15,20`) and count only the episodes whose start has one of
+    /// reading order, by y then x, from 0: `0-15,20`) and count only the episodes whose start has one of
     /// them (the other episodes are drawn as in a whole evaluation, not played). The
     /// exact evaluation, over every start, is skipped.
-    #[arg(long, value_name = "LIST", requires = "file")]
+    #[arg(long, value_name = "LIST", conflicts_with = "policy")]
     pub humans: Option<String>,
     /// What to evaluate and how.
     #[command(flatten)]
@@ -356,8 +356,8 @@ pub struct TrainArgs {
     #[arg(long, value_name = "SIZE", value_parser = parse_bytes)]
     pub max_memory: Option<u64>,
     /// Learn only the parts of these human cells (indices of the free cells in
-    /// reading order, as `househelper layout --plan` numbers them: ranges and commas,
-    /// `0-15,20`), in memory for those parts only. Episodes whose start has another
+    /// reading order, by y then x, from 0; `House.free_cells` in Python: ranges and
+    /// commas, `0-15,20`), in memory for those parts only. Episodes whose start has another
     /// human are skipped, so each part is the same bits as in a whole training. --out
     /// is then a part of the training: `househelper merge` makes the parts of every
     /// human one policy file.

@@ -236,6 +236,7 @@ impl Summary<'_> {
         };
         println!("{what} on the {}x{} house in {train_seconds:.2} s", house.width(), house.height());
         let config = &configs[0];
+        let part = runs.first().and_then(|r| r.humans.as_ref());
         println!("{}", describe(config));
         println!(
             "{:>4} {:>20} | {:>26} | {:>33} | {:>9} {:>7}",
@@ -254,16 +255,24 @@ impl Summary<'_> {
                 e.timeout_rate(),
                 run.steps as f64 / run.seconds.max(1e-9) / 1e6,
                 run.seconds,
-                if run.index as usize == *best { "  <- default" } else { "" }
+                if run.index as usize == *best && part.is_none() { "  <- default" } else { "" }
             );
             if run.interrupted {
                 println!("     run {} was interrupted after {} episodes in all", run.index, run.episodes);
             }
         }
-        println!(
-            "evaluation: {eval_episodes} greedy episodes per run from {} starts (seed {EVAL_SEED:#x})",
-            config.start.name()
-        );
+        match (part, evaluations.first()) {
+            (Some(humans), Some(e)) => println!(
+                "evaluation: {} of {eval_episodes} greedy episodes per run, those whose start has humans {humans}, \
+                 from {} starts (seed {EVAL_SEED:#x})",
+                e.episodes,
+                config.start.name()
+            ),
+            _ => println!(
+                "evaluation: {eval_episodes} greedy episodes per run from {} starts (seed {EVAL_SEED:#x})",
+                config.start.name()
+            ),
+        }
         if let (Some(out), Some(seconds)) = (&self.trained.out, self.trained.save_seconds) {
             if let Some(humans) = self.trained.runs.first().and_then(|r| r.humans.as_ref()) {
                 {

@@ -202,7 +202,7 @@ pub enum Error {
     },
     /// A table larger than the memory limit, refused before it is allocated.
     #[error(
-        "{what} needs {} for the house's {states} states, more than the memory limit of {}: use fewer seeds, fewer obstacles or a coarser grid, or raise the limit (--max-memory)",
+        "{what} needs {} for the house's {states} states, more than the memory limit of {}: use fewer seeds, fewer humans a part (--humans), fewer obstacles or a coarser grid, or raise the limit (--max-memory)",
         crate::memory::bytes_text(*bytes),
         crate::memory::bytes_text(*limit)
     )]

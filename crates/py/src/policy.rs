@@ -415,9 +415,16 @@ pub fn humans_arg(house: &House, obj: &Bound<'_, PyAny>) -> PyResult<Humans> {
         .collect::<PyResult<_>>()?;
     let mut indices = Vec::with_capacity(items.len());
     for item in &items {
-        if let Ok(i) = item.extract::<u64>()
+        if let Ok(i) = item.extract::<i64>()
             && !item.is_instance_of::<pyo3::types::PyBool>()
         {
+            let free = house.free_cells().len();
+            let i = u64::try_from(i).map_err(|_| {
+                PyValueError::new_err(format!(
+                    "human `{i}` is out of range: the house has {free} free cells (0-{})",
+                    free - 1
+                ))
+            })?;
             indices.push(i);
             continue;
         }

@@ -348,6 +348,9 @@ pub fn training_bytes(
     seeds: u32,
     learner: &str,
 ) -> PyResult<u64> {
+    if seeds == 0 {
+        return Err(PyValueError::new_err("seeds `0` must be at least 1"));
+    }
     let house = house.map_or_else(|| Arc::new(House::default()), |h| Arc::clone(&h.house));
     let humans = humans.map(|h| crate::policy::humans_arg(&house, h)).transpose()?;
     let learner = match learner {

@@ -34,6 +34,10 @@ pub struct Merged {
 /// it. Learning seconds are summed over the parts.
 pub fn merge(parts: &[PathBuf], out: &Path, force: bool) -> Result<Merged> {
     let files = parts.iter().map(|p| PolicyFile::open_part(p)).collect::<Result<Vec<_>>>()?;
+    if let Some(p) = parts.iter().find(|p| same_file(p, out)) {
+        return Err(Error::Merge(format!("the output `{}` is one of the parts", p.display())));
+    }
+    crate::check_output(out, force)?;
     let first = files.first().ok_or_else(|| Error::Merge("no part was given".to_owned()))?;
     let house = first.house().clone();
     let name = |f: &PolicyFile| format!("`{}`", f.path().display());
@@ -51,8 +55,11 @@ pub fn merge(parts: &[PathBuf], out: &Path, force: bool) -> Result<Merged> {
         let repeated: Vec<u64> = humans.indices().filter(|&h| owner[h as usize].is_some()).map(u64::from).collect();
         if let Some(&h) = repeated.first() {
             let other = &files[owner[h as usize].expect("repeated")];
-            let shown = Humans::from_indices(free, repeated).map_or_else(|_| h.to_string(), |r| r.to_string());
-            return Err(Error::Merge(format!("{} repeats humans {shown} of {}", name(f), name(other))));
+            if same_file(f.path(), other.path()) {
+                return Err(Error::Merge(format!("{} is given twice", name(f))));
+            }
+            let shown = humans_text(free, repeated);
+            return Err(Error::Merge(format!("{} repeats {shown} of {}", name(f), name(other))));
         }
         for h in humans.indices() {
             owner[h as usize] = Some(i);
@@ -60,8 +67,8 @@ pub fn merge(parts: &[PathBuf], out: &Path, force: bool) -> Result<Merged> {
     }
     let missing: Vec<u64> = (0..free as u64).filter(|&h| owner[h as usize].is_none()).collect();
     if !missing.is_empty() {
-        let shown = Humans::from_indices(free, missing).map(|m| m.to_string()).unwrap_or_default();
-        return Err(Error::Merge(format!("humans {shown} are in no part (the house has {free} free cells)")));
+        let (shown, verb) = (humans_text(free, missing.clone()), if missing.len() == 1 { "is" } else { "are" });
+        return Err(Error::Merge(format!("{shown} {verb} in no part (the house has {free} free cells)")));
     }
     // The runs' sums.
     let mut sums = Vec::with_capacity(first.runs().len());
@@ -102,6 +109,7 @@ pub fn merge(parts: &[PathBuf], out: &Path, force: bool) -> Result<Merged> {
         })
         .collect();
     let by_column = crate::write::cells_by_column(&house);
+    let expected: u64 = sums.iter().map(|s| s.visited).sum();
     let mut written = 0u64;
     write_file(out, &house, &rows, None, force, PAGE_SIZE, |emit| {
         let mut part = Vec::new();
@@ -120,15 +128,31 @@ pub fn merge(parts: &[PathBuf], out: &Path, force: bool) -> Result<Merged> {
                 })?;
             }
         }
+        // Checked before the file is put in place: parts whose rows and counts
+        // disagree leave `out` as it was.
+        if written != expected {
+            return Err(Error::Merge(format!(
+                "the parts hold {written} rows of their humans but count {expected} visited states"
+            )));
+        }
         Ok(())
     })?;
-    let expected: u64 = sums.iter().map(|s| s.visited).sum();
-    if written != expected {
-        return Err(Error::Merge(format!(
-            "the parts hold {written} rows of their humans but count {expected} visited states"
-        )));
-    }
     Ok(Merged { out: out.to_owned(), parts: files.len(), runs: rows.len(), rows: written })
+}
+
+/// `humans 3-5` or `human 3`.
+fn humans_text(free: usize, list: Vec<u64>) -> String {
+    let n = list.len();
+    let shown = Humans::from_indices(free, list).map(|h| h.to_string()).unwrap_or_default();
+    if n == 1 { format!("human {shown}") } else { format!("humans {shown}") }
+}
+
+/// Whether two paths name the same existing file.
+fn same_file(a: &Path, b: &Path) -> bool {
+    match (std::fs::canonicalize(a), std::fs::canonicalize(b)) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => false,
+    }
 }
 
 /// Refuses `f` unless its runs are those of `first`'s training: the same ids, seeds,
@@ -148,11 +172,12 @@ fn same_training(first: &PolicyFile, f: &PolicyFile) -> Result<()> {
         if a.run_id != b.run_id || a.seed != b.seed || a.master_seed != b.master_seed {
             return Err(other("the seeds"));
         }
+        // The episodes first: the default epsilon schedule follows them.
+        if a.episodes != b.episodes {
+            return Err(other(&format!("the episodes, {} and {},", a.episodes, b.episodes)));
+        }
         if a.config != b.config {
             return Err(other("the settings"));
-        }
-        if a.episodes != b.episodes {
-            return Err(other("the episodes"));
         }
         if a.eval_seed != b.eval_seed || a.eval_episodes != b.eval_episodes {
             return Err(other("the evaluations"));

@@ -129,6 +129,30 @@ fn parts_that_are_not_one_whole_are_refused_by_name() {
     );
     let other = refused(&[&a, &foreign]);
     assert!(other.contains("foreign.sqlite` is a part of another training") && other.contains("seeds"), "{other}");
+    let twice = refused(&[&a, &a, &b]);
+    assert!(twice.contains("a.sqlite` is given twice"), "{twice}");
+    let one = refused(&[&a, &part("most.sqlite", 20, 32, &spec)]);
+    assert!(one.ends_with("human 32 is in no part (the house has 33 free cells)"), "{one}");
+    let err = merge(&[a.clone(), b.clone()], &a, true).unwrap_err().to_string();
+    assert!(err.contains("the output `") && err.contains("a.sqlite` is one of the parts"), "{err}");
+    // Parts whose rows and counts disagree (their humans' lists changed by hand) leave
+    // an existing output as it was.
+    let (ta, tb) = (dir.path().join("ta.sqlite"), dir.path().join("tb.sqlite"));
+    std::fs::copy(&a, &ta).unwrap();
+    std::fs::copy(&b, &tb).unwrap();
+    for (path, humans) in [(&ta, "0-18"), (&tb, "19-32")] {
+        let db = rusqlite::Connection::open(path).unwrap();
+        db.execute("UPDATE meta SET value = ?1 WHERE key = 'humans'", [humans]).unwrap();
+    }
+    let keep = dir.path().join("keep.sqlite");
+    std::fs::write(&keep, b"").unwrap();
+    merge(&[a.clone(), b.clone()], &keep, true).unwrap_err(); // not a policy file: refused
+    merge(&[a.clone(), b.clone()], &out, false).unwrap();
+    let before = std::fs::read(&out).unwrap();
+    let err = merge(&[ta, tb], &out, true).unwrap_err().to_string();
+    assert!(err.contains("rows of their humans but count"), "{err}");
+    assert_eq!(std::fs::read(&out).unwrap(), before, "the output is untouched");
+    std::fs::remove_file(&out).unwrap();
     // A part is not a policy file until merged.
     let err = PolicyFile::open(&a).unwrap_err().to_string();
     assert!(err.contains("is a part of a training (humans 0-19)") && err.contains("househelper merge"), "{err}");
