@@ -140,6 +140,9 @@ def sweep(
     }
     for key in dict.fromkeys(k for v in variants for k in v):
         space[key] = tune.sample_from(functools.partial(_setting_of, variants, key))
+    if quiet:
+        # Tune warns when saving checkpoints (each a trial's policy file) takes seconds.
+        os.environ.setdefault("TUNE_WARN_EXCESSIVE_EXPERIMENT_CHECKPOINT_SYNC_THRESHOLD_S", "0")
     with ray_session(address, workers or os.cpu_count(), object_store_memory, quiet):
         tuner = tune.Tuner(
             trainable,
