@@ -1,6 +1,7 @@
 //! Sampled evaluation of a policy on fresh episodes with a fixed seed: outcome
 //! counts, path efficiency, unvisited states met, and Wilson intervals.
 
+use rand::SeedableRng;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -113,9 +114,9 @@ pub const EVAL_CHUNK: u64 = 10_000;
 
 /// The generator of episode `episode` of an evaluation seeded with `seed`: it draws the
 /// episode's start, then the obstacles' moves. Episode 0 is the first one an
-/// evaluation plays (what `househelper replay` shows).
+/// evaluation plays (what `househelper replay --seed` shows).
 pub fn eval_rng(seed: u64, episode: u64) -> RunRng {
-    crate::seeding::episode_rng(seed, episode)
+    RunRng::seed_from_u64(crate::seeding::derived_seed(seed, episode))
 }
 
 /// Plays episodes `0..episodes` in tasks of [`EVAL_CHUNK`] on rayon's current pool;

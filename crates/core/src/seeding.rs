@@ -14,7 +14,12 @@ pub type RunRng = Pcg64Mcg;
 /// The seed of run `index` under master seed `master` (SplitMix64 of both, so that
 /// nearby master seeds and indices give unrelated generators).
 pub fn run_seed(master: u64, index: u32) -> u64 {
-    splitmix64(splitmix64(master) ^ u64::from(index).wrapping_mul(0xD1B5_4A32_D192_ED03))
+    derived_seed(master, u64::from(index))
+}
+
+/// [`run_seed`] of any 64-bit index (the same for an index below 2^32).
+pub(crate) fn derived_seed(master: u64, index: u64) -> u64 {
+    splitmix64(splitmix64(master) ^ index.wrapping_mul(0xD1B5_4A32_D192_ED03))
 }
 
 /// The generator of episode `episode` of the run seeded `seed`: it draws the episode's
