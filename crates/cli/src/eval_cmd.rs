@@ -64,11 +64,8 @@ pub(crate) fn load_policy(
     let (run_id, max_steps) = (run.run_id, run.config.max_steps);
     let limit = crate::memory_limit(max_memory);
     let humans = humans.map(|h| Humans::parse(policy.house(), h)).transpose()?;
-    let free = policy.house().free_cells().len() as u64;
-    let bytes = match &humans {
-        Some(h) => policy_bytes(policy.house()).div_ceil(free) * h.count() as u64,
-        None => policy_bytes(policy.house()),
-    };
+    let whole = policy_bytes(policy.house());
+    let bytes = humans.as_ref().map_or(whole, |h| h.share_of(whole));
     check_memory("the policy's Q table", bytes, policy.house(), limit)?;
     let table = match &humans {
         Some(h) => policy.q_table_of(run_id, h)?,

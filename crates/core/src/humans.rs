@@ -88,6 +88,11 @@ impl Humans {
         self.marks.get(human as usize).copied().unwrap_or(false)
     }
 
+    /// The share of `bytes` (a table of the whole house) that the parts of the set take.
+    pub fn share_of(&self, bytes: u64) -> u64 {
+        if self.is_all() { bytes } else { bytes.div_ceil(self.free() as u64) * self.count() as u64 }
+    }
+
     /// Refuses a situation of `house` whose human is not in the set, naming it.
     pub fn check(&self, house: &House, human: u32) -> Result<()> {
         if self.contains(human) {

@@ -27,11 +27,7 @@ pub fn training_bytes(house: &House, seeds: u32, learner: crate::Learner, humans
             crate::Learner::Q => 0,
             crate::Learner::Model => crate::plan_bytes(house),
         };
-    let free = house.free_cells().len() as u64;
-    let parts = match humans {
-        Some(h) if !h.is_all() => tables.div_ceil(free) * h.count() as u64,
-        _ => tables,
-    };
+    let parts = humans.map_or(tables, |h| h.share_of(tables));
     u64::from(seeds) * (parts + batch)
 }
 

@@ -145,10 +145,8 @@ impl PyPolicy {
         let read = move || -> househelper_store::Result<PyPolicy> {
             let info = file.run(run)?.clone();
             let house = Arc::new(file.house().clone());
-            let free = house.free_cells().len() as u64;
-            let bytes = humans
-                .as_ref()
-                .map_or_else(|| policy_bytes(&house), |h| policy_bytes(&house).div_ceil(free) * h.count() as u64);
+            let whole = policy_bytes(&house);
+            let bytes = humans.as_ref().map_or(whole, |h| h.share_of(whole));
             let about = About {
                 run_id: info.run_id,
                 seed: info.seed,

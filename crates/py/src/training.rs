@@ -200,11 +200,14 @@ pub fn train(
 ) -> PyResult<Training> {
     let d = TrainSpec::DEFAULT;
     if let Some(file) = resume {
-        let given =
-            [("seeds", seeds.is_some_and(|s| !s.is_none())), ("seed", seed.is_some()), ("house", house.is_some())]
-                .into_iter()
-                .chain([("experience", experience.is_some()), ("humans", humans.is_some())])
-                .chain([("settings", config.is_some_and(|c| !c.is_empty()))]);
+        let given = [
+            ("seeds", seeds.is_some_and(|s| !s.is_none())),
+            ("seed", seed.is_some()),
+            ("house", house.is_some()),
+            ("experience", experience.is_some()),
+            ("humans", humans.is_some()),
+            ("settings", config.is_some_and(|c| !c.is_empty())),
+        ];
         if let Some((name, _)) = given.into_iter().find(|(_, g)| *g) {
             return Err(PyValueError::new_err(format!(
                 "train(resume=...) continues the file's runs with their own {name}: do not give {name}"

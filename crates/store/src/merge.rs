@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use househelper_core::{Block, Evaluation, Humans, PlanPoint, best_run};
 
 use crate::read::PolicyFile;
-use crate::write::{KeyedRow, PAGE_SIZE, RunRow, human_rows_in_key_order, write_file};
+use crate::write::{KeyOrder, KeyedRow, PAGE_SIZE, RunRow, write_file};
 use crate::{Error, Result};
 
 /// What a merge wrote.
@@ -108,24 +108,25 @@ pub fn merge(parts: &[PathBuf], out: &Path, force: bool) -> Result<Merged> {
             blocks: &sum.blocks,
         })
         .collect();
-    let by_column = crate::write::cells_by_column(&house);
+    let order = KeyOrder::new(&house);
     let expected: u64 = sums.iter().map(|s| s.visited).sum();
     let mut written = 0u64;
     write_file(out, &house, &rows, None, force, PAGE_SIZE, |emit| {
         let mut part = Vec::new();
         for info in first.runs() {
-            for &(human, _) in &by_column {
+            for &(human, _) in &order.by_column {
                 let f = &files[owner[human as usize].expect("every human is in a part")];
                 let got = f.human_rows(info.run_id, human)?;
-                human_rows_in_key_order(&house, human, &got, &mut part, |row: &KeyedRow| {
-                    written += 1;
-                    emit(info.run_id, row)
-                })
-                .map_err(|source| Error::Io {
-                    what: "cannot write the Q values of",
-                    path: out.to_owned(),
-                    source,
-                })?;
+                order
+                    .human_rows(&house, human, &got, &mut part, |row: &KeyedRow| {
+                        written += 1;
+                        emit(info.run_id, row)
+                    })
+                    .map_err(|source| Error::Io {
+                        what: "cannot write the Q values of",
+                        path: out.to_owned(),
+                        source,
+                    })?;
             }
         }
         // Checked before the file is put in place: parts whose rows and counts

@@ -453,29 +453,10 @@ pub(crate) fn rows_in_key_order<E>(
     Ok(())
 }
 
-/// Calls `emit` with the rows `rows` (states of human `human`, in any order) in
-/// primary-key order, through `buffer` (one human's part of the table).
-pub(crate) fn human_rows_in_key_order<E>(
-    house: &House,
-    human: u32,
-    rows: &[(State, [f32; 4])],
-    buffer: &mut Vec<Option<[f32; 4]>>,
-    mut emit: impl FnMut(&KeyedRow) -> Result<(), E>,
-) -> Result<(), E> {
-    let part = house.state_count() / house.free_cells().len();
-    let first = human as usize * part;
-    buffer.clear();
-    buffer.resize(part, None);
-    for &(state, q) in rows {
-        buffer[state as usize - first] = Some(q);
-    }
-    KeyOrder::new(house).human(house, human, |s| buffer[s as usize - first], &mut emit)
-}
-
 /// The order of the key columns' values: free cells, obstacle sets and balls.
-struct KeyOrder {
-    /// The free cells by x, then y, with their indices.
-    by_column: Vec<(u32, Cell)>,
+pub(crate) struct KeyOrder {
+    /// The free cells by x, then y, with their indices: the humans' order too.
+    pub(crate) by_column: Vec<(u32, Cell)>,
     /// The obstacle sets by their cells' (x, y), in reading order, with their keys.
     by_set: Vec<(u32, Vec<i64>)>,
     /// Per ball index: `holding`, `ball_key` and the ball's cell (none when held).
@@ -483,7 +464,7 @@ struct KeyOrder {
 }
 
 impl KeyOrder {
-    fn new(house: &House) -> KeyOrder {
+    pub(crate) fn new(house: &House) -> KeyOrder {
         let sets = house.set_count() as u32;
         let width = i64::from(house.width());
         let set_key = |set: u32| -> Vec<i64> {
@@ -498,6 +479,26 @@ impl KeyOrder {
             .chain(std::iter::once((1, -1, None)))
             .collect();
         KeyOrder { by_column: cells_by_column(house), by_set, ball_columns }
+    }
+
+    /// Calls `emit` with the rows `rows` (states of human `human`, in any order) in
+    /// primary-key order, through `buffer` (one human's part of the table).
+    pub(crate) fn human_rows<E>(
+        &self,
+        house: &House,
+        human: u32,
+        rows: &[(State, [f32; 4])],
+        buffer: &mut Vec<Option<[f32; 4]>>,
+        mut emit: impl FnMut(&KeyedRow) -> Result<(), E>,
+    ) -> Result<(), E> {
+        let part = house.state_count() / house.free_cells().len();
+        let first = human as usize * part;
+        buffer.clear();
+        buffer.resize(part, None);
+        for &(state, q) in rows {
+            buffer[state as usize - first] = Some(q);
+        }
+        self.human(house, human, |s| buffer[s as usize - first], &mut emit)
     }
 
     /// Calls `emit` with the row of each state of human `human` that `row` gives
@@ -534,7 +535,7 @@ fn xy(c: Cell) -> [i64; 2] {
 }
 
 /// The free cells with their indices, in key order: by x, then y.
-pub(crate) fn cells_by_column(house: &House) -> Vec<(u32, Cell)> {
+fn cells_by_column(house: &House) -> Vec<(u32, Cell)> {
     let mut by_column: Vec<(u32, Cell)> = house.free_cells().iter().copied().zip(0..).map(|(c, i)| (i, c)).collect();
     by_column.sort_by_key(|&(_, c)| (c.x, c.y));
     by_column
