@@ -1,7 +1,7 @@
 //! The one error type of the core crate: everything a layout, a situation or an
 //! experience log can get wrong.
 
-use crate::geometry::Cell;
+use crate::Cell;
 
 /// What went wrong while reading a layout, checking a situation or reading an
 /// experience log.
@@ -203,8 +203,8 @@ pub enum Error {
     /// A table larger than the memory limit, refused before it is allocated.
     #[error(
         "{what} needs {} for the house's {states} states, more than the memory limit of {}: use fewer seeds, fewer humans a part (--humans), fewer obstacles or a coarser grid, or raise the limit (--max-memory)",
-        crate::memory::bytes_text(*bytes),
-        crate::memory::bytes_text(*limit)
+        crate::bytes_text(*bytes),
+        crate::bytes_text(*limit)
     )]
     Memory {
         /// The table.

@@ -1,114 +1,15 @@
-//! The house: a checked layout plus every table a step needs, and the dense state
-//! index of situations (SPEC §1-2).
-//!
-//! The state index puts the human and the ball outermost and the obstacles and the
-//! robot innermost: `((human * (balls + 1) + ball) * sets + obstacles) * free + robot`,
-//! with `ball == balls` meaning *held* and `obstacles` the rank of the obstacles' set
-//! of cells among the `sets = C(free, K)` sets of `K` free cells (the combinatorial
-//! number system: with one obstacle, its free-cell index). The human and the ball are
-//! fixed for a whole episode, so an episode only touches two slices of `sets * free`
-//! states (about 17 KB of Q values in the default house) instead of the whole table.
+//! The house: a checked layout and every table a step needs (the free and ball cells,
+//! the robot's and the obstacles' moves, grasping). The obstacles' sets are in
+//! `obstacles.rs`, situations and the dense state index in `state.rs`, the house as
+//! text in `text.rs`.
 
-use crate::geometry::{Action, Cell};
-use crate::layout::{DEFAULT_LAYOUT_TOML, Layout, StartSpec, Xy};
-use crate::{Error, Result};
-
-/// The objects' letters in plans and text pictures, with their names, in order of
-/// precedence when they share a cell: the robot, the obstacle, the human, the ball.
-pub const OBJECT_LETTERS: [(char, &str); 4] = [('R', "robot"), ('O', "obstacle"), ('H', "human"), ('b', "ball")];
-
-/// A dense state index, `0..house.state_count()`.
-pub type State = u32;
+use crate::world::state::MAX_STATES;
+use crate::{Action, Cell};
+use crate::{DEFAULT_LAYOUT_TOML, Layout, StartSpec, Xy};
+use crate::{Error, Obstacles, Parts, Result, Situation};
 
 /// Largest width or height accepted.
 pub const MAX_SIDE: u32 = 256;
-/// Largest number of states accepted: the dense state index is 32 bits. The memory a
-/// table of a house's states needs is checked where it is allocated
-/// ([`crate::check_memory`]).
-pub const MAX_STATES: u64 = u32::MAX as u64;
-
-/// The cells of a house's obstacles (SPEC §9): a set of one to four cells, kept in
-/// reading order (by `y`, then `x`), the order in which they move.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub struct Obstacles {
-    cells: [Cell; 4],
-    len: u8,
-}
-
-impl Obstacles {
-    /// One obstacle at `cell`.
-    pub fn one(cell: Cell) -> Obstacles {
-        Obstacles { cells: [cell; 4], len: 1 }
-    }
-
-    /// The obstacles at `cells` (one to four, in any order; sorted into reading order).
-    /// `None` for no cell or more than four.
-    pub fn new(cells: &[Cell]) -> Option<Obstacles> {
-        if cells.is_empty() || cells.len() > 4 {
-            return None;
-        }
-        let mut o = Obstacles { cells: [cells[0]; 4], len: cells.len() as u8 };
-        o.cells[..cells.len()].copy_from_slice(cells);
-        o.cells[..cells.len()].sort_by_key(|c| (c.y, c.x));
-        // The unused slots repeat the last cell: equal sets are equal values.
-        let last = o.cells[cells.len() - 1];
-        o.cells[cells.len()..].fill(last);
-        Some(o)
-    }
-
-    /// The cells, in reading order.
-    pub fn cells(&self) -> &[Cell] {
-        &self.cells[..usize::from(self.len)]
-    }
-
-    /// The first cell in reading order (the only one with one obstacle).
-    pub fn first(&self) -> Cell {
-        self.cells[0]
-    }
-
-    /// How many there are.
-    pub fn len(&self) -> usize {
-        usize::from(self.len)
-    }
-
-    /// Never: a set of obstacles has at least one.
-    pub fn is_empty(&self) -> bool {
-        false
-    }
-
-    /// Whether an obstacle is at `cell`.
-    pub fn contains(&self, cell: Cell) -> bool {
-        self.cells().contains(&cell)
-    }
-}
-
-/// A situation in the task's own words: where everything is, `ball == None` when held.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub struct Situation {
-    /// The robot's cell (free).
-    pub robot: Cell,
-    /// The obstacles' cells (free, distinct).
-    pub obstacles: Obstacles,
-    /// The human's cell (free).
-    pub human: Cell,
-    /// The ball's cell (a ball cell), or `None` when the robot holds it.
-    pub ball: Option<Cell>,
-}
-
-/// A situation as indices: free-cell indices for the robot and the human, the rank of
-/// the obstacles' set (with one obstacle, its free-cell index), and a ball-cell index
-/// for the ball (`House::held()` when held). This is the form the hot loop works on.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub struct Parts {
-    /// Free-cell index of the robot.
-    pub robot: u32,
-    /// Rank of the obstacles' set of free cells ([`House::set_cells`]).
-    pub obstacle: u32,
-    /// Free-cell index of the human.
-    pub human: u32,
-    /// Ball-cell index of the ball, or [`House::held`].
-    pub ball: u32,
-}
 
 /// The obstacle's possible moves from one cell with the human at another: `to[..len]`.
 /// When there is none, `to[0]` is the cell itself (where the obstacle stays), so that
@@ -121,59 +22,20 @@ pub(crate) struct ObstacleMoves {
     pub(crate) dir: [u8; 4],
 }
 
-/// How one obstacle moves in its turn (SPEC §3 step 5, §9), given its *local picture*:
-/// which of its four neighbours are open (free, not the human's cell, not another
-/// obstacle's at that moment), as the bits `1 << d` of the directions `d` (the
-/// [`Action`] ids: up, down, left, right). The house's own law is [`SpecLaw`]; a
-/// learner's estimate is another ([`crate::EstimatedLaw`]).
-pub trait MoveLaw: Sync {
-    /// Splits `mass` over the outcomes of an obstacle whose open neighbours are `open`:
-    /// `out[0]` the share of staying, `out[1 + d]` of moving in direction `d` (0 for a
-    /// direction that is not open). The shares sum to `mass`.
-    fn split(&self, open: u8, mass: f64, out: &mut [f64; 5]);
-}
-
-/// The law of SPEC §9: stay with probability `stay`, else move to an open neighbour
-/// drawn uniformly; stay for sure with none open.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SpecLaw {
-    /// `p`, the probability of staying put.
-    pub stay: f64,
-}
-
-impl MoveLaw for SpecLaw {
-    #[inline]
-    fn split(&self, open: u8, mass: f64, out: &mut [f64; 5]) {
-        *out = [0.0; 5];
-        let n = open.count_ones();
-        if n == 0 {
-            out[0] = mass;
-            return;
-        }
-        out[0] = mass * self.stay;
-        let share = mass * (1.0 - self.stay) / f64::from(n);
-        for d in 0..4 {
-            if open & (1 << d) != 0 {
-                out[1 + d] = share;
-            }
-        }
-    }
-}
-
 /// A checked house with its precomputed tables. Build it once; it is immutable.
 #[derive(Debug, Clone)]
 pub struct House {
-    layout: Layout,
-    width: u32,
-    height: u32,
+    pub(crate) layout: Layout,
+    pub(crate) width: u32,
+    pub(crate) height: u32,
     /// Per grid cell: index into `layout.furniture`, or `u16::MAX` when free.
-    furniture_at: Vec<u16>,
-    free_cells: Vec<Cell>,
+    pub(crate) furniture_at: Vec<u16>,
+    pub(crate) free_cells: Vec<Cell>,
     /// Per grid cell: free-cell index or `u32::MAX`.
-    free_index: Vec<u32>,
-    ball_cells: Vec<Cell>,
+    pub(crate) free_index: Vec<u32>,
+    pub(crate) ball_cells: Vec<Cell>,
     /// Per grid cell: ball-cell index or `u32::MAX`.
-    ball_index: Vec<u32>,
+    pub(crate) ball_index: Vec<u32>,
     /// Per free cell and action: the robot's free cell after the move (bumps stay).
     pub(crate) robot_moves: Vec<[u16; 4]>,
     /// Per `human * free + obstacle`: the obstacle's moves.
@@ -183,17 +45,17 @@ pub struct House {
     /// [`House::held`] is all true), so that grasping is a lookup without a branch.
     pub(crate) holding: Vec<bool>,
     /// The obstacles' number `K` (SPEC §9).
-    obstacles: u32,
+    pub(crate) obstacles: u32,
     /// Per set rank: its `K` free cells in increasing order (reading order).
-    set_cells: Vec<[u16; 4]>,
+    pub(crate) set_cells: Vec<[u16; 4]>,
     /// `binom[n][k]` = C(n, k) for `n <= free`, `k <= 4`: the set ranks.
-    binom: Vec<[u64; 5]>,
+    pub(crate) binom: Vec<[u64; 5]>,
     /// The probability `p` that an obstacle stays put in its turn.
-    stay: f64,
+    pub(crate) stay: f64,
     /// A step's stay draw below this means the obstacle stays: `p * 2^64`, 0 for `p = 0`
     /// (no draw is made then, so a house that never stays draws as SPEC §3 alone).
     pub(crate) stay_below: u64,
-    start: Option<Parts>,
+    pub(crate) start: Option<Parts>,
 }
 
 impl Default for House {
@@ -363,83 +225,6 @@ impl House {
         Ok(())
     }
 
-    /// The set ranks: every set of `K` free cells in the combinatorial number system's
-    /// order (colex), rank `sum C(c_i, i + 1)` of its cells `c_0 < c_1 < ...`.
-    fn build_sets(&mut self) {
-        let (free, k) = (self.free_cells.len(), self.obstacles as usize);
-        self.binom = (0..=free as u64)
-            .map(|n| {
-                let mut row = [0u64; 5];
-                row[0] = 1;
-                for j in 1..5 {
-                    row[j] = row[j - 1] * n.saturating_sub(j as u64 - 1) / j as u64;
-                }
-                row
-            })
-            .collect();
-        let sets = self.binom[free][k] as usize;
-        self.set_cells = (0..sets as u64).map(|rank| self.unrank(rank)).collect();
-    }
-
-    /// The cells of the set of rank `rank` (increasing; unused entries repeat the last).
-    fn unrank(&self, rank: u64) -> [u16; 4] {
-        let k = self.obstacles as usize;
-        let mut cells = [0u32; 4];
-        self.unrank_among(rank, self.free_cells.len(), &mut cells[..k]);
-        let mut out = [0u16; 4];
-        for i in 0..4 {
-            out[i] = cells[i.min(k - 1)] as u16;
-        }
-        out
-    }
-
-    /// The `cells.len()` numbers below `n` (increasing) of the subset of rank `rank` in
-    /// the combinatorial number system.
-    pub(crate) fn unrank_among(&self, mut rank: u64, n: usize, cells: &mut [u32]) {
-        let mut top = n;
-        for i in (0..cells.len()).rev() {
-            // The largest c below `top` with C(c, i + 1) <= rank.
-            let mut c = top - 1;
-            while self.binom[c][i + 1] > rank {
-                c -= 1;
-            }
-            rank -= self.binom[c][i + 1];
-            cells[i] = c as u32;
-            top = c;
-        }
-    }
-
-    /// C(n, k) for `n <= free`, `k <= 4`.
-    pub(crate) fn subset_count(&self, n: usize, k: usize) -> u64 {
-        self.binom[n][k]
-    }
-
-    /// The rank of the set of `K` free cells `cells` (any order, distinct).
-    pub fn set_rank(&self, cells: &[u32]) -> u32 {
-        let mut sorted = [0u32; 4];
-        let k = cells.len();
-        sorted[..k].copy_from_slice(cells);
-        sorted[..k].sort_unstable();
-        sorted[..k].iter().enumerate().map(|(i, &c)| self.binom[c as usize][i + 1]).sum::<u64>() as u32
-    }
-
-    /// The free cells (indices, increasing) of the obstacles' set of rank `set`.
-    #[inline]
-    pub fn set_cells(&self, set: u32) -> &[u16] {
-        &self.set_cells[set as usize][..self.obstacles as usize]
-    }
-
-    /// Whether free cell `cell` is one of the obstacles' cells of set `set`.
-    #[inline]
-    pub fn set_has(&self, set: u32, cell: u32) -> bool {
-        if self.obstacles == 1 { set == cell } else { self.set_cells(set).contains(&(cell as u16)) }
-    }
-
-    /// The number of obstacle sets, `C(free, K)`.
-    pub fn set_count(&self) -> usize {
-        self.set_cells.len()
-    }
-
     fn build_tables(&mut self) {
         let free = self.free_cells.len();
         self.robot_moves = self
@@ -537,86 +322,6 @@ impl House {
         check_cell(what, x, y, self.width, self.height)
     }
 
-    /// The law of the obstacles' next set from set `set` with the human at free cell
-    /// `human` (SPEC §3 step 5, §9): `(set rank, probability)` pairs, distinct, summing
-    /// to 1, written into `out`. The obstacles move one after another in reading order,
-    /// each staying with probability `p`, else moving to one of its free neighbours not
-    /// the human's nor another obstacle's at that moment, drawn uniformly (staying when
-    /// there is none). It does not depend on the robot: a next set holding the robot's
-    /// cell is a collision.
-    pub(crate) fn obstacle_law(&self, human: u32, set: u32, out: &mut Vec<(u32, f64)>) {
-        self.obstacle_law_with(&self.spec_law(), human, set, out);
-    }
-
-    /// The house's own law of one obstacle's move ([`SpecLaw`] with its `p`).
-    pub fn spec_law(&self) -> SpecLaw {
-        SpecLaw { stay: self.stay }
-    }
-
-    /// As the house's obstacle law, with each obstacle moving by `law` in its turn
-    /// instead: `(set rank, probability)` pairs, distinct, summing to 1. Outcomes of
-    /// probability 0 are left out.
-    pub fn obstacle_law_with<L: MoveLaw + ?Sized>(&self, law: &L, human: u32, set: u32, out: &mut Vec<(u32, f64)>) {
-        out.clear();
-        let mut cells = [0u32; 4];
-        for (c, &f) in cells.iter_mut().zip(self.set_cells(set)) {
-            *c = u32::from(f);
-        }
-        self.law_from(law, human, 0, &mut cells, 1.0, out);
-    }
-
-    /// The open neighbours of the obstacle at free cell `from` with the human at free
-    /// cell `human` and the obstacles at `cells`: the picture's bits and the cell of
-    /// each open direction.
-    #[inline]
-    pub(crate) fn open_around(&self, human: u32, from: u32, cells: &[u32]) -> (u8, [u32; 4]) {
-        let moves = &self.obstacle_moves[human as usize * self.free_cells.len() + from as usize];
-        let (mut open, mut to) = (0u8, [0u32; 4]);
-        for (&t, &d) in moves.to[..usize::from(moves.len)].iter().zip(&moves.dir) {
-            let t = u32::from(t);
-            if !cells.contains(&t) {
-                open |= 1 << d;
-                to[usize::from(d)] = t;
-            }
-        }
-        (open, to)
-    }
-
-    /// The obstacles from the `i`-th on move, with probability `mass` so far.
-    fn law_from<L: MoveLaw + ?Sized>(
-        &self,
-        law: &L,
-        human: u32,
-        i: usize,
-        cells: &mut [u32; 4],
-        mass: f64,
-        out: &mut Vec<(u32, f64)>,
-    ) {
-        let k = self.obstacles as usize;
-        if i == k {
-            let rank = self.set_rank(&cells[..k]);
-            match out.iter_mut().find(|(r, _)| *r == rank) {
-                Some(entry) => entry.1 += mass,
-                None => out.push((rank, mass)),
-            }
-            return;
-        }
-        let from = cells[i];
-        let (open, to) = self.open_around(human, from, &cells[..k]);
-        let mut shares = [0.0f64; 5];
-        law.split(open, mass, &mut shares);
-        if shares[0] > 0.0 {
-            self.law_from(law, human, i + 1, cells, shares[0], out);
-        }
-        for d in 0..4 {
-            if open & (1 << d) != 0 && shares[1 + d] > 0.0 {
-                cells[i] = to[d];
-                self.law_from(law, human, i + 1, cells, shares[1 + d], out);
-            }
-        }
-        cells[i] = from;
-    }
-
     /// `K`, the number of obstacles (SPEC §9).
     pub fn obstacle_count(&self) -> u32 {
         self.obstacles
@@ -697,21 +402,6 @@ impl House {
         self.ball_cells.len() as u32
     }
 
-    /// Number of dense states: `free^2 * C(free, K) * (ball cells + 1)` (with one
-    /// obstacle `free^3 * (ball cells + 1)`).
-    pub fn state_count(&self) -> usize {
-        let f = self.free_cells.len();
-        f * f * self.set_count() * (self.ball_cells.len() + 1)
-    }
-
-    /// Number of valid starts (SPEC §2, §9): a robot, a set of `K` obstacles among the
-    /// other free cells, a human apart from them, and a ball cell apart from them all.
-    pub fn valid_start_count(&self) -> u64 {
-        let (f, k) = (self.free_cells.len() as u64, u64::from(self.obstacles));
-        let sets = self.binom[self.free_cells.len() - 1][self.obstacles as usize];
-        f * sets * (f - 1 - k) * (self.ball_cells.len() as u64 - 2 - k)
-    }
-
     /// The layout's start situation, if the layout has one.
     pub fn start(&self) -> Option<Situation> {
         self.start.map(|p| self.situation(p))
@@ -722,149 +412,11 @@ impl House {
         self.start
     }
 
-    /// Whether `p` is a valid start (SPEC §2, §9).
-    pub fn is_valid_start(&self, p: Parts) -> bool {
-        self.is_live(p)
-            && p.ball != self.held()
-            && self.set_cells(p.obstacle).iter().all(|&c| self.free_to_ball(u32::from(c)) != p.ball)
-    }
-
-    /// Whether `p` can occur before a step (the index form of [`House::check_live`]):
-    /// robot, obstacles and human apart, an unheld ball apart from the robot and the
-    /// human. No step leads from a live situation to another kind.
-    #[inline]
-    pub fn is_live(&self, p: Parts) -> bool {
-        let ball_on = |c: u32| p.ball != self.held() && self.free_to_ball(c) == p.ball;
-        !self.set_has(p.obstacle, p.robot)
-            && p.robot != p.human
-            && !self.set_has(p.obstacle, p.human)
-            && !ball_on(p.robot)
-            && !ball_on(p.human)
-    }
-
-    /// The ball index of free cell `free` (every free cell is a ball cell).
-    pub(crate) fn free_to_ball(&self, free: u32) -> u32 {
-        self.ball_index[self.grid(self.free_cells[free as usize])]
-    }
-
-    /// The indices of a situation. Positions must be free cells (a ball cell for the
-    /// ball); overlaps are allowed here: see [`House::check_live`].
-    pub fn parts(&self, s: &Situation) -> Result<Parts> {
-        let free = |object: &'static str, cell: Cell| {
-            if !self.contains(cell) {
-                return Err(self.outside(object, cell));
-            }
-            match self.furniture_at(cell) {
-                Some(f) => Err(Error::OnFurniture { object, cell, furniture: f.to_owned() }),
-                None => Ok(self.free_index[self.grid(cell)]),
-            }
-        };
-        let ball = match s.ball {
-            None => self.held(),
-            Some(cell) => {
-                if !self.contains(cell) {
-                    return Err(self.outside("ball", cell));
-                }
-                self.ball_index(cell).ok_or_else(|| Error::BallUnreachable {
-                    cell,
-                    furniture: self.furniture_at(cell).unwrap_or_default().to_owned(),
-                })?
-            }
-        };
-        if s.obstacles.len() != self.obstacles as usize {
-            return Err(Error::ObstacleNumber { given: s.obstacles.len(), house: self.obstacles });
-        }
-        let mut cells = [0u32; 4];
-        for (slot, &c) in cells.iter_mut().zip(s.obstacles.cells()) {
-            *slot = free("obstacle", c)?;
-        }
-        let cells = &cells[..s.obstacles.len()];
-        for (i, &c) in cells.iter().enumerate() {
-            if cells[..i].contains(&c) {
-                return Err(Error::Overlap {
-                    first: "obstacle",
-                    second: "obstacle",
-                    cell: self.free_cells[c as usize],
-                });
-            }
-        }
-        Ok(Parts {
-            robot: free("robot", s.robot)?,
-            obstacle: self.set_rank(cells),
-            human: free("human", s.human)?,
-            ball,
-        })
-    }
-
-    /// The situation of some indices. Panics if an index is out of range.
-    pub fn situation(&self, p: Parts) -> Situation {
-        let mut cells = [Cell::new(0, 0); 4];
-        let set = self.set_cells(p.obstacle);
-        for (c, &f) in cells.iter_mut().zip(set) {
-            *c = self.free_cells[usize::from(f)];
-        }
-        Situation {
-            robot: self.free_cells[p.robot as usize],
-            obstacles: Obstacles::new(&cells[..set.len()]).expect("one to four obstacles"),
-            human: self.free_cells[p.human as usize],
-            ball: (p.ball != self.held()).then(|| self.ball_cells[p.ball as usize]),
-        }
-    }
-
-    /// The dense state index of some indices.
-    #[inline]
-    pub fn index(&self, p: Parts) -> State {
-        let (f, sets) = (self.free_cells.len() as u32, self.set_cells.len() as u32);
-        let balls = self.held() + 1;
-        ((p.human * balls + p.ball) * sets + p.obstacle) * f + p.robot
-    }
-
-    /// The dense state index of some indices, counted from the first state of their
-    /// human (`index(p) - index` of the same human's first state): the states of
-    /// one human are contiguous.
-    #[inline]
-    pub fn index_within_human(&self, p: Parts) -> u32 {
-        let (f, sets) = (self.free_cells.len() as u32, self.set_cells.len() as u32);
-        (p.ball * sets + p.obstacle) * f + p.robot
-    }
-
-    /// The indices of a dense state. Panics if `state` is out of range.
-    pub fn parts_of(&self, state: State) -> Parts {
-        assert!((state as usize) < self.state_count(), "state {state} out of range");
-        let (f, sets) = (self.free_cells.len() as u32, self.set_cells.len() as u32);
-        let balls = self.held() + 1;
-        let robot = state % f;
-        let rest = state / f;
-        let obstacle = rest % sets;
-        let rest = rest / sets;
-        Parts { robot, obstacle, human: rest / balls, ball: rest % balls }
-    }
-
-    /// The dense state of a situation.
-    pub fn encode(&self, s: &Situation) -> Result<State> {
-        Ok(self.index(self.parts(s)?))
-    }
-
-    /// The situation of a dense state.
-    pub fn decode(&self, state: u64) -> Result<Situation> {
-        let states = self.state_count() as u64;
-        if state >= states {
-            return Err(Error::StateOutOfRange { state, states });
-        }
-        Ok(self.situation(self.parts_of(state as State)))
-    }
-
-    /// The first state of the slice where the human and the ball are fixed; the slice
-    /// holds `sets * free` states, robot innermost.
-    pub fn slice_start(&self, human: u32, ball: u32) -> State {
-        self.index(Parts { robot: 0, obstacle: 0, human, ball })
-    }
-
-    fn grid(&self, c: Cell) -> usize {
+    pub(crate) fn grid(&self, c: Cell) -> usize {
         (c.y * self.width + c.x) as usize
     }
 
-    fn offset(&self, c: Cell, a: Action) -> Option<Cell> {
+    pub(crate) fn offset(&self, c: Cell, a: Action) -> Option<Cell> {
         let (dx, dy) = a.delta();
         let x = i64::from(c.x) + dx;
         let y = i64::from(c.y) + dy;
@@ -872,11 +424,11 @@ impl House {
         inside.then(|| Cell::new(x as u32, y as u32))
     }
 
-    fn neighbours(&self, c: Cell) -> impl Iterator<Item = Cell> + '_ {
+    pub(crate) fn neighbours(&self, c: Cell) -> impl Iterator<Item = Cell> + '_ {
         Action::ALL.into_iter().filter_map(move |a| self.offset(c, a))
     }
 
-    fn outside(&self, object: &str, cell: Cell) -> Error {
+    pub(crate) fn outside(&self, object: &str, cell: Cell) -> Error {
         Error::CellOutside {
             what: object.to_owned(),
             x: i64::from(cell.x),
@@ -884,71 +436,6 @@ impl House {
             width: self.width,
             height: self.height,
         }
-    }
-
-    /// A text plan of the house, one character a cell: each furniture piece's letter
-    /// ([`House::furniture_letters`]), `.` for free cells, and `R O H b` for a
-    /// situation's objects; then a legend line naming every letter.
-    pub fn plan(&self, situation: Option<&Situation>) -> String {
-        let letters = self.furniture_letters();
-        let mut out = String::new();
-        for y in 0..self.height {
-            for x in 0..self.width {
-                let cell = Cell::new(x, y);
-                let piece = self.contains(cell).then(|| self.furniture_at[self.grid(cell)]).filter(|&i| i != u16::MAX);
-                let mut ch = piece.map_or('.', |i| letters[i as usize]);
-                if let Some(s) = situation {
-                    if s.ball == Some(cell) {
-                        ch = 'b';
-                    }
-                    if s.human == cell {
-                        ch = 'H';
-                    }
-                    if s.obstacles.contains(cell) {
-                        ch = 'O';
-                    }
-                    if s.robot == cell {
-                        ch = 'R';
-                    }
-                }
-                if x > 0 {
-                    out.push(' ');
-                }
-                out.push(ch);
-            }
-            out.push('\n');
-        }
-        let mut legend: Vec<String> = Vec::new();
-        if situation.is_some() {
-            legend.extend(OBJECT_LETTERS.iter().map(|(l, name)| format!("{l} {name}")));
-        }
-        legend.extend(self.layout.furniture.iter().zip(&letters).map(|(p, l)| format!("{l} {}", p.name)));
-        if !legend.is_empty() {
-            out.push_str(&legend.join("  "));
-            out.push('\n');
-        }
-        out
-    }
-
-    /// One letter per furniture piece, in layout order, none of them an object's
-    /// (`R`, `O`, `H`, `b`): the first letter of the piece's name (ASCII letters, in
-    /// capitals) not taken by an earlier piece nor by an object; failing that the first
-    /// free letter `A`-`Z`, then `a`-`z` (not `b`); `#` once all are taken. In the
-    /// default house: `B` bed, `S` sofa, `T` stove, `A` table, `C` chair. The plans,
-    /// the text pictures and their legends use these.
-    pub fn furniture_letters(&self) -> Vec<char> {
-        let mut taken: Vec<char> = OBJECT_LETTERS.iter().map(|o| o.0).filter(|&c| c != 'b').collect();
-        let spare = ('A'..='Z').chain(('a'..='z').filter(|&c| c != 'b'));
-        self.layout
-            .furniture
-            .iter()
-            .map(|piece| {
-                let own = piece.name.chars().filter(char::is_ascii_alphabetic).map(|c| c.to_ascii_uppercase());
-                let letter = own.chain(spare.clone()).find(|c| !taken.contains(c)).unwrap_or('#');
-                taken.push(letter);
-                letter
-            })
-            .collect()
     }
 }
 
@@ -973,6 +460,7 @@ fn check_cell(what: &str, x: i64, y: i64, width: u32, height: u32) -> Result<Cel
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::State;
 
     fn house(text: &str) -> Result<House> {
         House::from_toml(text)
@@ -1140,7 +628,7 @@ mod tests {
         assert_eq!(Obstacles::new(&[a, b, c]).unwrap().cells(), [b, a, c], "reading order");
         assert_ne!(Obstacles::new(&[a, b]), Obstacles::new(&[a, c]));
         assert!(Obstacles::new(&[]).is_none() && Obstacles::new(&[a; 5]).is_none());
-        let two = House::from_toml(include_str!("../layouts/two-obstacles.toml")).unwrap();
+        let two = House::from_toml(include_str!("../../layouts/two-obstacles.toml")).unwrap();
         let s = two.start().unwrap();
         assert_eq!(two.situation(two.parts(&s).unwrap()), s);
         let swapped = Situation { obstacles: Obstacles::new(&[a, b]).unwrap(), ..s };

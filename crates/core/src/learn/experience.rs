@@ -38,13 +38,13 @@ use std::ops::Range;
 
 use serde::{Deserialize, Deserializer};
 
-use crate::controller::{Controller, Player};
-use crate::estimate::explain_step;
-use crate::geometry::Cell;
-use crate::house::{House, Obstacles, Parts, Situation};
-use crate::seeding::{episode_rng, start_with};
-use crate::start::StartDistribution;
+use crate::Cell;
+use crate::StartDistribution;
+use crate::explain_step;
+use crate::{Controller, Player};
 use crate::{Error, Result};
+use crate::{House, Obstacles, Parts, Situation};
+use crate::{episode_rng, start_with};
 
 /// The longest line read, in bytes (a frame of four obstacles takes about 150); a
 /// longer one is a bad line, skipped without being held in memory.
@@ -468,8 +468,8 @@ mod tests {
     fn houses() -> Vec<House> {
         vec![
             House::default(),
-            House::from_toml(include_str!("../layouts/two-obstacles.toml")).unwrap(),
-            House::from_toml(include_str!("../layouts/lazy-obstacle.toml")).unwrap(),
+            House::from_toml(include_str!("../../layouts/two-obstacles.toml")).unwrap(),
+            House::from_toml(include_str!("../../layouts/lazy-obstacle.toml")).unwrap(),
         ]
     }
 
@@ -524,7 +524,7 @@ mod tests {
 
     #[test]
     fn a_frame_line_has_the_keys_in_order_and_the_obstacles_in_reading_order() {
-        let house = House::from_toml(include_str!("../layouts/two-obstacles.toml")).unwrap();
+        let house = House::from_toml(include_str!("../../layouts/two-obstacles.toml")).unwrap();
         let s = Situation {
             robot: Cell::new(0, 0),
             obstacles: Obstacles::new(&[Cell::new(1, 2), Cell::new(3, 1)]).unwrap(),
@@ -749,7 +749,7 @@ mod tests {
             drop in proptest::option::of(0usize..1 << 20),
             repeat in proptest::option::of(0usize..1 << 20),
         ) {
-            let house = House::from_toml(include_str!("../layouts/two-obstacles.toml")).unwrap();
+            let house = House::from_toml(include_str!("../../layouts/two-obstacles.toml")).unwrap();
             let (_, text) = simulated(&house, &Controller::Baseline(Baseline::Random), 0..3);
             let mut lines: Vec<Vec<u8>> = text.lines().map(|l| l.as_bytes().to_vec()).collect();
             if let Some(i) = drop {

@@ -8,16 +8,16 @@ use std::time::Instant;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::block::Block;
-use crate::config::TrainConfig;
-use crate::controller::{Baseline, Controller};
-use crate::episode::End;
-use crate::estimate::Estimate;
-use crate::eval::{EVAL_SEED, Evaluation, evaluate_humans};
-use crate::experience::simulate_episode;
-use crate::house::{House, Parts};
-use crate::planner::{Criterion, Until, plan_or_stop};
-use crate::train::{Progress, Run};
+use crate::Block;
+use crate::End;
+use crate::Estimate;
+use crate::TrainConfig;
+use crate::simulate_episode;
+use crate::{Baseline, Controller};
+use crate::{Criterion, Until, plan_or_stop};
+use crate::{EVAL_SEED, Evaluation, evaluate_humans};
+use crate::{House, Parts};
+use crate::{Progress, Run};
 
 /// Episodes of experience played by one task; their counts are added in task order,
 /// so the estimate is the same whatever the thread count.
@@ -94,7 +94,7 @@ impl Run {
                     self.interrupted = true;
                     break;
                 }
-                let n = (point - self.episodes).min(crate::train::BATCH);
+                let n = (point - self.episodes).min(crate::BATCH);
                 let (seen, ends) = experience(house, config, self.seed, self.episodes..self.episodes + n);
                 estimate.add(&seen);
                 self.record(config, &ends);
@@ -246,7 +246,7 @@ fn experience(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::config::{Learner, Settings};
+    use crate::{Learner, Settings};
 
     #[test]
     fn plans_come_at_one_two_and_five_times_the_powers_of_ten() {

@@ -2,7 +2,7 @@
 //! layers, exact evaluations) is checked against a limit before it is allocated, so
 //! that a house too large for the machine gets a message, never an out-of-memory kill.
 
-use crate::house::House;
+use crate::House;
 use crate::{Error, Result};
 
 /// The default memory limit: half of this machine's memory (`MemTotal` in

@@ -2,7 +2,7 @@
 
 use rand::Rng;
 
-use crate::house::{House, Parts};
+use crate::{House, Parts};
 
 /// The distribution episodes start from (SPEC §2, §5).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, serde::Serialize, serde::Deserialize)]
@@ -175,7 +175,7 @@ mod tests {
             )
             .unwrap(),
             House::from_toml("width = 4\nheight = 2\n[obstacles]\ncount = 3\n").unwrap(),
-            House::from_toml(include_str!("../layouts/studio.toml")).unwrap(),
+            House::from_toml(include_str!("../../layouts/studio.toml")).unwrap(),
         ] {
             let n = house.valid_start_count();
             let mut seen = std::collections::HashSet::new();

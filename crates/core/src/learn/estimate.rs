@@ -4,7 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::house::{House, MoveLaw, Parts};
+use crate::{House, MoveLaw, Parts};
 
 /// The number of local pictures: every set of open directions (`1 << d` per open
 /// direction `d`, the [`crate::Action`] ids up, down, left, right).
@@ -131,7 +131,7 @@ impl Estimate {
         let mut shares = [[0.0; 5]; PICTURES];
         for (picture, (row, out)) in self.counts.iter().zip(shares.iter_mut()).enumerate() {
             let mut prior = [0.0; 5];
-            crate::house::SpecLaw { stay: pooled }.split(picture as u8, 1.0, &mut prior);
+            crate::SpecLaw { stay: pooled }.split(picture as u8, 1.0, &mut prior);
             let n: f64 = row.iter().sum();
             for o in 0..5 {
                 out[o] = (row[o] + PRIOR_WEIGHT * prior[o]) / (n + PRIOR_WEIGHT);
@@ -276,9 +276,9 @@ fn walk(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::Action;
-    use crate::seeding::episode_rng;
-    use crate::step::Step;
+    use crate::Action;
+    use crate::Step;
+    use crate::episode_rng;
     use rand::RngExt;
 
     /// Random-policy episodes of `house`, every step observed.
@@ -302,7 +302,7 @@ mod tests {
 
     #[test]
     fn the_lazy_house_stays_a_quarter_of_its_turns() {
-        let text = include_str!("../layouts/lazy-obstacle.toml");
+        let text = include_str!("../../layouts/lazy-obstacle.toml");
         let house = House::from_toml(text).unwrap();
         let estimate = observed(&house, 3000);
         let (p, se) = estimate.stay_rate();
@@ -313,7 +313,7 @@ mod tests {
 
     #[test]
     fn the_moves_of_two_obstacles_are_read_as_the_law_says() {
-        let house = House::from_toml(include_str!("../layouts/two-obstacles.toml")).unwrap();
+        let house = House::from_toml(include_str!("../../layouts/two-obstacles.toml")).unwrap();
         let estimate = observed(&house, 2000);
         let law = estimate.law();
         let (p, se) = estimate.stay_rate();
@@ -365,7 +365,7 @@ mod tests {
 
     #[test]
     fn the_law_of_the_true_counts_is_the_true_law_and_unseen_pictures_follow_the_prior() {
-        let house = House::from_toml(include_str!("../layouts/lazy-obstacle.toml")).unwrap();
+        let house = House::from_toml(include_str!("../../layouts/lazy-obstacle.toml")).unwrap();
         let exact = EstimatedLaw::of(&house.spec_law());
         let mut counts = [[0.0; 5]; PICTURES];
         for (picture, row) in counts.iter_mut().enumerate() {

@@ -3,9 +3,9 @@
 
 use std::fmt;
 
+use crate::House;
 use crate::Result;
 use crate::error::Error;
-use crate::house::House;
 
 /// Some of a house's human cells, by index of [`House::free_cells`] (reading order).
 /// The human never moves, so each human's part of the Q table is learned, stored and

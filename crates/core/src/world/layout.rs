@@ -28,7 +28,7 @@ type Result<T, E = Error> = std::result::Result<T, E>;
 
 /// The default house of SPEC §1 (the paper's Table 1), as shipped in
 /// `crates/core/layouts/default.toml`.
-pub const DEFAULT_LAYOUT_TOML: &str = include_str!("../layouts/default.toml");
+pub const DEFAULT_LAYOUT_TOML: &str = include_str!("../../layouts/default.toml");
 
 /// A house as written in a layout file, before it is checked.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -181,10 +181,10 @@ impl Layout {
         }
         let r = i64::from(r);
         let (width, height) = (self.width.saturating_mul(r), self.height.saturating_mul(r));
-        let max = i64::from(crate::house::MAX_SIDE);
+        let max = i64::from(crate::world::house::MAX_SIDE);
         if width > max || height > max {
             // Refused before the refined cells are made: they could take gigabytes.
-            return Err(Error::SizeTooLarge { width, height, max: crate::house::MAX_SIDE });
+            return Err(Error::SizeTooLarge { width, height, max: crate::world::house::MAX_SIDE });
         }
         let at = |Xy([x, y]): Xy| Xy([r * x, r * y]);
         let furniture = self

@@ -6,10 +6,10 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
-use crate::config::Rewards;
-use crate::house::{House, MoveLaw, Parts, State};
-use crate::humans::Humans;
-use crate::qtable::QTable;
+use crate::Humans;
+use crate::QTable;
+use crate::Rewards;
+use crate::{House, MoveLaw, Parts, State};
 
 /// What a plan maximises: the expected discounted sum of SPEC §4's rewards.
 /// [`Criterion::SUCCESS`] is the solver's: the probability of success.
@@ -296,8 +296,8 @@ fn backup(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::EstimatedLaw;
     use crate::Solver;
-    use crate::estimate::EstimatedLaw;
 
     fn small() -> House {
         House::from_toml(

@@ -5,14 +5,14 @@ use rand::SeedableRng;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::controller::{Controller, Player};
-use crate::episode::{End, Episode, Policy};
-use crate::geometry::Action;
-use crate::house::{House, Parts, State};
-use crate::humans::Humans;
-use crate::seeding::RunRng;
-use crate::start::StartDistribution;
-use crate::step::Outcome;
+use crate::Action;
+use crate::Humans;
+use crate::Outcome;
+use crate::RunRng;
+use crate::StartDistribution;
+use crate::{Controller, Player};
+use crate::{End, Episode, Policy};
+use crate::{House, Parts, State};
 
 /// The default evaluation seed: every evaluation of the same policy with the same
 /// settings plays the same episodes.
@@ -116,7 +116,7 @@ pub const EVAL_CHUNK: u64 = 10_000;
 /// episode's start, then the obstacles' moves. Episode 0 is the first one an
 /// evaluation plays (what `househelper replay --seed` shows).
 pub fn eval_rng(seed: u64, episode: u64) -> RunRng {
-    RunRng::seed_from_u64(crate::seeding::derived_seed(seed, episode))
+    RunRng::seed_from_u64(crate::dynamics::seeding::derived_seed(seed, episode))
 }
 
 /// Plays episodes `0..episodes` in tasks of [`EVAL_CHUNK`] on rayon's current pool;
@@ -244,7 +244,7 @@ pub fn wilson_interval(k: u64, n: u64) -> (f64, f64) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::solver::Solver;
+    use crate::Solver;
 
     /// A corridor where the obstacle is boxed in by the human: always moving left
     /// grasps the ball and delivers it in 3 steps, every time.

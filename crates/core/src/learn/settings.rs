@@ -6,9 +6,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::house::House;
-use crate::start::StartDistribution;
-use crate::step::Outcome;
+use crate::House;
+use crate::Outcome;
+use crate::StartDistribution;
 use crate::{Error, Result};
 
 /// The limits of a training's settings. The command line's parsers and

@@ -3,12 +3,12 @@
 
 use rayon::prelude::*;
 
+use crate::House;
+use crate::Humans;
 use crate::Result;
-use crate::config::TrainConfig;
-use crate::eval::{Evaluation, evaluate_humans};
-use crate::house::House;
-use crate::humans::Humans;
-use crate::train::Run;
+use crate::Run;
+use crate::TrainConfig;
+use crate::{Evaluation, evaluate_humans};
 
 /// Refuses `seeds` runs whose tables together ([`training_bytes`]) would pass `limit`
 /// bytes.

@@ -9,8 +9,8 @@
 //! directly; among equally short paths it takes the lowest action id first, so every
 //! plan is deterministic.
 
-use crate::geometry::Action;
-use crate::house::{House, Parts};
+use crate::Action;
+use crate::{House, Parts};
 
 use std::cell::RefCell;
 
@@ -134,8 +134,8 @@ impl House {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::house::Situation;
-    use crate::step::Outcome;
+    use crate::Outcome;
+    use crate::Situation;
 
     fn table1() -> (House, Parts) {
         let house = House::default();
@@ -154,7 +154,7 @@ mod tests {
         let mut p = start;
         let mut holding_at = None;
         for (i, &a) in plan.iter().enumerate() {
-            let r = house.robot_phase(p, a);
+            let r = house.robot_half(p, a);
             match r {
                 Ok(next) => {
                     if next.ball == house.held() && holding_at.is_none() {
@@ -178,7 +178,7 @@ mod tests {
         let house = House::from_toml("width = 4\nheight = 3\n[[furniture]]\nname='t'\ncells=[[1,1],[2,1]]\n").unwrap();
         let s = Situation {
             robot: (0, 0).into(),
-            obstacles: crate::house::Obstacles::one((3, 0).into()),
+            obstacles: crate::Obstacles::one((3, 0).into()),
             human: (1, 2).into(),
             ball: Some((3, 2).into()),
         };
@@ -189,7 +189,7 @@ mod tests {
             let mut next = Vec::new();
             for q in &frontier {
                 for a in Action::ALL {
-                    match house.robot_phase(*q, a) {
+                    match house.robot_half(*q, a) {
                         Err(Outcome::Success) => assert_eq!(depth, len, "a success in {depth} < {len} steps"),
                         Err(_) => {}
                         Ok(n) => next.push(n),
@@ -205,7 +205,7 @@ mod tests {
         let house = House::from_toml("width = 5\nheight = 1\n").unwrap();
         let s = Situation {
             robot: (4, 0).into(),
-            obstacles: crate::house::Obstacles::one((0, 0).into()),
+            obstacles: crate::Obstacles::one((0, 0).into()),
             human: (1, 0).into(),
             ball: Some((3, 0).into()),
         };
@@ -216,7 +216,7 @@ mod tests {
         // Stepping onto the ball's cell grasps it (distance 0), then the human is next.
         let s = Situation {
             robot: (4, 0).into(),
-            obstacles: crate::house::Obstacles::one((0, 0).into()),
+            obstacles: crate::Obstacles::one((0, 0).into()),
             human: (2, 0).into(),
             ball: Some((3, 0).into()),
         };

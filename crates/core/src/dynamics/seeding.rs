@@ -4,9 +4,9 @@
 
 use rand_pcg::Pcg64Mcg;
 
-use crate::config::TrainConfig;
-use crate::house::{House, Parts};
-use crate::start::StartDistribution;
+use crate::StartDistribution;
+use crate::TrainConfig;
+use crate::{House, Parts};
 
 /// The generator every episode owns (see [`episode_rng`]).
 pub type RunRng = Pcg64Mcg;

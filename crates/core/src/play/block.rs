@@ -2,8 +2,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::episode::End;
-use crate::step::Outcome;
+use crate::End;
+use crate::Outcome;
 
 /// The statistics of one block of episodes (SPEC §6).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]

@@ -1,12 +1,12 @@
 //! One step of the house task, sampled, exactly in the order of SPEC §3.
 //!
-//! The robot's half of a step (move, collision, grasp, meeting the human) is
-//! deterministic and shared with the exact model; only the obstacle's move is drawn.
+//! The robot's half of a step ([`House::robot_half`]) is deterministic and shared with
+//! the exact model and the dynamic programs; only the obstacles' moves are drawn.
 
 use rand::Rng;
 
-use crate::geometry::Action;
-use crate::house::{House, Parts};
+use crate::Action;
+use crate::{House, Parts};
 
 /// How an episode ends, other than by timeout.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -40,26 +40,6 @@ pub enum Step {
 }
 
 impl House {
-    /// SPEC §3 steps 1-4: the robot moves (bumping on the edge and on furniture),
-    /// collides with an obstacle, grasps a ball within distance 1, meets the human.
-    /// `Ok` is the situation before the obstacles move.
-    #[inline]
-    pub(crate) fn robot_phase(&self, p: Parts, action: Action) -> Result<Parts, Outcome> {
-        let free = self.free_cells().len();
-        let robot = u32::from(self.robot_moves[p.robot as usize][action as usize]);
-        if self.set_has(p.obstacle, robot) {
-            return Err(Outcome::Collision);
-        }
-        let held = self.held();
-        // Held already, or grasped now: a select rather than a branch, which the
-        // processor could not predict.
-        let ball = if self.holding[p.ball as usize * free + robot as usize] { held } else { p.ball };
-        if robot == p.human {
-            return Err(if ball == held { Outcome::Success } else { Outcome::EmptyHanded });
-        }
-        Ok(Parts { robot, ball, ..p })
-    }
-
     /// SPEC §3 step 5 (§9 with several or lazy obstacles): the obstacles move, drawn
     /// from `rng`. The result may put one on the robot's cell (a collision).
     #[inline]
@@ -117,7 +97,7 @@ impl House {
     /// `rng`. `max_steps` truncation is the caller's: this is one step.
     #[inline]
     pub fn step<R: Rng + ?Sized>(&self, p: Parts, action: Action, rng: &mut R) -> Step {
-        let p = match self.robot_phase(p, action) {
+        let p = match self.robot_half(p, action) {
             Ok(p) => p,
             Err(outcome) => return Step::End(outcome),
         };
@@ -142,7 +122,7 @@ impl House {
     ///   the ball held if the robot had it or grasped it this step (step 3).
     pub fn step_to<R: Rng + ?Sized>(&self, p: Parts, action: Action, rng: &mut R) -> (Step, Parts) {
         let robot = u32::from(self.robot_moves[p.robot as usize][action as usize]);
-        match self.robot_phase(p, action) {
+        match self.robot_half(p, action) {
             Ok(moved) => {
                 let next = self.obstacles_move(moved, rng);
                 let step = if self.set_has(next.obstacle, next.robot) {
@@ -162,16 +142,16 @@ impl House {
 mod tests {
     //! One test per rule of SPEC §3, on hand-made situations in the default house.
     use super::*;
-    use crate::geometry::Cell;
-    use crate::house::Situation;
-    use crate::house::State;
+    use crate::Cell;
+    use crate::Situation;
+    use crate::State;
     use rand::{RngExt, SeedableRng};
     use rand_pcg::Pcg64Mcg;
 
     fn sit(r: (u32, u32), o: (u32, u32), h: (u32, u32), b: Option<(u32, u32)>) -> Situation {
         Situation {
             robot: r.into(),
-            obstacles: crate::house::Obstacles::one(o.into()),
+            obstacles: crate::Obstacles::one(o.into()),
             human: h.into(),
             ball: b.map(Cell::from),
         }

@@ -3,11 +3,11 @@
 
 use rand::{Rng, RngExt};
 
-use crate::episode::Agent;
-use crate::geometry::Action;
-use crate::house::{House, Parts, State};
-use crate::qtable::QTable;
-use crate::solver::{Solution, Solver};
+use crate::Action;
+use crate::Agent;
+use crate::QTable;
+use crate::{House, Parts, State};
+use crate::{Solution, Solver};
 
 /// A baseline policy, by name.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -225,7 +225,7 @@ pub(crate) fn replan(house: &House, p: Parts) -> Action {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::house::Situation;
+    use crate::Situation;
 
     #[test]
     fn names_round_trip() {
@@ -257,7 +257,7 @@ mod tests {
         let house = House::from_toml("width = 6\nheight = 1\n").unwrap();
         let s = Situation {
             robot: (2, 0).into(),
-            obstacles: crate::house::Obstacles::one((0, 0).into()),
+            obstacles: crate::Obstacles::one((0, 0).into()),
             human: (3, 0).into(),
             ball: Some((5, 0).into()),
         };
@@ -278,7 +278,7 @@ mod tests {
         // Ball right of the robot, human far left; the obstacle sits on the straight way.
         let s = Situation {
             robot: (3, 0).into(),
-            obstacles: crate::house::Obstacles::one((1, 0).into()),
+            obstacles: crate::Obstacles::one((1, 0).into()),
             human: (0, 0).into(),
             ball: None,
         };
@@ -286,7 +286,7 @@ mod tests {
         // Blocked: (1,0) and its moves (2,0), (1,1); (0,0) is the human. No path: the
         // robot's cell (3,0) is safe and `up` bumps, so it waits in place.
         assert_eq!(replan(&house, p), Action::Up);
-        let s = Situation { obstacles: crate::house::Obstacles::one((2, 1).into()), ..s };
+        let s = Situation { obstacles: crate::Obstacles::one((2, 1).into()), ..s };
         let p = house.parts(&s).unwrap();
         // Blocked: (2,1), (1,1), (3,1), (2,0): no way left through row 0 or row 1.
         assert_eq!(house.first_move(p, &[]).map(|m| m.0), Some(Action::Left));
@@ -294,7 +294,7 @@ mod tests {
         // Next to the obstacle but with a safe way round: it takes the way.
         let s = Situation {
             robot: (3, 0).into(),
-            obstacles: crate::house::Obstacles::one((3, 1).into()),
+            obstacles: crate::Obstacles::one((3, 1).into()),
             human: (0, 0).into(),
             ball: None,
         };

@@ -2,9 +2,9 @@
 //! with its probability. The solver, the tests and the Python environment use it; the
 //! sampled [`House::step`] must agree with it.
 
-use crate::geometry::Action;
-use crate::house::{House, Parts, State};
-use crate::step::Outcome;
+use crate::Action;
+use crate::Outcome;
+use crate::{House, Parts, State};
 
 /// Every outcome of one (state, action): terminal probabilities and the next states
 /// (one per set the obstacles can move to without hitting the robot). Probabilities
@@ -50,7 +50,7 @@ impl House {
     /// The exact outcomes of `action` from the situation `p`.
     #[inline]
     pub fn transitions_of(&self, p: Parts, action: Action) -> Transitions {
-        let p = match self.robot_phase(p, action) {
+        let p = match self.robot_half(p, action) {
             Ok(p) => p,
             Err(outcome) => return Transitions::end(outcome),
         };
@@ -77,7 +77,7 @@ impl House {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::step::Step;
+    use crate::Step;
     use rand::{RngExt, SeedableRng};
     use rand_pcg::Pcg64Mcg;
 
@@ -106,7 +106,7 @@ mod tests {
 
     #[test]
     fn a_lazy_obstacles_sampled_step_agrees_with_the_exact_model() {
-        let house = House::from_toml(include_str!("../layouts/lazy-obstacle.toml")).unwrap();
+        let house = House::from_toml(include_str!("../../layouts/lazy-obstacle.toml")).unwrap();
         assert_eq!(house.stay(), 0.25);
         sampled_step_agrees(&house, 7);
         // Where the obstacle can move, it stays with probability p and moves to each of
@@ -121,7 +121,7 @@ mod tests {
     #[test]
     fn a_house_that_never_stays_draws_as_spec_3() {
         // `stay = 0` written out is the default house, draw for draw.
-        let text = include_str!("../layouts/default.toml").replace("[start]", "[obstacles]\nstay = 0.0\n\n[start]");
+        let text = include_str!("../../layouts/default.toml").replace("[start]", "[obstacles]\nstay = 0.0\n\n[start]");
         let zero = House::from_toml(&text).unwrap();
         let default = House::default();
         let (mut a, mut b) = (Pcg64Mcg::seed_from_u64(3), Pcg64Mcg::seed_from_u64(3));
@@ -134,11 +134,11 @@ mod tests {
 
     #[test]
     fn several_obstacles_sampled_step_agrees_with_the_exact_model() {
-        let text = include_str!("../layouts/two-obstacles.toml");
+        let text = include_str!("../../layouts/two-obstacles.toml");
         sampled_step_agrees(&House::from_toml(text).unwrap(), 11);
         let lazy = text.replace("[obstacles]\n", "[obstacles]\nstay = 0.25\n");
         sampled_step_agrees(&House::from_toml(&lazy).unwrap(), 12);
-        let three = include_str!("../layouts/default.toml").split("[start]").next().unwrap().to_owned();
+        let three = include_str!("../../layouts/default.toml").split("[start]").next().unwrap().to_owned();
         sampled_step_agrees(&House::from_toml(&format!("{three}[obstacles]\ncount = 3\n")).unwrap(), 13);
     }
 

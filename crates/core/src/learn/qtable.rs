@@ -3,8 +3,8 @@
 
 use rand::{Rng, RngExt};
 
-use crate::geometry::Action;
-use crate::house::State;
+use crate::Action;
+use crate::State;
 
 /// Action values, one row of four (`up, down, left, right`) per dense state, all 0 at
 /// the start (SPEC §5), and which states were ever the origin of a training step.

@@ -7,16 +7,17 @@ use std::time::Instant;
 use rand::Rng;
 use rayon::prelude::*;
 
+use crate::Action;
+use crate::Block;
+use crate::End;
+use crate::Humans;
 use crate::Result;
-use crate::block::Block;
-use crate::config::TrainConfig;
-use crate::episode::End;
-use crate::geometry::Action;
-use crate::house::{House, Parts};
-use crate::humans::Humans;
-use crate::qtable::{QPart, QTable, best_random_tie, max4};
-use crate::seeding::{RunRng, episode_rng, run_seed, start_of};
-use crate::step::Step;
+use crate::Step;
+use crate::TrainConfig;
+use crate::learn::qtable::QPart;
+use crate::{House, Parts};
+use crate::{QTable, best_random_tie, max4};
+use crate::{RunRng, episode_rng, run_seed, start_of};
 
 /// One learning run: its seed, Q table and curves.
 #[derive(Debug, Clone)]
@@ -377,8 +378,8 @@ pub fn continue_runs(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::config::{Decay, Exploration};
-    use crate::step::Outcome;
+    use crate::Outcome;
+    use crate::{Decay, Exploration};
     use rand::SeedableRng;
 
     fn quiet(_: &Progress) {}

@@ -6,9 +6,10 @@ use rand::SeedableRng;
 use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::controller::{Baseline, Choice, Controller};
-use crate::house::{House, Parts, State};
-use crate::seeding::RunRng;
+use crate::RunRng;
+use crate::play::controller::Choice;
+use crate::{Baseline, Controller};
+use crate::{House, Parts, State};
 
 /// Probabilities of the four ends of an episode; they sum to 1.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
@@ -274,8 +275,8 @@ fn carry(house: &House, controller: &Controller<'_>, start: Parts, mass: &mut [f
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::eval::evaluate_controller;
-    use crate::start::StartDistribution;
+    use crate::StartDistribution;
+    use crate::evaluate_controller;
 
     fn small() -> House {
         House::from_toml(
@@ -319,5 +320,5 @@ mod tests {
         }
     }
 
-    use crate::solver::Solver;
+    use crate::Solver;
 }

@@ -3,8 +3,8 @@
 
 use rayon::prelude::*;
 
-use crate::geometry::Action;
-use crate::house::{House, Parts, State};
+use crate::Action;
+use crate::{House, Parts, State};
 
 /// Finite-horizon value iteration over a house.
 #[derive(Debug, Clone, Copy)]
@@ -288,7 +288,7 @@ mod tests {
         let solution = Solver::new(&house).solve(1);
         let s = crate::Situation {
             robot: (4, 2).into(),
-            obstacles: crate::house::Obstacles::one((0, 0).into()),
+            obstacles: crate::Obstacles::one((0, 0).into()),
             human: (4, 3).into(),
             ball: None,
         };

@@ -3,9 +3,9 @@
 
 use rand::Rng;
 
-use crate::geometry::Action;
-use crate::house::{House, Parts, State};
-use crate::step::{Outcome, Step};
+use crate::Action;
+use crate::{House, Parts, State};
+use crate::{Outcome, Step};
 
 /// How an episode ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -111,8 +111,8 @@ impl House {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::Cell;
-    use crate::house::Situation;
+    use crate::Cell;
+    use crate::Situation;
     use rand::SeedableRng;
     use rand_pcg::Pcg64Mcg;
 
@@ -123,7 +123,7 @@ mod tests {
         let house = House::from_toml("width = 5\nheight = 1\n").unwrap();
         let s = Situation {
             robot: Cell::new(4, 0),
-            obstacles: crate::house::Obstacles::one(Cell::new(0, 0)),
+            obstacles: crate::Obstacles::one(Cell::new(0, 0)),
             human: Cell::new(1, 0),
             ball: Some(Cell::new(3, 0)),
         };
@@ -154,7 +154,7 @@ mod tests {
         let house = House::from_toml("width = 5\nheight = 1\n").unwrap();
         let s = Situation {
             robot: Cell::new(3, 0),
-            obstacles: crate::house::Obstacles::one(Cell::new(0, 0)),
+            obstacles: crate::Obstacles::one(Cell::new(0, 0)),
             human: Cell::new(1, 0),
             ball: Some(Cell::new(4, 0)),
         };

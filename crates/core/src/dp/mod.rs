@@ -1,0 +1,7 @@
+//! Dynamic programming on the exact model: the finite-horizon optimum (the solver),
+//! the exact evaluation of a policy, and value iteration of the discounted task on any
+//! obstacle law (the model learner's planner).
+
+pub(crate) mod optimum;
+pub(crate) mod policy_evaluation;
+pub(crate) mod value_iteration;

@@ -1,0 +1,202 @@
+//! Situations and their dense state index (SPEC §2).
+//!
+//! The state index puts the human and the ball outermost and the obstacles and the
+//! robot innermost: `((human * (balls + 1) + ball) * sets + obstacles) * free + robot`,
+//! with `ball == balls` meaning *held* and `obstacles` the rank of the obstacles' set
+//! of cells among the `sets = C(free, K)` sets of `K` free cells (the combinatorial
+//! number system: with one obstacle, its free-cell index). The human and the ball are
+//! fixed for a whole episode, so an episode only touches two slices of `sets * free`
+//! states (about 17 KB of Q values in the default house) instead of the whole table.
+
+use crate::{Cell, Error, House, Obstacles, Result};
+
+/// A dense state index, `0..house.state_count()`.
+pub type State = u32;
+
+/// Largest number of states accepted: the dense state index is 32 bits. The memory a
+/// table of a house's states needs is checked where it is allocated
+/// ([`crate::check_memory`]).
+pub const MAX_STATES: u64 = u32::MAX as u64;
+
+/// A situation in the task's own words: where everything is, `ball == None` when held.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct Situation {
+    /// The robot's cell (free).
+    pub robot: Cell,
+    /// The obstacles' cells (free, distinct).
+    pub obstacles: Obstacles,
+    /// The human's cell (free).
+    pub human: Cell,
+    /// The ball's cell (a ball cell), or `None` when the robot holds it.
+    pub ball: Option<Cell>,
+}
+
+/// A situation as indices: free-cell indices for the robot and the human, the rank of
+/// the obstacles' set (with one obstacle, its free-cell index), and a ball-cell index
+/// for the ball (`House::held()` when held). This is the form the hot loop works on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct Parts {
+    /// Free-cell index of the robot.
+    pub robot: u32,
+    /// Rank of the obstacles' set of free cells ([`House::set_cells`]).
+    pub obstacle: u32,
+    /// Free-cell index of the human.
+    pub human: u32,
+    /// Ball-cell index of the ball, or [`House::held`].
+    pub ball: u32,
+}
+
+impl House {
+    /// Number of dense states: `free^2 * C(free, K) * (ball cells + 1)` (with one
+    /// obstacle `free^3 * (ball cells + 1)`).
+    pub fn state_count(&self) -> usize {
+        let f = self.free_cells.len();
+        f * f * self.set_count() * (self.ball_cells.len() + 1)
+    }
+
+    /// Number of valid starts (SPEC §2, §9): a robot, a set of `K` obstacles among the
+    /// other free cells, a human apart from them, and a ball cell apart from them all.
+    pub fn valid_start_count(&self) -> u64 {
+        let (f, k) = (self.free_cells.len() as u64, u64::from(self.obstacles));
+        let sets = self.binom[self.free_cells.len() - 1][self.obstacles as usize];
+        f * sets * (f - 1 - k) * (self.ball_cells.len() as u64 - 2 - k)
+    }
+
+    /// Whether `p` is a valid start (SPEC §2, §9).
+    pub fn is_valid_start(&self, p: Parts) -> bool {
+        self.is_live(p)
+            && p.ball != self.held()
+            && self.set_cells(p.obstacle).iter().all(|&c| self.free_to_ball(u32::from(c)) != p.ball)
+    }
+
+    /// Whether `p` can occur before a step (the index form of [`House::check_live`]):
+    /// robot, obstacles and human apart, an unheld ball apart from the robot and the
+    /// human. No step leads from a live situation to another kind.
+    #[inline]
+    pub fn is_live(&self, p: Parts) -> bool {
+        let ball_on = |c: u32| p.ball != self.held() && self.free_to_ball(c) == p.ball;
+        !self.set_has(p.obstacle, p.robot)
+            && p.robot != p.human
+            && !self.set_has(p.obstacle, p.human)
+            && !ball_on(p.robot)
+            && !ball_on(p.human)
+    }
+
+    /// The ball index of free cell `free` (every free cell is a ball cell).
+    pub(crate) fn free_to_ball(&self, free: u32) -> u32 {
+        self.ball_index[self.grid(self.free_cells[free as usize])]
+    }
+
+    /// The indices of a situation. Positions must be free cells (a ball cell for the
+    /// ball); overlaps are allowed here: see [`House::check_live`].
+    pub fn parts(&self, s: &Situation) -> Result<Parts> {
+        let free = |object: &'static str, cell: Cell| {
+            if !self.contains(cell) {
+                return Err(self.outside(object, cell));
+            }
+            match self.furniture_at(cell) {
+                Some(f) => Err(Error::OnFurniture { object, cell, furniture: f.to_owned() }),
+                None => Ok(self.free_index[self.grid(cell)]),
+            }
+        };
+        let ball = match s.ball {
+            None => self.held(),
+            Some(cell) => {
+                if !self.contains(cell) {
+                    return Err(self.outside("ball", cell));
+                }
+                self.ball_index(cell).ok_or_else(|| Error::BallUnreachable {
+                    cell,
+                    furniture: self.furniture_at(cell).unwrap_or_default().to_owned(),
+                })?
+            }
+        };
+        if s.obstacles.len() != self.obstacles as usize {
+            return Err(Error::ObstacleNumber { given: s.obstacles.len(), house: self.obstacles });
+        }
+        let mut cells = [0u32; 4];
+        for (slot, &c) in cells.iter_mut().zip(s.obstacles.cells()) {
+            *slot = free("obstacle", c)?;
+        }
+        let cells = &cells[..s.obstacles.len()];
+        for (i, &c) in cells.iter().enumerate() {
+            if cells[..i].contains(&c) {
+                return Err(Error::Overlap {
+                    first: "obstacle",
+                    second: "obstacle",
+                    cell: self.free_cells[c as usize],
+                });
+            }
+        }
+        Ok(Parts {
+            robot: free("robot", s.robot)?,
+            obstacle: self.set_rank(cells),
+            human: free("human", s.human)?,
+            ball,
+        })
+    }
+
+    /// The situation of some indices. Panics if an index is out of range.
+    pub fn situation(&self, p: Parts) -> Situation {
+        let mut cells = [Cell::new(0, 0); 4];
+        let set = self.set_cells(p.obstacle);
+        for (c, &f) in cells.iter_mut().zip(set) {
+            *c = self.free_cells[usize::from(f)];
+        }
+        Situation {
+            robot: self.free_cells[p.robot as usize],
+            obstacles: Obstacles::new(&cells[..set.len()]).expect("one to four obstacles"),
+            human: self.free_cells[p.human as usize],
+            ball: (p.ball != self.held()).then(|| self.ball_cells[p.ball as usize]),
+        }
+    }
+
+    /// The dense state index of some indices.
+    #[inline]
+    pub fn index(&self, p: Parts) -> State {
+        let (f, sets) = (self.free_cells.len() as u32, self.set_cells.len() as u32);
+        let balls = self.held() + 1;
+        ((p.human * balls + p.ball) * sets + p.obstacle) * f + p.robot
+    }
+
+    /// The dense state index of some indices, counted from the first state of their
+    /// human (`index(p) - index` of the same human's first state): the states of
+    /// one human are contiguous.
+    #[inline]
+    pub fn index_within_human(&self, p: Parts) -> u32 {
+        let (f, sets) = (self.free_cells.len() as u32, self.set_cells.len() as u32);
+        (p.ball * sets + p.obstacle) * f + p.robot
+    }
+
+    /// The indices of a dense state. Panics if `state` is out of range.
+    pub fn parts_of(&self, state: State) -> Parts {
+        assert!((state as usize) < self.state_count(), "state {state} out of range");
+        let (f, sets) = (self.free_cells.len() as u32, self.set_cells.len() as u32);
+        let balls = self.held() + 1;
+        let robot = state % f;
+        let rest = state / f;
+        let obstacle = rest % sets;
+        let rest = rest / sets;
+        Parts { robot, obstacle, human: rest / balls, ball: rest % balls }
+    }
+
+    /// The dense state of a situation.
+    pub fn encode(&self, s: &Situation) -> Result<State> {
+        Ok(self.index(self.parts(s)?))
+    }
+
+    /// The situation of a dense state.
+    pub fn decode(&self, state: u64) -> Result<Situation> {
+        let states = self.state_count() as u64;
+        if state >= states {
+            return Err(Error::StateOutOfRange { state, states });
+        }
+        Ok(self.situation(self.parts_of(state as State)))
+    }
+
+    /// The first state of the slice where the human and the ball are fixed; the slice
+    /// holds `sets * free` states, robot innermost.
+    pub fn slice_start(&self, human: u32, ball: u32) -> State {
+        self.index(Parts { robot: 0, obstacle: 0, human, ball })
+    }
+}
