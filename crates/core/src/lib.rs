@@ -35,7 +35,7 @@ pub use dp::value_iteration::{Criterion, Planned, Until, plan, plan_or_stop};
 pub use dynamics::seeding::{RunRng, episode_rng, run_seed, start_of, start_with};
 pub use dynamics::step::{Outcome, Step};
 pub use dynamics::transitions::Transitions;
-pub use dynamics::walk::{MoveLaw, SpecLaw};
+pub use dynamics::walk::{RandomWalk, Walk};
 pub use error::Error;
 pub use learn::estimate::{Estimate, EstimatedLaw, MOVE_NAMES, PICTURES, PRIOR_WEIGHT, Unexplained, explain_step};
 pub use learn::experience::{BadLine, ExperienceLog, Frame, frame_line, read_experience, simulate, simulate_episode};

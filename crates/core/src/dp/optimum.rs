@@ -3,8 +3,7 @@
 
 use rayon::prelude::*;
 
-use crate::Action;
-use crate::{House, Parts, State};
+use crate::{Action, House, Outcome, Parts, State};
 
 /// Finite-horizon value iteration over a house.
 #[derive(Debug, Clone, Copy)]
@@ -126,9 +125,9 @@ enum Lead {
 /// One Bellman backup of the slice with this human and ball.
 ///
 /// This is [`House::transitions_of`] unrolled for a whole slice: the robot's half of
-/// SPEC §3 (move, collision, grasp, meeting the human) then the mean over the
-/// obstacle's law ([`House::obstacle_law`]), reading the old values of this slice or of the human's held
-/// slice. Building a `Transitions` per (state, action) cost 3x more; the test
+/// SPEC §3 ([`House::robot_half`]) then the mean over the obstacles' law
+/// ([`House::obstacle_law`], once per set for every robot cell), reading the old values
+/// of this slice or of the human's held slice. Building a `Transitions` per (state, action) cost 3x more; the test
 /// `matches_the_exact_model` holds the two to the same numbers.
 ///
 /// Without `cost` the action kept is the first with the highest value (lowest id on
@@ -149,8 +148,6 @@ fn backup_slice(
     let start_held = house.slice_start(human, held) as usize;
     let old_same = &old[start_same..][..slice];
     let old_held = &old[start_held..][..slice];
-    let grasp_at = &house.holding[ball as usize * free..][..free];
-    let human_ = human as usize;
     let mut i = 0;
     let mut law = Vec::new();
     for obstacle in 0..house.set_count() {
@@ -162,20 +159,17 @@ fn backup_slice(
             let mut lead = [Lead::Failure; 4];
             if live {
                 best = f64::NEG_INFINITY;
-                for (a, &target) in house.robot_moves[robot].iter().enumerate() {
-                    let target = usize::from(target);
-                    let v = if house.set_has(obstacle as u32, target as u32) {
-                        0.0
-                    } else {
-                        let holding = grasp_at[target];
-                        if target == human_ {
-                            if holding {
-                                lead[a] = Lead::Success;
-                                1.0
-                            } else {
-                                0.0
-                            }
-                        } else {
+                let p = Parts { robot: robot as u32, obstacle: obstacle as u32, human, ball };
+                for action in Action::ALL {
+                    let a = action as usize;
+                    let v = match house.robot_half(p, action) {
+                        Err(Outcome::Success) => {
+                            lead[a] = Lead::Success;
+                            1.0
+                        }
+                        Err(_) => 0.0,
+                        Ok(moved) => {
+                            let (holding, target) = (moved.ball == held, moved.robot as usize);
                             let next = if holding { old_held } else { old_same };
                             lead[a] = Lead::On(holding, target);
                             let mut sum = 0.0;

@@ -8,8 +8,8 @@ use serde::Serialize;
 
 use crate::RunRng;
 use crate::play::controller::Choice;
+use crate::{Action, House, Outcome, Parts, State};
 use crate::{Baseline, Controller};
-use crate::{House, Parts, State};
 
 /// Probabilities of the four ends of an episode; they sum to 1.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
@@ -124,17 +124,15 @@ fn chain_slice(
     let old_same = &old[house.slice_start(human, ball) as usize..][..slice];
     let old_held = &old[house.slice_start(human, held) as usize..][..slice];
     let first = house.slice_start(human, ball);
-    let human_ = human as usize;
-    let backup = |obstacle: usize, law: &[(u32, f64)], robot: usize, action: usize| -> [f64; 3] {
-        let target = usize::from(house.robot_moves[robot][action]);
-        if house.set_has(obstacle as u32, target as u32) {
-            return [0.0, 1.0, 0.0];
-        }
-        let holding = house.holding[ball as usize * free + target];
-        if target == human_ {
-            return if holding { [1.0, 0.0, 0.0] } else { [0.0, 0.0, 1.0] };
-        }
-        let next = if holding { old_held } else { old_same };
+    let backup = |p: Parts, law: &[(u32, f64)], action: usize| -> [f64; 3] {
+        let moved = match house.robot_half(p, Action::ALL[action]) {
+            Ok(moved) => moved,
+            Err(Outcome::Success) => return [1.0, 0.0, 0.0],
+            Err(Outcome::Collision) => return [0.0, 1.0, 0.0],
+            Err(Outcome::EmptyHanded) => return [0.0, 0.0, 1.0],
+        };
+        let target = moved.robot as usize;
+        let next = if moved.ball == held { old_held } else { old_same };
         let mut v = [0.0; 3];
         for &(o, share) in law {
             let o = o as usize;
@@ -163,14 +161,14 @@ fn chain_slice(
             out[i] = if choice == UNIFORM {
                 let mut sum = [0.0; 3];
                 for a in 0..4 {
-                    let b = backup(obstacle, &law, robot, a);
+                    let b = backup(p, &law, a);
                     for j in 0..3 {
                         sum[j] += 0.25 * b[j];
                     }
                 }
                 sum
             } else {
-                backup(obstacle, &law, robot, usize::from(choice))
+                backup(p, &law, usize::from(choice))
             };
         }
     }
@@ -226,8 +224,6 @@ fn open_loop(house: &House, controller: &Controller<'_>, max_steps: u32) -> Exac
 /// (entering the obstacle collides), grasps, meets the human, then the obstacle moves
 /// (entering the robot collides). Returns the mass of success, collision, empty-handed.
 fn carry(house: &House, controller: &Controller<'_>, start: Parts, mass: &mut [f64], max_steps: u32) -> [f64; 3] {
-    let free = house.free_cells().len();
-    let held = house.held();
     let mut memory = controller.begin(house, start);
     // `astar` never draws; the generator is only the signature's.
     let mut rng = RunRng::seed_from_u64(0);
@@ -247,14 +243,14 @@ fn carry(house: &House, controller: &Controller<'_>, start: Parts, mass: &mut [f
     for step in 0..max_steps {
         let p = Parts { robot: robot as u32, obstacle: 0, human: start.human, ball };
         let action = controller.choose(house, &mut memory, 0, p, max_steps - step, &mut rng);
-        robot = usize::from(house.robot_moves[robot][action as usize]);
+        robot = house.robot_target(robot as u32, action) as usize;
         collide(mass, robot, &mut ends);
-        if house.holding[ball as usize * free + robot] {
-            ball = held;
-        }
-        if robot == start.human as usize {
-            ends[if ball == held { 0 } else { 2 }] += mass.iter().sum::<f64>();
-            return ends;
+        match house.robot_arrives(Parts { robot: robot as u32, ..p }) {
+            Ok(arrived) => ball = arrived.ball,
+            Err(end) => {
+                ends[if end == Outcome::Success { 0 } else { 2 }] += mass.iter().sum::<f64>();
+                return ends;
+            }
         }
         moved.fill(0.0);
         for (set, &m) in mass.iter().enumerate() {

@@ -1,5 +1,5 @@
 //! Planning on a model of the obstacles: value iteration of the task with any obstacle
-//! law ([`MoveLaw`]), giving a Q table whose greedy policy is a stationary one.
+//! law ([`Walk`]), giving a Q table whose greedy policy is a stationary one.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
@@ -9,7 +9,7 @@ use rayon::prelude::*;
 use crate::Humans;
 use crate::QTable;
 use crate::Rewards;
-use crate::{House, MoveLaw, Parts, State};
+use crate::{Action, House, Outcome, Parts, State, Walk};
 
 /// What a plan maximises: the expected discounted sum of SPEC §4's rewards.
 /// [`Criterion::SUCCESS`] is the solver's: the probability of success.
@@ -30,6 +30,16 @@ pub struct Criterion {
 impl Criterion {
     /// The probability of success, undiscounted ([`crate::Solver`]'s criterion).
     pub const SUCCESS: Criterion = Criterion { success: 1.0, collision: 0.0, empty_handed: 0.0, step: 0.0, gamma: 1.0 };
+
+    /// The value of an episode's end.
+    #[inline]
+    pub fn end(&self, outcome: Outcome) -> f64 {
+        match outcome {
+            Outcome::Success => self.success,
+            Outcome::Collision => self.collision,
+            Outcome::EmptyHanded => self.empty_handed,
+        }
+    }
 
     /// The discounted task of Q-learning with these terminal rewards and discount.
     pub fn discounted(rewards: &Rewards, gamma: f32) -> Criterion {
@@ -85,7 +95,7 @@ pub struct Planned {
 /// moved to) and shared by every action that leads there. The human never moves, so
 /// each human's part of the table is iterated on its own until it converges, the
 /// humans in parallel. A last sweep after the stop writes the Q values.
-pub fn plan<L: MoveLaw + ?Sized>(
+pub fn plan<L: Walk + ?Sized>(
     house: &House,
     law: &L,
     criterion: Criterion,
@@ -100,7 +110,7 @@ pub fn plan<L: MoveLaw + ?Sized>(
 /// set (looked at between sweeps); the Q values are then those of the values reached,
 /// and `change` tells how far they were from converged. Each human's part is the same
 /// bits whichever other humans are planned with it.
-pub fn plan_or_stop<L: MoveLaw + ?Sized>(
+pub fn plan_or_stop<L: Walk + ?Sized>(
     house: &House,
     law: &L,
     criterion: Criterion,
@@ -168,7 +178,7 @@ struct Laws {
 }
 
 impl Laws {
-    fn new<L: MoveLaw + ?Sized>(house: &House, law: &L) -> Laws {
+    fn new<L: Walk + ?Sized>(house: &House, law: &L) -> Laws {
         let sets = house.set_count();
         // Per human: each set's number of entries, and the entries.
         type OfHuman = (Vec<usize>, Vec<(u32, f64)>);
@@ -177,7 +187,7 @@ impl Laws {
             .map(|human| {
                 let (mut lens, mut entries, mut one) = (Vec::with_capacity(sets), Vec::new(), Vec::new());
                 for set in 0..sets as u32 {
-                    house.obstacle_law_with(law, human, set, &mut one);
+                    house.obstacles_law(law, human, set, &mut one);
                     lens.push(one.len());
                     entries.extend_from_slice(&one);
                 }
@@ -272,14 +282,10 @@ fn backup(
                 continue;
             }
             let mut row = [0.0f64; 4];
-            for (a, &target) in house.robot_moves[robot].iter().enumerate() {
-                let t = usize::from(target);
-                row[a] = if house.set_has(set, t as u32) {
-                    c.collision
-                } else if t == human_ {
-                    if grasp_at[t] { c.success } else { c.empty_handed }
-                } else {
-                    after[t]
+            for action in Action::ALL {
+                row[action as usize] = match house.robot_half(p, action) {
+                    Ok(moved) => after[moved.robot as usize],
+                    Err(outcome) => c.end(outcome),
                 };
             }
             let best = row.iter().copied().fold(f64::NEG_INFINITY, f64::max);
@@ -315,7 +321,7 @@ mod tests {
             };
             let fixed = Until { tolerance: -1.0, max_sweeps: 11 };
             let solver = Solver::new(&house).solve(12);
-            let laws: [&dyn MoveLaw; 2] = [&house.spec_law(), &EstimatedLaw::of(&house.spec_law())];
+            let laws: [&dyn Walk; 2] = [&*house.walk(), &EstimatedLaw::of(&*house.walk())];
             for law in laws {
                 let planned = plan(&house, law, Criterion::SUCCESS, fixed, None);
                 assert_eq!(planned.sweeps, 12);
@@ -330,7 +336,7 @@ mod tests {
     fn q_rows_are_the_backup_of_the_values_and_only_live_states_are_visited() {
         let house = small();
         let gamma = 0.9;
-        let planned = plan(&house, &house.spec_law(), Criterion::discounted(&Rewards::SPEC, gamma), Until::MODEL, None);
+        let planned = plan(&house, &*house.walk(), Criterion::discounted(&Rewards::SPEC, gamma), Until::MODEL, None);
         assert!(planned.change <= Until::MODEL.tolerance);
         for s in 0..house.state_count() as State {
             let live = house.is_live(house.parts_of(s));
@@ -356,8 +362,8 @@ mod tests {
     fn a_warm_start_at_the_fixed_point_stops_at_once() {
         let house = small();
         let c = Criterion::discounted(&Rewards::SPEC, 0.99);
-        let cold = plan(&house, &house.spec_law(), c, Until::MODEL, None);
-        let warm = plan(&house, &house.spec_law(), c, Until::MODEL, Some(cold.values.clone()));
+        let cold = plan(&house, &*house.walk(), c, Until::MODEL, None);
+        let warm = plan(&house, &*house.walk(), c, Until::MODEL, Some(cold.values.clone()));
         assert!(warm.sweeps <= 2, "{}", warm.sweeps);
         assert_eq!(warm.q.best_actions(), cold.q.best_actions());
     }

@@ -11,21 +11,38 @@ impl House {
     /// grasped now); `Err` the outcome of a step that ends here (SPEC §3 steps 2 and 4).
     ///
     /// The one statement of these rules: the sampled step, the exact transitions, the
-    /// optimum, the exact evaluation and value iteration all call it.
+    /// optimum, the exact evaluation and value iteration all call it (or, for a
+    /// distribution of obstacle sets, [`House::robot_target`] and
+    /// [`House::robot_arrives`], its two halves).
     #[inline]
     pub fn robot_half(&self, p: Parts, action: Action) -> Result<Parts, Outcome> {
-        let free = self.free_cells().len();
-        let robot = u32::from(self.robot_moves[p.robot as usize][action as usize]);
+        let robot = self.robot_target(p.robot, action);
         if self.set_has(p.obstacle, robot) {
             return Err(Outcome::Collision);
         }
+        self.robot_arrives(Parts { robot, ..p })
+    }
+
+    /// SPEC §3 step 1: the free cell the robot at free cell `robot` moves to with
+    /// `action` (its own when it bumps on the edge or on furniture).
+    #[inline]
+    pub fn robot_target(&self, robot: u32, action: Action) -> u32 {
+        u32::from(self.robot_moves[robot as usize][action as usize])
+    }
+
+    /// SPEC §3 steps 3-4 for a robot that moved to `p.robot` and met no obstacle there
+    /// (`p.obstacle` is not read): it grasps a ball within distance 1, and meets the
+    /// human.
+    #[inline]
+    pub fn robot_arrives(&self, p: Parts) -> Result<Parts, Outcome> {
         let held = self.held();
         // Held already, or grasped now: a select rather than a branch, which the
         // processor could not predict.
-        let ball = if self.holding[p.ball as usize * free + robot as usize] { held } else { p.ball };
-        if robot == p.human {
+        let at = p.ball as usize * self.free_cells().len() + p.robot as usize;
+        let ball = if self.holding[at] { held } else { p.ball };
+        if p.robot == p.human {
             return Err(if ball == held { Outcome::Success } else { Outcome::EmptyHanded });
         }
-        Ok(Parts { robot, ball, ..p })
+        Ok(Parts { ball, ..p })
     }
 }

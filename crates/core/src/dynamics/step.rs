@@ -40,57 +40,12 @@ pub enum Step {
 }
 
 impl House {
-    /// SPEC §3 step 5 (§9 with several or lazy obstacles): the obstacles move, drawn
-    /// from `rng`. The result may put one on the robot's cell (a collision).
+    /// SPEC §3 step 5 (§9 with several or lazy obstacles): the obstacles move by the
+    /// house's walk, drawn from `rng`. The result may put one on the robot's cell (a
+    /// collision).
     #[inline]
     fn obstacles_move<R: Rng + ?Sized>(&self, p: Parts, rng: &mut R) -> Parts {
-        let free = self.free_cells().len();
-        if self.obstacle_count() > 1 {
-            return self.several_move(p, rng);
-        }
-        // A lazy obstacle stays put when a first draw falls below `p * 2^64`. A house
-        // whose obstacle never stays makes no such draw.
-        if self.stay_below != 0 && rng.next_u64() < self.stay_below {
-            return p;
-        }
-        let moves = &self.obstacle_moves[p.human as usize * free + p.obstacle as usize];
-        // One 64-bit draw every step, whatever the number of moves: the move is
-        // `floor(draw * n / 2^64)`, uniform to within n / 2^64 (as `random_range`), and
-        // without the hard-to-predict branch on n. With no move `to[0]` is the cell itself.
-        let n = u64::from(moves.len.max(1));
-        let k = (u128::from(rng.next_u64()) * u128::from(n)) >> 64;
-        Parts { obstacle: u32::from(moves.to[k as usize & 3]), ..p }
-    }
-
-    /// The moves of two to four obstacles, one after another in reading order: each
-    /// stays with probability `p` (one draw, when `p > 0`), else moves to a free
-    /// neighbour that is not the human's nor another obstacle's cell at that moment
-    /// (one draw, made even when there is none and it stays).
-    fn several_move<R: Rng + ?Sized>(&self, p: Parts, rng: &mut R) -> Parts {
-        let free = self.free_cells().len();
-        let k = self.obstacle_count() as usize;
-        let mut cells = [0u32; 4];
-        for (c, &f) in cells.iter_mut().zip(self.set_cells(p.obstacle)) {
-            *c = u32::from(f);
-        }
-        for i in 0..k {
-            if self.stay_below != 0 && rng.next_u64() < self.stay_below {
-                continue;
-            }
-            let moves = &self.obstacle_moves[p.human as usize * free + cells[i] as usize];
-            let (mut allowed, mut n) = ([0u32; 4], 0);
-            for &to in &moves.to[..usize::from(moves.len)] {
-                if !cells[..k].contains(&u32::from(to)) {
-                    allowed[n] = u32::from(to);
-                    n += 1;
-                }
-            }
-            let draw = rng.next_u64();
-            if n > 0 {
-                cells[i] = allowed[((u128::from(draw) * n as u128) >> 64) as usize];
-            }
-        }
-        Parts { obstacle: self.set_rank(&cells[..k]), ..p }
+        Parts { obstacle: self.sample_obstacles(p.human, p.obstacle, rng), ..p }
     }
 
     /// One step of SPEC §3 (§9) from `p` with `action`, the obstacles' moves drawn from
@@ -121,7 +76,7 @@ impl House {
     /// - a collision by the obstacles' moves (step 6): an obstacle on the robot's cell,
     ///   the ball held if the robot had it or grasped it this step (step 3).
     pub fn step_to<R: Rng + ?Sized>(&self, p: Parts, action: Action, rng: &mut R) -> (Step, Parts) {
-        let robot = u32::from(self.robot_moves[p.robot as usize][action as usize]);
+        let robot = self.robot_target(p.robot, action);
         match self.robot_half(p, action) {
             Ok(moved) => {
                 let next = self.obstacles_move(moved, rng);

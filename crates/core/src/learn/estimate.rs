@@ -4,7 +4,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::{House, MoveLaw, Parts};
+use rand::Rng;
+
+use crate::{House, Parts, Walk};
 
 /// The number of local pictures: every set of open directions (`1 << d` per open
 /// direction `d`, the [`crate::Action`] ids up, down, left, right).
@@ -131,7 +133,7 @@ impl Estimate {
         let mut shares = [[0.0; 5]; PICTURES];
         for (picture, (row, out)) in self.counts.iter().zip(shares.iter_mut()).enumerate() {
             let mut prior = [0.0; 5];
-            crate::SpecLaw { stay: pooled }.split(picture as u8, 1.0, &mut prior);
+            crate::RandomWalk::new(pooled).split(picture as u8, 1.0, &mut prior);
             let n: f64 = row.iter().sum();
             for o in 0..5 {
                 out[o] = (row[o] + PRIOR_WEIGHT * prior[o]) / (n + PRIOR_WEIGHT);
@@ -150,7 +152,7 @@ pub struct EstimatedLaw {
 
 impl EstimatedLaw {
     /// The law `law` as a table of pictures (the house's own law, for example).
-    pub fn of(law: &impl MoveLaw) -> EstimatedLaw {
+    pub fn of(law: &impl Walk) -> EstimatedLaw {
         let mut shares = [[0.0; 5]; PICTURES];
         for (picture, row) in shares.iter_mut().enumerate() {
             law.split(picture as u8, 1.0, row);
@@ -164,13 +166,40 @@ impl EstimatedLaw {
     }
 }
 
-impl MoveLaw for EstimatedLaw {
+impl Walk for EstimatedLaw {
     #[inline]
     fn split(&self, open: u8, mass: f64, out: &mut [f64; 5]) {
         let row = &self.shares[usize::from(open)];
         for o in 0..5 {
             out[o] = mass * row[o];
         }
+    }
+
+    /// One draw `u` uniform in `[0, 1)`, the outcome whose cumulative share first
+    /// exceeds it (staying, then the open sides in direction order).
+    fn sample<R: Rng + ?Sized>(&self, open: u8, _n: u32, rng: &mut R) -> Option<usize> {
+        let row = &self.shares[usize::from(open)];
+        let u = (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
+        if open == 0 {
+            // No open side: the obstacle stays where it is (the trait's `Some(0)`).
+            return Some(0);
+        }
+        let mut sum = row[0];
+        if u < sum {
+            return None;
+        }
+        let mut j = 0;
+        for d in 0..4 {
+            if open & (1 << d) != 0 {
+                sum += row[1 + d];
+                if u < sum {
+                    return Some(j);
+                }
+                j += 1;
+            }
+        }
+        // Rounding left `u` above the last cumulative share: the last open side.
+        Some(j - 1)
     }
 }
 
@@ -224,53 +253,43 @@ fn turns_of(house: &House, before: Parts, after: Parts) -> Result<u32, Unexplain
     Ok(house.obstacle_count())
 }
 
-/// Calls `each` with every reading of the obstacles' move from `before` to `after`: one
-/// `(picture, outcome)` per obstacle, in their order of moving (SPEC §9: reading order
-/// of their cells before the step, each seeing the others where they are then).
 /// What sees each reading: one `(picture, outcome)` per obstacle.
 type EachReading<'a> = dyn FnMut(&[(u8, u8)]) + 'a;
 
+/// Calls `each` with every reading of the obstacles' move from `before` to `after`: one
+/// `(picture, outcome)` per obstacle, in their order of moving ([`House::obstacle_turns`]:
+/// SPEC §9's reading order of their cells before the step, each seeing the others where
+/// they are then).
 fn readings_each(house: &House, before: Parts, after: Parts, each: &mut EachReading<'_>) {
     let k = house.obstacle_count() as usize;
-    let mut cells = [0u32; 4];
-    for (c, &f) in cells.iter_mut().zip(house.set_cells(before.obstacle)) {
-        *c = u32::from(f);
-    }
-    let target: Vec<u32> = house.set_cells(after.obstacle).iter().map(|&c| u32::from(c)).collect();
-    let mut reading = [(0u8, 0u8); 4];
-    walk(house, before.human, &target, 0, k, &mut cells, &mut reading, each);
-}
-
-#[allow(clippy::too_many_arguments)]
-fn walk(
-    house: &House,
-    human: u32,
-    target: &[u32],
-    i: usize,
-    k: usize,
-    cells: &mut [u32; 4],
-    reading: &mut [(u8, u8); 4],
-    each: &mut EachReading<'_>,
-) {
-    if i == k {
-        each(&reading[..k]);
-        return;
-    }
-    let from = cells[i];
-    let (open, to) = house.open_around(human, from, &cells[..k]);
-    // An obstacle moves once, so where it ends is where it went: one of the cells after.
-    if target.contains(&from) {
-        reading[i] = (open, 0);
-        walk(house, human, target, i + 1, k, cells, reading, each);
-    }
-    for (d, &t) in to.iter().enumerate() {
-        if open & (1 << d) != 0 && target.contains(&t) && !cells[..i].contains(&t) {
-            cells[i] = t;
-            reading[i] = (open, 1 + d as u8);
-            walk(house, human, target, i + 1, k, cells, reading, each);
-        }
-    }
-    cells[i] = from;
+    let mut cells = house.cells_of_set(before.obstacle);
+    let target = house.cells_of_set(after.obstacle);
+    let target = &target[..k];
+    house.obstacle_turns(
+        before.human,
+        &mut cells,
+        [(0u8, 0u8); 4],
+        // An obstacle moves once, so where it ends is where it went: one of the cells
+        // after.
+        &mut |i, from, turn, reading| {
+            let mut follow = [None; 5];
+            let with = |o: u8| {
+                let mut r = reading;
+                r[i] = (turn.open, o);
+                Some(r)
+            };
+            if target.contains(&from) {
+                follow[0] = with(0);
+            }
+            for d in 0..4 {
+                if turn.open & (1 << d) != 0 && target.contains(&turn.to[d]) {
+                    follow[1 + d] = with(1 + d as u8);
+                }
+            }
+            follow
+        },
+        &mut |_, reading| each(&reading[..k]),
+    );
 }
 
 #[cfg(test)]
@@ -366,10 +385,10 @@ mod tests {
     #[test]
     fn the_law_of_the_true_counts_is_the_true_law_and_unseen_pictures_follow_the_prior() {
         let house = House::from_toml(include_str!("../../layouts/lazy-obstacle.toml")).unwrap();
-        let exact = EstimatedLaw::of(&house.spec_law());
+        let exact = EstimatedLaw::of(house.walk());
         let mut counts = [[0.0; 5]; PICTURES];
         for (picture, row) in counts.iter_mut().enumerate() {
-            house.spec_law().split(picture as u8, 4e12, row);
+            house.walk().split(picture as u8, 4e12, row);
         }
         let law = Estimate::from_counts(counts).unwrap().law();
         for picture in 0..PICTURES as u8 {

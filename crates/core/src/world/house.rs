@@ -3,6 +3,7 @@
 //! `obstacles.rs`, situations and the dense state index in `state.rs`, the house as
 //! text in `text.rs`.
 
+use crate::RandomWalk;
 use crate::world::state::MAX_STATES;
 use crate::{Action, Cell};
 use crate::{DEFAULT_LAYOUT_TOML, Layout, StartSpec, Xy};
@@ -11,12 +12,15 @@ use crate::{Error, Obstacles, Parts, Result, Situation};
 /// Largest width or height accepted.
 pub const MAX_SIDE: u32 = 256;
 
-/// The obstacle's possible moves from one cell with the human at another: `to[..len]`.
-/// When there is none, `to[0]` is the cell itself (where the obstacle stays), so that
-/// a sampled step can always read `to[k]` with `k < len.max(1)`.
+/// The obstacle's possible moves from one cell with the human at another: `to[..len]`,
+/// in direction order, `open` their directions' bits (the obstacle's local picture when
+/// no other obstacle is next to it). When there is none, `to[0]` is the cell itself
+/// (where the obstacle stays), so that a sampled step can always read `to[k]` with
+/// `k < len.max(1)`.
 #[derive(Debug, Clone, Copy, Default)]
 pub(crate) struct ObstacleMoves {
     pub(crate) len: u8,
+    pub(crate) open: u8,
     pub(crate) to: [u16; 4],
     /// The direction (an [`Action`] id) of each move in `to[..len]`.
     pub(crate) dir: [u8; 4],
@@ -50,11 +54,8 @@ pub struct House {
     pub(crate) set_cells: Vec<[u16; 4]>,
     /// `binom[n][k]` = C(n, k) for `n <= free`, `k <= 4`: the set ranks.
     pub(crate) binom: Vec<[u64; 5]>,
-    /// The probability `p` that an obstacle stays put in its turn.
-    pub(crate) stay: f64,
-    /// A step's stay draw below this means the obstacle stays: `p * 2^64`, 0 for `p = 0`
-    /// (no draw is made then, so a house that never stays draws as SPEC §3 alone).
-    pub(crate) stay_below: u64,
+    /// How the obstacles move in their turns (SPEC §9: staying with probability `p`).
+    pub(crate) walk: RandomWalk,
     pub(crate) start: Option<Parts>,
 }
 
@@ -142,8 +143,7 @@ impl House {
             obstacles: 1,
             set_cells: Vec::new(),
             binom: Vec::new(),
-            stay: 0.0,
-            stay_below: 0,
+            walk: RandomWalk::new(0.0),
             start: None,
         };
         house.obstacles = house.check_obstacles()?;
@@ -154,9 +154,7 @@ impl House {
             if !(0.0..1.0).contains(&stay) {
                 return Err(Error::Stay { stay: stay.to_string() });
             }
-            house.stay = stay;
-            // A `p` below 2^-64 still draws (and stays once in 2^64 draws).
-            house.stay_below = ((stay * 18_446_744_073_709_551_616.0) as u64).max(u64::from(stay > 0.0));
+            house.walk = RandomWalk::new(stay);
         }
         if let Some(spec) = house.layout.start.clone() {
             house.start = Some(house.check_start(&spec)?);
@@ -240,13 +238,14 @@ impl House {
         self.obstacle_moves = vec![ObstacleMoves::default(); free * free];
         for h in 0..free {
             for o in 0..free {
-                let mut moves = ObstacleMoves { len: 0, to: [o as u16; 4], dir: [0; 4] };
+                let mut moves = ObstacleMoves { len: 0, open: 0, to: [o as u16; 4], dir: [0; 4] };
                 for a in Action::ALL {
                     if let Some(t) = self.offset(self.free_cells[o], a) {
                         let idx = self.free_index[self.grid(t)];
                         if idx != u32::MAX && idx as usize != h {
                             moves.to[moves.len as usize] = idx as u16;
                             moves.dir[moves.len as usize] = a as u8;
+                            moves.open |= 1 << a as u8;
                             moves.len += 1;
                         }
                     }
@@ -329,7 +328,7 @@ impl House {
 
     /// `p`, the probability that an obstacle stays put in its turn (SPEC §9).
     pub fn stay(&self) -> f64 {
-        self.stay
+        self.walk.stay
     }
 
     /// The layout this house was built from.
