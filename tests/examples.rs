@@ -43,12 +43,51 @@ fn ceiling_is_a_policy_so_it_reaches_at_most_the_optimum() {
 }
 
 #[test]
-fn tune_trains_and_evaluates() {
+fn tune_trains_and_evaluates_as_the_command_line_does() {
     let mut command = example("tune");
-    command.env("EVAL", "2000").args(["3000", "0.6", "0.99", "1", "0", "2400"]);
+    command.env("EVAL", "2000").env("FLOOR", "-0.25").args(["3000", "0.6", "0.99", "1", "0", "2400"]);
     let out = run(command);
+    // The same settings through `househelper train` (seed 1, one run, its default
+    // exploration floor): the same steps, visited states and greedy evaluation.
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("p.sqlite");
+    let args = [
+        "train",
+        "--episodes",
+        "3000",
+        "--alpha",
+        "0.6",
+        "--gamma",
+        "0.99",
+        "--exploration",
+        "epsilon",
+        "--epsilon-start",
+        "1",
+        "--epsilon-end",
+        "0",
+        "--epsilon-episodes",
+        "2400",
+        "--explore-floor",
+        "-0.25",
+        "--seed",
+        "1",
+        "--seeds",
+        "1",
+        "--eval-episodes",
+        "2000",
+        "--json",
+        "--out",
+        file.to_str().unwrap(),
+    ];
+    let o = househelper(&args);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let json: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let cli = &json["runs"][0];
+    let steps = out.split(" steps ").next().and_then(|t| t.split_whitespace().last()).expect("the steps");
+    assert_eq!(steps.parse::<u64>().ok(), cli["steps"].as_u64(), "{out}");
+    assert_eq!(number_after(&out, "visited") as u64, cli["visited_states"].as_u64().unwrap(), "{out}");
     let success = number_after(&out, "eval success");
-    assert!((0.0..=1.0).contains(&success) && number_after(&out, "visited") > 1000.0, "{out}");
+    assert!((success - cli["eval"]["success"].as_f64().unwrap()).abs() < 1e-4, "{out}");
 }
 
 #[test]

@@ -129,8 +129,11 @@ mod tests {
         seen
     }
 
+    /// The robot's cells after the steps that continued; at least one did.
     fn robots(v: &[Result<Situation, Outcome>]) -> Vec<Cell> {
-        v.iter().filter_map(|o| o.as_ref().ok().map(|s| s.robot)).collect()
+        let cells: Vec<Cell> = v.iter().filter_map(|o| o.as_ref().ok().map(|s| s.robot)).collect();
+        assert!(!cells.is_empty(), "no step continued: {v:?}");
+        cells
     }
 
     #[test]

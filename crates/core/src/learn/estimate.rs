@@ -337,13 +337,16 @@ mod tests {
         let law = estimate.law();
         let (p, se) = estimate.stay_rate();
         assert!(p < 3.0 * se + 1e-9, "the obstacles never stay: {p} ± {se}");
-        // Every open direction of a picture seen often is drawn alike.
+        // Every open direction of a picture seen often is drawn alike; most pictures
+        // are seen often in 2000 episodes.
+        let mut checked = 0;
         for picture in 1..PICTURES as u8 {
             let n = f64::from(picture.count_ones());
             let seen: f64 = estimate.counts()[usize::from(picture)].iter().sum();
             if seen < 2000.0 {
                 continue;
             }
+            checked += 1;
             for d in 0..4 {
                 if picture & (1 << d) != 0 {
                     let share = law.shares(picture)[1 + d];
@@ -352,6 +355,7 @@ mod tests {
                 }
             }
         }
+        assert!(checked >= 8, "only {checked} pictures seen 2000 times");
     }
 
     #[test]
