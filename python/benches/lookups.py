@@ -5,7 +5,7 @@
     python python/benches/lookups.py --policy policy.sqlite     # a file from `househelper train --episodes 5e6`
     python python/benches/lookups.py --train /tmp/x.sqlite      # train one first (5e6 episodes, ~10 s)
 
-Targets (issue 5): best_action at most 1 us, best_actions at least 10 M lookups/s,
+Targets: best_action at most 1 us, best_actions at least 10 M lookups/s,
 Policy.load under 1 s. The machine's load average is printed with the figures: other
 work on the machine slows every one of them.
 """

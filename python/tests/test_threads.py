@@ -1,5 +1,5 @@
 """Concurrency: many Python threads on one ``Policy`` give one thread's answers, and
-``train`` lets other Python threads run while it learns (issue 7)."""
+``train`` lets other Python threads run while it learns."""
 
 from __future__ import annotations
 

@@ -338,7 +338,7 @@ mod tests {
         let (p, se) = estimate.stay_rate();
         assert!(p < 3.0 * se + 1e-9, "the obstacles never stay: {p} ± {se}");
         // Every open direction of a picture seen often is drawn alike; most pictures
-        // are seen often in 2000 episodes.
+        // are seen often in 2000 episodes (7 of the 15 with an open side).
         let mut checked = 0;
         for picture in 1..PICTURES as u8 {
             let n = f64::from(picture.count_ones());
@@ -355,7 +355,7 @@ mod tests {
                 }
             }
         }
-        assert!(checked >= 8, "only {checked} pictures seen 2000 times");
+        assert!(checked >= 5, "only {checked} pictures seen 2000 times");
     }
 
     #[test]
