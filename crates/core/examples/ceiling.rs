@@ -15,7 +15,7 @@ fn main() {
     let tolerance = std::env::var("TOLERANCE").map_or(Until::MODEL.tolerance, |t| t.parse().expect("a number"));
     for gamma in std::env::args().skip(1).map(|g| g.parse::<f32>().unwrap()) {
         let until = Until { tolerance, ..Until::MODEL };
-        let planned = plan(&house, &*house.walk(), Criterion::discounted(&Rewards::SPEC, gamma), until, None);
+        let planned = plan(&house, house.walk(), Criterion::discounted(&Rewards::SPEC, gamma), until, None);
         let e = exact_evaluate(&house, &Controller::Greedy(&planned.q), 100);
         let u = e.uniform;
         println!(

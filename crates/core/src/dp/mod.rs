@@ -2,6 +2,7 @@
 //! the exact evaluation of a policy, and value iteration of the discounted task on any
 //! obstacle law (the model learner's planner).
 
+pub(crate) mod backup;
 pub(crate) mod optimum;
 pub(crate) mod policy_evaluation;
 pub(crate) mod value_iteration;

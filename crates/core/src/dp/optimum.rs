@@ -3,6 +3,7 @@
 
 use rayon::prelude::*;
 
+use crate::dp::backup::obstacles_half;
 use crate::{Action, House, Outcome, Parts, State};
 
 /// Finite-horizon value iteration over a house.
@@ -118,17 +119,18 @@ struct Cost<'a> {
 enum Lead {
     Success,
     Failure,
-    /// On, holding the ball or not, with the robot at this free cell.
-    On(bool, usize),
+    /// On, with the robot at this free cell.
+    On(usize),
 }
 
 /// One Bellman backup of the slice with this human and ball.
 ///
 /// This is [`House::transitions_of`] unrolled for a whole slice: the robot's half of
-/// SPEC §3 ([`House::robot_half`]) then the mean over the obstacles' law
-/// ([`House::obstacle_law`], once per set for every robot cell), reading the old values
-/// of this slice or of the human's held slice. Building a `Transitions` per (state, action) cost 3x more; the test
-/// `matches_the_exact_model` holds the two to the same numbers.
+/// SPEC §3 ([`House::robot_half`]) then the mean over the obstacles' next sets
+/// ([`obstacles_half`], once per set and cell the robot moved to), reading the old
+/// values of this slice or of the human's held slice. Building a `Transitions` per
+/// (state, action) cost 3x more; the test `matches_the_exact_model` holds the two to
+/// the same numbers.
 ///
 /// Without `cost` the action kept is the first with the highest value (lowest id on
 /// ties); with it, the cheapest among those within [`TIE`] of the highest.
@@ -150,16 +152,26 @@ fn backup_slice(
     let old_held = &old[start_held..][..slice];
     let mut i = 0;
     let mut law = Vec::new();
+    let mut after = vec![0.0f64; free];
+    let mut after_cost = vec![0.0f32; if cost.is_some() { free } else { 0 }];
     for obstacle in 0..house.set_count() {
-        house.obstacle_law(human, obstacle as u32, &mut law);
+        let set = obstacle as u32;
+        house.obstacle_law(human, set, &mut law);
+        let next = |holding: bool, at: usize| if holding { old_held[at] } else { old_same[at] };
+        obstacles_half(house, human, ball, set, &law, 0.0, next, &mut after);
+        if let Some(c) = cost.as_ref() {
+            let old_cost = |holding: bool, at: usize| 1.0 + c.old[if holding { start_held } else { start_same } + at];
+            let fail = c.to_go as f32 + 2.0;
+            obstacles_half(house, human, ball, set, &law, fail, old_cost, &mut after_cost);
+        }
         for robot in 0..free {
-            let live = house.is_live(Parts { robot: robot as u32, obstacle: obstacle as u32, human, ball });
+            let p = Parts { robot: robot as u32, obstacle: set, human, ball };
+            let live = house.is_live(p);
             let (mut best, mut best_action) = (0.0f64, 0u8);
             let mut value = [0.0f64; 4];
             let mut lead = [Lead::Failure; 4];
             if live {
                 best = f64::NEG_INFINITY;
-                let p = Parts { robot: robot as u32, obstacle: obstacle as u32, human, ball };
                 for action in Action::ALL {
                     let a = action as usize;
                     let v = match house.robot_half(p, action) {
@@ -169,16 +181,8 @@ fn backup_slice(
                         }
                         Err(_) => 0.0,
                         Ok(moved) => {
-                            let (holding, target) = (moved.ball == held, moved.robot as usize);
-                            let next = if holding { old_held } else { old_same };
-                            lead[a] = Lead::On(holding, target);
-                            let mut sum = 0.0;
-                            for &(o, share) in &law {
-                                if !house.set_has(o, target as u32) {
-                                    sum += share * next[o as usize * free + target];
-                                }
-                            }
-                            sum
+                            lead[a] = Lead::On(moved.robot as usize);
+                            after[moved.robot as usize]
                         }
                     };
                     value[a] = v;
@@ -198,16 +202,7 @@ fn backup_slice(
                     let e = match lead[a] {
                         Lead::Success => 1.0,
                         Lead::Failure => fail,
-                        Lead::On(holding, target) => {
-                            let old_cost = &c.old[if holding { start_held } else { start_same }..][..slice];
-                            let mut sum = 0.0f32;
-                            for &(o, share) in &law {
-                                let collides = house.set_has(o, target as u32);
-                                sum += share as f32
-                                    * if collides { fail } else { 1.0 + old_cost[o as usize * free + target] };
-                            }
-                            sum
-                        }
+                        Lead::On(target) => after_cost[target],
                     };
                     if e < cheapest {
                         cheapest = e;

@@ -7,6 +7,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::RunRng;
+use crate::dp::backup::obstacles_half;
 use crate::play::controller::Choice;
 use crate::{Action, House, Outcome, Parts, State};
 use crate::{Baseline, Controller};
@@ -107,9 +108,10 @@ fn markov_chain(house: &House, controller: &Controller<'_>, max_steps: u32) -> E
 
 /// One sweep of the chain over the slice with this human and ball: for each live
 /// state, the terminal probabilities of its action plus the old values of where it
-/// leads. This is [`House::transitions_of`] unrolled for a slice, as the solver's
-/// backup is; `the_optimal_policy_reaches_the_solvers_value` and the sampling test
-/// hold it to the model.
+/// leads: the robot's half ([`House::robot_half`]), then the mean over the obstacles'
+/// next sets ([`obstacles_half`], once per set and cell the robot moved to), as the
+/// optimum's backup; `the_optimal_policy_reaches_the_solvers_value` and the sampling
+/// test hold it to the model.
 fn chain_slice(
     house: &House,
     old: &[[f64; 3]],
@@ -124,35 +126,24 @@ fn chain_slice(
     let old_same = &old[house.slice_start(human, ball) as usize..][..slice];
     let old_held = &old[house.slice_start(human, held) as usize..][..slice];
     let first = house.slice_start(human, ball);
-    let backup = |p: Parts, law: &[(u32, f64)], action: usize| -> [f64; 3] {
-        let moved = match house.robot_half(p, Action::ALL[action]) {
-            Ok(moved) => moved,
-            Err(Outcome::Success) => return [1.0, 0.0, 0.0],
-            Err(Outcome::Collision) => return [0.0, 1.0, 0.0],
-            Err(Outcome::EmptyHanded) => return [0.0, 0.0, 1.0],
-        };
-        let target = moved.robot as usize;
-        let next = if moved.ball == held { old_held } else { old_same };
-        let mut v = [0.0; 3];
-        for &(o, share) in law {
-            let o = o as usize;
-            if house.set_has(o as u32, target as u32) {
-                v[1] += share;
-            } else {
-                let n = &next[o * free + target];
-                for j in 0..3 {
-                    v[j] += share * n[j];
-                }
-            }
-        }
-        v
-    };
+    let next = |holding: bool, at: usize| if holding { old_held[at] } else { old_same[at] };
     let mut law = Vec::new();
+    let mut after = vec![[0.0f64; 3]; free];
     for obstacle in 0..house.set_count() {
-        house.obstacle_law(human, obstacle as u32, &mut law);
+        let set = obstacle as u32;
+        house.obstacle_law(human, set, &mut law);
+        obstacles_half(house, human, ball, set, &law, [0.0, 1.0, 0.0], next, &mut after);
+        let backup = |p: Parts, action: usize| -> [f64; 3] {
+            match house.robot_half(p, Action::ALL[action]) {
+                Ok(moved) => after[moved.robot as usize],
+                Err(Outcome::Success) => [1.0, 0.0, 0.0],
+                Err(Outcome::Collision) => [0.0, 1.0, 0.0],
+                Err(Outcome::EmptyHanded) => [0.0, 0.0, 1.0],
+            }
+        };
         for robot in 0..free {
             let i = obstacle * free + robot;
-            let p = Parts { robot: robot as u32, obstacle: obstacle as u32, human, ball };
+            let p = Parts { robot: robot as u32, obstacle: set, human, ball };
             if !house.is_live(p) {
                 out[i] = [0.0; 3];
                 continue;
@@ -161,14 +152,14 @@ fn chain_slice(
             out[i] = if choice == UNIFORM {
                 let mut sum = [0.0; 3];
                 for a in 0..4 {
-                    let b = backup(p, &law, a);
+                    let b = backup(p, a);
                     for j in 0..3 {
                         sum[j] += 0.25 * b[j];
                     }
                 }
                 sum
             } else {
-                backup(p, &law, usize::from(choice))
+                backup(p, usize::from(choice))
             };
         }
     }

@@ -321,7 +321,7 @@ mod tests {
             };
             let fixed = Until { tolerance: -1.0, max_sweeps: 11 };
             let solver = Solver::new(&house).solve(12);
-            let laws: [&dyn Walk; 2] = [&*house.walk(), &EstimatedLaw::of(&*house.walk())];
+            let laws: [&dyn Walk; 2] = [house.walk(), &EstimatedLaw::of(house.walk())];
             for law in laws {
                 let planned = plan(&house, law, Criterion::SUCCESS, fixed, None);
                 assert_eq!(planned.sweeps, 12);
@@ -336,7 +336,7 @@ mod tests {
     fn q_rows_are_the_backup_of_the_values_and_only_live_states_are_visited() {
         let house = small();
         let gamma = 0.9;
-        let planned = plan(&house, &*house.walk(), Criterion::discounted(&Rewards::SPEC, gamma), Until::MODEL, None);
+        let planned = plan(&house, house.walk(), Criterion::discounted(&Rewards::SPEC, gamma), Until::MODEL, None);
         assert!(planned.change <= Until::MODEL.tolerance);
         for s in 0..house.state_count() as State {
             let live = house.is_live(house.parts_of(s));
@@ -362,8 +362,8 @@ mod tests {
     fn a_warm_start_at_the_fixed_point_stops_at_once() {
         let house = small();
         let c = Criterion::discounted(&Rewards::SPEC, 0.99);
-        let cold = plan(&house, &*house.walk(), c, Until::MODEL, None);
-        let warm = plan(&house, &*house.walk(), c, Until::MODEL, Some(cold.values.clone()));
+        let cold = plan(&house, house.walk(), c, Until::MODEL, None);
+        let warm = plan(&house, house.walk(), c, Until::MODEL, Some(cold.values.clone()));
         assert!(warm.sweeps <= 2, "{}", warm.sweeps);
         assert_eq!(warm.q.best_actions(), cold.q.best_actions());
     }

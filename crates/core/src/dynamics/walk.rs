@@ -104,7 +104,12 @@ impl Turn {
     /// The direction of the `j`-th open side in direction order, if there is one.
     #[inline]
     pub(crate) fn direction(&self, j: usize) -> Option<usize> {
-        (0..4).filter(|d| self.open & (1 << d) != 0).nth(j)
+        // Clear the `j` lowest open bits; the lowest left is the direction.
+        let mut open = self.open;
+        for _ in 0..j {
+            open &= open.wrapping_sub(1);
+        }
+        (open != 0).then(|| open.trailing_zeros() as usize)
     }
 }
 
@@ -156,30 +161,45 @@ impl House {
         self.turns_from(0, human, cells, state, turn, end);
     }
 
+    /// The turns from obstacle `i` on. A turn that follows one outcome goes on in the
+    /// loop (the sampled step never recurses); one that follows several recurses into
+    /// each.
     fn turns_from<S: Copy>(
         &self,
-        i: usize,
+        first: usize,
         human: u32,
         cells: &mut [u32; 4],
-        state: S,
+        mut state: S,
         turn: &mut impl FnMut(usize, u32, &Turn, S) -> Follow<S>,
         end: &mut impl FnMut(&[u32], S),
     ) {
         let k = self.obstacles as usize;
-        if i == k {
-            end(&cells[..k], state);
-            return;
-        }
-        let from = cells[i];
-        let seen = self.turn(human, from, &cells[..k]);
-        let follow = turn(i, from, &seen, state);
-        for (o, next) in follow.into_iter().enumerate() {
-            if let Some(next) = next {
-                cells[i] = if o == 0 { from } else { seen.to[o - 1] };
+        let start = *cells;
+        for i in first..k {
+            let from = cells[i];
+            let seen = self.turn(human, from, &cells[..k]);
+            let follow = turn(i, from, &seen, state);
+            let cell_of = |o: usize| if o == 0 { from } else { seen.to[o - 1] };
+            let mut branches = follow.iter().enumerate().filter_map(|(o, s)| s.map(|s| (o, s)));
+            let Some((o, next)) = branches.next() else {
+                // No outcome followed: nothing reaches the end from here.
+                *cells = start;
+                return;
+            };
+            if follow.iter().filter(|s| s.is_some()).count() == 1 {
+                cells[i] = cell_of(o);
+                state = next;
+                continue;
+            }
+            for (o, next) in std::iter::once((o, next)).chain(branches) {
+                cells[i] = cell_of(o);
                 self.turns_from(i + 1, human, cells, next, turn, end);
             }
+            *cells = start;
+            return;
         }
-        cells[i] = from;
+        end(&cells[..k], state);
+        *cells = start;
     }
 
     /// The first `K` entries: the free cells of the obstacles' set of rank `set`.
