@@ -31,19 +31,25 @@ __all__ = [
 
 @final
 class House:
-    """A checked house: the grid, its furniture and (optionally) its start situation."""
+    """A checked house: the grid, its furniture and (optionally) its start situation.
+
+    Cells are ``(x, y)`` tuples: ``x`` from 0 at the left, ``y`` from 0 at the top row
+    (SPEC §1, as a ceiling camera sees the house)."""
 
     @staticmethod
     def default() -> House:
         """The default house of SPEC §1 (the paper's Table 1), with the Table 1 start."""
     @staticmethod
     def from_toml(path: str | os.PathLike[str]) -> House:
-        """Reads and checks a layout TOML file; ``LayoutError`` names a problem."""
+        """Reads and checks a layout TOML file (see the README's "Layout files").
+
+        Raises ``FileNotFoundError`` (or another ``OSError``) when it cannot be read and
+        ``LayoutError`` (a ``ValueError``) naming the problem when it is not a valid house."""
     @staticmethod
     def from_toml_text(text: str) -> House:
-        """Reads and checks layout TOML text; ``LayoutError`` names a problem."""
+        """Reads and checks layout TOML text; ``LayoutError`` when it is not a valid house."""
     def to_toml(self) -> str:
-        """The layout as TOML text that ``from_toml_text`` reads back to an equal house."""
+        """The layout as TOML text that ``House.from_toml_text`` reads back to an equal house."""
     @property
     def width(self) -> int:
         """Columns."""
@@ -61,25 +67,28 @@ class House:
         """The cells the ball may lie on (free, or furniture with a free neighbour)."""
     @property
     def state_count(self) -> int:
-        """Number of dense states."""
+        """Number of dense states (the size of the Q table and of the observation space)."""
     @property
     def obstacles(self) -> int:
-        """The number of obstacles (SPEC §9)."""
+        """The number of obstacles, ``K`` (SPEC §9; 1 in the default house)."""
     @property
     def stay(self) -> float:
-        """The probability that an obstacle stays put in its turn (SPEC §9)."""
+        """The probability ``p`` that an obstacle stays put in its turn (SPEC §9; 0 in the
+        default house)."""
     def refine(self, r: int) -> House:
-        """This house refined by ``r`` (SPEC §9)."""
+        """This house refined by ``r`` (SPEC §9): every cell becomes ``r x r`` cells and a
+        start's objects go to ``(r*x, r*y)``. ``LayoutError`` for ``r`` below 2, a house too
+        large, or a start whose refined ball lands on furniture no free cell touches."""
     @property
     def valid_start_count(self) -> int:
-        """Number of valid starts (SPEC §2)."""
+        """Number of valid starts (SPEC §2): 1,309,440 in the default house."""
     @property
     def start(self) -> Situation | None:
-        """The layout's start situation, or ``None``."""
+        """The layout's start situation as a dict, or ``None`` when the layout has none."""
     def is_free(self, cell: CellLike) -> bool:
         """Whether ``cell`` is inside the house and not furniture."""
     def furniture_at(self, cell: CellLike) -> str | None:
-        """The name of the furniture at ``cell``, or ``None``."""
+        """The name of the furniture at ``cell``, or ``None`` (also outside the house)."""
     def encode(
         self,
         robot: CellLike,
@@ -90,28 +99,33 @@ class House:
         *,
         obstacles: Sequence[CellLike] | npt.NDArray[np.integer[Any]] | None = None,
     ) -> int:
-        """The dense state index of a situation, checked as ``Policy.best_action`` does."""
+        """The dense state index of a situation (``ball=None`` or ``(-1, -1)`` when held),
+        checked as ``Policy.best_action`` checks it; ``SituationError`` names a bad object
+        and cell."""
     def decode(self, state: int) -> Situation:
-        """The situation of a dense state index."""
+        """The situation of a dense state index, as a dict."""
     def plan(self, state: int | None = None) -> str:
-        """A text plan (each furniture piece its own letter) with a legend line, with the
-        objects of ``state`` if given."""
+        """A text plan, one character a cell: each furniture piece's own letter, ``.`` for
+        free cells, and ``R O H b`` for the robot, obstacle, human and ball of ``state``
+        if given; then a legend line naming every letter."""
     def __reduce__(self) -> tuple[Any, tuple[str]]:
-        """Pickling and ``copy.deepcopy``: the house from its layout's TOML."""
+        """Pickling and ``copy.deepcopy`` (which ``gymnasium.make`` applies to its
+        arguments): a house is rebuilt from its layout's TOML."""
     def __eq__(self, other: object, /) -> bool: ...
     def __ne__(self, other: object, /) -> bool: ...
     __hash__: None  # type: ignore[assignment]
 
 @final
 class Curves:
-    """Learning curves (SPEC §6): one entry per block of episodes."""
+    """Learning curves (SPEC §6): per block of episodes, how many ended in each way and the
+    mean episode length, each as a numpy array with one entry per block."""
 
     @property
     def first_episode(self) -> npt.NDArray[np.uint64]:
-        """The first episode of each block."""
+        """The first episode of each block (0-based, counted over the run)."""
     @property
     def episodes(self) -> npt.NDArray[np.uint32]:
-        """Episodes in each block."""
+        """Episodes in each block (the block size; the last block may be shorter)."""
     @property
     def success(self) -> npt.NDArray[np.uint32]:
         """Episodes of each block that ended in success."""
@@ -137,8 +151,12 @@ class Curves:
 
 @final
 class Policy:
-    """A greedy policy: a Q table over the dense states of a house; ties go to the
-    lowest action id."""
+    """A greedy policy: a Q table over the dense states of a house.
+
+    The greedy action is the one with the highest Q value, ties to the lowest action id
+    (``UP`` first): the rule of the command line's evaluation and of the policy file's
+    ``best_actions`` view. A situation training never visited has all values 0, so its
+    action is ``UP``."""
 
     @staticmethod
     def load(
@@ -147,10 +165,24 @@ class Policy:
         humans: str | Sequence[int] | Sequence[CellLike] | None = None,
         max_memory: int | None = None,
     ) -> Policy:
-        """Reads run ``run`` (the default run when ``None``) of a policy file; with
-        ``humans``, only those humans' parts of the table (a lookup of another human
-        raises ``SituationError``); a table larger than ``max_memory`` is answered from
-        the file."""
+        """Reads run ``run`` (the file's default run when ``None``) of a policy file into a
+        dense in-memory table. The GIL is released while the file is read.
+
+        With ``humans`` (human cells ``[(x, y), ...]``, or indices of ``House.free_cells``
+        as ints or a string of ranges like ``"0-15,20"``), only those humans' parts of
+        the table are read (the human never moves during an episode), through the file's
+        index: memory and time for those parts only. A lookup of another human then
+        raises ``SituationError`` naming it.
+
+        A table (or those parts) larger than ``max_memory`` bytes (default: half of this
+        machine's memory) is not loaded: the policy then answers each lookup from the
+        file itself, by one search of its primary key (``from_file`` is ``True``;
+        ``q_table()`` is refused).
+
+        Raises ``FileNotFoundError`` for a missing file, ``PolicyFileError`` (a
+        ``ValueError``) for a file that is not a househelper policy file, has another
+        schema version or is damaged, and ``UnknownRunError`` (a ``PolicyFileError`` and a
+        ``KeyError``) for a run the file does not have."""
     def best_action(
         self,
         robot: CellLike,
@@ -161,7 +193,16 @@ class Policy:
         *,
         obstacles: Sequence[CellLike] | npt.NDArray[np.integer[Any]] | None = None,
     ) -> Action:
-        """The greedy action in a situation (``ball=None`` or ``(-1, -1)`` when held)."""
+        """The greedy action (an ``Action``) in a situation. Positions are ``(x, y)`` cells:
+        tuples, lists or numpy integer arrays of shape ``(2,)``. ``ball`` must be given:
+        its cell, or ``None`` (or ``(-1, -1)``, the batch's spelling) when the robot holds
+        it; ``holding``, if given, must say the same.
+
+        Raises ``TypeError`` naming the argument for a position that is not a pair of
+        integers (booleans, floats and strings are refused), and ``SituationError`` (a
+        ``ValueError``) naming the object and the cell for a position outside the house,
+        on furniture (the ball may lie on furniture with a free neighbour) or shared by
+        two objects, or for a ``holding`` that contradicts ``ball``."""
     def q_values(
         self,
         robot: CellLike,
@@ -172,33 +213,42 @@ class Policy:
         *,
         obstacles: Sequence[CellLike] | npt.NDArray[np.integer[Any]] | None = None,
     ) -> tuple[float, float, float, float]:
-        """The four Q values ``(up, down, left, right)`` of a situation."""
+        """The four Q values ``(up, down, left, right)`` of a situation, checked as in
+        ``best_action``."""
     def best_actions(self, situations: npt.ArrayLike) -> npt.NDArray[np.int64]:
-        """The greedy action ids of an ``(N, 6 + 2K)`` integer batch of situations (``K``
-        obstacles; ``(N, 8)`` for one)."""
+        """The greedy action ids of a batch: an integer array of shape ``(N, 8)``, one row
+        per situation ``robot x, y, obstacle x, y, human x, y, ball x, y`` with ball
+        ``-1, -1`` when held (``(N, 6 + 2K)`` with each obstacle's ``x, y``, in any order,
+        in a house of ``K`` obstacles). Returns an ``int64`` array of ``N`` action ids (empty for an
+        empty batch, ``[]`` included). The GIL is released for the lookups.
+
+        Raises ``TypeError`` for a non-integer array, ``ValueError`` for another shape, and
+        ``SituationError`` naming the first bad row, its object and its cell."""
     def q_table(self) -> npt.NDArray[np.float32]:
-        """The whole Q table, shape ``(state_count, 4)``."""
+        """The whole Q table as a new ``float32`` array of shape ``(state_count, 4)``,
+        indexed by dense state (see ``House.encode``)."""
     @property
     def from_file(self) -> bool:
-        """Whether lookups are answered from the file (a table too large to load)."""
+        """Whether the policy answers from its file (too large for the memory it was given)
+        rather than from a table in memory."""
     @property
     def house(self) -> House:
         """The house the policy was trained on."""
     @property
     def run_id(self) -> int:
-        """The id of its run."""
+        """The id of its run in the policy file (its index among the runs of a training)."""
     @property
     def run_ids(self) -> list[int]:
-        """The ids of all runs of its policy file (or training)."""
+        """The ids of all runs in its policy file (of its training)."""
     @property
     def path(self) -> Path | None:
-        """The policy file it was read from, or ``None``."""
+        """The policy file it was read from, or ``None`` when it comes from ``train``."""
     @property
     def seed(self) -> int:
         """The run's generator seed."""
     @property
     def master_seed(self) -> int:
-        """The training's master seed."""
+        """The master seed of the training the run belongs to."""
     @property
     def episodes(self) -> int:
         """Episodes the run learned from."""
@@ -207,37 +257,44 @@ class Policy:
         """Steps the run learned from."""
     @property
     def visited_states(self) -> int:
-        """States with at least one training step."""
+        """States with at least one training step (the rows of the policy file)."""
     @property
     def config(self) -> dict[str, Any]:
-        """The training settings."""
+        """The training settings (rewards, exploration, ...) as a dict."""
     @property
     def evaluation(self) -> dict[str, float]:
-        """The greedy evaluation at the end of training."""
+        """The greedy evaluation at the end of training: ``episodes`` and the fractions
+        ``success``, ``collision``, ``empty_handed``, ``timeout``, plus ``mean_steps`` of
+        the successful episodes."""
     @property
     def curves(self) -> Curves:
-        """The run's learning curves."""
+        """The run's learning curves, one entry per block of episodes."""
 
 @final
 class Transitions:
-    """The exact outcomes of one action from one state."""
+    """The exact outcomes of one action from one state: the probabilities of each terminal
+    outcome and of each next state. They sum to 1."""
 
     @property
     def success(self) -> float:
-        """Probability of success."""
+        """Probability of success (reaching the human with the ball)."""
     @property
     def collision(self) -> float:
-        """Probability of a collision."""
+        """Probability of a collision (by the robot's move or the obstacle's)."""
     @property
     def empty_handed(self) -> float:
         """Probability of reaching the human without the ball."""
     @property
     def next(self) -> list[tuple[int, float]]:
-        """The non-terminal next states with their probabilities."""
+        """The non-terminal next states with their probabilities, ``[(state, p), ...]``,
+        all distinct."""
 
 @final
 class Simulator:
-    """Episodes of the house task stepped by the Rust core (the engine of ``HouseEnv``)."""
+    """Episodes of the house task: a start drawn from the start distribution, then steps
+    of SPEC §3 with the obstacle's moves drawn from a ``Pcg64Mcg`` generator, truncated
+    after ``max_steps`` steps (never when ``None``). ``HouseEnv`` wraps it; use that
+    unless you need speed."""
 
     def __new__(
         cls,
@@ -251,19 +308,29 @@ class Simulator:
         step: float = 0.0,
         seed: int = 0,
     ) -> Simulator:
-        """A simulator of ``house`` (see ``HouseEnv`` for the rules), truncating after
-        ``max_steps`` steps (never when ``None``)."""
+        """Create and return a new object.  See help(type) for accurate signature."""
     def seed(self, seed: int) -> None:
-        """Seeds the ``Pcg64Mcg`` generator."""
+        """Seeds the generator (``Pcg64Mcg`` from a 64-bit seed): the same seed gives the
+        same episodes for the same actions."""
     def reset(self) -> int:
-        """Starts an episode; returns its dense state."""
+        """Starts an episode and returns its dense state."""
     def step(self, action: int) -> tuple[int, float, bool, bool, str | None]:
-        """One step: ``(state, reward, terminated, truncated, outcome)``; a terminal
-        step's state is the situation it ended in."""
+        """One step with action id ``action`` (0 up, 1 down, 2 left, 3 right). Returns
+        ``(state, reward, terminated, truncated, outcome)``: ``outcome`` is ``"success"``,
+        ``"collision"`` or ``"empty_handed"`` on a terminal step, else ``None``. A terminal
+        step's state is the situation it ended in (``House::step_to``): the robot on the
+        human's cell (success, holding the ball; empty-handed, the ball where it lies),
+        the robot on the obstacle's cell (it walked into it) or the obstacle on the
+        robot's (it moved onto the robot). No step starts from such a state.
+        ``truncated`` is true on step ``max_steps`` of an episode that did not end."""
     def info(self) -> dict[str, Any]:
-        """``HouseEnv``'s ``info``: ``situation`` (an ``int64`` array ``robot x, y``, each
-        obstacle's ``x, y``, ``human x, y, ball x, y``, ball ``-1, -1`` when held),
-        ``steps`` and ``outcome`` (an index into ``househelper.env.OUTCOMES``)."""
+        """``HouseEnv``'s ``info`` of the current situation, three keys of numbers so that
+        a vector env batches them into plain arrays cheaply (its cost is per key):
+        ``situation``, an ``int64`` array of ``6 + 2K`` numbers ``robot x, y``, each
+        obstacle's ``x, y`` in reading order, ``human x, y, ball x, y`` with ball ``-1,
+        -1`` when held (a row of ``Policy.best_actions``; 8 numbers for one obstacle); ``steps`` (int); ``outcome``, the code of how the last
+        step ended: 0 not terminal (or a reset), 1 success, 2 collision, 3 empty-handed
+        (the index in ``househelper.env.OUTCOMES``)."""
     @property
     def state(self) -> int:
         """The dense state of the current situation."""
@@ -271,27 +338,31 @@ class Simulator:
     def steps(self) -> int:
         """Steps taken in the current episode."""
     def situation(self) -> Situation:
-        """The current situation."""
+        """The current situation as a dict (``robot``, ``obstacle``, ``human``, ``ball``,
+        ``holding``); after a terminal step, the situation it ended in."""
     def plan(self) -> str:
-        """The current situation as a text plan."""
+        """The current situation as a text plan (``House.plan``)."""
     def render_rgb(self, cell_px: int = 40) -> npt.NDArray[np.uint8]:
-        """The current situation as an RGB array ``(height, width, 3)``."""
+        """The current situation as an RGB ``uint8`` array of shape ``(height, width, 3)``,
+        ``cell_px`` pixels a cell (the picture of ``househelper render``)."""
     def render_text(self, ansi: bool = True) -> str:
-        """The current situation as a text grid, in ANSI colours when ``ansi``."""
+        """The current situation as a text grid with column and row numbers, in ANSI
+        colours when ``ansi`` (the text of ``househelper replay``)."""
     def transitions(self, state: int, action: int) -> Transitions:
-        """The exact outcomes of ``action`` from ``state``; ``SituationError`` for a state
-        no step starts from (a terminal step's)."""
+        """The exact outcomes of action id ``action`` from dense state ``state`` (SPEC §3).
+        ``SituationError`` (a ``ValueError``) for a state no step starts from, such as a
+        terminal step's."""
 
 @final
 class TrainedRun:
-    """One trained run."""
+    """One trained run: its seed, counts, greedy evaluation, learning curves and policy."""
 
     @property
     def index(self) -> int:
-        """Its index among the runs."""
+        """Its index among the runs (its ``run_id`` in the policy file)."""
     @property
     def seed(self) -> int:
-        """Its generator seed."""
+        """Its generator seed, derived from the master seed and the index."""
     @property
     def episodes(self) -> int:
         """Episodes played."""
@@ -303,54 +374,60 @@ class TrainedRun:
         """Seconds spent learning."""
     @property
     def interrupted(self) -> bool:
-        """Whether learning stopped early."""
+        """Whether learning stopped before all episodes were played."""
     @property
     def is_default(self) -> bool:
-        """Whether it is the default (best) run."""
+        """Whether it is the default run (the best evaluation)."""
     @property
     def evaluation(self) -> dict[str, float]:
-        """Its greedy evaluation."""
+        """Its greedy evaluation, as ``Policy.evaluation``."""
     @property
     def curves(self) -> Curves:
-        """Its learning curves."""
+        """Its learning curves (one entry per block of episodes)."""
     @property
     def policy(self) -> Policy:
-        """What it learned."""
+        """What it learned, as a ``Policy`` (shares the Q table; nothing is copied)."""
     @property
     def estimate(self) -> dict[str, Any] | None:
-        """The model learner's counts of the obstacles' moves by local picture."""
+        """The model learner's estimate of how the obstacles move: a dict from each local
+        picture (its open sides, e.g. ``"up left"``; ``""`` for none) to the counts of
+        the moves seen there (``stay``, ``up``, ``down``, ``left``, ``right``), and
+        ``stay_rate`` with its standard error; ``None`` for Q-learning."""
     @property
     def plans(self) -> list[dict[str, Any]]:
-        """The model learner's plans, in order."""
+        """The model learner's plans, in order: dicts of ``episodes`` (of experience so
+        far), ``observations``, ``sweeps``, ``seconds`` and ``evaluation`` (the planned
+        policy's greedy rates on 10,000 episodes); empty for Q-learning."""
 
 @final
 class Training:
-    """What ``train`` returns."""
+    """What ``train`` returns: the runs, the default one, the settings and the house."""
 
     @property
     def runs(self) -> list[TrainedRun]:
         """The runs, by index."""
     @property
     def default(self) -> TrainedRun:
-        """The default run (the best greedy evaluation)."""
+        """The default run: the best greedy evaluation."""
     @property
     def house(self) -> House:
         """The house trained on."""
     @property
     def config(self) -> dict[str, Any]:
-        """The training settings."""
+        """The training settings as a dict (as stored in the policy file)."""
     @property
     def seed(self) -> int:
         """The master seed."""
     @property
     def seconds(self) -> float:
-        """Wall seconds of learning and evaluation."""
+        """Wall seconds of the whole training: learning, evaluation and writing the file."""
     @property
     def path(self) -> Path | None:
-        """The policy file written, or ``None``."""
+        """The policy file written, or ``None`` without ``out``."""
     @property
     def bad_lines(self) -> list[tuple[int, str]] | None:
-        """The experience log's skipped bad lines, or ``None`` without a log."""
+        """The experience log's bad lines that were skipped, as ``(line, reason)`` pairs;
+        ``None`` for a training that did not learn from a log."""
     def __len__(self) -> int: ...
 
 #: The default step limit of an episode (SPEC §3.7), as the trainer has it.
@@ -375,17 +452,58 @@ def train(
     resume: str | os.PathLike[str] | None = None,
     **config: Any,
 ) -> Training:
-    """Trains ``seeds`` runs of ``episodes`` episodes as ``househelper train`` does
-    (``humans``: only those humans' parts, into a part file; ``resume``: continue a
-    policy file's runs)."""
+    """Trains ``seeds`` runs (default 1) of ``episodes`` Q-learning episodes each, in parallel, through
+    the pipeline of ``househelper train``: the same settings, defaults and limits, then a
+    greedy evaluation of each run on ``eval_episodes`` episodes and the choice of the
+    default run (most successes, then fewest collisions).
+
+    ``**config`` takes the command line's settings in Python spelling (``learner``:
+    ``"q"`` or ``"model"``, ``alpha``,
+    ``gamma``, ``exploration``, ``epsilon_start``, ``epsilon_end``, ``epsilon_decay``,
+    ``epsilon_episodes``, ``explore_floor`` (a number, or ``None`` for none), ``start``,
+    ``max_steps``, ``block``, ``reward_success``, ``reward_collision``,
+    ``reward_empty_handed``, ``reward_step``) with its defaults (``househelper train
+    --help`` lists them). Run ``i`` is seeded from ``(seed, i)``: the same arguments give
+    the same bits whatever ``threads`` is. With ``out``, writes the policy file there (an
+    existing file only with ``force=True`` and only if it is a policy file; checked
+    before training). A value out of range raises ``ValueError`` naming it, and so do
+    tables larger than ``max_memory`` bytes (default: half of this machine's memory).
+
+    ``learner="model"`` estimates how the obstacles move from the episodes it plays
+    (random actions) and plans on its estimate; with ``experience`` (the path of an
+    experience log, as :func:`simulate` writes it) it learns from the log's episodes
+    instead (``episodes`` is then ignored and ``seeds`` may not be given), skipping bad
+    lines (counted in ``Training.bad_lines``), or with ``strict=True`` raising
+    ``ValueError`` at the first; a log with no step of the house raises ``ValueError``.
+
+    ``humans`` (indices of ``House.free_cells`` as ints, cells ``(x, y)``, or a string of
+    ranges like ``"0-15,20"``) learns only those humans' parts of the table, as
+    ``househelper train --humans`` does: episodes whose start has another human are
+    skipped, so each part is the same bits as in a whole training, in memory for those
+    parts only; ``out`` is then a part of the training, which :func:`merge` makes whole,
+    and each run's evaluation and curves count its humans' episodes only.
+
+    ``resume`` (a policy file) continues every run of the file for ``episodes`` more
+    episodes, as ``househelper train --resume`` does (N then M episodes are the same bits
+    as N + M in one go), written to ``out`` or back to the file; the settings, house and
+    seeds are the file's, so they may not be given.
+
+    The GIL is released while Rust works; Ctrl-C stops the training and raises
+    ``KeyboardInterrupt`` without writing anything."""
 
 def merge(
     parts: Sequence[str | os.PathLike[str]],
     out: str | os.PathLike[str],
     force: bool = False,
 ) -> Training:
-    """Merges the parts of one training into the policy file ``out``, as
-    ``househelper merge`` does, and returns it read back."""
+    """Merges the parts of one training (files written by ``train(humans=..., out=...)``
+    or ``househelper train --humans``) into the policy file ``out``, as ``househelper
+    merge`` does: the parts must come from the same house, settings and seed and cover
+    every human exactly once (``ValueError`` naming a missing, repeated or foreign
+    part); the file has the same Q values, curves and greedy evaluation as the whole
+    training, bit for bit. An existing ``out`` is replaced only with ``force=True``.
+    Returns the ``Training`` read back from the file (its runs' ``seconds``: the parts'
+    learning seconds summed)."""
 
 def training_bytes(
     house: House | None = None,
@@ -393,8 +511,10 @@ def training_bytes(
     seeds: int = 1,
     learner: str = "q",
 ) -> int:
-    """The bytes a training of those humans' parts needs (what ``max_memory`` is
-    checked against)."""
+    """The bytes a training of ``seeds`` runs of ``learner`` (``"q"`` or ``"model"``) on
+    ``house`` (the default house when ``None``) needs for the parts of ``humans`` (all
+    when ``None``; as ``train`` takes them): what ``train(max_memory=...)`` is checked
+    against before anything is allocated."""
 
 def render(
     house: House | None = None,
@@ -408,17 +528,36 @@ def render(
     out: str | os.PathLike[str] | None = None,
     obstacles: Sequence[CellLike] | npt.NDArray[np.integer[Any]] | None = None,
 ) -> npt.NDArray[np.uint8] | None:
-    """The house as a picture (the layout's start without positions): an RGB array
-    ``(height, width, 3)``, or ``None`` after writing ``out`` (``.png`` or ``.svg``)."""
+    """The house as a picture (the paper's Figure 1): furniture coloured and labelled, the
+    robot, the obstacle, the human and the ball. Positions are ``(x, y)`` cells as in
+    ``Policy.best_action`` (``ball=None`` or ``(-1, -1)`` when held, and ``ball`` must
+    be given with the others); without any position, the layout's start. Returns an RGB ``uint8`` array of shape ``(height,
+    width, 3)``; with ``out``, writes a ``.png`` or ``.svg`` file instead and returns
+    ``None``.
+
+    Raises ``SituationError`` naming the object and the cell for positions outside the
+    house, on furniture or shared; ``ValueError`` for a ``cell_px`` outside 8 to 200 (as
+    the command line), an ``out`` name not ending in ``.png`` or ``.svg``, or no
+    positions on a layout without a start; ``TypeError`` when only some of the four
+    positions are given; ``OSError`` when ``out`` cannot be written."""
 
 def read_experience(
     path: str | os.PathLike[str],
     house: House | None = None,
     strict: bool = False,
 ) -> ExperienceLog:
-    """Reads an experience log of ``house`` (the default house when ``None``) and checks
-    every line: its good frames in ``segments``, its bad lines in ``bad`` as ``(line,
-    reason)``; with ``strict``, the first bad line raises ``ValueError`` naming it."""
+    """Reads an experience log (one JSON object a line: ``episode``, ``step``, ``robot``,
+    ``obstacles``, ``human``, ``ball``) of ``house`` (the default house when ``None``) and
+    checks every line against the rules: a cell off the map or on furniture, a wrong
+    number of obstacles, objects where no episode shows them, a step out of order, a
+    frame after a terminal one, two frames that no step explains.
+
+    Returns a dict: ``segments``, the runs of consecutive good frames of one episode (a
+    bad line ends a run), each frame a dict as its JSON line has it; ``bad``, the bad
+    lines as ``(line, reason)`` pairs (lines from 1); ``lines``, the lines read (empty
+    ones, which are ignored, included). With ``strict=True`` the first bad line raises
+    ``ValueError`` naming its line and reason. A file that cannot be read raises an
+    ``OSError``. The GIL is released while the file is read."""
 
 def simulate(
     path: str | os.PathLike[str],
@@ -430,6 +569,16 @@ def simulate(
     max_steps: int | None = 100,
     force: bool = False,
 ) -> int:
-    """Plays ``episodes`` episodes with ``policy`` (a baseline's name, a policy file or a
-    ``Policy``) and writes their frames as an experience log at ``path``, as
-    ``househelper simulate`` does; returns the frames written."""
+    """Plays ``episodes`` episodes (``5e3`` works) and writes what a ceiling camera sees, a
+    frame a step, as an experience log at ``path``: the log ``househelper simulate``
+    writes for the same arguments, byte for byte. ``policy`` is a baseline's name
+    (``random``, ``astar``, ``astar-replan``, ``optimal``), a policy file's path (its
+    default run plays greedily) or a ``Policy``; ``house`` defaults to the policy's house
+    (the default house for a baseline), and another house than a policy's is refused.
+    Episode ``e`` starts and draws as episode ``e`` of a training run seeded ``seed``
+    (``start``: ``uniform`` or ``layout``), at most ``max_steps`` steps.
+
+    The log is written to a temporary file next to ``path`` and renamed, so a failure
+    leaves nothing half-written; an existing ``path`` is replaced only with
+    ``force=True``, and only if it is an experience log. Returns the number of frames
+    (lines) written. The GIL is released while the episodes play."""

@@ -1,4 +1,5 @@
-"""The type stubs match the package (mypy's stubtest) and the example type-checks."""
+"""The type stubs match the package (mypy's stubtest), carry the native module's own
+docstrings (``scripts/stub_docs.py``), and the example type-checks."""
 
 from __future__ import annotations
 
@@ -27,3 +28,15 @@ def test_the_example_and_the_tests_type_check() -> None:
         timeout=600,
     )
     assert o.returncode == 0, o.stdout + o.stderr
+
+
+def test_the_stub_docstrings_are_the_native_modules() -> None:
+    # The `///` comments of crates/py are the one place a docstring is written: `help()`
+    # shows them, and `python scripts/stub_docs.py` copies them into the stub.
+    o = subprocess.run(
+        [sys.executable, str(HERE.parent / "scripts" / "stub_docs.py"), "--check"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert o.returncode == 0, o.stdout + o.stderr + "\nrun `python scripts/stub_docs.py` to copy them"
