@@ -113,9 +113,14 @@ impl Turn {
     }
 }
 
-/// What [`House::obstacle_turns`] follows of one turn: for the outcome `o` (0 staying,
-/// `1 + d` a move in open direction `d`), `Some(state)` to follow it with that state.
-pub(crate) type Follow<S> = [Option<S>; 5];
+/// What [`House::obstacle_turns`] follows of one turn, naming an outcome `o` by 0 for
+/// staying and `1 + d` for a move in open direction `d`.
+pub(crate) enum Follow<S> {
+    /// This one outcome, with this state (a sampled turn).
+    One(usize, S),
+    /// For each outcome, `Some(state)` to follow it with that state.
+    Each([Option<S>; 5]),
+}
 
 impl House {
     /// The house's own walk ([`RandomWalk`] with its `p`).
@@ -161,9 +166,9 @@ impl House {
         self.turns_from(0, human, cells, state, turn, end);
     }
 
-    /// The turns from obstacle `i` on. A turn that follows one outcome goes on in the
-    /// loop (the sampled step never recurses); one that follows several recurses into
-    /// each.
+    /// The turns from obstacle `first` on. A turn that follows one outcome goes on in
+    /// the loop (the sampled step never recurses); one that follows each of several
+    /// recurses into them.
     fn turns_from<S: Copy>(
         &self,
         first: usize,
@@ -178,25 +183,23 @@ impl House {
         for i in first..k {
             let from = cells[i];
             let seen = self.turn(human, from, &cells[..k]);
-            let follow = turn(i, from, &seen, state);
             let cell_of = |o: usize| if o == 0 { from } else { seen.to[o - 1] };
-            let mut branches = follow.iter().enumerate().filter_map(|(o, s)| s.map(|s| (o, s)));
-            let Some((o, next)) = branches.next() else {
-                // No outcome followed: nothing reaches the end from here.
-                *cells = start;
-                return;
-            };
-            if follow.iter().filter(|s| s.is_some()).count() == 1 {
-                cells[i] = cell_of(o);
-                state = next;
-                continue;
+            match turn(i, from, &seen, state) {
+                Follow::One(o, next) => {
+                    cells[i] = cell_of(o);
+                    state = next;
+                }
+                Follow::Each(each) => {
+                    for (o, next) in each.into_iter().enumerate() {
+                        if let Some(next) = next {
+                            cells[i] = cell_of(o);
+                            self.turns_from(i + 1, human, cells, next, turn, end);
+                        }
+                    }
+                    *cells = start;
+                    return;
+                }
             }
-            for (o, next) in std::iter::once((o, next)).chain(branches) {
-                cells[i] = cell_of(o);
-                self.turns_from(i + 1, human, cells, next, turn, end);
-            }
-            *cells = start;
-            return;
         }
         end(&cells[..k], state);
         *cells = start;
@@ -233,7 +236,7 @@ impl House {
             1.0,
             &mut |_, _, turn, mass| {
                 walk.split(turn.open, mass, &mut shares);
-                shares.map(|share| (share > 0.0).then_some(share))
+                Follow::Each(shares.map(|share| (share > 0.0).then_some(share)))
             },
             &mut |cells, mass| {
                 let rank = self.set_rank(cells);
@@ -264,14 +267,11 @@ impl House {
             &mut cells,
             (),
             &mut |_, _, turn, ()| {
-                let n = turn.sides();
-                let mut follow = [None; 5];
                 // No open side (`Some(0)` with `n == 0`): the obstacle stays too.
-                match self.walk.sample(turn.open, n, rng).and_then(|j| turn.direction(j)) {
-                    Some(d) => follow[1 + d] = Some(()),
-                    None => follow[0] = Some(()),
+                match self.walk.sample(turn.open, turn.sides(), rng).and_then(|j| turn.direction(j)) {
+                    Some(d) => Follow::One(1 + d, ()),
+                    None => Follow::One(0, ()),
                 }
-                follow
             },
             &mut |cells, ()| next = self.set_rank(cells),
         );

@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use rand::Rng;
 
+use crate::dynamics::walk::Follow;
 use crate::{House, Parts, Walk};
 
 /// The number of local pictures: every set of open directions (`1 << d` per open
@@ -286,7 +287,7 @@ fn readings_each(house: &House, before: Parts, after: Parts, each: &mut EachRead
                     follow[1 + d] = with(1 + d as u8);
                 }
             }
-            follow
+            Follow::Each(follow)
         },
         &mut |_, reading| each(&reading[..k]),
     );
