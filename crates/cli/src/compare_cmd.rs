@@ -1,11 +1,11 @@
 //! `househelper compare`: every baseline, a learned policy and the optimum in one
 //! table, from uniform starts and from the layout's start.
 
-use househelper_core::{Baseline, Controller, Settings, StartDistribution};
+use househelper_core::{Baseline, Controller, EvalSummary, Settings, StartDistribution};
 use serde_json::{Value, json};
 
 use crate::args::CompareArgs;
-use crate::eval_cmd::{baseline_controller, exact, load, rates_for, sample};
+use crate::eval_cmd::{baseline_controller, exact, load, rates_for, sample, summary_with};
 
 pub(crate) fn run(args: &CompareArgs) -> anyhow::Result<()> {
     let settings = &args.settings;
@@ -27,17 +27,14 @@ pub(crate) fn run(args: &CompareArgs) -> anyhow::Result<()> {
         let (exact, _) = exact(&house, controller, max_steps, limit)?;
         for &start in &starts {
             let e = sample(&house, controller, start, max_steps, settings, None).evaluation;
-            rows.push(json!({
+            // The rows share one episode count, given once at the top.
+            let summary = EvalSummary { episodes: None, path_efficiency: Some(e.path_efficiency()), ..e.summary() };
+            let more = json!({
                 "policy": controller.name(),
                 "start": start.name(),
-                "success": e.success_rate(),
                 "exact_success": rates_for(&exact, start).success,
-                "collision": e.collision_rate(),
-                "empty_handed": e.empty_handed_rate(),
-                "timeout": e.timeout_rate(),
-                "mean_steps": e.mean_success_steps(),
-                "path_efficiency": e.path_efficiency(),
-            }));
+            });
+            rows.push(summary_with(&summary, more));
         }
     }
     let out = json!({

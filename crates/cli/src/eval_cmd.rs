@@ -6,9 +6,9 @@ use std::time::Instant;
 
 use anyhow::{Context as _, bail};
 use househelper_core::{
-    Baseline, Controller, EVAL_SEED, Evaluation, ExactEvaluation, House, Humans, QTable, Rates, Settings,
-    StartDistribution, State, check_memory, evaluate_controller_humans, exact_bytes, exact_evaluate, policy_bytes,
-    solver_bytes, wilson_interval,
+    Baseline, Controller, EVAL_SEED, EvalQuery, EvalSummary, Evaluation, ExactEvaluation, House, Humans, QTable, Rates,
+    Settings, StartDistribution, State, check_memory, exact_bytes, exact_evaluate, policy_bytes, solver_bytes,
+    wilson_interval,
 };
 use househelper_store::PolicyFile;
 use serde_json::{Value, json};
@@ -109,9 +109,17 @@ pub(crate) fn sample(
 ) -> Sampled {
     let clock = Instant::now();
     let seed = settings.seed.unwrap_or(EVAL_SEED);
-    let n = settings.episodes;
-    let evaluation = evaluate_controller_humans(house, start, max_steps, n, seed, humans, controller);
-    Sampled { evaluation, seconds: clock.elapsed().as_secs_f64() }
+    let query = EvalQuery { episodes: settings.episodes, seed, start, max_steps, humans };
+    Sampled { evaluation: query.run(house, controller), seconds: clock.elapsed().as_secs_f64() }
+}
+
+/// `summary` as a JSON object with the keys of `more` beside its own.
+pub(crate) fn summary_with(summary: &EvalSummary, more: Value) -> Value {
+    let mut out = serde_json::to_value(summary).expect("a summary serialises");
+    if let (Some(out), Value::Object(more)) = (out.as_object_mut(), more) {
+        out.extend(more);
+    }
+    out
 }
 
 /// The exact rates of `controller` and the seconds they took, once their tables are
@@ -200,31 +208,26 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
         json!([lo, hi])
     };
     let exact_rates = exact.as_ref().map(|(x, _)| rates_for(x, start));
-    let mut out = json!({
+    let summary = EvalSummary { path_efficiency: Some(e.path_efficiency()), ..e.summary() };
+    let more = json!({
         "policy": controller.name(),
         "file": learned.as_ref().map(|l| l.path.display().to_string()),
         "run": learned.as_ref().map(|l| l.run_id),
         "humans": humans.map(ToString::to_string),
         "start": start.name(),
         "max_steps": max_steps,
-        "episodes": e.episodes,
         "seed": settings.seed.unwrap_or(EVAL_SEED),
-        "success": e.success_rate(),
-        "collision": e.collision_rate(),
-        "empty_handed": e.empty_handed_rate(),
-        "timeout": e.timeout_rate(),
         "interval": {
             "success": interval(e.success),
             "collision": interval(e.collision),
             "empty_handed": interval(e.empty_handed),
             "timeout": interval(e.timeout),
         },
-        "mean_steps": e.mean_success_steps(),
-        "path_efficiency": e.path_efficiency(),
         "exact_success": exact_rates.map(|r| r.success),
         "exact": exact_rates,
         "seconds": { "sampled": sampled.seconds, "exact": exact.as_ref().map(|x| x.1) },
     });
+    let mut out = summary_with(&summary, more);
     if let Some((never, live)) = unvisited {
         out["unvisited"] = json!({
             "live_states": live,

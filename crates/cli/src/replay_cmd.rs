@@ -66,7 +66,7 @@ pub(crate) fn run(args: &ReplayArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// The first episode that `evaluate_controller` plays with this seed (the first of
+/// The first episode that `EvalQuery::run` plays with this seed (the first of
 /// its first chunk, whose generator is seeded from `(seed, 0)`): the same start, the
 /// same obstacle moves, the same choices (a learned table's ties go to the lowest
 /// action id).

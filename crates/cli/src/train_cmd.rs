@@ -9,7 +9,7 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Mutex, OnceLock};
 use std::time::{Duration, Instant};
 
-use househelper_core::{EVAL_SEED, Evaluation, Exploration, Humans, Learner, Progress, TrainConfig};
+use househelper_core::{EVAL_SEED, Exploration, Humans, Learner, Progress, TrainConfig};
 use househelper_store::{OnStop, Pipeline, TrainError, Trained, Watch};
 use indicatif::{ProgressBar, ProgressStyle};
 
@@ -308,16 +308,6 @@ impl Summary<'_> {
             out,
             ..
         } = self.trained;
-        let rates = |e: &Evaluation| {
-            serde_json::json!({
-                "episodes": e.episodes,
-                "success": e.success_rate(),
-                "collision": e.collision_rate(),
-                "empty_handed": e.empty_handed_rate(),
-                "timeout": e.timeout_rate(),
-                "mean_steps": e.mean_success_steps(),
-            })
-        };
         let json_runs: Vec<serde_json::Value> = runs
             .iter()
             .zip(evaluations)
@@ -340,7 +330,7 @@ impl Summary<'_> {
                         "timeout": f64::from(last.timeout) / f64::from(last.episodes.max(1)),
                         "mean_length": last.mean_length(),
                     },
-                    "eval": rates(e),
+                    "eval": e.summary(),
                     "is_default": run.index as usize == *best,
                 })
             })

@@ -2,7 +2,7 @@
 //! default settings. `[FLOOR=F] cargo run --release -p househelper-core --example tune -- EPISODES ALPHA GAMMA [EPS_START EPS_END DECAY_EPISODES [exp]]`
 use std::sync::atomic::AtomicBool;
 
-use househelper_core::{Decay, EVAL_SEED, Exploration, House, StartDistribution, TrainConfig, evaluate, train};
+use househelper_core::{Decay, EvalQuery, Exploration, House, StartDistribution, TrainConfig, train};
 
 fn main() {
     let a: Vec<String> = std::env::args().skip(1).collect();
@@ -43,7 +43,9 @@ fn main() {
     let secs = t.elapsed().as_secs_f64();
     let run = &runs[0];
     let eval_n = std::env::var("EVAL").map_or(200_000, |v| v.parse().unwrap());
-    let e = evaluate(&house, StartDistribution::Uniform, 100, eval_n, EVAL_SEED, |s, _| run.q.best_action(s));
+    let query =
+        EvalQuery { episodes: eval_n, start: StartDistribution::Uniform, max_steps: 100, ..EvalQuery::default() };
+    let e = query.run_policy(&house, |s, _| run.q.best_action(s));
     let last = run.blocks.last().unwrap();
     println!(
         "{config:?}\n  train {secs:.2}s {} steps {:.1} Msteps/s | last block success {:.4} collision {:.4} | eval success {:.4} collision {:.4} empty {:.4} timeout {:.4} | visited {}",

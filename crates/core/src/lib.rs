@@ -54,10 +54,7 @@ pub use learn::settings::{
 pub use play::block::Block;
 pub use play::controller::{Baseline, Controller, Memory, Player};
 pub use play::episode::{Agent, End, Episode, Next, Policy};
-pub use play::sampled::{
-    EVAL_CHUNK, EVAL_SEED, Evaluation, eval_rng, evaluate, evaluate_controller, evaluate_controller_humans,
-    evaluate_humans, wilson_interval,
-};
+pub use play::sampled::{EVAL_CHUNK, EVAL_SEED, EvalQuery, EvalSummary, Evaluation, eval_rng, wilson_interval};
 pub use world::geometry::{Action, Cell};
 pub use world::house::House;
 pub use world::humans::Humans;

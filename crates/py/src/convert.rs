@@ -1,7 +1,7 @@
 //! Python values to the core's cells and situations and back: `(x, y)` pairs (tuples,
 //! lists, numpy arrays), `None` or `(-1, -1)` for a held ball, situations as dicts.
 
-use househelper_core::{Cell, House, Obstacles, Parts, Situation};
+use househelper_core::{Cell, EvalSummary, House, Obstacles, Parts, Situation};
 use numpy::{PyArrayDescrMethods as _, PyUntypedArray, PyUntypedArrayMethods as _};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
@@ -201,6 +201,13 @@ pub fn situation_dict<'py>(py: Python<'py>, s: &Situation) -> PyResult<Bound<'py
     d.set_item("ball", s.ball.map(pair))?;
     d.set_item("holding", s.ball.is_none())?;
     Ok(d)
+}
+
+/// An evaluation's summary as a dict keyed as its JSON, its fields in their order:
+/// through its JSON text, because `serde_json::Value`'s objects sort their keys.
+pub fn summary<'py>(py: Python<'py>, summary: &EvalSummary) -> PyResult<Bound<'py, PyDict>> {
+    let text = serde_json::to_string(summary).map_err(|e| pyo3::exceptions::PyValueError::new_err(e.to_string()))?;
+    Ok(py.import("json")?.call_method1("loads", (text,))?.cast_into::<PyDict>()?)
 }
 
 /// A JSON value (a training configuration) as Python objects.

@@ -536,16 +536,10 @@ pub fn config_dict<'py>(py: Python<'py>, config: &TrainConfig) -> PyResult<Bound
     convert::json(py, &value)
 }
 
-/// An evaluation as a dict of rates.
+/// An evaluation as a dict of rates: its summary ([`Evaluation::summary`]), as
+/// `househelper train --json` shows it.
 pub fn evaluation_dict<'py>(py: Python<'py>, e: &Evaluation) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("episodes", e.episodes)?;
-    d.set_item("success", e.success_rate())?;
-    d.set_item("collision", e.collision_rate())?;
-    d.set_item("empty_handed", e.empty_handed_rate())?;
-    d.set_item("timeout", e.timeout_rate())?;
-    d.set_item("mean_steps", e.mean_success_steps())?;
-    Ok(d)
+    convert::summary(py, &e.summary())
 }
 
 /// Learning curves (SPEC §6): per block of episodes, how many ended in each way and the

@@ -2,7 +2,7 @@
 
 use std::sync::atomic::AtomicBool;
 
-use househelper_core::{EVAL_SEED, House, Run, TrainConfig, evaluate, train};
+use househelper_core::{EVAL_SEED, EvalQuery, House, Run, TrainConfig, train};
 use rusqlite::{Connection, OptionalExtension as _};
 
 use crate::{Error, PolicyFile, RunRecord, save};
@@ -17,7 +17,8 @@ fn records<'a>(house: &House, runs: &'a [Run], config: &'a TrainConfig) -> Vec<R
             run,
             config,
             master_seed: 42,
-            evaluation: evaluate(house, config.start, config.max_steps, 500, EVAL_SEED, |s, _| run.q.best_action(s)),
+            evaluation: EvalQuery { episodes: 500, ..EvalQuery::of_config(config) }
+                .run_policy(house, |s, _| run.q.best_action(s)),
             eval_episodes: 500,
             eval_seed: EVAL_SEED,
             is_default: run.index as usize + 1 == runs.len(),

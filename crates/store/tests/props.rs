@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 use std::sync::atomic::AtomicBool;
 
-use househelper_core::{EVAL_SEED, House, TrainConfig, evaluate, train};
+use househelper_core::{EVAL_SEED, EvalQuery, House, TrainConfig, train};
 use househelper_store::{PolicyFile, RunRecord, save};
 use proptest::prelude::*;
 use rusqlite::types::Value;
@@ -28,9 +28,8 @@ fn valid_file() -> &'static (tempfile::TempDir, PathBuf) {
                 run,
                 config: &config,
                 master_seed: 5,
-                evaluation: evaluate(&house, config.start, config.max_steps, 50, EVAL_SEED, |s, _| {
-                    run.q.best_action(s)
-                }),
+                evaluation: EvalQuery { episodes: 50, ..EvalQuery::of_config(&config) }
+                    .run_policy(&house, |s, _| run.q.best_action(s)),
                 eval_episodes: 50,
                 eval_seed: EVAL_SEED,
                 is_default: run.index == 1,

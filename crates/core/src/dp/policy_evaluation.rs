@@ -275,8 +275,8 @@ fn carry(house: &House, controller: &Controller<'_>, start: Parts, mass: &mut [f
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::EvalQuery;
     use crate::StartDistribution;
-    use crate::evaluate_controller;
 
     fn small() -> House {
         House::from_toml(
@@ -305,7 +305,9 @@ mod tests {
                 let total = r.success + r.collision + r.empty_handed + r.timeout;
                 assert!((total - 1.0).abs() < 1e-9, "{}: {r:?}", b.name());
             }
-            let e = evaluate_controller(&house, StartDistribution::Uniform, 30, 40_000, 7, &c);
+            let e =
+                EvalQuery { episodes: 40_000, seed: 7, start: StartDistribution::Uniform, max_steps: 30, humans: None }
+                    .run(&house, &c);
             for (name, sampled, p) in [
                 ("success", e.success, exact.uniform.success),
                 ("collision", e.collision, exact.uniform.collision),

@@ -15,7 +15,7 @@ use crate::TrainConfig;
 use crate::simulate_episode;
 use crate::{Baseline, Controller};
 use crate::{Criterion, Until, plan_or_stop};
-use crate::{EVAL_SEED, Evaluation, evaluate_humans};
+use crate::{EvalQuery, Evaluation};
 use crate::{House, Parts};
 use crate::{Progress, Run};
 
@@ -28,7 +28,7 @@ const CHUNK: u64 = 1000;
 pub const PLAN_EVAL_EPISODES: u64 = 10_000;
 
 /// One plan of a model run: how much experience it had, what planning took and how the
-/// planned policy did (greedy, on [`PLAN_EVAL_EPISODES`] episodes with [`EVAL_SEED`]).
+/// planned policy did (greedy, on [`PLAN_EVAL_EPISODES`] episodes with [`crate::EVAL_SEED`]).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct PlanPoint {
     /// Episodes of experience so far.
@@ -141,10 +141,8 @@ impl Run {
         if stop.load(Ordering::Relaxed) {
             self.interrupted = true;
         }
-        let (start, max_steps) = (config.start, config.max_steps);
-        let evaluation = evaluate_humans(house, start, max_steps, PLAN_EVAL_EPISODES, EVAL_SEED, humans, |s, _| {
-            planned.q.best_action(s)
-        });
+        let query = EvalQuery { episodes: PLAN_EVAL_EPISODES, humans, ..EvalQuery::of_config(config) };
+        let evaluation = query.run_policy(house, |s, _| planned.q.best_action(s));
         self.plans.push(PlanPoint {
             episodes: self.episodes,
             observations: estimate.observations(),

@@ -8,7 +8,7 @@ use crate::Humans;
 use crate::Result;
 use crate::Run;
 use crate::TrainConfig;
-use crate::{Evaluation, evaluate_humans};
+use crate::{EvalQuery, Evaluation};
 
 /// Refuses `seeds` runs whose tables together ([`training_bytes`]) would pass `limit`
 /// bytes.
@@ -52,7 +52,7 @@ pub fn check_part_memory(
 /// episodes from its own configuration's start distribution and horizon (`configs[i]`
 /// for `runs[i]`: a resumed file may hold runs of several trainings), all with the same
 /// `seed`, in parallel on the current rayon pool. A run of some humans counts the
-/// episodes of its humans only ([`crate::evaluate_humans`]).
+/// episodes of its humans only ([`EvalQuery::humans`]).
 pub fn evaluate_runs(
     house: &House,
     runs: &[Run],
@@ -64,8 +64,8 @@ pub fn evaluate_runs(
     runs.par_iter()
         .zip(configs)
         .map(|(run, config)| {
-            let humans = run.humans.as_ref();
-            evaluate_humans(house, config.start, config.max_steps, episodes, seed, humans, |s, _| run.q.best_action(s))
+            let query = EvalQuery { episodes, seed, humans: run.humans.as_ref(), ..EvalQuery::of_config(config) };
+            query.run_policy(house, |s, _| run.q.best_action(s))
         })
         .collect()
 }

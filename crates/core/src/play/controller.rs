@@ -245,7 +245,9 @@ mod tests {
             "width = 5\nheight = 1\n[start]\nrobot = [4, 0]\nobstacle = [0, 0]\nhuman = [1, 0]\nball = [3, 0]\n";
         let house = House::from_toml(corridor).unwrap();
         let optimal = Controller::baseline(&house, Baseline::Optimal, 100);
-        let e = crate::evaluate_controller(&house, crate::StartDistribution::Layout, 100, 10, 1, &optimal);
+        let query =
+            crate::EvalQuery { episodes: 10, seed: 1, start: crate::StartDistribution::Layout, ..Default::default() };
+        let e = query.run(&house, &optimal);
         assert_eq!((e.success, e.steps), (10, 30));
     }
 

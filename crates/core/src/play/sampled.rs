@@ -10,6 +10,7 @@ use crate::Humans;
 use crate::Outcome;
 use crate::RunRng;
 use crate::StartDistribution;
+use crate::TrainConfig;
 use crate::{Controller, Player};
 use crate::{End, Episode, Policy};
 use crate::{House, Parts, State};
@@ -109,6 +110,47 @@ impl Evaluation {
     }
 }
 
+/// An evaluation as the command line's JSON and Python's dicts show it: the episodes
+/// played, the rate of each end, the mean steps of the successes and, for an evaluation
+/// that measures it ([`EvalQuery::run`]), the path efficiency. The one summary of an
+/// evaluation: `train --json`, `eval --json`, `compare --json` and Python's
+/// `Policy.evaluation` all serialise it.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct EvalSummary {
+    /// Episodes played (`None` where a table's rows share one count, given once).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub episodes: Option<u64>,
+    /// [`Evaluation::success_rate`].
+    pub success: f64,
+    /// [`Evaluation::collision_rate`].
+    pub collision: f64,
+    /// [`Evaluation::empty_handed_rate`].
+    pub empty_handed: f64,
+    /// [`Evaluation::timeout_rate`].
+    pub timeout: f64,
+    /// [`Evaluation::mean_success_steps`].
+    pub mean_steps: f64,
+    /// [`Evaluation::path_efficiency`], where it was measured.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub path_efficiency: Option<f64>,
+}
+
+impl Evaluation {
+    /// Its summary: the episodes, the rates and the mean steps of the successes (add
+    /// the path efficiency where it was measured).
+    pub fn summary(&self) -> EvalSummary {
+        EvalSummary {
+            episodes: Some(self.episodes),
+            success: self.success_rate(),
+            collision: self.collision_rate(),
+            empty_handed: self.empty_handed_rate(),
+            timeout: self.timeout_rate(),
+            mean_steps: self.mean_success_steps(),
+            path_efficiency: None,
+        }
+    }
+}
+
 /// Episodes per parallel task of an evaluation (the counts do not depend on it).
 pub const EVAL_CHUNK: u64 = 10_000;
 
@@ -119,112 +161,111 @@ pub fn eval_rng(seed: u64, episode: u64) -> RunRng {
     RunRng::seed_from_u64(crate::dynamics::seeding::derived_seed(seed, episode))
 }
 
-/// Plays episodes `0..episodes` in tasks of [`EVAL_CHUNK`] on rayon's current pool;
-/// `play` plays one episode from a start with its generator and counts it. With
-/// `humans`, an episode whose start has another human is drawn but not played or
-/// counted: the evaluations of disjoint sets of humans add up to the whole one.
-fn chunked<P>(
-    house: &House,
-    start: StartDistribution,
-    episodes: u64,
-    seed: u64,
-    humans: Option<&Humans>,
-    play: P,
-) -> Evaluation
-where
-    P: Fn(&mut RunRng, Parts, &mut Evaluation) + Sync,
-{
-    let chunks = episodes.div_ceil(EVAL_CHUNK);
-    let parts: Vec<Evaluation> = (0..chunks)
-        .into_par_iter()
-        .map(|i| {
-            let mut e = Evaluation::default();
-            for episode in i * EVAL_CHUNK..episodes.min((i + 1) * EVAL_CHUNK) {
-                let mut rng = eval_rng(seed, episode);
-                let p = start.sample(house, &mut rng);
-                if humans.is_none_or(|h| h.contains(p.human)) {
-                    play(&mut rng, p, &mut e);
-                }
-            }
-            e
-        })
-        .collect();
-    parts.iter().fold(Evaluation::default(), |sum, e| sum.plus(e))
+/// What a policy is evaluated on: so many fresh episodes, seeded so, from these starts,
+/// truncated after so many steps, and (optionally) only those whose start has one of
+/// some humans. The same query gives the same counts, whatever the thread count (the
+/// episodes play in parallel chunks of [`EVAL_CHUNK`]). The default is `train`'s
+/// evaluation: 100,000 episodes with [`EVAL_SEED`] from uniform starts, at most 100
+/// steps, every human.
+///
+/// ```
+/// use househelper_core::{Baseline, Controller, EvalQuery, House};
+///
+/// let house = House::default();
+/// let astar = Controller::Baseline(Baseline::Astar);
+/// let e = EvalQuery { episodes: 1000, ..EvalQuery::default() }.run(&house, &astar);
+/// assert_eq!(e.episodes, 1000);
+/// assert!(e.success_rate() > 0.5);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EvalQuery<'a> {
+    /// Episodes drawn (those of other humans are drawn, not played).
+    pub episodes: u64,
+    /// Episode `i` plays with [`eval_rng`]`(seed, i)`.
+    pub seed: u64,
+    /// Where episodes start.
+    pub start: StartDistribution,
+    /// Steps before an episode is truncated.
+    pub max_steps: u32,
+    /// With some humans, an episode whose start has another human is drawn, so that
+    /// every episode is the same as in the whole evaluation, but neither played nor
+    /// counted: the evaluations of disjoint sets of humans add up to the whole one.
+    pub humans: Option<&'a Humans>,
 }
 
-/// Plays `episodes` episodes from `start` with the deterministic `policy`, seeded with
-/// `seed`, and counts how they end (in parallel chunks: see [`EVAL_CHUNK`]).
-pub fn evaluate<F>(
-    house: &House,
-    start: StartDistribution,
-    max_steps: u32,
-    episodes: u64,
-    seed: u64,
-    policy: F,
-) -> Evaluation
-where
-    F: Fn(State, Parts) -> Action + Sync,
-{
-    evaluate_humans(house, start, max_steps, episodes, seed, None, policy)
-}
-
-/// [`evaluate`] of the episodes whose start has one of `humans` (all with `None`):
-/// the others are drawn, so that every episode is the same as in the whole
-/// evaluation, but neither played nor counted.
-pub fn evaluate_humans<F>(
-    house: &House,
-    start: StartDistribution,
-    max_steps: u32,
-    episodes: u64,
-    seed: u64,
-    humans: Option<&Humans>,
-    policy: F,
-) -> Evaluation
-where
-    F: Fn(State, Parts) -> Action + Sync,
-{
-    chunked(house, start, episodes, seed, humans, |rng, p, e| {
-        let mut agent = Policy(|_: &mut RunRng, s, p| policy(s, p));
-        e.record(house.play(p, max_steps, rng, &mut agent));
-    })
-}
-
-/// Plays `episodes` episodes from `start` with `controller`, seeded with `seed`, and
-/// counts how they end, the path efficiency of the successes and (for a learned
-/// table) the never-visited states met. The same arguments give the same counts,
-/// whatever the thread count (see [`evaluate`]).
-pub fn evaluate_controller(
-    house: &House,
-    start: StartDistribution,
-    max_steps: u32,
-    episodes: u64,
-    seed: u64,
-    controller: &Controller<'_>,
-) -> Evaluation {
-    evaluate_controller_humans(house, start, max_steps, episodes, seed, None, controller)
-}
-
-/// [`evaluate_controller`] of the episodes whose start has one of `humans` (all with
-/// `None`), as [`evaluate_humans`] chooses them.
-pub fn evaluate_controller_humans(
-    house: &House,
-    start: StartDistribution,
-    max_steps: u32,
-    episodes: u64,
-    seed: u64,
-    humans: Option<&Humans>,
-    controller: &Controller<'_>,
-) -> Evaluation {
-    chunked(house, start, episodes, seed, humans, |rng, p, e| {
-        let mut player = Player::new(house, controller, p, max_steps);
-        let episode = house.play(p, max_steps, rng, &mut player);
-        e.record(episode);
-        if episode.end == End::Outcome(Outcome::Success) {
-            e.success_shortest += u64::from(house.shortest_success(p).unwrap_or(episode.steps));
+impl Default for EvalQuery<'_> {
+    fn default() -> Self {
+        let settings = crate::Settings::DEFAULT;
+        EvalQuery {
+            episodes: crate::TrainSpec::DEFAULT.eval_episodes,
+            seed: EVAL_SEED,
+            start: settings.start,
+            max_steps: settings.max_steps,
+            humans: None,
         }
-        e.unvisited_steps += player.unvisited();
-        e.unvisited_episodes += u64::from(player.unvisited() > 0);
-    })
+    }
+}
+
+impl EvalQuery<'_> {
+    /// The default query with a run's start distribution and horizon.
+    pub fn of_config(config: &TrainConfig) -> Self {
+        EvalQuery { start: config.start, max_steps: config.max_steps, ..EvalQuery::default() }
+    }
+
+    /// Plays the episodes with `controller` and counts how they end, the path efficiency
+    /// of the successes and (for a learned table) the never-visited states met.
+    pub fn run(&self, house: &House, controller: &Controller<'_>) -> Evaluation {
+        let max_steps = self.max_steps;
+        self.chunked(house, |rng, p, e| {
+            let mut player = Player::new(house, controller, p, max_steps);
+            let episode = house.play(p, max_steps, rng, &mut player);
+            e.record(episode);
+            if episode.end == End::Outcome(Outcome::Success) {
+                e.success_shortest += u64::from(house.shortest_success(p).unwrap_or(episode.steps));
+            }
+            e.unvisited_steps += player.unvisited();
+            e.unvisited_episodes += u64::from(player.unvisited() > 0);
+        })
+    }
+
+    /// Plays the episodes with the deterministic `policy` and counts how they end (the
+    /// fast path of a training's evaluation: no path efficiency, no never-visited
+    /// states).
+    pub fn run_policy<F>(&self, house: &House, policy: F) -> Evaluation
+    where
+        F: Fn(State, Parts) -> Action + Sync,
+    {
+        let max_steps = self.max_steps;
+        self.chunked(house, |rng, p, e| {
+            let mut agent = Policy(|_: &mut RunRng, s, p| policy(s, p));
+            e.record(house.play(p, max_steps, rng, &mut agent));
+        })
+    }
+
+    /// Plays episodes `0..episodes` in tasks of [`EVAL_CHUNK`] on rayon's current pool;
+    /// `play` plays one episode from a start with its generator and counts it.
+    fn chunked<P>(&self, house: &House, play: P) -> Evaluation
+    where
+        P: Fn(&mut RunRng, Parts, &mut Evaluation) + Sync,
+    {
+        let EvalQuery { episodes, seed, start, humans, .. } = *self;
+        let chunks = episodes.div_ceil(EVAL_CHUNK);
+        let parts: Vec<Evaluation> = (0..chunks)
+            .into_par_iter()
+            .map(|i| {
+                let mut e = Evaluation::default();
+                for episode in i * EVAL_CHUNK..episodes.min((i + 1) * EVAL_CHUNK) {
+                    let mut rng = eval_rng(seed, episode);
+                    let p = start.sample(house, &mut rng);
+                    if humans.is_none_or(|h| h.contains(p.human)) {
+                        play(&mut rng, p, &mut e);
+                    }
+                }
+                e
+            })
+            .collect();
+        parts.iter().fold(Evaluation::default(), |sum, e| sum.plus(e))
+    }
 }
 
 /// The 95% Wilson score interval of `k` successes in `n` trials, as fractions.
@@ -254,12 +295,13 @@ mod tests {
     #[test]
     fn a_sure_policy_always_succeeds() {
         let house = House::from_toml(CORRIDOR).unwrap();
-        let e = evaluate(&house, StartDistribution::Layout, 100, 50, EVAL_SEED, |_, _| Action::Left);
+        let query = EvalQuery { episodes: 50, start: StartDistribution::Layout, ..EvalQuery::default() };
+        let e = query.run_policy(&house, |_, _| Action::Left);
         assert_eq!((e.episodes, e.success, e.steps, e.success_steps), (50, 50, 150, 150));
         assert_eq!(e.mean_success_steps(), 3.0);
-        let short = evaluate(&house, StartDistribution::Layout, 2, 50, EVAL_SEED, |_, _| Action::Left);
+        let short = EvalQuery { max_steps: 2, ..query }.run_policy(&house, |_, _| Action::Left);
         assert_eq!((short.timeout, short.timeout_rate()), (50, 1.0));
-        let wrong = evaluate(&house, StartDistribution::Layout, 100, 50, EVAL_SEED, |_, _| Action::Right);
+        let wrong = query.run_policy(&house, |_, _| Action::Right);
         assert_eq!(wrong.timeout, 50, "bumping on the wall forever times out");
     }
 
@@ -268,10 +310,11 @@ mod tests {
         let house = House::default();
         let solution = Solver::new(&house).solve(20);
         let policy = |s, _| solution.action(s);
-        let e = evaluate(&house, StartDistribution::Uniform, 100, 5_000, EVAL_SEED, policy);
+        let query = EvalQuery { episodes: 5_000, ..EvalQuery::default() };
+        let e = query.run_policy(&house, policy);
         assert_eq!(e.success + e.collision + e.empty_handed + e.timeout, e.episodes);
-        assert_eq!(e, evaluate(&house, StartDistribution::Uniform, 100, 5_000, EVAL_SEED, policy));
-        assert_ne!(e, evaluate(&house, StartDistribution::Uniform, 100, 5_000, EVAL_SEED + 1, policy));
+        assert_eq!(e, query.run_policy(&house, policy));
+        assert_ne!(e, EvalQuery { seed: EVAL_SEED + 1, ..query }.run_policy(&house, policy));
     }
 
     #[test]
@@ -282,12 +325,25 @@ mod tests {
         let n = EVAL_CHUNK * 5 / 2;
         let on = |threads| {
             let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-            pool.install(|| evaluate_controller(&house, StartDistribution::Uniform, 100, n, EVAL_SEED, &random))
+            pool.install(|| EvalQuery { episodes: n, ..EvalQuery::default() }.run(&house, &random))
         };
         let one = on(1);
         assert_eq!(one.episodes, n);
         assert_eq!(one, on(2));
         assert_eq!(one, on(3));
+    }
+
+    #[test]
+    fn a_summary_names_the_rates_as_the_json_does() {
+        let e =
+            Evaluation { episodes: 4, success: 2, collision: 1, timeout: 1, success_steps: 6, ..Evaluation::default() };
+        let json = serde_json::to_string(&e.summary()).unwrap();
+        assert_eq!(
+            json,
+            r#"{"episodes":4,"success":0.5,"collision":0.25,"empty_handed":0.0,"timeout":0.25,"mean_steps":3.0}"#
+        );
+        let row = EvalSummary { episodes: None, path_efficiency: Some(1.5), ..e.summary() };
+        assert!(serde_json::to_string(&row).unwrap().ends_with(r#""mean_steps":3.0,"path_efficiency":1.5}"#));
     }
 
     #[test]
@@ -305,12 +361,13 @@ mod tests {
     fn a_sure_controller_has_path_efficiency_one() {
         let house = House::from_toml(CORRIDOR).unwrap();
         let astar = Controller::Baseline(crate::Baseline::Astar);
-        let e = evaluate_controller(&house, StartDistribution::Layout, 100, 20, EVAL_SEED, &astar);
+        let query = EvalQuery { episodes: 20, start: StartDistribution::Layout, ..EvalQuery::default() };
+        let e = query.run(&house, &astar);
         assert_eq!((e.success, e.success_shortest, e.path_efficiency()), (20, 60, 1.0));
         assert_eq!(e.unvisited_steps, 0);
         // An untrained table: every decision is in a never-visited state.
         let q = crate::QTable::new(house.state_count());
-        let e = evaluate_controller(&house, StartDistribution::Layout, 100, 20, EVAL_SEED, &Controller::Greedy(&q));
+        let e = query.run(&house, &Controller::Greedy(&q));
         assert_eq!((e.unvisited_episodes, e.unvisited_steps), (20, e.steps));
     }
 }
