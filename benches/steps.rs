@@ -40,7 +40,7 @@ fn env_steps(c: &mut Criterion) {
 /// `EPISODES` episodes take (deterministic, so known before timing).
 fn warmed(house: &House, config: &TrainConfig, episodes: u64, index: u32) -> (Run, u64) {
     let stop = AtomicBool::new(false);
-    let mut run = Run::new(house, 7, index);
+    let mut run = Run::new(house, config.learner, 7, index);
     run.train(house, config, episodes, &stop, &|_| {});
     let mut probe = run.clone();
     probe.train(house, config, EPISODES, &stop, &|_| {});

@@ -4,10 +4,13 @@ use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand};
 
-use househelper_core::{Decay, ExplorationKind, Learner, Settings, StartDistribution, TrainSpec, limits, parse_bytes};
+use househelper_core::{
+    Decay, ExplorationKind, LearnerKind, Settings, StartDistribution, TrainSpec, limits, parse_bytes,
+};
 
 use crate::parse::{
-    BallAt, Floor, cell_px_parser, parse_ball, parse_count, parse_floor, parse_size, parse_xy, steps_parser,
+    BallAt, Floor, cell_px_parser, choice, parse_ball, parse_count, parse_floor, parse_size, parse_xy, steps_parser,
+    up_to,
 };
 
 /// Teach a household robot to fetch a ball and bring it to a person while a moving
@@ -103,12 +106,7 @@ pub struct SolveArgs {
     #[arg(long, value_name = "FILE")]
     pub layout: Option<PathBuf>,
     /// Episode length limit: success must come within this many steps.
-    #[arg(
-        long,
-        allow_negative_numbers = true,
-        default_value_t = Settings::DEFAULT.max_steps,
-        value_parser = steps_parser(),
-    )]
+    #[arg(long, allow_negative_numbers = true, default_value_t = Settings::DEFAULT.max_steps, value_parser = steps_parser())]
     pub max_steps: u32,
     /// Print one JSON object instead of text.
     #[arg(long)]
@@ -157,8 +155,8 @@ pub struct EvalArgs {
     #[arg(long, value_name = "NAME")]
     pub policy: Option<String>,
     /// Where episodes start.
-    #[arg(long, value_enum, default_value = "uniform")]
-    pub start: StartName,
+    #[arg(long, value_parser = choice::<StartDistribution>(), default_value = StartDistribution::Uniform.name())]
+    pub start: StartDistribution,
     /// Skip the exact evaluation (dynamic programming over every state, a few seconds).
     #[arg(long)]
     pub no_exact: bool,
@@ -184,43 +182,6 @@ pub struct CompareArgs {
     pub settings: EvalSettings,
 }
 
-/// The learner, as named on the command line.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum LearnerName {
-    /// The paper's tabular Q-learning.
-    Q,
-    /// Estimates how the obstacles move from the episodes it plays (or from
-    /// --experience) and plans on its estimate by value iteration.
-    Model,
-}
-
-/// How the learner explores, as named on the command line.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum ExplorationName {
-    /// The paper's method: greedy, ties broken uniformly at random.
-    Paper,
-    /// Epsilon-greedy with a decaying epsilon (see --epsilon-*).
-    Epsilon,
-}
-
-/// Where episodes start.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum StartName {
-    /// Uniformly over all valid starts.
-    Uniform,
-    /// The layout's start (Table 1 for the default house).
-    Layout,
-}
-
-/// The shape of epsilon's fall.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum DecayName {
-    /// A straight line from start to end.
-    Linear,
-    /// Geometric, from start to end (both above 0).
-    Exponential,
-}
-
 /// `househelper train`.
 #[derive(Debug, Args)]
 #[allow(clippy::struct_excessive_bools)]
@@ -234,23 +195,15 @@ pub struct TrainArgs {
     /// in the file (the epsilon schedule goes on in the run's own episode numbers), so
     /// that N episodes then M more are the same bits as N + M in one go. Writes back
     /// to FILE unless --out is given. Learning settings cannot be changed on resume.
-    #[arg(
-        long,
-        value_name = "FILE",
-        conflicts_with_all = [
-            "learner", "seeds", "seed", "layout", "start", "exploration", "epsilon_start", "epsilon_end",
-            "epsilon_decay", "epsilon_episodes", "explore_floor", "alpha", "gamma", "reward_success",
-            "reward_collision", "reward_empty_handed", "reward_step", "max_steps", "block",
-        ]
-    )]
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["seeds", "seed", "layout"], conflicts_with_all = Settings::NAMES)]
     pub resume: Option<PathBuf>,
     /// The learner. `model` plays --episodes episodes of experience with random
     /// actions, estimates from them how the obstacles move (never told the house's
     /// law) and plans on its estimate by value iteration of the discounted task
     /// (--gamma, the rewards), replanning after 100, 200, 500, 1000, ... episodes for
     /// its learning curve; the exploration and alpha settings do not apply to it.
-    #[arg(long, value_enum, default_value_t = Settings::DEFAULT.learner.into())]
-    pub learner: LearnerName,
+    #[arg(long, value_parser = choice::<LearnerKind>(), default_value = Settings::DEFAULT.learner.name())]
+    pub learner: LearnerKind,
     /// Learn from this experience log (JSON lines of a camera's frames, as
     /// `househelper simulate` writes them) instead of playing episodes: the model
     /// learner, one run. Bad lines are reported by number and skipped, unless --strict.
@@ -260,28 +213,23 @@ pub struct TrainArgs {
     #[arg(long, requires = "experience")]
     pub strict: bool,
     /// Independent runs, trained in parallel; the best one becomes the default policy.
-    #[arg(
-        long,
-        allow_negative_numbers = true,
-        default_value_t = TrainSpec::DEFAULT.seeds,
-        value_parser = clap::value_parser!(u32).range(1..=i64::from(limits::MAX_SEEDS)),
-    )]
+    #[arg(long, allow_negative_numbers = true, default_value_t = TrainSpec::DEFAULT.seeds, value_parser = up_to(limits::MAX_SEEDS))]
     pub seeds: u32,
     /// Master seed; run i is seeded from (seed, i).
     #[arg(long, allow_negative_numbers = true, default_value_t = TrainSpec::DEFAULT.seed)]
     pub seed: u64,
     /// Worker threads (default: one per core). Results do not depend on it.
-    #[arg(long, allow_negative_numbers = true, value_parser = clap::value_parser!(u32).range(1..=i64::from(limits::MAX_THREADS)))]
+    #[arg(long, allow_negative_numbers = true, value_parser = up_to(limits::MAX_THREADS))]
     pub threads: Option<u32>,
     /// The house layout (TOML); the default house when absent.
     #[arg(long, value_name = "FILE")]
     pub layout: Option<PathBuf>,
     /// Where episodes start.
-    #[arg(long, value_enum, default_value_t = Settings::DEFAULT.start.into())]
-    pub start: StartName,
+    #[arg(long, value_parser = choice::<StartDistribution>(), default_value = Settings::DEFAULT.start.name())]
+    pub start: StartDistribution,
     /// How the learner explores.
-    #[arg(long, value_enum, default_value_t = Settings::DEFAULT.exploration.into())]
-    pub exploration: ExplorationName,
+    #[arg(long, value_parser = choice::<ExplorationKind>(), default_value = Settings::DEFAULT.exploration.name())]
+    pub exploration: ExplorationKind,
     /// Epsilon at the first episode (with --exploration epsilon).
     #[arg(long, allow_negative_numbers = true, default_value_t = Settings::DEFAULT.epsilon_start)]
     pub epsilon_start: f64,
@@ -289,8 +237,8 @@ pub struct TrainArgs {
     #[arg(long, allow_negative_numbers = true, default_value_t = Settings::DEFAULT.epsilon_end)]
     pub epsilon_end: f64,
     /// The shape of epsilon's fall.
-    #[arg(long, value_enum, default_value_t = Settings::DEFAULT.epsilon_decay.into())]
-    pub epsilon_decay: DecayName,
+    #[arg(long, value_parser = choice::<Decay>(), default_value = Settings::DEFAULT.epsilon_decay.name())]
+    pub epsilon_decay: Decay,
     /// Episodes over which epsilon falls [default: 80% of --episodes].
     #[arg(long, allow_negative_numbers = true, value_parser = parse_count)]
     pub epsilon_episodes: Option<u64>,
@@ -319,20 +267,10 @@ pub struct TrainArgs {
     #[arg(long, default_value_t = Settings::DEFAULT.rewards.step, allow_negative_numbers = true)]
     pub reward_step: f32,
     /// Steps before an episode is truncated.
-    #[arg(
-        long,
-        allow_negative_numbers = true,
-        default_value_t = Settings::DEFAULT.max_steps,
-        value_parser = steps_parser(),
-    )]
+    #[arg(long, allow_negative_numbers = true, default_value_t = Settings::DEFAULT.max_steps, value_parser = steps_parser())]
     pub max_steps: u32,
     /// Episodes per block of statistics (the learning curves).
-    #[arg(
-        long,
-        allow_negative_numbers = true,
-        default_value_t = Settings::DEFAULT.block,
-        value_parser = clap::value_parser!(u32).range(1..=i64::from(limits::MAX_BLOCK)),
-    )]
+    #[arg(long, allow_negative_numbers = true, default_value_t = Settings::DEFAULT.block, value_parser = up_to(limits::MAX_BLOCK))]
     pub block: u32,
     /// Greedy evaluation episodes per run at the end (fixed evaluation seed).
     #[arg(long, allow_negative_numbers = true, default_value_t = TrainSpec::DEFAULT.eval_episodes, value_parser = parse_count)]
@@ -438,8 +376,8 @@ pub struct ReplayArgs {
     pub seed: u64,
     /// Where the episode starts [default: as the run was trained; uniform for a
     /// baseline].
-    #[arg(long, value_enum)]
-    pub start: Option<StartName>,
+    #[arg(long, value_parser = choice::<StartDistribution>())]
+    pub start: Option<StartDistribution>,
     /// Steps before the episode is truncated [default: the run's; 100 for a baseline].
     #[arg(long, value_parser = steps_parser())]
     pub max_steps: Option<u32>,
@@ -481,15 +419,10 @@ pub struct SimulateArgs {
     #[arg(long, value_name = "S", allow_negative_numbers = true, default_value_t = 1)]
     pub seed: u64,
     /// Where episodes start.
-    #[arg(long, value_enum, default_value = "uniform")]
-    pub start: StartName,
+    #[arg(long, value_parser = choice::<StartDistribution>(), default_value = StartDistribution::Uniform.name())]
+    pub start: StartDistribution,
     /// Steps before an episode is truncated.
-    #[arg(
-        long,
-        allow_negative_numbers = true,
-        default_value_t = Settings::DEFAULT.max_steps,
-        value_parser = steps_parser(),
-    )]
+    #[arg(long, allow_negative_numbers = true, default_value_t = Settings::DEFAULT.max_steps, value_parser = steps_parser())]
     pub max_steps: u32,
     /// The memory its tables may take (12G, 512M, ...), checked before they are
     /// allocated [default: half of this machine's memory].
@@ -497,92 +430,20 @@ pub struct SimulateArgs {
     pub max_memory: Option<u64>,
 }
 
-impl From<StartDistribution> for StartName {
-    fn from(s: StartDistribution) -> Self {
-        match s {
-            StartDistribution::Uniform => StartName::Uniform,
-            StartDistribution::Layout => StartName::Layout,
-        }
-    }
-}
-
-impl From<StartName> for StartDistribution {
-    fn from(s: StartName) -> Self {
-        match s {
-            StartName::Uniform => StartDistribution::Uniform,
-            StartName::Layout => StartDistribution::Layout,
-        }
-    }
-}
-
-impl From<Learner> for LearnerName {
-    fn from(l: Learner) -> Self {
-        match l {
-            Learner::Q => LearnerName::Q,
-            Learner::Model => LearnerName::Model,
-        }
-    }
-}
-
-impl From<LearnerName> for Learner {
-    fn from(l: LearnerName) -> Self {
-        match l {
-            LearnerName::Q => Learner::Q,
-            LearnerName::Model => Learner::Model,
-        }
-    }
-}
-
-impl From<ExplorationKind> for ExplorationName {
-    fn from(k: ExplorationKind) -> Self {
-        match k {
-            ExplorationKind::Paper => ExplorationName::Paper,
-            ExplorationKind::Epsilon => ExplorationName::Epsilon,
-        }
-    }
-}
-
-impl From<ExplorationName> for ExplorationKind {
-    fn from(k: ExplorationName) -> Self {
-        match k {
-            ExplorationName::Paper => ExplorationKind::Paper,
-            ExplorationName::Epsilon => ExplorationKind::Epsilon,
-        }
-    }
-}
-
-impl From<Decay> for DecayName {
-    fn from(d: Decay) -> Self {
-        match d {
-            Decay::Linear => DecayName::Linear,
-            Decay::Exponential => DecayName::Exponential,
-        }
-    }
-}
-
-impl From<DecayName> for Decay {
-    fn from(d: DecayName) -> Self {
-        match d {
-            DecayName::Linear => Decay::Linear,
-            DecayName::Exponential => Decay::Exponential,
-        }
-    }
-}
-
 impl TrainArgs {
     /// The learning settings these flags give.
     pub fn settings(&self) -> Settings {
         Settings {
-            learner: self.learner.into(),
-            exploration: self.exploration.into(),
+            learner: self.learner,
+            exploration: self.exploration,
             epsilon_start: self.epsilon_start,
             epsilon_end: self.epsilon_end,
-            epsilon_decay: self.epsilon_decay.into(),
+            epsilon_decay: self.epsilon_decay,
             epsilon_episodes: self.epsilon_episodes,
             explore_floor: self.explore_floor.0,
             alpha: self.alpha,
             gamma: self.gamma,
-            start: self.start.into(),
+            start: self.start,
             max_steps: self.max_steps,
             block: self.block,
             rewards: househelper_core::Rewards {

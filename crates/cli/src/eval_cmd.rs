@@ -13,7 +13,7 @@ use househelper_core::{
 use househelper_store::PolicyFile;
 use serde_json::{Value, json};
 
-use crate::args::{EvalArgs, EvalSettings, StartName};
+use crate::args::{EvalArgs, EvalSettings};
 
 /// A learned policy read from a file.
 pub(crate) struct Learned {
@@ -74,15 +74,12 @@ pub(crate) fn load_policy(
     Ok((policy.house().clone(), Some(Learned { path: path.to_owned(), run_id, table, max_steps, humans })))
 }
 
-/// The start distribution of a command-line name, checked against the house.
-pub(crate) fn start_of(name: StartName, house: &House) -> anyhow::Result<StartDistribution> {
-    match name {
-        StartName::Uniform => Ok(StartDistribution::Uniform),
-        StartName::Layout if house.start().is_none() => {
-            bail!("--start layout needs a layout with a [start] table, and this one has none")
-        }
-        StartName::Layout => Ok(StartDistribution::Layout),
+/// The start distribution of `--start`, checked against the house.
+pub(crate) fn start_of(start: StartDistribution, house: &House) -> anyhow::Result<StartDistribution> {
+    if start == StartDistribution::Layout && house.start().is_none() {
+        bail!("--start layout needs a layout with a [start] table, and this one has none")
     }
+    Ok(start)
 }
 
 /// A baseline's controller from its command-line name.

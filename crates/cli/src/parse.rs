@@ -1,12 +1,26 @@
-//! The command line's value parsers (episode counts, floors, sizes, cells) and the
-//! values they make.
+//! The command line's value parsers (choices from the core's tables, episode counts,
+//! floors, sizes, cells) and the values they make.
 
-use clap::builder::RangedI64ValueParser;
+use clap::builder::{PossibleValue, PossibleValuesParser, RangedI64ValueParser, TypedValueParser};
+use househelper_core::Named;
 use househelper_core::limits::{MAX_EPISODES, MAX_STEPS};
+
+/// A choice of the core's table of `T` ([`Named`]: the learners, the ways of exploring,
+/// the decays, the start distributions): its names are the possible values, each with
+/// its line of help.
+pub(crate) fn choice<T: Named + Send + Sync>() -> impl TypedValueParser<Value = T> {
+    PossibleValuesParser::new(T::ALL.iter().map(|&c| PossibleValue::new(c.name()).help(c.about())))
+        .map(|name| T::from_name(&name).expect("clap accepts only the table's names"))
+}
+
+/// A count of 1 to `max` (seeds, threads, a block's episodes).
+pub(crate) fn up_to(max: u32) -> RangedI64ValueParser<u32> {
+    clap::value_parser!(u32).range(1..=i64::from(max))
+}
 
 /// An episode's step limit: 1 to [`MAX_STEPS`], the training pipeline's own limit.
 pub(crate) fn steps_parser() -> RangedI64ValueParser<u32> {
-    clap::value_parser!(u32).range(1..=i64::from(MAX_STEPS))
+    up_to(MAX_STEPS)
 }
 
 /// Pixels per cell of a picture: 16 to 400.

@@ -5,7 +5,7 @@ use std::collections::BTreeMap;
 use std::time::Instant;
 
 use anyhow::Context as _;
-use househelper_core::{House, Learner, Solver, StartDistribution, TrainConfig, solver_bytes, thousands};
+use househelper_core::{Curve, House, Solver, StartDistribution, TrainConfig, solver_bytes, thousands};
 use househelper_render::{CurveGroup, Format, HouseColumn, Optimum, Series, write_curves, write_versus};
 use househelper_store::PolicyFile;
 
@@ -15,7 +15,7 @@ pub(crate) fn run(args: &PlotArgs) -> anyhow::Result<()> {
     Format::of_path(&args.out, &[Format::Png, Format::Svg])?;
     let file = PolicyFile::open(&args.policy)?;
     // A model run's curve is its plans (its blocks count random experience).
-    if args.versus || file.runs().iter().any(|r| r.config.learner == Learner::Model) {
+    if args.versus || file.runs().iter().any(|r| r.config.learner.learner().curve() == Curve::Plans) {
         return versus(args, file);
     }
     let house = file.house();
@@ -108,12 +108,12 @@ fn versus(args: &PlotArgs, first: PolicyFile) -> anyhow::Result<()> {
                 columns.len() - 1
             };
             let learner = run.config.learner.name().to_owned();
-            let points: Vec<(u64, f64, f64)> = match run.config.learner {
-                Learner::Q => {
+            let points: Vec<(u64, f64, f64)> = match run.config.learner.learner().curve() {
+                Curve::Blocks => {
                     let e = &run.evaluation;
                     vec![(run.episodes, e.success_rate(), e.collision_rate())]
                 }
-                Learner::Model => file
+                Curve::Plans => file
                     .plans(run.run_id)?
                     .iter()
                     .map(|p| (p.episodes, p.evaluation.success_rate(), p.evaluation.collision_rate()))

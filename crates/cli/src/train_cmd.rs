@@ -9,7 +9,7 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Mutex, OnceLock};
 use std::time::{Duration, Instant};
 
-use househelper_core::{EVAL_SEED, Exploration, Humans, Learner, Progress, TrainConfig};
+use househelper_core::{EVAL_SEED, Humans, Progress, TrainConfig};
 use househelper_store::{OnStop, Pipeline, TrainError, Trained, Watch};
 use indicatif::{ProgressBar, ProgressStyle};
 
@@ -62,7 +62,7 @@ pub(crate) fn run(args: &TrainArgs) -> anyhow::Result<ExitCode> {
             }
         } else {
             let humans = args.humans.as_deref().map(|h| Humans::parse(&house, h)).transpose()?;
-            Pipeline::fresh_part(house, &args.spec(), humans, Some(out), args.force)?
+            Pipeline::fresh(house, &args.spec(), humans, Some(out), args.force)?
         }
     };
     stop_on_signals()?;
@@ -188,33 +188,10 @@ impl Watch for Reporter {
     }
 }
 
-/// The training settings in one line (also the learning curves' subtitle).
+/// The training settings in one line (also the learning curves' subtitle): the
+/// learner's own description of them.
 pub(crate) fn describe(config: &TrainConfig) -> String {
-    if config.learner == Learner::Model {
-        return format!(
-            "model learner: random-action experience, value iteration of gamma {} on the estimated law, {} starts, \
-             max {} steps",
-            config.gamma,
-            config.start.name(),
-            config.max_steps
-        );
-    }
-    let exploration = match config.exploration {
-        Exploration::Paper => "paper (greedy, random ties)".to_owned(),
-        Exploration::Epsilon { start, end, decay, episodes, floor } => {
-            let floor = floor.map_or_else(String::new, |f| format!(", not exploring Q <= {f}"));
-            format!("epsilon {start} -> {end} ({decay:?} over {episodes} episodes{floor})")
-                .replace("Linear", "linear")
-                .replace("Exponential", "exponential")
-        }
-    };
-    format!(
-        "exploration {exploration}, alpha {}, gamma {}, {} starts, max {} steps",
-        config.alpha,
-        config.gamma,
-        config.start.name(),
-        config.max_steps
-    )
+    config.learner.learner().describe(config)
 }
 
 /// A training's summary at the end.
@@ -295,22 +272,11 @@ impl Summary<'_> {
 
     /// The summary as one JSON object.
     fn json(&self) -> serde_json::Value {
-        let Trained {
-            house,
-            runs,
-            configs,
-            masters,
-            evaluations,
-            best,
-            episodes,
-            train_seconds,
-            save_seconds,
-            out,
-            ..
-        } = self.trained;
-        let json_runs: Vec<serde_json::Value> = runs
+        let t = self.trained;
+        let json_runs: Vec<serde_json::Value> = t
+            .runs
             .iter()
-            .zip(evaluations)
+            .zip(&t.evaluations)
             .map(|(run, e)| {
                 let last = run.blocks.last().copied().unwrap_or_default();
                 serde_json::json!({
@@ -331,25 +297,25 @@ impl Summary<'_> {
                         "mean_length": last.mean_length(),
                     },
                     "eval": e.summary(),
-                    "is_default": run.index as usize == *best,
+                    "is_default": run.index as usize == t.best,
                 })
             })
             .collect();
         serde_json::json!({
-            "out": out.as_ref().map(|f| f.display().to_string()),
-            "resumed_from": self.trained.resumed_from.as_ref().map(|f| f.display().to_string()),
-            "interrupted": self.trained.interrupted,
-            "bad_lines": self.trained.bad_lines.as_ref().map(Vec::len),
-            "humans": runs.first().and_then(|r| r.humans.as_ref()).map(ToString::to_string),
-            "house": { "width": house.width(), "height": house.height(), "states": house.state_count() },
-            "config": configs[0],
-            "master_seed": masters[0],
-            "seeds": runs.len(),
-            "episodes": episodes,
+            "out": t.out.as_ref().map(|f| f.display().to_string()),
+            "resumed_from": t.resumed_from.as_ref().map(|f| f.display().to_string()),
+            "interrupted": t.interrupted,
+            "bad_lines": t.bad_lines.as_ref().map(Vec::len),
+            "humans": t.runs.first().and_then(|r| r.humans.as_ref()).map(ToString::to_string),
+            "house": { "width": t.house.width(), "height": t.house.height(), "states": t.house.state_count() },
+            "config": t.configs[0],
+            "master_seed": t.masters[0],
+            "seeds": t.runs.len(),
+            "episodes": t.episodes,
             "eval_seed": EVAL_SEED,
-            "default_run": best,
-            "train_seconds": train_seconds,
-            "save_seconds": save_seconds.unwrap_or(0.0),
+            "default_run": t.best,
+            "train_seconds": t.train_seconds,
+            "save_seconds": t.save_seconds.unwrap_or(0.0),
             "runs": json_runs,
         })
     }

@@ -20,7 +20,7 @@ fn main() {
     let (warm, more) = (arg(1), arg(2));
     let house = House::default();
     let config = TrainConfig::default();
-    let mut run = Run::new(&house, 7, 0);
+    let mut run = Run::new(&house, config.learner, 7, 0);
     run.train(&house, &config, warm, &AtomicBool::new(false), &|_| {});
     let before = run.steps;
     let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("a 1-thread pool");

@@ -27,7 +27,7 @@ fn main() {
     let block = std::env::var("BLOCK").map_or(10_000, |b| b.parse().unwrap());
     let config = TrainConfig { alpha, gamma, exploration, block, ..TrainConfig::default() };
     let t = std::time::Instant::now();
-    let mut runs = vec![househelper_core::Run::new(&house, 1, 0)];
+    let mut runs = vec![househelper_core::Run::new(&house, config.learner, 1, 0)];
     let stop = AtomicBool::new(false);
     // PHASES="0.5:3e6,0.1:2e6" trains in phases of (alpha, episodes).
     match std::env::var("PHASES") {

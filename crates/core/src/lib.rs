@@ -6,8 +6,9 @@
 //! - `dp`: dynamic programming on the exact model: the optimum, exact policy
 //!   evaluation, value iteration;
 //! - `play`: episodes, controllers, shortest paths, sampled evaluation, block counts;
-//! - `learn`: settings, the learners (Q-learning, the model learner and its
-//!   estimate), the Q table, the experience log, memory, runs.
+//! - `learn`: settings and their names, the learners (one [`Learner`] seam, its table
+//!   [`LearnerKind`]; Q-learning, the model learner and its estimate), the Q table, the
+//!   experience log, memory, runs.
 //!
 //! Every public item is re-exported here, at the crate's root.
 //!
@@ -39,17 +40,20 @@ pub use dynamics::walk::{MoveLaw, SpecLaw};
 pub use error::Error;
 pub use learn::estimate::{Estimate, EstimatedLaw, MOVE_NAMES, PICTURES, PRIOR_WEIGHT, Unexplained, explain_step};
 pub use learn::experience::{BadLine, ExperienceLog, Frame, frame_line, read_experience, simulate, simulate_episode};
+pub use learn::learner::{Curve, Learner, LearnerKind, LearnerState, Lesson};
 pub use learn::memory::{
     bytes_text, check_memory, default_max_memory, exact_bytes, parse_bytes, plan_bytes, policy_bytes, run_bytes,
     solver_bytes, thousands,
 };
-pub use learn::model_learner::{PLAN_EVAL_EPISODES, PlanPoint, observe_segments, plan_schedule};
-pub use learn::q_learning::{BATCH, Progress, Run, continue_runs, train};
+pub use learn::model_learner::{
+    ModelLearner, ModelState, PLAN_EVAL_EPISODES, PlanPoint, observe_segments, plan_schedule,
+};
+pub use learn::q_learning::{BATCH, Progress, QLearning, Run, continue_runs, train};
 pub use learn::qtable::{QTable, best_lowest, best_random_tie, max4};
-pub use learn::runs::{best_run, check_part_memory, check_table_memory, evaluate_runs, training_bytes};
+pub use learn::runs::{best_run, check_training_memory, evaluate_runs, training_bytes};
 pub use learn::settings::{
-    Decay, Exploration, ExplorationKind, Learner, Rewards, Settings, TrainConfig, TrainSpec, check_count,
-    check_threads, limits, thread_count,
+    Decay, Exploration, ExplorationKind, Named, Rewards, Settings, TrainConfig, TrainSpec, check_count, check_threads,
+    limits, thread_count,
 };
 pub use play::block::Block;
 pub use play::controller::{Baseline, Controller, Memory, Player};

@@ -8,7 +8,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use househelper_core::{
-    Decay, Estimate, Evaluation, ExplorationKind, House, Learner, MOVE_NAMES, PlanPoint, Run, Settings,
+    Decay, Evaluation, ExplorationKind, House, LearnerKind, LearnerState, MOVE_NAMES, Named, Run, Settings,
     StartDistribution, TrainConfig, TrainSpec, limits,
 };
 use househelper_store::{OnStop, Pipeline, Silent, TrainError};
@@ -19,27 +19,6 @@ use pyo3::types::{PyBool, PyDict, PyFloat};
 use crate::errors;
 use crate::house::PyHouse;
 use crate::policy::{About, Curves, PyPolicy, config_dict, evaluation_dict};
-
-/// The settings `train(**config)` takes: the fields of [`Settings`], spelt as the
-/// command line's flags in Python (`--reward-step` is `reward_step`).
-const SETTINGS: [&str; 16] = [
-    "learner",
-    "alpha",
-    "gamma",
-    "exploration",
-    "epsilon_start",
-    "epsilon_end",
-    "epsilon_decay",
-    "epsilon_episodes",
-    "explore_floor",
-    "start",
-    "max_steps",
-    "block",
-    "reward_success",
-    "reward_collision",
-    "reward_empty_handed",
-    "reward_step",
-];
 
 /// A whole number: an int (not a bool), or a float with no fraction (``5e6``), at most
 /// `max`. The pipeline checks the range; this refuses what does not fit its type,
@@ -86,11 +65,13 @@ fn number<T: for<'a, 'py> FromPyObject<'a, 'py>>(obj: &Bound<'_, PyAny>, name: &
     obj.extract::<T>().map_err(|_| PyTypeError::new_err(format!("{name} must be a number, not {}", type_name(obj))))
 }
 
-fn name<T>(obj: &Bound<'_, PyAny>, setting: &str, of: fn(&str) -> Option<T>, choices: &[&str]) -> PyResult<T> {
+/// A choice of the core's table of `T` ([`Named`]) by its name.
+fn name<T: Named>(obj: &Bound<'_, PyAny>, setting: &str) -> PyResult<T> {
     let text: String = obj
         .extract()
         .map_err(|_| PyTypeError::new_err(format!("{setting} must be a string, not {}", type_name(obj))))?;
-    of(&text).ok_or_else(|| PyValueError::new_err(format!("{setting} `{text}` must be one of {}", choices.join(", "))))
+    T::from_name(&text)
+        .ok_or_else(|| PyValueError::new_err(format!("{setting} `{text}` must be one of {}", T::choices())))
 }
 
 /// The learning settings of `**config`: [`Settings::DEFAULT`], then the given ones.
@@ -101,16 +82,16 @@ fn settings_of(config: Option<&Bound<'_, PyDict>>) -> PyResult<Settings> {
         let key: String = key.extract()?;
         let v = &value;
         match key.as_str() {
-            "learner" => s.learner = name(v, &key, Learner::from_name, &["q", "model"])?,
+            "learner" => s.learner = name::<LearnerKind>(v, &key)?,
             "alpha" => s.alpha = number(v, &key)?,
             "gamma" => s.gamma = number(v, &key)?,
-            "exploration" => s.exploration = name(v, &key, ExplorationKind::from_name, &["paper", "epsilon"])?,
+            "exploration" => s.exploration = name::<ExplorationKind>(v, &key)?,
             "epsilon_start" => s.epsilon_start = number(v, &key)?,
             "epsilon_end" => s.epsilon_end = number(v, &key)?,
-            "epsilon_decay" => s.epsilon_decay = name(v, &key, Decay::from_name, &["linear", "exponential"])?,
+            "epsilon_decay" => s.epsilon_decay = name::<Decay>(v, &key)?,
             "epsilon_episodes" => s.epsilon_episodes = if v.is_none() { None } else { Some(episode_count(v, &key)?) },
             "explore_floor" => s.explore_floor = if v.is_none() { None } else { Some(number(v, &key)?) },
-            "start" => s.start = name(v, &key, StartDistribution::from_name, &["uniform", "layout"])?,
+            "start" => s.start = name::<StartDistribution>(v, &key)?,
             "max_steps" => s.max_steps = whole_u32(v, &key, limits::MAX_STEPS)?,
             "block" => s.block = whole_u32(v, &key, limits::MAX_BLOCK)?,
             "reward_success" => s.rewards.success = number(v, &key)?,
@@ -120,7 +101,7 @@ fn settings_of(config: Option<&Bound<'_, PyDict>>) -> PyResult<Settings> {
             _ => {
                 return Err(PyTypeError::new_err(format!(
                     "train() got an unknown setting `{key}`; the settings are {}",
-                    SETTINGS.join(", ")
+                    Settings::NAMES.join(", ")
                 )));
             }
         }
@@ -249,7 +230,7 @@ pub fn train(
     }
     let pipeline = match experience {
         Some(log) => Pipeline::from_experience(House::clone(&house), &spec, &log, strict, out, force),
-        None => Pipeline::fresh_part(House::clone(&house), &spec, humans, out, force),
+        None => Pipeline::fresh(House::clone(&house), &spec, humans, out, force),
     }
     .map_err(|e| train_error(&e))?;
     run_pipeline(py, pipeline)
@@ -356,11 +337,11 @@ pub fn training_bytes(
     }
     let house = house.map_or_else(|| Arc::new(House::default()), |h| Arc::clone(&h.house));
     let humans = humans.map(|h| crate::policy::humans_arg(&house, h)).transpose()?;
-    let learner = match learner {
-        "q" => Learner::Q,
-        "model" => Learner::Model,
-        other => return Err(PyValueError::new_err(format!("learner `{other}` is not `q` or `model`"))),
-    };
+    let learner = LearnerKind::from_name(learner).ok_or_else(|| {
+        let names: Vec<String> = LearnerKind::ALL.iter().map(|l| format!("`{}`", l.name())).collect();
+        let (last, rest) = names.split_last().expect("at least one learner");
+        PyValueError::new_err(format!("learner `{learner}` is not {} or {last}", rest.join(", ")))
+    })?;
     Ok(househelper_core::training_bytes(&house, seeds, learner, humans.as_ref()))
 }
 
@@ -401,8 +382,8 @@ pub struct TrainedRun {
     seconds: f64,
     is_default: bool,
     interrupted: bool,
-    estimate: Option<Estimate>,
-    plans: Vec<PlanPoint>,
+    /// What its learner kept (the model learner's estimate and plans).
+    state: LearnerState,
 }
 
 impl TrainedRun {
@@ -415,7 +396,7 @@ impl TrainedRun {
         best: usize,
         ids: &[u32],
     ) -> PyResult<Self> {
-        let Run { index, seed, q, blocks, episodes, steps, seconds, interrupted, estimate, plans, humans } = run;
+        let Run { index, seed, q, blocks, episodes, steps, seconds, interrupted, state, humans } = run;
         let about: About = About {
             run_id: index,
             seed,
@@ -430,14 +411,7 @@ impl TrainedRun {
         };
         let policy = PyPolicy::new(Arc::clone(house), Arc::new(q), about, humans);
         Python::attach(|py| {
-            Ok(Self {
-                policy: Py::new(py, policy)?,
-                seconds,
-                is_default: index as usize == best,
-                interrupted,
-                estimate,
-                plans,
-            })
+            Ok(Self { policy: Py::new(py, policy)?, seconds, is_default: index as usize == best, interrupted, state })
         })
     }
 }
@@ -462,7 +436,7 @@ impl TrainedRun {
     /// ``stay_rate`` with its standard error; ``None`` for Q-learning.
     #[getter]
     fn estimate<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
-        let Some(e) = &self.estimate else { return Ok(None) };
+        let Some(e) = self.state.estimate() else { return Ok(None) };
         let d = PyDict::new(py);
         let pictures = PyDict::new(py);
         for (picture, counts) in e.counts().iter().enumerate() {
@@ -484,7 +458,8 @@ impl TrainedRun {
     /// policy's greedy rates on 10,000 episodes); empty for Q-learning.
     #[getter]
     fn plans<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
-        self.plans
+        self.state
+            .plans()
             .iter()
             .map(|p| {
                 let d = PyDict::new(py);

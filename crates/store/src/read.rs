@@ -5,7 +5,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use househelper_core::{
-    Block, Estimate, Evaluation, House, Humans, Learner, PICTURES, PlanPoint, QTable, Run, State, TrainConfig,
+    Block, Estimate, Evaluation, House, Humans, LearnerKind, PICTURES, PlanPoint, QTable, Run, State, TrainConfig,
 };
 use rusqlite::{Connection, OpenFlags, OptionalExtension};
 
@@ -420,8 +420,7 @@ impl PolicyFile {
             steps: info.steps,
             seconds: info.wall_seconds,
             interrupted: info.interrupted,
-            estimate: self.estimate(id)?,
-            plans: self.plans(id)?,
+            state: info.config.learner.learner().restore(self.estimate(id)?, self.plans(id)?),
             humans: self.humans.clone(),
         })
     }
@@ -430,7 +429,7 @@ impl PolicyFile {
     /// run of another learner.
     pub fn estimate(&self, id: u32) -> Result<Option<Estimate>> {
         let info = self.run(Some(i64::from(id)))?;
-        if info.config.learner != Learner::Model {
+        if info.config.learner != LearnerKind::Model {
             return Ok(None);
         }
         let bad = |reason: String| corrupt(&self.path, &format!("run {id} (table `model_counts`): {reason}"));

@@ -359,16 +359,16 @@ fn a_nan_q_value_is_refused_and_nothing_is_left_behind() {
 fn a_model_run_reads_back_with_its_estimate_and_plans() {
     let house = House::from_toml("width = 4\nheight = 3\n[obstacles]\nstay = 0.25\n").unwrap();
     let config =
-        househelper_core::Settings { learner: househelper_core::Learner::Model, ..Default::default() }.config(700);
+        househelper_core::Settings { learner: househelper_core::LearnerKind::Model, ..Default::default() }.config(700);
     let runs = trained(&house, &config, 1);
-    assert!(runs[0].estimate.is_some() && runs[0].plans.len() == 6, "plans at 100 ... 2000, 3000");
+    assert!(runs[0].state.estimate().is_some() && runs[0].state.plans().len() == 6, "plans at 100 ... 2000, 3000");
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("m.sqlite");
     save(&path, &house, &records(&house, &runs, &config), false).unwrap();
     let file = PolicyFile::open(&path).unwrap();
     let back = file.load_run(0).unwrap();
-    assert_eq!((&back.q, &back.estimate, &back.plans), (&runs[0].q, &runs[0].estimate, &runs[0].plans));
-    assert_eq!(file.run(None).unwrap().config.learner, househelper_core::Learner::Model);
+    assert_eq!((&back.q, &back.state), (&runs[0].q, &runs[0].state));
+    assert_eq!(file.run(None).unwrap().config.learner, househelper_core::LearnerKind::Model);
     let conn = Connection::open(&path).unwrap();
     let learner: String = conn.query_row("SELECT learner FROM runs", [], |r| r.get(0)).unwrap();
     let (pictures, open): (i64, String) = conn

@@ -8,8 +8,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use househelper_core::{
-    BadLine, EVAL_SEED, Evaluation, House, Humans, Learner, Progress, Run, TrainConfig, TrainSpec, best_run,
-    check_count, check_table_memory, check_threads, continue_runs, evaluate_runs, limits, read_experience,
+    BadLine, EVAL_SEED, Evaluation, House, Humans, LearnerKind, Progress, Run, TrainConfig, TrainSpec, best_run,
+    check_count, check_threads, check_training_memory, continue_runs, evaluate_runs, limits, read_experience,
     thread_count,
 };
 
@@ -93,15 +93,11 @@ pub struct Pipeline {
 
 impl Pipeline {
     /// New runs of `spec` on `house`, written to `out` if given (an existing file
-    /// only with `force`, and only if it is a policy file).
-    pub fn fresh(house: House, spec: &TrainSpec, out: Option<PathBuf>, force: bool) -> Result<Pipeline, TrainError> {
-        Pipeline::fresh_part(house, spec, None, out, force)
-    }
-
-    /// [`Pipeline::fresh`] of runs that learn the parts of `humans` only (all with
-    /// `None`): the memory limit applies to those parts, and `out` becomes a part of the
-    /// training, which [`crate::merge`] makes whole with the parts of the other humans.
-    pub fn fresh_part(
+    /// only with `force`, and only if it is a policy file). With `humans` (not all of
+    /// them), the runs learn the parts of those humans only: the memory limit applies
+    /// to those parts, and `out` becomes a part of the training, which
+    /// [`crate::merge`] makes whole with the parts of the other humans.
+    pub fn fresh(
         house: House,
         spec: &TrainSpec,
         humans: Option<Humans>,
@@ -109,12 +105,12 @@ impl Pipeline {
         force: bool,
     ) -> Result<Pipeline, TrainError> {
         let humans = humans.filter(|h| !h.is_all());
-        let config = spec.check_part(&house, humans.as_ref())?;
+        let config = spec.check(&house, humans.as_ref())?;
         if let Some(out) = &out {
             check_output(out, force)?;
         }
         let runs = (0..spec.seeds)
-            .map(|i| (Run { humans: humans.clone(), ..Run::new(&house, spec.seed, i) }, config))
+            .map(|i| (Run { humans: humans.clone(), ..Run::new(&house, config.learner, spec.seed, i) }, config))
             .collect();
         Ok(Pipeline {
             experience: None,
@@ -150,9 +146,9 @@ impl Pipeline {
         let policy = PolicyFile::open(file).map_err(unreadable)?;
         let house = policy.house().clone();
         let limit = max_memory.unwrap_or_else(househelper_core::default_max_memory);
-        let model = policy.runs().iter().any(|r| r.config.learner == Learner::Model);
-        let learner = if model { Learner::Model } else { Learner::Q };
-        check_table_memory(&house, policy.runs().len() as u32, learner, limit)?;
+        // The runs may be of several learners: each is held to the most memory any needs.
+        let learner = policy.runs().iter().map(|r| r.config.learner).max_by_key(|l| l.learner().extra_bytes(&house));
+        check_training_memory(&house, policy.runs().len() as u32, learner.unwrap_or_default(), None, limit)?;
         let mut runs = Vec::with_capacity(policy.runs().len());
         let mut masters = Vec::with_capacity(policy.runs().len());
         for info in policy.runs() {
@@ -189,11 +185,11 @@ impl Pipeline {
         force: bool,
     ) -> Result<Pipeline, TrainError> {
         let spec = TrainSpec {
-            settings: househelper_core::Settings { learner: Learner::Model, ..spec.settings },
+            settings: househelper_core::Settings { learner: LearnerKind::Model, ..spec.settings },
             seeds: 1,
             ..*spec
         };
-        let mut pipeline = Pipeline::fresh(house, &spec, out, force)?;
+        let mut pipeline = Pipeline::fresh(house, &spec, None, out, force)?;
         let refused = |reason: String| TrainError::Experience { file: log.to_owned(), reason };
         let file = std::fs::File::open(log).map_err(|e| refused(format!("cannot open it ({e})")))?;
         let read = read_experience(&pipeline.house, std::io::BufReader::new(file), strict)
@@ -375,7 +371,8 @@ mod tests {
     fn a_training_is_evaluated_and_saved() {
         let dir = tempfile::tempdir().unwrap();
         let out = dir.path().join("p.sqlite");
-        let pipeline = Pipeline::fresh(House::default(), &TrainSpec { seeds: 2, ..spec() }, Some(out.clone()), false);
+        let pipeline =
+            Pipeline::fresh(House::default(), &TrainSpec { seeds: 2, ..spec() }, None, Some(out.clone()), false);
         let trained = pipeline.unwrap().run(&AtomicBool::new(false), &Silent, OnStop::Discard).unwrap();
         assert!(!trained.interrupted && trained.runs.len() == 2 && trained.evaluations.len() == 2);
         assert_eq!(trained.evaluations[0].episodes, 50);
@@ -389,10 +386,10 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let out = dir.path().join("p.sqlite");
         let stopped = AtomicBool::new(true);
-        let pipeline = Pipeline::fresh(House::default(), &spec(), Some(out.clone()), false).unwrap();
+        let pipeline = Pipeline::fresh(House::default(), &spec(), None, Some(out.clone()), false).unwrap();
         assert!(matches!(pipeline.run(&stopped, &Silent, OnStop::Discard), Err(TrainError::Stopped)));
         assert!(!out.exists(), "nothing written");
-        let pipeline = Pipeline::fresh(House::default(), &spec(), Some(out.clone()), false).unwrap();
+        let pipeline = Pipeline::fresh(House::default(), &spec(), None, Some(out.clone()), false).unwrap();
         let trained = pipeline.run(&stopped, &Silent, OnStop::Save).unwrap();
         assert!(trained.interrupted && trained.runs[0].episodes == 0);
         assert!(PolicyFile::open(&out).unwrap().runs()[0].interrupted);
@@ -404,8 +401,8 @@ mod tests {
         let existing = dir.path().join("p.sqlite");
         std::fs::write(&existing, b"not a policy file").unwrap();
         let bad = TrainSpec { seeds: 0, ..spec() };
-        assert!(matches!(Pipeline::fresh(House::default(), &bad, None, false), Err(TrainError::Config(_))));
-        let refused = Pipeline::fresh(House::default(), &spec(), Some(existing.clone()), true);
+        assert!(matches!(Pipeline::fresh(House::default(), &bad, None, None, false), Err(TrainError::Config(_))));
+        let refused = Pipeline::fresh(House::default(), &spec(), None, Some(existing.clone()), true);
         assert!(matches!(refused, Err(TrainError::Store(_))), "only a policy file is replaced");
         assert_eq!(std::fs::read(&existing).unwrap(), b"not a policy file");
         let missing = dir.path().join("missing.sqlite");

@@ -313,8 +313,8 @@ impl<'a> RunRecord<'a> {
             eval_episodes: self.eval_episodes,
             eval_seed: self.eval_seed,
             is_default: self.is_default,
-            estimate: run.estimate.as_ref(),
-            plans: &run.plans,
+            estimate: run.state.estimate(),
+            plans: run.state.plans(),
             blocks: &run.blocks,
         }
     }

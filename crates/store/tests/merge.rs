@@ -1,13 +1,13 @@
-//! Parts of a training (`Pipeline::fresh_part`) merged into one policy file equal the
+//! Parts of a training (`Pipeline::fresh` with humans) merged into one policy file equal the
 //! whole training's file, row for row; parts that do not make one whole are refused.
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
-use househelper_core::{House, Humans, Learner, Settings, TrainSpec};
+use househelper_core::{House, Humans, LearnerKind, Settings, TrainSpec};
 use househelper_store::{Error, OnStop, Pipeline, PolicyFile, Silent, merge};
 
-fn spec(learner: Learner) -> TrainSpec {
+fn spec(learner: LearnerKind) -> TrainSpec {
     TrainSpec {
         episodes: 6000,
         seeds: 2,
@@ -18,7 +18,7 @@ fn spec(learner: Learner) -> TrainSpec {
 }
 
 fn train(house: &House, spec: &TrainSpec, humans: Option<Humans>, out: &Path) {
-    let pipeline = Pipeline::fresh_part(house.clone(), spec, humans, Some(out.to_owned()), false).unwrap();
+    let pipeline = Pipeline::fresh(house.clone(), spec, humans, Some(out.to_owned()), false).unwrap();
     pipeline.run(&AtomicBool::new(false), &Silent, OnStop::Discard).unwrap();
 }
 
@@ -77,7 +77,7 @@ fn merged(house: &House, spec: &TrainSpec, dir: &Path, cuts: &[u64]) -> PathBuf 
 fn parts_merged_equal_the_whole_training() {
     let house = House::default();
     let dir = tempfile::tempdir().unwrap();
-    let spec = spec(Learner::Q);
+    let spec = spec(LearnerKind::Q);
     let whole = dir.path().join("whole.sqlite");
     train(&house, &spec, None, &whole);
     for cuts in [vec![0, 16, 33], vec![0, 5, 20, 33], (0..=33).collect()] {
@@ -91,7 +91,7 @@ fn parts_merged_equal_the_whole_training() {
 fn model_parts_merged_equal_the_whole_training() {
     let house = House::default();
     let dir = tempfile::tempdir().unwrap();
-    let spec = TrainSpec { episodes: 300, seeds: 1, ..spec(Learner::Model) };
+    let spec = TrainSpec { episodes: 300, seeds: 1, ..spec(LearnerKind::Model) };
     let whole = dir.path().join("whole.sqlite");
     train(&house, &spec, None, &whole);
     let out = merged(&house, &spec, dir.path(), &[0, 12, 33]);
@@ -103,7 +103,7 @@ fn model_parts_merged_equal_the_whole_training() {
 fn parts_that_are_not_one_whole_are_refused_by_name() {
     let house = House::default();
     let dir = tempfile::tempdir().unwrap();
-    let spec = TrainSpec { episodes: 500, seeds: 1, eval_episodes: 100, ..spec(Learner::Q) };
+    let spec = TrainSpec { episodes: 500, seeds: 1, eval_episodes: 100, ..spec(LearnerKind::Q) };
     let part = |name: &str, from: u64, to: u64, spec: &TrainSpec| {
         let path = dir.path().join(name);
         train(&house, spec, Some(Humans::from_indices(33, from..to).unwrap()), &path);
@@ -165,7 +165,7 @@ fn a_part_that_played_no_evaluation_episode_merges() {
     // One evaluation episode: one of the two parts plays it, the other none.
     let house = House::default();
     let dir = tempfile::tempdir().unwrap();
-    let spec = TrainSpec { episodes: 300, seeds: 1, eval_episodes: 1, ..spec(Learner::Q) };
+    let spec = TrainSpec { episodes: 300, seeds: 1, eval_episodes: 1, ..spec(LearnerKind::Q) };
     let whole = dir.path().join("whole.sqlite");
     train(&house, &spec, None, &whole);
     let out = merged(&house, &spec, dir.path(), &[0, 1, 33]);
@@ -176,7 +176,7 @@ fn a_part_that_played_no_evaluation_episode_merges() {
 fn a_part_is_loaded_alone_and_in_memory_for_its_parts() {
     let house = House::default();
     let dir = tempfile::tempdir().unwrap();
-    let spec = TrainSpec { episodes: 3000, seeds: 1, ..spec(Learner::Q) };
+    let spec = TrainSpec { episodes: 3000, seeds: 1, ..spec(LearnerKind::Q) };
     let whole = dir.path().join("whole.sqlite");
     train(&house, &spec, None, &whole);
     let file = PolicyFile::open(&whole).unwrap();
@@ -191,13 +191,13 @@ fn a_part_is_loaded_alone_and_in_memory_for_its_parts() {
     }
     // The memory guard counts the parts learned.
     let one = Humans::from_indices(33, [0]).unwrap();
-    let bytes = househelper_core::training_bytes(&house, 1, Learner::Q, Some(&one));
-    let whole_bytes = househelper_core::training_bytes(&house, 1, Learner::Q, None);
+    let bytes = househelper_core::training_bytes(&house, 1, LearnerKind::Q, Some(&one));
+    let whole_bytes = househelper_core::training_bytes(&house, 1, LearnerKind::Q, None);
     // Its tables are a 33rd of the whole's; a batch of drawn starts is the same.
     let batch = househelper_core::BATCH * 32;
     assert_eq!((bytes - batch) * 33, (whole_bytes - batch).div_ceil(33) * 33, "{bytes} of {whole_bytes}");
     let tight = TrainSpec { max_memory: Some(bytes), ..spec };
-    assert!(Pipeline::fresh_part(house.clone(), &tight, Some(one.clone()), None, false).is_ok());
-    let err = Pipeline::fresh(house.clone(), &tight, None, false).err().unwrap().to_string();
+    assert!(Pipeline::fresh(house.clone(), &tight, Some(one.clone()), None, false).is_ok());
+    let err = Pipeline::fresh(house.clone(), &tight, None, None, false).err().unwrap().to_string();
     assert!(err.contains("more than the memory limit"), "{err}");
 }

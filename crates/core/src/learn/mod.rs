@@ -1,9 +1,11 @@
-//! Learning: the settings of a training, the learners (Q-learning, the model learner
-//! with its estimate of the obstacles' law), the Q table, the experience log, the
-//! memory guard and the runs of a training.
+//! Learning: the settings of a training, the learners (the [`crate::Learner`] seam and
+//! its table in `learner.rs`; Q-learning, the model learner with its estimate of the
+//! obstacles' law), the Q table, the experience log, the memory guard and the runs of a
+//! training.
 
 pub(crate) mod estimate;
 pub(crate) mod experience;
+pub(crate) mod learner;
 pub(crate) mod memory;
 pub(crate) mod model_learner;
 pub(crate) mod q_learning;

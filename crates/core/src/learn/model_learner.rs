@@ -1,6 +1,7 @@
-//! The model learner: plays episodes of experience (or reads them from a camera's
-//! log), estimates how the obstacles move from every move it sees ([`Estimate`]) and
-//! plans on its estimate ([`plan`]), replanning on a schedule of episodes.
+//! The model learner ([`ModelLearner`]): plays episodes of experience (or reads them
+//! from a camera's log), estimates how the obstacles move from every move it sees
+//! ([`Estimate`]) and plans on its estimate ([`crate::plan`]), replanning on a schedule
+//! of episodes; a run of it keeps its estimate and plans ([`ModelState`]).
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
@@ -11,11 +12,13 @@ use serde::{Deserialize, Serialize};
 use crate::Block;
 use crate::End;
 use crate::Estimate;
+use crate::Result;
 use crate::TrainConfig;
+use crate::learn::learner::{Curve, Learner, LearnerState, Lesson};
 use crate::simulate_episode;
 use crate::{Baseline, Controller};
 use crate::{Criterion, Until, plan_or_stop};
-use crate::{EvalQuery, Evaluation};
+use crate::{Error, EvalQuery, Evaluation};
 use crate::{House, Parts};
 use crate::{Progress, Run};
 
@@ -41,6 +44,77 @@ pub struct PlanPoint {
     pub seconds: f64,
     /// The planned policy's evaluation.
     pub evaluation: Evaluation,
+}
+
+/// What a model run keeps beside its Q table: its estimate of the obstacles' law (what
+/// it continues from) and its plans (its learning curve).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct ModelState {
+    /// The counts of every obstacle move it saw.
+    pub estimate: Estimate,
+    /// Its plans, in order.
+    pub plans: Vec<PlanPoint>,
+}
+
+/// The model learner: [`Run::learn_model`] (and [`Run::learn_from_log`] for a camera's
+/// log).
+#[derive(Debug, Clone, Copy)]
+pub struct ModelLearner;
+
+impl Learner for ModelLearner {
+    fn name(&self) -> &'static str {
+        "model"
+    }
+
+    fn about(&self) -> &'static str {
+        "Estimates how the obstacles move from the episodes it plays (or from --experience) and plans on its \
+         estimate by value iteration"
+    }
+
+    fn check(&self, config: &TrainConfig) -> Result<()> {
+        if config.gamma >= 1.0 {
+            return Err(Error::Config(format!(
+                "gamma `{}` must be below 1 for the model learner: undiscounted, a plan values a success \
+                 reached late as much as one reached soon, and its greedy policy wanders",
+                config.gamma
+            )));
+        }
+        Ok(())
+    }
+
+    fn extra_bytes(&self, house: &House) -> u64 {
+        crate::plan_bytes(house)
+    }
+
+    fn memory(&self) -> &'static str {
+        "Q tables, visited marks, a batch of starts and planning"
+    }
+
+    fn fresh(&self) -> LearnerState {
+        LearnerState::Model(Box::default())
+    }
+
+    fn restore(&self, estimate: Option<Estimate>, plans: Vec<PlanPoint>) -> LearnerState {
+        LearnerState::Model(Box::new(ModelState { estimate: estimate.unwrap_or_default(), plans }))
+    }
+
+    fn continue_run(&self, run: &mut Run, l: &Lesson<'_>) {
+        run.learn_model(l.house, l.config, l.episodes, l.stop, l.progress);
+    }
+
+    fn describe(&self, config: &TrainConfig) -> String {
+        format!(
+            "model learner: random-action experience, value iteration of gamma {} on the estimated law, {} starts, \
+             max {} steps",
+            config.gamma,
+            config.start.name(),
+            config.max_steps
+        )
+    }
+
+    fn curve(&self) -> Curve {
+        Curve::Plans
+    }
 }
 
 /// The episode counts after which the model learner plans, for a run of `total`
@@ -81,11 +155,9 @@ impl Run {
         stop: &AtomicBool,
         progress: &(dyn Fn(&Progress) + Sync),
     ) {
-        let clock = Instant::now();
-        self.interrupted = false;
-        let (done_before, steps_before) = (self.episodes, self.steps);
+        let call = self.begin();
         let target = self.episodes + episodes;
-        let mut estimate = self.estimate.take().unwrap_or_default();
+        let ModelState { mut estimate, mut plans } = self.model_state();
         let mut warm = None;
         let schedule: Vec<u64> = plan_schedule(target).into_iter().filter(|&p| p > self.episodes).collect();
         for point in schedule {
@@ -99,33 +171,39 @@ impl Run {
                 estimate.add(&seen);
                 self.record(config, &ends);
                 self.episodes += n;
-                progress(&Progress {
-                    run: self.index,
-                    episodes: self.episodes - done_before,
-                    steps: self.steps - steps_before,
-                    block: self.blocks.last().copied().unwrap_or_default(),
-                });
+                progress(&self.progress(&call));
             }
             // The curve's plans converge to 1e-3, the run's last one to 1e-4.
             let last = point == target || self.interrupted || stop.load(Ordering::Relaxed);
             let until = if last { Until::MODEL } else { Until { tolerance: 1e-3, ..Until::MODEL } };
-            let values = self.replan(house, config, &estimate, warm.take(), until, stop);
+            let values = self.replan(house, config, &estimate, &mut plans, warm.take(), until, stop);
             warm = Some(values);
             if self.interrupted {
                 break;
             }
         }
-        self.estimate = Some(estimate);
-        self.seconds += clock.elapsed().as_secs_f64();
+        self.state = LearnerState::Model(Box::new(ModelState { estimate, plans }));
+        self.end(&call);
+    }
+
+    /// What the model learner kept of this run so far (nothing for a fresh run), taken
+    /// out of it.
+    fn model_state(&mut self) -> ModelState {
+        match std::mem::take(&mut self.state) {
+            LearnerState::Model(m) => *m,
+            LearnerState::QLearning => ModelState::default(),
+        }
     }
 
     /// Plans on `estimate` (from `warm` values), makes the plan the run's table and
-    /// adds its point to the curve; returns the plan's values.
+    /// adds its point to `plans`; returns the plan's values.
+    #[allow(clippy::too_many_arguments)]
     fn replan(
         &mut self,
         house: &House,
         config: &TrainConfig,
         estimate: &Estimate,
+        plans: &mut Vec<PlanPoint>,
         warm: Option<Vec<f64>>,
         until: Until,
         stop: &AtomicBool,
@@ -143,7 +221,7 @@ impl Run {
         }
         let query = EvalQuery { episodes: PLAN_EVAL_EPISODES, humans, ..EvalQuery::of_config(config) };
         let evaluation = query.run_policy(house, |s, _| planned.q.best_action(s));
-        self.plans.push(PlanPoint {
+        plans.push(PlanPoint {
             episodes: self.episodes,
             observations: estimate.observations(),
             sweeps: planned.sweeps,
@@ -174,13 +252,13 @@ impl Run {
     /// distinct episodes of the log.
     pub fn learn_from_log(&mut self, house: &House, config: &TrainConfig, segments: &[Vec<Parts>], episodes: u64) {
         let clock = Instant::now();
-        let mut estimate = self.estimate.take().unwrap_or_default();
+        let ModelState { mut estimate, mut plans } = self.model_state();
         estimate.add(&observe_segments(house, segments));
         self.episodes += episodes;
         let learned = segments.iter().filter(|s| s.first().is_some_and(|p| self.learns(p.human)));
         self.steps += learned.map(|s| s.len().saturating_sub(1) as u64).sum::<u64>();
-        self.replan(house, config, &estimate, None, Until::MODEL, &AtomicBool::new(false));
-        self.estimate = Some(estimate);
+        self.replan(house, config, &estimate, &mut plans, None, Until::MODEL, &AtomicBool::new(false));
+        self.state = LearnerState::Model(Box::new(ModelState { estimate, plans }));
         self.seconds += clock.elapsed().as_secs_f64();
     }
 }
@@ -244,7 +322,7 @@ fn experience(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{Learner, Settings};
+    use crate::{LearnerKind, Settings};
 
     #[test]
     fn plans_come_at_one_two_and_five_times_the_powers_of_ten() {
@@ -255,7 +333,7 @@ mod tests {
     }
 
     fn config() -> TrainConfig {
-        Settings { learner: Learner::Model, ..Settings::DEFAULT }.config(3000)
+        Settings { learner: LearnerKind::Model, ..Settings::DEFAULT }.config(3000)
     }
 
     /// A small lazy house of two obstacles (123,552 states): quick to plan.
@@ -266,7 +344,7 @@ mod tests {
     #[test]
     fn a_log_of_the_same_episodes_gives_the_same_estimate() {
         let house = small();
-        let mut run = Run::new(&house, 3, 0);
+        let mut run = Run::new(&house, LearnerKind::Model, 3, 0);
         run.learn_model(&house, &config(), 700, &AtomicBool::new(false), &|_| {});
         let mut text = String::new();
         let random = Controller::Baseline(Baseline::Random);
@@ -277,10 +355,10 @@ mod tests {
         let log = crate::read_experience(&house, text.as_bytes(), true).unwrap();
         let segments: Vec<Vec<Parts>> = log.segments.iter().map(|s| s.iter().map(|f| f.parts).collect()).collect();
         assert_eq!(segments.len(), 700);
-        assert_eq!(Some(observe_segments(&house, &segments)), run.estimate);
-        let mut from_log = Run::new(&house, 3, 0);
+        assert_eq!(Some(&observe_segments(&house, &segments)), run.state.estimate());
+        let mut from_log = Run::new(&house, LearnerKind::Model, 3, 0);
         from_log.learn_from_log(&house, &config(), &segments, 700);
-        assert_eq!(from_log.estimate, run.estimate);
+        assert_eq!(from_log.state.estimate(), run.state.estimate());
         assert_eq!((from_log.episodes, from_log.steps), (run.episodes, run.steps));
     }
 
@@ -289,7 +367,7 @@ mod tests {
         let house = small();
         let run = |threads: usize, cuts: &[u64]| {
             let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-            let mut run = Run::new(&house, 3, 0);
+            let mut run = Run::new(&house, LearnerKind::Model, 3, 0);
             for &n in cuts {
                 pool.install(|| run.learn_model(&house, &config(), n, &AtomicBool::new(false), &|_| {}));
             }
@@ -297,13 +375,13 @@ mod tests {
         };
         let a = run(1, &[3000]);
         let b = run(2, &[3000]);
-        assert_eq!((&a.q, &a.estimate, &a.blocks), (&b.q, &b.estimate, &b.blocks), "bit for bit");
+        assert_eq!((&a.q, a.state.estimate(), &a.blocks), (&b.q, b.state.estimate(), &b.blocks), "bit for bit");
         assert_eq!(a.episodes, 3000);
-        assert_eq!(a.plans.iter().map(|p| p.episodes).collect::<Vec<_>>(), [100, 200, 500, 1000, 2000, 3000]);
+        assert_eq!(a.state.plans().iter().map(|p| p.episodes).collect::<Vec<_>>(), [100, 200, 500, 1000, 2000, 3000]);
         // Resumed: the same estimate and blocks; the plan, warm-started from other
         // values, agrees to within the planning tolerance.
         let c = run(2, &[1200, 1800]);
-        assert_eq!((&a.estimate, &a.blocks), (&c.estimate, &c.blocks));
+        assert_eq!((a.state.estimate(), &a.blocks), (c.state.estimate(), &c.blocks));
         let gap =
             a.q.rows().iter().zip(c.q.rows()).map(|(x, y)| (0..4).map(|i| (x[i] - y[i]).abs()).fold(0.0, f32::max));
         assert!(gap.fold(0.0, f32::max) < 0.02);
@@ -312,10 +390,10 @@ mod tests {
     #[test]
     fn a_stop_before_the_first_plan_still_plans_and_marks_the_run_interrupted() {
         let house = small();
-        let mut run = Run::new(&house, 3, 0);
+        let mut run = Run::new(&house, LearnerKind::Model, 3, 0);
         run.learn_model(&house, &config(), 3000, &AtomicBool::new(true), &|_| {});
         assert!(run.interrupted && run.episodes == 0);
-        assert_eq!(run.plans.len(), 1, "one plan, on no experience: the prior's law");
-        assert!(run.plans[0].sweeps > 10 && run.q.visited() > 0);
+        assert_eq!(run.state.plans().len(), 1, "one plan, on no experience: the prior's law");
+        assert!(run.state.plans()[0].sweeps > 10 && run.q.visited() > 0);
     }
 }

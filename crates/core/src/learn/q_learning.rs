@@ -1,5 +1,6 @@
-//! Tabular Q-learning (SPEC §5): one run's learning loop, played per human in
-//! parallel, and many seeded runs in parallel.
+//! Tabular Q-learning (SPEC §5), the [`QLearning`] learner: one run's learning loop,
+//! played per human in parallel; the run every learner continues ([`Run`]), and many
+//! seeded runs in parallel.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
@@ -10,16 +11,18 @@ use rayon::prelude::*;
 use crate::Action;
 use crate::Block;
 use crate::End;
+use crate::Exploration;
 use crate::Humans;
 use crate::Result;
 use crate::Step;
 use crate::TrainConfig;
+use crate::learn::learner::{Curve, Learner, LearnerKind, LearnerState, Lesson};
 use crate::learn::qtable::QPart;
 use crate::{House, Parts};
 use crate::{QTable, best_random_tie, max4};
 use crate::{RunRng, episode_rng, run_seed, start_of};
 
-/// One learning run: its seed, Q table and curves.
+/// One learning run: its seed, Q table, curves and what its learner keeps.
 #[derive(Debug, Clone)]
 pub struct Run {
     /// Its index among the runs of one training (0-based).
@@ -39,10 +42,9 @@ pub struct Run {
     pub seconds: f64,
     /// Whether learning was stopped before the requested episodes.
     pub interrupted: bool,
-    /// The model learner's estimate of the obstacles' moves (`None` for Q-learning).
-    pub estimate: Option<crate::Estimate>,
-    /// The model learner's plans, in order (empty for Q-learning).
-    pub plans: Vec<crate::PlanPoint>,
+    /// What its learner keeps beside the table and the curves (nothing for
+    /// Q-learning; the model learner's estimate and plans).
+    pub state: LearnerState,
     /// The humans whose parts of the table it learns (`None`: all). The episodes whose
     /// start has another human are skipped: not played, not counted in its blocks or
     /// steps. So each of its parts is the same bits as in a run of every human, and the
@@ -71,8 +73,8 @@ pub const BATCH: u64 = 500_000;
 const DRAW_CHUNK: usize = 20_000;
 
 impl Run {
-    /// A fresh run: all Q values 0, seeded from `(master, index)`.
-    pub fn new(house: &House, master: u64, index: u32) -> Run {
+    /// A fresh run of `learner`: all Q values 0, seeded from `(master, index)`.
+    pub fn new(house: &House, learner: LearnerKind, master: u64, index: u32) -> Run {
         Run {
             index,
             seed: run_seed(master, index),
@@ -82,8 +84,7 @@ impl Run {
             steps: 0,
             seconds: 0.0,
             interrupted: false,
-            estimate: None,
-            plans: Vec::new(),
+            state: learner.learner().fresh(),
             humans: None,
         }
     }
@@ -120,9 +121,7 @@ impl Run {
         stop: &AtomicBool,
         progress: &(dyn Fn(&Progress) + Sync),
     ) {
-        let clock = Instant::now();
-        self.interrupted = false;
-        let (done_before, steps_before) = (self.episodes, self.steps);
+        let call = self.begin();
         let target = self.episodes + episodes;
         let humans = house.free_cells().len();
         let part = house.state_count() / humans;
@@ -196,15 +195,39 @@ impl Run {
                 self.steps += b.steps;
             }
             self.episodes += n;
-            progress(&Progress {
-                run: self.index,
-                episodes: self.episodes - done_before,
-                steps: self.steps - steps_before,
-                block: self.blocks.last().copied().unwrap_or_default(),
-            });
+            progress(&self.progress(&call));
         }
-        self.seconds += clock.elapsed().as_secs_f64();
+        self.end(&call);
     }
+
+    /// Begins a call that learns (the run is no longer interrupted).
+    pub(crate) fn begin(&mut self) -> Call {
+        self.interrupted = false;
+        Call { clock: Instant::now(), episodes: self.episodes, steps: self.steps }
+    }
+
+    /// The progress of `call` so far.
+    pub(crate) fn progress(&self, call: &Call) -> Progress {
+        Progress {
+            run: self.index,
+            episodes: self.episodes - call.episodes,
+            steps: self.steps - call.steps,
+            block: self.blocks.last().copied().unwrap_or_default(),
+        }
+    }
+
+    /// Ends `call`: its seconds count to the run's.
+    pub(crate) fn end(&mut self, call: &Call) {
+        self.seconds += call.clock.elapsed().as_secs_f64();
+    }
+}
+
+/// A call that learns on a run: when it began, and the run's counts then (what its
+/// progress counts from).
+pub(crate) struct Call {
+    clock: Instant,
+    episodes: u64,
+    steps: u64,
 }
 
 /// A start drawn for one human's episode of a batch: 16 bytes, a third less memory to
@@ -351,7 +374,8 @@ pub fn train(
     stop: &AtomicBool,
     progress: &(dyn Fn(&Progress) + Sync),
 ) -> Result<Vec<Run>> {
-    let mut runs: Vec<(Run, TrainConfig)> = (0..seeds).map(|i| (Run::new(house, master, i), *config)).collect();
+    let mut runs: Vec<(Run, TrainConfig)> =
+        (0..seeds).map(|i| (Run::new(house, config.learner, master, i), *config)).collect();
     continue_runs(house, &mut runs, episodes, stop, progress)?;
     Ok(runs.into_iter().map(|(run, _)| run).collect())
 }
@@ -369,11 +393,53 @@ pub fn continue_runs(
     for (_, config) in runs.iter() {
         config.check(house)?;
     }
-    runs.par_iter_mut().with_max_len(1).for_each(|(run, config)| match config.learner {
-        crate::Learner::Q => run.train(house, config, episodes, stop, progress),
-        crate::Learner::Model => run.learn_model(house, config, episodes, stop, progress),
+    runs.par_iter_mut().with_max_len(1).for_each(|(run, config)| {
+        config.learner.learner().continue_run(run, &Lesson { house, config, episodes, stop, progress });
     });
     Ok(())
+}
+
+/// The paper's tabular Q-learning (SPEC §5): [`Run::train`].
+#[derive(Debug, Clone, Copy)]
+pub struct QLearning;
+
+impl Learner for QLearning {
+    fn name(&self) -> &'static str {
+        "q"
+    }
+
+    fn about(&self) -> &'static str {
+        "The paper's tabular Q-learning"
+    }
+
+    fn memory(&self) -> &'static str {
+        "Q tables, visited marks and a batch of starts"
+    }
+
+    fn continue_run(&self, run: &mut Run, l: &Lesson<'_>) {
+        run.train(l.house, l.config, l.episodes, l.stop, l.progress);
+    }
+
+    fn describe(&self, config: &TrainConfig) -> String {
+        let exploration = match config.exploration {
+            Exploration::Paper => "paper (greedy, random ties)".to_owned(),
+            Exploration::Epsilon { start, end, decay, episodes, floor } => {
+                let floor = floor.map_or_else(String::new, |f| format!(", not exploring Q <= {f}"));
+                format!("epsilon {start} -> {end} ({} over {episodes} episodes{floor})", decay.name())
+            }
+        };
+        format!(
+            "exploration {exploration}, alpha {}, gamma {}, {} starts, max {} steps",
+            config.alpha,
+            config.gamma,
+            config.start.name(),
+            config.max_steps
+        )
+    }
+
+    fn curve(&self) -> Curve {
+        Curve::Blocks
+    }
 }
 #[cfg(test)]
 mod tests {
@@ -485,7 +551,7 @@ mod tests {
         let e = Exploration::Epsilon { start: 0.5, end: 0.0, decay: Decay::Linear, episodes: 2000, floor: None };
         let config = TrainConfig { exploration: e, block: 700, ..TrainConfig::default() };
         let stop = AtomicBool::new(false);
-        let mut once = Run::new(&house, 1, 0);
+        let mut once = Run::new(&house, LearnerKind::Q, 1, 0);
         once.train(&house, &config, 3000, &stop, &quiet);
         let same = |a: &Run, b: &Run| {
             assert_eq!(a.blocks, b.blocks);
@@ -493,7 +559,7 @@ mod tests {
             assert_eq!((a.episodes, a.steps), (b.episodes, b.steps));
         };
         // Cut inside a block, and twice.
-        let mut twice = Run::new(&house, 1, 0);
+        let mut twice = Run::new(&house, LearnerKind::Q, 1, 0);
         for n in [1234, 1000, 766] {
             twice.train(&house, &config, n, &stop, &quiet);
         }
@@ -501,9 +567,9 @@ mod tests {
 
         // Stopped by the flag after its first batch, then resumed for the rest.
         let config = TrainConfig { block: 7, ..config };
-        let mut once = Run::new(&house, 1, 0);
+        let mut once = Run::new(&house, LearnerKind::Q, 1, 0);
         once.train(&house, &config, BATCH + 500, &stop, &quiet);
-        let mut stopped = Run::new(&house, 1, 0);
+        let mut stopped = Run::new(&house, LearnerKind::Q, 1, 0);
         let flag = AtomicBool::new(false);
         stopped.train(&house, &config, BATCH + 500, &flag, &|_| flag.store(true, Ordering::Relaxed));
         assert!(stopped.interrupted);

@@ -8,41 +8,30 @@ use crate::Humans;
 use crate::Result;
 use crate::Run;
 use crate::TrainConfig;
-use crate::{EvalQuery, Evaluation};
-
-/// Refuses `seeds` runs whose tables together ([`training_bytes`]) would pass `limit`
-/// bytes.
-pub fn check_table_memory(house: &House, seeds: u32, learner: crate::Learner, limit: u64) -> Result<()> {
-    check_part_memory(house, seeds, learner, None, limit)
-}
+use crate::{EvalQuery, Evaluation, LearnerKind};
 
 /// Bytes `seeds` runs of `learner` need for the parts of `humans` (all with `None`):
-/// each run's Q table and visited marks ([`crate::run_bytes`]) and, for the model
-/// learner, its planning ([`crate::plan_bytes`]), of those parts only (the rest of the
-/// table is never touched, so never in memory), and a batch of starts.
-pub fn training_bytes(house: &House, seeds: u32, learner: crate::Learner, humans: Option<&Humans>) -> u64 {
+/// each run's Q table and visited marks ([`crate::run_bytes`]) and what its learner
+/// needs beside them ([`crate::Learner::extra_bytes`]: the model learner's planning),
+/// of those parts only (the rest of the table is never touched, so never in memory),
+/// and a batch of starts.
+pub fn training_bytes(house: &House, seeds: u32, learner: LearnerKind, humans: Option<&Humans>) -> u64 {
     let batch = crate::BATCH * 32;
-    let tables = crate::run_bytes(house) - batch
-        + match learner {
-            crate::Learner::Q => 0,
-            crate::Learner::Model => crate::plan_bytes(house),
-        };
+    let tables = crate::run_bytes(house) - batch + learner.learner().extra_bytes(house);
     let parts = humans.map_or(tables, |h| h.share_of(tables));
     u64::from(seeds) * (parts + batch)
 }
 
-/// [`check_table_memory`] of runs that learn the parts of `humans` only.
-pub fn check_part_memory(
+/// Refuses `seeds` runs of `learner` that learn the parts of `humans` (all with `None`)
+/// when their tables together ([`training_bytes`]) would pass `limit` bytes.
+pub fn check_training_memory(
     house: &House,
     seeds: u32,
-    learner: crate::Learner,
+    learner: LearnerKind,
     humans: Option<&Humans>,
     limit: u64,
 ) -> Result<()> {
-    let what = match learner {
-        crate::Learner::Q => "Q tables, visited marks and a batch of starts",
-        crate::Learner::Model => "Q tables, visited marks, a batch of starts and planning",
-    };
+    let what = learner.learner().memory();
     let of = humans.filter(|h| !h.is_all()).map_or_else(String::new, |h| format!(" of humans {h}"));
     let bytes = training_bytes(house, seeds, learner, humans);
     crate::check_memory(&format!("training {seeds} run(s){of} ({what})"), bytes, house, limit)
@@ -101,8 +90,8 @@ mod tests {
     #[test]
     fn table_memory_is_limited() {
         let house = House::default();
-        assert!(check_table_memory(&house, 1, crate::Learner::Q, 1 << 30).is_ok());
-        let err = check_table_memory(&house, 1024, crate::Learner::Model, 16 << 30).unwrap_err();
+        assert!(check_training_memory(&house, 1, LearnerKind::Q, None, 1 << 30).is_ok());
+        let err = check_training_memory(&house, 1024, LearnerKind::Model, None, 16 << 30).unwrap_err();
         assert!(err.to_string().contains("use fewer seeds"), "{err}");
     }
 }

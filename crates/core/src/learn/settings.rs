@@ -7,6 +7,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::House;
+use crate::LearnerKind;
 use crate::Outcome;
 use crate::StartDistribution;
 use crate::{Error, Result};
@@ -145,7 +146,7 @@ impl Exploration {
 pub struct TrainConfig {
     /// The learner (Q-learning in files written before it was recorded).
     #[serde(default)]
-    pub learner: Learner,
+    pub learner: LearnerKind,
     /// Learning rate `alpha`, in `(0, 1]`.
     pub alpha: f32,
     /// Discount `gamma`, in `[0, 1]`.
@@ -182,13 +183,7 @@ impl TrainConfig {
         if !(0.0..=1.0).contains(&self.gamma) {
             return bad(format!("gamma `{}` must be in [0, 1]", self.gamma));
         }
-        if self.learner == Learner::Model && self.gamma >= 1.0 {
-            return bad(format!(
-                "gamma `{}` must be below 1 for the model learner: undiscounted, a plan values a success \
-                 reached late as much as one reached soon, and its greedy policy wanders",
-                self.gamma
-            ));
-        }
+        self.learner.learner().check(self)?;
         let r = &self.rewards;
         for (name, v) in
             [("success", r.success), ("collision", r.collision), ("empty-handed", r.empty_handed), ("step", r.step)]
@@ -243,34 +238,27 @@ pub fn check_count(name: &str, value: u64, max: u64) -> Result<()> {
     }
 }
 
-/// Which learner a run is (named on the command line, in Python and in files).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Learner {
-    /// The paper's tabular Q-learning (SPEC §5).
-    #[default]
-    Q,
-    /// Learns how the obstacles move from what it observes ([`crate::Estimate`]) and
-    /// plans on its estimate ([`crate::plan`]).
-    Model,
-}
+/// A setting chosen by name from a fixed table (the learners, the ways of exploring, the
+/// decays, the start distributions): the one list of names, each with a line saying
+/// what it is, that the command line's choices and Python's accepted strings come from.
+pub trait Named: Copy + Sized + 'static {
+    /// Every choice, in the order they are listed.
+    const ALL: &'static [Self];
 
-impl Learner {
-    /// The name: `q` or `model`.
-    pub const fn name(self) -> &'static str {
-        match self {
-            Learner::Q => "q",
-            Learner::Model => "model",
-        }
+    /// Its name on the command line, in Python and in files.
+    fn name(self) -> &'static str;
+
+    /// What it is, in one line (the command line's help of the choice).
+    fn about(self) -> &'static str;
+
+    /// The choice of this name.
+    fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.iter().copied().find(|c| c.name() == name)
     }
 
-    /// The learner of this name.
-    pub fn from_name(name: &str) -> Option<Learner> {
-        match name {
-            "q" => Some(Learner::Q),
-            "model" => Some(Learner::Model),
-            _ => None,
-        }
+    /// The names, comma-separated: `q, model`.
+    fn choices() -> String {
+        Self::ALL.iter().map(|c| c.name()).collect::<Vec<_>>().join(", ")
     }
 }
 
@@ -291,15 +279,6 @@ impl ExplorationKind {
             ExplorationKind::Epsilon => "epsilon",
         }
     }
-
-    /// The kind of this name.
-    pub fn from_name(name: &str) -> Option<ExplorationKind> {
-        match name {
-            "paper" => Some(ExplorationKind::Paper),
-            "epsilon" => Some(ExplorationKind::Epsilon),
-            _ => None,
-        }
-    }
 }
 
 impl Decay {
@@ -310,16 +289,42 @@ impl Decay {
             Decay::Exponential => "exponential",
         }
     }
-
-    /// The decay of this name.
-    pub fn from_name(name: &str) -> Option<Decay> {
-        match name {
-            "linear" => Some(Decay::Linear),
-            "exponential" => Some(Decay::Exponential),
-            _ => None,
-        }
-    }
 }
+
+/// Implements [`Named`] for an enum with a `name` of its own, from its variants, each
+/// with its line of help (the `match` makes the list whole).
+macro_rules! named {
+    ($t:ident { $($choice:ident: $about:literal,)+ }) => {
+        impl Named for $t {
+            const ALL: &'static [$t] = &[$($t::$choice),+];
+
+            fn name(self) -> &'static str {
+                $t::name(self)
+            }
+
+            fn about(self) -> &'static str {
+                match self {
+                    $($t::$choice => $about),+
+                }
+            }
+        }
+    };
+}
+
+named!(ExplorationKind {
+    Paper: "The paper's method: greedy, ties broken uniformly at random",
+    Epsilon: "Epsilon-greedy with a decaying epsilon (see --epsilon-*)",
+});
+
+named!(Decay {
+    Linear: "A straight line from start to end",
+    Exponential: "Geometric, from start to end (both above 0)",
+});
+
+named!(StartDistribution {
+    Uniform: "Uniformly over all valid starts",
+    Layout: "The layout's start (Table 1 for the default house)",
+});
 
 /// The learning settings of a new training as a person gives them: one field per
 /// command-line flag (`--epsilon-start` is `epsilon_start`) and Python keyword, with
@@ -328,7 +333,7 @@ impl Decay {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Settings {
     /// The learner.
-    pub learner: Learner,
+    pub learner: LearnerKind,
     /// How the learner explores.
     pub exploration: ExplorationKind,
     /// Epsilon at the first episode (epsilon-greedy).
@@ -357,10 +362,31 @@ pub struct Settings {
 }
 
 impl Settings {
+    /// The settings' names: Python's keywords and the command line's flags
+    /// (`--reward-step` is `reward_step`).
+    pub const NAMES: [&'static str; 16] = [
+        "learner",
+        "alpha",
+        "gamma",
+        "exploration",
+        "epsilon_start",
+        "epsilon_end",
+        "epsilon_decay",
+        "epsilon_episodes",
+        "explore_floor",
+        "start",
+        "max_steps",
+        "block",
+        "reward_success",
+        "reward_collision",
+        "reward_empty_handed",
+        "reward_step",
+    ];
+
     /// The project's defaults, measured to learn best on the default house
     /// (`docs/tuning.md`).
     pub const DEFAULT: Settings = Settings {
-        learner: Learner::Q,
+        learner: LearnerKind::Q,
         exploration: ExplorationKind::Epsilon,
         epsilon_start: 1.0,
         epsilon_end: 0.0,
@@ -443,14 +469,9 @@ impl TrainSpec {
 
     /// Checks every value against [`limits`], the configuration against the house and
     /// the runs' tables against the memory limit, naming the first problem; returns
-    /// the configuration the runs learn with.
-    pub fn check(&self, house: &House) -> Result<TrainConfig> {
-        self.check_part(house, None)
-    }
-
-    /// [`TrainSpec::check`] of runs that learn the parts of `humans` only (all with
-    /// `None`): the memory limit applies to those parts.
-    pub fn check_part(&self, house: &House, humans: Option<&crate::Humans>) -> Result<TrainConfig> {
+    /// the configuration the runs learn with. Runs that learn the parts of `humans`
+    /// only (all with `None`) are held to the memory limit for those parts.
+    pub fn check(&self, house: &House, humans: Option<&crate::Humans>) -> Result<TrainConfig> {
         check_count("episodes", self.episodes, limits::MAX_EPISODES)?;
         check_count("seeds", u64::from(self.seeds), u64::from(limits::MAX_SEEDS))?;
         check_threads(self.threads)?;
@@ -458,7 +479,7 @@ impl TrainSpec {
         let config = self.settings.config(self.episodes);
         config.check(house)?;
         let limit = self.max_memory.unwrap_or_else(crate::default_max_memory);
-        crate::check_part_memory(house, self.seeds, config.learner, humans, limit)?;
+        crate::check_training_memory(house, self.seeds, config.learner, humans, limit)?;
         Ok(config)
     }
 }
@@ -535,8 +556,8 @@ mod tests {
     #[test]
     fn a_spec_is_checked_against_the_limits() {
         let house = House::default();
-        assert_eq!(TrainSpec::DEFAULT.check(&house).unwrap(), TrainConfig::default());
-        let check = |s: TrainSpec| s.check(&house).unwrap_err().to_string();
+        assert_eq!(TrainSpec::DEFAULT.check(&house, None).unwrap(), TrainConfig::default());
+        let check = |s: TrainSpec| s.check(&house, None).unwrap_err().to_string();
         let base = TrainSpec::DEFAULT;
         assert!(check(TrainSpec { episodes: 0, ..base }).contains("episodes `0` must be between 1 and"));
         assert!(check(TrainSpec { episodes: limits::MAX_EPISODES + 1, ..base }).contains("episodes `1000000000001`"));
