@@ -199,6 +199,12 @@ def test_a_log_with_bad_lines_is_learned_from_without_them_or_refused_with_stric
         hh.train(experience=log, house=house, strict=True)
     with pytest.raises(ValueError, match="seeds"):
         hh.train(experience=log, house=house, seeds=2)
+    # The command line's refusals (`--experience` with `--episodes`, `--strict` without
+    # it), from the same place.
+    with pytest.raises(ValueError, match="learns from the log's episodes: do not give episodes"):
+        hh.train(100, experience=log, house=house)
+    with pytest.raises(ValueError, match="with experience only"):
+        hh.train(100, house=house, strict=True)
     with pytest.raises(TypeError, match="episodes"):
         hh.train()
 

@@ -2,11 +2,12 @@
 
 use std::path::PathBuf;
 
-use clap::{Args, Parser, Subcommand};
+use clap::{ArgMatches, Args, Parser, Subcommand};
 
 use househelper_core::{
     Decay, ExplorationKind, LearnerKind, Settings, StartDistribution, TrainSpec, limits, parse_bytes,
 };
+use househelper_store::TrainRequest;
 
 use crate::parse::{
     BallAt, Floor, cell_px_parser, choice, parse_ball, parse_count, parse_floor, parse_size, parse_xy, steps_parser,
@@ -455,16 +456,35 @@ impl TrainArgs {
         }
     }
 
-    /// The new training these flags ask for.
-    pub fn spec(&self) -> TrainSpec {
-        TrainSpec {
-            settings: self.settings(),
-            episodes: self.episodes,
-            seeds: self.seeds,
-            seed: self.seed,
+    /// The training these flags ask for: what was given on the command line (`given`:
+    /// the `train` subcommand's matches), with the command line's own default of
+    /// `--out`; the request fills in the rest and checks what goes together.
+    pub fn request(&self, given: &ArgMatches) -> anyhow::Result<TrainRequest> {
+        let given = |id: &str| given.value_source(id) == Some(clap::parser::ValueSource::CommandLine);
+        let house = self.layout.as_deref().map(|p| crate::load_house(Some(p))).transpose()?;
+        let humans = match &self.humans {
+            Some(text) => Some(househelper_core::Humans::parse(
+                house.as_ref().unwrap_or(&househelper_core::House::default()),
+                text,
+            )?),
+            None => None,
+        };
+        let out = self.out.clone().or_else(|| self.resume.is_none().then(|| PathBuf::from("policy.sqlite")));
+        Ok(TrainRequest {
+            episodes: given("episodes").then_some(self.episodes),
+            seeds: given("seeds").then_some(self.seeds),
+            seed: given("seed").then_some(self.seed),
+            house,
+            settings: Settings::NAMES.iter().any(|id| given(id)).then(|| self.settings()),
             threads: self.threads,
-            eval_episodes: self.eval_episodes,
+            eval_episodes: Some(self.eval_episodes),
             max_memory: self.max_memory,
-        }
+            humans,
+            resume: self.resume.clone(),
+            experience: self.experience.clone(),
+            strict: self.strict,
+            out,
+            force: self.force,
+        })
     }
 }

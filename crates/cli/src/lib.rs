@@ -18,7 +18,7 @@ use std::path::Path;
 use std::process::ExitCode;
 
 use anyhow::Context as _;
-use clap::Parser as _;
+use clap::{ArgMatches, CommandFactory as _, FromArgMatches as _};
 use househelper_core::House;
 
 pub use args::Cli;
@@ -28,14 +28,20 @@ pub use args::Cli;
 /// Ctrl-C stopped a training (after saving what it learned).
 pub fn main() -> ExitCode {
     quiet_on_closed_output();
-    let cli = match Cli::try_parse() {
-        Ok(cli) => cli,
+    // The matches are kept beside the parsed arguments: they tell which flags were given
+    // (a training's request holds only those).
+    let parsed = Cli::command()
+        .try_get_matches()
+        .and_then(|matches| Ok((Cli::from_arg_matches(&matches)?, matches)))
+        .map_err(|e| e.format(&mut Cli::command()));
+    let (cli, matches) = match parsed {
+        Ok(parsed) => parsed,
         Err(e) => {
             let _ = e.print();
             return if e.use_stderr() { ExitCode::from(2) } else { ExitCode::SUCCESS };
         }
     };
-    match run(cli) {
+    match run(cli, &matches) {
         Ok(code) => code,
         Err(e) => {
             eprintln!("error: {e:#}");
@@ -44,12 +50,14 @@ pub fn main() -> ExitCode {
     }
 }
 
-fn run(cli: Cli) -> anyhow::Result<ExitCode> {
+fn run(cli: Cli, matches: &ArgMatches) -> anyhow::Result<ExitCode> {
     match cli.command {
         args::Command::Layout(a) => layout_cmd::run(&a).map(|()| ExitCode::SUCCESS),
         args::Command::Solve(a) => solve_cmd::run(&a).map(|()| ExitCode::SUCCESS),
         // 130 when a signal stopped the training (what was learned is saved).
-        args::Command::Train(a) => train_cmd::run(&a),
+        args::Command::Train(a) => {
+            train_cmd::run(&a, matches.subcommand_matches("train").expect("the matches of `train`"))
+        }
         args::Command::Eval(a) => eval_cmd::run(&a).map(|()| ExitCode::SUCCESS),
         args::Command::Compare(a) => compare_cmd::run(&a).map(|()| ExitCode::SUCCESS),
         args::Command::Plot(a) => plot_cmd::run(&a).map(|()| ExitCode::SUCCESS),

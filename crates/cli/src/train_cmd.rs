@@ -3,14 +3,14 @@
 
 use std::fmt::Write as _;
 use std::io::IsTerminal as _;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Mutex, OnceLock};
 use std::time::{Duration, Instant};
 
-use househelper_core::{EVAL_SEED, Humans, Progress, TrainConfig};
-use househelper_store::{OnStop, Pipeline, TrainError, Trained, Watch};
+use househelper_core::{EVAL_SEED, Progress, TrainConfig};
+use househelper_store::{OnStop, TrainError, Trained, Watch};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::args::TrainArgs;
@@ -26,45 +26,25 @@ const EXIT_INTERRUPTED: u8 = 130;
 /// The bad lines of an experience log shown one by one; the rest are counted.
 const SHOWN_BAD_LINES: usize = 10;
 
-pub(crate) fn run(args: &TrainArgs) -> anyhow::Result<ExitCode> {
-    let pipeline = if let Some(file) = &args.resume {
-        Pipeline::resume(
-            file,
-            args.episodes,
-            args.threads,
-            args.eval_episodes,
-            args.max_memory,
-            args.out.as_deref(),
-            args.force,
-        )?
-    } else {
-        let house = crate::load_house(args.layout.as_deref())?;
-        let out = args.out.clone().unwrap_or_else(|| PathBuf::from("policy.sqlite"));
-        if let Some(log) = &args.experience {
-            {
-                let pipeline = Pipeline::from_experience(house, &args.spec(), log, args.strict, Some(out), args.force)?;
-                if !args.quiet && !args.json {
-                    let bad = pipeline.bad_lines().unwrap_or_default();
-                    for line in bad.iter().take(SHOWN_BAD_LINES) {
-                        eprintln!("skipped {line}");
-                    }
-                    if bad.len() > SHOWN_BAD_LINES {
-                        eprintln!("... and {} more bad line(s)", bad.len() - SHOWN_BAD_LINES);
-                    }
-                    eprintln!(
-                        "learning from {} episode(s) of `{}`; {} bad line(s) skipped",
-                        pipeline.episodes(),
-                        log.display(),
-                        bad.len()
-                    );
-                }
-                pipeline
-            }
-        } else {
-            let humans = args.humans.as_deref().map(|h| Humans::parse(&house, h)).transpose()?;
-            Pipeline::fresh(house, &args.spec(), humans, Some(out), args.force)?
+pub(crate) fn run(args: &TrainArgs, given: &clap::ArgMatches) -> anyhow::Result<ExitCode> {
+    let pipeline = args.request(given)?.check()?;
+    if let (Some(log), Some(bad)) = (&args.experience, pipeline.bad_lines())
+        && !args.quiet
+        && !args.json
+    {
+        for line in bad.iter().take(SHOWN_BAD_LINES) {
+            eprintln!("skipped {line}");
         }
-    };
+        if bad.len() > SHOWN_BAD_LINES {
+            eprintln!("... and {} more bad line(s)", bad.len() - SHOWN_BAD_LINES);
+        }
+        eprintln!(
+            "learning from {} episode(s) of `{}`; {} bad line(s) skipped",
+            pipeline.episodes(),
+            log.display(),
+            bad.len()
+        );
+    }
     stop_on_signals()?;
     let reporter = Reporter::new(pipeline.run_count(), pipeline.episodes(), args.quiet || args.json);
     let out = pipeline.out().map(Path::to_owned);

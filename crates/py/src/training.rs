@@ -9,9 +9,9 @@ use std::time::{Duration, Instant};
 
 use househelper_core::{
     Decay, Evaluation, ExplorationKind, House, LearnerKind, LearnerState, MOVE_NAMES, Named, Run, Settings,
-    StartDistribution, TrainConfig, TrainSpec, limits,
+    StartDistribution, TrainConfig, limits,
 };
-use househelper_store::{OnStop, Pipeline, Silent, TrainError};
+use househelper_store::{OnStop, Pipeline, Silent, TrainError, TrainRequest};
 use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat};
@@ -109,13 +109,13 @@ fn settings_of(config: Option<&Bound<'_, PyDict>>) -> PyResult<Settings> {
     Ok(s)
 }
 
-/// A pipeline error as a Python exception: settings as `ValueError`, files as
-/// `OSError`s or `PolicyFileError`.
+/// A pipeline error as a Python exception: settings (and arguments that do not go
+/// together) as `ValueError`, files as `OSError`s or `PolicyFileError`.
 fn train_error(e: &TrainError) -> PyErr {
     match e {
         TrainError::Config(e) => errors::config(e),
         TrainError::Store(e) | TrainError::Resume { source: e, .. } => errors::store(e, false),
-        e @ TrainError::Experience { .. } => PyValueError::new_err(e.to_string()),
+        e @ (TrainError::Refused(_) | TrainError::Experience { .. }) => PyValueError::new_err(e.to_string()),
         e => PyRuntimeError::new_err(e.to_string()),
     }
 }
@@ -140,7 +140,7 @@ fn train_error(e: &TrainError) -> PyErr {
 /// ``learner="model"`` estimates how the obstacles move from the episodes it plays
 /// (random actions) and plans on its estimate; with ``experience`` (the path of an
 /// experience log, as :func:`simulate` writes it) it learns from the log's episodes
-/// instead (``episodes`` is then ignored and ``seeds`` may not be given), skipping bad
+/// instead (``episodes`` and ``seeds`` may not be given then), skipping bad
 /// lines (counted in ``Training.bad_lines``), or with ``strict=True`` raising
 /// ``ValueError`` at the first; a log with no step of the house raises ``ValueError``.
 ///
@@ -179,60 +179,43 @@ pub fn train(
     resume: Option<PathBuf>,
     config: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<Training> {
-    let d = TrainSpec::DEFAULT;
-    if let Some(file) = resume {
-        let given = [
-            ("seeds", seeds.is_some_and(|s| !s.is_none())),
-            ("seed", seed.is_some()),
-            ("house", house.is_some()),
-            ("experience", experience.is_some()),
-            ("humans", humans.is_some()),
-            ("settings", config.is_some_and(|c| !c.is_empty())),
-        ];
-        if let Some((name, _)) = given.into_iter().find(|(_, g)| *g) {
-            return Err(PyValueError::new_err(format!(
-                "train(resume=...) continues the file's runs with their own {name}: do not give {name}"
-            )));
-        }
-        let episodes = match episodes {
-            Some(e) if !e.is_none() => episode_count(e, "episodes")?,
-            _ => return Err(PyTypeError::new_err("train(resume=...) needs episodes: how many more")),
+    // Python's `train` has no default episode count (a call that forgot it would train
+    // for minutes): the one rule of its own. Which arguments go together is the
+    // request's to check.
+    if episodes.is_none_or(PyAnyMethods::is_none) && experience.is_none() {
+        let needs = if resume.is_some() {
+            "train(resume=...) needs episodes: how many more"
+        } else {
+            "train() needs episodes, or an experience log"
         };
-        let threads = threads.map(|t| whole_u32(t, "threads", limits::MAX_THREADS)).transpose()?;
-        let eval_episodes = eval_episodes.map_or(Ok(d.eval_episodes), |e| episode_count(e, "eval_episodes"))?;
-        let max_memory = max_memory.map(|m| whole(m, "max_memory", u64::MAX)).transpose()?;
-        let pipeline = py
-            .detach(|| Pipeline::resume(&file, episodes, threads, eval_episodes, max_memory, out.as_deref(), force))
-            .map_err(|e| train_error(&e))?;
-        return run_pipeline(py, pipeline);
+        return Err(PyTypeError::new_err(needs));
     }
-    if experience.is_some() && seeds.is_some_and(|s| !s.is_none()) {
-        return Err(PyValueError::new_err("train() learns one run from an experience log: do not give seeds"));
-    }
-    let episodes = match (episodes, &experience) {
-        (Some(e), _) if !e.is_none() => episode_count(e, "episodes")?,
-        (_, Some(_)) => d.episodes,
-        _ => return Err(PyTypeError::new_err("train() needs episodes, or an experience log")),
+    let house = house.map(|h| Arc::clone(&h.house));
+    let default = House::default();
+    let humans = match humans {
+        Some(h) if resume.is_none() => Some(crate::policy::humans_arg(house.as_deref().unwrap_or(&default), h)?),
+        // A resumed training refuses them, whatever they are (its house is the file's,
+        // not known yet to read them in).
+        Some(_) => Some(househelper_core::Humans::all(default.free_cells().len())),
+        None => None,
     };
-    let spec = TrainSpec {
-        settings: settings_of(config)?,
-        episodes,
-        seeds: seeds.map_or(Ok(d.seeds), |s| whole_u32(s, "seeds", limits::MAX_SEEDS))?,
-        seed: seed.map_or(Ok(d.seed), |s| whole(s, "seed", u64::MAX))?,
+    let request = TrainRequest {
+        episodes: episodes.filter(|e| !e.is_none()).map(|e| episode_count(e, "episodes")).transpose()?,
+        seeds: seeds.filter(|s| !s.is_none()).map(|s| whole_u32(s, "seeds", limits::MAX_SEEDS)).transpose()?,
+        seed: seed.map(|s| whole(s, "seed", u64::MAX)).transpose()?,
+        house: house.map(|h| House::clone(&h)),
+        settings: config.filter(|c| !c.is_empty()).map(|c| settings_of(Some(c))).transpose()?,
         threads: threads.map(|t| whole_u32(t, "threads", limits::MAX_THREADS)).transpose()?,
-        eval_episodes: eval_episodes.map_or(Ok(d.eval_episodes), |e| episode_count(e, "eval_episodes"))?,
+        eval_episodes: eval_episodes.map(|e| episode_count(e, "eval_episodes")).transpose()?,
         max_memory: max_memory.map(|m| whole(m, "max_memory", u64::MAX)).transpose()?,
+        humans,
+        resume,
+        experience,
+        strict,
+        out,
+        force,
     };
-    let house = house.map_or_else(|| Arc::new(House::default()), |h| Arc::clone(&h.house));
-    let humans = humans.map(|h| crate::policy::humans_arg(&house, h)).transpose()?;
-    if humans.is_some() && experience.is_some() {
-        return Err(PyValueError::new_err("train() learns from an experience log in one piece: do not give humans"));
-    }
-    let pipeline = match experience {
-        Some(log) => Pipeline::from_experience(House::clone(&house), &spec, &log, strict, out, force),
-        None => Pipeline::fresh(House::clone(&house), &spec, humans, out, force),
-    }
-    .map_err(|e| train_error(&e))?;
+    let pipeline = py.detach(|| request.check()).map_err(|e| train_error(&e))?;
     run_pipeline(py, pipeline)
 }
 

@@ -1,8 +1,9 @@
 //! The househelper policy file: a SQLite database that plain SQL, the command line
 //! and the Python bindings all read. [`save`] writes one atomically; [`PolicyFile`]
-//! opens one and reads its runs and Q tables back; [`Pipeline`] is the one training
-//! pipeline (check, train, evaluate, choose the default run, save) of the command line
-//! and Python. The schema is [`schema_sql`],
+//! opens one and reads its runs and Q tables back; [`TrainRequest`] is a training as the
+//! command line or Python asks for it, checked in one place into the one training
+//! [`Pipeline`] (train, evaluate, choose the default run, save). The schema is
+//! [`schema_sql`],
 //! documented in `docs/policy-file.md`. [`write_experience`] writes an experience log
 //! of simulated episodes (JSON lines, `docs/commands.md`), atomically too.
 #![deny(missing_docs)]
@@ -13,6 +14,7 @@ mod error;
 mod experience;
 mod merge;
 mod read;
+mod request;
 mod schema;
 mod training;
 mod write;
@@ -21,6 +23,7 @@ pub use error::Error;
 pub use experience::{Simulation, Written, check_experience_output, write_experience};
 pub use merge::{Merged, merge};
 pub use read::{PolicyFile, RunInfo};
+pub use request::TrainRequest;
 pub use schema::{FORMAT, SCHEMA_VERSION, obstacle_columns, schema_sql};
 pub use training::{OnStop, Pipeline, Silent, TrainError, Trained, Watch};
 pub use write::{RunRecord, check_output, save};

@@ -1,7 +1,7 @@
 //! The one training pipeline of the command line and Python: check, train the runs on
 //! a thread pool, evaluate each greedily, choose the default run, write the policy
-//! file. The front-ends only translate their arguments into a [`TrainSpec`] (or a
-//! file to resume) and show the result.
+//! file. The front-ends only translate their arguments into a [`crate::TrainRequest`],
+//! whose check makes the [`Pipeline`], and show the result.
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -22,6 +22,9 @@ pub enum TrainError {
     /// A setting out of range, or a house the settings do not fit.
     #[error(transparent)]
     Config(#[from] househelper_core::Error),
+    /// Arguments that do not go together (see [`crate::TrainRequest::check`]).
+    #[error("{0}")]
+    Refused(String),
     /// The policy file to resume, or the one to write.
     #[error(transparent)]
     Store(#[from] crate::Error),
@@ -75,8 +78,8 @@ pub struct Silent;
 impl Watch for Silent {}
 
 /// A training ready to run: the house, each run with its settings, and where the
-/// result goes. Made by [`Pipeline::fresh`] or [`Pipeline::resume`], which check
-/// everything (settings, memory, the output path) before anything is learned.
+/// result goes. Made by [`crate::TrainRequest::check`], which checks everything
+/// (settings, memory, the output path) before anything is learned.
 pub struct Pipeline {
     /// The episodes of a camera's log the (model) runs learn from instead of playing.
     experience: Option<Experience>,
@@ -97,7 +100,7 @@ impl Pipeline {
     /// them), the runs learn the parts of those humans only: the memory limit applies
     /// to those parts, and `out` becomes a part of the training, which
     /// [`crate::merge`] makes whole with the parts of the other humans.
-    pub fn fresh(
+    pub(crate) fn fresh(
         house: House,
         spec: &TrainSpec,
         humans: Option<Humans>,
@@ -130,7 +133,7 @@ impl Pipeline {
     /// `episodes` more episodes each; written back to `file`, or to `out` (an existing
     /// other file only with `force`, and only if it is a policy file).
     #[allow(clippy::too_many_arguments)]
-    pub fn resume(
+    pub(crate) fn resume(
         file: &Path,
         episodes: u64,
         threads: Option<u32>,
@@ -176,7 +179,7 @@ impl Pipeline {
     /// instead of playing episodes (`spec.episodes` is not used: the log's episodes are
     /// the experience). Bad lines are skipped and counted, or with `strict` refused
     /// naming the first.
-    pub fn from_experience(
+    pub(crate) fn from_experience(
         house: House,
         spec: &TrainSpec,
         log: &Path,

@@ -1,11 +1,11 @@
-//! Parts of a training (`Pipeline::fresh` with humans) merged into one policy file equal the
+//! Parts of a training (`TrainRequest::humans`) merged into one policy file equal the
 //! whole training's file, row for row; parts that do not make one whole are refused.
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
 use househelper_core::{House, Humans, LearnerKind, Settings, TrainSpec};
-use househelper_store::{Error, OnStop, Pipeline, PolicyFile, Silent, merge};
+use househelper_store::{Error, OnStop, PolicyFile, Silent, TrainRequest, merge};
 
 fn spec(learner: LearnerKind) -> TrainSpec {
     TrainSpec {
@@ -18,7 +18,8 @@ fn spec(learner: LearnerKind) -> TrainSpec {
 }
 
 fn train(house: &House, spec: &TrainSpec, humans: Option<Humans>, out: &Path) {
-    let pipeline = Pipeline::fresh(house.clone(), spec, humans, Some(out.to_owned()), false).unwrap();
+    let request = TrainRequest { humans, out: Some(out.to_owned()), ..TrainRequest::of_spec(house.clone(), spec) };
+    let pipeline = request.check().unwrap();
     pipeline.run(&AtomicBool::new(false), &Silent, OnStop::Discard).unwrap();
 }
 
@@ -197,7 +198,8 @@ fn a_part_is_loaded_alone_and_in_memory_for_its_parts() {
     let batch = househelper_core::BATCH * 32;
     assert_eq!((bytes - batch) * 33, (whole_bytes - batch).div_ceil(33) * 33, "{bytes} of {whole_bytes}");
     let tight = TrainSpec { max_memory: Some(bytes), ..spec };
-    assert!(Pipeline::fresh(house.clone(), &tight, Some(one.clone()), None, false).is_ok());
-    let err = Pipeline::fresh(house.clone(), &tight, None, None, false).err().unwrap().to_string();
+    let request = TrainRequest::of_spec(house.clone(), &tight);
+    assert!(TrainRequest { humans: Some(one.clone()), ..request.clone() }.check().is_ok());
+    let err = request.check().err().unwrap().to_string();
     assert!(err.contains("more than the memory limit"), "{err}");
 }
