@@ -12,7 +12,9 @@ from ._action import Action
 from ._types import Cell, CellLike, ExperienceLog, Situation
 
 __all__ = [
+    "DEFAULT_LEARNER",
     "DEFAULT_MAX_STEPS",
+    "LEARNERS",
     "SPEC_REWARDS",
     "Curves",
     "House",
@@ -357,6 +359,10 @@ class Training:
 DEFAULT_MAX_STEPS: int
 #: SPEC §4's rewards: ``success``, ``collision``, ``empty_handed``, ``step``.
 SPEC_REWARDS: dict[str, float]
+#: The learners' names (``train(learner=...)``), from the core's one table of them.
+LEARNERS: tuple[str, ...]
+#: The learner of a training that names none.
+DEFAULT_LEARNER: str
 
 def train(
     episodes: float | None = None,

@@ -3,6 +3,7 @@ its refusals."""
 
 from __future__ import annotations
 
+import inspect
 import json
 import os
 import re
@@ -16,6 +17,7 @@ import numpy as np
 import pytest
 
 import househelper as hh
+from househelper import _native
 
 
 def test_runs_carry_curves_evaluations_and_policies(training: hh.Training) -> None:
@@ -31,6 +33,17 @@ def test_runs_carry_curves_evaluations_and_policies(training: hh.Training) -> No
         assert curves.success_rate.tolist() == pytest.approx((curves.success / 3000).tolist())
         assert run.evaluation["episodes"] == 300
         assert run.policy.house == training.house
+
+
+def test_the_learners_come_from_the_cores_table() -> None:
+    assert _native.LEARNERS == ("q", "model") and _native.DEFAULT_LEARNER == "q"
+    assert inspect.signature(hh.training_bytes).parameters["learner"].default == _native.DEFAULT_LEARNER
+    assert hh.train(100, eval_episodes=10).config["learner"] == _native.DEFAULT_LEARNER
+    with pytest.raises(ValueError, match="learner `deep` must be one of q, model"):
+        hh.train(100, learner="deep")
+    # An evaluation's dict has the keys of `train --json`'s `eval`, in its order.
+    evaluation = hh.train(100, eval_episodes=10).default.evaluation
+    assert list(evaluation) == ["episodes", "success", "collision", "empty_handed", "timeout", "mean_steps"]
 
 
 def test_blocks_make_the_curves() -> None:

@@ -13,6 +13,7 @@ mod policy;
 mod sim;
 mod training;
 
+use househelper_core::{LearnerKind, Named as _};
 use pyo3::prelude::*;
 
 /// The native module. Its classes are documented in `python/househelper/_native.pyi`.
@@ -44,6 +45,11 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
         rewards.set_item(name, value)?;
     }
     m.add("SPEC_REWARDS", rewards)?;
+    // The learners' names, from the core's table of them (`LearnerKind`), for the
+    // Python parts that name a learner (`distributed`, `sweep`).
+    let learners: Vec<&str> = LearnerKind::ALL.iter().map(|l| l.name()).collect();
+    m.add("LEARNERS", pyo3::types::PyTuple::new(m.py(), learners)?)?;
+    m.add("DEFAULT_LEARNER", LearnerKind::default().name())?;
     m.add_function(wrap_pyfunction!(picture::render, m)?)?;
     Ok(())
 }

@@ -307,6 +307,9 @@ pub fn merge(py: Python<'_>, parts: Vec<PathBuf>, out: PathBuf, force: bool) -> 
 /// ``house`` (the default house when ``None``) needs for the parts of ``humans`` (all
 /// when ``None``; as ``train`` takes them): what ``train(max_memory=...)`` is checked
 /// against before anything is allocated.
+///
+/// (``learner``'s default is ``DEFAULT_LEARNER``, spelt out for the signature Python
+/// shows; `test_train.py` holds the two together.)
 #[pyfunction]
 #[pyo3(signature = (house=None, humans=None, seeds=1, learner="q"))]
 pub fn training_bytes(
