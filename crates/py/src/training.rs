@@ -8,10 +8,10 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use househelper_core::{
-    Decay, Estimate, Evaluation, ExplorationKind, House, Learner, MOVE_NAMES, PlanPoint, Run, Settings,
-    StartDistribution, TrainConfig, TrainSpec, limits,
+    Decay, Evaluation, ExplorationKind, House, LearnerKind, LearnerState, MOVE_NAMES, Named, Run, Settings,
+    StartDistribution, TrainConfig, limits,
 };
-use househelper_store::{OnStop, Pipeline, Silent, TrainError};
+use househelper_store::{OnStop, Pipeline, Silent, TrainError, TrainRequest};
 use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat};
@@ -19,27 +19,6 @@ use pyo3::types::{PyBool, PyDict, PyFloat};
 use crate::errors;
 use crate::house::PyHouse;
 use crate::policy::{About, Curves, PyPolicy, config_dict, evaluation_dict};
-
-/// The settings `train(**config)` takes: the fields of [`Settings`], spelt as the
-/// command line's flags in Python (`--reward-step` is `reward_step`).
-const SETTINGS: [&str; 16] = [
-    "learner",
-    "alpha",
-    "gamma",
-    "exploration",
-    "epsilon_start",
-    "epsilon_end",
-    "epsilon_decay",
-    "epsilon_episodes",
-    "explore_floor",
-    "start",
-    "max_steps",
-    "block",
-    "reward_success",
-    "reward_collision",
-    "reward_empty_handed",
-    "reward_step",
-];
 
 /// A whole number: an int (not a bool), or a float with no fraction (``5e6``), at most
 /// `max`. The pipeline checks the range; this refuses what does not fit its type,
@@ -86,11 +65,13 @@ fn number<T: for<'a, 'py> FromPyObject<'a, 'py>>(obj: &Bound<'_, PyAny>, name: &
     obj.extract::<T>().map_err(|_| PyTypeError::new_err(format!("{name} must be a number, not {}", type_name(obj))))
 }
 
-fn name<T>(obj: &Bound<'_, PyAny>, setting: &str, of: fn(&str) -> Option<T>, choices: &[&str]) -> PyResult<T> {
+/// A choice of the core's table of `T` ([`Named`]) by its name.
+fn name<T: Named>(obj: &Bound<'_, PyAny>, setting: &str) -> PyResult<T> {
     let text: String = obj
         .extract()
         .map_err(|_| PyTypeError::new_err(format!("{setting} must be a string, not {}", type_name(obj))))?;
-    of(&text).ok_or_else(|| PyValueError::new_err(format!("{setting} `{text}` must be one of {}", choices.join(", "))))
+    T::from_name(&text)
+        .ok_or_else(|| PyValueError::new_err(format!("{setting} `{text}` must be one of {}", T::choices())))
 }
 
 /// The learning settings of `**config`: [`Settings::DEFAULT`], then the given ones.
@@ -101,16 +82,16 @@ fn settings_of(config: Option<&Bound<'_, PyDict>>) -> PyResult<Settings> {
         let key: String = key.extract()?;
         let v = &value;
         match key.as_str() {
-            "learner" => s.learner = name(v, &key, Learner::from_name, &["q", "model"])?,
+            "learner" => s.learner = name::<LearnerKind>(v, &key)?,
             "alpha" => s.alpha = number(v, &key)?,
             "gamma" => s.gamma = number(v, &key)?,
-            "exploration" => s.exploration = name(v, &key, ExplorationKind::from_name, &["paper", "epsilon"])?,
+            "exploration" => s.exploration = name::<ExplorationKind>(v, &key)?,
             "epsilon_start" => s.epsilon_start = number(v, &key)?,
             "epsilon_end" => s.epsilon_end = number(v, &key)?,
-            "epsilon_decay" => s.epsilon_decay = name(v, &key, Decay::from_name, &["linear", "exponential"])?,
+            "epsilon_decay" => s.epsilon_decay = name::<Decay>(v, &key)?,
             "epsilon_episodes" => s.epsilon_episodes = if v.is_none() { None } else { Some(episode_count(v, &key)?) },
             "explore_floor" => s.explore_floor = if v.is_none() { None } else { Some(number(v, &key)?) },
-            "start" => s.start = name(v, &key, StartDistribution::from_name, &["uniform", "layout"])?,
+            "start" => s.start = name::<StartDistribution>(v, &key)?,
             "max_steps" => s.max_steps = whole_u32(v, &key, limits::MAX_STEPS)?,
             "block" => s.block = whole_u32(v, &key, limits::MAX_BLOCK)?,
             "reward_success" => s.rewards.success = number(v, &key)?,
@@ -120,7 +101,7 @@ fn settings_of(config: Option<&Bound<'_, PyDict>>) -> PyResult<Settings> {
             _ => {
                 return Err(PyTypeError::new_err(format!(
                     "train() got an unknown setting `{key}`; the settings are {}",
-                    SETTINGS.join(", ")
+                    Settings::NAMES.join(", ")
                 )));
             }
         }
@@ -128,13 +109,13 @@ fn settings_of(config: Option<&Bound<'_, PyDict>>) -> PyResult<Settings> {
     Ok(s)
 }
 
-/// A pipeline error as a Python exception: settings as `ValueError`, files as
-/// `OSError`s or `PolicyFileError`.
+/// A pipeline error as a Python exception: settings (and arguments that do not go
+/// together) as `ValueError`, files as `OSError`s or `PolicyFileError`.
 fn train_error(e: &TrainError) -> PyErr {
     match e {
         TrainError::Config(e) => errors::config(e),
         TrainError::Store(e) | TrainError::Resume { source: e, .. } => errors::store(e, false),
-        e @ TrainError::Experience { .. } => PyValueError::new_err(e.to_string()),
+        e @ (TrainError::Refused(_) | TrainError::Experience { .. }) => PyValueError::new_err(e.to_string()),
         e => PyRuntimeError::new_err(e.to_string()),
     }
 }
@@ -159,7 +140,7 @@ fn train_error(e: &TrainError) -> PyErr {
 /// ``learner="model"`` estimates how the obstacles move from the episodes it plays
 /// (random actions) and plans on its estimate; with ``experience`` (the path of an
 /// experience log, as :func:`simulate` writes it) it learns from the log's episodes
-/// instead (``episodes`` is then ignored and ``seeds`` may not be given), skipping bad
+/// instead (``episodes`` and ``seeds`` may not be given then), skipping bad
 /// lines (counted in ``Training.bad_lines``), or with ``strict=True`` raising
 /// ``ValueError`` at the first; a log with no step of the house raises ``ValueError``.
 ///
@@ -198,60 +179,43 @@ pub fn train(
     resume: Option<PathBuf>,
     config: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<Training> {
-    let d = TrainSpec::DEFAULT;
-    if let Some(file) = resume {
-        let given = [
-            ("seeds", seeds.is_some_and(|s| !s.is_none())),
-            ("seed", seed.is_some()),
-            ("house", house.is_some()),
-            ("experience", experience.is_some()),
-            ("humans", humans.is_some()),
-            ("settings", config.is_some_and(|c| !c.is_empty())),
-        ];
-        if let Some((name, _)) = given.into_iter().find(|(_, g)| *g) {
-            return Err(PyValueError::new_err(format!(
-                "train(resume=...) continues the file's runs with their own {name}: do not give {name}"
-            )));
-        }
-        let episodes = match episodes {
-            Some(e) if !e.is_none() => episode_count(e, "episodes")?,
-            _ => return Err(PyTypeError::new_err("train(resume=...) needs episodes: how many more")),
+    // Python's `train` has no default episode count (a call that forgot it would train
+    // for minutes): the one rule of its own. Which arguments go together is the
+    // request's to check.
+    if episodes.is_none_or(PyAnyMethods::is_none) && experience.is_none() {
+        let needs = if resume.is_some() {
+            "train(resume=...) needs episodes: how many more"
+        } else {
+            "train() needs episodes, or an experience log"
         };
-        let threads = threads.map(|t| whole_u32(t, "threads", limits::MAX_THREADS)).transpose()?;
-        let eval_episodes = eval_episodes.map_or(Ok(d.eval_episodes), |e| episode_count(e, "eval_episodes"))?;
-        let max_memory = max_memory.map(|m| whole(m, "max_memory", u64::MAX)).transpose()?;
-        let pipeline = py
-            .detach(|| Pipeline::resume(&file, episodes, threads, eval_episodes, max_memory, out.as_deref(), force))
-            .map_err(|e| train_error(&e))?;
-        return run_pipeline(py, pipeline);
+        return Err(PyTypeError::new_err(needs));
     }
-    if experience.is_some() && seeds.is_some_and(|s| !s.is_none()) {
-        return Err(PyValueError::new_err("train() learns one run from an experience log: do not give seeds"));
-    }
-    let episodes = match (episodes, &experience) {
-        (Some(e), _) if !e.is_none() => episode_count(e, "episodes")?,
-        (_, Some(_)) => d.episodes,
-        _ => return Err(PyTypeError::new_err("train() needs episodes, or an experience log")),
+    let house = house.map(|h| Arc::clone(&h.house));
+    let default = House::default();
+    let humans = match humans {
+        Some(h) if resume.is_none() => Some(crate::policy::humans_arg(house.as_deref().unwrap_or(&default), h)?),
+        // A resumed training refuses them, whatever they are (its house is the file's,
+        // not known yet to read them in).
+        Some(_) => Some(househelper_core::Humans::all(default.free_cells().len())),
+        None => None,
     };
-    let spec = TrainSpec {
-        settings: settings_of(config)?,
-        episodes,
-        seeds: seeds.map_or(Ok(d.seeds), |s| whole_u32(s, "seeds", limits::MAX_SEEDS))?,
-        seed: seed.map_or(Ok(d.seed), |s| whole(s, "seed", u64::MAX))?,
+    let request = TrainRequest {
+        episodes: episodes.filter(|e| !e.is_none()).map(|e| episode_count(e, "episodes")).transpose()?,
+        seeds: seeds.filter(|s| !s.is_none()).map(|s| whole_u32(s, "seeds", limits::MAX_SEEDS)).transpose()?,
+        seed: seed.map(|s| whole(s, "seed", u64::MAX)).transpose()?,
+        house: house.map(|h| House::clone(&h)),
+        settings: config.filter(|c| !c.is_empty()).map(|c| settings_of(Some(c))).transpose()?,
         threads: threads.map(|t| whole_u32(t, "threads", limits::MAX_THREADS)).transpose()?,
-        eval_episodes: eval_episodes.map_or(Ok(d.eval_episodes), |e| episode_count(e, "eval_episodes"))?,
+        eval_episodes: eval_episodes.map(|e| episode_count(e, "eval_episodes")).transpose()?,
         max_memory: max_memory.map(|m| whole(m, "max_memory", u64::MAX)).transpose()?,
+        humans,
+        resume,
+        experience,
+        strict,
+        out,
+        force,
     };
-    let house = house.map_or_else(|| Arc::new(House::default()), |h| Arc::clone(&h.house));
-    let humans = humans.map(|h| crate::policy::humans_arg(&house, h)).transpose()?;
-    if humans.is_some() && experience.is_some() {
-        return Err(PyValueError::new_err("train() learns from an experience log in one piece: do not give humans"));
-    }
-    let pipeline = match experience {
-        Some(log) => Pipeline::from_experience(House::clone(&house), &spec, &log, strict, out, force),
-        None => Pipeline::fresh_part(House::clone(&house), &spec, humans, out, force),
-    }
-    .map_err(|e| train_error(&e))?;
+    let pipeline = py.detach(|| request.check()).map_err(|e| train_error(&e))?;
     run_pipeline(py, pipeline)
 }
 
@@ -343,6 +307,9 @@ pub fn merge(py: Python<'_>, parts: Vec<PathBuf>, out: PathBuf, force: bool) -> 
 /// ``house`` (the default house when ``None``) needs for the parts of ``humans`` (all
 /// when ``None``; as ``train`` takes them): what ``train(max_memory=...)`` is checked
 /// against before anything is allocated.
+///
+/// (``learner``'s default is ``DEFAULT_LEARNER``, spelt out for the signature Python
+/// shows; `test_train.py` holds the two together.)
 #[pyfunction]
 #[pyo3(signature = (house=None, humans=None, seeds=1, learner="q"))]
 pub fn training_bytes(
@@ -356,11 +323,11 @@ pub fn training_bytes(
     }
     let house = house.map_or_else(|| Arc::new(House::default()), |h| Arc::clone(&h.house));
     let humans = humans.map(|h| crate::policy::humans_arg(&house, h)).transpose()?;
-    let learner = match learner {
-        "q" => Learner::Q,
-        "model" => Learner::Model,
-        other => return Err(PyValueError::new_err(format!("learner `{other}` is not `q` or `model`"))),
-    };
+    let learner = LearnerKind::from_name(learner).ok_or_else(|| {
+        let names: Vec<String> = LearnerKind::ALL.iter().map(|l| format!("`{}`", l.name())).collect();
+        let (last, rest) = names.split_last().expect("at least one learner");
+        PyValueError::new_err(format!("learner `{learner}` is not {} or {last}", rest.join(", ")))
+    })?;
     Ok(househelper_core::training_bytes(&house, seeds, learner, humans.as_ref()))
 }
 
@@ -401,8 +368,8 @@ pub struct TrainedRun {
     seconds: f64,
     is_default: bool,
     interrupted: bool,
-    estimate: Option<Estimate>,
-    plans: Vec<PlanPoint>,
+    /// What its learner kept (the model learner's estimate and plans).
+    state: LearnerState,
 }
 
 impl TrainedRun {
@@ -415,7 +382,7 @@ impl TrainedRun {
         best: usize,
         ids: &[u32],
     ) -> PyResult<Self> {
-        let Run { index, seed, q, blocks, episodes, steps, seconds, interrupted, estimate, plans, humans } = run;
+        let Run { index, seed, q, blocks, episodes, steps, seconds, interrupted, state, humans } = run;
         let about: About = About {
             run_id: index,
             seed,
@@ -430,14 +397,7 @@ impl TrainedRun {
         };
         let policy = PyPolicy::new(Arc::clone(house), Arc::new(q), about, humans);
         Python::attach(|py| {
-            Ok(Self {
-                policy: Py::new(py, policy)?,
-                seconds,
-                is_default: index as usize == best,
-                interrupted,
-                estimate,
-                plans,
-            })
+            Ok(Self { policy: Py::new(py, policy)?, seconds, is_default: index as usize == best, interrupted, state })
         })
     }
 }
@@ -462,7 +422,7 @@ impl TrainedRun {
     /// ``stay_rate`` with its standard error; ``None`` for Q-learning.
     #[getter]
     fn estimate<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
-        let Some(e) = &self.estimate else { return Ok(None) };
+        let Some(e) = self.state.estimate() else { return Ok(None) };
         let d = PyDict::new(py);
         let pictures = PyDict::new(py);
         for (picture, counts) in e.counts().iter().enumerate() {
@@ -484,7 +444,8 @@ impl TrainedRun {
     /// policy's greedy rates on 10,000 episodes); empty for Q-learning.
     #[getter]
     fn plans<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
-        self.plans
+        self.state
+            .plans()
             .iter()
             .map(|p| {
                 let d = PyDict::new(py);
