@@ -5,9 +5,11 @@
 //! **To add a learner**: write its `impl Learner` in a file of its own (as
 //! `q_learning.rs` and `model_learner.rs` do), then add its variant to [`LearnerKind`]
 //! and its row to [`LearnerKind::learner`] here; what it keeps in a run beside the Q
-//! table, if anything, is a variant of [`LearnerState`]. Nothing else names a learner:
-//! the command line, Python, the memory guard and the training pipeline go through
-//! this table.
+//! table, if anything, is a variant of [`LearnerState`]. The command line, Python, the
+//! memory guard, the training pipeline and the pictures go through this table; only
+//! the policy file, which keeps the model learner's estimate and plans in tables of
+//! their own (`crates/store`), and learning from an experience log, which is the model
+//! learner's, name one.
 
 use std::sync::atomic::AtomicBool;
 
