@@ -1,8 +1,9 @@
 //! The househelper policy file: a SQLite database that plain SQL, the command line
 //! and the Python bindings all read. [`save`] writes one atomically; [`PolicyFile`]
-//! opens one and reads its runs and Q tables back; [`TrainRequest`] is a training as the
-//! command line or Python asks for it, checked in one place into the one training
-//! [`Pipeline`] (train, evaluate, choose the default run, save). The schema is
+//! opens one and reads its runs and Q tables back. The `pipeline` module is the one
+//! training pipeline of every front-end: [`TrainRequest`] is a training as the command
+//! line or Python asks for it, checked in one place into a [`Pipeline`] (train,
+//! evaluate, choose the default run, save). The schema is
 //! [`schema_sql`],
 //! documented in `docs/policy-file.md`. [`write_experience`] writes an experience log
 //! of simulated episodes (JSON lines, `docs/commands.md`), atomically too.
@@ -13,19 +14,18 @@ mod check;
 mod error;
 mod experience;
 mod merge;
+mod pipeline;
 mod read;
-mod request;
 mod schema;
-mod training;
 mod write;
 
 pub use error::Error;
 pub use experience::{Simulation, Written, check_experience_output, write_experience};
 pub use merge::{Merged, merge};
 pub use read::{PolicyFile, RunInfo};
-pub use request::TrainRequest;
+pub use pipeline::request::TrainRequest;
 pub use schema::{FORMAT, SCHEMA_VERSION, obstacle_columns, schema_sql};
-pub use training::{OnStop, Pipeline, Silent, TrainError, Trained, Watch};
+pub use pipeline::run::{OnStop, Pipeline, Silent, TrainError, Trained, Watch};
 pub use write::{RunRecord, check_output, save};
 
 /// A `Result` whose error is this crate's [`Error`].
