@@ -1,9 +1,9 @@
 //! What Q-learning can reach at best: value iteration of the discounted task (SPEC §4
-//! rewards, discount `gamma`) on the exact model ([`plan`] with the house's own law),
+//! rewards, discount `gamma`) on the exact model ([`PlanQuery`] with the house's own walk),
 //! and the exact rates of the greedy policy of its Q values.
 //! `[LAYOUT=FILE] [TOLERANCE=1e-7] cargo run --release -p househelper-core --example ceiling -- GAMMA [GAMMA ...]`
 //! (the default house without `LAYOUT`).
-use househelper_core::{Controller, Criterion, House, Rewards, Until, exact_evaluate, plan};
+use househelper_core::{Controller, Criterion, House, PlanQuery, Rewards, Until, exact_evaluate};
 
 fn main() {
     let house = match std::env::var("LAYOUT") {
@@ -15,7 +15,11 @@ fn main() {
     let tolerance = std::env::var("TOLERANCE").map_or(Until::MODEL.tolerance, |t| t.parse().expect("a number"));
     for gamma in std::env::args().skip(1).map(|g| g.parse::<f32>().unwrap()) {
         let until = Until { tolerance, ..Until::MODEL };
-        let planned = plan(&house, house.walk(), Criterion::discounted(&Rewards::SPEC, gamma), until, None);
+        let planned = PlanQuery { until, ..PlanQuery::new(Criterion::discounted(&Rewards::SPEC, gamma)) }.run(
+            &house,
+            house.walk(),
+            None,
+        );
         let e = exact_evaluate(&house, &Controller::Greedy(&planned.q), 100);
         let u = e.uniform;
         println!(

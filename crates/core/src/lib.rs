@@ -32,7 +32,7 @@ mod world;
 
 pub use dp::optimum::{Solution, Solver};
 pub use dp::policy_evaluation::{ExactEvaluation, Rates, exact_evaluate};
-pub use dp::value_iteration::{Criterion, Planned, Until, plan, plan_or_stop};
+pub use dp::value_iteration::{Criterion, PlanQuery, Planned, Until};
 pub use dynamics::seeding::{RunRng, episode_rng, run_seed, start_of, start_with};
 pub use dynamics::step::{Outcome, Step};
 pub use dynamics::transitions::Transitions;

@@ -6,7 +6,7 @@
 use std::alloc::System;
 
 use househelper_core::{
-    Baseline, Controller, Criterion, House, Rewards, Solver, Until, exact_bytes, exact_evaluate, plan, plan_bytes,
+    Baseline, Controller, Criterion, House, PlanQuery, Rewards, Solver, exact_bytes, exact_evaluate, plan_bytes,
     solver_bytes,
 };
 use peakmem_alloc::{INSTRUMENTED_SYSTEM, PeakMemAlloc, PeakMemAllocTrait};
@@ -44,7 +44,7 @@ fn the_memory_formulas_are_what_is_allocated() {
     let exact = peak_of(|| exact_evaluate(&house, &random, 20));
     assert_near("exact evaluation", exact, exact_bytes(&house));
     let criterion = Criterion::discounted(&Rewards::SPEC, 0.95);
-    let planned = peak_of(|| plan(&house, house.walk(), criterion, Until::MODEL, None));
+    let planned = peak_of(|| PlanQuery::new(criterion).run(&house, house.walk(), None));
     // A bound: its values and Q rows (24 bytes a state) are allocated, and its 8 bytes
     // a state more cover each thread's two buffers of one human's part for up to half
     // as many threads as humans (one here).

@@ -22,10 +22,10 @@ mod write;
 pub use error::Error;
 pub use experience::{Simulation, Written, check_experience_output, write_experience};
 pub use merge::{Merged, merge};
-pub use read::{PolicyFile, RunInfo};
 pub use pipeline::request::TrainRequest;
-pub use schema::{FORMAT, SCHEMA_VERSION, obstacle_columns, schema_sql};
 pub use pipeline::run::{OnStop, Pipeline, Silent, TrainError, Trained, Watch};
+pub use read::{PolicyFile, RunInfo};
+pub use schema::{FORMAT, SCHEMA_VERSION, obstacle_columns, schema_sql};
 pub use write::{RunRecord, check_output, save};
 
 /// A `Result` whose error is this crate's [`Error`].

@@ -85,32 +85,56 @@ pub struct Planned {
     pub seconds: f64,
 }
 
-/// Value iteration of `criterion` on `house` with the obstacles moving by `law`, from
-/// the values `warm` (all 0 when `None`), on rayon's current pool (the same result
-/// whatever the thread count).
+/// A plan to make: value iteration of `criterion` until `until`, for the parts of
+/// `humans` (all with `None`; the others keep values and Q rows of 0, in memory never
+/// touched), stopping early once `stop` is set (looked at between sweeps; the Q values
+/// are then those of the values reached, and [`Planned::change`] tells how far they
+/// were from converged).
 ///
-/// Each sweep is a Jacobi backup of every live state: the robot's half of SPEC §3
-/// (move, collision, grasp, meeting the human) by the rules, then the mean over the
-/// obstacles' next sets by `law`. The mean is taken once per (set, cell the robot
-/// moved to) and shared by every action that leads there. The human never moves, so
-/// each human's part of the table is iterated on its own until it converges, the
-/// humans in parallel. A last sweep after the stop writes the Q values.
-pub fn plan<L: Walk + ?Sized>(
-    house: &House,
-    law: &L,
-    criterion: Criterion,
-    until: Until,
-    warm: Option<Vec<f64>>,
-) -> Planned {
-    plan_or_stop(house, law, criterion, until, warm, None, &AtomicBool::new(false))
+/// ```
+/// use househelper_core::{Criterion, House, PlanQuery, Rewards};
+///
+/// let house = House::from_toml("width = 4\nheight = 3\n").unwrap();
+/// let planned = PlanQuery::new(Criterion::discounted(&Rewards::SPEC, 0.95)).run(&house, house.walk(), None);
+/// assert!(planned.values.iter().any(|&v| v > 0.5));
+/// ```
+#[derive(Debug, Clone, Copy)]
+pub struct PlanQuery<'a> {
+    /// What the plan maximises.
+    pub criterion: Criterion,
+    /// When it stops sweeping.
+    pub until: Until,
+    /// The humans whose parts are planned (all with `None`).
+    pub humans: Option<&'a Humans>,
+    /// Set from another thread to stop sweeping.
+    pub stop: Option<&'a AtomicBool>,
 }
 
-/// As [`plan`] of the parts of `humans` only (all with `None`; the others keep values
-/// and Q rows of 0, in memory never touched), and also stops sweeping once `stop` is
-/// set (looked at between sweeps); the Q values are then those of the values reached,
-/// and `change` tells how far they were from converged. Each human's part is the same
-/// bits whichever other humans are planned with it.
-pub fn plan_or_stop<L: Walk + ?Sized>(
+impl<'a> PlanQuery<'a> {
+    /// Every human's part, until [`Until::MODEL`], never stopped.
+    pub fn new(criterion: Criterion) -> PlanQuery<'a> {
+        PlanQuery { criterion, until: Until::MODEL, humans: None, stop: None }
+    }
+
+    /// Value iteration on `house` with the obstacles moving by `walk`, from the values
+    /// `warm` (all 0 when `None`), on rayon's current pool (the same result whatever the
+    /// thread count). Each human's part is the same bits whichever other humans are
+    /// planned with it.
+    ///
+    /// Each sweep is a Jacobi backup of every live state: the robot's half of SPEC §3
+    /// ([`House::robot_half`]), then the mean over the obstacles' next sets by `walk`.
+    /// The mean is taken once per (set, cell the robot moved to) and shared by every
+    /// action that leads there, along contiguous rows of the slice. The human never
+    /// moves, so each human's part of the table is iterated on its own until it
+    /// converges, the humans in parallel. A last sweep after the stop writes the Q
+    /// values.
+    pub fn run<W: Walk + ?Sized>(&self, house: &House, walk: &W, warm: Option<Vec<f64>>) -> Planned {
+        let never = AtomicBool::new(false);
+        value_iteration(house, walk, self.criterion, self.until, warm, self.humans, self.stop.unwrap_or(&never))
+    }
+}
+
+fn value_iteration<L: Walk + ?Sized>(
     house: &House,
     law: &L,
     criterion: Criterion,
@@ -323,7 +347,7 @@ mod tests {
             let solver = Solver::new(&house).solve(12);
             let laws: [&dyn Walk; 2] = [house.walk(), &EstimatedLaw::of(house.walk())];
             for law in laws {
-                let planned = plan(&house, law, Criterion::SUCCESS, fixed, None);
+                let planned = PlanQuery { until: fixed, ..PlanQuery::new(Criterion::SUCCESS) }.run(&house, law, None);
                 assert_eq!(planned.sweeps, 12);
                 for (s, (a, b)) in planned.values.iter().zip(solver.values()).enumerate() {
                     assert!((a - b).abs() < 1e-12, "state {s}: {a} vs {b}");
@@ -336,7 +360,7 @@ mod tests {
     fn q_rows_are_the_backup_of_the_values_and_only_live_states_are_visited() {
         let house = small();
         let gamma = 0.9;
-        let planned = plan(&house, house.walk(), Criterion::discounted(&Rewards::SPEC, gamma), Until::MODEL, None);
+        let planned = PlanQuery::new(Criterion::discounted(&Rewards::SPEC, gamma)).run(&house, house.walk(), None);
         assert!(planned.change <= Until::MODEL.tolerance);
         for s in 0..house.state_count() as State {
             let live = house.is_live(house.parts_of(s));
@@ -362,8 +386,8 @@ mod tests {
     fn a_warm_start_at_the_fixed_point_stops_at_once() {
         let house = small();
         let c = Criterion::discounted(&Rewards::SPEC, 0.99);
-        let cold = plan(&house, house.walk(), c, Until::MODEL, None);
-        let warm = plan(&house, house.walk(), c, Until::MODEL, Some(cold.values.clone()));
+        let cold = PlanQuery::new(c).run(&house, house.walk(), None);
+        let warm = PlanQuery::new(c).run(&house, house.walk(), Some(cold.values.clone()));
         assert!(warm.sweeps <= 2, "{}", warm.sweeps);
         assert_eq!(warm.q.best_actions(), cold.q.best_actions());
     }

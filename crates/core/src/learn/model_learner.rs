@@ -17,7 +17,7 @@ use crate::TrainConfig;
 use crate::learn::learner::{Curve, Learner, LearnerState, Lesson};
 use crate::simulate_episode;
 use crate::{Baseline, Controller};
-use crate::{Criterion, Until, plan_or_stop};
+use crate::{Criterion, PlanQuery, Until};
 use crate::{Error, EvalQuery, Evaluation};
 use crate::{House, Parts};
 use crate::{Progress, Run};
@@ -215,7 +215,7 @@ impl Run {
         let stopped_before = stop.load(Ordering::Relaxed);
         let stop = if stopped_before { &never } else { stop };
         let humans = self.humans.as_ref();
-        let planned = plan_or_stop(house, &estimate.law(), criterion, until, warm, humans, stop);
+        let planned = PlanQuery { criterion, until, humans, stop: Some(stop) }.run(house, &estimate.law(), warm);
         if stop.load(Ordering::Relaxed) {
             self.interrupted = true;
         }

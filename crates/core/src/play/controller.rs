@@ -109,7 +109,7 @@ impl Controller<'_> {
     pub fn begin(&self, house: &House, start: Parts) -> Memory {
         match self {
             Controller::Baseline(Baseline::Astar) => {
-                Memory { plan: house.shortest_plan(start, &[]).unwrap_or_default(), next: 0 }
+                Memory { plan: house.shortest_path(start, &[]).unwrap_or_default(), next: 0 }
             }
             _ => Memory::default(),
         }

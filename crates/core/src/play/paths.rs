@@ -7,7 +7,7 @@
 //! cells marked blocked are never entered. On this unit-cost graph A* with any
 //! consistent heuristic returns a shortest path, which breadth-first search finds
 //! directly; among equally short paths it takes the lowest action id first, so every
-//! plan is deterministic.
+//! path is deterministic.
 
 use crate::Action;
 use crate::{House, Parts};
@@ -30,12 +30,12 @@ impl House {
     /// The actions of a shortest path from `p` that grasps the ball (unless held) and
     /// then enters the human's cell, never entering one of the `blocked` free cells
     /// nor the human's cell without the ball. `None` when no such path exists.
-    pub fn shortest_plan(&self, p: Parts, blocked: &[u32]) -> Option<Vec<Action>> {
-        let mut plan = Vec::new();
-        self.search(p, blocked, Some(&mut plan)).map(|_| plan)
+    pub fn shortest_path(&self, p: Parts, blocked: &[u32]) -> Option<Vec<Action>> {
+        let mut path = Vec::new();
+        self.search(p, blocked, Some(&mut path)).map(|_| path)
     }
 
-    /// The first action of [`House::shortest_plan`], and the plan's length.
+    /// The first action of [`House::shortest_path`], and the path's length.
     pub fn first_move(&self, p: Parts, blocked: &[u32]) -> Option<(Action, u32)> {
         self.search(p, blocked, None).map(|(len, first)| (first, len))
     }
@@ -47,15 +47,15 @@ impl House {
         self.search(p, &[], None).map(|(len, _)| len)
     }
 
-    /// Breadth-first search; fills `plan` (when given) with the path's actions and
+    /// Breadth-first search; fills `path` (when given) with the path's actions and
     /// returns its length and first action.
-    fn search(&self, p: Parts, blocked: &[u32], plan: Option<&mut Vec<Action>>) -> Option<(u32, Action)> {
+    fn search(&self, p: Parts, blocked: &[u32], path: Option<&mut Vec<Action>>) -> Option<(u32, Action)> {
         SCRATCH.with_borrow_mut(|(parent, queue, is_blocked)| {
             is_blocked.resize(self.free_cells().len(), false);
             for &b in blocked {
                 is_blocked[b as usize] = true;
             }
-            let found = self.search_in(p, is_blocked, plan, parent, queue);
+            let found = self.search_in(p, is_blocked, path, parent, queue);
             for &b in blocked {
                 is_blocked[b as usize] = false;
             }
@@ -67,7 +67,7 @@ impl House {
         &self,
         p: Parts,
         blocked: &[bool],
-        plan: Option<&mut Vec<Action>>,
+        path: Option<&mut Vec<Action>>,
         parent: &mut Vec<(u32, u8)>,
         queue: &mut Vec<u32>,
     ) -> Option<(u32, Action)> {
@@ -110,22 +110,22 @@ impl House {
         }
         let (mut node, mut action) = goal?;
         let mut len = 1;
-        let mut actions = plan;
-        if let Some(plan) = actions.as_deref_mut() {
-            plan.clear();
-            plan.push(Action::ALL[action as usize]);
+        let mut actions = path;
+        if let Some(path) = actions.as_deref_mut() {
+            path.clear();
+            path.push(Action::ALL[action as usize]);
         }
         while node != start {
             let (from, a) = parent[node];
             action = a;
             len += 1;
-            if let Some(plan) = actions.as_deref_mut() {
-                plan.push(Action::ALL[a as usize]);
+            if let Some(path) = actions.as_deref_mut() {
+                path.push(Action::ALL[a as usize]);
             }
             node = from as usize;
         }
-        if let Some(plan) = actions {
-            plan.reverse();
+        if let Some(path) = actions {
+            path.reverse();
         }
         Some((len, Action::ALL[action as usize]))
     }
@@ -144,16 +144,16 @@ mod tests {
     }
 
     #[test]
-    fn the_table1_plan_is_a_shortest_success_without_the_obstacle() {
+    fn the_table1_path_is_a_shortest_success_without_the_obstacle() {
         let (house, start) = table1();
-        let plan = house.shortest_plan(start, &[]).unwrap();
+        let path = house.shortest_path(start, &[]).unwrap();
         // Robot (0,0) to beside the ball (8,4) past the furniture, then to the human (4,4).
-        assert_eq!(plan.len() as u32, house.shortest_success(start).unwrap());
+        assert_eq!(path.len() as u32, house.shortest_success(start).unwrap());
         // Played with the obstacle boxed away (far corner, moves irrelevant if it never
-        // meets the path), the plan's robot moves grasp and deliver.
+        // meets the path), the path's robot moves grasp and deliver.
         let mut p = start;
         let mut holding_at = None;
-        for (i, &a) in plan.iter().enumerate() {
+        for (i, &a) in path.iter().enumerate() {
             let r = house.robot_half(p, a);
             match r {
                 Ok(next) => {
@@ -164,7 +164,7 @@ mod tests {
                 }
                 Err(outcome) => {
                     assert_eq!(outcome, Outcome::Success);
-                    assert_eq!(i, plan.len() - 1);
+                    assert_eq!(i, path.len() - 1);
                 }
             }
         }
@@ -174,7 +174,7 @@ mod tests {
     #[test]
     fn no_shorter_success_exists() {
         // Exhaustive check on a small house: breadth-first over every action sequence
-        // of the robot's deterministic moves up to the plan's length.
+        // of the robot's deterministic moves up to the path's length.
         let house = House::from_toml("width = 4\nheight = 3\n[[furniture]]\nname='t'\ncells=[[1,1],[2,1]]\n").unwrap();
         let s = Situation {
             robot: (0, 0).into(),
@@ -201,7 +201,7 @@ mod tests {
     }
 
     #[test]
-    fn blocked_cells_are_avoided_or_there_is_no_plan() {
+    fn blocked_cells_are_avoided_or_there_is_no_path() {
         let house = House::from_toml("width = 5\nheight = 1\n").unwrap();
         let s = Situation {
             robot: (4, 0).into(),
@@ -210,9 +210,9 @@ mod tests {
             ball: Some((3, 0).into()),
         };
         let p = house.parts(&s).unwrap();
-        assert_eq!(house.shortest_plan(p, &[]).unwrap(), vec![Action::Left, Action::Left, Action::Left]);
+        assert_eq!(house.shortest_path(p, &[]).unwrap(), vec![Action::Left, Action::Left, Action::Left]);
         let blocked = [house.free_index((2, 0).into()).unwrap()];
-        assert_eq!(house.shortest_plan(p, &blocked), None);
+        assert_eq!(house.shortest_path(p, &blocked), None);
         // Stepping onto the ball's cell grasps it (distance 0), then the human is next.
         let s = Situation {
             robot: (4, 0).into(),
