@@ -32,8 +32,8 @@ from ._types import Cell, CellLike, ExperienceLog, Frame, Situation
 from .env import ENV_ID, OUTCOMES, HouseEnv
 from .gridmap import GridMap
 # Ray is imported only when these are called (the `ray` extra). The function `sweep`
-# hides its module's name here; `from househelper.sweep import ...` and `python -m
-# househelper.sweep` reach the module.
+# hides its package's name here; `from househelper.sweep import ...` reaches the
+# package, and `python -m househelper.sweep` runs its `__main__`.
 from . import distributed
 from .sweep import sweep
 

@@ -22,8 +22,8 @@ from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from . import _native
-from .distributed import ray_session
+from .. import _native
+from ..distributed import ray_session
 
 if TYPE_CHECKING:
     from ray.tune import ResultGrid
@@ -436,6 +436,3 @@ def main(argv: Sequence[str] | None = None) -> int:
     print(f"trial folders under {results.experiment_path}")
     return 0
 
-
-if __name__ == "__main__":
-    sys.exit(main())
