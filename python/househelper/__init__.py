@@ -12,7 +12,7 @@ with Ray Tune (``sweep``). Cells are ``(x, y)`` with ``y = 0`` the top row (SPEC
 from __future__ import annotations
 
 from ._action import Action
-from ._errors import LayoutError, PolicyFileError, SituationError, UnknownRunError
+from ._errors import LayoutError, PolicyFileError, RayConnectionError, RayExtraError, SituationError, UnknownRunError
 from ._native import (
     Curves,
     House,
@@ -52,6 +52,8 @@ __all__ = [
     "LayoutError",
     "Policy",
     "PolicyFileError",
+    "RayConnectionError",
+    "RayExtraError",
     "Simulator",
     "Situation",
     "SituationError",

@@ -1,4 +1,6 @@
-"""The exceptions of househelper; every one is a ``ValueError``."""
+"""The exceptions of househelper: the policy file's, the layout's and the situation's
+are ``ValueError``; a Ray cluster that cannot be reached is a ``ConnectionError`` (an
+``OSError``); the ``ray`` extra missing is a ``ModuleNotFoundError``."""
 
 from __future__ import annotations
 
@@ -23,3 +25,13 @@ class LayoutError(ValueError):
 class SituationError(ValueError):
     """A situation that cannot occur: a position outside the house, on furniture, or
     shared by two objects. The message names the object and the cell."""
+
+
+class RayConnectionError(ConnectionError):
+    """A Ray cluster that did not answer at its address within the time allowed, or a
+    Ray that would not stay on the loopback address: the message names the address."""
+
+
+class RayExtraError(ModuleNotFoundError):
+    """Ray (``ray[tune]``), which ``distributed`` and ``sweep`` need, is not installed:
+    the message names the missing module and the ``ray`` extra that brings it."""

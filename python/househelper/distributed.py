@@ -4,27 +4,44 @@ process (``pip install ./python[ray]``)."""
 
 from __future__ import annotations
 
+import importlib
+import ipaddress
 import logging
+import math
 import os
+import socket
 import sys
 import tempfile
 import time
 from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from contextlib import contextmanager, nullcontext
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from . import _native
+from ._errors import RayConnectionError, RayExtraError
 
 if TYPE_CHECKING:
     import ray
 
-__all__ = ["Part", "Progress", "RaySession", "plan_parts", "ray_session", "train"]
+__all__ = ["CONNECT_TIMEOUT", "LOOPBACK", "Part", "Progress", "RaySession", "plan_parts", "ray_session", "train"]
 
 #: Parts per worker when ``parts`` is not given: a few, so that a slow or retried part
 #: holds up little, each small in memory.
 PARTS_PER_WORKER = 4
+#: Seconds ``ray_session`` waits, by default, for a cluster's address to answer before
+#: it raises ``RayConnectionError``.
+CONNECT_TIMEOUT = 30.0
+#: The loopback address every process of a local Ray listens on.
+LOOPBACK = "127.0.0.1"
+#: Ray's setting that keeps its nodes on the loopback address: on Linux Ray otherwise
+#: replaces 127.0.0.1 by the machine's network address, and its servers then listen
+#: on every interface.
+_SINGLE_MACHINE = "RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"
+#: An HTTP/2 client's opening (the connection preface and an empty SETTINGS frame):
+#: a Ray server (gRPC) answers it with its own SETTINGS frame.
+_HTTP2_PREFACE = b"PRI * HTTP/2.0\r\n\r\nSM\r\n\r\n" + b"\x00\x00\x00\x04\x00\x00\x00\x00\x00"
 
 
 @dataclass(frozen=True)
@@ -99,40 +116,183 @@ def ray_session(
     num_cpus: int | None = None,
     object_store_memory: int | None = None,
     quiet: bool = False,
+    connect_timeout: float = CONNECT_TIMEOUT,
 ) -> Iterator[RaySession]:
     """Ray for the length of the ``with``: the one this process is already connected to
     (left running), else a new local Ray of ``num_cpus`` CPUs when ``address`` is
-    ``None`` (on this machine's loopback address, no dashboard, shut down at the end),
-    else the cluster at ``address`` (``"auto"``, ``"HOST:PORT"`` or ``"ray://HOST:PORT"``,
-    disconnected at the end). Ray's usage statistics are off unless
-    ``RAY_USAGE_STATS_ENABLED`` says otherwise. ``quiet`` keeps Ray's own messages to
-    warnings and errors and, in a Ray it starts, leaves its workers' output in Ray's
-    logs instead of printing it here."""
+    ``None`` (or ``"local"``), else the cluster at ``address`` (``"auto"``, ``"HOST:PORT"`` or
+    ``"ray://HOST:PORT"``, disconnected at the end).
+
+    A local Ray has no dashboard, is shut down at the end, and has every process
+    (its GCS, raylet, agents and workers, and this driver) on the loopback address
+    127.0.0.1 alone, so that nothing off this machine can reach it; should Ray put it
+    anywhere else, it is shut down and ``RayConnectionError`` raised. A cluster's
+    address must answer (a gRPC server there) within ``connect_timeout`` seconds, else
+    ``RayConnectionError`` names it; a cluster whose nodes are on the loopback address
+    is joined there. Ray's usage statistics are off unless ``RAY_USAGE_STATS_ENABLED``
+    says otherwise. ``quiet`` keeps Ray's own messages to warnings and errors and, in
+    a Ray it starts, leaves its workers' output in Ray's logs instead of printing it
+    here. Without Ray installed, raises ``RayExtraError`` (a ``ModuleNotFoundError``)."""
+    _need("ray", "distributed.ray_session()")
     import ray
 
     if ray.is_initialized():
         yield RaySession(started=False, seconds=0.0)
         return
+    _check_connect_timeout(connect_timeout)
+    if address == "local":
+        address = None
     # Set before Ray starts: a local Ray and its workers then send nothing off this machine.
     os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
     level = logging.WARNING if quiet else logging.INFO
     clock = time.perf_counter()
     if address is None:
-        ray.init(
-            address="local",
-            num_cpus=num_cpus,
-            object_store_memory=object_store_memory,
-            include_dashboard=False,
-            logging_level=level,
-            log_to_driver=not quiet,
-            _node_ip_address="127.0.0.1",
-        )
-    else:
+        with _on_the_loopback():
+            ray.init(
+                address="local",
+                num_cpus=num_cpus,
+                object_store_memory=object_store_memory,
+                include_dashboard=False,
+                logging_level=level,
+                log_to_driver=not quiet,
+                _node_ip_address=LOOPBACK,
+            )
+            try:
+                _check_on_the_loopback()
+                yield RaySession(started=True, seconds=time.perf_counter() - clock)
+            finally:
+                ray.shutdown()
+        return
+    loopback = _reach(address, connect_timeout)
+    with _on_the_loopback() if loopback else nullcontext():
         ray.init(address=address, logging_level=level)
+        try:
+            yield RaySession(started=False, seconds=time.perf_counter() - clock)
+        finally:
+            ray.shutdown()
+
+
+def _need(module: str, user: str) -> None:
+    """Imports ``module`` (``ray`` or ``ray.tune``), or raises ``RayExtraError`` naming
+    the ``ray`` extra that ``user`` needs."""
     try:
-        yield RaySession(started=address is None, seconds=time.perf_counter() - clock)
+        importlib.import_module(module)
+    except ModuleNotFoundError as e:
+        raise RayExtraError(
+            f"{user} needs Ray Tune, which is not installed (no module named `{e.name}`): install househelper "
+            'with its `ray` extra, pip install "househelper[ray]" (in a checkout: pip install "./python[ray]")'
+            if module == "ray.tune"
+            else f"{user} needs Ray, which is not installed (no module named `{e.name}`): install househelper with "
+            'its `ray` extra, pip install "househelper[ray]" (in a checkout: pip install "./python[ray]")',
+            name=e.name,
+        ) from e
+
+
+def _check_connect_timeout(connect_timeout: float) -> None:
+    if isinstance(connect_timeout, bool) or not isinstance(connect_timeout, (int, float)) or not (
+        0 < connect_timeout < math.inf
+    ):
+        raise ValueError(f"connect_timeout `{connect_timeout!r}` must be a number of seconds above 0")
+
+
+@contextmanager
+def _on_the_loopback() -> Iterator[None]:
+    """Ray as it is on one machine alone (Ray's ``RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER=0``):
+    127.0.0.1 kept as the node's address, not replaced by the machine's network
+    address, so that Ray's servers listen on the loopback alone. The processes Ray
+    starts read the setting from their environment; this process's Ray read it when it
+    was imported, so its constant is set too, and both are put back at the end."""
+    from ray._private import ray_constants
+
+    saved_env = os.environ.get(_SINGLE_MACHINE)
+    saved = ray_constants.ENABLE_RAY_CLUSTER
+    os.environ[_SINGLE_MACHINE] = "0"
+    ray_constants.ENABLE_RAY_CLUSTER = False
+    try:
+        yield
     finally:
-        ray.shutdown()
+        ray_constants.ENABLE_RAY_CLUSTER = saved
+        if saved_env is None:
+            os.environ.pop(_SINGLE_MACHINE, None)
+        else:
+            os.environ[_SINGLE_MACHINE] = saved_env
+
+
+def _check_on_the_loopback() -> None:
+    """Refuses a local Ray that has this driver or a node anywhere but the loopback."""
+    import ray
+
+    nodes: list[dict[str, Any]] = ray.nodes()  # type: ignore[no-untyped-call]
+    driver: str = ray.util.get_node_ip_address()  # type: ignore[no-untyped-call]
+    addresses = {str(node["NodeManagerAddress"]) for node in nodes} | {driver}
+    away = sorted(a for a in addresses if not _is_loopback(a))
+    if away:
+        raise RayConnectionError(
+            f"the local Ray came up on {', '.join(away)}, not on the loopback address {LOOPBACK} alone; "
+            "it is shut down rather than left open to the network"
+        )
+
+
+def _is_loopback(host: str) -> bool:
+    try:
+        return ipaddress.ip_address(host.strip("[]")).is_loopback
+    except ValueError:
+        return host == "localhost"
+
+
+def _reach(address: str, timeout: float) -> bool:
+    """Waits up to ``timeout`` seconds for the cluster at ``address`` to answer where
+    Ray will connect to it; returns whether it answers only on the loopback (a cluster
+    whose nodes were given 127.0.0.1, which Ray would otherwise look for at the
+    machine's network address, in vain). Raises ``RayConnectionError`` naming the
+    address when nothing answers in time."""
+    if not isinstance(address, str):
+        raise TypeError(f"address `{address!r}` must be a string: \"auto\", \"HOST:PORT\" or \"ray://HOST:PORT\"")
+    from ray._private import services
+
+    if address.startswith("ray://"):
+        targets = [address.removeprefix("ray://")]
+    else:
+        try:
+            where = services.canonicalize_bootstrap_address(address)
+            with _on_the_loopback():
+                local = services.canonicalize_bootstrap_address(address)
+        except ConnectionError as e:
+            raise RayConnectionError(f"no Ray cluster found for address `{address}`: {e}") from None
+        targets = [str(where)] if local == where else [str(where), str(local)]
+    deadline = time.monotonic() + timeout
+    while True:
+        for i, target in enumerate(targets):
+            if _answers(target, max(0.05, min(2.0, deadline - time.monotonic()))):
+                return i == 1
+        if time.monotonic() >= deadline:
+            shown = f"`{address}`" + (f" (at {' or '.join(targets)})" if targets != [address] else "")
+            raise RayConnectionError(
+                f"no Ray cluster answered at {shown} within {timeout:g} s (connect_timeout): "
+                "is the address right, and is the cluster up and reachable from here?"
+            )
+        time.sleep(min(0.25, max(0.0, deadline - time.monotonic())))
+
+
+def _answers(target: str, timeout: float) -> bool:
+    """Whether a gRPC server answers at ``HOST:PORT`` within ``timeout`` seconds: the
+    TCP connection made and, unless Ray's TLS is on, the server's HTTP/2 SETTINGS frame
+    received in reply to ours."""
+    host, _, port = target.rpartition(":")
+    try:
+        with socket.create_connection((host.strip("[]"), int(port)), timeout=timeout) as conn:
+            if os.environ.get("RAY_USE_TLS", "0").lower() in ("1", "true"):
+                return True
+            conn.sendall(_HTTP2_PREFACE)
+            header = b""
+            while len(header) < 9:
+                chunk = conn.recv(9 - len(header))
+                if not chunk:
+                    return False
+                header += chunk
+            return header[3] == 0x04
+    except (OSError, ValueError):
+        return False
 
 
 def plan_parts(
@@ -228,6 +388,7 @@ def train(
     object_store_memory: int | None = None,
     progress: Callable[[Progress], None] | None = None,
     quiet: bool = False,
+    connect_timeout: float = CONNECT_TIMEOUT,
     **config: Any,
 ) -> _native.Training:
     """Trains as ``househelper.train`` does, with the same arguments and the same bits,
@@ -240,13 +401,24 @@ def train(
     those in one piece.
 
     ``address=None`` starts a local Ray of ``workers`` CPUs (unless this process is
-    already connected to one); ``"auto"`` or ``"ray://HOST:PORT"`` joins a cluster.
+    already connected to one); ``"auto"``, ``"HOST:PORT"`` or ``"ray://HOST:PORT"``
+    joins a cluster.
     ``max_memory`` is the bytes one worker may give a part: a part that needs more is
     refused up front (``ValueError`` naming the bytes), and Ray is told each part's
     bytes so that it places it on a node with that much memory free. A part whose
     worker dies is tried again, up to ``max_retries`` times. ``progress`` is called with
     a ``Progress`` at the start, after each part and after the merge; without it, a line
-    is printed to standard error for each, unless ``quiet``."""
+    is printed to standard error for each, unless ``quiet``.
+
+    Everything that can be checked is checked before Ray starts, in the trainer's own
+    words: the arguments, every setting, ``out`` (``FileExistsError`` unless ``force``,
+    and with ``force`` only a policy file is replaced) and each part's memory (on a
+    cluster without ``workers``, once the parts are planned from its CPUs, before any
+    part runs). Ray is as
+    ``ray_session`` has it: a local Ray on the loopback address alone, and a cluster
+    that does not answer within ``connect_timeout`` seconds is a ``RayConnectionError``
+    naming its address. Without Ray installed, raises ``RayExtraError``."""
+    _need("ray", "distributed.train()")
     import ray
 
     for name, given in (("experience", experience), ("resume", resume)):
@@ -257,26 +429,23 @@ def train(
             )
     if "humans" in config:
         raise TypeError("distributed.train() spreads every human over its parts: do not give humans=")
-    if parts == 1:
-        raise ValueError("parts=1 trains the whole table in one task: use househelper.train(), or at least 2 parts")
     if out is None:
         raise TypeError("distributed.train() needs out=, the policy file the parts are merged into")
-    # Refused before Ray starts, rather than after every part is trained.
-    if Path(out).exists() and not force:
-        raise FileExistsError(f"`{out}` already exists; pass force=True to replace it")
-    folder = Path(out).resolve().parent
-    if not folder.is_dir():
-        raise FileNotFoundError(f"output folder `{folder}` does not exist")
     plan_house = house if house is not None else _native.House.default()
-    plan_seeds = 1 if seeds is None else seeds
-    learner = str(config.get("learner", "q"))
+    humans = len(plan_house.free_cells)
+    if parts is not None and (not _is_whole(parts) or not 2 <= parts <= humans):
+        hint = ", or househelper.train() for one part" if parts == 1 else ""
+        raise ValueError(f"parts `{parts!r}` must be a whole number between 2 and {humans}, the house's humans{hint}")
+    if workers is not None and (not _is_whole(workers) or workers < 1):
+        raise ValueError(f"workers `{workers!r}` must be a whole number of at least 1")
+    if not _is_whole(max_retries) or max_retries < 0:
+        raise ValueError(f"max_retries `{max_retries!r}` must be a whole number of at least 0")
+    if object_store_memory is not None and (not _is_whole(object_store_memory) or object_store_memory < 1):
+        raise ValueError(f"object_store_memory `{object_store_memory!r}` must be a whole number of bytes")
+    if address is not None and not isinstance(address, str):
+        raise TypeError(f"address `{address!r}` must be a string: \"auto\", \"HOST:PORT\" or \"ray://HOST:PORT\"")
+    _check_connect_timeout(connect_timeout)
     threads = 1 if threads is None else threads
-    local = address is None and not ray.is_initialized()
-    if local and workers is None:
-        workers = os.cpu_count() or 1
-    plan = None if workers is None else plan_parts(plan_house, workers, parts, plan_seeds, learner, max_memory)
-
-    report = progress if progress is not None else (_ignore if quiet else _print)
     options: dict[str, Any] = {
         "seed": seed,
         "house": house,
@@ -285,24 +454,45 @@ def train(
         "max_memory": max_memory,
         **config,
     }
-    with ray_session(address, workers if local else None, object_store_memory, quiet) as session:
+    if max_memory is not None and not _is_bytes(max_memory):
+        raise ValueError(f"max_memory `{max_memory!r}` must be a whole number of bytes")
+    # The trainer's own checks of the settings, then of `out` as the merge checks it,
+    # all before Ray starts, rather than in the first part's task or after every part;
+    # the parts' memory is checked once they are planned.
+    _check_training(episodes, seeds, "0", {**options, "max_memory": None})
+    _check_output(out, force)
+    folder = Path(out).resolve().parent
+    plan_seeds = 1 if seeds is None else seeds
+    learner = str(config.get("learner", "q"))
+    address = None if address == "local" else address
+    local = address is None and not ray.is_initialized()
+    if local and workers is None:
+        workers = os.cpu_count() or 1
+    plan = None if workers is None else plan_parts(plan_house, workers, parts, plan_seeds, learner, max_memory)
+    if plan is not None:
+        _check_training(episodes, seeds, _largest(plan).humans, options)
+
+    report = progress if progress is not None else (_ignore if quiet else _print)
+    with ray_session(address, workers if local else None, object_store_memory, quiet, connect_timeout) as session:
         if workers is None:
             workers = max(1, int(ray.cluster_resources().get("CPU", 1) // threads))
         if plan is None:
             plan = plan_parts(plan_house, workers, parts, plan_seeds, learner, max_memory)
+            _check_training(episodes, seeds, _largest(plan).humans, options)
         _check_nodes_fit(plan)
         report(Progress("started", 0, len(plan), 0, 0.0, session.seconds))
-        task = ray.remote(_train_part)
         parts_of = len(plan)
 
         def submit(part: Part) -> ray.ObjectRef[_PartResult]:
-            # Ray places the task where its bytes fit, and runs it again if its worker dies.
-            return task.options(
+            # Ray places the task where its bytes fit, and runs it again if its worker
+            # dies; the task is named after its part in Ray's messages and process titles.
+            ref: ray.ObjectRef[_PartResult] = _part_task(part, parts_of).options(
                 max_retries=max_retries,
                 num_cpus=threads,
                 memory=max(part.bytes, 1),
-                name=f"househelper part {part.index + 1}/{parts_of}",
+                name=_task_name(part, parts_of),
             ).remote(episodes, seeds, part.humans, options)
+            return ref
 
         clock = time.perf_counter()
         # The parts wait beside `out`, so that no other disk need hold them.
@@ -312,6 +502,64 @@ def train(
         seconds = time.perf_counter() - clock
         report(Progress("merged", parts_of, parts_of, _episodes(trained), seconds, session.seconds, path=trained.path))
         return trained
+
+
+def _is_whole(n: object) -> bool:
+    return isinstance(n, int) and not isinstance(n, bool)
+
+
+def _is_bytes(n: object) -> bool:
+    """A count of bytes as the trainer takes it: a whole number (a float too, without a
+    fraction) of at least 0."""
+    if isinstance(n, bool) or not isinstance(n, (int, float)):
+        return False
+    return n >= 0 and (not isinstance(n, float) or n.is_integer())
+
+
+def _check_training(episodes: float | None, seeds: int | None, humans: str, options: dict[str, Any]) -> None:
+    """Checks a training of the part ``humans`` as the trainer does, without training:
+    the trainer checks every argument and setting, and the part's memory, before it
+    checks its output, so it is given an output in a folder that does not exist, and
+    that refusal, alone, means that all else passed. Any other refusal is raised."""
+    with tempfile.TemporaryDirectory(prefix="househelper-check-") as tmp:
+        absent = Path(tmp, "absent")
+        try:
+            _native.train(episodes, seeds, humans=humans, out=absent / "check.sqlite", **options)
+        except OSError as e:
+            if str(absent) not in str(e):
+                raise
+        else:  # pragma: no cover - never: the trainer checks the output folder before it trains
+            raise AssertionError("the trainer trained without an output folder")
+
+
+def _check_output(out: str | os.PathLike[str], force: bool) -> None:
+    """Checks ``out`` as the merge will: ``FileExistsError`` unless ``force``, with
+    ``force`` only a policy file (or a part) is replaced (``PolicyFileError``), and its
+    folder must exist and be writable (``OSError``). The merge of no part checks its
+    output first, then refuses to merge nothing: that refusal means ``out`` passed."""
+    try:
+        _native.merge([], out, force=force)
+    except ValueError as e:
+        if "no part was given" not in str(e):
+            raise
+
+
+def _task_name(part: Part, parts: int) -> str:
+    """The name of ``part``'s task, in Ray's messages and its worker's process title."""
+    return f"househelper part {part.index + 1}/{parts}"
+
+
+def _part_task(part: Part, parts: int) -> Any:
+    """The Ray remote function that trains ``part``: ``_train_part`` under the part's
+    task name, which Ray takes from the function for some of its messages (the task
+    ``options(name=...)`` gives the rest)."""
+    import ray
+
+    def trainer(episodes: float | None, seeds: int | None, humans: str, options: dict[str, Any]) -> _PartResult:
+        return _train_part(episodes, seeds, humans, options)
+
+    trainer.__name__ = trainer.__qualname__ = _task_name(part, parts)
+    return ray.remote(trainer)
 
 
 def _run_parts(

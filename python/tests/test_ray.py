@@ -1,18 +1,28 @@
 """The Ray extra: ``distributed.train`` makes the one-machine file's bits on local
-workers, through a killed worker and on a two-node cluster, and ``sweep`` runs grid and
-ASHA sweeps whose table agrees with each trial's file. Every Ray is on this machine,
-bounded in time and shut down by its fixture."""
+workers, through a killed worker and on a two-node cluster, with its local Ray on the
+loopback alone, refuses what it can before Ray starts and a bad address within its
+bound; ``sweep`` runs grid and ASHA sweeps whose table agrees with each trial's file,
+and a sweep stopped by Ctrl-C says so and resumes to the uninterrupted sweep's table.
+Every Ray is on this machine's loopback, bounded in time and shut down by its fixture;
+the tests that need a local Ray share one (``rays``), started by househelper's own
+``ray_session``, and the tests are in the order that starts it once."""
 
 from __future__ import annotations
 
 import csv
 import faulthandler
+import ipaddress
 import os
+import re
 import signal
+import socket
 import sqlite3
+import subprocess
+import sys
 import threading
 import time
 from collections.abc import Iterator
+from contextlib import ExitStack
 from pathlib import Path
 from types import FrameType
 from typing import Any
@@ -20,9 +30,8 @@ from typing import Any
 import numpy as np
 import pytest
 
-# Before Ray is imported: every Ray address stays on the loopback (Ray otherwise puts a
-# cluster's nodes on the machine's outward address), and Ray reports no usage.
-os.environ.setdefault("RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER", "0")
+# Before Ray is imported: Ray reports no usage. (Nothing here keeps Ray on the loopback:
+# househelper's own ray_session must, and the cluster's nodes are given 127.0.0.1.)
 os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
 ray = pytest.importorskip("ray")
 
@@ -78,34 +87,59 @@ def away_from_the_sources(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> No
     monkeypatch.chdir(tmp_path)
 
 
-@pytest.fixture
-def local_ray(away_from_the_sources: None) -> Iterator[None]:
-    """A local Ray of 2 CPUs on the loopback address, no dashboard, shut down after."""
-    assert not ray.is_initialized(), "a Ray left over from an earlier test"
-    ray.init(
-        address="local",
-        num_cpus=2,
-        include_dashboard=False,
-        object_store_memory=STORE_BYTES,
-        _node_ip_address="127.0.0.1",
-    )
+class _Rays:
+    """The module's Ray: the local Ray of 2 CPUs the tests share, started when a test
+    first needs it by ``distributed.ray_session`` (as ``distributed.train`` and
+    ``sweep`` start theirs), or none, for a test that needs no Ray connected."""
+
+    def __init__(self) -> None:
+        self._local: ExitStack | None = None
+
+    def local(self) -> None:
+        if self._local is None:
+            assert not ray.is_initialized(), "a Ray left over from an earlier test"
+            stack = ExitStack()
+            stack.enter_context(distributed.ray_session(num_cpus=2, object_store_memory=STORE_BYTES))
+            self._local = stack
+
+    def none(self) -> None:
+        if self._local is not None:
+            self._local.close()
+            self._local = None
+        assert not ray.is_initialized(), "a Ray left over from an earlier test"
+
+
+@pytest.fixture(scope="module")
+def rays() -> Iterator[_Rays]:
+    shared = _Rays()
     try:
-        yield
+        yield shared
     finally:
-        ray.shutdown()
+        shared.none()
 
 
 @pytest.fixture
-def two_nodes(away_from_the_sources: None) -> Iterator[Cluster]:
-    """A Ray cluster of two nodes of 1 CPU each, both on this machine's loopback
-    address, shut down after."""
-    assert not ray.is_initialized(), "a Ray left over from an earlier test"
+def local_ray(rays: _Rays, away_from_the_sources: None) -> None:
+    """The shared local Ray, started if need be."""
+    rays.local()
+
+
+@pytest.fixture
+def no_ray(rays: _Rays, away_from_the_sources: None) -> None:
+    """No Ray connected: the shared one shut down if it is up."""
+    rays.none()
+
+
+@pytest.fixture
+def two_nodes(no_ray: None) -> Iterator[Cluster]:
+    """A Ray cluster of two nodes of 1 CPU each, both given this machine's loopback
+    address (which Ray, joining the cluster, would replace by the machine's network
+    address, where nothing listens), shut down after."""
     store = STORE_BYTES // 2
-    cluster = Cluster(
-        initialize_head=True, head_node_args={"num_cpus": 1, "object_store_memory": store, "include_dashboard": False}
-    )
+    node: dict[str, Any] = {"num_cpus": 1, "object_store_memory": store, "node_ip_address": distributed.LOOPBACK}
+    cluster = Cluster(initialize_head=True, head_node_args={**node, "include_dashboard": False})
     try:
-        cluster.add_node(num_cpus=1, object_store_memory=store)
+        cluster.add_node(**node)
         cluster.wait_for_nodes()
         yield cluster
     finally:
@@ -148,13 +182,186 @@ def _assert_same_bits(one: Path, spread: Path, trained: hh.Training) -> None:
         assert run.curves.success.tolist() == expected.curves.success.tolist()
 
 
-def test_two_workers_make_the_one_machine_file(local_ray: None, tmp_path: Path) -> None:
+# -- Without Ray: what is refused before Ray starts, and the bad address's bound.
+
+
+def test_parts_fit_the_memory_of_a_worker(no_ray: None, tmp_path: Path) -> None:
+    house = hh.House.default()
+    # Room for 5 humans a part: 4 parts (of 9 humans) are too big, 8 (of 5 or 4) fit.
+    room = hh.training_bytes(house, "0-4")
+    plan = distributed.plan_parts(house, workers=1, max_memory=room)
+    assert len(plan) == 8 and all(p.bytes <= room for p in plan)
+    assert [h for p in plan for h in range(p.first, p.last + 1)] == list(range(33))
+    assert plan[0].bytes == room and plan[-1].bytes == hh.training_bytes(house, "29-32")
+    with pytest.raises(ValueError, match=r"part 1/2 \(humans 0-16\) needs [0-9.]+ MiB \([0-9]+ bytes\), more than the memory limit of 10.00 MiB"):
+        distributed.plan_parts(house, workers=1, parts=2, max_memory=10 << 20)
+
+
+def _ray_must_not_start(*args: Any, **kwargs: Any) -> None:
+    raise AssertionError("Ray was started")
+
+
+def test_what_can_be_checked_is_refused_before_ray_starts(
+    no_ray: None, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setattr(ray, "init", _ray_must_not_start)
+    out = tmp_path / "p.sqlite"
+    small: dict[str, Any] = {"house": _small_house(), "out": out, "workers": 2, "quiet": True}
+    # A setting, the episodes, the seeds: in the trainer's own words.
+    with pytest.raises(ValueError, match=r"alpha `5` must be in"):
+        distributed.train(100, alpha=5, **small)
+    with pytest.raises(ValueError, match=r"episodes"):
+        distributed.train(-5, **small)
+    with pytest.raises(ValueError, match=r"learner"):
+        distributed.train(100, learner="deep", **small)
+    with pytest.raises(TypeError, match=r"needs episodes"):
+        distributed.train(**small)
+    # One human's part is the smallest there is.
+    with pytest.raises(ValueError, match=r"humans [0-9]+\) needs [0-9.]+ MiB .* give more memory"):
+        distributed.train(1000, max_memory=1 << 20, workers=2, out=out)
+    # The arguments of distributed.train itself.
+    with pytest.raises(TypeError, match="spreads every human over its parts: do not give humans="):
+        distributed.train(1000, humans="0-3", out=out)
+    with pytest.raises(ValueError, match=r"parts `1` must be a whole number between 2 and 33, .* househelper.train\(\)"):
+        distributed.train(1000, parts=1, out=out)
+    with pytest.raises(ValueError, match=r"parts `0` must be a whole number between 2 and 19"):
+        distributed.train(1000, parts=0, **small)
+    with pytest.raises(ValueError, match=r"workers `0` must be"):
+        distributed.train(1000, **{**small, "workers": 0})
+    with pytest.raises(ValueError, match=r"connect_timeout `0` must be"):
+        distributed.train(1000, address="127.0.0.1:1", connect_timeout=0, **small)
+    # `out`, as the merge would refuse it after every part: not a policy file, ...
+    out.write_text("not a policy file")
+    with pytest.raises(hh.PolicyFileError, match=r"is not a househelper policy file"):
+        distributed.train(1000, force=True, **small)
+    with pytest.raises(FileExistsError, match=r"already exists; pass force=True"):
+        distributed.train(1000, **small)
+    with pytest.raises(OSError, match=r"does not exist"):
+        distributed.train(1000, **{**small, "out": tmp_path / "no" / "p.sqlite"})
+    assert out.read_text() == "not a policy file"
+    # The sweep's shared arguments too.
+    with pytest.raises(ValueError, match=r"episodes"):
+        hh.sweep({"alpha": 0.5}, -5, house=_small_house(), storage_path=tmp_path / "s", quiet=True)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["p.sqlite"], "nothing written"
+
+
+def test_a_bad_address_is_an_error_within_its_bound(no_ray: None, tmp_path: Path) -> None:
+    small: dict[str, Any] = {"house": _small_house(), "out": tmp_path / "p.sqlite", "quiet": True, "connect_timeout": 0.5}
+    # Nothing listening, and a port that takes connections but is not Ray's.
+    with socket.socket() as mute:
+        mute.bind(("127.0.0.1", 0))
+        mute.listen()
+        for address in ("127.0.0.1:1", "127.0.0.1:%d" % mute.getsockname()[1]):
+            clock = time.perf_counter()
+            with pytest.raises(hh.RayConnectionError, match=rf"no Ray cluster answered at `{address}`.* within 0.5 s"):
+                distributed.train(1000, address=address, **small)
+            assert time.perf_counter() - clock < 60, "an error within its bound, where it used to retry forever"
+    with pytest.raises(hh.RayConnectionError, match=r"`127.0.0.1:1`"):
+        hh.sweep({"alpha": 0.5}, 1000, address="127.0.0.1:1", connect_timeout=0.5, storage_path=tmp_path, quiet=True)
+    assert not ray.is_initialized() and not (tmp_path / "p.sqlite").exists()
+
+
+def test_the_sweep_command_line_loads_once(no_ray: None, tmp_path: Path) -> None:
+    done = subprocess.run(
+        [sys.executable, "-W", "error::RuntimeWarning", "-m", "househelper.sweep", "--help"],
+        capture_output=True, text=True, timeout=120, cwd=tmp_path,
+    )  # fmt: skip
+    assert done.returncode == 0 and "Warning" not in done.stderr, done.stderr
+    assert "--resume" in done.stdout
+
+
+def test_a_scheduler_table_with_an_unknown_key_is_refused() -> None:
+    with pytest.raises(ValueError, match=r"\[scheduler\] has unknown key\(s\) `grace`: asha takes grace_period"):
+        _scheduler({"kind": "asha", "grace": 2}, 4)
+    assert isinstance(_scheduler({"kind": "asha", "grace_period": 2}, 4), ASHAScheduler)
+
+
+def test_settings_are_drawn_once_for_every_seed() -> None:
+    space = {"alpha": tune.grid_search([0.1, 0.5]), "gamma": tune.uniform(0.9, 0.99), "block": 1000}
+    drawn = draw_settings(space, num_samples=3, sample_seed=5)
+    assert [d["alpha"] for d in drawn] == [0.1, 0.5] * 3 and {d["block"] for d in drawn} == {1000}
+    assert len({d["gamma"] for d in drawn}) == 6 and all(0.9 <= d["gamma"] <= 0.99 for d in drawn)
+    assert draw_settings(space, num_samples=3, sample_seed=5) == drawn
+
+
+# -- On the shared local Ray.
+
+
+def _descendants(root: int) -> set[int]:
+    """``root`` and every process below it."""
+    children: dict[int, list[int]] = {}
+    for entry in filter(str.isdigit, os.listdir("/proc")):
+        try:
+            stat = Path("/proc", entry, "stat").read_text()
+        except OSError:
+            continue
+        parent = int(stat.rsplit(")", 1)[1].split()[1])
+        children.setdefault(parent, []).append(int(entry))
+    found: set[int] = set()
+    todo = [root]
+    while todo:
+        pid = todo.pop()
+        found.add(pid)
+        todo.extend(children.get(pid, []))
+    return found
+
+
+def _address(hex_address: str) -> ipaddress.IPv4Address | ipaddress.IPv6Address:
+    """An address of ``/proc/net/tcp`` or ``tcp6`` (32-bit words, each little-endian)."""
+    words = [bytes.fromhex(hex_address[i : i + 8])[::-1] for i in range(0, len(hex_address), 8)]
+    return ipaddress.ip_address(b"".join(words))
+
+
+def _listeners(pids: set[int]) -> list[tuple[int, str, int]]:
+    """The TCP sockets that the processes ``pids`` listen on: (pid, address, port)."""
+    listening: dict[str, tuple[str, int]] = {}
+    for table in ("/proc/net/tcp", "/proc/net/tcp6"):
+        for line in Path(table).read_text().splitlines()[1:]:
+            fields = line.split()
+            if fields[3] == "0A":  # LISTEN
+                host, port = fields[1].split(":")
+                listening[fields[9]] = (str(_address(host)), int(port, 16))
+    found = []
+    for pid in pids:
+        try:
+            fds = os.listdir(f"/proc/{pid}/fd")
+        except OSError:
+            continue
+        for fd in fds:
+            try:
+                link = os.readlink(f"/proc/{pid}/fd/{fd}")
+            except OSError:
+                continue
+            if link.startswith("socket:[") and link[8:-1] in listening:
+                found.append((pid, *listening[link[8:-1]]))
+    return found
+
+
+def _is_loopback(address: str) -> bool:
+    ip = ipaddress.ip_address(address)
+    mapped = getattr(ip, "ipv4_mapped", None)
+    return (mapped or ip).is_loopback
+
+
+def test_two_workers_make_the_one_machine_file_on_the_loopback(local_ray: None, tmp_path: Path) -> None:
     one = _one_machine(tmp_path)
     steps: list[distributed.Progress] = []
+    listeners: list[tuple[int, str, int]] = []
+
+    def progress(step: distributed.Progress) -> None:
+        steps.append(step)
+        if step.event == "part" and not listeners:
+            # While the run is going: Ray's GCS, raylet, agents and workers (this
+            # process's descendants) and this driver listen on the loopback alone.
+            listeners.extend(_listeners(_descendants(os.getpid())))
+
     trained = distributed.train(
         EPISODES, 2, seed=11, house=_small_house(), eval_episodes=EVAL_EPISODES, out=tmp_path / "two.sqlite",
-        workers=2, progress=steps.append,
+        workers=2, progress=progress,
     )  # fmt: skip
+    assert len({pid for pid, _, _ in listeners}) >= 4, listeners
+    assert [l for l in listeners if not _is_loopback(l[1])] == [], "a listener off the loopback"
+    assert {node["NodeManagerAddress"] for node in ray.nodes()} == {"127.0.0.1"}
     assert trained.path == tmp_path / "two.sqlite"
     _assert_same_bits(one, tmp_path / "two.sqlite", trained)
     assert [s.event for s in steps] == ["started"] + ["part"] * 8 + ["merged"], "4 parts a worker"
@@ -162,10 +369,6 @@ def test_two_workers_make_the_one_machine_file(local_ray: None, tmp_path: Path) 
     assert [(p.first, p.last) for p in parts] == [(0, 2), (3, 5), (6, 8)] + [(h, h + 1) for h in range(9, 19, 2)]
     assert steps[-2].episodes == steps[-1].episodes == 2 * EPISODES, "each episode played in one part"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["one.sqlite", "two.sqlite"], "no part file left"
-    # A setting the trainer refuses is refused as it refuses it, in its own words.
-    with pytest.raises(ValueError, match=r"alpha `5` must be in"):
-        distributed.train(100, house=_small_house(), out=tmp_path / "bad.sqlite", workers=2, alpha=5, quiet=True)
-    assert not (tmp_path / "bad.sqlite").exists()
 
 
 def _kill_first_part(killed: list[int], stop: threading.Event) -> None:
@@ -184,7 +387,7 @@ def _kill_first_part(killed: list[int], stop: threading.Event) -> None:
         time.sleep(0.005)
 
 
-def test_a_killed_worker_changes_no_bit(local_ray: None, tmp_path: Path) -> None:
+def test_a_killed_worker_changes_no_bit(local_ray: None, tmp_path: Path, capfd: pytest.CaptureFixture[str]) -> None:
     one = _one_machine(tmp_path, KILLED_EPISODES)
     killed: list[int] = []
     stop = threading.Event()
@@ -202,39 +405,13 @@ def test_a_killed_worker_changes_no_bit(local_ray: None, tmp_path: Path) -> None
     assert killed, "no worker was seen training a part"
     assert killed[0] not in {s.worker_pid for s in steps}, "the killed worker's part was tried again elsewhere"
     _assert_same_bits(one, tmp_path / "two.sqlite", trained)
-
-
-def test_a_two_node_cluster_makes_the_one_machine_file(two_nodes: Cluster, tmp_path: Path) -> None:
-    one = _one_machine(tmp_path)
-    steps: list[distributed.Progress] = []
-    trained = distributed.train(
-        EPISODES, 2, seed=11, house=_small_house(), eval_episodes=EVAL_EPISODES, out=tmp_path / "two.sqlite",
-        address=two_nodes.address, workers=2, progress=steps.append,
-    )  # fmt: skip
-    _assert_same_bits(one, tmp_path / "two.sqlite", trained)
-    assert len({s.node for s in steps if s.node is not None}) == 2, "parts trained on both nodes"
-    assert not ray.is_initialized(), "train() leaves the cluster it joined"
-
-
-def test_parts_fit_the_memory_of_a_worker(tmp_path: Path) -> None:
-    house = hh.House.default()
-    # Room for 5 humans a part: 4 parts (of 9 humans) are too big, 8 (of 5 or 4) fit.
-    room = hh.training_bytes(house, "0-4")
-    plan = distributed.plan_parts(house, workers=1, max_memory=room)
-    assert len(plan) == 8 and all(p.bytes <= room for p in plan)
-    assert [h for p in plan for h in range(p.first, p.last + 1)] == list(range(33))
-    assert plan[0].bytes == room and plan[-1].bytes == hh.training_bytes(house, "29-32")
-    with pytest.raises(ValueError, match=r"part 1/2 \(humans 0-16\) needs [0-9.]+ MiB \([0-9]+ bytes\), more than the memory limit of 10.00 MiB"):
-        distributed.plan_parts(house, workers=1, parts=2, max_memory=10 << 20)
-    # One human's part is the smallest there is: refused before Ray starts.
-    with pytest.raises(ValueError, match=r"humans [0-9]+\) needs [0-9.]+ MiB .* give more memory"):
-        distributed.train(1000, max_memory=1 << 20, workers=2, out=tmp_path / "p.sqlite")
-    # Arguments it cannot take are refused before Ray starts too.
-    with pytest.raises(TypeError, match="spreads every human over its parts: do not give humans="):
-        distributed.train(1000, humans="0-3", out=tmp_path / "p.sqlite")
-    with pytest.raises(ValueError, match="parts=1 trains the whole table in one task"):
-        distributed.train(1000, parts=1, out=tmp_path / "p.sqlite")
-    assert not ray.is_initialized() and not (tmp_path / "p.sqlite").exists()
+    # Ray's message of the retry (its raylet's, printed here) names the part.
+    printed, clock = "", time.perf_counter()
+    while "will be retried" not in printed and time.perf_counter() - clock < 30:
+        printed += "".join(capfd.readouterr())
+        time.sleep(0.1)
+    assert re.search(r"Task househelper part [12]/2 failed\. There are 3 retries remaining", printed), printed
+    assert "_train_part" not in printed
 
 
 def _assert_table_is_the_files(rows: list[dict[str, str]], episodes: int) -> None:
@@ -247,28 +424,49 @@ def _assert_table_is_the_files(rows: list[dict[str, str]], episodes: int) -> Non
         assert int(row["episodes"]) == policy.episodes and int(row["steps"]) == policy.steps
         assert int(row["seed"]) == policy.master_seed
         assert float(row["alpha"]) == pytest.approx(policy.config["alpha"])
-        finished = row["stopped_early"] == "False"
+        finished = row["status"] == "finished"
         assert (policy.episodes == episodes) == finished, row
+        assert row["stopped_early"] == str(row["status"] == "stopped_early")
         if os.environ.get("HOUSEHELPER_BIN") and finished:
             assert 0.0 <= float(row["exact_success"]) <= 1.0
 
 
-def test_a_grid_sweep_from_a_file(local_ray: None, tmp_path: Path) -> None:
-    (tmp_path / "small.toml").write_text(SMALL_HOUSE)
-    config = tmp_path / "sweep.toml"
+def _read_table(path: Path) -> list[dict[str, str]]:
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def _sweep_config(folder: Path) -> Path:
+    folder.mkdir(exist_ok=True)
+    (folder / "small.toml").write_text(SMALL_HOUSE)
+    config = folder / "sweep.toml"
     config.write_text(
         'episodes = 20_000\nseeds = [3, 4]\nchunks = 4\neval_episodes = 500\nlayout = "small.toml"\n'
-        'storage = "trials"\nquiet = true\n\n[params]\nblock = 1000\nalpha = { grid = [0.3, 0.6] }\n'
+        'quiet = true\n\n[params]\nblock = 1000\nalpha = { grid = [0.3, 0.6] }\n'
     )
+    return config
+
+
+def _interrupt_after_a_trial(trials: Path, handler: Any, stop: threading.Event) -> None:
+    """Sends this process SIGINT (Ctrl-C), once Tune has put its own handler in place
+    and a third trial has reported: on 2 CPUs, one of the first two is then done."""
+    while not stop.is_set():
+        if signal.getsignal(signal.SIGINT) is not handler and len(list(trials.glob("*/result.json"))) >= 3:
+            os.kill(os.getpid(), signal.SIGINT)
+            return
+        time.sleep(0.01)
+
+
+def test_a_grid_sweep_from_a_file_stopped_and_resumed(local_ray: None, tmp_path: Path) -> None:
+    config = _sweep_config(tmp_path / "one-go")
     assert sweep_main([str(config)]) == 0
-    with open(tmp_path / "sweep.csv", newline="") as f:
-        rows = list(csv.DictReader(f))
+    rows = _read_table(tmp_path / "one-go" / "sweep.csv")
     assert len(rows) == 4 and {(r["alpha"], r["seed"]) for r in rows} == {
         (a, s) for a in ("0.3", "0.6") for s in ("3", "4")
     }
     assert list(rows[0])[:4] == ["alpha", "block", "variant", "seed"]
     _assert_table_is_the_files(rows, 20_000)
-    assert all(r["stopped_early"] == "False" for r in rows)
+    assert all(r["status"] == "finished" for r in rows)
     # A trial trained in resumed chunks is the training of its settings in one go.
     row = rows[0]
     one_go = hh.train(
@@ -278,24 +476,47 @@ def test_a_grid_sweep_from_a_file(local_ray: None, tmp_path: Path) -> None:
     assert trial.config == one_go.default.policy.config
     assert np.array_equal(trial.q_table(), one_go.default.policy.q_table())
     best = max(rows, key=lambda r: (float(r["greedy_success"]), -float(r["greedy_collision"])))
-    assert (tmp_path / "best.sqlite").read_bytes() == Path(best["policy"]).read_bytes()
-    assert all(Path(r["policy"]).is_relative_to(tmp_path / "trials") for r in rows)
+    assert (tmp_path / "one-go" / "best.sqlite").read_bytes() == Path(best["policy"]).read_bytes()
+    assert all(Path(r["policy"]).is_relative_to(tmp_path / "one-go" / "trials") for r in rows)
     with pytest.raises(SystemExit):
         sweep_main([str(config)])  # the table is there: --force to replace it
 
-
-def test_a_scheduler_table_with_an_unknown_key_is_refused() -> None:
-    with pytest.raises(ValueError, match=r"\[scheduler\] has unknown key\(s\) `grace`: asha takes grace_period"):
-        _scheduler({"kind": "asha", "grace": 2}, 4)
-    assert isinstance(_scheduler({"kind": "asha", "grace_period": 2}, 4), ASHAScheduler)
-
-
-def test_settings_are_drawn_once_for_every_seed() -> None:
-    space = {"alpha": tune.grid_search([0.1, 0.5]), "gamma": tune.uniform(0.9, 0.99), "block": 1000}
-    drawn = draw_settings(space, num_samples=3, sample_seed=5)
-    assert [d["alpha"] for d in drawn] == [0.1, 0.5] * 3 and {d["block"] for d in drawn} == {1000}
-    assert len({d["gamma"] for d in drawn}) == 6 and all(0.9 <= d["gamma"] <= 0.99 for d in drawn)
-    assert draw_settings(space, num_samples=3, sample_seed=5) == drawn
+    # The same sweep, stopped by Ctrl-C once a trial is done: it says so, and resumes.
+    config = _sweep_config(tmp_path / "stopped")
+    stop = threading.Event()
+    interrupter = threading.Thread(
+        target=_interrupt_after_a_trial,
+        args=(tmp_path / "stopped" / "trials" / "househelper-sweep", signal.getsignal(signal.SIGINT), stop),
+        daemon=True,
+    )
+    interrupter.start()
+    try:
+        assert sweep_main([str(config)]) == 130
+    finally:
+        stop.set()
+        interrupter.join()
+    stopped = _read_table(tmp_path / "stopped" / "sweep.csv")
+    statuses = [r["status"] for r in stopped]
+    assert "finished" in statuses and "unfinished" in statuses and set(statuses) <= {"finished", "unfinished"}
+    assert not (tmp_path / "stopped" / "best.sqlite").exists(), "no best of a stopped sweep"
+    for r in stopped:
+        if r["policy"]:
+            assert int(r["episodes"]) == hh.Policy.load(r["policy"]).episodes, "the figures are of the policy shown"
+    kept = {r["policy"]: Path(r["policy"]).read_bytes() for r in stopped if r["status"] == "finished"}
+    with pytest.raises(SystemExit):
+        sweep_main([str(config)])  # a sweep is there: --resume or --force
+    assert sweep_main([str(config), "--resume"]) == 0
+    resumed = _read_table(tmp_path / "stopped" / "sweep.csv")
+    _assert_table_is_the_files(resumed, 20_000)
+    for policy, data in kept.items():
+        assert policy in {r["policy"] for r in resumed} and Path(policy).read_bytes() == data, "finished trials kept"
+    ignore = ("seconds", "policy")
+    assert [{k: v for k, v in r.items() if k not in ignore} for r in resumed] == [
+        {k: v for k, v in r.items() if k not in ignore} for r in rows
+    ]
+    assert _contents(tmp_path / "stopped" / "best.sqlite") == _contents(tmp_path / "one-go" / "best.sqlite")
+    trial_folders = [p for p in (tmp_path / "stopped" / "trials" / "househelper-sweep").iterdir() if p.is_dir()]
+    assert len(trial_folders) == 4, "one folder a trial"
 
 
 def test_an_asha_sweep_stops_trials_early(local_ray: None, tmp_path: Path) -> None:
@@ -312,16 +533,39 @@ def test_an_asha_sweep_stops_trials_early(local_ray: None, tmp_path: Path) -> No
     )
     assert len(results) == 6 and not results.errors
     write_table(results, tmp_path / "asha.csv")
-    with open(tmp_path / "asha.csv", newline="") as f:
-        rows = list(csv.DictReader(f))
+    rows = _read_table(tmp_path / "asha.csv")
     assert len(rows) == 6
     _assert_table_is_the_files(rows, 20_000)
     for variant in ("0", "1", "2"):
         gammas = {r["gamma"] for r in rows if r["variant"] == variant}
         assert len(gammas) == 1, "both seeds of a setting train the same gamma"
+    assert {r["status"] for r in rows} <= {"finished", "stopped_early"} and any(r["status"] == "finished" for r in rows)
     # A trial the trainer refuses is a row with the trainer's own error.
-    failed = hh.sweep({"alpha": 5}, 1000, house=_small_house(), storage_path=tmp_path / "bad", quiet=True)
+    bad: dict[str, Any] = {"house": _small_house(), "storage_path": tmp_path / "bad", "quiet": True}
+    failed = hh.sweep({"alpha": 5}, 1000, **bad)
     [row] = write_table(failed, tmp_path / "bad.csv")
     assert row["error"].startswith("ValueError: ") and "alpha `5` must be in" in row["error"]
-    assert row["policy"] is None
-    assert any(r["stopped_early"] == "False" for r in rows)
+    assert row["policy"] is None and row["status"] == "error"
+    # The sweep's folder holds one sweep: another is refused, or replaces it with force.
+    with pytest.raises(FileExistsError, match=r"already holds a sweep; pass resume=True .* or force=True"):
+        hh.sweep({"alpha": 5}, 1000, **bad)
+    again = hh.sweep({"alpha": 5}, 1000, force=True, **bad)
+    assert len(again) == 1
+    assert len([p for p in (tmp_path / "bad" / "househelper-sweep").iterdir() if p.is_dir()]) == 1, "one trial folder"
+
+
+# -- On a cluster of two nodes (the shared local Ray shut down).
+
+
+def test_a_two_node_cluster_on_the_loopback_makes_the_one_machine_file(two_nodes: Cluster, tmp_path: Path) -> None:
+    one = _one_machine(tmp_path)
+    steps: list[distributed.Progress] = []
+    clock = time.perf_counter()
+    trained = distributed.train(
+        EPISODES, 2, seed=11, house=_small_house(), eval_episodes=EVAL_EPISODES, out=tmp_path / "two.sqlite",
+        address=two_nodes.address, workers=2, progress=steps.append,
+    )  # fmt: skip
+    assert time.perf_counter() - clock < 120, "joined, where it used to hang for more than 10 minutes"
+    _assert_same_bits(one, tmp_path / "two.sqlite", trained)
+    assert len({s.node for s in steps if s.node is not None}) == 2, "parts trained on both nodes"
+    assert not ray.is_initialized(), "train() leaves the cluster it joined"

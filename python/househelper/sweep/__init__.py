@@ -23,18 +23,34 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from .. import _native
-from ..distributed import ray_session
+from ..distributed import CONNECT_TIMEOUT, _check_training, _need, ray_session
 
 if TYPE_CHECKING:
     from ray.tune import ResultGrid
     from ray.tune.schedulers import TrialScheduler
 
-__all__ = ["POLICY_FILE", "TABLE_COLUMNS", "TRIAL_FILE", "draw_settings", "main", "sweep", "write_table"]
+__all__ = [
+    "POLICY_FILE",
+    "STATUSES",
+    "SWEEP_FILE",
+    "TABLE_COLUMNS",
+    "TRIAL_FILE",
+    "draw_settings",
+    "main",
+    "sweep",
+    "write_table",
+]
 
 #: The name of the policy file in each trial's checkpoint folder.
 POLICY_FILE = "policy.sqlite"
 #: Beside it, the trial's episodes and seconds so far (JSON).
 TRIAL_FILE = "trial.json"
+#: In the sweep's folder (``storage_path / name``), what the sweep was given (JSON),
+#: which a resumed sweep must be given again.
+SWEEP_FILE = "househelper-sweep.json"
+#: A trial's ``status`` in the table: all its episodes trained, stopped by the scheduler
+#: before its last chunk, failed, or not done when the sweep was stopped (it resumes).
+STATUSES = ("finished", "stopped_early", "error", "unfinished")
 
 #: The results table's columns after the settings' own (one column per swept setting,
 #: by name, before these).
@@ -47,6 +63,7 @@ TABLE_COLUMNS = [
     "exact_success",
     "steps",
     "seconds",
+    "status",
     "stopped_early",
     "policy",
     "error",
@@ -73,6 +90,9 @@ def sweep(
     max_failures: int = 0,
     object_store_memory: int | None = None,
     quiet: bool = False,
+    resume: bool = False,
+    force: bool = False,
+    connect_timeout: float = CONNECT_TIMEOUT,
 ) -> ResultGrid:
     """Runs one Ray Tune trial per (settings, seed) and returns Tune's ``ResultGrid``.
 
@@ -104,22 +124,67 @@ def sweep(
     files go under ``storage_path`` (default: a new temporary folder, kept; on a
     cluster, a folder every node sees). Ray: as ``distributed.ray_session``
     (``address=None`` starts a local Ray of ``workers`` CPUs, default this machine's
-    cores)."""
+    cores, on the loopback address alone; a cluster must answer within
+    ``connect_timeout`` seconds).
+
+    The sweep's folder is ``storage_path / name``; an existing one is refused unless
+    ``resume`` or ``force``. A sweep stopped before its end (Ctrl-C: Tune then saves
+    its state and returns the grid, with the trials not done in it) continues with
+    ``resume=True`` and the same arguments, through Tune's own restore: its finished,
+    stopped and failed trials are kept, the trials it was training continue from their
+    last checkpoint (the same bits as one go) and the others start. Tune's saved state
+    is unpickled, so resume only a folder that no one else can write to. ``force=True``
+    deletes the sweep's folder and starts over. Trials reuse their worker processes
+    (Tune's ``reuse_actors``). What every trial shares (``episodes``,
+    ``eval_episodes``, ``house``, ``seeds``) is checked by the trainer before Ray
+    starts; a swept setting it refuses fails its own trial (an ``error`` row). Without
+    Ray Tune installed, raises ``RayExtraError``."""
+    _need("ray.tune", "sweep()")
     from ray import tune
 
-    if chunks < 1:
-        raise ValueError(f"chunks `{chunks}` must be at least 1")
+    if not isinstance(chunks, int) or isinstance(chunks, bool) or chunks < 1:
+        raise ValueError(f"chunks `{chunks!r}` must be a whole number of at least 1")
     seed_list = list(range(1, seeds + 1)) if isinstance(seeds, int) else [int(s) for s in seeds]
     if not seed_list:
         raise ValueError("seeds must name at least one seed")
     for reserved in ("seed", "variant"):
         if reserved in param_space:
             raise ValueError(f"param_space may not set `{reserved}`: give the seeds as seeds=...")
+    if resume and force:
+        raise ValueError("resume=True continues a sweep and force=True deletes it: give one of them")
+    if resume and storage_path is None:
+        raise ValueError("resume=True needs storage_path=, the folder that holds the sweep to resume")
     variants = draw_settings(param_space, num_samples, sample_seed)
     house = house if house is not None else _native.House.default()
+    # The trainer's own checks of what every trial shares: episodes, evaluation
+    # episodes, house and seeds (a swept setting it refuses fails its own trial).
+    for seed in seed_list:
+        _check_training(int(episodes), 1, "0", {"seed": seed, "house": house, "threads": 1, "eval_episodes": eval_episodes})
     cli = _command_line(exact)
     storage = Path(storage_path) if storage_path is not None else Path(tempfile.mkdtemp(prefix="househelper-sweep-"))
     storage = storage.resolve()
+    experiment = storage / name
+    given = {
+        "episodes": int(episodes),
+        "seeds": seed_list,
+        "chunks": chunks,
+        "eval_episodes": eval_episodes,
+        "exact": cli is not None,
+        "num_samples": num_samples,
+        "sample_seed": sample_seed,
+        "house": house.to_toml(),
+        # Settings drawn afresh (no sample_seed) differ from run to run: the resumed
+        # sweep trains the settings Tune saved.
+        "settings": variants if sample_seed is not None or not _sampled(param_space) else None,
+    }
+    if resume:
+        _check_resumable(experiment, given)
+    elif experiment.exists():
+        if not force:
+            raise FileExistsError(
+                f"`{experiment}` already holds a sweep; pass resume=True to continue it or force=True to start over"
+            )
+        _delete_sweep(experiment)
     storage.mkdir(parents=True, exist_ok=True)
     memory = max(_native.training_bytes(house, None, 1, str(v.get("learner", "q"))) for v in variants)
     trainable = tune.with_resources(
@@ -143,25 +208,74 @@ def sweep(
     if quiet:
         # Tune warns when saving checkpoints (each a trial's policy file) takes seconds.
         os.environ.setdefault("TUNE_WARN_EXCESSIVE_EXPERIMENT_CHECKPOINT_SYNC_THRESHOLD_S", "0")
-    with ray_session(address, workers or os.cpu_count(), object_store_memory, quiet):
-        tuner = tune.Tuner(
-            trainable,
-            param_space=space,
-            tune_config=tune.TuneConfig(
-                metric="success",
-                mode="max",
-                scheduler=scheduler,
-                max_concurrent_trials=max_concurrent_trials,
-            ),
-            run_config=tune.RunConfig(
-                name=name,
-                storage_path=str(storage),
-                verbose=0 if quiet else 1,
-                checkpoint_config=tune.CheckpointConfig(num_to_keep=1),
-                failure_config=tune.FailureConfig(max_failures=max_failures),
-            ),
-        )
+    with ray_session(address, workers or os.cpu_count(), object_store_memory, quiet, connect_timeout):
+        if resume:
+            tuner = tune.Tuner.restore(str(experiment), trainable, resume_unfinished=True, resume_errored=False)
+        else:
+            tuner = tune.Tuner(
+                trainable,
+                param_space=space,
+                tune_config=tune.TuneConfig(
+                    metric="success",
+                    mode="max",
+                    scheduler=scheduler,
+                    max_concurrent_trials=max_concurrent_trials,
+                    reuse_actors=True,
+                ),
+                run_config=tune.RunConfig(
+                    name=name,
+                    storage_path=str(storage),
+                    verbose=0 if quiet else 1,
+                    checkpoint_config=tune.CheckpointConfig(num_to_keep=1),
+                    failure_config=tune.FailureConfig(max_failures=max_failures),
+                ),
+            )
+            experiment.mkdir(parents=True, exist_ok=True)
+            Path(experiment, SWEEP_FILE).write_text(json.dumps(given, indent=1, sort_keys=True, default=_plain) + "\n")
         return tuner.fit()
+
+
+def _sampled(param_space: Mapping[str, Any]) -> bool:
+    """Whether ``param_space`` has a sampled domain (``tune.choice``, ...)."""
+    from ray.tune.search.sample import Domain
+
+    return any(isinstance(v, Domain) for v in param_space.values())
+
+
+def _check_resumable(experiment: Path, given: dict[str, Any]) -> None:
+    """Refuses to resume a folder that holds no stopped sweep of these arguments."""
+    from ray import tune
+
+    saved_file = experiment / SWEEP_FILE
+    if not saved_file.is_file() or not tune.Tuner.can_restore(str(experiment)):
+        raise FileNotFoundError(f"`{experiment}` holds no sweep to resume")
+    saved = json.loads(saved_file.read_text())
+    # JSON's own spelling of what was given (tuples as lists, ...), to compare with.
+    now = json.loads(json.dumps(given, default=_plain))
+    differ = [k for k in sorted(now) if k != "settings" and saved.get(k) != now[k]]
+    if saved.get("settings") is not None and now["settings"] is not None and saved["settings"] != now["settings"]:
+        differ.append("settings")
+    if differ:
+        raise ValueError(
+            f"the sweep in `{experiment}` was given other {', '.join(differ)}: resume it with the arguments it was "
+            "started with"
+        )
+
+
+def _plain(value: Any) -> Any:
+    """A numpy number (a drawn setting) as the Python number JSON writes."""
+    if hasattr(value, "item"):
+        return value.item()
+    raise TypeError(f"{value!r} is not a JSON value")
+
+
+def _delete_sweep(experiment: Path) -> None:
+    """Deletes a sweep's folder, only if it is one (Tune's state or ``SWEEP_FILE`` in it)."""
+    from ray import tune
+
+    if not (experiment / SWEEP_FILE).is_file() and not tune.Tuner.can_restore(str(experiment)):
+        raise FileExistsError(f"`{experiment}` exists and is not a sweep's folder: it is not deleted")
+    shutil.rmtree(experiment)
 
 
 def _setting_of(variants: list[dict[str, Any]], key: str, spec: Any) -> Any:
@@ -177,6 +291,7 @@ def draw_settings(
     last key varying fastest), with each sampled domain (``tune.choice``, ...) drawn
     anew from a generator seeded with ``sample_seed`` (fresh entropy when ``None``);
     plain values as they are."""
+    _need("ray.tune", "draw_settings()")
     import numpy as np
     from ray.tune.search.sample import Domain
 
@@ -289,39 +404,73 @@ def _exact_success(cli: str, path: Path, start: str) -> float:
 
 
 def write_table(results: ResultGrid, path: str | os.PathLike[str]) -> list[dict[str, Any]]:
-    """Writes ``results`` as a CSV table, one row a trial (in Tune's order): its swept
-    settings (one column each), then ``TABLE_COLUMNS``, each the trial's last report
-    (``stopped_early`` when it did not reach its last chunk, stopped by its scheduler or
-    by an error, ``policy`` its latest policy file, the checkpoint's, ``error`` its
-    error's type and first line); returns the rows."""
+    """Writes ``results`` as a CSV table, one row a trial (by ``variant``, then
+    ``seed``): its swept settings (one column each), then ``TABLE_COLUMNS``: the figures of the trial's
+    latest checkpoint (of its last report when it has none), ``status`` (one of
+    ``STATUSES``: ``finished``, all its episodes trained; ``stopped_early``, stopped by
+    the scheduler before its last chunk; ``error``; ``unfinished``, not done when the
+    sweep was stopped), ``stopped_early`` (whether that is its status), ``policy`` its
+    checkpoint's policy file, the one the figures are of, and ``error`` its error's type
+    and first line; returns the rows."""
     rows: list[dict[str, Any]] = []
+    saved = _saved_trials(results)
     for i in range(len(results)):
         result = results[i]
-        config = dict(result.config or {})
-        metrics = result.metrics or {}
-        episodes = metrics.get("episodes")
+        trial = saved.get(str(result.path)) if saved is not None else None
+        config = dict(result.config or (trial.config if trial is not None else None) or {})
+        checkpoint, metrics = result.checkpoint, result.metrics or {}
+        for kept, kept_metrics in result.best_checkpoints or []:
+            if checkpoint is not None and kept.path == checkpoint.path:
+                metrics = kept_metrics
+        if result.error:
+            status = "error"
+        elif metrics.get("finished", False):
+            status = "finished"
+        elif (trial.status if trial is not None else "TERMINATED") == "TERMINATED":
+            status = "stopped_early"
+        else:
+            status = "unfinished"
         rows.append(
             {
                 **{k: v for k, v in sorted(config.items()) if k not in ("seed", "variant")},
                 "variant": config.get("variant"),
                 "seed": config.get("seed"),
-                "episodes": episodes,
+                "episodes": metrics.get("episodes"),
                 "greedy_success": metrics.get("greedy_success"),
                 "greedy_collision": metrics.get("greedy_collision"),
                 "exact_success": metrics.get("exact_success"),
                 "steps": metrics.get("steps"),
                 "seconds": metrics.get("seconds"),
-                "stopped_early": bool(metrics) and not metrics.get("finished", False),
-                "policy": str(Path(result.checkpoint.path, POLICY_FILE)) if result.checkpoint else None,
+                "status": status,
+                "stopped_early": status == "stopped_early",
+                "policy": str(Path(checkpoint.path, POLICY_FILE)) if checkpoint else None,
                 "error": _first_line(result.error) if result.error else None,
             }
         )
+    # By settings, then seed (Tune's own order changes when a sweep is resumed).
+    rows.sort(key=lambda r: (r["variant"] is None, r["variant"] or 0, r["seed"] is None, r["seed"] or 0))
     columns = list(dict.fromkeys(k for row in rows for k in row))
     with open(path, "w", newline="") as f:
         writer = csv.DictWriter(f, fieldnames=columns)
         writer.writeheader()
         writer.writerows({k: "" if v is None else v for k, v in row.items()} for row in rows)
     return rows
+
+
+def _saved_trials(results: ResultGrid) -> dict[str, Any] | None:
+    """The trials of ``results`` as Tune saved the sweep's state at its end, by their
+    folder: their status there (``TERMINATED``, ``ERROR``; ``PENDING`` or ``RUNNING``
+    for a trial a stopped sweep had not done, which the grid itself, once Tune has
+    stopped every trial, calls ``TERMINATED`` too) and their config (which the grid
+    leaves empty for a trial that never started); ``None`` when the state cannot be
+    read."""
+    from ray.tune import ExperimentAnalysis
+
+    try:
+        analysis = ExperimentAnalysis(results.experiment_path, storage_filesystem=results.filesystem)
+    except Exception:  # noqa: BLE001 - Tune's state unreadable: the grid alone is used
+        return None
+    return {str(trial.path): trial for trial in analysis.trials}
 
 
 def _first_line(error: BaseException) -> str:
@@ -380,21 +529,30 @@ def _scheduler(table: Mapping[str, Any] | None, chunks: int) -> TrialScheduler |
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """``python -m househelper.sweep CONFIG.toml``: runs the sweep CONFIG describes and
-    writes its results table and its best trial's policy file (by greedy success)."""
+    """``python -m househelper.sweep CONFIG.toml [--force | --resume]``: runs the sweep
+    CONFIG describes and writes its results table and its best finished trial's policy
+    file (by greedy success). Returns 0 when every trial is done; a sweep stopped before
+    its end (Ctrl-C) writes its table with its unfinished trials marked, no best file,
+    and returns 130 (``--resume`` continues it); 1 when no trial finished."""
     parser = argparse.ArgumentParser(
         prog="python -m househelper.sweep",
         description="Sweep training settings with Ray Tune; writes a CSV table and the best trial's policy file.",
     )
     parser.add_argument("config", type=Path, help="the sweep's TOML file (see docs/ray.md)")
-    parser.add_argument("--force", action="store_true", help="replace an existing table or best policy file")
+    again = parser.add_mutually_exclusive_group()
+    again.add_argument(
+        "--force", action="store_true", help="replace an existing table or best policy file, and start the sweep over"
+    )
+    again.add_argument(
+        "--resume", action="store_true", help="continue the sweep stopped before, keeping its finished trials"
+    )
     args = parser.parse_args(argv)
     with open(args.config, "rb") as f:
         config = tomllib.load(f)
     here = args.config.resolve().parent
     known = {
         "episodes", "seeds", "chunks", "eval_episodes", "samples", "sample_seed", "address", "workers", "layout", "storage",
-        "table", "best", "exact", "quiet", "params", "scheduler", "max_concurrent_trials",
+        "table", "best", "exact", "quiet", "params", "scheduler", "max_concurrent_trials", "connect_timeout",
     }  # fmt: skip
     unknown = sorted(set(config) - known)
     if unknown:
@@ -403,11 +561,19 @@ def main(argv: Sequence[str] | None = None) -> int:
         parser.error(f"{args.config}: needs `episodes`")
     table = here / config.get("table", "sweep.csv")
     best = here / config.get("best", "best.sqlite")
-    for target in (table, best):
-        if target.exists() and not args.force:
-            parser.error(f"`{target}` already exists; pass --force to replace it")
+    if not args.resume:
+        for target in (table, best):
+            if target.exists() and not args.force:
+                parser.error(f"`{target}` already exists; pass --force to replace it (or --resume to continue its sweep)")
     chunks = int(config.get("chunks", 10))
-    storage = here / config["storage"] if "storage" in config else None
+    # Beside CONFIG unless it says otherwise, so that a stopped sweep can be resumed.
+    storage = here / config.get("storage", "trials")
+    name = "househelper-sweep"
+    if not args.resume and not args.force and (storage / name).exists():
+        parser.error(f"`{storage / name}` already holds a sweep; pass --resume to continue it or --force to start over")
+    if args.resume and not (storage / name / SWEEP_FILE).is_file():
+        parser.error(f"`{storage / name}` holds no sweep to resume")
+    _need("ray.tune", "python -m househelper.sweep")
     results = sweep(
         {k: _space(k, v) for k, v in config.get("params", {}).items()},
         config["episodes"],
@@ -422,13 +588,28 @@ def main(argv: Sequence[str] | None = None) -> int:
         max_concurrent_trials=config.get("max_concurrent_trials"),
         workers=config.get("workers"),
         storage_path=storage,
+        name=name,
         exact=config.get("exact"),
         quiet=bool(config.get("quiet", False)),
+        resume=args.resume,
+        force=args.force,
+        connect_timeout=float(config.get("connect_timeout", CONNECT_TIMEOUT)),
     )
     rows = write_table(results, table)
-    ranked = [r for r in rows if r["greedy_success"] is not None and not r["error"]]
+    unfinished = [r for r in rows if r["status"] == "unfinished"]
+    if unfinished:
+        # A best file of an earlier sweep (replaced with --force) is not this one's.
+        best.unlink(missing_ok=True)
+        print(
+            f"sweep stopped: {len(unfinished)} of {len(rows)} trials unfinished (status `unfinished` in {table}); "
+            f"no best file written; continue it with: python -m househelper.sweep {args.config} --resume",
+            file=sys.stderr,
+        )
+        return 130
+    ranked = [r for r in rows if r["status"] == "finished"]
     if not ranked:
-        print(f"no trial finished a chunk; table in {table}", file=sys.stderr)
+        best.unlink(missing_ok=True)
+        print(f"no trial finished; table in {table}", file=sys.stderr)
         return 1
     top = max(ranked, key=lambda r: (r["greedy_success"], -r["greedy_collision"]))
     shutil.copyfile(top["policy"], best)
