@@ -1,7 +1,8 @@
 """5e7 episodes of the default house: ``househelper.train`` in one process against
 ``househelper.distributed.train`` on 2 local Ray workers (2 and 8 parts), Ray's
-start-up timed apart; the files compared row for row. Usage (the package installed
-with the ray extra, run outside python/): python python/benches/distributed.py [EPISODES]"""
+start-up and the merge timed apart; the files compared row for row. Usage (the
+package installed with the ray extra, run outside python/): python
+python/benches/distributed.py [EPISODES]"""
 
 import sqlite3
 import sys
@@ -34,9 +35,11 @@ for parts in [2, 8]:
     total = time.perf_counter() - clock
     ray_up = steps[0].ray_seconds
     merged = steps[-1].seconds
+    merge = merged - steps[-2].seconds
     print(
         f"2 workers, {parts} parts: {total:.1f} s wall in all; Ray start-up {ray_up:.1f} s, "
-        f"parts and merge {merged:.1f} s, the rest (shutdown) {total - ray_up - merged:.1f} s"
+        f"parts and merge {merged:.1f} s (the merge after the last part {merge:.1f} s), "
+        f"the rest (shutdown) {total - ray_up - merged:.1f} s"
     )
     assert rows(folder / f"ray-{parts}.sqlite") == reference, "the same rows as one process"
 print("every file has the rows of the one-process file")
