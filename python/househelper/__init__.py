@@ -12,7 +12,7 @@ with Ray Tune (``sweep``). Cells are ``(x, y)`` with ``y = 0`` the top row (SPEC
 from __future__ import annotations
 
 from ._action import Action
-from ._errors import LayoutError, PolicyFileError, SituationError, UnknownRunError
+from ._errors import LayoutError, PolicyFileError, RayConnectionError, RayExtraError, SituationError, UnknownRunError
 from ._native import (
     Curves,
     House,
@@ -32,8 +32,8 @@ from ._types import Cell, CellLike, ExperienceLog, Frame, Situation
 from .env import ENV_ID, OUTCOMES, HouseEnv
 from .gridmap import GridMap
 # Ray is imported only when these are called (the `ray` extra). The function `sweep`
-# hides its module's name here; `from househelper.sweep import ...` and `python -m
-# househelper.sweep` reach the module.
+# hides its package's name here; `from househelper.sweep import ...` reaches the
+# package, and `python -m househelper.sweep` runs its `__main__`.
 from . import distributed
 from .sweep import sweep
 
@@ -52,6 +52,8 @@ __all__ = [
     "LayoutError",
     "Policy",
     "PolicyFileError",
+    "RayConnectionError",
+    "RayExtraError",
     "Simulator",
     "Situation",
     "SituationError",
