@@ -300,7 +300,7 @@ def plan_parts(
     workers: int = 1,
     parts: int | None = None,
     seeds: int = 1,
-    learner: str = "q",
+    learner: str = _native.DEFAULT_LEARNER,
     max_memory: int | None = None,
 ) -> list[Part]:
     """The parts of a distributed training: ``parts`` contiguous ranges of humans of
@@ -463,7 +463,7 @@ def train(
     _check_output(out, force)
     folder = Path(out).resolve().parent
     plan_seeds = 1 if seeds is None else seeds
-    learner = str(config.get("learner", "q"))
+    learner = str(config.get("learner", _native.DEFAULT_LEARNER))
     address = None if address == "local" else address
     local = address is None and not ray.is_initialized()
     if local and workers is None:

@@ -186,7 +186,7 @@ def sweep(
             )
         _delete_sweep(experiment)
     storage.mkdir(parents=True, exist_ok=True)
-    memory = max(_native.training_bytes(house, None, 1, str(v.get("learner", "q"))) for v in variants)
+    memory = max(_native.training_bytes(house, None, 1, str(v.get("learner", _native.DEFAULT_LEARNER))) for v in variants)
     trainable = tune.with_resources(
         tune.with_parameters(
             _trial,
