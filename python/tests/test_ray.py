@@ -12,6 +12,7 @@ from __future__ import annotations
 import csv
 import faulthandler
 import ipaddress
+import json
 import os
 import re
 import signal
@@ -427,8 +428,14 @@ def _assert_table_is_the_files(rows: list[dict[str, str]], episodes: int) -> Non
         finished = row["status"] == "finished"
         assert (policy.episodes == episodes) == finished, row
         assert row["stopped_early"] == str(row["status"] == "stopped_early")
-        if os.environ.get("HOUSEHELPER_BIN") and finished:
-            assert 0.0 <= float(row["exact_success"]) <= 1.0
+        cli = os.environ.get("HOUSEHELPER_BIN")
+        if cli and finished:
+            # The file's own exact success, from the command line.
+            done = subprocess.run(
+                [cli, "eval", row["policy"], "--json", "--episodes", "1"], capture_output=True, text=True, timeout=120
+            )
+            assert done.returncode == 0, done.stderr
+            assert float(row["exact_success"]) == json.loads(done.stdout)["exact_success"], row
 
 
 def _read_table(path: Path) -> list[dict[str, str]]:
