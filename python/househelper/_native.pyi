@@ -23,6 +23,7 @@ __all__ = [
     "TrainedRun",
     "Training",
     "Transitions",
+    "check_training",
     "merge",
     "read_experience",
     "render",
@@ -478,7 +479,7 @@ def train(
     ``learner="model"`` estimates how the obstacles move from the episodes it plays
     (random actions) and plans on its estimate; with ``experience`` (the path of an
     experience log, as :func:`simulate` writes it) it learns from the log's episodes
-    instead (``episodes`` is then ignored and ``seeds`` may not be given), skipping bad
+    instead (``episodes`` and ``seeds`` may not be given then), skipping bad
     lines (counted in ``Training.bad_lines``), or with ``strict=True`` raising
     ``ValueError`` at the first; a log with no step of the house raises ``ValueError``.
 
@@ -496,6 +497,29 @@ def train(
 
     The GIL is released while Rust works; Ctrl-C stops the training and raises
     ``KeyboardInterrupt`` without writing anything."""
+
+def check_training(
+    episodes: float | None = None,
+    seeds: int | None = None,
+    *,
+    seed: int | None = None,
+    house: House | None = None,
+    threads: int | None = None,
+    eval_episodes: float | None = None,
+    max_memory: int | None = None,
+    out: str | os.PathLike[str] | None = None,
+    force: bool = False,
+    experience: str | os.PathLike[str] | None = None,
+    strict: bool = False,
+    humans: str | Sequence[int] | Sequence[CellLike] | None = None,
+    resume: str | os.PathLike[str] | None = None,
+    **config: Any,
+) -> None:
+    """Checks a training as :func:`train` would, without training: the same arguments, the
+    same refusals (the arguments that do not go together, every value, the memory of
+    the tables, ``out`` as the writer will check it, the file to resume and the log to
+    learn from), and ``None`` when all of them pass. The Ray layer checks a training with
+    it before Ray starts."""
 
 def merge(
     parts: Sequence[str | os.PathLike[str]],
@@ -520,7 +544,10 @@ def training_bytes(
     """The bytes a training of ``seeds`` runs of ``learner`` (``"q"`` or ``"model"``) on
     ``house`` (the default house when ``None``) needs for the parts of ``humans`` (all
     when ``None``; as ``train`` takes them): what ``train(max_memory=...)`` is checked
-    against before anything is allocated."""
+    against before anything is allocated.
+
+    (``learner``'s default is ``DEFAULT_LEARNER``, spelt out for the signature Python
+    shows; `test_train.py` holds the two together.)"""
 
 def render(
     house: House | None = None,

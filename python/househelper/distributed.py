@@ -456,11 +456,10 @@ def train(
     }
     if max_memory is not None and not _is_bytes(max_memory):
         raise ValueError(f"max_memory `{max_memory!r}` must be a whole number of bytes")
-    # The trainer's own checks of the settings, then of `out` as the merge checks it,
+    # The trainer's own checks of the settings and of `out` (as the merge checks it),
     # all before Ray starts, rather than in the first part's task or after every part;
     # the parts' memory is checked once they are planned.
-    _check_training(episodes, seeds, "0", {**options, "max_memory": None})
-    _check_output(out, force)
+    _check_training(episodes, seeds, "0", {**options, "max_memory": None, "out": out, "force": force})
     folder = Path(out).resolve().parent
     plan_seeds = 1 if seeds is None else seeds
     learner = str(config.get("learner", _native.DEFAULT_LEARNER))
@@ -517,31 +516,9 @@ def _is_bytes(n: object) -> bool:
 
 
 def _check_training(episodes: float | None, seeds: int | None, humans: str, options: dict[str, Any]) -> None:
-    """Checks a training of the part ``humans`` as the trainer does, without training:
-    the trainer checks every argument and setting, and the part's memory, before it
-    checks its output, so it is given an output in a folder that does not exist, and
-    that refusal, alone, means that all else passed. Any other refusal is raised."""
-    with tempfile.TemporaryDirectory(prefix="househelper-check-") as tmp:
-        absent = Path(tmp, "absent")
-        try:
-            _native.train(episodes, seeds, humans=humans, out=absent / "check.sqlite", **options)
-        except OSError as e:
-            if str(absent) not in str(e):
-                raise
-        else:  # pragma: no cover - never: the trainer checks the output folder before it trains
-            raise AssertionError("the trainer trained without an output folder")
-
-
-def _check_output(out: str | os.PathLike[str], force: bool) -> None:
-    """Checks ``out`` as the merge will: ``FileExistsError`` unless ``force``, with
-    ``force`` only a policy file (or a part) is replaced (``PolicyFileError``), and its
-    folder must exist and be writable (``OSError``). The merge of no part checks its
-    output first, then refuses to merge nothing: that refusal means ``out`` passed."""
-    try:
-        _native.merge([], out, force=force)
-    except ValueError as e:
-        if "no part was given" not in str(e):
-            raise
+    """Checks a training of the part ``humans`` as the trainer does, without training
+    (``_native.check_training``: the same request, checked in the same place)."""
+    _native.check_training(episodes, seeds, humans=humans, **options)
 
 
 def _task_name(part: Part, parts: int) -> str:

@@ -281,3 +281,24 @@ def test_tables_past_the_memory_limit_are_refused_before_training(tmp_path: Path
     assert not (tmp_path / "p.sqlite").exists()
     lazy = hh.House.from_toml_text(hh.House.default().to_toml().replace("[start]", "[obstacles]\nstay = 0.25\n\n[start]"))
     assert hh.train(200, house=lazy, eval_episodes=10).house.stay == 0.25
+
+
+def test_check_training_refuses_what_train_refuses_and_trains_nothing(tmp_path: Path) -> None:
+    # The same request as `train`'s, checked in the same place: what passes trains, what
+    # `train` refuses is refused with its message, and nothing is written either way.
+    assert _native.check_training(100, seed=3, out=tmp_path / "p.sqlite") is None
+    assert list(tmp_path.iterdir()) == []
+    for kwargs, error, words in [
+        ({"alpha": 5}, ValueError, "alpha"),
+        ({"experience": tmp_path / "log.jsonl"}, ValueError, "episodes"),
+        ({"humans": [999]}, ValueError, "999"),
+    ]:
+        with pytest.raises(error, match=words):
+            _native.check_training(100, **kwargs)
+        with pytest.raises(error, match=words):
+            hh.train(100, **kwargs)
+    other = tmp_path / "notes.txt"
+    other.write_text("mine")
+    with pytest.raises(hh.PolicyFileError):
+        _native.check_training(100, out=other, force=True)
+    assert other.read_text() == "mine"

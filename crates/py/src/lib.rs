@@ -27,6 +27,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<training::TrainedRun>()?;
     m.add_class::<training::Training>()?;
     m.add_function(wrap_pyfunction!(training::train, m)?)?;
+    m.add_function(wrap_pyfunction!(training::check_training, m)?)?;
     m.add_function(wrap_pyfunction!(training::merge, m)?)?;
     m.add_function(wrap_pyfunction!(training::training_bytes, m)?)?;
     m.add_function(wrap_pyfunction!(experience::read_experience, m)?)?;

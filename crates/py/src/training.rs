@@ -179,6 +179,91 @@ pub fn train(
     resume: Option<PathBuf>,
     config: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<Training> {
+    let request = request_of(
+        episodes,
+        seeds,
+        seed,
+        house,
+        threads,
+        eval_episodes,
+        max_memory,
+        out,
+        force,
+        experience,
+        strict,
+        humans,
+        resume,
+        config,
+    )?;
+    let pipeline = py.detach(|| request.check()).map_err(|e| train_error(&e))?;
+    run_pipeline(py, pipeline)
+}
+
+/// Checks a training as :func:`train` would, without training: the same arguments, the
+/// same refusals (the arguments that do not go together, every value, the memory of
+/// the tables, ``out`` as the writer will check it, the file to resume and the log to
+/// learn from), and ``None`` when all of them pass. The Ray layer checks a training with
+/// it before Ray starts.
+#[pyfunction]
+#[pyo3(signature = (episodes=None, seeds=None, *, seed=None, house=None, threads=None, eval_episodes=None, max_memory=None, out=None, force=false, experience=None, strict=false, humans=None, resume=None, **config))]
+#[allow(clippy::too_many_arguments)]
+#[allow(clippy::result_large_err)] // the pipeline's one result, dropped at once
+pub fn check_training(
+    py: Python<'_>,
+    episodes: Option<&Bound<'_, PyAny>>,
+    seeds: Option<&Bound<'_, PyAny>>,
+    seed: Option<&Bound<'_, PyAny>>,
+    house: Option<&PyHouse>,
+    threads: Option<&Bound<'_, PyAny>>,
+    eval_episodes: Option<&Bound<'_, PyAny>>,
+    max_memory: Option<&Bound<'_, PyAny>>,
+    out: Option<PathBuf>,
+    force: bool,
+    experience: Option<PathBuf>,
+    strict: bool,
+    humans: Option<&Bound<'_, PyAny>>,
+    resume: Option<PathBuf>,
+    config: Option<&Bound<'_, PyDict>>,
+) -> PyResult<()> {
+    let request = request_of(
+        episodes,
+        seeds,
+        seed,
+        house,
+        threads,
+        eval_episodes,
+        max_memory,
+        out,
+        force,
+        experience,
+        strict,
+        humans,
+        resume,
+        config,
+    )?;
+    // The pipeline's tables are allocated zeroed and never touched: making it and
+    // dropping it costs no memory to speak of.
+    py.detach(|| request.check().map(drop)).map_err(|e| train_error(&e))
+}
+
+/// The request of :func:`train`'s arguments.
+#[allow(clippy::too_many_arguments)]
+fn request_of(
+    episodes: Option<&Bound<'_, PyAny>>,
+    seeds: Option<&Bound<'_, PyAny>>,
+    seed: Option<&Bound<'_, PyAny>>,
+    house: Option<&PyHouse>,
+    threads: Option<&Bound<'_, PyAny>>,
+    eval_episodes: Option<&Bound<'_, PyAny>>,
+    max_memory: Option<&Bound<'_, PyAny>>,
+    out: Option<PathBuf>,
+    force: bool,
+    experience: Option<PathBuf>,
+    strict: bool,
+    humans: Option<&Bound<'_, PyAny>>,
+    resume: Option<PathBuf>,
+    config: Option<&Bound<'_, PyDict>>,
+) -> PyResult<TrainRequest> {
     // Python's `train` has no default episode count (a call that forgot it would train
     // for minutes): the one rule of its own. Which arguments go together is the
     // request's to check.
@@ -199,7 +284,7 @@ pub fn train(
         Some(_) => Some(househelper_core::Humans::all(default.free_cells().len())),
         None => None,
     };
-    let request = TrainRequest {
+    Ok(TrainRequest {
         episodes: episodes.filter(|e| !e.is_none()).map(|e| episode_count(e, "episodes")).transpose()?,
         seeds: seeds.filter(|s| !s.is_none()).map(|s| whole_u32(s, "seeds", limits::MAX_SEEDS)).transpose()?,
         seed: seed.map(|s| whole(s, "seed", u64::MAX)).transpose()?,
@@ -214,9 +299,7 @@ pub fn train(
         strict,
         out,
         force,
-    };
-    let pipeline = py.detach(|| request.check()).map_err(|e| train_error(&e))?;
-    run_pipeline(py, pipeline)
+    })
 }
 
 /// Runs a training's pipeline with the GIL released (Ctrl-C stops it) and makes its
