@@ -10,33 +10,22 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parents[1]
 
 
-def test_stubtest_finds_no_mismatch() -> None:
-    o = subprocess.run(
-        [sys.executable, "-m", "mypy.stubtest", "househelper"],
-        capture_output=True,
-        text=True,
-        timeout=600,
-    )
+def _passes(*args: str) -> None:
+    """Runs this interpreter with `args`, which must exit 0."""
+    o = subprocess.run([sys.executable, *args], capture_output=True, text=True, timeout=600)
     assert o.returncode == 0, o.stdout + o.stderr
+
+
+def test_stubtest_finds_no_mismatch() -> None:
+    _passes("-m", "mypy.stubtest", "househelper")
 
 
 def test_the_example_and_the_tests_type_check() -> None:
-    o = subprocess.run(
-        [sys.executable, "-m", "mypy", "--strict", str(HERE / "examples" / "controller.py")],
-        capture_output=True,
-        text=True,
-        timeout=600,
-    )
-    assert o.returncode == 0, o.stdout + o.stderr
+    _passes("-m", "mypy", "--strict", str(HERE / "examples" / "controller.py"))
 
 
 def test_the_stub_docstrings_are_the_native_modules() -> None:
     # The `///` comments of crates/py are the one place a docstring is written: `help()`
-    # shows them, and `python scripts/stub_docs.py` copies them into the stub.
-    o = subprocess.run(
-        [sys.executable, str(HERE.parent / "scripts" / "stub_docs.py"), "--check"],
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
-    assert o.returncode == 0, o.stdout + o.stderr + "\nrun `python scripts/stub_docs.py` to copy them"
+    # shows them, and `python scripts/stub_docs.py` copies them into the stub (run it
+    # when this fails).
+    _passes(str(HERE.parent / "scripts" / "stub_docs.py"), "--check")
