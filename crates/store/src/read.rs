@@ -329,7 +329,17 @@ impl PolicyFile {
                 ),
             ));
         }
-        Ok(QTable::from_rows(rows, visited))
+        let q = QTable::from_rows(rows, visited);
+        // A damaged page that SQLite reads twice gives some state's row twice and leaves
+        // another's out, with the count of rows still right.
+        if q.visited() as u64 != info.visited_states {
+            return Err(bad(&format!(
+                "a state has two rows ({} states for {} rows)",
+                q.visited(),
+                info.visited_states
+            )));
+        }
+        Ok(q)
     }
 
     /// The Q table of run `id` with the parts of `humans` only, read through the
