@@ -252,7 +252,7 @@ fn q_table_hash(path: &Path) -> u64 {
             eat(u64::from(v.to_bits()));
         }
         for b in file.blocks(run.run_id).unwrap() {
-            for c in [b.episodes, b.success, b.collision, b.empty_handed, b.timeout] {
+            for c in [b.episodes, b.ends.success, b.ends.collision, b.ends.empty_handed, b.ends.timeout] {
                 eat(u64::from(c));
             }
             eat(b.steps);

@@ -57,6 +57,7 @@ pub use learn::settings::{
 };
 pub use play::block::Block;
 pub use play::controller::{Baseline, Controller, Memory, Player};
+pub use play::ends::Ends;
 pub use play::episode::{Agent, End, Episode, Next, Policy};
 pub use play::sampled::{EVAL_CHUNK, EVAL_SEED, EvalQuery, EvalSummary, Evaluation, eval_rng, wilson_interval};
 pub use world::geometry::{Action, Cell};

@@ -581,25 +581,25 @@ impl Curves {
     /// Episodes of each block that ended in success.
     #[getter]
     fn success<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<u32>> {
-        self.column(py, |b| b.success)
+        self.column(py, |b| b.ends.success)
     }
 
     /// Episodes of each block that ended in a collision.
     #[getter]
     fn collision<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<u32>> {
-        self.column(py, |b| b.collision)
+        self.column(py, |b| b.ends.collision)
     }
 
     /// Episodes of each block that met the human empty-handed.
     #[getter]
     fn empty_handed<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<u32>> {
-        self.column(py, |b| b.empty_handed)
+        self.column(py, |b| b.ends.empty_handed)
     }
 
     /// Episodes of each block truncated at ``max_steps``.
     #[getter]
     fn timeout<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<u32>> {
-        self.column(py, |b| b.timeout)
+        self.column(py, |b| b.ends.timeout)
     }
 
     /// The fraction of each block's episodes that succeeded.

@@ -55,7 +55,7 @@ pub struct BlockStats {
 
 fn shares(b: &Block) -> [f64; 4] {
     let n = f64::from(b.episodes.max(1));
-    [b.success, b.collision, b.empty_handed, b.timeout].map(|k| f64::from(k) / n)
+    [b.ends.success, b.ends.collision, b.ends.empty_handed, b.ends.timeout].map(|k| f64::from(k) / n)
 }
 
 /// Mean, minimum and maximum per block over `runs`; a block that only some runs
@@ -364,7 +364,9 @@ mod tests {
     use super::*;
 
     fn block(episodes: u32, success: u32, collision: u32) -> Block {
-        Block { episodes, success, collision, empty_handed: 0, timeout: episodes - success - collision, steps: 0 }
+        let ends =
+            househelper_core::Ends { success, collision, empty_handed: 0, timeout: episodes - success - collision };
+        Block { episodes, ends, steps: 0 }
     }
 
     #[test]

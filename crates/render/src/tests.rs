@@ -184,8 +184,11 @@ fn a_gif_has_a_frame_per_step() {
 
 #[test]
 fn curves_draw_at_the_size_asked() {
-    let block =
-        househelper_core::Block { episodes: 100, success: 60, collision: 30, empty_handed: 5, timeout: 5, steps: 900 };
+    let block = househelper_core::Block {
+        episodes: 100,
+        ends: househelper_core::Ends { success: 60, collision: 30, empty_handed: 5, timeout: 5 },
+        steps: 900,
+    };
     let group = CurveGroup { title: "test".to_owned(), runs: vec![vec![block; 5], vec![block; 4]], optimum: None };
     let image = curves_rgb("curves", &[group], (640, 480)).unwrap();
     assert_eq!((image.width, image.height), (640, 480));

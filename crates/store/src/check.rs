@@ -251,7 +251,11 @@ pub(crate) fn check_block(row: &BlockRow, index: usize) -> Result<househelper_co
         return Err(format!("success + collision + empty_handed + timeout = {ends}, not `episodes` = {episodes}"));
     }
     let steps = u64::try_from(row.steps).map_err(|_| format!("`steps` is `{}`, below 0", row.steps))?;
-    Ok(househelper_core::Block { episodes, success, collision, empty_handed, timeout, steps })
+    Ok(househelper_core::Block {
+        episodes,
+        ends: househelper_core::Ends { success, collision, empty_handed, timeout },
+        steps,
+    })
 }
 
 /// Checks which runs are marked default: exactly one, and the one `meta.default_run`

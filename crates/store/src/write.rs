@@ -389,10 +389,10 @@ fn write_run(tx: &rusqlite::Transaction<'_>, r: &RunRow<'_>) -> rusqlite::Result
             i as i64,
             (i as u64 * u64::from(c.block)) as i64,
             b.episodes,
-            b.success,
-            b.collision,
-            b.empty_handed,
-            b.timeout,
+            b.ends.success,
+            b.ends.collision,
+            b.ends.empty_handed,
+            b.ends.timeout,
             b.steps as i64,
             b.mean_length()
         ])?;

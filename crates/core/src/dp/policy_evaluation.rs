@@ -6,30 +6,14 @@ use rand::SeedableRng;
 use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::RunRng;
 use crate::dp::backup::obstacles_half;
 use crate::play::controller::Choice;
 use crate::{Action, House, Outcome, Parts, State};
 use crate::{Baseline, Controller};
+use crate::{Ends, RunRng};
 
 /// Probabilities of the four ends of an episode; they sum to 1.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
-pub struct Rates {
-    /// Success within `max_steps`.
-    pub success: f64,
-    /// A collision.
-    pub collision: f64,
-    /// Meeting the human empty-handed.
-    pub empty_handed: f64,
-    /// Neither within `max_steps` (truncation).
-    pub timeout: f64,
-}
-
-impl Rates {
-    fn from_terminal([success, collision, empty_handed]: [f64; 3]) -> Rates {
-        Rates { success, collision, empty_handed, timeout: (1.0 - success - collision - empty_handed).max(0.0) }
-    }
-}
+pub type Rates = Ends<f64>;
 
 /// A policy's exact outcome probabilities from both start distributions.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -101,8 +85,8 @@ fn markov_chain(house: &House, controller: &Controller<'_>, max_steps: u32) -> E
             count += 1;
         }
     }
-    let uniform = Rates::from_terminal(sum.map(|x| x / count as f64));
-    let layout = house.start_parts().map(|p| Rates::from_terminal(values[house.index(p) as usize]));
+    let uniform = Ends::from_terminal(sum.map(|x| x / count as f64));
+    let layout = house.start_parts().map(|p| Ends::from_terminal(values[house.index(p) as usize]));
     ExactEvaluation { uniform, layout }
 }
 
@@ -201,11 +185,11 @@ fn open_loop(house: &House, controller: &Controller<'_>, max_steps: u32) -> Exac
         }
         count += c;
     }
-    let uniform = Rates::from_terminal(sum.map(|x| x / count as f64));
+    let uniform = Ends::from_terminal(sum.map(|x| x / count as f64));
     let layout = house.start_parts().map(|p| {
         let mut mass = vec![0.0; house.set_count()];
         mass[p.obstacle as usize] = 1.0;
-        Rates::from_terminal(carry(house, controller, p, &mut mass, max_steps))
+        Ends::from_terminal(carry(house, controller, p, &mut mass, max_steps))
     });
     ExactEvaluation { uniform, layout }
 }
@@ -296,10 +280,10 @@ mod tests {
                 EvalQuery { episodes: 40_000, seed: 7, start: StartDistribution::Uniform, max_steps: 30, humans: None }
                     .run(&house, &c);
             for (name, sampled, p) in [
-                ("success", e.success, exact.uniform.success),
-                ("collision", e.collision, exact.uniform.collision),
-                ("empty", e.empty_handed, exact.uniform.empty_handed),
-                ("timeout", e.timeout, exact.uniform.timeout),
+                ("success", e.ends.success, exact.uniform.success),
+                ("collision", e.ends.collision, exact.uniform.collision),
+                ("empty", e.ends.empty_handed, exact.uniform.empty_handed),
+                ("timeout", e.ends.timeout, exact.uniform.timeout),
             ] {
                 let n = e.episodes as f64;
                 let sd = (p * (1.0 - p) / n).sqrt().max(1.0 / n);

@@ -522,7 +522,7 @@ mod tests {
         let run = &runs[0];
         assert_eq!(run.blocks.iter().map(|b| b.episodes).collect::<Vec<_>>(), vec![300, 300, 300, 100]);
         for b in &run.blocks {
-            assert_eq!(b.success + b.collision + b.empty_handed + b.timeout, b.episodes);
+            assert_eq!(b.ends.success + b.ends.collision + b.ends.empty_handed + b.ends.timeout, b.episodes);
         }
         assert_eq!(run.blocks.iter().map(|b| b.steps).sum::<u64>(), run.steps);
         assert!(!run.interrupted);

@@ -65,7 +65,8 @@ pub fn best_run(evaluations: &[Evaluation]) -> usize {
     let mut best = 0;
     for (i, e) in evaluations.iter().enumerate() {
         let b = &evaluations[best];
-        if (e.success, std::cmp::Reverse(e.collision)) > (b.success, std::cmp::Reverse(b.collision)) {
+        if (e.ends.success, std::cmp::Reverse(e.ends.collision)) > (b.ends.success, std::cmp::Reverse(b.ends.collision))
+        {
             best = i;
         }
     }
@@ -77,7 +78,11 @@ mod tests {
     use super::*;
 
     fn eval(success: u64, collision: u64) -> Evaluation {
-        Evaluation { episodes: 100, success, collision, ..Evaluation::default() }
+        Evaluation {
+            episodes: 100,
+            ends: crate::Ends { success, collision, ..crate::Ends::default() },
+            ..Evaluation::default()
+        }
     }
 
     #[test]

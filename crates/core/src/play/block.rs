@@ -2,22 +2,16 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::End;
-use crate::Outcome;
+use crate::{End, Ends};
 
 /// The statistics of one block of episodes (SPEC §6).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub struct Block {
     /// Episodes in the block (the configured block size, or fewer for the last one).
     pub episodes: u32,
-    /// Episodes ended in success.
-    pub success: u32,
-    /// Episodes ended in a collision.
-    pub collision: u32,
-    /// Episodes ended empty-handed.
-    pub empty_handed: u32,
-    /// Episodes truncated at `max_steps`.
-    pub timeout: u32,
+    /// How many ended each way.
+    #[serde(flatten)]
+    pub ends: Ends<u32>,
     /// Steps of all its episodes.
     pub steps: u64,
 }
@@ -28,21 +22,13 @@ impl Block {
     pub fn record(&mut self, end: End, steps: u32) {
         self.episodes += 1;
         self.steps += u64::from(steps);
-        match end {
-            End::Outcome(Outcome::Success) => self.success += 1,
-            End::Outcome(Outcome::Collision) => self.collision += 1,
-            End::Outcome(Outcome::EmptyHanded) => self.empty_handed += 1,
-            End::Timeout => self.timeout += 1,
-        }
+        self.ends.count(end);
     }
 
     /// Adds the counts of `other` (the same block, counted elsewhere).
     pub fn add(&mut self, other: &Block) {
         self.episodes += other.episodes;
-        self.success += other.success;
-        self.collision += other.collision;
-        self.empty_handed += other.empty_handed;
-        self.timeout += other.timeout;
+        self.ends = self.ends.plus(&other.ends);
         self.steps += other.steps;
     }
 
@@ -53,12 +39,12 @@ impl Block {
 
     /// Fraction of episodes that succeeded.
     pub fn success_rate(&self) -> f64 {
-        rate(self.success, self.episodes)
+        rate(self.ends.success, self.episodes)
     }
 
     /// Fraction of episodes that collided.
     pub fn collision_rate(&self) -> f64 {
-        rate(self.collision, self.episodes)
+        rate(self.ends.collision, self.episodes)
     }
 }
 

@@ -248,7 +248,7 @@ mod tests {
         let query =
             crate::EvalQuery { episodes: 10, seed: 1, start: crate::StartDistribution::Layout, ..Default::default() };
         let e = query.run(&house, &optimal);
-        assert_eq!((e.success, e.steps), (10, 30));
+        assert_eq!((e.ends.success, e.steps), (10, 30));
     }
 
     #[test]

@@ -4,6 +4,7 @@
 
 pub(crate) mod block;
 pub(crate) mod controller;
+pub(crate) mod ends;
 pub(crate) mod episode;
 pub(crate) mod paths;
 pub(crate) mod sampled;

@@ -12,7 +12,7 @@ use crate::RunRng;
 use crate::StartDistribution;
 use crate::TrainConfig;
 use crate::{Controller, Player};
-use crate::{End, Episode, Policy};
+use crate::{End, Ends, Episode, Policy};
 use crate::{House, Parts, State};
 
 /// The default evaluation seed: every evaluation of the same policy with the same
@@ -24,14 +24,9 @@ pub const EVAL_SEED: u64 = 0x4845_5641_4C00_0001;
 pub struct Evaluation {
     /// Episodes played.
     pub episodes: u64,
-    /// Episodes that succeeded.
-    pub success: u64,
-    /// Episodes that collided.
-    pub collision: u64,
-    /// Episodes that met the human empty-handed.
-    pub empty_handed: u64,
-    /// Episodes truncated at `max_steps`.
-    pub timeout: u64,
+    /// How many ended each way.
+    #[serde(flatten)]
+    pub ends: Ends<u64>,
     /// Steps of all episodes.
     pub steps: u64,
     /// Steps of the successful episodes.
@@ -48,23 +43,23 @@ pub struct Evaluation {
 impl Evaluation {
     /// Fraction of episodes that succeeded.
     pub fn success_rate(&self) -> f64 {
-        self.share(self.success)
+        self.share(self.ends.success)
     }
     /// Fraction of episodes that collided.
     pub fn collision_rate(&self) -> f64 {
-        self.share(self.collision)
+        self.share(self.ends.collision)
     }
     /// Fraction of episodes that ended empty-handed.
     pub fn empty_handed_rate(&self) -> f64 {
-        self.share(self.empty_handed)
+        self.share(self.ends.empty_handed)
     }
     /// Fraction of episodes that timed out.
     pub fn timeout_rate(&self) -> f64 {
-        self.share(self.timeout)
+        self.share(self.ends.timeout)
     }
     /// Mean steps of the successful episodes (0 without any).
     pub fn mean_success_steps(&self) -> f64 {
-        if self.success == 0 { 0.0 } else { self.success_steps as f64 / self.success as f64 }
+        if self.ends.success == 0 { 0.0 } else { self.success_steps as f64 / self.ends.success as f64 }
     }
     /// Path efficiency over the successful episodes: steps taken divided by the steps
     /// of the shortest obstacle-free success from the same starts (a ratio of sums;
@@ -78,10 +73,7 @@ impl Evaluation {
     pub fn plus(&self, o: &Evaluation) -> Evaluation {
         Evaluation {
             episodes: self.episodes + o.episodes,
-            success: self.success + o.success,
-            collision: self.collision + o.collision,
-            empty_handed: self.empty_handed + o.empty_handed,
-            timeout: self.timeout + o.timeout,
+            ends: self.ends.plus(&o.ends),
             steps: self.steps + o.steps,
             success_steps: self.success_steps + o.success_steps,
             success_shortest: self.success_shortest + o.success_shortest,
@@ -94,14 +86,9 @@ impl Evaluation {
     pub fn record(&mut self, episode: Episode) {
         self.episodes += 1;
         self.steps += u64::from(episode.steps);
-        match episode.end {
-            End::Outcome(Outcome::Success) => {
-                self.success += 1;
-                self.success_steps += u64::from(episode.steps);
-            }
-            End::Outcome(Outcome::Collision) => self.collision += 1,
-            End::Outcome(Outcome::EmptyHanded) => self.empty_handed += 1,
-            End::Timeout => self.timeout += 1,
+        self.ends.count(episode.end);
+        if episode.end == End::Outcome(Outcome::Success) {
+            self.success_steps += u64::from(episode.steps);
         }
     }
 
@@ -297,12 +284,12 @@ mod tests {
         let house = House::from_toml(CORRIDOR).unwrap();
         let query = EvalQuery { episodes: 50, start: StartDistribution::Layout, ..EvalQuery::default() };
         let e = query.run_policy(&house, |_, _| Action::Left);
-        assert_eq!((e.episodes, e.success, e.steps, e.success_steps), (50, 50, 150, 150));
+        assert_eq!((e.episodes, e.ends.success, e.steps, e.success_steps), (50, 50, 150, 150));
         assert_eq!(e.mean_success_steps(), 3.0);
         let short = EvalQuery { max_steps: 2, ..query }.run_policy(&house, |_, _| Action::Left);
-        assert_eq!((short.timeout, short.timeout_rate()), (50, 1.0));
+        assert_eq!((short.ends.timeout, short.timeout_rate()), (50, 1.0));
         let wrong = query.run_policy(&house, |_, _| Action::Right);
-        assert_eq!(wrong.timeout, 50, "bumping on the wall forever times out");
+        assert_eq!(wrong.ends.timeout, 50, "bumping on the wall forever times out");
     }
 
     #[test]
@@ -312,7 +299,7 @@ mod tests {
         let policy = |s, _| solution.action(s);
         let query = EvalQuery { episodes: 5_000, ..EvalQuery::default() };
         let e = query.run_policy(&house, policy);
-        assert_eq!(e.success + e.collision + e.empty_handed + e.timeout, e.episodes);
+        assert_eq!(e.ends.success + e.ends.collision + e.ends.empty_handed + e.ends.timeout, e.episodes);
         assert_eq!(e, query.run_policy(&house, policy));
         assert_ne!(e, EvalQuery { seed: EVAL_SEED + 1, ..query }.run_policy(&house, policy));
     }
@@ -335,8 +322,12 @@ mod tests {
 
     #[test]
     fn a_summary_names_the_rates_as_the_json_does() {
-        let e =
-            Evaluation { episodes: 4, success: 2, collision: 1, timeout: 1, success_steps: 6, ..Evaluation::default() };
+        let e = Evaluation {
+            episodes: 4,
+            ends: Ends { success: 2, collision: 1, empty_handed: 0, timeout: 1 },
+            success_steps: 6,
+            ..Evaluation::default()
+        };
         let json = serde_json::to_string(&e.summary()).unwrap();
         assert_eq!(
             json,
@@ -363,7 +354,7 @@ mod tests {
         let astar = Controller::Baseline(crate::Baseline::Astar);
         let query = EvalQuery { episodes: 20, start: StartDistribution::Layout, ..EvalQuery::default() };
         let e = query.run(&house, &astar);
-        assert_eq!((e.success, e.success_shortest, e.path_efficiency()), (20, 60, 1.0));
+        assert_eq!((e.ends.success, e.success_shortest, e.path_efficiency()), (20, 60, 1.0));
         assert_eq!(e.unvisited_steps, 0);
         // An untrained table: every decision is in a never-visited state.
         let q = crate::QTable::new(house.state_count());
