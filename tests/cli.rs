@@ -152,6 +152,67 @@ fn solve_gives_the_studios_reference_figures() {
 }
 
 #[test]
+fn solve_plans_a_house_past_the_whole_table_by_slices() {
+    // The default house refined by 3: 8,907,344,820 states, past the dense index. Its
+    // counts print, its start's optimum comes from one slice, its uniform figure from
+    // drawn slices; a whole table of it is refused, pointing to the slices.
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("fine.toml");
+    let o = househelper(&["layout", "--default", "--refine", "3"]);
+    std::fs::write(&path, stdout(&o)).unwrap();
+    let fine = path.to_str().unwrap();
+    let o = househelper(&["layout", fine, "--plan"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let plan = stdout(&o);
+    assert!(plan.contains("297 free cells, 339 ball cells, 8907344820 states"), "{plan}");
+    assert!(plan.contains("100,386 (human, ball) slices of 88,209 states a phase"), "{plan}");
+    assert!(
+        plan.contains("the house has 8,907,344,820 states, and a whole table indexes at most 4,294,967,295"),
+        "{plan}"
+    );
+    let o = househelper(&["solve", "--layout", fine, "--max-steps", "12", "--slices", "3", "--seed", "5", "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!((v["slices_drawn"].as_u64(), v["states"].as_u64()), (Some(3), Some(8_907_344_820)));
+    let uniform = v["success_uniform"].as_f64().unwrap();
+    assert!((0.0..1.0).contains(&uniform) && v["success_uniform_se"].as_f64().unwrap() >= 0.0, "{v}");
+    // Twelve steps cannot cross the refined house: the start's optimum is 0.
+    assert_eq!(v["success_start"].as_f64(), Some(0.0));
+    let o = househelper(&[
+        "train",
+        "--layout",
+        fine,
+        "--episodes",
+        "10",
+        "--out",
+        dir.path().join("p.db").to_str().unwrap(),
+    ]);
+    assert_fails(&o, "the house has 8,907,344,820 states, and a whole table indexes at most 4,294,967,295");
+    assert!(!dir.path().join("p.db").exists());
+}
+
+#[test]
+fn solve_estimates_the_uniform_optimum_from_drawn_slices() {
+    let studio = "crates/core/layouts/studio.toml";
+    let exact = househelper(&["solve", "--layout", studio, "--max-steps", "20", "--json"]);
+    let exact: serde_json::Value = serde_json::from_str(&stdout(&exact)).unwrap();
+    assert!(exact["success_uniform_se"].is_null() && exact["slices_drawn"].is_null(), "{exact}");
+    let o = househelper(&["solve", "--layout", studio, "--max-steps", "20", "--slices", "200", "--json"]);
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    let (mean, se) = (v["success_uniform"].as_f64().unwrap(), v["success_uniform_se"].as_f64().unwrap());
+    let truth = exact["success_uniform"].as_f64().unwrap();
+    assert!(se > 0.0 && (mean - truth).abs() < 4.0 * se, "{mean} ± {se} vs {truth}");
+    assert_eq!(v["success_start"], exact["success_start"]);
+    let o = househelper(&["solve", "--layout", studio, "--slices", "200"]);
+    assert!(stdout(&o).contains("estimated from 200 slices drawn"), "{}", stdout(&o));
+    let o = househelper(&["solve", "--slices", "0"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("invalid value '0' for '--slices <N>': must be at least 1"), "{}", stderr(&o));
+    let o = househelper(&["solve", "--seed", "3"]);
+    assert_eq!(o.status.code(), Some(2), "--seed without --slices: {}", stderr(&o));
+}
+
+#[test]
 fn baselines_play_houses_of_several_obstacles() {
     let o = househelper(&[
         "compare",

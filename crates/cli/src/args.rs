@@ -32,7 +32,8 @@ pub enum Command {
     /// Learn the house task (tabular Q-learning, or the model learner) and write a SQLite policy file.
     Train(Box<TrainArgs>),
     /// Compute the best success probability any policy can reach (exact dynamic
-    /// programming over the transition model).
+    /// programming over the transition model, one (human, ball) slice at a time: any
+    /// house whose slice fits in memory).
     Solve(SolveArgs),
     /// Evaluate a policy file or a baseline: sampled rates with 95% intervals, the exact
     /// success probability, path efficiency, never-visited states met.
@@ -109,6 +110,14 @@ pub struct SolveArgs {
     /// Episode length limit: success must come within this many steps.
     #[arg(long, allow_negative_numbers = true, default_value_t = Settings::DEFAULT.max_steps, value_parser = steps_parser())]
     pub max_steps: u32,
+    /// Estimate the uniform figure from this many (human, ball) slices drawn at random
+    /// (each as likely as a uniform start falls in it), with its standard error,
+    /// instead of solving every slice: 100, 1e3 and 1_000 all work.
+    #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = parse_count)]
+    pub slices: Option<u64>,
+    /// Seed of the slices drawn by --slices.
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0, requires = "slices")]
+    pub seed: u64,
     /// Print one JSON object instead of text.
     #[arg(long)]
     pub json: bool,

@@ -1,7 +1,10 @@
 //! `househelper layout`: check a layout, derive another from it (obstacles, stay,
 //! refinement), and print it as TOML or as a plan with its counts.
 
-use househelper_core::{DEFAULT_LAYOUT_TOML, House, Layout, ObstaclesSpec, bytes_text, run_bytes};
+use househelper_core::{
+    DEFAULT_LAYOUT_TOML, House, Layout, ObstaclesSpec, Settings, SliceSolver, bytes_text, run_bytes, solver_bytes,
+    thousands,
+};
 
 use crate::args::LayoutArgs;
 
@@ -20,11 +23,7 @@ pub(crate) fn run(args: &LayoutArgs) -> anyhow::Result<()> {
             house.state_count(),
             house.valid_start_count()
         );
-        println!(
-            "a Q table: {}; a training run's tables (Q values, visited marks, a batch of starts): {}",
-            bytes_text(house.state_count() as u64 * 16),
-            bytes_text(run_bytes(&house))
-        );
+        print!("{}", table_lines(&house, crate::memory_limit(None)));
         if house.start().is_none() {
             println!("no start situation (episodes start uniformly)");
         }
@@ -64,4 +63,42 @@ fn derived(house: House, args: &LayoutArgs) -> anyhow::Result<House> {
         house = house.refine(r)?;
     }
     Ok(house)
+}
+
+/// What the house's tables take and which fit under `limit`: a whole Q table (only where
+/// the dense state index covers the house), a training run's, the whole-table solver's,
+/// and the slices (`solve` plans one a thread).
+fn table_lines(house: &House, limit: u64) -> String {
+    let fits = |bytes: u64| if bytes <= limit { "fits" } else { "does not fit" };
+    let mut out = Vec::new();
+    let slices = house.free_cells().len() as u64 * (house.ball_cells().len() as u64 - 1);
+    out.push(format!(
+        "slices: {} (human, ball) slices of {} states a phase (obstacle sets x robot cells); a human's held phase is shared by its balls\n",
+        thousands(slices),
+        thousands(house.slice_states() as u64),
+    ));
+    let steps = Settings::DEFAULT.max_steps;
+    let slice = SliceSolver::bytes(house, steps);
+    out.push(format!(
+        "solving a slice ({steps} steps): {}, {} in the memory limit of {}\n",
+        bytes_text(slice),
+        fits(slice),
+        bytes_text(limit)
+    ));
+    match house.check_dense("no whole table (Q-learning, the whole-table solver)") {
+        Ok(()) => {
+            let (q, run, solver) =
+                (house.state_count() as u64 * 16, run_bytes(house), solver_bytes(house, false, steps));
+            out.push(format!(
+                "a Q table: {}; a training run's tables (Q values, visited marks, a batch of starts): {}, {}; the whole-table solver: {}, {}\n",
+                bytes_text(q),
+                bytes_text(run),
+                fits(run),
+                bytes_text(solver),
+                fits(solver)
+            ));
+        }
+        Err(e) => out.push(format!("{e}\n")),
+    }
+    out.concat()
 }

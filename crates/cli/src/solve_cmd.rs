@@ -1,46 +1,70 @@
-//! `househelper solve`: the best success probability within `max_steps`.
+//! `househelper solve`: the best success probability within `max_steps`, one (human,
+//! ball) slice at a time.
 
 use std::time::Instant;
 
-use househelper_core::{Solver, check_memory, solver_bytes};
+use househelper_core::{SliceSolver, bytes_text, check_bytes, thousands};
 
 use crate::args::SolveArgs;
 
 pub(crate) fn run(args: &SolveArgs) -> anyhow::Result<()> {
     let house = crate::load_house(args.layout.as_deref())?;
-    let bytes = solver_bytes(&house, false, args.max_steps);
-    check_memory("the solver's layers", bytes, &house, crate::memory_limit(args.max_memory))?;
+    let threads = rayon::current_num_threads() as u64;
+    let bytes = SliceSolver::bytes(&house, args.max_steps) * threads;
+    let what = format!("solving {threads} slice(s) at once (one a thread)");
+    check_bytes(&what, bytes, &house, crate::memory_limit(args.max_memory))?;
+    let solver = SliceSolver::new(&house, args.max_steps);
     let clock = Instant::now();
-    let solution = Solver::new(&house).solve(args.max_steps);
+    let (uniform, sampled) = match args.slices {
+        None => (Some(solver.uniform()), None),
+        Some(n) => (None, Some(solver.sample(n, args.seed))),
+    };
+    let success_start = house.start_parts().map(|p| solver.value(p));
     let seconds = clock.elapsed().as_secs_f64();
+    let success_uniform = uniform.map_or_else(|| sampled.map(|s| s.success), |u| Some(u.success));
+    let slices_solved = uniform.map_or_else(|| sampled.map_or(0, |s| s.slices), |u| u.slices);
     if args.json {
         let out = serde_json::json!({
             "max_steps": args.max_steps,
-            "success_uniform": solution.success_uniform(),
-            "success_start": solution.success_start(),
+            "success_uniform": success_uniform,
+            "success_uniform_se": sampled.map(|s| s.standard_error),
+            "slices_drawn": sampled.map(|s| s.draws),
+            "success_start": success_start,
             "valid_starts": house.valid_start_count(),
             "states": house.state_count(),
+            "slice_states": house.slice_states(),
+            "slices_solved": slices_solved,
             "seconds": seconds,
         });
         println!("{out}");
-    } else {
+        return Ok(());
+    }
+    println!(
+        "{}x{} house, {} states, at most {} steps; slices of {} states a phase, {} solved ({} a thread)",
+        house.width(),
+        house.height(),
+        thousands(house.state_count() as u64),
+        args.max_steps,
+        thousands(house.slice_states() as u64),
+        thousands(slices_solved),
+        bytes_text(SliceSolver::bytes(&house, args.max_steps)),
+    );
+    if let Some(s) = sampled {
         println!(
-            "{}x{} house, {} states, at most {} steps",
-            house.width(),
-            house.height(),
-            house.state_count(),
-            args.max_steps
+            "best success from uniform starts:  {:.6} ± {:.6}  (estimated from {} slices drawn, {} distinct; ± one standard error)",
+            s.success, s.standard_error, s.draws, s.slices
         );
+    } else if let Some(u) = uniform {
         println!(
             "best success from uniform starts:  {:.6}  (mean over {} valid starts)",
-            solution.success_uniform(),
+            u.success,
             house.valid_start_count()
         );
-        match solution.success_start() {
-            Some(p) => println!("best success from the layout start: {p:.6}"),
-            None => println!("best success from the layout start: - (the layout has no start)"),
-        }
-        println!("solved in {seconds:.2} s");
     }
+    match success_start {
+        Some(p) => println!("best success from the layout start: {p:.6}"),
+        None => println!("best success from the layout start: - (the layout has no start)"),
+    }
+    println!("solved in {seconds:.2} s");
     Ok(())
 }

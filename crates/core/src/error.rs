@@ -130,11 +130,46 @@ pub enum Error {
         /// Free cells a start needs: the robot, the human and every obstacle.
         needed: usize,
     },
-    /// More states than the dense index and Q table support.
-    #[error("house has {states} states; at most {max} are supported (the dense state index is 32 bits)")]
+    /// A whole table (Q-learning, the whole-table solver, a dense policy) asked of a
+    /// house with more states than the dense state index holds.
+    #[error(
+        "{what}: the house has {} states, and a whole table indexes at most {} (the dense state index is 32 bits); its (human, ball) slices are planned one at a time: `househelper solve` plans them, `househelper layout --plan` gives their sizes",
+        crate::thousands(*states),
+        crate::thousands(*max)
+    )]
     TooManyStates {
+        /// What asked for the whole table.
+        what: String,
         /// States of this house.
-        states: u128,
+        states: u64,
+        /// The limit.
+        max: u64,
+    },
+    /// A house whose own tables would be too large: the obstacles' moves from every
+    /// free cell with the human at every free cell.
+    #[error(
+        "house has {free} free cells; at most {max} are supported (its tables of the obstacles' moves grow with the square of the free cells): a coarser grid"
+    )]
+    TooManyFreeCells {
+        /// Free cells of this house.
+        free: usize,
+        /// The limit.
+        max: usize,
+    },
+    /// More obstacle sets than a house indexes: a slice of the house holds one state
+    /// for every set and robot cell.
+    #[error(
+        "{obstacles} obstacles on {free} free cells make {} obstacle sets; at most {} are supported (one slice would hold sets x free cells states): fewer obstacles or a coarser grid",
+        crate::thousands(*sets),
+        crate::thousands(*max)
+    )]
+    TooManySets {
+        /// The obstacles' number.
+        obstacles: u32,
+        /// Free cells.
+        free: usize,
+        /// Sets of `obstacles` free cells.
+        sets: u64,
         /// The limit.
         max: u64,
     },

@@ -32,6 +32,7 @@ mod world;
 
 pub use dp::optimum::{Solution, Solver};
 pub use dp::policy_evaluation::{ExactEvaluation, Rates, exact_evaluate};
+pub use dp::slices::{HeldPhase, SampledOptimum, SliceSolver, UniformOptimum};
 pub use dp::value_iteration::{Criterion, PlanQuery, Planned, Until};
 pub use dynamics::seeding::{RunRng, episode_rng, run_seed, start_of, start_with};
 pub use dynamics::step::{Outcome, Step};
@@ -42,8 +43,8 @@ pub use learn::estimate::{Estimate, EstimatedLaw, MOVE_NAMES, PICTURES, PRIOR_WE
 pub use learn::experience::{BadLine, ExperienceLog, Frame, frame_line, read_experience, simulate, simulate_episode};
 pub use learn::learner::{Curve, Learner, LearnerKind, LearnerState, Lesson};
 pub use learn::memory::{
-    bytes_text, check_memory, default_max_memory, exact_bytes, parse_bytes, plan_bytes, policy_bytes, run_bytes,
-    solver_bytes, thousands,
+    bytes_text, check_bytes, check_memory, default_max_memory, exact_bytes, parse_bytes, plan_bytes, policy_bytes,
+    run_bytes, solver_bytes, thousands,
 };
 pub use learn::model_learner::{
     ModelLearner, ModelState, PLAN_EVAL_EPISODES, PlanPoint, observe_segments, plan_schedule,

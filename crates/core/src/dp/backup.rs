@@ -2,11 +2,12 @@
 //! step ([`House::robot_half`]) and then the mean over the obstacles' next sets of what
 //! follows, and that mean depends only on the obstacles' set and the cell the robot
 //! moved to. So it is taken once per (set, cell) for every action that leads there
-//! ([`obstacles_half`]), by the optimum (its values and its costs) and the exact
+//! ([`obstacles_half`], on values [`prepare`]d once a backup), by the optimum (its
+//! values and its costs) and the exact
 //! evaluation alike. Value iteration takes the same mean along contiguous rows
 //! (`value_iteration.rs`), held to the optimum's values by its tests.
 
-use crate::House;
+use crate::{House, Walk};
 
 /// What a backup carries: the optimum's success probability (`f64`), its cost
 /// (`f32`), the exact evaluation's three end probabilities.
@@ -43,37 +44,104 @@ impl Value for [f64; 3] {
     }
 }
 
-/// The obstacles' half of a backup in the slice of `human` and `ball`, from the
-/// obstacles' set `set` whose next sets are `law`: for every free cell `t` the robot
-/// may have moved to (neither the human's nor an obstacle's of `set`), `after[t]` is
-/// the mean over `law` of `next(holding, o * free + t)`, the value of the next state
-/// (in the held slice when the robot holds the ball at `t`, else in this one), a next
-/// set holding `t` counting `collision` (SPEC §3 step 6). The other cells get
-/// [`Value::ZERO`]: no action leads there.
-#[allow(clippy::too_many_arguments)]
+/// What the obstacles' half of a backup reads, prepared once a backup of the slice of
+/// `ball`: for every obstacles' set `o` and free cell `t`, `out[o * free + t]` is
+/// `collision` when an obstacle of `o` is at `t` (SPEC §3 step 6), else `next(holding,
+/// o * free + t)`, the value of the next state (in the held phase when the robot holds
+/// the ball at `t`, else in this one).
+pub(crate) fn prepare<V: Value>(
+    house: &House,
+    ball: u32,
+    collision: V,
+    next: impl Fn(bool, usize) -> V,
+    out: &mut [V],
+) {
+    let free = house.free_cells().len();
+    let holds = &house.holding[ball as usize * free..][..free];
+    for (o, row) in out.chunks_exact_mut(free).enumerate() {
+        let base = o * free;
+        for (t, (v, &holding)) in row.iter_mut().zip(holds).enumerate() {
+            *v = next(holding, base + t);
+        }
+        for &c in house.set_cells(o as u32) {
+            row[usize::from(c)] = collision;
+        }
+    }
+}
+
+/// The obstacles' half of a backup in the slice of `human`, from the obstacles' set
+/// `set` whose next sets are `law`: for every free cell `t` the robot may have moved to
+/// (neither the human's nor an obstacle's of `set`), `after[t]` is the mean over `law`
+/// of `prepared[o * free + t]` ([`prepare`]). The other cells get [`Value::ZERO`]: no
+/// action leads there.
+///
+/// The mean is taken along the rows of the next sets, each cell's terms added in the
+/// order of `law`: a loop without branches, which the compiler vectorises.
 #[inline]
 pub(crate) fn obstacles_half<V: Value>(
     house: &House,
     human: u32,
-    ball: u32,
     set: u32,
     law: &[(u32, f64)],
-    collision: V,
-    next: impl Fn(bool, usize) -> V,
+    prepared: &[V],
     after: &mut [V],
 ) {
     let free = house.free_cells().len();
-    let holds = &house.holding[ball as usize * free..][..free];
-    for (t, out) in after.iter_mut().enumerate() {
-        if t == human as usize || house.set_has(set, t as u32) {
-            *out = V::ZERO;
-            continue;
+    after.fill(V::ZERO);
+    for &(o, share) in law {
+        let row = &prepared[o as usize * free..][..free];
+        for (out, &v) in after.iter_mut().zip(row) {
+            out.add_share(share, v);
         }
-        let mut sum = V::ZERO;
-        for &(o, share) in law {
-            let v = if house.set_has(o, t as u32) { collision } else { next(holds[t], o as usize * free + t) };
-            sum.add_share(share, v);
+    }
+    after[human as usize] = V::ZERO;
+    for &c in house.set_cells(set) {
+        after[usize::from(c)] = V::ZERO;
+    }
+}
+
+/// The obstacles' law from every set of one human's slices, computed once for all the
+/// backups of that human (every step or sweep, the held phase and every ball's):
+/// `entries[offsets[set]..offsets[set + 1]]`, as [`House::obstacles_law`] gives them.
+pub(crate) struct HumanLaws {
+    offsets: Vec<usize>,
+    entries: Vec<(u32, f64)>,
+}
+
+impl HumanLaws {
+    /// The laws by `walk` with the human at free cell `human`.
+    pub(crate) fn new<W: Walk + ?Sized>(house: &House, walk: &W, human: u32) -> HumanLaws {
+        let sets = house.set_count();
+        let (mut offsets, mut entries, mut one) = (Vec::with_capacity(sets + 1), Vec::new(), Vec::new());
+        offsets.push(0);
+        for set in 0..sets as u32 {
+            house.obstacles_law(walk, human, set, &mut one);
+            entries.extend_from_slice(&one);
+            offsets.push(entries.len());
         }
-        *out = sum;
+        HumanLaws { offsets, entries }
+    }
+
+    /// The law of the next set from set `set`.
+    #[inline]
+    pub(crate) fn of(&self, set: u32) -> &[(u32, f64)] {
+        &self.entries[self.offsets[set as usize]..self.offsets[set as usize + 1]]
+    }
+}
+
+/// The values a backup of one slice reads: those of the slice itself (`same`) and of
+/// its human's held phase (`held`; the same values when the slice is the held phase),
+/// one step fewer to go (or one sweep before).
+#[derive(Clone, Copy)]
+pub(crate) struct Layers<'a, V> {
+    pub(crate) same: &'a [V],
+    pub(crate) held: &'a [V],
+}
+
+impl<V: Copy> Layers<'_, V> {
+    /// The value of the slice-local state `at`, in the held phase when `holding`.
+    #[inline]
+    pub(crate) fn at(&self, holding: bool, at: usize) -> V {
+        if holding { self.held[at] } else { self.same[at] }
     }
 }

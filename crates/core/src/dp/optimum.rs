@@ -3,7 +3,7 @@
 
 use rayon::prelude::*;
 
-use crate::dp::backup::obstacles_half;
+use crate::dp::backup::{HumanLaws, Layers, obstacles_half, prepare};
 use crate::{Action, House, Outcome, Parts, State};
 
 /// Finite-horizon value iteration over a house.
@@ -50,7 +50,7 @@ impl<'h> Solver<'h> {
 
     fn solve_inner(&self, max_steps: u32, keep: bool) -> Solution {
         let house = self.house;
-        let slice = house.set_count() * house.free_cells().len();
+        let slice = house.slice_states();
         let balls = house.held() as usize + 1;
         let mut values = vec![0.0f64; house.state_count()];
         let mut next = vec![0.0f64; house.state_count()];
@@ -60,6 +60,10 @@ impl<'h> Solver<'h> {
         let states_if_kept = if keep { house.state_count() } else { 0 };
         let mut steps = vec![1.0f32; states_if_kept];
         let mut steps_next = vec![1.0f32; states_if_kept];
+        let laws: Vec<HumanLaws> = (0..house.free_cells().len() as u32)
+            .into_par_iter()
+            .map(|human| HumanLaws::new(house, house.walk(), human))
+            .collect();
         for step in 0..max_steps {
             let last = keep || step + 1 == max_steps;
             let old = &values;
@@ -69,13 +73,20 @@ impl<'h> Solver<'h> {
             if keep {
                 outs.zip(steps_next.par_chunks_mut(slice)).for_each(|((chunk, (out, acts)), steps_out)| {
                     let (human, ball) = slice_of(chunk);
-                    let steps = Cost { old: old_steps, out: steps_out, to_go: step + 1 };
-                    backup_slice(house, old, human, ball, out, Some(acts), Some(steps));
+                    let laws = &laws[human as usize];
+                    let cost =
+                        Cost { old: dense_layers(house, old_steps, human, ball), out: steps_out, to_go: step + 1 };
+                    let old = dense_layers(house, old, human, ball);
+                    let leads = Leads::new(house, human, ball);
+                    backup_slice(house, laws, &leads, old, human, ball, out, Some(acts), Some(cost));
                 });
             } else {
                 outs.for_each(|(chunk, (out, acts))| {
                     let (human, ball) = slice_of(chunk);
-                    backup_slice(house, old, human, ball, out, last.then_some(acts), None);
+                    let laws = &laws[human as usize];
+                    let old = dense_layers(house, old, human, ball);
+                    let leads = Leads::new(house, human, ball);
+                    backup_slice(house, laws, &leads, old, human, ball, out, last.then_some(acts), None);
                 });
             }
             std::mem::swap(&mut values, &mut next);
@@ -84,17 +95,64 @@ impl<'h> Solver<'h> {
                 policy.push(actions.clone());
             }
         }
-        let mut sum = 0.0;
-        let mut count = 0u64;
-        for (state, &v) in values.iter().enumerate() {
-            if house.is_valid_start(house.parts_of(state as State)) {
-                sum += v;
-                count += 1;
-            }
+        let mut total = UniformSum::default();
+        for (chunk, slice_values) in values.chunks(slice).enumerate() {
+            let (human, ball) = ((chunk / balls) as u32, (chunk % balls) as u32);
+            total.add(valid_start_sum(house, human, ball, slice_values));
         }
         let success_start = house.start_parts().map(|p| values[house.index(p) as usize]);
-        Solution { max_steps, values, actions, policy, success_uniform: sum / count as f64, success_start }
+        Solution { max_steps, values, actions, policy, success_uniform: total.mean(), success_start }
     }
+}
+
+/// The layers of the slice of `human` and `ball` in a whole table `all`.
+fn dense_layers<'a, V>(house: &House, all: &'a [V], human: u32, ball: u32) -> Layers<'a, V> {
+    let slice = house.slice_states();
+    Layers {
+        same: &all[house.slice_start(human, ball) as usize..][..slice],
+        held: &all[house.slice_start(human, house.held()) as usize..][..slice],
+    }
+}
+
+/// The values of the valid starts of some slices, summed: the mean over the uniform
+/// start distribution is `sum / count`. The whole-table solver and the slice solver
+/// add the same per-slice sums in the same (human, ball) order, so that they give the
+/// same bits.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub(crate) struct UniformSum {
+    pub(crate) sum: f64,
+    pub(crate) count: u64,
+}
+
+impl UniformSum {
+    /// Adds another slice's sum.
+    pub(crate) fn add(&mut self, other: UniformSum) {
+        self.sum += other.sum;
+        self.count += other.count;
+    }
+
+    /// The mean (NaN over no start).
+    pub(crate) fn mean(&self) -> f64 {
+        self.sum / self.count as f64
+    }
+}
+
+/// The sum of `values` (the slice of `human` and `ball`, slice-local) over its valid
+/// starts, in slice order.
+pub(crate) fn valid_start_sum(house: &House, human: u32, ball: u32, values: &[f64]) -> UniformSum {
+    let mut total = UniformSum::default();
+    if ball == house.held() {
+        return total;
+    }
+    let free = house.free_cells().len();
+    for (i, &v) in values.iter().enumerate() {
+        let p = Parts { robot: (i % free) as u32, obstacle: (i / free) as u32, human, ball };
+        if house.is_valid_start(p) {
+            total.sum += v;
+            total.count += 1;
+        }
+    }
+    total
 }
 
 /// Two actions whose success probabilities differ by less than this are equally good
@@ -108,35 +166,69 @@ const TIE: f64 = 1e-12;
 /// empty-handed costs `to_go + 2`. So the policy takes the fastest way to succeed and
 /// never fails on purpose, even where success is out of reach. `old` holds the costs
 /// with one step fewer to go, `out` receives this step's.
-struct Cost<'a> {
-    old: &'a [f32],
-    out: &'a mut [f32],
-    to_go: u32,
+pub(crate) struct Cost<'a> {
+    pub(crate) old: Layers<'a, f32>,
+    pub(crate) out: &'a mut [f32],
+    pub(crate) to_go: u32,
 }
 
-/// Where one action of a backup leads.
-#[derive(Clone, Copy)]
-enum Lead {
-    Success,
-    Failure,
-    /// On, with the robot at this free cell.
-    On(usize),
+/// Where each action of each state of one phase of a slice leads (SPEC §3 steps 1-4,
+/// [`House::robot_half`]), worked out once for all the backups of that phase: per
+/// slice-local state, for each action, the free cell the robot is on once it moved
+/// (and grasped), or [`Leads::SUCCESS`] or [`Leads::FAILURE`]; a state where no step
+/// starts has [`Leads::DEAD`] first.
+pub(crate) struct Leads {
+    to: Vec<[u16; 4]>,
 }
 
-/// One Bellman backup of the slice with this human and ball.
+impl Leads {
+    /// The step ends in success.
+    const SUCCESS: u16 = u16::MAX;
+    /// The step ends in a collision or meeting the human empty-handed.
+    const FAILURE: u16 = u16::MAX - 1;
+    /// No step starts from this state (it is not live).
+    const DEAD: u16 = u16::MAX - 2;
+
+    /// The leads of the slice of `human` and `ball` (a ball cell, or held).
+    pub(crate) fn new(house: &House, human: u32, ball: u32) -> Leads {
+        let free = house.free_cells().len() as u32;
+        let mut to = Vec::with_capacity(house.slice_states());
+        for set in 0..house.set_count() as u32 {
+            for robot in 0..free {
+                let p = Parts { robot, obstacle: set, human, ball };
+                if !house.is_live(p) {
+                    to.push([Leads::DEAD; 4]);
+                    continue;
+                }
+                to.push(Action::ALL.map(|action| match house.robot_half(p, action) {
+                    Ok(moved) => moved.robot as u16,
+                    Err(Outcome::Success) => Leads::SUCCESS,
+                    Err(_) => Leads::FAILURE,
+                }));
+            }
+        }
+        Leads { to }
+    }
+}
+
+/// One Bellman backup of the slice with this human and ball (its values `out`, local
+/// to the slice), from the values `old` of this slice and of its human's held phase.
 ///
 /// This is [`House::transitions_of`] unrolled for a whole slice: the robot's half of
 /// SPEC §3 ([`House::robot_half`]) then the mean over the obstacles' next sets
 /// ([`obstacles_half`], once per set and cell the robot moved to), reading the old
-/// values of this slice or of the human's held slice. Building a `Transitions` per
+/// values of this slice or of the human's held phase, by the laws of that human. Building a `Transitions` per
 /// (state, action) cost 3x more; the test `matches_the_exact_model` holds the two to
 /// the same numbers.
 ///
 /// Without `cost` the action kept is the first with the highest value (lowest id on
 /// ties); with it, the cheapest among those within [`TIE`] of the highest.
-fn backup_slice(
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn backup_slice(
     house: &House,
-    old: &[f64],
+    laws: &HumanLaws,
+    leads: &Leads,
+    old: Layers<'_, f64>,
     human: u32,
     ball: u32,
     out: &mut [f64],
@@ -144,46 +236,36 @@ fn backup_slice(
     mut cost: Option<Cost<'_>>,
 ) {
     let free = house.free_cells().len();
-    let held = house.held();
-    let slice = house.set_count() * free;
-    let start_same = house.slice_start(human, ball) as usize;
-    let start_held = house.slice_start(human, held) as usize;
-    let old_same = &old[start_same..][..slice];
-    let old_held = &old[start_held..][..slice];
     let mut i = 0;
-    let mut law = Vec::new();
     let mut after = vec![0.0f64; free];
-    let mut after_cost = vec![0.0f32; if cost.is_some() { free } else { 0 }];
+    let mut prepared = vec![0.0f64; house.slice_states()];
+    prepare(house, ball, 0.0, |holding, at| old.at(holding, at), &mut prepared);
+    let (mut after_cost, mut prepared_cost) = (Vec::new(), Vec::new());
+    if let Some(c) = cost.as_ref() {
+        after_cost = vec![0.0f32; free];
+        prepared_cost = vec![0.0f32; house.slice_states()];
+        let fail = c.to_go as f32 + 2.0;
+        prepare(house, ball, fail, |holding, at| 1.0 + c.old.at(holding, at), &mut prepared_cost);
+    }
     for obstacle in 0..house.set_count() {
         let set = obstacle as u32;
-        house.obstacle_law(human, set, &mut law);
-        let next = |holding: bool, at: usize| if holding { old_held[at] } else { old_same[at] };
-        obstacles_half(house, human, ball, set, &law, 0.0, next, &mut after);
-        if let Some(c) = cost.as_ref() {
-            let old_cost = |holding: bool, at: usize| 1.0 + c.old[if holding { start_held } else { start_same } + at];
-            let fail = c.to_go as f32 + 2.0;
-            obstacles_half(house, human, ball, set, &law, fail, old_cost, &mut after_cost);
+        let law = laws.of(set);
+        obstacles_half(house, human, set, law, &prepared, &mut after);
+        if cost.is_some() {
+            obstacles_half(house, human, set, law, &prepared_cost, &mut after_cost);
         }
-        for robot in 0..free {
-            let p = Parts { robot: robot as u32, obstacle: set, human, ball };
-            let live = house.is_live(p);
+        for _ in 0..free {
+            let lead = leads.to[i];
+            let live = lead[0] != Leads::DEAD;
             let (mut best, mut best_action) = (0.0f64, 0u8);
             let mut value = [0.0f64; 4];
-            let mut lead = [Lead::Failure; 4];
             if live {
                 best = f64::NEG_INFINITY;
-                for action in Action::ALL {
-                    let a = action as usize;
-                    let v = match house.robot_half(p, action) {
-                        Err(Outcome::Success) => {
-                            lead[a] = Lead::Success;
-                            1.0
-                        }
-                        Err(_) => 0.0,
-                        Ok(moved) => {
-                            lead[a] = Lead::On(moved.robot as usize);
-                            after[moved.robot as usize]
-                        }
+                for a in 0..4 {
+                    let v = match lead[a] {
+                        Leads::SUCCESS => 1.0,
+                        Leads::FAILURE => 0.0,
+                        t => after[usize::from(t)],
                     };
                     value[a] = v;
                     if v > best {
@@ -200,9 +282,9 @@ fn backup_slice(
                         continue;
                     }
                     let e = match lead[a] {
-                        Lead::Success => 1.0,
-                        Lead::Failure => fail,
-                        Lead::On(target) => after_cost[target],
+                        Leads::SUCCESS => 1.0,
+                        Leads::FAILURE => fail,
+                        t => after_cost[usize::from(t)],
                     };
                     if e < cheapest {
                         cheapest = e;

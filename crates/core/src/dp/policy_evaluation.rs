@@ -6,7 +6,7 @@ use rand::SeedableRng;
 use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::dp::backup::obstacles_half;
+use crate::dp::backup::{obstacles_half, prepare};
 use crate::play::controller::Choice;
 use crate::{Action, House, Outcome, Parts, State};
 use crate::{Baseline, Controller};
@@ -113,10 +113,12 @@ fn chain_slice(
     let next = |holding: bool, at: usize| if holding { old_held[at] } else { old_same[at] };
     let mut law = Vec::new();
     let mut after = vec![[0.0f64; 3]; free];
+    let mut prepared = vec![[0.0f64; 3]; slice];
+    prepare(house, ball, [0.0, 1.0, 0.0], next, &mut prepared);
     for obstacle in 0..house.set_count() {
         let set = obstacle as u32;
         house.obstacle_law(human, set, &mut law);
-        obstacles_half(house, human, ball, set, &law, [0.0, 1.0, 0.0], next, &mut after);
+        obstacles_half(house, human, set, &law, &prepared, &mut after);
         let backup = |p: Parts, action: usize| -> [f64; 3] {
             match house.robot_half(p, Action::ALL[action]) {
                 Ok(moved) => after[moved.robot as usize],

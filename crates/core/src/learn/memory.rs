@@ -18,9 +18,17 @@ pub fn default_max_memory() -> u64 {
         .unwrap_or(8 << 30)
 }
 
-/// Refuses `bytes` of `what` for `house` when they pass `limit`, naming the bytes, the
-/// house's states and what would help.
+/// Refuses `bytes` of `what`, a whole table of `house`'s states, when they pass
+/// `limit`, naming the bytes, the house's states and what would help; and refuses it
+/// for a house the dense state index does not cover ([`House::check_dense`]).
 pub fn check_memory(what: &str, bytes: u64, house: &House, limit: u64) -> Result<()> {
+    house.check_dense(what)?;
+    check_bytes(what, bytes, house, limit)
+}
+
+/// Refuses `bytes` of `what` for `house` (tables of some of its states, a slice's) when
+/// they pass `limit`, naming the bytes, the house's states and what would help.
+pub fn check_bytes(what: &str, bytes: u64, house: &House, limit: u64) -> Result<()> {
     if bytes > limit {
         return Err(Error::Memory { what: what.to_owned(), bytes, states: house.state_count() as u64, limit });
     }

@@ -4,13 +4,20 @@
 //! text in `text.rs`.
 
 use crate::RandomWalk;
-use crate::world::state::MAX_STATES;
 use crate::{Action, Cell};
 use crate::{DEFAULT_LAYOUT_TOML, Layout, StartSpec, Xy};
 use crate::{Error, Obstacles, Parts, Result, Situation};
 
 /// Largest width or height accepted.
 pub const MAX_SIDE: u32 = 256;
+
+/// Most free cells a house may have: its table of the obstacles' moves holds one entry
+/// for every (human, obstacle) pair of free cells (16 bytes each: 256 MiB at most).
+pub const MAX_FREE_CELLS: usize = 4096;
+
+/// Most obstacle sets a house indexes (its table of the sets' cells holds 8 bytes a
+/// set: 32 MiB at most). One phase of a slice holds `sets * free` states.
+pub const MAX_SETS: u64 = 1 << 22;
 
 /// The obstacle's possible moves from one cell with the human at another: `to[..len]`,
 /// in direction order, `open` their directions' bits (the obstacle's local picture when
@@ -215,10 +222,12 @@ impl House {
         if free < needed || ball < needed + 1 {
             return Err(Error::TooFewCells { free, ball, needed });
         }
-        let sets = (0..u128::from(self.obstacles)).fold(1u128, |c, i| c * (free as u128 - i) / (i + 1));
-        let states = (free as u128).pow(2) * sets * (ball as u128 + 1);
-        if states > u128::from(MAX_STATES) {
-            return Err(Error::TooManyStates { states, max: MAX_STATES });
+        if free > MAX_FREE_CELLS {
+            return Err(Error::TooManyFreeCells { free, max: MAX_FREE_CELLS });
+        }
+        let sets = (0..u64::from(self.obstacles)).fold(1u64, |c, i| c * (free as u64 - i) / (i + 1));
+        if sets > MAX_SETS {
+            return Err(Error::TooManySets { obstacles: self.obstacles, free, sets, max: MAX_SETS });
         }
         Ok(())
     }
@@ -537,7 +546,22 @@ mod tests {
         assert!(matches!(house("width = 5\nheight = -2\n"), Err(Error::ZeroSize { .. })));
         assert!(matches!(house("width = 1000000000\nheight = 5\n"), Err(Error::SizeTooLarge { .. })));
         let err = house("width = 200\nheight = 200\n").unwrap_err();
-        assert!(matches!(err, Error::TooManyStates { .. }), "{err}");
+        assert!(matches!(err, Error::TooManyFreeCells { free: 40_000, max: 4096 }), "{err}");
+        let err = house("width = 64\nheight = 64\n[obstacles]\ncount = 3\n").unwrap_err();
+        assert!(matches!(err, Error::TooManySets { sets: 11_444_858_880, .. }), "{err}");
+        // A house past the dense index is a house: counted, its slices planned; a whole
+        // table of it is refused, naming the figures.
+        let big = house("width = 40\nheight = 30\n").unwrap();
+        assert_eq!((big.state_count(), big.slice_states()), (1_200 * 1_200 * 1_200 * 1_201, 1_200 * 1_200));
+        let err = big.check_dense("a Q table").unwrap_err().to_string();
+        assert!(
+            err.starts_with(
+                "a Q table: the house has 2,075,328,000,000 states, and a whole table indexes at most 4,294,967,295"
+            ),
+            "{err}"
+        );
+        assert!(big.encode(&big.situation(Parts { robot: 0, obstacle: 1, human: 2, ball: 3 })).is_err());
+        assert!(crate::check_memory("a Q table", 1, &big, u64::MAX).is_err());
         assert!(matches!(house("width = 2\nheight = 1\n"), Err(Error::TooFewCells { .. })));
         assert!(matches!(house("width = 3\nheight = 1\n"), Err(Error::TooFewCells { .. })));
         // 3 free cells and a table the ball can lie on: just enough.

@@ -13,9 +13,9 @@ use crate::{Cell, Error, House, Obstacles, Result};
 /// A dense state index, `0..house.state_count()`.
 pub type State = u32;
 
-/// Largest number of states accepted: the dense state index is 32 bits. The memory a
-/// table of a house's states needs is checked where it is allocated
-/// ([`crate::check_memory`]).
+/// Most states a whole table holds: the dense state index is 32 bits. A house with more
+/// is planned by slices; every whole table is refused for it where it would be
+/// allocated ([`crate::check_memory`], [`House::check_dense`]).
 pub const MAX_STATES: u64 = u32::MAX as u64;
 
 /// A situation in the task's own words: where everything is, `ball == None` when held.
@@ -47,11 +47,23 @@ pub struct Parts {
 }
 
 impl House {
-    /// Number of dense states: `free^2 * C(free, K) * (ball cells + 1)` (with one
-    /// obstacle `free^3 * (ball cells + 1)`).
+    /// Number of states: `free^2 * C(free, K) * (ball cells + 1)` (with one obstacle
+    /// `free^3 * (ball cells + 1)`). The dense state index covers them when there are at
+    /// most [`MAX_STATES`] ([`House::check_dense`]).
     pub fn state_count(&self) -> usize {
         let f = self.free_cells.len();
         f * f * self.set_count() * (self.ball_cells.len() + 1)
+    }
+
+    /// Whether the dense state index covers this house, so that a whole table of its
+    /// states (`what`) can be indexed; else [`Error::TooManyStates`], which points to
+    /// the slices.
+    pub fn check_dense(&self, what: &str) -> Result<()> {
+        let states = self.state_count() as u64;
+        if states > MAX_STATES {
+            return Err(Error::TooManyStates { what: what.to_owned(), states, max: MAX_STATES });
+        }
+        Ok(())
     }
 
     /// Number of valid starts (SPEC §2, §9): a robot, a set of `K` obstacles among the
@@ -60,6 +72,20 @@ impl House {
         let (f, k) = (self.free_cells.len() as u64, u64::from(self.obstacles));
         let sets = self.binom[self.free_cells.len() - 1][self.obstacles as usize];
         f * sets * (f - 1 - k) * (self.ball_cells.len() as u64 - 2 - k)
+    }
+
+    /// Number of valid starts in the slice of the human at free cell `human` and the
+    /// ball at ball cell `ball`: none when the ball is held or on the human's cell; else
+    /// a robot on another free cell than the human's and the ball's, and `K` obstacles
+    /// on the free cells left. They sum to [`House::valid_start_count`].
+    pub fn slice_start_count(&self, human: u32, ball: u32) -> u64 {
+        if ball == self.held() || self.free_to_ball(human) == ball {
+            return 0;
+        }
+        let (f, k) = (self.free_cells.len(), self.obstacles as usize);
+        let on_free = self.free_index(self.ball_cells[ball as usize]).is_some();
+        let robots = f - 1 - usize::from(on_free);
+        robots as u64 * self.binom[robots - 1][k]
     }
 
     /// Whether `p` is a valid start (SPEC §2, §9).
@@ -182,16 +208,26 @@ impl House {
 
     /// The dense state of a situation.
     pub fn encode(&self, s: &Situation) -> Result<State> {
-        Ok(self.index(self.parts(s)?))
+        let parts = self.parts(s)?;
+        self.check_dense("a dense state")?;
+        Ok(self.index(parts))
     }
 
     /// The situation of a dense state.
     pub fn decode(&self, state: u64) -> Result<Situation> {
+        self.check_dense("a dense state")?;
         let states = self.state_count() as u64;
         if state >= states {
             return Err(Error::StateOutOfRange { state, states });
         }
         Ok(self.situation(self.parts_of(state as State)))
+    }
+
+    /// The states of one phase of a (human, ball) slice: every obstacle set and robot
+    /// cell, `C(free, K) * free`. A slice is its fetch phase (the ball in place) and its
+    /// human's held phase, which every ball of that human shares.
+    pub fn slice_states(&self) -> usize {
+        self.set_count() * self.free_cells.len()
     }
 
     /// The first state of the slice where the human and the ball are fixed; the slice
