@@ -7,7 +7,7 @@
 //! evaluation alike. Value iteration takes the same mean along contiguous rows
 //! (`value_iteration.rs`), held to the optimum's values by its tests.
 
-use crate::{House, Walk};
+use crate::{Action, House, Outcome, Parts, Walk};
 
 /// What a backup carries: the optimum's success probability (`f64`), its cost
 /// (`f32`), the exact evaluation's three end probabilities.
@@ -143,5 +143,48 @@ impl<V: Copy> Layers<'_, V> {
     #[inline]
     pub(crate) fn at(&self, holding: bool, at: usize) -> V {
         if holding { self.held[at] } else { self.same[at] }
+    }
+}
+
+/// Where each action of each state of one phase of a slice leads (SPEC §3 steps 1-4,
+/// [`House::robot_half`]), worked out once for all the backups of that phase: per
+/// slice-local state, for each action, the free cell the robot is on once it moved
+/// (and grasped), or the end the step comes to there ([`Leads::SUCCESS`],
+/// [`Leads::COLLISION`], [`Leads::EMPTY_HANDED`]); a state where no step starts has
+/// [`Leads::DEAD`] first.
+pub(crate) struct Leads {
+    pub(crate) to: Vec<[u16; 4]>,
+}
+
+impl Leads {
+    /// The step ends in success.
+    pub(crate) const SUCCESS: u16 = u16::MAX;
+    /// The step ends in a collision.
+    pub(crate) const COLLISION: u16 = u16::MAX - 1;
+    /// The step ends meeting the human empty-handed.
+    pub(crate) const EMPTY_HANDED: u16 = u16::MAX - 2;
+    /// No step starts from this state (it is not live).
+    pub(crate) const DEAD: u16 = u16::MAX - 3;
+
+    /// The leads of the slice of `human` and `ball` (a ball cell, or held).
+    pub(crate) fn new(house: &House, human: u32, ball: u32) -> Leads {
+        let free = house.free_cells().len() as u32;
+        let mut to = Vec::with_capacity(house.slice_states());
+        for set in 0..house.set_count() as u32 {
+            for robot in 0..free {
+                let p = Parts { robot, obstacle: set, human, ball };
+                if !house.is_live(p) {
+                    to.push([Leads::DEAD; 4]);
+                    continue;
+                }
+                to.push(Action::ALL.map(|action| match house.robot_half(p, action) {
+                    Ok(moved) => moved.robot as u16,
+                    Err(Outcome::Success) => Leads::SUCCESS,
+                    Err(Outcome::Collision) => Leads::COLLISION,
+                    Err(Outcome::EmptyHanded) => Leads::EMPTY_HANDED,
+                }));
+            }
+        }
+        Leads { to }
     }
 }

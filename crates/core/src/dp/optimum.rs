@@ -3,8 +3,8 @@
 
 use rayon::prelude::*;
 
-use crate::dp::backup::{HumanLaws, Layers, obstacles_half, prepare};
-use crate::{Action, House, Outcome, Parts, State};
+use crate::dp::backup::{HumanLaws, Layers, Leads, obstacles_half, prepare};
+use crate::{Action, House, Parts, State};
 
 /// Finite-horizon value iteration over a house.
 #[derive(Debug, Clone, Copy)]
@@ -172,45 +172,6 @@ pub(crate) struct Cost<'a> {
     pub(crate) to_go: u32,
 }
 
-/// Where each action of each state of one phase of a slice leads (SPEC §3 steps 1-4,
-/// [`House::robot_half`]), worked out once for all the backups of that phase: per
-/// slice-local state, for each action, the free cell the robot is on once it moved
-/// (and grasped), or [`Leads::SUCCESS`] or [`Leads::FAILURE`]; a state where no step
-/// starts has [`Leads::DEAD`] first.
-pub(crate) struct Leads {
-    to: Vec<[u16; 4]>,
-}
-
-impl Leads {
-    /// The step ends in success.
-    const SUCCESS: u16 = u16::MAX;
-    /// The step ends in a collision or meeting the human empty-handed.
-    const FAILURE: u16 = u16::MAX - 1;
-    /// No step starts from this state (it is not live).
-    const DEAD: u16 = u16::MAX - 2;
-
-    /// The leads of the slice of `human` and `ball` (a ball cell, or held).
-    pub(crate) fn new(house: &House, human: u32, ball: u32) -> Leads {
-        let free = house.free_cells().len() as u32;
-        let mut to = Vec::with_capacity(house.slice_states());
-        for set in 0..house.set_count() as u32 {
-            for robot in 0..free {
-                let p = Parts { robot, obstacle: set, human, ball };
-                if !house.is_live(p) {
-                    to.push([Leads::DEAD; 4]);
-                    continue;
-                }
-                to.push(Action::ALL.map(|action| match house.robot_half(p, action) {
-                    Ok(moved) => moved.robot as u16,
-                    Err(Outcome::Success) => Leads::SUCCESS,
-                    Err(_) => Leads::FAILURE,
-                }));
-            }
-        }
-        Leads { to }
-    }
-}
-
 /// One Bellman backup of the slice with this human and ball (its values `out`, local
 /// to the slice), from the values `old` of this slice and of its human's held phase.
 ///
@@ -264,7 +225,7 @@ pub(crate) fn backup_slice(
                 for a in 0..4 {
                     let v = match lead[a] {
                         Leads::SUCCESS => 1.0,
-                        Leads::FAILURE => 0.0,
+                        Leads::COLLISION | Leads::EMPTY_HANDED => 0.0,
                         t => after[usize::from(t)],
                     };
                     value[a] = v;
@@ -283,7 +244,7 @@ pub(crate) fn backup_slice(
                     }
                     let e = match lead[a] {
                         Leads::SUCCESS => 1.0,
-                        Leads::FAILURE => fail,
+                        Leads::COLLISION | Leads::EMPTY_HANDED => fail,
                         t => after_cost[usize::from(t)],
                     };
                     if e < cheapest {

@@ -7,8 +7,8 @@
 use rand::RngExt;
 use rayon::prelude::*;
 
-use crate::dp::backup::{HumanLaws, Layers};
-use crate::dp::optimum::{Leads, UniformSum, backup_slice, valid_start_sum};
+use crate::dp::backup::{HumanLaws, Layers, Leads};
+use crate::dp::optimum::{UniformSum, backup_slice, valid_start_sum};
 use crate::{House, Parts, episode_rng};
 
 /// The finite-horizon optimum of a house (SPEC §9: the best success probability within

@@ -9,7 +9,8 @@ use rayon::prelude::*;
 use crate::Humans;
 use crate::QTable;
 use crate::Rewards;
-use crate::{Action, House, Outcome, Parts, State, Walk};
+use crate::dp::backup::{HumanLaws, Layers, Leads};
+use crate::{House, Outcome, State, Walk};
 
 /// What a plan maximises: the expected discounted sum of SPEC §4's rewards.
 /// [`Criterion::SUCCESS`] is the solver's: the probability of success.
@@ -149,7 +150,6 @@ fn value_iteration<L: Walk + ?Sized>(
     let mut rows = vec![[0.0f32; 4]; n];
     let slice = house.set_count() * house.free_cells().len();
     let part = (house.held() as usize + 1) * slice;
-    let laws = Laws::new(house, law);
     // The human never moves: each human's part is planned on its own, all its sweeps
     // one after the other in two buffers of its size (which stay in the core's cache
     // far better than sweeps over the whole table), the humans in parallel.
@@ -163,11 +163,16 @@ fn value_iteration<L: Walk + ?Sized>(
             let human = human as u32;
             let mut old = values.to_vec();
             let mut next = vec![0.0f64; part];
+            let laws = HumanLaws::new(house, law, human);
+            let leads: Vec<Leads> = (0..=house.held()).map(|ball| Leads::new(house, human, ball)).collect();
             let sweep = |old: &[f64], next: &mut [f64], mut rows: Option<&mut [[f32; 4]]>| {
                 let mut change = 0.0f64;
+                let held = &old[house.held() as usize * slice..][..slice];
                 for (ball, out) in next.chunks_mut(slice).enumerate() {
                     let q = rows.as_deref_mut().map(|r| &mut r[ball * slice..][..slice]);
-                    change = change.max(backup(house, &laws, &criterion, old, human, ball as u32, out, q));
+                    let old = Layers { same: &old[ball * slice..][..slice], held };
+                    let b = ball as u32;
+                    change = change.max(backup(house, &laws, &leads[ball], &criterion, old, b, out, q));
                 }
                 change
             };
@@ -194,74 +199,30 @@ fn value_iteration<L: Walk + ?Sized>(
     Planned { q, values, sweeps, change, seconds: clock.elapsed().as_secs_f64() }
 }
 
-/// The obstacles' law from every (human, set), computed once for all sweeps:
-/// `entries[offsets[i]..offsets[i + 1]]` for `i = human * sets + set`.
-struct Laws {
-    offsets: Vec<usize>,
-    entries: Vec<(u32, f64)>,
-}
-
-impl Laws {
-    fn new<L: Walk + ?Sized>(house: &House, law: &L) -> Laws {
-        let sets = house.set_count();
-        // Per human: each set's number of entries, and the entries.
-        type OfHuman = (Vec<usize>, Vec<(u32, f64)>);
-        let per_human: Vec<OfHuman> = (0..house.free_cells().len() as u32)
-            .into_par_iter()
-            .map(|human| {
-                let (mut lens, mut entries, mut one) = (Vec::with_capacity(sets), Vec::new(), Vec::new());
-                for set in 0..sets as u32 {
-                    house.obstacles_law(law, human, set, &mut one);
-                    lens.push(one.len());
-                    entries.extend_from_slice(&one);
-                }
-                (lens, entries)
-            })
-            .collect();
-        let mut offsets = vec![0];
-        let mut entries = Vec::new();
-        for (lens, list) in per_human {
-            for len in lens {
-                offsets.push(offsets.last().copied().unwrap_or(0) + len);
-            }
-            entries.extend(list);
-        }
-        Laws { offsets, entries }
-    }
-
-    #[inline]
-    fn of(&self, i: usize) -> &[(u32, f64)] {
-        &self.entries[self.offsets[i]..self.offsets[i + 1]]
-    }
-}
-
-/// One backup of the slice of `human` and `ball` into `out` (and its Q rows into `q`),
-/// from `old`, the values of that human's part of the table; returns the largest
-/// change.
+/// One backup of the slice of `ball` (its human's `laws` and `leads`) into `out` (and
+/// its Q rows into `q`), from `old`, the values of that slice and of its human's held
+/// phase a sweep before; returns the largest change.
 #[allow(clippy::too_many_arguments)]
 fn backup(
     house: &House,
-    laws: &Laws,
+    laws: &HumanLaws,
+    leads: &Leads,
     c: &Criterion,
-    old: &[f64],
-    human: u32,
+    old: Layers<'_, f64>,
     ball: u32,
     out: &mut [f64],
     mut q: Option<&mut [[f32; 4]]>,
 ) -> f64 {
     let free = house.free_cells().len();
-    let slice = house.set_count() * free;
-    let old_same = &old[ball as usize * slice..][..slice];
-    let old_held = &old[house.held() as usize * slice..][..slice];
+    let (old_same, old_held) = (old.same, old.held);
     let grasp_at = &house.holding[ball as usize * free..][..free];
-    let human_ = human as usize;
     // `after[t]`: the value of the robot at free cell `t` once it moved there (and
     // grasped if it could), before the obstacles move; for `t` neither the human's
     // cell nor an obstacle's.
     let mut after = vec![0.0f64; free];
     let mut change = 0.0f64;
     for set in 0..house.set_count() as u32 {
-        let next_sets = laws.of(human_ * house.set_count() + set as usize);
+        let next_sets = laws.of(set);
         // The mean over the next sets for every cell at once, along contiguous rows of
         // the slice; then the cells an obstacle reaches (a collision) corrected, and the
         // cells where the robot grasps the ball read from the held slice instead.
@@ -298,20 +259,18 @@ fn backup(
             }
         }
         let row_start = set as usize * free;
-        for robot in 0..free {
-            let i = row_start + robot;
-            let p = Parts { robot: robot as u32, obstacle: set, human, ball };
-            if !house.is_live(p) {
+        for i in row_start..row_start + free {
+            let lead = leads.to[i];
+            if lead[0] == Leads::DEAD {
                 out[i] = 0.0;
                 continue;
             }
-            let mut row = [0.0f64; 4];
-            for action in Action::ALL {
-                row[action as usize] = match house.robot_half(p, action) {
-                    Ok(moved) => after[moved.robot as usize],
-                    Err(outcome) => c.end(outcome),
-                };
-            }
+            let row = lead.map(|to| match to {
+                Leads::SUCCESS => c.success,
+                Leads::COLLISION => c.collision,
+                Leads::EMPTY_HANDED => c.empty_handed,
+                t => after[usize::from(t)],
+            });
             let best = row.iter().copied().fold(f64::NEG_INFINITY, f64::max);
             change = change.max((best - old_same[i]).abs());
             out[i] = best;
