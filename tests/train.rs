@@ -450,3 +450,18 @@ fn a_log_without_a_step_and_an_undiscounted_model_learner_are_refused() {
     ]);
     assert_fails(&o, "gamma `1` must be below 1 for the model learner");
 }
+
+#[test]
+fn a_policy_file_or_a_missing_file_is_no_experience_log() {
+    let dir = tempfile::tempdir().unwrap();
+    let policy = dir.path().join("p.sqlite");
+    let o = househelper(&["train", "--episodes", "100", "--quiet", "--out", policy.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // Refused whole, naming the file, rather than read as lines of bad frames.
+    let o = househelper(&["train", "--experience", policy.to_str().unwrap()]);
+    assert_fails(&o, &format!("`{}`: not an experience log: it is a SQLite database", policy.display()));
+    assert!(!String::from_utf8_lossy(&o.stderr).contains("bad"), "{}", String::from_utf8_lossy(&o.stderr));
+    let missing = dir.path().join("missing.jsonl");
+    let o = househelper(&["train", "--experience", missing.to_str().unwrap()]);
+    assert_fails(&o, &format!("cannot read the experience log `{}`: No such file", missing.display()));
+}

@@ -1,6 +1,8 @@
 #!/usr/bin/env python3
-"""Speed of the Python lookups (a benchmark, not a test): one ``best_action`` call,
-``best_actions`` on 1,000,000 rows and ``Policy.load`` of a full default-house policy.
+"""Speed of the Python lookups (a benchmark, not a test): one ``best_action`` call (its
+positions as tuples, as numpy row slices, as tuples of numpy integers, and a
+situation dict as keywords), one ``act`` call on an observation, ``best_actions`` on
+1,000,000 rows and ``Policy.load`` of a full default-house policy.
 
     python python/benches/lookups.py --policy policy.sqlite     # a file from `househelper train --episodes 5e6`
     python python/benches/lookups.py --train /tmp/x.sqlite      # train one first (5e6 episodes, ~10 s)
@@ -67,12 +69,36 @@ def main() -> None:
     )
 
     calls = 200_000
-    for label, stmt in [
+    house = policy.house
+    row = np.array([[0, 0, 5, 1, 4, 4, 8, 4]], dtype=np.int64)
+    env = {
+        "p": policy,
+        "r": (0, 0),
+        "o": (5, 1),
+        "h": (4, 4),
+        "b": (8, 4),
+        # Positions as a camera's integer array gives them: row slices.
+        "nr": row[0, 0:2],
+        "no": row[0, 2:4],
+        "nh": row[0, 4:6],
+        "nb": row[0, 6:8],
+        "ir": tuple(np.int64(v) for v in (0, 0)),
+        "io": tuple(np.int64(v) for v in (5, 1)),
+        "ih": tuple(np.int64(v) for v in (4, 4)),
+        "ib": tuple(np.int64(v) for v in (8, 4)),
+        "s": house.decode(house.encode((0, 0), (5, 1), (4, 4), (8, 4))),
+        "state": house.encode((0, 0), (5, 1), (4, 4), (8, 4)),
+    }
+    cases = [
         ("best_action(robot=, obstacle=, human=, ball=)", "p.best_action(robot=r, obstacle=o, human=h, ball=b)"),
         ("best_action(r, o, h, b) positional", "p.best_action(r, o, h, b)"),
+        ("best_action(**situation) (a dict of House.decode)", "p.best_action(**s)"),
+        ("best_action of numpy row slices arr[0, 0:2]", "p.best_action(nr, no, nh, nb)"),
+        ("best_action of tuples of numpy int64", "p.best_action(ir, io, ih, ib)"),
         ("q_values(r, o, h, b)", "p.q_values(r, o, h, b)"),
-    ]:
-        env = {"p": policy, "r": (0, 0), "o": (5, 1), "h": (4, 4), "b": (8, 4)}
+        ("act(observation)", "p.act(state)"),
+    ]
+    for label, stmt in cases:
         runs = timeit.repeat(stmt, globals=env, number=calls, repeat=5)
         print(f"{label}: {min(runs) / calls * 1e9:.0f} ns per call (best of 5 x {calls:,})")
 

@@ -3,12 +3,14 @@ not a test): the bare ``HouseEnv``, ``gymnasium.make`` (its wrappers) and
 ``gymnasium.make_vec`` in ``sync`` mode with 1 and 8 environments. A vector env
 batches the info key by key, so what the info holds shows here.
 
-    python benches/vector_env.py [--seconds 3] [--seed 0] [--tuple-info]
+    python benches/vector_env.py [--seconds 3] [--seed 0] [--tuple-info] [--policy FILE]
 
 ``--tuple-info`` measures an env whose info is the situation's dict (cells as
 ``(x, y)`` tuples, ``ball`` ``None`` when held, ``outcome`` a name or ``None``, which
 vector envs batch into object arrays) with everything else the installed env's: the
-comparison of the two info layouts on one machine at one time.
+comparison of the two info layouts on one machine at one time. ``--policy FILE`` adds
+the vector cases again with a policy file's moves, ``envs.step(policy.act(obs))``,
+instead of random actions: the cost of running a trained policy in the env.
 
 Prints the machine's load average (other work slows every figure), then one line per
 case: env-steps a second and microseconds an env-step.
@@ -97,11 +99,27 @@ def vector(env_id: str, num_envs: int, seed: int) -> Callable[[int], int]:
     return run
 
 
+def vector_policy(env_id: str, num_envs: int, seed: int, policy: hh.Policy) -> Callable[[int], int]:
+    """``policy.act(obs)`` in ``make_vec(..., vectorization_mode="sync")``."""
+    envs = gym.make_vec(env_id, num_envs=num_envs, vectorization_mode="sync")
+    obs, _ = envs.reset(seed=seed)
+
+    def run(n: int) -> int:
+        nonlocal obs
+        calls = max(1, n // num_envs)
+        for _ in range(calls):
+            obs, _, _, _, _ = envs.step(policy.act(obs))
+        return calls * num_envs
+
+    return run
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seconds", type=float, default=3.0, help="seconds a case (default 3)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--tuple-info", action="store_true", help="the tuple info (tuples, None, names)")
+    parser.add_argument("--policy", help="a policy file of the default house: also step the vector envs with its moves")
     args = parser.parse_args()
     env_id, bare = hh.ENV_ID, hh.HouseEnv
     if args.tuple_info:
@@ -114,12 +132,18 @@ def main() -> None:
         ("make_vec sync, 1 env", lambda: vector(env_id, 1, args.seed)),
         ("make_vec sync, 8 envs", lambda: vector(env_id, 8, args.seed)),
     ]
+    if args.policy:
+        policy = hh.Policy.load(args.policy)
+        cases += [
+            ("make_vec 1 env, act(obs)", lambda: vector_policy(env_id, 1, args.seed, policy)),
+            ("make_vec 8 envs, act(obs)", lambda: vector_policy(env_id, 8, args.seed, policy)),
+        ]
     load = ", ".join(f"{x:.2f}" for x in os.getloadavg())
     print(f"info: {'tuple info (--tuple-info)' if args.tuple_info else 'as installed'}; load average {load}")
-    print(f"{'case':<24} {'env-steps/s':>12} {'us/env-step':>12}")
+    print(f"{'case':<26} {'env-steps/s':>12} {'us/env-step':>12}")
     for name, make in cases:
         rate = timed(args.seconds, make())
-        print(f"{name:<24} {rate:>12,.0f} {1e6 / rate:>12.2f}")
+        print(f"{name:<26} {rate:>12,.0f} {1e6 / rate:>12.2f}")
 
 
 if __name__ == "__main__":

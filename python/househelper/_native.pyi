@@ -3,7 +3,7 @@
 import os
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any, final
+from typing import Any, final, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -106,7 +106,8 @@ class House:
         checked as ``Policy.best_action`` checks it; ``SituationError`` names a bad object
         and cell."""
     def decode(self, state: int) -> Situation:
-        """The situation of a dense state index, as a dict."""
+        """The situation of a dense state index, as a dict whose keys are the keywords of
+        ``Policy.best_action`` (``policy.best_action(**house.decode(state))``)."""
     def plan(self, state: int | None = None) -> str:
         """A text plan, one character a cell: each furniture piece's own letter, ``.`` for
         free cells, and ``R O H b`` for the robot, obstacle, human and ball of ``state``
@@ -180,7 +181,9 @@ class Policy:
         A table (or those parts) larger than ``max_memory`` bytes (default: half of this
         machine's memory) is not loaded: the policy then answers each lookup from the
         file itself, by one search of its primary key (``from_file`` is ``True``;
-        ``q_table()`` is refused).
+        ``q_table()`` and ``q_rows()`` are refused). A policy of some humans refuses
+        ``q_table()`` too (the others' rows would read as zeros); ``q_rows()`` gives its
+        rows with their states.
 
         Raises ``FileNotFoundError`` for a missing file, ``PolicyFileError`` (a
         ``ValueError``) for a file that is not a househelper policy file, has another
@@ -197,15 +200,21 @@ class Policy:
         obstacles: Sequence[CellLike] | npt.NDArray[np.integer[Any]] | None = None,
     ) -> Action:
         """The greedy action (an ``Action``) in a situation. Positions are ``(x, y)`` cells:
-        tuples, lists or numpy integer arrays of shape ``(2,)``. ``ball`` must be given:
-        its cell, or ``None`` (or ``(-1, -1)``, the batch's spelling) when the robot holds
-        it; ``holding``, if given, must say the same.
+        tuples, lists or numpy integer arrays of shape ``(2,)`` (read from the array's
+        memory, as fast as a tuple). ``ball`` must be given: its cell, or ``None`` (or
+        ``(-1, -1)``, the batch's spelling) when the robot holds it; ``holding``, if given,
+        must say the same. In a house of several obstacles give them as
+        ``obstacles=[(x, y), ...]`` in any order; an ``obstacle=`` given beside them must
+        be one of them, so that a situation dict (``House.decode``, ``HouseEnv.situation``,
+        which hold both) can be passed as keywords: ``best_action(**situation)``.
 
-        Raises ``TypeError`` naming the argument for a position that is not a pair of
-        integers (booleans, floats and strings are refused), and ``SituationError`` (a
-        ``ValueError``) naming the object and the cell for a position outside the house,
-        on furniture (the ball may lie on furniture with a free neighbour) or shared by
-        two objects, or for a ``holding`` that contradicts ``ball``."""
+        The arguments are checked in the order of the signature, each named as given:
+        ``TypeError`` for a missing one, a position that is not a pair of integers
+        (booleans, floats and strings are refused) or a ``holding`` that is not a
+        boolean; ``SituationError`` (a ``ValueError``) naming the argument and the cell
+        for a position outside the house or on furniture (the ball may lie on furniture
+        with a free neighbour), a wrong number of obstacles, then two objects on one cell
+        or a ``holding`` that contradicts ``ball``."""
     def q_values(
         self,
         robot: CellLike,
@@ -226,10 +235,42 @@ class Policy:
         empty batch, ``[]`` included). The GIL is released for the lookups.
 
         Raises ``TypeError`` for a non-integer array, ``ValueError`` for another shape, and
-        ``SituationError`` naming the first bad row, its object and its cell."""
+        ``SituationError`` naming the first bad row, its object and its cell (the objects
+        checked in the order of the columns)."""
+    @overload
+    def act(self, observation: int | np.integer[Any]) -> Action:
+        """The greedy action of an observation of ``HouseEnv`` (a dense state index, as
+        ``House.encode`` gives it), or the action ids of a batch of them, so that a
+        Gymnasium loop runs the policy in one line: ``env.step(policy.act(obs))``, or
+        ``envs.step(policy.act(obs))`` for a vector env.
+
+        An int (Python's or a numpy integer) gives an ``Action``; an integer array (or a
+        list or a tuple) of any shape gives an ``int64`` array of action ids of that shape. Ties go to
+        the lowest id, as in ``best_action``, whose answer it is for every state a step
+        starts from. A terminal step's observation (the robot on an obstacle's or the
+        human's cell) has no move to make: it gives the greedy action of its Q row, never
+        learned (``UP``), which a vector env's autoreset ignores.
+
+        Raises ``TypeError`` for anything but integers, ``ValueError`` naming the first
+        observation outside ``range(house.state_count)``, and ``SituationError`` for a
+        state whose human ``Policy.load(humans=...)`` did not load."""
+    @overload
+    def act(self, observation: npt.ArrayLike) -> npt.NDArray[np.int64]: ...
     def q_table(self) -> npt.NDArray[np.float32]:
         """The whole Q table as a new ``float32`` array of shape ``(state_count, 4)``,
-        indexed by dense state (see ``House.encode``)."""
+        indexed by dense state (see ``House.encode``).
+
+        Refused (``ValueError``) for a policy that holds only some humans' parts
+        (``Policy.load(humans=...)``): the others' rows would read as zeros, whose
+        ``argmax`` is ``UP``, where a lookup raises; ``q_rows()`` gives the rows it holds
+        with their states. Refused too for a policy that answers from its file."""
+    def q_rows(self) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.float32]]:
+        """The rows of the Q table the policy holds, with their states: ``(states,
+        values)``, an ``int64`` array of dense states in increasing order and a
+        ``float32`` array of shape ``(len(states), 4)`` of their values. For a whole
+        policy every state (``values`` is ``q_table()``); for one loaded with
+        ``humans=``, the states of those humans (each human's states are one contiguous
+        range). Refused (``ValueError``) for a policy that answers from its file."""
     @property
     def from_file(self) -> bool:
         """Whether the policy answers from its file (too large for the memory it was given)
@@ -301,7 +342,7 @@ class Simulator:
 
     def __new__(
         cls,
-        house: House,
+        house: House | str | os.PathLike[str],
         *,
         max_steps: int | None = 100,
         start: str = "uniform",
@@ -316,7 +357,9 @@ class Simulator:
         """Seeds the generator (``Pcg64Mcg`` from a 64-bit seed): the same seed gives the
         same episodes for the same actions."""
     def reset(self) -> int:
-        """Starts an episode and returns its dense state."""
+        """Starts an episode and returns its dense state. After a terminal step the start is
+        the one drawn then (``info()["situation"]`` showed it), unless ``seed`` came
+        between: the generator's draws are the same either way."""
     def step(self, action: int) -> tuple[int, float, bool, bool, str | None]:
         """One step with action id ``action`` (0 up, 1 down, 2 left, 3 right). Returns
         ``(state, reward, terminated, truncated, outcome)``: ``outcome`` is ``"success"``,
@@ -324,16 +367,23 @@ class Simulator:
         step's state is the situation it ended in (``House::step_to``): the robot on the
         human's cell (success, holding the ball; empty-handed, the ball where it lies),
         the robot on the obstacle's cell (it walked into it) or the obstacle on the
-        robot's (it moved onto the robot). No step starts from such a state.
-        ``truncated`` is true on step ``max_steps`` of an episode that did not end."""
+        robot's (it moved onto the robot). No step starts from such a state. A terminal
+        step also draws the next episode's start (see ``info``). ``truncated`` is true on
+        step ``max_steps`` of an episode that did not end."""
     def info(self) -> dict[str, Any]:
-        """``HouseEnv``'s ``info`` of the current situation, three keys of numbers so that
-        a vector env batches them into plain arrays cheaply (its cost is per key):
-        ``situation``, an ``int64`` array of ``6 + 2K`` numbers ``robot x, y``, each
-        obstacle's ``x, y`` in reading order, ``human x, y, ball x, y`` with ball ``-1,
-        -1`` when held (a row of ``Policy.best_actions``; 8 numbers for one obstacle); ``steps`` (int); ``outcome``, the code of how the last
-        step ended: 0 not terminal (or a reset), 1 success, 2 collision, 3 empty-handed
-        (the index in ``househelper.env.OUTCOMES``)."""
+        """``HouseEnv``'s ``info``, three keys of numbers so that a vector env batches them
+        into plain arrays cheaply (its cost is per key): ``situation``, the situation the
+        policy acts in next as an ``int64`` array of ``6 + 2K`` numbers ``robot x, y``,
+        each obstacle's ``x, y`` in reading order, ``human x, y, ball x, y`` with ball
+        ``-1, -1`` when held (a row of ``Policy.best_actions``; 8 numbers for one
+        obstacle): the current situation, except after a terminal step, when it is the
+        next episode's start (drawn then; ``reset()`` begins from it unless ``seed`` comes
+        first); ``steps`` (int); ``outcome``, the code of how the last step ended: 0 not
+        terminal (or a reset), 1 success, 2 collision, 3 empty-handed (the index in
+        ``househelper.env.OUTCOMES``)."""
+    @property
+    def house(self) -> House:
+        """The house it simulates."""
     @property
     def state(self) -> int:
         """The dense state of the current situation."""
@@ -342,7 +392,8 @@ class Simulator:
         """Steps taken in the current episode."""
     def situation(self) -> Situation:
         """The current situation as a dict (``robot``, ``obstacle``, ``human``, ``ball``,
-        ``holding``); after a terminal step, the situation it ended in."""
+        ``holding``, and ``obstacles`` with several), the keywords of
+        ``Policy.best_action``; after a terminal step, the situation it ended in."""
     def plan(self) -> str:
         """The current situation as a text plan (``House.plan``)."""
     def render_rgb(self, cell_px: int = 40) -> npt.NDArray[np.uint8]:
@@ -447,7 +498,7 @@ def train(
     seeds: int | None = None,
     *,
     seed: int | None = None,
-    house: House | None = None,
+    house: House | str | os.PathLike[str] | None = None,
     threads: int | None = None,
     eval_episodes: float | None = None,
     max_memory: int | None = None,
@@ -462,7 +513,8 @@ def train(
     """Trains ``seeds`` runs (default 1) of ``episodes`` Q-learning episodes each, in parallel, through
     the pipeline of ``househelper train``: the same settings, defaults and limits, then a
     greedy evaluation of each run on ``eval_episodes`` episodes and the choice of the
-    default run (most successes, then fewest collisions).
+    default run (most successes, then fewest collisions). ``house`` is a ``House`` or
+    the path of a layout file (the default house when ``None``).
 
     ``**config`` takes the command line's settings in Python spelling (``learner``:
     ``"q"`` or ``"model"``, ``alpha``,
@@ -481,7 +533,9 @@ def train(
     experience log, as :func:`simulate` writes it) it learns from the log's episodes
     instead (``episodes`` and ``seeds`` may not be given then), skipping bad
     lines (counted in ``Training.bad_lines``), or with ``strict=True`` raising
-    ``ValueError`` at the first; a log with no step of the house raises ``ValueError``.
+    ``ValueError`` at the first; a missing log raises ``FileNotFoundError`` (as
+    :func:`read_experience` does), and a file that is not a log (a binary file such as
+    a policy file) or a log with no step of the house ``ValueError``.
 
     ``humans`` (indices of ``House.free_cells`` as ints, cells ``(x, y)``, or a string of
     ranges like ``"0-15,20"``) learns only those humans' parts of the table, as
@@ -503,7 +557,7 @@ def check_training(
     seeds: int | None = None,
     *,
     seed: int | None = None,
-    house: House | None = None,
+    house: House | str | os.PathLike[str] | None = None,
     threads: int | None = None,
     eval_episodes: float | None = None,
     max_memory: int | None = None,
@@ -536,13 +590,14 @@ def merge(
     learning seconds summed)."""
 
 def training_bytes(
-    house: House | None = None,
+    house: House | str | os.PathLike[str] | None = None,
     humans: str | Sequence[int] | Sequence[CellLike] | None = None,
     seeds: int = 1,
     learner: str = "q",
 ) -> int:
     """The bytes a training of ``seeds`` runs of ``learner`` (``"q"`` or ``"model"``) on
-    ``house`` (the default house when ``None``) needs for the parts of ``humans`` (all
+    ``house`` (a ``House`` or a layout file's path; the default house when ``None``)
+    needs for the parts of ``humans`` (all
     when ``None``; as ``train`` takes them): what ``train(max_memory=...)`` is checked
     against before anything is allocated.
 
@@ -550,7 +605,7 @@ def training_bytes(
     shows; `test_train.py` holds the two together.)"""
 
 def render(
-    house: House | None = None,
+    house: House | str | os.PathLike[str] | None = None,
     *,
     robot: CellLike | None = None,
     obstacle: CellLike | None = None,
@@ -562,11 +617,12 @@ def render(
     obstacles: Sequence[CellLike] | npt.NDArray[np.integer[Any]] | None = None,
 ) -> npt.NDArray[np.uint8] | None:
     """The house as a picture (the paper's Figure 1): furniture coloured and labelled, the
-    robot, the obstacle, the human and the ball. Positions are ``(x, y)`` cells as in
+    robot, the obstacle, the human and the ball. ``house`` is a ``House`` or a layout
+    file's path (the default house when ``None``). Positions are ``(x, y)`` cells as in
     ``Policy.best_action`` (``ball=None`` or ``(-1, -1)`` when held, and ``ball`` must
-    be given with the others); without any position, the layout's start. Returns an RGB ``uint8`` array of shape ``(height,
-    width, 3)``; with ``out``, writes a ``.png`` or ``.svg`` file instead and returns
-    ``None``.
+    be given with the others); without any position, the layout's start. Returns an RGB
+    ``uint8`` array of shape ``(height, width, 3)``; with ``out``, writes a ``.png`` or
+    ``.svg`` file instead and returns ``None``.
 
     Raises ``SituationError`` naming the object and the cell for positions outside the
     house, on furniture or shared; ``ValueError`` for a ``cell_px`` outside 8 to 200 (as
@@ -576,12 +632,12 @@ def render(
 
 def read_experience(
     path: str | os.PathLike[str],
-    house: House | None = None,
+    house: House | str | os.PathLike[str] | None = None,
     strict: bool = False,
 ) -> ExperienceLog:
     """Reads an experience log (one JSON object a line: ``episode``, ``step``, ``robot``,
-    ``obstacles``, ``human``, ``ball``) of ``house`` (the default house when ``None``) and
-    checks every line against the rules: a cell off the map or on furniture, a wrong
+    ``obstacles``, ``human``, ``ball``) of ``house`` (a ``House`` or a layout file's path;
+    the default house when ``None``) and checks every line against the rules: a cell off the map or on furniture, a wrong
     number of obstacles, objects where no episode shows them, a step out of order, a
     frame after a terminal one, two frames that no step explains.
 
@@ -589,14 +645,17 @@ def read_experience(
     bad line ends a run), each frame a dict as its JSON line has it; ``bad``, the bad
     lines as ``(line, reason)`` pairs (lines from 1); ``lines``, the lines read (empty
     ones, which are ignored, included). With ``strict=True`` the first bad line raises
-    ``ValueError`` naming its line and reason. A file that cannot be read raises an
-    ``OSError``. The GIL is released while the file is read."""
+    ``ValueError`` naming its line and reason. A missing file raises
+    ``FileNotFoundError`` (another that cannot be read, an ``OSError``) naming it, as
+    ``train(experience=...)`` does; a file whose first line is not text (a binary file,
+    such as a policy file) is not an experience log: ``ValueError`` naming it, strict or
+    not. The GIL is released while the file is read."""
 
 def simulate(
     path: str | os.PathLike[str],
     episodes: float,
     policy: str | os.PathLike[str] | Policy | None = "random",
-    house: House | None = None,
+    house: House | str | os.PathLike[str] | None = None,
     seed: int | None = 1,
     start: str = "uniform",
     max_steps: int | None = 100,
@@ -606,8 +665,9 @@ def simulate(
     frame a step, as an experience log at ``path``: the log ``househelper simulate``
     writes for the same arguments, byte for byte. ``policy`` is a baseline's name
     (``random``, ``astar``, ``astar-replan``, ``optimal``), a policy file's path (its
-    default run plays greedily) or a ``Policy``; ``house`` defaults to the policy's house
-    (the default house for a baseline), and another house than a policy's is refused.
+    default run plays greedily) or a ``Policy``; ``house`` (a ``House`` or a layout
+    file's path) defaults to the policy's house (the default house for a baseline), and
+    another house than a policy's is refused.
     Episode ``e`` starts and draws as episode ``e`` of a training run seeded ``seed``
     (``start``: ``uniform`` or ``layout``), at most ``max_steps`` steps.
 

@@ -18,7 +18,8 @@ CellLike = tuple[int, int] | list[int] | npt.NDArray[np.integer[Any]]
 class Situation(TypedDict):
     """Where everything is: ``ball`` is ``None`` (and ``holding`` true) when held;
     ``obstacle`` is the first obstacle in reading order, and with several obstacles
-    ``obstacles`` lists them all."""
+    ``obstacles`` lists them all. Its keys are the keywords of ``Policy.best_action``,
+    which takes the dict as it is: ``policy.best_action(**situation)``."""
 
     robot: Cell
     obstacle: Cell

@@ -21,6 +21,7 @@ from typing import TYPE_CHECKING, Any
 
 from . import _native
 from ._errors import RayConnectionError, RayExtraError
+from ._house import HouseLike, house_arg
 
 if TYPE_CHECKING:
     import ray
@@ -296,7 +297,7 @@ def _answers(target: str, timeout: float) -> bool:
 
 
 def plan_parts(
-    house: _native.House | None = None,
+    house: HouseLike | None = None,
     workers: int = 1,
     parts: int | None = None,
     seeds: int = 1,
@@ -306,8 +307,9 @@ def plan_parts(
     """The parts of a distributed training: ``parts`` contiguous ranges of humans of
     nearly equal size (default ``4 * workers``, more if a part would need more than
     ``max_memory`` bytes, at most one human a part). Raises ``ValueError`` naming the
-    bytes when a part cannot fit in ``max_memory``."""
-    house = house if house is not None else _native.House.default()
+    bytes when a part cannot fit in ``max_memory``. ``house`` is a ``House`` or a layout
+    file's path (the default house when ``None``)."""
+    house = house_arg(house)
     humans = len(house.free_cells)
     if workers < 1:
         raise ValueError(f"workers `{workers}` must be at least 1")
@@ -372,7 +374,7 @@ def train(
     seeds: int | None = None,
     *,
     seed: int | None = None,
-    house: _native.House | None = None,
+    house: HouseLike | None = None,
     threads: int | None = None,
     eval_episodes: float | None = None,
     max_memory: int | None = None,
@@ -431,7 +433,8 @@ def train(
         raise TypeError("distributed.train() spreads every human over its parts: do not give humans=")
     if out is None:
         raise TypeError("distributed.train() needs out=, the policy file the parts are merged into")
-    plan_house = house if house is not None else _native.House.default()
+    plan_house = house_arg(house)
+    house = None if house is None else plan_house
     humans = len(plan_house.free_cells)
     if parts is not None and (not _is_whole(parts) or not 2 <= parts <= humans):
         hint = ", or househelper.train() for one part" if parts == 1 else ""

@@ -10,6 +10,7 @@ import gymnasium as gym
 from gymnasium import spaces
 from gymnasium.error import ResetNeeded
 
+from ._house import HouseLike, house_arg
 from ._native import DEFAULT_MAX_STEPS, SPEC_REWARDS, House, Simulator, Transitions
 from ._types import Situation
 
@@ -112,14 +113,27 @@ class HouseEnv(gym.Env[int, int]):
 
     - ``situation``: an ``int64`` array of 8 numbers, ``robot x, y, obstacle x, y,
       human x, y, ball x, y`` (ball ``-1, -1`` when held; ``6 + 2K`` numbers with each
-      obstacle's ``x, y`` in a house of ``K`` obstacles), of the situation the
-      observation encodes: a row of ``Policy.best_actions``'s batch;
+      obstacle's ``x, y`` in a house of ``K`` obstacles): the situation the policy acts
+      in next, a row of ``Policy.best_actions``'s batch. After ``reset()`` and a step
+      that is not terminal it is the situation the observation encodes. After a
+      terminal step it is the start of the next episode, drawn then from the
+      generator as ``reset()`` would draw it: the start that ``reset()`` without a
+      ``seed`` (and a vector env's autoreset) begins from, so that
+      ``envs.step(policy.best_actions(info["situation"]))`` runs on over the ends of
+      episodes; the situation the episode ended in is ``house.decode(observation)``
+      (and ``env.situation``). A ``reset(seed=s)`` draws its own start instead. A
+      truncated step's row is the situation it was truncated in (``TimeLimit`` ends the
+      episode outside the env): a live situation too, whose action the autoreset
+      ignores.
     - ``steps``: steps taken in the episode;
     - ``outcome``: how the step ended, an index into ``househelper.env.OUTCOMES``:
       0 not terminal (and on reset), 1 success, 2 collision, 3 empty-handed.
 
-    ``env.situation`` gives the same situation as a dict of ``(x, y)`` tuples
-    (``ball`` ``None`` when held).
+    ``env.situation`` gives the current situation (after a terminal step, the one it
+    ended in) as a dict of ``(x, y)`` tuples (``ball`` ``None`` when held), whose keys
+    are ``Policy.best_action``'s: ``policy.best_action(**env.situation)``.
+    ``policy.act(observation)`` is the policy's action for an observation, or for a
+    vector env's batch of them.
 
     ## Arguments
     ```python
@@ -127,7 +141,8 @@ class HouseEnv(gym.Env[int, int]):
                    start="uniform", rewards=None, render_mode=None)
     ```
 
-    - ``house``: a ``House`` (the default house when ``None``).
+    - ``house``: a ``House``, or the path of a layout file (a ``str`` or an
+      ``os.PathLike``, read by ``House.from_toml``); the default house when ``None``.
     - ``max_steps``: ``None`` (no limit of its own; the registered env has
       ``TimeLimit``) or a step limit of at least 1 for a bare ``HouseEnv``.
     - ``start``: ``"uniform"`` or ``"layout"`` (see Starting State).
@@ -146,21 +161,22 @@ class HouseEnv(gym.Env[int, int]):
 
     def __init__(
         self,
-        house: House | None = None,
+        house: HouseLike | None = None,
         *,
         max_steps: int | None = None,
         start: str = "uniform",
         rewards: Mapping[str, float] | None = None,
         render_mode: str | None = None,
     ) -> None:
-        """An environment for ``house`` (the default house when ``None``); see the
-        class's Arguments."""
+        """An environment for ``house`` (a ``House`` or a layout file's path; the default
+        house when ``None``); see the class's Arguments."""
+        #: The house simulated (read from its layout file when given as a path).
+        self.house: House = house_arg(house)
         if render_mode is not None and render_mode not in _RENDERERS:
             raise ValueError(f"render_mode {render_mode!r} is not one of {list(_RENDERERS)}")
         unknown = set(rewards or {}) - set(_REWARD_KEYS)
         if unknown:
             raise ValueError(f"unknown reward {sorted(unknown)}; the rewards are {', '.join(_REWARD_KEYS)}")
-        self.house: House = house if house is not None else House.default()
         self.max_steps = max_steps
         self.rewards: dict[str, float] = dict(SPEC_REWARDS)
         self.rewards.update(rewards or {})
@@ -195,7 +211,8 @@ class HouseEnv(gym.Env[int, int]):
 
     def step(self, action: SupportsInt) -> tuple[int, float, bool, bool, dict[str, Any]]:
         """One step of SPEC §3; returns ``(state, reward, terminated, truncated, info)``.
-        A terminal step's ``state`` (and ``info``) is the situation it ended in."""
+        A terminal step's ``state`` is the situation it ended in, and its
+        ``info["situation"]`` the next episode's start (see Information)."""
         if not self._running:
             raise ResetNeeded("the episode is over (or not started): call reset() first")
         state, reward, terminated, truncated, _ = self._sim.step(int(action))
@@ -220,7 +237,8 @@ class HouseEnv(gym.Env[int, int]):
     @property
     def situation(self) -> Situation:
         """The current situation (after a terminal step, the one it ended in) as a dict
-        of ``(x, y)`` tuples, ``ball`` ``None`` when held."""
+        of ``(x, y)`` tuples, ``ball`` ``None`` when held; its keys are the keywords of
+        ``Policy.best_action``."""
         return self._sim.situation()
 
 

@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from ._native import House
+from ._house import HouseLike, house_arg
 from ._types import Cell
 
 
@@ -20,7 +20,10 @@ class GridMap:
 
     The house covers ``x`` in ``[origin_x, origin_x + width * cell_size)`` and ``y`` in
     ``[origin_y, origin_y + height * cell_size)``; a point on a shared edge belongs to
-    the cell right of it (or below it). Cell ``x`` grows with the point's ``x``.
+    the cell right of it (or below it). Cell ``x`` grows with the point's ``x``. A
+    point within rounding error of an edge (a few units in the last place of the numbers
+    given) counts as on it: in floating point ``0.3 / 0.1`` is ``2.9999999999999996``,
+    yet ``x = 0.3`` with ``cell_size=0.1`` is on the edge of cells 2 and 3, so in cell 3.
 
     Which way ``y`` runs: by default (``y_up=False``) as in SPEC §1 and in a ceiling
     camera's image, downwards: ``origin`` is the top-left corner and row 0 is the top
@@ -41,22 +44,19 @@ class GridMap:
         cell_size: float,
         width: int | None = None,
         height: int | None = None,
-        house: House | None = None,
+        house: HouseLike | None = None,
         y_up: bool = False,
     ) -> None:
         """A map with ``origin`` ``(x, y)`` in metres and square cells of ``cell_size``
-        metres. The grid size is ``house``'s, or ``width`` by ``height``, or the
-        default house's 9 x 5."""
-        if house is not None and not isinstance(house, House):
-            raise TypeError(
-                f"house must be a House (House.from_toml(path) reads a layout file), not {house!r}"
-            )
+        metres. The grid size is ``house``'s (a ``House`` or a layout file's path), or
+        ``width`` by ``height``, or the default house's 9 x 5."""
         if house is not None and (width is not None or height is not None):
             raise ValueError("give either house or width and height, not both")
         if house is None and (width is None) != (height is None):
             raise ValueError("give both width and height")
         if house is not None:
-            width, height = house.width, house.height
+            grid = house_arg(house)
+            width, height = grid.width, grid.height
         elif width is None or height is None:
             width, height = 9, 5
         for name, side in (("width", width), ("height", height)):
@@ -107,8 +107,8 @@ class GridMap:
         """
         x, y = _point(point, what, (2, 3))
         (ox, oy), s = self._origin, self._cell_size
-        column = math.floor((x - ox) / s)
-        band = math.floor((y - oy) / s)
+        column = _band(x, ox, s)
+        band = _band(y, oy, s)
         if not (0 <= column < self._width and 0 <= band < self._height):
             raise ValueError(
                 f"{what} at ({x:g}, {y:g}) m is outside the house: x must be in "
@@ -132,6 +132,26 @@ class GridMap:
             f"GridMap(origin={self._origin}, cell_size={self._cell_size}, width={self._width}, "
             f"height={self._height}, y_up={self._y_up})"
         )
+
+
+#: How many units in the last place (of the point, the origin and the quotient) a
+#: point may be from an edge and count as on it: more than the rounding of the
+#: numbers given and of one subtraction and one division.
+_EDGE_ULPS = 4
+
+
+def _band(value: float, origin: float, size: float) -> int:
+    """The index of the band of ``size`` that ``value`` lies in, counted from ``origin``:
+    ``floor((value - origin) / size)``, but a quotient within rounding error of a whole
+    number (``_EDGE_ULPS`` units in the last place of ``value`` and ``origin``, scaled by
+    ``size``, and of the quotient) is taken as that number: the edge, in the band after
+    it."""
+    q = (value - origin) / size
+    nearest = round(q)
+    slack = _EDGE_ULPS * (math.ulp(max(abs(nearest), 1.0)) + (math.ulp(value) + math.ulp(origin)) / size)
+    if abs(q - nearest) <= slack:
+        return int(nearest)
+    return math.floor(q)
 
 
 def _items(value: object, name: str, sizes: tuple[int, ...], what: str) -> list[object]:

@@ -269,8 +269,11 @@ def test_a_terminal_observation_is_the_situation_the_step_ended_in(
     expect: hh.Situation = {"robot": robot, "obstacle": obstacle, "human": human, "ball": ball, "holding": ball is None}
     assert OUTCOMES[info["outcome"]] == outcome
     assert h.decode(state) == expect, "the observation"
-    assert situation_of(info) == expect, "the info"
     assert env.situation == expect, "env.situation"
+    # The info holds the situation the policy acts in next: the next episode's start
+    # (the layout's here), where reset() begins.
+    assert situation_of(info) == h.start
+    assert h.decode(env.reset()[0]) == h.start
     assert info["steps"] == len(actions)
     for a in hh.Action:
         with pytest.raises(hh.SituationError, match=rf"state `{state}` is not a state a step starts from \({why}\)"):
@@ -295,7 +298,8 @@ def test_info_is_numbers_that_vector_envs_batch_into_plain_arrays() -> None:
     assert set(info) == {"situation", "steps", "outcome"}
     assert info["situation"].dtype == np.int64 and info["situation"].shape == (8,)
     assert type(info["steps"]) is int and type(info["outcome"]) is int
-    # The situation is a row of Policy.best_actions's batch, the same as env.situation.
+    # The situation is a row of Policy.best_actions's batch, the same as env.situation
+    # (before a terminal step).
     assert situation_of(info) == env.situation
     # The outcome codes are the names of the Simulator's steps.
     sim = hh.Simulator(hh.House.default(), seed=4)
@@ -336,3 +340,84 @@ def test_the_env_follows_a_house_of_two_obstacles() -> None:
     after, _, terminated, _, _ = env.step(hh.Action.RIGHT)
     assert terminated or after in {s for s, _ in t.next}, "the step lands where the model says"
     env.close()
+
+
+def test_after_a_terminal_step_the_info_is_the_start_reset_begins_from() -> None:
+    env = hh.HouseEnv()
+    env.reset(seed=5)
+    starts = []
+    rng = np.random.default_rng(0)
+    while len(starts) < 20:
+        state, _, terminated, _, info = env.step(int(rng.integers(4)))
+        if terminated:
+            ended = env.situation
+            assert hh.House.default().decode(state) == ended, "the observation is where it ended"
+            assert situation_of(info) != ended
+            start, after = env.reset()
+            assert situation_of(info) == situation_of(after) == hh.House.default().decode(start)
+            starts.append(start)
+    # The same seed gives the same starts: the start drawn at the terminal step is the
+    # generator's next draw, as a reset would draw it.
+    again = hh.HouseEnv()
+    again.reset(seed=5)
+    rng = np.random.default_rng(0)
+    replayed = []
+    while len(replayed) < 20:
+        _, _, terminated, _, _ = again.step(int(rng.integers(4)))
+        if terminated:
+            replayed.append(again.reset()[0])
+    assert replayed == starts
+    # A seed given to reset draws its own start, as on a fresh env.
+    fresh = hh.HouseEnv().reset(seed=99)[0]
+    assert again.reset(seed=99)[0] == fresh
+
+
+def test_the_documented_vector_loop_runs_over_the_ends_of_episodes(policy: hh.Policy) -> None:
+    # The loop of the docs: the policy's moves from info["situation"], with the vector
+    # env's (next-step) autoreset. Each row describes the situation the policy acts in
+    # next: after a terminal step, the start the env is reset to.
+    envs = gym.make_vec(hh.ENV_ID, num_envs=8)
+    house = hh.House.default()
+    obs, info = envs.reset(seed=3)
+    ended = 0
+    terminated = np.zeros(8, dtype=bool)
+    for _ in range(400):
+        rows, reset = info["situation"], terminated
+        obs, _, terminated, truncated, info = envs.step(policy.best_actions(rows))
+        for i in np.flatnonzero(reset):
+            # This env was reset on this step, after its terminal step: to the start
+            # the last row showed.
+            assert house.decode(int(obs[i])) == situation_of({"situation": rows[i]})
+        ended += int(terminated.sum())
+        live = ~terminated
+        # Elsewhere the row is the observation's situation: best_actions and act agree.
+        assert np.array_equal(policy.best_actions(info["situation"][live]), policy.act(obs[live]))
+    assert ended > 50, "the loop went through many terminal steps"
+    envs.close()
+    # One env, through Gymnasium's Autoreset wrapper: the same loop.
+    env = gym.wrappers.Autoreset(gym.make(hh.ENV_ID))
+    _, one = env.reset(seed=1)
+    ends = 0
+    for _ in range(300):
+        _, _, terminated, _, one = env.step(policy.best_actions(one["situation"][None])[0])
+        ends += terminated
+    assert ends > 5
+
+
+def test_a_trained_policy_runs_in_the_env_in_one_line() -> None:
+    # policy.act(obs) is the policy's move for a vector env's observations: the env's
+    # own loop then measures the policy's success as its evaluation does.
+    trained = hh.train(1e6, seed=3, eval_episodes=20000).default
+    policy, expect = trained.policy, trained.evaluation["success"]
+    envs = gym.make_vec(hh.ENV_ID, num_envs=8)
+    obs, info = envs.reset(seed=11)
+    outcomes: Counter[str | None] = Counter()
+    while sum(outcomes.values()) < 2000:
+        obs, _, terminated, truncated, info = envs.step(policy.act(obs))
+        outcomes.update(OUTCOMES[int(info["outcome"][i])] for i in np.flatnonzero(terminated | truncated))
+    envs.close()
+    episodes = sum(outcomes.values())
+    success = outcomes["success"] / episodes
+    error = (expect * (1 - expect) / episodes) ** 0.5
+    assert abs(success - expect) < 4 * error, (success, expect, outcomes)
+    assert expect > 0.85

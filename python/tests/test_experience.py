@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import sqlite3
 import subprocess
 from pathlib import Path
@@ -126,8 +127,32 @@ def test_bad_lines_are_reported_with_their_line_and_reason(tmp_path: Path) -> No
     assert "not a valid start: a start situation must not have the ball held" in bad[11]
     with pytest.raises(ValueError, match=r"bad.jsonl` line 4: no step leads from step 1 to step 2 of episode 0"):
         hh.read_experience(path, strict=True)
-    with pytest.raises(FileNotFoundError, match="cannot read experience log"):
+    with pytest.raises(FileNotFoundError, match="cannot read the experience log"):
         hh.read_experience(tmp_path / "missing.jsonl")
+
+
+def test_a_missing_log_and_a_file_that_is_no_log_are_refused_alike_by_both(tmp_path: Path, policy_path: Path) -> None:
+    missing = tmp_path / "missing.jsonl"
+    said = rf"^cannot read the experience log `{re.escape(str(missing))}`: No such file or directory"
+    with pytest.raises(FileNotFoundError, match=said):
+        hh.read_experience(missing)
+    with pytest.raises(FileNotFoundError, match=said):
+        hh.train(experience=missing)
+    # A policy file (SQLite) is not read as a log of bad lines, one a line.
+    no_log = rf"`{re.escape(str(policy_path))}`: not an experience log: it is a SQLite database"
+    with pytest.raises(ValueError, match=rf"^`{re.escape(str(policy_path))}` is not an experience log: it is a SQLite"):
+        hh.read_experience(policy_path)
+    with pytest.raises(ValueError, match=rf"^cannot learn from the experience log {no_log}"):
+        hh.train(experience=policy_path)
+    # Other binary files: a NUL byte, or bytes that are not UTF-8, on the first line.
+    for name, data in (("zeros.bin", b"\0" * 100), ("gzip.gz", b"\x1f\x8b\x08\x00 \n{}\n")):
+        path = tmp_path / name
+        path.write_bytes(data)
+        with pytest.raises(ValueError, match=r"is not an experience log: its first line .* a binary file"):
+            hh.read_experience(path, strict=False)
+    # The command line's refusal of episodes beside a log comes before the log is read.
+    with pytest.raises(ValueError, match="learns from the log's episodes: do not give episodes"):
+        hh.train(5, experience=missing)
 
 
 def test_simulate_refuses_what_it_cannot_do(tmp_path: Path) -> None:

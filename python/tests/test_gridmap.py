@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import itertools
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -62,9 +63,41 @@ def test_numpy_points_and_cells_are_accepted() -> None:
             m.cell_center(bad)  # type: ignore[arg-type]
 
 
-def test_the_house_argument_must_be_a_house() -> None:
-    with pytest.raises(TypeError, match="house must be a House"):
-        hh.GridMap(cell_size=0.5, house="house.toml")  # type: ignore[arg-type]
+def test_the_house_argument_is_a_house_or_a_layout_files_path(tmp_path: Path) -> None:
+    layout = tmp_path / "small.toml"
+    layout.write_text("width = 4\nheight = 3\n")
+    for house in (layout, str(layout), hh.House.from_toml(layout)):
+        m = hh.GridMap(cell_size=0.5, house=house)
+        assert (m.width, m.height) == (4, 3)
+    with pytest.raises(TypeError, match=r"house must be a House or the path of a layout file \(a str or an os.PathLike\), not 3"):
+        hh.GridMap(cell_size=0.5, house=3)  # type: ignore[arg-type]
+    with pytest.raises(FileNotFoundError, match=r"cannot read layout file `.*missing.toml`"):
+        hh.GridMap(cell_size=0.5, house=tmp_path / "missing.toml")
+
+
+def test_a_point_on_an_edge_is_in_the_cell_after_it_despite_rounding() -> None:
+    # 0.3 / 0.1 is 2.9999999999999996 in floating point: 0.3 m is still the edge of
+    # cells 2 and 3 when cells are 0.1 m.
+    m = hh.GridMap(cell_size=0.1)
+    assert 0.3 / 0.1 < 3
+    assert m.to_cell((0.3, 0)) == (3, 0)
+    assert [m.to_cell((round(0.1 * i, 10), 0.1 * j))[0] for i in range(9) for j in range(5)] == [
+        i for i in range(9) for _ in range(5)
+    ]
+    assert [m.to_cell((0.05, 0.1 * j))[1] for j in range(5)] == list(range(5)), "the y edges too"
+    assert m.to_cell((0.1 * 3, 0)) == (3, 0), "0.30000000000000004: on the edge as well"
+    assert m.to_cell((0.29999999, 0)) == (2, 0), "a point truly left of the edge"
+    assert m.to_cell((0.0 - 1e-18, 0.0)) == (0, 0), "rounding noise below the origin"
+    with pytest.raises(ValueError, match="outside"):
+        m.to_cell((0.9, 0.0))  # 0.9 / 0.1 = 9.000000000000002: the right edge, outside
+    with pytest.raises(ValueError, match="outside"):
+        m.to_cell((-1e-9, 0.0))
+    up = hh.GridMap(cell_size=0.1, y_up=True)
+    assert up.to_cell((0.05, 0.3)) == (0, 5 - 1 - 3), "y_up: the edge belongs to the band above"
+    shifted = hh.GridMap(origin=(1000.0, 0.0), cell_size=0.1)
+    assert shifted.to_cell((1000.3, 0.0)) == (3, 0), "rounding of the subtraction too"
+    for i in range(9):
+        assert m.to_cell(m.cell_center((i, 0))) == (i, 0)
 
 
 def test_the_grid_size_comes_from_a_house() -> None:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 import househelper as hh
@@ -132,3 +133,48 @@ def test_render_draws_every_obstacle() -> None:
     assert moved is not None and not (moved == given).all()
     with pytest.raises(hh.SituationError, match="has 2 obstacle"):
         hh.render(house, robot=(0, 0), obstacle=(5, 1), human=(4, 4), ball=(8, 4))
+
+
+def test_every_house_argument_takes_a_layout_files_path(tmp_path: Path) -> None:
+    import gymnasium as gym
+
+    from househelper import distributed
+
+    two = hh.House.default().to_toml().replace("obstacle = [5, 1]", "obstacles = [[5, 1], [3, 0]]")
+    layout = tmp_path / "two.toml"
+    layout.write_text(two)
+    house = hh.House.from_toml(layout)
+    for given in (str(layout), layout):
+        assert hh.HouseEnv(house=given).house == house
+        env = gym.make(hh.ENV_ID, house=given)
+        assert env.observation_space == gym.spaces.Discrete(house.state_count)
+        assert hh.Simulator(given).house == house
+        assert hh.train(100, house=given, eval_episodes=10).house == house
+        assert hh.training_bytes(given) == hh.training_bytes(house)
+        assert np.array_equal(hh.render(given), hh.render(house))
+        log = tmp_path / "log.jsonl"
+        assert hh.simulate(log, 2, house=given, force=True) == hh.simulate(log, 2, house=house, force=True)
+        assert hh.read_experience(log, house=given) == hh.read_experience(log, house=house)
+        assert distributed.plan_parts(given, 2) == distributed.plan_parts(house, 2)
+        assert hh.GridMap(cell_size=1.0, house=given).width == 9
+    # Anything else is refused naming the argument; a missing file naming the path.
+    calls = {
+        "HouseEnv": lambda h: hh.HouseEnv(house=h),
+        "gym.make": lambda h: gym.make(hh.ENV_ID, house=h),
+        "Simulator": lambda h: hh.Simulator(h),
+        "train": lambda h: hh.train(100, house=h),
+        "training_bytes": lambda h: hh.training_bytes(h),
+        "render": lambda h: hh.render(h),
+        "simulate": lambda h: hh.simulate(tmp_path / "x.jsonl", 2, house=h),
+        "read_experience": lambda h: hh.read_experience(log, house=h),
+        "plan_parts": lambda h: distributed.plan_parts(h, 2),
+    }
+    for call in calls.values():
+        with pytest.raises(TypeError, match=r"^house must be a House or the path of a layout file \(a str or an os.PathLike\), not 3"):
+            call(3)
+        with pytest.raises(FileNotFoundError, match=r"cannot read layout file `.*nowhere.toml`"):
+            call(str(tmp_path / "nowhere.toml"))
+        bad = tmp_path / "bad.toml"
+        bad.write_text("width = 0\nheight = 5\n")
+        with pytest.raises(hh.LayoutError, match=r"in layout file `.*bad.toml`"):
+            call(bad)

@@ -246,9 +246,135 @@ def test_a_house_of_two_obstacles_takes_obstacles_in_any_order(tmp_path: Path) -
     assert policy.best_actions(row)[0] == policy.best_action(obstacles=[(5, 1), (3, 0)], **kw)  # type: ignore[arg-type]
     with pytest.raises(hh.SituationError, match="has 2 obstacle"):
         policy.best_action(obstacle=(5, 1), **kw)  # type: ignore[arg-type]
-    with pytest.raises(hh.SituationError, match="not both"):
-        policy.best_action(obstacle=(5, 1), obstacles=[(5, 1), (3, 0)], **kw)  # type: ignore[arg-type]
+    # A situation dict holds `obstacle` (the first in reading order) and `obstacles`:
+    # passed as keywords, it is the situation it says.
+    situation = house.decode(house.encode(obstacles=[(5, 1), (3, 0)], **kw))  # type: ignore[arg-type]
+    assert situation["obstacle"] == (3, 0) and situation["obstacles"] == [(3, 0), (5, 1)]
+    assert policy.q_values(**situation) == a
+    assert policy.best_action(**situation) == policy.best_action(obstacles=[(5, 1), (3, 0)], **kw)  # type: ignore[arg-type]
+    assert house.encode(**situation) == house.encode(obstacles=[(3, 0), (5, 1)], **kw)  # type: ignore[arg-type]
+    assert policy.q_values(obstacle=(5, 1), obstacles=[(5, 1), (3, 0)], **kw) == a, "obstacle= one of them"  # type: ignore[arg-type]
+    with pytest.raises(hh.SituationError, match=r"obstacle=`\(6,1\)` is not one of obstacles=`\[\(5,1\), \(3,0\)\]`"):
+        policy.best_action(obstacle=(6, 1), obstacles=[(5, 1), (3, 0)], **kw)  # type: ignore[arg-type]
+    with pytest.raises(hh.SituationError, match=r"has 2 obstacle\(s\) and 1 were given: give them all as obstacles="):
+        policy.best_action(obstacle=(5, 1), **kw)  # type: ignore[arg-type]
+    env = hh.HouseEnv(house)
+    env.reset(seed=4)
+    assert policy.best_action(**env.situation) == policy.best_actions(env._sim.info()["situation"][None])[0]
+    # A bad obstacle of obstacles= is named as given.
+    with pytest.raises(hh.SituationError, match=r"obstacles\[1\] cell `\(99,0\)` is outside the 9x5 house"):
+        policy.best_action(obstacles=[(5, 1), (99, 0)], **kw)  # type: ignore[arg-type]
+    with pytest.raises(hh.SituationError, match=r"obstacles\[0\] cell `\(2,2\)` is on furniture `sofa`"):
+        policy.best_action(obstacles=[(2, 2), (3, 0)], **kw)  # type: ignore[arg-type]
+    with pytest.raises(TypeError, match=r"obstacles\[1\] must be an \(x, y\) pair of integers"):
+        policy.best_action(obstacles=[(5, 1), "3,0"], **kw)  # type: ignore[arg-type, list-item]
     with pytest.raises(hh.SituationError, match="both at cell"):
         policy.best_action(obstacles=[(5, 1), (5, 1)], **kw)  # type: ignore[arg-type]
     with pytest.raises(ValueError, match=r"shape \(N, 10\)"):
         policy.best_actions(np.zeros((1, 8), dtype=np.int64))
+
+
+def test_each_argument_is_checked_in_the_order_of_the_signature(policy: hh.Policy) -> None:
+    # Several bad arguments: the first in the signature is named.
+    with pytest.raises(hh.SituationError, match=r"^robot cell `\(99,0\)` is outside"):
+        policy.best_action(robot=(99, 0), obstacle=(99, 1), human=(99, 2), ball=(99, 3))
+    with pytest.raises(hh.SituationError, match=r"^obstacle cell `\(0,3\)` is on furniture `bed`"):
+        policy.best_action(robot=(0, 0), obstacle=(0, 3), human=(0, 4), ball=(99, 3))
+    with pytest.raises(hh.SituationError, match=r"^human cell `\(0,4\)` is on furniture `bed`"):
+        policy.best_action(robot=(0, 0), obstacle=(5, 1), human=(0, 4), ball=(99, 3))
+    with pytest.raises(TypeError, match=r"^robot must be an \(x, y\) pair"):
+        policy.best_action(robot="a", obstacle="b", human=(4, 4), ball=(8, 4))  # type: ignore[arg-type]
+    # A bad cell before a shared one: each argument alone, then the situation.
+    with pytest.raises(hh.SituationError, match=r"^ball cell `\(3,7\)` is outside"):
+        policy.best_action(robot=(0, 0), obstacle=(0, 0), human=(4, 4), ball=(3, 7))
+    # The batch's columns likewise.
+    with pytest.raises(hh.SituationError, match=r"row 0: robot cell `\(9,9\)` is outside"):
+        policy.best_actions(np.array([[9, 9, 5, 1, 4, 4, -1, 4]]))
+    with pytest.raises(hh.SituationError, match=r"row 0: obstacle cell `\(2,2\)` is on furniture `sofa`"):
+        policy.best_actions(np.array([[0, 0, 2, 2, 0, 4, 8, 4]]))
+
+
+def test_holding_must_be_a_boolean(policy: hh.Policy) -> None:
+    held = policy.q_values((0, 0), (5, 1), (4, 4), None)
+    assert policy.q_values((0, 0), (5, 1), (4, 4), None, holding=True) == held
+    assert policy.q_values((0, 0), (5, 1), (4, 4), None, holding=np.True_) == held  # type: ignore[arg-type]
+    for bad in ("yes", 1, (8, 4)):
+        with pytest.raises(TypeError, match=r"^holding must be True or False \(or None: what ball says\), not "):
+            policy.best_action((0, 0), (5, 1), (4, 4), (8, 4), holding=bad)  # type: ignore[arg-type]
+
+
+def test_numpy_positions_are_read_from_the_array(policy: hh.Policy) -> None:
+    expect = policy.q_values((0, 0), (5, 1), (4, 4), (8, 4))
+    for dtype in (np.int64, np.int32, np.int16, np.int8, np.uint8, np.uint16, np.uint32, np.uint64):
+        row = np.array([0, 0, 5, 1, 4, 4, 8, 4], dtype=dtype)
+        assert policy.q_values(row[0:2], row[2:4], row[4:6], row[6:8]) == expect, dtype
+    column = np.array([[0, 5, 4, 8], [0, 1, 4, 4]])  # each cell a column: strided views
+    assert policy.q_values(column[:, 0], column[:, 1], column[:, 2], column[:, 3]) == expect
+    held = np.array([-1, -1], dtype=np.int32)
+    assert policy.q_values((0, 0), (5, 1), (4, 4), held) == policy.q_values((0, 0), (5, 1), (4, 4), None)
+    with pytest.raises(hh.SituationError, match=r"robot cell `\(-3,0\)` is outside"):
+        policy.best_action(np.array([-3, 0]), (5, 1), (4, 4), (8, 4))
+    for bad in (np.array([0, 0, 0]), np.array([[0, 0]]), np.array([True, False]), np.array([0.0, 0.0])):
+        with pytest.raises(TypeError, match="robot must be an"):
+            policy.best_action(bad, (5, 1), (4, 4), (8, 4))
+
+
+def test_act_is_the_greedy_move_of_an_observation(policy: hh.Policy) -> None:
+    house = policy.house
+    env = hh.HouseEnv()
+    obs, _ = env.reset(seed=2)
+    observations, terminal = [], []
+    rng = np.random.default_rng(1)
+    while len(terminal) < 30:
+        observations.append(obs)
+        obs, _, terminated, truncated, _ = env.step(int(rng.integers(4)))
+        if terminated:
+            terminal.append(obs)
+        if terminated or truncated:
+            obs, _ = env.reset()
+    for o in observations:
+        assert policy.act(o) == policy.best_action(**house.decode(o))
+    assert isinstance(policy.act(observations[0]), hh.Action)
+    assert policy.act(np.int64(observations[0])) == policy.act(observations[0])
+    batch = np.array(observations)
+    acts = policy.act(batch)
+    assert acts.dtype == np.int64 and acts.tolist() == [policy.act(o) for o in observations]
+    assert policy.act(batch.reshape(-1, 1)).shape == (len(observations), 1), "the batch's shape"
+    assert policy.act(observations[:5]).tolist() == acts[:5].tolist(), "a list"
+    assert policy.act([]).shape == (0,)
+    # A terminal observation has no move: its Q row, never learned, gives UP.
+    assert all(policy.act(o) is hh.Action.UP for o in terminal)
+    with pytest.raises(ValueError, match=rf"observation `{house.state_count}` is not a state of the house"):
+        policy.act(house.state_count)
+    with pytest.raises(ValueError, match=r"observations\[1\] `-1` is not a state of the house"):
+        policy.act(np.array([0, -1]))
+    for bad in (True, 1.0, "3", None):
+        with pytest.raises(TypeError, match="observation must be an integer"):
+            policy.act(bad)  # type: ignore[call-overload]
+    with pytest.raises(TypeError, match="observations must be integers"):
+        policy.act(np.array([1.0]))
+
+
+def test_a_policy_of_some_humans_refuses_its_whole_table(policy_path: Path, policy: hh.Policy) -> None:
+    house = policy.house
+    part = hh.Policy.load(policy_path, humans=[(4, 4), (0, 0)])
+    # The whole table would give zeros, "up", for the others, where a lookup raises.
+    with pytest.raises(ValueError, match=r"holds only the parts of humans 0,30 .*q_rows\(\) gives the rows it holds"):
+        part.q_table()
+    states, values = part.q_rows()
+    per_human = house.state_count // len(house.free_cells)
+    first = [house.free_cells.index(c) * per_human for c in [(0, 0), (4, 4)]]
+    assert states.dtype == np.int64 and values.dtype == np.float32
+    assert states.tolist() == [*range(first[0], first[0] + per_human), *range(first[1], first[1] + per_human)]
+    assert {house.decode(int(s))["human"] for s in states[:: per_human // 7]} == {(0, 0), (4, 4)}
+    np.testing.assert_array_equal(values, policy.q_table()[states])
+    whole_states, whole_values = policy.q_rows()
+    assert whole_states.tolist() == list(range(house.state_count))
+    np.testing.assert_array_equal(whole_values, policy.q_table())
+    with pytest.raises(hh.SituationError, match=r"was not loaded"):
+        part.act(house.encode((1, 0), (2, 0), (3, 0), (8, 4)))
+    small = hh.Policy.load(policy_path, max_memory=1 << 20)
+    with pytest.raises(ValueError, match=r"answers from its file.*so q_rows\(\) is not available"):
+        small.q_rows()
+    start = house.encode((0, 0), (5, 1), (4, 4), (8, 4))
+    assert small.act(start) == policy.act(start)

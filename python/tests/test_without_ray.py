@@ -28,8 +28,13 @@ def test_the_missing_extra_is_named(no_ray_installed: None, tmp_path: Path) -> N
     with pytest.raises(ModuleNotFoundError, match=extra):
         with distributed.ray_session():
             pass
-    with pytest.raises(ImportError, match=r'sweep\(\) needs Ray Tune.*"\./python\[ray\]"'):
+    with pytest.raises(hh.RayExtraError, match=r'sweep\(\) needs Ray Tune.* pip install "househelper\[ray\]".*"\./python\[ray\]"'):
         hh.sweep({"alpha": 0.5}, 1000)
+    # Before any other check: a house given as a path, a bad setting, are not reached.
+    with pytest.raises(hh.RayExtraError, match=extra):
+        distributed.train(1000, house=tmp_path / "none.toml", alpha=-1, out=tmp_path / "p.sqlite")
+    with pytest.raises(hh.RayExtraError, match="needs Ray Tune"):
+        hh.sweep({"alpha": 0.5}, 1000, house=tmp_path / "none.toml")
     config = tmp_path / "sweep.toml"
     config.write_text("episodes = 1000\n")
     with pytest.raises(hh.RayExtraError, match=r"python -m househelper.sweep needs Ray Tune"):

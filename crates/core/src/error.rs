@@ -239,6 +239,13 @@ pub enum Error {
         /// What is wrong with it.
         reason: String,
     },
+    /// A file that is not an experience log at all: its first line is not text (a
+    /// binary file, such as a policy file), so no line of it is counted as a bad frame.
+    #[error("not an experience log: {reason}")]
+    NotExperienceLog {
+        /// What its first line is.
+        reason: String,
+    },
     /// An experience log that could not be read (the reader failed).
     #[error("cannot read the experience log after line {line}: {reason}")]
     ExperienceRead {

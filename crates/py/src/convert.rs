@@ -1,17 +1,55 @@
 //! Python values to the core's cells and situations and back: `(x, y)` pairs (tuples,
-//! lists, numpy arrays), `None` or `(-1, -1)` for a held ball, situations as dicts.
+//! lists, numpy arrays), `None` or `(-1, -1)` for a held ball, situations as dicts,
+//! houses given as a `House` or as the path of a layout file.
+
+use std::path::PathBuf;
+use std::sync::Arc;
 
 use househelper_core::{Cell, EvalSummary, House, Obstacles, Parts, Situation};
-use numpy::{PyArrayDescrMethods as _, PyUntypedArray, PyUntypedArrayMethods as _};
+use numpy::{PyArray1, PyArrayMethods as _, PyUntypedArray, PyUntypedArrayMethods as _};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
-use pyo3::types::{PyBool, PyDict, PyInt, PyList, PyTuple};
+use pyo3::sync::PyOnceLock;
+use pyo3::types::{PyBool, PyDict, PyInt, PyList, PyString, PyTuple, PyType};
 
 use crate::errors;
+use crate::house::PyHouse;
+
+/// A `house=` argument: a `House`, or the path of a layout file (a `str` or an
+/// `os.PathLike`), read and checked as `House.from_toml` reads it. `what` names the
+/// argument in the `TypeError` for anything else.
+pub fn house_arg(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Arc<House>> {
+    if let Ok(h) = obj.cast::<PyHouse>() {
+        return Ok(Arc::clone(&h.get().house));
+    }
+    let is_path = obj.is_instance_of::<PyString>() || obj.hasattr("__fspath__")?;
+    if !is_path {
+        let shown = obj.repr().map_or_else(|_| "?".to_owned(), |r| r.to_string());
+        return Err(PyTypeError::new_err(format!(
+            "{what} must be a House or the path of a layout file (a str or an os.PathLike), not {shown}"
+        )));
+    }
+    let path: PathBuf = obj.extract()?;
+    crate::house::read_layout(&path).map(Arc::new)
+}
+
+/// An optional `house=` argument ([`house_arg`]): the default house when `None`.
+pub fn house_or_default(obj: Option<&Bound<'_, PyAny>>, what: &str) -> PyResult<Arc<House>> {
+    match obj {
+        Some(h) if !h.is_none() => house_arg(h, what),
+        _ => Ok(Arc::new(House::default())),
+    }
+}
+
+/// An optional `house=` argument ([`house_arg`]), `None` when not given.
+pub fn house_opt(obj: Option<&Bound<'_, PyAny>>, what: &str) -> PyResult<Option<Arc<House>>> {
+    obj.filter(|h| !h.is_none()).map(|h| house_arg(h, what)).transpose()
+}
 
 /// An `(x, y)` pair of integers: a tuple or a list of two integers (Python or numpy),
-/// or a numpy integer array of shape `(2,)` (a row slice such as `arr[i, 0:2]`).
-/// Booleans, floats and strings are refused with a `TypeError` naming `what`.
+/// or a numpy integer array of shape `(2,)` (a row slice such as `arr[i, 0:2]`, read
+/// directly from the array). Booleans, floats and strings are refused with a
+/// `TypeError` naming `what`.
 pub fn xy(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<(i64, i64)> {
     let bad = || {
         let shown = obj.repr().map_or_else(|_| "?".to_owned(), |r| r.to_string());
@@ -30,14 +68,31 @@ pub fn xy(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<(i64, i64)> {
         if l.len() == 2 {
             return pair(l.get_item(0)?, l.get_item(1)?);
         }
-    } else if let Ok(a) = obj.cast::<PyUntypedArray>()
-        && a.shape() == [2]
-        && matches!(a.dtype().kind(), b'i' | b'u')
-    {
-        return pair(obj.get_item(0)?, obj.get_item(1)?);
+    } else if obj.is_instance_of::<PyUntypedArray>() {
+        return array_pair(obj).ok_or_else(bad);
     }
     Err(bad())
 }
+
+/// The two integers of a numpy integer array of shape `(2,)`, read from its memory
+/// (any integer dtype, any strides); `None` for any other array.
+fn array_pair(obj: &Bound<'_, PyAny>) -> Option<(i64, i64)> {
+    macro_rules! read_as {
+        ($($t:ty),*) => {$(
+            if let Ok(a) = obj.cast::<PyArray1<$t>>() {
+                return match (a.get_owned([0]), a.get_owned([1])) {
+                    (Some(x), Some(y)) if a.len() == 2 => Some((i64::try_from(x).ok()?, i64::try_from(y).ok()?)),
+                    _ => None,
+                };
+            }
+        )*};
+    }
+    read_as!(i64, i32, u8, u16, u32, u64, i8, i16);
+    None
+}
+
+/// `numpy.integer`, the base class of numpy's integer scalars, fetched once.
+static NUMPY_INTEGER: PyOnceLock<Py<PyType>> = PyOnceLock::new();
 
 /// An integer: a Python `int` (not a `bool`) or a numpy integer scalar; `None` for
 /// anything else (floats, strings, booleans of either kind).
@@ -48,15 +103,51 @@ fn integer(obj: &Bound<'_, PyAny>) -> Option<i64> {
     if obj.is_instance_of::<PyInt>() {
         return obj.extract().ok();
     }
-    // A numpy scalar: only integer kinds (numpy's bool has kind `b`).
-    let kind: String = obj.getattr("dtype").ok()?.getattr("kind").ok()?.extract().ok()?;
-    if kind == "i" || kind == "u" { obj.extract().ok() } else { None }
+    // A numpy scalar: only integer kinds (numpy's bool is not a `numpy.integer`).
+    if is_numpy_integer(obj) { obj.extract().ok() } else { None }
+}
+
+/// Whether `obj` is a numpy integer scalar (`numpy.integer`; numpy's bool is not one).
+pub fn is_numpy_integer(obj: &Bound<'_, PyAny>) -> bool {
+    let py = obj.py();
+    NUMPY_INTEGER
+        .get_or_try_init(py, || -> PyResult<Py<PyType>> {
+            Ok(py.import("numpy")?.getattr("integer")?.cast_into::<PyType>()?.unbind())
+        })
+        .is_ok_and(|t| obj.is_instance(t.bind(py)).unwrap_or(false))
 }
 
 /// The cell of `what` at an `(x, y)` pair, which must be inside the house.
 pub fn cell(house: &House, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Cell> {
     let (x, y) = xy(obj, what)?;
     house.cell_at(what, x, y).map_err(|e| errors::situation(&e))
+}
+
+/// The free cell of `what` at `(x, y)`: inside the house and not furniture; what is
+/// wrong otherwise, naming `what` and the cell.
+pub fn free_at(house: &House, what: &str, x: i64, y: i64) -> Result<Cell, String> {
+    let c = house.cell_at(what, x, y).map_err(|e| e.to_string())?;
+    match house.furniture_at(c) {
+        Some(f) => Err(format!("{what} cell {c} is on furniture `{f}`")),
+        None => Ok(c),
+    }
+}
+
+/// The cell of the ball at `(x, y)`: inside the house, free or furniture with a free
+/// neighbour; what is wrong otherwise.
+pub fn ball_at(house: &House, x: i64, y: i64) -> Result<Cell, String> {
+    let c = house.cell_at("ball", x, y).map_err(|e| e.to_string())?;
+    if house.ball_index(c).is_some() {
+        return Ok(c);
+    }
+    let furniture = house.furniture_at(c).unwrap_or_default().to_owned();
+    Err(househelper_core::Error::BallUnreachable { cell: c, furniture }.to_string())
+}
+
+/// The free cell of `what` at an `(x, y)` pair ([`free_at`]).
+fn free_cell(house: &House, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Cell> {
+    let (x, y) = xy(obj, what)?;
+    free_at(house, what, x, y).map_err(errors::SituationError::new_err)
 }
 
 /// A `ball=` argument that may be left out (`render`'s, where leaving out every position
@@ -76,58 +167,87 @@ impl<'a, 'py> FromPyObject<'a, 'py> for BallArg<'py> {
     }
 }
 
+/// A `holding=` argument: `None` (not said), or `True` or `False` (Python's or numpy's
+/// booleans); a `TypeError` naming it for anything else.
+pub fn holding_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Option<bool>> {
+    let Some(obj) = obj.filter(|o| !o.is_none()) else { return Ok(None) };
+    obj.extract::<bool>().map(Some).map_err(|_| {
+        let shown = obj.repr().map_or_else(|_| "?".to_owned(), |r| r.to_string());
+        PyTypeError::new_err(format!("holding must be True or False (or None: what ball says), not {shown}"))
+    })
+}
+
 /// The ball's cell, or `None` when held: `None` and `(-1, -1)` both mean held (the batch
-/// lookup's spelling), and `holding`, when given, must say the same.
-fn ball_cell(house: &House, ball: &Bound<'_, PyAny>, holding: Option<bool>) -> PyResult<Option<Cell>> {
-    let cell = if ball.is_none() {
-        None
-    } else {
-        match xy(ball, "ball")? {
-            (-1, -1) => None,
-            (x, y) => Some(house.cell_at("ball", x, y).map_err(|e| errors::situation(&e))?),
-        }
-    };
-    match (cell, holding) {
+/// lookup's spelling).
+fn ball_cell(house: &House, ball: &Bound<'_, PyAny>) -> PyResult<Option<Cell>> {
+    if ball.is_none() {
+        return Ok(None);
+    }
+    match xy(ball, "ball")? {
+        (-1, -1) => Ok(None),
+        (x, y) => ball_at(house, x, y).map(Some).map_err(errors::SituationError::new_err),
+    }
+}
+
+/// Refuses a `holding` that contradicts the ball's cell (`None`: held).
+fn check_holding(ball: Option<Cell>, holding: Option<bool>) -> PyResult<()> {
+    match (ball, holding) {
         (Some(c), Some(true)) => Err(errors::SituationError::new_err(format!(
             "holding=True but the ball is at cell {c}: pass ball=None (or (-1, -1)) when the robot holds the ball"
         ))),
         (None, Some(false)) => Err(errors::SituationError::new_err(
             "holding=False but ball=None (or (-1, -1)) says the robot holds the ball: give the ball's cell",
         )),
-        _ => Ok(cell),
+        _ => Ok(()),
     }
 }
 
 /// The obstacles of a lookup: `obstacle=(x, y)` for a house of one obstacle, or
-/// `obstacles=[(x, y), ...]` (any order, as many as the house has); giving both, or a
-/// wrong count, is a `SituationError`.
+/// `obstacles=[(x, y), ...]` (any order, as many as the house has), each a free cell.
+/// Both may be given when `obstacle` is one of `obstacles` (a situation dict of a house
+/// of several obstacles holds both); a wrong count, two obstacles on one cell, or an
+/// `obstacle` that is not among `obstacles` is a `SituationError`. A missing argument
+/// is a `TypeError`.
 pub fn obstacles_of(
     house: &House,
     obstacle: Option<&Bound<'_, PyAny>>,
     obstacles: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Obstacles> {
-    let cells = match (obstacle, obstacles) {
-        (Some(_), Some(_)) => {
-            return Err(errors::SituationError::new_err("give obstacle= (one obstacle) or obstacles=, not both"));
-        }
-        (None, None) => {
-            return Err(PyTypeError::new_err("give obstacle=(x, y), or obstacles=[(x, y), ...] for several"));
-        }
-        (Some(o), None) => vec![cell(house, o, "obstacle")?],
-        (None, Some(list)) => {
-            if list.is_instance_of::<pyo3::types::PyString>() {
+    let k = house.obstacle_count() as usize;
+    let one = obstacle.map(|o| free_cell(house, o, "obstacle")).transpose()?;
+    let cells = match obstacles {
+        None => match one {
+            Some(c) => vec![c],
+            None => {
+                return Err(PyTypeError::new_err("give obstacle=(x, y), or obstacles=[(x, y), ...] for several"));
+            }
+        },
+        Some(list) => {
+            if list.is_instance_of::<PyString>() {
                 return Err(PyTypeError::new_err("obstacles must be a list of (x, y) pairs, not a string"));
             }
             let items = list.try_iter().map_err(|_| {
                 PyTypeError::new_err("obstacles must be a list of (x, y) pairs (or an integer array of shape (K, 2))")
             })?;
-            items.map(|item| cell(house, &item?, "obstacle")).collect::<PyResult<Vec<Cell>>>()?
+            let mut cells = Vec::new();
+            for (i, item) in items.enumerate() {
+                cells.push(free_cell(house, &item?, &format!("obstacles[{i}]"))?);
+            }
+            if let Some(c) = one
+                && !cells.contains(&c)
+            {
+                return Err(errors::SituationError::new_err(format!(
+                    "obstacle={c} is not one of obstacles={}: give obstacles= alone, or an obstacle= among them",
+                    cells_text(&cells)
+                )));
+            }
+            cells
         }
     };
-    let k = house.obstacle_count() as usize;
     if cells.len() != k {
+        let hint = if obstacles.is_none() && k > 1 { ": give them all as obstacles=[(x, y), ...]" } else { "" };
         return Err(errors::SituationError::new_err(format!(
-            "the house has {k} obstacle(s) and {} were given",
+            "the house has {k} obstacle(s) and {} were given{hint}",
             cells.len()
         )));
     }
@@ -139,29 +259,19 @@ pub fn obstacles_of(
     Ok(Obstacles::new(&cells).expect("one to four obstacles"))
 }
 
-/// A situation that can occur before a step, checked: robot, obstacles and human on
-/// distinct free cells, the ball on a ball cell apart from the robot and the human, or
-/// held (`ball` is `None` or `(-1, -1)`; `holding`, optional, must agree).
-pub fn live_parts(
-    house: &House,
-    robot: &Bound<'_, PyAny>,
-    obstacles: Obstacles,
-    human: &Bound<'_, PyAny>,
-    ball: &Bound<'_, PyAny>,
-    holding: Option<bool>,
-) -> PyResult<Parts> {
-    let situation = Situation {
-        robot: cell(house, robot, "robot")?,
-        obstacles,
-        human: cell(house, human, "human")?,
-        ball: ball_cell(house, ball, holding)?,
-    };
-    house.live_parts(&situation).map_err(|e| errors::situation(&e))
+/// Cells as `[(x,y), (x,y)]`.
+fn cells_text(cells: &[Cell]) -> String {
+    let shown: Vec<String> = cells.iter().map(|c| format!("({},{})", c.x, c.y)).collect();
+    format!("`[{}]`", shown.join(", "))
 }
 
 /// The situation of a lookup's arguments (`Policy.best_action`, `q_values`,
-/// `House.encode`): `human` and `ball` must be given, the obstacles as `obstacle=` or
-/// `obstacles=` ([`obstacles_of`]).
+/// `House.encode`, `render`), checked in the order of the signature: first that
+/// `human`, `ball` and the obstacles are given (`TypeError`), then each of `robot`,
+/// the obstacles (`obstacle=` or `obstacles=`, [`obstacles_of`]), `human`, `ball` and
+/// `holding` alone, naming the argument, then the situation as a whole: robot,
+/// obstacles and human on distinct free cells, the ball on a ball cell apart from the
+/// robot and the human, or held (`ball` `None` or `(-1, -1)`; `holding` must agree).
 #[allow(clippy::too_many_arguments)]
 pub fn lookup_parts(
     house: &House,
@@ -169,7 +279,7 @@ pub fn lookup_parts(
     obstacle: Option<&Bound<'_, PyAny>>,
     human: Option<&Bound<'_, PyAny>>,
     ball: BallArg<'_>,
-    holding: Option<bool>,
+    holding: Option<&Bound<'_, PyAny>>,
     obstacles: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Parts> {
     let human = human.ok_or_else(|| PyTypeError::new_err("missing the argument `human`: its (x, y) cell"))?;
@@ -178,8 +288,16 @@ pub fn lookup_parts(
             "missing the argument `ball`: its (x, y) cell, or None (or (-1, -1)) when the robot holds it",
         ));
     };
+    if obstacle.is_none() && obstacles.is_none() {
+        return Err(PyTypeError::new_err("give obstacle=(x, y), or obstacles=[(x, y), ...] for several"));
+    }
+    let robot = free_cell(house, robot, "robot")?;
     let obstacles = obstacles_of(house, obstacle, obstacles)?;
-    live_parts(house, robot, obstacles, human, &ball, holding)
+    let human = free_cell(house, human, "human")?;
+    let ball = ball_cell(house, &ball)?;
+    check_holding(ball, holding_arg(holding)?)?;
+    let situation = Situation { robot, obstacles, human, ball };
+    house.live_parts(&situation).map_err(|e| errors::situation(&e))
 }
 
 /// A cell as a Python `(x, y)` tuple.

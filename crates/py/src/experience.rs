@@ -16,13 +16,12 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
 use crate::errors;
-use crate::house::PyHouse;
 use crate::policy::PyPolicy;
 use crate::training::{episode_count, whole, whole_u32};
 
 /// Reads an experience log (one JSON object a line: ``episode``, ``step``, ``robot``,
-/// ``obstacles``, ``human``, ``ball``) of ``house`` (the default house when ``None``) and
-/// checks every line against the rules: a cell off the map or on furniture, a wrong
+/// ``obstacles``, ``human``, ``ball``) of ``house`` (a ``House`` or a layout file's path;
+/// the default house when ``None``) and checks every line against the rules: a cell off the map or on furniture, a wrong
 /// number of obstacles, objects where no episode shows them, a step out of order, a
 /// frame after a terminal one, two frames that no step explains.
 ///
@@ -30,23 +29,29 @@ use crate::training::{episode_count, whole, whole_u32};
 /// bad line ends a run), each frame a dict as its JSON line has it; ``bad``, the bad
 /// lines as ``(line, reason)`` pairs (lines from 1); ``lines``, the lines read (empty
 /// ones, which are ignored, included). With ``strict=True`` the first bad line raises
-/// ``ValueError`` naming its line and reason. A file that cannot be read raises an
-/// ``OSError``. The GIL is released while the file is read.
+/// ``ValueError`` naming its line and reason. A missing file raises
+/// ``FileNotFoundError`` (another that cannot be read, an ``OSError``) naming it, as
+/// ``train(experience=...)`` does; a file whose first line is not text (a binary file,
+/// such as a policy file) is not an experience log: ``ValueError`` naming it, strict or
+/// not. The GIL is released while the file is read.
 #[pyfunction]
 #[pyo3(signature = (path, house=None, strict=false))]
 pub fn read_experience<'py>(
     py: Python<'py>,
     path: &Bound<'py, PyAny>,
-    house: Option<&PyHouse>,
+    house: Option<&Bound<'py, PyAny>>,
     strict: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let path: PathBuf = path.extract()?;
-    let house = house.map_or_else(|| Arc::new(House::default()), |h| Arc::clone(&h.house));
+    let house = crate::convert::house_or_default(house, "house")?;
     let file = std::fs::File::open(&path)
-        .map_err(|e| errors::io(&e, format!("cannot read experience log `{}`: {e}", path.display())))?;
+        .map_err(|e| errors::io(&e, format!("cannot read the experience log `{}`: {e}", path.display())))?;
     let log = py.detach(|| read_log(&house, BufReader::new(file), strict)).map_err(|e| match e {
         househelper_core::Error::Experience { line, reason } => {
             PyValueError::new_err(format!("experience log `{}` line {line}: {reason}", path.display()))
+        }
+        e @ househelper_core::Error::NotExperienceLog { .. } => {
+            PyValueError::new_err(format!("`{}` is {e}", path.display()))
         }
         e => PyOSError::new_err(format!("experience log `{}`: {e}", path.display())),
     })?;
@@ -89,8 +94,9 @@ enum Acting {
 /// frame a step, as an experience log at ``path``: the log ``househelper simulate``
 /// writes for the same arguments, byte for byte. ``policy`` is a baseline's name
 /// (``random``, ``astar``, ``astar-replan``, ``optimal``), a policy file's path (its
-/// default run plays greedily) or a ``Policy``; ``house`` defaults to the policy's house
-/// (the default house for a baseline), and another house than a policy's is refused.
+/// default run plays greedily) or a ``Policy``; ``house`` (a ``House`` or a layout
+/// file's path) defaults to the policy's house (the default house for a baseline), and
+/// another house than a policy's is refused.
 /// Episode ``e`` starts and draws as episode ``e`` of a training run seeded ``seed``
 /// (``start``: ``uniform`` or ``layout``), at most ``max_steps`` steps.
 ///
@@ -109,7 +115,7 @@ pub fn simulate(
     path: &Bound<'_, PyAny>,
     episodes: &Bound<'_, PyAny>,
     policy: Option<&Bound<'_, PyAny>>,
-    house: Option<&PyHouse>,
+    house: Option<&Bound<'_, PyAny>>,
     seed: Option<&Bound<'_, PyAny>>,
     start: &str,
     max_steps: Option<&Bound<'_, PyAny>>,
@@ -126,14 +132,15 @@ pub fn simulate(
     // Before any work (solving for `optimal` takes seconds).
     py.detach(|| check_experience_output(&path, force)).map_err(|e| errors::store(&e, false))?;
     let (own, acting) = acting(py, policy)?;
+    let house = crate::convert::house_opt(house, "house")?;
     let house = match (house, own) {
-        (Some(h), Some(own)) if h.house.layout() != own.layout() => {
+        (Some(h), Some(own)) if h.layout() != own.layout() => {
             return Err(PyValueError::new_err(
                 "the policy was trained on another house than `house`; pass house=None (the policy's own house is \
                  used) or train on that house",
             ));
         }
-        (Some(h), _) => Arc::clone(&h.house),
+        (Some(h), _) => h,
         (None, Some(own)) => own,
         (None, None) => Arc::new(House::default()),
     };

@@ -1,6 +1,6 @@
 //! `House`: a checked house layout and its read-only facts.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use househelper_core::{Cell, House, State};
@@ -46,14 +46,7 @@ impl PyHouse {
     #[staticmethod]
     fn from_toml(path: &Bound<'_, PyAny>) -> PyResult<Self> {
         let path: PathBuf = path.extract()?;
-        let bytes = std::fs::read(&path)
-            .map_err(|e| errors::io(&e, format!("cannot read layout file `{}`: {e}", path.display())))?;
-        let text = String::from_utf8(bytes).map_err(|e| {
-            errors::LayoutError::new_err(format!("layout file `{}` is not UTF-8 text: {e}", path.display()))
-        })?;
-        House::from_toml(&text)
-            .map(Self::new)
-            .map_err(|e| errors::LayoutError::new_err(format!("in layout file `{}`: {e}", path.display())))
+        read_layout(&path).map(Self::new)
     }
 
     /// Reads and checks layout TOML text; ``LayoutError`` when it is not a valid house.
@@ -163,14 +156,15 @@ impl PyHouse {
         obstacle: Option<&Bound<'_, PyAny>>,
         human: Option<&Bound<'_, PyAny>>,
         ball: BallArg<'_>,
-        holding: Option<bool>,
+        holding: Option<&Bound<'_, PyAny>>,
         obstacles: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<State> {
         let p = convert::lookup_parts(&self.house, robot, obstacle, human, ball, holding, obstacles)?;
         Ok(self.house.index(p))
     }
 
-    /// The situation of a dense state index, as a dict.
+    /// The situation of a dense state index, as a dict whose keys are the keywords of
+    /// ``Policy.best_action`` (``policy.best_action(**house.decode(state))``).
     fn decode<'py>(&self, py: Python<'py>, state: u64) -> PyResult<Bound<'py, PyDict>> {
         let s = self.house.decode(state).map_err(|e| errors::situation(&e))?;
         convert::situation_dict(py, &s)
@@ -202,6 +196,18 @@ impl PyHouse {
             h.state_count()
         )
     }
+}
+
+/// The house of a layout file: an `OSError` naming the path when it cannot be read, a
+/// `LayoutError` naming it when it is not a valid house.
+pub fn read_layout(path: &Path) -> PyResult<House> {
+    let bytes = std::fs::read(path)
+        .map_err(|e| errors::io(&e, format!("cannot read layout file `{}`: {e}", path.display())))?;
+    let text = String::from_utf8(bytes).map_err(|e| {
+        errors::LayoutError::new_err(format!("layout file `{}` is not UTF-8 text: {e}", path.display()))
+    })?;
+    House::from_toml(&text)
+        .map_err(|e| errors::LayoutError::new_err(format!("in layout file `{}`: {e}", path.display())))
 }
 
 fn cell_of(x: i64, y: i64) -> Option<Cell> {

@@ -10,7 +10,6 @@ use pyo3::exceptions::{PyOSError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 
 use crate::convert::{self, BallArg};
-use crate::house::PyHouse;
 
 /// A situation as an RGB array of shape ``(height, width, 3)``, ``cell_px`` pixels a
 /// cell: the same picture as ``househelper render``.
@@ -42,11 +41,12 @@ fn error(e: &househelper_render::Error) -> PyErr {
 }
 
 /// The house as a picture (the paper's Figure 1): furniture coloured and labelled, the
-/// robot, the obstacle, the human and the ball. Positions are ``(x, y)`` cells as in
+/// robot, the obstacle, the human and the ball. ``house`` is a ``House`` or a layout
+/// file's path (the default house when ``None``). Positions are ``(x, y)`` cells as in
 /// ``Policy.best_action`` (``ball=None`` or ``(-1, -1)`` when held, and ``ball`` must
-/// be given with the others); without any position, the layout's start. Returns an RGB ``uint8`` array of shape ``(height,
-/// width, 3)``; with ``out``, writes a ``.png`` or ``.svg`` file instead and returns
-/// ``None``.
+/// be given with the others); without any position, the layout's start. Returns an RGB
+/// ``uint8`` array of shape ``(height, width, 3)``; with ``out``, writes a ``.png`` or
+/// ``.svg`` file instead and returns ``None``.
 ///
 /// Raises ``SituationError`` naming the object and the cell for positions outside the
 /// house, on furniture or shared; ``ValueError`` for a ``cell_px`` outside 8 to 200 (as
@@ -58,28 +58,25 @@ fn error(e: &househelper_render::Error) -> PyErr {
 #[allow(clippy::too_many_arguments)]
 pub fn render<'py>(
     py: Python<'py>,
-    house: Option<&PyHouse>,
+    house: Option<&Bound<'py, PyAny>>,
     robot: Option<&Bound<'py, PyAny>>,
     obstacle: Option<&Bound<'py, PyAny>>,
     human: Option<&Bound<'py, PyAny>>,
     ball: BallArg<'py>,
-    holding: Option<bool>,
+    holding: Option<&Bound<'py, PyAny>>,
     cell_px: u32,
     out: Option<PathBuf>,
     obstacles: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Option<Bound<'py, PyArray3<u8>>>> {
-    let default_house;
-    let house = if let Some(h) = house {
-        &*h.house
-    } else {
-        default_house = House::default();
-        &default_house
-    };
+    let house = convert::house_or_default(house, "house")?;
+    let house = &*house;
     let given_obstacles = obstacle.is_some() || obstacles.is_some();
     let situation = match (robot, given_obstacles, human, ball) {
-        (None, false, None, BallArg::Missing) if holding.is_none() => house.start().ok_or_else(|| {
-            PyValueError::new_err("the layout has no [start]: give robot, obstacle, human and ball positions")
-        })?,
+        (None, false, None, BallArg::Missing) if holding.is_none_or(PyAnyMethods::is_none) => {
+            house.start().ok_or_else(|| {
+                PyValueError::new_err("the layout has no [start]: give robot, obstacle, human and ball positions")
+            })?
+        }
         (Some(r), true, Some(h), BallArg::Given(b)) => {
             house.situation(convert::lookup_parts(house, r, obstacle, Some(h), BallArg::Given(b), holding, obstacles)?)
         }

@@ -85,6 +85,40 @@ impl PyPolicy {
         }
     }
 
+    /// A `ValueError` for a policy that answers from its file, whose table `what` needs.
+    fn check_in_memory(&self, what: &str) -> PyResult<()> {
+        match &self.file {
+            Some(t) => Err(PyValueError::new_err(format!(
+                "this policy answers from its file: its Q table takes {} bytes, more than the memory limit of {} \
+                 given to Policy.load, so {what} is not available",
+                t.bytes, t.limit
+            ))),
+            None => Ok(()),
+        }
+    }
+
+    /// The greedy action of dense state `state` of `states` (ties to the lowest id).
+    fn action_of(&self, state: i128) -> Result<Action, ActError> {
+        if !(0..self.house.state_count() as i128).contains(&state) {
+            return Err(ActError::Range(state.to_string()));
+        }
+        let p = self.house.parts_of(state as u32);
+        if let Some(h) = &self.humans {
+            h.check(&self.house, p.human).map_err(|e| ActError::Situation(e.to_string()))?;
+        }
+        match &self.file {
+            None => Ok(match self.greedy.get() {
+                Some(greedy) => greedy[state as usize],
+                None => househelper_core::best_lowest(self.q.row(state as u32)),
+            }),
+            Some(t) => {
+                let file = t.file.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+                let row = file.q_row(self.about.run_id, p).map_err(|e| ActError::File(e.to_string()))?;
+                Ok(row.map_or(Action::Up, |r| househelper_core::best_lowest(&r)))
+            }
+        }
+    }
+
     /// The state of situation `p`, once its human is known to be loaded.
     fn state_of(&self, p: Parts) -> PyResult<u32> {
         if let Some(h) = &self.humans {
@@ -119,7 +153,9 @@ impl PyPolicy {
     /// A table (or those parts) larger than ``max_memory`` bytes (default: half of this
     /// machine's memory) is not loaded: the policy then answers each lookup from the
     /// file itself, by one search of its primary key (``from_file`` is ``True``;
-    /// ``q_table()`` is refused).
+    /// ``q_table()`` and ``q_rows()`` are refused). A policy of some humans refuses
+    /// ``q_table()`` too (the others' rows would read as zeros); ``q_rows()`` gives its
+    /// rows with their states.
     ///
     /// Raises ``FileNotFoundError`` for a missing file, ``PolicyFileError`` (a
     /// ``ValueError``) for a file that is not a househelper policy file, has another
@@ -177,15 +213,21 @@ impl PyPolicy {
     }
 
     /// The greedy action (an ``Action``) in a situation. Positions are ``(x, y)`` cells:
-    /// tuples, lists or numpy integer arrays of shape ``(2,)``. ``ball`` must be given:
-    /// its cell, or ``None`` (or ``(-1, -1)``, the batch's spelling) when the robot holds
-    /// it; ``holding``, if given, must say the same.
+    /// tuples, lists or numpy integer arrays of shape ``(2,)`` (read from the array's
+    /// memory, as fast as a tuple). ``ball`` must be given: its cell, or ``None`` (or
+    /// ``(-1, -1)``, the batch's spelling) when the robot holds it; ``holding``, if given,
+    /// must say the same. In a house of several obstacles give them as
+    /// ``obstacles=[(x, y), ...]`` in any order; an ``obstacle=`` given beside them must
+    /// be one of them, so that a situation dict (``House.decode``, ``HouseEnv.situation``,
+    /// which hold both) can be passed as keywords: ``best_action(**situation)``.
     ///
-    /// Raises ``TypeError`` naming the argument for a position that is not a pair of
-    /// integers (booleans, floats and strings are refused), and ``SituationError`` (a
-    /// ``ValueError``) naming the object and the cell for a position outside the house,
-    /// on furniture (the ball may lie on furniture with a free neighbour) or shared by
-    /// two objects, or for a ``holding`` that contradicts ``ball``.
+    /// The arguments are checked in the order of the signature, each named as given:
+    /// ``TypeError`` for a missing one, a position that is not a pair of integers
+    /// (booleans, floats and strings are refused) or a ``holding`` that is not a
+    /// boolean; ``SituationError`` (a ``ValueError``) naming the argument and the cell
+    /// for a position outside the house or on furniture (the ball may lie on furniture
+    /// with a free neighbour), a wrong number of obstacles, then two objects on one cell
+    /// or a ``holding`` that contradicts ``ball``.
     #[pyo3(signature = (robot, obstacle=None, human=None, ball=BallArg::Missing, holding=None, *, obstacles=None))]
     #[allow(clippy::too_many_arguments)]
     fn best_action<'py>(
@@ -195,7 +237,7 @@ impl PyPolicy {
         obstacle: Option<&Bound<'py, PyAny>>,
         human: Option<&Bound<'py, PyAny>>,
         ball: BallArg<'py>,
-        holding: Option<bool>,
+        holding: Option<&Bound<'py, PyAny>>,
         obstacles: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let p = convert::lookup_parts(&self.house, robot, obstacle, human, ball, holding, obstacles)?;
@@ -211,7 +253,7 @@ impl PyPolicy {
         obstacle: Option<&Bound<'_, PyAny>>,
         human: Option<&Bound<'_, PyAny>>,
         ball: BallArg<'_>,
-        holding: Option<bool>,
+        holding: Option<&Bound<'_, PyAny>>,
         obstacles: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<(f32, f32, f32, f32)> {
         let p = convert::lookup_parts(&self.house, robot, obstacle, human, ball, holding, obstacles)?;
@@ -226,7 +268,8 @@ impl PyPolicy {
     /// empty batch, ``[]`` included). The GIL is released for the lookups.
     ///
     /// Raises ``TypeError`` for a non-integer array, ``ValueError`` for another shape, and
-    /// ``SituationError`` naming the first bad row, its object and its cell.
+    /// ``SituationError`` naming the first bad row, its object and its cell (the objects
+    /// checked in the order of the columns).
     fn best_actions<'py>(
         &self,
         py: Python<'py>,
@@ -257,18 +300,92 @@ impl PyPolicy {
         Ok(PyArray1::from_vec(py, out))
     }
 
+    /// The greedy action of an observation of ``HouseEnv`` (a dense state index, as
+    /// ``House.encode`` gives it), or the action ids of a batch of them, so that a
+    /// Gymnasium loop runs the policy in one line: ``env.step(policy.act(obs))``, or
+    /// ``envs.step(policy.act(obs))`` for a vector env.
+    ///
+    /// An int (Python's or a numpy integer) gives an ``Action``; an integer array (or a
+    /// list or a tuple) of any shape gives an ``int64`` array of action ids of that shape. Ties go to
+    /// the lowest id, as in ``best_action``, whose answer it is for every state a step
+    /// starts from. A terminal step's observation (the robot on an obstacle's or the
+    /// human's cell) has no move to make: it gives the greedy action of its Q row, never
+    /// learned (``UP``), which a vector env's autoreset ignores.
+    ///
+    /// Raises ``TypeError`` for anything but integers, ``ValueError`` naming the first
+    /// observation outside ``range(house.state_count)``, and ``SituationError`` for a
+    /// state whose human ``Policy.load(humans=...)`` did not load.
+    fn act<'py>(&self, py: Python<'py>, observation: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        if let Some(state) = one_observation(observation)? {
+            let action = self.action_of(state).map_err(|e| observation_error(e, None))?;
+            return action_member(py, action);
+        }
+        let numpy = py.import("numpy")?;
+        let array = numpy.call_method1("asarray", (observation,))?;
+        let untyped = array.cast::<PyUntypedArray>()?;
+        let kind = untyped.dtype().kind();
+        if untyped.len() > 0 && kind != b'i' && kind != b'u' {
+            return Err(PyTypeError::new_err(format!(
+                "observations must be integers (states of HouseEnv), not dtype {}",
+                untyped.dtype().str().map_or_else(|_| "?".to_owned(), |s| s.to_string())
+            )));
+        }
+        let shape = untyped.shape().to_vec();
+        // As int64: a negative observation is named as given.
+        let flat = numpy.call_method1("ascontiguousarray", (&array, "int64"))?.call_method1("ravel", ())?;
+        let flat = flat.cast_into::<PyArray1<i64>>()?;
+        let view = flat.readonly();
+        let obs = view.as_slice()?;
+        let mut out = vec![0i64; obs.len()];
+        let acted = py.detach(|| -> Result<(), (usize, ActError)> {
+            for (i, (&o, slot)) in obs.iter().zip(out.iter_mut()).enumerate() {
+                *slot = i64::from(self.action_of(i128::from(o)).map_err(|e| (i, e))?.id());
+            }
+            Ok(())
+        });
+        acted.map_err(|(i, e)| observation_error(e, Some(i)))?;
+        Ok(PyArray1::from_vec(py, out).reshape(shape)?.into_any())
+    }
+
     /// The whole Q table as a new ``float32`` array of shape ``(state_count, 4)``,
     /// indexed by dense state (see ``House.encode``).
+    ///
+    /// Refused (``ValueError``) for a policy that holds only some humans' parts
+    /// (``Policy.load(humans=...)``): the others' rows would read as zeros, whose
+    /// ``argmax`` is ``UP``, where a lookup raises; ``q_rows()`` gives the rows it holds
+    /// with their states. Refused too for a policy that answers from its file.
     fn q_table<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, numpy::PyArray2<f32>>> {
-        if let Some(t) = &self.file {
+        self.check_in_memory("q_table()")?;
+        if let Some(h) = &self.humans {
             return Err(PyValueError::new_err(format!(
-                "this policy answers from its file: its Q table takes {} bytes, more than the memory limit of {} \
-                 given to Policy.load",
-                t.bytes, t.limit
+                "this policy holds only the parts of humans {h} (loaded with humans=): q_table() would give rows of \
+                 zeros for the others; q_rows() gives the rows it holds with their states"
             )));
         }
         let flat: Vec<f32> = self.q.rows().iter().flatten().copied().collect();
         PyArray1::from_vec(py, flat).reshape([self.q.len(), 4])
+    }
+
+    /// The rows of the Q table the policy holds, with their states: ``(states,
+    /// values)``, an ``int64`` array of dense states in increasing order and a
+    /// ``float32`` array of shape ``(len(states), 4)`` of their values. For a whole
+    /// policy every state (``values`` is ``q_table()``); for one loaded with
+    /// ``humans=``, the states of those humans (each human's states are one contiguous
+    /// range). Refused (``ValueError``) for a policy that answers from its file.
+    #[allow(clippy::type_complexity)]
+    fn q_rows<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyArray1<i64>>, Bound<'py, numpy::PyArray2<f32>>)> {
+        self.check_in_memory("q_rows()")?;
+        let per_human = self.q.len() / self.house.free_cells().len();
+        let whole = std::iter::once(0..self.q.len());
+        let ranges: Vec<std::ops::Range<usize>> = match &self.humans {
+            None => whole.collect(),
+            Some(h) => h.indices().map(|i| i as usize * per_human..(i as usize + 1) * per_human).collect(),
+        };
+        let states: Vec<i64> = ranges.iter().cloned().flatten().map(|s| s as i64).collect();
+        let rows = self.q.rows();
+        let flat: Vec<f32> = ranges.iter().flat_map(|r| rows[r.clone()].iter().flatten().copied()).collect();
+        let n = states.len();
+        Ok((PyArray1::from_vec(py, states), PyArray1::from_vec(py, flat).reshape([n, 4])?))
     }
 
     /// Whether the policy answers from its file (too large for the memory it was given)
@@ -364,6 +481,51 @@ impl PyPolicy {
     }
 }
 
+/// Why `Policy.act` has no action for an observation.
+enum ActError {
+    /// Outside the state space (the value as given).
+    Range(String),
+    /// Its human was not loaded.
+    Situation(String),
+    /// The policy file failed to answer.
+    File(String),
+}
+
+/// An `ActError` as the exception of `Policy.act`, naming the observation (`at`: its
+/// index in a batch).
+fn observation_error(e: ActError, at: Option<usize>) -> PyErr {
+    let which = at.map_or_else(|| "observation".to_owned(), |i| format!("observations[{i}]"));
+    match e {
+        ActError::Range(shown) => PyValueError::new_err(format!(
+            "{which} `{shown}` is not a state of the house: HouseEnv's observations are 0 to state_count - 1"
+        )),
+        ActError::Situation(m) => errors::SituationError::new_err(format!("{which}: {m}")),
+        ActError::File(m) => errors::PolicyFileError::new_err(format!("{which}: {m}")),
+    }
+}
+
+/// One observation: a Python int (not a bool) or a numpy integer scalar, as given;
+/// `None` for a batch (a numpy array, a list or a tuple); a `TypeError` for anything
+/// else.
+fn one_observation(obj: &Bound<'_, PyAny>) -> PyResult<Option<i128>> {
+    if obj.is_instance_of::<pyo3::types::PyBool>() {
+        return Err(PyTypeError::new_err("observation must be an integer (a state of HouseEnv), not a bool"));
+    }
+    if obj.is_instance_of::<pyo3::types::PyInt>() || convert::is_numpy_integer(obj) {
+        return obj.extract::<i128>().map(Some);
+    }
+    let batch = obj.is_instance_of::<PyUntypedArray>()
+        || obj.is_instance_of::<pyo3::types::PyList>()
+        || obj.is_instance_of::<pyo3::types::PyTuple>();
+    if batch {
+        return Ok(None);
+    }
+    let shown = obj.repr().map_or_else(|_| "?".to_owned(), |r| r.to_string());
+    Err(PyTypeError::new_err(format!(
+        "observation must be an integer (a state of HouseEnv) or an array of them, not {shown}"
+    )))
+}
+
 /// A batch as a readonly `int64` array of shape `(N, columns)`, converting other integer
 /// dtypes and array-likes, refusing anything else with a message.
 fn batch_array<'py>(py: Python<'py>, obj: &Bound<'py, PyAny>, columns: usize) -> PyResult<PyReadonlyArray2<'py, i64>> {
@@ -448,21 +610,21 @@ fn best_rows(
     humans: Option<&Humans>,
     flat: &[i64],
     out: &mut [i64],
-) -> Result<(), (usize, househelper_core::Error)> {
+) -> Result<(), (usize, String)> {
     let columns = 6 + 2 * house.obstacle_count() as usize;
-    let one = |r: &[i64]| -> househelper_core::Result<i64> {
+    let one = |r: &[i64]| -> Result<i64, String> {
         let p = match fast_parts(house, r) {
             Some(p) => p,
-            None => house.live_parts(&checked_situation(house, r)?)?,
+            None => checked_parts(house, r)?,
         };
         if let Some(h) = humans {
-            h.check(house, p.human)?;
+            h.check(house, p.human).map_err(|e| e.to_string())?;
         }
         Ok(i64::from(greedy(house.index(p), p).id()))
     };
     // Chunks in parallel: a lookup is a cache miss on a random state, and misses on
     // several cores overlap. The first error in row order wins, as in one loop.
-    let chunks: Vec<Result<(), (usize, househelper_core::Error)>> = flat
+    let chunks: Vec<Result<(), (usize, String)>> = flat
         .par_chunks(columns * CHUNK_ROWS)
         .zip(out.par_chunks_mut(CHUNK_ROWS))
         .enumerate()
@@ -509,25 +671,25 @@ fn fast_parts(house: &House, r: &[i64]) -> Option<Parts> {
     house.is_live(p).then_some(p)
 }
 
-/// The situation of a row with each cell checked to be inside the house.
-fn checked_situation(house: &House, r: &[i64]) -> househelper_core::Result<Situation> {
+/// The situation of a row, each object checked in the order of the columns (robot,
+/// obstacles, human, ball: a free cell each, a ball cell for the ball), then the
+/// situation as a whole ([`House::live_parts`]); what is wrong otherwise.
+fn checked_parts(house: &House, r: &[i64]) -> Result<Parts, String> {
     let (robot, obstacles, human, ball) = split_row(house, r);
-    let ball = if ball == [-1, -1] { None } else { Some(house.cell_at("ball", ball[0], ball[1])?) };
-    let cells = obstacles
-        .iter()
-        .map(|&[x, y]| house.cell_at("obstacle", x, y))
-        .collect::<househelper_core::Result<Vec<_>>>()?;
+    let robot = convert::free_at(house, "robot", robot[0], robot[1])?;
+    let cells =
+        obstacles.iter().map(|&[x, y]| convert::free_at(house, "obstacle", x, y)).collect::<Result<Vec<_>, _>>()?;
     for (i, c) in cells.iter().enumerate() {
         if cells[..i].contains(c) {
-            return Err(househelper_core::Error::Overlap { first: "obstacle", second: "obstacle", cell: *c });
+            return Err(
+                househelper_core::Error::Overlap { first: "obstacle", second: "obstacle", cell: *c }.to_string()
+            );
         }
     }
-    Ok(Situation {
-        robot: house.cell_at("robot", robot[0], robot[1])?,
-        obstacles: Obstacles::new(&cells).expect("one to four obstacles"),
-        human: house.cell_at("human", human[0], human[1])?,
-        ball,
-    })
+    let human = convert::free_at(house, "human", human[0], human[1])?;
+    let ball = if ball == [-1, -1] { None } else { Some(convert::ball_at(house, ball[0], ball[1])?) };
+    let situation = Situation { robot, obstacles: Obstacles::new(&cells).expect("one to four obstacles"), human, ball };
+    house.live_parts(&situation).map_err(|e| e.to_string())
 }
 
 /// A training configuration as a dict (its JSON form, as stored in policy files).

@@ -30,6 +30,9 @@ pub struct Simulator {
     max_steps: Option<u64>,
     /// The current situation; after a terminal step, the situation it ended in.
     parts: Parts,
+    /// After a terminal step, the next episode's start, drawn then (the draw `reset`
+    /// would make next): what the policy acts in next. `None` otherwise.
+    next: Option<Parts>,
     steps: u64,
     /// How the last step ended (`None` after a reset or a step that did not end).
     outcome: Option<Outcome>,
@@ -50,10 +53,10 @@ fn outcome_code(outcome: Option<Outcome>) -> u8 {
 
 #[pymethods]
 impl Simulator {
-    /// A simulator of ``house`` with episodes starting ``"uniform"`` (over all valid
-    /// starts) or at the ``"layout"``'s start, truncated after ``max_steps`` steps (SPEC
-    /// §3.7; ``None``: never), with rewards of SPEC §4 unless given (``success``,
-    /// ``collision``, ``empty_handed``, ``step``).
+    /// A simulator of ``house`` (a ``House`` or a layout file's path) with episodes
+    /// starting ``"uniform"`` (over all valid starts) or at the ``"layout"``'s start,
+    /// truncated after ``max_steps`` steps (SPEC §3.7; ``None``: never), with rewards of
+    /// SPEC §4 unless given (``success``, ``collision``, ``empty_handed``, ``step``).
     #[new]
     #[pyo3(signature = (house, *, max_steps=Some(i64::from(Settings::DEFAULT.max_steps)), start="uniform", success=Rewards::SPEC.success, collision=Rewards::SPEC.collision, empty_handed=Rewards::SPEC.empty_handed, step=Rewards::SPEC.step, seed=0))]
     #[pyo3(
@@ -61,7 +64,7 @@ impl Simulator {
     )]
     #[allow(clippy::too_many_arguments)]
     fn new(
-        house: &PyHouse,
+        house: &Bound<'_, PyAny>,
         max_steps: Option<i64>,
         start: &str,
         success: f32,
@@ -70,9 +73,10 @@ impl Simulator {
         step: f32,
         seed: u64,
     ) -> PyResult<Self> {
+        let house = convert::house_arg(house, "house")?;
         let start = StartDistribution::from_name(start)
             .ok_or_else(|| PyValueError::new_err(format!("start `{start}` must be `uniform` or `layout`")))?;
-        if start == StartDistribution::Layout && house.house.start().is_none() {
+        if start == StartDistribution::Layout && house.start().is_none() {
             return Err(PyValueError::new_err("start `layout` needs a layout with a [start] table"));
         }
         let max_steps = match max_steps {
@@ -92,7 +96,6 @@ impl Simulator {
                 return Err(PyValueError::new_err(format!("{name} reward `{v}` must be a finite number")));
             }
         }
-        let house = Arc::clone(&house.house);
         let parts = house.start_parts().unwrap_or_else(|| house.uniform_start_from(0));
         Ok(Self {
             house,
@@ -101,6 +104,7 @@ impl Simulator {
             rewards,
             max_steps,
             parts,
+            next: None,
             steps: 0,
             outcome: None,
             running: false,
@@ -111,11 +115,18 @@ impl Simulator {
     /// same episodes for the same actions.
     fn seed(&mut self, seed: u64) {
         self.rng = RunRng::seed_from_u64(seed);
+        // A start drawn before the seed is not the seed's.
+        self.next = None;
     }
 
-    /// Starts an episode and returns its dense state.
+    /// Starts an episode and returns its dense state. After a terminal step the start is
+    /// the one drawn then (``info()["situation"]`` showed it), unless ``seed`` came
+    /// between: the generator's draws are the same either way.
     fn reset(&mut self) -> State {
-        self.parts = self.start.sample(&self.house, &mut self.rng);
+        self.parts = match self.next.take() {
+            Some(p) => p,
+            None => self.start.sample(&self.house, &mut self.rng),
+        };
         self.steps = 0;
         self.outcome = None;
         self.running = true;
@@ -128,8 +139,9 @@ impl Simulator {
     /// step's state is the situation it ended in (``House::step_to``): the robot on the
     /// human's cell (success, holding the ball; empty-handed, the ball where it lies),
     /// the robot on the obstacle's cell (it walked into it) or the obstacle on the
-    /// robot's (it moved onto the robot). No step starts from such a state.
-    /// ``truncated`` is true on step ``max_steps`` of an episode that did not end.
+    /// robot's (it moved onto the robot). No step starts from such a state. A terminal
+    /// step also draws the next episode's start (see ``info``). ``truncated`` is true on
+    /// step ``max_steps`` of an episode that did not end.
     fn step(&mut self, action: i64) -> PyResult<(State, f32, bool, bool, Option<&'static str>)> {
         let a = u8::try_from(action).ok().and_then(Action::from_id).ok_or_else(|| {
             PyValueError::new_err(format!("action `{action}` must be 0 (up), 1 (down), 2 (left) or 3 (right)"))
@@ -144,6 +156,8 @@ impl Simulator {
             Step::End(outcome) => {
                 self.outcome = Some(outcome);
                 self.running = false;
+                // The next episode's start, drawn now as reset() would draw it next.
+                self.next = Some(self.start.sample(&self.house, &mut self.rng));
                 Ok((self.house.index(end), self.rewards.of(outcome), true, false, Some(outcome.name())))
             }
             Step::Continue(_) => {
@@ -155,15 +169,18 @@ impl Simulator {
         }
     }
 
-    /// ``HouseEnv``'s ``info`` of the current situation, three keys of numbers so that
-    /// a vector env batches them into plain arrays cheaply (its cost is per key):
-    /// ``situation``, an ``int64`` array of ``6 + 2K`` numbers ``robot x, y``, each
-    /// obstacle's ``x, y`` in reading order, ``human x, y, ball x, y`` with ball ``-1,
-    /// -1`` when held (a row of ``Policy.best_actions``; 8 numbers for one obstacle); ``steps`` (int); ``outcome``, the code of how the last
-    /// step ended: 0 not terminal (or a reset), 1 success, 2 collision, 3 empty-handed
-    /// (the index in ``househelper.env.OUTCOMES``).
+    /// ``HouseEnv``'s ``info``, three keys of numbers so that a vector env batches them
+    /// into plain arrays cheaply (its cost is per key): ``situation``, the situation the
+    /// policy acts in next as an ``int64`` array of ``6 + 2K`` numbers ``robot x, y``,
+    /// each obstacle's ``x, y`` in reading order, ``human x, y, ball x, y`` with ball
+    /// ``-1, -1`` when held (a row of ``Policy.best_actions``; 8 numbers for one
+    /// obstacle): the current situation, except after a terminal step, when it is the
+    /// next episode's start (drawn then; ``reset()`` begins from it unless ``seed`` comes
+    /// first); ``steps`` (int); ``outcome``, the code of how the last step ended: 0 not
+    /// terminal (or a reset), 1 success, 2 collision, 3 empty-handed (the index in
+    /// ``househelper.env.OUTCOMES``).
     fn info<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let s = self.house.situation(self.parts);
+        let s = self.house.situation(self.next.unwrap_or(self.parts));
         let xy = |c: Cell| [i64::from(c.x), i64::from(c.y)];
         let mut row: Vec<i64> = Vec::with_capacity(6 + 2 * s.obstacles.len());
         row.extend(xy(s.robot));
@@ -179,6 +196,12 @@ impl Simulator {
         Ok(d)
     }
 
+    /// The house it simulates.
+    #[getter]
+    fn house(&self) -> PyHouse {
+        PyHouse { house: Arc::clone(&self.house) }
+    }
+
     /// The dense state of the current situation.
     #[getter]
     fn state(&self) -> State {
@@ -192,7 +215,8 @@ impl Simulator {
     }
 
     /// The current situation as a dict (``robot``, ``obstacle``, ``human``, ``ball``,
-    /// ``holding``); after a terminal step, the situation it ended in.
+    /// ``holding``, and ``obstacles`` with several), the keywords of
+    /// ``Policy.best_action``; after a terminal step, the situation it ended in.
     fn situation<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         convert::situation_dict(py, &self.house.situation(self.parts))
     }

@@ -116,6 +116,8 @@ fn train_error(e: &TrainError) -> PyErr {
         TrainError::Config(e) => errors::config(e),
         TrainError::Store(e) | TrainError::Resume { source: e, .. } => errors::store(e, false),
         e @ (TrainError::Refused(_) | TrainError::Experience { .. }) => PyValueError::new_err(e.to_string()),
+        // A missing log is a `FileNotFoundError`, as `read_experience` raises it.
+        e @ TrainError::ExperienceIo { source, .. } => errors::io(source, e.to_string()),
         e => PyRuntimeError::new_err(e.to_string()),
     }
 }
@@ -123,7 +125,8 @@ fn train_error(e: &TrainError) -> PyErr {
 /// Trains ``seeds`` runs (default 1) of ``episodes`` Q-learning episodes each, in parallel, through
 /// the pipeline of ``househelper train``: the same settings, defaults and limits, then a
 /// greedy evaluation of each run on ``eval_episodes`` episodes and the choice of the
-/// default run (most successes, then fewest collisions).
+/// default run (most successes, then fewest collisions). ``house`` is a ``House`` or
+/// the path of a layout file (the default house when ``None``).
 ///
 /// ``**config`` takes the command line's settings in Python spelling (``learner``:
 /// ``"q"`` or ``"model"``, ``alpha``,
@@ -142,7 +145,9 @@ fn train_error(e: &TrainError) -> PyErr {
 /// experience log, as :func:`simulate` writes it) it learns from the log's episodes
 /// instead (``episodes`` and ``seeds`` may not be given then), skipping bad
 /// lines (counted in ``Training.bad_lines``), or with ``strict=True`` raising
-/// ``ValueError`` at the first; a log with no step of the house raises ``ValueError``.
+/// ``ValueError`` at the first; a missing log raises ``FileNotFoundError`` (as
+/// :func:`read_experience` does), and a file that is not a log (a binary file such as
+/// a policy file) or a log with no step of the house ``ValueError``.
 ///
 /// ``humans`` (indices of ``House.free_cells`` as ints, cells ``(x, y)``, or a string of
 /// ranges like ``"0-15,20"``) learns only those humans' parts of the table, as
@@ -167,7 +172,7 @@ pub fn train(
     episodes: Option<&Bound<'_, PyAny>>,
     seeds: Option<&Bound<'_, PyAny>>,
     seed: Option<&Bound<'_, PyAny>>,
-    house: Option<&PyHouse>,
+    house: Option<&Bound<'_, PyAny>>,
     threads: Option<&Bound<'_, PyAny>>,
     eval_episodes: Option<&Bound<'_, PyAny>>,
     max_memory: Option<&Bound<'_, PyAny>>,
@@ -213,7 +218,7 @@ pub fn check_training(
     episodes: Option<&Bound<'_, PyAny>>,
     seeds: Option<&Bound<'_, PyAny>>,
     seed: Option<&Bound<'_, PyAny>>,
-    house: Option<&PyHouse>,
+    house: Option<&Bound<'_, PyAny>>,
     threads: Option<&Bound<'_, PyAny>>,
     eval_episodes: Option<&Bound<'_, PyAny>>,
     max_memory: Option<&Bound<'_, PyAny>>,
@@ -252,7 +257,7 @@ fn request_of(
     episodes: Option<&Bound<'_, PyAny>>,
     seeds: Option<&Bound<'_, PyAny>>,
     seed: Option<&Bound<'_, PyAny>>,
-    house: Option<&PyHouse>,
+    house: Option<&Bound<'_, PyAny>>,
     threads: Option<&Bound<'_, PyAny>>,
     eval_episodes: Option<&Bound<'_, PyAny>>,
     max_memory: Option<&Bound<'_, PyAny>>,
@@ -275,7 +280,7 @@ fn request_of(
         };
         return Err(PyTypeError::new_err(needs));
     }
-    let house = house.map(|h| Arc::clone(&h.house));
+    let house = crate::convert::house_opt(house, "house")?;
     let default = House::default();
     let humans = match humans {
         Some(h) if resume.is_none() => Some(crate::policy::humans_arg(house.as_deref().unwrap_or(&default), h)?),
@@ -387,7 +392,8 @@ pub fn merge(py: Python<'_>, parts: Vec<PathBuf>, out: PathBuf, force: bool) -> 
 }
 
 /// The bytes a training of ``seeds`` runs of ``learner`` (``"q"`` or ``"model"``) on
-/// ``house`` (the default house when ``None``) needs for the parts of ``humans`` (all
+/// ``house`` (a ``House`` or a layout file's path; the default house when ``None``)
+/// needs for the parts of ``humans`` (all
 /// when ``None``; as ``train`` takes them): what ``train(max_memory=...)`` is checked
 /// against before anything is allocated.
 ///
@@ -396,7 +402,7 @@ pub fn merge(py: Python<'_>, parts: Vec<PathBuf>, out: PathBuf, force: bool) -> 
 #[pyfunction]
 #[pyo3(signature = (house=None, humans=None, seeds=1, learner="q"))]
 pub fn training_bytes(
-    house: Option<&PyHouse>,
+    house: Option<&Bound<'_, PyAny>>,
     humans: Option<&Bound<'_, PyAny>>,
     seeds: u32,
     learner: &str,
@@ -404,7 +410,7 @@ pub fn training_bytes(
     if seeds == 0 {
         return Err(PyValueError::new_err("seeds `0` must be at least 1"));
     }
-    let house = house.map_or_else(|| Arc::new(House::default()), |h| Arc::clone(&h.house));
+    let house = crate::convert::house_or_default(house, "house")?;
     let humans = humans.map(|h| crate::policy::humans_arg(&house, h)).transpose()?;
     let learner = LearnerKind::from_name(learner).ok_or_else(|| {
         let names: Vec<String> = LearnerKind::ALL.iter().map(|l| format!("`{}`", l.name())).collect();

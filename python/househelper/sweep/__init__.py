@@ -23,6 +23,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from .. import _native
+from .._house import HouseLike, house_arg
 from ..distributed import CONNECT_TIMEOUT, _check_training, _need, ray_session
 
 if TYPE_CHECKING:
@@ -77,7 +78,7 @@ def sweep(
     *,
     address: str | None = None,
     scheduler: TrialScheduler | None = None,
-    house: _native.House | None = None,
+    house: HouseLike | None = None,
     chunks: int = 10,
     eval_episodes: float | None = None,
     num_samples: int = 1,
@@ -106,7 +107,8 @@ def sweep(
     every seed of a setting trains the same values. A trial's config is its settings,
     ``seed`` and ``variant``, the index of its settings.
 
-    A trial trains one run of ``episodes`` episodes on ``house`` in ``chunks`` chunks
+    A trial trains one run of ``episodes`` episodes on ``house`` (a ``House`` or a
+    layout file's path; the default house when ``None``) in ``chunks`` chunks
     (the first fresh, each next one resuming the trial's policy file, the same bits as
     one go) and reports after each chunk, under ``training_iteration``: ``success`` and
     ``collision``, the rates of the latest block of its learning curve (the metric
@@ -155,7 +157,7 @@ def sweep(
     if resume and storage_path is None:
         raise ValueError("resume=True needs storage_path=, the folder that holds the sweep to resume")
     variants = draw_settings(param_space, num_samples, sample_seed)
-    house = house if house is not None else _native.House.default()
+    house = house_arg(house)
     # The trainer's own checks of what every trial shares: episodes, evaluation
     # episodes, house and seeds (a swept setting it refuses fails its own trial).
     for seed in seed_list:

@@ -27,6 +27,10 @@
 //!   says it does not grasp it, or not holding it when it does. The reason is given on
 //!   the later line.
 //!
+//! A file whose first line that is not empty is not text (it holds a NUL byte, or is
+//! not UTF-8: a binary file such as a SQLite policy file) is not an experience log at
+//! all: [`Error::NotExperienceLog`], strict or not, rather than one bad line a line.
+//!
 //! A bad line breaks its episode: the next good frame starts a new segment and is not
 //! checked against the frames before the bad line, except that its episode must not go
 //! back, its step must be above the last good step of its episode, and no frame may
@@ -168,6 +172,8 @@ pub fn read_experience(house: &House, mut reader: impl BufRead, strict: bool) ->
     let mut log = ExperienceLog::default();
     let mut checker = Checker { house, last: None, broken: false };
     let mut buf = Vec::new();
+    // Whether a line that is not empty has been read (and was text).
+    let mut seen_text = false;
     loop {
         buf.clear();
         let failed =
@@ -180,6 +186,12 @@ pub fn read_experience(house: &House, mut reader: impl BufRead, strict: bool) ->
         }
         log.lines += 1;
         let line = log.lines;
+        if !seen_text && !buf.iter().all(u8::is_ascii_whitespace) {
+            if let Some(reason) = not_text(&buf) {
+                return Err(Error::NotExperienceLog { reason });
+            }
+            seen_text = true;
+        }
         let checked = if buf.len() > MAX_LINE && buf.last() != Some(&b'\n') {
             skip_line(&mut reader).map_err(failed(line))?;
             checker.broken = true;
@@ -201,6 +213,29 @@ pub fn read_experience(house: &House, mut reader: impl BufRead, strict: bool) ->
         }
     }
     Ok(log)
+}
+
+/// The SQLite file header: the first 16 bytes of every SQLite database (a policy file).
+const SQLITE_HEADER: &[u8] = b"SQLite format 3\0";
+
+/// Why `bytes`, a file's first line that is not empty (at most [`MAX_LINE`] + 1 bytes
+/// of it), is not text: `None` when it is (UTF-8 without a NUL byte; a character cut
+/// at the end of a longer line's first bytes counts as text).
+fn not_text(bytes: &[u8]) -> Option<String> {
+    let cut = bytes.len() > MAX_LINE;
+    if bytes.starts_with(SQLITE_HEADER) {
+        return Some("it is a SQLite database (a policy file?), not JSON lines".to_owned());
+    }
+    if bytes.contains(&0) {
+        return Some("its first line holds a NUL byte: a binary file, not JSON lines".to_owned());
+    }
+    match std::str::from_utf8(bytes) {
+        Err(e) if e.error_len().is_some() || !cut => Some(format!(
+            "its first line is not UTF-8 text (byte {}): a binary file, not JSON lines",
+            e.valid_up_to() + 1
+        )),
+        _ => None,
+    }
 }
 
 /// Consumes the rest of a line, up to and with its newline, a buffer at a time.
@@ -738,11 +773,44 @@ mod tests {
         assert_eq!(err.to_string(), "cannot read the experience log after line 0: disk on fire");
     }
 
+    #[test]
+    fn a_binary_file_is_no_log_rather_than_a_bad_line_a_line() {
+        let house = House::default();
+        let no_log = |bytes: &[u8]| match read_experience(&house, bytes, false) {
+            Err(Error::NotExperienceLog { reason }) => reason,
+            other => panic!("read as a log: {other:?}"),
+        };
+        // A policy file's first bytes, then pages of anything, newlines among them.
+        let mut sqlite = b"SQLite format 3\0".to_vec();
+        sqlite.extend((0..100_000u32).map(|i| (i.wrapping_mul(2_654_435_761) >> 24) as u8));
+        assert_eq!(no_log(&sqlite), "it is a SQLite database (a policy file?), not JSON lines");
+        assert_eq!(
+            read_experience(&house, sqlite.as_slice(), true).unwrap_err().to_string(),
+            "not an experience log: it is a SQLite database (a policy file?), not JSON lines",
+            "strict or not"
+        );
+        assert!(no_log(b"\n  \nab\0cd\n").contains("its first line holds a NUL byte"), "empty lines first");
+        assert!(no_log(b"\x89PNG\r\n\x1a\n").contains("not UTF-8 text (byte 1)"));
+        // Text first: later binary lines are bad lines, as any damage.
+        let mut later = format!("{}\n", s0()).into_bytes();
+        later.extend_from_slice(b"\0\0\0\n");
+        let log = read_experience(&house, later.as_slice(), false).unwrap();
+        assert_eq!(log.bad.len(), 1);
+        assert_eq!(log.bad[0].line, 2);
+        // A long first line cut in a character is text (its first bytes); a short one
+        // ending in half a character is not.
+        let mut long = vec![b'x'; MAX_LINE];
+        long.extend_from_slice(&"é".as_bytes()[..1]);
+        assert_eq!(not_text(&long), None);
+        assert!(not_text(&long[MAX_LINE - 3..]).is_some());
+    }
+
     proptest::proptest! {
         #![proptest_config(proptest::prelude::ProptestConfig::with_cases(200))]
 
         /// Damage anywhere (bytes changed, lines dropped or repeated) gives bad lines,
-        /// never a panic, and what is kept is still a log of steps.
+        /// never a panic, and what is kept is still a log of steps; damage that makes
+        /// the first line binary (a NUL byte, not UTF-8) makes it no log at all.
         #[test]
         fn damage_gives_bad_lines_and_never_a_panic(
             flips in proptest::collection::vec((0usize..1 << 20, proptest::num::u8::ANY), 0..6),
@@ -764,7 +832,16 @@ mod tests {
                 let n = bytes.len();
                 bytes[at % n] = byte;
             }
-            let log = read_experience(&house, bytes.as_slice(), false).unwrap();
+            let first_line = bytes.split(|&b| b == b'\n').find(|l| !l.iter().all(u8::is_ascii_whitespace));
+            let binary = first_line.and_then(not_text);
+            let log = match read_experience(&house, bytes.as_slice(), false) {
+                Err(Error::NotExperienceLog { reason }) => {
+                    proptest::prop_assert_eq!(Some(reason), binary);
+                    return Ok(());
+                }
+                read => read.unwrap(),
+            };
+            proptest::prop_assert!(binary.is_none());
             proptest::prop_assert!(log.frame_count() + log.bad.len() <= log.lines);
             for segment in &log.segments {
                 for w in segment.windows(2) {

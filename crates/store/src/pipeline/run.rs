@@ -36,8 +36,16 @@ pub enum TrainError {
         /// Why.
         source: crate::Error,
     },
-    /// The experience log could not be read, has (strict) a bad line, or holds no
-    /// step of the house.
+    /// The experience log could not be opened or read (missing, unreadable).
+    #[error("cannot read the experience log `{file}`: {source}")]
+    ExperienceIo {
+        /// The log.
+        file: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// The experience log is not one (a binary file), has (strict) a bad line, or
+    /// holds no step of the house.
     #[error("cannot learn from the experience log `{file}`: {reason}")]
     Experience {
         /// The log.
@@ -194,9 +202,14 @@ impl Pipeline {
         };
         let mut pipeline = Pipeline::fresh(house, &spec, None, out, force)?;
         let refused = |reason: String| TrainError::Experience { file: log.to_owned(), reason };
-        let file = std::fs::File::open(log).map_err(|e| refused(format!("cannot open it ({e})")))?;
-        let read = read_experience(&pipeline.house, std::io::BufReader::new(file), strict)
-            .map_err(|e| refused(e.to_string()))?;
+        let unreadable = |source| TrainError::ExperienceIo { file: log.to_owned(), source };
+        let file = std::fs::File::open(log).map_err(unreadable)?;
+        let read = read_experience(&pipeline.house, std::io::BufReader::new(file), strict).map_err(|e| match e {
+            househelper_core::Error::ExperienceRead { line, reason } => {
+                refused(format!("the reader failed after line {line}: {reason}"))
+            }
+            e => refused(e.to_string()),
+        })?;
         if !read.segments.iter().any(|s| s.len() > 1) {
             let first = read.bad.first().map_or_else(String::new, |b| format!("; the first bad one: {b}"));
             return Err(refused(format!(
