@@ -70,7 +70,13 @@ class House:
         """The cells the ball may lie on (free, or furniture with a free neighbour)."""
     @property
     def state_count(self) -> int:
-        """Number of dense states (the size of the Q table and of the observation space)."""
+        """Number of states (the size of the Q table and of the observation space). Past
+        2**32 - 1 the house has no dense index: ``encode``, ``decode``, a Q table and
+        ``HouseEnv`` are refused for it, and it is planned by slices."""
+    @property
+    def slice_states(self) -> int:
+        """States of one phase of a (human, ball) slice, where an episode stays: every
+        obstacle set and robot cell."""
     @property
     def obstacles(self) -> int:
         """The number of obstacles, ``K`` (SPEC §9; 1 in the default house)."""

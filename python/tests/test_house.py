@@ -118,6 +118,21 @@ def test_lazy_and_refined_houses(tmp_path: Path) -> None:
         hh.House.from_toml_text(house.to_toml().replace("[start]", "[obstacles]\nstay = 1.5\n\n[start]"))
 
 
+def test_a_house_past_the_dense_index_is_counted_and_refused_a_whole_table() -> None:
+    # The default house refined by 3: 8,907,344,820 states, more than a 32-bit index.
+    fine = hh.House.default().refine(3)
+    assert (fine.state_count, fine.slice_states) == (8_907_344_820, 297 * 297)
+    dense = "the house has 8,907,344,820 states, and a whole table indexes at most 4,294,967,295"
+    with pytest.raises(hh.SituationError, match=dense):
+        fine.encode(robot=(0, 0), obstacle=(3, 3), human=(12, 12), ball=(24, 12))
+    with pytest.raises(hh.SituationError, match=dense):
+        fine.decode(5)
+    with pytest.raises(ValueError, match=dense):
+        hh.HouseEnv(house=fine)
+    with pytest.raises(ValueError, match=dense):
+        hh.train(10, house=fine)
+
+
 def test_a_refinement_too_large_is_refused_before_it_is_made() -> None:
     with pytest.raises(hh.LayoutError, match="too large"):
         hh.House.default().refine(20_000)

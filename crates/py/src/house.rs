@@ -95,10 +95,19 @@ impl PyHouse {
         self.house.ball_cells().iter().copied().map(pair).collect()
     }
 
-    /// Number of dense states (the size of the Q table and of the observation space).
+    /// Number of states (the size of the Q table and of the observation space). Past
+    /// 2**32 - 1 the house has no dense index: ``encode``, ``decode``, a Q table and
+    /// ``HouseEnv`` are refused for it, and it is planned by slices.
     #[getter]
     fn state_count(&self) -> usize {
         self.house.state_count()
+    }
+
+    /// States of one phase of a (human, ball) slice, where an episode stays: every
+    /// obstacle set and robot cell.
+    #[getter]
+    fn slice_states(&self) -> usize {
+        self.house.slice_states()
     }
 
     /// The number of obstacles, ``K`` (SPEC §9; 1 in the default house).
@@ -160,6 +169,7 @@ impl PyHouse {
         obstacles: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<State> {
         let p = convert::lookup_parts(&self.house, robot, obstacle, human, ball, holding, obstacles)?;
+        self.house.check_dense("a dense state").map_err(|e| errors::situation(&e))?;
         Ok(self.house.index(p))
     }
 

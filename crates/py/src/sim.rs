@@ -74,6 +74,9 @@ impl Simulator {
         seed: u64,
     ) -> PyResult<Self> {
         let house = convert::house_arg(house, "house")?;
+        house
+            .check_dense("an environment (its observations are dense state indices)")
+            .map_err(|e| errors::config(&e))?;
         let start = StartDistribution::from_name(start)
             .ok_or_else(|| PyValueError::new_err(format!("start `{start}` must be `uniform` or `layout`")))?;
         if start == StartDistribution::Layout && house.start().is_none() {
