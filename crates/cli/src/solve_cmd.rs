@@ -51,7 +51,7 @@ pub(crate) fn run(args: &SolveArgs) -> anyhow::Result<()> {
     );
     if let Some(s) = sampled {
         println!(
-            "best success from uniform starts:  {:.6} ± {:.6}  (estimated from {} slices drawn, {} distinct; ± one standard error)",
+            "best success from uniform starts:  {:.6} ± {:.2e}  (estimated from {} slices drawn, {} distinct; ± one standard error)",
             s.success, s.standard_error, s.draws, s.slices
         );
     } else if let Some(u) = uniform {
