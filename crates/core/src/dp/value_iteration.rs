@@ -203,7 +203,7 @@ fn value_iteration<L: Walk + ?Sized>(
 /// its Q rows into `q`), from `old`, the values of that slice and of its human's held
 /// phase a sweep before; returns the largest change.
 #[allow(clippy::too_many_arguments)]
-fn backup(
+pub(crate) fn backup(
     house: &House,
     laws: &HumanLaws,
     leads: &Leads,

@@ -1,0 +1,176 @@
+//! Value iteration one (human, ball) slice at a time (the model learner's criterion on
+//! any walk): a human's held phase is iterated to convergence alone (no step leaves
+//! it for a fetch phase), then each ball's fetch phase against the converged held
+//! values. Memory for one slice; the same fixed point as the whole-table planner
+//! ([`crate::PlanQuery`]), held to it by its tests.
+
+use crate::dp::backup::{HumanLaws, Layers, Leads};
+use crate::dp::value_iteration::backup;
+use crate::{Criterion, House, Until, Walk};
+
+/// Value iteration of `criterion` on `house` with the obstacles moving by `walk`, one
+/// slice at a time.
+///
+/// ```
+/// use househelper_core::{Criterion, House, Rewards, SlicePlanner, Until};
+///
+/// let house = House::from_toml("width = 4\nheight = 3\n").unwrap();
+/// let planner = SlicePlanner::new(&house, house.walk(), Criterion::discounted(&Rewards::SPEC, 0.95), Until::MODEL);
+/// let held = planner.held(0);
+/// let slice = planner.fetch(&held, 5);
+/// assert_eq!(slice.q.len(), house.slice_states());
+/// assert!(slice.values.iter().any(|&v| v > 0.5));
+/// ```
+pub struct SlicePlanner<'h, W: Walk + ?Sized> {
+    house: &'h House,
+    walk: &'h W,
+    criterion: Criterion,
+    until: Until,
+}
+
+/// One phase of a slice planned: its values and Q rows (slice-local, `set * free +
+/// robot`; 0 where no step starts), how many sweeps it took and the largest change of
+/// its last sweep but one.
+#[derive(Debug, Clone)]
+pub struct PhasePlan {
+    /// The human's free-cell index.
+    pub human: u32,
+    /// The ball's ball-cell index ([`House::held`] for the held phase).
+    pub ball: u32,
+    /// The values of the phase's states.
+    pub values: Vec<f64>,
+    /// The Q values of the phase's states: `q[i][a]` the value of action `a` followed by
+    /// the greedy policy (f32).
+    pub q: Vec<[f32; 4]>,
+    /// Sweeps made, the last (which writes the Q rows) included.
+    pub sweeps: u32,
+    /// The largest change of a value in the last sweep but one.
+    pub change: f64,
+}
+
+/// A human's held phase planned, with the laws its fetch phases use too.
+pub struct HeldPlan {
+    laws: HumanLaws,
+    /// The held phase's plan.
+    pub plan: PhasePlan,
+}
+
+impl<'h, W: Walk + ?Sized> SlicePlanner<'h, W> {
+    /// A planner of `criterion` until `until`.
+    pub fn new(house: &'h House, walk: &'h W, criterion: Criterion, until: Until) -> Self {
+        SlicePlanner { house, walk, criterion, until }
+    }
+
+    /// Bytes one slice's planning holds: a phase's two layers of values, its Q rows,
+    /// its leads and (counted as at most `5^K` outcomes a set) its laws; a held phase
+    /// kept beside it doubles the values and rows.
+    pub fn bytes(house: &House) -> u64 {
+        let slice = house.slice_states() as u64;
+        let outcomes = 5u64.pow(house.obstacle_count()).min(slice) * house.set_count() as u64;
+        slice * (2 * 8 + 16 + 8 + 8 + 16) + outcomes * 16
+    }
+
+    /// The held phase of the human at free cell `human`, iterated alone until it
+    /// converges.
+    pub fn held(&self, human: u32) -> HeldPlan {
+        let laws = HumanLaws::new(self.house, self.walk, human);
+        let plan = self.iterate(&laws, human, self.house.held(), None);
+        HeldPlan { laws, plan }
+    }
+
+    /// The fetch phase of `held`'s human with the ball at ball cell `ball` (not held),
+    /// iterated against the held phase's values until it converges.
+    pub fn fetch(&self, held: &HeldPlan, ball: u32) -> PhasePlan {
+        if ball == self.house.held() {
+            return held.plan.clone();
+        }
+        self.iterate(&held.laws, held.plan.human, ball, Some(&held.plan.values))
+    }
+
+    /// Sweeps of one phase from values 0 until `until`, reading `held` (this phase's
+    /// own values when `None`), then one more that writes the Q rows.
+    fn iterate(&self, laws: &HumanLaws, human: u32, ball: u32, held: Option<&[f64]>) -> PhasePlan {
+        let house = self.house;
+        let slice = house.slice_states();
+        let leads = Leads::new(house, human, ball);
+        let mut old = vec![0.0f64; slice];
+        let mut next = vec![0.0f64; slice];
+        let mut q = vec![[0.0f32; 4]; slice];
+        let sweep = |old: &[f64], next: &mut [f64], rows: Option<&mut [[f32; 4]]>| {
+            let layers = Layers { same: old, held: held.unwrap_or(old) };
+            backup(house, laws, &leads, &self.criterion, layers, ball, next, rows)
+        };
+        let (mut sweeps, mut change) = (0, f64::INFINITY);
+        while sweeps < self.until.max_sweeps && change > self.until.tolerance {
+            change = sweep(&old, &mut next, None);
+            std::mem::swap(&mut old, &mut next);
+            sweeps += 1;
+        }
+        sweep(&old, &mut next, Some(&mut q));
+        PhasePlan { human, ball, values: next, q, sweeps: sweeps + 1, change }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{EstimatedLaw, PlanQuery, Rewards};
+
+    /// Slice by slice, value iteration reaches the whole-table planner's fixed point:
+    /// both iterated to 1e-12, every value within 1e-9 and every greedy action one of
+    /// the whole table's best (within 1e-6 of its best Q value).
+    #[test]
+    fn slices_reach_the_whole_tables_fixed_point() {
+        let read = |name: &str| {
+            let path = format!("{}/layouts/{name}", env!("CARGO_MANIFEST_DIR"));
+            House::from_toml(&std::fs::read_to_string(&path).unwrap()).unwrap()
+        };
+        let houses = [
+            ("small", House::from_toml("width = 5\nheight = 3\n[[furniture]]\nname='t'\ncells=[[4,2]]\n").unwrap()),
+            ("lazy", House::from_toml("width = 4\nheight = 3\n[obstacles]\nstay = 0.25\n").unwrap()),
+            ("two small", House::from_toml("width = 4\nheight = 3\n[obstacles]\ncount = 2\n").unwrap()),
+            ("studio", read("studio.toml")),
+            ("default", House::default()),
+        ];
+        let until = Until { tolerance: 1e-12, max_sweeps: 100_000 };
+        for (name, house) in houses {
+            let criterion = Criterion::discounted(&Rewards::SPEC, 0.9);
+            let estimated = EstimatedLaw::of(house.walk());
+            let walks: [&dyn Walk; 2] = [house.walk(), &estimated];
+            // The default house on its own walk only: 1.6 M states iterated to 1e-12.
+            let walks = if name == "default" { &walks[..1] } else { &walks[..] };
+            for &walk in walks {
+                let whole = PlanQuery { until, ..PlanQuery::new(criterion) }.run(&house, walk, None);
+                let planner = SlicePlanner::new(&house, walk, criterion, until);
+                for human in 0..house.free_cells().len() as u32 {
+                    let held = planner.held(human);
+                    for ball in 0..=house.held() {
+                        let plan = planner.fetch(&held, ball);
+                        let start = house.slice_start(human, ball) as usize;
+                        for (i, (&v, row)) in plan.values.iter().zip(&plan.q).enumerate() {
+                            let state = (start + i) as crate::State;
+                            let w = whole.values[start + i];
+                            assert!((v - w).abs() < 1e-9, "{name} ({human}, {ball}) {i}: {v} vs {w}");
+                            let full = whole.q.row(state);
+                            let best = full.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+                            let chosen = crate::best_lowest(row) as usize;
+                            assert!(full[chosen] >= best - 1e-6, "{name} ({human}, {ball}) {i}: {row:?} vs {full:?}");
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_held_phase_converges_on_its_own_and_every_ball_reads_it() {
+        let house = House::default();
+        let criterion = Criterion::discounted(&Rewards::SPEC, 0.99);
+        let planner = SlicePlanner::new(&house, house.walk(), criterion, Until::MODEL);
+        let held = planner.held(4);
+        assert!(held.plan.change <= Until::MODEL.tolerance && held.plan.sweeps > 2, "{:?}", held.plan.sweeps);
+        let fetch = planner.fetch(&held, 10);
+        assert!(fetch.change <= Until::MODEL.tolerance);
+        assert_eq!(planner.fetch(&held, house.held()).values, held.plan.values);
+    }
+}
