@@ -178,6 +178,12 @@ fn solve_plans_a_house_past_the_whole_table_by_slices() {
     assert!((0.0..1.0).contains(&uniform) && v["success_uniform_se"].as_f64().unwrap() >= 0.0, "{v}");
     // Twelve steps cannot cross the refined house: the start's optimum is 0.
     assert_eq!(v["success_start"].as_f64(), Some(0.0));
+    // A baseline's episodes play there; the exact evaluation, a whole table, is left out.
+    let o = househelper(&["eval", "--policy", "astar", "--layout", fine, "--episodes", "20", "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("no exact evaluation, sampled episodes only: the exact evaluation: the house has"));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(v["episodes"].as_u64(), Some(20), "{v}");
     let o = househelper(&[
         "train",
         "--layout",

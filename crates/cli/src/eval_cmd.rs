@@ -183,7 +183,13 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
         args.humans.as_deref(),
     )?;
     let humans = learned.as_ref().and_then(|l| l.humans.as_ref());
-    let no_exact = args.no_exact || humans.is_some();
+    // A house past the dense index has no whole table to evaluate exactly: its
+    // episodes are sampled only.
+    let past_dense = house.check_dense("the exact evaluation").err();
+    if let (Some(e), false) = (&past_dense, args.no_exact) {
+        eprintln!("no exact evaluation, sampled episodes only: {e}");
+    }
+    let no_exact = args.no_exact || humans.is_some() || past_dense.is_some();
     let start = start_of(args.start, &house)?;
     let max_steps = settings.max_steps.or(learned.as_ref().map(|l| l.max_steps)).unwrap_or(Settings::DEFAULT.max_steps);
     let controller = match (&learned, baseline) {

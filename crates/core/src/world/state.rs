@@ -55,12 +55,26 @@ impl House {
         f * f * self.set_count() * (self.ball_cells.len() + 1)
     }
 
+    /// Whether the dense state index covers this house (at most [`MAX_STATES`] states).
+    #[inline]
+    pub fn is_dense(&self) -> bool {
+        self.state_count() as u64 <= MAX_STATES
+    }
+
+    /// The dense state of `p` for an agent playing an episode: [`House::index`], or 0 in
+    /// a house past the dense index, whose agents (baselines, simulations: nothing with
+    /// a table) read the situation only.
+    #[inline]
+    pub fn play_state(&self, p: Parts) -> State {
+        if self.is_dense() { self.index(p) } else { 0 }
+    }
+
     /// Whether the dense state index covers this house, so that a whole table of its
     /// states (`what`) can be indexed; else [`Error::TooManyStates`], which points to
     /// the slices.
     pub fn check_dense(&self, what: &str) -> Result<()> {
         let states = self.state_count() as u64;
-        if states > MAX_STATES {
+        if !self.is_dense() {
             return Err(Error::TooManyStates { what: what.to_owned(), states, max: MAX_STATES });
         }
         Ok(())
