@@ -1,4 +1,4 @@
-//! Step throughput (`cargo bench`): environment steps alone, training steps (step,
+//! Step throughput (`cargo bench -p househelper-bench`): environment steps alone, training steps (step,
 //! action choice, update) on one thread, and K seeds on all threads (one seed spreads
 //! its humans over the threads). Criterion
 //! reports elements/s, an element being one environment step.
