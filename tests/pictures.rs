@@ -4,8 +4,8 @@
 use std::path::Path;
 use std::process::Output;
 
-use househelper_core::House;
-use househelper_render::PlanGeometry;
+use househelper_core::{Cell, House, Situation};
+use househelper_render::{ARROWS, PlanGeometry};
 
 use crate::cli::{assert_fails, househelper};
 
@@ -181,4 +181,86 @@ fn plot_and_replay_refuse_bad_arguments() {
     assert_fails(&o, "200 to 8000");
     let o = househelper(&["replay"]);
     assert_eq!(o.status.code(), Some(2), "a file or --policy is required");
+}
+
+#[test]
+fn the_policy_map_shows_the_runs_best_action_in_every_robot_cell() {
+    let dir = tempfile::tempdir().unwrap();
+    let policy = small_policy(dir.path());
+    let path = policy.to_str().unwrap();
+    let text = ok(&househelper(&["render", path, "--policy-map", "--obstacle", "5,1", "--human", "4,4", "--held"]));
+    let file = househelper_store::PolicyFile::open(&policy).unwrap();
+    let house = file.house().clone();
+    let run = file.run(None).unwrap();
+    let q = file.q_table(run.run_id).unwrap();
+    let obstacles = househelper_core::Obstacles::one(Cell::new(5, 1));
+    let letters = house.furniture_letters();
+    let grid: Vec<Vec<char>> = text
+        .lines()
+        .skip(1)
+        .take(5)
+        .map(|l| l.split(' ').skip(2).map(|g| g.chars().next().unwrap()).collect())
+        .collect();
+    let mut arrows = 0;
+    for y in 0..house.height() {
+        for x in 0..house.width() {
+            let robot = Cell::new(x, y);
+            let shown = grid[y as usize][x as usize];
+            let expect = if let Some(piece) = house.furniture_at(robot) {
+                let i = house.layout().furniture.iter().position(|p| p.name == piece).unwrap();
+                letters[i]
+            } else if robot == Cell::new(5, 1) {
+                'O'
+            } else if robot == Cell::new(4, 4) {
+                'H'
+            } else {
+                let s = Situation { robot, obstacles, human: Cell::new(4, 4), ball: None };
+                let state = house.encode(&s).unwrap();
+                if q.is_visited(state) {
+                    arrows += 1;
+                    ARROWS[q.best_action(state) as usize]
+                } else {
+                    '?'
+                }
+            };
+            assert_eq!(shown, expect, "cell ({x},{y}) of\n{text}");
+        }
+    }
+    assert!(arrows > 10, "a trained run has visited most of this slice:\n{text}");
+    assert_eq!(text.lines().last(), Some("the robot holds the ball"), "{text}");
+    // The picture and the text file.
+    let png = dir.path().join("map.png");
+    ok(&househelper(&["render", path, "--policy-map", "--out", png.to_str().unwrap(), "--cell-px", "40"]));
+    assert_eq!(png_size(&png), PlanGeometry::new(&house, 40, true).size());
+    let txt = dir.path().join("map.txt");
+    ok(&househelper(&[
+        "render",
+        path,
+        "--policy-map",
+        "--obstacle",
+        "5,1",
+        "--human",
+        "4,4",
+        "--held",
+        "--out",
+        txt.to_str().unwrap(),
+    ]));
+    assert_eq!(std::fs::read_to_string(&txt).unwrap(), text);
+}
+
+#[test]
+fn a_bad_policy_map_situation_is_refused_naming_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let policy = small_policy(dir.path());
+    let path = policy.to_str().unwrap();
+    let map = |extra: &[&str]| househelper(&[&["render", path, "--policy-map"], extra].concat());
+    assert_fails(&map(&["--human", "2,2"]), "human cell `(2,2)` is on furniture `sofa`");
+    assert_fails(&map(&["--obstacle", "9,0"]), "obstacle cell `(9,0)` is outside the 9x5 house");
+    assert_fails(&map(&["--obstacle", "1,1", "--obstacle", "2,1"]), "give --obstacle once for each of the house's 1");
+    assert_fails(&map(&["--human", "3,3", "--ball", "3,3"]), "ball and human are both at cell `(3,3)`");
+    assert_fails(&map(&["--obstacle", "4,4", "--human", "4,4"]), "obstacle and human are both at cell `(4,4)`");
+    assert_fails(&map(&["--robot", "0,0"]), "'--policy-map' cannot be used with '--robot");
+    assert_fails(&map(&["--ball", "held", "--held"]), "'--ball <X,Y|held>' cannot be used with '--held'");
+    assert_fails(&map(&["--out", "map.gif"]), "must end in `.png`, `.svg` or `.txt`");
+    assert_fails(&househelper(&["render", path]), "--policy-map");
 }

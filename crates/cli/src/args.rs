@@ -341,7 +341,21 @@ pub struct PlotArgs {
 /// `househelper render`.
 #[derive(Debug, Args)]
 pub struct RenderArgs {
-    /// The house layout (TOML); the default house when absent.
+    /// A policy file to draw as a policy map (with --policy-map): the greedy action of
+    /// its default run (or --run) in every cell the robot can stand on.
+    #[arg(value_name = "POLICY_FILE", requires = "policy_map")]
+    pub policy: Option<PathBuf>,
+    /// Draw the policy file's greedy action in every free robot cell, the obstacles,
+    /// the human and the ball where --obstacle, --human and --ball (or --held) put
+    /// them, each cell coloured by the action's Q value; `?` marks a state training
+    /// never visited.
+    #[arg(long, requires = "policy", conflicts_with_all = ["robot", "layout"])]
+    pub policy_map: bool,
+    /// The run of the policy file to draw [default: the file's default run].
+    #[arg(long, value_name = "ID", requires = "policy")]
+    pub run: Option<i64>,
+    /// The house layout (TOML); the default house when absent. A policy file is drawn
+    /// in the house it was trained on.
     #[arg(long, value_name = "FILE")]
     pub layout: Option<PathBuf>,
     /// The robot's cell [default: the layout's start].
@@ -356,12 +370,20 @@ pub struct RenderArgs {
     /// The ball's cell, or `held` when the robot holds it [default: the layout's start].
     #[arg(long, value_name = "X,Y|held", value_parser = parse_ball, allow_hyphen_values = true)]
     pub ball: Option<BallAt>,
-    /// The picture to write: `.png` or `.svg`. Without it the plan is printed as text.
+    /// The robot holds the ball (the same as `--ball held`).
+    #[arg(long, conflicts_with = "ball")]
+    pub held: bool,
+    /// The picture to write: `.png` or `.svg`, or `.txt` for a policy map's text.
+    /// Without it the plan or the map is printed as text.
     #[arg(long, value_name = "FILE")]
     pub out: Option<PathBuf>,
     /// Pixels per cell.
     #[arg(long, default_value_t = 80, value_parser = cell_px_parser())]
     pub cell_px: u32,
+    /// The memory the policy's Q table may take (12G, 512M, ...), checked before it is
+    /// read [default: half of this machine's memory].
+    #[arg(long, value_name = "SIZE", value_parser = parse_bytes, requires = "policy")]
+    pub max_memory: Option<u64>,
 }
 
 /// `househelper replay`.

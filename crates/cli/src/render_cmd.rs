@@ -1,15 +1,20 @@
-//! `househelper render`: the house as a plan with a situation, as a picture or text.
+//! `househelper render`: the house as a plan with a situation, or a policy file's
+//! greedy policy as a map (`--policy-map`), as a picture or text.
 
 use std::io::IsTerminal as _;
 
 use anyhow::{Context as _, bail};
-use househelper_core::{Cell, House, Obstacles, Situation};
-use househelper_render::{Format, Paths, Scene, situation_text, write_scene};
+use househelper_core::{Cell, House, Obstacles, Situation, check_memory, policy_bytes};
+use househelper_render::{Format, Paths, PolicyMap, Scene, situation_text, write_policy_map, write_scene};
+use househelper_store::PolicyFile;
 
 use crate::args::RenderArgs;
 use crate::parse::BallAt;
 
 pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
+    if args.policy_map {
+        return policy_map(args);
+    }
     if let Some(out) = &args.out {
         Format::of_path(out, &[Format::Png, Format::Svg])?;
     }
@@ -26,6 +31,78 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// `render POLICY --policy-map`: the greedy action of a run in every robot cell.
+fn policy_map(args: &RenderArgs) -> anyhow::Result<()> {
+    if let Some(out) = &args.out {
+        Format::of_path(out, &[Format::Png, Format::Svg, Format::Txt])?;
+    }
+    let path = args.policy.as_deref().expect("clap requires a policy file with --policy-map");
+    let file = PolicyFile::open(path).with_context(|| format!("cannot draw the policy map of `{}`", path.display()))?;
+    let house = file.house().clone();
+    let run = file.run(args.run)?;
+    check_memory("the policy's Q table", policy_bytes(&house), &house, crate::memory_limit(args.max_memory))?;
+    let q = file.q_table(run.run_id)?;
+    let (obstacles, human, ball) = others_of(&house, args)?;
+    let map = PolicyMap::new(&house, &q, obstacles, human, ball).with_context(|| {
+        format!("cannot draw the policy map of `{}` with these --obstacle, --human and --ball", path.display())
+    })?;
+    let name = format!("run {}", run.run_id);
+    match &args.out {
+        Some(out) => {
+            write_policy_map(out, &house, &map, &name, args.cell_px)?;
+            println!("wrote {}", out.display());
+        }
+        None => print!("{}", map.text(&house)),
+    }
+    Ok(())
+}
+
+/// The others of a policy map (obstacles, human, ball) from the flags; each one
+/// missing is taken from the layout's start, if it has one.
+fn others_of(house: &House, args: &RenderArgs) -> anyhow::Result<(Obstacles, Cell, Option<Cell>)> {
+    let start = house.start();
+    let missing: Vec<&str> = [
+        ("--obstacle", args.obstacle.is_empty()),
+        ("--human", args.human.is_none()),
+        ("--ball or --held", args.ball.is_none() && !args.held),
+    ]
+    .into_iter()
+    .filter_map(|(flag, absent)| absent.then_some(flag))
+    .collect();
+    if start.is_none() && !missing.is_empty() {
+        bail!("the layout has no [start] table to take positions from: give {}", missing.join(", "));
+    }
+    let obstacles = match start {
+        Some(s) if args.obstacle.is_empty() => s.obstacles,
+        _ => obstacles_of(house, &args.obstacle)?,
+    };
+    let human = match (args.human, start) {
+        (Some(xy), _) => cell_of(house, "human", xy)?,
+        (None, Some(s)) => s.human,
+        (None, None) => unreachable!("checked above"),
+    };
+    let ball = match (args.ball, args.held, start) {
+        (_, true, _) | (Some(BallAt::Held), _, _) => None,
+        (Some(BallAt::Cell(x, y)), _, _) => Some(cell_of(house, "ball", (x, y))?),
+        (None, false, Some(s)) => s.ball,
+        (None, false, None) => unreachable!("checked above"),
+    };
+    Ok((obstacles, human, ball))
+}
+
+/// The obstacles of `--obstacle`, once for each of the house's obstacles.
+fn obstacles_of(house: &House, given: &[(i64, i64)]) -> anyhow::Result<Obstacles> {
+    let cells = given.iter().map(|&xy| cell_of(house, "obstacle", xy)).collect::<anyhow::Result<Vec<_>>>()?;
+    if cells.len() != house.obstacle_count() as usize {
+        bail!(
+            "give --obstacle once for each of the house's {} obstacle(s), not {} time(s)",
+            house.obstacle_count(),
+            cells.len()
+        );
+    }
+    Obstacles::new(&cells).context("at most 4 obstacles")
+}
+
 /// The situation of the flags, each object defaulting to the layout's start, checked
 /// by the core: on the grid, off furniture, apart.
 fn situation_of(house: &House, args: &RenderArgs) -> anyhow::Result<Situation> {
@@ -34,7 +111,7 @@ fn situation_of(house: &House, args: &RenderArgs) -> anyhow::Result<Situation> {
         ("--robot", args.robot.is_none()),
         ("--obstacle", args.obstacle.is_empty()),
         ("--human", args.human.is_none()),
-        ("--ball", args.ball.is_none()),
+        ("--ball", args.ball.is_none() && !args.held),
     ]
     .into_iter()
     .filter_map(|(flag, absent)| absent.then_some(flag))
@@ -53,25 +130,13 @@ fn situation_of(house: &House, args: &RenderArgs) -> anyhow::Result<Situation> {
         None => Ok(default),
         Some(xy) => cell_of(house, what, xy),
     };
-    let obstacles = if args.obstacle.is_empty() {
-        start.obstacles
-    } else {
-        let cells =
-            args.obstacle.iter().map(|&xy| cell_of(house, "obstacle", xy)).collect::<anyhow::Result<Vec<_>>>()?;
-        if cells.len() != house.obstacle_count() as usize {
-            bail!(
-                "give --obstacle once for each of the house's {} obstacle(s), not {} time(s)",
-                house.obstacle_count(),
-                cells.len()
-            );
-        }
-        Obstacles::new(&cells).context("at most 4 obstacles")?
-    };
+    let obstacles = if args.obstacle.is_empty() { start.obstacles } else { obstacles_of(house, &args.obstacle)? };
     let situation = Situation {
         robot: cell("robot", args.robot, start.robot)?,
         obstacles,
         human: cell("human", args.human, start.human)?,
         ball: match args.ball {
+            None if args.held => None,
             None => start.ball,
             Some(BallAt::Held) => None,
             Some(BallAt::Cell(x, y)) => Some(cell_of(house, "ball", (x, y))?),

@@ -50,6 +50,8 @@ pub enum Format {
     Svg,
     /// `.gif` (animated for replays)
     Gif,
+    /// `.txt` (a policy map's text form)
+    Txt,
 }
 
 impl Format {
@@ -61,6 +63,7 @@ impl Format {
             Some("png") => Some(Format::Png),
             Some("svg") => Some(Format::Svg),
             Some("gif") => Some(Format::Gif),
+            Some("txt") => Some(Format::Txt),
             _ => None,
         };
         match format {
@@ -75,6 +78,7 @@ impl Format {
             Format::Png => "png",
             Format::Svg => "svg",
             Format::Gif => "gif",
+            Format::Txt => "txt",
         }
     }
 
@@ -82,6 +86,7 @@ impl Format {
         match allowed {
             [Format::Png, Format::Svg] => "`.png` or `.svg`",
             [Format::Gif, Format::Png, Format::Svg] => "`.gif`, `.png` or `.svg`",
+            [Format::Png, Format::Svg, Format::Txt] => "`.png`, `.svg` or `.txt`",
             _ => "`.png`, `.svg` or `.gif`",
         }
     }

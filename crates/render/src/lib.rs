@@ -15,6 +15,9 @@
 //!   `rgb_array`. [`scene_rgb`] and [`scene_svg`] draw a [`Scene`] (a situation, paths
 //!   and a caption); [`write_scene`] writes one as `.png` or `.svg`.
 //!   [`PlanGeometry`] says where each cell lands in the picture.
+//! - Policies: [`PolicyMap::new`] is a Q table's greedy action and its value in every
+//!   cell the robot can stand on, the others fixed; [`PolicyMap::text`],
+//!   [`policy_map_rgb`], [`policy_map_svg`] and [`write_policy_map`] show it.
 //! - Text: [`situation_text`] is one situation as a text grid (with ANSI colours or
 //!   plain), what `HouseEnv.render()` returns as `ansi`.
 //! - Episodes: [`Replay::play`] plays one episode with any core [`Agent`] through
@@ -45,6 +48,7 @@ mod encode;
 mod error;
 mod font;
 mod plan;
+mod policy_map;
 mod replay;
 mod text;
 mod versus;
@@ -54,6 +58,7 @@ pub use curves::{BlockStats, CurveGroup, Optimum, curve_stats, curves_rgb, curve
 pub use encode::{Format, Image, gif_bytes};
 pub use error::Error;
 pub use plan::{Paths, PlanGeometry, Scene, render_rgb, scene_rgb, scene_svg, write_scene};
+pub use policy_map::{ARROWS, MapCell, PolicyMap, policy_map_rgb, policy_map_svg, write_policy_map};
 pub use replay::{Frame, Replay, write_replay};
 pub use text::{replay_text, situation_text};
 pub use versus::{HouseColumn, Series, versus_rgb, versus_svg, write_versus};

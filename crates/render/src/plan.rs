@@ -91,7 +91,7 @@ impl PlanGeometry {
         (x + half, y + half)
     }
 
-    fn f(&self, fraction: f64) -> i32 {
+    pub(crate) fn f(&self, fraction: f64) -> i32 {
         (f64::from(self.cell_px) * fraction).round() as i32
     }
 }
@@ -100,7 +100,7 @@ impl PlanGeometry {
 /// would need 1.2 GB).
 const MAX_PLAN_PX: u32 = 16_384;
 
-fn check_size(house: &House, cell_px: u32, caption: bool) -> Result<PlanGeometry> {
+pub(crate) fn check_size(house: &House, cell_px: u32, caption: bool) -> Result<PlanGeometry> {
     if !(MIN_CELL_PX..=MAX_CELL_PX).contains(&cell_px) {
         return Err(Error::CellSize(cell_px));
     }
@@ -156,10 +156,10 @@ pub fn write_scene(path: &Path, house: &House, scene: &Scene, cell_px: u32) -> R
     }
 }
 
-type Drawn<DB> = std::result::Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
+pub(crate) type Drawn<DB> = std::result::Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
 
 /// Centred text at `(x, y)`, `size` pixels an em.
-fn label<DB: DrawingBackend>(
+pub(crate) fn label<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     pen: Pen,
     text: &str,
@@ -184,20 +184,23 @@ pub(crate) fn draw_scene<DB: DrawingBackend>(
         let at = (g.left as i32, (g.caption_px / 2) as i32 + g.f(0.05));
         label(root, pen, caption, at, g.f(0.25), INK, HPos::Left)?;
     }
-    draw_grid(root, house, g, pen)?;
+    draw_grid(root, house, g, pen, &|_| None)?;
     draw_paths(root, &scene.paths, g)?;
     if let Some(cell) = scene.paths.ball_start.filter(|&c| scene.situation.ball != Some(c)) {
         root.draw(&Circle::new(g.centre(cell), g.f(0.13), BALL.stroke_width((g.cell_px / 30).max(1))))?;
     }
-    draw_objects(root, &scene.situation, g, pen)?;
-    draw_legend(root, g, pen, !scene.paths.robot.is_empty())
+    draw_objects(root, &scene.situation, g, pen, true)?;
+    draw_legend(root, g, pen, !scene.paths.robot.is_empty(), false)
 }
 
-fn draw_grid<DB: DrawingBackend>(
+/// The grid: furniture, free cells (in `fill`'s colour where it gives one), the grid
+/// lines, the coordinates and the furniture's names.
+pub(crate) fn draw_grid<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     house: &House,
     g: &PlanGeometry,
     pen: Pen,
+    fill: &dyn Fn(Cell) -> Option<RGBColor>,
 ) -> Drawn<DB> {
     let c = g.cell_px as i32;
     let names: Vec<&str> = house.layout().furniture.iter().map(|p| p.name.as_str()).collect();
@@ -206,7 +209,7 @@ fn draw_grid<DB: DrawingBackend>(
             let cell = Cell::new(x, y);
             let fill = match house.furniture_at(cell) {
                 Some(name) => furniture_colour(name, names.iter().position(|n| *n == name).unwrap_or(0)),
-                None => FREE,
+                None => fill(cell).unwrap_or(FREE),
             };
             let (x0, y0) = g.corner(cell);
             root.draw(&Rectangle::new([(x0, y0), (x0 + c, y0 + c)], fill.filled()))?;
@@ -314,15 +317,22 @@ enum Object {
     Robot,
 }
 
-fn draw_objects<DB: DrawingBackend>(
+/// The objects of `s`; without `robot`, all but the robot (a policy map's others),
+/// and a held ball is not drawn.
+pub(crate) fn draw_objects<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     s: &Situation,
     g: &PlanGeometry,
     pen: Pen,
+    robot: bool,
 ) -> Drawn<DB> {
     let mut placed = vec![(Object::Human, s.human)];
     placed.extend(s.obstacles.cells().iter().map(|&c| (Object::Obstacle, c)));
-    placed.push((Object::Robot, s.robot));
+    if robot {
+        placed.push((Object::Robot, s.robot));
+    } else if s.ball.is_none() {
+        return Ok(());
+    }
     let mut robot_at = g.centre(s.robot);
     let mut robot_r = g.f(0.3);
     for &(object, cell) in &placed {
@@ -387,11 +397,14 @@ fn draw_ball<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, at: (i32, i32), 
     root.draw(&Circle::new(at, r, INK.stroke_width(1)))
 }
 
-fn draw_legend<DB: DrawingBackend>(
+/// The legend line under the grid: the objects, the paths' colours with `paths`; a
+/// policy map's (`map`) has no robot and names the cells never visited.
+pub(crate) fn draw_legend<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     g: &PlanGeometry,
     pen: Pen,
     paths: bool,
+    map: bool,
 ) -> Drawn<DB> {
     let (_, h) = g.size();
     let y = h as i32 - g.f(0.3);
@@ -405,11 +418,18 @@ fn draw_legend<DB: DrawingBackend>(
         Ok(())
     };
     for (object, name) in [(Object::Robot, "robot"), (Object::Obstacle, "obstacle"), (Object::Human, "human")] {
+        if map && object == Object::Robot {
+            continue;
+        }
         draw_object(root, pen, object, (x, y), r)?;
         advance(&mut x, name)?;
     }
     draw_ball(root, (x, y), g.f(0.11))?;
     advance(&mut x, "ball")?;
+    if map {
+        label(root, pen, "?", (x, y), size, MUTED, HPos::Center)?;
+        advance(&mut x, "never visited")?;
+    }
     if paths {
         for (colour, name) in [(ROBOT, "robot path"), (OBSTACLE, "obstacle path")] {
             let half = (g.cell_px as i32 / 32).max(1);

@@ -148,8 +148,8 @@ pub fn write_replay(path: &Path, house: &House, replay: &Replay, cell_px: u32) -
             let frames = (0..=last).map(|i| scene_rgb(house, &replay.scene(i), cell_px)).collect::<Result<Vec<_>>>()?;
             write_file(path, &gif_bytes(&frames, 50, 300)?)
         }
-        Format::Png => write_file(path, &scene_rgb(house, &replay.scene(last), cell_px)?.to_png()?),
         Format::Svg => write_file(path, scene_svg(house, &replay.scene(last), cell_px)?.as_bytes()),
+        _ => write_file(path, &scene_rgb(house, &replay.scene(last), cell_px)?.to_png()?),
     }
 }
 
