@@ -233,6 +233,32 @@ class Policy:
     ) -> tuple[float, float, float, float]:
         """The four Q values ``(up, down, left, right)`` of a situation, checked as in
         ``best_action``."""
+    def policy_map(
+        self,
+        obstacle: CellLike | None = None,
+        human: CellLike | None = None,
+        ball: CellLike | None = ...,
+        *,
+        obstacles: Sequence[CellLike] | npt.NDArray[np.integer[Any]] | None = None,
+        out: str | os.PathLike[str] | None = None,
+        cell_px: int = 40,
+    ) -> tuple[npt.NDArray[np.int8], npt.NDArray[np.float32]]:
+        """The policy map of one situation of the others: the greedy action and its Q
+        value in every cell of the house, the robot standing there, the obstacles
+        (``obstacle=`` or ``obstacles=``), the human and the ball (``None`` when held)
+        where given and checked as in ``best_action``. Returns ``(actions, values)``,
+        arrays of shape ``(height, width)`` indexed ``[y, x]``: ``actions`` (``int8``)
+        holds the greedy action's id (ties to the lowest, as ``best_action``), ``-1``
+        for a state training never visited and ``-2`` for a cell the robot cannot stand
+        on (furniture, an obstacle, the human, the ball); ``values`` (``float32``) the
+        greedy action's Q value, ``nan`` where ``actions`` is negative. With ``out``,
+        also writes the map as ``househelper render POLICY --policy-map`` draws it:
+        ``.png``, ``.svg`` or ``.txt`` (one arrow a cell), ``cell_px`` pixels a cell.
+
+        Raises ``TypeError`` for a missing argument, ``SituationError`` naming the
+        argument and the cell for a bad position, ``ValueError`` for a policy that
+        answers from its file, a bad ``out`` name or ``cell_px``, ``OSError`` when
+        ``out`` cannot be written."""
     def best_actions(self, situations: npt.ArrayLike) -> npt.NDArray[np.int64]:
         """The greedy action ids of a batch: an integer array of shape ``(N, 8)``, one row
         per situation ``robot x, y, obstacle x, y, human x, y, ball x, y`` with ball

@@ -145,7 +145,7 @@ pub fn ball_at(house: &House, x: i64, y: i64) -> Result<Cell, String> {
 }
 
 /// The free cell of `what` at an `(x, y)` pair ([`free_at`]).
-fn free_cell(house: &House, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Cell> {
+pub fn free_cell(house: &House, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Cell> {
     let (x, y) = xy(obj, what)?;
     free_at(house, what, x, y).map_err(errors::SituationError::new_err)
 }
@@ -179,7 +179,7 @@ pub fn holding_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Option<bool>> {
 
 /// The ball's cell, or `None` when held: `None` and `(-1, -1)` both mean held (the batch
 /// lookup's spelling).
-fn ball_cell(house: &House, ball: &Bound<'_, PyAny>) -> PyResult<Option<Cell>> {
+pub fn ball_cell(house: &House, ball: &Bound<'_, PyAny>) -> PyResult<Option<Cell>> {
     if ball.is_none() {
         return Ok(None);
     }

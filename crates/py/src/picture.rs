@@ -27,7 +27,7 @@ pub fn text(house: &House, s: &Situation, ansi: bool) -> String {
 
 /// A renderer error as a Python exception: `OSError` for a file that cannot be
 /// written, `ValueError` otherwise; the message carries the cause.
-fn error(e: &househelper_render::Error) -> PyErr {
+pub(crate) fn error(e: &househelper_render::Error) -> PyErr {
     let mut message = e.to_string();
     let mut source = std::error::Error::source(e);
     while let Some(s) = source {

@@ -347,6 +347,73 @@ impl PyPolicy {
         Ok(PyArray1::from_vec(py, out).reshape(shape)?.into_any())
     }
 
+    /// The policy map of one situation of the others: the greedy action and its Q
+    /// value in every cell of the house, the robot standing there, the obstacles
+    /// (``obstacle=`` or ``obstacles=``), the human and the ball (``None`` when held)
+    /// where given and checked as in ``best_action``. Returns ``(actions, values)``,
+    /// arrays of shape ``(height, width)`` indexed ``[y, x]``: ``actions`` (``int8``)
+    /// holds the greedy action's id (ties to the lowest, as ``best_action``), ``-1``
+    /// for a state training never visited and ``-2`` for a cell the robot cannot stand
+    /// on (furniture, an obstacle, the human, the ball); ``values`` (``float32``) the
+    /// greedy action's Q value, ``nan`` where ``actions`` is negative. With ``out``,
+    /// also writes the map as ``househelper render POLICY --policy-map`` draws it:
+    /// ``.png``, ``.svg`` or ``.txt`` (one arrow a cell), ``cell_px`` pixels a cell.
+    ///
+    /// Raises ``TypeError`` for a missing argument, ``SituationError`` naming the
+    /// argument and the cell for a bad position, ``ValueError`` for a policy that
+    /// answers from its file, a bad ``out`` name or ``cell_px``, ``OSError`` when
+    /// ``out`` cannot be written.
+    #[pyo3(signature = (obstacle=None, human=None, ball=BallArg::Missing, *, obstacles=None, out=None, cell_px=40))]
+    #[allow(clippy::type_complexity, clippy::too_many_arguments)]
+    fn policy_map<'py>(
+        &self,
+        py: Python<'py>,
+        obstacle: Option<&Bound<'py, PyAny>>,
+        human: Option<&Bound<'py, PyAny>>,
+        ball: BallArg<'py>,
+        obstacles: Option<&Bound<'py, PyAny>>,
+        out: Option<PathBuf>,
+        cell_px: u32,
+    ) -> PyResult<(Bound<'py, numpy::PyArray2<i8>>, Bound<'py, numpy::PyArray2<f32>>)> {
+        let house = &*self.house;
+        let human = human.ok_or_else(|| PyTypeError::new_err("missing the argument `human`: its (x, y) cell"))?;
+        let BallArg::Given(ball) = ball else {
+            return Err(PyTypeError::new_err(
+                "missing the argument `ball`: its (x, y) cell, or None (or (-1, -1)) when the robot holds it",
+            ));
+        };
+        if obstacle.is_none() && obstacles.is_none() {
+            return Err(PyTypeError::new_err("give obstacle=(x, y), or obstacles=[(x, y), ...] for several"));
+        }
+        let obstacles = convert::obstacles_of(house, obstacle, obstacles)?;
+        let human = convert::free_cell(house, human, "human")?;
+        let ball = convert::ball_cell(house, &ball)?;
+        self.check_in_memory("policy_map()")?;
+        if let (Some(h), Some(index)) = (&self.humans, house.free_index(human)) {
+            h.check(house, index).map_err(|e| errors::situation(&e))?;
+        }
+        let map = househelper_render::PolicyMap::new(house, &self.q, obstacles, human, ball).map_err(|e| match e {
+            househelper_render::Error::House(e) => errors::situation(&e),
+            e => crate::picture::error(&e),
+        })?;
+        if let Some(path) = out {
+            let name = format!("run {}", self.about.run_id);
+            py.detach(|| househelper_render::write_policy_map(&path, house, &map, &name, cell_px))
+                .map_err(|e| crate::picture::error(&e))?;
+        }
+        let (actions, values): (Vec<i8>, Vec<f32>) = map
+            .cells
+            .iter()
+            .map(|c| match *c {
+                househelper_render::MapCell::Greedy { action, value } => (action as i8, value),
+                househelper_render::MapCell::Unvisited => (-1, f32::NAN),
+                _ => (-2, f32::NAN),
+            })
+            .unzip();
+        let shape = [house.height() as usize, house.width() as usize];
+        Ok((PyArray1::from_vec(py, actions).reshape(shape)?, PyArray1::from_vec(py, values).reshape(shape)?))
+    }
+
     /// The whole Q table as a new ``float32`` array of shape ``(state_count, 4)``,
     /// indexed by dense state (see ``House.encode``).
     ///
