@@ -12,7 +12,7 @@ import pytest
 
 import househelper as hh
 
-OTHERS = {"obstacle": (5, 1), "human": (4, 4), "ball": (8, 4)}
+OTHERS: dict[str, Any] = {"obstacle": (5, 1), "human": (4, 4), "ball": (8, 4)}
 
 
 def most_trained(policy: hh.Policy) -> dict[str, Any]:
