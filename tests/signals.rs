@@ -120,6 +120,16 @@ fn ctrl_c_saves_what_was_learned_marked_interrupted_and_resumable() {
     }
     assert!(done.iter().any(|&e| e > 0), "something was learned: {done:?}");
     drop(file);
+    // The headline says what was trained, not what was asked for.
+    let mut summary = String::new();
+    child.stdout.take().unwrap().read_to_string(&mut summary).unwrap();
+    let total: u64 = done.iter().sum();
+    let played: Vec<String> = done.iter().map(u64::to_string).collect();
+    let headline = format!(
+        "stopped by an interrupt: trained {total} of 2000000000 episodes (2 run(s) of 1000000000 asked, {} played)",
+        played.join(", ")
+    );
+    assert!(summary.starts_with(&headline), "{headline}\n{summary}");
 
     let o = househelper(&["train", "--resume", path, "--episodes", "1000", "--eval-episodes", "100", "--quiet"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));

@@ -409,6 +409,12 @@ fn a_log_with_bad_lines_is_learned_without_them_each_named_by_its_line() {
     assert!(o.status.success(), "{err}");
     assert!(err.contains("skipped line 5: ") && err.contains("skipped line 10: "), "{err}");
     assert!(err.contains("learning from 30 episode(s)") && err.contains("2 bad line(s) skipped"), "{err}");
+    // The summary says what it learned from, without block figures it has none of.
+    let summary = String::from_utf8_lossy(&o.stdout);
+    let headline = format!("learned from 30 episode(s) of the experience log `{}` on the 9x5 house", log.display());
+    assert!(summary.starts_with(&headline), "{summary}");
+    assert!(summary.contains("model learner: the experience log's episodes, value iteration"), "{summary}");
+    assert!(!summary.contains("random-action") && !summary.contains("last block"), "{summary}");
     assert_fails(&househelper(&["train", "--experience", log.to_str().unwrap(), "--strict"]), "line 5");
 }
 

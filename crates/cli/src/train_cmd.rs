@@ -54,7 +54,7 @@ pub(crate) fn run(args: &TrainArgs, given: &clap::ArgMatches) -> anyhow::Result<
         }
         (e, _) => e.into(),
     })?;
-    let summary = Summary { trained: &trained };
+    let summary = Summary { trained: &trained, log: args.experience.as_deref() };
     if args.json {
         println!("{}", summary.json());
     } else {
@@ -178,35 +178,39 @@ pub(crate) fn describe(config: &TrainConfig) -> String {
 #[derive(Clone, Copy)]
 struct Summary<'a> {
     trained: &'a Trained,
+    /// The experience log the run learned from, if it did: it has no blocks of its
+    /// own episodes to report.
+    log: Option<&'a Path>,
 }
 
 impl Summary<'_> {
     /// The text summary on stdout, then what to run next.
     fn print(&self) {
-        let Trained { house, runs, configs, evaluations, best, episodes, eval_episodes, train_seconds, .. } =
-            self.trained;
-        let what = match &self.trained.resumed_from {
-            Some(file) => {
-                format!("resumed {} run(s) of {} for {episodes} more episodes each", runs.len(), file.display())
-            }
-            None => format!("trained {} run(s) x {episodes} episodes", runs.len()),
-        };
-        println!("{what} on the {}x{} house in {train_seconds:.2} s", house.width(), house.height());
+        let Trained { house, runs, configs, evaluations, best, eval_episodes, train_seconds, .. } = self.trained;
+        println!("{} on the {}x{} house in {train_seconds:.2} s", self.headline(), house.width(), house.height());
         let config = &configs[0];
         let part = runs.first().and_then(|r| r.humans.as_ref());
-        println!("{}", describe(config));
+        match self.log {
+            Some(_) => println!("{}", househelper_core::ModelLearner::describe_log(config)),
+            None => println!("{}", describe(config)),
+        }
+        let block_head =
+            if self.log.is_some() { String::new() } else { format!(" {:>26} |", "last block: success collide") };
         println!(
-            "{:>4} {:>20} | {:>26} | {:>33} | {:>9} {:>7}",
-            "run", "seed", "last block: success collide", "greedy eval: success collide timeout", "Msteps/s", "wall s"
+            "{:>4} {:>20} |{block_head} {:>33} | {:>9} {:>7}",
+            "run", "seed", "greedy eval: success collide timeout", "Msteps/s", "wall s"
         );
         for (run, e) in runs.iter().zip(evaluations) {
             let last = run.blocks.last().copied().unwrap_or_default();
+            let block = if self.log.is_some() {
+                String::new()
+            } else {
+                format!(" {:>19.4} {:>6.4} |", last.success_rate(), last.collision_rate())
+            };
             println!(
-                "{:>4} {:>20} | {:>19.4} {:>6.4} | {:>21.4} {:>7.4} {:>7.4} | {:>9.1} {:>7.2}{}",
+                "{:>4} {:>20} |{block} {:>21.4} {:>7.4} {:>7.4} | {:>9.1} {:>7.2}{}",
                 run.index,
                 run.seed,
-                last.success_rate(),
-                last.collision_rate(),
                 e.success_rate(),
                 e.collision_rate(),
                 e.timeout_rate(),
@@ -250,6 +254,39 @@ impl Summary<'_> {
         }
     }
 
+    /// The first line: what was trained, from what, and whether an interrupt stopped
+    /// it (then the episodes the runs did play, not those asked for).
+    fn headline(&self) -> String {
+        let Trained { runs, episodes, interrupted, .. } = self.trained;
+        let played: Vec<String> = runs.iter().map(|r| r.episodes.to_string()).collect();
+        let played = played.join(", ");
+        match (&self.trained.resumed_from, self.log) {
+            (_, Some(log)) => {
+                let stopped = if *interrupted { ", stopped by an interrupt while planning" } else { "" };
+                format!("learned from {episodes} episode(s) of the experience log `{}`{stopped}", log.display())
+            }
+            (Some(file), None) if *interrupted => format!(
+                "resumed {} run(s) of {} for {episodes} more episodes each, stopped by an interrupt: the runs \
+                 now have {played} episodes in all",
+                runs.len(),
+                file.display()
+            ),
+            (Some(file), None) => {
+                format!("resumed {} run(s) of {} for {episodes} more episodes each", runs.len(), file.display())
+            }
+            (None, None) if *interrupted => {
+                let done: u64 = runs.iter().map(|r| r.episodes).sum();
+                format!(
+                    "stopped by an interrupt: trained {done} of {} episodes ({} run(s) of {episodes} asked, \
+                     {played} played)",
+                    episodes * runs.len() as u64,
+                    runs.len()
+                )
+            }
+            (None, None) => format!("trained {} run(s) x {episodes} episodes", runs.len()),
+        }
+    }
+
     /// The summary as one JSON object.
     fn json(&self) -> serde_json::Value {
         let t = self.trained;
@@ -268,14 +305,14 @@ impl Summary<'_> {
                     "steps_per_second": run.steps as f64 / run.seconds.max(1e-9),
                     "interrupted": run.interrupted,
                     "visited_states": run.q.visited(),
-                    "last_block": {
+                    "last_block": self.log.is_none().then(|| serde_json::json!({
                         "episodes": last.episodes,
                         "success": last.success_rate(),
                         "collision": last.collision_rate(),
                         "empty_handed": f64::from(last.ends.empty_handed) / f64::from(last.episodes.max(1)),
                         "timeout": f64::from(last.ends.timeout) / f64::from(last.episodes.max(1)),
                         "mean_length": last.mean_length(),
-                    },
+                    })),
                     "eval": e.summary(),
                     "is_default": run.index as usize == t.best,
                 })
@@ -286,6 +323,7 @@ impl Summary<'_> {
             "resumed_from": t.resumed_from.as_ref().map(|f| f.display().to_string()),
             "interrupted": t.interrupted,
             "bad_lines": t.bad_lines.as_ref().map(Vec::len),
+            "experience": self.log.map(|f| f.display().to_string()),
             "humans": t.runs.first().and_then(|r| r.humans.as_ref()).map(ToString::to_string),
             "house": { "width": t.house.width(), "height": t.house.height(), "states": t.house.state_count() },
             "config": t.configs[0],

@@ -103,18 +103,31 @@ impl Learner for ModelLearner {
     }
 
     fn describe(&self, config: &TrainConfig) -> String {
-        format!(
-            "model learner: random-action experience, value iteration of gamma {} on the estimated law, {} starts, \
-             max {} steps",
-            config.gamma,
-            config.start.name(),
-            config.max_steps
-        )
+        describe_with("random-action experience", config)
     }
 
     fn curve(&self) -> Curve {
         Curve::Plans
     }
+}
+
+impl ModelLearner {
+    /// The settings of a run that learned from an experience log
+    /// ([`Run::learn_from_log`]) in one line: [`Learner::describe`] with the log's
+    /// episodes in place of the random-action experience it did not play.
+    pub fn describe_log(config: &TrainConfig) -> String {
+        describe_with("the experience log's episodes", config)
+    }
+}
+
+/// The model learner's settings in one line, learning from `experience`.
+fn describe_with(experience: &str, config: &TrainConfig) -> String {
+    format!(
+        "model learner: {experience}, value iteration of gamma {} on the estimated law, {} starts, max {} steps",
+        config.gamma,
+        config.start.name(),
+        config.max_steps
+    )
 }
 
 /// The episode counts after which the model learner plans, for a run of `total`
