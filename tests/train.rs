@@ -300,6 +300,43 @@ fn train_ends_by_saying_what_to_run_next() {
 }
 
 #[test]
+fn a_model_training_says_what_it_does_while_it_plans_evaluates_and_writes() {
+    // Without a terminal: a line as each plan begins and as it ends, then the
+    // evaluation and the writing, in this order.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("m.sqlite");
+    let o = househelper(&[
+        "train",
+        "--learner",
+        "model",
+        "--episodes",
+        "300",
+        "--eval-episodes",
+        "100",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    let lines: Vec<&str> = err.lines().collect();
+    let planning: Vec<&str> = lines.iter().copied().filter(|l| l.contains(": planning on the estimate of")).collect();
+    assert_eq!(
+        planning,
+        [
+            "run 0: planning on the estimate of 100 episodes",
+            "run 0: planning on the estimate of 200 episodes",
+            "run 0: planning on the estimate of 300 episodes"
+        ],
+        "{err}"
+    );
+    let planned =
+        lines.iter().filter(|l| l.starts_with("run 0: planned in ") && l.ends_with("; evaluating it")).count();
+    assert_eq!(planned, 3, "{err}");
+    let tail = &lines[lines.len() - 2..];
+    assert_eq!(tail, ["evaluating each run greedily on 100 episodes", &format!("writing {}", out.display())], "{err}");
+}
+
+#[test]
 fn train_help_lists_every_setting_with_its_default() {
     let o = househelper(&["train", "--help"]);
     let help = String::from_utf8(o.stdout).unwrap();

@@ -9,7 +9,7 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Mutex, OnceLock};
 use std::time::{Duration, Instant};
 
-use househelper_core::{EVAL_SEED, Progress, TrainConfig};
+use househelper_core::{EVAL_SEED, Phase, Progress, TrainConfig, thousands};
 use househelper_store::{OnStop, TrainError, Trained, Watch};
 use indicatif::{ProgressBar, ProgressStyle};
 
@@ -46,7 +46,13 @@ pub(crate) fn run(args: &TrainArgs, given: &clap::ArgMatches) -> anyhow::Result<
         );
     }
     stop_on_signals()?;
-    let reporter = Reporter::new(pipeline.run_count(), pipeline.episodes(), args.quiet || args.json);
+    let reporter = Reporter::new(
+        pipeline.run_count(),
+        pipeline.episodes(),
+        pipeline.eval_episodes(),
+        args.quiet || args.json,
+        args.experience.is_some(),
+    );
     let out = pipeline.out().map(Path::to_owned);
     let trained = pipeline.run(&STOP, &reporter, OnStop::Save).map_err(|e| match (e, &out) {
         (TrainError::Store(e), Some(out)) => {
@@ -93,40 +99,82 @@ fn stop_on_signals() -> anyhow::Result<()> {
     installed.clone().map_err(|e| anyhow::anyhow!("cannot install the Ctrl-C handler: {e}"))
 }
 
-/// Progress on stderr: a bar on a terminal, a line every few seconds otherwise.
+/// Progress on stderr: a bar on a terminal, otherwise a line every few seconds and
+/// one at each plan's beginning and end; then the evaluation and the writing.
 struct Reporter {
     bar: Option<ProgressBar>,
     quiet: bool,
     total: u64,
+    eval_episodes: u64,
     done: Vec<AtomicU64>,
     clock: Instant,
     last_line: Mutex<Instant>,
+    /// Whether a plan was reported: the episodes' pace then says nothing of the time
+    /// left, so the bar stops showing an ETA.
+    planning: AtomicBool,
 }
 
+/// The bar's template: a bar of fixed width, then the message ([`Reporter::line`])
+/// filling the rest of the line, cut to fit, so that the line never wraps.
+const TEMPLATE: &str = "{elapsed_precise} [{bar:12}] {wide_msg}";
+
 impl Reporter {
-    fn new(seeds: u32, episodes: u64, quiet: bool) -> Reporter {
+    /// A reporter of `seeds` runs of `episodes` each; `from_log` when they learn from an
+    /// experience log (whose episodes the caller names).
+    fn new(seeds: u32, episodes: u64, eval_episodes: u64, quiet: bool, from_log: bool) -> Reporter {
         let total = u64::from(seeds) * episodes;
         let bar = (!quiet && std::io::stderr().is_terminal()).then(|| {
             let bar = ProgressBar::new(total);
-            bar.set_style(
-                ProgressStyle::with_template(
-                    "{elapsed_precise} [{wide_bar}] {human_pos}/{human_len} episodes, {per_sec}, ETA {eta} {msg}",
-                )
-                .expect("a valid template")
-                .progress_chars("=> "),
-            );
+            bar.set_style(ProgressStyle::with_template(TEMPLATE).expect("a valid template").progress_chars("=> "));
             bar
         });
-        if bar.is_none() && !quiet {
+        if bar.is_none() && !quiet && !from_log {
             eprintln!("training {seeds} run(s) x {episodes} episodes (Ctrl-C stops them and saves what they learned)");
         }
         Reporter {
             bar,
             quiet,
             total,
+            eval_episodes,
             done: (0..seeds).map(|_| AtomicU64::new(0)).collect(),
             clock: Instant::now(),
             last_line: Mutex::new(Instant::now()),
+            planning: AtomicBool::new(false),
+        }
+    }
+
+    /// The bar's message: the episodes so far, then the rate and the time left while
+    /// episodes are the work, or what a run's plan is doing once the runs plan (their
+    /// episodes' pace then says nothing of the time left).
+    fn line(&self, done: u64, p: &Progress, phase: Option<String>) -> String {
+        let counts = format!("{}/{} episodes", thousands(done), thousands(self.total));
+        if let Some(text) = phase {
+            return format!("{counts}, {text}");
+        }
+        if self.planning.load(Ordering::Relaxed) {
+            return format!("{counts}, run {}: playing episodes", p.run);
+        }
+        let rate = done as f64 / self.clock.elapsed().as_secs_f64().max(1e-9);
+        let left = Duration::from_secs_f64((self.total.saturating_sub(done)) as f64 / rate.max(1e-9));
+        format!(
+            "{counts}, {}/s, ETA {}, block success {:.1}%",
+            thousands(rate.round() as u64),
+            indicatif::HumanDuration(left),
+            100.0 * p.block.success_rate()
+        )
+    }
+
+    /// A phase's line: what a run's plan is doing, or `None` while it plays.
+    fn phase_text(p: &Progress) -> Option<String> {
+        match p.phase {
+            Phase::Playing => None,
+            Phase::Planning { episodes } => {
+                Some(format!("run {}: planning on the estimate of {} episodes", p.run, thousands(episodes)))
+            }
+            Phase::Planned { sweeps, change, seconds } => Some(format!(
+                "run {}: planned in {sweeps} sweeps, {seconds:.1} s (last change {change:.1e}); evaluating it",
+                p.run
+            )),
         }
     }
 }
@@ -138,22 +186,32 @@ impl Watch for Reporter {
             return;
         }
         let done: u64 = self.done.iter().map(|d| d.load(Ordering::Relaxed)).sum();
-        let success = 100.0 * p.block.success_rate();
+        let phase = Self::phase_text(p);
+        if phase.is_some() {
+            self.planning.store(true, Ordering::Relaxed);
+        }
         if let Some(bar) = &self.bar {
             bar.set_position(done);
-            bar.set_message(format!("block success {success:.1}%"));
+            bar.set_message(self.line(done, p, phase));
             return;
         }
         let mut last = self.last_line.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+        if let Some(text) = phase {
+            // A plan's beginning and end always print: a plan can take minutes.
+            *last = Instant::now();
+            eprintln!("{text}");
+            return;
+        }
         if last.elapsed() >= Duration::from_secs(5) {
             *last = Instant::now();
             let secs = self.clock.elapsed().as_secs_f64();
             eprintln!(
-                "{done}/{} episodes ({:.0}%), {:.0} episodes/s, run {} block success {success:.1}%",
+                "{done}/{} episodes ({:.0}%), {} episodes/s, run {} block success {:.1}%",
                 self.total,
                 100.0 * done as f64 / self.total as f64,
-                done as f64 / secs,
-                p.run
+                thousands((done as f64 / secs.max(1e-9)).round() as u64),
+                p.run,
+                100.0 * p.block.success_rate()
             );
         }
     }
@@ -162,8 +220,18 @@ impl Watch for Reporter {
         if let Some(bar) = &self.bar {
             bar.finish_and_clear();
         }
-        if interrupted && !self.quiet {
+        if self.quiet {
+            return;
+        }
+        if interrupted {
             eprintln!("interrupted: evaluating and saving what was learned (press Ctrl-C again to abort)");
+        }
+        eprintln!("evaluating each run greedily on {} episodes", thousands(self.eval_episodes));
+    }
+
+    fn saving(&self, out: &Path) {
+        if !self.quiet {
+            eprintln!("writing {}", out.display());
         }
     }
 }

@@ -49,7 +49,7 @@ pub use learn::memory::{
 pub use learn::model_learner::{
     ModelLearner, ModelState, PLAN_EVAL_EPISODES, PlanPoint, observe_segments, plan_schedule,
 };
-pub use learn::q_learning::{BATCH, Progress, QLearning, Run, continue_runs, train};
+pub use learn::q_learning::{BATCH, Phase, Progress, QLearning, Run, continue_runs, train};
 pub use learn::qtable::{QTable, best_lowest, best_random_tie, max4};
 pub use learn::runs::{best_run, check_training_memory, evaluate_runs, training_bytes};
 pub use learn::settings::{

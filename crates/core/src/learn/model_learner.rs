@@ -4,7 +4,6 @@
 //! of episodes; a run of it keeps its estimate and plans ([`ModelState`]).
 
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::Instant;
 
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -20,7 +19,7 @@ use crate::{Baseline, Controller};
 use crate::{Criterion, PlanQuery, Until};
 use crate::{Error, EvalQuery, Evaluation};
 use crate::{House, Parts};
-use crate::{Progress, Run};
+use crate::{Phase, Progress, Run};
 
 /// Episodes of experience played by one task; their counts are added in task order,
 /// so the estimate is the same whatever the thread count.
@@ -189,7 +188,9 @@ impl Run {
             // The curve's plans converge to 1e-3, the run's last one to 1e-4.
             let last = point == target || self.interrupted || stop.load(Ordering::Relaxed);
             let until = if last { Until::MODEL } else { Until { tolerance: 1e-3, ..Until::MODEL } };
-            let values = self.replan(house, config, &estimate, &mut plans, warm.take(), until, stop);
+            progress(&Progress { phase: Phase::Planning { episodes: self.episodes }, ..self.progress(&call) });
+            let report = |run: &Run, phase| progress(&Progress { phase, ..run.progress(&call) });
+            let values = self.replan(house, config, &estimate, &mut plans, warm.take(), until, stop, &report);
             warm = Some(values);
             if self.interrupted {
                 break;
@@ -208,8 +209,9 @@ impl Run {
         }
     }
 
-    /// Plans on `estimate` (from `warm` values), makes the plan the run's table and
-    /// adds its point to `plans`; returns the plan's values.
+    /// Plans on `estimate` (from `warm` values), reports [`Phase::Planned`] to
+    /// `report`, evaluates the plan, makes it the run's table and adds its point to
+    /// `plans`; returns the plan's values.
     #[allow(clippy::too_many_arguments)]
     fn replan(
         &mut self,
@@ -220,6 +222,7 @@ impl Run {
         warm: Option<Vec<f64>>,
         until: Until,
         stop: &AtomicBool,
+        report: &dyn Fn(&Run, Phase),
     ) -> Vec<f64> {
         let criterion = Criterion::discounted(&config.rewards, config.gamma);
         // A stop that came before this plan lets it finish (a table of zeros is of no
@@ -232,6 +235,7 @@ impl Run {
         if stop.load(Ordering::Relaxed) {
             self.interrupted = true;
         }
+        report(self, Phase::Planned { sweeps: planned.sweeps, change: planned.change, seconds: planned.seconds });
         let query = EvalQuery { episodes: PLAN_EVAL_EPISODES, humans, ..EvalQuery::of_config(config) };
         let evaluation = query.run_policy(house, |s, _| planned.q.best_action(s));
         plans.push(PlanPoint {
@@ -261,18 +265,29 @@ impl Run {
     }
 
     /// Learns from a log's episodes (each a run of consecutive situations) instead of
-    /// playing: counts their moves and plans once. `episodes` is the number of
+    /// playing: counts their moves and plans once, telling `progress` when the plan
+    /// begins ([`Phase::Planning`]) and when it is made. `episodes` is the number of
     /// distinct episodes of the log.
-    pub fn learn_from_log(&mut self, house: &House, config: &TrainConfig, segments: &[Vec<Parts>], episodes: u64) {
-        let clock = Instant::now();
+    pub fn learn_from_log(
+        &mut self,
+        house: &House,
+        config: &TrainConfig,
+        segments: &[Vec<Parts>],
+        episodes: u64,
+        progress: &(dyn Fn(&Progress) + Sync),
+    ) {
+        let call = self.begin();
         let ModelState { mut estimate, mut plans } = self.model_state();
         estimate.add(&observe_segments(house, segments));
         self.episodes += episodes;
         let learned = segments.iter().filter(|s| s.first().is_some_and(|p| self.learns(p.human)));
         self.steps += learned.map(|s| s.len().saturating_sub(1) as u64).sum::<u64>();
-        self.replan(house, config, &estimate, &mut plans, None, Until::MODEL, &AtomicBool::new(false));
+        progress(&Progress { phase: Phase::Planning { episodes: self.episodes }, ..self.progress(&call) });
+        let report = |run: &Run, phase| progress(&Progress { phase, ..run.progress(&call) });
+        let never = AtomicBool::new(false);
+        self.replan(house, config, &estimate, &mut plans, None, Until::MODEL, &never, &report);
         self.state = LearnerState::Model(Box::new(ModelState { estimate, plans }));
-        self.seconds += clock.elapsed().as_secs_f64();
+        self.end(&call);
     }
 }
 
@@ -370,7 +385,7 @@ mod tests {
         assert_eq!(segments.len(), 700);
         assert_eq!(Some(&observe_segments(&house, &segments)), run.state.estimate());
         let mut from_log = Run::new(&house, LearnerKind::Model, 3, 0);
-        from_log.learn_from_log(&house, &config(), &segments, 700);
+        from_log.learn_from_log(&house, &config(), &segments, 700, &|_| ());
         assert_eq!(from_log.state.estimate(), run.state.estimate());
         assert_eq!((from_log.episodes, from_log.steps), (run.episodes, run.steps));
     }

@@ -52,7 +52,8 @@ pub struct Run {
     pub humans: Option<Humans>,
 }
 
-/// What a progress callback is told after each batch of episodes.
+/// What a progress callback is told after each batch of episodes, and (the model
+/// learner) when a plan begins and when it is made.
 #[derive(Debug, Clone, Copy)]
 pub struct Progress {
     /// The run.
@@ -63,6 +64,30 @@ pub struct Progress {
     pub steps: u64,
     /// The latest block so far (possibly partial).
     pub block: Block,
+    /// What the run is doing now.
+    pub phase: Phase,
+}
+
+/// What a run is doing when it reports its [`Progress`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Phase {
+    /// Playing episodes (learning, or the model learner's experience).
+    Playing,
+    /// Planning by value iteration on the estimate of `episodes` episodes of the run
+    /// in all (the model learner); no report comes until the plan is made.
+    Planning {
+        /// The run's episodes the estimate is made of.
+        episodes: u64,
+    },
+    /// A plan is made; its greedy evaluation for the learning curve follows.
+    Planned {
+        /// Sweeps made.
+        sweeps: u32,
+        /// The largest change of a value in the last sweep but one.
+        change: f64,
+        /// Seconds spent planning.
+        seconds: f64,
+    },
 }
 
 /// Episodes drawn and then played at once (per human, in parallel); the stop flag is
@@ -213,6 +238,7 @@ impl Run {
             episodes: self.episodes - call.episodes,
             steps: self.steps - call.steps,
             block: self.blocks.last().copied().unwrap_or_default(),
+            phase: Phase::Playing,
         }
     }
 

@@ -73,11 +73,14 @@ pub enum OnStop {
 
 /// What a front-end is told while a training goes on. Both methods default to nothing.
 pub trait Watch: Sync {
-    /// After each batch of a run's episodes.
+    /// After each batch of a run's episodes, and when a model run's plan begins and
+    /// when it is made ([`Progress::phase`]).
     fn progress(&self, _progress: &Progress) {}
     /// Once learning is over, before the evaluation; `interrupted` when the stop flag
     /// stopped a run.
     fn learned(&self, _interrupted: bool) {}
+    /// Once the runs are evaluated, before the policy file `out` is written.
+    fn saving(&self, _out: &Path) {}
 }
 
 /// A [`Watch`] that shows nothing.
@@ -251,6 +254,11 @@ impl Pipeline {
         self.episodes
     }
 
+    /// Greedy evaluation episodes per run, played once learning is over.
+    pub fn eval_episodes(&self) -> u64 {
+        self.eval_episodes
+    }
+
     /// Plays the runs on a pool of the configured threads (their results do not depend
     /// on it), stopping at the next batch once `stop` is set; evaluates each greedily
     /// on the evaluation episodes with [`EVAL_SEED`]; chooses the default run; writes
@@ -277,7 +285,7 @@ impl Pipeline {
         match &experience {
             Some(log) => pool.install(|| {
                 for (run, config) in &mut runs {
-                    run.learn_from_log(&house, config, &log.segments, log.episodes);
+                    run.learn_from_log(&house, config, &log.segments, log.episodes, &|p| watch.progress(p));
                 }
             }),
             None => pool.install(|| continue_runs(&house, &mut runs, episodes, stop, &|p| watch.progress(p)))?,
@@ -295,6 +303,7 @@ impl Pipeline {
         let best = best_run(&evaluations);
         let save_seconds = match &out {
             Some(out) => {
+                watch.saving(out);
                 let clock = Instant::now();
                 let records = RunRecord::of_training(&runs, &evaluations, &configs, &masters, eval_episodes, EVAL_SEED);
                 save(out, &house, &records, replace)?;
