@@ -329,10 +329,8 @@ impl Summary<'_> {
         let played: Vec<String> = runs.iter().map(|r| r.episodes.to_string()).collect();
         let played = played.join(", ");
         match (&self.trained.resumed_from, self.log) {
-            (_, Some(log)) => {
-                let stopped = if *interrupted { ", stopped by an interrupt while planning" } else { "" };
-                format!("learned from {episodes} episode(s) of the experience log `{}`{stopped}", log.display())
-            }
+            // A log's one plan is never stopped (a table of zeros is of no use).
+            (_, Some(log)) => format!("learned from {episodes} episode(s) of the experience log `{}`", log.display()),
             (Some(file), None) if *interrupted => format!(
                 "resumed {} run(s) of {} for {episodes} more episodes each, stopped by an interrupt: the runs \
                  now have {played} episodes in all",
