@@ -31,7 +31,7 @@ fn oracle(layout: &Layout) -> Option<(usize, usize)> {
     let cells = || (0..h).flat_map(move |y| (0..w).map(move |x| [x, y]));
     let n_free = cells().filter(|&c| free(c)).count();
     let n_ball = cells().filter(|&c| inside(c) && ball_cell(c)).count();
-    if n_free < 3 || n_ball < 4 || (n_free as u128).pow(3) * (n_ball as u128 + 1) > u128::from(u32::MAX) {
+    if n_free < 3 || n_ball < 4 || n_free > 4096 {
         return None;
     }
     if let Some(o) = &layout.obstacles {
