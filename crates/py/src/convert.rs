@@ -272,6 +272,27 @@ fn cells_text(cells: &[Cell]) -> String {
 /// `holding` alone, naming the argument, then the situation as a whole: robot,
 /// obstacles and human on distinct free cells, the ball on a ball cell apart from the
 /// robot and the human, or held (`ball` `None` or `(-1, -1)`; `holding` must agree).
+/// The others of a situation that a lookup (or a policy map) must be given: the human,
+/// the ball (a cell, or `None` / `(-1, -1)` when held) and some obstacle, else a
+/// `TypeError` naming what is missing.
+pub fn required_others<'a, 'py>(
+    human: Option<&'a Bound<'py, PyAny>>,
+    ball: BallArg<'py>,
+    obstacle: Option<&Bound<'py, PyAny>>,
+    obstacles: Option<&Bound<'py, PyAny>>,
+) -> PyResult<(&'a Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+    let human = human.ok_or_else(|| PyTypeError::new_err("missing the argument `human`: its (x, y) cell"))?;
+    let BallArg::Given(ball) = ball else {
+        return Err(PyTypeError::new_err(
+            "missing the argument `ball`: its (x, y) cell, or None (or (-1, -1)) when the robot holds it",
+        ));
+    };
+    if obstacle.is_none() && obstacles.is_none() {
+        return Err(PyTypeError::new_err("give obstacle=(x, y), or obstacles=[(x, y), ...] for several"));
+    }
+    Ok((human, ball))
+}
+
 #[allow(clippy::too_many_arguments)]
 pub fn lookup_parts(
     house: &House,
@@ -282,15 +303,7 @@ pub fn lookup_parts(
     holding: Option<&Bound<'_, PyAny>>,
     obstacles: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Parts> {
-    let human = human.ok_or_else(|| PyTypeError::new_err("missing the argument `human`: its (x, y) cell"))?;
-    let BallArg::Given(ball) = ball else {
-        return Err(PyTypeError::new_err(
-            "missing the argument `ball`: its (x, y) cell, or None (or (-1, -1)) when the robot holds it",
-        ));
-    };
-    if obstacle.is_none() && obstacles.is_none() {
-        return Err(PyTypeError::new_err("give obstacle=(x, y), or obstacles=[(x, y), ...] for several"));
-    }
+    let (human, ball) = required_others(human, ball, obstacle, obstacles)?;
     let robot = free_cell(house, robot, "robot")?;
     let obstacles = obstacles_of(house, obstacle, obstacles)?;
     let human = free_cell(house, human, "human")?;

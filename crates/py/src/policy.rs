@@ -376,15 +376,7 @@ impl PyPolicy {
         cell_px: u32,
     ) -> PyResult<(Bound<'py, numpy::PyArray2<i8>>, Bound<'py, numpy::PyArray2<f32>>)> {
         let house = &*self.house;
-        let human = human.ok_or_else(|| PyTypeError::new_err("missing the argument `human`: its (x, y) cell"))?;
-        let BallArg::Given(ball) = ball else {
-            return Err(PyTypeError::new_err(
-                "missing the argument `ball`: its (x, y) cell, or None (or (-1, -1)) when the robot holds it",
-            ));
-        };
-        if obstacle.is_none() && obstacles.is_none() {
-            return Err(PyTypeError::new_err("give obstacle=(x, y), or obstacles=[(x, y), ...] for several"));
-        }
+        let (human, ball) = convert::required_others(human, ball, obstacle, obstacles)?;
         let obstacles = convert::obstacles_of(house, obstacle, obstacles)?;
         let human = convert::free_cell(house, human, "human")?;
         let ball = convert::ball_cell(house, &ball)?;
