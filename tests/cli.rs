@@ -174,8 +174,17 @@ fn solve_plans_a_house_past_the_whole_table_by_slices() {
     assert!(o.status.success(), "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
     assert_eq!((v["slices_drawn"].as_u64(), v["states"].as_u64()), (Some(3), Some(8_907_344_820)));
+    // Within 12 steps some starts succeed (ball and human near the robot), most cannot:
+    // a figure strictly between, with a standard error, the same bits on one thread.
     let uniform = v["success_uniform"].as_f64().unwrap();
-    assert!((0.0..1.0).contains(&uniform) && v["success_uniform_se"].as_f64().unwrap() >= 0.0, "{v}");
+    assert!(uniform > 0.0 && uniform < 0.5 && v["success_uniform_se"].as_f64().unwrap() > 0.0, "{v}");
+    let one = Command::new(env!("CARGO_BIN_EXE_househelper"))
+        .args(["solve", "--layout", fine, "--max-steps", "12", "--slices", "3", "--seed", "5", "--json"])
+        .env("RAYON_NUM_THREADS", "1")
+        .output()
+        .unwrap();
+    let w: serde_json::Value = serde_json::from_str(&stdout(&one)).unwrap();
+    assert_eq!(w["success_uniform"], v["success_uniform"], "{w}");
     // Twelve steps cannot cross the refined house: the start's optimum is 0.
     assert_eq!(v["success_start"].as_f64(), Some(0.0));
     // A baseline's episodes play there; the exact evaluation, a whole table, is left out.

@@ -71,10 +71,9 @@ fn derived(house: House, args: &LayoutArgs) -> anyhow::Result<House> {
 fn table_lines(house: &House, limit: u64) -> String {
     let fits = |bytes: u64| if bytes <= limit { "fits" } else { "does not fit" };
     let mut out = Vec::new();
-    let slices = house.free_cells().len() as u64 * (house.ball_cells().len() as u64 - 1);
     out.push(format!(
         "slices: {} (human, ball) slices of {} states a phase (obstacle sets x robot cells); a human's held phase is shared by its balls\n",
-        thousands(slices),
+        thousands(house.slice_count()),
         thousands(house.slice_states() as u64),
     ));
     let steps = Settings::DEFAULT.max_steps;

@@ -15,14 +15,19 @@ pub(crate) fn run(args: &SolveArgs) -> anyhow::Result<()> {
     check_bytes(&what, bytes, &house, crate::memory_limit(args.max_memory))?;
     let solver = SliceSolver::new(&house, args.max_steps);
     let clock = Instant::now();
-    let (uniform, sampled) = match args.slices {
-        None => (Some(solver.uniform()), None),
-        Some(n) => (None, Some(solver.sample(n, args.seed))),
+    // The uniform figure: every slice solved, or an estimate from the drawn ones.
+    let (success_uniform, slices_solved, sampled) = match args.slices {
+        None => {
+            let u = solver.uniform();
+            (u.success, u.slices, None)
+        }
+        Some(n) => {
+            let s = solver.sample(n, args.seed);
+            (s.success, s.slices, Some(s))
+        }
     };
     let success_start = house.start_parts().map(|p| solver.value(p));
     let seconds = clock.elapsed().as_secs_f64();
-    let success_uniform = uniform.map_or_else(|| sampled.map(|s| s.success), |u| Some(u.success));
-    let slices_solved = uniform.map_or_else(|| sampled.map_or(0, |s| s.slices), |u| u.slices);
     if args.json {
         let out = serde_json::json!({
             "max_steps": args.max_steps,
@@ -54,10 +59,9 @@ pub(crate) fn run(args: &SolveArgs) -> anyhow::Result<()> {
             "best success from uniform starts:  {:.6} ± {:.2e}  (estimated from {} slices drawn, {} distinct; ± one standard error)",
             s.success, s.standard_error, s.draws, s.slices
         );
-    } else if let Some(u) = uniform {
+    } else {
         println!(
-            "best success from uniform starts:  {:.6}  (mean over {} valid starts)",
-            u.success,
+            "best success from uniform starts:  {success_uniform:.6}  (mean over {} valid starts)",
             house.valid_start_count()
         );
     }

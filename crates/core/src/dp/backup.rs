@@ -122,6 +122,13 @@ impl HumanLaws {
         HumanLaws { offsets, entries }
     }
 
+    /// At most the bytes a human's laws take: 16 bytes an outcome, at most `5^K`
+    /// outcomes a set (and never more than a slice's states).
+    pub(crate) fn bytes_bound(house: &House) -> u64 {
+        let outcomes = 5u64.pow(house.obstacle_count()).min(house.slice_states() as u64);
+        outcomes * house.set_count() as u64 * 16
+    }
+
     /// The law of the next set from set `set`.
     #[inline]
     pub(crate) fn of(&self, set: u32) -> &[(u32, f64)] {

@@ -66,8 +66,7 @@ impl<'h, W: Walk + ?Sized> SlicePlanner<'h, W> {
     /// kept beside it doubles the values and rows.
     pub fn bytes(house: &House) -> u64 {
         let slice = house.slice_states() as u64;
-        let outcomes = 5u64.pow(house.obstacle_count()).min(slice) * house.set_count() as u64;
-        slice * (2 * 8 + 16 + 8 + 8 + 16) + outcomes * 16
+        slice * (2 * 8 + 16 + 8 + 8 + 16) + HumanLaws::bytes_bound(house)
     }
 
     /// The held phase of the human at free cell `human`, iterated alone until it

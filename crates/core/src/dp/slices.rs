@@ -82,8 +82,7 @@ impl<'h> SliceSolver<'h> {
     /// (counted as 16 bytes an outcome, at most `5^K` outcomes a set) and one row.
     pub fn bytes(house: &House, max_steps: u32) -> u64 {
         let slice = house.slice_states() as u64;
-        let outcomes = 5u64.pow(house.obstacle_count()).min(slice) * house.set_count() as u64;
-        slice * 8 * (u64::from(max_steps) + 3) + outcomes * 16 + house.free_cells().len() as u64 * 8
+        slice * 8 * (u64::from(max_steps) + 3) + HumanLaws::bytes_bound(house) + house.free_cells().len() as u64 * 8
     }
 
     /// The held phase of the human at free cell `human`: `max_steps` backups of the
@@ -154,8 +153,7 @@ impl<'h> SliceSolver<'h> {
         for sum in per_human.into_iter().flatten() {
             total.add(sum);
         }
-        let slices = house.free_cells().len() as u64 * (u64::from(house.held()) - 1);
-        UniformOptimum { success: total.mean(), starts: total.count, slices }
+        UniformOptimum { success: total.mean(), starts: total.count, slices: house.slice_count() }
     }
 
     /// The best success from uniform starts estimated from `draws` (human, ball) slices

@@ -244,6 +244,12 @@ impl House {
         self.set_count() * self.free_cells.len()
     }
 
+    /// The (human, ball) slices a start can fall in: every human with every ball cell
+    /// but the human's own.
+    pub fn slice_count(&self) -> u64 {
+        self.free_cells.len() as u64 * (self.ball_cells.len() as u64 - 1)
+    }
+
     /// The first state of the slice where the human and the ball are fixed; the slice
     /// holds `sets * free` states, robot innermost.
     pub fn slice_start(&self, human: u32, ball: u32) -> State {
