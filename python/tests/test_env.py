@@ -379,7 +379,7 @@ def test_the_documented_vector_loop_runs_over_the_ends_of_episodes(policy: hh.Po
     envs = gym.make_vec(hh.ENV_ID, num_envs=8)
     house = hh.House.default()
     obs, info = envs.reset(seed=3)
-    ended = 0
+    ended = resets = 0
     terminated = np.zeros(8, dtype=bool)
     for _ in range(400):
         rows, reset = info["situation"], terminated
@@ -388,7 +388,9 @@ def test_the_documented_vector_loop_runs_over_the_ends_of_episodes(policy: hh.Po
             # This env was reset on this step, after its terminal step: to the start
             # the last row showed.
             assert house.decode(int(obs[i])) == situation_of({"situation": rows[i]})
+            resets += 1
         ended += int(terminated.sum())
+    assert resets > 50, "resets were checked against the rows that announced them"
         live = ~terminated
         # Elsewhere the row is the observation's situation: best_actions and act agree.
         assert np.array_equal(policy.best_actions(info["situation"][live]), policy.act(obs[live]))
