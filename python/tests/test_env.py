@@ -390,11 +390,11 @@ def test_the_documented_vector_loop_runs_over_the_ends_of_episodes(policy: hh.Po
             assert house.decode(int(obs[i])) == situation_of({"situation": rows[i]})
             resets += 1
         ended += int(terminated.sum())
-    assert resets > 50, "resets were checked against the rows that announced them"
         live = ~terminated
         # Elsewhere the row is the observation's situation: best_actions and act agree.
         assert np.array_equal(policy.best_actions(info["situation"][live]), policy.act(obs[live]))
     assert ended > 50, "the loop went through many terminal steps"
+    assert resets > 50, "resets were checked against the rows that announced them"
     envs.close()
     # One env, through Gymnasium's Autoreset wrapper: the same loop.
     env = gym.wrappers.Autoreset(gym.make(hh.ENV_ID))
