@@ -144,12 +144,12 @@ impl Reporter {
     }
 
     /// The bar's message: the episodes so far, then the rate and the time left while
-    /// episodes are the work, or what a run's plan is doing once the runs plan (their
-    /// episodes' pace then says nothing of the time left).
+    /// episodes are the work; or what a run's plan is doing, then the episodes, once
+    /// the runs plan (their episodes' pace then says nothing of the time left).
     fn line(&self, done: u64, p: &Progress, phase: Option<String>) -> String {
         let counts = format!("{}/{} episodes", thousands(done), thousands(self.total));
         if let Some(text) = phase {
-            return format!("{counts}, {text}");
+            return format!("{text} ({counts})");
         }
         if self.planning.load(Ordering::Relaxed) {
             return format!("{counts}, run {}: playing episodes", p.run);
@@ -168,9 +168,19 @@ impl Reporter {
     fn phase_text(p: &Progress) -> Option<String> {
         match p.phase {
             Phase::Playing => None,
-            Phase::Planning { episodes } => {
+            Phase::Planning { episodes, sweeping: None } => {
                 Some(format!("run {}: planning on the estimate of {} episodes", p.run, thousands(episodes)))
             }
+            // What changes first, so that a narrow bar keeps it.
+            Phase::Planning { episodes, sweeping: Some(s) } => Some(format!(
+                "run {}: planning, sweep {}, change {:.1e}, {}/{} humans done, estimate of {} episodes",
+                p.run,
+                s.sweeps,
+                s.change,
+                s.done,
+                s.parts,
+                thousands(episodes)
+            )),
             Phase::Planned { sweeps, change, seconds } => Some(format!(
                 "run {}: planned in {sweeps} sweeps, {seconds:.1} s (last change {change:.1e}); evaluating it",
                 p.run
@@ -197,9 +207,13 @@ impl Watch for Reporter {
         }
         let mut last = self.last_line.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
         if let Some(text) = phase {
-            // A plan's beginning and end always print: a plan can take minutes.
-            *last = Instant::now();
-            eprintln!("{text}");
+            // A plan's beginning and end always print (a plan can take minutes), its
+            // sweeps every 5 s.
+            let sweeping = matches!(p.phase, Phase::Planning { sweeping: Some(_), .. });
+            if !sweeping || last.elapsed() >= Duration::from_secs(5) {
+                *last = Instant::now();
+                eprintln!("{text}");
+            }
             return;
         }
         if last.elapsed() >= Duration::from_secs(5) {

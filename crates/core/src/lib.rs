@@ -34,7 +34,7 @@ pub use dp::optimum::{Solution, Solver};
 pub use dp::policy_evaluation::{ExactEvaluation, Rates, exact_evaluate};
 pub use dp::slice_plan::{HeldPlan, PhasePlan, SlicePlanner};
 pub use dp::slices::{HeldPhase, SampledOptimum, SliceSolver, UniformOptimum};
-pub use dp::value_iteration::{Criterion, PlanQuery, Planned, Until};
+pub use dp::value_iteration::{Criterion, PlanQuery, Planned, SWEEP_REPORT_EVERY, Sweeping, Until};
 pub use dynamics::seeding::{RunRng, episode_rng, run_seed, start_of, start_with};
 pub use dynamics::step::{Outcome, Step};
 pub use dynamics::transitions::Transitions;

@@ -1,8 +1,9 @@
 //! Planning on a model of the obstacles: value iteration of the task with any obstacle
 //! law ([`Walk`]), giving a Q table whose greedy policy is a stationary one.
 
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::Instant;
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, AtomicU32, AtomicU64, Ordering};
+use std::time::{Duration, Instant};
 
 use rayon::prelude::*;
 
@@ -99,7 +100,7 @@ pub struct Planned {
 /// let planned = PlanQuery::new(Criterion::discounted(&Rewards::SPEC, 0.95)).run(&house, house.walk(), None);
 /// assert!(planned.values.iter().any(|&v| v > 0.5));
 /// ```
-#[derive(Debug, Clone, Copy)]
+#[derive(Clone, Copy)]
 pub struct PlanQuery<'a> {
     /// What the plan maximises.
     pub criterion: Criterion,
@@ -109,12 +110,45 @@ pub struct PlanQuery<'a> {
     pub humans: Option<&'a Humans>,
     /// Set from another thread to stop sweeping.
     pub stop: Option<&'a AtomicBool>,
+    /// Told how far the plan has come while it sweeps: after the first sweep, then at
+    /// most every [`SWEEP_REPORT_EVERY`] (from whichever thread made the latest sweep).
+    pub on_sweep: Option<&'a (dyn Fn(Sweeping) + Sync)>,
 }
 
+impl std::fmt::Debug for PlanQuery<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("PlanQuery")
+            .field("criterion", &self.criterion)
+            .field("until", &self.until)
+            .field("humans", &self.humans)
+            .field("stop", &self.stop)
+            .field("on_sweep", &self.on_sweep.is_some())
+            .finish()
+    }
+}
+
+/// How far a plan has come, told to [`PlanQuery::on_sweep`] while it sweeps. Each
+/// human's part sweeps on its own until it converges, the parts in parallel.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sweeping {
+    /// Sweeps made by the part furthest along.
+    pub sweeps: u32,
+    /// The largest change of a value in the latest sweep of each part still sweeping
+    /// (0 once every part converged).
+    pub change: f64,
+    /// Parts done sweeping (converged, or at the most sweeps).
+    pub done: u32,
+    /// Parts planned.
+    pub parts: u32,
+}
+
+/// The shortest time between two [`PlanQuery::on_sweep`] reports.
+pub const SWEEP_REPORT_EVERY: Duration = Duration::from_millis(200);
+
 impl<'a> PlanQuery<'a> {
-    /// Every human's part, until [`Until::MODEL`], never stopped.
+    /// Every human's part, until [`Until::MODEL`], never stopped, not reporting.
     pub fn new(criterion: Criterion) -> PlanQuery<'a> {
-        PlanQuery { criterion, until: Until::MODEL, humans: None, stop: None }
+        PlanQuery { criterion, until: Until::MODEL, humans: None, stop: None, on_sweep: None }
     }
 
     /// Value iteration on `house` with the obstacles moving by `walk`, from the values
@@ -130,20 +164,68 @@ impl<'a> PlanQuery<'a> {
     /// converges, the humans in parallel. A last sweep after the stop writes the Q
     /// values.
     pub fn run<W: Walk + ?Sized>(&self, house: &House, walk: &W, warm: Option<Vec<f64>>) -> Planned {
-        let never = AtomicBool::new(false);
-        value_iteration(house, walk, self.criterion, self.until, warm, self.humans, self.stop.unwrap_or(&never))
+        value_iteration(house, walk, self, warm)
     }
 }
 
-fn value_iteration<L: Walk + ?Sized>(
-    house: &House,
-    law: &L,
-    criterion: Criterion,
-    until: Until,
-    warm: Option<Vec<f64>>,
-    humans: Option<&Humans>,
-    stop: &AtomicBool,
-) -> Planned {
+/// Each part's latest sweep, gathered from the threads that sweep them, and the time of
+/// the latest report.
+struct SweepWatch<'a> {
+    /// Per human: sweeps made, the latest change (as bits), done.
+    sweeps: Vec<AtomicU32>,
+    changes: Vec<AtomicU64>,
+    done: Vec<AtomicBool>,
+    parts: u32,
+    /// When the latest report was made (`None` before the first).
+    last: Mutex<Option<Instant>>,
+    report: Option<&'a (dyn Fn(Sweeping) + Sync)>,
+}
+
+impl<'a> SweepWatch<'a> {
+    fn new(humans: usize, parts: u32, report: Option<&'a (dyn Fn(Sweeping) + Sync)>) -> SweepWatch<'a> {
+        SweepWatch {
+            sweeps: (0..humans).map(|_| AtomicU32::new(0)).collect(),
+            changes: (0..humans).map(|_| AtomicU64::new(f64::INFINITY.to_bits())).collect(),
+            done: (0..humans).map(|_| AtomicBool::new(false)).collect(),
+            parts,
+            last: Mutex::new(None),
+            report,
+        }
+    }
+
+    /// Records a sweep of `human`'s part and reports if it is the first or the latest
+    /// report is old enough (and no other thread is reporting).
+    fn swept(&self, human: u32, sweeps: u32, change: f64, done: bool) {
+        let Some(report) = self.report else { return };
+        let h = human as usize;
+        self.sweeps[h].store(sweeps, Ordering::Relaxed);
+        self.changes[h].store(change.to_bits(), Ordering::Relaxed);
+        self.done[h].store(done, Ordering::Relaxed);
+        let Ok(mut last) = self.last.try_lock() else { return };
+        if last.is_some_and(|t| t.elapsed() < SWEEP_REPORT_EVERY) {
+            return;
+        }
+        *last = Some(Instant::now());
+        let mut sweeping = Sweeping { sweeps: 0, change: 0.0, done: 0, parts: self.parts };
+        for h in 0..self.sweeps.len() {
+            let sweeps = self.sweeps[h].load(Ordering::Relaxed);
+            sweeping.sweeps = sweeping.sweeps.max(sweeps);
+            if self.done[h].load(Ordering::Relaxed) {
+                sweeping.done += 1;
+            } else if sweeps > 0 {
+                sweeping.change = sweeping.change.max(f64::from_bits(self.changes[h].load(Ordering::Relaxed)));
+            }
+        }
+        report(sweeping);
+    }
+}
+
+fn value_iteration<L: Walk + ?Sized>(house: &House, law: &L, query: &PlanQuery, warm: Option<Vec<f64>>) -> Planned {
+    let PlanQuery { criterion, until, humans, .. } = *query;
+    let never = AtomicBool::new(false);
+    let stop = query.stop.unwrap_or(&never);
+    let parts = humans.map_or(house.free_cells().len(), |h| h.indices().count());
+    let watch = SweepWatch::new(house.free_cells().len(), parts as u32, query.on_sweep);
     let clock = Instant::now();
     let n = house.state_count();
     let mut values = warm.filter(|w| w.len() == n).unwrap_or_else(|| vec![0.0; n]);
@@ -181,6 +263,8 @@ fn value_iteration<L: Walk + ?Sized>(
                 change = sweep(&old, &mut next, None);
                 std::mem::swap(&mut old, &mut next);
                 sweeps += 1;
+                let done = sweeps >= until.max_sweeps || change <= until.tolerance;
+                watch.swept(human, sweeps, change, done);
             }
             sweep(&old, &mut next, Some(rows));
             values.copy_from_slice(&next);
@@ -349,5 +433,25 @@ mod tests {
         let warm = PlanQuery::new(c).run(&house, house.walk(), Some(cold.values.clone()));
         assert!(warm.sweeps <= 2, "{}", warm.sweeps);
         assert_eq!(warm.q.best_actions(), cold.q.best_actions());
+    }
+
+    #[test]
+    fn a_plan_reports_its_sweeps_and_reporting_changes_no_value() {
+        let house = small();
+        let c = Criterion::discounted(&Rewards::SPEC, 0.99);
+        let reports = Mutex::new(Vec::new());
+        let record = |s: Sweeping| reports.lock().unwrap().push(s);
+        let reported = PlanQuery { on_sweep: Some(&record), ..PlanQuery::new(c) }.run(&house, house.walk(), None);
+        let silent = PlanQuery::new(c).run(&house, house.walk(), None);
+        assert_eq!(reported.values, silent.values);
+        let reports = reports.into_inner().unwrap();
+        // The first sweep is always reported; every report counts the house's humans.
+        let first = reports.first().expect("the first sweep is reported");
+        assert!(first.sweeps >= 1 && first.change > 0.0);
+        let humans = house.free_cells().len() as u32;
+        for pair in reports.windows(2) {
+            assert!(pair[0].sweeps <= pair[1].sweeps && pair[0].done <= pair[1].done);
+        }
+        assert!(reports.iter().all(|r| r.parts == humans && r.done <= humans && r.sweeps < silent.sweeps));
     }
 }

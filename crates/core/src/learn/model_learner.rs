@@ -188,7 +188,10 @@ impl Run {
             // The curve's plans converge to 1e-3, the run's last one to 1e-4.
             let last = point == target || self.interrupted || stop.load(Ordering::Relaxed);
             let until = if last { Until::MODEL } else { Until { tolerance: 1e-3, ..Until::MODEL } };
-            progress(&Progress { phase: Phase::Planning { episodes: self.episodes }, ..self.progress(&call) });
+            progress(&Progress {
+                phase: Phase::Planning { episodes: self.episodes, sweeping: None },
+                ..self.progress(&call)
+            });
             let report = |run: &Run, phase| progress(&Progress { phase, ..run.progress(&call) });
             let values = self.replan(house, config, &estimate, &mut plans, warm.take(), until, stop, &report);
             warm = Some(values);
@@ -209,8 +212,8 @@ impl Run {
         }
     }
 
-    /// Plans on `estimate` (from `warm` values), reports [`Phase::Planned`] to
-    /// `report`, evaluates the plan, makes it the run's table and adds its point to
+    /// Plans on `estimate` (from `warm` values), reports how far it has come while it
+    /// sweeps ([`Phase::Planning`]) and [`Phase::Planned`] to `report`, evaluates the plan, makes it the run's table and adds its point to
     /// `plans`; returns the plan's values.
     #[allow(clippy::too_many_arguments)]
     fn replan(
@@ -222,7 +225,7 @@ impl Run {
         warm: Option<Vec<f64>>,
         until: Until,
         stop: &AtomicBool,
-        report: &dyn Fn(&Run, Phase),
+        report: &(dyn Fn(&Run, Phase) + Sync),
     ) -> Vec<f64> {
         let criterion = Criterion::discounted(&config.rewards, config.gamma);
         // A stop that came before this plan lets it finish (a table of zeros is of no
@@ -231,7 +234,10 @@ impl Run {
         let stopped_before = stop.load(Ordering::Relaxed);
         let stop = if stopped_before { &never } else { stop };
         let humans = self.humans.as_ref();
-        let planned = PlanQuery { criterion, until, humans, stop: Some(stop) }.run(house, &estimate.law(), warm);
+        let (run, episodes) = (&*self, self.episodes);
+        let on_sweep = |sweeping| report(run, Phase::Planning { episodes, sweeping: Some(sweeping) });
+        let query = PlanQuery { criterion, until, humans, stop: Some(stop), on_sweep: Some(&on_sweep) };
+        let planned = query.run(house, &estimate.law(), warm);
         if stop.load(Ordering::Relaxed) {
             self.interrupted = true;
         }
@@ -282,7 +288,10 @@ impl Run {
         self.episodes += episodes;
         let learned = segments.iter().filter(|s| s.first().is_some_and(|p| self.learns(p.human)));
         self.steps += learned.map(|s| s.len().saturating_sub(1) as u64).sum::<u64>();
-        progress(&Progress { phase: Phase::Planning { episodes: self.episodes }, ..self.progress(&call) });
+        progress(&Progress {
+            phase: Phase::Planning { episodes: self.episodes, sweeping: None },
+            ..self.progress(&call)
+        });
         let report = |run: &Run, phase| progress(&Progress { phase, ..run.progress(&call) });
         let never = AtomicBool::new(false);
         self.replan(house, config, &estimate, &mut plans, None, Until::MODEL, &never, &report);

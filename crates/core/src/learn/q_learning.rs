@@ -15,6 +15,7 @@ use crate::Exploration;
 use crate::Humans;
 use crate::Result;
 use crate::Step;
+use crate::Sweeping;
 use crate::TrainConfig;
 use crate::learn::learner::{Curve, Learner, LearnerKind, LearnerState, Lesson};
 use crate::learn::qtable::QPart;
@@ -74,10 +75,13 @@ pub enum Phase {
     /// Playing episodes (learning, or the model learner's experience).
     Playing,
     /// Planning by value iteration on the estimate of `episodes` episodes of the run
-    /// in all (the model learner); no report comes until the plan is made.
+    /// in all (the model learner): reported when the plan begins, then as it sweeps
+    /// (at most every [`crate::SWEEP_REPORT_EVERY`]) with how far it has come.
     Planning {
         /// The run's episodes the estimate is made of.
         episodes: u64,
+        /// How far the plan has come (`None` when it begins).
+        sweeping: Option<Sweeping>,
     },
     /// A plan is made; its greedy evaluation for the learning curve follows.
     Planned {
