@@ -3,6 +3,7 @@ docstrings (``scripts/stub_docs.py``), and the example type-checks."""
 
 from __future__ import annotations
 
+import functools
 import subprocess
 import sys
 from pathlib import Path
@@ -16,12 +17,33 @@ def _passes(*args: str) -> None:
     assert o.returncode == 0, o.stdout + o.stderr
 
 
+@functools.cache
+def _mypy_runs() -> dict[str, subprocess.Popen[str]]:
+    """Both of mypy's runs, started together when the first is asked for (each takes
+    one core for tens of seconds)."""
+    runs = {
+        "stubtest": ("-m", "mypy.stubtest", "househelper"),
+        "example": ("-m", "mypy", "--strict", str(HERE / "examples" / "controller.py")),
+    }
+    return {
+        name: subprocess.Popen([sys.executable, *args], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        for name, args in runs.items()
+    }
+
+
+def _mypy_passes(name: str) -> None:
+    """Mypy's run `name` exits 0."""
+    run = _mypy_runs()[name]
+    out, _ = run.communicate(timeout=600)
+    assert run.returncode == 0, out
+
+
 def test_stubtest_finds_no_mismatch() -> None:
-    _passes("-m", "mypy.stubtest", "househelper")
+    _mypy_passes("stubtest")
 
 
 def test_the_example_and_the_tests_type_check() -> None:
-    _passes("-m", "mypy", "--strict", str(HERE / "examples" / "controller.py"))
+    _mypy_passes("example")
 
 
 def test_the_stub_docstrings_are_the_native_modules() -> None:
