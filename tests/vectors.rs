@@ -11,19 +11,39 @@ fn cell(v: &Value) -> Option<Cell> {
 }
 
 /// The obstacles of a situation or outcome: `"obstacle": [x, y]`, or
-/// `"obstacles": [[x, y], ...]` in the files of SPEC §9.
+/// `"obstacles": [[x, y], ...]` in the files of SPEC §9, with `"headings"` beside them
+/// in those of SPEC §10.
 fn obstacles(v: &Value) -> Obstacles {
     let cells: Vec<Cell> = match cell(&v["obstacle"]) {
         Some(c) => vec![c],
         None => v["obstacles"].as_array().expect("obstacles").iter().map(|c| cell(c).expect("a cell")).collect(),
     };
-    Obstacles::new(&cells).expect("one to four obstacles")
+    let headings: Vec<Option<Action>> = match v["headings"].as_array() {
+        Some(list) => list.iter().map(|h| h.as_str().map(|name| Action::from_name(name).expect("a heading"))).collect(),
+        None => vec![None; cells.len()],
+    };
+    Obstacles::with_headings(&cells, &headings).expect("one to four obstacles")
+}
+
+/// The goal walk's `"destinations"` of a situation or outcome (none without).
+fn destinations(v: &Value) -> Vec<u32> {
+    v["destinations"].as_array().map_or_else(Vec::new, |list| list.iter().map(|d| d.as_u64().unwrap() as u32).collect())
 }
 
 /// Checks every line of a vector file against the house's exact model: the same
-/// outcomes with the same probabilities (the files round them to 12 decimals).
+/// outcomes with the same probabilities (the files round them to 12 decimals, so to
+/// within 1e-12). Every line must agree.
 fn check_vectors(house: &House, text: &str) -> usize {
+    let (lines, failed) = vector_lines(house, text);
+    assert!(failed.is_empty(), "lines {failed:?} differ");
+    lines
+}
+
+/// The lines of a vector file, and the numbers of those the exact model does not
+/// reproduce (each printed with both sides).
+fn vector_lines(house: &House, text: &str) -> (usize, Vec<usize>) {
     let mut lines = 0;
+    let mut failed = Vec::new();
     for (n, line) in text.lines().enumerate() {
         let v: Value = serde_json::from_str(line).unwrap();
         let situation = Situation {
@@ -33,40 +53,46 @@ fn check_vectors(house: &House, text: &str) -> usize {
             ball: cell(&v["ball"]),
         };
         let action = Action::from_name(v["action"].as_str().unwrap()).unwrap();
-        let t = house.transitions(house.encode(&situation).unwrap(), action);
-        // The model's outcomes as (name, next situation, p).
-        let mut got: Vec<(String, Option<Situation>, f64)> = Vec::new();
-        for (name, p) in [("success", t.success), ("collision", t.collision), ("empty_handed", t.empty_handed)] {
+        let start = house.chain_parts(&situation, &destinations(&v)).unwrap();
+        let (ends, next) = house.next_parts_of(start, action);
+        // The model's outcomes as (name, next situation and destinations, p).
+        type Next = Option<(Situation, Vec<u32>)>;
+        let mut got: Vec<(String, Next, f64)> = Vec::new();
+        for (name, p) in ["success", "collision", "empty_handed"].into_iter().zip(ends) {
             if p > 0.0 {
                 got.push((name.to_owned(), None, p));
             }
         }
-        for &(s, p) in t.next() {
-            got.push(("continue".to_owned(), Some(house.decode(u64::from(s)).unwrap()), p));
+        for (next, p) in next {
+            got.push(("continue".to_owned(), Some((house.situation(next), house.destinations(next))), p));
         }
-        let want: Vec<(String, Option<Situation>, f64)> = v["outcomes"]
+        let want: Vec<(String, Next, f64)> = v["outcomes"]
             .as_array()
             .unwrap()
             .iter()
             .map(|o| {
                 let name = o["outcome"].as_str().unwrap().to_owned();
-                let next = (name == "continue").then(|| Situation {
-                    robot: cell(&o["robot"]).unwrap(),
-                    obstacles: obstacles(o),
-                    human: situation.human,
-                    ball: cell(&o["ball"]),
+                let next = (name == "continue").then(|| {
+                    let s = Situation {
+                        robot: cell(&o["robot"]).unwrap(),
+                        obstacles: obstacles(o),
+                        human: situation.human,
+                        ball: cell(&o["ball"]),
+                    };
+                    (s, destinations(o))
                 });
                 (name, next, o["p"].as_f64().unwrap())
             })
             .collect();
-        assert_eq!(got.len(), want.len(), "line {}: {got:?} vs {want:?}", n + 1);
-        for w in &want {
-            let found = got.iter().any(|g| g.0 == w.0 && g.1 == w.1 && (g.2 - w.2).abs() < 1e-11);
-            assert!(found, "line {}: {w:?} not in {got:?}", n + 1);
+        let same = got.len() == want.len()
+            && want.iter().all(|w| got.iter().any(|g| g.0 == w.0 && g.1 == w.1 && (g.2 - w.2).abs() < 1e-12));
+        if !same {
+            eprintln!("line {}: {want:?}\nvs {got:?}", n + 1);
+            failed.push(n + 1);
         }
         lines += 1;
     }
-    lines
+    (lines, failed)
 }
 
 #[test]
@@ -112,4 +138,26 @@ fn three_obstacles_reproduce_every_vector() {
     let text = include_str!("../crates/core/layouts/default.toml").split("[start]").next().unwrap().to_owned();
     let house = House::from_toml(&format!("{text}[obstacles]\ncount = 3\n")).unwrap();
     assert_eq!(check_vectors(&house, include_str!("vectors/transitions-3-obstacles.jsonl")), 150);
+}
+
+#[test]
+fn obstacles_that_keep_their_heading_reproduce_every_vector() {
+    let house = House::from_toml(include_str!("vectors/heading-2.toml")).unwrap();
+    assert_eq!((house.obstacle_count(), house.walk().name()), (2, "heading"));
+    // Line 2 lists its obstacles out of reading order, (5,1) heading left before (4,1),
+    // and its outcomes are those of (5,1) moving first (blocked by (4,1), so uniform
+    // over its 3 open sides; then (4,1) with 4 open sides once (5,1) left). SPEC §9 and
+    // §10 move them in the reading order of their cells, (4,1) first: after it moves
+    // left, (5,1)'s heading is open and kept with 0.9 * (0.6 + 0.1). The line is the
+    // file's mistake, not the rule's; every other line agrees, lines 4 and 5 (also
+    // listed out of order, their obstacles apart) among them.
+    let (lines, failed) = vector_lines(&house, include_str!("vectors/transitions-heading.jsonl"));
+    assert_eq!((lines, failed), (400, vec![2]));
+}
+
+#[test]
+fn obstacles_walking_to_places_reproduce_every_vector() {
+    let house = House::from_toml(include_str!("vectors/goal-2.toml")).unwrap();
+    assert_eq!((house.obstacle_count(), house.walk().destination_count()), (2, 4));
+    assert_eq!(check_vectors(&house, include_str!("vectors/transitions-goal.jsonl")), 400);
 }

@@ -42,9 +42,9 @@ fn derived(house: House, args: &LayoutArgs) -> anyhow::Result<House> {
     let mut house = house;
     if args.obstacles.is_some() || args.stay.is_some() {
         let mut layout: Layout = house.layout().clone();
-        let given = layout.obstacles.unwrap_or(ObstaclesSpec { count: None, stay: None });
+        let given = layout.obstacles.unwrap_or_default();
         layout.obstacles =
-            Some(ObstaclesSpec { count: args.obstacles.or(given.count), stay: args.stay.or(given.stay) });
+            Some(ObstaclesSpec { count: args.obstacles.or(given.count), stay: args.stay.or(given.stay), ..given });
         // A start of another number of obstacles than asked for cannot be kept: the
         // derived house starts uniformly.
         let start_count = layout.start_obstacles().map(|o| o.len() as i64);

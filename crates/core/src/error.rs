@@ -157,7 +157,8 @@ pub enum Error {
         max: usize,
     },
     /// More obstacle sets than a house indexes: a slice of the house holds one state
-    /// for every set and robot cell.
+    /// for every set and robot cell. A set counts once for each of its headings and
+    /// destinations with the walks that have them (SPEC §10).
     #[error(
         "{obstacles} obstacles on {free} free cells make {} obstacle sets; at most {} are supported (one slice would hold sets x free cells states): fewer obstacles or a coarser grid",
         crate::thousands(*sets),
@@ -168,7 +169,7 @@ pub enum Error {
         obstacles: u32,
         /// Free cells.
         free: usize,
-        /// Sets of `obstacles` free cells.
+        /// Sets of `obstacles` free cells, times the walk's headings and destinations.
         sets: u64,
         /// The limit.
         max: u64,
@@ -190,6 +191,25 @@ pub enum Error {
         given: usize,
         /// The house's `K`.
         house: u32,
+    },
+    /// A state of the chain given with destinations its walk does not have, or without
+    /// those it has (SPEC §10: the goal walk's state holds one per obstacle).
+    #[error("the `{walk}` walk's state holds {wanted} destination(s), and {given} were given")]
+    DestinationsNeeded {
+        /// The house's walk.
+        walk: &'static str,
+        /// Destinations given.
+        given: usize,
+        /// Destinations its state holds.
+        wanted: usize,
+    },
+    /// A destination index past the goal walk's list.
+    #[error("destination `{index}` is not one of the house's {count} destinations")]
+    DestinationIndex {
+        /// The index given.
+        index: u32,
+        /// The number of destinations.
+        count: u32,
     },
     /// A refinement factor below 2.
     #[error("refine factor `{r}` must be at least 2")]
@@ -222,6 +242,25 @@ pub enum Error {
     Stay {
         /// The probability given, as written.
         stay: String,
+    },
+    /// An `[obstacles]` key of the walks (SPEC §10) that is wrong: an unknown walk, a key
+    /// of another walk, a value out of range, a destination off the free cells,
+    /// repeated or unreachable; or a start's `destinations` that do not fit.
+    #[error("{key}: {reason}")]
+    WalkKey {
+        /// The key, as written (``[obstacles] keep = `1.5` ``).
+        key: String,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// A walk (SPEC §10) that a part of the project does not model yet: refused rather
+    /// than answered as if the obstacles walked at random.
+    #[error("walk `{walk}` is not yet supported by {what}")]
+    WalkNotSupported {
+        /// The walk's name.
+        walk: &'static str,
+        /// What refuses it.
+        what: String,
     },
     /// A refined start whose ball lands on furniture that no free cell touches.
     #[error(

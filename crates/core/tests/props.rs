@@ -82,7 +82,7 @@ fn layouts() -> impl Strategy<Value = Layout> {
                     4 => human = obstacle,
                     _ => {}
                 }
-                StartSpec { robot, obstacle: Some(obstacle), obstacles: None, human, ball }
+                StartSpec { robot, obstacle: Some(obstacle), obstacles: None, human, ball, destinations: None }
             })
         });
         (prop::collection::vec(piece, 0..3), start).prop_map(move |(furniture, start)| Layout {

@@ -7,7 +7,7 @@
 //! evaluation alike. Value iteration takes the same mean along contiguous rows
 //! (`value_iteration.rs`), held to the optimum's values by its tests.
 
-use crate::{Action, House, Outcome, Parts, Walk};
+use crate::{Action, House, ObstacleLaw, Outcome, Parts};
 
 /// What a backup carries: the optimum's success probability (`f64`), its cost
 /// (`f32`), the exact evaluation's three end probabilities.
@@ -110,12 +110,12 @@ pub(crate) struct HumanLaws {
 
 impl HumanLaws {
     /// The laws by `walk` with the human at free cell `human`.
-    pub(crate) fn new<W: Walk + ?Sized>(house: &House, walk: &W, human: u32) -> HumanLaws {
+    pub(crate) fn new<W: ObstacleLaw + ?Sized>(house: &House, walk: &W, human: u32) -> HumanLaws {
         let sets = house.set_count();
         let (mut offsets, mut entries, mut one) = (Vec::with_capacity(sets + 1), Vec::new(), Vec::new());
         offsets.push(0);
         for set in 0..sets as u32 {
-            house.obstacles_law(walk, human, set, &mut one);
+            walk.law(house, human, set, &mut one);
             entries.extend_from_slice(&one);
             offsets.push(entries.len());
         }
@@ -123,9 +123,12 @@ impl HumanLaws {
     }
 
     /// At most the bytes a human's laws take: 16 bytes an outcome, at most `5^K`
-    /// outcomes a set (and never more than a slice's states).
+    /// outcomes a configuration (`(5 (D - 1))^K` with the goal walk's `D > 2`
+    /// destinations, which an obstacle may pick among), and never more than a slice's
+    /// states.
     pub(crate) fn bytes_bound(house: &House) -> u64 {
-        let outcomes = 5u64.pow(house.obstacle_count()).min(house.slice_states() as u64);
+        let per_turn = 5 * u64::from(house.walk().destination_count().saturating_sub(1).max(1));
+        let outcomes = per_turn.pow(house.obstacle_count()).min(house.slice_states() as u64);
         outcomes * house.set_count() as u64 * 16
     }
 

@@ -100,7 +100,7 @@ impl<'h> Solver<'h> {
             let (human, ball) = ((chunk / balls) as u32, (chunk % balls) as u32);
             total.add(valid_start_sum(house, human, ball, slice_values));
         }
-        let success_start = house.start_parts().map(|p| values[house.index(p) as usize]);
+        let success_start = house.layout_start_value(|p| values[house.index(p) as usize]);
         Solution { max_steps, values, actions, policy, success_uniform: total.mean(), success_start }
     }
 }
@@ -152,6 +152,12 @@ pub(crate) fn valid_start_sum(house: &House, human: u32, ball: u32, values: &[f6
             total.count += 1;
         }
     }
+    // With the goal walk each start of cells is as many equally likely states as it
+    // has choices of destinations (SPEC §10): their mean is its value. (1 otherwise:
+    // the same bits.)
+    let choices = house.start_choices(human);
+    total.sum /= choices as f64;
+    total.count /= choices;
     total
 }
 

@@ -6,7 +6,7 @@
 
 use crate::dp::backup::{HumanLaws, Layers, Leads};
 use crate::dp::value_iteration::backup;
-use crate::{Criterion, House, Until, Walk};
+use crate::{Criterion, House, ObstacleLaw, Until};
 
 /// Value iteration of `criterion` on `house` with the obstacles moving by `walk`, one
 /// slice at a time.
@@ -21,7 +21,7 @@ use crate::{Criterion, House, Until, Walk};
 /// assert_eq!(slice.q.len(), house.slice_states());
 /// assert!(slice.values.iter().any(|&v| v > 0.5));
 /// ```
-pub struct SlicePlanner<'h, W: Walk + ?Sized> {
+pub struct SlicePlanner<'h, W: ObstacleLaw + ?Sized> {
     house: &'h House,
     walk: &'h W,
     criterion: Criterion,
@@ -55,7 +55,7 @@ pub struct HeldPlan {
     pub plan: PhasePlan,
 }
 
-impl<'h, W: Walk + ?Sized> SlicePlanner<'h, W> {
+impl<'h, W: ObstacleLaw + ?Sized> SlicePlanner<'h, W> {
     /// A planner of `criterion` until `until`.
     pub fn new(house: &'h House, walk: &'h W, criterion: Criterion, until: Until) -> Self {
         SlicePlanner { house, walk, criterion, until }
@@ -134,8 +134,8 @@ mod tests {
         let until = Until { tolerance: 1e-12, max_sweeps: 100_000 };
         for (name, house) in houses {
             let criterion = Criterion::discounted(&Rewards::SPEC, 0.9);
-            let estimated = EstimatedLaw::of(house.walk());
-            let walks: [&dyn Walk; 2] = [house.walk(), &estimated];
+            let estimated = EstimatedLaw::of(house.walk().random().unwrap());
+            let walks: [&dyn ObstacleLaw; 2] = [house.walk(), &estimated];
             // The default house on its own walk only: 1.6 M states iterated to 1e-12.
             let walks = if name == "default" { &walks[..1] } else { &walks[..] };
             for &walk in walks {

@@ -10,7 +10,7 @@ use crate::Humans;
 use crate::QTable;
 use crate::Rewards;
 use crate::dp::backup::{HumanLaws, Layers, Leads};
-use crate::{House, Outcome, State, Walk};
+use crate::{House, ObstacleLaw, Outcome, State};
 
 /// What a plan maximises: the expected discounted sum of SPEC §4's rewards.
 /// [`Criterion::SUCCESS`] is the solver's: the probability of success.
@@ -129,13 +129,13 @@ impl<'a> PlanQuery<'a> {
     /// moves, so each human's part of the table is iterated on its own until it
     /// converges, the humans in parallel. A last sweep after the stop writes the Q
     /// values.
-    pub fn run<W: Walk + ?Sized>(&self, house: &House, walk: &W, warm: Option<Vec<f64>>) -> Planned {
+    pub fn run<W: ObstacleLaw + ?Sized>(&self, house: &House, walk: &W, warm: Option<Vec<f64>>) -> Planned {
         let never = AtomicBool::new(false);
         value_iteration(house, walk, self.criterion, self.until, warm, self.humans, self.stop.unwrap_or(&never))
     }
 }
 
-fn value_iteration<L: Walk + ?Sized>(
+fn value_iteration<L: ObstacleLaw + ?Sized>(
     house: &House,
     law: &L,
     criterion: Criterion,
@@ -304,7 +304,7 @@ mod tests {
             };
             let fixed = Until { tolerance: -1.0, max_sweeps: 11 };
             let solver = Solver::new(&house).solve(12);
-            let laws: [&dyn Walk; 2] = [house.walk(), &EstimatedLaw::of(house.walk())];
+            let laws: [&dyn ObstacleLaw; 2] = [house.walk(), &EstimatedLaw::of(house.walk().random().unwrap())];
             for law in laws {
                 let planned = PlanQuery { until: fixed, ..PlanQuery::new(Criterion::SUCCESS) }.run(&house, law, None);
                 assert_eq!(planned.sweeps, 12);

@@ -10,14 +10,14 @@ use crate::{House, Parts, State};
 /// (one per set the obstacles can move to without hitting the robot). Probabilities
 /// sum to 1.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Transitions {
+pub struct Transitions<T = State> {
     /// Probability of success.
     pub success: f64,
     /// Probability of a collision (the robot's move, or the obstacle's).
     pub collision: f64,
     /// Probability of meeting the human without the ball.
     pub empty_handed: f64,
-    next: Vec<(State, f64)>,
+    next: Vec<(T, f64)>,
 }
 
 impl Transitions {
@@ -34,8 +34,10 @@ impl Transitions {
             Outcome::EmptyHanded => self.empty_handed,
         }
     }
+}
 
-    fn end(outcome: Outcome) -> Transitions {
+impl<T> Transitions<T> {
+    fn end(outcome: Outcome) -> Transitions<T> {
         let mut t = Transitions { success: 0.0, collision: 0.0, empty_handed: 0.0, next: Vec::new() };
         match outcome {
             Outcome::Success => t.success = 1.0,
@@ -50,6 +52,21 @@ impl House {
     /// The exact outcomes of `action` from the situation `p`.
     #[inline]
     pub fn transitions_of(&self, p: Parts, action: Action) -> Transitions {
+        self.outcomes_of(p, action, |next| self.index(next))
+    }
+
+    /// The exact outcomes of `action` from the situation `p`, the next states as
+    /// indices: [`House::transitions_of`] for a house of any size, past the dense
+    /// index too. `(terminal, next)`: the probabilities of success, collision and
+    /// meeting the human empty-handed, then each next state with its probability.
+    pub fn next_parts_of(&self, p: Parts, action: Action) -> ([f64; 3], Vec<(Parts, f64)>) {
+        let t = self.outcomes_of(p, action, |next| next);
+        ([t.success, t.collision, t.empty_handed], t.next)
+    }
+
+    /// The exact outcomes of `action` from `p`, each next state named by `name`.
+    #[inline]
+    fn outcomes_of<T>(&self, p: Parts, action: Action, name: impl Fn(Parts) -> T) -> Transitions<T> {
         let p = match self.robot_half(p, action) {
             Ok(p) => p,
             Err(outcome) => return Transitions::end(outcome),
@@ -62,7 +79,7 @@ impl House {
             if self.set_has(obstacle, p.robot) {
                 t.collision += share;
             } else {
-                t.next.push((self.index(Parts { obstacle, ..p }), share));
+                t.next.push((name(Parts { obstacle, ..p }), share));
             }
         }
         t

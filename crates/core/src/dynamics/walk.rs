@@ -1,9 +1,12 @@
-//! How the obstacles move in step 5 (SPEC §3, §9): a [`Walk`] is one obstacle's turn,
-//! sampled and exact in one implementation, and [`House::obstacle_turns`] is the one
-//! statement of their order (one after another, in reading order, each seeing the
-//! others where they are at that moment), used by the sampled step, the exact law of
-//! the next set and the estimate's readings alike. The house's own walk is
-//! [`RandomWalk`]; a learner's estimate is another ([`crate::EstimatedLaw`]).
+//! How the obstacles move in step 5 (SPEC §3, §9, §10): a [`Walk`] is one obstacle's
+//! turn by its local picture alone, sampled and exact in one implementation; the walks
+//! that remember (SPEC §10: [`HeadingWalk`], [`GoalWalk`]) add a course to each obstacle
+//! and keep their exact law and their sampled move side by side too. [`House::obstacle_turns`]
+//! is the one statement of their order (one after another, in reading order, each
+//! seeing the others where they are at that moment), used by the sampled step, the
+//! exact law of the next configuration and the estimate's readings alike. The house's
+//! own walk is a [`HouseWalk`]; a learner's estimate is another law
+//! ([`crate::EstimatedLaw`]), and [`ObstacleLaw`] is what the planners read of either.
 
 use rand::Rng;
 
@@ -86,6 +89,355 @@ impl Walk for RandomWalk {
     }
 }
 
+/// What an obstacle carries beside its cell with the walks of SPEC §10: its heading
+/// (0 for none, `1 + d` after a move in direction `d`: the number of the outcome that
+/// made it) and its destination (an index into the goal walk's list; 0 without one).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash)]
+pub(crate) struct Course {
+    pub(crate) heading: u8,
+    pub(crate) destination: u8,
+}
+
+/// The probability `x` (in `[0, 1)`) as a threshold on a 64-bit draw: `x * 2^64`, 0 for
+/// `x = 0` (no draw is made then); a positive `x` below 2^-64 still draws.
+fn below(x: f64) -> u64 {
+    ((x * 18_446_744_073_709_551_616.0) as u64).max(u64::from(x > 0.0))
+}
+
+/// The direction of the `j`-th open side of `open` in direction order (the lowest when
+/// `j` is past them).
+#[inline]
+fn nth_open(open: u8, j: usize) -> usize {
+    let mut bits = open;
+    for _ in 0..j {
+        bits &= bits.wrapping_sub(1);
+    }
+    if bits == 0 { open.trailing_zeros() as usize } else { bits.trailing_zeros() as usize }
+}
+
+/// The heading walk of SPEC §10: stay with probability `stay` (heading none); else, with
+/// `n` open sides, go on the way it went with probability `keep + (1 - keep) / n` when
+/// that side is open, and to each other open side with `(1 - keep) / n`; uniformly when
+/// its heading is none or blocked.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HeadingWalk {
+    /// `p`, the probability of staying put.
+    pub stay: f64,
+    /// `q`, the extra probability of repeating the last move.
+    pub keep: f64,
+    stay_below: u64,
+    keep_below: u64,
+}
+
+impl HeadingWalk {
+    /// The walk with these probabilities (`0 <= stay, keep < 1`, checked by the layout).
+    pub fn new(stay: f64, keep: f64) -> HeadingWalk {
+        HeadingWalk { stay, keep, stay_below: below(stay), keep_below: below(keep) }
+    }
+
+    /// Whether heading `heading` (0 none, `1 + d`) is one of the open sides `open`.
+    #[inline]
+    fn kept(open: u8, heading: u8) -> bool {
+        heading != 0 && open & (1 << (heading - 1)) != 0
+    }
+
+    /// Splits `mass` over the outcomes of an obstacle with open sides `open` and heading
+    /// `heading`: `out[0]` staying, `out[1 + d]` a move in direction `d`.
+    pub fn split(&self, open: u8, heading: u8, mass: f64, out: &mut [f64; 5]) {
+        *out = [0.0; 5];
+        let n = open.count_ones();
+        if n == 0 {
+            out[0] = mass;
+            return;
+        }
+        out[0] = mass * self.stay;
+        let moving = mass * (1.0 - self.stay);
+        let kept = HeadingWalk::kept(open, heading);
+        let share = if kept { moving * (1.0 - self.keep) / f64::from(n) } else { moving / f64::from(n) };
+        for d in 0..4 {
+            if open & (1 << d) != 0 {
+                out[1 + d] = share;
+            }
+        }
+        if kept {
+            out[usize::from(heading)] += moving * self.keep;
+        }
+    }
+
+    /// One turn drawn from `rng`: the outcome (0 stay, `1 + d` a move in direction `d`).
+    /// A stay draw, then a keep draw when the heading is open, then a uniform side.
+    #[inline]
+    pub fn sample<R: Rng + ?Sized>(&self, open: u8, heading: u8, rng: &mut R) -> usize {
+        let n = open.count_ones();
+        if n == 0 || (self.stay_below != 0 && rng.next_u64() < self.stay_below) {
+            return 0;
+        }
+        if HeadingWalk::kept(open, heading) && self.keep_below != 0 && rng.next_u64() < self.keep_below {
+            return usize::from(heading);
+        }
+        1 + nth_open(open, ((u128::from(rng.next_u64()) * u128::from(n)) >> 64) as usize)
+    }
+}
+
+/// The goal walk of SPEC §10: each obstacle walks to its destination, moving to an open
+/// side `a` with probability proportional to `exp(-rationality * d(a))` (`d` the length
+/// of a shortest path over free cells from that side to the destination), staying with
+/// probability `stay`, and picking a new destination uniformly among the others not on
+/// the human's cell once it stands on its own or the human does.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GoalWalk {
+    /// `p`, the probability of staying put.
+    pub stay: f64,
+    /// `b`, the rationality.
+    pub rationality: f64,
+    /// The destinations' free cells, in the layout's order.
+    destinations: Vec<u32>,
+    /// `distances[j * free + c]`: the length of a shortest path over free cells from
+    /// free cell `c` to destination `j` (furniture blocks; nothing else does).
+    distances: Vec<u32>,
+    stay_below: u64,
+}
+
+impl GoalWalk {
+    /// The walk to the free cells `destinations` of `house` (each reachable from every
+    /// free cell, checked by the layout); the distances are computed here, once.
+    pub(crate) fn new(house: &House, stay: f64, rationality: f64, destinations: Vec<u32>) -> GoalWalk {
+        let distances = destinations.iter().flat_map(|&d| house.distances_from(d)).collect();
+        GoalWalk { stay, rationality, destinations, distances, stay_below: below(stay) }
+    }
+
+    /// A walk of `count` destinations not yet placed (the layout's check counts them
+    /// before the cells are indexed).
+    pub(crate) fn placeholder(stay: f64, rationality: f64, count: usize) -> GoalWalk {
+        GoalWalk { stay, rationality, destinations: vec![0; count], distances: Vec::new(), stay_below: below(stay) }
+    }
+
+    /// The destinations' free cells, in the layout's order.
+    pub fn destinations(&self) -> &[u32] {
+        &self.destinations
+    }
+
+    /// The destinations an obstacle at free cell `from` bound for destination `own` may
+    /// be bound for once step 1 of its turn is done, with the human at free cell
+    /// `human`: `own` alone when it need not pick, else the others not on the human's
+    /// cell (`own` alone when there is none). The first `len` entries.
+    #[inline]
+    fn choices(&self, human: u32, from: u32, own: u8) -> ([u8; 8], usize) {
+        let (mut out, mut len) = ([own; 8], 1);
+        let at = self.destinations[usize::from(own)];
+        if at != from && at != human {
+            return (out, len);
+        }
+        len = 0;
+        for (j, &cell) in self.destinations.iter().enumerate() {
+            if j != usize::from(own) && cell != human {
+                out[len] = j as u8;
+                len += 1;
+            }
+        }
+        (out, len.max(1))
+    }
+
+    /// The weights `exp(-b * (d(a) - m))` of the open sides of `turn` bound for
+    /// destination `to` (`m` the smallest `d` among them: no underflow), by direction,
+    /// and their sum.
+    #[inline]
+    fn weights(&self, turn: &Turn, to: u8) -> ([f64; 4], f64) {
+        let free = self.distances.len() / self.destinations.len();
+        let row = &self.distances[usize::from(to) * free..][..free];
+        let mut nearest = u32::MAX;
+        for d in 0..4 {
+            if turn.open & (1 << d) != 0 {
+                nearest = nearest.min(row[turn.to[d] as usize]);
+            }
+        }
+        let (mut w, mut total) = ([0.0; 4], 0.0);
+        for d in 0..4 {
+            if turn.open & (1 << d) != 0 {
+                w[d] = (-self.rationality * f64::from(row[turn.to[d] as usize] - nearest)).exp();
+                total += w[d];
+            }
+        }
+        (w, total)
+    }
+
+    /// Splits `mass` over the outcomes of steps 2-3 of a turn bound for destination `to`.
+    fn split(&self, turn: &Turn, to: u8, mass: f64, out: &mut [f64; 5]) {
+        *out = [0.0; 5];
+        if turn.open == 0 {
+            out[0] = mass;
+            return;
+        }
+        out[0] = mass * self.stay;
+        let moving = mass * (1.0 - self.stay);
+        let (w, total) = self.weights(turn, to);
+        for d in 0..4 {
+            if turn.open & (1 << d) != 0 {
+                out[1 + d] = moving * w[d] / total;
+            }
+        }
+    }
+
+    /// Steps 2-3 drawn from `rng`: the outcome (0 stay, `1 + d` a move in direction `d`).
+    fn sample<R: Rng + ?Sized>(&self, turn: &Turn, to: u8, rng: &mut R) -> usize {
+        if turn.open == 0 || (self.stay_below != 0 && rng.next_u64() < self.stay_below) {
+            return 0;
+        }
+        let (w, total) = self.weights(turn, to);
+        let mut u = (rng.next_u64() >> 11) as f64 * (1.0 / 9_007_199_254_740_992.0) * total;
+        let mut last = 0;
+        for d in 0..4 {
+            if turn.open & (1 << d) != 0 {
+                if u < w[d] {
+                    return 1 + d;
+                }
+                u -= w[d];
+                last = d;
+            }
+        }
+        1 + last
+    }
+}
+
+/// The house's walk (SPEC §9, §10).
+#[derive(Debug, Clone, PartialEq)]
+pub enum HouseWalk {
+    /// §9's random walk, the default.
+    Random(RandomWalk),
+    /// §10's heading walk.
+    Heading(HeadingWalk),
+    /// §10's goal walk.
+    Goal(GoalWalk),
+}
+
+impl HouseWalk {
+    /// Its name in a layout file: `random`, `heading` or `goal`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            HouseWalk::Random(_) => "random",
+            HouseWalk::Heading(_) => "heading",
+            HouseWalk::Goal(_) => "goal",
+        }
+    }
+
+    /// `p`, the probability that an obstacle stays put in its turn.
+    pub fn stay(&self) -> f64 {
+        match self {
+            HouseWalk::Random(w) => w.stay,
+            HouseWalk::Heading(w) => w.stay,
+            HouseWalk::Goal(w) => w.stay,
+        }
+    }
+
+    /// The random walk, if this is it.
+    pub fn random(&self) -> Option<&RandomWalk> {
+        match self {
+            HouseWalk::Random(w) => Some(w),
+            _ => None,
+        }
+    }
+
+    /// Whether the obstacles have headings (the heading and goal walks).
+    pub fn has_headings(&self) -> bool {
+        !matches!(self, HouseWalk::Random(_))
+    }
+
+    /// The number of destinations (the goal walk's), 1 for a walk without them.
+    pub fn destination_count(&self) -> u32 {
+        match self {
+            HouseWalk::Goal(w) => w.destinations.len() as u32,
+            _ => 1,
+        }
+    }
+
+    /// The random walk, or [`crate::Error::WalkNotSupported`] naming `what` refuses the
+    /// others.
+    pub fn random_for(&self, what: &str) -> crate::Result<&RandomWalk> {
+        self.random().ok_or_else(|| crate::Error::WalkNotSupported { walk: self.name(), what: what.to_owned() })
+    }
+
+    /// The exact outcomes of one turn of the obstacle at free cell `from` on course
+    /// `course`, with the human at free cell `human`, `mass` split among them.
+    #[inline]
+    fn follow_exact(&self, human: u32, from: u32, turn: &Turn, course: Course, mass: f64) -> Follow<f64> {
+        let mut shares = [0.0f64; 5];
+        let keep = |shares: [f64; 5]| shares.map(|share| (share > 0.0).then_some(share));
+        match self {
+            HouseWalk::Random(w) => {
+                w.split(turn.open, mass, &mut shares);
+                Follow::Each(keep(shares))
+            }
+            HouseWalk::Heading(w) => {
+                w.split(turn.open, course.heading, mass, &mut shares);
+                Follow::Each(keep(shares))
+            }
+            HouseWalk::Goal(w) => {
+                let (choices, n) = w.choices(human, from, course.destination);
+                let mut each = [[None; 5]; 8];
+                for (slot, &to) in each.iter_mut().zip(&choices[..n]) {
+                    w.split(turn, to, mass / n as f64, &mut shares);
+                    *slot = keep(shares);
+                }
+                Follow::EachTo(choices, each)
+            }
+        }
+    }
+
+    /// One turn drawn from `rng` (see [`HouseWalk::follow_exact`]).
+    #[inline]
+    fn follow_sampled<R: Rng + ?Sized>(
+        &self,
+        human: u32,
+        from: u32,
+        turn: &Turn,
+        course: Course,
+        rng: &mut R,
+    ) -> Follow<()> {
+        match self {
+            // No open side (`Some(0)` with `n == 0`): the obstacle stays too.
+            HouseWalk::Random(w) => match w.sample(turn.open, turn.sides(), rng).and_then(|j| turn.direction(j)) {
+                Some(d) => Follow::One(1 + d, ()),
+                None => Follow::One(0, ()),
+            },
+            HouseWalk::Heading(w) => Follow::One(w.sample(turn.open, course.heading, rng), ()),
+            HouseWalk::Goal(w) => {
+                let (choices, n) = w.choices(human, from, course.destination);
+                let to = if n == 1 {
+                    choices[0]
+                } else {
+                    choices[((u128::from(rng.next_u64()) * n as u128) >> 64) as usize]
+                };
+                Follow::OneTo(to, w.sample(turn, to, rng), ())
+            }
+        }
+    }
+}
+
+/// What the planners read of a law of the obstacles: the next configurations from a
+/// configuration, each with its probability. Every [`Walk`] (a law by local picture, as
+/// an estimate) is one, and so is the house's own [`HouseWalk`].
+pub trait ObstacleLaw: Sync {
+    /// The law of the obstacles' next configuration from configuration `set` with the
+    /// human at free cell `human`: `(rank, probability)` pairs, distinct, summing to 1,
+    /// written into `out`.
+    fn law(&self, house: &House, human: u32, set: u32, out: &mut Vec<(u32, f64)>);
+}
+
+impl<W: Walk + ?Sized> ObstacleLaw for W {
+    fn law(&self, house: &House, human: u32, set: u32, out: &mut Vec<(u32, f64)>) {
+        house.obstacles_law(self, human, set, out);
+    }
+}
+
+impl ObstacleLaw for HouseWalk {
+    fn law(&self, house: &House, human: u32, set: u32, out: &mut Vec<(u32, f64)>) {
+        match self {
+            HouseWalk::Random(w) => house.obstacles_law(w, human, set, out),
+            _ => house.course_law(self, human, set, out),
+        }
+    }
+}
+
 /// One obstacle's turn as it sees it: its open sides (the bits `1 << d`) and, for each
 /// open direction `d`, the free cell `to[d]` it leads to.
 #[derive(Debug, Clone, Copy)]
@@ -114,17 +466,23 @@ impl Turn {
 }
 
 /// What [`House::obstacle_turns`] follows of one turn, naming an outcome `o` by 0 for
-/// staying and `1 + d` for a move in open direction `d`.
+/// staying and `1 + d` for a move in open direction `d`. The obstacle's heading becomes
+/// `o`; its destination stays unless the turn names a new one (the goal walk's step 1).
 pub(crate) enum Follow<S> {
     /// This one outcome, with this state (a sampled turn).
     One(usize, S),
     /// For each outcome, `Some(state)` to follow it with that state.
     Each([Option<S>; 5]),
+    /// This destination and this outcome, with this state (a sampled goal turn).
+    OneTo(u8, usize, S),
+    /// For each of the destinations (the first ones of the list that have an entry),
+    /// each outcome as [`Follow::Each`].
+    EachTo([u8; 8], [[Option<S>; 5]; 8]),
 }
 
 impl House {
-    /// The house's own walk ([`RandomWalk`] with its `p`).
-    pub fn walk(&self) -> &RandomWalk {
+    /// The house's own walk (SPEC §9, §10).
+    pub fn walk(&self) -> &HouseWalk {
         &self.walk
     }
 
@@ -149,7 +507,7 @@ impl House {
     /// are at that moment (one that moved at its new cell), and `turn(i, from, turn,
     /// state)` says which of its outcomes to follow ([`Follow`]); `end(cells, state)`
     /// sees where every followed sequence of outcomes leaves the obstacles. `cells` is
-    /// as given again afterwards.
+    /// as given again afterwards. For the walks with courses, [`House::course_turns`].
     ///
     /// The one statement of SPEC §9's order: the sampled step follows one outcome a
     /// turn, the exact law every outcome with its probability, the estimate every
@@ -163,46 +521,94 @@ impl House {
         turn: &mut impl FnMut(usize, u32, &Turn, S) -> Follow<S>,
         end: &mut impl FnMut(&[u32], S),
     ) {
-        self.turns_from(0, human, cells, state, turn, end);
+        let mut courses = [Course::default(); 4];
+        self.turns_from(
+            0,
+            human,
+            cells,
+            &mut courses,
+            state,
+            &mut |i, from, seen, _, state| turn(i, from, seen, state),
+            &mut |cells, _, state| end(cells, state),
+        );
+    }
+
+    /// [`House::obstacle_turns`] with each obstacle's course (SPEC §10: its heading and
+    /// destination, `courses[i]` beside `cells[i]`), which `turn` reads and `end` sees
+    /// as each followed sequence of outcomes leaves it.
+    #[inline]
+    pub(crate) fn course_turns<S: Copy>(
+        &self,
+        human: u32,
+        cells: &mut [u32; 4],
+        courses: &mut [Course; 4],
+        state: S,
+        turn: &mut impl FnMut(usize, u32, &Turn, Course, S) -> Follow<S>,
+        end: &mut impl FnMut(&[u32], &[Course], S),
+    ) {
+        self.turns_from(0, human, cells, courses, state, turn, end);
     }
 
     /// The turns from obstacle `first` on. A turn that follows one outcome goes on in
     /// the loop (the sampled step never recurses); one that follows each of several
     /// recurses into them.
+    #[allow(clippy::too_many_arguments)]
     fn turns_from<S: Copy>(
         &self,
         first: usize,
         human: u32,
         cells: &mut [u32; 4],
+        courses: &mut [Course; 4],
         mut state: S,
-        turn: &mut impl FnMut(usize, u32, &Turn, S) -> Follow<S>,
-        end: &mut impl FnMut(&[u32], S),
+        turn: &mut impl FnMut(usize, u32, &Turn, Course, S) -> Follow<S>,
+        end: &mut impl FnMut(&[u32], &[Course], S),
     ) {
         let k = self.obstacles as usize;
-        let start = *cells;
+        let (start, start_courses) = (*cells, *courses);
         for i in first..k {
             let from = cells[i];
             let seen = self.turn(human, from, &cells[..k]);
             let cell_of = |o: usize| if o == 0 { from } else { seen.to[o - 1] };
-            match turn(i, from, &seen, state) {
+            let destination = courses[i].destination;
+            match turn(i, from, &seen, courses[i], state) {
                 Follow::One(o, next) => {
                     cells[i] = cell_of(o);
+                    courses[i] = Course { heading: o as u8, destination };
+                    state = next;
+                }
+                Follow::OneTo(to, o, next) => {
+                    cells[i] = cell_of(o);
+                    courses[i] = Course { heading: o as u8, destination: to };
                     state = next;
                 }
                 Follow::Each(each) => {
                     for (o, next) in each.into_iter().enumerate() {
                         if let Some(next) = next {
                             cells[i] = cell_of(o);
-                            self.turns_from(i + 1, human, cells, next, turn, end);
+                            courses[i] = Course { heading: o as u8, destination };
+                            self.turns_from(i + 1, human, cells, courses, next, turn, end);
                         }
                     }
-                    *cells = start;
+                    (*cells, *courses) = (start, start_courses);
+                    return;
+                }
+                Follow::EachTo(to, each) => {
+                    for (&to, each) in to.iter().zip(each) {
+                        for (o, next) in each.into_iter().enumerate() {
+                            if let Some(next) = next {
+                                cells[i] = cell_of(o);
+                                courses[i] = Course { heading: o as u8, destination: to };
+                                self.turns_from(i + 1, human, cells, courses, next, turn, end);
+                            }
+                        }
+                    }
+                    (*cells, *courses) = (start, start_courses);
                     return;
                 }
             }
         }
-        end(&cells[..k], state);
-        *cells = start;
+        end(&cells[..k], &courses[..k], state);
+        (*cells, *courses) = (start, start_courses);
     }
 
     /// The first `K` entries: the free cells of the obstacles' set of rank `set`.
@@ -220,7 +626,39 @@ impl House {
     /// pairs, distinct, summing to 1, written into `out`. It does not depend on the
     /// robot: a next set holding the robot's cell is a collision.
     pub(crate) fn obstacle_law(&self, human: u32, set: u32, out: &mut Vec<(u32, f64)>) {
-        self.obstacles_law(&self.walk, human, set, out);
+        self.walk.law(self, human, set, out);
+    }
+
+    /// The law of the next configuration from configuration `set` by `walk`, a walk
+    /// with courses (SPEC §10): every sequence of turns followed with its probability,
+    /// the configurations merged (in the order first reached; each one's shares added in
+    /// the order reached).
+    pub(crate) fn course_law(&self, walk: &HouseWalk, human: u32, set: u32, out: &mut Vec<(u32, f64)>) {
+        out.clear();
+        let mut cells = self.cells_of_set(set);
+        let mut courses = self.courses_of(set);
+        self.course_turns(
+            human,
+            &mut cells,
+            &mut courses,
+            1.0,
+            &mut |_, from, turn, course, mass| walk.follow_exact(human, from, turn, course, mass),
+            &mut |cells, courses, mass| out.push((self.config_rank(cells, courses), mass)),
+        );
+        // Merge equal configurations: a stable sort keeps each one's shares in the order
+        // reached, then the first place each was reached orders them.
+        let mut order: Vec<(u32, usize)> = out.iter().enumerate().map(|(i, &(rank, _))| (rank, i)).collect();
+        order.sort_unstable();
+        let mut merged: Vec<(usize, u32, f64)> = Vec::with_capacity(order.len());
+        for (rank, i) in order {
+            match merged.last_mut() {
+                Some(last) if last.1 == rank => last.2 += out[i].1,
+                _ => merged.push((i, rank, out[i].1)),
+            }
+        }
+        merged.sort_unstable_by_key(|m| m.0);
+        out.clear();
+        out.extend(merged.into_iter().map(|(_, rank, p)| (rank, p)));
     }
 
     /// As the house's obstacle law, with each obstacle moving by `walk` in its turn
@@ -229,17 +667,19 @@ impl House {
     pub fn obstacles_law<W: Walk + ?Sized>(&self, walk: &W, human: u32, set: u32, out: &mut Vec<(u32, f64)>) {
         out.clear();
         let mut cells = self.cells_of_set(set);
+        let mut courses = self.courses_of(set);
         let mut shares = [0.0f64; 5];
-        self.obstacle_turns(
+        self.course_turns(
             human,
             &mut cells,
+            &mut courses,
             1.0,
-            &mut |_, _, turn, mass| {
+            &mut |_, _, turn, _, mass| {
                 walk.split(turn.open, mass, &mut shares);
                 Follow::Each(shares.map(|share| (share > 0.0).then_some(share)))
             },
-            &mut |cells, mass| {
-                let rank = self.set_rank(cells);
+            &mut |cells, courses, mass| {
+                let rank = self.config_rank(cells, courses);
                 match out.iter_mut().find(|(r, _)| *r == rank) {
                     Some(entry) => entry.1 += mass,
                     None => out.push((rank, mass)),
@@ -248,32 +688,29 @@ impl House {
         );
     }
 
-    /// The obstacles' next set from set `set` with the human at free cell `human`, each
-    /// turn drawn from `rng` by the house's walk. One obstacle takes the move tables'
-    /// fast path; several go through [`House::obstacle_turns`].
+    /// The obstacles' next configuration from configuration `set` with the human at
+    /// free cell `human`, each turn drawn from `rng` by the house's walk. One obstacle of
+    /// the random walk takes the move tables' fast path; the rest go through
+    /// [`House::course_turns`].
     #[inline]
     pub(crate) fn sample_obstacles<R: Rng + ?Sized>(&self, human: u32, set: u32, rng: &mut R) -> u32 {
-        if self.obstacles == 1 {
+        if let (1, HouseWalk::Random(walk)) = (self.obstacles, &self.walk) {
             let moves = &self.obstacle_moves[human as usize * self.free_cells.len() + set as usize];
-            return match self.walk.sample(moves.open, u32::from(moves.len), rng) {
+            return match walk.sample(moves.open, u32::from(moves.len), rng) {
                 None => set,
                 Some(j) => u32::from(moves.to[j & 3]),
             };
         }
         let mut cells = self.cells_of_set(set);
+        let mut courses = self.courses_of(set);
         let mut next = set;
-        self.obstacle_turns(
+        self.course_turns(
             human,
             &mut cells,
+            &mut courses,
             (),
-            &mut |_, _, turn, ()| {
-                // No open side (`Some(0)` with `n == 0`): the obstacle stays too.
-                match self.walk.sample(turn.open, turn.sides(), rng).and_then(|j| turn.direction(j)) {
-                    Some(d) => Follow::One(1 + d, ()),
-                    None => Follow::One(0, ()),
-                }
-            },
-            &mut |cells, ()| next = self.set_rank(cells),
+            &mut |_, from, turn, course, ()| self.walk.follow_sampled(human, from, turn, course, rng),
+            &mut |cells, courses, ()| next = self.config_rank(cells, courses),
         );
         next
     }
@@ -282,6 +719,7 @@ impl House {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::Action;
     use crate::dynamics::seeding::episode_rng;
 
     /// Every walk's sampled turns, in every picture, against its exact law: each
@@ -340,6 +778,114 @@ mod tests {
             }
         }
         sampled_turns_follow_the_exact_law(&crate::Estimate::from_counts(counts).unwrap().law());
+    }
+
+    /// A walk with courses, sampled in many turns of obstacles of `house`, against its
+    /// exact law: each (destination, outcome)'s frequency within 5 standard errors of its
+    /// probability, none of probability 0 ever drawn. Every picture with every heading,
+    /// from cells chosen for their pictures, bound for every destination.
+    fn sampled_courses_follow_the_exact_law(house: &House) {
+        let walk = house.walk();
+        let draws = 20_000u32;
+        let mut rng = episode_rng(12, 0);
+        let free = house.free_cells().len() as u32;
+        let human = free / 2;
+        for from in (0..free).filter(|&c| c != human).step_by(3) {
+            let seen = house.turn(human, from, &[from]);
+            for open in (0..16u8).filter(|&o| o & !seen.open == 0) {
+                let turn = Turn { open, to: seen.to };
+                for heading in 0..5u8 {
+                    for destination in 0..walk.destination_count() as u8 {
+                        let course = Course { heading, destination };
+                        let mut exact = [[0.0; 5]; 8];
+                        match walk.follow_exact(human, from, &turn, course, 1.0) {
+                            Follow::Each(each) => exact[usize::from(destination)] = each.map(|p| p.unwrap_or(0.0)),
+                            Follow::EachTo(to, each) => {
+                                for (&j, each) in to.iter().zip(each) {
+                                    for (o, p) in each.into_iter().enumerate() {
+                                        exact[usize::from(j)][o] += p.unwrap_or(0.0);
+                                    }
+                                }
+                            }
+                            _ => unreachable!("an exact turn follows each outcome"),
+                        }
+                        let mut seen_count = [[0u32; 5]; 8];
+                        for _ in 0..draws {
+                            match walk.follow_sampled(human, from, &turn, course, &mut rng) {
+                                Follow::One(o, ()) => seen_count[usize::from(destination)][o] += 1,
+                                Follow::OneTo(j, o, ()) => seen_count[usize::from(j)][o] += 1,
+                                _ => unreachable!("a sampled turn follows one outcome"),
+                            }
+                        }
+                        for (j, (exact, seen)) in exact.iter().zip(&seen_count).enumerate() {
+                            for o in 0..5 {
+                                let (p, freq) = (exact[o], f64::from(seen[o]) / f64::from(draws));
+                                let what = format!(
+                                    "{} from {from} picture {open:04b} heading {heading} bound for {destination}: ({j}, {o})",
+                                    walk.name()
+                                );
+                                if p == 0.0 {
+                                    assert_eq!(seen[o], 0, "{what}: never possible, drawn");
+                                } else {
+                                    let se = (p * (1.0 - p) / f64::from(draws)).sqrt().max(1e-9);
+                                    assert!((freq - p).abs() <= 5.0 * se, "{what}: {freq} vs {p}");
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_walks_that_remember_sample_their_law() {
+        let people = |name: &str, extra: &str| {
+            let text = match name {
+                "heading" => include_str!("../../layouts/people-heading.toml"),
+                _ => include_str!("../../layouts/people-goal.toml"),
+            };
+            House::from_toml(&text.replace("[obstacles]\n", &format!("[obstacles]\n{extra}"))).unwrap()
+        };
+        sampled_courses_follow_the_exact_law(&people("heading", "stay = 0.2\n"));
+        sampled_courses_follow_the_exact_law(&people("goal", ""));
+    }
+
+    #[test]
+    fn the_walks_that_remember_follow_spec_10() {
+        // Heading walk, p = 0.1, q = 0.6: a heading open among 4 sides gets
+        // 0.9 * (0.6 + 0.4 / 4), the others 0.9 * 0.4 / 4; a blocked heading, 0.9 / n.
+        let w = HeadingWalk::new(0.1, 0.6);
+        let mut out = [0.0; 5];
+        w.split(0b1111, 1 + Action::Up as u8, 1.0, &mut out);
+        let close = |a: [f64; 5], b: [f64; 5]| a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-15);
+        assert!(close(out, [0.1, 0.63, 0.09, 0.09, 0.09]), "{out:?}");
+        w.split(0b1110, 1 + Action::Up as u8, 1.0, &mut out);
+        assert!(close(out, [0.1, 0.0, 0.3, 0.3, 0.3]), "{out:?}");
+        w.split(0, 1 + Action::Up as u8, 1.0, &mut out);
+        assert_eq!(out, [1.0, 0.0, 0.0, 0.0, 0.0], "no open side: it stays");
+        // q = 0 and b = 0 give SPEC §9's law.
+        let random = RandomWalk::new(0.25);
+        for open in 0..16u8 {
+            let mut want = [0.0; 5];
+            random.split(open, 1.0, &mut want);
+            for heading in 0..5 {
+                HeadingWalk::new(0.25, 0.0).split(open, heading, 1.0, &mut out);
+                assert!(close(out, want), "{open:04b} {heading}");
+            }
+        }
+        let goal = House::from_toml(
+            &include_str!("../../layouts/people-goal.toml").replace("rationality = 2.0", "rationality = 0.0"),
+        )
+        .unwrap();
+        let HouseWalk::Goal(walk) = goal.walk() else { unreachable!() };
+        let mut want = [0.0; 5];
+        for from in 0..goal.free_cells().len() as u32 {
+            let turn = goal.turn(0, from, &[from]);
+            walk.split(&turn, 1, 1.0, &mut out);
+            RandomWalk::new(0.1).split(turn.open, 1.0, &mut want);
+            assert!(close(out, want), "from {from}");
+        }
     }
 
     #[test]

@@ -390,10 +390,10 @@ mod tests {
     #[test]
     fn the_law_of_the_true_counts_is_the_true_law_and_unseen_pictures_follow_the_prior() {
         let house = House::from_toml(include_str!("../../layouts/lazy-obstacle.toml")).unwrap();
-        let exact = EstimatedLaw::of(house.walk());
+        let exact = EstimatedLaw::of(house.walk().random().unwrap());
         let mut counts = [[0.0; 5]; PICTURES];
         for (picture, row) in counts.iter_mut().enumerate() {
-            house.walk().split(picture as u8, 4e12, row);
+            house.walk().random().unwrap().split(picture as u8, 4e12, row);
         }
         let law = Estimate::from_counts(counts).unwrap().law();
         for picture in 0..PICTURES as u8 {

@@ -3,10 +3,11 @@
 //! `obstacles.rs`, situations and the dense state index in `state.rs`, the house as
 //! text in `text.rs`.
 
-use crate::RandomWalk;
+use crate::dynamics::walk::{GoalWalk, HeadingWalk, HouseWalk};
 use crate::{Action, Cell};
 use crate::{DEFAULT_LAYOUT_TOML, Layout, StartSpec, Xy};
 use crate::{Error, Obstacles, Parts, Result, Situation};
+use crate::{ObstaclesSpec, RandomWalk};
 
 /// Largest width or height accepted.
 pub const MAX_SIDE: u32 = 256;
@@ -57,13 +58,19 @@ pub struct House {
     pub(crate) holding: Vec<bool>,
     /// The obstacles' number `K` (SPEC §9).
     pub(crate) obstacles: u32,
-    /// Per set rank: its `K` free cells in increasing order (reading order).
+    /// Per configuration rank: its set's `K` free cells in increasing order (reading
+    /// order).
     pub(crate) set_cells: Vec<[u16; 4]>,
+    /// [`House::courses_per_set`], at hand for the hot loop.
+    pub(crate) per_set: u32,
     /// `binom[n][k]` = C(n, k) for `n <= free`, `k <= 4`: the set ranks.
     pub(crate) binom: Vec<[u64; 5]>,
-    /// How the obstacles move in their turns (SPEC §9: staying with probability `p`).
-    pub(crate) walk: RandomWalk,
+    /// How the obstacles move in their turns (SPEC §9, §10).
+    pub(crate) walk: HouseWalk,
     pub(crate) start: Option<Parts>,
+    /// Whether the start's destinations are the layout's own (else each is drawn
+    /// uniformly among those not on the human's cell: SPEC §10).
+    pub(crate) start_fixed: bool,
 }
 
 impl Default for House {
@@ -149,24 +156,80 @@ impl House {
             holding: Vec::new(),
             obstacles: 1,
             set_cells: Vec::new(),
+            per_set: 1,
             binom: Vec::new(),
-            walk: RandomWalk::new(0.0),
+            walk: HouseWalk::Random(RandomWalk::new(0.0)),
             start: None,
+            start_fixed: true,
         };
         house.obstacles = house.check_obstacles()?;
+        let spec = house.layout.obstacles.clone().unwrap_or_default();
+        // The walk's kind and numbers first: its courses count in the index's size.
+        house.walk = check_walk(&spec)?;
+        house.per_set = house.courses_per_set();
         house.index_cells()?;
         house.build_tables();
-        house.build_sets();
-        if let Some(stay) = house.layout.obstacles.and_then(|o| o.stay) {
-            if !(0.0..1.0).contains(&stay) {
-                return Err(Error::Stay { stay: stay.to_string() });
-            }
-            house.walk = RandomWalk::new(stay);
+        if let HouseWalk::Goal(walk) = &house.walk {
+            let destinations = house.check_destinations(&spec)?;
+            house.walk = HouseWalk::Goal(GoalWalk::new(&house, walk.stay, walk.rationality, destinations));
         }
+        house.build_sets();
         if let Some(spec) = house.layout.start.clone() {
             house.start = Some(house.check_start(&spec)?);
         }
         Ok(house)
+    }
+
+    /// The goal walk's destinations (SPEC §10) as free cells: 2 to 8 distinct free
+    /// cells, each reachable from every free cell.
+    fn check_destinations(&self, spec: &ObstaclesSpec) -> Result<Vec<u32>> {
+        let list = spec.destinations.as_deref().unwrap_or_default();
+        let key = |xy: Xy| format!("[obstacles] destinations: cell `{xy}`");
+        if !(2..=8).contains(&list.len()) {
+            return Err(Error::WalkKey {
+                key: "[obstacles] destinations".to_owned(),
+                reason: format!("the goal walk needs 2 to 8 destinations, not {}", list.len()),
+            });
+        }
+        let mut cells = Vec::with_capacity(list.len());
+        for &xy in list {
+            let Xy([x, y]) = xy;
+            let cell = check_cell("destination", x, y, self.width, self.height)?;
+            let Some(free) = self.free_index(cell) else {
+                let furniture = self.furniture_at(cell).unwrap_or_default();
+                return Err(Error::WalkKey { key: key(xy), reason: format!("is on furniture `{furniture}`") });
+            };
+            if cells.contains(&free) {
+                return Err(Error::WalkKey { key: key(xy), reason: "is listed twice".to_owned() });
+            }
+            if let Some(far) = self.distances_from(free).iter().position(|&d| d == u32::MAX) {
+                let from = self.free_cells[far];
+                return Err(Error::WalkKey {
+                    key: key(xy),
+                    reason: format!("cannot be reached from free cell {from} (furniture walls it off)"),
+                });
+            }
+            cells.push(free);
+        }
+        Ok(cells)
+    }
+
+    /// The length of a shortest path over free cells from every free cell to free cell
+    /// `to` (furniture blocks; `u32::MAX` where none leads), by free-cell index.
+    pub(crate) fn distances_from(&self, to: u32) -> Vec<u32> {
+        let mut distance = vec![u32::MAX; self.free_cells.len()];
+        let mut queue = std::collections::VecDeque::from([to]);
+        distance[to as usize] = 0;
+        while let Some(c) = queue.pop_front() {
+            for &n in &self.robot_moves[c as usize] {
+                let n = u32::from(n);
+                if distance[n as usize] == u32::MAX {
+                    distance[n as usize] = distance[c as usize] + 1;
+                    queue.push_back(n);
+                }
+            }
+        }
+        distance
     }
 
     /// The number of obstacles: `[obstacles] count`, else the start's, else 1, checked
@@ -181,7 +244,7 @@ impl House {
             },
             None => None,
         };
-        let given = self.layout.obstacles.and_then(|o| o.count);
+        let given = self.layout.obstacles.as_ref().and_then(|o| o.count);
         let count = given.unwrap_or(start.map_or(1, |n| n as i64));
         if !(1..=4).contains(&count) {
             return Err(Error::ObstacleCount { count });
@@ -225,7 +288,8 @@ impl House {
         if free > MAX_FREE_CELLS {
             return Err(Error::TooManyFreeCells { free, max: MAX_FREE_CELLS });
         }
-        let sets = (0..u64::from(self.obstacles)).fold(1u64, |c, i| c * (free as u64 - i) / (i + 1));
+        let sets =
+            (0..u64::from(self.obstacles)).fold(1u64, |c, i| c * (free as u64 - i) / (i + 1)) * u64::from(self.per_set);
         if sets > MAX_SETS {
             return Err(Error::TooManySets { obstacles: self.obstacles, free, sets, max: MAX_SETS });
         }
@@ -271,7 +335,7 @@ impl House {
         self.holding.extend(std::iter::repeat_n(true, free));
     }
 
-    fn check_start(&self, spec: &StartSpec) -> Result<Parts> {
+    fn check_start(&mut self, spec: &StartSpec) -> Result<Parts> {
         let at = |what: &str, Xy([x, y]): Xy| check_cell(what, x, y, self.width, self.height);
         let cells = spec.obstacle_cells().into_iter().map(|xy| at("obstacle", xy)).collect::<Result<Vec<Cell>>>()?;
         for (i, &c) in cells.iter().enumerate() {
@@ -286,21 +350,54 @@ impl House {
             human: at("human", spec.human)?,
             ball: Some(at("ball", spec.ball)?),
         };
+        let count = self.walk.destination_count();
+        let key = |list: &[i64]| {
+            let list: Vec<String> = list.iter().map(i64::to_string).collect();
+            format!("[start] destinations = `[{}]`", list.join(", "))
+        };
+        let destinations = match (&spec.destinations, &self.walk) {
+            (None, HouseWalk::Goal(walk)) => {
+                // The first of the equally likely destinations; see `layout_starts`.
+                self.start_fixed = false;
+                let human = self.free_index(situation.human).unwrap_or(u32::MAX);
+                let first = walk.destinations().iter().position(|&d| d != human).unwrap_or(0) as u32;
+                vec![first; cells.len()]
+            }
+            (None, _) => Vec::new(),
+            (Some(list), HouseWalk::Goal(_)) => {
+                if list.len() != cells.len() {
+                    let reason = format!("gives {} destinations for {} start obstacles", list.len(), cells.len());
+                    return Err(Error::WalkKey { key: key(list), reason });
+                }
+                // Each in the order the start lists its obstacle; the parts want them
+                // in the reading order of the cells.
+                let mut order: Vec<usize> = (0..cells.len()).collect();
+                order.sort_by_key(|&i| (cells[i].y, cells[i].x));
+                let mut out = Vec::with_capacity(list.len());
+                for &i in &order {
+                    let d = list[i];
+                    if !(0..i64::from(count)).contains(&d) {
+                        let reason = format!("index `{d}` is not one of the {count} destinations (0 to {})", count - 1);
+                        return Err(Error::WalkKey { key: key(list), reason });
+                    }
+                    out.push(d as u32);
+                }
+                out
+            }
+            (Some(list), walk) => {
+                let reason = format!("only the goal walk has destinations, and this house's walk is `{}`", walk.name());
+                return Err(Error::WalkKey { key: key(list), reason });
+            }
+        };
         self.check_live(&situation)?;
-        self.parts(&situation)
+        self.chain_parts(&situation, &destinations)
     }
 
     /// Checks that a situation can occur before a step: robot, obstacle and human on
     /// distinct free cells, an unheld ball on a ball cell apart from the robot and the
     /// human. Errors name the object and the cell.
     pub fn check_live(&self, s: &Situation) -> Result<()> {
-        self.live_parts(s).map(drop)
-    }
-
-    /// The indices of a situation that can occur before a step (see
-    /// [`House::check_live`]): the checked form a policy lookup starts from.
-    pub fn live_parts(&self, s: &Situation) -> Result<Parts> {
-        let parts = self.parts(s)?;
+        self.parts_with(s, None)?;
         for &o in s.obstacles.cells() {
             if o == s.robot {
                 return Err(Error::Overlap { first: "robot", second: "obstacle", cell: o });
@@ -321,7 +418,14 @@ impl House {
                 }
             }
         }
-        Ok(parts)
+        Ok(())
+    }
+
+    /// The indices of a situation that can occur before a step (see
+    /// [`House::check_live`]): the checked form a policy lookup starts from.
+    pub fn live_parts(&self, s: &Situation) -> Result<Parts> {
+        self.check_live(s)?;
+        self.parts(s)
     }
 
     /// The cell `(x, y)` of `what` (`robot`, `ball`, ...), if it is inside the grid;
@@ -337,7 +441,7 @@ impl House {
 
     /// `p`, the probability that an obstacle stays put in its turn (SPEC §9).
     pub fn stay(&self) -> f64 {
-        self.walk.stay
+        self.walk.stay()
     }
 
     /// The layout this house was built from.
@@ -415,9 +519,47 @@ impl House {
         self.start.map(|p| self.situation(p))
     }
 
-    /// The layout's start as indices.
+    /// The layout's start as indices. With the goal walk and a start that does not fix
+    /// the destinations, the first of its equally likely starts ([`House::layout_starts`]).
     pub fn start_parts(&self) -> Option<Parts> {
         self.start
+    }
+
+    /// The layout's start as the equally likely states it may be (SPEC §10): one, but
+    /// with the goal walk and a start that does not fix the destinations, one for every
+    /// choice of destinations not on the human's cell. Empty without a start.
+    pub fn layout_starts(&self) -> Vec<Parts> {
+        let Some(start) = self.start else { return Vec::new() };
+        if self.start_fixed {
+            return vec![start];
+        }
+        self.start_destinations(start.human)
+            .map(|courses| Parts { obstacle: start.obstacle - start.obstacle % self.per_set + courses, ..start })
+            .collect()
+    }
+
+    /// The courses' part of the configuration rank (every heading none) of every choice
+    /// of destinations not on the human's cell, in increasing order: the ways a start
+    /// with the human at free cell `human` may begin (SPEC §10). One (0) without the goal
+    /// walk.
+    pub(crate) fn start_destinations(&self, human: u32) -> impl Iterator<Item = u32> + '_ {
+        let allowed: Vec<u32> = match &self.walk {
+            HouseWalk::Goal(w) => {
+                (0..w.destinations().len() as u32).filter(|&j| w.destinations()[j as usize] != human).collect()
+            }
+            _ => vec![0],
+        };
+        let (k, d) = (self.obstacles, self.walk.destination_count());
+        let choices = (allowed.len() as u32).pow(k);
+        (0..choices).map(move |mut c| {
+            let (mut rank, mut scale) = (0, 1);
+            for _ in 0..k {
+                rank += allowed[(c % allowed.len() as u32) as usize] * scale;
+                c /= allowed.len() as u32;
+                scale *= d;
+            }
+            rank
+        })
     }
 
     pub(crate) fn grid(&self, c: Cell) -> usize {
@@ -445,6 +587,78 @@ impl House {
             height: self.height,
         }
     }
+}
+
+/// The walk of `[obstacles]` (SPEC §9, §10): its name, its own keys and none of
+/// another's, each in range. The goal walk's destinations are checked once the cells are
+/// indexed ([`House::check_destinations`]); here they hold none.
+fn check_walk(spec: &ObstaclesSpec) -> Result<HouseWalk> {
+    let stay = spec.stay.unwrap_or(0.0);
+    if !(0.0..1.0).contains(&stay) {
+        return Err(Error::Stay { stay: stay.to_string() });
+    }
+    let walk = spec.walk.as_deref().unwrap_or("random");
+    let given = [
+        ("keep", spec.keep.is_some()),
+        ("destinations", spec.destinations.is_some()),
+        ("rationality", spec.rationality.is_some()),
+    ];
+    let own: &[&str] = match walk {
+        "random" => &[],
+        "heading" => &["keep"],
+        "goal" => &["destinations", "rationality"],
+        other => {
+            return Err(Error::WalkKey {
+                key: format!("[obstacles] walk = `{other}`"),
+                reason: "the walk is one of `random`, `heading`, `goal`".to_owned(),
+            });
+        }
+    };
+    for (key, is_given) in given {
+        if is_given && !own.contains(&key) {
+            return Err(Error::WalkKey {
+                key: format!("[obstacles] {key}"),
+                reason: format!(
+                    "is not a key of the `{walk}` walk{}",
+                    match own {
+                        [] => String::new(),
+                        own => format!(" (its keys: `{}`)", own.join("`, `")),
+                    }
+                ),
+            });
+        }
+    }
+    Ok(match walk {
+        "heading" => {
+            let keep = spec.keep.unwrap_or(0.0);
+            if !(0.0..1.0).contains(&keep) {
+                return Err(Error::WalkKey {
+                    key: format!("[obstacles] keep = `{keep}`"),
+                    reason: "must be a number in [0, 1)".to_owned(),
+                });
+            }
+            HouseWalk::Heading(HeadingWalk::new(stay, keep))
+        }
+        "goal" => {
+            let b = spec.rationality.unwrap_or(0.0);
+            if !(b.is_finite() && b >= 0.0) {
+                return Err(Error::WalkKey {
+                    key: format!("[obstacles] rationality = `{b}`"),
+                    reason: "must be a finite number at least 0".to_owned(),
+                });
+            }
+            let count = spec.destinations.as_ref().map_or(0, Vec::len);
+            if !(2..=8).contains(&count) {
+                return Err(Error::WalkKey {
+                    key: "[obstacles] destinations".to_owned(),
+                    reason: format!("the goal walk needs 2 to 8 destinations, not {count}"),
+                });
+            }
+            // Placeholders of the right number, replaced once the cells are indexed.
+            HouseWalk::Goal(GoalWalk::placeholder(stay, b, count))
+        }
+        _ => HouseWalk::Random(RandomWalk::new(stay)),
+    })
 }
 
 fn check_size(width: i64, height: i64) -> Result<(u32, u32)> {
@@ -621,6 +835,112 @@ mod tests {
         assert!(err.to_string().contains("ball"), "{err}");
         // The ball may lie on furniture that a free cell touches.
         assert!(with("robot=[3,0]\nobstacle=[3,1]\nhuman=[3,2]\nball=[1,1]\n").is_ok());
+    }
+
+    #[test]
+    fn walks_and_their_keys_are_checked() {
+        let with =
+            |keys: &str| house(&format!("{SMALL}[[furniture]]\nname='wall'\ncells=[[1,0],[1,1]]\n[obstacles]\n{keys}"));
+        let err = |keys: &str| with(keys).unwrap_err().to_string();
+        assert_eq!(with("walk = 'heading'\nkeep = 0.6\n").unwrap().walk().name(), "heading");
+        assert_eq!(with("walk = 'random'\nstay = 0.5\n").unwrap().walk(), &HouseWalk::Random(RandomWalk::new(0.5)));
+        assert_eq!(
+            err("walk = 'drunk'\n"),
+            "[obstacles] walk = `drunk`: the walk is one of `random`, `heading`, `goal`"
+        );
+        assert_eq!(err("keep = 0.5\n"), "[obstacles] keep: is not a key of the `random` walk");
+        assert_eq!(
+            err("walk = 'heading'\nrationality = 1.0\n"),
+            "[obstacles] rationality: is not a key of the `heading` walk (its keys: `keep`)"
+        );
+        assert_eq!(
+            err("walk = 'goal'\ndestinations = [[0,0],[3,2]]\nkeep = 0.1\n"),
+            "[obstacles] keep: is not a key of the `goal` walk (its keys: `destinations`, `rationality`)"
+        );
+        assert_eq!(err("walk = 'heading'\nkeep = 1.0\n"), "[obstacles] keep = `1`: must be a number in [0, 1)");
+        assert_eq!(err("walk = 'heading'\nkeep = -0.1\n"), "[obstacles] keep = `-0.1`: must be a number in [0, 1)");
+        let goal = |rest: &str| format!("walk = 'goal'\n{rest}");
+        assert_eq!(
+            err(&goal("destinations = [[0,0],[3,2]]\nrationality = -1.0\n")),
+            "[obstacles] rationality = `-1`: must be a finite number at least 0"
+        );
+        assert_eq!(
+            err(&goal("destinations = [[0,0],[3,2]]\nrationality = nan\n")),
+            "[obstacles] rationality = `NaN`: must be a finite number at least 0"
+        );
+        assert_eq!(
+            err(&goal("destinations = [[0,0]]\n")),
+            "[obstacles] destinations: the goal walk needs 2 to 8 destinations, not 1"
+        );
+        assert_eq!(
+            err(&goal("destinations = [[0,0],[1,1]]\n")),
+            "[obstacles] destinations: cell `[1, 1]`: is on furniture `wall`"
+        );
+        assert_eq!(
+            err(&goal("destinations = [[0,0],[3,2],[0,0]]\n")),
+            "[obstacles] destinations: cell `[0, 0]`: is listed twice"
+        );
+        assert_eq!(err(&goal("destinations = [[0,0],[4,0]]\n")), "destination cell `(4,0)` is outside the 4x3 house");
+        // A wall across the house: (0,0) is cut off from the cells right of it.
+        let walled = "width = 3\nheight = 2\n[[furniture]]\nname='wall'\ncells=[[1,0],[1,1]]\n[obstacles]\nwalk = 'goal'\ndestinations = [[0,0],[2,1]]\n";
+        assert_eq!(
+            house(walled).unwrap_err().to_string(),
+            "[obstacles] destinations: cell `[0, 0]`: cannot be reached from free cell `(2,0)` (furniture walls it off)"
+        );
+        // A start's destinations: indices into the list, one per start obstacle, and the
+        // goal walk's only.
+        let start = |d: &str| {
+            format!(
+                "{}[start]\nrobot=[3,0]\nobstacle=[2,0]\nhuman=[3,2]\nball=[2,2]\n{d}",
+                goal("destinations = [[0,0],[3,1]]\n")
+            )
+        };
+        let fixed = with(&start("destinations = [1]\n")).unwrap();
+        assert_eq!(fixed.destinations(fixed.start_parts().unwrap()), [1]);
+        assert_eq!(fixed.layout_starts().len(), 1);
+        let drawn = with(&start("")).unwrap();
+        assert_eq!(drawn.layout_starts().len(), 2, "either destination, neither on the human's cell");
+        assert_eq!(
+            err(&start("destinations = [2]\n")),
+            "[start] destinations = `[2]`: index `2` is not one of the 2 destinations (0 to 1)"
+        );
+        assert_eq!(
+            err(&start("destinations = [0, 1]\n")),
+            "[start] destinations = `[0, 1]`: gives 2 destinations for 1 start obstacles"
+        );
+        let random = "[start]\nrobot=[3,0]\nobstacle=[2,0]\nhuman=[3,2]\nball=[2,2]\ndestinations = [0]\n";
+        assert_eq!(
+            err(random),
+            "[start] destinations = `[0]`: only the goal walk has destinations, and this house's walk is `random`"
+        );
+    }
+
+    #[test]
+    fn a_random_walk_keeps_its_layout_and_index() {
+        // No key of SPEC §10 is written for a random walk, and its configurations are its
+        // sets.
+        let h = House::from_toml(include_str!("../../layouts/two-obstacles.toml")).unwrap();
+        assert_eq!(h.to_toml(), Layout::from_toml(include_str!("../../layouts/two-obstacles.toml")).unwrap().to_toml());
+        assert!(!h.to_toml().contains("walk"));
+        assert_eq!(h.set_count(), 528);
+        let heading = House::from_toml(include_str!("../../layouts/people-heading.toml")).unwrap();
+        assert_eq!(heading.set_count(), 25 * 5, "each cell with each of 5 headings");
+        let goal = House::from_toml(include_str!("../../layouts/people-goal.toml")).unwrap();
+        assert_eq!(goal.set_count(), 25 * 5 * 3, "and each of 3 destinations");
+        // A situation round-trips with its headings and destinations.
+        for house in [&heading, &goal] {
+            for set in (0..house.set_count() as u32).step_by(7) {
+                let p = Parts { robot: 0, obstacle: set, human: 1, ball: 2 };
+                let back = house.chain_parts(&house.situation(p), &house.destinations(p)).unwrap();
+                assert_eq!(back, p);
+            }
+        }
+        let s = goal.start().unwrap();
+        assert_eq!(
+            goal.parts(&s).unwrap_err().to_string(),
+            "the `goal` walk's state holds 1 destination(s), and 0 were given"
+        );
+        assert_eq!(goal.layout_starts().len(), 3);
     }
 
     #[test]

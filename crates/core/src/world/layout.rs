@@ -6,14 +6,17 @@
 //! [[furniture]]
 //! name = "sofa"
 //! cells = [[2, 2], [2, 3], [2, 4]]
-//! [obstacles]       # optional (SPEC §9): their number and stay probability
+//! [obstacles]       # optional (SPEC §9, §10): their number, stay probability and walk
 //! count = 1
 //! stay = 0.25
+//! walk = "heading"  # "random" (default), "heading" (with `keep`), "goal" (with
+//! keep = 0.6        # `destinations` and `rationality`)
 //! [start]           # optional
 //! robot = [0, 0]
 //! obstacle = [5, 1] # or obstacles = [[5, 1], ...], one cell per obstacle
 //! human = [4, 4]
 //! ball = [8, 4]
+//! destinations = [0] # goal walk only: each start obstacle's destination, an index
 //! ```
 //!
 //! Parsing keeps numbers as written (`i64`) so that a cell like `[-1, 3]` or a size of
@@ -86,9 +89,10 @@ pub struct FurnitureSpec {
     pub cells: Vec<Xy>,
 }
 
-/// The `[obstacles]` table as written (SPEC §9): how many obstacles the house has and
-/// how likely each is to stay put in its turn. Both keys are optional.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+/// The `[obstacles]` table as written (SPEC §9, §10): how many obstacles the house has,
+/// how likely each is to stay put in its turn, and how they walk. Every key is optional;
+/// the house checks that the walk's keys are the walk's.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ObstaclesSpec {
     /// `K`, the number of obstacles; default: the start's number, or 1.
@@ -97,6 +101,18 @@ pub struct ObstaclesSpec {
     /// `p`, the probability that an obstacle stays put in its turn; default 0.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub stay: Option<f64>,
+    /// The walk (SPEC §10): `random` (the default), `heading` or `goal`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub walk: Option<String>,
+    /// `q`, the heading walk's extra probability of repeating the last move.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub keep: Option<f64>,
+    /// The goal walk's destinations (2 to 8 distinct free cells).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub destinations: Option<Vec<Xy>>,
+    /// `b`, the goal walk's rationality.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rationality: Option<f64>,
 }
 
 /// A start situation as written: every object at a cell, the ball not held. The
@@ -116,6 +132,11 @@ pub struct StartSpec {
     pub human: Xy,
     /// The ball's cell.
     pub ball: Xy,
+    /// With the goal walk (SPEC §10): each start obstacle's destination, an index into
+    /// `[obstacles] destinations`, in the order the start lists the obstacles; drawn
+    /// at random when not given.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub destinations: Option<Vec<i64>>,
 }
 
 impl StartSpec {
@@ -149,6 +170,19 @@ impl Layout {
             if let Some(stay) = o.stay {
                 let _ = writeln!(out, "stay = {}", toml_float(stay));
             }
+            if let Some(walk) = &o.walk {
+                let _ = writeln!(out, "walk = {}", toml_string(walk));
+            }
+            if let Some(keep) = o.keep {
+                let _ = writeln!(out, "keep = {}", toml_float(keep));
+            }
+            if let Some(list) = &o.destinations {
+                let cells: Vec<String> = list.iter().map(Xy::to_string).collect();
+                let _ = writeln!(out, "destinations = [{}]", cells.join(", "));
+            }
+            if let Some(b) = o.rationality {
+                let _ = writeln!(out, "rationality = {}", toml_float(b));
+            }
         }
         if let Some(s) = &self.start {
             let _ = writeln!(out, "\n[start]\nrobot = {}", s.robot);
@@ -160,6 +194,10 @@ impl Layout {
                 let _ = writeln!(out, "obstacles = [{}]", cells.join(", "));
             }
             let _ = writeln!(out, "human = {}\nball = {}", s.human, s.ball);
+            if let Some(list) = &s.destinations {
+                let indices: Vec<String> = list.iter().map(i64::to_string).collect();
+                let _ = writeln!(out, "destinations = [{}]", indices.join(", "));
+            }
         }
         out
     }
@@ -172,8 +210,9 @@ impl Layout {
 
     /// This layout refined by `r` (SPEC §9): the `r*W x r*H` house in which cell `(x, y)`
     /// becomes the cells `(r*x + i, r*y + j)`, `0 <= i, j < r`, each furniture cell
-    /// likewise (same piece, same name); a start's objects go to `(r*x, r*y)`. The
-    /// obstacles' count and stay probability are kept. `r` must be at least 2; the
+    /// likewise (same piece, same name); a start's objects go to `(r*x, r*y)`, and so do
+    /// the goal walk's destinations (SPEC §10). The obstacles' count, stay probability
+    /// and walk are kept. `r` must be at least 2; the
     /// refined layout is checked when a house is built from it.
     pub fn refine(&self, r: u32) -> Result<Layout> {
         if r < 2 {
@@ -205,12 +244,17 @@ impl Layout {
             obstacles: s.obstacles.as_ref().map(|list| list.iter().copied().map(at).collect()),
             human: at(s.human),
             ball: at(s.ball),
+            destinations: s.destinations.clone(),
+        });
+        let obstacles = self.obstacles.as_ref().map(|o| ObstaclesSpec {
+            destinations: o.destinations.as_ref().map(|list| list.iter().copied().map(at).collect()),
+            ..o.clone()
         });
         Ok(Layout {
             width: self.width.saturating_mul(r),
             height: self.height.saturating_mul(r),
             furniture,
-            obstacles: self.obstacles,
+            obstacles,
             start,
         })
     }
@@ -269,6 +313,20 @@ mod tests {
         assert!(matches!(house.refine(1), Err(Error::Refine { r: 1 })));
         // Too large a refinement is refused before its cells are made.
         assert!(matches!(house.refine(20_000), Err(Error::SizeTooLarge { width: 180_000, .. })));
+    }
+
+    #[test]
+    fn walks_round_trip_and_refine() {
+        let text = "width = 4\nheight = 2\n\n[obstacles]\ncount = 1\nstay = 0.1\nwalk = \"goal\"\ndestinations = [[0, 0], [3, 1]]\nrationality = 1.5\n\n[start]\nrobot = [1, 0]\nobstacle = [2, 0]\nhuman = [1, 1]\nball = [2, 1]\ndestinations = [1]\n";
+        let layout = Layout::from_toml(text).unwrap();
+        assert_eq!(layout.to_toml(), text);
+        let fine = layout.refine(3).unwrap();
+        let o = fine.obstacles.as_ref().unwrap();
+        assert_eq!(o.destinations, Some(vec![Xy([0, 0]), Xy([9, 3])]));
+        assert_eq!((o.walk.as_deref(), o.rationality, o.stay), (Some("goal"), Some(1.5), Some(0.1)));
+        assert_eq!(fine.start.unwrap().destinations, Some(vec![1]));
+        let heading = "width = 4\nheight = 2\n\n[obstacles]\nwalk = \"heading\"\nkeep = 0.6\n";
+        assert_eq!(Layout::from_toml(heading).unwrap().to_toml(), heading);
     }
 
     #[test]

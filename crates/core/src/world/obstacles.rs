@@ -1,41 +1,62 @@
-//! The obstacles' cells as a set (SPEC §9): [`Obstacles`], and the ranks of the sets of
-//! `K` free cells in the combinatorial number system (with one obstacle, its free-cell
-//! index).
+//! The obstacles as a policy sees them (SPEC §9, §10): [`Obstacles`], their cells and
+//! headings; the ranks of the sets of `K` free cells in the combinatorial number system
+//! (with one obstacle, its free-cell index), and of the obstacles' configurations (a set
+//! with each obstacle's course, for the walks that have one).
 
-use crate::{Cell, House};
+use crate::dynamics::walk::Course;
+use crate::{Action, Cell, House};
 
-/// The cells of a house's obstacles (SPEC §9): a set of one to four cells, kept in
-/// reading order (by `y`, then `x`), the order in which they move.
+/// A heading (SPEC §10): the direction of an obstacle's last move, or `None`.
+pub type Heading = Option<Action>;
+
+/// The obstacles of a house as a policy sees them (SPEC §9, §10): a set of one to four
+/// cells, kept in reading order (by `y`, then `x`, the order in which they move), each
+/// with its heading (all `None` for the random walk, which has none).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct Obstacles {
     cells: [Cell; 4],
+    headings: [Heading; 4],
     len: u8,
 }
 
 impl Obstacles {
     /// One obstacle at `cell`.
     pub fn one(cell: Cell) -> Obstacles {
-        Obstacles { cells: [cell; 4], len: 1 }
+        Obstacles { cells: [cell; 4], headings: [None; 4], len: 1 }
     }
 
-    /// The obstacles at `cells` (one to four, in any order; sorted into reading order).
-    /// `None` for no cell or more than four.
+    /// The obstacles at `cells` (one to four, in any order; sorted into reading order),
+    /// every heading none. `None` for no cell or more than four.
     pub fn new(cells: &[Cell]) -> Option<Obstacles> {
-        if cells.is_empty() || cells.len() > 4 {
+        Obstacles::with_headings(cells, &[None; 4][..cells.len().min(4)])
+    }
+
+    /// The obstacles at `cells` with headings `headings` (one each, in the same order;
+    /// sorted together into reading order). `None` for no cell, more than four, or
+    /// another number of headings.
+    pub fn with_headings(cells: &[Cell], headings: &[Heading]) -> Option<Obstacles> {
+        if cells.is_empty() || cells.len() > 4 || headings.len() != cells.len() {
             return None;
         }
-        let mut o = Obstacles { cells: [cells[0]; 4], len: cells.len() as u8 };
-        o.cells[..cells.len()].copy_from_slice(cells);
-        o.cells[..cells.len()].sort_by_key(|c| (c.y, c.x));
-        // The unused slots repeat the last cell: equal sets are equal values.
-        let last = o.cells[cells.len() - 1];
-        o.cells[cells.len()..].fill(last);
+        let mut pairs: Vec<(Cell, Heading)> = cells.iter().copied().zip(headings.iter().copied()).collect();
+        pairs.sort_by_key(|(c, _)| (c.y, c.x));
+        // The unused slots repeat the last: equal sets are equal values.
+        let last = pairs[pairs.len() - 1];
+        let mut o = Obstacles { cells: [last.0; 4], headings: [last.1; 4], len: cells.len() as u8 };
+        for (i, (c, h)) in pairs.into_iter().enumerate() {
+            (o.cells[i], o.headings[i]) = (c, h);
+        }
         Some(o)
     }
 
     /// The cells, in reading order.
     pub fn cells(&self) -> &[Cell] {
         &self.cells[..usize::from(self.len)]
+    }
+
+    /// The headings, one per cell in the same order.
+    pub fn headings(&self) -> &[Heading] {
+        &self.headings[..usize::from(self.len)]
     }
 
     /// The first cell in reading order (the only one with one obstacle).
@@ -60,8 +81,9 @@ impl Obstacles {
 }
 
 impl House {
-    /// The set ranks: every set of `K` free cells in the combinatorial number system's
-    /// order (colex), rank `sum C(c_i, i + 1)` of its cells `c_0 < c_1 < ...`.
+    /// The configuration ranks: every set of `K` free cells in the combinatorial number
+    /// system's order (colex), rank `sum C(c_i, i + 1)` of its cells `c_0 < c_1 < ...`,
+    /// each set [`House::courses_per_set`] times, once for each of its courses.
     pub(crate) fn build_sets(&mut self) {
         let (free, k) = (self.free_cells.len(), self.obstacles as usize);
         self.binom = (0..=free as u64)
@@ -75,7 +97,69 @@ impl House {
             })
             .collect();
         let sets = self.binom[free][k] as usize;
-        self.set_cells = (0..sets as u64).map(|rank| self.unrank(rank)).collect();
+        let per_set = self.courses_per_set() as usize;
+        self.set_cells = (0..sets as u64).flat_map(|rank| std::iter::repeat_n(self.unrank(rank), per_set)).collect();
+    }
+
+    /// How many configurations each set of cells has: `5^K` headings with the walks
+    /// that have them, times `D^K` destinations with the goal walk; 1 for the random
+    /// walk, whose configuration is its set.
+    pub(crate) fn courses_per_set(&self) -> u32 {
+        self.heading_radix().pow(self.obstacles) * self.destination_radix().pow(self.obstacles)
+    }
+
+    /// 5 with headings, else 1.
+    fn heading_radix(&self) -> u32 {
+        if self.walk.has_headings() { 5 } else { 1 }
+    }
+
+    /// `D` with the goal walk, else 1.
+    fn destination_radix(&self) -> u32 {
+        self.walk.destination_count()
+    }
+
+    /// The rank of the configuration of the obstacles at free cells `cells` (any order,
+    /// distinct) on courses `courses` (the same order): its set's rank times
+    /// [`House::courses_per_set`], plus the headings (radix 5) and then the destinations
+    /// (radix `D`), digit `i` for the `i`-th cell in reading order. The random walk's is
+    /// the set's rank.
+    #[inline]
+    pub(crate) fn config_rank(&self, cells: &[u32], courses: &[Course]) -> u32 {
+        if self.per_set == 1 {
+            return self.set_rank(cells);
+        }
+        let k = cells.len();
+        let mut order = [0usize, 1, 2, 3];
+        order[..k].sort_unstable_by_key(|&i| cells[i]);
+        let (hr, dr) = (self.heading_radix(), self.destination_radix());
+        let (mut headings, mut destinations, mut scale_h, mut scale_d) = (0, 0, 1, 1);
+        for &i in &order[..k] {
+            headings += u32::from(courses[i].heading) % hr * scale_h;
+            destinations += u32::from(courses[i].destination) * scale_d;
+            scale_h *= hr;
+            scale_d *= dr;
+        }
+        self.set_rank(cells) * self.per_set + headings * scale_d + destinations
+    }
+
+    /// The courses of configuration `set`, one per cell of [`House::set_cells`] (in the
+    /// first `K` entries).
+    #[inline]
+    pub(crate) fn courses_of(&self, set: u32) -> [Course; 4] {
+        let mut courses = [Course::default(); 4];
+        if self.per_set == 1 {
+            return courses;
+        }
+        let (hr, dr) = (self.heading_radix(), self.destination_radix());
+        let rest = set % self.per_set;
+        let all_d = dr.pow(self.obstacles);
+        let (mut headings, mut destinations) = (rest / all_d, rest % all_d);
+        for c in &mut courses[..self.obstacles as usize] {
+            *c = Course { heading: (headings % hr) as u8, destination: (destinations % dr) as u8 };
+            headings /= hr;
+            destinations /= dr;
+        }
+        courses
     }
 
     /// The cells of the set of rank `rank` (increasing; unused entries repeat the last).
@@ -129,10 +213,15 @@ impl House {
     /// Whether free cell `cell` is one of the obstacles' cells of set `set`.
     #[inline]
     pub fn set_has(&self, set: u32, cell: u32) -> bool {
-        if self.obstacles == 1 { set == cell } else { self.set_cells(set).contains(&(cell as u16)) }
+        if self.obstacles == 1 && self.per_set == 1 {
+            set == cell
+        } else {
+            self.set_cells(set).contains(&(cell as u16))
+        }
     }
 
-    /// The number of obstacle sets, `C(free, K)`.
+    /// The number of obstacle configurations: `C(free, K)` sets, times
+    /// [`House::courses_per_set`] with the walks that have courses (SPEC §10).
     pub fn set_count(&self) -> usize {
         self.set_cells.len()
     }

@@ -46,7 +46,13 @@ impl StartDistribution {
     #[inline]
     pub fn from_word(self, house: &House, word: u64) -> Parts {
         if let (StartDistribution::Layout, Some(p)) = (self, house.start_parts()) {
-            return p;
+            if house.start_fixed {
+                return p;
+            }
+            // The goal walk's start without fixed destinations: one of its equally
+            // likely starts, numbered by the word as a uniform start's digits are.
+            let starts = house.layout_starts();
+            return starts[((u128::from(word) * starts.len() as u128) >> 64) as usize];
         }
         house.uniform_start_from(word)
     }
@@ -71,20 +77,29 @@ impl House {
             (m >> 64) as u32
         };
         let robot = digit(free);
-        if self.obstacle_count() > 1 {
-            return self.several_start(robot, digit);
+        let p = if self.obstacle_count() > 1 {
+            self.several_start(robot, &mut digit)
+        } else {
+            let obstacle = skip(digit(free - 1), &[robot]);
+            let human = skip(digit(free - 2), &sorted([robot, obstacle]));
+            let taken = sorted([robot, obstacle, human].map(|c| self.free_to_ball(c)));
+            let ball = skip(digit(self.held() - 3), &taken);
+            Parts { robot, obstacle, human, ball }
+        };
+        if self.per_set == 1 {
+            return p;
         }
-        let obstacle = skip(digit(free - 1), &[robot]);
-        let human = skip(digit(free - 2), &sorted([robot, obstacle]));
-        let taken = sorted([robot, obstacle, human].map(|c| self.free_to_ball(c)));
-        let ball = skip(digit(self.held() - 3), &taken);
-        Parts { robot, obstacle, human, ball }
+        // SPEC §10: every heading none; the destinations one more digit, uniform over
+        // the choices not on the human's cell.
+        let choice = digit(self.start_choices(p.human) as u32);
+        let courses = self.start_destinations(p.human).nth(choice as usize).unwrap_or(0);
+        Parts { obstacle: p.obstacle * self.per_set + courses, ..p }
     }
 
     /// The rest of a uniform start with `K >= 2` obstacles: their set among the sets of
     /// the free cells other than `robot`, the human among the cells left, the ball among
     /// the ball cells left; each a digit of the same word.
-    fn several_start(&self, robot: u32, mut digit: impl FnMut(u32) -> u32) -> Parts {
+    fn several_start(&self, robot: u32, digit: &mut impl FnMut(u32) -> u32) -> Parts {
         let free = self.free_cells().len() as u32;
         let k = self.obstacle_count() as usize;
         let others = free - 1;

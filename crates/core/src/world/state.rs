@@ -2,9 +2,11 @@
 //!
 //! The state index puts the human and the ball outermost and the obstacles and the
 //! robot innermost: `((human * (balls + 1) + ball) * sets + obstacles) * free + robot`,
-//! with `ball == balls` meaning *held* and `obstacles` the rank of the obstacles' set
-//! of cells among the `sets = C(free, K)` sets of `K` free cells (the combinatorial
-//! number system: with one obstacle, its free-cell index). The human and the ball are
+//! with `ball == balls` meaning *held* and `obstacles` the rank of the obstacles'
+//! configuration: their set of cells among the `C(free, K)` sets of `K` free cells (the
+//! combinatorial number system: with one obstacle, its free-cell index) and, with the
+//! walks of SPEC §10, every obstacle's heading and destination (`sets` counts them all;
+//! the random walk's configuration is its set). The human and the ball are
 //! fixed for a whole episode, so an episode only touches two slices of `sets * free`
 //! states (about 17 KB of Q values in the default house) instead of the whole table.
 
@@ -18,12 +20,14 @@ pub type State = u32;
 /// allocated ([`crate::check_memory`], [`House::check_dense`]).
 pub const MAX_STATES: u64 = u32::MAX as u64;
 
-/// A situation in the task's own words: where everything is, `ball == None` when held.
+/// A situation in the task's own words, as a policy sees it: where everything is,
+/// `ball == None` when held, and the obstacles' headings (SPEC §10). No destination: a
+/// policy never sees one; only the exact chain's state ([`Parts`]) holds them.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct Situation {
     /// The robot's cell (free).
     pub robot: Cell,
-    /// The obstacles' cells (free, distinct).
+    /// The obstacles' cells (free, distinct) and headings.
     pub obstacles: Obstacles,
     /// The human's cell (free).
     pub human: Cell,
@@ -31,14 +35,16 @@ pub struct Situation {
     pub ball: Option<Cell>,
 }
 
-/// A situation as indices: free-cell indices for the robot and the human, the rank of
-/// the obstacles' set (with one obstacle, its free-cell index), and a ball-cell index
-/// for the ball (`House::held()` when held). This is the form the hot loop works on.
+/// A state of the exact chain as indices: free-cell indices for the robot and the
+/// human, the rank of the obstacles' configuration (their set, with one obstacle of the
+/// random walk its free-cell index; with the walks of SPEC §10 also their headings and
+/// destinations), and a ball-cell index for the ball (`House::held()` when held). This
+/// is the form the hot loop works on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct Parts {
     /// Free-cell index of the robot.
     pub robot: u32,
-    /// Rank of the obstacles' set of free cells ([`House::set_cells`]).
+    /// Rank of the obstacles' configuration ([`House::set_cells`] gives its cells).
     pub obstacle: u32,
     /// Free-cell index of the human.
     pub human: u32,
@@ -47,7 +53,8 @@ pub struct Parts {
 }
 
 impl House {
-    /// Number of states: `free^2 * C(free, K) * (ball cells + 1)` (with one obstacle
+    /// Number of states: `free^2 * sets * (ball cells + 1)`, `sets` the obstacles'
+    /// configurations ([`House::set_count`]; with one obstacle of the random walk
     /// `free^3 * (ball cells + 1)`). The dense state index covers them when there are at
     /// most [`MAX_STATES`] ([`House::check_dense`]).
     pub fn state_count(&self) -> usize {
@@ -82,6 +89,8 @@ impl House {
 
     /// Number of valid starts (SPEC §2, §9): a robot, a set of `K` obstacles among the
     /// other free cells, a human apart from them, and a ball cell apart from them all.
+    /// Their headings are none; the goal walk's destinations are drawn apart from the
+    /// cells and not counted here (SPEC §10).
     pub fn valid_start_count(&self) -> u64 {
         let (f, k) = (self.free_cells.len() as u64, u64::from(self.obstacles));
         let sets = self.binom[self.free_cells.len() - 1][self.obstacles as usize];
@@ -102,11 +111,54 @@ impl House {
         robots as u64 * self.binom[robots - 1][k]
     }
 
-    /// Whether `p` is a valid start (SPEC §2, §9).
+    /// Whether `p` is a valid start (SPEC §2, §9, §10: every heading none, no
+    /// destination on the human's cell).
     pub fn is_valid_start(&self, p: Parts) -> bool {
         self.is_live(p)
             && p.ball != self.held()
             && self.set_cells(p.obstacle).iter().all(|&c| self.free_to_ball(u32::from(c)) != p.ball)
+            && self.is_start_course(p.obstacle, p.human)
+    }
+
+    /// Whether the courses of configuration `set` can start an episode with the human
+    /// at free cell `human` (SPEC §10): every heading none, no destination on the
+    /// human's cell. Always with the random walk.
+    #[inline]
+    fn is_start_course(&self, set: u32, human: u32) -> bool {
+        if self.per_set == 1 {
+            return true;
+        }
+        let courses = self.courses_of(set);
+        let on_human = |c: &crate::dynamics::walk::Course| match &self.walk {
+            crate::HouseWalk::Goal(w) => w.destinations()[usize::from(c.destination)] == human,
+            _ => false,
+        };
+        courses[..self.obstacles as usize].iter().all(|c| c.heading == 0 && !on_human(c))
+    }
+
+    /// The mean of `value` over the layout's equally likely starts
+    /// ([`House::layout_starts`]), if it has a start. With one start, its value.
+    pub fn layout_start_value(&self, value: impl Fn(Parts) -> f64) -> Option<f64> {
+        let starts = self.layout_starts();
+        match starts.len() {
+            0 => None,
+            1 => Some(value(starts[0])),
+            n => Some(starts.iter().map(|&p| value(p)).sum::<f64>() / n as f64),
+        }
+    }
+
+    /// How many equally likely choices of destinations a start with the human at free
+    /// cell `human` has (SPEC §10): the destinations not on the human's cell, to the
+    /// power `K`; 1 without the goal walk. A valid start's states in a slice are its
+    /// cells' starts times this.
+    pub(crate) fn start_choices(&self, human: u32) -> u64 {
+        match &self.walk {
+            crate::HouseWalk::Goal(w) => {
+                let allowed = w.destinations().iter().filter(|&&d| d != human).count() as u64;
+                allowed.pow(self.obstacles)
+            }
+            _ => 1,
+        }
     }
 
     /// Whether `p` can occur before a step (the index form of [`House::check_live`]):
@@ -128,8 +180,25 @@ impl House {
     }
 
     /// The indices of a situation. Positions must be free cells (a ball cell for the
-    /// ball); overlaps are allowed here: see [`House::check_live`].
+    /// ball); overlaps are allowed here: see [`House::check_live`]. The headings are the
+    /// situation's with the walks that have them (the random walk's state holds none:
+    /// they are not read). The goal walk's state holds destinations as well, which a
+    /// situation does not: [`House::chain_parts`], and [`Error::DestinationsNeeded`]
+    /// here.
     pub fn parts(&self, s: &Situation) -> Result<Parts> {
+        self.chain_parts(s, &[])
+    }
+
+    /// The indices of the exact chain's state of a situation with the obstacles bound
+    /// for `destinations` (with the goal walk, one index into its list per obstacle, in
+    /// the reading order of their cells; with the other walks, none).
+    pub fn chain_parts(&self, s: &Situation, destinations: &[u32]) -> Result<Parts> {
+        self.parts_with(s, Some(destinations))
+    }
+
+    /// [`House::chain_parts`]; with `None`, destinations 0 wherever the walk has them
+    /// (for checks of the cells alone).
+    pub(crate) fn parts_with(&self, s: &Situation, destinations: Option<&[u32]>) -> Result<Parts> {
         let free = |object: &'static str, cell: Cell| {
             if !self.contains(cell) {
                 return Err(self.outside(object, cell));
@@ -154,6 +223,16 @@ impl House {
         if s.obstacles.len() != self.obstacles as usize {
             return Err(Error::ObstacleNumber { given: s.obstacles.len(), house: self.obstacles });
         }
+        let wanted = if matches!(self.walk, crate::HouseWalk::Goal(_)) { s.obstacles.len() } else { 0 };
+        let zeros = [0u32; 4];
+        let destinations = destinations.unwrap_or(&zeros[..wanted]);
+        if destinations.len() != wanted {
+            return Err(Error::DestinationsNeeded { walk: self.walk.name(), given: destinations.len(), wanted });
+        }
+        let count = self.walk.destination_count();
+        if let Some(&d) = destinations.iter().find(|&&d| d >= count) {
+            return Err(Error::DestinationIndex { index: d, count });
+        }
         let mut cells = [0u32; 4];
         for (slot, &c) in cells.iter_mut().zip(s.obstacles.cells()) {
             *slot = free("obstacle", c)?;
@@ -168,27 +247,46 @@ impl House {
                 });
             }
         }
+        let mut courses = [crate::dynamics::walk::Course::default(); 4];
+        for (i, (course, heading)) in courses.iter_mut().zip(s.obstacles.headings()).enumerate() {
+            course.heading = heading.map_or(0, |a| 1 + a.id());
+            course.destination = destinations.get(i).map_or(0, |&d| d as u8);
+        }
         Ok(Parts {
             robot: free("robot", s.robot)?,
-            obstacle: self.set_rank(cells),
+            obstacle: self.config_rank(cells, &courses[..cells.len()]),
             human: free("human", s.human)?,
             ball,
         })
     }
 
-    /// The situation of some indices. Panics if an index is out of range.
+    /// The situation of some indices (what a policy sees: no destination). Panics if an
+    /// index is out of range.
     pub fn situation(&self, p: Parts) -> Situation {
         let mut cells = [Cell::new(0, 0); 4];
+        let mut headings = [None; 4];
         let set = self.set_cells(p.obstacle);
-        for (c, &f) in cells.iter_mut().zip(set) {
-            *c = self.free_cells[usize::from(f)];
+        let courses = self.courses_of(p.obstacle);
+        for (i, &f) in set.iter().enumerate() {
+            cells[i] = self.free_cells[usize::from(f)];
+            headings[i] = courses[i].heading.checked_sub(1).and_then(crate::Action::from_id);
         }
         Situation {
             robot: self.free_cells[p.robot as usize],
-            obstacles: Obstacles::new(&cells[..set.len()]).expect("one to four obstacles"),
+            obstacles: Obstacles::with_headings(&cells[..set.len()], &headings[..set.len()])
+                .expect("one to four obstacles"),
             human: self.free_cells[p.human as usize],
             ball: (p.ball != self.held()).then(|| self.ball_cells[p.ball as usize]),
         }
+    }
+
+    /// The goal walk's destinations of some indices (one index into its list per
+    /// obstacle, in the reading order of their cells); none with the other walks.
+    pub fn destinations(&self, p: Parts) -> Vec<u32> {
+        if !matches!(self.walk, crate::HouseWalk::Goal(_)) {
+            return Vec::new();
+        }
+        self.courses_of(p.obstacle)[..self.obstacles as usize].iter().map(|c| u32::from(c.destination)).collect()
     }
 
     /// The dense state index of some indices.
