@@ -315,3 +315,40 @@ fn output_into_a_closed_pipe_ends_quietly() {
     assert!(!err.contains("panicked"), "{err}");
     assert_eq!(out.status.code(), Some(141), "{err}");
 }
+
+#[test]
+fn solve_labels_the_goal_walks_figure_an_upper_bound() {
+    // SPEC §10: with the goal walk the optimum sees the destinations, an upper bound
+    // for every policy; the heading walk's is the optimum. (The figures themselves are
+    // the core's test, `the_people_houses_reach_the_reference_figures`.)
+    let goal = "crates/core/layouts/people-goal.toml";
+    let o = househelper(&["solve", "--layout", goal, "--max-steps", "4", "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!((v["walk"].as_str(), v["upper_bound"].as_bool()), (Some("goal"), Some(true)));
+    let text = stdout(&househelper(&["solve", "--layout", goal, "--max-steps", "4"]));
+    assert!(text.contains("obstacles walk: goal (3 destinations, rationality 2, stay 0.1)"), "{text}");
+    assert!(text.contains("an upper bound for every policy"), "{text}");
+    assert!(text.contains("bound on success from uniform starts:"), "{text}");
+    let heading = "crates/core/layouts/people-heading.toml";
+    let o = househelper(&["solve", "--layout", heading, "--max-steps", "4", "--json"]);
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!((v["walk"].as_str(), v["upper_bound"].as_bool()), (Some("heading"), Some(false)));
+    // A random walk's output names no walk, as it always did.
+    let v: serde_json::Value =
+        serde_json::from_str(&stdout(&househelper(&["solve", "--max-steps", "2", "--json"]))).unwrap();
+    assert!(v.get("walk").is_none() && v.get("upper_bound").is_none(), "{v}");
+}
+
+#[test]
+fn the_walks_not_yet_modelled_are_refused_by_name() {
+    // Learners and the policy file know cells only: refused, not learned as if the
+    // obstacles walked at random; the goal walk's optimum is no policy to play.
+    let heading = "crates/core/layouts/people-heading.toml";
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("p.db");
+    let o = househelper(&["train", "--layout", heading, "--episodes", "10", "--out", out.to_str().unwrap()]);
+    assert_fails(&o, "walk `heading` is not yet supported by the learner `q`");
+    let o = househelper(&["eval", "--policy", "optimal", "--layout", "crates/core/layouts/people-goal.toml"]);
+    assert_fails(&o, "the `optimal` baseline of the `goal` walk would see the obstacles' destinations");
+}

@@ -6,9 +6,9 @@ use std::time::Instant;
 
 use anyhow::{Context as _, bail};
 use househelper_core::{
-    Baseline, Controller, EVAL_SEED, EvalQuery, EvalSummary, Evaluation, ExactEvaluation, House, Humans, QTable, Rates,
-    Settings, StartDistribution, State, check_memory, exact_bytes, exact_evaluate, policy_bytes, solver_bytes,
-    wilson_interval,
+    Baseline, Controller, EVAL_SEED, EvalQuery, EvalSummary, Evaluation, ExactEvaluation, House, HouseWalk, Humans,
+    QTable, Rates, Settings, StartDistribution, State, check_memory, exact_bytes, exact_evaluate, policy_bytes,
+    solver_bytes, wilson_interval,
 };
 use househelper_store::PolicyFile;
 use serde_json::{Value, json};
@@ -142,6 +142,13 @@ pub(crate) fn baseline_controller<'a>(
     limit: u64,
 ) -> anyhow::Result<Controller<'a>> {
     if baseline == Baseline::Optimal {
+        // The goal walk's optimum sees the destinations (SPEC §10): a bound, which
+        // `solve` reports as one, not a policy a robot could play.
+        if let HouseWalk::Goal(_) = house.walk() {
+            anyhow::bail!(
+                "the `optimal` baseline of the `goal` walk would see the obstacles' destinations, which no policy may: `househelper solve` gives its success as an upper bound"
+            );
+        }
         let bytes = solver_bytes(house, true, max_steps);
         check_memory("the optimal policy (its actions for every step to go)", bytes, house, limit)?;
     }

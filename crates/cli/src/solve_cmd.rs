@@ -1,9 +1,10 @@
 //! `househelper solve`: the best success probability within `max_steps`, one (human,
-//! ball) slice at a time.
+//! ball) slice at a time. With the goal walk (SPEC §10) it is the full-information
+//! optimum, the destinations seen: an upper bound for every policy, and labelled so.
 
 use std::time::Instant;
 
-use househelper_core::{SliceSolver, bytes_text, check_bytes, thousands};
+use househelper_core::{HouseWalk, SliceSolver, bytes_text, check_bytes, thousands};
 
 use crate::args::SolveArgs;
 
@@ -26,7 +27,10 @@ pub(crate) fn run(args: &SolveArgs) -> anyhow::Result<()> {
             (s.success, s.slices, Some(s))
         }
     };
-    let success_start = house.start_parts().map(|p| solver.value(p));
+    // With the goal walk a start may be several equally likely states (its
+    // destinations drawn): their mean.
+    let success_start = house.layout_start_value(|p| solver.value(p));
+    let upper_bound = matches!(house.walk(), HouseWalk::Goal(_));
     let seconds = clock.elapsed().as_secs_f64();
     if args.json {
         let out = serde_json::json!({
@@ -41,6 +45,12 @@ pub(crate) fn run(args: &SolveArgs) -> anyhow::Result<()> {
             "slices_solved": slices_solved,
             "seconds": seconds,
         });
+        let mut out = out;
+        // A random walk's output is as it always was; the others name their walk.
+        if house.walk().random().is_none() {
+            out["walk"] = house.walk().name().into();
+            out["upper_bound"] = upper_bound.into();
+        }
         println!("{out}");
         return Ok(());
     }
@@ -54,20 +64,29 @@ pub(crate) fn run(args: &SolveArgs) -> anyhow::Result<()> {
         thousands(slices_solved),
         bytes_text(SliceSolver::bytes(&house, args.max_steps)),
     );
+    if house.walk().random().is_none() {
+        println!("obstacles walk: {}", house.walk());
+    }
+    if upper_bound {
+        println!(
+            "the full-information optimum (the policy sees the destinations): an upper bound for every policy, which sees cells and headings only"
+        );
+    }
+    let best = if upper_bound { "bound on success" } else { "best success" };
     if let Some(s) = sampled {
         println!(
-            "best success from uniform starts:  {:.6} ± {:.2e}  (estimated from {} slices drawn, {} distinct; ± one standard error)",
+            "{best} from uniform starts:  {:.6} ± {:.2e}  (estimated from {} slices drawn, {} distinct; ± one standard error)",
             s.success, s.standard_error, s.draws, s.slices
         );
     } else {
         println!(
-            "best success from uniform starts:  {success_uniform:.6}  (mean over {} valid starts)",
+            "{best} from uniform starts:  {success_uniform:.6}  (mean over {} valid starts)",
             house.valid_start_count()
         );
     }
     match success_start {
-        Some(p) => println!("best success from the layout start: {p:.6}"),
-        None => println!("best success from the layout start: - (the layout has no start)"),
+        Some(p) => println!("{best} from the layout start: {p:.6}"),
+        None => println!("{best} from the layout start: - (the layout has no start)"),
     }
     println!("solved in {seconds:.2} s");
     Ok(())

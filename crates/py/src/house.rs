@@ -52,7 +52,9 @@ impl PyHouse {
     /// Reads and checks layout TOML text; ``LayoutError`` when it is not a valid house.
     #[staticmethod]
     fn from_toml_text(text: &str) -> PyResult<Self> {
-        House::from_toml(text).map(Self::new).map_err(|e| errors::layout(&e))
+        let house = House::from_toml(text).map_err(|e| errors::layout(&e))?;
+        supported(&house)?;
+        Ok(Self::new(house))
     }
 
     /// The layout as TOML text that ``House.from_toml_text`` reads back to an equal house.
@@ -216,8 +218,17 @@ pub fn read_layout(path: &Path) -> PyResult<House> {
     let text = String::from_utf8(bytes).map_err(|e| {
         errors::LayoutError::new_err(format!("layout file `{}` is not UTF-8 text: {e}", path.display()))
     })?;
-    House::from_toml(&text)
-        .map_err(|e| errors::LayoutError::new_err(format!("in layout file `{}`: {e}", path.display())))
+    let house = House::from_toml(&text)
+        .map_err(|e| errors::LayoutError::new_err(format!("in layout file `{}`: {e}", path.display())))?;
+    supported(&house)?;
+    Ok(house)
+}
+
+/// Refuses a house whose obstacles walk as SPEC §10 lets them (headings, destinations):
+/// the bindings' situations, states and environment carry no heading yet, and would
+/// answer as if the obstacles walked at random.
+fn supported(house: &House) -> PyResult<()> {
+    house.walk().random_for("the Python bindings").map(drop).map_err(|e| errors::layout(&e))
 }
 
 fn cell_of(x: i64, y: i64) -> Option<Cell> {

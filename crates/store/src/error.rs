@@ -83,6 +83,15 @@ pub enum Error {
         /// The cause.
         source: househelper_core::Error,
     },
+    /// A house whose obstacles walk as SPEC §10 lets them: the file's `q_values` key and
+    /// `policy` view hold cells only, no heading yet.
+    #[error("policy file `{path}`: {source}")]
+    Walk {
+        /// The file.
+        path: PathBuf,
+        /// The refusal ([`househelper_core::Error::WalkNotSupported`]).
+        source: househelper_core::Error,
+    },
     /// SQLite failed.
     #[error("sqlite error on `{path}`: {source}")]
     Sqlite {

@@ -114,6 +114,7 @@ impl PolicyFile {
         }
         let layout = meta.get("layout_toml").ok_or_else(|| corrupt(path, "`meta.layout_toml` is missing"))?;
         let house = House::from_toml(layout).map_err(|source| Error::Layout { path: path.to_owned(), source })?;
+        house.walk().random_for("the policy file").map_err(|source| Error::Walk { path: path.to_owned(), source })?;
         if let Some(states) = meta.get("states")
             && *states != house.state_count().to_string()
         {

@@ -112,6 +112,7 @@ pub(crate) fn write_file<F>(
 where
     F: FnOnce(&mut dyn FnMut(u32, &KeyedRow) -> std::io::Result<()>) -> Result<()>,
 {
+    house.walk().random_for("the policy file").map_err(|source| Error::Walk { path: path.to_owned(), source })?;
     if path.exists() {
         if !force {
             return Err(Error::Exists(path.to_owned()));

@@ -76,18 +76,41 @@ fn markov_chain(house: &House, controller: &Controller<'_>, max_steps: u32) -> E
         std::mem::swap(&mut values, &mut next);
     }
     let mut sum = [0.0; 3];
-    let mut count = 0u64;
+    let mut count = 0.0f64;
     for (state, v) in values.iter().enumerate() {
-        if house.is_valid_start(house.parts_of(state as State)) {
+        let p = house.parts_of(state as State);
+        if house.is_valid_start(p) {
+            // A start's choices of destinations (SPEC §10) share its weight; 1 without
+            // the goal walk.
+            let weight = 1.0 / house.start_choices(p.human) as f64;
             for j in 0..3 {
-                sum[j] += v[j];
+                sum[j] += v[j] * weight;
             }
-            count += 1;
+            count += weight;
         }
     }
-    let uniform = Ends::from_terminal(sum.map(|x| x / count as f64));
-    let layout = house.start_parts().map(|p| Ends::from_terminal(values[house.index(p) as usize]));
+    let uniform = Ends::from_terminal(sum.map(|x| x / count));
+    let layout = layout_mean(house, |p| values[house.index(p) as usize]);
     ExactEvaluation { uniform, layout }
+}
+
+/// The mean of `ends` over the layout's equally likely starts ([`House::layout_starts`]),
+/// if it has a start.
+fn layout_mean(house: &House, mut ends: impl FnMut(Parts) -> [f64; 3]) -> Option<Rates> {
+    let starts = house.layout_starts();
+    if starts.is_empty() {
+        return None;
+    }
+    let mut sum = [0.0; 3];
+    for &p in &starts {
+        let e = ends(p);
+        for j in 0..3 {
+            sum[j] += e[j];
+        }
+    }
+    // One start: its own ends, the same bits.
+    let n = starts.len() as f64;
+    Some(Ends::from_terminal(if starts.len() == 1 { sum } else { sum.map(|x| x / n) }))
 }
 
 /// One sweep of the chain over the slice with this human and ball: for each live
@@ -160,16 +183,21 @@ fn open_loop(house: &House, controller: &Controller<'_>, max_steps: u32) -> Exac
             let mut sum = [0.0; 3];
             let mut count = 0;
             let mut mass = vec![0.0; house.set_count()];
+            // A start's choices of destinations (SPEC §10) share its weight; 1 without
+            // the goal walk.
+            let choices = house.start_choices(human);
+            let weight = 1.0 / choices as f64;
             for robot in 0..free {
                 let mut n = 0u64;
                 for obstacle in 0..house.set_count() as u32 {
                     let valid = house.is_valid_start(Parts { robot, obstacle, human, ball });
-                    mass[obstacle as usize] = if valid { 1.0 } else { 0.0 };
+                    mass[obstacle as usize] = if valid { weight } else { 0.0 };
                     n += u64::from(valid);
                 }
                 if n == 0 {
                     continue;
                 }
+                let n = n / choices;
                 let ends = carry(house, controller, Parts { robot, obstacle: 0, human, ball }, &mut mass, max_steps);
                 for j in 0..3 {
                     sum[j] += ends[j];
@@ -188,10 +216,10 @@ fn open_loop(house: &House, controller: &Controller<'_>, max_steps: u32) -> Exac
         count += c;
     }
     let uniform = Ends::from_terminal(sum.map(|x| x / count as f64));
-    let layout = house.start_parts().map(|p| {
+    let layout = layout_mean(house, |p| {
         let mut mass = vec![0.0; house.set_count()];
         mass[p.obstacle as usize] = 1.0;
-        Ends::from_terminal(carry(house, controller, p, &mut mass, max_steps))
+        carry(house, controller, p, &mut mass, max_steps)
     });
     ExactEvaluation { uniform, layout }
 }

@@ -259,6 +259,25 @@ mod tests {
     }
 
     #[test]
+    fn the_people_houses_reach_the_reference_figures() {
+        // SPEC §10's independent reference figures within 20 steps (the houses'
+        // comments): the heading walk's optimum, and the goal walk's full-information
+        // optimum (the destinations seen), from uniform starts and from the layout's.
+        for (name, uniform, start) in
+            [("people-heading.toml", 0.948_658, 0.998_558), ("people-goal.toml", 0.927_995, 0.999_984)]
+        {
+            let path = format!("{}/layouts/{name}", env!("CARGO_MANIFEST_DIR"));
+            let house = House::from_toml(&std::fs::read_to_string(&path).unwrap()).unwrap();
+            let solver = SliceSolver::new(&house, 20);
+            let got = solver.uniform();
+            assert!((got.success - uniform).abs() < 5e-7, "{name}: {} vs {uniform}", got.success);
+            assert_eq!(got.starts, house.valid_start_count(), "{name}");
+            let from_start = house.layout_start_value(|p| solver.value(p)).unwrap();
+            assert!((from_start - start).abs() < 5e-7, "{name}: {from_start} vs {start}");
+        }
+    }
+
+    #[test]
     fn the_same_bits_whatever_the_thread_count() {
         let house = House::from_toml("width = 5\nheight = 3\n[obstacles]\ncount = 2\n").unwrap();
         let on = |threads: usize| {

@@ -159,6 +159,18 @@ mod tests {
         sampled_step_agrees(&House::from_toml(&format!("{three}[obstacles]\ncount = 3\n")).unwrap(), 13);
     }
 
+    #[test]
+    fn the_walks_that_remember_sample_the_exact_model() {
+        // SPEC §10: the sampled step's next configurations (cells, headings and
+        // destinations) follow the exact model's.
+        for (text, seed) in [
+            (include_str!("../../layouts/people-heading.toml"), 21),
+            (include_str!("../../layouts/people-goal.toml"), 22),
+        ] {
+            sampled_step_agrees(&House::from_toml(text).unwrap(), seed);
+        }
+    }
+
     /// Over 600 random live (state, action) pairs of `house`, 3,000 draws each.
     fn sampled_step_agrees(house: &House, seed: u64) {
         let mut rng = Pcg64Mcg::seed_from_u64(seed);

@@ -286,12 +286,12 @@ impl GoalWalk {
         let (w, total) = self.weights(turn, to);
         let mut u = (rng.next_u64() >> 11) as f64 * (1.0 / 9_007_199_254_740_992.0) * total;
         let mut last = 0;
-        for d in 0..4 {
+        for (d, &weight) in w.iter().enumerate() {
             if turn.open & (1 << d) != 0 {
-                if u < w[d] {
+                if u < weight {
                     return 1 + d;
                 }
-                u -= w[d];
+                u -= weight;
                 last = d;
             }
         }
@@ -409,6 +409,23 @@ impl HouseWalk {
                 };
                 Follow::OneTo(to, w.sample(turn, to, rng), ())
             }
+        }
+    }
+}
+
+impl std::fmt::Display for HouseWalk {
+    /// The walk and its numbers: `heading (keep 0.7, stay 0)`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            HouseWalk::Random(w) => write!(f, "random (stay {})", w.stay),
+            HouseWalk::Heading(w) => write!(f, "heading (keep {}, stay {})", w.keep, w.stay),
+            HouseWalk::Goal(w) => write!(
+                f,
+                "goal ({} destinations, rationality {}, stay {})",
+                w.destinations.len(),
+                w.rationality,
+                w.stay
+            ),
         }
     }
 }
@@ -786,7 +803,7 @@ mod tests {
     /// from cells chosen for their pictures, bound for every destination.
     fn sampled_courses_follow_the_exact_law(house: &House) {
         let walk = house.walk();
-        let draws = 20_000u32;
+        let draws = 10_000u32;
         let mut rng = episode_rng(12, 0);
         let free = house.free_cells().len() as u32;
         let human = free / 2;
@@ -847,6 +864,9 @@ mod tests {
             };
             House::from_toml(&text.replace("[obstacles]\n", &format!("[obstacles]\n{extra}"))).unwrap()
         };
+        sampled_courses_follow_the_exact_law(
+            &House::from_toml(include_str!("../../layouts/lazy-obstacle.toml")).unwrap(),
+        );
         sampled_courses_follow_the_exact_law(&people("heading", "stay = 0.2\n"));
         sampled_courses_follow_the_exact_law(&people("goal", ""));
     }

@@ -169,6 +169,9 @@ pub fn simulate_episode(
 /// [`Error::Experience`] naming its line and what is wrong. A failing reader is an
 /// [`Error::ExperienceRead`].
 pub fn read_experience(house: &House, mut reader: impl BufRead, strict: bool) -> Result<ExperienceLog> {
+    // A log's frames hold cells only; the states of SPEC §10's walks hold headings (and
+    // destinations) that reading them does not yet derive.
+    house.walk().random_for("reading an experience log")?;
     let mut log = ExperienceLog::default();
     let mut checker = Checker { house, last: None, broken: false };
     let mut buf = Vec::new();

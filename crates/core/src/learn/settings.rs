@@ -184,6 +184,10 @@ impl TrainConfig {
             return bad(format!("gamma `{}` must be in [0, 1]", self.gamma));
         }
         self.learner.learner().check(self)?;
+        // The learners' tables and estimates know cells only (SPEC §10's headings and
+        // destinations are not in them yet): refused rather than learned as if the
+        // obstacles walked at random.
+        house.walk().random_for(&format!("the learner `{}`", self.learner.name()))?;
         let r = &self.rewards;
         for (name, v) in
             [("success", r.success), ("collision", r.collision), ("empty-handed", r.empty_handed), ("step", r.step)]
