@@ -330,6 +330,9 @@ fn solve_labels_the_goal_walks_figure_an_upper_bound() {
     assert!(text.contains("obstacles walk: goal (3 destinations, rationality 2, stay 0.1)"), "{text}");
     assert!(text.contains("an upper bound for every policy"), "{text}");
     assert!(text.contains("bound on success from uniform starts:"), "{text}");
+    let plan = stdout(&househelper(&["layout", goal, "--plan"]));
+    assert!(plan.contains("obstacles walk: goal (3 destinations, rationality 2, stay 0.1)"), "{plan}");
+    assert!(plan.contains("(obstacle sets with their headings and destinations x robot cells)"), "{plan}");
     let heading = "crates/core/layouts/people-heading.toml";
     let o = househelper(&["solve", "--layout", heading, "--max-steps", "4", "--json"]);
     let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();

@@ -2,7 +2,7 @@
 //! refinement), and print it as TOML or as a plan with its counts.
 
 use househelper_core::{
-    DEFAULT_LAYOUT_TOML, House, Layout, ObstaclesSpec, Settings, SliceSolver, bytes_text, run_bytes, solver_bytes,
+    DEFAULT_LAYOUT_TOML, House, HouseWalk, Layout, ObstaclesSpec, Settings, SliceSolver, bytes_text, run_bytes, solver_bytes,
     thousands,
 };
 
@@ -23,6 +23,10 @@ pub(crate) fn run(args: &LayoutArgs) -> anyhow::Result<()> {
             house.state_count(),
             house.valid_start_count()
         );
+        // SPEC §10's walks add each obstacle's heading (and destination) to the state.
+        if house.walk().random().is_none() {
+            println!("obstacles walk: {}; a state holds each obstacle's heading too", house.walk());
+        }
         print!("{}", table_lines(&house, crate::memory_limit(None)));
         if house.start().is_none() {
             println!("no start situation (episodes start uniformly)");
@@ -72,8 +76,13 @@ fn table_lines(house: &House, limit: u64) -> String {
     let fits = |bytes: u64| if bytes <= limit { "fits" } else { "does not fit" };
     let mut out = Vec::new();
     out.push(format!(
-        "slices: {} (human, ball) slices of {} states a phase (obstacle sets x robot cells); a human's held phase is shared by its balls\n",
+        "slices: {} (human, ball) slices of {} states a phase (obstacle sets{} x robot cells); a human's held phase is shared by its balls\n",
         thousands(house.slice_count()),
+        match house.walk() {
+            HouseWalk::Random(_) => "",
+            HouseWalk::Heading(_) => " with their headings",
+            HouseWalk::Goal(_) => " with their headings and destinations",
+        },
         thousands(house.slice_states() as u64),
     ));
     let steps = Settings::DEFAULT.max_steps;

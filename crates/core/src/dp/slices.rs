@@ -279,12 +279,17 @@ mod tests {
 
     #[test]
     fn the_same_bits_whatever_the_thread_count() {
-        let house = House::from_toml("width = 5\nheight = 3\n[obstacles]\ncount = 2\n").unwrap();
-        let on = |threads: usize| {
-            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-            pool.install(|| (SliceSolver::new(&house, 9).uniform(), SliceSolver::new(&house, 9).sample(40, 3)))
-        };
-        assert_eq!(on(1), on(3));
+        for text in [
+            "width = 5\nheight = 3\n[obstacles]\ncount = 2\n",
+            "width = 5\nheight = 3\n[obstacles]\nwalk = 'goal'\ndestinations = [[0, 0], [4, 2]]\nrationality = 1.0\n",
+        ] {
+            let house = House::from_toml(text).unwrap();
+            let on = |threads: usize| {
+                let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+                pool.install(|| (SliceSolver::new(&house, 9).uniform(), SliceSolver::new(&house, 9).sample(40, 3)))
+            };
+            assert_eq!(on(1), on(3), "{text}");
+        }
     }
 
     #[test]

@@ -191,6 +191,8 @@ mod tests {
             .unwrap(),
             House::from_toml("width = 4\nheight = 2\n[obstacles]\ncount = 3\n").unwrap(),
             House::from_toml(include_str!("../../layouts/studio.toml")).unwrap(),
+            // SPEC §10: the starts of the heading walk, every heading none.
+            House::from_toml(include_str!("../../layouts/people-heading.toml")).unwrap(),
         ] {
             let n = house.valid_start_count();
             let mut seen = std::collections::HashSet::new();
@@ -203,6 +205,26 @@ mod tests {
             assert_eq!(seen.len() as u64, n);
             assert!(house.is_valid_start(house.uniform_start_from(u64::MAX)));
         }
+    }
+
+    #[test]
+    fn goal_walk_starts_draw_destinations_off_the_humans_cell() {
+        // SPEC §10: a start's destinations uniform among those not on the human's cell,
+        // apart from its cells; the layout's start without fixed destinations draws them.
+        let text = include_str!("../../layouts/people-goal.toml");
+        // The human at (0,0), the first destination.
+        let house = House::from_toml(&text.replace("human = [6, 0]", "human = [0, 0]")).unwrap();
+        let mut rng = Pcg64Mcg::seed_from_u64(3);
+        let mut drawn = [0u32; 3];
+        for _ in 0..3000 {
+            let p = StartDistribution::Layout.sample(&house, &mut rng);
+            assert!(house.is_valid_start(p));
+            drawn[house.destinations(p)[0] as usize] += 1;
+            let u = StartDistribution::Uniform.sample(&house, &mut rng);
+            assert!(house.is_valid_start(u), "{u:?}");
+        }
+        assert_eq!(drawn[0], 0, "never the human's cell");
+        assert!(drawn[1].abs_diff(1500) < 150 && drawn[2].abs_diff(1500) < 150, "{drawn:?}");
     }
 
     #[test]
