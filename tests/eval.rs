@@ -142,3 +142,36 @@ fn bad_eval_arguments_are_refused_clearly() {
     assert_fails(&househelper(&["eval", "--policy", "astar", "--layout", corridor, "--start", "layout"]), "[start]");
     assert_fails(&househelper(&["eval"]), "POLICY_FILE");
 }
+
+#[test]
+fn baselines_on_obstacles_that_keep_their_heading_sample_the_exact_chain() {
+    // SPEC §10 on the small house: the sampled episodes of each baseline agree with its
+    // exact evaluation, and the optimal policy's exact success is `solve`'s optimum.
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("heading.toml");
+    std::fs::write(&path, SMALL.replace("[start]", "[obstacles]\nwalk = 'heading'\nkeep = 0.7\nstay = 0.1\n[start]"))
+        .unwrap();
+    let layout = path.to_str().unwrap();
+    let solve = json(&["solve", "--layout", layout, "--max-steps", "20", "--json"]);
+    assert_eq!(solve["walk"], "heading");
+    for policy in ["astar", "astar-replan", "optimal"] {
+        let v = json(&[
+            "eval",
+            "--policy",
+            policy,
+            "--layout",
+            layout,
+            "--max-steps",
+            "20",
+            "--episodes",
+            "4000",
+            "--json",
+        ]);
+        let (lo, hi) = (v["interval"]["success"][0].as_f64().unwrap(), v["interval"]["success"][1].as_f64().unwrap());
+        let exact = f(&v, "exact_success");
+        assert!(lo <= exact && exact <= hi, "{policy}: exact {exact} outside [{lo}, {hi}]");
+        if policy == "optimal" {
+            assert!((exact - f(&solve, "success_uniform")).abs() < 1e-12, "{exact} vs {solve}");
+        }
+    }
+}

@@ -2,8 +2,8 @@
 //! refinement), and print it as TOML or as a plan with its counts.
 
 use househelper_core::{
-    DEFAULT_LAYOUT_TOML, House, HouseWalk, Layout, ObstaclesSpec, Settings, SliceSolver, bytes_text, run_bytes, solver_bytes,
-    thousands,
+    DEFAULT_LAYOUT_TOML, House, HouseWalk, Layout, ObstaclesSpec, Settings, SliceSolver, bytes_text, run_bytes,
+    solver_bytes, thousands,
 };
 
 use crate::args::LayoutArgs;
@@ -78,12 +78,12 @@ fn table_lines(house: &House, limit: u64) -> String {
     out.push(format!(
         "slices: {} (human, ball) slices of {} states a phase (obstacle sets{} x robot cells); a human's held phase is shared by its balls\n",
         thousands(house.slice_count()),
+        thousands(house.slice_states() as u64),
         match house.walk() {
             HouseWalk::Random(_) => "",
             HouseWalk::Heading(_) => " with their headings",
             HouseWalk::Goal(_) => " with their headings and destinations",
         },
-        thousands(house.slice_states() as u64),
     ));
     let steps = Settings::DEFAULT.max_steps;
     let slice = SliceSolver::bytes(house, steps);
