@@ -373,6 +373,25 @@ mod tests {
     }
 
     #[test]
+    fn matches_the_exact_model_of_the_walks_that_remember() {
+        // SPEC §10: the backups over configurations (cells, headings, destinations) are
+        // the plain dynamic program over the exact transitions.
+        let small = "width = 4\nheight = 3\n[[furniture]]\nname='t'\ncells=[[1,1]]\n[obstacles]\nstay = 0.2\n";
+        for walk in [
+            "walk = 'heading'\nkeep = 0.6\n",
+            "walk = 'goal'\ndestinations = [[0, 0], [3, 2], [2, 0]]\nrationality = 1.5\n",
+        ] {
+            let house = House::from_toml(&format!("{small}{walk}")).unwrap();
+            let solution = Solver::new(&house).solve(5);
+            let expect = reference(&house, 5);
+            for (s, (a, b)) in solution.values().iter().zip(&expect).enumerate() {
+                assert!((a - b).abs() < 1e-12, "{walk}: state {s}: {a} vs {b}");
+            }
+            assert!(solution.success_uniform() > 0.0, "{walk}");
+        }
+    }
+
+    #[test]
     fn values_grow_with_the_horizon() {
         let house = House::from_toml("width = 4\nheight = 3\n[[furniture]]\nname='t'\ncells=[[3,2]]\n").unwrap();
         let short = Solver::new(&house).solve(3);

@@ -231,6 +231,17 @@ mod tests {
             ("lazy", read("lazy-obstacle.toml")),
             ("studio", read("studio.toml")),
             ("two small", House::from_toml("width = 5\nheight = 3\n[obstacles]\ncount = 2\nstay = 0.25\n").unwrap()),
+            (
+                "heading",
+                House::from_toml("width = 4\nheight = 3\n[obstacles]\nwalk = 'heading'\nkeep = 0.6\n").unwrap(),
+            ),
+            (
+                "goal",
+                House::from_toml(
+                    "width = 4\nheight = 3\n[obstacles]\nwalk = 'goal'\ndestinations = [[0, 0], [3, 2], [1, 2]]\nrationality = 1.0\n[start]\nrobot = [1, 0]\nobstacle = [2, 1]\nhuman = [0, 2]\nball = [3, 1]\n",
+                )
+                .unwrap(),
+            ),
         ]
     }
 
@@ -252,9 +263,7 @@ mod tests {
             let uniform = solver.uniform();
             assert_eq!(uniform.success, whole.success_uniform(), "{name}");
             assert_eq!(uniform.starts, house.valid_start_count(), "{name}");
-            if let Some(p) = house.start_parts() {
-                assert_eq!(Some(solver.value(p)), whole.success_start(), "{name}");
-            }
+            assert_eq!(house.layout_start_value(|p| solver.value(p)), whole.success_start(), "{name}");
         }
     }
 

@@ -908,6 +908,15 @@ mod tests {
             err(&start("destinations = [0, 1]\n")),
             "[start] destinations = `[0, 1]`: gives 2 destinations for 1 start obstacles"
         );
+        // Two obstacles: the destinations in the order the start lists them, whatever
+        // their cells' reading order.
+        let two = format!(
+            "{SMALL}[obstacles]\nwalk = 'goal'\ndestinations = [[0, 0], [3, 1], [0, 2]]\n[start]\nrobot=[3,0]\nobstacles=[[2,2],[2,0]]\nhuman=[3,2]\nball=[1,2]\ndestinations = [2, 1]\n"
+        );
+        let two = house(&two).unwrap();
+        let start = two.start_parts().unwrap();
+        assert_eq!(two.situation(start).obstacles.cells(), [Cell::new(2, 0), Cell::new(2, 2)]);
+        assert_eq!(two.destinations(start), [1, 2], "(2,0) bound for 1, (2,2) for 2");
         let random = "[start]\nrobot=[3,0]\nobstacle=[2,0]\nhuman=[3,2]\nball=[2,2]\ndestinations = [0]\n";
         assert_eq!(
             err(random),
