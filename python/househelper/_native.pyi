@@ -84,6 +84,10 @@ class House:
     def stay(self) -> float:
         """The probability ``p`` that an obstacle stays put in its turn (SPEC §9; 0 in the
         default house)."""
+    @property
+    def walk(self) -> str:
+        """How the obstacles walk (SPEC §10): ``"random"``, the only walk the bindings take
+        yet; a layout of the ``"heading"`` or ``"goal"`` walk raises ``LayoutError``."""
     def refine(self, r: int) -> House:
         """This house refined by ``r`` (SPEC §9): every cell becomes ``r x r`` cells and a
         start's objects go to ``(r*x, r*y)``. ``LayoutError`` for ``r`` below 2, a house too

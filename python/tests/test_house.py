@@ -118,6 +118,21 @@ def test_lazy_and_refined_houses(tmp_path: Path) -> None:
         hh.House.from_toml_text(house.to_toml().replace("[start]", "[obstacles]\nstay = 1.5\n\n[start]"))
 
 
+def test_the_walks_that_remember_are_refused_by_name(tmp_path: Path) -> None:
+    # SPEC §10: the bindings' situations carry no heading yet, so a heading or goal house
+    # is refused rather than answered as if its obstacles walked at random.
+    house = hh.House.default()
+    assert house.walk == "random"
+    heading = house.to_toml().replace("[start]", "[obstacles]\nwalk = \"heading\"\nkeep = 0.6\n\n[start]")
+    refused = "walk `heading` is not yet supported by the Python bindings"
+    with pytest.raises(hh.LayoutError, match=refused):
+        hh.House.from_toml_text(heading)
+    path = tmp_path / "heading.toml"
+    path.write_text(heading)
+    with pytest.raises(hh.LayoutError, match=refused):
+        hh.House.from_toml(path)
+
+
 def test_a_house_past_the_dense_index_is_counted_and_refused_a_whole_table() -> None:
     # The default house refined by 3: 8,907,344,820 states, more than a 32-bit index.
     fine = hh.House.default().refine(3)

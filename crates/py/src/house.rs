@@ -125,6 +125,13 @@ impl PyHouse {
         self.house.stay()
     }
 
+    /// How the obstacles walk (SPEC §10): ``"random"``, the only walk the bindings take
+    /// yet; a layout of the ``"heading"`` or ``"goal"`` walk raises ``LayoutError``.
+    #[getter]
+    fn walk(&self) -> &'static str {
+        self.house.walk().name()
+    }
+
     /// This house refined by ``r`` (SPEC §9): every cell becomes ``r x r`` cells and a
     /// start's objects go to ``(r*x, r*y)``. ``LayoutError`` for ``r`` below 2, a house too
     /// large, or a start whose refined ball lands on furniture no free cell touches.
