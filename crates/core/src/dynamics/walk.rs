@@ -58,6 +58,18 @@ impl RandomWalk {
     }
 }
 
+impl RandomWalk {
+    /// One turn drawn from `rng` as [`House::obstacle_turns`] follows it.
+    #[inline]
+    fn sample_turn<R: Rng + ?Sized>(&self, turn: &Turn, rng: &mut R) -> Follow<()> {
+        // No open side (`Some(0)` with `n == 0`): the obstacle stays too.
+        match self.sample(turn.open, turn.sides(), rng).and_then(|j| turn.direction(j)) {
+            Some(d) => Follow::One(1 + d, ()),
+            None => Follow::One(0, ()),
+        }
+    }
+}
+
 impl Walk for RandomWalk {
     #[inline]
     fn split(&self, open: u8, mass: f64, out: &mut [f64; 5]) {
@@ -96,6 +108,50 @@ impl Walk for RandomWalk {
 pub(crate) struct Course {
     pub(crate) heading: u8,
     pub(crate) destination: u8,
+}
+
+/// What the obstacles' turns carry beside their cells: each obstacle's [`Course`]
+/// (`[Course; 4]`), or nothing ([`NoCourses`], a zero-sized stand-in with which the
+/// turns compile to the walk of cells alone).
+pub(crate) trait Courses: Copy {
+    /// Obstacle `i`'s course (the default without courses).
+    fn get(&self, i: usize) -> Course;
+    /// Sets obstacle `i`'s course (nothing without courses).
+    fn set(&mut self, i: usize, course: Course);
+    /// The first `k` courses (none without courses).
+    fn first(&self, k: usize) -> &[Course];
+}
+
+impl Courses for [Course; 4] {
+    #[inline]
+    fn get(&self, i: usize) -> Course {
+        self[i]
+    }
+    #[inline]
+    fn set(&mut self, i: usize, course: Course) {
+        self[i] = course;
+    }
+    #[inline]
+    fn first(&self, k: usize) -> &[Course] {
+        &self[..k]
+    }
+}
+
+/// No course: the random walk's and the estimate's turns.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct NoCourses;
+
+impl Courses for NoCourses {
+    #[inline]
+    fn get(&self, _: usize) -> Course {
+        Course::default()
+    }
+    #[inline]
+    fn set(&mut self, _: usize, _: Course) {}
+    #[inline]
+    fn first(&self, _: usize) -> &[Course] {
+        &[]
+    }
 }
 
 /// The probability `x` (in `[0, 1)`) as a threshold on a 64-bit draw: `x * 2^64`, 0 for
@@ -394,11 +450,7 @@ impl HouseWalk {
         rng: &mut R,
     ) -> Follow<()> {
         match self {
-            // No open side (`Some(0)` with `n == 0`): the obstacle stays too.
-            HouseWalk::Random(w) => match w.sample(turn.open, turn.sides(), rng).and_then(|j| turn.direction(j)) {
-                Some(d) => Follow::One(1 + d, ()),
-                None => Follow::One(0, ()),
-            },
+            HouseWalk::Random(w) => w.sample_turn(turn, rng),
             HouseWalk::Heading(w) => Follow::One(w.sample(turn.open, course.heading, rng), ()),
             HouseWalk::Goal(w) => {
                 let (choices, n) = w.choices(human, from, course.destination);
@@ -538,12 +590,11 @@ impl House {
         turn: &mut impl FnMut(usize, u32, &Turn, S) -> Follow<S>,
         end: &mut impl FnMut(&[u32], S),
     ) {
-        let mut courses = [Course::default(); 4];
         self.turns_from(
             0,
             human,
             cells,
-            &mut courses,
+            &mut NoCourses,
             state,
             &mut |i, from, seen, _, state| turn(i, from, seen, state),
             &mut |cells, _, state| end(cells, state),
@@ -570,12 +621,12 @@ impl House {
     /// the loop (the sampled step never recurses); one that follows each of several
     /// recurses into them.
     #[allow(clippy::too_many_arguments)]
-    fn turns_from<S: Copy>(
+    fn turns_from<S: Copy, C: Courses>(
         &self,
         first: usize,
         human: u32,
         cells: &mut [u32; 4],
-        courses: &mut [Course; 4],
+        courses: &mut C,
         mut state: S,
         turn: &mut impl FnMut(usize, u32, &Turn, Course, S) -> Follow<S>,
         end: &mut impl FnMut(&[u32], &[Course], S),
@@ -586,23 +637,24 @@ impl House {
             let from = cells[i];
             let seen = self.turn(human, from, &cells[..k]);
             let cell_of = |o: usize| if o == 0 { from } else { seen.to[o - 1] };
-            let destination = courses[i].destination;
-            match turn(i, from, &seen, courses[i], state) {
+            let course = courses.get(i);
+            let destination = course.destination;
+            match turn(i, from, &seen, course, state) {
                 Follow::One(o, next) => {
                     cells[i] = cell_of(o);
-                    courses[i] = Course { heading: o as u8, destination };
+                    courses.set(i, Course { heading: o as u8, destination });
                     state = next;
                 }
                 Follow::OneTo(to, o, next) => {
                     cells[i] = cell_of(o);
-                    courses[i] = Course { heading: o as u8, destination: to };
+                    courses.set(i, Course { heading: o as u8, destination: to });
                     state = next;
                 }
                 Follow::Each(each) => {
                     for (o, next) in each.into_iter().enumerate() {
                         if let Some(next) = next {
                             cells[i] = cell_of(o);
-                            courses[i] = Course { heading: o as u8, destination };
+                            courses.set(i, Course { heading: o as u8, destination });
                             self.turns_from(i + 1, human, cells, courses, next, turn, end);
                         }
                     }
@@ -614,7 +666,7 @@ impl House {
                         for (o, next) in each.into_iter().enumerate() {
                             if let Some(next) = next {
                                 cells[i] = cell_of(o);
-                                courses[i] = Course { heading: o as u8, destination: to };
+                                courses.set(i, Course { heading: o as u8, destination: to });
                                 self.turns_from(i + 1, human, cells, courses, next, turn, end);
                             }
                         }
@@ -624,7 +676,7 @@ impl House {
                 }
             }
         }
-        end(&cells[..k], &courses[..k], state);
+        end(&cells[..k], courses.first(k), state);
         (*cells, *courses) = (start, start_courses);
     }
 
@@ -684,43 +736,66 @@ impl House {
     pub fn obstacles_law<W: Walk + ?Sized>(&self, walk: &W, human: u32, set: u32, out: &mut Vec<(u32, f64)>) {
         out.clear();
         let mut cells = self.cells_of_set(set);
-        let mut courses = self.courses_of(set);
         let mut shares = [0.0f64; 5];
-        self.course_turns(
-            human,
-            &mut cells,
-            &mut courses,
-            1.0,
-            &mut |_, _, turn, _, mass| {
-                walk.split(turn.open, mass, &mut shares);
-                Follow::Each(shares.map(|share| (share > 0.0).then_some(share)))
-            },
-            &mut |cells, courses, mass| {
-                let rank = self.config_rank(cells, courses);
-                match out.iter_mut().find(|(r, _)| *r == rank) {
-                    Some(entry) => entry.1 += mass,
-                    None => out.push((rank, mass)),
-                }
-            },
-        );
+        let mut split = |turn: &Turn, mass| {
+            walk.split(turn.open, mass, &mut shares);
+            Follow::Each(shares.map(|share| (share > 0.0).then_some(share)))
+        };
+        let mut add = |rank: u32, mass| match out.iter_mut().find(|(r, _)| *r == rank) {
+            Some(entry) => entry.1 += mass,
+            None => out.push((rank, mass)),
+        };
+        if self.per_set == 1 {
+            self.obstacle_turns(
+                human,
+                &mut cells,
+                1.0,
+                &mut |_, _, turn, mass| split(turn, mass),
+                &mut |cells, mass| {
+                    add(self.set_rank(cells), mass);
+                },
+            );
+        } else {
+            // A law by picture in a house whose states hold courses: the headings its
+            // moves give, the destinations kept.
+            let mut courses = self.courses_of(set);
+            self.course_turns(
+                human,
+                &mut cells,
+                &mut courses,
+                1.0,
+                &mut |_, _, turn, _, mass| split(turn, mass),
+                &mut |cells, courses, mass| add(self.config_rank(cells, courses), mass),
+            );
+        }
     }
 
     /// The obstacles' next configuration from configuration `set` with the human at
     /// free cell `human`, each turn drawn from `rng` by the house's walk. One obstacle of
-    /// the random walk takes the move tables' fast path; the rest go through
-    /// [`House::course_turns`].
+    /// the random walk takes the move tables' fast path, several [`House::obstacle_turns`];
+    /// the walks with courses go through [`House::course_turns`].
     #[inline]
     pub(crate) fn sample_obstacles<R: Rng + ?Sized>(&self, human: u32, set: u32, rng: &mut R) -> u32 {
-        if let (1, HouseWalk::Random(walk)) = (self.obstacles, &self.walk) {
-            let moves = &self.obstacle_moves[human as usize * self.free_cells.len() + set as usize];
-            return match walk.sample(moves.open, u32::from(moves.len), rng) {
-                None => set,
-                Some(j) => u32::from(moves.to[j & 3]),
-            };
-        }
         let mut cells = self.cells_of_set(set);
-        let mut courses = self.courses_of(set);
         let mut next = set;
+        if let HouseWalk::Random(walk) = &self.walk {
+            if self.obstacles == 1 {
+                let moves = &self.obstacle_moves[human as usize * self.free_cells.len() + set as usize];
+                return match walk.sample(moves.open, u32::from(moves.len), rng) {
+                    None => set,
+                    Some(j) => u32::from(moves.to[j & 3]),
+                };
+            }
+            self.obstacle_turns(
+                human,
+                &mut cells,
+                (),
+                &mut |_, _, turn, ()| walk.sample_turn(turn, rng),
+                &mut |cells, ()| next = self.set_rank(cells),
+            );
+            return next;
+        }
+        let mut courses = self.courses_of(set);
         self.course_turns(
             human,
             &mut cells,
