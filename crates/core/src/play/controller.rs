@@ -20,7 +20,10 @@ pub enum Baseline {
     /// Replans a shortest path every step, treating the obstacle's cell and the cells
     /// it can reach next as blocked; waits when no path exists.
     AstarReplan,
-    /// The solver's optimal policy for the episode's horizon (time-dependent).
+    /// The solver's optimal policy for the episode's horizon (time-dependent). With the
+    /// goal walk (SPEC §10) it reads the chain's state, destinations included: the
+    /// full-information optimum, a bound no policy may reach (the command line refuses
+    /// to play it there).
     Optimal,
 }
 
