@@ -814,6 +814,18 @@ mod tests {
     use crate::Action;
     use crate::dynamics::seeding::episode_rng;
 
+    /// An outcome of probability `p` drawn `seen` times in `draws`: within 5 standard
+    /// errors of `p`, and never when `p` is 0.
+    fn assert_drawn_as(p: f64, seen: u32, draws: u32, what: &str) {
+        if p == 0.0 {
+            assert_eq!(seen, 0, "{what}: never possible, drawn");
+        } else {
+            let freq = f64::from(seen) / f64::from(draws);
+            let se = (p * (1.0 - p) / f64::from(draws)).sqrt().max(1e-9);
+            assert!((freq - p).abs() <= 5.0 * se, "{what}: {freq} vs {p}");
+        }
+    }
+
     /// Every walk's sampled turns, in every picture, against its exact law: each
     /// outcome's frequency within 5 standard errors of its probability, and no outcome
     /// of probability 0 ever drawn.
@@ -837,14 +849,7 @@ mod tests {
                 seen[outcome] += 1;
             }
             for o in 0..5 {
-                let p = exact[o];
-                let freq = f64::from(seen[o]) / f64::from(draws);
-                if p == 0.0 {
-                    assert_eq!(seen[o], 0, "picture {open:04b} outcome {o}: never possible, drawn");
-                } else {
-                    let se = (p * (1.0 - p) / f64::from(draws)).sqrt().max(1e-9);
-                    assert!((freq - p).abs() <= 5.0 * se, "picture {open:04b} outcome {o}: {freq} vs {p}");
-                }
+                assert_drawn_as(exact[o], seen[o], draws, &format!("picture {open:04b} outcome {o}"));
             }
         }
     }
@@ -911,17 +916,11 @@ mod tests {
                         }
                         for (j, (exact, seen)) in exact.iter().zip(&seen_count).enumerate() {
                             for o in 0..5 {
-                                let (p, freq) = (exact[o], f64::from(seen[o]) / f64::from(draws));
                                 let what = format!(
                                     "{} from {from} picture {open:04b} heading {heading} bound for {destination}: ({j}, {o})",
                                     walk.name()
                                 );
-                                if p == 0.0 {
-                                    assert_eq!(seen[o], 0, "{what}: never possible, drawn");
-                                } else {
-                                    let se = (p * (1.0 - p) / f64::from(draws)).sqrt().max(1e-9);
-                                    assert!((freq - p).abs() <= 5.0 * se, "{what}: {freq} vs {p}");
-                                }
+                                assert_drawn_as(exact[o], seen[o], draws, &what);
                             }
                         }
                     }
