@@ -2,8 +2,8 @@
 //! refinement), and print it as TOML or as a plan with its counts.
 
 use househelper_core::{
-    DEFAULT_LAYOUT_TOML, House, Layout, ObstaclesSpec, Settings, SliceSolver, bytes_text, run_bytes, solver_bytes,
-    thousands,
+    DEFAULT_LAYOUT_TOML, House, HouseWalk, Layout, ObstaclesSpec, Settings, SliceSolver, bytes_text, run_bytes,
+    solver_bytes, thousands,
 };
 
 use crate::args::LayoutArgs;
@@ -23,6 +23,10 @@ pub(crate) fn run(args: &LayoutArgs) -> anyhow::Result<()> {
             house.state_count(),
             house.valid_start_count()
         );
+        // SPEC §10's walks add each obstacle's heading (and destination) to the state.
+        if house.walk().random().is_none() {
+            println!("obstacles walk: {}; a state holds each obstacle's heading too", house.walk());
+        }
         print!("{}", table_lines(&house, crate::memory_limit(None)));
         if house.start().is_none() {
             println!("no start situation (episodes start uniformly)");
@@ -42,9 +46,9 @@ fn derived(house: House, args: &LayoutArgs) -> anyhow::Result<House> {
     let mut house = house;
     if args.obstacles.is_some() || args.stay.is_some() {
         let mut layout: Layout = house.layout().clone();
-        let given = layout.obstacles.unwrap_or(ObstaclesSpec { count: None, stay: None });
+        let given = layout.obstacles.unwrap_or_default();
         layout.obstacles =
-            Some(ObstaclesSpec { count: args.obstacles.or(given.count), stay: args.stay.or(given.stay) });
+            Some(ObstaclesSpec { count: args.obstacles.or(given.count), stay: args.stay.or(given.stay), ..given });
         // A start of another number of obstacles than asked for cannot be kept: the
         // derived house starts uniformly.
         let start_count = layout.start_obstacles().map(|o| o.len() as i64);
@@ -72,9 +76,14 @@ fn table_lines(house: &House, limit: u64) -> String {
     let fits = |bytes: u64| if bytes <= limit { "fits" } else { "does not fit" };
     let mut out = Vec::new();
     out.push(format!(
-        "slices: {} (human, ball) slices of {} states a phase (obstacle sets x robot cells); a human's held phase is shared by its balls\n",
+        "slices: {} (human, ball) slices of {} states a phase (obstacle sets{} x robot cells); a human's held phase is shared by its balls\n",
         thousands(house.slice_count()),
         thousands(house.slice_states() as u64),
+        match house.walk() {
+            HouseWalk::Random(_) => "",
+            HouseWalk::Heading(_) => " with their headings",
+            HouseWalk::Goal(_) => " with their headings and destinations",
+        },
     ));
     let steps = Settings::DEFAULT.max_steps;
     let slice = SliceSolver::bytes(house, steps);

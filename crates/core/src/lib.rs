@@ -38,7 +38,7 @@ pub use dp::value_iteration::{Criterion, PlanQuery, Planned, SWEEP_REPORT_EVERY,
 pub use dynamics::seeding::{RunRng, episode_rng, run_seed, start_of, start_with};
 pub use dynamics::step::{Outcome, Step};
 pub use dynamics::transitions::Transitions;
-pub use dynamics::walk::{RandomWalk, Walk};
+pub use dynamics::walk::{GoalWalk, HeadingWalk, HouseWalk, ObstacleLaw, RandomWalk, Walk};
 pub use error::Error;
 pub use learn::estimate::{Estimate, EstimatedLaw, MOVE_NAMES, PICTURES, PRIOR_WEIGHT, Unexplained, explain_step};
 pub use learn::experience::{BadLine, ExperienceLog, Frame, frame_line, read_experience, simulate, simulate_episode};
@@ -66,7 +66,7 @@ pub use world::geometry::{Action, Cell};
 pub use world::house::House;
 pub use world::humans::Humans;
 pub use world::layout::{DEFAULT_LAYOUT_TOML, FurnitureSpec, Layout, ObstaclesSpec, StartSpec, Xy};
-pub use world::obstacles::Obstacles;
+pub use world::obstacles::{Heading, Obstacles};
 pub use world::start::StartDistribution;
 pub use world::state::{Parts, Situation, State};
 pub use world::text::OBJECT_LETTERS;

@@ -100,7 +100,7 @@ impl<'h> Solver<'h> {
             let (human, ball) = ((chunk / balls) as u32, (chunk % balls) as u32);
             total.add(valid_start_sum(house, human, ball, slice_values));
         }
-        let success_start = house.start_parts().map(|p| values[house.index(p) as usize]);
+        let success_start = house.layout_start_value(|p| values[house.index(p) as usize]);
         Solution { max_steps, values, actions, policy, success_uniform: total.mean(), success_start }
     }
 }
@@ -152,6 +152,12 @@ pub(crate) fn valid_start_sum(house: &House, human: u32, ball: u32, values: &[f6
             total.count += 1;
         }
     }
+    // With the goal walk each start of cells is as many equally likely states as it
+    // has choices of destinations (SPEC §10): their mean is its value. (1 otherwise:
+    // the same bits.)
+    let choices = house.start_choices(human);
+    total.sum /= choices as f64;
+    total.count /= choices;
     total
 }
 
@@ -363,6 +369,25 @@ mod tests {
         let expect = reference(&house, 6);
         for (s, (a, b)) in solution.values().iter().zip(&expect).enumerate() {
             assert!((a - b).abs() < 1e-12, "state {s}: {a} vs {b}");
+        }
+    }
+
+    #[test]
+    fn matches_the_exact_model_of_the_walks_that_remember() {
+        // SPEC §10: the backups over configurations (cells, headings, destinations) are
+        // the plain dynamic program over the exact transitions.
+        let small = "width = 4\nheight = 3\n[[furniture]]\nname='t'\ncells=[[1,1]]\n[obstacles]\nstay = 0.2\n";
+        for walk in [
+            "walk = 'heading'\nkeep = 0.6\n",
+            "walk = 'goal'\ndestinations = [[0, 0], [3, 2], [2, 0]]\nrationality = 1.5\n",
+        ] {
+            let house = House::from_toml(&format!("{small}{walk}")).unwrap();
+            let solution = Solver::new(&house).solve(5);
+            let expect = reference(&house, 5);
+            for (s, (a, b)) in solution.values().iter().zip(&expect).enumerate() {
+                assert!((a - b).abs() < 1e-12, "{walk}: state {s}: {a} vs {b}");
+            }
+            assert!(solution.success_uniform() > 0.0, "{walk}");
         }
     }
 

@@ -231,6 +231,17 @@ mod tests {
             ("lazy", read("lazy-obstacle.toml")),
             ("studio", read("studio.toml")),
             ("two small", House::from_toml("width = 5\nheight = 3\n[obstacles]\ncount = 2\nstay = 0.25\n").unwrap()),
+            (
+                "heading",
+                House::from_toml("width = 4\nheight = 3\n[obstacles]\nwalk = 'heading'\nkeep = 0.6\n").unwrap(),
+            ),
+            (
+                "goal",
+                House::from_toml(
+                    "width = 4\nheight = 3\n[obstacles]\nwalk = 'goal'\ndestinations = [[0, 0], [3, 2], [1, 2]]\nrationality = 1.0\n[start]\nrobot = [1, 0]\nobstacle = [2, 1]\nhuman = [0, 2]\nball = [3, 1]\n",
+                )
+                .unwrap(),
+            ),
         ]
     }
 
@@ -252,20 +263,42 @@ mod tests {
             let uniform = solver.uniform();
             assert_eq!(uniform.success, whole.success_uniform(), "{name}");
             assert_eq!(uniform.starts, house.valid_start_count(), "{name}");
-            if let Some(p) = house.start_parts() {
-                assert_eq!(Some(solver.value(p)), whole.success_start(), "{name}");
-            }
+            assert_eq!(house.layout_start_value(|p| solver.value(p)), whole.success_start(), "{name}");
+        }
+    }
+
+    #[test]
+    fn the_people_houses_reach_the_reference_figures() {
+        // SPEC §10's independent reference figures within 20 steps (the houses'
+        // comments): the heading walk's optimum, and the goal walk's full-information
+        // optimum (the destinations seen), from uniform starts and from the layout's.
+        for (name, uniform, start) in
+            [("people-heading.toml", 0.948_658, 0.998_558), ("people-goal.toml", 0.927_995, 0.999_984)]
+        {
+            let path = format!("{}/layouts/{name}", env!("CARGO_MANIFEST_DIR"));
+            let house = House::from_toml(&std::fs::read_to_string(&path).unwrap()).unwrap();
+            let solver = SliceSolver::new(&house, 20);
+            let got = solver.uniform();
+            assert!((got.success - uniform).abs() < 5e-7, "{name}: {} vs {uniform}", got.success);
+            assert_eq!(got.starts, house.valid_start_count(), "{name}");
+            let from_start = house.layout_start_value(|p| solver.value(p)).unwrap();
+            assert!((from_start - start).abs() < 5e-7, "{name}: {from_start} vs {start}");
         }
     }
 
     #[test]
     fn the_same_bits_whatever_the_thread_count() {
-        let house = House::from_toml("width = 5\nheight = 3\n[obstacles]\ncount = 2\n").unwrap();
-        let on = |threads: usize| {
-            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-            pool.install(|| (SliceSolver::new(&house, 9).uniform(), SliceSolver::new(&house, 9).sample(40, 3)))
-        };
-        assert_eq!(on(1), on(3));
+        for text in [
+            "width = 5\nheight = 3\n[obstacles]\ncount = 2\n",
+            "width = 5\nheight = 3\n[obstacles]\nwalk = 'goal'\ndestinations = [[0, 0], [4, 2]]\nrationality = 1.0\n",
+        ] {
+            let house = House::from_toml(text).unwrap();
+            let on = |threads: usize| {
+                let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+                pool.install(|| (SliceSolver::new(&house, 9).uniform(), SliceSolver::new(&house, 9).sample(40, 3)))
+            };
+            assert_eq!(on(1), on(3), "{text}");
+        }
     }
 
     #[test]

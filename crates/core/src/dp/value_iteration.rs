@@ -11,7 +11,7 @@ use crate::Humans;
 use crate::QTable;
 use crate::Rewards;
 use crate::dp::backup::{HumanLaws, Layers, Leads};
-use crate::{House, Outcome, State, Walk};
+use crate::{House, ObstacleLaw, Outcome, State};
 
 /// What a plan maximises: the expected discounted sum of SPEC §4's rewards.
 /// [`Criterion::SUCCESS`] is the solver's: the probability of success.
@@ -163,7 +163,7 @@ impl<'a> PlanQuery<'a> {
     /// moves, so each human's part of the table is iterated on its own until it
     /// converges, the humans in parallel. A last sweep after the stop writes the Q
     /// values.
-    pub fn run<W: Walk + ?Sized>(&self, house: &House, walk: &W, warm: Option<Vec<f64>>) -> Planned {
+    pub fn run<W: ObstacleLaw + ?Sized>(&self, house: &House, walk: &W, warm: Option<Vec<f64>>) -> Planned {
         value_iteration(house, walk, self, warm)
     }
 }
@@ -220,7 +220,7 @@ impl<'a> SweepWatch<'a> {
     }
 }
 
-fn value_iteration<L: Walk + ?Sized>(house: &House, law: &L, query: &PlanQuery, warm: Option<Vec<f64>>) -> Planned {
+fn value_iteration<L: ObstacleLaw + ?Sized>(house: &House, law: &L, query: &PlanQuery, warm: Option<Vec<f64>>) -> Planned {
     let PlanQuery { criterion, until, humans, .. } = *query;
     let never = AtomicBool::new(false);
     let stop = query.stop.unwrap_or(&never);
@@ -388,7 +388,7 @@ mod tests {
             };
             let fixed = Until { tolerance: -1.0, max_sweeps: 11 };
             let solver = Solver::new(&house).solve(12);
-            let laws: [&dyn Walk; 2] = [house.walk(), &EstimatedLaw::of(house.walk())];
+            let laws: [&dyn ObstacleLaw; 2] = [house.walk(), &EstimatedLaw::of(house.walk().random().unwrap())];
             for law in laws {
                 let planned = PlanQuery { until: fixed, ..PlanQuery::new(Criterion::SUCCESS) }.run(&house, law, None);
                 assert_eq!(planned.sweeps, 12);
