@@ -54,6 +54,37 @@ pub enum Command {
     /// Merge the parts of one training (`train --humans`) into its policy file: the
     /// same Q values, curves and evaluation as the whole training, bit for bit.
     Merge(MergeArgs),
+    /// Plan (human, ball) slices of a policy planned on demand (`train --learner model
+    /// --on-demand`, or a house whose whole table does not fit) and add them to the
+    /// file, so that plain SQL through its `policy` view answers for them.
+    Plan(PlanArgs),
+}
+
+/// `househelper plan`.
+#[derive(Debug, Args)]
+pub struct PlanArgs {
+    /// The policy file planned on demand; rewritten in place, atomically.
+    #[arg(value_name = "POLICY")]
+    pub file: PathBuf,
+    /// The humans' cells (X,Y) whose slices to plan, each with every ball of --balls.
+    #[arg(long, value_name = "X,Y", value_delimiter = ' ', num_args = 1.., value_parser = parse_xy, required_unless_present = "all")]
+    pub humans: Vec<(i64, i64)>,
+    /// The balls' cells (X,Y, ball cells) of the slices to plan.
+    #[arg(long, value_name = "X,Y", value_delimiter = ' ', num_args = 1.., value_parser = parse_xy, required_unless_present = "all")]
+    pub balls: Vec<(i64, i64)>,
+    /// Plan every (human, ball) slice of the house.
+    #[arg(long, conflicts_with_all = ["humans", "balls"])]
+    pub all: bool,
+    /// The run whose slices to plan [default: the default run].
+    #[arg(long, allow_negative_numbers = true)]
+    pub run: Option<i64>,
+    /// The memory the slice cache may take (12G, 512M, ...) [default: half of this
+    /// machine's memory].
+    #[arg(long, value_name = "SIZE", value_parser = parse_bytes)]
+    pub max_memory: Option<u64>,
+    /// Print the summary as one JSON object.
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// `househelper merge`.
@@ -214,6 +245,13 @@ pub struct TrainArgs {
     /// its learning curve; the exploration and alpha settings do not apply to it.
     #[arg(long, value_parser = choice::<LearnerKind>(), default_value = Settings::DEFAULT.learner.name())]
     pub learner: LearnerKind,
+    /// With --learner model: plan each (human, ball) slice when an evaluation first
+    /// meets it, never the whole table, and write a policy planned on demand (the law,
+    /// the planner's settings and the slices planned; `househelper plan` adds more). A
+    /// house whose whole table does not fit (past the dense index or --max-memory) is
+    /// planned so without it.
+    #[arg(long)]
+    pub on_demand: bool,
     /// Learn from this experience log (JSON lines of a camera's frames, as
     /// `househelper simulate` writes them) instead of playing episodes: the model
     /// learner, one run. Bad lines are reported by number and skipped, unless --strict.
@@ -484,6 +522,7 @@ impl TrainArgs {
                 empty_handed: self.reward_empty_handed,
                 step: self.reward_step,
             },
+            on_demand: self.on_demand,
         }
     }
 

@@ -18,7 +18,7 @@ pub(crate) fn run(args: &CompareArgs) -> anyhow::Result<()> {
     let mut controllers: Vec<Controller<'_>> =
         [Baseline::Random, Baseline::Astar, Baseline::AstarReplan].map(Controller::Baseline).into();
     if let Some(l) = &learned {
-        controllers.push(Controller::Greedy(&l.table));
+        controllers.push(l.controller());
     }
     let limit = crate::memory_limit(settings.max_memory);
     controllers.push(baseline_controller(&house, Baseline::Optimal, max_steps, limit)?);

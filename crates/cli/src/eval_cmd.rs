@@ -7,8 +7,8 @@ use std::time::Instant;
 use anyhow::{Context as _, bail};
 use househelper_core::{
     Baseline, Controller, EVAL_SEED, EvalQuery, EvalSummary, Evaluation, ExactEvaluation, House, Humans, QTable, Rates,
-    Settings, StartDistribution, State, check_memory, exact_bytes, exact_evaluate, policy_bytes, solver_bytes,
-    wilson_interval,
+    Settings, SlicePolicy, StartDistribution, State, check_memory, exact_bytes, exact_evaluate, policy_bytes,
+    solver_bytes, wilson_interval,
 };
 use househelper_store::PolicyFile;
 use serde_json::{Value, json};
@@ -19,10 +19,63 @@ use crate::args::{EvalArgs, EvalSettings};
 pub(crate) struct Learned {
     pub(crate) path: PathBuf,
     pub(crate) run_id: u32,
-    pub(crate) table: QTable,
+    pub(crate) policy: LearnedPolicy,
     pub(crate) max_steps: u32,
     /// The humans whose parts were loaded (`None`: all).
     pub(crate) humans: Option<Humans>,
+}
+
+/// What a policy file's run decides with: its Q table, or (planned on demand) its law
+/// and the slices planned, more planned as they are needed.
+pub(crate) enum LearnedPolicy {
+    Table(QTable),
+    OnDemand(SlicePolicy),
+}
+
+impl Learned {
+    /// Its greedy controller.
+    pub(crate) fn controller(&self) -> Controller<'_> {
+        match &self.policy {
+            LearnedPolicy::Table(q) => Controller::Greedy(q),
+            LearnedPolicy::OnDemand(p) => Controller::OnDemand(p),
+        }
+    }
+
+    /// Its Q table, unless it is planned on demand.
+    pub(crate) fn table(&self) -> Option<&QTable> {
+        match &self.policy {
+            LearnedPolicy::Table(q) => Some(q),
+            LearnedPolicy::OnDemand(_) => None,
+        }
+    }
+}
+
+/// The policy of run `run_id` of `policy`: its Q table (the parts of `humans`), once it
+/// is known to fit in `limit` bytes, or (planned on demand) its law and slices in a
+/// cache of `limit` bytes.
+pub(crate) fn learned_policy(
+    policy: &PolicyFile,
+    run_id: u32,
+    humans: Option<&Humans>,
+    limit: u64,
+) -> anyhow::Result<LearnedPolicy> {
+    if policy.on_demand().is_some() {
+        if humans.is_some() {
+            bail!(
+                "`{}` is planned on demand, by (human, ball) slices: --humans reads the parts of a whole table; leave \
+                 it out",
+                policy.path().display()
+            );
+        }
+        return Ok(LearnedPolicy::OnDemand(policy.slice_policy(run_id, limit)?));
+    }
+    let whole = policy_bytes(policy.house());
+    let bytes = humans.map_or(whole, |h| h.share_of(whole));
+    check_memory("the policy's Q table", bytes, policy.house(), limit)?;
+    Ok(LearnedPolicy::Table(match humans {
+        Some(h) => policy.q_table_of(run_id, h)?,
+        None => policy.q_table(run_id)?,
+    }))
 }
 
 /// The house to evaluate in and the learned policy, if a file was given.
@@ -64,14 +117,8 @@ pub(crate) fn load_policy(
     let (run_id, max_steps) = (run.run_id, run.config.max_steps);
     let limit = crate::memory_limit(max_memory);
     let humans = humans.map(|h| Humans::parse(policy.house(), h)).transpose()?;
-    let whole = policy_bytes(policy.house());
-    let bytes = humans.as_ref().map_or(whole, |h| h.share_of(whole));
-    check_memory("the policy's Q table", bytes, policy.house(), limit)?;
-    let table = match &humans {
-        Some(h) => policy.q_table_of(run_id, h)?,
-        None => policy.q_table(run_id)?,
-    };
-    Ok((policy.house().clone(), Some(Learned { path: path.to_owned(), run_id, table, max_steps, humans })))
+    let learned = learned_policy(&policy, run_id, humans.as_ref(), limit)?;
+    Ok((policy.house().clone(), Some(Learned { path: path.to_owned(), run_id, policy: learned, max_steps, humans })))
 }
 
 /// The start distribution of `--start`, checked against the house.
@@ -189,11 +236,18 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
     if let (Some(e), false) = (&past_dense, args.no_exact) {
         eprintln!("no exact evaluation, sampled episodes only: {e}");
     }
-    let no_exact = args.no_exact || humans.is_some() || past_dense.is_some();
+    let on_demand = learned.as_ref().is_some_and(|l| l.table().is_none());
+    if on_demand && past_dense.is_none() && !args.no_exact {
+        eprintln!(
+            "no exact evaluation of a policy planned on demand (it would plan every slice): sampled episodes only, \
+             each slice they meet planned once"
+        );
+    }
+    let no_exact = args.no_exact || humans.is_some() || past_dense.is_some() || on_demand;
     let start = start_of(args.start, &house)?;
     let max_steps = settings.max_steps.or(learned.as_ref().map(|l| l.max_steps)).unwrap_or(Settings::DEFAULT.max_steps);
     let controller = match (&learned, baseline) {
-        (Some(l), _) => Controller::Greedy(&l.table),
+        (Some(l), _) => l.controller(),
         (None, Some(b)) => baseline_controller(&house, b, max_steps, crate::memory_limit(settings.max_memory))?,
         (None, None) => unreachable!("clap requires a file or --policy"),
     };
@@ -204,7 +258,15 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
     }
     let sampled = sample(&house, &controller, start, max_steps, settings, humans);
     let exact = (!no_exact).then(|| exact(&house, &controller, max_steps, limit)).transpose()?;
-    let unvisited = learned.as_ref().filter(|l| l.humans.is_none()).map(|l| unvisited_live(&house, &l.table));
+    let unvisited = learned
+        .as_ref()
+        .filter(|l| l.humans.is_none())
+        .and_then(|l| l.table())
+        .map(|table| unvisited_live(&house, table));
+    let slices_planned = match &controller {
+        Controller::OnDemand(p) => Some(p.planned()),
+        _ => None,
+    };
     let e = &sampled.evaluation;
     let interval = |k| {
         let (lo, hi) = wilson_interval(k, e.episodes);
@@ -229,6 +291,7 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
         "exact_success": exact_rates.map(|r| r.success),
         "exact": exact_rates,
         "seconds": { "sampled": sampled.seconds, "exact": exact.as_ref().map(|x| x.1) },
+        "phases_planned": slices_planned,
     });
     let mut out = summary_with(&summary, more);
     if let Some((never, live)) = unvisited {
@@ -296,6 +359,9 @@ fn print_text(out: &Value, exact: Option<Rates>) {
             100.0 * u["episode_share"].as_f64().unwrap_or(0.0),
             u["steps"]
         );
+    }
+    if let Some(n) = out["phases_planned"].as_u64() {
+        println!("planned on demand: {n} phase(s) of (human, ball) slices planned (each once), those in the file read");
     }
     let seconds = &out["seconds"];
     match seconds["exact"].as_f64() {

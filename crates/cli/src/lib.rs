@@ -7,6 +7,7 @@ mod eval_cmd;
 mod layout_cmd;
 mod merge_cmd;
 mod parse;
+mod plan_cmd;
 mod plot_cmd;
 mod render_cmd;
 mod replay_cmd;
@@ -65,6 +66,7 @@ fn run(cli: Cli, matches: &ArgMatches) -> anyhow::Result<ExitCode> {
         args::Command::Replay(a) => replay_cmd::run(&a).map(|()| ExitCode::SUCCESS),
         args::Command::Simulate(a) => simulate_cmd::run(&a).map(|()| ExitCode::SUCCESS),
         args::Command::Merge(a) => merge_cmd::run(&a).map(|()| ExitCode::SUCCESS),
+        args::Command::Plan(a) => plan_cmd::run(&a).map(|()| ExitCode::SUCCESS),
     }
 }
 

@@ -4,12 +4,12 @@
 use std::io::IsTerminal as _;
 
 use anyhow::Context as _;
-use househelper_core::{Controller, House, Player, Settings, StartDistribution, check_memory, eval_rng, policy_bytes};
+use househelper_core::{Controller, House, Player, Settings, StartDistribution, eval_rng};
 use househelper_render::{Format, Replay, replay_text, write_replay};
 use househelper_store::PolicyFile;
 
 use crate::args::ReplayArgs;
-use crate::eval_cmd::{baseline_named, start_of};
+use crate::eval_cmd::{LearnedPolicy, baseline_named, learned_policy, start_of};
 
 pub(crate) fn run(args: &ReplayArgs) -> anyhow::Result<()> {
     if let Some(out) = &args.out {
@@ -34,15 +34,15 @@ pub(crate) fn run(args: &ReplayArgs) -> anyhow::Result<()> {
     };
     let max_steps = args.max_steps.or(run.map(|r| r.config.max_steps)).unwrap_or(Settings::DEFAULT.max_steps);
     let limit = crate::memory_limit(args.max_memory);
-    let table = match (&file, run) {
-        (Some(f), Some(r)) => {
-            check_memory("the policy's Q table", policy_bytes(&house), &house, limit)?;
-            Some(f.q_table(r.run_id)?)
-        }
+    let learned = match (&file, run) {
+        (Some(f), Some(r)) => Some(learned_policy(f, r.run_id, None, limit)?),
         _ => None,
     };
-    let (controller, name) = match (&table, baseline) {
-        (Some(q), _) => (Controller::Greedy(q), format!("run {}", run.map_or(0, |r| r.run_id))),
+    let (controller, name) = match (&learned, baseline) {
+        (Some(LearnedPolicy::Table(q)), _) => (Controller::Greedy(q), format!("run {}", run.map_or(0, |r| r.run_id))),
+        (Some(LearnedPolicy::OnDemand(p)), _) => {
+            (Controller::OnDemand(p), format!("run {}", run.map_or(0, |r| r.run_id)))
+        }
         (None, Some(b)) => {
             (crate::eval_cmd::baseline_controller(&house, b, max_steps, limit)?, format!("baseline {}", b.name()))
         }

@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use anyhow::bail;
-use househelper_core::{Baseline, Controller};
+use househelper_core::Baseline;
 use househelper_store::{Simulation, check_experience_output, write_experience};
 
 use crate::args::SimulateArgs;
@@ -18,7 +18,7 @@ pub(crate) fn run(args: &SimulateArgs) -> anyhow::Result<()> {
     let (house, learned) = load_policy(file, args.layout.as_deref(), None, args.max_memory, "simulate", None)?;
     let start = start_of(args.start, &house)?;
     let controller = match (&learned, baseline) {
-        (Some(l), _) => Controller::Greedy(&l.table),
+        (Some(l), _) => l.controller(),
         (None, Some(b)) => baseline_controller(&house, b, args.max_steps, crate::memory_limit(args.max_memory))?,
         (None, None) => unreachable!("a policy that is no baseline is a file"),
     };

@@ -2,7 +2,7 @@
 //! read: a file from a crash, a disk fault or another program gets an error naming
 //! the table, the run and the row, never a wrong policy or a panic.
 
-use househelper_core::{Cell, Error as CoreError, House, Obstacles, Situation, State};
+use househelper_core::{Cell, Error as CoreError, House, Obstacles, Parts, Situation, State};
 
 /// One `q_values` row as stored, before it is checked.
 #[derive(Debug, Clone, Copy)]
@@ -41,6 +41,36 @@ impl QRow {
     }
 }
 
+/// Checks one `q_values` row of a policy planned on demand: its situation (as
+/// [`QRowCheck`] checks it, by the coordinates), its `state` the 64-bit index of those
+/// coordinates ([`House::wide_index`]) and its four values finite `f32` numbers.
+pub(crate) fn check_slice_row(house: &House, row: &QRow) -> Result<(Parts, [f32; 4]), String> {
+    let check = QRowCheck { house, seen: Vec::new() };
+    let situation = check.situation(row)?;
+    house.check_live(&situation).map_err(|e| format!("{e}: no step starts from this situation"))?;
+    let p = house.parts(&situation).map_err(|e| e.to_string())?;
+    let state = house.wide_index(p);
+    if u64::try_from(row.state).ok() != Some(state) {
+        return Err(format!("`state` is `{}` but its coordinates are state `{state}`", row.state));
+    }
+    Ok((p, finite_values(row)?))
+}
+
+/// The four values of a row as `f32`, or why one is not a finite `f32`.
+fn finite_values(row: &QRow) -> Result<[f32; 4], String> {
+    let mut values = [0.0f32; 4];
+    for ((slot, v), name) in values.iter_mut().zip(row.q).zip(Q_NAMES) {
+        if !v.is_finite() {
+            return Err(format!("`{name}` is `{v}`: a Q value must be finite, not NaN or infinite"));
+        }
+        *slot = v as f32;
+        if !slot.is_finite() {
+            return Err(format!("`{name}` `{v:e}` is too large for a 32-bit Q value"));
+        }
+    }
+    Ok(values)
+}
+
 /// Checks the `q_values` rows of one run: each must be a situation that can occur
 /// before a step (robot, obstacle and human on distinct free cells of the house, an
 /// unheld ball on a ball cell apart from the robot and the human), its `state` the
@@ -76,17 +106,7 @@ impl<'a> QRowCheck<'a> {
             return Err(format!("state `{state}` has a second row"));
         }
         self.seen[word] |= 1 << bit;
-        let mut values = [0.0f32; 4];
-        for ((slot, v), name) in values.iter_mut().zip(row.q).zip(Q_NAMES) {
-            if !v.is_finite() {
-                return Err(format!("`{name}` is `{v}`: a Q value must be finite, not NaN or infinite"));
-            }
-            *slot = v as f32;
-            if !slot.is_finite() {
-                return Err(format!("`{name}` `{v:e}` is too large for a 32-bit Q value"));
-            }
-        }
-        Ok((state, values))
+        Ok((state, finite_values(row)?))
     }
 
     /// Whether the row's coordinates, `holding` and `ball_key` are those of `state`.

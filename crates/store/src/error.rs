@@ -83,6 +83,29 @@ pub enum Error {
         /// The cause.
         source: househelper_core::Error,
     },
+    /// A whole Q table asked of a policy planned on demand, which holds slices.
+    #[error(
+        "`{path}` is a policy planned on demand (its law and the (human, ball) slices planned so far): it has no \
+         whole table, so {what} cannot be read; its slices are planned when needed (`househelper plan` adds them \
+         to the file)"
+    )]
+    OnDemand {
+        /// The file.
+        path: PathBuf,
+        /// What was asked for.
+        what: String,
+    },
+    /// Slices asked of a whole-table policy.
+    #[error("`{0}` is a whole-table policy, not one planned on demand: it has no slices to plan")]
+    NotOnDemand(PathBuf),
+    /// A slice cache that cannot hold one slice.
+    #[error("cannot plan the slices of `{path}`: {source}")]
+    Cache {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        source: househelper_core::Error,
+    },
     /// SQLite failed.
     #[error("sqlite error on `{path}`: {source}")]
     Sqlite {

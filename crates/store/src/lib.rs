@@ -1,6 +1,7 @@
 //! The househelper policy file: a SQLite database that plain SQL, the command line
 //! and the Python bindings all read. [`save`] writes one atomically; [`PolicyFile`]
-//! opens one and reads its runs and Q tables back. The `pipeline` module is the one
+//! opens one and reads its runs and Q tables back (or, for a policy planned on demand,
+//! its law and slices: [`PolicyFile::slice_policy`]; [`plan_slices`] adds slices). The `pipeline` module is the one
 //! training pipeline of every front-end: [`TrainRequest`] is a training as the command
 //! line or Python asks for it, checked in one place into a [`Pipeline`] (train,
 //! evaluate, choose the default run, save). The schema is
@@ -17,6 +18,7 @@ mod merge;
 mod pipeline;
 mod read;
 mod schema;
+mod slices;
 mod write;
 
 pub use error::Error;
@@ -25,7 +27,8 @@ pub use merge::{Merged, merge};
 pub use pipeline::request::TrainRequest;
 pub use pipeline::run::{OnStop, Pipeline, Silent, TrainError, Trained, Watch};
 pub use read::{PolicyFile, RunInfo};
-pub use schema::{FORMAT, SCHEMA_VERSION, obstacle_columns, schema_sql};
+pub use schema::{FORMAT, SCHEMA_VERSION, SLICES_SQL, obstacle_columns, schema_sql};
+pub use slices::{SlicesPlanned, plan_slices};
 pub use write::{RunRecord, check_output, save};
 
 /// A `Result` whose error is this crate's [`Error`].

@@ -106,6 +106,7 @@ pub fn merge(parts: &[PathBuf], out: &Path, force: bool) -> Result<Merged> {
             estimate: estimate.as_ref(),
             plans: &sum.plans,
             blocks: &sum.blocks,
+            on_demand: None,
         })
         .collect();
     let order = KeyOrder::new(&house);

@@ -5,7 +5,8 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use househelper_core::{
-    Block, Estimate, Evaluation, House, Humans, LearnerKind, PICTURES, PlanPoint, QTable, Run, State, TrainConfig,
+    Block, Criterion, Estimate, Evaluation, House, Humans, LearnerKind, PICTURES, Parts, PlanPoint, QTable, Run,
+    SlicePolicy, State, TrainConfig, Until,
 };
 use rusqlite::{Connection, OpenFlags, OptionalExtension};
 
@@ -55,6 +56,9 @@ pub struct PolicyFile {
     runs: Vec<RunInfo>,
     /// The humans of a part of a training (`meta.humans`); `None` for a whole file.
     humans: Option<Humans>,
+    /// A policy planned on demand: its planner's stopping rule (`meta.plan_tolerance`,
+    /// `meta.plan_max_sweeps`).
+    on_demand: Option<Until>,
 }
 
 impl PolicyFile {
@@ -124,7 +128,27 @@ impl PolicyFile {
             Some(text) => Some(Humans::parse(&house, text).map_err(|e| corrupt(path, &format!("`meta.humans`: {e}")))?),
             None => None,
         };
-        let mut file = PolicyFile { path: path.to_owned(), conn, meta, house, runs: Vec::new(), humans };
+        let on_demand = match meta.get("on_demand").map(String::as_str) {
+            None => None,
+            Some("1") => {
+                let number = |key: &str| {
+                    meta.get(key).and_then(|v| v.parse::<f64>().ok()).ok_or_else(|| {
+                        corrupt(path, &format!("it is planned on demand and `meta.{key}` is missing or not a number"))
+                    })
+                };
+                let tolerance = number("plan_tolerance")?;
+                let sweeps = number("plan_max_sweeps")?;
+                if !(tolerance.is_finite() && sweeps >= 1.0 && sweeps <= f64::from(u32::MAX) && sweeps.fract() == 0.0) {
+                    return Err(corrupt(
+                        path,
+                        "its planner's `meta.plan_tolerance` or `meta.plan_max_sweeps` is out of range",
+                    ));
+                }
+                Some(Until { tolerance, max_sweeps: sweeps as u32 })
+            }
+            Some(other) => return Err(corrupt(path, &format!("`meta.on_demand` is `{other}`, not `1`"))),
+        };
+        let mut file = PolicyFile { path: path.to_owned(), conn, meta, house, runs: Vec::new(), humans, on_demand };
         file.runs = file.read_runs()?;
         if file.runs.is_empty() {
             return Err(corrupt(path, "its `runs` table has no runs"));
@@ -138,6 +162,170 @@ impl PolicyFile {
     /// The humans of a part of a training; `None` for a whole policy file.
     pub fn humans(&self) -> Option<&Humans> {
         self.humans.as_ref()
+    }
+
+    /// The stopping rule of the planner of a policy planned on demand (`None` for a
+    /// whole-table policy).
+    pub fn on_demand(&self) -> Option<Until> {
+        self.on_demand
+    }
+
+    /// Refuses a whole Q table (`what`) of a policy planned on demand, which has none.
+    fn check_whole(&self, what: &str) -> Result<()> {
+        match self.on_demand {
+            Some(_) => Err(Error::OnDemand { path: self.path.clone(), what: what.to_owned() }),
+            None => Ok(()),
+        }
+    }
+
+    /// The phases of (human, ball) slices that run `id` of a policy planned on demand
+    /// holds (table `slices`), as (human, ball) indices, the held phase with the ball
+    /// [`House::held`]; in key order.
+    pub fn slices(&self, id: u32) -> Result<Vec<(u32, u32)>> {
+        self.run(Some(i64::from(id)))?;
+        if self.on_demand.is_none() {
+            return Ok(Vec::new());
+        }
+        let bad = |reason: String| corrupt(&self.path, &format!("run {id} in table `slices`: {reason}"));
+        let mut st = self
+            .conn
+            .prepare("SELECT human_x, human_y, holding, ball_x, ball_y FROM slices WHERE run_id = ?1 ORDER BY human_x, human_y, holding, ball_key")
+            .map_err(|e| self.table_error("slices", &e))?;
+        let rows = st
+            .query_map([id], |r| {
+                Ok(([r.get::<_, i64>(0)?, r.get(1)?], r.get::<_, i64>(2)?, [r.get::<_, Option<i64>>(3)?, r.get(4)?]))
+            })
+            .map_err(|e| self.table_error("slices", &e))?;
+        let mut out = Vec::new();
+        for row in rows {
+            let ([hx, hy], holding, ball) = row.map_err(|e| bad(format!("a row is unreadable ({e})")))?;
+            let human = self.house.cell_at("human", hx, hy).ok().and_then(|c| self.house.free_index(c));
+            let human = human.ok_or_else(|| bad(format!("human ({hx},{hy}) is not a free cell of the house")))?;
+            let ball = match (holding, ball) {
+                (1, [None, None]) => self.house.held(),
+                (0, [Some(x), Some(y)]) => {
+                    let cell = self.house.cell_at("ball", x, y).ok().and_then(|c| self.house.ball_index(c));
+                    cell.ok_or_else(|| bad(format!("ball ({x},{y}) is not a ball cell of the house")))?
+                }
+                _ => return Err(bad(format!("`holding` {holding} does not go with ball {ball:?}"))),
+            };
+            out.push((human, ball));
+        }
+        Ok(out)
+    }
+
+    /// The Q rows of the phase of `human` and `ball` of run `id` of a policy planned on
+    /// demand, slice-local ([`House::slice_index`]; 0 where no step starts), checked as
+    /// [`PolicyFile::human_phases`] checks them; `None` when the file does not hold it.
+    pub fn slice_rows(&self, id: u32, human: u32, ball: u32) -> Result<Option<Vec<[f32; 4]>>> {
+        let listed = self.slices(id)?;
+        if !listed.contains(&(human, ball)) {
+            return Ok(None);
+        }
+        let phases = self.human_phases(id, human, &listed)?;
+        Ok(phases.into_iter().find(|p| p.0 == ball).map(|p| p.1))
+    }
+
+    /// The phases of human `human` that run `id` of a policy planned on demand holds
+    /// (`listed`: its table `slices`, [`PolicyFile::slices`]), by ball, with their Q
+    /// rows slice-local: one range of the primary key read, every row checked (a live
+    /// state of a listed phase, `state` its 64-bit index, finite values, none twice)
+    /// and every listed phase whole (a row for each of its live states).
+    pub fn human_phases(&self, id: u32, human: u32, listed: &[(u32, u32)]) -> Result<Vec<(u32, Vec<[f32; 4]>)>> {
+        let house = &self.house;
+        let bad = |reason: String| corrupt(&self.path, &format!("run {id} in table `q_values`: {reason}"));
+        let mut balls: Vec<u32> = listed.iter().filter(|p| p.0 == human).map(|p| p.1).collect();
+        balls.sort_unstable();
+        let mut phases: Vec<(u32, Vec<[f32; 4]>, Vec<bool>, usize)> = balls
+            .iter()
+            .map(|&b| (b, vec![[0.0f32; 4]; house.slice_states()], vec![false; house.slice_states()], 0))
+            .collect();
+        let h = house.free_cells()[human as usize];
+        let k = house.obstacle_count() as usize;
+        let obstacles: String = obstacle_columns(k as u32).iter().flatten().map(|c| format!("{c}, ")).collect();
+        let sql = format!(
+            "SELECT robot_x, robot_y, {obstacles}human_x, human_y, holding, ball_key, ball_x, ball_y,
+                    state, q_up, q_down, q_left, q_right
+             FROM q_values WHERE run_id = ?1 AND human_x = ?2 AND human_y = ?3"
+        );
+        let unreadable = |e: rusqlite::Error| bad(format!("a row is unreadable ({e})"));
+        let mut st = self.conn.prepare(&sql).map_err(|e| self.table_error("q_values", &e))?;
+        let mut q = st.query(rusqlite::params![id, h.x, h.y]).map_err(unreadable)?;
+        while let Some(r) = q.next().map_err(unreadable)? {
+            let row = read_q_row(r, k).map_err(unreadable)?;
+            let (p, values) = crate::check::check_slice_row(house, &row)
+                .map_err(|reason| bad(format!("the row of {}: {reason}", row.describe())))?;
+            let Ok(at) = balls.binary_search(&p.ball) else {
+                return Err(bad(format!("the row of {} is of a phase table `slices` does not list", row.describe())));
+            };
+            let (_, rows, seen, count) = &mut phases[at];
+            let i = house.slice_index(p);
+            if seen[i] {
+                return Err(bad(format!("the row of {} is there twice", row.describe())));
+            }
+            seen[i] = true;
+            rows[i] = values;
+            *count += 1;
+        }
+        let free = house.free_cells().len() as u32;
+        let mut out = Vec::with_capacity(phases.len());
+        for (ball, rows, _, count) in phases {
+            let live = (0..house.set_count() as u32)
+                .flat_map(|set| (0..free).map(move |robot| Parts { robot, obstacle: set, human, ball }))
+                .filter(|&p| house.is_live(p))
+                .count();
+            if count != live {
+                let of = house.ball_cells().get(ball as usize).map_or_else(|| "held".to_owned(), ToString::to_string);
+                return Err(bad(format!(
+                    "the phase of human {h} and ball {of} has {count} rows of its {live} live states"
+                )));
+            }
+            out.push((ball, rows));
+        }
+        Ok(out)
+    }
+
+    /// The policy planned on demand of run `id`: its law (table `model_counts`), its
+    /// rewards and discount, its planner's stopping rule, a cache of about `budget` bytes
+    /// and, in it, the phases the file holds (while they take at most half of it; the
+    /// others are planned again when needed, to the same bits). Refused for a
+    /// whole-table policy, a run without a law, or a budget below one slice.
+    pub fn slice_policy(&self, id: u32, budget: u64) -> Result<SlicePolicy> {
+        let policy = self.slice_planner(id, budget)?;
+        self.fill(id, policy, budget)
+    }
+
+    /// [`PolicyFile::slice_policy`] with an empty cache: every slice planned when it is
+    /// needed, none read from the file.
+    pub fn slice_planner(&self, id: u32, budget: u64) -> Result<SlicePolicy> {
+        let info = self.run(Some(i64::from(id)))?;
+        let until = self.on_demand.ok_or_else(|| Error::NotOnDemand(self.path.clone()))?;
+        let estimate = self.estimate(id)?.ok_or_else(|| {
+            corrupt(&self.path, &format!("it is planned on demand but run {id} is not a model run and has no law"))
+        })?;
+        let criterion = Criterion::discounted(&info.config.rewards, info.config.gamma);
+        SlicePolicy::new(&self.house, estimate.law(), criterion, until, budget)
+            .map_err(|source| Error::Cache { path: self.path.clone(), source })
+    }
+
+    /// `policy` with the phases of run `id` in its cache, while they take at most half
+    /// of `budget`.
+    fn fill(&self, id: u32, policy: SlicePolicy, budget: u64) -> Result<SlicePolicy> {
+        let mut room = budget / 2;
+        let bytes = self.house.slice_states() as u64 * 16;
+        let listed = self.slices(id)?;
+        let mut humans: Vec<u32> = listed.iter().map(|p| p.0).collect();
+        humans.dedup();
+        for human in humans {
+            for (ball, rows) in self.human_phases(id, human, &listed)? {
+                if room < bytes {
+                    return Ok(policy);
+                }
+                policy.insert(human, ball, rows);
+                room -= bytes;
+            }
+        }
+        Ok(policy)
     }
 
     /// The path it was opened from.
@@ -288,6 +476,7 @@ impl PolicyFile {
     /// coordinates, repeated, or with a NaN or infinite value is an error naming the
     /// run and the row; so is a row count other than the run's `visited_states`.
     pub fn q_table(&self, id: u32) -> Result<QTable> {
+        self.check_whole("a whole Q table")?;
         let info = self.run(Some(i64::from(id)))?;
         let bad = |reason: &str| corrupt(&self.path, &format!("run {id} in table `q_values`: {reason}"));
         // The two halves below are key ranges of `human_x`, which a NULL is in neither of.
@@ -347,6 +536,7 @@ impl PolicyFile {
     /// [`PolicyFile::q_table`] checks); the other parts hold zeros, in memory never
     /// touched, and are not visited.
     pub fn q_table_of(&self, id: u32, humans: &Humans) -> Result<QTable> {
+        self.check_whole("the Q table of some humans")?;
         self.run(Some(i64::from(id)))?;
         let mut rows = vec![[0.0f32; 4]; self.house.state_count()];
         let mut visited = Vec::new();

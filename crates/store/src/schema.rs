@@ -85,6 +85,23 @@ CREATE TABLE plans (
 ) WITHOUT ROWID;
 ";
 
+/// The table of a policy planned on demand that lists the phases of (human, ball)
+/// slices it holds: one row a phase, the held phase of a human with `holding = 1` and
+/// `ball_key = -1`, and the `q_values` rows it has (its live states).
+pub const SLICES_SQL: &str = r"
+CREATE TABLE slices (
+    run_id   INTEGER NOT NULL REFERENCES runs (run_id),
+    human_x  INTEGER NOT NULL,
+    human_y  INTEGER NOT NULL,
+    holding  INTEGER NOT NULL,
+    ball_key INTEGER NOT NULL,
+    ball_x   INTEGER,
+    ball_y   INTEGER,
+    rows     INTEGER NOT NULL,
+    PRIMARY KEY (run_id, human_x, human_y, holding, ball_key)
+) WITHOUT ROWID;
+";
+
 /// The obstacle columns of `q_values` for `k` obstacles, in reading order:
 /// `obstacle_x, obstacle_y` for the first, then `obstacle2_x, obstacle2_y`, ...
 pub fn obstacle_columns(k: u32) -> Vec<[String; 2]> {

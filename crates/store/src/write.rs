@@ -4,7 +4,8 @@
 use std::path::{Path, PathBuf};
 
 use househelper_core::{
-    Block, Cell, Estimate, Evaluation, House, Humans, Parts, PlanPoint, QTable, Run, State, TrainConfig,
+    Block, Cell, Estimate, Evaluation, House, Humans, Parts, PlanPoint, QTable, Run, SliceRows, State, TrainConfig,
+    Until,
 };
 use rusqlite::{Connection, params};
 
@@ -85,13 +86,20 @@ pub(crate) fn save_with_pages(
 ) -> Result<()> {
     let mut by_id: Vec<&RunRecord<'_>> = runs.iter().collect();
     by_id.sort_by_key(|r| r.run.index);
-    let rows: Vec<RunRow<'_>> = runs.iter().map(RunRecord::row).collect();
+    let phases: Vec<Option<Vec<Phase>>> = runs.iter().map(|r| r.run.state.on_demand().map(|p| p.cached())).collect();
+    let rows: Vec<RunRow<'_>> = runs.iter().zip(&phases).map(|(r, phases)| r.row(house, phases.as_deref())).collect();
     let humans = runs.iter().find_map(|r| r.run.humans.as_ref());
+    let io = |source| Error::Io { what: "cannot write the Q values of", path: path.to_owned(), source };
     write_file(path, house, &rows, humans, force, page_size, |emit| {
+        let order = KeyOrder::new(house);
         for r in &by_id {
             let run = r.run;
-            rows_in_key_order(house, &run.q, run.humans.as_ref(), |row| emit(run.index, row))
-                .map_err(|source| Error::Io { what: "cannot write the Q values of", path: path.to_owned(), source })?;
+            match run.state.on_demand() {
+                Some(policy) => order.slice_rows(house, &policy.cached(), |row| emit(run.index, row)).map_err(io)?,
+                None => {
+                    rows_in_key_order(house, &run.q, run.humans.as_ref(), |row| emit(run.index, row)).map_err(io)?
+                }
+            }
         }
         Ok(())
     })
@@ -264,9 +272,20 @@ fn write_all(
         if let Some(humans) = humans {
             meta.execute(params!["humans", humans.to_string()])?;
         }
+        // A policy planned on demand says so, with its planner's stopping rule, and
+        // lists the phases it holds.
+        if let Some(on_demand) = runs.iter().find_map(|r| r.on_demand) {
+            meta.execute(params!["on_demand", "1"])?;
+            meta.execute(params!["plan_tolerance", on_demand.until.tolerance.to_string()])?;
+            meta.execute(params!["plan_max_sweeps", on_demand.until.max_sweeps.to_string()])?;
+            tx.execute_batch(crate::schema::SLICES_SQL)?;
+        }
     }
     for r in runs {
         write_run(&tx, r)?;
+        if let Some(on_demand) = &r.on_demand {
+            write_slices(&tx, house, r.index, on_demand.phases)?;
+        }
     }
     let root = tx.query_row("SELECT rootpage FROM sqlite_schema WHERE name = 'q_values'", [], |r| r.get(0))?;
     tx.commit()?;
@@ -293,12 +312,19 @@ pub(crate) struct RunRow<'a> {
     pub estimate: Option<&'a Estimate>,
     pub plans: &'a [PlanPoint],
     pub blocks: &'a [Block],
+    /// Planned on demand: its stopping rule and phases.
+    pub on_demand: Option<OnDemandRow<'a>>,
 }
 
 impl<'a> RunRecord<'a> {
-    /// Its row of the `runs` table and the tables of its curves.
-    fn row(&self) -> RunRow<'a> {
+    /// Its row of the `runs` table and the tables of its curves; planned on demand, the
+    /// phases it holds (`phases`).
+    fn row<'p>(&self, house: &House, phases: Option<&'p [Phase]>) -> RunRow<'p>
+    where
+        'a: 'p,
+    {
         let run = self.run;
+        let visited = phases.map_or(run.q.visited() as u64, |p| live_rows(house, p));
         RunRow {
             index: run.index,
             seed: run.seed,
@@ -308,7 +334,7 @@ impl<'a> RunRecord<'a> {
             steps: run.steps,
             seconds: run.seconds,
             interrupted: run.interrupted,
-            visited: run.q.visited() as u64,
+            visited,
             evaluation: self.evaluation,
             eval_episodes: self.eval_episodes,
             eval_seed: self.eval_seed,
@@ -316,8 +342,33 @@ impl<'a> RunRecord<'a> {
             estimate: run.state.estimate(),
             plans: run.state.plans(),
             blocks: &run.blocks,
+            on_demand: run.state.on_demand().map(|p| OnDemandRow { until: p.until(), phases: phases.unwrap_or(&[]) }),
         }
     }
+}
+
+/// One phase of a (human, ball) slice planned on demand: (human, ball) and its Q rows,
+/// slice-local ([`House::slice_index`]).
+pub(crate) type Phase = ((u32, u32), SliceRows);
+
+/// What a run planned on demand adds to the file: its planner's stopping rule and the
+/// phases it holds.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct OnDemandRow<'a> {
+    pub until: Until,
+    pub phases: &'a [Phase],
+}
+
+/// The `q_values` rows of `phases`: their live states.
+pub(crate) fn live_rows(house: &House, phases: &[Phase]) -> u64 {
+    let free = house.free_cells().len() as u32;
+    let mut n = 0u64;
+    for &((human, ball), _) in phases {
+        for set in 0..house.set_count() as u32 {
+            n += (0..free).filter(|&robot| house.is_live(Parts { robot, obstacle: set, human, ball })).count() as u64;
+        }
+    }
+    n
 }
 
 fn write_run(tx: &rusqlite::Transaction<'_>, r: &RunRow<'_>) -> rusqlite::Result<()> {
@@ -396,6 +447,22 @@ fn write_run(tx: &rusqlite::Transaction<'_>, r: &RunRow<'_>) -> rusqlite::Result
             b.steps as i64,
             b.mean_length()
         ])?;
+    }
+    Ok(())
+}
+
+/// The rows of table `slices` of run `run`: one a phase of `phases`.
+fn write_slices(tx: &rusqlite::Transaction<'_>, house: &House, run: u32, phases: &[Phase]) -> rusqlite::Result<()> {
+    let mut row = tx.prepare("INSERT INTO slices VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)")?;
+    let width = i64::from(house.width());
+    for &((human, ball), _) in phases {
+        let h = house.free_cells()[human as usize];
+        let (holding, key, x, y) = match house.ball_cells().get(ball as usize) {
+            Some(b) => (0, i64::from(b.y) * width + i64::from(b.x), Some(b.x), Some(b.y)),
+            None => (1, -1, None, None),
+        };
+        let rows = live_rows(house, &[((human, ball), std::sync::Arc::default())]) as i64;
+        row.execute(params![run, h.x, h.y, holding, key, x, y, rows])?;
     }
     Ok(())
 }
@@ -513,20 +580,59 @@ impl KeyOrder {
         let hc = house.free_cells()[human as usize];
         for &(robot, rc) in &self.by_column {
             for (set, obstacles) in &self.by_set {
-                for (ball, &(holding, ball_key, cell)) in (0..).zip(&self.ball_columns) {
+                for ball in 0..self.ball_columns.len() as u32 {
                     let state = house.index(Parts { robot, obstacle: *set, human, ball });
                     let Some(q) = row(state) else { continue };
-                    let mut key = [0i64; MAX_KEY];
-                    let mut n = 0;
-                    for v in xy(hc).iter().chain(&xy(rc)).chain(obstacles).chain(&[holding, ball_key]) {
-                        key[n] = *v;
-                        n += 1;
-                    }
-                    emit(&KeyedRow { key, key_len: n, ball: cell, state: i64::from(state), q })?;
+                    emit(&self.keyed(hc, rc, obstacles, ball, i64::from(state), q))?;
                 }
             }
         }
         Ok(())
+    }
+
+    /// Calls `emit` with the rows of the live states of `phases` (by (human, ball), in
+    /// any order) in primary-key order: one human at a time, every row of its phases.
+    pub(crate) fn slice_rows<E>(
+        &self,
+        house: &House,
+        phases: &[Phase],
+        mut emit: impl FnMut(&KeyedRow) -> Result<(), E>,
+    ) -> Result<(), E> {
+        for &(human, hc) in &self.by_column {
+            // Ball-index order is `ball_key` order, held last.
+            let mut mine: Vec<(u32, &[[f32; 4]])> =
+                phases.iter().filter(|p| p.0.0 == human).map(|p| (p.0.1, p.1.as_slice())).collect();
+            if mine.is_empty() {
+                continue;
+            }
+            mine.sort_by_key(|m| m.0);
+            for &(robot, rc) in &self.by_column {
+                for (set, obstacles) in &self.by_set {
+                    for &(ball, rows) in &mine {
+                        let p = Parts { robot, obstacle: *set, human, ball };
+                        if !house.is_live(p) {
+                            continue;
+                        }
+                        let q = rows[house.slice_index(p)];
+                        emit(&self.keyed(hc, rc, obstacles, ball, house.wide_index(p) as i64, q))?;
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The row of the human at `hc`, the robot at `rc`, the obstacles' key columns
+    /// `obstacles` and ball index `ball`.
+    fn keyed(&self, hc: Cell, rc: Cell, obstacles: &[i64], ball: u32, state: i64, q: [f32; 4]) -> KeyedRow {
+        let (holding, ball_key, cell) = self.ball_columns[ball as usize];
+        let mut key = [0i64; MAX_KEY];
+        let mut n = 0;
+        for v in xy(hc).iter().chain(&xy(rc)).chain(obstacles).chain(&[holding, ball_key]) {
+            key[n] = *v;
+            n += 1;
+        }
+        KeyedRow { key, key_len: n, ball: cell, state, q }
     }
 }
 

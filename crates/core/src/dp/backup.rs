@@ -129,6 +129,11 @@ impl HumanLaws {
         outcomes * house.set_count() as u64 * 16
     }
 
+    /// Bytes these laws take.
+    pub(crate) fn bytes(&self) -> u64 {
+        (self.entries.len() * 16 + self.offsets.len() * 8) as u64
+    }
+
     /// The law of the next set from set `set`.
     #[inline]
     pub(crate) fn of(&self, set: u32) -> &[(u32, f64)] {

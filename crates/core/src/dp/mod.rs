@@ -6,6 +6,7 @@
 pub(crate) mod backup;
 pub(crate) mod optimum;
 pub(crate) mod policy_evaluation;
+pub(crate) mod slice_cache;
 pub(crate) mod slice_plan;
 pub(crate) mod slices;
 pub(crate) mod value_iteration;

@@ -55,6 +55,13 @@ pub struct HeldPlan {
     pub plan: PhasePlan,
 }
 
+impl HeldPlan {
+    /// Bytes its laws take.
+    pub(crate) fn laws_bytes(&self) -> u64 {
+        self.laws.bytes()
+    }
+}
+
 impl<'h, W: Walk + ?Sized> SlicePlanner<'h, W> {
     /// A planner of `criterion` until `until`.
     pub fn new(house: &'h House, walk: &'h W, criterion: Criterion, until: Until) -> Self {

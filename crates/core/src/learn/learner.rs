@@ -160,6 +160,14 @@ impl LearnerState {
         }
     }
 
+    /// The policy planned on demand of a model run that plans so (`None` otherwise).
+    pub fn on_demand(&self) -> Option<&crate::SlicePolicy> {
+        match self {
+            LearnerState::Model(m) => m.on_demand.as_deref(),
+            LearnerState::QLearning => None,
+        }
+    }
+
     /// The model learner's plans, in order (empty for another learner).
     pub fn plans(&self) -> &[PlanPoint] {
         match self {

@@ -3,6 +3,7 @@
 //! ([`Estimate`]) and plans on its estimate ([`crate::plan`]), replanning on a schedule
 //! of episodes; a run of it keeps its estimate and plans ([`ModelState`]).
 
+use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use rayon::prelude::*;
@@ -20,6 +21,7 @@ use crate::{Criterion, PlanQuery, Until};
 use crate::{Error, EvalQuery, Evaluation};
 use crate::{House, Parts};
 use crate::{Phase, Progress, Run};
+use crate::{QTable, SlicePolicy};
 
 /// Episodes of experience played by one task; their counts are added in task order,
 /// so the estimate is the same whatever the thread count.
@@ -46,13 +48,17 @@ pub struct PlanPoint {
 }
 
 /// What a model run keeps beside its Q table: its estimate of the obstacles' law (what
-/// it continues from) and its plans (its learning curve).
+/// it continues from), its plans (its learning curve) and, planned on demand, its last
+/// plan's policy (in place of a Q table).
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct ModelState {
     /// The counts of every obstacle move it saw.
     pub estimate: Estimate,
     /// Its plans, in order.
     pub plans: Vec<PlanPoint>,
+    /// Planned on demand ([`TrainConfig::on_demand`]): the last plan, with the slices
+    /// its evaluations met in its cache.
+    pub on_demand: Option<Arc<SlicePolicy>>,
 }
 
 /// The model learner: [`Run::learn_model`] (and [`Run::learn_from_log`] for a camera's
@@ -94,7 +100,7 @@ impl Learner for ModelLearner {
     }
 
     fn restore(&self, estimate: Option<Estimate>, plans: Vec<PlanPoint>) -> LearnerState {
-        LearnerState::Model(Box::new(ModelState { estimate: estimate.unwrap_or_default(), plans }))
+        LearnerState::Model(Box::new(ModelState { estimate: estimate.unwrap_or_default(), plans, on_demand: None }))
     }
 
     fn continue_run(&self, run: &mut Run, l: &Lesson<'_>) {
@@ -169,7 +175,7 @@ impl Run {
     ) {
         let call = self.begin();
         let target = self.episodes + episodes;
-        let ModelState { mut estimate, mut plans } = self.model_state();
+        let ModelState { mut estimate, mut plans, mut on_demand } = self.model_state();
         let mut warm = None;
         let schedule: Vec<u64> = plan_schedule(target).into_iter().filter(|&p| p > self.episodes).collect();
         for point in schedule {
@@ -190,13 +196,17 @@ impl Run {
             let until = if last { Until::MODEL } else { Until { tolerance: 1e-3, ..Until::MODEL } };
             progress(&Progress { phase: Phase::Planning { episodes: self.episodes }, ..self.progress(&call) });
             let report = |run: &Run, phase| progress(&Progress { phase, ..run.progress(&call) });
-            let values = self.replan(house, config, &estimate, &mut plans, warm.take(), until, stop, &report);
-            warm = Some(values);
+            if config.on_demand {
+                on_demand = Some(self.replan_on_demand(house, config, &estimate, &mut plans, until, &report));
+            } else {
+                let values = self.replan(house, config, &estimate, &mut plans, warm.take(), until, stop, &report);
+                warm = Some(values);
+            }
             if self.interrupted {
                 break;
             }
         }
-        self.state = LearnerState::Model(Box::new(ModelState { estimate, plans }));
+        self.state = LearnerState::Model(Box::new(ModelState { estimate, plans, on_demand }));
         self.end(&call);
     }
 
@@ -249,6 +259,39 @@ impl Run {
         planned.values
     }
 
+    /// The plan on demand of `estimate`'s law: a [`SlicePolicy`] evaluated on
+    /// [`PLAN_EVAL_EPISODES`] episodes, which plans the slices they meet (each once);
+    /// its point added to `plans` (`sweeps` the most of any slice it planned, `seconds`
+    /// those of planning and evaluating). The run's Q table is left empty.
+    fn replan_on_demand(
+        &mut self,
+        house: &House,
+        config: &TrainConfig,
+        estimate: &Estimate,
+        plans: &mut Vec<PlanPoint>,
+        until: Until,
+        report: &dyn Fn(&Run, Phase),
+    ) -> Arc<SlicePolicy> {
+        let clock = std::time::Instant::now();
+        let criterion = Criterion::discounted(&config.rewards, config.gamma);
+        let budget = config.cache_memory.unwrap_or_else(crate::default_max_memory);
+        let budget = budget.max(SlicePolicy::slice_bytes(house));
+        let policy = SlicePolicy::new(house, estimate.law(), criterion, until, budget).expect("a budget of one slice");
+        let query = EvalQuery { episodes: PLAN_EVAL_EPISODES, ..EvalQuery::of_config(config) };
+        let evaluation = query.run_on_demand(house, &policy);
+        let seconds = clock.elapsed().as_secs_f64();
+        report(self, Phase::Planned { sweeps: policy.sweeps(), change: policy.change(), seconds });
+        plans.push(PlanPoint {
+            episodes: self.episodes,
+            observations: estimate.observations(),
+            sweeps: policy.sweeps(),
+            seconds,
+            evaluation,
+        });
+        self.q = QTable::new(0);
+        Arc::new(policy)
+    }
+
     /// Counts episodes' ends into the run's blocks and steps (those of its humans).
     fn record(&mut self, config: &TrainConfig, ends: &[Ended]) {
         let block = u64::from(config.block);
@@ -277,16 +320,20 @@ impl Run {
         progress: &(dyn Fn(&Progress) + Sync),
     ) {
         let call = self.begin();
-        let ModelState { mut estimate, mut plans } = self.model_state();
+        let ModelState { mut estimate, mut plans, mut on_demand } = self.model_state();
         estimate.add(&observe_segments(house, segments));
         self.episodes += episodes;
         let learned = segments.iter().filter(|s| s.first().is_some_and(|p| self.learns(p.human)));
         self.steps += learned.map(|s| s.len().saturating_sub(1) as u64).sum::<u64>();
         progress(&Progress { phase: Phase::Planning { episodes: self.episodes }, ..self.progress(&call) });
         let report = |run: &Run, phase| progress(&Progress { phase, ..run.progress(&call) });
-        let never = AtomicBool::new(false);
-        self.replan(house, config, &estimate, &mut plans, None, Until::MODEL, &never, &report);
-        self.state = LearnerState::Model(Box::new(ModelState { estimate, plans }));
+        if config.on_demand {
+            on_demand = Some(self.replan_on_demand(house, config, &estimate, &mut plans, Until::MODEL, &report));
+        } else {
+            let never = AtomicBool::new(false);
+            self.replan(house, config, &estimate, &mut plans, None, Until::MODEL, &never, &report);
+        }
+        self.state = LearnerState::Model(Box::new(ModelState { estimate, plans, on_demand }));
         self.end(&call);
     }
 }

@@ -114,6 +114,23 @@ impl Run {
         }
     }
 
+    /// A fresh run of the model learner planned on demand: no Q table (its policy is
+    /// planned by slices, [`crate::ModelState::on_demand`]), seeded as [`Run::new`].
+    pub fn on_demand(master: u64, index: u32) -> Run {
+        Run {
+            index,
+            seed: run_seed(master, index),
+            q: QTable::new(0),
+            blocks: Vec::new(),
+            episodes: 0,
+            steps: 0,
+            seconds: 0.0,
+            interrupted: false,
+            state: LearnerKind::Model.learner().fresh(),
+            humans: None,
+        }
+    }
+
     /// Whether the run learns the part of human `human`.
     #[inline]
     pub fn learns(&self, human: u32) -> bool {

@@ -40,7 +40,8 @@ pub fn check_training_memory(
 /// Evaluates every run greedily (ties to the lowest action id) on `episodes` fresh
 /// episodes from its own configuration's start distribution and horizon (`configs[i]`
 /// for `runs[i]`: a resumed file may hold runs of several trainings), all with the same
-/// `seed`, in parallel on the current rayon pool. A run of some humans counts the
+/// `seed`, in parallel on the current rayon pool. A run planned on demand plans the
+/// slices its evaluation meets. A run of some humans counts the
 /// episodes of its humans only ([`EvalQuery::humans`]).
 pub fn evaluate_runs(
     house: &House,
@@ -54,7 +55,10 @@ pub fn evaluate_runs(
         .zip(configs)
         .map(|(run, config)| {
             let query = EvalQuery { episodes, seed, humans: run.humans.as_ref(), ..EvalQuery::of_config(config) };
-            query.run_policy(house, |s, _| run.q.best_action(s))
+            match run.state.on_demand() {
+                Some(policy) => query.run_on_demand(house, policy),
+                None => query.run_policy(house, |s, _| run.q.best_action(s)),
+            }
         })
         .collect()
 }

@@ -161,6 +161,17 @@ pub struct TrainConfig {
     pub max_steps: u32,
     /// Episodes per block of statistics (SPEC §6: 10,000).
     pub block: u32,
+    /// The model learner plans on demand: each (human, ball) slice when a decision
+    /// first needs it ([`crate::SlicePolicy`]), never the whole table; its policy file
+    /// holds the law and the slices planned. Left out of files when false, so that a
+    /// whole-table run's configuration is written as before.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub on_demand: bool,
+    /// The bytes each run's slice cache may take when it plans on demand (`None`: half
+    /// of this machine's memory). Results do not depend on it, so files do not record
+    /// it.
+    #[serde(skip)]
+    pub cache_memory: Option<u64>,
 }
 
 impl Default for TrainConfig {
@@ -359,12 +370,15 @@ pub struct Settings {
     pub block: u32,
     /// The rewards.
     pub rewards: Rewards,
+    /// The model learner plans on demand ([`TrainConfig::on_demand`]); a house whose
+    /// whole table does not fit is planned so whatever this says.
+    pub on_demand: bool,
 }
 
 impl Settings {
     /// The settings' names: Python's keywords and the command line's flags
     /// (`--reward-step` is `reward_step`).
-    pub const NAMES: [&'static str; 16] = [
+    pub const NAMES: [&'static str; 17] = [
         "learner",
         "alpha",
         "gamma",
@@ -381,6 +395,7 @@ impl Settings {
         "reward_collision",
         "reward_empty_handed",
         "reward_step",
+        "on_demand",
     ];
 
     /// The project's defaults, measured to learn best on the default house
@@ -399,6 +414,7 @@ impl Settings {
         max_steps: 100,
         block: 10_000,
         rewards: Rewards::SPEC,
+        on_demand: false,
     };
 
     /// The configuration of a training of `episodes` episodes with these settings.
@@ -422,6 +438,8 @@ impl Settings {
             rewards: self.rewards,
             max_steps: self.max_steps,
             block: self.block,
+            on_demand: self.on_demand && self.learner == LearnerKind::Model,
+            cache_memory: None,
         }
     }
 }
@@ -476,10 +494,34 @@ impl TrainSpec {
         check_count("seeds", u64::from(self.seeds), u64::from(limits::MAX_SEEDS))?;
         check_threads(self.threads)?;
         check_count("evaluation episodes", self.eval_episodes, limits::MAX_EPISODES)?;
-        let config = self.settings.config(self.episodes);
+        let mut config = self.settings.config(self.episodes);
         config.check(house)?;
         let limit = self.max_memory.unwrap_or_else(crate::default_max_memory);
-        crate::check_training_memory(house, self.seeds, config.learner, humans, limit)?;
+        let whole = crate::check_training_memory(house, self.seeds, config.learner, humans, limit);
+        // The model learner plans a house whose whole table does not fit on demand.
+        if config.learner == LearnerKind::Model && whole.is_err() && humans.is_none() {
+            config.on_demand = true;
+        }
+        if !config.on_demand {
+            whole?;
+            return Ok(config);
+        }
+        if humans.is_some_and(|h| !h.is_all()) {
+            return Err(Error::Config(
+                "a policy planned on demand is planned by (human, ball) slices, not by parts of humans: do not \
+                 give humans"
+                    .to_owned(),
+            ));
+        }
+        let per_run = limit / u64::from(self.seeds.max(1));
+        let what = format!(
+            "the slice cache of each of {} run(s) planned on demand (one (human, ball) slice of {} states a phase, \
+             planned)",
+            self.seeds,
+            house.slice_states()
+        );
+        crate::check_bytes(&what, crate::SlicePolicy::slice_bytes(house), house, per_run)?;
+        config.cache_memory = Some(per_run);
         Ok(config)
     }
 }

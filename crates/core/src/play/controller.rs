@@ -6,6 +6,7 @@ use rand::{Rng, RngExt};
 use crate::Action;
 use crate::Agent;
 use crate::QTable;
+use crate::SlicePolicy;
 use crate::{House, Parts, State};
 use crate::{Solution, Solver};
 
@@ -55,6 +56,9 @@ pub enum Controller<'q> {
     /// A learned table, greedy with ties to the lowest action id (as the CLI's
     /// evaluation, the policy file's view and the Python lookup).
     Greedy(&'q QTable),
+    /// A learned policy planned on demand, greedy with ties to the lowest action id:
+    /// each (human, ball) slice planned the first time a decision needs it.
+    OnDemand(&'q SlicePolicy),
     /// A baseline other than `optimal`.
     Baseline(Baseline),
     /// The optimal policy: the solver's action for the state and the steps left.
@@ -91,7 +95,7 @@ impl Controller<'_> {
     /// The name of the policy: `learned` or the baseline's name.
     pub fn name(&self) -> &'static str {
         match self {
-            Controller::Greedy(_) => "learned",
+            Controller::Greedy(_) | Controller::OnDemand(_) => "learned",
             Controller::Baseline(b) => b.name(),
             Controller::Optimal(_) => Baseline::Optimal.name(),
         }
@@ -146,6 +150,7 @@ impl Controller<'_> {
     pub(crate) fn markov(&self, house: &House, state: State, p: Parts, steps_left: u32) -> Choice {
         match self {
             Controller::Greedy(q) => Choice::Act(q.best_action(state)),
+            Controller::OnDemand(policy) => Choice::Act(policy.best_action(p)),
             Controller::Baseline(Baseline::Random) => Choice::Uniform,
             Controller::Baseline(Baseline::AstarReplan) => Choice::Act(replan(house, p)),
             Controller::Optimal(solution) => Choice::Act(solution.action_with(state, steps_left).unwrap_or(Action::Up)),

@@ -13,7 +13,7 @@ use crate::StartDistribution;
 use crate::TrainConfig;
 use crate::{Controller, Player};
 use crate::{End, Ends, Episode, Policy};
-use crate::{House, Parts, State};
+use crate::{House, Parts, SlicePolicy, State};
 
 /// The default evaluation seed: every evaluation of the same policy with the same
 /// settings plays the same episodes.
@@ -201,9 +201,14 @@ impl EvalQuery<'_> {
 
     /// Plays the episodes with `controller` and counts how they end, the path efficiency
     /// of the successes and (for a learned table) the never-visited states met.
+    ///
+    /// A policy planned on demand ([`Controller::OnDemand`]) plays the episodes grouped
+    /// by their human, the humans in parallel and each human's episodes by ball
+    /// ([`EvalQuery::run_on_demand`]): each slice is planned once while it is in use,
+    /// whatever the cache's bound, and the counts are the same as in episode order.
     pub fn run(&self, house: &House, controller: &Controller<'_>) -> Evaluation {
         let max_steps = self.max_steps;
-        self.chunked(house, |rng, p, e| {
+        let play = |rng: &mut RunRng, p: Parts, e: &mut Evaluation| {
             let mut player = Player::new(house, controller, p, max_steps);
             let episode = house.play(p, max_steps, rng, &mut player);
             e.record(episode);
@@ -212,7 +217,58 @@ impl EvalQuery<'_> {
             }
             e.unvisited_steps += player.unvisited();
             e.unvisited_episodes += u64::from(player.unvisited() > 0);
+        };
+        match controller {
+            Controller::OnDemand(_) => self.by_human(house, play),
+            _ => self.chunked(house, play),
+        }
+    }
+
+    /// Plays the episodes with the greedy policy planned on demand `policy` and counts
+    /// how they end (as [`EvalQuery::run_policy`]: no path efficiency), grouped by
+    /// human as [`EvalQuery::run`] groups them: the same counts as in episode order.
+    pub fn run_on_demand(&self, house: &House, policy: &SlicePolicy) -> Evaluation {
+        let max_steps = self.max_steps;
+        self.by_human(house, |rng, p, e| {
+            let mut agent = Policy(|_: &mut RunRng, _, p| policy.best_action(p));
+            e.record(house.play(p, max_steps, rng, &mut agent));
         })
+    }
+
+    /// Plays the episodes of [`EvalQuery::chunked`] (the same starts and generators)
+    /// grouped by human, one task a human, each human's episodes by ball, then by
+    /// number: every count is a sum, so the same as in episode order.
+    fn by_human<P>(&self, house: &House, play: P) -> Evaluation
+    where
+        P: Fn(&mut RunRng, Parts, &mut Evaluation) + Sync,
+    {
+        let EvalQuery { episodes, seed, start, humans, .. } = *self;
+        let chunks = episodes.div_ceil(EVAL_CHUNK);
+        let mut starts: Vec<(u32, u32, u64)> = (0..chunks)
+            .into_par_iter()
+            .flat_map_iter(|i| {
+                (i * EVAL_CHUNK..episodes.min((i + 1) * EVAL_CHUNK)).filter_map(move |episode| {
+                    let p = start.sample(house, &mut eval_rng(seed, episode));
+                    humans.is_none_or(|h| h.contains(p.human)).then_some((p.human, p.ball, episode))
+                })
+            })
+            .collect();
+        starts.par_sort_unstable();
+        let groups: Vec<&[(u32, u32, u64)]> = starts.chunk_by(|a, b| a.0 == b.0).collect();
+        let parts: Vec<Evaluation> = groups
+            .par_iter()
+            .with_max_len(1)
+            .map(|group| {
+                let mut e = Evaluation::default();
+                for &(_, _, episode) in *group {
+                    let mut rng = eval_rng(seed, episode);
+                    let p = start.sample(house, &mut rng);
+                    play(&mut rng, p, &mut e);
+                }
+                e
+            })
+            .collect();
+        parts.iter().fold(Evaluation::default(), |sum, e| sum.plus(e))
     }
 
     /// Plays the episodes with the deterministic `policy` and counts how they end (the

@@ -250,6 +250,22 @@ impl House {
         self.free_cells.len() as u64 * (self.ball_cells.len() as u64 - 1)
     }
 
+    /// The index of `p` within its (human, ball) slice's phase: `set * free + robot`,
+    /// `0..slice_states()`, the order of [`crate::SlicePlanner`]'s rows.
+    #[inline]
+    pub fn slice_index(&self, p: Parts) -> usize {
+        p.obstacle as usize * self.free_cells.len() + p.robot as usize
+    }
+
+    /// The dense state index of `p` counted in 64 bits: [`House::index`] where the
+    /// dense index covers the house, and the same formula past it (the `state` column
+    /// of a policy planned on demand, for any house).
+    pub fn wide_index(&self, p: Parts) -> u64 {
+        let (f, sets) = (self.free_cells.len() as u64, self.set_cells.len() as u64);
+        let balls = u64::from(self.held()) + 1;
+        ((u64::from(p.human) * balls + u64::from(p.ball)) * sets + u64::from(p.obstacle)) * f + u64::from(p.robot)
+    }
+
     /// The first state of the slice where the human and the ball are fixed; the slice
     /// holds `sets * free` states, robot innermost.
     pub fn slice_start(&self, human: u32, ball: u32) -> State {

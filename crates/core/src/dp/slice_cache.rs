@@ -1,0 +1,382 @@
+//! A policy planned on demand ([`SlicePolicy`]): the model learner's law and planner
+//! settings, and a cache of (human, ball) slices bounded in bytes, each planned by
+//! [`SlicePlanner`] the first time a decision needs it.
+
+use std::collections::HashMap;
+use std::sync::atomic::{AtomicU32, AtomicU64, Ordering};
+use std::sync::{Arc, Mutex, OnceLock};
+
+use crate::dp::slice_plan::{HeldPlan, PhasePlan, SlicePlanner};
+use crate::{Action, Criterion, Error, EstimatedLaw, House, Parts, Result, Until, best_lowest};
+
+/// The Q rows of one phase of a slice, slice-local ([`House::slice_index`]).
+pub type SliceRows = Arc<Vec<[f32; 4]>>;
+
+/// A greedy policy on the law `law` whose (human, ball) slices are planned when first
+/// needed ([`SlicePlanner`] with `criterion` until `until`) and kept in a cache of at
+/// most about `budget` bytes, the least recently used dropped first. Planning is a
+/// function of the law, the settings and the slice alone, so a slice's Q rows are the
+/// same bits whichever thread plans it, in whatever order the slices are met, and
+/// whether it was planned before, dropped and planned again, or read from a policy
+/// file ([`SlicePolicy::insert`]).
+///
+/// ```
+/// use househelper_core::{Criterion, EstimatedLaw, House, Rewards, SlicePolicy, Until};
+///
+/// let house = House::from_toml("width = 4\nheight = 3\n").unwrap();
+/// let law = EstimatedLaw::of(house.walk());
+/// let policy =
+///     SlicePolicy::new(&house, law, Criterion::discounted(&Rewards::SPEC, 0.95), Until::MODEL, 1 << 26).unwrap();
+/// let start = house.parts(&house.situation(househelper_core::Parts { robot: 0, obstacle: 5, human: 11, ball: 3 })).unwrap();
+/// let first = policy.best_action(start); // plans the slice of human 11 and ball 3
+/// assert_eq!(policy.best_action(start), first); // a lookup
+/// assert_eq!(policy.planned(), 2); // its fetch phase and its human's held phase
+/// ```
+pub struct SlicePolicy {
+    house: House,
+    law: EstimatedLaw,
+    criterion: Criterion,
+    until: Until,
+    budget: u64,
+    cache: Mutex<Cache>,
+    planned: AtomicU64,
+    sweeps: AtomicU32,
+    /// The bits of the largest last change of a phase planned (a non-negative `f64`,
+    /// whose bits order as the numbers do).
+    change: AtomicU64,
+}
+
+/// The cache's entries, each with the tick of its last use.
+#[derive(Default)]
+struct Cache {
+    tick: u64,
+    bytes: u64,
+    /// A human's held phase as planning needs it (its values and laws).
+    held: HashMap<u32, (Arc<OnceLock<Arc<HeldPlan>>>, u64)>,
+    /// The Q rows of a phase, by (human, ball) (the ball [`House::held`] for the held
+    /// phase).
+    rows: HashMap<(u32, u32), (Arc<OnceLock<SliceRows>>, u64)>,
+}
+
+impl std::fmt::Debug for SlicePolicy {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SlicePolicy").field("budget", &self.budget).field("planned", &self.planned()).finish()
+    }
+}
+
+/// Two policies planned on demand are equal when they plan the same slices the same
+/// way (house, law and settings): their decisions are then the same, whatever their
+/// caches hold.
+impl PartialEq for SlicePolicy {
+    fn eq(&self, other: &SlicePolicy) -> bool {
+        self.house.layout() == other.house.layout()
+            && self.law == other.law
+            && self.criterion == other.criterion
+            && self.until == other.until
+    }
+}
+
+impl SlicePolicy {
+    /// The policy of `law` on `house`, planned with `criterion` until `until`, its
+    /// slices in about `budget` bytes; refused ([`Error::Memory`]) when `budget` cannot
+    /// hold the planning of one slice ([`SlicePolicy::slice_bytes`]).
+    pub fn new(house: &House, law: EstimatedLaw, criterion: Criterion, until: Until, budget: u64) -> Result<Self> {
+        let need = SlicePolicy::slice_bytes(house);
+        if budget < need {
+            return Err(Error::Memory {
+                what: format!(
+                    "the slice cache of a policy planned on demand (one (human, ball) slice of {} states a phase, \
+                     planned)",
+                    house.slice_states()
+                ),
+                bytes: need,
+                states: house.state_count() as u64,
+                limit: budget,
+            });
+        }
+        Ok(SlicePolicy {
+            house: house.clone(),
+            law,
+            criterion,
+            until,
+            budget,
+            cache: Mutex::new(Cache::default()),
+            planned: AtomicU64::new(0),
+            sweeps: AtomicU32::new(0),
+            change: AtomicU64::new(0),
+        })
+    }
+
+    /// The least bytes a cache needs: the planning of one slice ([`SlicePlanner::bytes`])
+    /// and the Q rows of its two phases kept.
+    pub fn slice_bytes(house: &House) -> u64 {
+        SlicePlanner::<EstimatedLaw>::bytes(house) + 2 * Self::rows_bytes(house)
+    }
+
+    fn rows_bytes(house: &House) -> u64 {
+        house.slice_states() as u64 * 16
+    }
+
+    fn held_bytes(house: &House, held: &HeldPlan) -> u64 {
+        house.slice_states() as u64 * 24 + held.laws_bytes()
+    }
+
+    /// The house.
+    pub fn house(&self) -> &House {
+        &self.house
+    }
+
+    /// The law the slices are planned on.
+    pub fn law(&self) -> &EstimatedLaw {
+        &self.law
+    }
+
+    /// What the slices maximise.
+    pub fn criterion(&self) -> Criterion {
+        self.criterion
+    }
+
+    /// When a slice's value iteration stops.
+    pub fn until(&self) -> Until {
+        self.until
+    }
+
+    /// The cache's bound, in bytes.
+    pub fn budget(&self) -> u64 {
+        self.budget
+    }
+
+    /// Phases planned so far (a slice is its fetch phase and its human's held phase);
+    /// those read from a file are not counted.
+    pub fn planned(&self) -> u64 {
+        self.planned.load(Ordering::Relaxed)
+    }
+
+    /// The most sweeps any phase planned so far took.
+    pub fn sweeps(&self) -> u32 {
+        self.sweeps.load(Ordering::Relaxed)
+    }
+
+    /// The largest change of a value in the last sweep but one of any phase planned so
+    /// far.
+    pub fn change(&self) -> f64 {
+        f64::from_bits(self.change.load(Ordering::Relaxed))
+    }
+
+    /// Counts a phase planned.
+    fn count(&self, plan: &PhasePlan) {
+        self.planned.fetch_add(1, Ordering::Relaxed);
+        self.sweeps.fetch_max(plan.sweeps, Ordering::Relaxed);
+        self.change.fetch_max(plan.change.max(0.0).to_bits(), Ordering::Relaxed);
+    }
+
+    /// The greedy action in `p` (ties to the lowest id), planning its slice first if it
+    /// is not in the cache.
+    #[inline]
+    pub fn best_action(&self, p: Parts) -> Action {
+        best_lowest(&self.q_row(p))
+    }
+
+    /// The Q values in `p`: 0 for a situation no step starts from.
+    pub fn q_row(&self, p: Parts) -> [f32; 4] {
+        self.rows(p.human, p.ball)[self.house.slice_index(p)]
+    }
+
+    /// The Q rows of the phase of human `human` and ball `ball` ([`House::held`] for
+    /// the held phase), planned if they are not in the cache.
+    pub fn rows(&self, human: u32, ball: u32) -> SliceRows {
+        let cell = self.entry_rows(human, ball);
+        let mut fresh = false;
+        let rows = cell.get_or_init(|| {
+            fresh = true;
+            let held = self.held(human);
+            if ball == self.house.held() {
+                return Arc::new(held.plan.q.clone());
+            }
+            let plan = SlicePlanner::new(&self.house, &self.law, self.criterion, self.until).fetch(&held, ball);
+            self.count(&plan);
+            Arc::new(plan.q)
+        });
+        let rows = Arc::clone(rows);
+        if fresh {
+            self.account(Self::rows_bytes(&self.house));
+            // A slice is its fetch phase and its human's held phase: the cache (and a
+            // file written from it) holds both.
+            if ball != self.house.held() {
+                self.rows(human, self.house.held());
+            }
+        }
+        rows
+    }
+
+    /// Whether the cache holds the Q rows of the phase of `human` and `ball`.
+    pub fn has(&self, human: u32, ball: u32) -> bool {
+        let cache = self.cache.lock().expect("the cache's lock");
+        cache.rows.get(&(human, ball)).is_some_and(|(cell, _)| cell.get().is_some())
+    }
+
+    /// Puts Q rows of the phase of `human` and `ball` in the cache (as read from a
+    /// policy file, which holds the rows this policy plans); `rows` must have
+    /// [`House::slice_states`] rows.
+    pub fn insert(&self, human: u32, ball: u32, rows: Vec<[f32; 4]>) {
+        assert_eq!(rows.len(), self.house.slice_states(), "one row a state of the phase");
+        let cell = self.entry_rows(human, ball);
+        if cell.set(Arc::new(rows)).is_ok() {
+            self.account(Self::rows_bytes(&self.house));
+        }
+    }
+
+    /// The phases in the cache now, by (human, ball), with their Q rows.
+    pub fn cached(&self) -> Vec<((u32, u32), SliceRows)> {
+        let cache = self.cache.lock().expect("the cache's lock");
+        let mut out: Vec<_> =
+            cache.rows.iter().filter_map(|(&key, (cell, _))| cell.get().map(|r| (key, Arc::clone(r)))).collect();
+        out.sort_by_key(|e| e.0);
+        out
+    }
+
+    /// The held phase of `human` as planning needs it, planned if it is not cached.
+    fn held(&self, human: u32) -> Arc<HeldPlan> {
+        let cell = {
+            let mut cache = self.cache.lock().expect("the cache's lock");
+            cache.tick += 1;
+            let tick = cache.tick;
+            let entry = cache.held.entry(human).or_insert_with(|| (Arc::new(OnceLock::new()), tick));
+            entry.1 = tick;
+            Arc::clone(&entry.0)
+        };
+        let mut fresh = false;
+        let held = Arc::clone(cell.get_or_init(|| {
+            fresh = true;
+            let held = SlicePlanner::new(&self.house, &self.law, self.criterion, self.until).held(human);
+            self.count(&held.plan);
+            Arc::new(held)
+        }));
+        if fresh {
+            self.account(Self::held_bytes(&self.house, &held));
+        }
+        held
+    }
+
+    /// The cache's cell of the rows of (`human`, `ball`), marked used now.
+    fn entry_rows(&self, human: u32, ball: u32) -> Arc<OnceLock<SliceRows>> {
+        let mut cache = self.cache.lock().expect("the cache's lock");
+        cache.tick += 1;
+        let tick = cache.tick;
+        let entry = cache.rows.entry((human, ball)).or_insert_with(|| (Arc::new(OnceLock::new()), tick));
+        entry.1 = tick;
+        Arc::clone(&entry.0)
+    }
+
+    /// Counts `added` bytes for an entry first filled, then drops the least recently
+    /// used filled entries (never the most recent one) while the cache is over its
+    /// bound. A dropped entry still in use elsewhere lives on there until that use ends.
+    fn account(&self, added: u64) {
+        let house = &self.house;
+        let mut cache = self.cache.lock().expect("the cache's lock");
+        cache.bytes += added;
+        while cache.bytes > self.budget {
+            let oldest_rows =
+                cache.rows.iter().filter(|e| e.1.0.get().is_some()).min_by_key(|e| e.1.1).map(|e| (*e.0, e.1.1));
+            let oldest_held =
+                cache.held.iter().filter(|e| e.1.0.get().is_some()).min_by_key(|e| e.1.1).map(|e| (*e.0, e.1.1));
+            let newest = cache.tick;
+            match (oldest_rows, oldest_held) {
+                (Some((key, t)), held) if held.is_none_or(|h| t <= h.1) && t < newest => {
+                    cache.rows.remove(&key);
+                    cache.bytes = cache.bytes.saturating_sub(Self::rows_bytes(house));
+                }
+                (_, Some((human, t))) if t < newest => {
+                    let (cell, _) = cache.held.remove(&human).expect("found above");
+                    let bytes = cell.get().map_or(0, |h| Self::held_bytes(house, h));
+                    cache.bytes = cache.bytes.saturating_sub(bytes);
+                }
+                _ => break,
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Controller, EvalQuery, QTable, Rewards, State};
+
+    /// A small house of two lazy obstacles: 66 sets of 12 free cells.
+    fn small() -> House {
+        House::from_toml("width = 4\nheight = 3\n[obstacles]\ncount = 2\nstay = 0.25\n").unwrap()
+    }
+
+    fn policy(house: &House, budget: u64) -> SlicePolicy {
+        let law = EstimatedLaw::of(house.walk());
+        SlicePolicy::new(house, law, Criterion::discounted(&Rewards::SPEC, 0.95), Until::MODEL, budget).unwrap()
+    }
+
+    /// Every phase of the house, by (human, ball).
+    fn phases(house: &House) -> Vec<(u32, u32)> {
+        (0..house.free_cells().len() as u32).flat_map(|h| (0..=house.held()).map(move |b| (h, b))).collect()
+    }
+
+    #[test]
+    fn a_slice_is_the_same_bits_whatever_the_order_the_threads_and_the_cache() {
+        let house = small();
+        let all = phases(&house);
+        let one = policy(&house, u64::MAX);
+        let first: Vec<SliceRows> = all.iter().map(|&(h, b)| one.rows(h, b)).collect();
+        // A cache of one slice, the phases met backwards on three threads: each planned
+        // again after it was dropped, to the same bits.
+        let tight = policy(&house, SlicePolicy::slice_bytes(&house));
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(3).build().unwrap();
+        let again: Vec<SliceRows> = pool.install(|| {
+            use rayon::prelude::*;
+            all.par_iter().rev().map(|&(h, b)| tight.rows(h, b)).collect::<Vec<_>>().into_iter().rev().collect()
+        });
+        assert_eq!(first, again);
+        assert!(tight.cached().len() < all.len() / 4, "the tight cache dropped slices: {}", tight.cached().len());
+        // Each phase is the slice planner's.
+        let planner = SlicePlanner::new(&house, one.law(), one.criterion(), one.until());
+        let held = planner.held(3);
+        assert_eq!(*one.rows(3, 7), planner.fetch(&held, 7).q);
+        assert_eq!(*one.rows(3, house.held()), held.plan.q);
+    }
+
+    #[test]
+    fn an_evaluation_plans_each_slice_it_meets_once_and_counts_as_the_table_would() {
+        let house = small();
+        let on_demand = policy(&house, 4 * SlicePolicy::slice_bytes(&house));
+        let query = EvalQuery { episodes: 3000, ..EvalQuery::default() };
+        let grouped = query.run(&house, &Controller::OnDemand(&on_demand));
+        // The same episodes in episode order, on a whole table of the same slices.
+        let whole = policy(&house, u64::MAX);
+        let mut rows = vec![[0.0f32; 4]; house.state_count()];
+        for (h, b) in phases(&house) {
+            let start = house.slice_start(h, b) as usize;
+            rows[start..start + house.slice_states()].copy_from_slice(&whole.rows(h, b));
+        }
+        let q = QTable::from_rows(rows, 0..house.state_count() as State);
+        assert_eq!(grouped, query.run(&house, &Controller::Greedy(&q)));
+        assert_eq!(grouped.ends, query.run_on_demand(&house, &on_demand).ends);
+        // A cache of four slices, and yet each slice met planned once: its fetch phase
+        // and its human's held phase, by human then ball.
+        let mut met: Vec<(u32, u32)> = (0..query.episodes)
+            .map(|i| query.start.sample(&house, &mut crate::eval_rng(query.seed, i)))
+            .flat_map(|p| [(p.human, p.ball), (p.human, house.held())])
+            .collect();
+        met.sort_unstable();
+        met.dedup();
+        let fresh = policy(&house, 4 * SlicePolicy::slice_bytes(&house));
+        EvalQuery { episodes: 3000, ..EvalQuery::default() }.run_on_demand(&house, &fresh);
+        let humans = met.iter().filter(|p| p.1 == house.held()).count() as u64;
+        assert_eq!(fresh.planned(), met.len() as u64, "{humans} held phases among them");
+    }
+
+    #[test]
+    fn a_cache_too_small_for_one_slice_is_refused_naming_it() {
+        let house = small();
+        let law = EstimatedLaw::of(house.walk());
+        let need = SlicePolicy::slice_bytes(&house);
+        let err = SlicePolicy::new(&house, law, Criterion::SUCCESS, Until::MODEL, need - 1).unwrap_err().to_string();
+        assert!(err.starts_with("the slice cache of a policy planned on demand"), "{err}");
+        assert!(err.contains(&crate::bytes_text(need)) && err.contains("792 states a phase"), "{err}");
+    }
+}

@@ -1,0 +1,258 @@
+//! Adding (human, ball) slices to a policy planned on demand (`househelper plan`): the
+//! missing ones planned by its own law and settings, the file rewritten whole into a
+//! temporary file and renamed into place, so that an error or a kill leaves it as it was.
+
+use std::path::Path;
+
+use househelper_core::{Block, Estimate, PlanPoint};
+
+use crate::read::PolicyFile;
+use crate::write::{KeyOrder, OnDemandRow, PAGE_SIZE, Phase, RunRow, live_rows, write_file};
+use crate::{Error, Result};
+
+/// What [`plan_slices`] did.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct SlicesPlanned {
+    /// The run whose slices were planned.
+    pub run: u32,
+    /// Phases planned and added (a slice's fetch phase, and its human's held phase when
+    /// the file did not hold it).
+    pub added: u64,
+    /// Phases asked for that the file held already.
+    pub present: u64,
+    /// Phases the run holds now.
+    pub phases: u64,
+    /// Its `q_values` rows now.
+    pub rows: u64,
+}
+
+/// Plans the (human, ball) slices `slices` (free-cell index of the human, ball-cell
+/// index of the ball) of run `run` (the default run with `None`) of the policy planned
+/// on demand at `path` that it does not hold yet, each with its human's held phase, in
+/// a cache of about `budget` bytes, and writes the file again with them: the same
+/// runs, curves and law, every phase it held, and the new ones. Nothing is written
+/// when nothing is missing; an error before the rename leaves the file as it was.
+pub fn plan_slices(path: &Path, run: Option<i64>, slices: &[(u32, u32)], budget: u64) -> Result<SlicesPlanned> {
+    let file = PolicyFile::open(path)?;
+    let house = file.house().clone();
+    let until = file.on_demand().ok_or_else(|| Error::NotOnDemand(path.to_owned()))?;
+    let chosen = file.run(run)?.run_id;
+    let policy = file.slice_planner(chosen, budget)?;
+    let mut wanted: Vec<(u32, u32)> = slices.iter().flat_map(|&(h, b)| [(h, b), (h, house.held())]).collect();
+    wanted.sort_unstable();
+    wanted.dedup();
+    let held = file.slices(chosen)?;
+    let (present, missing): (Vec<_>, Vec<_>) = wanted.into_iter().partition(|key| held.contains(key));
+    if missing.is_empty() {
+        let rows = file.run(Some(i64::from(chosen)))?.visited_states;
+        return Ok(SlicesPlanned {
+            run: chosen,
+            added: 0,
+            present: present.len() as u64,
+            phases: held.len() as u64,
+            rows,
+        });
+    }
+    // Every run's phases, read whole (the chosen run's new ones added below).
+    let mut phases: Vec<Vec<Phase>> = Vec::with_capacity(file.runs().len());
+    for info in file.runs() {
+        let listed = file.slices(info.run_id)?;
+        let mut humans: Vec<u32> = listed.iter().map(|p| p.0).collect();
+        humans.dedup();
+        let mut mine = Vec::new();
+        for human in humans {
+            for (ball, rows) in file.human_phases(info.run_id, human, &listed)? {
+                mine.push(((human, ball), std::sync::Arc::new(rows)));
+            }
+        }
+        phases.push(mine);
+    }
+    let index = file.runs().iter().position(|r| r.run_id == chosen).expect("a run of the file");
+    for &(human, ball) in &missing {
+        phases[index].push(((human, ball), policy.rows(human, ball)));
+    }
+    phases[index].sort_by_key(|p| p.0);
+    let counted = |p: &[Phase]| (p.len() as u64, live_rows(&house, p));
+    let (count, rows) = counted(&phases[index]);
+    let done =
+        SlicesPlanned { run: chosen, added: missing.len() as u64, present: present.len() as u64, phases: count, rows };
+    let estimates = file.runs().iter().map(|r| file.estimate(r.run_id)).collect::<Result<Vec<Option<Estimate>>>>()?;
+    let curves = file
+        .runs()
+        .iter()
+        .map(|r| Ok((file.blocks(r.run_id)?, file.plans(r.run_id)?)))
+        .collect::<Result<Vec<(Vec<Block>, Vec<PlanPoint>)>>>()?;
+    let visited: Vec<u64> = phases.iter().map(|p| live_rows(&house, p)).collect();
+    let run_rows: Vec<RunRow<'_>> = file
+        .runs()
+        .iter()
+        .enumerate()
+        .map(|(i, info)| RunRow {
+            index: info.run_id,
+            seed: info.seed,
+            master_seed: info.master_seed,
+            config: &info.config,
+            episodes: info.episodes,
+            steps: info.steps,
+            seconds: info.wall_seconds,
+            interrupted: info.interrupted,
+            visited: visited[i],
+            evaluation: info.evaluation,
+            eval_episodes: info.eval_episodes,
+            eval_seed: info.eval_seed,
+            is_default: info.is_default,
+            estimate: estimates[i].as_ref(),
+            plans: &curves[i].1,
+            blocks: &curves[i].0,
+            on_demand: Some(OnDemandRow { until, phases: &phases[i] }),
+        })
+        .collect();
+    let order = KeyOrder::new(&house);
+    let io = |source| Error::Io { what: "cannot write the Q values of", path: path.to_owned(), source };
+    write_file(path, &house, &run_rows, None, true, PAGE_SIZE, |emit| {
+        for (info, mine) in file.runs().iter().zip(&phases) {
+            order.slice_rows(&house, mine, |row| emit(info.run_id, row)).map_err(io)?;
+        }
+        Ok(())
+    })?;
+    Ok(done)
+}
+
+#[cfg(test)]
+mod tests {
+    use std::path::PathBuf;
+
+    use househelper_core::{House, LearnerKind, Parts, Settings, SlicePolicy, State};
+
+    use super::*;
+
+    /// A small house of two obstacles: 132 (human, ball) slices of 792 states a phase.
+    fn small() -> House {
+        House::from_toml("width = 4\nheight = 3\n[obstacles]\ncount = 2\n").unwrap()
+    }
+
+    /// A policy file planned on demand of a model run of `house` that saw nothing yet
+    /// (its law the prior), with the slices of `slices` only in it.
+    fn with_slices(house: &House, dir: &Path, slices: &[(u32, u32)]) -> PathBuf {
+        let config = Settings { learner: LearnerKind::Model, on_demand: true, ..Settings::DEFAULT }.config(300);
+        let estimate = househelper_core::Estimate::new();
+        let criterion = househelper_core::Criterion::discounted(&config.rewards, config.gamma);
+        let until = househelper_core::Until::MODEL;
+        let policy = SlicePolicy::new(house, estimate.law(), criterion, until, u64::MAX).unwrap();
+        for &(h, b) in slices {
+            policy.rows(h, b);
+        }
+        let mut run = househelper_core::Run::on_demand(1, 0);
+        let model =
+            househelper_core::ModelState { estimate, plans: Vec::new(), on_demand: Some(std::sync::Arc::new(policy)) };
+        run.state = househelper_core::LearnerState::Model(Box::new(model));
+        let record = crate::RunRecord {
+            run: &run,
+            config: &config,
+            master_seed: 1,
+            evaluation: househelper_core::Evaluation::default(),
+            eval_episodes: 0,
+            eval_seed: 0,
+            is_default: true,
+        };
+        let out = dir.join("p.sqlite");
+        crate::save(&out, house, &[record], false).unwrap();
+        out
+    }
+
+    /// The `policy` view, by key: every column but `state` as text.
+    fn view(path: &Path) -> Vec<String> {
+        let conn = rusqlite::Connection::open(path).unwrap();
+        let sql = "SELECT robot_x, robot_y, obstacle_x, obstacle_y, obstacle2_x, obstacle2_y, human_x, human_y, \
+                   holding, ball_x, ball_y, action FROM policy ORDER BY human_x, human_y, robot_x, robot_y, \
+                   obstacle_x, obstacle_y, obstacle2_x, obstacle2_y, holding, ball_x, ball_y";
+        let mut st = conn.prepare(sql).unwrap();
+        st.query_map([], |r| Ok((0..12).map(|i| format!("{:?}", r.get_ref(i).unwrap())).collect::<Vec<_>>().join("|")))
+            .unwrap()
+            .collect::<rusqlite::Result<_>>()
+            .unwrap()
+    }
+
+    #[test]
+    fn a_policy_planned_on_demand_holds_what_it_planned_and_plan_adds_the_rest() {
+        let house = small();
+        let dir = tempfile::tempdir().unwrap();
+        let path = with_slices(&house, dir.path(), &[(3, 7), (3, 9), (10, 0)]);
+        let file = PolicyFile::open(&path).unwrap();
+        let listed = file.slices(0).unwrap();
+        // Key order: human (3) is (3,0), human (10) is (2,2).
+        assert_eq!(listed, [(10, 0), (10, house.held()), (3, 7), (3, 9), (3, house.held())]);
+        // Each phase in the file is the planner's, bit for bit, from the file's law and
+        // settings alone.
+        let fresh = file.slice_planner(0, u64::MAX).unwrap();
+        for &(h, b) in &listed {
+            assert_eq!(file.slice_rows(0, h, b).unwrap().unwrap(), *fresh.rows(h, b), "({h}, {b})");
+        }
+        let loaded = file.slice_policy(0, u64::MAX).unwrap();
+        assert_eq!(loaded.planned(), 0, "the file's phases are read, not planned");
+        assert!(matches!(file.q_table(0), Err(Error::OnDemand { .. })));
+        drop(file);
+        // Asked again for a slice it holds: nothing is planned and the file stays as it was.
+        let before = std::fs::read(&path).unwrap();
+        let (h, b) = *listed.iter().find(|p| p.1 != house.held()).unwrap();
+        let done = plan_slices(&path, None, &[(h, b)], u64::MAX).unwrap();
+        assert_eq!((done.added, done.present), (0, 2));
+        assert_eq!(std::fs::read(&path).unwrap(), before);
+        // Every slice planned: the file answers for every situation a whole-table file
+        // does, each with the action the planner gives it.
+        let every: Vec<(u32, u32)> = (0..house.free_cells().len() as u32)
+            .flat_map(|h| (0..house.held()).filter(move |&b| b != h).map(move |b| (h, b)))
+            .collect();
+        let done = plan_slices(&path, None, &every, u64::MAX).unwrap();
+        assert_eq!((done.added, done.phases), (132 + 12 - 5, 132 + 12));
+        let planned = view(&path);
+        let file = PolicyFile::open(&path).unwrap();
+        assert_eq!(file.runs()[0].visited_states, planned.len() as u64);
+        let mut checked = 0;
+        for s in 0..house.state_count() as State {
+            let p: Parts = house.parts_of(s);
+            if house.is_live(p) {
+                assert_eq!(file.q_row(0, p).unwrap(), Some(fresh.q_row(p)), "state {s}");
+                checked += 1;
+            }
+        }
+        // One row of the `policy` view a situation that can occur: as a whole table's.
+        assert_eq!(checked, planned.len());
+    }
+
+    #[test]
+    fn a_file_whose_law_or_settings_are_missing_is_refused_and_a_bad_plan_changes_nothing() {
+        let house = small();
+        let dir = tempfile::tempdir().unwrap();
+        let path = with_slices(&house, dir.path(), &[(3, 7)]);
+        let before = std::fs::read(&path).unwrap();
+        let file = PolicyFile::open(&path).unwrap();
+        let too_small = SlicePolicy::slice_bytes(&house) - 1;
+        let err = file.slice_policy(0, too_small).unwrap_err().to_string();
+        assert!(err.contains("the slice cache of a policy planned on demand"), "{err}");
+        drop(file);
+        assert!(plan_slices(&path, None, &[(0, 5)], too_small).is_err());
+        assert!(plan_slices(&path, Some(7), &[(0, 5)], u64::MAX).unwrap_err().to_string().contains("no run 7"));
+        assert_eq!(std::fs::read(&path).unwrap(), before, "nothing written");
+        let broken = |name: &str, sql: &str| {
+            let copy = dir.path().join(name);
+            std::fs::copy(&path, &copy).unwrap();
+            rusqlite::Connection::open(&copy).unwrap().execute_batch(sql).unwrap();
+            copy
+        };
+        let no_law = broken("no-law.sqlite", "DELETE FROM model_counts;");
+        let err = PolicyFile::open(&no_law).unwrap().slice_policy(0, u64::MAX).unwrap_err().to_string();
+        assert!(err.contains("table `model_counts`") && err.contains("0 pictures instead of 16"), "{err}");
+        let bad_law = broken("bad-law.sqlite", "UPDATE model_counts SET up = 3 WHERE picture = 0;");
+        let err = PolicyFile::open(&bad_law).unwrap().slice_policy(0, u64::MAX).unwrap_err().to_string();
+        assert!(err.contains("a move to a closed side"), "{err}");
+        let no_rule = broken("no-rule.sqlite", "DELETE FROM meta WHERE key = 'plan_tolerance';");
+        let err = PolicyFile::open(&no_rule).unwrap_err().to_string();
+        assert!(err.contains("`meta.plan_tolerance` is missing"), "{err}");
+        let lost_row =
+            broken("lost-row.sqlite", "DELETE FROM q_values WHERE robot_x = 0 AND robot_y = 0 AND holding = 1;");
+        let file = PolicyFile::open(&lost_row);
+        let err = file.and_then(|f| f.slice_policy(0, u64::MAX).map(drop)).unwrap_err().to_string();
+        assert!(err.contains("rows of its") && err.contains("live states"), "{err}");
+    }
+}
