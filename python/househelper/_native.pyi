@@ -191,6 +191,13 @@ class Policy:
         ``q_table()`` too (the others' rows would read as zeros); ``q_rows()`` gives its
         rows with their states.
 
+        A policy planned on demand (``househelper train --learner model --on-demand``,
+        or a house whose whole table does not fit) reads its law and the slices its file
+        holds (``on_demand`` is ``True``): a lookup in another (human, ball) slice plans
+        it first, without the GIL, and later ones read the cache of at most
+        ``max_memory`` bytes; ``humans`` is refused, and so are ``q_table()``,
+        ``q_rows()`` and ``policy_map()``.
+
         Raises ``FileNotFoundError`` for a missing file, ``PolicyFileError`` (a
         ``ValueError``) for a file that is not a househelper policy file, has another
         schema version or is damaged, and ``UnknownRunError`` (a ``PolicyFileError`` and a
@@ -334,6 +341,16 @@ class Policy:
     @property
     def visited_states(self) -> int:
         """States with at least one training step (the rows of the policy file)."""
+    @property
+    def on_demand(self) -> bool:
+        """Whether the policy is planned on demand: each (human, ball) slice planned by
+        the first lookup that needs it (about a second for the largest houses), the
+        later ones reading the cache, which holds at most ``max_memory`` bytes."""
+    @property
+    def slices_planned(self) -> int:
+        """Phases of (human, ball) slices this policy planned (a slice is its fetch phase
+        and its human's held phase; those read from its file are not counted): 0 for a
+        policy not planned on demand."""
     @property
     def config(self) -> dict[str, Any]:
         """The training settings (rewards, exploration, ...) as a dict."""
@@ -553,7 +570,9 @@ def train(
     ``gamma``, ``exploration``, ``epsilon_start``, ``epsilon_end``, ``epsilon_decay``,
     ``epsilon_episodes``, ``explore_floor`` (a number, or ``None`` for none), ``start``,
     ``max_steps``, ``block``, ``reward_success``, ``reward_collision``,
-    ``reward_empty_handed``, ``reward_step``) with its defaults (``househelper train
+    ``reward_empty_handed``, ``reward_step``, ``on_demand``: the model learner plans each
+    (human, ball) slice when an evaluation first meets it, as a house whose whole table
+    does not fit always is, and the policy plans the others when a lookup needs them) with its defaults (``househelper train
     --help`` lists them). Run ``i`` is seeded from ``(seed, i)``: the same arguments give
     the same bits whatever ``threads`` is. With ``out``, writes the policy file there (an
     existing file only with ``force=True`` and only if it is a policy file; checked

@@ -5,7 +5,8 @@ use std::path::PathBuf;
 use std::sync::{Arc, Mutex, OnceLock};
 
 use househelper_core::{
-    Action, Block, Cell, Evaluation, House, Humans, Obstacles, Parts, QTable, Situation, TrainConfig, policy_bytes,
+    Action, Block, Cell, Evaluation, House, Humans, Obstacles, Parts, QTable, Situation, SlicePolicy, TrainConfig,
+    policy_bytes,
 };
 use househelper_store::PolicyFile;
 use numpy::{
@@ -56,6 +57,9 @@ pub struct PyPolicy {
     /// A policy too large for its memory limit answers from its file (`q` is then
     /// empty): one search of the primary key a lookup.
     pub file: Option<FileTable>,
+    /// A policy planned on demand (`q` is then empty): its law and a cache of the
+    /// slices planned, each planned by the first lookup that needs it.
+    pub on_demand: Option<Arc<SlicePolicy>>,
 }
 
 /// The policy file a policy answers from, and what it knows of its run.
@@ -69,11 +73,19 @@ pub struct FileTable {
 
 impl PyPolicy {
     pub fn new(house: Arc<House>, q: Arc<QTable>, about: About, humans: Option<Humans>) -> Self {
-        Self { house, q, about, greedy: OnceLock::new(), humans: humans.filter(|h| !h.is_all()), file: None }
+        let humans = humans.filter(|h| !h.is_all());
+        Self { house, q, about, greedy: OnceLock::new(), humans, file: None, on_demand: None }
     }
 
-    /// The Q values of situation `p`, once its human is known to be loaded.
-    fn row_of(&self, p: Parts) -> PyResult<[f32; 4]> {
+    /// The Q values of situation `p`, once its human is known to be loaded; a slice
+    /// planned on demand is planned without the GIL.
+    fn row_of(&self, py: Python<'_>, p: Parts) -> PyResult<[f32; 4]> {
+        if let Some(policy) = &self.on_demand {
+            if policy.has(p.human, p.ball) {
+                return Ok(policy.q_row(p));
+            }
+            return Ok(py.detach(|| policy.q_row(p)));
+        }
         let state = self.state_of(p)?;
         match &self.file {
             None => Ok(*self.q.row(state)),
@@ -87,6 +99,12 @@ impl PyPolicy {
 
     /// A `ValueError` for a policy that answers from its file, whose table `what` needs.
     fn check_in_memory(&self, what: &str) -> PyResult<()> {
+        if self.on_demand.is_some() {
+            return Err(PyValueError::new_err(format!(
+                "this policy is planned on demand, (human, ball) slice by slice: it has no whole Q table, so {what} \
+                 is not available (best_action, q_values, best_actions and act plan the slices they need)"
+            )));
+        }
         match &self.file {
             Some(t) => Err(PyValueError::new_err(format!(
                 "this policy answers from its file: its Q table takes {} bytes, more than the memory limit of {} \
@@ -105,6 +123,9 @@ impl PyPolicy {
         let p = self.house.parts_of(state as u32);
         if let Some(h) = &self.humans {
             h.check(&self.house, p.human).map_err(|e| ActError::Situation(e.to_string()))?;
+        }
+        if let Some(policy) = &self.on_demand {
+            return Ok(if self.house.is_live(p) { policy.best_action(p) } else { Action::Up });
         }
         match &self.file {
             None => Ok(match self.greedy.get() {
@@ -157,6 +178,13 @@ impl PyPolicy {
     /// ``q_table()`` too (the others' rows would read as zeros); ``q_rows()`` gives its
     /// rows with their states.
     ///
+    /// A policy planned on demand (``househelper train --learner model --on-demand``,
+    /// or a house whose whole table does not fit) reads its law and the slices its file
+    /// holds (``on_demand`` is ``True``): a lookup in another (human, ball) slice plans
+    /// it first, without the GIL, and later ones read the cache of at most
+    /// ``max_memory`` bytes; ``humans`` is refused, and so are ``q_table()``,
+    /// ``q_rows()`` and ``policy_map()``.
+    ///
     /// Raises ``FileNotFoundError`` for a missing file, ``PolicyFileError`` (a
     /// ``ValueError``) for a file that is not a househelper policy file, has another
     /// schema version or is damaged, and ``UnknownRunError`` (a ``PolicyFileError`` and a
@@ -195,6 +223,19 @@ impl PyPolicy {
                 path: Some(path.clone()),
                 run_ids: file.runs().iter().map(|r| r.run_id).collect(),
             };
+            if file.on_demand().is_some() {
+                if let Some(h) = &humans {
+                    return Err(househelper_store::Error::Output(format!(
+                        "`{}` is planned on demand, by (human, ball) slices: humans= loads the parts of a whole \
+                         table; leave it out (humans {h} were given)",
+                        path.display()
+                    )));
+                }
+                let slices = file.slice_policy(info.run_id, limit)?;
+                let mut policy = PyPolicy::new(house, Arc::new(QTable::new(0)), about, None);
+                policy.on_demand = Some(Arc::new(slices));
+                return Ok(policy);
+            }
             if bytes > limit {
                 // Too large to load: answered from the file, a search a lookup.
                 let visited = info.visited_states;
@@ -241,14 +282,16 @@ impl PyPolicy {
         obstacles: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let p = convert::lookup_parts(&self.house, robot, obstacle, human, ball, holding, obstacles)?;
-        action_member(py, househelper_core::best_lowest(&self.row_of(p)?))
+        action_member(py, househelper_core::best_lowest(&self.row_of(py, p)?))
     }
 
     /// The four Q values ``(up, down, left, right)`` of a situation, checked as in
     /// ``best_action``.
     #[pyo3(signature = (robot, obstacle=None, human=None, ball=BallArg::Missing, holding=None, *, obstacles=None))]
+    #[allow(clippy::too_many_arguments)]
     fn q_values(
         &self,
+        py: Python<'_>,
         robot: &Bound<'_, PyAny>,
         obstacle: Option<&Bound<'_, PyAny>>,
         human: Option<&Bound<'_, PyAny>>,
@@ -257,7 +300,7 @@ impl PyPolicy {
         obstacles: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<(f32, f32, f32, f32)> {
         let p = convert::lookup_parts(&self.house, robot, obstacle, human, ball, holding, obstacles)?;
-        let [u, d, l, r] = self.row_of(p)?;
+        let [u, d, l, r] = self.row_of(py, p)?;
         Ok((u, d, l, r))
     }
 
@@ -281,6 +324,10 @@ impl PyPolicy {
         let mut out = vec![0i64; flat.len() / columns];
         let (house, q) = (&*self.house, &*self.q);
         py.detach(|| match &self.file {
+            None if self.on_demand.is_some() => {
+                let policy = self.on_demand.as_deref().expect("planned on demand");
+                best_rows(house, |_, p| policy.best_action(p), self.humans.as_ref(), flat, &mut out)
+            }
             None => {
                 let greedy = self.greedy.get_or_init(|| q.best_actions());
                 best_rows(house, |s, _| greedy[s as usize], self.humans.as_ref(), flat, &mut out)
@@ -505,7 +552,26 @@ impl PyPolicy {
     /// States with at least one training step (the rows of the policy file).
     #[getter]
     fn visited_states(&self) -> usize {
+        if let Some(policy) = &self.on_demand {
+            return policy.cached().iter().map(|&((h, b), _)| self.house.phase_live_states(h, b) as usize).sum();
+        }
         self.file.as_ref().map_or_else(|| self.q.visited(), |t| t.visited as usize)
+    }
+
+    /// Whether the policy is planned on demand: each (human, ball) slice planned by
+    /// the first lookup that needs it (about a second for the largest houses), the
+    /// later ones reading the cache, which holds at most ``max_memory`` bytes.
+    #[getter]
+    fn on_demand(&self) -> bool {
+        self.on_demand.is_some()
+    }
+
+    /// Phases of (human, ball) slices this policy planned (a slice is its fetch phase
+    /// and its human's held phase; those read from its file are not counted): 0 for a
+    /// policy not planned on demand.
+    #[getter]
+    fn slices_planned(&self) -> u64 {
+        self.on_demand.as_ref().map_or(0, |p| p.planned())
     }
 
     /// The training settings (rewards, exploration, ...) as a dict.

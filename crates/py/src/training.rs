@@ -98,6 +98,11 @@ fn settings_of(config: Option<&Bound<'_, PyDict>>) -> PyResult<Settings> {
             "reward_collision" => s.rewards.collision = number(v, &key)?,
             "reward_empty_handed" => s.rewards.empty_handed = number(v, &key)?,
             "reward_step" => s.rewards.step = number(v, &key)?,
+            "on_demand" => {
+                s.on_demand = v.extract::<bool>().map_err(|_| {
+                    PyTypeError::new_err(format!("setting `on_demand` must be a bool, not {}", v.get_type()))
+                })?
+            }
             _ => {
                 return Err(PyTypeError::new_err(format!(
                     "train() got an unknown setting `{key}`; the settings are {}",
@@ -133,7 +138,9 @@ fn train_error(e: &TrainError) -> PyErr {
 /// ``gamma``, ``exploration``, ``epsilon_start``, ``epsilon_end``, ``epsilon_decay``,
 /// ``epsilon_episodes``, ``explore_floor`` (a number, or ``None`` for none), ``start``,
 /// ``max_steps``, ``block``, ``reward_success``, ``reward_collision``,
-/// ``reward_empty_handed``, ``reward_step``) with its defaults (``househelper train
+/// ``reward_empty_handed``, ``reward_step``, ``on_demand``: the model learner plans each
+/// (human, ball) slice when an evaluation first meets it, as a house whose whole table
+/// does not fit always is, and the policy plans the others when a lookup needs them) with its defaults (``househelper train
 /// --help`` lists them). Run ``i`` is seeded from ``(seed, i)``: the same arguments give
 /// the same bits whatever ``threads`` is. With ``out``, writes the policy file there (an
 /// existing file only with ``force=True`` and only if it is a policy file; checked
@@ -484,7 +491,10 @@ impl TrainedRun {
             path: None,
             run_ids: ids.to_vec(),
         };
-        let policy = PyPolicy::new(Arc::clone(house), Arc::new(q), about, humans);
+        let mut policy = PyPolicy::new(Arc::clone(house), Arc::new(q), about, humans);
+        if let LearnerState::Model(m) = &state {
+            policy.on_demand = m.on_demand.clone();
+        }
         Python::attach(|py| {
             Ok(Self { policy: Py::new(py, policy)?, seconds, is_default: index as usize == best, interrupted, state })
         })

@@ -5,8 +5,8 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use househelper_core::{
-    Block, Criterion, Estimate, Evaluation, House, Humans, LearnerKind, PICTURES, Parts, PlanPoint, QTable, Run,
-    SlicePolicy, State, TrainConfig, Until,
+    Block, Criterion, Estimate, Evaluation, House, Humans, LearnerKind, PICTURES, PlanPoint, QTable, Run, SlicePolicy,
+    State, TrainConfig, Until,
 };
 use rusqlite::{Connection, OpenFlags, OptionalExtension};
 
@@ -267,14 +267,10 @@ impl PolicyFile {
             rows[i] = values;
             *count += 1;
         }
-        let free = house.free_cells().len() as u32;
         let mut out = Vec::with_capacity(phases.len());
         for (ball, rows, _, count) in phases {
-            let live = (0..house.set_count() as u32)
-                .flat_map(|set| (0..free).map(move |robot| Parts { robot, obstacle: set, human, ball }))
-                .filter(|&p| house.is_live(p))
-                .count();
-            if count != live {
+            let live = house.phase_live_states(human, ball);
+            if count as u64 != live {
                 let of = house.ball_cells().get(ball as usize).map_or_else(|| "held".to_owned(), ToString::to_string);
                 return Err(bad(format!(
                     "the phase of human {h} and ball {of} has {count} rows of its {live} live states"

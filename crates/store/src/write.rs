@@ -361,14 +361,7 @@ pub(crate) struct OnDemandRow<'a> {
 
 /// The `q_values` rows of `phases`: their live states.
 pub(crate) fn live_rows(house: &House, phases: &[Phase]) -> u64 {
-    let free = house.free_cells().len() as u32;
-    let mut n = 0u64;
-    for &((human, ball), _) in phases {
-        for set in 0..house.set_count() as u32 {
-            n += (0..free).filter(|&robot| house.is_live(Parts { robot, obstacle: set, human, ball })).count() as u64;
-        }
-    }
-    n
+    phases.iter().map(|&((human, ball), _)| house.phase_live_states(human, ball)).sum()
 }
 
 fn write_run(tx: &rusqlite::Transaction<'_>, r: &RunRow<'_>) -> rusqlite::Result<()> {
@@ -461,7 +454,7 @@ fn write_slices(tx: &rusqlite::Transaction<'_>, house: &House, run: u32, phases:
             Some(b) => (0, i64::from(b.y) * width + i64::from(b.x), Some(b.x), Some(b.y)),
             None => (1, -1, None, None),
         };
-        let rows = live_rows(house, &[((human, ball), std::sync::Arc::default())]) as i64;
+        let rows = house.phase_live_states(human, ball) as i64;
         row.execute(params![run, h.x, h.y, holding, key, x, y, rows])?;
     }
     Ok(())

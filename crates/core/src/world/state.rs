@@ -257,6 +257,18 @@ impl House {
         p.obstacle as usize * self.free_cells.len() + p.robot as usize
     }
 
+    /// The states of the phase of the human at free cell `human` and ball `ball` (a
+    /// ball cell, or [`House::held`]) from which a step starts ([`House::is_live`]):
+    /// the rows that phase has in a policy file.
+    pub fn phase_live_states(&self, human: u32, ball: u32) -> u64 {
+        let free = self.free_cells.len() as u32;
+        let mut n = 0u64;
+        for obstacle in 0..self.set_count() as u32 {
+            n += (0..free).filter(|&robot| self.is_live(Parts { robot, obstacle, human, ball })).count() as u64;
+        }
+        n
+    }
+
     /// The dense state index of `p` counted in 64 bits: [`House::index`] where the
     /// dense index covers the house, and the same formula past it (the `state` column
     /// of a policy planned on demand, for any house).

@@ -1,0 +1,70 @@
+//! A policy planned on demand end to end: `train --on-demand`, `plan` of slices it
+//! lacks, `eval` of it, and bad input that changes nothing.
+
+use crate::cli::{assert_fails, househelper};
+
+#[test]
+fn plan_adds_slices_and_bad_cells_leave_the_file_byte_for_byte() {
+    let dir = tempfile::tempdir().unwrap();
+    let layout = dir.path().join("small.toml");
+    std::fs::write(&layout, "width = 5\nheight = 3\n[[furniture]]\nname = \"table\"\ncells = [[4, 2]]\n").unwrap();
+    let out = dir.path().join("p.sqlite");
+    let (layout, out_s) = (layout.to_str().unwrap(), out.to_str().unwrap());
+    let train = [
+        "train",
+        "--learner",
+        "model",
+        "--on-demand",
+        "--episodes",
+        "200",
+        "--eval-episodes",
+        "30",
+        "--layout",
+        layout,
+        "--out",
+        out_s,
+    ];
+    assert!(househelper(&train).status.success());
+    // Take one slice out (human (0,0), ball (3,1)), as a file of fewer slices would be.
+    let conn = rusqlite::Connection::open(&out).unwrap();
+    let cut = "human_x = 0 AND human_y = 0 AND ball_x IS 3 AND ball_y IS 1";
+    conn.execute_batch(&format!(
+        "DELETE FROM q_values WHERE {cut}; DELETE FROM slices WHERE {cut}; \
+         UPDATE runs SET visited_states = (SELECT count(*) FROM q_values);"
+    ))
+    .unwrap();
+    drop(conn);
+    let before = std::fs::read(&out).unwrap();
+    for (args, message) in [
+        (&["--humans", "0,0", "--balls", "4,2"][..], ""),
+        (&["--humans", "0,0", "--balls", "9,1"], "--balls: ball cell `(9,1)` is outside the 5x3 house"),
+        (&["--humans", "4,2", "--balls", "3,1"], "--humans: cell (4,2) is on furniture `table`, not a free cell"),
+        (&["--humans", "3,1", "--balls", "3,1"], "is on the human's cell"),
+        (&["--humans", "0,0", "--balls", "3,1", "--max-memory", "1K"], "the slice cache of a policy planned on demand"),
+    ] {
+        let mut all = vec!["plan", out_s];
+        all.extend_from_slice(args);
+        let o = househelper(&all);
+        if message.is_empty() {
+            // The table (4,2) is a ball cell: a slice the file holds, so nothing is written.
+            assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        } else {
+            assert_fails(&o, message);
+        }
+        assert_eq!(std::fs::read(&out).unwrap(), before, "{args:?}");
+    }
+    let o = househelper(&["plan", out_s, "--humans", "0,0", "--balls", "3,1", "--json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let done: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!((done["phases_added"].as_u64(), done["phases_present"].as_u64()), (Some(1), Some(1)), "{done}");
+    let conn = rusqlite::Connection::open(&out).unwrap();
+    let rows: i64 = conn.query_row(&format!("SELECT count(*) FROM q_values WHERE {cut}"), [], |r| r.get(0)).unwrap();
+    let check: String = conn.query_row("PRAGMA integrity_check", [], |r| r.get(0)).unwrap();
+    assert!(rows > 0 && check == "ok", "{rows} {check}");
+    // eval of it samples, every slice in the file read.
+    let o = househelper(&["eval", out_s, "--episodes", "500", "--json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let e: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!((e["phases_planned"].as_u64(), e["exact"].is_null()), (Some(0), true), "{e}");
+    assert!(e["success"].as_f64().unwrap() > 0.5, "{e}");
+}
