@@ -61,6 +61,18 @@ pub struct ModelState {
     pub on_demand: Option<Arc<SlicePolicy>>,
 }
 
+impl ModelState {
+    /// Planned on demand: fills the last plan's point in with the run's evaluation
+    /// `evaluation`, which planned the slices it met, and with the sweeps and the
+    /// `seconds` that took.
+    pub fn evaluated(&mut self, evaluation: Evaluation, seconds: f64) {
+        let Some(policy) = &self.on_demand else { return };
+        if let Some(last) = self.plans.last_mut() {
+            *last = PlanPoint { sweeps: policy.sweeps(), seconds, evaluation, ..*last };
+        }
+    }
+}
+
 /// The model learner: [`Run::learn_model`] (and [`Run::learn_from_log`] for a camera's
 /// log).
 #[derive(Debug, Clone, Copy)]
@@ -177,7 +189,12 @@ impl Run {
         let target = self.episodes + episodes;
         let ModelState { mut estimate, mut plans, mut on_demand } = self.model_state();
         let mut warm = None;
-        let schedule: Vec<u64> = plan_schedule(target).into_iter().filter(|&p| p > self.episodes).collect();
+        // Planned on demand, a plan is made of the slices its evaluation meets, each
+        // planned cold: one plan, at the end, rather than a learning curve of them.
+        let schedule: Vec<u64> = match config.on_demand {
+            true => vec![target],
+            false => plan_schedule(target).into_iter().filter(|&p| p > self.episodes).collect(),
+        };
         for point in schedule {
             while self.episodes < point {
                 if stop.load(Ordering::Relaxed) {
@@ -197,7 +214,7 @@ impl Run {
             progress(&Progress { phase: Phase::Planning { episodes: self.episodes }, ..self.progress(&call) });
             let report = |run: &Run, phase| progress(&Progress { phase, ..run.progress(&call) });
             if config.on_demand {
-                on_demand = Some(self.replan_on_demand(house, config, &estimate, &mut plans, until, &report));
+                on_demand = Some(self.replan_on_demand(house, config, &estimate, &mut plans, until));
             } else {
                 let values = self.replan(house, config, &estimate, &mut plans, warm.take(), until, stop, &report);
                 warm = Some(values);
@@ -259,10 +276,11 @@ impl Run {
         planned.values
     }
 
-    /// The plan on demand of `estimate`'s law: a [`SlicePolicy`] evaluated on
-    /// [`PLAN_EVAL_EPISODES`] episodes, which plans the slices they meet (each once);
-    /// its point added to `plans` (`sweeps` the most of any slice it planned, `seconds`
-    /// those of planning and evaluating). The run's Q table is left empty.
+    /// The plan on demand of `estimate`'s law: a [`SlicePolicy`] whose slices are
+    /// planned when a decision first needs them, so nothing is planned yet. Its point
+    /// is added to `plans` with an empty evaluation, which the run's evaluation fills
+    /// in ([`ModelState::evaluated`]: the slices it meets are the ones planned). The
+    /// run's Q table is left empty.
     fn replan_on_demand(
         &mut self,
         house: &House,
@@ -270,23 +288,17 @@ impl Run {
         estimate: &Estimate,
         plans: &mut Vec<PlanPoint>,
         until: Until,
-        report: &dyn Fn(&Run, Phase),
     ) -> Arc<SlicePolicy> {
-        let clock = std::time::Instant::now();
         let criterion = Criterion::discounted(&config.rewards, config.gamma);
         let budget = config.cache_memory.unwrap_or_else(crate::default_max_memory);
         let budget = budget.max(SlicePolicy::slice_bytes(house));
         let policy = SlicePolicy::new(house, estimate.law(), criterion, until, budget).expect("a budget of one slice");
-        let query = EvalQuery { episodes: PLAN_EVAL_EPISODES, ..EvalQuery::of_config(config) };
-        let evaluation = query.run_on_demand(house, &policy);
-        let seconds = clock.elapsed().as_secs_f64();
-        report(self, Phase::Planned { sweeps: policy.sweeps(), change: policy.change(), seconds });
         plans.push(PlanPoint {
             episodes: self.episodes,
             observations: estimate.observations(),
-            sweeps: policy.sweeps(),
-            seconds,
-            evaluation,
+            sweeps: 0,
+            seconds: 0.0,
+            evaluation: Evaluation::default(),
         });
         self.q = QTable::new(0);
         Arc::new(policy)
@@ -328,7 +340,7 @@ impl Run {
         progress(&Progress { phase: Phase::Planning { episodes: self.episodes }, ..self.progress(&call) });
         let report = |run: &Run, phase| progress(&Progress { phase, ..run.progress(&call) });
         if config.on_demand {
-            on_demand = Some(self.replan_on_demand(house, config, &estimate, &mut plans, Until::MODEL, &report));
+            on_demand = Some(self.replan_on_demand(house, config, &estimate, &mut plans, Until::MODEL));
         } else {
             let never = AtomicBool::new(false);
             self.replan(house, config, &estimate, &mut plans, None, Until::MODEL, &never, &report);

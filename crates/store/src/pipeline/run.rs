@@ -302,7 +302,15 @@ impl Pipeline {
         if on_stop == OnStop::Discard && (interrupted || stop.load(Ordering::Relaxed)) {
             return Err(TrainError::Stopped);
         }
+        let clock = Instant::now();
         let evaluations = pool.install(|| evaluate_runs(&house, &runs, &configs, eval_episodes, EVAL_SEED));
+        // A run planned on demand planned the slices its evaluation met: that is its plan.
+        let mut runs = runs;
+        for (run, &e) in runs.iter_mut().zip(&evaluations) {
+            if let househelper_core::LearnerState::Model(m) = &mut run.state {
+                m.evaluated(e, clock.elapsed().as_secs_f64());
+            }
+        }
         let best = best_run(&evaluations);
         let save_seconds = match &out {
             Some(out) => {
