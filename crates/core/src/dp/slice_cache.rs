@@ -187,6 +187,9 @@ impl SlicePolicy {
     pub fn rows(&self, human: u32, ball: u32) -> SliceRows {
         let cell = self.entry_rows(human, ball);
         let mut fresh = false;
+        // The held plan is kept in use until its rows are in the cache too, so that it
+        // is not dropped in between.
+        let mut keep = None;
         let rows = cell.get_or_init(|| {
             fresh = true;
             let held = self.held(human);
@@ -195,17 +198,19 @@ impl SlicePolicy {
             }
             let plan = SlicePlanner::new(&self.house, &self.law, self.criterion, self.until).fetch(&held, ball);
             self.count(&plan);
+            keep = Some(held);
             Arc::new(plan.q)
         });
         let rows = Arc::clone(rows);
         if fresh {
-            self.account(Self::rows_bytes(&self.house));
+            self.account(Self::rows_bytes(&self.house), Some((human, ball)), None);
             // A slice is its fetch phase and its human's held phase: the cache (and a
             // file written from it) holds both.
             if ball != self.house.held() {
                 self.rows(human, self.house.held());
             }
         }
+        drop(keep);
         rows
     }
 
@@ -222,7 +227,7 @@ impl SlicePolicy {
         assert_eq!(rows.len(), self.house.slice_states(), "one row a state of the phase");
         let cell = self.entry_rows(human, ball);
         if cell.set(Arc::new(rows)).is_ok() {
-            self.account(Self::rows_bytes(&self.house));
+            self.account(Self::rows_bytes(&self.house), Some((human, ball)), None);
         }
     }
 
@@ -253,7 +258,7 @@ impl SlicePolicy {
             Arc::new(held)
         }));
         if fresh {
-            self.account(Self::held_bytes(&self.house, &held));
+            self.account(Self::held_bytes(&self.house, &held), None, Some(human));
         }
         held
     }
@@ -265,28 +270,50 @@ impl SlicePolicy {
         let tick = cache.tick;
         let entry = cache.rows.entry((human, ball)).or_insert_with(|| (Arc::new(OnceLock::new()), tick));
         entry.1 = tick;
-        Arc::clone(&entry.0)
+        let cell = Arc::clone(&entry.0);
+        // A human's held phase is in use while any of its phases is: it plans the next.
+        if let Some(held) = cache.held.get_mut(&human) {
+            held.1 = tick;
+        }
+        cell
     }
 
-    /// Counts `added` bytes for an entry first filled, then drops the least recently
-    /// used filled entries (never the most recent one) while the cache is over its
-    /// bound. A dropped entry still in use elsewhere lives on there until that use ends.
-    fn account(&self, added: u64) {
+    /// Counts `added` bytes for an entry just filled (the rows of `rows`, or the held
+    /// plan of `held`), marks it used now, then drops the least recently used filled
+    /// entries but it while the cache is over its bound, never one in use elsewhere (a
+    /// held plan planning a fetch phase, rows being read): so a slice in use is not
+    /// planned twice, and the cache may pass its bound by the entries in use.
+    fn account(&self, added: u64, rows: Option<(u32, u32)>, held: Option<u32>) {
         let house = &self.house;
         let mut cache = self.cache.lock().expect("the cache's lock");
         cache.bytes += added;
+        cache.tick += 1;
+        let tick = cache.tick;
+        if let Some(e) = rows.and_then(|key| cache.rows.get_mut(&key)) {
+            e.1 = tick;
+        }
+        if let Some(e) = held.and_then(|h| cache.held.get_mut(&h)) {
+            e.1 = tick;
+        }
         while cache.bytes > self.budget {
-            let oldest_rows =
-                cache.rows.iter().filter(|e| e.1.0.get().is_some()).min_by_key(|e| e.1.1).map(|e| (*e.0, e.1.1));
-            let oldest_held =
-                cache.held.iter().filter(|e| e.1.0.get().is_some()).min_by_key(|e| e.1.1).map(|e| (*e.0, e.1.1));
-            let newest = cache.tick;
+            let oldest_rows = cache
+                .rows
+                .iter()
+                .filter(|(key, e)| e.0.get().is_some_and(|r| Arc::strong_count(r) == 1) && Some(**key) != rows)
+                .min_by_key(|e| e.1.1)
+                .map(|(key, e)| (*key, e.1));
+            let oldest_held = cache
+                .held
+                .iter()
+                .filter(|(h, e)| e.0.get().is_some_and(|p| Arc::strong_count(p) == 1) && Some(**h) != held)
+                .min_by_key(|e| e.1.1)
+                .map(|(h, e)| (*h, e.1));
             match (oldest_rows, oldest_held) {
-                (Some((key, t)), held) if held.is_none_or(|h| t <= h.1) && t < newest => {
+                (Some((key, t)), other) if other.is_none_or(|o| t <= o.1) => {
                     cache.rows.remove(&key);
                     cache.bytes = cache.bytes.saturating_sub(Self::rows_bytes(house));
                 }
-                (_, Some((human, t))) if t < newest => {
+                (_, Some((human, _))) => {
                     let (cell, _) = cache.held.remove(&human).expect("found above");
                     let bytes = cell.get().map_or(0, |h| Self::held_bytes(house, h));
                     cache.bytes = cache.bytes.saturating_sub(bytes);
@@ -327,11 +354,18 @@ mod tests {
         // again after it was dropped, to the same bits.
         let tight = policy(&house, SlicePolicy::slice_bytes(&house));
         let pool = rayon::ThreadPoolBuilder::new().num_threads(3).build().unwrap();
-        let again: Vec<SliceRows> = pool.install(|| {
+        let again: Vec<Vec<[f32; 4]>> = pool.install(|| {
             use rayon::prelude::*;
-            all.par_iter().rev().map(|&(h, b)| tight.rows(h, b)).collect::<Vec<_>>().into_iter().rev().collect()
+            // The rows copied out, so that the cache may drop them.
+            all.par_iter()
+                .rev()
+                .map(|&(h, b)| tight.rows(h, b).to_vec())
+                .collect::<Vec<_>>()
+                .into_iter()
+                .rev()
+                .collect()
         });
-        assert_eq!(first, again);
+        assert!(first.iter().zip(&again).all(|(a, b)| **a == *b));
         assert!(tight.cached().len() < all.len() / 4, "the tight cache dropped slices: {}", tight.cached().len());
         // Each phase is the slice planner's.
         let planner = SlicePlanner::new(&house, one.law(), one.criterion(), one.until());
