@@ -206,6 +206,13 @@ impl PyPolicy {
         // The humans are read from the file's house, so the file is opened first.
         let file = py.detach(|| PolicyFile::open(&path)).map_err(|e| errors::store(&e, true))?;
         let humans = humans.map(|h| humans_arg(file.house(), h)).transpose()?;
+        if let (Some(h), Some(_)) = (&humans, file.on_demand()) {
+            return Err(PyValueError::new_err(format!(
+                "`{}` is planned on demand, by (human, ball) slices: humans= loads the parts of a whole table; leave \
+                 it out (humans {h} were given)",
+                path.display()
+            )));
+        }
         let read = move || -> househelper_store::Result<PyPolicy> {
             let info = file.run(run)?.clone();
             let house = Arc::new(file.house().clone());
@@ -224,13 +231,6 @@ impl PyPolicy {
                 run_ids: file.runs().iter().map(|r| r.run_id).collect(),
             };
             if file.on_demand().is_some() {
-                if let Some(h) = &humans {
-                    return Err(househelper_store::Error::Output(format!(
-                        "`{}` is planned on demand, by (human, ball) slices: humans= loads the parts of a whole \
-                         table; leave it out (humans {h} were given)",
-                        path.display()
-                    )));
-                }
                 let slices = file.slice_policy(info.run_id, limit)?;
                 let mut policy = PyPolicy::new(house, Arc::new(QTable::new(0)), about, None);
                 policy.on_demand = Some(Arc::new(slices));
