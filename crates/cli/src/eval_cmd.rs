@@ -29,7 +29,7 @@ pub(crate) struct Learned {
 /// and the slices planned, more planned as they are needed.
 pub(crate) enum LearnedPolicy {
     Table(QTable),
-    OnDemand(SlicePolicy),
+    OnDemand(Box<SlicePolicy>),
 }
 
 impl Learned {
@@ -67,7 +67,7 @@ pub(crate) fn learned_policy(
                 policy.path().display()
             );
         }
-        return Ok(LearnedPolicy::OnDemand(policy.slice_policy(run_id, limit)?));
+        return Ok(LearnedPolicy::OnDemand(Box::new(policy.slice_policy(run_id, limit)?)));
     }
     let whole = policy_bytes(policy.house());
     let bytes = humans.map_or(whole, |h| h.share_of(whole));

@@ -101,7 +101,7 @@ fn settings_of(config: Option<&Bound<'_, PyDict>>) -> PyResult<Settings> {
             "on_demand" => {
                 s.on_demand = v.extract::<bool>().map_err(|_| {
                     PyTypeError::new_err(format!("setting `on_demand` must be a bool, not {}", v.get_type()))
-                })?
+                })?;
             }
             _ => {
                 return Err(PyTypeError::new_err(format!(
@@ -493,7 +493,7 @@ impl TrainedRun {
         };
         let mut policy = PyPolicy::new(Arc::clone(house), Arc::new(q), about, humans);
         if let LearnerState::Model(m) = &state {
-            policy.on_demand = m.on_demand.clone();
+            policy.on_demand.clone_from(&m.on_demand);
         }
         Python::attach(|py| {
             Ok(Self { policy: Py::new(py, policy)?, seconds, is_default: index as usize == best, interrupted, state })

@@ -236,18 +236,15 @@ impl PolicyFile {
         let bad = |reason: String| corrupt(&self.path, &format!("run {id} in table `q_values`: {reason}"));
         let mut balls: Vec<u32> = listed.iter().filter(|p| p.0 == human).map(|p| p.1).collect();
         balls.sort_unstable();
-        let mut phases: Vec<(u32, Vec<[f32; 4]>, Vec<bool>, usize)> = balls
+        // Per ball: its rows, which of them were read, how many.
+        type Filling = (u32, Vec<[f32; 4]>, Vec<bool>, usize);
+        let mut phases: Vec<Filling> = balls
             .iter()
             .map(|&b| (b, vec![[0.0f32; 4]; house.slice_states()], vec![false; house.slice_states()], 0))
             .collect();
         let h = house.free_cells()[human as usize];
         let k = house.obstacle_count() as usize;
-        let obstacles: String = obstacle_columns(k as u32).iter().flatten().map(|c| format!("{c}, ")).collect();
-        let sql = format!(
-            "SELECT robot_x, robot_y, {obstacles}human_x, human_y, holding, ball_key, ball_x, ball_y,
-                    state, q_up, q_down, q_left, q_right
-             FROM q_values WHERE run_id = ?1 AND human_x = ?2 AND human_y = ?3"
-        );
+        let sql = q_rows_sql(house, "human_x = ?2 AND human_y = ?3");
         let unreadable = |e: rusqlite::Error| bad(format!("a row is unreadable ({e})"));
         let mut st = self.conn.prepare(&sql).map_err(|e| self.table_error("q_values", &e))?;
         let mut q = st.query(rusqlite::params![id, h.x, h.y]).map_err(unreadable)?;
@@ -704,13 +701,7 @@ fn read_q_rows(
     values: &[i64],
 ) -> Result<Vec<(State, [f32; 4])>, String> {
     let k = house.obstacle_count();
-    let obstacles: Vec<String> = obstacle_columns(k).iter().flatten().map(|c| format!("{c}, ")).collect();
-    let obstacles = obstacles.concat();
-    let sql = format!(
-        "SELECT robot_x, robot_y, {obstacles}human_x, human_y, holding, ball_key, ball_x, ball_y,
-                state, q_up, q_down, q_left, q_right
-         FROM q_values WHERE run_id = ?1 AND {filter}"
-    );
+    let sql = q_rows_sql(house, filter);
     let unreadable = |e: rusqlite::Error| format!("a row is unreadable ({e})");
     let mut st = conn.prepare(&sql).map_err(|e| format!("the table is unreadable ({e})"))?;
     let params: Vec<&dyn rusqlite::ToSql> =
@@ -723,6 +714,19 @@ fn read_q_rows(
         out.push(check.check(&row).map_err(|reason| format!("the row of {}: {reason}", row.describe()))?);
     }
     Ok(out)
+}
+
+/// The query of the `q_values` rows of run `?1` that pass `filter`, in the column order
+/// [`read_q_row`] reads.
+fn q_rows_sql(house: &House, filter: &str) -> String {
+    let obstacles: Vec<String> =
+        obstacle_columns(house.obstacle_count()).iter().flatten().map(|c| format!("{c}, ")).collect();
+    let obstacles = obstacles.concat();
+    format!(
+        "SELECT robot_x, robot_y, {obstacles}human_x, human_y, holding, ball_key, ball_x, ball_y,
+                state, q_up, q_down, q_left, q_right
+         FROM q_values WHERE run_id = ?1 AND {filter}"
+    )
 }
 
 /// One `q_values` row of `k` obstacles in the column order of the query in

@@ -4,8 +4,8 @@
 use std::path::{Path, PathBuf};
 
 use househelper_core::{
-    Block, Cell, Estimate, Evaluation, House, Humans, Parts, PlanPoint, QTable, Run, SliceRows, State, TrainConfig,
-    Until,
+    Block, Cell, Estimate, Evaluation, House, Humans, Parts, PlanPoint, QTable, Run, SlicePolicy, SliceRows, State,
+    TrainConfig, Until,
 };
 use rusqlite::{Connection, params};
 
@@ -86,7 +86,8 @@ pub(crate) fn save_with_pages(
 ) -> Result<()> {
     let mut by_id: Vec<&RunRecord<'_>> = runs.iter().collect();
     by_id.sort_by_key(|r| r.run.index);
-    let phases: Vec<Option<Vec<Phase>>> = runs.iter().map(|r| r.run.state.on_demand().map(|p| p.cached())).collect();
+    let phases: Vec<Option<Vec<Phase>>> =
+        runs.iter().map(|r| r.run.state.on_demand().map(SlicePolicy::cached)).collect();
     let rows: Vec<RunRow<'_>> = runs.iter().zip(&phases).map(|(r, phases)| r.row(house, phases.as_deref())).collect();
     let humans = runs.iter().find_map(|r| r.run.humans.as_ref());
     let io = |source| Error::Io { what: "cannot write the Q values of", path: path.to_owned(), source };
@@ -95,9 +96,11 @@ pub(crate) fn save_with_pages(
         for r in &by_id {
             let run = r.run;
             match run.state.on_demand() {
-                Some(policy) => order.slice_rows(house, &policy.cached(), |row| emit(run.index, row)).map_err(io)?,
+                Some(policy) => {
+                    order.slice_rows(house, &policy.cached(), |row| emit(run.index, row)).map_err(io)?;
+                }
                 None => {
-                    rows_in_key_order(house, &run.q, run.humans.as_ref(), |row| emit(run.index, row)).map_err(io)?
+                    rows_in_key_order(house, &run.q, run.humans.as_ref(), |row| emit(run.index, row)).map_err(io)?;
                 }
             }
         }

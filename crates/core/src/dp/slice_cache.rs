@@ -46,21 +46,29 @@ pub struct SlicePolicy {
     change: AtomicU64,
 }
 
-/// The cache's entries, each with the tick of its last use.
+/// A cache entry: filled once (by whoever needs it first), and the tick of its last use.
+type Entry<T> = (Arc<OnceLock<T>>, u64);
+
+/// The cache's entries.
 #[derive(Default)]
 struct Cache {
     tick: u64,
     bytes: u64,
     /// A human's held phase as planning needs it (its values and laws).
-    held: HashMap<u32, (Arc<OnceLock<Arc<HeldPlan>>>, u64)>,
+    held: HashMap<u32, Entry<Arc<HeldPlan>>>,
     /// The Q rows of a phase, by (human, ball) (the ball [`House::held`] for the held
     /// phase).
-    rows: HashMap<(u32, u32), (Arc<OnceLock<SliceRows>>, u64)>,
+    rows: HashMap<(u32, u32), Entry<SliceRows>>,
 }
 
 impl std::fmt::Debug for SlicePolicy {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("SlicePolicy").field("budget", &self.budget).field("planned", &self.planned()).finish()
+        f.debug_struct("SlicePolicy")
+            .field("criterion", &self.criterion)
+            .field("until", &self.until)
+            .field("budget", &self.budget)
+            .field("planned", &self.planned())
+            .finish_non_exhaustive()
     }
 }
 

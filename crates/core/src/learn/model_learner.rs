@@ -191,9 +191,10 @@ impl Run {
         let mut warm = None;
         // Planned on demand, a plan is made of the slices its evaluation meets, each
         // planned cold: one plan, at the end, rather than a learning curve of them.
-        let schedule: Vec<u64> = match config.on_demand {
-            true => vec![target],
-            false => plan_schedule(target).into_iter().filter(|&p| p > self.episodes).collect(),
+        let schedule: Vec<u64> = if config.on_demand {
+            vec![target]
+        } else {
+            plan_schedule(target).into_iter().filter(|&p| p > self.episodes).collect()
         };
         for point in schedule {
             while self.episodes < point {

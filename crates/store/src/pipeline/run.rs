@@ -124,9 +124,12 @@ impl Pipeline {
             check_output(out, force)?;
         }
         let runs = (0..spec.seeds)
-            .map(|i| match config.on_demand {
-                true => (Run::on_demand(spec.seed, i), config),
-                false => (Run { humans: humans.clone(), ..Run::new(&house, config.learner, spec.seed, i) }, config),
+            .map(|i| {
+                if config.on_demand {
+                    (Run::on_demand(spec.seed, i), config)
+                } else {
+                    (Run { humans: humans.clone(), ..Run::new(&house, config.learner, spec.seed, i) }, config)
+                }
             })
             .collect();
         Ok(Pipeline {
