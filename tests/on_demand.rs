@@ -25,6 +25,11 @@ fn plan_adds_slices_and_bad_cells_leave_the_file_byte_for_byte() {
         out_s,
     ];
     assert!(househelper(&train).status.success());
+    // Its 30 evaluation episodes planned some slices; `plan --all` adds the others.
+    let o = househelper(&["plan", out_s, "--all", "--json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let all: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(all["phases"].as_u64(), Some(14 * 14 + 14), "{all}");
     // Take one slice out (human (0,0), ball (3,1)), as a file of fewer slices would be.
     let conn = rusqlite::Connection::open(&out).unwrap();
     let cut = "human_x = 0 AND human_y = 0 AND ball_x IS 3 AND ball_y IS 1";
@@ -61,7 +66,7 @@ fn plan_adds_slices_and_bad_cells_leave_the_file_byte_for_byte() {
     let rows: i64 = conn.query_row(&format!("SELECT count(*) FROM q_values WHERE {cut}"), [], |r| r.get(0)).unwrap();
     let check: String = conn.query_row("PRAGMA integrity_check", [], |r| r.get(0)).unwrap();
     assert!(rows > 0 && check == "ok", "{rows} {check}");
-    // eval of it samples, every slice in the file read.
+    // eval of it samples, every slice read from the file, none planned.
     let o = househelper(&["eval", out_s, "--episodes", "500", "--json"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let e: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
