@@ -47,8 +47,12 @@ impl QRow {
 pub(crate) fn check_slice_row(house: &House, row: &QRow) -> Result<(Parts, [f32; 4]), String> {
     let check = QRowCheck { house, seen: Vec::new() };
     let situation = check.situation(row)?;
-    house.check_live(&situation).map_err(|e| format!("{e}: no step starts from this situation"))?;
     let p = house.parts(&situation).map_err(|e| e.to_string())?;
+    if !house.is_live(p) {
+        // Only a row that fails is examined further, to say what is wrong with it.
+        let why = house.check_live(&situation).err().map_or_else(|| "not live".to_owned(), |e| e.to_string());
+        return Err(format!("{why}: no step starts from this situation"));
+    }
     let state = house.wide_index(p);
     if u64::try_from(row.state).ok() != Some(state) {
         return Err(format!("`state` is `{}` but its coordinates are state `{state}`", row.state));

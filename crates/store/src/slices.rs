@@ -42,7 +42,8 @@ pub fn plan_slices(path: &Path, run: Option<i64>, slices: &[(u32, u32)], budget:
     wanted.sort_unstable();
     wanted.dedup();
     let held = file.slices(chosen)?;
-    let (present, missing): (Vec<_>, Vec<_>) = wanted.into_iter().partition(|key| held.contains(key));
+    let holds: std::collections::HashSet<(u32, u32)> = held.iter().copied().collect();
+    let (present, missing): (Vec<_>, Vec<_>) = wanted.into_iter().partition(|key| holds.contains(key));
     if missing.is_empty() {
         let rows = file.run(Some(i64::from(chosen)))?.visited_states;
         return Ok(SlicesPlanned {
