@@ -267,6 +267,11 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
         Controller::OnDemand(p) => Some(p.planned()),
         _ => None,
     };
+    if let Controller::OnDemand(p) = &controller
+        && let Some(e) = p.source_error()
+    {
+        eprintln!("warning: a slice of the policy file could not be read and was planned again: {e}");
+    }
     let e = &sampled.evaluation;
     let interval = |k| {
         let (lo, hi) = wilson_interval(k, e.episodes);

@@ -179,10 +179,10 @@ impl PyPolicy {
     /// rows with their states.
     ///
     /// A policy planned on demand (``househelper train --learner model --on-demand``,
-    /// or a house whose whole table does not fit) reads its law and the slices its file
-    /// holds (``on_demand`` is ``True``): a lookup in another (human, ball) slice plans
-    /// it first, without the GIL, and later ones read the cache of at most
-    /// ``max_memory`` bytes; ``humans`` is refused, and so are ``q_table()``,
+    /// or a house whose whole table does not fit) reads its law (``on_demand`` is
+    /// ``True``); the first lookup in a (human, ball) slice reads it from the file, or
+    /// plans it if the file lacks it, without the GIL, and later ones read the cache of
+    /// at most ``max_memory`` bytes; ``humans`` is refused, and so are ``q_table()``,
     /// ``q_rows()`` and ``policy_map()``.
     ///
     /// Raises ``FileNotFoundError`` for a missing file, ``PolicyFileError`` (a

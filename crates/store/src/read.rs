@@ -5,8 +5,8 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use househelper_core::{
-    Block, Criterion, Estimate, Evaluation, House, Humans, LearnerKind, PICTURES, PlanPoint, QTable, Run, SlicePolicy,
-    State, TrainConfig, Until,
+    Block, Criterion, Estimate, Evaluation, House, HumanPhases, Humans, LearnerKind, PICTURES, PlanPoint, QTable, Run,
+    SlicePolicy, SliceSource, State, TrainConfig, Until,
 };
 use rusqlite::{Connection, OpenFlags, OptionalExtension};
 
@@ -231,7 +231,7 @@ impl PolicyFile {
     /// rows slice-local: one range of the primary key read, every row checked (a live
     /// state of a listed phase, `state` its 64-bit index, finite values, none twice)
     /// and every listed phase whole (a row for each of its live states).
-    pub fn human_phases(&self, id: u32, human: u32, listed: &[(u32, u32)]) -> Result<Vec<(u32, Vec<[f32; 4]>)>> {
+    pub fn human_phases(&self, id: u32, human: u32, listed: &[(u32, u32)]) -> Result<HumanPhases> {
         let house = &self.house;
         let bad = |reason: String| corrupt(&self.path, &format!("run {id} in table `q_values`: {reason}"));
         let mut balls: Vec<u32> = listed.iter().filter(|p| p.0 == human).map(|p| p.1).collect();
@@ -279,13 +279,17 @@ impl PolicyFile {
     }
 
     /// The policy planned on demand of run `id`: its law (table `model_counts`), its
-    /// rewards and discount, its planner's stopping rule, a cache of about `budget` bytes
-    /// and, in it, the phases the file holds (while they take at most half of it; the
-    /// others are planned again when needed, to the same bits). Refused for a
-    /// whole-table policy, a run without a law, or a budget below one slice.
+    /// rewards and discount, its planner's stopping rule and a cache of about `budget`
+    /// bytes, which reads a phase the file holds when a decision first needs it (with
+    /// the human's other phases, one range of the key) and plans the others, to the
+    /// same bits. Refused for a whole-table policy, a run without a law, or a budget
+    /// below one slice.
     pub fn slice_policy(&self, id: u32, budget: u64) -> Result<SlicePolicy> {
         let policy = self.slice_planner(id, budget)?;
-        self.fill(id, policy, budget)
+        let listed = self.slices(id)?;
+        let holds = listed.iter().copied().collect();
+        let file = PolicyFile::open(&self.path)?;
+        Ok(policy.with_source(Box::new(FileSlices { file: std::sync::Mutex::new(file), id, listed, holds })))
     }
 
     /// [`PolicyFile::slice_policy`] with an empty cache: every slice planned when it is
@@ -299,26 +303,6 @@ impl PolicyFile {
         let criterion = Criterion::discounted(&info.config.rewards, info.config.gamma);
         SlicePolicy::new(&self.house, estimate.law(), criterion, until, budget)
             .map_err(|source| Error::Cache { path: self.path.clone(), source })
-    }
-
-    /// `policy` with the phases of run `id` in its cache, while they take at most half
-    /// of `budget`.
-    fn fill(&self, id: u32, policy: SlicePolicy, budget: u64) -> Result<SlicePolicy> {
-        let mut room = budget / 2;
-        let bytes = self.house.slice_states() as u64 * 16;
-        let listed = self.slices(id)?;
-        let mut humans: Vec<u32> = listed.iter().map(|p| p.0).collect();
-        humans.dedup();
-        for human in humans {
-            for (ball, rows) in self.human_phases(id, human, &listed)? {
-                if room < bytes {
-                    return Ok(policy);
-                }
-                policy.insert(human, ball, rows);
-                room -= bytes;
-            }
-        }
-        Ok(policy)
     }
 
     /// The path it was opened from.
@@ -682,6 +666,26 @@ impl PolicyFile {
             plans.push(PlanPoint { episodes, observations, sweeps, seconds, evaluation });
         }
         Ok(plans)
+    }
+}
+
+/// The phases of run `id` of a policy file planned on demand (`listed`, its table
+/// `slices`), which its [`SlicePolicy`] reads when a decision first needs them.
+struct FileSlices {
+    file: std::sync::Mutex<PolicyFile>,
+    id: u32,
+    listed: Vec<(u32, u32)>,
+    holds: std::collections::HashSet<(u32, u32)>,
+}
+
+impl SliceSource for FileSlices {
+    fn holds(&self, human: u32, ball: u32) -> bool {
+        self.holds.contains(&(human, ball))
+    }
+
+    fn phases(&self, human: u32) -> std::result::Result<HumanPhases, String> {
+        let file = self.file.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+        file.human_phases(self.id, human, &self.listed).map_err(|e| e.to_string())
     }
 }
 

@@ -190,7 +190,10 @@ mod tests {
             assert_eq!(file.slice_rows(0, h, b).unwrap().unwrap(), *fresh.rows(h, b), "({h}, {b})");
         }
         let loaded = file.slice_policy(0, u64::MAX).unwrap();
-        assert_eq!(loaded.planned(), 0, "the file's phases are read, not planned");
+        for &(h, b) in &listed {
+            assert_eq!(loaded.rows(h, b), fresh.rows(h, b), "({h}, {b})");
+        }
+        assert_eq!(loaded.planned(), 0, "the file's phases are read when needed, not planned");
         assert!(matches!(file.q_table(0), Err(Error::OnDemand { .. })));
         drop(file);
         // Asked again for a slice it holds: nothing is planned and the file stays as it was.
@@ -252,8 +255,14 @@ mod tests {
         assert!(err.contains("`meta.plan_tolerance` is missing"), "{err}");
         let lost_row =
             broken("lost-row.sqlite", "DELETE FROM q_values WHERE robot_x = 0 AND robot_y = 0 AND holding = 1;");
-        let file = PolicyFile::open(&lost_row);
-        let err = file.and_then(|f| f.slice_policy(0, u64::MAX).map(drop)).unwrap_err().to_string();
+        // A damaged phase is found when a decision first needs it: planned again, to the
+        // bits the file should have held, and the damage named.
+        let policy = PolicyFile::open(&lost_row).unwrap().slice_policy(0, u64::MAX).unwrap();
+        let fresh = PolicyFile::open(&path).unwrap().slice_planner(0, u64::MAX).unwrap();
+        assert_eq!(policy.rows(3, 7), fresh.rows(3, 7));
+        let err = policy.source_error().unwrap();
+        assert!(err.contains("rows of its") && err.contains("live states"), "{err}");
+        let err = plan_slices(&lost_row, None, &[(0, 5)], u64::MAX).unwrap_err().to_string();
         assert!(err.contains("rows of its") && err.contains("live states"), "{err}");
     }
 }

@@ -12,6 +12,20 @@ use crate::{Action, Criterion, Error, EstimatedLaw, House, Parts, Result, Until,
 /// The Q rows of one phase of a slice, slice-local ([`House::slice_index`]).
 pub type SliceRows = Arc<Vec<[f32; 4]>>;
 
+/// A human's phases by ball, with their Q rows (slice-local).
+pub type HumanPhases = Vec<(u32, Vec<[f32; 4]>)>;
+
+/// Where a [`SlicePolicy`] reads the phases planned before (a policy file) instead of
+/// planning them again: asked when a decision first needs a phase.
+pub trait SliceSource: Send + Sync {
+    /// Whether it holds the phase of `human` and `ball`.
+    fn holds(&self, human: u32, ball: u32) -> bool;
+
+    /// Every phase it holds of `human`, by ball, with their Q rows (one read of a
+    /// policy file gives them all); an error says why they cannot be read.
+    fn phases(&self, human: u32) -> std::result::Result<HumanPhases, String>;
+}
+
 /// A greedy policy on the law `law` whose (human, ball) slices are planned when first
 /// needed ([`SlicePlanner`] with `criterion` until `until`) and kept in a cache of at
 /// most about `budget` bytes, the least recently used dropped first. Planning is a
@@ -39,6 +53,9 @@ pub struct SlicePolicy {
     until: Until,
     budget: u64,
     cache: Mutex<Cache>,
+    source: Option<Box<dyn SliceSource>>,
+    /// The first error of the source: the phases it could not read were planned.
+    damaged: Mutex<Option<String>>,
     planned: AtomicU64,
     sweeps: AtomicU32,
     /// The bits of the largest last change of a phase planned (a non-negative `f64`,
@@ -62,6 +79,7 @@ struct Cache {
 }
 
 impl std::fmt::Debug for SlicePolicy {
+    // The source is a file or a test's table: its name says nothing more.
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("SlicePolicy")
             .field("criterion", &self.criterion)
@@ -109,10 +127,19 @@ impl SlicePolicy {
             until,
             budget,
             cache: Mutex::new(Cache::default()),
+            source: None,
+            damaged: Mutex::new(None),
             planned: AtomicU64::new(0),
             sweeps: AtomicU32::new(0),
             change: AtomicU64::new(0),
         })
+    }
+
+    /// This policy reading the phases `source` holds from it when a decision first
+    /// needs them, instead of planning them (the same bits either way).
+    #[must_use]
+    pub fn with_source(self, source: Box<dyn SliceSource>) -> Self {
+        SlicePolicy { source: Some(source), ..self }
     }
 
     /// The least bytes a cache needs: the planning of one slice ([`SlicePlanner::bytes`])
@@ -200,6 +227,9 @@ impl SlicePolicy {
         let mut keep = None;
         let rows = cell.get_or_init(|| {
             fresh = true;
+            if let Some(rows) = self.read_source(human, ball) {
+                return Arc::new(rows);
+            }
             let held = self.held(human);
             if ball == self.house.held() {
                 return Arc::new(held.plan.q.clone());
@@ -220,6 +250,31 @@ impl SlicePolicy {
         }
         drop(keep);
         rows
+    }
+
+    /// The rows of the phase of `human` and `ball` read from the source, the human's
+    /// other phases there put in the cache beside them; `None` where the source does
+    /// not hold it, or cannot read it (then it is planned, to the same bits).
+    fn read_source(&self, human: u32, ball: u32) -> Option<Vec<[f32; 4]>> {
+        let source = self.source.as_ref().filter(|s| s.holds(human, ball))?;
+        let mut mine = None;
+        let phases = source.phases(human).map_err(|e| {
+            self.damaged.lock().expect("the error's lock").get_or_insert(e);
+        });
+        for (b, rows) in phases.ok()? {
+            if b == ball {
+                mine = Some(rows);
+            } else if !self.has(human, b) {
+                self.insert(human, b, rows);
+            }
+        }
+        mine
+    }
+
+    /// The first error of the source, if a phase it holds could not be read (that phase
+    /// was planned instead, to the bits it should have held).
+    pub fn source_error(&self) -> Option<String> {
+        self.damaged.lock().expect("the error's lock").clone()
     }
 
     /// Whether the cache holds the Q rows of the phase of `human` and `ball`.
