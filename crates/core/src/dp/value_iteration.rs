@@ -220,7 +220,12 @@ impl<'a> SweepWatch<'a> {
     }
 }
 
-fn value_iteration<L: ObstacleLaw + ?Sized>(house: &House, law: &L, query: &PlanQuery, warm: Option<Vec<f64>>) -> Planned {
+fn value_iteration<L: ObstacleLaw + ?Sized>(
+    house: &House,
+    law: &L,
+    query: &PlanQuery,
+    warm: Option<Vec<f64>>,
+) -> Planned {
     let PlanQuery { criterion, until, humans, .. } = *query;
     let never = AtomicBool::new(false);
     let stop = query.stop.unwrap_or(&never);

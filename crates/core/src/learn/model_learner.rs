@@ -3,6 +3,7 @@
 //! ([`Estimate`]) and plans on its estimate ([`crate::plan`]), replanning on a schedule
 //! of episodes; a run of it keeps its estimate and plans ([`ModelState`]).
 
+use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use rayon::prelude::*;
@@ -20,6 +21,7 @@ use crate::{Criterion, PlanQuery, Until};
 use crate::{Error, EvalQuery, Evaluation};
 use crate::{House, Parts};
 use crate::{Phase, Progress, Run};
+use crate::{QTable, SlicePolicy};
 
 /// Episodes of experience played by one task; their counts are added in task order,
 /// so the estimate is the same whatever the thread count.
@@ -46,13 +48,29 @@ pub struct PlanPoint {
 }
 
 /// What a model run keeps beside its Q table: its estimate of the obstacles' law (what
-/// it continues from) and its plans (its learning curve).
+/// it continues from), its plans (its learning curve) and, planned on demand, its last
+/// plan's policy (in place of a Q table).
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct ModelState {
     /// The counts of every obstacle move it saw.
     pub estimate: Estimate,
     /// Its plans, in order.
     pub plans: Vec<PlanPoint>,
+    /// Planned on demand ([`TrainConfig::on_demand`]): the last plan, with the slices
+    /// its evaluations met in its cache.
+    pub on_demand: Option<Arc<SlicePolicy>>,
+}
+
+impl ModelState {
+    /// Planned on demand: fills the last plan's point in with the run's evaluation
+    /// `evaluation`, which planned the slices it met, and with the sweeps and the
+    /// `seconds` that took.
+    pub fn evaluated(&mut self, evaluation: Evaluation, seconds: f64) {
+        let Some(policy) = &self.on_demand else { return };
+        if let Some(last) = self.plans.last_mut() {
+            *last = PlanPoint { sweeps: policy.sweeps(), seconds, evaluation, ..*last };
+        }
+    }
 }
 
 /// The model learner: [`Run::learn_model`] (and [`Run::learn_from_log`] for a camera's
@@ -94,7 +112,7 @@ impl Learner for ModelLearner {
     }
 
     fn restore(&self, estimate: Option<Estimate>, plans: Vec<PlanPoint>) -> LearnerState {
-        LearnerState::Model(Box::new(ModelState { estimate: estimate.unwrap_or_default(), plans }))
+        LearnerState::Model(Box::new(ModelState { estimate: estimate.unwrap_or_default(), plans, on_demand: None }))
     }
 
     fn continue_run(&self, run: &mut Run, l: &Lesson<'_>) {
@@ -169,9 +187,15 @@ impl Run {
     ) {
         let call = self.begin();
         let target = self.episodes + episodes;
-        let ModelState { mut estimate, mut plans } = self.model_state();
+        let ModelState { mut estimate, mut plans, mut on_demand } = self.model_state();
         let mut warm = None;
-        let schedule: Vec<u64> = plan_schedule(target).into_iter().filter(|&p| p > self.episodes).collect();
+        // Planned on demand, a plan is made of the slices its evaluation meets, each
+        // planned cold: one plan, at the end, rather than a learning curve of them.
+        let schedule: Vec<u64> = if config.on_demand {
+            vec![target]
+        } else {
+            plan_schedule(target).into_iter().filter(|&p| p > self.episodes).collect()
+        };
         for point in schedule {
             while self.episodes < point {
                 if stop.load(Ordering::Relaxed) {
@@ -193,13 +217,17 @@ impl Run {
                 ..self.progress(&call)
             });
             let report = |run: &Run, phase| progress(&Progress { phase, ..run.progress(&call) });
-            let values = self.replan(house, config, &estimate, &mut plans, warm.take(), until, stop, &report);
-            warm = Some(values);
+            if config.on_demand {
+                on_demand = Some(self.replan_on_demand(house, config, &estimate, &mut plans, until));
+            } else {
+                let values = self.replan(house, config, &estimate, &mut plans, warm.take(), until, stop, &report);
+                warm = Some(values);
+            }
             if self.interrupted {
                 break;
             }
         }
-        self.state = LearnerState::Model(Box::new(ModelState { estimate, plans }));
+        self.state = LearnerState::Model(Box::new(ModelState { estimate, plans, on_demand }));
         self.end(&call);
     }
 
@@ -255,6 +283,34 @@ impl Run {
         planned.values
     }
 
+    /// The plan on demand of `estimate`'s law: a [`SlicePolicy`] whose slices are
+    /// planned when a decision first needs them, so nothing is planned yet. Its point
+    /// is added to `plans` with an empty evaluation, which the run's evaluation fills
+    /// in ([`ModelState::evaluated`]: the slices it meets are the ones planned). The
+    /// run's Q table is left empty.
+    fn replan_on_demand(
+        &mut self,
+        house: &House,
+        config: &TrainConfig,
+        estimate: &Estimate,
+        plans: &mut Vec<PlanPoint>,
+        until: Until,
+    ) -> Arc<SlicePolicy> {
+        let criterion = Criterion::discounted(&config.rewards, config.gamma);
+        let budget = config.cache_memory.unwrap_or_else(crate::default_max_memory);
+        let budget = budget.max(SlicePolicy::slice_bytes(house));
+        let policy = SlicePolicy::new(house, estimate.law(), criterion, until, budget).expect("a budget of one slice");
+        plans.push(PlanPoint {
+            episodes: self.episodes,
+            observations: estimate.observations(),
+            sweeps: 0,
+            seconds: 0.0,
+            evaluation: Evaluation::default(),
+        });
+        self.q = QTable::new(0);
+        Arc::new(policy)
+    }
+
     /// Counts episodes' ends into the run's blocks and steps (those of its humans).
     fn record(&mut self, config: &TrainConfig, ends: &[Ended]) {
         let block = u64::from(config.block);
@@ -283,7 +339,7 @@ impl Run {
         progress: &(dyn Fn(&Progress) + Sync),
     ) {
         let call = self.begin();
-        let ModelState { mut estimate, mut plans } = self.model_state();
+        let ModelState { mut estimate, mut plans, mut on_demand } = self.model_state();
         estimate.add(&observe_segments(house, segments));
         self.episodes += episodes;
         let learned = segments.iter().filter(|s| s.first().is_some_and(|p| self.learns(p.human)));
@@ -293,9 +349,13 @@ impl Run {
             ..self.progress(&call)
         });
         let report = |run: &Run, phase| progress(&Progress { phase, ..run.progress(&call) });
-        let never = AtomicBool::new(false);
-        self.replan(house, config, &estimate, &mut plans, None, Until::MODEL, &never, &report);
-        self.state = LearnerState::Model(Box::new(ModelState { estimate, plans }));
+        if config.on_demand {
+            on_demand = Some(self.replan_on_demand(house, config, &estimate, &mut plans, Until::MODEL));
+        } else {
+            let never = AtomicBool::new(false);
+            self.replan(house, config, &estimate, &mut plans, None, Until::MODEL, &never, &report);
+        }
+        self.state = LearnerState::Model(Box::new(ModelState { estimate, plans, on_demand }));
         self.end(&call);
     }
 }

@@ -348,6 +348,34 @@ impl House {
         self.free_cells.len() as u64 * (self.ball_cells.len() as u64 - 1)
     }
 
+    /// The index of `p` within its (human, ball) slice's phase: `set * free + robot`,
+    /// `0..slice_states()`, the order of [`crate::SlicePlanner`]'s rows.
+    #[inline]
+    pub fn slice_index(&self, p: Parts) -> usize {
+        p.obstacle as usize * self.free_cells.len() + p.robot as usize
+    }
+
+    /// The states of the phase of the human at free cell `human` and ball `ball` (a
+    /// ball cell, or [`House::held`]) from which a step starts ([`House::is_live`]):
+    /// the rows that phase has in a policy file.
+    pub fn phase_live_states(&self, human: u32, ball: u32) -> u64 {
+        let free = self.free_cells.len() as u32;
+        let mut n = 0u64;
+        for obstacle in 0..self.set_count() as u32 {
+            n += (0..free).filter(|&robot| self.is_live(Parts { robot, obstacle, human, ball })).count() as u64;
+        }
+        n
+    }
+
+    /// The dense state index of `p` counted in 64 bits: [`House::index`] where the
+    /// dense index covers the house, and the same formula past it (the `state` column
+    /// of a policy planned on demand, for any house).
+    pub fn wide_index(&self, p: Parts) -> u64 {
+        let (f, sets) = (self.free_cells.len() as u64, self.set_cells.len() as u64);
+        let balls = u64::from(self.held()) + 1;
+        ((u64::from(p.human) * balls + u64::from(p.ball)) * sets + u64::from(p.obstacle)) * f + u64::from(p.robot)
+    }
+
     /// The first state of the slice where the human and the ball are fixed; the slice
     /// holds `sets * free` states, robot innermost.
     pub fn slice_start(&self, human: u32, ball: u32) -> State {

@@ -124,7 +124,13 @@ impl Pipeline {
             check_output(out, force)?;
         }
         let runs = (0..spec.seeds)
-            .map(|i| (Run { humans: humans.clone(), ..Run::new(&house, config.learner, spec.seed, i) }, config))
+            .map(|i| {
+                if config.on_demand {
+                    (Run::on_demand(spec.seed, i), config)
+                } else {
+                    (Run { humans: humans.clone(), ..Run::new(&house, config.learner, spec.seed, i) }, config)
+                }
+            })
             .collect();
         Ok(Pipeline {
             experience: None,
@@ -299,7 +305,15 @@ impl Pipeline {
         if on_stop == OnStop::Discard && (interrupted || stop.load(Ordering::Relaxed)) {
             return Err(TrainError::Stopped);
         }
+        let clock = Instant::now();
         let evaluations = pool.install(|| evaluate_runs(&house, &runs, &configs, eval_episodes, EVAL_SEED));
+        // A run planned on demand planned the slices its evaluation met: that is its plan.
+        let mut runs = runs;
+        for (run, &e) in runs.iter_mut().zip(&evaluations) {
+            if let househelper_core::LearnerState::Model(m) = &mut run.state {
+                m.evaluated(e, clock.elapsed().as_secs_f64());
+            }
+        }
         let best = best_run(&evaluations);
         let save_seconds = match &out {
             Some(out) => {
