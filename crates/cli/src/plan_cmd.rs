@@ -60,12 +60,7 @@ pub(crate) fn run(args: &PlanArgs) -> anyhow::Result<()> {
 fn slices_of(house: &House, args: &PlanArgs) -> anyhow::Result<Vec<(u32, u32)>> {
     if args.all {
         let humans = house.free_cells().len() as u32;
-        let mut all = Vec::new();
-        for human in 0..humans {
-            let own = house.ball_index(house.free_cells()[human as usize]);
-            all.extend((0..house.held()).filter(|&b| Some(b) != own).map(|b| (human, b)));
-        }
-        return Ok(all);
+        return Ok((0..humans).flat_map(|human| house.slice_balls(human).map(move |ball| (human, ball))).collect());
     }
     let mut humans = Vec::new();
     for &(x, y) in &args.humans {

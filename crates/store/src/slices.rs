@@ -204,9 +204,8 @@ mod tests {
         assert_eq!(std::fs::read(&path).unwrap(), before);
         // Every slice planned: the file answers for every situation a whole-table file
         // does, each with the action the planner gives it.
-        let every: Vec<(u32, u32)> = (0..house.free_cells().len() as u32)
-            .flat_map(|h| (0..house.held()).filter(move |&b| b != h).map(move |b| (h, b)))
-            .collect();
+        let every: Vec<(u32, u32)> =
+            (0..house.free_cells().len() as u32).flat_map(|h| house.slice_balls(h).map(move |b| (h, b))).collect();
         let done = plan_slices(&path, None, &every, u64::MAX).unwrap();
         assert_eq!((done.added, done.phases), (132 + 12 - 5, 132 + 12));
         let planned = view(&path);

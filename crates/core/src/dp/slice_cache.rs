@@ -428,7 +428,7 @@ mod tests {
                 .rev()
                 .collect()
         });
-        assert!(first.iter().zip(&again).all(|(a, b)| **a == *b));
+        assert_eq!(first.iter().map(|rows| rows.to_vec()).collect::<Vec<_>>(), again);
         assert!(tight.cached().len() < all.len() / 4, "the tight cache dropped slices: {}", tight.cached().len());
         // Each phase is the slice planner's.
         let planner = SlicePlanner::new(&house, one.law(), one.criterion(), one.until());

@@ -143,8 +143,8 @@ impl<'h> SliceSolver<'h> {
             .with_max_len(1)
             .map(|human| {
                 let held = self.held(human);
-                (0..house.held())
-                    .filter(|&ball| house.free_to_ball(human) != ball)
+                house
+                    .slice_balls(human)
                     .map(|ball| valid_start_sum(house, human, ball, &self.fetch(&held, ball)))
                     .collect()
             })

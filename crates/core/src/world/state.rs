@@ -348,6 +348,13 @@ impl House {
         self.free_cells.len() as u64 * (self.ball_cells.len() as u64 - 1)
     }
 
+    /// The balls of the slices of the human at free cell `human`, in order: every ball
+    /// cell but the human's own ([`House::slice_count`] counts them over the humans).
+    pub fn slice_balls(&self, human: u32) -> impl Iterator<Item = u32> + use<'_> {
+        let own = self.free_to_ball(human);
+        (0..self.held()).filter(move |&ball| ball != own)
+    }
+
     /// The index of `p` within its (human, ball) slice's phase: `set * free + robot`,
     /// `0..slice_states()`, the order of [`crate::SlicePlanner`]'s rows.
     #[inline]
