@@ -55,43 +55,9 @@ pub(crate) fn run(args: &PlanArgs) -> anyhow::Result<()> {
 }
 
 /// The (human, ball) slices of `--humans` x `--balls` (or `--all`), as indices, each
-/// cell checked against the house: a human on a free cell, a ball on a ball cell other
-/// than the human's.
+/// cell checked against the house (`House::slices_of`).
 fn slices_of(house: &House, args: &PlanArgs) -> anyhow::Result<Vec<(u32, u32)>> {
-    if args.all {
-        let humans = house.free_cells().len() as u32;
-        return Ok((0..humans).flat_map(|human| house.slice_balls(human).map(move |ball| (human, ball))).collect());
-    }
-    let mut humans = Vec::new();
-    for &(x, y) in &args.humans {
-        let cell = house.cell_at("human", x, y).context("--humans")?;
-        let index = house.free_index(cell).with_context(|| {
-            format!(
-                "--humans: cell ({x},{y}) is on furniture `{}`, not a free cell",
-                house.furniture_at(cell).unwrap_or("?")
-            )
-        })?;
-        humans.push((index, cell));
-    }
-    let mut balls = Vec::new();
-    for &(x, y) in &args.balls {
-        let cell = house.cell_at("ball", x, y).context("--balls")?;
-        let index = house.ball_index(cell).with_context(|| {
-            format!(
-                "--balls: cell ({x},{y}) is not a ball cell (furniture `{}` with no free neighbour)",
-                house.furniture_at(cell).unwrap_or("?")
-            )
-        })?;
-        balls.push((index, cell));
-    }
-    let mut slices = Vec::new();
-    for &(h, hc) in &humans {
-        for &(b, bc) in &balls {
-            if hc == bc {
-                bail!("--balls: the ball at ({},{}) is on the human's cell: no episode has that slice", bc.x, bc.y);
-            }
-            slices.push((h, b));
-        }
-    }
-    Ok(slices)
+    let chosen = |cells: &[(i64, i64)]| (!args.all).then(|| cells.to_vec());
+    let (humans, balls) = (chosen(&args.humans), chosen(&args.balls));
+    Ok(house.slices_of(humans.as_deref(), balls.as_deref(), ("--humans", "--balls"))?)
 }

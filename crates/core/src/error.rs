@@ -294,6 +294,10 @@ pub enum Error {
     /// twice.
     #[error("{0}")]
     Humans(String),
+    /// A choice of (human, ball) slices that names a cell outside the grid, a human on
+    /// furniture, a ball off the ball cells or on its human's cell.
+    #[error("{0}")]
+    SliceChoice(String),
     /// A training setting out of range.
     #[error("invalid training setting: {0}")]
     Config(String),

@@ -1,7 +1,7 @@
 //! The househelper policy file: a SQLite database that plain SQL, the command line
 //! and the Python bindings all read. [`save`] writes one atomically; [`PolicyFile`]
 //! opens one and reads its runs and Q tables back (or, for a policy planned on demand,
-//! its law and slices: [`PolicyFile::slice_policy`]; [`plan_slices`] adds slices). The `pipeline` module is the one
+//! its law and slices: [`PolicyFile::slice_policy`]; [`plan_slices`] adds slices, [`add_slices`] those other processes planned). The `pipeline` module is the one
 //! training pipeline of every front-end: [`TrainRequest`] is a training as the command
 //! line or Python asks for it, checked in one place into a [`Pipeline`] (train,
 //! evaluate, choose the default run, save). The schema is
@@ -28,7 +28,7 @@ pub use pipeline::request::TrainRequest;
 pub use pipeline::run::{OnStop, Pipeline, Silent, TrainError, Trained, Watch};
 pub use read::{PolicyFile, RunInfo};
 pub use schema::{FORMAT, SCHEMA_VERSION, SLICES_SQL, obstacle_columns, schema_sql};
-pub use slices::{SlicesPlanned, plan_slices};
+pub use slices::{SlicesPlanned, add_slices, plan_slices};
 pub use write::{RunRecord, check_output, save};
 
 /// A `Result` whose error is this crate's [`Error`].

@@ -35,7 +35,7 @@ pub struct SlicesPlanned {
 pub fn plan_slices(path: &Path, run: Option<i64>, slices: &[(u32, u32)], budget: u64) -> Result<SlicesPlanned> {
     let file = PolicyFile::open(path)?;
     let house = file.house().clone();
-    let until = file.on_demand().ok_or_else(|| Error::NotOnDemand(path.to_owned()))?;
+    file.on_demand().ok_or_else(|| Error::NotOnDemand(path.to_owned()))?;
     let chosen = file.run(run)?.run_id;
     let policy = file.slice_planner(chosen, budget)?;
     let mut wanted: Vec<(u32, u32)> = slices.iter().flat_map(|&(h, b)| [(h, b), (h, house.held())]).collect();
@@ -44,16 +44,99 @@ pub fn plan_slices(path: &Path, run: Option<i64>, slices: &[(u32, u32)], budget:
     let held = file.slices(chosen)?;
     let holds: std::collections::HashSet<(u32, u32)> = held.iter().copied().collect();
     let (present, missing): (Vec<_>, Vec<_>) = wanted.into_iter().partition(|key| holds.contains(key));
-    if missing.is_empty() {
-        let rows = file.run(Some(i64::from(chosen)))?.visited_states;
+    let added: Vec<Phase> = missing.iter().map(|&(human, ball)| ((human, ball), policy.rows(human, ball))).collect();
+    rewrite_with(path, &file, chosen, added, present.len() as u64)
+}
+
+/// Adds to the policy planned on demand at `path` the phases of run `run` (the default
+/// run with `None`) that the files `sources` hold and it does not: copies of it in
+/// which other processes planned slices (`househelper.distributed.plan_slices` plans
+/// them as Ray tasks). Each source must be a copy of the same policy (the same meta,
+/// house, law and settings, and the same runs); a phase is the planner's function of
+/// those alone, so the file written is the one [`plan_slices`] writes for the same
+/// slices, bit for bit. Nothing is written when nothing is missing; an error before
+/// the rename leaves the file as it was.
+pub fn add_slices(path: &Path, run: Option<i64>, sources: &[std::path::PathBuf]) -> Result<SlicesPlanned> {
+    let file = PolicyFile::open(path)?;
+    file.on_demand().ok_or_else(|| Error::NotOnDemand(path.to_owned()))?;
+    let chosen = file.run(run)?.run_id;
+    let mut known: std::collections::HashSet<(u32, u32)> = file.slices(chosen)?.into_iter().collect();
+    let mut added: Vec<Phase> = Vec::new();
+    let mut present = 0u64;
+    for source in sources {
+        let other = PolicyFile::open(source)?;
+        same_policy(&file, &other)?;
+        let listed = other.slices(chosen)?;
+        let mut humans: Vec<u32> = listed.iter().map(|p| p.0).collect();
+        humans.dedup();
+        for human in humans {
+            for (ball, rows) in other.human_phases(chosen, human, &listed)? {
+                if known.insert((human, ball)) {
+                    added.push(((human, ball), std::sync::Arc::new(rows)));
+                } else {
+                    present += 1;
+                }
+            }
+        }
+    }
+    rewrite_with(path, &file, chosen, added, present)
+}
+
+/// Refuses `other` unless it is a copy of the policy of `file` (slices aside).
+fn same_policy(file: &PolicyFile, other: &PolicyFile) -> Result<()> {
+    let differ = |what: &str| {
+        Error::Merge(format!(
+            "`{}` is not a copy of the policy `{}`: {what} differ",
+            other.path().display(),
+            file.path().display()
+        ))
+    };
+    if other.on_demand().is_none() {
+        return Err(Error::NotOnDemand(other.path().to_owned()));
+    }
+    // Every key but the time each was written.
+    let keys = file.meta().keys().chain(other.meta().keys()).filter(|k| *k != "created_at");
+    if let Some(key) = keys.into_iter().find(|k| file.meta().get(*k) != other.meta().get(*k)) {
+        return Err(differ(&format!("their `meta.{key}`")));
+    }
+    if file.runs().len() != other.runs().len() {
+        return Err(differ("their numbers of runs"));
+    }
+    for (a, b) in file.runs().iter().zip(other.runs()) {
+        let same = a.run_id == b.run_id
+            && a.seed == b.seed
+            && a.master_seed == b.master_seed
+            && a.episodes == b.episodes
+            && a.config == b.config
+            && a.eval_seed == b.eval_seed
+            && a.eval_episodes == b.eval_episodes;
+        if !same {
+            return Err(differ(&format!("their runs {}", a.run_id)));
+        }
+        if file.estimate(a.run_id)? != other.estimate(b.run_id)? {
+            return Err(differ(&format!("the laws of their runs {}", a.run_id)));
+        }
+    }
+    Ok(())
+}
+
+/// Writes the policy `file` (at `path`) again with the phases `added` of run `chosen`
+/// besides every phase it holds (nothing is written when `added` is empty): the same
+/// runs, curves and law, the phases in key order.
+fn rewrite_with(path: &Path, file: &PolicyFile, chosen: u32, added: Vec<Phase>, present: u64) -> Result<SlicesPlanned> {
+    let house = file.house().clone();
+    let until = file.on_demand().ok_or_else(|| Error::NotOnDemand(path.to_owned()))?;
+    if added.is_empty() {
+        let run = file.run(Some(i64::from(chosen)))?;
         return Ok(SlicesPlanned {
             run: chosen,
             added: 0,
-            present: present.len() as u64,
-            phases: held.len() as u64,
-            rows,
+            present,
+            phases: file.slices(chosen)?.len() as u64,
+            rows: run.visited_states,
         });
     }
+    let new = added.len() as u64;
     // Every run's phases, read whole (the chosen run's new ones added below).
     let mut phases: Vec<Vec<Phase>> = Vec::with_capacity(file.runs().len());
     for info in file.runs() {
@@ -69,14 +152,11 @@ pub fn plan_slices(path: &Path, run: Option<i64>, slices: &[(u32, u32)], budget:
         phases.push(mine);
     }
     let index = file.runs().iter().position(|r| r.run_id == chosen).expect("a run of the file");
-    for &(human, ball) in &missing {
-        phases[index].push(((human, ball), policy.rows(human, ball)));
-    }
+    phases[index].extend(added);
     phases[index].sort_by_key(|p| p.0);
     let counted = |p: &[Phase]| (p.len() as u64, live_rows(&house, p));
     let (count, rows) = counted(&phases[index]);
-    let done =
-        SlicesPlanned { run: chosen, added: missing.len() as u64, present: present.len() as u64, phases: count, rows };
+    let done = SlicesPlanned { run: chosen, added: new, present, phases: count, rows };
     let estimates = file.runs().iter().map(|r| file.estimate(r.run_id)).collect::<Result<Vec<Option<Estimate>>>>()?;
     let curves = file
         .runs()
@@ -263,5 +343,75 @@ mod tests {
         assert!(err.contains("rows of its") && err.contains("live states"), "{err}");
         let err = plan_slices(&lost_row, None, &[(0, 5)], u64::MAX).unwrap_err().to_string();
         assert!(err.contains("rows of its") && err.contains("live states"), "{err}");
+    }
+
+    /// Every row of every table of a policy file, the time it was written aside.
+    fn contents(path: &Path) -> Vec<String> {
+        let conn = rusqlite::Connection::open(path).unwrap();
+        let tables: Vec<String> = conn
+            .prepare("SELECT name FROM sqlite_master WHERE type = 'table' ORDER BY name")
+            .unwrap()
+            .query_map([], |r| r.get(0))
+            .unwrap()
+            .collect::<rusqlite::Result<_>>()
+            .unwrap();
+        let mut rows = Vec::new();
+        for table in tables {
+            let mut st = conn.prepare(&format!("SELECT * FROM {table}")).unwrap();
+            let n = st.column_count();
+            let read = st
+                .query_map([], |r| {
+                    Ok((0..n).map(|i| format!("{:?}", r.get_ref(i).unwrap())).collect::<Vec<_>>().join("|"))
+                })
+                .unwrap();
+            rows.extend(read.map(|row| format!("{table}: {}", row.unwrap())).filter(|row| !row.contains("created_at")));
+        }
+        assert!(rows.len() > 1000, "{} rows", rows.len());
+        rows
+    }
+
+    #[test]
+    fn slices_planned_in_copies_and_added_give_the_file_one_plan_gives() {
+        let house = small();
+        let dir = tempfile::tempdir().unwrap();
+        let path = with_slices(&house, dir.path(), &[(3, 7)]);
+        let copy = |name: &str| {
+            let to = dir.path().join(name);
+            std::fs::copy(&path, &to).unwrap();
+            to
+        };
+        let (one, first, second) = (copy("one.sqlite"), copy("first.sqlite"), copy("second.sqlite"));
+        // One process plans every slice of humans 0-5; two copies plan them by halves
+        // (overlapping in human 3), as two workers would.
+        let humans = |r: std::ops::Range<u32>| -> Vec<(u32, u32)> {
+            r.flat_map(|h| house.slice_balls(h).map(move |b| (h, b))).collect()
+        };
+        plan_slices(&one, None, &humans(0..6), u64::MAX).unwrap();
+        plan_slices(&first, None, &humans(0..4), u64::MAX).unwrap();
+        plan_slices(&second, None, &humans(3..6), u64::MAX).unwrap();
+        let done = add_slices(&path, None, &[first.clone(), second.clone()]).unwrap();
+        // 6 humans of 11 balls and a held phase each, less the 2 phases the file held.
+        assert_eq!((done.added, done.phases), (6 * 12 - 2, 6 * 12));
+        assert_eq!(done.present, 2 + 12, "the file's own two in the first copy, human 3 again in the second");
+        assert_eq!(contents(&path), contents(&one), "the one process's file, bit for bit");
+        // Added again: nothing is missing, nothing is written.
+        let before = std::fs::read(&path).unwrap();
+        assert_eq!(add_slices(&path, None, &[second]).unwrap().added, 0);
+        assert_eq!(std::fs::read(&path).unwrap(), before);
+        // A copy of another policy (another law) is refused, naming it, and nothing is written.
+        let other = copy("other.sqlite");
+        rusqlite::Connection::open(&other)
+            .unwrap()
+            .execute_batch("UPDATE model_counts SET stay = 2 WHERE picture = 0;")
+            .unwrap();
+        let err = add_slices(&path, None, &[other]).unwrap_err().to_string();
+        assert!(
+            err.contains("other.sqlite` is not a copy of the policy") && err.contains("laws of their runs 0"),
+            "{err}"
+        );
+        let whole = dir.path().join("whole.sqlite");
+        std::fs::write(&whole, b"not a policy").unwrap();
+        assert!(add_slices(&path, None, &[whole]).is_err());
+        assert_eq!(std::fs::read(&path).unwrap(), before, "nothing written");
     }
 }

@@ -355,6 +355,64 @@ impl House {
         (0..self.held()).filter(move |&ball| ball != own)
     }
 
+    /// The (human, ball) slices (free-cell index of the human, ball-cell index of the
+    /// ball) of the humans at the cells `humans` (every human with `None`) with the
+    /// balls at the cells `balls` (with `None`, every ball of each human's slices), in
+    /// that order. `arguments` names the two lists in messages (`--humans`, `humans=`):
+    /// a cell outside the grid, a human on furniture, a ball off the ball cells or on
+    /// the human's cell is refused naming it.
+    pub fn slices_of(
+        &self,
+        humans: Option<&[(i64, i64)]>,
+        balls: Option<&[(i64, i64)]>,
+        arguments: (&str, &str),
+    ) -> Result<Vec<(u32, u32)>> {
+        let (humans_arg, balls_arg) = arguments;
+        let chosen = |message: String| Error::SliceChoice(message);
+        let humans: Vec<u32> = match humans {
+            None => (0..self.free_cells.len() as u32).collect(),
+            Some(cells) => cells
+                .iter()
+                .map(|&(x, y)| {
+                    let cell = self.cell_at("human", x, y).map_err(|e| chosen(format!("{humans_arg}: {e}")))?;
+                    self.free_index(cell).ok_or_else(|| {
+                        let on = self.furniture_at(cell).unwrap_or("?");
+                        chosen(format!("{humans_arg}: cell ({x},{y}) is on furniture `{on}`, not a free cell"))
+                    })
+                })
+                .collect::<Result<_>>()?,
+        };
+        let Some(cells) = balls else {
+            return Ok(humans.iter().flat_map(|&h| self.slice_balls(h).map(move |b| (h, b))).collect());
+        };
+        let balls: Vec<u32> = cells
+            .iter()
+            .map(|&(x, y)| {
+                let cell = self.cell_at("ball", x, y).map_err(|e| chosen(format!("{balls_arg}: {e}")))?;
+                self.ball_index(cell).ok_or_else(|| {
+                    let on = self.furniture_at(cell).unwrap_or("?");
+                    chosen(format!(
+                        "{balls_arg}: cell ({x},{y}) is not a ball cell (furniture `{on}` with no free neighbour)"
+                    ))
+                })
+            })
+            .collect::<Result<_>>()?;
+        let mut slices = Vec::with_capacity(humans.len() * balls.len());
+        for &h in &humans {
+            for &b in &balls {
+                if b == self.free_to_ball(h) {
+                    let c = self.ball_cells[b as usize];
+                    return Err(chosen(format!(
+                        "{balls_arg}: the ball at ({},{}) is on the human's cell: no episode has that slice",
+                        c.x, c.y
+                    )));
+                }
+                slices.push((h, b));
+            }
+        }
+        Ok(slices)
+    }
+
     /// The index of `p` within its (human, ball) slice's phase: `set * free + robot`,
     /// `0..slice_states()`, the order of [`crate::SlicePlanner`]'s rows.
     #[inline]
