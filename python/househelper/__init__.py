@@ -3,10 +3,11 @@
 Look up the robot's move in a trained policy file (``Policy``), map ceiling-camera
 coordinates to the grid (``GridMap``), simulate the house task as a Gymnasium
 environment (``HouseEnv``, ``househelper/House-v0``), draw the house (``render``),
-train (``train``), and write and read experience logs, what a ceiling camera sees a
-step at a time (``simulate``, ``read_experience``), all backed by the Rust core; with
-the ``ray`` extra, train over Ray workers (``distributed.train``) and sweep settings
-with Ray Tune (``sweep``). Cells are ``(x, y)`` with ``y = 0`` the top row (SPEC §1).
+train (``train``), plan the slices of a policy planned on demand (``plan_slices``),
+and write and read experience logs, what a ceiling camera sees a step at a time
+(``simulate``, ``read_experience``), all backed by the Rust core; with the ``ray``
+extra, train and plan slices over Ray workers (``distributed.train``,
+``distributed.plan_slices``) and sweep settings with Ray Tune (``sweep``). Cells are ``(x, y)`` with ``y = 0`` the top row (SPEC §1).
 """
 
 from __future__ import annotations
@@ -21,10 +22,13 @@ from ._native import (
     Training,
     TrainedRun,
     Transitions,
+    add_slices,
     merge,
+    plan_slices,
     read_experience,
     render,
     simulate,
+    slices_of,
     train,
     training_bytes,
 )
@@ -61,10 +65,13 @@ __all__ = [
     "Training",
     "Transitions",
     "UnknownRunError",
+    "add_slices",
     "merge",
+    "plan_slices",
     "read_experience",
     "render",
     "simulate",
+    "slices_of",
     "sweep",
     "train",
     "training_bytes",

@@ -23,11 +23,14 @@ __all__ = [
     "TrainedRun",
     "Training",
     "Transitions",
+    "add_slices",
     "check_training",
     "merge",
+    "plan_slices",
     "read_experience",
     "render",
     "simulate",
+    "slices_of",
     "train",
     "training_bytes",
 ]
@@ -643,6 +646,52 @@ def merge(
     training, bit for bit. An existing ``out`` is replaced only with ``force=True``.
     Returns the ``Training`` read back from the file (its runs' ``seconds``: the parts'
     learning seconds summed)."""
+
+def slices_of(
+    path: str | os.PathLike[str],
+    *,
+    humans: Sequence[CellLike] | None = None,
+    balls: Sequence[CellLike] | None = None,
+) -> list[tuple[int, int]]:
+    """The (human, ball) slices of the policy at ``path`` of the humans at ``humans`` (every
+    human with ``None``) with the balls at ``balls`` (every ball of each human's slices
+    with ``None``), as pairs of (free-cell index of the human, ball-cell index of the
+    ball): what ``plan_slices`` plans for the same arguments. A cell outside the house,
+    a human on furniture, a ball off the ball cells or on its human's cell is a
+    ``SituationError`` naming it; a whole-table policy, a ``PolicyFileError``."""
+
+def plan_slices(
+    path: str | os.PathLike[str],
+    *,
+    humans: Sequence[CellLike] | None = None,
+    balls: Sequence[CellLike] | None = None,
+    slices: Sequence[tuple[int, int]] | None = None,
+    run: int | None = None,
+    max_memory: int | None = None,
+) -> dict[str, Any]:
+    """Plans the (human, ball) slices of the policy planned on demand at ``path`` that it
+    does not hold yet and writes the file again with them, atomically, as ``househelper
+    plan`` does: the slices of ``humans`` x ``balls`` (cells; ``None`` for every human
+    or every ball of each human), or the index pairs ``slices`` (``slices_of``'s), of
+    run ``run`` (the default run with ``None``), in a cache of at most ``max_memory``
+    bytes (default: half of this machine's memory). Works without the GIL. Returns the
+    dict of ``househelper plan --json``: ``file``, ``run``, ``slices``,
+    ``phases_added``, ``phases_present``, ``phases``, ``rows``.
+    ``distributed.plan_slices`` plans them in Ray tasks."""
+
+def add_slices(
+    path: str | os.PathLike[str],
+    sources: Sequence[str | os.PathLike[str]],
+    *,
+    run: int | None = None,
+) -> dict[str, Any]:
+    """Adds to the policy planned on demand at ``path`` the slices of run ``run`` (the
+    default run with ``None``) that the files ``sources`` hold and it does not: copies
+    of it in which other processes planned slices. The file written is the one
+    ``plan_slices`` of the same slices writes (its ``created_at`` aside). A source that
+    is not a copy of the same policy is refused (``ValueError`` naming it), and nothing
+    is written. Returns the dict of ``plan_slices`` (its ``slices`` 0, its
+    ``phases_present`` the sources' phases the file held already)."""
 
 def training_bytes(
     house: House | str | os.PathLike[str] | None = None,

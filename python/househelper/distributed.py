@@ -1,6 +1,7 @@
-"""Training spread over Ray: the humans split into parts, each part trained by the native
-trainer in a Ray task, and the parts merged into one policy file, the same bits as one
-process (``pip install ./python[ray]``)."""
+"""Work spread over Ray (``pip install ./python[ray]``): a training, the humans split into
+parts, each part trained by the native trainer in a Ray task and the parts merged into
+one policy file (``train``), and the slices of a policy planned on demand, planned in
+Ray tasks and added to its file (``plan_slices``); both the same bits as one process."""
 
 from __future__ import annotations
 
@@ -26,7 +27,18 @@ from ._house import HouseLike, house_arg
 if TYPE_CHECKING:
     import ray
 
-__all__ = ["CONNECT_TIMEOUT", "LOOPBACK", "Part", "Progress", "RaySession", "plan_parts", "ray_session", "train"]
+__all__ = [
+    "CONNECT_TIMEOUT",
+    "LOOPBACK",
+    "Part",
+    "Progress",
+    "RaySession",
+    "SliceProgress",
+    "plan_parts",
+    "plan_slices",
+    "ray_session",
+    "train",
+]
 
 #: Parts per worker when ``parts`` is not given: a few, so that a slow or retried part
 #: holds up little, each small in memory.
@@ -616,9 +628,172 @@ def _mib(n: int) -> str:
     return f"{n / (1 << 20):.2f} MiB"
 
 
-def _print(step: Progress) -> None:
+def _print(step: Progress | SliceProgress) -> None:
     print(step.line(), file=sys.stderr, flush=True)
 
 
-def _ignore(step: Progress) -> None:
+def _ignore(step: Progress | SliceProgress) -> None:
     pass
+
+
+# -- The slices of a policy planned on demand, planned as Ray tasks.
+
+
+@dataclass(frozen=True)
+class SliceProgress:
+    """One step of ``plan_slices`` over Ray, as it hands it to ``progress``: ``event``
+    is ``"started"`` (Ray is up, no task done), ``"task"`` (a task's slices planned) or
+    ``"added"`` (the policy file written with every task's slices)."""
+
+    event: str
+    tasks_done: int
+    tasks: int
+    #: The (human, ball) slices the tasks done were given.
+    slices: int
+    #: Wall seconds since the first task was sent, Ray's start-up not included.
+    seconds: float
+    #: The process id of the worker that planned the task (on ``"task"``).
+    worker_pid: int | None = None
+    #: What the file holds now (on ``"added"``): ``househelper plan --json``'s dict.
+    planned: dict[str, Any] | None = None
+
+    def line(self) -> str:
+        """The line ``plan_slices`` prints for this step when no ``progress`` is given."""
+        if self.event == "started":
+            return f"househelper: planning slices in {self.tasks} Ray tasks"
+        if self.event == "task":
+            return f"househelper: {self.tasks_done}/{self.tasks} tasks done, {self.slices:,} slices, {self.seconds:.1f} s"
+        added = self.planned or {}
+        return (
+            f"househelper: {added.get('phases_added', 0)} phases added after {self.seconds:.1f} s; "
+            f"the file holds {added.get('phases', 0)} phases"
+        )
+
+
+@dataclass(frozen=True)
+class _SlicesResult:
+    """What a slices task sends back: its copy of the policy file with its slices."""
+
+    data: bytes
+    pid: int
+
+
+def _plan_task(policy: bytes, slices: list[tuple[int, int]], run: int | None, max_memory: int | None) -> _SlicesResult:
+    """A Ray task: plans ``slices`` into a copy of the policy file (its bytes, from the
+    object store, so that no folder need be shared with the driver) and returns the
+    copy's bytes."""
+    with tempfile.TemporaryDirectory(prefix="househelper-slices-") as tmp:
+        copy = Path(tmp, "policy.sqlite")
+        copy.write_bytes(policy)
+        _native.plan_slices(copy, slices=slices, run=run, max_memory=max_memory)
+        return _SlicesResult(copy.read_bytes(), os.getpid())
+
+
+def _slice_tasks(slices: list[tuple[int, int]], tasks: int) -> list[list[tuple[int, int]]]:
+    """``slices`` in at most ``tasks`` groups of whole humans (a human's slices share its
+    held phase, planned once in the task that has them), of nearly equal numbers of
+    slices, in order."""
+    humans: dict[int, list[tuple[int, int]]] = {}
+    for pair in slices:
+        humans.setdefault(pair[0], []).append(pair)
+    groups: list[list[tuple[int, int]]] = []
+    per = len(slices) / max(1, min(tasks, len(humans)))
+    for mine in humans.values():
+        if not groups or (len(groups[-1]) >= per and len(groups) < tasks):
+            groups.append([])
+        groups[-1].extend(mine)
+    return groups
+
+
+def plan_slices(
+    path: str | os.PathLike[str],
+    *,
+    humans: list[Any] | None = None,
+    balls: list[Any] | None = None,
+    run: int | None = None,
+    workers: int | None = None,
+    address: str | None = None,
+    tasks: int | None = None,
+    max_memory: int | None = None,
+    max_retries: int = 3,
+    object_store_memory: int | None = None,
+    progress: Callable[[SliceProgress], None] | None = None,
+    quiet: bool = False,
+    connect_timeout: float = CONNECT_TIMEOUT,
+) -> dict[str, Any]:
+    """Plans the (human, ball) slices of the policy planned on demand at ``path`` as
+    ``househelper.plan_slices`` does (the same ``humans``, ``balls``, ``run`` and
+    ``max_memory``, a task's slice cache), spread over Ray: the slices split into
+    ``tasks`` groups of whole humans (default: 4 a worker), each planned in a Ray task
+    into a copy of the file, at most ``workers`` at once (default: this machine's cores,
+    or the cluster's CPUs); the copies come back to this process and their slices are
+    added to ``path`` (``househelper.add_slices``). The file is the one
+    ``househelper.plan_slices`` writes for the same slices, its ``created_at`` aside.
+    Returns its dict (``househelper plan --json``'s). A task whose worker dies is tried
+    again, up to ``max_retries`` times; ``progress`` is called with a ``SliceProgress``
+    at the start, after each task and after the file is written (without it a line is
+    printed to standard error for each, unless ``quiet``).
+
+    The file and the cells are checked before Ray starts (``SituationError``,
+    ``PolicyFileError``, ``FileNotFoundError``), and Ray is as ``ray_session`` has it (a
+    local Ray on the loopback alone). Without Ray installed, raises ``RayExtraError``."""
+    _need("ray", "distributed.plan_slices()")
+    import ray
+
+    for name, value in (("workers", workers), ("tasks", tasks)):
+        if value is not None and (not _is_whole(value) or value < 1):
+            raise ValueError(f"{name} `{value!r}` must be a whole number of at least 1")
+    if not _is_whole(max_retries) or max_retries < 0:
+        raise ValueError(f"max_retries `{max_retries!r}` must be a whole number of at least 0")
+    if max_memory is not None and not _is_bytes(max_memory):
+        raise ValueError(f"max_memory `{max_memory!r}` must be a whole number of bytes")
+    _check_connect_timeout(connect_timeout)
+    wanted = _native.slices_of(path, humans=humans, balls=balls)
+    # The run is checked before Ray starts too: a plan of no slice reads it and writes nothing.
+    _native.plan_slices(path, slices=[], run=run)
+    report = progress if progress is not None else (_ignore if quiet else _print)
+    address = None if address == "local" else address
+    local = address is None and not ray.is_initialized()
+    if local and workers is None:
+        workers = os.cpu_count() or 1
+    with ray_session(address, workers if local else None, object_store_memory, quiet, connect_timeout):
+        if workers is None:
+            workers = max(1, int(ray.cluster_resources().get("CPU", 1)))
+        groups = _slice_tasks(wanted, tasks if tasks is not None else PARTS_PER_WORKER * workers)
+        report(SliceProgress("started", 0, len(groups), 0, 0.0))
+        clock = time.perf_counter()
+        policy = ray.put(Path(path).read_bytes())
+        task = ray.remote(_plan_task).options(max_retries=max_retries, num_cpus=1, name="househelper slices")
+        waiting = list(reversed(groups))
+        running: dict[Any, list[tuple[int, int]]] = {}
+        done = 0
+        slices = 0
+        folder = Path(path).resolve().parent
+        try:
+            with tempfile.TemporaryDirectory(prefix=".househelper-slices-", dir=folder) as tmp:
+                copies: list[Path] = []
+                while waiting or running:
+                    while waiting and len(running) < workers:
+                        group = waiting.pop()
+                        running[task.remote(policy, group, run, max_memory)] = group
+                    [ref], _ = ray.wait(list(running), num_returns=1)
+                    group = running.pop(ref)
+                    try:
+                        result: _SlicesResult = ray.get(ref)
+                    except ray.exceptions.RayTaskError as e:
+                        raise (e.cause if isinstance(e.cause, Exception) else e) from None
+                    copy = Path(tmp, f"slices-{len(copies):04d}.sqlite")
+                    copy.write_bytes(result.data)
+                    copies.append(copy)
+                    done, slices = done + 1, slices + len(group)
+                    report(SliceProgress("task", done, len(groups), slices, time.perf_counter() - clock, result.pid))
+                planned = _native.add_slices(path, copies, run=run)
+        finally:
+            for ref in running:
+                ray.cancel(ref, force=True)
+        # As one plan counts them: the phases asked for (each slice's, and each human's
+        # held phase) that the file held before.
+        asked = len(set(wanted)) + len({human for human, _ in wanted})
+        planned["slices"], planned["phases_present"] = len(wanted), asked - planned["phases_added"]
+        report(SliceProgress("added", done, len(groups), slices, time.perf_counter() - clock, planned=planned))
+        return planned

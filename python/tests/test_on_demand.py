@@ -1,11 +1,15 @@
 """A policy planned on demand from Python: trained with ``on_demand=True``, loaded
 with ``Policy.load``; a lookup in a slice the file lacks plans it (once), and its
-answer is the one the file gave before the slice was taken out."""
+answer is the one the file gave before the slice was taken out; slices planned from
+Python (``plan_slices``) are the command line's, and copies planned apart add up to
+the file one plan writes (``add_slices``)."""
 
 from __future__ import annotations
 
+import os
 import shutil
 import sqlite3
+import subprocess
 from pathlib import Path
 
 import pytest
@@ -57,3 +61,78 @@ def test_a_cache_too_small_or_humans_are_refused(trained: Path) -> None:
         hh.Policy.load(trained, max_memory=1000)
     with pytest.raises(ValueError, match="planned on demand, by \\(human, ball\\) slices"):
         hh.Policy.load(trained, humans=[(0, 0)])
+
+
+def _rows(path: Path) -> list[tuple[str, tuple[object, ...]]]:
+    """Every row of every table of a policy file, the time it was written aside."""
+    with sqlite3.connect(path) as db:
+        tables = [t for (t,) in db.execute("SELECT name FROM sqlite_master WHERE type = 'table' ORDER BY name")]
+        return [(t, row) for t in tables for row in db.execute(f"SELECT * FROM {t}") if "created_at" not in row]
+
+
+def test_slices_planned_from_python_are_the_command_lines_and_copies_add_up(trained: Path, tmp_path: Path) -> None:
+    cli = os.environ.get("HOUSEHELPER_BIN")
+    house = hh.House.from_toml_text(LAYOUT)
+    empty = tmp_path / "empty.sqlite"
+    shutil.copy(trained, empty)
+    with sqlite3.connect(empty) as db:
+        for table in ("q_values", "slices"):
+            db.execute(f"DELETE FROM {table}")
+        db.execute("UPDATE runs SET visited_states = 0")
+    # Human (0,0) is free cell 0; its slices are every ball cell but its own.
+    assert hh.slices_of(empty, humans=[(0, 0)]) == [(0, b) for b in range(1, 12)]
+    assert len(hh.slices_of(empty)) == 132 == len(house.free_cells) * (len(house.ball_cells) - 1)
+    assert hh.slices_of(empty, humans=[(1, 2)], balls=[(0, 0), (3, 0)]) == [(9, 0), (9, 3)]
+    done = hh.plan_slices(tmp_path / "empty.sqlite", humans=[(0, 0)])
+    assert (done["slices"], done["phases_added"], done["phases_present"], done["phases"]) == (11, 12, 0, 12)
+    again = hh.plan_slices(empty, slices=[(0, 3)])
+    assert (again["phases_added"], again["phases_present"]) == (0, 2), "held already: nothing planned"
+    # The rest planned in two copies, as two processes would, and added: the file one plan writes.
+    first, second, one = (tmp_path / n for n in ("first.sqlite", "second.sqlite", "one.sqlite"))
+    for copy in (first, second, one):
+        shutil.copy(empty, copy)
+    hh.plan_slices(first, humans=[(1, 0), (2, 0)])
+    hh.plan_slices(second, humans=[(2, 0), (3, 0)], balls=[(0, 2)])
+    added = hh.add_slices(empty, [first, second])
+    assert added["phases"] == 12 + 2 * 12 + 2
+    hh.plan_slices(one, humans=[(0, 0), (1, 0), (2, 0)])
+    hh.plan_slices(one, humans=[(3, 0)], balls=[(0, 2)])
+    assert _rows(empty) == _rows(one)
+    if cli:
+        # `househelper plan` of the same slices writes the same rows.
+        shutil.copy(first, tmp_path / "cli.sqlite")
+        for args in (["--humans", "0,0", "--balls", *[f"{x},{y}" for x, y in house.ball_cells if (x, y) != (0, 0)]],
+                     ["--humans", "2,0", "--balls", *[f"{x},{y}" for x, y in house.ball_cells if (x, y) != (2, 0)]],
+                     ["--humans", "3,0", "--balls", "0,2"]):  # fmt: skip
+            ran = subprocess.run([cli, "plan", str(tmp_path / "cli.sqlite"), *args], capture_output=True, text=True)
+            assert ran.returncode == 0, ran.stderr
+        assert _rows(tmp_path / "cli.sqlite") == _rows(one)
+
+
+def test_bad_slices_are_refused_naming_the_argument_and_nothing_is_written(trained: Path, tmp_path: Path) -> None:
+    path = tmp_path / "p.sqlite"
+    shutil.copy(trained, path)
+    before = path.read_bytes()
+    with pytest.raises(hh.SituationError, match=r"^humans: human cell `\(9,0\)` is outside the 4x3 house"):
+        hh.plan_slices(path, humans=[(9, 0)])
+    with pytest.raises(hh.SituationError, match=r"^balls: the ball at \(1,1\) is on the human's cell"):
+        hh.plan_slices(path, humans=[(1, 1)], balls=[(0, 0), (1, 1)])
+    with pytest.raises(TypeError, match=r"balls\[0\] must be an \(x, y\) pair"):
+        hh.slices_of(path, balls=["a"])
+    with pytest.raises(hh.SituationError, match=r"slices\[1\]: \(0, 0\) is not a \(human, ball\) slice"):
+        hh.plan_slices(path, slices=[(0, 1), (0, 0)])
+    with pytest.raises(ValueError, match="give slices= or humans= and balls=, not both"):
+        hh.plan_slices(path, slices=[(0, 1)], humans=[(0, 0)])
+    with pytest.raises(hh.UnknownRunError):
+        hh.plan_slices(path, slices=[(0, 1)], run=4)
+    other = tmp_path / "other.sqlite"
+    shutil.copy(trained, other)
+    with sqlite3.connect(other) as db:
+        db.execute("UPDATE meta SET value = '0.5' WHERE key = 'plan_tolerance'")
+    with pytest.raises(ValueError, match=r"other.sqlite` is not a copy of the policy .*: their `meta.plan_tolerance` differ"):
+        hh.add_slices(path, [other])
+    assert path.read_bytes() == before
+    whole = tmp_path / "whole.sqlite"
+    hh.train(house=hh.House.from_toml_text(LAYOUT), episodes=100, eval_episodes=10, out=whole)
+    with pytest.raises(hh.PolicyFileError, match="whole-table policy, not one planned on demand"):
+        hh.plan_slices(whole)

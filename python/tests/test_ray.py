@@ -1,7 +1,8 @@
 """The Ray extra: ``distributed.train`` makes the one-machine file's bits on local
 workers, through a killed worker and on a two-node cluster, with its local Ray on the
 loopback alone, refuses what it can before Ray starts and a bad address within its
-bound; ``sweep`` runs grid and ASHA sweeps whose table agrees with each trial's file,
+bound; ``distributed.plan_slices`` plans a policy's slices in Ray tasks into the file
+one process writes; ``sweep`` runs grid and ASHA sweeps whose table agrees with each trial's file,
 and a sweep stopped by Ctrl-C says so and resumes to the uninterrupted sweep's table.
 Every Ray is on this machine's loopback, bounded in time and shut down by its fixture;
 the tests that need a local Ray share one (``rays``), started by househelper's own
@@ -244,6 +245,18 @@ def test_what_can_be_checked_is_refused_before_ray_starts(
     with pytest.raises(ValueError, match=r"episodes"):
         hh.sweep({"alpha": 0.5}, -5, house=_small_house(), storage_path=tmp_path / "s", quiet=True)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["p.sqlite"], "nothing written"
+    # A policy's slices: the file, the cells and the run are checked first.
+    with pytest.raises(hh.PolicyFileError, match=r"is not a househelper policy file"):
+        distributed.plan_slices(out)
+    with pytest.raises(FileNotFoundError):
+        distributed.plan_slices(tmp_path / "none.sqlite")
+    on_demand = _on_demand_policy(tmp_path)
+    with pytest.raises(hh.SituationError, match=r"^humans: cell \(2,0\) is on furniture `table`"):
+        distributed.plan_slices(on_demand, humans=[(2, 0)])
+    with pytest.raises(hh.UnknownRunError):
+        distributed.plan_slices(on_demand, run=3)
+    with pytest.raises(ValueError, match=r"tasks `0` must be"):
+        distributed.plan_slices(on_demand, tasks=0)
 
 
 def test_a_bad_address_is_an_error_within_its_bound(no_ray: None, tmp_path: Path) -> None:
@@ -370,6 +383,42 @@ def test_two_workers_make_the_one_machine_file_on_the_loopback(local_ray: None, 
     assert [(p.first, p.last) for p in parts] == [(0, 2), (3, 5), (6, 8)] + [(h, h + 1) for h in range(9, 19, 2)]
     assert steps[-2].episodes == steps[-1].episodes == 2 * EPISODES, "each episode played in one part"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["one.sqlite", "two.sqlite"], "no part file left"
+
+
+#: A house of two obstacles and a table: 11 humans, 121 (human, ball) slices.
+SLICES_HOUSE = 'width = 4\nheight = 3\n[obstacles]\ncount = 2\n\n[[furniture]]\nname = "table"\ncells = [[2, 0]]\n'
+
+
+def _on_demand_policy(folder: Path) -> Path:
+    """A model learner's policy planned on demand of ``SLICES_HOUSE``, holding the few
+    slices its evaluation met."""
+    out = folder / "on-demand.sqlite"
+    house = hh.House.from_toml_text(SLICES_HOUSE)
+    hh.train(200, house=house, learner="model", on_demand=True, eval_episodes=5, out=out)
+    return out
+
+
+def test_slices_planned_in_ray_tasks_make_the_one_process_file(local_ray: None, tmp_path: Path) -> None:
+    path = _on_demand_policy(tmp_path)
+    one = tmp_path / "one.sqlite"
+    one.write_bytes(path.read_bytes())
+    alone = hh.plan_slices(one)
+    steps: list[distributed.SliceProgress] = []
+    spread = distributed.plan_slices(path, workers=2, tasks=3, progress=steps.append)
+    assert [s.event for s in steps] == ["started", "task", "task", "task", "added"]
+    assert steps[-1].slices == 121 == spread["slices"] == alone["slices"]
+    assert {k: spread[k] for k in ("phases_added", "phases_present", "phases", "rows")} == {
+        k: alone[k] for k in ("phases_added", "phases_present", "phases", "rows")
+    }
+    assert spread["phases"] == 121 + 11, "every slice's fetch phase, and each human's held phase"
+
+    def rows(p: Path) -> list[tuple[str, tuple[Any, ...]]]:
+        with sqlite3.connect(p) as db:
+            tables = [t for (t,) in db.execute("SELECT name FROM sqlite_master WHERE type = 'table' ORDER BY name")]
+            return [(t, r) for t in tables for r in db.execute(f"SELECT * FROM {t}") if "created_at" not in r]
+
+    assert rows(path) == rows(one), "the file one process writes"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["on-demand.sqlite", "one.sqlite"], "no copy left"
 
 
 def _kill_first_part(killed: list[int], stop: threading.Event) -> None:

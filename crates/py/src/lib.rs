@@ -11,6 +11,7 @@ mod house;
 mod picture;
 mod policy;
 mod sim;
+mod slices;
 mod training;
 
 use househelper_core::{LearnerKind, Named as _};
@@ -30,6 +31,9 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(training::check_training, m)?)?;
     m.add_function(wrap_pyfunction!(training::merge, m)?)?;
     m.add_function(wrap_pyfunction!(training::training_bytes, m)?)?;
+    m.add_function(wrap_pyfunction!(slices::slices_of, m)?)?;
+    m.add_function(wrap_pyfunction!(slices::plan_slices, m)?)?;
+    m.add_function(wrap_pyfunction!(slices::add_slices, m)?)?;
     m.add_function(wrap_pyfunction!(experience::read_experience, m)?)?;
     m.add_function(wrap_pyfunction!(experience::simulate, m)?)?;
     // The project's defaults, for the Python parts (`HouseEnv`): the horizon and SPEC
