@@ -328,4 +328,36 @@ pub enum Error {
         /// The reader's error.
         reason: String,
     },
+    /// A policy evaluated in a house whose map is not its own (SPEC §10's
+    /// evaluation elsewhere): the first difference.
+    #[error("the houses' maps differ: {difference}")]
+    MapDiffers {
+        /// What differs, with both values.
+        difference: String,
+    },
+    /// A policy that sees headings viewed on a chain that holds none.
+    #[error(
+        "a policy that sees headings reads a chain that holds them, and the `{walk}` walk's holds none (its chain with headings is the heading walk with keep 0)"
+    )]
+    HeadingsNotHeld {
+        /// The chain's walk.
+        walk: &'static str,
+    },
+    /// A learned table whose rows are not the states of what it is said to see.
+    #[error("the policy's table has {rows} rows, and a policy that sees {sees} in this house has {states} states")]
+    TableSize {
+        /// The table's rows.
+        rows: usize,
+        /// What it is said to see (`cells`, `headings`).
+        sees: &'static str,
+        /// The states of that view.
+        states: usize,
+    },
+    /// A controller other than a learned policy given where only one is read through a
+    /// view.
+    #[error("`{policy}` is not a learned policy: only a learned policy is read through a view of another house")]
+    NotLearned {
+        /// The controller's name.
+        policy: &'static str,
+    },
 }

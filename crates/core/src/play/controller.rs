@@ -1,10 +1,12 @@
 //! The policies that evaluation plays and solves: a learned Q table read greedily, and
-//! the named baselines (`random`, `astar`, `astar-replan`, `optimal`).
+//! the named baselines (`random`, `astar`, `astar-replan`, `optimal`); a learned policy
+//! in another house's chain reads it through a [`PolicyView`].
 
 use rand::{Rng, RngExt};
 
 use crate::Action;
 use crate::Agent;
+use crate::{Error, PolicyView, Result, Sees};
 use crate::QTable;
 use crate::SlicePolicy;
 use crate::{House, Parts, State};
@@ -66,6 +68,11 @@ pub enum Controller<'q> {
     Baseline(Baseline),
     /// The optimal policy: the solver's action for the state and the steps left.
     Optimal(Box<Solution>),
+    /// A learned policy ([`Controller::Greedy`] or [`Controller::OnDemand`]) in the
+    /// chain of a house it was not made for (the same map, another walk: SPEC §10):
+    /// each decision reads the policy at the view of the chain's state
+    /// ([`Controller::seen_through`]).
+    Seen(&'q Controller<'q>, PolicyView),
 }
 
 /// What a controller does in a state, as the exact evaluation needs it.
@@ -95,20 +102,57 @@ impl Controller<'_> {
         }
     }
 
+    /// This learned policy, which sees `sees` (see [`Sees::of`] its own house), read
+    /// through the view of `chain`'s states. A baseline or a policy already seen
+    /// through a view is refused ([`Error::NotLearned`]), and so is a table whose rows
+    /// are not the view's states ([`Error::TableSize`]).
+    pub fn seen_through(&self, chain: &House, sees: Sees) -> Result<Controller<'_>> {
+        let view = PolicyView::new(sees, chain)?;
+        match self {
+            Controller::Greedy(q) if q.len() != view.state_count() => {
+                Err(Error::TableSize { rows: q.len(), sees: sees.name(), states: view.state_count() })
+            }
+            Controller::Greedy(_) | Controller::OnDemand(_) => Ok(Controller::Seen(self, view)),
+            other => Err(Error::NotLearned { policy: other.name() }),
+        }
+    }
+
     /// The name of the policy: `learned` or the baseline's name.
     pub fn name(&self) -> &'static str {
         match self {
             Controller::Greedy(_) | Controller::OnDemand(_) => "learned",
+            Controller::Seen(policy, _) => policy.name(),
             Controller::Baseline(b) => b.name(),
             Controller::Optimal(_) => Baseline::Optimal.name(),
         }
     }
 
-    /// The learned table, if this is one.
+    /// The learned table, if this is one (read in its own house's index).
     pub fn table(&self) -> Option<&QTable> {
         match self {
             Controller::Greedy(q) => Some(q),
             _ => None,
+        }
+    }
+
+    /// Whether the decision in `state` (also given as `p`) reads a row of a learned
+    /// table that the learner never visited.
+    #[inline]
+    pub fn reads_unvisited(&self, state: State, p: Parts) -> bool {
+        match self {
+            Controller::Greedy(q) => !q.is_visited(state),
+            Controller::Seen(policy, view) => policy.reads_unvisited(view.state(p), view.parts(p)),
+            _ => false,
+        }
+    }
+
+    /// Whether this is a policy planned on demand (seen through a view or not), whose
+    /// sampled episodes are played grouped by human.
+    pub(crate) fn is_on_demand(&self) -> bool {
+        match self {
+            Controller::OnDemand(_) => true,
+            Controller::Seen(policy, _) => policy.is_on_demand(),
+            _ => false,
         }
     }
 
@@ -157,6 +201,7 @@ impl Controller<'_> {
             Controller::Baseline(Baseline::Random) => Choice::Uniform,
             Controller::Baseline(Baseline::AstarReplan) => Choice::Act(replan(house, p)),
             Controller::Optimal(solution) => Choice::Act(solution.action_with(state, steps_left).unwrap_or(Action::Up)),
+            Controller::Seen(policy, view) => policy.markov(house, view.state(p), view.parts(p), steps_left),
             Controller::Baseline(Baseline::Astar | Baseline::Optimal) => {
                 unreachable!("astar is open-loop and optimal is Controller::Optimal")
             }
@@ -189,9 +234,7 @@ impl<'a, 'q> Player<'a, 'q> {
 impl<R: Rng + ?Sized> Agent<R> for Player<'_, '_> {
     #[inline]
     fn choose(&mut self, rng: &mut R, state: State, parts: Parts) -> Action {
-        if let Some(q) = self.controller.table() {
-            self.unvisited += u64::from(!q.is_visited(state));
-        }
+        self.unvisited += u64::from(self.controller.reads_unvisited(state, parts));
         let a = self.controller.choose(self.house, &mut self.memory, state, parts, self.steps_left, rng);
         self.steps_left = self.steps_left.saturating_sub(1);
         a

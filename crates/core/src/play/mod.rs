@@ -1,6 +1,7 @@
 //! Playing episodes: agents and policies, the controllers that evaluation plays (a Q
 //! table read greedily, the baselines, the optimum), their shortest paths, the sampled
-//! evaluation and the counts of a block of episodes.
+//! evaluation, the counts of a block of episodes and what a policy sees of another
+//! house's chain.
 
 pub(crate) mod block;
 pub(crate) mod controller;
@@ -8,3 +9,4 @@ pub(crate) mod ends;
 pub(crate) mod episode;
 pub(crate) mod paths;
 pub(crate) mod sampled;
+pub(crate) mod view;

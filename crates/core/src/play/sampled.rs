@@ -218,10 +218,7 @@ impl EvalQuery<'_> {
             e.unvisited_steps += player.unvisited();
             e.unvisited_episodes += u64::from(player.unvisited() > 0);
         };
-        match controller {
-            Controller::OnDemand(_) => self.by_human(house, play),
-            _ => self.chunked(house, play),
-        }
+        if controller.is_on_demand() { self.by_human(house, play) } else { self.chunked(house, play) }
     }
 
     /// Plays the episodes with the greedy policy planned on demand `policy` and counts

@@ -104,7 +104,7 @@ impl House {
     /// How many configurations each set of cells has: `5^K` headings with the walks
     /// that have them, times `D^K` destinations with the goal walk; 1 for the random
     /// walk, whose configuration is its set.
-    pub(crate) fn courses_per_set(&self) -> u32 {
+    pub fn courses_per_set(&self) -> u32 {
         self.heading_radix().pow(self.obstacles) * self.destination_radix().pow(self.obstacles)
     }
 
