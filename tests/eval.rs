@@ -175,3 +175,100 @@ fn baselines_on_obstacles_that_keep_their_heading_sample_the_exact_chain() {
         }
     }
 }
+
+/// The small house's map with `walk` (the keys of `[obstacles]`) as its walk, written
+/// into `dir` as `name`.
+fn small_walking(dir: &Path, name: &str, walk: &str) -> PathBuf {
+    let path = dir.join(name);
+    std::fs::write(&path, SMALL.replace("[start]", &format!("[obstacles]\n{walk}[start]"))).unwrap();
+    path
+}
+
+#[test]
+fn a_policy_is_evaluated_exactly_in_another_walk_of_its_map() {
+    // SPEC §10: the heading walk with keep 0 and the goal walk with rationality 0 move
+    // the cells as the random walk does, so a policy of the cells scores there exactly
+    // its own figure; with keep 0.7 it meets another walk.
+    let dir = tempfile::tempdir().unwrap();
+    let file = trained(dir.path());
+    let file = file.to_str().unwrap();
+    let exact = |layout: Option<&Path>, start: &str| {
+        let mut args = vec!["eval", file, "--episodes", "2000", "--start", start, "--json"];
+        if let Some(layout) = layout {
+            args.extend(["--layout", layout.to_str().unwrap()]);
+        }
+        json(&args)
+    };
+    let keep0 = small_walking(dir.path(), "keep0.toml", "walk = 'heading'\nkeep = 0.0\n");
+    let b0 =
+        small_walking(dir.path(), "b0.toml", "walk = 'goal'\ndestinations = [[0, 1], [3, 2]]\nrationality = 0.0\n");
+    let keep7 = small_walking(dir.path(), "keep7.toml", "walk = 'heading'\nkeep = 0.7\n");
+    for start in ["uniform", "layout"] {
+        let own = exact(None, start);
+        for other in [&keep0, &b0] {
+            let there = exact(Some(other), start);
+            for key in ["success", "collision", "empty_handed", "timeout"] {
+                let (a, b) = (f(&own["exact"], key), f(&there["exact"], key));
+                assert!((a - b).abs() < 1e-12, "{start} {key} in {}: {a} against {b}", other.display());
+            }
+            assert_eq!(there["elsewhere"]["sees"], "cells", "{there}");
+        }
+        let moved = exact(Some(&keep7), start);
+        assert!((f(&moved, "exact_success") - f(&own, "exact_success")).abs() > 1e-6, "{moved} against {own}");
+        assert!(own.get("elsewhere").is_none(), "its own house names no other");
+    }
+    // Another map is refused, naming the first difference.
+    let moved_bed = dir.path().join("moved.toml");
+    std::fs::write(&moved_bed, SMALL.replace("cells = [[0, 0]]", "cells = [[1, 2]]")).unwrap();
+    let o = househelper(&["eval", file, "--layout", moved_bed.to_str().unwrap()]);
+    assert_fails(
+        &o,
+        "the houses' maps differ: cell `(0,0)` is furniture `bed` in the policy's house and free in the other",
+    );
+    // `simulate` plays a policy in its own house only.
+    let log = dir.path().join("log.jsonl");
+    let o = househelper(&[
+        "simulate",
+        "--policy",
+        file,
+        "--layout",
+        keep7.to_str().unwrap(),
+        "--out",
+        log.to_str().unwrap(),
+    ]);
+    assert_fails(&o, "another layout");
+}
+
+#[test]
+fn a_random_walk_policy_falls_below_the_heading_optimum_on_the_shared_heading_house() {
+    // A policy trained on the map of `people-heading.toml` with the random walk, in the
+    // house itself: below the optimum `solve` gives (SPEC §10's "best success"), and its
+    // sampled episodes there agree with the exact figure.
+    let dir = tempfile::tempdir().unwrap();
+    let heading = "crates/core/layouts/people-heading.toml";
+    let random = dir.path().join("random.toml");
+    let text = std::fs::read_to_string(heading).unwrap();
+    std::fs::write(&random, text.replace("walk = \"heading\"\nkeep = 0.7\n", "")).unwrap();
+    let out = dir.path().join("p.sqlite");
+    let o = househelper(&[
+        "train",
+        "--layout",
+        random.to_str().unwrap(),
+        "--episodes",
+        "100000",
+        "--max-steps",
+        "20",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let there = json(&["eval", out.to_str().unwrap(), "--layout", heading, "--episodes", "20000", "--json"]);
+    let optimum = json(&["solve", "--layout", heading, "--max-steps", "20", "--json"]);
+    let exact = f(&there, "exact_success");
+    assert!(exact < f(&optimum, "success_uniform"), "{exact} against {optimum}");
+    let (lo, hi) =
+        (there["interval"]["success"][0].as_f64().unwrap(), there["interval"]["success"][1].as_f64().unwrap());
+    assert!(lo <= exact && exact <= hi, "exact {exact} outside [{lo}, {hi}]");
+    assert_eq!(there["elsewhere"]["walk"], "heading (keep 0.7, stay 0)");
+}

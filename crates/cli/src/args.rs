@@ -164,8 +164,10 @@ pub struct EvalSettings {
     /// The run of the policy file to evaluate [default: the file's default run].
     #[arg(long, allow_negative_numbers = true, value_name = "ID")]
     pub run: Option<i64>,
-    /// The house layout (TOML) for baselines [default: the policy file's layout, or the
-    /// default house]. A policy file from another layout is refused.
+    /// The house to evaluate in (TOML) [default: the policy file's layout, or the
+    /// default house]. A policy file is evaluated in another layout of its own map
+    /// (size, furniture, obstacle count) with another walk or stay, on that house's
+    /// chain, seeing what it was made to see; another map is refused.
     #[arg(long, value_name = "FILE")]
     pub layout: Option<PathBuf>,
     /// Sampled episodes per evaluation: 1e5, 100000 and 100_000 all work.

@@ -1,5 +1,6 @@
 //! `househelper eval`: one policy (a file's run or a baseline) evaluated by sampling
-//! and exactly, and the pieces `compare` shares with it.
+//! and exactly, in its own house or in another of the same map (another walk or
+//! `stay`: SPEC §10), and the pieces `compare` shares with it.
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -7,8 +8,8 @@ use std::time::Instant;
 use anyhow::{Context as _, bail};
 use househelper_core::{
     Baseline, Controller, EVAL_SEED, EvalQuery, EvalSummary, Evaluation, ExactEvaluation, House, HouseWalk, Humans,
-    QTable, Rates, Settings, SlicePolicy, StartDistribution, State, check_memory, exact_bytes, exact_evaluate,
-    policy_bytes, solver_bytes, wilson_interval,
+    QTable, Rates, Sees, Settings, SlicePolicy, StartDistribution, State, check_memory, exact_bytes, exact_evaluate,
+    map_difference, policy_bytes, solver_bytes, wilson_interval,
 };
 use househelper_store::PolicyFile;
 use serde_json::{Value, json};
@@ -23,6 +24,9 @@ pub(crate) struct Learned {
     pub(crate) max_steps: u32,
     /// The humans whose parts were loaded (`None`: all).
     pub(crate) humans: Option<Humans>,
+    /// The house the policy was made for, when it is evaluated in another of the same
+    /// map (`--layout`): what it sees is what a policy of that house sees.
+    pub(crate) made_for: Option<House>,
 }
 
 /// What a policy file's run decides with: its Q table, or (planned on demand) its law
@@ -33,7 +37,12 @@ pub(crate) enum LearnedPolicy {
 }
 
 impl Learned {
-    /// Its greedy controller.
+    /// What it sees ([`Sees::of`] the house it was made for).
+    pub(crate) fn sees(&self, house: &House) -> Sees {
+        Sees::of(self.made_for.as_ref().unwrap_or(house))
+    }
+
+    /// Its greedy controller, in its own house's index.
     pub(crate) fn controller(&self) -> Controller<'_> {
         match &self.policy {
             LearnedPolicy::Table(q) => Controller::Greedy(q),
@@ -78,18 +87,21 @@ pub(crate) fn learned_policy(
     }))
 }
 
-/// The house to evaluate in and the learned policy, if a file was given.
+/// The house to evaluate in and the learned policy, if a file was given: a layout
+/// other than the file's is the house to evaluate it in, if its map is the file's.
 pub(crate) fn load(file: Option<&Path>, settings: &EvalSettings) -> anyhow::Result<(House, Option<Learned>)> {
     if file.is_none() && settings.run.is_some() {
         bail!("--run selects a run of a policy file, and no policy file was given");
     }
-    load_policy(file, settings.layout.as_deref(), settings.run, settings.max_memory, "evaluate", None)
+    load_policy(file, settings.layout.as_deref(), settings.run, settings.max_memory, "evaluate", None, true)
 }
 
 /// The house of `layout` (else of the policy file, else the default house) and the
 /// learned policy of `file`'s run `run` (else its default run), if a file was given,
 /// once its table is known to fit in `--max-memory`. A layout other than the file's is
-/// refused; `verb` (`evaluate`, `simulate`) says what was to be done with the file.
+/// refused, unless `elsewhere` (evaluation) and its map is the file's: then it is the
+/// house returned, and the policy's own house is kept in [`Learned::made_for`]. `verb`
+/// (`evaluate`, `simulate`) says what was to be done with the file.
 pub(crate) fn load_policy(
     file: Option<&Path>,
     layout: Option<&Path>,
@@ -97,28 +109,53 @@ pub(crate) fn load_policy(
     max_memory: Option<u64>,
     verb: &str,
     humans: Option<&str>,
+    elsewhere: bool,
 ) -> anyhow::Result<(House, Option<Learned>)> {
     let house = layout.map(|p| crate::load_house(Some(p))).transpose()?;
     let Some(path) = file else {
         return Ok((house.unwrap_or_default(), None));
     };
     let policy = PolicyFile::open(path).with_context(|| format!("cannot {verb} `{}`", path.display()))?;
-    if let (Some(house), Some(layout_path)) = (&house, layout)
+    let mut other = None;
+    if let (Some(house), Some(layout_path)) = (house, layout)
         && house.layout() != policy.house().layout()
     {
-        bail!(
-            "policy file `{}` was trained on another layout than `{}`; {verb} it without --layout (its own \
-             layout is stored in the file) or train on that layout",
-            path.display(),
-            layout_path.display()
-        );
+        let (file, layout) = (path.display(), layout_path.display());
+        match map_difference(policy.house(), &house) {
+            Some(difference) if elsewhere => bail!(
+                "policy file `{file}` was trained on another layout than `{layout}`, and a policy is evaluated only in \
+                 a house of its own map (another walk or stay): the houses' maps differ: {difference}"
+            ),
+            _ if !elsewhere => bail!(
+                "policy file `{file}` was trained on another layout than `{layout}`; {verb} it without --layout (its \
+                 own layout is stored in the file) or train on that layout"
+            ),
+            _ => other = Some(house),
+        }
     }
     let run = policy.run(run)?;
     let (run_id, max_steps) = (run.run_id, run.config.max_steps);
     let limit = crate::memory_limit(max_memory);
     let humans = humans.map(|h| Humans::parse(policy.house(), h)).transpose()?;
     let learned = learned_policy(&policy, run_id, humans.as_ref(), limit)?;
-    Ok((policy.house().clone(), Some(Learned { path: path.to_owned(), run_id, policy: learned, max_steps, humans })))
+    let own = policy.house().clone();
+    let (house, made_for) = match other {
+        Some(other) => (other, Some(own)),
+        None => (own, None),
+    };
+    let path = path.to_owned();
+    Ok((house, Some(Learned { path, run_id, policy: learned, max_steps, humans, made_for })))
+}
+
+/// The chain a learned policy is evaluated on in `house` ([`House::chain_for`] what
+/// it sees), if it was made for another house of the map.
+pub(crate) fn chain_of(house: &House, learned: Option<&Learned>) -> anyhow::Result<Option<House>> {
+    match learned {
+        Some(l) if l.made_for.is_some() => {
+            Ok(Some(house.chain_for(l.sees(house)).context("cannot build the chain to evaluate the policy on")?))
+        }
+        _ => Ok(None),
+    }
 }
 
 /// The start distribution of `--start`, checked against the house.
@@ -235,7 +272,12 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
         settings.max_memory,
         "evaluate",
         args.humans.as_deref(),
+        true,
     )?;
+    // A policy made for another house of this map is played on this house's chain,
+    // which it sees through a view (SPEC §10).
+    let chain = chain_of(&house, learned.as_ref())?;
+    let house = chain.unwrap_or(house);
     let humans = learned.as_ref().and_then(|l| l.humans.as_ref());
     // A house past the dense index has no whole table to evaluate exactly: its
     // episodes are sampled only.
@@ -253,10 +295,14 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
     let no_exact = args.no_exact || humans.is_some() || past_dense.is_some() || on_demand;
     let start = start_of(args.start, &house)?;
     let max_steps = settings.max_steps.or(learned.as_ref().map(|l| l.max_steps)).unwrap_or(Settings::DEFAULT.max_steps);
-    let controller = match (&learned, baseline) {
-        (Some(l), _) => l.controller(),
-        (None, Some(b)) => baseline_controller(&house, b, max_steps, crate::memory_limit(settings.max_memory))?,
-        (None, None) => unreachable!("clap requires a file or --policy"),
+    let own = learned.as_ref().map(Learned::controller);
+    let controller = match (&learned, &own, baseline) {
+        (Some(l), Some(own), _) if l.made_for.is_some() => own
+            .seen_through(&house, l.sees(&house))
+            .with_context(|| format!("cannot read `{}` in this house", l.path.display()))?,
+        (Some(l), _, _) => l.controller(),
+        (None, _, Some(b)) => baseline_controller(&house, b, max_steps, crate::memory_limit(settings.max_memory))?,
+        (None, _, None) => unreachable!("clap requires a file or --policy"),
     };
     let limit = crate::memory_limit(settings.max_memory);
     if !no_exact {
@@ -265,16 +311,17 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
     }
     let sampled = sample(&house, &controller, start, max_steps, settings, humans);
     let exact = (!no_exact).then(|| exact(&house, &controller, max_steps, limit)).transpose()?;
+    // The table's never-visited states are counted in its own house's index.
     let unvisited = learned
         .as_ref()
         .filter(|l| l.humans.is_none())
-        .and_then(|l| l.table())
-        .map(|table| unvisited_live(&house, table));
-    let slices_planned = match &controller {
-        Controller::OnDemand(p) => Some(p.planned()),
+        .and_then(|l| Some((l.made_for.as_ref().unwrap_or(&house), l.table()?)))
+        .map(|(own, table)| unvisited_live(own, table));
+    let slices_planned = match learned.as_ref().map(|l| &l.policy) {
+        Some(LearnedPolicy::OnDemand(p)) => Some(p.planned()),
         _ => None,
     };
-    if let Controller::OnDemand(p) = &controller
+    if let Some(LearnedPolicy::OnDemand(p)) = learned.as_ref().map(|l| &l.policy)
         && let Some(e) = p.source_error()
     {
         eprintln!("warning: a slice of the policy file could not be read and was planned again: {e}");
@@ -306,6 +353,14 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
         "phases_planned": slices_planned,
     });
     let mut out = summary_with(&summary, more);
+    if let Some(l) = learned.as_ref().filter(|l| l.made_for.is_some()) {
+        out["elsewhere"] = json!({
+            "layout": settings.layout.as_ref().map(|p| p.display().to_string()),
+            "walk": house.walk().to_string(),
+            "made_for": l.made_for.as_ref().map(|own| own.walk().to_string()),
+            "sees": l.sees(&house).name(),
+        });
+    }
     if let Some((never, live)) = unvisited {
         out["unvisited"] = json!({
             "live_states": live,
@@ -333,6 +388,15 @@ fn print_text(out: &Value, exact: Option<Rates>) {
         _ => format!("baseline `{}`", out["policy"].as_str().unwrap_or("?")),
     };
     let of = out["humans"].as_str().map_or_else(String::new, |h| format!(" of humans {h}"));
+    if let Some(e) = out["elsewhere"].as_object() {
+        println!(
+            "in `{}`, walk {}: a policy made for the walk {}, seeing {} (the chain's state projected onto it)",
+            e["layout"].as_str().unwrap_or("?"),
+            e["walk"].as_str().unwrap_or("?"),
+            e["made_for"].as_str().unwrap_or("?"),
+            e["sees"].as_str().unwrap_or("?")
+        );
+    }
     println!(
         "{who}: {} episodes{of} from {} starts, at most {} steps, seed {:#x}",
         out["episodes"],

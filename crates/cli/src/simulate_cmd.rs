@@ -15,7 +15,7 @@ pub(crate) fn run(args: &SimulateArgs) -> anyhow::Result<()> {
     check_experience_output(&args.out, args.force)?;
     let baseline = baseline_of(&args.policy)?;
     let file = baseline.is_none().then_some(args.policy.as_path());
-    let (house, learned) = load_policy(file, args.layout.as_deref(), None, args.max_memory, "simulate", None)?;
+    let (house, learned) = load_policy(file, args.layout.as_deref(), None, args.max_memory, "simulate", None, false)?;
     let start = start_of(args.start, &house)?;
     let controller = match (&learned, baseline) {
         (Some(l), _) => l.controller(),

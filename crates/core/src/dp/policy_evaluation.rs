@@ -60,6 +60,18 @@ fn markov_chain(house: &House, controller: &Controller<'_>, max_steps: u32) -> E
             })
             .collect()
     });
+    // The obstacles' law from each (human, configuration), the same in every sweep and
+    // for every ball: computed once (a few entries a configuration, small beside the
+    // layers: `free * sets` laws against `free^2 * sets * balls` states).
+    let sets = house.set_count();
+    let laws: Vec<Vec<(u32, f64)>> = (0..house.free_cells().len() * sets)
+        .into_par_iter()
+        .map(|i| {
+            let mut law = Vec::new();
+            house.obstacle_law((i / sets) as u32, (i % sets) as u32, &mut law);
+            law
+        })
+        .collect();
     let mut values = vec![[0.0f64; 3]; n];
     let mut next = vec![[0.0f64; 3]; n];
     let balls = house.held() as usize + 1;
@@ -71,7 +83,7 @@ fn markov_chain(house: &House, controller: &Controller<'_>, max_steps: u32) -> E
                 Some(actions) => actions[state as usize],
                 None => code(controller.markov(house, state, p, k)),
             };
-            chain_slice(house, old, human, ball, out, choose);
+            chain_slice(house, old, human, ball, &laws[human as usize * sets..][..sets], out, choose);
         });
         std::mem::swap(&mut values, &mut next);
     }
@@ -116,7 +128,8 @@ fn layout_mean(house: &House, mut ends: impl FnMut(Parts) -> [f64; 3]) -> Option
 /// One sweep of the chain over the slice with this human and ball: for each live
 /// state, the terminal probabilities of its action plus the old values of where it
 /// leads: the robot's half ([`House::robot_half`]), then the mean over the obstacles'
-/// next sets ([`obstacles_half`], once per set and cell the robot moved to), as the
+/// next sets (`laws`, the human's law from each set; [`obstacles_half`], once per set
+/// and cell the robot moved to), as the
 /// optimum's backup; `the_optimal_policy_reaches_the_solvers_value` and the sampling
 /// test hold it to the model.
 fn chain_slice(
@@ -124,6 +137,7 @@ fn chain_slice(
     old: &[[f64; 3]],
     human: u32,
     ball: u32,
+    laws: &[Vec<(u32, f64)>],
     out: &mut [[f64; 3]],
     choose: impl Fn(State, Parts) -> u8,
 ) {
@@ -134,14 +148,12 @@ fn chain_slice(
     let old_held = &old[house.slice_start(human, held) as usize..][..slice];
     let first = house.slice_start(human, ball);
     let next = |holding: bool, at: usize| if holding { old_held[at] } else { old_same[at] };
-    let mut law = Vec::new();
     let mut after = vec![[0.0f64; 3]; free];
     let mut prepared = vec![[0.0f64; 3]; slice];
     prepare(house, ball, [0.0, 1.0, 0.0], next, &mut prepared);
-    for obstacle in 0..house.set_count() {
+    for (obstacle, law) in laws.iter().enumerate() {
         let set = obstacle as u32;
-        house.obstacle_law(human, set, &mut law);
-        obstacles_half(house, human, set, &law, &prepared, &mut after);
+        obstacles_half(house, human, set, law, &prepared, &mut after);
         let backup = |p: Parts, action: usize| -> [f64; 3] {
             match house.robot_half(p, Action::ALL[action]) {
                 Ok(moved) => after[moved.robot as usize],

@@ -6,9 +6,9 @@ use rand::{Rng, RngExt};
 
 use crate::Action;
 use crate::Agent;
-use crate::{Error, PolicyView, Result, Sees};
 use crate::QTable;
 use crate::SlicePolicy;
+use crate::{Error, PolicyView, Result, Sees};
 use crate::{House, Parts, State};
 use crate::{Solution, Solver};
 

@@ -4,7 +4,9 @@
 //! which is how a policy is evaluated in a house it was not made for
 //! ([`exact_evaluate_elsewhere`]).
 
-use crate::{Controller, Error, ExactEvaluation, House, HouseWalk, ObstaclesSpec, Parts, Result, State, exact_evaluate};
+use crate::{
+    Controller, Error, ExactEvaluation, House, HouseWalk, ObstaclesSpec, Parts, Result, State, exact_evaluate,
+};
 
 /// What a policy sees of a situation.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -309,7 +311,8 @@ mod tests {
         let goal = room("walk = 'goal'\ndestinations = [[0, 0], [3, 0]]\nrationality = 1.0\n");
         for chain in [&heading, &goal] {
             let seen = greedy.seen_through(chain, Sees::Headings).unwrap();
-            for (h, want) in [(Some(Action::Left), Action::Right), (None, Action::Down), (Some(Action::Up), Action::Down)]
+            for (h, want) in
+                [(Some(Action::Left), Action::Right), (None, Action::Down), (Some(Action::Up), Action::Down)]
             {
                 let destinations = vec![1; chain.destinations(chain.start_parts().unwrap()).len()];
                 let p = chain.chain_parts(&situation(h), &destinations).unwrap();
@@ -333,7 +336,8 @@ mod tests {
         for s in 0..chain.state_count() as State {
             *blind.row_mut(s) = *plain.row(cells.state(chain.parts_of(s)));
         }
-        let there = exact_evaluate_elsewhere(&heading, &Controller::Greedy(&blind), Sees::Headings, &random, 10).unwrap();
+        let there =
+            exact_evaluate_elsewhere(&heading, &Controller::Greedy(&blind), Sees::Headings, &random, 10).unwrap();
         let own = exact_evaluate(&random, &Controller::Greedy(&plain), 10);
         assert!(close(own, there), "{own:?} against {there:?}");
         assert!(
