@@ -217,9 +217,35 @@ pub struct EvalArgs {
 /// `househelper compare`.
 #[derive(Debug, Args)]
 pub struct CompareArgs {
-    /// A policy file whose learned policy joins the table.
+    /// A policy file whose learned policy joins the table; with --walks or --layouts,
+    /// any number of them, each file's default run a row.
     #[arg(value_name = "POLICY_FILE")]
-    pub file: Option<PathBuf>,
+    pub files: Vec<PathBuf>,
+    /// The robustness table: each policy file's exact success and collisions (and the
+    /// optimum's; the goal walk's full-information bound) in the map of the policy
+    /// files (else of --layout, else the default house) with each of these walks, one
+    /// column a walk: random, heading, goal (comma-separated). No sampled episodes.
+    #[arg(long, value_delimiter = ',', value_name = "WALKS", conflicts_with = "layouts")]
+    pub walks: Vec<String>,
+    /// The robustness table with these layouts (TOML files of the policy files' map) as
+    /// its columns, instead of --walks (comma-separated).
+    #[arg(long, value_delimiter = ',', value_name = "FILES")]
+    pub layouts: Vec<PathBuf>,
+    /// --walks heading: the extra probability that an obstacle repeats its last move
+    /// [default: 0.6].
+    #[arg(long, value_name = "Q")]
+    pub keep: Option<f64>,
+    /// --walks goal: the destinations, free cells X,Y [default: the free cell nearest
+    /// each corner of the house, in reading order on ties].
+    #[arg(long, value_name = "X,Y", value_delimiter = ' ', num_args = 1.., value_parser = parse_xy)]
+    pub destinations: Vec<(i64, i64)>,
+    /// --walks goal: the rationality b [default: 1.5].
+    #[arg(long, value_name = "B")]
+    pub rationality: Option<f64>,
+    /// --walks goal: the probability that an obstacle stays put in its turn [default:
+    /// 0.1]; the random and heading columns keep the map's own.
+    #[arg(long, value_name = "P")]
+    pub goal_stay: Option<f64>,
     /// What to evaluate and how.
     #[command(flatten)]
     pub settings: EvalSettings,

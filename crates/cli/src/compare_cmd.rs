@@ -1,15 +1,42 @@
 //! `househelper compare`: every baseline, a learned policy and the optimum in one
-//! table, from uniform starts and from the layout's start.
+//! table, from uniform starts and from the layout's start; with `--walks` or
+//! `--layouts`, the robustness table of `robustness.rs`.
 
+use anyhow::{Context as _, bail};
 use househelper_core::{Baseline, Controller, EvalSummary, Settings, StartDistribution};
 use serde_json::{Value, json};
 
 use crate::args::CompareArgs;
-use crate::eval_cmd::{baseline_controller, exact, load, rates_for, sample, summary_with};
+use crate::eval_cmd::{baseline_controller, chain_of, exact, load, rates_for, sample, summary_with};
 
 pub(crate) fn run(args: &CompareArgs) -> anyhow::Result<()> {
+    if !args.walks.is_empty() || !args.layouts.is_empty() {
+        return crate::robustness::run(args);
+    }
+    for (flag, given) in [
+        ("--keep", args.keep.is_some()),
+        ("--destinations", !args.destinations.is_empty()),
+        ("--rationality", args.rationality.is_some()),
+        ("--goal-stay", args.goal_stay.is_some()),
+    ] {
+        if given {
+            bail!("{flag} sets a column of the robustness table: give it with --walks");
+        }
+    }
+    let file = match &args.files[..] {
+        [] => None,
+        [file] => Some(file.as_path()),
+        [_, second, ..] => bail!(
+            "compare takes one policy file, and `{}` is a second: several files are the rows of the robustness table \
+             (--walks or --layouts)",
+            second.display()
+        ),
+    };
     let settings = &args.settings;
-    let (house, learned) = load(args.file.as_deref(), settings)?;
+    let (house, learned) = load(file, settings)?;
+    // A policy made for another house of this map plays on this house's chain.
+    let house = chain_of(&house, learned.as_ref())?.unwrap_or(house);
+    let own = learned.as_ref().map(crate::eval_cmd::Learned::controller);
     let max_steps = settings.max_steps.or(learned.as_ref().map(|l| l.max_steps)).unwrap_or(Settings::DEFAULT.max_steps);
     let mut starts = vec![StartDistribution::Uniform];
     if house.start().is_some() {
@@ -17,8 +44,11 @@ pub(crate) fn run(args: &CompareArgs) -> anyhow::Result<()> {
     }
     let mut controllers: Vec<Controller<'_>> =
         [Baseline::Random, Baseline::Astar, Baseline::AstarReplan].map(Controller::Baseline).into();
-    if let Some(l) = &learned {
-        controllers.push(l.controller());
+    if let (Some(l), Some(own)) = (&learned, &own) {
+        controllers.push(match l.made_for {
+            Some(_) => own.seen_through(&house, l.sees(&house)).context("cannot read the policy in this house")?,
+            None => l.controller(),
+        });
     }
     let limit = crate::memory_limit(settings.max_memory);
     controllers.push(baseline_controller(&house, Baseline::Optimal, max_steps, limit)?);

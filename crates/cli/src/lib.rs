@@ -11,6 +11,7 @@ mod plan_cmd;
 mod plot_cmd;
 mod render_cmd;
 mod replay_cmd;
+mod robustness;
 mod simulate_cmd;
 mod solve_cmd;
 mod train_cmd;
