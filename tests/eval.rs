@@ -272,3 +272,76 @@ fn a_random_walk_policy_falls_below_the_heading_optimum_on_the_shared_heading_ho
     assert!(lo <= exact && exact <= hi, "exact {exact} outside [{lo}, {hi}]");
     assert_eq!(there["elsewhere"]["walk"], "heading (keep 0.7, stay 0)");
 }
+
+#[test]
+fn compare_tabulates_a_policy_on_each_walk_of_its_map() {
+    // The robustness table of the small house: the random column is the policy's own
+    // figure, no policy beats a column's optimum, the goal column's is a bound, and the
+    // row of the model learner trained on each house is there, not available.
+    let dir = tempfile::tempdir().unwrap();
+    let file = trained(dir.path());
+    let file = file.to_str().unwrap();
+    let v = json(&[
+        "compare",
+        file,
+        "--walks",
+        "random,heading,goal",
+        "--destinations",
+        "0,1",
+        "3,2",
+        "--max-steps",
+        "20",
+        "--json",
+    ]);
+    let own = json(&["eval", file, "--episodes", "1000", "--max-steps", "20", "--json"]);
+    let columns = v["columns"].as_array().unwrap();
+    assert_eq!(columns.len(), 3);
+    assert_eq!(columns[1]["walk"], "heading (keep 0.6, stay 0)");
+    assert_eq!(columns[2]["walk"], "goal (2 destinations, rationality 1.5, stay 0.1)");
+    assert_eq!(columns[2]["destinations"], serde_json::json!([[0, 1], [3, 2]]));
+    assert_eq!(columns.iter().map(|c| c["bound"].as_bool().unwrap()).collect::<Vec<_>>(), [false, false, true]);
+    let rows = v["rows"].as_array().unwrap();
+    let (learned, model, optimum) = (&rows[0], &rows[1], &rows[2]);
+    assert_eq!((learned["policy"].as_str(), optimum["policy"].as_str()), (Some("q (random)"), Some("optimum")));
+    let success = |row: &Value, j: usize| f(&row["cells"][j], "success");
+    assert!((success(learned, 0) - f(&own, "exact_success")).abs() < 1e-12, "{v}");
+    for j in 0..3 {
+        assert!(success(learned, j) <= success(optimum, j) + 1e-9, "column {j}: {v}");
+        assert!(model["cells"][j]["not_available"].is_string(), "{model}");
+    }
+    assert!(model["cells"][1]["not_available"].as_str().unwrap().contains("walk `heading` is not yet supported"));
+    assert_eq!(v["loss_points"][0]["against_its_own_walk"][0], 0.0);
+    // The same column from a layout file.
+    let heading = small_walking(dir.path(), "heading.toml", "walk = 'heading'\nkeep = 0.6\n");
+    let w = json(&["compare", file, "--layouts", heading.to_str().unwrap(), "--max-steps", "20", "--json"]);
+    assert_eq!(w["rows"][0]["cells"][0]["uniform"], learned["cells"][1]["uniform"]);
+    assert_eq!(w["columns"][0]["name"], "heading");
+    // The text table and its picture.
+    let svg = dir.path().join("robust.svg");
+    let o = househelper(&[
+        "compare",
+        file,
+        "--walks",
+        "random,heading",
+        "--max-steps",
+        "20",
+        "--picture",
+        svg.to_str().unwrap(),
+    ]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("| q (random) | ") && text.contains("| optimum | "), "{text}");
+    assert!(std::fs::read_to_string(&svg).unwrap().contains("q (random)"));
+    // Refusals, naming the problem.
+    let other = dir.path().join("other.toml");
+    std::fs::write(&other, "width = 5\nheight = 3\n").unwrap();
+    assert_fails(
+        &househelper(&["compare", file, "--layouts", other.to_str().unwrap()]),
+        "is of another map than the policies': cell `(0,0)` is furniture `bed` in the policy's house and free in the other",
+    );
+    assert_fails(&househelper(&["compare", file, "--walks", "drunk"]), "`drunk` is not a walk");
+    assert_fails(
+        &househelper(&["compare", file, "--walks", "random", "--keep", "0.5"]),
+        "--keep sets the `heading` column",
+    );
+    assert_fails(&househelper(&["compare", file, file]), "several files are the rows of the robustness table");
+}

@@ -246,6 +246,10 @@ pub struct CompareArgs {
     /// 0.1]; the random and heading columns keep the map's own.
     #[arg(long, value_name = "P")]
     pub goal_stay: Option<f64>,
+    /// Draw the robustness table too, as bars of success and collisions: PNG or SVG by
+    /// the extension.
+    #[arg(long, value_name = "FILE")]
+    pub picture: Option<PathBuf>,
     /// What to evaluate and how.
     #[command(flatten)]
     pub settings: EvalSettings,

@@ -18,6 +18,7 @@ pub(crate) fn run(args: &CompareArgs) -> anyhow::Result<()> {
         ("--destinations", !args.destinations.is_empty()),
         ("--rationality", args.rationality.is_some()),
         ("--goal-stay", args.goal_stay.is_some()),
+        ("--picture", args.picture.is_some()),
     ] {
         if given {
             bail!("{flag} sets a column of the robustness table: give it with --walks");

@@ -11,6 +11,7 @@ use househelper_core::{
     Baseline, Controller, ExactEvaluation, House, HouseWalk, ObstaclesSpec, Sees, Settings, Xy, check_memory,
     exact_bytes, exact_evaluate, map_difference, solver_bytes,
 };
+use househelper_render::{Robustness, WalkBars, write_robustness};
 use househelper_store::PolicyFile;
 use serde_json::{Value, json};
 
@@ -159,16 +160,54 @@ pub(crate) fn run(args: &CompareArgs) -> anyhow::Result<()> {
             "name": c.name,
             "walk": c.house.walk().to_string(),
             "bound": matches!(c.house.walk(), HouseWalk::Goal(_)),
+            "destinations": c.house.layout().obstacles.as_ref().and_then(|o| o.destinations.clone()),
         })).collect::<Vec<_>>(),
         "rows": out_rows,
         "loss_points": losses,
     });
+    if let Some(path) = &args.picture {
+        let title = format!(
+            "exact success and collisions within {max_steps} steps, uniform starts, map {}",
+            out["map"].as_str().unwrap_or("?")
+        );
+        write_robustness(path, &title, &picture(&out), (1000, 680)).context("cannot draw the robustness table")?;
+    }
     if settings.json {
         println!("{out}");
     } else {
         print_table(&out);
     }
     Ok(())
+}
+
+/// The rows of the table that have rates, as the picture's bars.
+fn picture(out: &Value) -> Robustness {
+    let rows: Vec<&Value> = out["rows"]
+        .as_array()
+        .into_iter()
+        .flatten()
+        .filter(|r| r["cells"].as_array().into_iter().flatten().any(|c| c["success"].is_f64()))
+        .collect();
+    let columns = out["columns"].as_array().cloned().unwrap_or_default();
+    let walks = columns
+        .iter()
+        .enumerate()
+        .map(|(j, c)| WalkBars {
+            walk: format!(
+                "{}{}",
+                c["name"].as_str().unwrap_or("?"),
+                if c["bound"] == true { " (optimum: a bound)" } else { "" }
+            ),
+            rates: rows
+                .iter()
+                .map(|r| {
+                    let cell = &r["cells"][j];
+                    cell["success"].as_f64().zip(cell["collision"].as_f64())
+                })
+                .collect(),
+        })
+        .collect();
+    Robustness { policies: rows.iter().map(|r| r["policy"].as_str().unwrap_or("?").to_owned()).collect(), walks }
 }
 
 /// The columns of `--walks`: the map with each walk, from the flags or their defaults.

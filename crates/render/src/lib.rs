@@ -27,6 +27,9 @@
 //! - Learning curves: [`CurveGroup`] holds the per-block counts of the runs of one
 //!   training configuration; [`curve_stats`] reduces them to mean, minimum and maximum
 //!   over the runs; [`curves_rgb`], [`curves_svg`] and [`write_curves`] draw them.
+//! - The robustness table: [`Robustness`] holds each policy's exact success and
+//!   collisions on each walk of one map ([`WalkBars`]); [`robustness_rgb`],
+//!   [`robustness_svg`] and [`write_robustness`] draw them as bars.
 //! - Encoding: [`Image::to_png`], [`gif_bytes`].
 //!
 //! ```
@@ -50,6 +53,7 @@ mod font;
 mod plan;
 mod policy_map;
 mod replay;
+mod robustness;
 mod text;
 mod versus;
 
@@ -60,6 +64,7 @@ pub use error::Error;
 pub use plan::{Paths, PlanGeometry, Scene, render_rgb, scene_rgb, scene_svg, write_scene};
 pub use policy_map::{ARROWS, MapCell, PolicyMap, policy_map_rgb, policy_map_svg, write_policy_map};
 pub use replay::{Frame, Replay, write_replay};
+pub use robustness::{Robustness, WalkBars, robustness_rgb, robustness_svg, write_robustness};
 pub use text::{replay_text, situation_text};
 pub use versus::{HouseColumn, Series, versus_rgb, versus_svg, write_versus};
 
