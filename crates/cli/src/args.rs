@@ -39,7 +39,8 @@ pub enum Command {
     /// success probability, path efficiency, never-visited states met.
     Eval(EvalArgs),
     /// Compare the baselines, a learned policy and the optimum in one table, from
-    /// uniform starts and from the layout's start.
+    /// uniform starts and from the layout's start; with --walks or --layouts, policy
+    /// files on each walk of their map beside each walk's optimum (the robustness table).
     Compare(CompareArgs),
     /// Draw the learning curves of a policy file's runs, or compare learners over several files (--versus); PNG or SVG.
     Plot(PlotArgs),
