@@ -45,11 +45,9 @@ pub(crate) fn run(args: &CompareArgs) -> anyhow::Result<()> {
     }
     let mut controllers: Vec<Controller<'_>> =
         [Baseline::Random, Baseline::Astar, Baseline::AstarReplan].map(Controller::Baseline).into();
+    // Every decision through the policy's view: the identity in its own house.
     if let (Some(l), Some(own)) = (&learned, &own) {
-        controllers.push(match l.made_for {
-            Some(_) => own.seen_through(&house, l.sees(&house)).context("cannot read the policy in this house")?,
-            None => l.controller(),
-        });
+        controllers.push(own.seen_through(&house, l.sees(&house)).context("cannot read the policy in this house")?);
     }
     let limit = crate::memory_limit(settings.max_memory);
     controllers.push(baseline_controller(&house, Baseline::Optimal, max_steps, limit)?);

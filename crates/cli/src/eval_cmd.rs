@@ -296,11 +296,13 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
     let start = start_of(args.start, &house)?;
     let max_steps = settings.max_steps.or(learned.as_ref().map(|l| l.max_steps)).unwrap_or(Settings::DEFAULT.max_steps);
     let own = learned.as_ref().map(Learned::controller);
+    // A learned policy decides through its view of the chain's state: the identity in
+    // its own house, the projection onto what it sees in another of its map.
     let controller = match (&learned, &own, baseline) {
-        (Some(l), Some(own), _) if l.made_for.is_some() => own
+        (Some(l), Some(own), _) => own
             .seen_through(&house, l.sees(&house))
             .with_context(|| format!("cannot read `{}` in this house", l.path.display()))?,
-        (Some(l), _, _) => l.controller(),
+        (Some(_), None, _) => unreachable!("a learned policy has its controller"),
         (None, _, Some(b)) => baseline_controller(&house, b, max_steps, crate::memory_limit(settings.max_memory))?,
         (None, _, None) => unreachable!("clap requires a file or --policy"),
     };
