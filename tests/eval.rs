@@ -325,11 +325,27 @@ fn compare_tabulates_a_policy_on_each_walk_of_its_map() {
         "random,heading",
         "--max-steps",
         "20",
+        "--baselines",
+        "astar-replan",
         "--picture",
         svg.to_str().unwrap(),
     ]);
     let text = String::from_utf8_lossy(&o.stdout);
     assert!(text.contains("| q (random) | ") && text.contains("| optimum | "), "{text}");
+    // A baseline's row is its own exact evaluation on each walk.
+    let replan = json(&[
+        "eval",
+        "--policy",
+        "astar-replan",
+        "--layout",
+        heading.to_str().unwrap(),
+        "--max-steps",
+        "20",
+        "--json",
+    ]);
+    let row = text.lines().find(|l| l.starts_with("| astar-replan |")).unwrap_or_else(|| panic!("{text}"));
+    let cell = format!("{:.6} / {:.6}", f(&replan["exact"], "success"), f(&replan["exact"], "collision"));
+    assert!(row.contains(&cell), "{row} against {cell}");
     assert!(std::fs::read_to_string(&svg).unwrap().contains("q (random)"));
     // Refusals, naming the problem.
     let other = dir.path().join("other.toml");

@@ -247,6 +247,10 @@ pub struct CompareArgs {
     /// 0.1]; the random and heading columns keep the map's own.
     #[arg(long, value_name = "P")]
     pub goal_stay: Option<f64>,
+    /// The robustness table's baseline rows: random, astar, astar-replan
+    /// (comma-separated) [default: none].
+    #[arg(long, value_delimiter = ',', value_name = "NAMES")]
+    pub baselines: Vec<String>,
     /// Draw the robustness table too, as bars of success and collisions: PNG or SVG by
     /// the extension.
     #[arg(long, value_name = "FILE")]

@@ -19,6 +19,7 @@ pub(crate) fn run(args: &CompareArgs) -> anyhow::Result<()> {
         ("--rationality", args.rationality.is_some()),
         ("--goal-stay", args.goal_stay.is_some()),
         ("--picture", args.picture.is_some()),
+        ("--baselines", !args.baselines.is_empty()),
     ] {
         if given {
             bail!("{flag} sets a column of the robustness table: give it with --walks");

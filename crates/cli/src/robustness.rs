@@ -110,11 +110,23 @@ pub(crate) fn run(args: &CompareArgs) -> anyhow::Result<()> {
     let max_steps = settings.max_steps.or(max_steps).unwrap_or(Settings::DEFAULT.max_steps);
     let columns = if args.layouts.is_empty() { walk_columns(args, &map)? } else { layout_columns(args, &map)? };
 
+    let baselines = args
+        .baselines
+        .iter()
+        .map(|name| match crate::eval_cmd::baseline_named(name.trim())? {
+            Baseline::Optimal => bail!("--baselines: the optimum is a row of the table already"),
+            b => Ok(b),
+        })
+        .collect::<anyhow::Result<Vec<Baseline>>>()?;
     let mut table: Vec<Vec<Cell>> = rows.iter().map(|_| Vec::new()).collect();
+    let mut baseline_cells: Vec<Vec<Cell>> = baselines.iter().map(|_| Vec::new()).collect();
     let (mut optimum, mut own_house) = (Vec::new(), Vec::new());
     for column in &columns {
         for (row, cells) in rows.iter().zip(&mut table) {
             cells.push(evaluate(row, column, max_steps, limit)?);
+        }
+        for (&baseline, cells) in baselines.iter().zip(&mut baseline_cells) {
+            cells.push(evaluate_baseline(baseline, column, max_steps, limit)?);
         }
         optimum.push(evaluate_optimum(column, max_steps, limit)?);
         own_house.push(match own_house_row(column) {
@@ -133,6 +145,9 @@ pub(crate) fn run(args: &CompareArgs) -> anyhow::Result<()> {
         })
     };
     let mut out_rows: Vec<Value> = rows.iter().zip(&table).map(|(r, c)| row_json(&r.label, Some(r), c)).collect();
+    for (baseline, cells) in baselines.iter().zip(&baseline_cells) {
+        out_rows.push(row_json(baseline.name(), None, cells));
+    }
     out_rows.push(row_json("model (each column's house)", None, &own_house));
     out_rows.push(row_json("optimum", None, &optimum));
     let losses: Vec<Value> = rows
@@ -306,6 +321,18 @@ fn evaluate(row: &Row, column: &Column, max_steps: u32, limit: u64) -> anyhow::R
     let exact = exact_evaluate(&chain, &seen, max_steps);
     let seconds = clock.elapsed().as_secs_f64();
     eprintln!("{} in the `{}` column: {:.6} ({seconds:.1} s)", row.label, column.name, exact.uniform.success);
+    Ok(Cell::Rates { exact, seconds })
+}
+
+/// A baseline's cell: its exact evaluation on the column's house (a baseline reads
+/// the cells as they are, on any walk).
+fn evaluate_baseline(baseline: Baseline, column: &Column, max_steps: u32, limit: u64) -> anyhow::Result<Cell> {
+    let house = &column.house;
+    check_memory("the exact evaluation's layers", exact_bytes(house), house, limit)?;
+    let clock = Instant::now();
+    let exact = exact_evaluate(house, &Controller::Baseline(baseline), max_steps);
+    let seconds = clock.elapsed().as_secs_f64();
+    eprintln!("{} in the `{}` column: {:.6} ({seconds:.1} s)", baseline.name(), column.name, exact.uniform.success);
     Ok(Cell::Rates { exact, seconds })
 }
 
