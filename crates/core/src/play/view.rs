@@ -355,5 +355,35 @@ mod tests {
         );
     }
 
+    #[test]
+    fn the_view_of_a_chain_is_the_index_of_what_the_policy_sees() {
+        // Two obstacles of the goal walk: the view of every chain state is the index of
+        // its situation (cells and headings) in the heading house of the map, and of
+        // its cells in the random-walk house.
+        let two = "width = 4\nheight = 2\n[[furniture]]\nname = 't'\ncells = [[3, 1]]\n[obstacles]\ncount = 2\n";
+        let goal =
+            House::from_toml(&format!("{two}walk = 'goal'\ndestinations = [[0, 0], [3, 0]]\nrationality = 1.0\n"))
+                .unwrap();
+        let heading = House::from_toml(&format!("{two}walk = 'heading'\nkeep = 0.3\n")).unwrap();
+        let random = House::from_toml(two).unwrap();
+        let headings = PolicyView::new(Sees::Headings, &goal).unwrap();
+        let cells = PolicyView::new(Sees::Cells, &goal).unwrap();
+        assert_eq!((headings.state_count(), cells.state_count()), (heading.state_count(), random.state_count()));
+        let mut seen = 0;
+        for s in (0..goal.state_count() as State).step_by(13) {
+            let p = goal.parts_of(s);
+            if !goal.is_live(p) {
+                continue;
+            }
+            let situation = goal.situation(p);
+            assert_eq!(headings.state(p), heading.index(heading.parts(&situation).unwrap()), "{situation:?}");
+            let plain =
+                Situation { obstacles: crate::Obstacles::new(situation.obstacles.cells()).unwrap(), ..situation };
+            assert_eq!(cells.state(p), random.index(random.parts(&plain).unwrap()), "{situation:?}");
+            seen += 1;
+        }
+        assert!(seen > 1000, "{seen} live states looked at");
+    }
+
     use rand::SeedableRng;
 }
