@@ -175,3 +175,189 @@ fn baselines_on_obstacles_that_keep_their_heading_sample_the_exact_chain() {
         }
     }
 }
+
+/// The small house's map with `walk` (the keys of `[obstacles]`) as its walk, written
+/// into `dir` as `name`.
+fn small_walking(dir: &Path, name: &str, walk: &str) -> PathBuf {
+    let path = dir.join(name);
+    std::fs::write(&path, SMALL.replace("[start]", &format!("[obstacles]\n{walk}[start]"))).unwrap();
+    path
+}
+
+#[test]
+fn a_policy_is_evaluated_exactly_in_another_walk_of_its_map() {
+    // SPEC §10: the heading walk with keep 0 and the goal walk with rationality 0 move
+    // the cells as the random walk does, so a policy of the cells scores there exactly
+    // its own figure; with keep 0.7 it meets another walk.
+    let dir = tempfile::tempdir().unwrap();
+    let file = trained(dir.path());
+    let file = file.to_str().unwrap();
+    let exact = |layout: Option<&Path>, start: &str| {
+        let mut args = vec!["eval", file, "--episodes", "2000", "--start", start, "--json"];
+        if let Some(layout) = layout {
+            args.extend(["--layout", layout.to_str().unwrap()]);
+        }
+        json(&args)
+    };
+    let keep0 = small_walking(dir.path(), "keep0.toml", "walk = 'heading'\nkeep = 0.0\n");
+    let b0 =
+        small_walking(dir.path(), "b0.toml", "walk = 'goal'\ndestinations = [[0, 1], [3, 2]]\nrationality = 0.0\n");
+    let keep7 = small_walking(dir.path(), "keep7.toml", "walk = 'heading'\nkeep = 0.7\n");
+    for start in ["uniform", "layout"] {
+        let own = exact(None, start);
+        for other in [&keep0, &b0] {
+            let there = exact(Some(other), start);
+            for key in ["success", "collision", "empty_handed", "timeout"] {
+                let (a, b) = (f(&own["exact"], key), f(&there["exact"], key));
+                assert!((a - b).abs() < 1e-12, "{start} {key} in {}: {a} against {b}", other.display());
+            }
+            assert_eq!(there["elsewhere"]["sees"], "cells", "{there}");
+        }
+        let moved = exact(Some(&keep7), start);
+        assert!((f(&moved, "exact_success") - f(&own, "exact_success")).abs() > 1e-6, "{moved} against {own}");
+        assert!(own.get("elsewhere").is_none(), "its own house names no other");
+    }
+    // Another map is refused, naming the first difference.
+    let moved_bed = dir.path().join("moved.toml");
+    std::fs::write(&moved_bed, SMALL.replace("cells = [[0, 0]]", "cells = [[1, 2]]")).unwrap();
+    let o = househelper(&["eval", file, "--layout", moved_bed.to_str().unwrap()]);
+    assert_fails(
+        &o,
+        "the houses' maps differ: cell `(0,0)` is furniture `bed` in the policy's house and free in the other",
+    );
+    // `simulate` plays a policy in its own house only.
+    let log = dir.path().join("log.jsonl");
+    let o = househelper(&[
+        "simulate",
+        "--policy",
+        file,
+        "--layout",
+        keep7.to_str().unwrap(),
+        "--out",
+        log.to_str().unwrap(),
+    ]);
+    assert_fails(&o, "another layout");
+}
+
+#[test]
+fn a_random_walk_policy_falls_below_the_heading_optimum_on_the_shared_heading_house() {
+    // A policy trained on the map of `people-heading.toml` with the random walk, in the
+    // house itself: below the optimum `solve` gives (SPEC §10's "best success"), and its
+    // sampled episodes there agree with the exact figure.
+    let dir = tempfile::tempdir().unwrap();
+    let heading = "crates/core/layouts/people-heading.toml";
+    let random = dir.path().join("random.toml");
+    let text = std::fs::read_to_string(heading).unwrap();
+    std::fs::write(&random, text.replace("walk = \"heading\"\nkeep = 0.7\n", "")).unwrap();
+    let out = dir.path().join("p.sqlite");
+    let o = househelper(&[
+        "train",
+        "--layout",
+        random.to_str().unwrap(),
+        "--episodes",
+        "100000",
+        "--max-steps",
+        "20",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let there = json(&["eval", out.to_str().unwrap(), "--layout", heading, "--episodes", "20000", "--json"]);
+    let optimum = json(&["solve", "--layout", heading, "--max-steps", "20", "--json"]);
+    let exact = f(&there, "exact_success");
+    assert!(exact < f(&optimum, "success_uniform"), "{exact} against {optimum}");
+    let (lo, hi) =
+        (there["interval"]["success"][0].as_f64().unwrap(), there["interval"]["success"][1].as_f64().unwrap());
+    assert!(lo <= exact && exact <= hi, "exact {exact} outside [{lo}, {hi}]");
+    assert_eq!(there["elsewhere"]["walk"], "heading (keep 0.7, stay 0)");
+}
+
+#[test]
+fn compare_tabulates_a_policy_on_each_walk_of_its_map() {
+    // The robustness table of the small house: the random column is the policy's own
+    // figure, no policy beats a column's optimum, the goal column's is a bound, and the
+    // row of the model learner trained on each house is there, not available.
+    let dir = tempfile::tempdir().unwrap();
+    let file = trained(dir.path());
+    let file = file.to_str().unwrap();
+    let v = json(&[
+        "compare",
+        file,
+        "--walks",
+        "random,heading,goal",
+        "--destinations",
+        "0,1",
+        "3,2",
+        "--max-steps",
+        "20",
+        "--json",
+    ]);
+    let own = json(&["eval", file, "--episodes", "1000", "--max-steps", "20", "--json"]);
+    let columns = v["columns"].as_array().unwrap();
+    assert_eq!(columns.len(), 3);
+    assert_eq!(columns[1]["walk"], "heading (keep 0.6, stay 0)");
+    assert_eq!(columns[2]["walk"], "goal (2 destinations, rationality 1.5, stay 0.1)");
+    assert_eq!(columns[2]["destinations"], serde_json::json!([[0, 1], [3, 2]]));
+    assert_eq!(columns.iter().map(|c| c["bound"].as_bool().unwrap()).collect::<Vec<_>>(), [false, false, true]);
+    let rows = v["rows"].as_array().unwrap();
+    let (learned, model, optimum) = (&rows[0], &rows[1], &rows[2]);
+    assert_eq!((learned["policy"].as_str(), optimum["policy"].as_str()), (Some("q (random)"), Some("optimum")));
+    let success = |row: &Value, j: usize| f(&row["cells"][j], "success");
+    assert!((success(learned, 0) - f(&own, "exact_success")).abs() < 1e-12, "{v}");
+    for j in 0..3 {
+        assert!(success(learned, j) <= success(optimum, j) + 1e-9, "column {j}: {v}");
+        assert!(model["cells"][j]["not_available"].is_string(), "{model}");
+    }
+    assert!(model["cells"][1]["not_available"].as_str().unwrap().contains("walk `heading` is not yet supported"));
+    assert_eq!(v["loss_points"][0]["against_its_own_walk"][0], 0.0);
+    // The same column from a layout file.
+    let heading = small_walking(dir.path(), "heading.toml", "walk = 'heading'\nkeep = 0.6\n");
+    let w = json(&["compare", file, "--layouts", heading.to_str().unwrap(), "--max-steps", "20", "--json"]);
+    assert_eq!(w["rows"][0]["cells"][0]["uniform"], learned["cells"][1]["uniform"]);
+    assert_eq!(w["columns"][0]["name"], "heading");
+    // The text table and its picture.
+    let svg = dir.path().join("robust.svg");
+    let o = househelper(&[
+        "compare",
+        file,
+        "--walks",
+        "random,heading",
+        "--max-steps",
+        "20",
+        "--baselines",
+        "astar-replan",
+        "--picture",
+        svg.to_str().unwrap(),
+    ]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("| q (random) | ") && text.contains("| optimum | "), "{text}");
+    // A baseline's row is its own exact evaluation on each walk.
+    let replan = json(&[
+        "eval",
+        "--policy",
+        "astar-replan",
+        "--layout",
+        heading.to_str().unwrap(),
+        "--max-steps",
+        "20",
+        "--json",
+    ]);
+    let row = text.lines().find(|l| l.starts_with("| astar-replan |")).unwrap_or_else(|| panic!("{text}"));
+    let cell = format!("{:.6} / {:.6}", f(&replan["exact"], "success"), f(&replan["exact"], "collision"));
+    assert!(row.contains(&cell), "{row} against {cell}");
+    assert!(std::fs::read_to_string(&svg).unwrap().contains("q (random)"));
+    // Refusals, naming the problem.
+    let other = dir.path().join("other.toml");
+    std::fs::write(&other, "width = 5\nheight = 3\n").unwrap();
+    assert_fails(
+        &househelper(&["compare", file, "--layouts", other.to_str().unwrap()]),
+        "is of another map than the policies': cell `(0,0)` is furniture `bed` in the policy's house and free in the other",
+    );
+    assert_fails(&househelper(&["compare", file, "--walks", "drunk"]), "`drunk` is not a walk");
+    assert_fails(
+        &househelper(&["compare", file, "--walks", "random", "--keep", "0.5"]),
+        "--keep sets the `heading` column",
+    );
+    assert_fails(&househelper(&["compare", file, file]), "several files are the rows of the robustness table");
+}

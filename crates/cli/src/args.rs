@@ -39,7 +39,8 @@ pub enum Command {
     /// success probability, path efficiency, never-visited states met.
     Eval(EvalArgs),
     /// Compare the baselines, a learned policy and the optimum in one table, from
-    /// uniform starts and from the layout's start.
+    /// uniform starts and from the layout's start; with --walks or --layouts, policy
+    /// files on each walk of their map beside each walk's optimum (the robustness table).
     Compare(CompareArgs),
     /// Draw the learning curves of a policy file's runs, or compare learners over several files (--versus); PNG or SVG.
     Plot(PlotArgs),
@@ -164,8 +165,10 @@ pub struct EvalSettings {
     /// The run of the policy file to evaluate [default: the file's default run].
     #[arg(long, allow_negative_numbers = true, value_name = "ID")]
     pub run: Option<i64>,
-    /// The house layout (TOML) for baselines [default: the policy file's layout, or the
-    /// default house]. A policy file from another layout is refused.
+    /// The house to evaluate in (TOML) [default: the policy file's layout, or the
+    /// default house]. A policy file is evaluated in another layout of its own map
+    /// (size, furniture, obstacle count) with another walk or stay, on that house's
+    /// chain, seeing what it was made to see; another map is refused.
     #[arg(long, value_name = "FILE")]
     pub layout: Option<PathBuf>,
     /// Sampled episodes per evaluation: 1e5, 100000 and 100_000 all work.
@@ -215,9 +218,43 @@ pub struct EvalArgs {
 /// `househelper compare`.
 #[derive(Debug, Args)]
 pub struct CompareArgs {
-    /// A policy file whose learned policy joins the table.
+    /// A policy file whose learned policy joins the table; with --walks or --layouts,
+    /// any number of them, each file's default run a row.
     #[arg(value_name = "POLICY_FILE")]
-    pub file: Option<PathBuf>,
+    pub files: Vec<PathBuf>,
+    /// The robustness table: each policy file's exact success and collisions (and the
+    /// optimum's; the goal walk's full-information bound) in the map of the policy
+    /// files (else of --layout, else the default house) with each of these walks, one
+    /// column a walk: random, heading, goal (comma-separated). No sampled episodes.
+    #[arg(long, value_delimiter = ',', value_name = "WALKS", conflicts_with = "layouts")]
+    pub walks: Vec<String>,
+    /// The robustness table with these layouts (TOML files of the policy files' map) as
+    /// its columns, instead of --walks (comma-separated).
+    #[arg(long, value_delimiter = ',', value_name = "FILES")]
+    pub layouts: Vec<PathBuf>,
+    /// --walks heading: the extra probability that an obstacle repeats its last move
+    /// [default: 0.6].
+    #[arg(long, value_name = "Q")]
+    pub keep: Option<f64>,
+    /// --walks goal: the destinations, free cells X,Y [default: the free cell nearest
+    /// each corner of the house, in reading order on ties].
+    #[arg(long, value_name = "X,Y", value_delimiter = ' ', num_args = 1.., value_parser = parse_xy)]
+    pub destinations: Vec<(i64, i64)>,
+    /// --walks goal: the rationality b [default: 1.5].
+    #[arg(long, value_name = "B")]
+    pub rationality: Option<f64>,
+    /// --walks goal: the probability that an obstacle stays put in its turn [default:
+    /// 0.1]; the random and heading columns keep the map's own.
+    #[arg(long, value_name = "P")]
+    pub goal_stay: Option<f64>,
+    /// The robustness table's baseline rows: random, astar, astar-replan
+    /// (comma-separated) [default: none].
+    #[arg(long, value_delimiter = ',', value_name = "NAMES")]
+    pub baselines: Vec<String>,
+    /// Draw the robustness table too, as bars of success and collisions: PNG or SVG by
+    /// the extension.
+    #[arg(long, value_name = "FILE")]
+    pub picture: Option<PathBuf>,
     /// What to evaluate and how.
     #[command(flatten)]
     pub settings: EvalSettings,
