@@ -43,6 +43,10 @@ pub use dynamics::walk::{GoalWalk, HeadingWalk, HouseWalk, ObstacleLaw, RandomWa
 pub use error::Error;
 pub use learn::estimate::{Estimate, EstimatedLaw, MOVE_NAMES, PICTURES, PRIOR_WEIGHT, Unexplained, explain_step};
 pub use learn::experience::{BadLine, ExperienceLog, Frame, frame_line, read_experience, simulate, simulate_episode};
+pub use learn::heading::{
+    HEADING_NAMES, HEADING_PRIOR_WEIGHT, HEADING_TEST_LEVEL, HEADINGS, HeadedCounts, HeadingLaw, HeadingTest, PlanLaw,
+    chi_square_survival,
+};
 pub use learn::learner::{Curve, Learner, LearnerKind, LearnerState, Lesson};
 pub use learn::memory::{
     bytes_text, check_bytes, check_memory, default_max_memory, exact_bytes, parse_bytes, plan_bytes, policy_bytes,

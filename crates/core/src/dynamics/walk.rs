@@ -703,6 +703,21 @@ impl House {
     /// the configurations merged (in the order first reached; each one's shares added in
     /// the order reached).
     pub(crate) fn course_law(&self, walk: &HouseWalk, human: u32, set: u32, out: &mut Vec<(u32, f64)>) {
+        self.course_law_by(human, set, out, &mut |from, turn, course, mass| {
+            walk.follow_exact(human, from, turn, course, mass)
+        });
+    }
+
+    /// The law of the next configuration from configuration `set` with each turn's
+    /// outcomes given by `follow(from, turn, course, mass)` (as [`House::course_law`]
+    /// does for the house's walk; an estimate's law by picture and heading too).
+    pub(crate) fn course_law_by(
+        &self,
+        human: u32,
+        set: u32,
+        out: &mut Vec<(u32, f64)>,
+        follow: &mut impl FnMut(u32, &Turn, Course, f64) -> Follow<f64>,
+    ) {
         out.clear();
         let mut cells = self.cells_of_set(set);
         let mut courses = self.courses_of(set);
@@ -711,7 +726,7 @@ impl House {
             &mut cells,
             &mut courses,
             1.0,
-            &mut |_, from, turn, course, mass| walk.follow_exact(human, from, turn, course, mass),
+            &mut |_, from, turn, course, mass| follow(from, turn, course, mass),
             &mut |cells, courses, mass| out.push((self.config_rank(cells, courses), mass)),
         );
         // Merge equal configurations: a stable sort keeps each one's shares in the order

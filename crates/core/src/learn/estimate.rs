@@ -1,12 +1,16 @@
 //! The model learner's estimate of how the obstacles move: counts of every observed
 //! obstacle move by local picture, read from consecutive situations alone, and the law
-//! they give ([`EstimatedLaw`], with its prior for pictures seen rarely or never).
+//! they give ([`EstimatedLaw`], with its prior for pictures seen rarely or never). On a
+//! house whose situations hold headings (SPEC §10), every move whose obstacle's heading
+//! was seen is counted by (picture, heading) too, for the heading test and law of
+//! `heading.rs`.
 
 use serde::{Deserialize, Serialize};
 
 use rand::Rng;
 
 use crate::dynamics::walk::Follow;
+use crate::learn::heading::{HeadedCounts, HeadingLaw, HeadingTest, PlanLaw};
 use crate::{House, Parts, Walk};
 
 /// The number of local pictures: every set of open directions (`1 << d` per open
@@ -24,10 +28,15 @@ pub const PRIOR_WEIGHT: f64 = 1.0;
 /// Counts of observed obstacle moves: `counts[picture][outcome]` (outcomes as
 /// [`MOVE_NAMES`]). A move that two readings of the same pair of situations explain
 /// equally (alike obstacles trading places across a square) counts for each reading in
-/// equal parts, so counts may be fractional.
+/// equal parts, so counts may be fractional. On a house whose situations hold headings
+/// (SPEC §10), the moves whose obstacle's heading was seen are counted by heading as
+/// well (`headed[picture][heading][outcome]`); on a random-walk house there are none,
+/// and the estimate is written as it always was.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Estimate {
     counts: [[f64; 5]; PICTURES],
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    headed: Option<Box<HeadedCounts>>,
 }
 
 impl Default for Estimate {
@@ -45,7 +54,7 @@ pub struct Unexplained(pub String);
 impl Estimate {
     /// No observation yet.
     pub fn new() -> Estimate {
-        Estimate { counts: [[0.0; 5]; PICTURES] }
+        Estimate { counts: [[0.0; 5]; PICTURES], headed: None }
     }
 
     /// The estimate of these counts (`counts[picture][outcome]`); `None` when a count is
@@ -59,7 +68,7 @@ impl Estimate {
                 }
             }
         }
-        Some(Estimate { counts })
+        Some(Estimate { counts, headed: None })
     }
 
     /// The counts, `counts[picture][outcome]`.
@@ -72,11 +81,25 @@ impl Estimate {
         self.counts.iter().flatten().sum()
     }
 
+    /// The counts by (picture, heading): `headed[picture][heading][outcome]`, on a house
+    /// whose situations hold headings (`None` on a random-walk house).
+    pub fn headed_counts(&self) -> Option<&HeadedCounts> {
+        self.headed.as_deref()
+    }
+
     /// Adds the counts of `other`.
     pub fn add(&mut self, other: &Estimate) {
         for (a, b) in self.counts.iter_mut().zip(&other.counts) {
             for (x, y) in a.iter_mut().zip(b) {
                 *x += y;
+            }
+        }
+        if let Some(theirs) = &other.headed {
+            let ours = self.headed.get_or_insert_with(|| Box::new([[[0.0; 5]; 5]; PICTURES]));
+            for (a, b) in ours.iter_mut().flatten().zip(theirs.iter().flatten()) {
+                for (x, y) in a.iter_mut().zip(b) {
+                    *x += y;
+                }
             }
         }
     }
@@ -87,8 +110,28 @@ impl Estimate {
     /// obstacles moved (the robot reached the human, or stepped onto an obstacle's
     /// cell), else `K`. Everything read is in the two situations: the house's map and
     /// the rules of SPEC §3 steps 1-4 and 6, never the obstacles' law.
+    ///
+    /// On a house whose situations hold headings (SPEC §10), `before`'s headings are
+    /// what the camera saw (each obstacle's last move, none at a start), and each move
+    /// is counted by its obstacle's heading too.
     pub fn observe(&mut self, house: &House, before: Parts, after: Parts) -> Result<u32, Unexplained> {
+        self.observe_seen(house, before, after, true)
+    }
+
+    /// [`Estimate::observe`], where `headings_seen` says whether `before`'s headings are
+    /// what the camera saw; when they are not (a log's first frame, whose previous move
+    /// no frame shows), the moves are counted by picture only.
+    pub fn observe_seen(
+        &mut self,
+        house: &House,
+        before: Parts,
+        after: Parts,
+        headings_seen: bool,
+    ) -> Result<u32, Unexplained> {
         let turns = turns_of(house, before, after)?;
+        if house.walk().has_headings() && self.headed.is_none() {
+            self.headed = Some(Box::new([[[0.0; 5]; 5]; PICTURES]));
+        }
         if turns == 0 {
             return Ok(0);
         }
@@ -96,12 +139,37 @@ impl Estimate {
         let mut n = 0u32;
         readings_each(house, before, after, &mut |_| n += 1);
         let part = 1.0 / f64::from(n);
+        let headed = if headings_seen { self.headed.as_deref_mut() } else { None };
+        let mut headed = headed;
         readings_each(house, before, after, &mut |reading| {
-            for &(picture, outcome) in reading {
+            for &(picture, outcome, heading) in reading {
                 self.counts[usize::from(picture)][usize::from(outcome)] += part;
+                if let Some(h) = headed.as_deref_mut() {
+                    h[usize::from(picture)][usize::from(heading)][usize::from(outcome)] += part;
+                }
             }
         });
         Ok(turns)
+    }
+
+    /// The heading test of the moves counted by heading (`None` on a random-walk house).
+    pub fn heading_test(&self) -> Option<HeadingTest> {
+        self.headed.as_deref().map(HeadingTest::of)
+    }
+
+    /// The law by (picture, heading) of this estimate, each (picture, heading) pooled
+    /// toward the picture's law ([`Estimate::law`]); `None` on a random-walk house.
+    pub fn heading_law(&self) -> Option<HeadingLaw> {
+        self.headed.as_deref().map(|counts| HeadingLaw::pooled(counts, &self.law()))
+    }
+
+    /// What the model learner plans with: the law by (picture, heading) when the heading
+    /// test finds that headings change the moves, else the law by picture.
+    pub fn plan_law(&self) -> PlanLaw {
+        match (self.heading_test(), self.heading_law()) {
+            (Some(test), Some(law)) if test.headings_matter() => PlanLaw::Heading(law),
+            _ => PlanLaw::Picture(self.law()),
+        }
     }
 
     /// The pooled rate of staying among turns with at least one open neighbour, and its
@@ -254,11 +322,11 @@ fn turns_of(house: &House, before: Parts, after: Parts) -> Result<u32, Unexplain
     Ok(house.obstacle_count())
 }
 
-/// What sees each reading: one `(picture, outcome)` per obstacle.
-type EachReading<'a> = dyn FnMut(&[(u8, u8)]) + 'a;
+/// What sees each reading: one `(picture, outcome, heading)` per obstacle.
+type EachReading<'a> = dyn FnMut(&[(u8, u8, u8)]) + 'a;
 
 /// Calls `each` with every reading of the obstacles' move from `before` to `after`: one
-/// `(picture, outcome)` per obstacle, in their order of moving ([`House::obstacle_turns`]:
+/// `(picture, outcome, heading before)` per obstacle, in their order of moving ([`House::obstacle_turns`]:
 /// SPEC §9's reading order of their cells before the step, each seeing the others where
 /// they are then).
 fn readings_each(house: &House, before: Parts, after: Parts, each: &mut EachReading<'_>) {
@@ -266,17 +334,18 @@ fn readings_each(house: &House, before: Parts, after: Parts, each: &mut EachRead
     let mut cells = house.cells_of_set(before.obstacle);
     let target = house.cells_of_set(after.obstacle);
     let target = &target[..k];
+    let courses = house.courses_of(before.obstacle);
     house.obstacle_turns(
         before.human,
         &mut cells,
-        [(0u8, 0u8); 4],
+        [(0u8, 0u8, 0u8); 4],
         // An obstacle moves once, so where it ends is where it went: one of the cells
         // after.
         &mut |i, from, turn, reading| {
             let mut follow = [None; 5];
             let with = |o: u8| {
                 let mut r = reading;
-                r[i] = (turn.open, o);
+                r[i] = (turn.open, o, courses[i].heading);
                 Some(r)
             };
             if target.contains(&from) {

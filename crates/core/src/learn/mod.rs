@@ -5,6 +5,7 @@
 
 pub(crate) mod estimate;
 pub(crate) mod experience;
+pub(crate) mod heading;
 pub(crate) mod learner;
 pub(crate) mod memory;
 pub(crate) mod model_learner;

@@ -265,7 +265,9 @@ impl Run {
         let (run, episodes) = (&*self, self.episodes);
         let on_sweep = |sweeping| report(run, Phase::Planning { episodes, sweeping: Some(sweeping) });
         let query = PlanQuery { criterion, until, humans, stop: Some(stop), on_sweep: Some(&on_sweep) };
-        let planned = query.run(house, &estimate.law(), warm);
+        // On a house whose situations hold headings, with headings when the estimate's
+        // heading test finds they change the moves (SPEC §10).
+        let planned = query.run(house, &estimate.plan_law(), warm);
         if stop.load(Ordering::Relaxed) {
             self.interrupted = true;
         }
@@ -482,6 +484,65 @@ mod tests {
         let gap =
             a.q.rows().iter().zip(c.q.rows()).map(|(x, y)| (0..4).map(|i| (x[i] - y[i]).abs()).fold(0.0, f32::max));
         assert!(gap.fold(0.0, f32::max) < 0.02);
+    }
+
+    /// A small house whose obstacle keeps going the way it went (SPEC §10, `keep`):
+    /// 112,320 states with headings.
+    fn heading_house(keep: f64) -> House {
+        House::from_toml(&format!("width = 4\nheight = 3\n[obstacles]\nwalk = \"heading\"\nkeep = {keep}\n")).unwrap()
+    }
+
+    #[test]
+    fn on_a_heading_house_the_learner_finds_that_headings_matter_and_plans_with_them() {
+        let (keep, house) = (0.8, heading_house(0.8));
+        let (estimate, _) = experience(&house, &config(), 3, 0..2000);
+        let test = estimate.heading_test().unwrap();
+        assert!(test.headings_matter() && test.p_value < 1e-6, "{test}");
+        let crate::PlanLaw::Heading(law) = estimate.plan_law() else { panic!("planned on cells alone: {test}") };
+        // The law by heading is SPEC §10's where it was seen often: the heading's side
+        // `keep + (1 - keep) / n`, each other `(1 - keep) / n` (the obstacles never stay).
+        let counts = estimate.headed_counts().unwrap();
+        let mut checked = 0;
+        for picture in 1..16u8 {
+            let n = f64::from(picture.count_ones());
+            for heading in 1..5u8 {
+                let seen: f64 = counts[usize::from(picture)][usize::from(heading)].iter().sum();
+                if picture & (1 << (heading - 1)) == 0 || seen < 300.0 {
+                    continue;
+                }
+                checked += 1;
+                for d in 0..4u8 {
+                    if picture & (1 << d) != 0 {
+                        let want = (1.0 - keep) / n + if d + 1 == heading { keep } else { 0.0 };
+                        let share = law.shares(picture, heading)[usize::from(d) + 1];
+                        let se = (want * (1.0 - want) / seen).sqrt();
+                        assert!((share - want).abs() < 5.0 * se + 0.01, "{picture:04b} {heading} {d}: {share} {want}");
+                    }
+                }
+            }
+        }
+        assert!(checked >= 5, "only {checked} (picture, heading) pairs seen 300 times");
+        // Planned with headings, the policy does better within 6 steps than planned on
+        // cells alone from the same counts (0.9143 against 0.9113; the optimum 0.9392).
+        let criterion = Criterion::discounted(&config().rewards, config().gamma);
+        let success = |law: &dyn crate::ObstacleLaw| {
+            let q = PlanQuery::new(criterion).run(&house, law, None).q;
+            crate::exact_evaluate(&house, &Controller::Greedy(&q), 6).uniform.success
+        };
+        let (headed, plain) = (success(&law), success(&estimate.law()));
+        assert!(headed > plain + 0.002, "{headed} {plain}");
+    }
+
+    #[test]
+    fn on_a_heading_house_that_keeps_nothing_the_learner_plans_on_cells_alone() {
+        // keep = 0: the heading walk moves as SPEC §9's (SPEC §10).
+        let house = heading_house(0.0);
+        let mut run = Run::new(&house, LearnerKind::Model, 3, 0);
+        run.learn_model(&house, &config(), 2000, &AtomicBool::new(false), &|_| {});
+        let estimate = run.state.estimate().unwrap();
+        let test = estimate.heading_test().unwrap();
+        assert!(!test.headings_matter() && test.degrees_of_freedom > 20 && test.turns > 5000.0, "{test}");
+        assert!(matches!(estimate.plan_law(), crate::PlanLaw::Picture(_)));
     }
 
     #[test]

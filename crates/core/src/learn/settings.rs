@@ -195,10 +195,18 @@ impl TrainConfig {
             return bad(format!("gamma `{}` must be in [0, 1]", self.gamma));
         }
         self.learner.learner().check(self)?;
-        // The learners' tables and estimates know cells only (SPEC §10's headings and
-        // destinations are not in them yet): refused rather than learned as if the
-        // obstacles walked at random.
-        house.walk().random_for(&format!("the learner `{}`", self.learner.name()))?;
+        // Q-learning's table knows cells only (SPEC §10's headings are not in it yet), and
+        // a plan on demand plans by picture: refused rather than learned as if the
+        // obstacles walked at random. The model learner plans with headings when its
+        // heading test finds they matter.
+        if self.learner != LearnerKind::Model || self.on_demand {
+            let what = if self.on_demand {
+                "planning on demand".to_owned()
+            } else {
+                format!("the learner `{}`", self.learner.name())
+            };
+            house.walk().random_for(&what)?;
+        }
         let r = &self.rewards;
         for (name, v) in
             [("success", r.success), ("collision", r.collision), ("empty-handed", r.empty_handed), ("step", r.step)]
