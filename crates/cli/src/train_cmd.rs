@@ -303,6 +303,9 @@ impl Summary<'_> {
             if run.interrupted {
                 println!("     run {} was interrupted after {} episodes in all", run.index, run.episodes);
             }
+            if let Some(test) = run.state.estimate().and_then(househelper_core::Estimate::heading_test) {
+                println!("     run {} heading test: {test}", run.index);
+            }
         }
         match (part, evaluations.first()) {
             (Some(humans), Some(e)) => println!(
@@ -394,6 +397,13 @@ impl Summary<'_> {
                         "mean_length": last.mean_length(),
                     })),
                     "eval": e.summary(),
+                    "heading_test": run.state.estimate().and_then(househelper_core::Estimate::heading_test).map(|t| serde_json::json!({
+                        "statistic": t.statistic,
+                        "degrees_of_freedom": t.degrees_of_freedom,
+                        "p_value": t.p_value,
+                        "turns": t.turns,
+                        "sees_headings": t.headings_matter(),
+                    })),
                     "is_default": run.index as usize == t.best,
                 })
             })

@@ -10,6 +10,9 @@ pub(crate) struct QRow {
     pub(crate) robot: [i64; 2],
     /// Each obstacle's `x, y`, in the columns' order: the first `obstacle_count`.
     pub(crate) obstacles: [[i64; 2]; 4],
+    /// On a house with headings, each obstacle's heading code (`-1` none, else an action
+    /// id), in the same order.
+    pub(crate) headings: Option<[i64; 4]>,
     pub(crate) obstacle_count: usize,
     pub(crate) human: [i64; 2],
     pub(crate) holding: i64,
@@ -26,8 +29,14 @@ impl QRow {
     /// Where the row says everything is, for messages: raw values, checked or not.
     pub(crate) fn describe(&self) -> String {
         let [bx, by] = self.ball.map(|v| v.map_or_else(|| "NULL".to_owned(), |v| v.to_string()));
-        let obstacles: Vec<String> =
-            self.obstacles[..self.obstacle_count].iter().map(|[x, y]| format!("({x},{y})")).collect();
+        let obstacles: Vec<String> = self.obstacles[..self.obstacle_count]
+            .iter()
+            .enumerate()
+            .map(|(i, [x, y])| match self.headings {
+                Some(h) => format!("({x},{y}) heading {}", h[i]),
+                None => format!("({x},{y})"),
+            })
+            .collect();
         let obstacle = if self.obstacle_count == 1 { "obstacle" } else { "obstacles" };
         format!(
             "robot ({},{}) {obstacle} {} human ({},{}) holding {} ball ({bx},{by})",
@@ -126,8 +135,16 @@ impl<'a> QRowCheck<'a> {
                     && row.ball_key == y * i64::from(self.house.width()) + x
             }
         };
+        let headings_match = row.headings.is_none_or(|codes| {
+            s.obstacles
+                .headings()
+                .iter()
+                .map(|h| h.map_or(-1, |a| i64::from(a.id())))
+                .eq(codes[..row.obstacle_count].iter().copied())
+        });
         ball && row.robot == xy(s.robot)
             && s.obstacles.cells().iter().map(|&c| xy(c)).eq(row.obstacles[..row.obstacle_count].iter().copied())
+            && headings_match
             && row.human == xy(s.human)
     }
 
@@ -182,7 +199,23 @@ impl<'a> QRowCheck<'a> {
             .iter()
             .map(|&xy| self.cell("obstacle", xy))
             .collect::<Result<Vec<Cell>, String>>()?;
-        let sorted = Obstacles::new(&cells).ok_or("a row needs one to four obstacles")?;
+        let mut headings = Vec::with_capacity(cells.len());
+        for &code in row.headings.iter().flat_map(|h| &h[..row.obstacle_count]) {
+            let heading = match code {
+                -1 => None,
+                0..=3 => househelper_core::Action::from_id(code as u8),
+                _ => {
+                    return Err(format!(
+                        "an obstacle's heading is `{code}`, not -1 (none) or an action id (0 up, 1 down, 2 left, 3 right)"
+                    ));
+                }
+            };
+            headings.push(heading);
+        }
+        if headings.is_empty() {
+            headings = vec![None; cells.len()];
+        }
+        let sorted = Obstacles::with_headings(&cells, &headings).ok_or("a row needs one to four obstacles")?;
         if sorted.cells() != cells.as_slice() {
             return Err("the obstacles' columns are not in reading order (by y, then x)".to_owned());
         }

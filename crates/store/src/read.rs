@@ -11,7 +11,7 @@ use househelper_core::{
 use rusqlite::{Connection, OpenFlags, OptionalExtension};
 
 use crate::check::{BlockRow, QRow, QRowCheck, RunNumbers, check_block, check_default, check_run_numbers};
-use crate::schema::{FORMAT, SCHEMA_VERSION, obstacle_columns};
+use crate::schema::{FORMAT, SCHEMA_VERSION, obstacle_key_columns};
 use crate::{Error, Result};
 
 /// One run of a policy file, without its Q table.
@@ -118,7 +118,7 @@ impl PolicyFile {
         }
         let layout = meta.get("layout_toml").ok_or_else(|| corrupt(path, "`meta.layout_toml` is missing"))?;
         let house = House::from_toml(layout).map_err(|source| Error::Layout { path: path.to_owned(), source })?;
-        house.walk().random_for("the policy file").map_err(|source| Error::Walk { path: path.to_owned(), source })?;
+        house.walk().headings_for("the policy file").map_err(|source| Error::Walk { path: path.to_owned(), source })?;
         if let Some(states) = meta.get("states")
             && *states != house.state_count().to_string()
         {
@@ -250,7 +250,7 @@ impl PolicyFile {
         let mut st = self.conn.prepare(&sql).map_err(|e| self.table_error("q_values", &e))?;
         let mut q = st.query(rusqlite::params![id, h.x, h.y]).map_err(unreadable)?;
         while let Some(r) = q.next().map_err(unreadable)? {
-            let row = read_q_row(r, k).map_err(unreadable)?;
+            let row = read_q_row(r, k, house.walk().has_headings()).map_err(unreadable)?;
             let (p, values) = crate::check::check_slice_row(house, &row)
                 .map_err(|reason| bad(format!("the row of {}: {reason}", row.describe())))?;
             let Ok(at) = balls.binary_search(&p.ball) else {
@@ -535,22 +535,28 @@ impl PolicyFile {
     pub fn q_row(&self, id: u32, parts: househelper_core::Parts) -> Result<Option<[f32; 4]>> {
         let house = &self.house;
         let k = house.obstacle_count();
+        let headings = house.walk().has_headings();
+        let columns = obstacle_key_columns(k, headings);
         let obstacles: Vec<String> =
-            obstacle_columns(k).iter().flatten().enumerate().map(|(i, c)| format!(" AND {c} = ?{}", 6 + i)).collect();
+            columns.iter().enumerate().map(|(i, c)| format!(" AND {c} = ?{}", 6 + i)).collect();
         let sql = format!(
             "SELECT q_up, q_down, q_left, q_right FROM q_values WHERE run_id = ?1 AND human_x = ?2 AND human_y = ?3
              AND robot_x = ?4 AND robot_y = ?5{} AND holding = ?{} AND ball_key = ?{}",
             obstacles.concat(),
-            6 + 2 * k,
-            7 + 2 * k
+            6 + columns.len(),
+            7 + columns.len()
         );
         let xy = |c: househelper_core::Cell| [i64::from(c.x), i64::from(c.y)];
         let free = house.free_cells();
         let mut values: Vec<i64> = vec![i64::from(id)];
         values.extend(xy(free[parts.human as usize]));
         values.extend(xy(free[parts.robot as usize]));
-        for &o in house.set_cells(parts.obstacle) {
-            values.extend(xy(free[usize::from(o)]));
+        let seen = house.situation(parts);
+        for (&c, h) in seen.obstacles.cells().iter().zip(seen.obstacles.headings()) {
+            values.extend(xy(c));
+            if headings {
+                values.push(h.map_or(-1, |a| i64::from(a.id())));
+            }
         }
         match house.ball_cells().get(parts.ball as usize) {
             Some(b) => values.extend([0, i64::from(b.y) * i64::from(house.width()) + i64::from(b.x)]),
@@ -630,7 +636,46 @@ impl PolicyFile {
         if seen != PICTURES {
             return Err(bad(format!("{seen} pictures instead of {PICTURES}")));
         }
-        Estimate::from_counts(counts)
+        let refused = || bad("a count is negative, not a number, or a move to a closed side".to_owned());
+        let estimate = Estimate::from_counts(counts).ok_or_else(refused)?;
+        if !self.house.walk().has_headings() {
+            return Ok(Some(estimate));
+        }
+        let bad = |reason: String| corrupt(&self.path, &format!("run {id} (table `model_heading_counts`): {reason}"));
+        let mut st = self
+            .conn
+            .prepare(
+                "SELECT picture, heading, stay, up, down, left, right FROM model_heading_counts WHERE run_id = ?1
+                 ORDER BY picture, heading",
+            )
+            .map_err(|e| self.table_error("model_heading_counts", &e))?;
+        let rows = st
+            .query_map([id], |r| {
+                Ok(([r.get::<_, i64>(0)?, r.get(1)?], [r.get(2)?, r.get(3)?, r.get(4)?, r.get(5)?, r.get(6)?]))
+            })
+            .map_err(|e| self.table_error("model_heading_counts", &e))?;
+        let mut headed = [[[0.0f64; 5]; househelper_core::HEADINGS]; PICTURES];
+        let mut seen = 0;
+        for row in rows {
+            let ([picture, heading], c): ([i64; 2], [f64; 5]) =
+                row.map_err(|e| bad(format!("a row is unreadable ({e})")))?;
+            if !(0..PICTURES as i64).contains(&picture) || !(-1..=3).contains(&heading) {
+                return Err(bad(format!(
+                    "picture `{picture}` heading `{heading}` is not a picture 0 to 15 and a heading -1 to 3"
+                )));
+            }
+            headed[picture as usize][(heading + 1) as usize] = c;
+            seen += 1;
+        }
+        if seen == 0 {
+            // A run that saw no move yet counted none by heading.
+            return Ok(Some(estimate));
+        }
+        if seen != PICTURES * househelper_core::HEADINGS {
+            return Err(bad(format!("{seen} rows instead of {}", PICTURES * househelper_core::HEADINGS)));
+        }
+        estimate
+            .with_headed_counts(headed)
             .map(Some)
             .ok_or_else(|| bad("a count is negative, not a number, or a move to a closed side".to_owned()))
     }
@@ -715,7 +760,7 @@ fn read_q_rows(
     let mut check = QRowCheck::new(house);
     let mut out = Vec::new();
     while let Some(r) = q.next().map_err(unreadable)? {
-        let row = read_q_row(r, k as usize).map_err(unreadable)?;
+        let row = read_q_row(r, k as usize, house.walk().has_headings()).map_err(unreadable)?;
         out.push(check.check(&row).map_err(|reason| format!("the row of {}: {reason}", row.describe()))?);
     }
     Ok(out)
@@ -724,8 +769,10 @@ fn read_q_rows(
 /// The query of the `q_values` rows of run `?1` that pass `filter`, in the column order
 /// [`read_q_row`] reads.
 fn q_rows_sql(house: &House, filter: &str) -> String {
-    let obstacles: Vec<String> =
-        obstacle_columns(house.obstacle_count()).iter().flatten().map(|c| format!("{c}, ")).collect();
+    let obstacles: Vec<String> = obstacle_key_columns(house.obstacle_count(), house.walk().has_headings())
+        .iter()
+        .map(|c| format!("{c}, "))
+        .collect();
     let obstacles = obstacles.concat();
     format!(
         "SELECT robot_x, robot_y, {obstacles}human_x, human_y, holding, ball_key, ball_x, ball_y,
@@ -734,17 +781,23 @@ fn q_rows_sql(house: &House, filter: &str) -> String {
     )
 }
 
-/// One `q_values` row of `k` obstacles in the column order of the query in
-/// [`read_q_rows`].
-fn read_q_row(r: &rusqlite::Row<'_>, k: usize) -> rusqlite::Result<QRow> {
+/// One `q_values` row of `k` obstacles (with a heading each when `headings`) in the
+/// column order of the query in [`read_q_rows`].
+fn read_q_row(r: &rusqlite::Row<'_>, k: usize, headings: bool) -> rusqlite::Result<QRow> {
     let mut obstacles = [[0i64; 2]; 4];
-    for (i, o) in obstacles.iter_mut().take(k).enumerate() {
-        *o = [r.get(2 + 2 * i)?, r.get(3 + 2 * i)?];
+    let mut heading_codes = [-1i64; 4];
+    let per = if headings { 3 } else { 2 };
+    for i in 0..k {
+        obstacles[i] = [r.get(2 + per * i)?, r.get(3 + per * i)?];
+        if headings {
+            heading_codes[i] = r.get(4 + per * i)?;
+        }
     }
-    let at = 2 + 2 * k;
+    let at = 2 + per * k;
     Ok(QRow {
         robot: [r.get(0)?, r.get(1)?],
         obstacles,
+        headings: headings.then_some(heading_codes),
         obstacle_count: k,
         human: [r.get(at)?, r.get(at + 1)?],
         holding: r.get(at + 2)?,

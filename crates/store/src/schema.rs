@@ -85,6 +85,22 @@ CREATE TABLE plans (
 ) WITHOUT ROWID;
 ";
 
+/// The model learner's counts by (picture, heading) on a house whose situations hold
+/// headings (SPEC §10): `heading` -1 for none, else the action id of the last move.
+pub const HEADING_COUNTS_SQL: &str = r"
+CREATE TABLE model_heading_counts (
+    run_id  INTEGER NOT NULL REFERENCES runs (run_id),
+    picture INTEGER NOT NULL,
+    heading INTEGER NOT NULL,
+    stay    REAL NOT NULL,
+    up      REAL NOT NULL,
+    down    REAL NOT NULL,
+    left    REAL NOT NULL,
+    right   REAL NOT NULL,
+    PRIMARY KEY (run_id, picture, heading)
+) WITHOUT ROWID;
+";
+
 /// The table of a policy planned on demand that lists the phases of (human, ball)
 /// slices it holds: one row a phase, the held phase of a human with `holding = 1` and
 /// `ball_key = -1`, and the `q_values` rows it has (its live states).
@@ -113,6 +129,21 @@ pub fn obstacle_columns(k: u32) -> Vec<[String; 2]> {
         .collect()
 }
 
+/// The key columns of the obstacles in `q_values` for `k` obstacles, in reading order:
+/// [`obstacle_columns`], each obstacle's followed by its heading's column
+/// (`obstacle_heading`, `obstacle2_heading`, ...) when the house's situations hold
+/// headings (SPEC §10's heading walk): `-1` for none, else the action id of the
+/// obstacle's last move (`0 up, 1 down, 2 left, 3 right`).
+pub fn obstacle_key_columns(k: u32, headings: bool) -> Vec<String> {
+    obstacle_columns(k)
+        .into_iter()
+        .flat_map(|[x, y]| {
+            let heading = headings.then(|| format!("{}_heading", x.trim_end_matches("_x")));
+            [Some(x), Some(y), heading].into_iter().flatten()
+        })
+        .collect()
+}
+
 /// The tables, index and views of the policy file of a house of `k` obstacles. The
 /// primary key of `q_values` runs over the coordinates up to `holding` and
 /// `ball_key`, so that a lookup by coordinates is a search of it; the human comes
@@ -123,10 +154,16 @@ pub fn obstacle_columns(k: u32) -> Vec<[String; 2]> {
 /// Coordinates follow SPEC §1 (x left to right, y top to bottom); action ids are
 /// `0 up, 1 down, 2 left, 3 right`.
 pub fn schema_sql(k: u32) -> String {
-    let columns = obstacle_columns(k);
-    let defs: Vec<String> = columns.iter().flatten().map(|c| format!("    {c:<10} INTEGER NOT NULL,\n")).collect();
+    schema_sql_with(k, false)
+}
+
+/// [`schema_sql`] with each obstacle's heading in the key when `headings` (see
+/// [`obstacle_key_columns`]).
+pub fn schema_sql_with(k: u32, headings: bool) -> String {
+    let columns = obstacle_key_columns(k, headings);
+    let defs: Vec<String> = columns.iter().map(|c| format!("    {c:<10} INTEGER NOT NULL,\n")).collect();
     let defs = defs.concat();
-    let names = columns.iter().flatten().map(String::as_str).collect::<Vec<_>>().join(", ");
+    let names = columns.iter().map(String::as_str).collect::<Vec<_>>().join(", ");
     format!(
         r"{FIXED_SQL}
 CREATE TABLE q_values (
@@ -181,5 +218,12 @@ mod tests {
         assert!(two.contains("robot_y, obstacle_x, obstacle_y, obstacle2_x, obstacle2_y, holding"), "{two}");
         let conn = rusqlite::Connection::open_in_memory().unwrap();
         conn.execute_batch(&schema_sql(4)).unwrap();
+        assert_eq!(schema_sql(2), schema_sql_with(2, false));
+        let headed = schema_sql_with(2, true);
+        assert!(
+            headed.contains("robot_y, obstacle_x, obstacle_y, obstacle_heading, obstacle2_x, obstacle2_y, obstacle2_heading, holding"),
+            "{headed}"
+        );
+        rusqlite::Connection::open_in_memory().unwrap().execute_batch(&schema_sql_with(4, true)).unwrap();
     }
 }

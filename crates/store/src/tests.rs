@@ -383,3 +383,76 @@ fn a_model_run_reads_back_with_its_estimate_and_plans() {
     let err = PolicyFile::open(&path).unwrap().load_run(0).unwrap_err().to_string();
     assert!(err.contains("model_counts") && err.contains("closed side"), "{err}");
 }
+
+#[test]
+fn a_model_run_on_a_heading_house_reads_back_and_plain_sql_looks_headings_up() {
+    // SPEC §10's heading walk on a small house: the obstacle keeps going with 0.8.
+    let house = House::from_toml("width = 4\nheight = 3\n[obstacles]\nwalk = \"heading\"\nkeep = 0.8\n").unwrap();
+    let config =
+        househelper_core::Settings { learner: househelper_core::LearnerKind::Model, ..Default::default() }.config(700);
+    let runs = trained(&house, &config, 1);
+    let test = runs[0].state.estimate().and_then(|e| e.heading_test()).unwrap();
+    assert!(test.headings_matter(), "{test}");
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("h.sqlite");
+    save(&path, &house, &records(&house, &runs, &config), false).unwrap();
+    let file = PolicyFile::open(&path).unwrap();
+    let back = file.load_run(0).unwrap();
+    assert_eq!((&back.q, &back.state), (&runs[0].q, &runs[0].state));
+    assert_eq!((file.meta()["walk"].as_str(), file.meta()["keep"].as_str()), ("heading", "0.8"));
+    let tests: serde_json::Value = serde_json::from_str(&file.meta()["heading_test"]).unwrap();
+    assert_eq!(tests[0]["sees_headings"], true);
+    assert_eq!(tests[0]["degrees_of_freedom"], test.degrees_of_freedom);
+    // A controller's lookup in plain SQL, the heading as the action id of the
+    // obstacle's last move (-1 for none): the table's greedy move, and moves that
+    // differ by heading alone.
+    let conn = Connection::open(&path).unwrap();
+    let mut st = conn
+        .prepare(
+            "SELECT action FROM policy WHERE robot_x = ?1 AND robot_y = ?2 AND obstacle_x = ?3 AND obstacle_y = ?4
+             AND obstacle_heading = ?5 AND human_x = ?6 AND human_y = ?7 AND holding = ?8 AND ball_x IS ?9
+             AND ball_y IS ?10",
+        )
+        .unwrap();
+    let (mut checked, mut by_heading) = (0, std::collections::HashMap::new());
+    for state in runs[0].q.visited_states() {
+        let p = house.parts_of(state);
+        let s = house.situation(p);
+        let heading = s.obstacles.headings()[0].map_or(-1, |a| i64::from(a.id()));
+        let action: u8 = st
+            .query_row(
+                rusqlite::params![
+                    s.robot.x,
+                    s.robot.y,
+                    s.obstacles.first().x,
+                    s.obstacles.first().y,
+                    heading,
+                    s.human.x,
+                    s.human.y,
+                    s.ball.is_none(),
+                    s.ball.map(|b| b.x),
+                    s.ball.map(|b| b.y)
+                ],
+                |r| r.get(0),
+            )
+            .unwrap();
+        assert_eq!(action, runs[0].q.best_action(state).id(), "state {state}");
+        assert_eq!(file.q_row(0, p).unwrap(), Some(*runs[0].q.row(state)));
+        let cells = (s.robot, s.obstacles.first(), s.human, s.ball);
+        by_heading.entry(cells).or_insert_with(std::collections::HashSet::new).insert(action);
+        checked += 1;
+    }
+    assert_eq!(checked, runs[0].q.visited());
+    assert!(by_heading.values().any(|actions| actions.len() > 1), "no move depends on the heading");
+    let headings: i64 =
+        conn.query_row("SELECT count(DISTINCT obstacle_heading) FROM policy", [], |r| r.get(0)).unwrap();
+    assert_eq!(headings, 5);
+}
+
+#[test]
+fn a_goal_house_is_refused_by_the_policy_file() {
+    let house = House::from_toml(include_str!("../../core/layouts/people-goal.toml")).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let err = save(&dir.path().join("g.sqlite"), &house, &[], false).unwrap_err().to_string();
+    assert!(err.contains("goal") && err.contains("the policy file"), "{err}");
+}

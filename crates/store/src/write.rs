@@ -10,7 +10,7 @@ use househelper_core::{
 use rusqlite::{Connection, params};
 
 use crate::btree::{TreeWriter, Value, encode_record, record_buffer};
-use crate::schema::{FORMAT, SCHEMA_VERSION, schema_sql};
+use crate::schema::{FORMAT, SCHEMA_VERSION, schema_sql_with};
 use crate::{Error, PolicyFile, Result};
 
 /// One run as it goes into a policy file.
@@ -123,7 +123,7 @@ pub(crate) fn write_file<F>(
 where
     F: FnOnce(&mut dyn FnMut(u32, &KeyedRow) -> std::io::Result<()>) -> Result<()>,
 {
-    house.walk().random_for("the policy file").map_err(|source| Error::Walk { path: path.to_owned(), source })?;
+    house.walk().headings_for("the policy file").map_err(|source| Error::Walk { path: path.to_owned(), source })?;
     if path.exists() {
         if !force {
             return Err(Error::Exists(path.to_owned()));
@@ -255,7 +255,11 @@ fn write_all(
         "PRAGMA page_size = {page_size}; PRAGMA auto_vacuum = NONE; PRAGMA journal_mode = OFF; PRAGMA synchronous = OFF;"
     ))?;
     let tx = conn.transaction()?;
-    tx.execute_batch(&schema_sql(house.obstacle_count()))?;
+    let headings = house.walk().has_headings();
+    tx.execute_batch(&schema_sql_with(house.obstacle_count(), headings))?;
+    if headings {
+        tx.execute_batch(crate::schema::HEADING_COUNTS_SQL)?;
+    }
     {
         let mut meta = tx.prepare("INSERT INTO meta (key, value) VALUES (?1, ?2)")?;
         let default_run = runs.iter().find(|r| r.is_default).map_or(0, |r| r.index);
@@ -272,6 +276,28 @@ fn write_all(
             meta.execute(params![k, v])?;
         }
         tx.execute("INSERT INTO meta (key, value) VALUES ('created_at', strftime('%Y-%m-%dT%H:%M:%SZ', 'now'))", [])?;
+        // SPEC §10: the walk, and whether each model run planned with headings.
+        if let househelper_core::HouseWalk::Heading(walk) = house.walk() {
+            meta.execute(params!["walk", "heading"])?;
+            meta.execute(params!["keep", walk.keep.to_string()])?;
+            let tests: Vec<serde_json::Value> = runs
+                .iter()
+                .filter_map(|r| Some((r.index, r.estimate?.heading_test()?)))
+                .map(|(run, t)| {
+                    serde_json::json!({
+                        "run_id": run,
+                        "statistic": t.statistic,
+                        "degrees_of_freedom": t.degrees_of_freedom,
+                        "p_value": t.p_value,
+                        "turns": t.turns,
+                        "sees_headings": t.headings_matter(),
+                    })
+                })
+                .collect();
+            if !tests.is_empty() {
+                meta.execute(params!["heading_test", serde_json::Value::Array(tests).to_string()])?;
+            }
+        }
         // A part of a training (see `merge`) names its humans; a whole file does not.
         if let Some(humans) = humans {
             meta.execute(params!["humans", humans.to_string()])?;
@@ -411,6 +437,15 @@ fn write_run(tx: &rusqlite::Transaction<'_>, r: &RunRow<'_>) -> rusqlite::Result
                 (0..4).filter(|d| picture & (1 << d) != 0).map(|d| househelper_core::MOVE_NAMES[1 + d]).collect();
             row.execute(params![run.index, picture as i64, open.join(" "), c[0], c[1], c[2], c[3], c[4]])?;
         }
+        if let Some(headed) = estimate.headed_counts() {
+            let mut row = tx.prepare("INSERT INTO model_heading_counts VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)")?;
+            for (picture, table) in headed.iter().enumerate() {
+                for (heading, c) in table.iter().enumerate() {
+                    let code = heading as i64 - 1;
+                    row.execute(params![run.index, picture as i64, code, c[0], c[1], c[2], c[3], c[4]])?;
+                }
+            }
+        }
     }
     let mut plan_row = tx.prepare("INSERT INTO plans VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12)")?;
     for (i, p) in run.plans.iter().enumerate() {
@@ -464,15 +499,15 @@ fn write_slices(tx: &rusqlite::Transaction<'_>, house: &House, run: u32, phases:
     Ok(())
 }
 
-/// Most key columns of a `q_values` row: the human, the robot, four obstacles,
-/// `holding` and `ball_key`.
-const MAX_KEY: usize = 14;
+/// Most key columns of a `q_values` row: the human, the robot, four obstacles with
+/// their headings, `holding` and `ball_key`.
+const MAX_KEY: usize = 18;
 
 /// One `q_values` row but its `run_id`.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct KeyedRow {
-    /// `human_x, human_y, robot_x, robot_y`, each obstacle's `x, y` in reading order,
-    /// `holding, ball_key`: the first `key_len`.
+    /// `human_x, human_y, robot_x, robot_y`, each obstacle's `x, y` (and heading, on a
+    /// house with headings) in reading order, `holding, ball_key`: the first `key_len`.
     key: [i64; MAX_KEY],
     key_len: usize,
     /// `ball_x, ball_y`, NULL (`None`) when the ball is held.
@@ -521,7 +556,9 @@ pub(crate) fn rows_in_key_order<E>(
 pub(crate) struct KeyOrder {
     /// The free cells by x, then y, with their indices: the humans' order too.
     pub(crate) by_column: Vec<(u32, Cell)>,
-    /// The obstacle sets by their cells' (x, y), in reading order, with their keys.
+    /// The obstacle configurations by their cells' (x, y) (and headings' codes, on a
+    /// house with headings: `-1` none, else an action id), in reading order, with their
+    /// keys.
     by_set: Vec<(u32, Vec<i64>)>,
     /// Per ball index: `holding`, `ball_key` and the ball's cell (none when held).
     ball_columns: Vec<(i64, i64, Option<[i64; 2]>)>,
@@ -531,8 +568,19 @@ impl KeyOrder {
     pub(crate) fn new(house: &House) -> KeyOrder {
         let sets = house.set_count() as u32;
         let width = i64::from(house.width());
+        let headings = house.walk().has_headings();
         let set_key = |set: u32| -> Vec<i64> {
-            house.set_cells(set).iter().flat_map(|&f| xy(house.free_cells()[usize::from(f)])).collect()
+            let seen = house.situation(Parts { robot: 0, obstacle: set, human: 0, ball: house.held() });
+            let o = &seen.obstacles;
+            o.cells()
+                .iter()
+                .zip(o.headings())
+                .flat_map(|(&c, h)| {
+                    let code = h.map_or(-1, |a| i64::from(a.id()));
+                    let [x, y] = xy(c);
+                    [Some(x), Some(y), headings.then_some(code)].into_iter().flatten()
+                })
+                .collect()
         };
         let mut by_set: Vec<(u32, Vec<i64>)> = (0..sets).map(|s| (s, set_key(s))).collect();
         by_set.sort_by(|a, b| a.1.cmp(&b.1));

@@ -71,6 +71,24 @@ impl Estimate {
         Some(Estimate { counts, headed: None })
     }
 
+    /// This estimate with the counts by (picture, heading) `headed` (a house with
+    /// headings' estimate); `None` when a count is negative or not finite, or an
+    /// outcome's direction is not open in its picture.
+    pub fn with_headed_counts(mut self, headed: HeadedCounts) -> Option<Estimate> {
+        for (picture, table) in headed.iter().enumerate() {
+            for row in table {
+                for (o, &c) in row.iter().enumerate() {
+                    let closed = o > 0 && picture & (1 << (o - 1)) == 0;
+                    if !c.is_finite() || c < 0.0 || (closed && c != 0.0) {
+                        return None;
+                    }
+                }
+            }
+        }
+        self.headed = Some(Box::new(headed));
+        Some(self)
+    }
+
     /// The counts, `counts[picture][outcome]`.
     pub fn counts(&self) -> &[[f64; 5]; PICTURES] {
         &self.counts
