@@ -41,7 +41,9 @@ pub use dynamics::step::{Outcome, Step};
 pub use dynamics::transitions::Transitions;
 pub use dynamics::walk::{GoalWalk, HeadingWalk, HouseWalk, ObstacleLaw, RandomWalk, Walk};
 pub use error::Error;
-pub use learn::estimate::{Estimate, EstimatedLaw, MOVE_NAMES, PICTURES, PRIOR_WEIGHT, Unexplained, explain_step};
+pub use learn::estimate::{
+    Estimate, EstimatedLaw, MOVE_NAMES, PICTURES, PRIOR_WEIGHT, Unexplained, explain_step, seen_headings,
+};
 pub use learn::experience::{BadLine, ExperienceLog, Frame, frame_line, read_experience, simulate, simulate_episode};
 pub use learn::heading::{
     HEADING_NAMES, HEADING_PRIOR_WEIGHT, HEADING_TEST_LEVEL, HEADINGS, HeadedCounts, HeadingLaw, HeadingTest, PlanLaw,

@@ -340,6 +340,55 @@ fn turns_of(house: &House, before: Parts, after: Parts) -> Result<u32, Unexplain
     Ok(house.obstacle_count())
 }
 
+/// The situation `after` with each obstacle's heading as the step from `before` shows
+/// it (SPEC §10: the direction of its move, none after a stay), read from the two
+/// situations alone as a camera's consecutive frames give them; `None` when no move of
+/// the obstacles explains the step, none was made (the step ended before they move), or
+/// two readings of it give different headings (alike obstacles trading places).
+pub fn seen_headings(house: &House, before: Parts, after: Parts) -> Option<Parts> {
+    if turns_of(house, before, after).ok()? == 0 {
+        return None;
+    }
+    let k = house.obstacle_count() as usize;
+    let mut cells = house.cells_of_set(before.obstacle);
+    let mut courses = house.courses_of(before.obstacle);
+    let target = house.cells_of_set(after.obstacle);
+    let target = &target[..k];
+    let mut seen: Option<u32> = None;
+    let mut ambiguous = false;
+    house.course_turns(
+        before.human,
+        &mut cells,
+        &mut courses,
+        (),
+        &mut |_, from, turn, _, ()| {
+            let mut follow = [None; 5];
+            if target.contains(&from) {
+                follow[0] = Some(());
+            }
+            for d in 0..4 {
+                if turn.open & (1 << d) != 0 && target.contains(&turn.to[d]) {
+                    follow[1 + d] = Some(());
+                }
+            }
+            Follow::Each(follow)
+        },
+        &mut |cells, courses, ()| {
+            // Each obstacle ends on a cell of `after`, no two on one: `after`'s set.
+            let rank = house.config_rank(cells, courses);
+            match seen {
+                None => seen = Some(rank),
+                Some(r) if r != rank => ambiguous = true,
+                Some(_) => {}
+            }
+        },
+    );
+    if ambiguous {
+        return None;
+    }
+    seen.map(|obstacle| Parts { obstacle, ..after })
+}
+
 /// What sees each reading: one `(picture, outcome, heading)` per obstacle.
 type EachReading<'a> = dyn FnMut(&[(u8, u8, u8)]) + 'a;
 

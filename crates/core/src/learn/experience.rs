@@ -169,9 +169,6 @@ pub fn simulate_episode(
 /// [`Error::Experience`] naming its line and what is wrong. A failing reader is an
 /// [`Error::ExperienceRead`].
 pub fn read_experience(house: &House, mut reader: impl BufRead, strict: bool) -> Result<ExperienceLog> {
-    // A log's frames hold cells only; the states of SPEC §10's walks hold headings (and
-    // destinations) that reading them does not yet derive.
-    house.walk().random_for("reading an experience log")?;
     let mut log = ExperienceLog::default();
     let mut checker = Checker { house, last: None, broken: false };
     let mut buf = Vec::new();
@@ -365,7 +362,10 @@ impl Checker<'_> {
             human: cell("human", &raw.human)?,
             ball: raw.ball.as_deref().map(|xy| cell("ball", xy)).transpose()?,
         };
-        house.parts(&s).map_err(|e| e.to_string())
+        // A log's frames hold cells only: every heading none (the model learner reads
+        // them from consecutive frames: `observe_segments`), and with the goal walk every
+        // destination 0 (no camera sees one).
+        house.parts_with(&s, None).map_err(|e| e.to_string())
     }
 
     /// Whether a frame of `episode` at `step` may come now, and whether it continues

@@ -364,11 +364,21 @@ impl Run {
 
 /// The estimate of consecutive situations' moves; steps that no move explains are
 /// left out (a log's reader reports them).
+///
+/// A log's frames hold cells only: on a house whose situations hold headings (SPEC
+/// §10), each frame's headings are read from the frame before it
+/// ([`crate::seen_headings`]), and a move from a frame whose headings no frame shows
+/// (a segment's first, whose step before is not in the log, or one after an ambiguous
+/// step) is counted by picture only, never as if its heading were none.
 pub fn observe_segments(house: &House, segments: &[Vec<Parts>]) -> Estimate {
     let mut estimate = Estimate::new();
+    let headings = house.walk().has_headings();
     for segment in segments {
+        let mut seen: Option<Parts> = None;
         for pair in segment.windows(2) {
-            let _ = estimate.observe(house, pair[0], pair[1]);
+            let before = seen.unwrap_or(pair[0]);
+            let _ = estimate.observe_seen(house, before, pair[1], seen.is_some());
+            seen = if headings { crate::seen_headings(house, before, pair[1]) } else { None };
         }
     }
     estimate
@@ -543,6 +553,39 @@ mod tests {
         let test = estimate.heading_test().unwrap();
         assert!(!test.headings_matter() && test.degrees_of_freedom > 20 && test.turns > 5000.0, "{test}");
         assert!(matches!(estimate.plan_law(), crate::PlanLaw::Picture(_)));
+    }
+
+    #[test]
+    fn a_log_of_a_heading_house_counts_by_heading_every_move_but_each_segments_first() {
+        let house = heading_house(0.8);
+        let (played, _) = experience(&house, &config(), 3, 0..300);
+        let mut text = String::new();
+        let random = Controller::Baseline(Baseline::Random);
+        crate::simulate(&house, &random, config().start, config().max_steps, 3, 0..300, &mut |e, t, p| {
+            text.push_str(&crate::frame_line(&house, e, t, p));
+            text.push('\n');
+        });
+        let log = crate::read_experience(&house, text.as_bytes(), true).unwrap();
+        let segments: Vec<Vec<Parts>> = log.segments.iter().map(|s| s.iter().map(|f| f.parts).collect()).collect();
+        let from_log = observe_segments(&house, &segments);
+        // The log holds cells only, and shows the same moves.
+        assert_eq!(from_log.counts(), played.counts());
+        // Its frames show each heading but the first frame's: the first move of each
+        // episode is counted by picture only, every other one by the heading the frames
+        // show, which is the heading the simulator had.
+        let mut first = Estimate::new();
+        for s in segments.iter().filter(|s| s.len() > 1) {
+            first.observe(&house, s[0], s[1]).unwrap();
+        }
+        let first_turns = first.observations();
+        let (log, played, first) =
+            (from_log.headed_counts().unwrap(), played.headed_counts().unwrap(), first.headed_counts().unwrap());
+        for ((l, p), f) in log.iter().flatten().zip(played.iter().flatten()).zip(first.iter().flatten()) {
+            for o in 0..5 {
+                assert!((l[o] - (p[o] - f[o])).abs() < 1e-9, "{l:?} {p:?} {f:?}");
+            }
+        }
+        assert!(first_turns >= 250.0 && from_log.heading_test().unwrap().headings_matter());
     }
 
     #[test]
