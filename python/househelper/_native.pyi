@@ -86,8 +86,9 @@ class House:
         default house)."""
     @property
     def walk(self) -> str:
-        """How the obstacles walk (SPEC §10): ``"random"``, the only walk the bindings take
-        yet; a layout of the ``"heading"`` or ``"goal"`` walk raises ``LayoutError``."""
+        """How the obstacles walk (SPEC §10): ``"random"`` or ``"heading"`` (situations then
+        carry each obstacle's heading); a layout of the ``"goal"`` walk, whose states hold
+        destinations no situation shows, raises ``LayoutError``."""
     def refine(self, r: int) -> House:
         """This house refined by ``r`` (SPEC §9): every cell becomes ``r x r`` cells and a
         start's objects go to ``(r*x, r*y)``. ``LayoutError`` for ``r`` below 2, a house too
@@ -111,6 +112,7 @@ class House:
         holding: bool | None = None,
         *,
         obstacles: Sequence[CellLike] | npt.NDArray[np.integer[Any]] | None = None,
+        headings: Sequence[str | int | None] | None = None,
     ) -> int:
         """The dense state index of a situation (``ball=None`` or ``(-1, -1)`` when held),
         checked as ``Policy.best_action`` checks it; ``SituationError`` names a bad object
@@ -215,6 +217,7 @@ class Policy:
         holding: bool | None = None,
         *,
         obstacles: Sequence[CellLike] | npt.NDArray[np.integer[Any]] | None = None,
+        headings: Sequence[str | int | None] | None = None,
     ) -> Action:
         """The greedy action (an ``Action``) in a situation. Positions are ``(x, y)`` cells:
         tuples, lists or numpy integer arrays of shape ``(2,)`` (read from the array's
@@ -231,7 +234,14 @@ class Policy:
         boolean; ``SituationError`` (a ``ValueError``) naming the argument and the cell
         for a position outside the house or on furniture (the ball may lie on furniture
         with a free neighbour), a wrong number of obstacles, then two objects on one cell
-        or a ``holding`` that contradicts ``ball``."""
+        or a ``holding`` that contradicts ``ball``.
+
+        On a house whose obstacles walk with headings (``house.walk == "heading"``, SPEC
+        §10), ``headings=[...]`` gives each obstacle's, in the order the obstacles are
+        given: ``None`` (it stayed, or the episode just began), ``"up"``, ``"down"``,
+        ``"left"``, ``"right"`` (or an ``Action``); without them it is a
+        ``SituationError``. On a random-walk house headings are checked and ignored: no
+        policy there depends on them."""
     def q_values(
         self,
         robot: CellLike,
@@ -241,9 +251,10 @@ class Policy:
         holding: bool | None = None,
         *,
         obstacles: Sequence[CellLike] | npt.NDArray[np.integer[Any]] | None = None,
+        headings: Sequence[str | int | None] | None = None,
     ) -> tuple[float, float, float, float]:
         """The four Q values ``(up, down, left, right)`` of a situation, checked as in
-        ``best_action``."""
+        ``best_action`` (``headings=`` too)."""
     def policy_map(
         self,
         obstacle: CellLike | None = None,
@@ -274,7 +285,10 @@ class Policy:
         """The greedy action ids of a batch: an integer array of shape ``(N, 8)``, one row
         per situation ``robot x, y, obstacle x, y, human x, y, ball x, y`` with ball
         ``-1, -1`` when held (``(N, 6 + 2K)`` with each obstacle's ``x, y``, in any order,
-        in a house of ``K`` obstacles). Returns an ``int64`` array of ``N`` action ids (empty for an
+        in a house of ``K`` obstacles). On a house whose obstacles walk with headings
+        (SPEC §10), each obstacle's ``x, y`` is followed by its heading's code, ``-1`` for
+        none, else the action id of its last move (``(N, 6 + 3K)``, as the policy file's
+        key). Returns an ``int64`` array of ``N`` action ids (empty for an
         empty batch, ``[]`` included). The GIL is released for the lookups.
 
         Raises ``TypeError`` for a non-integer array, ``ValueError`` for another shape, and

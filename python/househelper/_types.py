@@ -25,6 +25,9 @@ class Situation(TypedDict):
     obstacle: Cell
     #: Every obstacle's cell in reading order, in houses of several obstacles.
     obstacles: NotRequired[list[Cell]]
+    #: Each obstacle's heading in reading order (``None`` or ``"up"``, ``"down"``,
+    #: ``"left"``, ``"right"``), in houses whose obstacles walk with headings (SPEC §10).
+    headings: NotRequired[list[str | None]]
     human: Cell
     ball: Cell | None
     holding: bool

@@ -70,7 +70,10 @@ class HouseEnv(gym.Env[int, int]):
     index ``((human * (balls + 1) + ball) * sets + obstacles) * free + robot`` of the
     situation (free-cell indices in ``house.free_cells``, the ball's in
     ``house.ball_cells``, ``ball == balls`` when held), as in the policy file's
-    ``state`` column; ``house.decode(state)`` gives the situation.
+    ``state`` column; ``house.decode(state)`` gives the situation. In a house whose
+    obstacles walk with headings (SPEC §10), ``obstacles`` ranks the obstacles' cells
+    with their headings (``sets`` counts each set of cells ``5^K`` times), so the
+    observation carries every heading and ``house.decode`` gives them (``headings``).
 
     The observation of a terminal step is the situation the step ended in:
 
@@ -113,7 +116,9 @@ class HouseEnv(gym.Env[int, int]):
 
     - ``situation``: an ``int64`` array of 8 numbers, ``robot x, y, obstacle x, y,
       human x, y, ball x, y`` (ball ``-1, -1`` when held; ``6 + 2K`` numbers with each
-      obstacle's ``x, y`` in a house of ``K`` obstacles): the situation the policy acts
+      obstacle's ``x, y`` in a house of ``K`` obstacles; ``6 + 3K`` in a house whose
+      obstacles walk with headings, SPEC §10, each obstacle's ``x, y`` followed by its
+      heading's code, ``-1`` none, else the action id of its last move): the situation the policy acts
       in next, a row of ``Policy.best_actions``'s batch. After ``reset()`` and a step
       that is not terminal it is the situation the observation encodes. After a
       terminal step it is the start of the next episode, drawn then from the

@@ -423,3 +423,25 @@ def test_a_trained_policy_runs_in_the_env_in_one_line() -> None:
     error = (expect * (1 - expect) / episodes) ** 0.5
     assert abs(success - expect) < 4 * error, (success, expect, outcomes)
     assert expect > 0.85
+
+
+def test_on_a_heading_house_the_observation_and_info_carry_headings() -> None:
+    # SPEC §10: the observation ranks the obstacle's cell with its heading, and
+    # info["situation"] puts the heading's code (-1 none, else an action id) after the
+    # obstacle's cell, a row of Policy.best_actions.
+    house = hh.House.from_toml_text('width = 4\nheight = 3\n[obstacles]\nwalk = "heading"\nkeep = 0.8\n')
+    env = hh.HouseEnv(house)
+    obs, info = env.reset(seed=5)
+    assert house.decode(obs)["headings"] == [None] and info["situation"].shape == (9,)
+    assert info["situation"][4] == -1
+    seen = set()
+    for _ in range(200):
+        obs, _, terminated, truncated, info = env.step(env.action_space.sample())
+        if terminated or truncated:
+            obs, info = env.reset()
+            continue
+        s = house.decode(obs)
+        code = -1 if s["headings"][0] is None else int(hh.Action[s["headings"][0].upper()])
+        assert info["situation"].tolist() == [*s["robot"], *s["obstacle"], code, *s["human"], *(s["ball"] or (-1, -1))]
+        seen.add(code)
+    assert seen >= {0, 1, 2, 3}, seen

@@ -118,19 +118,33 @@ def test_lazy_and_refined_houses(tmp_path: Path) -> None:
         hh.House.from_toml_text(house.to_toml().replace("[start]", "[obstacles]\nstay = 1.5\n\n[start]"))
 
 
-def test_the_walks_that_remember_are_refused_by_name(tmp_path: Path) -> None:
-    # SPEC §10: the bindings' situations carry no heading yet, so a heading or goal house
-    # is refused rather than answered as if its obstacles walked at random.
+def test_a_heading_house_is_read_and_a_goal_house_refused_by_name(tmp_path: Path) -> None:
+    # SPEC §10: the heading walk's situations carry each obstacle's heading; the goal
+    # walk's states hold destinations that no situation shows, so it is refused rather
+    # than answered as if its obstacles walked at random.
     house = hh.House.default()
     assert house.walk == "random"
-    heading = house.to_toml().replace("[start]", "[obstacles]\nwalk = \"heading\"\nkeep = 0.6\n\n[start]")
-    refused = "walk `heading` is not yet supported by the Python bindings"
-    with pytest.raises(hh.LayoutError, match=refused):
-        hh.House.from_toml_text(heading)
+    text = house.to_toml().replace("[start]", "[obstacles]\nwalk = \"heading\"\nkeep = 0.6\n\n[start]")
     path = tmp_path / "heading.toml"
-    path.write_text(heading)
-    with pytest.raises(hh.LayoutError, match=refused):
-        hh.House.from_toml(path)
+    path.write_text(text)
+    heading = hh.House.from_toml(path)
+    assert heading.walk == "heading" and heading.state_count == 5 * house.state_count
+    start = heading.start
+    assert start is not None and start["headings"] == [None]
+    state = heading.encode(**{**start, "headings": ["left"]})
+    assert heading.decode(state)["headings"] == ["left"]
+    with pytest.raises(hh.SituationError, match="walk `heading`.*give headings="):
+        heading.encode(robot=(0, 0), obstacle=(5, 1), human=(4, 4), ball=(8, 4))
+    with pytest.raises(hh.SituationError, match="`sideways` is not a direction"):
+        heading.encode(robot=(0, 0), obstacle=(5, 1), human=(4, 4), ball=(8, 4), headings=["sideways"])
+    goal = (tmp_path / "goal.toml")
+    goal.write_text(
+        house.to_toml().replace(
+            "[start]", "[obstacles]\nwalk = \"goal\"\ndestinations = [[0, 0], [7, 1]]\nrationality = 1.0\n\n[start]"
+        )
+    )
+    with pytest.raises(hh.LayoutError, match="walk `goal` is not yet supported by the Python bindings"):
+        hh.House.from_toml(goal)
 
 
 def test_a_house_past_the_dense_index_is_counted_and_refused_a_whole_table() -> None:

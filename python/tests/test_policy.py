@@ -378,3 +378,37 @@ def test_a_policy_of_some_humans_refuses_its_whole_table(policy_path: Path, poli
         small.q_rows()
     start = house.encode((0, 0), (5, 1), (4, 4), (8, 4))
     assert small.act(start) == policy.act(start)
+
+
+def test_a_policy_that_sees_headings_is_asked_with_them(tmp_path: Path) -> None:
+    # SPEC §10's heading walk on a small house: the model learner finds that headings
+    # change the moves and plans with them; a lookup takes each obstacle's heading.
+    house = hh.House.from_toml_text('width = 4\nheight = 3\n[obstacles]\nwalk = "heading"\nkeep = 0.8\n')
+    out = tmp_path / "h.sqlite"
+    hh.train(700, learner="model", house=house, seed=3, eval_episodes=200, out=out)
+    policy = hh.Policy.load(out)
+    assert policy.house.walk == "heading"
+    where = {"robot": (0, 0), "obstacle": (2, 1), "human": (3, 2), "ball": (1, 2)}
+    actions = {h: policy.best_action(**where, headings=[h]) for h in (None, "up", "down", "left", "right")}
+    assert policy.best_action(**where, headings=[hh.Action.LEFT]) == actions["left"]
+    with pytest.raises(hh.SituationError, match="give headings="):
+        policy.best_action(**where)
+    with pytest.raises(hh.SituationError, match="2 heading\\(s\\) given for 1 obstacle"):
+        policy.best_action(**where, headings=["up", None])
+    # The batch: each obstacle's x, y, then its heading's code (-1 none, else an action
+    # id), as the policy file's key; the same answers as one at a time.
+    codes = {None: -1, "up": 0, "down": 1, "left": 2, "right": 3}
+    rows = np.array([[0, 0, 2, 1, codes[h], 3, 2, 1, 2] for h in actions])
+    assert policy.best_actions(rows).tolist() == [int(a) for a in actions.values()]
+    # house.decode gives each state's headings, which ask as the table does; and some
+    # moves depend on the obstacle's heading alone.
+    depends = 0
+    for state in range(0, house.state_count, 53):
+        s = house.decode(state)
+        try:
+            moves = {policy.best_action(**{**s, "headings": [h]}) for h in codes}
+            assert policy.best_action(**s) == policy.act(state)
+        except hh.SituationError:
+            continue
+        depends += len(moves) > 1
+    assert depends > 0, "no move depends on the heading"

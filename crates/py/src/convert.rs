@@ -213,6 +213,20 @@ pub fn obstacles_of(
     obstacle: Option<&Bound<'_, PyAny>>,
     obstacles: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Obstacles> {
+    headed_obstacles(house, obstacle, obstacles, None)
+}
+
+/// [`obstacles_of`] with each obstacle's heading (SPEC §10) from `headings`: one per
+/// obstacle in the order given (``obstacle=`` alone: one), each ``None`` or a direction
+/// (``"up"``, ``Action.UP`` or its id). Required on a house whose situations hold
+/// headings (the heading walk); on a random-walk house, whose policies never depend on
+/// a heading, they are checked and ignored.
+pub fn headed_obstacles(
+    house: &House,
+    obstacle: Option<&Bound<'_, PyAny>>,
+    obstacles: Option<&Bound<'_, PyAny>>,
+    headings: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Obstacles> {
     let k = house.obstacle_count() as usize;
     let one = obstacle.map(|o| free_cell(house, o, "obstacle")).transpose()?;
     let cells = match obstacles {
@@ -256,7 +270,58 @@ pub fn obstacles_of(
             return Err(errors::SituationError::new_err(format!("two obstacles are both at cell {c}")));
         }
     }
-    Ok(Obstacles::new(&cells).expect("one to four obstacles"))
+    let headings = match headings.filter(|h| !h.is_none()) {
+        None if house.walk().has_headings() => {
+            return Err(errors::SituationError::new_err(format!(
+                "the house's obstacles walk with headings (walk `{}`): give headings=[...], one per obstacle in the \
+                 order given, each None or \"up\", \"down\", \"left\", \"right\"",
+                house.walk().name()
+            )));
+        }
+        None => vec![None; cells.len()],
+        Some(list) => heading_list(list, cells.len())?,
+    };
+    let headings = if house.walk().has_headings() { headings } else { vec![None; cells.len()] };
+    Ok(Obstacles::with_headings(&cells, &headings).expect("one to four obstacles, a heading each"))
+}
+
+/// A list of `k` headings: each ``None``, a direction's name or an action id (an
+/// ``Action``).
+fn heading_list(list: &Bound<'_, PyAny>, k: usize) -> PyResult<Vec<househelper_core::Heading>> {
+    let bad = |what: String| PyTypeError::new_err(format!("headings must be a list of None or directions: {what}"));
+    if list.is_instance_of::<PyString>() {
+        return Err(bad("not a string".to_owned()));
+    }
+    let items = list.try_iter().map_err(|_| bad("not a list".to_owned()))?;
+    let mut out = Vec::new();
+    for (i, item) in items.enumerate() {
+        let item = item?;
+        let heading = if item.is_none() {
+            None
+        } else if let Ok(name) = item.extract::<String>() {
+            Some(househelper_core::Action::from_name(&name).ok_or_else(|| {
+                errors::SituationError::new_err(format!(
+                    "headings[{i}] `{name}` is not a direction: up, down, left or right (or None)"
+                ))
+            })?)
+        } else if let Ok(id) = item.extract::<i64>() {
+            Some(u8::try_from(id).ok().and_then(househelper_core::Action::from_id).ok_or_else(|| {
+                errors::SituationError::new_err(format!(
+                    "headings[{i}] `{id}` is not an action id: 0 up, 1 down, 2 left, 3 right (or None)"
+                ))
+            })?)
+        } else {
+            return Err(bad(format!("headings[{i}] is neither")));
+        };
+        out.push(heading);
+    }
+    if out.len() != k {
+        return Err(errors::SituationError::new_err(format!(
+            "{} heading(s) given for {k} obstacle(s): one per obstacle, in the order given",
+            out.len()
+        )));
+    }
+    Ok(out)
 }
 
 /// Cells as `[(x,y), (x,y)]`.
@@ -302,10 +367,11 @@ pub fn lookup_parts(
     ball: BallArg<'_>,
     holding: Option<&Bound<'_, PyAny>>,
     obstacles: Option<&Bound<'_, PyAny>>,
+    headings: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Parts> {
     let (human, ball) = required_others(human, ball, obstacle, obstacles)?;
     let robot = free_cell(house, robot, "robot")?;
-    let obstacles = obstacles_of(house, obstacle, obstacles)?;
+    let obstacles = headed_obstacles(house, obstacle, obstacles, headings)?;
     let human = free_cell(house, human, "human")?;
     let ball = ball_cell(house, &ball)?;
     check_holding(ball, holding_arg(holding)?)?;
@@ -321,12 +387,18 @@ pub fn pair(c: Cell) -> (u32, u32) {
 /// A situation as a dict: `robot`, `obstacle` (the first in reading order), `human`,
 /// `ball` (`None` when held) and `holding`; with several obstacles also `obstacles`,
 /// every cell in reading order.
-pub fn situation_dict<'py>(py: Python<'py>, s: &Situation) -> PyResult<Bound<'py, PyDict>> {
+/// With `headings` (a house whose situations hold them, SPEC §10), also `headings`:
+/// each obstacle's, in reading order, ``None`` or a direction's name.
+pub fn situation_dict<'py>(py: Python<'py>, s: &Situation, headings: bool) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("robot", pair(s.robot))?;
     d.set_item("obstacle", pair(s.obstacles.first()))?;
     if s.obstacles.len() > 1 {
         d.set_item("obstacles", s.obstacles.cells().iter().map(|&c| pair(c)).collect::<Vec<_>>())?;
+    }
+    if headings {
+        let names: Vec<Option<&str>> = s.obstacles.headings().iter().map(|h| h.map(|a| a.name())).collect();
+        d.set_item("headings", names)?;
     }
     d.set_item("human", pair(s.human))?;
     d.set_item("ball", s.ball.map(pair))?;

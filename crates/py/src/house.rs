@@ -125,8 +125,9 @@ impl PyHouse {
         self.house.stay()
     }
 
-    /// How the obstacles walk (SPEC §10): ``"random"``, the only walk the bindings take
-    /// yet; a layout of the ``"heading"`` or ``"goal"`` walk raises ``LayoutError``.
+    /// How the obstacles walk (SPEC §10): ``"random"`` or ``"heading"`` (situations then
+    /// carry each obstacle's heading); a layout of the ``"goal"`` walk, whose states hold
+    /// destinations no situation shows, raises ``LayoutError``.
     #[getter]
     fn walk(&self) -> &'static str {
         self.house.walk().name()
@@ -149,7 +150,7 @@ impl PyHouse {
     /// The layout's start situation as a dict, or ``None`` when the layout has none.
     #[getter]
     fn start<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
-        self.house.start().map(|s| convert::situation_dict(py, &s)).transpose()
+        self.house.start().map(|s| convert::situation_dict(py, &s, self.house.walk().has_headings())).transpose()
     }
 
     /// Whether ``cell`` is inside the house and not furniture.
@@ -167,7 +168,8 @@ impl PyHouse {
     /// The dense state index of a situation (``ball=None`` or ``(-1, -1)`` when held),
     /// checked as ``Policy.best_action`` checks it; ``SituationError`` names a bad object
     /// and cell.
-    #[pyo3(signature = (robot, obstacle=None, human=None, ball=BallArg::Missing, holding=None, *, obstacles=None))]
+    #[pyo3(signature = (robot, obstacle=None, human=None, ball=BallArg::Missing, holding=None, *, obstacles=None, headings=None))]
+    #[allow(clippy::too_many_arguments)]
     fn encode(
         &self,
         robot: &Bound<'_, PyAny>,
@@ -176,8 +178,9 @@ impl PyHouse {
         ball: BallArg<'_>,
         holding: Option<&Bound<'_, PyAny>>,
         obstacles: Option<&Bound<'_, PyAny>>,
+        headings: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<State> {
-        let p = convert::lookup_parts(&self.house, robot, obstacle, human, ball, holding, obstacles)?;
+        let p = convert::lookup_parts(&self.house, robot, obstacle, human, ball, holding, obstacles, headings)?;
         self.house.check_dense("a dense state").map_err(|e| errors::situation(&e))?;
         Ok(self.house.index(p))
     }
@@ -186,7 +189,7 @@ impl PyHouse {
     /// ``Policy.best_action`` (``policy.best_action(**house.decode(state))``).
     fn decode<'py>(&self, py: Python<'py>, state: u64) -> PyResult<Bound<'py, PyDict>> {
         let s = self.house.decode(state).map_err(|e| errors::situation(&e))?;
-        convert::situation_dict(py, &s)
+        convert::situation_dict(py, &s, self.house.walk().has_headings())
     }
 
     /// A text plan, one character a cell: each furniture piece's own letter, ``.`` for
@@ -231,11 +234,11 @@ pub fn read_layout(path: &Path) -> PyResult<House> {
     Ok(house)
 }
 
-/// Refuses a house whose obstacles walk as SPEC §10 lets them (headings, destinations):
-/// the bindings' situations, states and environment carry no heading yet, and would
-/// answer as if the obstacles walked at random.
+/// Refuses a house whose obstacles walk to hidden destinations (SPEC §10's goal walk):
+/// its states hold destinations that no situation the bindings take shows. The heading
+/// walk's situations carry each obstacle's heading.
 fn supported(house: &House) -> PyResult<()> {
-    house.walk().random_for("the Python bindings").map(drop).map_err(|e| errors::layout(&e))
+    house.walk().headings_for("the Python bindings").map(drop).map_err(|e| errors::layout(&e))
 }
 
 fn cell_of(x: i64, y: i64) -> Option<Cell> {

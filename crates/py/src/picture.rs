@@ -77,9 +77,16 @@ pub fn render<'py>(
                 PyValueError::new_err("the layout has no [start]: give robot, obstacle, human and ball positions")
             })?
         }
-        (Some(r), true, Some(h), BallArg::Given(b)) => {
-            house.situation(convert::lookup_parts(house, r, obstacle, Some(h), BallArg::Given(b), holding, obstacles)?)
-        }
+        (Some(r), true, Some(h), BallArg::Given(b)) => house.situation(convert::lookup_parts(
+            house,
+            r,
+            obstacle,
+            Some(h),
+            BallArg::Given(b),
+            holding,
+            obstacles,
+            None,
+        )?),
         (Some(_), true, Some(_), BallArg::Missing) => {
             return Err(PyTypeError::new_err("give ball= too: its cell, or None when the robot holds it"));
         }

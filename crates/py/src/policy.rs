@@ -269,7 +269,14 @@ impl PyPolicy {
     /// for a position outside the house or on furniture (the ball may lie on furniture
     /// with a free neighbour), a wrong number of obstacles, then two objects on one cell
     /// or a ``holding`` that contradicts ``ball``.
-    #[pyo3(signature = (robot, obstacle=None, human=None, ball=BallArg::Missing, holding=None, *, obstacles=None))]
+    ///
+    /// On a house whose obstacles walk with headings (``house.walk == "heading"``, SPEC
+    /// §10), ``headings=[...]`` gives each obstacle's, in the order the obstacles are
+    /// given: ``None`` (it stayed, or the episode just began), ``"up"``, ``"down"``,
+    /// ``"left"``, ``"right"`` (or an ``Action``); without them it is a
+    /// ``SituationError``. On a random-walk house headings are checked and ignored: no
+    /// policy there depends on them.
+    #[pyo3(signature = (robot, obstacle=None, human=None, ball=BallArg::Missing, holding=None, *, obstacles=None, headings=None))]
     #[allow(clippy::too_many_arguments)]
     fn best_action<'py>(
         &self,
@@ -280,14 +287,15 @@ impl PyPolicy {
         ball: BallArg<'py>,
         holding: Option<&Bound<'py, PyAny>>,
         obstacles: Option<&Bound<'py, PyAny>>,
+        headings: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let p = convert::lookup_parts(&self.house, robot, obstacle, human, ball, holding, obstacles)?;
+        let p = convert::lookup_parts(&self.house, robot, obstacle, human, ball, holding, obstacles, headings)?;
         action_member(py, househelper_core::best_lowest(&self.row_of(py, p)?))
     }
 
     /// The four Q values ``(up, down, left, right)`` of a situation, checked as in
-    /// ``best_action``.
-    #[pyo3(signature = (robot, obstacle=None, human=None, ball=BallArg::Missing, holding=None, *, obstacles=None))]
+    /// ``best_action`` (``headings=`` too).
+    #[pyo3(signature = (robot, obstacle=None, human=None, ball=BallArg::Missing, holding=None, *, obstacles=None, headings=None))]
     #[allow(clippy::too_many_arguments)]
     fn q_values(
         &self,
@@ -298,8 +306,9 @@ impl PyPolicy {
         ball: BallArg<'_>,
         holding: Option<&Bound<'_, PyAny>>,
         obstacles: Option<&Bound<'_, PyAny>>,
+        headings: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<(f32, f32, f32, f32)> {
-        let p = convert::lookup_parts(&self.house, robot, obstacle, human, ball, holding, obstacles)?;
+        let p = convert::lookup_parts(&self.house, robot, obstacle, human, ball, holding, obstacles, headings)?;
         let [u, d, l, r] = self.row_of(py, p)?;
         Ok((u, d, l, r))
     }
@@ -307,7 +316,10 @@ impl PyPolicy {
     /// The greedy action ids of a batch: an integer array of shape ``(N, 8)``, one row
     /// per situation ``robot x, y, obstacle x, y, human x, y, ball x, y`` with ball
     /// ``-1, -1`` when held (``(N, 6 + 2K)`` with each obstacle's ``x, y``, in any order,
-    /// in a house of ``K`` obstacles). Returns an ``int64`` array of ``N`` action ids (empty for an
+    /// in a house of ``K`` obstacles). On a house whose obstacles walk with headings
+    /// (SPEC §10), each obstacle's ``x, y`` is followed by its heading's code, ``-1`` for
+    /// none, else the action id of its last move (``(N, 6 + 3K)``, as the policy file's
+    /// key). Returns an ``int64`` array of ``N`` action ids (empty for an
     /// empty batch, ``[]`` included). The GIL is released for the lookups.
     ///
     /// Raises ``TypeError`` for a non-integer array, ``ValueError`` for another shape, and
@@ -318,7 +330,7 @@ impl PyPolicy {
         py: Python<'py>,
         situations: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<i64>>> {
-        let columns = 6 + 2 * self.house.obstacle_count() as usize;
+        let columns = batch_columns(&self.house);
         let array = batch_array(py, situations, columns)?;
         let flat = array.as_slice()?;
         let mut out = vec![0i64; flat.len() / columns];
@@ -736,7 +748,7 @@ fn best_rows(
     flat: &[i64],
     out: &mut [i64],
 ) -> Result<(), (usize, String)> {
-    let columns = 6 + 2 * house.obstacle_count() as usize;
+    let columns = batch_columns(house);
     let one = |r: &[i64]| -> Result<i64, String> {
         let p = match fast_parts(house, r) {
             Some(p) => p,
@@ -763,11 +775,36 @@ fn best_rows(
     chunks.into_iter().find(Result::is_err).unwrap_or(Ok(()))
 }
 
-/// A row's parts: `robot x, y`, each obstacle's `x, y`, `human x, y`, `ball x, y`.
+/// The columns of a batch's row: `6 + 2K`, or `6 + 3K` with headings.
+fn batch_columns(house: &House) -> usize {
+    let per = if house.walk().has_headings() { 3 } else { 2 };
+    6 + per * house.obstacle_count() as usize
+}
+
+/// A row's parts: `robot x, y`, each obstacle's `x, y` (and heading code, with
+/// headings), `human x, y`, `ball x, y`.
 fn split_row(house: &House, r: &[i64]) -> ([i64; 2], Vec<[i64; 2]>, [i64; 2], [i64; 2]) {
     let k = house.obstacle_count() as usize;
+    let per = if house.walk().has_headings() { 3 } else { 2 };
     let at = |i: usize| [r[i], r[i + 1]];
-    (at(0), (0..k).map(|i| at(2 + 2 * i)).collect(), at(2 + 2 * k), at(4 + 2 * k))
+    (at(0), (0..k).map(|i| at(2 + per * i)).collect(), at(2 + per * k), at(4 + per * k))
+}
+
+/// A row's headings (each obstacle's code after its `x, y`), or what is wrong.
+fn row_headings(house: &House, r: &[i64]) -> Result<Vec<househelper_core::Heading>, String> {
+    let k = house.obstacle_count() as usize;
+    if !house.walk().has_headings() {
+        return Ok(vec![None; k]);
+    }
+    (0..k)
+        .map(|i| match r[4 + 3 * i] {
+            -1 => Ok(None),
+            code @ 0..=3 => Ok(Action::from_id(code as u8)),
+            code => Err(format!(
+                "obstacle {i}'s heading `{code}` is not -1 (none) or an action id (0 up, 1 down, 2 left, 3 right)"
+            )),
+        })
+        .collect()
 }
 
 /// The indices of a live row by table lookups alone, or `None` for any problem (the
@@ -777,6 +814,10 @@ fn fast_parts(house: &House, r: &[i64]) -> Option<Parts> {
     let cell = |[x, y]: [i64; 2]| Some(Cell::new(u32::try_from(x).ok()?, u32::try_from(y).ok()?));
     let free = |xy| house.free_index(cell(xy)?);
     let k = house.obstacle_count() as usize;
+    if house.walk().has_headings() {
+        // The checked path reads the headings.
+        return None;
+    }
     let (robot, _, human, ball) = split_row(house, r);
     let ball = if ball == [-1, -1] { house.held() } else { house.ball_index(cell(ball)?)? };
     let obstacle = if k == 1 {
@@ -813,7 +854,9 @@ fn checked_parts(house: &House, r: &[i64]) -> Result<Parts, String> {
     }
     let human = convert::free_at(house, "human", human[0], human[1])?;
     let ball = if ball == [-1, -1] { None } else { Some(convert::ball_at(house, ball[0], ball[1])?) };
-    let situation = Situation { robot, obstacles: Obstacles::new(&cells).expect("one to four obstacles"), human, ball };
+    let headings = row_headings(house, r)?;
+    let obstacles = Obstacles::with_headings(&cells, &headings).expect("one to four obstacles, a heading each");
+    let situation = Situation { robot, obstacles, human, ball };
     house.live_parts(&situation).map_err(|e| e.to_string())
 }
 

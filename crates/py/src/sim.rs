@@ -193,6 +193,19 @@ impl Simulator {
         row.extend(xy(s.human));
         row.extend(s.ball.map_or([-1, -1], xy));
         let d = PyDict::new(py);
+        if self.house.walk().has_headings() {
+            // SPEC §10: each obstacle's heading code after its cell, as a batch row.
+            let codes: Vec<i64> = s.obstacles.headings().iter().map(|h| h.map_or(-1, |a| i64::from(a.id()))).collect();
+            let k = codes.len();
+            let mut headed = Vec::with_capacity(row.len() + k);
+            headed.extend_from_slice(&row[..2]);
+            for (i, code) in codes.iter().enumerate() {
+                headed.extend_from_slice(&row[2 + 2 * i..4 + 2 * i]);
+                headed.push(*code);
+            }
+            headed.extend_from_slice(&row[2 + 2 * k..]);
+            row = headed;
+        }
         d.set_item(intern!(py, "situation"), PyArray1::from_vec(py, row))?;
         d.set_item(intern!(py, "steps"), self.steps)?;
         d.set_item(intern!(py, "outcome"), outcome_code(self.outcome))?;
@@ -221,7 +234,7 @@ impl Simulator {
     /// ``holding``, and ``obstacles`` with several), the keywords of
     /// ``Policy.best_action``; after a terminal step, the situation it ended in.
     fn situation<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        convert::situation_dict(py, &self.house.situation(self.parts))
+        convert::situation_dict(py, &self.house.situation(self.parts), self.house.walk().has_headings())
     }
 
     /// The current situation as a text plan (``House.plan``).
