@@ -508,3 +508,46 @@ fn a_policy_file_or_a_missing_file_is_no_experience_log() {
     let o = househelper(&["train", "--experience", missing.to_str().unwrap()]);
     assert_fails(&o, &format!("cannot read the experience log `{}`: No such file", missing.display()));
 }
+
+#[test]
+fn on_a_heading_house_the_model_learner_tests_headings_and_its_file_is_read_by_every_command() {
+    // SPEC §10's heading walk: the learner finds that headings change the moves, says
+    // so with its statistic, and its file holds the obstacle's heading in its key.
+    let dir = tempfile::tempdir().unwrap();
+    let layout = dir.path().join("heading.toml");
+    std::fs::write(&layout, "width = 4\nheight = 3\n[obstacles]\nwalk = \"heading\"\nkeep = 0.8\n").unwrap();
+    let (layout, out) = (layout.to_str().unwrap(), dir.path().join("h.sqlite"));
+    let summary = train(&out, &["--learner", "model", "--layout", layout]);
+    let test = &summary["runs"][0]["heading_test"];
+    assert_eq!(test["sees_headings"], true, "{summary}");
+    assert!(test["statistic"].as_f64().unwrap() > 100.0 && test["p_value"].as_f64().unwrap() < 1e-6, "{test}");
+    let meta = dump(&out, "SELECT value FROM meta WHERE key IN ('walk', 'keep') ORDER BY key");
+    assert_eq!(meta, ["Text(\"0.8\")", "Text(\"heading\")"]);
+    let headings = dump(&out, "SELECT DISTINCT obstacle_heading FROM policy ORDER BY 1");
+    assert_eq!(headings, ["Integer(-1)", "Integer(0)", "Integer(1)", "Integer(2)", "Integer(3)"]);
+    let file = out.to_str().unwrap();
+    for args in [vec!["eval", file, "--episodes", "500"], vec!["replay", file]] {
+        let o = househelper(&args);
+        assert!(o.status.success(), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
+    }
+    let o = househelper(&["train", "--resume", file, "--episodes", "100", "--quiet"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // From a camera's log of cells only: the same moves by picture, fewer by heading
+    // (each episode's first move has no heading a frame shows).
+    let log = dir.path().join("log.jsonl");
+    let o = househelper(&["simulate", "--layout", layout, "--episodes", "300", "--out", log.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let from_log = dir.path().join("log.sqlite");
+    let args = ["train", "--experience", log.to_str().unwrap(), "--layout", layout, "--quiet", "--json"];
+    let o = househelper(&[&args[..], &["--out", from_log.to_str().unwrap()]].concat());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let total = |table: &str| {
+        dump(&from_log, &format!("SELECT sum(stay + up + down + left + right) FROM {table}"))[0]
+            .trim_start_matches("Real(")
+            .trim_end_matches(')')
+            .parse::<f64>()
+            .unwrap()
+    };
+    let (all, headed) = (total("model_counts"), total("model_heading_counts"));
+    assert!(headed < all && headed > all - 300.5, "{all} {headed}");
+}
