@@ -498,6 +498,25 @@ mod tests {
     fn quiet(_: &Progress) {}
 
     #[test]
+    fn q_learning_on_a_heading_house_learns_a_table_over_the_headings() {
+        // SPEC §10's heading walk: the house's states hold each obstacle's heading, and
+        // so does the table Q-learning fills; its greedy policy succeeds as the optimum
+        // nearly does (0.9958 within 100 steps).
+        let house = House::from_toml("width = 4\nheight = 3\n[obstacles]\nwalk = \"heading\"\nkeep = 0.8\n").unwrap();
+        let config = crate::Settings::DEFAULT.config(200_000);
+        let runs = crate::train(&house, &config, 5, 1, 200_000, &AtomicBool::new(false), &quiet).unwrap();
+        let q = &runs[0].q;
+        let mut headings = [0u32; 5];
+        for state in q.visited_states() {
+            let s = house.situation(house.parts_of(state));
+            headings[s.obstacles.headings()[0].map_or(0, |a| 1 + usize::from(a.id()))] += 1;
+        }
+        assert!(headings.iter().all(|&n| n > 1000), "visited states by heading: {headings:?}");
+        let e = crate::exact_evaluate(&house, &crate::Controller::Greedy(q), 100).uniform;
+        assert!(e.success > 0.9, "{e:?}");
+    }
+
+    #[test]
     fn the_update_is_spec_q_learning() {
         // One bootstrapped and one terminal update by hand, on the part of human 0.
         let house = House::default();

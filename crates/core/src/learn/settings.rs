@@ -195,17 +195,16 @@ impl TrainConfig {
             return bad(format!("gamma `{}` must be in [0, 1]", self.gamma));
         }
         self.learner.learner().check(self)?;
-        // Q-learning's table knows cells only (SPEC §10's headings are not in it yet), and
-        // a plan on demand plans by picture: refused rather than learned as if the
-        // obstacles walked at random. The model learner plans with headings when its
-        // heading test finds they matter.
-        if self.learner != LearnerKind::Model || self.on_demand {
-            let what = if self.on_demand {
-                "planning on demand".to_owned()
-            } else {
-                format!("the learner `{}`", self.learner.name())
-            };
-            house.walk().random_for(&what)?;
+        // SPEC §10: Q-learning's table is the house's, whose states hold the headings
+        // (the heading walk) but also the destinations (the goal walk), which no policy
+        // may see; a plan on demand plans by picture. Refused rather than learned as if
+        // the obstacles walked at random, or from what no camera sees. The model
+        // learner plans with headings when its heading test finds they matter.
+        if self.on_demand {
+            house.walk().random_for("planning on demand")?;
+        }
+        if self.learner != LearnerKind::Model {
+            house.walk().headings_for(&format!("the learner `{}`", self.learner.name()))?;
         }
         let r = &self.rewards;
         for (name, v) in
