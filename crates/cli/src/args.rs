@@ -242,7 +242,9 @@ pub struct TrainArgs {
     /// actions, estimates from them how the obstacles move (never told the house's
     /// law) and plans on its estimate by value iteration of the discounted task
     /// (--gamma, the rewards), replanning after 100, 200, 500, 1000, ... episodes for
-    /// its learning curve; the exploration and alpha settings do not apply to it.
+    /// its learning curve; the exploration and alpha settings do not apply to it. With
+    /// obstacles that walk like people (SPEC §10) it tests whether their headings change
+    /// their moves and plans with the headings only if they do.
     #[arg(long, value_parser = choice::<LearnerKind>(), default_value = Settings::DEFAULT.learner.name())]
     pub learner: LearnerKind,
     /// With --learner model: plan each (human, ball) slice when an evaluation first

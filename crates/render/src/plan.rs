@@ -347,6 +347,14 @@ pub(crate) fn draw_objects<DB: DrawingBackend>(
             _ => (g.f(0.15), cx + (i - 1) * g.f(0.3)),
         };
         draw_object(root, pen, object, (x, cy), r)?;
+        if object == Object::Obstacle {
+            // SPEC §10: an obstacle's heading, the way it last moved, as an arrowhead
+            // on its rim (none at a start, after a stay, and always with the random walk).
+            let at = s.obstacles.cells().iter().position(|&c| c == cell);
+            if let Some(a) = at.and_then(|i| s.obstacles.headings()[i]) {
+                draw_heading(root, a, (x, cy), r)?;
+            }
+        }
         if object == Object::Robot {
             (robot_at, robot_r) = ((x, cy), r);
         }
@@ -390,6 +398,22 @@ fn draw_object<DB: DrawingBackend>(
         }
     }
     label(root, pen, letter, (x, y), r, WHITE, HPos::Center)
+}
+
+/// An arrowhead on the rim of the disc of radius `r` at `(x, y)`, pointing in
+/// direction `a`.
+fn draw_heading<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    a: househelper_core::Action,
+    (x, y): (i32, i32),
+    r: i32,
+) -> Drawn<DB> {
+    let (dx, dy) = a.delta();
+    let (dx, dy) = (dx as i32, dy as i32);
+    let at = |along: i32, across: i32| (x + dx * along - dy * across, y + dy * along + dx * across);
+    let head = vec![at(r * 3 / 2, 0), at(r * 4 / 5, r / 2), at(r * 4 / 5, -r / 2)];
+    root.draw(&Polygon::new(head.clone(), OBSTACLE.filled()))?;
+    root.draw(&PathElement::new([head.clone(), vec![head[0]]].concat(), INK.stroke_width(1)))
 }
 
 fn draw_ball<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, at: (i32, i32), r: i32) -> Drawn<DB> {

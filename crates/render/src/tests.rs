@@ -55,6 +55,29 @@ fn each_furniture_cell_has_its_piece_colour() {
 }
 
 #[test]
+fn an_obstacles_heading_is_an_arrowhead_on_its_rim() {
+    // SPEC §10: the obstacle at (5, 1) last moved left; the red arrowhead stands
+    // outside its disc on the left, and on no other side.
+    let house = House::default();
+    let cell_px = 80;
+    let g = PlanGeometry::new(&house, cell_px, false);
+    let (cx, cy) = g.centre(Cell::new(5, 1));
+    let rim = (cell_px as i32) * 3 / 10;
+    let outside = |dx: i32, dy: i32| ((cx + dx * (rim * 6 / 5)) as u32, (cy + dy * (rim * 6 / 5)) as u32);
+    let mut s = free_situation();
+    let plain = render_rgb(&house, &s, &crate::Paths::default(), cell_px).unwrap();
+    s.obstacles = househelper_core::Obstacles::with_headings(&[Cell::new(5, 1)], &[Some(Action::Left)]).unwrap();
+    let headed = render_rgb(&house, &s, &crate::Paths::default(), cell_px).unwrap();
+    let (lx, ly) = outside(-1, 0);
+    assert_eq!(headed.pixel(lx, ly), rgb(crate::colours::OBSTACLE));
+    assert_eq!(plain.pixel(lx, ly), rgb(FREE), "no heading, no arrowhead");
+    for (dx, dy) in [(1, 0), (0, -1), (0, 1)] {
+        let (x, y) = outside(dx, dy);
+        assert_eq!(headed.pixel(x, y), plain.pixel(x, y), "side ({dx}, {dy})");
+    }
+}
+
+#[test]
 fn the_plan_keeps_its_size_and_scales_with_the_cell() {
     let house = House::default();
     let s = free_situation();
