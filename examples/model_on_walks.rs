@@ -1,0 +1,43 @@
+//! The model learner on a house of SPEC §10's walks, measured exactly: `cargo run --release
+//! --example model_on_walks -- LAYOUT EPISODES [STEPS]` trains one model run (seed 1) on
+//! `EPISODES` episodes, prints its heading test, and evaluates exactly within `STEPS` steps
+//! (100 by default) its policy, the policy planned on the same counts by picture alone
+//! (SPEC §9's state), and the optimum (the full-information bound with the goal walk,
+//! which no command writes a policy file of).
+
+use std::sync::atomic::AtomicBool;
+use std::time::Instant;
+
+use househelper_core::{Controller, Criterion, House, LearnerKind, PlanQuery, Settings, Solver, exact_evaluate, train};
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let args: Vec<String> = std::env::args().collect();
+    let [_, layout, episodes, rest @ ..] = args.as_slice() else {
+        return Err("usage: model_on_walks LAYOUT EPISODES [STEPS]".into());
+    };
+    let house = House::from_toml(&std::fs::read_to_string(layout)?)?;
+    let episodes: u64 = episodes.parse()?;
+    let steps: u32 = rest.first().map_or(Ok(100), |s| s.parse())?;
+    println!("{} states, walk {}", house.state_count(), house.walk());
+    let config = Settings { learner: LearnerKind::Model, ..Settings::DEFAULT }.config(episodes);
+    let clock = Instant::now();
+    let runs = train(&house, &config, 1, 1, episodes, &AtomicBool::new(false), &|_| {})?;
+    println!("trained {episodes} episodes in {:.1} s", clock.elapsed().as_secs_f64());
+    let estimate = runs[0].state.estimate().ok_or("a model run has an estimate")?;
+    if let Some(test) = estimate.heading_test() {
+        println!("heading test: {test}");
+    }
+    let exact = |q| exact_evaluate(&house, &Controller::Greedy(q), steps).uniform;
+    let learned = exact(&runs[0].q);
+    println!(
+        "learned, exact within {steps} steps from uniform starts: success {:.6}, collision {:.6}",
+        learned.success, learned.collision
+    );
+    let criterion = Criterion::discounted(&config.rewards, config.gamma);
+    let plain = PlanQuery::new(criterion).run(&house, &estimate.law(), None).q;
+    let plain = exact(&plain);
+    println!("the same counts by picture alone: success {:.6}, collision {:.6}", plain.success, plain.collision);
+    let optimum = Solver::new(&house).solve(steps).success_uniform();
+    println!("optimum (the full-information bound of a goal walk): {optimum:.6}");
+    Ok(())
+}
