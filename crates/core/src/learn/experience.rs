@@ -31,6 +31,11 @@
 //! not UTF-8: a binary file such as a SQLite policy file) is not an experience log at
 //! all: [`Error::NotExperienceLog`], strict or not, rather than one bad line a line.
 //!
+//! A frame holds cells only. On a house whose obstacles walk as SPEC §10 lets them, a
+//! frame's [`Parts`] hold every heading none (and with the goal walk every destination
+//! 0): the model learner reads the headings from consecutive frames
+//! ([`crate::seen_headings`]), never from one.
+//!
 //! A bad line breaks its episode: the next good frame starts a new segment and is not
 //! checked against the frames before the bad line, except that its episode must not go
 //! back, its step must be above the last good step of its episode, and no frame may
