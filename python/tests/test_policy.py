@@ -412,3 +412,6 @@ def test_a_policy_that_sees_headings_is_asked_with_them(tmp_path: Path) -> None:
             continue
         depends += len(moves) > 1
     assert depends > 0, "no move depends on the heading"
+    # A policy map takes no headings: the obstacle's is none there.
+    grid, _ = policy.policy_map(obstacle=(2, 1), human=(3, 2), ball=(1, 2))
+    assert grid[0, 0] == int(actions[None])

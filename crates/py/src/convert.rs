@@ -213,7 +213,17 @@ pub fn obstacles_of(
     obstacle: Option<&Bound<'_, PyAny>>,
     obstacles: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Obstacles> {
-    headed_obstacles(house, obstacle, obstacles, None)
+    headed_obstacles(house, obstacle, obstacles, Headings::None)
+}
+
+/// The headings a lookup was given: `Given(headings=)` (required on a house with
+/// headings), or `None` where the caller takes none (every heading none).
+#[derive(Clone, Copy)]
+pub enum Headings<'a, 'py> {
+    /// The `headings=` argument, if any.
+    Given(Option<&'a Bound<'py, PyAny>>),
+    /// Every heading none.
+    None,
 }
 
 /// [`obstacles_of`] with each obstacle's heading (SPEC §10) from `headings`: one per
@@ -225,7 +235,7 @@ pub fn headed_obstacles(
     house: &House,
     obstacle: Option<&Bound<'_, PyAny>>,
     obstacles: Option<&Bound<'_, PyAny>>,
-    headings: Option<&Bound<'_, PyAny>>,
+    headings: Headings<'_, '_>,
 ) -> PyResult<Obstacles> {
     let k = house.obstacle_count() as usize;
     let one = obstacle.map(|o| free_cell(house, o, "obstacle")).transpose()?;
@@ -270,7 +280,22 @@ pub fn headed_obstacles(
             return Err(errors::SituationError::new_err(format!("two obstacles are both at cell {c}")));
         }
     }
-    let headings = match headings.filter(|h| !h.is_none()) {
+    let headings = match headings {
+        Headings::None => vec![None; cells.len()],
+        Headings::Given(given) => given_headings(house, given, cells.len())?,
+    };
+    let headings = if house.walk().has_headings() { headings } else { vec![None; cells.len()] };
+    Ok(Obstacles::with_headings(&cells, &headings).expect("one to four obstacles, a heading each"))
+}
+
+/// The headings of `k` obstacles given as `headings=` (required on a house with
+/// headings).
+fn given_headings(
+    house: &House,
+    given: Option<&Bound<'_, PyAny>>,
+    k: usize,
+) -> PyResult<Vec<househelper_core::Heading>> {
+    Ok(match given.filter(|h| !h.is_none()) {
         None if house.walk().has_headings() => {
             return Err(errors::SituationError::new_err(format!(
                 "the house's obstacles walk with headings (walk `{}`): give headings=[...], one per obstacle in the \
@@ -278,11 +303,9 @@ pub fn headed_obstacles(
                 house.walk().name()
             )));
         }
-        None => vec![None; cells.len()],
-        Some(list) => heading_list(list, cells.len())?,
-    };
-    let headings = if house.walk().has_headings() { headings } else { vec![None; cells.len()] };
-    Ok(Obstacles::with_headings(&cells, &headings).expect("one to four obstacles, a heading each"))
+        None => vec![None; k],
+        Some(list) => heading_list(list, k)?,
+    })
 }
 
 /// A list of `k` headings: each ``None``, a direction's name or an action id (an
@@ -367,7 +390,7 @@ pub fn lookup_parts(
     ball: BallArg<'_>,
     holding: Option<&Bound<'_, PyAny>>,
     obstacles: Option<&Bound<'_, PyAny>>,
-    headings: Option<&Bound<'_, PyAny>>,
+    headings: Headings<'_, '_>,
 ) -> PyResult<Parts> {
     let (human, ball) = required_others(human, ball, obstacle, obstacles)?;
     let robot = free_cell(house, robot, "robot")?;
@@ -397,7 +420,7 @@ pub fn situation_dict<'py>(py: Python<'py>, s: &Situation, headings: bool) -> Py
         d.set_item("obstacles", s.obstacles.cells().iter().map(|&c| pair(c)).collect::<Vec<_>>())?;
     }
     if headings {
-        let names: Vec<Option<&str>> = s.obstacles.headings().iter().map(|h| h.map(|a| a.name())).collect();
+        let names: Vec<Option<&str>> = s.obstacles.headings().iter().map(|h| h.map(househelper_core::Action::name)).collect();
         d.set_item("headings", names)?;
     }
     d.set_item("human", pair(s.human))?;

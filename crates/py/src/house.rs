@@ -180,7 +180,16 @@ impl PyHouse {
         obstacles: Option<&Bound<'_, PyAny>>,
         headings: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<State> {
-        let p = convert::lookup_parts(&self.house, robot, obstacle, human, ball, holding, obstacles, headings)?;
+        let p = convert::lookup_parts(
+            &self.house,
+            robot,
+            obstacle,
+            human,
+            ball,
+            holding,
+            obstacles,
+            convert::Headings::Given(headings),
+        )?;
         self.house.check_dense("a dense state").map_err(|e| errors::situation(&e))?;
         Ok(self.house.index(p))
     }

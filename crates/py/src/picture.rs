@@ -85,7 +85,7 @@ pub fn render<'py>(
             BallArg::Given(b),
             holding,
             obstacles,
-            None,
+            convert::Headings::None,
         )?),
         (Some(_), true, Some(_), BallArg::Missing) => {
             return Err(PyTypeError::new_err("give ball= too: its cell, or None when the robot holds it"));

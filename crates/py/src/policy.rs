@@ -289,7 +289,16 @@ impl PyPolicy {
         obstacles: Option<&Bound<'py, PyAny>>,
         headings: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let p = convert::lookup_parts(&self.house, robot, obstacle, human, ball, holding, obstacles, headings)?;
+        let p = convert::lookup_parts(
+            &self.house,
+            robot,
+            obstacle,
+            human,
+            ball,
+            holding,
+            obstacles,
+            convert::Headings::Given(headings),
+        )?;
         action_member(py, househelper_core::best_lowest(&self.row_of(py, p)?))
     }
 
@@ -308,7 +317,16 @@ impl PyPolicy {
         obstacles: Option<&Bound<'_, PyAny>>,
         headings: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<(f32, f32, f32, f32)> {
-        let p = convert::lookup_parts(&self.house, robot, obstacle, human, ball, holding, obstacles, headings)?;
+        let p = convert::lookup_parts(
+            &self.house,
+            robot,
+            obstacle,
+            human,
+            ball,
+            holding,
+            obstacles,
+            convert::Headings::Given(headings),
+        )?;
         let [u, d, l, r] = self.row_of(py, p)?;
         Ok((u, d, l, r))
     }
