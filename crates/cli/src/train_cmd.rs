@@ -305,6 +305,9 @@ impl Summary<'_> {
             }
             if let Some(test) = run.state.estimate().and_then(househelper_core::Estimate::heading_test) {
                 println!("     run {} heading test: {test}", run.index);
+                if let Some(cells) = test.headings_matter().then(|| run.state.estimate()?.cell_test()).flatten() {
+                    println!("     run {} cell test: {}", run.index, cells.cells_text());
+                }
             }
         }
         match (part, evaluations.first()) {
@@ -403,6 +406,11 @@ impl Summary<'_> {
                         "p_value": t.p_value,
                         "turns": t.turns,
                         "sees_headings": t.headings_matter(),
+                    })),
+                    "cell_test": run.state.estimate().and_then(househelper_core::Estimate::cell_test).map(|c| serde_json::json!({
+                        "statistic": c.statistic,
+                        "degrees_of_freedom": c.degrees_of_freedom,
+                        "p_value": c.p_value,
                     })),
                     "is_default": run.index as usize == t.best,
                 })

@@ -46,8 +46,8 @@ pub use learn::estimate::{
 };
 pub use learn::experience::{BadLine, ExperienceLog, Frame, frame_line, read_experience, simulate, simulate_episode};
 pub use learn::heading::{
-    HEADING_NAMES, HEADING_PRIOR_WEIGHT, HEADING_TEST_LEVEL, HEADINGS, HeadedCounts, HeadingLaw, HeadingTest, PlanLaw,
-    chi_square_survival,
+    CELL_PRIOR_WEIGHT, CellLaw, HEADING_NAMES, HEADING_PRIOR_WEIGHT, HEADING_TEST_LEVEL, HEADINGS, HeadedCounts,
+    HeadingLaw, HeadingTest, PlanLaw, chi_square_survival,
 };
 pub use learn::learner::{Curve, Learner, LearnerKind, LearnerState, Lesson};
 pub use learn::memory::{

@@ -420,7 +420,8 @@ pub fn situation_dict<'py>(py: Python<'py>, s: &Situation, headings: bool) -> Py
         d.set_item("obstacles", s.obstacles.cells().iter().map(|&c| pair(c)).collect::<Vec<_>>())?;
     }
     if headings {
-        let names: Vec<Option<&str>> = s.obstacles.headings().iter().map(|h| h.map(househelper_core::Action::name)).collect();
+        let names: Vec<Option<&str>> =
+            s.obstacles.headings().iter().map(|h| h.map(househelper_core::Action::name)).collect();
         d.set_item("headings", names)?;
     }
     d.set_item("human", pair(s.human))?;

@@ -668,15 +668,54 @@ impl PolicyFile {
             seen += 1;
         }
         if seen == 0 {
-            // A run that saw no move yet counted none by heading.
+            // A run that saw no move yet counted none by heading (nor by cell).
             return Ok(Some(estimate));
         }
         if seen != PICTURES * househelper_core::HEADINGS {
             return Err(bad(format!("{seen} rows instead of {}", PICTURES * househelper_core::HEADINGS)));
         }
-        estimate
+        let estimate = estimate
             .with_headed_counts(headed)
-            .map(Some)
+            .ok_or_else(|| bad("a count is negative, not a number, or a move to a closed side".to_owned()))?;
+        self.cell_counts(id, estimate).map(Some)
+    }
+
+    /// `estimate` with run `id`'s counts by (cell, picture, heading) (table
+    /// `model_cell_counts`, its rows of moves seen; the others are 0).
+    fn cell_counts(&self, id: u32, estimate: Estimate) -> Result<Estimate> {
+        let house = &self.house;
+        let bad = |reason: String| corrupt(&self.path, &format!("run {id} (table `model_cell_counts`): {reason}"));
+        let mut st = self
+            .conn
+            .prepare(
+                "SELECT cell_x, cell_y, picture, heading, stay, up, down, left, right FROM model_cell_counts
+                 WHERE run_id = ?1",
+            )
+            .map_err(|e| self.table_error("model_cell_counts", &e))?;
+        let rows = st
+            .query_map([id], |r| {
+                Ok((
+                    [r.get::<_, i64>(0)?, r.get(1)?, r.get(2)?, r.get(3)?],
+                    [r.get(4)?, r.get(5)?, r.get(6)?, r.get(7)?, r.get(8)?],
+                ))
+            })
+            .map_err(|e| self.table_error("model_cell_counts", &e))?;
+        let (pictures, headings) = (PICTURES, househelper_core::HEADINGS);
+        let mut celled = vec![[0.0f64; 5]; house.free_cells().len() * pictures * headings];
+        for row in rows {
+            let ([x, y, picture, heading], c): ([i64; 4], [f64; 5]) =
+                row.map_err(|e| bad(format!("a row is unreadable ({e})")))?;
+            let cell = house.cell_at("cell", x, y).ok().and_then(|c| house.free_index(c));
+            let cell = cell.ok_or_else(|| bad(format!("cell ({x},{y}) is not a free cell of the house")))?;
+            if !(0..pictures as i64).contains(&picture) || !(-1..=3).contains(&heading) {
+                return Err(bad(format!(
+                    "picture `{picture}` heading `{heading}` is not a picture 0 to 15 and a heading -1 to 3"
+                )));
+            }
+            celled[(cell as usize * pictures + picture as usize) * headings + (heading + 1) as usize] = c;
+        }
+        estimate
+            .with_cell_counts(house.free_cells().len(), celled)
             .ok_or_else(|| bad("a count is negative, not a number, or a move to a closed side".to_owned()))
     }
 

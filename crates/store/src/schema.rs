@@ -86,7 +86,8 @@ CREATE TABLE plans (
 ";
 
 /// The model learner's counts by (picture, heading) on a house whose situations hold
-/// headings (SPEC §10): `heading` -1 for none, else the action id of the last move.
+/// headings (SPEC §10): `heading` -1 for none, else the action id of the last move; and
+/// by (cell, picture, heading), the rows of moves seen only.
 pub const HEADING_COUNTS_SQL: &str = r"
 CREATE TABLE model_heading_counts (
     run_id  INTEGER NOT NULL REFERENCES runs (run_id),
@@ -98,6 +99,20 @@ CREATE TABLE model_heading_counts (
     left    REAL NOT NULL,
     right   REAL NOT NULL,
     PRIMARY KEY (run_id, picture, heading)
+) WITHOUT ROWID;
+
+CREATE TABLE model_cell_counts (
+    run_id  INTEGER NOT NULL REFERENCES runs (run_id),
+    cell_x  INTEGER NOT NULL,
+    cell_y  INTEGER NOT NULL,
+    picture INTEGER NOT NULL,
+    heading INTEGER NOT NULL,
+    stay    REAL NOT NULL,
+    up      REAL NOT NULL,
+    down    REAL NOT NULL,
+    left    REAL NOT NULL,
+    right   REAL NOT NULL,
+    PRIMARY KEY (run_id, cell_x, cell_y, picture, heading)
 ) WITHOUT ROWID;
 ";
 

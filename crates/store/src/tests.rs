@@ -403,6 +403,9 @@ fn a_model_run_on_a_heading_house_reads_back_and_plain_sql_looks_headings_up() {
     let tests: serde_json::Value = serde_json::from_str(&file.meta()["heading_test"]).unwrap();
     assert_eq!(tests[0]["sees_headings"], true);
     assert_eq!(tests[0]["degrees_of_freedom"], test.degrees_of_freedom);
+    let cells = runs[0].state.estimate().and_then(househelper_core::Estimate::cell_test).unwrap();
+    assert_eq!(tests[0]["cell_degrees_of_freedom"], cells.degrees_of_freedom);
+    assert_eq!(tests[0]["law_per_cell"], cells.headings_matter());
     // A controller's lookup in plain SQL, the heading as the action id of the
     // obstacle's last move (-1 for none): the table's greedy move, and moves that
     // differ by heading alone.

@@ -282,8 +282,8 @@ fn write_all(
             meta.execute(params!["keep", walk.keep.to_string()])?;
             let tests: Vec<serde_json::Value> = runs
                 .iter()
-                .filter_map(|r| Some((r.index, r.estimate?.heading_test()?)))
-                .map(|(run, t)| {
+                .filter_map(|r| Some((r.index, r.estimate?.heading_test()?, r.estimate?.cell_test()?)))
+                .map(|(run, t, c)| {
                     serde_json::json!({
                         "run_id": run,
                         "statistic": t.statistic,
@@ -291,6 +291,10 @@ fn write_all(
                         "p_value": t.p_value,
                         "turns": t.turns,
                         "sees_headings": t.headings_matter(),
+                        "cell_statistic": c.statistic,
+                        "cell_degrees_of_freedom": c.degrees_of_freedom,
+                        "cell_p_value": c.p_value,
+                        "law_per_cell": t.headings_matter() && c.headings_matter(),
                     })
                 })
                 .collect();
@@ -312,7 +316,7 @@ fn write_all(
         }
     }
     for r in runs {
-        write_run(&tx, r)?;
+        write_run(&tx, house, r)?;
         if let Some(on_demand) = &r.on_demand {
             write_slices(&tx, house, r.index, on_demand.phases)?;
         }
@@ -394,7 +398,7 @@ pub(crate) fn live_rows(house: &House, phases: &[Phase]) -> u64 {
     phases.iter().map(|&((human, ball), _)| house.phase_live_states(human, ball)).sum()
 }
 
-fn write_run(tx: &rusqlite::Transaction<'_>, r: &RunRow<'_>) -> rusqlite::Result<()> {
+fn write_run(tx: &rusqlite::Transaction<'_>, house: &House, r: &RunRow<'_>) -> rusqlite::Result<()> {
     let run = r;
     let c = r.config;
     let e = &r.evaluation;
@@ -444,6 +448,17 @@ fn write_run(tx: &rusqlite::Transaction<'_>, r: &RunRow<'_>) -> rusqlite::Result
                     let code = heading as i64 - 1;
                     row.execute(params![run.index, picture as i64, code, c[0], c[1], c[2], c[3], c[4]])?;
                 }
+            }
+        }
+        if let Some(celled) = estimate.cell_counts() {
+            let mut row =
+                tx.prepare("INSERT INTO model_cell_counts VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10)")?;
+            let per_cell = househelper_core::PICTURES * househelper_core::HEADINGS;
+            for (i, c) in celled.iter().enumerate().filter(|(_, c)| c.iter().sum::<f64>() > 0.0) {
+                let cell = house.free_cells()[i / per_cell];
+                let (picture, code) =
+                    ((i / househelper_core::HEADINGS) % househelper_core::PICTURES, (i % 5) as i64 - 1);
+                row.execute(params![run.index, cell.x, cell.y, picture as i64, code, c[0], c[1], c[2], c[3], c[4]])?;
             }
         }
     }

@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 use rand::Rng;
 
 use crate::dynamics::walk::Follow;
-use crate::learn::heading::{HeadedCounts, HeadingLaw, HeadingTest, PlanLaw};
+use crate::learn::heading::{CellLaw, HEADINGS, HeadedCounts, HeadingLaw, HeadingTest, PlanLaw};
 use crate::{House, Parts, Walk};
 
 /// The number of local pictures: every set of open directions (`1 << d` per open
@@ -37,6 +37,10 @@ pub struct Estimate {
     counts: [[f64; 5]; PICTURES],
     #[serde(default, skip_serializing_if = "Option::is_none")]
     headed: Option<Box<HeadedCounts>>,
+    /// The same moves by the obstacle's free cell too:
+    /// `celled[(cell * PICTURES + picture) * HEADINGS + heading][outcome]`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    celled: Option<Vec<[f64; 5]>>,
 }
 
 impl Default for Estimate {
@@ -54,7 +58,7 @@ pub struct Unexplained(pub String);
 impl Estimate {
     /// No observation yet.
     pub fn new() -> Estimate {
-        Estimate { counts: [[0.0; 5]; PICTURES], headed: None }
+        Estimate { counts: [[0.0; 5]; PICTURES], headed: None, celled: None }
     }
 
     /// The estimate of these counts (`counts[picture][outcome]`); `None` when a count is
@@ -68,7 +72,7 @@ impl Estimate {
                 }
             }
         }
-        Some(Estimate { counts, headed: None })
+        Some(Estimate { counts, headed: None, celled: None })
     }
 
     /// This estimate with the counts by (picture, heading) `headed` (a house with
@@ -87,6 +91,32 @@ impl Estimate {
         }
         self.headed = Some(Box::new(headed));
         Some(self)
+    }
+
+    /// This estimate with the counts by (cell, picture, heading) `celled`
+    /// (`celled[(cell * PICTURES + picture) * HEADINGS + heading]`, `free` cells);
+    /// `None` when there are not `free * 80` of them, or a count is negative or not
+    /// finite, or an outcome's direction is not open in its picture.
+    pub fn with_cell_counts(mut self, free: usize, celled: Vec<[f64; 5]>) -> Option<Estimate> {
+        if celled.len() != free * PICTURES * HEADINGS {
+            return None;
+        }
+        for (i, row) in celled.iter().enumerate() {
+            let picture = (i / HEADINGS) % PICTURES;
+            for (o, &c) in row.iter().enumerate() {
+                let closed = o > 0 && picture & (1 << (o - 1)) == 0;
+                if !c.is_finite() || c < 0.0 || (closed && c != 0.0) {
+                    return None;
+                }
+            }
+        }
+        self.celled = Some(celled);
+        Some(self)
+    }
+
+    /// The counts by (cell, picture, heading) (`None` on a random-walk house).
+    pub fn cell_counts(&self) -> Option<&[[f64; 5]]> {
+        self.celled.as_deref()
     }
 
     /// The counts, `counts[picture][outcome]`.
@@ -115,6 +145,14 @@ impl Estimate {
         if let Some(theirs) = &other.headed {
             let ours = self.headed.get_or_insert_with(|| Box::new([[[0.0; 5]; 5]; PICTURES]));
             for (a, b) in ours.iter_mut().flatten().zip(theirs.iter().flatten()) {
+                for (x, y) in a.iter_mut().zip(b) {
+                    *x += y;
+                }
+            }
+        }
+        if let Some(theirs) = &other.celled {
+            let ours = self.celled.get_or_insert_with(|| vec![[0.0; 5]; theirs.len()]);
+            for (a, b) in ours.iter_mut().zip(theirs) {
                 for (x, y) in a.iter_mut().zip(b) {
                     *x += y;
                 }
@@ -149,6 +187,7 @@ impl Estimate {
         let turns = turns_of(house, before, after)?;
         if house.walk().has_headings() && self.headed.is_none() {
             self.headed = Some(Box::new([[[0.0; 5]; 5]; PICTURES]));
+            self.celled = Some(vec![[0.0; 5]; house.free_cells().len() * PICTURES * HEADINGS]);
         }
         if turns == 0 {
             return Ok(0);
@@ -157,13 +196,17 @@ impl Estimate {
         let mut n = 0u32;
         readings_each(house, before, after, &mut |_| n += 1);
         let part = 1.0 / f64::from(n);
-        let headed = if headings_seen { self.headed.as_deref_mut() } else { None };
-        let mut headed = headed;
+        let mut headed = if headings_seen { self.headed.as_deref_mut() } else { None };
+        let mut celled = if headings_seen { self.celled.as_deref_mut() } else { None };
         readings_each(house, before, after, &mut |reading| {
-            for &(picture, outcome, heading) in reading {
+            for &(picture, outcome, heading, from) in reading {
                 self.counts[usize::from(picture)][usize::from(outcome)] += part;
                 if let Some(h) = headed.as_deref_mut() {
                     h[usize::from(picture)][usize::from(heading)][usize::from(outcome)] += part;
+                }
+                if let Some(c) = celled.as_deref_mut() {
+                    let i = (from as usize * PICTURES + usize::from(picture)) * HEADINGS + usize::from(heading);
+                    c[i][usize::from(outcome)] += part;
                 }
             }
         });
@@ -181,11 +224,22 @@ impl Estimate {
         self.headed.as_deref().map(|counts| HeadingLaw::pooled(counts, &self.law()))
     }
 
+    /// The cell test of the moves counted by (cell, picture, heading): whether the
+    /// obstacle's cell changes its move beyond its picture and heading (`None` on a
+    /// random-walk house).
+    pub fn cell_test(&self) -> Option<HeadingTest> {
+        self.celled.as_deref().map(HeadingTest::of_cells)
+    }
+
     /// What the model learner plans with: the law by (picture, heading) when the heading
-    /// test finds that headings change the moves, else the law by picture.
+    /// test finds that headings change the moves, by (cell, picture, heading) when the
+    /// cell test then finds that cells do too, else the law by picture.
     pub fn plan_law(&self) -> PlanLaw {
         match (self.heading_test(), self.heading_law()) {
-            (Some(test), Some(law)) if test.headings_matter() => PlanLaw::Heading(law),
+            (Some(test), Some(law)) if test.headings_matter() => match (self.cell_test(), &self.celled) {
+                (Some(cells), Some(counts)) if cells.headings_matter() => PlanLaw::Cell(CellLaw::pooled(counts, &law)),
+                _ => PlanLaw::Heading(law),
+            },
             _ => PlanLaw::Picture(self.law()),
         }
     }
@@ -389,8 +443,8 @@ pub fn seen_headings(house: &House, before: Parts, after: Parts) -> Option<Parts
     seen.map(|obstacle| Parts { obstacle, ..after })
 }
 
-/// What sees each reading: one `(picture, outcome, heading)` per obstacle.
-type EachReading<'a> = dyn FnMut(&[(u8, u8, u8)]) + 'a;
+/// What sees each reading: one `(picture, outcome, heading, free cell)` per obstacle.
+type EachReading<'a> = dyn FnMut(&[(u8, u8, u8, u32)]) + 'a;
 
 /// Calls `each` with every reading of the obstacles' move from `before` to `after`: one
 /// `(picture, outcome, heading before)` per obstacle, in their order of moving ([`House::obstacle_turns`]:
@@ -405,14 +459,14 @@ fn readings_each(house: &House, before: Parts, after: Parts, each: &mut EachRead
     house.obstacle_turns(
         before.human,
         &mut cells,
-        [(0u8, 0u8, 0u8); 4],
+        [(0u8, 0u8, 0u8, 0u32); 4],
         // An obstacle moves once, so where it ends is where it went: one of the cells
         // after.
         &mut |i, from, turn, reading| {
             let mut follow = [None; 5];
             let with = |o: u8| {
                 let mut r = reading;
-                r[i] = (turn.open, o, courses[i].heading);
+                r[i] = (turn.open, o, courses[i].heading, from);
                 Some(r)
             };
             if target.contains(&from) {

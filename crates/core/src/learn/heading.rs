@@ -24,8 +24,13 @@ pub const HEADING_NAMES: [&str; HEADINGS] = ["none", "up", "down", "left", "righ
 pub const HEADING_PRIOR_WEIGHT: f64 = 4.0;
 
 /// The level of the heading test: headings are planned with when the test's p-value is
-/// below it.
+/// below it (and, once they are, the obstacles' cells when the cell test's is).
 pub const HEADING_TEST_LEVEL: f64 = 0.01;
+
+/// How strongly a (picture, heading)'s law counts, in observations, as the prior of
+/// each cell's: a (cell, picture, heading) seen `n` times gets `n / (n +
+/// CELL_PRIOR_WEIGHT)` of its own frequencies and the rest from the (picture, heading).
+pub const CELL_PRIOR_WEIGHT: f64 = 4.0;
 
 /// Counts of observed moves by picture, heading and outcome:
 /// `counts[picture][heading][outcome]`.
@@ -50,11 +55,27 @@ pub struct HeadingTest {
 impl HeadingTest {
     /// Reads the test from counts by (picture, heading, outcome).
     pub fn of(counts: &HeadedCounts) -> HeadingTest {
+        HeadingTest::of_tables(counts.iter().map(|table| table.to_vec()))
+    }
+
+    /// The cell test: "the move depends on the (picture, heading)" against "on the
+    /// obstacle's cell too", from counts by (cell, picture, heading)
+    /// (`counts[(cell * PICTURES + picture) * HEADINGS + heading]`).
+    pub fn of_cells(counts: &[[f64; 5]]) -> HeadingTest {
+        let cells = counts.len() / (PICTURES * HEADINGS);
+        HeadingTest::of_tables(
+            (0..PICTURES * HEADINGS)
+                .map(|ph| (0..cells).map(|c| counts[c * PICTURES * HEADINGS + ph]).collect::<Vec<[f64; 5]>>()),
+        )
+    }
+
+    /// The G test of independence summed over tables of rows of outcome counts.
+    fn of_tables(tables: impl Iterator<Item = Vec<[f64; 5]>>) -> HeadingTest {
         let (mut statistic, mut df, mut turns) = (0.0f64, 0u32, 0.0f64);
-        for table in counts {
-            let rows: [f64; HEADINGS] = table.map(|row| row.iter().sum());
+        for table in tables {
+            let rows: Vec<f64> = table.iter().map(|row| row.iter().sum()).collect();
             let mut columns = [0.0f64; 5];
-            for row in table {
+            for row in &table {
                 for (c, &n) in columns.iter_mut().zip(row) {
                     *c += n;
                 }
@@ -83,6 +104,23 @@ impl HeadingTest {
     /// [`HEADING_TEST_LEVEL`]).
     pub fn headings_matter(&self) -> bool {
         self.degrees_of_freedom > 0 && self.p_value < HEADING_TEST_LEVEL
+    }
+}
+
+impl HeadingTest {
+    /// The test as [`std::fmt::Display`] shows it, for the cell test.
+    pub fn cells_text(&self) -> String {
+        format!(
+            "G = {:.1} on {} degrees of freedom, p = {:.2e}: {}",
+            self.statistic,
+            self.degrees_of_freedom,
+            self.p_value,
+            if self.headings_matter() {
+                "the obstacles' cells change the moves too (planned with a law per cell)"
+            } else {
+                "no evidence that the obstacles' cells change the moves"
+            }
+        )
     }
 }
 
@@ -221,8 +259,52 @@ impl ObstacleLaw for HeadingLaw {
     }
 }
 
+/// A law of one obstacle's move by its free cell, local picture and heading:
+/// `shares[(cell * PICTURES + picture) * HEADINGS + heading][outcome]` (a person drawn
+/// to places moves differently in different cells).
+#[derive(Debug, Clone, PartialEq)]
+pub struct CellLaw {
+    shares: Vec<[f64; 5]>,
+}
+
+impl CellLaw {
+    /// The law of `counts` (by cell, picture, heading), each pooled toward `law`'s
+    /// (picture, heading) with weight [`CELL_PRIOR_WEIGHT`].
+    pub(crate) fn pooled(counts: &[[f64; 5]], law: &HeadingLaw) -> CellLaw {
+        let shares = counts
+            .iter()
+            .enumerate()
+            .map(|(i, row)| {
+                let (picture, heading) = ((i / HEADINGS) % PICTURES, i % HEADINGS);
+                let prior = law.shares(picture as u8, heading as u8);
+                let n: f64 = row.iter().sum();
+                std::array::from_fn(|o| (row[o] + CELL_PRIOR_WEIGHT * prior[o]) / (n + CELL_PRIOR_WEIGHT))
+            })
+            .collect();
+        CellLaw { shares }
+    }
+
+    /// The probabilities of the outcomes of an obstacle at free cell `cell` in
+    /// `picture` with heading `heading`.
+    pub fn shares(&self, cell: u32, picture: u8, heading: u8) -> &[f64; 5] {
+        let i =
+            (cell as usize * PICTURES + usize::from(picture) % PICTURES) * HEADINGS + usize::from(heading) % HEADINGS;
+        &self.shares[i]
+    }
+}
+
+impl ObstacleLaw for CellLaw {
+    fn law(&self, house: &House, human: u32, set: u32, out: &mut Vec<(u32, f64)>) {
+        house.course_law_by(human, set, out, &mut |from, turn, course, mass| {
+            let row = self.shares(from, turn.open, course.heading);
+            Follow::Each(row.map(|share| (share > 0.0).then_some(mass * share)))
+        });
+    }
+}
+
 /// What the model learner plans with: the law by picture (SPEC §9's state), or by
-/// picture and heading when its estimate's [`HeadingTest`] finds that headings matter.
+/// picture and heading when its estimate's [`HeadingTest`] finds that headings matter,
+/// or by cell, picture and heading when the cell test finds that cells matter too.
 #[derive(Debug, Clone, PartialEq)]
 #[allow(clippy::large_enum_variant)] // one a plan, not in a hot loop
 pub enum PlanLaw {
@@ -230,6 +312,8 @@ pub enum PlanLaw {
     Picture(EstimatedLaw),
     /// By picture and heading.
     Heading(HeadingLaw),
+    /// By cell, picture and heading.
+    Cell(CellLaw),
 }
 
 impl ObstacleLaw for PlanLaw {
@@ -237,6 +321,7 @@ impl ObstacleLaw for PlanLaw {
         match self {
             PlanLaw::Picture(law) => law.law(house, human, set, out),
             PlanLaw::Heading(law) => law.law(house, human, set, out),
+            PlanLaw::Cell(law) => law.law(house, human, set, out),
         }
     }
 }

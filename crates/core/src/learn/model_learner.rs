@@ -508,6 +508,8 @@ mod tests {
         let (estimate, _) = experience(&house, &config(), 3, 0..2000);
         let test = estimate.heading_test().unwrap();
         assert!(test.headings_matter() && test.p_value < 1e-6, "{test}");
+        let cells = estimate.cell_test().unwrap();
+        assert!(!cells.headings_matter(), "a heading walk's moves do not depend on the cell: {}", cells.cells_text());
         let crate::PlanLaw::Heading(law) = estimate.plan_law() else { panic!("planned on cells alone: {test}") };
         // The law by heading is SPEC §10's where it was seen often: the heading's side
         // `keep + (1 - keep) / n`, each other `(1 - keep) / n` (the obstacles never stay).
@@ -541,6 +543,29 @@ mod tests {
         };
         let (headed, plain) = (success(&law), success(&estimate.law()));
         assert!(headed > plain + 0.002, "{headed} {plain}");
+    }
+
+    #[test]
+    fn on_a_goal_house_the_learner_finds_that_cells_matter_and_plans_with_a_law_per_cell() {
+        // SPEC §10's goal walk: the walker heads for hidden places, so its moves depend
+        // on where it is, beyond its picture and heading.
+        let house = House::from_toml(
+            "width = 5\nheight = 3\n[obstacles]\nwalk = \"goal\"\ndestinations = [[0, 0], [4, 2]]\nrationality = 2.0\n",
+        )
+        .unwrap();
+        let (estimate, _) = experience(&house, &config(), 3, 0..2000);
+        let (headings, cells) = (estimate.heading_test().unwrap(), estimate.cell_test().unwrap());
+        assert!(headings.headings_matter() && cells.headings_matter(), "{headings}; {}", cells.cells_text());
+        let crate::PlanLaw::Cell(law) = estimate.plan_law() else { panic!("no law per cell") };
+        let criterion = Criterion::discounted(&config().rewards, config().gamma);
+        let success = |law: &dyn crate::ObstacleLaw, steps: u32| {
+            let q = PlanQuery::new(criterion).run(&house, law, None).q;
+            crate::exact_evaluate(&house, &Controller::Greedy(&q), steps).uniform.success
+        };
+        // Within 6 steps: 0.8451 per cell, 0.8443 by (picture, heading), 0.8416 by
+        // picture alone, the full-information bound 0.8854.
+        let (celled, plain) = (success(&law, 6), success(&estimate.law(), 6));
+        assert!(celled > plain + 0.002, "{celled} {plain}");
     }
 
     #[test]
