@@ -1,6 +1,6 @@
 //! The model learner on a house of SPEC §10's walks, measured exactly: `cargo run --release
 //! --example model_on_walks -- LAYOUT EPISODES [STEPS]` trains one model run (seed 1) on
-//! `EPISODES` episodes, prints its heading test, and evaluates exactly within `STEPS` steps
+//! `EPISODES` episodes, prints its heading and cell tests, and evaluates exactly within `STEPS` steps
 //! (100 by default) its policy, the policy planned on the same counts by picture alone
 //! (SPEC §9's state), and the optimum (the full-information bound with the goal walk,
 //! which no command writes a policy file of).
@@ -26,6 +26,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let estimate = runs[0].state.estimate().ok_or("a model run has an estimate")?;
     if let Some(test) = estimate.heading_test() {
         println!("heading test: {test}");
+    }
+    if let Some(test) = estimate.cell_test() {
+        println!("cell test: {}", test.cells_text());
     }
     let exact = |q| exact_evaluate(&house, &Controller::Greedy(q), steps).uniform;
     let learned = exact(&runs[0].q);

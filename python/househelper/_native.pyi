@@ -513,7 +513,10 @@ class TrainedRun:
         """The model learner's estimate of how the obstacles move: a dict from each local
         picture (its open sides, e.g. ``"up left"``; ``""`` for none) to the counts of
         the moves seen there (``stay``, ``up``, ``down``, ``left``, ``right``), and
-        ``stay_rate`` with its standard error; ``None`` for Q-learning."""
+        ``stay_rate`` with its standard error; on a house whose obstacles walk with
+        headings (SPEC §10) also ``heading_test`` and ``cell_test``, each a dict of
+        ``statistic``, ``degrees_of_freedom``, ``p_value`` and ``matters`` (whether it
+        is below 0.01); ``None`` for Q-learning."""
     @property
     def plans(self) -> list[dict[str, Any]]:
         """The model learner's plans, in order: dicts of ``episodes`` (of experience so

@@ -386,6 +386,10 @@ def test_a_policy_that_sees_headings_is_asked_with_them(tmp_path: Path) -> None:
     house = hh.House.from_toml_text('width = 4\nheight = 3\n[obstacles]\nwalk = "heading"\nkeep = 0.8\n')
     out = tmp_path / "h.sqlite"
     hh.train(700, learner="model", house=house, seed=3, eval_episodes=200, out=out)
+    training = hh.train(700, learner="model", house=house, seed=3, eval_episodes=200)
+    estimate = training.runs[0].estimate
+    assert estimate is not None and estimate["heading_test"]["matters"] and estimate["heading_test"]["p_value"] < 1e-6
+    assert set(estimate["cell_test"]) == {"statistic", "degrees_of_freedom", "p_value", "matters"}
     policy = hh.Policy.load(out)
     assert policy.house.walk == "heading"
     where = {"robot": (0, 0), "obstacle": (2, 1), "human": (3, 2), "ball": (1, 2)}

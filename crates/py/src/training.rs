@@ -518,7 +518,10 @@ impl TrainedRun {
     /// The model learner's estimate of how the obstacles move: a dict from each local
     /// picture (its open sides, e.g. ``"up left"``; ``""`` for none) to the counts of
     /// the moves seen there (``stay``, ``up``, ``down``, ``left``, ``right``), and
-    /// ``stay_rate`` with its standard error; ``None`` for Q-learning.
+    /// ``stay_rate`` with its standard error; on a house whose obstacles walk with
+    /// headings (SPEC §10) also ``heading_test`` and ``cell_test``, each a dict of
+    /// ``statistic``, ``degrees_of_freedom``, ``p_value`` and ``matters`` (whether it
+    /// is below 0.01); ``None`` for Q-learning.
     #[getter]
     fn estimate<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
         let Some(e) = self.state.estimate() else { return Ok(None) };
@@ -535,6 +538,16 @@ impl TrainedRun {
         d.set_item("pictures", pictures)?;
         d.set_item("stay_rate", e.stay_rate())?;
         d.set_item("observations", e.observations())?;
+        for (key, test) in [("heading_test", e.heading_test()), ("cell_test", e.cell_test())] {
+            if let Some(t) = test {
+                let row = PyDict::new(py);
+                row.set_item("statistic", t.statistic)?;
+                row.set_item("degrees_of_freedom", t.degrees_of_freedom)?;
+                row.set_item("p_value", t.p_value)?;
+                row.set_item("matters", t.headings_matter())?;
+                d.set_item(key, row)?;
+            }
+        }
         Ok(Some(d))
     }
 

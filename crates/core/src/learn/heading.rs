@@ -2,7 +2,8 @@
 //! change how they move, as the model learner reads it from what it saw: a
 //! likelihood-ratio test of the law by picture against the law by (picture, heading)
 //! ([`HeadingTest`]), and the law by (picture, heading) itself ([`HeadingLaw`]), pooled
-//! toward the picture's law where a heading was seen rarely.
+//! toward the picture's law where a heading was seen rarely; the same test and law one
+//! level down, by the obstacle's cell too ([`CellLaw`]).
 
 use serde::{Deserialize, Serialize};
 
