@@ -303,6 +303,12 @@ impl Summary<'_> {
             if run.interrupted {
                 println!("     run {} was interrupted after {} episodes in all", run.index, run.episodes);
             }
+            if let Some(test) = run.state.estimate().and_then(househelper_core::Estimate::heading_test) {
+                println!("     run {} heading test: {test}", run.index);
+                if let Some(cells) = test.headings_matter().then(|| run.state.estimate()?.cell_test()).flatten() {
+                    println!("     run {} cell test: {}", run.index, cells.cells_text());
+                }
+            }
         }
         match (part, evaluations.first()) {
             (Some(humans), Some(e)) => println!(
@@ -394,6 +400,18 @@ impl Summary<'_> {
                         "mean_length": last.mean_length(),
                     })),
                     "eval": e.summary(),
+                    "heading_test": run.state.estimate().and_then(househelper_core::Estimate::heading_test).map(|t| serde_json::json!({
+                        "statistic": t.statistic,
+                        "degrees_of_freedom": t.degrees_of_freedom,
+                        "p_value": t.p_value,
+                        "turns": t.turns,
+                        "sees_headings": t.headings_matter(),
+                    })),
+                    "cell_test": run.state.estimate().and_then(househelper_core::Estimate::cell_test).map(|c| serde_json::json!({
+                        "statistic": c.statistic,
+                        "degrees_of_freedom": c.degrees_of_freedom,
+                        "p_value": c.p_value,
+                    })),
                     "is_default": run.index as usize == t.best,
                 })
             })

@@ -41,8 +41,14 @@ pub use dynamics::step::{Outcome, Step};
 pub use dynamics::transitions::Transitions;
 pub use dynamics::walk::{GoalWalk, HeadingWalk, HouseWalk, ObstacleLaw, RandomWalk, Walk};
 pub use error::Error;
-pub use learn::estimate::{Estimate, EstimatedLaw, MOVE_NAMES, PICTURES, PRIOR_WEIGHT, Unexplained, explain_step};
+pub use learn::estimate::{
+    Estimate, EstimatedLaw, MOVE_NAMES, PICTURES, PRIOR_WEIGHT, Unexplained, explain_step, seen_headings,
+};
 pub use learn::experience::{BadLine, ExperienceLog, Frame, frame_line, read_experience, simulate, simulate_episode};
+pub use learn::heading::{
+    CELL_PRIOR_WEIGHT, CellLaw, HEADING_NAMES, HEADING_PRIOR_WEIGHT, HEADING_TEST_LEVEL, HEADINGS, HeadedCounts,
+    HeadingLaw, HeadingTest, PlanLaw, chi_square_survival,
+};
 pub use learn::learner::{Curve, Learner, LearnerKind, LearnerState, Lesson};
 pub use learn::memory::{
     bytes_text, check_bytes, check_memory, default_max_memory, exact_bytes, parse_bytes, plan_bytes, policy_bytes,

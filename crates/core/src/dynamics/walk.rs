@@ -412,6 +412,17 @@ impl HouseWalk {
         self.random().ok_or_else(|| crate::Error::WalkNotSupported { walk: self.name(), what: what.to_owned() })
     }
 
+    /// Whether the situations of a policy of this walk hold headings (the heading walk)
+    /// or not (the random walk); the goal walk, whose chain holds destinations no
+    /// situation shows, is [`crate::Error::WalkNotSupported`] naming `what`.
+    pub fn headings_for(&self, what: &str) -> crate::Result<bool> {
+        match self {
+            HouseWalk::Random(_) => Ok(false),
+            HouseWalk::Heading(_) => Ok(true),
+            HouseWalk::Goal(_) => Err(crate::Error::WalkNotSupported { walk: self.name(), what: what.to_owned() }),
+        }
+    }
+
     /// The exact outcomes of one turn of the obstacle at free cell `from` on course
     /// `course`, with the human at free cell `human`, `mass` split among them.
     #[inline]
@@ -703,6 +714,21 @@ impl House {
     /// the configurations merged (in the order first reached; each one's shares added in
     /// the order reached).
     pub(crate) fn course_law(&self, walk: &HouseWalk, human: u32, set: u32, out: &mut Vec<(u32, f64)>) {
+        self.course_law_by(human, set, out, &mut |from, turn, course, mass| {
+            walk.follow_exact(human, from, turn, course, mass)
+        });
+    }
+
+    /// The law of the next configuration from configuration `set` with each turn's
+    /// outcomes given by `follow(from, turn, course, mass)` (as [`House::course_law`]
+    /// does for the house's walk; an estimate's law by picture and heading too).
+    pub(crate) fn course_law_by(
+        &self,
+        human: u32,
+        set: u32,
+        out: &mut Vec<(u32, f64)>,
+        follow: &mut impl FnMut(u32, &Turn, Course, f64) -> Follow<f64>,
+    ) {
         out.clear();
         let mut cells = self.cells_of_set(set);
         let mut courses = self.courses_of(set);
@@ -711,7 +737,7 @@ impl House {
             &mut cells,
             &mut courses,
             1.0,
-            &mut |_, from, turn, course, mass| walk.follow_exact(human, from, turn, course, mass),
+            &mut |_, from, turn, course, mass| follow(from, turn, course, mass),
             &mut |cells, courses, mass| out.push((self.config_rank(cells, courses), mass)),
         );
         // Merge equal configurations: a stable sort keeps each one's shares in the order

@@ -265,7 +265,9 @@ impl Run {
         let (run, episodes) = (&*self, self.episodes);
         let on_sweep = |sweeping| report(run, Phase::Planning { episodes, sweeping: Some(sweeping) });
         let query = PlanQuery { criterion, until, humans, stop: Some(stop), on_sweep: Some(&on_sweep) };
-        let planned = query.run(house, &estimate.law(), warm);
+        // On a house whose situations hold headings, with headings when the estimate's
+        // heading test finds they change the moves (SPEC §10).
+        let planned = query.run(house, &estimate.plan_law(), warm);
         if stop.load(Ordering::Relaxed) {
             self.interrupted = true;
         }
@@ -362,11 +364,21 @@ impl Run {
 
 /// The estimate of consecutive situations' moves; steps that no move explains are
 /// left out (a log's reader reports them).
+///
+/// A log's frames hold cells only: on a house whose situations hold headings (SPEC
+/// §10), each frame's headings are read from the frame before it
+/// ([`crate::seen_headings`]), and a move from a frame whose headings no frame shows
+/// (a segment's first, whose step before is not in the log, or one after an ambiguous
+/// step) is counted by picture only, never as if its heading were none.
 pub fn observe_segments(house: &House, segments: &[Vec<Parts>]) -> Estimate {
     let mut estimate = Estimate::new();
+    let headings = house.walk().has_headings();
     for segment in segments {
+        let mut seen: Option<Parts> = None;
         for pair in segment.windows(2) {
-            let _ = estimate.observe(house, pair[0], pair[1]);
+            let before = seen.unwrap_or(pair[0]);
+            let _ = estimate.observe_seen(house, before, pair[1], seen.is_some());
+            seen = if headings { crate::seen_headings(house, before, pair[1]) } else { None };
         }
     }
     estimate
@@ -482,6 +494,123 @@ mod tests {
         let gap =
             a.q.rows().iter().zip(c.q.rows()).map(|(x, y)| (0..4).map(|i| (x[i] - y[i]).abs()).fold(0.0, f32::max));
         assert!(gap.fold(0.0, f32::max) < 0.02);
+    }
+
+    /// A small house whose obstacle keeps going the way it went (SPEC §10, `keep`):
+    /// 112,320 states with headings.
+    fn heading_house(keep: f64) -> House {
+        House::from_toml(&format!("width = 4\nheight = 3\n[obstacles]\nwalk = \"heading\"\nkeep = {keep}\n")).unwrap()
+    }
+
+    #[test]
+    fn on_a_heading_house_the_learner_finds_that_headings_matter_and_plans_with_them() {
+        let (keep, house) = (0.8, heading_house(0.8));
+        let (estimate, _) = experience(&house, &config(), 3, 0..2000);
+        let test = estimate.heading_test().unwrap();
+        assert!(test.headings_matter() && test.p_value < 1e-6, "{test}");
+        let cells = estimate.cell_test().unwrap();
+        assert!(!cells.headings_matter(), "a heading walk's moves do not depend on the cell: {}", cells.cells_text());
+        let crate::PlanLaw::Heading(law) = estimate.plan_law() else { panic!("planned on cells alone: {test}") };
+        // The law by heading is SPEC §10's where it was seen often: the heading's side
+        // `keep + (1 - keep) / n`, each other `(1 - keep) / n` (the obstacles never stay).
+        let counts = estimate.headed_counts().unwrap();
+        let mut checked = 0;
+        for picture in 1..16u8 {
+            let n = f64::from(picture.count_ones());
+            for heading in 1..5u8 {
+                let seen: f64 = counts[usize::from(picture)][usize::from(heading)].iter().sum();
+                if picture & (1 << (heading - 1)) == 0 || seen < 300.0 {
+                    continue;
+                }
+                checked += 1;
+                for d in 0..4u8 {
+                    if picture & (1 << d) != 0 {
+                        let want = (1.0 - keep) / n + if d + 1 == heading { keep } else { 0.0 };
+                        let share = law.shares(picture, heading)[usize::from(d) + 1];
+                        let se = (want * (1.0 - want) / seen).sqrt();
+                        assert!((share - want).abs() < 5.0 * se + 0.01, "{picture:04b} {heading} {d}: {share} {want}");
+                    }
+                }
+            }
+        }
+        assert!(checked >= 5, "only {checked} (picture, heading) pairs seen 300 times");
+        // Planned with headings, the policy does better within 6 steps than planned on
+        // cells alone from the same counts (0.9143 against 0.9113; the optimum 0.9392).
+        let criterion = Criterion::discounted(&config().rewards, config().gamma);
+        let success = |law: &dyn crate::ObstacleLaw| {
+            let q = PlanQuery::new(criterion).run(&house, law, None).q;
+            crate::exact_evaluate(&house, &Controller::Greedy(&q), 6).uniform.success
+        };
+        let (headed, plain) = (success(&law), success(&estimate.law()));
+        assert!(headed > plain + 0.002, "{headed} {plain}");
+    }
+
+    #[test]
+    fn on_a_goal_house_the_learner_finds_that_cells_matter_and_plans_with_a_law_per_cell() {
+        // SPEC §10's goal walk: the walker heads for hidden places, so its moves depend
+        // on where it is, beyond its picture and heading.
+        let house = House::from_toml(
+            "width = 5\nheight = 3\n[obstacles]\nwalk = \"goal\"\ndestinations = [[0, 0], [4, 2]]\nrationality = 2.0\n",
+        )
+        .unwrap();
+        let (estimate, _) = experience(&house, &config(), 3, 0..2000);
+        let (headings, cells) = (estimate.heading_test().unwrap(), estimate.cell_test().unwrap());
+        assert!(headings.headings_matter() && cells.headings_matter(), "{headings}; {}", cells.cells_text());
+        let crate::PlanLaw::Cell(law) = estimate.plan_law() else { panic!("no law per cell") };
+        let criterion = Criterion::discounted(&config().rewards, config().gamma);
+        let success = |law: &dyn crate::ObstacleLaw, steps: u32| {
+            let q = PlanQuery::new(criterion).run(&house, law, None).q;
+            crate::exact_evaluate(&house, &Controller::Greedy(&q), steps).uniform.success
+        };
+        // Within 6 steps: 0.8451 per cell, 0.8443 by (picture, heading), 0.8416 by
+        // picture alone, the full-information bound 0.8854.
+        let (celled, plain) = (success(&law, 6), success(&estimate.law(), 6));
+        assert!(celled > plain + 0.002, "{celled} {plain}");
+    }
+
+    #[test]
+    fn on_a_heading_house_that_keeps_nothing_the_learner_plans_on_cells_alone() {
+        // keep = 0: the heading walk moves as SPEC §9's (SPEC §10).
+        let house = heading_house(0.0);
+        let mut run = Run::new(&house, LearnerKind::Model, 3, 0);
+        run.learn_model(&house, &config(), 2000, &AtomicBool::new(false), &|_| {});
+        let estimate = run.state.estimate().unwrap();
+        let test = estimate.heading_test().unwrap();
+        assert!(!test.headings_matter() && test.degrees_of_freedom > 20 && test.turns > 5000.0, "{test}");
+        assert!(matches!(estimate.plan_law(), crate::PlanLaw::Picture(_)));
+    }
+
+    #[test]
+    fn a_log_of_a_heading_house_counts_by_heading_every_move_but_each_segments_first() {
+        let house = heading_house(0.8);
+        let (played, _) = experience(&house, &config(), 3, 0..300);
+        let mut text = String::new();
+        let random = Controller::Baseline(Baseline::Random);
+        crate::simulate(&house, &random, config().start, config().max_steps, 3, 0..300, &mut |e, t, p| {
+            text.push_str(&crate::frame_line(&house, e, t, p));
+            text.push('\n');
+        });
+        let log = crate::read_experience(&house, text.as_bytes(), true).unwrap();
+        let segments: Vec<Vec<Parts>> = log.segments.iter().map(|s| s.iter().map(|f| f.parts).collect()).collect();
+        let from_log = observe_segments(&house, &segments);
+        // The log holds cells only, and shows the same moves.
+        assert_eq!(from_log.counts(), played.counts());
+        // Its frames show each heading but the first frame's: the first move of each
+        // episode is counted by picture only, every other one by the heading the frames
+        // show, which is the heading the simulator had.
+        let mut first = Estimate::new();
+        for s in segments.iter().filter(|s| s.len() > 1) {
+            first.observe(&house, s[0], s[1]).unwrap();
+        }
+        let first_turns = first.observations();
+        let (log, played, first) =
+            (from_log.headed_counts().unwrap(), played.headed_counts().unwrap(), first.headed_counts().unwrap());
+        for ((l, p), f) in log.iter().flatten().zip(played.iter().flatten()).zip(first.iter().flatten()) {
+            for o in 0..5 {
+                assert!((l[o] - (p[o] - f[o])).abs() < 1e-9, "{l:?} {p:?} {f:?}");
+            }
+        }
+        assert!(first_turns >= 250.0 && from_log.heading_test().unwrap().headings_matter());
     }
 
     #[test]

@@ -195,10 +195,17 @@ impl TrainConfig {
             return bad(format!("gamma `{}` must be in [0, 1]", self.gamma));
         }
         self.learner.learner().check(self)?;
-        // The learners' tables and estimates know cells only (SPEC §10's headings and
-        // destinations are not in them yet): refused rather than learned as if the
-        // obstacles walked at random.
-        house.walk().random_for(&format!("the learner `{}`", self.learner.name()))?;
+        // SPEC §10: Q-learning's table is the house's, whose states hold the headings
+        // (the heading walk) but also the destinations (the goal walk), which no policy
+        // may see; a plan on demand plans by picture. Refused rather than learned as if
+        // the obstacles walked at random, or from what no camera sees. The model
+        // learner plans with headings when its heading test finds they matter.
+        if self.on_demand {
+            house.walk().random_for("planning on demand")?;
+        }
+        if self.learner != LearnerKind::Model {
+            house.walk().headings_for(&format!("the learner `{}`", self.learner.name()))?;
+        }
         let r = &self.rewards;
         for (name, v) in
             [("success", r.success), ("collision", r.collision), ("empty-handed", r.empty_handed), ("step", r.step)]
