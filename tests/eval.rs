@@ -309,7 +309,21 @@ fn compare_tabulates_a_policy_on_each_walk_of_its_map() {
         assert!(success(learned, j) <= success(optimum, j) + 1e-9, "column {j}: {v}");
         assert!(model["cells"][j]["not_available"].is_string(), "{model}");
     }
-    assert!(model["cells"][1]["not_available"].as_str().unwrap().contains("walk `heading` is not yet supported"));
+    assert!(model["cells"][1]["not_available"].as_str().unwrap().contains("give --own-model EPISODES"), "{model}");
+    // With --own-model, the model learner trained on each column's house itself: below
+    // each column's optimum (or the goal walk's bound), and the same bits again.
+    let own_model = |episodes: &str| {
+        let args = ["compare", file, "--walks", "random,heading,goal", "--destinations", "0,1", "3,2"];
+        json(&[&args[..], &["--max-steps", "20", "--own-model", episodes, "--json"]].concat())
+    };
+    let trained_there = own_model("400");
+    let row = &trained_there["rows"][1];
+    assert_eq!(row["policy"], "model (each column's house)");
+    for j in 0..3 {
+        let s = success(row, j);
+        assert!(s > 0.5 && s <= success(optimum, j) + 1e-9, "column {j}: {row}");
+    }
+    assert_eq!(own_model("400")["rows"][1]["cells"][2]["uniform"], row["cells"][2]["uniform"]);
     assert_eq!(v["loss_points"][0]["against_its_own_walk"][0], 0.0);
     // The same column from a layout file.
     let heading = small_walking(dir.path(), "heading.toml", "walk = 'heading'\nkeep = 0.6\n");

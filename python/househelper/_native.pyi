@@ -383,6 +383,27 @@ class Policy:
     @property
     def curves(self) -> Curves:
         """The run's learning curves, one entry per block of episodes."""
+    def exact_evaluation(
+        self,
+        house: House | str | os.PathLike[str] | None = None,
+        max_steps: int | None = None,
+        max_memory: int | None = None,
+    ) -> dict[str, Any]:
+        """The exact outcome probabilities of this policy's greedy play (as ``househelper
+        eval`` computes them) in episodes of at most ``max_steps`` steps (default: its
+        training's), in ``house``: its own house by default, or another house of the same
+        map (a ``House``, or a layout file's path, of the goal walk too) with another walk
+        or ``stay`` (SPEC §10), as ``househelper eval --layout`` does. The chain is that house's (its
+        headings and the goal walk's hidden destinations included); the policy sees what
+        it was made to see (``sees``: ``"cells"``, or ``"headings"`` for a policy made on a
+        heading-walk house, whose headings a random-walk house's chain then tracks).
+        Returns a dict of ``success``, ``collision``, ``empty_handed`` and ``timeout``
+        from uniform starts, ``layout_start`` (the same from the house's start, or
+        ``None``), ``walk`` (the house's walk, as ``eval`` names it), ``sees`` and
+        ``max_steps``. Works without the GIL. Another map is a ``ValueError`` naming the
+        first difference; layers larger than ``max_memory`` bytes (default: half of this
+        machine's memory), a policy planned on demand or answered from its file, or one
+        that holds some humans only: ``ValueError``."""
 
 @final
 class Transitions:

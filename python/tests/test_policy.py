@@ -1,9 +1,13 @@
 """``Policy``: loading a policy file, the greedy move for one situation or a batch,
-and every kind of bad input."""
+its exact evaluation in its house and in another walk of its map, and every kind of
+bad input."""
 
 from __future__ import annotations
 
+import json
+import os
 import sqlite3
+import subprocess
 from pathlib import Path
 
 import numpy as np
@@ -419,3 +423,38 @@ def test_a_policy_that_sees_headings_is_asked_with_them(tmp_path: Path) -> None:
     # A policy map takes no headings: the obstacle's is none there.
     grid, _ = policy.policy_map(obstacle=(2, 1), human=(3, 2), ball=(1, 2))
     assert grid[0, 0] == int(actions[None])
+
+
+def test_a_policy_is_evaluated_exactly_in_its_house_and_in_another_walk_of_its_map(tmp_path: Path) -> None:
+    room = "width = 4\nheight = 3\n[[furniture]]\nname = \"table\"\ncells = [[1, 1]]\n"
+    house = hh.House.from_toml_text(room)
+    out = tmp_path / "q.sqlite"
+    hh.train(3000, house=house, seed=2, eval_episodes=10, out=out)
+    policy = hh.Policy.load(out)
+    own = policy.exact_evaluation(max_steps=20)
+    assert own["walk"] == "random (stay 0)" and own["sees"] == "cells" and own["max_steps"] == 20
+    assert own["layout_start"] is None
+    assert abs(sum(own[k] for k in ("success", "collision", "empty_handed", "timeout")) - 1) < 1e-12
+    # SPEC §10: the heading walk with keep 0 and the goal walk with rationality 0 change
+    # no probability of a cell, so a policy of the cells scores its own figure there.
+    # (A goal-walk house is given as a layout file: no House shows its destinations.)
+    for i, walk in enumerate(('walk = "heading"\nkeep = 0', 'walk = "goal"\ndestinations = [[0, 0], [3, 2]]\nrationality = 0')):
+        layout = tmp_path / f"walk{i}.toml"
+        layout.write_text(f"{room}[obstacles]\n{walk}\n")
+        there = policy.exact_evaluation(layout, max_steps=20)
+        assert abs(there["success"] - own["success"]) < 1e-12 and abs(there["collision"] - own["collision"]) < 1e-12
+    assert there["walk"] == "goal (2 destinations, rationality 0, stay 0)"
+    keeps = hh.House.from_toml_text(f'{room}[obstacles]\nwalk = "heading"\nkeep = 0.9\n')
+    assert policy.exact_evaluation(keeps, max_steps=20)["walk"] == "heading (keep 0.9, stay 0)"
+    # The command line's figure, when the binary is at hand.
+    cli = os.environ.get("HOUSEHELPER_BIN")
+    if cli:
+        done = subprocess.run([cli, "eval", str(out), "--json", "--episodes", "1"], capture_output=True, text=True)
+        assert done.returncode == 0, done.stderr
+        assert json.loads(done.stdout)["exact_success"] == policy.exact_evaluation()["success"]
+    with pytest.raises(ValueError, match=r"the houses. maps differ: cell `\(1,1\)` is furniture `table`"):
+        policy.exact_evaluation(hh.House.from_toml_text("width = 4\nheight = 3\n"))
+    with pytest.raises(ValueError, match=r"no exact evaluation of this policy: it holds humans"):
+        hh.Policy.load(out, humans=[(0, 0)]).exact_evaluation()
+    with pytest.raises(ValueError, match=r"the exact evaluation's layers"):
+        policy.exact_evaluation(max_memory=1000)

@@ -255,6 +255,11 @@ pub struct CompareArgs {
     /// the extension.
     #[arg(long, value_name = "FILE")]
     pub picture: Option<PathBuf>,
+    /// With --walks or --layouts: also train the model learner for EPISODES episodes
+    /// (one run; --seed, default 1) on each column's house itself and tabulate it
+    /// there, the row `model (each column's house)`.
+    #[arg(long, value_name = "EPISODES", value_parser = parse_count)]
+    pub own_model: Option<u64>,
     /// What to evaluate and how.
     #[command(flatten)]
     pub settings: EvalSettings,

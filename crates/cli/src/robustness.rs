@@ -4,12 +4,13 @@
 //! column's optimum (the goal walk's full-information bound).
 
 use std::path::PathBuf;
+use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
 use anyhow::{Context as _, bail};
 use househelper_core::{
-    Baseline, Controller, ExactEvaluation, House, HouseWalk, ObstaclesSpec, Sees, Settings, Xy, check_memory,
-    exact_bytes, exact_evaluate, map_difference, solver_bytes,
+    Baseline, Controller, ExactEvaluation, House, HouseWalk, LearnerKind, ObstaclesSpec, Sees, Settings, Xy,
+    check_memory, check_training_memory, exact_bytes, exact_evaluate, map_difference, solver_bytes, train,
 };
 use househelper_render::{Robustness, WalkBars, write_robustness};
 use househelper_store::PolicyFile;
@@ -61,15 +62,38 @@ impl Cell {
     }
 }
 
-/// The row of the model learner trained on each column's house itself (issue 24,
-/// item 3): the learners refuse SPEC §10's walks today, so it is not available, with
-/// their own reason. When a learner takes them, return its policy for the column here:
-/// the row is then evaluated as a file's.
-fn own_house_row(column: &Column) -> Result<Row, String> {
-    match column.house.walk().random_for("the learner `model`") {
-        Ok(_) => Err("the row `model (random)`, when its file is given".to_owned()),
-        Err(e) => Err(e.to_string()),
-    }
+/// The cell of the model learner trained on the column's house itself for `episodes`
+/// episodes (one run of seed `seed`), evaluated exactly there; not available without
+/// `--own-model`. Its table is over the house's own index, which on the goal walk holds
+/// the destinations: the learner's law never reads them (a policy sees no destination),
+/// so its values do not depend on them and the table is read as it is.
+fn own_house_cell(
+    column: &Column,
+    episodes: Option<u64>,
+    seed: u64,
+    max_steps: u32,
+    limit: u64,
+) -> anyhow::Result<Cell> {
+    let Some(episodes) = episodes else {
+        return Ok(Cell::NotAvailable("give --own-model EPISODES to train it on each column's house".to_owned()));
+    };
+    let house = &column.house;
+    check_training_memory(house, 1, LearnerKind::Model, None, limit)?;
+    check_memory("the exact evaluation's layers", exact_bytes(house), house, limit)?;
+    let config = Settings { learner: LearnerKind::Model, max_steps, ..Settings::DEFAULT }.config(episodes);
+    let clock = Instant::now();
+    let mut runs = train(house, &config, seed, 1, episodes, &AtomicBool::new(false), &|_| {})
+        .with_context(|| format!("cannot train the model learner on the `{}` column's house", column.name))?;
+    let run = runs.pop().expect("one run");
+    let trained = clock.elapsed().as_secs_f64();
+    let clock = Instant::now();
+    let exact = exact_evaluate(house, &Controller::Greedy(&run.q), max_steps);
+    let seconds = clock.elapsed().as_secs_f64();
+    eprintln!(
+        "model (trained {episodes} episodes on it in {trained:.1} s) in the `{}` column: {:.6} ({seconds:.1} s)",
+        column.name, exact.uniform.success
+    );
+    Ok(Cell::Rates { exact, seconds })
 }
 
 pub(crate) fn run(args: &CompareArgs) -> anyhow::Result<()> {
@@ -129,10 +153,7 @@ pub(crate) fn run(args: &CompareArgs) -> anyhow::Result<()> {
             cells.push(evaluate_baseline(baseline, column, max_steps, limit)?);
         }
         optimum.push(evaluate_optimum(column, max_steps, limit)?);
-        own_house.push(match own_house_row(column) {
-            Ok(row) => evaluate(&row, column, max_steps, limit)?,
-            Err(reason) => Cell::NotAvailable(reason),
-        });
+        own_house.push(own_house_cell(column, args.own_model, settings.seed.unwrap_or(1), max_steps, limit)?);
     }
 
     let row_json = |label: &str, file: Option<&Row>, cells: &[Cell]| {

@@ -232,15 +232,22 @@ impl PyHouse {
 /// The house of a layout file: an `OSError` naming the path when it cannot be read, a
 /// `LayoutError` naming it when it is not a valid house.
 pub fn read_layout(path: &Path) -> PyResult<House> {
+    let house = read_any_layout(path)?;
+    supported(&house)?;
+    Ok(house)
+}
+
+/// The house of a layout file, of any walk (SPEC §10's goal walk too, which the
+/// bindings' situations cannot show: for a chain no lookup reads, as an exact
+/// evaluation's); errors as [`read_layout`]'s.
+pub fn read_any_layout(path: &Path) -> PyResult<House> {
     let bytes = std::fs::read(path)
         .map_err(|e| errors::io(&e, format!("cannot read layout file `{}`: {e}", path.display())))?;
     let text = String::from_utf8(bytes).map_err(|e| {
         errors::LayoutError::new_err(format!("layout file `{}` is not UTF-8 text: {e}", path.display()))
     })?;
-    let house = House::from_toml(&text)
-        .map_err(|e| errors::LayoutError::new_err(format!("in layout file `{}`: {e}", path.display())))?;
-    supported(&house)?;
-    Ok(house)
+    House::from_toml(&text)
+        .map_err(|e| errors::LayoutError::new_err(format!("in layout file `{}`: {e}", path.display())))
 }
 
 /// Refuses a house whose obstacles walk to hidden destinations (SPEC §10's goal walk):

@@ -624,6 +624,77 @@ impl PyPolicy {
         Curves { blocks: self.about.blocks.clone() }
     }
 
+    /// The exact outcome probabilities of this policy's greedy play (as ``househelper
+    /// eval`` computes them) in episodes of at most ``max_steps`` steps (default: its
+    /// training's), in ``house``: its own house by default, or another house of the same
+    /// map (a ``House``, or a layout file's path, of the goal walk too) with another walk
+    /// or ``stay`` (SPEC §10), as ``househelper eval --layout`` does. The chain is that house's (its
+    /// headings and the goal walk's hidden destinations included); the policy sees what
+    /// it was made to see (``sees``: ``"cells"``, or ``"headings"`` for a policy made on a
+    /// heading-walk house, whose headings a random-walk house's chain then tracks).
+    /// Returns a dict of ``success``, ``collision``, ``empty_handed`` and ``timeout``
+    /// from uniform starts, ``layout_start`` (the same from the house's start, or
+    /// ``None``), ``walk`` (the house's walk, as ``eval`` names it), ``sees`` and
+    /// ``max_steps``. Works without the GIL. Another map is a ``ValueError`` naming the
+    /// first difference; layers larger than ``max_memory`` bytes (default: half of this
+    /// machine's memory), a policy planned on demand or answered from its file, or one
+    /// that holds some humans only: ``ValueError``.
+    #[pyo3(signature = (house=None, max_steps=None, max_memory=None))]
+    fn exact_evaluation<'py>(
+        &self,
+        py: Python<'py>,
+        house: Option<&Bound<'py, PyAny>>,
+        max_steps: Option<u32>,
+        max_memory: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        use househelper_core::{Controller, Sees, check_memory, exact_bytes, exact_evaluate_elsewhere};
+        // A layout file of any walk: the goal walk's chain holds destinations no lookup
+        // reads, which the policy never sees.
+        let other = match house.filter(|h| !h.is_none()) {
+            Some(h) if h.cast::<PyHouse>().is_err() && h.extract::<PathBuf>().is_ok() => {
+                Arc::new(crate::house::read_any_layout(&h.extract::<PathBuf>()?)?)
+            }
+            given => convert::house_opt(given, "house")?.unwrap_or_else(|| Arc::clone(&self.house)),
+        };
+        let limit = max_memory
+            .map(|m| crate::training::whole(m, "max_memory", u64::MAX))
+            .transpose()?
+            .unwrap_or_else(househelper_core::default_max_memory);
+        let refused = |why: &str| Err(PyValueError::new_err(format!("no exact evaluation of this policy: {why}")));
+        if self.on_demand.is_some() {
+            return refused("it is planned on demand, and an exact evaluation would plan every slice");
+        }
+        if self.file.is_some() {
+            return refused("it is answered from its file (larger than its max_memory), not held in memory");
+        }
+        if let Some(h) = &self.humans {
+            return refused(&format!("it holds humans {h} only; load it whole"));
+        }
+        let sees = Sees::of(&self.house);
+        let max_steps = max_steps.unwrap_or(self.about.config.max_steps);
+        let chain = other.chain_for(sees).map_err(|e| errors::config(&e))?;
+        check_memory("the exact evaluation's layers", exact_bytes(&chain), &chain, limit)
+            .map_err(|e| errors::config(&e))?;
+        let controller = Controller::Greedy(&self.q);
+        let exact = py
+            .detach(|| exact_evaluate_elsewhere(&self.house, &controller, sees, &other, max_steps))
+            .map_err(|e| errors::config(&e))?;
+        let rates = |r: &househelper_core::Rates| -> PyResult<Bound<'py, PyDict>> {
+            let d = PyDict::new(py);
+            d.set_item("success", r.success)?;
+            d.set_item("collision", r.collision)?;
+            d.set_item("empty_handed", r.empty_handed)?;
+            d.set_item("timeout", r.timeout)?;
+            Ok(d)
+        };
+        let out = rates(&exact.uniform)?;
+        out.set_item("layout_start", exact.layout.as_ref().map(rates).transpose()?)?;
+        out.set_item("walk", other.walk().to_string())?;
+        out.set_item("sees", sees.name())?;
+        out.set_item("max_steps", max_steps)?;
+        Ok(out)
+    }
+
     fn __repr__(&self) -> String {
         let where_ = self.about.path.as_ref().map_or_else(|| "trained".to_owned(), |p| format!("{:?}", p.display()));
         format!(

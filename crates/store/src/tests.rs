@@ -391,7 +391,7 @@ fn a_model_run_on_a_heading_house_reads_back_and_plain_sql_looks_headings_up() {
     let config =
         househelper_core::Settings { learner: househelper_core::LearnerKind::Model, ..Default::default() }.config(700);
     let runs = trained(&house, &config, 1);
-    let test = runs[0].state.estimate().and_then(|e| e.heading_test()).unwrap();
+    let test = runs[0].state.estimate().and_then(househelper_core::Estimate::heading_test).unwrap();
     assert!(test.headings_matter(), "{test}");
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("h.sqlite");
