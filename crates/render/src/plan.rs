@@ -190,7 +190,7 @@ pub(crate) fn draw_scene<DB: DrawingBackend>(
         root.draw(&Circle::new(g.centre(cell), g.f(0.13), BALL.stroke_width((g.cell_px / 30).max(1))))?;
     }
     draw_objects(root, &scene.situation, g, pen, true)?;
-    draw_legend(root, g, pen, !scene.paths.robot.is_empty(), false)
+    draw_legend(root, g, pen, !scene.paths.robot.is_empty(), false, !destinations(house).is_empty())
 }
 
 /// The grid: furniture, free cells (in `fill`'s colour where it gives one), the grid
@@ -241,7 +241,39 @@ pub(crate) fn draw_grid<DB: DrawingBackend>(
         let size = label_size(&piece.name, cells.len(), g);
         label(root, pen, &piece.name, label_point(&cells, g), size, INK, HPos::Center)?;
     }
+    for (i, &free) in destinations(house).iter().enumerate() {
+        let (x0, y0) = g.corner(house.free_cells()[free as usize]);
+        draw_destination(root, pen, (x0 + g.f(0.8), y0 + g.f(0.2)), g.f(0.15), Some(i))?;
+    }
     Ok(())
+}
+
+/// The free cells of the goal walk's destinations (SPEC §10), in the layout's order;
+/// none for the other walks.
+fn destinations(house: &House) -> &[u32] {
+    match house.walk() {
+        househelper_core::HouseWalk::Goal(w) => w.destinations(),
+        _ => &[],
+    }
+}
+
+/// A destination's mark: a diamond of half-diagonal `r` at `(x, y)` in the obstacles'
+/// colour, light, with the destination's index (its number in a layout's `[start]
+/// destinations`) when given.
+fn draw_destination<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    pen: Pen,
+    (x, y): (i32, i32),
+    r: i32,
+    index: Option<usize>,
+) -> Drawn<DB> {
+    let diamond = vec![(x, y - r), (x + r, y), (x, y + r), (x - r, y)];
+    root.draw(&Polygon::new(diamond.clone(), light(OBSTACLE).filled()))?;
+    root.draw(&PathElement::new([diamond.clone(), vec![diamond[0]]].concat(), OBSTACLE.stroke_width(1)))?;
+    match index {
+        Some(i) => label(root, pen, &i.to_string(), (x, y), r, INK, HPos::Center),
+        None => Ok(()),
+    }
 }
 
 /// Where a piece's name goes: the middle of its cells, or its cell nearest to that
@@ -421,14 +453,16 @@ fn draw_ball<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, at: (i32, i32), 
     root.draw(&Circle::new(at, r, INK.stroke_width(1)))
 }
 
-/// The legend line under the grid: the objects, the paths' colours with `paths`; a
-/// policy map's (`map`) has no robot and names the cells never visited.
+/// The legend line under the grid: the objects, the goal walk's destinations with
+/// `destinations`, the paths' colours with `paths`; a policy map's (`map`) has no robot
+/// and names the cells never visited.
 pub(crate) fn draw_legend<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     g: &PlanGeometry,
     pen: Pen,
     paths: bool,
     map: bool,
+    destinations: bool,
 ) -> Drawn<DB> {
     let (_, h) = g.size();
     let y = h as i32 - g.f(0.3);
@@ -450,6 +484,10 @@ pub(crate) fn draw_legend<DB: DrawingBackend>(
     }
     draw_ball(root, (x, y), g.f(0.11))?;
     advance(&mut x, "ball")?;
+    if destinations {
+        draw_destination(root, pen, (x, y), r, None)?;
+        advance(&mut x, "destination")?;
+    }
     if map {
         label(root, pen, "?", (x, y), size, MUTED, HPos::Center)?;
         advance(&mut x, "never visited")?;

@@ -282,7 +282,7 @@ fn draw_map<DB: DrawingBackend>(
     }
     let others = Situation { robot: map.human, obstacles: map.obstacles, human: map.human, ball: map.ball };
     draw_objects(root, &others, g, pen, false)?;
-    draw_legend(root, g, pen, false, true)
+    draw_legend(root, g, pen, false, true, false)
 }
 
 /// An arrow from a cell's centre towards `action`'s neighbour.

@@ -78,6 +78,34 @@ fn an_obstacles_heading_is_an_arrowhead_on_its_rim() {
 }
 
 #[test]
+fn the_goal_walks_destinations_are_marked_in_their_cells() {
+    // SPEC §10: each destination's cell carries a diamond in its top-right corner; a
+    // house of the same map with the random walk has none there.
+    let map = "width = 4\nheight = 3\n";
+    let goal =
+        House::from_toml(&format!("{map}[obstacles]\nwalk = 'goal'\ndestinations = [[0, 0], [3, 2]]\n")).unwrap();
+    let random = House::from_toml(map).unwrap();
+    let s = Situation {
+        robot: Cell::new(1, 1),
+        obstacles: househelper_core::Obstacles::one(Cell::new(2, 1)),
+        human: Cell::new(0, 2),
+        ball: Some(Cell::new(3, 0)),
+    };
+    let cell_px = 80;
+    let g = PlanGeometry::new(&goal, cell_px, false);
+    let marked = render_rgb(&goal, &s, &crate::Paths::default(), cell_px).unwrap();
+    let plain = render_rgb(&random, &s, &crate::Paths::default(), cell_px).unwrap();
+    for cell in [Cell::new(0, 0), Cell::new(3, 2), Cell::new(1, 2)] {
+        let (x0, y0) = g.corner(cell);
+        // Inside the diamond, beside its number.
+        let (x, y) = ((x0 + g.f(0.8) + g.f(0.15) / 2) as u32, (y0 + g.f(0.2)) as u32);
+        assert_eq!(plain.pixel(x, y), rgb(FREE), "{cell:?}");
+        let destination = cell != Cell::new(1, 2);
+        assert_eq!(marked.pixel(x, y) != rgb(FREE), destination, "{cell:?}");
+    }
+}
+
+#[test]
 fn the_plan_keeps_its_size_and_scales_with_the_cell() {
     let house = House::default();
     let s = free_situation();
