@@ -5,6 +5,7 @@
 use std::path::Path;
 
 use househelper_core::{Block, Estimate, PlanPoint};
+use rayon::prelude::*;
 
 use crate::read::PolicyFile;
 use crate::write::{KeyOrder, OnDemandRow, PAGE_SIZE, Phase, RunRow, live_rows, write_file};
@@ -29,7 +30,8 @@ pub struct SlicesPlanned {
 /// Plans the (human, ball) slices `slices` (free-cell index of the human, ball-cell
 /// index of the ball) of run `run` (the default run with `None`) of the policy planned
 /// on demand at `path` that it does not hold yet, each with its human's held phase, in
-/// a cache of about `budget` bytes, and writes the file again with them: the same
+/// a cache of about `budget` bytes, the humans in parallel on the current rayon pool,
+/// and writes the file again with them: the same
 /// runs, curves and law, every phase it held, and the new ones. Nothing is written
 /// when nothing is missing; an error before the rename leaves the file as it was.
 pub fn plan_slices(path: &Path, run: Option<i64>, slices: &[(u32, u32)], budget: u64) -> Result<SlicesPlanned> {
@@ -44,7 +46,14 @@ pub fn plan_slices(path: &Path, run: Option<i64>, slices: &[(u32, u32)], budget:
     let held = file.slices(chosen)?;
     let holds: std::collections::HashSet<(u32, u32)> = held.iter().copied().collect();
     let (present, missing): (Vec<_>, Vec<_>) = wanted.into_iter().partition(|key| holds.contains(key));
-    let added: Vec<Phase> = missing.iter().map(|&(human, ball)| ((human, ball), policy.rows(human, ball))).collect();
+    // In parallel by human (each human's phases on one thread, so that its held phase is
+    // planned once): a phase is a function of the law, the settings and the slice
+    // alone, the same bits on any thread, and the rows stay in key order.
+    let humans: Vec<&[(u32, u32)]> = missing.chunk_by(|a, b| a.0 == b.0).collect();
+    let added: Vec<Phase> = humans
+        .par_iter()
+        .flat_map_iter(|mine| mine.iter().map(|&(human, ball)| ((human, ball), policy.rows(human, ball))))
+        .collect();
     rewrite_with(path, &file, chosen, added, present.len() as u64)
 }
 
@@ -357,14 +366,15 @@ mod tests {
             .unwrap();
         let mut rows = Vec::new();
         for table in tables {
-            let mut st = conn.prepare(&format!("SELECT * FROM {table}")).unwrap();
+            let only = if table == "meta" { " WHERE key != 'created_at'" } else { "" };
+            let mut st = conn.prepare(&format!("SELECT * FROM {table}{only}")).unwrap();
             let n = st.column_count();
             let read = st
                 .query_map([], |r| {
                     Ok((0..n).map(|i| format!("{:?}", r.get_ref(i).unwrap())).collect::<Vec<_>>().join("|"))
                 })
                 .unwrap();
-            rows.extend(read.map(|row| format!("{table}: {}", row.unwrap())).filter(|row| !row.contains("created_at")));
+            rows.extend(read.map(|row| format!("{table}: {}", row.unwrap())));
         }
         assert!(rows.len() > 1000, "{} rows", rows.len());
         rows
