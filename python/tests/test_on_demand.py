@@ -28,6 +28,17 @@ def trained(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return out
 
 
+def _without(policy: Path, copy: Path, where: str) -> Path:
+    """A copy of the policy file ``policy`` without the slices' phases whose rows match
+    the SQL condition ``where`` (``"1"``: every one), its count of rows kept true."""
+    shutil.copy(policy, copy)
+    with sqlite3.connect(copy) as db:
+        for table in ("q_values", "slices"):
+            db.execute(f"DELETE FROM {table} WHERE {where}")
+        db.execute("UPDATE runs SET visited_states = (SELECT count(*) FROM q_values)")
+    return copy
+
+
 def test_a_lookup_in_a_missing_slice_plans_it_once_and_answers_as_the_file_did(
     trained: Path, tmp_path: Path
 ) -> None:
@@ -37,12 +48,7 @@ def test_a_lookup_in_a_missing_slice_plans_it_once_and_answers_as_the_file_did(
     before = full.best_action(**situation)
     values = full.q_values(**situation)
     # The same file without the slice of human (2, 1) and ball (3, 0).
-    cut = tmp_path / "cut.sqlite"
-    shutil.copy(trained, cut)
-    with sqlite3.connect(cut) as db:
-        for table in ("q_values", "slices"):
-            db.execute(f"DELETE FROM {table} WHERE human_x = 2 AND human_y = 1 AND ball_x IS 3 AND ball_y IS 0")
-        db.execute("UPDATE runs SET visited_states = (SELECT count(*) FROM q_values)")
+    cut = _without(trained, tmp_path / "cut.sqlite", "human_x = 2 AND human_y = 1 AND ball_x IS 3 AND ball_y IS 0")
     policy = hh.Policy.load(cut)
     assert policy.slices_planned == 0
     assert policy.best_action(**situation) == before
@@ -73,17 +79,12 @@ def _rows(path: Path) -> list[tuple[str, tuple[object, ...]]]:
 def test_slices_planned_from_python_are_the_command_lines_and_copies_add_up(trained: Path, tmp_path: Path) -> None:
     cli = os.environ.get("HOUSEHELPER_BIN")
     house = hh.House.from_toml_text(LAYOUT)
-    empty = tmp_path / "empty.sqlite"
-    shutil.copy(trained, empty)
-    with sqlite3.connect(empty) as db:
-        for table in ("q_values", "slices"):
-            db.execute(f"DELETE FROM {table}")
-        db.execute("UPDATE runs SET visited_states = 0")
+    empty = _without(trained, tmp_path / "empty.sqlite", "1")
     # Human (0,0) is free cell 0; its slices are every ball cell but its own.
     assert hh.slices_of(empty, humans=[(0, 0)]) == [(0, b) for b in range(1, 12)]
     assert len(hh.slices_of(empty)) == 132 == len(house.free_cells) * (len(house.ball_cells) - 1)
     assert hh.slices_of(empty, humans=[(1, 2)], balls=[(0, 0), (3, 0)]) == [(9, 0), (9, 3)]
-    done = hh.plan_slices(tmp_path / "empty.sqlite", humans=[(0, 0)])
+    done = hh.plan_slices(empty, humans=[(0, 0)])
     assert (done["slices"], done["phases_added"], done["phases_present"], done["phases"]) == (11, 12, 0, 12)
     again = hh.plan_slices(empty, slices=[(0, 3)])
     assert (again["phases_added"], again["phases_present"]) == (0, 2), "held already: nothing planned"

@@ -9,6 +9,7 @@ use pyo3::types::{PyDict, PyList};
 
 use crate::convert::xy;
 use crate::errors;
+use crate::training::type_name;
 
 /// The (human, ball) slices of a list of cells argument, `None` for every one.
 fn cells(obj: Option<&Bound<'_, PyAny>>, what: &str) -> PyResult<Option<Vec<(i64, i64)>>> {
@@ -20,10 +21,6 @@ fn cells(obj: Option<&Bound<'_, PyAny>>, what: &str) -> PyResult<Option<Vec<(i64
         ))
     })?;
     list.enumerate().map(|(i, item)| xy(&item?, &format!("{what}[{i}]"))).collect::<PyResult<Vec<_>>>().map(Some)
-}
-
-fn type_name(obj: &Bound<'_, PyAny>) -> String {
-    obj.get_type().name().map_or_else(|_| "?".to_owned(), |n| n.to_string())
 }
 
 /// What a plan did, as a dict (the keys of `househelper plan --json`).

@@ -54,7 +54,8 @@ pub(crate) fn episode_count(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<u64>
     whole(obj, name, limits::MAX_EPISODES)
 }
 
-fn type_name(obj: &Bound<'_, PyAny>) -> String {
+/// The Python type name of `obj`, for messages.
+pub(crate) fn type_name(obj: &Bound<'_, PyAny>) -> String {
     obj.get_type().name().map_or_else(|_| "?".to_owned(), |n| n.to_string())
 }
 

@@ -120,9 +120,9 @@ fn layout_mean(house: &House, mut ends: impl FnMut(Parts) -> [f64; 3]) -> Option
             sum[j] += e[j];
         }
     }
-    // One start: its own ends, the same bits.
+    // (One start: divided by 1, its own ends, the same bits.)
     let n = starts.len() as f64;
-    Some(Ends::from_terminal(if starts.len() == 1 { sum } else { sum.map(|x| x / n) }))
+    Some(Ends::from_terminal(sum.map(|x| x / n)))
 }
 
 /// One sweep of the chain over the slice with this human and ball: for each live

@@ -760,18 +760,18 @@ impl House {
     /// instead: `(set rank, probability)` pairs, distinct, summing to 1. Outcomes of
     /// probability 0 are left out.
     pub fn obstacles_law<W: Walk + ?Sized>(&self, walk: &W, human: u32, set: u32, out: &mut Vec<(u32, f64)>) {
-        out.clear();
-        let mut cells = self.cells_of_set(set);
         let mut shares = [0.0f64; 5];
         let mut split = |turn: &Turn, mass| {
             walk.split(turn.open, mass, &mut shares);
             Follow::Each(shares.map(|share| (share > 0.0).then_some(share)))
         };
-        let mut add = |rank: u32, mass| match out.iter_mut().find(|(r, _)| *r == rank) {
-            Some(entry) => entry.1 += mass,
-            None => out.push((rank, mass)),
-        };
         if self.per_set == 1 {
+            out.clear();
+            let mut cells = self.cells_of_set(set);
+            let mut add = |rank: u32, mass| match out.iter_mut().find(|(r, _)| *r == rank) {
+                Some(entry) => entry.1 += mass,
+                None => out.push((rank, mass)),
+            };
             self.obstacle_turns(
                 human,
                 &mut cells,
@@ -784,15 +784,7 @@ impl House {
         } else {
             // A law by picture in a house whose states hold courses: the headings its
             // moves give, the destinations kept.
-            let mut courses = self.courses_of(set);
-            self.course_turns(
-                human,
-                &mut cells,
-                &mut courses,
-                1.0,
-                &mut |_, _, turn, _, mass| split(turn, mass),
-                &mut |cells, courses, mass| add(self.config_rank(cells, courses), mass),
-            );
+            self.course_law_by(human, set, out, &mut |_, turn, _, mass| split(turn, mass));
         }
     }
 

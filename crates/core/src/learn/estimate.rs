@@ -55,6 +55,15 @@ impl Default for Estimate {
 #[error("{0}")]
 pub struct Unexplained(pub String);
 
+/// Whether `row`, the counts of the outcomes of one turn in `picture`, is a row of
+/// counts: each finite and at least 0, none for a move to a closed side.
+fn counts_ok(picture: usize, row: &[f64; 5]) -> bool {
+    row.iter().enumerate().all(|(o, &c)| {
+        let closed = o > 0 && picture & (1 << (o - 1)) == 0;
+        c.is_finite() && c >= 0.0 && !(closed && c != 0.0)
+    })
+}
+
 impl Estimate {
     /// No observation yet.
     pub fn new() -> Estimate {
@@ -64,13 +73,8 @@ impl Estimate {
     /// The estimate of these counts (`counts[picture][outcome]`); `None` when a count is
     /// negative or not finite, or an outcome's direction is not open in its picture.
     pub fn from_counts(counts: [[f64; 5]; PICTURES]) -> Option<Estimate> {
-        for (picture, row) in counts.iter().enumerate() {
-            for (o, &c) in row.iter().enumerate() {
-                let closed = o > 0 && picture & (1 << (o - 1)) == 0;
-                if !c.is_finite() || c < 0.0 || (closed && c != 0.0) {
-                    return None;
-                }
-            }
+        if !counts.iter().enumerate().all(|(picture, row)| counts_ok(picture, row)) {
+            return None;
         }
         Some(Estimate { counts, headed: None, celled: None })
     }
@@ -79,15 +83,8 @@ impl Estimate {
     /// headings' estimate); `None` when a count is negative or not finite, or an
     /// outcome's direction is not open in its picture.
     pub fn with_headed_counts(mut self, headed: HeadedCounts) -> Option<Estimate> {
-        for (picture, table) in headed.iter().enumerate() {
-            for row in table {
-                for (o, &c) in row.iter().enumerate() {
-                    let closed = o > 0 && picture & (1 << (o - 1)) == 0;
-                    if !c.is_finite() || c < 0.0 || (closed && c != 0.0) {
-                        return None;
-                    }
-                }
-            }
+        if !headed.iter().enumerate().all(|(picture, table)| table.iter().all(|row| counts_ok(picture, row))) {
+            return None;
         }
         self.headed = Some(Box::new(headed));
         Some(self)
@@ -101,14 +98,8 @@ impl Estimate {
         if celled.len() != free * PICTURES * HEADINGS {
             return None;
         }
-        for (i, row) in celled.iter().enumerate() {
-            let picture = (i / HEADINGS) % PICTURES;
-            for (o, &c) in row.iter().enumerate() {
-                let closed = o > 0 && picture & (1 << (o - 1)) == 0;
-                if !c.is_finite() || c < 0.0 || (closed && c != 0.0) {
-                    return None;
-                }
-            }
+        if !celled.iter().enumerate().all(|(i, row)| counts_ok((i / HEADINGS) % PICTURES, row)) {
+            return None;
         }
         self.celled = Some(celled);
         Some(self)

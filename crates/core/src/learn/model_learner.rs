@@ -301,6 +301,8 @@ impl Run {
         let criterion = Criterion::discounted(&config.rewards, config.gamma);
         let budget = config.cache_memory.unwrap_or_else(crate::default_max_memory);
         let budget = budget.max(SlicePolicy::slice_bytes(house));
+        // The picture law: planning on demand takes SPEC §9's walks only (it refuses the
+        // walks with headings before training), where `plan_law` is that law.
         let policy = SlicePolicy::new(house, estimate.law(), criterion, until, budget).expect("a budget of one slice");
         plans.push(PlanPoint {
             episodes: self.episodes,
@@ -509,6 +511,7 @@ mod tests {
         let test = estimate.heading_test().unwrap();
         assert!(test.headings_matter() && test.p_value < 1e-6, "{test}");
         let cells = estimate.cell_test().unwrap();
+        assert!(cells.degrees_of_freedom > 0, "the cell test compares something: {}", cells.cells_text());
         assert!(!cells.headings_matter(), "a heading walk's moves do not depend on the cell: {}", cells.cells_text());
         let crate::PlanLaw::Heading(law) = estimate.plan_law() else { panic!("planned on cells alone: {test}") };
         // The law by heading is SPEC §10's where it was seen often: the heading's side

@@ -340,10 +340,12 @@ mod tests {
             exact_evaluate_elsewhere(&heading, &Controller::Greedy(&blind), Sees::Headings, &random, 10).unwrap();
         let own = exact_evaluate(&random, &Controller::Greedy(&plain), 10);
         assert!(close(own, there), "{own:?} against {there:?}");
-        assert!(
-            exact_evaluate_elsewhere(&heading, &greedy, Sees::Headings, &random, 10).is_ok(),
-            "a table that reads the headings is evaluated there too"
-        );
+        // A table that reads the headings is evaluated there on the heading walk with
+        // keep 0, whose index is its own.
+        let read = exact_evaluate_elsewhere(&heading, &greedy, Sees::Headings, &random, 10).unwrap();
+        let on_chain = exact_evaluate(&chain, &greedy, 10);
+        assert_eq!(read.uniform, on_chain.uniform);
+        assert!(read.uniform.success > 0.0, "{read:?}");
         // A table of the wrong size is refused.
         let err = Controller::Greedy(&plain).seen_through(&heading, Sees::Headings).unwrap_err();
         assert!(matches!(err, Error::TableSize { .. }), "{err}");
