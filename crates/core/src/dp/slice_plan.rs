@@ -1,11 +1,13 @@
 //! Value iteration one (human, ball) slice at a time (the model learner's criterion on
 //! any walk): a human's held phase is iterated to convergence alone (no step leaves
 //! it for a fetch phase), then each ball's fetch phase against the converged held
-//! values. Memory for one slice; the same fixed point as the whole-table planner
-//! ([`crate::PlanQuery`]), held to it by its tests.
+//! values. Each phase is swept in place (Gauss-Seidel: a set's row reads the rows
+//! already backed up this sweep), which reaches the tolerance in fewer sweeps than the
+//! whole-table planner's Jacobi sweeps. Memory for one slice; the same fixed point as
+//! the whole-table planner ([`crate::PlanQuery`]), held to it by its tests.
 
-use crate::dp::backup::{HumanLaws, Layers, Leads};
-use crate::dp::value_iteration::backup;
+use crate::dp::backup::{HumanLaws, Leads};
+use crate::dp::value_iteration::backup_in_place;
 use crate::{Criterion, House, ObstacleLaw, Until};
 
 /// Value iteration of `criterion` on `house` with the obstacles moving by `walk`, one
@@ -68,9 +70,10 @@ impl<'h, W: ObstacleLaw + ?Sized> SlicePlanner<'h, W> {
         SlicePlanner { house, walk, criterion, until }
     }
 
-    /// Bytes one slice's planning holds: a phase's two layers of values, its Q rows,
-    /// its leads and (counted as at most `5^K` outcomes a set) its laws; a held phase
-    /// kept beside it doubles the values and rows.
+    /// At most the bytes one slice's planning holds: a phase's values (counted twice,
+    /// for the values it returns beside those it sweeps), its Q rows, its leads and
+    /// (counted as at most `5^K` outcomes a set) its laws; a held phase kept beside it
+    /// doubles the values and rows.
     pub fn bytes(house: &House) -> u64 {
         let slice = house.slice_states() as u64;
         slice * (2 * 8 + 16 + 8 + 8 + 16) + HumanLaws::bytes_bound(house)
@@ -93,27 +96,25 @@ impl<'h, W: ObstacleLaw + ?Sized> SlicePlanner<'h, W> {
         self.iterate(&held.laws, held.plan.human, ball, Some(&held.plan.values))
     }
 
-    /// Sweeps of one phase from values 0 until `until`, reading `held` (this phase's
-    /// own values when `None`), then one more that writes the Q rows.
+    /// Gauss-Seidel sweeps of one phase in place from values 0 until `until`, reading
+    /// `held` (this phase's own values when `None`), then one more that writes the Q
+    /// rows.
     fn iterate(&self, laws: &HumanLaws, human: u32, ball: u32, held: Option<&[f64]>) -> PhasePlan {
         let house = self.house;
         let slice = house.slice_states();
         let leads = Leads::new(house, human, ball);
-        let mut old = vec![0.0f64; slice];
-        let mut next = vec![0.0f64; slice];
+        let mut values = vec![0.0f64; slice];
         let mut q = vec![[0.0f32; 4]; slice];
-        let sweep = |old: &[f64], next: &mut [f64], rows: Option<&mut [[f32; 4]]>| {
-            let layers = Layers { same: old, held: held.unwrap_or(old) };
-            backup(house, laws, &leads, &self.criterion, layers, ball, next, rows)
+        let sweep = |values: &mut [f64], rows: Option<&mut [[f32; 4]]>| {
+            backup_in_place(house, laws, &leads, &self.criterion, values, held, ball, rows)
         };
         let (mut sweeps, mut change) = (0, f64::INFINITY);
         while sweeps < self.until.max_sweeps && change > self.until.tolerance {
-            change = sweep(&old, &mut next, None);
-            std::mem::swap(&mut old, &mut next);
+            change = sweep(&mut values, None);
             sweeps += 1;
         }
-        sweep(&old, &mut next, Some(&mut q));
-        PhasePlan { human, ball, values: next, q, sweeps: sweeps + 1, change }
+        sweep(&mut values, Some(&mut q));
+        PhasePlan { human, ball, values, q, sweeps: sweeps + 1, change }
     }
 }
 

@@ -290,7 +290,7 @@ fn value_iteration<L: ObstacleLaw + ?Sized>(
 
 /// One backup of the slice of `ball` (its human's `laws` and `leads`) into `out` (and
 /// its Q rows into `q`), from `old`, the values of that slice and of its human's held
-/// phase a sweep before; returns the largest change.
+/// phase a sweep before (a Jacobi sweep); returns the largest change.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn backup(
     house: &House,
@@ -303,69 +303,122 @@ pub(crate) fn backup(
     mut q: Option<&mut [[f32; 4]]>,
 ) -> f64 {
     let free = house.free_cells().len();
+    let mut after = vec![0.0f64; free];
+    let mut change = 0.0f64;
+    for (set, out) in out.chunks_exact_mut(free).enumerate() {
+        let q = q.as_deref_mut().map(|q| &mut q[set * free..][..free]);
+        change = change.max(backup_set(house, laws, leads, c, old, ball, set as u32, &mut after, out, q));
+    }
+    change
+}
+
+/// One Gauss-Seidel sweep of the slice of `ball` in place: each set's row backed up
+/// from `values` as they are (the rows of the sets before it already this sweep's)
+/// and written back before the next set's; `held` is its human's held phase (`None`:
+/// this phase is the held phase, its own values). Returns the largest change.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn backup_in_place(
+    house: &House,
+    laws: &HumanLaws,
+    leads: &Leads,
+    c: &Criterion,
+    values: &mut [f64],
+    held: Option<&[f64]>,
+    ball: u32,
+    mut q: Option<&mut [[f32; 4]]>,
+) -> f64 {
+    let free = house.free_cells().len();
+    let mut after = vec![0.0f64; free];
+    let mut row = vec![0.0f64; free];
+    let mut change = 0.0f64;
+    for set in 0..house.set_count() {
+        let q = q.as_deref_mut().map(|q| &mut q[set * free..][..free]);
+        let old = Layers { same: &*values, held: held.unwrap_or(values) };
+        change = change.max(backup_set(house, laws, leads, c, old, ball, set as u32, &mut after, &mut row, q));
+        values[set * free..][..free].copy_from_slice(&row);
+    }
+    change
+}
+
+/// The backup of one set's row of the slice of `ball` into `out` (the row's `free`
+/// states, and their Q rows into `q`), reading `old`; `after` is scratch of `free`
+/// values. Returns the row's largest change from `old`.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn backup_set(
+    house: &House,
+    laws: &HumanLaws,
+    leads: &Leads,
+    c: &Criterion,
+    old: Layers<'_, f64>,
+    ball: u32,
+    set: u32,
+    after: &mut [f64],
+    out: &mut [f64],
+    mut q: Option<&mut [[f32; 4]]>,
+) -> f64 {
+    let free = house.free_cells().len();
     let (old_same, old_held) = (old.same, old.held);
     let grasp_at = &house.holding[ball as usize * free..][..free];
     // `after[t]`: the value of the robot at free cell `t` once it moved there (and
     // grasped if it could), before the obstacles move; for `t` neither the human's
     // cell nor an obstacle's.
-    let mut after = vec![0.0f64; free];
+    let next_sets = laws.of(set);
+    // The mean over the next sets for every cell at once, along contiguous rows of
+    // the slice; then the cells an obstacle reaches (a collision) corrected, and the
+    // cells where the robot grasps the ball read from the held slice instead.
+    after.fill(0.0);
+    let mut mass = 0.0;
+    for &(o, share) in next_sets {
+        let row = &old_same[o as usize * free..][..free];
+        for (a, &v) in after.iter_mut().zip(row) {
+            *a += share * v;
+        }
+        mass += share;
+    }
+    for a in after.iter_mut() {
+        *a = c.step * mass + c.gamma * *a;
+    }
+    for &(o, share) in next_sets {
+        for &cell in house.set_cells(o) {
+            let t = usize::from(cell);
+            after[t] += share * (c.collision - c.step - c.gamma * old_same[o as usize * free + t]);
+        }
+    }
+    if ball != house.held() {
+        for t in (0..free).filter(|&t| grasp_at[t]) {
+            let mut sum = 0.0;
+            for &(o, share) in next_sets {
+                sum += share
+                    * if house.set_has(o, t as u32) {
+                        c.collision
+                    } else {
+                        c.step + c.gamma * old_held[o as usize * free + t]
+                    };
+            }
+            after[t] = sum;
+        }
+    }
+    let row_start = set as usize * free;
     let mut change = 0.0f64;
-    for set in 0..house.set_count() as u32 {
-        let next_sets = laws.of(set);
-        // The mean over the next sets for every cell at once, along contiguous rows of
-        // the slice; then the cells an obstacle reaches (a collision) corrected, and the
-        // cells where the robot grasps the ball read from the held slice instead.
-        after.fill(0.0);
-        let mut mass = 0.0;
-        for &(o, share) in next_sets {
-            let row = &old_same[o as usize * free..][..free];
-            for (a, &v) in after.iter_mut().zip(row) {
-                *a += share * v;
-            }
-            mass += share;
+    for (j, out) in out.iter_mut().enumerate() {
+        let i = row_start + j;
+        let lead = leads.to[i];
+        if lead[0] == Leads::DEAD {
+            *out = 0.0;
+            continue;
         }
-        for a in &mut after {
-            *a = c.step * mass + c.gamma * *a;
-        }
-        for &(o, share) in next_sets {
-            for &cell in house.set_cells(o) {
-                let t = usize::from(cell);
-                after[t] += share * (c.collision - c.step - c.gamma * old_same[o as usize * free + t]);
-            }
-        }
-        if ball != house.held() {
-            for t in (0..free).filter(|&t| grasp_at[t]) {
-                let mut sum = 0.0;
-                for &(o, share) in next_sets {
-                    sum += share
-                        * if house.set_has(o, t as u32) {
-                            c.collision
-                        } else {
-                            c.step + c.gamma * old_held[o as usize * free + t]
-                        };
-                }
-                after[t] = sum;
-            }
-        }
-        let row_start = set as usize * free;
-        for i in row_start..row_start + free {
-            let lead = leads.to[i];
-            if lead[0] == Leads::DEAD {
-                out[i] = 0.0;
-                continue;
-            }
-            let row = lead.map(|to| match to {
-                Leads::SUCCESS => c.success,
-                Leads::COLLISION => c.collision,
-                Leads::EMPTY_HANDED => c.empty_handed,
-                t => after[usize::from(t)],
-            });
-            let best = row.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-            change = change.max((best - old_same[i]).abs());
-            out[i] = best;
-            if let Some(q) = q.as_deref_mut() {
-                q[i] = row.map(|x| x as f32);
-            }
+        let row = lead.map(|to| match to {
+            Leads::SUCCESS => c.success,
+            Leads::COLLISION => c.collision,
+            Leads::EMPTY_HANDED => c.empty_handed,
+            t => after[usize::from(t)],
+        });
+        let best = row.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        change = change.max((best - old_same[i]).abs());
+        *out = best;
+        if let Some(q) = q.as_deref_mut() {
+            q[j] = row.map(|x| x as f32);
         }
     }
     change
