@@ -211,7 +211,7 @@ pub(crate) fn exact(
     max_steps: u32,
     limit: u64,
 ) -> anyhow::Result<(ExactEvaluation, f64)> {
-    check_memory("the exact evaluation's layers", exact_bytes(house), house, limit)?;
+    check_memory("the exact evaluation's layers", exact_bytes(house, max_steps), house, limit)?;
     let clock = Instant::now();
     let exact = exact_evaluate(house, controller, max_steps);
     Ok((exact, clock.elapsed().as_secs_f64()))
@@ -309,7 +309,7 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
     let limit = crate::memory_limit(settings.max_memory);
     if !no_exact {
         // Refused before the sampling, which would be wasted.
-        check_memory("the exact evaluation's layers", exact_bytes(&house), &house, limit)?;
+        check_memory("the exact evaluation's layers", exact_bytes(&house, max_steps), &house, limit)?;
     }
     let sampled = sample(&house, &controller, start, max_steps, settings, humans);
     let exact = (!no_exact).then(|| exact(&house, &controller, max_steps, limit)).transpose()?;

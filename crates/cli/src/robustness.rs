@@ -79,7 +79,7 @@ fn own_house_cell(
     };
     let house = &column.house;
     check_training_memory(house, 1, LearnerKind::Model, None, limit)?;
-    check_memory("the exact evaluation's layers", exact_bytes(house), house, limit)?;
+    check_memory("the exact evaluation's layers", exact_bytes(house, max_steps), house, limit)?;
     let config = Settings { learner: LearnerKind::Model, max_steps, ..Settings::DEFAULT }.config(episodes);
     let clock = Instant::now();
     let mut runs = train(house, &config, seed, 1, episodes, &AtomicBool::new(false), &|_| {})
@@ -335,7 +335,7 @@ fn evaluate(row: &Row, column: &Column, max_steps: u32, limit: u64) -> anyhow::R
     };
     let sees = Sees::of(&row.made_for);
     let chain = column.house.chain_for(sees)?;
-    check_memory("the exact evaluation's layers", exact_bytes(&chain), &chain, limit)?;
+    check_memory("the exact evaluation's layers", exact_bytes(&chain, max_steps), &chain, limit)?;
     let own = Controller::Greedy(q);
     let seen = own.seen_through(&chain, sees).with_context(|| format!("cannot read `{}`", row.file))?;
     let clock = Instant::now();
@@ -349,7 +349,7 @@ fn evaluate(row: &Row, column: &Column, max_steps: u32, limit: u64) -> anyhow::R
 /// the cells as they are, on any walk).
 fn evaluate_baseline(baseline: Baseline, column: &Column, max_steps: u32, limit: u64) -> anyhow::Result<Cell> {
     let house = &column.house;
-    check_memory("the exact evaluation's layers", exact_bytes(house), house, limit)?;
+    check_memory("the exact evaluation's layers", exact_bytes(house, max_steps), house, limit)?;
     let clock = Instant::now();
     let exact = exact_evaluate(house, &Controller::Baseline(baseline), max_steps);
     let seconds = clock.elapsed().as_secs_f64();
@@ -361,7 +361,7 @@ fn evaluate_baseline(baseline: Baseline, column: &Column, max_steps: u32, limit:
 /// exact evaluation of the solver's policy.
 fn evaluate_optimum(column: &Column, max_steps: u32, limit: u64) -> anyhow::Result<Cell> {
     let house = &column.house;
-    let bytes = solver_bytes(house, true, max_steps) + exact_bytes(house);
+    let bytes = solver_bytes(house, true, max_steps) + exact_bytes(house, max_steps);
     check_memory("the optimum and its exact evaluation", bytes, house, limit)?;
     let clock = Instant::now();
     let optimal = Controller::baseline(house, Baseline::Optimal, max_steps);

@@ -31,7 +31,7 @@ mod play;
 mod world;
 
 pub use dp::optimum::{Solution, Solver};
-pub use dp::policy_evaluation::{ExactEvaluation, Rates, exact_evaluate};
+pub use dp::policy_evaluation::{ExactEvaluation, Rates, exact_bytes, exact_evaluate};
 pub use dp::slice_cache::{HumanPhases, SlicePolicy, SliceRows, SliceSource};
 pub use dp::slice_plan::{HeldPlan, PhasePlan, SlicePlanner};
 pub use dp::slices::{HeldPhase, SampledOptimum, SliceSolver, UniformOptimum};
@@ -51,8 +51,8 @@ pub use learn::heading::{
 };
 pub use learn::learner::{Curve, Learner, LearnerKind, LearnerState, Lesson};
 pub use learn::memory::{
-    bytes_text, check_bytes, check_memory, default_max_memory, exact_bytes, parse_bytes, plan_bytes, policy_bytes,
-    run_bytes, solver_bytes, thousands,
+    bytes_text, check_bytes, check_memory, default_max_memory, parse_bytes, plan_bytes, policy_bytes, run_bytes,
+    solver_bytes, thousands,
 };
 pub use learn::model_learner::{
     ModelLearner, ModelState, PLAN_EVAL_EPISODES, PlanPoint, observe_segments, plan_schedule,

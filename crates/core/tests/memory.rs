@@ -42,7 +42,7 @@ fn the_memory_formulas_are_what_is_allocated() {
     assert_near("solve keeping the policy", kept, solver_bytes(&house, true, 20));
     let random = Controller::baseline(&house, Baseline::Random, 20);
     let exact = peak_of(|| exact_evaluate(&house, &random, 20));
-    assert_near("exact evaluation", exact, exact_bytes(&house));
+    assert_near("exact evaluation", exact, exact_bytes(&house, 20));
     let criterion = Criterion::discounted(&Rewards::SPEC, 0.95);
     let planned = peak_of(|| PlanQuery::new(criterion).run(&house, house.walk(), None));
     // A bound: its values and Q rows (24 bytes a state) are allocated, and its 8 bytes

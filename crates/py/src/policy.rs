@@ -673,7 +673,7 @@ impl PyPolicy {
         let sees = Sees::of(&self.house);
         let max_steps = max_steps.unwrap_or(self.about.config.max_steps);
         let chain = other.chain_for(sees).map_err(|e| errors::config(&e))?;
-        check_memory("the exact evaluation's layers", exact_bytes(&chain), &chain, limit)
+        check_memory("the exact evaluation's layers", exact_bytes(&chain, max_steps), &chain, limit)
             .map_err(|e| errors::config(&e))?;
         let controller = Controller::Greedy(&self.q);
         let exact = py

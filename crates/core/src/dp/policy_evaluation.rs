@@ -6,7 +6,7 @@ use rand::SeedableRng;
 use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::dp::backup::{obstacles_half, prepare};
+use crate::dp::backup::{HumanLaws, Layers, obstacles_half, prepare};
 use crate::play::controller::Choice;
 use crate::{Action, House, Outcome, Parts, State};
 use crate::{Baseline, Controller};
@@ -25,14 +25,14 @@ pub struct ExactEvaluation {
 }
 
 /// The exact outcome probabilities of `controller` in episodes of at most `max_steps`
-/// steps. Parallel over slices (rayon's current pool); the result is the same bits
+/// steps. Parallel over humans (rayon's current pool); the result is the same bits
 /// whatever the thread count.
 ///
 /// Every controller but `astar` chooses from the state and the steps left, so its
-/// chain is solved backwards over the whole state space (one sweep per step, about
-/// 1.6 M states for the default house). `astar` follows a plan fixed at the start, so
-/// for each (robot, human, ball) start the obstacle's distribution is carried forward
-/// along the plan instead.
+/// chain is solved backwards one (human, ball) slice at a time (one backup per step;
+/// a human's held phase kept at every step to go, [`exact_bytes`] a thread). `astar`
+/// follows a plan fixed at the start, so for each (robot, human, ball) start the
+/// obstacles' distribution is carried forward along the plan instead.
 pub fn exact_evaluate(house: &House, controller: &Controller<'_>, max_steps: u32) -> ExactEvaluation {
     match controller {
         Controller::Baseline(Baseline::Astar) => open_loop(house, controller, max_steps),
@@ -43,67 +43,145 @@ pub fn exact_evaluate(house: &House, controller: &Controller<'_>, max_steps: u32
 /// Action code for "each action with probability 1/4" in a fixed action table.
 const UNIFORM: u8 = 4;
 
+/// The chain of a controller that chooses from the state and the steps left, solved
+/// backwards one (human, ball) slice at a time, the humans in parallel: a human's held
+/// phase with its ends at every number of steps to go, then each ball's fetch phase
+/// against it in two layers. Memory for one slice a thread ([`exact_bytes`]), never
+/// the whole table. The valid starts' ends are summed a slice at a time and the slices'
+/// sums added in (human, ball) order.
 fn markov_chain(house: &House, controller: &Controller<'_>, max_steps: u32) -> ExactEvaluation {
-    let slice = house.set_count() * house.free_cells().len();
-    let n = house.state_count();
+    let humans = house.free_cells().len() as u32;
+    let layout_starts = house.layout_starts();
+    let per_human: Vec<(Vec<StartSum>, Vec<(usize, [f64; 3])>)> = (0..humans)
+        .into_par_iter()
+        .with_max_len(1)
+        .map(|human| human_chain(house, controller, max_steps, human, &layout_starts))
+        .collect();
+    let mut total = StartSum::default();
+    let mut at_layout = vec![[0.0; 3]; layout_starts.len()];
+    for (sums, layout) in per_human {
+        for sum in sums {
+            for j in 0..3 {
+                total.sum[j] += sum.sum[j];
+            }
+            total.count += sum.count;
+        }
+        for (i, ends) in layout {
+            at_layout[i] = ends;
+        }
+    }
+    let uniform = Ends::from_terminal(total.sum.map(|x| x / total.count));
+    let mut next = at_layout.iter();
+    let layout = layout_mean(house, |_| *next.next().expect("one value a layout start"));
+    ExactEvaluation { uniform, layout }
+}
+
+/// The valid starts' ends summed over one slice (each start of cells weighing 1, its
+/// choices of destinations sharing it: SPEC §10), and their weight.
+#[derive(Debug, Clone, Copy, Default)]
+struct StartSum {
+    sum: [f64; 3],
+    count: f64,
+}
+
+/// Bytes an exact evaluation holds ([`exact_evaluate`]): per thread at work (at most one
+/// a human), one human's held phase at every number of steps to go and two layers of a
+/// fetch phase (24 bytes a state each), the values its backups read, the policy's
+/// actions of two phases, the human's obstacle laws ([`HumanLaws::bytes_bound`]) and a
+/// row; for `astar`, which carries the obstacles' distribution along its plan, less.
+pub fn exact_bytes(house: &House, max_steps: u32) -> u64 {
+    let slice = house.slice_states() as u64;
+    let free = house.free_cells().len() as u64;
+    let layers = slice * 24 * (u64::from(max_steps) + 1 + 2 + 1);
+    let per_thread = layers + slice * 2 + HumanLaws::bytes_bound(house) + free * 24;
+    let threads = (rayon::current_num_threads() as u64).clamp(1, free);
+    per_thread * threads
+}
+
+/// The exact chain of one human's slices: the valid starts' sums of each ball's fetch
+/// phase in ball order, and the ends at the layout's starts (by their index in
+/// `layout_starts`) that fall in this human's slices.
+fn human_chain(
+    house: &House,
+    controller: &Controller<'_>,
+    max_steps: u32,
+    human: u32,
+    layout_starts: &[Parts],
+) -> (Vec<StartSum>, Vec<(usize, [f64; 3])>) {
+    let slice = house.slice_states();
+    let free = house.free_cells().len();
+    let held_ball = house.held();
+    let laws = HumanLaws::new(house, house.walk(), human);
     let code = |c: Choice| match c {
         Choice::Act(a) => a as u8,
         Choice::Uniform => UNIFORM,
     };
-    // Controllers that ignore the steps left choose once per state, not once per sweep.
-    let fixed: Option<Vec<u8>> = (!matches!(controller, Controller::Optimal(_))).then(|| {
-        (0..n as State)
-            .into_par_iter()
-            .map(|s| {
-                let p = house.parts_of(s);
-                if house.is_live(p) { code(controller.markov(house, s, p, max_steps)) } else { 0 }
+    // Controllers that ignore the steps left choose once per state, not once per step.
+    let by_step = matches!(controller, Controller::Optimal(_));
+    let actions_of = |ball: u32| -> Vec<u8> {
+        if by_step {
+            return Vec::new();
+        }
+        let first = house.slice_start(human, ball);
+        (0..slice)
+            .map(|i| {
+                let p = Parts { robot: (i % free) as u32, obstacle: (i / free) as u32, human, ball };
+                if house.is_live(p) { code(controller.markov(house, first + i as State, p, max_steps)) } else { 0 }
             })
             .collect()
-    });
-    // The obstacles' law from each (human, configuration), the same in every sweep and
-    // for every ball: computed once (a few entries a configuration, small beside the
-    // layers: `free * sets` laws against `free^2 * sets * balls` states).
-    let sets = house.set_count();
-    let laws: Vec<Vec<(u32, f64)>> = (0..house.free_cells().len() * sets)
-        .into_par_iter()
-        .map(|i| {
-            let mut law = Vec::new();
-            house.obstacle_law((i / sets) as u32, (i % sets) as u32, &mut law);
-            law
-        })
-        .collect();
-    let mut values = vec![[0.0f64; 3]; n];
-    let mut next = vec![[0.0f64; 3]; n];
-    let balls = house.held() as usize + 1;
-    for k in 1..=max_steps {
-        let old = &values;
-        next.par_chunks_mut(slice).enumerate().for_each(|(chunk, out)| {
-            let (human, ball) = ((chunk / balls) as u32, (chunk % balls) as u32);
-            let choose = |state: State, p: Parts| match &fixed {
-                Some(actions) => actions[state as usize],
-                None => code(controller.markov(house, state, p, k)),
-            };
-            chain_slice(house, old, human, ball, &laws[human as usize * sets..][..sets], out, choose);
-        });
-        std::mem::swap(&mut values, &mut next);
+    };
+    // The action of the slice-local state `i` (parts `p`) of the slice of `ball` with
+    // `k` steps to go.
+    let choose = |actions: &[u8], ball: u32, k: u32, i: usize, p: Parts| {
+        if by_step {
+            code(controller.markov(house, house.slice_start(human, ball) + i as State, p, k))
+        } else {
+            actions[i]
+        }
+    };
+    let mut prepared = vec![[0.0f64; 3]; slice];
+    let mut after = vec![[0.0f64; 3]; free];
+    let mut scratch = Scratch { prepared: &mut prepared, after: &mut after };
+    let held_actions = actions_of(held_ball);
+    let mut held = vec![[0.0f64; 3]; slice * (max_steps as usize + 1)];
+    for k in 1..=max_steps as usize {
+        let (before, rest) = held.split_at_mut(k * slice);
+        let old = &before[(k - 1) * slice..];
+        let layers = Layers { same: old, held: old };
+        let pick = |i, p| choose(&held_actions, held_ball, k as u32, i, p);
+        chain_slice(house, &laws, layers, human, held_ball, &mut rest[..slice], &mut scratch, pick);
     }
-    let mut sum = [0.0; 3];
-    let mut count = 0.0f64;
-    for (state, v) in values.iter().enumerate() {
-        let p = house.parts_of(state as State);
-        if house.is_valid_start(p) {
-            // A start's choices of destinations (SPEC §10) share its weight; 1 without
-            // the goal walk.
-            let weight = 1.0 / house.start_choices(p.human) as f64;
-            for j in 0..3 {
-                sum[j] += v[j] * weight;
+    let (mut sums, mut at_layout) = (Vec::new(), Vec::new());
+    let mut old = vec![[0.0f64; 3]; slice];
+    let mut next = vec![[0.0f64; 3]; slice];
+    for ball in house.slice_balls(human) {
+        let actions = actions_of(ball);
+        old.fill([0.0; 3]);
+        for k in 1..=max_steps as usize {
+            let layers = Layers { same: &old, held: &held[(k - 1) * slice..][..slice] };
+            let pick = |i, p| choose(&actions, ball, k as u32, i, p);
+            chain_slice(house, &laws, layers, human, ball, &mut next, &mut scratch, pick);
+            std::mem::swap(&mut old, &mut next);
+        }
+        let weight = 1.0 / house.start_choices(human) as f64;
+        let mut sum = StartSum::default();
+        for (i, v) in old.iter().enumerate() {
+            let p = Parts { robot: (i % free) as u32, obstacle: (i / free) as u32, human, ball };
+            if house.is_valid_start(p) {
+                for j in 0..3 {
+                    sum.sum[j] += v[j] * weight;
+                }
+                sum.count += weight;
             }
-            count += weight;
+        }
+        sums.push(sum);
+        for (n, start) in layout_starts.iter().enumerate() {
+            if start.human == human && start.ball == ball {
+                at_layout.push((n, old[start.obstacle as usize * free + start.robot as usize]));
+            }
         }
     }
-    let uniform = Ends::from_terminal(sum.map(|x| x / count));
-    let layout = layout_mean(house, |p| values[house.index(p) as usize]);
-    ExactEvaluation { uniform, layout }
+    (sums, at_layout)
 }
 
 /// The mean of `ends` over the layout's equally likely starts ([`House::layout_starts`]),
@@ -125,35 +203,37 @@ fn layout_mean(house: &House, mut ends: impl FnMut(Parts) -> [f64; 3]) -> Option
     Some(Ends::from_terminal(sum.map(|x| x / n)))
 }
 
-/// One sweep of the chain over the slice with this human and ball: for each live
-/// state, the terminal probabilities of its action plus the old values of where it
+/// A slice's scratch for [`chain_slice`]: the values its obstacles' half reads, and
+/// one row of means.
+struct Scratch<'a> {
+    prepared: &'a mut [[f64; 3]],
+    after: &'a mut [[f64; 3]],
+}
+
+/// One backup of the chain over the slice of this human and ball into `out`
+/// (slice-local): for each live state, the terminal probabilities of its action
+/// (`choose`, from its slice-local index and parts) plus the old values of where it
 /// leads: the robot's half ([`House::robot_half`]), then the mean over the obstacles'
-/// next sets (`laws`, the human's law from each set; [`obstacles_half`], once per set
-/// and cell the robot moved to), as the
-/// optimum's backup; `the_optimal_policy_reaches_the_solvers_value` and the sampling
-/// test hold it to the model.
+/// next sets (the human's `laws`; [`obstacles_half`], once per set and cell the robot
+/// moved to), as the optimum's backup; `the_optimal_policy_reaches_the_solvers_value`
+/// and the sampling test hold it to the model.
+#[allow(clippy::too_many_arguments)]
 fn chain_slice(
     house: &House,
-    old: &[[f64; 3]],
+    laws: &HumanLaws,
+    old: Layers<'_, [f64; 3]>,
     human: u32,
     ball: u32,
-    laws: &[Vec<(u32, f64)>],
     out: &mut [[f64; 3]],
-    choose: impl Fn(State, Parts) -> u8,
+    scratch: &mut Scratch<'_>,
+    choose: impl Fn(usize, Parts) -> u8,
 ) {
     let free = house.free_cells().len();
-    let held = house.held();
-    let slice = house.set_count() * free;
-    let old_same = &old[house.slice_start(human, ball) as usize..][..slice];
-    let old_held = &old[house.slice_start(human, held) as usize..][..slice];
-    let first = house.slice_start(human, ball);
-    let next = |holding: bool, at: usize| if holding { old_held[at] } else { old_same[at] };
-    let mut after = vec![[0.0f64; 3]; free];
-    let mut prepared = vec![[0.0f64; 3]; slice];
-    prepare(house, ball, [0.0, 1.0, 0.0], next, &mut prepared);
-    for (obstacle, law) in laws.iter().enumerate() {
+    let Scratch { prepared, after } = scratch;
+    prepare(house, ball, [0.0, 1.0, 0.0], |holding, at| old.at(holding, at), prepared);
+    for obstacle in 0..house.set_count() {
         let set = obstacle as u32;
-        obstacles_half(house, human, set, law, &prepared, &mut after);
+        obstacles_half(house, human, set, laws.of(set), prepared, after);
         let backup = |p: Parts, action: usize| -> [f64; 3] {
             match house.robot_half(p, Action::ALL[action]) {
                 Ok(moved) => after[moved.robot as usize],
@@ -169,7 +249,7 @@ fn chain_slice(
                 out[i] = [0.0; 3];
                 continue;
             }
-            let choice = choose(first + i as State, p);
+            let choice = choose(i, p);
             out[i] = if choice == UNIFORM {
                 let mut sum = [0.0; 3];
                 for a in 0..4 {

@@ -57,12 +57,6 @@ pub fn solver_bytes(house: &House, keep_policy: bool, max_steps: u32) -> u64 {
     states * 17 + kept
 }
 
-/// Bytes of an exact evaluation: two layers of three probabilities (48 bytes a state)
-/// and the policy's action of each state.
-pub fn exact_bytes(house: &House) -> u64 {
-    house.state_count() as u64 * 49
-}
-
 /// Bytes of a policy read into memory: a dense Q table with its visited marks.
 pub fn policy_bytes(house: &House) -> u64 {
     house.state_count() as u64 * 17
