@@ -52,14 +52,14 @@ const UNIFORM: u8 = 4;
 fn markov_chain(house: &House, controller: &Controller<'_>, max_steps: u32) -> ExactEvaluation {
     let humans = house.free_cells().len() as u32;
     let layout_starts = house.layout_starts();
-    let per_human: Vec<(Vec<StartSum>, Vec<(usize, [f64; 3])>)> = (0..humans)
+    let per_human: Vec<HumanChain> = (0..humans)
         .into_par_iter()
         .with_max_len(1)
         .map(|human| human_chain(house, controller, max_steps, human, &layout_starts))
         .collect();
     let mut total = StartSum::default();
     let mut at_layout = vec![[0.0; 3]; layout_starts.len()];
-    for (sums, layout) in per_human {
+    for HumanChain { sums, layout } in per_human {
         for sum in sums {
             for j in 0..3 {
                 total.sum[j] += sum.sum[j];
@@ -98,16 +98,22 @@ pub fn exact_bytes(house: &House, max_steps: u32) -> u64 {
     per_thread * threads
 }
 
-/// The exact chain of one human's slices: the valid starts' sums of each ball's fetch
-/// phase in ball order, and the ends at the layout's starts (by their index in
-/// `layout_starts`) that fall in this human's slices.
+/// What the chain of one human's slices gives: the valid starts' sums of each ball's
+/// fetch phase in ball order, and the ends at the layout's starts (by their index in
+/// the layout's starts) that fall in this human's slices.
+struct HumanChain {
+    sums: Vec<StartSum>,
+    layout: Vec<(usize, [f64; 3])>,
+}
+
+/// The exact chain of one human's slices ([`HumanChain`]).
 fn human_chain(
     house: &House,
     controller: &Controller<'_>,
     max_steps: u32,
     human: u32,
     layout_starts: &[Parts],
-) -> (Vec<StartSum>, Vec<(usize, [f64; 3])>) {
+) -> HumanChain {
     let slice = house.slice_states();
     let free = house.free_cells().len();
     let held_ball = house.held();
@@ -168,8 +174,8 @@ fn human_chain(
         for (i, v) in old.iter().enumerate() {
             let p = Parts { robot: (i % free) as u32, obstacle: (i / free) as u32, human, ball };
             if house.is_valid_start(p) {
-                for j in 0..3 {
-                    sum.sum[j] += v[j] * weight;
+                for (total, x) in sum.sum.iter_mut().zip(v) {
+                    *total += x * weight;
                 }
                 sum.count += weight;
             }
@@ -181,7 +187,7 @@ fn human_chain(
             }
         }
     }
-    (sums, at_layout)
+    HumanChain { sums, layout: at_layout }
 }
 
 /// The mean of `ends` over the layout's equally likely starts ([`House::layout_starts`]),
