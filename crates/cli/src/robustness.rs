@@ -30,6 +30,27 @@ struct Column {
     /// The walk's name, or the layout file's.
     name: String,
     house: House,
+    /// The chain a policy that sees headings is evaluated on ([`House::chain_for`]),
+    /// built once for every row that needs it.
+    heading_chain: std::cell::OnceCell<House>,
+}
+
+impl Column {
+    fn new(name: String, house: House) -> Column {
+        Column { name, house, heading_chain: std::cell::OnceCell::new() }
+    }
+
+    /// The chain on which a policy that sees `sees` is evaluated in this column.
+    fn chain(&self, sees: Sees) -> anyhow::Result<&House> {
+        if sees == Sees::Cells || self.house.walk().has_headings() {
+            return Ok(&self.house);
+        }
+        if let Some(chain) = self.heading_chain.get() {
+            return Ok(chain);
+        }
+        let chain = self.house.chain_for(sees)?;
+        Ok(self.heading_chain.get_or_init(|| chain))
+    }
 }
 
 /// A row: a policy file's run, made for a house of the map.
@@ -287,7 +308,7 @@ fn walk_columns(args: &CompareArgs, map: &House) -> anyhow::Result<Vec<Column>> 
             other => bail!("--walks: `{other}` is not a walk: the walks are random, heading, goal"),
         };
         let house = map.with_walk(&spec).with_context(|| format!("the `{name}` column"))?;
-        columns.push(Column { name: name.to_owned(), house });
+        columns.push(Column::new(name.to_owned(), house));
     }
     Ok(columns)
 }
@@ -302,7 +323,7 @@ fn layout_columns(args: &CompareArgs, map: &House) -> anyhow::Result<Vec<Column>
                 bail!("layout `{}` is of another map than the policies': {difference}", path.display());
             }
             let name = path.file_stem().map_or_else(|| path.display().to_string(), |s| s.to_string_lossy().into());
-            Ok(Column { name, house })
+            Ok(Column::new(name, house))
         })
         .collect()
 }
@@ -334,12 +355,12 @@ fn evaluate(row: &Row, column: &Column, max_steps: u32, limit: u64) -> anyhow::R
         return Ok(Cell::NotAvailable("a policy planned on demand is not evaluated exactly".to_owned()));
     };
     let sees = Sees::of(&row.made_for);
-    let chain = column.house.chain_for(sees)?;
-    check_memory("the exact evaluation's layers", exact_bytes(&chain, max_steps), &chain, limit)?;
+    let chain = column.chain(sees)?;
+    check_memory("the exact evaluation's layers", exact_bytes(chain, max_steps), chain, limit)?;
     let own = Controller::Greedy(q);
-    let seen = own.seen_through(&chain, sees).with_context(|| format!("cannot read `{}`", row.file))?;
+    let seen = own.seen_through(chain, sees).with_context(|| format!("cannot read `{}`", row.file))?;
     let clock = Instant::now();
-    let exact = exact_evaluate(&chain, &seen, max_steps);
+    let exact = exact_evaluate(chain, &seen, max_steps);
     let seconds = clock.elapsed().as_secs_f64();
     eprintln!("{} in the `{}` column: {:.6} ({seconds:.1} s)", row.label, column.name, exact.uniform.success);
     Ok(Cell::Rates { exact, seconds })
