@@ -3,7 +3,11 @@
 //! `--layouts`, the robustness table of `robustness.rs`.
 
 use anyhow::{Context as _, bail};
-use househelper_core::{Baseline, Controller, EvalSummary, Settings, StartDistribution};
+use std::time::Instant;
+
+use househelper_core::{
+    Baseline, Controller, EvalSummary, Evaluation, House, HouseWalk, Settings, SliceSolver, StartDistribution,
+};
 use serde_json::{Value, json};
 
 use crate::args::CompareArgs;
@@ -51,22 +55,22 @@ pub(crate) fn run(args: &CompareArgs) -> anyhow::Result<()> {
         controllers.push(own.seen_through(&house, l.sees(&house)).context("cannot read the policy in this house")?);
     }
     let limit = crate::memory_limit(settings.max_memory);
-    controllers.push(baseline_controller(&house, Baseline::Optimal, max_steps, limit)?);
     let mut rows = Vec::new();
     for controller in &controllers {
-        let (exact, _) = exact(&house, controller, max_steps, limit)?;
+        let (exact, seconds) = exact(&house, controller, max_steps, limit)?;
+        let clock = Instant::now();
         for &start in &starts {
             let e = sample(&house, controller, start, max_steps, settings, None).evaluation;
-            // The rows share one episode count, given once at the top.
-            let summary = EvalSummary { episodes: None, path_efficiency: Some(e.path_efficiency()), ..e.summary() };
-            let more = json!({
-                "policy": controller.name(),
-                "start": start.name(),
-                "exact_success": rates_for(&exact, start).success,
-            });
-            rows.push(summary_with(&summary, more));
+            rows.push(row(&e, controller.name(), start, Some(rates_for(&exact, start).success)));
         }
+        eprintln!(
+            "{}: exact success {:.6} in {seconds:.1} s, sampled in {:.1} s",
+            controller.name(),
+            exact.uniform.success,
+            clock.elapsed().as_secs_f64()
+        );
     }
+    rows.extend(optimum_rows(&house, &starts, max_steps, settings, limit));
     let out = json!({
         "file": learned.as_ref().map(|l| l.path.display().to_string()),
         "run": learned.as_ref().map(|l| l.run_id),
@@ -81,6 +85,57 @@ pub(crate) fn run(args: &CompareArgs) -> anyhow::Result<()> {
         print_table(&out);
     }
     Ok(())
+}
+
+/// A row of the table: a sampled evaluation's summary, with its exact success.
+fn row(e: &Evaluation, policy: &str, start: StartDistribution, exact_success: Option<f64>) -> Value {
+    // The rows share one episode count, given once at the top.
+    let summary = EvalSummary { episodes: None, path_efficiency: Some(e.path_efficiency()), ..e.summary() };
+    let more = json!({ "policy": policy, "start": start.name(), "exact_success": exact_success });
+    summary_with(&summary, more)
+}
+
+/// The optimum's rows: its exact success by (human, ball) slices ([`SliceSolver`]:
+/// one slice's memory a thread), and its sampled episodes when its whole policy (its
+/// action at every step to go of every state) fits in `limit` bytes; on a house where
+/// it does not (or the walk is the goal walk, whose optimum sees the destinations and
+/// is a bound, not a policy), the sampled columns are left out and a line says why.
+fn optimum_rows(
+    house: &House,
+    starts: &[StartDistribution],
+    max_steps: u32,
+    settings: &crate::args::EvalSettings,
+    limit: u64,
+) -> Vec<Value> {
+    // The goal walk's optimum sees the destinations (SPEC §10): a bound.
+    let name = if matches!(house.walk(), HouseWalk::Goal(_)) { "optimal (bound)" } else { Baseline::Optimal.name() };
+    let clock = Instant::now();
+    let solver = SliceSolver::new(house, max_steps);
+    let uniform = solver.uniform().success;
+    let layout = house.layout_start_value(|p| solver.value(p));
+    eprintln!("{name}: exact success {uniform:.6} by slices in {:.1} s", clock.elapsed().as_secs_f64());
+    let exact_of = |start| match start {
+        StartDistribution::Uniform => uniform,
+        StartDistribution::Layout => layout.unwrap_or(uniform),
+    };
+    let sampled = match baseline_controller(house, Baseline::Optimal, max_steps, limit) {
+        Ok(optimal) => Some(optimal),
+        Err(e) => {
+            eprintln!("{name}: exact success only, no sampled episodes: {e:#}");
+            None
+        }
+    };
+    let mut rows = Vec::new();
+    for &start in starts {
+        rows.push(match &sampled {
+            Some(optimal) => {
+                let e = sample(house, optimal, start, max_steps, settings, None).evaluation;
+                row(&e, name, start, Some(exact_of(start)))
+            }
+            None => json!({ "policy": name, "start": start.name(), "exact_success": exact_of(start) }),
+        });
+    }
+    rows
 }
 
 fn print_table(out: &Value) {
@@ -106,19 +161,24 @@ fn print_table(out: &Value) {
         "|{:-<14}|{:-<9}|{:->9}|{:->15}|{:->11}|{:->14}|{:->9}|{:->12}|{:->17}|",
         "", "", ":", ":", ":", ":", ":", ":", ":"
     );
-    let f = |row: &Value, key: &str| row[key].as_f64().unwrap_or(0.0);
+    // A figure the row does not have (the optimum's sampled ones on a house whose
+    // whole policy does not fit) is a dash.
+    let f = |row: &Value, key: &str, width: usize, digits: usize| match row[key].as_f64() {
+        Some(v) => format!("{v:>width$.digits$}"),
+        None => format!("{:>width$}", "-"),
+    };
     for row in out["rows"].as_array().into_iter().flatten() {
         println!(
-            "| {:<12} | {:<7} | {:>7.4} | {:>13.6} | {:>9.4} | {:>12.4} | {:>7.4} | {:>10.2} | {:>15.3} |",
+            "| {:<12} | {:<7} | {} | {} | {} | {} | {} | {} | {} |",
             row["policy"].as_str().unwrap_or("?"),
             row["start"].as_str().unwrap_or("?"),
-            f(row, "success"),
-            f(row, "exact_success"),
-            f(row, "collision"),
-            f(row, "empty_handed"),
-            f(row, "timeout"),
-            f(row, "mean_steps"),
-            f(row, "path_efficiency"),
+            f(row, "success", 7, 4),
+            f(row, "exact_success", 13, 6),
+            f(row, "collision", 9, 4),
+            f(row, "empty_handed", 12, 4),
+            f(row, "timeout", 7, 4),
+            f(row, "mean_steps", 10, 2),
+            f(row, "path_efficiency", 15, 3),
         );
     }
 }
