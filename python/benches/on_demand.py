@@ -7,6 +7,13 @@ held phase and its fetch phase), and the later ones in planned slices.
     househelper train --learner model --episodes 1000 --eval-episodes 2 --layout r4.toml --out r4.sqlite
     python python/benches/on_demand.py --policy r4.sqlite --slices 5
 
+A house of several obstacles takes them as ``obstacles=[...]``, and one whose obstacles
+walk with headings (SPEC §10) a heading each, drawn at random (``headings=[...]``):
+
+    househelper train --learner model --on-demand --episodes 1e5 --eval-episodes 10 \
+        --layout crates/core/layouts/two-heading.toml --out two-heading.sqlite
+    python python/benches/on_demand.py --policy two-heading.sqlite --slices 5
+
 Targets (issue 23): the first decision in a new slice at most 1 s on the default house
 refined by 4, every later one at most 2 us, peak memory at most 1 GB. The load average
 is printed with the figures: other work on the machine slows every one of them.
@@ -37,17 +44,23 @@ def main() -> None:
     loaded = time.perf_counter() - clock
     house = policy.house
     assert policy.on_demand, "not a policy planned on demand"
-    assert house.obstacles == 1, "a house of one obstacle"
+    k = house.obstacles
     free = list(house.free_cells)
     balls = list(house.ball_cells)
+    names = [None, "up", "down", "left", "right"]
     rng = np.random.default_rng(args.seed)
     firsts, situations = [], []
     for _ in range(args.slices):
-        human, robot, obstacle, ball = (free[i] for i in rng.choice(len(free), 4, replace=False))
+        human, robot, *rest = (free[i] for i in rng.choice(len(free), 3 + k, replace=False))
+        obstacles, ball = rest[:k], rest[k]
         ball = balls[rng.integers(len(balls))] if rng.random() < 0.5 else ball
-        if ball in (human, robot, obstacle):
-            ball = free[(free.index(human) + 1) % len(free)]
-        situation = {"robot": robot, "obstacle": obstacle, "human": human, "ball": ball}
+        step = 1
+        while ball in (human, robot, *obstacles):
+            ball = free[(free.index(human) + step) % len(free)]
+            step += 1
+        situation = {"robot": robot, "obstacles": obstacles, "human": human, "ball": ball}
+        if house.walk == "heading":
+            situation["headings"] = [names[i] for i in rng.integers(len(names), size=k)]
         before = policy.slices_planned
         start = time.perf_counter()
         policy.best_action(**situation)

@@ -279,7 +279,10 @@ impl PolicyFile {
         Ok(out)
     }
 
-    /// The policy planned on demand of run `id`: its law (table `model_counts`), its
+    /// The policy planned on demand of run `id`: its plan law (rebuilt from tables
+    /// `model_counts`, and on a house whose obstacles walk with headings
+    /// `model_heading_counts` and `model_cell_counts`, as training built it:
+    /// [`Estimate::plan_law`]), its
     /// rewards and discount, its planner's stopping rule and a cache of about `budget`
     /// bytes, which reads a phase the file holds when a decision first needs it (with
     /// the human's other phases, one range of the key) and plans the others, to the
@@ -302,7 +305,7 @@ impl PolicyFile {
             corrupt(&self.path, &format!("it is planned on demand but run {id} is not a model run and has no law"))
         })?;
         let criterion = Criterion::discounted(&info.config.rewards, info.config.gamma);
-        SlicePolicy::new(&self.house, estimate.law(), criterion, until, budget)
+        SlicePolicy::new(&self.house, estimate.plan_law(), criterion, until, budget)
             .map_err(|source| Error::Cache { path: self.path.clone(), source })
     }
 
@@ -668,7 +671,15 @@ impl PolicyFile {
             seen += 1;
         }
         if seen == 0 {
-            // A run that saw no move yet counted none by heading (nor by cell).
+            // A run that saw no move yet counted none by heading (nor by cell); one that
+            // saw moves on this house counted them by heading too (every row, zeros
+            // included), and plans by them.
+            if estimate.observations() > 0.0 {
+                return Err(bad(format!(
+                    "it is missing: the run counts {} obstacle turns (table `model_counts`) but none by heading",
+                    estimate.observations()
+                )));
+            }
             return Ok(Some(estimate));
         }
         if seen != PICTURES * househelper_core::HEADINGS {
@@ -677,7 +688,18 @@ impl PolicyFile {
         let estimate = estimate
             .with_headed_counts(headed)
             .ok_or_else(|| bad("a count is negative, not a number, or a move to a closed side".to_owned()))?;
-        self.cell_counts(id, estimate).map(Some)
+        let estimate = self.cell_counts(id, estimate)?;
+        // The plan law is read from all three tables: they must be one training's.
+        if let Some(reason) = estimate.inconsistency() {
+            return Err(corrupt(
+                &self.path,
+                &format!(
+                    "run {id}: tables `model_counts`, `model_heading_counts` and `model_cell_counts` disagree \
+                     ({reason})"
+                ),
+            ));
+        }
+        Ok(Some(estimate))
     }
 
     /// `estimate` with run `id`'s counts by (cell, picture, heading) (table

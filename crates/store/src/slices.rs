@@ -354,6 +354,135 @@ mod tests {
         assert!(err.contains("rows of its") && err.contains("live states"), "{err}");
     }
 
+    /// A small house whose obstacle keeps going the way it went (SPEC §10): 11 free
+    /// cells, 121 (human, ball) slices of 605 states a phase.
+    fn heading_house() -> House {
+        let text = "width = 4\nheight = 3\n[[furniture]]\nname = 't'\ncells = [[3, 2]]\n\
+                    [obstacles]\nwalk = \"heading\"\nkeep = 0.8\n";
+        House::from_toml(text).unwrap()
+    }
+
+    /// A model run of `house` planned on demand from 700 episodes, its evaluation of 200
+    /// episodes (which plans the slices it meets) saved at `dir/h.sqlite`.
+    fn heading_file(house: &House, dir: &Path) -> (PathBuf, househelper_core::Run) {
+        let config = Settings { learner: LearnerKind::Model, on_demand: true, ..Settings::DEFAULT }.config(700);
+        let stop = std::sync::atomic::AtomicBool::new(false);
+        let runs = househelper_core::train(house, &config, 42, 1, 700, &stop, &|_| {}).unwrap();
+        let query = househelper_core::EvalQuery { episodes: 200, ..househelper_core::EvalQuery::of_config(&config) };
+        let evaluation = query.run_on_demand(house, runs[0].state.on_demand().unwrap());
+        let record = crate::RunRecord {
+            run: &runs[0],
+            config: &config,
+            master_seed: 42,
+            evaluation,
+            eval_episodes: 200,
+            eval_seed: query.seed,
+            is_default: true,
+        };
+        let out = dir.join("h.sqlite");
+        crate::save(&out, house, &[record], false).unwrap();
+        (out, runs.into_iter().next().unwrap())
+    }
+
+    #[test]
+    fn a_heading_policy_planned_on_demand_plans_by_its_plan_law_wherever_it_is_planned() {
+        let house = heading_house();
+        let dir = tempfile::tempdir().unwrap();
+        let (path, run) = heading_file(&house, dir.path());
+        // Training planned with the law its whole-table plan uses: by (picture, heading).
+        let estimate = run.state.estimate().unwrap();
+        let trained = run.state.on_demand().unwrap();
+        assert!(estimate.heading_test().unwrap().headings_matter());
+        assert!(matches!(trained.law(), househelper_core::PlanLaw::Heading(_)), "{:?}", estimate.heading_test());
+        assert_eq!(trained.law(), &estimate.plan_law());
+        // The file rebuilds that law from its counts: the phases training planned, read
+        // back and planned again from the file, are the same bits.
+        let file = PolicyFile::open(&path).unwrap();
+        let fresh = file.slice_planner(0, u64::MAX).unwrap();
+        assert_eq!(fresh.law(), trained.law());
+        // The file lists them in the key's order (`human_x` first), the cache by index.
+        let mut listed = file.slices(0).unwrap();
+        listed.sort_unstable();
+        assert!(listed.len() > 20 && listed.len() == trained.cached().len(), "{} phases", listed.len());
+        for ((key, rows), &(h, b)) in trained.cached().iter().zip(&listed) {
+            assert_eq!(*key, (h, b));
+            assert_eq!(file.slice_rows(0, h, b).unwrap().as_ref(), Some(&**rows), "({h}, {b})");
+            assert_eq!(fresh.rows(h, b), *rows, "({h}, {b}) planned from the file");
+        }
+        drop(file);
+        // `plan --all`: every slice, each the training law's.
+        let every: Vec<(u32, u32)> =
+            (0..house.free_cells().len() as u32).flat_map(|h| house.slice_balls(h).map(move |b| (h, b))).collect();
+        let done = plan_slices(&path, None, &every, u64::MAX).unwrap();
+        assert_eq!(done.phases, 121 + 11);
+        let file = PolicyFile::open(&path).unwrap();
+        for s in 0..house.state_count() as State {
+            let p: Parts = house.parts_of(s);
+            if house.is_live(p) {
+                assert_eq!(file.q_row(0, p).unwrap(), Some(trained.q_row(p)), "state {s}");
+            }
+        }
+        // Plain SQL: the `policy` view keys each situation by the obstacle's heading too,
+        // and some moves differ by the heading alone.
+        let conn = rusqlite::Connection::open(&path).unwrap();
+        let (headings, rows): (i64, i64) = conn
+            .query_row("SELECT count(DISTINCT obstacle_heading), count(*) FROM policy", [], |r| {
+                Ok((r.get(0)?, r.get(1)?))
+            })
+            .unwrap();
+        assert_eq!((headings, rows as u64), (5, done.rows));
+        let differ: i64 = conn
+            .query_row(
+                "SELECT count(*) FROM (SELECT 1 FROM policy GROUP BY robot_x, robot_y, obstacle_x, obstacle_y, \
+                 human_x, human_y, holding, ball_x, ball_y HAVING count(DISTINCT action) > 1)",
+                [],
+                |r| r.get(0),
+            )
+            .unwrap();
+        assert!(differ > 0, "no move depends on the heading");
+    }
+
+    #[test]
+    fn a_heading_file_whose_heading_counts_are_missing_or_disagree_is_refused_naming_them() {
+        let house = heading_house();
+        let dir = tempfile::tempdir().unwrap();
+        let (path, _) = heading_file(&house, dir.path());
+        let broken = |name: &str, sql: &str| {
+            let copy = dir.path().join(name);
+            std::fs::copy(&path, &copy).unwrap();
+            rusqlite::Connection::open(&copy).unwrap().execute_batch(sql).unwrap();
+            (copy.clone(), std::fs::read(&copy).unwrap())
+        };
+        let cases = [
+            ("no-headings.sqlite", "DELETE FROM model_heading_counts;", "`model_heading_counts`): it is missing"),
+            (
+                "more-headings.sqlite",
+                "UPDATE model_heading_counts SET up = up + 5 WHERE picture = 15 AND heading = 0;",
+                "(picture 15 counts",
+            ),
+            ("no-cells.sqlite", "DELETE FROM model_cell_counts;", "`model_cell_counts` disagree (picture"),
+            (
+                "moved-cells.sqlite",
+                "UPDATE model_cell_counts SET up = up + 1 WHERE (cell_x, cell_y, picture, heading) = \
+                 (SELECT cell_x, cell_y, picture, heading FROM model_cell_counts WHERE up > 0 LIMIT 1);",
+                "but its cells",
+            ),
+            ("no-table.sqlite", "DROP TABLE model_heading_counts;", "table `model_heading_counts` is unreadable"),
+        ];
+        for (name, sql, want) in cases {
+            let (copy, before) = broken(name, sql);
+            // The file opens (its law is read when a slice is to be planned) and is
+            // refused then, naming the table; `plan` writes nothing.
+            let err = PolicyFile::open(&copy).unwrap().slice_planner(0, u64::MAX).unwrap_err().to_string();
+            assert!(err.contains(want) && err.contains(name), "{name}: {err}");
+            let err = plan_slices(&copy, None, &[(0, 5)], u64::MAX).unwrap_err().to_string();
+            assert!(err.contains(want), "{name}: {err}");
+            assert_eq!(std::fs::read(&copy).unwrap(), before, "{name}: nothing written");
+            let err = add_slices(&path, None, &[copy]).unwrap_err().to_string();
+            assert!(err.contains(want), "{name}: {err}");
+        }
+    }
+
     /// Every row of every table of a policy file, the time it was written aside.
     fn contents(path: &Path) -> Vec<String> {
         let conn = rusqlite::Connection::open(path).unwrap();

@@ -1,5 +1,6 @@
-//! A policy planned on demand ([`SlicePolicy`]): the model learner's law and planner
-//! settings, and a cache of (human, ball) slices bounded in bytes, each planned by
+//! A policy planned on demand ([`SlicePolicy`]): the model learner's plan law (by
+//! picture, or by picture and heading, or per cell: [`PlanLaw`]) and planner settings,
+//! and a cache of (human, ball) slices bounded in bytes, each planned by
 //! [`SlicePlanner`] the first time a decision needs it.
 
 use std::collections::HashMap;
@@ -7,7 +8,7 @@ use std::sync::atomic::{AtomicU32, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex, OnceLock};
 
 use crate::dp::slice_plan::{HeldPlan, PhasePlan, SlicePlanner};
-use crate::{Action, Criterion, Error, EstimatedLaw, House, Parts, Result, Until, best_lowest};
+use crate::{Action, Criterion, Error, House, Parts, PlanLaw, Result, Until, best_lowest};
 
 /// The Q rows of one phase of a slice, slice-local ([`House::slice_index`]).
 pub type SliceRows = Arc<Vec<[f32; 4]>>;
@@ -26,8 +27,9 @@ pub trait SliceSource: Send + Sync {
     fn phases(&self, human: u32) -> std::result::Result<HumanPhases, String>;
 }
 
-/// A greedy policy on the law `law` whose (human, ball) slices are planned when first
-/// needed ([`SlicePlanner`] with `criterion` until `until`) and kept in a cache of at
+/// A greedy policy on the law `law` (the model learner's [`PlanLaw`]: on a house whose
+/// obstacles walk with headings, by (picture, heading) or per cell when its estimate's
+/// tests find they matter) whose (human, ball) slices are planned when first needed ([`SlicePlanner`] with `criterion` until `until`) and kept in a cache of at
 /// most about `budget` bytes, the least recently used dropped first. Planning is a
 /// function of the law, the settings and the slice alone, so a slice's Q rows are the
 /// same bits whichever thread plans it, in whatever order the slices are met, and
@@ -48,7 +50,7 @@ pub trait SliceSource: Send + Sync {
 /// ```
 pub struct SlicePolicy {
     house: House,
-    law: EstimatedLaw,
+    law: PlanLaw,
     criterion: Criterion,
     until: Until,
     budget: u64,
@@ -105,8 +107,26 @@ impl PartialEq for SlicePolicy {
 impl SlicePolicy {
     /// The policy of `law` on `house`, planned with `criterion` until `until`, its
     /// slices in about `budget` bytes; refused ([`Error::Memory`]) when `budget` cannot
-    /// hold the planning of one slice ([`SlicePolicy::slice_bytes`]).
-    pub fn new(house: &House, law: EstimatedLaw, criterion: Criterion, until: Until, budget: u64) -> Result<Self> {
+    /// hold the planning of one slice ([`SlicePolicy::slice_bytes`]), and
+    /// ([`Error::Config`]) when `law` is a law per cell of a house with another number
+    /// of free cells.
+    pub fn new(
+        house: &House,
+        law: impl Into<PlanLaw>,
+        criterion: Criterion,
+        until: Until,
+        budget: u64,
+    ) -> Result<Self> {
+        let law = law.into();
+        if let PlanLaw::Cell(cells) = &law
+            && cells.cells() != house.free_cells().len()
+        {
+            return Err(Error::Config(format!(
+                "a law per cell of {} free cells cannot plan a house of {}",
+                cells.cells(),
+                house.free_cells().len()
+            )));
+        }
         let need = SlicePolicy::slice_bytes(house);
         if budget < need {
             return Err(Error::Memory {
@@ -145,7 +165,7 @@ impl SlicePolicy {
     /// The least bytes a cache needs: the planning of one slice ([`SlicePlanner::bytes`])
     /// and the Q rows of its two phases kept.
     pub fn slice_bytes(house: &House) -> u64 {
-        SlicePlanner::<EstimatedLaw>::bytes(house) + 2 * Self::rows_bytes(house)
+        SlicePlanner::<PlanLaw>::bytes(house) + 2 * Self::rows_bytes(house)
     }
 
     fn rows_bytes(house: &House) -> u64 {
@@ -162,7 +182,7 @@ impl SlicePolicy {
     }
 
     /// The law the slices are planned on.
-    pub fn law(&self) -> &EstimatedLaw {
+    pub fn law(&self) -> &PlanLaw {
         &self.law
     }
 
@@ -390,7 +410,7 @@ impl SlicePolicy {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{Controller, EvalQuery, QTable, Rewards, State};
+    use crate::{Controller, EstimatedLaw, EvalQuery, QTable, Rewards, State};
 
     /// A small house of two lazy obstacles: 66 sets of 12 free cells.
     fn small() -> House {

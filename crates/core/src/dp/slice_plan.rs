@@ -168,6 +168,72 @@ mod tests {
         }
     }
 
+    /// The estimate of exact counts of `house`'s obstacles walking with headings, the
+    /// obstacle at free cell `c` keeping its heading with `keep(c)`: 100 turns of each
+    /// (cell, picture, heading), split as SPEC §10's heading walk splits them.
+    fn headed_estimate(house: &House, keep: impl Fn(u32) -> f64) -> crate::Estimate {
+        use crate::{HEADINGS, PICTURES};
+        let free = house.free_cells().len();
+        let mut celled = vec![[0.0f64; 5]; free * PICTURES * HEADINGS];
+        let mut headed = [[[0.0f64; 5]; HEADINGS]; PICTURES];
+        let mut counts = [[0.0f64; 5]; PICTURES];
+        for (i, row) in celled.iter_mut().enumerate() {
+            let (cell, picture, heading) = (i / (PICTURES * HEADINGS), (i / HEADINGS) % PICTURES, i % HEADINGS);
+            crate::HeadingWalk::new(0.0, keep(cell as u32)).split(picture as u8, heading as u8, 100.0, row);
+            for o in 0..5 {
+                headed[picture][heading][o] += row[o];
+                counts[picture][o] += row[o];
+            }
+        }
+        let estimate = crate::Estimate::from_counts(counts).unwrap().with_headed_counts(headed).unwrap();
+        estimate.with_cell_counts(free, celled).unwrap()
+    }
+
+    /// On houses whose obstacles walk with headings (SPEC §10), the same fixed point
+    /// slice by slice for each law the model learner plans with: the house's own walk,
+    /// a law by (picture, heading) and a law per cell.
+    #[test]
+    fn slices_reach_the_whole_tables_fixed_point_with_headings() {
+        let heading = |count: u32, width: u32| {
+            let text = format!(
+                "width = {width}\nheight = 2\n[obstacles]\ncount = {count}\nwalk = \"heading\"\nkeep = 0.6\n"
+            );
+            House::from_toml(&text).unwrap()
+        };
+        let until = Until { tolerance: 1e-12, max_sweeps: 100_000 };
+        let criterion = Criterion::discounted(&Rewards::SPEC, 0.9);
+        for house in [heading(1, 4), heading(2, 3)] {
+            let by_heading = headed_estimate(&house, |_| 0.6).plan_law();
+            assert!(matches!(by_heading, crate::PlanLaw::Heading(_)), "the heading test finds headings");
+            let per_cell = headed_estimate(&house, |c| 0.2 * f64::from(c % 4)).plan_law();
+            assert!(matches!(per_cell, crate::PlanLaw::Cell(_)), "the cell test finds cells");
+            let walks: [&dyn ObstacleLaw; 3] = [house.walk(), &by_heading, &per_cell];
+            for (w, &walk) in walks.iter().enumerate() {
+                let whole = PlanQuery { until, ..PlanQuery::new(criterion) }.run(&house, walk, None);
+                let planner = SlicePlanner::new(&house, walk, criterion, until);
+                let mut checked = 0;
+                for human in 0..house.free_cells().len() as u32 {
+                    let held = planner.held(human);
+                    for ball in 0..=house.held() {
+                        let plan = planner.fetch(&held, ball);
+                        let start = house.slice_start(human, ball) as usize;
+                        for (i, (&v, row)) in plan.values.iter().zip(&plan.q).enumerate() {
+                            let (state, w_value) = ((start + i) as crate::State, whole.values[start + i]);
+                            assert!((v - w_value).abs() < 1e-9, "law {w} ({human}, {ball}) {i}: {v} vs {w_value}");
+                            let full = whole.q.row(state);
+                            let best = full.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+                            let chosen = crate::best_lowest(row) as usize;
+                            assert!(full[chosen] >= best - 1e-6, "law {w} ({human}, {ball}) {i}: {row:?} vs {full:?}");
+                            checked += usize::from(v > 0.0);
+                        }
+                    }
+                }
+                let valued = whole.values.iter().filter(|&&v| v > 0.0).count();
+                assert!(checked == valued && valued > 1000, "law {w}: {checked} states with a value of {valued}");
+            }
+        }
+    }
+
     #[test]
     fn a_held_phase_converges_on_its_own_and_every_ball_reads_it() {
         let house = House::default();

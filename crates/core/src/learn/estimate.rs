@@ -204,6 +204,46 @@ impl Estimate {
         Ok(turns)
     }
 
+    /// What makes the counts by heading and by cell disagree with the counts by picture,
+    /// if anything: each move counted by (picture, heading) is counted by picture too
+    /// (so by heading at most as often, a camera's first frames aside), and each is
+    /// counted by (cell, picture, heading) once (so those add up to it). Sums are
+    /// compared to `1e-9` of their size, the rounding of fractional parts added in
+    /// other orders.
+    pub fn inconsistency(&self) -> Option<String> {
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * a.abs().max(b.abs()).max(1.0);
+        let headed = self.headed.as_deref()?;
+        for (picture, (table, by_picture)) in headed.iter().zip(&self.counts).enumerate() {
+            for (o, &all) in by_picture.iter().enumerate() {
+                let by_heading: f64 = table.iter().map(|row| row[o]).sum();
+                if by_heading > all && !close(by_heading, all) {
+                    return Some(format!(
+                        "picture {picture} counts {by_heading} `{}` moves by heading but {all} in all",
+                        MOVE_NAMES[o]
+                    ));
+                }
+            }
+        }
+        let celled = self.celled.as_deref()?;
+        for picture in 0..PICTURES {
+            for heading in 0..HEADINGS {
+                for o in 0..5 {
+                    let i = picture * HEADINGS + heading;
+                    let by_cell: f64 = celled.iter().skip(i).step_by(PICTURES * HEADINGS).map(|row| row[o]).sum();
+                    let want = headed[picture][heading][o];
+                    if !close(by_cell, want) {
+                        return Some(format!(
+                            "picture {picture} heading `{}` counts {want} `{}` moves but its cells {by_cell}",
+                            crate::HEADING_NAMES[heading],
+                            MOVE_NAMES[o]
+                        ));
+                    }
+                }
+            }
+        }
+        None
+    }
+
     /// The heading test of the moves counted by heading (`None` on a random-walk house).
     pub fn heading_test(&self) -> Option<HeadingTest> {
         self.headed.as_deref().map(HeadingTest::of)

@@ -285,6 +285,11 @@ impl CellLaw {
         CellLaw { shares }
     }
 
+    /// The free cells it has a law for.
+    pub fn cells(&self) -> usize {
+        self.shares.len() / (PICTURES * HEADINGS)
+    }
+
     /// The probabilities of the outcomes of an obstacle at free cell `cell` in
     /// `picture` with heading `heading`.
     pub fn shares(&self, cell: u32, picture: u8, heading: u8) -> &[f64; 5] {
@@ -315,6 +320,13 @@ pub enum PlanLaw {
     Heading(HeadingLaw),
     /// By cell, picture and heading.
     Cell(CellLaw),
+}
+
+/// A law by picture alone plans as [`PlanLaw::Picture`].
+impl From<EstimatedLaw> for PlanLaw {
+    fn from(law: EstimatedLaw) -> Self {
+        PlanLaw::Picture(law)
+    }
 }
 
 impl ObstacleLaw for PlanLaw {

@@ -285,7 +285,8 @@ impl Run {
         planned.values
     }
 
-    /// The plan on demand of `estimate`'s law: a [`SlicePolicy`] whose slices are
+    /// The plan on demand of `estimate`'s plan law ([`Estimate::plan_law`], as the
+    /// whole-table plan's): a [`SlicePolicy`] whose slices are
     /// planned when a decision first needs them, so nothing is planned yet. Its point
     /// is added to `plans` with an empty evaluation, which the run's evaluation fills
     /// in ([`ModelState::evaluated`]: the slices it meets are the ones planned). The
@@ -301,9 +302,10 @@ impl Run {
         let criterion = Criterion::discounted(&config.rewards, config.gamma);
         let budget = config.cache_memory.unwrap_or_else(crate::default_max_memory);
         let budget = budget.max(SlicePolicy::slice_bytes(house));
-        // The picture law: planning on demand takes SPEC §9's walks only (it refuses the
-        // walks with headings before training), where `plan_law` is that law.
-        let policy = SlicePolicy::new(house, estimate.law(), criterion, until, budget).expect("a budget of one slice");
+        // The law the whole-table plan uses: with headings (or per cell) when the
+        // estimate's tests find they change the moves (SPEC §10).
+        let policy =
+            SlicePolicy::new(house, estimate.plan_law(), criterion, until, budget).expect("a budget of one slice");
         plans.push(PlanPoint {
             episodes: self.episodes,
             observations: estimate.observations(),

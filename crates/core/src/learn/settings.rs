@@ -197,11 +197,11 @@ impl TrainConfig {
         self.learner.learner().check(self)?;
         // SPEC §10: Q-learning's table is the house's, whose states hold the headings
         // (the heading walk) but also the destinations (the goal walk), which no policy
-        // may see; a plan on demand plans by picture. Refused rather than learned as if
-        // the obstacles walked at random, or from what no camera sees. The model
-        // learner plans with headings when its heading test finds they matter.
+        // may see. Refused rather than learned from what no camera sees. The model
+        // learner plans with headings when its heading test finds they matter, by slices
+        // too.
         if self.on_demand {
-            house.walk().random_for("planning on demand")?;
+            check_on_demand(house)?;
         }
         if self.learner != LearnerKind::Model {
             house.walk().headings_for(&format!("the learner `{}`", self.learner.name()))?;
@@ -248,6 +248,21 @@ impl TrainConfig {
             return bad("start `layout` needs a layout with a [start] table".to_owned());
         }
         Ok(())
+    }
+}
+
+/// Refuses planning on demand on a house whose obstacles walk to destinations (SPEC
+/// §10's goal walk): a slice's states would hold the destinations, which no policy may
+/// see.
+fn check_on_demand(house: &House) -> Result<()> {
+    match house.walk() {
+        crate::HouseWalk::Goal(_) => Err(Error::WalkNotSupported {
+            walk: house.walk().name(),
+            what: "planning on demand (its slices' states would hold the obstacles' destinations, which no policy \
+                   may see)"
+                .to_owned(),
+        }),
+        _ => Ok(()),
     }
 }
 
@@ -512,6 +527,7 @@ impl TrainSpec {
         // The model learner plans a house whose whole table does not fit on demand.
         if config.learner == LearnerKind::Model && whole.is_err() && humans.is_none() {
             config.on_demand = true;
+            check_on_demand(house)?;
         }
         if !config.on_demand {
             whole?;
