@@ -73,3 +73,30 @@ fn plan_adds_slices_and_bad_cells_leave_the_file_byte_for_byte() {
     assert_eq!((e["phases_planned"].as_u64(), e["exact"].is_null()), (Some(0), true), "{e}");
     assert!(e["success"].as_f64().unwrap() > 0.5, "{e}");
 }
+
+#[test]
+fn a_heading_house_is_planned_on_demand_and_sql_keys_its_rows_by_heading() {
+    // SPEC §10's heading walk: trained on demand, every slice added by `plan`, each
+    // row keyed by the obstacle's heading; `eval` then reads every slice.
+    let dir = tempfile::tempdir().unwrap();
+    let layout = dir.path().join("heading.toml");
+    std::fs::write(&layout, "width = 4\nheight = 2\n[obstacles]\nwalk = \"heading\"\nkeep = 0.8\n").unwrap();
+    let out = dir.path().join("h.sqlite");
+    let (layout, out_s) = (layout.to_str().unwrap(), out.to_str().unwrap());
+    let train = ["train", "--learner", "model", "--on-demand", "--episodes", "500", "--eval-episodes", "30"];
+    let o = househelper(&[&train[..], &["--layout", layout, "--out", out_s, "--json"]].concat());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = househelper(&["plan", out_s, "--all", "--json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let all: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(all["phases"].as_u64(), Some(8 * 7 + 8), "{all}");
+    let conn = rusqlite::Connection::open(&out).unwrap();
+    let (headings, rows): (i64, i64) = conn
+        .query_row("SELECT count(DISTINCT obstacle_heading), count(*) FROM policy", [], |r| Ok((r.get(0)?, r.get(1)?)))
+        .unwrap();
+    assert_eq!((headings, rows.cast_unsigned()), (5, all["rows"].as_u64().unwrap()));
+    let o = househelper(&["eval", out_s, "--episodes", "300", "--json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let e: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(e["phases_planned"].as_u64(), Some(0), "{e}");
+}

@@ -137,3 +137,40 @@ def test_bad_slices_are_refused_naming_the_argument_and_nothing_is_written(train
     hh.train(house=hh.House.from_toml_text(LAYOUT), episodes=100, eval_episodes=10, out=whole)
     with pytest.raises(hh.PolicyFileError, match="whole-table policy, not one planned on demand"):
         hh.plan_slices(whole)
+
+
+# A small house whose obstacle keeps going the way it went (SPEC §10): 8 free cells.
+HEADING = 'width = 4\nheight = 2\n[obstacles]\nwalk = "heading"\nkeep = 0.8\n'
+
+
+def test_a_heading_house_planned_on_demand_answers_as_its_sql_view_and_the_command_line(tmp_path: Path) -> None:
+    cli = os.environ.get("HOUSEHELPER_BIN")
+    out = tmp_path / "h.sqlite"
+    hh.train(house=hh.House.from_toml_text(HEADING), episodes=500, eval_episodes=30, learner="model",
+             on_demand=True, out=out)  # fmt: skip
+    empty = _without(out, tmp_path / "empty.sqlite", "1")
+    planned = tmp_path / "planned.sqlite"
+    shutil.copy(empty, planned)
+    done = hh.plan_slices(planned)
+    assert done["phases"] == 8 * 7 + 8
+    if cli:
+        # `househelper plan --all` writes the same rows as Python.
+        shutil.copy(empty, tmp_path / "cli.sqlite")
+        ran = subprocess.run([cli, "plan", str(tmp_path / "cli.sqlite"), "--all"], capture_output=True, text=True)
+        assert ran.returncode == 0, ran.stderr
+        assert _rows(tmp_path / "cli.sqlite") == _rows(planned)
+    # The policy view keys each row by the obstacle's heading; a policy loaded from the
+    # file without slices plans each slice once and answers every row as the view does.
+    names = {-1: None, 0: "up", 1: "down", 2: "left", 3: "right"}
+    with sqlite3.connect(planned) as db:
+        view = db.execute(
+            "SELECT robot_x, robot_y, obstacle_x, obstacle_y, obstacle_heading, human_x, human_y, ball_x, ball_y, "
+            "action FROM policy"
+        ).fetchall()
+    assert {row[4] for row in view} == set(names) and len(view) == done["rows"]
+    policy = hh.Policy.load(empty)
+    for rx, ry, ox, oy, heading, hx, hy, bx, by, action in view:
+        ball = None if bx is None else (bx, by)
+        got = policy.best_action((rx, ry), (ox, oy), (hx, hy), ball, headings=[names[heading]])
+        assert int(got) == action, (rx, ry, ox, oy, heading, hx, hy, bx, by)
+    assert policy.slices_planned == 8 * 7 + 8, "each phase planned once"
