@@ -351,7 +351,8 @@ fn the_walks_not_yet_modelled_are_refused_by_name() {
     let goal = "crates/core/layouts/people-goal.toml";
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("p.db");
-    let o = househelper(&["train", "--layout", goal, "--on-demand", "--learner", "model", "--out", out.to_str().unwrap()]);
+    let o =
+        househelper(&["train", "--layout", goal, "--on-demand", "--learner", "model", "--out", out.to_str().unwrap()]);
     assert_fails(&o, "walk `goal` is not yet supported by planning on demand (its slices' states would hold");
     let o = househelper(&["train", "--layout", goal, "--episodes", "10", "--out", out.to_str().unwrap()]);
     assert_fails(&o, "walk `goal` is not yet supported by the learner `q`");

@@ -195,9 +195,8 @@ mod tests {
     #[test]
     fn slices_reach_the_whole_tables_fixed_point_with_headings() {
         let heading = |count: u32, width: u32| {
-            let text = format!(
-                "width = {width}\nheight = 2\n[obstacles]\ncount = {count}\nwalk = \"heading\"\nkeep = 0.6\n"
-            );
+            let text =
+                format!("width = {width}\nheight = 2\n[obstacles]\ncount = {count}\nwalk = \"heading\"\nkeep = 0.6\n");
             House::from_toml(&text).unwrap()
         };
         let until = Until { tolerance: 1e-12, max_sweeps: 100_000 };

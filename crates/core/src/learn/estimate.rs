@@ -206,8 +206,8 @@ impl Estimate {
 
     /// What makes the counts by heading and by cell disagree with the counts by picture,
     /// if anything: each move counted by (picture, heading) is counted by picture too
-    /// (so by heading at most as often, a camera's first frames aside), and each is
-    /// counted by (cell, picture, heading) once (so those add up to it). Sums are
+    /// (so by heading at most as often: a camera log's first frames count by picture
+    /// only), and by (cell, picture, heading) once (so those add up to it). Sums are
     /// compared to `1e-9` of their size, the rounding of fractional parts added in
     /// other orders.
     pub fn inconsistency(&self) -> Option<String> {
@@ -225,12 +225,11 @@ impl Estimate {
             }
         }
         let celled = self.celled.as_deref()?;
-        for picture in 0..PICTURES {
-            for heading in 0..HEADINGS {
-                for o in 0..5 {
-                    let i = picture * HEADINGS + heading;
+        for (picture, table) in headed.iter().enumerate() {
+            for (heading, row) in table.iter().enumerate() {
+                let i = picture * HEADINGS + heading;
+                for (o, &want) in row.iter().enumerate() {
                     let by_cell: f64 = celled.iter().skip(i).step_by(PICTURES * HEADINGS).map(|row| row[o]).sum();
-                    let want = headed[picture][heading][o];
                     if !close(by_cell, want) {
                         return Some(format!(
                             "picture {picture} heading `{}` counts {want} `{}` moves but its cells {by_cell}",

@@ -510,6 +510,7 @@ mod tests {
     fn on_a_heading_house_the_learner_finds_that_headings_matter_and_plans_with_them() {
         let (keep, house) = (0.8, heading_house(0.8));
         let (estimate, _) = experience(&house, &config(), 3, 0..2000);
+        assert_eq!(estimate.inconsistency(), None, "a reader takes back what training counts");
         let test = estimate.heading_test().unwrap();
         assert!(test.headings_matter() && test.p_value < 1e-6, "{test}");
         let cells = estimate.cell_test().unwrap();
@@ -571,6 +572,25 @@ mod tests {
         // picture alone, the full-information bound 0.8854.
         let (celled, plain) = (success(&law, 6), success(&estimate.law(), 6));
         assert!(celled > plain + 0.002, "{celled} {plain}");
+    }
+
+    #[test]
+    fn two_alike_walkers_are_counted_by_picture_heading_and_cell_alike() {
+        // Two obstacles with headings: every move is counted by picture, by heading and
+        // by cell alike (a step two readings explain, half for each), so the tables agree.
+        let house = House::from_toml("width = 4\nheight = 3\n[obstacles]\ncount = 2\nwalk = \"heading\"\nkeep = 0.6\n")
+            .unwrap();
+        let (estimate, _) = experience(&house, &config(), 3, 0..300);
+        assert!(estimate.observations() > 1000.0, "{}", estimate.observations());
+        assert_eq!(estimate.inconsistency(), None);
+        let mut more = estimate.clone();
+        more.add(&estimate);
+        assert_eq!(more.inconsistency(), None);
+        let mut counts = *estimate.counts();
+        counts[15][1] -= 1.0;
+        let fewer = Estimate::from_counts(counts).unwrap().with_headed_counts(*estimate.headed_counts().unwrap());
+        let err = fewer.unwrap().inconsistency().unwrap();
+        assert!(err.starts_with("picture 15 counts") && err.ends_with("in all"), "{err}");
     }
 
     #[test]

@@ -639,4 +639,24 @@ mod tests {
         let small = TrainSpec { max_memory: Some(100 << 20), ..base };
         assert!(check(TrainSpec { seeds: 4, ..small }).contains("use fewer seeds"));
     }
+
+    #[test]
+    fn the_heading_walk_is_planned_on_demand_and_the_goal_walk_refused_even_when_it_does_not_fit() {
+        let walk = |keys: &str| House::from_toml(&format!("width = 4\nheight = 3\n[obstacles]\n{keys}\n")).unwrap();
+        let heading = walk("walk = \"heading\"\nkeep = 0.6");
+        let goal = walk("walk = \"goal\"\ndestinations = [[0, 0], [3, 2]]\nrationality = 1.0");
+        let model = Settings { learner: LearnerKind::Model, ..Settings::DEFAULT };
+        let asked = TrainSpec { settings: Settings { on_demand: true, ..model }, ..TrainSpec::DEFAULT };
+        assert!(asked.check(&heading, None).unwrap().on_demand);
+        // A table above the memory limit: the model learner plans on demand untold.
+        let tight = TrainSpec { settings: model, max_memory: Some(1 << 20), ..TrainSpec::DEFAULT };
+        assert!(tight.check(&heading, None).unwrap().on_demand);
+        for spec in [asked, tight] {
+            let err = spec.check(&goal, None).unwrap_err().to_string();
+            assert!(
+                err.starts_with("walk `goal` is not yet supported by planning on demand (its slices' states"),
+                "{err}"
+            );
+        }
+    }
 }
