@@ -202,7 +202,8 @@ class Policy:
 
         A policy planned on demand (``househelper train --learner model --on-demand``,
         or a house whose whole table does not fit) reads its law (``on_demand`` is
-        ``True``); the first lookup in a (human, ball) slice reads it from the file, or
+        ``True``; on a heading-walk house the law by heading or per cell its training
+        planned with); the first lookup in a (human, ball) slice reads it from the file, or
         plans it if the file lacks it, without the GIL, and later ones read the cache of
         at most ``max_memory`` bytes; ``humans`` is refused, and so are ``q_table()``,
         ``q_rows()`` and ``policy_map()``.
