@@ -389,17 +389,25 @@ def test_two_workers_make_the_one_machine_file_on_the_loopback(local_ray: None, 
 SLICES_HOUSE = 'width = 4\nheight = 3\n[obstacles]\ncount = 2\n\n[[furniture]]\nname = "table"\ncells = [[2, 0]]\n'
 
 
-def _on_demand_policy(folder: Path) -> Path:
-    """A model learner's policy planned on demand of ``SLICES_HOUSE``, holding the few
-    slices its evaluation met."""
+#: The same map with one obstacle that keeps going the way it went (SPEC §10): its
+#: policy plans with the law by heading its training found.
+HEADING_SLICES_HOUSE = (
+    'width = 4\nheight = 3\n[obstacles]\nwalk = "heading"\nkeep = 0.8\n\n[[furniture]]\nname = "table"\ncells = [[2, 0]]\n'
+)
+
+
+def _on_demand_policy(folder: Path, layout: str = SLICES_HOUSE) -> Path:
+    """A model learner's policy planned on demand of ``layout``, holding the few slices
+    its evaluation met."""
     out = folder / "on-demand.sqlite"
-    house = hh.House.from_toml_text(SLICES_HOUSE)
+    house = hh.House.from_toml_text(layout)
     hh.train(200, house=house, learner="model", on_demand=True, eval_episodes=5, out=out)
     return out
 
 
-def test_slices_planned_in_ray_tasks_make_the_one_process_file(local_ray: None, tmp_path: Path) -> None:
-    path = _on_demand_policy(tmp_path)
+@pytest.mark.parametrize("layout", [SLICES_HOUSE, HEADING_SLICES_HOUSE], ids=["random", "heading"])
+def test_slices_planned_in_ray_tasks_make_the_one_process_file(local_ray: None, tmp_path: Path, layout: str) -> None:
+    path = _on_demand_policy(tmp_path, layout)
     one = tmp_path / "one.sqlite"
     one.write_bytes(path.read_bytes())
     alone = hh.plan_slices(one)
