@@ -2,7 +2,8 @@
 with ``Policy.load``; a lookup in a slice the file lacks plans it (once), and its
 answer is the one the file gave before the slice was taken out; slices planned from
 Python (``plan_slices``) are the command line's, and copies planned apart add up to
-the file one plan writes (``add_slices``)."""
+the file one plan writes (``add_slices``); on a heading-walk house (SPEC §10) too, each
+lookup with the obstacle's heading answering as the file's ``policy`` view."""
 
 from __future__ import annotations
 
