@@ -285,7 +285,8 @@ impl Run {
         planned.values
     }
 
-    /// The plan on demand of `estimate`'s law: a [`SlicePolicy`] whose slices are
+    /// The plan on demand of `estimate`'s plan law ([`Estimate::plan_law`], as the
+    /// whole-table plan's): a [`SlicePolicy`] whose slices are
     /// planned when a decision first needs them, so nothing is planned yet. Its point
     /// is added to `plans` with an empty evaluation, which the run's evaluation fills
     /// in ([`ModelState::evaluated`]: the slices it meets are the ones planned). The
@@ -301,9 +302,10 @@ impl Run {
         let criterion = Criterion::discounted(&config.rewards, config.gamma);
         let budget = config.cache_memory.unwrap_or_else(crate::default_max_memory);
         let budget = budget.max(SlicePolicy::slice_bytes(house));
-        // The picture law: planning on demand takes SPEC §9's walks only (it refuses the
-        // walks with headings before training), where `plan_law` is that law.
-        let policy = SlicePolicy::new(house, estimate.law(), criterion, until, budget).expect("a budget of one slice");
+        // The law the whole-table plan uses: with headings (or per cell) when the
+        // estimate's tests find they change the moves (SPEC §10).
+        let policy =
+            SlicePolicy::new(house, estimate.plan_law(), criterion, until, budget).expect("a budget of one slice");
         plans.push(PlanPoint {
             episodes: self.episodes,
             observations: estimate.observations(),
@@ -508,6 +510,7 @@ mod tests {
     fn on_a_heading_house_the_learner_finds_that_headings_matter_and_plans_with_them() {
         let (keep, house) = (0.8, heading_house(0.8));
         let (estimate, _) = experience(&house, &config(), 3, 0..2000);
+        assert_eq!(estimate.inconsistency(), None, "a reader takes back what training counts");
         let test = estimate.heading_test().unwrap();
         assert!(test.headings_matter() && test.p_value < 1e-6, "{test}");
         let cells = estimate.cell_test().unwrap();
@@ -569,6 +572,25 @@ mod tests {
         // picture alone, the full-information bound 0.8854.
         let (celled, plain) = (success(&law, 6), success(&estimate.law(), 6));
         assert!(celled > plain + 0.002, "{celled} {plain}");
+    }
+
+    #[test]
+    fn two_alike_walkers_are_counted_by_picture_heading_and_cell_alike() {
+        // Two obstacles with headings: every move is counted by picture, by heading and
+        // by cell alike (a step two readings explain, half for each), so the tables agree.
+        let house = House::from_toml("width = 4\nheight = 3\n[obstacles]\ncount = 2\nwalk = \"heading\"\nkeep = 0.6\n")
+            .unwrap();
+        let (estimate, _) = experience(&house, &config(), 3, 0..300);
+        assert!(estimate.observations() > 1000.0, "{}", estimate.observations());
+        assert_eq!(estimate.inconsistency(), None);
+        let mut more = estimate.clone();
+        more.add(&estimate);
+        assert_eq!(more.inconsistency(), None);
+        let mut counts = *estimate.counts();
+        counts[15][1] -= 1.0;
+        let fewer = Estimate::from_counts(counts).unwrap().with_headed_counts(*estimate.headed_counts().unwrap());
+        let err = fewer.unwrap().inconsistency().unwrap();
+        assert!(err.starts_with("picture 15 counts") && err.ends_with("in all"), "{err}");
     }
 
     #[test]
