@@ -121,6 +121,35 @@ fn compare_lists_every_policy_and_the_optimum_is_best() {
 }
 
 #[test]
+fn compare_gives_the_optimum_by_slices_where_its_whole_policy_does_not_fit() {
+    // With 1 MB the exact evaluations (one slice a thread) fit and the optimum's whole
+    // policy (its action at every step to go of every state: 3.5 MB) does not: its row
+    // keeps the exact success, which is `solve`'s, and leaves the sampled figures out.
+    let dir = tempfile::tempdir().unwrap();
+    let layout = small_layout(dir.path());
+    let layout = layout.to_str().unwrap();
+    let solved = json(&["solve", "--layout", layout, "--json"]);
+    let args = ["compare", "--layout", layout, "--episodes", "500", "--max-memory", "1M"];
+    let o = househelper(&[&args[..], &["--json"]].concat());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(stderr.contains("optimal: exact success only, no sampled episodes"), "{stderr}");
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let rows = v["rows"].as_array().unwrap();
+    for (start, key) in [("uniform", "success_uniform"), ("layout", "success_start")] {
+        let row = rows.iter().find(|r| r["policy"] == "optimal" && r["start"] == start).unwrap();
+        assert!((f(row, "exact_success") - f(&solved, key)).abs() < 1e-12, "{row} against {solved}");
+        assert_eq!(row["success"], Value::Null, "{row}");
+        let astar = rows.iter().find(|r| r["policy"] == "astar-replan" && r["start"] == start).unwrap();
+        assert!(f(astar, "exact_success") <= f(row, "exact_success") + 1e-9, "{astar}");
+        assert!(astar["success"].is_f64(), "{astar}");
+    }
+    let text = String::from_utf8_lossy(&househelper(&args).stdout).into_owned();
+    let line = text.lines().find(|l| l.starts_with("| optimal      | uniform")).unwrap_or_else(|| panic!("{text}"));
+    assert!(line.contains("0.980429") && line.contains(" - |"), "{line}");
+}
+
+#[test]
 fn bad_eval_arguments_are_refused_clearly() {
     let dir = tempfile::tempdir().unwrap();
     let file = trained(dir.path());
