@@ -2,13 +2,16 @@
 //! --example model_on_walks -- LAYOUT EPISODES [STEPS]` trains one model run (seed 1) on
 //! `EPISODES` episodes, prints its heading and cell tests, and evaluates exactly within `STEPS` steps
 //! (100 by default) its policy, the policy planned on the same counts by picture alone
-//! (SPEC §9's state), and the optimum (the full-information bound with the goal walk,
-//! which no command writes a policy file of).
+//! (SPEC §9's state), and the optimum (the full-information bound with the goal walk).
+//! Each policy's table is over the index of the house's policy (`House::policy_house`),
+//! evaluated on the house's own chain through its view.
 
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
-use househelper_core::{Controller, Criterion, House, LearnerKind, PlanQuery, Settings, Solver, exact_evaluate, train};
+use househelper_core::{
+    Controller, Criterion, House, LearnerKind, PlanQuery, Sees, Settings, Solver, exact_evaluate_elsewhere, train,
+};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().collect();
@@ -30,14 +33,19 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     if let Some(test) = estimate.cell_test() {
         println!("cell test: {}", test.cells_text());
     }
-    let exact = |q| exact_evaluate(&house, &Controller::Greedy(q), steps).uniform;
+    let index = house.policy_house();
+    let exact = |q| {
+        exact_evaluate_elsewhere(&index, &Controller::Greedy(q), Sees::of(&house), &house, steps)
+            .expect("a table of the house's policy")
+            .uniform
+    };
     let learned = exact(&runs[0].q);
     println!(
         "learned, exact within {steps} steps from uniform starts: success {:.6}, collision {:.6}",
         learned.success, learned.collision
     );
     let criterion = Criterion::discounted(&config.rewards, config.gamma);
-    let plain = PlanQuery::new(criterion).run(&house, &estimate.law(), None).q;
+    let plain = PlanQuery::new(criterion).run(&index, &estimate.law(), None).q;
     let plain = exact(&plain);
     println!("the same counts by picture alone: success {:.6}, collision {:.6}", plain.success, plain.collision);
     let optimum = Solver::new(&house).solve(steps).success_uniform();

@@ -3,11 +3,11 @@
 //! `--layouts`, the robustness table of `robustness.rs`.
 
 use anyhow::{Context as _, bail};
-use househelper_core::{Baseline, Controller, EvalSummary, Settings, StartDistribution};
+use househelper_core::{Baseline, Controller, EvalSummary, HouseWalk, Settings, StartDistribution};
 use serde_json::{Value, json};
 
 use crate::args::CompareArgs;
-use crate::eval_cmd::{baseline_controller, chain_of, exact, load, rates_for, sample, summary_with};
+use crate::eval_cmd::{baseline_controller, chain_of, exact, goal_bound, load, rates_for, sample, summary_with};
 
 pub(crate) fn run(args: &CompareArgs) -> anyhow::Result<()> {
     if !args.walks.is_empty() || !args.layouts.is_empty() {
@@ -51,7 +51,19 @@ pub(crate) fn run(args: &CompareArgs) -> anyhow::Result<()> {
         controllers.push(own.seen_through(&house, l.sees(&house)).context("cannot read the policy in this house")?);
     }
     let limit = crate::memory_limit(settings.max_memory);
-    controllers.push(baseline_controller(&house, Baseline::Optimal, max_steps, limit)?);
+    // The goal walk's optimum sees the destinations (SPEC §10): not a policy to play,
+    // but a bound, given below the table for each start.
+    let goal = matches!(house.walk(), HouseWalk::Goal(_));
+    if !goal {
+        controllers.push(baseline_controller(&house, Baseline::Optimal, max_steps, limit)?);
+    }
+    let mut bound = serde_json::Map::new();
+    if goal {
+        for &start in &starts {
+            let b = goal_bound(&house, start, max_steps, limit)?.expect("a goal house has a bound");
+            bound.insert(start.name().to_owned(), b.into());
+        }
+    }
     let mut rows = Vec::new();
     for controller in &controllers {
         let (exact, _) = exact(&house, controller, max_steps, limit)?;
@@ -75,6 +87,10 @@ pub(crate) fn run(args: &CompareArgs) -> anyhow::Result<()> {
         "seed": settings.seed.unwrap_or(househelper_core::EVAL_SEED),
         "rows": rows,
     });
+    let mut out = out;
+    if goal {
+        out["bound"] = json!({ "success": bound, "upper_bound": true, "sees": "destinations" });
+    }
     if settings.json {
         println!("{out}");
     } else {
@@ -119,6 +135,15 @@ fn print_table(out: &Value) {
             f(row, "timeout"),
             f(row, "mean_steps"),
             f(row, "path_efficiency"),
+        );
+    }
+    if let Some(bound) = out["bound"]["success"].as_object() {
+        let each: Vec<String> =
+            bound.iter().map(|(start, b)| format!("{start} {:.6}", b.as_f64().unwrap_or(0.0))).collect();
+        println!(
+            "full-information bound on exact success (the optimum that sees the destinations no policy may: an upper \
+             bound, not a policy): {}",
+            each.join(", ")
         );
     }
 }

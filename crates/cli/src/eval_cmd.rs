@@ -8,8 +8,8 @@ use std::time::Instant;
 use anyhow::{Context as _, bail};
 use househelper_core::{
     Baseline, Controller, EVAL_SEED, EvalQuery, EvalSummary, Evaluation, ExactEvaluation, House, HouseWalk, Humans,
-    QTable, Rates, Sees, Settings, SlicePolicy, StartDistribution, State, check_memory, exact_bytes, exact_evaluate,
-    map_difference, policy_bytes, solver_bytes, wilson_interval,
+    QTable, Rates, Sees, Settings, SlicePolicy, SliceSolver, StartDistribution, State, check_bytes, check_memory,
+    exact_bytes, exact_evaluate, map_difference, policy_bytes, solver_bytes, wilson_interval,
 };
 use househelper_store::PolicyFile;
 use serde_json::{Value, json};
@@ -247,6 +247,28 @@ pub(crate) fn rates_for(exact: &ExactEvaluation, start: StartDistribution) -> Ra
     }
 }
 
+/// With the goal walk, the full-information optimum's success within `max_steps` from
+/// `start` (the destinations seen: an upper bound for every policy, SPEC §10), once the
+/// solver's slices are known to fit in `limit`; `None` with the other walks.
+pub(crate) fn goal_bound(house: &House, start: StartDistribution, max_steps: u32, limit: u64) -> anyhow::Result<Option<f64>> {
+    if !matches!(house.walk(), HouseWalk::Goal(_)) {
+        return Ok(None);
+    }
+    let threads = rayon::current_num_threads() as u64;
+    let bytes = SliceSolver::bytes(house, max_steps) * threads;
+    check_bytes(&format!("the full-information bound, {threads} slice(s) at once"), bytes, house, limit)?;
+    let solver = SliceSolver::new(house, max_steps);
+    Ok(Some(match start {
+        StartDistribution::Uniform => solver.uniform().success,
+        StartDistribution::Layout => house.layout_start_value(|p| solver.value(p)).unwrap_or(0.0),
+    }))
+}
+
+/// Puts the goal walk's full-information bound `bound` into `more`, labelled as one.
+fn out_bound(more: &mut Value, bound: f64) {
+    more["bound"] = json!({ "success": bound, "upper_bound": true, "sees": "destinations" });
+}
+
 /// Live states (situations that can occur) that the learner never visited.
 fn unvisited_live(house: &House, table: &QTable) -> (u64, u64) {
     let (mut live, mut unvisited) = (0u64, 0u64);
@@ -313,12 +335,18 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
     }
     let sampled = sample(&house, &controller, start, max_steps, settings, humans);
     let exact = (!no_exact).then(|| exact(&house, &controller, max_steps, limit)).transpose()?;
-    // The table's never-visited states are counted in its own house's index.
+    // On a goal house, beside a learned policy's exact figure: the full-information
+    // optimum, an upper bound for it (SPEC §10).
+    let bound = (learned.is_some() && exact.is_some())
+        .then(|| goal_bound(&house, start, max_steps, limit))
+        .transpose()?
+        .flatten();
+    // The table's never-visited states are counted in its own house's policy's index.
     let unvisited = learned
         .as_ref()
         .filter(|l| l.humans.is_none())
-        .and_then(|l| Some((l.made_for.as_ref().unwrap_or(&house), l.table()?)))
-        .map(|(own, table)| unvisited_live(own, table));
+        .and_then(|l| Some((l.made_for.as_ref().unwrap_or(&house).policy_house(), l.table()?)))
+        .map(|(own, table)| unvisited_live(&own, table));
     let slices_planned = match learned.as_ref().map(|l| &l.policy) {
         Some(LearnedPolicy::OnDemand(p)) => Some(p.planned()),
         _ => None,
@@ -335,7 +363,7 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
     };
     let exact_rates = exact.as_ref().map(|(x, _)| rates_for(x, start));
     let summary = EvalSummary { path_efficiency: Some(e.path_efficiency()), ..e.summary() };
-    let more = json!({
+    let mut more = json!({
         "policy": controller.name(),
         "file": learned.as_ref().map(|l| l.path.display().to_string()),
         "run": learned.as_ref().map(|l| l.run_id),
@@ -354,6 +382,9 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
         "seconds": { "sampled": sampled.seconds, "exact": exact.as_ref().map(|x| x.1) },
         "phases_planned": slices_planned,
     });
+    if let Some(bound) = bound {
+        out_bound(&mut more, bound);
+    }
     let mut out = summary_with(&summary, more);
     if let Some(l) = learned.as_ref().filter(|l| l.made_for.is_some()) {
         out["elsewhere"] = json!({
@@ -422,6 +453,13 @@ fn print_text(out: &Value, exact: Option<Rates>) {
             format!("{v:.6}")
         });
         println!("{label:<14} {:>9.6}  [{lo:.6}, {hi:.6}]   {exact:>9}", out[key].as_f64().unwrap_or(0.0));
+    }
+    if let Some(bound) = out["bound"]["success"].as_f64() {
+        println!(
+            "{:<14} {bound:>43.6}  (an upper bound: the full-information optimum, which sees the destinations no \
+             policy may)",
+            "bound"
+        );
     }
     println!("mean steps of successes: {:.2}", out["mean_steps"].as_f64().unwrap_or(0.0));
     println!(

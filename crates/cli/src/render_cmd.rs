@@ -43,7 +43,9 @@ fn policy_map(args: &RenderArgs) -> anyhow::Result<()> {
     check_memory("the policy's Q table", policy_bytes(&house), &house, crate::memory_limit(args.max_memory))?;
     let q = file.q_table(run.run_id)?;
     let (obstacles, human, ball) = others_of(&house, args)?;
-    let map = PolicyMap::new(&house, &q, obstacles, human, ball).with_context(|| {
+    // The table is over the index of the house's policy (a goal house's: headings, no
+    // destination, SPEC §10); the house itself is drawn.
+    let map = PolicyMap::new(file.index_house(), &q, obstacles, human, ball).with_context(|| {
         format!("cannot draw the policy map of `{}` with these --obstacle, --human and --ball", path.display())
     })?;
     let name = format!("run {}", run.run_id);

@@ -4,7 +4,7 @@
 use std::io::IsTerminal as _;
 
 use anyhow::Context as _;
-use househelper_core::{Controller, House, Player, Settings, StartDistribution, eval_rng};
+use househelper_core::{Controller, House, Player, Sees, Settings, StartDistribution, eval_rng};
 use househelper_render::{Format, Replay, replay_text, write_replay};
 use househelper_store::PolicyFile;
 
@@ -38,11 +38,17 @@ pub(crate) fn run(args: &ReplayArgs) -> anyhow::Result<()> {
         (Some(f), Some(r)) => Some(learned_policy(f, r.run_id, None, limit)?),
         _ => None,
     };
-    let (controller, name) = match (&learned, baseline) {
-        (Some(LearnedPolicy::Table(q)), _) => (Controller::Greedy(q), format!("run {}", run.map_or(0, |r| r.run_id))),
-        (Some(LearnedPolicy::OnDemand(p)), _) => {
-            (Controller::OnDemand(p), format!("run {}", run.map_or(0, |r| r.run_id)))
-        }
+    let own = learned.as_ref().map(|l| match l {
+        LearnedPolicy::Table(q) => Controller::Greedy(q),
+        LearnedPolicy::OnDemand(p) => Controller::OnDemand(p),
+    });
+    let (controller, name) = match (&own, baseline) {
+        // It decides through its view of the house's states (the identity but on a goal
+        // house, whose destinations it does not see: SPEC §10).
+        (Some(own), _) => (
+            own.seen_through(&house, Sees::of(&house)).context("cannot read the policy in its house")?,
+            format!("run {}", run.map_or(0, |r| r.run_id)),
+        ),
         (None, Some(b)) => {
             (crate::eval_cmd::baseline_controller(&house, b, max_steps, limit)?, format!("baseline {}", b.name()))
         }

@@ -64,9 +64,9 @@ impl Cell {
 
 /// The cell of the model learner trained on the column's house itself for `episodes`
 /// episodes (one run of seed `seed`), evaluated exactly there; not available without
-/// `--own-model`. Its table is over the house's own index, which on the goal walk holds
-/// the destinations: the learner's law never reads them (a policy sees no destination),
-/// so its values do not depend on them and the table is read as it is.
+/// `--own-model`. Its table is over the index of the house's policy
+/// ([`househelper_core::House::policy_house`]: on the goal walk, no destination), read
+/// through the view of the house's states.
 fn own_house_cell(
     column: &Column,
     episodes: Option<u64>,
@@ -87,7 +87,9 @@ fn own_house_cell(
     let run = runs.pop().expect("one run");
     let trained = clock.elapsed().as_secs_f64();
     let clock = Instant::now();
-    let exact = exact_evaluate(house, &Controller::Greedy(&run.q), max_steps);
+    let own = Controller::Greedy(&run.q);
+    let seen = own.seen_through(house, Sees::of(house)).context("cannot read the model learner's table")?;
+    let exact = exact_evaluate(house, &seen, max_steps);
     let seconds = clock.elapsed().as_secs_f64();
     eprintln!(
         "model (trained {episodes} episodes on it in {trained:.1} s) in the `{}` column: {:.6} ({seconds:.1} s)",

@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use anyhow::bail;
+use anyhow::{Context as _, bail};
 use househelper_core::Baseline;
 use househelper_store::{Simulation, check_experience_output, write_experience};
 
@@ -17,10 +17,16 @@ pub(crate) fn run(args: &SimulateArgs) -> anyhow::Result<()> {
     let file = baseline.is_none().then_some(args.policy.as_path());
     let (house, learned) = load_policy(file, args.layout.as_deref(), None, args.max_memory, "simulate", None, false)?;
     let start = start_of(args.start, &house)?;
-    let controller = match (&learned, baseline) {
-        (Some(l), _) => l.controller(),
-        (None, Some(b)) => baseline_controller(&house, b, args.max_steps, crate::memory_limit(args.max_memory))?,
-        (None, None) => unreachable!("a policy that is no baseline is a file"),
+    // A learned policy decides through its view of the house's states (the identity but
+    // on a goal house, whose destinations it does not see: SPEC §10).
+    let own = learned.as_ref().map(crate::eval_cmd::Learned::controller);
+    let controller = match (&learned, &own, baseline) {
+        (Some(l), Some(own), _) => own
+            .seen_through(&house, l.sees(&house))
+            .with_context(|| format!("cannot read `{}` in this house", l.path.display()))?,
+        (Some(_), None, _) => unreachable!("a learned policy has its controller"),
+        (None, _, Some(b)) => baseline_controller(&house, b, args.max_steps, crate::memory_limit(args.max_memory))?,
+        (None, _, None) => unreachable!("a policy that is no baseline is a file"),
     };
     let simulation =
         Simulation { house: &house, controller: &controller, start, max_steps: args.max_steps, seed: args.seed };

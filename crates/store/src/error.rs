@@ -83,15 +83,6 @@ pub enum Error {
         /// The cause.
         source: househelper_core::Error,
     },
-    /// A house whose obstacles walk as SPEC §10 lets them: the file's `q_values` key and
-    /// `policy` view hold cells only, no heading yet.
-    #[error("policy file `{path}`: {source}")]
-    Walk {
-        /// The file.
-        path: PathBuf,
-        /// The refusal ([`househelper_core::Error::WalkNotSupported`]).
-        source: househelper_core::Error,
-    },
     /// A whole Q table asked of a policy planned on demand, which holds slices.
     #[error(
         "`{path}` is a policy planned on demand (its law and the (human, ball) slices planned so far): it has no \

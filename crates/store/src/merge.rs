@@ -109,7 +109,10 @@ pub fn merge(parts: &[PathBuf], out: &Path, force: bool) -> Result<Merged> {
             on_demand: None,
         })
         .collect();
-    let order = KeyOrder::new(&house);
+    // The rows are keyed by the index of the house's policy (a goal house's without
+    // destinations, SPEC §10).
+    let index = first.index_house().clone();
+    let order = KeyOrder::new(&index);
     let expected: u64 = sums.iter().map(|s| s.visited).sum();
     let mut written = 0u64;
     write_file(out, &house, &rows, None, force, PAGE_SIZE, |emit| {
@@ -119,7 +122,7 @@ pub fn merge(parts: &[PathBuf], out: &Path, force: bool) -> Result<Merged> {
                 let f = &files[owner[human as usize].expect("every human is in a part")];
                 let got = f.human_rows(info.run_id, human)?;
                 order
-                    .human_rows(&house, human, &got, &mut part, |row: &KeyedRow| {
+                    .human_rows(&index, human, &got, &mut part, |row: &KeyedRow| {
                         written += 1;
                         emit(info.run_id, row)
                     })

@@ -53,6 +53,8 @@ pub struct PolicyFile {
     conn: Connection,
     meta: BTreeMap<String, String>,
     house: House,
+    /// The house whose index the Q tables use ([`House::policy_house`] of `house`).
+    index: House,
     runs: Vec<RunInfo>,
     /// The humans of a part of a training (`meta.humans`); `None` for a whole file.
     humans: Option<Humans>,
@@ -118,11 +120,13 @@ impl PolicyFile {
         }
         let layout = meta.get("layout_toml").ok_or_else(|| corrupt(path, "`meta.layout_toml` is missing"))?;
         let house = House::from_toml(layout).map_err(|source| Error::Layout { path: path.to_owned(), source })?;
-        house.walk().headings_for("the policy file").map_err(|source| Error::Walk { path: path.to_owned(), source })?;
+        // The tables' index: the house's own, but a goal house's without destinations.
+        let index = house.policy_house();
         if let Some(states) = meta.get("states")
-            && *states != house.state_count().to_string()
+            && *states != index.state_count().to_string()
         {
-            let reason = format!("`meta.states` is `{states}` but its layout has {} states", house.state_count());
+            let reason =
+                format!("`meta.states` is `{states}` but its layout's policy has {} states", index.state_count());
             return Err(corrupt(path, &reason));
         }
         let humans = match meta.get("humans") {
@@ -149,7 +153,8 @@ impl PolicyFile {
             }
             Some(other) => return Err(corrupt(path, &format!("`meta.on_demand` is `{other}`, not `1`"))),
         };
-        let mut file = PolicyFile { path: path.to_owned(), conn, meta, house, runs: Vec::new(), humans, on_demand };
+        let mut file =
+            PolicyFile { path: path.to_owned(), conn, meta, house, index, runs: Vec::new(), humans, on_demand };
         file.runs = file.read_runs()?;
         if file.runs.is_empty() {
             return Err(corrupt(path, "its `runs` table has no runs"));
@@ -316,6 +321,14 @@ impl PolicyFile {
         &self.house
     }
 
+    /// The house whose index the file's Q tables and `q_values` rows use
+    /// ([`House::policy_house`] of [`PolicyFile::house`]: the house itself, but for the
+    /// goal walk the heading index of its map, with no destination, SPEC §10). A table
+    /// is played on [`PolicyFile::house`] through [`House::policy_view`].
+    pub fn index_house(&self) -> &House {
+        &self.index
+    }
+
     /// The `meta` table.
     pub fn meta(&self) -> &BTreeMap<String, String> {
         &self.meta
@@ -381,7 +394,7 @@ impl PolicyFile {
             if runs.last().is_some_and(|r| r.run_id == run_id) {
                 return Err(bad("the run id appears twice"));
             }
-            check_run_numbers(&n, self.house.state_count(), self.humans.is_some()).map_err(|e| bad(&e))?;
+            check_run_numbers(&n, self.index.state_count(), self.humans.is_some()).map_err(|e| bad(&e))?;
             let config: TrainConfig =
                 serde_json::from_str(&config).map_err(|e| bad(&format!("its `config` is unreadable ({e})")))?;
             config.check(&self.house).map_err(|e| bad(&format!("its `config` is refused: {e}")))?;
@@ -470,7 +483,7 @@ impl PolicyFile {
         // and checked in two halves (human left or right of a middle column) on two
         // threads, each with its own connection.
         let split = self.middle_column();
-        let (path, house) = (&self.path, &self.house);
+        let (path, house) = (&self.path, &self.index);
         let (left, right) = std::thread::scope(|scope| {
             let right = scope.spawn(move || {
                 let conn = connect(path).map_err(|e| format!("cannot open the file a second time ({e})"))?;
@@ -516,7 +529,7 @@ impl PolicyFile {
     pub fn q_table_of(&self, id: u32, humans: &Humans) -> Result<QTable> {
         self.check_whole("the Q table of some humans")?;
         self.run(Some(i64::from(id)))?;
-        let mut rows = vec![[0.0f32; 4]; self.house.state_count()];
+        let mut rows = vec![[0.0f32; 4]; self.index.state_count()];
         let mut visited = Vec::new();
         for h in humans.indices() {
             for (state, values) in self.human_rows(id, h)? {
@@ -531,9 +544,9 @@ impl PolicyFile {
     /// one search of `q_values`'s primary key (as a robot's controller looks its move
     /// up in SQL): `None` for a situation training never visited (all its values 0).
     /// For a policy too large to load; [`PolicyFile::q_table`] is far faster per
-    /// lookup.
+    /// lookup. `parts` are indices of [`PolicyFile::index_house`].
     pub fn q_row(&self, id: u32, parts: househelper_core::Parts) -> Result<Option<[f32; 4]>> {
-        let house = &self.house;
+        let house = &self.index;
         let k = house.obstacle_count();
         let headings = house.walk().has_headings();
         let columns = obstacle_key_columns(k, headings);
@@ -577,7 +590,7 @@ impl PolicyFile {
     pub(crate) fn human_rows(&self, id: u32, human: u32) -> Result<Vec<(State, [f32; 4])>> {
         let c = self.house.free_cells()[human as usize];
         let filter = "human_x = ?2 AND human_y = ?3";
-        read_q_rows(&self.conn, &self.house, id, filter, &[i64::from(c.x), i64::from(c.y)])
+        read_q_rows(&self.conn, &self.index, id, filter, &[i64::from(c.x), i64::from(c.y)])
             .map_err(|e| corrupt(&self.path, &format!("run {id} in table `q_values`: {e}")))
     }
 

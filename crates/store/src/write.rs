@@ -86,21 +86,24 @@ pub(crate) fn save_with_pages(
 ) -> Result<()> {
     let mut by_id: Vec<&RunRecord<'_>> = runs.iter().collect();
     by_id.sort_by_key(|r| r.run.index);
+    // The rows are keyed by the index of the house's policy (SPEC §10: a goal house's
+    // without destinations).
+    let index = house.policy_house();
     let phases: Vec<Option<Vec<Phase>>> =
         runs.iter().map(|r| r.run.state.on_demand().map(SlicePolicy::cached)).collect();
-    let rows: Vec<RunRow<'_>> = runs.iter().zip(&phases).map(|(r, phases)| r.row(house, phases.as_deref())).collect();
+    let rows: Vec<RunRow<'_>> = runs.iter().zip(&phases).map(|(r, phases)| r.row(&index, phases.as_deref())).collect();
     let humans = runs.iter().find_map(|r| r.run.humans.as_ref());
     let io = |source| Error::Io { what: "cannot write the Q values of", path: path.to_owned(), source };
     write_file(path, house, &rows, humans, force, page_size, |emit| {
-        let order = KeyOrder::new(house);
+        let order = KeyOrder::new(&index);
         for r in &by_id {
             let run = r.run;
             match run.state.on_demand() {
                 Some(policy) => {
-                    order.slice_rows(house, &policy.cached(), |row| emit(run.index, row)).map_err(io)?;
+                    order.slice_rows(&index, &policy.cached(), |row| emit(run.index, row)).map_err(io)?;
                 }
                 None => {
-                    rows_in_key_order(house, &run.q, run.humans.as_ref(), |row| emit(run.index, row)).map_err(io)?;
+                    rows_in_key_order(&index, &run.q, run.humans.as_ref(), |row| emit(run.index, row)).map_err(io)?;
                 }
             }
         }
@@ -110,7 +113,8 @@ pub(crate) fn save_with_pages(
 
 /// Writes a policy file of `house` with the runs `runs` (a part of a training when
 /// `humans` is some but not all) at `path`, atomically: the `q_values` rows are those
-/// `q_rows` gives `emit`, by run id and in key order within each.
+/// `q_rows` gives `emit`, by run id and in key order within each, keyed by the index
+/// of the house's policy ([`House::policy_house`]).
 pub(crate) fn write_file<F>(
     path: &Path,
     house: &House,
@@ -123,7 +127,6 @@ pub(crate) fn write_file<F>(
 where
     F: FnOnce(&mut dyn FnMut(u32, &KeyedRow) -> std::io::Result<()>) -> Result<()>,
 {
-    house.walk().headings_for("the policy file").map_err(|source| Error::Walk { path: path.to_owned(), source })?;
     if path.exists() {
         if !force {
             return Err(Error::Exists(path.to_owned()));
@@ -255,8 +258,11 @@ fn write_all(
         "PRAGMA page_size = {page_size}; PRAGMA auto_vacuum = NONE; PRAGMA journal_mode = OFF; PRAGMA synchronous = OFF;"
     ))?;
     let tx = conn.transaction()?;
-    let headings = house.walk().has_headings();
-    tx.execute_batch(&schema_sql_with(house.obstacle_count(), headings))?;
+    // The key columns are those of the house's policy: the cells, and the headings
+    // where the walk has them, never a destination (SPEC §10).
+    let index = house.policy_house();
+    let headings = index.walk().has_headings();
+    tx.execute_batch(&schema_sql_with(index.obstacle_count(), headings))?;
     if headings {
         tx.execute_batch(crate::schema::HEADING_COUNTS_SQL)?;
     }
@@ -269,7 +275,7 @@ fn write_all(
             ("househelper_version", env!("CARGO_PKG_VERSION").to_owned()),
             ("layout_toml", house.to_toml()),
             ("default_run", default_run.to_string()),
-            ("states", house.state_count().to_string()),
+            ("states", index.state_count().to_string()),
             ("obstacles", house.obstacle_count().to_string()),
             ("stay", house.stay().to_string()),
         ] {
@@ -277,9 +283,25 @@ fn write_all(
         }
         tx.execute("INSERT INTO meta (key, value) VALUES ('created_at', strftime('%Y-%m-%dT%H:%M:%SZ', 'now'))", [])?;
         // SPEC §10: the walk, and whether each model run planned with headings.
-        if let househelper_core::HouseWalk::Heading(walk) = house.walk() {
-            meta.execute(params!["walk", "heading"])?;
-            meta.execute(params!["keep", walk.keep.to_string()])?;
+        if headings {
+            meta.execute(params!["walk", house.walk().name()])?;
+            match house.walk() {
+                househelper_core::HouseWalk::Heading(walk) => {
+                    meta.execute(params!["keep", walk.keep.to_string()])?;
+                }
+                househelper_core::HouseWalk::Goal(walk) => {
+                    let cells: Vec<[u32; 2]> = walk
+                        .destinations()
+                        .iter()
+                        .map(|&d| house.free_cells()[d as usize])
+                        .map(|c| [c.x, c.y])
+                        .collect();
+                    let cells = serde_json::to_string(&cells).expect("cells serialise");
+                    meta.execute(params!["destinations", cells])?;
+                    meta.execute(params!["rationality", walk.rationality.to_string()])?;
+                }
+                househelper_core::HouseWalk::Random(_) => {}
+            }
             let tests: Vec<serde_json::Value> = runs
                 .iter()
                 .filter_map(|r| Some((r.index, r.estimate?.heading_test()?, r.estimate?.cell_test()?)))

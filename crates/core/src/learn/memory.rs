@@ -35,17 +35,19 @@ pub fn check_bytes(what: &str, bytes: u64, house: &House, limit: u64) -> Result<
     Ok(())
 }
 
-/// Bytes of one training run: its Q table (16 bytes a state), its visited marks (1 byte
-/// a state) and one batch of drawn starts (32 bytes an episode of [`crate::BATCH`]).
+/// Bytes of one training run: its Q table (16 bytes a state of the index of the
+/// house's policy, [`House::policy_house`]), its visited marks (1 byte a state) and one
+/// batch of drawn starts (32 bytes an episode of [`crate::BATCH`]).
 pub fn run_bytes(house: &House) -> u64 {
-    house.state_count() as u64 * 17 + crate::BATCH * 32
+    policy_states(house) * 17 + crate::BATCH * 32
 }
 
-/// Bytes a model run needs while it plans, beside its Q table and visited marks: the
-/// values (8 bytes a state), the new Q rows (16 bytes a state) and each thread's two
-/// buffers of one human's part (counted as 8 bytes a state more).
+/// Bytes a model run needs while it plans (on the index of the house's policy),
+/// beside its Q table and visited marks: the values (8 bytes a state), the new Q rows
+/// (16 bytes a state) and each thread's two buffers of one human's part (counted as 8
+/// bytes a state more).
 pub fn plan_bytes(house: &House) -> u64 {
-    house.state_count() as u64 * 32
+    policy_states(house) * 32
 }
 
 /// Bytes of the solver's layers: two of values (8 bytes a state) and one of actions;
@@ -63,9 +65,16 @@ pub fn exact_bytes(house: &House) -> u64 {
     house.state_count() as u64 * 49
 }
 
-/// Bytes of a policy read into memory: a dense Q table with its visited marks.
+/// Bytes of a policy of `house` read into memory: a dense Q table over the index of
+/// its policy, with its visited marks.
 pub fn policy_bytes(house: &House) -> u64 {
-    house.state_count() as u64 * 17
+    policy_states(house) * 17
+}
+
+/// The states of the index of `house`'s policy ([`House::policy_house`]): the house's,
+/// but for the goal walk's, without destinations.
+fn policy_states(house: &House) -> u64 {
+    house.policy_view().state_count() as u64
 }
 
 /// `5000000` as `5,000,000`.

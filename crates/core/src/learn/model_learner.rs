@@ -265,15 +265,18 @@ impl Run {
         let (run, episodes) = (&*self, self.episodes);
         let on_sweep = |sweeping| report(run, Phase::Planning { episodes, sweeping: Some(sweeping) });
         let query = PlanQuery { criterion, until, humans, stop: Some(stop), on_sweep: Some(&on_sweep) };
-        // On a house whose situations hold headings, with headings when the estimate's
-        // heading test finds they change the moves (SPEC §10).
-        let planned = query.run(house, &estimate.plan_law(), warm);
+        // On the index of the house's policy (SPEC §10: on a goal house, the headings and
+        // no destination; the estimated law carries none), with headings when the
+        // estimate's heading test finds they change the moves.
+        let planned = query.run(&house.policy_house(), &estimate.plan_law(), warm);
         if stop.load(Ordering::Relaxed) {
             self.interrupted = true;
         }
         report(self, Phase::Planned { sweeps: planned.sweeps, change: planned.change, seconds: planned.seconds });
+        // Played on the house itself, each decision read through the view of its state.
         let query = EvalQuery { episodes: PLAN_EVAL_EPISODES, humans, ..EvalQuery::of_config(config) };
-        let evaluation = query.run_policy(house, |s, _| planned.q.best_action(s));
+        let view = house.policy_view();
+        let evaluation = query.run_policy(house, |_, p| planned.q.best_action(view.state(p)));
         plans.push(PlanPoint {
             episodes: self.episodes,
             observations: estimate.observations(),

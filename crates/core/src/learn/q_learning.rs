@@ -102,12 +102,13 @@ pub const BATCH: u64 = 500_000;
 const DRAW_CHUNK: usize = 20_000;
 
 impl Run {
-    /// A fresh run of `learner`: all Q values 0, seeded from `(master, index)`.
+    /// A fresh run of `learner`: all Q values 0 over the index of the house's policy
+    /// ([`House::policy_house`]), seeded from `(master, index)`.
     pub fn new(house: &House, learner: LearnerKind, master: u64, index: u32) -> Run {
         Run {
             index,
             seed: run_seed(master, index),
-            q: QTable::new(house.state_count()),
+            q: QTable::new(house.policy_view().state_count()),
             blocks: Vec::new(),
             episodes: 0,
             steps: 0,
@@ -170,7 +171,11 @@ impl Run {
         let call = self.begin();
         let target = self.episodes + episodes;
         let humans = house.free_cells().len();
-        let part = house.state_count() / humans;
+        // The table is over the index of the house's policy (SPEC §10: on a goal house,
+        // its states without the destinations), chosen once: each step indexes through
+        // the view, or through the house's own index where the view is the identity.
+        let view = house.policy_view();
+        let part = view.state_count() / humans;
         let block_size = u64::from(config.block);
         // Reused from batch to batch, so that their memory is not allocated (and
         // faulted in) again each time.
@@ -216,21 +221,12 @@ impl Run {
                 .enumerate()
                 .with_max_len(1)
                 .map(|(human, (q, list))| {
-                    let mut play = Play::new(house, config, q, blocks);
-                    // The block of episode `e` is `e / block_size - first_block`, followed
-                    // along the increasing episodes without a division each.
-                    let (mut block, mut next_block) = (0, (first_block + 1) * block_size);
-                    for d in list {
-                        let e = first + u64::from(d.offset);
-                        let start = Parts { robot: d.robot, obstacle: d.obstacle, human: human as u32, ball: d.ball };
-                        let (end, steps) = play.episode(seed, e, start);
-                        while e >= next_block {
-                            block += 1;
-                            next_block += block_size;
-                        }
-                        play.blocks[block].record(end, steps);
+                    let batch = Batch { seed, first, first_block, block_size, human: human as u32 };
+                    if view.is_identity() {
+                        batch.play(Play::new(house, config, q, blocks, OwnIndex), list)
+                    } else {
+                        batch.play(Play::new(house, config, q, blocks, view), list)
                     }
-                    play.blocks
                 })
                 .collect();
             for (i, b) in (first_block as usize..).zip(sum_blocks(&counted, blocks)) {
@@ -288,6 +284,66 @@ struct Drawn {
     ball: u32,
 }
 
+/// One human's episodes of a batch: the run's seed, the batch's first episode and
+/// block, and the human.
+#[derive(Clone, Copy)]
+struct Batch {
+    seed: u64,
+    first: u64,
+    first_block: u64,
+    block_size: u64,
+    human: u32,
+}
+
+impl Batch {
+    /// Plays the episodes `list` drawn for the human with `play`, in episode order, and
+    /// returns the counts of the batch's blocks.
+    fn play<I: TableIndex>(self, mut play: Play<'_, I>, list: &[Drawn]) -> Vec<Block> {
+        // The block of episode `e` is `e / block_size - first_block`, followed along the
+        // increasing episodes without a division each.
+        let (mut block, mut next_block) = (0, (self.first_block + 1) * self.block_size);
+        for d in list {
+            let e = self.first + u64::from(d.offset);
+            let start = Parts { robot: d.robot, obstacle: d.obstacle, human: self.human, ball: d.ball };
+            let (end, steps) = play.episode(self.seed, e, start);
+            while e >= next_block {
+                block += 1;
+                next_block += self.block_size;
+            }
+            play.blocks[block].record(end, steps);
+        }
+        play.blocks
+    }
+}
+
+/// How the table of a run indexes a state of the house it plays, within the state's
+/// human: the house's own index ([`OwnIndex`]), or the view onto its policy's
+/// ([`crate::PolicyView`], the goal walk's: SPEC §10). [`Play`] is compiled for each,
+/// so a step of the identity case is the house's index and nothing more.
+trait TableIndex: Copy {
+    /// The table's state of `p`, counted from the first state of its human.
+    fn within_human(&self, house: &House, p: Parts) -> u32;
+}
+
+/// The house's own index: the table's states are the house's (the random and heading
+/// walks).
+#[derive(Debug, Clone, Copy)]
+struct OwnIndex;
+
+impl TableIndex for OwnIndex {
+    #[inline]
+    fn within_human(&self, house: &House, p: Parts) -> u32 {
+        house.index_within_human(p)
+    }
+}
+
+impl TableIndex for crate::PolicyView {
+    #[inline]
+    fn within_human(&self, _house: &House, p: Parts) -> u32 {
+        self.state_within_human(p)
+    }
+}
+
 /// The blocks of a batch: each human's counts, summed.
 fn sum_blocks(counted: &[Vec<Block>], blocks: usize) -> Vec<Block> {
     let mut sum = vec![Block::default(); blocks];
@@ -299,10 +355,11 @@ fn sum_blocks(counted: &[Vec<Block>], blocks: usize) -> Vec<Block> {
     sum
 }
 
-/// The episodes of one human being played: its part of the Q table, and the counts
-/// of the blocks of the batch.
-struct Play<'a> {
+/// The episodes of one human being played: its part of the Q table, how it indexes
+/// the house's states, and the counts of the blocks of the batch.
+struct Play<'a, I> {
     house: &'a House,
+    index: I,
     config: &'a TrainConfig,
     /// `config.exploration.floor()`.
     floor: f32,
@@ -310,14 +367,15 @@ struct Play<'a> {
     blocks: Vec<Block>,
 }
 
-impl<'a> Play<'a> {
-    /// The play of the human whose part of the table is `q`, counting `blocks` blocks.
-    fn new(house: &'a House, config: &'a TrainConfig, q: QPart<'a>, blocks: usize) -> Self {
+impl<'a, I: TableIndex> Play<'a, I> {
+    /// The play of the human whose part of the table is `q`, indexed by `index`,
+    /// counting `blocks` blocks.
+    fn new(house: &'a House, config: &'a TrainConfig, q: QPart<'a>, blocks: usize, index: I) -> Self {
         // The marks cut to the rows' length (they are as long): the compiler then
         // knows that a state in range for its row is in range for its mark.
         let QPart { rows, visited } = q;
         let q = QPart { visited: &mut visited[..rows.len()], rows };
-        Play { house, config, floor: config.exploration.floor(), q, blocks: vec![Block::default(); blocks] }
+        Play { house, index, config, floor: config.exploration.floor(), q, blocks: vec![Block::default(); blocks] }
     }
 
     /// The row of `state` (of this part's human), counted from the part's first state.
@@ -339,7 +397,7 @@ impl<'a> Play<'a> {
     #[inline]
     fn begin(&self, seed: u64, episode: u64, parts: Parts) -> Live {
         Live {
-            state: self.house.index_within_human(parts),
+            state: self.index.within_human(self.house, parts),
             parts,
             steps: 0,
             explore: (self.config.exploration.epsilon(episode) * 4_294_967_296.0) as u64,
@@ -361,7 +419,7 @@ impl<'a> Play<'a> {
                 Some(End::Outcome(outcome))
             }
             Step::Continue(parts) => {
-                let next = self.house.index_within_human(parts);
+                let next = self.index.within_human(self.house, parts);
                 let target = c.rewards.step + c.gamma * max4(self.row(next));
                 self.update(live.state, action as usize, target);
                 (live.state, live.parts) = (next, parts);
@@ -526,7 +584,7 @@ mod tests {
         q.row_mut(9)[1] = 0.8;
         let part = house.state_count() / house.free_cells().len();
         {
-            let mut play = Play::new(&house, &config, q.parts_mut(part).remove(0), 0);
+            let mut play = Play::new(&house, &config, q.parts_mut(part).remove(0), 0, OwnIndex);
             let target = config.gamma * max4(play.row(7));
             play.update(3, Action::Right as usize, target);
             play.update(9, Action::Down as usize, config.rewards.of(Outcome::Collision));
@@ -546,7 +604,7 @@ mod tests {
             let start = start_of(house, config, seed, e);
             let p = &mut parts[start.human as usize];
             let part = QPart { rows: &mut *p.rows, visited: &mut *p.visited };
-            Play::new(house, config, part, 0).episode(seed, e, start);
+            Play::new(house, config, part, 0, OwnIndex).episode(seed, e, start);
         }
         drop(parts);
         q

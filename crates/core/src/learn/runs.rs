@@ -55,9 +55,12 @@ pub fn evaluate_runs(
         .zip(configs)
         .map(|(run, config)| {
             let query = EvalQuery { episodes, seed, humans: run.humans.as_ref(), ..EvalQuery::of_config(config) };
+            // A table is over the index of the house's policy, read through the view of
+            // the house's states (the identity but on a goal house, SPEC §10).
+            let view = house.policy_view();
             match run.state.on_demand() {
                 Some(policy) => query.run_on_demand(house, policy),
-                None => query.run_policy(house, |s, _| run.q.best_action(s)),
+                None => query.run_policy(house, |_, p| run.q.best_action(view.state(p))),
             }
         })
         .collect()

@@ -195,16 +195,11 @@ impl TrainConfig {
             return bad(format!("gamma `{}` must be in [0, 1]", self.gamma));
         }
         self.learner.learner().check(self)?;
-        // SPEC §10: Q-learning's table is the house's, whose states hold the headings
-        // (the heading walk) but also the destinations (the goal walk), which no policy
-        // may see; a plan on demand plans by picture. Refused rather than learned as if
-        // the obstacles walked at random, or from what no camera sees. The model
-        // learner plans with headings when its heading test finds they matter.
+        // SPEC §10: a plan on demand plans by picture. Refused rather than learned as if
+        // the obstacles walked at random. (Every learner's table is over the index of
+        // the house's policy, `House::policy_house`: the headings, never a destination.)
         if self.on_demand {
             house.walk().random_for("planning on demand")?;
-        }
-        if self.learner != LearnerKind::Model {
-            house.walk().headings_for(&format!("the learner `{}`", self.learner.name()))?;
         }
         let r = &self.rewards;
         for (name, v) in

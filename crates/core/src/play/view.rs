@@ -91,9 +91,23 @@ impl PolicyView {
         self.sees
     }
 
+    /// Whether the projection is the identity (the policy's index is the chain's: a
+    /// policy in its own house of the random or heading walk).
+    pub fn is_identity(&self) -> bool {
+        self.identity
+    }
+
     /// The number of states of the policy's index (a Q table's rows).
     pub fn state_count(&self) -> usize {
         self.free as usize * self.free as usize * self.sets as usize * self.balls as usize
+    }
+
+    /// The policy's dense state of the chain's state `p`, counted from the first state
+    /// of its human ([`House::index_within_human`] in the policy's house).
+    #[inline]
+    pub fn state_within_human(&self, p: Parts) -> u32 {
+        let p = self.parts(p);
+        (p.ball * self.sets + p.obstacle) * self.free + p.robot
     }
 
     /// The policy's indices of the chain's state `p`.
@@ -167,6 +181,33 @@ impl House {
             start.destinations = None;
         }
         House::from_layout(layout)
+    }
+
+    /// The house whose index a learned policy of this house uses (its Q table's rows,
+    /// its policy file's `q_values` key): the house itself with the random and heading
+    /// walks; with the goal walk, whose chain holds destinations no policy may see
+    /// (SPEC §10), the same map with the heading walk, `keep = 0` and the same `stay`:
+    /// the index of [`Sees::Headings`], `D^K` times smaller than the goal chain's. A
+    /// policy of this house plays this house's chain through [`House::policy_view`].
+    pub fn policy_house(&self) -> House {
+        match self.walk() {
+            HouseWalk::Goal(w) => self
+                .with_walk(&ObstaclesSpec {
+                    walk: Some("heading".to_owned()),
+                    keep: Some(0.0),
+                    stay: Some(w.stay),
+                    ..ObstaclesSpec::default()
+                })
+                .expect("a checked house's map with the heading walk and its own stay is a house"),
+            _ => self.clone(),
+        }
+    }
+
+    /// The view of this house's chain onto the index of [`House::policy_house`] (what a
+    /// policy of this house sees, [`Sees::of`] it): the identity but with the goal walk,
+    /// whose destinations it drops.
+    pub fn policy_view(&self) -> PolicyView {
+        PolicyView::new(Sees::of(self), self).expect("a policy of a house sees what its chain holds")
     }
 
     /// The chain on which a policy that sees `sees` is evaluated in this house: the

@@ -121,11 +121,6 @@ impl Pipeline {
         let humans = humans.filter(|h| !h.is_all());
         let config = spec.check(&house, humans.as_ref())?;
         if let Some(out) = &out {
-            // Refused before training rather than after: a goal-walk house's policy.
-            house
-                .walk()
-                .headings_for("the policy file")
-                .map_err(|source| crate::Error::Walk { path: out.clone(), source })?;
             check_output(out, force)?;
         }
         let runs = (0..spec.seeds)
