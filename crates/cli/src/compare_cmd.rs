@@ -138,8 +138,10 @@ fn print_table(out: &Value) {
         );
     }
     if let Some(bound) = out["bound"]["success"].as_object() {
-        let each: Vec<String> =
-            bound.iter().map(|(start, b)| format!("{start} {:.6}", b.as_f64().unwrap_or(0.0))).collect();
+        let each: Vec<String> = ["uniform", "layout"]
+            .into_iter()
+            .filter_map(|start| Some(format!("{start} {:.6}", bound.get(start)?.as_f64()?)))
+            .collect();
         println!(
             "full-information bound on exact success (the optimum that sees the destinations no policy may: an upper \
              bound, not a policy): {}",

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 use househelper_core::{
-    Baseline, Controller, Frame, House, QTable, Settings, StartDistribution, check_count, check_memory,
+    Baseline, Controller, Frame, House, QTable, Sees, Settings, StartDistribution, check_count, check_memory,
     default_max_memory, limits, policy_bytes, read_experience as read_log, solver_bytes,
 };
 use househelper_store::{PolicyFile, Simulation, check_experience_output, write_experience};
@@ -148,9 +148,16 @@ pub fn simulate(
         return Err(PyValueError::new_err("start='layout' needs a house with a start, and this one has none"));
     }
     let write = || -> PyResult<u64> {
-        let controller = match &acting {
-            Acting::Learned(q) => Controller::Greedy(q.as_ref()),
-            Acting::Baseline(b) => {
+        let own = match &acting {
+            Acting::Learned(q) => Some(Controller::Greedy(q.as_ref())),
+            Acting::Baseline(_) => None,
+        };
+        let controller = match (&acting, &own) {
+            // Through its view of the house's states (the identity but on a goal house,
+            // whose destinations it does not see: SPEC §10).
+            (_, Some(own)) => own.seen_through(&house, Sees::of(&house)).map_err(|e| errors::config(&e))?,
+            (Acting::Learned(_), None) => unreachable!("a learned policy has its controller"),
+            (Acting::Baseline(b), _) => {
                 if *b == Baseline::Optimal {
                     let bytes = solver_bytes(&house, true, max_steps);
                     check_memory(
@@ -177,7 +184,7 @@ fn acting(py: Python<'_>, policy: Option<&Bound<'_, PyAny>>) -> PyResult<(Option
     let Some(policy) = policy else { return Ok((None, Acting::Baseline(Baseline::Random))) };
     if let Ok(p) = policy.cast::<PyPolicy>() {
         let p = p.get();
-        return Ok((Some(Arc::clone(&p.house)), Acting::Learned(Arc::clone(&p.q))));
+        return Ok((Some(Arc::clone(&p.made_for)), Acting::Learned(Arc::clone(&p.q))));
     }
     if let Ok(name) = policy.extract::<String>()
         && let Some(b) = Baseline::from_name(&name)

@@ -17,6 +17,9 @@ use crate::errors;
 #[pyclass(name = "House", module = "househelper", frozen, eq)]
 pub struct PyHouse {
     pub house: Arc<House>,
+    /// The house whose index its states are ([`House::policy_house`]: the house itself,
+    /// but a goal house's without destinations, SPEC §10).
+    pub index: Arc<House>,
 }
 
 impl PartialEq for PyHouse {
@@ -27,7 +30,16 @@ impl PartialEq for PyHouse {
 
 impl PyHouse {
     pub fn new(house: House) -> Self {
-        Self { house: Arc::new(house) }
+        Self::of(Arc::new(house))
+    }
+
+    /// The house `house`, its states those of its policy's index.
+    pub fn of(house: Arc<House>) -> Self {
+        let index = match house.walk() {
+            househelper_core::HouseWalk::Goal(_) => Arc::new(house.policy_house()),
+            _ => Arc::clone(&house),
+        };
+        Self { house, index }
     }
 }
 
@@ -53,7 +65,6 @@ impl PyHouse {
     #[staticmethod]
     fn from_toml_text(text: &str) -> PyResult<Self> {
         let house = House::from_toml(text).map_err(|e| errors::layout(&e))?;
-        supported(&house)?;
         Ok(Self::new(house))
     }
 
@@ -97,12 +108,14 @@ impl PyHouse {
         self.house.ball_cells().iter().copied().map(pair).collect()
     }
 
-    /// Number of states (the size of the Q table and of the observation space). Past
+    /// Number of states (the size of the Q table and of the observation space): the
+    /// situations a policy sees, cells and headings; on a ``"goal"`` house, whose
+    /// obstacles' destinations no policy sees (SPEC §10), fewer than its chain's. Past
     /// 2**32 - 1 the house has no dense index: ``encode``, ``decode``, a Q table and
     /// ``HouseEnv`` are refused for it, and it is planned by slices.
     #[getter]
     fn state_count(&self) -> usize {
-        self.house.state_count()
+        self.index.state_count()
     }
 
     /// States of one phase of a (human, ball) slice, where an episode stays: every
@@ -125,9 +138,9 @@ impl PyHouse {
         self.house.stay()
     }
 
-    /// How the obstacles walk (SPEC §10): ``"random"`` or ``"heading"`` (situations then
-    /// carry each obstacle's heading); a layout of the ``"goal"`` walk, whose states hold
-    /// destinations no situation shows, raises ``LayoutError``.
+    /// How the obstacles walk (SPEC §10): ``"random"``, ``"heading"`` or ``"goal"``
+    /// (situations then carry each obstacle's heading; the goal walk's destinations are
+    /// in no situation and no state: no policy sees them).
     #[getter]
     fn walk(&self) -> &'static str {
         self.house.walk().name()
@@ -138,7 +151,7 @@ impl PyHouse {
     /// large, or a start whose refined ball lands on furniture no free cell touches.
     fn refine(&self, r: u32) -> PyResult<PyHouse> {
         let house = self.house.refine(r).map_err(|e| errors::layout(&e))?;
-        Ok(PyHouse { house: Arc::new(house) })
+        Ok(PyHouse::new(house))
     }
 
     /// Number of valid starts (SPEC §2): 1,309,440 in the default house.
@@ -181,7 +194,7 @@ impl PyHouse {
         headings: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<State> {
         let p = convert::lookup_parts(
-            &self.house,
+            &self.index,
             robot,
             obstacle,
             human,
@@ -190,14 +203,14 @@ impl PyHouse {
             obstacles,
             convert::Headings::Given(headings),
         )?;
-        self.house.check_dense("a dense state").map_err(|e| errors::situation(&e))?;
-        Ok(self.house.index(p))
+        self.index.check_dense("a dense state").map_err(|e| errors::situation(&e))?;
+        Ok(self.index.index(p))
     }
 
     /// The situation of a dense state index, as a dict whose keys are the keywords of
     /// ``Policy.best_action`` (``policy.best_action(**house.decode(state))``).
     fn decode<'py>(&self, py: Python<'py>, state: u64) -> PyResult<Bound<'py, PyDict>> {
-        let s = self.house.decode(state).map_err(|e| errors::situation(&e))?;
+        let s = self.index.decode(state).map_err(|e| errors::situation(&e))?;
         convert::situation_dict(py, &s, self.house.walk().has_headings())
     }
 
@@ -206,7 +219,7 @@ impl PyHouse {
     /// if given; then a legend line naming every letter.
     #[pyo3(signature = (state=None))]
     fn plan(&self, state: Option<u64>) -> PyResult<String> {
-        let situation = state.map(|s| self.house.decode(s)).transpose().map_err(|e| errors::situation(&e))?;
+        let situation = state.map(|s| self.index.decode(s)).transpose().map_err(|e| errors::situation(&e))?;
         Ok(self.house.plan(situation.as_ref()))
     }
 
@@ -224,23 +237,14 @@ impl PyHouse {
             h.height(),
             h.layout().furniture.len(),
             h.free_cells().len(),
-            h.state_count()
+            self.index.state_count()
         )
     }
 }
 
-/// The house of a layout file: an `OSError` naming the path when it cannot be read, a
-/// `LayoutError` naming it when it is not a valid house.
+/// The house of a layout file, of any walk: an `OSError` naming the path when it cannot
+/// be read, a `LayoutError` naming it when it is not a valid house.
 pub fn read_layout(path: &Path) -> PyResult<House> {
-    let house = read_any_layout(path)?;
-    supported(&house)?;
-    Ok(house)
-}
-
-/// The house of a layout file, of any walk (SPEC §10's goal walk too, which the
-/// bindings' situations cannot show: for a chain no lookup reads, as an exact
-/// evaluation's); errors as [`read_layout`]'s.
-pub fn read_any_layout(path: &Path) -> PyResult<House> {
     let bytes = std::fs::read(path)
         .map_err(|e| errors::io(&e, format!("cannot read layout file `{}`: {e}", path.display())))?;
     let text = String::from_utf8(bytes).map_err(|e| {
@@ -248,13 +252,6 @@ pub fn read_any_layout(path: &Path) -> PyResult<House> {
     })?;
     House::from_toml(&text)
         .map_err(|e| errors::LayoutError::new_err(format!("in layout file `{}`: {e}", path.display())))
-}
-
-/// Refuses a house whose obstacles walk to hidden destinations (SPEC §10's goal walk):
-/// its states hold destinations that no situation the bindings take shows. The heading
-/// walk's situations carry each obstacle's heading.
-fn supported(house: &House) -> PyResult<()> {
-    house.walk().headings_for("the Python bindings").map(drop).map_err(|e| errors::layout(&e))
 }
 
 fn cell_of(x: i64, y: i64) -> Option<Cell> {

@@ -46,7 +46,11 @@ pub struct About {
 /// action is ``UP``.
 #[pyclass(name = "Policy", module = "househelper", frozen)]
 pub struct PyPolicy {
+    /// The house whose index its table uses, where its lookups are read
+    /// ([`House::policy_house`] of `made_for`: a goal house's without destinations).
     pub house: Arc<House>,
+    /// The house it was made for (trained on).
+    pub made_for: Arc<House>,
     pub q: Arc<QTable>,
     pub about: About,
     /// The greedy action of every state, made on the first batch lookup.
@@ -72,9 +76,16 @@ pub struct FileTable {
 }
 
 impl PyPolicy {
-    pub fn new(house: Arc<House>, q: Arc<QTable>, about: About, humans: Option<Humans>) -> Self {
+    /// The policy of `q`, a table over the index of the policy of `made_for` (the house
+    /// it was trained on): its lookups read situations of that index, which hold cells
+    /// and headings, never a destination (SPEC §10).
+    pub fn new(made_for: Arc<House>, q: Arc<QTable>, about: About, humans: Option<Humans>) -> Self {
         let humans = humans.filter(|h| !h.is_all());
-        Self { house, q, about, greedy: OnceLock::new(), humans, file: None, on_demand: None }
+        let house = match made_for.walk() {
+            househelper_core::HouseWalk::Goal(_) => Arc::new(made_for.policy_house()),
+            _ => Arc::clone(&made_for),
+        };
+        Self { house, made_for, q, about, greedy: OnceLock::new(), humans, file: None, on_demand: None }
     }
 
     /// The Q values of situation `p`, once its human is known to be loaded; a slice
@@ -534,7 +545,7 @@ impl PyPolicy {
     /// The house the policy was trained on.
     #[getter]
     fn house(&self) -> PyHouse {
-        PyHouse { house: Arc::clone(&self.house) }
+        PyHouse::of(Arc::clone(&self.made_for))
     }
 
     /// The id of its run in the policy file (its index among the runs of a training).
@@ -648,14 +659,9 @@ impl PyPolicy {
         max_memory: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyDict>> {
         use househelper_core::{Controller, Sees, check_memory, exact_bytes, exact_evaluate_elsewhere};
-        // A layout file of any walk: the goal walk's chain holds destinations no lookup
-        // reads, which the policy never sees.
-        let other = match house.filter(|h| !h.is_none()) {
-            Some(h) if h.cast::<PyHouse>().is_err() && h.extract::<PathBuf>().is_ok() => {
-                Arc::new(crate::house::read_any_layout(&h.extract::<PathBuf>()?)?)
-            }
-            given => convert::house_opt(given, "house")?.unwrap_or_else(|| Arc::clone(&self.house)),
-        };
+        // A house of any walk: the goal walk's chain holds destinations, which the
+        // policy never sees.
+        let other = convert::house_opt(house, "house")?.unwrap_or_else(|| Arc::clone(&self.made_for));
         let limit = max_memory
             .map(|m| crate::training::whole(m, "max_memory", u64::MAX))
             .transpose()?
@@ -670,7 +676,7 @@ impl PyPolicy {
         if let Some(h) = &self.humans {
             return refused(&format!("it holds humans {h} only; load it whole"));
         }
-        let sees = Sees::of(&self.house);
+        let sees = Sees::of(&self.made_for);
         let max_steps = max_steps.unwrap_or(self.about.config.max_steps);
         let chain = other.chain_for(sees).map_err(|e| errors::config(&e))?;
         check_memory("the exact evaluation's layers", exact_bytes(&chain), &chain, limit)

@@ -4,7 +4,8 @@
 use std::sync::Arc;
 
 use househelper_core::{
-    Action, Cell, Error, House, Outcome, Parts, Rewards, RunRng, Settings, StartDistribution, State, Step, Transitions,
+    Action, Cell, Error, House, Outcome, Parts, PolicyView, Rewards, RunRng, Settings, StartDistribution, State, Step,
+    Transitions,
 };
 use numpy::PyArray1;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
@@ -24,6 +25,9 @@ use crate::house::PyHouse;
 #[pyclass(module = "househelper._native")]
 pub struct Simulator {
     house: Arc<House>,
+    /// The observation of a state: the dense state of what a policy sees of it (the
+    /// identity but on a goal house, whose destinations it drops: SPEC §10).
+    view: PolicyView,
     rng: RunRng,
     start: StartDistribution,
     rewards: Rewards,
@@ -101,6 +105,7 @@ impl Simulator {
         }
         let parts = house.start_parts().unwrap_or_else(|| house.uniform_start_from(0));
         Ok(Self {
+            view: house.policy_view(),
             house,
             rng: RunRng::seed_from_u64(seed),
             start,
@@ -133,7 +138,7 @@ impl Simulator {
         self.steps = 0;
         self.outcome = None;
         self.running = true;
-        self.house.index(self.parts)
+        self.view.state(self.parts)
     }
 
     /// One step with action id ``action`` (0 up, 1 down, 2 left, 3 right). Returns
@@ -161,13 +166,13 @@ impl Simulator {
                 self.running = false;
                 // The next episode's start, drawn now as reset() would draw it next.
                 self.next = Some(self.start.sample(&self.house, &mut self.rng));
-                Ok((self.house.index(end), self.rewards.of(outcome), true, false, Some(outcome.name())))
+                Ok((self.view.state(end), self.rewards.of(outcome), true, false, Some(outcome.name())))
             }
             Step::Continue(_) => {
                 self.outcome = None;
                 let truncated = self.max_steps.is_some_and(|n| self.steps >= n);
                 self.running = !truncated;
-                Ok((self.house.index(end), self.rewards.step, false, truncated, None))
+                Ok((self.view.state(end), self.rewards.step, false, truncated, None))
             }
         }
     }
@@ -215,13 +220,14 @@ impl Simulator {
     /// The house it simulates.
     #[getter]
     fn house(&self) -> PyHouse {
-        PyHouse { house: Arc::clone(&self.house) }
+        PyHouse::of(Arc::clone(&self.house))
     }
 
-    /// The dense state of the current situation.
+    /// The dense state of the current situation (``House.encode`` of it: on a goal
+    /// house, without the destinations).
     #[getter]
     fn state(&self) -> State {
-        self.house.index(self.parts)
+        self.view.state(self.parts)
     }
 
     /// Steps taken in the current episode.
@@ -258,7 +264,8 @@ impl Simulator {
 
     /// The exact outcomes of action id ``action`` from dense state ``state`` (SPEC §3).
     /// ``SituationError`` (a ``ValueError``) for a state no step starts from, such as a
-    /// terminal step's.
+    /// terminal step's; ``ValueError`` on a goal house, whose obstacles' moves depend
+    /// on destinations no state holds (SPEC §10).
     fn transitions(&self, state: u64, action: i64) -> PyResult<PyTransitions> {
         transitions(&self.house, state, action)
     }
@@ -269,6 +276,13 @@ impl Simulator {
 /// terminal step ends (robot on the obstacle's or the human's cell) or no episode
 /// reaches; the model of a step from them would be meaningless.
 pub fn transitions(house: &House, state: u64, action: i64) -> PyResult<PyTransitions> {
+    if !house.policy_view().is_identity() {
+        return Err(PyValueError::new_err(format!(
+            "no exact transitions of a state of this house: its obstacles walk `{}` (SPEC §10) to destinations that \
+             no state holds, and their moves depend on them",
+            house.walk().name()
+        )));
+    }
     let a = u8::try_from(action).ok().and_then(Action::from_id).ok_or_else(|| {
         PyValueError::new_err(format!("action `{action}` must be 0 (up), 1 (down), 2 (left) or 3 (right)"))
     })?;

@@ -343,7 +343,7 @@ fn run_pipeline(py: Python<'_>, pipeline: Pipeline) -> PyResult<Training> {
     let runs = runs.into_iter().map(|r| Py::new(py, r)).collect::<PyResult<Vec<_>>>()?;
     let bad_lines = trained.bad_lines.map(|b| b.into_iter().map(|l| (l.line, l.reason)).collect());
     Ok(Training {
-        house: PyHouse { house },
+        house: PyHouse::of(house),
         config,
         runs,
         best,
@@ -388,7 +388,7 @@ pub fn merge(py: Python<'_>, parts: Vec<PathBuf>, out: PathBuf, force: bool) -> 
         .collect::<PyResult<Vec<_>>>()?;
     let runs = runs.into_iter().map(|r| Py::new(py, r)).collect::<PyResult<Vec<_>>>()?;
     Ok(Training {
-        house: PyHouse { house },
+        house: PyHouse::of(house),
         config,
         runs,
         best,
@@ -669,7 +669,7 @@ impl Training {
     /// The house trained on.
     #[getter]
     fn house(&self) -> PyHouse {
-        PyHouse { house: Arc::clone(&self.house.house) }
+        PyHouse::of(Arc::clone(&self.house.house))
     }
 
     /// The training settings as a dict (as stored in the policy file).
