@@ -575,6 +575,29 @@ mod tests {
     }
 
     #[test]
+    fn on_a_goal_house_the_learner_plans_on_its_policys_index() {
+        // SPEC §10: the plan's table holds cells and headings, never a destination: the
+        // policy house's states, half the goal chain's with two destinations. Its
+        // evaluations play the goal house through the view, and the run's last plan
+        // scores on the goal chain what its point of the curve says it sampled.
+        let house = House::from_toml(
+            "width = 4\nheight = 3\n[obstacles]\nwalk = \"goal\"\ndestinations = [[0, 0], [3, 2]]\nrationality = 2.0\n",
+        )
+        .unwrap();
+        let index = house.policy_house();
+        let mut run = Run::new(&house, LearnerKind::Model, 3, 0);
+        run.learn_model(&house, &config(), 1000, &AtomicBool::new(false), &|_| {});
+        assert_eq!((run.q.len(), run.q.len() * 2), (index.state_count(), house.state_count()));
+        let sees = crate::Sees::of(&house);
+        let exact = crate::exact_evaluate_elsewhere(&index, &Controller::Greedy(&run.q), sees, &house, 100).unwrap();
+        let last = run.state.plans().last().unwrap().evaluation;
+        let (sampled, n) = (last.success_rate(), last.episodes as f64);
+        let se = (exact.uniform.success * (1.0 - exact.uniform.success) / n).sqrt();
+        assert!((sampled - exact.uniform.success).abs() < 5.0 * se + 1e-3, "{sampled} {:?}", exact.uniform);
+        assert!(exact.uniform.success > 0.9, "{:?}", exact.uniform);
+    }
+
+    #[test]
     fn on_a_heading_house_that_keeps_nothing_the_learner_plans_on_cells_alone() {
         // keep = 0: the heading walk moves as SPEC §9's (SPEC §10).
         let house = heading_house(0.0);

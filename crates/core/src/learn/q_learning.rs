@@ -575,6 +575,35 @@ mod tests {
     }
 
     #[test]
+    fn q_learning_on_a_goal_house_learns_a_table_over_its_policys_index() {
+        // SPEC §10's goal walk: the table holds cells and headings, never a destination
+        // (the policy house's index, a third of the chain's with three destinations);
+        // played on the goal house through the view, it learns (success far above the
+        // random baseline's), and the same seed gives the same bits on 1 and 2 threads.
+        let house = House::from_toml(
+            "width = 4\nheight = 3\n[obstacles]\nwalk = \"goal\"\ndestinations = [[0, 0], [3, 0], [3, 2]]\n\
+             rationality = 2.0\nstay = 0.1\n",
+        )
+        .unwrap();
+        let index = house.policy_house();
+        let config = crate::Settings::DEFAULT.config(100_000);
+        let with = |threads| {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            pool.install(|| crate::train(&house, &config, 5, 1, 100_000, &AtomicBool::new(false), &quiet).unwrap())
+        };
+        let (one, two) = (with(1), with(2));
+        let q = &one[0].q;
+        assert_eq!((q.len() * 3, q.len()), (house.state_count(), index.state_count()));
+        assert_eq!(one[0].blocks, two[0].blocks);
+        assert!(q.rows().iter().zip(two[0].q.rows()).all(|(x, y)| x.map(f32::to_bits) == y.map(f32::to_bits)));
+        let sees = crate::Sees::of(&house);
+        let learned =
+            crate::exact_evaluate_elsewhere(&index, &crate::Controller::Greedy(q), sees, &house, 30).unwrap().uniform;
+        let random = crate::exact_evaluate(&house, &crate::Controller::Baseline(crate::Baseline::Random), 30).uniform;
+        assert!(learned.success > 0.8 && learned.success > random.success + 0.5, "{learned:?} against {random:?}");
+    }
+
+    #[test]
     fn the_update_is_spec_q_learning() {
         // One bootstrapped and one terminal update by hand, on the part of human 0.
         let house = House::default();

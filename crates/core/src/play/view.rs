@@ -399,6 +399,33 @@ mod tests {
     }
 
     #[test]
+    fn the_policy_house_of_a_goal_house_is_the_heading_index_of_its_map() {
+        // SPEC §10: a policy sees cells and headings, never a destination. A goal house's
+        // policy is indexed by its map's heading walk (keep 0, the same stay), D^K times
+        // smaller than its chain; the random and heading walks' policies by the house.
+        let goal = room("walk = 'goal'\ndestinations = [[0, 0], [3, 0], [1, 1]]\nrationality = 1.0\nstay = 0.2\n");
+        let index = goal.policy_house();
+        assert_eq!(index.walk(), &HouseWalk::Heading(crate::HeadingWalk::new(0.2, 0.0)));
+        assert!(map_difference(&goal, &index).is_none());
+        assert_eq!(index.state_count() * 3, goal.state_count());
+        let heading = room("walk = 'heading'\nkeep = 0.0\nstay = 0.2\n");
+        assert_eq!(index.state_count(), heading.state_count());
+        assert_eq!(Sees::of(&index), Sees::of(&goal));
+        let view = goal.policy_view();
+        assert!(!view.is_identity() && view.state_count() == index.state_count());
+        // Within a human, the view is the policy house's own index.
+        let start = goal.start_parts().unwrap();
+        let seen = index.parts(&goal.situation(start)).unwrap();
+        assert_eq!(view.state(start), index.index(seen));
+        assert_eq!(view.state_within_human(start), index.index_within_human(seen));
+        for walk in ["", "walk = 'heading'\nkeep = 0.4\n"] {
+            let house = room(walk);
+            assert_eq!(house.policy_house().layout(), house.layout());
+            assert!(house.policy_view().is_identity());
+        }
+    }
+
+    #[test]
     fn the_view_of_a_chain_is_the_index_of_what_the_policy_sees() {
         // Two obstacles of the goal walk: the view of every chain state is the index of
         // its situation (cells and headings) in the heading house of the map, and of
