@@ -73,7 +73,9 @@ class House:
         """The cells the ball may lie on (free, or furniture with a free neighbour)."""
     @property
     def state_count(self) -> int:
-        """Number of states (the size of the Q table and of the observation space). Past
+        """Number of states (the size of the Q table and of the observation space): the
+        situations a policy sees, cells and headings; on a ``"goal"`` house, whose
+        obstacles' destinations no policy sees (SPEC §10), fewer than its chain's. Past
         2**32 - 1 the house has no dense index: ``encode``, ``decode``, a Q table and
         ``HouseEnv`` are refused for it, and it is planned by slices."""
     @property
@@ -89,9 +91,9 @@ class House:
         default house)."""
     @property
     def walk(self) -> str:
-        """How the obstacles walk (SPEC §10): ``"random"`` or ``"heading"`` (situations then
-        carry each obstacle's heading); a layout of the ``"goal"`` walk, whose states hold
-        destinations no situation shows, raises ``LayoutError``."""
+        """How the obstacles walk (SPEC §10): ``"random"``, ``"heading"`` or ``"goal"``
+        (situations then carry each obstacle's heading; the goal walk's destinations are
+        in no situation and no state: no policy sees them)."""
     def refine(self, r: int) -> House:
         """This house refined by ``r`` (SPEC §9): every cell becomes ``r x r`` cells and a
         start's objects go to ``(r*x, r*y)``. ``LayoutError`` for ``r`` below 2, a house too
@@ -477,7 +479,8 @@ class Simulator:
         """The house it simulates."""
     @property
     def state(self) -> int:
-        """The dense state of the current situation."""
+        """The dense state of the current situation (``House.encode`` of it: on a goal
+        house, without the destinations)."""
     @property
     def steps(self) -> int:
         """Steps taken in the current episode."""
@@ -496,7 +499,8 @@ class Simulator:
     def transitions(self, state: int, action: int) -> Transitions:
         """The exact outcomes of action id ``action`` from dense state ``state`` (SPEC §3).
         ``SituationError`` (a ``ValueError``) for a state no step starts from, such as a
-        terminal step's."""
+        terminal step's; ``ValueError`` on a goal house, whose obstacles' moves depend
+        on destinations no state holds (SPEC §10)."""
 
 @final
 class TrainedRun:

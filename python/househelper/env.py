@@ -74,6 +74,9 @@ class HouseEnv(gym.Env[int, int]):
     obstacles walk with headings (SPEC §10), ``obstacles`` ranks the obstacles' cells
     with their headings (``sets`` counts each set of cells ``5^K`` times), so the
     observation carries every heading and ``house.decode`` gives them (``headings``).
+    With the goal walk the observation is the same heading index: the obstacles'
+    destinations are in no observation and no ``info`` (no policy sees them), so
+    ``house.state_count`` is that index's.
 
     The observation of a terminal step is the situation the step ended in:
 
@@ -236,7 +239,8 @@ class HouseEnv(gym.Env[int, int]):
         success, collision, empty-handed and of each next state. The rewards are in
         ``self.rewards``. ``SituationError`` (a ``ValueError``) for a state no step
         starts from: a terminal step's observation (the robot on the obstacle's or the
-        human's cell), or a situation no episode reaches."""
+        human's cell), or a situation no episode reaches; ``ValueError`` on a goal-walk
+        house, whose obstacles' moves depend on destinations no state holds (SPEC §10)."""
         return self._sim.transitions(state, action)
 
     @property

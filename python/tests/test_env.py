@@ -445,3 +445,28 @@ def test_on_a_heading_house_the_observation_and_info_carry_headings() -> None:
         assert info["situation"].tolist() == [*s["robot"], *s["obstacle"], code, *s["human"], *(s["ball"] or (-1, -1))]
         seen.add(code)
     assert seen >= {0, 1, 2, 3}, seen
+
+
+def test_on_a_goal_house_the_observation_and_info_carry_headings_never_destinations() -> None:
+    # SPEC §10: a goal walker's destination is in no observation and no info: the
+    # observation is the state of what a policy sees (House.encode of its cells and
+    # headings), the info row a heading-walk row of 6 + 3K numbers.
+    house = hh.House.from_toml_text(
+        'width = 4\nheight = 3\n[obstacles]\nwalk = "goal"\ndestinations = [[0, 0], [3, 2]]\nrationality = 2.0\n'
+    )
+    env = hh.HouseEnv(house)
+    assert env.observation_space == gym.spaces.Discrete(house.state_count)
+    obs, info = env.reset(seed=5)
+    assert info["situation"].shape == (9,) and set(info) == {"situation", "steps", "outcome"}
+    for _ in range(200):
+        obs, _, terminated, truncated, info = env.step(env.action_space.sample())
+        if terminated or truncated:
+            obs, info = env.reset()
+            continue
+        s = house.decode(obs)
+        assert set(s) == {"robot", "obstacle", "headings", "human", "ball", "holding"}
+        assert house.encode(**s) == obs
+        code = -1 if s["headings"][0] is None else int(hh.Action[s["headings"][0].upper()])
+        assert info["situation"].tolist() == [*s["robot"], *s["obstacle"], code, *s["human"], *(s["ball"] or (-1, -1))]
+    with pytest.raises(ValueError, match="destinations that no state holds"):
+        env.transitions(obs, 0)

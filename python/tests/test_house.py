@@ -118,10 +118,9 @@ def test_lazy_and_refined_houses(tmp_path: Path) -> None:
         hh.House.from_toml_text(house.to_toml().replace("[start]", "[obstacles]\nstay = 1.5\n\n[start]"))
 
 
-def test_a_heading_house_is_read_and_a_goal_house_refused_by_name(tmp_path: Path) -> None:
-    # SPEC §10: the heading walk's situations carry each obstacle's heading; the goal
-    # walk's states hold destinations that no situation shows, so it is refused rather
-    # than answered as if its obstacles walked at random.
+def test_heading_and_goal_houses_are_read_with_headings_and_no_destination(tmp_path: Path) -> None:
+    # SPEC §10: the heading and goal walks' situations carry each obstacle's heading; the
+    # goal walk's destinations are in no situation and no state a policy sees.
     house = hh.House.default()
     assert house.walk == "random"
     text = house.to_toml().replace("[start]", "[obstacles]\nwalk = \"heading\"\nkeep = 0.6\n\n[start]")
@@ -143,8 +142,17 @@ def test_a_heading_house_is_read_and_a_goal_house_refused_by_name(tmp_path: Path
             "[start]", "[obstacles]\nwalk = \"goal\"\ndestinations = [[0, 0], [7, 1]]\nrationality = 1.0\n\n[start]"
         )
     )
-    with pytest.raises(hh.LayoutError, match="walk `goal` is not yet supported by the Python bindings"):
-        hh.House.from_toml(goal)
+    goal_house = hh.House.from_toml(goal)
+    # Its states are the policy's: the heading index of the map, no destination in them.
+    assert goal_house.walk == "goal" and goal_house.state_count == heading.state_count
+    where = {"robot": (0, 0), "obstacle": (5, 1), "human": (4, 4), "ball": (8, 4)}
+    state = goal_house.encode(**where, headings=["up"])
+    assert state == heading.encode(**where, headings=["up"])
+    assert goal_house.decode(state) == {**where, "headings": ["up"], "holding": False}
+    with pytest.raises(hh.SituationError, match="give headings="):
+        goal_house.encode(**where)
+    with pytest.raises(TypeError, match="destinations"):
+        goal_house.encode(**where, headings=["up"], destinations=[0])  # type: ignore[call-arg]
 
 
 def test_a_house_past_the_dense_index_is_counted_and_refused_a_whole_table() -> None:

@@ -458,3 +458,47 @@ def test_a_policy_is_evaluated_exactly_in_its_house_and_in_another_walk_of_its_m
         hh.Policy.load(out, humans=[(0, 0)]).exact_evaluation()
     with pytest.raises(ValueError, match=r"the exact evaluation's layers"):
         policy.exact_evaluation(max_memory=1000)
+
+
+GOAL_ROOM = (
+    'width = 4\nheight = 3\n[obstacles]\nwalk = "goal"\ndestinations = [[0, 0], [3, 0], [3, 2]]\n'
+    "rationality = 2.0\nstay = 0.1\n"
+)
+
+
+def test_a_goal_house_policy_sees_headings_and_never_a_destination(tmp_path: Path) -> None:
+    # SPEC §10's goal walk: a policy sees cells and headings, never a destination. The
+    # file's key and `policy` view hold each obstacle's heading and no destination; a
+    # lookup takes headings= (no destination argument) and answers as plain SQL does.
+    house = hh.House.from_toml_text(GOAL_ROOM)
+    assert house.walk == "goal"
+    heading = hh.House.from_toml_text('width = 4\nheight = 3\n[obstacles]\nwalk = "heading"\nkeep = 0.0\nstay = 0.1\n')
+    assert house.state_count == heading.state_count
+    out = tmp_path / "goal.sqlite"
+    hh.train(2000, learner="model", house=house, seed=3, eval_episodes=200, out=out)
+    policy = hh.Policy.load(out)
+    assert policy.house.walk == "goal" and policy.house.state_count == house.state_count
+    with sqlite3.connect(out) as db:
+        columns = [row[1] for row in db.execute("PRAGMA table_info(policy)")]
+        meta = dict(db.execute("SELECT key, value FROM meta").fetchall())
+        rows = db.execute(
+            "SELECT robot_x, robot_y, obstacle_x, obstacle_y, obstacle_heading, human_x, human_y, "
+            "coalesce(ball_x, -1), coalesce(ball_y, -1), action FROM policy"
+        ).fetchall()
+    assert "obstacle_heading" in columns and not [c for c in columns if "destination" in c]
+    assert (meta["walk"], json.loads(meta["destinations"]), float(meta["rationality"])) == (
+        "goal",
+        [[0, 0], [3, 0], [3, 2]],
+        2.0,
+    )
+    assert int(meta["states"]) == house.state_count
+    names = {-1: None, 0: "up", 1: "down", 2: "left", 3: "right"}
+    for r in rows[::97]:
+        ball = None if r[7] == -1 else (r[7], r[8])
+        got = policy.best_action(robot=r[0:2], obstacle=r[2:4], human=r[5:7], ball=ball, headings=[names[r[4]]])
+        assert int(got) == r[9], r
+    assert policy.best_actions(np.array([r[:9] for r in rows[::97]])).tolist() == [r[9] for r in rows[::97]]
+    # The exact evaluation plays the goal chain (destinations hidden from the policy).
+    own = policy.exact_evaluation(max_steps=30)
+    assert own["walk"].startswith("goal (3 destinations") and own["sees"] == "headings"
+    assert own["success"] > 0.8

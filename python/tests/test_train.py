@@ -302,3 +302,20 @@ def test_check_training_refuses_what_train_refuses_and_trains_nothing(tmp_path: 
     with pytest.raises(hh.PolicyFileError):
         _native.check_training(100, out=other, force=True)
     assert other.read_text() == "mine"
+
+
+def test_q_learning_from_python_on_a_goal_house_learns_a_policy_of_headings(tmp_path: Path) -> None:
+    # SPEC §10: on a goal-walk house the table is over what a policy sees (cells and
+    # headings, House.state_count); its greedy policy, played on the goal chain, beats
+    # the random baseline by far, and its file is read back as trained.
+    house = hh.House.from_toml_text(
+        'width = 4\nheight = 3\n[obstacles]\nwalk = "goal"\ndestinations = [[0, 0], [3, 2]]\nrationality = 2.0\n'
+    )
+    out = tmp_path / "q.sqlite"
+    training = hh.train(100_000, house=house, seed=5, eval_episodes=2000, out=out)
+    policy = training.default.policy
+    assert policy.q_table().shape == (house.state_count, 4)
+    assert training.house.walk == "goal"
+    assert training.default.evaluation["success"] > 0.8
+    assert policy.exact_evaluation(max_steps=30)["success"] > 0.8
+    assert np.array_equal(hh.Policy.load(out).q_table(), policy.q_table())
