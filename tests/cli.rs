@@ -345,9 +345,8 @@ fn solve_labels_the_goal_walks_figure_an_upper_bound() {
 
 #[test]
 fn the_walks_not_yet_modelled_are_refused_by_name() {
-    // A plan on demand plans by picture, and Q-learning's table and the policy file
-    // hold no destination: refused (before any training), not learned as if the
-    // obstacles walked at random; the goal walk's optimum is no policy to play.
+    // A plan on demand plans by picture: refused (before any training), not learned as
+    // if the obstacles walked at random; the goal walk's optimum is no policy to play.
     let heading = "crates/core/layouts/people-heading.toml";
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("p.db");
@@ -362,21 +361,6 @@ fn the_walks_not_yet_modelled_are_refused_by_name() {
         out.to_str().unwrap(),
     ]);
     assert_fails(&o, "walk `heading` is not yet supported by planning on demand");
-    let goal = "crates/core/layouts/people-goal.toml";
-    let o = househelper(&["train", "--layout", goal, "--episodes", "10", "--out", out.to_str().unwrap()]);
-    assert_fails(&o, "walk `goal` is not yet supported by the learner `q`");
-    let o = househelper(&[
-        "train",
-        "--learner",
-        "model",
-        "--layout",
-        goal,
-        "--episodes",
-        "10",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert_fails(&o, "walk `goal` is not yet supported by the policy file");
     assert!(!out.exists());
     let o = househelper(&["eval", "--policy", "optimal", "--layout", "crates/core/layouts/people-goal.toml"]);
     assert_fails(&o, "the `optimal` baseline of the `goal` walk would see the obstacles' destinations");

@@ -5,6 +5,7 @@ mod cli;
 mod corpus;
 mod eval;
 mod examples;
+mod goal;
 mod on_demand;
 mod parts;
 mod pictures;

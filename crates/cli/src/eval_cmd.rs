@@ -250,7 +250,12 @@ pub(crate) fn rates_for(exact: &ExactEvaluation, start: StartDistribution) -> Ra
 /// With the goal walk, the full-information optimum's success within `max_steps` from
 /// `start` (the destinations seen: an upper bound for every policy, SPEC §10), once the
 /// solver's slices are known to fit in `limit`; `None` with the other walks.
-pub(crate) fn goal_bound(house: &House, start: StartDistribution, max_steps: u32, limit: u64) -> anyhow::Result<Option<f64>> {
+pub(crate) fn goal_bound(
+    house: &House,
+    start: StartDistribution,
+    max_steps: u32,
+    limit: u64,
+) -> anyhow::Result<Option<f64>> {
     if !matches!(house.walk(), HouseWalk::Goal(_)) {
         return Ok(None);
     }

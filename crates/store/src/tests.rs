@@ -18,7 +18,7 @@ fn records<'a>(house: &House, runs: &'a [Run], config: &'a TrainConfig) -> Vec<R
             config,
             master_seed: 42,
             evaluation: EvalQuery { episodes: 500, ..EvalQuery::of_config(config) }
-                .run_policy(house, |s, _| run.q.best_action(s)),
+                .run_policy(house, |_, p| run.q.best_action(house.policy_view().state(p))),
             eval_episodes: 500,
             eval_seed: EVAL_SEED,
             is_default: run.index as usize + 1 == runs.len(),
@@ -453,9 +453,29 @@ fn a_model_run_on_a_heading_house_reads_back_and_plain_sql_looks_headings_up() {
 }
 
 #[test]
-fn a_goal_house_is_refused_by_the_policy_file() {
-    let house = House::from_toml(include_str!("../../core/layouts/people-goal.toml")).unwrap();
+fn a_q_run_on_a_goal_house_reads_back_over_the_heading_index_of_its_map() {
+    // SPEC §10's goal walk: the file's table is the policy house's (headings, no
+    // destination), read back bit for bit and looked up through that index.
+    let house = House::from_toml(
+        "width = 4\nheight = 3\n[obstacles]\nwalk = \"goal\"\ndestinations = [[0, 0], [3, 2]]\nrationality = 2.0\n",
+    )
+    .unwrap();
+    let config = TrainConfig::default();
+    let runs = trained(&house, &config, 1);
     let dir = tempfile::tempdir().unwrap();
-    let err = save(&dir.path().join("g.sqlite"), &house, &[], false).unwrap_err().to_string();
-    assert!(err.contains("goal") && err.contains("the policy file"), "{err}");
+    let path = dir.path().join("g.sqlite");
+    save(&path, &house, &records(&house, &runs, &config), false).unwrap();
+    let file = PolicyFile::open(&path).unwrap();
+    let index = file.index_house();
+    assert_eq!(index.layout(), house.policy_house().layout());
+    assert_eq!(file.house().layout(), house.layout());
+    let back = file.load_run(0).unwrap();
+    assert_eq!(back.q, runs[0].q);
+    assert_eq!(back.q.len() * 2, house.state_count());
+    let meta = |k: &str| file.meta()[k].as_str();
+    assert_eq!((meta("walk"), meta("destinations"), meta("rationality")), ("goal", "[[0,0],[3,2]]", "2"));
+    assert!(!file.meta().contains_key("keep"));
+    for state in runs[0].q.visited_states().step_by(101) {
+        assert_eq!(file.q_row(0, index.parts_of(state)).unwrap(), Some(*runs[0].q.row(state)));
+    }
 }
