@@ -412,17 +412,6 @@ impl HouseWalk {
         self.random().ok_or_else(|| crate::Error::WalkNotSupported { walk: self.name(), what: what.to_owned() })
     }
 
-    /// Whether the situations of a policy of this walk hold headings (the heading walk)
-    /// or not (the random walk); the goal walk, whose chain holds destinations no
-    /// situation shows, is [`crate::Error::WalkNotSupported`] naming `what`.
-    pub fn headings_for(&self, what: &str) -> crate::Result<bool> {
-        match self {
-            HouseWalk::Random(_) => Ok(false),
-            HouseWalk::Heading(_) => Ok(true),
-            HouseWalk::Goal(_) => Err(crate::Error::WalkNotSupported { walk: self.name(), what: what.to_owned() }),
-        }
-    }
-
     /// The exact outcomes of one turn of the obstacle at free cell `from` on course
     /// `course`, with the human at free cell `human`, `mass` split among them.
     #[inline]

@@ -189,6 +189,7 @@ impl House {
     /// (SPEC §10), the same map with the heading walk, `keep = 0` and the same `stay`:
     /// the index of [`Sees::Headings`], `D^K` times smaller than the goal chain's. A
     /// policy of this house plays this house's chain through [`House::policy_view`].
+    #[must_use]
     pub fn policy_house(&self) -> House {
         match self.walk() {
             HouseWalk::Goal(w) => self
