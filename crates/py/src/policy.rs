@@ -478,7 +478,8 @@ impl PyPolicy {
         })?;
         if let Some(path) = out {
             let name = format!("run {}", self.about.run_id);
-            py.detach(|| househelper_render::write_policy_map(&path, house, &map, &name, cell_px))
+            // The house it was made for is drawn (a goal house's destinations marked).
+            py.detach(|| househelper_render::write_policy_map(&path, &self.made_for, &map, &name, cell_px))
                 .map_err(|e| crate::picture::error(&e))?;
         }
         let (actions, values): (Vec<i8>, Vec<f32>) = map
