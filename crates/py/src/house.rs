@@ -35,12 +35,14 @@ impl PyHouse {
 
     /// The house `house`, its states those of its policy's index.
     pub fn of(house: Arc<House>) -> Self {
-        let index = match house.walk() {
-            househelper_core::HouseWalk::Goal(_) => Arc::new(house.policy_house()),
-            _ => Arc::clone(&house),
-        };
-        Self { house, index }
+        Self { index: policy_index(&house), house }
     }
+}
+
+/// [`House::policy_house`] of `house`: the house itself, shared, but a goal house's
+/// heading index, built once.
+pub fn policy_index(house: &Arc<House>) -> Arc<House> {
+    if house.policy_view().is_identity() { Arc::clone(house) } else { Arc::new(house.policy_house()) }
 }
 
 #[pymethods]

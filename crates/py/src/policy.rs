@@ -81,10 +81,7 @@ impl PyPolicy {
     /// and headings, never a destination (SPEC §10).
     pub fn new(made_for: Arc<House>, q: Arc<QTable>, about: About, humans: Option<Humans>) -> Self {
         let humans = humans.filter(|h| !h.is_all());
-        let house = match made_for.walk() {
-            househelper_core::HouseWalk::Goal(_) => Arc::new(made_for.policy_house()),
-            _ => Arc::clone(&made_for),
-        };
+        let house = crate::house::policy_index(&made_for);
         Self { house, made_for, q, about, greedy: OnceLock::new(), humans, file: None, on_demand: None }
     }
 

@@ -125,8 +125,9 @@ impl PolicyFile {
         if let Some(states) = meta.get("states")
             && *states != index.state_count().to_string()
         {
-            let reason =
-                format!("`meta.states` is `{states}` but its layout's policy has {} states", index.state_count());
+            // A goal house's table is of its policy's index (SPEC §10: no destination).
+            let of = if house.policy_view().is_identity() { "its layout" } else { "its layout's policy" };
+            let reason = format!("`meta.states` is `{states}` but {of} has {} states", index.state_count());
             return Err(corrupt(path, &reason));
         }
         let humans = match meta.get("humans") {
