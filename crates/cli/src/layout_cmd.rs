@@ -95,8 +95,9 @@ fn table_lines(house: &House, limit: u64) -> String {
     ));
     match house.check_dense("no whole table (Q-learning, the whole-table solver)") {
         Ok(()) => {
-            let (q, run, solver) =
-                (house.state_count() as u64 * 16, run_bytes(house), solver_bytes(house, false, steps));
+            // A Q table is over what a policy sees (a goal house's: no destination).
+            let q = house.policy_view().state_count() as u64 * 16;
+            let (run, solver) = (run_bytes(house), solver_bytes(house, false, steps));
             out.push(format!(
                 "a Q table: {}; a training run's tables (Q values, visited marks, a batch of starts): {}, {}; the whole-table solver: {}, {}\n",
                 bytes_text(q),
