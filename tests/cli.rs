@@ -345,29 +345,15 @@ fn solve_labels_the_goal_walks_figure_an_upper_bound() {
 
 #[test]
 fn the_walks_not_yet_modelled_are_refused_by_name() {
-    // A slice's states, Q-learning's table and the policy file hold no destination:
-    // refused (before any training), not learned from what no camera sees; the goal
-    // walk's optimum is no policy to play.
+    // A slice's states would hold destinations, which no policy may see: planning on
+    // demand refuses the goal walk (before any training); the goal walk's optimum is no
+    // policy to play.
     let goal = "crates/core/layouts/people-goal.toml";
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("p.db");
     let o =
         househelper(&["train", "--layout", goal, "--on-demand", "--learner", "model", "--out", out.to_str().unwrap()]);
     assert_fails(&o, "walk `goal` is not yet supported by planning on demand (its slices' states would hold");
-    let o = househelper(&["train", "--layout", goal, "--episodes", "10", "--out", out.to_str().unwrap()]);
-    assert_fails(&o, "walk `goal` is not yet supported by the learner `q`");
-    let o = househelper(&[
-        "train",
-        "--learner",
-        "model",
-        "--layout",
-        goal,
-        "--episodes",
-        "10",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert_fails(&o, "walk `goal` is not yet supported by the policy file");
     assert!(!out.exists());
     let o = househelper(&["eval", "--policy", "optimal", "--layout", "crates/core/layouts/people-goal.toml"]);
     assert_fails(&o, "the `optimal` baseline of the `goal` walk would see the obstacles' destinations");

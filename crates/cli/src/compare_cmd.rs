@@ -7,11 +7,12 @@ use std::time::Instant;
 
 use househelper_core::{
     Baseline, Controller, EvalSummary, Evaluation, House, HouseWalk, Settings, SliceSolver, StartDistribution,
+    check_bytes,
 };
 use serde_json::{Value, json};
 
 use crate::args::CompareArgs;
-use crate::eval_cmd::{baseline_controller, chain_of, exact, load, rates_for, sample, summary_with};
+use crate::eval_cmd::{baseline_controller, chain_of, exact, goal_bound, load, rates_for, sample, summary_with};
 
 pub(crate) fn run(args: &CompareArgs) -> anyhow::Result<()> {
     if !args.walks.is_empty() || !args.layouts.is_empty() {
@@ -55,6 +56,16 @@ pub(crate) fn run(args: &CompareArgs) -> anyhow::Result<()> {
         controllers.push(own.seen_through(&house, l.sees(&house)).context("cannot read the policy in this house")?);
     }
     let limit = crate::memory_limit(settings.max_memory);
+    // The goal walk's optimum sees the destinations (SPEC §10): not a policy to play,
+    // but a bound, given below the table for each start.
+    let goal = matches!(house.walk(), HouseWalk::Goal(_));
+    let mut bound = serde_json::Map::new();
+    if goal {
+        for &start in &starts {
+            let b = goal_bound(&house, start, max_steps, limit)?.expect("a goal house has a bound");
+            bound.insert(start.name().to_owned(), b.into());
+        }
+    }
     let mut rows = Vec::new();
     for controller in &controllers {
         let (exact, seconds) = exact(&house, controller, max_steps, limit)?;
@@ -70,7 +81,9 @@ pub(crate) fn run(args: &CompareArgs) -> anyhow::Result<()> {
             clock.elapsed().as_secs_f64()
         );
     }
-    rows.extend(optimum_rows(&house, &starts, max_steps, settings, limit));
+    if !goal {
+        rows.extend(optimum_rows(&house, &starts, max_steps, settings, limit)?);
+    }
     let out = json!({
         "file": learned.as_ref().map(|l| l.path.display().to_string()),
         "run": learned.as_ref().map(|l| l.run_id),
@@ -79,6 +92,10 @@ pub(crate) fn run(args: &CompareArgs) -> anyhow::Result<()> {
         "seed": settings.seed.unwrap_or(househelper_core::EVAL_SEED),
         "rows": rows,
     });
+    let mut out = out;
+    if goal {
+        out["bound"] = json!({ "success": bound, "upper_bound": true, "sees": "destinations" });
+    }
     if settings.json {
         println!("{out}");
     } else {
@@ -98,17 +115,18 @@ fn row(e: &Evaluation, policy: &str, start: StartDistribution, exact_success: Op
 /// The optimum's rows: its exact success by (human, ball) slices ([`SliceSolver`]:
 /// one slice's memory a thread), and its sampled episodes when its whole policy (its
 /// action at every step to go of every state) fits in `limit` bytes; on a house where
-/// it does not (or the walk is the goal walk, whose optimum sees the destinations and
-/// is a bound, not a policy), the sampled columns are left out and a line says why.
+/// it does not, the sampled columns are left out and a line says why.
 fn optimum_rows(
     house: &House,
     starts: &[StartDistribution],
     max_steps: u32,
     settings: &crate::args::EvalSettings,
     limit: u64,
-) -> Vec<Value> {
-    // The goal walk's optimum sees the destinations (SPEC §10): a bound.
-    let name = if matches!(house.walk(), HouseWalk::Goal(_)) { "optimal (bound)" } else { Baseline::Optimal.name() };
+) -> anyhow::Result<Vec<Value>> {
+    let name = Baseline::Optimal.name();
+    let threads = rayon::current_num_threads() as u64;
+    let bytes = SliceSolver::bytes(house, max_steps) * threads;
+    check_bytes(&format!("the optimum by slices, {threads} slice(s) at once"), bytes, house, limit)?;
     let clock = Instant::now();
     let solver = SliceSolver::new(house, max_steps);
     let uniform = solver.uniform().success;
@@ -135,7 +153,7 @@ fn optimum_rows(
             None => json!({ "policy": name, "start": start.name(), "exact_success": exact_of(start) }),
         });
     }
-    rows
+    Ok(rows)
 }
 
 fn print_table(out: &Value) {
@@ -179,6 +197,17 @@ fn print_table(out: &Value) {
             f(row, "timeout", 7, 4),
             f(row, "mean_steps", 10, 2),
             f(row, "path_efficiency", 15, 3),
+        );
+    }
+    if let Some(bound) = out["bound"]["success"].as_object() {
+        let each: Vec<String> = ["uniform", "layout"]
+            .into_iter()
+            .filter_map(|start| Some(format!("{start} {:.6}", bound.get(start)?.as_f64()?)))
+            .collect();
+        println!(
+            "full-information bound on exact success (the optimum that sees the destinations no policy may: an upper \
+             bound, not a policy): {}",
+            each.join(", ")
         );
     }
 }

@@ -265,15 +265,18 @@ impl Run {
         let (run, episodes) = (&*self, self.episodes);
         let on_sweep = |sweeping| report(run, Phase::Planning { episodes, sweeping: Some(sweeping) });
         let query = PlanQuery { criterion, until, humans, stop: Some(stop), on_sweep: Some(&on_sweep) };
-        // On a house whose situations hold headings, with headings when the estimate's
-        // heading test finds they change the moves (SPEC §10).
-        let planned = query.run(house, &estimate.plan_law(), warm);
+        // On the index of the house's policy (SPEC §10: on a goal house, the headings and
+        // no destination; the estimated law carries none), with headings when the
+        // estimate's heading test finds they change the moves.
+        let planned = query.run(&house.policy_house(), &estimate.plan_law(), warm);
         if stop.load(Ordering::Relaxed) {
             self.interrupted = true;
         }
         report(self, Phase::Planned { sweeps: planned.sweeps, change: planned.change, seconds: planned.seconds });
+        // Played on the house itself, each decision read through the view of its state.
         let query = EvalQuery { episodes: PLAN_EVAL_EPISODES, humans, ..EvalQuery::of_config(config) };
-        let evaluation = query.run_policy(house, |s, _| planned.q.best_action(s));
+        let view = house.policy_view();
+        let evaluation = query.run_policy(house, |_, p| planned.q.best_action(view.state(p)));
         plans.push(PlanPoint {
             episodes: self.episodes,
             observations: estimate.observations(),
@@ -591,6 +594,29 @@ mod tests {
         let fewer = Estimate::from_counts(counts).unwrap().with_headed_counts(*estimate.headed_counts().unwrap());
         let err = fewer.unwrap().inconsistency().unwrap();
         assert!(err.starts_with("picture 15 counts") && err.ends_with("in all"), "{err}");
+    }
+
+    #[test]
+    fn on_a_goal_house_the_learner_plans_on_its_policys_index() {
+        // SPEC §10: the plan's table holds cells and headings, never a destination: the
+        // policy house's states, half the goal chain's with two destinations. Its
+        // evaluations play the goal house through the view, and the run's last plan
+        // scores on the goal chain what its point of the curve says it sampled.
+        let house = House::from_toml(
+            "width = 4\nheight = 3\n[obstacles]\nwalk = \"goal\"\ndestinations = [[0, 0], [3, 2]]\nrationality = 2.0\n",
+        )
+        .unwrap();
+        let index = house.policy_house();
+        let mut run = Run::new(&house, LearnerKind::Model, 3, 0);
+        run.learn_model(&house, &config(), 1000, &AtomicBool::new(false), &|_| {});
+        assert_eq!((run.q.len(), run.q.len() * 2), (index.state_count(), house.state_count()));
+        let sees = crate::Sees::of(&house);
+        let exact = crate::exact_evaluate_elsewhere(&index, &Controller::Greedy(&run.q), sees, &house, 100).unwrap();
+        let last = run.state.plans().last().unwrap().evaluation;
+        let (sampled, n) = (last.success_rate(), last.episodes as f64);
+        let se = (exact.uniform.success * (1.0 - exact.uniform.success) / n).sqrt();
+        assert!((sampled - exact.uniform.success).abs() < 5.0 * se + 1e-3, "{sampled} {:?}", exact.uniform);
+        assert!(exact.uniform.success > 0.9, "{:?}", exact.uniform);
     }
 
     #[test]

@@ -195,16 +195,13 @@ impl TrainConfig {
             return bad(format!("gamma `{}` must be in [0, 1]", self.gamma));
         }
         self.learner.learner().check(self)?;
-        // SPEC §10: Q-learning's table is the house's, whose states hold the headings
-        // (the heading walk) but also the destinations (the goal walk), which no policy
-        // may see. Refused rather than learned from what no camera sees. The model
-        // learner plans with headings when its heading test finds they matter, by slices
-        // too.
+        // SPEC §10: a slice's states would hold the goal walk's destinations, which no
+        // policy may see: planning on demand refuses that walk, and plans the heading
+        // walk with headings when the estimate's heading test finds they matter. (Every
+        // learner's whole table is over the index of the house's policy,
+        // `House::policy_house`: the headings, never a destination.)
         if self.on_demand {
             check_on_demand(house)?;
-        }
-        if self.learner != LearnerKind::Model {
-            house.walk().headings_for(&format!("the learner `{}`", self.learner.name()))?;
         }
         let r = &self.rewards;
         for (name, v) in

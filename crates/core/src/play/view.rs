@@ -91,9 +91,23 @@ impl PolicyView {
         self.sees
     }
 
+    /// Whether the projection is the identity (the policy's index is the chain's: a
+    /// policy in its own house of the random or heading walk).
+    pub fn is_identity(&self) -> bool {
+        self.identity
+    }
+
     /// The number of states of the policy's index (a Q table's rows).
     pub fn state_count(&self) -> usize {
         self.free as usize * self.free as usize * self.sets as usize * self.balls as usize
+    }
+
+    /// The policy's dense state of the chain's state `p`, counted from the first state
+    /// of its human ([`House::index_within_human`] in the policy's house).
+    #[inline]
+    pub fn state_within_human(&self, p: Parts) -> u32 {
+        let p = self.parts(p);
+        (p.ball * self.sets + p.obstacle) * self.free + p.robot
     }
 
     /// The policy's indices of the chain's state `p`.
@@ -167,6 +181,34 @@ impl House {
             start.destinations = None;
         }
         House::from_layout(layout)
+    }
+
+    /// The house whose index a learned policy of this house uses (its Q table's rows,
+    /// its policy file's `q_values` key): the house itself with the random and heading
+    /// walks; with the goal walk, whose chain holds destinations no policy may see
+    /// (SPEC §10), the same map with the heading walk, `keep = 0` and the same `stay`:
+    /// the index of [`Sees::Headings`], `D^K` times smaller than the goal chain's. A
+    /// policy of this house plays this house's chain through [`House::policy_view`].
+    #[must_use]
+    pub fn policy_house(&self) -> House {
+        match self.walk() {
+            HouseWalk::Goal(w) => self
+                .with_walk(&ObstaclesSpec {
+                    walk: Some("heading".to_owned()),
+                    keep: Some(0.0),
+                    stay: Some(w.stay),
+                    ..ObstaclesSpec::default()
+                })
+                .expect("a checked house's map with the heading walk and its own stay is a house"),
+            _ => self.clone(),
+        }
+    }
+
+    /// The view of this house's chain onto the index of [`House::policy_house`] (what a
+    /// policy of this house sees, [`Sees::of`] it): the identity but with the goal walk,
+    /// whose destinations it drops.
+    pub fn policy_view(&self) -> PolicyView {
+        PolicyView::new(Sees::of(self), self).expect("a policy of a house sees what its chain holds")
     }
 
     /// The chain on which a policy that sees `sees` is evaluated in this house: the
@@ -355,6 +397,33 @@ mod tests {
             exact_evaluate_elsewhere(&random, &astar, Sees::Cells, &heading, 10).unwrap(),
             exact_evaluate(&heading, &astar, 10)
         );
+    }
+
+    #[test]
+    fn the_policy_house_of_a_goal_house_is_the_heading_index_of_its_map() {
+        // SPEC §10: a policy sees cells and headings, never a destination. A goal house's
+        // policy is indexed by its map's heading walk (keep 0, the same stay), D^K times
+        // smaller than its chain; the random and heading walks' policies by the house.
+        let goal = room("walk = 'goal'\ndestinations = [[0, 0], [3, 0], [1, 1]]\nrationality = 1.0\nstay = 0.2\n");
+        let index = goal.policy_house();
+        assert_eq!(index.walk(), &HouseWalk::Heading(crate::HeadingWalk::new(0.2, 0.0)));
+        assert!(map_difference(&goal, &index).is_none());
+        assert_eq!(index.state_count() * 3, goal.state_count());
+        let heading = room("walk = 'heading'\nkeep = 0.0\nstay = 0.2\n");
+        assert_eq!(index.state_count(), heading.state_count());
+        assert_eq!(Sees::of(&index), Sees::of(&goal));
+        let view = goal.policy_view();
+        assert!(!view.is_identity() && view.state_count() == index.state_count());
+        // Within a human, the view is the policy house's own index.
+        let start = goal.start_parts().unwrap();
+        let seen = index.parts(&goal.situation(start)).unwrap();
+        assert_eq!(view.state(start), index.index(seen));
+        assert_eq!(view.state_within_human(start), index.index_within_human(seen));
+        for walk in ["", "walk = 'heading'\nkeep = 0.4\n"] {
+            let house = room(walk);
+            assert_eq!(house.policy_house().layout(), house.layout());
+            assert!(house.policy_view().is_identity());
+        }
     }
 
     #[test]
