@@ -159,4 +159,3 @@ fn every_command_that_takes_a_policy_file_takes_a_goal_houses() {
     drop(db);
     assert_fails(&househelper(&["eval", path]), "`meta.states` is `7` but its layout's policy has");
 }
-

@@ -123,6 +123,35 @@ mod tests {
     use super::*;
     use crate::{EstimatedLaw, PlanQuery, Rewards};
 
+    /// Plans `house` on `walk` whole and slice by slice, both iterated to 1e-12, and
+    /// asserts every value within 1e-9 and every greedy action one of the whole
+    /// table's best (within 1e-6 of its best Q value); returns how many states have a
+    /// value above 0 slice by slice, and in the whole table.
+    fn assert_slices_reach_the_whole_table(name: &str, house: &House, walk: &dyn ObstacleLaw) -> (usize, usize) {
+        let until = Until { tolerance: 1e-12, max_sweeps: 100_000 };
+        let criterion = Criterion::discounted(&Rewards::SPEC, 0.9);
+        let whole = PlanQuery { until, ..PlanQuery::new(criterion) }.run(house, walk, None);
+        let planner = SlicePlanner::new(house, walk, criterion, until);
+        let mut valued = 0;
+        for human in 0..house.free_cells().len() as u32 {
+            let held = planner.held(human);
+            for ball in 0..=house.held() {
+                let plan = planner.fetch(&held, ball);
+                let start = house.slice_start(human, ball) as usize;
+                for (i, (&v, row)) in plan.values.iter().zip(&plan.q).enumerate() {
+                    let (state, w) = ((start + i) as crate::State, whole.values[start + i]);
+                    assert!((v - w).abs() < 1e-9, "{name} ({human}, {ball}) {i}: {v} vs {w}");
+                    let full = whole.q.row(state);
+                    let best = full.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+                    let chosen = crate::best_lowest(row) as usize;
+                    assert!(full[chosen] >= best - 1e-6, "{name} ({human}, {ball}) {i}: {row:?} vs {full:?}");
+                    valued += usize::from(v > 0.0);
+                }
+            }
+        }
+        (valued, whole.values.iter().filter(|&&v| v > 0.0).count())
+    }
+
     /// Slice by slice, value iteration reaches the whole-table planner's fixed point:
     /// both iterated to 1e-12, every value within 1e-9 and every greedy action one of
     /// the whole table's best (within 1e-6 of its best Q value).
@@ -139,32 +168,13 @@ mod tests {
             ("studio", read("studio.toml")),
             ("default", House::default()),
         ];
-        let until = Until { tolerance: 1e-12, max_sweeps: 100_000 };
         for (name, house) in houses {
-            let criterion = Criterion::discounted(&Rewards::SPEC, 0.9);
             let estimated = EstimatedLaw::of(house.walk().random().unwrap());
             let walks: [&dyn ObstacleLaw; 2] = [house.walk(), &estimated];
             // The default house on its own walk only: 1.6 M states iterated to 1e-12.
             let walks = if name == "default" { &walks[..1] } else { &walks[..] };
             for &walk in walks {
-                let whole = PlanQuery { until, ..PlanQuery::new(criterion) }.run(&house, walk, None);
-                let planner = SlicePlanner::new(&house, walk, criterion, until);
-                for human in 0..house.free_cells().len() as u32 {
-                    let held = planner.held(human);
-                    for ball in 0..=house.held() {
-                        let plan = planner.fetch(&held, ball);
-                        let start = house.slice_start(human, ball) as usize;
-                        for (i, (&v, row)) in plan.values.iter().zip(&plan.q).enumerate() {
-                            let state = (start + i) as crate::State;
-                            let w = whole.values[start + i];
-                            assert!((v - w).abs() < 1e-9, "{name} ({human}, {ball}) {i}: {v} vs {w}");
-                            let full = whole.q.row(state);
-                            let best = full.iter().copied().fold(f32::NEG_INFINITY, f32::max);
-                            let chosen = crate::best_lowest(row) as usize;
-                            assert!(full[chosen] >= best - 1e-6, "{name} ({human}, {ball}) {i}: {row:?} vs {full:?}");
-                        }
-                    }
-                }
+                assert_slices_reach_the_whole_table(name, &house, walk);
             }
         }
     }
@@ -200,8 +210,6 @@ mod tests {
                 format!("width = {width}\nheight = 2\n[obstacles]\ncount = {count}\nwalk = \"heading\"\nkeep = 0.6\n");
             House::from_toml(&text).unwrap()
         };
-        let until = Until { tolerance: 1e-12, max_sweeps: 100_000 };
-        let criterion = Criterion::discounted(&Rewards::SPEC, 0.9);
         for house in [heading(1, 4), heading(2, 3)] {
             let by_heading = headed_estimate(&house, |_| 0.6).plan_law();
             assert!(matches!(by_heading, crate::PlanLaw::Heading(_)), "the heading test finds headings");
@@ -209,26 +217,7 @@ mod tests {
             assert!(matches!(per_cell, crate::PlanLaw::Cell(_)), "the cell test finds cells");
             let walks: [&dyn ObstacleLaw; 3] = [house.walk(), &by_heading, &per_cell];
             for (w, &walk) in walks.iter().enumerate() {
-                let whole = PlanQuery { until, ..PlanQuery::new(criterion) }.run(&house, walk, None);
-                let planner = SlicePlanner::new(&house, walk, criterion, until);
-                let mut checked = 0;
-                for human in 0..house.free_cells().len() as u32 {
-                    let held = planner.held(human);
-                    for ball in 0..=house.held() {
-                        let plan = planner.fetch(&held, ball);
-                        let start = house.slice_start(human, ball) as usize;
-                        for (i, (&v, row)) in plan.values.iter().zip(&plan.q).enumerate() {
-                            let (state, w_value) = ((start + i) as crate::State, whole.values[start + i]);
-                            assert!((v - w_value).abs() < 1e-9, "law {w} ({human}, {ball}) {i}: {v} vs {w_value}");
-                            let full = whole.q.row(state);
-                            let best = full.iter().copied().fold(f32::NEG_INFINITY, f32::max);
-                            let chosen = crate::best_lowest(row) as usize;
-                            assert!(full[chosen] >= best - 1e-6, "law {w} ({human}, {ball}) {i}: {row:?} vs {full:?}");
-                            checked += usize::from(v > 0.0);
-                        }
-                    }
-                }
-                let valued = whole.values.iter().filter(|&&v| v > 0.0).count();
+                let (checked, valued) = assert_slices_reach_the_whole_table(&format!("law {w}"), &house, walk);
                 assert!(checked == valued && valued > 1000, "law {w}: {checked} states with a value of {valued}");
             }
         }
