@@ -344,17 +344,8 @@ fn solve_labels_the_goal_walks_figure_an_upper_bound() {
 }
 
 #[test]
-fn the_walks_not_yet_modelled_are_refused_by_name() {
-    // A slice's states would hold destinations, which no policy may see: planning on
-    // demand refuses the goal walk (before any training); the goal walk's optimum is no
-    // policy to play.
-    let goal = "crates/core/layouts/people-goal.toml";
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("p.db");
-    let o =
-        househelper(&["train", "--layout", goal, "--on-demand", "--learner", "model", "--out", out.to_str().unwrap()]);
-    assert_fails(&o, "walk `goal` is not yet supported by planning on demand (its slices' states would hold");
-    assert!(!out.exists());
+fn the_goal_walks_optimum_is_no_policy_to_play() {
+    // It would see the destinations, which no policy may (SPEC §10).
     let o = househelper(&["eval", "--policy", "optimal", "--layout", "crates/core/layouts/people-goal.toml"]);
     assert_fails(&o, "the `optimal` baseline of the `goal` walk would see the obstacles' destinations");
 }

@@ -100,3 +100,56 @@ fn a_heading_house_is_planned_on_demand_and_sql_keys_its_rows_by_heading() {
     let e: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(e["phases_planned"].as_u64(), Some(0), "{e}");
 }
+
+#[test]
+fn a_goal_house_is_planned_on_demand_over_what_a_policy_sees() {
+    // SPEC §10's goal walk: a slice of a policy is over cells and headings, never a
+    // destination (the heading index of the map, `House::policy_house`), played on the
+    // goal house through the view. The same slices as the heading house's, keyed alike.
+    let dir = tempfile::tempdir().unwrap();
+    let layout = dir.path().join("goal.toml");
+    let goal =
+        "width = 4\nheight = 2\n[obstacles]\nwalk = \"goal\"\ndestinations = [[0, 0], [3, 1]]\nrationality = 2.0\n";
+    std::fs::write(&layout, goal).unwrap();
+    let out = dir.path().join("g.sqlite");
+    let (layout, out_s) = (layout.to_str().unwrap(), out.to_str().unwrap());
+    let train = ["train", "--learner", "model", "--on-demand", "--episodes", "2000", "--eval-episodes", "2000"];
+    let o = househelper(&[&train[..], &["--layout", layout, "--out", out_s, "--json"]].concat());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let trained: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let success = trained["runs"][0]["eval"]["success"].as_f64().unwrap_or_else(|| panic!("{trained}"));
+    assert!(success > 0.8, "{trained}");
+    let o = househelper(&["plan", out_s, "--all", "--json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let all: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(all["phases"].as_u64(), Some(8 * 7 + 8), "{all}");
+    let conn = rusqlite::Connection::open(&out).unwrap();
+    let columns: Vec<String> = conn
+        .prepare("SELECT name FROM pragma_table_info('policy')")
+        .unwrap()
+        .query_map([], |r| r.get(0))
+        .unwrap()
+        .map(Result::unwrap)
+        .collect();
+    assert!(columns.contains(&"obstacle_heading".to_owned()) && !columns.iter().any(|c| c.contains("destination")));
+    let (headings, rows): (i64, i64) = conn
+        .query_row("SELECT count(DISTINCT obstacle_heading), count(*) FROM policy", [], |r| Ok((r.get(0)?, r.get(1)?)))
+        .unwrap();
+    assert_eq!((headings, rows.cast_unsigned()), (5, all["rows"].as_u64().unwrap()));
+    // The heading house of the map has as many live states: the rows hold no destination.
+    let heading = dir.path().join("heading.toml");
+    std::fs::write(&heading, "width = 4\nheight = 2\n[obstacles]\nwalk = \"heading\"\nkeep = 0.5\n").unwrap();
+    let h_out = dir.path().join("h.sqlite");
+    let o =
+        househelper(&[&train[..], &["--layout", heading.to_str().unwrap(), "--out", h_out.to_str().unwrap()]].concat());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = househelper(&["plan", h_out.to_str().unwrap(), "--all", "--json"]);
+    let h_all: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(h_all["rows"], all["rows"], "{h_all} {all}");
+    // `eval` plays the goal house, each slice read from the file.
+    let o = househelper(&["eval", out_s, "--episodes", "300", "--json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let e: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(e["phases_planned"].as_u64(), Some(0), "{e}");
+    assert!(e["success"].as_f64().unwrap() > 0.8, "{e}");
+}

@@ -140,14 +140,20 @@ def test_bad_slices_are_refused_naming_the_argument_and_nothing_is_written(train
         hh.plan_slices(whole)
 
 
-# A small house whose obstacle keeps going the way it went (SPEC §10): 8 free cells.
+# Small houses whose obstacle keeps going the way it went, or walks to places (SPEC
+# §10): 8 free cells. A goal house's policy sees cells and headings, never a
+# destination: its slices are the heading index's.
 HEADING = 'width = 4\nheight = 2\n[obstacles]\nwalk = "heading"\nkeep = 0.8\n'
+GOAL = 'width = 4\nheight = 2\n[obstacles]\nwalk = "goal"\ndestinations = [[0, 0], [3, 1]]\nrationality = 2.0\n'
 
 
-def test_a_heading_house_planned_on_demand_answers_as_its_sql_view_and_the_command_line(tmp_path: Path) -> None:
+@pytest.mark.parametrize("layout", [HEADING, GOAL], ids=["heading", "goal"])
+def test_a_house_with_headings_planned_on_demand_answers_as_its_sql_view_and_the_command_line(
+    tmp_path: Path, layout: str
+) -> None:
     cli = os.environ.get("HOUSEHELPER_BIN")
     out = tmp_path / "h.sqlite"
-    hh.train(house=hh.House.from_toml_text(HEADING), episodes=500, eval_episodes=30, learner="model",
+    hh.train(house=hh.House.from_toml_text(layout), episodes=500, eval_episodes=30, learner="model",
              on_demand=True, out=out)  # fmt: skip
     empty = _without(out, tmp_path / "empty.sqlite", "1")
     planned = tmp_path / "planned.sqlite"

@@ -239,7 +239,9 @@ impl PolicyFile {
     /// state of a listed phase, `state` its 64-bit index, finite values, none twice)
     /// and every listed phase whole (a row for each of its live states).
     pub fn human_phases(&self, id: u32, human: u32, listed: &[(u32, u32)]) -> Result<HumanPhases> {
-        let house = &self.house;
+        // The phases' states are of the policy's index (a goal house's without
+        // destinations, SPEC §10).
+        let house = &self.index;
         let bad = |reason: String| corrupt(&self.path, &format!("run {id} in table `q_values`: {reason}"));
         let mut balls: Vec<u32> = listed.iter().filter(|p| p.0 == human).map(|p| p.1).collect();
         balls.sort_unstable();
@@ -311,7 +313,9 @@ impl PolicyFile {
             corrupt(&self.path, &format!("it is planned on demand but run {id} is not a model run and has no law"))
         })?;
         let criterion = Criterion::discounted(&info.config.rewards, info.config.gamma);
-        SlicePolicy::new(&self.house, estimate.plan_law(), criterion, until, budget)
+        // Its slices are of the policy's index (a goal house's without destinations,
+        // SPEC §10), played on the house through its view.
+        SlicePolicy::new(&self.index, estimate.plan_law(), criterion, until, budget)
             .map_err(|source| Error::Cache { path: self.path.clone(), source })
     }
 

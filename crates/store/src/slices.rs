@@ -133,7 +133,8 @@ fn same_policy(file: &PolicyFile, other: &PolicyFile) -> Result<()> {
 /// besides every phase it holds (nothing is written when `added` is empty): the same
 /// runs, curves and law, the phases in key order.
 fn rewrite_with(path: &Path, file: &PolicyFile, chosen: u32, added: Vec<Phase>, present: u64) -> Result<SlicesPlanned> {
-    let house = file.house().clone();
+    // The phases are of the policy's index (a goal house's without destinations).
+    let house = file.index_house().clone();
     let until = file.on_demand().ok_or_else(|| Error::NotOnDemand(path.to_owned()))?;
     if added.is_empty() {
         let run = file.run(Some(i64::from(chosen)))?;
@@ -199,7 +200,7 @@ fn rewrite_with(path: &Path, file: &PolicyFile, chosen: u32, added: Vec<Phase>, 
         .collect();
     let order = KeyOrder::new(&house);
     let io = |source| Error::Io { what: "cannot write the Q values of", path: path.to_owned(), source };
-    write_file(path, &house, &run_rows, None, true, PAGE_SIZE, |emit| {
+    write_file(path, file.house(), &run_rows, None, true, PAGE_SIZE, |emit| {
         for (info, mine) in file.runs().iter().zip(&phases) {
             order.slice_rows(&house, mine, |row| emit(info.run_id, row)).map_err(io)?;
         }

@@ -337,10 +337,13 @@ fn write_all(
             tx.execute_batch(crate::schema::SLICES_SQL)?;
         }
     }
+    // A phase's live states are counted in the policy's index (a goal house's without
+    // destinations).
+    let index = runs.iter().any(|r| r.on_demand.is_some()).then(|| house.policy_house());
     for r in runs {
         write_run(&tx, house, r)?;
-        if let Some(on_demand) = &r.on_demand {
-            write_slices(&tx, house, r.index, on_demand.phases)?;
+        if let (Some(on_demand), Some(index)) = (&r.on_demand, &index) {
+            write_slices(&tx, index, r.index, on_demand.phases)?;
         }
     }
     let root = tx.query_row("SELECT rootpage FROM sqlite_schema WHERE name = 'q_values'", [], |r| r.get(0))?;

@@ -304,6 +304,9 @@ impl Run {
     ) -> Arc<SlicePolicy> {
         let criterion = Criterion::discounted(&config.rewards, config.gamma);
         let budget = config.cache_memory.unwrap_or_else(crate::default_max_memory);
+        // Its slices are of the policy's index (a goal house's without destinations,
+        // SPEC §10); the run's evaluation plays the house through the view.
+        let house = &house.policy_house();
         let budget = budget.max(SlicePolicy::slice_bytes(house));
         // The law the whole-table plan uses: with headings (or per cell) when the
         // estimate's tests find they change the moves (SPEC §10).

@@ -195,14 +195,8 @@ impl TrainConfig {
             return bad(format!("gamma `{}` must be in [0, 1]", self.gamma));
         }
         self.learner.learner().check(self)?;
-        // SPEC §10: a slice's states would hold the goal walk's destinations, which no
-        // policy may see: planning on demand refuses that walk, and plans the heading
-        // walk with headings when the estimate's heading test finds they matter. (Every
-        // learner's whole table is over the index of the house's policy,
-        // `House::policy_house`: the headings, never a destination.)
-        if self.on_demand {
-            check_on_demand(house)?;
-        }
+        // SPEC §10: every learner's table, whole or by slices, is over the index of the
+        // house's policy (`House::policy_house`: the headings, never a destination).
         let r = &self.rewards;
         for (name, v) in
             [("success", r.success), ("collision", r.collision), ("empty-handed", r.empty_handed), ("step", r.step)]
@@ -245,21 +239,6 @@ impl TrainConfig {
             return bad("start `layout` needs a layout with a [start] table".to_owned());
         }
         Ok(())
-    }
-}
-
-/// Refuses planning on demand on a house whose obstacles walk to destinations (SPEC
-/// §10's goal walk): a slice's states would hold the destinations, which no policy may
-/// see.
-fn check_on_demand(house: &House) -> Result<()> {
-    match house.walk() {
-        crate::HouseWalk::Goal(_) => Err(Error::WalkNotSupported {
-            walk: house.walk().name(),
-            what: "planning on demand (its slices' states would hold the obstacles' destinations, which no policy \
-                   may see)"
-                .to_owned(),
-        }),
-        _ => Ok(()),
     }
 }
 
@@ -524,7 +503,6 @@ impl TrainSpec {
         // The model learner plans a house whose whole table does not fit on demand.
         if config.learner == LearnerKind::Model && whole.is_err() && humans.is_none() {
             config.on_demand = true;
-            check_on_demand(house)?;
         }
         if !config.on_demand {
             whole?;
@@ -638,22 +616,17 @@ mod tests {
     }
 
     #[test]
-    fn the_heading_walk_is_planned_on_demand_and_the_goal_walk_refused_even_when_it_does_not_fit() {
+    fn the_walks_with_headings_are_planned_on_demand_when_asked_and_when_they_do_not_fit() {
         let walk = |keys: &str| House::from_toml(&format!("width = 4\nheight = 3\n[obstacles]\n{keys}\n")).unwrap();
         let heading = walk("walk = \"heading\"\nkeep = 0.6");
         let goal = walk("walk = \"goal\"\ndestinations = [[0, 0], [3, 2]]\nrationality = 1.0");
         let model = Settings { learner: LearnerKind::Model, ..Settings::DEFAULT };
         let asked = TrainSpec { settings: Settings { on_demand: true, ..model }, ..TrainSpec::DEFAULT };
-        assert!(asked.check(&heading, None).unwrap().on_demand);
         // A table above the memory limit: the model learner plans on demand untold.
         let tight = TrainSpec { settings: model, max_memory: Some(1 << 20), ..TrainSpec::DEFAULT };
-        assert!(tight.check(&heading, None).unwrap().on_demand);
-        for spec in [asked, tight] {
-            let err = spec.check(&goal, None).unwrap_err().to_string();
-            assert!(
-                err.starts_with("walk `goal` is not yet supported by planning on demand (its slices' states"),
-                "{err}"
-            );
+        for house in [&heading, &goal] {
+            assert!(asked.check(house, None).unwrap().on_demand, "{}", house.walk());
+            assert!(tight.check(house, None).unwrap().on_demand, "{}", house.walk());
         }
     }
 }

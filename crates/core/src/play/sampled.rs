@@ -221,13 +221,16 @@ impl EvalQuery<'_> {
         if controller.is_on_demand() { self.by_human(house, play) } else { self.chunked(house, play) }
     }
 
-    /// Plays the episodes with the greedy policy planned on demand `policy` and counts
-    /// how they end (as [`EvalQuery::run_policy`]: no path efficiency), grouped by
+    /// Plays the episodes with the greedy policy planned on demand `policy` (over the
+    /// index of `house`'s policy, [`House::policy_house`]) and counts how they end (as [`EvalQuery::run_policy`]: no path efficiency), grouped by
     /// human as [`EvalQuery::run`] groups them: the same counts as in episode order.
     pub fn run_on_demand(&self, house: &House, policy: &SlicePolicy) -> Evaluation {
         let max_steps = self.max_steps;
+        // The policy's slices are of its index (SPEC §10: a goal house's without
+        // destinations), each decision read through the view.
+        let view = house.policy_view();
         self.by_human(house, |rng, p, e| {
-            let mut agent = Policy(|_: &mut RunRng, _, p| policy.best_action(p));
+            let mut agent = Policy(|_: &mut RunRng, _, p| policy.best_action(view.parts(p)));
             e.record(house.play(p, max_steps, rng, &mut agent));
         })
     }
