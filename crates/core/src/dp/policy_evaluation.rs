@@ -87,7 +87,7 @@ struct StartSum {
 /// Bytes an exact evaluation holds ([`exact_evaluate`]): per thread at work (at most one
 /// a human), one human's held phase at every number of steps to go and two layers of a
 /// fetch phase (24 bytes a state each), the values its backups read, the policy's
-/// actions of two phases, the human's obstacle laws ([`HumanLaws::bytes_bound`]) and a
+/// actions of two phases, the human's obstacle laws (at most 5^K outcomes a set) and a
 /// row; for `astar`, which carries the obstacles' distribution along its plan, less.
 pub fn exact_bytes(house: &House, max_steps: u32) -> u64 {
     let slice = house.slice_states() as u64;

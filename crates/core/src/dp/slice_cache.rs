@@ -176,7 +176,8 @@ impl SlicePolicy {
         house.slice_states() as u64 * 24 + held.laws_bytes()
     }
 
-    /// The house.
+    /// The house its slices are of: a house's policy index ([`House::policy_house`]:
+    /// for a goal-walk house, the heading index of its map).
     pub fn house(&self) -> &House {
         &self.house
     }
