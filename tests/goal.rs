@@ -55,15 +55,7 @@ fn a_goal_houses_policy_file_holds_headings_and_no_destination() {
     assert_eq!(meta("states"), index.state_count().to_string());
     assert_eq!(meta("schema_version"), "5");
     // The key and the view: each obstacle's cell and heading, as a heading file's.
-    let columns: Vec<String> = db
-        .prepare("SELECT name FROM pragma_table_info('policy')")
-        .unwrap()
-        .query_map([], |r| r.get(0))
-        .unwrap()
-        .map(Result::unwrap)
-        .collect();
-    assert!(columns.contains(&"obstacle_heading".to_owned()), "{columns:?}");
-    assert!(!columns.iter().any(|c| c.contains("destination")), "{columns:?}");
+    assert_the_view_keys_headings_and_no_destination(&db);
     // The model learner's table is the policy house's whole index, read back as it is.
     let q = file.q_table(0).unwrap();
     assert_eq!(q.len(), index.state_count());
@@ -158,4 +150,18 @@ fn every_command_that_takes_a_policy_file_takes_a_goal_houses() {
     db.execute("UPDATE meta SET value = '7' WHERE key = 'states'", []).unwrap();
     drop(db);
     assert_fails(&househelper(&["eval", path]), "`meta.states` is `7` but its layout's policy has");
+}
+
+/// Asserts that the `policy` view of the file open in `db` keys each obstacle by its
+/// heading and names no destination (SPEC §10: a policy never sees one).
+pub(crate) fn assert_the_view_keys_headings_and_no_destination(db: &rusqlite::Connection) {
+    let columns: Vec<String> = db
+        .prepare("SELECT name FROM pragma_table_info('policy')")
+        .unwrap()
+        .query_map([], |r| r.get(0))
+        .unwrap()
+        .map(Result::unwrap)
+        .collect();
+    assert!(columns.contains(&"obstacle_heading".to_owned()), "{columns:?}");
+    assert!(!columns.iter().any(|c| c.contains("destination")), "{columns:?}");
 }

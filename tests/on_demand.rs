@@ -124,14 +124,7 @@ fn a_goal_house_is_planned_on_demand_over_what_a_policy_sees() {
     let all: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(all["phases"].as_u64(), Some(8 * 7 + 8), "{all}");
     let conn = rusqlite::Connection::open(&out).unwrap();
-    let columns: Vec<String> = conn
-        .prepare("SELECT name FROM pragma_table_info('policy')")
-        .unwrap()
-        .query_map([], |r| r.get(0))
-        .unwrap()
-        .map(Result::unwrap)
-        .collect();
-    assert!(columns.contains(&"obstacle_heading".to_owned()) && !columns.iter().any(|c| c.contains("destination")));
+    crate::goal::assert_the_view_keys_headings_and_no_destination(&conn);
     let (headings, rows): (i64, i64) = conn
         .query_row("SELECT count(DISTINCT obstacle_heading), count(*) FROM policy", [], |r| Ok((r.get(0)?, r.get(1)?)))
         .unwrap();

@@ -458,6 +458,7 @@ def test_on_a_goal_house_the_observation_and_info_carry_headings_never_destinati
     assert env.observation_space == gym.spaces.Discrete(house.state_count)
     obs, info = env.reset(seed=5)
     assert info["situation"].shape == (9,) and set(info) == {"situation", "steps", "outcome"}
+    checked = 0
     for _ in range(200):
         obs, _, terminated, truncated, info = env.step(env.action_space.sample())
         if terminated or truncated:
@@ -468,5 +469,7 @@ def test_on_a_goal_house_the_observation_and_info_carry_headings_never_destinati
         assert house.encode(**s) == obs
         code = -1 if s["headings"][0] is None else int(hh.Action[s["headings"][0].upper()])
         assert info["situation"].tolist() == [*s["robot"], *s["obstacle"], code, *s["human"], *(s["ball"] or (-1, -1))]
+        checked += 1
+    assert checked > 50, f"only {checked} of 200 steps went on"
     with pytest.raises(ValueError, match="destinations that no state holds"):
         env.transitions(obs, 0)

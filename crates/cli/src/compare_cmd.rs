@@ -5,14 +5,13 @@
 use anyhow::{Context as _, bail};
 use std::time::Instant;
 
-use househelper_core::{
-    Baseline, Controller, EvalSummary, Evaluation, House, HouseWalk, Settings, SliceSolver, StartDistribution,
-    check_bytes,
-};
+use househelper_core::{Baseline, Controller, EvalSummary, Evaluation, House, HouseWalk, Settings, StartDistribution};
 use serde_json::{Value, json};
 
 use crate::args::CompareArgs;
-use crate::eval_cmd::{baseline_controller, chain_of, exact, goal_bound, load, rates_for, sample, summary_with};
+use crate::eval_cmd::{
+    baseline_controller, chain_of, exact, goal_bound, load, rates_for, sample, slice_optimum, summary_with,
+};
 
 pub(crate) fn run(args: &CompareArgs) -> anyhow::Result<()> {
     if !args.walks.is_empty() || !args.layouts.is_empty() {
@@ -124,18 +123,11 @@ fn optimum_rows(
     limit: u64,
 ) -> anyhow::Result<Vec<Value>> {
     let name = Baseline::Optimal.name();
-    let threads = rayon::current_num_threads() as u64;
-    let bytes = SliceSolver::bytes(house, max_steps) * threads;
-    check_bytes(&format!("the optimum by slices, {threads} slice(s) at once"), bytes, house, limit)?;
     let clock = Instant::now();
-    let solver = SliceSolver::new(house, max_steps);
-    let uniform = solver.uniform().success;
-    let layout = house.layout_start_value(|p| solver.value(p));
-    eprintln!("{name}: exact success {uniform:.6} by slices in {:.1} s", clock.elapsed().as_secs_f64());
-    let exact_of = |start| match start {
-        StartDistribution::Uniform => uniform,
-        StartDistribution::Layout => layout.unwrap_or(uniform),
-    };
+    let exact: Vec<f64> = (starts.iter())
+        .map(|&start| slice_optimum(house, start, max_steps, limit, "the optimum by slices"))
+        .collect::<anyhow::Result<_>>()?;
+    eprintln!("{name}: exact success {:.6} by slices in {:.1} s", exact[0], clock.elapsed().as_secs_f64());
     let sampled = match baseline_controller(house, Baseline::Optimal, max_steps, limit) {
         Ok(optimal) => Some(optimal),
         Err(e) => {
@@ -144,13 +136,13 @@ fn optimum_rows(
         }
     };
     let mut rows = Vec::new();
-    for &start in starts {
+    for (&start, &exact) in starts.iter().zip(&exact) {
         rows.push(match &sampled {
             Some(optimal) => {
                 let e = sample(house, optimal, start, max_steps, settings, None).evaluation;
-                row(&e, name, start, Some(exact_of(start)))
+                row(&e, name, start, Some(exact))
             }
-            None => json!({ "policy": name, "start": start.name(), "exact_success": exact_of(start) }),
+            None => json!({ "policy": name, "start": start.name(), "exact_success": exact }),
         });
     }
     Ok(rows)

@@ -248,8 +248,8 @@ pub(crate) fn rates_for(exact: &ExactEvaluation, start: StartDistribution) -> Ra
 }
 
 /// With the goal walk, the full-information optimum's success within `max_steps` from
-/// `start` (the destinations seen: an upper bound for every policy, SPEC §10), once the
-/// solver's slices are known to fit in `limit`; `None` with the other walks.
+/// `start` (the destinations seen: an upper bound for every policy, SPEC §10); `None`
+/// with the other walks.
 pub(crate) fn goal_bound(
     house: &House,
     start: StartDistribution,
@@ -259,14 +259,29 @@ pub(crate) fn goal_bound(
     if !matches!(house.walk(), HouseWalk::Goal(_)) {
         return Ok(None);
     }
+    slice_optimum(house, start, max_steps, limit, "the full-information bound").map(Some)
+}
+
+/// The optimum's success within `max_steps` from `start` by (human, ball) slices
+/// ([`SliceSolver`]), once its slices, one a thread, are known to fit in `limit`
+/// (`what` names it in the refusal); from the layout's start, the uniform figure on a
+/// layout without one.
+pub(crate) fn slice_optimum(
+    house: &House,
+    start: StartDistribution,
+    max_steps: u32,
+    limit: u64,
+    what: &str,
+) -> anyhow::Result<f64> {
     let threads = rayon::current_num_threads() as u64;
     let bytes = SliceSolver::bytes(house, max_steps) * threads;
-    check_bytes(&format!("the full-information bound, {threads} slice(s) at once"), bytes, house, limit)?;
+    check_bytes(&format!("{what}, {threads} slice(s) at once"), bytes, house, limit)?;
     let solver = SliceSolver::new(house, max_steps);
-    Ok(Some(match start {
-        StartDistribution::Uniform => solver.uniform().success,
-        StartDistribution::Layout => house.layout_start_value(|p| solver.value(p)).unwrap_or(0.0),
-    }))
+    let uniform = || solver.uniform().success;
+    Ok(match start {
+        StartDistribution::Uniform => uniform(),
+        StartDistribution::Layout => house.layout_start_value(|p| solver.value(p)).unwrap_or_else(uniform),
+    })
 }
 
 /// Puts the goal walk's full-information bound `bound` into `more`, labelled as one.

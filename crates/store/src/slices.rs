@@ -36,11 +36,11 @@ pub struct SlicesPlanned {
 /// when nothing is missing; an error before the rename leaves the file as it was.
 pub fn plan_slices(path: &Path, run: Option<i64>, slices: &[(u32, u32)], budget: u64) -> Result<SlicesPlanned> {
     let file = PolicyFile::open(path)?;
-    let house = file.house().clone();
+    let held = file.house().held();
     file.on_demand().ok_or_else(|| Error::NotOnDemand(path.to_owned()))?;
     let chosen = file.run(run)?.run_id;
     let policy = file.slice_planner(chosen, budget)?;
-    let mut wanted: Vec<(u32, u32)> = slices.iter().flat_map(|&(h, b)| [(h, b), (h, house.held())]).collect();
+    let mut wanted: Vec<(u32, u32)> = slices.iter().flat_map(|&(h, b)| [(h, b), (h, held)]).collect();
     wanted.sort_unstable();
     wanted.dedup();
     let held = file.slices(chosen)?;
@@ -134,7 +134,7 @@ fn same_policy(file: &PolicyFile, other: &PolicyFile) -> Result<()> {
 /// runs, curves and law, the phases in key order.
 fn rewrite_with(path: &Path, file: &PolicyFile, chosen: u32, added: Vec<Phase>, present: u64) -> Result<SlicesPlanned> {
     // The phases are of the policy's index (a goal house's without destinations).
-    let house = file.index_house().clone();
+    let house = file.index_house();
     let until = file.on_demand().ok_or_else(|| Error::NotOnDemand(path.to_owned()))?;
     if added.is_empty() {
         let run = file.run(Some(i64::from(chosen)))?;
@@ -164,7 +164,7 @@ fn rewrite_with(path: &Path, file: &PolicyFile, chosen: u32, added: Vec<Phase>, 
     let index = file.runs().iter().position(|r| r.run_id == chosen).expect("a run of the file");
     phases[index].extend(added);
     phases[index].sort_by_key(|p| p.0);
-    let counted = |p: &[Phase]| (p.len() as u64, live_rows(&house, p));
+    let counted = |p: &[Phase]| (p.len() as u64, live_rows(house, p));
     let (count, rows) = counted(&phases[index]);
     let done = SlicesPlanned { run: chosen, added: new, present, phases: count, rows };
     let estimates = file.runs().iter().map(|r| file.estimate(r.run_id)).collect::<Result<Vec<Option<Estimate>>>>()?;
@@ -173,7 +173,7 @@ fn rewrite_with(path: &Path, file: &PolicyFile, chosen: u32, added: Vec<Phase>, 
         .iter()
         .map(|r| Ok((file.blocks(r.run_id)?, file.plans(r.run_id)?)))
         .collect::<Result<Vec<(Vec<Block>, Vec<PlanPoint>)>>>()?;
-    let visited: Vec<u64> = phases.iter().map(|p| live_rows(&house, p)).collect();
+    let visited: Vec<u64> = phases.iter().map(|p| live_rows(house, p)).collect();
     let run_rows: Vec<RunRow<'_>> = file
         .runs()
         .iter()
@@ -198,11 +198,11 @@ fn rewrite_with(path: &Path, file: &PolicyFile, chosen: u32, added: Vec<Phase>, 
             on_demand: Some(OnDemandRow { until, phases: &phases[i] }),
         })
         .collect();
-    let order = KeyOrder::new(&house);
+    let order = KeyOrder::new(house);
     let io = |source| Error::Io { what: "cannot write the Q values of", path: path.to_owned(), source };
     write_file(path, file.house(), &run_rows, None, true, PAGE_SIZE, |emit| {
         for (info, mine) in file.runs().iter().zip(&phases) {
-            order.slice_rows(&house, mine, |row| emit(info.run_id, row)).map_err(io)?;
+            order.slice_rows(house, mine, |row| emit(info.run_id, row)).map_err(io)?;
         }
         Ok(())
     })?;

@@ -59,6 +59,7 @@ fn markov_chain(house: &House, controller: &Controller<'_>, max_steps: u32) -> E
         .collect();
     let mut total = StartSum::default();
     let mut at_layout = vec![[0.0; 3]; layout_starts.len()];
+    let mut found = 0;
     for HumanChain { sums, layout } in per_human {
         for sum in sums {
             for j in 0..3 {
@@ -68,11 +69,13 @@ fn markov_chain(house: &House, controller: &Controller<'_>, max_steps: u32) -> E
         }
         for (i, ends) in layout {
             at_layout[i] = ends;
+            found += 1;
         }
     }
+    // A layout start is a valid start: its slice is one of its human's balls'.
+    assert_eq!(found, layout_starts.len(), "every layout start in a slice evaluated");
     let uniform = Ends::from_terminal(total.sum.map(|x| x / total.count));
-    let mut next = at_layout.iter();
-    let layout = layout_mean(house, |_| *next.next().expect("one value a layout start"));
+    let layout = layout_mean(&at_layout);
     ExactEvaluation { uniform, layout }
 }
 
@@ -190,22 +193,20 @@ fn human_chain(
     HumanChain { sums, layout: at_layout }
 }
 
-/// The mean of `ends` over the layout's equally likely starts ([`House::layout_starts`]),
-/// if it has a start.
-fn layout_mean(house: &House, mut ends: impl FnMut(Parts) -> [f64; 3]) -> Option<Rates> {
-    let starts = house.layout_starts();
-    if starts.is_empty() {
+/// The mean of `ends`, the ends from each of the layout's equally likely starts
+/// ([`House::layout_starts`]), if it has a start.
+fn layout_mean(ends: &[[f64; 3]]) -> Option<Rates> {
+    if ends.is_empty() {
         return None;
     }
     let mut sum = [0.0; 3];
-    for &p in &starts {
-        let e = ends(p);
+    for e in ends {
         for j in 0..3 {
             sum[j] += e[j];
         }
     }
     // (One start: divided by 1, its own ends, the same bits.)
-    let n = starts.len() as f64;
+    let n = ends.len() as f64;
     Some(Ends::from_terminal(sum.map(|x| x / n)))
 }
 
@@ -314,11 +315,14 @@ fn open_loop(house: &House, controller: &Controller<'_>, max_steps: u32) -> Exac
         count += c;
     }
     let uniform = Ends::from_terminal(sum.map(|x| x / count as f64));
-    let layout = layout_mean(house, |p| {
-        let mut mass = vec![0.0; house.set_count()];
-        mass[p.obstacle as usize] = 1.0;
-        carry(house, controller, p, &mut mass, max_steps)
-    });
+    let ends: Vec<[f64; 3]> = (house.layout_starts().iter())
+        .map(|&p| {
+            let mut mass = vec![0.0; house.set_count()];
+            mass[p.obstacle as usize] = 1.0;
+            carry(house, controller, p, &mut mass, max_steps)
+        })
+        .collect();
+    let layout = layout_mean(&ends);
     ExactEvaluation { uniform, layout }
 }
 

@@ -189,6 +189,9 @@ impl Run {
         let target = self.episodes + episodes;
         let ModelState { mut estimate, mut plans, mut on_demand } = self.model_state();
         let mut warm = None;
+        // The plans' table: the index of the house's policy (SPEC §10: on a goal house,
+        // the headings and no destination).
+        let index = house.policy_house();
         // Planned on demand, a plan is made of the slices its evaluation meets, each
         // planned cold: one plan, at the end, rather than a learning curve of them.
         let schedule: Vec<u64> = if config.on_demand {
@@ -220,7 +223,8 @@ impl Run {
             if config.on_demand {
                 on_demand = Some(self.replan_on_demand(house, config, &estimate, &mut plans, until));
             } else {
-                let values = self.replan(house, config, &estimate, &mut plans, warm.take(), until, stop, &report);
+                let values =
+                    self.replan(house, &index, config, &estimate, &mut plans, warm.take(), until, stop, &report);
                 warm = Some(values);
             }
             if self.interrupted {
@@ -240,13 +244,15 @@ impl Run {
         }
     }
 
-    /// Plans on `estimate` (from `warm` values), reports how far it has come while it
+    /// Plans on `estimate` (from `warm` values) a table over `index`, the index of
+    /// `house`'s policy ([`House::policy_house`]), reports how far it has come while it
     /// sweeps ([`Phase::Planning`]) and [`Phase::Planned`] to `report`, evaluates the plan, makes it the run's table and adds its point to
     /// `plans`; returns the plan's values.
     #[allow(clippy::too_many_arguments)]
     fn replan(
         &mut self,
         house: &House,
+        index: &House,
         config: &TrainConfig,
         estimate: &Estimate,
         plans: &mut Vec<PlanPoint>,
@@ -265,10 +271,9 @@ impl Run {
         let (run, episodes) = (&*self, self.episodes);
         let on_sweep = |sweeping| report(run, Phase::Planning { episodes, sweeping: Some(sweeping) });
         let query = PlanQuery { criterion, until, humans, stop: Some(stop), on_sweep: Some(&on_sweep) };
-        // On the index of the house's policy (SPEC §10: on a goal house, the headings and
-        // no destination; the estimated law carries none), with headings when the
-        // estimate's heading test finds they change the moves.
-        let planned = query.run(&house.policy_house(), &estimate.plan_law(), warm);
+        // On the index of the house's policy (the estimated law carries no destination),
+        // with headings when the estimate's heading test finds they change the moves.
+        let planned = query.run(index, &estimate.plan_law(), warm);
         if stop.load(Ordering::Relaxed) {
             self.interrupted = true;
         }
@@ -365,7 +370,8 @@ impl Run {
             on_demand = Some(self.replan_on_demand(house, config, &estimate, &mut plans, Until::MODEL));
         } else {
             let never = AtomicBool::new(false);
-            self.replan(house, config, &estimate, &mut plans, None, Until::MODEL, &never, &report);
+            let index = house.policy_house();
+            self.replan(house, &index, config, &estimate, &mut plans, None, Until::MODEL, &never, &report);
         }
         self.state = LearnerState::Model(Box::new(ModelState { estimate, plans, on_demand }));
         self.end(&call);

@@ -193,12 +193,7 @@ impl House {
     pub fn policy_house(&self) -> House {
         match self.walk() {
             HouseWalk::Goal(w) => self
-                .with_walk(&ObstaclesSpec {
-                    walk: Some("heading".to_owned()),
-                    keep: Some(0.0),
-                    stay: Some(w.stay),
-                    ..ObstaclesSpec::default()
-                })
+                .with_keepless_headings(w.stay)
                 .expect("a checked house's map with the heading walk and its own stay is a house"),
             _ => self.clone(),
         }
@@ -217,14 +212,20 @@ impl House {
     /// moves the cells with the same probabilities (SPEC §10).
     pub fn chain_for(&self, sees: Sees) -> Result<House> {
         match (sees, self.walk()) {
-            (Sees::Headings, HouseWalk::Random(w)) => self.with_walk(&ObstaclesSpec {
-                walk: Some("heading".to_owned()),
-                keep: Some(0.0),
-                stay: Some(w.stay),
-                ..ObstaclesSpec::default()
-            }),
+            (Sees::Headings, HouseWalk::Random(w)) => self.with_keepless_headings(w.stay),
             _ => Ok(self.clone()),
         }
+    }
+
+    /// This house's map with the heading walk, `keep = 0` and `stay`: its states hold
+    /// the headings, and its cells move as SPEC §9's walk with that `stay` (SPEC §10).
+    fn with_keepless_headings(&self, stay: f64) -> Result<House> {
+        self.with_walk(&ObstaclesSpec {
+            walk: Some("heading".to_owned()),
+            keep: Some(0.0),
+            stay: Some(stay),
+            ..ObstaclesSpec::default()
+        })
     }
 }
 
