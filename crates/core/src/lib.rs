@@ -41,6 +41,7 @@ pub use dynamics::step::{Outcome, Step};
 pub use dynamics::transitions::Transitions;
 pub use dynamics::walk::{GoalWalk, HeadingWalk, HouseWalk, ObstacleLaw, RandomWalk, Walk};
 pub use error::Error;
+pub use learn::ambiguous::{Ambiguous, ReadTurn, Readings};
 pub use learn::estimate::{
     Estimate, EstimatedLaw, MOVE_NAMES, PICTURES, PRIOR_WEIGHT, Unexplained, explain_step, seen_headings,
 };

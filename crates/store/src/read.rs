@@ -5,8 +5,8 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use househelper_core::{
-    Block, Criterion, Estimate, Evaluation, House, HumanPhases, Humans, LearnerKind, PICTURES, PlanPoint, QTable, Run,
-    SlicePolicy, SliceSource, State, TrainConfig, Until,
+    Ambiguous, Block, Criterion, Estimate, Evaluation, House, HumanPhases, Humans, LearnerKind, PICTURES, PlanPoint,
+    QTable, ReadTurn, Readings, Run, SlicePolicy, SliceSource, State, TrainConfig, Until,
 };
 use rusqlite::{Connection, OpenFlags, OptionalExtension};
 
@@ -707,12 +707,14 @@ impl PolicyFile {
             .with_headed_counts(headed)
             .ok_or_else(|| bad("a count is negative, not a number, or a move to a closed side".to_owned()))?;
         let estimate = self.cell_counts(id, estimate)?;
-        // The plan law is read from all three tables: they must be one training's.
+        let estimate = self.ambiguous_moves(id, estimate)?;
+        // The plan law is read from all four tables: they must be one training's.
         if let Some(reason) = estimate.inconsistency() {
             return Err(corrupt(
                 &self.path,
                 &format!(
-                    "run {id}: tables `model_counts`, `model_heading_counts` and `model_cell_counts` disagree \
+                    "run {id}: tables `model_counts`, `model_heading_counts`, `model_cell_counts` and \
+                     `model_ambiguous_moves` disagree \
                      ({reason})"
                 ),
             ));
@@ -757,6 +759,88 @@ impl PolicyFile {
         estimate
             .with_cell_counts(house.free_cells().len(), celled)
             .ok_or_else(|| bad("a count is negative, not a number, or a move to a closed side".to_owned()))
+    }
+
+    /// `estimate` with run `id`'s steps that several readings explain (table
+    /// `model_ambiguous_moves`; none in a file written before it, whose counts by heading
+    /// and by cell split such a step equally).
+    fn ambiguous_moves(&self, id: u32, estimate: Estimate) -> Result<Estimate> {
+        let house = &self.house;
+        let exists: bool = self
+            .conn
+            .query_row(
+                "SELECT count(*) > 0 FROM sqlite_master WHERE type = 'table' AND name = 'model_ambiguous_moves'",
+                [],
+                |r| r.get(0),
+            )
+            .map_err(|e| self.table_error("model_ambiguous_moves", &e))?;
+        if !exists {
+            return Ok(estimate);
+        }
+        let bad = |reason: String| corrupt(&self.path, &format!("run {id} (table `model_ambiguous_moves`): {reason}"));
+        let mut st = self
+            .conn
+            .prepare(
+                "SELECT step, times, reading, obstacle, cell_x, cell_y, picture, heading, move
+                 FROM model_ambiguous_moves WHERE run_id = ?1 ORDER BY step, reading, obstacle",
+            )
+            .map_err(|e| self.table_error("model_ambiguous_moves", &e))?;
+        let rows = st
+            .query_map([id], |r| {
+                let mut v = [0i64; 9];
+                for (i, x) in v.iter_mut().enumerate() {
+                    *x = r.get(i)?;
+                }
+                Ok(v)
+            })
+            .map_err(|e| self.table_error("model_ambiguous_moves", &e))?;
+        let rows = rows.collect::<rusqlite::Result<Vec<[i64; 9]>>>();
+        let rows = rows.map_err(|e| bad(format!("a row is unreadable ({e})")))?;
+        let k = house.obstacle_count() as usize;
+        let mut steps: Vec<(Readings, u64)> = Vec::new();
+        // The rows of step `s` (numbered 0, 1, ...): reading `j / K`, obstacle `j % K`
+        // for its `j`-th row, `times` the same on each.
+        for (s, group) in rows.chunk_by(|a, b| a[0] == b[0]).enumerate() {
+            let (step, times) = (group[0][0], group[0][1]);
+            if step != s as i64 {
+                return Err(bad(format!("step {step} where step {s} is next (the steps are numbered 0, 1, ...)")));
+            }
+            if times < 1 || group.iter().any(|row| row[1] != times) {
+                return Err(bad(format!("step {step}: `times` is not one count of steps, at least 1, on each row")));
+            }
+            let mut readings: Readings = Vec::new();
+            for (j, &[_, _, reading, obstacle, x, y, picture, heading, moved]) in group.iter().enumerate() {
+                let at = format!("step {step} reading {reading} obstacle {obstacle}");
+                if (reading, obstacle) != ((j / k) as i64, (j % k) as i64) {
+                    return Err(bad(format!(
+                        "{at}: a step's rows are readings 0, 1, ..., each of its {k} obstacles 0 to {}",
+                        k - 1
+                    )));
+                }
+                let cell = house.cell_at("cell", x, y).ok().and_then(|c| house.free_index(c));
+                let cell = cell.ok_or_else(|| bad(format!("{at}: cell ({x},{y}) is not a free cell of the house")))?;
+                if !(0..PICTURES as i64).contains(&picture)
+                    || !(-1..=3).contains(&heading)
+                    || !(-1..=3).contains(&moved)
+                {
+                    return Err(bad(format!(
+                        "{at}: picture `{picture}`, heading `{heading}`, move `{moved}` are not a picture 0 to 15, a \
+                         heading and a move -1 to 3"
+                    )));
+                }
+                if obstacle == 0 {
+                    readings.push(Vec::with_capacity(k));
+                }
+                let (picture, heading, outcome) = (picture as u8, (heading + 1) as u8, (moved + 1) as u8);
+                readings.last_mut().expect("obstacle 0 began it").push(ReadTurn { cell, picture, heading, outcome });
+            }
+            if group.len() % k != 0 {
+                return Err(bad(format!("step {step}: its last reading has fewer than {k} obstacles")));
+            }
+            steps.push((readings, times as u64));
+        }
+        let refused = || bad("a step has fewer than two readings, or a move goes to a closed side".to_owned());
+        estimate.with_ambiguous(Ambiguous::from(steps)).ok_or_else(refused)
     }
 
     /// The model learner's plans of run `id`, in order (table `plans`; none for a run

@@ -86,8 +86,11 @@ CREATE TABLE plans (
 ";
 
 /// The model learner's counts by (picture, heading) on a house whose situations hold
-/// headings (SPEC §10): `heading` -1 for none, else the action id of the last move; and
-/// by (cell, picture, heading), the rows of moves seen only.
+/// headings (SPEC §10): `heading` -1 for none, else the action id of the last move; by
+/// (cell, picture, heading), the rows of moves seen only; both of the steps one reading
+/// explains. The steps several readings explain: one row an obstacle's turn of a
+/// reading, `step` numbering the distinct steps of a run, `times` how often it was seen
+/// (the same on each of its rows), `move` -1 for staying, else the action id.
 pub const HEADING_COUNTS_SQL: &str = r"
 CREATE TABLE model_heading_counts (
     run_id  INTEGER NOT NULL REFERENCES runs (run_id),
@@ -113,6 +116,20 @@ CREATE TABLE model_cell_counts (
     left    REAL NOT NULL,
     right   REAL NOT NULL,
     PRIMARY KEY (run_id, cell_x, cell_y, picture, heading)
+) WITHOUT ROWID;
+
+CREATE TABLE model_ambiguous_moves (
+    run_id   INTEGER NOT NULL REFERENCES runs (run_id),
+    step     INTEGER NOT NULL,
+    times    INTEGER NOT NULL,
+    reading  INTEGER NOT NULL,
+    obstacle INTEGER NOT NULL,
+    cell_x   INTEGER NOT NULL,
+    cell_y   INTEGER NOT NULL,
+    picture  INTEGER NOT NULL,
+    heading  INTEGER NOT NULL,
+    move     INTEGER NOT NULL,
+    PRIMARY KEY (run_id, step, reading, obstacle)
 ) WITHOUT ROWID;
 ";
 

@@ -461,7 +461,7 @@ mod tests {
                 "UPDATE model_heading_counts SET up = up + 5 WHERE picture = 15 AND heading = 0;",
                 "(picture 15 counts",
             ),
-            ("no-cells.sqlite", "DELETE FROM model_cell_counts;", "`model_cell_counts` disagree (picture"),
+            ("no-cells.sqlite", "DELETE FROM model_cell_counts;", "`model_ambiguous_moves` disagree (picture"),
             (
                 "moved-cells.sqlite",
                 "UPDATE model_cell_counts SET up = up + 1 WHERE (cell_x, cell_y, picture, heading) = \

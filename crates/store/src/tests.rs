@@ -385,6 +385,62 @@ fn a_model_run_reads_back_with_its_estimate_and_plans() {
 }
 
 #[test]
+fn the_steps_two_readings_explain_are_kept_in_the_file_and_read_back_to_the_same_law() {
+    // Two heading walkers (SPEC §10): a step that two readings explain is written one
+    // row a turn of each reading, and read back to the same estimate, tests and law.
+    let house =
+        House::from_toml("width = 4\nheight = 3\n[obstacles]\ncount = 2\nwalk = \"heading\"\nkeep = 0.6\n").unwrap();
+    let config =
+        househelper_core::Settings { learner: househelper_core::LearnerKind::Model, ..Default::default() }.config(400);
+    let runs = trained(&house, &config, 1);
+    let estimate = runs[0].state.estimate().unwrap();
+    let steps: u64 = estimate.ambiguous().iter().map(|(_, times)| times).sum();
+    assert!(estimate.ambiguous().len() > 5 && steps > estimate.ambiguous().len() as u64, "{steps}");
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("two.sqlite");
+    save(&path, &house, &records(&house, &runs, &config), false).unwrap();
+    let file = PolicyFile::open(&path).unwrap();
+    let back = file.load_run(0).unwrap();
+    assert_eq!(back.state.estimate(), Some(estimate));
+    assert_eq!(back.state.estimate().unwrap().plan_law(), estimate.plan_law());
+    drop(file);
+    // Plain SQL: each step two readings of two turns, `times` on every row.
+    let conn = Connection::open(&path).unwrap();
+    let (rows, distinct, seen): (i64, i64, i64) = conn
+        .query_row(
+            "SELECT count(*), count(DISTINCT step), (SELECT sum(times) FROM (SELECT DISTINCT step, times FROM \
+             model_ambiguous_moves)) FROM model_ambiguous_moves",
+            [],
+            |r| Ok((r.get(0)?, r.get(1)?, r.get(2)?)),
+        )
+        .unwrap();
+    assert_eq!((rows, distinct as usize, seen as u64), (distinct * 4, estimate.ambiguous().len(), steps));
+    drop(conn);
+    let cases = [
+        ("times.sqlite", "UPDATE model_ambiguous_moves SET times = 0 WHERE step = 0;", "`times` is not one count"),
+        (
+            "short.sqlite",
+            "DELETE FROM model_ambiguous_moves WHERE step = 0 AND reading = 1 AND obstacle = 1;",
+            "fewer than 2 obstacles",
+        ),
+        ("one.sqlite", "DELETE FROM model_ambiguous_moves WHERE step = 0 AND reading = 1;", "fewer than two readings"),
+        (
+            "closed.sqlite",
+            "UPDATE model_ambiguous_moves SET picture = 0, move = 0 WHERE step = 0 AND reading = 0 AND obstacle = 0;",
+            "closed side",
+        ),
+        ("gap.sqlite", "DELETE FROM model_ambiguous_moves WHERE step = 0;", "step 1 where step 0 is next"),
+    ];
+    for (name, sql, want) in cases {
+        let copy = dir.path().join(name);
+        std::fs::copy(&path, &copy).unwrap();
+        Connection::open(&copy).unwrap().execute_batch(sql).unwrap();
+        let err = PolicyFile::open(&copy).unwrap().load_run(0).unwrap_err().to_string();
+        assert!(err.contains("model_ambiguous_moves") && err.contains(want), "{name}: {err}");
+    }
+}
+
+#[test]
 fn a_model_run_on_a_heading_house_reads_back_and_plain_sql_looks_headings_up() {
     // SPEC §10's heading walk on a small house: the obstacle keeps going with 0.8.
     let house = House::from_toml("width = 4\nheight = 3\n[obstacles]\nwalk = \"heading\"\nkeep = 0.8\n").unwrap();

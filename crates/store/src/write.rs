@@ -486,6 +486,30 @@ fn write_run(tx: &rusqlite::Transaction<'_>, house: &House, r: &RunRow<'_>) -> r
                 row.execute(params![run.index, cell.x, cell.y, picture as i64, code, c[0], c[1], c[2], c[3], c[4]])?;
             }
         }
+        if estimate.headed_counts().is_some() {
+            let mut row =
+                tx.prepare("INSERT INTO model_ambiguous_moves VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10)")?;
+            for (step, (readings, times)) in estimate.ambiguous().iter().enumerate() {
+                for (reading, turns) in readings.iter().enumerate() {
+                    for (obstacle, t) in turns.iter().enumerate() {
+                        let cell = house.free_cells()[t.cell as usize];
+                        let (heading, moved) = (i64::from(t.heading) - 1, i64::from(t.outcome) - 1);
+                        row.execute(params![
+                            run.index,
+                            step as i64,
+                            times as i64,
+                            reading as i64,
+                            obstacle as i64,
+                            cell.x,
+                            cell.y,
+                            i64::from(t.picture),
+                            heading,
+                            moved
+                        ])?;
+                    }
+                }
+            }
+        }
     }
     let mut plan_row = tx.prepare("INSERT INTO plans VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12)")?;
     for (i, p) in run.plans.iter().enumerate() {

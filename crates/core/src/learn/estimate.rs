@@ -2,14 +2,17 @@
 //! obstacle move by local picture, read from consecutive situations alone, and the law
 //! they give ([`EstimatedLaw`], with its prior for pictures seen rarely or never). On a
 //! house whose situations hold headings (SPEC §10), every move whose obstacle's heading
-//! was seen is counted by (picture, heading) too, for the heading test and law of
-//! `heading.rs`.
+//! was seen is counted by (picture, heading) and by cell too, for the tests and laws of
+//! `heading.rs`: a step one reading explains in those tables, a step several readings
+//! explain beside them ([`Ambiguous`]), each reading weighed by its likelihood when
+//! they are read.
 
 use serde::{Deserialize, Serialize};
 
 use rand::Rng;
 
 use crate::dynamics::walk::Follow;
+use crate::learn::ambiguous::{Ambiguous, ReadTurn, fit};
 use crate::learn::heading::{CellLaw, HEADINGS, HeadedCounts, HeadingLaw, HeadingTest, PlanLaw};
 use crate::{House, Parts, Walk};
 
@@ -27,11 +30,15 @@ pub const PRIOR_WEIGHT: f64 = 1.0;
 
 /// Counts of observed obstacle moves: `counts[picture][outcome]` (outcomes as
 /// [`MOVE_NAMES`]). A move that two readings of the same pair of situations explain
-/// equally (alike obstacles trading places across a square) counts for each reading in
-/// equal parts, so counts may be fractional. On a house whose situations hold headings
-/// (SPEC §10), the moves whose obstacle's heading was seen are counted by heading as
-/// well (`headed[picture][heading][outcome]`); on a random-walk house there are none,
-/// and the estimate is written as it always was.
+/// (alike obstacles trading places across a square) counts for each reading in equal
+/// parts, so counts may be fractional. On a house whose situations hold headings (SPEC
+/// §10), the moves whose obstacle's heading was seen are counted by heading as well
+/// (`headed[picture][heading][outcome]`) and by cell: there a step one reading explains
+/// is counted in those tables, and a step several readings explain is kept with its
+/// readings ([`Estimate::ambiguous`]), to be weighed by their likelihood under the law
+/// that reads the tables (a heading walker that keeps going makes one reading of a
+/// square far likelier than the other). On a random-walk house there are none, and the
+/// estimate is written as it always was.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Estimate {
     counts: [[f64; 5]; PICTURES],
@@ -41,6 +48,20 @@ pub struct Estimate {
     /// `celled[(cell * PICTURES + picture) * HEADINGS + heading][outcome]`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     celled: Option<Vec<[f64; 5]>>,
+    /// The steps whose headings were seen that several readings explain, left out of
+    /// `headed` and `celled`.
+    #[serde(default, skip_serializing_if = "Ambiguous::is_empty")]
+    ambiguous: Ambiguous,
+}
+
+/// The counts by heading and by cell with each step several readings explain weighed
+/// between them by their likelihood (under the law by heading, and by cell), and the
+/// two tests read from them.
+struct Resolved {
+    headed: HeadedCounts,
+    celled: Option<Vec<[f64; 5]>>,
+    heading_test: HeadingTest,
+    cell_test: Option<HeadingTest>,
 }
 
 impl Default for Estimate {
@@ -67,7 +88,7 @@ fn counts_ok(picture: usize, row: &[f64; 5]) -> bool {
 impl Estimate {
     /// No observation yet.
     pub fn new() -> Estimate {
-        Estimate { counts: [[0.0; 5]; PICTURES], headed: None, celled: None }
+        Estimate { counts: [[0.0; 5]; PICTURES], headed: None, celled: None, ambiguous: Ambiguous::default() }
     }
 
     /// The estimate of these counts (`counts[picture][outcome]`); `None` when a count is
@@ -76,7 +97,7 @@ impl Estimate {
         if !counts.iter().enumerate().all(|(picture, row)| counts_ok(picture, row)) {
             return None;
         }
-        Some(Estimate { counts, headed: None, celled: None })
+        Some(Estimate { counts, headed: None, celled: None, ambiguous: Ambiguous::default() })
     }
 
     /// This estimate with the counts by (picture, heading) `headed` (a house with
@@ -105,9 +126,42 @@ impl Estimate {
         Some(self)
     }
 
-    /// The counts by (cell, picture, heading) (`None` on a random-walk house).
+    /// This estimate with the steps `ambiguous` that several readings explain (a house
+    /// with headings' estimate, after its counts by heading and by cell); `None` when a
+    /// step has fewer than two readings, readings of different lengths, a turn to a
+    /// closed side, a heading past [`HEADINGS`] or a cell past the cell counts'.
+    pub fn with_ambiguous(mut self, ambiguous: Ambiguous) -> Option<Estimate> {
+        let cells = self.celled.as_ref().map_or(0, |c| c.len() / (PICTURES * HEADINGS));
+        let turn_ok = |t: &ReadTurn| {
+            let (picture, outcome) = (usize::from(t.picture), t.outcome);
+            picture < PICTURES
+                && usize::from(t.heading) < HEADINGS
+                && (t.cell as usize) < cells
+                && (outcome == 0 || (outcome <= 4 && picture & (1 << (outcome - 1)) != 0))
+        };
+        let step_ok = |readings: &crate::learn::ambiguous::Readings, times: u64| {
+            times > 0
+                && readings.len() >= 2
+                && !readings[0].is_empty()
+                && readings.iter().all(|r| r.len() == readings[0].len() && r.iter().all(turn_ok))
+        };
+        if !ambiguous.iter().all(|(readings, times)| step_ok(readings, times)) {
+            return None;
+        }
+        self.ambiguous = ambiguous;
+        Some(self)
+    }
+
+    /// The counts by (cell, picture, heading) of the moves one reading explains (`None`
+    /// on a random-walk house).
     pub fn cell_counts(&self) -> Option<&[[f64; 5]]> {
         self.celled.as_deref()
+    }
+
+    /// The steps whose headings were seen that several readings explain (none on a
+    /// random-walk house, nor with one obstacle), each with how often it was seen.
+    pub fn ambiguous(&self) -> &Ambiguous {
+        &self.ambiguous
     }
 
     /// The counts, `counts[picture][outcome]`.
@@ -120,8 +174,9 @@ impl Estimate {
         self.counts.iter().flatten().sum()
     }
 
-    /// The counts by (picture, heading): `headed[picture][heading][outcome]`, on a house
-    /// whose situations hold headings (`None` on a random-walk house).
+    /// The counts by (picture, heading) of the moves one reading explains:
+    /// `headed[picture][heading][outcome]`, on a house whose situations hold headings
+    /// (`None` on a random-walk house); [`Estimate::ambiguous`] holds the others.
     pub fn headed_counts(&self) -> Option<&HeadedCounts> {
         self.headed.as_deref()
     }
@@ -149,6 +204,7 @@ impl Estimate {
                 }
             }
         }
+        self.ambiguous.add(&other.ambiguous);
     }
 
     /// Counts the obstacles' moves of one step, from the situation `before` the step
@@ -183,39 +239,57 @@ impl Estimate {
         if turns == 0 {
             return Ok(0);
         }
-        // Count the readings, then give each an equal part.
+        // Count the readings, then give each an equal part by picture; by heading and
+        // cell, a step of one reading is counted, one of several kept with its readings.
         let mut n = 0u32;
         readings_each(house, before, after, &mut |_| n += 1);
         let part = 1.0 / f64::from(n);
-        let mut headed = if headings_seen { self.headed.as_deref_mut() } else { None };
-        let mut celled = if headings_seen { self.celled.as_deref_mut() } else { None };
+        let by_heading = headings_seen && self.headed.is_some();
+        let mut readings = Vec::new();
+        let (mut headed, mut celled) =
+            if by_heading && n == 1 { (self.headed.as_deref_mut(), self.celled.as_deref_mut()) } else { (None, None) };
         readings_each(house, before, after, &mut |reading| {
             for &(picture, outcome, heading, from) in reading {
                 self.counts[usize::from(picture)][usize::from(outcome)] += part;
                 if let Some(h) = headed.as_deref_mut() {
-                    h[usize::from(picture)][usize::from(heading)][usize::from(outcome)] += part;
+                    h[usize::from(picture)][usize::from(heading)][usize::from(outcome)] += 1.0;
                 }
                 if let Some(c) = celled.as_deref_mut() {
                     let i = (from as usize * PICTURES + usize::from(picture)) * HEADINGS + usize::from(heading);
-                    c[i][usize::from(outcome)] += part;
+                    c[i][usize::from(outcome)] += 1.0;
                 }
             }
+            if by_heading && n > 1 {
+                readings.push(
+                    reading
+                        .iter()
+                        .map(|&(picture, outcome, heading, cell)| ReadTurn { cell, picture, heading, outcome })
+                        .collect(),
+                );
+            }
         });
+        if !readings.is_empty() {
+            self.ambiguous.add_step(readings, 1);
+        }
         Ok(turns)
     }
 
     /// What makes the counts by heading and by cell disagree with the counts by picture,
-    /// if anything: each move counted by (picture, heading) is counted by picture too
-    /// (so by heading at most as often: a camera log's first frames count by picture
-    /// only), and by (cell, picture, heading) once (so those add up to it). Sums are
-    /// compared to `1e-9` of their size, the rounding of fractional parts added in
-    /// other orders.
+    /// if anything: each move counted by (picture, heading) or kept in a step of several
+    /// readings is counted by picture too, each reading in equal parts (so by heading at
+    /// most as often: a camera log's first frames count by picture only), and by (cell,
+    /// picture, heading) once (so those add up to it). Sums are compared to `1e-9` of
+    /// their size, the rounding of fractional parts added in other orders.
     pub fn inconsistency(&self) -> Option<String> {
         let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * a.abs().max(b.abs()).max(1.0);
         let headed = self.headed.as_deref()?;
+        let mut kept = [[0.0f64; 5]; PICTURES];
+        for (t, part) in self.ambiguous.equal_parts() {
+            kept[usize::from(t.picture)][usize::from(t.outcome)] += part;
+        }
         for (picture, (table, by_picture)) in headed.iter().zip(&self.counts).enumerate() {
             for (o, &all) in by_picture.iter().enumerate() {
-                let by_heading: f64 = table.iter().map(|row| row[o]).sum();
+                let by_heading: f64 = table.iter().map(|row| row[o]).sum::<f64>() + kept[picture][o];
                 if by_heading > all && !close(by_heading, all) {
                     return Some(format!(
                         "picture {picture} counts {by_heading} `{}` moves by heading but {all} in all",
@@ -243,34 +317,73 @@ impl Estimate {
         None
     }
 
+    /// The moves seen by heading and by cell with the steps several readings explain
+    /// weighed between them: by the law by (picture, heading) fitted to them for the
+    /// counts by heading, by the law per (cell, picture, heading) for the counts by
+    /// cell ([`fit`], maximum likelihood by EM). The heading test is then the
+    /// likelihood ratio of the fitted laws by picture and by (picture, heading), the
+    /// cell test of those by (picture, heading) and by cell, on what was seen. With no
+    /// such step (one obstacle) the tables are the counts and the tests their G tests.
+    fn resolved(&self) -> Option<Resolved> {
+        let headed = self.headed.as_deref()?;
+        if self.ambiguous.is_empty() {
+            return Some(Resolved {
+                headed: *headed,
+                celled: self.celled.clone(),
+                heading_test: HeadingTest::of(headed),
+                cell_test: self.celled.as_deref().map(HeadingTest::of_cells),
+            });
+        }
+        let by_picture: Vec<[f64; 5]> =
+            headed.iter().map(|table| std::array::from_fn(|o| table.iter().map(|row| row[o]).sum())).collect();
+        let pictures = fit(&by_picture, &self.ambiguous, |t| usize::from(t.picture));
+        let headings =
+            fit(headed.as_flattened(), &self.ambiguous, |t| usize::from(t.picture) * HEADINGS + usize::from(t.heading));
+        let mut completed = [[[0.0; 5]; HEADINGS]; PICTURES];
+        completed.as_flattened_mut().copy_from_slice(&headings.completed);
+        let heading_test =
+            HeadingTest::of(&completed).with_statistic(2.0 * (headings.log_likelihood - pictures.log_likelihood));
+        let cells = self.celled.as_deref().map(|celled| {
+            fit(celled, &self.ambiguous, |t| {
+                (t.cell as usize * PICTURES + usize::from(t.picture)) * HEADINGS + usize::from(t.heading)
+            })
+        });
+        let cell_test = cells.as_ref().map(|cells| {
+            HeadingTest::of_cells(&cells.completed)
+                .with_statistic(2.0 * (cells.log_likelihood - headings.log_likelihood))
+        });
+        Some(Resolved { headed: completed, celled: cells.map(|c| c.completed), heading_test, cell_test })
+    }
+
     /// The heading test of the moves counted by heading (`None` on a random-walk house).
     pub fn heading_test(&self) -> Option<HeadingTest> {
-        self.headed.as_deref().map(HeadingTest::of)
+        self.resolved().map(|r| r.heading_test)
     }
 
     /// The law by (picture, heading) of this estimate, each (picture, heading) pooled
     /// toward the picture's law ([`Estimate::law`]); `None` on a random-walk house.
     pub fn heading_law(&self) -> Option<HeadingLaw> {
-        self.headed.as_deref().map(|counts| HeadingLaw::pooled(counts, &self.law()))
+        self.resolved().map(|r| HeadingLaw::pooled(&r.headed, &self.law()))
     }
 
     /// The cell test of the moves counted by (cell, picture, heading): whether the
     /// obstacle's cell changes its move beyond its picture and heading (`None` on a
     /// random-walk house).
     pub fn cell_test(&self) -> Option<HeadingTest> {
-        self.celled.as_deref().map(HeadingTest::of_cells)
+        self.resolved().and_then(|r| r.cell_test)
     }
 
     /// What the model learner plans with: the law by (picture, heading) when the heading
     /// test finds that headings change the moves, by (cell, picture, heading) when the
     /// cell test then finds that cells do too, else the law by picture.
     pub fn plan_law(&self) -> PlanLaw {
-        match (self.heading_test(), self.heading_law()) {
-            (Some(test), Some(law)) if test.headings_matter() => match (self.cell_test(), &self.celled) {
-                (Some(cells), Some(counts)) if cells.headings_matter() => PlanLaw::Cell(CellLaw::pooled(counts, &law)),
-                _ => PlanLaw::Heading(law),
-            },
-            _ => PlanLaw::Picture(self.law()),
+        let Some(r) = self.resolved().filter(|r| r.heading_test.headings_matter()) else {
+            return PlanLaw::Picture(self.law());
+        };
+        let law = HeadingLaw::pooled(&r.headed, &self.law());
+        match (r.cell_test, &r.celled) {
+            (Some(cells), Some(counts)) if cells.headings_matter() => PlanLaw::Cell(CellLaw::pooled(counts, &law)),
+            _ => PlanLaw::Heading(law),
         }
     }
 
@@ -523,8 +636,13 @@ mod tests {
 
     /// Random-policy episodes of `house`, every step observed.
     fn observed(house: &House, episodes: u64) -> Estimate {
+        observed_episodes(house, 0..episodes)
+    }
+
+    /// [`observed`] of the episodes numbered `episodes`.
+    fn observed_episodes(house: &House, episodes: std::ops::Range<u64>) -> Estimate {
         let mut estimate = Estimate::new();
-        for e in 0..episodes {
+        for e in episodes {
             let mut rng = episode_rng(7, e);
             let mut p = crate::StartDistribution::Uniform.sample(house, &mut rng);
             for _ in 0..100 {
@@ -538,6 +656,58 @@ mod tests {
             }
         }
         estimate
+    }
+
+    #[test]
+    fn a_step_two_readings_explain_is_weighed_by_their_likelihood() {
+        // Two heading walkers (SPEC §10) in a 4x3 room: diagonal neighbours moving into
+        // the square's other corners went right and left or down and up, and an
+        // obstacle that keeps going makes one reading far likelier than the other. The
+        // walk does not depend on the cell: weighed by the fitted law, the cell test
+        // finds nothing; the same steps split in equal parts make a cell effect.
+        let house = House::from_toml("width = 4\nheight = 3\n[obstacles]\ncount = 2\nwalk = \"heading\"\nkeep = 0.6\n")
+            .unwrap();
+        let estimate = observed_episodes(&house, 0..100_000);
+        let kept: u64 = estimate.ambiguous().iter().map(|(_, times)| times).sum();
+        assert!(kept > 1000 && estimate.ambiguous().iter().all(|(r, _)| r.len() == 2 && r[0].len() == 2), "{kept}");
+        assert_eq!(estimate.inconsistency(), None);
+        let cells = estimate.cell_test().unwrap();
+        assert!(cells.degrees_of_freedom > 100 && cells.p_value > 0.05, "{}", cells.cells_text());
+        let mut split = estimate.cell_counts().unwrap().to_vec();
+        for (t, part) in estimate.ambiguous().equal_parts() {
+            let i = (t.cell as usize * PICTURES + usize::from(t.picture)) * HEADINGS + usize::from(t.heading);
+            split[i][usize::from(t.outcome)] += part;
+        }
+        let equal = HeadingTest::of_cells(&split);
+        assert!(equal.p_value < 1e-4, "an equal split finds a cell effect: {}", equal.cells_text());
+        assert!(matches!(estimate.plan_law(), PlanLaw::Heading(_)));
+        // The law by heading of the weighed steps is the walk's: from an open-sided
+        // picture with the heading open, keep + (1 - keep) / n the heading's way.
+        let law = estimate.heading_law().unwrap();
+        let (up, right) = (1 + Action::Up as u8, 1 + Action::Right as usize);
+        let share = law.shares(0b1111, up)[usize::from(up)];
+        assert!((share - (0.6 + 0.4 / 4.0)).abs() < 0.02, "{share} {:?}", law.shares(0b1111, up));
+        assert!((law.shares(0b1111, up)[right] - 0.1).abs() < 0.02);
+    }
+
+    #[test]
+    fn the_steps_of_parts_add_up_to_the_whole_bit_for_bit() {
+        let house = House::from_toml("width = 4\nheight = 3\n[obstacles]\ncount = 2\nwalk = \"heading\"\nkeep = 0.6\n")
+            .unwrap();
+        let whole = observed_episodes(&house, 0..600);
+        let (a, b) = (observed_episodes(&house, 0..250), observed_episodes(&house, 250..600));
+        for (first, second) in [(&a, &b), (&b, &a)] {
+            let mut sum = first.clone();
+            sum.add(second);
+            assert!(!sum.ambiguous().is_empty());
+            assert_eq!(sum.ambiguous(), whole.ambiguous());
+            assert_eq!((sum.headed_counts(), sum.cell_counts()), (whole.headed_counts(), whole.cell_counts()));
+            assert_eq!((sum.heading_test(), sum.cell_test()), (whole.heading_test(), whole.cell_test()));
+            assert_eq!(sum.plan_law(), whole.plan_law());
+        }
+        // And through serde (a training's state between processes).
+        let text = serde_json::to_string(&whole).unwrap();
+        assert_eq!(serde_json::from_str::<Estimate>(&text).unwrap(), whole);
     }
 
     #[test]

@@ -101,6 +101,13 @@ impl HeadingTest {
         HeadingTest { statistic, degrees_of_freedom: df, p_value: chi_square_survival(statistic, df), turns }
     }
 
+    /// This test with the statistic `statistic` (clamped at 0; a likelihood ratio read
+    /// otherwise than from its tables) and its p-value on the same degrees of freedom.
+    pub(crate) fn with_statistic(self, statistic: f64) -> HeadingTest {
+        let statistic = statistic.max(0.0);
+        HeadingTest { statistic, p_value: chi_square_survival(statistic, self.degrees_of_freedom), ..self }
+    }
+
     /// Whether the test finds that headings change the moves (its p-value below
     /// [`HEADING_TEST_LEVEL`]).
     pub fn headings_matter(&self) -> bool {

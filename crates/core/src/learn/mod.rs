@@ -3,6 +3,7 @@
 //! obstacles' law), the Q table, the experience log, the memory guard and the runs of a
 //! training.
 
+pub(crate) mod ambiguous;
 pub(crate) mod estimate;
 pub(crate) mod experience;
 pub(crate) mod heading;
