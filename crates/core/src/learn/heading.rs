@@ -14,8 +14,8 @@ use crate::{EstimatedLaw, House, ObstacleLaw, PICTURES};
 /// then after a move up, down, left or right (the [`crate::Action`] ids plus one).
 pub const HEADINGS: usize = 5;
 
-/// The headings' names, as [`HEADINGS`] orders them (`none` is SQL's `NULL` in a policy
-/// file).
+/// The headings' names, as [`HEADINGS`] orders them (`none` is `-1` in a policy file's
+/// columns, the action ids of the others).
 pub const HEADING_NAMES: [&str; HEADINGS] = ["none", "up", "down", "left", "right"];
 
 /// How strongly a picture's law counts, in observations, as the prior of each of its
