@@ -29,13 +29,13 @@ pub enum Error {
         reason: String,
     },
     /// A policy file of a schema version this build cannot read.
-    #[error("policy file `{path}` has schema version {found}; this househelper reads version {supported}{hint}")]
+    #[error("policy file `{path}` has schema version {found}; this househelper reads versions 5 to {supported}{hint}")]
     SchemaVersion {
         /// The file.
         path: PathBuf,
         /// Its version.
         found: String,
-        /// The version this build reads.
+        /// The newest version this build reads (from 5 on).
         supported: u32,
         /// Advice.
         hint: &'static str,

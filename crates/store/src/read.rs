@@ -11,7 +11,7 @@ use househelper_core::{
 use rusqlite::{Connection, OpenFlags, OptionalExtension};
 
 use crate::check::{BlockRow, QRow, QRowCheck, RunNumbers, check_block, check_default, check_run_numbers};
-use crate::schema::{FORMAT, SCHEMA_VERSION, obstacle_key_columns};
+use crate::schema::{AMBIGUOUS_MOVES_VERSION, FORMAT, OLDEST_SCHEMA_VERSION, SCHEMA_VERSION, obstacle_key_columns};
 use crate::{Error, Result};
 
 /// One run of a policy file, without its Q table.
@@ -63,6 +63,9 @@ pub struct PolicyFile {
     on_demand: Option<Until>,
 }
 
+/// The most steps of one kind a file may count: the counts stay exact in `f64`.
+const MAX_TIMES: i64 = 1 << 53;
+
 impl PolicyFile {
     /// Opens a policy file read-only and checks it: a SQLite database with this
     /// format, this schema version, a valid layout and a readable run table. A part of
@@ -102,9 +105,10 @@ impl PolicyFile {
             return Err(not(format!("`meta.format` is not `{FORMAT}`")));
         }
         let version = meta.get("schema_version").cloned().unwrap_or_else(|| "missing".to_owned());
-        if version != SCHEMA_VERSION.to_string() {
+        let readable = (OLDEST_SCHEMA_VERSION..=SCHEMA_VERSION).any(|v| v.to_string() == version);
+        if !readable {
             let newer = version.parse::<u32>().is_ok_and(|v| v > SCHEMA_VERSION);
-            let older = version.parse::<u32>().is_ok_and(|v| v < SCHEMA_VERSION);
+            let older = version.parse::<u32>().is_ok_and(|v| v < OLDEST_SCHEMA_VERSION);
             return Err(Error::SchemaVersion {
                 path: path.to_owned(),
                 found: version,
@@ -762,19 +766,15 @@ impl PolicyFile {
     }
 
     /// `estimate` with run `id`'s steps that several readings explain (table
-    /// `model_ambiguous_moves`; none in a file written before it, whose counts by heading
-    /// and by cell split such a step equally).
+    /// `model_ambiguous_moves`; none in a version 5 file, whose counts by heading and by
+    /// cell split such a step equally). Refused unless they are whole steps, distinct,
+    /// in their order, each of two or more distinct readings of `K` turns whose
+    /// pictures open only onto free cells, seen at most 2^53 times.
     fn ambiguous_moves(&self, id: u32, estimate: Estimate) -> Result<Estimate> {
         let house = &self.house;
-        let exists: bool = self
-            .conn
-            .query_row(
-                "SELECT count(*) > 0 FROM sqlite_master WHERE type = 'table' AND name = 'model_ambiguous_moves'",
-                [],
-                |r| r.get(0),
-            )
-            .map_err(|e| self.table_error("model_ambiguous_moves", &e))?;
-        if !exists {
+        // Version 5 has no such table (its counts split such a step in equal parts).
+        let version = self.meta.get("schema_version").and_then(|v| v.parse::<u32>().ok());
+        if version.is_none_or(|v| v < AMBIGUOUS_MOVES_VERSION) {
             return Ok(estimate);
         }
         let bad = |reason: String| corrupt(&self.path, &format!("run {id} (table `model_ambiguous_moves`): {reason}"));
@@ -805,8 +805,8 @@ impl PolicyFile {
             if step != s as i64 {
                 return Err(bad(format!("step {step} where step {s} is next (the steps are numbered 0, 1, ...)")));
             }
-            if times < 1 || group.iter().any(|row| row[1] != times) {
-                return Err(bad(format!("step {step}: `times` is not one count of steps, at least 1, on each row")));
+            if !(1..=MAX_TIMES).contains(&times) || group.iter().any(|row| row[1] != times) {
+                return Err(bad(format!("step {step}: `times` is not one count of steps, 1 to 2^53, on each row")));
             }
             let mut readings: Readings = Vec::new();
             for (j, &[_, _, reading, obstacle, x, y, picture, heading, moved]) in group.iter().enumerate() {
@@ -828,6 +828,20 @@ impl PolicyFile {
                          heading and a move -1 to 3"
                     )));
                 }
+                let free = |d: usize| {
+                    let c = house.free_cells()[cell as usize];
+                    let (dx, dy) = [(0, -1), (0, 1), (-1, 0), (1, 0)][d];
+                    house
+                        .cell_at("cell", i64::from(c.x) + dx, i64::from(c.y) + dy)
+                        .ok()
+                        .and_then(|n| house.free_index(n))
+                };
+                if let Some(d) = (0..4).find(|&d| picture & (1 << d) != 0 && free(d).is_none()) {
+                    return Err(bad(format!(
+                        "{at}: picture `{picture}` opens `{}` from ({x},{y}), onto no free cell",
+                        househelper_core::MOVE_NAMES[1 + d]
+                    )));
+                }
                 if obstacle == 0 {
                     readings.push(Vec::with_capacity(k));
                 }
@@ -836,6 +850,12 @@ impl PolicyFile {
             }
             if group.len() % k != 0 {
                 return Err(bad(format!("step {step}: its last reading has fewer than {k} obstacles")));
+            }
+            if (1..readings.len()).any(|j| readings[..j].contains(&readings[j])) {
+                return Err(bad(format!("step {step}: two of its readings are the same")));
+            }
+            if steps.last().is_some_and(|(before, _)| *before >= readings) {
+                return Err(bad(format!("step {step}: not after step {} in the steps' order (each step once)", s - 1)));
             }
             steps.push((readings, times as u64));
         }

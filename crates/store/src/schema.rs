@@ -1,10 +1,31 @@
-//! The SQL schema of the policy file (version 5), kept in one place.
+//! The SQL schema of the policy file (versions 5 and 6), kept in one place.
 
 /// The value of `meta.format` in every policy file.
 pub const FORMAT: &str = "househelper-policy";
 
-/// The schema version this build writes and reads (`meta.schema_version`).
-pub const SCHEMA_VERSION: u32 = 5;
+/// The newest schema version this build writes and reads (`meta.schema_version`): a
+/// file that keeps the steps several readings explain ([`keeps_ambiguous`]) is version
+/// 6, every other file version 5, whose tables version 6 leaves as they were.
+pub const SCHEMA_VERSION: u32 = 6;
+
+/// The oldest schema version this build reads: a version 5 file of two or more
+/// obstacles with headings has no `model_ambiguous_moves` (its counts by heading and by
+/// cell split such a step in equal parts).
+pub const OLDEST_SCHEMA_VERSION: u32 = 5;
+
+/// The first schema version with `model_ambiguous_moves`.
+pub const AMBIGUOUS_MOVES_VERSION: u32 = 6;
+
+/// Whether the policy file of `house` keeps the steps several readings explain (table
+/// `model_ambiguous_moves`): its obstacles walk with headings (SPEC §10), two or more.
+pub fn keeps_ambiguous(house: &househelper_core::House) -> bool {
+    house.walk().has_headings() && house.obstacle_count() >= 2
+}
+
+/// The schema version of the policy file of `house`.
+pub fn schema_version_of(house: &househelper_core::House) -> u32 {
+    if keeps_ambiguous(house) { AMBIGUOUS_MOVES_VERSION } else { OLDEST_SCHEMA_VERSION }
+}
 
 /// The tables before `q_values`: `meta`, `runs`, `blocks`, and the model learner's
 /// `model_counts` and `plans`, the same for every house.
@@ -88,9 +109,10 @@ CREATE TABLE plans (
 /// The model learner's counts by (picture, heading) on a house whose situations hold
 /// headings (SPEC §10): `heading` -1 for none, else the action id of the last move; by
 /// (cell, picture, heading), the rows of moves seen only; both of the steps one reading
-/// explains. The steps several readings explain: one row an obstacle's turn of a
-/// reading, `step` numbering the distinct steps of a run, `times` how often it was seen
-/// (the same on each of its rows), `move` -1 for staying, else the action id.
+/// explains. The steps several readings explain are in `model_ambiguous_moves`
+/// ([`AMBIGUOUS_MOVES_SQL`]): one row an obstacle's turn of a reading, `step` numbering
+/// the distinct steps of a run in their order, `times` how often it was seen (the same
+/// on each of its rows), `move` -1 for staying, else the action id.
 pub const HEADING_COUNTS_SQL: &str = r"
 CREATE TABLE model_heading_counts (
     run_id  INTEGER NOT NULL REFERENCES runs (run_id),
@@ -117,7 +139,10 @@ CREATE TABLE model_cell_counts (
     right   REAL NOT NULL,
     PRIMARY KEY (run_id, cell_x, cell_y, picture, heading)
 ) WITHOUT ROWID;
+";
 
+/// The steps several readings explain, in a file that keeps them ([`keeps_ambiguous`]).
+pub const AMBIGUOUS_MOVES_SQL: &str = r"
 CREATE TABLE model_ambiguous_moves (
     run_id   INTEGER NOT NULL REFERENCES runs (run_id),
     step     INTEGER NOT NULL,

@@ -403,7 +403,17 @@ fn the_steps_two_readings_explain_are_kept_in_the_file_and_read_back_to_the_same
     let back = file.load_run(0).unwrap();
     assert_eq!(back.state.estimate(), Some(estimate));
     assert_eq!(back.state.estimate().unwrap().plan_law(), estimate.plan_law());
+    assert_eq!(file.meta()["schema_version"], "6");
     drop(file);
+    // A version 5 file (written before the table) reads with no such step.
+    let older = dir.path().join("v5.sqlite");
+    std::fs::copy(&path, &older).unwrap();
+    Connection::open(&older)
+        .unwrap()
+        .execute_batch("DROP TABLE model_ambiguous_moves; UPDATE meta SET value = '5' WHERE key = 'schema_version';")
+        .unwrap();
+    let without = PolicyFile::open(&older).unwrap().load_run(0).unwrap();
+    assert!(without.state.estimate().unwrap().ambiguous().is_empty());
     // Plain SQL: each step two readings of two turns, `times` on every row.
     let conn = Connection::open(&path).unwrap();
     let (rows, distinct, seen): (i64, i64, i64) = conn
@@ -430,6 +440,18 @@ fn the_steps_two_readings_explain_are_kept_in_the_file_and_read_back_to_the_same
             "closed side",
         ),
         ("gap.sqlite", "DELETE FROM model_ambiguous_moves WHERE step = 0;", "step 1 where step 0 is next"),
+        (
+            "twice.sqlite",
+            "DELETE FROM model_ambiguous_moves WHERE step = 1; INSERT INTO model_ambiguous_moves SELECT run_id, 1, \
+             times, reading, obstacle, cell_x, cell_y, picture, heading, move FROM model_ambiguous_moves WHERE step = 0;",
+            "not after step 0",
+        ),
+        (
+            "wall.sqlite",
+            "UPDATE model_ambiguous_moves SET cell_x = 0, cell_y = 0, picture = 1, move = -1 WHERE step = 0 AND \
+             reading = 0 AND obstacle = 0;",
+            "opens `up` from (0,0), onto no free cell",
+        ),
     ];
     for (name, sql, want) in cases {
         let copy = dir.path().join(name);
@@ -456,6 +478,14 @@ fn a_model_run_on_a_heading_house_reads_back_and_plain_sql_looks_headings_up() {
     let back = file.load_run(0).unwrap();
     assert_eq!((&back.q, &back.state), (&runs[0].q, &runs[0].state));
     assert_eq!((file.meta()["walk"].as_str(), file.meta()["keep"].as_str()), ("heading", "0.8"));
+    // One walker: no step has two readings, and the file is of version 5, without
+    // `model_ambiguous_moves`.
+    assert_eq!(file.meta()["schema_version"], "5");
+    let tables: i64 = Connection::open(&path)
+        .unwrap()
+        .query_row("SELECT count(*) FROM sqlite_master WHERE name = 'model_ambiguous_moves'", [], |r| r.get(0))
+        .unwrap();
+    assert_eq!(tables, 0);
     let tests: serde_json::Value = serde_json::from_str(&file.meta()["heading_test"]).unwrap();
     assert_eq!(tests[0]["sees_headings"], true);
     assert_eq!(tests[0]["degrees_of_freedom"], test.degrees_of_freedom);

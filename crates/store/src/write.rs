@@ -10,7 +10,7 @@ use househelper_core::{
 use rusqlite::{Connection, params};
 
 use crate::btree::{TreeWriter, Value, encode_record, record_buffer};
-use crate::schema::{FORMAT, SCHEMA_VERSION, schema_sql_with};
+use crate::schema::{FORMAT, keeps_ambiguous, schema_sql_with, schema_version_of};
 use crate::{Error, PolicyFile, Result};
 
 /// One run as it goes into a policy file.
@@ -266,12 +266,15 @@ fn write_all(
     if headings {
         tx.execute_batch(crate::schema::HEADING_COUNTS_SQL)?;
     }
+    if keeps_ambiguous(house) {
+        tx.execute_batch(crate::schema::AMBIGUOUS_MOVES_SQL)?;
+    }
     {
         let mut meta = tx.prepare("INSERT INTO meta (key, value) VALUES (?1, ?2)")?;
         let default_run = runs.iter().find(|r| r.is_default).map_or(0, |r| r.index);
         for (k, v) in [
             ("format", FORMAT.to_owned()),
-            ("schema_version", SCHEMA_VERSION.to_string()),
+            ("schema_version", schema_version_of(house).to_string()),
             ("househelper_version", env!("CARGO_PKG_VERSION").to_owned()),
             ("layout_toml", house.to_toml()),
             ("default_run", default_run.to_string()),
@@ -486,7 +489,7 @@ fn write_run(tx: &rusqlite::Transaction<'_>, house: &House, r: &RunRow<'_>) -> r
                 row.execute(params![run.index, cell.x, cell.y, picture as i64, code, c[0], c[1], c[2], c[3], c[4]])?;
             }
         }
-        if estimate.headed_counts().is_some() {
+        if keeps_ambiguous(house) {
             let mut row =
                 tx.prepare("INSERT INTO model_ambiguous_moves VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10)")?;
             for (step, (readings, times)) in estimate.ambiguous().iter().enumerate() {

@@ -67,14 +67,15 @@ impl Ambiguous {
 
     /// Counts a step with these readings `times` more times.
     pub fn add_step(&mut self, readings: Readings, times: u64) {
-        *self.steps.entry(readings).or_insert(0) += times;
+        let t = self.steps.entry(readings).or_insert(0);
+        *t = t.saturating_add(times);
     }
 
     /// Adds the steps of `other`.
     pub fn add(&mut self, other: &Ambiguous) {
         for (readings, &times) in &other.steps {
             match self.steps.get_mut(readings) {
-                Some(t) => *t += times,
+                Some(t) => *t = t.saturating_add(times),
                 None => {
                     self.steps.insert(readings.clone(), times);
                 }
@@ -95,7 +96,10 @@ impl Ambiguous {
 /// EM's stopping rule: no reading's weight changed by more than this in an iteration.
 const EM_TOLERANCE: f64 = 1e-12;
 
-/// EM's iterations at most.
+/// EM's iterations at most: a bound on the work where readings of thin rows settle
+/// slowly (on `two-heading.toml` from 3,000 random-action episodes the cell law's
+/// weights still move by about 3e-9 an iteration there, which moves its test's `G` by
+/// about 1e-9).
 const EM_ITERATIONS: usize = 1000;
 
 /// A model of the moves fitted to what was seen: its counts by row, with the moves of
@@ -152,8 +156,10 @@ pub(crate) fn fit(certain: &[[f64; 5]], ambiguous: &Ambiguous, row_of: impl Fn(&
             }
         }
         for ((&row, more), out) in rows.iter().zip(&extra).zip(frequencies.iter_mut()) {
+            // A row that only readings weighed 0 reach has no moves: its frequencies are
+            // 0, and so is the likelihood of those readings.
             let total: f64 = certain[row].iter().sum::<f64>() + more.iter().sum::<f64>();
-            *out = std::array::from_fn(|o| (certain[row][o] + more[o]) / total);
+            *out = if total > 0.0 { std::array::from_fn(|o| (certain[row][o] + more[o]) / total) } else { [0.0; 5] };
         }
         if settled || iteration == EM_ITERATIONS {
             break;
@@ -166,6 +172,12 @@ pub(crate) fn fit(certain: &[[f64; 5]], ambiguous: &Ambiguous, row_of: impl Fn(&
                 turns[first + r * k..first + (r + 1) * k].iter().map(|&(slot, o)| frequencies[slot][o]).product::<f64>()
             }));
             let sum: f64 = likelihoods.iter().sum();
+            if !(sum > 0.0 && sum.is_finite()) {
+                // No reading is possible at these frequencies (they underflowed): the
+                // step keeps its weights.
+                w += n;
+                continue;
+            }
             for &l in &likelihoods {
                 let next = l / sum;
                 change = change.max((next - weights[w]).abs());

@@ -52,11 +52,25 @@ pub struct Estimate {
     /// `headed` and `celled`.
     #[serde(default, skip_serializing_if = "Ambiguous::is_empty")]
     ambiguous: Ambiguous,
+    #[serde(skip)]
+    resolved: ResolvedOnce,
+}
+
+/// [`Estimate::resolved`] computed once for the counts it was read from (emptied when
+/// they change; never serialized, and no part of an estimate's equality).
+#[derive(Debug, Clone, Default)]
+struct ResolvedOnce(std::sync::OnceLock<Option<Resolved>>);
+
+impl PartialEq for ResolvedOnce {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
 }
 
 /// The counts by heading and by cell with each step several readings explain weighed
 /// between them by their likelihood (under the law by heading, and by cell), and the
 /// two tests read from them.
+#[derive(Debug, Clone)]
 struct Resolved {
     headed: HeadedCounts,
     celled: Option<Vec<[f64; 5]>>,
@@ -88,7 +102,13 @@ fn counts_ok(picture: usize, row: &[f64; 5]) -> bool {
 impl Estimate {
     /// No observation yet.
     pub fn new() -> Estimate {
-        Estimate { counts: [[0.0; 5]; PICTURES], headed: None, celled: None, ambiguous: Ambiguous::default() }
+        Estimate {
+            counts: [[0.0; 5]; PICTURES],
+            headed: None,
+            celled: None,
+            ambiguous: Ambiguous::default(),
+            resolved: ResolvedOnce::default(),
+        }
     }
 
     /// The estimate of these counts (`counts[picture][outcome]`); `None` when a count is
@@ -97,7 +117,7 @@ impl Estimate {
         if !counts.iter().enumerate().all(|(picture, row)| counts_ok(picture, row)) {
             return None;
         }
-        Some(Estimate { counts, headed: None, celled: None, ambiguous: Ambiguous::default() })
+        Some(Estimate { counts, ..Estimate::new() })
     }
 
     /// This estimate with the counts by (picture, heading) `headed` (a house with
@@ -108,6 +128,7 @@ impl Estimate {
             return None;
         }
         self.headed = Some(Box::new(headed));
+        self.resolved = ResolvedOnce::default();
         Some(self)
     }
 
@@ -123,6 +144,7 @@ impl Estimate {
             return None;
         }
         self.celled = Some(celled);
+        self.resolved = ResolvedOnce::default();
         Some(self)
     }
 
@@ -149,6 +171,7 @@ impl Estimate {
             return None;
         }
         self.ambiguous = ambiguous;
+        self.resolved = ResolvedOnce::default();
         Some(self)
     }
 
@@ -205,6 +228,7 @@ impl Estimate {
             }
         }
         self.ambiguous.add(&other.ambiguous);
+        self.resolved = ResolvedOnce::default();
     }
 
     /// Counts the obstacles' moves of one step, from the situation `before` the step
@@ -232,6 +256,7 @@ impl Estimate {
         headings_seen: bool,
     ) -> Result<u32, Unexplained> {
         let turns = turns_of(house, before, after)?;
+        self.resolved = ResolvedOnce::default();
         if house.walk().has_headings() && self.headed.is_none() {
             self.headed = Some(Box::new([[[0.0; 5]; 5]; PICTURES]));
             self.celled = Some(vec![[0.0; 5]; house.free_cells().len() * PICTURES * HEADINGS]);
@@ -324,7 +349,11 @@ impl Estimate {
     /// likelihood ratio of the fitted laws by picture and by (picture, heading), the
     /// cell test of those by (picture, heading) and by cell, on what was seen. With no
     /// such step (one obstacle) the tables are the counts and the tests their G tests.
-    fn resolved(&self) -> Option<Resolved> {
+    fn resolved(&self) -> Option<&Resolved> {
+        self.resolved.0.get_or_init(|| self.resolve()).as_ref()
+    }
+
+    fn resolve(&self) -> Option<Resolved> {
         let headed = self.headed.as_deref()?;
         if self.ambiguous.is_empty() {
             return Some(Resolved {
@@ -334,6 +363,16 @@ impl Estimate {
                 cell_test: self.celled.as_deref().map(HeadingTest::of_cells),
             });
         }
+        // The degrees of freedom and turns are those of the moves any reading shows
+        // (every reading in equal parts), whatever weight the fit gives it.
+        let (mut split_headed, mut split_celled) = (*headed, self.celled.clone());
+        for (t, part) in self.ambiguous.equal_parts() {
+            let (picture, heading, o) = (usize::from(t.picture), usize::from(t.heading), usize::from(t.outcome));
+            split_headed[picture][heading][o] += part;
+            if let Some(c) = split_celled.as_mut() {
+                c[(t.cell as usize * PICTURES + picture) * HEADINGS + heading][o] += part;
+            }
+        }
         let by_picture: Vec<[f64; 5]> =
             headed.iter().map(|table| std::array::from_fn(|o| table.iter().map(|row| row[o]).sum())).collect();
         let pictures = fit(&by_picture, &self.ambiguous, |t| usize::from(t.picture));
@@ -342,15 +381,14 @@ impl Estimate {
         let mut completed = [[[0.0; 5]; HEADINGS]; PICTURES];
         completed.as_flattened_mut().copy_from_slice(&headings.completed);
         let heading_test =
-            HeadingTest::of(&completed).with_statistic(2.0 * (headings.log_likelihood - pictures.log_likelihood));
+            HeadingTest::of(&split_headed).with_statistic(2.0 * (headings.log_likelihood - pictures.log_likelihood));
         let cells = self.celled.as_deref().map(|celled| {
             fit(celled, &self.ambiguous, |t| {
                 (t.cell as usize * PICTURES + usize::from(t.picture)) * HEADINGS + usize::from(t.heading)
             })
         });
-        let cell_test = cells.as_ref().map(|cells| {
-            HeadingTest::of_cells(&cells.completed)
-                .with_statistic(2.0 * (cells.log_likelihood - headings.log_likelihood))
+        let cell_test = cells.as_ref().zip(split_celled.as_deref()).map(|(cells, split)| {
+            HeadingTest::of_cells(split).with_statistic(2.0 * (cells.log_likelihood - headings.log_likelihood))
         });
         Some(Resolved { headed: completed, celled: cells.map(|c| c.completed), heading_test, cell_test })
     }
@@ -704,6 +742,16 @@ mod tests {
             assert_eq!((sum.headed_counts(), sum.cell_counts()), (whole.headed_counts(), whole.cell_counts()));
             assert_eq!((sum.heading_test(), sum.cell_test()), (whole.heading_test(), whole.cell_test()));
             assert_eq!(sum.plan_law(), whole.plan_law());
+        }
+        // A row that only a reading weighed 0 reaches has no moves, not 0 / 0: the tests
+        // of 300 episodes are numbers.
+        let few = observed_episodes(&house, 0..300);
+        let by_cell =
+            |t: &ReadTurn| (t.cell as usize * PICTURES + usize::from(t.picture)) * HEADINGS + usize::from(t.heading);
+        let cells = fit(few.cell_counts().unwrap(), few.ambiguous(), by_cell);
+        assert!(cells.log_likelihood.is_finite() && cells.completed.iter().flatten().all(|c| c.is_finite()));
+        for test in [few.heading_test().unwrap(), few.cell_test().unwrap()] {
+            assert!(test.statistic > 0.0 && test.statistic.is_finite() && test.turns.is_finite(), "{test}");
         }
         // And through serde (a training's state between processes).
         let text = serde_json::to_string(&whole).unwrap();

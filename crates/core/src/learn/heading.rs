@@ -101,9 +101,13 @@ impl HeadingTest {
         HeadingTest { statistic, degrees_of_freedom: df, p_value: chi_square_survival(statistic, df), turns }
     }
 
-    /// This test with the statistic `statistic` (clamped at 0; a likelihood ratio read
-    /// otherwise than from its tables) and its p-value on the same degrees of freedom.
+    /// This test with the statistic `statistic` (a likelihood ratio read otherwise than
+    /// from its tables, clamped at 0; the tables' own if it is not a number) and its
+    /// p-value on the same degrees of freedom.
     pub(crate) fn with_statistic(self, statistic: f64) -> HeadingTest {
+        if !statistic.is_finite() {
+            return self;
+        }
         let statistic = statistic.max(0.0);
         HeadingTest { statistic, p_value: chi_square_survival(statistic, self.degrees_of_freedom), ..self }
     }
