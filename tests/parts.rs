@@ -2,14 +2,14 @@
 //! apart and merged give the whole training's file; a part's humans evaluate alone.
 
 use crate::cli::househelper;
-use crate::train::dump;
+use crate::train::rows;
 
 #[test]
 fn parts_trained_apart_and_merged_give_the_whole_file() {
     let dir = tempfile::tempdir().unwrap();
     let path = |name: &str| dir.path().join(name).to_str().unwrap().to_owned();
     let train = |out: &str, extra: &[&str]| {
-        let mut args = vec!["train", "--episodes", "30000", "--eval-episodes", "5000", "--seeds", "2", "--json"];
+        let mut args = vec!["train", "--episodes", "15000", "--eval-episodes", "5000", "--seeds", "2", "--json"];
         args.extend_from_slice(&["--out", out]);
         args.extend_from_slice(extra);
         let o = househelper(&args);
@@ -27,12 +27,13 @@ fn parts_trained_apart_and_merged_give_the_whole_file() {
     let merged: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(merged["parts"], 2);
     for sql in [
-        "SELECT * FROM q_values",
+        "SELECT * FROM q_values
+         ORDER BY run_id, human_x, human_y, robot_x, robot_y, obstacle_x, obstacle_y, holding, ball_key",
         "SELECT * FROM blocks",
         "SELECT run_id, seed, episodes, steps, visited_states, eval_episodes, eval_success, eval_collision,
                 eval_mean_steps, is_default, evaluation FROM runs",
     ] {
-        assert!(dump(path("whole.sqlite").as_ref(), sql) == dump(path("merged.sqlite").as_ref(), sql), "{sql}");
+        assert!(rows(path("whole.sqlite").as_ref(), sql) == rows(path("merged.sqlite").as_ref(), sql), "{sql}");
     }
     assert_eq!(merged["runs"][0]["eval"]["success"], whole["runs"][0]["eval"]["success"]);
 

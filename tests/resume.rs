@@ -4,11 +4,11 @@
 use std::path::Path;
 
 use crate::cli::{assert_fails, househelper};
-use crate::train::dump;
+use crate::train::{Cell, dump, rows};
 
-/// Settings whose cut at 13,000 episodes falls inside a block (of 3,000) and inside a
-/// batch of drawn starts, with epsilon still falling.
-const SETTINGS: &[&str] = &["--seeds", "2", "--seed", "21", "--block", "3000", "--epsilon-episodes", "20000"];
+/// Settings whose cut at 6,500 episodes falls inside a block (of 3,000) and inside a
+/// batch of drawn starts, with epsilon still falling (until 10,000).
+const SETTINGS: &[&str] = &["--seeds", "2", "--seed", "21", "--block", "3000", "--epsilon-episodes", "10000"];
 
 fn run(args: &[&str]) -> serde_json::Value {
     let o = househelper(args);
@@ -31,18 +31,19 @@ fn resume(file: &Path, episodes: &str, extra: &[&str]) -> serde_json::Value {
     run(&args)
 }
 
-/// Everything a run learned and will continue from, as text: Q rows, curves, counts,
-/// evaluation.
-fn learned(path: &Path) -> Vec<Vec<String>> {
+/// Everything a run learned and will continue from: Q rows (in the order of the
+/// table's key, one row a key: no sort), curves, counts, evaluation.
+fn learned(path: &Path) -> Vec<Vec<Vec<Cell>>> {
     [
         "SELECT run_id, state, robot_x, robot_y, obstacle_x, obstacle_y, human_x, human_y, holding, ball_x, ball_y,
-                q_up, q_down, q_left, q_right FROM q_values ORDER BY run_id, state",
+                q_up, q_down, q_left, q_right FROM q_values
+         ORDER BY run_id, human_x, human_y, robot_x, robot_y, obstacle_x, obstacle_y, holding, ball_key",
         "SELECT * FROM blocks ORDER BY run_id, block",
         "SELECT run_id, seed, master_seed, config, episodes, steps, interrupted, visited_states, eval_success,
                 eval_collision, eval_timeout, is_default FROM runs ORDER BY run_id",
     ]
     .iter()
-    .map(|sql| dump(path, sql))
+    .map(|sql| rows(path, sql))
     .collect()
 }
 
@@ -51,15 +52,15 @@ fn two_halves_with_a_resume_equal_one_go_bit_for_bit() {
     let dir = tempfile::tempdir().unwrap();
     let once = dir.path().join("once.sqlite");
     let halves = dir.path().join("halves.sqlite");
-    train(&once, "26000", SETTINGS);
-    let first = train(&halves, "13000", SETTINGS);
-    assert_eq!(first["runs"][0]["episodes"], 13000);
+    train(&once, "13000", SETTINGS);
+    let first = train(&halves, "6500", SETTINGS);
+    assert_eq!(first["runs"][0]["episodes"], 6500);
     let partial = dump(&halves, "SELECT episodes FROM blocks WHERE run_id = 0 ORDER BY block DESC LIMIT 1");
-    assert_eq!(partial, vec!["Integer(1000)"], "the cut falls inside a block");
-    let second = resume(&halves, "13000", &[]);
+    assert_eq!(partial, vec!["Integer(500)"], "the cut falls inside a block");
+    let second = resume(&halves, "6500", &[]);
     assert_eq!(second["resumed_from"], halves.to_str().unwrap());
     assert_eq!(second["out"], halves.to_str().unwrap(), "written back to the resumed file");
-    assert_eq!(second["runs"][1]["episodes"], 26000);
+    assert_eq!(second["runs"][1]["episodes"], 13000);
     let (a, b) = (learned(&once), learned(&halves));
     assert!(a[0].len() > 10_000, "q_values has rows");
     assert_eq!(a[0], b[0], "Q values");

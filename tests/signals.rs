@@ -4,14 +4,17 @@
 
 use std::io::{BufRead as _, BufReader, Read as _};
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, ExitStatus, Stdio};
+use std::process::{Child, ChildStderr, Command, ExitStatus, Stdio};
 use std::time::{Duration, Instant};
 
 use househelper_store::PolicyFile;
 use rusqlite::Connection;
 
 use crate::cli::househelper;
-use crate::train::dump;
+use crate::train::{Cell, dump, rows};
+
+/// A 4x3 house without furniture: a small Q table, short episodes.
+const SMALL: &str = "width = 4\nheight = 3\n";
 
 fn spawn(args: &[&str]) -> Child {
     Command::new(env!("CARGO_BIN_EXE_househelper"))
@@ -25,14 +28,38 @@ fn spawn(args: &[&str]) -> Child {
 
 /// Waits until the child says on stderr that training began (its signal handler is
 /// then installed); returns the reader for the rest of stderr.
-fn wait_for_training(child: &mut Child) -> BufReader<std::process::ChildStderr> {
+fn wait_for_training(child: &mut Child) -> BufReader<ChildStderr> {
     let mut err = BufReader::new(child.stderr.take().unwrap());
-    let mut line = String::new();
+    wait_for_line(&mut err, "training ");
+    err
+}
+
+/// Reads stderr up to and including a line that starts with `prefix`, failing if the
+/// child closes stderr (exits) first; returns what it read.
+fn wait_for_line(err: &mut BufReader<ChildStderr>, prefix: &str) -> String {
+    let mut read = String::new();
     loop {
-        line.clear();
-        assert!(err.read_line(&mut line).unwrap() > 0, "train exited before training");
-        if line.starts_with("training ") {
-            return err;
+        let start = read.len();
+        assert!(err.read_line(&mut read).unwrap() > 0, "train exited before a line `{prefix}...`: {read}");
+        if read[start..].starts_with(prefix) {
+            return read;
+        }
+    }
+}
+
+/// Waits until the child reports on stderr that it has played episodes; returns what
+/// it read. Without a terminal, train prints a line `N/M episodes (...)` after a batch
+/// of episodes once 5 s have passed since training began, N the episodes its runs
+/// have played: they have then learned something, however slowly the child ran.
+fn wait_for_episodes(err: &mut BufReader<ChildStderr>) -> String {
+    let mut read = String::new();
+    loop {
+        let start = read.len();
+        assert!(err.read_line(&mut read).unwrap() > 0, "train exited before reporting its episodes: {read}");
+        let line = &read[start..];
+        let played = line.split_once('/').and_then(|(n, rest)| rest.contains(" episodes (").then_some(n));
+        if played.and_then(|n| n.parse::<u64>().ok()).is_some_and(|n| n > 0) {
+            return read;
         }
     }
 }
@@ -76,14 +103,16 @@ fn assert_complete(path: &Path) -> PolicyFile {
 }
 
 /// What a training learned (apart from times and dates, which differ between runs).
-fn learned(path: &Path) -> Vec<Vec<String>> {
+/// The Q rows come in the order of the table's key (one row a key): no sort.
+fn learned(path: &Path) -> Vec<Vec<Vec<Cell>>> {
     [
-        "SELECT * FROM q_values ORDER BY run_id, state",
+        "SELECT * FROM q_values
+         ORDER BY run_id, human_x, human_y, robot_x, robot_y, obstacle_x, obstacle_y, holding, ball_key",
         "SELECT * FROM blocks ORDER BY run_id, block",
         "SELECT run_id, seed, episodes, steps, eval_success FROM runs ORDER BY run_id",
     ]
     .iter()
-    .map(|sql| dump(path, sql))
+    .map(|sql| rows(path, sql))
     .collect()
 }
 
@@ -100,9 +129,26 @@ fn ctrl_c_saves_what_was_learned_marked_interrupted_and_resumable() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("p.sqlite");
     let path = out.to_str().unwrap();
-    let mut child = spawn(&["train", "--episodes", "1e9", "--seeds", "2", "--eval-episodes", "2000", "--out", path]);
+    // A small house: its batches of episodes are quick, so the interrupt is seen soon,
+    // and its policy file is quick to write, check and resume.
+    let layout = dir.path().join("small.toml");
+    std::fs::write(&layout, SMALL).unwrap();
+    let layout = layout.to_str().unwrap();
+    let mut child = spawn(&[
+        "train",
+        "--layout",
+        layout,
+        "--episodes",
+        "1e9",
+        "--seeds",
+        "2",
+        "--eval-episodes",
+        "2000",
+        "--out",
+        path,
+    ]);
     let mut err = wait_for_training(&mut child);
-    std::thread::sleep(Duration::from_millis(300));
+    let before = wait_for_episodes(&mut err);
     signal(&child, "INT");
     let status = wait_at_most(&mut child, Duration::from_secs(60));
     let mut rest = String::new();
@@ -110,7 +156,7 @@ fn ctrl_c_saves_what_was_learned_marked_interrupted_and_resumable() {
     assert_eq!(status.code(), Some(130), "{rest}");
     assert!(rest.contains("interrupted"), "{rest}");
     assert!(rest.contains("--resume"), "the message says how to continue: {rest}");
-    assert!(!rest.contains("panicked"), "{rest}");
+    assert!(!before.contains("panicked") && !rest.contains("panicked"), "{before}{rest}");
 
     let file = assert_complete(&out);
     let done: Vec<u64> = file.runs().iter().map(|r| r.episodes).collect();
@@ -151,10 +197,11 @@ fn a_second_ctrl_c_aborts_and_leaves_the_old_file_or_a_complete_new_one() {
     let mut child = spawn(&["train", "--episodes", "1e9", "--seed", "2", "--force", "--out", path]);
     let mut err = wait_for_training(&mut child);
     signal(&child, "INT");
-    std::thread::sleep(Duration::from_millis(5));
+    // The first interrupt was taken (it is not merged with the second one): the
+    // second one comes while the runs stop, evaluate or save.
+    let mut rest = wait_for_line(&mut err, "interrupt: stopping the runs");
     signal(&child, "INT");
     let status = wait_at_most(&mut child, Duration::from_secs(60));
-    let mut rest = String::new();
     err.read_to_string(&mut rest).unwrap();
     assert_eq!(status.code(), Some(130), "{rest}");
     assert!(!rest.contains("panicked"), "{rest}");
@@ -169,22 +216,10 @@ fn sigkill_at_any_moment_leaves_the_old_file_or_a_complete_new_one() {
     let out = dir.path().join("p.sqlite");
     let path = out.to_str().unwrap();
     let train = |seed: &str| -> Vec<String> {
-        [
-            "train",
-            "--episodes",
-            "300000",
-            "--eval-episodes",
-            "2000",
-            "--seed",
-            seed,
-            "--force",
-            "--quiet",
-            "--out",
-            path,
-        ]
-        .iter()
-        .map(|s| (*s).to_owned())
-        .collect()
+        ["train", "--episodes", "30000", "--eval-episodes", "2000", "--seed", seed, "--force", "--quiet", "--out", path]
+            .iter()
+            .map(|s| (*s).to_owned())
+            .collect()
     };
     let o = househelper(&["train", "--episodes", "3000", "--eval-episodes", "10", "--quiet", "--out", path]);
     assert!(o.status.success());
@@ -214,8 +249,7 @@ fn sigkill_at_any_moment_leaves_the_old_file_or_a_complete_new_one() {
             .spawn()
             .unwrap();
         if in_write {
-            let clock = Instant::now();
-            while temporary_files(dir.path()).is_empty() && clock.elapsed() < whole * 4 {
+            while temporary_files(dir.path()).is_empty() && child.try_wait().unwrap().is_none() {
                 std::thread::sleep(Duration::from_millis(2));
             }
         }
@@ -256,7 +290,7 @@ fn two_writers_of_one_path_never_mix_their_files() {
         let children: Vec<Child> = ["5", "6"]
             .iter()
             .map(|seed| {
-                let mut args = vec!["train", "--episodes", "200000", "--eval-episodes", "2000", "--json", "--quiet"];
+                let mut args = vec!["train", "--episodes", "30000", "--eval-episodes", "2000", "--json", "--quiet"];
                 args.extend(["--seed", seed, "--out", path]);
                 if force {
                     args.push("--force");

@@ -33,6 +33,41 @@ pub fn dump(path: &Path, sql: &str) -> Vec<String> {
     .collect()
 }
 
+/// A value of a row, compared bit for bit (a float by its bits).
+#[derive(PartialEq, Eq, Debug)]
+pub enum Cell {
+    Null,
+    Integer(i64),
+    Real(u64),
+    Text(Vec<u8>),
+    Blob(Vec<u8>),
+}
+
+/// Every row of a query as values, to compare files: quicker than [`dump`]'s text
+/// for tables of a million Q rows, and as exact.
+pub fn rows(path: &Path, sql: &str) -> Vec<Vec<Cell>> {
+    use rusqlite::types::ValueRef;
+    let conn = Connection::open(path).unwrap();
+    let mut st = conn.prepare(sql).unwrap();
+    let n = st.column_count();
+    st.query_map([], |r| {
+        (0..n)
+            .map(|i| {
+                Ok(match r.get_ref(i)? {
+                    ValueRef::Null => Cell::Null,
+                    ValueRef::Integer(v) => Cell::Integer(v),
+                    ValueRef::Real(v) => Cell::Real(v.to_bits()),
+                    ValueRef::Text(v) => Cell::Text(v.to_vec()),
+                    ValueRef::Blob(v) => Cell::Blob(v.to_vec()),
+                })
+            })
+            .collect()
+    })
+    .unwrap()
+    .map(Result::unwrap)
+    .collect()
+}
+
 #[test]
 fn the_policy_file_follows_the_documented_schema() {
     let dir = tempfile::tempdir().unwrap();
@@ -138,11 +173,13 @@ fn results_are_bit_identical_whatever_the_thread_count() {
     train(&one, &["--seeds", "3", "--threads", "1", "--seed", "9"]);
     train(&two, &["--seeds", "3", "--threads", "2", "--seed", "9"]);
     for sql in [
-        "SELECT run_id, state, q_up, q_down, q_left, q_right FROM q_values ORDER BY run_id, state",
+        // In the order of the table's key (one row a key): no sort.
+        "SELECT run_id, state, q_up, q_down, q_left, q_right FROM q_values
+         ORDER BY run_id, human_x, human_y, robot_x, robot_y, obstacle_x, obstacle_y, holding, ball_key",
         "SELECT * FROM blocks ORDER BY run_id, block",
         "SELECT run_id, seed, episodes, steps, eval_success, is_default FROM runs",
     ] {
-        assert_eq!(dump(&one, sql), dump(&two, sql), "{sql}");
+        assert_eq!(rows(&one, sql), rows(&two, sql), "{sql}");
     }
     let other = dir.path().join("other.sqlite");
     train(&other, &["--seeds", "1", "--seed", "10"]);
