@@ -64,6 +64,20 @@ fn wait_for_episodes(err: &mut BufReader<ChildStderr>) -> String {
     }
 }
 
+/// Kills the child if the guard is still alive after `limit`: a child that never prints
+/// the line a test waits for fails the test (its stderr closes) instead of hanging it.
+/// A generous guard only, not a timing: the test waits for lines, not for times.
+fn kill_after(child: &Child, limit: Duration) -> std::sync::mpsc::Sender<()> {
+    let (guard, dropped) = std::sync::mpsc::channel::<()>();
+    let pid = child.id().to_string();
+    std::thread::spawn(move || {
+        if dropped.recv_timeout(limit) == Err(std::sync::mpsc::RecvTimeoutError::Timeout) {
+            let _ = Command::new("kill").args(["-s", "KILL", &pid]).status();
+        }
+    });
+    guard
+}
+
 fn signal(child: &Child, name: &str) {
     let ok = Command::new("kill").args(["-s", name, &child.id().to_string()]).status().unwrap().success();
     assert!(ok, "kill -s {name}");
@@ -147,8 +161,10 @@ fn ctrl_c_saves_what_was_learned_marked_interrupted_and_resumable() {
         "--out",
         path,
     ]);
+    let guard = kill_after(&child, Duration::from_secs(600));
     let mut err = wait_for_training(&mut child);
     let before = wait_for_episodes(&mut err);
+    drop(guard);
     signal(&child, "INT");
     let status = wait_at_most(&mut child, Duration::from_secs(60));
     let mut rest = String::new();
@@ -195,11 +211,13 @@ fn a_second_ctrl_c_aborts_and_leaves_the_old_file_or_a_complete_new_one() {
     assert!(o.status.success());
     let old = std::fs::read(&out).unwrap();
     let mut child = spawn(&["train", "--episodes", "1e9", "--seed", "2", "--force", "--out", path]);
+    let guard = kill_after(&child, Duration::from_secs(600));
     let mut err = wait_for_training(&mut child);
     signal(&child, "INT");
     // The first interrupt was taken (it is not merged with the second one): the
     // second one comes while the runs stop, evaluate or save.
     let mut rest = wait_for_line(&mut err, "interrupt: stopping the runs");
+    drop(guard);
     signal(&child, "INT");
     let status = wait_at_most(&mut child, Duration::from_secs(60));
     err.read_to_string(&mut rest).unwrap();
