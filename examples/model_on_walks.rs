@@ -2,7 +2,8 @@
 //! --example model_on_walks -- LAYOUT EPISODES [STEPS]` trains one model run (seed 1) on
 //! `EPISODES` episodes, prints its heading and cell tests, and evaluates exactly within `STEPS` steps
 //! (100 by default) its policy, the policy planned on the same counts by picture alone
-//! (SPEC §9's state), and the optimum (the full-information bound with the goal walk).
+//! (SPEC §9's state), the policy planned alike on the house's own law (not on a goal
+//! house), and the optimum (the full-information bound with the goal walk).
 //! Each policy's table is over the index of the house's policy (`House::policy_house`),
 //! evaluated on the house's own chain through its view.
 
@@ -48,6 +49,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let plain = PlanQuery::new(criterion).run(&index, &estimate.law(), None).q;
     let plain = exact(&plain);
     println!("the same counts by picture alone: success {:.6}, collision {:.6}", plain.success, plain.collision);
+    if index.state_count() == house.state_count() {
+        // The house's own law planned the same way: what a discounted plan of a
+        // stationary policy reaches with the law known (not on a goal house, whose law
+        // reads destinations its policy's index does not hold).
+        let known = PlanQuery::new(criterion).run(&index, house.walk(), None).q;
+        let known = exact(&known);
+        println!("the house's own law planned alike: success {:.6}, collision {:.6}", known.success, known.collision);
+    }
     let optimum = Solver::new(&house).solve(steps).success_uniform();
     println!("optimum (the full-information bound of a goal walk): {optimum:.6}");
     Ok(())
