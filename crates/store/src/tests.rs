@@ -322,7 +322,11 @@ fn every_row_count_gives_a_valid_tree_that_reads_back_bit_for_bit() {
     // of one to seven interior pages in every way; 1500 and every live state make trees
     // of four levels.
     let live = (0..house.state_count() as u32).filter(|&s| house.is_live(house.parts_of(s))).count();
-    for n in (0..=700).chain([1500, live]) {
+    let counts: Vec<usize> = (0..=700).chain([1500, live]).collect();
+    // Each count is a file of its own, written and flushed to disk (twice: the file and
+    // its folder): four threads take every fourth count, so that the flushes' waits
+    // overlap. A failed assertion fails the test when the scope joins its thread.
+    let check = |n: usize| {
         let run = run_with_rows(&house, &template, n);
         let path = dir.path().join(format!("n{n}.sqlite"));
         crate::write::save_with_pages(&path, &house, &records(&house, std::slice::from_ref(&run), &config), false, 512)
@@ -337,7 +341,13 @@ fn every_row_count_gives_a_valid_tree_that_reads_back_bit_for_bit() {
         assert_eq!(back.visited_states().collect::<Vec<_>>(), run.q.visited_states().collect::<Vec<_>>(), "{n}");
         let bits = |q: &househelper_core::QTable| q.rows().iter().flatten().map(|v| v.to_bits()).collect::<Vec<_>>();
         assert_eq!(bits(&back), bits(&run.q), "{n} rows");
-    }
+    };
+    std::thread::scope(|scope| {
+        for first in 0..4 {
+            let (check, counts) = (&check, &counts);
+            scope.spawn(move || counts.iter().skip(first).step_by(4).for_each(|&n| check(n)));
+        }
+    });
 }
 
 #[test]
@@ -388,8 +398,11 @@ fn a_model_run_reads_back_with_its_estimate_and_plans() {
 fn the_steps_two_readings_explain_are_kept_in_the_file_and_read_back_to_the_same_law() {
     // Two heading walkers (SPEC §10): a step that two readings explain is written one
     // row a turn of each reading, and read back to the same estimate, tests and law.
+    // A 3x2 house: its 22,500 visited states make each of the ten reads below quick
+    // (4x3's 1.6 million took a second each), and its 3000 episodes still see 28 such
+    // steps, 223 times in all.
     let house =
-        House::from_toml("width = 4\nheight = 3\n[obstacles]\ncount = 2\nwalk = \"heading\"\nkeep = 0.6\n").unwrap();
+        House::from_toml("width = 3\nheight = 2\n[obstacles]\ncount = 2\nwalk = \"heading\"\nkeep = 0.6\n").unwrap();
     let config =
         househelper_core::Settings { learner: househelper_core::LearnerKind::Model, ..Default::default() }.config(400);
     let runs = trained(&house, &config, 1);
@@ -464,8 +477,10 @@ fn the_steps_two_readings_explain_are_kept_in_the_file_and_read_back_to_the_same
 
 #[test]
 fn a_model_run_on_a_heading_house_reads_back_and_plain_sql_looks_headings_up() {
-    // SPEC §10's heading walk on a small house: the obstacle keeps going with 0.8.
-    let house = House::from_toml("width = 4\nheight = 3\n[obstacles]\nwalk = \"heading\"\nkeep = 0.8\n").unwrap();
+    // SPEC §10's heading walk on a small house: the obstacle keeps going with 0.8. In
+    // 3x3 every state is looked up below (20,160 of them; 4x3's 72,600 took 2 s), and
+    // the heading test still finds headings (G = 3,719 on 48 degrees of freedom).
+    let house = House::from_toml("width = 3\nheight = 3\n[obstacles]\nwalk = \"heading\"\nkeep = 0.8\n").unwrap();
     let config =
         househelper_core::Settings { learner: househelper_core::LearnerKind::Model, ..Default::default() }.config(700);
     let runs = trained(&house, &config, 1);

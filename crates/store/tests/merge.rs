@@ -23,19 +23,33 @@ fn train(house: &House, spec: &TrainSpec, humans: Option<Humans>, out: &Path) {
     pipeline.run(&AtomicBool::new(false), &Silent, OnStop::Discard).unwrap();
 }
 
-/// Every row of `table`, in key order, as text (REALs printed exactly).
-fn rows(path: &Path, sql: &str) -> Vec<String> {
+/// A value as SQLite stores it, a REAL by its bits (so that `-0.0` is not `0.0`).
+#[derive(Debug, PartialEq)]
+enum Cell {
+    Null,
+    Integer(i64),
+    Real(u64),
+    Text(Vec<u8>),
+    Blob(Vec<u8>),
+}
+
+/// Every row of `table`, in key order, value for value (compared without printing
+/// them: the Q values are a few hundred thousand rows a file).
+fn rows(path: &Path, sql: &str) -> Vec<Vec<Cell>> {
+    use rusqlite::types::ValueRef;
     let conn = rusqlite::Connection::open(path).unwrap();
     let mut st = conn.prepare(sql).unwrap();
     let n = st.column_count();
     st.query_map([], |r| {
         Ok((0..n)
             .map(|i| match r.get_ref(i).unwrap() {
-                rusqlite::types::ValueRef::Real(v) => format!("{:x}", v.to_bits()),
-                v => format!("{v:?}"),
+                ValueRef::Null => Cell::Null,
+                ValueRef::Integer(v) => Cell::Integer(v),
+                ValueRef::Real(v) => Cell::Real(v.to_bits()),
+                ValueRef::Text(t) => Cell::Text(t.to_vec()),
+                ValueRef::Blob(b) => Cell::Blob(b.to_vec()),
             })
-            .collect::<Vec<_>>()
-            .join("|"))
+            .collect())
     })
     .unwrap()
     .collect::<Result<_, _>>()
@@ -43,19 +57,27 @@ fn rows(path: &Path, sql: &str) -> Vec<String> {
 }
 
 /// The tables two files must agree on: every row but the seconds.
-fn same_files(a: &Path, b: &Path) {
-    for sql in [
-        "SELECT * FROM q_values",
-        "SELECT * FROM blocks ORDER BY run_id, block",
-        "SELECT run_id, seed, master_seed, config, episodes, steps, interrupted, visited_states, eval_episodes,
-                eval_seed, eval_success, eval_collision, eval_empty_handed, eval_timeout, eval_mean_steps,
-                is_default, learner, evaluation FROM runs ORDER BY run_id",
-        "SELECT * FROM model_counts ORDER BY run_id, picture",
-        "SELECT run_id, plan, episodes, observations, sweeps, eval_episodes, success, collision, evaluation
-         FROM plans ORDER BY run_id, plan",
-    ] {
-        let (x, y) = (rows(a, sql), rows(b, sql));
-        assert!(x == y, "{sql}: {} rows against {}", x.len(), y.len());
+const TABLES: [&str; 5] = [
+    "SELECT * FROM q_values",
+    "SELECT * FROM blocks ORDER BY run_id, block",
+    "SELECT run_id, seed, master_seed, config, episodes, steps, interrupted, visited_states, eval_episodes,
+            eval_seed, eval_success, eval_collision, eval_empty_handed, eval_timeout, eval_mean_steps,
+            is_default, learner, evaluation FROM runs ORDER BY run_id",
+    "SELECT * FROM model_counts ORDER BY run_id, picture",
+    "SELECT run_id, plan, episodes, observations, sweeps, eval_episodes, success, collision, evaluation
+     FROM plans ORDER BY run_id, plan",
+];
+
+/// The rows of each of [`TABLES`] in `path`, read once for every file compared with it.
+fn tables(path: &Path) -> Vec<Vec<Vec<Cell>>> {
+    TABLES.iter().map(|sql| rows(path, sql)).collect()
+}
+
+/// `b` agrees with the file whose [`tables`] are `a` on every row but the seconds.
+fn same_files(a: &[Vec<Vec<Cell>>], b: &Path) {
+    for (sql, x) in TABLES.iter().zip(a) {
+        let y = rows(b, sql);
+        assert!(*x == y, "{sql}: {} rows against {}", x.len(), y.len());
     }
 }
 
@@ -74,14 +96,27 @@ fn merged(house: &House, spec: &TrainSpec, dir: &Path, cuts: &[u64]) -> PathBuf 
     out
 }
 
+/// A house with a table: `width` x `height` (5x3: 43,904 states; 6x4: 304,175), a
+/// fraction of the default house's 1.6 million, whose dense tables each part allocates,
+/// fills and writes (and a model run plans, its 3 million rows read and compared). The
+/// default house is merged in `a_part_that_played_no_evaluation_episode_merges`.
+fn small_house(width: u32, height: u32) -> House {
+    let table = format!("[[furniture]]\nname = \"table\"\ncells = [[{}, {}]]\n", width - 1, height - 1);
+    House::from_toml(&format!("width = {width}\nheight = {height}\n{table}")).unwrap()
+}
+
 #[test]
 fn parts_merged_equal_the_whole_training() {
-    let house = House::default();
+    // 23 free cells; the second of the two runs is the better one (as in the default
+    // house), so a merge that kept the first as the default would differ.
+    let house = small_house(6, 4);
     let dir = tempfile::tempdir().unwrap();
     let spec = spec(LearnerKind::Q);
     let whole = dir.path().join("whole.sqlite");
     train(&house, &spec, None, &whole);
-    for cuts in [vec![0, 16, 33], vec![0, 5, 20, 33], (0..=33).collect()] {
+    let whole = tables(&whole);
+    // Two parts, three uneven ones, and one a human.
+    for cuts in [vec![0, 11, 23], vec![0, 4, 14, 23], (0..=23).collect()] {
         let out = merged(&house, &spec, dir.path(), &cuts);
         same_files(&whole, &out);
         assert!(PolicyFile::open(&out).unwrap().humans().is_none());
@@ -90,14 +125,18 @@ fn parts_merged_equal_the_whole_training() {
 
 #[test]
 fn model_parts_merged_equal_the_whole_training() {
-    let house = House::default();
+    // Cut at human 9, the first part plans with more sweeps than the second at some
+    // plan, so a merge that kept the last part's sweeps in place of the most would
+    // differ.
+    let house = small_house(5, 3);
     let dir = tempfile::tempdir().unwrap();
     let spec = TrainSpec { episodes: 300, seeds: 1, ..spec(LearnerKind::Model) };
     let whole = dir.path().join("whole.sqlite");
     train(&house, &spec, None, &whole);
-    let out = merged(&house, &spec, dir.path(), &[0, 12, 33]);
-    same_files(&whole, &out);
-    assert_eq!(rows(&out, "SELECT count(*) FROM plans")[0], "Integer(3)", "plans after 100, 200 and 300 episodes");
+    let out = merged(&house, &spec, dir.path(), &[0, 9, 14]);
+    same_files(&tables(&whole), &out);
+    let plans = rows(&out, "SELECT count(*) FROM plans");
+    assert_eq!(plans, [[Cell::Integer(3)]], "plans after 100, 200 and 300 episodes");
 }
 
 #[test]
@@ -170,7 +209,7 @@ fn a_part_that_played_no_evaluation_episode_merges() {
     let whole = dir.path().join("whole.sqlite");
     train(&house, &spec, None, &whole);
     let out = merged(&house, &spec, dir.path(), &[0, 1, 33]);
-    same_files(&whole, &out);
+    same_files(&tables(&whole), &out);
 }
 
 #[test]

@@ -157,15 +157,16 @@ mod tests {
     /// the whole table's best (within 1e-6 of its best Q value).
     #[test]
     fn slices_reach_the_whole_tables_fixed_point() {
-        let read = |name: &str| {
-            let path = format!("{}/layouts/{name}", env!("CARGO_MANIFEST_DIR"));
-            House::from_toml(&std::fs::read_to_string(&path).unwrap()).unwrap()
-        };
+        // Two obstacles among furniture: the studio's bed and table (layouts/studio.toml)
+        // in a 4x3 flat, 37,908 states where the studio's 825,384 took two thirds of
+        // this test's time (the default house is the large one).
+        let studio = "width = 4\nheight = 3\n[[furniture]]\nname = 'bed'\ncells = [[0, 0], [1, 0]]\n\
+                      [[furniture]]\nname = 'table'\ncells = [[3, 2]]\n[obstacles]\ncount = 2\n";
         let houses = [
             ("small", House::from_toml("width = 5\nheight = 3\n[[furniture]]\nname='t'\ncells=[[4,2]]\n").unwrap()),
             ("lazy", House::from_toml("width = 4\nheight = 3\n[obstacles]\nstay = 0.25\n").unwrap()),
             ("two small", House::from_toml("width = 4\nheight = 3\n[obstacles]\ncount = 2\n").unwrap()),
-            ("studio", read("studio.toml")),
+            ("small studio", House::from_toml(studio).unwrap()),
             ("default", House::default()),
         ];
         for (name, house) in houses {
