@@ -482,8 +482,12 @@ mod tests {
             .collect();
         met.sort_unstable();
         met.dedup();
+        // On one thread: with two, a human's held phase may be evicted by the other
+        // thread's slices and planned again (146 phases planned for 144 met, seen once
+        // under load; the same bits, as the assertions above check on every thread).
         let fresh = policy(&house, 4 * SlicePolicy::slice_bytes(&house));
-        EvalQuery { episodes: 3000, ..EvalQuery::default() }.run_on_demand(&house, &fresh);
+        let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+        one.install(|| EvalQuery { episodes: 3000, ..EvalQuery::default() }.run_on_demand(&house, &fresh));
         let humans = met.iter().filter(|p| p.1 == house.held()).count() as u64;
         assert_eq!(fresh.planned(), met.len() as u64, "{humans} held phases among them");
     }
