@@ -161,3 +161,12 @@ fn obstacles_walking_to_places_reproduce_every_vector() {
     assert_eq!((house.obstacle_count(), house.walk().destination_count()), (2, 4));
     assert_eq!(check_vectors(&house, include_str!("vectors/transitions-goal.jsonl")), 400);
 }
+
+#[test]
+fn people_with_a_body_and_a_pace_reproduce_every_vector() {
+    // SPEC §11: one obstacle of the heading walk, a 3 x 3 body that makes two moves a
+    // step; 56 of its lines have a body pass over the robot and move on.
+    let house = House::from_toml(include_str!("../crates/core/layouts/body-studio.toml")).unwrap();
+    assert_eq!((house.body_size(), house.pace(), house.walk().name()), (3, 2, "heading"));
+    assert_eq!(check_vectors(&house, include_str!("vectors/transitions-body.jsonl")), 300);
+}

@@ -90,6 +90,14 @@ class House:
         """The probability ``p`` that an obstacle stays put in its turn (SPEC §9; 0 in the
         default house)."""
     @property
+    def body_size(self) -> int:
+        """Cells a side of an obstacle's body (SPEC §11: an odd square around its cell; 1
+        without the layout's ``size``)."""
+    @property
+    def pace(self) -> int:
+        """Moves of its walk an obstacle makes in one step (SPEC §11; 1 without the layout's
+        ``pace``)."""
+    @property
     def walk(self) -> str:
         """How the obstacles walk (SPEC §10): ``"random"``, ``"heading"`` or ``"goal"``
         (situations then carry each obstacle's heading; the goal walk's destinations are

@@ -27,6 +27,14 @@ pub(crate) fn run(args: &LayoutArgs) -> anyhow::Result<()> {
         if house.walk().random().is_none() {
             println!("obstacles walk: {}; a state holds each obstacle's heading too", house.walk());
         }
+        // SPEC §11: where a body fits, as a plan counts it.
+        if let Some(body) = house.body_summary() {
+            println!(
+                "obstacle bodies: {body}; a body fits at {} of the {} free cells",
+                house.body_cells_count(),
+                house.free_cells().len()
+            );
+        }
         print!("{}", table_lines(&house, crate::memory_limit(None)));
         if house.start().is_none() {
             println!("no start situation (episodes start uniformly)");

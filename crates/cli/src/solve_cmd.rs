@@ -67,6 +67,9 @@ pub(crate) fn run(args: &SolveArgs) -> anyhow::Result<()> {
     if house.walk().random().is_none() {
         println!("obstacles walk: {}", house.walk());
     }
+    if let Some(body) = house.body_summary() {
+        println!("obstacle bodies: {body}");
+    }
     if upper_bound {
         println!(
             "the full-information optimum (the policy sees the destinations): an upper bound for every policy, which sees cells and headings only"

@@ -253,6 +253,22 @@ pub enum Error {
         /// What is wrong with it.
         reason: String,
     },
+    /// An `[obstacles]` key of bodies and pace (SPEC §11) out of range.
+    #[error("{key}: {reason}")]
+    BodyKey {
+        /// The key, as written (``[obstacles] size = `4` ``).
+        key: String,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// A situation (a start, or one a policy is asked about) whose obstacles' bodies
+    /// (SPEC §11) do not fit: off the free cells, over the human, over each other, or
+    /// over the robot (or, at a start, the ball).
+    #[error("{reason}")]
+    BodyPlace {
+        /// What is wrong, with the cells.
+        reason: String,
+    },
     /// A walk (SPEC §10) that a part of the project does not model yet: refused rather
     /// than answered as if the obstacles walked at random.
     #[error("walk `{walk}` is not yet supported by {what}")]

@@ -140,6 +140,20 @@ impl PyHouse {
         self.house.stay()
     }
 
+    /// Cells a side of an obstacle's body (SPEC §11: an odd square around its cell; 1
+    /// without the layout's ``size``).
+    #[getter]
+    fn body_size(&self) -> u32 {
+        self.house.body_size()
+    }
+
+    /// Moves of its walk an obstacle makes in one step (SPEC §11; 1 without the layout's
+    /// ``pace``).
+    #[getter]
+    fn pace(&self) -> u32 {
+        self.house.pace()
+    }
+
     /// How the obstacles walk (SPEC §10): ``"random"``, ``"heading"`` or ``"goal"``
     /// (situations then carry each obstacle's heading; the goal walk's destinations are
     /// in no situation and no state: no policy sees them).

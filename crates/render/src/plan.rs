@@ -56,6 +56,8 @@ pub struct PlanGeometry {
     pub top: u32,
     /// The caption band's height (0 without a caption).
     pub caption_px: u32,
+    /// Cells a side of an obstacle's body (SPEC §11; 1 for one-cell obstacles).
+    pub body: u32,
 }
 
 impl PlanGeometry {
@@ -70,6 +72,7 @@ impl PlanGeometry {
             left: cell_px * 2 / 5,
             top: caption_px + cell_px * 2 / 5,
             caption_px,
+            body: house.body_size(),
         }
     }
 
@@ -364,6 +367,19 @@ pub(crate) fn draw_objects<DB: DrawingBackend>(
         placed.push((Object::Robot, s.robot));
     } else if s.ball.is_none() {
         return Ok(());
+    }
+    if g.body > 1 {
+        // SPEC §11: each body as the square of cells it covers, tinted and outlined
+        // under the objects.
+        let reach = (g.body / 2) as i32;
+        for &c in s.obstacles.cells() {
+            let (x, y) = g.corner(c);
+            let side = g.cell_px as i32;
+            let corner = (x - reach * side, y - reach * side);
+            let far = (x + (reach + 1) * side, y + (reach + 1) * side);
+            root.draw(&Rectangle::new([corner, far], OBSTACLE.mix(0.22).filled()))?;
+            root.draw(&Rectangle::new([corner, far], OBSTACLE.stroke_width(2)))?;
+        }
     }
     let mut robot_at = g.centre(s.robot);
     let mut robot_r = g.f(0.3);

@@ -7,6 +7,7 @@
 //! evaluation alike. Value iteration takes the same mean along contiguous rows
 //! (`value_iteration.rs`), held to the optimum's values by its tests.
 
+use crate::dynamics::walk::Pass;
 use crate::{Action, House, ObstacleLaw, Outcome, Parts};
 
 /// What a backup carries: the optimum's success probability (`f64`), its cost
@@ -46,7 +47,7 @@ impl Value for [f64; 3] {
 
 /// What the obstacles' half of a backup reads, prepared once a backup of the slice of
 /// `ball`: for every obstacles' set `o` and free cell `t`, `out[o * free + t]` is
-/// `collision` when an obstacle of `o` is at `t` (SPEC §3 step 6), else `next(holding,
+/// `collision` when a body of `o` covers `t` (SPEC §3 step 6, §11), else `next(holding,
 /// o * free + t)`, the value of the next state (in the held phase when the robot holds
 /// the ball at `t`, else in this one).
 pub(crate) fn prepare<V: Value>(
@@ -63,49 +64,61 @@ pub(crate) fn prepare<V: Value>(
         for (t, (v, &holding)) in row.iter_mut().zip(holds).enumerate() {
             *v = next(holding, base + t);
         }
-        for &c in house.set_cells(o as u32) {
-            row[usize::from(c)] = collision;
+        for c in house.set_cover(o as u32) {
+            row[c] = collision;
         }
     }
 }
 
 /// The obstacles' half of a backup in the slice of `human`, from the obstacles' set
-/// `set` whose next sets are `law`: for every free cell `t` the robot may have moved to
-/// (neither the human's nor an obstacle's of `set`), `after[t]` is the mean over `law`
-/// of `prepared[o * free + t]` ([`prepare`]). The other cells get [`Value::ZERO`]: no
-/// action leads there.
+/// `set` whose next sets are `laws.of(set)`: for every free cell `t` the robot may have
+/// moved to (neither the human's nor in a body of `set`), `after[t]` is the mean over
+/// the law of `prepared[o * free + t]` ([`prepare`]), the paths on which a body passes
+/// over `t` (SPEC §11, [`HumanLaws::passes_of`]) counted as `collision` instead. The
+/// other cells get [`Value::ZERO`]: no action leads there.
 ///
 /// The mean is taken along the rows of the next sets, each cell's terms added in the
-/// order of `law`: a loop without branches, which the compiler vectorises.
+/// order of the law: a loop without branches, which the compiler vectorises.
 #[inline]
 pub(crate) fn obstacles_half<V: Value>(
     house: &House,
     human: u32,
     set: u32,
-    law: &[(u32, f64)],
+    laws: &HumanLaws,
     prepared: &[V],
+    collision: V,
     after: &mut [V],
 ) {
     let free = house.free_cells().len();
     after.fill(V::ZERO);
-    for &(o, share) in law {
+    for &(o, share) in laws.of(set) {
         let row = &prepared[o as usize * free..][..free];
         for (out, &v) in after.iter_mut().zip(row) {
             out.add_share(share, v);
         }
     }
+    for pass in laws.passes_of(set) {
+        let t = usize::from(pass.cell);
+        after[t].add_share(pass.share, collision);
+        after[t].add_share(-pass.share, prepared[pass.next as usize * free + t]);
+    }
     after[human as usize] = V::ZERO;
-    for &c in house.set_cells(set) {
-        after[usize::from(c)] = V::ZERO;
+    for c in house.set_cover(set) {
+        after[c] = V::ZERO;
     }
 }
 
 /// The obstacles' law from every set of one human's slices, computed once for all the
 /// backups of that human (every step or sweep, the held phase and every ball's):
 /// `entries[offsets[set]..offsets[set + 1]]`, as [`House::obstacles_law`] gives them.
+///
+/// With a pace above 1 (SPEC §11), also where bodies pass over cells on the way
+/// (`passes[pass_offsets[set]..pass_offsets[set + 1]]`, [`ObstacleLaw::law_passing`]).
 pub(crate) struct HumanLaws {
     offsets: Vec<usize>,
     entries: Vec<(u32, f64)>,
+    pass_offsets: Vec<usize>,
+    passes: Vec<Pass>,
 }
 
 impl HumanLaws {
@@ -113,13 +126,23 @@ impl HumanLaws {
     pub(crate) fn new<W: ObstacleLaw + ?Sized>(house: &House, walk: &W, human: u32) -> HumanLaws {
         let sets = house.set_count();
         let (mut offsets, mut entries, mut one) = (Vec::with_capacity(sets + 1), Vec::new(), Vec::new());
+        let (mut pass_offsets, mut passes, mut passing) = (Vec::with_capacity(sets + 1), Vec::new(), Vec::new());
         offsets.push(0);
+        pass_offsets.push(0);
         for set in 0..sets as u32 {
-            walk.law(house, human, set, &mut one);
+            walk.law_passing(house, human, set, &mut one, &mut passing);
             entries.extend_from_slice(&one);
             offsets.push(entries.len());
+            passes.extend_from_slice(&passing);
+            pass_offsets.push(passes.len());
         }
-        HumanLaws { offsets, entries }
+        HumanLaws { offsets, entries, pass_offsets, passes }
+    }
+
+    /// Where bodies pass over cells on the way from set `set` (none with a pace of 1).
+    #[inline]
+    pub(crate) fn passes_of(&self, set: u32) -> &[Pass] {
+        &self.passes[self.pass_offsets[set as usize]..self.pass_offsets[set as usize + 1]]
     }
 
     /// At most the bytes a human's laws take: 16 bytes an outcome, at most `5^K`
@@ -134,7 +157,8 @@ impl HumanLaws {
 
     /// Bytes these laws take.
     pub(crate) fn bytes(&self) -> u64 {
-        (self.entries.len() * 16 + self.offsets.len() * 8) as u64
+        let passes = self.passes.len() * std::mem::size_of::<Pass>() + self.pass_offsets.len() * 8;
+        (self.entries.len() * 16 + self.offsets.len() * 8 + passes) as u64
     }
 
     /// The law of the next set from set `set`.

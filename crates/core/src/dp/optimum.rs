@@ -216,10 +216,9 @@ pub(crate) fn backup_slice(
     }
     for obstacle in 0..house.set_count() {
         let set = obstacle as u32;
-        let law = laws.of(set);
-        obstacles_half(house, human, set, law, &prepared, &mut after);
-        if cost.is_some() {
-            obstacles_half(house, human, set, law, &prepared_cost, &mut after_cost);
+        obstacles_half(house, human, set, laws, &prepared, 0.0, &mut after);
+        if let Some(c) = cost.as_ref() {
+            obstacles_half(house, human, set, laws, &prepared_cost, c.to_go as f32 + 2.0, &mut after_cost);
         }
         for _ in 0..free {
             let lead = leads.to[i];

@@ -240,7 +240,7 @@ fn chain_slice(
     prepare(house, ball, [0.0, 1.0, 0.0], |holding, at| old.at(holding, at), prepared);
     for obstacle in 0..house.set_count() {
         let set = obstacle as u32;
-        obstacles_half(house, human, set, laws.of(set), prepared, after);
+        obstacles_half(house, human, set, laws, prepared, [0.0, 1.0, 0.0], after);
         let backup = |p: Parts, action: usize| -> [f64; 3] {
             match house.robot_half(p, Action::ALL[action]) {
                 Ok(moved) => after[moved.robot as usize],
@@ -337,7 +337,7 @@ fn carry(house: &House, controller: &Controller<'_>, start: Parts, mass: &mut [f
     let (mut robot, mut ball) = (start.robot as usize, start.ball);
     let mut ends = [0.0; 3];
     let mut moved = vec![0.0; mass.len()];
-    let mut law = Vec::new();
+    let (mut law, mut passes) = (Vec::new(), Vec::new());
     // The mass of the sets holding the robot's cell collides.
     let collide = |mass: &mut [f64], robot: usize, ends: &mut [f64; 3]| {
         for (set, m) in mass.iter_mut().enumerate() {
@@ -364,9 +364,14 @@ fn carry(house: &House, controller: &Controller<'_>, start: Parts, mass: &mut [f
             if m == 0.0 {
                 continue;
             }
-            house.obstacle_law(start.human, set as u32, &mut law);
+            house.obstacle_law_passing(start.human, set as u32, &mut law, &mut passes);
             for &(to, share) in &law {
                 moved[to as usize] += m * share;
+            }
+            // SPEC §11: a body that passed over the robot on the way collided.
+            for pass in passes.iter().filter(|pass| usize::from(pass.cell) == robot) {
+                ends[1] += m * pass.share;
+                moved[pass.next as usize] -= m * pass.share;
             }
         }
         collide(&mut moved, robot, &mut ends);

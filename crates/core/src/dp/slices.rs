@@ -269,12 +269,15 @@ mod tests {
 
     #[test]
     fn the_people_houses_reach_the_reference_figures() {
-        // SPEC §10's independent reference figures within 20 steps (the houses'
+        // SPEC §10's and §11's independent reference figures within 20 steps (the houses'
         // comments): the heading walk's optimum, and the goal walk's full-information
-        // optimum (the destinations seen), from uniform starts and from the layout's.
-        for (name, uniform, start) in
-            [("people-heading.toml", 0.948_658, 0.998_558), ("people-goal.toml", 0.927_995, 0.999_984)]
-        {
+        // optimum (the destinations seen), from uniform starts and from the layout's;
+        // SPEC §11's person with a 3 x 3 body who makes two moves a step.
+        for (name, uniform, start) in [
+            ("people-heading.toml", 0.948_658, 0.998_558),
+            ("people-goal.toml", 0.927_995, 0.999_984),
+            ("body-studio.toml", 0.537_875, 0.343_969),
+        ] {
             let path = format!("{}/layouts/{name}", env!("CARGO_MANIFEST_DIR"));
             let house = House::from_toml(&std::fs::read_to_string(&path).unwrap()).unwrap();
             let solver = SliceSolver::new(&house, 20);

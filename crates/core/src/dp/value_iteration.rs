@@ -380,10 +380,15 @@ fn backup_set(
         *a = c.step * mass + c.gamma * *a;
     }
     for &(o, share) in next_sets {
-        for &cell in house.set_cells(o) {
-            let t = usize::from(cell);
+        for t in house.set_cover(o) {
             after[t] += share * (c.collision - c.step - c.gamma * old_same[o as usize * free + t]);
         }
+    }
+    // SPEC §11: the paths on which a body passes over the cell collide as well.
+    let passes = laws.passes_of(set);
+    for pass in passes {
+        let (o, t) = (pass.next as usize, usize::from(pass.cell));
+        after[t] += pass.share * (c.collision - c.step - c.gamma * old_same[o * free + t]);
     }
     if ball != house.held() {
         for t in (0..free).filter(|&t| grasp_at[t]) {
@@ -395,6 +400,10 @@ fn backup_set(
                     } else {
                         c.step + c.gamma * old_held[o as usize * free + t]
                     };
+            }
+            for pass in passes.iter().filter(|pass| usize::from(pass.cell) == t) {
+                let o = pass.next as usize;
+                sum += pass.share * (c.collision - c.step - c.gamma * old_held[o * free + t]);
             }
             after[t] = sum;
         }

@@ -43,9 +43,14 @@ impl House {
     /// SPEC §3 step 5 (§9 with several or lazy obstacles): the obstacles move by the
     /// house's walk, drawn from `rng`. The result may put one on the robot's cell (a
     /// collision).
+    ///
+    /// SPEC §11: a collision as well when a body passed over the robot during the step
+    /// (`true` beside the situation the step ends in).
     #[inline]
-    fn obstacles_move<R: Rng + ?Sized>(&self, p: Parts, rng: &mut R) -> Parts {
-        Parts { obstacle: self.sample_obstacles(p.human, p.obstacle, rng), ..p }
+    fn obstacles_move<R: Rng + ?Sized>(&self, p: Parts, rng: &mut R) -> (Parts, bool) {
+        let (obstacle, passed) = self.sample_obstacles(p.human, p.obstacle, p.robot, rng);
+        let next = Parts { obstacle, ..p };
+        (next, passed || self.set_has(obstacle, p.robot))
     }
 
     /// One step of SPEC §3 (§9) from `p` with `action`, the obstacles' moves drawn from
@@ -56,8 +61,8 @@ impl House {
             Ok(p) => p,
             Err(outcome) => return Step::End(outcome),
         };
-        let next = self.obstacles_move(p, rng);
-        if self.set_has(next.obstacle, next.robot) {
+        let (next, hit) = self.obstacles_move(p, rng);
+        if hit {
             return Step::End(Outcome::Collision);
         }
         Step::Continue(next)
@@ -73,18 +78,16 @@ impl House {
     ///   ball as before (collision comes before grasping);
     /// - success (step 4): the robot on the human's cell, holding the ball;
     /// - empty-handed (step 4): the robot on the human's cell, the ball where it lies;
-    /// - a collision by the obstacles' moves (step 6): an obstacle on the robot's cell,
-    ///   the ball held if the robot had it or grasped it this step (step 3).
+    /// - a collision by the obstacles' moves (step 6): an obstacle on the robot's cell
+    ///   (a body over it, SPEC §11; with a pace above 1 the obstacles where the step's
+    ///   last round left them, a body that passed over the robot perhaps moved on), the
+    ///   ball held if the robot had it or grasped it this step (step 3).
     pub fn step_to<R: Rng + ?Sized>(&self, p: Parts, action: Action, rng: &mut R) -> (Step, Parts) {
         let robot = self.robot_target(p.robot, action);
         match self.robot_half(p, action) {
             Ok(moved) => {
-                let next = self.obstacles_move(moved, rng);
-                let step = if self.set_has(next.obstacle, next.robot) {
-                    Step::End(Outcome::Collision)
-                } else {
-                    Step::Continue(next)
-                };
+                let (next, hit) = self.obstacles_move(moved, rng);
+                let step = if hit { Step::End(Outcome::Collision) } else { Step::Continue(next) };
                 (step, next)
             }
             Err(Outcome::Success) => (Step::End(Outcome::Success), Parts { robot, ball: self.held(), ..p }),

@@ -71,15 +71,22 @@ impl House {
             Ok(p) => p,
             Err(outcome) => return Transitions::end(outcome),
         };
-        let mut law = Vec::new();
-        self.obstacle_law(p.human, p.obstacle, &mut law);
+        let (mut law, mut passes) = (Vec::new(), Vec::new());
+        self.obstacle_law_passing(p.human, p.obstacle, &mut law, &mut passes);
         let mut t =
             Transitions { success: 0.0, collision: 0.0, empty_handed: 0.0, next: Vec::with_capacity(law.len()) };
         for (obstacle, share) in law {
             if self.set_has(obstacle, p.robot) {
                 t.collision += share;
-            } else {
-                t.next.push((name(Parts { obstacle, ..p }), share));
+                continue;
+            }
+            // SPEC §11: the paths to this configuration on which a body passed over
+            // the robot collide.
+            let passed: f64 =
+                passes.iter().filter(|q| q.next == obstacle && u32::from(q.cell) == p.robot).map(|q| q.share).sum();
+            t.collision += passed;
+            if share - passed > share * 1e-12 {
+                t.next.push((name(Parts { obstacle, ..p }), share - passed));
             }
         }
         t
@@ -166,6 +173,9 @@ mod tests {
         for (text, seed) in [
             (include_str!("../../layouts/people-heading.toml"), 21),
             (include_str!("../../layouts/people-goal.toml"), 22),
+            // SPEC §11: a 3 x 3 body that makes two moves a step (bodies that pass over
+            // the robot collide).
+            (include_str!("../../layouts/body-studio.toml"), 23),
         ] {
             sampled_step_agrees(&House::from_toml(text).unwrap(), seed);
         }

@@ -251,6 +251,9 @@ pub struct GoalWalk {
     /// `distances[j * free + c]`: the length of a shortest path over free cells from
     /// free cell `c` to destination `j` (furniture blocks; nothing else does).
     distances: Vec<u32>,
+    /// `covering[j * free + h]`: whether a body at destination `j` covers free cell `h`
+    /// (SPEC §11; with one-cell bodies, whether `h` is the destination).
+    covering: Vec<bool>,
     stay_below: u64,
 }
 
@@ -259,13 +262,31 @@ impl GoalWalk {
     /// free cell, checked by the layout); the distances are computed here, once.
     pub(crate) fn new(house: &House, stay: f64, rationality: f64, destinations: Vec<u32>) -> GoalWalk {
         let distances = destinations.iter().flat_map(|&d| house.distances_from(d)).collect();
-        GoalWalk { stay, rationality, destinations, distances, stay_below: below(stay) }
+        let free = house.free_cells().len() as u32;
+        let covering = destinations.iter().flat_map(|&d| (0..free).map(move |h| house.covers(d, h))).collect();
+        GoalWalk { stay, rationality, destinations, distances, covering, stay_below: below(stay) }
+    }
+
+    /// Whether destination `j` is "on the human's cell" (SPEC §10), the human at free
+    /// cell `human`: with bodies (SPEC §11), whether a body at the destination would
+    /// cover the human's cell.
+    #[inline]
+    pub(crate) fn on_human(&self, j: usize, human: u32) -> bool {
+        let free = self.covering.len() / self.destinations.len();
+        self.covering.get(j * free + human as usize).copied().unwrap_or(false)
     }
 
     /// A walk of `count` destinations not yet placed (the layout's check counts them
     /// before the cells are indexed).
     pub(crate) fn placeholder(stay: f64, rationality: f64, count: usize) -> GoalWalk {
-        GoalWalk { stay, rationality, destinations: vec![0; count], distances: Vec::new(), stay_below: below(stay) }
+        GoalWalk {
+            stay,
+            rationality,
+            destinations: vec![0; count],
+            distances: Vec::new(),
+            covering: Vec::new(),
+            stay_below: below(stay),
+        }
     }
 
     /// The destinations' free cells, in the layout's order.
@@ -281,12 +302,12 @@ impl GoalWalk {
     fn choices(&self, human: u32, from: u32, own: u8) -> ([u8; 8], usize) {
         let (mut out, mut len) = ([own; 8], 1);
         let at = self.destinations[usize::from(own)];
-        if at != from && at != human {
+        if at != from && !self.on_human(usize::from(own), human) {
             return (out, len);
         }
         len = 0;
-        for (j, &cell) in self.destinations.iter().enumerate() {
-            if j != usize::from(own) && cell != human {
+        for j in 0..self.destinations.len() {
+            if j != usize::from(own) && !self.on_human(j, human) {
                 out[len] = j as u8;
                 len += 1;
             }
@@ -490,6 +511,28 @@ pub trait ObstacleLaw: Sync {
     /// human at free cell `human`: `(rank, probability)` pairs, distinct, summing to 1,
     /// written into `out`.
     fn law(&self, house: &House, human: u32, set: u32, out: &mut Vec<(u32, f64)>);
+
+    /// [`ObstacleLaw::law`] and, into `passes`, where bodies pass over cells they do not
+    /// cover at the end (SPEC §11, a pace above 1): by default none (a law of one move a
+    /// step; the house's own walk knows its pace).
+    fn law_passing(&self, house: &House, human: u32, set: u32, out: &mut Vec<(u32, f64)>, passes: &mut Vec<Pass>) {
+        self.law(house, human, set, out);
+        passes.clear();
+    }
+}
+
+/// A body passing over a cell during a step (SPEC §11): of the paths to configuration
+/// `next`, those whose bodies cover free cell `cell` at some move before the last
+/// round, though no body of `next` covers it, have probability `share`. A robot at
+/// `cell` is hit on those paths.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pass {
+    /// The configuration the paths end in.
+    pub next: u32,
+    /// The free cell passed over.
+    pub cell: u16,
+    /// The probability of those paths.
+    pub share: f64,
 }
 
 impl<W: Walk + ?Sized> ObstacleLaw for W {
@@ -503,6 +546,15 @@ impl ObstacleLaw for HouseWalk {
         match self {
             HouseWalk::Random(w) => house.obstacles_law(w, human, set, out),
             _ => house.course_law(self, human, set, out),
+        }
+    }
+
+    fn law_passing(&self, house: &House, human: u32, set: u32, out: &mut Vec<(u32, f64)>, passes: &mut Vec<Pass>) {
+        if house.pace() == 1 {
+            self.law(house, human, set, out);
+            passes.clear();
+        } else {
+            house.passing_law(self, human, set, out, passes);
         }
     }
 }
@@ -549,6 +601,37 @@ pub(crate) enum Follow<S> {
     EachTo([u8; 8], [[Option<S>; 5]; 8]),
 }
 
+/// Where [`House::turns_from`] is in a step: round `number` of rounds `0..=last` (SPEC
+/// §11's pace), obstacle `first` next, and the cells obstacles moved to in the rounds
+/// before the last (`passed[..len]`: at most 3 rounds of 4 moves).
+#[derive(Debug, Clone, Copy)]
+struct Round {
+    number: u32,
+    last: u32,
+    first: usize,
+    passed: [u32; 12],
+    len: usize,
+}
+
+impl Round {
+    /// The first obstacle of the first of `pace` rounds.
+    #[inline]
+    fn first(pace: u32) -> Round {
+        Round { number: 0, last: pace - 1, first: 0, passed: [0; 12], len: 0 }
+    }
+
+    /// The place after obstacle `i`'s move to `cell`, logged when `log`.
+    #[inline]
+    fn after(mut self, i: usize, log: bool, cell: u32) -> Round {
+        self.first = i + 1;
+        if log {
+            self.passed[self.len] = cell;
+            self.len += 1;
+        }
+        self
+    }
+}
+
 impl House {
     /// The house's own walk (SPEC §9, §10).
     pub fn walk(&self) -> &HouseWalk {
@@ -561,14 +644,23 @@ impl House {
     pub(crate) fn turn(&self, human: u32, from: u32, cells: &[u32]) -> Turn {
         let moves = &self.obstacle_moves[human as usize * self.free_cells.len() + from as usize];
         let (mut open, mut to) = (0u8, [0u32; 4]);
+        let unit = self.body.reach == 0;
         for (&t, &d) in moves.to[..usize::from(moves.len)].iter().zip(&moves.dir) {
             let t = u32::from(t);
-            if !cells.contains(&t) {
+            // SPEC §11: no other body overlaps its body there (one-cell bodies: no other
+            // obstacle is on the cell).
+            if if unit { !cells.contains(&t) } else { cells.iter().all(|&c| c == from || !self.bodies_overlap(c, t)) } {
                 open |= 1 << d;
                 to[usize::from(d)] = t;
             }
         }
         Turn { open, to }
+    }
+
+    /// The start of step 5: the first obstacle of the first of the house's rounds.
+    #[inline]
+    fn first_round(&self) -> Round {
+        Round::first(self.body.pace)
     }
 
     /// The obstacles' turns of step 5 from `cells` (their free cells in reading order,
@@ -578,9 +670,10 @@ impl House {
     /// sees where every followed sequence of outcomes leaves the obstacles. `cells` is
     /// as given again afterwards. For the walks with courses, [`House::course_turns`].
     ///
-    /// The one statement of SPEC §9's order: the sampled step follows one outcome a
-    /// turn, the exact law every outcome with its probability, the estimate every
-    /// outcome that two observed situations allow.
+    /// The one statement of SPEC §9's order (and §11's rounds: `pace` of them, each in
+    /// the reading order of the cells at its start): the sampled step follows one
+    /// outcome a turn, the exact law every outcome with its probability, the estimate
+    /// every outcome that two observed situations allow.
     #[inline]
     pub(crate) fn obstacle_turns<S: Copy>(
         &self,
@@ -591,13 +684,13 @@ impl House {
         end: &mut impl FnMut(&[u32], S),
     ) {
         self.turns_from(
-            0,
+            self.first_round(),
             human,
             cells,
             &mut NoCourses,
             state,
             &mut |i, from, seen, _, state| turn(i, from, seen, state),
-            &mut |cells, _, state| end(cells, state),
+            &mut |cells, _, _, state| end(cells, state),
         );
     }
 
@@ -614,48 +707,63 @@ impl House {
         turn: &mut impl FnMut(usize, u32, &Turn, Course, S) -> Follow<S>,
         end: &mut impl FnMut(&[u32], &[Course], S),
     ) {
-        self.turns_from(0, human, cells, courses, state, turn, end);
+        self.turns_from(self.first_round(), human, cells, courses, state, turn, &mut |cells, courses, _, state| {
+            end(cells, courses, state);
+        });
     }
 
-    /// The turns from obstacle `first` on. A turn that follows one outcome goes on in
-    /// the loop (the sampled step never recurses); one that follows each of several
-    /// recurses into them.
+    /// [`House::course_turns`] through every round of a step (SPEC §11: `pace` rounds,
+    /// each in the reading order of the cells at its start), `end` also seeing the cells
+    /// the obstacles moved to before the last round (where a body passed, which the end
+    /// cells do not show).
+    #[inline]
+    pub(crate) fn paced_turns<S: Copy, C: Courses>(
+        &self,
+        human: u32,
+        cells: &mut [u32; 4],
+        courses: &mut C,
+        state: S,
+        turn: &mut impl FnMut(usize, u32, &Turn, Course, S) -> Follow<S>,
+        end: &mut impl FnMut(&[u32], &[Course], &[u32], S),
+    ) {
+        self.turns_from(self.first_round(), human, cells, courses, state, turn, end);
+    }
+
+    /// The turns from obstacle `round.first` of round `round.number` on. A turn that
+    /// follows one outcome goes on in the loop (the sampled step never recurses); one
+    /// that follows each of several recurses into them. After the last obstacle, the
+    /// next round (in the reading order of the cells then) or the end.
     #[allow(clippy::too_many_arguments)]
     fn turns_from<S: Copy, C: Courses>(
         &self,
-        first: usize,
+        mut round: Round,
         human: u32,
         cells: &mut [u32; 4],
         courses: &mut C,
         mut state: S,
         turn: &mut impl FnMut(usize, u32, &Turn, Course, S) -> Follow<S>,
-        end: &mut impl FnMut(&[u32], &[Course], S),
+        end: &mut impl FnMut(&[u32], &[Course], &[u32], S),
     ) {
         let k = self.obstacles as usize;
         let (start, start_courses) = (*cells, *courses);
-        for i in first..k {
+        // Cells moved to before the last round are where a body passed (SPEC §11).
+        let logs = round.number < round.last;
+        for i in round.first..k {
             let from = cells[i];
             let seen = self.turn(human, from, &cells[..k]);
             let cell_of = |o: usize| if o == 0 { from } else { seen.to[o - 1] };
             let course = courses.get(i);
             let destination = course.destination;
-            match turn(i, from, &seen, course, state) {
-                Follow::One(o, next) => {
-                    cells[i] = cell_of(o);
-                    courses.set(i, Course { heading: o as u8, destination });
-                    state = next;
-                }
-                Follow::OneTo(to, o, next) => {
-                    cells[i] = cell_of(o);
-                    courses.set(i, Course { heading: o as u8, destination: to });
-                    state = next;
-                }
+            let (to, outcome, next) = match turn(i, from, &seen, course, state) {
+                Follow::One(o, next) => (destination, o, next),
+                Follow::OneTo(to, o, next) => (to, o, next),
                 Follow::Each(each) => {
                     for (o, next) in each.into_iter().enumerate() {
                         if let Some(next) = next {
                             cells[i] = cell_of(o);
                             courses.set(i, Course { heading: o as u8, destination });
-                            self.turns_from(i + 1, human, cells, courses, next, turn, end);
+                            let on = round.after(i, logs && o != 0, cells[i]);
+                            self.turns_from(on, human, cells, courses, next, turn, end);
                         }
                     }
                     (*cells, *courses) = (start, start_courses);
@@ -667,16 +775,39 @@ impl House {
                             if let Some(next) = next {
                                 cells[i] = cell_of(o);
                                 courses.set(i, Course { heading: o as u8, destination: to });
-                                self.turns_from(i + 1, human, cells, courses, next, turn, end);
+                                let on = round.after(i, logs && o != 0, cells[i]);
+                                self.turns_from(on, human, cells, courses, next, turn, end);
                             }
                         }
                     }
                     (*cells, *courses) = (start, start_courses);
                     return;
                 }
-            }
+            };
+            cells[i] = cell_of(outcome);
+            courses.set(i, Course { heading: outcome as u8, destination: to });
+            round = round.after(i, logs && outcome != 0, cells[i]);
+            state = next;
         }
-        end(&cells[..k], courses.first(k), state);
+        if round.number < round.last {
+            // The next round, in the reading order of the cells now.
+            for i in 1..k {
+                for j in (0..i).rev() {
+                    if cells[j] < cells[j + 1] {
+                        break;
+                    }
+                    cells.swap(j, j + 1);
+                    let (a, b) = (courses.get(j), courses.get(j + 1));
+                    courses.set(j, b);
+                    courses.set(j + 1, a);
+                }
+            }
+            round.number += 1;
+            round.first = 0;
+            self.turns_from(round, human, cells, courses, state, turn, end);
+        } else {
+            end(&cells[..k], courses.first(k), &round.passed[..round.len], state);
+        }
         (*cells, *courses) = (start, start_courses);
     }
 
@@ -694,8 +825,15 @@ impl House {
     /// `human` (SPEC §3 step 5, §9) by the house's own walk: `(set rank, probability)`
     /// pairs, distinct, summing to 1, written into `out`. It does not depend on the
     /// robot: a next set holding the robot's cell is a collision.
+    #[cfg(test)]
     pub(crate) fn obstacle_law(&self, human: u32, set: u32, out: &mut Vec<(u32, f64)>) {
         self.walk.law(self, human, set, out);
+    }
+
+    /// [`House::obstacle_law`] and where bodies pass over cells on the way (SPEC §11,
+    /// [`Pass`]; none with a pace of 1). A robot on a cell passed over collides.
+    pub(crate) fn obstacle_law_passing(&self, human: u32, set: u32, out: &mut Vec<(u32, f64)>, passes: &mut Vec<Pass>) {
+        self.walk.law_passing(self, human, set, out, passes);
     }
 
     /// The law of the next configuration from configuration `set` by `walk`, a walk
@@ -729,22 +867,83 @@ impl House {
             &mut |_, from, turn, course, mass| follow(from, turn, course, mass),
             &mut |cells, courses, mass| out.push((self.config_rank(cells, courses), mass)),
         );
-        // Merge equal configurations: a stable sort keeps each one's shares in the order
-        // reached, then the first place each was reached orders them.
-        let mut order: Vec<(u32, usize)> = out.iter().enumerate().map(|(i, &(rank, _))| (rank, i)).collect();
-        order.sort_unstable();
-        let mut merged: Vec<(usize, u32, f64)> = Vec::with_capacity(order.len());
-        for (rank, i) in order {
-            match merged.last_mut() {
-                Some(last) if last.1 == rank => last.2 += out[i].1,
-                _ => merged.push((i, rank, out[i].1)),
-            }
-        }
-        merged.sort_unstable_by_key(|m| m.0);
-        out.clear();
-        out.extend(merged.into_iter().map(|(_, rank, p)| (rank, p)));
+        merge_reached(out);
     }
 
+    /// The law of the next configuration from configuration `set` by the house's walk
+    /// `walk` through the step's rounds (SPEC §11), as [`House::course_law`], and where
+    /// bodies passed over cells no body covers at the end ([`Pass`], merged by next
+    /// configuration and cell).
+    pub(crate) fn passing_law(
+        &self,
+        walk: &HouseWalk,
+        human: u32,
+        set: u32,
+        out: &mut Vec<(u32, f64)>,
+        passes: &mut Vec<Pass>,
+    ) {
+        out.clear();
+        passes.clear();
+        let mut cells = self.cells_of_set(set);
+        let mut courses = self.courses_of(set);
+        let mut shares = [0.0f64; 5];
+        self.paced_turns(
+            human,
+            &mut cells,
+            &mut courses,
+            1.0,
+            &mut |_, from, turn, course, mass| match walk {
+                HouseWalk::Random(w) => {
+                    w.split(turn.open, mass, &mut shares);
+                    Follow::Each(shares.map(|share| (share > 0.0).then_some(share)))
+                }
+                _ => walk.follow_exact(human, from, turn, course, mass),
+            },
+            &mut |cells, courses, passed, mass| {
+                let next = self.config_rank(cells, courses);
+                out.push((next, mass));
+                let first = passes.len();
+                for &p in passed {
+                    for &cell in self.body_of(p) {
+                        let c = u32::from(cell);
+                        let listed = passes[first..].iter().any(|q| q.cell == cell);
+                        if !listed && !cells.iter().any(|&f| self.covers(f, c)) {
+                            passes.push(Pass { next, cell, share: mass });
+                        }
+                    }
+                }
+            },
+        );
+        merge_reached(out);
+        passes.sort_by_key(|q| (q.next, q.cell));
+        passes.dedup_by(|q, kept| {
+            let same = q.next == kept.next && q.cell == kept.cell;
+            if same {
+                kept.share += q.share;
+            }
+            same
+        });
+    }
+}
+
+/// Merges equal configurations of a law: a stable sort keeps each one's shares in the
+/// order reached, then the first place each was reached orders them.
+fn merge_reached(out: &mut Vec<(u32, f64)>) {
+    let mut order: Vec<(u32, usize)> = out.iter().enumerate().map(|(i, &(rank, _))| (rank, i)).collect();
+    order.sort_unstable();
+    let mut merged: Vec<(usize, u32, f64)> = Vec::with_capacity(order.len());
+    for (rank, i) in order {
+        match merged.last_mut() {
+            Some(last) if last.1 == rank => last.2 += out[i].1,
+            _ => merged.push((i, rank, out[i].1)),
+        }
+    }
+    merged.sort_unstable_by_key(|m| m.0);
+    out.clear();
+    out.extend(merged.into_iter().map(|(_, rank, p)| (rank, p)));
+}
+
+impl House {
     /// As the house's obstacle law, with each obstacle moving by `walk` in its turn
     /// instead: `(set rank, probability)` pairs, distinct, summing to 1. Outcomes of
     /// probability 0 are left out.
@@ -778,38 +977,48 @@ impl House {
     }
 
     /// The obstacles' next configuration from configuration `set` with the human at
-    /// free cell `human`, each turn drawn from `rng` by the house's walk. One obstacle of
-    /// the random walk takes the move tables' fast path, several [`House::obstacle_turns`];
-    /// the walks with courses go through [`House::course_turns`].
+    /// free cell `human`, each turn drawn from `rng` by the house's walk, and whether a
+    /// body passed over free cell `robot` before the last round (SPEC §11; never with a
+    /// pace of 1: the end cells tell). One obstacle of the random walk that moves once a
+    /// step takes the move tables' fast path, several [`House::obstacle_turns`]; the
+    /// walks with courses go through [`House::course_turns`].
     #[inline]
-    pub(crate) fn sample_obstacles<R: Rng + ?Sized>(&self, human: u32, set: u32, rng: &mut R) -> u32 {
+    pub(crate) fn sample_obstacles<R: Rng + ?Sized>(
+        &self,
+        human: u32,
+        set: u32,
+        robot: u32,
+        rng: &mut R,
+    ) -> (u32, bool) {
         let mut cells = self.cells_of_set(set);
-        let mut next = set;
+        let mut next = (set, false);
+        let hit = |passed: &[u32]| passed.iter().any(|&p| self.covers(p, robot));
         if let HouseWalk::Random(walk) = &self.walk {
-            if self.obstacles == 1 {
+            if self.obstacles == 1 && self.body.pace == 1 {
                 let moves = &self.obstacle_moves[human as usize * self.free_cells.len() + set as usize];
                 return match walk.sample(moves.open, u32::from(moves.len), rng) {
-                    None => set,
-                    Some(j) => u32::from(moves.to[j & 3]),
+                    None => (set, false),
+                    Some(j) => (u32::from(moves.to[j & 3]), false),
                 };
             }
-            self.obstacle_turns(
+            self.paced_turns(
                 human,
                 &mut cells,
+                &mut NoCourses,
                 (),
-                &mut |_, _, turn, ()| walk.sample_turn(turn, rng),
-                &mut |cells, ()| next = self.set_rank(cells),
+                &mut |_, _, turn, _, ()| walk.sample_turn(turn, rng),
+                &mut |cells, _, passed, ()| next = (self.set_rank(cells), hit(passed)),
             );
             return next;
         }
         let mut courses = self.courses_of(set);
-        self.course_turns(
+        self.paced_turns(
             human,
             &mut cells,
             &mut courses,
             (),
             &mut |_, from, turn, course, ()| self.walk.follow_sampled(human, from, turn, course, rng),
-            &mut |cells, courses, ()| next = self.config_rank(cells, courses),
+            &mut |cells, courses, passed, ()| next = (self.config_rank(cells, courses), hit(passed)),
         );
         next
     }

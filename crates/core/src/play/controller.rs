@@ -21,7 +21,8 @@ pub enum Baseline {
     /// and ignoring the obstacle (the paper's A* strawman).
     Astar,
     /// Replans a shortest path every step, treating the obstacle's cell and the cells
-    /// it can reach next as blocked; waits when no path exists.
+    /// it can reach next as blocked (with bodies, SPEC §11, every cell a body covers
+    /// there); waits when no path exists.
     AstarReplan,
     /// The solver's optimal policy for the episode's horizon (time-dependent). With the
     /// goal walk (SPEC §10) it reads the chain's state, destinations included: the
@@ -245,21 +246,20 @@ impl<R: Rng + ?Sized> Agent<R> for Player<'_, '_> {
 /// obstacle's cell and every cell each can move to next. Without such a path it waits:
 /// it stays put (a bump) when its own cell is safe, else steps to a safe neighbour, else
 /// stays, else moves up.
+///
+/// With bodies (SPEC §11) the cells blocked are those the bodies cover there.
 pub(crate) fn replan(house: &House, p: Parts) -> Action {
     let free = house.free_cells().len();
-    // Every obstacle's cell and every cell each could move to next: at most 4 x 5.
-    let mut cells = [0u32; 20];
-    let mut n = 0;
+    // Every obstacle's cell and every cell each could move to next: at most 4 x 5, or
+    // with bodies the cells they cover there.
+    let mut cells = Vec::with_capacity(20);
     for &o in house.set_cells(p.obstacle) {
-        cells[n] = u32::from(o);
-        n += 1;
         let moves = &house.obstacle_moves[p.human as usize * free + usize::from(o)];
-        for &to in &moves.to[..moves.len as usize] {
-            cells[n] = u32::from(to);
-            n += 1;
+        for at in std::iter::once(o).chain(moves.to[..moves.len as usize].iter().copied()) {
+            cells.extend(house.body_of(u32::from(at)).iter().map(|&c| u32::from(c)));
         }
     }
-    let blocked = &cells[..n];
+    let blocked = &cells[..];
     if let Some((a, _)) = house.first_move(p, blocked) {
         return a;
     }

@@ -171,12 +171,18 @@ pub fn map_difference(policy: &House, other: &House) -> Option<String> {
 impl House {
     /// This house's map with another walk: the walk's keys of `walk` (`walk`, `keep`,
     /// `destinations`, `rationality`, `stay`; its `count` is ignored), the obstacles'
-    /// number and the start's cells kept (a start's destinations dropped: with the goal
-    /// walk they are drawn). Checked as any layout.
+    /// number, their bodies and pace (SPEC §11, unless `walk` gives its own) and the
+    /// start's cells kept (a start's destinations dropped: with the goal walk they are
+    /// drawn). Checked as any layout.
     pub fn with_walk(&self, walk: &ObstaclesSpec) -> Result<House> {
         let mut layout = self.layout().clone();
-        let count = layout.obstacles.as_ref().and_then(|o| o.count);
-        layout.obstacles = Some(ObstaclesSpec { count, ..walk.clone() });
+        let own = layout.obstacles.clone().unwrap_or_default();
+        layout.obstacles = Some(ObstaclesSpec {
+            count: own.count,
+            size: walk.size.or(own.size),
+            pace: walk.pace.or(own.pace),
+            ..walk.clone()
+        });
         if let Some(start) = &mut layout.start {
             start.destinations = None;
         }

@@ -4,6 +4,7 @@
 //! text in `text.rs`.
 
 use crate::dynamics::walk::{GoalWalk, HeadingWalk, HouseWalk};
+use crate::world::body::{Body, check_body};
 use crate::{Action, Cell};
 use crate::{DEFAULT_LAYOUT_TOML, Layout, StartSpec, Xy};
 use crate::{Error, Obstacles, Parts, Result, Situation};
@@ -67,6 +68,8 @@ pub struct House {
     pub(crate) binom: Vec<[u64; 5]>,
     /// How the obstacles move in their turns (SPEC §9, §10).
     pub(crate) walk: HouseWalk,
+    /// The obstacles' bodies and pace (SPEC §11).
+    pub(crate) body: Body,
     pub(crate) start: Option<Parts>,
     /// Whether the start's destinations are the layout's own (else each is drawn
     /// uniformly among those not on the human's cell: SPEC §10).
@@ -159,6 +162,7 @@ impl House {
             per_set: 1,
             binom: Vec::new(),
             walk: HouseWalk::Random(RandomWalk::new(0.0)),
+            body: Body::unit(),
             start: None,
             start_fixed: true,
         };
@@ -166,14 +170,26 @@ impl House {
         let spec = house.layout.obstacles.clone().unwrap_or_default();
         // The walk's kind and numbers first: its courses count in the index's size.
         house.walk = check_walk(&spec)?;
+        let (size, pace) = check_body(&spec)?;
         house.per_set = house.courses_per_set();
         house.index_cells()?;
+        house.build_body(size, pace);
         house.build_tables();
         if let HouseWalk::Goal(walk) = &house.walk {
             let destinations = house.check_destinations(&spec)?;
             house.walk = HouseWalk::Goal(GoalWalk::new(&house, walk.stay, walk.rationality, destinations));
         }
         house.build_sets();
+        if house.body.reach != 0 && house.valid_start_count() == 0 {
+            let size = house.body.size;
+            return Err(Error::BodyKey {
+                key: format!("[obstacles] size = `{size}`"),
+                reason: format!(
+                    "no valid start: {} bodies of {size} x {size} cells do not fit apart on the free cells with a human, a robot and a ball beside them (SPEC §11); a smaller size or fewer obstacles",
+                    house.obstacles
+                ),
+            });
+        }
         if let Some(spec) = house.layout.start.clone() {
             house.start = Some(house.check_start(&spec)?);
         }
@@ -202,7 +218,15 @@ impl House {
             if cells.contains(&free) {
                 return Err(Error::WalkKey { key: key(xy), reason: "is listed twice".to_owned() });
             }
-            if let Some(far) = self.distances_from(free).iter().position(|&d| d == u32::MAX) {
+            if !self.body_fits(free) {
+                let size = self.body.size;
+                return Err(Error::WalkKey {
+                    key: key(xy),
+                    reason: format!("a body of {size} x {size} cells there does not lie on free cells (SPEC §11)"),
+                });
+            }
+            let distances = self.distances_from(free);
+            if let Some(far) = (0..distances.len()).position(|c| distances[c] == u32::MAX && self.body_fits(c as u32)) {
                 let from = self.free_cells[far];
                 return Err(Error::WalkKey {
                     key: key(xy),
@@ -215,7 +239,9 @@ impl House {
     }
 
     /// The length of a shortest path over free cells from every free cell to free cell
-    /// `to` (furniture blocks; `u32::MAX` where none leads), by free-cell index.
+    /// `to` (furniture blocks; `u32::MAX` where none leads), by free-cell index. With
+    /// bodies (SPEC §11) the path goes over the cells where a body fits (`u32::MAX` from
+    /// the others).
     pub(crate) fn distances_from(&self, to: u32) -> Vec<u32> {
         let mut distance = vec![u32::MAX; self.free_cells.len()];
         let mut queue = std::collections::VecDeque::from([to]);
@@ -223,7 +249,7 @@ impl House {
         while let Some(c) = queue.pop_front() {
             for &n in &self.robot_moves[c as usize] {
                 let n = u32::from(n);
-                if distance[n as usize] == u32::MAX {
+                if distance[n as usize] == u32::MAX && self.body_fits(n) {
                     distance[n as usize] = distance[c as usize] + 1;
                     queue.push_back(n);
                 }
@@ -315,7 +341,7 @@ impl House {
                 for a in Action::ALL {
                     if let Some(t) = self.offset(self.free_cells[o], a) {
                         let idx = self.free_index[self.grid(t)];
-                        if idx != u32::MAX && idx as usize != h {
+                        if idx != u32::MAX && self.may_stand(idx, h as u32) {
                             moves.to[moves.len as usize] = idx as u16;
                             moves.dir[moves.len as usize] = a as u8;
                             moves.open |= 1 << a as u8;
@@ -360,7 +386,7 @@ impl House {
                 // The first of the equally likely destinations; see `layout_starts`.
                 self.start_fixed = false;
                 let human = self.free_index(situation.human).unwrap_or(u32::MAX);
-                let first = walk.destinations().iter().position(|&d| d != human).unwrap_or(0) as u32;
+                let first = (0..walk.destinations().len()).position(|j| !walk.on_human(j, human)).unwrap_or(0) as u32;
                 vec![first; cells.len()]
             }
             (None, _) => Vec::new(),
@@ -389,6 +415,8 @@ impl House {
                 return Err(Error::WalkKey { key: key(list), reason });
             }
         };
+        self.parts_with(&situation, None)?;
+        self.check_bodies(&situation, true)?;
         self.check_live(&situation)?;
         self.chain_parts(&situation, &destinations)
     }
@@ -418,7 +446,7 @@ impl House {
                 }
             }
         }
-        Ok(())
+        self.check_bodies(s, false)
     }
 
     /// The indices of a situation that can occur before a step (see
@@ -545,7 +573,7 @@ impl House {
     pub(crate) fn start_destinations(&self, human: u32) -> impl Iterator<Item = u32> + '_ {
         let allowed: Vec<u32> = match &self.walk {
             HouseWalk::Goal(w) => {
-                (0..w.destinations().len() as u32).filter(|&j| w.destinations()[j as usize] != human).collect()
+                (0..w.destinations().len() as u32).filter(|&j| !w.on_human(j as usize, human)).collect()
             }
             _ => vec![0],
         };

@@ -113,6 +113,12 @@ pub struct ObstaclesSpec {
     /// `b`, the goal walk's rationality.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rationality: Option<f64>,
+    /// SPEC §11: the cells a side of an obstacle's body (odd, 1 to 9); default 1.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub size: Option<i64>,
+    /// SPEC §11: the moves of its walk an obstacle makes in one step (1 to 4); default 1.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pace: Option<i64>,
 }
 
 /// A start situation as written: every object at a cell, the ball not held. The
@@ -182,6 +188,12 @@ impl Layout {
             }
             if let Some(b) = o.rationality {
                 let _ = writeln!(out, "rationality = {}", toml_float(b));
+            }
+            if let Some(size) = o.size {
+                let _ = writeln!(out, "size = {size}");
+            }
+            if let Some(pace) = o.pace {
+                let _ = writeln!(out, "pace = {pace}");
             }
         }
         if let Some(s) = &self.start {

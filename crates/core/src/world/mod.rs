@@ -1,7 +1,8 @@
 //! The world of the task: the grid and its cells, the layout file, the checked house
-//! with its tables, the obstacles' sets, situations and their dense state index, where
+//! with its tables, the obstacles' bodies (SPEC §11), the obstacles' sets, situations and their dense state index, where
 //! episodes start, sets of human cells, and the house as text.
 
+pub(crate) mod body;
 pub(crate) mod geometry;
 pub(crate) mod house;
 pub(crate) mod humans;

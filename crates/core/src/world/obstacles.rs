@@ -210,14 +210,40 @@ impl House {
         &self.set_cells[set as usize][..self.obstacles as usize]
     }
 
-    /// Whether free cell `cell` is one of the obstacles' cells of set `set`.
+    /// Whether free cell `cell` is in an obstacle's body of set `set` (SPEC §11; with
+    /// one-cell bodies, whether it is one of the set's cells).
     #[inline]
     pub fn set_has(&self, set: u32, cell: u32) -> bool {
-        if self.obstacles == 1 && self.per_set == 1 {
+        if self.body.reach != 0 {
+            self.set_cells(set).iter().any(|&c| self.covers(u32::from(c), cell))
+        } else if self.obstacles == 1 && self.per_set == 1 {
             set == cell
         } else {
             self.set_cells(set).contains(&(cell as u16))
         }
+    }
+
+    /// The free cells the obstacles' bodies of set `set` cover, body by body (SPEC §11;
+    /// with one-cell bodies, the set's cells). Bodies that overlap (in no live state)
+    /// repeat their shared cells.
+    #[inline]
+    pub(crate) fn set_cover(&self, set: u32) -> impl Iterator<Item = usize> + '_ {
+        self.set_cells(set).iter().flat_map(|&c| self.body_of(u32::from(c))).map(|&c| usize::from(c))
+    }
+
+    /// Whether the bodies of set `set` stand where SPEC §11 lets them with the human at
+    /// free cell `human` (always with one-cell bodies, whose checks are the live ones).
+    #[inline]
+    pub(crate) fn set_stands(&self, set: u32, human: u32) -> bool {
+        if self.body.reach == 0 {
+            return true;
+        }
+        let mut cells = [0u32; 4];
+        let k = self.obstacles as usize;
+        for (c, &f) in cells.iter_mut().zip(self.set_cells(set)) {
+            *c = u32::from(f);
+        }
+        self.bodies_stand(&cells[..k], human)
     }
 
     /// The number of obstacle configurations: `C(free, K)` sets, times

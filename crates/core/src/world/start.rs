@@ -67,8 +67,27 @@ impl House {
     /// The number's mixed-radix digits (robot among the free cells; obstacle among the
     /// others; human among the rest; ball among the ball cells the three leave) come out
     /// one multiplication each: `word * n = digit * 2^64 + rest`, then `rest` goes on.
+    ///
+    /// With bodies (SPEC §11) the valid starts are fewer than the one-cell starts this
+    /// numbers: a start is drawn so from each word of a SplitMix64 sequence seeded by
+    /// `word` until one is valid with bodies (rejection, which SPEC §2 names as exact).
     #[inline]
     pub fn uniform_start_from(&self, word: u64) -> Parts {
+        if self.body.reach == 0 {
+            return self.unit_start_from(word);
+        }
+        let mut state = word;
+        loop {
+            let p = self.unit_start_from(split_mix(&mut state));
+            if self.is_valid_start(p) {
+                return p;
+            }
+        }
+    }
+
+    /// The valid start of one-cell obstacles numbered by `word` (SPEC §2, §9, §10).
+    #[inline]
+    fn unit_start_from(&self, word: u64) -> Parts {
         let free = self.free_cells().len() as u32;
         let mut rest = word;
         let mut digit = |n: u32| {
@@ -122,6 +141,16 @@ impl House {
         let ball = skip(digit(self.held() - 2 - k as u32), &balls[..k + 2]);
         Parts { robot, obstacle: self.set_rank(&cells[..k]), human, ball }
     }
+}
+
+/// The next word of the SplitMix64 sequence at `state` (Steele, Lea and Flood, 2014).
+#[inline]
+fn split_mix(state: &mut u64) -> u64 {
+    *state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
+    let mut z = *state;
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^ (z >> 31)
 }
 
 /// The `rank`-th number (from 0) that is not in `taken` (increasing).

@@ -91,8 +91,19 @@ impl House {
     /// other free cells, a human apart from them, and a ball cell apart from them all.
     /// Their headings are none; the goal walk's destinations are drawn apart from the
     /// cells and not counted here (SPEC §10).
+    ///
+    /// With bodies (SPEC §11) the obstacles' sets are counted one by one: a set whose
+    /// bodies fit and are apart covers `K s^2` free cells, and the human, the ball and
+    /// the robot are placed off them.
     pub fn valid_start_count(&self) -> u64 {
         let (f, k) = (self.free_cells.len() as u64, u64::from(self.obstacles));
+        if self.body.reach != 0 {
+            let on_furniture = (self.ball_cells.len() - self.free_cells.len()) as u64;
+            let open = f.saturating_sub(k * u64::from(self.body.size).pow(2));
+            let per_set =
+                open * (open.saturating_sub(1) * open.saturating_sub(2) + on_furniture * open.saturating_sub(1));
+            return self.standing_sets() * per_set;
+        }
         let sets = self.binom[self.free_cells.len() - 1][self.obstacles as usize];
         f * sets * (f - 1 - k) * (self.ball_cells.len() as u64 - 2 - k)
     }
@@ -108,6 +119,14 @@ impl House {
         let (f, k) = (self.free_cells.len(), self.obstacles as usize);
         let on_free = self.free_index(self.ball_cells[ball as usize]).is_some();
         let robots = f - 1 - usize::from(on_free);
+        if self.body.reach != 0 {
+            // SPEC §11: the sets whose bodies stand apart from the human and the ball,
+            // the robot off the human, the ball and every body.
+            let covered = k * (self.body.size as usize).pow(2);
+            let per = robots.saturating_sub(covered) as u64;
+            let sets = (0..self.set_count() as u32).step_by(self.per_set as usize);
+            return sets.filter(|&s| self.set_stands(s, human) && self.ball_uncovered(s, ball)).count() as u64 * per;
+        }
         robots as u64 * self.binom[robots - 1][k]
     }
 
@@ -116,8 +135,18 @@ impl House {
     pub fn is_valid_start(&self, p: Parts) -> bool {
         self.is_live(p)
             && p.ball != self.held()
-            && self.set_cells(p.obstacle).iter().all(|&c| self.free_to_ball(u32::from(c)) != p.ball)
+            && self.ball_uncovered(p.obstacle, p.ball)
             && self.is_start_course(p.obstacle, p.human)
+    }
+
+    /// Whether ball cell `ball` is in no obstacle's body of set `set` (SPEC §2, §11: a
+    /// start's ball; a ball on furniture is in none).
+    #[inline]
+    fn ball_uncovered(&self, set: u32, ball: u32) -> bool {
+        match self.free_index(self.ball_cells[ball as usize]) {
+            Some(b) => !self.set_has(set, b),
+            None => true,
+        }
     }
 
     /// Whether the courses of configuration `set` can start an episode with the human
@@ -130,7 +159,7 @@ impl House {
         }
         let courses = self.courses_of(set);
         let on_human = |c: &crate::dynamics::walk::Course| match &self.walk {
-            crate::HouseWalk::Goal(w) => w.destinations()[usize::from(c.destination)] == human,
+            crate::HouseWalk::Goal(w) => w.on_human(usize::from(c.destination), human),
             _ => false,
         };
         courses[..self.obstacles as usize].iter().all(|c| c.heading == 0 && !on_human(c))
@@ -154,7 +183,7 @@ impl House {
     pub(crate) fn start_choices(&self, human: u32) -> u64 {
         match &self.walk {
             crate::HouseWalk::Goal(w) => {
-                let allowed = w.destinations().iter().filter(|&&d| d != human).count() as u64;
+                let allowed = (0..w.destinations().len()).filter(|&j| !w.on_human(j, human)).count() as u64;
                 allowed.pow(self.obstacles)
             }
             _ => 1,
@@ -172,6 +201,7 @@ impl House {
             && !self.set_has(p.obstacle, p.human)
             && !ball_on(p.robot)
             && !ball_on(p.human)
+            && self.set_stands(p.obstacle, p.human)
     }
 
     /// The ball index of free cell `free` (every free cell is a ball cell).

@@ -1,0 +1,341 @@
+//! The obstacles' bodies and pace (SPEC §11): the `size x size` square an obstacle
+//! covers around its cell, where such a body fits, and the moves of its walk in a step.
+//! With `size = 1` a body is its cell and every test here is the one-cell test.
+
+use crate::{Cell, Error, House, ObstaclesSpec, Result, Situation};
+
+/// Largest body side (SPEC §11).
+pub const MAX_SIZE: u32 = 9;
+
+/// Most moves of its walk an obstacle makes in one step (SPEC §11).
+pub const MAX_PACE: u32 = 4;
+
+/// The obstacles' body and pace, with the free cells each body covers.
+#[derive(Debug, Clone)]
+pub(crate) struct Body {
+    /// Cells a side of a body (odd).
+    pub(crate) size: u32,
+    /// `(size - 1) / 2`: a body covers the cells within this Chebyshev distance.
+    pub(crate) reach: u32,
+    /// Moves of its walk an obstacle makes in one step (rounds of step 5).
+    pub(crate) pace: u32,
+    /// Per free cell: whether a body there lies inside the grid on free cells.
+    fits: Vec<bool>,
+    /// Per free cell `c`, `cells[offsets[c]..offsets[c + 1]]`: the free cells a body at
+    /// `c` covers (none where it does not fit), in reading order.
+    offsets: Vec<u32>,
+    cells: Vec<u16>,
+}
+
+impl Body {
+    /// One-cell obstacles that move once a step (SPEC §9, §10), before the cells are
+    /// indexed.
+    pub(crate) fn unit() -> Body {
+        Body { size: 1, reach: 0, pace: 1, fits: Vec::new(), offsets: vec![0], cells: Vec::new() }
+    }
+}
+
+/// The body's size and pace from the layout's `[obstacles]` keys (SPEC §11), each
+/// refused by name when out of range.
+pub(crate) fn check_body(spec: &ObstaclesSpec) -> Result<(u32, u32)> {
+    let size = spec.size.unwrap_or(1);
+    if !(1..=i64::from(MAX_SIZE)).contains(&size) || size % 2 == 0 {
+        return Err(Error::BodyKey {
+            key: format!("[obstacles] size = `{size}`"),
+            reason: format!(
+                "a body is an odd number of cells a side, 1 to {MAX_SIZE} (1, 3, 5, 7 or 9: a square around its cell)"
+            ),
+        });
+    }
+    let pace = spec.pace.unwrap_or(1);
+    if !(1..=i64::from(MAX_PACE)).contains(&pace) {
+        return Err(Error::BodyKey {
+            key: format!("[obstacles] pace = `{pace}`"),
+            reason: format!("an obstacle makes 1 to {MAX_PACE} moves of its walk in a step"),
+        });
+    }
+    Ok((size as u32, pace as u32))
+}
+
+impl House {
+    /// Builds the bodies' tables for a body of `size` cells a side and `pace` moves a
+    /// step, once the free cells are indexed.
+    pub(crate) fn build_body(&mut self, size: u32, pace: u32) {
+        let reach = (size - 1) / 2;
+        let free = self.free_cells.len();
+        let (mut fits, mut offsets, mut cells) = (Vec::with_capacity(free), Vec::with_capacity(free + 1), Vec::new());
+        offsets.push(0);
+        for &c in &self.free_cells {
+            let (x0, y0) = (i64::from(c.x) - i64::from(reach), i64::from(c.y) - i64::from(reach));
+            let mut covered = Vec::with_capacity((size * size) as usize);
+            'square: for y in y0..=y0 + 2 * i64::from(reach) {
+                for x in x0..=x0 + 2 * i64::from(reach) {
+                    let inside = (0..i64::from(self.width)).contains(&x) && (0..i64::from(self.height)).contains(&y);
+                    let cell = Cell::new(x as u32, y as u32);
+                    if !inside || !self.is_free(cell) {
+                        covered.clear();
+                        break 'square;
+                    }
+                    covered.push(self.free_index[self.grid(cell)] as u16);
+                }
+            }
+            fits.push(!covered.is_empty());
+            cells.extend_from_slice(&covered);
+            offsets.push(cells.len() as u32);
+        }
+        self.body = Body { size, reach, pace, fits, offsets, cells };
+    }
+
+    /// SPEC §11: cells a side of an obstacle's body (1 without the key).
+    pub fn body_size(&self) -> u32 {
+        self.body.size
+    }
+
+    /// SPEC §11: moves of its walk an obstacle makes in one step (1 without the key).
+    pub fn pace(&self) -> u32 {
+        self.body.pace
+    }
+
+    /// SPEC §11 in words when the obstacles have a body or a pace (`3 x 3 cells, 2 moves
+    /// a step`), else `None`.
+    pub fn body_summary(&self) -> Option<String> {
+        let (size, pace) = (self.body.size, self.body.pace);
+        let moves = if pace == 1 { "1 move".to_owned() } else { format!("{pace} moves") };
+        (size != 1 || pace != 1).then(|| format!("{size} x {size} cells, {moves} a step"))
+    }
+
+    /// Whether a body at free cell `c` lies inside the grid on free cells.
+    #[inline]
+    pub(crate) fn body_fits(&self, c: u32) -> bool {
+        self.body.reach == 0 || self.body.fits[c as usize]
+    }
+
+    /// The free cells whose body fits (every free cell with one-cell bodies).
+    pub fn body_cells_count(&self) -> usize {
+        if self.body.reach == 0 { self.free_cells.len() } else { self.body.fits.iter().filter(|&&f| f).count() }
+    }
+
+    /// The free cells a body at free cell `c` covers (`c` alone with one-cell bodies;
+    /// none where a body does not fit).
+    #[inline]
+    pub(crate) fn body_of(&self, c: u32) -> &[u16] {
+        if self.body.reach == 0 {
+            return std::slice::from_ref(&IDENTITY[c as usize]);
+        }
+        &self.body.cells[self.body.offsets[c as usize] as usize..self.body.offsets[c as usize + 1] as usize]
+    }
+
+    /// The Chebyshev distance between free cells `a` and `b`.
+    #[inline]
+    pub(crate) fn chebyshev(&self, a: u32, b: u32) -> u32 {
+        let (a, b) = (self.free_cells[a as usize], self.free_cells[b as usize]);
+        a.x.abs_diff(b.x).max(a.y.abs_diff(b.y))
+    }
+
+    /// Whether a body at free cell `at` covers free cell `cell`.
+    #[inline]
+    pub(crate) fn covers(&self, at: u32, cell: u32) -> bool {
+        at == cell || (self.body.reach != 0 && self.chebyshev(at, cell) <= self.body.reach)
+    }
+
+    /// Whether bodies at free cells `a` and `b` (distinct) overlap.
+    #[inline]
+    pub(crate) fn bodies_overlap(&self, a: u32, b: u32) -> bool {
+        a == b || (self.body.reach != 0 && self.chebyshev(a, b) <= 2 * self.body.reach)
+    }
+
+    /// Whether an obstacle may stand at free cell `to` with the human at free cell
+    /// `human` as far as the house goes (SPEC §11: its body fits on free cells and does
+    /// not cover the human); the other obstacles are the turn's to check.
+    #[inline]
+    pub(crate) fn may_stand(&self, to: u32, human: u32) -> bool {
+        self.body_fits(to) && !self.covers(to, human)
+    }
+
+    /// The number of the obstacles' sets of cells (not counting courses) whose bodies
+    /// all fit on free cells and overlap none other (SPEC §11), wherever the human is.
+    pub(crate) fn standing_sets(&self) -> u64 {
+        let per_set = self.courses_per_set() as usize;
+        (0..self.set_count())
+            .step_by(per_set)
+            .filter(|&set| {
+                let cells = self.set_cells(set as u32);
+                cells.iter().enumerate().all(|(i, &c)| {
+                    let c = u32::from(c);
+                    self.body_fits(c) && cells[..i].iter().all(|&other| !self.bodies_overlap(u32::from(other), c))
+                })
+            })
+            .count() as u64
+    }
+
+    /// Whether the obstacles at free cells `cells` stand where SPEC §11 lets them with
+    /// the human at free cell `human`: every body fits, covers not the human, and
+    /// overlaps no other.
+    pub(crate) fn bodies_stand(&self, cells: &[u32], human: u32) -> bool {
+        cells
+            .iter()
+            .enumerate()
+            .all(|(i, &c)| self.may_stand(c, human) && cells[..i].iter().all(|&other| !self.bodies_overlap(other, c)))
+    }
+}
+
+impl House {
+    /// SPEC §11's places of a situation whose cells are checked (free, in the grid):
+    /// every obstacle's body fits on free cells, covers not the human and overlaps no
+    /// other body, and the robot is in no body; at a start (`start`) the ball is in
+    /// none either. The error names the cells, prefixed `start: ` at a start.
+    pub(crate) fn check_bodies(&self, s: &Situation, start: bool) -> Result<()> {
+        if self.body.reach == 0 {
+            return Ok(());
+        }
+        let size = self.body.size;
+        let fail =
+            |reason: String| Err(Error::BodyPlace { reason: if start { format!("start: {reason}") } else { reason } });
+        let at = |c: Cell| self.free_index(c).unwrap_or(u32::MAX);
+        let cells: Vec<u32> = s.obstacles.cells().iter().map(|&c| at(c)).collect();
+        let human = at(s.human);
+        for (i, (&c, &cell)) in cells.iter().zip(s.obstacles.cells()).enumerate() {
+            if !self.body_fits(c) {
+                return fail(format!(
+                    "the obstacle at {cell}: a body of {size} x {size} cells there does not lie inside the grid on free cells (SPEC §11)"
+                ));
+            }
+            if self.covers(c, human) {
+                return fail(format!("the body of the obstacle at {cell} covers the human at {}", s.human));
+            }
+            if let Some(j) = (0..i).find(|&j| self.bodies_overlap(cells[j], c)) {
+                return fail(format!(
+                    "the bodies of the obstacles at {} and {cell} overlap ({size} x {size} cells each)",
+                    s.obstacles.cells()[j]
+                ));
+            }
+            if self.covers(c, at(s.robot)) {
+                return fail(format!("the robot at {} is in the body of the obstacle at {cell}", s.robot));
+            }
+            if let (true, Some(ball)) = (start, s.ball)
+                && self.free_index(ball).is_some_and(|b| self.covers(c, b))
+            {
+                return fail(format!("the ball at {ball} is in the body of the obstacle at {cell}"));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// `IDENTITY[i] == i`: a one-cell body's covered cell as a slice element.
+static IDENTITY: [u16; crate::world::house::MAX_FREE_CELLS] = {
+    let mut t = [0u16; crate::world::house::MAX_FREE_CELLS];
+    let mut i = 0;
+    while i < t.len() {
+        t[i] = i as u16;
+        i += 1;
+    }
+    t
+};
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Error, Parts};
+
+    /// A 7 x 5 room with one obstacle of `size` cells a side and `pace` moves, the
+    /// given start (none when empty).
+    fn room(size: u32, pace: u32, start: &str) -> Result<House> {
+        House::from_toml(&format!(
+            "width = 7\nheight = 5\n[[furniture]]\nname = 'box'\ncells = [[6, 0]]\n[obstacles]\nsize = {size}\npace = {pace}\n{start}"
+        ))
+    }
+
+    fn refusal(result: Result<House>) -> String {
+        match result {
+            Err(e @ (Error::BodyKey { .. } | Error::BodyPlace { .. })) => e.to_string(),
+            other => panic!("not refused for its body: {other:?}"),
+        }
+    }
+
+    #[test]
+    fn keys_out_of_range_are_refused_with_the_reason() {
+        assert!(refusal(room(2, 1, "")).contains("size = `2`: a body is an odd number of cells a side"));
+        assert!(refusal(room(11, 1, "")).contains("size = `11`"));
+        assert!(refusal(room(1, 0, "")).contains("pace = `0`: an obstacle makes 1 to 4 moves"));
+        assert!(refusal(room(1, 5, "")).contains("pace = `5`"));
+        // A body taller than the house fits nowhere: no start.
+        assert!(refusal(room(7, 1, "")).contains("no valid start"));
+    }
+
+    #[test]
+    fn starts_whose_bodies_do_not_fit_are_refused_by_name() {
+        let start = |o: &str, r: &str, h: &str, b: &str| {
+            format!("[start]\nrobot = {r}\nobstacle = {o}\nhuman = {h}\nball = {b}\n")
+        };
+        // At (0, 2) a 3 x 3 body leaves the grid; at (5, 1) it covers the box at (6, 0).
+        assert!(refusal(room(3, 1, &start("[0, 2]", "[4, 4]", "[6, 4]", "[3, 4]"))).contains("does not lie inside"));
+        assert!(refusal(room(3, 1, &start("[5, 1]", "[0, 4]", "[6, 4]", "[3, 4]"))).contains("does not lie inside"));
+        let covers = |r, h, b| refusal(room(3, 1, &start("[2, 2]", r, h, b)));
+        assert!(covers("[5, 4]", "[3, 3]", "[6, 4]").contains("covers the human at `(3,3)`"));
+        assert!(covers("[1, 1]", "[6, 4]", "[5, 4]").contains("the robot at `(1,1)` is in the body"));
+        assert!(covers("[5, 4]", "[6, 4]", "[3, 1]").contains("start: the ball at `(3,1)` is in the body"));
+        // Apart, it loads.
+        assert!(room(3, 1, &start("[2, 2]", "[5, 4]", "[6, 4]", "[4, 0]")).is_ok());
+    }
+
+    #[test]
+    fn a_body_of_one_cell_moving_once_is_the_one_cell_house() {
+        let plain = House::from_toml("width = 4\nheight = 3\n[obstacles]\ncount = 2\nwalk = 'heading'\n").unwrap();
+        let keyed =
+            House::from_toml("width = 4\nheight = 3\n[obstacles]\ncount = 2\nwalk = 'heading'\nsize = 1\npace = 1\n")
+                .unwrap();
+        assert_eq!((keyed.body_size(), keyed.pace(), keyed.body_summary()), (1, 1, None));
+        assert_eq!(keyed.valid_start_count(), plain.valid_start_count());
+        let (mut a, mut b) = (Vec::new(), Vec::new());
+        for set in 0..plain.set_count() as u32 {
+            plain.obstacle_law(3, set, &mut a);
+            keyed.obstacle_law(3, set, &mut b);
+            assert_eq!(a, b, "set {set}");
+        }
+    }
+
+    #[test]
+    fn bodies_cover_their_square_and_the_counts_follow() {
+        let house = room(3, 2, "").unwrap();
+        assert_eq!(house.body_summary().as_deref(), Some("3 x 3 cells, 2 moves a step"));
+        // A 3 x 3 body fits where its cell is one cell from every edge and the box's
+        // neighbours are clear: x in 1..=5, y in 1..=3, less (5, 1).
+        assert_eq!(house.body_cells_count(), 14);
+        let at = |x, y| house.free_index(Cell::new(x, y)).unwrap();
+        assert!(house.set_has(at(2, 2), at(3, 3)) && house.set_has(at(2, 2), at(1, 1)));
+        assert!(!house.set_has(at(2, 2), at(4, 2)));
+        // Every valid start counted once: the count against a walk over every state.
+        let mut valid = 0u64;
+        for human in 0..house.free_cells().len() as u32 {
+            for ball in 0..house.held() {
+                for obstacle in 0..house.set_count() as u32 {
+                    for robot in 0..house.free_cells().len() as u32 {
+                        valid += u64::from(house.is_valid_start(Parts { robot, obstacle, human, ball }));
+                    }
+                }
+            }
+        }
+        assert_eq!(house.valid_start_count(), valid);
+        let by_slices: u64 = (0..house.free_cells().len() as u32)
+            .flat_map(|h| (0..=house.held()).map(move |b| (h, b)))
+            .map(|(h, b)| house.slice_start_count(h, b))
+            .sum();
+        assert_eq!(by_slices, valid);
+    }
+
+    #[test]
+    fn uniform_starts_with_bodies_are_valid_and_reach_every_start() {
+        let house = room(3, 1, "").unwrap();
+        let n = house.valid_start_count();
+        let mut seen = std::collections::HashSet::new();
+        // 25 draws a start: one missed has probability about e^-25 n.
+        let mut rng = <rand_pcg::Pcg64Mcg as rand::SeedableRng>::seed_from_u64(5);
+        for _ in 0..25 * n {
+            let p = house.uniform_start_from(rand::Rng::next_u64(&mut rng));
+            assert!(house.is_valid_start(p), "{p:?}");
+            seen.insert(p);
+        }
+        assert_eq!(seen.len() as u64, n);
+    }
+}
