@@ -144,15 +144,9 @@ fn three_obstacles_reproduce_every_vector() {
 fn obstacles_that_keep_their_heading_reproduce_every_vector() {
     let house = House::from_toml(include_str!("vectors/heading-2.toml")).unwrap();
     assert_eq!((house.obstacle_count(), house.walk().name()), (2, "heading"));
-    // Line 2 lists its obstacles out of reading order, (5,1) heading left before (4,1),
-    // and its outcomes are those of (5,1) moving first (blocked by (4,1), so uniform
-    // over its 3 open sides; then (4,1) with 4 open sides once (5,1) left). SPEC §9 and
-    // §10 move them in the reading order of their cells, (4,1) first: after it moves
-    // left, (5,1)'s heading is open and kept with 0.9 * (0.6 + 0.1). The line is the
-    // file's mistake, not the rule's; every other line agrees, lines 4 and 5 (also
-    // listed out of order, their obstacles apart) among them.
-    let (lines, failed) = vector_lines(&house, include_str!("vectors/transitions-heading.jsonl"));
-    assert_eq!((lines, failed), (400, vec![2]));
+    // Lines 2, 4 and 5 list their obstacles out of reading order; their outcomes are
+    // those of SPEC §9 and §10, the obstacles moving in the reading order of their cells.
+    assert_eq!(check_vectors(&house, include_str!("vectors/transitions-heading.jsonl")), 400);
 }
 
 #[test]
