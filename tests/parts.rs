@@ -35,7 +35,16 @@ fn parts_trained_apart_and_merged_give_the_whole_file() {
     ] {
         assert!(rows(path("whole.sqlite").as_ref(), sql) == rows(path("merged.sqlite").as_ref(), sql), "{sql}");
     }
-    assert_eq!(merged["runs"][0]["eval"]["success"], whole["runs"][0]["eval"]["success"]);
+    // Each run's evaluation summary is the whole training's, key for key: the rates and
+    // the mean steps of the successes, of the parts' counts together (not of either
+    // part, whose successes differ in number and length).
+    for run in 0..2 {
+        let (m, w) = (&merged["runs"][run]["eval"], &whole["runs"][run]["eval"]);
+        assert_eq!(m, w, "run {run}");
+        let steps = |s: &serde_json::Value| s["runs"][run]["eval"]["mean_steps"].as_f64().unwrap();
+        assert!(steps(&whole) > 1.0, "{w}");
+        assert_ne!(steps(&a), steps(&b), "parts whose mean steps differ: a mean of one part would not do");
+    }
 
     // One human's part of the whole file, evaluated alone: its episodes only.
     let o = househelper(&["eval", &path("whole.sqlite"), "--humans", "10-19", "--episodes", "5000", "--json"]);

@@ -11,20 +11,16 @@ pub(crate) fn run(args: &MergeArgs) -> anyhow::Result<()> {
         .runs()
         .iter()
         .map(|r| {
-            let e = &r.evaluation;
             serde_json::json!({
                 "run_id": r.run_id,
                 "seed": r.seed,
                 "episodes": r.episodes,
                 "steps": r.steps,
                 "visited_states": r.visited_states,
-                "eval": {
-                    "episodes": e.episodes,
-                    "success": e.success_rate(),
-                    "collision": e.collision_rate(),
-                    "empty_handed": e.empty_handed_rate(),
-                    "timeout": e.timeout_rate(),
-                },
+                // The one summary of an evaluation, as `train --json` gives it: of the
+                // parts' counts summed, so that `mean_steps` is the whole training's
+                // (the successes' steps over the successes).
+                "eval": r.evaluation.summary(),
                 "is_default": r.is_default,
             })
         })
