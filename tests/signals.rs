@@ -251,51 +251,93 @@ fn sigkill_at_any_moment_leaves_the_old_file_or_a_complete_new_one() {
     let new = learned(&out);
     std::fs::write(&out, &old).unwrap();
 
-    let (mut kept_old, mut got_new, mut during_write) = (0, 0, 0);
-    // Ten kills spread over the whole command, four while the new file is being
-    // written (its temporary file exists), and one when it should be done.
-    let moments: Vec<(bool, Duration)> = (0..10)
-        .map(|i| (false, whole.mul_f64(f64::from(i) / 10.0)))
-        .chain((0..4).map(|i| (true, Duration::from_millis(40 * i))))
-        .chain([(false, whole * 2)])
-        .collect();
-    for &(in_write, delay) in &moments {
-        let mut child = Command::new(env!("CARGO_BIN_EXE_househelper"))
+    let spawn_train = || {
+        Command::new(env!("CARGO_BIN_EXE_househelper"))
             .args(train("2"))
             .stdout(Stdio::null())
             .stderr(Stdio::null())
             .spawn()
-            .unwrap();
-        if in_write {
-            while temporary_files(dir.path()).is_empty() && child.try_wait().unwrap().is_none() {
-                std::thread::sleep(Duration::from_millis(2));
-            }
-        }
-        std::thread::sleep(delay);
-        let writing = !temporary_files(dir.path()).is_empty();
-        child.kill().unwrap();
-        let status = child.wait().unwrap();
-        let bytes = std::fs::read(&out).unwrap();
-        if bytes == old {
-            kept_old += 1;
-        } else {
+            .unwrap()
+    };
+    // After each kill: the old file or the complete new one, and never a temporary
+    // file in place of the target (a killed writer leaves its own behind, removed here).
+    let settle = |when: &str| -> bool {
+        let kept = std::fs::read(&out).unwrap() == old;
+        if !kept {
             assert_complete(&out);
-            assert!(learned(&out) == new, "after a kill at {delay:?} the file is the complete new one ({status})");
-            got_new += 1;
+            assert!(learned(&out) == new, "after a kill {when} the file is the complete new one");
         }
-        during_write += usize::from(writing && status.code().is_none());
-        // A killed writer leaves its temporary file behind, never the target.
         for tmp in temporary_files(dir.path()) {
             std::fs::remove_file(tmp).unwrap();
         }
         std::fs::write(&out, &old).unwrap();
+        kept
+    };
+
+    // Ten kills spread over the whole command (the moments come from the clock; what
+    // each kill must leave does not depend on where it lands).
+    let (mut kept_old, mut got_new) = (0, 0);
+    for i in 0..10 {
+        let delay = whole.mul_f64(f64::from(i) / 10.0);
+        let mut child = spawn_train();
+        std::thread::sleep(delay);
+        child.kill().unwrap();
+        let status = child.wait().unwrap();
+        if settle(&format!("at {delay:?} ({status})")) {
+            kept_old += 1;
+        } else {
+            got_new += 1;
+        }
     }
-    assert_eq!(kept_old + got_new, moments.len());
-    assert!(during_write >= 1, "at least one kill hit the write");
-    eprintln!(
-        "{} kills survived: {kept_old} left the old file, {got_new} the new one, {during_write} hit the write",
-        moments.len()
-    );
+
+    // Kills in the middle of the write, for certain: the child is stopped (SIGSTOP) as
+    // soon as its temporary file appears, and killed while stopped; where the file is
+    // still there then, the rename had not happened and the target must be the old file
+    // to the byte. A write that ends between the sighting and the stop is no such kill
+    // (checked as any other); at most 20 tries to land 3.
+    let mut mid_write = 0;
+    for _ in 0..20 {
+        if mid_write == 3 {
+            break;
+        }
+        let mut child = spawn_train();
+        let mut ended = false;
+        while writes(dir.path()).is_empty() && !ended {
+            ended = child.try_wait().unwrap().is_some();
+            std::thread::sleep(Duration::from_millis(1));
+        }
+        if !ended {
+            // A child that exits between the look and the stop stays unreaped: harmless.
+            signal(&child, "STOP");
+        }
+        let writing = writes(dir.path()).len() == 1;
+        let _ = child.kill();
+        let status = child.wait().unwrap();
+        if writing {
+            assert_eq!(status.code(), None, "killed, not exited");
+            assert_eq!(temporary_files(dir.path()), writes(dir.path()), "its temporary file left behind");
+            assert!(settle("in the middle of the write"), "a kill in the middle of the write leaves the old file");
+            mid_write += 1;
+        } else {
+            settle("just after the write");
+        }
+    }
+    assert!(mid_write >= 1, "no kill landed in the middle of the write in 20 tries");
+
+    // And left to finish, the command leaves the complete new file and no temporary one.
+    let status = spawn_train().wait().unwrap();
+    assert!(status.success());
+    assert!(temporary_files(dir.path()).is_empty());
+    assert!(!settle("after the command ended"), "the finished command leaves the new file");
+    eprintln!("10 kills over the command: {kept_old} left the old file, {got_new} the new one; {mid_write} mid-write");
+}
+
+/// The temporary file of a policy file being written (not the one the output check
+/// makes and removes before training).
+fn writes(dir: &Path) -> Vec<PathBuf> {
+    let mut found = temporary_files(dir);
+    found.retain(|p| p.to_string_lossy().ends_with(".sqlite.tmp"));
+    found
 }
 
 #[test]
