@@ -6,53 +6,122 @@ use househelper_core::{DEFAULT_LAYOUT_TOML, FurnitureSpec, House, Layout, StartS
 use proptest::prelude::*;
 
 /// The rules of a valid layout (README "Layout files", SPEC §1-2), written out
-/// directly on the grid: `Some((free cells, ball cells))` when valid.
-fn oracle(layout: &Layout) -> Option<(usize, usize)> {
+/// directly on the grid: `Ok((free cells, ball cells))` when valid, else the message of
+/// the first rule it breaks, in the order the house checks them (the size; each piece
+/// in turn, its name, then its cells; the start's obstacle keys and the obstacles; the
+/// counts of cells; the start's cells outside, on furniture, then shared).
+fn oracle(layout: &Layout) -> Result<(usize, usize), String> {
     let (w, h) = (layout.width, layout.height);
-    if !(1..=256).contains(&w) || !(1..=256).contains(&h) {
-        return None;
+    if w < 1 || h < 1 {
+        return Err(format!("house size `{w}x{h}` is empty: width and height must be at least 1"));
+    }
+    if w > 256 || h > 256 {
+        return Err(format!("house size `{w}x{h}` is too large: width and height must be at most 256"));
     }
     let inside = |[x, y]: [i64; 2]| (0..w).contains(&x) && (0..h).contains(&y);
-    let mut blocked = vec![false; (w * h) as usize];
+    let outside = |what: &str, [x, y]: [i64; 2]| format!("{what} cell `({x},{y})` is outside the {w}x{h} house");
+    // The piece on each cell, by its number.
+    let mut piece_at: Vec<Option<usize>> = vec![None; (w * h) as usize];
     for (i, piece) in layout.furniture.iter().enumerate() {
-        let named_before = layout.furniture[..i].iter().any(|p| p.name == piece.name);
-        if piece.name.trim().is_empty() || named_before || piece.cells.is_empty() {
-            return None;
+        let name = &piece.name;
+        if name.trim().is_empty() {
+            return Err(format!("furniture number {} has an empty name", i + 1));
+        }
+        if layout.furniture[..i].iter().any(|p| &p.name == name) {
+            return Err(format!("furniture name `{name}` is used twice"));
+        }
+        if piece.cells.is_empty() {
+            return Err(format!("furniture `{name}` has no cells"));
         }
         for &Xy(c) in &piece.cells {
-            if !inside(c) || std::mem::replace(&mut blocked[(c[1] * w + c[0]) as usize], true) {
-                return None;
+            if !inside(c) {
+                return Err(outside(&format!("furniture `{name}`"), c));
+            }
+            let [x, y] = c;
+            match piece_at[(y * w + x) as usize].replace(i) {
+                Some(j) if j == i => return Err(format!("furniture `{name}` lists cell `({x},{y})` twice")),
+                Some(j) => {
+                    let first = &layout.furniture[j].name;
+                    return Err(format!("furniture `{first}` and `{name}` overlap at cell `({x},{y})`"));
+                }
+                None => {}
             }
         }
     }
-    let free = |[x, y]: [i64; 2]| inside([x, y]) && !blocked[(y * w + x) as usize];
+    let obstacle = match &layout.start {
+        None => None,
+        Some(s) => match (&s.obstacle, &s.obstacles) {
+            (Some(o), None) => Some(*o),
+            (None, Some(list)) if list.len() == 1 => Some(list[0]),
+            (Some(_), Some(_)) => return Err(start_keys(", not both")),
+            (None, None) => return Err(start_keys(", and it gives neither")),
+            (None, Some(list)) => return Err(format!("{} obstacles: the oracle reads one", list.len())),
+        },
+    };
+    if let Some(o) = &layout.obstacles {
+        // The layouts drawn here give one obstacle, staying put with a probability in [0, 1).
+        if let Some(k) = o.count.filter(|&k| k != 1) {
+            return Err(format!("{k} obstacles: the oracle reads one"));
+        }
+        if let Some(p) = o.stay.filter(|p| !(0.0..1.0).contains(p)) {
+            return Err(format!("obstacle stay probability `{p}` must be a number in [0, 1)"));
+        }
+    }
+    let furniture = |[x, y]: [i64; 2]| piece_at[(y * w + x) as usize].map(|i| &layout.furniture[i].name);
+    let free = |c: [i64; 2]| inside(c) && furniture(c).is_none();
     let ball_cell =
         |[x, y]: [i64; 2]| free([x, y]) || [[x, y - 1], [x, y + 1], [x - 1, y], [x + 1, y]].into_iter().any(free);
     let cells = || (0..h).flat_map(move |y| (0..w).map(move |x| [x, y]));
     let n_free = cells().filter(|&c| free(c)).count();
-    let n_ball = cells().filter(|&c| inside(c) && ball_cell(c)).count();
-    if n_free < 3 || n_ball < 4 || n_free > 4096 {
-        return None;
+    let n_ball = cells().filter(|&c| ball_cell(c)).count();
+    if n_free < 3 || n_ball < 4 {
+        return Err(format!(
+            "house has {n_free} free cells and {n_ball} ball cells: a start needs 3 distinct free cells and a ball cell apart from them"
+        ));
     }
-    if let Some(o) = &layout.obstacles {
-        // The layouts drawn here give one obstacle, staying put with a probability in [0, 1).
-        if o.count.is_some_and(|k| k != 1) || o.stay.is_some_and(|p| !(0.0..1.0).contains(&p)) {
-            return None;
+    if n_free > 4096 {
+        return Err(format!(
+            "house has {n_free} free cells; at most 4096 are supported (its tables of the obstacles' moves grow with the square of the free cells): a coarser grid"
+        ));
+    }
+    if let (Some(s), Some(Xy(o))) = (&layout.start, obstacle) {
+        let [r, hu, b] = [s.robot.0, s.human.0, s.ball.0];
+        for (what, c) in [("obstacle", o), ("robot", r), ("human", hu), ("ball", b)] {
+            if !inside(c) {
+                return Err(outside(what, c));
+            }
+        }
+        let at = |[x, y]: [i64; 2]| format!("`({x},{y})`");
+        if !ball_cell(b) {
+            let on = furniture(b).unwrap();
+            return Err(format!(
+                "ball cell {} on furniture `{on}` has no free neighbour: the robot could never reach it",
+                at(b)
+            ));
+        }
+        for (what, c) in [("obstacle", o), ("robot", r), ("human", hu)] {
+            if let Some(on) = furniture(c) {
+                return Err(format!("{what} cell {} is on furniture `{on}`", at(c)));
+            }
+        }
+        for (first, second, a, b) in [
+            ("robot", "obstacle", r, o),
+            ("robot", "human", r, hu),
+            ("obstacle", "human", o, hu),
+            ("ball", "robot", b, r),
+            ("ball", "human", b, hu),
+        ] {
+            if a == b {
+                return Err(format!("{first} and {second} are both at cell {}", at(a)));
+            }
         }
     }
-    if let Some(s) = &layout.start {
-        let obstacle = match (&s.obstacle, &s.obstacles) {
-            (Some(o), None) => *o,
-            (None, Some(list)) if list.len() == 1 => list[0],
-            _ => return None,
-        };
-        let [r, o, hu, b] = [s.robot.0, obstacle.0, s.human.0, s.ball.0];
-        let apart = r != o && r != hu && o != hu && b != r && b != hu;
-        if !(free(r) && free(o) && free(hu) && inside(b) && ball_cell(b) && apart) {
-            return None;
-        }
-    }
-    Some((n_free, n_ball))
+    Ok((n_free, n_ball))
+}
+
+/// The refusal of a start that does not give its obstacle once.
+fn start_keys(found: &str) -> String {
+    format!("the start must give its obstacles once: `obstacle = [x, y]` or `obstacles = [[x, y], ...]`{found}")
 }
 
 /// Small layouts, valid or not: sizes from -1 to 6, cells one past every edge,
@@ -159,10 +228,11 @@ proptest! {
         let expected = oracle(&layout);
         let built = House::from_layout(layout.clone());
         match (built, expected) {
-            (Ok(house), Some((free, ball))) => check_house(&house, free, ball)?,
-            (Err(e), None) => prop_assert!(!e.to_string().is_empty()),
-            (Ok(_), None) => prop_assert!(false, "accepted an invalid layout: {:?}", layout),
-            (Err(e), Some(_)) => prop_assert!(false, "refused a valid layout ({}): {:?}", e, layout),
+            (Ok(house), Ok((free, ball))) => check_house(&house, free, ball)?,
+            // Refused with the message of the rule it breaks, naming its values.
+            (Err(e), Err(reason)) => prop_assert_eq!(e.to_string(), reason, "{:?}", layout),
+            (Ok(_), Err(reason)) => prop_assert!(false, "accepted an invalid layout ({}): {:?}", reason, layout),
+            (Err(e), Ok(_)) => prop_assert!(false, "refused a valid layout ({}): {:?}", e, layout),
         }
     }
 
@@ -189,11 +259,11 @@ proptest! {
         let expected = oracle(&layout);
         match House::from_layout(layout.clone()) {
             Ok(house) => {
-                prop_assert!(expected.is_some(), "accepted an invalid layout: {:?}", layout);
+                prop_assert!(expected.is_ok(), "accepted an invalid layout ({:?}): {:?}", expected, layout);
                 let again = House::from_toml(&house.to_toml()).unwrap();
                 prop_assert_eq!(again.layout(), house.layout());
             }
-            Err(e) => prop_assert!(expected.is_none(), "refused a valid layout ({}): {:?}", e, layout),
+            Err(e) => prop_assert_eq!(Err(e.to_string()), expected, "{:?}", layout),
         }
     }
 }
