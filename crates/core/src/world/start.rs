@@ -229,8 +229,21 @@ mod tests {
 
     #[test]
     fn layout_start_is_table_1() {
+        // SPEC §2: the Table 1 start is robot (0,0), human (4,4), obstacle (5,1) and
+        // ball (8,4), whatever the draw.
         let h = House::default();
+        let table_1 = crate::Situation {
+            robot: crate::Cell::new(0, 0),
+            obstacles: crate::Obstacles::one(crate::Cell::new(5, 1)),
+            human: crate::Cell::new(4, 4),
+            ball: Some(crate::Cell::new(8, 4)),
+        };
         let mut rng = Pcg64Mcg::seed_from_u64(1);
-        assert_eq!(StartDistribution::Layout.sample(&h, &mut rng), h.start_parts().unwrap());
+        for _ in 0..100 {
+            assert_eq!(h.situation(StartDistribution::Layout.sample(&h, &mut rng)), table_1);
+        }
+        for word in [0, u64::MAX] {
+            assert_eq!(h.situation(StartDistribution::Layout.from_word(&h, word)), table_1);
+        }
     }
 }
