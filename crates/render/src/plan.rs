@@ -530,9 +530,21 @@ mod tests {
             human: cell(2),
             ball: None,
         };
+        // At 80 px a cell: 32 + 210 * 80 + 16 px wide, past the 16,384 px limit.
         let err = render_rgb(&house, &s, &Paths::default(), 80).unwrap_err();
-        assert!(matches!(err, Error::Size { .. }), "{err}");
-        assert!(render_rgb(&house, &s, &Paths::default(), 16).is_ok());
+        assert!(matches!(err, Error::Size { width: 16_848, height: 160, min: 1, max: 16_384 }), "{err}");
+        assert_eq!(err.to_string(), "picture size `16848x160` px is out of range: each side must be 1 to 16384 px");
+        // At 16 px a cell: 6 + 210 * 16 + 3 px wide, within it, drawn at that size.
+        let image = render_rgb(&house, &s, &Paths::default(), 16).unwrap();
+        assert_eq!((image.width, image.height), (3369, 31));
+        assert_eq!(image.rgb.len(), 3369 * 31 * 3);
+        // Drawn, not only sized: the wall's cells are painted unlike the free ones.
+        let g = PlanGeometry::new(&house, 16, false);
+        let at = |x| {
+            let (px, py) = g.centre(cell(x));
+            image.pixel(px as u32, py as u32)
+        };
+        assert_ne!(at(150), at(50), "the wall is drawn");
     }
 
     #[test]
