@@ -3,11 +3,13 @@
 
 from __future__ import annotations
 
+import _thread
 import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
+import pytest
 
 import househelper as hh
 
@@ -47,29 +49,44 @@ def test_many_threads_on_one_policy_answer_as_one_thread(policy: hh.Policy) -> N
         assert batch == expect_batch, f"thread {k}: best_actions differs"
 
 
+#: Episodes of the training that another thread interrupts: seconds of work, never
+#: done before the interrupt when the GIL is released (it comes after some
+#: milliseconds), and done, the test failed, when it is held.
+LONG_TRAINING = 20_000_000
+
+
 def test_train_lets_other_threads_run() -> None:
+    """Another Python thread runs while ``train`` works: it counts 20 of its own ticks
+    (1 ms sleeps) while the main thread is inside the call, then interrupts the
+    training as Ctrl-C would. With the GIL held through the training it could tick at
+    most about once at the call's edges, never 20 times inside: the training would
+    run to its end and return instead of raising. No clock is read."""
+    inside = threading.Event()
+    stop = threading.Event()
     ticks = 0
-    done = threading.Event()
 
-    def count() -> None:
+    def tick() -> None:
         nonlocal ticks
-        while not done.is_set():
-            ticks += 1
-            time.sleep(0.001)
+        while not stop.is_set():
+            if not inside.wait(timeout=0.05):
+                continue
+            while inside.is_set() and ticks < 20:
+                time.sleep(0.001)
+                ticks += inside.is_set()
+            if ticks == 20:
+                _thread.interrupt_main()
+                return
 
-    counter = threading.Thread(target=count)
-    counter.start()
+    ticker = threading.Thread(target=tick)
+    ticker.start()
     try:
-        before = ticks
-        start = time.perf_counter()
-        training = hh.train(1_000_000, 1, seed=5, eval_episodes=100)
-        seconds = time.perf_counter() - start
-        during = ticks - before
+        with pytest.raises(KeyboardInterrupt):
+            inside.set()
+            try:
+                hh.train(LONG_TRAINING, 1, seed=5, eval_episodes=100)
+            finally:
+                inside.clear()
     finally:
-        done.set()
-        counter.join()
-    assert len(training) == 1
-    # The other thread woke about once a millisecond throughout: with the GIL held it
-    # would not have run at all until train returned.
-    assert seconds > 0.05, "training long enough to tell"
-    assert during >= 20, f"the other thread ran {during} times in {seconds:.2f} s of training"
+        stop.set()
+        ticker.join()
+    assert ticks == 20, f"the other thread ticked {ticks} times inside train"
