@@ -7,10 +7,10 @@ import inspect
 import json
 import os
 import re
+import select
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -166,20 +166,52 @@ def test_existing_files_are_never_lost(tmp_path: Path) -> None:
     assert sorted(p.name for p in tmp_path.iterdir()) == ["notes.sqlite", "p.sqlite"], "no temporary files left"
 
 
+#: The child of the Ctrl-C test: a thread says `training` once the main thread has
+#: been inside ``train`` for 20 of its ticks (1 ms sleeps; with the GIL released
+#: there, as ``test_threads`` shows), so that the Ctrl-C comes during the training,
+#: not before it; then says where the interrupt came out.
+CTRL_C_CHILD = """
+import threading, time, househelper as hh
+inside = threading.Event()
+def announce():
+    inside.wait()
+    for _ in range(20):
+        time.sleep(0.001)
+        if not inside.is_set():
+            return
+    print("training", flush=True)
+threading.Thread(target=announce, daemon=True).start()
+inside.set()
+try:
+    hh.train(1e9, out=OUT)
+except KeyboardInterrupt:
+    print("interrupted in train", flush=True)
+    raise
+finally:
+    inside.clear()
+print("train returned", flush=True)
+"""
+
+
 def test_ctrl_c_stops_training_and_writes_nothing(tmp_path: Path) -> None:
     out = tmp_path / "p.sqlite"
-    script = (
-        "import sys, househelper as hh\n"
-        "print('training', flush=True)\n"
-        f"hh.train(1e9, out={str(out)!r})\n"
-    )
+    script = CTRL_C_CHILD.replace("OUT", repr(str(out)))
     proc = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    assert proc.stdout is not None and proc.stdout.readline() == "training\n"
-    time.sleep(1.0)  # into the training loop (not an assertion on time)
-    proc.send_signal(signal.SIGINT)
-    _, err = proc.communicate(timeout=120)
-    assert proc.returncode != 0 and "KeyboardInterrupt" in err, err
-    assert not out.exists() and list(tmp_path.iterdir()) == []
+    try:
+        assert proc.stdout is not None
+        ready, _, _ = select.select([proc.stdout], [], [], 120)
+        assert ready, "the child never said it was inside train"
+        assert proc.stdout.readline() == "training\n"
+        proc.send_signal(signal.SIGINT)
+        rest, err = proc.communicate(timeout=120)
+    finally:
+        proc.kill()
+        proc.wait()
+    # Out of train itself, as KeyboardInterrupt, the child then ended by it: the
+    # training stopped, and nothing was written, not even a temporary file.
+    assert rest == "interrupted in train\n", (rest, err)
+    assert proc.returncode != 0 and err.rstrip().endswith("KeyboardInterrupt"), err
+    assert list(tmp_path.iterdir()) == []
 
 
 #: Values just past each limit of the training pipeline, as (command-line flag, Python
