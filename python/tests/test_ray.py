@@ -259,19 +259,47 @@ def test_what_can_be_checked_is_refused_before_ray_starts(
         distributed.plan_slices(on_demand, tasks=0)
 
 
-def test_a_bad_address_is_an_error_within_its_bound(no_ray: None, tmp_path: Path) -> None:
+class _Clock:
+    """``time`` for ``househelper.distributed``: it moves only when the connection's
+    retry loop sleeps, so that the loop's wait is counted, not timed, and a loop that
+    retried past its bound fails at once instead of hanging."""
+
+    def __init__(self) -> None:
+        self.now = 0.0
+        self.sleeps = 0
+
+    def monotonic(self) -> float:
+        return self.now
+
+    def perf_counter(self) -> float:
+        return self.now
+
+    def sleep(self, seconds: float) -> None:
+        self.sleeps += 1
+        assert self.sleeps <= 100, "retried past its bound"
+        self.now += seconds
+
+
+def test_a_bad_address_is_an_error_within_its_bound(
+    no_ray: None, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
     small: dict[str, Any] = {"house": _small_house(), "out": tmp_path / "p.sqlite", "quiet": True, "connect_timeout": 0.5}
-    # Nothing listening, and a port that takes connections but is not Ray's.
+    # Nothing listening, and a port that takes connections but is not Ray's: each is
+    # tried again until the bound has passed on the loop's clock, then refused.
     with socket.socket() as mute:
         mute.bind(("127.0.0.1", 0))
         mute.listen()
         for address in ("127.0.0.1:1", "127.0.0.1:%d" % mute.getsockname()[1]):
-            clock = time.perf_counter()
+            clock = _Clock()
+            monkeypatch.setattr(distributed, "time", clock)
             with pytest.raises(hh.RayConnectionError, match=rf"no Ray cluster answered at `{address}`.* within 0.5 s"):
                 distributed.train(1000, address=address, **small)
-            assert time.perf_counter() - clock < 60, "an error within its bound, where it used to retry forever"
+            assert clock.sleeps >= 1 and clock.now == pytest.approx(0.5), "retried for its bound, and no longer"
+    clock = _Clock()
+    monkeypatch.setattr(distributed, "time", clock)
     with pytest.raises(hh.RayConnectionError, match=r"`127.0.0.1:1`"):
         hh.sweep({"alpha": 0.5}, 1000, address="127.0.0.1:1", connect_timeout=0.5, storage_path=tmp_path, quiet=True)
+    assert clock.sleeps >= 1 and clock.now == pytest.approx(0.5)
     assert not ray.is_initialized() and not (tmp_path / "p.sqlite").exists()
 
 
@@ -445,27 +473,37 @@ def _kill_first_part(killed: list[int], stop: threading.Event) -> None:
         time.sleep(0.005)
 
 
+#: Tries of the killed-worker test: the killer races the parts, and a try whose parts
+#: all ended before it saw one kills nothing (each try must still make the file).
+KILL_TRIES = 3
+
+
 def test_a_killed_worker_changes_no_bit(local_ray: None, tmp_path: Path, capfd: pytest.CaptureFixture[str]) -> None:
     one = _one_machine(tmp_path, KILLED_EPISODES)
-    killed: list[int] = []
-    stop = threading.Event()
-    killer = threading.Thread(target=_kill_first_part, args=(killed, stop), daemon=True)
-    steps: list[distributed.Progress] = []
-    killer.start()
-    try:
-        trained = distributed.train(
-            KILLED_EPISODES, 2, seed=11, house=_small_house(), eval_episodes=EVAL_EPISODES,
-            out=tmp_path / "two.sqlite", workers=2, parts=2, progress=steps.append,
-        )  # fmt: skip
-    finally:
-        stop.set()
-        killer.join()
-    assert killed, "no worker was seen training a part"
+    out = tmp_path / "two.sqlite"
+    for _ in range(KILL_TRIES):
+        killed: list[int] = []
+        stop = threading.Event()
+        killer = threading.Thread(target=_kill_first_part, args=(killed, stop), daemon=True)
+        steps: list[distributed.Progress] = []
+        killer.start()
+        try:
+            trained = distributed.train(
+                KILLED_EPISODES, 2, seed=11, house=_small_house(), eval_episodes=EVAL_EPISODES,
+                out=out, force=True, workers=2, parts=2, progress=steps.append,
+            )  # fmt: skip
+        finally:
+            stop.set()
+            killer.join()
+        _assert_same_bits(one, out, trained)
+        if killed:
+            break
+    assert killed, f"no worker was seen training a part in {KILL_TRIES} tries"
     assert killed[0] not in {s.worker_pid for s in steps}, "the killed worker's part was tried again elsewhere"
-    _assert_same_bits(one, tmp_path / "two.sqlite", trained)
-    # Ray's message of the retry (its raylet's, printed here) names the part.
+    # Ray's message of the retry (its raylet's, printed here) names the part: waited
+    # for, as Ray prints it when it will.
     printed, clock = "", time.perf_counter()
-    while "will be retried" not in printed and time.perf_counter() - clock < 30:
+    while "will be retried" not in printed and time.perf_counter() - clock < 60:
         printed += "".join(capfd.readouterr())
         time.sleep(0.1)
     assert re.search(r"Task househelper part [12]/2 failed\. There are 3 retries remaining", printed), printed
@@ -624,12 +662,13 @@ def test_an_asha_sweep_stops_trials_early(local_ray: None, tmp_path: Path) -> No
 def test_a_two_node_cluster_on_the_loopback_makes_the_one_machine_file(two_nodes: Cluster, tmp_path: Path) -> None:
     one = _one_machine(tmp_path)
     steps: list[distributed.Progress] = []
-    clock = time.perf_counter()
+    # Joining the cluster used to hang for more than 10 minutes: the module's bound
+    # (``bounded``: TEST_SECONDS, then faulthandler's exit) fails a hang, with no
+    # assertion on how fast a loaded machine joins.
     trained = distributed.train(
         EPISODES, 2, seed=11, house=_small_house(), eval_episodes=EVAL_EPISODES, out=tmp_path / "two.sqlite",
         address=two_nodes.address, workers=2, progress=steps.append,
     )  # fmt: skip
-    assert time.perf_counter() - clock < 120, "joined, where it used to hang for more than 10 minutes"
     _assert_same_bits(one, tmp_path / "two.sqlite", trained)
     assert len({s.node for s in steps if s.node is not None}) == 2, "parts trained on both nodes"
     assert not ray.is_initialized(), "train() leaves the cluster it joined"
