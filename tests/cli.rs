@@ -98,6 +98,13 @@ fn bad_layouts_are_named_errors() {
             "robot and obstacle are both at cell `(0,0)`",
         ),
         (b"width = 9\nheight = 5\n\xff\xfe\n", "not UTF-8"),
+        // SPEC §11: a body's size and pace, and a start whose body covers the human.
+        (b"width = 9\nheight = 5\n[obstacles]\nsize = 4\n", "size = `4`: a body is an odd number of cells a side"),
+        (b"width = 9\nheight = 5\n[obstacles]\npace = 9\n", "pace = `9`: an obstacle makes 1 to 4 moves"),
+        (
+            b"width = 9\nheight = 5\n[obstacles]\nsize = 3\n[start]\nrobot=[8,4]\nobstacle=[2,2]\nhuman=[3,3]\nball=[6,0]\n",
+            "start: the body of the obstacle at `(2,2)` covers the human at `(3,3)`",
+        ),
     ];
     for (i, (text, message)) in cases.iter().enumerate() {
         let path = dir.path().join(format!("bad{i}.toml"));

@@ -264,7 +264,9 @@ pub enum Error {
     /// A situation (a start, or one a policy is asked about) whose obstacles' bodies
     /// (SPEC §11) do not fit: off the free cells, over the human, over each other, or
     /// over the robot (or, at a start, the ball).
-    #[error("{reason}")]
+    #[error(
+        "{reason}: each obstacle's body (its `size` x `size` square) must lie on free cells, apart from the other bodies, the human and the robot (at a start the ball too); `househelper layout FILE --plan` draws the house"
+    )]
     BodyPlace {
         /// What is wrong, with the cells.
         reason: String,

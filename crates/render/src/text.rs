@@ -15,6 +15,10 @@ const OBJECTS: [(char, &str, &str); 4] = {
     [(r.0, "1;34", r.1), (o.0, "1;31", o.1), (h.0, "1;32", h.1), (b.0, "1;33", b.1)]
 };
 
+/// The letter and ANSI colour of a cell in an obstacle's body but not its own (SPEC
+/// §11).
+const BODY: (char, &str) = ('+', "31");
+
 /// The ANSI colour of a furniture letter (on the piece's background).
 const FURNITURE: &str = "30";
 
@@ -58,7 +62,11 @@ fn grid_text(house: &House, letters: &[char], s: &Situation, ansi: bool) -> Stri
         for x in 0..width {
             let cell = Cell::new(x, y);
             let piece = piece_at[(y * width + x) as usize];
-            let (glyph, colour) = glyph(s, cell, piece.map(|i| letters[i]));
+            let (glyph, colour) = match glyph(s, cell, piece.map(|i| letters[i])) {
+                // SPEC §11: the rest of an obstacle's body.
+                ('.', _) if house.body_size() > 1 && house.in_body(s, cell) => BODY,
+                other => other,
+            };
             out.push(' ');
             out.push_str(&pad);
             let background = piece.filter(|_| ansi).map(|i| furniture_ansi(&pieces[i].name, i));
@@ -75,6 +83,10 @@ fn legend(house: &House, letters: &[char], ansi: bool) -> String {
     let objects = OBJECTS.iter().map(|&(letter, colour, name)| (letter, colour, None, name));
     let pieces = house.layout().furniture.iter().zip(letters).enumerate();
     let pieces = pieces.map(|(i, (p, &letter))| (letter, FURNITURE, Some(furniture_ansi(&p.name, i)), &*p.name));
+    let size = house.body_size();
+    let body_name = format!("body ({size} x {size})");
+    let body = (size > 1).then_some((BODY.0, BODY.1, None, body_name.as_str()));
+    let objects = objects.chain(body);
     for (k, (letter, colour, background, name)) in objects.chain(pieces).enumerate() {
         if k > 0 {
             out.push_str("  ");
@@ -170,6 +182,25 @@ R robot  O obstacle  H human  b ball  B bed  S sofa  T stove  A table  C chair
         assert!(ansi.contains("\x1b[1;34mR\x1b[0m"), "{ansi}");
         assert!(ansi.contains("\x1b[1;33;48;5;180mb\x1b[0m"), "the ball on the table: {ansi}");
         assert!(ansi.contains("\x1b[30;48;5;250mT\x1b[0m stove"), "the legend in the grid's colours: {ansi}");
+    }
+
+    #[test]
+    fn a_body_is_drawn_as_the_cells_it_covers() {
+        // SPEC §11: the 3 x 3 body around (4, 2) at body-studio's start.
+        let text = include_str!("../../core/layouts/body-studio.toml");
+        let house = House::from_toml(text).unwrap();
+        let picture = situation_text(&house, &house.start().unwrap(), false);
+        let expect = "   0 1 2 3 4 5 6 7 8
+0  B B . . . . . H S
+1  . . . + + + . . S
+2  . . . + O + . . .
+3  . . . + + + . . .
+4  . . . . . . . . T
+5  R . . . C . . . b
+R robot  O obstacle  H human  b ball  + body (3 x 3)  B bed  S stove  T table  C chair
+";
+        assert_eq!(picture, expect);
+        assert_eq!(house.plan(house.start().as_ref()).matches('+').count(), 8 + 1, "8 cells and the legend's");
     }
 
     #[test]

@@ -9,7 +9,8 @@ pub const OBJECT_LETTERS: [(char, &str); 4] = [('R', "robot"), ('O', "obstacle")
 impl House {
     /// A text plan of the house, one character a cell: each furniture piece's letter
     /// ([`House::furniture_letters`]), `.` for free cells, and `R O H b` for a
-    /// situation's objects; then a legend line naming every letter.
+    /// situation's objects (`+` for the rest of an obstacle's body, SPEC §11); then a
+    /// legend line naming every letter.
     pub fn plan(&self, situation: Option<&Situation>) -> String {
         let letters = self.furniture_letters();
         let mut out = String::new();
@@ -19,6 +20,9 @@ impl House {
                 let piece = self.contains(cell).then(|| self.furniture_at[self.grid(cell)]).filter(|&i| i != u16::MAX);
                 let mut ch = piece.map_or('.', |i| letters[i as usize]);
                 if let Some(s) = situation {
+                    if self.body.reach != 0 && self.in_body(s, cell) {
+                        ch = '+';
+                    }
                     if s.ball == Some(cell) {
                         ch = 'b';
                     }
@@ -42,6 +46,9 @@ impl House {
         let mut legend: Vec<String> = Vec::new();
         if situation.is_some() {
             legend.extend(OBJECT_LETTERS.iter().map(|(l, name)| format!("{l} {name}")));
+            if self.body.reach != 0 {
+                legend.push(format!("+ body ({0} x {0})", self.body.size));
+            }
         }
         legend.extend(self.layout.furniture.iter().zip(&letters).map(|(p, l)| format!("{l} {}", p.name)));
         if !legend.is_empty() {
@@ -49,6 +56,13 @@ impl House {
             out.push('\n');
         }
         out
+    }
+
+    /// Whether `cell` is in the body of one of `s`'s obstacles (SPEC §11: the
+    /// `size x size` square around its cell; with one-cell bodies, its cell).
+    pub fn in_body(&self, s: &Situation, cell: Cell) -> bool {
+        let Some(c) = self.free_index(cell) else { return false };
+        s.obstacles.cells().iter().any(|&o| self.free_index(o).is_some_and(|o| self.covers(o, c)))
     }
 
     /// One letter per furniture piece, in layout order, none of them an object's
