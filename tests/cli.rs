@@ -356,3 +356,44 @@ fn the_goal_walks_optimum_is_no_policy_to_play() {
     let o = househelper(&["eval", "--policy", "optimal", "--layout", "crates/core/layouts/people-goal.toml"]);
     assert_fails(&o, "the `optimal` baseline of the `goal` walk would see the obstacles' destinations");
 }
+
+#[test]
+fn a_house_past_every_table_loads_plays_and_refuses_only_the_tables() {
+    // Three walkers with a heading and a 3 x 3 body on 24 x 24 free cells: 576 cells make
+    // 3.96 G configurations, past the 4 M of a set table, so no plan and no Q table; the
+    // house still loads, draws, simulates and evaluates its A* baselines.
+    let dir = tempfile::tempdir().unwrap();
+    let layout = dir.path().join("big.toml");
+    std::fs::write(&layout, "width = 24\nheight = 24\n[obstacles]\ncount = 3\nwalk = 'heading'\nsize = 3\npace = 2\n")
+        .unwrap();
+    let layout = layout.to_str().unwrap();
+    let plan = househelper(&["layout", layout, "--plan"]);
+    assert!(plan.status.success(), "{}", stderr(&plan));
+    assert!(stdout(&plan).contains("576 free cells"), "{}", stdout(&plan));
+    let log = dir.path().join("log.jsonl");
+    let sim = househelper(&[
+        "simulate",
+        "--layout",
+        layout,
+        "--policy",
+        "astar-replan",
+        "--episodes",
+        "20",
+        "--out",
+        log.to_str().unwrap(),
+    ]);
+    assert!(sim.status.success(), "{}", stderr(&sim));
+    let frames = std::fs::read_to_string(&log).unwrap();
+    assert!(frames.lines().count() >= 20, "{frames}");
+    let eval =
+        househelper(&["eval", "--layout", layout, "--policy", "astar-replan", "--no-exact", "--episodes", "200"]);
+    assert!(eval.status.success(), "{}", stderr(&eval));
+    assert!(stdout(&eval).contains("success"), "{}", stdout(&eval));
+    for args in
+        [vec!["solve", "--layout", layout], vec!["train", "--layout", layout, "--episodes", "10", "--out", "x.sqlite"]]
+    {
+        let o = househelper(&args);
+        assert!(!o.status.success(), "{args:?}: {}", stdout(&o));
+        assert!(!stderr(&o).contains("panicked"), "{}", stderr(&o));
+    }
+}

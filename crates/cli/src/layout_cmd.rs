@@ -20,7 +20,7 @@ pub(crate) fn run(args: &LayoutArgs) -> anyhow::Result<()> {
             house.stay(),
             house.free_cells().len(),
             house.ball_cells().len(),
-            house.state_count(),
+            house.state_total(),
             house.valid_start_count()
         );
         // SPEC §10's walks add each obstacle's heading (and destination) to the state.

@@ -141,7 +141,7 @@ pub enum Error {
         /// What asked for the whole table.
         what: String,
         /// States of this house.
-        states: u64,
+        states: u128,
         /// The limit.
         max: u64,
     },
@@ -156,11 +156,11 @@ pub enum Error {
         /// The limit.
         max: usize,
     },
-    /// More obstacle sets than a house indexes: a slice of the house holds one state
-    /// for every set and robot cell. A set counts once for each of its headings and
-    /// destinations with the walks that have them (SPEC §10).
+    /// More obstacle configurations than a situation's 64-bit rank holds. A set counts
+    /// once for each of its headings and destinations with the walks that have them
+    /// (SPEC §10).
     #[error(
-        "{obstacles} obstacles on {free} free cells make {} obstacle sets; at most {} are supported (one slice would hold sets x free cells states): fewer obstacles or a coarser grid",
+        "{obstacles} obstacles on {free} free cells make {} obstacle configurations; at most {} are supported (a situation holds its configuration's rank in 64 bits): fewer obstacles or a coarser grid",
         crate::thousands(*sets),
         crate::thousands(*max)
     )]

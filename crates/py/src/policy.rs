@@ -915,7 +915,7 @@ fn fast_parts(house: &House, r: &[i64]) -> Option<Parts> {
     let (robot, _, human, ball) = split_row(house, r);
     let ball = if ball == [-1, -1] { house.held() } else { house.ball_index(cell(ball)?)? };
     let obstacle = if k == 1 {
-        free([r[2], r[3]])?
+        u64::from(free([r[2], r[3]])?)
     } else {
         let mut cells = [0u32; 4];
         for i in 0..k {

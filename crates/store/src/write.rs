@@ -637,7 +637,7 @@ impl KeyOrder {
         let width = i64::from(house.width());
         let headings = house.walk().has_headings();
         let set_key = |set: u32| -> Vec<i64> {
-            let seen = house.situation(Parts { robot: 0, obstacle: set, human: 0, ball: house.held() });
+            let seen = house.situation(Parts { robot: 0, obstacle: u64::from(set), human: 0, ball: house.held() });
             let o = &seen.obstacles;
             o.cells()
                 .iter()
@@ -693,7 +693,7 @@ impl KeyOrder {
         for &(robot, rc) in &self.by_column {
             for (set, obstacles) in &self.by_set {
                 for ball in 0..self.ball_columns.len() as u32 {
-                    let state = house.index(Parts { robot, obstacle: *set, human, ball });
+                    let state = house.index(Parts { robot, obstacle: u64::from(*set), human, ball });
                     let Some(q) = row(state) else { continue };
                     emit(&self.keyed(hc, rc, obstacles, ball, i64::from(state), q))?;
                 }
@@ -721,7 +721,7 @@ impl KeyOrder {
             for &(robot, rc) in &self.by_column {
                 for (set, obstacles) in &self.by_set {
                     for &(ball, rows) in &mine {
-                        let p = Parts { robot, obstacle: *set, human, ball };
+                        let p = Parts { robot, obstacle: u64::from(*set), human, ball };
                         if !house.is_live(p) {
                             continue;
                         }

@@ -64,7 +64,7 @@ pub(crate) fn prepare<V: Value>(
         for (t, (v, &holding)) in row.iter_mut().zip(holds).enumerate() {
             *v = next(holding, base + t);
         }
-        for c in house.set_cover(o as u32) {
+        for c in house.set_cover(o as u64) {
             row[c] = collision;
         }
     }
@@ -83,7 +83,7 @@ pub(crate) fn prepare<V: Value>(
 pub(crate) fn obstacles_half<V: Value>(
     house: &House,
     human: u32,
-    set: u32,
+    set: u64,
     laws: &HumanLaws,
     prepared: &[V],
     collision: V,
@@ -116,7 +116,7 @@ pub(crate) fn obstacles_half<V: Value>(
 /// (`passes[pass_offsets[set]..pass_offsets[set + 1]]`, [`ObstacleLaw::law_passing`]).
 pub(crate) struct HumanLaws {
     offsets: Vec<usize>,
-    entries: Vec<(u32, f64)>,
+    entries: Vec<(u64, f64)>,
     pass_offsets: Vec<usize>,
     passes: Vec<Pass>,
 }
@@ -129,7 +129,7 @@ impl HumanLaws {
         let (mut pass_offsets, mut passes, mut passing) = (Vec::with_capacity(sets + 1), Vec::new(), Vec::new());
         offsets.push(0);
         pass_offsets.push(0);
-        for set in 0..sets as u32 {
+        for set in 0..sets as u64 {
             walk.law_passing(house, human, set, &mut one, &mut passing);
             entries.extend_from_slice(&one);
             offsets.push(entries.len());
@@ -141,7 +141,7 @@ impl HumanLaws {
 
     /// Where bodies pass over cells on the way from set `set` (none with a pace of 1).
     #[inline]
-    pub(crate) fn passes_of(&self, set: u32) -> &[Pass] {
+    pub(crate) fn passes_of(&self, set: u64) -> &[Pass] {
         &self.passes[self.pass_offsets[set as usize]..self.pass_offsets[set as usize + 1]]
     }
 
@@ -163,7 +163,7 @@ impl HumanLaws {
 
     /// The law of the next set from set `set`.
     #[inline]
-    pub(crate) fn of(&self, set: u32) -> &[(u32, f64)] {
+    pub(crate) fn of(&self, set: u64) -> &[(u64, f64)] {
         &self.entries[self.offsets[set as usize]..self.offsets[set as usize + 1]]
     }
 }
@@ -209,7 +209,7 @@ impl Leads {
     pub(crate) fn new(house: &House, human: u32, ball: u32) -> Leads {
         let free = house.free_cells().len() as u32;
         let mut to = Vec::with_capacity(house.slice_states());
-        for set in 0..house.set_count() as u32 {
+        for set in 0..house.set_count() as u64 {
             for robot in 0..free {
                 let p = Parts { robot, obstacle: set, human, ball };
                 if !house.is_live(p) {

@@ -146,7 +146,7 @@ pub(crate) fn valid_start_sum(house: &House, human: u32, ball: u32, values: &[f6
     }
     let free = house.free_cells().len();
     for (i, &v) in values.iter().enumerate() {
-        let p = Parts { robot: (i % free) as u32, obstacle: (i / free) as u32, human, ball };
+        let p = Parts { robot: (i % free) as u32, obstacle: (i / free) as u64, human, ball };
         if house.is_valid_start(p) {
             total.sum += v;
             total.count += 1;
@@ -215,7 +215,7 @@ pub(crate) fn backup_slice(
         prepare(house, ball, fail, |holding, at| 1.0 + c.old.at(holding, at), &mut prepared_cost);
     }
     for obstacle in 0..house.set_count() {
-        let set = obstacle as u32;
+        let set = obstacle as u64;
         obstacles_half(house, human, set, laws, &prepared, 0.0, &mut after);
         if let Some(c) = cost.as_ref() {
             obstacles_half(house, human, set, laws, &prepared_cost, c.to_go as f32 + 2.0, &mut after_cost);

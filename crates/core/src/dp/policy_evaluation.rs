@@ -134,7 +134,7 @@ fn human_chain(
         let first = house.slice_start(human, ball);
         (0..slice)
             .map(|i| {
-                let p = Parts { robot: (i % free) as u32, obstacle: (i / free) as u32, human, ball };
+                let p = Parts { robot: (i % free) as u32, obstacle: (i / free) as u64, human, ball };
                 if house.is_live(p) { code(controller.markov(house, first + i as State, p, max_steps)) } else { 0 }
             })
             .collect()
@@ -175,7 +175,7 @@ fn human_chain(
         let weight = 1.0 / house.start_choices(human) as f64;
         let mut sum = StartSum::default();
         for (i, v) in old.iter().enumerate() {
-            let p = Parts { robot: (i % free) as u32, obstacle: (i / free) as u32, human, ball };
+            let p = Parts { robot: (i % free) as u32, obstacle: (i / free) as u64, human, ball };
             if house.is_valid_start(p) {
                 for (total, x) in sum.sum.iter_mut().zip(v) {
                     *total += x * weight;
@@ -239,7 +239,7 @@ fn chain_slice(
     let Scratch { prepared, after } = scratch;
     prepare(house, ball, [0.0, 1.0, 0.0], |holding, at| old.at(holding, at), prepared);
     for obstacle in 0..house.set_count() {
-        let set = obstacle as u32;
+        let set = obstacle as u64;
         obstacles_half(house, human, set, laws, prepared, [0.0, 1.0, 0.0], after);
         let backup = |p: Parts, action: usize| -> [f64; 3] {
             match house.robot_half(p, Action::ALL[action]) {
@@ -288,7 +288,7 @@ fn open_loop(house: &House, controller: &Controller<'_>, max_steps: u32) -> Exac
             let weight = 1.0 / choices as f64;
             for robot in 0..free {
                 let mut n = 0u64;
-                for obstacle in 0..house.set_count() as u32 {
+                for obstacle in 0..house.set_count() as u64 {
                     let valid = house.is_valid_start(Parts { robot, obstacle, human, ball });
                     mass[obstacle as usize] = if valid { weight } else { 0.0 };
                     n += u64::from(valid);
@@ -341,7 +341,7 @@ fn carry(house: &House, controller: &Controller<'_>, start: Parts, mass: &mut [f
     // The mass of the sets holding the robot's cell collides.
     let collide = |mass: &mut [f64], robot: usize, ends: &mut [f64; 3]| {
         for (set, m) in mass.iter_mut().enumerate() {
-            if *m != 0.0 && house.set_has(set as u32, robot as u32) {
+            if *m != 0.0 && house.set_has(set as u64, robot as u32) {
                 ends[1] += *m;
                 *m = 0.0;
             }
@@ -364,7 +364,7 @@ fn carry(house: &House, controller: &Controller<'_>, start: Parts, mass: &mut [f
             if m == 0.0 {
                 continue;
             }
-            house.obstacle_law_passing(start.human, set as u32, &mut law, &mut passes);
+            house.obstacle_law_passing(start.human, set as u64, &mut law, &mut passes);
             for &(to, share) in &law {
                 moved[to as usize] += m * share;
             }

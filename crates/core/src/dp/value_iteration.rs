@@ -307,7 +307,7 @@ pub(crate) fn backup(
     let mut change = 0.0f64;
     for (set, out) in out.chunks_exact_mut(free).enumerate() {
         let q = q.as_deref_mut().map(|q| &mut q[set * free..][..free]);
-        change = change.max(backup_set(house, laws, leads, c, old, ball, set as u32, &mut after, out, q));
+        change = change.max(backup_set(house, laws, leads, c, old, ball, set as u64, &mut after, out, q));
     }
     change
 }
@@ -334,7 +334,7 @@ pub(crate) fn backup_in_place(
     for set in 0..house.set_count() {
         let q = q.as_deref_mut().map(|q| &mut q[set * free..][..free]);
         let old = Layers { same: &*values, held: held.unwrap_or(values) };
-        change = change.max(backup_set(house, laws, leads, c, old, ball, set as u32, &mut after, &mut row, q));
+        change = change.max(backup_set(house, laws, leads, c, old, ball, set as u64, &mut after, &mut row, q));
         values[set * free..][..free].copy_from_slice(&row);
     }
     change
@@ -352,7 +352,7 @@ fn backup_set(
     c: &Criterion,
     old: Layers<'_, f64>,
     ball: u32,
-    set: u32,
+    set: u64,
     after: &mut [f64],
     out: &mut [f64],
     mut q: Option<&mut [[f32; 4]]>,

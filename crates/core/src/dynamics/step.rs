@@ -278,7 +278,7 @@ mod tests {
                     match outcome {
                         Outcome::Success => assert_eq!((end.obstacle, end.ball), (p.obstacle, house.held())),
                         Outcome::EmptyHanded => assert_eq!((end.obstacle, end.ball), (p.obstacle, p.ball)),
-                        Outcome::Collision => assert_eq!(end.obstacle, end.robot),
+                        Outcome::Collision => assert_eq!(end.obstacle, u64::from(end.robot)),
                     }
                 }
             }

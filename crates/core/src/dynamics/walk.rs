@@ -510,12 +510,12 @@ pub trait ObstacleLaw: Sync {
     /// The law of the obstacles' next configuration from configuration `set` with the
     /// human at free cell `human`: `(rank, probability)` pairs, distinct, summing to 1,
     /// written into `out`.
-    fn law(&self, house: &House, human: u32, set: u32, out: &mut Vec<(u32, f64)>);
+    fn law(&self, house: &House, human: u32, set: u64, out: &mut Vec<(u64, f64)>);
 
     /// [`ObstacleLaw::law`] and, into `passes`, where bodies pass over cells they do not
     /// cover at the end (SPEC §11, a pace above 1): by default none (a law of one move a
     /// step; the house's own walk knows its pace).
-    fn law_passing(&self, house: &House, human: u32, set: u32, out: &mut Vec<(u32, f64)>, passes: &mut Vec<Pass>) {
+    fn law_passing(&self, house: &House, human: u32, set: u64, out: &mut Vec<(u64, f64)>, passes: &mut Vec<Pass>) {
         self.law(house, human, set, out);
         passes.clear();
     }
@@ -528,7 +528,7 @@ pub trait ObstacleLaw: Sync {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Pass {
     /// The configuration the paths end in.
-    pub next: u32,
+    pub next: u64,
     /// The free cell passed over.
     pub cell: u16,
     /// The probability of those paths.
@@ -536,20 +536,20 @@ pub struct Pass {
 }
 
 impl<W: Walk + ?Sized> ObstacleLaw for W {
-    fn law(&self, house: &House, human: u32, set: u32, out: &mut Vec<(u32, f64)>) {
+    fn law(&self, house: &House, human: u32, set: u64, out: &mut Vec<(u64, f64)>) {
         house.obstacles_law(self, human, set, out);
     }
 }
 
 impl ObstacleLaw for HouseWalk {
-    fn law(&self, house: &House, human: u32, set: u32, out: &mut Vec<(u32, f64)>) {
+    fn law(&self, house: &House, human: u32, set: u64, out: &mut Vec<(u64, f64)>) {
         match self {
             HouseWalk::Random(w) => house.obstacles_law(w, human, set, out),
             _ => house.course_law(self, human, set, out),
         }
     }
 
-    fn law_passing(&self, house: &House, human: u32, set: u32, out: &mut Vec<(u32, f64)>, passes: &mut Vec<Pass>) {
+    fn law_passing(&self, house: &House, human: u32, set: u64, out: &mut Vec<(u64, f64)>, passes: &mut Vec<Pass>) {
         if house.pace() == 1 {
             self.law(house, human, set, out);
             passes.clear();
@@ -813,9 +813,9 @@ impl House {
 
     /// The first `K` entries: the free cells of the obstacles' set of rank `set`.
     #[inline]
-    pub(crate) fn cells_of_set(&self, set: u32) -> [u32; 4] {
+    pub(crate) fn cells_of_set(&self, set: u64) -> [u32; 4] {
         let mut cells = [0u32; 4];
-        for (c, &f) in cells.iter_mut().zip(self.set_cells(set)) {
+        for (c, &f) in cells.iter_mut().zip(self.set_cells(set).iter()) {
             *c = u32::from(f);
         }
         cells
@@ -826,13 +826,13 @@ impl House {
     /// pairs, distinct, summing to 1, written into `out`. It does not depend on the
     /// robot: a next set holding the robot's cell is a collision.
     #[cfg(test)]
-    pub(crate) fn obstacle_law(&self, human: u32, set: u32, out: &mut Vec<(u32, f64)>) {
+    pub(crate) fn obstacle_law(&self, human: u32, set: u64, out: &mut Vec<(u64, f64)>) {
         self.walk.law(self, human, set, out);
     }
 
     /// [`House::obstacle_law`] and where bodies pass over cells on the way (SPEC §11,
     /// [`Pass`]; none with a pace of 1). A robot on a cell passed over collides.
-    pub(crate) fn obstacle_law_passing(&self, human: u32, set: u32, out: &mut Vec<(u32, f64)>, passes: &mut Vec<Pass>) {
+    pub(crate) fn obstacle_law_passing(&self, human: u32, set: u64, out: &mut Vec<(u64, f64)>, passes: &mut Vec<Pass>) {
         self.walk.law_passing(self, human, set, out, passes);
     }
 
@@ -840,7 +840,7 @@ impl House {
     /// with courses (SPEC §10): every sequence of turns followed with its probability,
     /// the configurations merged (in the order first reached; each one's shares added in
     /// the order reached).
-    pub(crate) fn course_law(&self, walk: &HouseWalk, human: u32, set: u32, out: &mut Vec<(u32, f64)>) {
+    pub(crate) fn course_law(&self, walk: &HouseWalk, human: u32, set: u64, out: &mut Vec<(u64, f64)>) {
         self.course_law_by(human, set, out, &mut |from, turn, course, mass| {
             walk.follow_exact(human, from, turn, course, mass)
         });
@@ -852,8 +852,8 @@ impl House {
     pub(crate) fn course_law_by(
         &self,
         human: u32,
-        set: u32,
-        out: &mut Vec<(u32, f64)>,
+        set: u64,
+        out: &mut Vec<(u64, f64)>,
         follow: &mut impl FnMut(u32, &Turn, Course, f64) -> Follow<f64>,
     ) {
         out.clear();
@@ -878,8 +878,8 @@ impl House {
         &self,
         walk: &HouseWalk,
         human: u32,
-        set: u32,
-        out: &mut Vec<(u32, f64)>,
+        set: u64,
+        out: &mut Vec<(u64, f64)>,
         passes: &mut Vec<Pass>,
     ) {
         out.clear();
@@ -928,10 +928,10 @@ impl House {
 
 /// Merges equal configurations of a law: a stable sort keeps each one's shares in the
 /// order reached, then the first place each was reached orders them.
-fn merge_reached(out: &mut Vec<(u32, f64)>) {
-    let mut order: Vec<(u32, usize)> = out.iter().enumerate().map(|(i, &(rank, _))| (rank, i)).collect();
+fn merge_reached(out: &mut Vec<(u64, f64)>) {
+    let mut order: Vec<(u64, usize)> = out.iter().enumerate().map(|(i, &(rank, _))| (rank, i)).collect();
     order.sort_unstable();
-    let mut merged: Vec<(usize, u32, f64)> = Vec::with_capacity(order.len());
+    let mut merged: Vec<(usize, u64, f64)> = Vec::with_capacity(order.len());
     for (rank, i) in order {
         match merged.last_mut() {
             Some(last) if last.1 == rank => last.2 += out[i].1,
@@ -947,7 +947,7 @@ impl House {
     /// As the house's obstacle law, with each obstacle moving by `walk` in its turn
     /// instead: `(set rank, probability)` pairs, distinct, summing to 1. Outcomes of
     /// probability 0 are left out.
-    pub fn obstacles_law<W: Walk + ?Sized>(&self, walk: &W, human: u32, set: u32, out: &mut Vec<(u32, f64)>) {
+    pub fn obstacles_law<W: Walk + ?Sized>(&self, walk: &W, human: u32, set: u64, out: &mut Vec<(u64, f64)>) {
         let mut shares = [0.0f64; 5];
         let mut split = |turn: &Turn, mass| {
             walk.split(turn.open, mass, &mut shares);
@@ -956,7 +956,7 @@ impl House {
         if self.per_set == 1 {
             out.clear();
             let mut cells = self.cells_of_set(set);
-            let mut add = |rank: u32, mass| match out.iter_mut().find(|(r, _)| *r == rank) {
+            let mut add = |rank: u64, mass| match out.iter_mut().find(|(r, _)| *r == rank) {
                 Some(entry) => entry.1 += mass,
                 None => out.push((rank, mass)),
             };
@@ -986,10 +986,10 @@ impl House {
     pub(crate) fn sample_obstacles<R: Rng + ?Sized>(
         &self,
         human: u32,
-        set: u32,
+        set: u64,
         robot: u32,
         rng: &mut R,
-    ) -> (u32, bool) {
+    ) -> (u64, bool) {
         let mut cells = self.cells_of_set(set);
         let mut next = (set, false);
         let hit = |passed: &[u32]| passed.iter().any(|&p| self.covers(p, robot));
@@ -998,7 +998,7 @@ impl House {
                 let moves = &self.obstacle_moves[human as usize * self.free_cells.len() + set as usize];
                 return match walk.sample(moves.open, u32::from(moves.len), rng) {
                     None => (set, false),
-                    Some(j) => (u32::from(moves.to[j & 3]), false),
+                    Some(j) => (u64::from(moves.to[j & 3]), false),
                 };
             }
             self.paced_turns(

@@ -560,7 +560,7 @@ fn turns_of(house: &House, before: Parts, after: Parts) -> Result<u32, Unexplain
     let mut found = false;
     readings_each(house, before, after, &mut |_| found = true);
     if !found {
-        let show = |set: u32| {
+        let show = |set: u64| {
             let cells: Vec<String> =
                 house.set_cells(set).iter().map(|&c| house.free_cells()[usize::from(c)].to_string()).collect();
             cells.join(" ")
@@ -589,7 +589,7 @@ pub fn seen_headings(house: &House, before: Parts, after: Parts) -> Option<Parts
     let mut courses = house.courses_of(before.obstacle);
     let target = house.cells_of_set(after.obstacle);
     let target = &target[..k];
-    let mut seen: Option<u32> = None;
+    let mut seen: Option<u64> = None;
     let mut ambiguous = false;
     house.course_turns(
         before.human,

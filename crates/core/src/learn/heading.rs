@@ -263,7 +263,7 @@ impl HeadingLaw {
 }
 
 impl ObstacleLaw for HeadingLaw {
-    fn law(&self, house: &House, human: u32, set: u32, out: &mut Vec<(u32, f64)>) {
+    fn law(&self, house: &House, human: u32, set: u64, out: &mut Vec<(u64, f64)>) {
         house.course_law_by(human, set, out, &mut |_, turn, course, mass| {
             let row = self.shares(turn.open, course.heading);
             Follow::Each(row.map(|share| (share > 0.0).then_some(mass * share)))
@@ -311,7 +311,7 @@ impl CellLaw {
 }
 
 impl ObstacleLaw for CellLaw {
-    fn law(&self, house: &House, human: u32, set: u32, out: &mut Vec<(u32, f64)>) {
+    fn law(&self, house: &House, human: u32, set: u64, out: &mut Vec<(u64, f64)>) {
         house.course_law_by(human, set, out, &mut |from, turn, course, mass| {
             let row = self.shares(from, turn.open, course.heading);
             Follow::Each(row.map(|share| (share > 0.0).then_some(mass * share)))
@@ -341,7 +341,7 @@ impl From<EstimatedLaw> for PlanLaw {
 }
 
 impl ObstacleLaw for PlanLaw {
-    fn law(&self, house: &House, human: u32, set: u32, out: &mut Vec<(u32, f64)>) {
+    fn law(&self, house: &House, human: u32, set: u64, out: &mut Vec<(u64, f64)>) {
         match self {
             PlanLaw::Picture(law) => law.law(house, human, set, out),
             PlanLaw::Heading(law) => law.law(house, human, set, out),

@@ -280,7 +280,7 @@ struct Drawn {
     /// The episode, counted from the batch's first.
     offset: u32,
     robot: u32,
-    obstacle: u32,
+    obstacle: u64,
     ball: u32,
 }
 

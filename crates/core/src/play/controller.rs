@@ -253,7 +253,7 @@ pub(crate) fn replan(house: &House, p: Parts) -> Action {
     // Every obstacle's cell and every cell each could move to next: at most 4 x 5, or
     // with bodies the cells they cover there.
     let mut cells = Vec::with_capacity(20);
-    for &o in house.set_cells(p.obstacle) {
+    for &o in &house.set_cells(p.obstacle) {
         let moves = &house.obstacle_moves[p.human as usize * free + usize::from(o)];
         for at in std::iter::once(o).chain(moves.to[..moves.len as usize].iter().copied()) {
             cells.extend(house.body_of(u32::from(at)).iter().map(|&c| u32::from(c)));

@@ -43,13 +43,13 @@ pub struct PolicyView {
     sees: Sees,
     /// The chain's configurations per set of cells (`5^K` headings times `D^K`
     /// destinations, or 1).
-    chain_per_set: u32,
+    chain_per_set: u64,
     /// `D^K`: the chain's destination digits, the lowest of a configuration's rank.
-    chain_destinations: u32,
+    chain_destinations: u64,
     /// The policy's configurations per set: 1 or `5^K`.
-    per_set: u32,
+    per_set: u64,
     /// The policy's configurations: the sets times `per_set`.
-    sets: u32,
+    sets: u64,
     free: u32,
     /// The ball's values: the ball cells and *held*.
     balls: u32,
@@ -64,16 +64,16 @@ impl PolicyView {
     /// ([`House::chain_for`]).
     pub fn new(sees: Sees, chain: &House) -> Result<PolicyView> {
         let k = chain.obstacle_count();
-        let chain_per_set = chain.courses_per_set();
-        let chain_destinations = chain.walk().destination_count().pow(k);
+        let chain_per_set = u64::from(chain.courses_per_set());
+        let chain_destinations = u64::from(chain.walk().destination_count().pow(k));
         if sees == Sees::Headings && !chain.walk().has_headings() {
             return Err(Error::HeadingsNotHeld { walk: chain.walk().name() });
         }
         let per_set = match sees {
             Sees::Cells => 1,
-            Sees::Headings => 5u32.pow(k),
+            Sees::Headings => 5u64.pow(k),
         };
-        let sets = chain.set_count() as u32 / chain_per_set * per_set;
+        let sets = chain.set_count() as u64 / chain_per_set * per_set;
         Ok(PolicyView {
             sees,
             chain_per_set,
@@ -107,7 +107,7 @@ impl PolicyView {
     #[inline]
     pub fn state_within_human(&self, p: Parts) -> u32 {
         let p = self.parts(p);
-        (p.ball * self.sets + p.obstacle) * self.free + p.robot
+        ((u64::from(p.ball) * self.sets + p.obstacle) * u64::from(self.free) + u64::from(p.robot)) as u32
     }
 
     /// The policy's indices of the chain's state `p`.
@@ -131,7 +131,8 @@ impl PolicyView {
     #[inline]
     pub fn state(&self, p: Parts) -> State {
         let p = self.parts(p);
-        ((p.human * self.balls + p.ball) * self.sets + p.obstacle) * self.free + p.robot
+        let slice = u64::from(p.human * self.balls + p.ball);
+        ((slice * self.sets + p.obstacle) * u64::from(self.free) + u64::from(p.robot)) as State
     }
 }
 

@@ -153,19 +153,51 @@ impl House {
     }
 
     /// The number of the obstacles' sets of cells (not counting courses) whose bodies
-    /// all fit on free cells and overlap none other (SPEC §11), wherever the human is.
-    pub(crate) fn standing_sets(&self) -> u64 {
-        let per_set = self.courses_per_set() as usize;
-        (0..self.set_count())
-            .step_by(per_set)
-            .filter(|&set| {
-                let cells = self.set_cells(set as u32);
-                cells.iter().enumerate().all(|(i, &c)| {
-                    let c = u32::from(c);
-                    self.body_fits(c) && cells[..i].iter().all(|&other| !self.bodies_overlap(u32::from(other), c))
-                })
+    /// all fit on free cells and overlap none other (SPEC §11), wherever the human is:
+    /// the `K`-sets of the cells where a body fits with no two bodies overlapping,
+    /// counted by a walk over them in increasing order that carries, as a bit set, the
+    /// cells still apart from every body chosen (the last choice is a count of bits).
+    /// With `stop_at_one`, 1 as soon as one is found.
+    pub(crate) fn standing_sets(&self, stop_at_one: bool) -> u64 {
+        let fits: Vec<u32> = (0..self.free_cells.len() as u32).filter(|&c| self.body_fits(c)).collect();
+        let words = fits.len().div_ceil(64);
+        // Per fitting cell (by its place in `fits`), the later fitting cells its body
+        // does not overlap.
+        let apart: Vec<Vec<u64>> = (0..fits.len())
+            .map(|i| {
+                let mut bits = vec![0u64; words];
+                for j in i + 1..fits.len() {
+                    if !self.bodies_overlap(fits[i], fits[j]) {
+                        bits[j / 64] |= 1 << (j % 64);
+                    }
+                }
+                bits
             })
-            .count() as u64
+            .collect();
+        let all: Vec<u64> = (0..words)
+            .map(|w| if (w + 1) * 64 <= fits.len() { u64::MAX } else { (1u64 << (fits.len() % 64)) - 1 })
+            .collect();
+        fn count(apart: &[Vec<u64>], candidates: &[u64], left: u32, stop: bool) -> u64 {
+            if left == 1 {
+                let n: u64 = candidates.iter().map(|w| u64::from(w.count_ones())).sum();
+                return if stop { n.min(1) } else { n };
+            }
+            let mut total = 0;
+            for (w, &word) in candidates.iter().enumerate() {
+                let mut bits = word;
+                while bits != 0 {
+                    let i = w * 64 + bits.trailing_zeros() as usize;
+                    bits &= bits - 1;
+                    let next: Vec<u64> = candidates.iter().zip(&apart[i]).map(|(a, b)| a & b).collect();
+                    total += count(apart, &next, left - 1, stop);
+                    if stop && total > 0 {
+                        return 1;
+                    }
+                }
+            }
+            total
+        }
+        count(&apart, &all, self.obstacles, stop_at_one)
     }
 
     /// Whether the obstacles at free cells `cells` stand where SPEC §11 lets them with
@@ -288,7 +320,7 @@ mod tests {
         assert_eq!((keyed.body_size(), keyed.pace(), keyed.body_summary()), (1, 1, None));
         assert_eq!(keyed.valid_start_count(), plain.valid_start_count());
         let (mut a, mut b) = (Vec::new(), Vec::new());
-        for set in 0..plain.set_count() as u32 {
+        for set in 0..plain.set_count() as u64 {
             plain.obstacle_law(3, set, &mut a);
             keyed.obstacle_law(3, set, &mut b);
             assert_eq!(a, b, "set {set}");
@@ -303,13 +335,14 @@ mod tests {
         // neighbours are clear: x in 1..=5, y in 1..=3, less (5, 1).
         assert_eq!(house.body_cells_count(), 14);
         let at = |x, y| house.free_index(Cell::new(x, y)).unwrap();
-        assert!(house.set_has(at(2, 2), at(3, 3)) && house.set_has(at(2, 2), at(1, 1)));
-        assert!(!house.set_has(at(2, 2), at(4, 2)));
+        let set = |x, y| u64::from(at(x, y));
+        assert!(house.set_has(set(2, 2), at(3, 3)) && house.set_has(set(2, 2), at(1, 1)));
+        assert!(!house.set_has(set(2, 2), at(4, 2)));
         // Every valid start counted once: the count against a walk over every state.
         let mut valid = 0u64;
         for human in 0..house.free_cells().len() as u32 {
             for ball in 0..house.held() {
-                for obstacle in 0..house.set_count() as u32 {
+                for obstacle in 0..house.set_count() as u64 {
                     for robot in 0..house.free_cells().len() as u32 {
                         valid += u64::from(house.is_valid_start(Parts { robot, obstacle, human, ball }));
                     }

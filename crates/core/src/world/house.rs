@@ -21,6 +21,10 @@ pub const MAX_FREE_CELLS: usize = 4096;
 /// set: 32 MiB at most). One phase of a slice holds `sets * free` states.
 pub const MAX_SETS: u64 = 1 << 22;
 
+/// Most obstacle configurations a house ranks (a situation's [`crate::Parts`] holds the
+/// rank in 64 bits).
+pub const MAX_CONFIGS: u64 = 1 << 62;
+
 /// The obstacle's possible moves from one cell with the human at another: `to[..len]`,
 /// in direction order, `open` their directions' bits (the obstacle's local picture when
 /// no other obstacle is next to it). When there is none, `to[0]` is the cell itself
@@ -63,7 +67,7 @@ pub struct House {
     /// order).
     pub(crate) set_cells: Vec<[u16; 4]>,
     /// [`House::courses_per_set`], at hand for the hot loop.
-    pub(crate) per_set: u32,
+    pub(crate) per_set: u64,
     /// `binom[n][k]` = C(n, k) for `n <= free`, `k <= 4`: the set ranks.
     pub(crate) binom: Vec<[u64; 5]>,
     /// How the obstacles move in their turns (SPEC §9, §10).
@@ -171,7 +175,7 @@ impl House {
         // The walk's kind and numbers first: its courses count in the index's size.
         house.walk = check_walk(&spec)?;
         let (size, pace) = check_body(&spec)?;
-        house.per_set = house.courses_per_set();
+        house.per_set = u64::from(house.courses_per_set());
         house.index_cells()?;
         house.build_body(size, pace);
         house.build_tables();
@@ -180,7 +184,9 @@ impl House {
             house.walk = HouseWalk::Goal(GoalWalk::new(&house, walk.stay, walk.rationality, destinations));
         }
         house.build_sets();
-        if house.body.reach != 0 && house.valid_start_count() == 0 {
+        let open = house.free_cells.len() as u64
+            - (u64::from(house.obstacles) * u64::from(house.body.size).pow(2)).min(house.free_cells.len() as u64);
+        if house.body.reach != 0 && (open < 3 || house.standing_sets(true) == 0) {
             let size = house.body.size;
             return Err(Error::BodyKey {
                 key: format!("[obstacles] size = `{size}`"),
@@ -314,10 +320,18 @@ impl House {
         if free > MAX_FREE_CELLS {
             return Err(Error::TooManyFreeCells { free, max: MAX_FREE_CELLS });
         }
-        let sets =
-            (0..u64::from(self.obstacles)).fold(1u64, |c, i| c * (free as u64 - i) / (i + 1)) * u64::from(self.per_set);
-        if sets > MAX_SETS {
-            return Err(Error::TooManySets { obstacles: self.obstacles, free, sets, max: MAX_SETS });
+        // Past MAX_SETS the house loads without a table of its sets, whose ranks stay
+        // below 2^63 (4 obstacles of the goal walk on 4,096 cells would not).
+        let sets = (0..u64::from(self.obstacles))
+            .fold(1u128, |c, i| c * (free as u128 - u128::from(i)) / u128::from(i + 1))
+            * u128::from(self.per_set);
+        if sets > u128::from(MAX_CONFIGS) {
+            return Err(Error::TooManySets {
+                obstacles: self.obstacles,
+                free,
+                sets: u64::try_from(sets).unwrap_or(u64::MAX),
+                max: MAX_CONFIGS,
+            });
         }
         Ok(())
     }
@@ -562,7 +576,10 @@ impl House {
             return vec![start];
         }
         self.start_destinations(start.human)
-            .map(|courses| Parts { obstacle: start.obstacle - start.obstacle % self.per_set + courses, ..start })
+            .map(|courses| Parts {
+                obstacle: start.obstacle - start.obstacle % self.per_set + u64::from(courses),
+                ..start
+            })
             .collect()
     }
 
@@ -789,8 +806,18 @@ mod tests {
         assert!(matches!(house("width = 1000000000\nheight = 5\n"), Err(Error::SizeTooLarge { .. })));
         let err = house("width = 200\nheight = 200\n").unwrap_err();
         assert!(matches!(err, Error::TooManyFreeCells { free: 40_000, max: 4096 }), "{err}");
-        let err = house("width = 64\nheight = 64\n[obstacles]\ncount = 3\n").unwrap_err();
-        assert!(matches!(err, Error::TooManySets { sets: 11_444_858_880, .. }), "{err}");
+        // Past the table of the sets, a house unranks its configurations when asked:
+        // they round trip.
+        let past = house("width = 64\nheight = 64\n[obstacles]\ncount = 3\n").unwrap();
+        assert!(!past.has_set_table());
+        assert_eq!(past.set_count(), 11_444_858_880);
+        for rank in [0, 1, 4_095, 11_444_858_879, 5_000_000_000] {
+            let cells: Vec<u32> = past.set_cells(rank).iter().map(|&c| u32::from(c)).collect();
+            assert_eq!(past.set_rank(&cells), rank, "{cells:?}");
+        }
+        // Past 2^62 configurations no rank holds them: 4 walkers bound for 8 places.
+        let text = "width = 64\nheight = 64\n[obstacles]\ncount = 4\nwalk = 'goal'\ndestinations = [[0,0],[1,0],[2,0],[3,0],[4,0],[5,0],[6,0],[7,0]]\n";
+        assert!(matches!(house(text), Err(Error::TooManySets { .. })));
         // A house past the dense index is a house: counted, its slices planned; a whole
         // table of it is refused, naming the figures.
         let big = house("width = 40\nheight = 30\n").unwrap();
@@ -966,7 +993,7 @@ mod tests {
         assert_eq!(goal.set_count(), 25 * 5 * 3, "and each of 3 destinations");
         // A situation round-trips with its headings and destinations.
         for house in [&heading, &goal] {
-            for set in (0..house.set_count() as u32).step_by(7) {
+            for set in (0..house.set_count() as u64).step_by(7) {
                 let p = Parts { robot: 0, obstacle: set, human: 1, ball: 2 };
                 let back = house.chain_parts(&house.situation(p), &house.destinations(p)).unwrap();
                 assert_eq!(back, p);

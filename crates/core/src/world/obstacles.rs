@@ -4,6 +4,7 @@
 //! with each obstacle's course, for the walks that have one).
 
 use crate::dynamics::walk::Course;
+use crate::world::house::MAX_SETS;
 use crate::{Action, Cell, House};
 
 /// A heading (SPEC §10): the direction of an obstacle's last move, or `None`.
@@ -96,9 +97,15 @@ impl House {
                 row
             })
             .collect();
-        let sets = self.binom[free][k] as usize;
-        let per_set = self.courses_per_set() as usize;
-        self.set_cells = (0..sets as u64).flat_map(|rank| std::iter::repeat_n(self.unrank(rank), per_set)).collect();
+        // The table of every configuration's cells where planners read them; past
+        // [`MAX_SETS`] each is unranked when asked ([`House::set_cells`]).
+        let sets = self.binom[free][k];
+        let per_set = self.per_set as usize;
+        self.set_cells = if sets * self.per_set <= MAX_SETS {
+            (0..sets).flat_map(|rank| std::iter::repeat_n(self.unrank(rank), per_set)).collect()
+        } else {
+            Vec::new()
+        };
     }
 
     /// How many configurations each set of cells has: `5^K` headings with the walks
@@ -124,7 +131,7 @@ impl House {
     /// (radix `D`), digit `i` for the `i`-th cell in reading order. The random walk's is
     /// the set's rank.
     #[inline]
-    pub(crate) fn config_rank(&self, cells: &[u32], courses: &[Course]) -> u32 {
+    pub(crate) fn config_rank(&self, cells: &[u32], courses: &[Course]) -> u64 {
         if self.per_set == 1 {
             return self.set_rank(cells);
         }
@@ -139,19 +146,19 @@ impl House {
             scale_h *= hr;
             scale_d *= dr;
         }
-        self.set_rank(cells) * self.per_set + headings * scale_d + destinations
+        self.set_rank(cells) * self.per_set + u64::from(headings * scale_d + destinations)
     }
 
     /// The courses of configuration `set`, one per cell of [`House::set_cells`] (in the
     /// first `K` entries).
     #[inline]
-    pub(crate) fn courses_of(&self, set: u32) -> [Course; 4] {
+    pub(crate) fn courses_of(&self, set: u64) -> [Course; 4] {
         let mut courses = [Course::default(); 4];
         if self.per_set == 1 {
             return courses;
         }
         let (hr, dr) = (self.heading_radix(), self.destination_radix());
-        let rest = set % self.per_set;
+        let rest = (set % self.per_set) as u32;
         let all_d = dr.pow(self.obstacles);
         let (mut headings, mut destinations) = (rest / all_d, rest % all_d);
         for c in &mut courses[..self.obstacles as usize] {
@@ -179,11 +186,9 @@ impl House {
     pub(crate) fn unrank_among(&self, mut rank: u64, n: usize, cells: &mut [u32]) {
         let mut top = n;
         for i in (0..cells.len()).rev() {
-            // The largest c below `top` with C(c, i + 1) <= rank.
-            let mut c = top - 1;
-            while self.binom[c][i + 1] > rank {
-                c -= 1;
-            }
+            // The largest c below `top` with C(c, i + 1) <= rank (C(c, i + 1) grows
+            // with c).
+            let c = self.binom[..top].partition_point(|row| row[i + 1] <= rank) - 1;
             rank -= self.binom[c][i + 1];
             cells[i] = c as u32;
             top = c;
@@ -196,28 +201,33 @@ impl House {
     }
 
     /// The rank of the set of `K` free cells `cells` (any order, distinct).
-    pub fn set_rank(&self, cells: &[u32]) -> u32 {
+    pub fn set_rank(&self, cells: &[u32]) -> u64 {
         let mut sorted = [0u32; 4];
         let k = cells.len();
         sorted[..k].copy_from_slice(cells);
         sorted[..k].sort_unstable();
-        sorted[..k].iter().enumerate().map(|(i, &c)| self.binom[c as usize][i + 1]).sum::<u64>() as u32
+        sorted[..k].iter().enumerate().map(|(i, &c)| self.binom[c as usize][i + 1]).sum::<u64>()
     }
 
-    /// The free cells (indices, increasing) of the obstacles' set of rank `set`.
+    /// The free cells (indices, increasing) of the obstacles' configuration of rank
+    /// `set`: from the table where the planners' houses keep one, else unranked.
     #[inline]
-    pub fn set_cells(&self, set: u32) -> &[u16] {
-        &self.set_cells[set as usize][..self.obstacles as usize]
+    pub fn set_cells(&self, set: u64) -> SetCells {
+        let cells = match self.set_cells.get(set as usize) {
+            Some(&cells) => cells,
+            None => self.unrank(set / self.per_set),
+        };
+        SetCells { cells, len: self.obstacles as u8 }
     }
 
     /// Whether free cell `cell` is in an obstacle's body of set `set` (SPEC §11; with
     /// one-cell bodies, whether it is one of the set's cells).
     #[inline]
-    pub fn set_has(&self, set: u32, cell: u32) -> bool {
+    pub fn set_has(&self, set: u64, cell: u32) -> bool {
         if self.body.reach != 0 {
             self.set_cells(set).iter().any(|&c| self.covers(u32::from(c), cell))
         } else if self.obstacles == 1 && self.per_set == 1 {
-            set == cell
+            set == u64::from(cell)
         } else {
             self.set_cells(set).contains(&(cell as u16))
         }
@@ -227,20 +237,21 @@ impl House {
     /// with one-cell bodies, the set's cells). Bodies that overlap (in no live state)
     /// repeat their shared cells.
     #[inline]
-    pub(crate) fn set_cover(&self, set: u32) -> impl Iterator<Item = usize> + '_ {
-        self.set_cells(set).iter().flat_map(|&c| self.body_of(u32::from(c))).map(|&c| usize::from(c))
+    pub(crate) fn set_cover(&self, set: u64) -> impl Iterator<Item = usize> + '_ {
+        let cells = self.set_cells(set);
+        (0..cells.len()).flat_map(move |i| self.body_of(u32::from(cells[i]))).map(|&c| usize::from(c))
     }
 
     /// Whether the bodies of set `set` stand where SPEC §11 lets them with the human at
     /// free cell `human` (always with one-cell bodies, whose checks are the live ones).
     #[inline]
-    pub(crate) fn set_stands(&self, set: u32, human: u32) -> bool {
+    pub(crate) fn set_stands(&self, set: u64, human: u32) -> bool {
         if self.body.reach == 0 {
             return true;
         }
         let mut cells = [0u32; 4];
         let k = self.obstacles as usize;
-        for (c, &f) in cells.iter_mut().zip(self.set_cells(set)) {
+        for (c, &f) in cells.iter_mut().zip(self.set_cells(set).iter()) {
             *c = u32::from(f);
         }
         self.bodies_stand(&cells[..k], human)
@@ -249,6 +260,37 @@ impl House {
     /// The number of obstacle configurations: `C(free, K)` sets, times
     /// [`House::courses_per_set`] with the walks that have courses (SPEC §10).
     pub fn set_count(&self) -> usize {
-        self.set_cells.len()
+        (self.binom[self.free_cells.len()][self.obstacles as usize] * self.per_set) as usize
+    }
+
+    /// Whether the house keeps a table of every configuration's cells (at most
+    /// [`MAX_SETS`] configurations); past it each is unranked when asked, and the
+    /// house's tables are bounded by their memory.
+    #[inline]
+    pub fn has_set_table(&self) -> bool {
+        !self.set_cells.is_empty()
+    }
+}
+
+/// The free cells (indices, increasing) of one configuration of the obstacles.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SetCells {
+    cells: [u16; 4],
+    len: u8,
+}
+
+impl std::ops::Deref for SetCells {
+    type Target = [u16];
+    #[inline]
+    fn deref(&self) -> &[u16] {
+        &self.cells[..usize::from(self.len)]
+    }
+}
+
+impl<'a> IntoIterator for &'a SetCells {
+    type Item = &'a u16;
+    type IntoIter = std::slice::Iter<'a, u16>;
+    fn into_iter(self) -> Self::IntoIter {
+        self.iter()
     }
 }

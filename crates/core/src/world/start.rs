@@ -103,7 +103,7 @@ impl House {
             let human = skip(digit(free - 2), &sorted([robot, obstacle]));
             let taken = sorted([robot, obstacle, human].map(|c| self.free_to_ball(c)));
             let ball = skip(digit(self.held() - 3), &taken);
-            Parts { robot, obstacle, human, ball }
+            Parts { robot, obstacle: u64::from(obstacle), human, ball }
         };
         if self.per_set == 1 {
             return p;
@@ -112,7 +112,7 @@ impl House {
         // the choices not on the human's cell.
         let choice = digit(self.start_choices(p.human) as u32);
         let courses = self.start_destinations(p.human).nth(choice as usize).unwrap_or(0);
-        Parts { obstacle: p.obstacle * self.per_set + courses, ..p }
+        Parts { obstacle: p.obstacle * self.per_set + u64::from(courses), ..p }
     }
 
     /// The rest of a uniform start with `K >= 2` obstacles: their set among the sets of

@@ -45,7 +45,7 @@ pub struct Parts {
     /// Free-cell index of the robot.
     pub robot: u32,
     /// Rank of the obstacles' configuration ([`House::set_cells`] gives its cells).
-    pub obstacle: u32,
+    pub obstacle: u64,
     /// Free-cell index of the human.
     pub human: u32,
     /// Ball-cell index of the ball, or [`House::held`].
@@ -57,9 +57,18 @@ impl House {
     /// configurations ([`House::set_count`]; with one obstacle of the random walk
     /// `free^3 * (ball cells + 1)`). The dense state index covers them when there are at
     /// most [`MAX_STATES`] ([`House::check_dense`]).
+    ///
+    /// Past `usize::MAX` (a house with far more configurations than any table holds) it
+    /// saturates there.
     pub fn state_count(&self) -> usize {
         let f = self.free_cells.len();
-        f * f * self.set_count() * (self.ball_cells.len() + 1)
+        f.saturating_mul(f).saturating_mul(self.set_count()).saturating_mul(self.ball_cells.len() + 1)
+    }
+
+    /// The number of states ([`House::state_count`]) exactly, however many.
+    pub fn state_total(&self) -> u128 {
+        let f = self.free_cells.len() as u128;
+        f * f * self.set_count() as u128 * (self.ball_cells.len() as u128 + 1)
     }
 
     /// Whether the dense state index covers this house (at most [`MAX_STATES`] states).
@@ -80,7 +89,7 @@ impl House {
     /// states (`what`) can be indexed; else [`Error::TooManyStates`], which points to
     /// the slices.
     pub fn check_dense(&self, what: &str) -> Result<()> {
-        let states = self.state_count() as u64;
+        let states = self.state_total();
         if !self.is_dense() {
             return Err(Error::TooManyStates { what: what.to_owned(), states, max: MAX_STATES });
         }
@@ -102,7 +111,7 @@ impl House {
             let open = f.saturating_sub(k * u64::from(self.body.size).pow(2));
             let per_set =
                 open * (open.saturating_sub(1) * open.saturating_sub(2) + on_furniture * open.saturating_sub(1));
-            return self.standing_sets() * per_set;
+            return self.standing_sets(false) * per_set;
         }
         let sets = self.binom[self.free_cells.len() - 1][self.obstacles as usize];
         f * sets * (f - 1 - k) * (self.ball_cells.len() as u64 - 2 - k)
@@ -124,7 +133,7 @@ impl House {
             // the robot off the human, the ball and every body.
             let covered = k * (self.body.size as usize).pow(2);
             let per = robots.saturating_sub(covered) as u64;
-            let sets = (0..self.set_count() as u32).step_by(self.per_set as usize);
+            let sets = (0..self.set_count() as u64).step_by(self.per_set as usize);
             return sets.filter(|&s| self.set_stands(s, human) && self.ball_uncovered(s, ball)).count() as u64 * per;
         }
         robots as u64 * self.binom[robots - 1][k]
@@ -142,7 +151,7 @@ impl House {
     /// Whether ball cell `ball` is in no obstacle's body of set `set` (SPEC §2, §11: a
     /// start's ball; a ball on furniture is in none).
     #[inline]
-    fn ball_uncovered(&self, set: u32, ball: u32) -> bool {
+    fn ball_uncovered(&self, set: u64, ball: u32) -> bool {
         match self.free_index(self.ball_cells[ball as usize]) {
             Some(b) => !self.set_has(set, b),
             None => true,
@@ -153,7 +162,7 @@ impl House {
     /// at free cell `human` (SPEC §10): every heading none, no destination on the
     /// human's cell. Always with the random walk.
     #[inline]
-    fn is_start_course(&self, set: u32, human: u32) -> bool {
+    fn is_start_course(&self, set: u64, human: u32) -> bool {
         if self.per_set == 1 {
             return true;
         }
@@ -322,9 +331,9 @@ impl House {
     /// The dense state index of some indices.
     #[inline]
     pub fn index(&self, p: Parts) -> State {
-        let (f, sets) = (self.free_cells.len() as u32, self.set_cells.len() as u32);
+        let (f, sets) = (self.free_cells.len() as u32, self.set_count() as u32);
         let balls = self.held() + 1;
-        ((p.human * balls + p.ball) * sets + p.obstacle) * f + p.robot
+        ((p.human * balls + p.ball) * sets + p.obstacle as u32) * f + p.robot
     }
 
     /// The dense state index of some indices, counted from the first state of their
@@ -332,18 +341,18 @@ impl House {
     /// one human are contiguous.
     #[inline]
     pub fn index_within_human(&self, p: Parts) -> u32 {
-        let (f, sets) = (self.free_cells.len() as u32, self.set_cells.len() as u32);
-        (p.ball * sets + p.obstacle) * f + p.robot
+        let (f, sets) = (self.free_cells.len() as u32, self.set_count() as u32);
+        (p.ball * sets + p.obstacle as u32) * f + p.robot
     }
 
     /// The indices of a dense state. Panics if `state` is out of range.
     pub fn parts_of(&self, state: State) -> Parts {
         assert!((state as usize) < self.state_count(), "state {state} out of range");
-        let (f, sets) = (self.free_cells.len() as u32, self.set_cells.len() as u32);
+        let (f, sets) = (self.free_cells.len() as u32, self.set_count() as u32);
         let balls = self.held() + 1;
         let robot = state % f;
         let rest = state / f;
-        let obstacle = rest % sets;
+        let obstacle = u64::from(rest % sets);
         let rest = rest / sets;
         Parts { robot, obstacle, human: rest / balls, ball: rest % balls }
     }
@@ -369,7 +378,7 @@ impl House {
     /// cell, `C(free, K) * free`. A slice is its fetch phase (the ball in place) and its
     /// human's held phase, which every ball of that human shares.
     pub fn slice_states(&self) -> usize {
-        self.set_count() * self.free_cells.len()
+        self.set_count().saturating_mul(self.free_cells.len())
     }
 
     /// The (human, ball) slices a start can fall in: every human with every ball cell
@@ -456,7 +465,7 @@ impl House {
     pub fn phase_live_states(&self, human: u32, ball: u32) -> u64 {
         let free = self.free_cells.len() as u32;
         let mut n = 0u64;
-        for obstacle in 0..self.set_count() as u32 {
+        for obstacle in 0..self.set_count() as u64 {
             n += (0..free).filter(|&robot| self.is_live(Parts { robot, obstacle, human, ball })).count() as u64;
         }
         n
@@ -468,7 +477,7 @@ impl House {
     pub fn wide_index(&self, p: Parts) -> u64 {
         let (f, sets) = (self.free_cells.len() as u64, self.set_cells.len() as u64);
         let balls = u64::from(self.held()) + 1;
-        ((u64::from(p.human) * balls + u64::from(p.ball)) * sets + u64::from(p.obstacle)) * f + u64::from(p.robot)
+        ((u64::from(p.human) * balls + u64::from(p.ball)) * sets + p.obstacle) * f + u64::from(p.robot)
     }
 
     /// The first state of the slice where the human and the ball are fixed; the slice
