@@ -11,7 +11,11 @@ use househelper_core::{
 use rusqlite::{Connection, OpenFlags, OptionalExtension};
 
 use crate::check::{BlockRow, QRow, QRowCheck, RunNumbers, check_block, check_default, check_run_numbers};
-use crate::schema::{AMBIGUOUS_MOVES_VERSION, FORMAT, OLDEST_SCHEMA_VERSION, SCHEMA_VERSION, obstacle_key_columns};
+use crate::schema::{
+    AMBIGUOUS_MOVES_VERSION, BLOCKS, FORMAT, META, MODEL_AMBIGUOUS_MOVES, MODEL_CELL_COUNTS, MODEL_COUNTS,
+    MODEL_HEADING_COUNTS, OLDEST_SCHEMA_VERSION, PLANS, RUNS, SCHEMA_VERSION, SLICES, Table, obstacle_key_columns,
+    q_values,
+};
 use crate::{Error, Result};
 
 /// One run of a policy file, without its Q table.
@@ -98,8 +102,8 @@ impl PolicyFile {
             return Err(not("it has no `meta` table".to_owned()));
         }
         let meta: BTreeMap<String, String> = conn
-            .prepare("SELECT key, value FROM meta")
-            .and_then(|mut st| st.query_map([], |r| Ok((r.get(0)?, r.get(1)?)))?.collect())
+            .prepare(&META.select_sql(""))
+            .and_then(|mut st| st.query_map([], |r| Ok((r.get("key")?, r.get("value")?)))?.collect())
             .map_err(|e| not(format!("its `meta` table is unreadable ({e})")))?;
         if meta.get("format").map(String::as_str) != Some(FORMAT) {
             return Err(not(format!("`meta.format` is not `{FORMAT}`")));
@@ -200,11 +204,15 @@ impl PolicyFile {
         let bad = |reason: String| corrupt(&self.path, &format!("run {id} in table `slices`: {reason}"));
         let mut st = self
             .conn
-            .prepare("SELECT human_x, human_y, holding, ball_x, ball_y FROM slices WHERE run_id = ?1 ORDER BY human_x, human_y, holding, ball_key")
+            .prepare(&SLICES.select_sql("WHERE run_id = ?1 ORDER BY human_x, human_y, holding, ball_key"))
             .map_err(|e| self.table_error("slices", &e))?;
         let rows = st
             .query_map([id], |r| {
-                Ok(([r.get::<_, i64>(0)?, r.get(1)?], r.get::<_, i64>(2)?, [r.get::<_, Option<i64>>(3)?, r.get(4)?]))
+                Ok((
+                    [r.get::<_, i64>("human_x")?, r.get("human_y")?],
+                    r.get::<_, i64>("holding")?,
+                    [r.get::<_, Option<i64>>("ball_x")?, r.get("ball_y")?],
+                ))
             })
             .map_err(|e| self.table_error("slices", &e))?;
         let mut out = Vec::new();
@@ -256,13 +264,12 @@ impl PolicyFile {
             .map(|&b| (b, vec![[0.0f32; 4]; house.slice_states()], vec![false; house.slice_states()], 0))
             .collect();
         let h = house.free_cells()[human as usize];
-        let k = house.obstacle_count() as usize;
-        let sql = q_rows_sql(house, "human_x = ?2 AND human_y = ?3");
+        let (sql, columns) = q_rows_sql(house, "human_x = ?2 AND human_y = ?3");
         let unreadable = |e: rusqlite::Error| bad(format!("a row is unreadable ({e})"));
         let mut st = self.conn.prepare(&sql).map_err(|e| self.table_error("q_values", &e))?;
         let mut q = st.query(rusqlite::params![id, h.x, h.y]).map_err(unreadable)?;
         while let Some(r) = q.next().map_err(unreadable)? {
-            let row = read_q_row(r, k, house.walk().has_headings()).map_err(unreadable)?;
+            let row = columns.read(r).map_err(unreadable)?;
             let (p, values) = crate::check::check_slice_row(house, &row)
                 .map_err(|reason| bad(format!("the row of {}: {reason}", row.describe())))?;
             let Ok(at) = balls.binary_search(&p.ball) else {
@@ -366,34 +373,32 @@ impl PolicyFile {
     }
 
     fn read_runs(&self) -> Result<Vec<RunInfo>> {
-        let mut st = self
-            .conn
-            .prepare(
-                "SELECT run_id, seed, master_seed, config, episodes, steps, wall_seconds, interrupted, visited_states,
-                        eval_episodes, eval_seed, eval_success, eval_collision, eval_empty_handed, eval_timeout,
-                        eval_mean_steps, is_default, evaluation
-                 FROM runs ORDER BY run_id",
-            )
-            .map_err(|e| self.table_error("runs", &e))?;
+        let mut st =
+            self.conn.prepare(&RUNS.select_sql("ORDER BY run_id")).map_err(|e| self.table_error("runs", &e))?;
         let rows = st
             .query_map([], |r| {
                 let numbers = RunNumbers {
-                    episodes: r.get(4)?,
-                    steps: r.get(5)?,
-                    wall_seconds: r.get(6)?,
-                    visited_states: r.get(8)?,
-                    eval_episodes: r.get(9)?,
-                    eval_rates: [r.get(11)?, r.get(12)?, r.get(13)?, r.get(14)?],
-                    eval_mean_steps: r.get(15)?,
+                    episodes: r.get("episodes")?,
+                    steps: r.get("steps")?,
+                    wall_seconds: r.get("wall_seconds")?,
+                    visited_states: r.get("visited_states")?,
+                    eval_episodes: r.get("eval_episodes")?,
+                    eval_rates: [
+                        r.get("eval_success")?,
+                        r.get("eval_collision")?,
+                        r.get("eval_empty_handed")?,
+                        r.get("eval_timeout")?,
+                    ],
+                    eval_mean_steps: r.get("eval_mean_steps")?,
                 };
                 Ok((
-                    r.get::<_, i64>(0)?,
-                    [r.get::<_, i64>(1)?, r.get::<_, i64>(2)?, r.get::<_, i64>(10)?],
-                    r.get::<_, String>(3)?,
+                    r.get::<_, i64>("run_id")?,
+                    [r.get::<_, i64>("seed")?, r.get::<_, i64>("master_seed")?, r.get::<_, i64>("eval_seed")?],
+                    r.get::<_, String>("config")?,
                     numbers,
-                    r.get::<_, bool>(7)?,
-                    r.get::<_, bool>(16)?,
-                    r.get::<_, String>(17)?,
+                    r.get::<_, bool>("interrupted")?,
+                    r.get::<_, bool>("is_default")?,
+                    r.get::<_, String>("evaluation")?,
                 ))
             })
             .map_err(|e| self.table_error("runs", &e))?;
@@ -448,17 +453,20 @@ impl PolicyFile {
         self.run(Some(i64::from(id)))?;
         let mut st = self
             .conn
-            .prepare(
-                "SELECT block, episodes, success, collision, empty_handed, timeout, steps FROM blocks
-                 WHERE run_id = ?1 ORDER BY block",
-            )
+            .prepare(&BLOCKS.select_sql("WHERE run_id = ?1 ORDER BY block"))
             .map_err(|e| self.table_error("blocks", &e))?;
         let rows = st
             .query_map([id], |r| {
                 Ok(BlockRow {
-                    block: r.get(0)?,
-                    counts: [r.get(1)?, r.get(2)?, r.get(3)?, r.get(4)?, r.get(5)?],
-                    steps: r.get(6)?,
+                    block: r.get("block")?,
+                    counts: [
+                        r.get("episodes")?,
+                        r.get("success")?,
+                        r.get("collision")?,
+                        r.get("empty_handed")?,
+                        r.get("timeout")?,
+                    ],
+                    steps: r.get("steps")?,
                 })
             })
             .map_err(|e| self.table_error("blocks", &e))?;
@@ -559,18 +567,11 @@ impl PolicyFile {
     /// lookup. `parts` are indices of [`PolicyFile::index_house`].
     pub fn q_row(&self, id: u32, parts: househelper_core::Parts) -> Result<Option<[f32; 4]>> {
         let house = &self.index;
-        let k = house.obstacle_count();
         let headings = house.walk().has_headings();
-        let columns = obstacle_key_columns(k, headings);
-        let obstacles: Vec<String> =
-            columns.iter().enumerate().map(|(i, c)| format!(" AND {c} = ?{}", 6 + i)).collect();
-        let sql = format!(
-            "SELECT q_up, q_down, q_left, q_right FROM q_values WHERE run_id = ?1 AND human_x = ?2 AND human_y = ?3
-             AND robot_x = ?4 AND robot_y = ?5{} AND holding = ?{} AND ball_key = ?{}",
-            obstacles.concat(),
-            6 + columns.len(),
-            7 + columns.len()
-        );
+        let table = q_values(house.obstacle_count(), headings);
+        // The values below are the key's, in key order.
+        let key: Vec<String> = table.key.iter().enumerate().map(|(i, c)| format!("{c} = ?{}", i + 1)).collect();
+        let sql = table.select_sql(&format!("WHERE {}", key.join(" AND ")));
         let xy = |c: househelper_core::Cell| [i64::from(c.x), i64::from(c.y)];
         let free = house.free_cells();
         let mut values: Vec<i64> = vec![i64::from(id)];
@@ -590,7 +591,7 @@ impl PolicyFile {
         let mut st = self.conn.prepare_cached(&sql).map_err(|e| self.table_error("q_values", &e))?;
         let row = st
             .query_row(rusqlite::params_from_iter(values), |r| {
-                Ok([r.get::<_, f64>(0)?, r.get(1)?, r.get(2)?, r.get(3)?].map(|v| v as f32))
+                Ok([r.get::<_, f64>("q_up")?, r.get("q_down")?, r.get("q_left")?, r.get("q_right")?].map(|v| v as f32))
             })
             .optional()
             .map_err(|e| self.table_error("q_values", &e))?;
@@ -644,10 +645,10 @@ impl PolicyFile {
         let bad = |reason: String| corrupt(&self.path, &format!("run {id} (table `model_counts`): {reason}"));
         let mut st = self
             .conn
-            .prepare("SELECT picture, stay, up, down, left, right FROM model_counts WHERE run_id = ?1 ORDER BY picture")
+            .prepare(&MODEL_COUNTS.select_sql("WHERE run_id = ?1 ORDER BY picture"))
             .map_err(|e| self.table_error("model_counts", &e))?;
         let rows = st
-            .query_map([id], |r| Ok((r.get::<_, i64>(0)?, [r.get(1)?, r.get(2)?, r.get(3)?, r.get(4)?, r.get(5)?])))
+            .query_map([id], |r| Ok((r.get::<_, i64>("picture")?, moves(r)?)))
             .map_err(|e| self.table_error("model_counts", &e))?;
         let mut counts = [[0.0f64; 5]; PICTURES];
         let mut seen = 0;
@@ -669,15 +670,10 @@ impl PolicyFile {
         let bad = |reason: String| corrupt(&self.path, &format!("run {id} (table `model_heading_counts`): {reason}"));
         let mut st = self
             .conn
-            .prepare(
-                "SELECT picture, heading, stay, up, down, left, right FROM model_heading_counts WHERE run_id = ?1
-                 ORDER BY picture, heading",
-            )
+            .prepare(&MODEL_HEADING_COUNTS.select_sql("WHERE run_id = ?1 ORDER BY picture, heading"))
             .map_err(|e| self.table_error("model_heading_counts", &e))?;
         let rows = st
-            .query_map([id], |r| {
-                Ok(([r.get::<_, i64>(0)?, r.get(1)?], [r.get(2)?, r.get(3)?, r.get(4)?, r.get(5)?, r.get(6)?]))
-            })
+            .query_map([id], |r| Ok(([r.get::<_, i64>("picture")?, r.get("heading")?], moves(r)?)))
             .map_err(|e| self.table_error("model_heading_counts", &e))?;
         let mut headed = [[[0.0f64; 5]; househelper_core::HEADINGS]; PICTURES];
         let mut seen = 0;
@@ -733,17 +729,11 @@ impl PolicyFile {
         let bad = |reason: String| corrupt(&self.path, &format!("run {id} (table `model_cell_counts`): {reason}"));
         let mut st = self
             .conn
-            .prepare(
-                "SELECT cell_x, cell_y, picture, heading, stay, up, down, left, right FROM model_cell_counts
-                 WHERE run_id = ?1",
-            )
+            .prepare(&MODEL_CELL_COUNTS.select_sql("WHERE run_id = ?1"))
             .map_err(|e| self.table_error("model_cell_counts", &e))?;
         let rows = st
             .query_map([id], |r| {
-                Ok((
-                    [r.get::<_, i64>(0)?, r.get(1)?, r.get(2)?, r.get(3)?],
-                    [r.get(4)?, r.get(5)?, r.get(6)?, r.get(7)?, r.get(8)?],
-                ))
+                Ok(([r.get::<_, i64>("cell_x")?, r.get("cell_y")?, r.get("picture")?, r.get("heading")?], moves(r)?))
             })
             .map_err(|e| self.table_error("model_cell_counts", &e))?;
         let (pictures, headings) = (PICTURES, househelper_core::HEADINGS);
@@ -780,16 +770,15 @@ impl PolicyFile {
         let bad = |reason: String| corrupt(&self.path, &format!("run {id} (table `model_ambiguous_moves`): {reason}"));
         let mut st = self
             .conn
-            .prepare(
-                "SELECT step, times, reading, obstacle, cell_x, cell_y, picture, heading, move
-                 FROM model_ambiguous_moves WHERE run_id = ?1 ORDER BY step, reading, obstacle",
-            )
+            .prepare(&MODEL_AMBIGUOUS_MOVES.select_sql("WHERE run_id = ?1 ORDER BY step, reading, obstacle"))
             .map_err(|e| self.table_error("model_ambiguous_moves", &e))?;
+        // The columns the loop below takes apart, in its order.
+        let names = ["step", "times", "reading", "obstacle", "cell_x", "cell_y", "picture", "heading", "move"];
         let rows = st
             .query_map([id], |r| {
                 let mut v = [0i64; 9];
-                for (i, x) in v.iter_mut().enumerate() {
-                    *x = r.get(i)?;
+                for (x, name) in v.iter_mut().zip(names) {
+                    *x = r.get(name)?;
                 }
                 Ok(v)
             })
@@ -870,18 +859,16 @@ impl PolicyFile {
         let bad = |reason: String| corrupt(&self.path, &format!("run {id} (table `plans`): {reason}"));
         let mut st = self
             .conn
-            .prepare(
-                "SELECT episodes, observations, sweeps, seconds, evaluation FROM plans WHERE run_id = ?1 ORDER BY plan",
-            )
+            .prepare(&PLANS.select_sql("WHERE run_id = ?1 ORDER BY plan"))
             .map_err(|e| self.table_error("plans", &e))?;
         let rows = st
             .query_map([id], |r| {
                 Ok((
-                    r.get::<_, i64>(0)?,
-                    r.get::<_, f64>(1)?,
-                    r.get::<_, u32>(2)?,
-                    r.get::<_, f64>(3)?,
-                    r.get::<_, String>(4)?,
+                    r.get::<_, i64>("episodes")?,
+                    r.get::<_, f64>("observations")?,
+                    r.get::<_, u32>("sweeps")?,
+                    r.get::<_, f64>("seconds")?,
+                    r.get::<_, String>("evaluation")?,
                 ))
             })
             .map_err(|e| self.table_error("plans", &e))?;
@@ -933,8 +920,7 @@ fn read_q_rows(
     filter: &str,
     values: &[i64],
 ) -> Result<Vec<(State, [f32; 4])>, String> {
-    let k = house.obstacle_count();
-    let sql = q_rows_sql(house, filter);
+    let (sql, columns) = q_rows_sql(house, filter);
     let unreadable = |e: rusqlite::Error| format!("a row is unreadable ({e})");
     let mut st = conn.prepare(&sql).map_err(|e| format!("the table is unreadable ({e})"))?;
     let params: Vec<&dyn rusqlite::ToSql> =
@@ -943,52 +929,94 @@ fn read_q_rows(
     let mut check = QRowCheck::new(house);
     let mut out = Vec::new();
     while let Some(r) = q.next().map_err(unreadable)? {
-        let row = read_q_row(r, k as usize, house.walk().has_headings()).map_err(unreadable)?;
+        let row = columns.read(r).map_err(unreadable)?;
         out.push(check.check(&row).map_err(|reason| format!("the row of {}: {reason}", row.describe()))?);
     }
     Ok(out)
 }
 
-/// The query of the `q_values` rows of run `?1` that pass `filter`, in the column order
-/// [`read_q_row`] reads.
-fn q_rows_sql(house: &House, filter: &str) -> String {
-    let obstacles: Vec<String> = obstacle_key_columns(house.obstacle_count(), house.walk().has_headings())
-        .iter()
-        .map(|c| format!("{c}, "))
-        .collect();
-    let obstacles = obstacles.concat();
-    format!(
-        "SELECT robot_x, robot_y, {obstacles}human_x, human_y, holding, ball_key, ball_x, ball_y,
-                state, q_up, q_down, q_left, q_right
-         FROM q_values WHERE run_id = ?1 AND {filter}"
-    )
+/// The query of the `q_values` rows of run `?1` that pass `filter`, and the places of
+/// its columns.
+fn q_rows_sql(house: &House, filter: &str) -> (String, QColumns) {
+    let (k, headings) = (house.obstacle_count(), house.walk().has_headings());
+    let table = q_values(k, headings);
+    let columns = QColumns::of(&table, k, headings);
+    (table.select_sql(&format!("WHERE run_id = ?1 AND {filter}")), columns)
 }
 
-/// One `q_values` row of `k` obstacles (with a heading each when `headings`) in the
-/// column order of the query in [`read_q_rows`].
-fn read_q_row(r: &rusqlite::Row<'_>, k: usize, headings: bool) -> rusqlite::Result<QRow> {
-    let mut obstacles = [[0i64; 2]; 4];
-    let mut heading_codes = [-1i64; 4];
-    let per = if headings { 3 } else { 2 };
-    for i in 0..k {
-        obstacles[i] = [r.get(2 + per * i)?, r.get(3 + per * i)?];
-        if headings {
-            heading_codes[i] = r.get(4 + per * i)?;
+/// The places of the columns of a [`q_values`] table in the rows of its
+/// [`Table::select_sql`], looked up once a query (a row's columns are read by place:
+/// a lookup by name for each of a million rows would cost more than reading them).
+struct QColumns {
+    robot: [usize; 2],
+    /// Each obstacle's `x, y`, in reading order.
+    obstacles: Vec<[usize; 2]>,
+    /// Each obstacle's heading, on a house with headings.
+    headings: Option<Vec<usize>>,
+    human: [usize; 2],
+    holding: usize,
+    ball_key: usize,
+    ball: [usize; 2],
+    state: usize,
+    q: [usize; 4],
+}
+
+impl QColumns {
+    /// The places in `table`, [`q_values`]`(k, headings)`.
+    fn of(table: &Table, k: u32, headings: bool) -> QColumns {
+        // Every name below is one `q_values` declares.
+        let at = |name: &str| table.position(name).unwrap_or_else(|| panic!("`q_values` declares no `{name}`"));
+        let pair = |name: &str| [at(&format!("{name}_x")), at(&format!("{name}_y"))];
+        // Each obstacle's key columns: `x, y` and, with headings, its heading.
+        let obstacles = obstacle_key_columns(k, headings);
+        let per = if headings { 3 } else { 2 };
+        let obstacles: Vec<Vec<usize>> =
+            obstacles.chunks(per).map(|c| c.iter().map(|name| at(name)).collect()).collect();
+        QColumns {
+            robot: pair("robot"),
+            headings: headings.then(|| obstacles.iter().map(|o| o[2]).collect()),
+            obstacles: obstacles.iter().map(|o| [o[0], o[1]]).collect(),
+            human: pair("human"),
+            holding: at("holding"),
+            ball_key: at("ball_key"),
+            ball: pair("ball"),
+            state: at("state"),
+            q: ["q_up", "q_down", "q_left", "q_right"].map(at),
         }
     }
-    let at = 2 + per * k;
-    Ok(QRow {
-        robot: [r.get(0)?, r.get(1)?],
-        obstacles,
-        headings: headings.then_some(heading_codes),
-        obstacle_count: k,
-        human: [r.get(at)?, r.get(at + 1)?],
-        holding: r.get(at + 2)?,
-        ball_key: r.get(at + 3)?,
-        ball: [r.get(at + 4)?, r.get(at + 5)?],
-        state: r.get(at + 6)?,
-        q: [r.get(at + 7)?, r.get(at + 8)?, r.get(at + 9)?, r.get(at + 10)?],
-    })
+
+    /// One row of the query.
+    fn read(&self, r: &rusqlite::Row<'_>) -> rusqlite::Result<QRow> {
+        let mut obstacles = [[0i64; 2]; 4];
+        let mut heading_codes = [-1i64; 4];
+        for (i, [x, y]) in self.obstacles.iter().enumerate() {
+            obstacles[i] = [r.get(*x)?, r.get(*y)?];
+        }
+        if let Some(headings) = &self.headings {
+            for (i, &h) in headings.iter().enumerate() {
+                heading_codes[i] = r.get(h)?;
+            }
+        }
+        let pair = |[x, y]: [usize; 2]| -> rusqlite::Result<[i64; 2]> { Ok([r.get(x)?, r.get(y)?]) };
+        let q = self.q;
+        Ok(QRow {
+            robot: pair(self.robot)?,
+            obstacles,
+            headings: self.headings.as_ref().map(|_| heading_codes),
+            obstacle_count: self.obstacles.len(),
+            human: pair(self.human)?,
+            holding: r.get(self.holding)?,
+            ball_key: r.get(self.ball_key)?,
+            ball: [r.get(self.ball[0])?, r.get(self.ball[1])?],
+            state: r.get(self.state)?,
+            q: [r.get(q[0])?, r.get(q[1])?, r.get(q[2])?, r.get(q[3])?],
+        })
+    }
+}
+
+/// The moves of a row of a table of counts (`stay, up, down, left, right`).
+fn moves(r: &rusqlite::Row<'_>) -> rusqlite::Result<[f64; 5]> {
+    Ok([r.get("stay")?, r.get("up")?, r.get("down")?, r.get("left")?, r.get("right")?])
 }
 
 fn corrupt(path: &Path, reason: &str) -> Error {

@@ -1,4 +1,7 @@
-//! The SQL schema of the policy file (versions 5 and 6), kept in one place.
+//! The SQL schema of the policy file (versions 5 and 6): each table's columns declared
+//! once, and its CREATE TABLE text, INSERT and SELECT made from that declaration.
+
+use std::borrow::Cow;
 
 /// The value of `meta.format` in every policy file.
 pub const FORMAT: &str = "househelper-policy";
@@ -27,153 +30,358 @@ pub fn schema_version_of(house: &househelper_core::House) -> u32 {
     if keeps_ambiguous(house) { AMBIGUOUS_MOVES_VERSION } else { OLDEST_SCHEMA_VERSION }
 }
 
-/// The tables before `q_values`: `meta`, `runs`, `blocks`, and the model learner's
-/// `model_counts` and `plans`, the same for every house.
-const FIXED_SQL: &str = r"
-CREATE TABLE meta (
-    key   TEXT PRIMARY KEY NOT NULL,
-    value TEXT NOT NULL
-) WITHOUT ROWID;
+/// One column of a table of the policy file, declared once: the table's CREATE TABLE
+/// text, its INSERT and SELECT, and the column's row in `docs/policy-file.md` (a test
+/// compares them) all come from it.
+#[derive(Debug, Clone)]
+pub(crate) struct Column {
+    /// Its name.
+    pub name: Cow<'static, str>,
+    /// Its SQL type and constraints, as the CREATE TABLE text says them.
+    pub sql: &'static str,
+    /// What it holds (Markdown), as the doc's table of its SQL table says it.
+    // Only the test that holds `docs/policy-file.md` to the declarations reads it.
+    #[cfg_attr(not(test), expect(dead_code, reason = "read by the test of the doc"))]
+    pub doc: &'static str,
+}
 
-CREATE TABLE runs (
-    run_id            INTEGER PRIMARY KEY,
-    seed              INTEGER NOT NULL,
-    master_seed       INTEGER NOT NULL,
-    exploration       TEXT NOT NULL,
-    start             TEXT NOT NULL,
-    alpha             REAL NOT NULL,
-    gamma             REAL NOT NULL,
-    max_steps         INTEGER NOT NULL,
-    block_size        INTEGER NOT NULL,
-    config            TEXT NOT NULL,
-    episodes          INTEGER NOT NULL,
-    steps             INTEGER NOT NULL,
-    wall_seconds      REAL NOT NULL,
-    interrupted       INTEGER NOT NULL,
-    visited_states    INTEGER NOT NULL,
-    eval_episodes     INTEGER NOT NULL,
-    eval_seed         INTEGER NOT NULL,
-    eval_success      REAL NOT NULL,
-    eval_collision    REAL NOT NULL,
-    eval_empty_handed REAL NOT NULL,
-    eval_timeout      REAL NOT NULL,
-    eval_mean_steps   REAL NOT NULL,
-    is_default        INTEGER NOT NULL,
-    learner           TEXT NOT NULL,
-    evaluation        TEXT NOT NULL
-);
+/// A column of a fixed name (a `const` declaration).
+const fn column(name: &'static str, sql: &'static str, doc: &'static str) -> Column {
+    Column { name: Cow::Borrowed(name), sql, doc }
+}
 
-CREATE TABLE blocks (
-    run_id        INTEGER NOT NULL REFERENCES runs (run_id),
-    block         INTEGER NOT NULL,
-    first_episode INTEGER NOT NULL,
-    episodes      INTEGER NOT NULL,
-    success       INTEGER NOT NULL,
-    collision     INTEGER NOT NULL,
-    empty_handed  INTEGER NOT NULL,
-    timeout       INTEGER NOT NULL,
-    steps         INTEGER NOT NULL,
-    mean_length   REAL NOT NULL,
-    PRIMARY KEY (run_id, block)
-) WITHOUT ROWID;
+/// A table of the policy file: its columns in their order on disk, and its key.
+#[derive(Debug, Clone)]
+pub(crate) struct Table {
+    /// Its name.
+    pub name: &'static str,
+    /// Its columns, in the order of the CREATE TABLE text (which is the order on disk
+    /// of a table with a rowid, and of a `WITHOUT ROWID` table's columns outside its
+    /// key).
+    pub columns: Cow<'static, [Column]>,
+    /// The columns of its `PRIMARY KEY (...)` clause, in key order; empty when one
+    /// column's `sql` says `PRIMARY KEY` itself.
+    pub key: Cow<'static, [Cow<'static, str>]>,
+    /// Whether it is a `WITHOUT ROWID` table: its records hold the key's columns first.
+    pub without_rowid: bool,
+    /// Where a column's type begins in the CREATE TABLE text (4 spaces, then the
+    /// name padded to `width - 1`). Every file stores that text, so it stays as the
+    /// first builds wrote it, byte for byte.
+    width: usize,
+}
 
-CREATE TABLE model_counts (
-    run_id  INTEGER NOT NULL REFERENCES runs (run_id),
-    picture INTEGER NOT NULL,
-    open    TEXT NOT NULL,
-    stay    REAL NOT NULL,
-    up      REAL NOT NULL,
-    down    REAL NOT NULL,
-    left    REAL NOT NULL,
-    right   REAL NOT NULL,
-    PRIMARY KEY (run_id, picture)
-) WITHOUT ROWID;
+const INT: &str = "INTEGER NOT NULL";
+const REAL: &str = "REAL NOT NULL";
+const TEXT: &str = "TEXT NOT NULL";
+/// A column naming its run: every table's but `meta`'s and `runs`'.
+const RUN_ID: Column = column("run_id", "INTEGER NOT NULL REFERENCES runs (run_id)", "the run (`runs.run_id`)");
+// The moves an obstacle was seen to make in its turns, counted (a step that several
+// readings explain in equal parts in `model_counts`).
+const STAY: Column = column("stay", REAL, "the turns it stayed");
+const UP: Column = column("up", REAL, "the turns it moved up");
+const DOWN: Column = column("down", REAL, "the turns it moved down");
+const LEFT: Column = column("left", REAL, "the turns it moved left");
+const RIGHT: Column = column("right", REAL, "the turns it moved right");
+const PICTURE: Column = column("picture", INT, "which neighbours are open: bits `1` up, `2` down, `4` left, `8` right");
+const HEADING: Column = column("heading", INT, "`-1` none, else the action id of the obstacle's last move");
 
-CREATE TABLE plans (
-    run_id         INTEGER NOT NULL REFERENCES runs (run_id),
-    plan           INTEGER NOT NULL,
-    episodes       INTEGER NOT NULL,
-    observations   REAL NOT NULL,
-    sweeps         INTEGER NOT NULL,
-    seconds        REAL NOT NULL,
-    eval_episodes  INTEGER NOT NULL,
-    success        REAL NOT NULL,
-    collision      REAL NOT NULL,
-    empty_handed   REAL NOT NULL,
-    timeout        REAL NOT NULL,
-    evaluation     TEXT NOT NULL,
-    PRIMARY KEY (run_id, plan)
-) WITHOUT ROWID;
-";
+/// A key of fixed names.
+const fn key(names: &'static [Cow<'static, str>]) -> Cow<'static, [Cow<'static, str>]> {
+    Cow::Borrowed(names)
+}
 
-/// The model learner's counts by (picture, heading) on a house whose situations hold
-/// headings (SPEC §10): `heading` -1 for none, else the action id of the last move; by
-/// (cell, picture, heading), the rows of moves seen only; both of the steps one reading
-/// explains. The steps several readings explain are in `model_ambiguous_moves`
-/// ([`AMBIGUOUS_MOVES_SQL`]): one row an obstacle's turn of a reading, `step` numbering
-/// the distinct steps of a run in their order, `times` how often it was seen (the same
-/// on each of its rows), `move` -1 for staying, else the action id.
-pub const HEADING_COUNTS_SQL: &str = r"
-CREATE TABLE model_heading_counts (
-    run_id  INTEGER NOT NULL REFERENCES runs (run_id),
-    picture INTEGER NOT NULL,
-    heading INTEGER NOT NULL,
-    stay    REAL NOT NULL,
-    up      REAL NOT NULL,
-    down    REAL NOT NULL,
-    left    REAL NOT NULL,
-    right   REAL NOT NULL,
-    PRIMARY KEY (run_id, picture, heading)
-) WITHOUT ROWID;
+/// `meta`: the file's facts, one `key` a row (`docs/policy-file.md` lists the keys).
+pub(crate) const META: Table = Table {
+    name: "meta",
+    columns: Cow::Borrowed(&[
+        column("key", "TEXT PRIMARY KEY NOT NULL", "the fact's name"),
+        column("value", TEXT, "its value, as text"),
+    ]),
+    key: key(&[]),
+    without_rowid: true,
+    width: 6,
+};
 
-CREATE TABLE model_cell_counts (
-    run_id  INTEGER NOT NULL REFERENCES runs (run_id),
-    cell_x  INTEGER NOT NULL,
-    cell_y  INTEGER NOT NULL,
-    picture INTEGER NOT NULL,
-    heading INTEGER NOT NULL,
-    stay    REAL NOT NULL,
-    up      REAL NOT NULL,
-    down    REAL NOT NULL,
-    left    REAL NOT NULL,
-    right   REAL NOT NULL,
-    PRIMARY KEY (run_id, cell_x, cell_y, picture, heading)
-) WITHOUT ROWID;
-";
+/// `runs`: one row a run.
+pub(crate) const RUNS: Table = Table {
+    name: "runs",
+    columns: Cow::Borrowed(&[
+        column("run_id", "INTEGER PRIMARY KEY", "the run's id, from 0"),
+        column("seed", INT, "the seed of its episode generators (a u64 stored as the i64 of the same bits)"),
+        column("master_seed", INT, "the training's master seed, which `seed` came from"),
+        column("exploration", TEXT, "`paper` or `epsilon`"),
+        column("start", TEXT, "`uniform` or `layout`"),
+        column("alpha", REAL, "the learning rate"),
+        column("gamma", REAL, "the discount"),
+        column("max_steps", INT, "the most steps of an episode"),
+        column("block_size", INT, "the episodes of a block of `blocks`"),
+        column("config", TEXT, "the whole training configuration, as JSON"),
+        column("episodes", INT, "the episodes played, over every resume"),
+        column("steps", INT, "the steps of all its episodes"),
+        column("wall_seconds", REAL, "the seconds spent learning, summed over resumes"),
+        column("interrupted", INT, "1 when Ctrl-C or SIGTERM stopped its last training early"),
+        column("visited_states", INT, "its rows in `q_values`"),
+        column("eval_episodes", INT, "the episodes its greedy evaluation drew"),
+        column("eval_seed", INT, "that evaluation's seed"),
+        column("eval_success", REAL, "the fraction of them that succeeded"),
+        column("eval_collision", REAL, "the fraction that ended in a collision"),
+        column("eval_empty_handed", REAL, "the fraction that ended empty-handed"),
+        column("eval_timeout", REAL, "the fraction that timed out"),
+        column("eval_mean_steps", REAL, "the mean steps of the successful ones"),
+        column("is_default", INT, "1 for the file's default policy (exactly one run)"),
+        column("learner", TEXT, "`q` for Q-learning, `model` for the model learner"),
+        column("evaluation", TEXT, "that evaluation's counts, as JSON"),
+    ]),
+    key: key(&[]),
+    without_rowid: false,
+    width: 18,
+};
 
-/// The steps several readings explain, in a file that keeps them ([`keeps_ambiguous`]).
-pub const AMBIGUOUS_MOVES_SQL: &str = r"
-CREATE TABLE model_ambiguous_moves (
-    run_id   INTEGER NOT NULL REFERENCES runs (run_id),
-    step     INTEGER NOT NULL,
-    times    INTEGER NOT NULL,
-    reading  INTEGER NOT NULL,
-    obstacle INTEGER NOT NULL,
-    cell_x   INTEGER NOT NULL,
-    cell_y   INTEGER NOT NULL,
-    picture  INTEGER NOT NULL,
-    heading  INTEGER NOT NULL,
-    move     INTEGER NOT NULL,
-    PRIMARY KEY (run_id, step, reading, obstacle)
-) WITHOUT ROWID;
-";
+/// `blocks`: the learning curves, one row a block of a run.
+pub(crate) const BLOCKS: Table = Table {
+    name: "blocks",
+    columns: Cow::Borrowed(&[
+        RUN_ID,
+        column("block", INT, "the block, from 0"),
+        column("first_episode", INT, "its first episode"),
+        column("episodes", INT, "its episodes (`block_size`, or fewer in the last)"),
+        column("success", INT, "those that succeeded"),
+        column("collision", INT, "those that ended in a collision"),
+        column("empty_handed", INT, "those that ended empty-handed"),
+        column("timeout", INT, "those that timed out"),
+        column("steps", INT, "the steps of its episodes"),
+        column("mean_length", REAL, "the mean steps of its episodes"),
+    ]),
+    key: key(&[Cow::Borrowed("run_id"), Cow::Borrowed("block")]),
+    without_rowid: true,
+    width: 14,
+};
 
-/// The table of a policy planned on demand that lists the phases of (human, ball)
-/// slices it holds: one row a phase, the held phase of a human with `holding = 1` and
-/// `ball_key = -1`, and the `q_values` rows it has (its live states).
-pub const SLICES_SQL: &str = r"
-CREATE TABLE slices (
-    run_id   INTEGER NOT NULL REFERENCES runs (run_id),
-    human_x  INTEGER NOT NULL,
-    human_y  INTEGER NOT NULL,
-    holding  INTEGER NOT NULL,
-    ball_key INTEGER NOT NULL,
-    ball_x   INTEGER,
-    ball_y   INTEGER,
-    rows     INTEGER NOT NULL,
-    PRIMARY KEY (run_id, human_x, human_y, holding, ball_key)
-) WITHOUT ROWID;
-";
+/// `model_counts`: a model run's moves seen by local picture.
+pub(crate) const MODEL_COUNTS: Table = Table {
+    name: "model_counts",
+    columns: Cow::Borrowed(&[
+        RUN_ID,
+        PICTURE,
+        column("open", TEXT, "the same as words (`up left right`; empty for none)"),
+        STAY,
+        UP,
+        DOWN,
+        LEFT,
+        RIGHT,
+    ]),
+    key: key(&[Cow::Borrowed("run_id"), Cow::Borrowed("picture")]),
+    without_rowid: true,
+    width: 8,
+};
+
+/// `plans`: the model learner's learning curve, one row a plan of a run.
+pub(crate) const PLANS: Table = Table {
+    name: "plans",
+    columns: Cow::Borrowed(&[
+        RUN_ID,
+        column("plan", INT, "the plan, from 0"),
+        column("episodes", INT, "the episodes of experience when it planned"),
+        column("observations", REAL, "the obstacle turns counted so far"),
+        column("sweeps", INT, "the sweeps of its value iteration"),
+        column("seconds", REAL, "the seconds of its value iteration"),
+        column("eval_episodes", INT, "the episodes of the planned policy's greedy evaluation"),
+        column("success", REAL, "the fraction of them that succeeded"),
+        column("collision", REAL, "the fraction that ended in a collision"),
+        column("empty_handed", REAL, "the fraction that ended empty-handed"),
+        column("timeout", REAL, "the fraction that timed out"),
+        column("evaluation", TEXT, "that evaluation's counts, as JSON"),
+    ]),
+    key: key(&[Cow::Borrowed("run_id"), Cow::Borrowed("plan")]),
+    without_rowid: true,
+    width: 15,
+};
+
+/// The tables every file has before `q_values`, in the order of the schema's text.
+const FIXED: [&Table; 5] = [&META, &RUNS, &BLOCKS, &MODEL_COUNTS, &PLANS];
+
+/// `model_heading_counts`: on a house whose situations hold headings (SPEC §10), a
+/// model run's moves seen by (picture, heading), of the steps one reading explains.
+pub(crate) const MODEL_HEADING_COUNTS: Table = Table {
+    name: "model_heading_counts",
+    columns: Cow::Borrowed(&[RUN_ID, PICTURE, HEADING, STAY, UP, DOWN, LEFT, RIGHT]),
+    key: key(&[Cow::Borrowed("run_id"), Cow::Borrowed("picture"), Cow::Borrowed("heading")]),
+    without_rowid: true,
+    width: 8,
+};
+
+/// `model_cell_counts`: the same by (cell, picture, heading), the rows of moves seen only.
+pub(crate) const MODEL_CELL_COUNTS: Table = Table {
+    name: "model_cell_counts",
+    columns: Cow::Borrowed(&[
+        RUN_ID,
+        column("cell_x", INT, "the obstacle's free cell"),
+        column("cell_y", INT, "the obstacle's free cell"),
+        PICTURE,
+        HEADING,
+        STAY,
+        UP,
+        DOWN,
+        LEFT,
+        RIGHT,
+    ]),
+    key: key(&[
+        Cow::Borrowed("run_id"),
+        Cow::Borrowed("cell_x"),
+        Cow::Borrowed("cell_y"),
+        Cow::Borrowed("picture"),
+        Cow::Borrowed("heading"),
+    ]),
+    without_rowid: true,
+    width: 8,
+};
+
+/// `model_ambiguous_moves`: the steps several readings explain, in a file that keeps
+/// them ([`keeps_ambiguous`]), one row an obstacle's turn of a reading.
+pub(crate) const MODEL_AMBIGUOUS_MOVES: Table = Table {
+    name: "model_ambiguous_moves",
+    columns: Cow::Borrowed(&[
+        RUN_ID,
+        column("step", INT, "the distinct steps of a run, numbered from 0 in their order"),
+        column("times", INT, "how often that step was seen (the same on each of its rows)"),
+        column("reading", INT, "the reading, from 0"),
+        column("obstacle", INT, "the obstacle's place in the order of moving (SPEC §9)"),
+        column("cell_x", INT, "its cell before the step"),
+        column("cell_y", INT, "its cell before the step"),
+        PICTURE,
+        HEADING,
+        column("move", INT, "`-1` stay, else the action id"),
+    ]),
+    key: key(&[Cow::Borrowed("run_id"), Cow::Borrowed("step"), Cow::Borrowed("reading"), Cow::Borrowed("obstacle")]),
+    without_rowid: true,
+    width: 9,
+};
+
+/// `slices`: in a policy planned on demand, the phases of (human, ball) slices it
+/// holds, one row a phase.
+pub(crate) const SLICES: Table = Table {
+    name: "slices",
+    columns: Cow::Borrowed(&[
+        RUN_ID,
+        column("human_x", INT, "the human's cell"),
+        column("human_y", INT, "the human's cell"),
+        column("holding", INT, "1 for the human's held phase, else 0"),
+        column("ball_key", INT, "`ball_y * width + ball_x`, `-1` for the held phase"),
+        column("ball_x", "INTEGER", "the ball's cell, NULL for the held phase"),
+        column("ball_y", "INTEGER", "the ball's cell, NULL for the held phase"),
+        column("rows", INT, "its rows in `q_values`: its live states"),
+    ]),
+    key: key(&[
+        Cow::Borrowed("run_id"),
+        Cow::Borrowed("human_x"),
+        Cow::Borrowed("human_y"),
+        Cow::Borrowed("holding"),
+        Cow::Borrowed("ball_key"),
+    ]),
+    without_rowid: true,
+    width: 9,
+};
+
+/// The columns of `q_values` before the obstacles'.
+const Q_VALUES_BEFORE: [Column; 3] =
+    [RUN_ID, column("robot_x", INT, "the robot's cell"), column("robot_y", INT, "the robot's cell")];
+
+/// The columns of the first obstacle in `q_values`, the heading's on a house whose
+/// situations hold headings only; the `i`-th obstacle's are named `obstacle{i}_x`, ...
+/// ([`obstacle_key_columns`]).
+const Q_VALUES_OBSTACLE: [Column; 3] = [
+    column("obstacle_x", INT, "the first obstacle's cell (by `y`, then `x`); `obstacle2_x`, ... for the others"),
+    column("obstacle_y", INT, "the first obstacle's cell; `obstacle2_y`, ... for the others"),
+    column(
+        "obstacle_heading",
+        INT,
+        "only on a house whose obstacles walk with headings: `-1` none, else the action id of its last move; \
+         `obstacle2_heading`, ... for the others",
+    ),
+];
+
+/// The columns of `q_values` after the obstacles'.
+const Q_VALUES_AFTER: [Column; 11] = [
+    column("human_x", INT, "the human's cell"),
+    column("human_y", INT, "the human's cell"),
+    column("holding", INT, "1 when the robot holds the ball, else 0"),
+    column("ball_key", INT, "`ball_y * width + ball_x`, `-1` when held"),
+    column("ball_x", "INTEGER", "the ball's cell, NULL when held"),
+    column("ball_y", "INTEGER", "the ball's cell, NULL when held"),
+    column("state", INT, "the dense state index (64-bit in a policy planned on demand)"),
+    column("q_up", REAL, "the Q value of moving up"),
+    column("q_down", REAL, "the Q value of moving down"),
+    column("q_left", REAL, "the Q value of moving left"),
+    column("q_right", REAL, "the Q value of moving right"),
+];
+
+/// `q_values` of a house of `k` obstacles, each with its heading when `headings`: one
+/// row a visited state (a live state of a slice it holds, planned on demand). The key
+/// runs over the coordinates up to `holding` and `ball_key`, so that a lookup by
+/// coordinates is a search of it; the human comes first, so that one human's part of
+/// the table (which never changes during an episode) is one range of it.
+pub(crate) fn q_values(k: u32, headings: bool) -> Table {
+    let per = if headings { 3 } else { 2 };
+    let obstacles = obstacle_key_columns(k, headings);
+    let template = Q_VALUES_OBSTACLE;
+    let obstacle_columns = obstacles
+        .iter()
+        .zip(template.iter().take(per).cycle())
+        .map(|(name, of)| Column { name: Cow::Owned(name.clone()), ..of.clone() });
+    let columns: Vec<Column> =
+        Q_VALUES_BEFORE.iter().cloned().chain(obstacle_columns).chain(Q_VALUES_AFTER.iter().cloned()).collect();
+    let key = ["run_id", "human_x", "human_y", "robot_x", "robot_y"]
+        .into_iter()
+        .map(Cow::Borrowed)
+        .chain(obstacles.into_iter().map(Cow::Owned))
+        .chain(["holding", "ball_key"].map(Cow::Borrowed))
+        .collect::<Vec<_>>();
+    Table { name: "q_values", columns: Cow::Owned(columns), key: Cow::Owned(key), without_rowid: true, width: 11 }
+}
+
+impl Table {
+    /// Its `CREATE TABLE` statement, as every file stores it.
+    pub(crate) fn create_sql(&self) -> String {
+        let width = self.width - 1;
+        let mut lines: Vec<String> = self.columns.iter().map(|c| format!("    {:<width$} {}", c.name, c.sql)).collect();
+        if !self.key.is_empty() {
+            lines.push(format!("    PRIMARY KEY ({})", self.key.join(", ")));
+        }
+        let rowid = if self.without_rowid { " WITHOUT ROWID" } else { "" };
+        format!("CREATE TABLE {} (\n{}\n){rowid};\n", self.name, lines.join(",\n"))
+    }
+
+    /// Its columns' names, comma-separated, in their order.
+    pub(crate) fn names(&self) -> String {
+        self.columns.iter().map(|c| c.name.as_ref()).collect::<Vec<_>>().join(", ")
+    }
+
+    /// The INSERT of one row, its values named after the columns (`:run_id`, ...): a
+    /// row is given by name, in any order.
+    pub(crate) fn insert_sql(&self) -> String {
+        let marks: Vec<String> = self.columns.iter().map(|c| format!(":{}", c.name)).collect();
+        format!("INSERT INTO {} ({}) VALUES ({})", self.name, self.names(), marks.join(", "))
+    }
+
+    /// The SELECT of all its columns, in their order, followed by `rest` (`WHERE ...`).
+    pub(crate) fn select_sql(&self, rest: &str) -> String {
+        format!("SELECT {} FROM {} {rest}", self.names(), self.name)
+    }
+
+    /// The place of column `name` among its columns (and in [`Table::select_sql`]'s
+    /// rows); `None` for a name it does not declare.
+    pub(crate) fn position(&self, name: &str) -> Option<usize> {
+        self.columns.iter().position(|c| c.name == name)
+    }
+
+    /// Its columns in the order of a record on disk: a `WITHOUT ROWID` table's key's
+    /// columns first, then the others in their order.
+    #[cfg(test)]
+    pub(crate) fn record_columns(&self) -> Vec<&str> {
+        let rest = self.columns.iter().map(|c| c.name.as_ref()).filter(|n| !self.key.iter().any(|k| k == n));
+        self.key.iter().map(AsRef::as_ref).chain(rest).collect()
+    }
+}
 
 /// The obstacle columns of `q_values` for `k` obstacles, in reading order:
 /// `obstacle_x, obstacle_y` for the first, then `obstacle2_x, obstacle2_y`, ...
@@ -201,14 +409,11 @@ pub fn obstacle_key_columns(k: u32, headings: bool) -> Vec<String> {
         .collect()
 }
 
-/// The tables, index and views of the policy file of a house of `k` obstacles. The
-/// primary key of `q_values` runs over the coordinates up to `holding` and
-/// `ball_key`, so that a lookup by coordinates is a search of it; the human comes
-/// first, so that one human's part of the table (which never changes during an
-/// episode) is one range of it. The `policy` view
-/// picks the default run with a scalar subquery rather than a join, so that a lookup
-/// through it stays a search of that key (a join makes SQLite scan the whole table).
-/// Coordinates follow SPEC §1 (x left to right, y top to bottom); action ids are
+/// The tables, index and views of the policy file of a house of `k` obstacles: the
+/// tables every file has, then `q_values` and its views. The `policy` view picks the
+/// default run with a scalar subquery rather than a join, so that a lookup through it
+/// stays a search of the key (a join makes SQLite scan the whole table). Coordinates
+/// follow SPEC §1 (x left to right, y top to bottom); action ids are
 /// `0 up, 1 down, 2 left, 3 right`.
 pub fn schema_sql(k: u32) -> String {
     schema_sql_with(k, false)
@@ -217,30 +422,11 @@ pub fn schema_sql(k: u32) -> String {
 /// [`schema_sql`] with each obstacle's heading in the key when `headings` (see
 /// [`obstacle_key_columns`]).
 pub fn schema_sql_with(k: u32, headings: bool) -> String {
-    let columns = obstacle_key_columns(k, headings);
-    let defs: Vec<String> = columns.iter().map(|c| format!("    {c:<10} INTEGER NOT NULL,\n")).collect();
-    let defs = defs.concat();
-    let names = columns.iter().map(String::as_str).collect::<Vec<_>>().join(", ");
+    let fixed: String = FIXED.iter().flat_map(|t| ["\n".to_owned(), t.create_sql()]).collect();
+    let names = obstacle_key_columns(k, headings).join(", ");
     format!(
-        r"{FIXED_SQL}
-CREATE TABLE q_values (
-    run_id     INTEGER NOT NULL REFERENCES runs (run_id),
-    robot_x    INTEGER NOT NULL,
-    robot_y    INTEGER NOT NULL,
-{defs}    human_x    INTEGER NOT NULL,
-    human_y    INTEGER NOT NULL,
-    holding    INTEGER NOT NULL,
-    ball_key   INTEGER NOT NULL,
-    ball_x     INTEGER,
-    ball_y     INTEGER,
-    state      INTEGER NOT NULL,
-    q_up       REAL NOT NULL,
-    q_down     REAL NOT NULL,
-    q_left     REAL NOT NULL,
-    q_right    REAL NOT NULL,
-    PRIMARY KEY (run_id, human_x, human_y, robot_x, robot_y, {names}, holding, ball_key)
-) WITHOUT ROWID;
-
+        r"{fixed}
+{}
 CREATE VIEW best_actions AS
 SELECT run_id, robot_x, robot_y, {names}, human_x, human_y, ball_x, ball_y, holding,
        CASE WHEN q_up >= q_down AND q_up >= q_left AND q_up >= q_right THEN 0
@@ -256,13 +442,83 @@ FROM q_values;
 
 CREATE VIEW policy AS
 SELECT * FROM best_actions WHERE run_id = (SELECT run_id FROM runs WHERE is_default = 1);
-"
+",
+        q_values(k, headings).create_sql()
     )
 }
 
 #[cfg(test)]
 mod tests {
+    use std::fmt::Write as _;
+
     use super::*;
+
+    /// Every declared table: those of every file, of a heading house, and `q_values`
+    /// of one obstacle with its heading (the doc's table lists the first obstacle's).
+    fn declared() -> Vec<Table> {
+        let optional = [&MODEL_HEADING_COUNTS, &MODEL_CELL_COUNTS, &MODEL_AMBIGUOUS_MOVES, &SLICES];
+        FIXED.into_iter().chain(optional).cloned().chain([q_values(1, true)]).collect()
+    }
+
+    #[test]
+    fn the_schema_text_is_what_every_earlier_file_stores() {
+        let mut text = String::new();
+        for (k, headings) in [(1, false), (2, false), (2, true), (4, true)] {
+            write!(text, "-- k={k} headings={headings}\n{}", schema_sql_with(k, headings)).unwrap();
+        }
+        for table in [&MODEL_HEADING_COUNTS, &MODEL_CELL_COUNTS, &MODEL_AMBIGUOUS_MOVES, &SLICES] {
+            write!(text, "\n{}", table.create_sql()).unwrap();
+        }
+        let golden = include_str!("../tests/data/schema.sql");
+        let golden = golden.split_once('\n').expect("a first line says what it is").1;
+        assert_eq!(text, golden);
+    }
+
+    #[test]
+    fn the_doc_lists_each_tables_declared_columns() {
+        let doc = include_str!("../../../docs/policy-file.md");
+        let lines: Vec<&str> = doc.lines().collect();
+        let header = |name: &str| format!("| `{name}` column | SQL type | meaning |");
+        let tables = declared();
+        for table in &tables {
+            let expected: Vec<String> =
+                table.columns.iter().map(|c| format!("| `{}` | {} | {} |", c.name, c.sql, c.doc)).collect();
+            let table_text = format!("{}\n|---|---|---|\n{}", header(table.name), expected.join("\n"));
+            let at = lines.iter().position(|l| *l == header(table.name));
+            let at = at.unwrap_or_else(|| {
+                panic!("docs/policy-file.md has no table of `{}`'s columns; it should read:\n{table_text}", table.name)
+            });
+            let rows: Vec<&str> = lines[at + 2..].iter().take_while(|l| l.starts_with('|')).copied().collect();
+            assert_eq!(
+                rows, expected,
+                "docs/policy-file.md's table of `{}` is not its declared columns; it should read:\n{table_text}",
+                table.name
+            );
+        }
+        // And it has no table of a table this build does not declare.
+        for line in lines.iter().filter(|l| l.ends_with(" column | SQL type | meaning |")) {
+            assert!(tables.iter().any(|t| *line == header(t.name)), "docs/policy-file.md: `{line}` is of no table");
+        }
+    }
+
+    #[test]
+    fn a_records_columns_are_the_key_then_the_others() {
+        let q = q_values(2, false);
+        assert_eq!(
+            q.record_columns().join(", "),
+            "run_id, human_x, human_y, robot_x, robot_y, obstacle_x, obstacle_y, obstacle2_x, obstacle2_y, holding, \
+             ball_key, ball_x, ball_y, state, q_up, q_down, q_left, q_right"
+        );
+        assert_eq!(RUNS.record_columns().join(", "), RUNS.names());
+        assert_eq!(
+            SLICES.insert_sql(),
+            "INSERT INTO slices (run_id, human_x, human_y, holding, ball_key, ball_x, ball_y, rows) VALUES (:run_id, \
+             :human_x, :human_y, :holding, :ball_key, :ball_x, :ball_y, :rows)"
+        );
+        assert_eq!(q.position("robot_y"), Some(2));
+        assert_eq!(q.position("obstacle2_y"), Some(6));
+        assert_eq!(q.position("obstacle_heading"), None);
+    }
 
     #[test]
     fn one_obstacle_keeps_the_columns_of_one_obstacle() {

@@ -219,14 +219,11 @@ fn inserted_by_sqlite(house: &House, runs: &[Run]) -> Connection {
     let conn = Connection::open_in_memory().unwrap();
     conn.execute_batch(&crate::schema_sql(house.obstacle_count())).unwrap();
     conn.execute_batch("PRAGMA foreign_keys = OFF").unwrap();
-    let marks = vec!["?"; 14 + 2 * house.obstacle_count() as usize].join(",");
     // The values of a record: the key's columns in key order, then the others.
-    let obstacles: Vec<String> = crate::obstacle_columns(house.obstacle_count()).concat();
-    let columns = format!(
-        "run_id, human_x, human_y, robot_x, robot_y, {}, holding, ball_key, ball_x, ball_y, state, q_up, q_down, \
-         q_left, q_right",
-        obstacles.join(", ")
-    );
+    let table = crate::schema::q_values(house.obstacle_count(), false);
+    let columns = table.record_columns();
+    let marks = vec!["?"; columns.len()].join(",");
+    let columns = columns.join(", ");
     let mut st = conn.prepare(&format!("INSERT INTO q_values ({columns}) VALUES ({marks})")).unwrap();
     for run in runs {
         crate::write::rows_in_key_order::<()>(house, &run.q, None, |row| {

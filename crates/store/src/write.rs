@@ -7,10 +7,13 @@ use househelper_core::{
     Block, Cell, Estimate, Evaluation, House, Humans, Parts, PlanPoint, QTable, Run, SlicePolicy, SliceRows, State,
     TrainConfig, Until,
 };
-use rusqlite::{Connection, params};
+use rusqlite::{Connection, ToSql, named_params};
 
 use crate::btree::{TreeWriter, Value, encode_record, record_buffer};
-use crate::schema::{FORMAT, keeps_ambiguous, schema_sql_with, schema_version_of};
+use crate::schema::{
+    BLOCKS, FORMAT, META, MODEL_AMBIGUOUS_MOVES, MODEL_CELL_COUNTS, MODEL_COUNTS, MODEL_HEADING_COUNTS, PLANS, RUNS,
+    SLICES, keeps_ambiguous, schema_sql_with, schema_version_of,
+};
 use crate::{Error, PolicyFile, Result};
 
 /// One run as it goes into a policy file.
@@ -264,13 +267,16 @@ fn write_all(
     let headings = index.walk().has_headings();
     tx.execute_batch(&schema_sql_with(index.obstacle_count(), headings))?;
     if headings {
-        tx.execute_batch(crate::schema::HEADING_COUNTS_SQL)?;
+        tx.execute_batch(&MODEL_HEADING_COUNTS.create_sql())?;
+        tx.execute_batch(&MODEL_CELL_COUNTS.create_sql())?;
     }
     if keeps_ambiguous(house) {
-        tx.execute_batch(crate::schema::AMBIGUOUS_MOVES_SQL)?;
+        tx.execute_batch(&MODEL_AMBIGUOUS_MOVES.create_sql())?;
     }
     {
-        let mut meta = tx.prepare("INSERT INTO meta (key, value) VALUES (?1, ?2)")?;
+        let mut st = tx.prepare(&META.insert_sql())?;
+        let mut meta = |key: &str, value: String| insert(&mut st, named_params! { ":key": key, ":value": value });
+        let created_at: String = tx.query_row("SELECT strftime('%Y-%m-%dT%H:%M:%SZ', 'now')", [], |r| r.get(0))?;
         let default_run = runs.iter().find(|r| r.is_default).map_or(0, |r| r.index);
         for (k, v) in [
             ("format", FORMAT.to_owned()),
@@ -281,16 +287,16 @@ fn write_all(
             ("states", index.state_count().to_string()),
             ("obstacles", house.obstacle_count().to_string()),
             ("stay", house.stay().to_string()),
+            ("created_at", created_at),
         ] {
-            meta.execute(params![k, v])?;
+            meta(k, v)?;
         }
-        tx.execute("INSERT INTO meta (key, value) VALUES ('created_at', strftime('%Y-%m-%dT%H:%M:%SZ', 'now'))", [])?;
         // SPEC §10: the walk, and whether each model run planned with headings.
         if headings {
-            meta.execute(params!["walk", house.walk().name()])?;
+            meta("walk", house.walk().name().to_owned())?;
             match house.walk() {
                 househelper_core::HouseWalk::Heading(walk) => {
-                    meta.execute(params!["keep", walk.keep.to_string()])?;
+                    meta("keep", walk.keep.to_string())?;
                 }
                 househelper_core::HouseWalk::Goal(walk) => {
                     let cells: Vec<[u32; 2]> = walk
@@ -300,8 +306,8 @@ fn write_all(
                         .map(|c| [c.x, c.y])
                         .collect();
                     let cells = serde_json::to_string(&cells).expect("cells serialise");
-                    meta.execute(params!["destinations", cells])?;
-                    meta.execute(params!["rationality", walk.rationality.to_string()])?;
+                    meta("destinations", cells)?;
+                    meta("rationality", walk.rationality.to_string())?;
                 }
                 househelper_core::HouseWalk::Random(_) => {}
             }
@@ -324,20 +330,20 @@ fn write_all(
                 })
                 .collect();
             if !tests.is_empty() {
-                meta.execute(params!["heading_test", serde_json::Value::Array(tests).to_string()])?;
+                meta("heading_test", serde_json::Value::Array(tests).to_string())?;
             }
         }
         // A part of a training (see `merge`) names its humans; a whole file does not.
         if let Some(humans) = humans {
-            meta.execute(params!["humans", humans.to_string()])?;
+            meta("humans", humans.to_string())?;
         }
         // A policy planned on demand says so, with its planner's stopping rule, and
         // lists the phases it holds.
         if let Some(on_demand) = runs.iter().find_map(|r| r.on_demand) {
-            meta.execute(params!["on_demand", "1"])?;
-            meta.execute(params!["plan_tolerance", on_demand.until.tolerance.to_string()])?;
-            meta.execute(params!["plan_max_sweeps", on_demand.until.max_sweeps.to_string()])?;
-            tx.execute_batch(crate::schema::SLICES_SQL)?;
+            meta("on_demand", "1".to_owned())?;
+            meta("plan_tolerance", on_demand.until.tolerance.to_string())?;
+            meta("plan_max_sweeps", on_demand.until.max_sweeps.to_string())?;
+            tx.execute_batch(&SLICES.create_sql())?;
         }
     }
     // A phase's live states are counted in the policy's index (a goal house's without
@@ -431,128 +437,154 @@ fn write_run(tx: &rusqlite::Transaction<'_>, house: &House, r: &RunRow<'_>) -> r
     let c = r.config;
     let e = &r.evaluation;
     let config = serde_json::to_string(c).expect("a config serialises");
-    tx.execute(
-        "INSERT INTO runs VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17, ?18, ?19,
-                                  ?20, ?21, ?22, ?23, ?24, ?25)",
-        params![
-            run.index,
-            run.seed as i64,
-            r.master_seed as i64,
-            c.exploration.name(),
-            c.start.name(),
-            f64::from(c.alpha),
-            f64::from(c.gamma),
-            c.max_steps,
-            c.block,
-            config,
-            run.episodes as i64,
-            run.steps as i64,
-            run.seconds,
-            run.interrupted,
-            run.visited as i64,
-            r.eval_episodes as i64,
-            r.eval_seed as i64,
-            e.success_rate(),
-            e.collision_rate(),
-            e.empty_handed_rate(),
-            e.timeout_rate(),
-            e.mean_success_steps(),
-            r.is_default,
-            c.learner.name(),
-            serde_json::to_string(e).expect("an evaluation serialises"),
-        ],
+    insert(
+        &mut tx.prepare(&RUNS.insert_sql())?,
+        named_params! {
+            ":run_id": run.index,
+            ":seed": run.seed as i64,
+            ":master_seed": r.master_seed as i64,
+            ":exploration": c.exploration.name(),
+            ":start": c.start.name(),
+            ":alpha": f64::from(c.alpha),
+            ":gamma": f64::from(c.gamma),
+            ":max_steps": c.max_steps,
+            ":block_size": c.block,
+            ":config": config,
+            ":episodes": run.episodes as i64,
+            ":steps": run.steps as i64,
+            ":wall_seconds": run.seconds,
+            ":interrupted": run.interrupted,
+            ":visited_states": run.visited as i64,
+            ":eval_episodes": r.eval_episodes as i64,
+            ":eval_seed": r.eval_seed as i64,
+            ":eval_success": e.success_rate(),
+            ":eval_collision": e.collision_rate(),
+            ":eval_empty_handed": e.empty_handed_rate(),
+            ":eval_timeout": e.timeout_rate(),
+            ":eval_mean_steps": e.mean_success_steps(),
+            ":is_default": r.is_default,
+            ":learner": c.learner.name(),
+            ":evaluation": serde_json::to_string(e).expect("an evaluation serialises"),
+        },
     )?;
     if let Some(estimate) = run.estimate {
-        let mut row = tx.prepare("INSERT INTO model_counts VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)")?;
+        let mut row = tx.prepare(&MODEL_COUNTS.insert_sql())?;
         for (picture, c) in estimate.counts().iter().enumerate() {
             let open: Vec<&str> =
                 (0..4).filter(|d| picture & (1 << d) != 0).map(|d| househelper_core::MOVE_NAMES[1 + d]).collect();
-            row.execute(params![run.index, picture as i64, open.join(" "), c[0], c[1], c[2], c[3], c[4]])?;
+            let [stay, up, down, left, right] = c;
+            insert(
+                &mut row,
+                named_params! {
+                    ":run_id": run.index, ":picture": picture as i64, ":open": open.join(" "),
+                    ":stay": stay, ":up": up, ":down": down, ":left": left, ":right": right,
+                },
+            )?;
         }
         if let Some(headed) = estimate.headed_counts() {
-            let mut row = tx.prepare("INSERT INTO model_heading_counts VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)")?;
+            let mut row = tx.prepare(&MODEL_HEADING_COUNTS.insert_sql())?;
             for (picture, table) in headed.iter().enumerate() {
-                for (heading, c) in table.iter().enumerate() {
+                for (heading, [stay, up, down, left, right]) in table.iter().enumerate() {
                     let code = heading as i64 - 1;
-                    row.execute(params![run.index, picture as i64, code, c[0], c[1], c[2], c[3], c[4]])?;
+                    insert(
+                        &mut row,
+                        named_params! {
+                            ":run_id": run.index, ":picture": picture as i64, ":heading": code,
+                            ":stay": stay, ":up": up, ":down": down, ":left": left, ":right": right,
+                        },
+                    )?;
                 }
             }
         }
         if let Some(celled) = estimate.cell_counts() {
-            let mut row =
-                tx.prepare("INSERT INTO model_cell_counts VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10)")?;
+            let mut row = tx.prepare(&MODEL_CELL_COUNTS.insert_sql())?;
             let per_cell = househelper_core::PICTURES * househelper_core::HEADINGS;
             for (i, c) in celled.iter().enumerate().filter(|(_, c)| c.iter().sum::<f64>() > 0.0) {
                 let cell = house.free_cells()[i / per_cell];
                 let (picture, code) =
                     ((i / househelper_core::HEADINGS) % househelper_core::PICTURES, (i % 5) as i64 - 1);
-                row.execute(params![run.index, cell.x, cell.y, picture as i64, code, c[0], c[1], c[2], c[3], c[4]])?;
+                let [stay, up, down, left, right] = c;
+                insert(
+                    &mut row,
+                    named_params! {
+                        ":run_id": run.index, ":cell_x": cell.x, ":cell_y": cell.y, ":picture": picture as i64,
+                        ":heading": code, ":stay": stay, ":up": up, ":down": down, ":left": left, ":right": right,
+                    },
+                )?;
             }
         }
         if keeps_ambiguous(house) {
-            let mut row =
-                tx.prepare("INSERT INTO model_ambiguous_moves VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10)")?;
+            let mut row = tx.prepare(&MODEL_AMBIGUOUS_MOVES.insert_sql())?;
             for (step, (readings, times)) in estimate.ambiguous().iter().enumerate() {
                 for (reading, turns) in readings.iter().enumerate() {
                     for (obstacle, t) in turns.iter().enumerate() {
                         let cell = house.free_cells()[t.cell as usize];
                         let (heading, moved) = (i64::from(t.heading) - 1, i64::from(t.outcome) - 1);
-                        row.execute(params![
-                            run.index,
-                            step as i64,
-                            times as i64,
-                            reading as i64,
-                            obstacle as i64,
-                            cell.x,
-                            cell.y,
-                            i64::from(t.picture),
-                            heading,
-                            moved
-                        ])?;
+                        insert(
+                            &mut row,
+                            named_params! {
+                                ":run_id": run.index,
+                                ":step": step as i64,
+                                ":times": times as i64,
+                                ":reading": reading as i64,
+                                ":obstacle": obstacle as i64,
+                                ":cell_x": cell.x,
+                                ":cell_y": cell.y,
+                                ":picture": i64::from(t.picture),
+                                ":heading": heading,
+                                ":move": moved,
+                            },
+                        )?;
                     }
                 }
             }
         }
     }
-    let mut plan_row = tx.prepare("INSERT INTO plans VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12)")?;
+    let mut plan_row = tx.prepare(&PLANS.insert_sql())?;
     for (i, p) in run.plans.iter().enumerate() {
         let e = &p.evaluation;
-        plan_row.execute(params![
-            run.index,
-            i as i64,
-            p.episodes as i64,
-            p.observations,
-            p.sweeps,
-            p.seconds,
-            e.episodes as i64,
-            e.success_rate(),
-            e.collision_rate(),
-            e.empty_handed_rate(),
-            e.timeout_rate(),
-            serde_json::to_string(e).expect("an evaluation serialises"),
-        ])?;
+        insert(
+            &mut plan_row,
+            named_params! {
+                ":run_id": run.index,
+                ":plan": i as i64,
+                ":episodes": p.episodes as i64,
+                ":observations": p.observations,
+                ":sweeps": p.sweeps,
+                ":seconds": p.seconds,
+                ":eval_episodes": e.episodes as i64,
+                ":success": e.success_rate(),
+                ":collision": e.collision_rate(),
+                ":empty_handed": e.empty_handed_rate(),
+                ":timeout": e.timeout_rate(),
+                ":evaluation": serde_json::to_string(e).expect("an evaluation serialises"),
+            },
+        )?;
     }
-    let mut block_row = tx.prepare("INSERT INTO blocks VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10)")?;
+    let mut block_row = tx.prepare(&BLOCKS.insert_sql())?;
     for (i, b) in run.blocks.iter().enumerate() {
-        block_row.execute(params![
-            run.index,
-            i as i64,
-            (i as u64 * u64::from(c.block)) as i64,
-            b.episodes,
-            b.ends.success,
-            b.ends.collision,
-            b.ends.empty_handed,
-            b.ends.timeout,
-            b.steps as i64,
-            b.mean_length()
-        ])?;
+        insert(
+            &mut block_row,
+            named_params! {
+                ":run_id": run.index,
+                ":block": i as i64,
+                ":first_episode": (i as u64 * u64::from(c.block)) as i64,
+                ":episodes": b.episodes,
+                ":success": b.ends.success,
+                ":collision": b.ends.collision,
+                ":empty_handed": b.ends.empty_handed,
+                ":timeout": b.ends.timeout,
+                ":steps": b.steps as i64,
+                ":mean_length": b.mean_length(),
+            },
+        )?;
     }
     Ok(())
 }
 
 /// The rows of table `slices` of run `run`: one a phase of `phases`.
 fn write_slices(tx: &rusqlite::Transaction<'_>, house: &House, run: u32, phases: &[Phase]) -> rusqlite::Result<()> {
-    let mut row = tx.prepare("INSERT INTO slices VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)")?;
+    let mut row = tx.prepare(&SLICES.insert_sql())?;
     let width = i64::from(house.width());
     for &((human, ball), _) in phases {
         let h = house.free_cells()[human as usize];
@@ -561,9 +593,25 @@ fn write_slices(tx: &rusqlite::Transaction<'_>, house: &House, run: u32, phases:
             None => (1, -1, None, None),
         };
         let rows = house.phase_live_states(human, ball) as i64;
-        row.execute(params![run, h.x, h.y, holding, key, x, y, rows])?;
+        insert(
+            &mut row,
+            named_params! {
+                ":run_id": run, ":human_x": h.x, ":human_y": h.y, ":holding": holding, ":ball_key": key,
+                ":ball_x": x, ":ball_y": y, ":rows": rows,
+            },
+        )?;
     }
     Ok(())
+}
+
+/// Inserts one row through `st` (a table's [`crate::schema::Table::insert_sql`]), its
+/// values by column name (`":run_id"`): refused unless it names every column once, so
+/// that a column the declaration adds and the writer forgets is an error, not a NULL.
+fn insert(st: &mut rusqlite::Statement<'_>, row: &[(&str, &dyn ToSql)]) -> rusqlite::Result<()> {
+    if row.len() != st.parameter_count() {
+        return Err(rusqlite::Error::InvalidParameterCount(row.len(), st.parameter_count()));
+    }
+    st.execute(row).map(drop)
 }
 
 /// Most key columns of a `q_values` row: the human, the robot, four obstacles with
