@@ -1,5 +1,4 @@
-//! The SQL schema of the policy file (versions 5 and 6): each table's columns declared
-//! once, and its CREATE TABLE text, INSERT and SELECT made from that declaration.
+//! The SQL schema of the policy file (versions 5 and 6), each table's columns declared once.
 
 use std::borrow::Cow;
 
@@ -33,6 +32,11 @@ pub fn schema_version_of(house: &househelper_core::House) -> u32 {
 /// One column of a table of the policy file, declared once: the table's CREATE TABLE
 /// text, its INSERT and SELECT, and the column's row in `docs/policy-file.md` (a test
 /// compares them) all come from it.
+///
+/// A column is added in its table's declaration below, then given a value by name in
+/// `write.rs` (a row that leaves it out is refused) and read by name in `read.rs`; the
+/// doc's table of it gets its row (the test prints the table it expects). The order on
+/// disk then changes: a new schema version, with a reader for the old one.
 #[derive(Debug, Clone)]
 pub(crate) struct Column {
     /// Its name.

@@ -605,11 +605,19 @@ fn write_slices(tx: &rusqlite::Transaction<'_>, house: &House, run: u32, phases:
 }
 
 /// Inserts one row through `st` (a table's [`crate::schema::Table::insert_sql`]), its
-/// values by column name (`":run_id"`): refused unless it names every column once, so
-/// that a column the declaration adds and the writer forgets is an error, not a NULL.
+/// values by column name (`":run_id"`): refused unless it names each column once, so
+/// that a column the declaration adds and the writer forgets (or misspells) is an
+/// error, not a NULL.
 fn insert(st: &mut rusqlite::Statement<'_>, row: &[(&str, &dyn ToSql)]) -> rusqlite::Result<()> {
-    if row.len() != st.parameter_count() {
-        return Err(rusqlite::Error::InvalidParameterCount(row.len(), st.parameter_count()));
+    let mut named = vec![false; st.parameter_count()];
+    for (name, _) in row {
+        match st.parameter_index(name)? {
+            Some(i) if !named[i - 1] => named[i - 1] = true,
+            _ => return Err(rusqlite::Error::InvalidParameterName((*name).to_owned())),
+        }
+    }
+    if named.contains(&false) {
+        return Err(rusqlite::Error::InvalidParameterCount(row.len(), named.len()));
     }
     st.execute(row).map(drop)
 }
@@ -805,4 +813,47 @@ fn cells_by_column(house: &House) -> Vec<(u32, Cell)> {
     let mut by_column: Vec<(u32, Cell)> = house.free_cells().iter().copied().zip(0..).map(|(c, i)| (i, c)).collect();
     by_column.sort_by_key(|&(_, c)| (c.x, c.y));
     by_column
+}
+
+#[cfg(test)]
+mod tests {
+    use rusqlite::{Connection, named_params};
+
+    use crate::schema::{RUNS, SLICES};
+
+    #[test]
+    fn a_row_is_refused_unless_it_names_each_declared_column_once() {
+        let conn = Connection::open_in_memory().unwrap();
+        // The table its rows refer to, left empty: its key is not what is tested.
+        let tables = format!("PRAGMA foreign_keys = OFF; {}{}", RUNS.create_sql(), SLICES.create_sql());
+        conn.execute_batch(&tables).unwrap();
+        let mut st = conn.prepare(&SLICES.insert_sql()).unwrap();
+        let count = |conn: &Connection| conn.query_row("SELECT count(*) FROM slices", [], |r| r.get::<_, i64>(0));
+        // `ball_x` and `ball_y` may be NULL: left out, SQLite alone would make them so.
+        let short =
+            named_params! { ":run_id": 0, ":human_x": 1, ":human_y": 2, ":holding": 1, ":ball_key": -1, ":rows": 5 };
+        let err = super::insert(&mut st, short).unwrap_err();
+        assert!(matches!(err, rusqlite::Error::InvalidParameterCount(6, 8)), "{err}");
+        let twice = named_params! {
+            ":run_id": 0, ":human_x": 1, ":human_y": 2, ":holding": 1, ":ball_key": -1, ":ball_x": None::<i64>,
+            ":ball_x": None::<i64>, ":rows": 5,
+        };
+        assert!(
+            matches!(super::insert(&mut st, twice), Err(rusqlite::Error::InvalidParameterName(n)) if n == ":ball_x")
+        );
+        let misspelt = named_params! {
+            ":run_id": 0, ":human_x": 1, ":human_y": 2, ":holding": 1, ":ball_key": -1, ":ball_x": None::<i64>,
+            ":bal_y": None::<i64>, ":rows": 5,
+        };
+        assert!(
+            matches!(super::insert(&mut st, misspelt), Err(rusqlite::Error::InvalidParameterName(n)) if n == ":bal_y")
+        );
+        assert_eq!(count(&conn).unwrap(), 0);
+        let whole = named_params! {
+            ":rows": 5, ":run_id": 0, ":human_x": 1, ":human_y": 2, ":holding": 1, ":ball_key": -1,
+            ":ball_x": None::<i64>, ":ball_y": None::<i64>,
+        };
+        super::insert(&mut st, whole).unwrap();
+        assert_eq!(count(&conn).unwrap(), 1);
+    }
 }
