@@ -222,7 +222,11 @@ fn solve_estimates_the_uniform_optimum_from_drawn_slices() {
     assert!(stdout(&o).contains("estimated from 200 slices drawn"), "{}", stdout(&o));
     let o = househelper(&["solve", "--slices", "0"]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("invalid value '0' for '--slices <N>': must be at least 1"), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("invalid value '0' for '--slices <N>': slices `0` must be between 1 and"),
+        "{}",
+        stderr(&o)
+    );
     let o = househelper(&["solve", "--seed", "3"]);
     assert_eq!(o.status.code(), Some(2), "--seed without --slices: {}", stderr(&o));
 }

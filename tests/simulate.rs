@@ -127,11 +127,11 @@ fn bad_arguments_are_refused_naming_the_flag() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("log.jsonl");
     for (flag, value, message) in [
-        ("--episodes", "-3", "negative"),
-        ("--episodes", "2.5", "not a whole number"),
+        ("--episodes", "-3", "episodes `-3` must be between 1 and 1000000000000"),
+        ("--episodes", "2.5", "episodes `2.5` must be a whole number"),
         ("--episodes", "many", "not a number"),
-        ("--max-steps", "0", "0 is not in 1..=100000"),
-        ("--start", "corner", "invalid value 'corner'"),
+        ("--max-steps", "0", "max steps `0` must be between 1 and 100000"),
+        ("--start", "corner", "start `corner` must be one of uniform, layout"),
         ("--seed", "-1", "invalid value '-1'"),
     ] {
         let o = househelper(&["simulate", "--out", text(&out), flag, value]);

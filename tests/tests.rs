@@ -10,6 +10,7 @@ mod on_demand;
 mod parts;
 mod pictures;
 mod resume;
+mod settings;
 mod signals;
 mod simulate;
 mod train;

@@ -238,22 +238,12 @@ fn bad_arguments_are_refused_before_training() {
     let out = out.to_str().unwrap();
     let no_start = dir.path().join("no_start.toml");
     std::fs::write(&no_start, "width = 5\nheight = 4\n").unwrap();
+    // Values out of range, each with the core's message: tests/bad-settings.toml
+    // (tests/settings.rs); here, the rest.
     let cases: Vec<(Vec<&str>, &str)> = vec![
-        (vec!["--episodes=0"], "at least 1"),
-        (vec!["--episodes=-5"], "negative"),
-        (vec!["--episodes=2.5"], "whole number"),
-        (vec!["--episodes=NaN"], "NaN"),
-        (vec!["--episodes=1e30"], "too large"),
-        (vec!["--alpha=0"], "alpha `0`"),
-        (vec!["--alpha=1.5"], "alpha `1.5`"),
-        (vec!["--gamma=-0.1"], "gamma `-0.1`"),
-        (vec!["--epsilon-start=2"], "epsilon start `2`"),
-        (vec!["--reward-step=inf"], "step reward"),
-        (vec!["--seeds=0"], "--seeds"),
-        (vec!["--threads=0"], "--threads"),
-        (vec!["--block=0"], "--block"),
-        (vec!["--max-steps=0"], "--max-steps"),
-        (vec!["--exploration=greedy"], "--exploration"),
+        (vec!["--episodes=NaN"], "episodes `NaN` must be a whole number between 1 and"),
+        (vec!["--episodes=1e30"], "episodes `1e30` must be between 1 and"),
+        (vec!["--reward-step=inf"], "step reward `inf`"),
         (vec!["--start=layout", "--layout", no_start.to_str().unwrap()], "[start]"),
         (vec!["--out", "/nonexistent-dir/p.sqlite"], "does not exist"),
         (vec!["--out", dir.path().to_str().unwrap()], "is a directory"),

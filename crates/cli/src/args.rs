@@ -10,8 +10,7 @@ use househelper_core::{
 use househelper_store::TrainRequest;
 
 use crate::parse::{
-    BallAt, Floor, cell_px_parser, choice, parse_ball, parse_count, parse_floor, parse_size, parse_xy, steps_parser,
-    up_to,
+    BallAt, Floor, cell_px_parser, choice, count, count_u32, parse_ball, parse_floor, parse_size, parse_xy,
 };
 
 /// Teach a household robot to fetch a ball and bring it to a person while a moving
@@ -140,12 +139,12 @@ pub struct SolveArgs {
     #[arg(long, value_name = "FILE")]
     pub layout: Option<PathBuf>,
     /// Episode length limit: success must come within this many steps.
-    #[arg(long, allow_negative_numbers = true, default_value_t = Settings::DEFAULT.max_steps, value_parser = steps_parser())]
+    #[arg(long, allow_negative_numbers = true, default_value_t = Settings::DEFAULT.max_steps, value_parser = count_u32(limits::STEPS))]
     pub max_steps: u32,
     /// Estimate the uniform figure from this many (human, ball) slices drawn at random
     /// (each as likely as a uniform start falls in it), with its standard error,
     /// instead of solving every slice: 100, 1e3 and 1_000 all work.
-    #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = parse_count)]
+    #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = count(limits::SLICES))]
     pub slices: Option<u64>,
     /// Seed of the slices drawn by --slices.
     #[arg(long, allow_negative_numbers = true, default_value_t = 0, requires = "slices")]
@@ -172,13 +171,13 @@ pub struct EvalSettings {
     #[arg(long, value_name = "FILE")]
     pub layout: Option<PathBuf>,
     /// Sampled episodes per evaluation: 1e5, 100000 and 100_000 all work.
-    #[arg(long, allow_negative_numbers = true, default_value_t = TrainSpec::DEFAULT.eval_episodes, value_parser = parse_count)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = TrainSpec::DEFAULT.eval_episodes, value_parser = count(limits::EVAL_EPISODES))]
     pub episodes: u64,
     /// Seed of the sampled episodes [default: the fixed evaluation seed of `train`].
     #[arg(long, allow_negative_numbers = true)]
     pub seed: Option<u64>,
     /// Episode length limit [default: the run's own, or 100 for a baseline].
-    #[arg(long, allow_negative_numbers = true, value_parser = steps_parser())]
+    #[arg(long, allow_negative_numbers = true, value_parser = count_u32(limits::STEPS))]
     pub max_steps: Option<u32>,
     /// Print one JSON object instead of text.
     #[arg(long)]
@@ -258,7 +257,7 @@ pub struct CompareArgs {
     /// With --walks or --layouts: also train the model learner for EPISODES episodes
     /// (one run; --seed, default 1) on each column's house itself and tabulate it
     /// there, the row `model (each column's house)`.
-    #[arg(long, value_name = "EPISODES", value_parser = parse_count)]
+    #[arg(long, value_name = "EPISODES", value_parser = count(limits::EPISODES))]
     pub own_model: Option<u64>,
     /// What to evaluate and how.
     #[command(flatten)]
@@ -271,7 +270,7 @@ pub struct CompareArgs {
 pub struct TrainArgs {
     /// Episodes per run: 5e6, 5000000 and 5_000_000 all work. With --resume: this
     /// many more episodes for every run of the file.
-    #[arg(long, allow_negative_numbers = true, default_value_t = TrainSpec::DEFAULT.episodes, value_parser = parse_count)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = TrainSpec::DEFAULT.episodes, value_parser = count(limits::EPISODES))]
     pub episodes: u64,
     /// Continue the runs of this policy file instead of starting new ones: each plays
     /// --episodes more episodes with the settings, house, seed and episode count stored
@@ -305,13 +304,13 @@ pub struct TrainArgs {
     #[arg(long, requires = "experience")]
     pub strict: bool,
     /// Independent runs, trained in parallel; the best one becomes the default policy.
-    #[arg(long, allow_negative_numbers = true, default_value_t = TrainSpec::DEFAULT.seeds, value_parser = up_to(limits::MAX_SEEDS))]
+    #[arg(long, allow_negative_numbers = true, default_value_t = TrainSpec::DEFAULT.seeds, value_parser = count_u32(limits::SEEDS))]
     pub seeds: u32,
     /// Master seed; run i is seeded from (seed, i).
     #[arg(long, allow_negative_numbers = true, default_value_t = TrainSpec::DEFAULT.seed)]
     pub seed: u64,
     /// Worker threads (default: one per core). Results do not depend on it.
-    #[arg(long, allow_negative_numbers = true, value_parser = up_to(limits::MAX_THREADS))]
+    #[arg(long, allow_negative_numbers = true, value_parser = count_u32(limits::THREADS))]
     pub threads: Option<u32>,
     /// The house layout (TOML); the default house when absent.
     #[arg(long, value_name = "FILE")]
@@ -332,7 +331,7 @@ pub struct TrainArgs {
     #[arg(long, value_parser = choice::<Decay>(), default_value = Settings::DEFAULT.epsilon_decay.name())]
     pub epsilon_decay: Decay,
     /// Episodes over which epsilon falls [default: 80% of --episodes].
-    #[arg(long, allow_negative_numbers = true, value_parser = parse_count)]
+    #[arg(long, allow_negative_numbers = true, value_parser = count(limits::EPSILON_EPISODES))]
     pub epsilon_episodes: Option<u64>,
     /// With --exploration epsilon: a random action whose Q value is at or below this
     /// is not explored (the greedy action is taken instead), so an action that led to
@@ -359,13 +358,13 @@ pub struct TrainArgs {
     #[arg(long, default_value_t = Settings::DEFAULT.rewards.step, allow_negative_numbers = true)]
     pub reward_step: f32,
     /// Steps before an episode is truncated.
-    #[arg(long, allow_negative_numbers = true, default_value_t = Settings::DEFAULT.max_steps, value_parser = steps_parser())]
+    #[arg(long, allow_negative_numbers = true, default_value_t = Settings::DEFAULT.max_steps, value_parser = count_u32(limits::STEPS))]
     pub max_steps: u32,
     /// Episodes per block of statistics (the learning curves).
-    #[arg(long, allow_negative_numbers = true, default_value_t = Settings::DEFAULT.block, value_parser = up_to(limits::MAX_BLOCK))]
+    #[arg(long, allow_negative_numbers = true, default_value_t = Settings::DEFAULT.block, value_parser = count_u32(limits::BLOCK))]
     pub block: u32,
     /// Greedy evaluation episodes per run at the end (fixed evaluation seed).
-    #[arg(long, allow_negative_numbers = true, default_value_t = TrainSpec::DEFAULT.eval_episodes, value_parser = parse_count)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = TrainSpec::DEFAULT.eval_episodes, value_parser = count(limits::EVAL_EPISODES))]
     pub eval_episodes: u64,
     /// The policy file to write [default: policy.sqlite; with --resume, the resumed
     /// file].
@@ -493,7 +492,7 @@ pub struct ReplayArgs {
     #[arg(long, value_parser = choice::<StartDistribution>())]
     pub start: Option<StartDistribution>,
     /// Steps before the episode is truncated [default: the run's; 100 for a baseline].
-    #[arg(long, value_parser = steps_parser())]
+    #[arg(long, value_parser = count_u32(limits::STEPS))]
     pub max_steps: Option<u32>,
     /// The picture to write: `.gif` (a frame a step), or `.png` / `.svg` (the last
     /// frame with the whole paths). Without it the episode is printed step by step.
@@ -512,7 +511,7 @@ pub struct ReplayArgs {
 #[derive(Debug, Args)]
 pub struct SimulateArgs {
     /// Episodes to play: 5e3, 5000 and 5_000 all work.
-    #[arg(long, allow_negative_numbers = true, default_value_t = 1000, value_parser = parse_count)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 1000, value_parser = count(limits::EPISODES))]
     pub episodes: u64,
     /// The experience log to write: one JSON line a frame (docs/commands.md).
     #[arg(long, value_name = "LOG.jsonl")]
@@ -536,7 +535,7 @@ pub struct SimulateArgs {
     #[arg(long, value_parser = choice::<StartDistribution>(), default_value = StartDistribution::Uniform.name())]
     pub start: StartDistribution,
     /// Steps before an episode is truncated.
-    #[arg(long, allow_negative_numbers = true, default_value_t = Settings::DEFAULT.max_steps, value_parser = steps_parser())]
+    #[arg(long, allow_negative_numbers = true, default_value_t = Settings::DEFAULT.max_steps, value_parser = count_u32(limits::STEPS))]
     pub max_steps: u32,
     /// The memory its tables may take (12G, 512M, ...), checked before they are
     /// allocated [default: half of this machine's memory].

@@ -62,8 +62,8 @@ pub use learn::q_learning::{BATCH, Phase, Progress, QLearning, Run, continue_run
 pub use learn::qtable::{QTable, best_lowest, best_random_tie, max4};
 pub use learn::runs::{best_run, check_training_memory, evaluate_runs, training_bytes};
 pub use learn::settings::{
-    Decay, Exploration, ExplorationKind, Named, Rewards, Settings, TrainConfig, TrainSpec, check_count, check_threads,
-    limits, thread_count,
+    Count, Decay, Exploration, ExplorationKind, Named, Rewards, Settings, TrainConfig, TrainSpec, check_count,
+    check_threads, limits, thread_count,
 };
 pub use play::block::Block;
 pub use play::controller::{Baseline, Controller, Memory, Player};

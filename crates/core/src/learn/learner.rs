@@ -129,6 +129,7 @@ impl LearnerKind {
 
 impl Named for LearnerKind {
     const ALL: &'static [LearnerKind] = &[LearnerKind::Q, LearnerKind::Model];
+    const SETTING: &'static str = "learner";
 
     fn name(self) -> &'static str {
         self.learner().name()

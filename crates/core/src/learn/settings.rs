@@ -1,8 +1,8 @@
 //! What a training is asked to do: the learning configuration of a run
 //! ([`TrainConfig`], stored with it), the settings as a person gives them
 //! ([`Settings`], one per command-line flag and Python keyword) and a whole new
-//! training ([`TrainSpec`]), with the one set of defaults and limits that the command
-//! line and Python share.
+//! training ([`TrainSpec`]), with the one set of defaults, limits and refusals that the
+//! command line, Python and the Ray layer share.
 
 use serde::{Deserialize, Serialize};
 
@@ -12,9 +12,13 @@ use crate::Outcome;
 use crate::StartDistribution;
 use crate::{Error, Result};
 
-/// The limits of a training's settings. The command line's parsers and
-/// [`TrainSpec::check`] both use them, so both front-ends accept the same values.
+/// The limits of a training's settings, and the rules of its whole-number settings
+/// ([`Count`]). The command line's parsers, Python's keywords, the Ray layer and
+/// [`TrainSpec::check`] all refuse a value by them, so every front-end accepts the
+/// same values and refuses a bad one with the same message.
 pub mod limits {
+    use super::Count;
+
     /// Most episodes of a training, of an epsilon schedule and of an evaluation (a
     /// trillion episodes would take days).
     pub const MAX_EPISODES: u64 = 1_000_000_000_000;
@@ -28,6 +32,96 @@ pub mod limits {
     pub const MAX_BLOCK: u32 = 100_000_000;
     /// Largest size of a reward or an explore floor.
     pub const MAX_REWARD: f32 = 1e6;
+
+    /// Episodes per run of a training (and of a simulation).
+    pub const EPISODES: Count = Count::new("episodes", 1, MAX_EPISODES);
+    /// Greedy evaluation episodes (of a training and of an evaluation).
+    pub const EVAL_EPISODES: Count = Count::new("evaluation episodes", 1, MAX_EPISODES);
+    /// Episodes over which epsilon falls.
+    pub const EPSILON_EPISODES: Count = Count::new("epsilon decay episodes", 1, MAX_EPISODES);
+    /// Runs of one training.
+    pub const SEEDS: Count = Count::new("seeds", 1, MAX_SEEDS as u64);
+    /// Worker threads.
+    pub const THREADS: Count = Count::new("threads", 1, MAX_THREADS as u64);
+    /// An episode's step limit.
+    pub const STEPS: Count = Count::new("max steps", 1, MAX_STEPS as u64);
+    /// A block of statistics, in episodes.
+    pub const BLOCK: Count = Count::new("block", 1, MAX_BLOCK as u64);
+    /// The (human, ball) slices drawn to estimate a uniform figure.
+    pub const SLICES: Count = Count::new("slices", 1, MAX_EPISODES);
+    /// A master seed: any 64-bit number.
+    pub const SEED: Count = Count::new("seed", 0, u64::MAX);
+
+    /// The parts of a training spread over workers: a part is a range of humans, so a
+    /// house of `humans` humans has at most `humans` parts, and at least 2, since a
+    /// training of every human is written as a whole policy file, not as a part that
+    /// the merge takes.
+    pub const fn parts(humans: u64) -> Count {
+        Count::new("parts", 2, humans)
+    }
+}
+
+/// The rule of a whole-number setting: its name in messages and its range. One bad
+/// value gets one message, wherever it is given: [`Count::check`] for a count,
+/// [`Count::check_int`] for an integer as given (negative too) and [`Count::check_float`]
+/// for a number such as `5e6`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Count {
+    /// Its name in messages, in the task's words (`max steps`, `evaluation episodes`).
+    pub name: &'static str,
+    /// The least value.
+    pub min: u64,
+    /// The greatest value.
+    pub max: u64,
+}
+
+impl Count {
+    /// The rule of `name`, from `min` to `max`.
+    pub const fn new(name: &'static str, min: u64, max: u64) -> Count {
+        Count { name, min, max }
+    }
+
+    /// The message of a value out of range, shown as it was given (`0`, `-5`, `1e30`).
+    pub fn refuse(&self, shown: impl std::fmt::Display) -> Error {
+        let Count { name, min, max } = self;
+        Error::Config(format!("{name} `{shown}` must be between {min} and {max}"))
+    }
+
+    /// The message of a number that is not whole (`2.5`, `NaN`), shown as it was given.
+    pub fn not_whole(&self, shown: impl std::fmt::Display) -> Error {
+        let Count { name, min, max } = self;
+        Error::Config(format!("{name} `{shown}` must be a whole number between {min} and {max}"))
+    }
+
+    /// `value`, if it is in range.
+    pub fn check(&self, value: u64) -> Result<u64> {
+        if (self.min..=self.max).contains(&value) { Ok(value) } else { Err(self.refuse(value)) }
+    }
+
+    /// An integer as given (a negative one too), if it is in range.
+    pub fn check_int(&self, value: i128) -> Result<u64> {
+        u64::try_from(value).ok().filter(|v| (self.min..=self.max).contains(v)).ok_or_else(|| self.refuse(value))
+    }
+
+    /// A number as given (`5e6`), if it is a whole number in range; `shown` is how it
+    /// was written, for the message.
+    pub fn check_float(&self, value: f64, shown: impl std::fmt::Display) -> Result<u64> {
+        if !value.is_finite() && !value.is_nan() {
+            return Err(self.refuse(shown));
+        }
+        if value.fract() != 0.0 || value.is_nan() {
+            return Err(self.not_whole(shown));
+        }
+        // `max as f64` may round up (2^64 - 1 does): the comparison after the cast
+        // catches that.
+        if value >= self.min as f64 && value <= self.max as f64 {
+            let v = value as u64;
+            if v <= self.max {
+                return Ok(v);
+            }
+        }
+        Err(self.refuse(shown))
+    }
 }
 
 /// The reward of each kind of step (SPEC §4 defaults: `+1, -1, -1, 0`).
@@ -214,12 +308,8 @@ impl TrainConfig {
                 ));
             }
         }
-        if !(1..=limits::MAX_STEPS).contains(&self.max_steps) {
-            return bad(format!("max steps `{}` must be between 1 and {}", self.max_steps, limits::MAX_STEPS));
-        }
-        if !(1..=limits::MAX_BLOCK).contains(&self.block) {
-            return bad(format!("block `{}` must be between 1 and {} episodes", self.block, limits::MAX_BLOCK));
-        }
+        limits::STEPS.check(u64::from(self.max_steps))?;
+        limits::BLOCK.check(u64::from(self.block))?;
         if let Exploration::Epsilon { start, end, decay, episodes, floor } = self.exploration {
             if let Some(f) = floor
                 && !(f.is_finite() && f.abs() <= limits::MAX_REWARD)
@@ -234,7 +324,7 @@ impl TrainConfig {
                     return bad(format!("epsilon {name} `{v}` must be in [0, 1]"));
                 }
             }
-            check_count("epsilon decay episodes", episodes, limits::MAX_EPISODES)?;
+            limits::EPSILON_EPISODES.check(episodes)?;
             if decay == Decay::Exponential && (start <= 0.0 || end <= 0.0) {
                 return bad(format!(
                     "exponential decay needs epsilon start and end above 0, not `{start}` and `{end}`"
@@ -248,13 +338,10 @@ impl TrainConfig {
     }
 }
 
-/// Refuses a count outside `1..=max`, naming it.
-pub fn check_count(name: &str, value: u64, max: u64) -> Result<()> {
-    if (1..=max).contains(&value) {
-        Ok(())
-    } else {
-        Err(Error::Config(format!("{name} `{value}` must be between 1 and {max}")))
-    }
+/// Refuses a count outside `1..=max`, naming it, with the message of a [`Count`] of
+/// that name and range (the rules of [`limits`] are such counts).
+pub fn check_count(name: &'static str, value: u64, max: u64) -> Result<()> {
+    Count::new(name, 1, max).check(value).map(drop)
 }
 
 /// A setting chosen by name from a fixed table (the learners, the ways of exploring, the
@@ -263,6 +350,9 @@ pub fn check_count(name: &str, value: u64, max: u64) -> Result<()> {
 pub trait Named: Copy + Sized + 'static {
     /// Every choice, in the order they are listed.
     const ALL: &'static [Self];
+
+    /// The setting's name in messages, in the task's words (`learner`, `epsilon decay`).
+    const SETTING: &'static str;
 
     /// Its name on the command line, in Python and in files.
     fn name(self) -> &'static str;
@@ -278,6 +368,13 @@ pub trait Named: Copy + Sized + 'static {
     /// The names, comma-separated: `q, model`.
     fn choices() -> String {
         Self::ALL.iter().map(|c| c.name()).collect::<Vec<_>>().join(", ")
+    }
+
+    /// The choice of this name, or the one message of a name not in the table (the
+    /// command line's, Python's and the Ray layer's).
+    fn parse(name: &str) -> Result<Self> {
+        Self::from_name(name)
+            .ok_or_else(|| Error::Config(format!("{} `{name}` must be one of {}", Self::SETTING, Self::choices())))
     }
 }
 
@@ -313,9 +410,10 @@ impl Decay {
 /// Implements [`Named`] for an enum with a `name` of its own, from its variants, each
 /// with its line of help (the `match` makes the list whole).
 macro_rules! named {
-    ($t:ident { $($choice:ident: $about:literal,)+ }) => {
+    ($t:ident $setting:literal { $($choice:ident: $about:literal,)+ }) => {
         impl Named for $t {
             const ALL: &'static [$t] = &[$($t::$choice),+];
+            const SETTING: &'static str = $setting;
 
             fn name(self) -> &'static str {
                 $t::name(self)
@@ -330,17 +428,17 @@ macro_rules! named {
     };
 }
 
-named!(ExplorationKind {
+named!(ExplorationKind "exploration" {
     Paper: "The paper's method: greedy, ties broken uniformly at random",
     Epsilon: "Epsilon-greedy with a decaying epsilon (see --epsilon-*)",
 });
 
-named!(Decay {
+named!(Decay "epsilon decay" {
     Linear: "A straight line from start to end",
     Exponential: "Geometric, from start to end (both above 0)",
 });
 
-named!(StartDistribution {
+named!(StartDistribution "start" {
     Uniform: "Uniformly over all valid starts",
     Layout: "The layout's start (Table 1 for the default house)",
 });
@@ -498,10 +596,10 @@ impl TrainSpec {
     /// the configuration the runs learn with. Runs that learn the parts of `humans`
     /// only (all with `None`) are held to the memory limit for those parts.
     pub fn check(&self, house: &House, humans: Option<&crate::Humans>) -> Result<TrainConfig> {
-        check_count("episodes", self.episodes, limits::MAX_EPISODES)?;
-        check_count("seeds", u64::from(self.seeds), u64::from(limits::MAX_SEEDS))?;
+        limits::EPISODES.check(self.episodes)?;
+        limits::SEEDS.check(u64::from(self.seeds))?;
         check_threads(self.threads)?;
-        check_count("evaluation episodes", self.eval_episodes, limits::MAX_EPISODES)?;
+        limits::EVAL_EPISODES.check(self.eval_episodes)?;
         let mut config = self.settings.config(self.episodes);
         config.check(house)?;
         let limit = self.max_memory.unwrap_or_else(crate::default_max_memory);
@@ -542,7 +640,7 @@ impl Default for TrainSpec {
 
 /// Refuses a thread count outside `1..=`[`limits::MAX_THREADS`].
 pub fn check_threads(threads: Option<u32>) -> Result<()> {
-    threads.map_or(Ok(()), |t| check_count("threads", u64::from(t), u64::from(limits::MAX_THREADS)))
+    threads.map_or(Ok(()), |t| limits::THREADS.check(u64::from(t)).map(drop))
 }
 
 /// The worker threads of a training: `threads`, or one per core.
@@ -601,6 +699,43 @@ mod tests {
         assert!(check(TrainConfig { exploration: e, ..base }).contains("epsilon start `1.2`"));
         let e = Exploration::Epsilon { start: 1.0, end: 0.0, decay: Decay::Linear, episodes: 5, floor: Some(f32::NAN) };
         assert!(check(TrainConfig { exploration: e, ..base }).contains("explore floor `NaN`"));
+    }
+
+    #[test]
+    fn a_count_is_refused_with_its_rules_one_message() {
+        let rule = limits::SEEDS;
+        assert_eq!(rule.check(4).unwrap(), 4);
+        assert_eq!(rule.check_int(1024).unwrap(), 1024);
+        assert_eq!(rule.check_float(5.0, "5e0").unwrap(), 5);
+        let says = |r: Result<u64>| r.unwrap_err().to_string();
+        let range = "must be between 1 and 1024";
+        assert!(says(rule.check(0)).ends_with(&format!("seeds `0` {range}")));
+        assert!(says(rule.check_int(-5)).ends_with(&format!("seeds `-5` {range}")));
+        assert!(says(rule.check_float(1e30, "1e30")).ends_with(&format!("seeds `1e30` {range}")));
+        assert!(says(rule.check_float(f64::INFINITY, "inf")).ends_with(&format!("seeds `inf` {range}")));
+        assert!(says(rule.check_float(2.5, 2.5)).ends_with("seeds `2.5` must be a whole number between 1 and 1024"));
+        assert!(
+            says(rule.check_float(f64::NAN, "NaN")).ends_with("seeds `NaN` must be a whole number between 1 and 1024")
+        );
+        // The rules and `check_count` of the same name and range say the same.
+        assert_eq!(says(check_count("seeds", 0, 1024).map(|()| 0)), says(rule.check(0)));
+        assert!(says(limits::parts(33).check(1)).ends_with("parts `1` must be between 2 and 33"));
+        assert_eq!(limits::SEED.check(0).unwrap(), 0);
+    }
+
+    #[test]
+    fn a_name_not_in_its_table_is_refused_naming_the_choices() {
+        assert_eq!(Decay::parse("exponential").unwrap(), Decay::Exponential);
+        let says = |e: Error| e.to_string();
+        assert!(says(LearnerKind::parse("deep").unwrap_err()).ends_with("learner `deep` must be one of q, model"));
+        assert!(
+            says(StartDistribution::parse("corner").unwrap_err())
+                .ends_with("start `corner` must be one of uniform, layout")
+        );
+        assert!(
+            says(Decay::parse("fast").unwrap_err())
+                .ends_with("epsilon decay `fast` must be one of linear, exponential")
+        );
     }
 
     #[test]
