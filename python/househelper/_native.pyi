@@ -24,6 +24,7 @@ __all__ = [
     "Training",
     "Transitions",
     "add_slices",
+    "check_parts",
     "check_training",
     "merge",
     "plan_slices",
@@ -683,6 +684,13 @@ def check_training(
     the tables, ``out`` as the writer will check it, the file to resume and the log to
     learn from), and ``None`` when all of them pass. The Ray layer checks a training with
     it before Ray starts."""
+
+def check_parts(parts: float, house: House | str | os.PathLike[str] | None = None) -> int:
+    """Checks ``parts``, the number of parts of a training of ``house`` (a ``House`` or a
+    layout file's path; the default house when ``None``) spread over workers, by the
+    core's rule: a whole number from 2 to the house's humans (a training of every human
+    in one part is a whole policy file, which the merge does not take). Returns it as an
+    ``int``; raises ``ValueError`` with the rule's message."""
 
 def merge(
     parts: Sequence[str | os.PathLike[str]],

@@ -318,15 +318,17 @@ def plan_parts(
 ) -> list[Part]:
     """The parts of a distributed training: ``parts`` contiguous ranges of humans of
     nearly equal size (default ``4 * workers``, more if a part would need more than
-    ``max_memory`` bytes, at most one human a part). Raises ``ValueError`` naming the
-    bytes when a part cannot fit in ``max_memory``. ``house`` is a ``House`` or a layout
-    file's path (the default house when ``None``)."""
+    ``max_memory`` bytes, at most one human a part). ``parts`` is from 2 to the house's
+    humans, as ``train`` takes it (one part would be a whole training, which the merge
+    does not take: ``househelper.train`` trains it), else ``ValueError`` with the core's
+    message. Raises ``ValueError`` naming the bytes when a part cannot fit in
+    ``max_memory``. ``house`` is a ``House`` or a layout file's path (the default house
+    when ``None``)."""
     house = house_arg(house)
     humans = len(house.free_cells)
-    if workers < 1:
-        raise ValueError(f"workers `{workers}` must be at least 1")
-    if parts is not None and not 1 <= parts <= humans:
-        raise ValueError(f"parts `{parts}` must be between 1 and {humans}, the house's humans")
+    _check_workers(workers)
+    if parts is not None:
+        parts = _check_parts(parts, house)
 
     def split(count: int) -> list[Part]:
         size, extra = divmod(humans, count)
@@ -447,12 +449,10 @@ def train(
         raise TypeError("distributed.train() needs out=, the policy file the parts are merged into")
     plan_house = house_arg(house)
     house = None if house is None else plan_house
-    humans = len(plan_house.free_cells)
-    if parts is not None and (not _is_whole(parts) or not 2 <= parts <= humans):
-        hint = ", or househelper.train() for one part" if parts == 1 else ""
-        raise ValueError(f"parts `{parts!r}` must be a whole number between 2 and {humans}, the house's humans{hint}")
-    if workers is not None and (not _is_whole(workers) or workers < 1):
-        raise ValueError(f"workers `{workers!r}` must be a whole number of at least 1")
+    if parts is not None:
+        parts = _check_parts(parts, plan_house)
+    if workers is not None:
+        _check_workers(workers)
     if not _is_whole(max_retries) or max_retries < 0:
         raise ValueError(f"max_retries `{max_retries!r}` must be a whole number of at least 0")
     if object_store_memory is not None and (not _is_whole(object_store_memory) or object_store_memory < 1):
@@ -516,6 +516,23 @@ def train(
         seconds = time.perf_counter() - clock
         report(Progress("merged", parts_of, parts_of, _episodes(trained), seconds, session.seconds, path=trained.path))
         return trained
+
+
+def _check_parts(parts: float, house: _native.House) -> int:
+    """``parts`` checked by the core's rule (``_native.check_parts``: from 2 to the
+    house's humans), as an ``int``. One part is a whole training, which the merge does
+    not take: ``househelper.train`` trains it."""
+    try:
+        return _native.check_parts(parts, house)
+    except ValueError as e:
+        if parts == 1:
+            raise ValueError(f"{e}; for one part use househelper.train()") from None
+        raise
+
+
+def _check_workers(workers: object) -> None:
+    if not _is_whole(workers) or workers < 1:  # type: ignore[operator]
+        raise ValueError(f"workers `{workers!r}` must be a whole number of at least 1")
 
 
 def _is_whole(n: object) -> bool:

@@ -172,7 +172,7 @@ def test_simulate_refuses_what_it_cannot_do(tmp_path: Path) -> None:
     for kwargs, message in [
         ({"policy": "dijkstra"}, "neither a baseline"),
         ({"start": "corner"}, "start `corner` must be one of uniform, layout"),
-        ({"max_steps": 0}, "max_steps `0` must be between 1 and 100000"),
+        ({"max_steps": 0}, "max steps `0` must be between 1 and 100000"),
         ({"house": hh.House.from_toml_text("width = 5\nheight = 2\n"), "start": "layout"}, "needs a house with a start"),
     ]:
         with pytest.raises(ValueError, match=message):

@@ -107,9 +107,9 @@ def test_training_bytes_count_the_parts() -> None:
     assert one - 500_000 * 32 == -(-(whole - 500_000 * 32) // 33)
     assert hh.training_bytes(humans="0-32") == whole
     assert hh.training_bytes(seeds=2, learner="model") > 2 * whole
-    with pytest.raises(ValueError, match="learner `deep` is not `q` or `model`"):
+    with pytest.raises(ValueError, match="learner `deep` must be one of q, model"):
         hh.training_bytes(learner="deep")
-    with pytest.raises(ValueError, match="seeds `0` must be at least 1"):
+    with pytest.raises(ValueError, match="seeds `0` must be between 1 and 1024"):
         hh.training_bytes(seeds=0)
     with pytest.raises(ValueError, match=r"human `-1` is out of range: the house has 33 free cells \(0-32\)"):
         hh.training_bytes(humans=[-1])

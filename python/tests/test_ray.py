@@ -224,9 +224,9 @@ def test_what_can_be_checked_is_refused_before_ray_starts(
     # The arguments of distributed.train itself.
     with pytest.raises(TypeError, match="spreads every human over its parts: do not give humans="):
         distributed.train(1000, humans="0-3", out=out)
-    with pytest.raises(ValueError, match=r"parts `1` must be a whole number between 2 and 33, .* househelper.train\(\)"):
+    with pytest.raises(ValueError, match=r"parts `1` must be between 2 and 33; for one part use househelper.train\(\)"):
         distributed.train(1000, parts=1, out=out)
-    with pytest.raises(ValueError, match=r"parts `0` must be a whole number between 2 and 19"):
+    with pytest.raises(ValueError, match=r"parts `0` must be between 2 and 19"):
         distributed.train(1000, parts=0, **small)
     with pytest.raises(ValueError, match=r"workers `0` must be"):
         distributed.train(1000, **{**small, "workers": 0})

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 use househelper_core::{
-    Baseline, Controller, Frame, House, QTable, Sees, Settings, StartDistribution, check_count, check_memory,
+    Baseline, Controller, Frame, House, Named, QTable, Sees, Settings, StartDistribution, check_memory,
     default_max_memory, limits, policy_bytes, read_experience as read_log, solver_bytes,
 };
 use househelper_store::{PolicyFile, Simulation, check_experience_output, write_experience};
@@ -17,7 +17,7 @@ use pyo3::types::{PyDict, PyList};
 
 use crate::errors;
 use crate::policy::PyPolicy;
-use crate::training::{episode_count, whole, whole_u32};
+use crate::training::{count, count_u32};
 
 /// Reads an experience log (one JSON object a line: ``episode``, ``step``, ``robot``,
 /// ``obstacles``, ``human``, ``ball``) of ``house`` (a ``House`` or a layout file's path;
@@ -122,13 +122,10 @@ pub fn simulate(
     force: bool,
 ) -> PyResult<u64> {
     let path: PathBuf = path.extract()?;
-    let episodes = episode_count(episodes, "episodes")?;
-    check_count("episodes", episodes, limits::MAX_EPISODES).map_err(|e| errors::config(&e))?;
-    let seed = seed.map_or(Ok(1), |s| whole(s, "seed", u64::MAX))?;
-    let max_steps = max_steps.map_or(Ok(Settings::DEFAULT.max_steps), |m| whole_u32(m, "max_steps", u32::MAX))?;
-    check_count("max_steps", u64::from(max_steps), u64::from(limits::MAX_STEPS)).map_err(|e| errors::config(&e))?;
-    let start = StartDistribution::from_name(start)
-        .ok_or_else(|| PyValueError::new_err(format!("start `{start}` must be one of uniform, layout")))?;
+    let episodes = count(episodes, "episodes", limits::EPISODES)?;
+    let seed = seed.map_or(Ok(1), |s| count(s, "seed", limits::SEED))?;
+    let max_steps = max_steps.map_or(Ok(Settings::DEFAULT.max_steps), |m| count_u32(m, "max_steps", limits::STEPS))?;
+    let start = StartDistribution::parse(start).map_err(|e| errors::config(&e))?;
     // Before any work (solving for `optimal` takes seconds).
     py.detach(|| check_experience_output(&path, force)).map_err(|e| errors::store(&e, false))?;
     let (own, acting) = acting(py, policy)?;

@@ -29,6 +29,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<training::Training>()?;
     m.add_function(wrap_pyfunction!(training::train, m)?)?;
     m.add_function(wrap_pyfunction!(training::check_training, m)?)?;
+    m.add_function(wrap_pyfunction!(training::check_parts, m)?)?;
     m.add_function(wrap_pyfunction!(training::merge, m)?)?;
     m.add_function(wrap_pyfunction!(training::training_bytes, m)?)?;
     m.add_function(wrap_pyfunction!(slices::slices_of, m)?)?;

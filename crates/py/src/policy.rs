@@ -209,7 +209,7 @@ impl PyPolicy {
     ) -> PyResult<Self> {
         let path: PathBuf = path.extract()?;
         let limit = max_memory
-            .map(|m| crate::training::whole(m, "max_memory", u64::MAX))
+            .map(crate::training::max_memory_arg)
             .transpose()?
             .unwrap_or_else(househelper_core::default_max_memory);
         // The humans are read from the file's house, so the file is opened first.
@@ -662,7 +662,7 @@ impl PyPolicy {
         // policy never sees.
         let other = convert::house_opt(house, "house")?.unwrap_or_else(|| Arc::clone(&self.made_for));
         let limit = max_memory
-            .map(|m| crate::training::whole(m, "max_memory", u64::MAX))
+            .map(crate::training::max_memory_arg)
             .transpose()?
             .unwrap_or_else(househelper_core::default_max_memory);
         let refused = |why: &str| Err(PyValueError::new_err(format!("no exact evaluation of this policy: {why}")));

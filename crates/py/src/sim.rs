@@ -4,8 +4,8 @@
 use std::sync::Arc;
 
 use househelper_core::{
-    Action, Cell, Error, House, Outcome, Parts, PolicyView, Rewards, RunRng, Settings, StartDistribution, State, Step,
-    Transitions,
+    Action, Cell, Error, House, Named, Outcome, Parts, PolicyView, Rewards, RunRng, Settings, StartDistribution, State,
+    Step, Transitions,
 };
 use numpy::PyArray1;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
@@ -81,8 +81,7 @@ impl Simulator {
         house
             .check_dense("an environment (its observations are dense state indices)")
             .map_err(|e| errors::config(&e))?;
-        let start = StartDistribution::from_name(start)
-            .ok_or_else(|| PyValueError::new_err(format!("start `{start}` must be `uniform` or `layout`")))?;
+        let start = StartDistribution::parse(start).map_err(|e| errors::config(&e))?;
         if start == StartDistribution::Layout && house.start().is_none() {
             return Err(PyValueError::new_err("start `layout` needs a layout with a [start] table"));
         }

@@ -85,7 +85,7 @@ pub fn plan_slices<'py>(
     max_memory: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let limit = max_memory
-        .map(|m| crate::training::whole(m, "max_memory", u64::MAX))
+        .map(crate::training::max_memory_arg)
         .transpose()?
         .unwrap_or_else(househelper_core::default_max_memory);
     let chosen = match slices {

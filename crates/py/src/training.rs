@@ -8,50 +8,52 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use househelper_core::{
-    Decay, Evaluation, ExplorationKind, House, LearnerKind, LearnerState, MOVE_NAMES, Named, Run, Settings,
+    Count, Decay, Evaluation, ExplorationKind, House, LearnerKind, LearnerState, MOVE_NAMES, Named, Run, Settings,
     StartDistribution, TrainConfig, limits,
 };
 use househelper_store::{OnStop, Pipeline, Silent, TrainError, TrainRequest};
 use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyBool, PyDict, PyFloat};
+use pyo3::types::{PyBool, PyDict, PyFloat, PyInt};
 
 use crate::errors;
 use crate::house::PyHouse;
 use crate::policy::{About, Curves, PyPolicy, config_dict, evaluation_dict};
 
-/// A whole number: an int (not a bool), or a float with no fraction (``5e6``), at most
-/// `max`. The pipeline checks the range; this refuses what does not fit its type,
-/// naming the value as given.
-pub(crate) fn whole(obj: &Bound<'_, PyAny>, name: &str, max: u64) -> PyResult<u64> {
+/// A whole number of the rule `rule`: an int (not a bool), or a float with no fraction
+/// (``5e6``). A value out of range or not whole is refused with the core's message of
+/// the rule, the command line's; `name`, the keyword, names a value of another type.
+pub(crate) fn count(obj: &Bound<'_, PyAny>, name: &str, rule: Count) -> PyResult<u64> {
     if obj.is_instance_of::<PyBool>() {
         return Err(PyTypeError::new_err(format!("{name} must be a whole number, not a bool")));
     }
-    let too_large = |shown: String| PyValueError::new_err(format!("{name} `{shown}` is too large: at most {max}"));
     if let Ok(f) = obj.cast::<PyFloat>() {
         let x = f.value();
-        if x.is_nan() || x.fract() != 0.0 || x < 0.0 {
-            return Err(PyValueError::new_err(format!("{name} `{x}` must be a whole number of at least 1")));
-        }
-        return if x <= max as f64 { Ok(x as u64) } else { Err(too_large(x.to_string())) };
+        return rule.check_float(x, x).map_err(|e| errors::config(&e));
     }
+    if let Ok(i) = obj.cast::<PyInt>() {
+        return match i.extract::<i128>() {
+            Ok(v) => rule.check_int(v),
+            // Beyond an i128: far out of any range, shown as Python shows it.
+            Err(_) => Err(rule.refuse(i.str().map_or_else(|_| "?".to_owned(), |t| t.to_string()))),
+        }
+        .map_err(|e| errors::config(&e));
+    }
+    // Other integers (numpy's) as `int` takes them.
     let v = obj
         .extract::<i128>()
         .map_err(|_| PyTypeError::new_err(format!("{name} must be a whole number, not {}", type_name(obj))))?;
-    if v < 0 {
-        return Err(PyValueError::new_err(format!("{name} `{v}` must be a whole number of at least 1")));
-    }
-    u64::try_from(v).ok().filter(|&v| v <= max).ok_or_else(|| too_large(v.to_string()))
+    rule.check_int(v).map_err(|e| errors::config(&e))
 }
 
-/// [`whole`] for a `u32` setting whose limit is `max`.
-pub(crate) fn whole_u32(obj: &Bound<'_, PyAny>, name: &str, max: u32) -> PyResult<u32> {
-    whole(obj, name, u64::from(max)).map(|v| v as u32)
+/// [`count`] for a setting held in a `u32` (its rule's greatest value fits one).
+pub(crate) fn count_u32(obj: &Bound<'_, PyAny>, name: &str, rule: Count) -> PyResult<u32> {
+    count(obj, name, rule).map(|v| v as u32)
 }
 
-/// [`whole`] for a count of episodes.
-pub(crate) fn episode_count(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<u64> {
-    whole(obj, name, limits::MAX_EPISODES)
+/// The bytes of ``max_memory=``: any whole number from 0.
+pub(crate) fn max_memory_arg(obj: &Bound<'_, PyAny>) -> PyResult<u64> {
+    count(obj, "max_memory", Count::new("max_memory", 0, u64::MAX))
 }
 
 /// The Python type name of `obj`, for messages.
@@ -66,13 +68,13 @@ fn number<T: for<'a, 'py> FromPyObject<'a, 'py>>(obj: &Bound<'_, PyAny>, name: &
     obj.extract::<T>().map_err(|_| PyTypeError::new_err(format!("{name} must be a number, not {}", type_name(obj))))
 }
 
-/// A choice of the core's table of `T` ([`Named`]) by its name.
+/// A choice of the core's table of `T` ([`Named`]) by its name; a name not in the table
+/// gets the core's message ([`Named::parse`]).
 fn name<T: Named>(obj: &Bound<'_, PyAny>, setting: &str) -> PyResult<T> {
     let text: String = obj
         .extract()
         .map_err(|_| PyTypeError::new_err(format!("{setting} must be a string, not {}", type_name(obj))))?;
-    T::from_name(&text)
-        .ok_or_else(|| PyValueError::new_err(format!("{setting} `{text}` must be one of {}", T::choices())))
+    T::parse(&text).map_err(|e| errors::config(&e))
 }
 
 /// The learning settings of `**config`: [`Settings::DEFAULT`], then the given ones.
@@ -90,11 +92,13 @@ fn settings_of(config: Option<&Bound<'_, PyDict>>) -> PyResult<Settings> {
             "epsilon_start" => s.epsilon_start = number(v, &key)?,
             "epsilon_end" => s.epsilon_end = number(v, &key)?,
             "epsilon_decay" => s.epsilon_decay = name::<Decay>(v, &key)?,
-            "epsilon_episodes" => s.epsilon_episodes = if v.is_none() { None } else { Some(episode_count(v, &key)?) },
+            "epsilon_episodes" => {
+                s.epsilon_episodes = if v.is_none() { None } else { Some(count(v, &key, limits::EPSILON_EPISODES)?) };
+            }
             "explore_floor" => s.explore_floor = if v.is_none() { None } else { Some(number(v, &key)?) },
             "start" => s.start = name::<StartDistribution>(v, &key)?,
-            "max_steps" => s.max_steps = whole_u32(v, &key, limits::MAX_STEPS)?,
-            "block" => s.block = whole_u32(v, &key, limits::MAX_BLOCK)?,
+            "max_steps" => s.max_steps = count_u32(v, &key, limits::STEPS)?,
+            "block" => s.block = count_u32(v, &key, limits::BLOCK)?,
             "reward_success" => s.rewards.success = number(v, &key)?,
             "reward_collision" => s.rewards.collision = number(v, &key)?,
             "reward_empty_handed" => s.rewards.empty_handed = number(v, &key)?,
@@ -298,14 +302,14 @@ fn request_of(
         None => None,
     };
     Ok(TrainRequest {
-        episodes: episodes.filter(|e| !e.is_none()).map(|e| episode_count(e, "episodes")).transpose()?,
-        seeds: seeds.filter(|s| !s.is_none()).map(|s| whole_u32(s, "seeds", limits::MAX_SEEDS)).transpose()?,
-        seed: seed.map(|s| whole(s, "seed", u64::MAX)).transpose()?,
+        episodes: episodes.filter(|e| !e.is_none()).map(|e| count(e, "episodes", limits::EPISODES)).transpose()?,
+        seeds: seeds.filter(|s| !s.is_none()).map(|s| count_u32(s, "seeds", limits::SEEDS)).transpose()?,
+        seed: seed.map(|s| count(s, "seed", limits::SEED)).transpose()?,
         house: house.map(|h| House::clone(&h)),
         settings: config.filter(|c| !c.is_empty()).map(|c| settings_of(Some(c))).transpose()?,
-        threads: threads.map(|t| whole_u32(t, "threads", limits::MAX_THREADS)).transpose()?,
-        eval_episodes: eval_episodes.map(|e| episode_count(e, "eval_episodes")).transpose()?,
-        max_memory: max_memory.map(|m| whole(m, "max_memory", u64::MAX)).transpose()?,
+        threads: threads.map(|t| count_u32(t, "threads", limits::THREADS)).transpose()?,
+        eval_episodes: eval_episodes.map(|e| count(e, "eval_episodes", limits::EVAL_EPISODES)).transpose()?,
+        max_memory: max_memory.map(max_memory_arg).transpose()?,
         humans,
         resume,
         experience,
@@ -415,17 +419,23 @@ pub fn training_bytes(
     seeds: u32,
     learner: &str,
 ) -> PyResult<u64> {
-    if seeds == 0 {
-        return Err(PyValueError::new_err("seeds `0` must be at least 1"));
-    }
+    limits::SEEDS.check(u64::from(seeds)).map_err(|e| errors::config(&e))?;
     let house = crate::convert::house_or_default(house, "house")?;
     let humans = humans.map(|h| crate::policy::humans_arg(&house, h)).transpose()?;
-    let learner = LearnerKind::from_name(learner).ok_or_else(|| {
-        let names: Vec<String> = LearnerKind::ALL.iter().map(|l| format!("`{}`", l.name())).collect();
-        let (last, rest) = names.split_last().expect("at least one learner");
-        PyValueError::new_err(format!("learner `{learner}` is not {} or {last}", rest.join(", ")))
-    })?;
+    let learner = LearnerKind::parse(learner).map_err(|e| errors::config(&e))?;
     Ok(househelper_core::training_bytes(&house, seeds, learner, humans.as_ref()))
+}
+
+/// Checks ``parts``, the number of parts of a training of ``house`` (a ``House`` or a
+/// layout file's path; the default house when ``None``) spread over workers, by the
+/// core's rule: a whole number from 2 to the house's humans (a training of every human
+/// in one part is a whole policy file, which the merge does not take). Returns it as an
+/// ``int``; raises ``ValueError`` with the rule's message.
+#[pyfunction]
+#[pyo3(signature = (parts, house=None))]
+pub fn check_parts(parts: &Bound<'_, PyAny>, house: Option<&Bound<'_, PyAny>>) -> PyResult<u64> {
+    let house = crate::convert::house_or_default(house, "house")?;
+    count(parts, "parts", limits::parts(house.free_cells().len() as u64))
 }
 
 #[allow(clippy::redundant_closure_for_method_calls)] // the closure is needed for the lifetime
