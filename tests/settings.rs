@@ -55,6 +55,7 @@ fn resolve(keywords: &toml::Table) -> househelper_core::Result<()> {
             "episodes" => spec.episodes = whole(v, limits::EPISODES)?,
             "eval_episodes" => spec.eval_episodes = whole(v, limits::EVAL_EPISODES)?,
             "seeds" => spec.seeds = whole(v, limits::SEEDS)? as u32,
+            "seed" => spec.seed = whole(v, limits::SEED)?,
             "threads" => spec.threads = Some(whole(v, limits::THREADS)? as u32),
             "max_steps" => s.max_steps = whole(v, limits::STEPS)? as u32,
             "block" => s.block = whole(v, limits::BLOCK)? as u32,

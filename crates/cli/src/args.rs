@@ -147,7 +147,7 @@ pub struct SolveArgs {
     #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = count(limits::SLICES))]
     pub slices: Option<u64>,
     /// Seed of the slices drawn by --slices.
-    #[arg(long, allow_negative_numbers = true, default_value_t = 0, requires = "slices")]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0, requires = "slices", value_parser = count(limits::SEED))]
     pub seed: u64,
     /// Print one JSON object instead of text.
     #[arg(long)]
@@ -174,7 +174,7 @@ pub struct EvalSettings {
     #[arg(long, allow_negative_numbers = true, default_value_t = TrainSpec::DEFAULT.eval_episodes, value_parser = count(limits::EVAL_EPISODES))]
     pub episodes: u64,
     /// Seed of the sampled episodes [default: the fixed evaluation seed of `train`].
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_negative_numbers = true, value_parser = count(limits::SEED))]
     pub seed: Option<u64>,
     /// Episode length limit [default: the run's own, or 100 for a baseline].
     #[arg(long, allow_negative_numbers = true, value_parser = count_u32(limits::STEPS))]
@@ -307,7 +307,7 @@ pub struct TrainArgs {
     #[arg(long, allow_negative_numbers = true, default_value_t = TrainSpec::DEFAULT.seeds, value_parser = count_u32(limits::SEEDS))]
     pub seeds: u32,
     /// Master seed; run i is seeded from (seed, i).
-    #[arg(long, allow_negative_numbers = true, default_value_t = TrainSpec::DEFAULT.seed)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = TrainSpec::DEFAULT.seed, value_parser = count(limits::SEED))]
     pub seed: u64,
     /// Worker threads (default: one per core). Results do not depend on it.
     #[arg(long, allow_negative_numbers = true, value_parser = count_u32(limits::THREADS))]
@@ -485,7 +485,7 @@ pub struct ReplayArgs {
     pub run: Option<i64>,
     /// Seed of the episode: its start and the obstacle's moves. Seed S plays the first
     /// episode of a greedy evaluation seeded with S.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, value_parser = count(limits::SEED))]
     pub seed: u64,
     /// Where the episode starts [default: as the run was trained; uniform for a
     /// baseline].
@@ -529,7 +529,7 @@ pub struct SimulateArgs {
     pub layout: Option<PathBuf>,
     /// Seed of the episodes: episode E starts and draws as episode E of a training run
     /// whose seed is S.
-    #[arg(long, value_name = "S", allow_negative_numbers = true, default_value_t = 1)]
+    #[arg(long, value_name = "S", allow_negative_numbers = true, default_value_t = 1, value_parser = count(limits::SEED))]
     pub seed: u64,
     /// Where episodes start.
     #[arg(long, value_parser = choice::<StartDistribution>(), default_value = StartDistribution::Uniform.name())]
