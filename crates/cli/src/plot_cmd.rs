@@ -167,7 +167,7 @@ mod tests {
 
     #[test]
     fn thousands_are_grouped() {
-        assert_eq!(thousands(5_000_000), "5,000,000");
-        assert_eq!(thousands(999), "999");
+        assert_eq!(thousands(5_000_000u64), "5,000,000");
+        assert_eq!(thousands(999u64), "999");
     }
 }
