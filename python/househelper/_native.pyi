@@ -137,7 +137,8 @@ class House:
     def plan(self, state: int | None = None) -> str:
         """A text plan, one character a cell: each furniture piece's own letter, ``.`` for
         free cells, and ``R O H b`` for the robot, obstacle, human and ball of ``state``
-        if given; then a legend line naming every letter."""
+        if given (``+`` for the rest of an obstacle's body, SPEC §11); then a legend line
+        naming every letter."""
     def __reduce__(self) -> tuple[Any, tuple[str]]:
         """Pickling and ``copy.deepcopy`` (which ``gymnasium.make`` applies to its
         arguments): a house is rebuilt from its layout's TOML."""

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 import househelper as hh
+from househelper.env import OUTCOMES
 
 
 def test_default_house_is_table_1() -> None:
@@ -230,3 +231,23 @@ def test_every_house_argument_takes_a_layout_files_path(tmp_path: Path) -> None:
         bad.write_text("width = 0\nheight = 5\n")
         with pytest.raises(hh.LayoutError, match=r"in layout file `.*bad.toml`"):
             call(bad)
+
+
+def test_a_body_and_a_pace_play_through_the_env() -> None:
+    # SPEC §11: body-studio's walker is a 3 x 3 square that makes two moves a step.
+    layouts = Path(__file__).resolve().parents[2] / "crates" / "core" / "layouts"
+    house = hh.House.from_toml(layouts / "body-studio.toml")
+    assert (house.body_size, house.pace) == (3, 2)
+    assert (hh.House.default().body_size, hh.House.default().pace) == (1, 1)
+    env = hh.HouseEnv(house, max_steps=20)
+    ends = set()
+    for seed in range(40):
+        env.reset(seed=seed)
+        for _ in range(20):
+            _, reward, terminated, truncated, info = env.step(int(env.action_space.sample()))
+            if terminated or truncated:
+                ends.add(OUTCOMES[info["outcome"]] if terminated else "timeout")
+                break
+    assert "collision" in ends, ends
+    with pytest.raises(hh.LayoutError, match="size = `2`"):
+        hh.House.from_toml_text((layouts / "body-studio.toml").read_text().replace("size = 3", "size = 2"))

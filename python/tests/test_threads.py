@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import _thread
+import signal
 import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
@@ -78,6 +79,9 @@ def test_train_lets_other_threads_run() -> None:
                 return
 
     ticker = threading.Thread(target=tick)
+    # Python's own Ctrl-C handler, whatever an earlier test left (Ray Tune installs its
+    # own, which would swallow the interrupt).
+    handler = signal.signal(signal.SIGINT, signal.default_int_handler)
     ticker.start()
     try:
         with pytest.raises(KeyboardInterrupt):
@@ -89,4 +93,5 @@ def test_train_lets_other_threads_run() -> None:
     finally:
         stop.set()
         ticker.join()
+        signal.signal(signal.SIGINT, handler)
     assert ticks == 20, f"the other thread ticked {ticks} times inside train"

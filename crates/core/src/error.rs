@@ -170,7 +170,7 @@ pub enum Error {
         /// Free cells.
         free: usize,
         /// Sets of `obstacles` free cells, times the walk's headings and destinations.
-        sets: u64,
+        sets: u128,
         /// The limit.
         max: u64,
     },

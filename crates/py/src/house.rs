@@ -232,7 +232,8 @@ impl PyHouse {
 
     /// A text plan, one character a cell: each furniture piece's own letter, ``.`` for
     /// free cells, and ``R O H b`` for the robot, obstacle, human and ball of ``state``
-    /// if given; then a legend line naming every letter.
+    /// if given (``+`` for the rest of an obstacle's body, SPEC §11); then a legend line
+    /// naming every letter.
     #[pyo3(signature = (state=None))]
     fn plan(&self, state: Option<u64>) -> PyResult<String> {
         let situation = state.map(|s| self.index.decode(s)).transpose().map_err(|e| errors::situation(&e))?;

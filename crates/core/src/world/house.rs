@@ -326,12 +326,7 @@ impl House {
             .fold(1u128, |c, i| c * (free as u128 - u128::from(i)) / u128::from(i + 1))
             * u128::from(self.per_set);
         if sets > u128::from(MAX_CONFIGS) {
-            return Err(Error::TooManySets {
-                obstacles: self.obstacles,
-                free,
-                sets: u64::try_from(sets).unwrap_or(u64::MAX),
-                max: MAX_CONFIGS,
-            });
+            return Err(Error::TooManySets { obstacles: self.obstacles, free, sets, max: MAX_CONFIGS });
         }
         Ok(())
     }
