@@ -64,9 +64,7 @@ pub(crate) fn prepare<V: Value>(
         for (t, (v, &holding)) in row.iter_mut().zip(holds).enumerate() {
             *v = next(holding, base + t);
         }
-        for c in house.set_cover(o as u64) {
-            row[c] = collision;
-        }
+        house.each_covered(o as u64, |c| row[c] = collision);
     }
 }
 
@@ -97,15 +95,15 @@ pub(crate) fn obstacles_half<V: Value>(
             out.add_share(share, v);
         }
     }
-    for pass in laws.passes_of(set) {
-        let t = usize::from(pass.cell);
-        after[t].add_share(pass.share, collision);
-        after[t].add_share(-pass.share, prepared[pass.next as usize * free + t]);
+    if house.pace() > 1 {
+        for pass in laws.passes_of(set) {
+            let t = usize::from(pass.cell);
+            after[t].add_share(pass.share, collision);
+            after[t].add_share(-pass.share, prepared[pass.next as usize * free + t]);
+        }
     }
     after[human as usize] = V::ZERO;
-    for c in house.set_cover(set) {
-        after[c] = V::ZERO;
-    }
+    house.each_covered(set, |c| after[c] = V::ZERO);
 }
 
 /// The obstacles' law from every set of one human's slices, computed once for all the

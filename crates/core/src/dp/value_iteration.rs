@@ -380,9 +380,9 @@ fn backup_set(
         *a = c.step * mass + c.gamma * *a;
     }
     for &(o, share) in next_sets {
-        for t in house.set_cover(o) {
+        house.each_covered(o, |t| {
             after[t] += share * (c.collision - c.step - c.gamma * old_same[o as usize * free + t]);
-        }
+        });
     }
     // SPEC §11: the paths on which a body passes over the cell collide as well.
     let passes = laws.passes_of(set);

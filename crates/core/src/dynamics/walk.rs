@@ -812,7 +812,7 @@ impl House {
     }
 
     /// The first `K` entries: the free cells of the obstacles' set of rank `set`.
-    #[inline]
+    #[inline(always)]
     pub(crate) fn cells_of_set(&self, set: u64) -> [u32; 4] {
         let mut cells = [0u32; 4];
         for (c, &f) in cells.iter_mut().zip(self.set_cells(set).iter()) {
@@ -990,17 +990,20 @@ impl House {
         robot: u32,
         rng: &mut R,
     ) -> (u64, bool) {
-        let mut cells = self.cells_of_set(set);
         let mut next = (set, false);
         let hit = |passed: &[u32]| passed.iter().any(|&p| self.covers(p, robot));
+        if let HouseWalk::Random(walk) = &self.walk
+            && self.obstacles == 1
+            && self.body.pace == 1
+        {
+            let moves = &self.obstacle_moves[human as usize * self.free_cells.len() + set as usize];
+            return match walk.sample(moves.open, u32::from(moves.len), rng) {
+                None => (set, false),
+                Some(j) => (u64::from(moves.to[j & 3]), false),
+            };
+        }
+        let mut cells = self.cells_of_set(set);
         if let HouseWalk::Random(walk) = &self.walk {
-            if self.obstacles == 1 && self.body.pace == 1 {
-                let moves = &self.obstacle_moves[human as usize * self.free_cells.len() + set as usize];
-                return match walk.sample(moves.open, u32::from(moves.len), rng) {
-                    None => (set, false),
-                    Some(j) => (u64::from(moves.to[j & 3]), false),
-                };
-            }
             self.paced_turns(
                 human,
                 &mut cells,

@@ -70,6 +70,8 @@ pub struct House {
     pub(crate) per_set: u64,
     /// `binom[n][k]` = C(n, k) for `n <= free`, `k <= 4`: the set ranks.
     pub(crate) binom: Vec<[u64; 5]>,
+    /// The obstacles' configurations: `C(free, K)` sets times [`House::courses_per_set`].
+    pub(crate) configs: u64,
     /// How the obstacles move in their turns (SPEC §9, §10).
     pub(crate) walk: HouseWalk,
     /// The obstacles' bodies and pace (SPEC §11).
@@ -165,6 +167,7 @@ impl House {
             set_cells: Vec::new(),
             per_set: 1,
             binom: Vec::new(),
+            configs: 0,
             walk: HouseWalk::Random(RandomWalk::new(0.0)),
             body: Body::unit(),
             start: None,

@@ -101,6 +101,7 @@ impl House {
         // [`MAX_SETS`] each is unranked when asked ([`House::set_cells`]).
         let sets = self.binom[free][k];
         let per_set = self.per_set as usize;
+        self.configs = sets * self.per_set;
         self.set_cells = if sets * self.per_set <= MAX_SETS {
             (0..sets).flat_map(|rank| std::iter::repeat_n(self.unrank(rank), per_set)).collect()
         } else {
@@ -211,21 +212,28 @@ impl House {
 
     /// The free cells (indices, increasing) of the obstacles' configuration of rank
     /// `set`: from the table where the planners' houses keep one, else unranked.
-    #[inline]
+    #[inline(always)]
     pub fn set_cells(&self, set: u64) -> SetCells {
         let cells = match self.set_cells.get(set as usize) {
             Some(&cells) => cells,
-            None => self.unrank(set / self.per_set),
+            None => self.unranked(set),
         };
         SetCells { cells, len: self.obstacles as u8 }
     }
 
+    /// The cells of configuration `set` of a house without a table of them.
+    #[cold]
+    #[inline(never)]
+    fn unranked(&self, set: u64) -> [u16; 4] {
+        self.unrank(set / self.per_set)
+    }
+
     /// Whether free cell `cell` is in an obstacle's body of set `set` (SPEC §11; with
     /// one-cell bodies, whether it is one of the set's cells).
-    #[inline]
+    #[inline(always)]
     pub fn set_has(&self, set: u64, cell: u32) -> bool {
         if self.body.reach != 0 {
-            self.set_cells(set).iter().any(|&c| self.covers(u32::from(c), cell))
+            self.bodies_have(set, cell)
         } else if self.obstacles == 1 && self.per_set == 1 {
             set == u64::from(cell)
         } else {
@@ -233,13 +241,29 @@ impl House {
         }
     }
 
-    /// The free cells the obstacles' bodies of set `set` cover, body by body (SPEC §11;
-    /// with one-cell bodies, the set's cells). Bodies that overlap (in no live state)
-    /// repeat their shared cells.
-    #[inline]
-    pub(crate) fn set_cover(&self, set: u64) -> impl Iterator<Item = usize> + '_ {
+    /// [`House::set_has`] with bodies (SPEC §11), out of the one-cell hot path.
+    #[inline(never)]
+    fn bodies_have(&self, set: u64, cell: u32) -> bool {
+        self.set_cells(set).iter().any(|&c| self.covers(u32::from(c), cell))
+    }
+
+    /// Calls `f` with each free cell the obstacles' bodies of set `set` cover, body by
+    /// body (SPEC §11; with one-cell bodies, the set's cells). Bodies that overlap (in no
+    /// live state) repeat their shared cells.
+    #[inline(always)]
+    pub(crate) fn each_covered(&self, set: u64, mut f: impl FnMut(usize)) {
         let cells = self.set_cells(set);
-        (0..cells.len()).flat_map(move |i| self.body_of(u32::from(cells[i]))).map(|&c| usize::from(c))
+        if self.body.reach == 0 {
+            for &c in &cells {
+                f(usize::from(c));
+            }
+        } else {
+            for &c in &cells {
+                for &b in self.body_of(u32::from(c)) {
+                    f(usize::from(b));
+                }
+            }
+        }
     }
 
     /// Whether the bodies of set `set` stand where SPEC §11 lets them with the human at
@@ -259,8 +283,9 @@ impl House {
 
     /// The number of obstacle configurations: `C(free, K)` sets, times
     /// [`House::courses_per_set`] with the walks that have courses (SPEC §10).
+    #[inline]
     pub fn set_count(&self) -> usize {
-        (self.binom[self.free_cells.len()][self.obstacles as usize] * self.per_set) as usize
+        self.configs as usize
     }
 
     /// Whether the house keeps a table of every configuration's cells (at most
