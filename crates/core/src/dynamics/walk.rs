@@ -812,6 +812,7 @@ impl House {
     }
 
     /// The first `K` entries: the free cells of the obstacles' set of rank `set`.
+    #[allow(clippy::inline_always)] // measured: the training loop is 1.35x slower out of line
     #[inline(always)]
     pub(crate) fn cells_of_set(&self, set: u64) -> [u32; 4] {
         let mut cells = [0u32; 4];

@@ -212,6 +212,7 @@ impl House {
 
     /// The free cells (indices, increasing) of the obstacles' configuration of rank
     /// `set`: from the table where the planners' houses keep one, else unranked.
+    #[allow(clippy::inline_always)] // measured: the training loop is 1.35x slower out of line
     #[inline(always)]
     pub fn set_cells(&self, set: u64) -> SetCells {
         let cells = match self.set_cells.get(set as usize) {
@@ -230,6 +231,7 @@ impl House {
 
     /// Whether free cell `cell` is in an obstacle's body of set `set` (SPEC §11; with
     /// one-cell bodies, whether it is one of the set's cells).
+    #[allow(clippy::inline_always)] // measured: the training loop is 1.35x slower out of line
     #[inline(always)]
     pub fn set_has(&self, set: u64, cell: u32) -> bool {
         if self.body.reach != 0 {
@@ -250,6 +252,7 @@ impl House {
     /// Calls `f` with each free cell the obstacles' bodies of set `set` cover, body by
     /// body (SPEC §11; with one-cell bodies, the set's cells). Bodies that overlap (in no
     /// live state) repeat their shared cells.
+    #[allow(clippy::inline_always)] // measured: the training loop is 1.35x slower out of line
     #[inline(always)]
     pub(crate) fn each_covered(&self, set: u64, mut f: impl FnMut(usize)) {
         let cells = self.set_cells(set);
