@@ -15,24 +15,34 @@ use rayon::prelude::*;
 const EPISODES: u64 = househelper_core::BATCH;
 
 fn env_steps(c: &mut Criterion) {
-    let house = House::default();
     let n = 1_000_000u64;
     let mut g = c.benchmark_group("env");
     g.throughput(Throughput::Elements(n));
-    g.bench_function("step_random_actions", |b| {
-        let mut rng = RunRng::seed_from_u64(1);
-        b.iter(|| {
-            let mut p = StartDistribution::Uniform.sample(&house, &mut rng);
-            for _ in 0..n {
-                let a = Action::ALL[rng.random_range(0..4usize)];
-                p = match house.step(p, a, &mut rng) {
-                    Step::Continue(next) => next,
-                    Step::End(_) => StartDistribution::Uniform.sample(&house, &mut rng),
-                };
-            }
-            black_box(p)
+    // The default house; SPEC §11's studio (a 3 x 3 body, two moves a step) and the
+    // flat at 10 cm (three 5 x 5 bodies, three moves a step, past every table).
+    for (name, house) in [
+        ("step_random_actions", House::default()),
+        (
+            "step_random_actions_body_studio",
+            House::from_toml(include_str!("../crates/core/layouts/body-studio.toml")).unwrap(),
+        ),
+        ("step_random_actions_flat", House::from_toml(include_str!("../crates/core/layouts/flat-60x40.toml")).unwrap()),
+    ] {
+        g.bench_function(name, |b| {
+            let mut rng = RunRng::seed_from_u64(1);
+            b.iter(|| {
+                let mut p = StartDistribution::Uniform.sample(&house, &mut rng);
+                for _ in 0..n {
+                    let a = Action::ALL[rng.random_range(0..4usize)];
+                    p = match house.step(p, a, &mut rng) {
+                        Step::Continue(next) => next,
+                        Step::End(_) => StartDistribution::Uniform.sample(&house, &mut rng),
+                    };
+                }
+                black_box(p)
+            });
         });
-    });
+    }
     g.finish();
 }
 

@@ -168,8 +168,9 @@ pub(crate) fn start_of(start: StartDistribution, house: &House) -> anyhow::Resul
 
 /// A baseline's controller from its command-line name.
 pub(crate) fn baseline_named(name: &str) -> anyhow::Result<Baseline> {
-    Baseline::from_name(name)
-        .with_context(|| format!("unknown policy `{name}`: the baselines are {}", Baseline::names()))
+    <Baseline as househelper_core::Named>::from_name(name).with_context(|| {
+        format!("unknown policy `{name}`: the baselines are {}", <Baseline as househelper_core::Named>::choices())
+    })
 }
 
 /// The sampled figures of one policy from one start distribution.

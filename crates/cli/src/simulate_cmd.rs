@@ -53,14 +53,14 @@ pub(crate) fn run(args: &SimulateArgs) -> anyhow::Result<()> {
 /// The baseline `--policy` names, or `None` for a policy file; a name that is neither
 /// a baseline nor an existing file is refused naming the baselines.
 fn baseline_of(policy: &Path) -> anyhow::Result<Option<Baseline>> {
-    if let Some(b) = policy.to_str().and_then(Baseline::from_name) {
+    if let Some(b) = policy.to_str().and_then(<Baseline as househelper_core::Named>::from_name) {
         return Ok(Some(b));
     }
     if !policy.exists() {
         bail!(
             "--policy `{}` is neither a baseline ({}) nor an existing policy file",
             policy.display(),
-            Baseline::names()
+            <Baseline as househelper_core::Named>::choices()
         );
     }
     Ok(None)

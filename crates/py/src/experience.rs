@@ -184,7 +184,7 @@ fn acting(py: Python<'_>, policy: Option<&Bound<'_, PyAny>>) -> PyResult<(Option
         return Ok((Some(Arc::clone(&p.made_for)), Acting::Learned(Arc::clone(&p.q))));
     }
     if let Ok(name) = policy.extract::<String>()
-        && let Some(b) = Baseline::from_name(&name)
+        && let Some(b) = <Baseline as househelper_core::Named>::from_name(&name)
     {
         return Ok((None, Acting::Baseline(b)));
     }
@@ -195,7 +195,7 @@ fn acting(py: Python<'_>, policy: Option<&Bound<'_, PyAny>>) -> PyResult<(Option
         return Err(PyValueError::new_err(format!(
             "policy `{}` is neither a baseline ({}) nor an existing policy file",
             path.display(),
-            Baseline::names()
+            <Baseline as househelper_core::Named>::choices()
         )));
     }
     let read = || -> househelper_store::Result<(House, QTable)> {

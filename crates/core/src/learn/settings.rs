@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 use crate::House;
 use crate::LearnerKind;
 use crate::Outcome;
-use crate::StartDistribution;
+use crate::{Baseline, StartDistribution};
 use crate::{Error, Result};
 
 /// The limits of a training's settings, and the rules of its whole-number settings
@@ -436,6 +436,13 @@ named!(ExplorationKind "exploration" {
 named!(Decay "epsilon decay" {
     Linear: "A straight line from start to end",
     Exponential: "Geometric, from start to end (both above 0)",
+});
+
+named!(Baseline "baseline" {
+    Random: "Each action uniformly at random",
+    Astar: "A shortest path to the ball and then the human, planned once, ignoring the obstacles",
+    AstarReplan: "A shortest path replanned every step around the obstacles (their bodies) and where they can move next",
+    Optimal: "The solver's optimal policy for the episode's horizon",
 });
 
 named!(StartDistribution "start" {

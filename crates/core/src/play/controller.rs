@@ -44,16 +44,6 @@ impl Baseline {
             Baseline::Optimal => "optimal",
         }
     }
-
-    /// The baseline with this name.
-    pub fn from_name(name: &str) -> Option<Baseline> {
-        Baseline::ALL.into_iter().find(|b| b.name() == name)
-    }
-
-    /// The names of all baselines, comma-separated (for error messages and help).
-    pub fn names() -> String {
-        Baseline::ALL.map(Baseline::name).join(", ")
-    }
 }
 
 /// A policy that can be played (sampled) and evaluated exactly.
@@ -281,10 +271,10 @@ mod tests {
     #[test]
     fn names_round_trip() {
         for b in Baseline::ALL {
-            assert_eq!(Baseline::from_name(b.name()), Some(b));
+            assert_eq!(<Baseline as crate::Named>::from_name(b.name()), Some(b));
         }
-        assert_eq!(Baseline::from_name("dijkstra"), None);
-        assert_eq!(Baseline::names(), "random, astar, astar-replan, optimal");
+        assert_eq!(<Baseline as crate::Named>::from_name("dijkstra"), None);
+        assert_eq!(<Baseline as crate::Named>::choices(), "random, astar, astar-replan, optimal");
     }
 
     #[test]

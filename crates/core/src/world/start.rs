@@ -24,15 +24,6 @@ impl StartDistribution {
         }
     }
 
-    /// The distribution with this name.
-    pub fn from_name(name: &str) -> Option<StartDistribution> {
-        match name {
-            "uniform" => Some(StartDistribution::Uniform),
-            "layout" => Some(StartDistribution::Layout),
-            _ => None,
-        }
-    }
-
     /// One start, from one 64-bit draw of `rng` (see [`Self::from_word`]).
     #[inline]
     pub fn sample<R: Rng + ?Sized>(self, house: &House, rng: &mut R) -> Parts {
