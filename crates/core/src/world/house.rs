@@ -72,6 +72,9 @@ pub struct House {
     pub(crate) binom: Vec<[u64; 5]>,
     /// The obstacles' configurations: `C(free, K)` sets times [`House::courses_per_set`].
     pub(crate) configs: u64,
+    /// A number of this house's own (its clones share it): the key of the last set
+    /// unranked or ranked on a thread, for houses without a table of the sets.
+    pub(crate) id: u64,
     /// How the obstacles move in their turns (SPEC §9, §10).
     pub(crate) walk: HouseWalk,
     /// The obstacles' bodies and pace (SPEC §11).
@@ -168,6 +171,7 @@ impl House {
             per_set: 1,
             binom: Vec::new(),
             configs: 0,
+            id: crate::world::obstacles::next_house_id(),
             walk: HouseWalk::Random(RandomWalk::new(0.0)),
             body: Body::unit(),
             start: None,

@@ -207,7 +207,15 @@ impl House {
         let k = cells.len();
         sorted[..k].copy_from_slice(cells);
         sorted[..k].sort_unstable();
-        sorted[..k].iter().enumerate().map(|(i, &c)| self.binom[c as usize][i + 1]).sum::<u64>()
+        let rank = sorted[..k].iter().enumerate().map(|(i, &c)| self.binom[c as usize][i + 1]).sum::<u64>();
+        if self.set_cells.is_empty() && k > 0 {
+            let mut out = [0u16; 4];
+            for i in 0..4 {
+                out[i] = sorted[i.min(k - 1)] as u16;
+            }
+            LAST_SET.with(|last| last.set(Some((self.id, rank, out))));
+        }
+        rank
     }
 
     /// The free cells (indices, increasing) of the obstacles' configuration of rank
@@ -222,11 +230,22 @@ impl House {
         SetCells { cells, len: self.obstacles as u8 }
     }
 
-    /// The cells of configuration `set` of a house without a table of them.
+    /// The cells of configuration `set` of a house without a table of them: the last
+    /// set this thread ranked or unranked in this house when it is that one (a step
+    /// reads its set's cells several times, and ranks the next set it unranks next),
+    /// else unranked.
     #[cold]
     #[inline(never)]
     fn unranked(&self, set: u64) -> [u16; 4] {
-        self.unrank(set / self.per_set)
+        let rank = set / self.per_set;
+        if let Some(cells) =
+            LAST_SET.with(|last| last.get().and_then(|(id, r, cells)| (id == self.id && r == rank).then_some(cells)))
+        {
+            return cells;
+        }
+        let cells = self.unrank(rank);
+        LAST_SET.with(|last| last.set(Some((self.id, rank, cells))));
+        cells
     }
 
     /// Whether free cell `cell` is in an obstacle's body of set `set` (SPEC §11; with
@@ -298,6 +317,18 @@ impl House {
     pub fn has_set_table(&self) -> bool {
         !self.set_cells.is_empty()
     }
+}
+
+thread_local! {
+    /// The last set of a house without a table of its sets that this thread ranked or
+    /// unranked: (the house's id, the set's rank, its cells).
+    static LAST_SET: std::cell::Cell<Option<(u64, u64, [u16; 4])>> = const { std::cell::Cell::new(None) };
+}
+
+/// A new house's id ([`House::id`]).
+pub(crate) fn next_house_id() -> u64 {
+    static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
 }
 
 /// The free cells (indices, increasing) of one configuration of the obstacles.
