@@ -171,8 +171,11 @@ pub(crate) fn label<DB: DrawingBackend>(
     colour: RGBColor,
     h: HPos,
 ) -> Drawn<DB> {
-    pen.write(root, text, at, Label::new(f64::from(size.max(6)), colour, h))
+    pen.write(root, text, at, Label::new(f64::from(size.max(MIN_LABEL_PX)), colour, h))
 }
+
+/// The smallest text [`label`] draws, in pixels: smaller cells keep it readable.
+const MIN_LABEL_PX: i32 = 6;
 
 /// Draws a whole plan on `root`, which has the size of `g`.
 pub(crate) fn draw_scene<DB: DrawingBackend>(
@@ -482,7 +485,8 @@ pub(crate) fn draw_legend<DB: DrawingBackend>(
 ) -> Drawn<DB> {
     let (_, h) = g.size();
     let y = h as i32 - g.f(0.3);
-    let size = g.f(0.21);
+    // The size `label` draws at, so that each name's advance is its drawn width.
+    let size = g.f(0.21).max(MIN_LABEL_PX);
     let r = g.f(0.15);
     let gap = g.f(0.1);
     let mut x = g.left as i32 + r;
