@@ -253,6 +253,14 @@ pub enum Error {
         /// What is wrong with it.
         reason: String,
     },
+    /// A furniture rectangle whose corners are not top left, bottom right.
+    #[error("{what}: {reason}")]
+    BadRect {
+        /// The piece and the rectangle, as written.
+        what: String,
+        /// What is wrong with it.
+        reason: String,
+    },
     /// An `[obstacles]` key of bodies and pace (SPEC §11) out of range.
     #[error("{key}: {reason}")]
     BodyKey {

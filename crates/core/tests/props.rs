@@ -138,6 +138,7 @@ fn layouts() -> impl Strategy<Value = Layout> {
             |(name, cells, empty)| FurnitureSpec {
                 name: name.to_owned(),
                 cells: if empty { Vec::new() } else { cells },
+                rects: Vec::new(),
             },
         );
         // Often two objects of the start on one cell.

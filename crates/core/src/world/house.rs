@@ -115,8 +115,9 @@ impl House {
     }
 
     /// Checks a layout and builds the house. Every problem is an [`Error`] naming it.
-    pub fn from_layout(layout: Layout) -> Result<House> {
+    pub fn from_layout(mut layout: Layout) -> Result<House> {
         let (width, height) = check_size(layout.width, layout.height)?;
+        expand_rects(&mut layout, width, height)?;
         let cells = (width * height) as usize;
         // Piece numbers must stay below `u16::MAX`, the free-cell mark. More pieces than
         // cells fail below anyway (overlap, or no free cell left), with the real reason.
@@ -718,6 +719,29 @@ fn check_size(width: i64, height: i64) -> Result<(u32, u32)> {
     Ok((width as u32, height as u32))
 }
 
+/// Every piece's `rects` (corners inclusive) moved into its `cells`, in order, each
+/// rectangle's corners checked inside the grid first (so that no huge rectangle is
+/// made), then its rows top to bottom.
+fn expand_rects(layout: &mut Layout, width: u32, height: u32) -> Result<()> {
+    for piece in &mut layout.furniture {
+        for rect in std::mem::take(&mut piece.rects) {
+            let [x0, y0, x1, y1] = rect;
+            let what = format!("furniture `{}` rectangle `[{x0}, {y0}, {x1}, {y1}]`", piece.name);
+            if x0 > x1 || y0 > y1 {
+                return Err(Error::BadRect {
+                    what,
+                    reason: "its first corner must be the top left: [x0, y0, x1, y1] with x0 <= x1 and y0 <= y1"
+                        .to_owned(),
+                });
+            }
+            check_cell(&what, x0, y0, width, height)?;
+            check_cell(&what, x1, y1, width, height)?;
+            piece.cells.extend((y0..=y1).flat_map(|y| (x0..=x1).map(move |x| Xy([x, y]))));
+        }
+    }
+    Ok(())
+}
+
 fn check_cell(what: &str, x: i64, y: i64, width: u32, height: u32) -> Result<Cell> {
     if (0..i64::from(width)).contains(&x) && (0..i64::from(height)).contains(&y) {
         Ok(Cell::new(x as u32, y as u32))
@@ -799,6 +823,49 @@ mod tests {
         let base = h.slice_start(p.human, p.ball);
         let s = h.index(p);
         assert!(s >= base && s < base + 33 * 33);
+    }
+
+    #[test]
+    fn furniture_rectangles_are_their_cells() {
+        // The project's flat, written with `rects`, has exactly the cells of
+        // shared/layouts/flat-60x40.toml, which lists them one by one: per piece, the
+        // count and two sums of `64 x + y` (plain and squared), taken from that file.
+        let flat = House::from_toml(include_str!("../../layouts/flat-60x40.toml")).unwrap();
+        let expected = [
+            ("wall", 38, 100_048, 272_995_124),
+            ("sofa", 85, 68_000, 62_756_010),
+            ("table", 60, 71_790, 87_924_430),
+            ("chair", 8, 9_572, 13_066_724),
+            ("tv", 18, 16_821, 16_210_749),
+            ("bed", 182, 589_680, 1_922_679_668),
+            ("wardrobe", 35, 89_705, 230_200_775),
+            ("counter", 128, 458_688, 1_646_463_680),
+            ("fridge", 25, 64_925, 168_815_075),
+        ];
+        for (piece, (name, count, sum, squares)) in flat.layout().furniture.iter().zip(expected) {
+            let keys: Vec<i64> = piece.cells.iter().map(|&Xy([x, y])| 64 * x + y).collect();
+            let got =
+                (piece.name.as_str(), keys.len(), keys.iter().sum::<i64>(), keys.iter().map(|k| k * k).sum::<i64>());
+            assert_eq!(got, (name, count, sum, squares));
+            assert!(piece.rects.is_empty(), "the house's layout lists the cells");
+        }
+        // Corners out of order, or outside the grid, are refused by name.
+        let bad = |rect: &str| {
+            house(&format!("width = 5\nheight = 4\n[[furniture]]\nname = 'desk'\nrects = [{rect}]\n"))
+                .unwrap_err()
+                .to_string()
+        };
+        assert!(
+            bad("[3, 0, 1, 2]")
+                .contains("furniture `desk` rectangle `[3, 0, 1, 2]`: its first corner must be the top left")
+        );
+        assert!(bad("[0, 0, 9, 1]").contains("rectangle `[0, 0, 9, 1]` cell `(9,1)` is outside the 5x4 house"));
+        // Beside cells, and round trip through the TOML as cells.
+        let both =
+            house("width = 5\nheight = 4\n[[furniture]]\nname = 'desk'\ncells = [[4, 3]]\nrects = [[0, 0, 1, 1]]\n")
+                .unwrap();
+        assert_eq!(both.free_cells().len(), 20 - 5);
+        assert_eq!(House::from_toml(&both.to_toml()).unwrap().free_cells(), both.free_cells());
     }
 
     #[test]

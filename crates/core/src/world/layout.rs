@@ -86,7 +86,12 @@ pub struct FurnitureSpec {
     /// Its name (`bed`, `sofa`, ...).
     pub name: String,
     /// Its cells as `[x, y]`.
+    #[serde(default)]
     pub cells: Vec<Xy>,
+    /// Rectangles of its cells as `[x0, y0, x1, y1]`, corners inclusive, beside `cells`;
+    /// a house reads them as their cells (its layout lists them in `cells`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub rects: Vec<[i64; 4]>,
 }
 
 /// The `[obstacles]` table as written (SPEC §9, §10): how many obstacles the house has,
@@ -243,6 +248,7 @@ impl Layout {
             .iter()
             .map(|piece| FurnitureSpec {
                 name: piece.name.clone(),
+                rects: Vec::new(),
                 cells: piece
                     .cells
                     .iter()
