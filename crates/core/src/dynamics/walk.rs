@@ -644,12 +644,18 @@ impl House {
     pub(crate) fn turn(&self, human: u32, from: u32, cells: &[u32]) -> Turn {
         let moves = &self.obstacle_moves[human as usize * self.free_cells.len() + from as usize];
         let (mut open, mut to) = (0u8, [0u32; 4]);
-        let unit = self.body.reach == 0;
+        // SPEC §11: no other body overlaps its body at `t` (one-cell bodies: no other
+        // obstacle is on the cell).
+        let apart = |t: u32| {
+            if self.body.reach == 0 {
+                !cells.contains(&t)
+            } else {
+                cells.iter().all(|&c| c == from || !self.bodies_overlap(c, t))
+            }
+        };
         for (&t, &d) in moves.to[..usize::from(moves.len)].iter().zip(&moves.dir) {
             let t = u32::from(t);
-            // SPEC §11: no other body overlaps its body there (one-cell bodies: no other
-            // obstacle is on the cell).
-            if if unit { !cells.contains(&t) } else { cells.iter().all(|&c| c == from || !self.bodies_overlap(c, t)) } {
+            if apart(t) {
                 open |= 1 << d;
                 to[usize::from(d)] = t;
             }
@@ -857,18 +863,7 @@ impl House {
         out: &mut Vec<(u64, f64)>,
         follow: &mut impl FnMut(u32, &Turn, Course, f64) -> Follow<f64>,
     ) {
-        out.clear();
-        let mut cells = self.cells_of_set(set);
-        let mut courses = self.courses_of(set);
-        self.course_turns(
-            human,
-            &mut cells,
-            &mut courses,
-            1.0,
-            &mut |_, from, turn, course, mass| follow(from, turn, course, mass),
-            &mut |cells, courses, mass| out.push((self.config_rank(cells, courses), mass)),
-        );
-        merge_reached(out);
+        self.law_through_rounds(human, set, out, None, follow);
     }
 
     /// The law of the next configuration from configuration `set` by the house's walk
@@ -883,47 +878,69 @@ impl House {
         out: &mut Vec<(u64, f64)>,
         passes: &mut Vec<Pass>,
     ) {
+        self.law_through_rounds(human, set, out, Some(passes), &mut |from, turn, course, mass| {
+            walk.follow_exact(human, from, turn, course, mass)
+        });
+    }
+
+    /// Every sequence of turns from configuration `set` followed with its probability
+    /// (`follow`), through the step's rounds: the configurations merged (in the order
+    /// first reached; each one's shares added in the order reached) into `out`, and,
+    /// when asked, the cells bodies passed over into `passes`.
+    fn law_through_rounds(
+        &self,
+        human: u32,
+        set: u64,
+        out: &mut Vec<(u64, f64)>,
+        mut passes: Option<&mut Vec<Pass>>,
+        follow: &mut impl FnMut(u32, &Turn, Course, f64) -> Follow<f64>,
+    ) {
         out.clear();
-        passes.clear();
+        if let Some(passes) = passes.as_deref_mut() {
+            passes.clear();
+        }
         let mut cells = self.cells_of_set(set);
         let mut courses = self.courses_of(set);
-        let mut shares = [0.0f64; 5];
         self.paced_turns(
             human,
             &mut cells,
             &mut courses,
             1.0,
-            &mut |_, from, turn, course, mass| match walk {
-                HouseWalk::Random(w) => {
-                    w.split(turn.open, mass, &mut shares);
-                    Follow::Each(shares.map(|share| (share > 0.0).then_some(share)))
-                }
-                _ => walk.follow_exact(human, from, turn, course, mass),
-            },
+            &mut |_, from, turn, course, mass| follow(from, turn, course, mass),
             &mut |cells, courses, passed, mass| {
                 let next = self.config_rank(cells, courses);
                 out.push((next, mass));
-                let first = passes.len();
-                for &p in passed {
-                    for &cell in self.body_of(p) {
-                        let c = u32::from(cell);
-                        let listed = passes[first..].iter().any(|q| q.cell == cell);
-                        if !listed && !cells.iter().any(|&f| self.covers(f, c)) {
-                            passes.push(Pass { next, cell, share: mass });
-                        }
-                    }
+                if let Some(passes) = passes.as_deref_mut() {
+                    self.record_passes(cells, passed, next, mass, passes);
                 }
             },
         );
         merge_reached(out);
-        passes.sort_by_key(|q| (q.next, q.cell));
-        passes.dedup_by(|q, kept| {
-            let same = q.next == kept.next && q.cell == kept.cell;
-            if same {
-                kept.share += q.share;
+        if let Some(passes) = passes {
+            passes.sort_by_key(|q| (q.next, q.cell));
+            passes.dedup_by(|q, kept| {
+                let same = q.next == kept.next && q.cell == kept.cell;
+                if same {
+                    kept.share += q.share;
+                }
+                same
+            });
+        }
+    }
+
+    /// One path's passes: each free cell in a body at a cell of `passed` and in no body
+    /// at the end `cells`, once, with the path's probability `mass`.
+    fn record_passes(&self, cells: &[u32], passed: &[u32], next: u64, mass: f64, passes: &mut Vec<Pass>) {
+        let first = passes.len();
+        for &p in passed {
+            for &cell in self.body_of(p) {
+                let c = u32::from(cell);
+                let listed = passes[first..].iter().any(|q| q.cell == cell);
+                if !listed && !cells.iter().any(|&f| self.covers(f, c)) {
+                    passes.push(Pass { next, cell, share: mass });
+                }
             }
-            same
-        });
+        }
     }
 }
 

@@ -349,6 +349,7 @@ mod tests {
                 }
             }
         }
+        assert!(valid > 0);
         assert_eq!(house.valid_start_count(), valid);
         let by_slices: u64 = (0..house.free_cells().len() as u32)
             .flat_map(|h| (0..=house.held()).map(move |b| (h, b)))
@@ -361,6 +362,7 @@ mod tests {
     fn uniform_starts_with_bodies_are_valid_and_reach_every_start() {
         let house = room(3, 1, "").unwrap();
         let n = house.valid_start_count();
+        assert!(n > 1000, "{n} starts");
         let mut seen = std::collections::HashSet::new();
         // 25 draws a start: one missed has probability about e^-25 n.
         let mut rng = <rand_pcg::Pcg64Mcg as rand::SeedableRng>::seed_from_u64(5);

@@ -192,9 +192,7 @@ impl House {
             house.walk = HouseWalk::Goal(GoalWalk::new(&house, walk.stay, walk.rationality, destinations));
         }
         house.build_sets();
-        let open = house.free_cells.len() as u64
-            - (u64::from(house.obstacles) * u64::from(house.body.size).pow(2)).min(house.free_cells.len() as u64);
-        if house.body.reach != 0 && (open < 3 || house.standing_sets(true) == 0) {
+        if house.body.reach != 0 && (house.starts_per_standing_set() == 0 || house.standing_sets(true) == 0) {
             let size = house.body.size;
             return Err(Error::BodyKey {
                 key: format!("[obstacles] size = `{size}`"),
@@ -842,6 +840,7 @@ mod tests {
             ("counter", 128, 458_688, 1_646_463_680),
             ("fridge", 25, 64_925, 168_815_075),
         ];
+        assert_eq!(flat.layout().furniture.len(), expected.len());
         for (piece, (name, count, sum, squares)) in flat.layout().furniture.iter().zip(expected) {
             let keys: Vec<i64> = piece.cells.iter().map(|&Xy([x, y])| 64 * x + y).collect();
             let got =

@@ -295,12 +295,8 @@ impl House {
         if self.body.reach == 0 {
             return true;
         }
-        let mut cells = [0u32; 4];
-        let k = self.obstacles as usize;
-        for (c, &f) in cells.iter_mut().zip(self.set_cells(set).iter()) {
-            *c = u32::from(f);
-        }
-        self.bodies_stand(&cells[..k], human)
+        let cells = self.cells_of_set(set);
+        self.bodies_stand(&cells[..self.obstacles as usize], human)
     }
 
     /// The number of obstacle configurations: `C(free, K)` sets, times

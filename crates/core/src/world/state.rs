@@ -107,14 +107,20 @@ impl House {
     pub fn valid_start_count(&self) -> u64 {
         let (f, k) = (self.free_cells.len() as u64, u64::from(self.obstacles));
         if self.body.reach != 0 {
-            let on_furniture = (self.ball_cells.len() - self.free_cells.len()) as u64;
-            let open = f.saturating_sub(k * u64::from(self.body.size).pow(2));
-            let per_set =
-                open * (open.saturating_sub(1) * open.saturating_sub(2) + on_furniture * open.saturating_sub(1));
-            return self.standing_sets(false) * per_set;
+            return self.standing_sets(false) * self.starts_per_standing_set();
         }
         let sets = self.binom[self.free_cells.len() - 1][self.obstacles as usize];
         f * sets * (f - 1 - k) * (self.ball_cells.len() as u64 - 2 - k)
+    }
+
+    /// With bodies (SPEC §11), the valid starts of each set whose bodies stand apart: a
+    /// human off the `K s^2` cells they cover, a ball off them and the human's cell, a
+    /// robot off them all.
+    pub(crate) fn starts_per_standing_set(&self) -> u64 {
+        let (f, k) = (self.free_cells.len() as u64, u64::from(self.obstacles));
+        let on_furniture = (self.ball_cells.len() - self.free_cells.len()) as u64;
+        let open = f.saturating_sub(k * u64::from(self.body.size).pow(2));
+        open * (open.saturating_sub(1) * open.saturating_sub(2) + on_furniture * open.saturating_sub(1))
     }
 
     /// Number of valid starts in the slice of the human at free cell `human` and the
