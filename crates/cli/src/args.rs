@@ -5,12 +5,13 @@ use std::path::PathBuf;
 use clap::{ArgMatches, Args, Parser, Subcommand};
 
 use househelper_core::{
-    Decay, ExplorationKind, LearnerKind, Settings, StartDistribution, TrainSpec, limits, parse_bytes,
+    Decay, ExplorationKind, LearnerKind, PlannerSettings, Settings, StartDistribution, TrainSpec, limits, parse_bytes,
 };
 use househelper_store::TrainRequest;
 
 use crate::parse::{
-    BallAt, Floor, cell_px_parser, choice, count, count_u32, parse_ball, parse_floor, parse_size, parse_xy,
+    BallAt, Floor, cell_px_parser, choice, count, count_u32, parse_ball, parse_floor, parse_millis, parse_size,
+    parse_xy,
 };
 
 /// Teach a household robot to fetch a ball and bring it to a person while a moving
@@ -188,13 +189,51 @@ pub struct EvalSettings {
     pub max_memory: Option<u64>,
 }
 
+/// The online planner's settings, for `--policy planner` (and `planner`'s file).
+#[derive(Debug, Clone, Args)]
+pub struct PlannerArgs {
+    /// The planner's expansions a decision (one expansion: one action's outcomes from
+    /// one situation): the deterministic budget [default: 4000].
+    #[arg(long = "planner-budget", value_name = "N", value_parser = count(limits::PLANNER_BUDGET))]
+    pub budget: Option<u64>,
+    /// The planner's deepest search, in steps ahead [default: 6].
+    #[arg(long = "planner-depth", value_name = "D", value_parser = count_u32(limits::PLANNER_DEPTH))]
+    pub depth: Option<u32>,
+    /// Also stop each decision after this many milliseconds (for a robot: decisions
+    /// then depend on the machine's speed) [default: the budget only].
+    #[arg(long = "planner-ms", value_name = "MS", value_parser = parse_millis)]
+    pub ms: Option<f64>,
+    /// Draws of the obstacles' law per expansion [default: the exact law where the
+    /// obstacles have at most 625 joint moves a step, else 8 draws].
+    #[arg(long = "planner-samples", value_name = "S", value_parser = count_u32(limits::PLANNER_SAMPLES))]
+    pub samples: Option<u32>,
+    /// A leaf's worth per step of its obstacle-free shortest success, in (0, 1]: near 1
+    /// the planner takes detours for safety, lower it hurries [default: 0.98].
+    #[arg(long = "planner-discount", value_name = "X")]
+    pub discount: Option<f64>,
+}
+
+impl PlannerArgs {
+    /// The settings these flags give, the others the defaults.
+    pub fn settings(&self) -> PlannerSettings {
+        let d = PlannerSettings::DEFAULT;
+        PlannerSettings {
+            budget: self.budget.unwrap_or(d.budget),
+            max_depth: self.depth.unwrap_or(d.max_depth),
+            deadline: self.ms.map(|ms| std::time::Duration::from_secs_f64(ms / 1000.0)),
+            samples: self.samples.or(d.samples),
+            discount: self.discount.unwrap_or(d.discount),
+        }
+    }
+}
+
 /// `househelper eval`.
 #[derive(Debug, Args)]
 pub struct EvalArgs {
     /// The policy file to evaluate.
     #[arg(value_name = "POLICY_FILE", required_unless_present = "policy", conflicts_with = "policy")]
     pub file: Option<PathBuf>,
-    /// Evaluate a baseline instead of a file: random, astar, astar-replan or optimal.
+    /// Evaluate a baseline instead of a file: random, astar, astar-replan, optimal or planner.
     #[arg(long, value_name = "NAME")]
     pub policy: Option<String>,
     /// Where episodes start.
@@ -212,6 +251,9 @@ pub struct EvalArgs {
     /// What to evaluate and how.
     #[command(flatten)]
     pub settings: EvalSettings,
+    /// The planner's settings.
+    #[command(flatten)]
+    pub planner: PlannerArgs,
 }
 
 /// `househelper compare`.
@@ -473,13 +515,16 @@ pub struct ReplayArgs {
     /// The policy file to play (its default run unless --run).
     #[arg(value_name = "POLICY_FILE", required_unless_present = "policy", conflicts_with = "policy")]
     pub file: Option<PathBuf>,
-    /// Play a baseline instead of a file: random, astar, astar-replan or optimal.
+    /// Play a baseline instead of a file: random, astar, astar-replan, optimal or planner.
     #[arg(long, value_name = "NAME")]
     pub policy: Option<String>,
     /// The house for a baseline (TOML); the default house when absent. A policy file
     /// plays in the house it was trained on.
     #[arg(long, value_name = "FILE", conflicts_with = "file")]
     pub layout: Option<PathBuf>,
+    /// The planner's settings.
+    #[command(flatten)]
+    pub planner: PlannerArgs,
     /// The run to play [default: the file's default run].
     #[arg(long, value_name = "ID")]
     pub run: Option<i64>,
@@ -519,7 +564,7 @@ pub struct SimulateArgs {
     /// Replace --out if it exists (only if it is an experience log).
     #[arg(long)]
     pub force: bool,
-    /// Who acts: a baseline (random, astar, astar-replan, optimal), or else a policy
+    /// Who acts: a baseline (random, astar, astar-replan, optimal, planner), or else a policy
     /// file, whose default run plays greedily (`./random` for a file of that name).
     #[arg(long, value_name = "FILE|NAME", default_value = "random")]
     pub policy: PathBuf,
@@ -527,6 +572,9 @@ pub struct SimulateArgs {
     /// house]. A policy file from another layout is refused.
     #[arg(long, value_name = "FILE")]
     pub layout: Option<PathBuf>,
+    /// The planner's settings.
+    #[command(flatten)]
+    pub planner: PlannerArgs,
     /// Seed of the episodes: episode E starts and draws as episode E of a training run
     /// whose seed is S.
     #[arg(long, value_name = "S", allow_negative_numbers = true, default_value_t = 1, value_parser = count(limits::SEED))]

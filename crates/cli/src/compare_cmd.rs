@@ -5,7 +5,9 @@
 use anyhow::{Context as _, bail};
 use std::time::Instant;
 
-use househelper_core::{Baseline, Controller, EvalSummary, Evaluation, House, HouseWalk, Settings, StartDistribution};
+use househelper_core::{
+    Baseline, Controller, EvalSummary, Evaluation, House, HouseWalk, PlannerSettings, Settings, StartDistribution,
+};
 use serde_json::{Value, json};
 
 use crate::args::CompareArgs;
@@ -128,7 +130,7 @@ fn optimum_rows(
         .map(|&start| slice_optimum(house, start, max_steps, limit, "the optimum by slices"))
         .collect::<anyhow::Result<_>>()?;
     eprintln!("{name}: exact success {:.6} by slices in {:.1} s", exact[0], clock.elapsed().as_secs_f64());
-    let sampled = match baseline_controller(house, Baseline::Optimal, max_steps, limit) {
+    let sampled = match baseline_controller(house, Baseline::Optimal, max_steps, limit, &PlannerSettings::DEFAULT) {
         Ok(optimal) => Some(optimal),
         Err(e) => {
             eprintln!("{name}: exact success only, no sampled episodes: {e:#}");

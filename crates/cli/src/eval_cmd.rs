@@ -8,13 +8,18 @@ use std::time::Instant;
 use anyhow::{Context as _, bail};
 use househelper_core::{
     Baseline, Controller, EVAL_SEED, EvalQuery, EvalSummary, Evaluation, ExactEvaluation, House, HouseWalk, Humans,
-    QTable, Rates, Sees, Settings, SlicePolicy, SliceSolver, StartDistribution, State, check_bytes, check_memory,
-    exact_bytes, exact_evaluate, map_difference, policy_bytes, solver_bytes, wilson_interval,
+    Planner, PlannerSettings, QTable, Rates, Sees, Settings, SlicePolicy, SliceSolver, StartDistribution, State,
+    check_bytes, check_memory, exact_bytes, exact_evaluate, map_difference, policy_bytes, solver_bytes,
+    wilson_interval,
 };
 use househelper_store::PolicyFile;
 use serde_json::{Value, json};
 
 use crate::args::{EvalArgs, EvalSettings};
+
+/// The most decisions (states times steps) for which `eval` evaluates the online
+/// planner exactly.
+pub(crate) const PLANNER_EXACT_DECISIONS: u64 = 200_000;
 
 /// A learned policy read from a file.
 pub(crate) struct Learned {
@@ -225,7 +230,11 @@ pub(crate) fn baseline_controller<'a>(
     baseline: Baseline,
     max_steps: u32,
     limit: u64,
+    planner: &PlannerSettings,
 ) -> anyhow::Result<Controller<'a>> {
+    if baseline == Baseline::Planner {
+        return Ok(Controller::Planner(Planner::new(house, *planner)?));
+    }
     if baseline == Baseline::Optimal {
         // The goal walk's optimum sees the destinations (SPEC §10): a bound, which
         // `solve` reports as one, not a policy a robot could play.
@@ -237,7 +246,7 @@ pub(crate) fn baseline_controller<'a>(
         let bytes = solver_bytes(house, true, max_steps);
         check_memory("the optimal policy (its actions for every step to go)", bytes, house, limit)?;
     }
-    Ok(Controller::baseline(house, baseline, max_steps))
+    Ok(Controller::baseline(house, baseline, max_steps)?)
 }
 
 /// The exact rates for one start distribution.
@@ -346,9 +355,28 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
             .seen_through(&house, l.sees(&house))
             .with_context(|| format!("cannot read `{}` in this house", l.path.display()))?,
         (Some(_), None, _) => unreachable!("a learned policy has its controller"),
-        (None, _, Some(b)) => baseline_controller(&house, b, max_steps, crate::memory_limit(settings.max_memory))?,
+        (None, _, Some(b)) => baseline_controller(
+            &house,
+            b,
+            max_steps,
+            crate::memory_limit(settings.max_memory),
+            &args.planner.settings(),
+        )?,
         (None, _, None) => unreachable!("clap requires a file or --policy"),
     };
+    // The planner decides by a search in every state at every step of the exact
+    // evaluation: done only where those decisions are few.
+    let decisions = (house.state_count() as u64).saturating_mul(u64::from(max_steps));
+    let planner_skip = matches!(controller, Controller::Planner(_)) && decisions > PLANNER_EXACT_DECISIONS;
+    if planner_skip && !no_exact {
+        eprintln!(
+            "no exact evaluation of the planner here: it would search in each of {} states at each of {max_steps} \
+             steps (exact where that is at most {}); sampled episodes only",
+            house.state_count(),
+            PLANNER_EXACT_DECISIONS
+        );
+    }
+    let no_exact = no_exact || planner_skip;
     let limit = crate::memory_limit(settings.max_memory);
     if !no_exact {
         // Refused before the sampling, which would be wasted.

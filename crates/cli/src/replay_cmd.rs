@@ -49,9 +49,10 @@ pub(crate) fn run(args: &ReplayArgs) -> anyhow::Result<()> {
             own.seen_through(&house, Sees::of(&house)).context("cannot read the policy in its house")?,
             format!("run {}", run.map_or(0, |r| r.run_id)),
         ),
-        (None, Some(b)) => {
-            (crate::eval_cmd::baseline_controller(&house, b, max_steps, limit)?, format!("baseline {}", b.name()))
-        }
+        (None, Some(b)) => (
+            crate::eval_cmd::baseline_controller(&house, b, max_steps, limit, &args.planner.settings())?,
+            format!("baseline {}", b.name()),
+        ),
         (None, None) => unreachable!("clap requires a policy file or --policy"),
     };
     let replay = play(&house, &controller, start, max_steps, args.seed).with_name(name.clone());

@@ -387,7 +387,7 @@ fn evaluate_optimum(column: &Column, max_steps: u32, limit: u64) -> anyhow::Resu
     let bytes = solver_bytes(house, true, max_steps) + exact_bytes(house, max_steps);
     check_memory("the optimum and its exact evaluation", bytes, house, limit)?;
     let clock = Instant::now();
-    let optimal = Controller::baseline(house, Baseline::Optimal, max_steps);
+    let optimal = Controller::baseline(house, Baseline::Optimal, max_steps)?;
     let exact = exact_evaluate(house, &optimal, max_steps);
     let seconds = clock.elapsed().as_secs_f64();
     eprintln!("optimum of the `{}` column: {:.6} ({seconds:.1} s)", column.name, exact.uniform.success);

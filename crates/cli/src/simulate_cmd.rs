@@ -25,7 +25,13 @@ pub(crate) fn run(args: &SimulateArgs) -> anyhow::Result<()> {
             .seen_through(&house, l.sees(&house))
             .with_context(|| format!("cannot read `{}` in this house", l.path.display()))?,
         (Some(_), None, _) => unreachable!("a learned policy has its controller"),
-        (None, _, Some(b)) => baseline_controller(&house, b, args.max_steps, crate::memory_limit(args.max_memory))?,
+        (None, _, Some(b)) => baseline_controller(
+            &house,
+            b,
+            args.max_steps,
+            crate::memory_limit(args.max_memory),
+            &args.planner.settings(),
+        )?,
         (None, _, None) => unreachable!("a policy that is no baseline is a file"),
     };
     let simulation =

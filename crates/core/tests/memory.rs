@@ -40,7 +40,7 @@ fn the_memory_formulas_are_what_is_allocated() {
     assert_near("solve", solver, solver_bytes(&house, false, 20));
     let kept = peak_of(|| Solver::new(&house).solve_with_policy(20));
     assert_near("solve keeping the policy", kept, solver_bytes(&house, true, 20));
-    let random = Controller::baseline(&house, Baseline::Random, 20);
+    let random = Controller::baseline(&house, Baseline::Random, 20).unwrap();
     let exact = peak_of(|| exact_evaluate(&house, &random, 20));
     assert_near("exact evaluation", exact, exact_bytes(&house, 20));
     let criterion = Criterion::discounted(&Rewards::SPEC, 0.95);

@@ -165,7 +165,7 @@ pub fn simulate(
                     )
                     .map_err(|e| errors::config(&e))?;
                 }
-                Controller::baseline(&house, *b, max_steps)
+                Controller::baseline(&house, *b, max_steps).map_err(|e| errors::config(&e))?
             }
         };
         let simulation = Simulation { house: &house, controller: &controller, start, max_steps, seed };

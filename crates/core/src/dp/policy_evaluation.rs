@@ -125,8 +125,9 @@ fn human_chain(
         Choice::Act(a) => a as u8,
         Choice::Uniform => UNIFORM,
     };
-    // Controllers that ignore the steps left choose once per state, not once per step.
-    let by_step = matches!(controller, Controller::Optimal(_));
+    // Controllers that ignore the steps left choose once per state, not once per step
+    // (the optimum and the planner read them).
+    let by_step = matches!(controller, Controller::Optimal(_) | Controller::Planner(_));
     let actions_of = |ball: u32| -> Vec<u8> {
         if by_step {
             return Vec::new();
@@ -397,7 +398,7 @@ mod tests {
     fn the_optimal_policy_reaches_the_solvers_value() {
         let house = small();
         let solution = Solver::new(&house).solve(12);
-        let optimal = Controller::baseline(&house, Baseline::Optimal, 12);
+        let optimal = Controller::baseline(&house, Baseline::Optimal, 12).unwrap();
         let exact = exact_evaluate(&house, &optimal, 12);
         assert!((exact.uniform.success - solution.success_uniform()).abs() < 1e-12);
         assert!((exact.layout.unwrap().success - solution.success_start().unwrap()).abs() < 1e-12);
@@ -406,8 +407,9 @@ mod tests {
     #[test]
     fn rates_sum_to_one_and_match_sampling() {
         let house = small();
-        for b in Baseline::ALL {
-            let c = Controller::baseline(&house, b, 30);
+        // The planner's own test is in `play/planner.rs` (its searches take longer).
+        for b in Baseline::ALL.into_iter().filter(|&b| b != Baseline::Planner) {
+            let c = Controller::baseline(&house, b, 30).unwrap();
             let exact = exact_evaluate(&house, &c, 30);
             for r in [exact.uniform, exact.layout.unwrap()] {
                 let total = r.success + r.collision + r.empty_handed + r.timeout;

@@ -47,6 +47,12 @@ pub mod limits {
     pub const STEPS: Count = Count::new("max steps", 1, MAX_STEPS as u64);
     /// A block of statistics, in episodes.
     pub const BLOCK: Count = Count::new("block", 1, MAX_BLOCK as u64);
+    /// The online planner's expansions a decision (4: one decision's actions).
+    pub const PLANNER_BUDGET: Count = Count::new("planner budget", 4, 1 << 40);
+    /// The online planner's deepest search, in steps.
+    pub const PLANNER_DEPTH: Count = Count::new("planner depth", 1, 64);
+    /// The online planner's draws of the obstacles' law per expansion.
+    pub const PLANNER_SAMPLES: Count = Count::new("planner samples", 1, 1024);
     /// The (human, ball) slices drawn to estimate a uniform figure.
     pub const SLICES: Count = Count::new("slices", 1, MAX_EPISODES);
     /// A master seed: any 64-bit number.
@@ -443,6 +449,7 @@ named!(Baseline "baseline" {
     Astar: "A shortest path to the ball and then the human, planned once, ignoring the obstacles",
     AstarReplan: "A shortest path replanned every step around the obstacles (their bodies) and where they can move next",
     Optimal: "The solver's optimal policy for the episode's horizon",
+    Planner: "The online planner: a search over the house's law from each situation, at each decision",
 });
 
 named!(StartDistribution "start" {

@@ -10,7 +10,7 @@ use crate::QTable;
 use crate::SlicePolicy;
 use crate::{Error, PolicyView, Result, Sees};
 use crate::{House, Parts, State};
-use crate::{Solution, Solver};
+use crate::{Planner, PlannerSettings, Solution, Solver};
 
 /// A baseline policy, by name.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -29,11 +29,15 @@ pub enum Baseline {
     /// full-information optimum, a bound no policy may reach (the command line refuses
     /// to play it there).
     Optimal,
+    /// The online planner with its default settings ([`PlannerSettings::DEFAULT`]): a
+    /// search from the situation at each decision over the house's own law.
+    Planner,
 }
 
 impl Baseline {
     /// Every baseline, in the order tables list them.
-    pub const ALL: [Baseline; 4] = [Baseline::Random, Baseline::Astar, Baseline::AstarReplan, Baseline::Optimal];
+    pub const ALL: [Baseline; 5] =
+        [Baseline::Random, Baseline::Astar, Baseline::AstarReplan, Baseline::Optimal, Baseline::Planner];
 
     /// The name used on the command line and in JSON.
     pub const fn name(self) -> &'static str {
@@ -42,6 +46,7 @@ impl Baseline {
             Baseline::Astar => "astar",
             Baseline::AstarReplan => "astar-replan",
             Baseline::Optimal => "optimal",
+            Baseline::Planner => "planner",
         }
     }
 }
@@ -59,6 +64,8 @@ pub enum Controller<'q> {
     Baseline(Baseline),
     /// The optimal policy: the solver's action for the state and the steps left.
     Optimal(Box<Solution>),
+    /// The online planner: a search at each decision ([`Planner::best_action`]).
+    Planner(Planner),
     /// A learned policy ([`Controller::Greedy`] or [`Controller::OnDemand`]) in the
     /// chain of a house it was not made for (the same map, another walk: SPEC §10):
     /// each decision reads the policy at the view of the chain's state
@@ -85,12 +92,14 @@ pub struct Memory {
 impl Controller<'_> {
     /// The controller of a baseline for episodes of at most `max_steps` steps
     /// (`optimal` solves the house for that horizon: a few seconds for the default
-    /// house, and 1 byte per state and step of memory).
-    pub fn baseline(house: &House, baseline: Baseline, max_steps: u32) -> Controller<'static> {
-        match baseline {
+    /// house, and 1 byte per state and step of memory; `planner` is refused where
+    /// [`Planner::new`] refuses the house).
+    pub fn baseline(house: &House, baseline: Baseline, max_steps: u32) -> Result<Controller<'static>> {
+        Ok(match baseline {
             Baseline::Optimal => Controller::Optimal(Box::new(Solver::new(house).solve_with_policy(max_steps))),
+            Baseline::Planner => Controller::Planner(Planner::new(house, PlannerSettings::DEFAULT)?),
             b => Controller::Baseline(b),
-        }
+        })
     }
 
     /// This learned policy, which sees `sees` (see [`Sees::of`] its own house), read
@@ -115,6 +124,7 @@ impl Controller<'_> {
             Controller::Seen(policy, _) => policy.name(),
             Controller::Baseline(b) => b.name(),
             Controller::Optimal(_) => Baseline::Optimal.name(),
+            Controller::Planner(_) => Baseline::Planner.name(),
         }
     }
 
@@ -192,9 +202,10 @@ impl Controller<'_> {
             Controller::Baseline(Baseline::Random) => Choice::Uniform,
             Controller::Baseline(Baseline::AstarReplan) => Choice::Act(replan(house, p)),
             Controller::Optimal(solution) => Choice::Act(solution.action_with(state, steps_left).unwrap_or(Action::Up)),
+            Controller::Planner(planner) => Choice::Act(planner.best_action(house, p, steps_left)),
             Controller::Seen(policy, view) => policy.markov(house, view.state(p), view.parts(p), steps_left),
-            Controller::Baseline(Baseline::Astar | Baseline::Optimal) => {
-                unreachable!("astar is open-loop and optimal is Controller::Optimal")
+            Controller::Baseline(Baseline::Astar | Baseline::Optimal | Baseline::Planner) => {
+                unreachable!("astar is open-loop, optimal is Controller::Optimal, planner Controller::Planner")
             }
         }
     }
@@ -285,7 +296,7 @@ mod tests {
         let corridor =
             "width = 5\nheight = 1\n[start]\nrobot = [4, 0]\nobstacle = [0, 0]\nhuman = [1, 0]\nball = [3, 0]\n";
         let house = House::from_toml(corridor).unwrap();
-        let optimal = Controller::baseline(&house, Baseline::Optimal, 100);
+        let optimal = Controller::baseline(&house, Baseline::Optimal, 100).unwrap();
         let query =
             crate::EvalQuery { episodes: 10, seed: 1, start: crate::StartDistribution::Layout, ..Default::default() };
         let e = query.run(&house, &optimal);
@@ -305,7 +316,7 @@ mod tests {
             ball: Some((5, 0).into()),
         };
         let p = house.parts(&s).unwrap();
-        let optimal = Controller::baseline(&house, Baseline::Optimal, 10);
+        let optimal = Controller::baseline(&house, Baseline::Optimal, 10).unwrap();
         let Controller::Optimal(solution) = &optimal else { unreachable!() };
         assert_eq!(solution.value(house.index(p)), 0.0);
         for k in 1..=10 {

@@ -8,5 +8,6 @@ pub(crate) mod controller;
 pub(crate) mod ends;
 pub(crate) mod episode;
 pub(crate) mod paths;
+pub(crate) mod planner;
 pub(crate) mod sampled;
 pub(crate) mod view;

@@ -141,6 +141,9 @@ impl Evaluation {
 /// Episodes per parallel task of an evaluation (the counts do not depend on it).
 pub const EVAL_CHUNK: u64 = 10_000;
 
+/// The episodes of one parallel task when the online planner plays them.
+const PLANNER_CHUNK: u64 = 50;
+
 /// The generator of episode `episode` of an evaluation seeded with `seed`: it draws the
 /// episode's start, then the obstacles' moves. Episode 0 is the first one an
 /// evaluation plays (what `househelper replay --seed` shows).
@@ -218,7 +221,14 @@ impl EvalQuery<'_> {
             e.unvisited_steps += player.unvisited();
             e.unvisited_episodes += u64::from(player.unvisited() > 0);
         };
-        if controller.is_on_demand() { self.by_human(house, play) } else { self.chunked(house, play) }
+        if controller.is_on_demand() {
+            self.by_human(house, play)
+        } else {
+            // A planner's episodes cost milliseconds a step: small tasks keep every
+            // thread busy (the counts are sums, the same in any grouping).
+            let chunk = if matches!(controller, Controller::Planner(_)) { PLANNER_CHUNK } else { EVAL_CHUNK };
+            self.chunked(house, chunk, play)
+        }
     }
 
     /// Plays the episodes with the greedy policy planned on demand `policy` (over the
@@ -279,25 +289,25 @@ impl EvalQuery<'_> {
         F: Fn(State, Parts) -> Action + Sync,
     {
         let max_steps = self.max_steps;
-        self.chunked(house, |rng, p, e| {
+        self.chunked(house, EVAL_CHUNK, |rng, p, e| {
             let mut agent = Policy(|_: &mut RunRng, s, p| policy(s, p));
             e.record(house.play(p, max_steps, rng, &mut agent));
         })
     }
 
-    /// Plays episodes `0..episodes` in tasks of [`EVAL_CHUNK`] on rayon's current pool;
-    /// `play` plays one episode from a start with its generator and counts it.
-    fn chunked<P>(&self, house: &House, play: P) -> Evaluation
+    /// Plays episodes `0..episodes` in tasks of `chunk` on rayon's current pool; `play`
+    /// plays one episode from a start with its generator and counts it.
+    fn chunked<P>(&self, house: &House, chunk: u64, play: P) -> Evaluation
     where
         P: Fn(&mut RunRng, Parts, &mut Evaluation) + Sync,
     {
         let EvalQuery { episodes, seed, start, humans, .. } = *self;
-        let chunks = episodes.div_ceil(EVAL_CHUNK);
+        let chunks = episodes.div_ceil(chunk);
         let parts: Vec<Evaluation> = (0..chunks)
             .into_par_iter()
             .map(|i| {
                 let mut e = Evaluation::default();
-                for episode in i * EVAL_CHUNK..episodes.min((i + 1) * EVAL_CHUNK) {
+                for episode in i * chunk..episodes.min((i + 1) * chunk) {
                     let mut rng = eval_rng(seed, episode);
                     let p = start.sample(house, &mut rng);
                     if humans.is_none_or(|h| h.contains(p.human)) {
