@@ -404,3 +404,27 @@ fn compare_tabulates_a_policy_on_each_walk_of_its_map() {
     );
     assert_fails(&househelper(&["compare", file, file]), "several files are the rows of the robustness table");
 }
+
+/// The online planner from the command line: on the small house its exact success (a
+/// search in every state at every step) lies in its sampled interval and above
+/// astar-replan's; a bad budget, the goal walk and a flag out of range are refused by
+/// name.
+#[test]
+fn the_planner_evaluates_exactly_and_by_sampling_and_refuses_what_it_cannot_plan() {
+    let dir = tempfile::tempdir().unwrap();
+    let layout = small_layout(dir.path());
+    let layout = layout.to_str().unwrap();
+    let run = |policy: &str| {
+        json(&["eval", "--policy", policy, "--layout", layout, "--max-steps", "12", "--episodes", "2000", "--json"])
+    };
+    let (planner, replan) = (run("planner"), run("astar-replan"));
+    let exact = f(&planner, "exact_success");
+    let [lo, hi] = [0, 1].map(|i| planner["interval"]["success"][i].as_f64().unwrap());
+    assert!(lo <= exact && exact <= hi, "{planner}");
+    assert!(exact > f(&replan, "exact_success") + 0.02, "{planner} {replan}");
+    assert_eq!(planner["policy"], "planner");
+    assert_fails(&househelper(&["eval", "--policy", "planner", "--planner-budget", "2"]), "planner budget");
+    assert_fails(&househelper(&["eval", "--policy", "planner", "--planner-ms", "0"]), "milliseconds");
+    let goal = concat!(env!("CARGO_MANIFEST_DIR"), "/crates/core/layouts/people-goal.toml");
+    assert_fails(&househelper(&["eval", "--policy", "planner", "--layout", goal]), "goal walk");
+}

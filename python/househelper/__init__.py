@@ -17,6 +17,7 @@ from ._errors import LayoutError, PolicyFileError, RayConnectionError, RayExtraE
 from ._native import (
     Curves,
     House,
+    Planner,
     Policy,
     Simulator,
     Training,
@@ -54,6 +55,7 @@ __all__ = [
     "HouseEnv",
     "OUTCOMES",
     "LayoutError",
+    "Planner",
     "Policy",
     "PolicyFileError",
     "RayConnectionError",

@@ -18,6 +18,7 @@ __all__ = [
     "SPEC_REWARDS",
     "Curves",
     "House",
+    "Planner",
     "Policy",
     "Simulator",
     "TrainedRun",
@@ -179,6 +180,66 @@ class Curves:
     def mean_length(self) -> npt.NDArray[np.float64]:
         """The mean episode length of each block."""
     def __len__(self) -> int: ...
+
+@final
+class Planner:
+    """The online planner: the robot's move searched for the situation it is asked
+    about, over the house's own law (exact outcomes where the obstacles branch little,
+    else seeded draws), within a budget of expansions: depth-bounded expectimax,
+    deepened step by step, its leaves valued by the obstacle-free shortest success.
+    Needs no table, so it plans in houses too large for one. A decision is a function
+    of the situation, ``steps_left`` and the settings (unless ``ms`` is given).
+
+    ``Planner(house=None, *, budget=None, depth=None, ms=None, samples=None,
+    discount=None)``: ``house`` a ``House`` or a layout path (the default house when
+    absent); ``budget`` the expansions a decision (4000), ``depth`` the deepest search
+    (6), ``ms`` a wall-clock limit a decision stops at as well (none), ``samples`` the
+    draws an expansion (the exact law where the obstacles have at most 625 joint moves
+    a step, else 8), ``discount`` a leaf's worth per step (0.98): as ``eval --policy
+    planner``'s ``--planner-*`` flags. Settings out of range are a ``ValueError`` naming
+    the setting; so is a house of the goal walk, whose destinations a policy never sees."""
+
+    def __new__(
+        cls,
+        house: House | str | os.PathLike[str] | None = None,
+        *,
+        budget: int | None = None,
+        depth: int | None = None,
+        ms: float | None = None,
+        samples: int | None = None,
+        discount: float | None = None,
+    ) -> Planner: ...
+    @property
+    def house(self) -> House:
+        """The house it plans in."""
+    @property
+    def settings(self) -> dict[str, Any]:
+        """Its settings: ``budget``, ``depth``, ``ms`` (or ``None``), ``samples`` (``None``:
+        the exact law) and ``discount``."""
+    def best_action(
+        self,
+        robot: CellLike,
+        obstacle: CellLike | None = None,
+        human: CellLike | None = None,
+        ball: CellLike | None = ...,
+        holding: bool | None = None,
+        *,
+        obstacles: Sequence[CellLike] | npt.NDArray[np.integer[Any]] | None = None,
+        headings: Sequence[str | int | None] | None = None,
+        steps_left: int = 100,
+    ) -> Action:
+        """The planner's move (an ``Action``) in a situation given as ``Policy.best_action``
+        takes it, with ``steps_left`` steps to go (at least 1: a ``ValueError`` else). A
+        bad position is a ``SituationError`` naming it. Works without the GIL while it
+        searches."""
+    def evaluate(
+        self, episodes: int = 1000, max_steps: int = 100, seed: int | None = None, start: str = "uniform"
+    ) -> dict[str, Any]:
+        """``episodes`` sampled episodes of at most ``max_steps`` steps played by the
+        planner, from ``start`` (``"uniform"`` or ``"layout"``), as ``househelper eval
+        --policy planner`` plays them (the same ``seed``, the same episodes): a dict of
+        ``episodes``, ``success``, ``collision``, ``empty_handed``, ``timeout`` and
+        ``mean_steps``. Works without the GIL."""
 
 @final
 class Policy:

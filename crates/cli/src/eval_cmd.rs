@@ -19,7 +19,7 @@ use crate::args::{EvalArgs, EvalSettings};
 
 /// The most decisions (states times steps) for which `eval` evaluates the online
 /// planner exactly.
-pub(crate) const PLANNER_EXACT_DECISIONS: u64 = 200_000;
+pub(crate) const PLANNER_EXACT_DECISIONS: u64 = 500_000;
 
 /// A learned policy read from a file.
 pub(crate) struct Learned {

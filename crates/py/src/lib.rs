@@ -9,6 +9,7 @@ mod errors;
 mod experience;
 mod house;
 mod picture;
+mod planner;
 mod policy;
 mod sim;
 mod slices;
@@ -22,6 +23,7 @@ use pyo3::prelude::*;
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<house::PyHouse>()?;
     m.add_class::<policy::PyPolicy>()?;
+    m.add_class::<planner::PyPlanner>()?;
     m.add_class::<policy::Curves>()?;
     m.add_class::<sim::Simulator>()?;
     m.add_class::<sim::PyTransitions>()?;
