@@ -140,6 +140,6 @@ fn bad_arguments_are_refused_naming_the_flag() {
         assert!(err.contains(flag) && err.contains(message), "{flag} {value}: {err}");
     }
     let o = househelper(&["simulate", "--out", text(&out), "--policy", "dijkstra"]);
-    assert_fails(&o, "--policy `dijkstra` is neither a baseline (random, astar, astar-replan, optimal)");
+    assert_fails(&o, "--policy `dijkstra` is neither a baseline (random, astar, astar-replan, optimal, planner)");
     assert!(!out.exists());
 }

@@ -285,7 +285,7 @@ mod tests {
             assert_eq!(<Baseline as crate::Named>::from_name(b.name()), Some(b));
         }
         assert_eq!(<Baseline as crate::Named>::from_name("dijkstra"), None);
-        assert_eq!(<Baseline as crate::Named>::choices(), "random, astar, astar-replan, optimal");
+        assert_eq!(<Baseline as crate::Named>::choices(), "random, astar, astar-replan, optimal, planner");
     }
 
     #[test]
