@@ -424,7 +424,11 @@ fn the_planner_evaluates_exactly_and_by_sampling_and_refuses_what_it_cannot_plan
     assert!(exact > f(&replan, "exact_success") + 0.02, "{planner} {replan}");
     assert_eq!(planner["policy"], "planner");
     assert_fails(&househelper(&["eval", "--policy", "planner", "--planner-budget", "2"]), "planner budget");
-    assert_fails(&househelper(&["eval", "--policy", "planner", "--planner-ms", "0"]), "milliseconds");
+    assert_fails(
+        &househelper(&["eval", "--policy", "planner", "--planner-ms", "0"]),
+        "planner ms `0` must be a time in milliseconds",
+    );
+    assert_fails(&househelper(&["eval", "--policy", "planner", "--planner-ms", "soon"]), "--planner-ms");
     let goal = concat!(env!("CARGO_MANIFEST_DIR"), "/crates/core/layouts/people-goal.toml");
     assert_fails(&househelper(&["eval", "--policy", "planner", "--layout", goal]), "goal walk");
 }

@@ -5,13 +5,13 @@ use std::path::PathBuf;
 use clap::{ArgMatches, Args, Parser, Subcommand};
 
 use househelper_core::{
-    Decay, ExplorationKind, LearnerKind, PlannerSettings, Settings, StartDistribution, TrainSpec, limits, parse_bytes,
+    Decay, ExplorationKind, LearnerKind, PlannerOptions, PlannerSettings, Settings, StartDistribution, TrainSpec,
+    limits, parse_bytes,
 };
 use househelper_store::TrainRequest;
 
 use crate::parse::{
-    BallAt, Floor, cell_px_parser, choice, count, count_u32, parse_ball, parse_floor, parse_millis, parse_size,
-    parse_xy,
+    BallAt, Floor, cell_px_parser, choice, count, count_u32, parse_ball, parse_floor, parse_size, parse_xy,
 };
 
 /// Teach a household robot to fetch a ball and bring it to a person while a moving
@@ -189,8 +189,8 @@ pub struct EvalSettings {
     pub max_memory: Option<u64>,
 }
 
-/// The online planner's settings, for `--policy planner` (and `planner`'s file).
-#[derive(Debug, Clone, Args)]
+/// The online planner's settings, for `--policy planner`.
+#[derive(Debug, Clone, Copy, Args)]
 pub struct PlannerArgs {
     /// The planner's expansions a decision (one expansion: one action's outcomes from
     /// one situation): the deterministic budget [default: 4000].
@@ -201,7 +201,7 @@ pub struct PlannerArgs {
     pub depth: Option<u32>,
     /// Also stop each decision after this many milliseconds (for a robot: decisions
     /// then depend on the machine's speed) [default: the budget only].
-    #[arg(long = "planner-ms", value_name = "MS", value_parser = parse_millis)]
+    #[arg(long = "planner-ms", value_name = "MS")]
     pub ms: Option<f64>,
     /// Draws of the obstacles' law per expansion [default: the exact law where the
     /// obstacles have at most 625 joint moves a step, else 8 draws].
@@ -214,16 +214,10 @@ pub struct PlannerArgs {
 }
 
 impl PlannerArgs {
-    /// The settings these flags give, the others the defaults.
-    pub fn settings(&self) -> PlannerSettings {
-        let d = PlannerSettings::DEFAULT;
-        PlannerSettings {
-            budget: self.budget.unwrap_or(d.budget),
-            max_depth: self.depth.unwrap_or(d.max_depth),
-            deadline: self.ms.map(|ms| std::time::Duration::from_secs_f64(ms / 1000.0)),
-            samples: self.samples.or(d.samples),
-            discount: self.discount.unwrap_or(d.discount),
-        }
+    /// The settings these flags give, the others the defaults, checked by the core.
+    pub fn settings(&self) -> househelper_core::Result<PlannerSettings> {
+        let PlannerArgs { budget, depth, ms, samples, discount } = *self;
+        PlannerOptions { budget, depth, ms, samples, discount }.settings()
     }
 }
 

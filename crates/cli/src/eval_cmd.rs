@@ -360,7 +360,7 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
             b,
             max_steps,
             crate::memory_limit(settings.max_memory),
-            &args.planner.settings(),
+            &args.planner.settings()?,
         )?,
         (None, _, None) => unreachable!("clap requires a file or --policy"),
     };

@@ -71,16 +71,6 @@ pub(crate) fn count_u32(rule: Count) -> impl Fn(&str) -> Result<u32, String> + C
     move |text| count(text).map(|v| v as u32)
 }
 
-/// A time in milliseconds, above 0 and at most an hour (`20`, `2.5`).
-pub(crate) fn parse_millis(text: &str) -> Result<f64, String> {
-    match text.trim().parse::<f64>() {
-        Ok(ms) if ms > 0.0 && ms <= 3_600_000.0 => Ok(ms),
-        _ => {
-            Err(format!("`{text}` is not a time in milliseconds above 0 and at most 3600000 (an hour), like 20 or 2.5"))
-        }
-    }
-}
-
 /// Pixels per cell of a picture: 16 to 400.
 pub(crate) fn cell_px_parser() -> clap::builder::RangedI64ValueParser<u32> {
     clap::value_parser!(u32).range(16..=400)

@@ -50,7 +50,7 @@ pub(crate) fn run(args: &ReplayArgs) -> anyhow::Result<()> {
             format!("run {}", run.map_or(0, |r| r.run_id)),
         ),
         (None, Some(b)) => (
-            crate::eval_cmd::baseline_controller(&house, b, max_steps, limit, &args.planner.settings())?,
+            crate::eval_cmd::baseline_controller(&house, b, max_steps, limit, &args.planner.settings()?)?,
             format!("baseline {}", b.name()),
         ),
         (None, None) => unreachable!("clap requires a policy file or --policy"),

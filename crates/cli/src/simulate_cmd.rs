@@ -30,7 +30,7 @@ pub(crate) fn run(args: &SimulateArgs) -> anyhow::Result<()> {
             b,
             args.max_steps,
             crate::memory_limit(args.max_memory),
-            &args.planner.settings(),
+            &args.planner.settings()?,
         )?,
         (None, _, None) => unreachable!("a policy that is no baseline is a file"),
     };

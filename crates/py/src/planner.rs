@@ -1,13 +1,11 @@
 //! `househelper.Planner`: the core's online planner, a decision searched for the
 //! situation it is asked about.
 
-use std::sync::Arc;
-use std::time::Duration;
-
-use househelper_core::{Controller, EVAL_SEED, EvalQuery, House, Planner, PlannerSettings, StartDistribution};
+use househelper_core::{Controller, EVAL_SEED, EvalQuery, House, Planner, PlannerOptions, StartDistribution};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use std::sync::Arc;
 
 use crate::convert::{self, BallArg};
 use crate::errors;
@@ -49,25 +47,8 @@ impl PyPlanner {
         discount: Option<f64>,
     ) -> PyResult<Self> {
         let house = convert::house_or_default(house, "house")?;
-        let d = PlannerSettings::DEFAULT;
-        let deadline = ms
-            .map(|ms| {
-                if ms > 0.0 && ms <= 3_600_000.0 {
-                    Ok(Duration::from_secs_f64(ms / 1000.0))
-                } else {
-                    Err(PyValueError::new_err(format!(
-                        "planner ms `{ms}` must be a time in milliseconds above 0 and at most 3600000 (an hour)"
-                    )))
-                }
-            })
-            .transpose()?;
-        let settings = PlannerSettings {
-            budget: budget.unwrap_or(d.budget),
-            max_depth: depth.unwrap_or(d.max_depth),
-            deadline,
-            samples: samples.or(d.samples),
-            discount: discount.unwrap_or(d.discount),
-        };
+        let settings =
+            PlannerOptions { budget, depth, ms, samples, discount }.settings().map_err(|e| errors::config(&e))?;
         let planner = Planner::new(&house, settings).map_err(|e| errors::config(&e))?;
         Ok(PyPlanner { house, planner })
     }

@@ -382,12 +382,14 @@ fn carry(house: &House, controller: &Controller<'_>, start: Parts, mass: &mut [f
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::EvalQuery;
     use crate::StartDistribution;
 
-    fn small() -> House {
+    /// A 5x3 house with two pieces of furniture and a start: small enough to evaluate
+    /// any policy exactly in a second (the planner's tests use it too).
+    pub(crate) fn small() -> House {
         House::from_toml(
             "width = 5\nheight = 3\n[[furniture]]\nname='t'\ncells=[[4,2],[2,1]]\n[[furniture]]\nname='b'\ncells=[[0,0]]\n[start]\nrobot=[1,0]\nobstacle=[3,1]\nhuman=[0,2]\nball=[4,0]\n",
         )

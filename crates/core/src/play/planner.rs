@@ -94,6 +94,51 @@ impl PlannerSettings {
     }
 }
 
+/// A planner's settings as a person gives them (the command line's `--planner-*` flags,
+/// Python's `Planner` keywords): each one left out takes its default.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct PlannerOptions {
+    /// [`PlannerSettings::budget`].
+    pub budget: Option<u64>,
+    /// [`PlannerSettings::max_depth`].
+    pub depth: Option<u32>,
+    /// [`PlannerSettings::deadline`], in milliseconds.
+    pub ms: Option<f64>,
+    /// [`PlannerSettings::samples`].
+    pub samples: Option<u32>,
+    /// [`PlannerSettings::discount`].
+    pub discount: Option<f64>,
+}
+
+/// The longest wall-clock limit of a decision, in milliseconds (an hour).
+const MAX_MS: f64 = 3_600_000.0;
+
+impl PlannerOptions {
+    /// The settings these options give, the defaults for the others, checked
+    /// ([`PlannerSettings::check`]; a time that is not one is named too).
+    pub fn settings(&self) -> Result<PlannerSettings> {
+        let d = PlannerSettings::DEFAULT;
+        let deadline = match self.ms {
+            None => None,
+            Some(ms) if ms > 0.0 && ms <= MAX_MS => Some(Duration::from_secs_f64(ms / 1000.0)),
+            Some(ms) => {
+                return Err(Error::Config(format!(
+                    "planner ms `{ms}` must be a time in milliseconds above 0 and at most {MAX_MS} (an hour)"
+                )));
+            }
+        };
+        let settings = PlannerSettings {
+            budget: self.budget.unwrap_or(d.budget),
+            max_depth: self.depth.unwrap_or(d.max_depth),
+            deadline,
+            samples: self.samples.or(d.samples),
+            discount: self.discount.unwrap_or(d.discount),
+        };
+        settings.check()?;
+        Ok(settings)
+    }
+}
+
 impl Default for PlannerSettings {
     fn default() -> Self {
         PlannerSettings::DEFAULT
@@ -289,8 +334,9 @@ struct Search<'a> {
     outcomes: Outcomes,
     discount: f64,
     distances: &'a [u16],
-    /// Values found at this depth: (situation, depth to go, steps left).
-    memo: HashMap<(Parts, u32, u32), f64>,
+    /// Values found at this depth: (situation, depth to go; the steps left follow
+    /// from it).
+    memo: HashMap<(Parts, u32), f64>,
     expansions: u64,
     limit: u64,
     deadline: Option<Instant>,
@@ -306,7 +352,7 @@ impl Search<'_> {
         if depth == 0 {
             return self.leaf(p, left);
         }
-        if let Some(&v) = self.memo.get(&(p, depth, left)) {
+        if let Some(&v) = self.memo.get(&(p, depth)) {
             return v;
         }
         let mut best = 0.0f64;
@@ -316,7 +362,7 @@ impl Search<'_> {
                 return 0.0;
             }
         }
-        self.memo.insert((p, depth, left), best);
+        self.memo.insert((p, depth), best);
         best
     }
 
@@ -342,52 +388,45 @@ impl Search<'_> {
             self.stopped = true;
             return 0.0;
         }
-        let moved = match self.house.robot_half(p, action) {
-            Ok(moved) => moved,
-            Err(Outcome::Success) => return 1.0,
-            Err(_) => return 0.0,
-        };
-        match self.outcomes {
+        let draws = match self.outcomes {
             Outcomes::Exact => {
+                // The robot's half-step and the obstacles' law in one: a step that
+                // ends at once has no next state.
                 let (terminal, next) = self.house.next_parts_of(p, action);
                 let mut later = 0.0;
                 for (n, share) in next {
                     later += share * self.value(n, depth - 1, left - 1);
                 }
-                terminal[0] + self.discount * later
+                return terminal[0] + self.discount * later;
             }
-            Outcomes::Sampled(draws) => {
-                // The same draws for every action from `p`: seeded by the obstacles and
-                // the human, not the robot.
-                let seed =
-                    derived_seed(p.obstacle ^ (u64::from(p.human) << 40), u64::from(depth) << 32 | u64::from(left));
-                let mut total = 0.0;
-                for i in 0..draws {
-                    let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(derived_seed(seed, u64::from(i)));
-                    let (obstacle, passed) =
-                        self.house.sample_obstacles(moved.human, moved.obstacle, moved.robot, &mut rng);
-                    if passed || self.house.set_has(obstacle, moved.robot) {
-                        continue;
-                    }
-                    total += self.value(Parts { obstacle, ..moved }, depth - 1, left - 1);
-                }
-                self.discount * total / f64::from(draws)
+            Outcomes::Sampled(draws) => draws,
+        };
+        let moved = match self.house.robot_half(p, action) {
+            Ok(moved) => moved,
+            Err(Outcome::Success) => return 1.0,
+            Err(_) => return 0.0,
+        };
+        // The same draws for every action from `p`: seeded by the obstacles and the
+        // human, not the robot.
+        let seed = derived_seed(p.obstacle ^ (u64::from(p.human) << 40), u64::from(depth) << 32 | u64::from(left));
+        let mut total = 0.0;
+        for i in 0..draws {
+            let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(derived_seed(seed, u64::from(i)));
+            let (obstacle, passed) = self.house.sample_obstacles(moved.human, moved.obstacle, moved.robot, &mut rng);
+            if passed || self.house.set_has(obstacle, moved.robot) {
+                continue;
             }
+            total += self.value(Parts { obstacle, ..moved }, depth - 1, left - 1);
         }
+        self.discount * total / f64::from(draws)
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::dp::policy_evaluation::tests::small;
     use crate::{Baseline, Controller, EvalQuery, Solver, StartDistribution, exact_evaluate};
-
-    fn small() -> House {
-        House::from_toml(
-            "width = 5\nheight = 3\n[[furniture]]\nname='t'\ncells=[[4,2],[2,1]]\n[[furniture]]\nname='b'\ncells=[[0,0]]\n[start]\nrobot=[1,0]\nobstacle=[3,1]\nhuman=[0,2]\nball=[4,0]\n",
-        )
-        .unwrap()
-    }
 
     #[test]
     fn distances_agree_with_the_shortest_success() {
@@ -479,6 +518,12 @@ mod tests {
             let e = Planner::new(&house, bad).unwrap_err().to_string();
             assert!(e.contains(name), "{e}");
         }
+        for (ms, shown) in [(-1.0, "-1"), (0.0, "0"), (f64::NAN, "NaN"), (4e6, "4000000")] {
+            let e = PlannerOptions { ms: Some(ms), ..PlannerOptions::default() }.settings().unwrap_err().to_string();
+            assert!(e.contains(&format!("planner ms `{shown}` must be a time in milliseconds")), "{e}");
+        }
+        let given = PlannerOptions { budget: Some(9), ms: Some(20.0), ..PlannerOptions::default() }.settings().unwrap();
+        assert_eq!((given.budget, given.deadline, given.max_depth), (9, Some(Duration::from_millis(20)), d.max_depth));
         let goal = House::from_toml(include_str!("../../layouts/people-goal.toml")).unwrap();
         let e = Planner::new(&goal, d).unwrap_err().to_string();
         assert!(e.contains("goal walk") && e.contains("--learner model"), "{e}");
