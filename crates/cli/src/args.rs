@@ -177,7 +177,8 @@ pub struct EvalSettings {
     /// Seed of the sampled episodes [default: the fixed evaluation seed of `train`].
     #[arg(long, allow_negative_numbers = true, value_parser = count(limits::SEED))]
     pub seed: Option<u64>,
-    /// Episode length limit [default: the run's own, or 100 for a baseline].
+    /// Episode length limit [default: the run's own; for a baseline the house's fitting
+    /// horizon, `layout --plan` shows it: 100 for the default house].
     #[arg(long, allow_negative_numbers = true, value_parser = count_u32(limits::STEPS))]
     pub max_steps: Option<u32>,
     /// Print one JSON object instead of text.
@@ -530,7 +531,8 @@ pub struct ReplayArgs {
     /// baseline].
     #[arg(long, value_parser = choice::<StartDistribution>())]
     pub start: Option<StartDistribution>,
-    /// Steps before the episode is truncated [default: the run's; 100 for a baseline].
+    /// Steps before the episode is truncated [default: the run's; for a baseline the
+    /// house's fitting horizon (`layout --plan`; 100 for the default house)].
     #[arg(long, value_parser = count_u32(limits::STEPS))]
     pub max_steps: Option<u32>,
     /// The picture to write: `.gif` (a frame a step), or `.png` / `.svg` (the last
@@ -576,9 +578,10 @@ pub struct SimulateArgs {
     /// Where episodes start.
     #[arg(long, value_parser = choice::<StartDistribution>(), default_value = StartDistribution::Uniform.name())]
     pub start: StartDistribution,
-    /// Steps before an episode is truncated.
-    #[arg(long, allow_negative_numbers = true, default_value_t = Settings::DEFAULT.max_steps, value_parser = count_u32(limits::STEPS))]
-    pub max_steps: u32,
+    /// Steps before an episode is truncated [default: the house's fitting horizon,
+    /// `layout --plan` shows it: 100 for the default house].
+    #[arg(long, allow_negative_numbers = true, value_parser = count_u32(limits::STEPS))]
+    pub max_steps: Option<u32>,
     /// The memory its tables may take (12G, 512M, ...), checked before they are
     /// allocated [default: half of this machine's memory].
     #[arg(long, value_name = "SIZE", value_parser = parse_bytes)]

@@ -8,9 +8,8 @@ use std::time::Instant;
 use anyhow::{Context as _, bail};
 use househelper_core::{
     Baseline, Controller, EVAL_SEED, EvalQuery, EvalSummary, Evaluation, ExactEvaluation, House, HouseWalk, Humans,
-    Planner, PlannerSettings, QTable, Rates, Sees, Settings, SlicePolicy, SliceSolver, StartDistribution, State,
-    check_bytes, check_memory, exact_bytes, exact_evaluate, map_difference, policy_bytes, solver_bytes,
-    wilson_interval,
+    Planner, PlannerSettings, QTable, Rates, Sees, SlicePolicy, SliceSolver, StartDistribution, State, check_bytes,
+    check_memory, exact_bytes, exact_evaluate, map_difference, policy_bytes, solver_bytes, wilson_interval,
 };
 use househelper_store::PolicyFile;
 use serde_json::{Value, json};
@@ -346,7 +345,8 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
     }
     let no_exact = args.no_exact || humans.is_some() || past_dense.is_some() || on_demand;
     let start = start_of(args.start, &house)?;
-    let max_steps = settings.max_steps.or(learned.as_ref().map(|l| l.max_steps)).unwrap_or(Settings::DEFAULT.max_steps);
+    let max_steps =
+        settings.max_steps.or(learned.as_ref().map(|l| l.max_steps)).unwrap_or_else(|| house.fitting_max_steps());
     let own = learned.as_ref().map(Learned::controller);
     // A learned policy decides through its view of the chain's state: the identity in
     // its own house, the projection onto what it sees in another of its map.

@@ -93,6 +93,13 @@ fn table_lines(house: &House, limit: u64) -> String {
             HouseWalk::Goal(_) => " with their headings and destinations",
         },
     ));
+    let longest = house.longest_fetch();
+    out.push(format!(
+        "a horizon that fits: {} steps (twice its longest fetch-and-deliver of {longest} moves, at least {}), the \
+         baselines' and simulate's default --max-steps\n",
+        house.fitting_max_steps(),
+        Settings::DEFAULT.max_steps
+    ));
     let steps = Settings::DEFAULT.max_steps;
     let slice = SliceSolver::bytes(house, steps);
     out.push(format!(

@@ -4,7 +4,7 @@
 use std::io::IsTerminal as _;
 
 use anyhow::Context as _;
-use househelper_core::{Controller, House, Player, Sees, Settings, StartDistribution, eval_rng};
+use househelper_core::{Controller, House, Player, Sees, StartDistribution, eval_rng};
 use househelper_render::{Format, Replay, replay_text, write_replay};
 use househelper_store::PolicyFile;
 
@@ -32,7 +32,7 @@ pub(crate) fn run(args: &ReplayArgs) -> anyhow::Result<()> {
         (None, Some(run)) => run.config.start,
         (None, None) => StartDistribution::Uniform,
     };
-    let max_steps = args.max_steps.or(run.map(|r| r.config.max_steps)).unwrap_or(Settings::DEFAULT.max_steps);
+    let max_steps = args.max_steps.or(run.map(|r| r.config.max_steps)).unwrap_or_else(|| house.fitting_max_steps());
     let limit = crate::memory_limit(args.max_memory);
     let learned = match (&file, run) {
         (Some(f), Some(r)) => Some(learned_policy(f, r.run_id, None, limit)?),

@@ -17,6 +17,7 @@ pub(crate) fn run(args: &SimulateArgs) -> anyhow::Result<()> {
     let file = baseline.is_none().then_some(args.policy.as_path());
     let (house, learned) = load_policy(file, args.layout.as_deref(), None, args.max_memory, "simulate", None, false)?;
     let start = start_of(args.start, &house)?;
+    let max_steps = args.max_steps.unwrap_or_else(|| house.fitting_max_steps());
     // A learned policy decides through its view of the house's states (the identity but
     // on a goal house, whose destinations it does not see: SPEC §10).
     let own = learned.as_ref().map(crate::eval_cmd::Learned::controller);
@@ -25,17 +26,12 @@ pub(crate) fn run(args: &SimulateArgs) -> anyhow::Result<()> {
             .seen_through(&house, l.sees(&house))
             .with_context(|| format!("cannot read `{}` in this house", l.path.display()))?,
         (Some(_), None, _) => unreachable!("a learned policy has its controller"),
-        (None, _, Some(b)) => baseline_controller(
-            &house,
-            b,
-            args.max_steps,
-            crate::memory_limit(args.max_memory),
-            &args.planner.settings()?,
-        )?,
+        (None, _, Some(b)) => {
+            baseline_controller(&house, b, max_steps, crate::memory_limit(args.max_memory), &args.planner.settings()?)?
+        }
         (None, _, None) => unreachable!("a policy that is no baseline is a file"),
     };
-    let simulation =
-        Simulation { house: &house, controller: &controller, start, max_steps: args.max_steps, seed: args.seed };
+    let simulation = Simulation { house: &house, controller: &controller, start, max_steps, seed: args.seed };
     let written = write_experience(&args.out, &simulation, 0..args.episodes, args.force)?;
     let who = match &learned {
         Some(l) => format!("run {} of `{}`", l.run_id, l.path.display()),
@@ -51,7 +47,7 @@ pub(crate) fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         plural(written.frames),
         args.seed,
         start.name(),
-        args.max_steps
+        max_steps
     );
     Ok(())
 }
