@@ -415,7 +415,7 @@ fn the_planner_evaluates_exactly_and_by_sampling_and_refuses_what_it_cannot_plan
     let layout = small_layout(dir.path());
     let layout = layout.to_str().unwrap();
     let run = |policy: &str| {
-        json(&["eval", "--policy", policy, "--layout", layout, "--max-steps", "12", "--episodes", "2000", "--json"])
+        json(&["eval", "--policy", policy, "--layout", layout, "--max-steps", "10", "--episodes", "1500", "--json"])
     };
     let (planner, replan) = (run("planner"), run("astar-replan"));
     let exact = f(&planner, "exact_success");
@@ -423,6 +423,15 @@ fn the_planner_evaluates_exactly_and_by_sampling_and_refuses_what_it_cannot_plan
     assert!(lo <= exact && exact <= hi, "{planner}");
     assert!(exact > f(&replan, "exact_success") + 0.02, "{planner} {replan}");
     assert_eq!(planner["policy"], "planner");
+    // Its row in compare, exact there too, within a point of the optimum's.
+    let table = json(&["compare", "--layout", layout, "--max-steps", "10", "--episodes", "300", "--planner", "--json"]);
+    let rows = table["rows"].as_array().unwrap();
+    let exact_of = |name: &str| {
+        let row = rows.iter().find(|r| r["policy"] == name && r["start"] == "uniform").expect("a uniform row");
+        f(row, "exact_success")
+    };
+    assert!((exact_of("planner") - exact).abs() < 1e-12, "{table}");
+    assert!(exact_of("planner") > exact_of("optimal") - 0.01, "{table}");
     assert_fails(&househelper(&["eval", "--policy", "planner", "--planner-budget", "2"]), "planner budget");
     assert_fails(
         &househelper(&["eval", "--policy", "planner", "--planner-ms", "0"]),

@@ -299,6 +299,13 @@ pub struct CompareArgs {
     /// What to evaluate and how.
     #[command(flatten)]
     pub settings: EvalSettings,
+    /// Add the online planner's row (with its --planner-* settings): sampled, and exact
+    /// where its searches in every state at every step are at most 500,000.
+    #[arg(long, conflicts_with_all = ["walks", "layouts"])]
+    pub planner: bool,
+    /// The planner's settings, with --planner.
+    #[command(flatten)]
+    pub planner_settings: PlannerArgs,
 }
 
 /// `househelper train`.

@@ -6,13 +6,15 @@ use anyhow::{Context as _, bail};
 use std::time::Instant;
 
 use househelper_core::{
-    Baseline, Controller, EvalSummary, Evaluation, House, HouseWalk, PlannerSettings, Settings, StartDistribution,
+    Baseline, Controller, EvalSummary, Evaluation, House, HouseWalk, Planner, PlannerSettings, Settings,
+    StartDistribution,
 };
 use serde_json::{Value, json};
 
 use crate::args::CompareArgs;
 use crate::eval_cmd::{
-    baseline_controller, chain_of, exact, goal_bound, load, rates_for, sample, slice_optimum, summary_with,
+    baseline_controller, chain_of, exact, goal_bound, load, planner_exact_fits, rates_for, sample, slice_optimum,
+    summary_with,
 };
 
 pub(crate) fn run(args: &CompareArgs) -> anyhow::Result<()> {
@@ -56,6 +58,9 @@ pub(crate) fn run(args: &CompareArgs) -> anyhow::Result<()> {
     if let (Some(l), Some(own)) = (&learned, &own) {
         controllers.push(own.seen_through(&house, l.sees(&house)).context("cannot read the policy in this house")?);
     }
+    if args.planner {
+        controllers.push(Controller::Planner(Planner::new(&house, args.planner_settings.settings()?)?));
+    }
     let limit = crate::memory_limit(settings.max_memory);
     // The goal walk's optimum sees the destinations (SPEC §10): not a policy to play,
     // but a bound, given below the table for each start.
@@ -69,18 +74,25 @@ pub(crate) fn run(args: &CompareArgs) -> anyhow::Result<()> {
     }
     let mut rows = Vec::new();
     for controller in &controllers {
-        let (exact, seconds) = exact(&house, controller, max_steps, limit)?;
+        let exact = if planner_exact_fits(&house, controller, max_steps) {
+            Some(exact(&house, controller, max_steps, limit)?)
+        } else {
+            eprintln!("{}: no exact evaluation (a search in every state at every step)", controller.name());
+            None
+        };
         let clock = Instant::now();
         for &start in &starts {
             let e = sample(&house, controller, start, max_steps, settings, None).evaluation;
-            rows.push(row(&e, controller.name(), start, Some(rates_for(&exact, start).success)));
+            rows.push(row(&e, controller.name(), start, exact.as_ref().map(|(x, _)| rates_for(x, start).success)));
         }
-        eprintln!(
-            "{}: exact success {:.6} in {seconds:.1} s, sampled in {:.1} s",
-            controller.name(),
-            exact.uniform.success,
-            clock.elapsed().as_secs_f64()
-        );
+        if let Some((exact, seconds)) = &exact {
+            eprintln!(
+                "{}: exact success {:.6} in {seconds:.1} s, sampled in {:.1} s",
+                controller.name(),
+                exact.uniform.success,
+                clock.elapsed().as_secs_f64()
+            );
+        }
     }
     if !goal {
         rows.extend(optimum_rows(&house, &starts, max_steps, settings, limit)?);

@@ -20,6 +20,14 @@ use crate::args::{EvalArgs, EvalSettings};
 /// planner exactly.
 pub(crate) const PLANNER_EXACT_DECISIONS: u64 = 500_000;
 
+/// Whether `controller`'s exact evaluation is done: always, but for the planner,
+/// which decides by a search in every state at every step of it, where those decisions
+/// are at most [`PLANNER_EXACT_DECISIONS`].
+pub(crate) fn planner_exact_fits(house: &House, controller: &Controller<'_>, max_steps: u32) -> bool {
+    let decisions = (house.state_count() as u64).saturating_mul(u64::from(max_steps));
+    !matches!(controller, Controller::Planner(_)) || decisions <= PLANNER_EXACT_DECISIONS
+}
+
 /// A learned policy read from a file.
 pub(crate) struct Learned {
     pub(crate) path: PathBuf,
@@ -364,10 +372,7 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
         )?,
         (None, _, None) => unreachable!("clap requires a file or --policy"),
     };
-    // The planner decides by a search in every state at every step of the exact
-    // evaluation: done only where those decisions are few.
-    let decisions = (house.state_count() as u64).saturating_mul(u64::from(max_steps));
-    let planner_skip = matches!(controller, Controller::Planner(_)) && decisions > PLANNER_EXACT_DECISIONS;
+    let planner_skip = !planner_exact_fits(&house, &controller, max_steps);
     if planner_skip && !no_exact {
         eprintln!(
             "no exact evaluation of the planner here: it would search in each of {} states at each of {max_steps} \
