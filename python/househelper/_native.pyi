@@ -191,11 +191,12 @@ class Planner:
     of the situation, ``steps_left`` and the settings (unless ``ms`` is given).
 
     ``Planner(house=None, *, budget=None, depth=None, ms=None, samples=None,
-    discount=None)``: ``house`` a ``House`` or a layout path (the default house when
+    discount=None, quiescence=None)``: ``house`` a ``House`` or a layout path (the default house when
     absent); ``budget`` the expansions a decision (4000), ``depth`` the deepest search
     (6), ``ms`` a wall-clock limit a decision stops at as well (none), ``samples`` the
     draws an expansion (the exact law where the obstacles have at most 625 joint moves
-    a step, else 8), ``discount`` a leaf's worth per step (0.98): as ``eval --policy
+    a step, else 8), ``discount`` a leaf's worth per step (0.98), ``quiescence`` the
+    steps searched past the depth from a leaf a body could reach (1): as ``eval --policy
     planner``'s ``--planner-*`` flags. Settings out of range are a ``ValueError`` naming
     the setting; so is a house of the goal walk, whose destinations a policy never sees."""
 
@@ -208,6 +209,7 @@ class Planner:
         ms: float | None = None,
         samples: int | None = None,
         discount: float | None = None,
+        quiescence: int | None = None,
     ) -> Planner: ...
     @property
     def house(self) -> House:
@@ -215,7 +217,7 @@ class Planner:
     @property
     def settings(self) -> dict[str, Any]:
         """Its settings: ``budget``, ``depth``, ``ms`` (or ``None``), ``samples`` (``None``:
-        the exact law) and ``discount``."""
+        the exact law), ``discount`` and ``quiescence``."""
     def best_action(
         self,
         robot: CellLike,

@@ -212,13 +212,17 @@ pub struct PlannerArgs {
     /// the planner takes detours for safety, lower it hurries [default: 0.98].
     #[arg(long = "planner-discount", value_name = "X")]
     pub discount: Option<f64>,
+    /// Steps searched past the depth from a leaf where a body could reach the robot
+    /// within a step, 0 to 7 [default: 1].
+    #[arg(long = "planner-quiescence", value_name = "Q", value_parser = count_u32(limits::PLANNER_QUIESCENCE))]
+    pub quiescence: Option<u32>,
 }
 
 impl PlannerArgs {
     /// The settings these flags give, the others the defaults, checked by the core.
     pub fn settings(&self) -> househelper_core::Result<PlannerSettings> {
-        let PlannerArgs { budget, depth, ms, samples, discount } = *self;
-        PlannerOptions { budget, depth, ms, samples, discount }.settings()
+        let PlannerArgs { budget, depth, ms, samples, discount, quiescence } = *self;
+        PlannerOptions { budget, depth, ms, samples, discount, quiescence }.settings()
     }
 }
 

@@ -19,11 +19,12 @@ use crate::policy::action_member;
 /// of the situation, ``steps_left`` and the settings (unless ``ms`` is given).
 ///
 /// ``Planner(house=None, *, budget=None, depth=None, ms=None, samples=None,
-/// discount=None)``: ``house`` a ``House`` or a layout path (the default house when
+/// discount=None, quiescence=None)``: ``house`` a ``House`` or a layout path (the default house when
 /// absent); ``budget`` the expansions a decision (4000), ``depth`` the deepest search
 /// (6), ``ms`` a wall-clock limit a decision stops at as well (none), ``samples`` the
 /// draws an expansion (the exact law where the obstacles have at most 625 joint moves
-/// a step, else 8), ``discount`` a leaf's worth per step (0.98): as ``eval --policy
+/// a step, else 8), ``discount`` a leaf's worth per step (0.98), ``quiescence`` the
+/// steps searched past the depth from a leaf a body could reach (1): as ``eval --policy
 /// planner``'s ``--planner-*`` flags. Settings out of range are a ``ValueError`` naming
 /// the setting; so is a house of the goal walk, whose destinations a policy never sees.
 #[pyclass(name = "Planner", module = "househelper._native", frozen)]
@@ -37,7 +38,7 @@ impl PyPlanner {
     /// A planner for `house` (a `House` or a layout path; the default house when
     /// absent) with the core's defaults for every setting not given.
     #[new]
-    #[pyo3(signature = (house=None, *, budget=None, depth=None, ms=None, samples=None, discount=None))]
+    #[pyo3(signature = (house=None, *, budget=None, depth=None, ms=None, samples=None, discount=None, quiescence=None))]
     fn new(
         house: Option<&Bound<'_, PyAny>>,
         budget: Option<u64>,
@@ -45,10 +46,12 @@ impl PyPlanner {
         ms: Option<f64>,
         samples: Option<u32>,
         discount: Option<f64>,
+        quiescence: Option<u32>,
     ) -> PyResult<Self> {
         let house = convert::house_or_default(house, "house")?;
-        let settings =
-            PlannerOptions { budget, depth, ms, samples, discount }.settings().map_err(|e| errors::config(&e))?;
+        let settings = PlannerOptions { budget, depth, ms, samples, discount, quiescence }
+            .settings()
+            .map_err(|e| errors::config(&e))?;
         let planner = Planner::new(&house, settings).map_err(|e| errors::config(&e))?;
         Ok(PyPlanner { house, planner })
     }
@@ -60,7 +63,7 @@ impl PyPlanner {
     }
 
     /// Its settings: ``budget``, ``depth``, ``ms`` (or ``None``), ``samples`` (``None``:
-    /// the exact law) and ``discount``.
+    /// the exact law), ``discount`` and ``quiescence``.
     #[getter]
     fn settings<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let s = self.planner.settings();
@@ -76,6 +79,7 @@ impl PyPlanner {
             },
         )?;
         d.set_item("discount", s.discount)?;
+        d.set_item("quiescence", s.quiescence)?;
         Ok(d)
     }
 

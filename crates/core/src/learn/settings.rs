@@ -53,6 +53,8 @@ pub mod limits {
     pub const PLANNER_DEPTH: Count = Count::new("planner depth", 1, 64);
     /// The online planner's draws of the obstacles' law per expansion.
     pub const PLANNER_SAMPLES: Count = Count::new("planner samples", 1, 1024);
+    /// The online planner's steps past the depth from a leaf a body could reach.
+    pub const PLANNER_QUIESCENCE: Count = Count::new("planner quiescence", 0, 7);
     /// The (human, ball) slices drawn to estimate a uniform figure.
     pub const SLICES: Count = Count::new("slices", 1, MAX_EPISODES);
     /// A master seed: any 64-bit number.

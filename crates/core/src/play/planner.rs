@@ -11,6 +11,10 @@
 //! numbers, seeded by the situation: a decision is a function of the situation, the
 //! steps left and the settings, whatever the thread or the run).
 //!
+//! A leaf where a body could reach the robot within a step is searched `quiescence`
+//! steps further (1 by default), as a chess program searches on where pieces hang:
+//! the quiet leaves' guess is good, the others' is not.
+//!
 //! A success `k` steps ahead is worth `discount^(k-1)`; a collision, an empty-handed
 //! meeting and the end of the horizon 0; a leaf `discount^d` when the obstacle-free
 //! shortest success from it takes `d <= steps left` steps ([`House::shortest_success`]'s
@@ -52,6 +56,9 @@ pub struct PlannerSettings {
     pub samples: Option<u32>,
     /// A leaf's worth per step of its shortest success (in (0, 1]).
     pub discount: f64,
+    /// Steps searched past the depth from a leaf where a body could reach the robot
+    /// within a step (a quiescence search: quiet leaves are valued as they are).
+    pub quiescence: u32,
 }
 
 /// The most joint moves a step (`5^(obstacles * pace)`) for which the planner reads
@@ -60,9 +67,9 @@ pub const EXACT_BRANCHING: u64 = 625;
 
 impl PlannerSettings {
     /// The defaults: 4,000 expansions, at most 6 steps deep, exact outcomes where they
-    /// are few, a leaf discount of 0.98.
+    /// are few, a leaf discount of 0.98, one step more from a leaf a body could reach.
     pub const DEFAULT: PlannerSettings =
-        PlannerSettings { budget: 4_000, deadline: None, max_depth: 6, samples: None, discount: 0.98 };
+        PlannerSettings { budget: 4_000, deadline: None, max_depth: 6, samples: None, discount: 0.98, quiescence: 1 };
 
     /// Checks the settings, naming the one out of range.
     pub fn check(&self) -> Result<()> {
@@ -71,6 +78,7 @@ impl PlannerSettings {
         if let Some(s) = self.samples {
             limits::PLANNER_SAMPLES.check(u64::from(s))?;
         }
+        limits::PLANNER_QUIESCENCE.check(u64::from(self.quiescence))?;
         if !(self.discount > 0.0 && self.discount <= 1.0) {
             return Err(Error::Config(format!("planner discount `{}` must be in (0, 1]", self.discount)));
         }
@@ -108,6 +116,8 @@ pub struct PlannerOptions {
     pub samples: Option<u32>,
     /// [`PlannerSettings::discount`].
     pub discount: Option<f64>,
+    /// [`PlannerSettings::quiescence`].
+    pub quiescence: Option<u32>,
 }
 
 /// The longest wall-clock limit of a decision, in milliseconds (an hour).
@@ -133,6 +143,7 @@ impl PlannerOptions {
             deadline,
             samples: self.samples.or(d.samples),
             discount: self.discount.unwrap_or(d.discount),
+            quiescence: self.quiescence.unwrap_or(d.quiescence),
         };
         settings.check()?;
         Ok(settings)
@@ -211,6 +222,7 @@ impl Planner {
                 discount: self.settings.discount,
                 distances: &cache.1,
                 memo: HashMap::new(),
+                quiescence: self.settings.quiescence,
                 expansions: 0,
                 limit: u64::MAX,
                 deadline: self.settings.deadline.map(|d| Instant::now() + d),
@@ -230,7 +242,7 @@ impl Planner {
             search.memo.clear();
             let mut values = [0.0; 4];
             for a in Action::ALL {
-                values[a as usize] = search.q(p, a, depth, steps_left);
+                values[a as usize] = search.q(p, a, depth, steps_left, search.quiescence);
             }
             if search.stopped {
                 break;
@@ -337,6 +349,7 @@ struct Search<'a> {
     /// Values found at this depth: (situation, depth to go; the steps left follow
     /// from it).
     memo: HashMap<(Parts, u32), f64>,
+    quiescence: u32,
     expansions: u64,
     limit: u64,
     deadline: Option<Instant>,
@@ -345,25 +358,44 @@ struct Search<'a> {
 
 impl Search<'_> {
     /// The chance of success from live `p` with `depth` steps searched and `left` to go.
-    fn value(&mut self, p: Parts, depth: u32, left: u32) -> f64 {
+    fn value(&mut self, p: Parts, depth: u32, left: u32, ext: u32) -> f64 {
         if left == 0 {
             return 0.0;
         }
-        if depth == 0 {
-            return self.leaf(p, left);
-        }
-        if let Some(&v) = self.memo.get(&(p, depth)) {
+        let (depth, ext) = if depth == 0 {
+            if ext == 0 || !self.near(p) {
+                return self.leaf(p, left);
+            }
+            (1, ext - 1)
+        } else {
+            (depth, ext)
+        };
+        let key = (p, depth * 8 + ext);
+        if let Some(&v) = self.memo.get(&key) {
             return v;
         }
         let mut best = 0.0f64;
         for a in Action::ALL {
-            best = best.max(self.q(p, a, depth, left));
+            best = best.max(self.q(p, a, depth, left, ext));
             if self.stopped {
                 return 0.0;
             }
         }
-        self.memo.insert((p, depth), best);
+        self.memo.insert(key, best);
         best
+    }
+
+    /// Whether a body could reach the robot within a step from `p`: its cells at most
+    /// `pace` moves from the robot's (a leaf there is searched one step further).
+    fn near(&self, p: Parts) -> bool {
+        let house = self.house;
+        let (reach, pace) = (i64::from(house.body.reach), i64::from(house.body.pace));
+        let robot = house.free_cells()[p.robot as usize];
+        let gap = |a: u32, b: u32| ((i64::from(a) - i64::from(b)).abs() - reach).max(0);
+        house.set_cells(p.obstacle).iter().any(|&o| {
+            let at = house.free_cells()[usize::from(o)];
+            gap(at.x, robot.x) + gap(at.y, robot.y) <= pace
+        })
     }
 
     /// A leaf's guess: `discount^d` for the shortest success in `d <= left` steps.
@@ -377,7 +409,7 @@ impl Search<'_> {
     }
 
     /// The chance of success of `action` from live `p`, then the best with `depth - 1`.
-    fn q(&mut self, p: Parts, action: Action, depth: u32, left: u32) -> f64 {
+    fn q(&mut self, p: Parts, action: Action, depth: u32, left: u32, ext: u32) -> f64 {
         if self.stopped {
             return 0.0;
         }
@@ -395,7 +427,7 @@ impl Search<'_> {
                 let (terminal, next) = self.house.next_parts_of(p, action);
                 let mut later = 0.0;
                 for (n, share) in next {
-                    later += share * self.value(n, depth - 1, left - 1);
+                    later += share * self.value(n, depth - 1, left - 1, ext);
                 }
                 return terminal[0] + self.discount * later;
             }
@@ -416,7 +448,7 @@ impl Search<'_> {
             if passed || self.house.set_has(obstacle, moved.robot) {
                 continue;
             }
-            total += self.value(Parts { obstacle, ..moved }, depth - 1, left - 1);
+            total += self.value(Parts { obstacle, ..moved }, depth - 1, left - 1, ext);
         }
         self.discount * total / f64::from(draws)
     }
@@ -514,6 +546,7 @@ mod tests {
             (PlannerSettings { discount: 0.0, ..d }, "planner discount"),
             (PlannerSettings { discount: f64::NAN, ..d }, "planner discount"),
             (PlannerSettings { deadline: Some(Duration::ZERO), ..d }, "planner deadline"),
+            (PlannerSettings { quiescence: 8, ..d }, "planner quiescence"),
         ] {
             let e = Planner::new(&house, bad).unwrap_err().to_string();
             assert!(e.contains(name), "{e}");
