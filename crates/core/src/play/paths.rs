@@ -131,6 +131,52 @@ impl House {
     }
 }
 
+impl House {
+    /// The longest fetch-and-deliver a start can ask, ignoring the obstacles: over the
+    /// ball cells, twice the most moves from any free cell to a cell that grasps the
+    /// ball there (the way to the ball, and back to a human as far). One breadth-first
+    /// search a ball cell, from its grasping cells.
+    pub fn longest_fetch(&self) -> u32 {
+        let free = self.free_cells().len();
+        let mut dist = vec![u32::MAX; free];
+        let mut queue = Vec::with_capacity(free);
+        let mut longest = 0;
+        for ball in 0..self.ball_cells().len() {
+            dist.fill(u32::MAX);
+            queue.clear();
+            for (cell, d) in dist.iter_mut().enumerate() {
+                if self.holding[ball * free + cell] {
+                    *d = 0;
+                    queue.push(cell as u32);
+                }
+            }
+            let mut head = 0;
+            while head < queue.len() {
+                let at = queue[head];
+                head += 1;
+                for a in Action::ALL {
+                    let to = self.robot_target(at, a) as usize;
+                    if dist[to] == u32::MAX {
+                        dist[to] = dist[at as usize] + 1;
+                        queue.push(to as u32);
+                    }
+                }
+            }
+            // The robot's moves are symmetric: the most moves to the ball are the most
+            // from it.
+            let far = dist.iter().filter(|&&d| d != u32::MAX).max().copied().unwrap_or(0);
+            longest = longest.max(2 * far);
+        }
+        longest
+    }
+
+    /// A horizon that fits the house: twice [`House::longest_fetch`], and at least the
+    /// project's default of 100 steps (the default house's, SPEC §4).
+    pub fn fitting_max_steps(&self) -> u32 {
+        (2 * self.longest_fetch()).max(crate::Settings::DEFAULT.max_steps)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -247,51 +293,5 @@ mod tests {
         };
         let p = house.parts(&s).unwrap();
         assert_eq!(house.first_move(p, &[]), Some((Action::Left, 2)));
-    }
-}
-
-impl House {
-    /// The longest fetch-and-deliver a start can ask, ignoring the obstacles: over the
-    /// ball cells, twice the most moves from any free cell to a cell that grasps the
-    /// ball there (the way to the ball, and back to a human as far). One breadth-first
-    /// search a ball cell, from its grasping cells.
-    pub fn longest_fetch(&self) -> u32 {
-        let free = self.free_cells().len();
-        let mut dist = vec![u32::MAX; free];
-        let mut queue = Vec::with_capacity(free);
-        let mut longest = 0;
-        for ball in 0..self.ball_cells().len() {
-            dist.fill(u32::MAX);
-            queue.clear();
-            for (cell, d) in dist.iter_mut().enumerate() {
-                if self.holding[ball * free + cell] {
-                    *d = 0;
-                    queue.push(cell as u32);
-                }
-            }
-            let mut head = 0;
-            while head < queue.len() {
-                let at = queue[head];
-                head += 1;
-                for a in Action::ALL {
-                    let to = self.robot_target(at, a) as usize;
-                    if dist[to] == u32::MAX {
-                        dist[to] = dist[at as usize] + 1;
-                        queue.push(to as u32);
-                    }
-                }
-            }
-            // The robot's moves are symmetric: the most moves to the ball are the most
-            // from it.
-            let far = dist.iter().filter(|&&d| d != u32::MAX).max().copied().unwrap_or(0);
-            longest = longest.max(2 * far);
-        }
-        longest
-    }
-
-    /// A horizon that fits the house: twice [`House::longest_fetch`], and at least the
-    /// project's default of 100 steps (the default house's, SPEC §4).
-    pub fn fitting_max_steps(&self) -> u32 {
-        (2 * self.longest_fetch()).max(crate::Settings::DEFAULT.max_steps)
     }
 }
