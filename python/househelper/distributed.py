@@ -693,6 +693,7 @@ class _SlicesResult:
 
     data: bytes
     pid: int
+    planned: int
 
 
 def _plan_task(policy: bytes, slices: list[tuple[int, int]], run: int | None, max_memory: int | None) -> _SlicesResult:
@@ -702,8 +703,8 @@ def _plan_task(policy: bytes, slices: list[tuple[int, int]], run: int | None, ma
     with tempfile.TemporaryDirectory(prefix="househelper-slices-") as tmp:
         copy = Path(tmp, "policy.sqlite")
         copy.write_bytes(policy)
-        _native.plan_slices(copy, slices=slices, run=run, max_memory=max_memory)
-        return _SlicesResult(copy.read_bytes(), os.getpid())
+        done = _native.plan_slices(copy, slices=slices, run=run, max_memory=max_memory)
+        return _SlicesResult(copy.read_bytes(), os.getpid(), done["phases_planned"])
 
 
 def _slice_tasks(slices: list[tuple[int, int]], tasks: int) -> list[list[tuple[int, int]]]:
@@ -785,6 +786,7 @@ def plan_slices(
         running: dict[Any, list[tuple[int, int]]] = {}
         done = 0
         slices = 0
+        phases_planned = 0
         folder = Path(path).resolve().parent
         try:
             with tempfile.TemporaryDirectory(prefix=".househelper-slices-", dir=folder) as tmp:
@@ -802,6 +804,7 @@ def plan_slices(
                     copy = Path(tmp, f"slices-{len(copies):04d}.sqlite")
                     copy.write_bytes(result.data)
                     copies.append(copy)
+                    phases_planned += result.planned
                     done, slices = done + 1, slices + len(group)
                     report(SliceProgress("task", done, len(groups), slices, time.perf_counter() - clock, result.pid))
                 planned = _native.add_slices(path, copies, run=run)
@@ -812,5 +815,6 @@ def plan_slices(
         # held phase) that the file held before.
         asked = len(set(wanted)) + len({human for human, _ in wanted})
         planned["slices"], planned["phases_present"] = len(wanted), asked - planned["phases_added"]
+        planned["phases_planned"] = phases_planned
         report(SliceProgress("added", done, len(groups), slices, time.perf_counter() - clock, planned=planned))
         return planned

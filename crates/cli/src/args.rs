@@ -64,7 +64,7 @@ pub enum Command {
 /// `househelper plan`.
 #[derive(Debug, Args)]
 pub struct PlanArgs {
-    /// The policy file planned on demand; rewritten in place, atomically.
+    /// The policy file planned on demand; each slice is committed into it as soon as it is planned.
     #[arg(value_name = "POLICY")]
     pub file: PathBuf,
     /// The humans' cells (X,Y) whose slices to plan, each with every ball of --balls.

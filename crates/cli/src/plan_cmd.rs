@@ -33,6 +33,7 @@ pub(crate) fn run(args: &PlanArgs) -> anyhow::Result<()> {
             "slices": slices.len(),
             "phases_added": done.added,
             "phases_present": done.present,
+            "phases_planned": done.planned,
             "phases": done.phases,
             "rows": done.rows,
             "seconds": seconds,

@@ -36,6 +36,7 @@ fn summary<'py>(
     d.set_item("slices", slices)?;
     d.set_item("phases_added", done.added)?;
     d.set_item("phases_present", done.present)?;
+    d.set_item("phases_planned", done.planned)?;
     d.set_item("phases", done.phases)?;
     d.set_item("rows", done.rows)?;
     Ok(d)
@@ -64,13 +65,14 @@ pub fn slices_of(
 }
 
 /// Plans the (human, ball) slices of the policy planned on demand at ``path`` that it
-/// does not hold yet and writes the file again with them, atomically, as ``househelper
-/// plan`` does: the slices of ``humans`` x ``balls`` (cells; ``None`` for every human
+/// does not hold yet and commits each into the file as soon as it is planned, as
+/// ``househelper plan`` does (planners side by side on one file lose nothing and plan
+/// no phase twice; a read-only file is refused before anything is planned): the slices of ``humans`` x ``balls`` (cells; ``None`` for every human
 /// or every ball of each human), or the index pairs ``slices`` (``slices_of``'s), of
 /// run ``run`` (the default run with ``None``), in a cache of at most ``max_memory``
 /// bytes (default: half of this machine's memory). Works without the GIL. Returns the
 /// dict of ``househelper plan --json``: ``file``, ``run``, ``slices``,
-/// ``phases_added``, ``phases_present``, ``phases``, ``rows``.
+/// ``phases_added``, ``phases_present``, ``phases_planned``, ``phases``, ``rows``.
 /// ``distributed.plan_slices`` plans them in Ray tasks.
 #[pyfunction]
 #[pyo3(signature = (path, *, humans=None, balls=None, slices=None, run=None, max_memory=None))]
@@ -122,11 +124,12 @@ fn check_pairs(py: Python<'_>, path: &std::path::Path, pairs: &[(u32, u32)]) -> 
 
 /// Adds to the policy planned on demand at ``path`` the slices of run ``run`` (the
 /// default run with ``None``) that the files ``sources`` hold and it does not: copies
-/// of it in which other processes planned slices. The file written is the one
-/// ``plan_slices`` of the same slices writes (its ``created_at`` aside). A source that
-/// is not a copy of the same policy is refused (``ValueError`` naming it), and nothing
-/// is written. Returns the dict of ``plan_slices`` (its ``slices`` 0, its
-/// ``phases_present`` the sources' phases the file held already).
+/// of it in which other processes planned slices, each human's phases committed in one
+/// transaction. The file then holds the rows ``plan_slices`` of the same slices gives.
+/// A source that is not a copy of the same policy is refused (``ValueError`` naming
+/// it), and nothing is written. Returns the dict of ``plan_slices`` (its ``slices`` and
+/// ``phases_planned`` 0, its ``phases_present`` the sources' phases the file held
+/// already).
 #[pyfunction]
 #[pyo3(signature = (path, sources, *, run=None))]
 #[allow(clippy::needless_pass_by_value)] // pyo3 extracts the path

@@ -18,6 +18,7 @@ mod merge;
 mod pipeline;
 mod read;
 mod schema;
+mod slice_writer;
 mod slices;
 mod write;
 

@@ -298,6 +298,41 @@ impl PolicyFile {
         Ok(out)
     }
 
+    /// Refuses the phases the file holds of human `human` unless their `q_values` rows
+    /// are as many as table `slices` says (a row lost or added by hand): checked before
+    /// a planner adds to them. One range of the key counted, the rows not read.
+    pub(crate) fn check_human_rows(&self, run: u32, human: u32) -> Result<()> {
+        let h = self.index.free_cells()[human as usize];
+        let sql = |e: rusqlite::Error| self.table_error("q_values", &e);
+        let listed: i64 = self
+            .conn
+            .query_row(
+                "SELECT coalesce(sum(rows), 0) FROM slices WHERE run_id = ?1 AND human_x = ?2 AND human_y = ?3",
+                rusqlite::params![run, h.x, h.y],
+                |r| r.get(0),
+            )
+            .map_err(&sql)?;
+        let held: i64 = self
+            .conn
+            .query_row(
+                "SELECT count(*) FROM q_values WHERE run_id = ?1 AND human_x = ?2 AND human_y = ?3",
+                rusqlite::params![run, h.x, h.y],
+                |r| r.get(0),
+            )
+            .map_err(&sql)?;
+        if listed != held {
+            return Err(Error::Corrupt {
+                path: self.path.clone(),
+                reason: format!(
+                    "run {} in table `q_values`: the phases of human {h} have {held} rows of their {listed} live \
+                     states (table `slices`)",
+                    run
+                ),
+            });
+        }
+        Ok(())
+    }
+
     /// The policy planned on demand of run `id`: its plan law (rebuilt from tables
     /// `model_counts`, and on a house whose obstacles walk with headings
     /// `model_heading_counts` and `model_cell_counts`, as training built it:

@@ -286,6 +286,35 @@ pub(crate) const SLICES: Table = Table {
     width: 9,
 };
 
+/// `planning`: in a policy planned on demand, the phases a planner (`househelper plan`,
+/// Python's `plan_slices`) is planning now, one row a phase, so that a planner beside
+/// it waits for them instead of planning them twice. A planner adds its rows before it
+/// plans and removes each with the phase's commit; a row whose process is gone (killed)
+/// is taken over by the next planner. Created by the first planner that writes in a
+/// file; empty whenever no planner runs.
+pub(crate) const PLANNING: Table = Table {
+    name: "planning",
+    columns: Cow::Borrowed(&[
+        RUN_ID,
+        column("human_x", INT, "the human's cell"),
+        column("human_y", INT, "the human's cell"),
+        column("holding", INT, "1 for the human's held phase, else 0"),
+        column("ball_key", INT, "`ball_y * width + ball_x`, `-1` for the held phase"),
+        column("host", TEXT, "the machine the planner runs on"),
+        column("pid", INT, "its process id there"),
+        column("since", INT, "when it began, in seconds since 1970 (UTC)"),
+    ]),
+    key: key(&[
+        Cow::Borrowed("run_id"),
+        Cow::Borrowed("human_x"),
+        Cow::Borrowed("human_y"),
+        Cow::Borrowed("holding"),
+        Cow::Borrowed("ball_key"),
+    ]),
+    without_rowid: true,
+    width: 9,
+};
+
 /// The columns of `q_values` before the obstacles'.
 const Q_VALUES_BEFORE: [Column; 3] =
     [RUN_ID, column("robot_x", INT, "the robot's cell"), column("robot_y", INT, "the robot's cell")];
@@ -380,7 +409,6 @@ impl Table {
 
     /// Its columns in the order of a record on disk: a `WITHOUT ROWID` table's key's
     /// columns first, then the others in their order.
-    #[cfg(test)]
     pub(crate) fn record_columns(&self) -> Vec<&str> {
         let rest = self.columns.iter().map(|c| c.name.as_ref()).filter(|n| !self.key.iter().any(|k| k == n));
         self.key.iter().map(AsRef::as_ref).chain(rest).collect()
@@ -460,7 +488,7 @@ mod tests {
     /// Every declared table: those of every file, of a heading house, and `q_values`
     /// of one obstacle with its heading (the doc's table lists the first obstacle's).
     fn declared() -> Vec<Table> {
-        let optional = [&MODEL_HEADING_COUNTS, &MODEL_CELL_COUNTS, &MODEL_AMBIGUOUS_MOVES, &SLICES];
+        let optional = [&MODEL_HEADING_COUNTS, &MODEL_CELL_COUNTS, &MODEL_AMBIGUOUS_MOVES, &SLICES, &PLANNING];
         FIXED.into_iter().chain(optional).cloned().chain([q_values(1, true)]).collect()
     }
 

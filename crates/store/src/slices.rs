@@ -1,14 +1,19 @@
-//! Adding (human, ball) slices to a policy planned on demand (`househelper plan`): the
-//! missing ones planned by its own law and settings, the file rewritten whole into a
-//! temporary file and renamed into place, so that an error or a kill leaves it as it was.
+//! Adding (human, ball) slices to a policy planned on demand (`househelper plan`,
+//! Python's `plan_slices` and `add_slices`): the missing ones planned by its own law
+//! and settings and committed into the file one slice at a time ([`SliceWriter`]), so
+//! that planners side by side lose nothing and plan nothing twice, and a kill or an
+//! error keeps every slice committed before it.
 
+use std::collections::HashSet;
 use std::path::Path;
+use std::sync::Mutex;
 
-use househelper_core::{Block, Estimate, PlanPoint};
+use househelper_core::SlicePolicy;
 use rayon::prelude::*;
 
 use crate::read::PolicyFile;
-use crate::write::{KeyOrder, OnDemandRow, PAGE_SIZE, Phase, RunRow, live_rows, write_file};
+use crate::slice_writer::{Claim, SliceWriter, WAIT};
+use crate::write::Phase;
 use crate::{Error, Result};
 
 /// What [`plan_slices`] did.
@@ -16,11 +21,16 @@ use crate::{Error, Result};
 pub struct SlicesPlanned {
     /// The run whose slices were planned.
     pub run: u32,
-    /// Phases planned and added (a slice's fetch phase, and its human's held phase when
-    /// the file did not hold it).
+    /// Phases planned and added by this call (a slice's fetch phase, and its human's
+    /// held phase when the file did not hold it).
     pub added: u64,
-    /// Phases asked for that the file held already.
+    /// Phases asked for that the file held already, or that another planner beside
+    /// this one added meanwhile.
     pub present: u64,
+    /// Phases this call planned: those it added, and the held phases their fetch
+    /// phases were planned against that the file held already (read from a file as Q
+    /// rows, a held phase is planned again to plan against).
+    pub planned: u64,
     /// Phases the run holds now.
     pub phases: u64,
     /// Its `q_values` rows now.
@@ -31,30 +41,102 @@ pub struct SlicesPlanned {
 /// index of the ball) of run `run` (the default run with `None`) of the policy planned
 /// on demand at `path` that it does not hold yet, each with its human's held phase, in
 /// a cache of about `budget` bytes, the humans in parallel on the current rayon pool,
-/// and writes the file again with them: the same
-/// runs, curves and law, every phase it held, and the new ones. Nothing is written
-/// when nothing is missing; an error before the rename leaves the file as it was.
+/// and commits each slice into the file in its own transaction as soon as it is
+/// planned. A phase another planner is planning (table `planning`) is waited for, not
+/// planned again; one whose planner died is taken over. When it returns, the file
+/// holds every slice asked. Nothing is written when nothing is missing; a read-only
+/// file or folder is refused before anything is planned; an error keeps the slices
+/// committed before it.
 pub fn plan_slices(path: &Path, run: Option<i64>, slices: &[(u32, u32)], budget: u64) -> Result<SlicesPlanned> {
     let file = PolicyFile::open(path)?;
-    let held = file.house().held();
     file.on_demand().ok_or_else(|| Error::NotOnDemand(path.to_owned()))?;
+    let held = file.index_house().held();
     let chosen = file.run(run)?.run_id;
     let policy = file.slice_planner(chosen, budget)?;
     let mut wanted: Vec<(u32, u32)> = slices.iter().flat_map(|&(h, b)| [(h, b), (h, held)]).collect();
     wanted.sort_unstable();
     wanted.dedup();
-    let held = file.slices(chosen)?;
-    let holds: std::collections::HashSet<(u32, u32)> = held.iter().copied().collect();
-    let (present, missing): (Vec<_>, Vec<_>) = wanted.into_iter().partition(|key| holds.contains(key));
+    let holds: HashSet<(u32, u32)> = file.slices(chosen)?.into_iter().collect();
+    let missing: Vec<(u32, u32)> = wanted.iter().copied().filter(|key| !holds.contains(key)).collect();
+    if missing.is_empty() {
+        return unchanged(&file, chosen, wanted.len() as u64);
+    }
+    // A human whose phases lost rows gets none added (its damage named), before
+    // anything is written.
+    let mut humans: Vec<u32> = missing.iter().map(|p| p.0).collect();
+    humans.dedup();
+    for &human in &humans {
+        file.check_human_rows(chosen, human)?;
+    }
+    let writer = Mutex::new(SliceWriter::open(&file, chosen)?);
     // In parallel by human (each human's phases on one thread, so that its held phase is
     // planned once): a phase is a function of the law, the settings and the slice
-    // alone, the same bits on any thread, and the rows stay in key order.
+    // alone, the same bits on any thread and in any order of commits.
     let humans: Vec<&[(u32, u32)]> = missing.chunk_by(|a, b| a.0 == b.0).collect();
-    let added: Vec<Phase> = humans
-        .par_iter()
-        .flat_map_iter(|mine| mine.iter().map(|&(human, ball)| ((human, ball), policy.rows(human, ball))))
-        .collect();
-    rewrite_with(path, &file, chosen, added, present.len() as u64)
+    let done: Result<Vec<u64>> = humans.par_iter().map(|mine| plan_human(&writer, &policy, mine)).collect();
+    // Closed first: the last connection to the file may put it back in rollback mode.
+    drop(file);
+    finish(writer, done, chosen, wanted.len() as u64, policy.planned())
+}
+
+/// Plans and commits the phases `mine` (of one human, the held phase among them when it
+/// is missing) that no other planner is planning, then waits for those others are,
+/// taking over any whose planner dies. Returns the phases this call added.
+fn plan_human(writer: &Mutex<SliceWriter>, policy: &SlicePolicy, mine: &[(u32, u32)]) -> Result<u64> {
+    let lock = || writer.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+    let human = mine[0].0;
+    let held = policy.house().held();
+    let mut pending: Vec<(u32, u32)> = mine.to_vec();
+    let mut added = 0;
+    loop {
+        let claims = lock().claim(&pending)?;
+        let ours = |c: Claim| pending.iter().zip(&claims).filter(move |p| *p.1 == c).map(|p| *p.0);
+        let mut held_ours = ours(Claim::Mine).any(|p| p.1 == held);
+        for (_, ball) in ours(Claim::Mine).filter(|p| p.1 != held) {
+            // A slice: its fetch phase, with its human's held phase the first time.
+            let mut phases: Vec<Phase> = vec![((human, ball), policy.rows(human, ball))];
+            if std::mem::take(&mut held_ours) {
+                phases.push(((human, held), policy.rows(human, held)));
+            }
+            added += lock().commit(&phases)?;
+        }
+        if held_ours {
+            added += lock().commit(&[((human, held), policy.rows(human, held))])?;
+        }
+        let busy: Vec<(u32, u32)> = ours(Claim::Busy).collect();
+        if busy.is_empty() {
+            return Ok(added);
+        }
+        std::thread::sleep(WAIT);
+        pending = busy;
+    }
+}
+
+/// What a call that wrote nothing reports: the file's phases and rows as they are.
+fn unchanged(file: &PolicyFile, run: u32, present: u64) -> Result<SlicesPlanned> {
+    let info = file.run(Some(i64::from(run)))?;
+    let phases = file.slices(run)?.len() as u64;
+    Ok(SlicesPlanned { run, added: 0, present, planned: 0, phases, rows: info.visited_states })
+}
+
+/// Ends a writing whose parts returned `done`: its claims released and the file's
+/// journal mode restored either way, then the error returned, or the file's phases and
+/// rows counted.
+fn finish(
+    writer: Mutex<SliceWriter>,
+    done: Result<Vec<u64>>,
+    run: u32,
+    asked: u64,
+    planned: u64,
+) -> Result<SlicesPlanned> {
+    let writer = writer.into_inner().unwrap_or_else(std::sync::PoisonError::into_inner);
+    let totals = done.as_ref().map_or(Ok((0, 0)), |_| writer.totals());
+    // Claims released and the journal mode restored on an error too.
+    let finished = writer.finish();
+    let added: u64 = done?.iter().sum();
+    let (phases, rows) = totals?;
+    finished?;
+    Ok(SlicesPlanned { run, added, present: asked.saturating_sub(added), planned, phases, rows })
 }
 
 /// Adds to the policy planned on demand at `path` the phases of run `run` (the default
@@ -62,33 +144,55 @@ pub fn plan_slices(path: &Path, run: Option<i64>, slices: &[(u32, u32)], budget:
 /// which other processes planned slices (`househelper.distributed.plan_slices` plans
 /// them as Ray tasks). Each source must be a copy of the same policy (the same meta,
 /// house, law and settings, and the same runs); a phase is the planner's function of
-/// those alone, so the file written is the one [`plan_slices`] writes for the same
-/// slices, bit for bit. Nothing is written when nothing is missing; an error before
-/// the rename leaves the file as it was.
+/// those alone, so the file holds what [`plan_slices`] gives for the same slices, bit
+/// for bit. Each human's phases are committed in one transaction; nothing is written
+/// when nothing is missing, and a source that is not a copy is refused before
+/// anything is written.
 pub fn add_slices(path: &Path, run: Option<i64>, sources: &[std::path::PathBuf]) -> Result<SlicesPlanned> {
     let file = PolicyFile::open(path)?;
     file.on_demand().ok_or_else(|| Error::NotOnDemand(path.to_owned()))?;
     let chosen = file.run(run)?.run_id;
-    let mut known: std::collections::HashSet<(u32, u32)> = file.slices(chosen)?.into_iter().collect();
-    let mut added: Vec<Phase> = Vec::new();
+    let mut known: HashSet<(u32, u32)> = file.slices(chosen)?.into_iter().collect();
+    let others = sources
+        .iter()
+        .map(|source| {
+            let other = PolicyFile::open(source)?;
+            same_policy(&file, &other)?;
+            Ok(other)
+        })
+        .collect::<Result<Vec<PolicyFile>>>()?;
+    let mut writer = None;
+    let mut added = 0u64;
     let mut present = 0u64;
-    for source in sources {
-        let other = PolicyFile::open(source)?;
-        same_policy(&file, &other)?;
+    for other in &others {
         let listed = other.slices(chosen)?;
         let mut humans: Vec<u32> = listed.iter().map(|p| p.0).collect();
         humans.dedup();
         for human in humans {
+            let mut phases: Vec<Phase> = Vec::new();
             for (ball, rows) in other.human_phases(chosen, human, &listed)? {
                 if known.insert((human, ball)) {
-                    added.push(((human, ball), std::sync::Arc::new(rows)));
+                    phases.push(((human, ball), std::sync::Arc::new(rows)));
                 } else {
                     present += 1;
                 }
             }
+            if phases.is_empty() {
+                continue;
+            }
+            let writer = match &mut writer {
+                Some(w) => w,
+                None => writer.insert(SliceWriter::open(&file, chosen)?),
+            };
+            file.check_human_rows(chosen, human)?;
+            added += writer.commit(&phases)?;
         }
     }
-    rewrite_with(path, &file, chosen, added, present)
+    let Some(writer) = writer else { return unchanged(&file, chosen, present) };
+    drop(file);
+    let (phases, rows) = writer.totals()?;
+    writer.finish()?;
+    Ok(SlicesPlanned { run: chosen, added, present, planned: 0, phases, rows })
 }
 
 /// Refuses `other` unless it is a copy of the policy of `file` (slices aside).
@@ -127,86 +231,6 @@ fn same_policy(file: &PolicyFile, other: &PolicyFile) -> Result<()> {
         }
     }
     Ok(())
-}
-
-/// Writes the policy `file` (at `path`) again with the phases `added` of run `chosen`
-/// besides every phase it holds (nothing is written when `added` is empty): the same
-/// runs, curves and law, the phases in key order.
-fn rewrite_with(path: &Path, file: &PolicyFile, chosen: u32, added: Vec<Phase>, present: u64) -> Result<SlicesPlanned> {
-    // The phases are of the policy's index (a goal house's without destinations).
-    let house = file.index_house();
-    let until = file.on_demand().ok_or_else(|| Error::NotOnDemand(path.to_owned()))?;
-    if added.is_empty() {
-        let run = file.run(Some(i64::from(chosen)))?;
-        return Ok(SlicesPlanned {
-            run: chosen,
-            added: 0,
-            present,
-            phases: file.slices(chosen)?.len() as u64,
-            rows: run.visited_states,
-        });
-    }
-    let new = added.len() as u64;
-    // Every run's phases, read whole (the chosen run's new ones added below).
-    let mut phases: Vec<Vec<Phase>> = Vec::with_capacity(file.runs().len());
-    for info in file.runs() {
-        let listed = file.slices(info.run_id)?;
-        let mut humans: Vec<u32> = listed.iter().map(|p| p.0).collect();
-        humans.dedup();
-        let mut mine = Vec::new();
-        for human in humans {
-            for (ball, rows) in file.human_phases(info.run_id, human, &listed)? {
-                mine.push(((human, ball), std::sync::Arc::new(rows)));
-            }
-        }
-        phases.push(mine);
-    }
-    let index = file.runs().iter().position(|r| r.run_id == chosen).expect("a run of the file");
-    phases[index].extend(added);
-    phases[index].sort_by_key(|p| p.0);
-    let counted = |p: &[Phase]| (p.len() as u64, live_rows(house, p));
-    let (count, rows) = counted(&phases[index]);
-    let done = SlicesPlanned { run: chosen, added: new, present, phases: count, rows };
-    let estimates = file.runs().iter().map(|r| file.estimate(r.run_id)).collect::<Result<Vec<Option<Estimate>>>>()?;
-    let curves = file
-        .runs()
-        .iter()
-        .map(|r| Ok((file.blocks(r.run_id)?, file.plans(r.run_id)?)))
-        .collect::<Result<Vec<(Vec<Block>, Vec<PlanPoint>)>>>()?;
-    let visited: Vec<u64> = phases.iter().map(|p| live_rows(house, p)).collect();
-    let run_rows: Vec<RunRow<'_>> = file
-        .runs()
-        .iter()
-        .enumerate()
-        .map(|(i, info)| RunRow {
-            index: info.run_id,
-            seed: info.seed,
-            master_seed: info.master_seed,
-            config: &info.config,
-            episodes: info.episodes,
-            steps: info.steps,
-            seconds: info.wall_seconds,
-            interrupted: info.interrupted,
-            visited: visited[i],
-            evaluation: info.evaluation,
-            eval_episodes: info.eval_episodes,
-            eval_seed: info.eval_seed,
-            is_default: info.is_default,
-            estimate: estimates[i].as_ref(),
-            plans: &curves[i].1,
-            blocks: &curves[i].0,
-            on_demand: Some(OnDemandRow { until, phases: &phases[i] }),
-        })
-        .collect();
-    let order = KeyOrder::new(house);
-    let io = |source| Error::Io { what: "cannot write the Q values of", path: path.to_owned(), source };
-    write_file(path, file.house(), &run_rows, None, true, PAGE_SIZE, |emit| {
-        for (info, mine) in file.runs().iter().zip(&phases) {
-            order.slice_rows(house, mine, |row| emit(info.run_id, row)).map_err(io)?;
-        }
-        Ok(())
-    })?;
-    Ok(done)
 }
 
 #[cfg(test)]
@@ -351,8 +375,11 @@ mod tests {
         assert_eq!(policy.rows(3, 7), fresh.rows(3, 7));
         let err = policy.source_error().unwrap();
         assert!(err.contains("rows of its") && err.contains("live states"), "{err}");
-        let err = plan_slices(&lost_row, None, &[(0, 5)], u64::MAX).unwrap_err().to_string();
-        assert!(err.contains("rows of its") && err.contains("live states"), "{err}");
+        // `plan` adds no slice to a human whose phases lost a row, and writes nothing.
+        let before = std::fs::read(&lost_row).unwrap();
+        let err = plan_slices(&lost_row, None, &[(3, 9)], u64::MAX).unwrap_err().to_string();
+        assert!(err.contains("the phases of human `(3,0)` have") && err.contains("live states"), "{err}");
+        assert_eq!(std::fs::read(&lost_row).unwrap(), before);
     }
 
     /// A small house whose obstacle keeps going the way it went (SPEC §10): 11 free
@@ -553,5 +580,108 @@ mod tests {
         std::fs::write(&whole, b"not a policy").unwrap();
         assert!(add_slices(&path, None, &[whole]).is_err());
         assert_eq!(std::fs::read(&path).unwrap(), before, "nothing written");
+    }
+
+    /// The files in `dir`, by name.
+    fn names(dir: &Path) -> Vec<String> {
+        let mut out: Vec<String> =
+            std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+        out.sort();
+        out
+    }
+
+    #[test]
+    fn planners_side_by_side_on_one_file_lose_nothing_and_plan_no_phase_twice() {
+        let house = small();
+        let dir = tempfile::tempdir().unwrap();
+        let path = with_slices(&house, dir.path(), &[(3, 7)]);
+        let humans = |r: std::ops::Range<u32>| -> Vec<(u32, u32)> {
+            r.flat_map(|h| house.slice_balls(h).map(move |b| (h, b))).collect()
+        };
+        // Two planners at once, overlapping in humans 3 to 5, each on two threads: the
+        // file ends with every phase asked, each committed by one of them.
+        let pool = || rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+        let (first, second) = std::thread::scope(|s| {
+            let a = s.spawn(|| pool().install(|| plan_slices(&path, None, &humans(0..6), u64::MAX).unwrap()));
+            let b = s.spawn(|| pool().install(|| plan_slices(&path, None, &humans(3..9), u64::MAX).unwrap()));
+            (a.join().unwrap(), b.join().unwrap())
+        });
+        assert_eq!(first.added + second.added, 9 * 12 - 2, "{first:?} {second:?}");
+        assert_eq!(first.added + first.present, 6 * 12);
+        // Planned once each, but human 3's held phase, which the file held as Q rows and
+        // its fetch phases were planned against.
+        assert_eq!(first.planned + second.planned, 9 * 12 - 1, "{first:?} {second:?}");
+        let file = PolicyFile::open(&path).unwrap();
+        let fresh = file.slice_planner(0, u64::MAX).unwrap();
+        let listed = file.slices(0).unwrap();
+        assert_eq!(listed.len(), 9 * 12);
+        for &(h, b) in &listed {
+            assert_eq!(file.slice_rows(0, h, b).unwrap().unwrap(), *fresh.rows(h, b), "({h}, {b})");
+        }
+        let rows: u64 = listed.iter().map(|&(h, b)| house.phase_live_states(h, b)).sum();
+        assert_eq!(file.runs()[0].visited_states, rows);
+        let conn = rusqlite::Connection::open(&path).unwrap();
+        let claims: i64 = conn.query_row("SELECT count(*) FROM planning", [], |r| r.get(0)).unwrap();
+        let mode: String = conn.query_row("PRAGMA journal_mode", [], |r| r.get(0)).unwrap();
+        assert_eq!((claims, mode.as_str()), (0, "delete"), "no claim left, the file back in rollback mode");
+        drop((conn, file));
+        assert_eq!(names(dir.path()), ["p.sqlite"], "no file beside it");
+    }
+
+    #[test]
+    fn a_claim_of_a_live_planner_is_waited_for_and_a_dead_ones_taken_over() {
+        let house = small();
+        let dir = tempfile::tempdir().unwrap();
+        let path = with_slices(&house, dir.path(), &[(3, 7)]);
+        let file = PolicyFile::open(&path).unwrap();
+        let mut writer = SliceWriter::open(&file, 0).unwrap();
+        let held = house.held();
+        assert_eq!(writer.claim(&[(3, 7), (0, 1), (0, held)]).unwrap(), [Claim::Present, Claim::Mine, Claim::Mine]);
+        // Claimed by a process that runs (this test's parent), then by one that is gone.
+        let conn = rusqlite::Connection::open(&path).unwrap();
+        let owner = |pid: i64| conn.execute("UPDATE planning SET pid = ?1", [pid]).unwrap();
+        owner(i64::from(std::os::unix::process::parent_id()));
+        let policy = file.slice_planner(0, u64::MAX).unwrap();
+        let late = std::thread::scope(|s| {
+            let asked = s.spawn(|| plan_slices(&path, None, &[(0, 1)], u64::MAX).unwrap());
+            // The planner waits while the claims stand; the live owner commits.
+            std::thread::sleep(WAIT * 5);
+            assert!(!asked.is_finished(), "a live claim is waited for");
+            writer.commit(&[((0, 1), policy.rows(0, 1)), ((0, held), policy.rows(0, held))]).unwrap();
+            asked.join().unwrap()
+        });
+        assert_eq!((late.added, late.present), (0, 2), "planned by the claim's owner, not again");
+        let mut writer = SliceWriter::open(&file, 0).unwrap();
+        assert_eq!(writer.claim(&[(1, 0)]).unwrap(), [Claim::Mine]);
+        owner(i64::from(u32::MAX));
+        drop(writer);
+        let done = plan_slices(&path, None, &[(1, 0)], u64::MAX).unwrap();
+        assert_eq!(done.added, 2, "a dead planner's claim taken over");
+        let claims: i64 = conn.query_row("SELECT count(*) FROM planning", [], |r| r.get(0)).unwrap();
+        assert_eq!(claims, 0);
+    }
+
+    #[test]
+    fn a_read_only_file_or_folder_is_refused_before_planning_and_left_as_it_was() {
+        use std::os::unix::fs::PermissionsExt as _;
+        let house = small();
+        let dir = tempfile::tempdir().unwrap();
+        let path = with_slices(&house, dir.path(), &[(3, 7)]);
+        let before = std::fs::read(&path).unwrap();
+        let mode = |p: &Path, m: u32| std::fs::set_permissions(p, std::fs::Permissions::from_mode(m)).unwrap();
+        mode(&path, 0o444);
+        let err = plan_slices(&path, None, &[(0, 5)], u64::MAX).unwrap_err().to_string();
+        assert!(err.contains("p.sqlite` is read-only") && err.contains("chmod u+w"), "{err}");
+        assert_eq!(std::fs::read(&path).unwrap(), before);
+        assert_eq!(std::fs::metadata(&path).unwrap().permissions().mode() & 0o777, 0o444, "its mode unchanged");
+        // A slice it holds needs no writing: answered.
+        assert_eq!(plan_slices(&path, None, &[(3, 7)], u64::MAX).unwrap().added, 0);
+        mode(&path, 0o644);
+        mode(dir.path(), 0o555);
+        let err = plan_slices(&path, None, &[(0, 5)], u64::MAX).unwrap_err().to_string();
+        mode(dir.path(), 0o755);
+        assert!(err.contains("is read-only: SQLite writes its journal beside the file"), "{err}");
+        assert_eq!(std::fs::read(&path).unwrap(), before);
+        assert_eq!(names(dir.path()), ["p.sqlite"]);
     }
 }

@@ -640,6 +640,16 @@ pub(crate) struct KeyedRow {
 }
 
 impl KeyedRow {
+    /// Its four Q values.
+    pub(crate) fn q(&self) -> [f32; 4] {
+        self.q
+    }
+
+    /// Its state index (64-bit in a policy planned on demand).
+    pub(crate) fn state(&self) -> i64 {
+        self.state
+    }
+
     /// The row's values in column order, for run `run`: `run_id`, the key, `ball_x,
     /// ball_y, state` and the four Q values.
     pub(crate) fn values(&self, run: u32) -> Vec<Value> {

@@ -1,0 +1,321 @@
+//! Phases written into a policy file planned on demand in place: each slice committed
+//! in its own SQLite transaction (WAL, one writer at a time, a busy timeout), with the
+//! phases being planned claimed in table `planning` so that planners side by side
+//! plan none twice and lose nothing, and a kill keeps every slice committed before it.
+
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+use househelper_core::House;
+use rusqlite::{Connection, OpenFlags, OptionalExtension as _, TransactionBehavior, params};
+
+use crate::btree::Value;
+use crate::read::PolicyFile;
+use crate::schema::{PLANNING, SLICES, q_values};
+use crate::write::{KeyOrder, Phase};
+use crate::{Error, Result};
+
+/// How long a writer waits for another to finish its commit (one slice's rows) before
+/// it gives up.
+const BUSY_TIMEOUT: Duration = Duration::from_secs(120);
+
+/// SQLite's page cache of a writer, in KiB.
+const CACHE_KIB: u32 = 65536;
+
+/// How often a planner looks again at phases another planner is planning.
+pub(crate) const WAIT: Duration = Duration::from_millis(100);
+
+/// Where a phase stands for a planner that asked to plan it ([`SliceWriter::claim`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Claim {
+    /// The file holds it: nothing to plan.
+    Present,
+    /// Another planner (a live process) is planning it: wait for its commit.
+    Busy,
+    /// It is this planner's to plan and commit.
+    Mine,
+}
+
+/// Who claims a phase: this process on this machine.
+#[derive(Debug, Clone, PartialEq, Eq)]
+struct Owner {
+    host: String,
+    pid: i64,
+}
+
+impl Owner {
+    fn me() -> Owner {
+        Owner { host: host_name(), pid: i64::from(std::process::id()) }
+    }
+
+    /// Whether the planner that claimed a phase may still commit it: a process of
+    /// another machine is taken to (its claims wait for it); one of this machine only
+    /// while it runs, and never this process's own (an earlier process of its id).
+    fn alive(&self, me: &Owner) -> bool {
+        if self.host != me.host {
+            return true;
+        }
+        if self.pid == me.pid {
+            return false;
+        }
+        if cfg!(target_os = "linux") { Path::new("/proc").join(self.pid.to_string()).exists() } else { true }
+    }
+}
+
+/// This machine's name, as the kernel gives it (`unknown` where it cannot be read).
+fn host_name() -> String {
+    std::fs::read_to_string("/proc/sys/kernel/hostname")
+        .or_else(|_| std::fs::read_to_string("/etc/hostname"))
+        .map(|h| h.trim().to_owned())
+        .ok()
+        .filter(|h| !h.is_empty())
+        .unwrap_or_else(|| "unknown".to_owned())
+}
+
+/// A policy file planned on demand open for adding the phases of one run, in place.
+pub(crate) struct SliceWriter {
+    path: PathBuf,
+    conn: Connection,
+    /// The house of the file's index ([`PolicyFile::index_house`]).
+    house: House,
+    order: KeyOrder,
+    run: u32,
+    me: Owner,
+    /// The INSERT of a `q_values` row, its values in [`crate::write::KeyedRow::values`]'
+    /// order.
+    insert_row: String,
+}
+
+impl SliceWriter {
+    /// Opens the file of `file` (a policy planned on demand) for adding phases of run
+    /// `run`: refused at once, naming it, when the file or its folder is read-only
+    /// (SQLite's journal goes beside it); the file is switched to WAL for the writes.
+    pub(crate) fn open(file: &PolicyFile, run: u32) -> Result<SliceWriter> {
+        let path = file.path().to_owned();
+        check_writable(&path)?;
+        let sql = |source| Error::Sqlite { path: path.clone(), source };
+        let flags = OpenFlags::SQLITE_OPEN_READ_WRITE | OpenFlags::SQLITE_OPEN_NO_MUTEX;
+        let conn = Connection::open_with_flags(&path, flags).map_err(sql)?;
+        conn.busy_timeout(BUSY_TIMEOUT).map_err(sql)?;
+        // WAL: readers go on reading while a slice is committed, and a commit appends
+        // its pages rather than copying the old ones aside first.
+        let mode: String = conn.query_row("PRAGMA journal_mode = WAL", [], |r| r.get(0)).map_err(sql)?;
+        if !mode.eq_ignore_ascii_case("wal") {
+            return Err(Error::Output(format!(
+                "cannot write slices into `{}`: SQLite keeps it in journal mode `{mode}`, not WAL (is it on a \
+                 network file system? plan into a copy on a local disk)",
+                path.display()
+            )));
+        }
+        // A commit is flushed at the next checkpoint rather than at once: a killed
+        // process loses nothing committed (a power cut may lose the last commits, never
+        // the file). The pages of one human's part of the table, which a phase's rows
+        // interleave with, stay in the cache.
+        conn.execute_batch(&format!("PRAGMA synchronous = NORMAL; PRAGMA cache_size = -{};", CACHE_KIB))
+            .map_err(sql)?;
+        conn.execute_batch(&PLANNING.create_sql().replacen("CREATE TABLE", "CREATE TABLE IF NOT EXISTS", 1))
+            .map_err(sql)?;
+        let house = file.index_house().clone();
+        let table = q_values(house.obstacle_count(), house.walk().has_headings());
+        let columns = table.record_columns();
+        let marks: Vec<String> = (1..=columns.len()).map(|i| format!("?{i}")).collect();
+        let insert_row = format!("INSERT INTO q_values ({}) VALUES ({})", columns.join(", "), marks.join(", "));
+        Ok(SliceWriter { order: KeyOrder::new(&house), path, conn, house, run, me: Owner::me(), insert_row })
+    }
+
+    fn sql(&self) -> impl Fn(rusqlite::Error) -> Error + '_ {
+        |source| Error::Sqlite { path: self.path.clone(), source }
+    }
+
+    /// The key columns of the phase of `human` and `ball` in tables `slices` and
+    /// `planning`: `human_x, human_y, holding, ball_key`.
+    fn key(&self, (human, ball): (u32, u32)) -> [i64; 4] {
+        let h = self.house.free_cells()[human as usize];
+        let (holding, ball_key) = match self.house.ball_cells().get(ball as usize) {
+            Some(b) => (0, i64::from(b.y) * i64::from(self.house.width()) + i64::from(b.x)),
+            None => (1, -1),
+        };
+        [i64::from(h.x), i64::from(h.y), holding, ball_key]
+    }
+
+    /// Claims the phases `phases` for this planner, in one transaction: each is
+    /// [`Claim::Present`] when the file holds it, [`Claim::Busy`] when a planner that
+    /// still runs claimed it, else [`Claim::Mine`] (claimed now, a dead planner's claim
+    /// taken over).
+    pub(crate) fn claim(&mut self, phases: &[(u32, u32)]) -> Result<Vec<Claim>> {
+        let keys: Vec<[i64; 4]> = phases.iter().map(|&p| self.key(p)).collect();
+        let (run, me, path) = (self.run, self.me.clone(), self.path.clone());
+        let sql = |source| Error::Sqlite { path: path.clone(), source };
+        let tx = self.conn.transaction_with_behavior(TransactionBehavior::Immediate).map_err(sql)?;
+        let mut out = Vec::with_capacity(keys.len());
+        {
+            let mut present = tx.prepare(&present_sql()).map_err(sql)?;
+            let mut claimed = tx
+                .prepare(
+                    "SELECT host, pid FROM planning WHERE run_id = ?1 AND human_x = ?2 AND human_y = ?3 AND \
+                     holding = ?4 AND ball_key = ?5",
+                )
+                .map_err(sql)?;
+            let mut claim = tx
+                .prepare(
+                    "INSERT OR REPLACE INTO planning (run_id, human_x, human_y, holding, ball_key, host, pid, since) \
+                     VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, CAST(strftime('%s', 'now') AS INTEGER))",
+                )
+                .map_err(sql)?;
+            for [hx, hy, holding, ball_key] in keys {
+                let key = params![run, hx, hy, holding, ball_key];
+                if present.query_row(key, |_| Ok(())).optional().map_err(sql)?.is_some() {
+                    out.push(Claim::Present);
+                    continue;
+                }
+                let owner = claimed
+                    .query_row(key, |r| Ok(Owner { host: r.get(0)?, pid: r.get(1)? }))
+                    .optional()
+                    .map_err(sql)?;
+                if owner.is_some_and(|o| o.alive(&me)) {
+                    out.push(Claim::Busy);
+                    continue;
+                }
+                claim.execute(params![run, hx, hy, holding, ball_key, me.host, me.pid]).map_err(sql)?;
+                out.push(Claim::Mine);
+            }
+        }
+        tx.commit().map_err(sql)?;
+        Ok(out)
+    }
+
+    /// Commits the phases `phases` of the writer's run in one transaction (a slice: its
+    /// fetch phase, with its human's held phase when that is new): their `q_values`
+    /// rows, their rows of `slices`, `runs.visited_states`, and their claims released.
+    /// A phase the file holds already (another planner's) is skipped. Returns the
+    /// phases added.
+    pub(crate) fn commit(&mut self, phases: &[Phase]) -> Result<u64> {
+        let keys: Vec<[i64; 4]> = phases.iter().map(|p| self.key(p.0)).collect();
+        let (run, path) = (self.run, self.path.clone());
+        let sql = |source| Error::Sqlite { path: path.clone(), source };
+        let io = |e: std::io::Error| Error::Io { what: "cannot write the Q values of", path: path.clone(), source: e };
+        let tx = self.conn.transaction_with_behavior(TransactionBehavior::Immediate).map_err(sql)?;
+        let mut added = 0u64;
+        let mut rows_added = 0u64;
+        {
+            let mut present = tx.prepare(&present_sql()).map_err(sql)?;
+            let mut row = tx.prepare(&self.insert_row).map_err(sql)?;
+            let mut slice = tx.prepare(&SLICES.insert_sql()).map_err(sql)?;
+            let mut release = tx
+                .prepare(
+                    "DELETE FROM planning WHERE run_id = ?1 AND human_x = ?2 AND human_y = ?3 AND holding = ?4 AND \
+                     ball_key = ?5",
+                )
+                .map_err(sql)?;
+            for (phase, [hx, hy, holding, ball_key]) in phases.iter().zip(keys) {
+                let key = params![run, hx, hy, holding, ball_key];
+                release.execute(key).map_err(sql)?;
+                if present.query_row(key, |_| Ok(())).optional().map_err(sql)?.is_some() {
+                    continue;
+                }
+                let ((human, ball), _) = *phase;
+                self.order
+                    .slice_rows(&self.house, std::slice::from_ref(phase), |keyed| {
+                        if let Some(v) = keyed.q().iter().find(|v| !v.is_finite()) {
+                            return Err(std::io::Error::other(format!(
+                                "run {run} has the Q value `{v}` in state {}",
+                                keyed.state()
+                            )));
+                        }
+                        let values = keyed.values(run);
+                        for (i, v) in values.iter().enumerate() {
+                            match *v {
+                                Value::Null => row.raw_bind_parameter(i + 1, rusqlite::types::Null),
+                                Value::Int(n) => row.raw_bind_parameter(i + 1, n),
+                                Value::Real(x) => row.raw_bind_parameter(i + 1, x),
+                            }
+                            .map_err(std::io::Error::other)?;
+                        }
+                        row.raw_execute().map_err(std::io::Error::other)?;
+                        Ok(())
+                    })
+                    .map_err(io)?;
+                let live = self.house.phase_live_states(human, ball);
+                let cell = self.house.ball_cells().get(ball as usize).map(|b| (b.x, b.y));
+                slice
+                    .execute(rusqlite::named_params! {
+                        ":run_id": run, ":human_x": hx, ":human_y": hy, ":holding": holding, ":ball_key": ball_key,
+                        ":ball_x": cell.map(|c| c.0), ":ball_y": cell.map(|c| c.1), ":rows": live as i64,
+                    })
+                    .map_err(sql)?;
+                added += 1;
+                rows_added += live;
+            }
+        }
+        if added > 0 {
+            tx.execute(
+                "UPDATE runs SET visited_states = visited_states + ?1 WHERE run_id = ?2",
+                params![rows_added as i64, run],
+            )
+            .map_err(sql)?;
+        }
+        tx.commit().map_err(sql)?;
+        Ok(added)
+    }
+
+    /// The phases of the writer's run the file holds, and their rows.
+    pub(crate) fn totals(&self) -> Result<(u64, u64)> {
+        let (phases, rows): (i64, i64) = self
+            .conn
+            .query_row(
+                "SELECT count(*), coalesce(sum(rows), 0) FROM slices WHERE run_id = ?1",
+                params![self.run],
+                |r| Ok((r.get(0)?, r.get(1)?)),
+            )
+            .map_err(self.sql())?;
+        Ok((phases as u64, rows as u64))
+    }
+
+    /// Ends the writing: this planner's claims left (an error's) released, and the
+    /// file back in the rollback journal mode every reader opens without writing
+    /// beside it, when no other connection has it open (the last planner to finish
+    /// does it).
+    pub(crate) fn finish(self) -> Result<()> {
+        let SliceWriter { conn, path, me, .. } = self;
+        let sql = |source| Error::Sqlite { path: path.clone(), source };
+        conn.execute("DELETE FROM planning WHERE host = ?1 AND pid = ?2", params![me.host, me.pid]).map_err(sql)?;
+        conn.busy_timeout(Duration::ZERO).map_err(sql)?;
+        // Busy when another connection has the file open: it stays in WAL until the
+        // last one finishes.
+        let _ = conn.query_row("PRAGMA journal_mode = DELETE", [], |r| r.get::<_, String>(0));
+        conn.close().map_err(|(_, e)| sql(e))
+    }
+}
+
+/// The query of whether table `slices` holds a phase (`?1` run, `?2 .. ?5` its key).
+fn present_sql() -> String {
+    "SELECT 1 FROM slices WHERE run_id = ?1 AND human_x = ?2 AND human_y = ?3 AND holding = ?4 AND ball_key = ?5"
+        .to_owned()
+}
+
+/// Refuses a read-only policy file, or one in a read-only folder, naming it and what
+/// to do.
+fn check_writable(path: &Path) -> Result<()> {
+    let meta = std::fs::metadata(path).map_err(|_| Error::Missing(path.to_owned()))?;
+    if meta.permissions().readonly() {
+        return Err(Error::Output(format!(
+            "policy file `{}` is read-only: slices are written into it; make it writable (`chmod u+w {}`) or plan \
+             into a copy",
+            path.display(),
+            path.display()
+        )));
+    }
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_owned(),
+        _ => PathBuf::from("."),
+    };
+    if std::fs::metadata(&dir).is_ok_and(|m| m.permissions().readonly()) {
+        return Err(Error::Output(format!(
+            "the folder `{}` of policy file `{}` is read-only: SQLite writes its journal beside the file; make the \
+             folder writable or plan into a copy elsewhere",
+            dir.display(),
+            path.display()
+        )));
+    }
+    Ok(())
+}
