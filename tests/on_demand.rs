@@ -32,10 +32,10 @@ fn plan_adds_slices_and_bad_cells_leave_the_file_byte_for_byte() {
     assert_eq!(all["phases"].as_u64(), Some(14 * 14 + 14), "{all}");
     // Take one slice out (human (0,0), ball (3,1)), as a file of fewer slices would be.
     let conn = rusqlite::Connection::open(&out).unwrap();
-    let cut = "human_x = 0 AND human_y = 0 AND ball_x IS 3 AND ball_y IS 1";
+    let cut = "human_x = 0 AND human_y = 0 AND holding = 0 AND ball_key = 1 * 5 + 3";
     conn.execute_batch(&format!(
-        "DELETE FROM q_values WHERE {cut}; DELETE FROM slices WHERE {cut}; \
-         UPDATE runs SET visited_states = (SELECT count(*) FROM q_values);"
+        "DELETE FROM phases WHERE {cut}; DELETE FROM slices WHERE {cut}; \
+         UPDATE runs SET visited_states = (SELECT sum(rows) FROM slices);"
     ))
     .unwrap();
     drop(conn);
@@ -63,9 +63,9 @@ fn plan_adds_slices_and_bad_cells_leave_the_file_byte_for_byte() {
     let done: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!((done["phases_added"].as_u64(), done["phases_present"].as_u64()), (Some(1), Some(1)), "{done}");
     let conn = rusqlite::Connection::open(&out).unwrap();
-    let rows: i64 = conn.query_row(&format!("SELECT count(*) FROM q_values WHERE {cut}"), [], |r| r.get(0)).unwrap();
+    let rows: i64 = conn.query_row(&format!("SELECT count(*) FROM phases WHERE {cut}"), [], |r| r.get(0)).unwrap();
     let check: String = conn.query_row("PRAGMA integrity_check", [], |r| r.get(0)).unwrap();
-    assert!(rows > 0 && check == "ok", "{rows} {check}");
+    assert!(rows == 1 && check == "ok", "{rows} {check}");
     // eval of it samples, every slice read from the file, none planned.
     let o = househelper(&["eval", out_s, "--episodes", "500", "--json"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -91,10 +91,7 @@ fn a_heading_house_is_planned_on_demand_and_sql_keys_its_rows_by_heading() {
     let all: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(all["phases"].as_u64(), Some(8 * 7 + 8), "{all}");
     let conn = rusqlite::Connection::open(&out).unwrap();
-    let (headings, rows): (i64, i64) = conn
-        .query_row("SELECT count(DISTINCT obstacle_heading), count(*) FROM policy", [], |r| Ok((r.get(0)?, r.get(1)?)))
-        .unwrap();
-    assert_eq!((headings, rows.cast_unsigned()), (5, all["rows"].as_u64().unwrap()));
+    assert_eq!(phases_and_rows(&conn), (8 * 7 + 8, all["rows"].as_u64().unwrap()));
     let o = househelper(&["eval", out_s, "--episodes", "300", "--json"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let e: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
@@ -125,10 +122,7 @@ fn a_goal_house_is_planned_on_demand_over_what_a_policy_sees() {
     assert_eq!(all["phases"].as_u64(), Some(8 * 7 + 8), "{all}");
     let conn = rusqlite::Connection::open(&out).unwrap();
     crate::goal::assert_the_view_keys_headings_and_no_destination(&conn);
-    let (headings, rows): (i64, i64) = conn
-        .query_row("SELECT count(DISTINCT obstacle_heading), count(*) FROM policy", [], |r| Ok((r.get(0)?, r.get(1)?)))
-        .unwrap();
-    assert_eq!((headings, rows.cast_unsigned()), (5, all["rows"].as_u64().unwrap()));
+    assert_eq!(phases_and_rows(&conn), (8 * 7 + 8, all["rows"].as_u64().unwrap()));
     // The heading house of the map has as many live states: the rows hold no destination.
     let heading = dir.path().join("heading.toml");
     std::fs::write(&heading, "width = 4\nheight = 2\n[obstacles]\nwalk = \"heading\"\nkeep = 0.5\n").unwrap();
@@ -145,4 +139,124 @@ fn a_goal_house_is_planned_on_demand_over_what_a_policy_sees() {
     let e: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(e["phases_planned"].as_u64(), Some(0), "{e}");
     assert!(e["success"].as_f64().unwrap() > 0.8, "{e}");
+}
+
+/// The rows of table `phases` and the live states `slices` counts for them (each phase
+/// one row of 5 bytes a state: a letter and a 4-byte value).
+fn phases_and_rows(conn: &rusqlite::Connection) -> (u64, u64) {
+    let (phases, rows, letters, bytes): (i64, i64, i64, i64) = conn
+        .query_row(
+            "SELECT (SELECT count(*) FROM phases), (SELECT sum(rows) FROM slices), \
+             (SELECT sum(length(actions)) FROM phases), (SELECT sum(length(q_best)) FROM phases)",
+            [],
+            |r| Ok((r.get(0)?, r.get(1)?, r.get(2)?, r.get(3)?)),
+        )
+        .unwrap();
+    assert_eq!(bytes, 4 * letters);
+    (phases.cast_unsigned(), rows.cast_unsigned())
+}
+
+/// A policy planned on demand of `layout` (its text) trained from 200 episodes, at
+/// `dir/p.sqlite`.
+fn trained_on_demand(dir: &std::path::Path, layout: &str) -> std::path::PathBuf {
+    let toml = dir.join("house.toml");
+    std::fs::write(&toml, layout).unwrap();
+    let out = dir.join("p.sqlite");
+    let args = ["train", "--learner", "model", "--on-demand", "--episodes", "200", "--eval-episodes", "10"];
+    let o = househelper(&[&args[..], &["--layout", toml.to_str().unwrap(), "--out", out.to_str().unwrap()]].concat());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    out
+}
+
+/// The phases of table `slices`.
+fn slices_in(path: &std::path::Path) -> u64 {
+    let conn = rusqlite::Connection::open_with_flags(path, rusqlite::OpenFlags::SQLITE_OPEN_READ_ONLY).unwrap();
+    conn.busy_timeout(std::time::Duration::from_secs(10)).unwrap();
+    conn.query_row("SELECT count(*) FROM slices", [], |r| r.get::<_, i64>(0)).unwrap().cast_unsigned()
+}
+
+/// The names of the files in `dir`, sorted.
+fn files_in(dir: &std::path::Path) -> Vec<String> {
+    let mut names: Vec<String> =
+        std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    names.sort();
+    names
+}
+
+#[test]
+fn two_plans_at_once_on_one_file_keep_every_slice_and_plan_none_twice() {
+    // 20 free cells, two obstacles: 380 slices and 20 held phases.
+    let dir = tempfile::tempdir().unwrap();
+    let path = trained_on_demand(dir.path(), "width = 5\nheight = 4\n[obstacles]\ncount = 2\n");
+    let before = slices_in(&path);
+    let spawn = || {
+        std::process::Command::new(env!("CARGO_BIN_EXE_househelper"))
+            .args(["plan", path.to_str().unwrap(), "--all", "--json"])
+            .output()
+    };
+    let (a, b) = std::thread::scope(|s| {
+        let a = s.spawn(spawn);
+        let b = s.spawn(spawn);
+        (a.join().unwrap().unwrap(), b.join().unwrap().unwrap())
+    });
+    let json = |o: &std::process::Output| -> serde_json::Value {
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        serde_json::from_slice(&o.stdout).unwrap()
+    };
+    let (a, b) = (json(&a), json(&b));
+    let field = |v: &serde_json::Value, k: &str| v[k].as_u64().unwrap();
+    assert_eq!(field(&a, "phases_added") + field(&b, "phases_added"), 400 - before, "{a} {b}");
+    // Each phase planned once; a held phase the file held is planned again once by the
+    // planner of its human's fetch phases (at most 20).
+    let planned = field(&a, "phases_planned") + field(&b, "phases_planned");
+    assert!(planned >= 400 - before && planned <= 400 - before + 20, "{a} {b}");
+    assert_eq!(slices_in(&path), 400);
+    let o = househelper(&["eval", path.to_str().unwrap(), "--episodes", "200", "--json"]);
+    let e = json(&o);
+    assert_eq!(e["phases_planned"].as_u64(), Some(0), "every slice read from the file: {e}");
+    assert_eq!(files_in(dir.path()), ["house.toml", "p.sqlite"]);
+}
+
+#[test]
+fn a_killed_plan_keeps_every_slice_it_committed_and_the_next_plan_ends_it() {
+    // 30 free cells, two obstacles: 870 slices and 30 held phases, several seconds.
+    let dir = tempfile::tempdir().unwrap();
+    let path = trained_on_demand(dir.path(), "width = 6\nheight = 5\n[obstacles]\ncount = 2\n");
+    let before = slices_in(&path);
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_househelper"))
+        .args(["plan", path.to_str().unwrap(), "--all"])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    // Killed once it has committed some slices (a count, not a time, decides).
+    let mut seen = before;
+    for _ in 0..60_000 {
+        seen = slices_in(&path);
+        if seen >= before + 20 {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    std::process::Command::new("kill").args(["-s", "KILL", &child.id().to_string()]).status().unwrap();
+    child.wait().unwrap();
+    let kept = slices_in(&path);
+    assert!(kept >= seen && kept < 900, "{before} {seen} {kept}: the plan had not ended");
+    // Every slice committed reads back whole; no temporary file is left.
+    let file = househelper_store::PolicyFile::open(&path).unwrap();
+    let listed = file.slices(0).unwrap();
+    assert_eq!(listed.len() as u64, kept);
+    let mut humans: Vec<u32> = listed.iter().map(|p| p.0).collect();
+    humans.dedup();
+    for human in humans {
+        file.human_phases(0, human, &listed).unwrap();
+    }
+    drop(file);
+    assert!(files_in(dir.path()).iter().all(|f| !f.contains(".tmp")), "{:?}", files_in(dir.path()));
+    // The next plan takes over the dead planner's claims and adds the rest.
+    let o = househelper(&["plan", path.to_str().unwrap(), "--all", "--json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let done: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!((done["phases"].as_u64(), done["phases_added"].as_u64()), (Some(900), Some(900 - kept)), "{done}");
+    assert_eq!(files_in(dir.path()), ["house.toml", "p.sqlite"]);
 }

@@ -85,14 +85,24 @@ impl PyPolicy {
         Self { house, made_for, q, about, greedy: OnceLock::new(), humans, file: None, on_demand: None }
     }
 
-    /// The Q values of situation `p`, once its human is known to be loaded; a slice
-    /// planned on demand is planned without the GIL.
-    fn row_of(&self, py: Python<'_>, p: Parts) -> PyResult<[f32; 4]> {
+    /// The greedy action in situation `p` (ties to the lowest id), once its human is
+    /// known to be loaded; a slice planned on demand is planned without the GIL.
+    fn best_of(&self, py: Python<'_>, p: Parts) -> PyResult<Action> {
         if let Some(policy) = &self.on_demand {
             if policy.has(p.human, p.ball) {
-                return Ok(policy.q_row(p));
+                return Ok(policy.best_action(p));
             }
-            return Ok(py.detach(|| policy.q_row(p)));
+            return Ok(py.detach(|| policy.best_action(p)));
+        }
+        Ok(househelper_core::best_lowest(&self.row_of(py, p)?))
+    }
+
+    /// The Q values of situation `p`, once its human is known to be loaded; a policy
+    /// planned on demand keeps each phase's greedy actions and values only, so the
+    /// phase's Q rows are planned, without the GIL (the last phase's kept).
+    fn row_of(&self, py: Python<'_>, p: Parts) -> PyResult<[f32; 4]> {
+        if let Some(policy) = &self.on_demand {
+            return Ok(py.detach(|| policy.q_values(p)));
         }
         let state = self.state_of(p)?;
         match &self.file {
@@ -308,11 +318,13 @@ impl PyPolicy {
             obstacles,
             convert::Headings::Given(headings),
         )?;
-        action_member(py, househelper_core::best_lowest(&self.row_of(py, p)?))
+        action_member(py, self.best_of(py, p)?)
     }
 
     /// The four Q values ``(up, down, left, right)`` of a situation, checked as in
-    /// ``best_action`` (``headings=`` too).
+    /// ``best_action`` (``headings=`` too). A policy planned on demand keeps each
+    /// phase's greedy actions and values only: its situation's phase is planned for its
+    /// Q values (the same bits as ever; the last phase's are kept for the next call).
     #[pyo3(signature = (robot, obstacle=None, human=None, ball=BallArg::Missing, holding=None, *, obstacles=None, headings=None))]
     #[allow(clippy::too_many_arguments)]
     fn q_values(
@@ -604,6 +616,14 @@ impl PyPolicy {
     #[getter]
     fn on_demand(&self) -> bool {
         self.on_demand.is_some()
+    }
+
+    /// For a policy planned on demand, what was wrong with the first phase its file
+    /// held that could not be read (a value out of range, a lost row, ...): that phase
+    /// was planned again, to the bits it should have held. ``None`` when none was.
+    #[getter]
+    fn damage(&self) -> Option<String> {
+        self.on_demand.as_ref().and_then(|p| p.source_error())
     }
 
     /// Phases of (human, ball) slices this policy planned (a slice is its fetch phase

@@ -2,7 +2,7 @@
 //! read: a file from a crash, a disk fault or another program gets an error naming
 //! the table, the run and the row, never a wrong policy or a panic.
 
-use househelper_core::{Cell, Error as CoreError, House, Obstacles, Parts, Situation, State};
+use househelper_core::{Cell, Error as CoreError, House, Obstacles, Parts, PhaseRows, Situation, State};
 
 /// One `q_values` row as stored, before it is checked.
 #[derive(Debug, Clone, Copy)]
@@ -50,27 +50,70 @@ impl QRow {
     }
 }
 
-/// Checks one `q_values` row of a policy planned on demand: its situation (as
-/// [`QRowCheck`] checks it, by the coordinates), its `state` the 64-bit index of those
-/// coordinates ([`House::wide_index`]) and its four values finite `f32` numbers.
-pub(crate) fn check_slice_row(house: &House, row: &QRow) -> Result<(Parts, [f32; 4]), String> {
-    let check = QRowCheck { house, seen: Vec::new() };
-    let situation = check.situation(row)?;
-    let p = house.parts(&situation).map_err(|e| e.to_string())?;
-    if !house.is_live(p) {
-        // Only a row that fails is examined further, to say what is wrong with it.
-        let why = house.check_live(&situation).err().map_or_else(|| "not live".to_owned(), |e| e.to_string());
-        return Err(format!("{why}: no step starts from this situation"));
+/// Checks the columns of one row of table `phases` (the phase of `human` and `ball`):
+/// a letter (`actions`) and a 4-byte value (`q_best`) for each state of the phase, `.`
+/// exactly where no step starts, each value finite and at most `bound` in size (0
+/// where no step starts); returns the phase's rows.
+pub(crate) fn check_phase(
+    house: &House,
+    human: u32,
+    ball: u32,
+    actions: &[u8],
+    values: &[u8],
+    bound: f64,
+) -> Result<PhaseRows, String> {
+    let states = house.slice_states();
+    if actions.len() != states || values.len() != 4 * states {
+        return Err(format!(
+            "it has {} letters and {} bytes of values for its {states} states (one letter and 4 bytes a state)",
+            actions.len(),
+            values.len()
+        ));
     }
-    let state = house.wide_index(p);
-    if u64::try_from(row.state).ok() != Some(state) {
-        return Err(format!("`state` is `{}` but its coordinates are state `{state}`", row.state));
+    let free = house.free_cells().len();
+    let mut codes = Vec::with_capacity(states);
+    let mut out = Vec::with_capacity(states);
+    for (i, (&letter, bytes)) in actions.iter().zip(values.chunks_exact(4)).enumerate() {
+        let p = Parts { robot: (i % free) as u32, obstacle: (i / free) as u64, human, ball };
+        let value = f32::from_le_bytes(bytes.try_into().expect("4 bytes"));
+        let code = match letter {
+            b'.' => PhaseRows::NO_STEP,
+            _ => match crate::write::ACTION_LETTERS.iter().position(|&l| l == letter) {
+                Some(a) => a as u8,
+                None => return Err(format!("state {i} has the letter `{}`, not one of `udlr.`", char::from(letter))),
+            },
+        };
+        let live = house.is_live(p);
+        if live != (code != PhaseRows::NO_STEP) {
+            let what = if live { "a step starts from it" } else { "no step starts from it" };
+            return Err(format!(
+                "state {i} ({}) has the letter `{}` but {what}",
+                describe(house, p),
+                char::from(letter)
+            ));
+        }
+        if !value.is_finite() || f64::from(value).abs() > bound || (!live && value != 0.0) {
+            return Err(format!(
+                "state {i} ({}) has the value `{value}`: no value of this policy is beyond {bound:.6} in size, and                  one where no step starts is 0",
+                describe(house, p)
+            ));
+        }
+        codes.push(code);
+        out.push(value);
     }
-    Ok((p, finite_values(row)?))
+    Ok(PhaseRows::from_parts(codes, out).expect("as many values as actions"))
+}
+
+/// Where everything is in `p`, for messages.
+fn describe(house: &House, p: Parts) -> String {
+    let s = house.situation(p);
+    let obstacles: Vec<String> = s.obstacles.cells().iter().map(ToString::to_string).collect();
+    let ball = s.ball.map_or_else(|| "held".to_owned(), |b| b.to_string());
+    format!("robot {} obstacles {} ball {ball}", s.robot, obstacles.join(" "))
 }
 
 /// The four values of a row as `f32`, or why one is not a finite `f32`.
-fn finite_values(row: &QRow) -> Result<[f32; 4], String> {
+fn finite_values(row: &QRow, bound: f64) -> Result<[f32; 4], String> {
     let mut values = [0.0f32; 4];
     for ((slot, v), name) in values.iter_mut().zip(row.q).zip(Q_NAMES) {
         if !v.is_finite() {
@@ -79,6 +122,9 @@ fn finite_values(row: &QRow) -> Result<[f32; 4], String> {
         *slot = v as f32;
         if !slot.is_finite() {
             return Err(format!("`{name}` `{v:e}` is too large for a 32-bit Q value"));
+        }
+        if v.abs() > bound {
+            return Err(format!("`{name}` is `{v}`: no Q value of this run is beyond {bound:.6} in size"));
         }
     }
     Ok(values)
@@ -92,11 +138,13 @@ fn finite_values(row: &QRow) -> Result<[f32; 4], String> {
 pub(crate) struct QRowCheck<'a> {
     house: &'a House,
     seen: Vec<u64>,
+    /// The largest size a Q value of the run can have ([`househelper_core::TrainConfig::value_bound`]).
+    bound: f64,
 }
 
 impl<'a> QRowCheck<'a> {
-    pub(crate) fn new(house: &'a House) -> Self {
-        QRowCheck { house, seen: vec![0; house.state_count().div_ceil(64)] }
+    pub(crate) fn new(house: &'a House, bound: f64) -> Self {
+        QRowCheck { house, seen: vec![0; house.state_count().div_ceil(64)], bound }
     }
 
     /// The state and the values of a row, or why the row is wrong.
@@ -119,7 +167,7 @@ impl<'a> QRowCheck<'a> {
             return Err(format!("state `{state}` has a second row"));
         }
         self.seen[word] |= 1 << bit;
-        Ok((state, finite_values(row)?))
+        Ok((state, finite_values(row, self.bound)?))
     }
 
     /// Whether the row's coordinates, `holding` and `ball_key` are those of `state`.

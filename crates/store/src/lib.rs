@@ -14,6 +14,7 @@ mod btree;
 mod check;
 mod error;
 mod experience;
+mod lookup;
 mod merge;
 mod pipeline;
 mod read;
@@ -24,6 +25,7 @@ mod write;
 
 pub use error::Error;
 pub use experience::{Simulation, Written, check_experience_output, write_experience};
+pub use lookup::{action_sql, action_sql_parameters};
 pub use merge::{Merged, merge};
 pub use pipeline::request::TrainRequest;
 pub use pipeline::run::{OnStop, Pipeline, Silent, TrainError, Trained, Watch};

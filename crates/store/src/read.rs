@@ -5,16 +5,16 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use househelper_core::{
-    Ambiguous, Block, Criterion, Estimate, Evaluation, House, HumanPhases, Humans, LearnerKind, PICTURES, PlanPoint,
-    QTable, ReadTurn, Readings, Run, SlicePolicy, SliceSource, State, TrainConfig, Until,
+    Ambiguous, Block, Criterion, Estimate, Evaluation, House, HumanPhases, Humans, LearnerKind, PICTURES, PhaseRows,
+    PlanPoint, QTable, ReadTurn, Readings, Run, SlicePolicy, SliceSource, State, TrainConfig, Until,
 };
 use rusqlite::{Connection, OpenFlags, OptionalExtension};
 
 use crate::check::{BlockRow, QRow, QRowCheck, RunNumbers, check_block, check_default, check_run_numbers};
 use crate::schema::{
     AMBIGUOUS_MOVES_VERSION, BLOCKS, FORMAT, META, MODEL_AMBIGUOUS_MOVES, MODEL_CELL_COUNTS, MODEL_COUNTS,
-    MODEL_HEADING_COUNTS, OLDEST_SCHEMA_VERSION, PLANS, RUNS, SCHEMA_VERSION, SLICES, Table, obstacle_key_columns,
-    q_values,
+    MODEL_HEADING_COUNTS, OLDEST_SCHEMA_VERSION, PHASES, PHASES_VERSION, PLANS, RUNS, SCHEMA_VERSION, SLICES, Table,
+    obstacle_key_columns, q_values,
 };
 use crate::{Error, Result};
 
@@ -162,6 +162,16 @@ impl PolicyFile {
             }
             Some(other) => return Err(corrupt(path, &format!("`meta.on_demand` is `{other}`, not `1`"))),
         };
+        if on_demand.is_some() && version.parse::<u32>().is_ok_and(|v| v < PHASES_VERSION) {
+            return Err(Error::SchemaVersion {
+                path: path.to_owned(),
+                found: version,
+                supported: SCHEMA_VERSION,
+                hint: " but a policy planned on demand only from version 7 on (version 6 kept a row a state, 13 \
+                       times the bytes): train it again with this househelper (`househelper train --learner model \
+                       --on-demand ...`), then `househelper plan` the slices it needs",
+            });
+        }
         let mut file =
             PolicyFile { path: path.to_owned(), conn, meta, house, index, runs: Vec::new(), humans, on_demand };
         file.runs = file.read_runs()?;
@@ -233,10 +243,10 @@ impl PolicyFile {
         Ok(out)
     }
 
-    /// The Q rows of the phase of `human` and `ball` of run `id` of a policy planned on
-    /// demand, slice-local ([`House::slice_index`]; 0 where no step starts), checked as
+    /// The rows of the phase of `human` and `ball` of run `id` of a policy planned on
+    /// demand, slice-local ([`House::slice_index`]), checked as
     /// [`PolicyFile::human_phases`] checks them; `None` when the file does not hold it.
-    pub fn slice_rows(&self, id: u32, human: u32, ball: u32) -> Result<Option<Vec<[f32; 4]>>> {
+    pub fn slice_rows(&self, id: u32, human: u32, ball: u32) -> Result<Option<PhaseRows>> {
         let listed = self.slices(id)?;
         if !listed.contains(&(human, ball)) {
             return Ok(None);
@@ -246,91 +256,51 @@ impl PolicyFile {
     }
 
     /// The phases of human `human` that run `id` of a policy planned on demand holds
-    /// (`listed`: its table `slices`, [`PolicyFile::slices`]), by ball, with their Q
-    /// rows slice-local: one range of the primary key read, every row checked (a live
-    /// state of a listed phase, `state` its 64-bit index, finite values, none twice)
-    /// and every listed phase whole (a row for each of its live states).
+    /// (`listed`: its table `slices`, [`PolicyFile::slices`]), by ball, with their rows
+    /// slice-local: one range of table `phases` read, every phase listed there once
+    /// and checked (a letter and a value a state of the phase, `.` exactly where no
+    /// step starts, each value finite and within the run's largest value in size).
     pub fn human_phases(&self, id: u32, human: u32, listed: &[(u32, u32)]) -> Result<HumanPhases> {
         // The phases' states are of the policy's index (a goal house's without
         // destinations, SPEC §10).
         let house = &self.index;
-        let bad = |reason: String| corrupt(&self.path, &format!("run {id} in table `q_values`: {reason}"));
+        let bound = self.run(Some(i64::from(id)))?.config.value_bound();
+        let bad = |reason: String| corrupt(&self.path, &format!("run {id} in table `phases`: {reason}"));
         let mut balls: Vec<u32> = listed.iter().filter(|p| p.0 == human).map(|p| p.1).collect();
         balls.sort_unstable();
-        // Per ball: its rows, which of them were read, how many.
-        type Filling = (u32, Vec<[f32; 4]>, Vec<bool>, usize);
-        let mut phases: Vec<Filling> = balls
-            .iter()
-            .map(|&b| (b, vec![[0.0f32; 4]; house.slice_states()], vec![false; house.slice_states()], 0))
-            .collect();
+        let mut found: Vec<Option<PhaseRows>> = vec![None; balls.len()];
         let h = house.free_cells()[human as usize];
-        let (sql, columns) = q_rows_sql(house, "human_x = ?2 AND human_y = ?3");
+        let sql = PHASES.select_sql("WHERE run_id = ?1 AND human_x = ?2 AND human_y = ?3");
         let unreadable = |e: rusqlite::Error| bad(format!("a row is unreadable ({e})"));
-        let mut st = self.conn.prepare(&sql).map_err(|e| self.table_error("q_values", &e))?;
+        let mut st = self.conn.prepare_cached(&sql).map_err(|e| self.table_error("phases", &e))?;
         let mut q = st.query(rusqlite::params![id, h.x, h.y]).map_err(unreadable)?;
         while let Some(r) = q.next().map_err(unreadable)? {
-            let row = columns.read(r).map_err(unreadable)?;
-            let (p, values) = crate::check::check_slice_row(house, &row)
-                .map_err(|reason| bad(format!("the row of {}: {reason}", row.describe())))?;
-            let Ok(at) = balls.binary_search(&p.ball) else {
-                return Err(bad(format!("the row of {} is of a phase table `slices` does not list", row.describe())));
+            let (holding, key): (i64, i64) =
+                (r.get("holding").map_err(unreadable)?, r.get("ball_key").map_err(unreadable)?);
+            let ball = phase_ball(house, holding, key).ok_or_else(|| {
+                bad(format!("human {h}: `holding` {holding} and `ball_key` {key} are no ball of the house"))
+            })?;
+            let of = phase_name(house, h, ball);
+            let Ok(at) = balls.binary_search(&ball) else {
+                return Err(bad(format!("{of} is not listed in table `slices`")));
             };
-            let (_, rows, seen, count) = &mut phases[at];
-            let i = house.slice_index(p);
-            if seen[i] {
-                return Err(bad(format!("the row of {} is there twice", row.describe())));
-            }
-            seen[i] = true;
-            rows[i] = values;
-            *count += 1;
+            let actions = r.get_ref("actions").map_err(unreadable)?;
+            let values = r.get_ref("q_best").map_err(unreadable)?;
+            let (Ok(actions), Ok(values)) = (actions.as_str(), values.as_blob()) else {
+                return Err(bad(format!("{of}: `actions` must be text and `q_best` a blob")));
+            };
+            let rows = crate::check::check_phase(house, human, ball, actions.as_bytes(), values, bound)
+                .map_err(|reason| bad(format!("{of}: {reason}")))?;
+            found[at] = Some(rows);
         }
-        let mut out = Vec::with_capacity(phases.len());
-        for (ball, rows, _, count) in phases {
-            let live = house.phase_live_states(human, ball);
-            if count as u64 != live {
-                let of = house.ball_cells().get(ball as usize).map_or_else(|| "held".to_owned(), ToString::to_string);
-                return Err(bad(format!(
-                    "the phase of human {h} and ball {of} has {count} rows of its {live} live states"
-                )));
-            }
-            out.push((ball, rows));
-        }
-        Ok(out)
-    }
-
-    /// Refuses the phases the file holds of human `human` unless their `q_values` rows
-    /// are as many as table `slices` says (a row lost or added by hand): checked before
-    /// a planner adds to them. One range of the key counted, the rows not read.
-    pub(crate) fn check_human_rows(&self, run: u32, human: u32) -> Result<()> {
-        let h = self.index.free_cells()[human as usize];
-        let sql = |e: rusqlite::Error| self.table_error("q_values", &e);
-        let listed: i64 = self
-            .conn
-            .query_row(
-                "SELECT coalesce(sum(rows), 0) FROM slices WHERE run_id = ?1 AND human_x = ?2 AND human_y = ?3",
-                rusqlite::params![run, h.x, h.y],
-                |r| r.get(0),
-            )
-            .map_err(&sql)?;
-        let held: i64 = self
-            .conn
-            .query_row(
-                "SELECT count(*) FROM q_values WHERE run_id = ?1 AND human_x = ?2 AND human_y = ?3",
-                rusqlite::params![run, h.x, h.y],
-                |r| r.get(0),
-            )
-            .map_err(&sql)?;
-        if listed != held {
-            return Err(Error::Corrupt {
-                path: self.path.clone(),
-                reason: format!(
-                    "run {} in table `q_values`: the phases of human {h} have {held} rows of their {listed} live \
-                     states (table `slices`)",
-                    run
-                ),
-            });
-        }
-        Ok(())
+        balls
+            .into_iter()
+            .zip(found)
+            .map(|(ball, rows)| {
+                let of = phase_name(house, h, ball);
+                rows.map(|r| (ball, r)).ok_or_else(|| bad(format!("{of} is listed in `slices` but has no row here")))
+            })
+            .collect()
     }
 
     /// The policy planned on demand of run `id`: its plan law (rebuilt from tables
@@ -539,12 +509,13 @@ impl PolicyFile {
         // threads, each with its own connection.
         let split = self.middle_column();
         let (path, house) = (&self.path, &self.index);
+        let bound = info.config.value_bound();
         let (left, right) = std::thread::scope(|scope| {
             let right = scope.spawn(move || {
                 let conn = connect(path).map_err(|e| format!("cannot open the file a second time ({e})"))?;
-                read_q_rows(&conn, house, id, "human_x >= ?2", &[split])
+                read_q_rows(&conn, house, id, bound, "human_x >= ?2", &[split])
             });
-            let left = read_q_rows(&self.conn, house, id, "human_x < ?2", &[split]);
+            let left = read_q_rows(&self.conn, house, id, bound, "human_x < ?2", &[split]);
             (left, right.join().unwrap_or_else(|panic| std::panic::resume_unwind(panic)))
         });
         let (left, right) = (left.map_err(|e| bad(&e))?, right.map_err(|e| bad(&e))?);
@@ -599,8 +570,11 @@ impl PolicyFile {
     /// one search of `q_values`'s primary key (as a robot's controller looks its move
     /// up in SQL): `None` for a situation training never visited (all its values 0).
     /// For a policy too large to load; [`PolicyFile::q_table`] is far faster per
-    /// lookup. `parts` are indices of [`PolicyFile::index_house`].
+    /// lookup. `parts` are indices of [`PolicyFile::index_house`]. Refused for a
+    /// policy planned on demand, which keeps its phases in table `phases`
+    /// ([`PolicyFile::slice_rows`]).
     pub fn q_row(&self, id: u32, parts: househelper_core::Parts) -> Result<Option<[f32; 4]>> {
+        self.check_whole("a row of `q_values`")?;
         let house = &self.index;
         let headings = house.walk().has_headings();
         let table = q_values(house.obstacle_count(), headings);
@@ -638,7 +612,8 @@ impl PolicyFile {
     pub(crate) fn human_rows(&self, id: u32, human: u32) -> Result<Vec<(State, [f32; 4])>> {
         let c = self.house.free_cells()[human as usize];
         let filter = "human_x = ?2 AND human_y = ?3";
-        read_q_rows(&self.conn, &self.index, id, filter, &[i64::from(c.x), i64::from(c.y)])
+        let bound = self.run(Some(i64::from(id)))?.config.value_bound();
+        read_q_rows(&self.conn, &self.index, id, bound, filter, &[i64::from(c.x), i64::from(c.y)])
             .map_err(|e| corrupt(&self.path, &format!("run {id} in table `q_values`: {e}")))
     }
 
@@ -797,9 +772,10 @@ impl PolicyFile {
     /// pictures open only onto free cells, seen at most 2^53 times.
     fn ambiguous_moves(&self, id: u32, estimate: Estimate) -> Result<Estimate> {
         let house = &self.house;
-        // Version 5 has no such table (its counts split such a step in equal parts).
+        // Version 5 has no such table (its counts split such a step in equal parts), nor
+        // has a later file of a house whose steps have one reading each.
         let version = self.meta.get("schema_version").and_then(|v| v.parse::<u32>().ok());
-        if version.is_none_or(|v| v < AMBIGUOUS_MOVES_VERSION) {
+        if version.is_none_or(|v| v < AMBIGUOUS_MOVES_VERSION) || !crate::schema::keeps_ambiguous(house) {
             return Ok(estimate);
         }
         let bad = |reason: String| corrupt(&self.path, &format!("run {id} (table `model_ambiguous_moves`): {reason}"));
@@ -952,6 +928,7 @@ fn read_q_rows(
     conn: &Connection,
     house: &House,
     id: u32,
+    bound: f64,
     filter: &str,
     values: &[i64],
 ) -> Result<Vec<(State, [f32; 4])>, String> {
@@ -961,7 +938,7 @@ fn read_q_rows(
     let params: Vec<&dyn rusqlite::ToSql> =
         std::iter::once(&id as &dyn rusqlite::ToSql).chain(values.iter().map(|v| v as &dyn rusqlite::ToSql)).collect();
     let mut q = st.query(params.as_slice()).map_err(unreadable)?;
-    let mut check = QRowCheck::new(house);
+    let mut check = QRowCheck::new(house, bound);
     let mut out = Vec::new();
     while let Some(r) = q.next().map_err(unreadable)? {
         let row = columns.read(r).map_err(unreadable)?;
@@ -1056,4 +1033,25 @@ fn moves(r: &rusqlite::Row<'_>) -> rusqlite::Result<[f64; 5]> {
 
 fn corrupt(path: &Path, reason: &str) -> Error {
     Error::Corrupt { path: path.to_owned(), reason: reason.to_owned() }
+}
+
+/// The ball of a phase of table `phases` or `slices` (`holding`, `ball_key`):
+/// [`House::held`] for the held phase; `None` for no ball cell of `house`.
+fn phase_ball(house: &House, holding: i64, key: i64) -> Option<u32> {
+    let width = i64::from(house.width());
+    match holding {
+        1 if key == -1 => Some(house.held()),
+        0 if key >= 0 => {
+            let (x, y) = (key % width, key / width);
+            let cell = house.cell_at("ball", x, y).ok()?;
+            house.ball_index(cell)
+        }
+        _ => None,
+    }
+}
+
+/// "the phase of human (x,y) and ball (x,y)" (or "held"), for messages.
+fn phase_name(house: &House, human: househelper_core::Cell, ball: u32) -> String {
+    let of = house.ball_cells().get(ball as usize).map_or_else(|| "held".to_owned(), ToString::to_string);
+    format!("the phase of human {human} and ball {of}")
 }

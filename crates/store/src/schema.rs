@@ -1,4 +1,4 @@
-//! The SQL schema of the policy file (versions 5 and 6), each table's columns declared once.
+//! The SQL schema of the policy file (versions 5 to 7), each table's columns declared once.
 
 use std::borrow::Cow;
 
@@ -6,9 +6,16 @@ use std::borrow::Cow;
 pub const FORMAT: &str = "househelper-policy";
 
 /// The newest schema version this build writes and reads (`meta.schema_version`): a
-/// file that keeps the steps several readings explain ([`keeps_ambiguous`]) is version
-/// 6, every other file version 5, whose tables version 6 leaves as they were.
-pub const SCHEMA_VERSION: u32 = 6;
+/// policy planned on demand is version 7 (its phases in table `phases`, five bytes a
+/// state); a whole-table file that keeps the steps several readings explain
+/// ([`keeps_ambiguous`]) is version 6, every other file version 5, whose tables
+/// versions 6 and 7 leave as they were.
+pub const SCHEMA_VERSION: u32 = 7;
+
+/// The first schema version whose policies planned on demand keep their phases in table
+/// `phases` (one row a phase); earlier ones kept a row a state in `q_values`, which
+/// this build no longer reads.
+pub const PHASES_VERSION: u32 = 7;
 
 /// The oldest schema version this build reads: a version 5 file of two or more
 /// obstacles with headings has no `model_ambiguous_moves` (its counts by heading and by
@@ -24,9 +31,16 @@ pub fn keeps_ambiguous(house: &househelper_core::House) -> bool {
     house.walk().has_headings() && house.obstacle_count() >= 2
 }
 
-/// The schema version of the policy file of `house`.
-pub fn schema_version_of(house: &househelper_core::House) -> u32 {
-    if keeps_ambiguous(house) { AMBIGUOUS_MOVES_VERSION } else { OLDEST_SCHEMA_VERSION }
+/// The schema version of the policy file of `house`, a policy planned on demand when
+/// `on_demand`.
+pub fn schema_version_of(house: &househelper_core::House, on_demand: bool) -> u32 {
+    if on_demand {
+        PHASES_VERSION
+    } else if keeps_ambiguous(house) {
+        AMBIGUOUS_MOVES_VERSION
+    } else {
+        OLDEST_SCHEMA_VERSION
+    }
 }
 
 /// One column of a table of the policy file, declared once: the table's CREATE TABLE
@@ -286,6 +300,67 @@ pub(crate) const SLICES: Table = Table {
     width: 9,
 };
 
+/// `phases`: in a policy planned on demand, the rows of each phase `slices` lists, one
+/// row a phase, each state's greedy action and value in the order of the phase's
+/// slice-local index (`free_index` of the robot + free cells x the obstacles' index).
+pub(crate) const PHASES: Table = Table {
+    name: "phases",
+    columns: Cow::Borrowed(&[
+        RUN_ID,
+        column("human_x", INT, "the human's cell"),
+        column("human_y", INT, "the human's cell"),
+        column("holding", INT, "1 for the human's held phase, else 0"),
+        column("ball_key", INT, "`ball_y * width + ball_x`, `-1` for the held phase"),
+        column(
+            "actions",
+            TEXT,
+            "one letter a state: `u`, `d`, `l`, `r` its greedy action (ties to the first), `.` where no step starts",
+        ),
+        column(
+            "q_best",
+            "BLOB NOT NULL",
+            "each state's greedy Q value, a 4-byte little-endian IEEE float, in the same order (0 where no step starts)",
+        ),
+    ]),
+    key: key(&[
+        Cow::Borrowed("run_id"),
+        Cow::Borrowed("human_x"),
+        Cow::Borrowed("human_y"),
+        Cow::Borrowed("holding"),
+        Cow::Borrowed("ball_key"),
+    ]),
+    without_rowid: false,
+    width: 9,
+};
+
+/// `cells`: in a policy planned on demand, the free cells and their indices (reading
+/// order), which a phase's slice-local index counts in.
+pub(crate) const CELLS: Table = Table {
+    name: "cells",
+    columns: Cow::Borrowed(&[
+        column("x", INT, "the cell"),
+        column("y", INT, "the cell"),
+        column("free_index", INT, "its index among the free cells, by `y` then `x`"),
+    ]),
+    key: key(&[Cow::Borrowed("x"), Cow::Borrowed("y")]),
+    without_rowid: true,
+    width: 11,
+};
+
+/// `binomials`: in a policy planned on demand of two or more obstacles, the binomial
+/// coefficients the index of the obstacles' set is a sum of.
+pub(crate) const BINOMIALS: Table = Table {
+    name: "binomials",
+    columns: Cow::Borrowed(&[
+        column("n", INT, "from 0 to the free cells less one"),
+        column("k", INT, "from 1 to the obstacles"),
+        column("value", INT, "`C(n, k)`"),
+    ]),
+    key: key(&[Cow::Borrowed("n"), Cow::Borrowed("k")]),
+    without_rowid: true,
+    width: 6,
+};
+
 /// `planning`: in a policy planned on demand, the phases a planner (`househelper plan`,
 /// Python's `plan_slices`) is planning now, one row a phase, so that a planner beside
 /// it waits for them instead of planning them twice. A planner adds its rows before it
@@ -302,6 +377,7 @@ pub(crate) const PLANNING: Table = Table {
         column("ball_key", INT, "`ball_y * width + ball_x`, `-1` for the held phase"),
         column("host", TEXT, "the machine the planner runs on"),
         column("pid", INT, "its process id there"),
+        column("planner", INT, "which of that process's planners (a number it drew)"),
         column("since", INT, "when it began, in seconds since 1970 (UTC)"),
     ]),
     key: key(&[
@@ -409,6 +485,7 @@ impl Table {
 
     /// Its columns in the order of a record on disk: a `WITHOUT ROWID` table's key's
     /// columns first, then the others in their order.
+    #[cfg(test)]
     pub(crate) fn record_columns(&self) -> Vec<&str> {
         let rest = self.columns.iter().map(|c| c.name.as_ref()).filter(|n| !self.key.iter().any(|k| k == n));
         self.key.iter().map(AsRef::as_ref).chain(rest).collect()
@@ -488,7 +565,16 @@ mod tests {
     /// Every declared table: those of every file, of a heading house, and `q_values`
     /// of one obstacle with its heading (the doc's table lists the first obstacle's).
     fn declared() -> Vec<Table> {
-        let optional = [&MODEL_HEADING_COUNTS, &MODEL_CELL_COUNTS, &MODEL_AMBIGUOUS_MOVES, &SLICES, &PLANNING];
+        let optional = [
+            &MODEL_HEADING_COUNTS,
+            &MODEL_CELL_COUNTS,
+            &MODEL_AMBIGUOUS_MOVES,
+            &SLICES,
+            &PHASES,
+            &CELLS,
+            &BINOMIALS,
+            &PLANNING,
+        ];
         FIXED.into_iter().chain(optional).cloned().chain([q_values(1, true)]).collect()
     }
 

@@ -9,18 +9,14 @@ use std::time::Duration;
 use househelper_core::House;
 use rusqlite::{Connection, OpenFlags, OptionalExtension as _, TransactionBehavior, params};
 
-use crate::btree::Value;
 use crate::read::PolicyFile;
-use crate::schema::{PLANNING, SLICES, q_values};
-use crate::write::{KeyOrder, Phase};
+use crate::schema::{PHASES, PLANNING, SLICES};
+use crate::write::{Phase, phase_columns};
 use crate::{Error, Result};
 
 /// How long a writer waits for another to finish its commit (one slice's rows) before
 /// it gives up.
 const BUSY_TIMEOUT: Duration = Duration::from_secs(120);
-
-/// SQLite's page cache of a writer, in KiB.
-const CACHE_KIB: u32 = 65536;
 
 /// How often a planner looks again at phases another planner is planning.
 pub(crate) const WAIT: Duration = Duration::from_millis(100);
@@ -36,27 +32,44 @@ pub(crate) enum Claim {
     Mine,
 }
 
-/// Who claims a phase: this process on this machine.
+/// Who claims a phase: a planner of a process on a machine.
 #[derive(Debug, Clone, PartialEq, Eq)]
 struct Owner {
     host: String,
     pid: i64,
+    /// Tells the planners of one process apart (two threads each planning).
+    planner: i64,
 }
 
+/// The planners of this process that are writing now, by [`Owner::planner`].
+static WRITING: std::sync::Mutex<Vec<i64>> = std::sync::Mutex::new(Vec::new());
+
+/// The number of the next planner of this process.
+static NEXT: std::sync::atomic::AtomicI64 = std::sync::atomic::AtomicI64::new(1);
+
 impl Owner {
-    fn me() -> Owner {
-        Owner { host: host_name(), pid: i64::from(std::process::id()) }
+    /// A new planner of this process, counted as writing until [`Owner::done`].
+    fn start() -> Owner {
+        let planner = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        WRITING.lock().unwrap_or_else(std::sync::PoisonError::into_inner).push(planner);
+        Owner { host: host_name(), pid: i64::from(std::process::id()), planner }
     }
 
-    /// Whether the planner that claimed a phase may still commit it: a process of
-    /// another machine is taken to (its claims wait for it); one of this machine only
-    /// while it runs, and never this process's own (an earlier process of its id).
+    /// This planner stops writing.
+    fn done(&self) {
+        WRITING.lock().unwrap_or_else(std::sync::PoisonError::into_inner).retain(|&p| p != self.planner);
+    }
+
+    /// Whether the planner that claimed a phase may still commit it: one of another
+    /// machine is taken to (its claims wait for it); one of this machine while its
+    /// process runs, and of this process while it writes (an earlier process of this
+    /// process's id is gone).
     fn alive(&self, me: &Owner) -> bool {
         if self.host != me.host {
             return true;
         }
         if self.pid == me.pid {
-            return false;
+            return WRITING.lock().unwrap_or_else(std::sync::PoisonError::into_inner).contains(&self.planner);
         }
         if cfg!(target_os = "linux") { Path::new("/proc").join(self.pid.to_string()).exists() } else { true }
     }
@@ -78,12 +91,8 @@ pub(crate) struct SliceWriter {
     conn: Connection,
     /// The house of the file's index ([`PolicyFile::index_house`]).
     house: House,
-    order: KeyOrder,
     run: u32,
     me: Owner,
-    /// The INSERT of a `q_values` row, its values in [`crate::write::KeyedRow::values`]'
-    /// order.
-    insert_row: String,
 }
 
 impl SliceWriter {
@@ -109,18 +118,12 @@ impl SliceWriter {
         }
         // A commit is flushed at the next checkpoint rather than at once: a killed
         // process loses nothing committed (a power cut may lose the last commits, never
-        // the file). The pages of one human's part of the table, which a phase's rows
-        // interleave with, stay in the cache.
-        conn.execute_batch(&format!("PRAGMA synchronous = NORMAL; PRAGMA cache_size = -{};", CACHE_KIB))
-            .map_err(sql)?;
+        // the file).
+        conn.execute_batch("PRAGMA synchronous = NORMAL;").map_err(sql)?;
         conn.execute_batch(&PLANNING.create_sql().replacen("CREATE TABLE", "CREATE TABLE IF NOT EXISTS", 1))
             .map_err(sql)?;
         let house = file.index_house().clone();
-        let table = q_values(house.obstacle_count(), house.walk().has_headings());
-        let columns = table.record_columns();
-        let marks: Vec<String> = (1..=columns.len()).map(|i| format!("?{i}")).collect();
-        let insert_row = format!("INSERT INTO q_values ({}) VALUES ({})", columns.join(", "), marks.join(", "));
-        Ok(SliceWriter { order: KeyOrder::new(&house), path, conn, house, run, me: Owner::me(), insert_row })
+        Ok(SliceWriter { path, conn, house, run, me: Owner::start() })
     }
 
     fn sql(&self) -> impl Fn(rusqlite::Error) -> Error + '_ {
@@ -152,14 +155,14 @@ impl SliceWriter {
             let mut present = tx.prepare(&present_sql()).map_err(sql)?;
             let mut claimed = tx
                 .prepare(
-                    "SELECT host, pid FROM planning WHERE run_id = ?1 AND human_x = ?2 AND human_y = ?3 AND \
-                     holding = ?4 AND ball_key = ?5",
+                    "SELECT host, pid, planner FROM planning WHERE run_id = ?1 AND human_x = ?2 AND human_y = ?3 \
+                     AND holding = ?4 AND ball_key = ?5",
                 )
                 .map_err(sql)?;
             let mut claim = tx
                 .prepare(
-                    "INSERT OR REPLACE INTO planning (run_id, human_x, human_y, holding, ball_key, host, pid, since) \
-                     VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, CAST(strftime('%s', 'now') AS INTEGER))",
+                    "INSERT OR REPLACE INTO planning (run_id, human_x, human_y, holding, ball_key, host, pid, planner, \
+                     since) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, CAST(strftime('%s', 'now') AS INTEGER))",
                 )
                 .map_err(sql)?;
             for [hx, hy, holding, ball_key] in keys {
@@ -169,14 +172,14 @@ impl SliceWriter {
                     continue;
                 }
                 let owner = claimed
-                    .query_row(key, |r| Ok(Owner { host: r.get(0)?, pid: r.get(1)? }))
+                    .query_row(key, |r| Ok(Owner { host: r.get(0)?, pid: r.get(1)?, planner: r.get(2)? }))
                     .optional()
                     .map_err(sql)?;
                 if owner.is_some_and(|o| o.alive(&me)) {
                     out.push(Claim::Busy);
                     continue;
                 }
-                claim.execute(params![run, hx, hy, holding, ball_key, me.host, me.pid]).map_err(sql)?;
+                claim.execute(params![run, hx, hy, holding, ball_key, me.host, me.pid, me.planner]).map_err(sql)?;
                 out.push(Claim::Mine);
             }
         }
@@ -185,21 +188,19 @@ impl SliceWriter {
     }
 
     /// Commits the phases `phases` of the writer's run in one transaction (a slice: its
-    /// fetch phase, with its human's held phase when that is new): their `q_values`
-    /// rows, their rows of `slices`, `runs.visited_states`, and their claims released.
-    /// A phase the file holds already (another planner's) is skipped. Returns the
-    /// phases added.
+    /// fetch phase, with its human's held phase when that is new): their rows of
+    /// `phases` and `slices`, `runs.visited_states`, and their claims released. A phase
+    /// the file holds already (another planner's) is skipped. Returns the phases added.
     pub(crate) fn commit(&mut self, phases: &[Phase]) -> Result<u64> {
         let keys: Vec<[i64; 4]> = phases.iter().map(|p| self.key(p.0)).collect();
         let (run, path) = (self.run, self.path.clone());
         let sql = |source| Error::Sqlite { path: path.clone(), source };
-        let io = |e: std::io::Error| Error::Io { what: "cannot write the Q values of", path: path.clone(), source: e };
         let tx = self.conn.transaction_with_behavior(TransactionBehavior::Immediate).map_err(sql)?;
         let mut added = 0u64;
         let mut rows_added = 0u64;
         {
             let mut present = tx.prepare(&present_sql()).map_err(sql)?;
-            let mut row = tx.prepare(&self.insert_row).map_err(sql)?;
+            let mut data = tx.prepare(&PHASES.insert_sql()).map_err(sql)?;
             let mut slice = tx.prepare(&SLICES.insert_sql()).map_err(sql)?;
             let mut release = tx
                 .prepare(
@@ -207,36 +208,26 @@ impl SliceWriter {
                      ball_key = ?5",
                 )
                 .map_err(sql)?;
-            for (phase, [hx, hy, holding, ball_key]) in phases.iter().zip(keys) {
+            for (((human, ball), rows), [hx, hy, holding, ball_key]) in phases.iter().zip(keys) {
                 let key = params![run, hx, hy, holding, ball_key];
                 release.execute(key).map_err(sql)?;
                 if present.query_row(key, |_| Ok(())).optional().map_err(sql)?.is_some() {
                     continue;
                 }
-                let ((human, ball), _) = *phase;
-                self.order
-                    .slice_rows(&self.house, std::slice::from_ref(phase), |keyed| {
-                        if let Some(v) = keyed.q().iter().find(|v| !v.is_finite()) {
-                            return Err(std::io::Error::other(format!(
-                                "run {run} has the Q value `{v}` in state {}",
-                                keyed.state()
-                            )));
-                        }
-                        let values = keyed.values(run);
-                        for (i, v) in values.iter().enumerate() {
-                            match *v {
-                                Value::Null => row.raw_bind_parameter(i + 1, rusqlite::types::Null),
-                                Value::Int(n) => row.raw_bind_parameter(i + 1, n),
-                                Value::Real(x) => row.raw_bind_parameter(i + 1, x),
-                            }
-                            .map_err(std::io::Error::other)?;
-                        }
-                        row.raw_execute().map_err(std::io::Error::other)?;
-                        Ok(())
-                    })
-                    .map_err(io)?;
-                let live = self.house.phase_live_states(human, ball);
-                let cell = self.house.ball_cells().get(ball as usize).map(|b| (b.x, b.y));
+                if let Some(v) = rows.values().iter().find(|v| !v.is_finite()) {
+                    return Err(Error::Output(format!(
+                        "cannot write `{}`: run {run} has the Q value `{v}` in a phase of human {human}",
+                        path.display()
+                    )));
+                }
+                let (actions, values) = phase_columns(rows);
+                data.execute(rusqlite::named_params! {
+                    ":run_id": run, ":human_x": hx, ":human_y": hy, ":holding": holding, ":ball_key": ball_key,
+                    ":actions": actions, ":q_best": values,
+                })
+                .map_err(sql)?;
+                let live = self.house.phase_live_states(*human, *ball);
+                let cell = self.house.ball_cells().get(*ball as usize).map(|b| (b.x, b.y));
                 slice
                     .execute(rusqlite::named_params! {
                         ":run_id": run, ":human_x": hx, ":human_y": hy, ":holding": holding, ":ball_key": ball_key,
@@ -277,8 +268,13 @@ impl SliceWriter {
     /// does it).
     pub(crate) fn finish(self) -> Result<()> {
         let SliceWriter { conn, path, me, .. } = self;
+        me.done();
         let sql = |source| Error::Sqlite { path: path.clone(), source };
-        conn.execute("DELETE FROM planning WHERE host = ?1 AND pid = ?2", params![me.host, me.pid]).map_err(sql)?;
+        conn.execute(
+            "DELETE FROM planning WHERE host = ?1 AND pid = ?2 AND planner = ?3",
+            params![me.host, me.pid, me.planner],
+        )
+        .map_err(sql)?;
         conn.busy_timeout(Duration::ZERO).map_err(sql)?;
         // Busy when another connection has the file open: it stays in WAL until the
         // last one finishes.

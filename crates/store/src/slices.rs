@@ -61,12 +61,13 @@ pub fn plan_slices(path: &Path, run: Option<i64>, slices: &[(u32, u32)], budget:
     if missing.is_empty() {
         return unchanged(&file, chosen, wanted.len() as u64);
     }
-    // A human whose phases lost rows gets none added (its damage named), before
-    // anything is written.
+    // A human whose phases in the file are damaged gets none added (the damage
+    // named), before anything is written.
     let mut humans: Vec<u32> = missing.iter().map(|p| p.0).collect();
     humans.dedup();
-    for &human in &humans {
-        file.check_human_rows(chosen, human)?;
+    let listed: Vec<(u32, u32)> = holds.iter().copied().collect();
+    for &human in humans.iter().filter(|&&h| listed.iter().any(|p| p.0 == h)) {
+        file.human_phases(chosen, human, &listed)?;
     }
     let writer = Mutex::new(SliceWriter::open(&file, chosen)?);
     // In parallel by human (each human's phases on one thread, so that its held phase is
@@ -184,7 +185,6 @@ pub fn add_slices(path: &Path, run: Option<i64>, sources: &[std::path::PathBuf])
                 Some(w) => w,
                 None => writer.insert(SliceWriter::open(&file, chosen)?),
             };
-            file.check_human_rows(chosen, human)?;
             added += writer.commit(&phases)?;
         }
     }
@@ -275,19 +275,6 @@ mod tests {
         out
     }
 
-    /// The `policy` view, by key: every column but `state` as text.
-    fn view(path: &Path) -> Vec<String> {
-        let conn = rusqlite::Connection::open(path).unwrap();
-        let sql = "SELECT robot_x, robot_y, obstacle_x, obstacle_y, obstacle2_x, obstacle2_y, human_x, human_y, \
-                   holding, ball_x, ball_y, action FROM policy ORDER BY human_x, human_y, robot_x, robot_y, \
-                   obstacle_x, obstacle_y, obstacle2_x, obstacle2_y, holding, ball_x, ball_y";
-        let mut st = conn.prepare(sql).unwrap();
-        st.query_map([], |r| Ok((0..12).map(|i| format!("{:?}", r.get_ref(i).unwrap())).collect::<Vec<_>>().join("|")))
-            .unwrap()
-            .collect::<rusqlite::Result<_>>()
-            .unwrap()
-    }
-
     #[test]
     fn a_policy_planned_on_demand_holds_what_it_planned_and_plan_adds_the_rest() {
         let house = small();
@@ -317,24 +304,37 @@ mod tests {
         assert_eq!((done.added, done.present), (0, 2));
         assert_eq!(std::fs::read(&path).unwrap(), before);
         // Every slice planned: the file answers for every situation a whole-table file
-        // does, each with the action the planner gives it.
+        // does, each with the action the planner gives it, in plain SQL too.
         let every: Vec<(u32, u32)> =
             (0..house.free_cells().len() as u32).flat_map(|h| house.slice_balls(h).map(move |b| (h, b))).collect();
         let done = plan_slices(&path, None, &every, u64::MAX).unwrap();
         assert_eq!((done.added, done.phases), (132 + 12 - 5, 132 + 12));
-        let planned = view(&path);
         let file = PolicyFile::open(&path).unwrap();
-        assert_eq!(file.runs()[0].visited_states, planned.len() as u64);
-        let mut checked = 0;
+        let live = (0..house.state_count() as State).filter(|&s| house.is_live(house.parts_of(s))).count();
+        assert_eq!(file.runs()[0].visited_states, live as u64);
+        let loaded = file.slice_policy(0, u64::MAX).unwrap();
+        let conn = rusqlite::Connection::open(&path).unwrap();
+        let sql = &file.meta()["action_sql"];
         for s in 0..house.state_count() as State {
             let p: Parts = house.parts_of(s);
+            let answer = crate::lookup::sql_action(&conn, sql, &house, p);
             if house.is_live(p) {
-                assert_eq!(file.q_row(0, p).unwrap(), Some(fresh.q_row(p)), "state {s}");
-                checked += 1;
+                assert_eq!(loaded.best_action(p), fresh.best_action(p), "state {s}");
+                assert_eq!(loaded.value(p).to_bits(), fresh.value(p).to_bits(), "state {s}");
+                assert_eq!(answer, Ok(Some(i64::from(fresh.best_action(p).id()))), "state {s}");
+            } else if p.ball == house.held() || house.slice_balls(p.human).any(|b| b == p.ball) {
+                assert_eq!(answer, Ok(None), "state {s}: no step starts");
+            } else {
+                assert_eq!(answer, Err(()), "state {s}: the ball on the human's cell, in no slice");
             }
         }
-        // One row of the `policy` view a situation that can occur: as a whole table's.
-        assert_eq!(checked, planned.len());
+        // A slice the file lacks has no answer.
+        let mut one = house.parts_of(0);
+        one.human = 5;
+        let cut = "DELETE FROM phases WHERE human_x = 1 AND human_y = 1";
+        rusqlite::Connection::open(dir.path().join("p.sqlite")).unwrap().execute_batch(cut).unwrap();
+        assert_eq!(house.free_cells()[5], househelper_core::Cell::new(1, 1));
+        assert_eq!(crate::lookup::sql_action(&conn, sql, &house, one), Err(()));
     }
 
     #[test]
@@ -366,20 +366,49 @@ mod tests {
         let no_rule = broken("no-rule.sqlite", "DELETE FROM meta WHERE key = 'plan_tolerance';");
         let err = PolicyFile::open(&no_rule).unwrap_err().to_string();
         assert!(err.contains("`meta.plan_tolerance` is missing"), "{err}");
-        let lost_row =
-            broken("lost-row.sqlite", "DELETE FROM q_values WHERE robot_x = 0 AND robot_y = 0 AND holding = 1;");
         // A damaged phase is found when a decision first needs it: planned again, to the
-        // bits the file should have held, and the damage named.
-        let policy = PolicyFile::open(&lost_row).unwrap().slice_policy(0, u64::MAX).unwrap();
+        // bits the file should have held, and the damage named; `plan` adds nothing to
+        // such a file's human and writes nothing.
         let fresh = PolicyFile::open(&path).unwrap().slice_planner(0, u64::MAX).unwrap();
-        assert_eq!(policy.rows(3, 7), fresh.rows(3, 7));
-        let err = policy.source_error().unwrap();
-        assert!(err.contains("rows of its") && err.contains("live states"), "{err}");
-        // `plan` adds no slice to a human whose phases lost a row, and writes nothing.
-        let before = std::fs::read(&lost_row).unwrap();
-        let err = plan_slices(&lost_row, None, &[(3, 9)], u64::MAX).unwrap_err().to_string();
-        assert!(err.contains("the phases of human `(3,0)` have") && err.contains("live states"), "{err}");
-        assert_eq!(std::fs::read(&lost_row).unwrap(), before);
+        let phase = "WHERE human_x = 3 AND human_y = 0 AND holding = 0";
+        for (name, sql, want) in [
+            // 5.0 at state 1 (no value of this task is beyond 1 in size).
+            (
+                "too-big.sqlite",
+                format!(
+                    "UPDATE phases SET q_best = CAST(substr(q_best, 1, 4) || X'0000A040' || substr(q_best, 9) AS BLOB) \
+                     {phase}"
+                ),
+                "has the value `5`: no value of this policy is beyond 1.000010 in size",
+            ),
+            (
+                "nan.sqlite",
+                format!("UPDATE phases SET q_best = CAST(X'0000C07F' || substr(q_best, 5) AS BLOB) {phase}"),
+                "`NaN`",
+            ),
+            ("short.sqlite", format!("UPDATE phases SET actions = substr(actions, 2) {phase}"), "791 letters"),
+            (
+                "letter.sqlite",
+                format!("UPDATE phases SET actions = 'x' || substr(actions, 2) {phase}"),
+                "the letter `x`, not one of `udlr.`",
+            ),
+            (
+                "no-step.sqlite",
+                format!("UPDATE phases SET actions = replace(actions, 'u', '.') {phase}"),
+                "has the letter `.` but a step starts from it",
+            ),
+            ("lost.sqlite", format!("DELETE FROM phases {phase}"), "is listed in `slices` but has no row here"),
+        ] {
+            let copy = broken(name, &sql);
+            let policy = PolicyFile::open(&copy).unwrap().slice_policy(0, u64::MAX).unwrap();
+            assert_eq!(policy.rows(3, 7), fresh.rows(3, 7), "{name}");
+            let err = policy.source_error().unwrap_or_else(|| panic!("{name}: no damage found"));
+            assert!(err.contains(want) && err.contains("the phase of human `(3,0)` and ball"), "{name}: {err}");
+            let before = std::fs::read(&copy).unwrap();
+            let err = plan_slices(&copy, None, &[(3, 9)], u64::MAX).unwrap_err().to_string();
+            assert!(err.contains(want), "{name}: {err}");
+            assert_eq!(std::fs::read(&copy).unwrap(), before, "{name}");
+        }
     }
 
     /// A small house whose obstacle keeps going the way it went (SPEC §10): 11 free
@@ -444,30 +473,26 @@ mod tests {
         let done = plan_slices(&path, None, &every, u64::MAX).unwrap();
         assert_eq!(done.phases, 121 + 11);
         let file = PolicyFile::open(&path).unwrap();
+        let loaded = file.slice_policy(0, u64::MAX).unwrap();
+        // Plain SQL (`meta.action_sql`) answers each situation by the obstacle's heading
+        // too, as the policy does, and some moves differ by the heading alone.
+        let conn = rusqlite::Connection::open(&path).unwrap();
+        let sql = &file.meta()["action_sql"];
+        let mut by_cells: std::collections::HashMap<Vec<u32>, std::collections::HashSet<i64>> = Default::default();
         for s in 0..house.state_count() as State {
             let p: Parts = house.parts_of(s);
             if house.is_live(p) {
-                assert_eq!(file.q_row(0, p).unwrap(), Some(trained.q_row(p)), "state {s}");
+                let action = trained.best_action(p);
+                assert_eq!(loaded.best_action(p), action, "state {s}");
+                let answer = crate::lookup::sql_action(&conn, sql, &house, p);
+                assert_eq!(answer, Ok(Some(i64::from(action.id()))), "state {s}");
+                let cells = house.situation(p).obstacles.cells().iter().map(|c| c.y * 10 + c.x).collect::<Vec<_>>();
+                let key = [vec![p.robot, p.human, p.ball], cells].concat();
+                by_cells.entry(key).or_default().insert(i64::from(action.id()));
             }
         }
-        // Plain SQL: the `policy` view keys each situation by the obstacle's heading too,
-        // and some moves differ by the heading alone.
-        let conn = rusqlite::Connection::open(&path).unwrap();
-        let (headings, rows): (i64, i64) = conn
-            .query_row("SELECT count(DISTINCT obstacle_heading), count(*) FROM policy", [], |r| {
-                Ok((r.get(0)?, r.get(1)?))
-            })
-            .unwrap();
-        assert_eq!((headings, rows as u64), (5, done.rows));
-        let differ: i64 = conn
-            .query_row(
-                "SELECT count(*) FROM (SELECT 1 FROM policy GROUP BY robot_x, robot_y, obstacle_x, obstacle_y, \
-                 human_x, human_y, holding, ball_x, ball_y HAVING count(DISTINCT action) > 1)",
-                [],
-                |r| r.get(0),
-            )
-            .unwrap();
-        assert!(differ > 0, "no move depends on the heading");
+        assert_eq!(loaded.planned(), 0);
+        assert!(by_cells.values().any(|a| a.len() > 1), "no move depends on the heading");
     }
 
     #[test]
@@ -533,7 +558,9 @@ mod tests {
                 .unwrap();
             rows.extend(read.map(|row| format!("{table}: {}", row.unwrap())));
         }
-        assert!(rows.len() > 1000, "{} rows", rows.len());
+        assert!(rows.len() > 100, "{} rows", rows.len());
+        // Table `phases` keeps rows in the order they were written.
+        rows.sort();
         rows
     }
 

@@ -334,10 +334,27 @@ fn every_row_count_gives_a_valid_tree_that_reads_back_bit_for_bit() {
             let reference = inserted_by_sqlite(&house, std::slice::from_ref(&run));
             assert_eq!(payload_bytes(&conn), payload_bytes(&reference), "{n} rows");
         }
-        let back = PolicyFile::open(&path).unwrap().q_table(0).unwrap();
-        assert_eq!(back.visited_states().collect::<Vec<_>>(), run.q.visited_states().collect::<Vec<_>>(), "{n}");
-        let bits = |q: &househelper_core::QTable| q.rows().iter().flatten().map(|v| v.to_bits()).collect::<Vec<_>>();
-        assert_eq!(bits(&back), bits(&run.q), "{n} rows");
+        // The values read back as SQLite gives them, bit for bit; the reader refuses a
+        // file with a value beyond what its rewards allow (`TrainConfig::value_bound`).
+        let mut st = conn.prepare("SELECT state, q_up, q_down, q_left, q_right FROM q_values ORDER BY state").unwrap();
+        let back: Vec<(u32, [u32; 4])> = st
+            .query_map([], |r| {
+                let q = |i| r.get::<_, f64>(i).map(|v| (v as f32).to_bits());
+                Ok((r.get(0)?, [q(1)?, q(2)?, q(3)?, q(4)?]))
+            })
+            .unwrap()
+            .map(Result::unwrap)
+            .collect();
+        let stored: Vec<(u32, [u32; 4])> =
+            run.q.visited_states().map(|s| (s, run.q.row(s).map(f32::to_bits))).collect();
+        assert_eq!(back, stored, "{n} rows");
+        let read = PolicyFile::open(&path).unwrap().q_table(0);
+        let beyond =
+            run.q.visited_states().any(|s| run.q.row(s).iter().any(|v| f64::from(v.abs()) > config.value_bound()));
+        match read {
+            Ok(q) => assert!(!beyond && q.visited_states().eq(run.q.visited_states()), "{n} rows"),
+            Err(e) => assert!(beyond && e.to_string().contains("no Q value of this run is beyond"), "{n}: {e}"),
+        }
     };
     std::thread::scope(|scope| {
         for first in 0..4 {

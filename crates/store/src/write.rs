@@ -4,15 +4,15 @@
 use std::path::{Path, PathBuf};
 
 use househelper_core::{
-    Block, Cell, Estimate, Evaluation, House, Humans, Parts, PlanPoint, QTable, Run, SlicePolicy, SliceRows, State,
-    TrainConfig, Until,
+    Block, Cell, Estimate, Evaluation, House, Humans, Parts, PhaseRows, PlanPoint, QTable, Run, SlicePolicy, SliceRows,
+    State, TrainConfig, Until,
 };
 use rusqlite::{Connection, ToSql, named_params};
 
 use crate::btree::{TreeWriter, Value, encode_record, record_buffer};
 use crate::schema::{
-    BLOCKS, FORMAT, META, MODEL_AMBIGUOUS_MOVES, MODEL_CELL_COUNTS, MODEL_COUNTS, MODEL_HEADING_COUNTS, PLANS, RUNS,
-    SLICES, keeps_ambiguous, schema_sql_with, schema_version_of,
+    BINOMIALS, BLOCKS, CELLS, FORMAT, META, MODEL_AMBIGUOUS_MOVES, MODEL_CELL_COUNTS, MODEL_COUNTS,
+    MODEL_HEADING_COUNTS, PHASES, PLANS, RUNS, SLICES, keeps_ambiguous, schema_sql_with, schema_version_of,
 };
 use crate::{Error, PolicyFile, Result};
 
@@ -98,17 +98,11 @@ pub(crate) fn save_with_pages(
     let humans = runs.iter().find_map(|r| r.run.humans.as_ref());
     let io = |source| Error::Io { what: "cannot write the Q values of", path: path.to_owned(), source };
     write_file(path, house, &rows, humans, force, page_size, |emit| {
-        let order = KeyOrder::new(&index);
-        for r in &by_id {
+        // A policy planned on demand keeps its phases in table `phases` (written with
+        // the other tables), no row in `q_values`.
+        for r in by_id.iter().filter(|r| r.run.state.on_demand().is_none()) {
             let run = r.run;
-            match run.state.on_demand() {
-                Some(policy) => {
-                    order.slice_rows(&index, &policy.cached(), |row| emit(run.index, row)).map_err(io)?;
-                }
-                None => {
-                    rows_in_key_order(&index, &run.q, run.humans.as_ref(), |row| emit(run.index, row)).map_err(io)?;
-                }
-            }
+            rows_in_key_order(&index, &run.q, run.humans.as_ref(), |row| emit(run.index, row)).map_err(io)?;
         }
         Ok(())
     })
@@ -280,7 +274,7 @@ fn write_all(
         let default_run = runs.iter().find(|r| r.is_default).map_or(0, |r| r.index);
         for (k, v) in [
             ("format", FORMAT.to_owned()),
-            ("schema_version", schema_version_of(house).to_string()),
+            ("schema_version", schema_version_of(house, runs.iter().any(|r| r.on_demand.is_some())).to_string()),
             ("househelper_version", env!("CARGO_PKG_VERSION").to_owned()),
             ("layout_toml", house.to_toml()),
             ("default_run", default_run.to_string()),
@@ -343,7 +337,10 @@ fn write_all(
             meta("on_demand", "1".to_owned())?;
             meta("plan_tolerance", on_demand.until.tolerance.to_string())?;
             meta("plan_max_sweeps", on_demand.until.max_sweeps.to_string())?;
+            meta("action_sql", crate::lookup::action_sql(&index))?;
             tx.execute_batch(&SLICES.create_sql())?;
+            tx.execute_batch(&PHASES.create_sql())?;
+            write_cells(&tx, &index)?;
         }
     }
     // A phase's live states are counted in the policy's index (a goal house's without
@@ -582,22 +579,73 @@ fn write_run(tx: &rusqlite::Transaction<'_>, house: &House, r: &RunRow<'_>) -> r
     Ok(())
 }
 
-/// The rows of table `slices` of run `run`: one a phase of `phases`.
+/// Tables `cells` and (for two obstacles or more) `binomials` of a policy planned on
+/// demand of `house` (its index house): what [`crate::lookup::action_sql`] counts with.
+fn write_cells(tx: &rusqlite::Transaction<'_>, house: &House) -> rusqlite::Result<()> {
+    tx.execute_batch(&CELLS.create_sql())?;
+    let mut row = tx.prepare(&CELLS.insert_sql())?;
+    for (i, c) in house.free_cells().iter().enumerate() {
+        insert(&mut row, named_params! { ":x": c.x, ":y": c.y, ":free_index": i as i64 })?;
+    }
+    let k = house.obstacle_count();
+    if k >= 2 {
+        tx.execute_batch(&BINOMIALS.create_sql())?;
+        let mut row = tx.prepare(&BINOMIALS.insert_sql())?;
+        for n in 0..house.free_cells().len() as u64 {
+            for j in 1..=u64::from(k) {
+                let value = binomial(n, j);
+                insert(&mut row, named_params! { ":n": n as i64, ":k": j as i64, ":value": value as i64 })?;
+            }
+        }
+    }
+    Ok(())
+}
+
+/// `C(n, k)`, exact in `u128` for every house (at most 4 obstacles).
+fn binomial(n: u64, k: u64) -> u128 {
+    if k > n {
+        return 0;
+    }
+    (0..k).fold(1u128, |c, i| c * u128::from(n - i) / u128::from(i + 1))
+}
+
+/// A phase's columns `actions` and `q_best` of table `phases`.
+pub(crate) fn phase_columns(rows: &PhaseRows) -> (String, Vec<u8>) {
+    let actions =
+        rows.actions().iter().map(|&a| char::from(*ACTION_LETTERS.get(usize::from(a)).unwrap_or(&b'.'))).collect();
+    let values = rows.values().iter().flat_map(|v| v.to_le_bytes()).collect();
+    (actions, values)
+}
+
+/// The letters of column `phases.actions`, by action id.
+pub(crate) const ACTION_LETTERS: [u8; 4] = *b"udlr";
+
+/// The rows of tables `slices` and `phases` of run `run`: one a phase of `phases`.
 fn write_slices(tx: &rusqlite::Transaction<'_>, house: &House, run: u32, phases: &[Phase]) -> rusqlite::Result<()> {
     let mut row = tx.prepare(&SLICES.insert_sql())?;
+    let mut data = tx.prepare(&PHASES.insert_sql())?;
     let width = i64::from(house.width());
-    for &((human, ball), _) in phases {
+    for ((human, ball), rows) in phases {
+        let (human, ball) = (*human, *ball);
+        let (actions, values) = phase_columns(rows);
         let h = house.free_cells()[human as usize];
         let (holding, key, x, y) = match house.ball_cells().get(ball as usize) {
             Some(b) => (0, i64::from(b.y) * width + i64::from(b.x), Some(b.x), Some(b.y)),
             None => (1, -1, None, None),
         };
-        let rows = house.phase_live_states(human, ball) as i64;
+        let live = house.phase_live_states(human, ball) as i64;
         insert(
             &mut row,
             named_params! {
                 ":run_id": run, ":human_x": h.x, ":human_y": h.y, ":holding": holding, ":ball_key": key,
-                ":ball_x": x, ":ball_y": y, ":rows": rows,
+                ":ball_x": x, ":ball_y": y, ":rows": live,
+            },
+        )?;
+        insert(
+            &mut data,
+            named_params! {
+                ":run_id": run, ":human_x": h.x, ":human_y": h.y, ":holding": holding, ":ball_key": key,
+                ":actions": actions, ":q_best": values,
             },
         )?;
     }
@@ -640,16 +688,6 @@ pub(crate) struct KeyedRow {
 }
 
 impl KeyedRow {
-    /// Its four Q values.
-    pub(crate) fn q(&self) -> [f32; 4] {
-        self.q
-    }
-
-    /// Its state index (64-bit in a policy planned on demand).
-    pub(crate) fn state(&self) -> i64 {
-        self.state
-    }
-
     /// The row's values in column order, for run `run`: `run_id`, the key, `ball_x,
     /// ball_y, state` and the four Q values.
     pub(crate) fn values(&self, run: u32) -> Vec<Value> {
@@ -762,38 +800,6 @@ impl KeyOrder {
                     let state = house.index(Parts { robot, obstacle: u64::from(*set), human, ball });
                     let Some(q) = row(state) else { continue };
                     emit(&self.keyed(hc, rc, obstacles, ball, i64::from(state), q))?;
-                }
-            }
-        }
-        Ok(())
-    }
-
-    /// Calls `emit` with the rows of the live states of `phases` (by (human, ball), in
-    /// any order) in primary-key order: one human at a time, every row of its phases.
-    pub(crate) fn slice_rows<E>(
-        &self,
-        house: &House,
-        phases: &[Phase],
-        mut emit: impl FnMut(&KeyedRow) -> Result<(), E>,
-    ) -> Result<(), E> {
-        for &(human, hc) in &self.by_column {
-            // Ball-index order is `ball_key` order, held last.
-            let mut mine: Vec<(u32, &[[f32; 4]])> =
-                phases.iter().filter(|p| p.0.0 == human).map(|p| (p.0.1, p.1.as_slice())).collect();
-            if mine.is_empty() {
-                continue;
-            }
-            mine.sort_by_key(|m| m.0);
-            for &(robot, rc) in &self.by_column {
-                for (set, obstacles) in &self.by_set {
-                    for &(ball, rows) in &mine {
-                        let p = Parts { robot, obstacle: u64::from(*set), human, ball };
-                        if !house.is_live(p) {
-                            continue;
-                        }
-                        let q = rows[house.slice_index(p)];
-                        emit(&self.keyed(hc, rc, obstacles, ball, house.wide_index(p) as i64, q))?;
-                    }
                 }
             }
         }

@@ -77,8 +77,8 @@ fn scratch_copy(bytes: &[u8]) -> (tempfile::TempDir, PathBuf) {
     (dir, path)
 }
 
-/// The `q_values` columns one case may change, and whether any finite value is valid
-/// there (the four Q values) or only the value it had (everything else, which must
+/// The `q_values` columns one case may change, and whether any finite value within the
+/// run's bound is valid there (the four Q values) or only the value it had (everything else, which must
 /// agree with the row's state).
 const COLUMNS: [(&str, bool); 15] = [
     ("robot_x", false),
@@ -159,12 +159,14 @@ proptest! {
         }
         let after = read(&conn);
         drop(conn);
+        let file = PolicyFile::open(&path).unwrap();
+        // No Q value of the run is larger in size than its rewards allow.
+        let bound = file.runs()[0].config.value_bound();
         let valid = match after {
-            Value::Integer(v) if any_finite => (v as f32).is_finite(),
-            Value::Real(v) if any_finite => v.is_finite() && (v as f32).is_finite(),
+            Value::Integer(v) if any_finite => (v as f64).abs() <= bound,
+            Value::Real(v) if any_finite => v.is_finite() && v.abs() <= bound,
             ref v => *v == before,
         };
-        let file = PolicyFile::open(&path).unwrap();
         let result = file.q_table(0);
         prop_assert_eq!(result.is_ok(), valid, "{} = {:?} (was {:?}): {:?}", name, after, before, result.err());
     }

@@ -10,11 +10,92 @@ use std::sync::{Arc, Mutex, OnceLock};
 use crate::dp::slice_plan::{HeldPlan, PhasePlan, SlicePlanner};
 use crate::{Action, Criterion, Error, House, Parts, PlanLaw, Result, Until, best_lowest};
 
-/// The Q rows of one phase of a slice, slice-local ([`House::slice_index`]).
-pub type SliceRows = Arc<Vec<[f32; 4]>>;
+/// One phase of a slice as a greedy policy needs it, slice-local
+/// ([`House::slice_index`]): in each state its greedy action (ties to the lowest id)
+/// and that action's Q value, or [`PhaseRows::NO_STEP`] where no step starts. Five
+/// bytes a state, in memory and in a policy file alike.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PhaseRows {
+    actions: Vec<u8>,
+    values: Vec<f32>,
+}
 
-/// A human's phases by ball, with their Q rows (slice-local).
-pub type HumanPhases = Vec<(u32, Vec<[f32; 4]>)>;
+impl PhaseRows {
+    /// The action code of a state no step starts from ([`House::is_live`] false).
+    pub const NO_STEP: u8 = u8::MAX;
+
+    /// The rows of the phase of `human` and `ball` whose Q rows are `q` (one a state,
+    /// slice-local, as [`SlicePlanner`] gives them).
+    pub fn from_q(house: &House, human: u32, ball: u32, q: &[[f32; 4]]) -> PhaseRows {
+        let free = house.free_cells().len();
+        let mut actions = Vec::with_capacity(q.len());
+        let mut values = Vec::with_capacity(q.len());
+        for (i, row) in q.iter().enumerate() {
+            let p = Parts { robot: (i % free) as u32, obstacle: (i / free) as u64, human, ball };
+            if house.is_live(p) {
+                let best = best_lowest(row);
+                actions.push(best.id());
+                values.push(row[usize::from(best.id())]);
+            } else {
+                actions.push(Self::NO_STEP);
+                values.push(0.0);
+            }
+        }
+        PhaseRows { actions, values }
+    }
+
+    /// Rows of `actions` (an action id, or [`PhaseRows::NO_STEP`]) and `values`, as a
+    /// policy file stores them; `None` unless they are as many. (The file's reader
+    /// checks them against the house.)
+    pub fn from_parts(actions: Vec<u8>, values: Vec<f32>) -> Option<PhaseRows> {
+        (actions.len() == values.len()).then_some(PhaseRows { actions, values })
+    }
+
+    /// Its states.
+    pub fn len(&self) -> usize {
+        self.actions.len()
+    }
+
+    /// Whether it has no states.
+    pub fn is_empty(&self) -> bool {
+        self.actions.is_empty()
+    }
+
+    /// The greedy action in slice-local state `i`: `Up` where no step starts (as the
+    /// argmax of a row of zeros).
+    #[inline]
+    pub fn best_action(&self, i: usize) -> Action {
+        Action::ALL.get(usize::from(self.actions[i])).copied().unwrap_or(Action::Up)
+    }
+
+    /// The Q value of the greedy action in slice-local state `i` (0 where no step
+    /// starts).
+    #[inline]
+    pub fn value(&self, i: usize) -> f32 {
+        self.values[i]
+    }
+
+    /// Each state's action code: an action id, or [`PhaseRows::NO_STEP`].
+    pub fn actions(&self) -> &[u8] {
+        &self.actions
+    }
+
+    /// Each state's value.
+    pub fn values(&self) -> &[f32] {
+        &self.values
+    }
+
+    /// The bytes a phase of `states` states takes.
+    pub fn bytes(states: usize) -> u64 {
+        states as u64 * 5
+    }
+}
+
+/// The rows of one phase of a slice, shared.
+pub type SliceRows = Arc<PhaseRows>;
+
+/// A human's phases by ball, with their rows (slice-local).
+pub type HumanPhases = Vec<(u32, PhaseRows)>;
 
 /// Where a [`SlicePolicy`] reads the phases planned before (a policy file) instead of
 /// planning them again: asked when a decision first needs a phase.
@@ -22,7 +103,7 @@ pub trait SliceSource: Send + Sync {
     /// Whether it holds the phase of `human` and `ball`.
     fn holds(&self, human: u32, ball: u32) -> bool;
 
-    /// Every phase it holds of `human`, by ball, with their Q rows (one read of a
+    /// Every phase it holds of `human`, by ball, with their rows (one read of a
     /// policy file gives them all); an error says why they cannot be read.
     fn phases(&self, human: u32) -> std::result::Result<HumanPhases, String>;
 }
@@ -31,7 +112,7 @@ pub trait SliceSource: Send + Sync {
 /// obstacles walk with headings, by (picture, heading) or per cell when its estimate's
 /// tests find they matter) whose (human, ball) slices are planned when first needed ([`SlicePlanner`] with `criterion` until `until`) and kept in a cache of at
 /// most about `budget` bytes, the least recently used dropped first. Planning is a
-/// function of the law, the settings and the slice alone, so a slice's Q rows are the
+/// function of the law, the settings and the slice alone, so a slice's rows are the
 /// same bits whichever thread plans it, in whatever order the slices are met, and
 /// whether it was planned before, dropped and planned again, or read from a policy
 /// file ([`SlicePolicy::insert`]).
@@ -59,6 +140,8 @@ pub struct SlicePolicy {
     /// The first error of the source: the phases it could not read were planned.
     damaged: Mutex<Option<String>>,
     planned: AtomicU64,
+    /// The full Q rows of the phase [`SlicePolicy::q_values`] last planned.
+    last_q: Mutex<Option<((u32, u32), Arc<Vec<[f32; 4]>>)>>,
     sweeps: AtomicU32,
     /// The bits of the largest last change of a phase planned (a non-negative `f64`,
     /// whose bits order as the numbers do).
@@ -75,7 +158,7 @@ struct Cache {
     bytes: u64,
     /// A human's held phase as planning needs it (its values and laws).
     held: HashMap<u32, Entry<Arc<HeldPlan>>>,
-    /// The Q rows of a phase, by (human, ball) (the ball [`House::held`] for the held
+    /// The rows of a phase, by (human, ball) (the ball [`House::held`] for the held
     /// phase).
     rows: HashMap<(u32, u32), Entry<SliceRows>>,
 }
@@ -150,6 +233,7 @@ impl SlicePolicy {
             source: None,
             damaged: Mutex::new(None),
             planned: AtomicU64::new(0),
+            last_q: Mutex::new(None),
             sweeps: AtomicU32::new(0),
             change: AtomicU64::new(0),
         })
@@ -163,13 +247,13 @@ impl SlicePolicy {
     }
 
     /// The least bytes a cache needs: the planning of one slice ([`SlicePlanner::bytes`])
-    /// and the Q rows of its two phases kept.
+    /// and the rows of its two phases kept.
     pub fn slice_bytes(house: &House) -> u64 {
         SlicePlanner::<PlanLaw>::bytes(house) + 2 * Self::rows_bytes(house)
     }
 
     fn rows_bytes(house: &House) -> u64 {
-        house.slice_states() as u64 * 16
+        PhaseRows::bytes(house.slice_states())
     }
 
     fn held_bytes(house: &House, held: &HeldPlan) -> u64 {
@@ -226,16 +310,40 @@ impl SlicePolicy {
         self.change.fetch_max(plan.change.max(0.0).to_bits(), Ordering::Relaxed);
     }
 
-    /// The greedy action in `p` (ties to the lowest id), planning its slice first if it
-    /// is not in the cache.
+    /// The greedy action in `p` (ties to the lowest id; `Up` where no step starts),
+    /// planning its slice first if it is not in the cache.
     #[inline]
     pub fn best_action(&self, p: Parts) -> Action {
-        best_lowest(&self.q_row(p))
+        self.rows(p.human, p.ball).best_action(self.house.slice_index(p))
     }
 
-    /// The Q values in `p`: 0 for a situation no step starts from.
-    pub fn q_row(&self, p: Parts) -> [f32; 4] {
-        self.rows(p.human, p.ball)[self.house.slice_index(p)]
+    /// The Q value of the greedy action in `p` (0 where no step starts).
+    pub fn value(&self, p: Parts) -> f32 {
+        self.rows(p.human, p.ball).value(self.house.slice_index(p))
+    }
+
+    /// The four Q values in `p` (0 for a situation no step starts from). The cache
+    /// keeps each phase's greedy actions and values only, so its full Q rows are
+    /// planned (the same bits as ever) and the last phase's kept for the next call.
+    pub fn q_values(&self, p: Parts) -> [f32; 4] {
+        let key = (p.human, p.ball);
+        let i = self.house.slice_index(p);
+        if let Some((k, q)) = &*self.last_q.lock().expect("the lock of the last Q rows")
+            && *k == key
+        {
+            return q[i];
+        }
+        let held = self.held(p.human);
+        let q = if p.ball == self.house.held() {
+            held.plan.q.clone()
+        } else {
+            let plan = SlicePlanner::new(&self.house, &self.law, self.criterion, self.until).fetch(&held, p.ball);
+            self.count(&plan);
+            plan.q
+        };
+        let row = q[i];
+        *self.last_q.lock().expect("the lock of the last Q rows") = Some((key, Arc::new(q)));
+        row
     }
 
     /// The Q rows of the phase of human `human` and ball `ball` ([`House::held`] for
@@ -253,12 +361,12 @@ impl SlicePolicy {
             }
             let held = self.held(human);
             if ball == self.house.held() {
-                return Arc::new(held.plan.q.clone());
+                return Arc::new(PhaseRows::from_q(&self.house, human, ball, &held.plan.q));
             }
             let plan = SlicePlanner::new(&self.house, &self.law, self.criterion, self.until).fetch(&held, ball);
             self.count(&plan);
             keep = Some(held);
-            Arc::new(plan.q)
+            Arc::new(PhaseRows::from_q(&self.house, human, ball, &plan.q))
         });
         let rows = Arc::clone(rows);
         if fresh {
@@ -276,7 +384,7 @@ impl SlicePolicy {
     /// The rows of the phase of `human` and `ball` read from the source, the human's
     /// other phases there put in the cache beside them; `None` where the source does
     /// not hold it, or cannot read it (then it is planned, to the same bits).
-    fn read_source(&self, human: u32, ball: u32) -> Option<Vec<[f32; 4]>> {
+    fn read_source(&self, human: u32, ball: u32) -> Option<PhaseRows> {
         let source = self.source.as_ref().filter(|s| s.holds(human, ball))?;
         let mut mine = None;
         let phases = source.phases(human).map_err(|e| {
@@ -298,16 +406,16 @@ impl SlicePolicy {
         self.damaged.lock().expect("the error's lock").clone()
     }
 
-    /// Whether the cache holds the Q rows of the phase of `human` and `ball`.
+    /// Whether the cache holds the rows of the phase of `human` and `ball`.
     pub fn has(&self, human: u32, ball: u32) -> bool {
         let cache = self.cache.lock().expect("the cache's lock");
         cache.rows.get(&(human, ball)).is_some_and(|(cell, _)| cell.get().is_some())
     }
 
-    /// Puts Q rows of the phase of `human` and `ball` in the cache (as read from a
+    /// Puts the rows of the phase of `human` and `ball` in the cache (as read from a
     /// policy file, which holds the rows this policy plans); `rows` must have
-    /// [`House::slice_states`] rows.
-    pub fn insert(&self, human: u32, ball: u32, rows: Vec<[f32; 4]>) {
+    /// [`House::slice_states`] states.
+    pub fn insert(&self, human: u32, ball: u32, rows: PhaseRows) {
         assert_eq!(rows.len(), self.house.slice_states(), "one row a state of the phase");
         let cell = self.entry_rows(human, ball);
         if cell.set(Arc::new(rows)).is_ok() {
@@ -315,7 +423,7 @@ impl SlicePolicy {
         }
     }
 
-    /// The phases in the cache now, by (human, ball), with their Q rows.
+    /// The phases in the cache now, by (human, ball), with their rows.
     pub fn cached(&self) -> Vec<((u32, u32), SliceRows)> {
         let cache = self.cache.lock().expect("the cache's lock");
         let mut out: Vec<_> =
@@ -438,24 +546,35 @@ mod tests {
         // again after it was dropped, to the same bits.
         let tight = policy(&house, SlicePolicy::slice_bytes(&house));
         let pool = rayon::ThreadPoolBuilder::new().num_threads(3).build().unwrap();
-        let again: Vec<Vec<[f32; 4]>> = pool.install(|| {
+        let again: Vec<PhaseRows> = pool.install(|| {
             use rayon::prelude::*;
             // The rows copied out, so that the cache may drop them.
             all.par_iter()
                 .rev()
-                .map(|&(h, b)| tight.rows(h, b).to_vec())
+                .map(|&(h, b)| (*tight.rows(h, b)).clone())
                 .collect::<Vec<_>>()
                 .into_iter()
                 .rev()
                 .collect()
         });
-        assert_eq!(first.iter().map(|rows| rows.to_vec()).collect::<Vec<_>>(), again);
+        assert_eq!(first.iter().map(|rows| (**rows).clone()).collect::<Vec<_>>(), again);
         assert!(tight.cached().len() < all.len() / 4, "the tight cache dropped slices: {}", tight.cached().len());
         // Each phase is the slice planner's.
         let planner = SlicePlanner::new(&house, one.law(), one.criterion(), one.until());
         let held = planner.held(3);
-        assert_eq!(*one.rows(3, 7), planner.fetch(&held, 7).q);
-        assert_eq!(*one.rows(3, house.held()), held.plan.q);
+        let fetch = planner.fetch(&held, 7).q;
+        assert_eq!(*one.rows(3, 7), PhaseRows::from_q(&house, 3, 7, &fetch));
+        assert_eq!(*one.rows(3, house.held()), PhaseRows::from_q(&house, 3, house.held(), &held.plan.q));
+        // Its full Q rows are the planner's too, each greedy action's value the row's.
+        let free = house.free_cells().len();
+        for (i, q) in fetch.iter().enumerate() {
+            let p = Parts { robot: (i % free) as u32, obstacle: (i / free) as u64, human: 3, ball: 7 };
+            assert_eq!(tight.q_values(p), *q, "state {i}");
+            if house.is_live(p) {
+                assert_eq!(one.best_action(p), best_lowest(q));
+                assert_eq!(one.value(p), q[usize::from(best_lowest(q).id())]);
+            }
+        }
     }
 
     #[test]
@@ -469,7 +588,13 @@ mod tests {
         let mut rows = vec![[0.0f32; 4]; house.state_count()];
         for (h, b) in phases(&house) {
             let start = house.slice_start(h, b) as usize;
-            rows[start..start + house.slice_states()].copy_from_slice(&whole.rows(h, b));
+            // Each greedy action as a row whose argmax it is.
+            let phase = whole.rows(h, b);
+            for i in 0..house.slice_states() {
+                if phase.actions()[i] != PhaseRows::NO_STEP {
+                    rows[start + i][usize::from(phase.best_action(i).id())] = 1.0;
+                }
+            }
         }
         let q = QTable::from_rows(rows, 0..house.state_count() as State);
         assert_eq!(grouped, query.run(&house, &Controller::Greedy(&q)));

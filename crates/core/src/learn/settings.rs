@@ -287,6 +287,19 @@ impl Default for TrainConfig {
 }
 
 impl TrainConfig {
+    /// The largest size a Q value of this training can have: the largest ending reward
+    /// in size, and the step reward's over the longest discounted sum of steps
+    /// (`1 / (1 - gamma)`, or `max_steps` undiscounted), with a margin of 1e-5 of it for
+    /// the rounding of `f32` sums. A value beyond it in a policy file is damage.
+    pub fn value_bound(&self) -> f64 {
+        let r = &self.rewards;
+        let ends = [r.success, r.collision, r.empty_handed].into_iter().map(|v| f64::from(v).abs()).fold(0.0, f64::max);
+        let gamma = f64::from(self.gamma);
+        let horizon = if gamma < 1.0 { 1.0 / (1.0 - gamma) } else { f64::from(self.max_steps) };
+        let bound = ends + f64::from(r.step).abs() * horizon;
+        bound * (1.0 + 1e-5)
+    }
+
     /// Checks every value, naming the first one out of range.
     pub fn check(&self, house: &House) -> Result<()> {
         let bad = |what: String| Err(Error::Config(what));
