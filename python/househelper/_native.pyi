@@ -333,7 +333,9 @@ class Policy:
         headings: Sequence[str | int | None] | None = None,
     ) -> tuple[float, float, float, float]:
         """The four Q values ``(up, down, left, right)`` of a situation, checked as in
-        ``best_action`` (``headings=`` too)."""
+        ``best_action`` (``headings=`` too). A policy planned on demand keeps each
+        phase's greedy actions and values only: its situation's phase is planned for its
+        Q values (the same bits as ever; the last phase's are kept for the next call)."""
     def policy_map(
         self,
         obstacle: CellLike | None = None,
@@ -443,6 +445,11 @@ class Policy:
         """Whether the policy is planned on demand: each (human, ball) slice planned by
         the first lookup that needs it (about a second for the largest houses), the
         later ones reading the cache, which holds at most ``max_memory`` bytes."""
+    @property
+    def damage(self) -> str | None:
+        """For a policy planned on demand, what was wrong with the first phase its file
+        held that could not be read (a value out of range, a lost row, ...): that phase
+        was planned again, to the bits it should have held. ``None`` when none was."""
     @property
     def slices_planned(self) -> int:
         """Phases of (human, ball) slices this policy planned (a slice is its fetch phase
@@ -793,13 +800,14 @@ def plan_slices(
     max_memory: int | None = None,
 ) -> dict[str, Any]:
     """Plans the (human, ball) slices of the policy planned on demand at ``path`` that it
-    does not hold yet and writes the file again with them, atomically, as ``househelper
-    plan`` does: the slices of ``humans`` x ``balls`` (cells; ``None`` for every human
+    does not hold yet and commits each into the file as soon as it is planned, as
+    ``househelper plan`` does (planners side by side on one file lose nothing and plan
+    no phase twice; a read-only file is refused before anything is planned): the slices of ``humans`` x ``balls`` (cells; ``None`` for every human
     or every ball of each human), or the index pairs ``slices`` (``slices_of``'s), of
     run ``run`` (the default run with ``None``), in a cache of at most ``max_memory``
     bytes (default: half of this machine's memory). Works without the GIL. Returns the
     dict of ``househelper plan --json``: ``file``, ``run``, ``slices``,
-    ``phases_added``, ``phases_present``, ``phases``, ``rows``.
+    ``phases_added``, ``phases_present``, ``phases_planned``, ``phases``, ``rows``.
     ``distributed.plan_slices`` plans them in Ray tasks."""
 
 def add_slices(
@@ -810,11 +818,12 @@ def add_slices(
 ) -> dict[str, Any]:
     """Adds to the policy planned on demand at ``path`` the slices of run ``run`` (the
     default run with ``None``) that the files ``sources`` hold and it does not: copies
-    of it in which other processes planned slices. The file written is the one
-    ``plan_slices`` of the same slices writes (its ``created_at`` aside). A source that
-    is not a copy of the same policy is refused (``ValueError`` naming it), and nothing
-    is written. Returns the dict of ``plan_slices`` (its ``slices`` 0, its
-    ``phases_present`` the sources' phases the file held already)."""
+    of it in which other processes planned slices, each human's phases committed in one
+    transaction. The file then holds the rows ``plan_slices`` of the same slices gives.
+    A source that is not a copy of the same policy is refused (``ValueError`` naming
+    it), and nothing is written. Returns the dict of ``plan_slices`` (its ``slices`` and
+    ``phases_planned`` 0, its ``phases_present`` the sources' phases the file held
+    already)."""
 
 def training_bytes(
     house: House | str | os.PathLike[str] | None = None,

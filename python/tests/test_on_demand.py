@@ -7,6 +7,7 @@ lookup with the obstacle's heading answering as the file's ``policy`` view."""
 
 from __future__ import annotations
 
+import itertools
 import os
 import shutil
 import sqlite3
@@ -30,13 +31,14 @@ def trained(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 def _without(policy: Path, copy: Path, where: str) -> Path:
-    """A copy of the policy file ``policy`` without the slices' phases whose rows match
-    the SQL condition ``where`` (``"1"``: every one), its count of rows kept true."""
+    """A copy of the policy file ``policy`` without the phases (tables ``phases`` and
+    ``slices``) that match the SQL condition ``where`` (``"1"``: every one), its count of
+    rows kept true."""
     shutil.copy(policy, copy)
     with sqlite3.connect(copy) as db:
-        for table in ("q_values", "slices"):
+        for table in ("phases", "slices"):
             db.execute(f"DELETE FROM {table} WHERE {where}")
-        db.execute("UPDATE runs SET visited_states = (SELECT count(*) FROM q_values)")
+        db.execute("UPDATE runs SET visited_states = (SELECT coalesce(sum(rows), 0) FROM slices)")
     return copy
 
 
@@ -49,16 +51,21 @@ def test_a_lookup_in_a_missing_slice_plans_it_once_and_answers_as_the_file_did(
     before = full.best_action(**situation)
     values = full.q_values(**situation)
     # The same file without the slice of human (2, 1) and ball (3, 0).
-    cut = _without(trained, tmp_path / "cut.sqlite", "human_x = 2 AND human_y = 1 AND ball_x IS 3 AND ball_y IS 0")
+    cut = _without(trained, tmp_path / "cut.sqlite", "human_x = 2 AND human_y = 1 AND holding = 0 AND ball_key = 3")
     policy = hh.Policy.load(cut)
     assert policy.slices_planned == 0
     assert policy.best_action(**situation) == before
     # Its fetch phase, and its human's held phase again: the file holds that phase's Q
     # rows, and planning the fetch phase reads its values.
     assert policy.slices_planned == 2
+    # The cache keeps each phase's greedy actions and values: the Q values plan the
+    # phase's full rows (the same bits), kept for the next call.
     assert policy.q_values(**situation) == values
+    assert policy.slices_planned == 3
+    assert policy.q_values(**{**situation, "robot": (1, 0)}) == full.q_values(**{**situation, "robot": (1, 0)})
     assert policy.best_action(**{**situation, "robot": (1, 0)}) == full.best_action(**{**situation, "robot": (1, 0)})
-    assert policy.slices_planned == 2, "a lookup"
+    assert policy.slices_planned == 3, "lookups"
+    assert policy.damage is None
     with pytest.raises(ValueError, match="planned on demand"):
         policy.q_table()
 
@@ -74,7 +81,9 @@ def _rows(path: Path) -> list[tuple[str, tuple[object, ...]]]:
     """Every row of every table of a policy file, the time it was written aside."""
     with sqlite3.connect(path) as db:
         tables = [t for (t,) in db.execute("SELECT name FROM sqlite_master WHERE type = 'table' ORDER BY name")]
-        return [(t, row) for t in tables for row in db.execute(f"SELECT * FROM {t}") if "created_at" not in row]
+        # Table `phases` keeps its rows in the order they were written.
+        return [(t, row) for t in tables for row in sorted(db.execute(f"SELECT * FROM {t}"), key=repr)
+                if "created_at" not in row]  # fmt: skip
 
 
 def test_slices_planned_from_python_are_the_command_lines_and_copies_add_up(trained: Path, tmp_path: Path) -> None:
@@ -166,18 +175,24 @@ def test_a_house_with_headings_planned_on_demand_answers_as_its_sql_view_and_the
         ran = subprocess.run([cli, "plan", str(tmp_path / "cli.sqlite"), "--all"], capture_output=True, text=True)
         assert ran.returncode == 0, ran.stderr
         assert _rows(tmp_path / "cli.sqlite") == _rows(planned)
-    # The policy view keys each row by the obstacle's heading; a policy loaded from the
-    # file without slices plans each slice once and answers every row as the view does.
+    # `meta.action_sql` answers each situation by the obstacle's heading too; a policy
+    # loaded from the file without slices plans each slice once and answers every
+    # situation as the query does.
     names = {-1: None, 0: "up", 1: "down", 2: "left", 3: "right"}
-    with sqlite3.connect(planned) as db:
-        view = db.execute(
-            "SELECT robot_x, robot_y, obstacle_x, obstacle_y, obstacle_heading, human_x, human_y, ball_x, ball_y, "
-            "action FROM policy"
-        ).fetchall()
-    assert {row[4] for row in view} == set(names) and len(view) == done["rows"]
+    cells = [(x, y) for y in range(2) for x in range(4)]
     policy = hh.Policy.load(empty)
-    for rx, ry, ox, oy, heading, hx, hy, bx, by, action in view:
-        ball = None if bx is None else (bx, by)
-        got = policy.best_action((rx, ry), (ox, oy), (hx, hy), ball, headings=[names[heading]])
-        assert int(got) == action, (rx, ry, ox, oy, heading, hx, hy, bx, by)
+    answered = 0
+    with sqlite3.connect(planned) as db:
+        (sql,) = db.execute("SELECT value FROM meta WHERE key = 'action_sql'").fetchone()
+        for r, o, h, heading, ball in itertools.product(cells, cells, cells, names, [*cells, None]):
+            values = {"robot_x": r[0], "robot_y": r[1], "obstacle_x": o[0], "obstacle_y": o[1],
+                      "obstacle_heading": heading, "human_x": h[0], "human_y": h[1],
+                      "ball_x": None if ball is None else ball[0], "ball_y": None if ball is None else ball[1]}  # fmt: skip
+            row = db.execute(sql, values).fetchone()
+            if row is None or row[0] is None:
+                continue
+            got = policy.best_action(r, o, h, ball, headings=[names[heading]])
+            assert int(got) == row[0] and got.name.lower() == row[1], (r, o, h, heading, ball)
+            answered += 1
+    assert answered == done["rows"]
     assert policy.slices_planned == 8 * 7 + 8, "each phase planned once"

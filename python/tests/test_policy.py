@@ -227,8 +227,8 @@ def test_load_errors(tmp_path: Path, policy_path: Path) -> None:
     newer = tmp_path / "newer.sqlite"
     newer.write_bytes(policy_path.read_bytes())
     with sqlite3.connect(newer) as db:
-        db.execute("UPDATE meta SET value = '7' WHERE key = 'schema_version'")
-    with pytest.raises(hh.PolicyFileError, match="schema version 7; this househelper reads versions 5 to 6.*upgrade"):
+        db.execute("UPDATE meta SET value = '8' WHERE key = 'schema_version'")
+    with pytest.raises(hh.PolicyFileError, match="schema version 8; this househelper reads versions 5 to 7.*upgrade"):
         hh.Policy.load(newer)
     with pytest.raises(hh.UnknownRunError, match="policy file has no run 5; its runs are 0, 1") as e:
         hh.Policy.load(policy_path, run=5)

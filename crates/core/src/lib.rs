@@ -32,7 +32,7 @@ mod world;
 
 pub use dp::optimum::{Solution, Solver};
 pub use dp::policy_evaluation::{ExactEvaluation, Rates, exact_bytes, exact_evaluate};
-pub use dp::slice_cache::{HumanPhases, PhaseRows, SlicePolicy, SliceRows, SliceSource};
+pub use dp::slice_cache::{HumanPhases, PhaseRows, Reading, SlicePolicy, SliceRows, SliceSource};
 pub use dp::slice_plan::{HeldPlan, PhasePlan, SlicePlanner};
 pub use dp::slices::{HeldPhase, SampledOptimum, SliceSolver, UniformOptimum};
 pub use dp::value_iteration::{Criterion, PlanQuery, Planned, SWEEP_REPORT_EVERY, Sweeping, Until};

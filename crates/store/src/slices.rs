@@ -363,6 +363,13 @@ mod tests {
         let bad_law = broken("bad-law.sqlite", "UPDATE model_counts SET up = 3 WHERE picture = 0;");
         let err = PolicyFile::open(&bad_law).unwrap().slice_policy(0, u64::MAX).unwrap_err().to_string();
         assert!(err.contains("a move to a closed side"), "{err}");
+        // A policy planned on demand of version 6 kept a row a state: refused, saying what to do.
+        let old = broken("old.sqlite", "UPDATE meta SET value = '6' WHERE key = 'schema_version';");
+        let err = PolicyFile::open(&old).unwrap_err().to_string();
+        assert!(err.contains("has schema version 6; this househelper reads versions 5 to 7"), "{err}");
+        assert!(
+            err.contains("but a policy planned on demand only from version 7 on") && err.contains("train it again")
+        );
         let no_rule = broken("no-rule.sqlite", "DELETE FROM meta WHERE key = 'plan_tolerance';");
         let err = PolicyFile::open(&no_rule).unwrap_err().to_string();
         assert!(err.contains("`meta.plan_tolerance` is missing"), "{err}");

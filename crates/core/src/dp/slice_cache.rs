@@ -161,6 +161,48 @@ struct Cache {
     /// The rows of a phase, by (human, ball) (the ball [`House::held`] for the held
     /// phase).
     rows: HashMap<(u32, u32), Entry<SliceRows>>,
+    /// The held plans and rows [`Reading`]s keep, with their numbers of readers: never
+    /// dropped while they have one.
+    pinned_held: HashMap<u32, u32>,
+    pinned_rows: HashMap<(u32, u32), u32>,
+}
+
+/// A phase kept in the cache while it is read ([`SlicePolicy::reading`]): its rows,
+/// its human's held rows and the held plan its human's next fetch phase is planned
+/// against, none dropped until the last reading of them ends.
+pub struct Reading<'a> {
+    policy: &'a SlicePolicy,
+    human: u32,
+    ball: u32,
+}
+
+impl Reading<'_> {
+    /// The phases it keeps: its own and its human's held one.
+    fn keys(&self) -> [(u32, u32); 2] {
+        [(self.human, self.ball), (self.human, self.policy.house.held())]
+    }
+}
+
+impl Drop for Reading<'_> {
+    fn drop(&mut self) {
+        let mut cache = self.policy.cache.lock().expect("the cache's lock");
+        let less = |n: &mut u32| {
+            *n -= 1;
+            *n > 0
+        };
+        if let Some(n) = cache.pinned_held.get_mut(&self.human)
+            && !less(n)
+        {
+            cache.pinned_held.remove(&self.human);
+        }
+        for key in self.keys() {
+            if let Some(n) = cache.pinned_rows.get_mut(&key)
+                && !less(n)
+            {
+                cache.pinned_rows.remove(&key);
+            }
+        }
+    }
 }
 
 impl std::fmt::Debug for SlicePolicy {
@@ -400,6 +442,21 @@ impl SlicePolicy {
         mine
     }
 
+    /// Keeps the phase of `human` and `ball` in the cache while the [`Reading`] lives
+    /// (with its human's held phase and held plan), whatever else the cache takes in:
+    /// a reader of one phase after another (an evaluation, by human then ball) plans
+    /// each once on any number of threads. The cache may pass its bound by the phases
+    /// being read.
+    pub fn reading(&self, human: u32, ball: u32) -> Reading<'_> {
+        let reading = Reading { policy: self, human, ball };
+        let mut cache = self.cache.lock().expect("the cache's lock");
+        *cache.pinned_held.entry(human).or_default() += 1;
+        for key in reading.keys() {
+            *cache.pinned_rows.entry(key).or_default() += 1;
+        }
+        reading
+    }
+
     /// The first error of the source, if a phase it holds could not be read (that phase
     /// was planned instead, to the bits it should have held).
     pub fn source_error(&self) -> Option<String> {
@@ -491,13 +548,21 @@ impl SlicePolicy {
             let oldest_rows = cache
                 .rows
                 .iter()
-                .filter(|(key, e)| e.0.get().is_some_and(|r| Arc::strong_count(r) == 1) && Some(**key) != rows)
+                .filter(|(key, e)| {
+                    e.0.get().is_some_and(|r| Arc::strong_count(r) == 1)
+                        && Some(**key) != rows
+                        && !cache.pinned_rows.contains_key(key)
+                })
                 .min_by_key(|e| e.1.1)
                 .map(|(key, e)| (*key, e.1));
             let oldest_held = cache
                 .held
                 .iter()
-                .filter(|(h, e)| e.0.get().is_some_and(|p| Arc::strong_count(p) == 1) && Some(**h) != held)
+                .filter(|(h, e)| {
+                    e.0.get().is_some_and(|p| Arc::strong_count(p) == 1)
+                        && Some(**h) != held
+                        && !cache.pinned_held.contains_key(h)
+                })
                 .min_by_key(|e| e.1.1)
                 .map(|(h, e)| (*h, e.1));
             match (oldest_rows, oldest_held) {
@@ -607,14 +672,20 @@ mod tests {
             .collect();
         met.sort_unstable();
         met.dedup();
-        // On one thread: with two, a human's held phase may be evicted by the other
-        // thread's slices and planned again (146 phases planned for 144 met, seen once
-        // under load; the same bits, as the assertions above check on every thread).
-        let fresh = policy(&house, 4 * SlicePolicy::slice_bytes(&house));
-        let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
-        one.install(|| EvalQuery { episodes: 3000, ..EvalQuery::default() }.run_on_demand(&house, &fresh));
+        // On any number of threads: the phases being read are kept (`SlicePolicy::reading`),
+        // so no thread's slices push another's held plan out before it is done.
         let humans = met.iter().filter(|p| p.1 == house.held()).count() as u64;
-        assert_eq!(fresh.planned(), met.len() as u64, "{humans} held phases among them");
+        for threads in [1, 2, 4] {
+            // A cache of one slice: every thread's phases push the others' out.
+            let fresh = policy(&house, SlicePolicy::slice_bytes(&house));
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            let again =
+                pool.install(|| EvalQuery { episodes: 3000, ..EvalQuery::default() }.run_on_demand(&house, &fresh));
+            assert_eq!(again.ends, grouped.ends, "{threads} threads");
+            assert_eq!(fresh.planned(), met.len() as u64, "{threads} threads, {humans} held phases among them");
+            let reading = fresh.cache.lock().unwrap();
+            assert!(reading.pinned_held.is_empty() && reading.pinned_rows.is_empty(), "every reading ended");
+        }
     }
 
     #[test]

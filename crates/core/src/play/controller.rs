@@ -147,13 +147,13 @@ impl Controller<'_> {
         }
     }
 
-    /// Whether this is a policy planned on demand (seen through a view or not), whose
+    /// The policy planned on demand this is (seen through a view or not), whose
     /// sampled episodes are played grouped by human.
-    pub(crate) fn is_on_demand(&self) -> bool {
+    pub(crate) fn on_demand(&self) -> Option<&SlicePolicy> {
         match self {
-            Controller::OnDemand(_) => true,
-            Controller::Seen(policy, _) => policy.is_on_demand(),
-            _ => false,
+            Controller::OnDemand(policy) => Some(policy),
+            Controller::Seen(policy, _) => policy.on_demand(),
+            _ => None,
         }
     }
 

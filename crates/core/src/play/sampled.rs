@@ -221,8 +221,8 @@ impl EvalQuery<'_> {
             e.unvisited_steps += player.unvisited();
             e.unvisited_episodes += u64::from(player.unvisited() > 0);
         };
-        if controller.is_on_demand() {
-            self.by_human(house, play)
+        if let Some(policy) = controller.on_demand() {
+            self.by_human(house, Some(policy), play)
         } else {
             // A planner's episodes cost milliseconds a step: small tasks keep every
             // thread busy (the counts are sums, the same in any grouping).
@@ -239,7 +239,7 @@ impl EvalQuery<'_> {
         // The policy's slices are of its index (SPEC §10: a goal house's without
         // destinations), each decision read through the view.
         let view = house.policy_view();
-        self.by_human(house, |rng, p, e| {
+        self.by_human(house, Some(policy), |rng, p, e| {
             let mut agent = Policy(|_: &mut RunRng, _, p| policy.best_action(view.parts(p)));
             e.record(house.play(p, max_steps, rng, &mut agent));
         })
@@ -247,8 +247,10 @@ impl EvalQuery<'_> {
 
     /// Plays the episodes of [`EvalQuery::chunked`] (the same starts and generators)
     /// grouped by human, one task a human, each human's episodes by ball, then by
-    /// number: every count is a sum, so the same as in episode order.
-    fn by_human<P>(&self, house: &House, play: P) -> Evaluation
+    /// number: every count is a sum, so the same as in episode order. With `policy`,
+    /// the phase each ball's episodes read is kept in its cache while they run
+    /// ([`SlicePolicy::reading`]), so that no other task's slices push it out.
+    fn by_human<P>(&self, house: &House, policy: Option<&SlicePolicy>, play: P) -> Evaluation
     where
         P: Fn(&mut RunRng, Parts, &mut Evaluation) + Sync,
     {
@@ -270,7 +272,15 @@ impl EvalQuery<'_> {
             .with_max_len(1)
             .map(|group| {
                 let mut e = Evaluation::default();
-                for &(_, _, episode) in *group {
+                let view = house.policy_view();
+                let mut reading: Option<(u32, crate::Reading<'_>)> = None;
+                for &(human, ball, episode) in *group {
+                    if let Some(policy) = policy
+                        && reading.as_ref().is_none_or(|r| r.0 != ball)
+                    {
+                        let p = view.parts(Parts { robot: 0, obstacle: 0, human, ball });
+                        reading = Some((ball, policy.reading(p.human, p.ball)));
+                    }
                     let mut rng = eval_rng(seed, episode);
                     let p = start.sample(house, &mut rng);
                     play(&mut rng, p, &mut e);
