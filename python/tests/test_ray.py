@@ -451,7 +451,9 @@ def test_slices_planned_in_ray_tasks_make_the_one_process_file(local_ray: None, 
     def rows(p: Path) -> list[tuple[str, tuple[Any, ...]]]:
         with sqlite3.connect(p) as db:
             tables = [t for (t,) in db.execute("SELECT name FROM sqlite_master WHERE type = 'table' ORDER BY name")]
-            return [(t, r) for t in tables for r in db.execute(f"SELECT * FROM {t}") if "created_at" not in r]
+            # Table `phases` keeps its rows in the order they were committed.
+            return [(t, r) for t in tables for r in sorted(db.execute(f"SELECT * FROM {t}"), key=repr)
+                    if "created_at" not in r]  # fmt: skip
 
     assert rows(path) == rows(one), "the file one process writes"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["on-demand.sqlite", "one.sqlite"], "no copy left"
