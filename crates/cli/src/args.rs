@@ -159,6 +159,14 @@ pub struct SolveArgs {
     pub max_memory: Option<u64>,
 }
 
+impl EvalSettings {
+    /// The episodes to sample on `house`: `--episodes`, or the default for a policy of
+    /// it, planned on demand when `on_demand` ([`househelper_core::default_eval_episodes`]).
+    pub(crate) fn episodes_for(&self, house: &househelper_core::House, on_demand: bool) -> u64 {
+        self.episodes.unwrap_or_else(|| househelper_core::default_eval_episodes(house, on_demand))
+    }
+}
+
 /// What to evaluate and how: shared by `eval` and `compare`.
 #[derive(Debug, Args)]
 pub struct EvalSettings {
@@ -171,9 +179,11 @@ pub struct EvalSettings {
     /// chain, seeing what it was made to see; another map is refused.
     #[arg(long, value_name = "FILE")]
     pub layout: Option<PathBuf>,
-    /// Sampled episodes per evaluation: 1e5, 100000 and 100_000 all work.
-    #[arg(long, allow_negative_numbers = true, default_value_t = TrainSpec::DEFAULT.eval_episodes, value_parser = count(limits::EVAL_EPISODES))]
-    pub episodes: u64,
+    /// Sampled episodes per evaluation: 1e5, 100000 and 100_000 all work [default:
+    /// 100000; for a policy planned on demand, as many as plan about 1.2e9
+    /// state-obstacle units, from 100 up: `layout --plan` gives the number].
+    #[arg(long, allow_negative_numbers = true, value_parser = count(limits::EVAL_EPISODES))]
+    pub episodes: Option<u64>,
     /// Seed of the sampled episodes [default: the fixed evaluation seed of `train`].
     #[arg(long, allow_negative_numbers = true, value_parser = count(limits::SEED))]
     pub seed: Option<u64>,
@@ -411,9 +421,11 @@ pub struct TrainArgs {
     /// Episodes per block of statistics (the learning curves).
     #[arg(long, allow_negative_numbers = true, default_value_t = Settings::DEFAULT.block, value_parser = count_u32(limits::BLOCK))]
     pub block: u32,
-    /// Greedy evaluation episodes per run at the end (fixed evaluation seed).
-    #[arg(long, allow_negative_numbers = true, default_value_t = TrainSpec::DEFAULT.eval_episodes, value_parser = count(limits::EVAL_EPISODES))]
-    pub eval_episodes: u64,
+    /// Greedy evaluation episodes per run at the end (fixed evaluation seed) [default:
+    /// 100000; for a policy planned on demand, as many as plan about 1.2e9 state-obstacle
+    /// units, from 100 up: `layout --plan` gives the number].
+    #[arg(long, allow_negative_numbers = true, value_parser = count(limits::EVAL_EPISODES))]
+    pub eval_episodes: Option<u64>,
     /// The policy file to write [default: policy.sqlite; with --resume, the resumed
     /// file].
     #[arg(long, value_name = "FILE")]
@@ -646,7 +658,7 @@ impl TrainArgs {
             house,
             settings: Settings::NAMES.iter().any(|id| given(id)).then(|| self.settings()),
             threads: self.threads,
-            eval_episodes: Some(self.eval_episodes),
+            eval_episodes: self.eval_episodes,
             max_memory: self.max_memory,
             humans,
             resume: self.resume.clone(),

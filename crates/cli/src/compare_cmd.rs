@@ -72,6 +72,9 @@ pub(crate) fn run(args: &CompareArgs) -> anyhow::Result<()> {
             bound.insert(start.name().to_owned(), b.into());
         }
     }
+    // One number of episodes for every row (the same starts): the default of the
+    // learned policy when it is planned on demand.
+    let episodes = settings.episodes_for(&house, controllers.iter().any(|c| c.on_demand().is_some()));
     let mut rows = Vec::new();
     for controller in &controllers {
         let exact = if planner_exact_fits(&house, controller, max_steps) {
@@ -82,7 +85,7 @@ pub(crate) fn run(args: &CompareArgs) -> anyhow::Result<()> {
         };
         let clock = Instant::now();
         for &start in &starts {
-            let e = sample(&house, controller, start, max_steps, settings, None).evaluation;
+            let e = sample(&house, controller, start, (max_steps, episodes), settings, None).evaluation;
             rows.push(row(&e, controller.name(), start, exact.as_ref().map(|(x, _)| rates_for(x, start).success)));
         }
         if let Some((exact, seconds)) = &exact {
@@ -95,13 +98,13 @@ pub(crate) fn run(args: &CompareArgs) -> anyhow::Result<()> {
         }
     }
     if !goal {
-        rows.extend(optimum_rows(&house, &starts, max_steps, settings, limit)?);
+        rows.extend(optimum_rows(&house, &starts, (max_steps, episodes), settings, limit)?);
     }
     let out = json!({
         "file": learned.as_ref().map(|l| l.path.display().to_string()),
         "run": learned.as_ref().map(|l| l.run_id),
         "max_steps": max_steps,
-        "episodes": settings.episodes,
+        "episodes": episodes,
         "seed": settings.seed.unwrap_or(househelper_core::EVAL_SEED),
         "rows": rows,
     });
@@ -132,7 +135,7 @@ fn row(e: &Evaluation, policy: &str, start: StartDistribution, exact_success: Op
 fn optimum_rows(
     house: &House,
     starts: &[StartDistribution],
-    max_steps: u32,
+    (max_steps, episodes): (u32, u64),
     settings: &crate::args::EvalSettings,
     limit: u64,
 ) -> anyhow::Result<Vec<Value>> {
@@ -153,7 +156,7 @@ fn optimum_rows(
     for (&start, &exact) in starts.iter().zip(&exact) {
         rows.push(match &sampled {
             Some(optimal) => {
-                let e = sample(house, optimal, start, max_steps, settings, None).evaluation;
+                let e = sample(house, optimal, start, (max_steps, episodes), settings, None).evaluation;
                 row(&e, name, start, Some(exact))
             }
             None => json!({ "policy": name, "start": start.name(), "exact_success": exact }),

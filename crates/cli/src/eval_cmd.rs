@@ -191,19 +191,19 @@ pub(crate) struct Sampled {
     pub(crate) seconds: f64,
 }
 
-/// Plays the episodes of `settings` with `controller` (those whose start has one of
-/// `humans`, when given).
+/// Plays `episodes` episodes of the seed of `settings` with `controller` (those whose
+/// start has one of `humans`, when given).
 pub(crate) fn sample(
     house: &House,
     controller: &Controller<'_>,
     start: StartDistribution,
-    max_steps: u32,
+    (max_steps, episodes): (u32, u64),
     settings: &EvalSettings,
     humans: Option<&Humans>,
 ) -> Sampled {
     let clock = Instant::now();
     let seed = settings.seed.unwrap_or(EVAL_SEED);
-    let query = EvalQuery { episodes: settings.episodes, seed, start, max_steps, humans };
+    let query = EvalQuery { episodes, seed, start, max_steps, humans };
     Sampled { evaluation: query.run(house, controller), seconds: clock.elapsed().as_secs_f64() }
 }
 
@@ -387,7 +387,8 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
         // Refused before the sampling, which would be wasted.
         check_memory("the exact evaluation's layers", exact_bytes(&house, max_steps), &house, limit)?;
     }
-    let sampled = sample(&house, &controller, start, max_steps, settings, humans);
+    let episodes = settings.episodes_for(&house, controller.on_demand().is_some());
+    let sampled = sample(&house, &controller, start, (max_steps, episodes), settings, humans);
     let exact = (!no_exact).then(|| exact(&house, &controller, max_steps, limit)).transpose()?;
     // On a goal house, beside a learned policy's exact figure: the full-information
     // optimum, an upper bound for it (SPEC §10).

@@ -93,6 +93,15 @@ fn table_lines(house: &House, limit: u64) -> String {
             HouseWalk::Goal(_) => " with their headings and destinations",
         },
     ));
+    // What a policy planned on demand costs: five bytes a state of a phase, in memory
+    // and on disk, and the evaluation that plans a bounded amount by default.
+    let phase = househelper_core::PhaseRows::bytes(house.slice_states());
+    out.push(format!(
+        "a policy planned on demand: {} a phase in its cache and its file; its default evaluation plays {} \
+         episodes (`train`'s --eval-episodes, `eval`'s --episodes)\n",
+        bytes_text(phase),
+        thousands(househelper_core::default_eval_episodes(house, true)),
+    ));
     let longest = house.longest_fetch();
     out.push(format!(
         "a horizon that fits: {} steps (twice its longest fetch-and-deliver of {longest} moves, at least {}), the \

@@ -1,9 +1,12 @@
 //! `househelper plan`: (human, ball) slices of a policy planned on demand planned and
 //! added to its file.
 
+use std::io::IsTerminal as _;
+
 use anyhow::{Context as _, bail};
-use househelper_core::House;
-use househelper_store::{PolicyFile, plan_slices};
+use househelper_core::{House, bytes_text, thousands};
+use househelper_store::{PlanProgress, PolicyFile, plan_slices_watched};
+use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::json;
 
 use crate::args::PlanArgs;
@@ -23,8 +26,37 @@ pub(crate) fn run(args: &PlanArgs) -> anyhow::Result<()> {
     let slices = slices_of(&house, args)?;
     let limit = crate::memory_limit(args.max_memory);
     let clock = std::time::Instant::now();
-    let done = plan_slices(path, args.run, &slices, limit)
+    let bar: std::sync::OnceLock<Option<ProgressBar>> = std::sync::OnceLock::new();
+    let watch = |p: PlanProgress| {
+        let bar = bar.get_or_init(|| {
+            // What it will do, before it starts.
+            eprintln!(
+                "{}: {} slice(s) asked, {} phase(s) to plan of {} states, {} each in the file ({} in all); each is \
+                 committed as it is planned (a kill keeps those)",
+                path.display(),
+                thousands(slices.len() as u64),
+                thousands(p.missing),
+                thousands(p.phase_states),
+                bytes_text(p.phase_bytes),
+                bytes_text(p.missing * p.phase_bytes),
+            );
+            (p.missing > 0 && std::io::stderr().is_terminal()).then(|| {
+                let bar = ProgressBar::new(p.missing);
+                let style = ProgressStyle::with_template("{elapsed_precise} [{bar:24}] {pos}/{len} phases, ETA {eta}")
+                    .expect("a valid template");
+                bar.set_style(style.progress_chars("=> "));
+                bar
+            })
+        });
+        if let Some(bar) = bar {
+            bar.set_position(p.added);
+        }
+    };
+    let done = plan_slices_watched(path, args.run, &slices, limit, &watch)
         .with_context(|| format!("cannot plan slices of `{}`", path.display()))?;
+    if let Some(Some(bar)) = bar.get() {
+        bar.finish_and_clear();
+    }
     let seconds = clock.elapsed().as_secs_f64();
     if args.json {
         let out = json!({

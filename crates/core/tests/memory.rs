@@ -54,4 +54,29 @@ fn the_memory_formulas_are_what_is_allocated() {
         "plan: {planned} bytes allocated at the peak for {states} states, the formula says {}",
         plan_bytes(&house)
     );
+    a_slice_cache_holds_its_bound_at_the_peak();
+}
+
+/// The slice cache's bound holds at the heap's peak: an evaluation of a policy planned on
+/// demand (which plans every slice its episodes meet, planning a slice costing more than
+/// the cache keeps) never takes more than the budget it was given and the phase it reads.
+fn a_slice_cache_holds_its_bound_at_the_peak() {
+    let house = House::from_toml("width = 5\nheight = 3\n[obstacles]\ncount = 2\n").unwrap();
+    let law = househelper_core::EstimatedLaw::of(house.walk().random().unwrap());
+    let criterion = Criterion::discounted(&Rewards::SPEC, 0.95);
+    let one = househelper_core::SlicePolicy::slice_bytes(&house);
+    for slices in [1, 3] {
+        let budget = slices * one;
+        let policy =
+            househelper_core::SlicePolicy::new(&house, law.clone(), criterion, househelper_core::Until::MODEL, budget)
+                .unwrap();
+        let query = househelper_core::EvalQuery { episodes: 2000, ..househelper_core::EvalQuery::default() };
+        // On two threads: their planners are counted in the bound too.
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+        let peak = peak_of(|| pool.install(|| query.run_on_demand(&house, &policy)));
+        assert!(policy.planned() > 100, "{} phases planned", policy.planned());
+        // The phase being read is kept beyond the bound: its rows, its human's held rows
+        // and plan, all within one slice's bytes.
+        assert!(peak <= budget + one, "a cache of {budget} bytes peaked at {peak} (one slice: {one})");
+    }
 }

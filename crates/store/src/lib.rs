@@ -31,7 +31,7 @@ pub use pipeline::request::TrainRequest;
 pub use pipeline::run::{OnStop, Pipeline, Silent, TrainError, Trained, Watch};
 pub use read::{PolicyFile, RunInfo};
 pub use schema::{FORMAT, SCHEMA_VERSION, obstacle_columns, obstacle_key_columns, schema_sql, schema_sql_with};
-pub use slices::{SlicesPlanned, add_slices, plan_slices};
+pub use slices::{PlanProgress, SlicesPlanned, add_slices, plan_slices, plan_slices_watched};
 pub use write::{RunRecord, check_output, save};
 
 /// A `Result` whose error is this crate's [`Error`].

@@ -7,8 +7,9 @@
 use std::collections::HashSet;
 use std::path::Path;
 use std::sync::Mutex;
+use std::sync::atomic::{AtomicU64, Ordering};
 
-use househelper_core::SlicePolicy;
+use househelper_core::{PhaseRows, SlicePolicy};
 use rayon::prelude::*;
 
 use crate::read::PolicyFile;
@@ -48,6 +49,34 @@ pub struct SlicesPlanned {
 /// file or folder is refused before anything is planned; an error keeps the slices
 /// committed before it.
 pub fn plan_slices(path: &Path, run: Option<i64>, slices: &[(u32, u32)], budget: u64) -> Result<SlicesPlanned> {
+    plan_slices_watched(path, run, slices, budget, &|_| {})
+}
+
+/// Where a [`plan_slices_watched`] stands: told once when the phases to plan are known
+/// (`added` 0), then after each commit.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct PlanProgress {
+    /// Phases the file lacked of those asked (each slice's fetch phase, and its human's
+    /// held phase where the file lacked it).
+    pub missing: u64,
+    /// Phases added so far, by this planner or another beside it.
+    pub added: u64,
+    /// States a phase.
+    pub phase_states: u64,
+    /// Bytes a phase adds to the file, about.
+    pub phase_bytes: u64,
+}
+
+/// [`plan_slices`], telling `watch` where it stands ([`PlanProgress`]). Before anything
+/// is planned, a disk without room for the phases missing (their bytes and 64 MiB for
+/// SQLite's journal) is refused with the numbers.
+pub fn plan_slices_watched(
+    path: &Path,
+    run: Option<i64>,
+    slices: &[(u32, u32)],
+    budget: u64,
+    watch: &(dyn Fn(PlanProgress) + Sync),
+) -> Result<SlicesPlanned> {
     let file = PolicyFile::open(path)?;
     file.on_demand().ok_or_else(|| Error::NotOnDemand(path.to_owned()))?;
     let held = file.index_house().held();
@@ -69,12 +98,24 @@ pub fn plan_slices(path: &Path, run: Option<i64>, slices: &[(u32, u32)], budget:
     for &human in humans.iter().filter(|&&h| listed.iter().any(|p| p.0 == h)) {
         file.human_phases(chosen, human, &listed)?;
     }
+    let house = file.index_house();
+    let phase_bytes = PhaseRows::bytes(house.slice_states()) + PHASE_OVERHEAD;
+    check_room(path, missing.len() as u64 * phase_bytes)?;
     let writer = Mutex::new(SliceWriter::open(&file, chosen)?);
+    let progress = |added| PlanProgress {
+        missing: missing.len() as u64,
+        added,
+        phase_states: house.slice_states() as u64,
+        phase_bytes,
+    };
+    watch(progress(0));
+    let added = AtomicU64::new(0);
+    let told = |n: u64| watch(progress(added.fetch_add(n, Ordering::Relaxed) + n));
     // In parallel by human (each human's phases on one thread, so that its held phase is
     // planned once): a phase is a function of the law, the settings and the slice
     // alone, the same bits on any thread and in any order of commits.
     let humans: Vec<&[(u32, u32)]> = missing.chunk_by(|a, b| a.0 == b.0).collect();
-    let done: Result<Vec<u64>> = humans.par_iter().map(|mine| plan_human(&writer, &policy, mine)).collect();
+    let done: Result<Vec<u64>> = humans.par_iter().map(|mine| plan_human(&writer, &policy, mine, &told)).collect();
     // Closed first: the last connection to the file may put it back in rollback mode.
     drop(file);
     finish(writer, done, chosen, wanted.len() as u64, policy.planned())
@@ -83,7 +124,12 @@ pub fn plan_slices(path: &Path, run: Option<i64>, slices: &[(u32, u32)], budget:
 /// Plans and commits the phases `mine` (of one human, the held phase among them when it
 /// is missing) that no other planner is planning, then waits for those others are,
 /// taking over any whose planner dies. Returns the phases this call added.
-fn plan_human(writer: &Mutex<SliceWriter>, policy: &SlicePolicy, mine: &[(u32, u32)]) -> Result<u64> {
+fn plan_human(
+    writer: &Mutex<SliceWriter>,
+    policy: &SlicePolicy,
+    mine: &[(u32, u32)],
+    told: &(dyn Fn(u64) + Sync),
+) -> Result<u64> {
     let lock = || writer.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
     let human = mine[0].0;
     let held = policy.house().held();
@@ -99,10 +145,14 @@ fn plan_human(writer: &Mutex<SliceWriter>, policy: &SlicePolicy, mine: &[(u32, u
             if std::mem::take(&mut held_ours) {
                 phases.push(((human, held), policy.rows(human, held)));
             }
-            added += lock().commit(&phases)?;
+            let n = lock().commit(&phases)?;
+            told(n);
+            added += n;
         }
         if held_ours {
-            added += lock().commit(&[((human, held), policy.rows(human, held))])?;
+            let n = lock().commit(&[((human, held), policy.rows(human, held))])?;
+            told(n);
+            added += n;
         }
         let busy: Vec<(u32, u32)> = ours(Claim::Busy).collect();
         if busy.is_empty() {
@@ -111,6 +161,35 @@ fn plan_human(writer: &Mutex<SliceWriter>, policy: &SlicePolicy, mine: &[(u32, u
         std::thread::sleep(WAIT);
         pending = busy;
     }
+}
+
+/// About the bytes of a row of `phases` and `slices` beside a phase's own.
+const PHASE_OVERHEAD: u64 = 256;
+
+/// Room SQLite's journal may take beside the file while a slice is committed.
+const JOURNAL_ROOM: u64 = 64 << 20;
+
+/// Refuses to add `bytes` to the file at `path` when its disk has less room than that
+/// and [`JOURNAL_ROOM`], naming both (where the room cannot be read, nothing is refused).
+fn check_room(path: &Path, bytes: u64) -> Result<()> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    let Ok(stat) = rustix::fs::statvfs(dir) else { return Ok(()) };
+    let room = stat.f_bavail.saturating_mul(stat.f_frsize);
+    let need = bytes.saturating_add(JOURNAL_ROOM);
+    if room < need {
+        return Err(Error::Output(format!(
+            "cannot plan into `{}`: the phases missing take about {} and its disk has {} free (and {} is kept for \
+             SQLite's journal); plan fewer slices (--humans, --balls) or free room",
+            path.display(),
+            househelper_core::bytes_text(bytes),
+            househelper_core::bytes_text(room),
+            househelper_core::bytes_text(JOURNAL_ROOM)
+        )));
+    }
+    Ok(())
 }
 
 /// What a call that wrote nothing reports: the file's phases and rows as they are.

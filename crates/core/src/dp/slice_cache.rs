@@ -142,6 +142,9 @@ pub struct SlicePolicy {
     planned: AtomicU64,
     /// The full Q rows of the phase [`SlicePolicy::q_values`] last planned.
     last_q: Mutex<Option<((u32, u32), Arc<Vec<[f32; 4]>>)>>,
+    /// Phases being planned now, at most [`SlicePolicy::planners`] at once, so that
+    /// their planners' bytes stay within the bound.
+    planning: (Mutex<u32>, std::sync::Condvar),
     sweeps: AtomicU32,
     /// The bits of the largest last change of a phase planned (a non-negative `f64`,
     /// whose bits order as the numbers do).
@@ -276,6 +279,7 @@ impl SlicePolicy {
             damaged: Mutex::new(None),
             planned: AtomicU64::new(0),
             last_q: Mutex::new(None),
+            planning: (Mutex::new(0), std::sync::Condvar::new()),
             sweeps: AtomicU32::new(0),
             change: AtomicU64::new(0),
         })
@@ -286,6 +290,36 @@ impl SlicePolicy {
     #[must_use]
     pub fn with_source(self, source: Box<dyn SliceSource>) -> Self {
         SlicePolicy { source: Some(source), ..self }
+    }
+
+    /// How many phases may be planned at once within the bound: each planner's bytes
+    /// ([`SlicePlanner::bytes`]) are counted in the cache while it plans.
+    fn planners(&self) -> u32 {
+        (self.budget / Self::slice_bytes(&self.house)).clamp(1, u64::from(u32::MAX)) as u32
+    }
+
+    /// Runs `plan` (a phase's planning) once fewer than [`SlicePolicy::planners`] others
+    /// plan, its planner's bytes counted in the cache meanwhile (older entries dropped
+    /// to make room), so that the bound holds at the peak on any number of threads.
+    fn planning<T>(&self, plan: impl FnOnce() -> T) -> T {
+        let (count, free) = &self.planning;
+        {
+            let mut n = count.lock().expect("the planners' lock");
+            while *n >= self.planners() {
+                n = free.wait(n).expect("the planners' lock");
+            }
+            *n += 1;
+        }
+        let scratch = SlicePlanner::<PlanLaw>::bytes(&self.house);
+        self.account(scratch, None, None);
+        let out = plan();
+        {
+            let mut cache = self.cache.lock().expect("the cache's lock");
+            cache.bytes = cache.bytes.saturating_sub(scratch);
+        }
+        *count.lock().expect("the planners' lock") -= 1;
+        free.notify_one();
+        out
     }
 
     /// The least bytes a cache needs: the planning of one slice ([`SlicePlanner::bytes`])
@@ -379,7 +413,9 @@ impl SlicePolicy {
         let q = if p.ball == self.house.held() {
             held.plan.q.clone()
         } else {
-            let plan = SlicePlanner::new(&self.house, &self.law, self.criterion, self.until).fetch(&held, p.ball);
+            let plan = self.planning(|| {
+                SlicePlanner::new(&self.house, &self.law, self.criterion, self.until).fetch(&held, p.ball)
+            });
             self.count(&plan);
             plan.q
         };
@@ -405,7 +441,8 @@ impl SlicePolicy {
             if ball == self.house.held() {
                 return Arc::new(PhaseRows::from_q(&self.house, human, ball, &held.plan.q));
             }
-            let plan = SlicePlanner::new(&self.house, &self.law, self.criterion, self.until).fetch(&held, ball);
+            let plan = self
+                .planning(|| SlicePlanner::new(&self.house, &self.law, self.criterion, self.until).fetch(&held, ball));
             self.count(&plan);
             keep = Some(held);
             Arc::new(PhaseRows::from_q(&self.house, human, ball, &plan.q))
@@ -502,7 +539,8 @@ impl SlicePolicy {
         let mut fresh = false;
         let held = Arc::clone(cell.get_or_init(|| {
             fresh = true;
-            let held = SlicePlanner::new(&self.house, &self.law, self.criterion, self.until).held(human);
+            let held =
+                self.planning(|| SlicePlanner::new(&self.house, &self.law, self.criterion, self.until).held(human));
             self.count(&held.plan);
             Arc::new(held)
         }));

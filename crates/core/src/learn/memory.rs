@@ -5,8 +5,13 @@
 use crate::House;
 use crate::{Error, Result};
 
+/// The largest default memory limit, 2 GiB: a command that needs more is given it by
+/// `--max-memory` (Python: `max_memory=`), never by default.
+pub const DEFAULT_MAX_MEMORY_CAP: u64 = 2 << 30;
+
 /// The default memory limit: half of this machine's memory (`MemTotal` in
-/// `/proc/meminfo`), or 8 GiB where that cannot be read.
+/// `/proc/meminfo`; 8 GiB where that cannot be read), at most
+/// [`DEFAULT_MAX_MEMORY_CAP`].
 pub fn default_max_memory() -> u64 {
     std::fs::read_to_string("/proc/meminfo")
         .ok()
@@ -16,6 +21,40 @@ pub fn default_max_memory() -> u64 {
             Some(kib * 1024 / 2)
         })
         .unwrap_or(8 << 30)
+        .min(DEFAULT_MAX_MEMORY_CAP)
+}
+
+/// The planning an evaluation of a policy planned on demand may do by default, in
+/// units of a state of a phase times the obstacles (about 0.23 µs of one core a unit on
+/// the reference machine of `docs/benchmarks.md`: 1.2e9 units are about 2.5 minutes on
+/// 2 cores).
+pub const EVAL_PLAN_UNITS: f64 = 1.2e9;
+
+/// The most evaluation episodes by default ([`crate::TrainSpec::DEFAULT`]'s).
+const EVAL_EPISODES_MOST: u64 = 100_000;
+
+/// The fewest evaluation episodes by default.
+const EVAL_EPISODES_FEWEST: u64 = 100;
+
+/// The default number of evaluation episodes of a policy of `house`, planned on demand
+/// when `on_demand`: 100,000 for a whole table; for a policy planned on demand, as many
+/// as plan about [`EVAL_PLAN_UNITS`] (each episode meets a slice, planned the first time:
+/// `E` episodes meet about `S (1 - e^(-E/S))` of the house's `S` slices), from 100 to
+/// 100,000. A function of the house alone, so the same seed gives the same figure on
+/// any machine.
+pub fn default_eval_episodes(house: &House, on_demand: bool) -> u64 {
+    if !on_demand {
+        return EVAL_EPISODES_MOST;
+    }
+    let units = house.slice_states() as f64 * f64::from(house.obstacle_count().max(1));
+    let slices = house.slice_count().max(1) as f64;
+    // The held phases come first: one a human.
+    let phases = EVAL_PLAN_UNITS / units.max(1.0) - house.free_cells().len() as f64;
+    if phases >= slices {
+        return EVAL_EPISODES_MOST;
+    }
+    let episodes = -slices * (1.0 - phases.max(0.0) / slices).ln();
+    (episodes.round() as u64).clamp(EVAL_EPISODES_FEWEST, EVAL_EPISODES_MOST)
 }
 
 /// Refuses `bytes` of `what`, a whole table of `house`'s states, when they pass

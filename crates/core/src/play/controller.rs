@@ -149,7 +149,7 @@ impl Controller<'_> {
 
     /// The policy planned on demand this is (seen through a view or not), whose
     /// sampled episodes are played grouped by human.
-    pub(crate) fn on_demand(&self) -> Option<&SlicePolicy> {
+    pub fn on_demand(&self) -> Option<&SlicePolicy> {
         match self {
             Controller::OnDemand(policy) => Some(policy),
             Controller::Seen(policy, _) => policy.on_demand(),

@@ -27,7 +27,8 @@ pub struct TrainRequest {
     pub settings: Option<Settings>,
     /// Worker threads; default one per core. Results do not depend on it.
     pub threads: Option<u32>,
-    /// Greedy evaluation episodes per run; default 100,000.
+    /// Greedy evaluation episodes per run; default 100,000, and for a policy planned on
+    /// demand as many as plan a bounded amount ([`househelper_core::default_eval_episodes`]).
     pub eval_episodes: Option<u64>,
     /// The memory the runs' tables may take, in bytes; default half of this machine's.
     pub max_memory: Option<u64>,
@@ -83,7 +84,7 @@ impl TrainRequest {
                 self.force,
             );
         }
-        let spec = TrainSpec {
+        let mut spec = TrainSpec {
             settings: self.settings.unwrap_or(d.settings),
             episodes,
             seeds: self.seeds.unwrap_or(d.seeds),
@@ -93,6 +94,13 @@ impl TrainRequest {
             max_memory: self.max_memory,
         };
         let house = self.house.unwrap_or_default();
+        // Unless asked, a policy planned on demand is evaluated on as many episodes as
+        // plan a bounded amount (`default_eval_episodes`, a function of the house).
+        if self.eval_episodes.is_none()
+            && let Ok(config) = spec.check(&house, self.humans.as_ref())
+        {
+            spec.eval_episodes = househelper_core::default_eval_episodes(&house, config.on_demand);
+        }
         match &self.experience {
             Some(log) => Pipeline::from_experience(house, &spec, log, self.strict, self.out, self.force),
             None => Pipeline::fresh(house, &spec, self.humans, self.out, self.force),
