@@ -66,11 +66,13 @@ fn plan_adds_slices_and_bad_cells_leave_the_file_byte_for_byte() {
     let rows: i64 = conn.query_row(&format!("SELECT count(*) FROM phases WHERE {cut}"), [], |r| r.get(0)).unwrap();
     let check: String = conn.query_row("PRAGMA integrity_check", [], |r| r.get(0)).unwrap();
     assert!(rows == 1 && check == "ok", "{rows} {check}");
-    // eval of it samples, every slice read from the file, none planned.
+    // eval of it samples and evaluates it exactly (the file holds every slice), every
+    // slice read from the file, none planned.
     let o = househelper(&["eval", out_s, "--episodes", "500", "--json"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let e: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    assert_eq!((e["phases_planned"].as_u64(), e["exact"].is_null()), (Some(0), true), "{e}");
+    assert_eq!(e["phases_planned"].as_u64(), Some(0), "{e}");
+    assert!(e["exact"]["success"].as_f64().is_some_and(|x| x > 0.5), "{e}");
     assert!(e["success"].as_f64().unwrap() > 0.5, "{e}");
 }
 

@@ -258,6 +258,8 @@ class Policy:
         run: int | None = None,
         humans: str | Sequence[int] | Sequence[CellLike] | None = None,
         max_memory: int | None = None,
+        *,
+        read_only: bool = False,
     ) -> Policy:
         """Reads run ``run`` (the file's default run when ``None``) of a policy file into a
         dense in-memory table. The GIL is released while the file is read.
@@ -269,7 +271,7 @@ class Policy:
         raises ``SituationError`` naming it.
 
         A table (or those parts) larger than ``max_memory`` bytes (default: half of this
-        machine's memory) is not loaded: the policy then answers each lookup from the
+        machine's memory, at most 2 GiB) is not loaded: the policy then answers each lookup from the
         file itself, by one search of its primary key (``from_file`` is ``True``;
         ``q_table()`` and ``q_rows()`` are refused). A policy of some humans refuses
         ``q_table()`` too (the others' rows would read as zeros); ``q_rows()`` gives its
@@ -281,7 +283,10 @@ class Policy:
         planned with); the first lookup in a (human, ball) slice reads it from the file, or
         plans it if the file lacks it, without the GIL, and later ones read the cache of
         at most ``max_memory`` bytes; ``humans`` is refused, and so are ``q_table()``,
-        ``q_rows()`` and ``policy_map()``.
+        ``q_rows()`` and ``policy_map()``. Each slice it plans is committed into the file
+        (as ``househelper plan`` does), so that the next ``load`` reads it instead of
+        planning it again, unless ``read_only=True`` or the file or its folder is
+        read-only (``keeps_slices`` says which).
 
         Raises ``FileNotFoundError`` for a missing file, ``PolicyFileError`` (a
         ``ValueError``) for a file that is not a househelper policy file, has another
@@ -446,6 +451,10 @@ class Policy:
         the first lookup that needs it (about a second for the largest houses), the
         later ones reading the cache, which holds at most ``max_memory`` bytes."""
     @property
+    def keeps_slices(self) -> bool:
+        """Whether this policy planned on demand commits the slices it plans into its file
+        (``Policy.load`` without ``read_only=True``, the file and its folder writable)."""
+    @property
     def damage(self) -> str | None:
         """For a policy planned on demand, what was wrong with the first phase its file
         held that could not be read (a value out of range, a lost row, ...): that phase
@@ -485,7 +494,7 @@ class Policy:
         ``None``), ``walk`` (the house's walk, as ``eval`` names it), ``sees`` and
         ``max_steps``. Works without the GIL. Another map is a ``ValueError`` naming the
         first difference; layers larger than ``max_memory`` bytes (default: half of this
-        machine's memory), a policy planned on demand or answered from its file, or one
+        machine's memory, at most 2 GiB), a policy planned on demand or answered from its file, or one
         that holds some humans only: ``ValueError``."""
 
 @final
@@ -691,8 +700,10 @@ def train(
 ) -> Training:
     """Trains ``seeds`` runs (default 1) of ``episodes`` Q-learning episodes each, in parallel, through
     the pipeline of ``househelper train``: the same settings, defaults and limits, then a
-    greedy evaluation of each run on ``eval_episodes`` episodes and the choice of the
-    default run (most successes, then fewest collisions). ``house`` is a ``House`` or
+    greedy evaluation of each run on ``eval_episodes`` episodes (default 100,000; for a
+    policy planned on demand as many as plan a bounded amount: ``househelper layout
+    --plan`` gives the number) and the choice of the default run (most successes, then
+    fewest collisions). ``house`` is a ``House`` or
     the path of a layout file (the default house when ``None``).
 
     ``**config`` takes the command line's settings in Python spelling (``learner``:
@@ -707,7 +718,7 @@ def train(
     the same bits whatever ``threads`` is. With ``out``, writes the policy file there (an
     existing file only with ``force=True`` and only if it is a policy file; checked
     before training). A value out of range raises ``ValueError`` naming it, and so do
-    tables larger than ``max_memory`` bytes (default: half of this machine's memory).
+    tables larger than ``max_memory`` bytes (default: half of this machine's memory, at most 2 GiB).
 
     ``learner="model"`` estimates how the obstacles move from the episodes it plays
     (random actions) and plans on its estimate; with ``experience`` (the path of an
@@ -805,7 +816,7 @@ def plan_slices(
     no phase twice; a read-only file is refused before anything is planned): the slices of ``humans`` x ``balls`` (cells; ``None`` for every human
     or every ball of each human), or the index pairs ``slices`` (``slices_of``'s), of
     run ``run`` (the default run with ``None``), in a cache of at most ``max_memory``
-    bytes (default: half of this machine's memory). Works without the GIL. Returns the
+    bytes (default: half of this machine's memory, at most 2 GiB). Works without the GIL. Returns the
     dict of ``househelper plan --json``: ``file``, ``run``, ``slices``,
     ``phases_added``, ``phases_present``, ``phases_planned``, ``phases``, ``rows``.
     ``distributed.plan_slices`` plans them in Ray tasks."""

@@ -196,3 +196,35 @@ def test_a_house_with_headings_planned_on_demand_answers_as_its_sql_view_and_the
             answered += 1
     assert answered == done["rows"]
     assert policy.slices_planned == 8 * 7 + 8, "each phase planned once"
+
+
+def test_a_policy_keeps_the_slices_it_plans_in_its_file_unless_read_only(trained: Path, tmp_path: Path) -> None:
+    situation = {"robot": (0, 0), "obstacle": (3, 2), "human": (2, 1), "ball": (3, 0)}
+    cut = _without(trained, tmp_path / "cut.sqlite", "human_x = 2 AND human_y = 1")
+    before = cut.read_bytes()
+    # read_only: planned in memory, the file untouched.
+    policy = hh.Policy.load(cut, read_only=True)
+    assert not policy.keeps_slices
+    action = policy.best_action(**situation)
+    assert policy.slices_planned == 2
+    del policy
+    assert cut.read_bytes() == before
+    # By default the slices it plans go into the file: the next load reads them.
+    policy = hh.Policy.load(cut)
+    assert policy.keeps_slices
+    assert policy.best_action(**situation) == action and policy.slices_planned == 2
+    del policy
+    again = hh.Policy.load(cut)
+    assert again.best_action(**situation) == action
+    assert again.slices_planned == 0, "read from the file, not planned again"
+    del again
+    with sqlite3.connect(cut) as db:
+        (mode,) = db.execute("PRAGMA journal_mode").fetchone()
+        (phases,) = db.execute("SELECT count(*) FROM slices WHERE human_x = 2 AND human_y = 1").fetchone()
+    assert (mode, phases) == ("delete", 2)
+    # A read-only file is read, and nothing is kept.
+    cut2 = _without(trained, tmp_path / "cut2.sqlite", "human_x = 2 AND human_y = 1")
+    cut2.chmod(0o444)
+    locked = hh.Policy.load(cut2)
+    assert not locked.keeps_slices and locked.best_action(**situation) == action
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["cut.sqlite", "cut2.sqlite"]

@@ -80,7 +80,7 @@ pub struct PlanArgs {
     #[arg(long, allow_negative_numbers = true)]
     pub run: Option<i64>,
     /// The memory the slice cache may take (12G, 512M, ...) [default: half of this
-    /// machine's memory].
+    /// machine's memory, at most 2 GiB].
     #[arg(long, value_name = "SIZE", value_parser = parse_bytes)]
     pub max_memory: Option<u64>,
     /// Print the summary as one JSON object.
@@ -154,7 +154,7 @@ pub struct SolveArgs {
     #[arg(long)]
     pub json: bool,
     /// The memory its tables may take (12G, 512M, ...), checked before they are
-    /// allocated [default: half of this machine's memory].
+    /// allocated [default: half of this machine's memory, at most 2 GiB].
     #[arg(long, value_name = "SIZE", value_parser = parse_bytes)]
     pub max_memory: Option<u64>,
 }
@@ -195,7 +195,7 @@ pub struct EvalSettings {
     #[arg(long)]
     pub json: bool,
     /// The memory its tables may take (12G, 512M, ...), checked before they are
-    /// allocated [default: half of this machine's memory].
+    /// allocated [default: half of this machine's memory, at most 2 GiB].
     #[arg(long, value_name = "SIZE", value_parser = parse_bytes)]
     pub max_memory: Option<u64>,
 }
@@ -441,7 +441,7 @@ pub struct TrainArgs {
     #[arg(long)]
     pub json: bool,
     /// The memory its tables may take (12G, 512M, ...), checked before they are
-    /// allocated [default: half of this machine's memory].
+    /// allocated [default: half of this machine's memory, at most 2 GiB].
     #[arg(long, value_name = "SIZE", value_parser = parse_bytes)]
     pub max_memory: Option<u64>,
     /// Learn only the parts of these human cells (indices of the free cells in
@@ -522,7 +522,7 @@ pub struct RenderArgs {
     #[arg(long, default_value_t = 80, value_parser = cell_px_parser())]
     pub cell_px: u32,
     /// The memory the policy's Q table may take (12G, 512M, ...), checked before it is
-    /// read [default: half of this machine's memory].
+    /// read [default: half of this machine's memory, at most 2 GiB].
     #[arg(long, value_name = "SIZE", value_parser = parse_bytes, requires = "policy")]
     pub max_memory: Option<u64>,
 }
@@ -566,7 +566,7 @@ pub struct ReplayArgs {
     #[arg(long, default_value_t = 80, value_parser = cell_px_parser())]
     pub cell_px: u32,
     /// The memory its tables may take (12G, 512M, ...), checked before they are
-    /// allocated [default: half of this machine's memory].
+    /// allocated [default: half of this machine's memory, at most 2 GiB].
     #[arg(long, value_name = "SIZE", value_parser = parse_bytes)]
     pub max_memory: Option<u64>,
 }
@@ -606,7 +606,7 @@ pub struct SimulateArgs {
     #[arg(long, allow_negative_numbers = true, value_parser = count_u32(limits::STEPS))]
     pub max_steps: Option<u32>,
     /// The memory its tables may take (12G, 512M, ...), checked before they are
-    /// allocated [default: half of this machine's memory].
+    /// allocated [default: half of this machine's memory, at most 2 GiB].
     #[arg(long, value_name = "SIZE", value_parser = parse_bytes)]
     pub max_memory: Option<u64>,
 }

@@ -344,14 +344,31 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
     if let (Some(e), false) = (&past_dense, args.no_exact) {
         eprintln!("no exact evaluation, sampled episodes only: {e}");
     }
-    let on_demand = learned.as_ref().is_some_and(|l| l.table().is_none());
-    if on_demand && past_dense.is_none() && !args.no_exact {
-        eprintln!(
-            "no exact evaluation of a policy planned on demand (it would plan every slice): sampled episodes only, \
-             each slice they meet planned once"
-        );
-    }
-    let no_exact = args.no_exact || humans.is_some() || past_dense.is_some() || on_demand;
+    // A policy planned on demand is evaluated exactly where the phases its file lacks
+    // plan within the default evaluation's bound: every slice is then read or planned.
+    let on_demand_skip = match learned.as_ref().filter(|l| l.table().is_none()) {
+        Some(l) if past_dense.is_none() && !args.no_exact => {
+            let stored = PolicyFile::open(&l.path)?.slices(l.run_id)?.len() as u64;
+            let all = house.slice_count() + house.free_cells().len() as u64;
+            let units = house.slice_states() as f64 * f64::from(house.obstacle_count().max(1));
+            let planning = all.saturating_sub(stored) as f64 * units;
+            let fits = planning <= househelper_core::EVAL_PLAN_UNITS;
+            if !fits {
+                eprintln!(
+                    "no exact evaluation of this policy planned on demand: it would plan the {} phase(s) its file \
+                     lacks of {all} (about {planning:.1e} units, more than the {:.1e} an evaluation plans); sampled \
+                     episodes only (`househelper plan {} --all` first makes it exact)",
+                    househelper_core::thousands(all.saturating_sub(stored)),
+                    househelper_core::EVAL_PLAN_UNITS,
+                    l.path.display()
+                );
+            }
+            !fits
+        }
+        Some(_) => true,
+        None => false,
+    };
+    let no_exact = args.no_exact || humans.is_some() || past_dense.is_some() || on_demand_skip;
     let start = start_of(args.start, &house)?;
     let max_steps =
         settings.max_steps.or(learned.as_ref().map(|l| l.max_steps)).unwrap_or_else(|| house.fitting_max_steps());

@@ -32,7 +32,7 @@ mod world;
 
 pub use dp::optimum::{Solution, Solver};
 pub use dp::policy_evaluation::{ExactEvaluation, Rates, exact_bytes, exact_evaluate};
-pub use dp::slice_cache::{HumanPhases, PhaseRows, Reading, SlicePolicy, SliceRows, SliceSource};
+pub use dp::slice_cache::{HumanPhases, PhaseRows, Reading, SlicePolicy, SliceRows, SliceSink, SliceSource};
 pub use dp::slice_plan::{HeldPlan, PhasePlan, SlicePlanner};
 pub use dp::slices::{HeldPhase, SampledOptimum, SliceSolver, UniformOptimum};
 pub use dp::value_iteration::{Criterion, PlanQuery, Planned, SWEEP_REPORT_EVERY, Sweeping, Until};
@@ -52,8 +52,9 @@ pub use learn::heading::{
 };
 pub use learn::learner::{Curve, Learner, LearnerKind, LearnerState, Lesson};
 pub use learn::memory::{
-    DEFAULT_MAX_MEMORY_CAP, EVAL_PLAN_UNITS, bytes_text, check_bytes, check_memory, default_eval_episodes,
-    default_max_memory, parse_bytes, plan_bytes, policy_bytes, run_bytes, solver_bytes, thousands,
+    DEFAULT_MAX_MEMORY_CAP, EVAL_PLAN_UNITS, bytes_text, cache_budget, check_bytes, check_memory,
+    default_eval_episodes, default_max_memory, parse_bytes, plan_bytes, policy_bytes, run_bytes, solver_bytes,
+    thousands,
 };
 pub use learn::model_learner::{
     ModelLearner, ModelState, PLAN_EVAL_EPISODES, PlanPoint, observe_segments, plan_schedule,

@@ -190,7 +190,7 @@ impl PyPolicy {
     /// raises ``SituationError`` naming it.
     ///
     /// A table (or those parts) larger than ``max_memory`` bytes (default: half of this
-    /// machine's memory) is not loaded: the policy then answers each lookup from the
+    /// machine's memory, at most 2 GiB) is not loaded: the policy then answers each lookup from the
     /// file itself, by one search of its primary key (``from_file`` is ``True``;
     /// ``q_table()`` and ``q_rows()`` are refused). A policy of some humans refuses
     /// ``q_table()`` too (the others' rows would read as zeros); ``q_rows()`` gives its
@@ -202,20 +202,24 @@ impl PyPolicy {
     /// planned with); the first lookup in a (human, ball) slice reads it from the file, or
     /// plans it if the file lacks it, without the GIL, and later ones read the cache of
     /// at most ``max_memory`` bytes; ``humans`` is refused, and so are ``q_table()``,
-    /// ``q_rows()`` and ``policy_map()``.
+    /// ``q_rows()`` and ``policy_map()``. Each slice it plans is committed into the file
+    /// (as ``househelper plan`` does), so that the next ``load`` reads it instead of
+    /// planning it again, unless ``read_only=True`` or the file or its folder is
+    /// read-only (``keeps_slices`` says which).
     ///
     /// Raises ``FileNotFoundError`` for a missing file, ``PolicyFileError`` (a
     /// ``ValueError``) for a file that is not a househelper policy file, has another
     /// schema version or is damaged, and ``UnknownRunError`` (a ``PolicyFileError`` and a
     /// ``KeyError``) for a run the file does not have.
     #[staticmethod]
-    #[pyo3(signature = (path, run=None, humans=None, max_memory=None))]
+    #[pyo3(signature = (path, run=None, humans=None, max_memory=None, *, read_only=false))]
     fn load(
         py: Python<'_>,
         path: &Bound<'_, PyAny>,
         run: Option<i64>,
         humans: Option<&Bound<'_, PyAny>>,
         max_memory: Option<&Bound<'_, PyAny>>,
+        read_only: bool,
     ) -> PyResult<Self> {
         let path: PathBuf = path.extract()?;
         let limit = max_memory
@@ -250,7 +254,12 @@ impl PyPolicy {
                 run_ids: file.runs().iter().map(|r| r.run_id).collect(),
             };
             if file.on_demand().is_some() {
-                let slices = file.slice_policy(info.run_id, limit)?;
+                // Kept in the file where it can be written, else planned in memory only.
+                let keeping = (!read_only).then(|| file.slice_policy_keeping(info.run_id, limit).ok()).flatten();
+                let slices = match keeping {
+                    Some(p) => p,
+                    None => file.slice_policy(info.run_id, limit)?,
+                };
                 let mut policy = PyPolicy::new(house, Arc::new(QTable::new(0)), about, None);
                 policy.on_demand = Some(Arc::new(slices));
                 return Ok(policy);
@@ -618,6 +627,13 @@ impl PyPolicy {
         self.on_demand.is_some()
     }
 
+    /// Whether this policy planned on demand commits the slices it plans into its file
+    /// (``Policy.load`` without ``read_only=True``, the file and its folder writable).
+    #[getter]
+    fn keeps_slices(&self) -> bool {
+        self.on_demand.as_ref().is_some_and(|p| p.keeps())
+    }
+
     /// For a policy planned on demand, what was wrong with the first phase its file
     /// held that could not be read (a value out of range, a lost row, ...): that phase
     /// was planned again, to the bits it should have held. ``None`` when none was.
@@ -667,7 +683,7 @@ impl PyPolicy {
     /// ``None``), ``walk`` (the house's walk, as ``eval`` names it), ``sees`` and
     /// ``max_steps``. Works without the GIL. Another map is a ``ValueError`` naming the
     /// first difference; layers larger than ``max_memory`` bytes (default: half of this
-    /// machine's memory), a policy planned on demand or answered from its file, or one
+    /// machine's memory, at most 2 GiB), a policy planned on demand or answered from its file, or one
     /// that holds some humans only: ``ValueError``.
     #[pyo3(signature = (house=None, max_steps=None, max_memory=None))]
     fn exact_evaluation<'py>(

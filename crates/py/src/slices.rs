@@ -70,7 +70,7 @@ pub fn slices_of(
 /// no phase twice; a read-only file is refused before anything is planned): the slices of ``humans`` x ``balls`` (cells; ``None`` for every human
 /// or every ball of each human), or the index pairs ``slices`` (``slices_of``'s), of
 /// run ``run`` (the default run with ``None``), in a cache of at most ``max_memory``
-/// bytes (default: half of this machine's memory). Works without the GIL. Returns the
+/// bytes (default: half of this machine's memory, at most 2 GiB). Works without the GIL. Returns the
 /// dict of ``househelper plan --json``: ``file``, ``run``, ``slices``,
 /// ``phases_added``, ``phases_present``, ``phases_planned``, ``phases``, ``rows``.
 /// ``distributed.plan_slices`` plans them in Ray tasks.

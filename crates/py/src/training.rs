@@ -134,8 +134,10 @@ fn train_error(e: &TrainError) -> PyErr {
 
 /// Trains ``seeds`` runs (default 1) of ``episodes`` Q-learning episodes each, in parallel, through
 /// the pipeline of ``househelper train``: the same settings, defaults and limits, then a
-/// greedy evaluation of each run on ``eval_episodes`` episodes and the choice of the
-/// default run (most successes, then fewest collisions). ``house`` is a ``House`` or
+/// greedy evaluation of each run on ``eval_episodes`` episodes (default 100,000; for a
+/// policy planned on demand as many as plan a bounded amount: ``househelper layout
+/// --plan`` gives the number) and the choice of the default run (most successes, then
+/// fewest collisions). ``house`` is a ``House`` or
 /// the path of a layout file (the default house when ``None``).
 ///
 /// ``**config`` takes the command line's settings in Python spelling (``learner``:
@@ -150,7 +152,7 @@ fn train_error(e: &TrainError) -> PyErr {
 /// the same bits whatever ``threads`` is. With ``out``, writes the policy file there (an
 /// existing file only with ``force=True`` and only if it is a policy file; checked
 /// before training). A value out of range raises ``ValueError`` naming it, and so do
-/// tables larger than ``max_memory`` bytes (default: half of this machine's memory).
+/// tables larger than ``max_memory`` bytes (default: half of this machine's memory, at most 2 GiB).
 ///
 /// ``learner="model"`` estimates how the obstacles move from the episodes it plays
 /// (random actions) and plans on its estimate; with ``experience`` (the path of an

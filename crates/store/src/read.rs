@@ -282,6 +282,21 @@ impl PolicyFile {
             })?;
             let of = phase_name(house, h, ball);
             let Ok(at) = balls.binary_search(&ball) else {
+                // A phase committed after `listed` was read (by a planner beside this
+                // reader) is listed now: not asked for, not damage.
+                let now: Option<i64> = self
+                    .conn
+                    .query_row(
+                        "SELECT 1 FROM slices WHERE run_id = ?1 AND human_x = ?2 AND human_y = ?3 AND holding = ?4 \
+                         AND ball_key = ?5",
+                        rusqlite::params![id, h.x, h.y, holding, key],
+                        |r| r.get(0),
+                    )
+                    .optional()
+                    .map_err(|e| self.table_error("slices", &e))?;
+                if now.is_some() {
+                    continue;
+                }
                 return Err(bad(format!("{of} is not listed in table `slices`")));
             };
             let actions = r.get_ref("actions").map_err(unreadable)?;
@@ -307,11 +322,11 @@ impl PolicyFile {
     /// `model_counts`, and on a house whose obstacles walk with headings
     /// `model_heading_counts` and `model_cell_counts`, as training built it:
     /// [`Estimate::plan_law`]), its
-    /// rewards and discount, its planner's stopping rule and a cache of about `budget`
-    /// bytes, which reads a phase the file holds when a decision first needs it (with
-    /// the human's other phases, one range of the key) and plans the others, to the
-    /// same bits. Refused for a whole-table policy, a run without a law, or a budget
-    /// below one slice.
+    /// rewards and discount, its planner's stopping rule and a cache for a process of
+    /// at most `budget` bytes ([`househelper_core::cache_budget`] of it), which reads a
+    /// phase the file holds when a decision first needs it (with the human's other
+    /// phases, one range of the key) and plans the others, to the same bits. Refused
+    /// for a whole-table policy, a run without a law, or a budget below one slice.
     pub fn slice_policy(&self, id: u32, budget: u64) -> Result<SlicePolicy> {
         let policy = self.slice_planner(id, budget)?;
         let listed = self.slices(id)?;
@@ -320,9 +335,21 @@ impl PolicyFile {
         Ok(policy.with_source(Box::new(FileSlices { file: std::sync::Mutex::new(file), id, listed, holds })))
     }
 
+    /// [`PolicyFile::slice_policy`] that also commits each phase it plans into the file
+    /// (one short transaction a phase, the file left in its rollback mode), so that the
+    /// next policy loaded from it reads the phase instead of planning it again.
+    /// Refused, as `plan` refuses it, for a read-only file or folder.
+    pub fn slice_policy_keeping(&self, id: u32, budget: u64) -> Result<SlicePolicy> {
+        let writer = crate::slice_writer::SliceWriter::keeper(self, id)?;
+        let sink = FileSink { writer: std::sync::Mutex::new(Some(writer)) };
+        Ok(self.slice_policy(id, budget)?.with_sink(Box::new(sink)))
+    }
+
     /// [`PolicyFile::slice_policy`] with an empty cache: every slice planned when it is
     /// needed, none read from the file.
-    pub fn slice_planner(&self, id: u32, budget: u64) -> Result<SlicePolicy> {
+    pub fn slice_planner(&self, id: u32, limit: u64) -> Result<SlicePolicy> {
+        // The cache's bound: the process's `limit`, the rest of the process set aside.
+        let budget = househelper_core::cache_budget(limit);
         let info = self.run(Some(i64::from(id)))?;
         let until = self.on_demand.ok_or_else(|| Error::NotOnDemand(self.path.clone()))?;
         let estimate = self.estimate(id)?.ok_or_else(|| {
@@ -913,6 +940,30 @@ impl SliceSource for FileSlices {
     fn phases(&self, human: u32) -> std::result::Result<HumanPhases, String> {
         let file = self.file.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
         file.human_phases(self.id, human, &self.listed).map_err(|e| e.to_string())
+    }
+}
+
+/// The file a [`SlicePolicy`] keeps the phases it plans in
+/// ([`PolicyFile::slice_policy_keeping`]): each committed as it is planned, in the
+/// file's rollback mode.
+struct FileSink {
+    writer: std::sync::Mutex<Option<crate::slice_writer::SliceWriter>>,
+}
+
+impl househelper_core::SliceSink for FileSink {
+    fn planned(&self, human: u32, ball: u32, rows: &PhaseRows) -> std::result::Result<(), String> {
+        let mut writer = self.writer.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+        let writer = writer.as_mut().ok_or("the file was closed")?;
+        writer.commit(&[((human, ball), std::sync::Arc::new(rows.clone()))]).map(drop).map_err(|e| e.to_string())
+    }
+}
+
+impl Drop for FileSink {
+    fn drop(&mut self) {
+        let writer = self.writer.lock().unwrap_or_else(std::sync::PoisonError::into_inner).take();
+        if let Some(writer) = writer {
+            let _ = writer.finish();
+        }
     }
 }
 

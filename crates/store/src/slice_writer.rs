@@ -96,32 +96,52 @@ pub(crate) struct SliceWriter {
 }
 
 impl SliceWriter {
-    /// Opens the file of `file` (a policy planned on demand) for adding phases of run
-    /// `run`: refused at once, naming it, when the file or its folder is read-only
-    /// (SQLite's journal goes beside it); the file is switched to WAL for the writes.
+    /// Opens the file of `file` (a policy planned on demand) for a planner adding phases
+    /// of run `run`: refused at once, naming it, when the file or its folder is
+    /// read-only (SQLite's journal goes beside it); the file is switched to WAL for the
+    /// writes, and table `planning` made for the claims.
     pub(crate) fn open(file: &PolicyFile, run: u32) -> Result<SliceWriter> {
+        let writer = SliceWriter::connect(file, run)?;
+        let sql = writer.sql();
+        // WAL: readers go on reading while a slice is committed, and a commit appends
+        // its pages rather than copying the old ones aside first.
+        let mode: String = writer.conn.query_row("PRAGMA journal_mode = WAL", [], |r| r.get(0)).map_err(&sql)?;
+        if !mode.eq_ignore_ascii_case("wal") {
+            return Err(Error::Output(format!(
+                "cannot write slices into `{}`: SQLite keeps it in journal mode `{mode}`, not WAL (is it on a \
+                 network file system? plan into a copy on a local disk)",
+                writer.path.display()
+            )));
+        }
+        // A commit is flushed at the next checkpoint rather than at once: a killed
+        // process loses nothing committed (a power cut may lose the last commits, never
+        // the file).
+        writer.conn.execute_batch("PRAGMA synchronous = NORMAL;").map_err(&sql)?;
+        writer
+            .conn
+            .execute_batch(&PLANNING.create_sql().replacen("CREATE TABLE", "CREATE TABLE IF NOT EXISTS", 1))
+            .map_err(&sql)?;
+        drop(sql);
+        Ok(writer)
+    }
+
+    /// Opens the file of `file` for keeping the phases a policy plans as it plays
+    /// ([`PolicyFile::slice_policy_keeping`]): refused as [`SliceWriter::open`] refuses
+    /// it; the file left in its rollback mode (each commit a short transaction, the
+    /// file whole between them, for any reader or copy) and unchanged until a commit.
+    pub(crate) fn keeper(file: &PolicyFile, run: u32) -> Result<SliceWriter> {
+        SliceWriter::connect(file, run)
+    }
+
+    /// A connection to write in the file of `file`, once it and its folder are found
+    /// writable.
+    fn connect(file: &PolicyFile, run: u32) -> Result<SliceWriter> {
         let path = file.path().to_owned();
         check_writable(&path)?;
         let sql = |source| Error::Sqlite { path: path.clone(), source };
         let flags = OpenFlags::SQLITE_OPEN_READ_WRITE | OpenFlags::SQLITE_OPEN_NO_MUTEX;
         let conn = Connection::open_with_flags(&path, flags).map_err(sql)?;
         conn.busy_timeout(BUSY_TIMEOUT).map_err(sql)?;
-        // WAL: readers go on reading while a slice is committed, and a commit appends
-        // its pages rather than copying the old ones aside first.
-        let mode: String = conn.query_row("PRAGMA journal_mode = WAL", [], |r| r.get(0)).map_err(sql)?;
-        if !mode.eq_ignore_ascii_case("wal") {
-            return Err(Error::Output(format!(
-                "cannot write slices into `{}`: SQLite keeps it in journal mode `{mode}`, not WAL (is it on a \
-                 network file system? plan into a copy on a local disk)",
-                path.display()
-            )));
-        }
-        // A commit is flushed at the next checkpoint rather than at once: a killed
-        // process loses nothing committed (a power cut may lose the last commits, never
-        // the file).
-        conn.execute_batch("PRAGMA synchronous = NORMAL;").map_err(sql)?;
-        conn.execute_batch(&PLANNING.create_sql().replacen("CREATE TABLE", "CREATE TABLE IF NOT EXISTS", 1))
-            .map_err(sql)?;
         let house = file.index_house().clone();
         Ok(SliceWriter { path, conn, house, run, me: Owner::start() })
     }
@@ -202,15 +222,18 @@ impl SliceWriter {
             let mut present = tx.prepare(&present_sql()).map_err(sql)?;
             let mut data = tx.prepare(&PHASES.insert_sql()).map_err(sql)?;
             let mut slice = tx.prepare(&SLICES.insert_sql()).map_err(sql)?;
+            // A keeper's file may have no table `planning` (no planner ever claimed in it).
             let mut release = tx
                 .prepare(
                     "DELETE FROM planning WHERE run_id = ?1 AND human_x = ?2 AND human_y = ?3 AND holding = ?4 AND \
                      ball_key = ?5",
                 )
-                .map_err(sql)?;
+                .ok();
             for (((human, ball), rows), [hx, hy, holding, ball_key]) in phases.iter().zip(keys) {
                 let key = params![run, hx, hy, holding, ball_key];
-                release.execute(key).map_err(sql)?;
+                if let Some(release) = release.as_mut() {
+                    release.execute(key).map_err(sql)?;
+                }
                 if present.query_row(key, |_| Ok(())).optional().map_err(sql)?.is_some() {
                     continue;
                 }
@@ -270,11 +293,9 @@ impl SliceWriter {
         let SliceWriter { conn, path, me, .. } = self;
         me.done();
         let sql = |source| Error::Sqlite { path: path.clone(), source };
-        conn.execute(
-            "DELETE FROM planning WHERE host = ?1 AND pid = ?2 AND planner = ?3",
-            params![me.host, me.pid, me.planner],
-        )
-        .map_err(sql)?;
+        if let Ok(mut claims) = conn.prepare("DELETE FROM planning WHERE host = ?1 AND pid = ?2 AND planner = ?3") {
+            claims.execute(params![me.host, me.pid, me.planner]).map_err(sql)?;
+        }
         conn.busy_timeout(Duration::ZERO).map_err(sql)?;
         // Busy when another connection has the file open: it stays in WAL until the
         // last one finishes.

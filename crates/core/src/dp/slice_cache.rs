@@ -108,6 +108,15 @@ pub trait SliceSource: Send + Sync {
     fn phases(&self, human: u32) -> std::result::Result<HumanPhases, String>;
 }
 
+/// Where a [`SlicePolicy`] keeps the phases it plans (a policy file), so that a later
+/// policy reads them instead of planning them again: told of each phase planned, never
+/// of one read from its source.
+pub trait SliceSink: Send + Sync {
+    /// Keeps the rows of the phase of `human` and `ball`; an error says why they were
+    /// not kept (the policy goes on without keeping them).
+    fn planned(&self, human: u32, ball: u32, rows: &PhaseRows) -> std::result::Result<(), String>;
+}
+
 /// A greedy policy on the law `law` (the model learner's [`PlanLaw`]: on a house whose
 /// obstacles walk with headings, by (picture, heading) or per cell when its estimate's
 /// tests find they matter) whose (human, ball) slices are planned when first needed ([`SlicePlanner`] with `criterion` until `until`) and kept in a cache of at
@@ -137,6 +146,9 @@ pub struct SlicePolicy {
     budget: u64,
     cache: Mutex<Cache>,
     source: Option<Box<dyn SliceSource>>,
+    sink: Option<Box<dyn SliceSink>>,
+    /// The first error of the sink: the phases planned after it may not be kept.
+    unsaved: Mutex<Option<String>>,
     /// The first error of the source: the phases it could not read were planned.
     damaged: Mutex<Option<String>>,
     planned: AtomicU64,
@@ -276,6 +288,8 @@ impl SlicePolicy {
             budget,
             cache: Mutex::new(Cache::default()),
             source: None,
+            sink: None,
+            unsaved: Mutex::new(None),
             damaged: Mutex::new(None),
             planned: AtomicU64::new(0),
             last_q: Mutex::new(None),
@@ -320,6 +334,31 @@ impl SlicePolicy {
         *count.lock().expect("the planners' lock") -= 1;
         free.notify_one();
         out
+    }
+
+    /// This policy keeping each phase it plans in `sink` (a policy file).
+    #[must_use]
+    pub fn with_sink(self, sink: Box<dyn SliceSink>) -> Self {
+        SlicePolicy { sink: Some(sink), ..self }
+    }
+
+    /// Whether it keeps the phases it plans ([`SlicePolicy::with_sink`]).
+    pub fn keeps(&self) -> bool {
+        self.sink.is_some()
+    }
+
+    /// The first error of its sink: a phase planned that could not be kept.
+    pub fn sink_error(&self) -> Option<String> {
+        self.unsaved.lock().expect("the error's lock").clone()
+    }
+
+    /// Tells the sink of the rows of a phase just planned.
+    fn keep(&self, human: u32, ball: u32, rows: &PhaseRows) {
+        if let Some(sink) = &self.sink
+            && let Err(e) = sink.planned(human, ball, rows)
+        {
+            self.unsaved.lock().expect("the error's lock").get_or_insert(e);
+        }
     }
 
     /// The least bytes a cache needs: the planning of one slice ([`SlicePlanner::bytes`])
@@ -438,14 +477,18 @@ impl SlicePolicy {
                 return Arc::new(rows);
             }
             let held = self.held(human);
-            if ball == self.house.held() {
-                return Arc::new(PhaseRows::from_q(&self.house, human, ball, &held.plan.q));
-            }
-            let plan = self
-                .planning(|| SlicePlanner::new(&self.house, &self.law, self.criterion, self.until).fetch(&held, ball));
-            self.count(&plan);
-            keep = Some(held);
-            Arc::new(PhaseRows::from_q(&self.house, human, ball, &plan.q))
+            let rows = if ball == self.house.held() {
+                PhaseRows::from_q(&self.house, human, ball, &held.plan.q)
+            } else {
+                let plan = self.planning(|| {
+                    SlicePlanner::new(&self.house, &self.law, self.criterion, self.until).fetch(&held, ball)
+                });
+                self.count(&plan);
+                keep = Some(held);
+                PhaseRows::from_q(&self.house, human, ball, &plan.q)
+            };
+            self.keep(human, ball, &rows);
+            Arc::new(rows)
         });
         let rows = Arc::clone(rows);
         if fresh {
@@ -701,6 +744,11 @@ mod tests {
         }
         let q = QTable::from_rows(rows, 0..house.state_count() as State);
         assert_eq!(grouped, query.run(&house, &Controller::Greedy(&q)));
+        // Its exact evaluation, slice by slice, is the whole table's.
+        let sliced = crate::exact_evaluate(&house, &Controller::OnDemand(&on_demand), 40);
+        let table = crate::exact_evaluate(&house, &Controller::Greedy(&q), 40);
+        assert!((sliced.uniform.success - table.uniform.success).abs() <= 1e-9, "{sliced:?} {table:?}");
+        assert!(sliced.uniform.success > 0.5, "{sliced:?}");
         assert_eq!(grouped.ends, query.run_on_demand(&house, &on_demand).ends);
         // A cache of four slices, and yet each slice met planned once: its fetch phase
         // and its human's held phase, by human then ball.

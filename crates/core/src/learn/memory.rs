@@ -24,6 +24,16 @@ pub fn default_max_memory() -> u64 {
         .min(DEFAULT_MAX_MEMORY_CAP)
 }
 
+/// The bytes a slice cache may keep in a process held to `limit` bytes: what is left
+/// once a reserve is set aside for the rest of the process (the program, its
+/// allocator's slack, SQLite's pages while a file is written): a tenth of the limit,
+/// at least a quarter of it up to 64 MiB. Measured: the default house refined by 3
+/// peaked 5% above its cache's bound (`docs/benchmarks.md`).
+pub fn cache_budget(limit: u64) -> u64 {
+    let reserve = (limit / 10).max((limit / 4).min(64 << 20));
+    limit - reserve
+}
+
 /// The planning an evaluation of a policy planned on demand may do by default, in
 /// units of a state of a phase times the obstacles (about 0.23 µs of one core a unit on
 /// the reference machine of `docs/benchmarks.md`: 1.2e9 units are about 2.5 minutes on

@@ -648,7 +648,8 @@ impl TrainSpec {
                     .to_owned(),
             ));
         }
-        let per_run = limit / u64::from(self.seeds.max(1));
+        // Each run's cache, the rest of the process's memory set aside.
+        let per_run = crate::cache_budget(limit / u64::from(self.seeds.max(1)));
         let what = format!(
             "the slice cache of each of {} run(s) planned on demand (one (human, ball) slice of {} states a phase, \
              planned)",
