@@ -350,8 +350,7 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
         Some(l) if past_dense.is_none() && !args.no_exact => {
             let stored = PolicyFile::open(&l.path)?.slices(l.run_id)?.len() as u64;
             let all = house.slice_count() + house.free_cells().len() as u64;
-            let units = house.slice_states() as f64 * f64::from(house.obstacle_count().max(1));
-            let planning = all.saturating_sub(stored) as f64 * units;
+            let planning = all.saturating_sub(stored) as f64 * househelper_core::phase_units(&house);
             let fits = planning <= househelper_core::EVAL_PLAN_UNITS;
             if !fits {
                 eprintln!(

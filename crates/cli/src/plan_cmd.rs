@@ -4,7 +4,7 @@
 use std::io::IsTerminal as _;
 
 use anyhow::{Context as _, bail};
-use househelper_core::{House, bytes_text, thousands};
+use househelper_core::{House, PLAN_SECONDS_PER_UNIT, bytes_text, thousands};
 use househelper_store::{PlanProgress, PolicyFile, plan_slices_watched};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::json;
@@ -30,15 +30,19 @@ pub(crate) fn run(args: &PlanArgs) -> anyhow::Result<()> {
     let watch = |p: PlanProgress| {
         let bar = bar.get_or_init(|| {
             // What it will do, before it starts.
+            let threads = rayon::current_num_threads().max(1) as f64;
+            let units = p.phase_states as f64 * f64::from(house.obstacle_count().max(1));
+            let seconds = p.missing as f64 * units * PLAN_SECONDS_PER_UNIT / threads;
             eprintln!(
-                "{}: {} slice(s) asked, {} phase(s) to plan of {} states, {} each in the file ({} in all); each is \
-                 committed as it is planned (a kill keeps those)",
+                "{}: {} slice(s) asked, {} phase(s) to plan of {} states, {} each in the file ({} in all), about \
+                 {} on {threads} thread(s); each is committed as it is planned (a kill keeps those)",
                 path.display(),
                 thousands(slices.len() as u64),
                 thousands(p.missing),
                 thousands(p.phase_states),
                 bytes_text(p.phase_bytes),
                 bytes_text(p.missing * p.phase_bytes),
+                indicatif::HumanDuration(std::time::Duration::from_secs_f64(seconds)),
             );
             (p.missing > 0 && std::io::stderr().is_terminal()).then(|| {
                 let bar = ProgressBar::new(p.missing);

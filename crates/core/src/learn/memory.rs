@@ -25,13 +25,26 @@ pub fn default_max_memory() -> u64 {
 }
 
 /// The bytes a slice cache may keep in a process held to `limit` bytes: what is left
-/// once a reserve is set aside for the rest of the process (the program, its
-/// allocator's slack, SQLite's pages while a file is written): a tenth of the limit,
-/// at least a quarter of it up to 64 MiB. Measured: the default house refined by 3
-/// peaked 5% above its cache's bound (`docs/benchmarks.md`).
+/// once a reserve is set aside for the rest of the process (the program, the memory
+/// its allocator keeps after freeing planners' buffers, SQLite's pages while a file is
+/// written): a quarter of the limit, at least half of it up to 64 MiB. Measured with
+/// the 2 GiB default: processes peaked 0.22 GiB (the default house refined by 3) and
+/// 0.36 GiB (two obstacles refined by 2) above their caches' bound
+/// (`docs/benchmarks.md`).
 pub fn cache_budget(limit: u64) -> u64 {
-    let reserve = (limit / 10).max((limit / 4).min(64 << 20));
+    let reserve = (limit / 4).max((limit / 2).min(64 << 20));
     limit - reserve
+}
+
+/// Seconds of one core a unit of planning takes (a state of a phase times the
+/// obstacles), as measured on the reference machine of `docs/benchmarks.md` (the
+/// default house refined by 3: 20 to 23 ms a phase of 88,209 states): what the
+/// estimates printed before planning use.
+pub const PLAN_SECONDS_PER_UNIT: f64 = 2.4e-7;
+
+/// The units of planning one phase of `house` takes: its states times its obstacles.
+pub fn phase_units(house: &House) -> f64 {
+    house.slice_states() as f64 * f64::from(house.obstacle_count().max(1))
 }
 
 /// The planning an evaluation of a policy planned on demand may do by default, in
@@ -56,7 +69,7 @@ pub fn default_eval_episodes(house: &House, on_demand: bool) -> u64 {
     if !on_demand {
         return EVAL_EPISODES_MOST;
     }
-    let units = house.slice_states() as f64 * f64::from(house.obstacle_count().max(1));
+    let units = phase_units(house);
     let slices = house.slice_count().max(1) as f64;
     // The held phases come first: one a human.
     let phases = EVAL_PLAN_UNITS / units.max(1.0) - house.free_cells().len() as f64;
