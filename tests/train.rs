@@ -379,7 +379,9 @@ fn train_help_lists_every_setting_with_its_default() {
         let at = help.find(&format!("      {flag} <")).unwrap_or_else(|| panic!("{flag} missing: {help}"));
         let section = &help[at..];
         let end = section[1..].find("\n      --").map_or(section.len(), |e| e + 1);
-        assert!(section[..end].contains(&format!("[default: {default}]")), "{flag}: {}", &section[..end]);
+        // A default that depends on the house says its common value first.
+        let said = |close: &str| section[..end].contains(&format!("[default: {default}{close}"));
+        assert!(said("]") || said(";"), "{flag}: {}", &section[..end]);
     }
 }
 

@@ -135,7 +135,10 @@ impl PyPolicy {
 
     /// The greedy action of dense state `state` of `states` (ties to the lowest id).
     fn action_of(&self, state: i128) -> Result<Action, ActError> {
-        if !(0..self.house.state_count() as i128).contains(&state) {
+        // Dense indices are 32-bit: a house past them (a policy planned on demand) has
+        // no observation beyond, whatever its number of states.
+        let dense = (self.house.state_count() as i128).min(1 << 32);
+        if !(0..dense).contains(&state) {
             return Err(ActError::Range(state.to_string()));
         }
         let p = self.house.parts_of(state as u32);
@@ -420,7 +423,8 @@ impl PyPolicy {
     /// learned (``UP``), which a vector env's autoreset ignores.
     ///
     /// Raises ``TypeError`` for anything but integers, ``ValueError`` naming the first
-    /// observation outside ``range(house.state_count)``, and ``SituationError`` for a
+    /// observation outside ``range(house.state_count)`` or past the 32-bit dense index
+    /// (``2**32 - 1``: a larger house is asked by situation, ``best_action``), and ``SituationError`` for a
     /// state whose human ``Policy.load(humans=...)`` did not load.
     fn act<'py>(&self, py: Python<'py>, observation: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
         if let Some(state) = one_observation(observation)? {
@@ -764,7 +768,8 @@ fn observation_error(e: ActError, at: Option<usize>) -> PyErr {
     let which = at.map_or_else(|| "observation".to_owned(), |i| format!("observations[{i}]"));
     match e {
         ActError::Range(shown) => PyValueError::new_err(format!(
-            "{which} `{shown}` is not a state of the house: HouseEnv's observations are 0 to state_count - 1"
+            "{which} `{shown}` is not a state of the house: HouseEnv's observations are 0 to state_count - 1, \
+             and at most 2^32 - 1 (a house past the 32-bit dense index is asked by situation: best_action)"
         )),
         ActError::Situation(m) => errors::SituationError::new_err(format!("{which}: {m}")),
         ActError::File(m) => errors::PolicyFileError::new_err(format!("{which}: {m}")),

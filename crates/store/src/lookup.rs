@@ -2,6 +2,8 @@
 //! for the file's house into `meta.action_sql`, that computes a situation's place in its
 //! phase from tables `cells` and `binomials` and reads its letter from `phases`.
 
+use std::fmt::Write as _;
+
 use househelper_core::House;
 
 /// The parameters of [`action_sql`]'s query for a house of `k` obstacles, each with its
@@ -59,9 +61,11 @@ pub fn action_sql(house: &House) -> String {
     } else {
         set
     };
-    let joins: String = (0..k)
-        .map(|i| format!("\n  JOIN cells AS {} ON {0}.x = :{}_x AND {0}.y = :{1}_y", alias(i), names[i]))
-        .collect();
+    let mut joins = String::new();
+    for (i, name) in names.iter().enumerate() {
+        let o = alias(i);
+        let _ = write!(joins, "\n  JOIN cells AS {o} ON {o}.x = :{name}_x AND {o}.y = :{name}_y");
+    }
     let width = house.width();
     format!(
         "SELECT CASE letter WHEN 'u' THEN 0 WHEN 'd' THEN 1 WHEN 'l' THEN 2 WHEN 'r' THEN 3 END AS action,\n       \

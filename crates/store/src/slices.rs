@@ -564,7 +564,7 @@ mod tests {
         // too, as the policy does, and some moves differ by the heading alone.
         let conn = rusqlite::Connection::open(&path).unwrap();
         let sql = &file.meta()["action_sql"];
-        let mut by_cells: std::collections::HashMap<Vec<u32>, std::collections::HashSet<i64>> = Default::default();
+        let mut by_cells = std::collections::HashMap::<Vec<u32>, std::collections::HashSet<i64>>::new();
         for s in 0..house.state_count() as State {
             let p: Parts = house.parts_of(s);
             if house.is_live(p) {

@@ -153,7 +153,7 @@ pub struct SlicePolicy {
     damaged: Mutex<Option<String>>,
     planned: AtomicU64,
     /// The full Q rows of the phase [`SlicePolicy::q_values`] last planned.
-    last_q: Mutex<Option<((u32, u32), Arc<Vec<[f32; 4]>>)>>,
+    last_q: Mutex<Option<LastQ>>,
     /// Phases being planned now, at most [`SlicePolicy::planners`] at once, so that
     /// their planners' bytes stay within the bound.
     planning: (Mutex<u32>, std::sync::Condvar),
@@ -162,6 +162,9 @@ pub struct SlicePolicy {
     /// whose bits order as the numbers do).
     change: AtomicU64,
 }
+
+/// The full Q rows of one phase, by (human, ball).
+type LastQ = ((u32, u32), Arc<Vec<[f32; 4]>>);
 
 /// A cache entry: filled once (by whoever needs it first), and the tick of its last use.
 type Entry<T> = (Arc<OnceLock<T>>, u64);
