@@ -395,7 +395,8 @@ class Policy:
         learned (``UP``), which a vector env's autoreset ignores.
 
         Raises ``TypeError`` for anything but integers, ``ValueError`` naming the first
-        observation outside ``range(house.state_count)``, and ``SituationError`` for a
+        observation outside ``range(house.state_count)`` or past the 32-bit dense index
+        (``2**32 - 1``: a larger house is asked by situation, ``best_action``), and ``SituationError`` for a
         state whose human ``Policy.load(humans=...)`` did not load."""
     @overload
     def act(self, observation: npt.ArrayLike) -> npt.NDArray[np.int64]: ...
