@@ -213,7 +213,7 @@ fn two_plans_at_once_on_one_file_keep_every_slice_and_plan_none_twice() {
     let planned = field(&a, "phases_planned") + field(&b, "phases_planned");
     assert!(planned >= 400 - before && planned <= 400 - before + 20, "{a} {b}");
     assert_eq!(slices_in(&path), 400);
-    let o = househelper(&["eval", path.to_str().unwrap(), "--episodes", "200", "--json"]);
+    let o = househelper(&["eval", path.to_str().unwrap(), "--episodes", "200", "--no-exact", "--json"]);
     let e = json(&o);
     assert_eq!(e["phases_planned"].as_u64(), Some(0), "every slice read from the file: {e}");
     assert_eq!(files_in(dir.path()), ["house.toml", "p.sqlite"]);

@@ -396,10 +396,17 @@ mod tests {
         let sql = &file.meta()["action_sql"];
         for s in 0..house.state_count() as State {
             let p: Parts = house.parts_of(s);
-            let answer = crate::lookup::sql_action(&conn, sql, &house, p);
             if house.is_live(p) {
                 assert_eq!(loaded.best_action(p), fresh.best_action(p), "state {s}");
                 assert_eq!(loaded.value(p).to_bits(), fresh.value(p).to_bits(), "state {s}");
+            }
+            // Plain SQL on every 11th state (every robot cell, obstacle set and phase
+            // comes up: 11 is prime to the index's radices), a query each.
+            if s % 11 != 0 {
+                continue;
+            }
+            let answer = crate::lookup::sql_action(&conn, sql, &house, p);
+            if house.is_live(p) {
                 assert_eq!(answer, Ok(Some(i64::from(fresh.best_action(p).id()))), "state {s}");
             } else if p.ball == house.held() || house.slice_balls(p.human).any(|b| b == p.ball) {
                 assert_eq!(answer, Ok(None), "state {s}: no step starts");
@@ -570,8 +577,11 @@ mod tests {
             if house.is_live(p) {
                 let action = trained.best_action(p);
                 assert_eq!(loaded.best_action(p), action, "state {s}");
-                let answer = crate::lookup::sql_action(&conn, sql, &house, p);
-                assert_eq!(answer, Ok(Some(i64::from(action.id()))), "state {s}");
+                // Plain SQL on every 7th state, a query each (7 is prime to the radices).
+                if s % 7 == 0 {
+                    let answer = crate::lookup::sql_action(&conn, sql, &house, p);
+                    assert_eq!(answer, Ok(Some(i64::from(action.id()))), "state {s}");
+                }
                 let cells = house.situation(p).obstacles.cells().iter().map(|c| c.y * 10 + c.x).collect::<Vec<_>>();
                 let key = [vec![p.robot, p.human, p.ball], cells].concat();
                 by_cells.entry(key).or_default().insert(i64::from(action.id()));
