@@ -1,5 +1,5 @@
 //! Fuzzes the policy-file reader: any file contents give a clean error or a file
-//! whose runs and Q tables read back, never a panic.
+//! whose runs, Q tables and (planned on demand) phases and law read back, never a panic.
 #![no_main]
 
 use std::path::PathBuf;
@@ -25,5 +25,16 @@ fuzz_target!(|data: &[u8]| {
         let _ = file.q_table(run.run_id);
         let _ = file.blocks(run.run_id);
         let _ = file.load_run(run.run_id);
+        // A policy planned on demand: its listing, every phase it holds (checked state
+        // by state) and its law, nothing planned.
+        if file.on_demand().is_some() {
+            let Ok(listed) = file.slices(run.run_id) else { continue };
+            let mut humans: Vec<u32> = listed.iter().map(|p| p.0).collect();
+            humans.dedup();
+            for human in humans {
+                let _ = file.human_phases(run.run_id, human, &listed);
+            }
+            let _ = file.slice_planner(run.run_id, 64 << 20);
+        }
     }
 });
