@@ -414,24 +414,46 @@ fn the_planner_evaluates_exactly_and_by_sampling_and_refuses_what_it_cannot_plan
     let dir = tempfile::tempdir().unwrap();
     let layout = small_layout(dir.path());
     let layout = layout.to_str().unwrap();
-    let run = |policy: &str| {
-        json(&["eval", "--policy", policy, "--layout", layout, "--max-steps", "10", "--episodes", "1500", "--json"])
-    };
-    let (planner, replan) = (run("planner"), run("astar-replan"));
-    let exact = f(&planner, "exact_success");
-    let [lo, hi] = [0, 1].map(|i| planner["interval"]["success"][i].as_f64().unwrap());
-    assert!(lo <= exact && exact <= hi, "{planner}");
-    assert!(exact > f(&replan, "exact_success") + 0.02, "{planner} {replan}");
+    // The planner's exact pass (a search in every state at every step) runs once, in
+    // compare; eval samples it, and evaluates astar-replan exactly by the same rule.
+    let planner = json(&[
+        "eval",
+        "--policy",
+        "planner",
+        "--layout",
+        layout,
+        "--max-steps",
+        "10",
+        "--episodes",
+        "1500",
+        "--no-exact",
+        "--json",
+    ]);
+    let replan = json(&[
+        "eval",
+        "--policy",
+        "astar-replan",
+        "--layout",
+        layout,
+        "--max-steps",
+        "10",
+        "--episodes",
+        "300",
+        "--json",
+    ]);
     assert_eq!(planner["policy"], "planner");
-    // Its row in compare, exact there too, within a point of the optimum's.
     let table = json(&["compare", "--layout", layout, "--max-steps", "10", "--episodes", "300", "--planner", "--json"]);
     let rows = table["rows"].as_array().unwrap();
     let exact_of = |name: &str| {
         let row = rows.iter().find(|r| r["policy"] == name && r["start"] == "uniform").expect("a uniform row");
         f(row, "exact_success")
     };
-    assert!((exact_of("planner") - exact).abs() < 1e-12, "{table}");
-    assert!(exact_of("planner") > exact_of("optimal") - 0.01, "{table}");
+    let exact = exact_of("planner");
+    let [lo, hi] = [0, 1].map(|i| planner["interval"]["success"][i].as_f64().unwrap());
+    assert!(lo <= exact && exact <= hi, "{planner} {table}");
+    assert!((exact_of("astar-replan") - f(&replan, "exact_success")).abs() < 1e-12, "{replan} {table}");
+    assert!(exact > exact_of("astar-replan") + 0.02, "{table}");
+    assert!(exact > exact_of("optimal") - 0.01, "{table}");
     assert_fails(&househelper(&["eval", "--policy", "planner", "--planner-budget", "2"]), "planner budget");
     assert_fails(
         &househelper(&["eval", "--policy", "planner", "--planner-ms", "0"]),

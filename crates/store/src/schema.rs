@@ -287,7 +287,7 @@ pub(crate) const SLICES: Table = Table {
         column("ball_key", INT, "`ball_y * width + ball_x`, `-1` for the held phase"),
         column("ball_x", "INTEGER", "the ball's cell, NULL for the held phase"),
         column("ball_y", "INTEGER", "the ball's cell, NULL for the held phase"),
-        column("rows", INT, "its rows in `q_values`: its live states"),
+        column("rows", INT, "its live states: those of its phase a step starts from"),
     ]),
     key: key(&[
         Cow::Borrowed("run_id"),
@@ -417,7 +417,7 @@ const Q_VALUES_AFTER: [Column; 11] = [
     column("ball_key", INT, "`ball_y * width + ball_x`, `-1` when held"),
     column("ball_x", "INTEGER", "the ball's cell, NULL when held"),
     column("ball_y", "INTEGER", "the ball's cell, NULL when held"),
-    column("state", INT, "the dense state index (64-bit in a policy planned on demand)"),
+    column("state", INT, "the dense state index"),
     column("q_up", REAL, "the Q value of moving up"),
     column("q_down", REAL, "the Q value of moving down"),
     column("q_left", REAL, "the Q value of moving left"),
@@ -425,7 +425,7 @@ const Q_VALUES_AFTER: [Column; 11] = [
 ];
 
 /// `q_values` of a house of `k` obstacles, each with its heading when `headings`: one
-/// row a visited state (a live state of a slice it holds, planned on demand). The key
+/// row a visited state (none in a policy planned on demand: `phases` holds it). The key
 /// runs over the coordinates up to `holding` and `ball_key`, so that a lookup by
 /// coordinates is a search of it; the human comes first, so that one human's part of
 /// the table (which never changes during an episode) is one range of it.
