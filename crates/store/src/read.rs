@@ -286,12 +286,9 @@ impl PolicyFile {
                 // reader) is listed now: not asked for, not damage.
                 let now: Option<i64> = self
                     .conn
-                    .query_row(
-                        "SELECT 1 FROM slices WHERE run_id = ?1 AND human_x = ?2 AND human_y = ?3 AND holding = ?4 \
-                         AND ball_key = ?5",
-                        rusqlite::params![id, h.x, h.y, holding, key],
-                        |r| r.get(0),
-                    )
+                    .query_row(crate::slice_writer::PRESENT_SQL, rusqlite::params![id, h.x, h.y, holding, key], |r| {
+                        r.get(0)
+                    })
                     .optional()
                     .map_err(|e| self.table_error("slices", &e))?;
                 if now.is_some() {

@@ -275,27 +275,35 @@ pub(crate) const MODEL_AMBIGUOUS_MOVES: Table = Table {
     width: 9,
 };
 
+// The key of a phase in tables `slices`, `phases` and `planning`: the run, the
+// human's cell, and the ball's key (`-1` for the human's held phase).
+const PHASE_HUMAN_X: Column = column("human_x", INT, "the human's cell");
+const PHASE_HUMAN_Y: Column = column("human_y", INT, "the human's cell");
+const PHASE_HOLDING: Column = column("holding", INT, "1 for the human's held phase, else 0");
+const PHASE_BALL_KEY: Column = column("ball_key", INT, "`ball_y * width + ball_x`, `-1` for the held phase");
+const PHASE_KEY: &[Cow<'static, str>] = &[
+    Cow::Borrowed("run_id"),
+    Cow::Borrowed("human_x"),
+    Cow::Borrowed("human_y"),
+    Cow::Borrowed("holding"),
+    Cow::Borrowed("ball_key"),
+];
+
 /// `slices`: in a policy planned on demand, the phases of (human, ball) slices it
 /// holds, one row a phase.
 pub(crate) const SLICES: Table = Table {
     name: "slices",
     columns: Cow::Borrowed(&[
         RUN_ID,
-        column("human_x", INT, "the human's cell"),
-        column("human_y", INT, "the human's cell"),
-        column("holding", INT, "1 for the human's held phase, else 0"),
-        column("ball_key", INT, "`ball_y * width + ball_x`, `-1` for the held phase"),
+        PHASE_HUMAN_X,
+        PHASE_HUMAN_Y,
+        PHASE_HOLDING,
+        PHASE_BALL_KEY,
         column("ball_x", "INTEGER", "the ball's cell, NULL for the held phase"),
         column("ball_y", "INTEGER", "the ball's cell, NULL for the held phase"),
         column("rows", INT, "its live states: those of its phase a step starts from"),
     ]),
-    key: key(&[
-        Cow::Borrowed("run_id"),
-        Cow::Borrowed("human_x"),
-        Cow::Borrowed("human_y"),
-        Cow::Borrowed("holding"),
-        Cow::Borrowed("ball_key"),
-    ]),
+    key: key(PHASE_KEY),
     without_rowid: true,
     width: 9,
 };
@@ -307,10 +315,10 @@ pub(crate) const PHASES: Table = Table {
     name: "phases",
     columns: Cow::Borrowed(&[
         RUN_ID,
-        column("human_x", INT, "the human's cell"),
-        column("human_y", INT, "the human's cell"),
-        column("holding", INT, "1 for the human's held phase, else 0"),
-        column("ball_key", INT, "`ball_y * width + ball_x`, `-1` for the held phase"),
+        PHASE_HUMAN_X,
+        PHASE_HUMAN_Y,
+        PHASE_HOLDING,
+        PHASE_BALL_KEY,
         column(
             "actions",
             TEXT,
@@ -322,13 +330,7 @@ pub(crate) const PHASES: Table = Table {
             "each state's greedy Q value, a 4-byte little-endian IEEE float, in the same order (0 where no step starts)",
         ),
     ]),
-    key: key(&[
-        Cow::Borrowed("run_id"),
-        Cow::Borrowed("human_x"),
-        Cow::Borrowed("human_y"),
-        Cow::Borrowed("holding"),
-        Cow::Borrowed("ball_key"),
-    ]),
+    key: key(PHASE_KEY),
     without_rowid: false,
     width: 9,
 };
@@ -371,22 +373,16 @@ pub(crate) const PLANNING: Table = Table {
     name: "planning",
     columns: Cow::Borrowed(&[
         RUN_ID,
-        column("human_x", INT, "the human's cell"),
-        column("human_y", INT, "the human's cell"),
-        column("holding", INT, "1 for the human's held phase, else 0"),
-        column("ball_key", INT, "`ball_y * width + ball_x`, `-1` for the held phase"),
+        PHASE_HUMAN_X,
+        PHASE_HUMAN_Y,
+        PHASE_HOLDING,
+        PHASE_BALL_KEY,
         column("host", TEXT, "the machine the planner runs on"),
         column("pid", INT, "its process id there"),
         column("planner", INT, "which of that process's planners (a number it drew)"),
         column("since", INT, "when it began, in seconds since 1970 (UTC)"),
     ]),
-    key: key(&[
-        Cow::Borrowed("run_id"),
-        Cow::Borrowed("human_x"),
-        Cow::Borrowed("human_y"),
-        Cow::Borrowed("holding"),
-        Cow::Borrowed("ball_key"),
-    ]),
+    key: key(PHASE_KEY),
     without_rowid: true,
     width: 9,
 };

@@ -11,7 +11,7 @@ use rusqlite::{Connection, OpenFlags, OptionalExtension as _, TransactionBehavio
 
 use crate::read::PolicyFile;
 use crate::schema::{PHASES, PLANNING, SLICES};
-use crate::write::{Phase, phase_columns};
+use crate::write::{Phase, insert_phase, phase_key};
 use crate::{Error, Result};
 
 /// How long a writer waits for another to finish its commit (one slice's rows) before
@@ -150,15 +150,9 @@ impl SliceWriter {
         |source| Error::Sqlite { path: self.path.clone(), source }
     }
 
-    /// The key columns of the phase of `human` and `ball` in tables `slices` and
-    /// `planning`: `human_x, human_y, holding, ball_key`.
-    fn key(&self, (human, ball): (u32, u32)) -> [i64; 4] {
-        let h = self.house.free_cells()[human as usize];
-        let (holding, ball_key) = match self.house.ball_cells().get(ball as usize) {
-            Some(b) => (0, i64::from(b.y) * i64::from(self.house.width()) + i64::from(b.x)),
-            None => (1, -1),
-        };
-        [i64::from(h.x), i64::from(h.y), holding, ball_key]
+    /// The key columns of a phase in tables `slices` and `planning`.
+    fn key(&self, phase: (u32, u32)) -> [i64; 4] {
+        phase_key(&self.house, phase)
     }
 
     /// Claims the phases `phases` for this planner, in one transaction: each is
@@ -172,7 +166,7 @@ impl SliceWriter {
         let tx = self.conn.transaction_with_behavior(TransactionBehavior::Immediate).map_err(sql)?;
         let mut out = Vec::with_capacity(keys.len());
         {
-            let mut present = tx.prepare(&present_sql()).map_err(sql)?;
+            let mut present = tx.prepare(PRESENT_SQL).map_err(sql)?;
             let mut claimed = tx
                 .prepare(
                     "SELECT host, pid, planner FROM planning WHERE run_id = ?1 AND human_x = ?2 AND human_y = ?3 \
@@ -219,7 +213,7 @@ impl SliceWriter {
         let mut added = 0u64;
         let mut rows_added = 0u64;
         {
-            let mut present = tx.prepare(&present_sql()).map_err(sql)?;
+            let mut present = tx.prepare(PRESENT_SQL).map_err(sql)?;
             let mut data = tx.prepare(&PHASES.insert_sql()).map_err(sql)?;
             let mut slice = tx.prepare(&SLICES.insert_sql()).map_err(sql)?;
             // A keeper's file may have no table `planning` (no planner ever claimed in it).
@@ -229,7 +223,7 @@ impl SliceWriter {
                      ball_key = ?5",
                 )
                 .ok();
-            for (((human, ball), rows), [hx, hy, holding, ball_key]) in phases.iter().zip(keys) {
+            for ((phase, rows), [hx, hy, holding, ball_key]) in phases.iter().zip(keys) {
                 let key = params![run, hx, hy, holding, ball_key];
                 if let Some(release) = release.as_mut() {
                     release.execute(key).map_err(sql)?;
@@ -239,26 +233,14 @@ impl SliceWriter {
                 }
                 if let Some(v) = rows.values().iter().find(|v| !v.is_finite()) {
                     return Err(Error::Output(format!(
-                        "cannot write `{}`: run {run} has the Q value `{v}` in a phase of human {human}",
-                        path.display()
+                        "cannot write `{}`: run {run} has the Q value `{v}` in a phase of human {}",
+                        path.display(),
+                        phase.0
                     )));
                 }
-                let (actions, values) = phase_columns(rows);
-                data.execute(rusqlite::named_params! {
-                    ":run_id": run, ":human_x": hx, ":human_y": hy, ":holding": holding, ":ball_key": ball_key,
-                    ":actions": actions, ":q_best": values,
-                })
-                .map_err(sql)?;
-                let live = self.house.phase_live_states(*human, *ball);
-                let cell = self.house.ball_cells().get(*ball as usize).map(|b| (b.x, b.y));
-                slice
-                    .execute(rusqlite::named_params! {
-                        ":run_id": run, ":human_x": hx, ":human_y": hy, ":holding": holding, ":ball_key": ball_key,
-                        ":ball_x": cell.map(|c| c.0), ":ball_y": cell.map(|c| c.1), ":rows": live as i64,
-                    })
-                    .map_err(sql)?;
+                insert_phase((&mut slice, &mut data), &self.house, run, *phase, rows).map_err(sql)?;
                 added += 1;
-                rows_added += live;
+                rows_added += self.house.phase_live_states(phase.0, phase.1);
             }
         }
         if added > 0 {
@@ -305,10 +287,8 @@ impl SliceWriter {
 }
 
 /// The query of whether table `slices` holds a phase (`?1` run, `?2 .. ?5` its key).
-fn present_sql() -> String {
-    "SELECT 1 FROM slices WHERE run_id = ?1 AND human_x = ?2 AND human_y = ?3 AND holding = ?4 AND ball_key = ?5"
-        .to_owned()
-}
+pub(crate) const PRESENT_SQL: &str =
+    "SELECT 1 FROM slices WHERE run_id = ?1 AND human_x = ?2 AND human_y = ?3 AND holding = ?4 AND ball_key = ?5";
 
 /// Refuses a read-only policy file, or one in a read-only folder, naming it and what
 /// to do.

@@ -394,6 +394,7 @@ mod tests {
         let loaded = file.slice_policy(0, u64::MAX).unwrap();
         let conn = rusqlite::Connection::open(&path).unwrap();
         let sql = &file.meta()["action_sql"];
+        let mut asked = 0;
         for s in 0..house.state_count() as State {
             let p: Parts = house.parts_of(s);
             if house.is_live(p) {
@@ -405,6 +406,7 @@ mod tests {
             if s % 11 != 0 {
                 continue;
             }
+            asked += 1;
             let answer = crate::lookup::sql_action(&conn, sql, &house, p);
             if house.is_live(p) {
                 assert_eq!(answer, Ok(Some(i64::from(fresh.best_action(p).id()))), "state {s}");
@@ -414,6 +416,7 @@ mod tests {
                 assert_eq!(answer, Err(()), "state {s}: the ball on the human's cell, in no slice");
             }
         }
+        assert_eq!(asked, house.state_count().div_ceil(11), "the query asked of every 11th state");
         // A slice the file lacks has no answer.
         let mut one = house.parts_of(0);
         one.human = 5;
@@ -571,6 +574,7 @@ mod tests {
         // too, as the policy does, and some moves differ by the heading alone.
         let conn = rusqlite::Connection::open(&path).unwrap();
         let sql = &file.meta()["action_sql"];
+        let mut asked = 0;
         let mut by_cells = std::collections::HashMap::<Vec<u32>, std::collections::HashSet<i64>>::new();
         for s in 0..house.state_count() as State {
             let p: Parts = house.parts_of(s);
@@ -581,6 +585,7 @@ mod tests {
                 if s % 7 == 0 {
                     let answer = crate::lookup::sql_action(&conn, sql, &house, p);
                     assert_eq!(answer, Ok(Some(i64::from(action.id()))), "state {s}");
+                    asked += 1;
                 }
                 let cells = house.situation(p).obstacles.cells().iter().map(|c| c.y * 10 + c.x).collect::<Vec<_>>();
                 let key = [vec![p.robot, p.human, p.ball], cells].concat();
@@ -588,6 +593,7 @@ mod tests {
             }
         }
         assert_eq!(loaded.planned(), 0);
+        assert!(asked > 5000, "the query asked of {asked} live states");
         assert!(by_cells.values().any(|a| a.len() > 1), "no move depends on the heading");
     }
 

@@ -622,34 +622,55 @@ pub(crate) const ACTION_LETTERS: [u8; 4] = *b"udlr";
 
 /// The rows of tables `slices` and `phases` of run `run`: one a phase of `phases`.
 fn write_slices(tx: &rusqlite::Transaction<'_>, house: &House, run: u32, phases: &[Phase]) -> rusqlite::Result<()> {
-    let mut row = tx.prepare(&SLICES.insert_sql())?;
+    let mut slice = tx.prepare(&SLICES.insert_sql())?;
     let mut data = tx.prepare(&PHASES.insert_sql())?;
-    let width = i64::from(house.width());
-    for ((human, ball), rows) in phases {
-        let (human, ball) = (*human, *ball);
-        let (actions, values) = phase_columns(rows);
-        let h = house.free_cells()[human as usize];
-        let (holding, key, x, y) = match house.ball_cells().get(ball as usize) {
-            Some(b) => (0, i64::from(b.y) * width + i64::from(b.x), Some(b.x), Some(b.y)),
-            None => (1, -1, None, None),
-        };
-        let live = house.phase_live_states(human, ball) as i64;
-        insert(
-            &mut row,
-            named_params! {
-                ":run_id": run, ":human_x": h.x, ":human_y": h.y, ":holding": holding, ":ball_key": key,
-                ":ball_x": x, ":ball_y": y, ":rows": live,
-            },
-        )?;
-        insert(
-            &mut data,
-            named_params! {
-                ":run_id": run, ":human_x": h.x, ":human_y": h.y, ":holding": holding, ":ball_key": key,
-                ":actions": actions, ":q_best": values,
-            },
-        )?;
+    for (phase, rows) in phases {
+        insert_phase((&mut slice, &mut data), house, run, *phase, rows)?;
     }
     Ok(())
+}
+
+/// The key columns of the phase of `human` and `ball` (a ball cell, or
+/// [`House::held`]) in tables `slices`, `phases` and `planning`: `human_x, human_y,
+/// holding, ball_key`.
+pub(crate) fn phase_key(house: &House, (human, ball): (u32, u32)) -> [i64; 4] {
+    let h = house.free_cells()[human as usize];
+    let (holding, ball_key) = match house.ball_cells().get(ball as usize) {
+        Some(b) => (0, i64::from(b.y) * i64::from(house.width()) + i64::from(b.x)),
+        None => (1, -1),
+    };
+    [i64::from(h.x), i64::from(h.y), holding, ball_key]
+}
+
+/// Inserts the phase `phase` of run `run` with its rows `rows`: its row of `slices`
+/// through the first statement and of `phases` through the second (their
+/// [`crate::schema::Table::insert_sql`]). Every writer of phases (a new file, `plan`,
+/// a policy keeping what it plans) goes through here.
+pub(crate) fn insert_phase(
+    (slice, data): (&mut rusqlite::Statement<'_>, &mut rusqlite::Statement<'_>),
+    house: &House,
+    run: u32,
+    phase: (u32, u32),
+    rows: &PhaseRows,
+) -> rusqlite::Result<()> {
+    let [hx, hy, holding, key] = phase_key(house, phase);
+    let cell = house.ball_cells().get(phase.1 as usize).map(|b| (b.x, b.y));
+    let live = house.phase_live_states(phase.0, phase.1) as i64;
+    insert(
+        slice,
+        named_params! {
+            ":run_id": run, ":human_x": hx, ":human_y": hy, ":holding": holding, ":ball_key": key,
+            ":ball_x": cell.map(|c| c.0), ":ball_y": cell.map(|c| c.1), ":rows": live,
+        },
+    )?;
+    let (actions, values) = phase_columns(rows);
+    insert(
+        data,
+        named_params! {
+            ":run_id": run, ":human_x": hx, ":human_y": hy, ":holding": holding, ":ball_key": key,
+            ":actions": actions, ":q_best": values,
+        },
+    )
 }
 
 /// Inserts one row through `st` (a table's [`crate::schema::Table::insert_sql`]), its
