@@ -110,11 +110,30 @@ pub struct MergeArgs {
 #[derive(Debug, Args)]
 pub struct LayoutArgs {
     /// A layout TOML file to check and print.
-    #[arg(value_name = "FILE", required_unless_present = "default", conflicts_with = "default")]
+    #[arg(value_name = "FILE", required_unless_present_any = ["default", "from_map"], conflicts_with_all = ["default", "from_map"])]
     pub file: Option<PathBuf>,
     /// Print the default house (the paper's Table 1) instead of a file.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "from_map")]
     pub default: bool,
+    /// Make the house from an occupancy map: a ROS map_server YAML file and the PGM or
+    /// PNG image it names (free, occupied and unknown pixels as map_server reads them;
+    /// unknown space is blocked). Prints a layout with a `[map]` table tying its cells
+    /// to the map's metres; its blocked pieces are `walls` (those touching the house's
+    /// edge) and `furniture 1`, `furniture 2`, ...
+    #[arg(long, value_name = "MAP.yaml")]
+    pub from_map: Option<PathBuf>,
+    /// With --from-map: a cell's side in metres, at least the map's resolution. A cell
+    /// is free when every pixel it overlaps is free.
+    #[arg(long, value_name = "METRES", default_value_t = 0.1, requires = "from_map", allow_negative_numbers = true)]
+    pub cell: f64,
+    /// With --from-map: the robot's radius in metres; occupied space grows by it
+    /// before cells are made (the robot stays one cell, as in a costmap).
+    #[arg(long, value_name = "METRES", default_value_t = 0.0, requires = "from_map", allow_negative_numbers = true)]
+    pub inflate: f64,
+    /// With --from-map: block every piece of free space but the largest, instead of
+    /// refusing a map whose free space falls apart.
+    #[arg(long, requires = "from_map")]
+    pub keep_largest: bool,
     /// Print a text plan of the house with its start and its counts (cells, states,
     /// valid starts, the bytes of a Q table) instead of TOML.
     #[arg(long)]

@@ -6,10 +6,25 @@ use househelper_core::{
     solver_bytes, thousands,
 };
 
+use anyhow::Context as _;
+
 use crate::args::LayoutArgs;
 
 pub(crate) fn run(args: &LayoutArgs) -> anyhow::Result<()> {
-    let house = derived(crate::load_house(args.file.as_deref())?, args)?;
+    let (layout, whence) = match (&args.from_map, &args.file) {
+        (Some(map), _) => (imported(map, args)?, format!("the house imported from `{}`", map.display())),
+        (None, Some(file)) => (crate::load_layout(file)?, format!("layout file `{}`", file.display())),
+        (None, None) => (House::default().layout().clone(), "the default house".to_owned()),
+    };
+    let changed = args.obstacles.is_some() || args.stay.is_some() || args.refine.is_some();
+    let layout = with_obstacles(layout, args);
+    // Checked once, after the changes: a variant of a house that does not load as
+    // written (three walkers too many for its tables) is one command.
+    let house = House::from_layout(layout.clone()).with_context(|| in_(&whence, changed))?;
+    let (house, layout) = match args.refine {
+        Some(r) => (house.refine(r).with_context(|| in_(&whence, changed))?, layout.refine(r)?),
+        None => (house, layout),
+    };
     if args.plan {
         print!("{}", house.plan(house.start().as_ref()));
         println!(
@@ -35,46 +50,78 @@ pub(crate) fn run(args: &LayoutArgs) -> anyhow::Result<()> {
                 house.free_cells().len()
             );
         }
+        if let Some(map) = &house.layout().map {
+            println!(
+                "map: cells of {} m, the house's bottom-left corner at ({}, {}) m{}",
+                map.cell,
+                map.origin[0],
+                map.origin[1],
+                if map.yaw == 0.0 { String::new() } else { format!(", turned {} rad", map.yaw) }
+            );
+        }
         print!("{}", table_lines(&house, crate::memory_limit(None)));
         if house.start().is_none() {
             println!("no start situation (episodes start uniformly)");
         }
-    } else if args.default && args.obstacles.is_none() && args.stay.is_none() && args.refine.is_none() {
+    } else if args.default && !changed {
         // The shipped file itself, with its comments.
         print!("{DEFAULT_LAYOUT_TOML}");
     } else {
-        print!("{}", house.to_toml());
+        // The layout as written (rectangles stay rectangles), with the changes.
+        print!("{}", layout.to_toml());
     }
     Ok(())
 }
 
-/// The house with the command line's changes: the obstacles' count and stay, then the
-/// refinement. Without any, the house as read.
-fn derived(house: House, args: &LayoutArgs) -> anyhow::Result<House> {
-    let mut house = house;
-    if args.obstacles.is_some() || args.stay.is_some() {
-        let mut layout: Layout = house.layout().clone();
-        let given = layout.obstacles.unwrap_or_default();
-        layout.obstacles =
-            Some(ObstaclesSpec { count: args.obstacles.or(given.count), stay: args.stay.or(given.stay), ..given });
-        // A start of another number of obstacles than asked for cannot be kept: the
-        // derived house starts uniformly.
-        let start_count = layout.start_obstacles().map(|o| o.len() as i64);
-        if let (Some(k), Some(n)) = (args.obstacles, start_count)
-            && k != n
-            && (1..=4).contains(&k)
-        {
-            eprintln!(
-                "the start has {n} obstacle(s), not {k}: the derived house has no start (episodes start uniformly)"
-            );
-            layout.start = None;
+fn in_(whence: &str, changed: bool) -> String {
+    if changed { format!("in {whence}, with the command line's changes") } else { format!("in {whence}") }
+}
+
+/// The house a map makes, with a line on standard error saying what was made.
+fn imported(map: &std::path::Path, args: &LayoutArgs) -> anyhow::Result<Layout> {
+    let how = househelper_map::Resample { cell: args.cell, inflate: args.inflate, keep_largest: args.keep_largest };
+    let made = househelper_map::import(map, &how)?;
+    let (w, h) = made.pixels;
+    eprintln!(
+        "`{}`: {w} x {h} pixels at {} m; the house is {} x {} cells of {} m, {} free, {}{} furniture piece(s){}",
+        map.display(),
+        made.resolution,
+        made.layout.width,
+        made.layout.height,
+        args.cell,
+        thousands(made.free as u64),
+        if made.layout.furniture.iter().any(|p| p.name == househelper_map::WALLS) { "walls and " } else { "" },
+        made.furniture,
+        if made.dropped > 0 {
+            format!(
+                "; {} free cell(s) apart from the largest piece blocked (--keep-largest)",
+                thousands(made.dropped as u64)
+            )
+        } else {
+            String::new()
         }
-        house = House::from_layout(layout)?;
+    );
+    Ok(made.layout)
+}
+
+/// The layout with the command line's obstacle count and stay. A start of another
+/// number of obstacles than asked for cannot be kept: the variant starts uniformly.
+fn with_obstacles(mut layout: Layout, args: &LayoutArgs) -> Layout {
+    if args.obstacles.is_none() && args.stay.is_none() {
+        return layout;
     }
-    if let Some(r) = args.refine {
-        house = house.refine(r)?;
+    let given = layout.obstacles.clone().unwrap_or_default();
+    layout.obstacles =
+        Some(ObstaclesSpec { count: args.obstacles.or(given.count), stay: args.stay.or(given.stay), ..given });
+    let start_count = layout.start_obstacles().map(|o| o.len() as i64);
+    if let (Some(k), Some(n)) = (args.obstacles, start_count)
+        && k != n
+        && (1..=4).contains(&k)
+    {
+        eprintln!("the start has {n} obstacle(s), not {k}: the derived house has no start (episodes start uniformly)");
+        layout.start = None;
     }
-    Ok(house)
+    layout
 }
 
 /// What the house's tables take and which fit under `limit`: a whole Q table (only where

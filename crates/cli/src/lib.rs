@@ -79,10 +79,15 @@ pub(crate) fn memory_limit(max_memory: Option<u64>) -> u64 {
 
 pub(crate) fn load_house(layout: Option<&Path>) -> anyhow::Result<House> {
     let Some(path) = layout else { return Ok(House::default()) };
+    House::from_layout(load_layout(path)?).with_context(|| format!("in layout file `{}`", path.display()))
+}
+
+/// A layout file read and parsed, not yet checked as a house.
+pub(crate) fn load_layout(path: &Path) -> anyhow::Result<househelper_core::Layout> {
     let bytes = std::fs::read(path).with_context(|| format!("cannot read layout file `{}`", path.display()))?;
     let text = String::from_utf8(bytes)
         .map_err(|e| anyhow::anyhow!("layout file `{}` is not UTF-8 text: {e}", path.display()))?;
-    House::from_toml(&text).with_context(|| format!("in layout file `{}`", path.display()))
+    househelper_core::Layout::from_toml(&text).with_context(|| format!("in layout file `{}`", path.display()))
 }
 
 /// Output into a closed pipe (`househelper eval FILE | head -1`) ends the process

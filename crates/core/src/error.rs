@@ -253,6 +253,16 @@ pub enum Error {
         /// What is wrong with it.
         reason: String,
     },
+    /// A `[map]` value that places no house: a cell side not above 0, a number not finite.
+    #[error("[map] {key} = `{value}`: {reason}")]
+    MapKey {
+        /// The key.
+        key: &'static str,
+        /// Its value as written.
+        value: String,
+        /// What is wrong with it.
+        reason: &'static str,
+    },
     /// A furniture rectangle whose corners are not top left, bottom right.
     #[error("{what}: {reason}")]
     BadRect {

@@ -74,9 +74,9 @@ pub use play::planner::{Decision, EXACT_BRANCHING, Outcomes, Planner, PlannerOpt
 pub use play::sampled::{EVAL_CHUNK, EVAL_SEED, EvalQuery, EvalSummary, Evaluation, eval_rng, wilson_interval};
 pub use play::view::{PolicyView, Sees, exact_evaluate_elsewhere, map_difference};
 pub use world::geometry::{Action, Cell};
-pub use world::house::House;
+pub use world::house::{House, MAX_FREE_CELLS, MAX_SIDE};
 pub use world::humans::Humans;
-pub use world::layout::{DEFAULT_LAYOUT_TOML, FurnitureSpec, Layout, ObstaclesSpec, StartSpec, Xy};
+pub use world::layout::{DEFAULT_LAYOUT_TOML, FurnitureSpec, Layout, MapSpec, ObstaclesSpec, StartSpec, Xy};
 pub use world::obstacles::{Heading, Obstacles};
 pub use world::start::StartDistribution;
 pub use world::state::{Parts, Situation, State};

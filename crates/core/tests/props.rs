@@ -161,6 +161,7 @@ fn layouts() -> impl Strategy<Value = Layout> {
             furniture,
             obstacles: None,
             start,
+            map: None,
         })
     })
 }

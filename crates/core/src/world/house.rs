@@ -6,7 +6,7 @@
 use crate::dynamics::walk::{GoalWalk, HeadingWalk, HouseWalk};
 use crate::world::body::{Body, check_body};
 use crate::{Action, Cell};
-use crate::{DEFAULT_LAYOUT_TOML, Layout, StartSpec, Xy};
+use crate::{DEFAULT_LAYOUT_TOML, Layout, MapSpec, StartSpec, Xy};
 use crate::{Error, Obstacles, Parts, Result, Situation};
 use crate::{ObstaclesSpec, RandomWalk};
 
@@ -117,6 +117,9 @@ impl House {
     /// Checks a layout and builds the house. Every problem is an [`Error`] naming it.
     pub fn from_layout(mut layout: Layout) -> Result<House> {
         let (width, height) = check_size(layout.width, layout.height)?;
+        if let Some(map) = &layout.map {
+            check_map(map)?;
+        }
         expand_rects(&mut layout, width, height)?;
         let cells = (width * height) as usize;
         // Piece numbers must stay below `u16::MAX`, the free-cell mark. More pieces than
@@ -715,6 +718,21 @@ fn check_size(width: i64, height: i64) -> Result<(u32, u32)> {
         return Err(Error::SizeTooLarge { width, height, max: MAX_SIDE });
     }
     Ok((width as u32, height as u32))
+}
+
+/// A `[map]` table's numbers: finite, the cell's side above 0.
+fn check_map(map: &MapSpec) -> Result<()> {
+    let bad = |key, value: String, reason| Err(Error::MapKey { key, value, reason });
+    if !(map.cell.is_finite() && map.cell > 0.0) {
+        return bad("cell", map.cell.to_string(), "a cell's side must be a number of metres above 0");
+    }
+    if !map.origin.iter().all(|v| v.is_finite()) {
+        return bad("origin", format!("{:?}", map.origin), "both coordinates must be finite numbers of metres");
+    }
+    if !map.yaw.is_finite() {
+        return bad("yaw", map.yaw.to_string(), "the angle must be a finite number of radians");
+    }
+    Ok(())
 }
 
 /// Every piece's `rects` (corners inclusive) moved into its `cells`, in order, each

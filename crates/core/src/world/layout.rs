@@ -17,6 +17,11 @@
 //! human = [4, 4]
 //! ball = [8, 4]
 //! destinations = [0] # goal walk only: each start obstacle's destination, an index
+//! [map]             # optional: where the house lies in an occupancy map's frame
+//! origin = [-1.2, 0.5] # the house's bottom-left corner, metres (x, y)
+//! cell = 0.1        # a cell's side, metres
+//! yaw = 0.0         # the map frame's rotation, radians (default 0)
+//! source = "maps/flat.yaml" # the map it was imported from, if any
 //! ```
 //!
 //! Parsing keeps numbers as written (`i64`) so that a cell like `[-1, 3]` or a size of
@@ -50,6 +55,35 @@ pub struct Layout {
     /// The layout's own start situation, if it has one.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub start: Option<StartSpec>,
+    /// Where the house lies in an occupancy map's frame, if it is tied to one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub map: Option<MapSpec>,
+}
+
+/// The `[map]` table: the house's place in a map's frame (ROS `map_server`'s: `x`
+/// right, `y` up, metres). The frame's `y` runs up while the house's rows run down, so
+/// the origin is the house's bottom-left corner: the outer corner of cell
+/// `(0, height - 1)`. A point `p` of the frame is at `R(-yaw) (p - origin)` in the
+/// house's own metres, `x` along its columns and `y` up its rows.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MapSpec {
+    /// The house's bottom-left corner in the map frame, `[x, y]` metres.
+    pub origin: [f64; 2],
+    /// A cell's side, metres.
+    pub cell: f64,
+    /// The angle from the map frame's `x` axis to the house's columns, radians
+    /// counter-clockwise (a `map_server` origin's yaw); default 0.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub yaw: f64,
+    /// The map's YAML file the house was imported from, as given to `--from-map`
+    /// (read relative to the layout file's folder, else the working directory).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub source: Option<String>,
+}
+
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
 }
 
 /// A cell as written, `[x, y]`; exactly two integers.
@@ -168,10 +202,32 @@ impl Layout {
     pub fn to_toml(&self) -> String {
         let mut out = String::new();
         let _ = writeln!(out, "width = {}\nheight = {}", self.width, self.height);
+        if let Some(m) = &self.map {
+            let _ = writeln!(
+                out,
+                "\n[map]\norigin = [{}, {}]\ncell = {}",
+                toml_float(m.origin[0]),
+                toml_float(m.origin[1]),
+                toml_float(m.cell)
+            );
+            if m.yaw != 0.0 {
+                let _ = writeln!(out, "yaw = {}", toml_float(m.yaw));
+            }
+            if let Some(source) = &m.source {
+                let _ = writeln!(out, "source = {}", toml_string(source));
+            }
+        }
         for piece in &self.furniture {
-            let cells: Vec<String> = piece.cells.iter().map(Xy::to_string).collect();
-            let _ =
-                writeln!(out, "\n[[furniture]]\nname = {}\ncells = [{}]", toml_string(&piece.name), cells.join(", "));
+            let _ = write!(out, "\n[[furniture]]\nname = {}\n", toml_string(&piece.name));
+            if !piece.cells.is_empty() || piece.rects.is_empty() {
+                let cells: Vec<String> = piece.cells.iter().map(Xy::to_string).collect();
+                let _ = writeln!(out, "cells = [{}]", cells.join(", "));
+            }
+            if !piece.rects.is_empty() {
+                let rects: Vec<String> =
+                    piece.rects.iter().map(|[x0, y0, x1, y1]| format!("[{x0}, {y0}, {x1}, {y1}]")).collect();
+                let _ = writeln!(out, "rects = [{}]", rects.join(", "));
+            }
         }
         if let Some(o) = &self.obstacles {
             out.push_str("\n[obstacles]\n");
@@ -227,7 +283,7 @@ impl Layout {
 
     /// This layout refined by `r` (SPEC §9): the `r*W x r*H` house in which cell `(x, y)`
     /// becomes the cells `(r*x + i, r*y + j)`, `0 <= i, j < r`, each furniture cell
-    /// likewise (same piece, same name); a start's objects go to `(r*x, r*y)`, and so do
+    /// and rectangle likewise (same piece, same name; a `[map]` cell `r` times smaller); a start's objects go to `(r*x, r*y)`, and so do
     /// the goal walk's destinations (SPEC §10). The obstacles' count, stay probability
     /// and walk are kept. `r` must be at least 2; the
     /// refined layout is checked when a house is built from it.
@@ -248,7 +304,11 @@ impl Layout {
             .iter()
             .map(|piece| FurnitureSpec {
                 name: piece.name.clone(),
-                rects: Vec::new(),
+                rects: piece
+                    .rects
+                    .iter()
+                    .map(|&[x0, y0, x1, y1]| [r * x0, r * y0, r * x1 + r - 1, r * y1 + r - 1])
+                    .collect(),
                 cells: piece
                     .cells
                     .iter()
@@ -268,12 +328,15 @@ impl Layout {
             destinations: o.destinations.as_ref().map(|list| list.iter().copied().map(at).collect()),
             ..o.clone()
         });
+        // The map's metres stay where they were: a cell is `r` times smaller.
+        let map = self.map.as_ref().map(|m| MapSpec { cell: m.cell / r as f64, ..m.clone() });
         Ok(Layout {
             width: self.width.saturating_mul(r),
             height: self.height.saturating_mul(r),
             furniture,
             obstacles,
             start,
+            map,
         })
     }
 }
