@@ -6,6 +6,7 @@ mod corpus;
 mod eval;
 mod examples;
 mod goal;
+mod maps;
 mod on_demand;
 mod parts;
 mod pictures;

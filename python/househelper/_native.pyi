@@ -9,7 +9,7 @@ import numpy as np
 import numpy.typing as npt
 
 from ._action import Action
-from ._types import Cell, CellLike, ExperienceLog, Situation
+from ._types import Cell, CellLike, ExperienceLog, MapPlace, Situation
 
 __all__ = [
     "DEFAULT_LEARNER",
@@ -53,6 +53,28 @@ class House:
 
         Raises ``FileNotFoundError`` (or another ``OSError``) when it cannot be read and
         ``LayoutError`` (a ``ValueError``) naming the problem when it is not a valid house."""
+    @staticmethod
+    def from_map(
+        path: str | os.PathLike[str], cell: float = 0.1, inflate: float = 0.0, keep_largest: bool = False
+    ) -> House:
+        """A house made from an occupancy map: a ROS ``map_server`` YAML file and the PGM or
+        PNG image it names, as ``househelper layout --from-map`` makes it. Cells of
+        ``cell`` metres (at least the map's resolution) are free when every pixel they
+        overlap is free; occupied space first grows by ``inflate`` metres, the robot's
+        radius; with ``keep_largest`` every piece of free space but the largest is
+        blocked instead of refused. The house's ``map`` ties its cells to the map's
+        metres (``GridMap(house=...)``).
+
+        Raises ``FileNotFoundError`` (or another ``OSError``) when the YAML cannot be read
+        and ``LayoutError`` (a ``ValueError``) naming the problem otherwise: a key missing
+        or out of range, an image that is not PGM or PNG, free space in pieces, a house
+        too large (with a cell size that fits)."""
+    @property
+    def map(self) -> MapPlace | None:
+        """Where the house lies in an occupancy map's frame (its layout's ``[map]`` table), or
+        ``None``: ``{"origin": (x, y), "cell": metres, "yaw": radians, "source": str | None}``,
+        the origin being the house's bottom-left corner in metres (the map frame's ``y``
+        runs up, against the rows)."""
     @staticmethod
     def from_toml_text(text: str) -> House:
         """Reads and checks layout TOML text; ``LayoutError`` when it is not a valid house."""

@@ -33,6 +33,17 @@ class Situation(TypedDict):
     holding: bool
 
 
+class MapPlace(TypedDict):
+    """Where a house lies in an occupancy map's frame (a layout's ``[map]`` table):
+    ``origin`` is the house's bottom-left corner in metres, ``cell`` a cell's side in
+    metres, ``yaw`` the frame's rotation in radians, ``source`` the map's YAML file."""
+
+    origin: tuple[float, float]
+    cell: float
+    yaw: float
+    source: str | None
+
+
 class Frame(TypedDict):
     """One frame of an experience log as its JSON line has it: the situation step
     ``step`` of episode ``episode`` ended in (step 0: the start), cells as ``[x, y]``

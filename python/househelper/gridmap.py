@@ -30,47 +30,71 @@ class GridMap:
     row. With ``y_up=True`` (a floor plan or a world frame with ``y`` pointing away from
     the camera's top edge, e.g. ROS), ``y`` runs upwards: ``origin`` is the bottom-left
     corner, and the grid row is counted from the top, ``row = height - 1 - floor(...)``.
+    With ``yaw`` (radians, counter-clockwise) the house's columns run at that angle to
+    the frame's ``x`` axis: a point is turned by ``-yaw`` about ``origin`` first.
+
+    A house imported from an occupancy map (``House.from_map``, or a layout with a
+    ``[map]`` table) carries all of this: ``GridMap(house=house)`` takes the map's
+    metres, ``y`` up, with no origin or cell size set by hand.
 
     Points may have a third coordinate (height above the floor): it is ignored, as the
     paper projected 3D positions onto the floor grid.
     """
 
-    __slots__ = ("_origin", "_cell_size", "_width", "_height", "_y_up")
+    __slots__ = ("_origin", "_cell_size", "_width", "_height", "_y_up", "_yaw", "_turn")
 
     def __init__(
         self,
         *,
-        origin: Sequence[float] = (0.0, 0.0),
-        cell_size: float,
+        origin: Sequence[float] | None = None,
+        cell_size: float | None = None,
         width: int | None = None,
         height: int | None = None,
         house: HouseLike | None = None,
-        y_up: bool = False,
+        y_up: bool | None = None,
+        yaw: float | None = None,
     ) -> None:
-        """A map with ``origin`` ``(x, y)`` in metres and square cells of ``cell_size``
-        metres. The grid size is ``house``'s (a ``House`` or a layout file's path), or
-        ``width`` by ``height``, or the default house's 9 x 5."""
+        """A map with ``origin`` ``(x, y)`` in metres (default ``(0, 0)``) and square cells
+        of ``cell_size`` metres. The grid size is ``house``'s (a ``House`` or a layout
+        file's path), or ``width`` by ``height``, or the default house's 9 x 5. A house
+        with a ``[map]`` table gives the origin, the cell size, ``y_up=True`` and the yaw
+        itself; passing any of them too is a ``ValueError``."""
         if house is not None and (width is not None or height is not None):
             raise ValueError("give either house or width and height, not both")
         if house is None and (width is None) != (height is None):
             raise ValueError("give both width and height")
+        place = None
         if house is not None:
             grid = house_arg(house)
             width, height = grid.width, grid.height
+            place = grid.map
         elif width is None or height is None:
             width, height = 9, 5
         for name, side in (("width", width), ("height", height)):
             if isinstance(side, bool) or not isinstance(side, int) or side < 1:
                 raise ValueError(f"{name} must be a whole number of cells, at least 1, not {side!r}")
+        if place is not None:
+            given = [k for k, v in (("origin", origin), ("cell_size", cell_size), ("y_up", y_up), ("yaw", yaw)) if v is not None]
+            if given:
+                raise ValueError(
+                    f"the house's [map] table places it in the map's metres: give no {', '.join(given)} "
+                    "(or a house without a [map] table)"
+                )
+            origin, cell_size, y_up, yaw = place["origin"], place["cell"], True, place["yaw"]
+        if cell_size is None:
+            raise ValueError("cell_size is needed (metres a cell), unless the house has a [map] table")
         size = _number(cell_size, "cell_size")
         if size <= 0:
             raise ValueError(f"cell_size must be above 0 metres, not {cell_size!r}")
-        ox, oy = _point(origin, "origin", (2,))
+        ox, oy = _point((0.0, 0.0) if origin is None else origin, "origin", (2,))
+        turn = _number(0.0 if yaw is None else yaw, "yaw")
         self._origin = (ox, oy)
         self._cell_size = size
         self._width = width
         self._height = height
         self._y_up = bool(y_up)
+        self._yaw = turn
+        self._turn = (math.cos(turn), math.sin(turn))
 
     @property
     def origin(self) -> tuple[float, float]:
@@ -97,6 +121,11 @@ class GridMap:
         """Whether the world's ``y`` runs upwards (against the grid's rows)."""
         return self._y_up
 
+    @property
+    def yaw(self) -> float:
+        """The angle from the frame's ``x`` axis to the house's columns, radians."""
+        return self._yaw
+
     def to_cell(self, point: Sequence[float] | npt.NDArray[Any], what: str = "point") -> Cell:
         """The cell ``(x, y)`` of a point ``(x, y)`` or ``(x, y, z)`` in metres: a tuple, a
         list or a numpy array of 2 or 3 numbers.
@@ -107,12 +136,18 @@ class GridMap:
         """
         x, y = _point(point, what, (2, 3))
         (ox, oy), s = self._origin, self._cell_size
-        column = _band(x, ox, s)
-        band = _band(y, oy, s)
+        if self._yaw == 0.0:
+            column, band = _band(x, ox, s), _band(y, oy, s)
+        else:
+            # The point in the house's own frame: turned by -yaw about the origin.
+            c, t = self._turn
+            dx, dy = x - ox, y - oy
+            column, band = _band(c * dx + t * dy, 0.0, s), _band(-t * dx + c * dy, 0.0, s)
         if not (0 <= column < self._width and 0 <= band < self._height):
+            turned = f" in the house's frame (turned by {self._yaw:g} rad)" if self._yaw else ""
             raise ValueError(
                 f"{what} at ({x:g}, {y:g}) m is outside the house: x must be in "
-                f"[{ox:g}, {ox + self._width * s:g}) and y in [{oy:g}, {oy + self._height * s:g}) m"
+                f"[{ox:g}, {ox + self._width * s:g}) and y in [{oy:g}, {oy + self._height * s:g}) m{turned}"
             )
         row = self._height - 1 - band if self._y_up else band
         return (column, row)
@@ -125,12 +160,17 @@ class GridMap:
             raise ValueError(f"cell ({cx}, {cy}) is outside the {self._width}x{self._height} house")
         band = self._height - 1 - cy if self._y_up else cy
         (ox, oy), s = self._origin, self._cell_size
-        return (ox + (cx + 0.5) * s, oy + (band + 0.5) * s)
+        u, v = (cx + 0.5) * s, (band + 0.5) * s
+        if self._yaw == 0.0:
+            return (ox + u, oy + v)
+        c, t = self._turn
+        return (ox + c * u - t * v, oy + t * u + c * v)
 
     def __repr__(self) -> str:
+        turned = f", yaw={self._yaw}" if self._yaw else ""
         return (
             f"GridMap(origin={self._origin}, cell_size={self._cell_size}, width={self._width}, "
-            f"height={self._height}, y_up={self._y_up})"
+            f"height={self._height}, y_up={self._y_up}{turned})"
         )
 
 

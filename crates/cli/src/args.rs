@@ -544,6 +544,11 @@ pub struct RenderArgs {
     /// read [default: half of this machine's memory, at most 2 GiB].
     #[arg(long, value_name = "SIZE", value_parser = parse_bytes, requires = "policy")]
     pub max_memory: Option<u64>,
+    /// Draw the occupancy map the layout was imported from (its `[map] source`, read
+    /// beside the layout file or from the working directory) under the cells, the
+    /// furniture tinted over it; needs --layout and --out.
+    #[arg(long, requires_all = ["layout", "out"], conflicts_with = "policy_map")]
+    pub underlay: bool,
 }
 
 /// `househelper replay`.

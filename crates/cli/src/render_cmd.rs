@@ -5,7 +5,9 @@ use std::io::IsTerminal as _;
 
 use anyhow::{Context as _, bail};
 use househelper_core::{Cell, House, Obstacles, Situation, check_memory, policy_bytes};
-use househelper_render::{Format, Paths, PolicyMap, Scene, situation_text, write_policy_map, write_scene};
+use househelper_render::{
+    Format, Paths, PolicyMap, Scene, Underlay, situation_text, write_policy_map, write_scene_over,
+};
 use househelper_store::PolicyFile;
 
 use crate::args::RenderArgs;
@@ -19,16 +21,37 @@ pub(crate) fn run(args: &RenderArgs) -> anyhow::Result<()> {
         Format::of_path(out, &[Format::Png, Format::Svg])?;
     }
     let house = crate::load_house(args.layout.as_deref())?;
+    let underlay = if args.underlay { Some(underlay_of(&house, args.layout.as_deref())?) } else { None };
     let situation = situation_of(&house, args)?;
     match &args.out {
         Some(out) => {
             let scene = Scene { situation, paths: Paths::default(), caption: None };
-            write_scene(out, &house, &scene, args.cell_px)?;
+            write_scene_over(out, &house, &scene, args.cell_px, underlay.as_ref())?;
             println!("wrote {}", out.display());
         }
         None => print!("{}", situation_text(&house, &situation, std::io::stdout().is_terminal())),
     }
     Ok(())
+}
+
+/// The occupancy map a house was imported from, placed by its `[map]` table.
+fn underlay_of(house: &House, layout: Option<&std::path::Path>) -> anyhow::Result<Underlay> {
+    let name = layout.map_or_else(String::new, |p| p.display().to_string());
+    let Some(spec) = &house.layout().map else {
+        bail!(
+            "layout `{name}` has no [map] table: --underlay draws the map a house was imported from (`househelper layout --from-map MAP.yaml`)"
+        )
+    };
+    let Some(source) = &spec.source else {
+        bail!(
+            "layout `{name}`'s [map] table has no `source`: add `source = \"MAP.yaml\"`, the map_server YAML it came from"
+        )
+    };
+    let yaml = househelper_map::source_path(layout, source);
+    let file = househelper_map::MapFile::read(&yaml).context("cannot draw the map under the house (--underlay)")?;
+    let occupancy =
+        househelper_map::Occupancy::read(&file).context("cannot draw the map under the house (--underlay)")?;
+    Ok(Underlay::new(occupancy, spec))
 }
 
 /// `render POLICY --policy-map`: the greedy action of a run in every robot cell.

@@ -85,3 +85,23 @@ pub fn source_path(layout_file: Option<&Path>, source: &str) -> std::path::PathB
     }
     given.to_path_buf()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cells_of_the_pixels_size_are_the_example_maps_free_pixels() {
+        // At 5 cm, the resolution: a cell a pixel, the house the free pixels' rectangle
+        // (too large for a house, so refused by size, with a cell that fits).
+        let yaml = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/maps/flat.yaml");
+        let map = Occupancy::read(&MapFile::read(&yaml).unwrap()).unwrap();
+        let grid = CellGrid::new(&map, &Resample::new(0.05)).unwrap();
+        let free = map.pixels.iter().filter(|&&p| p == Pixel::Free).count();
+        assert_eq!(grid.free_count(), free);
+        // The flat's floor is columns 12..=127 and rows 12..=87 of the image.
+        assert_eq!((grid.columns, grid.rows, grid.left, grid.bottom), (116, 76, 12, 12));
+        let err = grid.check_size(&map).unwrap_err();
+        assert!(matches!(err, MapError::TooLarge { suggest, .. } if suggest > 0.05 && suggest < 0.1), "{err}");
+    }
+}

@@ -63,6 +63,46 @@ impl PyHouse {
         read_layout(&path).map(Self::new)
     }
 
+    /// A house made from an occupancy map: a ROS ``map_server`` YAML file and the PGM or
+    /// PNG image it names, as ``househelper layout --from-map`` makes it. Cells of
+    /// ``cell`` metres (at least the map's resolution) are free when every pixel they
+    /// overlap is free; occupied space first grows by ``inflate`` metres, the robot's
+    /// radius; with ``keep_largest`` every piece of free space but the largest is
+    /// blocked instead of refused. The house's ``map`` ties its cells to the map's
+    /// metres (``GridMap(house=...)``).
+    ///
+    /// Raises ``FileNotFoundError`` (or another ``OSError``) when the YAML cannot be read
+    /// and ``LayoutError`` (a ``ValueError``) naming the problem otherwise: a key missing
+    /// or out of range, an image that is not PGM or PNG, free space in pieces, a house
+    /// too large (with a cell size that fits).
+    #[staticmethod]
+    #[pyo3(signature = (path, cell = 0.1, inflate = 0.0, keep_largest = false))]
+    fn from_map(path: &Bound<'_, PyAny>, cell: f64, inflate: f64, keep_largest: bool) -> PyResult<Self> {
+        let path: PathBuf = path.extract()?;
+        let how = househelper_map::Resample { cell, inflate, keep_largest };
+        let made = househelper_map::import(&path, &how).map_err(|e| match &e {
+            househelper_map::MapError::Read { source, .. } => errors::io(source, e.to_string()),
+            _ => errors::LayoutError::new_err(e.to_string()),
+        })?;
+        let house = House::from_layout(made.layout).map_err(|e| errors::layout(&e))?;
+        Ok(Self::new(house))
+    }
+
+    /// Where the house lies in an occupancy map's frame (its layout's ``[map]`` table), or
+    /// ``None``: ``{"origin": (x, y), "cell": metres, "yaw": radians, "source": str | None}``,
+    /// the origin being the house's bottom-left corner in metres (the map frame's ``y``
+    /// runs up, against the rows).
+    #[getter]
+    fn map<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let Some(m) = &self.house.layout().map else { return Ok(None) };
+        let d = PyDict::new(py);
+        d.set_item("origin", (m.origin[0], m.origin[1]))?;
+        d.set_item("cell", m.cell)?;
+        d.set_item("yaw", m.yaw)?;
+        d.set_item("source", m.source.clone())?;
+        Ok(Some(d))
+    }
+
     /// Reads and checks layout TOML text; ``LayoutError`` when it is not a valid house.
     #[staticmethod]
     fn from_toml_text(text: &str) -> PyResult<Self> {

@@ -30,7 +30,7 @@ const SPARE: [RGBColor; 6] = [
 ];
 
 /// The fill of furniture piece number `index` (its place in the layout) named `name`.
-/// The pieces of the default house have fixed colours; others take spare colours
+/// The pieces of the default house and walls have fixed colours; others take spare colours
 /// by their place in the layout.
 pub fn furniture_colour(name: &str, index: usize) -> RGBColor {
     match name.to_ascii_lowercase().as_str() {
@@ -39,6 +39,7 @@ pub fn furniture_colour(name: &str, index: usize) -> RGBColor {
         "stove" => RGBColor(176, 180, 188),
         "table" => RGBColor(222, 190, 140),
         "chair" => RGBColor(186, 146, 104),
+        "wall" | "walls" => RGBColor(150, 148, 144),
         _ => SPARE[index % SPARE.len()],
     }
 }
@@ -51,6 +52,7 @@ pub(crate) fn furniture_ansi(name: &str, index: usize) -> u8 {
         "stove" => 250,
         "table" => 180,
         "chair" => 137,
+        "wall" | "walls" => 246,
         _ => [151, 218, 187, 152, 223, 189][index % 6],
     }
 }

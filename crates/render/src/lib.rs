@@ -55,17 +55,22 @@ mod policy_map;
 mod replay;
 mod robustness;
 mod text;
+mod underlay;
 mod versus;
 
 pub use colours::{BALL, FREE, HUMAN, OBSTACLE, ROBOT, furniture_colour};
 pub use curves::{BlockStats, CurveGroup, Optimum, curve_stats, curves_rgb, curves_svg, write_curves};
 pub use encode::{Format, Image, gif_bytes};
 pub use error::Error;
-pub use plan::{Paths, PlanGeometry, Scene, render_rgb, scene_rgb, scene_svg, write_scene};
+pub use plan::{
+    Paths, PlanGeometry, Scene, render_rgb, scene_rgb, scene_rgb_over, scene_svg, scene_svg_over, write_scene,
+    write_scene_over,
+};
 pub use policy_map::{ARROWS, MapCell, PolicyMap, policy_map_rgb, policy_map_svg, write_policy_map};
 pub use replay::{Frame, Replay, write_replay};
 pub use robustness::{Robustness, WalkBars, robustness_rgb, robustness_svg, write_robustness};
 pub use text::{replay_text, situation_text};
+pub use underlay::Underlay;
 pub use versus::{HouseColumn, Series, versus_rgb, versus_svg, write_versus};
 
 #[doc(no_inline)]

@@ -12,6 +12,7 @@ use plotters::style::text_anchor::HPos;
 use crate::colours::{BALL, FREE, GRID, HUMAN, INK, MUTED, OBSTACLE, ROBOT, furniture_colour};
 use crate::encode::{Format, Image, write_file};
 use crate::font::{self, Label, Pen, text_width};
+use crate::underlay::Underlay;
 use crate::{Error, Result};
 
 /// The smallest cell size drawn, in pixels.
@@ -58,28 +59,52 @@ pub struct PlanGeometry {
     pub caption_px: u32,
     /// Cells a side of an obstacle's body (SPEC §11; 1 for one-cell obstacles).
     pub body: u32,
+    /// The coordinates' text size, pixels an em.
+    pub label_px: u32,
+    /// The legend's rows: its entries wrap to the picture's width.
+    pub legend_rows: u32,
 }
+
+/// A plan's legend entries with paths, and a policy map's: the picture keeps the rows
+/// the longer takes (a plan's destinations only on a house with the goal walk).
+const PLAN_WORDS: [&str; 7] = ["robot", "obstacle", "human", "ball", "destination", "robot path", "obstacle path"];
+const MAP_WORDS: [&str; 4] = ["obstacle", "human", "ball", "never visited"];
 
 impl PlanGeometry {
     /// The geometry of a plan of `house` at `cell_px` pixels a cell, with or without a
-    /// caption line.
+    /// caption line. The margins hold the coordinates and the caption at the sizes they
+    /// are drawn (text is never smaller than 6 px), and the legend's rows fit the width.
     pub fn new(house: &House, cell_px: u32, caption: bool) -> PlanGeometry {
-        let caption_px = if caption { cell_px * 3 / 5 } else { 0 };
-        PlanGeometry {
+        let c = cell_px;
+        let label_px = (c / 5).max(MIN_LABEL_PX as u32);
+        let pad = (c / 20).max(2);
+        let widest = text_width(&house.height().saturating_sub(1).to_string(), f64::from(label_px)).ceil() as u32;
+        let left = (c * 2 / 5).max(widest + 2 * pad);
+        let caption_px = if caption { (c * 3 / 5).max(caption_size(c) + 2 * pad) } else { 0 };
+        let coordinates = (c * 2 / 5).max(label_px + 2 * pad);
+        let mut g = PlanGeometry {
             cell_px,
             columns: house.width(),
             rows: house.height(),
-            left: cell_px * 2 / 5,
-            top: caption_px + cell_px * 2 / 5,
+            left,
+            top: caption_px + coordinates,
             caption_px,
             body: house.body_size(),
-        }
+            label_px,
+            legend_rows: 1,
+        };
+        let goal = !destinations(house).is_empty();
+        let plan: Vec<&str> = PLAN_WORDS.into_iter().filter(|w| goal || *w != "destination").collect();
+        let rows = |words: &[&str]| legend_places(&g, words).last().map_or(1, |&(_, row)| row + 1);
+        g.legend_rows = rows(&plan).max(rows(&MAP_WORDS));
+        g
     }
 
     /// The picture's size: the grid, its coordinate margins and the legend below.
     pub fn size(&self) -> (u32, u32) {
         let c = self.cell_px;
-        (self.left + self.columns * c + c / 5, self.top + self.rows * c + c * 3 / 5)
+        let legend = c * 3 / 5 + (self.legend_rows - 1) * legend_style(self).line as u32;
+        (self.left + self.columns * c + c / 5, self.top + self.rows * c + legend)
     }
 
     /// The top-left pixel of `cell`'s square.
@@ -126,13 +151,18 @@ pub fn render_rgb(house: &House, situation: &Situation, paths: &Paths, cell_px: 
 
 /// A scene as RGB, `cell_px` pixels a cell.
 pub fn scene_rgb(house: &House, scene: &Scene, cell_px: u32) -> Result<Image> {
+    scene_rgb_over(house, scene, cell_px, None)
+}
+
+/// A scene as RGB over an occupancy map (the one the house was imported from).
+pub fn scene_rgb_over(house: &House, scene: &Scene, cell_px: u32, underlay: Option<&Underlay>) -> Result<Image> {
     let geometry = check_size(house, cell_px, scene.caption.is_some())?;
     font::ensure();
     let (w, h) = geometry.size();
     let mut image = Image::white(w, h);
     {
         let root = BitMapBackend::with_buffer(&mut image.rgb, (w, h)).into_drawing_area();
-        draw_scene(&root, house, scene, &geometry, Pen::Bitmap).map_err(Error::draw)?;
+        draw_scene(&root, house, scene, &geometry, Pen::Bitmap, underlay).map_err(Error::draw)?;
         root.present().map_err(Error::draw)?;
     }
     Ok(image)
@@ -140,12 +170,17 @@ pub fn scene_rgb(house: &House, scene: &Scene, cell_px: u32) -> Result<Image> {
 
 /// A scene as SVG text, `cell_px` pixels a cell.
 pub fn scene_svg(house: &House, scene: &Scene, cell_px: u32) -> Result<String> {
+    scene_svg_over(house, scene, cell_px, None)
+}
+
+/// A scene as SVG text over an occupancy map.
+pub fn scene_svg_over(house: &House, scene: &Scene, cell_px: u32, underlay: Option<&Underlay>) -> Result<String> {
     let geometry = check_size(house, cell_px, scene.caption.is_some())?;
     font::ensure();
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, geometry.size()).into_drawing_area();
-        draw_scene(&root, house, scene, &geometry, Pen::Svg).map_err(Error::draw)?;
+        draw_scene(&root, house, scene, &geometry, Pen::Svg, underlay).map_err(Error::draw)?;
         root.present().map_err(Error::draw)?;
     }
     Ok(svg)
@@ -153,9 +188,21 @@ pub fn scene_svg(house: &House, scene: &Scene, cell_px: u32) -> Result<String> {
 
 /// Writes a scene to `path`, as PNG or SVG by its extension.
 pub fn write_scene(path: &Path, house: &House, scene: &Scene, cell_px: u32) -> Result<()> {
+    write_scene_over(path, house, scene, cell_px, None)
+}
+
+/// Writes a scene to `path` over an occupancy map, if given: its pixels under the
+/// cells, the furniture tinted over them.
+pub fn write_scene_over(
+    path: &Path,
+    house: &House,
+    scene: &Scene,
+    cell_px: u32,
+    underlay: Option<&Underlay>,
+) -> Result<()> {
     match Format::of_path(path, &[Format::Png, Format::Svg])? {
-        Format::Svg => write_file(path, scene_svg(house, scene, cell_px)?.as_bytes()),
-        _ => write_file(path, &scene_rgb(house, scene, cell_px)?.to_png()?),
+        Format::Svg => write_file(path, scene_svg_over(house, scene, cell_px, underlay)?.as_bytes()),
+        _ => write_file(path, &scene_rgb_over(house, scene, cell_px, underlay)?.to_png()?),
     }
 }
 
@@ -184,13 +231,16 @@ pub(crate) fn draw_scene<DB: DrawingBackend>(
     scene: &Scene,
     g: &PlanGeometry,
     pen: Pen,
+    underlay: Option<&Underlay>,
 ) -> Drawn<DB> {
     root.fill(&WHITE)?;
     if let Some(caption) = &scene.caption {
-        let at = (g.left as i32, (g.caption_px / 2) as i32 + g.f(0.05));
-        label(root, pen, caption, at, g.f(0.25), INK, HPos::Left)?;
+        draw_caption(root, g, pen, caption)?;
     }
-    draw_grid(root, house, g, pen, &|_| None)?;
+    if let Some(map) = underlay {
+        map.draw(root, g)?;
+    }
+    draw_grid(root, house, g, pen, &|_| None, underlay.is_some())?;
     draw_paths(root, &scene.paths, g)?;
     if let Some(cell) = scene.paths.ball_start.filter(|&c| scene.situation.ball != Some(c)) {
         root.draw(&Circle::new(g.centre(cell), g.f(0.13), BALL.stroke_width((g.cell_px / 30).max(1))))?;
@@ -207,18 +257,25 @@ pub(crate) fn draw_grid<DB: DrawingBackend>(
     g: &PlanGeometry,
     pen: Pen,
     fill: &dyn Fn(Cell) -> Option<RGBColor>,
+    over_map: bool,
 ) -> Drawn<DB> {
     let c = g.cell_px as i32;
     let names: Vec<&str> = house.layout().furniture.iter().map(|p| p.name.as_str()).collect();
     for y in 0..g.rows {
         for x in 0..g.columns {
             let cell = Cell::new(x, y);
-            let fill = match house.furniture_at(cell) {
-                Some(name) => furniture_colour(name, names.iter().position(|n| *n == name).unwrap_or(0)),
-                None => fill(cell).unwrap_or(FREE),
-            };
             let (x0, y0) = g.corner(cell);
-            root.draw(&Rectangle::new([(x0, y0), (x0 + c, y0 + c)], fill.filled()))?;
+            let square = [(x0, y0), (x0 + c, y0 + c)];
+            match house.furniture_at(cell) {
+                Some(name) => {
+                    let colour = furniture_colour(name, names.iter().position(|n| *n == name).unwrap_or(0));
+                    // Over a map, tinted: the map's pixels show through.
+                    let style = if over_map { colour.mix(0.55).filled() } else { colour.filled() };
+                    root.draw(&Rectangle::new(square, style))?;
+                }
+                None if over_map => {}
+                None => root.draw(&Rectangle::new(square, fill(cell).unwrap_or(FREE).filled()))?,
+            }
         }
     }
     // Grid lines over the fills, then a frame around the whole house.
@@ -232,20 +289,40 @@ pub(crate) fn draw_grid<DB: DrawingBackend>(
         root.draw(&PathElement::new(vec![(gx, gy + y * c), (gx + gw, gy + y * c)], line))?;
     }
     root.draw(&Rectangle::new([(gx, gy), (gx + gw, gy + gh)], INK.stroke_width(2)))?;
-    // Coordinates: x along the top, y down the left (row 0 is the top row).
-    let small = g.f(0.2);
+    // Coordinates: x along the top, y down the left (row 0 is the top row), each in
+    // the middle of its margin.
+    let small = g.label_px as i32;
+    let along_top = gy - (g.top - g.caption_px) as i32 / 2;
     for x in 0..g.columns {
         let (cx, _) = g.centre(Cell::new(x, 0));
-        label(root, pen, &x.to_string(), (cx, gy - g.f(0.2)), small, MUTED, HPos::Center)?;
+        label(root, pen, &x.to_string(), (cx, along_top), small, MUTED, HPos::Center)?;
     }
+    let down_left = gx - g.left as i32 / 2;
     for y in 0..g.rows {
         let (_, cy) = g.centre(Cell::new(0, y));
-        label(root, pen, &y.to_string(), (gx - g.f(0.2), cy), small, MUTED, HPos::Center)?;
+        label(root, pen, &y.to_string(), (down_left, cy), small, MUTED, HPos::Center)?;
     }
-    for piece in &house.layout().furniture {
+    // Each piece's name once, inside the grid and clear of the names before it; a
+    // piece whose name finds no room anywhere on it gets its letter.
+    let letters = house.furniture_letters();
+    let mut placed: Vec<[i32; 4]> = Vec::new();
+    for (piece, letter) in house.layout().furniture.iter().zip(letters) {
         let cells: Vec<Cell> = piece.cells.iter().map(|xy| Cell::new(xy.0[0] as u32, xy.0[1] as u32)).collect();
         let size = label_size(&piece.name, cells.len(), g);
-        label(root, pen, &piece.name, label_point(&cells, g), size, INK, HPos::Center)?;
+        let spot = [size, MIN_LABEL_PX]
+            .into_iter()
+            .find_map(|size| place_label(&piece.name, &cells, size, g, &placed).map(|(at, b)| (at, b, size)));
+        match spot {
+            Some((at, b, size)) => {
+                label(root, pen, &piece.name, at, size, INK, HPos::Center)?;
+                placed.push(b);
+            }
+            None => {
+                let at = label_point(&cells, g);
+                label(root, pen, &letter.to_string(), at, size.max(MIN_LABEL_PX), INK, HPos::Center)?;
+                placed.push(text_box(&letter.to_string(), at, size.max(MIN_LABEL_PX)));
+            }
+        }
     }
     for (i, &free) in destinations(house).iter().enumerate() {
         let (x0, y0) = g.corner(house.free_cells()[free as usize]);
@@ -298,6 +375,36 @@ fn label_point(cells: &[Cell], g: &PlanGeometry) -> (i32, i32) {
     };
     let c = f64::from(g.cell_px);
     ((f64::from(g.left) + (x + 0.5) * c).round() as i32, (f64::from(g.top) + (y + 0.5) * c).round() as i32)
+}
+
+/// The box `[x0, y0, x1, y1]` a centred label of `size` pixels takes at `at`.
+fn text_box(text: &str, (x, y): (i32, i32), size: i32) -> [i32; 4] {
+    let half = (text_width(text, f64::from(size)) / 2.0).ceil() as i32;
+    [x - half, y - size / 2 - 1, x + half, y + size / 2 + 1]
+}
+
+/// Where a piece's name of `size` pixels goes: the piece's middle
+/// ([`label_point`]) or else the centre of its cell nearest to it, the first whose box
+/// lies inside the grid and clear of the boxes `placed`.
+fn place_label(
+    name: &str,
+    cells: &[Cell],
+    size: i32,
+    g: &PlanGeometry,
+    placed: &[[i32; 4]],
+) -> Option<((i32, i32), [i32; 4])> {
+    let (gx, gy) = (g.left as i32, g.top as i32);
+    let (gw, gh) = ((g.columns * g.cell_px) as i32, (g.rows * g.cell_px) as i32);
+    let middle = label_point(cells, g);
+    let d = |p: (i32, i32)| (i64::from(p.0 - middle.0)).pow(2) + (i64::from(p.1 - middle.1)).pow(2);
+    let mut spots: Vec<(i32, i32)> = cells.iter().map(|&c| g.centre(c)).collect();
+    spots.sort_by_key(|&p| d(p));
+    std::iter::once(middle).chain(spots).find_map(|at| {
+        let b = text_box(name, at, size);
+        let inside = b[0] >= gx && b[1] >= gy && b[2] <= gx + gw && b[3] <= gy + gh;
+        let clear = placed.iter().all(|p| p[2] <= b[0] || b[2] <= p[0] || p[3] <= b[1] || b[3] <= p[1]);
+        (inside && clear).then_some((at, b))
+    })
 }
 
 /// A label size that fits a one-cell piece's name in its cell.
@@ -475,6 +582,49 @@ fn draw_ball<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, at: (i32, i32), 
 /// The legend line under the grid: the objects, the goal walk's destinations with
 /// `destinations`, the paths' colours with `paths`; a policy map's (`map`) has no robot
 /// and names the cells never visited.
+/// The legend's sizes: its text, its marks' radius, the gaps and a row's height.
+pub(crate) struct LegendStyle {
+    size: i32,
+    r: i32,
+    gap: i32,
+    space: i32,
+    line: i32,
+}
+
+pub(crate) fn legend_style(g: &PlanGeometry) -> LegendStyle {
+    let size = g.f(0.21).max(MIN_LABEL_PX);
+    let r = g.f(0.15).max(3);
+    LegendStyle { size, r, gap: g.f(0.1).max(2), space: g.f(0.25).max(4), line: (size * 3 / 2).max(2 * r + 3) }
+}
+
+/// Where each of `words`' entries goes: its mark's centre `x` and its row, the entries
+/// wrapping to a new row where the next would pass the picture's right edge.
+fn legend_places(g: &PlanGeometry, words: &[&str]) -> Vec<(i32, u32)> {
+    let st = legend_style(g);
+    let right = (g.left + g.columns * g.cell_px + g.cell_px / 5) as i32 - 1;
+    let start = g.left as i32 + st.r;
+    let (mut x, mut row) = (start, 0);
+    let mut out = Vec::with_capacity(words.len());
+    for word in words {
+        let text = text_width(word, f64::from(st.size)).ceil() as i32;
+        if x + st.r + st.gap + text > right && x != start {
+            (x, row) = (start, row + 1);
+        }
+        out.push((x, row));
+        x += 2 * st.r + 2 * st.gap + text + st.space;
+    }
+    out
+}
+
+#[derive(Clone, Copy)]
+enum Mark {
+    Object(Object),
+    Ball,
+    Destination,
+    Unvisited,
+    Path(RGBColor),
+}
+
 pub(crate) fn draw_legend<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     g: &PlanGeometry,
@@ -483,43 +633,61 @@ pub(crate) fn draw_legend<DB: DrawingBackend>(
     map: bool,
     destinations: bool,
 ) -> Drawn<DB> {
-    let (_, h) = g.size();
-    let y = h as i32 - g.f(0.3);
-    // The size `label` draws at, so that each name's advance is its drawn width.
-    let size = g.f(0.21).max(MIN_LABEL_PX);
-    let r = g.f(0.15);
-    let gap = g.f(0.1);
-    let mut x = g.left as i32 + r;
-    let advance = |x: &mut i32, text: &str| -> Drawn<DB> {
-        label(root, pen, text, (*x + r + gap, y), size, INK, HPos::Left)?;
-        *x += 2 * r + 2 * gap + text_width(text, f64::from(size)).round() as i32 + g.f(0.25);
-        Ok(())
-    };
-    for (object, name) in [(Object::Robot, "robot"), (Object::Obstacle, "obstacle"), (Object::Human, "human")] {
-        if map && object == Object::Robot {
-            continue;
-        }
-        draw_object(root, pen, object, (x, y), r)?;
-        advance(&mut x, name)?;
+    let mut entries = Vec::new();
+    if !map {
+        entries.push((Mark::Object(Object::Robot), "robot"));
     }
-    draw_ball(root, (x, y), g.f(0.11))?;
-    advance(&mut x, "ball")?;
+    entries.extend([
+        (Mark::Object(Object::Obstacle), "obstacle"),
+        (Mark::Object(Object::Human), "human"),
+        (Mark::Ball, "ball"),
+    ]);
     if destinations {
-        draw_destination(root, pen, (x, y), r, None)?;
-        advance(&mut x, "destination")?;
+        entries.push((Mark::Destination, "destination"));
     }
     if map {
-        label(root, pen, "?", (x, y), size, MUTED, HPos::Center)?;
-        advance(&mut x, "never visited")?;
+        entries.push((Mark::Unvisited, "never visited"));
     }
     if paths {
-        for (colour, name) in [(ROBOT, "robot path"), (OBSTACLE, "obstacle path")] {
-            let half = (g.cell_px as i32 / 32).max(1);
-            root.draw(&Rectangle::new([(x - r, y - half), (x + r, y + half)], light(colour).filled()))?;
-            advance(&mut x, name)?;
+        entries.extend([(Mark::Path(ROBOT), "robot path"), (Mark::Path(OBSTACLE), "obstacle path")]);
+    }
+    let st = legend_style(g);
+    let words: Vec<&str> = entries.iter().map(|e| e.1).collect();
+    let first = (g.top + g.rows * g.cell_px) as i32 + g.f(0.3);
+    for (&(mark, word), (x, row)) in entries.iter().zip(legend_places(g, &words)) {
+        let y = first + row as i32 * st.line;
+        match mark {
+            Mark::Object(object) => draw_object(root, pen, object, (x, y), st.r)?,
+            Mark::Ball => draw_ball(root, (x, y), g.f(0.11).max(2))?,
+            Mark::Destination => draw_destination(root, pen, (x, y), st.r, None)?,
+            Mark::Unvisited => label(root, pen, "?", (x, y), st.size, MUTED, HPos::Center)?,
+            Mark::Path(colour) => {
+                let half = (g.cell_px as i32 / 32).max(1);
+                root.draw(&Rectangle::new([(x - st.r, y - half), (x + st.r, y + half)], light(colour).filled()))?;
+            }
         }
+        label(root, pen, word, (x + st.r + st.gap, y), st.size, INK, HPos::Left)?;
     }
     Ok(())
+}
+
+/// The caption's text size at `cell_px` pixels a cell.
+pub(crate) fn caption_size(cell_px: u32) -> u32 {
+    (cell_px / 4).max(MIN_LABEL_PX as u32)
+}
+
+/// Draws `caption` in the caption band, smaller (not below 6 px) when it would pass
+/// the picture's width.
+pub(crate) fn draw_caption<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    g: &PlanGeometry,
+    pen: Pen,
+    caption: &str,
+) -> Drawn<DB> {
+    let room = f64::from(g.size().0 - g.left - g.cell_px / 5);
+    let size = f64::from(caption_size(g.cell_px));
+    let fit = (size * room / text_width(caption, size).max(1.0)).floor().min(size);
+    label(root, pen, caption, (g.left as i32, (g.caption_px / 2) as i32), fit as i32, INK, HPos::Left)
 }
 
 #[cfg(test)]
@@ -554,10 +722,11 @@ mod tests {
         let err = render_rgb(&house, &s, &Paths::default(), 80).unwrap_err();
         assert!(matches!(err, Error::Size { width: 16_848, height: 160, min: 1, max: 16_384 }), "{err}");
         assert_eq!(err.to_string(), "picture size `16848x160` px is out of range: each side must be 1 to 16384 px");
-        // At 16 px a cell: 6 + 210 * 16 + 3 px wide, within it, drawn at that size.
+        // At 16 px a cell: 8 + 210 * 16 + 3 px wide (the margin holds a 6 px digit),
+        // within it, drawn at that size.
         let image = render_rgb(&house, &s, &Paths::default(), 16).unwrap();
-        assert_eq!((image.width, image.height), (3369, 31));
-        assert_eq!(image.rgb.len(), 3369 * 31 * 3);
+        assert_eq!((image.width, image.height), (3371, 35));
+        assert_eq!(image.rgb.len(), 3371 * 35 * 3);
         // Drawn, not only sized: the wall's cells are painted unlike the free ones.
         let g = PlanGeometry::new(&house, 16, false);
         let at = |x| {

@@ -14,7 +14,7 @@ use plotters::style::text_anchor::HPos;
 use crate::colours::{GRID, INK, MUTED};
 use crate::encode::{Format, Image, write_file};
 use crate::font::{self, Pen};
-use crate::plan::{Drawn, PlanGeometry, check_size, draw_grid, draw_legend, draw_objects, label};
+use crate::plan::{Drawn, PlanGeometry, check_size, draw_caption, draw_grid, draw_legend, draw_objects, label};
 use crate::{Error, Result};
 
 /// What one cell of a policy map holds.
@@ -250,14 +250,13 @@ fn draw_map<DB: DrawingBackend>(
     pen: Pen,
 ) -> Drawn<DB> {
     root.fill(&WHITE)?;
-    let at = (g.left as i32, (g.caption_px / 2) as i32 + g.f(0.05));
-    label(root, pen, &map.caption(name), at, g.f(0.22), INK, HPos::Left)?;
+    draw_caption(root, g, pen, &map.caption(name))?;
     let range = map.value_range().unwrap_or((0.0, 0.0));
     let fill = |cell: Cell| match map.at(cell) {
         MapCell::Greedy { value, .. } => Some(shade(value, range)),
         _ => None,
     };
-    draw_grid(root, house, g, pen, &fill)?;
+    draw_grid(root, house, g, pen, &fill, false)?;
     let c = g.cell_px as i32;
     for y in 0..map.height {
         for x in 0..map.width {

@@ -245,3 +245,92 @@ fn curves_draw_at_the_size_asked() {
     assert_eq!((image.width, image.height), (640, 480));
     assert!(image.rgb.chunks(3).any(|p| p == [0, 128, 64]), "the success line is drawn");
 }
+
+/// Every label of an SVG picture as a box `(x0, y0, x1, y1)` with its text: measured
+/// with the bundled font at its size, placed by its anchor, centred on its `y`.
+fn text_boxes(svg: &str) -> Vec<(String, [f64; 4])> {
+    let attr = |tag: &str, name: &str| -> Option<String> {
+        let at = tag.find(&format!(" {name}=\""))? + name.len() + 3;
+        Some(tag[at..at + tag[at..].find('"')?].to_owned())
+    };
+    let mut boxes = Vec::new();
+    let mut rest = svg;
+    while let Some(start) = rest.find("<text ") {
+        let open_end = start + rest[start..].find('>').expect("a text tag closes");
+        let tag = &rest[start..open_end];
+        let close = open_end + rest[open_end..].find("</text>").expect("a text element ends");
+        let text = rest[open_end + 1..close].trim().to_owned();
+        let num =
+            |name| attr(tag, name).and_then(|v| v.parse::<f64>().ok()).unwrap_or_else(|| panic!("{name} in {tag}"));
+        let (x, y, size) = (num("x"), num("y"), num("font-size"));
+        let width = crate::font::text_width(&text, size);
+        let x0 = match attr(tag, "text-anchor").as_deref() {
+            Some("middle") => x - width / 2.0,
+            Some("end") => x - width,
+            _ => x,
+        };
+        boxes.push((text, [x0, y - size * 0.45, x0 + width, y + size * 0.45]));
+        rest = &rest[close..];
+    }
+    boxes
+}
+
+/// The first two labels whose boxes overlap, if any.
+fn overlapping(boxes: &[(String, [f64; 4])]) -> Option<(String, String)> {
+    for (i, (a, p)) in boxes.iter().enumerate() {
+        for (b, q) in &boxes[i + 1..] {
+            if p[0] < q[2] && q[0] < p[2] && p[1] < q[3] && q[1] < p[3] {
+                return Some((format!("{a:?} {p:?}"), format!("{b:?} {q:?}")));
+            }
+        }
+    }
+    None
+}
+
+#[test]
+fn the_flats_labels_never_overlap_at_any_size() {
+    let flat = House::from_toml(include_str!("../../core/layouts/flat-60x40.toml")).unwrap();
+    labels_never_overlap(&flat);
+    // The example map's flat: sixteen pieces, long names, some of one cell.
+    let yaml = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/maps/flat.yaml");
+    let imported = househelper_map::import(&yaml, &househelper_map::Resample::new(0.1)).unwrap();
+    labels_never_overlap(&House::from_layout(imported.layout).unwrap());
+}
+
+/// Every label of a plan of `flat` (with paths and a caption, so the whole legend) at
+/// 16, 24 and 80 px a cell lies inside the picture, clear of every other; each piece's
+/// name is drawn once.
+fn labels_never_overlap(flat: &House) {
+    let s = Situation {
+        robot: Cell::new(2, 2),
+        obstacles: househelper_core::Obstacles::one(Cell::new(30, 30)),
+        human: Cell::new(50, 30),
+        ball: Some(Cell::new(8, 20)),
+    };
+    let s = Situation { obstacles: flat.start().map_or(s.obstacles.clone(), |st| st.obstacles.clone()), ..s };
+    let paths = crate::Paths {
+        robot: vec![Cell::new(2, 2), Cell::new(2, 3)],
+        obstacle: vec![Cell::new(30, 30), Cell::new(31, 30)],
+        ball_start: None,
+    };
+    for cell_px in [16, 24, 80] {
+        let scene = Scene { situation: s.clone(), paths: paths.clone(), caption: Some("a caption".to_owned()) };
+        let svg = scene_svg(flat, &scene, cell_px).unwrap();
+        let boxes = text_boxes(&svg);
+        // The coordinates (60 + 40), a name a piece, the legend's words, the caption.
+        assert!(boxes.len() >= 100 + flat.layout().furniture.len() + 6, "{} labels", boxes.len());
+        for piece in &flat.layout().furniture {
+            let drawn = boxes.iter().filter(|(t, _)| *t == piece.name).count();
+            assert_eq!(drawn, 1, "{} is labelled {drawn} times at {cell_px} px", piece.name);
+        }
+        let g = PlanGeometry::new(flat, cell_px, true);
+        let (w, h) = g.size();
+        for (text, b) in &boxes {
+            assert!(
+                b[0] >= 0.0 && b[1] >= 0.0 && b[2] <= f64::from(w) && b[3] <= f64::from(h),
+                "{text:?} {b:?} outside {w} x {h}"
+            );
+        }
+        assert_eq!(overlapping(&boxes), None, "at {cell_px} px a cell");
+    }
+}
