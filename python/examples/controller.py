@@ -16,6 +16,11 @@ prints ``error`` on stdout and the reason, with its line number, on stderr; the
 controller goes on and exits with status 1 at the end.
 
     python controller.py --policy policy.sqlite --cell-size 0.5 [--origin X Y] [--y-up]
+    python controller.py --policy flat.sqlite   # a house imported from a map
+
+A policy of a house imported from an occupancy map (``househelper layout --from-map``)
+knows its metres: its layout's ``[map]`` table gives the origin, the cell size and the
+map frame (``y`` up), so the camera's map coordinates need no flags.
 """
 
 from __future__ import annotations
@@ -34,11 +39,19 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--policy", required=True, help="the policy file (househelper train --out)")
     parser.add_argument("--run", type=int, default=None, help="a run id of the file (default: its default run)")
-    parser.add_argument("--cell-size", type=float, required=True, help="side of a grid cell in metres")
     parser.add_argument(
-        "--origin", type=float, nargs=2, default=(0.0, 0.0), metavar=("X", "Y"), help="the house's corner in metres"
+        "--cell-size", type=float, default=None, help="side of a grid cell in metres (not for a house with a [map])"
     )
-    parser.add_argument("--y-up", action="store_true", help="world y runs upwards (origin is the bottom-left corner)")
+    parser.add_argument(
+        "--origin", type=float, nargs=2, default=None, metavar=("X", "Y"), help="the house's corner in metres (default 0 0)"
+    )
+    parser.add_argument(
+        "--y-up",
+        action="store_const",
+        const=True,
+        default=None,
+        help="world y runs upwards (origin is the bottom-left corner)",
+    )
     return parser.parse_args(argv)
 
 
@@ -92,6 +105,8 @@ def main(argv: list[str] | None = None) -> int:
     try:
         policy = hh.Policy.load(args.policy, run=args.run)
         grid = hh.GridMap(origin=args.origin, cell_size=args.cell_size, house=policy.house, y_up=args.y_up)
+        if policy.house.map is not None:
+            print(f"metres from the house's [map] table: {grid}", file=sys.stderr)
     except (OSError, ValueError) as e:
         print(f"error: {e}", file=sys.stderr)
         return 2

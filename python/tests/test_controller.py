@@ -7,6 +7,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 import househelper as hh
 
 CONTROLLER = Path(__file__).resolve().parents[1] / "examples" / "controller.py"
@@ -85,3 +87,42 @@ def test_a_camera_of_several_obstacles_gives_them_all(tmp_path: Path) -> None:
     expect = policy.best_action((0, 0), human=(4, 4), ball=(8, 4), obstacles=[(5, 1), (3, 0)]).label
     assert o.stdout.splitlines() == [expect, "error"]
     assert o.stderr.strip() == "line 2: missing obstacle"
+
+
+def test_a_house_from_a_map_needs_no_metres_flags(tmp_path: Path) -> None:
+    # A 6 x 4 m room at 0.5 m a pixel, a table in it, placed at (2, 1) m in the map frame.
+    rows = ["000000000000", "0ddddddddd00", "0dddd00dddd0", "0dddddddddd0", "0ddddddddd00", "000000000000"]
+    rows = [r.replace("0", "\x00").replace("d", "\xfe") for r in rows]
+    (tmp_path / "room.pgm").write_bytes(b"P5\n12 6\n255\n" + "".join(rows).encode("latin-1"))
+    (tmp_path / "room.yaml").write_text(
+        "image: room.pgm\nresolution: 0.5\norigin: [2.0, 1.0, 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n"
+    )
+    house = hh.House.from_map(tmp_path / "room.yaml", cell=0.5)
+    assert house.map is not None and (house.width, house.height) == (10, 4)
+    path = tmp_path / "room.sqlite"
+    hh.train(3000, 1, seed=3, house=house, eval_episodes=100, out=path)
+    policy = hh.Policy.load(path)
+    grid = hh.GridMap(house=policy.house)
+    d = {"robot": (0, 0), "obstacle": (3, 1), "human": (8, 3), "ball": (2, 3)}
+    message = {name: list(grid.cell_center(cell)) for name, cell in d.items()}
+    o = subprocess.run(
+        [sys.executable, str(CONTROLLER), "--policy", str(path)],
+        input=json.dumps(message) + "\n",
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert o.returncode == 0, o.stderr
+    assert o.stdout.splitlines() == [policy.best_action(**d).label]  # type: ignore[arg-type]
+    assert "[map] table" in o.stderr
+    # The house starts a pixel in from the image's corner at (2, 1) m: cell (0, 0), the
+    # top-left one of 4 rows, has its centre at (2 + 0.5 + 0.25, 1 + 0.5 + 3.5 * 0.5) m.
+    assert grid.cell_center((0, 0)) == pytest.approx((2.75, 3.25))
+    o = subprocess.run(
+        [sys.executable, str(CONTROLLER), "--policy", str(path), "--cell-size", "0.5"],
+        input="",
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert o.returncode == 2 and "give no cell_size" in o.stderr
