@@ -201,9 +201,12 @@ fn a_points_metres_come_back_to_its_cell_within_half_a_cell() {
     assert!((cx - px).abs() <= 0.05 + 1e-9 && (cy - py).abs() <= 0.05 + 1e-9, "({cx}, {cy}) vs ({px}, {py})");
 }
 
+/// An image file to write beside a map's YAML: its name and bytes.
+type Image<'a> = Option<(&'a str, &'a [u8])>;
+
 /// A folder with the example map's image and a YAML of `text`, with `image` naming the
 /// image file `image` (copied from the example or written as given).
-fn bad_map(text: &str, image: Option<(&str, &[u8])>) -> (tempfile::TempDir, PathBuf) {
+fn bad_map(text: &str, image: Image) -> (tempfile::TempDir, PathBuf) {
     let dir = tempfile::tempdir().unwrap();
     std::fs::copy(example("flat.pgm"), dir.path().join("flat.pgm")).unwrap();
     if let Some((name, bytes)) = image {
@@ -224,7 +227,7 @@ fn bad_maps_are_refused_by_name_and_nothing_is_printed() {
             split.push(if y == 0 || y == 4 || x == 0 || x == 11 || x == 6 { 0 } else { 254 });
         }
     }
-    let cases: Vec<(String, Option<(&str, &[u8])>, &[&str], &str)> = vec![
+    let cases: Vec<(String, Image, &[&str], &str)> = vec![
         (good.replace("flat.pgm", "gone.pgm"), None, &[], "gone.pgm"),
         (
             good.replace("flat.pgm", "map.gif"),

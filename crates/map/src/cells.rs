@@ -315,7 +315,7 @@ fn inflated(map: &Occupancy, radius: f64) -> Vec<bool> {
 /// or 8 with `diagonal`), each in breadth-first order, the pieces in reading order of
 /// their first cell.
 fn components(columns: u32, rows: u32, marked: &[bool], diagonal: bool) -> Vec<Vec<usize>> {
-    let (w, h) = (columns as i64, rows as i64);
+    let (w, h) = (i64::from(columns), i64::from(rows));
     let mut seen = vec![false; marked.len()];
     let mut pieces = Vec::new();
     let steps: &[(i64, i64)] = if diagonal {

@@ -39,9 +39,20 @@ impl Occupancy {
     /// Reads the image `file` names and classifies its pixels. The image must be PGM
     /// or PNG (by its content, whatever its name).
     pub fn read(file: &MapFile) -> Result<Occupancy, MapError> {
+        let bytes = std::fs::read(&file.image).map_err(|e| MapError::Image {
+            path: file.path.clone(),
+            image: file.image.clone(),
+            reason: e.to_string(),
+        })?;
+        Occupancy::decode(&bytes, file)
+    }
+
+    /// The image `file` names, given as its bytes: PGM or PNG by its content, at most
+    /// [`MAX_IMAGE_SIDE`] pixels a side.
+    pub fn decode(bytes: &[u8], file: &MapFile) -> Result<Occupancy, MapError> {
         let bad = |reason: String| MapError::Image { path: file.path.clone(), image: file.image.clone(), reason };
-        let reader = ImageReader::open(&file.image).map_err(|e| bad(e.to_string()))?;
-        let mut reader = reader.with_guessed_format().map_err(|e| bad(e.to_string()))?;
+        let mut reader =
+            ImageReader::new(std::io::Cursor::new(bytes)).with_guessed_format().map_err(|e| bad(e.to_string()))?;
         match reader.format() {
             Some(ImageFormat::Png | ImageFormat::Pnm) => {}
             Some(other) => return Err(bad(format!("it is {other:?}, not PGM or PNG: save the map as PGM or PNG"))),

@@ -312,16 +312,13 @@ pub(crate) fn draw_grid<DB: DrawingBackend>(
         let spot = [size, MIN_LABEL_PX]
             .into_iter()
             .find_map(|size| place_label(&piece.name, &cells, size, g, &placed).map(|(at, b)| (at, b, size)));
-        match spot {
-            Some((at, b, size)) => {
-                label(root, pen, &piece.name, at, size, INK, HPos::Center)?;
-                placed.push(b);
-            }
-            None => {
-                let at = label_point(&cells, g);
-                label(root, pen, &letter.to_string(), at, size.max(MIN_LABEL_PX), INK, HPos::Center)?;
-                placed.push(text_box(&letter.to_string(), at, size.max(MIN_LABEL_PX)));
-            }
+        if let Some((at, b, size)) = spot {
+            label(root, pen, &piece.name, at, size, INK, HPos::Center)?;
+            placed.push(b);
+        } else {
+            let at = label_point(&cells, g);
+            label(root, pen, &letter.to_string(), at, size.max(MIN_LABEL_PX), INK, HPos::Center)?;
+            placed.push(text_box(&letter.to_string(), at, size.max(MIN_LABEL_PX)));
         }
     }
     for (i, &free) in destinations(house).iter().enumerate() {
