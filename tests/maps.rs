@@ -110,32 +110,39 @@ fn pieces(free: &[bool], columns: usize) -> Vec<usize> {
 
 #[test]
 fn the_example_flat_is_imported_by_the_resampling_rule() {
-    let layout = imported("0.1");
-    let (free, columns, rows, (left, bottom)) = expected(2);
-    assert_eq!(pieces(&free, columns).len(), 1, "at 10 cm the flat is one piece");
-    assert_eq!((layout.width, layout.height), (columns as i64, rows as i64));
-    let house = House::from_layout(layout.clone()).unwrap();
-    let got: Vec<bool> = (0..rows as u32)
-        .flat_map(|y| (0..columns as u32).map(move |x| (x, y)))
-        .map(|(x, y)| house.furniture_at(househelper_core::Cell::new(x, y)).is_none())
-        .collect();
-    assert_eq!(got, free, "the free cells");
-    // 1,368 free cells in 58 x 38; walls and 14 pieces (sofa, bed, wardrobe, two
-    // tables, counter, bath, four chair legs, the laser's speck, the unseen mirror).
-    assert_eq!((layout.width, layout.height, house.free_cells().len(), layout.furniture.len()), (58, 38, 1368, 15));
-    // The [map] table: the house's lower-left corner, `left` and `bottom` cells from
-    // the image's at (-1.2, -0.8) m.
-    let map = layout.map.as_ref().unwrap();
-    assert_eq!(map.cell, 0.1);
-    assert!((map.origin[0] - (-1.2 + left as f64 * 0.1)).abs() < 1e-9, "{map:?}");
-    assert!((map.origin[1] - (-0.8 + bottom as f64 * 0.1)).abs() < 1e-9, "{map:?}");
-    assert_eq!(map.source.as_deref(), Some(example("flat.yaml").to_str().unwrap()));
-    // Walls first, then the furniture numbered in reading order.
-    let names: Vec<&str> = layout.furniture.iter().map(|p| p.name.as_str()).collect();
-    assert_eq!(names[0], "walls");
-    for (i, name) in names[1..].iter().enumerate() {
-        assert_eq!(*name, format!("furniture {}", i + 1));
+    for (cell, k) in [("0.1", 2), ("0.2", 4)] {
+        let layout = imported(cell);
+        let (free, columns, rows, (left, bottom)) = expected(k);
+        assert_eq!(pieces(&free, columns).len(), 1, "at {cell} m the flat is one piece");
+        assert_eq!((layout.width, layout.height), (columns as i64, rows as i64), "at {cell} m");
+        let house = House::from_layout(layout.clone()).unwrap();
+        let got: Vec<bool> = (0..rows as u32)
+            .flat_map(|y| (0..columns as u32).map(move |x| (x, y)))
+            .map(|(x, y)| house.furniture_at(househelper_core::Cell::new(x, y)).is_none())
+            .collect();
+        assert_eq!(got, free, "the free cells at {cell} m");
+        // The [map] table: the house's lower-left corner, `left` and `bottom` cells from
+        // the image's at (-1.2, -0.8) m.
+        let map = layout.map.as_ref().unwrap();
+        let c: f64 = cell.parse().unwrap();
+        assert_eq!(map.cell, c);
+        assert!((map.origin[0] - (-1.2 + left as f64 * c)).abs() < 1e-9, "{map:?}");
+        assert!((map.origin[1] - (-0.8 + bottom as f64 * c)).abs() < 1e-9, "{map:?}");
+        assert_eq!(map.source.as_deref(), Some(example("flat.yaml").to_str().unwrap()));
+        // Walls first, then the furniture numbered in reading order.
+        let names: Vec<&str> = layout.furniture.iter().map(|p| p.name.as_str()).collect();
+        assert_eq!(names[0], "walls");
+        for (i, name) in names[1..].iter().enumerate() {
+            assert_eq!(*name, format!("furniture {}", i + 1));
+        }
     }
+    // At 10 cm: 1,522 free cells in 58 x 38; walls and 9 pieces (sofa, wardrobe, bed,
+    // coffee table, the laser's speck, counter, dining table with its chairs, the
+    // unseen mirror, bath); at 20 cm 311 free cells in 29 x 19.
+    let layout = imported("0.1");
+    let house = House::from_layout(layout.clone()).unwrap();
+    assert_eq!((layout.width, layout.height, house.free_cells().len(), layout.furniture.len()), (58, 38, 1522, 10));
+    assert_eq!(House::from_layout(imported("0.2")).unwrap().free_cells().len(), 311);
     // `layout FILE --obstacles 2` on the printed house keeps its rectangles and map.
     let dir = tempfile::tempdir().unwrap();
     let file = dir.path().join("flat.toml");
@@ -144,27 +151,6 @@ fn the_example_flat_is_imported_by_the_resampling_rule() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let two = Layout::from_toml(&String::from_utf8(o.stdout).unwrap()).unwrap();
     assert_eq!((two.obstacles.unwrap().count, two.map, two.furniture), (Some(2), layout.map, layout.furniture));
-}
-
-#[test]
-fn at_20_cm_the_flats_narrow_passages_close_as_the_rule_says() {
-    // Cells of 4 x 4 pixels: the chair legs and the strip beside the bed close two
-    // passages, and the flat falls apart into the pieces the rule gives.
-    let (free, columns, _, _) = expected(4);
-    let sizes = pieces(&free, columns);
-    assert!(sizes.len() > 1, "{sizes:?}");
-    let yaml = example("flat.yaml");
-    let o = househelper(&["layout", "--from-map", yaml.to_str().unwrap(), "--cell", "0.2"]);
-    assert_fails(&o, &format!("falls apart into {} pieces", sizes.len()));
-    let err = String::from_utf8_lossy(&o.stderr).into_owned();
-    for (i, n) in sizes.iter().enumerate().take(5) {
-        assert!(err.contains(&format!("piece {} has {n} cell(s)", i + 1)), "{err}");
-    }
-    assert!(o.stdout.is_empty());
-    let o = househelper(&["layout", "--from-map", yaml.to_str().unwrap(), "--cell", "0.2", "--keep-largest"]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let house = House::from_toml(&String::from_utf8(o.stdout).unwrap()).unwrap();
-    assert_eq!(house.free_cells().len(), sizes[0]);
 }
 
 #[test]

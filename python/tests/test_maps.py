@@ -25,7 +25,7 @@ def _flat(tmp_path: Path, yaw: float) -> Path:
 
 def test_the_example_flat_imports_with_its_metres() -> None:
     house = hh.House.from_map(MAPS / "flat.yaml", cell=0.1)
-    assert (house.width, house.height, len(house.free_cells)) == (58, 38, 1368)
+    assert (house.width, house.height, len(house.free_cells)) == (58, 38, 1522)
     place = house.map
     assert place is not None
     assert place["cell"] == 0.1 and place["yaw"] == 0.0
@@ -79,6 +79,7 @@ def test_bad_maps_are_refused_by_name(tmp_path: Path) -> None:
         hh.House.from_map(yaml)
     with pytest.raises(hh.LayoutError, match="finer than the map's resolution"):
         hh.House.from_map(MAPS / "flat.yaml", cell=0.01)
-    with pytest.raises(hh.LayoutError, match="falls apart into"):
-        hh.House.from_map(MAPS / "flat.yaml", cell=0.2)
-    assert len(hh.House.from_map(MAPS / "flat.yaml", cell=0.2, keep_largest=True).free_cells) > 100
+    # At 20 cm, the robot's radius of 10 cm closes a doorway: two pieces, 191 and 7 cells.
+    with pytest.raises(hh.LayoutError, match="falls apart into 2 pieces"):
+        hh.House.from_map(MAPS / "flat.yaml", cell=0.2, inflate=0.1)
+    assert len(hh.House.from_map(MAPS / "flat.yaml", cell=0.2, inflate=0.1, keep_largest=True).free_cells) == 191
