@@ -242,6 +242,9 @@ fn bad_maps_are_refused_by_name_and_nothing_is_printed() {
         assert_fails(&o, said);
         assert!(o.stdout.is_empty(), "{said}: nothing printed");
     }
+    // The map's flags without a map.
+    let o = househelper(&["layout", "--default", "--cell", "0.2"]);
+    assert_fails(&o, "are for --from-map");
     // The split map with --keep-largest: the left room, the right one blocked.
     let (_dir, yaml) = bad_map(&good.replace("flat.pgm", "split.pgm"), Some(("split.pgm", &split)));
     let o = househelper(&["layout", "--from-map", yaml.to_str().unwrap(), "--cell", "0.05", "--keep-largest"]);

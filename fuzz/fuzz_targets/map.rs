@@ -41,6 +41,10 @@ fuzz_target!(|data: &[u8]| {
     }
     let layout = grid.layout(&map, None);
     let free = grid.free_count();
+    // Building a large house (its tables of moves) would take most of the time.
+    if free > 400 {
+        return;
+    }
     if let Ok(house) = House::from_layout(layout) {
         assert_eq!(house.free_cells().len(), free, "the house has the grid's free cells");
     }

@@ -123,13 +123,13 @@ pub struct LayoutArgs {
     #[arg(long, value_name = "MAP.yaml")]
     pub from_map: Option<PathBuf>,
     /// With --from-map: a cell's side in metres, at least the map's resolution. A cell
-    /// is free when every pixel it overlaps is free.
-    #[arg(long, value_name = "METRES", default_value_t = 0.1, requires = "from_map", allow_negative_numbers = true)]
-    pub cell: f64,
+    /// is free when every pixel it overlaps is free [default: 0.1].
+    #[arg(long, value_name = "METRES", requires = "from_map", allow_negative_numbers = true)]
+    pub cell: Option<f64>,
     /// With --from-map: the robot's radius in metres; occupied space grows by it
-    /// before cells are made (the robot stays one cell, as in a costmap).
-    #[arg(long, value_name = "METRES", default_value_t = 0.0, requires = "from_map", allow_negative_numbers = true)]
-    pub inflate: f64,
+    /// before cells are made (the robot stays one cell, as in a costmap) [default: 0].
+    #[arg(long, value_name = "METRES", requires = "from_map", allow_negative_numbers = true)]
+    pub inflate: Option<f64>,
     /// With --from-map: block every piece of free space but the largest, instead of
     /// refusing a map whose free space falls apart.
     #[arg(long, requires = "from_map")]

@@ -11,6 +11,10 @@ use anyhow::Context as _;
 use crate::args::LayoutArgs;
 
 pub(crate) fn run(args: &LayoutArgs) -> anyhow::Result<()> {
+    // clap lets `requires` pass when a conflicting argument is given (clap #4520).
+    if args.from_map.is_none() && (args.cell.is_some() || args.inflate.is_some() || args.keep_largest) {
+        anyhow::bail!("--cell, --inflate and --keep-largest are for --from-map MAP.yaml: a house made from a map");
+    }
     let (layout, whence) = match (&args.from_map, &args.file) {
         (Some(map), _) => (imported(map, args)?, format!("the house imported from `{}`", map.display())),
         (None, Some(file)) => (crate::load_layout(file)?, format!("layout file `{}`", file.display())),
@@ -79,7 +83,11 @@ fn in_(whence: &str, changed: bool) -> String {
 
 /// The house a map makes, with a line on standard error saying what was made.
 fn imported(map: &std::path::Path, args: &LayoutArgs) -> anyhow::Result<Layout> {
-    let how = househelper_map::Resample { cell: args.cell, inflate: args.inflate, keep_largest: args.keep_largest };
+    let how = househelper_map::Resample {
+        inflate: args.inflate.unwrap_or(0.0),
+        keep_largest: args.keep_largest,
+        ..househelper_map::Resample::new(args.cell.unwrap_or(househelper_map::DEFAULT_CELL))
+    };
     let made = househelper_map::import(map, &how)?;
     let (w, h) = made.pixels;
     eprintln!(
@@ -88,7 +96,7 @@ fn imported(map: &std::path::Path, args: &LayoutArgs) -> anyhow::Result<Layout> 
         made.resolution,
         made.layout.width,
         made.layout.height,
-        args.cell,
+        how.cell,
         thousands(made.free as u64),
         if made.layout.furniture.iter().any(|p| p.name == househelper_map::WALLS) { "walls and " } else { "" },
         made.furniture,

@@ -18,6 +18,9 @@ pub const WALL_THICKNESS: f64 = 0.3;
 /// Slack for sums of metres that should land on a pixel's edge (`0.3 / 0.1`).
 const EDGE: f64 = 1e-9;
 
+/// The cell side `layout --from-map` and `House.from_map` take unless told: 10 cm.
+pub const DEFAULT_CELL: f64 = 0.1;
+
 /// How a map becomes cells.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Resample {

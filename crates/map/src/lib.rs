@@ -22,7 +22,7 @@ mod error;
 mod occupancy;
 mod yaml;
 
-pub use cells::{CellGrid, FreePiece, Resample, WALL_LENGTH, WALL_THICKNESS, WALLS};
+pub use cells::{CellGrid, DEFAULT_CELL, FreePiece, Resample, WALL_LENGTH, WALL_THICKNESS, WALLS};
 pub use error::MapError;
 pub use occupancy::{Occupancy, Pixel};
 pub use yaml::{MapFile, Mode};
