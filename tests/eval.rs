@@ -94,8 +94,38 @@ fn a_learned_policy_exact_and_sampled_agree_and_eval_is_reproducible() {
     };
     assert_eq!(strip(a.clone()), strip(b));
     let c = json(&["eval", file, "--episodes", "40000", "--seed", "9", "--json"]);
-    assert_ne!(strip(a)["success"], Value::Null);
+    assert_ne!(strip(a.clone())["success"], Value::Null);
     assert_eq!(c["seed"], 9);
+    // The first evaluation kept each human's share in the file (12 free cells); the
+    // second read them all. Stopped part way (half the rows gone, one damaged), the
+    // next evaluation does the rest again and gives the same bits.
+    let conn = rusqlite::Connection::open(file).unwrap();
+    let rows = |conn: &rusqlite::Connection| -> i64 {
+        conn.query_row("SELECT count(*) FROM exact_humans WHERE max_steps = 40", [], |r| r.get(0)).unwrap()
+    };
+    assert_eq!(rows(&conn), 12);
+    conn.execute("DELETE FROM exact_humans WHERE human_x < 2", []).unwrap();
+    conn.execute("UPDATE exact_humans SET ends = zeroblob(length(ends)) WHERE human_x = 3 AND human_y = 0", []).unwrap();
+    assert!(rows(&conn) < 12);
+    let d = json(&["eval", file, "--episodes", "40000", "--json"]);
+    assert_eq!(strip(a.clone())["exact"], strip(d)["exact"]);
+    assert_eq!(rows(&conn), 12, "every human kept again");
+    // A read-only file is evaluated all the same, and said to keep nothing.
+    conn.execute("DELETE FROM exact_humans", []).unwrap();
+    drop(conn);
+    let mut perms = std::fs::metadata(file).unwrap().permissions();
+    perms.set_readonly(true);
+    std::fs::set_permissions(file, perms.clone()).unwrap();
+    let o = househelper(&["eval", file, "--episodes", "1000", "--json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("keeps no human in it"));
+    let e: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(e["exact"], a["exact"]);
+    #[allow(clippy::permissions_set_readonly_false)]
+    perms.set_readonly(false);
+    std::fs::set_permissions(file, perms).unwrap();
+    let conn = rusqlite::Connection::open(file).unwrap();
+    assert_eq!(rows(&conn), 0, "nothing kept in a read-only file");
 }
 
 #[test]

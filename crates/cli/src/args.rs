@@ -270,6 +270,12 @@ pub struct EvalArgs {
     /// Skip the exact evaluation (dynamic programming over every state, a few seconds).
     #[arg(long)]
     pub no_exact: bool,
+    /// Evaluate exactly also a policy planned on demand whose file lacks more phases
+    /// than an evaluation plans by default (its time is estimated first). A policy
+    /// file keeps each human's share as it ends: a stopped evaluation goes on where
+    /// it stopped.
+    #[arg(long, conflicts_with = "no_exact")]
+    pub exact: bool,
     /// Load only these humans' parts of the policy file (indices of the free cells in
     /// reading order, by y then x, from 0: `0-15,20`) and count only the episodes whose start has one of
     /// them (the other episodes are drawn as in a whole evaluation, not played). The

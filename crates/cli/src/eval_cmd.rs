@@ -2,16 +2,19 @@
 //! and exactly, in its own house or in another of the same map (another walk or
 //! `stay`: SPEC §10), and the pieces `compare` shares with it.
 
+use std::io::IsTerminal as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::{Context as _, bail};
 use househelper_core::{
-    Baseline, Controller, EVAL_SEED, EvalQuery, EvalSummary, Evaluation, ExactEvaluation, House, HouseWalk, Humans,
-    Planner, PlannerSettings, QTable, Rates, Sees, SlicePolicy, SliceSolver, StartDistribution, State, check_bytes,
-    check_memory, exact_bytes, exact_evaluate, map_difference, policy_bytes, solver_bytes, wilson_interval,
+    Baseline, Controller, EVAL_SEED, EvalQuery, EvalSummary, Evaluation, ExactEvaluation, ExactLedger, House, HouseWalk,
+    HumanEnds, Humans, NoLedger, PLAN_SECONDS_PER_UNIT, Planner, PlannerSettings, QTable, Rates, Sees, SlicePolicy,
+    SliceSolver, StartDistribution, State, check_bytes, check_memory, exact_bytes, exact_evaluate_kept, exact_seconds,
+    map_difference, policy_bytes, solver_bytes, thousands, wilson_interval,
 };
-use househelper_store::PolicyFile;
+use househelper_store::{ExactRecord, PolicyFile};
+use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::{Value, json};
 
 use crate::args::{EvalArgs, EvalSettings};
@@ -224,10 +227,104 @@ pub(crate) fn exact(
     max_steps: u32,
     limit: u64,
 ) -> anyhow::Result<(ExactEvaluation, f64)> {
+    exact_kept(house, controller, max_steps, limit, &NoLedger)
+}
+
+/// [`exact`], each human's share kept in (and taken from) `ledger`.
+fn exact_kept(
+    house: &House,
+    controller: &Controller<'_>,
+    max_steps: u32,
+    limit: u64,
+    ledger: &dyn ExactLedger,
+) -> anyhow::Result<(ExactEvaluation, f64)> {
     check_memory("the exact evaluation's layers", exact_bytes(house, max_steps), house, limit)?;
     let clock = Instant::now();
-    let exact = exact_evaluate(house, controller, max_steps);
+    let exact = exact_evaluate_kept(house, controller, max_steps, ledger);
     Ok((exact, clock.elapsed().as_secs_f64()))
+}
+
+/// A policy file's exact evaluation as it goes: its humans kept in the file, counted on
+/// a bar on a terminal.
+struct Watched<'a> {
+    record: &'a ExactRecord,
+    bar: Option<ProgressBar>,
+}
+
+impl ExactLedger for Watched<'_> {
+    fn done(&self, human: u32) -> Option<HumanEnds> {
+        self.record.done(human)
+    }
+
+    fn keep(&self, human: u32, ends: &HumanEnds) {
+        self.record.keep(human, ends);
+        if let Some(bar) = &self.bar {
+            bar.inc(1);
+        }
+    }
+}
+
+/// The exact evaluation of a policy file's run: what it will do and about how long it
+/// takes, said before it starts (where that is a few seconds or more, or the file holds
+/// part of it), and each human's share kept in the file as it ends.
+fn exact_of_file(
+    house: &House,
+    controller: &Controller<'_>,
+    max_steps: u32,
+    limit: u64,
+    learned: &Learned,
+) -> anyhow::Result<(ExactEvaluation, f64)> {
+    let file = PolicyFile::open(&learned.path)?;
+    let record = file.exact_record(learned.run_id, house, max_steps)?;
+    let humans = house.free_cells().len() as u64;
+    let left = humans.saturating_sub(record.found() as u64);
+    let threads = rayon::current_num_threads().max(1);
+    let mut seconds = exact_seconds(house, max_steps, left, threads);
+    // A policy planned on demand plans the phases its file lacks as it goes.
+    let missing = match controller.on_demand() {
+        Some(_) => {
+            let all = house.slice_count() + humans;
+            let stored = file.slices(learned.run_id)?.len() as u64;
+            all.saturating_sub(stored) * left / humans.max(1)
+        }
+        None => 0,
+    };
+    seconds += missing as f64 * househelper_core::phase_units(house) * PLAN_SECONDS_PER_UNIT / threads as f64;
+    drop(file);
+    if left == 0 {
+        eprintln!("exact evaluation: every human's share ({humans}) kept in the file by an earlier evaluation");
+    } else if seconds >= 5.0 || record.found() > 0 {
+        eprintln!(
+            "exact evaluation: {} of {humans} human(s) to do ({} kept in the file), {} slices of {} states, \
+             {max_steps} steps{}: about {} on {threads} thread(s); each human is kept in the file as it ends (a \
+             stopped evaluation goes on where it stopped)",
+            thousands(left),
+            thousands(record.found() as u64),
+            thousands(house.slice_count() * left / humans.max(1)),
+            thousands(house.slice_states() as u64),
+            if missing > 0 { format!(", {} phase(s) to plan", thousands(missing)) } else { String::new() },
+            indicatif::HumanDuration(std::time::Duration::from_secs_f64(seconds)),
+        );
+    }
+    if let Some(why) = record.trouble() {
+        eprintln!("note: {why}");
+    }
+    let bar = (seconds >= 5.0 && left > 0 && std::io::stderr().is_terminal()).then(|| {
+        let bar = ProgressBar::new(left);
+        let style = ProgressStyle::with_template("{elapsed_precise} [{bar:24}] {pos}/{len} humans, ETA {eta}")
+            .expect("a valid template");
+        bar.set_style(style.progress_chars("=> "));
+        bar
+    });
+    let watched = Watched { record: &record, bar };
+    let done = exact_kept(house, controller, max_steps, limit, &watched)?;
+    if let Some(bar) = &watched.bar {
+        bar.finish_and_clear();
+    }
+    if let Some(why) = record.trouble().filter(|_| record.kept() == 0 && left > 0 && record.found() > 0) {
+        eprintln!("note: {why}");
+    }
+    Ok(done)
 }
 
 /// The controller of a baseline, once the optimal policy's layers are known to fit in
@@ -351,12 +448,13 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
             let stored = PolicyFile::open(&l.path)?.slices(l.run_id)?.len() as u64;
             let all = house.slice_count() + house.free_cells().len() as u64;
             let planning = all.saturating_sub(stored) as f64 * househelper_core::phase_units(&house);
-            let fits = planning <= househelper_core::EVAL_PLAN_UNITS;
+            let fits = planning <= househelper_core::EVAL_PLAN_UNITS || args.exact;
             if !fits {
                 eprintln!(
                     "no exact evaluation of this policy planned on demand: it would plan the {} phase(s) its file \
                      lacks of {all} (about {planning:.1e} units, more than the {:.1e} an evaluation plans); sampled \
-                     episodes only (`househelper plan {} --all` first makes it exact)",
+                     episodes only (`--exact` evaluates it exactly all the same, its time estimated first; \
+                     `househelper plan {} --all` first makes that faster)",
                     househelper_core::thousands(all.saturating_sub(stored)),
                     househelper_core::EVAL_PLAN_UNITS,
                     l.path.display()
@@ -405,7 +503,12 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
     }
     let episodes = settings.episodes_for(&house, controller.on_demand().is_some());
     let sampled = sample(&house, &controller, start, (max_steps, episodes), settings, humans);
-    let exact = (!no_exact).then(|| exact(&house, &controller, max_steps, limit)).transpose()?;
+    let exact = (!no_exact)
+        .then(|| match learned.as_ref() {
+            Some(l) => exact_of_file(&house, &controller, max_steps, limit, l),
+            None => exact(&house, &controller, max_steps, limit),
+        })
+        .transpose()?;
     // On a goal house, beside a learned policy's exact figure: the full-information
     // optimum, an upper bound for it (SPEC §10).
     let bound = (learned.is_some() && exact.is_some())

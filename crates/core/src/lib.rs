@@ -31,7 +31,10 @@ mod play;
 mod world;
 
 pub use dp::optimum::{Solution, Solver};
-pub use dp::policy_evaluation::{ExactEvaluation, Rates, exact_bytes, exact_evaluate};
+pub use dp::policy_evaluation::{
+    EXACT_SECONDS_PER_STATE_STEP, ExactEvaluation, ExactLedger, HumanEnds, NoLedger, Rates, exact_bytes, exact_evaluate,
+    exact_evaluate_kept, exact_seconds, house_key,
+};
 pub use dp::slice_cache::{HumanPhases, PhaseRows, Reading, SlicePolicy, SliceRows, SliceSink, SliceSource};
 pub use dp::slice_plan::{HeldPlan, PhasePlan, SlicePlanner};
 pub use dp::slices::{HeldPhase, SampledOptimum, SliceSolver, UniformOptimum};

@@ -13,6 +13,7 @@
 mod btree;
 mod check;
 mod error;
+mod exact;
 mod experience;
 mod lookup;
 mod merge;
@@ -24,6 +25,7 @@ mod slices;
 mod write;
 
 pub use error::Error;
+pub use exact::ExactRecord;
 pub use experience::{Simulation, Written, check_experience_output, write_experience};
 pub use lookup::{action_sql, action_sql_parameters};
 pub use merge::{Merged, merge};

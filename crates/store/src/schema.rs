@@ -387,6 +387,36 @@ pub(crate) const PLANNING: Table = Table {
     width: 9,
 };
 
+/// `exact_humans`: what an exact evaluation (`househelper eval`) of a run has done, one
+/// row a human, so that an evaluation stopped part way goes on where it stopped.
+/// Created by the first evaluation that keeps a human; rows of another house, horizon
+/// or damaged bytes are not read (the human is evaluated again and its row replaced).
+pub(crate) const EXACT_HUMANS: Table = Table {
+    name: "exact_humans",
+    columns: Cow::Borrowed(&[
+        RUN_ID,
+        column("house", TEXT, "the house evaluated in: the FNV-1a hash of its layout TOML, 16 hex digits"),
+        column("max_steps", INT, "the horizon"),
+        PHASE_HUMAN_X,
+        PHASE_HUMAN_Y,
+        column(
+            "ends",
+            "BLOB NOT NULL",
+            "per ball of the human's slices, the valid starts' summed success, collision and empty-handed \
+             probabilities and their weight, then each layout start's index and ends (`HumanEnds::to_bytes`)",
+        ),
+    ]),
+    key: key(&[
+        Cow::Borrowed("run_id"),
+        Cow::Borrowed("house"),
+        Cow::Borrowed("max_steps"),
+        Cow::Borrowed("human_x"),
+        Cow::Borrowed("human_y"),
+    ]),
+    without_rowid: true,
+    width: 10,
+};
+
 /// The columns of `q_values` before the obstacles'.
 const Q_VALUES_BEFORE: [Column; 3] =
     [RUN_ID, column("robot_x", INT, "the robot's cell"), column("robot_y", INT, "the robot's cell")];
@@ -570,6 +600,7 @@ mod tests {
             &CELLS,
             &BINOMIALS,
             &PLANNING,
+            &EXACT_HUMANS,
         ];
         FIXED.into_iter().chain(optional).cloned().chain([q_values(1, true)]).collect()
     }

@@ -292,7 +292,7 @@ pub(crate) const PRESENT_SQL: &str =
 
 /// Refuses a read-only policy file, or one in a read-only folder, naming it and what
 /// to do.
-fn check_writable(path: &Path) -> Result<()> {
+pub(crate) fn check_writable(path: &Path) -> Result<()> {
     let meta = std::fs::metadata(path).map_err(|_| Error::Missing(path.to_owned()))?;
     if meta.permissions().readonly() {
         return Err(Error::Output(format!(

@@ -34,11 +34,139 @@ pub struct ExactEvaluation {
 /// follows a plan fixed at the start, so for each (robot, human, ball) start the
 /// obstacles' distribution is carried forward along the plan instead.
 pub fn exact_evaluate(house: &House, controller: &Controller<'_>, max_steps: u32) -> ExactEvaluation {
+    exact_evaluate_kept(house, controller, max_steps, &NoLedger)
+}
+
+/// [`exact_evaluate`], a human at a time through `ledger`: a human whose share it holds
+/// is taken from it, every other one is evaluated and handed to it as it ends, so that
+/// an evaluation stopped part way is resumed where it stopped. The figures are the same
+/// bits either way (the shares are summed in human order). `astar`, which carries the
+/// obstacles' distribution along its plan rather than by slices, keeps nothing.
+pub fn exact_evaluate_kept(
+    house: &House,
+    controller: &Controller<'_>,
+    max_steps: u32,
+    ledger: &dyn ExactLedger,
+) -> ExactEvaluation {
     match controller {
         Controller::Baseline(Baseline::Astar) => open_loop(house, controller, max_steps),
-        _ => markov_chain(house, controller, max_steps),
+        _ => markov_chain(house, controller, max_steps, ledger),
     }
 }
+
+/// One human's share of an exact evaluation: for each of its balls' slices, in
+/// [`House::slice_balls`] order, the valid starts' summed success, collision and
+/// empty-handed probabilities and their weight; and the ends at each layout start in
+/// these slices (by its index in [`House::layout_starts`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct HumanEnds {
+    /// `[success, collision, empty-handed, weight]` summed over each slice's valid starts.
+    pub sums: Vec<[f64; 4]>,
+    /// A layout start's index and its three ends.
+    pub layout: Vec<(u32, [f64; 3])>,
+}
+
+impl HumanEnds {
+    /// The share as bytes: the counts of `sums` and `layout` (u32, little-endian), then
+    /// every number as an f64, little-endian (a layout index as one too), then the
+    /// FNV-1a hash (64 bits, little-endian) of all that.
+    pub fn to_bytes(&self) -> Vec<u8> {
+        let mut out = Vec::with_capacity(16 + 8 * (4 * self.sums.len() + 4 * self.layout.len()));
+        out.extend((self.sums.len() as u32).to_le_bytes());
+        out.extend((self.layout.len() as u32).to_le_bytes());
+        for v in self.sums.iter().flatten() {
+            out.extend(v.to_le_bytes());
+        }
+        for (i, ends) in &self.layout {
+            out.extend(f64::from(*i).to_le_bytes());
+            for v in ends {
+                out.extend(v.to_le_bytes());
+            }
+        }
+        let hash = fnv1a(&out);
+        out.extend(hash.to_le_bytes());
+        out
+    }
+
+    /// A share read back from [`HumanEnds::to_bytes`] for `human` of `house`, or `None`
+    /// when it is not one: a hash that is not the bytes', a length or a count that does
+    /// not fit, a probability or a weight out of range, a layout start that is not this
+    /// human's.
+    pub fn from_bytes(bytes: &[u8], house: &House, human: u32) -> Option<HumanEnds> {
+        let (bytes, hash) = bytes.split_at_checked(bytes.len().checked_sub(8)?)?;
+        if fnv1a(bytes).to_le_bytes() != hash {
+            return None;
+        }
+        let count = |at: usize| Some(u32::from_le_bytes(bytes.get(at..at + 4)?.try_into().ok()?) as usize);
+        let (balls, starts) = (count(0)?, count(4)?);
+        if balls != house.slice_balls(human).count() || bytes.len() != 8 + 32 * (balls + starts) {
+            return None;
+        }
+        let number = |k: usize| f64::from_le_bytes(bytes[8 + 8 * k..16 + 8 * k].try_into().expect("8 bytes"));
+        let sums: Vec<[f64; 4]> = (0..balls).map(|b| std::array::from_fn(|j| number(4 * b + j))).collect();
+        let fine = |x: f64| x.is_finite() && x >= 0.0;
+        if !sums.iter().all(|s| s.iter().all(|&x| fine(x)) && s[0] + s[1] + s[2] <= s[3] * (1.0 + 1e-9)) {
+            return None;
+        }
+        let layout_starts = house.layout_starts();
+        let mut layout = Vec::with_capacity(starts);
+        for n in 0..starts {
+            let k = 4 * balls + 4 * n;
+            let (index, ends) = (number(k), [number(k + 1), number(k + 2), number(k + 3)]);
+            let start = layout_starts.get(index as usize).filter(|_| index.fract() == 0.0 && index >= 0.0)?;
+            if start.human != human || !ends.iter().all(|&x| fine(x) && x <= 1.0) {
+                return None;
+            }
+            layout.push((index as u32, ends));
+        }
+        Some(HumanEnds { sums, layout })
+    }
+}
+
+/// Which house an exact evaluation played in, for its ledger: the FNV-1a hash of the
+/// house's layout TOML ([`House::to_toml`]), as 16 hex digits.
+pub fn house_key(house: &House) -> String {
+    format!("{:016x}", fnv1a(house.to_toml().as_bytes()))
+}
+
+/// The 64-bit FNV-1a hash of `bytes`.
+fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3))
+}
+
+/// Where an exact evaluation keeps the humans it has done ([`exact_evaluate_kept`]).
+pub trait ExactLedger: Sync {
+    /// The share of `human` kept by an earlier evaluation, if any.
+    fn done(&self, human: u32) -> Option<HumanEnds>;
+    /// Keeps the share of `human`, just evaluated.
+    fn keep(&self, human: u32, ends: &HumanEnds);
+}
+
+/// A ledger that keeps nothing.
+pub struct NoLedger;
+
+impl ExactLedger for NoLedger {
+    fn done(&self, _: u32) -> Option<HumanEnds> {
+        None
+    }
+    fn keep(&self, _: u32, _: &HumanEnds) {}
+}
+
+/// Seconds an exact evaluation of `humans` humans of `house` takes within `max_steps`
+/// steps on `threads` threads, by the cost of its backups (measured on this project's
+/// 2-core machine, release build; [`EXACT_SECONDS_PER_STATE_STEP`]): each human's held
+/// phase and each of its balls' fetch phases, `max_steps` backups of a slice's states.
+/// The phases a policy planned on demand lacks are planned on top of this.
+pub fn exact_seconds(house: &House, max_steps: u32, humans: u64, threads: usize) -> f64 {
+    let free = house.free_cells().len() as f64;
+    let phases_per_human = house.slice_count() as f64 / free.max(1.0) + 1.0;
+    let work = humans as f64 * phases_per_human * house.slice_states() as f64 * f64::from(max_steps);
+    work * EXACT_SECONDS_PER_STATE_STEP / threads.clamp(1, humans.max(1) as usize) as f64
+}
+
+/// The seconds of one backup of one state in [`exact_evaluate`], measured on this
+/// project's machine (docs/benchmarks.md, "Exact evaluation, kept and estimated").
+pub const EXACT_SECONDS_PER_STATE_STEP: f64 = 2.0e-8;
 
 /// Action code for "each action with probability 1/4" in a fixed action table.
 const UNIFORM: u8 = 4;
@@ -49,26 +177,32 @@ const UNIFORM: u8 = 4;
 /// against it in two layers. Memory for one slice a thread ([`exact_bytes`]), never
 /// the whole table. The valid starts' ends are summed a slice at a time and the slices'
 /// sums added in (human, ball) order.
-fn markov_chain(house: &House, controller: &Controller<'_>, max_steps: u32) -> ExactEvaluation {
+fn markov_chain(house: &House, controller: &Controller<'_>, max_steps: u32, ledger: &dyn ExactLedger) -> ExactEvaluation {
     let humans = house.free_cells().len() as u32;
     let layout_starts = house.layout_starts();
-    let per_human: Vec<HumanChain> = (0..humans)
+    let per_human: Vec<HumanEnds> = (0..humans)
         .into_par_iter()
         .with_max_len(1)
-        .map(|human| human_chain(house, controller, max_steps, human, &layout_starts))
+        .map(|human| {
+            ledger.done(human).unwrap_or_else(|| {
+                let ends = human_chain(house, controller, max_steps, human, &layout_starts);
+                ledger.keep(human, &ends);
+                ends
+            })
+        })
         .collect();
     let mut total = StartSum::default();
     let mut at_layout = vec![[0.0; 3]; layout_starts.len()];
     let mut found = 0;
-    for HumanChain { sums, layout } in per_human {
+    for HumanEnds { sums, layout } in per_human {
         for sum in sums {
             for j in 0..3 {
-                total.sum[j] += sum.sum[j];
+                total.sum[j] += sum[j];
             }
-            total.count += sum.count;
+            total.count += sum[3];
         }
         for (i, ends) in layout {
-            at_layout[i] = ends;
+            at_layout[i as usize] = ends;
             found += 1;
         }
     }
@@ -101,22 +235,14 @@ pub fn exact_bytes(house: &House, max_steps: u32) -> u64 {
     per_thread * threads
 }
 
-/// What the chain of one human's slices gives: the valid starts' sums of each ball's
-/// fetch phase in ball order, and the ends at the layout's starts (by their index in
-/// the layout's starts) that fall in this human's slices.
-struct HumanChain {
-    sums: Vec<StartSum>,
-    layout: Vec<(usize, [f64; 3])>,
-}
-
-/// The exact chain of one human's slices ([`HumanChain`]).
+/// The exact chain of one human's slices ([`HumanEnds`]).
 fn human_chain(
     house: &House,
     controller: &Controller<'_>,
     max_steps: u32,
     human: u32,
     layout_starts: &[Parts],
-) -> HumanChain {
+) -> HumanEnds {
     let slice = house.slice_states();
     let free = house.free_cells().len();
     let held_ball = house.held();
@@ -184,14 +310,14 @@ fn human_chain(
                 sum.count += weight;
             }
         }
-        sums.push(sum);
+        sums.push([sum.sum[0], sum.sum[1], sum.sum[2], sum.count]);
         for (n, start) in layout_starts.iter().enumerate() {
             if start.human == human && start.ball == ball {
-                at_layout.push((n, old[start.obstacle as usize * free + start.robot as usize]));
+                at_layout.push((n as u32, old[start.obstacle as usize * free + start.robot as usize]));
             }
         }
     }
-    HumanChain { sums, layout: at_layout }
+    HumanEnds { sums, layout: at_layout }
 }
 
 /// The mean of `ends`, the ends from each of the layout's equally likely starts
@@ -432,6 +558,50 @@ pub(crate) mod tests {
                 assert!((rate - p).abs() < 5.0 * sd, "{} {name}: sampled {rate} vs exact {p}", b.name());
             }
         }
+    }
+
+    /// A ledger in memory: what it was given, and what it gives back.
+    #[derive(Default)]
+    struct Kept {
+        given: std::sync::Mutex<Vec<(u32, Vec<u8>)>>,
+        held: Vec<(u32, Vec<u8>)>,
+    }
+
+    impl ExactLedger for Kept {
+        fn done(&self, human: u32) -> Option<HumanEnds> {
+            let bytes = &self.held.iter().find(|(h, _)| *h == human)?.1;
+            HumanEnds::from_bytes(bytes, &small(), human)
+        }
+        fn keep(&self, human: u32, ends: &HumanEnds) {
+            self.given.lock().unwrap().push((human, ends.to_bytes()));
+        }
+    }
+
+    #[test]
+    fn an_evaluation_resumed_from_its_kept_humans_gives_the_same_bits() {
+        let house = small();
+        let c = Controller::baseline(&house, Baseline::AstarReplan, 20).unwrap();
+        let whole = exact_evaluate(&house, &c, 20);
+        let first = Kept::default();
+        assert_eq!(exact_evaluate_kept(&house, &c, 20, &first), whole);
+        let mut given = first.given.into_inner().unwrap();
+        given.sort();
+        assert_eq!(given.len(), house.free_cells().len(), "every human kept once");
+        // Half the humans held (one of them damaged: evaluated again), the rest evaluated.
+        let mut held: Vec<(u32, Vec<u8>)> = given.iter().step_by(2).cloned().collect();
+        held[1].1[20] ^= 0x40;
+        let again = Kept { held, ..Kept::default() };
+        assert_eq!(exact_evaluate_kept(&house, &c, 20, &again), whole);
+        let evaluated = again.given.into_inner().unwrap().len();
+        assert_eq!(evaluated, given.len() - given.len().div_ceil(2) + 1);
+        // A share read back is the share; bytes of another human or cut short are none.
+        let (human, bytes) = &given[3];
+        let ends = HumanEnds::from_bytes(bytes, &house, *human).unwrap();
+        assert_eq!(ends.to_bytes(), *bytes);
+        assert!(HumanEnds::from_bytes(&bytes[..bytes.len() - 8], &house, *human).is_none());
+        let layout_human = house.layout_starts()[0].human;
+        let with_start = &given.iter().find(|(h, _)| *h == layout_human).unwrap().1;
+        assert!(HumanEnds::from_bytes(with_start, &house, (layout_human + 1) % 10).is_none());
     }
 
     use crate::Solver;
