@@ -105,7 +105,8 @@ fn a_learned_policy_exact_and_sampled_agree_and_eval_is_reproducible() {
     };
     assert_eq!(rows(&conn), 12);
     conn.execute("DELETE FROM exact_humans WHERE human_x < 2", []).unwrap();
-    conn.execute("UPDATE exact_humans SET ends = zeroblob(length(ends)) WHERE human_x = 3 AND human_y = 0", []).unwrap();
+    conn.execute("UPDATE exact_humans SET ends = zeroblob(length(ends)) WHERE human_x = 3 AND human_y = 0", [])
+        .unwrap();
     assert!(rows(&conn) < 12);
     let d = json(&["eval", file, "--episodes", "40000", "--json"]);
     assert_eq!(strip(a.clone())["exact"], strip(d)["exact"]);

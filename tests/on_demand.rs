@@ -281,7 +281,8 @@ fn a_killed_plan_keeps_every_slice_it_committed_and_the_next_plan_ends_it_within
     assert_eq!((done["phases"].as_u64(), done["phases_added"].as_u64()), (Some(1225), Some(1225 - kept)), "{done}");
     assert_eq!(files_in(dir.path()), ["house.toml", "p.sqlite"]);
     // What the plan announced it would write, and the peak it kept to.
-    let planned: u64 = err.split(" bytes) in all").next().unwrap().rsplit('(').next().unwrap().replace(',', "").parse().unwrap();
+    let planned: u64 =
+        err.split(" bytes) in all").next().unwrap().rsplit('(').next().unwrap().replace(',', "").parse().unwrap();
     let peak_kib: u64 = err.lines().last().unwrap().trim().parse().unwrap();
     assert!(planned > 100 << 20, "the phases planned ({planned} bytes) pass the cap: {err}");
     assert!(peak_kib << 10 <= 100 << 20, "peak {peak_kib} KiB over the cap of 100 MiB");

@@ -8,10 +8,10 @@ use std::time::Instant;
 
 use anyhow::{Context as _, bail};
 use househelper_core::{
-    Baseline, Controller, EVAL_SEED, EvalQuery, EvalSummary, Evaluation, ExactEvaluation, ExactLedger, House, HouseWalk,
-    HumanEnds, Humans, NoLedger, PLAN_SECONDS_PER_UNIT, Planner, PlannerSettings, QTable, Rates, Sees, SlicePolicy,
-    SliceSolver, StartDistribution, State, check_bytes, check_memory, exact_bytes, exact_evaluate_kept, exact_seconds,
-    map_difference, policy_bytes, solver_bytes, thousands, wilson_interval,
+    Baseline, Controller, EVAL_SEED, EvalQuery, EvalSummary, Evaluation, ExactEvaluation, ExactLedger, House,
+    HouseWalk, HumanEnds, Humans, NoLedger, PLAN_SECONDS_PER_UNIT, Planner, PlannerSettings, QTable, Rates, Sees,
+    SlicePolicy, SliceSolver, StartDistribution, State, check_bytes, check_memory, exact_bytes, exact_evaluate_kept,
+    exact_seconds, map_difference, policy_bytes, solver_bytes, thousands, wilson_interval,
 };
 use househelper_store::{ExactRecord, PolicyFile};
 use indicatif::{ProgressBar, ProgressStyle};

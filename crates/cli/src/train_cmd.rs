@@ -46,13 +46,16 @@ pub(crate) fn run(args: &TrainArgs, given: &clap::ArgMatches) -> anyhow::Result<
         );
     }
     stop_on_signals()?;
-    let reporter = Reporter::new(
+    let mut reporter = Reporter::new(
         pipeline.run_count(),
         pipeline.episodes(),
         pipeline.eval_episodes(),
         args.quiet || args.json,
         args.experience.is_some(),
     );
+    if pipeline.on_demand() {
+        reporter.eval_plan = Some(eval_planning(pipeline.house(), pipeline.eval_episodes(), pipeline.run_count()));
+    }
     let out = pipeline.out().map(Path::to_owned);
     let trained = pipeline.run(&STOP, &reporter, OnStop::Save).map_err(|e| match (e, &out) {
         (TrainError::Store(e), Some(out)) => {
@@ -112,6 +115,24 @@ struct Reporter {
     /// Whether a plan was reported: the episodes' pace then says nothing of the time
     /// left, so the bar stops showing an ETA.
     planning: AtomicBool,
+    /// For policies planned on demand: the phases their evaluation plans, about, and
+    /// the seconds that takes.
+    eval_plan: Option<(u64, f64)>,
+}
+
+/// The phases the evaluations of `runs` policies planned on demand plan in `episodes`
+/// episodes each (each episode meets a slice, a new one with probability of the
+/// slices not yet met; a human's held phase once), about, and the seconds that takes
+/// (`phase_units` at `PLAN_SECONDS_PER_UNIT`, on this machine's threads).
+fn eval_planning(house: &househelper_core::House, episodes: u64, runs: u32) -> (u64, f64) {
+    let slices = house.slice_count().max(1) as f64;
+    let met = slices * (1.0 - (-(episodes as f64) / slices).exp());
+    let free = house.free_cells().len() as f64;
+    let held = free * (1.0 - (-(episodes as f64) / free.max(1.0)).exp());
+    let phases = (met + held) * f64::from(runs);
+    let threads = rayon::current_num_threads().max(1) as f64;
+    let seconds = phases * househelper_core::phase_units(house) * househelper_core::PLAN_SECONDS_PER_UNIT / threads;
+    (phases.round() as u64, seconds)
 }
 
 /// The bar's template: a bar of fixed width, then the message ([`Reporter::line`])
@@ -140,6 +161,7 @@ impl Reporter {
             clock: Instant::now(),
             last_line: Mutex::new(Instant::now()),
             planning: AtomicBool::new(false),
+            eval_plan: None,
         }
     }
 
@@ -240,7 +262,16 @@ impl Watch for Reporter {
         if interrupted {
             eprintln!("interrupted: evaluating and saving what was learned (press Ctrl-C again to abort)");
         }
-        eprintln!("evaluating each run greedily on {} episodes", thousands(self.eval_episodes));
+        match self.eval_plan {
+            Some((phases, seconds)) => eprintln!(
+                "evaluating each run greedily on {} episodes, planning about {} phase(s) of the slices they meet: \
+                 about {}",
+                thousands(self.eval_episodes),
+                thousands(phases),
+                indicatif::HumanDuration(Duration::from_secs_f64(seconds))
+            ),
+            None => eprintln!("evaluating each run greedily on {} episodes", thousands(self.eval_episodes)),
+        }
     }
 
     fn saving(&self, out: &Path) {

@@ -32,8 +32,8 @@ mod world;
 
 pub use dp::optimum::{Solution, Solver};
 pub use dp::policy_evaluation::{
-    EXACT_SECONDS_PER_STATE_STEP, ExactEvaluation, ExactLedger, HumanEnds, NoLedger, Rates, exact_bytes, exact_evaluate,
-    exact_evaluate_kept, exact_seconds, house_key,
+    EXACT_SECONDS_PER_STATE_STEP, ExactEvaluation, ExactLedger, HumanEnds, NoLedger, Rates, exact_bytes,
+    exact_evaluate, exact_evaluate_kept, exact_seconds, house_key,
 };
 pub use dp::slice_cache::{HumanPhases, PhaseRows, Reading, SlicePolicy, SliceRows, SliceSink, SliceSource};
 pub use dp::slice_plan::{HeldPlan, PhasePlan, SlicePlanner};

@@ -41,9 +41,11 @@ impl PolicyFile {
         let reader = Connection::open_with_flags(&path, OpenFlags::SQLITE_OPEN_READ_ONLY).map_err(&sql)?;
         reader.busy_timeout(Duration::from_secs(120)).map_err(&sql)?;
         let exists: bool = reader
-            .query_row("SELECT count(*) FROM sqlite_master WHERE type = 'table' AND name = ?1", [EXACT_HUMANS.name], |r| {
-                r.get::<_, i64>(0)
-            })
+            .query_row(
+                "SELECT count(*) FROM sqlite_master WHERE type = 'table' AND name = ?1",
+                [EXACT_HUMANS.name],
+                |r| r.get::<_, i64>(0),
+            )
             .map_err(&sql)?
             > 0;
         let mut found = HashMap::new();
@@ -75,8 +77,12 @@ impl PolicyFile {
             Ok(()) => {
                 let conn = Connection::open(&path).map_err(&sql)?;
                 conn.busy_timeout(Duration::from_secs(120)).map_err(&sql)?;
-                conn.execute_batch(&EXACT_HUMANS.create_sql().replacen("CREATE TABLE", "CREATE TABLE IF NOT EXISTS", 1))
-                    .map_err(&sql)?;
+                conn.execute_batch(&EXACT_HUMANS.create_sql().replacen(
+                    "CREATE TABLE",
+                    "CREATE TABLE IF NOT EXISTS",
+                    1,
+                ))
+                .map_err(&sql)?;
                 (Some(Mutex::new(conn)), None)
             }
             Err(_) => (

@@ -161,12 +161,15 @@ pub fn exact_seconds(house: &House, max_steps: u32, humans: u64, threads: usize)
     let free = house.free_cells().len() as f64;
     let phases_per_human = house.slice_count() as f64 / free.max(1.0) + 1.0;
     let work = humans as f64 * phases_per_human * house.slice_states() as f64 * f64::from(max_steps);
-    work * EXACT_SECONDS_PER_STATE_STEP / threads.clamp(1, humans.max(1) as usize) as f64
+    // A state's backup takes about twice as long with each obstacle more.
+    let per = EXACT_SECONDS_PER_STATE_STEP * 2f64.powi(house.obstacle_count().max(1) as i32 - 1);
+    work * per / threads.clamp(1, humans.max(1) as usize) as f64
 }
 
-/// The seconds of one backup of one state in [`exact_evaluate`], measured on this
-/// project's machine (docs/benchmarks.md, "Exact evaluation, kept and estimated").
-pub const EXACT_SECONDS_PER_STATE_STEP: f64 = 2.0e-8;
+/// The seconds of one core one backup of one state of one obstacle takes in
+/// [`exact_evaluate`], measured on this project's machine (the default house: 1.6e-8;
+/// two obstacles, 3.1e-8; docs/benchmarks.md, "Exact evaluation, kept and estimated").
+pub const EXACT_SECONDS_PER_STATE_STEP: f64 = 1.6e-8;
 
 /// Action code for "each action with probability 1/4" in a fixed action table.
 const UNIFORM: u8 = 4;
@@ -177,7 +180,12 @@ const UNIFORM: u8 = 4;
 /// against it in two layers. Memory for one slice a thread ([`exact_bytes`]), never
 /// the whole table. The valid starts' ends are summed a slice at a time and the slices'
 /// sums added in (human, ball) order.
-fn markov_chain(house: &House, controller: &Controller<'_>, max_steps: u32, ledger: &dyn ExactLedger) -> ExactEvaluation {
+fn markov_chain(
+    house: &House,
+    controller: &Controller<'_>,
+    max_steps: u32,
+    ledger: &dyn ExactLedger,
+) -> ExactEvaluation {
     let humans = house.free_cells().len() as u32;
     let layout_starts = house.layout_starts();
     let per_human: Vec<HumanEnds> = (0..humans)
@@ -196,8 +204,8 @@ fn markov_chain(house: &House, controller: &Controller<'_>, max_steps: u32, ledg
     let mut found = 0;
     for HumanEnds { sums, layout } in per_human {
         for sum in sums {
-            for j in 0..3 {
-                total.sum[j] += sum[j];
+            for (total, x) in total.sum.iter_mut().zip(&sum[..3]) {
+                *total += x;
             }
             total.count += sum[3];
         }

@@ -36,21 +36,22 @@ pub fn cache_budget(limit: u64) -> u64 {
     limit - reserve
 }
 
-/// Seconds of one core a unit of planning takes (a state of a phase times the
-/// obstacles), as measured on the reference machine of `docs/benchmarks.md` (the
-/// default house refined by 3: 20 to 23 ms a phase of 88,209 states): what the
-/// estimates printed before planning use.
+/// Seconds of one core a unit of planning takes ([`phase_units`]), as measured on the
+/// reference machine of `docs/benchmarks.md` (the default house refined by 3: 20 to 23
+/// ms a phase of 88,209 states): what the estimates printed before planning use.
 pub const PLAN_SECONDS_PER_UNIT: f64 = 2.4e-7;
 
-/// The units of planning one phase of `house` takes: its states times its obstacles.
+/// The units of planning one phase of `house` takes: its states times `3^(K - 1)` for
+/// `K` obstacles, the growth of a state's cost with the obstacles measured on the
+/// reference machine (a state of one, two and three obstacles: 3.4e-7, 7.8e-7 and
+/// 2.6e-6 s of one core; `docs/benchmarks.md`, "Exact evaluation, kept and estimated").
 pub fn phase_units(house: &House) -> f64 {
-    house.slice_states() as f64 * f64::from(house.obstacle_count().max(1))
+    house.slice_states() as f64 * 3f64.powi(house.obstacle_count().max(1) as i32 - 1)
 }
 
 /// The planning an evaluation of a policy planned on demand may do by default, in
-/// units of a state of a phase times the obstacles (about 0.23 µs of one core a unit on
-/// the reference machine of `docs/benchmarks.md`: 1.2e9 units are about 2.5 minutes on
-/// 2 cores).
+/// [`phase_units`] (about 0.24 µs of one core a unit on the reference machine of
+/// `docs/benchmarks.md`: 1.2e9 units are about 2.5 minutes on 2 cores).
 pub const EVAL_PLAN_UNITS: f64 = 1.2e9;
 
 /// The most evaluation episodes by default ([`crate::TrainSpec::DEFAULT`]'s).

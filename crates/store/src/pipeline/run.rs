@@ -265,6 +265,12 @@ impl Pipeline {
         self.eval_episodes
     }
 
+    /// Whether the runs' policies are planned on demand (their evaluation plans the
+    /// slices it meets).
+    pub fn on_demand(&self) -> bool {
+        self.runs.iter().any(|(_, config)| config.on_demand)
+    }
+
     /// Plays the runs on a pool of the configured threads (their results do not depend
     /// on it), stopping at the next batch once `stop` is set; evaluates each greedily
     /// on the evaluation episodes with [`EVAL_SEED`]; chooses the default run; writes
