@@ -54,7 +54,9 @@ pub(crate) fn run(args: &TrainArgs, given: &clap::ArgMatches) -> anyhow::Result<
         args.experience.is_some(),
     );
     if pipeline.on_demand() {
-        reporter.eval_plan = Some(eval_planning(pipeline.house(), pipeline.eval_episodes(), pipeline.run_count()));
+        let threads = rayon::current_num_threads();
+        let (house, episodes) = (pipeline.house(), pipeline.eval_episodes());
+        reporter.eval_plan = Some(househelper_core::eval_planning(house, episodes, pipeline.run_count(), threads));
     }
     let out = pipeline.out().map(Path::to_owned);
     let trained = pipeline.run(&STOP, &reporter, OnStop::Save).map_err(|e| match (e, &out) {
@@ -118,21 +120,6 @@ struct Reporter {
     /// For policies planned on demand: the phases their evaluation plans, about, and
     /// the seconds that takes.
     eval_plan: Option<(u64, f64)>,
-}
-
-/// The phases the evaluations of `runs` policies planned on demand plan in `episodes`
-/// episodes each (each episode meets a slice, a new one with probability of the
-/// slices not yet met; a human's held phase once), about, and the seconds that takes
-/// (`phase_units` at `PLAN_SECONDS_PER_UNIT`, on this machine's threads).
-fn eval_planning(house: &househelper_core::House, episodes: u64, runs: u32) -> (u64, f64) {
-    let slices = house.slice_count().max(1) as f64;
-    let met = slices * (1.0 - (-(episodes as f64) / slices).exp());
-    let free = house.free_cells().len() as f64;
-    let held = free * (1.0 - (-(episodes as f64) / free.max(1.0)).exp());
-    let phases = (met + held) * f64::from(runs);
-    let threads = rayon::current_num_threads().max(1) as f64;
-    let seconds = phases * househelper_core::phase_units(house) * househelper_core::PLAN_SECONDS_PER_UNIT / threads;
-    (phases.round() as u64, seconds)
 }
 
 /// The bar's template: a bar of fixed width, then the message ([`Reporter::line`])

@@ -81,6 +81,41 @@ pub fn default_eval_episodes(house: &House, on_demand: bool) -> u64 {
     (episodes.round() as u64).clamp(EVAL_EPISODES_FEWEST, EVAL_EPISODES_MOST)
 }
 
+/// The phases the greedy evaluations of `runs` policies of `house` planned on demand
+/// plan in `episodes` episodes each, about (each episode meets a slice, a new one with
+/// the probability of the slices not yet met, and its human's held phase once), and the
+/// seconds that takes on `threads` threads ([`phase_units`] at
+/// [`PLAN_SECONDS_PER_UNIT`]), no more of them at once than planners fit in the
+/// default cache (a phase of 16.6 M states plans on one).
+pub fn eval_planning(house: &House, episodes: u64, runs: u32, threads: usize) -> (u64, f64) {
+    let slices = house.slice_count().max(1) as f64;
+    let met = slices * (1.0 - (-(episodes as f64) / slices).exp());
+    let free = house.free_cells().len().max(1) as f64;
+    let held = free * (1.0 - (-(episodes as f64) / free).exp());
+    let phases = (met + held) * f64::from(runs);
+    let fit = cache_budget(default_max_memory()) / crate::SlicePolicy::slice_bytes(house).max(1);
+    let at_once = (threads.max(1) as u64).min(fit.max(1)) as f64;
+    let seconds = phases * phase_units(house) * PLAN_SECONDS_PER_UNIT / at_once;
+    (phases.round() as u64, seconds)
+}
+
+/// The most seconds the default evaluation of a policy planned on demand may plan for
+/// (`train` refuses a house whose fewest default episodes would plan longer, naming
+/// the episodes that fit): 8 minutes on 2 cores.
+pub const EVAL_SECONDS_MOST: f64 = 480.0;
+
+/// The evaluation episodes whose planning takes at most [`EVAL_PLAN_UNITS`] (about 2.5
+/// minutes on 2 cores), at least 1: what `train` names when the default would take
+/// longer than [`EVAL_SECONDS_MOST`].
+pub fn eval_episodes_that_fit(house: &House, runs: u32) -> u64 {
+    let seconds = EVAL_PLAN_UNITS * PLAN_SECONDS_PER_UNIT / 2.0;
+    let mut episodes = EVAL_EPISODES_FEWEST;
+    while episodes > 1 && eval_planning(house, episodes, runs, 2).1 > seconds {
+        episodes = episodes * 4 / 5;
+    }
+    episodes.max(1)
+}
+
 /// Refuses `bytes` of `what`, a whole table of `house`'s states, when they pass
 /// `limit`, naming the bytes, the house's states and what would help; and refuses it
 /// for a house the dense state index does not cover ([`House::check_dense`]).

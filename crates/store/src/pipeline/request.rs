@@ -100,6 +100,25 @@ impl TrainRequest {
             && let Ok(config) = spec.check(&house, self.humans.as_ref())
         {
             spec.eval_episodes = househelper_core::default_eval_episodes(&house, config.on_demand);
+            // Even the fewest default episodes may plan for too long (phases of tens of
+            // millions of states): refused at once, naming a number that fits.
+            let (phases, seconds) = househelper_core::eval_planning(&house, spec.eval_episodes, spec.seeds, 2);
+            if config.on_demand && seconds > househelper_core::EVAL_SECONDS_MOST {
+                let fit = househelper_core::eval_episodes_that_fit(&house, spec.seeds);
+                let (fit_phases, fit_seconds) = househelper_core::eval_planning(&house, fit, spec.seeds, 2);
+                return Err(TrainError::Refused(format!(
+                    "the default greedy evaluation ({} episodes a run) would plan about {} phase(s) of {} states \
+                     (about {:.0} minutes on 2 cores, {} in the policy file): give --eval-episodes {fit} (about {} \
+                     phases, {:.0} s), or more if you will wait",
+                    spec.eval_episodes,
+                    househelper_core::thousands(phases),
+                    househelper_core::thousands(house.slice_states() as u64),
+                    seconds / 60.0,
+                    househelper_core::bytes_text(phases * househelper_core::PhaseRows::bytes(house.slice_states())),
+                    househelper_core::thousands(fit_phases),
+                    fit_seconds,
+                )));
+            }
         }
         match &self.experience {
             Some(log) => Pipeline::from_experience(house, &spec, log, self.strict, self.out, self.force),
