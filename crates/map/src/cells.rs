@@ -453,10 +453,11 @@ mod tests {
             for radius in [0.0, 0.5, 1.0, 1.5, 2.3] {
                 let got = inflated(&m, radius);
                 // By brute force: the gap between two squares against the radius.
-                for y in 0..h as i64 {
-                    for x in 0..w as i64 {
-                        let near = (0..h as i64).any(|oy| {
-                            (0..w as i64).any(|ox| {
+                let (wi, hi) = (i64::from(w), i64::from(h));
+                for y in 0..hi {
+                    for x in 0..wi {
+                        let near = (0..hi).any(|oy| {
+                            (0..wi).any(|ox| {
                                 let occupied = m.pixels[(oy * i64::from(w) + ox) as usize] == Pixel::Occupied;
                                 let g = |d: i64| (d.abs() - 1).max(0) as f64;
                                 occupied && (ox == x && oy == y || g(ox - x).hypot(g(oy - y)) < radius - EDGE)
@@ -533,8 +534,8 @@ mod tests {
                     }
                 }
             }
-            for i in 0..w * h {
-                assert_eq!(covered[i], u8::from(cells.contains(&i)), "cell {i} of {w} x {h}");
+            for (i, &times) in covered.iter().enumerate() {
+                assert_eq!(times, u8::from(cells.contains(&i)), "cell {i} of {w} x {h}");
             }
         }
     }

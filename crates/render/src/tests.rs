@@ -307,14 +307,14 @@ fn labels_never_overlap(flat: &House) {
         human: Cell::new(50, 30),
         ball: Some(Cell::new(8, 20)),
     };
-    let s = Situation { obstacles: flat.start().map_or(s.obstacles.clone(), |st| st.obstacles.clone()), ..s };
+    let s = Situation { obstacles: flat.start().map_or(s.obstacles, |st| st.obstacles), ..s };
     let paths = crate::Paths {
         robot: vec![Cell::new(2, 2), Cell::new(2, 3)],
         obstacle: vec![Cell::new(30, 30), Cell::new(31, 30)],
         ball_start: None,
     };
     for cell_px in [16, 24, 80] {
-        let scene = Scene { situation: s.clone(), paths: paths.clone(), caption: Some("a caption".to_owned()) };
+        let scene = Scene { situation: s, paths: paths.clone(), caption: Some("a caption".to_owned()) };
         let svg = scene_svg(flat, &scene, cell_px).unwrap();
         let boxes = text_boxes(&svg);
         // The coordinates (60 + 40), a name a piece, the legend's words, the caption.
