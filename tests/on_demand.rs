@@ -287,3 +287,28 @@ fn a_killed_plan_keeps_every_slice_it_committed_and_the_next_plan_ends_it_within
     assert!(planned > 100 << 20, "the phases planned ({planned} bytes) pass the cap: {err}");
     assert!(peak_kib << 10 <= 100 << 20, "peak {peak_kib} KiB over the cap of 100 MiB");
 }
+
+#[test]
+fn a_model_training_that_turns_on_demand_says_so_and_its_summary_counts_the_evaluation() {
+    // The default house's whole model plan (about 63 MB) passes a 20 MiB limit: the
+    // policy is planned on demand, and the command says why.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("p.sqlite");
+    let o = househelper(&[
+        "train",
+        "--learner",
+        "model",
+        "--episodes",
+        "200",
+        "--eval-episodes",
+        "10",
+        "--max-memory",
+        "20M",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (err, text) = (String::from_utf8_lossy(&o.stderr), String::from_utf8_lossy(&o.stdout));
+    assert!(err.contains("does not fit the memory limit: its policy is planned on demand"), "{err}");
+    assert!(text.contains("evaluated in") && text.contains("(planning the slices its episodes met)"), "{text}");
+}

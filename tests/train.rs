@@ -248,6 +248,7 @@ fn bad_arguments_are_refused_before_training() {
         (vec!["--out", "/nonexistent-dir/p.sqlite"], "does not exist"),
         (vec!["--out", dir.path().to_str().unwrap()], "is a directory"),
         (vec!["--layout", "/nonexistent.toml"], "cannot read layout file"),
+        (vec!["--on-demand"], "is the model learner's: Q-learning learns a whole table; add --learner model"),
     ];
     for (extra, message) in cases {
         let mut args = vec!["train"];

@@ -375,7 +375,7 @@ pub struct TrainArgs {
     /// meets it, never the whole table, and write a policy planned on demand (the law,
     /// the planner's settings and the slices planned; `househelper plan` adds more). A
     /// house whose whole table does not fit (past the dense index or --max-memory) is
-    /// planned so without it.
+    /// planned so without it, and says so. With the Q learner it is refused.
     #[arg(long)]
     pub on_demand: bool,
     /// Learn from this experience log (JSON lines of a camera's frames, as

@@ -53,6 +53,12 @@ pub(crate) fn run(args: &TrainArgs, given: &clap::ArgMatches) -> anyhow::Result<
         args.quiet || args.json,
         args.experience.is_some(),
     );
+    if pipeline.on_demand() && !args.on_demand && !args.quiet && !args.json {
+        eprintln!(
+            "the model learner's whole table of this house does not fit the memory limit: its policy is planned on \
+             demand, by (human, ball) slices, as --on-demand asks (docs/commands.md, \"Planned on demand\")"
+        );
+    }
     if pipeline.on_demand() {
         let threads = rayon::current_num_threads();
         let (house, episodes) = (pipeline.house(), pipeline.eval_episodes());
@@ -286,8 +292,15 @@ struct Summary<'a> {
 impl Summary<'_> {
     /// The text summary on stdout, then what to run next.
     fn print(&self) {
-        let Trained { house, runs, configs, evaluations, best, eval_episodes, train_seconds, .. } = self.trained;
-        println!("{} on the {}x{} house in {train_seconds:.2} s", self.headline(), house.width(), house.height());
+        let Trained { house, runs, configs, evaluations, best, eval_episodes, train_seconds, eval_seconds, .. } =
+            self.trained;
+        println!(
+            "{} on the {}x{} house in {train_seconds:.2} s; evaluated in {eval_seconds:.2} s{}",
+            self.headline(),
+            house.width(),
+            house.height(),
+            if configs[0].on_demand { " (planning the slices its episodes met)" } else { "" }
+        );
         let config = &configs[0];
         let part = runs.first().and_then(|r| r.humans.as_ref());
         match self.log {
@@ -449,6 +462,7 @@ impl Summary<'_> {
             "eval_seed": EVAL_SEED,
             "default_run": t.best,
             "train_seconds": t.train_seconds,
+            "eval_seconds": t.eval_seconds,
             "save_seconds": t.save_seconds.unwrap_or(0.0),
             "runs": json_runs,
         })

@@ -147,7 +147,8 @@ fn train_error(e: &TrainError) -> PyErr {
 /// ``max_steps``, ``block``, ``reward_success``, ``reward_collision``,
 /// ``reward_empty_handed``, ``reward_step``, ``on_demand``: the model learner plans each
 /// (human, ball) slice when an evaluation first meets it, as a house whose whole table
-/// does not fit always is, and the policy plans the others when a lookup needs them) with its defaults (``househelper train
+/// does not fit always is, and the policy plans the others when a lookup needs them;
+/// a ``ValueError`` with the Q learner) with its defaults (``househelper train
 /// --help`` lists them). Run ``i`` is seeded from ``(seed, i)``: the same arguments give
 /// the same bits whatever ``threads`` is. With ``out``, writes the policy file there (an
 /// existing file only with ``force=True`` and only if it is a policy file; checked

@@ -629,6 +629,13 @@ impl TrainSpec {
         limits::SEEDS.check(u64::from(self.seeds))?;
         check_threads(self.threads)?;
         limits::EVAL_EPISODES.check(self.eval_episodes)?;
+        if self.settings.on_demand && self.settings.learner != LearnerKind::Model {
+            return Err(Error::Config(
+                "a policy planned on demand (--on-demand, on_demand=True) is the model learner's: Q-learning learns a \
+                 whole table; add --learner model (learner=\"model\"), or drop --on-demand"
+                    .to_owned(),
+            ));
+        }
         let mut config = self.settings.config(self.episodes);
         config.check(house)?;
         let limit = self.max_memory.unwrap_or_else(crate::default_max_memory);

@@ -313,6 +313,7 @@ impl Pipeline {
         }
         let clock = Instant::now();
         let evaluations = pool.install(|| evaluate_runs(&house, &runs, &configs, eval_episodes, EVAL_SEED));
+        let eval_seconds = clock.elapsed().as_secs_f64();
         // A run planned on demand planned the slices its evaluation met: that is its plan.
         let mut runs = runs;
         for (run, &e) in runs.iter_mut().zip(&evaluations) {
@@ -341,6 +342,7 @@ impl Pipeline {
             episodes,
             eval_episodes,
             train_seconds,
+            eval_seconds,
             save_seconds,
             out,
             resumed_from,
@@ -378,6 +380,9 @@ pub struct Trained {
     pub eval_episodes: u64,
     /// Seconds of learning.
     pub train_seconds: f64,
+    /// Seconds of the greedy evaluations (for a policy planned on demand, with the
+    /// planning of the slices they met).
+    pub eval_seconds: f64,
     /// Seconds of writing the policy file, if one was written.
     pub save_seconds: Option<f64>,
     /// The policy file written, if any.
