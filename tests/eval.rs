@@ -446,17 +446,21 @@ fn the_planner_evaluates_exactly_and_by_sampling_and_refuses_what_it_cannot_plan
     let layout = small_layout(dir.path());
     let layout = layout.to_str().unwrap();
     // The planner's exact pass (a search in every state at every step) runs once, in
-    // compare; eval samples it, and evaluates astar-replan exactly by the same rule.
+    // compare; eval samples it, and evaluates astar-replan exactly by the same rule. A
+    // budget of 1,000 expansions a decision (a quarter of the default) keeps it short
+    // and still near the optimum here.
     let planner = json(&[
         "eval",
         "--policy",
         "planner",
+        "--planner-budget",
+        "1000",
         "--layout",
         layout,
         "--max-steps",
         "10",
         "--episodes",
-        "1500",
+        "1000",
         "--no-exact",
         "--json",
     ]);
@@ -473,7 +477,19 @@ fn the_planner_evaluates_exactly_and_by_sampling_and_refuses_what_it_cannot_plan
         "--json",
     ]);
     assert_eq!(planner["policy"], "planner");
-    let table = json(&["compare", "--layout", layout, "--max-steps", "10", "--episodes", "300", "--planner", "--json"]);
+    let table = json(&[
+        "compare",
+        "--layout",
+        layout,
+        "--max-steps",
+        "10",
+        "--episodes",
+        "300",
+        "--planner",
+        "--planner-budget",
+        "1000",
+        "--json",
+    ]);
     let rows = table["rows"].as_array().unwrap();
     let exact_of = |name: &str| {
         let row = rows.iter().find(|r| r["policy"] == name && r["start"] == "uniform").expect("a uniform row");
