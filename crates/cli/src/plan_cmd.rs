@@ -31,8 +31,7 @@ pub(crate) fn run(args: &PlanArgs) -> anyhow::Result<()> {
         let bar = bar.get_or_init(|| {
             // What it will do, before it starts.
             let threads = rayon::current_num_threads().max(1) as f64;
-            // A phase's units (`phase_units`), of the phase's own states.
-            let units = p.phase_states as f64 * 3f64.powi(house.obstacle_count().max(1) as i32 - 1);
+            let units = househelper_core::units_of(p.phase_states as usize, house.obstacle_count());
             let seconds = p.missing as f64 * units * PLAN_SECONDS_PER_UNIT / threads;
             eprintln!(
                 "{}: {} slice(s) asked, {} phase(s) to plan of {} states, {} each in the file ({} in all), about \

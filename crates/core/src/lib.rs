@@ -57,7 +57,7 @@ pub use learn::learner::{Curve, Learner, LearnerKind, LearnerState, Lesson};
 pub use learn::memory::{
     DEFAULT_MAX_MEMORY_CAP, EVAL_PLAN_UNITS, EVAL_SECONDS_MOST, PLAN_SECONDS_PER_UNIT, bytes_text, cache_budget,
     check_bytes, check_memory, default_eval_episodes, default_max_memory, eval_episodes_that_fit, eval_planning,
-    parse_bytes, phase_units, plan_bytes, policy_bytes, run_bytes, solver_bytes, thousands,
+    parse_bytes, phase_units, plan_bytes, policy_bytes, run_bytes, solver_bytes, thousands, units_of,
 };
 pub use learn::model_learner::{
     ModelLearner, ModelState, PLAN_EVAL_EPISODES, PlanPoint, observe_segments, plan_schedule,

@@ -77,12 +77,7 @@ impl PolicyFile {
             Ok(()) => {
                 let conn = Connection::open(&path).map_err(&sql)?;
                 conn.busy_timeout(Duration::from_secs(120)).map_err(&sql)?;
-                conn.execute_batch(&EXACT_HUMANS.create_sql().replacen(
-                    "CREATE TABLE",
-                    "CREATE TABLE IF NOT EXISTS",
-                    1,
-                ))
-                .map_err(&sql)?;
+                conn.execute_batch(&EXACT_HUMANS.create_if_missing_sql()).map_err(&sql)?;
                 (Some(Mutex::new(conn)), None)
             }
             Err(_) => (

@@ -486,6 +486,12 @@ impl Table {
         format!("CREATE TABLE {} (\n{}\n){rowid};\n", self.name, lines.join(",\n"))
     }
 
+    /// Its `CREATE TABLE IF NOT EXISTS` statement: for the tables made by the first
+    /// writer that needs them (`planning`, `exact_humans`).
+    pub(crate) fn create_if_missing_sql(&self) -> String {
+        self.create_sql().replacen("CREATE TABLE", "CREATE TABLE IF NOT EXISTS", 1)
+    }
+
     /// Its columns' names, comma-separated, in their order.
     pub(crate) fn names(&self) -> String {
         self.columns.iter().map(|c| c.name.as_ref()).collect::<Vec<_>>().join(", ")

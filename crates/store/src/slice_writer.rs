@@ -117,10 +117,7 @@ impl SliceWriter {
         // process loses nothing committed (a power cut may lose the last commits, never
         // the file).
         writer.conn.execute_batch("PRAGMA synchronous = NORMAL;").map_err(&sql)?;
-        writer
-            .conn
-            .execute_batch(&PLANNING.create_sql().replacen("CREATE TABLE", "CREATE TABLE IF NOT EXISTS", 1))
-            .map_err(&sql)?;
+        writer.conn.execute_batch(&PLANNING.create_if_missing_sql()).map_err(&sql)?;
         drop(sql);
         Ok(writer)
     }

@@ -46,7 +46,13 @@ pub const PLAN_SECONDS_PER_UNIT: f64 = 2.4e-7;
 /// reference machine (a state of one, two and three obstacles: 3.4e-7, 7.8e-7 and
 /// 2.6e-6 s of one core; `docs/benchmarks.md`, "Exact evaluation, kept and estimated").
 pub fn phase_units(house: &House) -> f64 {
-    house.slice_states() as f64 * 3f64.powi(house.obstacle_count().max(1) as i32 - 1)
+    units_of(house.slice_states(), house.obstacle_count())
+}
+
+/// The units of planning a phase of `states` states of `obstacles` obstacles
+/// ([`phase_units`]; a policy's phase may hold other states than the house's slice).
+pub fn units_of(states: usize, obstacles: u32) -> f64 {
+    states as f64 * 3f64.powi(obstacles.max(1) as i32 - 1)
 }
 
 /// The planning an evaluation of a policy planned on demand may do by default, in
