@@ -6,8 +6,7 @@ use anyhow::{Context as _, bail};
 use std::time::Instant;
 
 use househelper_core::{
-    Baseline, Controller, EvalSummary, Evaluation, House, HouseWalk, Planner, PlannerSettings, Settings,
-    StartDistribution,
+    Baseline, Controller, EvalSummary, Evaluation, House, Planner, PlannerSettings, Settings, StartDistribution,
 };
 use serde_json::{Value, json};
 
@@ -64,7 +63,7 @@ pub(crate) fn run(args: &CompareArgs) -> anyhow::Result<()> {
     let limit = crate::memory_limit(settings.max_memory);
     // The goal walk's optimum sees the destinations (SPEC §10): not a policy to play,
     // but a bound, given below the table for each start.
-    let goal = matches!(house.walk(), HouseWalk::Goal(_));
+    let goal = house.walk().has_destinations();
     let mut bound = serde_json::Map::new();
     if goal {
         for &start in &starts {

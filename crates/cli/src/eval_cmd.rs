@@ -9,9 +9,9 @@ use std::time::Instant;
 use anyhow::{Context as _, bail};
 use househelper_core::{
     Baseline, Controller, EVAL_SEED, EvalQuery, EvalSummary, Evaluation, ExactEvaluation, ExactLedger, House,
-    HouseWalk, HumanEnds, Humans, NoLedger, PLAN_SECONDS_PER_UNIT, Planner, PlannerSettings, QTable, Rates, Sees,
-    SlicePolicy, SliceSolver, StartDistribution, State, check_bytes, check_memory, exact_bytes, exact_evaluate_kept,
-    exact_seconds, map_difference, policy_bytes, solver_bytes, thousands, wilson_interval,
+    HumanEnds, Humans, NoLedger, PLAN_SECONDS_PER_UNIT, Planner, PlannerSettings, QTable, Rates, Sees, SlicePolicy,
+    SliceSolver, StartDistribution, State, check_bytes, check_memory, exact_bytes, exact_evaluate_kept, exact_seconds,
+    map_difference, policy_bytes, solver_bytes, thousands, wilson_interval,
 };
 use househelper_store::{ExactRecord, PolicyFile};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -342,7 +342,7 @@ pub(crate) fn baseline_controller<'a>(
     if baseline == Baseline::Optimal {
         // The goal walk's optimum sees the destinations (SPEC §10): a bound, which
         // `solve` reports as one, not a policy a robot could play.
-        if let HouseWalk::Goal(_) = house.walk() {
+        if house.walk().has_destinations() {
             anyhow::bail!(
                 "the `optimal` baseline of the `goal` walk would see the obstacles' destinations, which no policy may: `househelper solve` gives its success as an upper bound"
             );
@@ -370,7 +370,7 @@ pub(crate) fn goal_bound(
     max_steps: u32,
     limit: u64,
 ) -> anyhow::Result<Option<f64>> {
-    if !matches!(house.walk(), HouseWalk::Goal(_)) {
+    if !house.walk().has_destinations() {
         return Ok(None);
     }
     slice_optimum(house, start, max_steps, limit, "the full-information bound").map(Some)

@@ -2,8 +2,8 @@
 //! refinement), and print it as TOML or as a plan with its counts.
 
 use househelper_core::{
-    DEFAULT_LAYOUT_TOML, House, HouseWalk, Layout, ObstaclesSpec, Settings, SliceSolver, bytes_text, run_bytes,
-    solver_bytes, thousands,
+    DEFAULT_LAYOUT_TOML, House, Layout, ObstaclesSpec, Settings, SliceSolver, bytes_text, run_bytes, solver_bytes,
+    thousands,
 };
 
 use anyhow::Context as _;
@@ -142,11 +142,7 @@ fn table_lines(house: &House, limit: u64) -> String {
         "slices: {} (human, ball) slices of {} states a phase (obstacle sets{} x robot cells); a human's held phase is shared by its balls\n",
         thousands(house.slice_count()),
         thousands(house.slice_states() as u64),
-        match house.walk() {
-            HouseWalk::Random(_) => "",
-            HouseWalk::Heading(_) => " with their headings",
-            HouseWalk::Goal(_) => " with their headings and destinations",
-        },
+        house.walk().carries(),
     ));
     // What a policy planned on demand costs: five bytes a state of a phase, in memory
     // and on disk, and the evaluation that plans a bounded amount by default.

@@ -9,8 +9,8 @@ use std::time::Instant;
 
 use anyhow::{Context as _, bail};
 use househelper_core::{
-    Baseline, Controller, ExactEvaluation, House, HouseWalk, LearnerKind, ObstaclesSpec, Sees, Settings, Xy,
-    check_memory, check_training_memory, exact_bytes, exact_evaluate, map_difference, solver_bytes, train,
+    Baseline, Controller, ExactEvaluation, House, LearnerKind, ObstaclesSpec, Sees, Settings, Xy, check_memory,
+    check_training_memory, exact_bytes, exact_evaluate, map_difference, solver_bytes, train,
 };
 use househelper_render::{Robustness, WalkBars, write_robustness};
 use househelper_store::PolicyFile;
@@ -218,7 +218,7 @@ pub(crate) fn run(args: &CompareArgs) -> anyhow::Result<()> {
         "columns": columns.iter().map(|c| json!({
             "name": c.name,
             "walk": c.house.walk().to_string(),
-            "bound": matches!(c.house.walk(), HouseWalk::Goal(_)),
+            "bound": c.house.walk().has_destinations(),
             "destinations": c.house.layout().obstacles.as_ref().and_then(|o| o.destinations.clone()),
         })).collect::<Vec<_>>(),
         "rows": out_rows,

@@ -4,7 +4,7 @@
 
 use std::time::Instant;
 
-use househelper_core::{HouseWalk, SliceSolver, bytes_text, check_bytes, thousands};
+use househelper_core::{SliceSolver, bytes_text, check_bytes, thousands};
 
 use crate::args::SolveArgs;
 
@@ -30,7 +30,7 @@ pub(crate) fn run(args: &SolveArgs) -> anyhow::Result<()> {
     // With the goal walk a start may be several equally likely states (its
     // destinations drawn): their mean.
     let success_start = house.layout_start_value(|p| solver.value(p));
-    let upper_bound = matches!(house.walk(), HouseWalk::Goal(_));
+    let upper_bound = house.walk().has_destinations();
     let seconds = clock.elapsed().as_secs_f64();
     if args.json {
         let out = serde_json::json!({

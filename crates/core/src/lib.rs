@@ -42,7 +42,8 @@ pub use dp::value_iteration::{Criterion, PlanQuery, Planned, SWEEP_REPORT_EVERY,
 pub use dynamics::seeding::{RunRng, episode_rng, run_seed, start_of, start_with};
 pub use dynamics::step::{Outcome, Step};
 pub use dynamics::transitions::Transitions;
-pub use dynamics::walk::{GoalWalk, HeadingWalk, HouseWalk, ObstacleLaw, RandomWalk, Walk};
+pub use dynamics::walk::{ObstacleLaw, Walk};
+pub use dynamics::walks::{GoalWalk, HeadingWalk, HouseWalk, RandomWalk};
 pub use error::Error;
 pub use learn::ambiguous::{Ambiguous, ReadTurn, Readings};
 pub use learn::estimate::{

@@ -331,10 +331,7 @@ pub(crate) fn draw_grid<DB: DrawingBackend>(
 /// The free cells of the goal walk's destinations (SPEC §10), in the layout's order;
 /// none for the other walks.
 fn destinations(house: &House) -> &[u32] {
-    match house.walk() {
-        househelper_core::HouseWalk::Goal(w) => w.destinations(),
-        _ => &[],
-    }
+    house.walk().destinations()
 }
 
 /// A destination's mark: a diamond of half-diagonal `r` at `(x, y)` in the obstacles'

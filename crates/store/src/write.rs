@@ -288,22 +288,8 @@ fn write_all(
         // SPEC §10: the walk, and whether each model run planned with headings.
         if headings {
             meta("walk", house.walk().name().to_owned())?;
-            match house.walk() {
-                househelper_core::HouseWalk::Heading(walk) => {
-                    meta("keep", walk.keep.to_string())?;
-                }
-                househelper_core::HouseWalk::Goal(walk) => {
-                    let cells: Vec<[u32; 2]> = walk
-                        .destinations()
-                        .iter()
-                        .map(|&d| house.free_cells()[d as usize])
-                        .map(|c| [c.x, c.y])
-                        .collect();
-                    let cells = serde_json::to_string(&cells).expect("cells serialise");
-                    meta("destinations", cells)?;
-                    meta("rationality", walk.rationality.to_string())?;
-                }
-                househelper_core::HouseWalk::Random(_) => {}
+            for (key, value) in house.walk().file_keys(house.free_cells()) {
+                meta(key, value)?;
             }
             let tests: Vec<serde_json::Value> = runs
                 .iter()

@@ -7,3 +7,4 @@ pub(crate) mod seeding;
 pub(crate) mod step;
 pub(crate) mod transitions;
 pub(crate) mod walk;
+pub(crate) mod walks;

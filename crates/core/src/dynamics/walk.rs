@@ -11,6 +11,7 @@
 use rand::Rng;
 
 use crate::House;
+use crate::dynamics::walks::HouseWalk;
 
 /// How one obstacle moves in its turn (SPEC §3 step 5, §9), given its *local picture*:
 /// which of its four neighbours are open (free, not the human's cell, not another
@@ -35,70 +36,6 @@ pub trait Walk: Sync {
     fn sample<R: Rng + ?Sized>(&self, open: u8, n: u32, rng: &mut R) -> Option<usize>
     where
         Self: Sized;
-}
-
-/// The walk of SPEC §9: stay with probability `stay`, else move to an open neighbour
-/// drawn uniformly; stay for sure with none open.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct RandomWalk {
-    /// `p`, the probability of staying put.
-    pub stay: f64,
-    /// A stay draw below this means the obstacle stays: `p * 2^64`, 0 for `p = 0` (no
-    /// draw is made then, so a house that never stays draws as SPEC §3 alone). A `p`
-    /// below 2^-64 still draws, and stays once in 2^64 draws.
-    stay_below: u64,
-}
-
-impl RandomWalk {
-    /// The walk that stays with probability `stay` (`0 <= stay < 1`, checked by the
-    /// layout).
-    pub fn new(stay: f64) -> RandomWalk {
-        let stay_below = ((stay * 18_446_744_073_709_551_616.0) as u64).max(u64::from(stay > 0.0));
-        RandomWalk { stay, stay_below }
-    }
-}
-
-impl RandomWalk {
-    /// One turn drawn from `rng` as [`House::obstacle_turns`] follows it.
-    #[inline]
-    fn sample_turn<R: Rng + ?Sized>(&self, turn: &Turn, rng: &mut R) -> Follow<()> {
-        // No open side (`Some(0)` with `n == 0`): the obstacle stays too.
-        match self.sample(turn.open, turn.sides(), rng).and_then(|j| turn.direction(j)) {
-            Some(d) => Follow::One(1 + d, ()),
-            None => Follow::One(0, ()),
-        }
-    }
-}
-
-impl Walk for RandomWalk {
-    #[inline]
-    fn split(&self, open: u8, mass: f64, out: &mut [f64; 5]) {
-        *out = [0.0; 5];
-        let n = open.count_ones();
-        if n == 0 {
-            out[0] = mass;
-            return;
-        }
-        out[0] = mass * self.stay;
-        let share = mass * (1.0 - self.stay) / f64::from(n);
-        for d in 0..4 {
-            if open & (1 << d) != 0 {
-                out[1 + d] = share;
-            }
-        }
-    }
-
-    /// A lazy obstacle stays when a first draw falls below `p * 2^64`; then one 64-bit
-    /// draw, made whatever the number of moves: the move is `floor(draw * n / 2^64)`,
-    /// uniform to within n / 2^64 (as `random_range`), without a hard-to-predict
-    /// branch on `n`.
-    #[inline]
-    fn sample<R: Rng + ?Sized>(&self, _open: u8, n: u32, rng: &mut R) -> Option<usize> {
-        if self.stay_below != 0 && rng.next_u64() < self.stay_below {
-            return None;
-        }
-        Some(((u128::from(rng.next_u64()) * u128::from(n.max(1))) >> 64) as usize)
-    }
 }
 
 /// What an obstacle carries beside its cell with the walks of SPEC §10: its heading
@@ -156,351 +93,19 @@ impl Courses for NoCourses {
 
 /// The probability `x` (in `[0, 1)`) as a threshold on a 64-bit draw: `x * 2^64`, 0 for
 /// `x = 0` (no draw is made then); a positive `x` below 2^-64 still draws.
-fn below(x: f64) -> u64 {
+pub(crate) fn below(x: f64) -> u64 {
     ((x * 18_446_744_073_709_551_616.0) as u64).max(u64::from(x > 0.0))
 }
 
 /// The direction of the `j`-th open side of `open` in direction order (the lowest when
 /// `j` is past them).
 #[inline]
-fn nth_open(open: u8, j: usize) -> usize {
+pub(crate) fn nth_open(open: u8, j: usize) -> usize {
     let mut bits = open;
     for _ in 0..j {
         bits &= bits.wrapping_sub(1);
     }
     if bits == 0 { open.trailing_zeros() as usize } else { bits.trailing_zeros() as usize }
-}
-
-/// The heading walk of SPEC §10: stay with probability `stay` (heading none); else, with
-/// `n` open sides, go on the way it went with probability `keep + (1 - keep) / n` when
-/// that side is open, and to each other open side with `(1 - keep) / n`; uniformly when
-/// its heading is none or blocked.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct HeadingWalk {
-    /// `p`, the probability of staying put.
-    pub stay: f64,
-    /// `q`, the extra probability of repeating the last move.
-    pub keep: f64,
-    stay_below: u64,
-    keep_below: u64,
-}
-
-impl HeadingWalk {
-    /// The walk with these probabilities (`0 <= stay, keep < 1`, checked by the layout).
-    pub fn new(stay: f64, keep: f64) -> HeadingWalk {
-        HeadingWalk { stay, keep, stay_below: below(stay), keep_below: below(keep) }
-    }
-
-    /// Whether heading `heading` (0 none, `1 + d`) is one of the open sides `open`.
-    #[inline]
-    fn kept(open: u8, heading: u8) -> bool {
-        heading != 0 && open & (1 << (heading - 1)) != 0
-    }
-
-    /// Splits `mass` over the outcomes of an obstacle with open sides `open` and heading
-    /// `heading`: `out[0]` staying, `out[1 + d]` a move in direction `d`.
-    pub fn split(&self, open: u8, heading: u8, mass: f64, out: &mut [f64; 5]) {
-        *out = [0.0; 5];
-        let n = open.count_ones();
-        if n == 0 {
-            out[0] = mass;
-            return;
-        }
-        out[0] = mass * self.stay;
-        let moving = mass * (1.0 - self.stay);
-        let kept = HeadingWalk::kept(open, heading);
-        let share = if kept { moving * (1.0 - self.keep) / f64::from(n) } else { moving / f64::from(n) };
-        for d in 0..4 {
-            if open & (1 << d) != 0 {
-                out[1 + d] = share;
-            }
-        }
-        if kept {
-            out[usize::from(heading)] += moving * self.keep;
-        }
-    }
-
-    /// One turn drawn from `rng`: the outcome (0 stay, `1 + d` a move in direction `d`).
-    /// A stay draw, then a keep draw when the heading is open, then a uniform side.
-    #[inline]
-    pub fn sample<R: Rng + ?Sized>(&self, open: u8, heading: u8, rng: &mut R) -> usize {
-        let n = open.count_ones();
-        if n == 0 || (self.stay_below != 0 && rng.next_u64() < self.stay_below) {
-            return 0;
-        }
-        if HeadingWalk::kept(open, heading) && self.keep_below != 0 && rng.next_u64() < self.keep_below {
-            return usize::from(heading);
-        }
-        1 + nth_open(open, ((u128::from(rng.next_u64()) * u128::from(n)) >> 64) as usize)
-    }
-}
-
-/// The goal walk of SPEC §10: each obstacle walks to its destination, moving to an open
-/// side `a` with probability proportional to `exp(-rationality * d(a))` (`d` the length
-/// of a shortest path over free cells from that side to the destination), staying with
-/// probability `stay`, and picking a new destination uniformly among the others not on
-/// the human's cell once it stands on its own or the human does.
-#[derive(Debug, Clone, PartialEq)]
-pub struct GoalWalk {
-    /// `p`, the probability of staying put.
-    pub stay: f64,
-    /// `b`, the rationality.
-    pub rationality: f64,
-    /// The destinations' free cells, in the layout's order.
-    destinations: Vec<u32>,
-    /// `distances[j * free + c]`: the length of a shortest path over free cells from
-    /// free cell `c` to destination `j` (furniture blocks; nothing else does).
-    distances: Vec<u32>,
-    /// `covering[j * free + h]`: whether a body at destination `j` covers free cell `h`
-    /// (SPEC §11; with one-cell bodies, whether `h` is the destination).
-    covering: Vec<bool>,
-    stay_below: u64,
-}
-
-impl GoalWalk {
-    /// The walk to the free cells `destinations` of `house` (each reachable from every
-    /// free cell, checked by the layout); the distances are computed here, once.
-    pub(crate) fn new(house: &House, stay: f64, rationality: f64, destinations: Vec<u32>) -> GoalWalk {
-        let distances = destinations.iter().flat_map(|&d| house.distances_from(d)).collect();
-        let free = house.free_cells().len() as u32;
-        let covering = destinations.iter().flat_map(|&d| (0..free).map(move |h| house.covers(d, h))).collect();
-        GoalWalk { stay, rationality, destinations, distances, covering, stay_below: below(stay) }
-    }
-
-    /// Whether destination `j` is "on the human's cell" (SPEC §10), the human at free
-    /// cell `human`: with bodies (SPEC §11), whether a body at the destination would
-    /// cover the human's cell.
-    #[inline]
-    pub(crate) fn on_human(&self, j: usize, human: u32) -> bool {
-        let free = self.covering.len() / self.destinations.len();
-        self.covering.get(j * free + human as usize).copied().unwrap_or(false)
-    }
-
-    /// A walk of `count` destinations not yet placed (the layout's check counts them
-    /// before the cells are indexed).
-    pub(crate) fn placeholder(stay: f64, rationality: f64, count: usize) -> GoalWalk {
-        GoalWalk {
-            stay,
-            rationality,
-            destinations: vec![0; count],
-            distances: Vec::new(),
-            covering: Vec::new(),
-            stay_below: below(stay),
-        }
-    }
-
-    /// The destinations' free cells, in the layout's order.
-    pub fn destinations(&self) -> &[u32] {
-        &self.destinations
-    }
-
-    /// The destinations an obstacle at free cell `from` bound for destination `own` may
-    /// be bound for once step 1 of its turn is done, with the human at free cell
-    /// `human`: `own` alone when it need not pick, else the others not on the human's
-    /// cell (`own` alone when there is none). The first `len` entries.
-    #[inline]
-    fn choices(&self, human: u32, from: u32, own: u8) -> ([u8; 8], usize) {
-        let (mut out, mut len) = ([own; 8], 1);
-        let at = self.destinations[usize::from(own)];
-        if at != from && !self.on_human(usize::from(own), human) {
-            return (out, len);
-        }
-        len = 0;
-        for j in 0..self.destinations.len() {
-            if j != usize::from(own) && !self.on_human(j, human) {
-                out[len] = j as u8;
-                len += 1;
-            }
-        }
-        (out, len.max(1))
-    }
-
-    /// The weights `exp(-b * (d(a) - m))` of the open sides of `turn` bound for
-    /// destination `to` (`m` the smallest `d` among them: no underflow), by direction,
-    /// and their sum.
-    #[inline]
-    fn weights(&self, turn: &Turn, to: u8) -> ([f64; 4], f64) {
-        let free = self.distances.len() / self.destinations.len();
-        let row = &self.distances[usize::from(to) * free..][..free];
-        let mut nearest = u32::MAX;
-        for d in 0..4 {
-            if turn.open & (1 << d) != 0 {
-                nearest = nearest.min(row[turn.to[d] as usize]);
-            }
-        }
-        let (mut w, mut total) = ([0.0; 4], 0.0);
-        for d in 0..4 {
-            if turn.open & (1 << d) != 0 {
-                w[d] = (-self.rationality * f64::from(row[turn.to[d] as usize] - nearest)).exp();
-                total += w[d];
-            }
-        }
-        (w, total)
-    }
-
-    /// Splits `mass` over the outcomes of steps 2-3 of a turn bound for destination `to`.
-    fn split(&self, turn: &Turn, to: u8, mass: f64, out: &mut [f64; 5]) {
-        *out = [0.0; 5];
-        if turn.open == 0 {
-            out[0] = mass;
-            return;
-        }
-        out[0] = mass * self.stay;
-        let moving = mass * (1.0 - self.stay);
-        let (w, total) = self.weights(turn, to);
-        for d in 0..4 {
-            if turn.open & (1 << d) != 0 {
-                out[1 + d] = moving * w[d] / total;
-            }
-        }
-    }
-
-    /// Steps 2-3 drawn from `rng`: the outcome (0 stay, `1 + d` a move in direction `d`).
-    fn sample<R: Rng + ?Sized>(&self, turn: &Turn, to: u8, rng: &mut R) -> usize {
-        if turn.open == 0 || (self.stay_below != 0 && rng.next_u64() < self.stay_below) {
-            return 0;
-        }
-        let (w, total) = self.weights(turn, to);
-        let mut u = (rng.next_u64() >> 11) as f64 * (1.0 / 9_007_199_254_740_992.0) * total;
-        let mut last = 0;
-        for (d, &weight) in w.iter().enumerate() {
-            if turn.open & (1 << d) != 0 {
-                if u < weight {
-                    return 1 + d;
-                }
-                u -= weight;
-                last = d;
-            }
-        }
-        1 + last
-    }
-}
-
-/// The house's walk (SPEC §9, §10).
-#[derive(Debug, Clone, PartialEq)]
-pub enum HouseWalk {
-    /// §9's random walk, the default.
-    Random(RandomWalk),
-    /// §10's heading walk.
-    Heading(HeadingWalk),
-    /// §10's goal walk.
-    Goal(GoalWalk),
-}
-
-impl HouseWalk {
-    /// Its name in a layout file: `random`, `heading` or `goal`.
-    pub fn name(&self) -> &'static str {
-        match self {
-            HouseWalk::Random(_) => "random",
-            HouseWalk::Heading(_) => "heading",
-            HouseWalk::Goal(_) => "goal",
-        }
-    }
-
-    /// `p`, the probability that an obstacle stays put in its turn.
-    pub fn stay(&self) -> f64 {
-        match self {
-            HouseWalk::Random(w) => w.stay,
-            HouseWalk::Heading(w) => w.stay,
-            HouseWalk::Goal(w) => w.stay,
-        }
-    }
-
-    /// The random walk, if this is it.
-    pub fn random(&self) -> Option<&RandomWalk> {
-        match self {
-            HouseWalk::Random(w) => Some(w),
-            _ => None,
-        }
-    }
-
-    /// Whether the obstacles have headings (the heading and goal walks).
-    pub fn has_headings(&self) -> bool {
-        !matches!(self, HouseWalk::Random(_))
-    }
-
-    /// The number of destinations (the goal walk's), 1 for a walk without them.
-    pub fn destination_count(&self) -> u32 {
-        match self {
-            HouseWalk::Goal(w) => w.destinations.len() as u32,
-            _ => 1,
-        }
-    }
-
-    /// The random walk, or [`crate::Error::WalkNotSupported`] naming `what` refuses the
-    /// others.
-    pub fn random_for(&self, what: &str) -> crate::Result<&RandomWalk> {
-        self.random().ok_or_else(|| crate::Error::WalkNotSupported { walk: self.name(), what: what.to_owned() })
-    }
-
-    /// The exact outcomes of one turn of the obstacle at free cell `from` on course
-    /// `course`, with the human at free cell `human`, `mass` split among them.
-    #[inline]
-    fn follow_exact(&self, human: u32, from: u32, turn: &Turn, course: Course, mass: f64) -> Follow<f64> {
-        let mut shares = [0.0f64; 5];
-        let keep = |shares: [f64; 5]| shares.map(|share| (share > 0.0).then_some(share));
-        match self {
-            HouseWalk::Random(w) => {
-                w.split(turn.open, mass, &mut shares);
-                Follow::Each(keep(shares))
-            }
-            HouseWalk::Heading(w) => {
-                w.split(turn.open, course.heading, mass, &mut shares);
-                Follow::Each(keep(shares))
-            }
-            HouseWalk::Goal(w) => {
-                let (choices, n) = w.choices(human, from, course.destination);
-                let mut each = [[None; 5]; 8];
-                for (slot, &to) in each.iter_mut().zip(&choices[..n]) {
-                    w.split(turn, to, mass / n as f64, &mut shares);
-                    *slot = keep(shares);
-                }
-                Follow::EachTo(choices, each)
-            }
-        }
-    }
-
-    /// One turn drawn from `rng` (see [`HouseWalk::follow_exact`]).
-    #[inline]
-    fn follow_sampled<R: Rng + ?Sized>(
-        &self,
-        human: u32,
-        from: u32,
-        turn: &Turn,
-        course: Course,
-        rng: &mut R,
-    ) -> Follow<()> {
-        match self {
-            HouseWalk::Random(w) => w.sample_turn(turn, rng),
-            HouseWalk::Heading(w) => Follow::One(w.sample(turn.open, course.heading, rng), ()),
-            HouseWalk::Goal(w) => {
-                let (choices, n) = w.choices(human, from, course.destination);
-                let to = if n == 1 {
-                    choices[0]
-                } else {
-                    choices[((u128::from(rng.next_u64()) * n as u128) >> 64) as usize]
-                };
-                Follow::OneTo(to, w.sample(turn, to, rng), ())
-            }
-        }
-    }
-}
-
-impl std::fmt::Display for HouseWalk {
-    /// The walk and its numbers: `heading (keep 0.7, stay 0)`.
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            HouseWalk::Random(w) => write!(f, "random (stay {})", w.stay),
-            HouseWalk::Heading(w) => write!(f, "heading (keep {}, stay {})", w.keep, w.stay),
-            HouseWalk::Goal(w) => write!(
-                f,
-                "goal ({} destinations, rationality {}, stay {})",
-                w.destinations.len(),
-                w.rationality,
-                w.stay
-            ),
-        }
-    }
 }
 
 /// What the planners read of a law of the obstacles: the next configurations from a
@@ -538,24 +143,6 @@ pub struct Pass {
 impl<W: Walk + ?Sized> ObstacleLaw for W {
     fn law(&self, house: &House, human: u32, set: u64, out: &mut Vec<(u64, f64)>) {
         house.obstacles_law(self, human, set, out);
-    }
-}
-
-impl ObstacleLaw for HouseWalk {
-    fn law(&self, house: &House, human: u32, set: u64, out: &mut Vec<(u64, f64)>) {
-        match self {
-            HouseWalk::Random(w) => house.obstacles_law(w, human, set, out),
-            _ => house.course_law(self, human, set, out),
-        }
-    }
-
-    fn law_passing(&self, house: &House, human: u32, set: u64, out: &mut Vec<(u64, f64)>, passes: &mut Vec<Pass>) {
-        if house.pace() == 1 {
-            self.law(house, human, set, out);
-            passes.clear();
-        } else {
-            house.passing_law(self, human, set, out, passes);
-        }
     }
 }
 
@@ -1050,6 +637,7 @@ mod tests {
     use super::*;
     use crate::Action;
     use crate::dynamics::seeding::episode_rng;
+    use crate::{HeadingWalk, RandomWalk};
 
     /// An outcome of probability `p` drawn `seen` times in `draws`: within 5 standard
     /// errors of `p`, and never when `p` is 0.

@@ -29,7 +29,7 @@ use std::time::{Duration, Instant};
 use rand::SeedableRng;
 
 use crate::dynamics::seeding::derived_seed;
-use crate::{Action, Error, House, HouseWalk, Outcome, Parts, Result, limits};
+use crate::{Action, Error, House, Outcome, Parts, Result, limits};
 
 /// The outcomes an expansion reads.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -182,7 +182,7 @@ impl Planner {
     /// robot sees: refused.
     pub fn new(house: &House, settings: PlannerSettings) -> Result<Planner> {
         settings.check()?;
-        if let HouseWalk::Goal(_) = house.walk() {
+        if house.walk().has_destinations() {
             return Err(Error::Config(
                 "the planner plans with the walk's law, and the goal walk's destinations are hidden from a policy \
                  (SPEC §10): plan this house with a learned policy (`househelper train --learner model`)"

@@ -4,9 +4,7 @@
 //! which is how a policy is evaluated in a house it was not made for
 //! ([`exact_evaluate_elsewhere`]).
 
-use crate::{
-    Controller, Error, ExactEvaluation, House, HouseWalk, ObstaclesSpec, Parts, Result, State, exact_evaluate,
-};
+use crate::{Controller, Error, ExactEvaluation, House, ObstaclesSpec, Parts, Result, State, exact_evaluate};
 
 /// What a policy sees of a situation.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -198,11 +196,11 @@ impl House {
     /// policy of this house plays this house's chain through [`House::policy_view`].
     #[must_use]
     pub fn policy_house(&self) -> House {
-        match self.walk() {
-            HouseWalk::Goal(w) => self
-                .with_keepless_headings(w.stay)
-                .expect("a checked house's map with the heading walk and its own stay is a house"),
-            _ => self.clone(),
+        if self.walk().has_destinations() {
+            self.with_keepless_headings(self.walk().stay())
+                .expect("a checked house's map with the heading walk and its own stay is a house")
+        } else {
+            self.clone()
         }
     }
 
@@ -218,8 +216,8 @@ impl House {
     /// heading walk with `keep = 0` and the same `stay`, which tracks the headings and
     /// moves the cells with the same probabilities (SPEC §10).
     pub fn chain_for(&self, sees: Sees) -> Result<House> {
-        match (sees, self.walk()) {
-            (Sees::Headings, HouseWalk::Random(w)) => self.with_keepless_headings(w.stay),
+        match (sees, self.walk().random()) {
+            (Sees::Headings, Some(w)) => self.with_keepless_headings(w.stay),
             _ => Ok(self.clone()),
         }
     }
@@ -377,7 +375,7 @@ mod tests {
         let random = room("");
         assert!(matches!(PolicyView::new(Sees::Headings, &random), Err(Error::HeadingsNotHeld { walk: "random" })));
         let chain = random.chain_for(Sees::Headings).unwrap();
-        assert_eq!(chain.walk(), &HouseWalk::Heading(crate::HeadingWalk::new(0.0, 0.0)));
+        assert_eq!(chain.walk().to_string(), "heading (keep 0, stay 0)");
         // A heading table that ignores the headings (each row the plain table's row of
         // its cells) scores there exactly the plain table's figure in the random house.
         let plain = some_table(&random);
@@ -414,7 +412,7 @@ mod tests {
         // smaller than its chain; the random and heading walks' policies by the house.
         let goal = room("walk = 'goal'\ndestinations = [[0, 0], [3, 0], [1, 1]]\nrationality = 1.0\nstay = 0.2\n");
         let index = goal.policy_house();
-        assert_eq!(index.walk(), &HouseWalk::Heading(crate::HeadingWalk::new(0.2, 0.0)));
+        assert_eq!(index.walk().to_string(), "heading (keep 0, stay 0.2)");
         assert!(map_difference(&goal, &index).is_none());
         assert_eq!(index.state_count() * 3, goal.state_count());
         let heading = room("walk = 'heading'\nkeep = 0.0\nstay = 0.2\n");

@@ -3,12 +3,12 @@
 //! `obstacles.rs`, situations and the dense state index in `state.rs`, the house as
 //! text in `text.rs`.
 
-use crate::dynamics::walk::{GoalWalk, HeadingWalk, HouseWalk};
+use crate::ObstaclesSpec;
+use crate::dynamics::walks::HouseWalk;
 use crate::world::body::{Body, check_body};
 use crate::{Action, Cell};
 use crate::{DEFAULT_LAYOUT_TOML, Layout, MapSpec, StartSpec, Xy};
 use crate::{Error, Obstacles, Parts, Result, Situation};
-use crate::{ObstaclesSpec, RandomWalk};
 
 /// Largest width or height accepted.
 pub const MAX_SIDE: u32 = 256;
@@ -176,7 +176,7 @@ impl House {
             binom: Vec::new(),
             configs: 0,
             id: crate::world::obstacles::next_house_id(),
-            walk: HouseWalk::Random(RandomWalk::new(0.0)),
+            walk: HouseWalk::default(),
             body: Body::unit(),
             start: None,
             start_fixed: true,
@@ -184,15 +184,15 @@ impl House {
         house.obstacles = house.check_obstacles()?;
         let spec = house.layout.obstacles.clone().unwrap_or_default();
         // The walk's kind and numbers first: its courses count in the index's size.
-        house.walk = check_walk(&spec)?;
+        house.walk = HouseWalk::from_spec(&spec)?;
         let (size, pace) = check_body(&spec)?;
         house.per_set = u64::from(house.courses_per_set());
         house.index_cells()?;
         house.build_body(size, pace);
         house.build_tables();
-        if let HouseWalk::Goal(walk) = &house.walk {
+        if house.walk.has_destinations() {
             let destinations = house.check_destinations(&spec)?;
-            house.walk = HouseWalk::Goal(GoalWalk::new(&house, walk.stay, walk.rationality, destinations));
+            house.walk = house.walk.with_destinations(&house, destinations);
         }
         house.build_sets();
         if house.body.reach != 0 && (house.starts_per_standing_set() == 0 || house.standing_sets(true) == 0) {
@@ -399,16 +399,17 @@ impl House {
             let list: Vec<String> = list.iter().map(i64::to_string).collect();
             format!("[start] destinations = `[{}]`", list.join(", "))
         };
-        let destinations = match (&spec.destinations, &self.walk) {
-            (None, HouseWalk::Goal(walk)) => {
+        let goal = self.walk.has_destinations();
+        let destinations = match &spec.destinations {
+            None if goal => {
                 // The first of the equally likely destinations; see `layout_starts`.
                 self.start_fixed = false;
                 let human = self.free_index(situation.human).unwrap_or(u32::MAX);
-                let first = (0..walk.destinations().len()).position(|j| !walk.on_human(j, human)).unwrap_or(0) as u32;
+                let first = self.walk.open_destinations(human).first().copied().unwrap_or(0);
                 vec![first; cells.len()]
             }
-            (None, _) => Vec::new(),
-            (Some(list), HouseWalk::Goal(_)) => {
+            None => Vec::new(),
+            Some(list) if goal => {
                 if list.len() != cells.len() {
                     let reason = format!("gives {} destinations for {} start obstacles", list.len(), cells.len());
                     return Err(Error::WalkKey { key: key(list), reason });
@@ -428,8 +429,9 @@ impl House {
                 }
                 out
             }
-            (Some(list), walk) => {
-                let reason = format!("only the goal walk has destinations, and this house's walk is `{}`", walk.name());
+            Some(list) => {
+                let reason =
+                    format!("only the goal walk has destinations, and this house's walk is `{}`", self.walk.name());
                 return Err(Error::WalkKey { key: key(list), reason });
             }
         };
@@ -592,12 +594,7 @@ impl House {
     /// with the human at free cell `human` may begin (SPEC §10). One (0) without the goal
     /// walk.
     pub(crate) fn start_destinations(&self, human: u32) -> impl Iterator<Item = u32> + '_ {
-        let allowed: Vec<u32> = match &self.walk {
-            HouseWalk::Goal(w) => {
-                (0..w.destinations().len() as u32).filter(|&j| !w.on_human(j as usize, human)).collect()
-            }
-            _ => vec![0],
-        };
+        let allowed = self.walk.open_destinations(human);
         let (k, d) = (self.obstacles, self.walk.destination_count());
         let choices = (allowed.len() as u32).pow(k);
         (0..choices).map(move |mut c| {
@@ -636,78 +633,6 @@ impl House {
             height: self.height,
         }
     }
-}
-
-/// The walk of `[obstacles]` (SPEC §9, §10): its name, its own keys and none of
-/// another's, each in range. The goal walk's destinations are checked once the cells are
-/// indexed ([`House::check_destinations`]); here they hold none.
-fn check_walk(spec: &ObstaclesSpec) -> Result<HouseWalk> {
-    let stay = spec.stay.unwrap_or(0.0);
-    if !(0.0..1.0).contains(&stay) {
-        return Err(Error::Stay { stay: stay.to_string() });
-    }
-    let walk = spec.walk.as_deref().unwrap_or("random");
-    let given = [
-        ("keep", spec.keep.is_some()),
-        ("destinations", spec.destinations.is_some()),
-        ("rationality", spec.rationality.is_some()),
-    ];
-    let own: &[&str] = match walk {
-        "random" => &[],
-        "heading" => &["keep"],
-        "goal" => &["destinations", "rationality"],
-        other => {
-            return Err(Error::WalkKey {
-                key: format!("[obstacles] walk = `{other}`"),
-                reason: "the walk is one of `random`, `heading`, `goal`".to_owned(),
-            });
-        }
-    };
-    for (key, is_given) in given {
-        if is_given && !own.contains(&key) {
-            return Err(Error::WalkKey {
-                key: format!("[obstacles] {key}"),
-                reason: format!(
-                    "is not a key of the `{walk}` walk{}",
-                    match own {
-                        [] => String::new(),
-                        own => format!(" (its keys: `{}`)", own.join("`, `")),
-                    }
-                ),
-            });
-        }
-    }
-    Ok(match walk {
-        "heading" => {
-            let keep = spec.keep.unwrap_or(0.0);
-            if !(0.0..1.0).contains(&keep) {
-                return Err(Error::WalkKey {
-                    key: format!("[obstacles] keep = `{keep}`"),
-                    reason: "must be a number in [0, 1)".to_owned(),
-                });
-            }
-            HouseWalk::Heading(HeadingWalk::new(stay, keep))
-        }
-        "goal" => {
-            let b = spec.rationality.unwrap_or(0.0);
-            if !(b.is_finite() && b >= 0.0) {
-                return Err(Error::WalkKey {
-                    key: format!("[obstacles] rationality = `{b}`"),
-                    reason: "must be a finite number at least 0".to_owned(),
-                });
-            }
-            let count = spec.destinations.as_ref().map_or(0, Vec::len);
-            if !(2..=8).contains(&count) {
-                return Err(Error::WalkKey {
-                    key: "[obstacles] destinations".to_owned(),
-                    reason: format!("the goal walk needs 2 to 8 destinations, not {count}"),
-                });
-            }
-            // Placeholders of the right number, replaced once the cells are indexed.
-            HouseWalk::Goal(GoalWalk::placeholder(stay, b, count))
-        }
-        _ => HouseWalk::Random(RandomWalk::new(stay)),
-    })
 }
 
 fn check_size(width: i64, height: i64) -> Result<(u32, u32)> {
@@ -984,7 +909,7 @@ mod tests {
             |keys: &str| house(&format!("{SMALL}[[furniture]]\nname='wall'\ncells=[[1,0],[1,1]]\n[obstacles]\n{keys}"));
         let err = |keys: &str| with(keys).unwrap_err().to_string();
         assert_eq!(with("walk = 'heading'\nkeep = 0.6\n").unwrap().walk().name(), "heading");
-        assert_eq!(with("walk = 'random'\nstay = 0.5\n").unwrap().walk(), &HouseWalk::Random(RandomWalk::new(0.5)));
+        assert_eq!(with("walk = 'random'\nstay = 0.5\n").unwrap().walk().to_string(), "random (stay 0.5)");
         assert_eq!(
             err("walk = 'drunk'\n"),
             "[obstacles] walk = `drunk`: the walk is one of `random`, `heading`, `goal`"

@@ -173,10 +173,8 @@ impl House {
             return true;
         }
         let courses = self.courses_of(set);
-        let on_human = |c: &crate::dynamics::walk::Course| match &self.walk {
-            crate::HouseWalk::Goal(w) => w.on_human(usize::from(c.destination), human),
-            _ => false,
-        };
+        let on_human =
+            |c: &crate::dynamics::walk::Course| self.walk.destination_on_human(usize::from(c.destination), human);
         courses[..self.obstacles as usize].iter().all(|c| c.heading == 0 && !on_human(c))
     }
 
@@ -196,13 +194,7 @@ impl House {
     /// power `K`; 1 without the goal walk. A valid start's states in a slice are its
     /// cells' starts times this.
     pub(crate) fn start_choices(&self, human: u32) -> u64 {
-        match &self.walk {
-            crate::HouseWalk::Goal(w) => {
-                let allowed = (0..w.destinations().len()).filter(|&j| !w.on_human(j, human)).count() as u64;
-                allowed.pow(self.obstacles)
-            }
-            _ => 1,
-        }
+        (self.walk.open_destinations(human).len() as u64).pow(self.obstacles)
     }
 
     /// Whether `p` can occur before a step (the index form of [`House::check_live`]):
@@ -268,7 +260,7 @@ impl House {
         if s.obstacles.len() != self.obstacles as usize {
             return Err(Error::ObstacleNumber { given: s.obstacles.len(), house: self.obstacles });
         }
-        let wanted = if matches!(self.walk, crate::HouseWalk::Goal(_)) { s.obstacles.len() } else { 0 };
+        let wanted = if self.walk.has_destinations() { s.obstacles.len() } else { 0 };
         let zeros = [0u32; 4];
         let destinations = destinations.unwrap_or(&zeros[..wanted]);
         if destinations.len() != wanted {
@@ -328,7 +320,7 @@ impl House {
     /// The goal walk's destinations of some indices (one index into its list per
     /// obstacle, in the reading order of their cells); none with the other walks.
     pub fn destinations(&self, p: Parts) -> Vec<u32> {
-        if !matches!(self.walk, crate::HouseWalk::Goal(_)) {
+        if !self.walk.has_destinations() {
             return Vec::new();
         }
         self.courses_of(p.obstacle)[..self.obstacles as usize].iter().map(|c| u32::from(c.destination)).collect()
