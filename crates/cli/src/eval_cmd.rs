@@ -276,7 +276,7 @@ fn exact_of_file(
 ) -> anyhow::Result<(ExactEvaluation, f64)> {
     let file = PolicyFile::open(&learned.path)?;
     let record = file.exact_record(learned.run_id, house, max_steps)?;
-    let humans = house.free_cells().len() as u64;
+    let humans = house.grid().free_cells().len() as u64;
     let left = humans.saturating_sub(record.found() as u64);
     let threads = rayon::current_num_threads().max(1);
     let mut seconds = exact_seconds(house, max_steps, left, threads);
@@ -446,7 +446,7 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
     let on_demand_skip = match learned.as_ref().filter(|l| l.table().is_none()) {
         Some(l) if past_dense.is_none() && !args.no_exact => {
             let stored = PolicyFile::open(&l.path)?.slices(l.run_id)?.len() as u64;
-            let all = house.slice_count() + house.free_cells().len() as u64;
+            let all = house.slice_count() + house.grid().free_cells().len() as u64;
             let planning = all.saturating_sub(stored) as f64 * househelper_core::phase_units(&house);
             let fits = planning <= househelper_core::EVAL_PLAN_UNITS || args.exact;
             if !fits {

@@ -33,12 +33,12 @@ pub(crate) fn run(args: &LayoutArgs) -> anyhow::Result<()> {
         print!("{}", house.plan(house.start().as_ref()));
         println!(
             "{}x{} house, {} obstacle(s) staying put with probability {}: {} free cells, {} ball cells, {} states, {} valid starts",
-            house.width(),
-            house.height(),
+            house.grid().width(),
+            house.grid().height(),
             house.obstacle_count(),
             house.stay(),
-            house.free_cells().len(),
-            house.ball_cells().len(),
+            house.grid().free_cells().len(),
+            house.grid().ball_cells().len(),
             house.state_total(),
             house.valid_start_count()
         );
@@ -47,11 +47,11 @@ pub(crate) fn run(args: &LayoutArgs) -> anyhow::Result<()> {
             println!("obstacles walk: {}; a state holds each obstacle's heading too", house.walk());
         }
         // SPEC §11: where a body fits, as a plan counts it.
-        if let Some(body) = house.body_summary() {
+        if let Some(body) = house.body().summary() {
             println!(
                 "obstacle bodies: {body}; a body fits at {} of the {} free cells",
-                house.body_cells_count(),
-                house.free_cells().len()
+                house.body().cells_count(),
+                house.grid().free_cells().len()
             );
         }
         if let Some(map) = &house.layout().map {

@@ -72,8 +72,8 @@ pub(crate) fn run(args: &PlotArgs) -> anyhow::Result<()> {
         "Learning curves of {name}: {} run(s) \u{d7} {} episodes, {}x{} house",
         file.runs().len(),
         thousands(most),
-        house.width(),
-        house.height()
+        house.grid().width(),
+        house.grid().height()
     );
     write_curves(&args.out, &title, &curves, args.size)
         .with_context(|| format!("cannot plot the runs of `{}`", args.policy.display()))?;
@@ -158,7 +158,12 @@ fn column_title(house: &House, start: StartDistribution, max_steps: u32) -> Stri
     let k = house.obstacle_count();
     let stay = if house.stay() > 0.0 { format!(", stay {}", house.stay()) } else { String::new() };
     let s = if k == 1 { "" } else { "s" };
-    format!("{}x{}, {k} obstacle{s}{stay}; {} starts, {max_steps} steps", house.width(), house.height(), start.name())
+    format!(
+        "{}x{}, {k} obstacle{s}{stay}; {} starts, {max_steps} steps",
+        house.grid().width(),
+        house.grid().height(),
+        start.name()
+    )
 }
 
 #[cfg(test)]

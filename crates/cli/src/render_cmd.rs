@@ -174,15 +174,15 @@ fn situation_of(house: &House, args: &RenderArgs) -> anyhow::Result<Situation> {
 /// A cell of the house from coordinates as typed; outside the grid is an error.
 pub(crate) fn cell_of(house: &House, what: &str, (x, y): (i64, i64)) -> anyhow::Result<Cell> {
     let inside = |v: i64, side: u32| (0..i64::from(side)).contains(&v);
-    if inside(x, house.width()) && inside(y, house.height()) {
+    if inside(x, house.grid().width()) && inside(y, house.grid().height()) {
         return Ok(Cell::new(x as u32, y as u32));
     }
     Err(househelper_core::Error::CellOutside {
         what: what.to_owned(),
         x,
         y,
-        width: house.width(),
-        height: house.height(),
+        width: house.grid().width(),
+        height: house.grid().height(),
     })
     .context("cannot draw this situation")
 }

@@ -213,7 +213,7 @@ pub(crate) fn run(args: &CompareArgs) -> anyhow::Result<()> {
         })
         .collect();
     let out = json!({
-        "map": format!("{}x{}, {} obstacle(s)", map.width(), map.height(), map.obstacle_count()),
+        "map": format!("{}x{}, {} obstacle(s)", map.grid().width(), map.grid().height(), map.obstacle_count()),
         "max_steps": max_steps,
         "columns": columns.iter().map(|c| json!({
             "name": c.name,
@@ -333,10 +333,11 @@ fn layout_columns(args: &CompareArgs, map: &House) -> anyhow::Result<Vec<Column>
 /// The free cell nearest each corner of `map` (top left, top right, bottom left,
 /// bottom right; Manhattan distance, the first in reading order on ties), each once.
 fn corner_cells(map: &House) -> Vec<Xy> {
-    let (w, h) = (i64::from(map.width()) - 1, i64::from(map.height()) - 1);
+    let (w, h) = (i64::from(map.grid().width()) - 1, i64::from(map.grid().height()) - 1);
     let mut out: Vec<Xy> = Vec::new();
     for (cx, cy) in [(0, 0), (w, 0), (0, h), (w, h)] {
         let nearest = map
+            .grid()
             .free_cells()
             .iter()
             .map(|c| (i64::from(c.x), i64::from(c.y)))

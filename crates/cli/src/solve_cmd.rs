@@ -56,8 +56,8 @@ pub(crate) fn run(args: &SolveArgs) -> anyhow::Result<()> {
     }
     println!(
         "{}x{} house, {} states, at most {} steps; slices of {} states a phase, {} solved ({} a thread)",
-        house.width(),
-        house.height(),
+        house.grid().width(),
+        house.grid().height(),
         thousands(house.state_count() as u64),
         args.max_steps,
         thousands(house.slice_states() as u64),
@@ -67,7 +67,7 @@ pub(crate) fn run(args: &SolveArgs) -> anyhow::Result<()> {
     if house.walk().random().is_none() {
         println!("obstacles walk: {}", house.walk());
     }
-    if let Some(body) = house.body_summary() {
+    if let Some(body) = house.body().summary() {
         println!("obstacle bodies: {body}");
     }
     if upper_bound {

@@ -297,8 +297,8 @@ impl Summary<'_> {
         println!(
             "{} on the {}x{} house in {train_seconds:.2} s; evaluated in {eval_seconds:.2} s{}",
             self.headline(),
-            house.width(),
-            house.height(),
+            house.grid().width(),
+            house.grid().height(),
             if configs[0].on_demand { " (planning the slices its episodes met)" } else { "" }
         );
         let config = &configs[0];
@@ -454,7 +454,7 @@ impl Summary<'_> {
             "bad_lines": t.bad_lines.as_ref().map(Vec::len),
             "experience": self.log.map(|f| f.display().to_string()),
             "humans": t.runs.first().and_then(|r| r.humans.as_ref()).map(ToString::to_string),
-            "house": { "width": t.house.width(), "height": t.house.height(), "states": t.house.state_count() },
+            "house": { "width": t.house.grid().width(), "height": t.house.grid().height(), "states": t.house.state_count() },
             "config": t.configs[0],
             "master_seed": t.masters[0],
             "seeds": t.runs.len(),

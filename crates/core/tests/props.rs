@@ -205,8 +205,8 @@ fn apply(text: &[u8], edits: &[Edit]) -> Vec<u8> {
 /// decode and encode back, its valid starts are as many as enumeration finds, and
 /// its TOML reads back to the same layout.
 fn check_house(house: &House, free: usize, ball: usize) -> Result<(), TestCaseError> {
-    prop_assert_eq!(house.free_cells().len(), free);
-    prop_assert_eq!(house.ball_cells().len(), ball);
+    prop_assert_eq!(house.grid().free_cells().len(), free);
+    prop_assert_eq!(house.grid().ball_cells().len(), ball);
     let mut valid_starts = 0u64;
     for state in 0..house.state_count() as u32 {
         let situation = house.decode(u64::from(state)).unwrap();

@@ -78,18 +78,19 @@ impl PlanGeometry {
         let c = cell_px;
         let label_px = (c / 5).max(MIN_LABEL_PX as u32);
         let pad = (c / 20).max(2);
-        let widest = text_width(&house.height().saturating_sub(1).to_string(), f64::from(label_px)).ceil() as u32;
+        let widest =
+            text_width(&house.grid().height().saturating_sub(1).to_string(), f64::from(label_px)).ceil() as u32;
         let left = (c * 2 / 5).max(widest + 2 * pad);
         let caption_px = if caption { (c * 3 / 5).max(caption_size(c) + 2 * pad) } else { 0 };
         let coordinates = (c * 2 / 5).max(label_px + 2 * pad);
         let mut g = PlanGeometry {
             cell_px,
-            columns: house.width(),
-            rows: house.height(),
+            columns: house.grid().width(),
+            rows: house.grid().height(),
             left,
             top: caption_px + coordinates,
             caption_px,
-            body: house.body_size(),
+            body: house.body().size(),
             label_px,
             legend_rows: 1,
         };
@@ -266,7 +267,7 @@ pub(crate) fn draw_grid<DB: DrawingBackend>(
             let cell = Cell::new(x, y);
             let (x0, y0) = g.corner(cell);
             let square = [(x0, y0), (x0 + c, y0 + c)];
-            match house.furniture_at(cell) {
+            match house.grid().furniture_at(cell) {
                 Some(name) => {
                     let colour = furniture_colour(name, names.iter().position(|n| *n == name).unwrap_or(0));
                     // Over a map, tinted: the map's pixels show through.
@@ -322,7 +323,7 @@ pub(crate) fn draw_grid<DB: DrawingBackend>(
         }
     }
     for (i, &free) in destinations(house).iter().enumerate() {
-        let (x0, y0) = g.corner(house.free_cells()[free as usize]);
+        let (x0, y0) = g.corner(house.grid().free_cells()[free as usize]);
         draw_destination(root, pen, (x0 + g.f(0.8), y0 + g.f(0.2)), g.f(0.15), Some(i))?;
     }
     Ok(())

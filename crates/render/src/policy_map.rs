@@ -93,7 +93,7 @@ impl PolicyMap {
         }
         // The others' cells checked by the core, the robot on any free cell (the
         // check allows overlaps, tested below).
-        let others = Situation { robot: house.free_cells()[0], obstacles, human, ball };
+        let others = Situation { robot: house.grid().free_cells()[0], obstacles, human, ball };
         house.parts(&others)?;
         for &o in obstacles.cells() {
             if o == human {
@@ -103,13 +103,13 @@ impl PolicyMap {
         if ball == Some(human) {
             return Err(CoreError::Overlap { first: "ball", second: "human", cell: human }.into());
         }
-        let mut cells = Vec::with_capacity((house.width() * house.height()) as usize);
-        for y in 0..house.height() {
-            for x in 0..house.width() {
+        let mut cells = Vec::with_capacity((house.grid().width() * house.grid().height()) as usize);
+        for y in 0..house.grid().height() {
+            for x in 0..house.grid().width() {
                 let robot = Cell::new(x, y);
                 let cell = if ball == Some(robot) {
                     MapCell::Ball
-                } else if house.furniture_at(robot).is_some() {
+                } else if house.grid().furniture_at(robot).is_some() {
                     MapCell::Furniture
                 } else if obstacles.contains(robot) {
                     MapCell::Obstacle
@@ -126,7 +126,7 @@ impl PolicyMap {
                 cells.push(cell);
             }
         }
-        Ok(PolicyMap { width: house.width(), height: house.height(), cells, obstacles, human, ball })
+        Ok(PolicyMap { width: house.grid().width(), height: house.grid().height(), cells, obstacles, human, ball })
     }
 
     /// The cell at `cell`.

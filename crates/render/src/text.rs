@@ -38,7 +38,7 @@ pub fn situation_text(house: &House, s: &Situation, ansi: bool) -> String {
 
 /// The grid of [`situation_text`], without the legend.
 fn grid_text(house: &House, letters: &[char], s: &Situation, ansi: bool) -> String {
-    let (width, height) = (house.width(), house.height());
+    let (width, height) = (house.grid().width(), house.grid().height());
     let cw = digits(width - 1);
     let rw = digits(height - 1);
     let pieces = &house.layout().furniture;
@@ -64,7 +64,7 @@ fn grid_text(house: &House, letters: &[char], s: &Situation, ansi: bool) -> Stri
             let piece = piece_at[(y * width + x) as usize];
             let (glyph, colour) = match glyph(s, cell, piece.map(|i| letters[i])) {
                 // SPEC §11: the rest of an obstacle's body.
-                ('.', _) if house.body_size() > 1 && house.in_body(s, cell) => BODY,
+                ('.', _) if house.body().size() > 1 && house.in_body(s, cell) => BODY,
                 other => other,
             };
             out.push(' ');
@@ -83,7 +83,7 @@ fn legend(house: &House, letters: &[char], ansi: bool) -> String {
     let objects = OBJECTS.iter().map(|&(letter, colour, name)| (letter, colour, None, name));
     let pieces = house.layout().furniture.iter().zip(letters).enumerate();
     let pieces = pieces.map(|(i, (p, &letter))| (letter, FURNITURE, Some(furniture_ansi(&p.name, i)), &*p.name));
-    let size = house.body_size();
+    let size = house.body().size();
     let body_name = format!("body ({size} x {size})");
     let body = (size > 1).then_some((BODY.0, BODY.1, None, body_name.as_str()));
     let objects = objects.chain(body);

@@ -70,7 +70,7 @@ pub(crate) fn check_phase(
             values.len()
         ));
     }
-    let free = house.free_cells().len();
+    let free = house.grid().free_cells().len();
     let mut codes = Vec::with_capacity(states);
     let mut out = Vec::with_capacity(states);
     for (i, (&letter, bytes)) in actions.iter().zip(values.chunks_exact(4)).enumerate() {
@@ -180,7 +180,7 @@ impl<'a> QRowCheck<'a> {
                 let [x, y] = xy(b);
                 row.holding == 0
                     && row.ball == [Some(x), Some(y)]
-                    && row.ball_key == y * i64::from(self.house.width()) + x
+                    && row.ball_key == y * i64::from(self.house.grid().width()) + x
             }
         };
         let headings_match = row.headings.is_none_or(|codes| {
@@ -216,7 +216,7 @@ impl<'a> QRowCheck<'a> {
     }
 
     fn situation(&self, row: &QRow) -> Result<Situation, String> {
-        let width = i64::from(self.house.width());
+        let width = i64::from(self.house.grid().width());
         let ball = match (row.holding, row.ball) {
             (1, [None, None]) if row.ball_key == -1 => None,
             (1, [None, None]) => return Err(format!("`ball_key` is `{}` for a held ball, not `-1`", row.ball_key)),
@@ -271,7 +271,7 @@ impl<'a> QRowCheck<'a> {
     }
 
     fn cell(&self, what: &str, [x, y]: [i64; 2]) -> Result<Cell, String> {
-        let (width, height) = (self.house.width(), self.house.height());
+        let (width, height) = (self.house.grid().width(), self.house.grid().height());
         match (u32::try_from(x), u32::try_from(y)) {
             (Ok(cx), Ok(cy)) if cx < width && cy < height => Ok(Cell::new(cx, cy)),
             _ => Err(CoreError::CellOutside { what: what.to_owned(), x, y, width, height }.to_string()),

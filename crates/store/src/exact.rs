@@ -51,6 +51,7 @@ impl PolicyFile {
         let mut found = HashMap::new();
         if exists {
             let index: HashMap<(i64, i64), u32> = house
+                .grid()
                 .free_cells()
                 .iter()
                 .enumerate()
@@ -126,7 +127,7 @@ impl ExactLedger for ExactRecord {
 
     fn keep(&self, human: u32, ends: &HumanEnds) {
         let Some(writer) = &self.writer else { return };
-        let cell = self.house.free_cells()[human as usize];
+        let cell = self.house.grid().free_cells()[human as usize];
         let conn = writer.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
         let done = conn.execute(
             "INSERT OR REPLACE INTO exact_humans (run_id, house, max_steps, human_x, human_y, ends) \

@@ -28,7 +28,7 @@ pub fn action_sql_parameters(k: u32, headings: bool) -> Vec<String> {
 pub fn action_sql(house: &House) -> String {
     let k = house.obstacle_count() as usize;
     let headings = house.walk().has_headings();
-    let free = house.free_cells().len();
+    let free = house.grid().free_cells().len();
     let names: Vec<String> =
         (1..=k).map(|i| if i == 1 { "obstacle".to_owned() } else { format!("obstacle{i}") }).collect();
     let alias = |i: usize| format!("o{}", i + 1);
@@ -66,7 +66,7 @@ pub fn action_sql(house: &House) -> String {
         let o = alias(i);
         let _ = write!(joins, "\n  JOIN cells AS {o} ON {o}.x = :{name}_x AND {o}.y = :{name}_y");
     }
-    let width = house.width();
+    let width = house.grid().width();
     format!(
         "SELECT CASE letter WHEN 'u' THEN 0 WHEN 'd' THEN 1 WHEN 'l' THEN 2 WHEN 'r' THEN 3 END AS action,\n       \
          CASE letter WHEN 'u' THEN 'up' WHEN 'd' THEN 'down' WHEN 'l' THEN 'left' WHEN 'r' THEN 'right' END AS \

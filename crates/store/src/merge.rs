@@ -42,7 +42,7 @@ pub fn merge(parts: &[PathBuf], out: &Path, force: bool) -> Result<Merged> {
     let house = first.house().clone();
     let name = |f: &PolicyFile| format!("`{}`", f.path().display());
     // Which part holds each human.
-    let free = house.free_cells().len();
+    let free = house.grid().free_cells().len();
     let mut owner: Vec<Option<usize>> = vec![None; free];
     for (i, f) in files.iter().enumerate() {
         let humans = f

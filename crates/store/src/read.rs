@@ -228,12 +228,13 @@ impl PolicyFile {
         let mut out = Vec::new();
         for row in rows {
             let ([hx, hy], holding, ball) = row.map_err(|e| bad(format!("a row is unreadable ({e})")))?;
-            let human = self.house.cell_at("human", hx, hy).ok().and_then(|c| self.house.free_index(c));
+            let human = self.house.grid().cell_at("human", hx, hy).ok().and_then(|c| self.house.grid().free_index(c));
             let human = human.ok_or_else(|| bad(format!("human ({hx},{hy}) is not a free cell of the house")))?;
             let ball = match (holding, ball) {
-                (1, [None, None]) => self.house.held(),
+                (1, [None, None]) => self.house.grid().held(),
                 (0, [Some(x), Some(y)]) => {
-                    let cell = self.house.cell_at("ball", x, y).ok().and_then(|c| self.house.ball_index(c));
+                    let cell =
+                        self.house.grid().cell_at("ball", x, y).ok().and_then(|c| self.house.grid().ball_index(c));
                     cell.ok_or_else(|| bad(format!("ball ({x},{y}) is not a ball cell of the house")))?
                 }
                 _ => return Err(bad(format!("`holding` {holding} does not go with ball {ball:?}"))),
@@ -269,7 +270,7 @@ impl PolicyFile {
         let mut balls: Vec<u32> = listed.iter().filter(|p| p.0 == human).map(|p| p.1).collect();
         balls.sort_unstable();
         let mut found: Vec<Option<PhaseRows>> = vec![None; balls.len()];
-        let h = house.free_cells()[human as usize];
+        let h = house.grid().free_cells()[human as usize];
         let sql = PHASES.select_sql("WHERE run_id = ?1 AND human_x = ?2 AND human_y = ?3");
         let unreadable = |e: rusqlite::Error| bad(format!("a row is unreadable ({e})"));
         let mut st = self.conn.prepare_cached(&sql).map_err(|e| self.table_error("phases", &e))?;
@@ -606,7 +607,7 @@ impl PolicyFile {
         let key: Vec<String> = table.key.iter().enumerate().map(|(i, c)| format!("{c} = ?{}", i + 1)).collect();
         let sql = table.select_sql(&format!("WHERE {}", key.join(" AND ")));
         let xy = |c: househelper_core::Cell| [i64::from(c.x), i64::from(c.y)];
-        let free = house.free_cells();
+        let free = house.grid().free_cells();
         let mut values: Vec<i64> = vec![i64::from(id)];
         values.extend(xy(free[parts.human as usize]));
         values.extend(xy(free[parts.robot as usize]));
@@ -617,8 +618,8 @@ impl PolicyFile {
                 values.push(h.map_or(-1, |a| i64::from(a.id())));
             }
         }
-        match house.ball_cells().get(parts.ball as usize) {
-            Some(b) => values.extend([0, i64::from(b.y) * i64::from(house.width()) + i64::from(b.x)]),
+        match house.grid().ball_cells().get(parts.ball as usize) {
+            Some(b) => values.extend([0, i64::from(b.y) * i64::from(house.grid().width()) + i64::from(b.x)]),
             None => values.extend([1, -1]),
         }
         let mut st = self.conn.prepare_cached(&sql).map_err(|e| self.table_error("q_values", &e))?;
@@ -634,7 +635,7 @@ impl PolicyFile {
     /// The checked rows of run `id` (which must exist) whose human is free cell
     /// `human`: one range of the primary key.
     pub(crate) fn human_rows(&self, id: u32, human: u32) -> Result<Vec<(State, [f32; 4])>> {
-        let c = self.house.free_cells()[human as usize];
+        let c = self.house.grid().free_cells()[human as usize];
         let filter = "human_x = ?2 AND human_y = ?3";
         let bound = self.run(Some(i64::from(id)))?.config.value_bound();
         read_q_rows(&self.conn, &self.index, id, bound, filter, &[i64::from(c.x), i64::from(c.y)])
@@ -644,9 +645,9 @@ impl PolicyFile {
     /// The column that splits the free cells most evenly into those left of it and
     /// those from it on.
     fn middle_column(&self) -> i64 {
-        let free = self.house.free_cells();
+        let free = self.house.grid().free_cells();
         let left = |x: u32| free.iter().filter(|c| c.x < x).count();
-        let best = (0..=self.house.width()).min_by_key(|&x| left(x).abs_diff(free.len() - left(x))).unwrap_or(0);
+        let best = (0..=self.house.grid().width()).min_by_key(|&x| left(x).abs_diff(free.len() - left(x))).unwrap_or(0);
         i64::from(best)
     }
 
@@ -771,11 +772,11 @@ impl PolicyFile {
             })
             .map_err(|e| self.table_error("model_cell_counts", &e))?;
         let (pictures, headings) = (PICTURES, househelper_core::HEADINGS);
-        let mut celled = vec![[0.0f64; 5]; house.free_cells().len() * pictures * headings];
+        let mut celled = vec![[0.0f64; 5]; house.grid().free_cells().len() * pictures * headings];
         for row in rows {
             let ([x, y, picture, heading], c): ([i64; 4], [f64; 5]) =
                 row.map_err(|e| bad(format!("a row is unreadable ({e})")))?;
-            let cell = house.cell_at("cell", x, y).ok().and_then(|c| house.free_index(c));
+            let cell = house.grid().cell_at("cell", x, y).ok().and_then(|c| house.grid().free_index(c));
             let cell = cell.ok_or_else(|| bad(format!("cell ({x},{y}) is not a free cell of the house")))?;
             if !(0..pictures as i64).contains(&picture) || !(-1..=3).contains(&heading) {
                 return Err(bad(format!(
@@ -785,7 +786,7 @@ impl PolicyFile {
             celled[(cell as usize * pictures + picture as usize) * headings + (heading + 1) as usize] = c;
         }
         estimate
-            .with_cell_counts(house.free_cells().len(), celled)
+            .with_cell_counts(house.grid().free_cells().len(), celled)
             .ok_or_else(|| bad("a count is negative, not a number, or a move to a closed side".to_owned()))
     }
 
@@ -841,7 +842,7 @@ impl PolicyFile {
                         k - 1
                     )));
                 }
-                let cell = house.cell_at("cell", x, y).ok().and_then(|c| house.free_index(c));
+                let cell = house.grid().cell_at("cell", x, y).ok().and_then(|c| house.grid().free_index(c));
                 let cell = cell.ok_or_else(|| bad(format!("{at}: cell ({x},{y}) is not a free cell of the house")))?;
                 if !(0..PICTURES as i64).contains(&picture)
                     || !(-1..=3).contains(&heading)
@@ -853,12 +854,13 @@ impl PolicyFile {
                     )));
                 }
                 let free = |d: usize| {
-                    let c = house.free_cells()[cell as usize];
+                    let c = house.grid().free_cells()[cell as usize];
                     let (dx, dy) = [(0, -1), (0, 1), (-1, 0), (1, 0)][d];
                     house
+                        .grid()
                         .cell_at("cell", i64::from(c.x) + dx, i64::from(c.y) + dy)
                         .ok()
-                        .and_then(|n| house.free_index(n))
+                        .and_then(|n| house.grid().free_index(n))
                 };
                 if let Some(d) = (0..4).find(|&d| picture & (1 << d) != 0 && free(d).is_none()) {
                     return Err(bad(format!(
@@ -1086,13 +1088,13 @@ fn corrupt(path: &Path, reason: &str) -> Error {
 /// The ball of a phase of table `phases` or `slices` (`holding`, `ball_key`):
 /// [`House::held`] for the held phase; `None` for no ball cell of `house`.
 fn phase_ball(house: &House, holding: i64, key: i64) -> Option<u32> {
-    let width = i64::from(house.width());
+    let width = i64::from(house.grid().width());
     match holding {
-        1 if key == -1 => Some(house.held()),
+        1 if key == -1 => Some(house.grid().held()),
         0 if key >= 0 => {
             let (x, y) = (key % width, key / width);
-            let cell = house.cell_at("ball", x, y).ok()?;
-            house.ball_index(cell)
+            let cell = house.grid().cell_at("ball", x, y).ok()?;
+            house.grid().ball_index(cell)
         }
         _ => None,
     }
@@ -1100,6 +1102,6 @@ fn phase_ball(house: &House, holding: i64, key: i64) -> Option<u32> {
 
 /// "the phase of human (x,y) and ball (x,y)" (or "held"), for messages.
 fn phase_name(house: &House, human: househelper_core::Cell, ball: u32) -> String {
-    let of = house.ball_cells().get(ball as usize).map_or_else(|| "held".to_owned(), ToString::to_string);
+    let of = house.grid().ball_cells().get(ball as usize).map_or_else(|| "held".to_owned(), ToString::to_string);
     format!("the phase of human {human} and ball {of}")
 }

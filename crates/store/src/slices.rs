@@ -79,7 +79,7 @@ pub fn plan_slices_watched(
 ) -> Result<SlicesPlanned> {
     let file = PolicyFile::open(path)?;
     file.on_demand().ok_or_else(|| Error::NotOnDemand(path.to_owned()))?;
-    let held = file.index_house().held();
+    let held = file.index_house().grid().held();
     let chosen = file.run(run)?.run_id;
     let policy = file.slice_planner(chosen, budget)?;
     let mut wanted: Vec<(u32, u32)> = slices.iter().flat_map(|&(h, b)| [(h, b), (h, held)]).collect();
@@ -132,7 +132,7 @@ fn plan_human(
 ) -> Result<u64> {
     let lock = || writer.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
     let human = mine[0].0;
-    let held = policy.house().held();
+    let held = policy.house().grid().held();
     let mut pending: Vec<(u32, u32)> = mine.to_vec();
     let mut added = 0;
     loop {
@@ -362,7 +362,7 @@ mod tests {
         let file = PolicyFile::open(&path).unwrap();
         let listed = file.slices(0).unwrap();
         // Key order: human (3) is (3,0), human (10) is (2,2).
-        assert_eq!(listed, [(10, 0), (10, house.held()), (3, 7), (3, 9), (3, house.held())]);
+        assert_eq!(listed, [(10, 0), (10, house.grid().held()), (3, 7), (3, 9), (3, house.grid().held())]);
         // Each phase in the file is the planner's, bit for bit, from the file's law and
         // settings alone.
         let fresh = file.slice_planner(0, u64::MAX).unwrap();
@@ -378,14 +378,15 @@ mod tests {
         drop(file);
         // Asked again for a slice it holds: nothing is planned and the file stays as it was.
         let before = std::fs::read(&path).unwrap();
-        let (h, b) = *listed.iter().find(|p| p.1 != house.held()).unwrap();
+        let (h, b) = *listed.iter().find(|p| p.1 != house.grid().held()).unwrap();
         let done = plan_slices(&path, None, &[(h, b)], u64::MAX).unwrap();
         assert_eq!((done.added, done.present), (0, 2));
         assert_eq!(std::fs::read(&path).unwrap(), before);
         // Every slice planned: the file answers for every situation a whole-table file
         // does, each with the action the planner gives it, in plain SQL too.
-        let every: Vec<(u32, u32)> =
-            (0..house.free_cells().len() as u32).flat_map(|h| house.slice_balls(h).map(move |b| (h, b))).collect();
+        let every: Vec<(u32, u32)> = (0..house.grid().free_cells().len() as u32)
+            .flat_map(|h| house.slice_balls(h).map(move |b| (h, b)))
+            .collect();
         let done = plan_slices(&path, None, &every, u64::MAX).unwrap();
         assert_eq!((done.added, done.phases), (132 + 12 - 5, 132 + 12));
         let file = PolicyFile::open(&path).unwrap();
@@ -410,7 +411,7 @@ mod tests {
             let answer = crate::lookup::sql_action(&conn, sql, &house, p);
             if house.is_live(p) {
                 assert_eq!(answer, Ok(Some(i64::from(fresh.best_action(p).id()))), "state {s}");
-            } else if p.ball == house.held() || house.slice_balls(p.human).any(|b| b == p.ball) {
+            } else if p.ball == house.grid().held() || house.slice_balls(p.human).any(|b| b == p.ball) {
                 assert_eq!(answer, Ok(None), "state {s}: no step starts");
             } else {
                 assert_eq!(answer, Err(()), "state {s}: the ball on the human's cell, in no slice");
@@ -422,7 +423,7 @@ mod tests {
         one.human = 5;
         let cut = "DELETE FROM phases WHERE human_x = 1 AND human_y = 1";
         rusqlite::Connection::open(dir.path().join("p.sqlite")).unwrap().execute_batch(cut).unwrap();
-        assert_eq!(house.free_cells()[5], househelper_core::Cell::new(1, 1));
+        assert_eq!(house.grid().free_cells()[5], househelper_core::Cell::new(1, 1));
         assert_eq!(crate::lookup::sql_action(&conn, sql, &house, one), Err(()));
     }
 
@@ -564,8 +565,9 @@ mod tests {
         }
         drop(file);
         // `plan --all`: every slice, each the training law's.
-        let every: Vec<(u32, u32)> =
-            (0..house.free_cells().len() as u32).flat_map(|h| house.slice_balls(h).map(move |b| (h, b))).collect();
+        let every: Vec<(u32, u32)> = (0..house.grid().free_cells().len() as u32)
+            .flat_map(|h| house.slice_balls(h).map(move |b| (h, b)))
+            .collect();
         let done = plan_slices(&path, None, &every, u64::MAX).unwrap();
         assert_eq!(done.phases, 121 + 11);
         let file = PolicyFile::open(&path).unwrap();
@@ -764,7 +766,7 @@ mod tests {
         let path = with_slices(&house, dir.path(), &[(3, 7)]);
         let file = PolicyFile::open(&path).unwrap();
         let mut writer = SliceWriter::open(&file, 0).unwrap();
-        let held = house.held();
+        let held = house.grid().held();
         assert_eq!(writer.claim(&[(3, 7), (0, 1), (0, held)]).unwrap(), [Claim::Present, Claim::Mine, Claim::Mine]);
         // Claimed by a process that runs (this test's parent), then by one that is gone.
         let conn = rusqlite::Connection::open(&path).unwrap();

@@ -288,7 +288,7 @@ fn write_all(
         // SPEC §10: the walk, and whether each model run planned with headings.
         if headings {
             meta("walk", house.walk().name().to_owned())?;
-            for (key, value) in house.walk().file_keys(house.free_cells()) {
+            for (key, value) in house.walk().file_keys(house.grid().free_cells()) {
                 meta(key, value)?;
             }
             let tests: Vec<serde_json::Value> = runs
@@ -483,7 +483,7 @@ fn write_run(tx: &rusqlite::Transaction<'_>, house: &House, r: &RunRow<'_>) -> r
             let mut row = tx.prepare(&MODEL_CELL_COUNTS.insert_sql())?;
             let per_cell = househelper_core::PICTURES * househelper_core::HEADINGS;
             for (i, c) in celled.iter().enumerate().filter(|(_, c)| c.iter().sum::<f64>() > 0.0) {
-                let cell = house.free_cells()[i / per_cell];
+                let cell = house.grid().free_cells()[i / per_cell];
                 let (picture, code) =
                     ((i / househelper_core::HEADINGS) % househelper_core::PICTURES, (i % 5) as i64 - 1);
                 let [stay, up, down, left, right] = c;
@@ -501,7 +501,7 @@ fn write_run(tx: &rusqlite::Transaction<'_>, house: &House, r: &RunRow<'_>) -> r
             for (step, (readings, times)) in estimate.ambiguous().iter().enumerate() {
                 for (reading, turns) in readings.iter().enumerate() {
                     for (obstacle, t) in turns.iter().enumerate() {
-                        let cell = house.free_cells()[t.cell as usize];
+                        let cell = house.grid().free_cells()[t.cell as usize];
                         let (heading, moved) = (i64::from(t.heading) - 1, i64::from(t.outcome) - 1);
                         insert(
                             &mut row,
@@ -570,14 +570,14 @@ fn write_run(tx: &rusqlite::Transaction<'_>, house: &House, r: &RunRow<'_>) -> r
 fn write_cells(tx: &rusqlite::Transaction<'_>, house: &House) -> rusqlite::Result<()> {
     tx.execute_batch(&CELLS.create_sql())?;
     let mut row = tx.prepare(&CELLS.insert_sql())?;
-    for (i, c) in house.free_cells().iter().enumerate() {
+    for (i, c) in house.grid().free_cells().iter().enumerate() {
         insert(&mut row, named_params! { ":x": c.x, ":y": c.y, ":free_index": i as i64 })?;
     }
     let k = house.obstacle_count();
     if k >= 2 {
         tx.execute_batch(&BINOMIALS.create_sql())?;
         let mut row = tx.prepare(&BINOMIALS.insert_sql())?;
-        for n in 0..house.free_cells().len() as u64 {
+        for n in 0..house.grid().free_cells().len() as u64 {
             for j in 1..=u64::from(k) {
                 let value = binomial(n, j);
                 insert(&mut row, named_params! { ":n": n as i64, ":k": j as i64, ":value": value as i64 })?;
@@ -620,9 +620,9 @@ fn write_slices(tx: &rusqlite::Transaction<'_>, house: &House, run: u32, phases:
 /// [`House::held`]) in tables `slices`, `phases` and `planning`: `human_x, human_y,
 /// holding, ball_key`.
 pub(crate) fn phase_key(house: &House, (human, ball): (u32, u32)) -> [i64; 4] {
-    let h = house.free_cells()[human as usize];
-    let (holding, ball_key) = match house.ball_cells().get(ball as usize) {
-        Some(b) => (0, i64::from(b.y) * i64::from(house.width()) + i64::from(b.x)),
+    let h = house.grid().free_cells()[human as usize];
+    let (holding, ball_key) = match house.grid().ball_cells().get(ball as usize) {
+        Some(b) => (0, i64::from(b.y) * i64::from(house.grid().width()) + i64::from(b.x)),
         None => (1, -1),
     };
     [i64::from(h.x), i64::from(h.y), holding, ball_key]
@@ -640,7 +640,7 @@ pub(crate) fn insert_phase(
     rows: &PhaseRows,
 ) -> rusqlite::Result<()> {
     let [hx, hy, holding, key] = phase_key(house, phase);
-    let cell = house.ball_cells().get(phase.1 as usize).map(|b| (b.x, b.y));
+    let cell = house.grid().ball_cells().get(phase.1 as usize).map(|b| (b.x, b.y));
     let live = house.phase_live_states(phase.0, phase.1) as i64;
     insert(
         slice,
@@ -744,11 +744,12 @@ pub(crate) struct KeyOrder {
 
 impl KeyOrder {
     pub(crate) fn new(house: &House) -> KeyOrder {
-        let sets = house.set_count() as u32;
-        let width = i64::from(house.width());
+        let sets = house.sets().set_count() as u32;
+        let width = i64::from(house.grid().width());
         let headings = house.walk().has_headings();
         let set_key = |set: u32| -> Vec<i64> {
-            let seen = house.situation(Parts { robot: 0, obstacle: u64::from(set), human: 0, ball: house.held() });
+            let seen =
+                house.situation(Parts { robot: 0, obstacle: u64::from(set), human: 0, ball: house.grid().held() });
             let o = &seen.obstacles;
             o.cells()
                 .iter()
@@ -763,6 +764,7 @@ impl KeyOrder {
         let mut by_set: Vec<(u32, Vec<i64>)> = (0..sets).map(|s| (s, set_key(s))).collect();
         by_set.sort_by(|a, b| a.1.cmp(&b.1));
         let ball_columns = house
+            .grid()
             .ball_cells()
             .iter()
             .map(|b| (0, i64::from(b.y) * width + i64::from(b.x), Some([i64::from(b.x), i64::from(b.y)])))
@@ -781,7 +783,7 @@ impl KeyOrder {
         buffer: &mut Vec<Option<[f32; 4]>>,
         mut emit: impl FnMut(&KeyedRow) -> Result<(), E>,
     ) -> Result<(), E> {
-        let part = house.state_count() / house.free_cells().len();
+        let part = house.state_count() / house.grid().free_cells().len();
         let first = human as usize * part;
         buffer.clear();
         buffer.resize(part, None);
@@ -800,7 +802,7 @@ impl KeyOrder {
         row: impl Fn(State) -> Option<[f32; 4]>,
         emit: &mut impl FnMut(&KeyedRow) -> Result<(), E>,
     ) -> Result<(), E> {
-        let hc = house.free_cells()[human as usize];
+        let hc = house.grid().free_cells()[human as usize];
         for &(robot, rc) in &self.by_column {
             for (set, obstacles) in &self.by_set {
                 for ball in 0..self.ball_columns.len() as u32 {
@@ -833,7 +835,8 @@ fn xy(c: Cell) -> [i64; 2] {
 
 /// The free cells with their indices, in key order: by x, then y.
 fn cells_by_column(house: &House) -> Vec<(u32, Cell)> {
-    let mut by_column: Vec<(u32, Cell)> = house.free_cells().iter().copied().zip(0..).map(|(c, i)| (i, c)).collect();
+    let mut by_column: Vec<(u32, Cell)> =
+        house.grid().free_cells().iter().copied().zip(0..).map(|(c, i)| (i, c)).collect();
     by_column.sort_by_key(|&(_, c)| (c.x, c.y));
     by_column
 }

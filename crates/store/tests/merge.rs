@@ -83,7 +83,7 @@ fn same_files(a: &[Vec<Vec<Cell>>], b: &Path) {
 
 /// The parts of `cuts` (humans `cuts[i]..cuts[i + 1]`), trained and merged.
 fn merged(house: &House, spec: &TrainSpec, dir: &Path, cuts: &[u64]) -> PathBuf {
-    let free = house.free_cells().len();
+    let free = house.grid().free_cells().len();
     let mut parts = Vec::new();
     for w in cuts.windows(2) {
         let path = dir.join(format!("part-{}-{}.sqlite", cuts.len() - 1, w[0]));

@@ -57,8 +57,8 @@ pub(crate) fn prepare<V: Value>(
     next: impl Fn(bool, usize) -> V,
     out: &mut [V],
 ) {
-    let free = house.free_cells().len();
-    let holds = &house.holding[ball as usize * free..][..free];
+    let free = house.grid().free_cells().len();
+    let holds = house.grid.holds_at(ball);
     for (o, row) in out.chunks_exact_mut(free).enumerate() {
         let base = o * free;
         for (t, (v, &holding)) in row.iter_mut().zip(holds).enumerate() {
@@ -87,7 +87,7 @@ pub(crate) fn obstacles_half<V: Value>(
     collision: V,
     after: &mut [V],
 ) {
-    let free = house.free_cells().len();
+    let free = house.grid().free_cells().len();
     after.fill(V::ZERO);
     for &(o, share) in laws.of(set) {
         let row = &prepared[o as usize * free..][..free];
@@ -95,7 +95,7 @@ pub(crate) fn obstacles_half<V: Value>(
             out.add_share(share, v);
         }
     }
-    if house.pace() > 1 {
+    if house.body().pace() > 1 {
         for pass in laws.passes_of(set) {
             let t = usize::from(pass.cell);
             after[t].add_share(pass.share, collision);
@@ -122,7 +122,7 @@ pub(crate) struct HumanLaws {
 impl HumanLaws {
     /// The laws by `walk` with the human at free cell `human`.
     pub(crate) fn new<W: ObstacleLaw + ?Sized>(house: &House, walk: &W, human: u32) -> HumanLaws {
-        let sets = house.set_count();
+        let sets = house.sets().set_count();
         let (mut offsets, mut entries, mut one) = (Vec::with_capacity(sets + 1), Vec::new(), Vec::new());
         let (mut pass_offsets, mut passes, mut passing) = (Vec::with_capacity(sets + 1), Vec::new(), Vec::new());
         offsets.push(0);
@@ -150,7 +150,7 @@ impl HumanLaws {
     pub(crate) fn bytes_bound(house: &House) -> u64 {
         let per_turn = 5 * u64::from(house.walk().destination_count().saturating_sub(1).max(1));
         let outcomes = per_turn.pow(house.obstacle_count()).min(house.slice_states() as u64);
-        outcomes * house.set_count() as u64 * 16
+        outcomes * house.sets().set_count() as u64 * 16
     }
 
     /// Bytes these laws take.
@@ -205,9 +205,9 @@ impl Leads {
 
     /// The leads of the slice of `human` and `ball` (a ball cell, or held).
     pub(crate) fn new(house: &House, human: u32, ball: u32) -> Leads {
-        let free = house.free_cells().len() as u32;
+        let free = house.grid().free_cells().len() as u32;
         let mut to = Vec::with_capacity(house.slice_states());
-        for set in 0..house.set_count() as u64 {
+        for set in 0..house.sets().set_count() as u64 {
             for robot in 0..free {
                 let p = Parts { robot, obstacle: set, human, ball };
                 if !house.is_live(p) {

@@ -51,7 +51,7 @@ impl<'h> Solver<'h> {
     fn solve_inner(&self, max_steps: u32, keep: bool) -> Solution {
         let house = self.house;
         let slice = house.slice_states();
-        let balls = house.held() as usize + 1;
+        let balls = house.grid().held() as usize + 1;
         let mut values = vec![0.0f64; house.state_count()];
         let mut next = vec![0.0f64; house.state_count()];
         let mut actions = vec![0u8; house.state_count()];
@@ -60,7 +60,7 @@ impl<'h> Solver<'h> {
         let states_if_kept = if keep { house.state_count() } else { 0 };
         let mut steps = vec![1.0f32; states_if_kept];
         let mut steps_next = vec![1.0f32; states_if_kept];
-        let laws: Vec<HumanLaws> = (0..house.free_cells().len() as u32)
+        let laws: Vec<HumanLaws> = (0..house.grid().free_cells().len() as u32)
             .into_par_iter()
             .map(|human| HumanLaws::new(house, house.walk(), human))
             .collect();
@@ -110,7 +110,7 @@ fn dense_layers<'a, V>(house: &House, all: &'a [V], human: u32, ball: u32) -> La
     let slice = house.slice_states();
     Layers {
         same: &all[house.slice_start(human, ball) as usize..][..slice],
-        held: &all[house.slice_start(human, house.held()) as usize..][..slice],
+        held: &all[house.slice_start(human, house.grid().held()) as usize..][..slice],
     }
 }
 
@@ -141,10 +141,10 @@ impl UniformSum {
 /// starts, in slice order.
 pub(crate) fn valid_start_sum(house: &House, human: u32, ball: u32, values: &[f64]) -> UniformSum {
     let mut total = UniformSum::default();
-    if ball == house.held() {
+    if ball == house.grid().held() {
         return total;
     }
-    let free = house.free_cells().len();
+    let free = house.grid().free_cells().len();
     for (i, &v) in values.iter().enumerate() {
         let p = Parts { robot: (i % free) as u32, obstacle: (i / free) as u64, human, ball };
         if house.is_valid_start(p) {
@@ -202,7 +202,7 @@ pub(crate) fn backup_slice(
     mut acts: Option<&mut [u8]>,
     mut cost: Option<Cost<'_>>,
 ) {
-    let free = house.free_cells().len();
+    let free = house.grid().free_cells().len();
     let mut i = 0;
     let mut after = vec![0.0f64; free];
     let mut prepared = vec![0.0f64; house.slice_states()];
@@ -214,7 +214,7 @@ pub(crate) fn backup_slice(
         let fail = c.to_go as f32 + 2.0;
         prepare(house, ball, fail, |holding, at| 1.0 + c.old.at(holding, at), &mut prepared_cost);
     }
-    for obstacle in 0..house.set_count() {
+    for obstacle in 0..house.sets().set_count() {
         let set = obstacle as u64;
         obstacles_half(house, human, set, laws, &prepared, 0.0, &mut after);
         if let Some(c) = cost.as_ref() {

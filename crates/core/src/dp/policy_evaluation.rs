@@ -158,7 +158,7 @@ impl ExactLedger for NoLedger {
 /// phase and each of its balls' fetch phases, `max_steps` backups of a slice's states.
 /// The phases a policy planned on demand lacks are planned on top of this.
 pub fn exact_seconds(house: &House, max_steps: u32, humans: u64, threads: usize) -> f64 {
-    let free = house.free_cells().len() as f64;
+    let free = house.grid().free_cells().len() as f64;
     let phases_per_human = house.slice_count() as f64 / free.max(1.0) + 1.0;
     let work = humans as f64 * phases_per_human * house.slice_states() as f64 * f64::from(max_steps);
     // A state's backup takes about twice as long with each obstacle more.
@@ -186,7 +186,7 @@ fn markov_chain(
     max_steps: u32,
     ledger: &dyn ExactLedger,
 ) -> ExactEvaluation {
-    let humans = house.free_cells().len() as u32;
+    let humans = house.grid().free_cells().len() as u32;
     let layout_starts = house.layout_starts();
     let per_human: Vec<HumanEnds> = (0..humans)
         .into_par_iter()
@@ -236,7 +236,7 @@ struct StartSum {
 /// row; for `astar`, which carries the obstacles' distribution along its plan, less.
 pub fn exact_bytes(house: &House, max_steps: u32) -> u64 {
     let slice = house.slice_states() as u64;
-    let free = house.free_cells().len() as u64;
+    let free = house.grid().free_cells().len() as u64;
     let layers = slice * 24 * (u64::from(max_steps) + 1 + 2 + 1);
     let per_thread = layers + slice * 2 + HumanLaws::bytes_bound(house) + free * 24;
     let threads = (rayon::current_num_threads() as u64).clamp(1, free);
@@ -252,8 +252,8 @@ fn human_chain(
     layout_starts: &[Parts],
 ) -> HumanEnds {
     let slice = house.slice_states();
-    let free = house.free_cells().len();
-    let held_ball = house.held();
+    let free = house.grid().free_cells().len();
+    let held_ball = house.grid().held();
     let laws = HumanLaws::new(house, house.walk(), human);
     let code = |c: Choice| match c {
         Choice::Act(a) => a as u8,
@@ -370,10 +370,10 @@ fn chain_slice(
     scratch: &mut Scratch<'_>,
     choose: impl Fn(usize, Parts) -> u8,
 ) {
-    let free = house.free_cells().len();
+    let free = house.grid().free_cells().len();
     let Scratch { prepared, after } = scratch;
     prepare(house, ball, [0.0, 1.0, 0.0], |holding, at| old.at(holding, at), prepared);
-    for obstacle in 0..house.set_count() {
+    for obstacle in 0..house.sets().set_count() {
         let set = obstacle as u64;
         obstacles_half(house, human, set, laws, prepared, [0.0, 1.0, 0.0], after);
         let backup = |p: Parts, action: usize| -> [f64; 3] {
@@ -409,21 +409,21 @@ fn chain_slice(
 }
 
 fn open_loop(house: &House, controller: &Controller<'_>, max_steps: u32) -> ExactEvaluation {
-    let free = house.free_cells().len() as u32;
-    let groups: Vec<(u32, u32)> = (0..free).flat_map(|h| (0..house.held()).map(move |b| (h, b))).collect();
+    let free = house.grid().free_cells().len() as u32;
+    let groups: Vec<(u32, u32)> = (0..free).flat_map(|h| (0..house.grid().held()).map(move |b| (h, b))).collect();
     let per_group: Vec<([f64; 3], u64)> = groups
         .par_iter()
         .map(|&(human, ball)| {
             let mut sum = [0.0; 3];
             let mut count = 0;
-            let mut mass = vec![0.0; house.set_count()];
+            let mut mass = vec![0.0; house.sets().set_count()];
             // A start's choices of destinations (SPEC §10) share its weight; 1 without
             // the goal walk.
             let choices = house.start_choices(human);
             let weight = 1.0 / choices as f64;
             for robot in 0..free {
                 let mut n = 0u64;
-                for obstacle in 0..house.set_count() as u64 {
+                for obstacle in 0..house.sets().set_count() as u64 {
                     let valid = house.is_valid_start(Parts { robot, obstacle, human, ball });
                     mass[obstacle as usize] = if valid { weight } else { 0.0 };
                     n += u64::from(valid);
@@ -452,7 +452,7 @@ fn open_loop(house: &House, controller: &Controller<'_>, max_steps: u32) -> Exac
     let uniform = Ends::from_terminal(sum.map(|x| x / count as f64));
     let ends: Vec<[f64; 3]> = (house.layout_starts().iter())
         .map(|&p| {
-            let mut mass = vec![0.0; house.set_count()];
+            let mut mass = vec![0.0; house.sets().set_count()];
             mass[p.obstacle as usize] = 1.0;
             carry(house, controller, p, &mut mass, max_steps)
         })
@@ -485,7 +485,7 @@ fn carry(house: &House, controller: &Controller<'_>, start: Parts, mass: &mut [f
     for step in 0..max_steps {
         let p = Parts { robot: robot as u32, obstacle: 0, human: start.human, ball };
         let action = controller.choose(house, &mut memory, 0, p, max_steps - step, &mut rng);
-        robot = house.robot_target(robot as u32, action) as usize;
+        robot = house.grid().robot_target(robot as u32, action) as usize;
         collide(mass, robot, &mut ends);
         match house.robot_arrives(Parts { robot: robot as u32, ..p }) {
             Ok(arrived) => ball = arrived.ball,
@@ -594,7 +594,7 @@ pub(crate) mod tests {
         assert_eq!(exact_evaluate_kept(&house, &c, 20, &first), whole);
         let mut given = first.given.into_inner().unwrap();
         given.sort();
-        assert_eq!(given.len(), house.free_cells().len(), "every human kept once");
+        assert_eq!(given.len(), house.grid().free_cells().len(), "every human kept once");
         // Half the humans held (one of them damaged: evaluated again), the rest evaluated.
         let mut held: Vec<(u32, Vec<u8>)> = given.iter().step_by(2).cloned().collect();
         held[1].1[20] ^= 0x40;

@@ -27,7 +27,7 @@ impl PhaseRows {
     /// The rows of the phase of `human` and `ball` whose Q rows are `q` (one a state,
     /// slice-local, as [`SlicePlanner`] gives them).
     pub fn from_q(house: &House, human: u32, ball: u32, q: &[[f32; 4]]) -> PhaseRows {
-        let free = house.free_cells().len();
+        let free = house.grid().free_cells().len();
         let mut actions = Vec::with_capacity(q.len());
         let mut values = Vec::with_capacity(q.len());
         for (i, row) in q.iter().enumerate() {
@@ -197,7 +197,7 @@ pub struct Reading<'a> {
 impl Reading<'_> {
     /// The phases it keeps: its own and its human's held one.
     fn keys(&self) -> [(u32, u32); 2] {
-        [(self.human, self.ball), (self.human, self.policy.house.held())]
+        [(self.human, self.ball), (self.human, self.policy.house.grid().held())]
     }
 }
 
@@ -262,12 +262,12 @@ impl SlicePolicy {
     ) -> Result<Self> {
         let law = law.into();
         if let PlanLaw::Cell(cells) = &law
-            && cells.cells() != house.free_cells().len()
+            && cells.cells() != house.grid().free_cells().len()
         {
             return Err(Error::Config(format!(
                 "a law per cell of {} free cells cannot plan a house of {}",
                 cells.cells(),
-                house.free_cells().len()
+                house.grid().free_cells().len()
             )));
         }
         let need = SlicePolicy::slice_bytes(house);
@@ -452,7 +452,7 @@ impl SlicePolicy {
             return q[i];
         }
         let held = self.held(p.human);
-        let q = if p.ball == self.house.held() {
+        let q = if p.ball == self.house.grid().held() {
             held.plan.q.clone()
         } else {
             let plan = self.planning(|| {
@@ -480,7 +480,7 @@ impl SlicePolicy {
                 return Arc::new(rows);
             }
             let held = self.held(human);
-            let rows = if ball == self.house.held() {
+            let rows = if ball == self.house.grid().held() {
                 PhaseRows::from_q(&self.house, human, ball, &held.plan.q)
             } else {
                 let plan = self.planning(|| {
@@ -498,8 +498,8 @@ impl SlicePolicy {
             self.account(Self::rows_bytes(&self.house), Some((human, ball)), None);
             // A slice is its fetch phase and its human's held phase: the cache (and a
             // file written from it) holds both.
-            if ball != self.house.held() {
-                self.rows(human, self.house.held());
+            if ball != self.house.grid().held() {
+                self.rows(human, self.house.grid().held());
             }
         }
         drop(keep);
@@ -682,7 +682,9 @@ mod tests {
 
     /// Every phase of the house, by (human, ball).
     fn phases(house: &House) -> Vec<(u32, u32)> {
-        (0..house.free_cells().len() as u32).flat_map(|h| (0..=house.held()).map(move |b| (h, b))).collect()
+        (0..house.grid().free_cells().len() as u32)
+            .flat_map(|h| (0..=house.grid().held()).map(move |b| (h, b)))
+            .collect()
     }
 
     #[test]
@@ -713,9 +715,9 @@ mod tests {
         let held = planner.held(3);
         let fetch = planner.fetch(&held, 7).q;
         assert_eq!(*one.rows(3, 7), PhaseRows::from_q(&house, 3, 7, &fetch));
-        assert_eq!(*one.rows(3, house.held()), PhaseRows::from_q(&house, 3, house.held(), &held.plan.q));
+        assert_eq!(*one.rows(3, house.grid().held()), PhaseRows::from_q(&house, 3, house.grid().held(), &held.plan.q));
         // Its full Q rows are the planner's too, each greedy action's value the row's.
-        let free = house.free_cells().len();
+        let free = house.grid().free_cells().len();
         for (i, q) in fetch.iter().enumerate() {
             let p = Parts { robot: (i % free) as u32, obstacle: (i / free) as u64, human: 3, ball: 7 };
             assert_eq!(tight.q_values(p), *q, "state {i}");
@@ -757,13 +759,13 @@ mod tests {
         // and its human's held phase, by human then ball.
         let mut met: Vec<(u32, u32)> = (0..query.episodes)
             .map(|i| query.start.sample(&house, &mut crate::eval_rng(query.seed, i)))
-            .flat_map(|p| [(p.human, p.ball), (p.human, house.held())])
+            .flat_map(|p| [(p.human, p.ball), (p.human, house.grid().held())])
             .collect();
         met.sort_unstable();
         met.dedup();
         // On any number of threads: the phases being read are kept (`SlicePolicy::reading`),
         // so no thread's slices push another's held plan out before it is done.
-        let humans = met.iter().filter(|p| p.1 == house.held()).count() as u64;
+        let humans = met.iter().filter(|p| p.1 == house.grid().held()).count() as u64;
         for threads in [1, 2, 4] {
             // A cache of one slice: every thread's phases push the others' out.
             let fresh = policy(&house, SlicePolicy::slice_bytes(&house));

@@ -83,14 +83,14 @@ impl<'h, W: ObstacleLaw + ?Sized> SlicePlanner<'h, W> {
     /// converges.
     pub fn held(&self, human: u32) -> HeldPlan {
         let laws = HumanLaws::new(self.house, self.walk, human);
-        let plan = self.iterate(&laws, human, self.house.held(), None);
+        let plan = self.iterate(&laws, human, self.house.grid().held(), None);
         HeldPlan { laws, plan }
     }
 
     /// The fetch phase of `held`'s human with the ball at ball cell `ball` (not held),
     /// iterated against the held phase's values until it converges.
     pub fn fetch(&self, held: &HeldPlan, ball: u32) -> PhasePlan {
-        if ball == self.house.held() {
+        if ball == self.house.grid().held() {
             return held.plan.clone();
         }
         self.iterate(&held.laws, held.plan.human, ball, Some(&held.plan.values))
@@ -133,9 +133,9 @@ mod tests {
         let whole = PlanQuery { until, ..PlanQuery::new(criterion) }.run(house, walk, None);
         let planner = SlicePlanner::new(house, walk, criterion, until);
         let mut valued = 0;
-        for human in 0..house.free_cells().len() as u32 {
+        for human in 0..house.grid().free_cells().len() as u32 {
             let held = planner.held(human);
-            for ball in 0..=house.held() {
+            for ball in 0..=house.grid().held() {
                 let plan = planner.fetch(&held, ball);
                 let start = house.slice_start(human, ball) as usize;
                 for (i, (&v, row)) in plan.values.iter().zip(&plan.q).enumerate() {
@@ -185,7 +185,7 @@ mod tests {
     /// (cell, picture, heading), split as SPEC §10's heading walk splits them.
     fn headed_estimate(house: &House, keep: impl Fn(u32) -> f64) -> crate::Estimate {
         use crate::{HEADINGS, PICTURES};
-        let free = house.free_cells().len();
+        let free = house.grid().free_cells().len();
         let mut celled = vec![[0.0f64; 5]; free * PICTURES * HEADINGS];
         let mut headed = [[[0.0f64; 5]; HEADINGS]; PICTURES];
         let mut counts = [[0.0f64; 5]; PICTURES];
@@ -233,6 +233,6 @@ mod tests {
         assert!(held.plan.change <= Until::MODEL.tolerance && held.plan.sweeps > 2, "{:?}", held.plan.sweeps);
         let fetch = planner.fetch(&held, 10);
         assert!(fetch.change <= Until::MODEL.tolerance);
-        assert_eq!(planner.fetch(&held, house.held()).values, held.plan.values);
+        assert_eq!(planner.fetch(&held, house.grid().held()).values, held.plan.values);
     }
 }

@@ -82,7 +82,9 @@ impl<'h> SliceSolver<'h> {
     /// (counted as 16 bytes an outcome, at most `5^K` outcomes a set) and one row.
     pub fn bytes(house: &House, max_steps: u32) -> u64 {
         let slice = house.slice_states() as u64;
-        slice * 8 * (u64::from(max_steps) + 3) + HumanLaws::bytes_bound(house) + house.free_cells().len() as u64 * 8
+        slice * 8 * (u64::from(max_steps) + 3)
+            + HumanLaws::bytes_bound(house)
+            + house.grid().free_cells().len() as u64 * 8
     }
 
     /// The held phase of the human at free cell `human`: `max_steps` backups of the
@@ -91,13 +93,23 @@ impl<'h> SliceSolver<'h> {
         let house = self.house;
         let slice = house.slice_states();
         let laws = HumanLaws::new(house, house.walk(), human);
-        let leads = Leads::new(house, human, house.held());
+        let leads = Leads::new(house, human, house.grid().held());
         let mut layers = vec![0.0f64; slice * (self.max_steps as usize + 1)];
         for k in 1..=self.max_steps as usize {
             let (before, rest) = layers.split_at_mut(k * slice);
             let old = &before[(k - 1) * slice..];
             let out = &mut rest[..slice];
-            backup_slice(house, &laws, &leads, Layers { same: old, held: old }, human, house.held(), out, None, None);
+            backup_slice(
+                house,
+                &laws,
+                &leads,
+                Layers { same: old, held: old },
+                human,
+                house.grid().held(),
+                out,
+                None,
+                None,
+            );
         }
         HeldPhase { human, laws, layers }
     }
@@ -108,7 +120,7 @@ impl<'h> SliceSolver<'h> {
     pub fn fetch(&self, held: &HeldPhase, ball: u32) -> Vec<f64> {
         let house = self.house;
         let slice = house.slice_states();
-        if ball == house.held() {
+        if ball == house.grid().held() {
             return held.layers[self.max_steps as usize * slice..].to_vec();
         }
         let leads = Leads::new(house, held.human, ball);
@@ -128,7 +140,7 @@ impl<'h> SliceSolver<'h> {
     pub fn value(&self, p: Parts) -> f64 {
         let held = self.held(p.human);
         let values = self.fetch(&held, p.ball);
-        values[(p.obstacle as usize) * self.house.free_cells().len() + p.robot as usize]
+        values[(p.obstacle as usize) * self.house.grid().free_cells().len() + p.robot as usize]
     }
 
     /// The best success probability from the uniform start distribution: every slice
@@ -138,7 +150,7 @@ impl<'h> SliceSolver<'h> {
         let house = self.house;
         // Each slice's sum, added in (human, ball) order as the whole-table solver adds
         // them.
-        let per_human: Vec<Vec<UniformSum>> = (0..house.free_cells().len() as u32)
+        let per_human: Vec<Vec<UniformSum>> = (0..house.grid().free_cells().len() as u32)
             .into_par_iter()
             .with_max_len(1)
             .map(|human| {
@@ -162,8 +174,8 @@ impl<'h> SliceSolver<'h> {
     /// slice solved once, the humans in parallel.
     pub fn sample(&self, draws: u64, seed: u64) -> SampledOptimum {
         let house = self.house;
-        let balls = house.held();
-        let humans = house.free_cells().len() as u32;
+        let balls = house.grid().held();
+        let humans = house.grid().free_cells().len() as u32;
         // Cumulative valid starts over the (human, ball) slices in order.
         let mut cumulative = Vec::with_capacity((humans * balls) as usize);
         let mut total = 0u64;
@@ -252,9 +264,9 @@ mod tests {
             let whole = Solver::new(&house).solve(steps);
             let solver = SliceSolver::new(&house, steps);
             let slice = house.slice_states();
-            for human in 0..house.free_cells().len() as u32 {
+            for human in 0..house.grid().free_cells().len() as u32 {
                 let held = solver.held(human);
-                for ball in 0..=house.held() {
+                for ball in 0..=house.grid().held() {
                     let values = solver.fetch(&held, ball);
                     let start = house.slice_start(human, ball) as usize;
                     assert_eq!(values, whole.values()[start..start + slice], "{name}: slice ({human}, {ball})");

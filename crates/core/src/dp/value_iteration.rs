@@ -229,14 +229,14 @@ fn value_iteration<L: ObstacleLaw + ?Sized>(
     let PlanQuery { criterion, until, humans, .. } = *query;
     let never = AtomicBool::new(false);
     let stop = query.stop.unwrap_or(&never);
-    let parts = humans.map_or(house.free_cells().len(), |h| h.indices().count());
-    let watch = SweepWatch::new(house.free_cells().len(), parts as u32, query.on_sweep);
+    let parts = humans.map_or(house.grid().free_cells().len(), |h| h.indices().count());
+    let watch = SweepWatch::new(house.grid().free_cells().len(), parts as u32, query.on_sweep);
     let clock = Instant::now();
     let n = house.state_count();
     let mut values = warm.filter(|w| w.len() == n).unwrap_or_else(|| vec![0.0; n]);
     let mut rows = vec![[0.0f32; 4]; n];
-    let slice = house.set_count() * house.free_cells().len();
-    let part = (house.held() as usize + 1) * slice;
+    let slice = house.sets().set_count() * house.grid().free_cells().len();
+    let part = (house.grid().held() as usize + 1) * slice;
     // The human never moves: each human's part is planned on its own, all its sweeps
     // one after the other in two buffers of its size (which stay in the core's cache
     // far better than sweeps over the whole table), the humans in parallel.
@@ -251,10 +251,10 @@ fn value_iteration<L: ObstacleLaw + ?Sized>(
             let mut old = values.to_vec();
             let mut next = vec![0.0f64; part];
             let laws = HumanLaws::new(house, law, human);
-            let leads: Vec<Leads> = (0..=house.held()).map(|ball| Leads::new(house, human, ball)).collect();
+            let leads: Vec<Leads> = (0..=house.grid().held()).map(|ball| Leads::new(house, human, ball)).collect();
             let sweep = |old: &[f64], next: &mut [f64], mut rows: Option<&mut [[f32; 4]]>| {
                 let mut change = 0.0f64;
-                let held = &old[house.held() as usize * slice..][..slice];
+                let held = &old[house.grid().held() as usize * slice..][..slice];
                 for (ball, out) in next.chunks_mut(slice).enumerate() {
                     let q = rows.as_deref_mut().map(|r| &mut r[ball * slice..][..slice]);
                     let old = Layers { same: &old[ball * slice..][..slice], held };
@@ -276,7 +276,7 @@ fn value_iteration<L: ObstacleLaw + ?Sized>(
             (sweeps + 1, change)
         })
         .collect();
-    let all = Humans::all(house.free_cells().len());
+    let all = Humans::all(house.grid().free_cells().len());
     let live = humans
         .unwrap_or(&all)
         .indices()
@@ -302,7 +302,7 @@ pub(crate) fn backup(
     out: &mut [f64],
     mut q: Option<&mut [[f32; 4]]>,
 ) -> f64 {
-    let free = house.free_cells().len();
+    let free = house.grid().free_cells().len();
     let mut after = vec![0.0f64; free];
     let mut change = 0.0f64;
     for (set, out) in out.chunks_exact_mut(free).enumerate() {
@@ -327,11 +327,11 @@ pub(crate) fn backup_in_place(
     ball: u32,
     mut q: Option<&mut [[f32; 4]]>,
 ) -> f64 {
-    let free = house.free_cells().len();
+    let free = house.grid().free_cells().len();
     let mut after = vec![0.0f64; free];
     let mut row = vec![0.0f64; free];
     let mut change = 0.0f64;
-    for set in 0..house.set_count() {
+    for set in 0..house.sets().set_count() {
         let q = q.as_deref_mut().map(|q| &mut q[set * free..][..free]);
         let old = Layers { same: &*values, held: held.unwrap_or(values) };
         change = change.max(backup_set(house, laws, leads, c, old, ball, set as u64, &mut after, &mut row, q));
@@ -357,9 +357,9 @@ fn backup_set(
     out: &mut [f64],
     mut q: Option<&mut [[f32; 4]]>,
 ) -> f64 {
-    let free = house.free_cells().len();
+    let free = house.grid().free_cells().len();
     let (old_same, old_held) = (old.same, old.held);
-    let grasp_at = &house.holding[ball as usize * free..][..free];
+    let grasp_at = house.grid.holds_at(ball);
     // `after[t]`: the value of the robot at free cell `t` once it moved there (and
     // grasped if it could), before the obstacles move; for `t` neither the human's
     // cell nor an obstacle's.
@@ -390,7 +390,7 @@ fn backup_set(
         let (o, t) = (pass.next as usize, usize::from(pass.cell));
         after[t] += pass.share * (c.collision - c.step - c.gamma * old_same[o * free + t]);
     }
-    if ball != house.held() {
+    if ball != house.grid().held() {
         for t in (0..free).filter(|&t| grasp_at[t]) {
             let mut sum = 0.0;
             for &(o, share) in next_sets {
@@ -515,7 +515,7 @@ mod tests {
         // The first sweep is always reported; every report counts the house's humans.
         let first = reports.first().expect("the first sweep is reported");
         assert!(first.sweeps >= 1 && first.change > 0.0);
-        let humans = house.free_cells().len() as u32;
+        let humans = house.grid().free_cells().len() as u32;
         for pair in reports.windows(2) {
             assert!(pair[0].sweeps <= pair[1].sweeps && pair[0].done <= pair[1].done);
         }

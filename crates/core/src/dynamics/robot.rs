@@ -16,18 +16,11 @@ impl House {
     /// [`House::robot_arrives`], its two halves).
     #[inline]
     pub fn robot_half(&self, p: Parts, action: Action) -> Result<Parts, Outcome> {
-        let robot = self.robot_target(p.robot, action);
+        let robot = self.grid().robot_target(p.robot, action);
         if self.set_has(p.obstacle, robot) {
             return Err(Outcome::Collision);
         }
         self.robot_arrives(Parts { robot, ..p })
-    }
-
-    /// SPEC §3 step 1: the free cell the robot at free cell `robot` moves to with
-    /// `action` (its own when it bumps on the edge or on furniture).
-    #[inline]
-    pub fn robot_target(&self, robot: u32, action: Action) -> u32 {
-        u32::from(self.robot_moves[robot as usize][action as usize])
     }
 
     /// SPEC §3 steps 3-4 for a robot that moved to `p.robot` and met no obstacle there
@@ -35,11 +28,10 @@ impl House {
     /// human.
     #[inline]
     pub fn robot_arrives(&self, p: Parts) -> Result<Parts, Outcome> {
-        let held = self.held();
+        let held = self.grid().held();
         // Held already, or grasped now: a select rather than a branch, which the
         // processor could not predict.
-        let at = p.ball as usize * self.free_cells().len() + p.robot as usize;
-        let ball = if self.holding[at] { held } else { p.ball };
+        let ball = if self.grid.holds(p.ball, p.robot) { held } else { p.ball };
         if p.robot == p.human {
             return Err(if ball == held { Outcome::Success } else { Outcome::EmptyHanded });
         }

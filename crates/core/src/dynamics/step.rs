@@ -83,14 +83,14 @@ impl House {
     ///   last round left them, a body that passed over the robot perhaps moved on), the
     ///   ball held if the robot had it or grasped it this step (step 3).
     pub fn step_to<R: Rng + ?Sized>(&self, p: Parts, action: Action, rng: &mut R) -> (Step, Parts) {
-        let robot = self.robot_target(p.robot, action);
+        let robot = self.grid().robot_target(p.robot, action);
         match self.robot_half(p, action) {
             Ok(moved) => {
                 let (next, hit) = self.obstacles_move(moved, rng);
                 let step = if hit { Step::End(Outcome::Collision) } else { Step::Continue(next) };
                 (step, next)
             }
-            Err(Outcome::Success) => (Step::End(Outcome::Success), Parts { robot, ball: self.held(), ..p }),
+            Err(Outcome::Success) => (Step::End(Outcome::Success), Parts { robot, ball: self.grid().held(), ..p }),
             Err(outcome) => (Step::End(outcome), Parts { robot, ..p }),
         }
     }
@@ -267,7 +267,7 @@ mod tests {
             let (same, end) = house.step_to(p, a, &mut by_step_to);
             assert_eq!(same, step, "{p:?} {a}");
             assert!(by_step == by_step_to, "the generators differ after {p:?} {a}");
-            let moved = u32::from(house.robot_moves[p.robot as usize][a as usize]);
+            let moved = house.grid.robot_target(p.robot, a);
             match step {
                 Step::Continue(next) => assert_eq!(end, next),
                 Step::End(outcome) => {
@@ -276,7 +276,7 @@ mod tests {
                     assert_eq!(house.parts_of(house.index(end)), end, "every end situation is encodable");
                     assert_eq!((end.robot, end.human), (moved, p.human));
                     match outcome {
-                        Outcome::Success => assert_eq!((end.obstacle, end.ball), (p.obstacle, house.held())),
+                        Outcome::Success => assert_eq!((end.obstacle, end.ball), (p.obstacle, house.grid().held())),
                         Outcome::EmptyHanded => assert_eq!((end.obstacle, end.ball), (p.obstacle, p.ball)),
                         Outcome::Collision => assert_eq!(end.obstacle, u64::from(end.robot)),
                     }

@@ -229,15 +229,15 @@ impl House {
     /// and the obstacles at `cells` (where they are at that moment).
     #[inline]
     pub(crate) fn turn(&self, human: u32, from: u32, cells: &[u32]) -> Turn {
-        let moves = &self.obstacle_moves[human as usize * self.free_cells.len() + from as usize];
+        let moves = &self.obstacle_moves[human as usize * self.grid.free_cells().len() + from as usize];
         let (mut open, mut to) = (0u8, [0u32; 4]);
         // SPEC §11: no other body overlaps its body at `t` (one-cell bodies: no other
         // obstacle is on the cell).
         let apart = |t: u32| {
-            if self.body.reach == 0 {
+            if self.body.reach() == 0 {
                 !cells.contains(&t)
             } else {
-                cells.iter().all(|&c| c == from || !self.bodies_overlap(c, t))
+                cells.iter().all(|&c| c == from || !self.body().overlap(c, t))
             }
         };
         for (&t, &d) in moves.to[..usize::from(moves.len)].iter().zip(&moves.dir) {
@@ -253,7 +253,7 @@ impl House {
     /// The start of step 5: the first obstacle of the first of the house's rounds.
     #[inline]
     fn first_round(&self) -> Round {
-        Round::first(self.body.pace)
+        Round::first(self.body.pace())
     }
 
     /// The obstacles' turns of step 5 from `cells` (their free cells in reading order,
@@ -337,7 +337,7 @@ impl House {
         turn: &mut impl FnMut(usize, u32, &Turn, Course, S) -> Follow<S>,
         end: &mut impl FnMut(&[u32], &[Course], &[u32], S),
     ) {
-        let k = self.obstacles as usize;
+        let k = self.sets.count() as usize;
         let (start, start_courses) = (*cells, *courses);
         // Cells moved to before the last round are where a body passed (SPEC §11).
         let logs = round.number < round.last;
@@ -409,7 +409,7 @@ impl House {
     #[inline(always)]
     pub(crate) fn cells_of_set(&self, set: u64) -> [u32; 4] {
         let mut cells = [0u32; 4];
-        for (c, &f) in cells.iter_mut().zip(self.set_cells(set).iter()) {
+        for (c, &f) in cells.iter_mut().zip(self.sets().set_cells(set).iter()) {
             *c = u32::from(f);
         }
         cells
@@ -487,7 +487,7 @@ impl House {
             passes.clear();
         }
         let mut cells = self.cells_of_set(set);
-        let mut courses = self.courses_of(set);
+        let mut courses = self.sets().courses_of(set);
         self.paced_turns(
             human,
             &mut cells,
@@ -495,7 +495,7 @@ impl House {
             1.0,
             &mut |_, from, turn, course, mass| follow(from, turn, course, mass),
             &mut |cells, courses, passed, mass| {
-                let next = self.config_rank(cells, courses);
+                let next = self.sets().config_rank(cells, courses);
                 out.push((next, mass));
                 if let Some(passes) = passes.as_deref_mut() {
                     self.record_passes(cells, passed, next, mass, passes);
@@ -520,10 +520,10 @@ impl House {
     fn record_passes(&self, cells: &[u32], passed: &[u32], next: u64, mass: f64, passes: &mut Vec<Pass>) {
         let first = passes.len();
         for &p in passed {
-            for &cell in self.body_of(p) {
+            for &cell in self.body().of(p) {
                 let c = u32::from(cell);
                 let listed = passes[first..].iter().any(|q| q.cell == cell);
-                if !listed && !cells.iter().any(|&f| self.covers(f, c)) {
+                if !listed && !cells.iter().any(|&f| self.body().covers(f, c)) {
                     passes.push(Pass { next, cell, share: mass });
                 }
             }
@@ -558,7 +558,7 @@ impl House {
             walk.split(turn.open, mass, &mut shares);
             Follow::Each(shares.map(|share| (share > 0.0).then_some(share)))
         };
-        if self.per_set == 1 {
+        if self.sets.per_set() == 1 {
             out.clear();
             let mut cells = self.cells_of_set(set);
             let mut add = |rank: u64, mass| match out.iter_mut().find(|(r, _)| *r == rank) {
@@ -571,7 +571,7 @@ impl House {
                 1.0,
                 &mut |_, _, turn, mass| split(turn, mass),
                 &mut |cells, mass| {
-                    add(self.set_rank(cells), mass);
+                    add(self.sets().set_rank(cells), mass);
                 },
             );
         } else {
@@ -596,12 +596,12 @@ impl House {
         rng: &mut R,
     ) -> (u64, bool) {
         let mut next = (set, false);
-        let hit = |passed: &[u32]| passed.iter().any(|&p| self.covers(p, robot));
+        let hit = |passed: &[u32]| passed.iter().any(|&p| self.body().covers(p, robot));
         if let HouseWalk::Random(walk) = &self.walk
-            && self.obstacles == 1
-            && self.body.pace == 1
+            && self.sets.count() == 1
+            && self.body.pace() == 1
         {
-            let moves = &self.obstacle_moves[human as usize * self.free_cells.len() + set as usize];
+            let moves = &self.obstacle_moves[human as usize * self.grid.free_cells().len() + set as usize];
             return match walk.sample(moves.open, u32::from(moves.len), rng) {
                 None => (set, false),
                 Some(j) => (u64::from(moves.to[j & 3]), false),
@@ -615,18 +615,18 @@ impl House {
                 &mut NoCourses,
                 (),
                 &mut |_, _, turn, _, ()| walk.sample_turn(turn, rng),
-                &mut |cells, _, passed, ()| next = (self.set_rank(cells), hit(passed)),
+                &mut |cells, _, passed, ()| next = (self.sets().set_rank(cells), hit(passed)),
             );
             return next;
         }
-        let mut courses = self.courses_of(set);
+        let mut courses = self.sets().courses_of(set);
         self.paced_turns(
             human,
             &mut cells,
             &mut courses,
             (),
             &mut |_, from, turn, course, ()| self.walk.follow_sampled(human, from, turn, course, rng),
-            &mut |cells, courses, passed, ()| next = (self.config_rank(cells, courses), hit(passed)),
+            &mut |cells, courses, passed, ()| next = (self.sets().config_rank(cells, courses), hit(passed)),
         );
         next
     }
@@ -710,7 +710,7 @@ mod tests {
         let walk = house.walk();
         let draws = 10_000u32;
         let mut rng = episode_rng(12, 0);
-        let free = house.free_cells().len() as u32;
+        let free = house.grid().free_cells().len() as u32;
         let human = free / 2;
         for from in (0..free).filter(|&c| c != human).step_by(3) {
             let seen = house.turn(human, from, &[from]);
@@ -799,7 +799,7 @@ mod tests {
         .unwrap();
         let HouseWalk::Goal(walk) = goal.walk() else { unreachable!() };
         let mut want = [0.0; 5];
-        for from in 0..goal.free_cells().len() as u32 {
+        for from in 0..goal.grid().free_cells().len() as u32 {
             let turn = goal.turn(0, from, &[from]);
             walk.split(&turn, 1, 1.0, &mut out);
             RandomWalk::new(0.1).split(turn.open, 1.0, &mut want);
@@ -815,11 +815,11 @@ mod tests {
         let mut law = Vec::new();
         // From {0, 1}: the first (at 0) has no open side (1 is the other's) and stays;
         // the second (at 1) sees 0 taken and goes to 2. Then {0, 2} for sure.
-        house.obstacle_law(human, house.set_rank(&[0, 1]), &mut law);
-        assert_eq!(law, vec![(house.set_rank(&[0, 2]), 1.0)]);
+        house.obstacle_law(human, house.sets().set_rank(&[0, 1]), &mut law);
+        assert_eq!(law, vec![(house.sets().set_rank(&[0, 2]), 1.0)]);
         // From {1, 2}: the first (at 1) sees 2 taken and goes to 0; the second (at 2)
         // then sees 1 free (3 is the human's) and goes there. Then {0, 1} for sure.
-        house.obstacle_law(human, house.set_rank(&[1, 2]), &mut law);
-        assert_eq!(law, vec![(house.set_rank(&[0, 1]), 1.0)]);
+        house.obstacle_law(human, house.sets().set_rank(&[1, 2]), &mut law);
+        assert_eq!(law, vec![(house.sets().set_rank(&[0, 1]), 1.0)]);
     }
 }

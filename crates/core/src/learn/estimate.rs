@@ -259,7 +259,7 @@ impl Estimate {
         self.resolved = ResolvedOnce::default();
         if house.walk().has_headings() && self.headed.is_none() {
             self.headed = Some(Box::new([[[0.0; 5]; 5]; PICTURES]));
-            self.celled = Some(vec![[0.0; 5]; house.free_cells().len() * PICTURES * HEADINGS]);
+            self.celled = Some(vec![[0.0; 5]; house.grid().free_cells().len() * PICTURES * HEADINGS]);
         }
         if turns == 0 {
             return Ok(0);
@@ -537,16 +537,16 @@ fn turns_of(house: &House, before: Parts, after: Parts) -> Result<u32, Unexplain
     if before.human != after.human {
         return Err(Unexplained("the human moved".into()));
     }
-    let robot = house.free_cells()[before.robot as usize];
-    let robot_after = house.free_cells()[after.robot as usize];
+    let robot = house.grid().free_cells()[before.robot as usize];
+    let robot_after = house.grid().free_cells()[after.robot as usize];
     if robot.manhattan(robot_after) > 1 {
         return Err(Unexplained(format!("the robot jumped from {robot} to {robot_after}")));
     }
-    let held_before = before.ball == house.held();
-    if held_before && after.ball != house.held() {
+    let held_before = before.ball == house.grid().held();
+    if held_before && after.ball != house.grid().held() {
         return Err(Unexplained("the held ball was put down".into()));
     }
-    if !held_before && after.ball != before.ball && after.ball != house.held() {
+    if !held_before && after.ball != before.ball && after.ball != house.grid().held() {
         return Err(Unexplained("the ball moved without being held".into()));
     }
     // The step ended at SPEC §3 step 4 (the human reached) or step 2 (the robot
@@ -561,8 +561,12 @@ fn turns_of(house: &House, before: Parts, after: Parts) -> Result<u32, Unexplain
     readings_each(house, before, after, &mut |_| found = true);
     if !found {
         let show = |set: u64| {
-            let cells: Vec<String> =
-                house.set_cells(set).iter().map(|&c| house.free_cells()[usize::from(c)].to_string()).collect();
+            let cells: Vec<String> = house
+                .sets()
+                .set_cells(set)
+                .iter()
+                .map(|&c| house.grid().free_cells()[usize::from(c)].to_string())
+                .collect();
             cells.join(" ")
         };
         return Err(Unexplained(format!(
@@ -586,7 +590,7 @@ pub fn seen_headings(house: &House, before: Parts, after: Parts) -> Option<Parts
     }
     let k = house.obstacle_count() as usize;
     let mut cells = house.cells_of_set(before.obstacle);
-    let mut courses = house.courses_of(before.obstacle);
+    let mut courses = house.sets().courses_of(before.obstacle);
     let target = house.cells_of_set(after.obstacle);
     let target = &target[..k];
     let mut seen: Option<u64> = None;
@@ -610,7 +614,7 @@ pub fn seen_headings(house: &House, before: Parts, after: Parts) -> Option<Parts
         },
         &mut |cells, courses, ()| {
             // Each obstacle ends on a cell of `after`, no two on one: `after`'s set.
-            let rank = house.config_rank(cells, courses);
+            let rank = house.sets().config_rank(cells, courses);
             match seen {
                 None => seen = Some(rank),
                 Some(r) if r != rank => ambiguous = true,
@@ -636,7 +640,7 @@ fn readings_each(house: &House, before: Parts, after: Parts, each: &mut EachRead
     let mut cells = house.cells_of_set(before.obstacle);
     let target = house.cells_of_set(after.obstacle);
     let target = &target[..k];
-    let courses = house.courses_of(before.obstacle);
+    let courses = house.sets().courses_of(before.obstacle);
     house.obstacle_turns(
         before.human,
         &mut cells,

@@ -352,7 +352,7 @@ impl Checker<'_> {
     fn parts_of(&self, raw: &RawFrame) -> std::result::Result<Parts, String> {
         let house = self.house;
         let cell = |what: &str, xy: &[i64]| match *xy {
-            [x, y] => house.cell_at(what, x, y).map_err(|e| e.to_string()),
+            [x, y] => house.grid().cell_at(what, x, y).map_err(|e| e.to_string()),
             _ => Err(format!("not a frame: {what}: a cell is two integers `[x, y]`, not {} numbers", xy.len())),
         };
         let k = house.obstacle_count();
@@ -476,21 +476,21 @@ fn check_seen(s: &Situation) -> std::result::Result<(), String> {
 /// bumping, and holds the ball afterwards exactly when it held it or now grasps it.
 fn check_step(house: &House, before: Parts, after: Parts) -> std::result::Result<(), String> {
     explain_step(house, before, after).map_err(|e| e.0)?;
-    let cells = house.free_cells();
+    let cells = house.grid().free_cells();
     let to = cells[after.robot as usize];
-    if !house.robot_moves[before.robot as usize].contains(&(after.robot as u16)) {
+    if !house.grid.robot_moves(before.robot).contains(&(after.robot as u16)) {
         return Err(format!(
             "the robot stayed at {to}, where every move leads to another free cell (nothing to bump into)"
         ));
     }
-    if before.ball == house.held() {
+    if before.ball == house.grid().held() {
         return Ok(());
     }
-    let ball = house.ball_cells()[before.ball as usize];
+    let ball = house.grid().ball_cells()[before.ball as usize];
     // A robot that walks into an obstacle (step 2) stops before it could grasp (step 3).
     let walked_in = house.set_has(before.obstacle, after.robot);
     let grasps = !walked_in && to.manhattan(ball) <= 1;
-    let holds = after.ball == house.held();
+    let holds = after.ball == house.grid().held();
     match (grasps, holds) {
         (true, false) => {
             Err(format!("the robot at {to} is within one cell of the ball at {ball} and did not grasp it"))
@@ -740,7 +740,11 @@ mod tests {
             .into_iter()
             .map(|(dx, dy)| (x0 + dx, y0 + dy))
             .find(|&(x, y)| {
-                x >= 0 && y >= 0 && house.is_free(Cell::new(x as u32, y as u32)) && (x, y) != robot && (x, y) != human
+                x >= 0
+                    && y >= 0
+                    && house.grid().is_free(Cell::new(x as u32, y as u32))
+                    && (x, y) != robot
+                    && (x, y) != human
             })
             .unwrap();
         lines[1]["obstacles"] = serde_json::json!([[far.0, far.1]]);

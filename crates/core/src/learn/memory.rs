@@ -79,7 +79,7 @@ pub fn default_eval_episodes(house: &House, on_demand: bool) -> u64 {
     let units = phase_units(house);
     let slices = house.slice_count().max(1) as f64;
     // The held phases come first: one a human.
-    let phases = EVAL_PLAN_UNITS / units.max(1.0) - house.free_cells().len() as f64;
+    let phases = EVAL_PLAN_UNITS / units.max(1.0) - house.grid().free_cells().len() as f64;
     if phases >= slices {
         return EVAL_EPISODES_MOST;
     }
@@ -96,7 +96,7 @@ pub fn default_eval_episodes(house: &House, on_demand: bool) -> u64 {
 pub fn eval_planning(house: &House, episodes: u64, runs: u32, threads: usize) -> (u64, f64) {
     let slices = house.slice_count().max(1) as f64;
     let met = slices * (1.0 - (-(episodes as f64) / slices).exp());
-    let free = house.free_cells().len().max(1) as f64;
+    let free = house.grid().free_cells().len().max(1) as f64;
     let held = free * (1.0 - (-(episodes as f64) / free).exp());
     let phases = (met + held) * f64::from(runs);
     let fit = cache_budget(default_max_memory()) / crate::SlicePolicy::slice_bytes(house).max(1);

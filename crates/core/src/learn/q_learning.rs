@@ -170,7 +170,7 @@ impl Run {
     ) {
         let call = self.begin();
         let target = self.episodes + episodes;
-        let humans = house.free_cells().len();
+        let humans = house.grid().free_cells().len();
         // The table is over the index of the house's policy (SPEC §10: on a goal house,
         // its states without the destinations), chosen once: each step indexes through
         // the view, or through the house's own index where the view is the identity.
@@ -611,7 +611,7 @@ mod tests {
         let mut q = QTable::new(house.state_count());
         q.row_mut(7)[2] = 0.4;
         q.row_mut(9)[1] = 0.8;
-        let part = house.state_count() / house.free_cells().len();
+        let part = house.state_count() / house.grid().free_cells().len();
         {
             let mut play = Play::new(&house, &config, q.parts_mut(part).remove(0), 0, OwnIndex);
             let target = config.gamma * max4(play.row(7));
@@ -628,7 +628,7 @@ mod tests {
     /// the parallel per-human play must equal bit for bit.
     fn sequential(house: &House, config: &TrainConfig, seed: u64, episodes: u64) -> QTable {
         let mut q = QTable::new(house.state_count());
-        let mut parts = q.parts_mut(house.state_count() / house.free_cells().len());
+        let mut parts = q.parts_mut(house.state_count() / house.grid().free_cells().len());
         for e in 0..episodes {
             let start = start_of(house, config, seed, e);
             let p = &mut parts[start.human as usize];

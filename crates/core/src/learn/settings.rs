@@ -310,10 +310,10 @@ impl TrainConfig {
             return bad(format!("gamma `{}` must be in [0, 1]", self.gamma));
         }
         self.learner.learner().check(self)?;
-        if self.learner == LearnerKind::Model && house.pace() > 1 {
+        if self.learner == LearnerKind::Model && house.body().pace() > 1 {
             return bad(format!(
                 "learner `model` counts one move of the obstacles' walk a step, and this house's obstacles make {} (SPEC §11 `pace`), which its counts do not model: train with `--learner q`, or plan on the house's own law with `househelper solve` or `plan`",
-                house.pace()
+                house.body().pace()
             ));
         }
         // SPEC §10: every learner's table, whole or by slices, is over the index of the

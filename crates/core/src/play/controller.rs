@@ -250,21 +250,21 @@ impl<R: Rng + ?Sized> Agent<R> for Player<'_, '_> {
 ///
 /// With bodies (SPEC §11) the cells blocked are those the bodies cover there.
 pub(crate) fn replan(house: &House, p: Parts) -> Action {
-    let free = house.free_cells().len();
+    let free = house.grid().free_cells().len();
     // Every obstacle's cell and every cell each could move to next: at most 4 x 5, or
     // with bodies the cells they cover there.
     let mut cells = Vec::with_capacity(20);
-    for &o in &house.set_cells(p.obstacle) {
+    for &o in &house.sets().set_cells(p.obstacle) {
         let moves = &house.obstacle_moves[p.human as usize * free + usize::from(o)];
         for at in std::iter::once(o).chain(moves.to[..moves.len as usize].iter().copied()) {
-            cells.extend(house.body_of(u32::from(at)).iter().map(|&c| u32::from(c)));
+            cells.extend(house.body().of(u32::from(at)).iter().map(|&c| u32::from(c)));
         }
     }
     let blocked = &cells[..];
     if let Some((a, _)) = house.first_move(p, blocked) {
         return a;
     }
-    let targets = house.robot_moves[p.robot as usize];
+    let targets = *house.grid.robot_moves(p.robot);
     let stay = Action::ALL.into_iter().find(|&a| u32::from(targets[a as usize]) == p.robot);
     let safe_step = Action::ALL.into_iter().find(|&a| {
         let to = usize::from(targets[a as usize]);

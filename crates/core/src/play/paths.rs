@@ -51,7 +51,7 @@ impl House {
     /// returns its length and first action.
     fn search(&self, p: Parts, blocked: &[u32], path: Option<&mut Vec<Action>>) -> Option<(u32, Action)> {
         SCRATCH.with_borrow_mut(|(parent, queue, is_blocked)| {
-            is_blocked.resize(self.free_cells().len(), false);
+            is_blocked.resize(self.grid().free_cells().len(), false);
             for &b in blocked {
                 is_blocked[b as usize] = true;
             }
@@ -71,9 +71,9 @@ impl House {
         parent: &mut Vec<(u32, u8)>,
         queue: &mut Vec<u32>,
     ) -> Option<(u32, Action)> {
-        let free = self.free_cells().len();
-        let held = self.held();
-        let holds_at = &self.holding[p.ball as usize * free..][..free];
+        let free = self.grid().free_cells().len();
+        let held = self.grid().held();
+        let holds_at = self.grid.holds_at(p.ball);
         let human = p.human as usize;
         // Per node: the node it was reached from and the action taken.
         parent.clear();
@@ -88,7 +88,7 @@ impl House {
             head += 1;
             let node = node as usize;
             let (cell, holding) = (node / 2, node % 2 == 1);
-            for (a, &to) in self.robot_moves[cell].iter().enumerate() {
+            for (a, &to) in self.grid.robot_moves(cell as u32).iter().enumerate() {
                 let to = usize::from(to);
                 if blocked[to] {
                     continue;
@@ -137,15 +137,15 @@ impl House {
     /// ball there (the way to the ball, and back to a human as far). One breadth-first
     /// search a ball cell, from its grasping cells.
     pub fn longest_fetch(&self) -> u32 {
-        let free = self.free_cells().len();
+        let free = self.grid().free_cells().len();
         let mut dist = vec![u32::MAX; free];
         let mut queue = Vec::with_capacity(free);
         let mut longest = 0;
-        for ball in 0..self.ball_cells().len() {
+        for ball in 0..self.grid().ball_cells().len() {
             dist.fill(u32::MAX);
             queue.clear();
             for (cell, d) in dist.iter_mut().enumerate() {
-                if self.holding[ball * free + cell] {
+                if self.grid.holds_at(ball as u32)[cell] {
                     *d = 0;
                     queue.push(cell as u32);
                 }
@@ -155,7 +155,7 @@ impl House {
                 let at = queue[head];
                 head += 1;
                 for a in Action::ALL {
-                    let to = self.robot_target(at, a) as usize;
+                    let to = self.grid().robot_target(at, a) as usize;
                     if dist[to] == u32::MAX {
                         dist[to] = dist[at as usize] + 1;
                         queue.push(to as u32);
@@ -228,7 +228,7 @@ mod tests {
             let r = house.robot_half(p, a);
             match r {
                 Ok(next) => {
-                    if next.ball == house.held() && holding_at.is_none() {
+                    if next.ball == house.grid().held() && holding_at.is_none() {
                         holding_at = Some(i);
                     }
                     p = next;
@@ -282,7 +282,7 @@ mod tests {
         };
         let p = house.parts(&s).unwrap();
         assert_eq!(house.shortest_path(p, &[]).unwrap(), vec![Action::Left, Action::Left, Action::Left]);
-        let blocked = [house.free_index((2, 0).into()).unwrap()];
+        let blocked = [house.grid().free_index((2, 0).into()).unwrap()];
         assert_eq!(house.shortest_path(p, &blocked), None);
         // Stepping onto the ball's cell grasps it (distance 0), then the human is next.
         let s = Situation {

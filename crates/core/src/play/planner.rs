@@ -93,7 +93,7 @@ impl PlannerSettings {
         if let Some(s) = self.samples {
             return Outcomes::Sampled(s);
         }
-        let moves = house.obstacle_count() * house.pace();
+        let moves = house.obstacle_count() * house.body().pace();
         if 5u64.checked_pow(moves).is_some_and(|b| b <= EXACT_BRANCHING) {
             Outcomes::Exact
         } else {
@@ -211,7 +211,7 @@ impl Planner {
     /// The decision in situation `p` with `steps_left` steps to go, and what it cost.
     pub fn decide(&self, house: &House, p: Parts, steps_left: u32) -> Decision {
         DISTANCES.with_borrow_mut(|cache| {
-            let key = (house.id, p.human, if p.ball == house.held() { u32::MAX } else { p.ball });
+            let key = (house.sets.id(), p.human, if p.ball == house.grid().held() { u32::MAX } else { p.ball });
             if cache.0 != Some(key) {
                 success_distances(house, p, &mut cache.1);
                 cache.0 = Some(key);
@@ -285,12 +285,12 @@ const FAR: u16 = u16::MAX;
 /// the ball grasps it, entering the human's cell ends the episode), [`FAR`] where there
 /// is none. One breadth-first search backwards from the human.
 fn success_distances(house: &House, p: Parts, out: &mut Vec<u16>) {
-    let free = house.free_cells().len();
+    let free = house.grid().free_cells().len();
     let nodes = free * 2;
     let human = p.human as usize;
     // With the ball held its row is all true; `p.ball` names the ball's cell otherwise.
-    let ball = if p.ball == house.held() { house.held() } else { p.ball };
-    let holds = |cell: usize, holding: bool| holding || house.holding[ball as usize * free + cell];
+    let ball = if p.ball == house.grid().held() { house.grid().held() } else { p.ball };
+    let holds = |cell: usize, holding: bool| holding || house.grid.holds_at(ball)[cell];
     out.clear();
     out.resize(nodes, FAR);
     // Predecessors in compressed rows: for each node, the nodes one move leads from.
@@ -303,7 +303,7 @@ fn success_distances(house: &House, p: Parts, out: &mut Vec<u16>) {
             continue;
         }
         for a in Action::ALL {
-            let to = house.robot_target(robot as u32, a) as usize;
+            let to = house.grid().robot_target(robot as u32, a) as usize;
             let held = holds(to, holding);
             if to == human {
                 if held && *steps == FAR {
@@ -389,18 +389,18 @@ impl Search<'_> {
     /// `pace` moves from the robot's (a leaf there is searched one step further).
     fn near(&self, p: Parts) -> bool {
         let house = self.house;
-        let (reach, pace) = (i64::from(house.body.reach), i64::from(house.body.pace));
-        let robot = house.free_cells()[p.robot as usize];
+        let (reach, pace) = (i64::from(house.body.reach()), i64::from(house.body.pace()));
+        let robot = house.grid().free_cells()[p.robot as usize];
         let gap = |a: u32, b: u32| ((i64::from(a) - i64::from(b)).abs() - reach).max(0);
-        house.set_cells(p.obstacle).iter().any(|&o| {
-            let at = house.free_cells()[usize::from(o)];
+        house.sets().set_cells(p.obstacle).iter().any(|&o| {
+            let at = house.grid().free_cells()[usize::from(o)];
             gap(at.x, robot.x) + gap(at.y, robot.y) <= pace
         })
     }
 
     /// A leaf's guess: `discount^d` for the shortest success in `d <= left` steps.
     fn leaf(&self, p: Parts, left: u32) -> f64 {
-        let node = p.robot as usize * 2 + usize::from(p.ball == self.house.held());
+        let node = p.robot as usize * 2 + usize::from(p.ball == self.house.grid().held());
         let d = self.distances[node];
         if d == FAR || u32::from(d) > left {
             return 0.0;
@@ -466,13 +466,13 @@ mod tests {
         let p = house.start_parts().unwrap();
         let mut d = Vec::new();
         success_distances(&house, p, &mut d);
-        for robot in 0..house.free_cells().len() as u32 {
+        for robot in 0..house.grid().free_cells().len() as u32 {
             if robot == p.human {
                 continue;
             }
-            for ball in [p.ball, house.held()] {
+            for ball in [p.ball, house.grid().held()] {
                 let q = Parts { robot, ball, ..p };
-                let node = robot as usize * 2 + usize::from(ball == house.held());
+                let node = robot as usize * 2 + usize::from(ball == house.grid().held());
                 let want = house.shortest_success(q).map_or(FAR, |d| d as u16);
                 assert_eq!(d[node], want, "robot {robot} ball {ball}");
             }

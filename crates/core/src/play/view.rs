@@ -62,7 +62,7 @@ impl PolicyView {
     /// ([`House::chain_for`]).
     pub fn new(sees: Sees, chain: &House) -> Result<PolicyView> {
         let k = chain.obstacle_count();
-        let chain_per_set = u64::from(chain.courses_per_set());
+        let chain_per_set = u64::from(chain.sets().courses_per_set());
         let chain_destinations = u64::from(chain.walk().destination_count().pow(k));
         if sees == Sees::Headings && !chain.walk().has_headings() {
             return Err(Error::HeadingsNotHeld { walk: chain.walk().name() });
@@ -71,15 +71,15 @@ impl PolicyView {
             Sees::Cells => 1,
             Sees::Headings => 5u64.pow(k),
         };
-        let sets = chain.set_count() as u64 / chain_per_set * per_set;
+        let sets = chain.sets().set_count() as u64 / chain_per_set * per_set;
         Ok(PolicyView {
             sees,
             chain_per_set,
             chain_destinations,
             per_set,
             sets,
-            free: chain.free_cells().len() as u32,
-            balls: chain.held() + 1,
+            free: chain.grid().free_cells().len() as u32,
+            balls: chain.grid().held() + 1,
             identity: per_set == chain_per_set,
         })
     }
@@ -140,15 +140,16 @@ impl PolicyView {
 /// follow from these; the walk, `stay`, the start and the furniture's names do not
 /// count.
 pub fn map_difference(policy: &House, other: &House) -> Option<String> {
-    let size = |h: &House| format!("{}x{}", h.width(), h.height());
-    if (policy.width(), policy.height()) != (other.width(), other.height()) {
+    let size = |h: &House| format!("{}x{}", h.grid().width(), h.grid().height());
+    if (policy.grid().width(), policy.grid().height()) != (other.grid().width(), other.grid().height()) {
         return Some(format!("the policy's house is {} and the other {}", size(policy), size(other)));
     }
-    for y in 0..policy.height() {
-        for x in 0..policy.width() {
+    for y in 0..policy.grid().height() {
+        for x in 0..policy.grid().width() {
             let cell = crate::Cell::new(x, y);
-            let what = |h: &House| h.furniture_at(cell).map_or("free".to_owned(), |f| format!("furniture `{f}`"));
-            if policy.is_free(cell) != other.is_free(cell) {
+            let what =
+                |h: &House| h.grid().furniture_at(cell).map_or("free".to_owned(), |f| format!("furniture `{f}`"));
+            if policy.grid().is_free(cell) != other.grid().is_free(cell) {
                 return Some(format!(
                     "cell {cell} is {} in the policy's house and {} in the other",
                     what(policy),

@@ -2,7 +2,8 @@
 //! covers around its cell, where such a body fits, and the moves of its walk in a step.
 //! With `size = 1` a body is its cell and every test here is the one-cell test.
 
-use crate::{Cell, Error, House, ObstaclesSpec, Result, Situation};
+use crate::world::grid::{Grid, MAX_FREE_CELLS};
+use crate::{Cell, Error, ObstaclesSpec, Result, Situation};
 
 /// Largest body side (SPEC §11).
 pub const MAX_SIZE: u32 = 9;
@@ -12,26 +13,29 @@ pub const MAX_PACE: u32 = 4;
 
 /// The obstacles' body and pace, with the free cells each body covers.
 #[derive(Debug, Clone)]
-pub(crate) struct Body {
+pub struct Body {
     /// Cells a side of a body (odd).
-    pub(crate) size: u32,
+    size: u32,
     /// `(size - 1) / 2`: a body covers the cells within this Chebyshev distance.
-    pub(crate) reach: u32,
+    reach: u32,
     /// Moves of its walk an obstacle makes in one step (rounds of step 5).
-    pub(crate) pace: u32,
+    pace: u32,
     /// Per free cell: whether a body there lies inside the grid on free cells.
     fits: Vec<bool>,
     /// Per free cell `c`, `cells[offsets[c]..offsets[c + 1]]`: the free cells a body at
     /// `c` covers (none where it does not fit), in reading order.
     offsets: Vec<u32>,
     cells: Vec<u16>,
+    /// The free cells' places, for the distances between bodies (none with one-cell
+    /// bodies).
+    at: Vec<Cell>,
 }
 
 impl Body {
     /// One-cell obstacles that move once a step (SPEC §9, §10), before the cells are
     /// indexed.
     pub(crate) fn unit() -> Body {
-        Body { size: 1, reach: 0, pace: 1, fits: Vec::new(), offsets: vec![0], cells: Vec::new() }
+        Body { size: 1, reach: 0, pace: 1, fits: Vec::new(), offsets: vec![0], cells: Vec::new(), at: Vec::new() }
     }
 }
 
@@ -57,91 +61,101 @@ pub(crate) fn check_body(spec: &ObstaclesSpec) -> Result<(u32, u32)> {
     Ok((size as u32, pace as u32))
 }
 
-impl House {
-    /// Builds the bodies' tables for a body of `size` cells a side and `pace` moves a
-    /// step, once the free cells are indexed.
-    pub(crate) fn build_body(&mut self, size: u32, pace: u32) {
+impl Body {
+    /// The bodies of `size` cells a side moving `pace` times a step on the free cells
+    /// of `grid`: where each fits and what it covers.
+    pub(crate) fn new(grid: &Grid, size: u32, pace: u32) -> Body {
         let reach = (size - 1) / 2;
-        let free = self.free_cells.len();
+        let free = grid.free_cells().len();
         let (mut fits, mut offsets, mut cells) = (Vec::with_capacity(free), Vec::with_capacity(free + 1), Vec::new());
         offsets.push(0);
-        for &c in &self.free_cells {
+        for &c in grid.free_cells() {
             let (x0, y0) = (i64::from(c.x) - i64::from(reach), i64::from(c.y) - i64::from(reach));
             let mut covered = Vec::with_capacity((size * size) as usize);
             'square: for y in y0..=y0 + 2 * i64::from(reach) {
                 for x in x0..=x0 + 2 * i64::from(reach) {
-                    let inside = (0..i64::from(self.width)).contains(&x) && (0..i64::from(self.height)).contains(&y);
+                    let inside =
+                        (0..i64::from(grid.width())).contains(&x) && (0..i64::from(grid.height())).contains(&y);
                     let cell = Cell::new(x as u32, y as u32);
-                    if !inside || !self.is_free(cell) {
+                    if !inside || !grid.is_free(cell) {
                         covered.clear();
                         break 'square;
                     }
-                    covered.push(self.free_index[self.grid(cell)] as u16);
+                    covered.push(grid.free_index(cell).expect("a body's cells are free") as u16);
                 }
             }
             fits.push(!covered.is_empty());
             cells.extend_from_slice(&covered);
             offsets.push(cells.len() as u32);
         }
-        self.body = Body { size, reach, pace, fits, offsets, cells };
+        let at = if reach == 0 { Vec::new() } else { grid.free_cells().to_vec() };
+        Body { size, reach, pace, fits, offsets, cells, at }
     }
 
     /// SPEC §11: cells a side of an obstacle's body (1 without the key).
-    pub fn body_size(&self) -> u32 {
-        self.body.size
+    pub fn size(&self) -> u32 {
+        self.size
     }
 
     /// SPEC §11: moves of its walk an obstacle makes in one step (1 without the key).
     pub fn pace(&self) -> u32 {
-        self.body.pace
+        self.pace
+    }
+
+    /// `(size - 1) / 2`: a body covers the cells within this Chebyshev distance of its
+    /// cell (0 for one-cell bodies).
+    #[inline]
+    pub(crate) fn reach(&self) -> u32 {
+        self.reach
     }
 
     /// SPEC §11 in words when the obstacles have a body or a pace (`3 x 3 cells, 2 moves
     /// a step`), else `None`.
-    pub fn body_summary(&self) -> Option<String> {
-        let (size, pace) = (self.body.size, self.body.pace);
+    pub fn summary(&self) -> Option<String> {
+        let (size, pace) = (self.size, self.pace);
         let moves = if pace == 1 { "1 move".to_owned() } else { format!("{pace} moves") };
         (size != 1 || pace != 1).then(|| format!("{size} x {size} cells, {moves} a step"))
     }
 
     /// Whether a body at free cell `c` lies inside the grid on free cells.
     #[inline]
-    pub(crate) fn body_fits(&self, c: u32) -> bool {
-        self.body.reach == 0 || self.body.fits[c as usize]
+    pub(crate) fn fits(&self, c: u32) -> bool {
+        self.reach == 0 || self.fits[c as usize]
     }
 
     /// The free cells whose body fits (every free cell with one-cell bodies).
-    pub fn body_cells_count(&self) -> usize {
-        if self.body.reach == 0 { self.free_cells.len() } else { self.body.fits.iter().filter(|&&f| f).count() }
+    pub fn cells_count(&self) -> usize {
+        if self.reach == 0 { self.fits.len() } else { self.fits.iter().filter(|&&f| f).count() }
     }
 
     /// The free cells a body at free cell `c` covers (`c` alone with one-cell bodies;
     /// none where a body does not fit).
     #[inline]
-    pub(crate) fn body_of(&self, c: u32) -> &[u16] {
-        if self.body.reach == 0 {
+    pub(crate) fn of(&self, c: u32) -> &[u16] {
+        if self.reach == 0 {
             return std::slice::from_ref(&IDENTITY[c as usize]);
         }
-        &self.body.cells[self.body.offsets[c as usize] as usize..self.body.offsets[c as usize + 1] as usize]
+        &self.cells[self.offsets[c as usize] as usize..self.offsets[c as usize + 1] as usize]
     }
 
-    /// The Chebyshev distance between free cells `a` and `b`.
+    /// The Chebyshev distance between free cells `a` and `b` (bodies of more than one
+    /// cell).
     #[inline]
-    pub(crate) fn chebyshev(&self, a: u32, b: u32) -> u32 {
-        let (a, b) = (self.free_cells[a as usize], self.free_cells[b as usize]);
+    fn chebyshev(&self, a: u32, b: u32) -> u32 {
+        let (a, b) = (self.at[a as usize], self.at[b as usize]);
         a.x.abs_diff(b.x).max(a.y.abs_diff(b.y))
     }
 
     /// Whether a body at free cell `at` covers free cell `cell`.
     #[inline]
     pub(crate) fn covers(&self, at: u32, cell: u32) -> bool {
-        at == cell || (self.body.reach != 0 && self.chebyshev(at, cell) <= self.body.reach)
+        at == cell || (self.reach != 0 && self.chebyshev(at, cell) <= self.reach)
     }
 
     /// Whether bodies at free cells `a` and `b` (distinct) overlap.
     #[inline]
-    pub(crate) fn bodies_overlap(&self, a: u32, b: u32) -> bool {
-        a == b || (self.body.reach != 0 && self.chebyshev(a, b) <= 2 * self.body.reach)
+    pub(crate) fn overlap(&self, a: u32, b: u32) -> bool {
+        a == b || (self.reach != 0 && self.chebyshev(a, b) <= 2 * self.reach)
     }
 
     /// Whether an obstacle may stand at free cell `to` with the human at free cell
@@ -149,17 +163,17 @@ impl House {
     /// not cover the human); the other obstacles are the turn's to check.
     #[inline]
     pub(crate) fn may_stand(&self, to: u32, human: u32) -> bool {
-        self.body_fits(to) && !self.covers(to, human)
+        self.fits(to) && !self.covers(to, human)
     }
 
-    /// The number of the obstacles' sets of cells (not counting courses) whose bodies
-    /// all fit on free cells and overlap none other (SPEC §11), wherever the human is:
-    /// the `K`-sets of the cells where a body fits with no two bodies overlapping,
-    /// counted by a walk over them in increasing order that carries, as a bit set, the
-    /// cells still apart from every body chosen (the last choice is a count of bits).
-    /// With `stop_at_one`, 1 as soon as one is found.
-    pub(crate) fn standing_sets(&self, stop_at_one: bool) -> u64 {
-        let fits: Vec<u32> = (0..self.free_cells.len() as u32).filter(|&c| self.body_fits(c)).collect();
+    /// The number of the sets of `k` obstacles' cells (not counting courses) whose
+    /// bodies all fit on free cells and overlap none other (SPEC §11), wherever the
+    /// human is: the `k`-sets of the cells where a body fits with no two bodies
+    /// overlapping, counted by a walk over them in increasing order that carries, as a
+    /// bit set, the cells still apart from every body chosen (the last choice is a count
+    /// of bits). With `stop_at_one`, 1 as soon as one is found.
+    pub(crate) fn standing_sets(&self, k: u32, stop_at_one: bool) -> u64 {
+        let fits: Vec<u32> = (0..self.fits.len() as u32).filter(|&c| self.fits(c)).collect();
         let words = fits.len().div_ceil(64);
         // Per fitting cell (by its place in `fits`), the later fitting cells its body
         // does not overlap.
@@ -167,7 +181,7 @@ impl House {
             .map(|i| {
                 let mut bits = vec![0u64; words];
                 for j in i + 1..fits.len() {
-                    if !self.bodies_overlap(fits[i], fits[j]) {
+                    if !self.overlap(fits[i], fits[j]) {
                         bits[j / 64] |= 1 << (j % 64);
                     }
                 }
@@ -197,37 +211,35 @@ impl House {
             }
             total
         }
-        count(&apart, &all, self.obstacles, stop_at_one)
+        count(&apart, &all, k, stop_at_one)
     }
 
     /// Whether the obstacles at free cells `cells` stand where SPEC §11 lets them with
     /// the human at free cell `human`: every body fits, covers not the human, and
     /// overlaps no other.
-    pub(crate) fn bodies_stand(&self, cells: &[u32], human: u32) -> bool {
+    pub(crate) fn stand(&self, cells: &[u32], human: u32) -> bool {
         cells
             .iter()
             .enumerate()
-            .all(|(i, &c)| self.may_stand(c, human) && cells[..i].iter().all(|&other| !self.bodies_overlap(other, c)))
+            .all(|(i, &c)| self.may_stand(c, human) && cells[..i].iter().all(|&other| !self.overlap(other, c)))
     }
-}
 
-impl House {
-    /// SPEC §11's places of a situation whose cells are checked (free, in the grid):
+    /// SPEC §11's places of a situation whose cells are checked (free, in `grid`):
     /// every obstacle's body fits on free cells, covers not the human and overlaps no
     /// other body, and the robot is in no body; at a start (`start`) the ball is in
     /// none either. The error names the cells, prefixed `start: ` at a start.
-    pub(crate) fn check_bodies(&self, s: &Situation, start: bool) -> Result<()> {
-        if self.body.reach == 0 {
+    pub(crate) fn check(&self, grid: &Grid, s: &Situation, start: bool) -> Result<()> {
+        if self.reach == 0 {
             return Ok(());
         }
-        let size = self.body.size;
+        let size = self.size;
         let fail =
             |reason: String| Err(Error::BodyPlace { reason: if start { format!("start: {reason}") } else { reason } });
-        let at = |c: Cell| self.free_index(c).unwrap_or(u32::MAX);
+        let at = |c: Cell| grid.free_index(c).unwrap_or(u32::MAX);
         let cells: Vec<u32> = s.obstacles.cells().iter().map(|&c| at(c)).collect();
         let human = at(s.human);
         for (i, (&c, &cell)) in cells.iter().zip(s.obstacles.cells()).enumerate() {
-            if !self.body_fits(c) {
+            if !self.fits(c) {
                 return fail(format!(
                     "the obstacle at {cell}: a body of {size} x {size} cells there does not lie inside the grid on free cells (SPEC §11)"
                 ));
@@ -235,7 +247,7 @@ impl House {
             if self.covers(c, human) {
                 return fail(format!("the body of the obstacle at {cell} covers the human at {}", s.human));
             }
-            if let Some(j) = (0..i).find(|&j| self.bodies_overlap(cells[j], c)) {
+            if let Some(j) = (0..i).find(|&j| self.overlap(cells[j], c)) {
                 return fail(format!(
                     "the bodies of the obstacles at {} and {cell} overlap ({size} x {size} cells each)",
                     s.obstacles.cells()[j]
@@ -245,7 +257,7 @@ impl House {
                 return fail(format!("the robot at {} is in the body of the obstacle at {cell}", s.robot));
             }
             if let (true, Some(ball)) = (start, s.ball)
-                && self.free_index(ball).is_some_and(|b| self.covers(c, b))
+                && grid.free_index(ball).is_some_and(|b| self.covers(c, b))
             {
                 return fail(format!("the ball at {ball} is in the body of the obstacle at {cell}"));
             }
@@ -255,8 +267,8 @@ impl House {
 }
 
 /// `IDENTITY[i] == i`: a one-cell body's covered cell as a slice element.
-static IDENTITY: [u16; crate::world::house::MAX_FREE_CELLS] = {
-    let mut t = [0u16; crate::world::house::MAX_FREE_CELLS];
+static IDENTITY: [u16; MAX_FREE_CELLS] = {
+    let mut t = [0u16; MAX_FREE_CELLS];
     let mut i = 0;
     while i < t.len() {
         t[i] = i as u16;
@@ -268,7 +280,7 @@ static IDENTITY: [u16; crate::world::house::MAX_FREE_CELLS] = {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{Error, Parts};
+    use crate::{Error, House, Parts};
 
     /// A 7 x 5 room with one obstacle of `size` cells a side and `pace` moves, the
     /// given start (none when empty).
@@ -317,10 +329,10 @@ mod tests {
         let keyed =
             House::from_toml("width = 4\nheight = 3\n[obstacles]\ncount = 2\nwalk = 'heading'\nsize = 1\npace = 1\n")
                 .unwrap();
-        assert_eq!((keyed.body_size(), keyed.pace(), keyed.body_summary()), (1, 1, None));
+        assert_eq!((keyed.body().size(), keyed.body().pace(), keyed.body().summary()), (1, 1, None));
         assert_eq!(keyed.valid_start_count(), plain.valid_start_count());
         let (mut a, mut b) = (Vec::new(), Vec::new());
-        for set in 0..plain.set_count() as u64 {
+        for set in 0..plain.sets().set_count() as u64 {
             plain.obstacle_law(3, set, &mut a);
             keyed.obstacle_law(3, set, &mut b);
             assert_eq!(a, b, "set {set}");
@@ -330,20 +342,20 @@ mod tests {
     #[test]
     fn bodies_cover_their_square_and_the_counts_follow() {
         let house = room(3, 2, "").unwrap();
-        assert_eq!(house.body_summary().as_deref(), Some("3 x 3 cells, 2 moves a step"));
+        assert_eq!(house.body().summary().as_deref(), Some("3 x 3 cells, 2 moves a step"));
         // A 3 x 3 body fits where its cell is one cell from every edge and the box's
         // neighbours are clear: x in 1..=5, y in 1..=3, less (5, 1).
-        assert_eq!(house.body_cells_count(), 14);
-        let at = |x, y| house.free_index(Cell::new(x, y)).unwrap();
+        assert_eq!(house.body().cells_count(), 14);
+        let at = |x, y| house.grid().free_index(Cell::new(x, y)).unwrap();
         let set = |x, y| u64::from(at(x, y));
         assert!(house.set_has(set(2, 2), at(3, 3)) && house.set_has(set(2, 2), at(1, 1)));
         assert!(!house.set_has(set(2, 2), at(4, 2)));
         // Every valid start counted once: the count against a walk over every state.
         let mut valid = 0u64;
-        for human in 0..house.free_cells().len() as u32 {
-            for ball in 0..house.held() {
-                for obstacle in 0..house.set_count() as u64 {
-                    for robot in 0..house.free_cells().len() as u32 {
+        for human in 0..house.grid().free_cells().len() as u32 {
+            for ball in 0..house.grid().held() {
+                for obstacle in 0..house.sets().set_count() as u64 {
+                    for robot in 0..house.grid().free_cells().len() as u32 {
                         valid += u64::from(house.is_valid_start(Parts { robot, obstacle, human, ball }));
                     }
                 }
@@ -351,8 +363,8 @@ mod tests {
         }
         assert!(valid > 0);
         assert_eq!(house.valid_start_count(), valid);
-        let by_slices: u64 = (0..house.free_cells().len() as u32)
-            .flat_map(|h| (0..=house.held()).map(move |b| (h, b)))
+        let by_slices: u64 = (0..house.grid().free_cells().len() as u32)
+            .flat_map(|h| (0..=house.grid().held()).map(move |b| (h, b)))
             .map(|(h, b)| house.slice_start_count(h, b))
             .sum();
         assert_eq!(by_slices, valid);

@@ -6,6 +6,8 @@
 use crate::ObstaclesSpec;
 use crate::dynamics::walks::HouseWalk;
 use crate::world::body::{Body, check_body};
+use crate::world::grid::{Grid, check_cell};
+use crate::world::sets::{Sets, courses_per_set};
 use crate::{Action, Cell};
 use crate::{DEFAULT_LAYOUT_TOML, Layout, MapSpec, StartSpec, Xy};
 use crate::{Error, Obstacles, Parts, Result, Situation};
@@ -13,9 +15,7 @@ use crate::{Error, Obstacles, Parts, Result, Situation};
 /// Largest width or height accepted.
 pub const MAX_SIDE: u32 = 256;
 
-/// Most free cells a house may have: its table of the obstacles' moves holds one entry
-/// for every (human, obstacle) pair of free cells (16 bytes each: 256 MiB at most).
-pub const MAX_FREE_CELLS: usize = 4096;
+pub use crate::world::grid::MAX_FREE_CELLS;
 
 /// Most obstacle sets a house indexes (its table of the sets' cells holds 8 bytes a
 /// set: 32 MiB at most). One phase of a slice holds `sets * free` states.
@@ -43,38 +43,12 @@ pub(crate) struct ObstacleMoves {
 #[derive(Debug, Clone)]
 pub struct House {
     pub(crate) layout: Layout,
-    pub(crate) width: u32,
-    pub(crate) height: u32,
-    /// Per grid cell: index into `layout.furniture`, or `u16::MAX` when free.
-    pub(crate) furniture_at: Vec<u16>,
-    pub(crate) free_cells: Vec<Cell>,
-    /// Per grid cell: free-cell index or `u32::MAX`.
-    pub(crate) free_index: Vec<u32>,
-    pub(crate) ball_cells: Vec<Cell>,
-    /// Per grid cell: ball-cell index or `u32::MAX`.
-    pub(crate) ball_index: Vec<u32>,
-    /// Per free cell and action: the robot's free cell after the move (bumps stay).
-    pub(crate) robot_moves: Vec<[u16; 4]>,
+    /// The cells, their indices and the robot's moves.
+    pub(crate) grid: Grid,
     /// Per `human * free + obstacle`: the obstacle's moves.
     pub(crate) obstacle_moves: Vec<ObstacleMoves>,
-    /// Per `ball * free + robot`: whether the robot holds the ball once at `robot`,
-    /// having held it or now within Manhattan distance 1 of it (the row of
-    /// [`House::held`] is all true), so that grasping is a lookup without a branch.
-    pub(crate) holding: Vec<bool>,
-    /// The obstacles' number `K` (SPEC §9).
-    pub(crate) obstacles: u32,
-    /// Per configuration rank: its set's `K` free cells in increasing order (reading
-    /// order).
-    pub(crate) set_cells: Vec<[u16; 4]>,
-    /// [`House::courses_per_set`], at hand for the hot loop.
-    pub(crate) per_set: u64,
-    /// `binom[n][k]` = C(n, k) for `n <= free`, `k <= 4`: the set ranks.
-    pub(crate) binom: Vec<[u64; 5]>,
-    /// The obstacles' configurations: `C(free, K)` sets times [`House::courses_per_set`].
-    pub(crate) configs: u64,
-    /// A number of this house's own (its clones share it): the key of the last set
-    /// unranked or ranked on a thread, for houses without a table of the sets.
-    pub(crate) id: u64,
+    /// The obstacles' number `K` and the ranks of their configurations (SPEC §9, §10).
+    pub(crate) sets: Sets,
     /// How the obstacles move in their turns (SPEC §9, §10).
     pub(crate) walk: HouseWalk,
     /// The obstacles' bodies and pace (SPEC §11).
@@ -158,50 +132,46 @@ impl House {
             }
         }
 
+        let names = layout.furniture.iter().map(|piece| piece.name.clone()).collect();
         let mut house = House {
             layout,
-            width,
-            height,
-            furniture_at,
-            free_cells: Vec::new(),
-            free_index: vec![u32::MAX; cells],
-            ball_cells: Vec::new(),
-            ball_index: vec![u32::MAX; cells],
-            robot_moves: Vec::new(),
+            grid: Grid::new(width, height, furniture_at, names),
             obstacle_moves: Vec::new(),
-            holding: Vec::new(),
-            obstacles: 1,
-            set_cells: Vec::new(),
-            per_set: 1,
-            binom: Vec::new(),
-            configs: 0,
-            id: crate::world::obstacles::next_house_id(),
+            sets: Sets::new(1, 0, false, 1),
             walk: HouseWalk::default(),
             body: Body::unit(),
             start: None,
             start_fixed: true,
         };
-        house.obstacles = house.check_obstacles()?;
+        let obstacles = house.check_obstacles()?;
         let spec = house.layout.obstacles.clone().unwrap_or_default();
         // The walk's kind and numbers first: its courses count in the index's size.
         house.walk = HouseWalk::from_spec(&spec)?;
         let (size, pace) = check_body(&spec)?;
-        house.per_set = u64::from(house.courses_per_set());
-        house.index_cells()?;
-        house.build_body(size, pace);
+        let heading_radix = if house.walk.has_headings() { 5 } else { 1 };
+        let per_set = courses_per_set(heading_radix, house.walk.destination_count(), obstacles);
+        house.check_cells(obstacles, u64::from(per_set))?;
+        house.body = Body::new(&house.grid, size, pace);
         house.build_tables();
         if house.walk.has_destinations() {
             let destinations = house.check_destinations(&spec)?;
             house.walk = house.walk.with_destinations(&house, destinations);
         }
-        house.build_sets();
-        if house.body.reach != 0 && (house.starts_per_standing_set() == 0 || house.standing_sets(true) == 0) {
-            let size = house.body.size;
+        house.sets = Sets::new(
+            obstacles,
+            house.grid.free_cells().len(),
+            house.walk.has_headings(),
+            house.walk.destination_count(),
+        );
+        if house.body.reach() != 0
+            && (house.starts_per_standing_set() == 0 || house.body.standing_sets(house.sets.count(), true) == 0)
+        {
+            let size = house.body.size();
             return Err(Error::BodyKey {
                 key: format!("[obstacles] size = `{size}`"),
                 reason: format!(
                     "no valid start: {} bodies of {size} x {size} cells do not fit apart on the free cells with a human, a robot and a ball beside them (SPEC §11); a smaller size or fewer obstacles",
-                    house.obstacles
+                    house.sets.count()
                 ),
             });
         }
@@ -225,24 +195,25 @@ impl House {
         let mut cells = Vec::with_capacity(list.len());
         for &xy in list {
             let Xy([x, y]) = xy;
-            let cell = check_cell("destination", x, y, self.width, self.height)?;
-            let Some(free) = self.free_index(cell) else {
-                let furniture = self.furniture_at(cell).unwrap_or_default();
+            let cell = check_cell("destination", x, y, self.grid.width(), self.grid.height())?;
+            let Some(free) = self.grid().free_index(cell) else {
+                let furniture = self.grid().furniture_at(cell).unwrap_or_default();
                 return Err(Error::WalkKey { key: key(xy), reason: format!("is on furniture `{furniture}`") });
             };
             if cells.contains(&free) {
                 return Err(Error::WalkKey { key: key(xy), reason: "is listed twice".to_owned() });
             }
-            if !self.body_fits(free) {
-                let size = self.body.size;
+            if !self.body().fits(free) {
+                let size = self.body.size();
                 return Err(Error::WalkKey {
                     key: key(xy),
                     reason: format!("a body of {size} x {size} cells there does not lie on free cells (SPEC §11)"),
                 });
             }
             let distances = self.distances_from(free);
-            if let Some(far) = (0..distances.len()).position(|c| distances[c] == u32::MAX && self.body_fits(c as u32)) {
-                let from = self.free_cells[far];
+            if let Some(far) = (0..distances.len()).position(|c| distances[c] == u32::MAX && self.body().fits(c as u32))
+            {
+                let from = self.grid.free_cells()[far];
                 return Err(Error::WalkKey {
                     key: key(xy),
                     reason: format!("cannot be reached from free cell {from} (furniture walls it off)"),
@@ -258,13 +229,13 @@ impl House {
     /// bodies (SPEC §11) the path goes over the cells where a body fits (`u32::MAX` from
     /// the others).
     pub(crate) fn distances_from(&self, to: u32) -> Vec<u32> {
-        let mut distance = vec![u32::MAX; self.free_cells.len()];
+        let mut distance = vec![u32::MAX; self.grid.free_cells().len()];
         let mut queue = std::collections::VecDeque::from([to]);
         distance[to as usize] = 0;
         while let Some(c) = queue.pop_front() {
-            for &n in &self.robot_moves[c as usize] {
+            for &n in self.grid.robot_moves(c) {
                 let n = u32::from(n);
-                if distance[n as usize] == u32::MAX && self.body_fits(n) {
+                if distance[n as usize] == u32::MAX && self.body().fits(n) {
                     distance[n as usize] = distance[c as usize] + 1;
                     queue.push_back(n);
                 }
@@ -298,31 +269,13 @@ impl House {
         Ok(count as u32)
     }
 
-    fn index_cells(&mut self) -> Result<()> {
-        for y in 0..self.height {
-            for x in 0..self.width {
-                let cell = Cell::new(x, y);
-                if self.is_free(cell) {
-                    let g = self.grid(cell);
-                    self.free_index[g] = self.free_cells.len() as u32;
-                    self.free_cells.push(cell);
-                }
-            }
-        }
-        for y in 0..self.height {
-            for x in 0..self.width {
-                let cell = Cell::new(x, y);
-                if self.is_free(cell) || self.neighbours(cell).any(|n| self.is_free(n)) {
-                    let g = self.grid(cell);
-                    self.ball_index[g] = self.ball_cells.len() as u32;
-                    self.ball_cells.push(cell);
-                }
-            }
-        }
-        let (free, ball) = (self.free_cells.len(), self.ball_cells.len());
+    /// The house's cells against its obstacles: enough for a start, not too many for
+    /// the tables and the ranks.
+    fn check_cells(&self, obstacles: u32, per_set: u64) -> Result<()> {
+        let (free, ball) = (self.grid.free_cells().len(), self.grid.ball_cells().len());
         // Every free cell is a ball cell, so a start exists iff there are K + 2 free
         // cells and one more ball cell.
-        let needed = self.obstacles as usize + 2;
+        let needed = obstacles as usize + 2;
         if free < needed || ball < needed + 1 {
             return Err(Error::TooFewCells { free, ball, needed });
         }
@@ -331,35 +284,24 @@ impl House {
         }
         // Past MAX_SETS the house loads without a table of its sets, whose ranks stay
         // below 2^63 (4 obstacles of the goal walk on 4,096 cells would not).
-        let sets = (0..u64::from(self.obstacles))
-            .fold(1u128, |c, i| c * (free as u128 - u128::from(i)) / u128::from(i + 1))
-            * u128::from(self.per_set);
+        let sets = (0..u64::from(obstacles)).fold(1u128, |c, i| c * (free as u128 - u128::from(i)) / u128::from(i + 1))
+            * u128::from(per_set);
         if sets > u128::from(MAX_CONFIGS) {
-            return Err(Error::TooManySets { obstacles: self.obstacles, free, sets, max: MAX_CONFIGS });
+            return Err(Error::TooManySets { obstacles, free, sets, max: MAX_CONFIGS });
         }
         Ok(())
     }
 
     fn build_tables(&mut self) {
-        let free = self.free_cells.len();
-        self.robot_moves = self
-            .free_cells
-            .iter()
-            .map(|&c| {
-                Action::ALL.map(|a| {
-                    let target = self.offset(c, a).filter(|&t| self.is_free(t)).unwrap_or(c);
-                    self.free_index[self.grid(target)] as u16
-                })
-            })
-            .collect();
+        let free = self.grid.free_cells().len();
         self.obstacle_moves = vec![ObstacleMoves::default(); free * free];
         for h in 0..free {
             for o in 0..free {
                 let mut moves = ObstacleMoves { len: 0, open: 0, to: [o as u16; 4], dir: [0; 4] };
                 for a in Action::ALL {
-                    if let Some(t) = self.offset(self.free_cells[o], a) {
-                        let idx = self.free_index[self.grid(t)];
-                        if idx != u32::MAX && self.may_stand(idx, h as u32) {
+                    if let Some(t) = self.grid().offset(self.grid.free_cells()[o], a) {
+                        let idx = self.grid.free_index(t).unwrap_or(u32::MAX);
+                        if idx != u32::MAX && self.body().may_stand(idx, h as u32) {
                             moves.to[moves.len as usize] = idx as u16;
                             moves.dir[moves.len as usize] = a as u8;
                             moves.open |= 1 << a as u8;
@@ -370,17 +312,10 @@ impl House {
                 self.obstacle_moves[h * free + o] = moves;
             }
         }
-        self.holding = Vec::with_capacity((self.ball_cells.len() + 1) * free);
-        for &b in &self.ball_cells {
-            for &r in &self.free_cells {
-                self.holding.push(b.manhattan(r) <= 1);
-            }
-        }
-        self.holding.extend(std::iter::repeat_n(true, free));
     }
 
     fn check_start(&mut self, spec: &StartSpec) -> Result<Parts> {
-        let at = |what: &str, Xy([x, y]): Xy| check_cell(what, x, y, self.width, self.height);
+        let at = |what: &str, Xy([x, y]): Xy| check_cell(what, x, y, self.grid.width(), self.grid.height());
         let cells = spec.obstacle_cells().into_iter().map(|xy| at("obstacle", xy)).collect::<Result<Vec<Cell>>>()?;
         for (i, &c) in cells.iter().enumerate() {
             if cells[..i].contains(&c) {
@@ -404,7 +339,7 @@ impl House {
             None if goal => {
                 // The first of the equally likely destinations; see `layout_starts`.
                 self.start_fixed = false;
-                let human = self.free_index(situation.human).unwrap_or(u32::MAX);
+                let human = self.grid().free_index(situation.human).unwrap_or(u32::MAX);
                 let first = self.walk.open_destinations(human).first().copied().unwrap_or(0);
                 vec![first; cells.len()]
             }
@@ -436,7 +371,7 @@ impl House {
             }
         };
         self.parts_with(&situation, None)?;
-        self.check_bodies(&situation, true)?;
+        self.body.check(&self.grid, &situation, true)?;
         self.check_live(&situation)?;
         self.chain_parts(&situation, &destinations)
     }
@@ -466,7 +401,7 @@ impl House {
                 }
             }
         }
-        self.check_bodies(s, false)
+        self.body.check(&self.grid, s, false)
     }
 
     /// The indices of a situation that can occur before a step (see
@@ -476,15 +411,25 @@ impl House {
         self.parts(s)
     }
 
-    /// The cell `(x, y)` of `what` (`robot`, `ball`, ...), if it is inside the grid;
-    /// coordinates as given (negative ones too), so that the error names them.
-    pub fn cell_at(&self, what: &str, x: i64, y: i64) -> Result<Cell> {
-        check_cell(what, x, y, self.width, self.height)
+    /// The house's cells: the grid, its furniture, the free and ball cells, the robot's
+    /// moves.
+    pub fn grid(&self) -> &Grid {
+        &self.grid
+    }
+
+    /// The obstacles' bodies and pace (SPEC §11).
+    pub fn body(&self) -> &Body {
+        &self.body
+    }
+
+    /// The obstacles' configurations: their number, ranks and cells (SPEC §9, §10).
+    pub fn sets(&self) -> &Sets {
+        &self.sets
     }
 
     /// `K`, the number of obstacles (SPEC §9).
     pub fn obstacle_count(&self) -> u32 {
-        self.obstacles
+        self.sets.count()
     }
 
     /// `p`, the probability that an obstacle stays put in its turn (SPEC §9).
@@ -500,66 +445,6 @@ impl House {
     /// The layout as TOML text that [`House::from_toml`] reads back to the same house.
     pub fn to_toml(&self) -> String {
         self.layout.to_toml()
-    }
-
-    /// Columns.
-    pub fn width(&self) -> u32 {
-        self.width
-    }
-
-    /// Rows.
-    pub fn height(&self) -> u32 {
-        self.height
-    }
-
-    /// Whether `cell` is inside the grid.
-    pub fn contains(&self, cell: Cell) -> bool {
-        cell.x < self.width && cell.y < self.height
-    }
-
-    /// The name of the furniture at `cell`, if any (`None` outside the grid too).
-    pub fn furniture_at(&self, cell: Cell) -> Option<&str> {
-        if !self.contains(cell) {
-            return None;
-        }
-        match self.furniture_at[self.grid(cell)] {
-            u16::MAX => None,
-            i => Some(&self.layout.furniture[i as usize].name),
-        }
-    }
-
-    /// Whether `cell` is in the grid and not furniture.
-    pub fn is_free(&self, cell: Cell) -> bool {
-        self.contains(cell) && self.furniture_at[self.grid(cell)] == u16::MAX
-    }
-
-    /// The free cells, row by row from the top; a free cell's position here is its index.
-    pub fn free_cells(&self) -> &[Cell] {
-        &self.free_cells
-    }
-
-    /// The ball cells (free, or furniture with a free neighbour), row by row.
-    pub fn ball_cells(&self) -> &[Cell] {
-        &self.ball_cells
-    }
-
-    /// The free-cell index of `cell`, if it is free.
-    pub fn free_index(&self, cell: Cell) -> Option<u32> {
-        self.is_free(cell).then(|| self.free_index[self.grid(cell)])
-    }
-
-    /// The ball-cell index of `cell`, if it is a ball cell.
-    pub fn ball_index(&self, cell: Cell) -> Option<u32> {
-        if !self.contains(cell) {
-            return None;
-        }
-        let i = self.ball_index[self.grid(cell)];
-        (i != u32::MAX).then_some(i)
-    }
-
-    /// The ball index meaning *held*: one past the last ball cell.
-    pub fn held(&self) -> u32 {
-        self.ball_cells.len() as u32
     }
 
     /// The layout's start situation, if the layout has one.
@@ -583,7 +468,7 @@ impl House {
         }
         self.start_destinations(start.human)
             .map(|courses| Parts {
-                obstacle: start.obstacle - start.obstacle % self.per_set + u64::from(courses),
+                obstacle: start.obstacle - start.obstacle % self.sets.per_set() + u64::from(courses),
                 ..start
             })
             .collect()
@@ -595,7 +480,7 @@ impl House {
     /// walk.
     pub(crate) fn start_destinations(&self, human: u32) -> impl Iterator<Item = u32> + '_ {
         let allowed = self.walk.open_destinations(human);
-        let (k, d) = (self.obstacles, self.walk.destination_count());
+        let (k, d) = (self.sets.count(), self.walk.destination_count());
         let choices = (allowed.len() as u32).pow(k);
         (0..choices).map(move |mut c| {
             let (mut rank, mut scale) = (0, 1);
@@ -606,32 +491,6 @@ impl House {
             }
             rank
         })
-    }
-
-    pub(crate) fn grid(&self, c: Cell) -> usize {
-        (c.y * self.width + c.x) as usize
-    }
-
-    pub(crate) fn offset(&self, c: Cell, a: Action) -> Option<Cell> {
-        let (dx, dy) = a.delta();
-        let x = i64::from(c.x) + dx;
-        let y = i64::from(c.y) + dy;
-        let inside = (0..i64::from(self.width)).contains(&x) && (0..i64::from(self.height)).contains(&y);
-        inside.then(|| Cell::new(x as u32, y as u32))
-    }
-
-    pub(crate) fn neighbours(&self, c: Cell) -> impl Iterator<Item = Cell> + '_ {
-        Action::ALL.into_iter().filter_map(move |a| self.offset(c, a))
-    }
-
-    pub(crate) fn outside(&self, object: &str, cell: Cell) -> Error {
-        Error::CellOutside {
-            what: object.to_owned(),
-            x: i64::from(cell.x),
-            y: i64::from(cell.y),
-            width: self.width,
-            height: self.height,
-        }
     }
 }
 
@@ -683,14 +542,6 @@ fn expand_rects(layout: &mut Layout, width: u32, height: u32) -> Result<()> {
     Ok(())
 }
 
-fn check_cell(what: &str, x: i64, y: i64, width: u32, height: u32) -> Result<Cell> {
-    if (0..i64::from(width)).contains(&x) && (0..i64::from(height)).contains(&y) {
-        Ok(Cell::new(x as u32, y as u32))
-    } else {
-        Err(Error::CellOutside { what: what.to_owned(), x, y, width, height })
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -705,7 +556,7 @@ mod tests {
     #[test]
     fn default_house_is_table_1() {
         let h = House::default();
-        assert_eq!((h.width(), h.height()), (9, 5));
+        assert_eq!((h.grid().width(), h.grid().height()), (9, 5));
         let expect = [
             ("bed", vec![(0, 3), (0, 4), (1, 3), (1, 4)]),
             ("sofa", vec![(2, 2), (2, 3), (2, 4)]),
@@ -715,14 +566,14 @@ mod tests {
         ];
         for (name, cells) in expect {
             for (x, y) in cells {
-                assert_eq!(h.furniture_at(Cell::new(x, y)), Some(name));
+                assert_eq!(h.grid().furniture_at(Cell::new(x, y)), Some(name));
             }
         }
-        assert_eq!(h.free_cells().len(), 33);
-        assert_eq!(h.ball_cells().len(), 43);
-        assert!(h.ball_index(Cell::new(0, 4)).is_none());
-        assert!(h.ball_index(Cell::new(1, 4)).is_none());
-        assert!(h.ball_index(Cell::new(8, 4)).is_some());
+        assert_eq!(h.grid().free_cells().len(), 33);
+        assert_eq!(h.grid().ball_cells().len(), 43);
+        assert!(h.grid().ball_index(Cell::new(0, 4)).is_none());
+        assert!(h.grid().ball_index(Cell::new(1, 4)).is_none());
+        assert!(h.grid().ball_index(Cell::new(8, 4)).is_some());
         assert_eq!(h.state_count(), 33 * 33 * 33 * 44);
         assert_eq!(h.valid_start_count(), 1_309_440);
         let start = h.start().unwrap();
@@ -806,8 +657,8 @@ mod tests {
         let both =
             house("width = 5\nheight = 4\n[[furniture]]\nname = 'desk'\ncells = [[4, 3]]\nrects = [[0, 0, 1, 1]]\n")
                 .unwrap();
-        assert_eq!(both.free_cells().len(), 20 - 5);
-        assert_eq!(House::from_toml(&both.to_toml()).unwrap().free_cells(), both.free_cells());
+        assert_eq!(both.grid().free_cells().len(), 20 - 5);
+        assert_eq!(House::from_toml(&both.to_toml()).unwrap().grid().free_cells(), both.grid().free_cells());
     }
 
     #[test]
@@ -820,11 +671,11 @@ mod tests {
         // Past the table of the sets, a house unranks its configurations when asked:
         // they round trip.
         let past = house("width = 64\nheight = 64\n[obstacles]\ncount = 3\n").unwrap();
-        assert!(!past.has_set_table());
-        assert_eq!(past.set_count(), 11_444_858_880);
+        assert!(!past.sets().has_set_table());
+        assert_eq!(past.sets().set_count(), 11_444_858_880);
         for rank in [0, 1, 4_095, 11_444_858_879, 5_000_000_000] {
-            let cells: Vec<u32> = past.set_cells(rank).iter().map(|&c| u32::from(c)).collect();
-            assert_eq!(past.set_rank(&cells), rank, "{cells:?}");
+            let cells: Vec<u32> = past.sets().set_cells(rank).iter().map(|&c| u32::from(c)).collect();
+            assert_eq!(past.sets().set_rank(&cells), rank, "{cells:?}");
         }
         // Past 2^62 configurations no rank holds them: 4 walkers bound for 8 places.
         let text = "width = 64\nheight = 64\n[obstacles]\ncount = 4\nwalk = 'goal'\ndestinations = [[0,0],[1,0],[2,0],[3,0],[4,0],[5,0],[6,0],[7,0]]\n";
@@ -997,14 +848,14 @@ mod tests {
         let h = House::from_toml(include_str!("../../layouts/two-obstacles.toml")).unwrap();
         assert_eq!(h.to_toml(), Layout::from_toml(include_str!("../../layouts/two-obstacles.toml")).unwrap().to_toml());
         assert!(!h.to_toml().contains("walk"));
-        assert_eq!(h.set_count(), 528);
+        assert_eq!(h.sets().set_count(), 528);
         let heading = House::from_toml(include_str!("../../layouts/people-heading.toml")).unwrap();
-        assert_eq!(heading.set_count(), 25 * 5, "each cell with each of 5 headings");
+        assert_eq!(heading.sets().set_count(), 25 * 5, "each cell with each of 5 headings");
         let goal = House::from_toml(include_str!("../../layouts/people-goal.toml")).unwrap();
-        assert_eq!(goal.set_count(), 25 * 5 * 3, "and each of 3 destinations");
+        assert_eq!(goal.sets().set_count(), 25 * 5 * 3, "and each of 3 destinations");
         // A situation round-trips with its headings and destinations.
         for house in [&heading, &goal] {
-            for set in (0..house.set_count() as u64).step_by(7) {
+            for set in (0..house.sets().set_count() as u64).step_by(7) {
                 let p = Parts { robot: 0, obstacle: set, human: 1, ball: 2 };
                 let back = house.chain_parts(&house.situation(p), &house.destinations(p)).unwrap();
                 assert_eq!(back, p);
@@ -1021,9 +872,9 @@ mod tests {
     #[test]
     fn live_parts_and_cell_at_name_the_problem() {
         let h = House::default();
-        let err = h.cell_at("robot", -1, 2).unwrap_err();
+        let err = h.grid().cell_at("robot", -1, 2).unwrap_err();
         assert_eq!(err.to_string(), "robot cell `(-1,2)` is outside the 9x5 house");
-        assert_eq!(h.cell_at("ball", 8, 4), Ok(Cell::new(8, 4)));
+        assert_eq!(h.grid().cell_at("ball", 8, 4), Ok(Cell::new(8, 4)));
         let s = h.start().unwrap();
         assert_eq!(h.live_parts(&s), Ok(h.start_parts().unwrap()));
         let err = h.live_parts(&Situation { ball: Some(s.robot), ..s }).unwrap_err();
@@ -1033,10 +884,10 @@ mod tests {
     #[test]
     fn robot_moves_bump_on_edges_and_furniture() {
         let h = House::default();
-        let at = |x, y| h.free_index(Cell::new(x, y)).unwrap() as u16;
-        assert_eq!(h.robot_moves[at(0, 0) as usize], [at(0, 0), at(0, 1), at(0, 0), at(1, 0)]);
+        let at = |x, y| h.grid().free_index(Cell::new(x, y)).unwrap() as u16;
+        assert_eq!(*h.grid.robot_moves(u32::from(at(0, 0))), [at(0, 0), at(0, 1), at(0, 0), at(1, 0)]);
         // (1,2): the sofa is to the right, the bed below.
-        assert_eq!(h.robot_moves[at(1, 2) as usize], [at(1, 1), at(1, 2), at(0, 2), at(1, 2)]);
+        assert_eq!(*h.grid.robot_moves(u32::from(at(1, 2))), [at(1, 1), at(1, 2), at(0, 2), at(1, 2)]);
     }
 
     #[test]

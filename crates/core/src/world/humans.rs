@@ -43,7 +43,7 @@ impl Humans {
 
     /// Parses ranges and commas, `0-15,20,30-32`, for `house`.
     pub fn parse(house: &House, text: &str) -> Result<Humans> {
-        let free = house.free_cells().len();
+        let free = house.grid().free_cells().len();
         let mut indices = Vec::new();
         for item in text.split(',').map(str::trim) {
             let number = |s: &str| {
@@ -98,7 +98,7 @@ impl Humans {
         if self.contains(human) {
             return Ok(());
         }
-        let cell = house.free_cells()[human as usize];
+        let cell = house.grid().free_cells()[human as usize];
         Err(Error::HumanNotLoaded { cell, human, loaded: self.to_string() })
     }
 

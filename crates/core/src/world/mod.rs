@@ -4,10 +4,12 @@
 
 pub(crate) mod body;
 pub(crate) mod geometry;
+pub(crate) mod grid;
 pub(crate) mod house;
 pub(crate) mod humans;
 pub(crate) mod layout;
 pub(crate) mod obstacles;
+pub(crate) mod sets;
 pub(crate) mod start;
 pub(crate) mod state;
 pub(crate) mod text;

@@ -64,7 +64,7 @@ impl House {
     /// `word` until one is valid with bodies (rejection, which SPEC §2 names as exact).
     #[inline]
     pub fn uniform_start_from(&self, word: u64) -> Parts {
-        if self.body.reach == 0 {
+        if self.body.reach() == 0 {
             return self.unit_start_from(word);
         }
         let mut state = word;
@@ -79,7 +79,7 @@ impl House {
     /// The valid start of one-cell obstacles numbered by `word` (SPEC §2, §9, §10).
     #[inline]
     fn unit_start_from(&self, word: u64) -> Parts {
-        let free = self.free_cells().len() as u32;
+        let free = self.grid().free_cells().len() as u32;
         let mut rest = word;
         let mut digit = |n: u32| {
             let m = u128::from(rest) * u128::from(n);
@@ -92,30 +92,30 @@ impl House {
         } else {
             let obstacle = skip(digit(free - 1), &[robot]);
             let human = skip(digit(free - 2), &sorted([robot, obstacle]));
-            let taken = sorted([robot, obstacle, human].map(|c| self.free_to_ball(c)));
-            let ball = skip(digit(self.held() - 3), &taken);
+            let taken = sorted([robot, obstacle, human].map(|c| self.grid().free_to_ball(c)));
+            let ball = skip(digit(self.grid().held() - 3), &taken);
             Parts { robot, obstacle: u64::from(obstacle), human, ball }
         };
-        if self.per_set == 1 {
+        if self.sets.per_set() == 1 {
             return p;
         }
         // SPEC §10: every heading none; the destinations one more digit, uniform over
         // the choices not on the human's cell.
         let choice = digit(self.start_choices(p.human) as u32);
         let courses = self.start_destinations(p.human).nth(choice as usize).unwrap_or(0);
-        Parts { obstacle: p.obstacle * self.per_set + u64::from(courses), ..p }
+        Parts { obstacle: p.obstacle * self.sets.per_set() + u64::from(courses), ..p }
     }
 
     /// The rest of a uniform start with `K >= 2` obstacles: their set among the sets of
     /// the free cells other than `robot`, the human among the cells left, the ball among
     /// the ball cells left; each a digit of the same word.
     fn several_start(&self, robot: u32, digit: &mut impl FnMut(u32) -> u32) -> Parts {
-        let free = self.free_cells().len() as u32;
+        let free = self.grid().free_cells().len() as u32;
         let k = self.obstacle_count() as usize;
         let others = free - 1;
-        let among = self.subset_count(others as usize, k) as u32;
+        let among = self.sets().subset_count(others as usize, k) as u32;
         let mut cells = [0u32; 4];
-        self.unrank_among(u64::from(digit(among)), others as usize, &mut cells[..k]);
+        self.sets().unrank_among(u64::from(digit(among)), others as usize, &mut cells[..k]);
         for c in &mut cells[..k] {
             *c += u32::from(*c >= robot);
         }
@@ -126,11 +126,11 @@ impl House {
         let human = skip(digit(free - 1 - k as u32), &taken[..=k]);
         let mut balls = [0u32; 6];
         for (b, &c) in balls.iter_mut().zip(taken[..=k].iter().chain([&human])) {
-            *b = self.free_to_ball(c);
+            *b = self.grid().free_to_ball(c);
         }
         balls[..k + 2].sort_unstable();
-        let ball = skip(digit(self.held() - 2 - k as u32), &balls[..k + 2]);
-        Parts { robot, obstacle: self.set_rank(&cells[..k]), human, ball }
+        let ball = skip(digit(self.grid().held() - 2 - k as u32), &balls[..k + 2]);
+        Parts { robot, obstacle: self.sets().set_rank(&cells[..k]), human, ball }
     }
 }
 
@@ -176,8 +176,8 @@ mod tests {
     fn uniform_starts_are_valid_and_cover_every_cell() {
         let h = House::default();
         let mut rng = Pcg64Mcg::seed_from_u64(1);
-        let mut robot = vec![0u32; h.free_cells().len()];
-        let mut ball = vec![0u32; h.ball_cells().len()];
+        let mut robot = vec![0u32; h.grid().free_cells().len()];
+        let mut ball = vec![0u32; h.grid().ball_cells().len()];
         let n = 200_000;
         for _ in 0..n {
             let p = StartDistribution::Uniform.sample(&h, &mut rng);
@@ -192,7 +192,7 @@ mod tests {
             assert!((f64::from(c) - expect).abs() < 5.0 * expect.sqrt(), "{c} vs {expect}");
         }
         for (i, &c) in ball.iter().enumerate() {
-            let p = if h.is_free(h.ball_cells()[i]) { 30.0 / (33.0 * 40.0) } else { 1.0 / 40.0 };
+            let p = if h.grid().is_free(h.grid().ball_cells()[i]) { 30.0 / (33.0 * 40.0) } else { 1.0 / 40.0 };
             let expect = f64::from(n) * p;
             assert!((f64::from(c) - expect).abs() < 5.0 * expect.sqrt(), "ball {i}: {c} vs {expect}");
         }

@@ -61,14 +61,14 @@ impl House {
     /// Past `usize::MAX` (a house with far more configurations than any table holds) it
     /// saturates there.
     pub fn state_count(&self) -> usize {
-        let f = self.free_cells.len();
-        f.saturating_mul(f).saturating_mul(self.set_count()).saturating_mul(self.ball_cells.len() + 1)
+        let f = self.grid.free_cells().len();
+        f.saturating_mul(f).saturating_mul(self.sets().set_count()).saturating_mul(self.grid.ball_cells().len() + 1)
     }
 
     /// The number of states ([`House::state_count`]) exactly, however many.
     pub fn state_total(&self) -> u128 {
-        let f = self.free_cells.len() as u128;
-        f * f * self.set_count() as u128 * (self.ball_cells.len() as u128 + 1)
+        let f = self.grid.free_cells().len() as u128;
+        f * f * self.sets().set_count() as u128 * (self.grid.ball_cells().len() as u128 + 1)
     }
 
     /// Whether the dense state index covers this house (at most [`MAX_STATES`] states).
@@ -105,21 +105,21 @@ impl House {
     /// bodies fit and are apart covers `K s^2` free cells, and the human, the ball and
     /// the robot are placed off them.
     pub fn valid_start_count(&self) -> u64 {
-        let (f, k) = (self.free_cells.len() as u64, u64::from(self.obstacles));
-        if self.body.reach != 0 {
-            return self.standing_sets(false) * self.starts_per_standing_set();
+        let (f, k) = (self.grid.free_cells().len() as u64, u64::from(self.sets.count()));
+        if self.body.reach() != 0 {
+            return self.body.standing_sets(self.sets.count(), false) * self.starts_per_standing_set();
         }
-        let sets = self.binom[self.free_cells.len() - 1][self.obstacles as usize];
-        f * sets * (f - 1 - k) * (self.ball_cells.len() as u64 - 2 - k)
+        let sets = self.sets.subset_count(self.grid.free_cells().len() - 1, self.sets.count() as usize);
+        f * sets * (f - 1 - k) * (self.grid.ball_cells().len() as u64 - 2 - k)
     }
 
     /// With bodies (SPEC §11), the valid starts of each set whose bodies stand apart: a
     /// human off the `K s^2` cells they cover, a ball off them and the human's cell, a
     /// robot off them all.
     pub(crate) fn starts_per_standing_set(&self) -> u64 {
-        let (f, k) = (self.free_cells.len() as u64, u64::from(self.obstacles));
-        let on_furniture = (self.ball_cells.len() - self.free_cells.len()) as u64;
-        let open = f.saturating_sub(k * u64::from(self.body.size).pow(2));
+        let (f, k) = (self.grid.free_cells().len() as u64, u64::from(self.sets.count()));
+        let on_furniture = (self.grid.ball_cells().len() - self.grid.free_cells().len()) as u64;
+        let open = f.saturating_sub(k * u64::from(self.body.size()).pow(2));
         open * (open.saturating_sub(1) * open.saturating_sub(2) + on_furniture * open.saturating_sub(1))
     }
 
@@ -128,28 +128,28 @@ impl House {
     /// a robot on another free cell than the human's and the ball's, and `K` obstacles
     /// on the free cells left. They sum to [`House::valid_start_count`].
     pub fn slice_start_count(&self, human: u32, ball: u32) -> u64 {
-        if ball == self.held() || self.free_to_ball(human) == ball {
+        if ball == self.grid().held() || self.grid().free_to_ball(human) == ball {
             return 0;
         }
-        let (f, k) = (self.free_cells.len(), self.obstacles as usize);
-        let on_free = self.free_index(self.ball_cells[ball as usize]).is_some();
+        let (f, k) = (self.grid.free_cells().len(), self.sets.count() as usize);
+        let on_free = self.grid().free_index(self.grid.ball_cells()[ball as usize]).is_some();
         let robots = f - 1 - usize::from(on_free);
-        if self.body.reach != 0 {
+        if self.body.reach() != 0 {
             // SPEC §11: the sets whose bodies stand apart from the human and the ball,
             // the robot off the human, the ball and every body.
-            let covered = k * (self.body.size as usize).pow(2);
+            let covered = k * (self.body.size() as usize).pow(2);
             let per = robots.saturating_sub(covered) as u64;
-            let sets = (0..self.set_count() as u64).step_by(self.per_set as usize);
+            let sets = (0..self.sets().set_count() as u64).step_by(self.sets.per_set() as usize);
             return sets.filter(|&s| self.set_stands(s, human) && self.ball_uncovered(s, ball)).count() as u64 * per;
         }
-        robots as u64 * self.binom[robots - 1][k]
+        robots as u64 * self.sets.subset_count(robots - 1, k)
     }
 
     /// Whether `p` is a valid start (SPEC §2, §9, §10: every heading none, no
     /// destination on the human's cell).
     pub fn is_valid_start(&self, p: Parts) -> bool {
         self.is_live(p)
-            && p.ball != self.held()
+            && p.ball != self.grid().held()
             && self.ball_uncovered(p.obstacle, p.ball)
             && self.is_start_course(p.obstacle, p.human)
     }
@@ -158,7 +158,7 @@ impl House {
     /// start's ball; a ball on furniture is in none).
     #[inline]
     fn ball_uncovered(&self, set: u64, ball: u32) -> bool {
-        match self.free_index(self.ball_cells[ball as usize]) {
+        match self.grid().free_index(self.grid.ball_cells()[ball as usize]) {
             Some(b) => !self.set_has(set, b),
             None => true,
         }
@@ -169,13 +169,13 @@ impl House {
     /// human's cell. Always with the random walk.
     #[inline]
     fn is_start_course(&self, set: u64, human: u32) -> bool {
-        if self.per_set == 1 {
+        if self.sets.per_set() == 1 {
             return true;
         }
-        let courses = self.courses_of(set);
+        let courses = self.sets().courses_of(set);
         let on_human =
             |c: &crate::dynamics::walk::Course| self.walk.destination_on_human(usize::from(c.destination), human);
-        courses[..self.obstacles as usize].iter().all(|c| c.heading == 0 && !on_human(c))
+        courses[..self.sets.count() as usize].iter().all(|c| c.heading == 0 && !on_human(c))
     }
 
     /// The mean of `value` over the layout's equally likely starts
@@ -194,7 +194,7 @@ impl House {
     /// power `K`; 1 without the goal walk. A valid start's states in a slice are its
     /// cells' starts times this.
     pub(crate) fn start_choices(&self, human: u32) -> u64 {
-        (self.walk.open_destinations(human).len() as u64).pow(self.obstacles)
+        (self.walk.open_destinations(human).len() as u64).pow(self.sets.count())
     }
 
     /// Whether `p` can occur before a step (the index form of [`House::check_live`]):
@@ -202,18 +202,13 @@ impl House {
     /// human. No step leads from a live situation to another kind.
     #[inline]
     pub fn is_live(&self, p: Parts) -> bool {
-        let ball_on = |c: u32| p.ball != self.held() && self.free_to_ball(c) == p.ball;
+        let ball_on = |c: u32| p.ball != self.grid().held() && self.grid().free_to_ball(c) == p.ball;
         !self.set_has(p.obstacle, p.robot)
             && p.robot != p.human
             && !self.set_has(p.obstacle, p.human)
             && !ball_on(p.robot)
             && !ball_on(p.human)
             && self.set_stands(p.obstacle, p.human)
-    }
-
-    /// The ball index of free cell `free` (every free cell is a ball cell).
-    pub(crate) fn free_to_ball(&self, free: u32) -> u32 {
-        self.ball_index[self.grid(self.free_cells[free as usize])]
     }
 
     /// The indices of a situation. Positions must be free cells (a ball cell for the
@@ -237,28 +232,28 @@ impl House {
     /// (for checks of the cells alone).
     pub(crate) fn parts_with(&self, s: &Situation, destinations: Option<&[u32]>) -> Result<Parts> {
         let free = |object: &'static str, cell: Cell| {
-            if !self.contains(cell) {
-                return Err(self.outside(object, cell));
+            if !self.grid().contains(cell) {
+                return Err(self.grid().outside(object, cell));
             }
-            match self.furniture_at(cell) {
+            match self.grid().furniture_at(cell) {
                 Some(f) => Err(Error::OnFurniture { object, cell, furniture: f.to_owned() }),
-                None => Ok(self.free_index[self.grid(cell)]),
+                None => Ok(self.grid.free_index(cell).unwrap_or(u32::MAX)),
             }
         };
         let ball = match s.ball {
-            None => self.held(),
+            None => self.grid().held(),
             Some(cell) => {
-                if !self.contains(cell) {
-                    return Err(self.outside("ball", cell));
+                if !self.grid().contains(cell) {
+                    return Err(self.grid().outside("ball", cell));
                 }
-                self.ball_index(cell).ok_or_else(|| Error::BallUnreachable {
+                self.grid().ball_index(cell).ok_or_else(|| Error::BallUnreachable {
                     cell,
-                    furniture: self.furniture_at(cell).unwrap_or_default().to_owned(),
+                    furniture: self.grid().furniture_at(cell).unwrap_or_default().to_owned(),
                 })?
             }
         };
-        if s.obstacles.len() != self.obstacles as usize {
-            return Err(Error::ObstacleNumber { given: s.obstacles.len(), house: self.obstacles });
+        if s.obstacles.len() != self.sets.count() as usize {
+            return Err(Error::ObstacleNumber { given: s.obstacles.len(), house: self.sets.count() });
         }
         let wanted = if self.walk.has_destinations() { s.obstacles.len() } else { 0 };
         let zeros = [0u32; 4];
@@ -280,7 +275,7 @@ impl House {
                 return Err(Error::Overlap {
                     first: "obstacle",
                     second: "obstacle",
-                    cell: self.free_cells[c as usize],
+                    cell: self.grid.free_cells()[c as usize],
                 });
             }
         }
@@ -291,7 +286,7 @@ impl House {
         }
         Ok(Parts {
             robot: free("robot", s.robot)?,
-            obstacle: self.config_rank(cells, &courses[..cells.len()]),
+            obstacle: self.sets().config_rank(cells, &courses[..cells.len()]),
             human: free("human", s.human)?,
             ball,
         })
@@ -302,18 +297,18 @@ impl House {
     pub fn situation(&self, p: Parts) -> Situation {
         let mut cells = [Cell::new(0, 0); 4];
         let mut headings = [None; 4];
-        let set = self.set_cells(p.obstacle);
-        let courses = self.courses_of(p.obstacle);
+        let set = self.sets().set_cells(p.obstacle);
+        let courses = self.sets().courses_of(p.obstacle);
         for (i, &f) in set.iter().enumerate() {
-            cells[i] = self.free_cells[usize::from(f)];
+            cells[i] = self.grid.free_cells()[usize::from(f)];
             headings[i] = courses[i].heading.checked_sub(1).and_then(crate::Action::from_id);
         }
         Situation {
-            robot: self.free_cells[p.robot as usize],
+            robot: self.grid.free_cells()[p.robot as usize],
             obstacles: Obstacles::with_headings(&cells[..set.len()], &headings[..set.len()])
                 .expect("one to four obstacles"),
-            human: self.free_cells[p.human as usize],
-            ball: (p.ball != self.held()).then(|| self.ball_cells[p.ball as usize]),
+            human: self.grid.free_cells()[p.human as usize],
+            ball: (p.ball != self.grid().held()).then(|| self.grid.ball_cells()[p.ball as usize]),
         }
     }
 
@@ -323,14 +318,17 @@ impl House {
         if !self.walk.has_destinations() {
             return Vec::new();
         }
-        self.courses_of(p.obstacle)[..self.obstacles as usize].iter().map(|c| u32::from(c.destination)).collect()
+        self.sets().courses_of(p.obstacle)[..self.sets.count() as usize]
+            .iter()
+            .map(|c| u32::from(c.destination))
+            .collect()
     }
 
     /// The dense state index of some indices.
     #[inline]
     pub fn index(&self, p: Parts) -> State {
-        let (f, sets) = (self.free_cells.len() as u32, self.set_count() as u32);
-        let balls = self.held() + 1;
+        let (f, sets) = (self.grid.free_cells().len() as u32, self.sets().set_count() as u32);
+        let balls = self.grid().held() + 1;
         ((p.human * balls + p.ball) * sets + p.obstacle as u32) * f + p.robot
     }
 
@@ -339,15 +337,15 @@ impl House {
     /// one human are contiguous.
     #[inline]
     pub fn index_within_human(&self, p: Parts) -> u32 {
-        let (f, sets) = (self.free_cells.len() as u32, self.set_count() as u32);
+        let (f, sets) = (self.grid.free_cells().len() as u32, self.sets().set_count() as u32);
         (p.ball * sets + p.obstacle as u32) * f + p.robot
     }
 
     /// The indices of a dense state. Panics if `state` is out of range.
     pub fn parts_of(&self, state: State) -> Parts {
         assert!((state as usize) < self.state_count(), "state {state} out of range");
-        let (f, sets) = (self.free_cells.len() as u32, self.set_count() as u32);
-        let balls = self.held() + 1;
+        let (f, sets) = (self.grid.free_cells().len() as u32, self.sets().set_count() as u32);
+        let balls = self.grid().held() + 1;
         let robot = state % f;
         let rest = state / f;
         let obstacle = u64::from(rest % sets);
@@ -376,20 +374,20 @@ impl House {
     /// cell, `C(free, K) * free`. A slice is its fetch phase (the ball in place) and its
     /// human's held phase, which every ball of that human shares.
     pub fn slice_states(&self) -> usize {
-        self.set_count().saturating_mul(self.free_cells.len())
+        self.sets().set_count().saturating_mul(self.grid.free_cells().len())
     }
 
     /// The (human, ball) slices a start can fall in: every human with every ball cell
     /// but the human's own.
     pub fn slice_count(&self) -> u64 {
-        self.free_cells.len() as u64 * (self.ball_cells.len() as u64 - 1)
+        self.grid.free_cells().len() as u64 * (self.grid.ball_cells().len() as u64 - 1)
     }
 
     /// The balls of the slices of the human at free cell `human`, in order: every ball
     /// cell but the human's own ([`House::slice_count`] counts them over the humans).
     pub fn slice_balls(&self, human: u32) -> impl Iterator<Item = u32> + use<'_> {
-        let own = self.free_to_ball(human);
-        (0..self.held()).filter(move |&ball| ball != own)
+        let own = self.grid().free_to_ball(human);
+        (0..self.grid().held()).filter(move |&ball| ball != own)
     }
 
     /// The (human, ball) slices (free-cell index of the human, ball-cell index of the
@@ -407,13 +405,13 @@ impl House {
         let (humans_arg, balls_arg) = arguments;
         let chosen = |message: String| Error::SliceChoice(message);
         let humans: Vec<u32> = match humans {
-            None => (0..self.free_cells.len() as u32).collect(),
+            None => (0..self.grid.free_cells().len() as u32).collect(),
             Some(cells) => cells
                 .iter()
                 .map(|&(x, y)| {
-                    let cell = self.cell_at("human", x, y).map_err(|e| chosen(format!("{humans_arg}: {e}")))?;
-                    self.free_index(cell).ok_or_else(|| {
-                        let on = self.furniture_at(cell).unwrap_or("?");
+                    let cell = self.grid().cell_at("human", x, y).map_err(|e| chosen(format!("{humans_arg}: {e}")))?;
+                    self.grid().free_index(cell).ok_or_else(|| {
+                        let on = self.grid().furniture_at(cell).unwrap_or("?");
                         chosen(format!("{humans_arg}: cell ({x},{y}) is on furniture `{on}`, not a free cell"))
                     })
                 })
@@ -425,9 +423,9 @@ impl House {
         let balls: Vec<u32> = cells
             .iter()
             .map(|&(x, y)| {
-                let cell = self.cell_at("ball", x, y).map_err(|e| chosen(format!("{balls_arg}: {e}")))?;
-                self.ball_index(cell).ok_or_else(|| {
-                    let on = self.furniture_at(cell).unwrap_or("?");
+                let cell = self.grid().cell_at("ball", x, y).map_err(|e| chosen(format!("{balls_arg}: {e}")))?;
+                self.grid().ball_index(cell).ok_or_else(|| {
+                    let on = self.grid().furniture_at(cell).unwrap_or("?");
                     chosen(format!(
                         "{balls_arg}: cell ({x},{y}) is not a ball cell (furniture `{on}` with no free neighbour)"
                     ))
@@ -437,8 +435,8 @@ impl House {
         let mut slices = Vec::with_capacity(humans.len() * balls.len());
         for &h in &humans {
             for &b in &balls {
-                if b == self.free_to_ball(h) {
-                    let c = self.ball_cells[b as usize];
+                if b == self.grid().free_to_ball(h) {
+                    let c = self.grid.ball_cells()[b as usize];
                     return Err(chosen(format!(
                         "{balls_arg}: the ball at ({},{}) is on the human's cell: no episode has that slice",
                         c.x, c.y
@@ -454,16 +452,16 @@ impl House {
     /// `0..slice_states()`, the order of [`crate::SlicePlanner`]'s rows.
     #[inline]
     pub fn slice_index(&self, p: Parts) -> usize {
-        p.obstacle as usize * self.free_cells.len() + p.robot as usize
+        p.obstacle as usize * self.grid.free_cells().len() + p.robot as usize
     }
 
     /// The states of the phase of the human at free cell `human` and ball `ball` (a
     /// ball cell, or [`House::held`]) from which a step starts ([`House::is_live`]):
     /// the rows that phase has in a policy file.
     pub fn phase_live_states(&self, human: u32, ball: u32) -> u64 {
-        let free = self.free_cells.len() as u32;
+        let free = self.grid.free_cells().len() as u32;
         let mut n = 0u64;
-        for obstacle in 0..self.set_count() as u64 {
+        for obstacle in 0..self.sets().set_count() as u64 {
             n += (0..free).filter(|&robot| self.is_live(Parts { robot, obstacle, human, ball })).count() as u64;
         }
         n
@@ -473,8 +471,8 @@ impl House {
     /// dense index covers the house, and the same formula past it (the `state` column
     /// of a policy planned on demand, for any house).
     pub fn wide_index(&self, p: Parts) -> u64 {
-        let (f, sets) = (self.free_cells.len() as u64, self.set_cells.len() as u64);
-        let balls = u64::from(self.held()) + 1;
+        let (f, sets) = (self.grid.free_cells().len() as u64, self.sets.table_len() as u64);
+        let balls = u64::from(self.grid().held()) + 1;
         ((u64::from(p.human) * balls + u64::from(p.ball)) * sets + p.obstacle) * f + u64::from(p.robot)
     }
 

@@ -14,13 +14,13 @@ impl House {
     pub fn plan(&self, situation: Option<&Situation>) -> String {
         let letters = self.furniture_letters();
         let mut out = String::new();
-        for y in 0..self.height {
-            for x in 0..self.width {
+        for y in 0..self.grid.height() {
+            for x in 0..self.grid.width() {
                 let cell = Cell::new(x, y);
-                let piece = self.contains(cell).then(|| self.furniture_at[self.grid(cell)]).filter(|&i| i != u16::MAX);
+                let piece = self.grid.piece_at(cell);
                 let mut ch = piece.map_or('.', |i| letters[i as usize]);
                 if let Some(s) = situation {
-                    if self.body.reach != 0 && self.in_body(s, cell) {
+                    if self.body.reach() != 0 && self.in_body(s, cell) {
                         ch = '+';
                     }
                     if s.ball == Some(cell) {
@@ -46,8 +46,8 @@ impl House {
         let mut legend: Vec<String> = Vec::new();
         if situation.is_some() {
             legend.extend(OBJECT_LETTERS.iter().map(|(l, name)| format!("{l} {name}")));
-            if self.body.reach != 0 {
-                legend.push(format!("+ body ({0} x {0})", self.body.size));
+            if self.body.reach() != 0 {
+                legend.push(format!("+ body ({0} x {0})", self.body.size()));
             }
         }
         legend.extend(self.layout.furniture.iter().zip(&letters).map(|(p, l)| format!("{l} {}", p.name)));
@@ -61,8 +61,8 @@ impl House {
     /// Whether `cell` is in the body of one of `s`'s obstacles (SPEC §11: the
     /// `size x size` square around its cell; with one-cell bodies, its cell).
     pub fn in_body(&self, s: &Situation, cell: Cell) -> bool {
-        let Some(c) = self.free_index(cell) else { return false };
-        s.obstacles.cells().iter().any(|&o| self.free_index(o).is_some_and(|o| self.covers(o, c)))
+        let Some(c) = self.grid().free_index(cell) else { return false };
+        s.obstacles.cells().iter().any(|&o| self.grid().free_index(o).is_some_and(|o| self.body().covers(o, c)))
     }
 
     /// One letter per furniture piece, in layout order, none of them an object's

@@ -33,8 +33,8 @@ impl GoalWalk {
     /// free cell, checked by the layout); the distances are computed here, once.
     pub(crate) fn new(house: &House, stay: f64, rationality: f64, destinations: Vec<u32>) -> GoalWalk {
         let distances = destinations.iter().flat_map(|&d| house.distances_from(d)).collect();
-        let free = house.free_cells().len() as u32;
-        let covering = destinations.iter().flat_map(|&d| (0..free).map(move |h| house.covers(d, h))).collect();
+        let free = house.grid().free_cells().len() as u32;
+        let covering = destinations.iter().flat_map(|&d| (0..free).map(move |h| house.body().covers(d, h))).collect();
         GoalWalk { stay, rationality, destinations, distances, covering, stay_below: below(stay) }
     }
 

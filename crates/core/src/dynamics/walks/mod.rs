@@ -295,7 +295,7 @@ impl ObstacleLaw for HouseWalk {
     }
 
     fn law_passing(&self, house: &House, human: u32, set: u64, out: &mut Vec<(u64, f64)>, passes: &mut Vec<Pass>) {
-        if house.pace() == 1 {
+        if house.body().pace() == 1 {
             self.law(house, human, set, out);
             passes.clear();
         } else {
