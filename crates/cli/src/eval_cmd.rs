@@ -27,7 +27,7 @@ pub(crate) const PLANNER_EXACT_DECISIONS: u64 = 500_000;
 /// which decides by a search in every state at every step of it, where those decisions
 /// are at most [`PLANNER_EXACT_DECISIONS`].
 pub(crate) fn planner_exact_fits(house: &House, controller: &Controller<'_>, max_steps: u32) -> bool {
-    let decisions = (house.state_count() as u64).saturating_mul(u64::from(max_steps));
+    let decisions = (house.states().count() as u64).saturating_mul(u64::from(max_steps));
     !matches!(controller, Controller::Planner(_)) || decisions <= PLANNER_EXACT_DECISIONS
 }
 
@@ -283,7 +283,7 @@ fn exact_of_file(
     // A policy planned on demand plans the phases its file lacks as it goes.
     let missing = match controller.on_demand() {
         Some(_) => {
-            let all = house.slice_count() + humans;
+            let all = house.states().slice_count() + humans;
             let stored = file.slices(learned.run_id)?.len() as u64;
             all.saturating_sub(stored) * left / humans.max(1)
         }
@@ -300,8 +300,8 @@ fn exact_of_file(
              stopped evaluation goes on where it stopped)",
             thousands(left),
             thousands(record.found() as u64),
-            thousands(house.slice_count() * left / humans.max(1)),
-            thousands(house.slice_states() as u64),
+            thousands(house.states().slice_count() * left / humans.max(1)),
+            thousands(house.states().slice_states() as u64),
             if missing > 0 { format!(", {} phase(s) to plan", thousands(missing)) } else { String::new() },
             indicatif::HumanDuration(std::time::Duration::from_secs_f64(seconds)),
         );
@@ -406,8 +406,8 @@ fn out_bound(more: &mut Value, bound: f64) {
 /// Live states (situations that can occur) that the learner never visited.
 fn unvisited_live(house: &House, table: &QTable) -> (u64, u64) {
     let (mut live, mut unvisited) = (0u64, 0u64);
-    for s in 0..house.state_count() as State {
-        if house.is_live(house.parts_of(s)) {
+    for s in 0..house.states().count() as State {
+        if house.is_live(house.states().parts_of(s)) {
             live += 1;
             unvisited += u64::from(!table.is_visited(s));
         }
@@ -437,7 +437,7 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
     let humans = learned.as_ref().and_then(|l| l.humans.as_ref());
     // A house past the dense index has no whole table to evaluate exactly: its
     // episodes are sampled only.
-    let past_dense = house.check_dense("the exact evaluation").err();
+    let past_dense = house.states().check_dense("the exact evaluation").err();
     if let (Some(e), false) = (&past_dense, args.no_exact) {
         eprintln!("no exact evaluation, sampled episodes only: {e}");
     }
@@ -446,7 +446,7 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
     let on_demand_skip = match learned.as_ref().filter(|l| l.table().is_none()) {
         Some(l) if past_dense.is_none() && !args.no_exact => {
             let stored = PolicyFile::open(&l.path)?.slices(l.run_id)?.len() as u64;
-            let all = house.slice_count() + house.grid().free_cells().len() as u64;
+            let all = house.states().slice_count() + house.grid().free_cells().len() as u64;
             let planning = all.saturating_sub(stored) as f64 * househelper_core::phase_units(&house);
             let fits = planning <= househelper_core::EVAL_PLAN_UNITS || args.exact;
             if !fits {
@@ -491,7 +491,7 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
         eprintln!(
             "no exact evaluation of the planner here: it would search in each of {} states at each of {max_steps} \
              steps (exact where that is at most {}); sampled episodes only",
-            house.state_count(),
+            house.states().count(),
             PLANNER_EXACT_DECISIONS
         );
     }

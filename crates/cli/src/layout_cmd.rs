@@ -39,7 +39,7 @@ pub(crate) fn run(args: &LayoutArgs) -> anyhow::Result<()> {
             house.stay(),
             house.grid().free_cells().len(),
             house.grid().ball_cells().len(),
-            house.state_total(),
+            house.states().total(),
             house.valid_start_count()
         );
         // SPEC §10's walks add each obstacle's heading (and destination) to the state.
@@ -140,13 +140,13 @@ fn table_lines(house: &House, limit: u64) -> String {
     let mut out = Vec::new();
     out.push(format!(
         "slices: {} (human, ball) slices of {} states a phase (obstacle sets{} x robot cells); a human's held phase is shared by its balls\n",
-        thousands(house.slice_count()),
-        thousands(house.slice_states() as u64),
+        thousands(house.states().slice_count()),
+        thousands(house.states().slice_states() as u64),
         house.walk().carries(),
     ));
     // What a policy planned on demand costs: five bytes a state of a phase, in memory
     // and on disk, and the evaluation that plans a bounded amount by default.
-    let phase = househelper_core::PhaseRows::bytes(house.slice_states());
+    let phase = househelper_core::PhaseRows::bytes(house.states().slice_states());
     out.push(format!(
         "a policy planned on demand: {} a phase in its cache and its file; its default evaluation plays {} \
          episodes (`train`'s --eval-episodes, `eval`'s --episodes)\n",
@@ -168,7 +168,7 @@ fn table_lines(house: &House, limit: u64) -> String {
         fits(slice),
         bytes_text(limit)
     ));
-    match house.check_dense("no whole table (Q-learning, the whole-table solver)") {
+    match house.states().check_dense("no whole table (Q-learning, the whole-table solver)") {
         Ok(()) => {
             // A Q table is over what a policy sees (a goal house's: no destination).
             let q = house.policy_view().state_count() as u64 * 16;

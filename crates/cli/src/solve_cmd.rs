@@ -40,8 +40,8 @@ pub(crate) fn run(args: &SolveArgs) -> anyhow::Result<()> {
             "slices_drawn": sampled.map(|s| s.draws),
             "success_start": success_start,
             "valid_starts": house.valid_start_count(),
-            "states": house.state_count(),
-            "slice_states": house.slice_states(),
+            "states": house.states().count(),
+            "slice_states": house.states().slice_states(),
             "slices_solved": slices_solved,
             "seconds": seconds,
         });
@@ -58,9 +58,9 @@ pub(crate) fn run(args: &SolveArgs) -> anyhow::Result<()> {
         "{}x{} house, {} states, at most {} steps; slices of {} states a phase, {} solved ({} a thread)",
         house.grid().width(),
         house.grid().height(),
-        thousands(house.state_count() as u64),
+        thousands(house.states().count() as u64),
         args.max_steps,
-        thousands(house.slice_states() as u64),
+        thousands(house.states().slice_states() as u64),
         thousands(slices_solved),
         bytes_text(SliceSolver::bytes(&house, args.max_steps)),
     );

@@ -454,7 +454,7 @@ impl Summary<'_> {
             "bad_lines": t.bad_lines.as_ref().map(Vec::len),
             "experience": self.log.map(|f| f.display().to_string()),
             "humans": t.runs.first().and_then(|r| r.humans.as_ref()).map(ToString::to_string),
-            "house": { "width": t.house.grid().width(), "height": t.house.grid().height(), "states": t.house.state_count() },
+            "house": { "width": t.house.grid().width(), "height": t.house.grid().height(), "states": t.house.states().count() },
             "config": t.configs[0],
             "master_seed": t.masters[0],
             "seeds": t.runs.len(),

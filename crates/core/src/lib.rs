@@ -16,7 +16,7 @@
 //! use househelper_core::{House, Solver};
 //!
 //! let house = House::default();
-//! assert_eq!(house.free_cells().len(), 33);
+//! assert_eq!(house.grid().free_cells().len(), 33);
 //! assert_eq!(house.valid_start_count(), 1_309_440);
 //! let solution = Solver::new(&house).solve(10);
 //! assert!(solution.success_uniform() > 0.0);
@@ -42,7 +42,7 @@ pub use dp::value_iteration::{Criterion, PlanQuery, Planned, SWEEP_REPORT_EVERY,
 pub use dynamics::seeding::{RunRng, episode_rng, run_seed, start_of, start_with};
 pub use dynamics::step::{Outcome, Step};
 pub use dynamics::transitions::Transitions;
-pub use dynamics::walk::{ObstacleLaw, Walk};
+pub use dynamics::walk::{ObstacleLaw, Turns, Walk};
 pub use dynamics::walks::{GoalWalk, HeadingWalk, HouseWalk, RandomWalk};
 pub use error::Error;
 pub use learn::ambiguous::{Ambiguous, ReadTurn, Readings};
@@ -82,6 +82,7 @@ pub use world::geometry::{Action, Cell};
 pub use world::grid::Grid;
 pub use world::house::{House, MAX_FREE_CELLS, MAX_SIDE};
 pub use world::humans::Humans;
+pub use world::index::StateIndex;
 pub use world::layout::{DEFAULT_LAYOUT_TOML, FurnitureSpec, Layout, MapSpec, ObstaclesSpec, StartSpec, Xy};
 pub use world::obstacles::{Heading, Obstacles};
 pub use world::sets::Sets;

@@ -48,7 +48,7 @@ fn the_memory_formulas_are_what_is_allocated() {
     // A bound: its values and Q rows (24 bytes a state) are allocated, and its 8 bytes
     // a state more cover each thread's two buffers of one human's part for up to half
     // as many threads as humans (one here).
-    let states = house.state_count() as u64;
+    let states = house.states().count() as u64;
     assert!(
         (states * 24..=plan_bytes(&house)).contains(&planned),
         "plan: {planned} bytes allocated at the peak for {states} states, the formula says {}",

@@ -84,11 +84,11 @@ impl PolicyMap {
     /// cells (the ball on a ball cell), the obstacles and the ball apart from the
     /// human; the core's error names the object and its cell.
     pub fn new(house: &House, q: &QTable, obstacles: Obstacles, human: Cell, ball: Option<Cell>) -> Result<PolicyMap> {
-        if q.len() != house.state_count() {
+        if q.len() != house.states().count() {
             return Err(Error::Empty(format!(
                 "a Q table of {} states does not fit this house of {} states",
                 q.len(),
-                house.state_count()
+                house.states().count()
             )));
         }
         // The others' cells checked by the core, the robot on any free cell (the
@@ -314,7 +314,7 @@ mod tests {
 
     fn trained_corner() -> (House, QTable) {
         let house = House::from_toml("width = 3\nheight = 2\n[[furniture]]\nname = 'bed'\ncells = [[2, 0]]\n").unwrap();
-        let mut q = QTable::new(house.state_count());
+        let mut q = QTable::new(house.states().count());
         let obstacles = Obstacles::one(Cell::new(1, 1));
         let (human, ball) = (Cell::new(2, 1), Some(Cell::new(0, 1)));
         // (0,0) visited with the best action down, (1,0) never visited.

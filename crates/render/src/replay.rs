@@ -51,7 +51,7 @@ impl Replay {
         let mut p = start;
         let mut end = End::Timeout;
         for step in 1..=max_steps {
-            let state = house.play_state(p);
+            let state = house.states().play_state(p);
             let action = agent.choose(rng, state, p);
             let (next, at) = house.step_to(p, action, rng);
             frames.push(Frame { step, action: Some(action), situation: house.situation(at) });
@@ -62,7 +62,7 @@ impl Replay {
                     break;
                 }
                 Step::Continue(n) => {
-                    agent.learn(state, action, Next::State(house.play_state(n)));
+                    agent.learn(state, action, Next::State(house.states().play_state(n)));
                     p = n;
                 }
             }

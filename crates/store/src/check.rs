@@ -62,7 +62,7 @@ pub(crate) fn check_phase(
     values: &[u8],
     bound: f64,
 ) -> Result<PhaseRows, String> {
-    let states = house.slice_states();
+    let states = house.states().slice_states();
     if actions.len() != states || values.len() != 4 * states {
         return Err(format!(
             "it has {} letters and {} bytes of values for its {states} states (one letter and 4 bytes a state)",
@@ -144,7 +144,7 @@ pub(crate) struct QRowCheck<'a> {
 
 impl<'a> QRowCheck<'a> {
     pub(crate) fn new(house: &'a House, bound: f64) -> Self {
-        QRowCheck { house, seen: vec![0; house.state_count().div_ceil(64)], bound }
+        QRowCheck { house, seen: vec![0; house.states().count().div_ceil(64)], bound }
     }
 
     /// The state and the values of a row, or why the row is wrong.
@@ -153,12 +153,12 @@ impl<'a> QRowCheck<'a> {
     /// lookups a row, so a full default-house read stays fast); only a row that fails
     /// is examined further, to say exactly what is wrong with it.
     pub(crate) fn check(&mut self, row: &QRow) -> Result<(State, [f32; 4]), String> {
-        let states = self.house.state_count();
+        let states = self.house.states().count();
         let state = match u32::try_from(row.state) {
             Ok(s) if (s as usize) < states && self.matches(row, s) => s,
             _ => return Err(self.explain(row)),
         };
-        let parts = self.house.parts_of(state);
+        let parts = self.house.states().parts_of(state);
         if !self.house.is_live(parts) {
             return Err(self.explain(row));
         }
@@ -172,7 +172,7 @@ impl<'a> QRowCheck<'a> {
 
     /// Whether the row's coordinates, `holding` and `ball_key` are those of `state`.
     fn matches(&self, row: &QRow, state: State) -> bool {
-        let s = self.house.situation(self.house.parts_of(state));
+        let s = self.house.situation(self.house.states().parts_of(state));
         let xy = |c: Cell| [i64::from(c.x), i64::from(c.y)];
         let ball = match s.ball {
             None => row.holding == 1 && row.ball == [None, None] && row.ball_key == -1,
@@ -205,7 +205,7 @@ impl<'a> QRowCheck<'a> {
         if let Err(e) = self.house.check_live(&situation) {
             return format!("{e}: no step starts from this situation");
         }
-        let states = self.house.state_count();
+        let states = self.house.states().count();
         if !(0..states as i64).contains(&row.state) {
             return format!("`state` `{}` is outside the house (its states are 0..{states})", row.state);
         }

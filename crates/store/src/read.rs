@@ -131,11 +131,11 @@ impl PolicyFile {
         // The tables' index: the house's own, but a goal house's without destinations.
         let index = house.policy_house();
         if let Some(states) = meta.get("states")
-            && *states != index.state_count().to_string()
+            && *states != index.states().count().to_string()
         {
             // A goal house's table is of its policy's index (SPEC §10: no destination).
             let of = if house.policy_view().is_identity() { "its layout" } else { "its layout's policy" };
-            let reason = format!("`meta.states` is `{states}` but {of} has {} states", index.state_count());
+            let reason = format!("`meta.states` is `{states}` but {of} has {} states", index.states().count());
             return Err(corrupt(path, &reason));
         }
         let humans = match meta.get("humans") {
@@ -205,7 +205,7 @@ impl PolicyFile {
 
     /// The phases of (human, ball) slices that run `id` of a policy planned on demand
     /// holds (table `slices`), as (human, ball) indices, the held phase with the ball
-    /// [`House::held`]; in key order.
+    /// [`househelper_core::Grid::held`]; in key order.
     pub fn slices(&self, id: u32) -> Result<Vec<(u32, u32)>> {
         self.run(Some(i64::from(id)))?;
         if self.on_demand.is_none() {
@@ -441,7 +441,7 @@ impl PolicyFile {
             if runs.last().is_some_and(|r| r.run_id == run_id) {
                 return Err(bad("the run id appears twice"));
             }
-            check_run_numbers(&n, self.index.state_count(), self.humans.is_some()).map_err(|e| bad(&e))?;
+            check_run_numbers(&n, self.index.states().count(), self.humans.is_some()).map_err(|e| bad(&e))?;
             let config: TrainConfig =
                 serde_json::from_str(&config).map_err(|e| bad(&format!("its `config` is unreadable ({e})")))?;
             config.check(&self.house).map_err(|e| bad(&format!("its `config` is refused: {e}")))?;
@@ -544,7 +544,7 @@ impl PolicyFile {
             (left, right.join().unwrap_or_else(|panic| std::panic::resume_unwind(panic)))
         });
         let (left, right) = (left.map_err(|e| bad(&e))?, right.map_err(|e| bad(&e))?);
-        let mut rows = vec![[0.0f32; 4]; house.state_count()];
+        let mut rows = vec![[0.0f32; 4]; house.states().count()];
         let mut visited = Vec::with_capacity(left.len() + right.len());
         for &(state, values) in left.iter().chain(&right) {
             rows[state as usize] = values;
@@ -580,7 +580,7 @@ impl PolicyFile {
     pub fn q_table_of(&self, id: u32, humans: &Humans) -> Result<QTable> {
         self.check_whole("the Q table of some humans")?;
         self.run(Some(i64::from(id)))?;
-        let mut rows = vec![[0.0f32; 4]; self.index.state_count()];
+        let mut rows = vec![[0.0f32; 4]; self.index.states().count()];
         let mut visited = Vec::new();
         for h in humans.indices() {
             for (state, values) in self.human_rows(id, h)? {
@@ -1086,7 +1086,7 @@ fn corrupt(path: &Path, reason: &str) -> Error {
 }
 
 /// The ball of a phase of table `phases` or `slices` (`holding`, `ball_key`):
-/// [`House::held`] for the held phase; `None` for no ball cell of `house`.
+/// [`househelper_core::Grid::held`] for the held phase; `None` for no ball cell of `house`.
 fn phase_ball(house: &House, holding: i64, key: i64) -> Option<u32> {
     let width = i64::from(house.grid().width());
     match holding {

@@ -99,13 +99,13 @@ pub fn plan_slices_watched(
         file.human_phases(chosen, human, &listed)?;
     }
     let house = file.index_house();
-    let phase_bytes = PhaseRows::bytes(house.slice_states()) + PHASE_OVERHEAD;
+    let phase_bytes = PhaseRows::bytes(house.states().slice_states()) + PHASE_OVERHEAD;
     check_room(path, missing.len() as u64 * phase_bytes)?;
     let writer = Mutex::new(SliceWriter::open(&file, chosen)?);
     let progress = |added| PlanProgress {
         missing: missing.len() as u64,
         added,
-        phase_states: house.slice_states() as u64,
+        phase_states: house.states().slice_states() as u64,
         phase_bytes,
     };
     watch(progress(0));
@@ -390,14 +390,14 @@ mod tests {
         let done = plan_slices(&path, None, &every, u64::MAX).unwrap();
         assert_eq!((done.added, done.phases), (132 + 12 - 5, 132 + 12));
         let file = PolicyFile::open(&path).unwrap();
-        let live = (0..house.state_count() as State).filter(|&s| house.is_live(house.parts_of(s))).count();
+        let live = (0..house.states().count() as State).filter(|&s| house.is_live(house.states().parts_of(s))).count();
         assert_eq!(file.runs()[0].visited_states, live as u64);
         let loaded = file.slice_policy(0, u64::MAX).unwrap();
         let conn = rusqlite::Connection::open(&path).unwrap();
         let sql = &file.meta()["action_sql"];
         let mut asked = 0;
-        for s in 0..house.state_count() as State {
-            let p: Parts = house.parts_of(s);
+        for s in 0..house.states().count() as State {
+            let p: Parts = house.states().parts_of(s);
             if house.is_live(p) {
                 assert_eq!(loaded.best_action(p), fresh.best_action(p), "state {s}");
                 assert_eq!(loaded.value(p).to_bits(), fresh.value(p).to_bits(), "state {s}");
@@ -417,9 +417,9 @@ mod tests {
                 assert_eq!(answer, Err(()), "state {s}: the ball on the human's cell, in no slice");
             }
         }
-        assert_eq!(asked, house.state_count().div_ceil(11), "the query asked of every 11th state");
+        assert_eq!(asked, house.states().count().div_ceil(11), "the query asked of every 11th state");
         // A slice the file lacks has no answer.
-        let mut one = house.parts_of(0);
+        let mut one = house.states().parts_of(0);
         one.human = 5;
         let cut = "DELETE FROM phases WHERE human_x = 1 AND human_y = 1";
         rusqlite::Connection::open(dir.path().join("p.sqlite")).unwrap().execute_batch(cut).unwrap();
@@ -578,8 +578,8 @@ mod tests {
         let sql = &file.meta()["action_sql"];
         let mut asked = 0;
         let mut by_cells = std::collections::HashMap::<Vec<u32>, std::collections::HashSet<i64>>::new();
-        for s in 0..house.state_count() as State {
-            let p: Parts = house.parts_of(s);
+        for s in 0..house.states().count() as State {
+            let p: Parts = house.states().parts_of(s);
             if house.is_live(p) {
                 let action = trained.best_action(p);
                 assert_eq!(loaded.best_action(p), action, "state {s}");

@@ -102,7 +102,7 @@ fn plain_sql_picks_a_move_in_one_select() {
         )
         .unwrap();
     for state in default.q.visited_states().step_by(101) {
-        let s = house.situation(house.parts_of(state));
+        let s = house.situation(house.states().parts_of(state));
         let action: u8 = st
             .query_row(
                 rusqlite::params![
@@ -298,10 +298,10 @@ fn run_with_rows(house: &House, template: &Run, n: usize) -> Run {
     // SQLite stores a REAL that is an integer as one, but -0.0 and from 2^47 on.
     let kinds =
         [0.0, -0.0, 1.0, -1.0, 0.5, -0.123_456_79, 3.0e38, 1.0e-38, 7.0, -300.25, 1.407_374_9e14, -1.407_374_9e14];
-    let live = (0..house.state_count() as u32).filter(|&s| house.is_live(house.parts_of(s)));
+    let live = (0..house.states().count() as u32).filter(|&s| house.is_live(house.states().parts_of(s)));
     let visited: Vec<u32> = live.take(n).collect();
     assert_eq!(visited.len(), n, "the house has fewer live states");
-    let mut rows = vec![[0.0f32; 4]; house.state_count()];
+    let mut rows = vec![[0.0f32; 4]; house.states().count()];
     for (i, &s) in visited.iter().enumerate() {
         rows[s as usize] = std::array::from_fn(|a| kinds[(i * 3 + a * 7) % kinds.len()]);
     }
@@ -318,7 +318,7 @@ fn every_row_count_gives_a_valid_tree_that_reads_back_bit_for_bit() {
     // the counts up to 700 fill one leaf exactly, overflow it by a row, and end levels
     // of one to seven interior pages in every way; 1500 and every live state make trees
     // of four levels.
-    let live = (0..house.state_count() as u32).filter(|&s| house.is_live(house.parts_of(s))).count();
+    let live = (0..house.states().count() as u32).filter(|&s| house.is_live(house.states().parts_of(s))).count();
     let counts: Vec<usize> = (0..=700).chain([1500, live]).collect();
     // Each count is a file of its own, written and flushed to disk (twice: the file and
     // its folder): four threads take every fourth count, so that the flushes' waits
@@ -534,7 +534,7 @@ fn a_model_run_on_a_heading_house_reads_back_and_plain_sql_looks_headings_up() {
         .unwrap();
     let (mut checked, mut by_heading) = (0, std::collections::HashMap::new());
     for state in runs[0].q.visited_states() {
-        let p = house.parts_of(state);
+        let p = house.states().parts_of(state);
         let s = house.situation(p);
         let heading = s.obstacles.headings()[0].map_or(-1, |a| i64::from(a.id()));
         let action: u8 = st
@@ -586,11 +586,11 @@ fn a_q_run_on_a_goal_house_reads_back_over_the_heading_index_of_its_map() {
     assert_eq!(file.house().layout(), house.layout());
     let back = file.load_run(0).unwrap();
     assert_eq!(back.q, runs[0].q);
-    assert_eq!(back.q.len() * 2, house.state_count());
+    assert_eq!(back.q.len() * 2, house.states().count());
     let meta = |k: &str| file.meta()[k].as_str();
     assert_eq!((meta("walk"), meta("destinations"), meta("rationality")), ("goal", "[[0,0],[3,2]]", "2"));
     assert!(!file.meta().contains_key("keep"));
     for state in runs[0].q.visited_states().step_by(101) {
-        assert_eq!(file.q_row(0, index.parts_of(state)).unwrap(), Some(*runs[0].q.row(state)));
+        assert_eq!(file.q_row(0, index.states().parts_of(state)).unwrap(), Some(*runs[0].q.row(state)));
     }
 }

@@ -278,7 +278,7 @@ fn write_all(
             ("househelper_version", env!("CARGO_PKG_VERSION").to_owned()),
             ("layout_toml", house.to_toml()),
             ("default_run", default_run.to_string()),
-            ("states", index.state_count().to_string()),
+            ("states", index.states().count().to_string()),
             ("obstacles", house.obstacle_count().to_string()),
             ("stay", house.stay().to_string()),
             ("created_at", created_at),
@@ -617,7 +617,7 @@ fn write_slices(tx: &rusqlite::Transaction<'_>, house: &House, run: u32, phases:
 }
 
 /// The key columns of the phase of `human` and `ball` (a ball cell, or
-/// [`House::held`]) in tables `slices`, `phases` and `planning`: `human_x, human_y,
+/// [`househelper_core::Grid::held`]) in tables `slices`, `phases` and `planning`: `human_x, human_y,
 /// holding, ball_key`.
 pub(crate) fn phase_key(house: &House, (human, ball): (u32, u32)) -> [i64; 4] {
     let h = house.grid().free_cells()[human as usize];
@@ -783,7 +783,7 @@ impl KeyOrder {
         buffer: &mut Vec<Option<[f32; 4]>>,
         mut emit: impl FnMut(&KeyedRow) -> Result<(), E>,
     ) -> Result<(), E> {
-        let part = house.state_count() / house.grid().free_cells().len();
+        let part = house.states().count() / house.grid().free_cells().len();
         let first = human as usize * part;
         buffer.clear();
         buffer.resize(part, None);
@@ -806,7 +806,7 @@ impl KeyOrder {
         for &(robot, rc) in &self.by_column {
             for (set, obstacles) in &self.by_set {
                 for ball in 0..self.ball_columns.len() as u32 {
-                    let state = house.index(Parts { robot, obstacle: u64::from(*set), human, ball });
+                    let state = house.states().index(Parts { robot, obstacle: u64::from(*set), human, ball });
                     let Some(q) = row(state) else { continue };
                     emit(&self.keyed(hc, rc, obstacles, ball, i64::from(state), q))?;
                 }

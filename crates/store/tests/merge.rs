@@ -223,8 +223,8 @@ fn a_part_is_loaded_alone_and_in_memory_for_its_parts() {
     let all = file.q_table(0).unwrap();
     let some = Humans::parse(&house, "3,7-8").unwrap();
     let part = file.q_table_of(0, &some).unwrap();
-    let per = house.state_count() / 33;
-    for s in 0..house.state_count() as u32 {
+    let per = house.states().count() / 33;
+    for s in 0..house.states().count() as u32 {
         let loaded = some.contains(s / per as u32);
         assert_eq!(part.row(s), if loaded { all.row(s) } else { &[0.0; 4] }, "state {s}");
         assert_eq!(part.is_visited(s), loaded && all.is_visited(s));

@@ -149,7 +149,7 @@ impl HumanLaws {
     /// states.
     pub(crate) fn bytes_bound(house: &House) -> u64 {
         let per_turn = 5 * u64::from(house.walk().destination_count().saturating_sub(1).max(1));
-        let outcomes = per_turn.pow(house.obstacle_count()).min(house.slice_states() as u64);
+        let outcomes = per_turn.pow(house.obstacle_count()).min(house.states().slice_states() as u64);
         outcomes * house.sets().set_count() as u64 * 16
     }
 
@@ -206,7 +206,7 @@ impl Leads {
     /// The leads of the slice of `human` and `ball` (a ball cell, or held).
     pub(crate) fn new(house: &House, human: u32, ball: u32) -> Leads {
         let free = house.grid().free_cells().len() as u32;
-        let mut to = Vec::with_capacity(house.slice_states());
+        let mut to = Vec::with_capacity(house.states().slice_states());
         for set in 0..house.sets().set_count() as u64 {
             for robot in 0..free {
                 let p = Parts { robot, obstacle: set, human, ball };

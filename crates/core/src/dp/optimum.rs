@@ -50,14 +50,14 @@ impl<'h> Solver<'h> {
 
     fn solve_inner(&self, max_steps: u32, keep: bool) -> Solution {
         let house = self.house;
-        let slice = house.slice_states();
+        let slice = house.states().slice_states();
         let balls = house.grid().held() as usize + 1;
-        let mut values = vec![0.0f64; house.state_count()];
-        let mut next = vec![0.0f64; house.state_count()];
-        let mut actions = vec![0u8; house.state_count()];
+        let mut values = vec![0.0f64; house.states().count()];
+        let mut next = vec![0.0f64; house.states().count()];
+        let mut actions = vec![0u8; house.states().count()];
         let mut policy = Vec::new();
         // The kept policy's cost (see `Cost`) with 0 steps to go: a timeout, 1.
-        let states_if_kept = if keep { house.state_count() } else { 0 };
+        let states_if_kept = if keep { house.states().count() } else { 0 };
         let mut steps = vec![1.0f32; states_if_kept];
         let mut steps_next = vec![1.0f32; states_if_kept];
         let laws: Vec<HumanLaws> = (0..house.grid().free_cells().len() as u32)
@@ -100,17 +100,17 @@ impl<'h> Solver<'h> {
             let (human, ball) = ((chunk / balls) as u32, (chunk % balls) as u32);
             total.add(valid_start_sum(house, human, ball, slice_values));
         }
-        let success_start = house.layout_start_value(|p| values[house.index(p) as usize]);
+        let success_start = house.layout_start_value(|p| values[house.states().index(p) as usize]);
         Solution { max_steps, values, actions, policy, success_uniform: total.mean(), success_start }
     }
 }
 
 /// The layers of the slice of `human` and `ball` in a whole table `all`.
 fn dense_layers<'a, V>(house: &House, all: &'a [V], human: u32, ball: u32) -> Layers<'a, V> {
-    let slice = house.slice_states();
+    let slice = house.states().slice_states();
     Layers {
-        same: &all[house.slice_start(human, ball) as usize..][..slice],
-        held: &all[house.slice_start(human, house.grid().held()) as usize..][..slice],
+        same: &all[house.states().slice_start(human, ball) as usize..][..slice],
+        held: &all[house.states().slice_start(human, house.grid().held()) as usize..][..slice],
     }
 }
 
@@ -205,12 +205,12 @@ pub(crate) fn backup_slice(
     let free = house.grid().free_cells().len();
     let mut i = 0;
     let mut after = vec![0.0f64; free];
-    let mut prepared = vec![0.0f64; house.slice_states()];
+    let mut prepared = vec![0.0f64; house.states().slice_states()];
     prepare(house, ball, 0.0, |holding, at| old.at(holding, at), &mut prepared);
     let (mut after_cost, mut prepared_cost) = (Vec::new(), Vec::new());
     if let Some(c) = cost.as_ref() {
         after_cost = vec![0.0f32; free];
-        prepared_cost = vec![0.0f32; house.slice_states()];
+        prepared_cost = vec![0.0f32; house.states().slice_states()];
         let fail = c.to_go as f32 + 2.0;
         prepare(house, ball, fail, |holding, at| 1.0 + c.old.at(holding, at), &mut prepared_cost);
     }
@@ -337,12 +337,12 @@ mod tests {
 
     /// The same finite-horizon DP written plainly on [`House::transitions`].
     fn reference(house: &House, max_steps: u32) -> Vec<f64> {
-        let n = house.state_count();
+        let n = house.states().count();
         let mut v = vec![0.0; n];
         for _ in 0..max_steps {
             let mut next = vec![0.0; n];
             for s in 0..n as State {
-                if !house.is_live(house.parts_of(s)) {
+                if !house.is_live(house.states().parts_of(s)) {
                     continue;
                 }
                 next[s as usize] = Action::ALL

@@ -159,8 +159,8 @@ impl ExactLedger for NoLedger {
 /// The phases a policy planned on demand lacks are planned on top of this.
 pub fn exact_seconds(house: &House, max_steps: u32, humans: u64, threads: usize) -> f64 {
     let free = house.grid().free_cells().len() as f64;
-    let phases_per_human = house.slice_count() as f64 / free.max(1.0) + 1.0;
-    let work = humans as f64 * phases_per_human * house.slice_states() as f64 * f64::from(max_steps);
+    let phases_per_human = house.states().slice_count() as f64 / free.max(1.0) + 1.0;
+    let work = humans as f64 * phases_per_human * house.states().slice_states() as f64 * f64::from(max_steps);
     // A state's backup takes about twice as long with each obstacle more.
     let per = EXACT_SECONDS_PER_STATE_STEP * 2f64.powi(house.obstacle_count().max(1) as i32 - 1);
     work * per / threads.clamp(1, humans.max(1) as usize) as f64
@@ -235,7 +235,7 @@ struct StartSum {
 /// actions of two phases, the human's obstacle laws (at most 5^K outcomes a set) and a
 /// row; for `astar`, which carries the obstacles' distribution along its plan, less.
 pub fn exact_bytes(house: &House, max_steps: u32) -> u64 {
-    let slice = house.slice_states() as u64;
+    let slice = house.states().slice_states() as u64;
     let free = house.grid().free_cells().len() as u64;
     let layers = slice * 24 * (u64::from(max_steps) + 1 + 2 + 1);
     let per_thread = layers + slice * 2 + HumanLaws::bytes_bound(house) + free * 24;
@@ -251,7 +251,7 @@ fn human_chain(
     human: u32,
     layout_starts: &[Parts],
 ) -> HumanEnds {
-    let slice = house.slice_states();
+    let slice = house.states().slice_states();
     let free = house.grid().free_cells().len();
     let held_ball = house.grid().held();
     let laws = HumanLaws::new(house, house.walk(), human);
@@ -266,7 +266,7 @@ fn human_chain(
         if by_step {
             return Vec::new();
         }
-        let first = house.slice_start(human, ball);
+        let first = house.states().slice_start(human, ball);
         (0..slice)
             .map(|i| {
                 let p = Parts { robot: (i % free) as u32, obstacle: (i / free) as u64, human, ball };
@@ -278,7 +278,7 @@ fn human_chain(
     // `k` steps to go.
     let choose = |actions: &[u8], ball: u32, k: u32, i: usize, p: Parts| {
         if by_step {
-            code(controller.markov(house, house.slice_start(human, ball) + i as State, p, k))
+            code(controller.markov(house, house.states().slice_start(human, ball) + i as State, p, k))
         } else {
             actions[i]
         }
@@ -499,7 +499,7 @@ fn carry(house: &House, controller: &Controller<'_>, start: Parts, mass: &mut [f
             if m == 0.0 {
                 continue;
             }
-            house.obstacle_law_passing(start.human, set as u64, &mut law, &mut passes);
+            house.turns().obstacle_law_passing(start.human, set as u64, &mut law, &mut passes);
             for &(to, share) in &law {
                 moved[to as usize] += m * share;
             }

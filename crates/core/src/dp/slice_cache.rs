@@ -176,7 +176,7 @@ struct Cache {
     bytes: u64,
     /// A human's held phase as planning needs it (its values and laws).
     held: HashMap<u32, Entry<Arc<HeldPlan>>>,
-    /// The rows of a phase, by (human, ball) (the ball [`House::held`] for the held
+    /// The rows of a phase, by (human, ball) (the ball [`crate::Grid::held`] for the held
     /// phase).
     rows: HashMap<(u32, u32), Entry<SliceRows>>,
     /// The held plans and rows [`Reading`]s keep, with their numbers of readers: never
@@ -276,10 +276,10 @@ impl SlicePolicy {
                 what: format!(
                     "the slice cache of a policy planned on demand (one (human, ball) slice of {} states a phase, \
                      planned)",
-                    house.slice_states()
+                    house.states().slice_states()
                 ),
                 bytes: need,
-                states: house.state_count() as u64,
+                states: house.states().count() as u64,
                 limit: budget,
             });
         }
@@ -371,11 +371,11 @@ impl SlicePolicy {
     }
 
     fn rows_bytes(house: &House) -> u64 {
-        PhaseRows::bytes(house.slice_states())
+        PhaseRows::bytes(house.states().slice_states())
     }
 
     fn held_bytes(house: &House, held: &HeldPlan) -> u64 {
-        house.slice_states() as u64 * 24 + held.laws_bytes()
+        house.states().slice_states() as u64 * 24 + held.laws_bytes()
     }
 
     /// The house its slices are of: a house's policy index ([`House::policy_house`]:
@@ -432,12 +432,12 @@ impl SlicePolicy {
     /// planning its slice first if it is not in the cache.
     #[inline]
     pub fn best_action(&self, p: Parts) -> Action {
-        self.rows(p.human, p.ball).best_action(self.house.slice_index(p))
+        self.rows(p.human, p.ball).best_action(self.house.states().slice_index(p))
     }
 
     /// The Q value of the greedy action in `p` (0 where no step starts).
     pub fn value(&self, p: Parts) -> f32 {
-        self.rows(p.human, p.ball).value(self.house.slice_index(p))
+        self.rows(p.human, p.ball).value(self.house.states().slice_index(p))
     }
 
     /// The four Q values in `p` (0 for a situation no step starts from). The cache
@@ -445,7 +445,7 @@ impl SlicePolicy {
     /// planned (the same bits as ever) and the last phase's kept for the next call.
     pub fn q_values(&self, p: Parts) -> [f32; 4] {
         let key = (p.human, p.ball);
-        let i = self.house.slice_index(p);
+        let i = self.house.states().slice_index(p);
         if let Some((k, q)) = &*self.last_q.lock().expect("the lock of the last Q rows")
             && *k == key
         {
@@ -466,7 +466,7 @@ impl SlicePolicy {
         row
     }
 
-    /// The Q rows of the phase of human `human` and ball `ball` ([`House::held`] for
+    /// The Q rows of the phase of human `human` and ball `ball` ([`crate::Grid::held`] for
     /// the held phase), planned if they are not in the cache.
     pub fn rows(&self, human: u32, ball: u32) -> SliceRows {
         let cell = self.entry_rows(human, ball);
@@ -556,7 +556,7 @@ impl SlicePolicy {
     /// policy file, which holds the rows this policy plans); `rows` must have
     /// [`House::slice_states`] states.
     pub fn insert(&self, human: u32, ball: u32, rows: PhaseRows) {
-        assert_eq!(rows.len(), self.house.slice_states(), "one row a state of the phase");
+        assert_eq!(rows.len(), self.house.states().slice_states(), "one row a state of the phase");
         let cell = self.entry_rows(human, ball);
         if cell.set(Arc::new(rows)).is_ok() {
             self.account(Self::rows_bytes(&self.house), Some((human, ball)), None);
@@ -736,18 +736,18 @@ mod tests {
         let grouped = query.run(&house, &Controller::OnDemand(&on_demand));
         // The same episodes in episode order, on a whole table of the same slices.
         let whole = policy(&house, u64::MAX);
-        let mut rows = vec![[0.0f32; 4]; house.state_count()];
+        let mut rows = vec![[0.0f32; 4]; house.states().count()];
         for (h, b) in phases(&house) {
-            let start = house.slice_start(h, b) as usize;
+            let start = house.states().slice_start(h, b) as usize;
             // Each greedy action as a row whose argmax it is.
             let phase = whole.rows(h, b);
-            for i in 0..house.slice_states() {
+            for i in 0..house.states().slice_states() {
                 if phase.actions()[i] != PhaseRows::NO_STEP {
                     rows[start + i][usize::from(phase.best_action(i).id())] = 1.0;
                 }
             }
         }
-        let q = QTable::from_rows(rows, 0..house.state_count() as State);
+        let q = QTable::from_rows(rows, 0..house.states().count() as State);
         assert_eq!(grouped, query.run(&house, &Controller::Greedy(&q)));
         // Its exact evaluation, slice by slice, is the whole table's.
         let sliced = crate::exact_evaluate(&house, &Controller::OnDemand(&on_demand), 40);

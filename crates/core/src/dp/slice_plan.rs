@@ -37,7 +37,7 @@ pub struct SlicePlanner<'h, W: ObstacleLaw + ?Sized> {
 pub struct PhasePlan {
     /// The human's free-cell index.
     pub human: u32,
-    /// The ball's ball-cell index ([`House::held`] for the held phase).
+    /// The ball's ball-cell index ([`crate::Grid::held`] for the held phase).
     pub ball: u32,
     /// The values of the phase's states.
     pub values: Vec<f64>,
@@ -75,7 +75,7 @@ impl<'h, W: ObstacleLaw + ?Sized> SlicePlanner<'h, W> {
     /// (counted as at most `5^K` outcomes a set) its laws; a held phase kept beside it
     /// doubles the values and rows.
     pub fn bytes(house: &House) -> u64 {
-        let slice = house.slice_states() as u64;
+        let slice = house.states().slice_states() as u64;
         slice * (2 * 8 + 16 + 8 + 8 + 16) + HumanLaws::bytes_bound(house)
     }
 
@@ -101,7 +101,7 @@ impl<'h, W: ObstacleLaw + ?Sized> SlicePlanner<'h, W> {
     /// rows.
     fn iterate(&self, laws: &HumanLaws, human: u32, ball: u32, held: Option<&[f64]>) -> PhasePlan {
         let house = self.house;
-        let slice = house.slice_states();
+        let slice = house.states().slice_states();
         let leads = Leads::new(house, human, ball);
         let mut values = vec![0.0f64; slice];
         let mut q = vec![[0.0f32; 4]; slice];
@@ -137,7 +137,7 @@ mod tests {
             let held = planner.held(human);
             for ball in 0..=house.grid().held() {
                 let plan = planner.fetch(&held, ball);
-                let start = house.slice_start(human, ball) as usize;
+                let start = house.states().slice_start(human, ball) as usize;
                 for (i, (&v, row)) in plan.values.iter().zip(&plan.q).enumerate() {
                     let (state, w) = ((start + i) as crate::State, whole.values[start + i]);
                     assert!((v - w).abs() < 1e-9, "{name} ({human}, {ball}) {i}: {v} vs {w}");

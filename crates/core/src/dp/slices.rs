@@ -81,7 +81,7 @@ impl<'h> SliceSolver<'h> {
     /// step to go (8 bytes a state and step), two layers of the fetch phase, its laws
     /// (counted as 16 bytes an outcome, at most `5^K` outcomes a set) and one row.
     pub fn bytes(house: &House, max_steps: u32) -> u64 {
-        let slice = house.slice_states() as u64;
+        let slice = house.states().slice_states() as u64;
         slice * 8 * (u64::from(max_steps) + 3)
             + HumanLaws::bytes_bound(house)
             + house.grid().free_cells().len() as u64 * 8
@@ -91,7 +91,7 @@ impl<'h> SliceSolver<'h> {
     /// states where the robot holds the ball.
     pub fn held(&self, human: u32) -> HeldPhase {
         let house = self.house;
-        let slice = house.slice_states();
+        let slice = house.states().slice_states();
         let laws = HumanLaws::new(house, house.walk(), human);
         let leads = Leads::new(house, human, house.grid().held());
         let mut layers = vec![0.0f64; slice * (self.max_steps as usize + 1)];
@@ -119,7 +119,7 @@ impl<'h> SliceSolver<'h> {
     /// (slice-local, `set * free + robot`; 0 where no step starts).
     pub fn fetch(&self, held: &HeldPhase, ball: u32) -> Vec<f64> {
         let house = self.house;
-        let slice = house.slice_states();
+        let slice = house.states().slice_states();
         if ball == house.grid().held() {
             return held.layers[self.max_steps as usize * slice..].to_vec();
         }
@@ -165,7 +165,7 @@ impl<'h> SliceSolver<'h> {
         for sum in per_human.into_iter().flatten() {
             total.add(sum);
         }
-        UniformOptimum { success: total.mean(), starts: total.count, slices: house.slice_count() }
+        UniformOptimum { success: total.mean(), starts: total.count, slices: house.states().slice_count() }
     }
 
     /// The best success from uniform starts estimated from `draws` (human, ball) slices
@@ -263,12 +263,12 @@ mod tests {
             let steps = 12;
             let whole = Solver::new(&house).solve(steps);
             let solver = SliceSolver::new(&house, steps);
-            let slice = house.slice_states();
+            let slice = house.states().slice_states();
             for human in 0..house.grid().free_cells().len() as u32 {
                 let held = solver.held(human);
                 for ball in 0..=house.grid().held() {
                     let values = solver.fetch(&held, ball);
-                    let start = house.slice_start(human, ball) as usize;
+                    let start = house.states().slice_start(human, ball) as usize;
                     assert_eq!(values, whole.values()[start..start + slice], "{name}: slice ({human}, {ball})");
                 }
             }

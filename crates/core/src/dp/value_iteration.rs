@@ -232,7 +232,7 @@ fn value_iteration<L: ObstacleLaw + ?Sized>(
     let parts = humans.map_or(house.grid().free_cells().len(), |h| h.indices().count());
     let watch = SweepWatch::new(house.grid().free_cells().len(), parts as u32, query.on_sweep);
     let clock = Instant::now();
-    let n = house.state_count();
+    let n = house.states().count();
     let mut values = warm.filter(|w| w.len() == n).unwrap_or_else(|| vec![0.0; n]);
     let mut rows = vec![[0.0f32; 4]; n];
     let slice = house.sets().set_count() * house.grid().free_cells().len();
@@ -281,7 +281,7 @@ fn value_iteration<L: ObstacleLaw + ?Sized>(
         .unwrap_or(&all)
         .indices()
         .flat_map(|h| (h as usize * part) as State..((h as usize + 1) * part) as State)
-        .filter(|&s| house.is_live(house.parts_of(s)));
+        .filter(|&s| house.is_live(house.states().parts_of(s)));
     let q = QTable::from_rows(rows, live);
     let sweeps = per_human.iter().map(|h| h.0).max().unwrap_or(0);
     let change = per_human.iter().map(|h| h.1).fold(0.0, f64::max);
@@ -472,8 +472,8 @@ mod tests {
         let gamma = 0.9;
         let planned = PlanQuery::new(Criterion::discounted(&Rewards::SPEC, gamma)).run(&house, house.walk(), None);
         assert!(planned.change <= Until::MODEL.tolerance);
-        for s in 0..house.state_count() as State {
-            let live = house.is_live(house.parts_of(s));
+        for s in 0..house.states().count() as State {
+            let live = house.is_live(house.states().parts_of(s));
             assert_eq!(planned.q.is_visited(s), live);
             if !live {
                 continue;

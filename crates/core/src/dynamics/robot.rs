@@ -12,7 +12,7 @@ impl House {
     ///
     /// The one statement of these rules: the sampled step, the exact transitions, the
     /// optimum, the exact evaluation and value iteration all call it (or, for a
-    /// distribution of obstacle sets, [`House::robot_target`] and
+    /// distribution of obstacle sets, [`crate::Grid::robot_target`] and
     /// [`House::robot_arrives`], its two halves).
     #[inline]
     pub fn robot_half(&self, p: Parts, action: Action) -> Result<Parts, Outcome> {

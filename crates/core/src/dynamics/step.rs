@@ -48,7 +48,7 @@ impl House {
     /// (`true` beside the situation the step ends in).
     #[inline]
     fn obstacles_move<R: Rng + ?Sized>(&self, p: Parts, rng: &mut R) -> (Parts, bool) {
-        let (obstacle, passed) = self.sample_obstacles(p.human, p.obstacle, p.robot, rng);
+        let (obstacle, passed) = self.turns().sample_obstacles(p.human, p.obstacle, p.robot, rng);
         let next = Parts { obstacle, ..p };
         (next, passed || self.set_has(obstacle, p.robot))
     }
@@ -255,7 +255,7 @@ mod tests {
         let mut ends = [0u32; 3];
         let mut checked = 0;
         while checked < 100_000 {
-            let p = house.parts_of(pick.random_range(0..house.state_count() as State));
+            let p = house.states().parts_of(pick.random_range(0..house.states().count() as State));
             if !house.is_live(p) {
                 continue;
             }
@@ -273,7 +273,11 @@ mod tests {
                 Step::End(outcome) => {
                     ends[outcome as usize] += 1;
                     assert!(!house.is_live(end), "an end is not a state a step starts from: {end:?}");
-                    assert_eq!(house.parts_of(house.index(end)), end, "every end situation is encodable");
+                    assert_eq!(
+                        house.states().parts_of(house.states().index(end)),
+                        end,
+                        "every end situation is encodable"
+                    );
                     assert_eq!((end.robot, end.human), (moved, p.human));
                     match outcome {
                         Outcome::Success => assert_eq!((end.obstacle, end.ball), (p.obstacle, house.grid().held())),

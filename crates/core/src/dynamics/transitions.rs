@@ -52,7 +52,7 @@ impl House {
     /// The exact outcomes of `action` from the situation `p`.
     #[inline]
     pub fn transitions_of(&self, p: Parts, action: Action) -> Transitions {
-        self.outcomes_of(p, action, |next| self.index(next))
+        self.outcomes_of(p, action, |next| self.states().index(next))
     }
 
     /// The exact outcomes of `action` from the situation `p`, the next states as
@@ -72,7 +72,7 @@ impl House {
             Err(outcome) => return Transitions::end(outcome),
         };
         let (mut law, mut passes) = (Vec::new(), Vec::new());
-        self.obstacle_law_passing(p.human, p.obstacle, &mut law, &mut passes);
+        self.turns().obstacle_law_passing(p.human, p.obstacle, &mut law, &mut passes);
         let mut t =
             Transitions { success: 0.0, collision: 0.0, empty_handed: 0.0, next: Vec::with_capacity(law.len()) };
         for (obstacle, share) in law {
@@ -94,7 +94,7 @@ impl House {
 
     /// The exact outcomes of `action` from dense state `state`.
     pub fn transitions(&self, state: State, action: Action) -> Transitions {
-        self.transitions_of(self.parts_of(state), action)
+        self.transitions_of(self.states().parts_of(state), action)
     }
 }
 
@@ -108,7 +108,7 @@ mod tests {
     #[test]
     fn probabilities_sum_to_one_and_next_states_are_distinct() {
         let house = House::default();
-        for state in (0..house.state_count() as State).step_by(97) {
+        for state in (0..house.states().count() as State).step_by(97) {
             for a in Action::ALL {
                 let t = house.transitions(state, a);
                 let total = t.success + t.collision + t.empty_handed + t.next().iter().map(|n| n.1).sum::<f64>();
@@ -187,8 +187,8 @@ mod tests {
         let draws = 3000u32;
         let mut checked = 0;
         while checked < 600 {
-            let state = rng.random_range(0..house.state_count() as State);
-            let p = house.parts_of(state);
+            let state = rng.random_range(0..house.states().count() as State);
+            let p = house.states().parts_of(state);
             if !house.is_live(p) {
                 continue;
             }
@@ -201,7 +201,7 @@ mod tests {
                 match house.step(p, a, &mut rng) {
                     Step::End(o) => ends[o as usize] += 1,
                     Step::Continue(n) => {
-                        let i = t.next().iter().position(|x| x.0 == house.index(n));
+                        let i = t.next().iter().position(|x| x.0 == house.states().index(n));
                         next[i.expect("a next state outside the exact model")] += 1;
                     }
                 }

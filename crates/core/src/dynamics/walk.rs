@@ -142,7 +142,7 @@ pub struct Pass {
 
 impl<W: Walk + ?Sized> ObstacleLaw for W {
     fn law(&self, house: &House, human: u32, set: u64, out: &mut Vec<(u64, f64)>) {
-        house.obstacles_law(self, human, set, out);
+        house.turns().obstacles_law(self, human, set, out);
     }
 }
 
@@ -224,20 +224,55 @@ impl House {
     pub fn walk(&self) -> &HouseWalk {
         &self.walk
     }
+}
 
+/// Merges equal configurations of a law: a stable sort keeps each one's shares in the
+/// order reached, then the first place each was reached orders them.
+fn merge_reached(out: &mut Vec<(u64, f64)>) {
+    let mut order: Vec<(u64, usize)> = out.iter().enumerate().map(|(i, &(rank, _))| (rank, i)).collect();
+    order.sort_unstable();
+    let mut merged: Vec<(usize, u64, f64)> = Vec::with_capacity(order.len());
+    for (rank, i) in order {
+        match merged.last_mut() {
+            Some(last) if last.1 == rank => last.2 += out[i].1,
+            _ => merged.push((i, rank, out[i].1)),
+        }
+    }
+    merged.sort_unstable_by_key(|m| m.0);
+    out.clear();
+    out.extend(merged.into_iter().map(|(_, rank, p)| (rank, p)));
+}
+
+/// The obstacles' turns in a house (SPEC §3 step 5, §9, §11): their order, the exact
+/// law of the next configuration and the sampled move, read from the house's parts (its
+/// obstacles' move table, sets, bodies and walk). [`House::turns`] gives it.
+#[derive(Clone, Copy)]
+pub struct Turns<'a> {
+    house: &'a House,
+}
+
+impl House {
+    /// The obstacles' turns in this house.
+    #[inline]
+    pub fn turns(&self) -> Turns<'_> {
+        Turns { house: self }
+    }
+}
+
+impl Turns<'_> {
     /// The turn of the obstacle at free cell `from` with the human at free cell `human`
     /// and the obstacles at `cells` (where they are at that moment).
     #[inline]
     pub(crate) fn turn(&self, human: u32, from: u32, cells: &[u32]) -> Turn {
-        let moves = &self.obstacle_moves[human as usize * self.grid.free_cells().len() + from as usize];
+        let moves = &self.house.obstacle_moves[human as usize * self.house.grid.free_cells().len() + from as usize];
         let (mut open, mut to) = (0u8, [0u32; 4]);
         // SPEC §11: no other body overlaps its body at `t` (one-cell bodies: no other
         // obstacle is on the cell).
         let apart = |t: u32| {
-            if self.body.reach() == 0 {
+            if self.house.body.reach() == 0 {
                 !cells.contains(&t)
             } else {
-                cells.iter().all(|&c| c == from || !self.body().overlap(c, t))
+                cells.iter().all(|&c| c == from || !self.house.body().overlap(c, t))
             }
         };
         for (&t, &d) in moves.to[..usize::from(moves.len)].iter().zip(&moves.dir) {
@@ -253,7 +288,7 @@ impl House {
     /// The start of step 5: the first obstacle of the first of the house's rounds.
     #[inline]
     fn first_round(&self) -> Round {
-        Round::first(self.body.pace())
+        Round::first(self.house.body.pace())
     }
 
     /// The obstacles' turns of step 5 from `cells` (their free cells in reading order,
@@ -337,7 +372,7 @@ impl House {
         turn: &mut impl FnMut(usize, u32, &Turn, Course, S) -> Follow<S>,
         end: &mut impl FnMut(&[u32], &[Course], &[u32], S),
     ) {
-        let k = self.sets.count() as usize;
+        let k = self.house.sets.count() as usize;
         let (start, start_courses) = (*cells, *courses);
         // Cells moved to before the last round are where a body passed (SPEC §11).
         let logs = round.number < round.last;
@@ -409,7 +444,7 @@ impl House {
     #[inline(always)]
     pub(crate) fn cells_of_set(&self, set: u64) -> [u32; 4] {
         let mut cells = [0u32; 4];
-        for (c, &f) in cells.iter_mut().zip(self.sets().set_cells(set).iter()) {
+        for (c, &f) in cells.iter_mut().zip(self.house.sets().set_cells(set).iter()) {
             *c = u32::from(f);
         }
         cells
@@ -421,13 +456,13 @@ impl House {
     /// robot: a next set holding the robot's cell is a collision.
     #[cfg(test)]
     pub(crate) fn obstacle_law(&self, human: u32, set: u64, out: &mut Vec<(u64, f64)>) {
-        self.walk.law(self, human, set, out);
+        self.house.walk.law(self.house, human, set, out);
     }
 
     /// [`House::obstacle_law`] and where bodies pass over cells on the way (SPEC §11,
     /// [`Pass`]; none with a pace of 1). A robot on a cell passed over collides.
     pub(crate) fn obstacle_law_passing(&self, human: u32, set: u64, out: &mut Vec<(u64, f64)>, passes: &mut Vec<Pass>) {
-        self.walk.law_passing(self, human, set, out, passes);
+        self.house.walk.law_passing(self.house, human, set, out, passes);
     }
 
     /// The law of the next configuration from configuration `set` by `walk`, a walk
@@ -487,7 +522,7 @@ impl House {
             passes.clear();
         }
         let mut cells = self.cells_of_set(set);
-        let mut courses = self.sets().courses_of(set);
+        let mut courses = self.house.sets().courses_of(set);
         self.paced_turns(
             human,
             &mut cells,
@@ -495,7 +530,7 @@ impl House {
             1.0,
             &mut |_, from, turn, course, mass| follow(from, turn, course, mass),
             &mut |cells, courses, passed, mass| {
-                let next = self.sets().config_rank(cells, courses);
+                let next = self.house.sets().config_rank(cells, courses);
                 out.push((next, mass));
                 if let Some(passes) = passes.as_deref_mut() {
                     self.record_passes(cells, passed, next, mass, passes);
@@ -520,35 +555,16 @@ impl House {
     fn record_passes(&self, cells: &[u32], passed: &[u32], next: u64, mass: f64, passes: &mut Vec<Pass>) {
         let first = passes.len();
         for &p in passed {
-            for &cell in self.body().of(p) {
+            for &cell in self.house.body().of(p) {
                 let c = u32::from(cell);
                 let listed = passes[first..].iter().any(|q| q.cell == cell);
-                if !listed && !cells.iter().any(|&f| self.body().covers(f, c)) {
+                if !listed && !cells.iter().any(|&f| self.house.body().covers(f, c)) {
                     passes.push(Pass { next, cell, share: mass });
                 }
             }
         }
     }
-}
 
-/// Merges equal configurations of a law: a stable sort keeps each one's shares in the
-/// order reached, then the first place each was reached orders them.
-fn merge_reached(out: &mut Vec<(u64, f64)>) {
-    let mut order: Vec<(u64, usize)> = out.iter().enumerate().map(|(i, &(rank, _))| (rank, i)).collect();
-    order.sort_unstable();
-    let mut merged: Vec<(usize, u64, f64)> = Vec::with_capacity(order.len());
-    for (rank, i) in order {
-        match merged.last_mut() {
-            Some(last) if last.1 == rank => last.2 += out[i].1,
-            _ => merged.push((i, rank, out[i].1)),
-        }
-    }
-    merged.sort_unstable_by_key(|m| m.0);
-    out.clear();
-    out.extend(merged.into_iter().map(|(_, rank, p)| (rank, p)));
-}
-
-impl House {
     /// As the house's obstacle law, with each obstacle moving by `walk` in its turn
     /// instead: `(set rank, probability)` pairs, distinct, summing to 1. Outcomes of
     /// probability 0 are left out.
@@ -558,7 +574,7 @@ impl House {
             walk.split(turn.open, mass, &mut shares);
             Follow::Each(shares.map(|share| (share > 0.0).then_some(share)))
         };
-        if self.sets.per_set() == 1 {
+        if self.house.sets.per_set() == 1 {
             out.clear();
             let mut cells = self.cells_of_set(set);
             let mut add = |rank: u64, mass| match out.iter_mut().find(|(r, _)| *r == rank) {
@@ -571,7 +587,7 @@ impl House {
                 1.0,
                 &mut |_, _, turn, mass| split(turn, mass),
                 &mut |cells, mass| {
-                    add(self.sets().set_rank(cells), mass);
+                    add(self.house.sets().set_rank(cells), mass);
                 },
             );
         } else {
@@ -596,37 +612,37 @@ impl House {
         rng: &mut R,
     ) -> (u64, bool) {
         let mut next = (set, false);
-        let hit = |passed: &[u32]| passed.iter().any(|&p| self.body().covers(p, robot));
-        if let HouseWalk::Random(walk) = &self.walk
-            && self.sets.count() == 1
-            && self.body.pace() == 1
+        let hit = |passed: &[u32]| passed.iter().any(|&p| self.house.body().covers(p, robot));
+        if let HouseWalk::Random(walk) = &self.house.walk
+            && self.house.sets.count() == 1
+            && self.house.body.pace() == 1
         {
-            let moves = &self.obstacle_moves[human as usize * self.grid.free_cells().len() + set as usize];
+            let moves = &self.house.obstacle_moves[human as usize * self.house.grid.free_cells().len() + set as usize];
             return match walk.sample(moves.open, u32::from(moves.len), rng) {
                 None => (set, false),
                 Some(j) => (u64::from(moves.to[j & 3]), false),
             };
         }
         let mut cells = self.cells_of_set(set);
-        if let HouseWalk::Random(walk) = &self.walk {
+        if let HouseWalk::Random(walk) = &self.house.walk {
             self.paced_turns(
                 human,
                 &mut cells,
                 &mut NoCourses,
                 (),
                 &mut |_, _, turn, _, ()| walk.sample_turn(turn, rng),
-                &mut |cells, _, passed, ()| next = (self.sets().set_rank(cells), hit(passed)),
+                &mut |cells, _, passed, ()| next = (self.house.sets().set_rank(cells), hit(passed)),
             );
             return next;
         }
-        let mut courses = self.sets().courses_of(set);
+        let mut courses = self.house.sets().courses_of(set);
         self.paced_turns(
             human,
             &mut cells,
             &mut courses,
             (),
-            &mut |_, from, turn, course, ()| self.walk.follow_sampled(human, from, turn, course, rng),
-            &mut |cells, courses, passed, ()| next = (self.sets().config_rank(cells, courses), hit(passed)),
+            &mut |_, from, turn, course, ()| self.house.walk.follow_sampled(human, from, turn, course, rng),
+            &mut |cells, courses, passed, ()| next = (self.house.sets().config_rank(cells, courses), hit(passed)),
         );
         next
     }
@@ -713,7 +729,7 @@ mod tests {
         let free = house.grid().free_cells().len() as u32;
         let human = free / 2;
         for from in (0..free).filter(|&c| c != human).step_by(3) {
-            let seen = house.turn(human, from, &[from]);
+            let seen = house.turns().turn(human, from, &[from]);
             for open in (0..16u8).filter(|&o| o & !seen.open == 0) {
                 let turn = Turn { open, to: seen.to };
                 for heading in 0..5u8 {
@@ -800,7 +816,7 @@ mod tests {
         let HouseWalk::Goal(walk) = goal.walk() else { unreachable!() };
         let mut want = [0.0; 5];
         for from in 0..goal.grid().free_cells().len() as u32 {
-            let turn = goal.turn(0, from, &[from]);
+            let turn = goal.turns().turn(0, from, &[from]);
             walk.split(&turn, 1, 1.0, &mut out);
             RandomWalk::new(0.1).split(turn.open, 1.0, &mut want);
             assert!(close(out, want), "from {from}");
@@ -815,11 +831,11 @@ mod tests {
         let mut law = Vec::new();
         // From {0, 1}: the first (at 0) has no open side (1 is the other's) and stays;
         // the second (at 1) sees 0 taken and goes to 2. Then {0, 2} for sure.
-        house.obstacle_law(human, house.sets().set_rank(&[0, 1]), &mut law);
+        house.turns().obstacle_law(human, house.sets().set_rank(&[0, 1]), &mut law);
         assert_eq!(law, vec![(house.sets().set_rank(&[0, 2]), 1.0)]);
         // From {1, 2}: the first (at 1) sees 2 taken and goes to 0; the second (at 2)
         // then sees 1 free (3 is the human's) and goes there. Then {0, 1} for sure.
-        house.obstacle_law(human, house.sets().set_rank(&[1, 2]), &mut law);
+        house.turns().obstacle_law(human, house.sets().set_rank(&[1, 2]), &mut law);
         assert_eq!(law, vec![(house.sets().set_rank(&[0, 1]), 1.0)]);
     }
 }

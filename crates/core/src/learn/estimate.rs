@@ -589,13 +589,13 @@ pub fn seen_headings(house: &House, before: Parts, after: Parts) -> Option<Parts
         return None;
     }
     let k = house.obstacle_count() as usize;
-    let mut cells = house.cells_of_set(before.obstacle);
+    let mut cells = house.turns().cells_of_set(before.obstacle);
     let mut courses = house.sets().courses_of(before.obstacle);
-    let target = house.cells_of_set(after.obstacle);
+    let target = house.turns().cells_of_set(after.obstacle);
     let target = &target[..k];
     let mut seen: Option<u64> = None;
     let mut ambiguous = false;
-    house.course_turns(
+    house.turns().course_turns(
         before.human,
         &mut cells,
         &mut courses,
@@ -637,11 +637,11 @@ type EachReading<'a> = dyn FnMut(&[(u8, u8, u8, u32)]) + 'a;
 /// they are then).
 fn readings_each(house: &House, before: Parts, after: Parts, each: &mut EachReading<'_>) {
     let k = house.obstacle_count() as usize;
-    let mut cells = house.cells_of_set(before.obstacle);
-    let target = house.cells_of_set(after.obstacle);
+    let mut cells = house.turns().cells_of_set(before.obstacle);
+    let target = house.turns().cells_of_set(after.obstacle);
     let target = &target[..k];
     let courses = house.sets().courses_of(before.obstacle);
-    house.obstacle_turns(
+    house.turns().obstacle_turns(
         before.human,
         &mut cells,
         [(0u8, 0u8, 0u8, 0u32); 4],

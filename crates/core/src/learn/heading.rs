@@ -264,7 +264,7 @@ impl HeadingLaw {
 
 impl ObstacleLaw for HeadingLaw {
     fn law(&self, house: &House, human: u32, set: u64, out: &mut Vec<(u64, f64)>) {
-        house.course_law_by(human, set, out, &mut |_, turn, course, mass| {
+        house.turns().course_law_by(human, set, out, &mut |_, turn, course, mass| {
             let row = self.shares(turn.open, course.heading);
             Follow::Each(row.map(|share| (share > 0.0).then_some(mass * share)))
         });
@@ -312,7 +312,7 @@ impl CellLaw {
 
 impl ObstacleLaw for CellLaw {
     fn law(&self, house: &House, human: u32, set: u64, out: &mut Vec<(u64, f64)>) {
-        house.course_law_by(human, set, out, &mut |from, turn, course, mass| {
+        house.turns().course_law_by(human, set, out, &mut |from, turn, course, mass| {
             let row = self.shares(from, turn.open, course.heading);
             Follow::Each(row.map(|share| (share > 0.0).then_some(mass * share)))
         });

@@ -46,7 +46,7 @@ pub const PLAN_SECONDS_PER_UNIT: f64 = 2.4e-7;
 /// reference machine (a state of one, two and three obstacles: 3.4e-7, 7.8e-7 and
 /// 2.6e-6 s of one core; `docs/benchmarks.md`, "Exact evaluation, kept and estimated").
 pub fn phase_units(house: &House) -> f64 {
-    units_of(house.slice_states(), house.obstacle_count())
+    units_of(house.states().slice_states(), house.obstacle_count())
 }
 
 /// The units of planning a phase of `states` states of `obstacles` obstacles
@@ -77,7 +77,7 @@ pub fn default_eval_episodes(house: &House, on_demand: bool) -> u64 {
         return EVAL_EPISODES_MOST;
     }
     let units = phase_units(house);
-    let slices = house.slice_count().max(1) as f64;
+    let slices = house.states().slice_count().max(1) as f64;
     // The held phases come first: one a human.
     let phases = EVAL_PLAN_UNITS / units.max(1.0) - house.grid().free_cells().len() as f64;
     if phases >= slices {
@@ -94,7 +94,7 @@ pub fn default_eval_episodes(house: &House, on_demand: bool) -> u64 {
 /// [`PLAN_SECONDS_PER_UNIT`]), no more of them at once than planners fit in the
 /// default cache (a phase of 16.6 M states plans on one).
 pub fn eval_planning(house: &House, episodes: u64, runs: u32, threads: usize) -> (u64, f64) {
-    let slices = house.slice_count().max(1) as f64;
+    let slices = house.states().slice_count().max(1) as f64;
     let met = slices * (1.0 - (-(episodes as f64) / slices).exp());
     let free = house.grid().free_cells().len().max(1) as f64;
     let held = free * (1.0 - (-(episodes as f64) / free).exp());
@@ -126,7 +126,7 @@ pub fn eval_episodes_that_fit(house: &House, runs: u32) -> u64 {
 /// `limit`, naming the bytes, the house's states and what would help; and refuses it
 /// for a house the dense state index does not cover ([`House::check_dense`]).
 pub fn check_memory(what: &str, bytes: u64, house: &House, limit: u64) -> Result<()> {
-    house.check_dense(what)?;
+    house.states().check_dense(what)?;
     check_bytes(what, bytes, house, limit)
 }
 
@@ -134,7 +134,7 @@ pub fn check_memory(what: &str, bytes: u64, house: &House, limit: u64) -> Result
 /// they pass `limit`, naming the bytes, the house's states and what would help.
 pub fn check_bytes(what: &str, bytes: u64, house: &House, limit: u64) -> Result<()> {
     if bytes > limit {
-        return Err(Error::Memory { what: what.to_owned(), bytes, states: house.state_count() as u64, limit });
+        return Err(Error::Memory { what: what.to_owned(), bytes, states: house.states().count() as u64, limit });
     }
     Ok(())
 }
@@ -158,7 +158,7 @@ pub fn plan_bytes(house: &House) -> u64 {
 /// with `keep_policy` also two of costs (4 bytes a state) and one byte a state for each
 /// of the `max_steps` steps.
 pub fn solver_bytes(house: &House, keep_policy: bool, max_steps: u32) -> u64 {
-    let states = house.state_count() as u64;
+    let states = house.states().count() as u64;
     let kept = if keep_policy { states * (8 + u64::from(max_steps)) } else { 0 };
     states * 17 + kept
 }

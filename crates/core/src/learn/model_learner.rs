@@ -618,7 +618,7 @@ mod tests {
         let index = house.policy_house();
         let mut run = Run::new(&house, LearnerKind::Model, 3, 0);
         run.learn_model(&house, &config(), 1000, &AtomicBool::new(false), &|_| {});
-        assert_eq!((run.q.len(), run.q.len() * 2), (index.state_count(), house.state_count()));
+        assert_eq!((run.q.len(), run.q.len() * 2), (index.states().count(), house.states().count()));
         let sees = crate::Sees::of(&house);
         let exact = crate::exact_evaluate_elsewhere(&index, &Controller::Greedy(&run.q), sees, &house, 100).unwrap();
         let last = run.state.plans().last().unwrap().evaluation;

@@ -333,7 +333,7 @@ struct OwnIndex;
 impl TableIndex for OwnIndex {
     #[inline]
     fn within_human(&self, house: &House, p: Parts) -> u32 {
-        house.index_within_human(p)
+        house.states().index_within_human(p)
     }
 }
 
@@ -566,7 +566,7 @@ mod tests {
         let q = &runs[0].q;
         let mut headings = [0u32; 5];
         for state in q.visited_states() {
-            let s = house.situation(house.parts_of(state));
+            let s = house.situation(house.states().parts_of(state));
             headings[s.obstacles.headings()[0].map_or(0, |a| 1 + usize::from(a.id()))] += 1;
         }
         assert!(headings.iter().all(|&n| n > 1000), "visited states by heading: {headings:?}");
@@ -593,7 +593,7 @@ mod tests {
         };
         let (one, two) = (with(1), with(2));
         let q = &one[0].q;
-        assert_eq!((q.len() * 3, q.len()), (house.state_count(), index.state_count()));
+        assert_eq!((q.len() * 3, q.len()), (house.states().count(), index.states().count()));
         assert_eq!(one[0].blocks, two[0].blocks);
         assert!(q.rows().iter().zip(two[0].q.rows()).all(|(x, y)| x.map(f32::to_bits) == y.map(f32::to_bits)));
         let sees = crate::Sees::of(&house);
@@ -608,10 +608,10 @@ mod tests {
         // One bootstrapped and one terminal update by hand, on the part of human 0.
         let house = House::default();
         let config = TrainConfig { alpha: 0.5, gamma: 0.9, ..TrainConfig::default() };
-        let mut q = QTable::new(house.state_count());
+        let mut q = QTable::new(house.states().count());
         q.row_mut(7)[2] = 0.4;
         q.row_mut(9)[1] = 0.8;
-        let part = house.state_count() / house.grid().free_cells().len();
+        let part = house.states().count() / house.grid().free_cells().len();
         {
             let mut play = Play::new(&house, &config, q.parts_mut(part).remove(0), 0, OwnIndex);
             let target = config.gamma * max4(play.row(7));
@@ -627,8 +627,8 @@ mod tests {
     /// Episode by episode on one thread, in episode order, with the plain update: what
     /// the parallel per-human play must equal bit for bit.
     fn sequential(house: &House, config: &TrainConfig, seed: u64, episodes: u64) -> QTable {
-        let mut q = QTable::new(house.state_count());
-        let mut parts = q.parts_mut(house.state_count() / house.grid().free_cells().len());
+        let mut q = QTable::new(house.states().count());
+        let mut parts = q.parts_mut(house.states().count() / house.grid().free_cells().len());
         for e in 0..episodes {
             let start = start_of(house, config, seed, e);
             let p = &mut parts[start.human as usize];

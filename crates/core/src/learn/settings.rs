@@ -661,7 +661,7 @@ impl TrainSpec {
             "the slice cache of each of {} run(s) planned on demand (one (human, ball) slice of {} states a phase, \
              planned)",
             self.seeds,
-            house.slice_states()
+            house.states().slice_states()
         );
         crate::check_bytes(&what, crate::SlicePolicy::slice_bytes(house), house, per_run)?;
         config.cache_memory = Some(per_run);

@@ -318,9 +318,9 @@ mod tests {
         let p = house.parts(&s).unwrap();
         let optimal = Controller::baseline(&house, Baseline::Optimal, 10).unwrap();
         let Controller::Optimal(solution) = &optimal else { unreachable!() };
-        assert_eq!(solution.value(house.index(p)), 0.0);
+        assert_eq!(solution.value(house.states().index(p)), 0.0);
         for k in 1..=10 {
-            let a = solution.action_with(house.index(p), k).unwrap();
+            let a = solution.action_with(house.states().index(p), k).unwrap();
             // Right meets the human empty-handed; left walks into the obstacle's only move.
             assert!(matches!(a, Action::Up | Action::Down), "{k} steps to go: {a:?}");
         }

@@ -85,7 +85,7 @@ impl House {
         F: FnMut(u32, Parts) + ?Sized,
     {
         let mut p = start;
-        let mut state = self.play_state(p);
+        let mut state = self.states().play_state(p);
         frame(0, p);
         for steps in 1..=max_steps {
             let action = agent.choose(rng, state, p);
@@ -97,7 +97,7 @@ impl House {
                     return Episode { end: End::Outcome(outcome), steps };
                 }
                 Step::Continue(next) => {
-                    let next_state = self.play_state(next);
+                    let next_state = self.states().play_state(next);
                     agent.learn(state, action, Next::State(next_state));
                     p = next;
                     state = next_state;

@@ -444,7 +444,8 @@ impl Search<'_> {
         let mut total = 0.0;
         for i in 0..draws {
             let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(derived_seed(seed, u64::from(i)));
-            let (obstacle, passed) = self.house.sample_obstacles(moved.human, moved.obstacle, moved.robot, &mut rng);
+            let (obstacle, passed) =
+                self.house.turns().sample_obstacles(moved.human, moved.obstacle, moved.robot, &mut rng);
             if passed || self.house.set_has(obstacle, moved.robot) {
                 continue;
             }

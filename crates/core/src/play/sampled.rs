@@ -433,7 +433,7 @@ mod tests {
         assert_eq!((e.ends.success, e.success_shortest, e.path_efficiency()), (20, 60, 1.0));
         assert_eq!(e.unvisited_steps, 0);
         // An untrained table: every decision is in a never-visited state.
-        let q = crate::QTable::new(house.state_count());
+        let q = crate::QTable::new(house.states().count());
         let e = query.run(&house, &Controller::Greedy(&q));
         assert_eq!((e.unvisited_episodes, e.unvisited_steps), (20, e.steps));
     }

@@ -275,8 +275,8 @@ mod tests {
     /// Any fixed table over the plain index: its greedy policy, whatever it is, is a
     /// policy of the cells.
     fn some_table(house: &House) -> QTable {
-        let mut q = QTable::new(house.state_count());
-        for s in 0..house.state_count() as State {
+        let mut q = QTable::new(house.states().count());
+        for s in 0..house.states().count() as State {
             let r = s.wrapping_mul(2_654_435_761);
             *q.row_mut(s) = [(r % 7) as f32, (r % 5) as f32, (r % 3) as f32, (r % 11) as f32];
         }
@@ -342,10 +342,10 @@ mod tests {
         // heading chain, the view hands the table the chain's heading.
         let heading = room("walk = 'heading'\nkeep = 0.5\n");
         let view = PolicyView::new(Sees::Headings, &heading).unwrap();
-        assert_eq!(view.state_count(), heading.state_count(), "the heading index is the heading house's");
+        assert_eq!(view.state_count(), heading.states().count(), "the heading index is the heading house's");
         let mut q = QTable::new(view.state_count());
-        for s in 0..heading.state_count() as State {
-            let p = heading.parts_of(s);
+        for s in 0..heading.states().count() as State {
+            let p = heading.states().parts_of(s);
             let left = heading.situation(p).obstacles.headings()[0] == Some(Action::Left);
             q.row_mut(s)[if left { Action::Right } else { Action::Down } as usize] = 1.0;
         }
@@ -367,7 +367,7 @@ mod tests {
                 let p = chain.chain_parts(&situation(h), &destinations).unwrap();
                 let mut memory = seen.begin(chain, p);
                 let mut rng = crate::RunRng::seed_from_u64(0);
-                let got = seen.choose(chain, &mut memory, chain.index(p), p, 5, &mut rng);
+                let got = seen.choose(chain, &mut memory, chain.states().index(p), p, 5, &mut rng);
                 assert_eq!(got, want, "{}: heading {h:?}", chain.walk());
             }
         }
@@ -381,9 +381,9 @@ mod tests {
         // its cells) scores there exactly the plain table's figure in the random house.
         let plain = some_table(&random);
         let cells = PolicyView::new(Sees::Cells, &chain).unwrap();
-        let mut blind = QTable::new(chain.state_count());
-        for s in 0..chain.state_count() as State {
-            *blind.row_mut(s) = *plain.row(cells.state(chain.parts_of(s)));
+        let mut blind = QTable::new(chain.states().count());
+        for s in 0..chain.states().count() as State {
+            *blind.row_mut(s) = *plain.row(cells.state(chain.states().parts_of(s)));
         }
         let there =
             exact_evaluate_elsewhere(&heading, &Controller::Greedy(&blind), Sees::Headings, &random, 10).unwrap();
@@ -415,17 +415,17 @@ mod tests {
         let index = goal.policy_house();
         assert_eq!(index.walk().to_string(), "heading (keep 0, stay 0.2)");
         assert!(map_difference(&goal, &index).is_none());
-        assert_eq!(index.state_count() * 3, goal.state_count());
+        assert_eq!(index.states().count() * 3, goal.states().count());
         let heading = room("walk = 'heading'\nkeep = 0.0\nstay = 0.2\n");
-        assert_eq!(index.state_count(), heading.state_count());
+        assert_eq!(index.states().count(), heading.states().count());
         assert_eq!(Sees::of(&index), Sees::of(&goal));
         let view = goal.policy_view();
-        assert!(!view.is_identity() && view.state_count() == index.state_count());
+        assert!(!view.is_identity() && view.state_count() == index.states().count());
         // Within a human, the view is the policy house's own index.
         let start = goal.start_parts().unwrap();
         let seen = index.parts(&goal.situation(start)).unwrap();
-        assert_eq!(view.state(start), index.index(seen));
-        assert_eq!(view.state_within_human(start), index.index_within_human(seen));
+        assert_eq!(view.state(start), index.states().index(seen));
+        assert_eq!(view.state_within_human(start), index.states().index_within_human(seen));
         for walk in ["", "walk = 'heading'\nkeep = 0.4\n"] {
             let house = room(walk);
             assert_eq!(house.policy_house().layout(), house.layout());
@@ -446,18 +446,18 @@ mod tests {
         let random = House::from_toml(two).unwrap();
         let headings = PolicyView::new(Sees::Headings, &goal).unwrap();
         let cells = PolicyView::new(Sees::Cells, &goal).unwrap();
-        assert_eq!((headings.state_count(), cells.state_count()), (heading.state_count(), random.state_count()));
+        assert_eq!((headings.state_count(), cells.state_count()), (heading.states().count(), random.states().count()));
         let mut seen = 0;
-        for s in (0..goal.state_count() as State).step_by(13) {
-            let p = goal.parts_of(s);
+        for s in (0..goal.states().count() as State).step_by(13) {
+            let p = goal.states().parts_of(s);
             if !goal.is_live(p) {
                 continue;
             }
             let situation = goal.situation(p);
-            assert_eq!(headings.state(p), heading.index(heading.parts(&situation).unwrap()), "{situation:?}");
+            assert_eq!(headings.state(p), heading.states().index(heading.parts(&situation).unwrap()), "{situation:?}");
             let plain =
                 Situation { obstacles: crate::Obstacles::new(situation.obstacles.cells()).unwrap(), ..situation };
-            assert_eq!(cells.state(p), random.index(random.parts(&plain).unwrap()), "{situation:?}");
+            assert_eq!(cells.state(p), random.states().index(random.parts(&plain).unwrap()), "{situation:?}");
             seen += 1;
         }
         assert!(seen > 1000, "{seen} live states looked at");

@@ -333,8 +333,8 @@ mod tests {
         assert_eq!(keyed.valid_start_count(), plain.valid_start_count());
         let (mut a, mut b) = (Vec::new(), Vec::new());
         for set in 0..plain.sets().set_count() as u64 {
-            plain.obstacle_law(3, set, &mut a);
-            keyed.obstacle_law(3, set, &mut b);
+            plain.turns().obstacle_law(3, set, &mut a);
+            keyed.turns().obstacle_law(3, set, &mut b);
             assert_eq!(a, b, "set {set}");
         }
     }

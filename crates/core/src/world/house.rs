@@ -7,6 +7,7 @@ use crate::ObstaclesSpec;
 use crate::dynamics::walks::HouseWalk;
 use crate::world::body::{Body, check_body};
 use crate::world::grid::{Grid, check_cell};
+use crate::world::index::StateIndex;
 use crate::world::sets::{Sets, courses_per_set};
 use crate::{Action, Cell};
 use crate::{DEFAULT_LAYOUT_TOML, Layout, MapSpec, StartSpec, Xy};
@@ -49,6 +50,8 @@ pub struct House {
     pub(crate) obstacle_moves: Vec<ObstacleMoves>,
     /// The obstacles' number `K` and the ranks of their configurations (SPEC §9, §10).
     pub(crate) sets: Sets,
+    /// The dense state index and its slices (SPEC §2).
+    pub(crate) states: StateIndex,
     /// How the obstacles move in their turns (SPEC §9, §10).
     pub(crate) walk: HouseWalk,
     /// The obstacles' bodies and pace (SPEC §11).
@@ -138,6 +141,7 @@ impl House {
             grid: Grid::new(width, height, furniture_at, names),
             obstacle_moves: Vec::new(),
             sets: Sets::new(1, 0, false, 1),
+            states: StateIndex::new(0, 0, 0),
             walk: HouseWalk::default(),
             body: Body::unit(),
             start: None,
@@ -157,12 +161,9 @@ impl House {
             let destinations = house.check_destinations(&spec)?;
             house.walk = house.walk.with_destinations(&house, destinations);
         }
-        house.sets = Sets::new(
-            obstacles,
-            house.grid.free_cells().len(),
-            house.walk.has_headings(),
-            house.walk.destination_count(),
-        );
+        let free = house.grid.free_cells().len();
+        house.sets = Sets::new(obstacles, free, house.walk.has_headings(), house.walk.destination_count());
+        house.states = StateIndex::new(free, house.sets.set_count(), house.grid.ball_cells().len());
         if house.body.reach() != 0
             && (house.starts_per_standing_set() == 0 || house.body.standing_sets(house.sets.count(), true) == 0)
         {
@@ -427,6 +428,11 @@ impl House {
         &self.sets
     }
 
+    /// The dense state index of its situations and its (human, ball) slices (SPEC §2).
+    pub fn states(&self) -> &StateIndex {
+        &self.states
+    }
+
     /// `K`, the number of obstacles (SPEC §9).
     pub fn obstacle_count(&self) -> u32 {
         self.sets.count()
@@ -574,7 +580,7 @@ mod tests {
         assert!(h.grid().ball_index(Cell::new(0, 4)).is_none());
         assert!(h.grid().ball_index(Cell::new(1, 4)).is_none());
         assert!(h.grid().ball_index(Cell::new(8, 4)).is_some());
-        assert_eq!(h.state_count(), 33 * 33 * 33 * 44);
+        assert_eq!(h.states().count(), 33 * 33 * 33 * 44);
         assert_eq!(h.valid_start_count(), 1_309_440);
         let start = h.start().unwrap();
         assert_eq!(start.robot, Cell::new(0, 0));
@@ -587,8 +593,8 @@ mod tests {
     fn valid_start_count_matches_enumeration() {
         let h = House::default();
         let mut count = 0u64;
-        for state in 0..h.state_count() as State {
-            if h.is_valid_start(h.parts_of(state)) {
+        for state in 0..h.states().count() as State {
+            if h.is_valid_start(h.states().parts_of(state)) {
                 count += 1;
             }
         }
@@ -598,11 +604,11 @@ mod tests {
     #[test]
     fn encode_decode_round_trip() {
         let h = House::default();
-        for state in (0..h.state_count() as State).step_by(7) {
+        for state in (0..h.states().count() as State).step_by(7) {
             let s = h.decode(u64::from(state)).unwrap();
             assert_eq!(h.encode(&s).unwrap(), state);
         }
-        let last = h.state_count() as u64 - 1;
+        let last = h.states().count() as u64 - 1;
         assert_eq!(u64::from(h.encode(&h.decode(last).unwrap()).unwrap()), last);
         assert!(matches!(h.decode(last + 1), Err(Error::StateOutOfRange { .. })));
     }
@@ -612,8 +618,8 @@ mod tests {
         // Human and ball outermost: robot and obstacle moves stay within free^2 states.
         let h = House::default();
         let p = h.start_parts().unwrap();
-        let base = h.slice_start(p.human, p.ball);
-        let s = h.index(p);
+        let base = h.states().slice_start(p.human, p.ball);
+        let s = h.states().index(p);
         assert!(s >= base && s < base + 33 * 33);
     }
 
@@ -683,8 +689,8 @@ mod tests {
         // A house past the dense index is a house: counted, its slices planned; a whole
         // table of it is refused, naming the figures.
         let big = house("width = 40\nheight = 30\n").unwrap();
-        assert_eq!((big.state_count(), big.slice_states()), (1_200 * 1_200 * 1_200 * 1_201, 1_200 * 1_200));
-        let err = big.check_dense("a Q table").unwrap_err().to_string();
+        assert_eq!((big.states().count(), big.states().slice_states()), (1_200 * 1_200 * 1_200 * 1_201, 1_200 * 1_200));
+        let err = big.states().check_dense("a Q table").unwrap_err().to_string();
         assert!(
             err.starts_with(
                 "a Q table: the house has 2,075,328,000,000 states, and a whole table indexes at most 4,294,967,295"

@@ -7,7 +7,7 @@ use crate::House;
 use crate::Result;
 use crate::error::Error;
 
-/// Some of a house's human cells, by index of [`House::free_cells`] (reading order).
+/// Some of a house's human cells, by index of [`crate::Grid::free_cells`] (reading order).
 /// The human never moves, so each human's part of the Q table is learned, stored and
 /// looked up on its own.
 #[derive(Debug, Clone, PartialEq, Eq, Hash)]

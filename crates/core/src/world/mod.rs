@@ -7,6 +7,7 @@ pub(crate) mod geometry;
 pub(crate) mod grid;
 pub(crate) mod house;
 pub(crate) mod humans;
+pub(crate) mod index;
 pub(crate) mod layout;
 pub(crate) mod obstacles;
 pub(crate) mod sets;

@@ -127,7 +127,7 @@ impl House {
         if self.body.reach() == 0 {
             return true;
         }
-        let cells = self.cells_of_set(set);
+        let cells = self.turns().cells_of_set(set);
         self.body().stand(&cells[..self.sets.count() as usize], human)
     }
 }

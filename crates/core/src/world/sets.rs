@@ -79,9 +79,6 @@ impl Sets {
 
     /// The number of configurations in the table of their cells (0 without one).
     #[inline]
-    pub(crate) fn table_len(&self) -> usize {
-        self.set_cells.len()
-    }
 
     /// The configuration ranks: every set of `K` free cells in the combinatorial number
     /// system's order (colex), rank `sum C(c_i, i + 1)` of its cells `c_0 < c_1 < ...`,

@@ -38,64 +38,21 @@ pub struct Situation {
 /// A state of the exact chain as indices: free-cell indices for the robot and the
 /// human, the rank of the obstacles' configuration (their set, with one obstacle of the
 /// random walk its free-cell index; with the walks of SPEC §10 also their headings and
-/// destinations), and a ball-cell index for the ball (`House::held()` when held). This
+/// destinations), and a ball-cell index for the ball (`Grid::held()` when held). This
 /// is the form the hot loop works on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct Parts {
     /// Free-cell index of the robot.
     pub robot: u32,
-    /// Rank of the obstacles' configuration ([`House::set_cells`] gives its cells).
+    /// Rank of the obstacles' configuration ([`crate::Sets::set_cells`] gives its cells).
     pub obstacle: u64,
     /// Free-cell index of the human.
     pub human: u32,
-    /// Ball-cell index of the ball, or [`House::held`].
+    /// Ball-cell index of the ball, or [`crate::Grid::held`].
     pub ball: u32,
 }
 
 impl House {
-    /// Number of states: `free^2 * sets * (ball cells + 1)`, `sets` the obstacles'
-    /// configurations ([`House::set_count`]; with one obstacle of the random walk
-    /// `free^3 * (ball cells + 1)`). The dense state index covers them when there are at
-    /// most [`MAX_STATES`] ([`House::check_dense`]).
-    ///
-    /// Past `usize::MAX` (a house with far more configurations than any table holds) it
-    /// saturates there.
-    pub fn state_count(&self) -> usize {
-        let f = self.grid.free_cells().len();
-        f.saturating_mul(f).saturating_mul(self.sets().set_count()).saturating_mul(self.grid.ball_cells().len() + 1)
-    }
-
-    /// The number of states ([`House::state_count`]) exactly, however many.
-    pub fn state_total(&self) -> u128 {
-        let f = self.grid.free_cells().len() as u128;
-        f * f * self.sets().set_count() as u128 * (self.grid.ball_cells().len() as u128 + 1)
-    }
-
-    /// Whether the dense state index covers this house (at most [`MAX_STATES`] states).
-    #[inline]
-    pub fn is_dense(&self) -> bool {
-        self.state_count() as u64 <= MAX_STATES
-    }
-
-    /// The dense state of `p` for an agent playing an episode: [`House::index`], or 0 in
-    /// a house past the dense index, whose agents (baselines, simulations: nothing with
-    /// a table) read the situation only.
-    #[inline]
-    pub fn play_state(&self, p: Parts) -> State {
-        if self.is_dense() { self.index(p) } else { 0 }
-    }
-
-    /// Whether the dense state index covers this house, so that a whole table of its
-    /// states (`what`) can be indexed; else [`Error::TooManyStates`], which points to
-    /// the slices.
-    pub fn check_dense(&self, what: &str) -> Result<()> {
-        let states = self.state_total();
-        if !self.is_dense() {
-            return Err(Error::TooManyStates { what: what.to_owned(), states, max: MAX_STATES });
-        }
-        Ok(())
-    }
-
     /// Number of valid starts (SPEC §2, §9): a robot, a set of `K` obstacles among the
     /// other free cells, a human apart from them, and a ball cell apart from them all.
     /// Their headings are none; the goal walk's destinations are drawn apart from the
@@ -324,63 +281,21 @@ impl House {
             .collect()
     }
 
-    /// The dense state index of some indices.
-    #[inline]
-    pub fn index(&self, p: Parts) -> State {
-        let (f, sets) = (self.grid.free_cells().len() as u32, self.sets().set_count() as u32);
-        let balls = self.grid().held() + 1;
-        ((p.human * balls + p.ball) * sets + p.obstacle as u32) * f + p.robot
-    }
-
-    /// The dense state index of some indices, counted from the first state of their
-    /// human (`index(p) - index` of the same human's first state): the states of
-    /// one human are contiguous.
-    #[inline]
-    pub fn index_within_human(&self, p: Parts) -> u32 {
-        let (f, sets) = (self.grid.free_cells().len() as u32, self.sets().set_count() as u32);
-        (p.ball * sets + p.obstacle as u32) * f + p.robot
-    }
-
-    /// The indices of a dense state. Panics if `state` is out of range.
-    pub fn parts_of(&self, state: State) -> Parts {
-        assert!((state as usize) < self.state_count(), "state {state} out of range");
-        let (f, sets) = (self.grid.free_cells().len() as u32, self.sets().set_count() as u32);
-        let balls = self.grid().held() + 1;
-        let robot = state % f;
-        let rest = state / f;
-        let obstacle = u64::from(rest % sets);
-        let rest = rest / sets;
-        Parts { robot, obstacle, human: rest / balls, ball: rest % balls }
-    }
-
     /// The dense state of a situation.
     pub fn encode(&self, s: &Situation) -> Result<State> {
         let parts = self.parts(s)?;
-        self.check_dense("a dense state")?;
-        Ok(self.index(parts))
+        self.states().check_dense("a dense state")?;
+        Ok(self.states().index(parts))
     }
 
     /// The situation of a dense state.
     pub fn decode(&self, state: u64) -> Result<Situation> {
-        self.check_dense("a dense state")?;
-        let states = self.state_count() as u64;
+        self.states().check_dense("a dense state")?;
+        let states = self.states().count() as u64;
         if state >= states {
             return Err(Error::StateOutOfRange { state, states });
         }
-        Ok(self.situation(self.parts_of(state as State)))
-    }
-
-    /// The states of one phase of a (human, ball) slice: every obstacle set and robot
-    /// cell, `C(free, K) * free`. A slice is its fetch phase (the ball in place) and its
-    /// human's held phase, which every ball of that human shares.
-    pub fn slice_states(&self) -> usize {
-        self.sets().set_count().saturating_mul(self.grid.free_cells().len())
-    }
-
-    /// The (human, ball) slices a start can fall in: every human with every ball cell
-    /// but the human's own.
-    pub fn slice_count(&self) -> u64 {
-        self.grid.free_cells().len() as u64 * (self.grid.ball_cells().len() as u64 - 1)
+        Ok(self.situation(self.states().parts_of(state as State)))
     }
 
     /// The balls of the slices of the human at free cell `human`, in order: every ball
@@ -448,15 +363,8 @@ impl House {
         Ok(slices)
     }
 
-    /// The index of `p` within its (human, ball) slice's phase: `set * free + robot`,
-    /// `0..slice_states()`, the order of [`crate::SlicePlanner`]'s rows.
-    #[inline]
-    pub fn slice_index(&self, p: Parts) -> usize {
-        p.obstacle as usize * self.grid.free_cells().len() + p.robot as usize
-    }
-
     /// The states of the phase of the human at free cell `human` and ball `ball` (a
-    /// ball cell, or [`House::held`]) from which a step starts ([`House::is_live`]):
+    /// ball cell, or [`crate::Grid::held`]) from which a step starts ([`House::is_live`]):
     /// the rows that phase has in a policy file.
     pub fn phase_live_states(&self, human: u32, ball: u32) -> u64 {
         let free = self.grid.free_cells().len() as u32;
@@ -465,20 +373,5 @@ impl House {
             n += (0..free).filter(|&robot| self.is_live(Parts { robot, obstacle, human, ball })).count() as u64;
         }
         n
-    }
-
-    /// The dense state index of `p` counted in 64 bits: [`House::index`] where the
-    /// dense index covers the house, and the same formula past it (the `state` column
-    /// of a policy planned on demand, for any house).
-    pub fn wide_index(&self, p: Parts) -> u64 {
-        let (f, sets) = (self.grid.free_cells().len() as u64, self.sets.table_len() as u64);
-        let balls = u64::from(self.grid().held()) + 1;
-        ((u64::from(p.human) * balls + u64::from(p.ball)) * sets + p.obstacle) * f + u64::from(p.robot)
-    }
-
-    /// The first state of the slice where the human and the ball are fixed; the slice
-    /// holds `sets * free` states, robot innermost.
-    pub fn slice_start(&self, human: u32, ball: u32) -> State {
-        self.index(Parts { robot: 0, obstacle: 0, human, ball })
     }
 }

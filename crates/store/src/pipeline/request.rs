@@ -112,9 +112,11 @@ impl TrainRequest {
                      phases, {:.0} s), or more if you will wait",
                     spec.eval_episodes,
                     househelper_core::thousands(phases),
-                    househelper_core::thousands(house.slice_states() as u64),
+                    househelper_core::thousands(house.states().slice_states() as u64),
                     seconds / 60.0,
-                    househelper_core::bytes_text(phases * househelper_core::PhaseRows::bytes(house.slice_states())),
+                    househelper_core::bytes_text(
+                        phases * househelper_core::PhaseRows::bytes(house.states().slice_states())
+                    ),
                     househelper_core::thousands(fit_phases),
                     fit_seconds,
                 )));

@@ -71,7 +71,7 @@ pub(crate) trait WalkKind: Sized {
 /// Declares [`HouseWalk`], one variant a walk, and the dispatch of [`WalkKind`].
 macro_rules! walks {
     ($($(#[$doc:meta])* $variant:ident($kind:ty),)+) => {
-        /// The house's walk (SPEC §9, §10): one of the [`WalkKind`]s of this module.
+        /// The house's walk (SPEC §9, §10): one of the walks of this module.
         #[derive(Debug, Clone, PartialEq)]
         pub enum HouseWalk {
             $($(#[$doc])* $variant($kind),)+
@@ -289,8 +289,8 @@ impl Default for HouseWalk {
 impl ObstacleLaw for HouseWalk {
     fn law(&self, house: &House, human: u32, set: u64, out: &mut Vec<(u64, f64)>) {
         match self {
-            HouseWalk::Random(w) => house.obstacles_law(w, human, set, out),
-            _ => house.course_law(self, human, set, out),
+            HouseWalk::Random(w) => house.turns().obstacles_law(w, human, set, out),
+            _ => house.turns().course_law(self, human, set, out),
         }
     }
 
@@ -299,7 +299,7 @@ impl ObstacleLaw for HouseWalk {
             self.law(house, human, set, out);
             passes.clear();
         } else {
-            house.passing_law(self, human, set, out, passes);
+            house.turns().passing_law(self, human, set, out, passes);
         }
     }
 }
