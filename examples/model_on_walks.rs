@@ -22,7 +22,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let house = House::from_toml(&std::fs::read_to_string(layout)?)?;
     let episodes: u64 = episodes.parse()?;
     let steps: u32 = rest.first().map_or(Ok(100), |s| s.parse())?;
-    println!("{} states, walk {}", house.state_count(), house.walk());
+    println!("{} states, walk {}", house.states().count(), house.walk());
     let config = Settings { learner: LearnerKind::Model, ..Settings::DEFAULT }.config(episodes);
     let clock = Instant::now();
     let runs = train(&house, &config, 1, 1, episodes, &AtomicBool::new(false), &|_| {})?;
@@ -49,7 +49,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let plain = PlanQuery::new(criterion).run(&index, &estimate.law(), None).q;
     let plain = exact(&plain);
     println!("the same counts by picture alone: success {:.6}, collision {:.6}", plain.success, plain.collision);
-    if index.state_count() == house.state_count() {
+    if index.states().count() == house.states().count() {
         // The house's own law planned the same way: what a discounted plan of a
         // stationary policy reaches with the law known (not on a goal house, whose law
         // reads destinations its policy's index does not hold).

@@ -52,13 +52,13 @@ fn a_goal_houses_policy_file_holds_headings_and_no_destination() {
     assert_eq!(meta("walk"), "goal");
     assert_eq!(meta("destinations"), "[[0,0],[3,0],[3,2]]");
     assert_eq!((meta("rationality"), meta("stay")), ("2".to_owned(), "0.1".to_owned()));
-    assert_eq!(meta("states"), index.state_count().to_string());
+    assert_eq!(meta("states"), index.states().count().to_string());
     assert_eq!(meta("schema_version"), "5");
     // The key and the view: each obstacle's cell and heading, as a heading file's.
     assert_the_view_keys_headings_and_no_destination(&db);
     // The model learner's table is the policy house's whole index, read back as it is.
     let q = file.q_table(0).unwrap();
-    assert_eq!(q.len(), index.state_count());
+    assert_eq!(q.len(), index.states().count());
     let rows: i64 = db.query_row("SELECT count(*) FROM q_values", [], |r| r.get(0)).unwrap();
     assert_eq!(rows as usize, q.visited());
 }

@@ -118,7 +118,7 @@ fn the_example_flat_is_imported_by_the_resampling_rule() {
         let house = House::from_layout(layout.clone()).unwrap();
         let got: Vec<bool> = (0..rows as u32)
             .flat_map(|y| (0..columns as u32).map(move |x| (x, y)))
-            .map(|(x, y)| house.furniture_at(househelper_core::Cell::new(x, y)).is_none())
+            .map(|(x, y)| house.grid().furniture_at(househelper_core::Cell::new(x, y)).is_none())
             .collect();
         assert_eq!(got, free, "the free cells at {cell} m");
         // The [map] table: the house's lower-left corner, `left` and `bottom` cells from
@@ -141,8 +141,11 @@ fn the_example_flat_is_imported_by_the_resampling_rule() {
     // unseen mirror, bath); at 20 cm 311 free cells in 29 x 19.
     let layout = imported("0.1");
     let house = House::from_layout(layout.clone()).unwrap();
-    assert_eq!((layout.width, layout.height, house.free_cells().len(), layout.furniture.len()), (58, 38, 1522, 10));
-    assert_eq!(House::from_layout(imported("0.2")).unwrap().free_cells().len(), 311);
+    assert_eq!(
+        (layout.width, layout.height, house.grid().free_cells().len(), layout.furniture.len()),
+        (58, 38, 1522, 10)
+    );
+    assert_eq!(House::from_layout(imported("0.2")).unwrap().grid().free_cells().len(), 311);
     // `layout FILE --obstacles 2` on the printed house keeps its rectangles and map.
     let dir = tempfile::tempdir().unwrap();
     let file = dir.path().join("flat.toml");
@@ -182,7 +185,7 @@ fn a_points_metres_come_back_to_its_cell_within_half_a_cell() {
     let y = h - 1 - ((py - map.origin[1]) / map.cell).floor() as i64;
     let house = House::from_layout(layout).unwrap();
     let cell = househelper_core::Cell::new(x as u32, y as u32);
-    assert_eq!(house.furniture_at(cell), Some("furniture 1"), "the sofa's cell {cell}");
+    assert_eq!(house.grid().furniture_at(cell), Some("furniture 1"), "the sofa's cell {cell}");
     let [cx, cy] = centre(x, y);
     assert!((cx - px).abs() <= 0.05 + 1e-9 && (cy - py).abs() <= 0.05 + 1e-9, "({cx}, {cy}) vs ({px}, {py})");
 }

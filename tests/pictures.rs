@@ -202,11 +202,11 @@ fn the_policy_map_shows_the_runs_best_action_in_every_robot_cell() {
         .map(|l| l.split(' ').skip(2).map(|g| g.chars().next().unwrap()).collect())
         .collect();
     let mut arrows = 0;
-    for y in 0..house.height() {
-        for x in 0..house.width() {
+    for y in 0..house.grid().height() {
+        for x in 0..house.grid().width() {
             let robot = Cell::new(x, y);
             let shown = grid[y as usize][x as usize];
-            let expect = if let Some(piece) = house.furniture_at(robot) {
+            let expect = if let Some(piece) = house.grid().furniture_at(robot) {
                 let i = house.layout().furniture.iter().position(|p| p.name == piece).unwrap();
                 letters[i]
             } else if robot == Cell::new(5, 1) {

@@ -110,7 +110,10 @@ fn a_lazy_obstacle_reproduces_every_vector() {
 #[test]
 fn the_refined_house_reproduces_every_vector() {
     let house = House::default().refine(2).unwrap();
-    assert_eq!((house.width(), house.height(), house.free_cells().len(), house.ball_cells().len()), (18, 10, 132, 158));
+    assert_eq!(
+        (house.grid().width(), house.grid().height(), house.grid().free_cells().len(), house.grid().ball_cells().len()),
+        (18, 10, 132, 158)
+    );
     assert_eq!(check_vectors(&house, include_str!("vectors/transitions-refined-2.jsonl")), 150);
 }
 
@@ -161,6 +164,6 @@ fn people_with_a_body_and_a_pace_reproduce_every_vector() {
     // SPEC §11: one obstacle of the heading walk, a 3 x 3 body that makes two moves a
     // step; 56 of its lines have a body pass over the robot and move on.
     let house = House::from_toml(include_str!("../crates/core/layouts/body-studio.toml")).unwrap();
-    assert_eq!((house.body_size(), house.pace(), house.walk().name()), (3, 2, "heading"));
+    assert_eq!((house.body().size(), house.body().pace(), house.walk().name()), (3, 2, "heading"));
     assert_eq!(check_vectors(&house, include_str!("vectors/transitions-body.jsonl")), 300);
 }

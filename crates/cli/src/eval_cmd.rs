@@ -394,7 +394,7 @@ pub(crate) fn slice_optimum(
     let uniform = || solver.uniform().success;
     Ok(match start {
         StartDistribution::Uniform => uniform(),
-        StartDistribution::Layout => house.layout_start_value(|p| solver.value(p)).unwrap_or_else(uniform),
+        StartDistribution::Layout => house.starts().layout_start_value(|p| solver.value(p)).unwrap_or_else(uniform),
     })
 }
 
@@ -468,7 +468,7 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
     let no_exact = args.no_exact || humans.is_some() || past_dense.is_some() || on_demand_skip;
     let start = start_of(args.start, &house)?;
     let max_steps =
-        settings.max_steps.or(learned.as_ref().map(|l| l.max_steps)).unwrap_or_else(|| house.fitting_max_steps());
+        settings.max_steps.or(learned.as_ref().map(|l| l.max_steps)).unwrap_or_else(|| house.paths().fitting_max_steps());
     let own = learned.as_ref().map(Learned::controller);
     // A learned policy decides through its view of the chain's state: the identity in
     // its own house, the projection onto what it sees in another of its map.

@@ -40,7 +40,7 @@ pub(crate) fn run(args: &LayoutArgs) -> anyhow::Result<()> {
             house.grid().free_cells().len(),
             house.grid().ball_cells().len(),
             house.states().total(),
-            house.valid_start_count()
+            house.starts().valid_start_count()
         );
         // SPEC §10's walks add each obstacle's heading (and destination) to the state.
         if house.walk().random().is_none() {
@@ -153,11 +153,11 @@ fn table_lines(house: &House, limit: u64) -> String {
         bytes_text(phase),
         thousands(househelper_core::default_eval_episodes(house, true)),
     ));
-    let longest = house.longest_fetch();
+    let longest = house.paths().longest_fetch();
     out.push(format!(
         "a horizon that fits: {} steps (twice its longest fetch-and-deliver of {longest} moves, at least {}), the \
          baselines' and simulate's default --max-steps\n",
-        house.fitting_max_steps(),
+        house.paths().fitting_max_steps(),
         Settings::DEFAULT.max_steps
     ));
     let steps = Settings::DEFAULT.max_steps;

@@ -17,7 +17,7 @@ pub(crate) fn run(args: &SimulateArgs) -> anyhow::Result<()> {
     let file = baseline.is_none().then_some(args.policy.as_path());
     let (house, learned) = load_policy(file, args.layout.as_deref(), None, args.max_memory, "simulate", None, false)?;
     let start = start_of(args.start, &house)?;
-    let max_steps = args.max_steps.unwrap_or_else(|| house.fitting_max_steps());
+    let max_steps = args.max_steps.unwrap_or_else(|| house.paths().fitting_max_steps());
     // A learned policy decides through its view of the house's states (the identity but
     // on a goal house, whose destinations it does not see: SPEC §10).
     let own = learned.as_ref().map(crate::eval_cmd::Learned::controller);

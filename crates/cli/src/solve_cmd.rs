@@ -29,7 +29,7 @@ pub(crate) fn run(args: &SolveArgs) -> anyhow::Result<()> {
     };
     // With the goal walk a start may be several equally likely states (its
     // destinations drawn): their mean.
-    let success_start = house.layout_start_value(|p| solver.value(p));
+    let success_start = house.starts().layout_start_value(|p| solver.value(p));
     let upper_bound = house.walk().has_destinations();
     let seconds = clock.elapsed().as_secs_f64();
     if args.json {
@@ -39,7 +39,7 @@ pub(crate) fn run(args: &SolveArgs) -> anyhow::Result<()> {
             "success_uniform_se": sampled.map(|s| s.standard_error),
             "slices_drawn": sampled.map(|s| s.draws),
             "success_start": success_start,
-            "valid_starts": house.valid_start_count(),
+            "valid_starts": house.starts().valid_start_count(),
             "states": house.states().count(),
             "slice_states": house.states().slice_states(),
             "slices_solved": slices_solved,
@@ -84,7 +84,7 @@ pub(crate) fn run(args: &SolveArgs) -> anyhow::Result<()> {
     } else {
         println!(
             "{best} from uniform starts:  {success_uniform:.6}  (mean over {} valid starts)",
-            house.valid_start_count()
+            house.starts().valid_start_count()
         );
     }
     match success_start {

@@ -73,6 +73,7 @@ pub use learn::settings::{
 pub use play::block::Block;
 pub use play::controller::{Baseline, Controller, Memory, Player};
 pub use play::ends::Ends;
+pub use play::paths::Paths;
 pub use play::episode::{Agent, End, Episode, Next, Policy};
 pub use play::planner::{Decision, EXACT_BRANCHING, Outcomes, Planner, PlannerOptions, PlannerSettings};
 pub use play::sampled::{EVAL_CHUNK, EVAL_SEED, EvalQuery, EvalSummary, Evaluation, eval_rng, wilson_interval};
@@ -86,7 +87,7 @@ pub use world::index::StateIndex;
 pub use world::layout::{DEFAULT_LAYOUT_TOML, FurnitureSpec, Layout, MapSpec, ObstaclesSpec, StartSpec, Xy};
 pub use world::obstacles::{Heading, Obstacles};
 pub use world::sets::Sets;
-pub use world::start::StartDistribution;
+pub use world::start::{StartDistribution, Starts};
 pub use world::state::{Parts, Situation, State};
 pub use world::text::OBJECT_LETTERS;
 

@@ -213,9 +213,9 @@ fn check_house(house: &House, free: usize, ball: usize) -> Result<(), TestCaseEr
         prop_assert_eq!(house.encode(&situation).unwrap(), state);
         let parts = house.states().parts_of(state);
         prop_assert_eq!(house.check_live(&situation).is_ok(), house.is_live(parts));
-        valid_starts += u64::from(house.is_valid_start(parts));
+        valid_starts += u64::from(house.starts().is_valid_start(parts));
     }
-    prop_assert_eq!(valid_starts, house.valid_start_count());
+    prop_assert_eq!(valid_starts, house.starts().valid_start_count());
     prop_assert!(house.decode(house.states().count() as u64).is_err());
     let again = House::from_toml(&house.to_toml()).unwrap();
     prop_assert_eq!(again.layout(), house.layout());

@@ -100,7 +100,7 @@ impl<'h> Solver<'h> {
             let (human, ball) = ((chunk / balls) as u32, (chunk % balls) as u32);
             total.add(valid_start_sum(house, human, ball, slice_values));
         }
-        let success_start = house.layout_start_value(|p| values[house.states().index(p) as usize]);
+        let success_start = house.starts().layout_start_value(|p| values[house.states().index(p) as usize]);
         Solution { max_steps, values, actions, policy, success_uniform: total.mean(), success_start }
     }
 }
@@ -147,7 +147,7 @@ pub(crate) fn valid_start_sum(house: &House, human: u32, ball: u32, values: &[f6
     let free = house.grid().free_cells().len();
     for (i, &v) in values.iter().enumerate() {
         let p = Parts { robot: (i % free) as u32, obstacle: (i / free) as u64, human, ball };
-        if house.is_valid_start(p) {
+        if house.starts().is_valid_start(p) {
             total.sum += v;
             total.count += 1;
         }
@@ -155,7 +155,7 @@ pub(crate) fn valid_start_sum(house: &House, human: u32, ball: u32, values: &[f6
     // With the goal walk each start of cells is as many equally likely states as it
     // has choices of destinations (SPEC §10): their mean is its value. (1 otherwise:
     // the same bits.)
-    let choices = house.start_choices(human);
+    let choices = house.starts().start_choices(human);
     total.sum /= choices as f64;
     total.count /= choices;
     total

@@ -108,7 +108,7 @@ impl HumanEnds {
         if !sums.iter().all(|s| s.iter().all(|&x| fine(x)) && s[0] + s[1] + s[2] <= s[3] * (1.0 + 1e-9)) {
             return None;
         }
-        let layout_starts = house.layout_starts();
+        let layout_starts = house.starts().layout_starts();
         let mut layout = Vec::with_capacity(starts);
         for n in 0..starts {
             let k = 4 * balls + 4 * n;
@@ -187,7 +187,7 @@ fn markov_chain(
     ledger: &dyn ExactLedger,
 ) -> ExactEvaluation {
     let humans = house.grid().free_cells().len() as u32;
-    let layout_starts = house.layout_starts();
+    let layout_starts = house.starts().layout_starts();
     let per_human: Vec<HumanEnds> = (0..humans)
         .into_par_iter()
         .with_max_len(1)
@@ -307,11 +307,11 @@ fn human_chain(
             chain_slice(house, &laws, layers, human, ball, &mut next, &mut scratch, pick);
             std::mem::swap(&mut old, &mut next);
         }
-        let weight = 1.0 / house.start_choices(human) as f64;
+        let weight = 1.0 / house.starts().start_choices(human) as f64;
         let mut sum = StartSum::default();
         for (i, v) in old.iter().enumerate() {
             let p = Parts { robot: (i % free) as u32, obstacle: (i / free) as u64, human, ball };
-            if house.is_valid_start(p) {
+            if house.starts().is_valid_start(p) {
                 for (total, x) in sum.sum.iter_mut().zip(v) {
                     *total += x * weight;
                 }
@@ -419,12 +419,12 @@ fn open_loop(house: &House, controller: &Controller<'_>, max_steps: u32) -> Exac
             let mut mass = vec![0.0; house.sets().set_count()];
             // A start's choices of destinations (SPEC §10) share its weight; 1 without
             // the goal walk.
-            let choices = house.start_choices(human);
+            let choices = house.starts().start_choices(human);
             let weight = 1.0 / choices as f64;
             for robot in 0..free {
                 let mut n = 0u64;
                 for obstacle in 0..house.sets().set_count() as u64 {
-                    let valid = house.is_valid_start(Parts { robot, obstacle, human, ball });
+                    let valid = house.starts().is_valid_start(Parts { robot, obstacle, human, ball });
                     mass[obstacle as usize] = if valid { weight } else { 0.0 };
                     n += u64::from(valid);
                 }
@@ -450,7 +450,7 @@ fn open_loop(house: &House, controller: &Controller<'_>, max_steps: u32) -> Exac
         count += c;
     }
     let uniform = Ends::from_terminal(sum.map(|x| x / count as f64));
-    let ends: Vec<[f64; 3]> = (house.layout_starts().iter())
+    let ends: Vec<[f64; 3]> = (house.starts().layout_starts().iter())
         .map(|&p| {
             let mut mass = vec![0.0; house.sets().set_count()];
             mass[p.obstacle as usize] = 1.0;
@@ -607,7 +607,7 @@ pub(crate) mod tests {
         let ends = HumanEnds::from_bytes(bytes, &house, *human).unwrap();
         assert_eq!(ends.to_bytes(), *bytes);
         assert!(HumanEnds::from_bytes(&bytes[..bytes.len() - 8], &house, *human).is_none());
-        let layout_human = house.layout_starts()[0].human;
+        let layout_human = house.starts().layout_starts()[0].human;
         let with_start = &given.iter().find(|(h, _)| *h == layout_human).unwrap().1;
         assert!(HumanEnds::from_bytes(with_start, &house, (layout_human + 1) % 10).is_none());
     }

@@ -181,7 +181,7 @@ impl<'h> SliceSolver<'h> {
         let mut total = 0u64;
         for human in 0..humans {
             for ball in 0..balls {
-                total += house.slice_start_count(human, ball);
+                total += house.starts().slice_start_count(human, ball);
                 cumulative.push(total);
             }
         }
@@ -274,8 +274,8 @@ mod tests {
             }
             let uniform = solver.uniform();
             assert_eq!(uniform.success, whole.success_uniform(), "{name}");
-            assert_eq!(uniform.starts, house.valid_start_count(), "{name}");
-            assert_eq!(house.layout_start_value(|p| solver.value(p)), whole.success_start(), "{name}");
+            assert_eq!(uniform.starts, house.starts().valid_start_count(), "{name}");
+            assert_eq!(house.starts().layout_start_value(|p| solver.value(p)), whole.success_start(), "{name}");
         }
     }
 
@@ -295,8 +295,8 @@ mod tests {
             let solver = SliceSolver::new(&house, 20);
             let got = solver.uniform();
             assert!((got.success - uniform).abs() < 5e-7, "{name}: {} vs {uniform}", got.success);
-            assert_eq!(got.starts, house.valid_start_count(), "{name}");
-            let from_start = house.layout_start_value(|p| solver.value(p)).unwrap();
+            assert_eq!(got.starts, house.starts().valid_start_count(), "{name}");
+            let from_start = house.starts().layout_start_value(|p| solver.value(p)).unwrap();
             assert!((from_start - start).abs() < 5e-7, "{name}: {from_start} vs {start}");
         }
     }

@@ -443,7 +443,7 @@ fn check_start(house: &House, s: &Situation, p: Parts) -> Result<()> {
     if s.obstacles.contains(ball) {
         return Err(Error::Overlap { first: "ball", second: "obstacle", cell: ball });
     }
-    debug_assert!(house.is_valid_start(p));
+    debug_assert!(house.starts().is_valid_start(p));
     Ok(())
 }
 

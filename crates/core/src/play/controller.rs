@@ -161,7 +161,7 @@ impl Controller<'_> {
     pub fn begin(&self, house: &House, start: Parts) -> Memory {
         match self {
             Controller::Baseline(Baseline::Astar) => {
-                Memory { plan: house.shortest_path(start, &[]).unwrap_or_default(), next: 0 }
+                Memory { plan: house.paths().shortest_path(start, &[]).unwrap_or_default(), next: 0 }
             }
             _ => Memory::default(),
         }
@@ -261,7 +261,7 @@ pub(crate) fn replan(house: &House, p: Parts) -> Action {
         }
     }
     let blocked = &cells[..];
-    if let Some((a, _)) = house.first_move(p, blocked) {
+    if let Some((a, _)) = house.paths().first_move(p, blocked) {
         return a;
     }
     let targets = *house.grid.robot_moves(p.robot);
@@ -343,7 +343,7 @@ mod tests {
         let s = Situation { obstacles: crate::Obstacles::one((2, 1).into()), ..s };
         let p = house.parts(&s).unwrap();
         // Blocked: (2,1), (1,1), (3,1), (2,0): no way left through row 0 or row 1.
-        assert_eq!(house.first_move(p, &[]).map(|m| m.0), Some(Action::Left));
+        assert_eq!(house.paths().first_move(p, &[]).map(|m| m.0), Some(Action::Left));
         assert_eq!(replan(&house, p), Action::Up);
         // Next to the obstacle but with a safe way round: it takes the way.
         let s = Situation {

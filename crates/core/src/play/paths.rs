@@ -26,7 +26,22 @@ thread_local! {
     static SCRATCH: RefCell<Buffers> = const { RefCell::new((Vec::new(), Vec::new(), Vec::new())) };
 }
 
+/// The robot's shortest paths in a house, the obstacles aside (see the module's
+/// opening). [`House::paths`] gives it.
+#[derive(Clone, Copy)]
+pub struct Paths<'a> {
+    house: &'a House,
+}
+
 impl House {
+    /// The robot's shortest paths in this house.
+    #[inline]
+    pub fn paths(&self) -> Paths<'_> {
+        Paths { house: self }
+    }
+}
+
+impl Paths<'_> {
     /// The actions of a shortest path from `p` that grasps the ball (unless held) and
     /// then enters the human's cell, never entering one of the `blocked` free cells
     /// nor the human's cell without the ball. `None` when no such path exists.
@@ -51,7 +66,7 @@ impl House {
     /// returns its length and first action.
     fn search(&self, p: Parts, blocked: &[u32], path: Option<&mut Vec<Action>>) -> Option<(u32, Action)> {
         SCRATCH.with_borrow_mut(|(parent, queue, is_blocked)| {
-            is_blocked.resize(self.grid().free_cells().len(), false);
+            is_blocked.resize(self.house.grid().free_cells().len(), false);
             for &b in blocked {
                 is_blocked[b as usize] = true;
             }
@@ -71,9 +86,9 @@ impl House {
         parent: &mut Vec<(u32, u8)>,
         queue: &mut Vec<u32>,
     ) -> Option<(u32, Action)> {
-        let free = self.grid().free_cells().len();
-        let held = self.grid().held();
-        let holds_at = self.grid.holds_at(p.ball);
+        let free = self.house.grid().free_cells().len();
+        let held = self.house.grid().held();
+        let holds_at = self.house.grid.holds_at(p.ball);
         let human = p.human as usize;
         // Per node: the node it was reached from and the action taken.
         parent.clear();
@@ -88,7 +103,7 @@ impl House {
             head += 1;
             let node = node as usize;
             let (cell, holding) = (node / 2, node % 2 == 1);
-            for (a, &to) in self.grid.robot_moves(cell as u32).iter().enumerate() {
+            for (a, &to) in self.house.grid.robot_moves(cell as u32).iter().enumerate() {
                 let to = usize::from(to);
                 if blocked[to] {
                     continue;
@@ -129,23 +144,21 @@ impl House {
         }
         Some((len, Action::ALL[action as usize]))
     }
-}
 
-impl House {
     /// The longest fetch-and-deliver a start can ask, ignoring the obstacles: over the
     /// ball cells, twice the most moves from any free cell to a cell that grasps the
     /// ball there (the way to the ball, and back to a human as far). One breadth-first
     /// search a ball cell, from its grasping cells.
     pub fn longest_fetch(&self) -> u32 {
-        let free = self.grid().free_cells().len();
+        let free = self.house.grid().free_cells().len();
         let mut dist = vec![u32::MAX; free];
         let mut queue = Vec::with_capacity(free);
         let mut longest = 0;
-        for ball in 0..self.grid().ball_cells().len() {
+        for ball in 0..self.house.grid().ball_cells().len() {
             dist.fill(u32::MAX);
             queue.clear();
             for (cell, d) in dist.iter_mut().enumerate() {
-                if self.grid.holds_at(ball as u32)[cell] {
+                if self.house.grid.holds_at(ball as u32)[cell] {
                     *d = 0;
                     queue.push(cell as u32);
                 }
@@ -155,7 +168,7 @@ impl House {
                 let at = queue[head];
                 head += 1;
                 for a in Action::ALL {
-                    let to = self.grid().robot_target(at, a) as usize;
+                    let to = self.house.grid().robot_target(at, a) as usize;
                     if dist[to] == u32::MAX {
                         dist[to] = dist[at as usize] + 1;
                         queue.push(to as u32);
@@ -189,14 +202,14 @@ mod tests {
     #[test]
     fn the_longest_fetch_bounds_every_start_and_fits_the_horizon() {
         let house = House::default();
-        let longest = house.longest_fetch();
+        let longest = house.paths().longest_fetch();
         assert_eq!(longest, 22);
-        assert_eq!(house.fitting_max_steps(), 100);
+        assert_eq!(house.paths().fitting_max_steps(), 100);
         let (mut most, mut checked) = (0, 0);
         for e in 0..4000 {
             let p = crate::start_with(&house, crate::StartDistribution::Uniform, 2, e);
             // A start whose every way to the ball passes the human has none.
-            if let Some(d) = house.shortest_success(p) {
+            if let Some(d) = house.paths().shortest_success(p) {
                 assert!(d <= longest, "{p:?}: {d}");
                 most = most.max(d);
                 checked += 1;
@@ -205,7 +218,7 @@ mod tests {
         assert!(checked > 3_500, "{checked} starts with a success");
         assert!(most >= longest - 4, "the longest start found takes {most}");
         let flat = House::from_toml(include_str!("../../layouts/flat-60x40.toml")).unwrap();
-        assert_eq!(flat.fitting_max_steps(), 388);
+        assert_eq!(flat.paths().fitting_max_steps(), 388);
     }
 
     fn table1() -> (House, Parts) {
@@ -217,9 +230,9 @@ mod tests {
     #[test]
     fn the_table1_path_is_a_shortest_success_without_the_obstacle() {
         let (house, start) = table1();
-        let path = house.shortest_path(start, &[]).unwrap();
+        let path = house.paths().shortest_path(start, &[]).unwrap();
         // Robot (0,0) to beside the ball (8,4) past the furniture, then to the human (4,4).
-        assert_eq!(path.len() as u32, house.shortest_success(start).unwrap());
+        assert_eq!(path.len() as u32, house.paths().shortest_success(start).unwrap());
         // Played with the obstacle boxed away (far corner, moves irrelevant if it never
         // meets the path), the path's robot moves grasp and deliver.
         let mut p = start;
@@ -254,7 +267,7 @@ mod tests {
             ball: Some((3, 2).into()),
         };
         let p = house.parts(&s).unwrap();
-        let len = house.shortest_success(p).unwrap();
+        let len = house.paths().shortest_success(p).unwrap();
         let mut frontier = vec![p];
         for depth in 1..=len {
             let mut next = Vec::new();
@@ -281,9 +294,9 @@ mod tests {
             ball: Some((3, 0).into()),
         };
         let p = house.parts(&s).unwrap();
-        assert_eq!(house.shortest_path(p, &[]).unwrap(), vec![Action::Left, Action::Left, Action::Left]);
+        assert_eq!(house.paths().shortest_path(p, &[]).unwrap(), vec![Action::Left, Action::Left, Action::Left]);
         let blocked = [house.grid().free_index((2, 0).into()).unwrap()];
-        assert_eq!(house.shortest_path(p, &blocked), None);
+        assert_eq!(house.paths().shortest_path(p, &blocked), None);
         // Stepping onto the ball's cell grasps it (distance 0), then the human is next.
         let s = Situation {
             robot: (4, 0).into(),
@@ -292,6 +305,6 @@ mod tests {
             ball: Some((3, 0).into()),
         };
         let p = house.parts(&s).unwrap();
-        assert_eq!(house.first_move(p, &[]), Some((Action::Left, 2)));
+        assert_eq!(house.paths().first_move(p, &[]), Some((Action::Left, 2)));
     }
 }

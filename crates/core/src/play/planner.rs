@@ -474,7 +474,7 @@ mod tests {
             for ball in [p.ball, house.grid().held()] {
                 let q = Parts { robot, ball, ..p };
                 let node = robot as usize * 2 + usize::from(ball == house.grid().held());
-                let want = house.shortest_success(q).map_or(FAR, |d| d as u16);
+                let want = house.paths().shortest_success(q).map_or(FAR, |d| d as u16);
                 assert_eq!(d[node], want, "robot {robot} ball {ball}");
             }
         }

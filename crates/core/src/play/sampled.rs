@@ -216,7 +216,7 @@ impl EvalQuery<'_> {
             let episode = house.play(p, max_steps, rng, &mut player);
             e.record(episode);
             if episode.end == End::Outcome(Outcome::Success) {
-                e.success_shortest += u64::from(house.shortest_success(p).unwrap_or(episode.steps));
+                e.success_shortest += u64::from(house.paths().shortest_success(p).unwrap_or(episode.steps));
             }
             e.unvisited_steps += player.unvisited();
             e.unvisited_episodes += u64::from(player.unvisited() > 0);

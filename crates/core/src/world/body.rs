@@ -330,7 +330,7 @@ mod tests {
             House::from_toml("width = 4\nheight = 3\n[obstacles]\ncount = 2\nwalk = 'heading'\nsize = 1\npace = 1\n")
                 .unwrap();
         assert_eq!((keyed.body().size(), keyed.body().pace(), keyed.body().summary()), (1, 1, None));
-        assert_eq!(keyed.valid_start_count(), plain.valid_start_count());
+        assert_eq!(keyed.starts().valid_start_count(), plain.starts().valid_start_count());
         let (mut a, mut b) = (Vec::new(), Vec::new());
         for set in 0..plain.sets().set_count() as u64 {
             plain.turns().obstacle_law(3, set, &mut a);
@@ -356,16 +356,16 @@ mod tests {
             for ball in 0..house.grid().held() {
                 for obstacle in 0..house.sets().set_count() as u64 {
                     for robot in 0..house.grid().free_cells().len() as u32 {
-                        valid += u64::from(house.is_valid_start(Parts { robot, obstacle, human, ball }));
+                        valid += u64::from(house.starts().is_valid_start(Parts { robot, obstacle, human, ball }));
                     }
                 }
             }
         }
         assert!(valid > 0);
-        assert_eq!(house.valid_start_count(), valid);
+        assert_eq!(house.starts().valid_start_count(), valid);
         let by_slices: u64 = (0..house.grid().free_cells().len() as u32)
             .flat_map(|h| (0..=house.grid().held()).map(move |b| (h, b)))
-            .map(|(h, b)| house.slice_start_count(h, b))
+            .map(|(h, b)| house.starts().slice_start_count(h, b))
             .sum();
         assert_eq!(by_slices, valid);
     }
@@ -373,14 +373,14 @@ mod tests {
     #[test]
     fn uniform_starts_with_bodies_are_valid_and_reach_every_start() {
         let house = room(3, 1, "").unwrap();
-        let n = house.valid_start_count();
+        let n = house.starts().valid_start_count();
         assert!(n > 1000, "{n} starts");
         let mut seen = std::collections::HashSet::new();
         // 25 draws a start: one missed has probability about e^-25 n.
         let mut rng = <rand_pcg::Pcg64Mcg as rand::SeedableRng>::seed_from_u64(5);
         for _ in 0..25 * n {
-            let p = house.uniform_start_from(rand::Rng::next_u64(&mut rng));
-            assert!(house.is_valid_start(p), "{p:?}");
+            let p = house.starts().uniform_start_from(rand::Rng::next_u64(&mut rng));
+            assert!(house.starts().is_valid_start(p), "{p:?}");
             seen.insert(p);
         }
         assert_eq!(seen.len() as u64, n);

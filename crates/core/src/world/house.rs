@@ -165,7 +165,7 @@ impl House {
         house.sets = Sets::new(obstacles, free, house.walk.has_headings(), house.walk.destination_count());
         house.states = StateIndex::new(free, house.sets.set_count(), house.grid.ball_cells().len());
         if house.body.reach() != 0
-            && (house.starts_per_standing_set() == 0 || house.body.standing_sets(house.sets.count(), true) == 0)
+            && (house.starts().starts_per_standing_set() == 0 || house.body.standing_sets(house.sets.count(), true) == 0)
         {
             let size = house.body.size();
             return Err(Error::BodyKey {
@@ -463,41 +463,6 @@ impl House {
     pub fn start_parts(&self) -> Option<Parts> {
         self.start
     }
-
-    /// The layout's start as the equally likely states it may be (SPEC §10): one, but
-    /// with the goal walk and a start that does not fix the destinations, one for every
-    /// choice of destinations not on the human's cell. Empty without a start.
-    pub fn layout_starts(&self) -> Vec<Parts> {
-        let Some(start) = self.start else { return Vec::new() };
-        if self.start_fixed {
-            return vec![start];
-        }
-        self.start_destinations(start.human)
-            .map(|courses| Parts {
-                obstacle: start.obstacle - start.obstacle % self.sets.per_set() + u64::from(courses),
-                ..start
-            })
-            .collect()
-    }
-
-    /// The courses' part of the configuration rank (every heading none) of every choice
-    /// of destinations not on the human's cell, in increasing order: the ways a start
-    /// with the human at free cell `human` may begin (SPEC §10). One (0) without the goal
-    /// walk.
-    pub(crate) fn start_destinations(&self, human: u32) -> impl Iterator<Item = u32> + '_ {
-        let allowed = self.walk.open_destinations(human);
-        let (k, d) = (self.sets.count(), self.walk.destination_count());
-        let choices = (allowed.len() as u32).pow(k);
-        (0..choices).map(move |mut c| {
-            let (mut rank, mut scale) = (0, 1);
-            for _ in 0..k {
-                rank += allowed[(c % allowed.len() as u32) as usize] * scale;
-                c /= allowed.len() as u32;
-                scale *= d;
-            }
-            rank
-        })
-    }
 }
 
 fn check_size(width: i64, height: i64) -> Result<(u32, u32)> {
@@ -581,7 +546,7 @@ mod tests {
         assert!(h.grid().ball_index(Cell::new(1, 4)).is_none());
         assert!(h.grid().ball_index(Cell::new(8, 4)).is_some());
         assert_eq!(h.states().count(), 33 * 33 * 33 * 44);
-        assert_eq!(h.valid_start_count(), 1_309_440);
+        assert_eq!(h.starts().valid_start_count(), 1_309_440);
         let start = h.start().unwrap();
         assert_eq!(start.robot, Cell::new(0, 0));
         assert_eq!(start.obstacles.cells(), [Cell::new(5, 1)]);
@@ -594,7 +559,7 @@ mod tests {
         let h = House::default();
         let mut count = 0u64;
         for state in 0..h.states().count() as State {
-            if h.is_valid_start(h.states().parts_of(state)) {
+            if h.starts().is_valid_start(h.states().parts_of(state)) {
                 count += 1;
             }
         }
@@ -820,9 +785,9 @@ mod tests {
         };
         let fixed = with(&start("destinations = [1]\n")).unwrap();
         assert_eq!(fixed.destinations(fixed.start_parts().unwrap()), [1]);
-        assert_eq!(fixed.layout_starts().len(), 1);
+        assert_eq!(fixed.starts().layout_starts().len(), 1);
         let drawn = with(&start("")).unwrap();
-        assert_eq!(drawn.layout_starts().len(), 2, "either destination, neither on the human's cell");
+        assert_eq!(drawn.starts().layout_starts().len(), 2, "either destination, neither on the human's cell");
         assert_eq!(
             err(&start("destinations = [2]\n")),
             "[start] destinations = `[2]`: index `2` is not one of the 2 destinations (0 to 1)"
@@ -872,7 +837,7 @@ mod tests {
             goal.parts(&s).unwrap_err().to_string(),
             "the `goal` walk's state holds 1 destination(s), and 0 were given"
         );
-        assert_eq!(goal.layout_starts().len(), 3);
+        assert_eq!(goal.starts().layout_starts().len(), 3);
     }
 
     #[test]
