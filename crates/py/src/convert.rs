@@ -1,11 +1,7 @@
 //! Python values to the core's cells and situations and back: `(x, y)` pairs (tuples,
-//! lists, numpy arrays), `None` or `(-1, -1)` for a held ball, situations as dicts,
-//! houses given as a `House` or as the path of a layout file.
+//! lists, numpy arrays), `None` or `(-1, -1)` for a held ball, situations as dicts.
 
-use std::path::PathBuf;
-use std::sync::Arc;
-
-use househelper_core::{Cell, EvalSummary, House, Obstacles, Parts, Situation};
+use househelper_core::{Cell, House, Obstacles, Parts, Situation};
 use numpy::{PyArray1, PyArrayMethods as _, PyUntypedArray, PyUntypedArrayMethods as _};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
@@ -13,38 +9,6 @@ use pyo3::sync::PyOnceLock;
 use pyo3::types::{PyBool, PyDict, PyInt, PyList, PyString, PyTuple, PyType};
 
 use crate::errors;
-use crate::house::PyHouse;
-
-/// A `house=` argument: a `House`, or the path of a layout file (a `str` or an
-/// `os.PathLike`), read and checked as `House.from_toml` reads it. `what` names the
-/// argument in the `TypeError` for anything else.
-pub fn house_arg(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Arc<House>> {
-    if let Ok(h) = obj.cast::<PyHouse>() {
-        return Ok(Arc::clone(&h.get().house));
-    }
-    let is_path = obj.is_instance_of::<PyString>() || obj.hasattr("__fspath__")?;
-    if !is_path {
-        let shown = obj.repr().map_or_else(|_| "?".to_owned(), |r| r.to_string());
-        return Err(PyTypeError::new_err(format!(
-            "{what} must be a House or the path of a layout file (a str or an os.PathLike), not {shown}"
-        )));
-    }
-    let path: PathBuf = obj.extract()?;
-    crate::house::read_layout(&path).map(Arc::new)
-}
-
-/// An optional `house=` argument ([`house_arg`]): the default house when `None`.
-pub fn house_or_default(obj: Option<&Bound<'_, PyAny>>, what: &str) -> PyResult<Arc<House>> {
-    match obj {
-        Some(h) if !h.is_none() => house_arg(h, what),
-        _ => Ok(Arc::new(House::default())),
-    }
-}
-
-/// An optional `house=` argument ([`house_arg`]), `None` when not given.
-pub fn house_opt(obj: Option<&Bound<'_, PyAny>>, what: &str) -> PyResult<Option<Arc<House>>> {
-    obj.filter(|h| !h.is_none()).map(|h| house_arg(h, what)).transpose()
-}
 
 /// An `(x, y)` pair of integers: a tuple or a list of two integers (Python or numpy),
 /// or a numpy integer array of shape `(2,)` (a row slice such as `arr[i, 0:2]`, read
@@ -353,13 +317,6 @@ fn cells_text(cells: &[Cell]) -> String {
     format!("`[{}]`", shown.join(", "))
 }
 
-/// The situation of a lookup's arguments (`Policy.best_action`, `q_values`,
-/// `House.encode`, `render`), checked in the order of the signature: first that
-/// `human`, `ball` and the obstacles are given (`TypeError`), then each of `robot`,
-/// the obstacles (`obstacle=` or `obstacles=`, [`obstacles_of`]), `human`, `ball` and
-/// `holding` alone, naming the argument, then the situation as a whole: robot,
-/// obstacles and human on distinct free cells, the ball on a ball cell apart from the
-/// robot and the human, or held (`ball` `None` or `(-1, -1)`; `holding` must agree).
 /// The others of a situation that a lookup (or a policy map) must be given: the human,
 /// the ball (a cell, or `None` / `(-1, -1)` when held) and some obstacle, else a
 /// `TypeError` naming what is missing.
@@ -381,6 +338,13 @@ pub fn required_others<'a, 'py>(
     Ok((human, ball))
 }
 
+/// The situation of a lookup's arguments (`Policy.best_action`, `q_values`,
+/// `House.encode`, `render`), checked in the order of the signature: first that
+/// `human`, `ball` and the obstacles are given (`TypeError`), then each of `robot`,
+/// the obstacles (`obstacle=` or `obstacles=`, [`obstacles_of`]), `human`, `ball` and
+/// `holding` alone, naming the argument, then the situation as a whole: robot,
+/// obstacles and human on distinct free cells, the ball on a ball cell apart from the
+/// robot and the human, or held (`ball` `None` or `(-1, -1)`; `holding` must agree).
 #[allow(clippy::too_many_arguments)]
 pub fn lookup_parts(
     house: &House,
@@ -428,36 +392,4 @@ pub fn situation_dict<'py>(py: Python<'py>, s: &Situation, headings: bool) -> Py
     d.set_item("ball", s.ball.map(pair))?;
     d.set_item("holding", s.ball.is_none())?;
     Ok(d)
-}
-
-/// An evaluation's summary as a dict keyed as its JSON, its fields in their order:
-/// through its JSON text, because `serde_json::Value`'s objects sort their keys.
-pub fn summary<'py>(py: Python<'py>, summary: &EvalSummary) -> PyResult<Bound<'py, PyDict>> {
-    let text = serde_json::to_string(summary).map_err(|e| pyo3::exceptions::PyValueError::new_err(e.to_string()))?;
-    Ok(py.import("json")?.call_method1("loads", (text,))?.cast_into::<PyDict>()?)
-}
-
-/// A JSON value (a training configuration) as Python objects.
-pub fn json<'py>(py: Python<'py>, v: &serde_json::Value) -> PyResult<Bound<'py, PyAny>> {
-    use pyo3::IntoPyObjectExt as _;
-    Ok(match v {
-        serde_json::Value::Null => py.None().into_bound(py),
-        serde_json::Value::Bool(b) => b.into_bound_py_any(py)?,
-        serde_json::Value::Number(n) => match (n.as_u64(), n.as_i64()) {
-            (Some(u), _) => u.into_bound_py_any(py)?,
-            (None, Some(i)) => i.into_bound_py_any(py)?,
-            _ => n.as_f64().unwrap_or(f64::NAN).into_bound_py_any(py)?,
-        },
-        serde_json::Value::String(s) => s.into_bound_py_any(py)?,
-        serde_json::Value::Array(items) => {
-            PyList::new(py, items.iter().map(|i| json(py, i)).collect::<PyResult<Vec<_>>>()?)?.into_any()
-        }
-        serde_json::Value::Object(map) => {
-            let d = PyDict::new(py);
-            for (k, v) in map {
-                d.set_item(k, json(py, v)?)?;
-            }
-            d.into_any()
-        }
-    })
 }

@@ -15,9 +15,9 @@ use pyo3::exceptions::{PyOSError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
+use crate::args::{count, count_u32};
 use crate::errors;
 use crate::policy::PyPolicy;
-use crate::training::{count, count_u32};
 
 /// Reads an experience log (one JSON object a line: ``episode``, ``step``, ``robot``,
 /// ``obstacles``, ``human``, ``ball``) of ``house`` (a ``House`` or a layout file's path;
@@ -43,7 +43,7 @@ pub fn read_experience<'py>(
     strict: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let path: PathBuf = path.extract()?;
-    let house = crate::convert::house_or_default(house, "house")?;
+    let house = crate::house::house_or_default(house, "house")?;
     let file = std::fs::File::open(&path)
         .map_err(|e| errors::io(&e, format!("cannot read the experience log `{}`: {e}", path.display())))?;
     let log = py.detach(|| read_log(&house, BufReader::new(file), strict)).map_err(|e| match e {
@@ -129,7 +129,7 @@ pub fn simulate(
     // Before any work (solving for `optimal` takes seconds).
     py.detach(|| check_experience_output(&path, force)).map_err(|e| errors::store(&e, false))?;
     let (own, acting) = acting(py, policy)?;
-    let house = crate::convert::house_opt(house, "house")?;
+    let house = crate::house::house_opt(house, "house")?;
     let house = match (house, own) {
         (Some(h), Some(own)) if h.layout() != own.layout() => {
             return Err(PyValueError::new_err(

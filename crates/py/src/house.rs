@@ -1,13 +1,15 @@
-//! `House`: a checked house layout and its read-only facts.
+//! `House`: a checked house layout and its read-only facts, and the `house=` argument
+//! of the functions that take one (a `House` or the path of a layout file).
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use househelper_core::{Cell, House, State};
+use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyDict, PyString};
 
-use crate::convert::{self, BallArg, pair};
+use crate::convert::{self, BallArg, Headings, lookup_parts, pair};
 use crate::errors;
 
 /// A checked house: the grid, its furniture and (optionally) its start situation.
@@ -249,16 +251,7 @@ impl PyHouse {
         obstacles: Option<&Bound<'_, PyAny>>,
         headings: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<State> {
-        let p = convert::lookup_parts(
-            &self.index,
-            robot,
-            obstacle,
-            human,
-            ball,
-            holding,
-            obstacles,
-            convert::Headings::Given(headings),
-        )?;
+        let p = lookup_parts(&self.index, robot, obstacle, human, ball, holding, obstacles, Headings::Given(headings))?;
         self.index.check_dense("a dense state").map_err(|e| errors::situation(&e))?;
         Ok(self.index.index(p))
     }
@@ -297,6 +290,37 @@ impl PyHouse {
             self.index.state_count()
         )
     }
+}
+
+/// A `house=` argument: a `House`, or the path of a layout file (a `str` or an
+/// `os.PathLike`), read and checked as `House.from_toml` reads it. `what` names the
+/// argument in the `TypeError` for anything else.
+pub fn house_arg(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Arc<House>> {
+    if let Ok(h) = obj.cast::<PyHouse>() {
+        return Ok(Arc::clone(&h.get().house));
+    }
+    let is_path = obj.is_instance_of::<PyString>() || obj.hasattr("__fspath__")?;
+    if !is_path {
+        let shown = obj.repr().map_or_else(|_| "?".to_owned(), |r| r.to_string());
+        return Err(PyTypeError::new_err(format!(
+            "{what} must be a House or the path of a layout file (a str or an os.PathLike), not {shown}"
+        )));
+    }
+    let path: PathBuf = obj.extract()?;
+    read_layout(&path).map(Arc::new)
+}
+
+/// An optional `house=` argument ([`house_arg`]): the default house when `None`.
+pub fn house_or_default(obj: Option<&Bound<'_, PyAny>>, what: &str) -> PyResult<Arc<House>> {
+    match obj {
+        Some(h) if !h.is_none() => house_arg(h, what),
+        _ => Ok(Arc::new(House::default())),
+    }
+}
+
+/// An optional `house=` argument ([`house_arg`]), `None` when not given.
+pub fn house_opt(obj: Option<&Bound<'_, PyAny>>, what: &str) -> PyResult<Option<Arc<House>>> {
+    obj.filter(|h| !h.is_none()).map(|h| house_arg(h, what)).transpose()
 }
 
 /// The house of a layout file, of any walk: an `OSError` naming the path when it cannot

@@ -4,6 +4,7 @@
 //! file format in `househelper-store`. The Python facade (`python/househelper`) re-exports
 //! these classes with their stubs (`_native.pyi`).
 
+mod args;
 mod convert;
 mod errors;
 mod experience;
@@ -11,6 +12,7 @@ mod house;
 mod picture;
 mod planner;
 mod policy;
+mod results;
 mod sim;
 mod slices;
 mod training;

@@ -68,7 +68,7 @@ pub fn render<'py>(
     out: Option<PathBuf>,
     obstacles: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Option<Bound<'py, PyArray3<u8>>>> {
-    let house = convert::house_or_default(house, "house")?;
+    let house = crate::house::house_or_default(house, "house")?;
     let house = &*house;
     let given_obstacles = obstacle.is_some() || obstacles.is_some();
     let situation = match (robot, given_obstacles, human, ball) {

@@ -7,9 +7,10 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::sync::Arc;
 
-use crate::convert::{self, BallArg};
+use crate::convert::{BallArg, Headings, lookup_parts};
 use crate::errors;
 use crate::policy::action_member;
+use crate::results::evaluation_dict;
 
 /// The online planner: the robot's move searched for the situation it is asked
 /// about, over the house's own law (exact outcomes where the obstacles branch little,
@@ -48,7 +49,7 @@ impl PyPlanner {
         discount: Option<f64>,
         quiescence: Option<u32>,
     ) -> PyResult<Self> {
-        let house = convert::house_or_default(house, "house")?;
+        let house = crate::house::house_or_default(house, "house")?;
         let settings = PlannerOptions { budget, depth, ms, samples, discount, quiescence }
             .settings()
             .map_err(|e| errors::config(&e))?;
@@ -101,16 +102,7 @@ impl PyPlanner {
         headings: Option<&Bound<'py, PyAny>>,
         steps_left: u32,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let p = convert::lookup_parts(
-            &self.house,
-            robot,
-            obstacle,
-            human,
-            ball,
-            holding,
-            obstacles,
-            convert::Headings::Given(headings),
-        )?;
+        let p = lookup_parts(&self.house, robot, obstacle, human, ball, holding, obstacles, Headings::Given(headings))?;
         if steps_left == 0 {
             return Err(PyValueError::new_err("steps_left `0`: a decision needs at least 1 step to go"));
         }
@@ -144,7 +136,7 @@ impl PyPlanner {
         let controller = Controller::Planner(self.planner.clone());
         let query = EvalQuery { episodes, seed: seed.unwrap_or(EVAL_SEED), start, max_steps, humans: None };
         let e = py.detach(|| query.run(&self.house, &controller));
-        convert::summary(py, &e.summary())
+        evaluation_dict(py, &e)
     }
 
     fn __repr__(&self) -> String {

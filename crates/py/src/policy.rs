@@ -19,9 +19,11 @@ use pyo3::sync::PyOnceLock;
 use pyo3::types::{PyDict, PyTuple};
 use rayon::prelude::*;
 
-use crate::convert::{self, BallArg};
+use crate::args::{humans_arg, max_memory_arg};
+use crate::convert::{self, BallArg, Headings, lookup_parts};
 use crate::errors;
 use crate::house::PyHouse;
+use crate::results::{config_dict, evaluation_dict, rates_dict};
 
 /// What is known about the run a policy comes from.
 #[derive(Debug, Clone)]
@@ -225,10 +227,7 @@ impl PyPolicy {
         read_only: bool,
     ) -> PyResult<Self> {
         let path: PathBuf = path.extract()?;
-        let limit = max_memory
-            .map(crate::training::max_memory_arg)
-            .transpose()?
-            .unwrap_or_else(househelper_core::default_max_memory);
+        let limit = max_memory.map(max_memory_arg).transpose()?.unwrap_or_else(househelper_core::default_max_memory);
         // The humans are read from the file's house, so the file is opened first.
         let file = py.detach(|| PolicyFile::open(&path)).map_err(|e| errors::store(&e, true))?;
         let humans = humans.map(|h| humans_arg(file.house(), h)).transpose()?;
@@ -320,16 +319,7 @@ impl PyPolicy {
         obstacles: Option<&Bound<'py, PyAny>>,
         headings: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let p = convert::lookup_parts(
-            &self.house,
-            robot,
-            obstacle,
-            human,
-            ball,
-            holding,
-            obstacles,
-            convert::Headings::Given(headings),
-        )?;
+        let p = lookup_parts(&self.house, robot, obstacle, human, ball, holding, obstacles, Headings::Given(headings))?;
         action_member(py, self.best_of(py, p)?)
     }
 
@@ -350,16 +340,7 @@ impl PyPolicy {
         obstacles: Option<&Bound<'_, PyAny>>,
         headings: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<(f32, f32, f32, f32)> {
-        let p = convert::lookup_parts(
-            &self.house,
-            robot,
-            obstacle,
-            human,
-            ball,
-            holding,
-            obstacles,
-            convert::Headings::Given(headings),
-        )?;
+        let p = lookup_parts(&self.house, robot, obstacle, human, ball, holding, obstacles, Headings::Given(headings))?;
         let [u, d, l, r] = self.row_of(py, p)?;
         Ok((u, d, l, r))
     }
@@ -700,11 +681,8 @@ impl PyPolicy {
         use househelper_core::{Controller, Sees, check_memory, exact_bytes, exact_evaluate_elsewhere};
         // A house of any walk: the goal walk's chain holds destinations, which the
         // policy never sees.
-        let other = convert::house_opt(house, "house")?.unwrap_or_else(|| Arc::clone(&self.made_for));
-        let limit = max_memory
-            .map(crate::training::max_memory_arg)
-            .transpose()?
-            .unwrap_or_else(househelper_core::default_max_memory);
+        let other = crate::house::house_opt(house, "house")?.unwrap_or_else(|| Arc::clone(&self.made_for));
+        let limit = max_memory.map(max_memory_arg).transpose()?.unwrap_or_else(househelper_core::default_max_memory);
         let refused = |why: &str| Err(PyValueError::new_err(format!("no exact evaluation of this policy: {why}")));
         if self.on_demand.is_some() {
             return refused("it is planned on demand, and an exact evaluation would plan every slice");
@@ -724,16 +702,8 @@ impl PyPolicy {
         let exact = py
             .detach(|| exact_evaluate_elsewhere(&self.house, &controller, sees, &other, max_steps))
             .map_err(|e| errors::config(&e))?;
-        let rates = |r: &househelper_core::Rates| -> PyResult<Bound<'py, PyDict>> {
-            let d = PyDict::new(py);
-            d.set_item("success", r.success)?;
-            d.set_item("collision", r.collision)?;
-            d.set_item("empty_handed", r.empty_handed)?;
-            d.set_item("timeout", r.timeout)?;
-            Ok(d)
-        };
-        let out = rates(&exact.uniform)?;
-        out.set_item("layout_start", exact.layout.as_ref().map(rates).transpose()?)?;
+        let out = rates_dict(py, &exact.uniform)?;
+        out.set_item("layout_start", exact.layout.as_ref().map(|r| rates_dict(py, r)).transpose()?)?;
         out.set_item("walk", other.walk().to_string())?;
         out.set_item("sees", sees.name())?;
         out.set_item("max_steps", max_steps)?;
@@ -830,46 +800,6 @@ fn batch_array<'py>(py: Python<'py>, obj: &Bound<'py, PyAny>, columns: usize) ->
     // Contiguous int64 rows: the same array when it already is one, else a copy (other
     // integer dtypes, strided views, Fortran order).
     numpy.call_method1("ascontiguousarray", (array, "int64"))?.extract()
-}
-
-/// A set of humans from Python: a string of ranges and commas (``"0-15,20"``), or a
-/// sequence of free-cell indices (ints) or of cells (``(x, y)`` pairs).
-pub fn humans_arg(house: &House, obj: &Bound<'_, PyAny>) -> PyResult<Humans> {
-    let refused = |e: househelper_core::Error| PyValueError::new_err(e.to_string());
-    if let Ok(text) = obj.extract::<String>() {
-        return Humans::parse(house, &text).map_err(refused);
-    }
-    let items: Vec<Bound<'_, PyAny>> = obj
-        .try_iter()
-        .map_err(|_| {
-            PyTypeError::new_err("humans must be a string like \"0-15,20\" or a sequence of indices or cells")
-        })?
-        .collect::<PyResult<_>>()?;
-    let mut indices = Vec::with_capacity(items.len());
-    for item in &items {
-        if let Ok(i) = item.extract::<i64>()
-            && !item.is_instance_of::<pyo3::types::PyBool>()
-        {
-            let free = house.free_cells().len();
-            let i = u64::try_from(i).map_err(|_| {
-                PyValueError::new_err(format!(
-                    "human `{i}` is out of range: the house has {free} free cells (0-{})",
-                    free - 1
-                ))
-            })?;
-            indices.push(i);
-            continue;
-        }
-        let cell = convert::cell(house, item, "humans")?;
-        let at = house.free_cells().iter().position(|c| *c == cell).ok_or_else(|| {
-            errors::SituationError::new_err(format!(
-                "humans: cell ({}, {}) is not a free cell of the house",
-                cell.x, cell.y
-            ))
-        })?;
-        indices.push(at as u64);
-    }
-    Humans::from_indices(house.free_cells().len(), indices).map_err(refused)
 }
 
 /// Rows per parallel chunk of a batch lookup.
@@ -993,18 +923,6 @@ fn checked_parts(house: &House, r: &[i64]) -> Result<Parts, String> {
     let obstacles = Obstacles::with_headings(&cells, &headings).expect("one to four obstacles, a heading each");
     let situation = Situation { robot, obstacles, human, ball };
     house.live_parts(&situation).map_err(|e| e.to_string())
-}
-
-/// A training configuration as a dict (its JSON form, as stored in policy files).
-pub fn config_dict<'py>(py: Python<'py>, config: &TrainConfig) -> PyResult<Bound<'py, PyAny>> {
-    let value = serde_json::to_value(config).map_err(|e| PyValueError::new_err(e.to_string()))?;
-    convert::json(py, &value)
-}
-
-/// An evaluation as a dict of rates: its summary ([`Evaluation::summary`]), as
-/// `househelper train --json` shows it.
-pub fn evaluation_dict<'py>(py: Python<'py>, e: &Evaluation) -> PyResult<Bound<'py, PyDict>> {
-    convert::summary(py, &e.summary())
 }
 
 /// Learning curves (SPEC §6): per block of episodes, how many ended in each way and the

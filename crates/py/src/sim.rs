@@ -77,7 +77,7 @@ impl Simulator {
         step: f32,
         seed: u64,
     ) -> PyResult<Self> {
-        let house = convert::house_arg(house, "house")?;
+        let house = crate::house::house_arg(house, "house")?;
         house
             .check_dense("an environment (its observations are dense state indices)")
             .map_err(|e| errors::config(&e))?;

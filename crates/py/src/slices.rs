@@ -7,9 +7,9 @@ use househelper_store::{PolicyFile, SlicesPlanned};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
+use crate::args::type_name;
 use crate::convert::xy;
 use crate::errors;
-use crate::training::type_name;
 
 /// The (human, ball) slices of a list of cells argument, `None` for every one.
 fn cells(obj: Option<&Bound<'_, PyAny>>, what: &str) -> PyResult<Option<Vec<(i64, i64)>>> {
@@ -86,10 +86,8 @@ pub fn plan_slices<'py>(
     run: Option<i64>,
     max_memory: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let limit = max_memory
-        .map(crate::training::max_memory_arg)
-        .transpose()?
-        .unwrap_or_else(househelper_core::default_max_memory);
+    let limit =
+        max_memory.map(crate::args::max_memory_arg).transpose()?.unwrap_or_else(househelper_core::default_max_memory);
     let chosen = match slices {
         Some(pairs) => {
             if humans.is_some_and(|h| !h.is_none()) || balls.is_some_and(|b| !b.is_none()) {

@@ -8,58 +8,19 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use househelper_core::{
-    Count, Decay, Evaluation, ExplorationKind, House, LearnerKind, LearnerState, MOVE_NAMES, Named, Run, Settings,
+    Decay, Evaluation, ExplorationKind, House, LearnerKind, LearnerState, MOVE_NAMES, Named, Run, Settings,
     StartDistribution, TrainConfig, limits,
 };
 use househelper_store::{OnStop, Pipeline, Silent, TrainError, TrainRequest};
 use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyBool, PyDict, PyFloat, PyInt};
+use pyo3::types::{PyBool, PyDict};
 
+use crate::args::{count, count_u32, max_memory_arg, type_name};
 use crate::errors;
 use crate::house::PyHouse;
-use crate::policy::{About, Curves, PyPolicy, config_dict, evaluation_dict};
-
-/// A whole number of the rule `rule`: an int (not a bool), or a float with no fraction
-/// (``5e6``). A value out of range or not whole is refused with the core's message of
-/// the rule, the command line's; `name`, the keyword, names a value of another type.
-pub(crate) fn count(obj: &Bound<'_, PyAny>, name: &str, rule: Count) -> PyResult<u64> {
-    if obj.is_instance_of::<PyBool>() {
-        return Err(PyTypeError::new_err(format!("{name} must be a whole number, not a bool")));
-    }
-    if let Ok(f) = obj.cast::<PyFloat>() {
-        let x = f.value();
-        return rule.check_float(x, x).map_err(|e| errors::config(&e));
-    }
-    if let Ok(i) = obj.cast::<PyInt>() {
-        return match i.extract::<i128>() {
-            Ok(v) => rule.check_int(v),
-            // Beyond an i128: far out of any range, shown as Python shows it.
-            Err(_) => Err(rule.refuse(i.str().map_or_else(|_| "?".to_owned(), |t| t.to_string()))),
-        }
-        .map_err(|e| errors::config(&e));
-    }
-    // Other integers (numpy's) as `int` takes them.
-    let v = obj
-        .extract::<i128>()
-        .map_err(|_| PyTypeError::new_err(format!("{name} must be a whole number, not {}", type_name(obj))))?;
-    rule.check_int(v).map_err(|e| errors::config(&e))
-}
-
-/// [`count`] for a setting held in a `u32` (its rule's greatest value fits one).
-pub(crate) fn count_u32(obj: &Bound<'_, PyAny>, name: &str, rule: Count) -> PyResult<u32> {
-    count(obj, name, rule).map(|v| v as u32)
-}
-
-/// The bytes of ``max_memory=``: any whole number from 0.
-pub(crate) fn max_memory_arg(obj: &Bound<'_, PyAny>) -> PyResult<u64> {
-    count(obj, "max_memory", Count::new("max_memory", 0, u64::MAX))
-}
-
-/// The Python type name of `obj`, for messages.
-pub(crate) fn type_name(obj: &Bound<'_, PyAny>) -> String {
-    obj.get_type().name().map_or_else(|_| "?".to_owned(), |n| n.to_string())
-}
+use crate::policy::{About, Curves, PyPolicy};
+use crate::results::{config_dict, evaluation_dict};
 
 fn number<T: for<'a, 'py> FromPyObject<'a, 'py>>(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<T> {
     if obj.is_instance_of::<PyBool>() {
@@ -295,10 +256,10 @@ fn request_of(
         };
         return Err(PyTypeError::new_err(needs));
     }
-    let house = crate::convert::house_opt(house, "house")?;
+    let house = crate::house::house_opt(house, "house")?;
     let default = House::default();
     let humans = match humans {
-        Some(h) if resume.is_none() => Some(crate::policy::humans_arg(house.as_deref().unwrap_or(&default), h)?),
+        Some(h) if resume.is_none() => Some(crate::args::humans_arg(house.as_deref().unwrap_or(&default), h)?),
         // A resumed training refuses them, whatever they are (its house is the file's,
         // not known yet to read them in).
         Some(_) => Some(househelper_core::Humans::all(default.free_cells().len())),
@@ -423,8 +384,8 @@ pub fn training_bytes(
     learner: &str,
 ) -> PyResult<u64> {
     limits::SEEDS.check(u64::from(seeds)).map_err(|e| errors::config(&e))?;
-    let house = crate::convert::house_or_default(house, "house")?;
-    let humans = humans.map(|h| crate::policy::humans_arg(&house, h)).transpose()?;
+    let house = crate::house::house_or_default(house, "house")?;
+    let humans = humans.map(|h| crate::args::humans_arg(&house, h)).transpose()?;
     let learner = LearnerKind::parse(learner).map_err(|e| errors::config(&e))?;
     Ok(househelper_core::training_bytes(&house, seeds, learner, humans.as_ref()))
 }
@@ -437,7 +398,7 @@ pub fn training_bytes(
 #[pyfunction]
 #[pyo3(signature = (parts, house=None))]
 pub fn check_parts(parts: &Bound<'_, PyAny>, house: Option<&Bound<'_, PyAny>>) -> PyResult<u64> {
-    let house = crate::convert::house_or_default(house, "house")?;
+    let house = crate::house::house_or_default(house, "house")?;
     count(parts, "parts", limits::parts(house.free_cells().len() as u64))
 }
 
