@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import re
 from collections import Counter
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -29,6 +30,17 @@ def situation_of(info: dict[str, Any]) -> hh.Situation:
     rx, ry, ox, oy, hx, hy, bx, by = info["situation"].tolist()
     held = (bx, by) == (-1, -1)
     return {"robot": (rx, ry), "obstacle": (ox, oy), "human": (hx, hy), "ball": None if held else (bx, by), "holding": held}
+
+
+def steps_that_go_on(env: hh.HouseEnv, steps: int) -> Iterator[tuple[int, dict[str, Any]]]:
+    """The observation and info of each of ``steps`` random steps that did not end an
+    episode (one that ended is followed by a reset)."""
+    for _ in range(steps):
+        obs, _, terminated, truncated, info = env.step(env.action_space.sample())
+        if terminated or truncated:
+            env.reset()
+            continue
+        yield obs, info
 
 
 def test_gymnasium_env_checker_passes() -> None:
@@ -435,11 +447,7 @@ def test_on_a_heading_house_the_observation_and_info_carry_headings() -> None:
     assert house.decode(obs)["headings"] == [None] and info["situation"].shape == (9,)
     assert info["situation"][4] == -1
     seen = set()
-    for _ in range(200):
-        obs, _, terminated, truncated, info = env.step(env.action_space.sample())
-        if terminated or truncated:
-            obs, info = env.reset()
-            continue
+    for obs, info in steps_that_go_on(env, 200):
         s = house.decode(obs)
         code = -1 if s["headings"][0] is None else int(hh.Action[s["headings"][0].upper()])
         assert info["situation"].tolist() == [*s["robot"], *s["obstacle"], code, *s["human"], *(s["ball"] or (-1, -1))]
@@ -459,11 +467,7 @@ def test_on_a_goal_house_the_observation_and_info_carry_headings_never_destinati
     obs, info = env.reset(seed=5)
     assert info["situation"].shape == (9,) and set(info) == {"situation", "steps", "outcome"}
     checked = 0
-    for _ in range(200):
-        obs, _, terminated, truncated, info = env.step(env.action_space.sample())
-        if terminated or truncated:
-            obs, info = env.reset()
-            continue
+    for obs, info in steps_that_go_on(env, 200):
         s = house.decode(obs)
         assert set(s) == {"robot", "obstacle", "headings", "human", "ball", "holding"}
         assert house.encode(**s) == obs

@@ -25,7 +25,7 @@ use crate::errors;
 use crate::house::PyHouse;
 use crate::results::{config_dict, evaluation_dict, rates_dict};
 
-/// What is known about the run a policy comes from.
+/// What is known about the run a policy comes from, as a policy is made of it.
 #[derive(Debug, Clone)]
 pub struct About {
     pub run_id: u32,
@@ -54,7 +54,31 @@ pub struct PyPolicy {
     /// The house it was made for (trained on).
     pub made_for: Arc<House>,
     pub q: Arc<QTable>,
-    pub about: About,
+    /// The id of its run in the policy file (its index among the runs of a training).
+    #[pyo3(get)]
+    pub run_id: u32,
+    /// The ids of all runs in its policy file (of its training).
+    #[pyo3(get)]
+    pub run_ids: Vec<u32>,
+    /// The policy file it was read from, or ``None`` when it comes from ``train``.
+    #[pyo3(get)]
+    pub path: Option<PathBuf>,
+    /// The run's generator seed.
+    #[pyo3(get)]
+    pub seed: u64,
+    /// The master seed of the training the run belongs to.
+    #[pyo3(get)]
+    pub master_seed: u64,
+    /// Episodes the run learned from.
+    #[pyo3(get)]
+    pub episodes: u64,
+    /// Steps the run learned from.
+    #[pyo3(get)]
+    pub steps: u64,
+    /// Its training's settings, greedy evaluation and learning curves' blocks.
+    pub config: TrainConfig,
+    pub evaluation: Evaluation,
+    pub blocks: Vec<Block>,
     /// The greedy action of every state, made on the first batch lookup.
     pub greedy: OnceLock<Vec<Action>>,
     /// The humans whose parts of the table it holds (`None`: all); a lookup of another
@@ -84,7 +108,26 @@ impl PyPolicy {
     pub fn new(made_for: Arc<House>, q: Arc<QTable>, about: About, humans: Option<Humans>) -> Self {
         let humans = humans.filter(|h| !h.is_all());
         let house = crate::house::policy_index(&made_for);
-        Self { house, made_for, q, about, greedy: OnceLock::new(), humans, file: None, on_demand: None }
+        let About { run_id, seed, master_seed, episodes, steps, config, evaluation, blocks, path, run_ids } = about;
+        Self {
+            house,
+            made_for,
+            q,
+            run_id,
+            run_ids,
+            path,
+            seed,
+            master_seed,
+            episodes,
+            steps,
+            config,
+            evaluation,
+            blocks,
+            greedy: OnceLock::new(),
+            humans,
+            file: None,
+            on_demand: None,
+        }
     }
 
     /// The greedy action in situation `p` (ties to the lowest id), once its human is
@@ -111,7 +154,7 @@ impl PyPolicy {
             None => Ok(*self.q.row(state)),
             Some(t) => {
                 let file = t.file.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
-                let row = file.q_row(self.about.run_id, p).map_err(|e| errors::store(&e, true))?;
+                let row = file.q_row(self.run_id, p).map_err(|e| errors::store(&e, true))?;
                 Ok(row.unwrap_or([0.0; 4]))
             }
         }
@@ -157,7 +200,7 @@ impl PyPolicy {
             }),
             Some(t) => {
                 let file = t.file.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
-                let row = file.q_row(self.about.run_id, p).map_err(|e| ActError::File(e.to_string()))?;
+                let row = file.q_row(self.run_id, p).map_err(|e| ActError::File(e.to_string()))?;
                 Ok(row.map_or(Action::Up, |r| househelper_core::best_lowest(&r)))
             }
         }
@@ -379,7 +422,7 @@ impl PyPolicy {
             Some(t) => {
                 // One search of the file's key a row (a row the file cannot answer,
                 // which its checks on opening make unlikely, counts as unvisited).
-                let run = self.about.run_id;
+                let run = self.run_id;
                 let greedy = |_, p| {
                     let file = t.file.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
                     file.q_row(run, p).ok().flatten().map_or(Action::Up, |r| househelper_core::best_lowest(&r))
@@ -481,7 +524,7 @@ impl PyPolicy {
             e => crate::picture::error(&e),
         })?;
         if let Some(path) = out {
-            let name = format!("run {}", self.about.run_id);
+            let name = format!("run {}", self.run_id);
             // The house it was made for is drawn (a goal house's destinations marked).
             py.detach(|| househelper_render::write_policy_map(&path, &self.made_for, &map, &name, cell_px))
                 .map_err(|e| crate::picture::error(&e))?;
@@ -553,48 +596,6 @@ impl PyPolicy {
         PyHouse::of(Arc::clone(&self.made_for))
     }
 
-    /// The id of its run in the policy file (its index among the runs of a training).
-    #[getter]
-    fn run_id(&self) -> u32 {
-        self.about.run_id
-    }
-
-    /// The ids of all runs in its policy file (of its training).
-    #[getter]
-    fn run_ids(&self) -> Vec<u32> {
-        self.about.run_ids.clone()
-    }
-
-    /// The policy file it was read from, or ``None`` when it comes from ``train``.
-    #[getter]
-    fn path(&self) -> Option<PathBuf> {
-        self.about.path.clone()
-    }
-
-    /// The run's generator seed.
-    #[getter]
-    fn seed(&self) -> u64 {
-        self.about.seed
-    }
-
-    /// The master seed of the training the run belongs to.
-    #[getter]
-    fn master_seed(&self) -> u64 {
-        self.about.master_seed
-    }
-
-    /// Episodes the run learned from.
-    #[getter]
-    fn episodes(&self) -> u64 {
-        self.about.episodes
-    }
-
-    /// Steps the run learned from.
-    #[getter]
-    fn steps(&self) -> u64 {
-        self.about.steps
-    }
-
     /// States with at least one training step (the rows of the policy file).
     #[getter]
     fn visited_states(&self) -> usize {
@@ -638,7 +639,7 @@ impl PyPolicy {
     /// The training settings (rewards, exploration, ...) as a dict.
     #[getter]
     fn config<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        config_dict(py, &self.about.config)
+        config_dict(py, &self.config)
     }
 
     /// The greedy evaluation at the end of training: ``episodes`` and the fractions
@@ -646,13 +647,13 @@ impl PyPolicy {
     /// the successful episodes.
     #[getter]
     fn evaluation<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        evaluation_dict(py, &self.about.evaluation)
+        evaluation_dict(py, &self.evaluation)
     }
 
     /// The run's learning curves, one entry per block of episodes.
     #[getter]
     fn curves(&self) -> Curves {
-        Curves { blocks: self.about.blocks.clone() }
+        Curves { blocks: self.blocks.clone() }
     }
 
     /// The exact outcome probabilities of this policy's greedy play (as ``househelper
@@ -694,7 +695,7 @@ impl PyPolicy {
             return refused(&format!("it holds humans {h} only; load it whole"));
         }
         let sees = Sees::of(&self.made_for);
-        let max_steps = max_steps.unwrap_or(self.about.config.max_steps);
+        let max_steps = max_steps.unwrap_or(self.config.max_steps);
         let chain = other.chain_for(sees).map_err(|e| errors::config(&e))?;
         check_memory("the exact evaluation's layers", exact_bytes(&chain, max_steps), &chain, limit)
             .map_err(|e| errors::config(&e))?;
@@ -711,11 +712,11 @@ impl PyPolicy {
     }
 
     fn __repr__(&self) -> String {
-        let where_ = self.about.path.as_ref().map_or_else(|| "trained".to_owned(), |p| format!("{:?}", p.display()));
+        let where_ = self.path.as_ref().map_or_else(|| "trained".to_owned(), |p| format!("{:?}", p.display()));
         format!(
             "Policy({where_}, run {}, {} episodes, {}x{} house)",
-            self.about.run_id,
-            self.about.episodes,
+            self.run_id,
+            self.episodes,
             self.house.width(),
             self.house.height()
         )

@@ -296,36 +296,28 @@ pub fn transitions(house: &House, state: u64, action: i64) -> PyResult<PyTransit
             "state `{state}` is not a state a step starts from ({why}): {e}"
         )));
     }
-    Ok(PyTransitions { t: house.transitions(state as State, a) })
+    let t = house.transitions(state as State, a);
+    Ok(PyTransitions { success: t.success, collision: t.collision, empty_handed: t.empty_handed, t })
 }
 
 /// The exact outcomes of one action from one state: the probabilities of each terminal
 /// outcome and of each next state. They sum to 1.
 #[pyclass(name = "Transitions", module = "househelper", frozen)]
 pub struct PyTransitions {
+    /// Probability of success (reaching the human with the ball).
+    #[pyo3(get)]
+    success: f64,
+    /// Probability of a collision (by the robot's move or the obstacle's).
+    #[pyo3(get)]
+    collision: f64,
+    /// Probability of reaching the human without the ball.
+    #[pyo3(get)]
+    empty_handed: f64,
     t: Transitions,
 }
 
 #[pymethods]
 impl PyTransitions {
-    /// Probability of success (reaching the human with the ball).
-    #[getter]
-    fn success(&self) -> f64 {
-        self.t.success
-    }
-
-    /// Probability of a collision (by the robot's move or the obstacle's).
-    #[getter]
-    fn collision(&self) -> f64 {
-        self.t.collision
-    }
-
-    /// Probability of reaching the human without the ball.
-    #[getter]
-    fn empty_handed(&self) -> f64 {
-        self.t.empty_handed
-    }
-
     /// The non-terminal next states with their probabilities, ``[(state, p), ...]``,
     /// all distinct.
     #[getter]

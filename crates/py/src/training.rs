@@ -436,9 +436,27 @@ fn run_interruptibly<T: Send>(
 #[pyclass(module = "househelper", frozen)]
 pub struct TrainedRun {
     policy: Py<PyPolicy>,
+    /// Its index among the runs (its ``run_id`` in the policy file).
+    #[pyo3(get)]
+    index: u32,
+    /// Its generator seed, derived from the master seed and the index.
+    #[pyo3(get)]
+    seed: u64,
+    /// Episodes played.
+    #[pyo3(get)]
+    episodes: u64,
+    /// Steps taken.
+    #[pyo3(get)]
+    steps: u64,
+    /// Seconds spent learning.
+    #[pyo3(get)]
     seconds: f64,
-    is_default: bool,
+    /// Whether learning stopped before all episodes were played.
+    #[pyo3(get)]
     interrupted: bool,
+    /// Whether it is the default run (the best evaluation).
+    #[pyo3(get)]
+    is_default: bool,
     /// What its learner kept (the model learner's estimate and plans).
     state: LearnerState,
 }
@@ -471,25 +489,15 @@ impl TrainedRun {
             policy.on_demand.clone_from(&m.on_demand);
         }
         Python::attach(|py| {
-            Ok(Self { policy: Py::new(py, policy)?, seconds, is_default: index as usize == best, interrupted, state })
+            let policy = Py::new(py, policy)?;
+            let is_default = index as usize == best;
+            Ok(Self { policy, index, seed, episodes, steps, seconds, interrupted, is_default, state })
         })
     }
 }
 
 #[pymethods]
 impl TrainedRun {
-    /// Its index among the runs (its ``run_id`` in the policy file).
-    #[getter]
-    fn index(&self, py: Python<'_>) -> u32 {
-        self.policy.borrow(py).about.run_id
-    }
-
-    /// Its generator seed, derived from the master seed and the index.
-    #[getter]
-    fn seed(&self, py: Python<'_>) -> u64 {
-        self.policy.borrow(py).about.seed
-    }
-
     /// The model learner's estimate of how the obstacles move: a dict from each local
     /// picture (its open sides, e.g. ``"up left"``; ``""`` for none) to the counts of
     /// the moves seen there (``stay``, ``up``, ``down``, ``left``, ``right``), and
@@ -546,46 +554,16 @@ impl TrainedRun {
             .collect()
     }
 
-    /// Episodes played.
-    #[getter]
-    fn episodes(&self, py: Python<'_>) -> u64 {
-        self.policy.borrow(py).about.episodes
-    }
-
-    /// Steps taken.
-    #[getter]
-    fn steps(&self, py: Python<'_>) -> u64 {
-        self.policy.borrow(py).about.steps
-    }
-
-    /// Seconds spent learning.
-    #[getter]
-    fn seconds(&self) -> f64 {
-        self.seconds
-    }
-
-    /// Whether learning stopped before all episodes were played.
-    #[getter]
-    fn interrupted(&self) -> bool {
-        self.interrupted
-    }
-
-    /// Whether it is the default run (the best evaluation).
-    #[getter]
-    fn is_default(&self) -> bool {
-        self.is_default
-    }
-
     /// Its greedy evaluation, as ``Policy.evaluation``.
     #[getter]
     fn evaluation<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        evaluation_dict(py, &self.policy.borrow(py).about.evaluation)
+        evaluation_dict(py, &self.policy.borrow(py).evaluation)
     }
 
     /// Its learning curves (one entry per block of episodes).
     #[getter]
     fn curves(&self, py: Python<'_>) -> Curves {
-        Curves { blocks: self.policy.borrow(py).about.blocks.clone() }
+        Curves { blocks: self.policy.borrow(py).blocks.clone() }
     }
 
     /// What it learned, as a ``Policy`` (shares the Q table; nothing is copied).
@@ -598,9 +576,9 @@ impl TrainedRun {
         let p = self.policy.borrow(py);
         format!(
             "TrainedRun(index={}, episodes={}, eval success={:.4}{})",
-            p.about.run_id,
-            p.about.episodes,
-            p.about.evaluation.success_rate(),
+            p.run_id,
+            p.episodes,
+            p.evaluation.success_rate(),
             if self.is_default { ", default" } else { "" }
         )
     }
@@ -613,21 +591,23 @@ pub struct Training {
     config: TrainConfig,
     runs: Vec<Py<TrainedRun>>,
     best: usize,
+    /// The master seed.
+    #[pyo3(get)]
     seed: u64,
+    /// Wall seconds of the whole training: learning, evaluation and writing the file.
+    #[pyo3(get)]
     seconds: f64,
+    /// The policy file written, or ``None`` without ``out``.
+    #[pyo3(get)]
     path: Option<PathBuf>,
+    /// The experience log's bad lines that were skipped, as ``(line, reason)`` pairs;
+    /// ``None`` for a training that did not learn from a log.
+    #[pyo3(get)]
     bad_lines: Option<Vec<(usize, String)>>,
 }
 
 #[pymethods]
 impl Training {
-    /// The experience log's bad lines that were skipped, as ``(line, reason)`` pairs;
-    /// ``None`` for a training that did not learn from a log.
-    #[getter]
-    fn bad_lines(&self) -> Option<Vec<(usize, String)>> {
-        self.bad_lines.clone()
-    }
-
     /// The runs, by index.
     #[getter]
     fn runs(&self, py: Python<'_>) -> Vec<Py<TrainedRun>> {
@@ -650,24 +630,6 @@ impl Training {
     #[getter]
     fn config<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         config_dict(py, &self.config)
-    }
-
-    /// The master seed.
-    #[getter]
-    fn seed(&self) -> u64 {
-        self.seed
-    }
-
-    /// Wall seconds of the whole training: learning, evaluation and writing the file.
-    #[getter]
-    fn seconds(&self) -> f64 {
-        self.seconds
-    }
-
-    /// The policy file written, or ``None`` without ``out``.
-    #[getter]
-    fn path(&self) -> Option<PathBuf> {
-        self.path.clone()
     }
 
     fn __len__(&self) -> usize {
