@@ -338,32 +338,36 @@ pub fn required_others<'a, 'py>(
     Ok((human, ball))
 }
 
-/// The situation of a lookup's arguments (`Policy.best_action`, `q_values`,
-/// `House.encode`, `render`), checked in the order of the signature: first that
-/// `human`, `ball` and the obstacles are given (`TypeError`), then each of `robot`,
-/// the obstacles (`obstacle=` or `obstacles=`, [`obstacles_of`]), `human`, `ball` and
-/// `holding` alone, naming the argument, then the situation as a whole: robot,
-/// obstacles and human on distinct free cells, the ball on a ball cell apart from the
-/// robot and the human, or held (`ball` `None` or `(-1, -1)`; `holding` must agree).
-#[allow(clippy::too_many_arguments)]
-pub fn lookup_parts(
-    house: &House,
-    robot: &Bound<'_, PyAny>,
-    obstacle: Option<&Bound<'_, PyAny>>,
-    human: Option<&Bound<'_, PyAny>>,
-    ball: BallArg<'_>,
-    holding: Option<&Bound<'_, PyAny>>,
-    obstacles: Option<&Bound<'_, PyAny>>,
-    headings: Headings<'_, '_>,
-) -> PyResult<Parts> {
-    let (human, ball) = required_others(human, ball, obstacle, obstacles)?;
-    let robot = free_cell(house, robot, "robot")?;
-    let obstacles = headed_obstacles(house, obstacle, obstacles, headings)?;
-    let human = free_cell(house, human, "human")?;
-    let ball = ball_cell(house, &ball)?;
-    check_holding(ball, holding_arg(holding)?)?;
-    let situation = Situation { robot, obstacles, human, ball };
-    house.live_parts(&situation).map_err(|e| errors::situation(&e))
+/// The arguments of a lookup of one situation (`Policy.best_action`, `q_values`,
+/// `Planner.best_action`, `House.encode`, `render`), as given.
+pub struct Lookup<'a, 'py> {
+    pub robot: &'a Bound<'py, PyAny>,
+    pub obstacle: Option<&'a Bound<'py, PyAny>>,
+    pub human: Option<&'a Bound<'py, PyAny>>,
+    pub ball: BallArg<'py>,
+    pub holding: Option<&'a Bound<'py, PyAny>>,
+    pub obstacles: Option<&'a Bound<'py, PyAny>>,
+    pub headings: Headings<'a, 'py>,
+}
+
+impl Lookup<'_, '_> {
+    /// The situation of the arguments, checked in the order of the signature: first
+    /// that `human`, `ball` and the obstacles are given (`TypeError`), then each of
+    /// `robot`, the obstacles (`obstacle=` or `obstacles=`, [`obstacles_of`]), `human`,
+    /// `ball` and `holding` alone, naming the argument, then the situation as a whole:
+    /// robot, obstacles and human on distinct free cells, the ball on a ball cell apart
+    /// from the robot and the human, or held (`ball` `None` or `(-1, -1)`; `holding`
+    /// must agree).
+    pub fn parts(self, house: &House) -> PyResult<Parts> {
+        let (human, ball) = required_others(self.human, self.ball, self.obstacle, self.obstacles)?;
+        let robot = free_cell(house, self.robot, "robot")?;
+        let obstacles = headed_obstacles(house, self.obstacle, self.obstacles, self.headings)?;
+        let human = free_cell(house, human, "human")?;
+        let ball = ball_cell(house, &ball)?;
+        check_holding(ball, holding_arg(self.holding)?)?;
+        let situation = Situation { robot, obstacles, human, ball };
+        house.live_parts(&situation).map_err(|e| errors::situation(&e))
+    }
 }
 
 /// A cell as a Python `(x, y)` tuple.

@@ -9,7 +9,7 @@ use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 
-use crate::convert::{self, BallArg, Headings, lookup_parts, pair};
+use crate::convert::{self, BallArg, Headings, Lookup, pair};
 use crate::errors;
 
 /// A checked house: the grid, its furniture and (optionally) its start situation.
@@ -251,7 +251,8 @@ impl PyHouse {
         obstacles: Option<&Bound<'_, PyAny>>,
         headings: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<State> {
-        let p = lookup_parts(&self.index, robot, obstacle, human, ball, holding, obstacles, Headings::Given(headings))?;
+        let headings = Headings::Given(headings);
+        let p = Lookup { robot, obstacle, human, ball, holding, obstacles, headings }.parts(&self.index)?;
         self.index.check_dense("a dense state").map_err(|e| errors::situation(&e))?;
         Ok(self.index.index(p))
     }

@@ -77,16 +77,11 @@ pub fn render<'py>(
                 PyValueError::new_err("the layout has no [start]: give robot, obstacle, human and ball positions")
             })?
         }
-        (Some(r), true, Some(h), BallArg::Given(b)) => house.situation(convert::lookup_parts(
-            house,
-            r,
-            obstacle,
-            Some(h),
-            BallArg::Given(b),
-            holding,
-            obstacles,
-            convert::Headings::None,
-        )?),
+        (Some(r), true, Some(h), BallArg::Given(b)) => {
+            let (robot, human, ball, headings) = (r, Some(h), BallArg::Given(b), convert::Headings::None);
+            house
+                .situation(convert::Lookup { robot, obstacle, human, ball, holding, obstacles, headings }.parts(house)?)
+        }
         (Some(_), true, Some(_), BallArg::Missing) => {
             return Err(PyTypeError::new_err("give ball= too: its cell, or None when the robot holds it"));
         }

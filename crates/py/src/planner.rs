@@ -7,7 +7,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::sync::Arc;
 
-use crate::convert::{BallArg, Headings, lookup_parts};
+use crate::convert::{BallArg, Headings, Lookup};
 use crate::errors;
 use crate::policy::action_member;
 use crate::results::evaluation_dict;
@@ -102,7 +102,8 @@ impl PyPlanner {
         headings: Option<&Bound<'py, PyAny>>,
         steps_left: u32,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let p = lookup_parts(&self.house, robot, obstacle, human, ball, holding, obstacles, Headings::Given(headings))?;
+        let headings = Headings::Given(headings);
+        let p = Lookup { robot, obstacle, human, ball, holding, obstacles, headings }.parts(&self.house)?;
         if steps_left == 0 {
             return Err(PyValueError::new_err("steps_left `0`: a decision needs at least 1 step to go"));
         }

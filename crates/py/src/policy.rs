@@ -20,7 +20,7 @@ use pyo3::types::{PyDict, PyTuple};
 use rayon::prelude::*;
 
 use crate::args::{humans_arg, max_memory_arg};
-use crate::convert::{self, BallArg, Headings, lookup_parts};
+use crate::convert::{self, BallArg, Headings, Lookup};
 use crate::errors;
 use crate::house::PyHouse;
 use crate::results::{config_dict, evaluation_dict, rates_dict};
@@ -362,7 +362,8 @@ impl PyPolicy {
         obstacles: Option<&Bound<'py, PyAny>>,
         headings: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let p = lookup_parts(&self.house, robot, obstacle, human, ball, holding, obstacles, Headings::Given(headings))?;
+        let headings = Headings::Given(headings);
+        let p = Lookup { robot, obstacle, human, ball, holding, obstacles, headings }.parts(&self.house)?;
         action_member(py, self.best_of(py, p)?)
     }
 
@@ -383,7 +384,8 @@ impl PyPolicy {
         obstacles: Option<&Bound<'_, PyAny>>,
         headings: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<(f32, f32, f32, f32)> {
-        let p = lookup_parts(&self.house, robot, obstacle, human, ball, holding, obstacles, Headings::Given(headings))?;
+        let headings = Headings::Given(headings);
+        let p = Lookup { robot, obstacle, human, ball, holding, obstacles, headings }.parts(&self.house)?;
         let [u, d, l, r] = self.row_of(py, p)?;
         Ok((u, d, l, r))
     }
