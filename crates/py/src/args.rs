@@ -1,5 +1,4 @@
-//! Python arguments to the core's settings: whole numbers checked by the core's rules
-//! (episodes, seeds, a memory limit), and sets of humans.
+//! Python arguments to the core's settings: whole numbers by the core's rules, and sets of humans.
 
 use househelper_core::{Count, House, Humans};
 use pyo3::exceptions::{PyTypeError, PyValueError};

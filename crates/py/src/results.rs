@@ -1,5 +1,4 @@
-//! The core's results as Python dicts, each made from its serde form: an evaluation's
-//! [`EvalSummary`](househelper_core::EvalSummary), an exact evaluation's [`Rates`], a training's [`TrainConfig`].
+//! The core's results as Python dicts, each made from its serde form (`EvalSummary`, `Rates`, `TrainConfig`).
 
 use househelper_core::{Evaluation, Rates, TrainConfig};
 use pyo3::exceptions::PyValueError;
