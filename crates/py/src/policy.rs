@@ -19,11 +19,13 @@ use pyo3::sync::PyOnceLock;
 use pyo3::types::{PyDict, PyTuple};
 use rayon::prelude::*;
 
-use crate::convert::{self, BallArg};
+use crate::args::{humans_arg, max_memory_arg};
+use crate::convert::{self, BallArg, Headings, Lookup};
 use crate::errors;
 use crate::house::PyHouse;
+use crate::results::{config_dict, evaluation_dict, rates_dict};
 
-/// What is known about the run a policy comes from.
+/// What is known about the run a policy comes from, as a policy is made of it.
 #[derive(Debug, Clone)]
 pub struct About {
     pub run_id: u32,
@@ -52,7 +54,31 @@ pub struct PyPolicy {
     /// The house it was made for (trained on).
     pub made_for: Arc<House>,
     pub q: Arc<QTable>,
-    pub about: About,
+    /// The id of its run in the policy file (its index among the runs of a training).
+    #[pyo3(get)]
+    pub run_id: u32,
+    /// The ids of all runs in its policy file (of its training).
+    #[pyo3(get)]
+    pub run_ids: Vec<u32>,
+    /// The policy file it was read from, or ``None`` when it comes from ``train``.
+    #[pyo3(get)]
+    pub path: Option<PathBuf>,
+    /// The run's generator seed.
+    #[pyo3(get)]
+    pub seed: u64,
+    /// The master seed of the training the run belongs to.
+    #[pyo3(get)]
+    pub master_seed: u64,
+    /// Episodes the run learned from.
+    #[pyo3(get)]
+    pub episodes: u64,
+    /// Steps the run learned from.
+    #[pyo3(get)]
+    pub steps: u64,
+    /// Its training's settings, greedy evaluation and learning curves' blocks.
+    pub config: TrainConfig,
+    pub evaluation: Evaluation,
+    pub blocks: Vec<Block>,
     /// The greedy action of every state, made on the first batch lookup.
     pub greedy: OnceLock<Vec<Action>>,
     /// The humans whose parts of the table it holds (`None`: all); a lookup of another
@@ -82,7 +108,26 @@ impl PyPolicy {
     pub fn new(made_for: Arc<House>, q: Arc<QTable>, about: About, humans: Option<Humans>) -> Self {
         let humans = humans.filter(|h| !h.is_all());
         let house = crate::house::policy_index(&made_for);
-        Self { house, made_for, q, about, greedy: OnceLock::new(), humans, file: None, on_demand: None }
+        let About { run_id, seed, master_seed, episodes, steps, config, evaluation, blocks, path, run_ids } = about;
+        Self {
+            house,
+            made_for,
+            q,
+            run_id,
+            run_ids,
+            path,
+            seed,
+            master_seed,
+            episodes,
+            steps,
+            config,
+            evaluation,
+            blocks,
+            greedy: OnceLock::new(),
+            humans,
+            file: None,
+            on_demand: None,
+        }
     }
 
     /// The greedy action in situation `p` (ties to the lowest id), once its human is
@@ -109,7 +154,7 @@ impl PyPolicy {
             None => Ok(*self.q.row(state)),
             Some(t) => {
                 let file = t.file.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
-                let row = file.q_row(self.about.run_id, p).map_err(|e| errors::store(&e, true))?;
+                let row = file.q_row(self.run_id, p).map_err(|e| errors::store(&e, true))?;
                 Ok(row.unwrap_or([0.0; 4]))
             }
         }
@@ -155,7 +200,7 @@ impl PyPolicy {
             }),
             Some(t) => {
                 let file = t.file.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
-                let row = file.q_row(self.about.run_id, p).map_err(|e| ActError::File(e.to_string()))?;
+                let row = file.q_row(self.run_id, p).map_err(|e| ActError::File(e.to_string()))?;
                 Ok(row.map_or(Action::Up, |r| househelper_core::best_lowest(&r)))
             }
         }
@@ -225,10 +270,7 @@ impl PyPolicy {
         read_only: bool,
     ) -> PyResult<Self> {
         let path: PathBuf = path.extract()?;
-        let limit = max_memory
-            .map(crate::training::max_memory_arg)
-            .transpose()?
-            .unwrap_or_else(househelper_core::default_max_memory);
+        let limit = max_memory.map(max_memory_arg).transpose()?.unwrap_or_else(househelper_core::default_max_memory);
         // The humans are read from the file's house, so the file is opened first.
         let file = py.detach(|| PolicyFile::open(&path)).map_err(|e| errors::store(&e, true))?;
         let humans = humans.map(|h| humans_arg(file.house(), h)).transpose()?;
@@ -320,16 +362,8 @@ impl PyPolicy {
         obstacles: Option<&Bound<'py, PyAny>>,
         headings: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let p = convert::lookup_parts(
-            &self.house,
-            robot,
-            obstacle,
-            human,
-            ball,
-            holding,
-            obstacles,
-            convert::Headings::Given(headings),
-        )?;
+        let headings = Headings::Given(headings);
+        let p = Lookup { robot, obstacle, human, ball, holding, obstacles, headings }.parts(&self.house)?;
         action_member(py, self.best_of(py, p)?)
     }
 
@@ -350,16 +384,8 @@ impl PyPolicy {
         obstacles: Option<&Bound<'_, PyAny>>,
         headings: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<(f32, f32, f32, f32)> {
-        let p = convert::lookup_parts(
-            &self.house,
-            robot,
-            obstacle,
-            human,
-            ball,
-            holding,
-            obstacles,
-            convert::Headings::Given(headings),
-        )?;
+        let headings = Headings::Given(headings);
+        let p = Lookup { robot, obstacle, human, ball, holding, obstacles, headings }.parts(&self.house)?;
         let [u, d, l, r] = self.row_of(py, p)?;
         Ok((u, d, l, r))
     }
@@ -398,7 +424,7 @@ impl PyPolicy {
             Some(t) => {
                 // One search of the file's key a row (a row the file cannot answer,
                 // which its checks on opening make unlikely, counts as unvisited).
-                let run = self.about.run_id;
+                let run = self.run_id;
                 let greedy = |_, p| {
                     let file = t.file.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
                     file.q_row(run, p).ok().flatten().map_or(Action::Up, |r| househelper_core::best_lowest(&r))
@@ -500,7 +526,7 @@ impl PyPolicy {
             e => crate::picture::error(&e),
         })?;
         if let Some(path) = out {
-            let name = format!("run {}", self.about.run_id);
+            let name = format!("run {}", self.run_id);
             // The house it was made for is drawn (a goal house's destinations marked).
             py.detach(|| househelper_render::write_policy_map(&path, &self.made_for, &map, &name, cell_px))
                 .map_err(|e| crate::picture::error(&e))?;
@@ -572,48 +598,6 @@ impl PyPolicy {
         PyHouse::of(Arc::clone(&self.made_for))
     }
 
-    /// The id of its run in the policy file (its index among the runs of a training).
-    #[getter]
-    fn run_id(&self) -> u32 {
-        self.about.run_id
-    }
-
-    /// The ids of all runs in its policy file (of its training).
-    #[getter]
-    fn run_ids(&self) -> Vec<u32> {
-        self.about.run_ids.clone()
-    }
-
-    /// The policy file it was read from, or ``None`` when it comes from ``train``.
-    #[getter]
-    fn path(&self) -> Option<PathBuf> {
-        self.about.path.clone()
-    }
-
-    /// The run's generator seed.
-    #[getter]
-    fn seed(&self) -> u64 {
-        self.about.seed
-    }
-
-    /// The master seed of the training the run belongs to.
-    #[getter]
-    fn master_seed(&self) -> u64 {
-        self.about.master_seed
-    }
-
-    /// Episodes the run learned from.
-    #[getter]
-    fn episodes(&self) -> u64 {
-        self.about.episodes
-    }
-
-    /// Steps the run learned from.
-    #[getter]
-    fn steps(&self) -> u64 {
-        self.about.steps
-    }
-
     /// States with at least one training step (the rows of the policy file).
     #[getter]
     fn visited_states(&self) -> usize {
@@ -657,7 +641,7 @@ impl PyPolicy {
     /// The training settings (rewards, exploration, ...) as a dict.
     #[getter]
     fn config<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        config_dict(py, &self.about.config)
+        config_dict(py, &self.config)
     }
 
     /// The greedy evaluation at the end of training: ``episodes`` and the fractions
@@ -665,13 +649,13 @@ impl PyPolicy {
     /// the successful episodes.
     #[getter]
     fn evaluation<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        evaluation_dict(py, &self.about.evaluation)
+        evaluation_dict(py, &self.evaluation)
     }
 
     /// The run's learning curves, one entry per block of episodes.
     #[getter]
     fn curves(&self) -> Curves {
-        Curves { blocks: self.about.blocks.clone() }
+        Curves { blocks: self.blocks.clone() }
     }
 
     /// The exact outcome probabilities of this policy's greedy play (as ``househelper
@@ -700,11 +684,8 @@ impl PyPolicy {
         use househelper_core::{Controller, Sees, check_memory, exact_bytes, exact_evaluate_elsewhere};
         // A house of any walk: the goal walk's chain holds destinations, which the
         // policy never sees.
-        let other = convert::house_opt(house, "house")?.unwrap_or_else(|| Arc::clone(&self.made_for));
-        let limit = max_memory
-            .map(crate::training::max_memory_arg)
-            .transpose()?
-            .unwrap_or_else(househelper_core::default_max_memory);
+        let other = crate::house::house_opt(house, "house")?.unwrap_or_else(|| Arc::clone(&self.made_for));
+        let limit = max_memory.map(max_memory_arg).transpose()?.unwrap_or_else(househelper_core::default_max_memory);
         let refused = |why: &str| Err(PyValueError::new_err(format!("no exact evaluation of this policy: {why}")));
         if self.on_demand.is_some() {
             return refused("it is planned on demand, and an exact evaluation would plan every slice");
@@ -716,7 +697,7 @@ impl PyPolicy {
             return refused(&format!("it holds humans {h} only; load it whole"));
         }
         let sees = Sees::of(&self.made_for);
-        let max_steps = max_steps.unwrap_or(self.about.config.max_steps);
+        let max_steps = max_steps.unwrap_or(self.config.max_steps);
         let chain = other.chain_for(sees).map_err(|e| errors::config(&e))?;
         check_memory("the exact evaluation's layers", exact_bytes(&chain, max_steps), &chain, limit)
             .map_err(|e| errors::config(&e))?;
@@ -724,16 +705,8 @@ impl PyPolicy {
         let exact = py
             .detach(|| exact_evaluate_elsewhere(&self.house, &controller, sees, &other, max_steps))
             .map_err(|e| errors::config(&e))?;
-        let rates = |r: &househelper_core::Rates| -> PyResult<Bound<'py, PyDict>> {
-            let d = PyDict::new(py);
-            d.set_item("success", r.success)?;
-            d.set_item("collision", r.collision)?;
-            d.set_item("empty_handed", r.empty_handed)?;
-            d.set_item("timeout", r.timeout)?;
-            Ok(d)
-        };
-        let out = rates(&exact.uniform)?;
-        out.set_item("layout_start", exact.layout.as_ref().map(rates).transpose()?)?;
+        let out = rates_dict(py, &exact.uniform)?;
+        out.set_item("layout_start", exact.layout.as_ref().map(|r| rates_dict(py, r)).transpose()?)?;
         out.set_item("walk", other.walk().to_string())?;
         out.set_item("sees", sees.name())?;
         out.set_item("max_steps", max_steps)?;
@@ -741,11 +714,11 @@ impl PyPolicy {
     }
 
     fn __repr__(&self) -> String {
-        let where_ = self.about.path.as_ref().map_or_else(|| "trained".to_owned(), |p| format!("{:?}", p.display()));
+        let where_ = self.path.as_ref().map_or_else(|| "trained".to_owned(), |p| format!("{:?}", p.display()));
         format!(
             "Policy({where_}, run {}, {} episodes, {}x{} house)",
-            self.about.run_id,
-            self.about.episodes,
+            self.run_id,
+            self.episodes,
             self.house.width(),
             self.house.height()
         )
@@ -830,46 +803,6 @@ fn batch_array<'py>(py: Python<'py>, obj: &Bound<'py, PyAny>, columns: usize) ->
     // Contiguous int64 rows: the same array when it already is one, else a copy (other
     // integer dtypes, strided views, Fortran order).
     numpy.call_method1("ascontiguousarray", (array, "int64"))?.extract()
-}
-
-/// A set of humans from Python: a string of ranges and commas (``"0-15,20"``), or a
-/// sequence of free-cell indices (ints) or of cells (``(x, y)`` pairs).
-pub fn humans_arg(house: &House, obj: &Bound<'_, PyAny>) -> PyResult<Humans> {
-    let refused = |e: househelper_core::Error| PyValueError::new_err(e.to_string());
-    if let Ok(text) = obj.extract::<String>() {
-        return Humans::parse(house, &text).map_err(refused);
-    }
-    let items: Vec<Bound<'_, PyAny>> = obj
-        .try_iter()
-        .map_err(|_| {
-            PyTypeError::new_err("humans must be a string like \"0-15,20\" or a sequence of indices or cells")
-        })?
-        .collect::<PyResult<_>>()?;
-    let mut indices = Vec::with_capacity(items.len());
-    for item in &items {
-        if let Ok(i) = item.extract::<i64>()
-            && !item.is_instance_of::<pyo3::types::PyBool>()
-        {
-            let free = house.free_cells().len();
-            let i = u64::try_from(i).map_err(|_| {
-                PyValueError::new_err(format!(
-                    "human `{i}` is out of range: the house has {free} free cells (0-{})",
-                    free - 1
-                ))
-            })?;
-            indices.push(i);
-            continue;
-        }
-        let cell = convert::cell(house, item, "humans")?;
-        let at = house.free_cells().iter().position(|c| *c == cell).ok_or_else(|| {
-            errors::SituationError::new_err(format!(
-                "humans: cell ({}, {}) is not a free cell of the house",
-                cell.x, cell.y
-            ))
-        })?;
-        indices.push(at as u64);
-    }
-    Humans::from_indices(house.free_cells().len(), indices).map_err(refused)
 }
 
 /// Rows per parallel chunk of a batch lookup.
@@ -993,18 +926,6 @@ fn checked_parts(house: &House, r: &[i64]) -> Result<Parts, String> {
     let obstacles = Obstacles::with_headings(&cells, &headings).expect("one to four obstacles, a heading each");
     let situation = Situation { robot, obstacles, human, ball };
     house.live_parts(&situation).map_err(|e| e.to_string())
-}
-
-/// A training configuration as a dict (its JSON form, as stored in policy files).
-pub fn config_dict<'py>(py: Python<'py>, config: &TrainConfig) -> PyResult<Bound<'py, PyAny>> {
-    let value = serde_json::to_value(config).map_err(|e| PyValueError::new_err(e.to_string()))?;
-    convert::json(py, &value)
-}
-
-/// An evaluation as a dict of rates: its summary ([`Evaluation::summary`]), as
-/// `househelper train --json` shows it.
-pub fn evaluation_dict<'py>(py: Python<'py>, e: &Evaluation) -> PyResult<Bound<'py, PyDict>> {
-    convert::summary(py, &e.summary())
 }
 
 /// Learning curves (SPEC §6): per block of episodes, how many ended in each way and the
