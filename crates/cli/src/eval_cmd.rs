@@ -467,8 +467,10 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
     };
     let no_exact = args.no_exact || humans.is_some() || past_dense.is_some() || on_demand_skip;
     let start = start_of(args.start, &house)?;
-    let max_steps =
-        settings.max_steps.or(learned.as_ref().map(|l| l.max_steps)).unwrap_or_else(|| house.paths().fitting_max_steps());
+    let max_steps = settings
+        .max_steps
+        .or(learned.as_ref().map(|l| l.max_steps))
+        .unwrap_or_else(|| house.paths().fitting_max_steps());
     let own = learned.as_ref().map(Learned::controller);
     // A learned policy decides through its view of the chain's state: the identity in
     // its own house, the projection onto what it sees in another of its map.

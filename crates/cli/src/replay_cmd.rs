@@ -32,7 +32,8 @@ pub(crate) fn run(args: &ReplayArgs) -> anyhow::Result<()> {
         (None, Some(run)) => run.config.start,
         (None, None) => StartDistribution::Uniform,
     };
-    let max_steps = args.max_steps.or(run.map(|r| r.config.max_steps)).unwrap_or_else(|| house.paths().fitting_max_steps());
+    let max_steps =
+        args.max_steps.or(run.map(|r| r.config.max_steps)).unwrap_or_else(|| house.paths().fitting_max_steps());
     let limit = crate::memory_limit(args.max_memory);
     let learned = match (&file, run) {
         (Some(f), Some(r)) => Some(learned_policy(f, r.run_id, None, limit)?),

@@ -73,8 +73,8 @@ pub use learn::settings::{
 pub use play::block::Block;
 pub use play::controller::{Baseline, Controller, Memory, Player};
 pub use play::ends::Ends;
-pub use play::paths::Paths;
 pub use play::episode::{Agent, End, Episode, Next, Policy};
+pub use play::paths::Paths;
 pub use play::planner::{Decision, EXACT_BRANCHING, Outcomes, Planner, PlannerOptions, PlannerSettings};
 pub use play::sampled::{EVAL_CHUNK, EVAL_SEED, EvalQuery, EvalSummary, Evaluation, eval_rng, wilson_interval};
 pub use play::view::{PolicyView, Sees, exact_evaluate_elsewhere, map_difference};

@@ -66,7 +66,7 @@ pub fn humans_arg(house: &House, obj: &Bound<'_, PyAny>) -> PyResult<Humans> {
         if let Ok(i) = item.extract::<i64>()
             && !item.is_instance_of::<pyo3::types::PyBool>()
         {
-            let free = house.free_cells().len();
+            let free = house.grid().free_cells().len();
             let i = u64::try_from(i).map_err(|_| {
                 PyValueError::new_err(format!(
                     "human `{i}` is out of range: the house has {free} free cells (0-{})",
@@ -77,7 +77,7 @@ pub fn humans_arg(house: &House, obj: &Bound<'_, PyAny>) -> PyResult<Humans> {
             continue;
         }
         let cell = crate::convert::cell(house, item, "humans")?;
-        let at = house.free_cells().iter().position(|c| *c == cell).ok_or_else(|| {
+        let at = house.grid().free_cells().iter().position(|c| *c == cell).ok_or_else(|| {
             errors::SituationError::new_err(format!(
                 "humans: cell ({}, {}) is not a free cell of the house",
                 cell.x, cell.y
@@ -85,5 +85,5 @@ pub fn humans_arg(house: &House, obj: &Bound<'_, PyAny>) -> PyResult<Humans> {
         })?;
         indices.push(at as u64);
     }
-    Humans::from_indices(house.free_cells().len(), indices).map_err(refused)
+    Humans::from_indices(house.grid().free_cells().len(), indices).map_err(refused)
 }

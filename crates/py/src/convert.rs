@@ -84,14 +84,14 @@ pub fn is_numpy_integer(obj: &Bound<'_, PyAny>) -> bool {
 /// The cell of `what` at an `(x, y)` pair, which must be inside the house.
 pub fn cell(house: &House, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Cell> {
     let (x, y) = xy(obj, what)?;
-    house.cell_at(what, x, y).map_err(|e| errors::situation(&e))
+    house.grid().cell_at(what, x, y).map_err(|e| errors::situation(&e))
 }
 
 /// The free cell of `what` at `(x, y)`: inside the house and not furniture; what is
 /// wrong otherwise, naming `what` and the cell.
 pub fn free_at(house: &House, what: &str, x: i64, y: i64) -> Result<Cell, String> {
-    let c = house.cell_at(what, x, y).map_err(|e| e.to_string())?;
-    match house.furniture_at(c) {
+    let c = house.grid().cell_at(what, x, y).map_err(|e| e.to_string())?;
+    match house.grid().furniture_at(c) {
         Some(f) => Err(format!("{what} cell {c} is on furniture `{f}`")),
         None => Ok(c),
     }
@@ -100,11 +100,11 @@ pub fn free_at(house: &House, what: &str, x: i64, y: i64) -> Result<Cell, String
 /// The cell of the ball at `(x, y)`: inside the house, free or furniture with a free
 /// neighbour; what is wrong otherwise.
 pub fn ball_at(house: &House, x: i64, y: i64) -> Result<Cell, String> {
-    let c = house.cell_at("ball", x, y).map_err(|e| e.to_string())?;
-    if house.ball_index(c).is_some() {
+    let c = house.grid().cell_at("ball", x, y).map_err(|e| e.to_string())?;
+    if house.grid().ball_index(c).is_some() {
         return Ok(c);
     }
-    let furniture = house.furniture_at(c).unwrap_or_default().to_owned();
+    let furniture = house.grid().furniture_at(c).unwrap_or_default().to_owned();
     Err(househelper_core::Error::BallUnreachable { cell: c, furniture }.to_string())
 }
 

@@ -120,13 +120,13 @@ impl PyHouse {
     /// Columns.
     #[getter]
     fn width(&self) -> u32 {
-        self.house.width()
+        self.house.grid().width()
     }
 
     /// Rows.
     #[getter]
     fn height(&self) -> u32 {
-        self.house.height()
+        self.house.grid().height()
     }
 
     /// The furniture: name to its cells, in layout order.
@@ -143,13 +143,13 @@ impl PyHouse {
     /// The free cells (not furniture), row by row from the top.
     #[getter]
     fn free_cells(&self) -> Vec<(u32, u32)> {
-        self.house.free_cells().iter().copied().map(pair).collect()
+        self.house.grid().free_cells().iter().copied().map(pair).collect()
     }
 
     /// The cells the ball may lie on (free, or furniture with a free neighbour).
     #[getter]
     fn ball_cells(&self) -> Vec<(u32, u32)> {
-        self.house.ball_cells().iter().copied().map(pair).collect()
+        self.house.grid().ball_cells().iter().copied().map(pair).collect()
     }
 
     /// Number of states (the size of the Q table and of the observation space): the
@@ -159,14 +159,14 @@ impl PyHouse {
     /// ``HouseEnv`` are refused for it, and it is planned by slices.
     #[getter]
     fn state_count(&self) -> usize {
-        self.index.state_count()
+        self.index.states().count()
     }
 
     /// States of one phase of a (human, ball) slice, where an episode stays: every
     /// obstacle set and robot cell.
     #[getter]
     fn slice_states(&self) -> usize {
-        self.house.slice_states()
+        self.house.states().slice_states()
     }
 
     /// The number of obstacles, ``K`` (SPEC §9; 1 in the default house).
@@ -186,14 +186,14 @@ impl PyHouse {
     /// without the layout's ``size``).
     #[getter]
     fn body_size(&self) -> u32 {
-        self.house.body_size()
+        self.house.body().size()
     }
 
     /// Moves of its walk an obstacle makes in one step (SPEC §11; 1 without the layout's
     /// ``pace``).
     #[getter]
     fn pace(&self) -> u32 {
-        self.house.pace()
+        self.house.body().pace()
     }
 
     /// How the obstacles walk (SPEC §10): ``"random"``, ``"heading"`` or ``"goal"``
@@ -215,7 +215,7 @@ impl PyHouse {
     /// Number of valid starts (SPEC §2): 1,309,440 in the default house.
     #[getter]
     fn valid_start_count(&self) -> u64 {
-        self.house.valid_start_count()
+        self.house.starts().valid_start_count()
     }
 
     /// The layout's start situation as a dict, or ``None`` when the layout has none.
@@ -227,13 +227,13 @@ impl PyHouse {
     /// Whether ``cell`` is inside the house and not furniture.
     fn is_free(&self, cell: &Bound<'_, PyAny>) -> PyResult<bool> {
         let (x, y) = convert::xy(cell, "cell")?;
-        Ok(cell_of(x, y).is_some_and(|c| self.house.is_free(c)))
+        Ok(cell_of(x, y).is_some_and(|c| self.house.grid().is_free(c)))
     }
 
     /// The name of the furniture at ``cell``, or ``None`` (also outside the house).
     fn furniture_at(&self, cell: &Bound<'_, PyAny>) -> PyResult<Option<String>> {
         let (x, y) = convert::xy(cell, "cell")?;
-        Ok(cell_of(x, y).and_then(|c| self.house.furniture_at(c)).map(str::to_owned))
+        Ok(cell_of(x, y).and_then(|c| self.house.grid().furniture_at(c)).map(str::to_owned))
     }
 
     /// The dense state index of a situation (``ball=None`` or ``(-1, -1)`` when held),
@@ -253,8 +253,8 @@ impl PyHouse {
     ) -> PyResult<State> {
         let headings = Headings::Given(headings);
         let p = Lookup { robot, obstacle, human, ball, holding, obstacles, headings }.parts(&self.index)?;
-        self.index.check_dense("a dense state").map_err(|e| errors::situation(&e))?;
-        Ok(self.index.index(p))
+        self.index.states().check_dense("a dense state").map_err(|e| errors::situation(&e))?;
+        Ok(self.index.states().index(p))
     }
 
     /// The situation of a dense state index, as a dict whose keys are the keywords of
@@ -284,11 +284,11 @@ impl PyHouse {
         let h = &self.house;
         format!(
             "House({}x{}, {} furniture pieces, {} free cells, {} states)",
-            h.width(),
-            h.height(),
+            h.grid().width(),
+            h.grid().height(),
             h.layout().furniture.len(),
-            h.free_cells().len(),
-            self.index.state_count()
+            h.grid().free_cells().len(),
+            self.index.states().count()
         )
     }
 }

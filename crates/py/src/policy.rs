@@ -182,11 +182,11 @@ impl PyPolicy {
     fn action_of(&self, state: i128) -> Result<Action, ActError> {
         // Dense indices are 32-bit: a house past them (a policy planned on demand) has
         // no observation beyond, whatever its number of states.
-        let dense = (self.house.state_count() as i128).min(1 << 32);
+        let dense = (self.house.states().count() as i128).min(1 << 32);
         if !(0..dense).contains(&state) {
             return Err(ActError::Range(state.to_string()));
         }
-        let p = self.house.parts_of(state as u32);
+        let p = self.house.states().parts_of(state as u32);
         if let Some(h) = &self.humans {
             h.check(&self.house, p.human).map_err(|e| ActError::Situation(e.to_string()))?;
         }
@@ -211,7 +211,7 @@ impl PyPolicy {
         if let Some(h) = &self.humans {
             h.check(&self.house, p.human).map_err(|e| errors::situation(&e))?;
         }
-        Ok(self.house.index(p))
+        Ok(self.house.states().index(p))
     }
 }
 
@@ -518,7 +518,7 @@ impl PyPolicy {
         let human = convert::free_cell(house, human, "human")?;
         let ball = convert::ball_cell(house, &ball)?;
         self.check_in_memory("policy_map()")?;
-        if let (Some(h), Some(index)) = (&self.humans, house.free_index(human)) {
+        if let (Some(h), Some(index)) = (&self.humans, house.grid().free_index(human)) {
             h.check(house, index).map_err(|e| errors::situation(&e))?;
         }
         let map = househelper_render::PolicyMap::new(house, &self.q, obstacles, human, ball).map_err(|e| match e {
@@ -540,7 +540,7 @@ impl PyPolicy {
                 _ => (-2, f32::NAN),
             })
             .unzip();
-        let shape = [house.height() as usize, house.width() as usize];
+        let shape = [house.grid().height() as usize, house.grid().width() as usize];
         Ok((PyArray1::from_vec(py, actions).reshape(shape)?, PyArray1::from_vec(py, values).reshape(shape)?))
     }
 
@@ -572,7 +572,7 @@ impl PyPolicy {
     #[allow(clippy::type_complexity)]
     fn q_rows<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyArray1<i64>>, Bound<'py, numpy::PyArray2<f32>>)> {
         self.check_in_memory("q_rows()")?;
-        let per_human = self.q.len() / self.house.free_cells().len();
+        let per_human = self.q.len() / self.house.grid().free_cells().len();
         let whole = std::iter::once(0..self.q.len());
         let ranges: Vec<std::ops::Range<usize>> = match &self.humans {
             None => whole.collect(),
@@ -719,8 +719,8 @@ impl PyPolicy {
             "Policy({where_}, run {}, {} episodes, {}x{} house)",
             self.run_id,
             self.episodes,
-            self.house.width(),
-            self.house.height()
+            self.house.grid().width(),
+            self.house.grid().height()
         )
     }
 }
@@ -825,7 +825,7 @@ fn best_rows(
         if let Some(h) = humans {
             h.check(house, p.human).map_err(|e| e.to_string())?;
         }
-        Ok(i64::from(greedy(house.index(p), p).id()))
+        Ok(i64::from(greedy(house.states().index(p), p).id()))
     };
     // Chunks in parallel: a lookup is a cache miss on a random state, and misses on
     // several cores overlap. The first error in row order wins, as in one loop.
@@ -880,14 +880,14 @@ fn row_headings(house: &House, r: &[i64]) -> Result<Vec<househelper_core::Headin
 #[inline]
 fn fast_parts(house: &House, r: &[i64]) -> Option<Parts> {
     let cell = |[x, y]: [i64; 2]| Some(Cell::new(u32::try_from(x).ok()?, u32::try_from(y).ok()?));
-    let free = |xy| house.free_index(cell(xy)?);
+    let free = |xy| house.grid().free_index(cell(xy)?);
     let k = house.obstacle_count() as usize;
     if house.walk().has_headings() {
         // The checked path reads the headings.
         return None;
     }
     let (robot, _, human, ball) = split_row(house, r);
-    let ball = if ball == [-1, -1] { house.held() } else { house.ball_index(cell(ball)?)? };
+    let ball = if ball == [-1, -1] { house.grid().held() } else { house.grid().ball_index(cell(ball)?)? };
     let obstacle = if k == 1 {
         u64::from(free([r[2], r[3]])?)
     } else {
@@ -899,7 +899,7 @@ fn fast_parts(house: &House, r: &[i64]) -> Option<Parts> {
             }
             cells[i] = c;
         }
-        house.set_rank(&cells[..k])
+        house.sets().set_rank(&cells[..k])
     };
     let p = Parts { robot: free(robot)?, obstacle, human: free(human)?, ball };
     house.is_live(p).then_some(p)

@@ -79,6 +79,7 @@ impl Simulator {
     ) -> PyResult<Self> {
         let house = crate::house::house_arg(house, "house")?;
         house
+            .states()
             .check_dense("an environment (its observations are dense state indices)")
             .map_err(|e| errors::config(&e))?;
         let start = StartDistribution::parse(start).map_err(|e| errors::config(&e))?;
@@ -102,7 +103,7 @@ impl Simulator {
                 return Err(PyValueError::new_err(format!("{name} reward `{v}` must be a finite number")));
             }
         }
-        let parts = house.start_parts().unwrap_or_else(|| house.uniform_start_from(0));
+        let parts = house.start_parts().unwrap_or_else(|| house.starts().uniform_start_from(0));
         Ok(Self {
             view: house.policy_view(),
             house,

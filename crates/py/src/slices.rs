@@ -108,12 +108,12 @@ pub fn plan_slices<'py>(
 fn check_pairs(py: Python<'_>, path: &std::path::Path, pairs: &[(u32, u32)]) -> PyResult<()> {
     let file = py.detach(|| PolicyFile::open(path)).map_err(|e| errors::store(&e, true))?;
     let house = file.house();
-    let humans = house.free_cells().len() as u32;
+    let humans = house.grid().free_cells().len() as u32;
     for (i, &(h, b)) in pairs.iter().enumerate() {
         if h >= humans || !house.slice_balls(h).any(|ball| ball == b) {
             return Err(errors::situation(&househelper_core::Error::SliceChoice(format!(
                 "slices[{i}]: ({h}, {b}) is not a (human, ball) slice of the house ({humans} humans, {} balls)",
-                house.held()
+                house.grid().held()
             ))));
         }
     }

@@ -262,7 +262,7 @@ fn request_of(
         Some(h) if resume.is_none() => Some(crate::args::humans_arg(house.as_deref().unwrap_or(&default), h)?),
         // A resumed training refuses them, whatever they are (its house is the file's,
         // not known yet to read them in).
-        Some(_) => Some(househelper_core::Humans::all(default.free_cells().len())),
+        Some(_) => Some(househelper_core::Humans::all(default.grid().free_cells().len())),
         None => None,
     };
     Ok(TrainRequest {
@@ -399,7 +399,7 @@ pub fn training_bytes(
 #[pyo3(signature = (parts, house=None))]
 pub fn check_parts(parts: &Bound<'_, PyAny>, house: Option<&Bound<'_, PyAny>>) -> PyResult<u64> {
     let house = crate::house::house_or_default(house, "house")?;
-    count(parts, "parts", limits::parts(house.free_cells().len() as u64))
+    count(parts, "parts", limits::parts(house.grid().free_cells().len() as u64))
 }
 
 #[allow(clippy::redundant_closure_for_method_calls)] // the closure is needed for the lifetime

@@ -165,7 +165,8 @@ impl House {
         house.sets = Sets::new(obstacles, free, house.walk.has_headings(), house.walk.destination_count());
         house.states = StateIndex::new(free, house.sets.set_count(), house.grid.ball_cells().len());
         if house.body.reach() != 0
-            && (house.starts().starts_per_standing_set() == 0 || house.body.standing_sets(house.sets.count(), true) == 0)
+            && (house.starts().starts_per_standing_set() == 0
+                || house.body.standing_sets(house.sets.count(), true) == 0)
         {
             let size = house.body.size();
             return Err(Error::BodyKey {

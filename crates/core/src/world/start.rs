@@ -49,7 +49,6 @@ impl StartDistribution {
     }
 }
 
-
 /// The next word of the SplitMix64 sequence at `state` (Steele, Lea and Flood, 2014).
 #[inline]
 fn split_mix(state: &mut u64) -> u64 {
@@ -112,7 +111,8 @@ impl Starts<'_> {
         if self.house.body.reach() != 0 {
             return self.house.body.standing_sets(self.house.sets.count(), false) * self.starts_per_standing_set();
         }
-        let sets = self.house.sets.subset_count(self.house.grid.free_cells().len() - 1, self.house.sets.count() as usize);
+        let sets =
+            self.house.sets.subset_count(self.house.grid.free_cells().len() - 1, self.house.sets.count() as usize);
         f * sets * (f - 1 - k) * (self.house.grid.ball_cells().len() as u64 - 2 - k)
     }
 
@@ -143,7 +143,8 @@ impl Starts<'_> {
             let covered = k * (self.house.body.size() as usize).pow(2);
             let per = robots.saturating_sub(covered) as u64;
             let sets = (0..self.house.sets().set_count() as u64).step_by(self.house.sets.per_set() as usize);
-            return sets.filter(|&s| self.house.set_stands(s, human) && self.ball_uncovered(s, ball)).count() as u64 * per;
+            return sets.filter(|&s| self.house.set_stands(s, human) && self.ball_uncovered(s, ball)).count() as u64
+                * per;
         }
         robots as u64 * self.house.sets.subset_count(robots - 1, k)
     }
