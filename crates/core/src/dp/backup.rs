@@ -1,11 +1,12 @@
-//! The one backup of the dynamic programs: a state's action is the robot's half of a
-//! step ([`House::robot_half`]) and then the mean over the obstacles' next sets of what
-//! follows, and that mean depends only on the obstacles' set and the cell the robot
-//! moved to. So it is taken once per (set, cell) for every action that leads there
-//! ([`obstacles_half`], on values [`prepare`]d once a backup), by the optimum (its
-//! values and its costs) and the exact
-//! evaluation alike. Value iteration takes the same mean along contiguous rows
-//! (`value_iteration.rs`), held to the optimum's values by its tests.
+//! The one backup kernel of the dynamic programs: a state's action is the robot's half
+//! of a step ([`House::robot_half`], worked out once a phase: [`Leads`]) and then the
+//! mean over the obstacles' next sets of what follows, and that mean depends only on
+//! the obstacles' set and the cell the robot moved to. So it is taken once per (set,
+//! cell) for every action that leads there, along contiguous rows of the slice, in one
+//! place ([`mean_of_rows`]): on values [`prepare`]d once a backup by the optimum (its
+//! values and its costs) and the exact evaluation ([`obstacles_half`]), on the old
+//! values themselves by value iteration ([`discounted_obstacles_half`]). What a lead is
+//! worth is read in one place too ([`StepEnds::of`]).
 
 use crate::dynamics::walk::Pass;
 use crate::{Action, House, ObstacleLaw, Outcome, Parts};
@@ -68,15 +69,29 @@ pub(crate) fn prepare<V: Value>(
     }
 }
 
+/// The mean over the law `next_sets` of the rows of the next sets in `rows`, for every
+/// free cell at once: `after[t]` is the sum over `(o, share)` of `share * rows[o * free +
+/// t]` (`free` being `after.len()`), the terms added in the order of the law from
+/// [`Value::ZERO`]. A loop without branches, which the compiler vectorises; every
+/// backup's obstacles' mean is this one.
+#[inline]
+pub(crate) fn mean_of_rows<V: Value>(next_sets: &[(u64, f64)], rows: &[V], after: &mut [V]) {
+    let free = after.len();
+    after.fill(V::ZERO);
+    for &(o, share) in next_sets {
+        let row = &rows[o as usize * free..][..free];
+        for (out, &v) in after.iter_mut().zip(row) {
+            out.add_share(share, v);
+        }
+    }
+}
+
 /// The obstacles' half of a backup in the slice of `human`, from the obstacles' set
 /// `set` whose next sets are `laws.of(set)`: for every free cell `t` the robot may have
 /// moved to (neither the human's nor in a body of `set`), `after[t]` is the mean over
-/// the law of `prepared[o * free + t]` ([`prepare`]), the paths on which a body passes
-/// over `t` (SPEC §11, [`HumanLaws::passes_of`]) counted as `collision` instead. The
-/// other cells get [`Value::ZERO`]: no action leads there.
-///
-/// The mean is taken along the rows of the next sets, each cell's terms added in the
-/// order of the law: a loop without branches, which the compiler vectorises.
+/// the law of `prepared[o * free + t]` ([`prepare`], [`mean_of_rows`]), the paths on
+/// which a body passes over `t` (SPEC §11, [`HumanLaws::passes_of`]) counted as
+/// `collision` instead. The other cells get [`Value::ZERO`]: no action leads there.
 #[inline]
 pub(crate) fn obstacles_half<V: Value>(
     house: &House,
@@ -88,13 +103,7 @@ pub(crate) fn obstacles_half<V: Value>(
     after: &mut [V],
 ) {
     let free = house.free_cells().len();
-    after.fill(V::ZERO);
-    for &(o, share) in laws.of(set) {
-        let row = &prepared[o as usize * free..][..free];
-        for (out, &v) in after.iter_mut().zip(row) {
-            out.add_share(share, v);
-        }
-    }
+    mean_of_rows(laws.of(set), prepared, &mut after[..free]);
     if house.pace() > 1 {
         for pass in laws.passes_of(set) {
             let t = usize::from(pass.cell);
@@ -104,6 +113,112 @@ pub(crate) fn obstacles_half<V: Value>(
     }
     after[human as usize] = V::ZERO;
     house.each_covered(set, |c| after[c] = V::ZERO);
+}
+
+/// What a step of the discounted task earns before its end is known (value iteration's
+/// [`discounted_obstacles_half`]): `step + gamma * v` when it goes on to a state of
+/// value `v`, `collision` when a body meets the robot.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Discounted {
+    pub(crate) step: f64,
+    pub(crate) gamma: f64,
+    pub(crate) collision: f64,
+}
+
+/// The obstacles' half of value iteration's backup of the slice of `ball`, from the
+/// obstacles' set `set`: for every free cell `t` the robot may have moved to, `after[t]`
+/// is the mean over the law of `step + gamma * v`, `v` the old value of the next state
+/// (in the held phase when the robot grasps the ball at `t`), or `collision` where a
+/// body of the next set covers `t` or passes over it (SPEC §11). Cells no action leads
+/// to hold what they may.
+///
+/// The mean is [`mean_of_rows`] on the old values themselves, not on values
+/// [`prepare`]d: the step's reward and the discount are applied to the mean, then each
+/// next set's bodies corrected to a collision, and the cells where the robot grasps
+/// summed again from the held phase. The same numbers as [`obstacles_half`] on
+/// prepared values up to rounding (value iteration's tests hold it to the optimum's
+/// values), in the order of terms value iteration has always added, so that its plans
+/// keep their bits.
+#[inline]
+pub(crate) fn discounted_obstacles_half(
+    house: &House,
+    laws: &HumanLaws,
+    ball: u32,
+    set: u64,
+    old: Layers<'_, f64>,
+    d: Discounted,
+    after: &mut [f64],
+) {
+    let free = house.free_cells().len();
+    let (old_same, old_held) = (old.same, old.held);
+    let next_sets = laws.of(set);
+    mean_of_rows(next_sets, old_same, &mut after[..free]);
+    let mass = next_sets.iter().fold(0.0, |mass, &(_, share)| mass + share);
+    for a in after.iter_mut() {
+        *a = d.step * mass + d.gamma * *a;
+    }
+    for &(o, share) in next_sets {
+        house.each_covered(o, |t| {
+            after[t] += share * (d.collision - d.step - d.gamma * old_same[o as usize * free + t]);
+        });
+    }
+    let passes = laws.passes_of(set);
+    for pass in passes {
+        let (o, t) = (pass.next as usize, usize::from(pass.cell));
+        after[t] += pass.share * (d.collision - d.step - d.gamma * old_same[o * free + t]);
+    }
+    if ball == house.held() {
+        return;
+    }
+    let grasp_at = &house.holding[ball as usize * free..][..free];
+    for t in (0..free).filter(|&t| grasp_at[t]) {
+        let mut sum = 0.0;
+        for &(o, share) in next_sets {
+            sum += share
+                * if house.set_has(o, t as u32) {
+                    d.collision
+                } else {
+                    d.step + d.gamma * old_held[o as usize * free + t]
+                };
+        }
+        for pass in passes.iter().filter(|pass| usize::from(pass.cell) == t) {
+            let o = pass.next as usize;
+            sum += pass.share * (d.collision - d.step - d.gamma * old_held[o * free + t]);
+        }
+        after[t] = sum;
+    }
+}
+
+/// What each end of a step is worth to a backup: a success, a collision, meeting the
+/// human empty-handed.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct StepEnds<V> {
+    pub(crate) success: V,
+    pub(crate) collision: V,
+    pub(crate) empty_handed: V,
+}
+
+impl<V: Copy> StepEnds<V> {
+    /// What the lead `to` ([`Leads`]) is worth: its end's value, or `after[to]` (the
+    /// obstacles' half) when the robot moved to free cell `to`.
+    #[inline]
+    pub(crate) fn of(&self, to: u16, after: &[V]) -> V {
+        match to {
+            Leads::SUCCESS => self.success,
+            Leads::COLLISION => self.collision,
+            Leads::EMPTY_HANDED => self.empty_handed,
+            t => after[usize::from(t)],
+        }
+    }
+}
+
+/// One phase of a slice as its backups read it: the house, the obstacles' laws of its
+/// human and where its actions lead (which know the human and the ball).
+#[derive(Clone, Copy)]
+pub(crate) struct Slice<'a> {
+    pub(crate) house: &'a House,
+    pub(crate) laws: &'a HumanLaws,
+    pub(crate) leads: &'a Leads,
 }
 
 /// The obstacles' law from every set of one human's slices, computed once for all the
@@ -191,6 +306,10 @@ impl<V: Copy> Layers<'_, V> {
 /// [`Leads::DEAD`] first.
 pub(crate) struct Leads {
     pub(crate) to: Vec<[u16; 4]>,
+    /// The slice's human (a free cell).
+    pub(crate) human: u32,
+    /// The slice's ball: a ball cell, or held.
+    pub(crate) ball: u32,
 }
 
 impl Leads {
@@ -222,6 +341,14 @@ impl Leads {
                 }));
             }
         }
-        Leads { to }
+        Leads { to, human, ball }
+    }
+
+    /// What the four actions of the slice-local state `i` are worth ([`StepEnds::of`]),
+    /// or `None` where no step starts.
+    #[inline]
+    pub(crate) fn values<V: Copy>(&self, i: usize, ends: &StepEnds<V>, after: &[V]) -> Option<[V; 4]> {
+        let lead = self.to[i];
+        (lead[0] != Leads::DEAD).then(|| lead.map(|to| ends.of(to, after)))
     }
 }

@@ -3,7 +3,7 @@
 
 use rayon::prelude::*;
 
-use crate::dp::backup::{HumanLaws, Layers, Leads, obstacles_half, prepare};
+use crate::dp::backup::{HumanLaws, Layers, Leads, Slice, StepEnds, obstacles_half, prepare};
 use crate::{Action, House, Parts, State};
 
 /// Finite-horizon value iteration over a house.
@@ -78,7 +78,7 @@ impl<'h> Solver<'h> {
                         Cost { old: dense_layers(house, old_steps, human, ball), out: steps_out, to_go: step + 1 };
                     let old = dense_layers(house, old, human, ball);
                     let leads = Leads::new(house, human, ball);
-                    backup_slice(house, laws, &leads, old, human, ball, out, Some(acts), Some(cost));
+                    backup_slice(&Slice { house, laws, leads: &leads }, old, out, Some(acts), Some(cost));
                 });
             } else {
                 outs.for_each(|(chunk, (out, acts))| {
@@ -86,7 +86,7 @@ impl<'h> Solver<'h> {
                     let laws = &laws[human as usize];
                     let old = dense_layers(house, old, human, ball);
                     let leads = Leads::new(house, human, ball);
-                    backup_slice(house, laws, &leads, old, human, ball, out, last.then_some(acts), None);
+                    backup_slice(&Slice { house, laws, leads: &leads }, old, out, last.then_some(acts), None);
                 });
             }
             std::mem::swap(&mut values, &mut next);
@@ -178,7 +178,7 @@ pub(crate) struct Cost<'a> {
     pub(crate) to_go: u32,
 }
 
-/// One Bellman backup of the slice with this human and ball (its values `out`, local
+/// One Bellman backup of the phase `slice` (its human and ball; its values `out`, local
 /// to the slice), from the values `old` of this slice and of its human's held phase.
 ///
 /// This is [`House::transitions_of`] unrolled for a whole slice: the robot's half of
@@ -190,18 +190,15 @@ pub(crate) struct Cost<'a> {
 ///
 /// Without `cost` the action kept is the first with the highest value (lowest id on
 /// ties); with it, the cheapest among those within [`TIE`] of the highest.
-#[allow(clippy::too_many_arguments)]
 pub(crate) fn backup_slice(
-    house: &House,
-    laws: &HumanLaws,
-    leads: &Leads,
+    slice: &Slice<'_>,
     old: Layers<'_, f64>,
-    human: u32,
-    ball: u32,
     out: &mut [f64],
     mut acts: Option<&mut [u8]>,
     mut cost: Option<Cost<'_>>,
 ) {
+    let Slice { house, laws, leads } = *slice;
+    let (human, ball) = (leads.human, leads.ball);
     let free = house.free_cells().len();
     let mut i = 0;
     let mut after = vec![0.0f64; free];
@@ -221,19 +218,12 @@ pub(crate) fn backup_slice(
             obstacles_half(house, human, set, laws, &prepared_cost, c.to_go as f32 + 2.0, &mut after_cost);
         }
         for _ in 0..free {
-            let lead = leads.to[i];
-            let live = lead[0] != Leads::DEAD;
+            let values = leads.values(i, &SUCCESS_ENDS, &after);
             let (mut best, mut best_action) = (0.0f64, 0u8);
-            let mut value = [0.0f64; 4];
-            if live {
+            let value = values.unwrap_or([0.0; 4]);
+            if values.is_some() {
                 best = f64::NEG_INFINITY;
-                for a in 0..4 {
-                    let v = match lead[a] {
-                        Leads::SUCCESS => 1.0,
-                        Leads::COLLISION | Leads::EMPTY_HANDED => 0.0,
-                        t => after[usize::from(t)],
-                    };
-                    value[a] = v;
+                for (a, &v) in value.iter().enumerate() {
                     if v > best {
                         best = v;
                         best_action = a as u8;
@@ -242,22 +232,21 @@ pub(crate) fn backup_slice(
             }
             if let Some(c) = cost.as_mut() {
                 let fail = c.to_go as f32 + 2.0;
+                let costs = StepEnds { success: 1.0, collision: fail, empty_handed: fail };
                 let mut cheapest = f32::INFINITY;
-                for a in 0..4 {
-                    if !live || value[a] < best - TIE {
-                        continue;
-                    }
-                    let e = match lead[a] {
-                        Leads::SUCCESS => 1.0,
-                        Leads::COLLISION | Leads::EMPTY_HANDED => fail,
-                        t => after_cost[usize::from(t)],
-                    };
-                    if e < cheapest {
-                        cheapest = e;
-                        best_action = a as u8;
+                if values.is_some() {
+                    for (a, &to) in leads.to[i].iter().enumerate() {
+                        if value[a] < best - TIE {
+                            continue;
+                        }
+                        let e = costs.of(to, &after_cost);
+                        if e < cheapest {
+                            cheapest = e;
+                            best_action = a as u8;
+                        }
                     }
                 }
-                c.out[i] = if live { cheapest } else { 1.0 };
+                c.out[i] = if values.is_some() { cheapest } else { 1.0 };
             }
             out[i] = best;
             if let Some(acts) = acts.as_deref_mut() {
@@ -267,6 +256,9 @@ pub(crate) fn backup_slice(
         }
     }
 }
+
+/// What each end of a step is worth to the success probability.
+const SUCCESS_ENDS: StepEnds<f64> = StepEnds { success: 1.0, collision: 0.0, empty_handed: 0.0 };
 
 impl Solution {
     /// The horizon solved for.

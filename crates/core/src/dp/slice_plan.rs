@@ -6,7 +6,7 @@
 //! whole-table planner's Jacobi sweeps. Memory for one slice; the same fixed point as
 //! the whole-table planner ([`crate::PlanQuery`]), held to it by its tests.
 
-use crate::dp::backup::{HumanLaws, Leads};
+use crate::dp::backup::{HumanLaws, Leads, Slice};
 use crate::dp::value_iteration::backup_in_place;
 use crate::{Criterion, House, ObstacleLaw, Until};
 
@@ -105,8 +105,9 @@ impl<'h, W: ObstacleLaw + ?Sized> SlicePlanner<'h, W> {
         let leads = Leads::new(house, human, ball);
         let mut values = vec![0.0f64; slice];
         let mut q = vec![[0.0f32; 4]; slice];
+        let phase = Slice { house, laws, leads: &leads };
         let sweep = |values: &mut [f64], rows: Option<&mut [[f32; 4]]>| {
-            backup_in_place(house, laws, &leads, &self.criterion, values, held, ball, rows)
+            backup_in_place(&phase, &self.criterion, values, held, rows)
         };
         let (mut sweeps, mut change) = (0, f64::INFINITY);
         while sweeps < self.until.max_sweeps && change > self.until.tolerance {

@@ -7,7 +7,7 @@
 use rand::RngExt;
 use rayon::prelude::*;
 
-use crate::dp::backup::{HumanLaws, Layers, Leads};
+use crate::dp::backup::{HumanLaws, Layers, Leads, Slice};
 use crate::dp::optimum::{UniformSum, backup_slice, valid_start_sum};
 use crate::{House, Parts, episode_rng};
 
@@ -97,7 +97,13 @@ impl<'h> SliceSolver<'h> {
             let (before, rest) = layers.split_at_mut(k * slice);
             let old = &before[(k - 1) * slice..];
             let out = &mut rest[..slice];
-            backup_slice(house, &laws, &leads, Layers { same: old, held: old }, human, house.held(), out, None, None);
+            backup_slice(
+                &Slice { house, laws: &laws, leads: &leads },
+                Layers { same: old, held: old },
+                out,
+                None,
+                None,
+            );
         }
         HeldPhase { human, laws, layers }
     }
@@ -117,7 +123,7 @@ impl<'h> SliceSolver<'h> {
         for k in 1..=self.max_steps as usize {
             let old_held = &held.layers[(k - 1) * slice..][..slice];
             let layers = Layers { same: &old, held: old_held };
-            backup_slice(house, &held.laws, &leads, layers, held.human, ball, &mut next, None, None);
+            backup_slice(&Slice { house, laws: &held.laws, leads: &leads }, layers, &mut next, None, None);
             std::mem::swap(&mut old, &mut next);
         }
         old

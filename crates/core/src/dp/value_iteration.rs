@@ -10,7 +10,7 @@ use rayon::prelude::*;
 use crate::Humans;
 use crate::QTable;
 use crate::Rewards;
-use crate::dp::backup::{HumanLaws, Layers, Leads};
+use crate::dp::backup::{Discounted, HumanLaws, Layers, Leads, Slice, StepEnds, discounted_obstacles_half};
 use crate::{House, ObstacleLaw, Outcome, State};
 
 /// What a plan maximises: the expected discounted sum of SPEC §4's rewards.
@@ -52,6 +52,16 @@ impl Criterion {
             step: f64::from(rewards.step),
             gamma: f64::from(gamma),
         }
+    }
+
+    /// What a step earns before its end is known, to the kernel's obstacles' half.
+    fn step_reward(&self) -> Discounted {
+        Discounted { step: self.step, gamma: self.gamma, collision: self.collision }
+    }
+
+    /// What each end of a step is worth, to the kernel's reading of the leads.
+    fn step_ends(&self) -> StepEnds<f64> {
+        StepEnds { success: self.success, collision: self.collision, empty_handed: self.empty_handed }
     }
 }
 
@@ -258,8 +268,8 @@ fn value_iteration<L: ObstacleLaw + ?Sized>(
                 for (ball, out) in next.chunks_mut(slice).enumerate() {
                     let q = rows.as_deref_mut().map(|r| &mut r[ball * slice..][..slice]);
                     let old = Layers { same: &old[ball * slice..][..slice], held };
-                    let b = ball as u32;
-                    change = change.max(backup(house, &laws, &leads[ball], &criterion, old, b, out, q));
+                    let phase = Slice { house, laws: &laws, leads: &leads[ball] };
+                    change = change.max(backup(&phase, &criterion, old, out, q));
                 }
                 change
             };
@@ -288,143 +298,89 @@ fn value_iteration<L: ObstacleLaw + ?Sized>(
     Planned { q, values, sweeps, change, seconds: clock.elapsed().as_secs_f64() }
 }
 
-/// One backup of the slice of `ball` (its human's `laws` and `leads`) into `out` (and
-/// its Q rows into `q`), from `old`, the values of that slice and of its human's held
-/// phase a sweep before (a Jacobi sweep); returns the largest change.
-#[allow(clippy::too_many_arguments)]
+/// One Jacobi backup of the phase `slice` into `out` (and its Q rows into `q`), from
+/// `old`, the values of that phase and of its human's held phase a sweep before;
+/// returns the largest change.
 pub(crate) fn backup(
-    house: &House,
-    laws: &HumanLaws,
-    leads: &Leads,
+    slice: &Slice<'_>,
     c: &Criterion,
     old: Layers<'_, f64>,
-    ball: u32,
     out: &mut [f64],
-    mut q: Option<&mut [[f32; 4]]>,
+    q: Option<&mut [[f32; 4]]>,
 ) -> f64 {
-    let free = house.free_cells().len();
-    let mut after = vec![0.0f64; free];
-    let mut change = 0.0f64;
-    for (set, out) in out.chunks_exact_mut(free).enumerate() {
-        let q = q.as_deref_mut().map(|q| &mut q[set * free..][..free]);
-        change = change.max(backup_set(house, laws, leads, c, old, ball, set as u64, &mut after, out, q));
-    }
-    change
+    let free = slice.house.free_cells().len();
+    backup_rows(slice, q, |set, after, q| {
+        backup_set(slice, c, old, set, after, &mut out[set as usize * free..][..free], q)
+    })
 }
 
-/// One Gauss-Seidel sweep of the slice of `ball` in place: each set's row backed up
-/// from `values` as they are (the rows of the sets before it already this sweep's)
-/// and written back before the next set's; `held` is its human's held phase (`None`:
-/// this phase is the held phase, its own values). Returns the largest change.
-#[allow(clippy::too_many_arguments)]
+/// One Gauss-Seidel sweep of the phase `slice` in place: each set's row backed up from
+/// `values` as they are (the rows of the sets before it already this sweep's) and
+/// written back before the next set's; `held` is its human's held phase (`None`: this
+/// phase is the held phase, its own values). Returns the largest change.
 pub(crate) fn backup_in_place(
-    house: &House,
-    laws: &HumanLaws,
-    leads: &Leads,
+    slice: &Slice<'_>,
     c: &Criterion,
     values: &mut [f64],
     held: Option<&[f64]>,
-    ball: u32,
-    mut q: Option<&mut [[f32; 4]]>,
+    q: Option<&mut [[f32; 4]]>,
 ) -> f64 {
-    let free = house.free_cells().len();
-    let mut after = vec![0.0f64; free];
+    let free = slice.house.free_cells().len();
     let mut row = vec![0.0f64; free];
+    backup_rows(slice, q, |set, after, q| {
+        let old = Layers { same: &*values, held: held.unwrap_or(&*values) };
+        let change = backup_set(slice, c, old, set, after, &mut row, q);
+        values[set as usize * free..][..free].copy_from_slice(&row);
+        change
+    })
+}
+
+/// Backs up the rows of the phase `slice` in set order by `row(set, after, q)` (`after`
+/// scratch of `free` values, `q` the row's Q rows when they are written); returns the
+/// largest change.
+#[inline]
+fn backup_rows(
+    slice: &Slice<'_>,
+    mut q: Option<&mut [[f32; 4]]>,
+    mut row: impl FnMut(u64, &mut [f64], Option<&mut [[f32; 4]]>) -> f64,
+) -> f64 {
+    let free = slice.house.free_cells().len();
+    let mut after = vec![0.0f64; free];
     let mut change = 0.0f64;
-    for set in 0..house.set_count() {
+    for set in 0..slice.house.set_count() {
         let q = q.as_deref_mut().map(|q| &mut q[set * free..][..free]);
-        let old = Layers { same: &*values, held: held.unwrap_or(values) };
-        change = change.max(backup_set(house, laws, leads, c, old, ball, set as u64, &mut after, &mut row, q));
-        values[set * free..][..free].copy_from_slice(&row);
+        change = change.max(row(set as u64, &mut after, q));
     }
     change
 }
 
-/// The backup of one set's row of the slice of `ball` into `out` (the row's `free`
-/// states, and their Q rows into `q`), reading `old`; `after` is scratch of `free`
-/// values. Returns the row's largest change from `old`.
-#[allow(clippy::too_many_arguments)]
+/// The backup of one set's row of the phase `slice` into `out` (the row's `free`
+/// states, and their Q rows into `q`), reading `old`: the obstacles' half
+/// ([`discounted_obstacles_half`], into `after`, scratch of `free` values), then each
+/// state's best action. Returns the row's largest change from `old`.
 #[inline]
 fn backup_set(
-    house: &House,
-    laws: &HumanLaws,
-    leads: &Leads,
+    slice: &Slice<'_>,
     c: &Criterion,
     old: Layers<'_, f64>,
-    ball: u32,
     set: u64,
     after: &mut [f64],
     out: &mut [f64],
     mut q: Option<&mut [[f32; 4]]>,
 ) -> f64 {
-    let free = house.free_cells().len();
-    let (old_same, old_held) = (old.same, old.held);
-    let grasp_at = &house.holding[ball as usize * free..][..free];
-    // `after[t]`: the value of the robot at free cell `t` once it moved there (and
-    // grasped if it could), before the obstacles move; for `t` neither the human's
-    // cell nor an obstacle's.
-    let next_sets = laws.of(set);
-    // The mean over the next sets for every cell at once, along contiguous rows of
-    // the slice; then the cells an obstacle reaches (a collision) corrected, and the
-    // cells where the robot grasps the ball read from the held slice instead.
-    after.fill(0.0);
-    let mut mass = 0.0;
-    for &(o, share) in next_sets {
-        let row = &old_same[o as usize * free..][..free];
-        for (a, &v) in after.iter_mut().zip(row) {
-            *a += share * v;
-        }
-        mass += share;
-    }
-    for a in after.iter_mut() {
-        *a = c.step * mass + c.gamma * *a;
-    }
-    for &(o, share) in next_sets {
-        house.each_covered(o, |t| {
-            after[t] += share * (c.collision - c.step - c.gamma * old_same[o as usize * free + t]);
-        });
-    }
-    // SPEC §11: the paths on which a body passes over the cell collide as well.
-    let passes = laws.passes_of(set);
-    for pass in passes {
-        let (o, t) = (pass.next as usize, usize::from(pass.cell));
-        after[t] += pass.share * (c.collision - c.step - c.gamma * old_same[o * free + t]);
-    }
-    if ball != house.held() {
-        for t in (0..free).filter(|&t| grasp_at[t]) {
-            let mut sum = 0.0;
-            for &(o, share) in next_sets {
-                sum += share
-                    * if house.set_has(o, t as u32) {
-                        c.collision
-                    } else {
-                        c.step + c.gamma * old_held[o as usize * free + t]
-                    };
-            }
-            for pass in passes.iter().filter(|pass| usize::from(pass.cell) == t) {
-                let o = pass.next as usize;
-                sum += pass.share * (c.collision - c.step - c.gamma * old_held[o * free + t]);
-            }
-            after[t] = sum;
-        }
-    }
-    let row_start = set as usize * free;
+    let Slice { house, laws, leads } = *slice;
+    discounted_obstacles_half(house, laws, leads.ball, set, old, c.step_reward(), after);
+    let ends = c.step_ends();
+    let row_start = set as usize * after.len();
     let mut change = 0.0f64;
     for (j, out) in out.iter_mut().enumerate() {
         let i = row_start + j;
-        let lead = leads.to[i];
-        if lead[0] == Leads::DEAD {
+        let Some(row) = leads.values(i, &ends, after) else {
             *out = 0.0;
             continue;
-        }
-        let row = lead.map(|to| match to {
-            Leads::SUCCESS => c.success,
-            Leads::COLLISION => c.collision,
-            Leads::EMPTY_HANDED => c.empty_handed,
-            t => after[usize::from(t)],
-        });
+        };
         let best = row.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        change = change.max((best - old_same[i]).abs());
+        change = change.max((best - old.same[i]).abs());
         *out = best;
         if let Some(q) = q.as_deref_mut() {
             q[j] = row.map(|x| x as f32);
