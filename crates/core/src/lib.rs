@@ -53,18 +53,19 @@ pub use learn::heading::{
     CELL_PRIOR_WEIGHT, CellLaw, HEADING_NAMES, HEADING_PRIOR_WEIGHT, HEADING_TEST_LEVEL, HEADINGS, HeadedCounts,
     HeadingLaw, HeadingTest, PlanLaw, chi_square_survival,
 };
-pub use learn::learner::{Curve, Learner, LearnerKind, LearnerState, Lesson};
+pub use learn::learner::{Curve, Learner, Lesson};
 pub use learn::memory::{
     DEFAULT_MAX_MEMORY_CAP, EVAL_PLAN_UNITS, EVAL_SECONDS_MOST, PLAN_SECONDS_PER_UNIT, bytes_text, cache_budget,
     check_bytes, check_memory, default_eval_episodes, default_max_memory, eval_episodes_that_fit, eval_planning,
     parse_bytes, phase_units, plan_bytes, policy_bytes, run_bytes, solver_bytes, thousands, units_of,
 };
-pub use learn::model_learner::{
-    ModelLearner, ModelState, PLAN_EVAL_EPISODES, PlanPoint, observe_segments, plan_schedule,
-};
-pub use learn::q_learning::{BATCH, Phase, Progress, QLearning, Run, continue_runs, train};
+pub use learn::model_learner::{ModelLearner, PLAN_EVAL_EPISODES, observe_segments, plan_schedule};
+pub use learn::model_state::{ModelState, PlanPoint};
+pub use learn::q_learning::{BATCH, QLearning};
 pub use learn::qtable::{QTable, best_lowest, best_random_tie, max4};
-pub use learn::runs::{best_run, check_training_memory, evaluate_runs, training_bytes};
+pub use learn::registry::LearnerKind;
+pub use learn::run::{LearnerState, Phase, Progress, Run};
+pub use learn::runs::{best_run, check_training_memory, continue_runs, evaluate_runs, train, training_bytes};
 pub use learn::settings::{
     Count, Decay, Exploration, ExplorationKind, Named, Rewards, Settings, TrainConfig, TrainSpec, check_count,
     check_threads, limits, thread_count,

@@ -1,7 +1,7 @@
-//! Learning: the settings of a training, the learners (the [`crate::Learner`] seam and
-//! its table in `learner.rs`; Q-learning, the model learner with its estimate of the
-//! obstacles' law), the Q table, the experience log, the memory guard and the runs of a
-//! training.
+//! Learning: the settings of a training, the learners (the [`crate::Learner`] seam in
+//! `learner.rs`, a run of one in `run.rs`; Q-learning, the model learner with its
+//! estimate of the obstacles' law; their table in `registry.rs`, above them all), the Q
+//! table, the experience log, the memory guard and the runs of a training.
 
 pub(crate) mod ambiguous;
 pub(crate) mod estimate;
@@ -10,7 +10,10 @@ pub(crate) mod heading;
 pub(crate) mod learner;
 pub(crate) mod memory;
 pub(crate) mod model_learner;
+pub(crate) mod model_state;
 pub(crate) mod q_learning;
 pub(crate) mod qtable;
+pub(crate) mod registry;
+pub(crate) mod run;
 pub(crate) mod runs;
 pub(crate) mod settings;

@@ -1,9 +1,7 @@
-//! Tabular Q-learning (SPEC §5), the [`QLearning`] learner: one run's learning loop,
-//! played per human in parallel; the run every learner continues ([`Run`]), and many
-//! seeded runs in parallel.
+//! Tabular Q-learning (SPEC §5), the [`QLearning`] learner: one run's learning loop
+//! ([`Run::train`]), played per human in parallel.
 
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::Instant;
 
 use rand::Rng;
 use rayon::prelude::*;
@@ -12,87 +10,14 @@ use crate::Action;
 use crate::Block;
 use crate::End;
 use crate::Exploration;
-use crate::Humans;
-use crate::Result;
 use crate::Step;
-use crate::Sweeping;
 use crate::TrainConfig;
-use crate::learn::learner::{Curve, Learner, LearnerKind, LearnerState, Lesson};
+use crate::learn::learner::{Curve, Learner, Lesson};
 use crate::learn::qtable::QPart;
+use crate::learn::run::{Progress, Run};
 use crate::{House, Parts};
-use crate::{QTable, best_random_tie, max4};
-use crate::{RunRng, episode_rng, run_seed, start_of};
-
-/// One learning run: its seed, Q table, curves and what its learner keeps.
-#[derive(Debug, Clone)]
-pub struct Run {
-    /// Its index among the runs of one training (0-based).
-    pub index: u32,
-    /// The seed its episodes' starts and generators derive from (see [`episode_rng`]), itself
-    /// derived from the master seed and the index.
-    pub seed: u64,
-    /// What it learned.
-    pub q: QTable,
-    /// One entry per block of episodes, in order.
-    pub blocks: Vec<Block>,
-    /// Episodes played.
-    pub episodes: u64,
-    /// Steps taken.
-    pub steps: u64,
-    /// Seconds spent learning.
-    pub seconds: f64,
-    /// Whether learning was stopped before the requested episodes.
-    pub interrupted: bool,
-    /// What its learner keeps beside the table and the curves (nothing for
-    /// Q-learning; the model learner's estimate and plans).
-    pub state: LearnerState,
-    /// The humans whose parts of the table it learns (`None`: all). The episodes whose
-    /// start has another human are skipped: not played, not counted in its blocks or
-    /// steps. So each of its parts is the same bits as in a run of every human, and the
-    /// counts of runs of disjoint sets of humans add up to that run's.
-    pub humans: Option<Humans>,
-}
-
-/// What a progress callback is told after each batch of episodes, and (the model
-/// learner) when a plan begins and when it is made.
-#[derive(Debug, Clone, Copy)]
-pub struct Progress {
-    /// The run.
-    pub run: u32,
-    /// Episodes of this run played in this call, so far.
-    pub episodes: u64,
-    /// Steps of this run taken in this call, so far.
-    pub steps: u64,
-    /// The latest block so far (possibly partial).
-    pub block: Block,
-    /// What the run is doing now.
-    pub phase: Phase,
-}
-
-/// What a run is doing when it reports its [`Progress`].
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Phase {
-    /// Playing episodes (learning, or the model learner's experience).
-    Playing,
-    /// Planning by value iteration on the estimate of `episodes` episodes of the run
-    /// in all (the model learner): reported when the plan begins, then as it sweeps
-    /// (at most every [`crate::SWEEP_REPORT_EVERY`]) with how far it has come.
-    Planning {
-        /// The run's episodes the estimate is made of.
-        episodes: u64,
-        /// How far the plan has come (`None` when it begins).
-        sweeping: Option<Sweeping>,
-    },
-    /// A plan is made; its greedy evaluation for the learning curve follows.
-    Planned {
-        /// Sweeps made.
-        sweeps: u32,
-        /// The largest change of a value in the last sweep but one.
-        change: f64,
-        /// Seconds spent planning.
-        seconds: f64,
-    },
-}
+use crate::{RunRng, episode_rng, start_of};
+use crate::{best_random_tie, max4};
 
 /// Episodes drawn and then played at once (per human, in parallel); the stop flag is
 /// looked at between batches, a few tens of milliseconds apart.
@@ -102,46 +27,6 @@ pub const BATCH: u64 = 500_000;
 const DRAW_CHUNK: usize = 20_000;
 
 impl Run {
-    /// A fresh run of `learner`: all Q values 0 over the index of the house's policy
-    /// ([`House::policy_house`]), seeded from `(master, index)`.
-    pub fn new(house: &House, learner: LearnerKind, master: u64, index: u32) -> Run {
-        Run {
-            index,
-            seed: run_seed(master, index),
-            q: QTable::new(house.policy_view().state_count()),
-            blocks: Vec::new(),
-            episodes: 0,
-            steps: 0,
-            seconds: 0.0,
-            interrupted: false,
-            state: learner.learner().fresh(),
-            humans: None,
-        }
-    }
-
-    /// A fresh run of the model learner planned on demand: no Q table (its policy is
-    /// planned by slices, [`crate::ModelState::on_demand`]), seeded as [`Run::new`].
-    pub fn on_demand(master: u64, index: u32) -> Run {
-        Run {
-            index,
-            seed: run_seed(master, index),
-            q: QTable::new(0),
-            blocks: Vec::new(),
-            episodes: 0,
-            steps: 0,
-            seconds: 0.0,
-            interrupted: false,
-            state: LearnerKind::Model.learner().fresh(),
-            humans: None,
-        }
-    }
-
-    /// Whether the run learns the part of human `human`.
-    #[inline]
-    pub fn learns(&self, human: u32) -> bool {
-        self.humans.as_ref().is_none_or(|h| h.contains(human))
-    }
-
     /// Plays episodes `self.episodes..self.episodes + episodes`, learning. Stops early
     /// (and marks the run interrupted; otherwise it is marked not interrupted) when
     /// `stop` becomes true, looked at before each [`BATCH`] of episodes. `progress` is
@@ -241,36 +126,6 @@ impl Run {
         }
         self.end(&call);
     }
-
-    /// Begins a call that learns (the run is no longer interrupted).
-    pub(crate) fn begin(&mut self) -> Call {
-        self.interrupted = false;
-        Call { clock: Instant::now(), episodes: self.episodes, steps: self.steps }
-    }
-
-    /// The progress of `call` so far.
-    pub(crate) fn progress(&self, call: &Call) -> Progress {
-        Progress {
-            run: self.index,
-            episodes: self.episodes - call.episodes,
-            steps: self.steps - call.steps,
-            block: self.blocks.last().copied().unwrap_or_default(),
-            phase: Phase::Playing,
-        }
-    }
-
-    /// Ends `call`: its seconds count to the run's.
-    pub(crate) fn end(&mut self, call: &Call) {
-        self.seconds += call.clock.elapsed().as_secs_f64();
-    }
-}
-
-/// A call that learns on a run: when it began, and the run's counts then (what its
-/// progress counts from).
-pub(crate) struct Call {
-    clock: Instant,
-    episodes: u64,
-    steps: u64,
 }
 
 /// A start drawn for one human's episode of a batch: 16 bytes, a third less memory to
@@ -467,43 +322,6 @@ fn choose<R: Rng + ?Sized>(row: &[f32; 4], explore: u64, floor: f32, rng: &mut R
     }
 }
 
-/// Trains `seeds` runs of `episodes` episodes each, in parallel on the current rayon
-/// pool. Run `i` is seeded from `(master, i)` and its results do not depend on the
-/// number of threads.
-pub fn train(
-    house: &House,
-    config: &TrainConfig,
-    master: u64,
-    seeds: u32,
-    episodes: u64,
-    stop: &AtomicBool,
-    progress: &(dyn Fn(&Progress) + Sync),
-) -> Result<Vec<Run>> {
-    let mut runs: Vec<(Run, TrainConfig)> =
-        (0..seeds).map(|i| (Run::new(house, config.learner, master, i), *config)).collect();
-    continue_runs(house, &mut runs, episodes, stop, progress)?;
-    Ok(runs.into_iter().map(|(run, _)| run).collect())
-}
-
-/// Plays `episodes` more episodes of every run, each with its own settings, in
-/// parallel on the current rayon pool (a resumed training: runs read back from a
-/// policy file continue exactly where they stopped).
-pub fn continue_runs(
-    house: &House,
-    runs: &mut [(Run, TrainConfig)],
-    episodes: u64,
-    stop: &AtomicBool,
-    progress: &(dyn Fn(&Progress) + Sync),
-) -> Result<()> {
-    for (_, config) in runs.iter() {
-        config.check(house)?;
-    }
-    runs.par_iter_mut().with_max_len(1).for_each(|(run, config)| {
-        config.learner.learner().continue_run(run, &Lesson { house, config, episodes, stop, progress });
-    });
-    Ok(())
-}
-
 /// The paper's tabular Q-learning (SPEC §5): [`Run::train`].
 #[derive(Debug, Clone, Copy)]
 pub struct QLearning;
@@ -551,6 +369,7 @@ mod tests {
     use super::*;
     use crate::Outcome;
     use crate::{Decay, Exploration};
+    use crate::{LearnerKind, QTable, train};
     use rand::SeedableRng;
 
     fn quiet(_: &Progress) {}

@@ -1,5 +1,8 @@
-//! Around training: the memory check of the runs' tables, each run's greedy
-//! evaluation and the choice of the best run (the policy file's default).
+//! Around training: many seeded runs of the configured learner in parallel
+//! ([`train`], [`continue_runs`]), the memory check of the runs' tables, each run's
+//! greedy evaluation and the choice of the best run (the policy file's default).
+
+use std::sync::atomic::AtomicBool;
 
 use rayon::prelude::*;
 
@@ -8,7 +11,47 @@ use crate::Humans;
 use crate::Result;
 use crate::Run;
 use crate::TrainConfig;
-use crate::{EvalQuery, Evaluation, LearnerKind};
+use crate::learn::learner::Lesson;
+use crate::learn::registry::LearnerKind;
+use crate::learn::run::Progress;
+use crate::{EvalQuery, Evaluation};
+
+/// Trains `seeds` runs of `episodes` episodes each, in parallel on the current rayon
+/// pool. Run `i` is seeded from `(master, i)` and its results do not depend on the
+/// number of threads.
+pub fn train(
+    house: &House,
+    config: &TrainConfig,
+    master: u64,
+    seeds: u32,
+    episodes: u64,
+    stop: &AtomicBool,
+    progress: &(dyn Fn(&Progress) + Sync),
+) -> Result<Vec<Run>> {
+    let mut runs: Vec<(Run, TrainConfig)> =
+        (0..seeds).map(|i| (Run::new(house, config.learner, master, i), *config)).collect();
+    continue_runs(house, &mut runs, episodes, stop, progress)?;
+    Ok(runs.into_iter().map(|(run, _)| run).collect())
+}
+
+/// Plays `episodes` more episodes of every run, each with its own settings, in
+/// parallel on the current rayon pool (a resumed training: runs read back from a
+/// policy file continue exactly where they stopped).
+pub fn continue_runs(
+    house: &House,
+    runs: &mut [(Run, TrainConfig)],
+    episodes: u64,
+    stop: &AtomicBool,
+    progress: &(dyn Fn(&Progress) + Sync),
+) -> Result<()> {
+    for (_, config) in runs.iter() {
+        config.check(house)?;
+    }
+    runs.par_iter_mut().with_max_len(1).for_each(|(run, config)| {
+        config.learner.learner().continue_run(run, &Lesson { house, config, episodes, stop, progress });
+    });
+    Ok(())
+}
 
 /// Bytes `seeds` runs of `learner` need for the parts of `humans` (all with `None`):
 /// each run's Q table and visited marks ([`crate::run_bytes`]) and what its learner
