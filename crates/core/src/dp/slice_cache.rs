@@ -169,6 +169,22 @@ type LastQ = ((u32, u32), Arc<Vec<[f32; 4]>>);
 /// A cache entry: filled once (by whoever needs it first), and the tick of its last use.
 type Entry<T> = (Arc<OnceLock<T>>, u64);
 
+/// The least recently used filled entry of `entries` that may be dropped (none but the
+/// cache holds it, it is not `keep` and no [`Reading`] pins it), and its tick.
+fn droppable_oldest<K: Copy + Eq + std::hash::Hash, T>(
+    entries: &HashMap<K, Entry<Arc<T>>>,
+    keep: Option<K>,
+    pinned: &HashMap<K, u32>,
+) -> Option<(K, u64)> {
+    entries
+        .iter()
+        .filter(|(key, e)| {
+            e.0.get().is_some_and(|r| Arc::strong_count(r) == 1) && Some(**key) != keep && !pinned.contains_key(key)
+        })
+        .min_by_key(|e| e.1.1)
+        .map(|(key, e)| (*key, e.1))
+}
+
 /// The cache's entries.
 #[derive(Default)]
 struct Cache {
@@ -629,26 +645,8 @@ impl SlicePolicy {
             e.1 = tick;
         }
         while cache.bytes > self.budget {
-            let oldest_rows = cache
-                .rows
-                .iter()
-                .filter(|(key, e)| {
-                    e.0.get().is_some_and(|r| Arc::strong_count(r) == 1)
-                        && Some(**key) != rows
-                        && !cache.pinned_rows.contains_key(key)
-                })
-                .min_by_key(|e| e.1.1)
-                .map(|(key, e)| (*key, e.1));
-            let oldest_held = cache
-                .held
-                .iter()
-                .filter(|(h, e)| {
-                    e.0.get().is_some_and(|p| Arc::strong_count(p) == 1)
-                        && Some(**h) != held
-                        && !cache.pinned_held.contains_key(h)
-                })
-                .min_by_key(|e| e.1.1)
-                .map(|(h, e)| (*h, e.1));
+            let oldest_rows = droppable_oldest(&cache.rows, rows, &cache.pinned_rows);
+            let oldest_held = droppable_oldest(&cache.held, held, &cache.pinned_held);
             match (oldest_rows, oldest_held) {
                 (Some((key, t)), other) if other.is_none_or(|o| t <= o.1) => {
                     cache.rows.remove(&key);
