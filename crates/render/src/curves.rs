@@ -10,9 +10,10 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::HPos;
 
+use crate::canvas::{Drawn, Picture, picture_rgb, picture_svg, write_picture};
 use crate::colours::{INK, MUTED};
-use crate::encode::{Format, Image, write_file};
-use crate::font::{self, Label, Pen, text_width};
+use crate::encode::Image;
+use crate::font::{Label, Pen, text_width};
 use crate::{Error, Result};
 
 /// The best success any policy can reach, drawn as a horizontal line.
@@ -109,41 +110,36 @@ fn check(groups: &[CurveGroup], (w, h): (u32, u32)) -> Result<()> {
     Ok(())
 }
 
+/// The learning curves of some runs under a title, as one picture.
+struct Curves<'a> {
+    title: &'a str,
+    groups: &'a [CurveGroup],
+}
+
+impl Picture for Curves<'_> {
+    fn check(&self, size: (u32, u32)) -> Result<()> {
+        check(self.groups, size)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, pen: Pen) -> Drawn<DB> {
+        draw_curves(root, pen, self.title, self.groups)
+    }
+}
+
 /// The learning curves of `groups` under `title`, `size` pixels, as RGB.
 pub fn curves_rgb(title: &str, groups: &[CurveGroup], size: (u32, u32)) -> Result<Image> {
-    check(groups, size)?;
-    font::ensure();
-    let mut image = Image::white(size.0, size.1);
-    {
-        let root = BitMapBackend::with_buffer(&mut image.rgb, size).into_drawing_area();
-        draw_curves(&root, Pen::Bitmap, title, groups).map_err(Error::draw)?;
-        root.present().map_err(Error::draw)?;
-    }
-    Ok(image)
+    picture_rgb(&Curves { title, groups }, size)
 }
 
 /// The learning curves as SVG text.
 pub fn curves_svg(title: &str, groups: &[CurveGroup], size: (u32, u32)) -> Result<String> {
-    check(groups, size)?;
-    font::ensure();
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
-        draw_curves(&root, Pen::Svg, title, groups).map_err(Error::draw)?;
-        root.present().map_err(Error::draw)?;
-    }
-    Ok(svg)
+    picture_svg(&Curves { title, groups }, size)
 }
 
 /// Writes the learning curves to `path`, as PNG or SVG by its extension.
 pub fn write_curves(path: &Path, title: &str, groups: &[CurveGroup], size: (u32, u32)) -> Result<()> {
-    match Format::of_path(path, &[Format::Png, Format::Svg])? {
-        Format::Svg => write_file(path, curves_svg(title, groups, size)?.as_bytes()),
-        _ => write_file(path, &curves_rgb(title, groups, size)?.to_png()?),
-    }
+    write_picture(path, &Curves { title, groups }, size)
 }
-
-pub(crate) type Drawn<DB> = std::result::Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
 
 /// The largest size up to `size` at which `text` fits in `width` pixels.
 pub(crate) fn fitted(text: &str, size: f64, width: f64) -> f64 {

@@ -45,11 +45,13 @@
 //! ```
 #![deny(missing_docs)]
 
+mod canvas;
 mod colours;
 mod curves;
 mod encode;
 mod error;
 mod font;
+mod geometry;
 mod plan;
 mod policy_map;
 mod replay;
@@ -62,9 +64,9 @@ pub use colours::{BALL, FREE, HUMAN, OBSTACLE, ROBOT, furniture_colour};
 pub use curves::{BlockStats, CurveGroup, Optimum, curve_stats, curves_rgb, curves_svg, write_curves};
 pub use encode::{Format, Image, gif_bytes};
 pub use error::Error;
+pub use geometry::PlanGeometry;
 pub use plan::{
-    Paths, PlanGeometry, Scene, render_rgb, scene_rgb, scene_rgb_over, scene_svg, scene_svg_over, write_scene,
-    write_scene_over,
+    Paths, Scene, render_rgb, scene_rgb, scene_rgb_over, scene_svg, scene_svg_over, write_scene, write_scene_over,
 };
 pub use policy_map::{ARROWS, MapCell, PolicyMap, policy_map_rgb, policy_map_svg, write_policy_map};
 pub use replay::{Frame, Replay, write_replay};

@@ -9,9 +9,11 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::HPos;
 
+use crate::canvas::{Drawn, Picture, picture_rgb, picture_svg};
 use crate::colours::{BALL, FREE, GRID, HUMAN, INK, MUTED, OBSTACLE, ROBOT, furniture_colour};
 use crate::encode::{Format, Image, write_file};
-use crate::font::{self, Label, Pen, text_width};
+use crate::font::{Label, Pen, text_width};
+use crate::geometry::PlanGeometry;
 use crate::underlay::Underlay;
 use crate::{Error, Result};
 
@@ -42,34 +44,13 @@ pub struct Scene {
     pub caption: Option<String>,
 }
 
-/// Where things land in a plan picture: the grid's place and each cell's square.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct PlanGeometry {
-    /// Pixels per cell side.
-    pub cell_px: u32,
-    /// Columns and rows of the house.
-    pub columns: u32,
-    /// Rows of the house.
-    pub rows: u32,
-    /// The grid's left edge, in pixels.
-    pub left: u32,
-    /// The grid's top edge, in pixels.
-    pub top: u32,
-    /// The caption band's height (0 without a caption).
-    pub caption_px: u32,
-    /// Cells a side of an obstacle's body (SPEC §11; 1 for one-cell obstacles).
-    pub body: u32,
-    /// The coordinates' text size, pixels an em.
-    pub label_px: u32,
-    /// The legend's rows: its entries wrap to the picture's width.
-    pub legend_rows: u32,
-}
-
 /// A plan's legend entries with paths, and a policy map's: the picture keeps the rows
 /// the longer takes (a plan's destinations only on a house with the goal walk).
 const PLAN_WORDS: [&str; 7] = ["robot", "obstacle", "human", "ball", "destination", "robot path", "obstacle path"];
 const MAP_WORDS: [&str; 4] = ["obstacle", "human", "ball", "never visited"];
 
+// A geometry's making and its size live here, beside the legend and the goal walk's
+// destinations whose rows they hold; the struct and its cells are in `geometry`.
 impl PlanGeometry {
     /// The geometry of a plan of `house` at `cell_px` pixels a cell, with or without a
     /// caption line. The margins hold the coordinates and the caption at the sizes they
@@ -106,22 +87,6 @@ impl PlanGeometry {
         let legend = c * 3 / 5 + (self.legend_rows - 1) * legend_style(self).line as u32;
         (self.left + self.columns * c + c / 5, self.top + self.rows * c + legend)
     }
-
-    /// The top-left pixel of `cell`'s square.
-    pub fn corner(&self, cell: Cell) -> (i32, i32) {
-        ((self.left + cell.x * self.cell_px) as i32, (self.top + cell.y * self.cell_px) as i32)
-    }
-
-    /// The centre pixel of `cell`'s square.
-    pub fn centre(&self, cell: Cell) -> (i32, i32) {
-        let (x, y) = self.corner(cell);
-        let half = (self.cell_px / 2) as i32;
-        (x + half, y + half)
-    }
-
-    pub(crate) fn f(&self, fraction: f64) -> i32 {
-        (f64::from(self.cell_px) * fraction).round() as i32
-    }
 }
 
 /// The largest side of a plan picture, in pixels (a 256x256 house at 80 px a cell
@@ -154,18 +119,33 @@ pub fn scene_rgb(house: &House, scene: &Scene, cell_px: u32) -> Result<Image> {
     scene_rgb_over(house, scene, cell_px, None)
 }
 
+/// A scene drawn at a checked geometry, over an occupancy map if given.
+struct Plan<'a> {
+    house: &'a House,
+    scene: &'a Scene,
+    geometry: PlanGeometry,
+    underlay: Option<&'a Underlay>,
+}
+
+impl<'a> Plan<'a> {
+    /// The plan of `scene`, refused (as [`check_size`] refuses it) at a size it cannot
+    /// be drawn at.
+    fn new(house: &'a House, scene: &'a Scene, cell_px: u32, underlay: Option<&'a Underlay>) -> Result<Plan<'a>> {
+        let geometry = check_size(house, cell_px, scene.caption.is_some())?;
+        Ok(Plan { house, scene, geometry, underlay })
+    }
+}
+
+impl Picture for Plan<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, pen: Pen) -> Drawn<DB> {
+        draw_scene(root, self.house, self.scene, &self.geometry, pen, self.underlay)
+    }
+}
+
 /// A scene as RGB over an occupancy map (the one the house was imported from).
 pub fn scene_rgb_over(house: &House, scene: &Scene, cell_px: u32, underlay: Option<&Underlay>) -> Result<Image> {
-    let geometry = check_size(house, cell_px, scene.caption.is_some())?;
-    font::ensure();
-    let (w, h) = geometry.size();
-    let mut image = Image::white(w, h);
-    {
-        let root = BitMapBackend::with_buffer(&mut image.rgb, (w, h)).into_drawing_area();
-        draw_scene(&root, house, scene, &geometry, Pen::Bitmap, underlay).map_err(Error::draw)?;
-        root.present().map_err(Error::draw)?;
-    }
-    Ok(image)
+    let plan = Plan::new(house, scene, cell_px, underlay)?;
+    picture_rgb(&plan, plan.geometry.size())
 }
 
 /// A scene as SVG text, `cell_px` pixels a cell.
@@ -175,15 +155,8 @@ pub fn scene_svg(house: &House, scene: &Scene, cell_px: u32) -> Result<String> {
 
 /// A scene as SVG text over an occupancy map.
 pub fn scene_svg_over(house: &House, scene: &Scene, cell_px: u32, underlay: Option<&Underlay>) -> Result<String> {
-    let geometry = check_size(house, cell_px, scene.caption.is_some())?;
-    font::ensure();
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, geometry.size()).into_drawing_area();
-        draw_scene(&root, house, scene, &geometry, Pen::Svg, underlay).map_err(Error::draw)?;
-        root.present().map_err(Error::draw)?;
-    }
-    Ok(svg)
+    let plan = Plan::new(house, scene, cell_px, underlay)?;
+    picture_svg(&plan, plan.geometry.size())
 }
 
 /// Writes a scene to `path`, as PNG or SVG by its extension.
@@ -205,8 +178,6 @@ pub fn write_scene_over(
         _ => write_file(path, &scene_rgb_over(house, scene, cell_px, underlay)?.to_png()?),
     }
 }
-
-pub(crate) type Drawn<DB> = std::result::Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
 
 /// Centred text at `(x, y)`, `size` pixels an em.
 pub(crate) fn label<DB: DrawingBackend>(

@@ -11,10 +11,12 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::HPos;
 
+use crate::canvas::{Drawn, Picture, picture_rgb, picture_svg};
 use crate::colours::{GRID, INK, MUTED};
 use crate::encode::{Format, Image, write_file};
-use crate::font::{self, Pen};
-use crate::plan::{Drawn, PlanGeometry, check_size, draw_caption, draw_grid, draw_legend, draw_objects, label};
+use crate::font::Pen;
+use crate::geometry::PlanGeometry;
+use crate::plan::{check_size, draw_caption, draw_grid, draw_legend, draw_objects, label};
 use crate::{Error, Result};
 
 /// What one cell of a policy map holds.
@@ -207,29 +209,37 @@ fn shade(value: f32, (lo, hi): (f32, f32)) -> RGBColor {
 /// A policy map as RGB, `cell_px` pixels a cell, with a caption naming `name` (the
 /// run) and the value range.
 pub fn policy_map_rgb(house: &House, map: &PolicyMap, name: &str, cell_px: u32) -> Result<Image> {
-    let geometry = check_size(house, cell_px, true)?;
-    font::ensure();
-    let (w, h) = geometry.size();
-    let mut image = Image::white(w, h);
-    {
-        let root = BitMapBackend::with_buffer(&mut image.rgb, (w, h)).into_drawing_area();
-        draw_map(&root, house, map, name, &geometry, Pen::Bitmap).map_err(Error::draw)?;
-        root.present().map_err(Error::draw)?;
-    }
-    Ok(image)
+    let picture = MapPicture::new(house, map, name, cell_px)?;
+    picture_rgb(&picture, picture.geometry.size())
 }
 
 /// A policy map as SVG text.
 pub fn policy_map_svg(house: &House, map: &PolicyMap, name: &str, cell_px: u32) -> Result<String> {
-    let geometry = check_size(house, cell_px, true)?;
-    font::ensure();
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, geometry.size()).into_drawing_area();
-        draw_map(&root, house, map, name, &geometry, Pen::Svg).map_err(Error::draw)?;
-        root.present().map_err(Error::draw)?;
+    let picture = MapPicture::new(house, map, name, cell_px)?;
+    picture_svg(&picture, picture.geometry.size())
+}
+
+/// A policy map drawn at a checked geometry, its caption naming the run.
+struct MapPicture<'a> {
+    house: &'a House,
+    map: &'a PolicyMap,
+    name: &'a str,
+    geometry: PlanGeometry,
+}
+
+impl<'a> MapPicture<'a> {
+    /// The picture of `map`, refused (as [`check_size`] refuses it) at a size it cannot
+    /// be drawn at.
+    fn new(house: &'a House, map: &'a PolicyMap, name: &'a str, cell_px: u32) -> Result<MapPicture<'a>> {
+        let geometry = check_size(house, cell_px, true)?;
+        Ok(MapPicture { house, map, name, geometry })
     }
-    Ok(svg)
+}
+
+impl Picture for MapPicture<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, pen: Pen) -> Drawn<DB> {
+        draw_map(root, self.house, self.map, self.name, &self.geometry, pen)
+    }
 }
 
 /// Writes a policy map to `path`: `.png`, `.svg` or `.txt` by its extension.

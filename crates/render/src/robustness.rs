@@ -8,9 +8,10 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::HPos;
 
+use crate::canvas::{Drawn, Picture, picture_rgb, picture_svg, write_picture};
 use crate::colours::{INK, MUTED};
-use crate::curves::{Drawn, fitted};
-use crate::encode::{Format, Image, write_file};
+use crate::curves::fitted;
+use crate::encode::Image;
 use crate::font::{self, Label, Pen};
 use crate::{Error, Result};
 
@@ -45,38 +46,35 @@ fn check(table: &Robustness, size: (u32, u32)) -> Result<()> {
     Ok(())
 }
 
+/// The robustness table under a title, as one picture.
+struct Bars<'a> {
+    title: &'a str,
+    table: &'a Robustness,
+}
+
+impl Picture for Bars<'_> {
+    fn check(&self, size: (u32, u32)) -> Result<()> {
+        check(self.table, size)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, pen: Pen) -> Drawn<DB> {
+        draw(root, pen, self.title, self.table)
+    }
+}
+
 /// The picture as RGB, `size` pixels.
 pub fn robustness_rgb(title: &str, table: &Robustness, size: (u32, u32)) -> Result<Image> {
-    check(table, size)?;
-    font::ensure();
-    let mut image = Image::white(size.0, size.1);
-    {
-        let root = BitMapBackend::with_buffer(&mut image.rgb, size).into_drawing_area();
-        draw(&root, Pen::Bitmap, title, table).map_err(Error::draw)?;
-        root.present().map_err(Error::draw)?;
-    }
-    Ok(image)
+    picture_rgb(&Bars { title, table }, size)
 }
 
 /// The picture as SVG text.
 pub fn robustness_svg(title: &str, table: &Robustness, size: (u32, u32)) -> Result<String> {
-    check(table, size)?;
-    font::ensure();
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
-        draw(&root, Pen::Svg, title, table).map_err(Error::draw)?;
-        root.present().map_err(Error::draw)?;
-    }
-    Ok(svg)
+    picture_svg(&Bars { title, table }, size)
 }
 
 /// Writes the picture to `path`, PNG or SVG by its extension.
 pub fn write_robustness(path: &Path, title: &str, table: &Robustness, size: (u32, u32)) -> Result<()> {
-    match Format::of_path(path, &[Format::Png, Format::Svg])? {
-        Format::Svg => write_file(path, robustness_svg(title, table, size)?.as_bytes()),
-        _ => write_file(path, &robustness_rgb(title, table, size)?.to_png()?),
-    }
+    write_picture(path, &Bars { title, table }, size)
 }
 
 fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, pen: Pen, title: &str, table: &Robustness) -> Drawn<DB> {

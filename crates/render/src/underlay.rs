@@ -6,7 +6,8 @@ use househelper_map::{Occupancy, Pixel};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use crate::plan::{Drawn, PlanGeometry};
+use crate::canvas::Drawn;
+use crate::geometry::PlanGeometry;
 
 /// The shades the map's pixels are drawn in.
 const FREE_SHADE: RGBColor = RGBColor(252, 252, 252);

@@ -7,10 +7,11 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::HPos;
 
+use crate::canvas::{Drawn, Picture, picture_rgb, picture_svg, write_picture};
 use crate::colours::{INK, MUTED};
-use crate::curves::{Drawn, episodes_label, fitted};
-use crate::encode::{Format, Image, write_file};
-use crate::font::{self, Label, Pen};
+use crate::curves::{episodes_label, fitted};
+use crate::encode::Image;
+use crate::font::{Label, Pen};
 use crate::{Error, Result};
 
 /// One learner's results on one house: `(episodes of experience, success, collision)`
@@ -61,38 +62,35 @@ fn check(columns: &[HouseColumn], size: (u32, u32)) -> Result<()> {
     Ok(())
 }
 
+/// The learners compared on some houses under a title, as one picture.
+struct Versus<'a> {
+    title: &'a str,
+    columns: &'a [HouseColumn],
+}
+
+impl Picture for Versus<'_> {
+    fn check(&self, size: (u32, u32)) -> Result<()> {
+        check(self.columns, size)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, pen: Pen) -> Drawn<DB> {
+        draw(root, pen, self.title, self.columns)
+    }
+}
+
 /// The comparison as RGB, `size` pixels.
 pub fn versus_rgb(title: &str, columns: &[HouseColumn], size: (u32, u32)) -> Result<Image> {
-    check(columns, size)?;
-    font::ensure();
-    let mut image = Image::white(size.0, size.1);
-    {
-        let root = BitMapBackend::with_buffer(&mut image.rgb, size).into_drawing_area();
-        draw(&root, Pen::Bitmap, title, columns).map_err(Error::draw)?;
-        root.present().map_err(Error::draw)?;
-    }
-    Ok(image)
+    picture_rgb(&Versus { title, columns }, size)
 }
 
 /// The comparison as SVG text.
 pub fn versus_svg(title: &str, columns: &[HouseColumn], size: (u32, u32)) -> Result<String> {
-    check(columns, size)?;
-    font::ensure();
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
-        draw(&root, Pen::Svg, title, columns).map_err(Error::draw)?;
-        root.present().map_err(Error::draw)?;
-    }
-    Ok(svg)
+    picture_svg(&Versus { title, columns }, size)
 }
 
 /// Writes the comparison to `path`, PNG or SVG by its extension.
 pub fn write_versus(path: &Path, title: &str, columns: &[HouseColumn], size: (u32, u32)) -> Result<()> {
-    match Format::of_path(path, &[Format::Png, Format::Svg])? {
-        Format::Svg => write_file(path, versus_svg(title, columns, size)?.as_bytes()),
-        _ => write_file(path, &versus_rgb(title, columns, size)?.to_png()?),
-    }
+    write_picture(path, &Versus { title, columns }, size)
 }
 
 fn draw<DB: DrawingBackend>(
