@@ -4,10 +4,11 @@
 
 use std::io::{BufRead as _, BufReader, BufWriter, Read as _, Write as _};
 use std::ops::Range;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use househelper_core::{Controller, House, StartDistribution, frame_line, simulate};
 
+use crate::write::{check_output_replacing, folder_of};
 use crate::{Error, Result};
 
 /// What an experience log's episodes are: played by `controller` in `house` from
@@ -42,30 +43,16 @@ pub struct Written {
 /// keys `episode` and `step`). [`write_experience`] checks this first; a caller with
 /// work to do before writing (solving for `optimal`) can check it sooner.
 pub fn check_experience_output(path: &Path, force: bool) -> Result<()> {
-    if path.is_dir() {
-        return Err(Error::Output(format!("output `{}` is a directory; give a file name", path.display())));
-    }
-    if path.exists() {
-        if !force {
-            return Err(Error::Exists(path.to_owned()));
-        }
-        if !is_experience_log(path)? {
-            return Err(Error::Output(format!(
+    check_output_replacing(path, force, |path| {
+        if is_experience_log(path)? {
+            Ok(())
+        } else {
+            Err(Error::Output(format!(
                 "`{}` exists and is not an experience log (its first line is not a frame): it is not replaced",
                 path.display()
-            )));
+            )))
         }
-    }
-    let dir = folder_of(path);
-    if !dir.is_dir() {
-        return Err(Error::Output(format!("output folder `{}` does not exist", dir.display())));
-    }
-    tempfile::Builder::new().prefix(".househelper-check-").tempfile_in(&dir).map_err(|source| Error::Io {
-        what: "cannot write in output folder",
-        path: dir.clone(),
-        source,
-    })?;
-    Ok(())
+    })
 }
 
 /// Plays the episodes numbered `episodes` of `simulation` and writes their frames at
@@ -115,13 +102,6 @@ pub fn write_experience(
     Ok(written)
 }
 
-fn folder_of(path: &Path) -> PathBuf {
-    match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_owned(),
-        _ => PathBuf::from("."),
-    }
-}
-
 /// Whether the file at `path` is empty or its first line is a JSON object with the keys
 /// `episode` and `step` (a frame, if perhaps a bad one): what `--force` may replace.
 fn is_experience_log(path: &Path) -> Result<bool> {
@@ -149,19 +129,25 @@ mod tests {
         Controller::Baseline(Baseline::Random)
     }
 
+    /// The episodes `controller` plays on `house` from `start`, `max_steps` steps at
+    /// most, seeded `seed`.
+    fn episodes<'a>(
+        house: &'a House,
+        controller: &'a Controller<'static>,
+        start: StartDistribution,
+        max_steps: u32,
+        seed: u64,
+    ) -> Simulation<'a, 'static> {
+        Simulation { house, controller, start, max_steps, seed }
+    }
+
     #[test]
     fn a_written_log_reads_back_and_is_not_replaced_without_force() {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("log.jsonl");
         let house = House::default();
         let controller = random();
-        let sim = Simulation {
-            house: &house,
-            controller: &controller,
-            start: StartDistribution::Uniform,
-            max_steps: 100,
-            seed: 3,
-        };
+        let sim = episodes(&house, &controller, StartDistribution::Uniform, 100, 3);
         let written = write_experience(&path, &sim, 0..20, false).unwrap();
         let text = std::fs::read_to_string(&path).unwrap();
         assert_eq!(written, Written { episodes: 20, frames: text.lines().count() as u64 });
@@ -182,13 +168,7 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let house = House::default();
         let controller = random();
-        let sim = Simulation {
-            house: &house,
-            controller: &controller,
-            start: StartDistribution::Layout,
-            max_steps: 5,
-            seed: 1,
-        };
+        let sim = episodes(&house, &controller, StartDistribution::Layout, 5, 1);
         let other = dir.path().join("policy.sqlite");
         std::fs::write(&other, b"SQLite format 3\0...").unwrap();
         let err = write_experience(&other, &sim, 0..1, true).unwrap_err();

@@ -13,8 +13,8 @@ use rusqlite::{Connection, OpenFlags, OptionalExtension};
 use crate::check::{BlockRow, QRow, QRowCheck, RunNumbers, check_block, check_default, check_run_numbers};
 use crate::schema::{
     AMBIGUOUS_MOVES_VERSION, BLOCKS, FORMAT, META, MODEL_AMBIGUOUS_MOVES, MODEL_CELL_COUNTS, MODEL_COUNTS,
-    MODEL_HEADING_COUNTS, OLDEST_SCHEMA_VERSION, PHASES, PHASES_VERSION, PLANS, RUNS, SCHEMA_VERSION, SLICES, Table,
-    obstacle_key_columns, q_values,
+    MODEL_HEADING_COUNTS, OLDEST_SCHEMA_VERSION, PHASES, PHASES_VERSION, PLANS, PRESENT_SQL, RUNS, SCHEMA_VERSION,
+    SLICES, Table, obstacle_key_columns, q_values,
 };
 use crate::{Error, Result};
 
@@ -212,10 +212,7 @@ impl PolicyFile {
             return Ok(Vec::new());
         }
         let bad = |reason: String| corrupt(&self.path, &format!("run {id} in table `slices`: {reason}"));
-        let mut st = self
-            .conn
-            .prepare(&SLICES.select_sql("WHERE run_id = ?1 ORDER BY human_x, human_y, holding, ball_key"))
-            .map_err(|e| self.table_error("slices", &e))?;
+        let mut st = self.select(&SLICES, "WHERE run_id = ?1 ORDER BY human_x, human_y, holding, ball_key")?;
         let rows = st
             .query_map([id], |r| {
                 Ok((
@@ -286,9 +283,7 @@ impl PolicyFile {
                 // reader) is listed now: not asked for, not damage.
                 let now: Option<i64> = self
                     .conn
-                    .query_row(crate::slice_writer::PRESENT_SQL, rusqlite::params![id, h.x, h.y, holding, key], |r| {
-                        r.get(0)
-                    })
+                    .query_row(PRESENT_SQL, rusqlite::params![id, h.x, h.y, holding, key], |r| r.get(0))
                     .optional()
                     .map_err(|e| self.table_error("slices", &e))?;
                 if now.is_some() {
@@ -337,7 +332,7 @@ impl PolicyFile {
     /// next policy loaded from it reads the phase instead of planning it again.
     /// Refused, as `plan` refuses it, for a read-only file or folder.
     pub fn slice_policy_keeping(&self, id: u32, budget: u64) -> Result<SlicePolicy> {
-        let writer = crate::slice_writer::SliceWriter::keeper(self, id)?;
+        let writer = crate::slice_writer::SliceWriter::keeper(self.path(), self.index_house(), id)?;
         let sink = FileSink { writer: std::sync::Mutex::new(Some(writer)) };
         Ok(self.slice_policy(id, budget)?.with_sink(Box::new(sink)))
     }
@@ -402,8 +397,7 @@ impl PolicyFile {
     }
 
     fn read_runs(&self) -> Result<Vec<RunInfo>> {
-        let mut st =
-            self.conn.prepare(&RUNS.select_sql("ORDER BY run_id")).map_err(|e| self.table_error("runs", &e))?;
+        let mut st = self.select(&RUNS, "ORDER BY run_id")?;
         let rows = st
             .query_map([], |r| {
                 let numbers = RunNumbers {
@@ -473,6 +467,12 @@ impl PolicyFile {
     }
 
     /// A SQLite failure on a whole table, named.
+    /// The statement of `SELECT` of `table`'s columns with `clause` (`WHERE ...`,
+    /// `ORDER BY ...`), the table named as unreadable when it cannot be prepared.
+    fn select(&self, table: &Table, clause: &str) -> Result<rusqlite::Statement<'_>> {
+        self.conn.prepare(&table.select_sql(clause)).map_err(|e| self.table_error(table.name, &e))
+    }
+
     fn table_error(&self, table: &str, e: &rusqlite::Error) -> Error {
         corrupt(&self.path, &format!("table `{table}` is unreadable ({e})"))
     }
@@ -480,10 +480,7 @@ impl PolicyFile {
     /// The per-block curves of a run.
     pub fn blocks(&self, id: u32) -> Result<Vec<Block>> {
         self.run(Some(i64::from(id)))?;
-        let mut st = self
-            .conn
-            .prepare(&BLOCKS.select_sql("WHERE run_id = ?1 ORDER BY block"))
-            .map_err(|e| self.table_error("blocks", &e))?;
+        let mut st = self.select(&BLOCKS, "WHERE run_id = ?1 ORDER BY block")?;
         let rows = st
             .query_map([id], |r| {
                 Ok(BlockRow {
@@ -677,10 +674,7 @@ impl PolicyFile {
             return Ok(None);
         }
         let bad = |reason: String| corrupt(&self.path, &format!("run {id} (table `model_counts`): {reason}"));
-        let mut st = self
-            .conn
-            .prepare(&MODEL_COUNTS.select_sql("WHERE run_id = ?1 ORDER BY picture"))
-            .map_err(|e| self.table_error("model_counts", &e))?;
+        let mut st = self.select(&MODEL_COUNTS, "WHERE run_id = ?1 ORDER BY picture")?;
         let rows = st
             .query_map([id], |r| Ok((r.get::<_, i64>("picture")?, moves(r)?)))
             .map_err(|e| self.table_error("model_counts", &e))?;
@@ -702,10 +696,7 @@ impl PolicyFile {
             return Ok(Some(estimate));
         }
         let bad = |reason: String| corrupt(&self.path, &format!("run {id} (table `model_heading_counts`): {reason}"));
-        let mut st = self
-            .conn
-            .prepare(&MODEL_HEADING_COUNTS.select_sql("WHERE run_id = ?1 ORDER BY picture, heading"))
-            .map_err(|e| self.table_error("model_heading_counts", &e))?;
+        let mut st = self.select(&MODEL_HEADING_COUNTS, "WHERE run_id = ?1 ORDER BY picture, heading")?;
         let rows = st
             .query_map([id], |r| Ok(([r.get::<_, i64>("picture")?, r.get("heading")?], moves(r)?)))
             .map_err(|e| self.table_error("model_heading_counts", &e))?;
@@ -761,10 +752,7 @@ impl PolicyFile {
     fn cell_counts(&self, id: u32, estimate: Estimate) -> Result<Estimate> {
         let house = &self.house;
         let bad = |reason: String| corrupt(&self.path, &format!("run {id} (table `model_cell_counts`): {reason}"));
-        let mut st = self
-            .conn
-            .prepare(&MODEL_CELL_COUNTS.select_sql("WHERE run_id = ?1"))
-            .map_err(|e| self.table_error("model_cell_counts", &e))?;
+        let mut st = self.select(&MODEL_CELL_COUNTS, "WHERE run_id = ?1")?;
         let rows = st
             .query_map([id], |r| {
                 Ok(([r.get::<_, i64>("cell_x")?, r.get("cell_y")?, r.get("picture")?, r.get("heading")?], moves(r)?))
@@ -803,10 +791,7 @@ impl PolicyFile {
             return Ok(estimate);
         }
         let bad = |reason: String| corrupt(&self.path, &format!("run {id} (table `model_ambiguous_moves`): {reason}"));
-        let mut st = self
-            .conn
-            .prepare(&MODEL_AMBIGUOUS_MOVES.select_sql("WHERE run_id = ?1 ORDER BY step, reading, obstacle"))
-            .map_err(|e| self.table_error("model_ambiguous_moves", &e))?;
+        let mut st = self.select(&MODEL_AMBIGUOUS_MOVES, "WHERE run_id = ?1 ORDER BY step, reading, obstacle")?;
         // The columns the loop below takes apart, in its order.
         let names = ["step", "times", "reading", "obstacle", "cell_x", "cell_y", "picture", "heading", "move"];
         let rows = st
@@ -892,10 +877,7 @@ impl PolicyFile {
     pub fn plans(&self, id: u32) -> Result<Vec<PlanPoint>> {
         self.run(Some(i64::from(id)))?;
         let bad = |reason: String| corrupt(&self.path, &format!("run {id} (table `plans`): {reason}"));
-        let mut st = self
-            .conn
-            .prepare(&PLANS.select_sql("WHERE run_id = ?1 ORDER BY plan"))
-            .map_err(|e| self.table_error("plans", &e))?;
+        let mut st = self.select(&PLANS, "WHERE run_id = ?1 ORDER BY plan")?;
         let rows = st
             .query_map([id], |r| {
                 Ok((

@@ -308,6 +308,10 @@ pub(crate) const SLICES: Table = Table {
     width: 9,
 };
 
+/// The query of whether table `slices` holds a phase (`?1` run, `?2 .. ?5` its key).
+pub(crate) const PRESENT_SQL: &str =
+    "SELECT 1 FROM slices WHERE run_id = ?1 AND human_x = ?2 AND human_y = ?3 AND holding = ?4 AND ball_key = ?5";
+
 /// `phases`: in a policy planned on demand, the rows of each phase `slices` lists, one
 /// row a phase, each state's greedy action and value in the order of the phase's
 /// slice-local index (`free_index` of the robot + free cells x the obstacles' index).

@@ -9,8 +9,7 @@ use std::time::Duration;
 use househelper_core::House;
 use rusqlite::{Connection, OpenFlags, OptionalExtension as _, TransactionBehavior, params};
 
-use crate::read::PolicyFile;
-use crate::schema::{PHASES, PLANNING, SLICES};
+use crate::schema::{PHASES, PLANNING, PRESENT_SQL, SLICES};
 use crate::write::{Phase, insert_phase, phase_key};
 use crate::{Error, Result};
 
@@ -89,19 +88,19 @@ fn host_name() -> String {
 pub(crate) struct SliceWriter {
     path: PathBuf,
     conn: Connection,
-    /// The house of the file's index ([`PolicyFile::index_house`]).
+    /// The house of the file's index ([`crate::PolicyFile::index_house`]).
     house: House,
     run: u32,
     me: Owner,
 }
 
 impl SliceWriter {
-    /// Opens the file of `file` (a policy planned on demand) for a planner adding phases
-    /// of run `run`: refused at once, naming it, when the file or its folder is
+    /// Opens the policy file at `path` (a policy planned on demand, `house` the house of
+    /// its index) for a planner adding phases of run `run`: refused at once, naming it, when the file or its folder is
     /// read-only (SQLite's journal goes beside it); the file is switched to WAL for the
     /// writes, and table `planning` made for the claims.
-    pub(crate) fn open(file: &PolicyFile, run: u32) -> Result<SliceWriter> {
-        let writer = SliceWriter::connect(file, run)?;
+    pub(crate) fn open(path: &Path, house: &House, run: u32) -> Result<SliceWriter> {
+        let writer = SliceWriter::connect(path, house, run)?;
         let sql = writer.sql();
         // WAL: readers go on reading while a slice is committed, and a commit appends
         // its pages rather than copying the old ones aside first.
@@ -122,24 +121,24 @@ impl SliceWriter {
         Ok(writer)
     }
 
-    /// Opens the file of `file` for keeping the phases a policy plans as it plays
-    /// ([`PolicyFile::slice_policy_keeping`]): refused as [`SliceWriter::open`] refuses
+    /// Opens the policy file at `path` for keeping the phases a policy plans as it plays
+    /// ([`crate::PolicyFile::slice_policy_keeping`]): refused as [`SliceWriter::open`] refuses
     /// it; the file left in its rollback mode (each commit a short transaction, the
     /// file whole between them, for any reader or copy) and unchanged until a commit.
-    pub(crate) fn keeper(file: &PolicyFile, run: u32) -> Result<SliceWriter> {
-        SliceWriter::connect(file, run)
+    pub(crate) fn keeper(path: &Path, house: &House, run: u32) -> Result<SliceWriter> {
+        SliceWriter::connect(path, house, run)
     }
 
-    /// A connection to write in the file of `file`, once it and its folder are found
+    /// A connection to write in the file at `path`, once it and its folder are found
     /// writable.
-    fn connect(file: &PolicyFile, run: u32) -> Result<SliceWriter> {
-        let path = file.path().to_owned();
+    fn connect(path: &Path, house: &House, run: u32) -> Result<SliceWriter> {
+        let path = path.to_owned();
         check_writable(&path)?;
         let sql = |source| Error::Sqlite { path: path.clone(), source };
         let flags = OpenFlags::SQLITE_OPEN_READ_WRITE | OpenFlags::SQLITE_OPEN_NO_MUTEX;
         let conn = Connection::open_with_flags(&path, flags).map_err(sql)?;
         conn.busy_timeout(BUSY_TIMEOUT).map_err(sql)?;
-        let house = file.index_house().clone();
+        let house = house.clone();
         Ok(SliceWriter { path, conn, house, run, me: Owner::start() })
     }
 
@@ -282,10 +281,6 @@ impl SliceWriter {
         conn.close().map_err(|(_, e)| sql(e))
     }
 }
-
-/// The query of whether table `slices` holds a phase (`?1` run, `?2 .. ?5` its key).
-pub(crate) const PRESENT_SQL: &str =
-    "SELECT 1 FROM slices WHERE run_id = ?1 AND human_x = ?2 AND human_y = ?3 AND holding = ?4 AND ball_key = ?5";
 
 /// Refuses a read-only policy file, or one in a read-only folder, naming it and what
 /// to do.

@@ -101,7 +101,7 @@ pub fn plan_slices_watched(
     let house = file.index_house();
     let phase_bytes = PhaseRows::bytes(house.slice_states()) + PHASE_OVERHEAD;
     check_room(path, missing.len() as u64 * phase_bytes)?;
-    let writer = Mutex::new(SliceWriter::open(&file, chosen)?);
+    let writer = Mutex::new(SliceWriter::open(file.path(), file.index_house(), chosen)?);
     let progress = |added| PlanProgress {
         missing: missing.len() as u64,
         added,
@@ -262,7 +262,7 @@ pub fn add_slices(path: &Path, run: Option<i64>, sources: &[std::path::PathBuf])
             }
             let writer = match &mut writer {
                 Some(w) => w,
-                None => writer.insert(SliceWriter::open(&file, chosen)?),
+                None => writer.insert(SliceWriter::open(file.path(), file.index_house(), chosen)?),
             };
             added += writer.commit(&phases)?;
         }
@@ -666,6 +666,12 @@ mod tests {
         rows
     }
 
+    /// The (human, ball) phases of the humans `humans` of `house`, each human's balls
+    /// by [`House::slice_balls`].
+    fn phases_of(house: &House, humans: std::ops::Range<u32>) -> Vec<(u32, u32)> {
+        humans.flat_map(|h| house.slice_balls(h).map(move |b| (h, b))).collect()
+    }
+
     #[test]
     fn slices_planned_in_copies_and_added_give_the_file_one_plan_gives() {
         let house = small();
@@ -679,9 +685,7 @@ mod tests {
         let (one, first, second) = (copy("one.sqlite"), copy("first.sqlite"), copy("second.sqlite"));
         // One process plans every slice of humans 0-5; two copies plan them by halves
         // (overlapping in human 3), as two workers would.
-        let humans = |r: std::ops::Range<u32>| -> Vec<(u32, u32)> {
-            r.flat_map(|h| house.slice_balls(h).map(move |b| (h, b))).collect()
-        };
+        let humans = |r: std::ops::Range<u32>| phases_of(&house, r);
         plan_slices(&one, None, &humans(0..6), u64::MAX).unwrap();
         plan_slices(&first, None, &humans(0..4), u64::MAX).unwrap();
         plan_slices(&second, None, &humans(3..6), u64::MAX).unwrap();
@@ -724,9 +728,7 @@ mod tests {
         let house = small();
         let dir = tempfile::tempdir().unwrap();
         let path = with_slices(&house, dir.path(), &[(3, 7)]);
-        let humans = |r: std::ops::Range<u32>| -> Vec<(u32, u32)> {
-            r.flat_map(|h| house.slice_balls(h).map(move |b| (h, b))).collect()
-        };
+        let humans = |r: std::ops::Range<u32>| phases_of(&house, r);
         // Two planners at once, overlapping in humans 3 to 5, each on two threads: the
         // file ends with every phase asked, each committed by one of them.
         let pool = || rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
@@ -763,7 +765,7 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let path = with_slices(&house, dir.path(), &[(3, 7)]);
         let file = PolicyFile::open(&path).unwrap();
-        let mut writer = SliceWriter::open(&file, 0).unwrap();
+        let mut writer = SliceWriter::open(file.path(), file.index_house(), 0).unwrap();
         let held = house.held();
         assert_eq!(writer.claim(&[(3, 7), (0, 1), (0, held)]).unwrap(), [Claim::Present, Claim::Mine, Claim::Mine]);
         // Claimed by a process that runs (this test's parent), then by one that is gone.
@@ -780,7 +782,7 @@ mod tests {
             asked.join().unwrap()
         });
         assert_eq!((late.added, late.present), (0, 2), "planned by the claim's owner, not again");
-        let mut writer = SliceWriter::open(&file, 0).unwrap();
+        let mut writer = SliceWriter::open(file.path(), file.index_house(), 0).unwrap();
         assert_eq!(writer.claim(&[(1, 0)]).unwrap(), [Claim::Mine]);
         owner(i64::from(u32::MAX));
         drop(writer);

@@ -1,5 +1,6 @@
 //! Round trips and refusals of the policy file.
 
+use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
 use househelper_core::{EVAL_SEED, EvalQuery, House, Run, TrainConfig, train};
@@ -9,6 +10,15 @@ use crate::{Error, PolicyFile, RunRecord, save};
 
 fn trained(house: &House, config: &TrainConfig, seeds: u32) -> Vec<Run> {
     train(house, config, 42, seeds, 3000, &AtomicBool::new(false), &|_| {}).unwrap()
+}
+
+/// A policy file of `seeds` runs trained on `house` with `config`, saved as `name` in
+/// `dir`: its path and the runs.
+fn saved(dir: &Path, name: &str, house: &House, config: &TrainConfig, seeds: u32) -> (PathBuf, Vec<Run>) {
+    let runs = trained(house, config, seeds);
+    let path = dir.join(name);
+    save(&path, house, &records(house, &runs, config), false).unwrap();
+    (path, runs)
 }
 
 fn records<'a>(house: &House, runs: &'a [Run], config: &'a TrainConfig) -> Vec<RunRecord<'a>> {
@@ -62,10 +72,8 @@ fn houses_of_several_obstacles_read_back_bit_for_bit() {
 fn round_trip(house: &House) {
     let house = house.clone();
     let config = TrainConfig { block: 1300, ..TrainConfig::default() };
-    let runs = trained(&house, &config, 2);
     let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("p.sqlite");
-    save(&path, &house, &records(&house, &runs, &config), false).unwrap();
+    let (path, runs) = saved(dir.path(), "p.sqlite", &house, &config, 2);
     let file = PolicyFile::open(&path).unwrap();
     assert_eq!(file.runs().len(), 2);
     assert_eq!(file.default_run().run_id, 1);
@@ -87,11 +95,8 @@ fn round_trip(house: &House) {
 #[test]
 fn plain_sql_picks_a_move_in_one_select() {
     let house = House::default();
-    let config = TrainConfig::default();
-    let runs = trained(&house, &config, 2);
     let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("p.sqlite");
-    save(&path, &house, &records(&house, &runs, &config), false).unwrap();
+    let (path, runs) = saved(dir.path(), "p.sqlite", &house, &TrainConfig::default(), 2);
     let conn = Connection::open(&path).unwrap();
     let default = &runs[1];
     let mut checked = 0;
@@ -167,11 +172,7 @@ fn wrong_files_are_refused_with_reasons() {
     assert!(PolicyFile::open(&foreign).unwrap_err().to_string().contains("meta.format"));
     assert!(matches!(PolicyFile::open(dir.path()), Err(Error::NotAPolicy { .. })));
 
-    let house = House::default();
-    let config = TrainConfig::default();
-    let runs = trained(&house, &config, 1);
-    let future = dir.path().join("future.sqlite");
-    save(&future, &house, &records(&house, &runs, &config), false).unwrap();
+    let (future, _) = saved(dir.path(), "future.sqlite", &House::default(), &TrainConfig::default(), 1);
     Connection::open(&future).unwrap().execute("UPDATE meta SET value = '9' WHERE key = 'schema_version'", []).unwrap();
     let err = PolicyFile::open(&future).unwrap_err().to_string();
     assert!(err.contains("schema version 9") && err.contains("newer"), "{err}");
@@ -179,12 +180,8 @@ fn wrong_files_are_refused_with_reasons() {
 
 #[test]
 fn damaged_q_values_are_refused() {
-    let house = House::default();
-    let config = TrainConfig::default();
-    let runs = trained(&house, &config, 1);
     let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("p.sqlite");
-    save(&path, &house, &records(&house, &runs, &config), false).unwrap();
+    let (path, _) = saved(dir.path(), "p.sqlite", &House::default(), &TrainConfig::default(), 1);
     let conn = Connection::open(&path).unwrap();
     conn.execute("UPDATE q_values SET q_up = 1e999 WHERE state = (SELECT min(state) FROM q_values)", []).unwrap();
     let err = PolicyFile::open(&path).unwrap().q_table(0).unwrap_err().to_string();
@@ -281,13 +278,8 @@ fn the_q_values_tree_is_the_table_sqlite_builds_and_searches() {
                 find.query_row(rusqlite::params_from_iter(&row[..9]), |r| r.get(0)).unwrap();
             assert_eq!(state, row[11]);
         }
-        let typed: Vec<String> = conn
-            .prepare("SELECT DISTINCT typeof(q_up) FROM q_values")
-            .unwrap()
-            .query_map([], |r| r.get(0))
-            .unwrap()
-            .map(Result::unwrap)
-            .collect();
+        let mut types = conn.prepare("SELECT DISTINCT typeof(q_up) FROM q_values").unwrap();
+        let typed: Vec<String> = types.query_map([], |r| r.get(0)).unwrap().map(Result::unwrap).collect();
         assert_eq!(typed, ["real"]);
     }
 }
@@ -576,10 +568,8 @@ fn a_q_run_on_a_goal_house_reads_back_over_the_heading_index_of_its_map() {
     )
     .unwrap();
     let config = TrainConfig::default();
-    let runs = trained(&house, &config, 1);
     let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("g.sqlite");
-    save(&path, &house, &records(&house, &runs, &config), false).unwrap();
+    let (path, runs) = saved(dir.path(), "g.sqlite", &house, &config, 1);
     let file = PolicyFile::open(&path).unwrap();
     let index = file.index_house();
     assert_eq!(index.layout(), house.policy_house().layout());

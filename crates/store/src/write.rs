@@ -131,10 +131,7 @@ where
         // Refuses anything that is not one of ours, including future versions.
         PolicyFile::open_part(path)?;
     }
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_owned(),
-        _ => PathBuf::from("."),
-    };
+    let dir = folder_of(path);
     let tmp = tempfile::Builder::new()
         .prefix(".househelper-")
         .suffix(".sqlite.tmp")
@@ -217,6 +214,17 @@ pub(crate) fn publish(
 /// set or it is not a househelper policy file. Training calls this first, so that a
 /// long training never ends in an unwritable output.
 pub fn check_output(path: &Path, force: bool) -> Result<()> {
+    check_output_replacing(path, force, |path| PolicyFile::open_part(path).map(drop))
+}
+
+/// Fails when a file could not be written at `path` later: `path` is a directory, its
+/// folder is missing or not writable, or it exists and `force` is not set or
+/// `replaceable` refuses it (the kind of file a writer may replace).
+pub(crate) fn check_output_replacing(
+    path: &Path,
+    force: bool,
+    replaceable: impl FnOnce(&Path) -> Result<()>,
+) -> Result<()> {
     if path.is_dir() {
         return Err(Error::Output(format!("output `{}` is a directory; give a file name", path.display())));
     }
@@ -224,21 +232,26 @@ pub fn check_output(path: &Path, force: bool) -> Result<()> {
         if !force {
             return Err(Error::Exists(path.to_owned()));
         }
-        PolicyFile::open_part(path)?;
+        replaceable(path)?;
     }
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
+    let dir = folder_of(path);
     if !dir.is_dir() {
         return Err(Error::Output(format!("output folder `{}` does not exist", dir.display())));
     }
-    tempfile::Builder::new().prefix(".househelper-check-").tempfile_in(dir).map_err(|source| Error::Io {
+    tempfile::Builder::new().prefix(".househelper-check-").tempfile_in(&dir).map_err(|source| Error::Io {
         what: "cannot write in output folder",
-        path: dir.to_owned(),
+        path: dir.clone(),
         source,
     })?;
     Ok(())
+}
+
+/// The folder a file at `path` is written in (`.` for a bare file name).
+pub(crate) fn folder_of(path: &Path) -> PathBuf {
+    match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_owned(),
+        _ => PathBuf::from("."),
+    }
 }
 
 /// Writes everything but the rows of `q_values` (see [`write_q_values`]); returns the
