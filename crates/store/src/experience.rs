@@ -8,7 +8,7 @@ use std::path::Path;
 
 use househelper_core::{Controller, House, StartDistribution, frame_line, simulate};
 
-use crate::write::{check_output_replacing, folder_of};
+use crate::write::{check_output_replacing, folder_of, temporary_in};
 use crate::{Error, Result};
 
 /// What an experience log's episodes are: played by `controller` in `house` from
@@ -68,11 +68,7 @@ pub fn write_experience(
 ) -> Result<Written> {
     check_experience_output(path, force)?;
     let dir = folder_of(path);
-    let tmp = tempfile::Builder::new()
-        .prefix(".househelper-")
-        .suffix(".jsonl.tmp")
-        .tempfile_in(&dir)
-        .map_err(|source| Error::Io { what: "cannot create a temporary file in", path: dir.clone(), source })?;
+    let tmp = temporary_in(&dir, ".jsonl.tmp")?;
     let write_error = |source| Error::Io { what: "cannot write the experience log", path: path.to_owned(), source };
     let mut out = BufWriter::new(tmp.as_file());
     let Simulation { house, controller, start, max_steps, seed } = *simulation;

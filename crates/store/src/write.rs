@@ -132,11 +132,7 @@ where
         PolicyFile::open_part(path)?;
     }
     let dir = folder_of(path);
-    let tmp = tempfile::Builder::new()
-        .prefix(".househelper-")
-        .suffix(".sqlite.tmp")
-        .tempfile_in(&dir)
-        .map_err(|source| Error::Io { what: "cannot create a temporary file in", path: dir.clone(), source })?;
+    let tmp = temporary_in(&dir, ".sqlite.tmp")?;
     let sql = |source| Error::Sqlite { path: path.to_owned(), source };
     let root = {
         let mut conn = Connection::open(tmp.path()).map_err(sql)?;
@@ -244,6 +240,16 @@ pub(crate) fn check_output_replacing(
         source,
     })?;
     Ok(())
+}
+
+/// A new temporary file in `dir`, named `.househelper-...` ending in `suffix`: a file
+/// written there whole before it is published in its place.
+pub(crate) fn temporary_in(dir: &Path, suffix: &str) -> Result<tempfile::NamedTempFile> {
+    tempfile::Builder::new().prefix(".househelper-").suffix(suffix).tempfile_in(dir).map_err(|source| Error::Io {
+        what: "cannot create a temporary file in",
+        path: dir.to_owned(),
+        source,
+    })
 }
 
 /// The folder a file at `path` is written in (`.` for a bare file name).
