@@ -1,31 +1,12 @@
 //! The `househelper` binary end to end: `layout` and `solve`.
 
-use std::process::{Command, Output};
+use std::process::Command;
 
-pub fn househelper(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_househelper")).args(args).output().expect("the binary runs")
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-/// A failure: non-zero exit, the message on stderr, no panic.
-pub fn assert_fails(o: &Output, message: &str) {
-    assert!(!o.status.success(), "expected failure, got {}", stdout(o));
-    let err = stderr(o);
-    assert!(err.contains(message), "stderr lacks {message:?}: {err}");
-    assert!(!err.contains("panicked"), "{err}");
-}
+use crate::common::{assert_fails, househelper, stderr, stdout, succeeds, train_into};
 
 #[test]
 fn solve_reproduces_the_spec_reference_figures() {
-    let o = househelper(&["solve", "--json"]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    let o = succeeds(&["solve", "--json"]);
     let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
     assert_eq!(v["max_steps"], 100);
     let uniform = v["success_uniform"].as_f64().unwrap();
@@ -40,8 +21,7 @@ fn solve_text_and_a_layout_without_start() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("corridor.toml");
     std::fs::write(&path, "width = 6\nheight = 2\n[[furniture]]\nname = \"wall\"\ncells = [[2, 0]]\n").unwrap();
-    let o = househelper(&["solve", "--layout", path.to_str().unwrap(), "--max-steps", "30", "--json"]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    let o = succeeds(&["solve", "--layout", path.to_str().unwrap(), "--max-steps", "30", "--json"]);
     let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
     assert!(v["success_start"].is_null());
     assert!(v["success_uniform"].as_f64().unwrap() > 0.5);
@@ -73,8 +53,7 @@ fn layout_file_round_trips() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("house.toml");
     std::fs::write(&path, include_str!("../crates/core/layouts/default.toml")).unwrap();
-    let o = househelper(&["layout", path.to_str().unwrap()]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    let o = succeeds(&["layout", path.to_str().unwrap()]);
     let again = dir.path().join("again.toml");
     std::fs::write(&again, stdout(&o)).unwrap();
     let o2 = househelper(&["layout", again.to_str().unwrap()]);
@@ -118,8 +97,7 @@ fn bad_layouts_are_named_errors() {
 
 #[test]
 fn layout_derives_lazy_and_refined_houses() {
-    let o = househelper(&["layout", "--default", "--refine", "2", "--plan"]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    let o = succeeds(&["layout", "--default", "--refine", "2", "--plan"]);
     let plan = stdout(&o);
     assert!(plan.contains("18x10 house, 1 obstacle(s)") && plan.contains("132 free cells, 158 ball cells"), "{plan}");
     assert!(plan.contains("365694912 states") && plan.contains("a Q table: 5.45 GiB"), "{plan}");
@@ -138,8 +116,7 @@ fn layout_derives_lazy_and_refined_houses() {
 
 #[test]
 fn solve_gives_the_lazy_houses_optimum() {
-    let o = househelper(&["solve", "--layout", "crates/core/layouts/lazy-obstacle.toml", "--json"]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    let o = succeeds(&["solve", "--layout", "crates/core/layouts/lazy-obstacle.toml", "--json"]);
     let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
     // The default house's optimum is 0.995849 (SPEC §7): a lazy obstacle's differs.
     assert_eq!(format!("{:.6}", v["success_uniform"].as_f64().unwrap()), "0.995834");
@@ -150,8 +127,7 @@ fn solve_gives_the_lazy_houses_optimum() {
 fn solve_gives_the_studios_reference_figures() {
     // SPEC §9: the studio (5 x 4, two obstacles), figures of an independent implementation.
     for (steps, uniform, start) in [("20", "0.939457", "0.960809"), ("100", "0.954399", "0.975190")] {
-        let o = househelper(&["solve", "--layout", "crates/core/layouts/studio.toml", "--max-steps", steps, "--json"]);
-        assert!(o.status.success(), "{}", stderr(&o));
+        let o = succeeds(&["solve", "--layout", "crates/core/layouts/studio.toml", "--max-steps", steps, "--json"]);
         let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
         assert_eq!(format!("{:.6}", v["success_uniform"].as_f64().unwrap()), uniform, "{steps} steps");
         assert_eq!(format!("{:.6}", v["success_start"].as_f64().unwrap()), start, "{steps} steps");
@@ -168,8 +144,7 @@ fn solve_plans_a_house_past_the_whole_table_by_slices() {
     let o = househelper(&["layout", "--default", "--refine", "3"]);
     std::fs::write(&path, stdout(&o)).unwrap();
     let fine = path.to_str().unwrap();
-    let o = househelper(&["layout", fine, "--plan"]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    let o = succeeds(&["layout", fine, "--plan"]);
     let plan = stdout(&o);
     assert!(plan.contains("297 free cells, 339 ball cells, 8907344820 states"), "{plan}");
     assert!(plan.contains("100,386 (human, ball) slices of 88,209 states a phase"), "{plan}");
@@ -177,8 +152,7 @@ fn solve_plans_a_house_past_the_whole_table_by_slices() {
         plan.contains("the house has 8,907,344,820 states, and a whole table indexes at most 4,294,967,295"),
         "{plan}"
     );
-    let o = househelper(&["solve", "--layout", fine, "--max-steps", "12", "--slices", "3", "--seed", "5", "--json"]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    let o = succeeds(&["solve", "--layout", fine, "--max-steps", "12", "--slices", "3", "--seed", "5", "--json"]);
     let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
     assert_eq!((v["slices_drawn"].as_u64(), v["states"].as_u64()), (Some(3), Some(8_907_344_820)));
     // Within 12 steps some starts succeed (ball and human near the robot), most cannot:
@@ -195,8 +169,7 @@ fn solve_plans_a_house_past_the_whole_table_by_slices() {
     // Twelve steps cannot cross the refined house: the start's optimum is 0.
     assert_eq!(v["success_start"].as_f64(), Some(0.0));
     // A baseline's episodes play there; the exact evaluation, a whole table, is left out.
-    let o = househelper(&["eval", "--policy", "astar", "--layout", fine, "--episodes", "20", "--json"]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    let o = succeeds(&["eval", "--policy", "astar", "--layout", fine, "--episodes", "20", "--json"]);
     assert!(stderr(&o).contains("no exact evaluation, sampled episodes only: the exact evaluation: the house has"));
     let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
     assert_eq!(v["episodes"].as_u64(), Some(20), "{v}");
@@ -240,7 +213,7 @@ fn solve_estimates_the_uniform_optimum_from_drawn_slices() {
 
 #[test]
 fn baselines_play_houses_of_several_obstacles() {
-    let o = househelper(&[
+    let o = succeeds(&[
         "compare",
         "--layout",
         "crates/core/layouts/studio.toml",
@@ -250,7 +223,6 @@ fn baselines_play_houses_of_several_obstacles() {
         "20",
         "--json",
     ]);
-    assert!(o.status.success(), "{}", stderr(&o));
     let rows: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
     let rows = rows["rows"].as_array().or(rows.as_array()).expect("rows").clone();
     let optimal = rows.iter().find(|r| r["policy"] == "optimal" && r["start"] == "uniform").expect("the optimum's row");
@@ -267,8 +239,7 @@ fn baselines_play_houses_of_several_obstacles() {
 #[test]
 fn replays_mark_every_obstacle_and_train_takes_several() {
     let two = "crates/core/layouts/two-obstacles.toml";
-    let o = househelper(&["replay", "--policy", "astar-replan", "--layout", two, "--start", "layout", "--seed", "4"]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    let o = succeeds(&["replay", "--policy", "astar-replan", "--layout", two, "--start", "layout", "--seed", "4"]);
     let text = stdout(&o);
     assert!(
         text.contains("start (at most 100 steps)\nrobot (0,0)  obstacles (3,0) (5,1)  human (4,4)  ball (8,4)\n"),
@@ -280,21 +251,11 @@ fn replays_mark_every_obstacle_and_train_takes_several() {
     assert_eq!(grids[0].lines().nth(4).unwrap(), "0  R . . O . . . . T", "{}", grids[0]);
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("studio.sqlite");
-    let o = househelper(&[
-        "train",
-        "--layout",
-        "crates/core/layouts/studio.toml",
-        "--episodes",
-        "20000",
-        "--eval-episodes",
-        "500",
-        "--quiet",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let o = househelper(&["eval", out.to_str().unwrap(), "--episodes", "2000", "--json"]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    train_into(
+        &out,
+        &["--layout", "crates/core/layouts/studio.toml", "--episodes", "20000", "--eval-episodes", "500", "--quiet"],
+    );
+    let o = succeeds(&["eval", out.to_str().unwrap(), "--episodes", "2000", "--json"]);
     let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
     let (sampled, exact) = (v["success"].as_f64().unwrap(), v["exact_success"].as_f64().unwrap());
     assert!((sampled - exact).abs() < 0.05, "{v}");
@@ -302,8 +263,7 @@ fn replays_mark_every_obstacle_and_train_takes_several() {
 
 #[test]
 fn layout_derives_a_house_of_two_obstacles() {
-    let o = househelper(&["layout", "--default", "--obstacles", "2", "--plan"]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    let o = succeeds(&["layout", "--default", "--obstacles", "2", "--plan"]);
     assert!(stderr(&o).contains("the start has 1 obstacle(s), not 2: the derived house has no start"));
     let plan = stdout(&o);
     assert!(plan.contains("2 obstacle(s)") && plan.contains("25299648 states, 19150560 valid starts"), "{plan}");
@@ -333,8 +293,7 @@ fn solve_labels_the_goal_walks_figure_an_upper_bound() {
     // for every policy; the heading walk's is the optimum. (The figures themselves are
     // the core's test, `the_people_houses_reach_the_reference_figures`.)
     let goal = "crates/core/layouts/people-goal.toml";
-    let o = househelper(&["solve", "--layout", goal, "--max-steps", "4", "--json"]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    let o = succeeds(&["solve", "--layout", goal, "--max-steps", "4", "--json"]);
     let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
     assert_eq!((v["walk"].as_str(), v["upper_bound"].as_bool()), (Some("goal"), Some(true)));
     let text = stdout(&househelper(&["solve", "--layout", goal, "--max-steps", "4"]));
@@ -371,11 +330,10 @@ fn a_house_past_every_table_loads_plays_and_refuses_only_the_tables() {
     std::fs::write(&layout, "width = 24\nheight = 24\n[obstacles]\ncount = 3\nwalk = 'heading'\nsize = 3\npace = 2\n")
         .unwrap();
     let layout = layout.to_str().unwrap();
-    let plan = househelper(&["layout", layout, "--plan"]);
-    assert!(plan.status.success(), "{}", stderr(&plan));
+    let plan = succeeds(&["layout", layout, "--plan"]);
     assert!(stdout(&plan).contains("576 free cells"), "{}", stdout(&plan));
     let log = dir.path().join("log.jsonl");
-    let sim = househelper(&[
+    succeeds(&[
         "simulate",
         "--layout",
         layout,
@@ -386,7 +344,6 @@ fn a_house_past_every_table_loads_plays_and_refuses_only_the_tables() {
         "--out",
         log.to_str().unwrap(),
     ]);
-    assert!(sim.status.success(), "{}", stderr(&sim));
     let frames = std::fs::read_to_string(&log).unwrap();
     assert!(frames.lines().count() >= 20, "{frames}");
     let eval =

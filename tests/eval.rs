@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use serde_json::Value;
 
-use crate::cli::{assert_fails, househelper};
+use crate::common::{assert_fails, househelper, json, layout_file, succeeds, train_into};
 
 /// A 5x3 house with a table, a bed and a start: small enough to train and solve in
 /// well under a second.
@@ -14,15 +14,7 @@ const SMALL: &str = "width = 5\nheight = 3\n[[furniture]]\nname = 'table'\ncells
 [start]\nrobot = [1, 0]\nobstacle = [3, 1]\nhuman = [0, 2]\nball = [4, 0]\n";
 
 fn small_layout(dir: &Path) -> PathBuf {
-    let path = dir.join("small.toml");
-    std::fs::write(&path, SMALL).unwrap();
-    path
-}
-
-fn json(args: &[&str]) -> Value {
-    let o = househelper(args);
-    assert!(o.status.success(), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
-    serde_json::from_slice(&o.stdout).expect("one JSON object")
+    layout_file(dir, "small.toml", SMALL)
 }
 
 fn f(v: &Value, key: &str) -> f64 {
@@ -33,19 +25,7 @@ fn f(v: &Value, key: &str) -> f64 {
 fn trained(dir: &Path) -> PathBuf {
     let layout = small_layout(dir);
     let out = dir.join("small.sqlite");
-    let o = househelper(&[
-        "train",
-        "--layout",
-        layout.to_str().unwrap(),
-        "--episodes",
-        "60000",
-        "--max-steps",
-        "40",
-        "--quiet",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    train_into(&out, &["--layout", layout.to_str().unwrap(), "--episodes", "60000", "--max-steps", "40", "--quiet"]);
     out
 }
 
@@ -117,8 +97,7 @@ fn a_learned_policy_exact_and_sampled_agree_and_eval_is_reproducible() {
     let mut perms = std::fs::metadata(file).unwrap().permissions();
     perms.set_readonly(true);
     std::fs::set_permissions(file, perms.clone()).unwrap();
-    let o = househelper(&["eval", file, "--episodes", "1000", "--json"]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = succeeds(&["eval", file, "--episodes", "1000", "--json"]);
     assert!(String::from_utf8_lossy(&o.stderr).contains("keeps no human in it"));
     let e: Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(e["exact"], a["exact"]);
@@ -161,8 +140,7 @@ fn compare_gives_the_optimum_by_slices_where_its_whole_policy_does_not_fit() {
     let layout = layout.to_str().unwrap();
     let solved = json(&["solve", "--layout", layout, "--json"]);
     let args = ["compare", "--layout", layout, "--episodes", "500", "--max-memory", "1M"];
-    let o = househelper(&[&args[..], &["--json"]].concat());
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = succeeds(&[&args[..], &["--json"]].concat());
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert!(stderr.contains("optimal: exact success only, no sampled episodes"), "{stderr}");
     let v: Value = serde_json::from_slice(&o.stdout).unwrap();
@@ -310,19 +288,7 @@ fn a_random_walk_policy_falls_below_the_heading_optimum_on_the_shared_heading_ho
     let text = std::fs::read_to_string(heading).unwrap();
     std::fs::write(&random, text.replace("walk = \"heading\"\nkeep = 0.7\n", "")).unwrap();
     let out = dir.path().join("p.sqlite");
-    let o = househelper(&[
-        "train",
-        "--layout",
-        random.to_str().unwrap(),
-        "--episodes",
-        "100000",
-        "--max-steps",
-        "20",
-        "--quiet",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    train_into(&out, &["--layout", random.to_str().unwrap(), "--episodes", "100000", "--max-steps", "20", "--quiet"]);
     let there = json(&["eval", out.to_str().unwrap(), "--layout", heading, "--episodes", "20000", "--json"]);
     let optimum = json(&["solve", "--layout", heading, "--max-steps", "20", "--json"]);
     let exact = f(&there, "exact_success");

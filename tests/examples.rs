@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 use std::process::Command;
 
-use crate::cli::househelper;
+use crate::common::{househelper, succeeds};
 
 /// The path of example `name`, built by `cargo test` beside this test binary's folder.
 fn example(name: &str) -> Command {
@@ -79,8 +79,7 @@ fn tune_trains_and_evaluates_as_the_command_line_does() {
         "--out",
         file.to_str().unwrap(),
     ];
-    let o = househelper(&args);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = succeeds(&args);
     let json: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let cli = &json["runs"][0];
     let steps = out.split(" steps ").next().and_then(|t| t.split_whitespace().last()).expect("the steps");
@@ -104,8 +103,7 @@ fn the_store_examples_read_and_write_a_policy_file() {
     let dir = tempfile::tempdir().unwrap();
     let file = dir.path().join("p.sqlite");
     let f = file.to_str().unwrap();
-    let o = househelper(&["train", "--episodes", "3000", "--eval-episodes", "100", "--out", f, "--quiet", "--json"]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = succeeds(&["train", "--episodes", "3000", "--eval-episodes", "100", "--out", f, "--quiet", "--json"]);
     let visited = serde_json::from_slice::<serde_json::Value>(&o.stdout).unwrap()["runs"][0]["visited_states"].clone();
     let mut read = example("read_time");
     read.arg(&file);

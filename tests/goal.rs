@@ -6,9 +6,8 @@ use std::path::{Path, PathBuf};
 
 use househelper_core::{Controller, Sees, exact_evaluate_elsewhere};
 use househelper_store::PolicyFile;
-use serde_json::Value;
 
-use crate::cli::{assert_fails, househelper};
+use crate::common::{assert_fails, househelper, json, layout_file, stdout, succeeds};
 
 /// A 4x3 room, one person walking between three places, a start.
 const ROOM: &str = "width = 4\nheight = 3\n[[furniture]]\nname = 'table'\ncells = [[1, 1]]\n\
@@ -16,19 +15,11 @@ const ROOM: &str = "width = 4\nheight = 3\n[[furniture]]\nname = 'table'\ncells 
 [start]\nrobot = [0, 2]\nobstacle = [2, 1]\nhuman = [3, 2]\nball = [1, 0]\n";
 
 fn room(dir: &Path) -> PathBuf {
-    let path = dir.join("goal.toml");
-    std::fs::write(&path, ROOM).unwrap();
-    path
+    layout_file(dir, "goal.toml", ROOM)
 }
 
 fn run(args: &[&str]) -> String {
-    let o = househelper(args);
-    assert!(o.status.success(), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-fn json(args: &[&str]) -> Value {
-    serde_json::from_str(&run(args)).expect("one JSON object")
+    stdout(&succeeds(args))
 }
 
 /// `train` of `learner` on the room for `episodes`, into `name` in `dir`.
@@ -155,13 +146,8 @@ fn every_command_that_takes_a_policy_file_takes_a_goal_houses() {
 /// Asserts that the `policy` view of the file open in `db` keys each obstacle by its
 /// heading and names no destination (SPEC §10: a policy never sees one).
 pub(crate) fn assert_the_view_keys_headings_and_no_destination(db: &rusqlite::Connection) {
-    let columns: Vec<String> = db
-        .prepare("SELECT name FROM pragma_table_info('policy')")
-        .unwrap()
-        .query_map([], |r| r.get(0))
-        .unwrap()
-        .map(Result::unwrap)
-        .collect();
+    let mut names = db.prepare("SELECT name FROM pragma_table_info('policy')").unwrap();
+    let columns: Vec<String> = names.query_map([], |r| r.get(0)).unwrap().map(Result::unwrap).collect();
     assert!(columns.contains(&"obstacle_heading".to_owned()), "{columns:?}");
     assert!(!columns.iter().any(|c| c.contains("destination")), "{columns:?}");
 }

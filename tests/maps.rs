@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 
 use househelper_core::{House, Layout};
 
-use crate::cli::{assert_fails, househelper};
+use crate::common::{assert_fails, househelper, succeeds};
 
 fn example(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/maps").join(name)
@@ -64,8 +64,7 @@ fn expected(k: usize) -> (Vec<bool>, usize, usize, (usize, usize)) {
 /// The example flat imported at `cell` metres.
 fn imported(cell: &str) -> Layout {
     let yaml = example("flat.yaml");
-    let o = househelper(&["layout", "--from-map", yaml.to_str().unwrap(), "--cell", cell]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = succeeds(&["layout", "--from-map", yaml.to_str().unwrap(), "--cell", cell]);
     Layout::from_toml(&String::from_utf8(o.stdout).unwrap()).unwrap()
 }
 
@@ -147,8 +146,7 @@ fn the_example_flat_is_imported_by_the_resampling_rule() {
     let dir = tempfile::tempdir().unwrap();
     let file = dir.path().join("flat.toml");
     std::fs::write(&file, layout.to_toml()).unwrap();
-    let o = househelper(&["layout", file.to_str().unwrap(), "--obstacles", "2"]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = succeeds(&["layout", file.to_str().unwrap(), "--obstacles", "2"]);
     let two = Layout::from_toml(&String::from_utf8(o.stdout).unwrap()).unwrap();
     assert_eq!((two.obstacles.unwrap().count, two.map, two.furniture), (Some(2), layout.map, layout.furniture));
 }
@@ -161,8 +159,7 @@ fn a_map_too_fine_for_a_house_names_a_cell_that_fits() {
     assert!(o.stdout.is_empty(), "nothing printed");
     let err = String::from_utf8_lossy(&o.stderr).into_owned();
     let suggest = err.split("try --cell ").nth(1).unwrap().trim();
-    let o = househelper(&["layout", "--from-map", yaml.to_str().unwrap(), "--cell", suggest]);
-    assert!(o.status.success(), "the cell it names fits: {}", String::from_utf8_lossy(&o.stderr));
+    succeeds(&["layout", "--from-map", yaml.to_str().unwrap(), "--cell", suggest]);
 }
 
 #[test]
@@ -247,8 +244,7 @@ fn bad_maps_are_refused_by_name_and_nothing_is_printed() {
     assert_fails(&o, "are for --from-map");
     // The split map with --keep-largest: the left room, the right one blocked.
     let (_dir, yaml) = bad_map(&good.replace("flat.pgm", "split.pgm"), Some(("split.pgm", &split)));
-    let o = househelper(&["layout", "--from-map", yaml.to_str().unwrap(), "--cell", "0.05", "--keep-largest"]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = succeeds(&["layout", "--from-map", yaml.to_str().unwrap(), "--cell", "0.05", "--keep-largest"]);
     let layout = Layout::from_toml(&String::from_utf8(o.stdout).unwrap()).unwrap();
     assert_eq!((layout.width, layout.height), (5, 3));
     assert!(String::from_utf8_lossy(&o.stderr).contains("12 free cell(s) apart from the largest piece blocked"));
@@ -267,8 +263,7 @@ fn the_map_is_drawn_under_the_house() {
         let mut args = vec!["render", "--layout", layout.to_str().unwrap(), "--out", out.to_str().unwrap()];
         args.extend(situation);
         args.extend(extra);
-        let o = househelper(&args);
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        succeeds(&args);
     }
     let (a, b) = (std::fs::read(&plain).unwrap(), std::fs::read(&over).unwrap());
     assert_ne!(a, b, "the map's pixels show");

@@ -1,13 +1,13 @@
 //! A policy planned on demand end to end: `train --on-demand`, `plan` of slices it
 //! lacks, `eval` of it, and bad input that changes nothing.
 
-use crate::cli::{assert_fails, househelper};
+use crate::common::{assert_fails, househelper, layout_file, succeeds, train_into};
 
 #[test]
 fn plan_adds_slices_and_bad_cells_leave_the_file_byte_for_byte() {
     let dir = tempfile::tempdir().unwrap();
-    let layout = dir.path().join("small.toml");
-    std::fs::write(&layout, "width = 5\nheight = 3\n[[furniture]]\nname = \"table\"\ncells = [[4, 2]]\n").unwrap();
+    let small = "width = 5\nheight = 3\n[[furniture]]\nname = \"table\"\ncells = [[4, 2]]\n";
+    let layout = layout_file(dir.path(), "small.toml", small);
     let out = dir.path().join("p.sqlite");
     let (layout, out_s) = (layout.to_str().unwrap(), out.to_str().unwrap());
     let train = [
@@ -26,8 +26,7 @@ fn plan_adds_slices_and_bad_cells_leave_the_file_byte_for_byte() {
     ];
     assert!(househelper(&train).status.success());
     // Its 30 evaluation episodes planned some slices; `plan --all` adds the others.
-    let o = househelper(&["plan", out_s, "--all", "--json"]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = succeeds(&["plan", out_s, "--all", "--json"]);
     let all: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(all["phases"].as_u64(), Some(14 * 14 + 14), "{all}");
     // Take one slice out (human (0,0), ball (3,1)), as a file of fewer slices would be.
@@ -58,8 +57,7 @@ fn plan_adds_slices_and_bad_cells_leave_the_file_byte_for_byte() {
         }
         assert_eq!(std::fs::read(&out).unwrap(), before, "{args:?}");
     }
-    let o = househelper(&["plan", out_s, "--humans", "0,0", "--balls", "3,1", "--json"]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = succeeds(&["plan", out_s, "--humans", "0,0", "--balls", "3,1", "--json"]);
     let done: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!((done["phases_added"].as_u64(), done["phases_present"].as_u64()), (Some(1), Some(1)), "{done}");
     let conn = rusqlite::Connection::open(&out).unwrap();
@@ -68,8 +66,7 @@ fn plan_adds_slices_and_bad_cells_leave_the_file_byte_for_byte() {
     assert!(rows == 1 && check == "ok", "{rows} {check}");
     // eval of it samples and evaluates it exactly (the file holds every slice), every
     // slice read from the file, none planned.
-    let o = househelper(&["eval", out_s, "--episodes", "500", "--json"]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = succeeds(&["eval", out_s, "--episodes", "500", "--json"]);
     let e: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(e["phases_planned"].as_u64(), Some(0), "{e}");
     assert!(e["exact"]["success"].as_f64().is_some_and(|x| x > 0.5), "{e}");
@@ -81,21 +78,18 @@ fn a_heading_house_is_planned_on_demand_and_sql_keys_its_rows_by_heading() {
     // SPEC §10's heading walk: trained on demand, every slice added by `plan`, each
     // row keyed by the obstacle's heading; `eval` then reads every slice.
     let dir = tempfile::tempdir().unwrap();
-    let layout = dir.path().join("heading.toml");
-    std::fs::write(&layout, "width = 4\nheight = 2\n[obstacles]\nwalk = \"heading\"\nkeep = 0.8\n").unwrap();
+    let layout =
+        layout_file(dir.path(), "heading.toml", "width = 4\nheight = 2\n[obstacles]\nwalk = \"heading\"\nkeep = 0.8\n");
     let out = dir.path().join("h.sqlite");
     let (layout, out_s) = (layout.to_str().unwrap(), out.to_str().unwrap());
     let train = ["train", "--learner", "model", "--on-demand", "--episodes", "500", "--eval-episodes", "30"];
-    let o = househelper(&[&train[..], &["--layout", layout, "--out", out_s, "--json"]].concat());
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let o = househelper(&["plan", out_s, "--all", "--json"]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    succeeds(&[&train[..], &["--layout", layout, "--out", out_s, "--json"]].concat());
+    let o = succeeds(&["plan", out_s, "--all", "--json"]);
     let all: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(all["phases"].as_u64(), Some(8 * 7 + 8), "{all}");
     let conn = rusqlite::Connection::open(&out).unwrap();
     assert_eq!(phases_and_rows(&conn), (8 * 7 + 8, all["rows"].as_u64().unwrap()));
-    let o = househelper(&["eval", out_s, "--episodes", "300", "--json"]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = succeeds(&["eval", out_s, "--episodes", "300", "--json"]);
     let e: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(e["phases_planned"].as_u64(), Some(0), "{e}");
 }
@@ -113,13 +107,11 @@ fn a_goal_house_is_planned_on_demand_over_what_a_policy_sees() {
     let out = dir.path().join("g.sqlite");
     let (layout, out_s) = (layout.to_str().unwrap(), out.to_str().unwrap());
     let train = ["train", "--learner", "model", "--on-demand", "--episodes", "2000", "--eval-episodes", "2000"];
-    let o = househelper(&[&train[..], &["--layout", layout, "--out", out_s, "--json"]].concat());
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = succeeds(&[&train[..], &["--layout", layout, "--out", out_s, "--json"]].concat());
     let trained: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let success = trained["runs"][0]["eval"]["success"].as_f64().unwrap_or_else(|| panic!("{trained}"));
     assert!(success > 0.8, "{trained}");
-    let o = househelper(&["plan", out_s, "--all", "--json"]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = succeeds(&["plan", out_s, "--all", "--json"]);
     let all: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(all["phases"].as_u64(), Some(8 * 7 + 8), "{all}");
     let conn = rusqlite::Connection::open(&out).unwrap();
@@ -136,8 +128,7 @@ fn a_goal_house_is_planned_on_demand_over_what_a_policy_sees() {
     let h_all: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(h_all["rows"], all["rows"], "{h_all} {all}");
     // `eval` plays the goal house, each slice read from the file.
-    let o = househelper(&["eval", out_s, "--episodes", "300", "--json"]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = succeeds(&["eval", out_s, "--episodes", "300", "--json"]);
     let e: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(e["phases_planned"].as_u64(), Some(0), "{e}");
     assert!(e["success"].as_f64().unwrap() > 0.8, "{e}");
@@ -165,8 +156,7 @@ fn trained_on_demand(dir: &std::path::Path, layout: &str) -> std::path::PathBuf 
     std::fs::write(&toml, layout).unwrap();
     let out = dir.join("p.sqlite");
     let args = ["train", "--learner", "model", "--on-demand", "--episodes", "200", "--eval-episodes", "10"];
-    let o = househelper(&[&args[..], &["--layout", toml.to_str().unwrap(), "--out", out.to_str().unwrap()]].concat());
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    succeeds(&[&args[..], &["--layout", toml.to_str().unwrap(), "--out", out.to_str().unwrap()]].concat());
     out
 }
 
@@ -294,20 +284,8 @@ fn a_model_training_that_turns_on_demand_says_so_and_its_summary_counts_the_eval
     // policy is planned on demand, and the command says why.
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("p.sqlite");
-    let o = househelper(&[
-        "train",
-        "--learner",
-        "model",
-        "--episodes",
-        "200",
-        "--eval-episodes",
-        "10",
-        "--max-memory",
-        "20M",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o =
+        train_into(&out, &["--learner", "model", "--episodes", "200", "--eval-episodes", "10", "--max-memory", "20M"]);
     let (err, text) = (String::from_utf8_lossy(&o.stderr), String::from_utf8_lossy(&o.stdout));
     assert!(err.contains("does not fit the memory limit: its policy is planned on demand"), "{err}");
     assert!(text.contains("evaluated in") && text.contains("(planning the slices its episodes met)"), "{text}");

@@ -1,7 +1,7 @@
 //! `househelper train --humans`, `merge` and `eval --humans` end to end: parts trained
 //! apart and merged give the whole training's file; a part's humans evaluate alone.
 
-use crate::cli::househelper;
+use crate::common::succeeds;
 use crate::train::rows;
 
 #[test]
@@ -12,8 +12,7 @@ fn parts_trained_apart_and_merged_give_the_whole_file() {
         let mut args = vec!["train", "--episodes", "15000", "--eval-episodes", "5000", "--seeds", "2", "--json"];
         args.extend_from_slice(&["--out", out]);
         args.extend_from_slice(extra);
-        let o = househelper(&args);
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let o = succeeds(&args);
         serde_json::from_slice::<serde_json::Value>(&o.stdout).unwrap()
     };
     let whole = train(&path("whole.sqlite"), &[]);
@@ -22,8 +21,7 @@ fn parts_trained_apart_and_merged_give_the_whole_file() {
     assert_eq!((a["humans"].as_str(), whole["humans"].as_str()), (Some("0-9,20-32"), None));
     let counted = |s: &serde_json::Value| s["runs"][0]["eval"]["episodes"].as_u64().unwrap();
     assert_eq!(counted(&a) + counted(&b), counted(&whole), "each evaluation episode counts in one part");
-    let o = househelper(&["merge", &path("b.sqlite"), &path("a.sqlite"), "--out", &path("merged.sqlite"), "--json"]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = succeeds(&["merge", &path("b.sqlite"), &path("a.sqlite"), "--out", &path("merged.sqlite"), "--json"]);
     let merged: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(merged["parts"], 2);
     for sql in [
@@ -47,8 +45,7 @@ fn parts_trained_apart_and_merged_give_the_whole_file() {
     }
 
     // One human's part of the whole file, evaluated alone: its episodes only.
-    let o = househelper(&["eval", &path("whole.sqlite"), "--humans", "10-19", "--episodes", "5000", "--json"]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = succeeds(&["eval", &path("whole.sqlite"), "--humans", "10-19", "--episodes", "5000", "--json"]);
     let e: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(e["episodes"].as_u64(), Some(counted(&b)));
     assert_eq!(e["humans"], "10-19");

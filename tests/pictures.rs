@@ -7,7 +7,7 @@ use std::process::Output;
 use househelper_core::{Cell, House, Situation};
 use househelper_render::{ARROWS, PlanGeometry};
 
-use crate::cli::{assert_fails, househelper};
+use crate::common::{assert_fails, househelper};
 
 fn ok(o: &Output) -> String {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));

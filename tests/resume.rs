@@ -3,24 +3,18 @@
 
 use std::path::Path;
 
-use crate::cli::{assert_fails, househelper};
+use crate::common::{assert_fails, househelper, json, train_args};
 use crate::train::{Cell, dump, rows};
 
 /// Settings whose cut at 6,500 episodes falls inside a block (of 3,000) and inside a
 /// batch of drawn starts, with epsilon still falling (until 10,000).
 const SETTINGS: &[&str] = &["--seeds", "2", "--seed", "21", "--block", "3000", "--epsilon-episodes", "10000"];
 
-fn run(args: &[&str]) -> serde_json::Value {
-    let o = househelper(args);
-    assert!(o.status.success(), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
-    serde_json::from_slice(&o.stdout).expect("one JSON object")
-}
-
 fn train(out: &Path, episodes: &str, extra: &[&str]) -> serde_json::Value {
     let mut args = vec!["train", "--episodes", episodes, "--eval-episodes", "3000", "--json", "--quiet"];
     args.extend(["--out", out.to_str().unwrap()]);
     args.extend_from_slice(extra);
-    run(&args)
+    json(&args)
 }
 
 fn resume(file: &Path, episodes: &str, extra: &[&str]) -> serde_json::Value {
@@ -28,7 +22,7 @@ fn resume(file: &Path, episodes: &str, extra: &[&str]) -> serde_json::Value {
         vec!["train", "--resume", file.to_str().unwrap(), "--episodes", episodes, "--eval-episodes", "3000", "--json"];
     args.push("--quiet");
     args.extend_from_slice(extra);
-    run(&args)
+    json(&args)
 }
 
 /// Everything a run learned and will continue from: Q rows (in the order of the
@@ -80,15 +74,7 @@ fn resume_writes_elsewhere_only_as_the_overwrite_rules_allow() {
     assert_eq!(v["runs"][0]["episodes"], 6000);
     assert_eq!(std::fs::read(&base).unwrap(), before);
     // An existing other file needs --force, and must be a policy file.
-    let o = househelper(&[
-        "train",
-        "--resume",
-        base.to_str().unwrap(),
-        "--episodes",
-        "10",
-        "--out",
-        more.to_str().unwrap(),
-    ]);
+    let o = househelper(&train_args(&more, &["--resume", base.to_str().unwrap(), "--episodes", "10"]));
     assert_fails(&o, "already exists; pass --force");
     let notes = dir.path().join("notes.txt");
     std::fs::write(&notes, "mine").unwrap();

@@ -7,7 +7,7 @@ use househelper_core::{
 };
 use serde::Deserialize;
 
-use crate::cli::househelper;
+use crate::common::househelper;
 
 /// The table.
 #[derive(Deserialize)]

@@ -10,7 +10,7 @@ use std::time::{Duration, Instant};
 use househelper_store::PolicyFile;
 use rusqlite::Connection;
 
-use crate::cli::househelper;
+use crate::common::{househelper, layout_file, succeeds};
 use crate::train::{Cell, dump, rows};
 
 /// A 4x3 house without furniture: a small Q table, short episodes.
@@ -145,8 +145,7 @@ fn ctrl_c_saves_what_was_learned_marked_interrupted_and_resumable() {
     let path = out.to_str().unwrap();
     // A small house: its batches of episodes are quick, so the interrupt is seen soon,
     // and its policy file is quick to write, check and resume.
-    let layout = dir.path().join("small.toml");
-    std::fs::write(&layout, SMALL).unwrap();
+    let layout = layout_file(dir.path(), "small.toml", SMALL);
     let layout = layout.to_str().unwrap();
     let mut child = spawn(&[
         "train",
@@ -193,8 +192,7 @@ fn ctrl_c_saves_what_was_learned_marked_interrupted_and_resumable() {
     );
     assert!(summary.starts_with(&headline), "{headline}\n{summary}");
 
-    let o = househelper(&["train", "--resume", path, "--episodes", "1000", "--eval-episodes", "100", "--quiet"]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    succeeds(&["train", "--resume", path, "--episodes", "1000", "--eval-episodes", "100", "--quiet"]);
     let file = assert_complete(&out);
     for (run, before) in file.runs().iter().zip(&done) {
         assert!(!run.interrupted);

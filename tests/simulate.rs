@@ -5,11 +5,10 @@ use std::path::Path;
 
 use househelper_core::{Baseline, Controller, House, StartDistribution, frame_line, read_experience, simulate};
 
-use crate::cli::{assert_fails, househelper};
+use crate::common::{assert_fails, househelper, succeeds};
 
 fn run(args: &[&str]) -> String {
-    let o = househelper(args);
-    assert!(o.status.success(), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
+    let o = succeeds(args);
     String::from_utf8(o.stdout).unwrap()
 }
 
@@ -76,7 +75,7 @@ fn a_policy_file_plays_in_its_own_house_and_another_layout_is_refused() {
     let policy = dir.path().join("p.sqlite");
     let layout = dir.path().join("corridor.toml");
     std::fs::write(&layout, "width = 6\nheight = 2\n").unwrap();
-    let o = househelper(&[
+    succeeds(&[
         "train",
         "--layout",
         text(&layout),
@@ -88,7 +87,6 @@ fn a_policy_file_plays_in_its_own_house_and_another_layout_is_refused() {
         "--out",
         text(&policy),
     ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let out = dir.path().join("log.jsonl");
     let summary = run(&["simulate", "--policy", text(&policy), "--episodes", "50", "--out", text(&out)]);
     assert!(summary.contains(&format!("run 0 of `{}`", policy.display())), "{summary}");

@@ -2,6 +2,7 @@
 //! the SPEC's reference figures.
 
 mod cli;
+mod common;
 mod corpus;
 mod eval;
 mod examples;

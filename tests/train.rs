@@ -4,14 +4,13 @@ use std::path::Path;
 
 use rusqlite::Connection;
 
-use crate::cli::{assert_fails, househelper};
+use crate::common::{assert_fails, househelper, layout_file, succeeds, train_args, train_into};
 
 fn train(out: &Path, extra: &[&str]) -> serde_json::Value {
     let mut args =
         vec!["train", "--episodes", "20000", "--eval-episodes", "2000", "--json", "--out", out.to_str().unwrap()];
     args.extend_from_slice(extra);
-    let o = househelper(&args);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = succeeds(&args);
     serde_json::from_slice(&o.stdout).expect("one JSON object")
 }
 
@@ -110,21 +109,11 @@ fn the_policy_file_follows_the_documented_schema() {
     assert_eq!(run as u64, default);
     let blocks: i64 = conn.query_row("SELECT count(*) FROM blocks", [], |r| r.get(0)).unwrap();
     assert_eq!(blocks, 4, "2 runs x 20,000 episodes / 10,000");
-    let bad: i64 = conn
-        .query_row(
-            "SELECT count(*) FROM blocks WHERE success + collision + empty_handed + timeout != episodes",
-            [],
-            |r| r.get(0),
-        )
-        .unwrap();
+    let count = |sql: &str| -> i64 { conn.query_row(sql, [], |r| r.get(0)).unwrap() };
+    let bad = count("SELECT count(*) FROM blocks WHERE success + collision + empty_handed + timeout != episodes");
     assert_eq!(bad, 0);
-    let held_with_coords: i64 = conn
-        .query_row(
-            "SELECT count(*) FROM q_values WHERE holding = 1 AND (ball_x IS NOT NULL OR ball_y IS NOT NULL)",
-            [],
-            |r| r.get(0),
-        )
-        .unwrap();
+    let held_with_coords =
+        count("SELECT count(*) FROM q_values WHERE holding = 1 AND (ball_x IS NOT NULL OR ball_y IS NOT NULL)");
     assert_eq!(held_with_coords, 0);
     let visited: i64 = conn.query_row("SELECT visited_states FROM runs WHERE run_id = 0", [], |r| r.get(0)).unwrap();
     let rows: i64 = conn.query_row("SELECT count(*) FROM q_values WHERE run_id = 0", [], |r| r.get(0)).unwrap();
@@ -215,17 +204,7 @@ fn episode_counts_are_read_as_people_write_them() {
     let dir = tempfile::tempdir().unwrap();
     for (i, text) in ["3e3", "3000", "3_000"].iter().enumerate() {
         let out = dir.path().join(format!("p{i}.sqlite"));
-        let o = househelper(&[
-            "train",
-            "--episodes",
-            text,
-            "--eval-episodes",
-            "10",
-            "--json",
-            "--out",
-            out.to_str().unwrap(),
-        ]);
-        assert!(o.status.success(), "{text}: {}", String::from_utf8_lossy(&o.stderr));
+        let o = train_into(&out, &["--episodes", text, "--eval-episodes", "10", "--json"]);
         let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
         assert_eq!(v["runs"][0]["episodes"], 3000, "{text}");
     }
@@ -236,8 +215,7 @@ fn bad_arguments_are_refused_before_training() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("p.sqlite");
     let out = out.to_str().unwrap();
-    let no_start = dir.path().join("no_start.toml");
-    std::fs::write(&no_start, "width = 5\nheight = 4\n").unwrap();
+    let no_start = layout_file(dir.path(), "no_start.toml", "width = 5\nheight = 4\n");
     // Values out of range, each with the core's message: tests/bad-settings.toml
     // (tests/settings.rs); here, the rest.
     let cases: Vec<(Vec<&str>, &str)> = vec![
@@ -298,8 +276,7 @@ fn the_default_house_learns_the_pinned_bits() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("golden.sqlite");
     let args = ["--episodes", "200000", "--seeds", "2", "--seed", "5", "--block", "7000", "--eval-episodes", "2000"];
-    let o = househelper(&[&["train", "--quiet", "--out", out.to_str().unwrap()], &args[..]].concat());
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    succeeds(&[&["train", "--quiet", "--out", out.to_str().unwrap()], &args[..]].concat());
     assert_eq!(format!("{:#018x}", q_table_hash(&out)), "0xa0cd3861b5ae735b");
 }
 
@@ -307,17 +284,7 @@ fn the_default_house_learns_the_pinned_bits() {
 fn train_ends_by_saying_what_to_run_next() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("my policy.sqlite");
-    let o = househelper(&[
-        "train",
-        "--episodes",
-        "2000",
-        "--eval-episodes",
-        "100",
-        "--quiet",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = train_into(&out, &["--episodes", "2000", "--eval-episodes", "100", "--quiet"]);
     let text = String::from_utf8(o.stdout).unwrap();
     let next = &text[text.find("\nnext:\n").expect("a `next:` part") + 7..];
     let quoted = format!("'{}'", out.display());
@@ -333,19 +300,8 @@ fn a_model_training_says_what_it_does_while_it_plans_evaluates_and_writes() {
     // evaluation and the writing, in this order.
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("m.sqlite");
-    let o = househelper(&[
-        "train",
-        "--learner",
-        "model",
-        "--episodes",
-        "300",
-        "--eval-episodes",
-        "100",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let o = train_into(&out, &["--learner", "model", "--episodes", "300", "--eval-episodes", "100"]);
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(o.status.success(), "{err}");
     let lines: Vec<&str> = err.lines().collect();
     let planning: Vec<&str> = lines.iter().copied().filter(|l| l.contains(": planning on the estimate of")).collect();
     assert_eq!(
@@ -389,8 +345,7 @@ fn train_help_lists_every_setting_with_its_default() {
 #[test]
 fn the_model_learner_writes_a_policy_file_that_every_command_reads() {
     let dir = tempfile::tempdir().unwrap();
-    let layout = dir.path().join("small.toml");
-    std::fs::write(&layout, "width = 4\nheight = 3\n[obstacles]\nstay = 0.25\n").unwrap();
+    let layout = layout_file(dir.path(), "small.toml", "width = 4\nheight = 3\n[obstacles]\nstay = 0.25\n");
     let (layout, out) = (layout.to_str().unwrap(), dir.path().join("m.sqlite"));
     let summary = train(&out, &["--learner", "model", "--layout", layout]);
     assert!(summary["runs"][0]["eval"]["success"].as_f64().unwrap() > 0.9, "{summary}");
@@ -411,45 +366,22 @@ fn the_model_learner_writes_a_policy_file_that_every_command_reads() {
     assert!((stay - 0.25).abs() < 0.01, "{stay}");
     let file = out.to_str().unwrap();
     for args in [vec!["eval", file, "--episodes", "500"], vec!["compare", file, "--episodes", "300"]] {
-        let o = househelper(&args);
-        assert!(o.status.success(), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
+        succeeds(&args);
     }
     let plot = dir.path().join("versus.png");
     let o = househelper(&["plot", "--versus", file, "--out", plot.to_str().unwrap()]);
     assert!(o.status.success() && plot.exists(), "{}", String::from_utf8_lossy(&o.stderr));
     // Resumed, it goes on counting and plans again at the end.
-    let o = househelper(&["train", "--resume", file, "--episodes", "500", "--quiet"]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    succeeds(&["train", "--resume", file, "--episodes", "500", "--quiet"]);
     assert_eq!(dump(&out, "SELECT max(episodes), count(*) FROM plans"), ["Integer(20500)|Integer(9)"]);
     // From a log: the same episodes as the run's own give the same counts.
     let log = dir.path().join("log.jsonl");
     let seed: i64 = conn.query_row("SELECT seed FROM runs", [], |r| r.get(0)).unwrap();
     let seed = (seed as u64).to_string();
-    let o = househelper(&[
-        "simulate",
-        "--layout",
-        layout,
-        "--episodes",
-        "20500",
-        "--seed",
-        &seed,
-        "--out",
-        log.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    succeeds(&["simulate", "--layout", layout, "--episodes", "20500", "--seed", &seed, "--out", log.to_str().unwrap()]);
     let from_log = dir.path().join("log.sqlite");
     let log = log.to_str().unwrap();
-    let o = househelper(&[
-        "train",
-        "--experience",
-        log,
-        "--layout",
-        layout,
-        "--quiet",
-        "--out",
-        from_log.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    train_into(&from_log, &["--experience", log, "--layout", layout, "--quiet"]);
     let counts = "SELECT picture, stay, up, down, left, right FROM model_counts ORDER BY picture";
     assert_eq!(dump(&from_log, counts), dump(&out, counts));
     assert_fails(&househelper(&["train", "--experience", log, "--episodes", "5"]), "--episodes");
@@ -464,8 +396,7 @@ fn the_model_learner_writes_a_policy_file_that_every_command_reads() {
 fn a_log_with_bad_lines_is_learned_without_them_each_named_by_its_line() {
     let dir = tempfile::tempdir().unwrap();
     let log = dir.path().join("log.jsonl");
-    let o = househelper(&["simulate", "--episodes", "30", "--out", log.to_str().unwrap()]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    succeeds(&["simulate", "--episodes", "30", "--out", log.to_str().unwrap()]);
     let mut lines: Vec<String> = std::fs::read_to_string(&log).unwrap().lines().map(str::to_owned).collect();
     lines[4] = "{\"episode\": 0, \"step\": 4".to_owned();
     lines[9] = lines[9].replace("\"robot\": [", "\"robot\": [40, ");
@@ -497,30 +428,11 @@ fn a_log_without_a_step_and_an_undiscounted_model_learner_are_refused() {
     let two = dir.path().join("two.jsonl");
     let layout = "crates/core/layouts/two-obstacles.toml";
     let layout = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(layout);
-    let o = househelper(&[
-        "simulate",
-        "--layout",
-        layout.to_str().unwrap(),
-        "--episodes",
-        "3",
-        "--out",
-        two.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    succeeds(&["simulate", "--layout", layout.to_str().unwrap(), "--episodes", "3", "--out", two.to_str().unwrap()]);
     let o = househelper(&["train", "--experience", two.to_str().unwrap(), "--out", out.to_str().unwrap()]);
     assert_fails(&o, "the first bad one: line 1");
     assert!(!out.exists(), "nothing written");
-    let o = househelper(&[
-        "train",
-        "--learner",
-        "model",
-        "--gamma",
-        "1",
-        "--episodes",
-        "10",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let o = househelper(&train_args(&out, &["--learner", "model", "--gamma", "1", "--episodes", "10"]));
     assert_fails(&o, "gamma `1` must be below 1 for the model learner");
 }
 
@@ -528,8 +440,7 @@ fn a_log_without_a_step_and_an_undiscounted_model_learner_are_refused() {
 fn a_policy_file_or_a_missing_file_is_no_experience_log() {
     let dir = tempfile::tempdir().unwrap();
     let policy = dir.path().join("p.sqlite");
-    let o = househelper(&["train", "--episodes", "100", "--quiet", "--out", policy.to_str().unwrap()]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    train_into(&policy, &["--episodes", "100", "--quiet"]);
     // Refused whole, naming the file, rather than read as lines of bad frames.
     let o = househelper(&["train", "--experience", policy.to_str().unwrap()]);
     assert_fails(&o, &format!("`{}`: not an experience log: it is a SQLite database", policy.display()));
@@ -544,8 +455,8 @@ fn on_a_heading_house_the_model_learner_tests_headings_and_its_file_is_read_by_e
     // SPEC §10's heading walk: the learner finds that headings change the moves, says
     // so with its statistic, and its file holds the obstacle's heading in its key.
     let dir = tempfile::tempdir().unwrap();
-    let layout = dir.path().join("heading.toml");
-    std::fs::write(&layout, "width = 4\nheight = 3\n[obstacles]\nwalk = \"heading\"\nkeep = 0.8\n").unwrap();
+    let heading = "width = 4\nheight = 3\n[obstacles]\nwalk = \"heading\"\nkeep = 0.8\n";
+    let layout = layout_file(dir.path(), "heading.toml", heading);
     let (layout, out) = (layout.to_str().unwrap(), dir.path().join("h.sqlite"));
     let summary = train(&out, &["--learner", "model", "--layout", layout]);
     let test = &summary["runs"][0]["heading_test"];
@@ -557,20 +468,16 @@ fn on_a_heading_house_the_model_learner_tests_headings_and_its_file_is_read_by_e
     assert_eq!(headings, ["Integer(-1)", "Integer(0)", "Integer(1)", "Integer(2)", "Integer(3)"]);
     let file = out.to_str().unwrap();
     for args in [vec!["eval", file, "--episodes", "500"], vec!["replay", file]] {
-        let o = househelper(&args);
-        assert!(o.status.success(), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
+        succeeds(&args);
     }
-    let o = househelper(&["train", "--resume", file, "--episodes", "100", "--quiet"]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    succeeds(&["train", "--resume", file, "--episodes", "100", "--quiet"]);
     // From a camera's log of cells only: the same moves by picture, fewer by heading
     // (each episode's first move has no heading a frame shows).
     let log = dir.path().join("log.jsonl");
-    let o = househelper(&["simulate", "--layout", layout, "--episodes", "300", "--out", log.to_str().unwrap()]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    succeeds(&["simulate", "--layout", layout, "--episodes", "300", "--out", log.to_str().unwrap()]);
     let from_log = dir.path().join("log.sqlite");
     let args = ["train", "--experience", log.to_str().unwrap(), "--layout", layout, "--quiet", "--json"];
-    let o = househelper(&[&args[..], &["--out", from_log.to_str().unwrap()]].concat());
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    succeeds(&[&args[..], &["--out", from_log.to_str().unwrap()]].concat());
     let total = |table: &str| {
         dump(&from_log, &format!("SELECT sum(stay + up + down + left + right) FROM {table}"))[0]
             .trim_start_matches("Real(")
