@@ -215,7 +215,7 @@ fn the_policy_map_shows_the_runs_best_action_in_every_robot_cell() {
                 'H'
             } else {
                 let s = Situation { robot, obstacles, human: Cell::new(4, 4), ball: None };
-                let state = house.encode(&s).unwrap();
+                let state = house.situations().encode(&s).unwrap();
                 if q.is_visited(state) {
                     arrows += 1;
                     ARROWS[q.best_action(state) as usize]

@@ -53,7 +53,7 @@ fn vector_lines(house: &House, text: &str) -> (usize, Vec<usize>) {
             ball: cell(&v["ball"]),
         };
         let action = Action::from_name(v["action"].as_str().unwrap()).unwrap();
-        let start = house.chain_parts(&situation, &destinations(&v)).unwrap();
+        let start = house.situations().chain_parts(&situation, &destinations(&v)).unwrap();
         let (ends, next) = house.next_parts_of(start, action);
         // The model's outcomes as (name, next situation and destinations, p).
         type Next = Option<(Situation, Vec<u32>)>;
@@ -64,7 +64,11 @@ fn vector_lines(house: &House, text: &str) -> (usize, Vec<usize>) {
             }
         }
         for (next, p) in next {
-            got.push(("continue".to_owned(), Some((house.situation(next), house.destinations(next))), p));
+            got.push((
+                "continue".to_owned(),
+                Some((house.situations().situation(next), house.situations().destinations(next))),
+                p,
+            ));
         }
         let want: Vec<(String, Next, f64)> = v["outcomes"]
             .as_array()

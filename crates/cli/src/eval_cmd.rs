@@ -407,7 +407,7 @@ fn out_bound(more: &mut Value, bound: f64) {
 fn unvisited_live(house: &House, table: &QTable) -> (u64, u64) {
     let (mut live, mut unvisited) = (0u64, 0u64);
     for s in 0..house.states().count() as State {
-        if house.is_live(house.states().parts_of(s)) {
+        if house.situations().is_live(house.states().parts_of(s)) {
             live += 1;
             unvisited += u64::from(!table.is_visited(s));
         }

@@ -92,9 +92,9 @@ pub(crate) fn run(args: &PlanArgs) -> anyhow::Result<()> {
 }
 
 /// The (human, ball) slices of `--humans` x `--balls` (or `--all`), as indices, each
-/// cell checked against the house (`House::slices_of`).
+/// cell checked against the house (`Situations::slices_of`).
 fn slices_of(house: &House, args: &PlanArgs) -> anyhow::Result<Vec<(u32, u32)>> {
     let chosen = |cells: &[(i64, i64)]| (!args.all).then(|| cells.to_vec());
     let (humans, balls) = (chosen(&args.humans), chosen(&args.balls));
-    Ok(house.slices_of(humans.as_deref(), balls.as_deref(), ("--humans", "--balls"))?)
+    Ok(house.situations().slices_of(humans.as_deref(), balls.as_deref(), ("--humans", "--balls"))?)
 }

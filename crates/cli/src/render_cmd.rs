@@ -167,7 +167,7 @@ fn situation_of(house: &House, args: &RenderArgs) -> anyhow::Result<Situation> {
             Some(BallAt::Cell(x, y)) => Some(cell_of(house, "ball", (x, y))?),
         },
     };
-    house.check_live(&situation).context("cannot draw this situation")?;
+    house.situations().check_live(&situation).context("cannot draw this situation")?;
     Ok(situation)
 }
 

@@ -17,7 +17,7 @@
 //!
 //! let house = House::default();
 //! assert_eq!(house.grid().free_cells().len(), 33);
-//! assert_eq!(house.valid_start_count(), 1_309_440);
+//! assert_eq!(house.starts().valid_start_count(), 1_309_440);
 //! let solution = Solver::new(&house).solve(10);
 //! assert!(solution.success_uniform() > 0.0);
 //! ```
@@ -42,7 +42,8 @@ pub use dp::value_iteration::{Criterion, PlanQuery, Planned, SWEEP_REPORT_EVERY,
 pub use dynamics::seeding::{RunRng, episode_rng, run_seed, start_of, start_with};
 pub use dynamics::step::{Outcome, Step};
 pub use dynamics::transitions::Transitions;
-pub use dynamics::walk::{ObstacleLaw, Turns, Walk};
+pub use dynamics::turns::Turns;
+pub use dynamics::walk::{ObstacleLaw, Walk};
 pub use dynamics::walks::{GoalWalk, HeadingWalk, HouseWalk, RandomWalk};
 pub use error::Error;
 pub use learn::ambiguous::{Ambiguous, ReadTurn, Readings};
@@ -86,10 +87,10 @@ pub use world::house::{House, MAX_FREE_CELLS, MAX_SIDE};
 pub use world::humans::Humans;
 pub use world::index::StateIndex;
 pub use world::layout::{DEFAULT_LAYOUT_TOML, FurnitureSpec, Layout, MapSpec, ObstaclesSpec, StartSpec, Xy};
-pub use world::obstacles::{Heading, Obstacles};
+pub use world::obstacles::{Bodies, Heading, Obstacles};
 pub use world::sets::Sets;
 pub use world::start::{StartDistribution, Starts};
-pub use world::state::{Parts, Situation, State};
+pub use world::state::{Parts, Situation, Situations, State};
 pub use world::text::OBJECT_LETTERS;
 
 /// A `Result` whose error is this crate's [`Error`].

@@ -209,14 +209,14 @@ fn check_house(house: &House, free: usize, ball: usize) -> Result<(), TestCaseEr
     prop_assert_eq!(house.grid().ball_cells().len(), ball);
     let mut valid_starts = 0u64;
     for state in 0..house.states().count() as u32 {
-        let situation = house.decode(u64::from(state)).unwrap();
-        prop_assert_eq!(house.encode(&situation).unwrap(), state);
+        let situation = house.situations().decode(u64::from(state)).unwrap();
+        prop_assert_eq!(house.situations().encode(&situation).unwrap(), state);
         let parts = house.states().parts_of(state);
-        prop_assert_eq!(house.check_live(&situation).is_ok(), house.is_live(parts));
+        prop_assert_eq!(house.situations().check_live(&situation).is_ok(), house.situations().is_live(parts));
         valid_starts += u64::from(house.starts().is_valid_start(parts));
     }
     prop_assert_eq!(valid_starts, house.starts().valid_start_count());
-    prop_assert!(house.decode(house.states().count() as u64).is_err());
+    prop_assert!(house.situations().decode(house.states().count() as u64).is_err());
     let again = House::from_toml(&house.to_toml()).unwrap();
     prop_assert_eq!(again.layout(), house.layout());
     Ok(())

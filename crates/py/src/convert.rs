@@ -366,7 +366,7 @@ impl Lookup<'_, '_> {
         let ball = ball_cell(house, &ball)?;
         check_holding(ball, holding_arg(self.holding)?)?;
         let situation = Situation { robot, obstacles, human, ball };
-        house.live_parts(&situation).map_err(|e| errors::situation(&e))
+        house.situations().live_parts(&situation).map_err(|e| errors::situation(&e))
     }
 }
 

@@ -72,7 +72,7 @@ pub fn read_experience<'py>(
 
 /// A frame as its JSON line has it: cells as `[x, y]` lists, `ball` `None` when held.
 fn frame_dict<'py>(py: Python<'py>, house: &House, frame: &Frame) -> PyResult<Bound<'py, PyDict>> {
-    let s = house.situation(frame.parts);
+    let s = house.situations().situation(frame.parts);
     let xy = |c: househelper_core::Cell| [c.x, c.y];
     let d = PyDict::new(py);
     d.set_item("episode", frame.episode)?;

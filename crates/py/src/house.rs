@@ -260,7 +260,7 @@ impl PyHouse {
     /// The situation of a dense state index, as a dict whose keys are the keywords of
     /// ``Policy.best_action`` (``policy.best_action(**house.decode(state))``).
     fn decode<'py>(&self, py: Python<'py>, state: u64) -> PyResult<Bound<'py, PyDict>> {
-        let s = self.index.decode(state).map_err(|e| errors::situation(&e))?;
+        let s = self.index.situations().decode(state).map_err(|e| errors::situation(&e))?;
         convert::situation_dict(py, &s, self.house.walk().has_headings())
     }
 
@@ -270,7 +270,8 @@ impl PyHouse {
     /// naming every letter.
     #[pyo3(signature = (state=None))]
     fn plan(&self, state: Option<u64>) -> PyResult<String> {
-        let situation = state.map(|s| self.index.decode(s)).transpose().map_err(|e| errors::situation(&e))?;
+        let situation =
+            state.map(|s| self.index.situations().decode(s)).transpose().map_err(|e| errors::situation(&e))?;
         Ok(self.house.plan(situation.as_ref()))
     }
 

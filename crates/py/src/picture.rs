@@ -80,6 +80,7 @@ pub fn render<'py>(
         (Some(r), true, Some(h), BallArg::Given(b)) => {
             let (robot, human, ball, headings) = (r, Some(h), BallArg::Given(b), convert::Headings::None);
             house
+                .situations()
                 .situation(convert::Lookup { robot, obstacle, human, ball, holding, obstacles, headings }.parts(house)?)
         }
         (Some(_), true, Some(_), BallArg::Missing) => {

@@ -191,7 +191,7 @@ impl PyPolicy {
             h.check(&self.house, p.human).map_err(|e| ActError::Situation(e.to_string()))?;
         }
         if let Some(policy) = &self.on_demand {
-            return Ok(if self.house.is_live(p) { policy.best_action(p) } else { Action::Up });
+            return Ok(if self.house.situations().is_live(p) { policy.best_action(p) } else { Action::Up });
         }
         match &self.file {
             None => Ok(match self.greedy.get() {
@@ -602,7 +602,11 @@ impl PyPolicy {
     #[getter]
     fn visited_states(&self) -> usize {
         if let Some(policy) = &self.on_demand {
-            return policy.cached().iter().map(|&((h, b), _)| self.house.phase_live_states(h, b) as usize).sum();
+            return policy
+                .cached()
+                .iter()
+                .map(|&((h, b), _)| self.house.situations().phase_live_states(h, b) as usize)
+                .sum();
         }
         self.file.as_ref().map_or_else(|| self.q.visited(), |t| t.visited as usize)
     }
@@ -902,12 +906,12 @@ fn fast_parts(house: &House, r: &[i64]) -> Option<Parts> {
         house.sets().set_rank(&cells[..k])
     };
     let p = Parts { robot: free(robot)?, obstacle, human: free(human)?, ball };
-    house.is_live(p).then_some(p)
+    house.situations().is_live(p).then_some(p)
 }
 
 /// The situation of a row, each object checked in the order of the columns (robot,
 /// obstacles, human, ball: a free cell each, a ball cell for the ball), then the
-/// situation as a whole ([`House::live_parts`]); what is wrong otherwise.
+/// situation as a whole ([`Situations::live_parts`]); what is wrong otherwise.
 fn checked_parts(house: &House, r: &[i64]) -> Result<Parts, String> {
     let (robot, obstacles, human, ball) = split_row(house, r);
     let robot = convert::free_at(house, "robot", robot[0], robot[1])?;
@@ -925,7 +929,7 @@ fn checked_parts(house: &House, r: &[i64]) -> Result<Parts, String> {
     let headings = row_headings(house, r)?;
     let obstacles = Obstacles::with_headings(&cells, &headings).expect("one to four obstacles, a heading each");
     let situation = Situation { robot, obstacles, human, ball };
-    house.live_parts(&situation).map_err(|e| e.to_string())
+    house.situations().live_parts(&situation).map_err(|e| e.to_string())
 }
 
 /// Learning curves (SPEC §6): per block of episodes, how many ended in each way and the

@@ -188,7 +188,7 @@ impl Simulator {
     /// terminal (or a reset), 1 success, 2 collision, 3 empty-handed (the index in
     /// ``househelper.env.OUTCOMES``).
     fn info<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let s = self.house.situation(self.next.unwrap_or(self.parts));
+        let s = self.house.situations().situation(self.next.unwrap_or(self.parts));
         let xy = |c: Cell| [i64::from(c.x), i64::from(c.y)];
         let mut row: Vec<i64> = Vec::with_capacity(6 + 2 * s.obstacles.len());
         row.extend(xy(s.robot));
@@ -240,26 +240,26 @@ impl Simulator {
     /// ``holding``, and ``obstacles`` with several), the keywords of
     /// ``Policy.best_action``; after a terminal step, the situation it ended in.
     fn situation<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        convert::situation_dict(py, &self.house.situation(self.parts), self.house.walk().has_headings())
+        convert::situation_dict(py, &self.house.situations().situation(self.parts), self.house.walk().has_headings())
     }
 
     /// The current situation as a text plan (``House.plan``).
     fn plan(&self) -> String {
-        self.house.plan(Some(&self.house.situation(self.parts)))
+        self.house.plan(Some(&self.house.situations().situation(self.parts)))
     }
 
     /// The current situation as an RGB ``uint8`` array of shape ``(height, width, 3)``,
     /// ``cell_px`` pixels a cell (the picture of ``househelper render``).
     #[pyo3(signature = (cell_px=40))]
     fn render_rgb<'py>(&self, py: Python<'py>, cell_px: u32) -> PyResult<Bound<'py, numpy::PyArray3<u8>>> {
-        crate::picture::rgb(py, &self.house, &self.house.situation(self.parts), cell_px)
+        crate::picture::rgb(py, &self.house, &self.house.situations().situation(self.parts), cell_px)
     }
 
     /// The current situation as a text grid with column and row numbers, in ANSI
     /// colours when ``ansi`` (the text of ``househelper replay``).
     #[pyo3(signature = (ansi=true))]
     fn render_text(&self, ansi: bool) -> String {
-        crate::picture::text(&self.house, &self.house.situation(self.parts), ansi)
+        crate::picture::text(&self.house, &self.house.situations().situation(self.parts), ansi)
     }
 
     /// The exact outcomes of action id ``action`` from dense state ``state`` (SPEC §3).
@@ -272,7 +272,7 @@ impl Simulator {
 }
 
 /// The exact outcomes of `action` from `state`, checked: `state` must be in range and
-/// a situation a step starts from ([`House::check_live`]). The others are where a
+/// a situation a step starts from ([`Situations::check_live`]). The others are where a
 /// terminal step ends (robot on the obstacle's or the human's cell) or no episode
 /// reaches; the model of a step from them would be meaningless.
 pub fn transitions(house: &House, state: u64, action: i64) -> PyResult<PyTransitions> {
@@ -286,8 +286,8 @@ pub fn transitions(house: &House, state: u64, action: i64) -> PyResult<PyTransit
     let a = u8::try_from(action).ok().and_then(Action::from_id).ok_or_else(|| {
         PyValueError::new_err(format!("action `{action}` must be 0 (up), 1 (down), 2 (left) or 3 (right)"))
     })?;
-    let s = house.decode(state).map_err(|e| errors::situation(&e))?;
-    if let Err(e) = house.check_live(&s) {
+    let s = house.situations().decode(state).map_err(|e| errors::situation(&e))?;
+    if let Err(e) = house.situations().check_live(&s) {
         let why = match e {
             Error::Overlap { first: "robot", second: "obstacle", .. } => "a collision's end",
             Error::Overlap { first: "robot", second: "human", .. } => "the end of meeting the human",

@@ -61,7 +61,10 @@ pub fn slices_of(
     if file.on_demand().is_none() {
         return Err(errors::store(&househelper_store::Error::NotOnDemand(path), true));
     }
-    file.house().slices_of(humans.as_deref(), balls.as_deref(), ("humans", "balls")).map_err(|e| errors::situation(&e))
+    file.house()
+        .situations()
+        .slices_of(humans.as_deref(), balls.as_deref(), ("humans", "balls"))
+        .map_err(|e| errors::situation(&e))
 }
 
 /// Plans the (human, ball) slices of the policy planned on demand at ``path`` that it
@@ -110,7 +113,7 @@ fn check_pairs(py: Python<'_>, path: &std::path::Path, pairs: &[(u32, u32)]) -> 
     let house = file.house();
     let humans = house.grid().free_cells().len() as u32;
     for (i, &(h, b)) in pairs.iter().enumerate() {
-        if h >= humans || !house.slice_balls(h).any(|ball| ball == b) {
+        if h >= humans || !house.situations().slice_balls(h).any(|ball| ball == b) {
             return Err(errors::situation(&househelper_core::Error::SliceChoice(format!(
                 "slices[{i}]: ({h}, {b}) is not a (human, ball) slice of the house ({humans} humans, {} balls)",
                 house.grid().held()

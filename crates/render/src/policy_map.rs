@@ -96,7 +96,7 @@ impl PolicyMap {
         // The others' cells checked by the core, the robot on any free cell (the
         // check allows overlaps, tested below).
         let others = Situation { robot: house.grid().free_cells()[0], obstacles, human, ball };
-        house.parts(&others)?;
+        house.situations().parts(&others)?;
         for &o in obstacles.cells() {
             if o == human {
                 return Err(CoreError::Overlap { first: "obstacle", second: "human", cell: o }.into());
@@ -118,7 +118,7 @@ impl PolicyMap {
                 } else if robot == human {
                     MapCell::Human
                 } else {
-                    let state = house.encode(&Situation { robot, obstacles, human, ball })?;
+                    let state = house.situations().encode(&Situation { robot, obstacles, human, ball })?;
                     if q.is_visited(state) {
                         MapCell::Greedy { action: q.best_action(state), value: max4(q.row(state)) }
                     } else {
@@ -328,7 +328,7 @@ mod tests {
         let obstacles = Obstacles::one(Cell::new(1, 1));
         let (human, ball) = (Cell::new(2, 1), Some(Cell::new(0, 1)));
         // (0,0) visited with the best action down, (1,0) never visited.
-        let s = house.encode(&Situation { robot: Cell::new(0, 0), obstacles, human, ball }).unwrap();
+        let s = house.situations().encode(&Situation { robot: Cell::new(0, 0), obstacles, human, ball }).unwrap();
         *q.row_mut(s) = [0.0, 0.5, -0.1, 0.2];
         q.visit(s);
         (house, q)

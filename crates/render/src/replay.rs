@@ -47,14 +47,14 @@ impl Replay {
         R: Rng + ?Sized,
         A: Agent<R> + ?Sized,
     {
-        let mut frames = vec![Frame { step: 0, action: None, situation: house.situation(start) }];
+        let mut frames = vec![Frame { step: 0, action: None, situation: house.situations().situation(start) }];
         let mut p = start;
         let mut end = End::Timeout;
         for step in 1..=max_steps {
             let state = house.states().play_state(p);
             let action = agent.choose(rng, state, p);
             let (next, at) = house.step_to(p, action, rng);
-            frames.push(Frame { step, action: Some(action), situation: house.situation(at) });
+            frames.push(Frame { step, action: Some(action), situation: house.situations().situation(at) });
             match next {
                 Step::End(outcome) => {
                     agent.learn(state, action, Next::End(outcome));
@@ -190,7 +190,7 @@ mod tests {
         };
         let mut rng = RunRng::seed_from_u64(1);
         let mut agent = Policy(|_: &mut RunRng, _, _| Action::Right);
-        let replay = Replay::play(&house, house.parts(&s).unwrap(), 100, &mut rng, &mut agent);
+        let replay = Replay::play(&house, house.situations().parts(&s).unwrap(), 100, &mut rng, &mut agent);
         assert_eq!(replay.end, End::Outcome(Outcome::Collision));
         let last = replay.frames.last().unwrap().situation;
         assert_eq!(last.robot, last.obstacles.first());

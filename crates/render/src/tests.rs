@@ -156,7 +156,7 @@ pub(crate) fn decode_png(bytes: &[u8]) -> Image {
 /// snapshot that needs no training and no solver.
 fn walker(house: &House) -> impl FnMut(&mut RunRng, u32, Parts) -> Action + '_ {
     move |_, _, p| {
-        let s = house.situation(p);
+        let s = house.situations().situation(p);
         let goal = s.ball.unwrap_or(s.human);
         if goal.x > s.robot.x {
             Action::Right

@@ -83,7 +83,7 @@ pub(crate) fn check_phase(
                 None => return Err(format!("state {i} has the letter `{}`, not one of `udlr.`", char::from(letter))),
             },
         };
-        let live = house.is_live(p);
+        let live = house.situations().is_live(p);
         if live != (code != PhaseRows::NO_STEP) {
             let what = if live { "a step starts from it" } else { "no step starts from it" };
             return Err(format!(
@@ -106,7 +106,7 @@ pub(crate) fn check_phase(
 
 /// Where everything is in `p`, for messages.
 fn describe(house: &House, p: Parts) -> String {
-    let s = house.situation(p);
+    let s = house.situations().situation(p);
     let obstacles: Vec<String> = s.obstacles.cells().iter().map(ToString::to_string).collect();
     let ball = s.ball.map_or_else(|| "held".to_owned(), |b| b.to_string());
     format!("robot {} obstacles {} ball {ball}", s.robot, obstacles.join(" "))
@@ -159,7 +159,7 @@ impl<'a> QRowCheck<'a> {
             _ => return Err(self.explain(row)),
         };
         let parts = self.house.states().parts_of(state);
-        if !self.house.is_live(parts) {
+        if !self.house.situations().is_live(parts) {
             return Err(self.explain(row));
         }
         let (word, bit) = (state as usize / 64, state % 64);
@@ -172,7 +172,7 @@ impl<'a> QRowCheck<'a> {
 
     /// Whether the row's coordinates, `holding` and `ball_key` are those of `state`.
     fn matches(&self, row: &QRow, state: State) -> bool {
-        let s = self.house.situation(self.house.states().parts_of(state));
+        let s = self.house.situations().situation(self.house.states().parts_of(state));
         let xy = |c: Cell| [i64::from(c.x), i64::from(c.y)];
         let ball = match s.ball {
             None => row.holding == 1 && row.ball == [None, None] && row.ball_key == -1,
@@ -202,14 +202,14 @@ impl<'a> QRowCheck<'a> {
             Ok(s) => s,
             Err(reason) => return reason,
         };
-        if let Err(e) = self.house.check_live(&situation) {
+        if let Err(e) = self.house.situations().check_live(&situation) {
             return format!("{e}: no step starts from this situation");
         }
         let states = self.house.states().count();
         if !(0..states as i64).contains(&row.state) {
             return format!("`state` `{}` is outside the house (its states are 0..{states})", row.state);
         }
-        match self.house.encode(&situation) {
+        match self.house.situations().encode(&situation) {
             Ok(state) => format!("`state` is `{}` but its coordinates are state `{state}`", row.state),
             Err(e) => e.to_string(),
         }

@@ -88,7 +88,7 @@ pub(crate) fn sql_action(
     house: &House,
     p: househelper_core::Parts,
 ) -> Result<Option<i64>, ()> {
-    let s = house.situation(p);
+    let s = house.situations().situation(p);
     let xy = |c: househelper_core::Cell| [i64::from(c.x), i64::from(c.y)];
     let mut values: Vec<Option<i64>> = xy(s.robot).map(Some).to_vec();
     let headings = house.walk().has_headings();

@@ -242,7 +242,7 @@ impl PolicyFile {
     }
 
     /// The rows of the phase of `human` and `ball` of run `id` of a policy planned on
-    /// demand, slice-local ([`House::slice_index`]), checked as
+    /// demand, slice-local ([`StateIndex::slice_index`](househelper_core::StateIndex::slice_index)), checked as
     /// [`PolicyFile::human_phases`] checks them; `None` when the file does not hold it.
     pub fn slice_rows(&self, id: u32, human: u32, ball: u32) -> Result<Option<PhaseRows>> {
         let listed = self.slices(id)?;
@@ -608,7 +608,7 @@ impl PolicyFile {
         let mut values: Vec<i64> = vec![i64::from(id)];
         values.extend(xy(free[parts.human as usize]));
         values.extend(xy(free[parts.robot as usize]));
-        let seen = house.situation(parts);
+        let seen = house.situations().situation(parts);
         for (&c, h) in seen.obstacles.cells().iter().zip(seen.obstacles.headings()) {
             values.extend(xy(c));
             if headings {

@@ -236,7 +236,7 @@ impl SliceWriter {
                 }
                 insert_phase((&mut slice, &mut data), &self.house, run, *phase, rows).map_err(sql)?;
                 added += 1;
-                rows_added += self.house.phase_live_states(phase.0, phase.1);
+                rows_added += self.house.situations().phase_live_states(phase.0, phase.1);
             }
         }
         if added > 0 {

@@ -385,12 +385,14 @@ mod tests {
         // Every slice planned: the file answers for every situation a whole-table file
         // does, each with the action the planner gives it, in plain SQL too.
         let every: Vec<(u32, u32)> = (0..house.grid().free_cells().len() as u32)
-            .flat_map(|h| house.slice_balls(h).map(move |b| (h, b)))
+            .flat_map(|h| house.situations().slice_balls(h).map(move |b| (h, b)))
             .collect();
         let done = plan_slices(&path, None, &every, u64::MAX).unwrap();
         assert_eq!((done.added, done.phases), (132 + 12 - 5, 132 + 12));
         let file = PolicyFile::open(&path).unwrap();
-        let live = (0..house.states().count() as State).filter(|&s| house.is_live(house.states().parts_of(s))).count();
+        let live = (0..house.states().count() as State)
+            .filter(|&s| house.situations().is_live(house.states().parts_of(s)))
+            .count();
         assert_eq!(file.runs()[0].visited_states, live as u64);
         let loaded = file.slice_policy(0, u64::MAX).unwrap();
         let conn = rusqlite::Connection::open(&path).unwrap();
@@ -398,7 +400,7 @@ mod tests {
         let mut asked = 0;
         for s in 0..house.states().count() as State {
             let p: Parts = house.states().parts_of(s);
-            if house.is_live(p) {
+            if house.situations().is_live(p) {
                 assert_eq!(loaded.best_action(p), fresh.best_action(p), "state {s}");
                 assert_eq!(loaded.value(p).to_bits(), fresh.value(p).to_bits(), "state {s}");
             }
@@ -409,9 +411,9 @@ mod tests {
             }
             asked += 1;
             let answer = crate::lookup::sql_action(&conn, sql, &house, p);
-            if house.is_live(p) {
+            if house.situations().is_live(p) {
                 assert_eq!(answer, Ok(Some(i64::from(fresh.best_action(p).id()))), "state {s}");
-            } else if p.ball == house.grid().held() || house.slice_balls(p.human).any(|b| b == p.ball) {
+            } else if p.ball == house.grid().held() || house.situations().slice_balls(p.human).any(|b| b == p.ball) {
                 assert_eq!(answer, Ok(None), "state {s}: no step starts");
             } else {
                 assert_eq!(answer, Err(()), "state {s}: the ball on the human's cell, in no slice");
@@ -566,7 +568,7 @@ mod tests {
         drop(file);
         // `plan --all`: every slice, each the training law's.
         let every: Vec<(u32, u32)> = (0..house.grid().free_cells().len() as u32)
-            .flat_map(|h| house.slice_balls(h).map(move |b| (h, b)))
+            .flat_map(|h| house.situations().slice_balls(h).map(move |b| (h, b)))
             .collect();
         let done = plan_slices(&path, None, &every, u64::MAX).unwrap();
         assert_eq!(done.phases, 121 + 11);
@@ -580,7 +582,7 @@ mod tests {
         let mut by_cells = std::collections::HashMap::<Vec<u32>, std::collections::HashSet<i64>>::new();
         for s in 0..house.states().count() as State {
             let p: Parts = house.states().parts_of(s);
-            if house.is_live(p) {
+            if house.situations().is_live(p) {
                 let action = trained.best_action(p);
                 assert_eq!(loaded.best_action(p), action, "state {s}");
                 // Plain SQL on every 7th state, a query each (7 is prime to the radices).
@@ -589,7 +591,14 @@ mod tests {
                     assert_eq!(answer, Ok(Some(i64::from(action.id()))), "state {s}");
                     asked += 1;
                 }
-                let cells = house.situation(p).obstacles.cells().iter().map(|c| c.y * 10 + c.x).collect::<Vec<_>>();
+                let cells = house
+                    .situations()
+                    .situation(p)
+                    .obstacles
+                    .cells()
+                    .iter()
+                    .map(|c| c.y * 10 + c.x)
+                    .collect::<Vec<_>>();
                 let key = [vec![p.robot, p.human, p.ball], cells].concat();
                 by_cells.entry(key).or_default().insert(i64::from(action.id()));
             }
@@ -669,9 +678,9 @@ mod tests {
     }
 
     /// The (human, ball) phases of the humans `humans` of `house`, each human's balls
-    /// by [`House::slice_balls`].
+    /// by [`Situations::slice_balls`].
     fn phases_of(house: &House, humans: std::ops::Range<u32>) -> Vec<(u32, u32)> {
-        humans.flat_map(|h| house.slice_balls(h).map(move |b| (h, b))).collect()
+        humans.flat_map(|h| house.situations().slice_balls(h).map(move |b| (h, b))).collect()
     }
 
     #[test]
@@ -751,7 +760,7 @@ mod tests {
         for &(h, b) in &listed {
             assert_eq!(file.slice_rows(0, h, b).unwrap().unwrap(), *fresh.rows(h, b), "({h}, {b})");
         }
-        let rows: u64 = listed.iter().map(|&(h, b)| house.phase_live_states(h, b)).sum();
+        let rows: u64 = listed.iter().map(|&(h, b)| house.situations().phase_live_states(h, b)).sum();
         assert_eq!(file.runs()[0].visited_states, rows);
         let conn = rusqlite::Connection::open(&path).unwrap();
         let claims: i64 = conn.query_row("SELECT count(*) FROM planning", [], |r| r.get(0)).unwrap();

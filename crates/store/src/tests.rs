@@ -107,7 +107,7 @@ fn plain_sql_picks_a_move_in_one_select() {
         )
         .unwrap();
     for state in default.q.visited_states().step_by(101) {
-        let s = house.situation(house.states().parts_of(state));
+        let s = house.situations().situation(house.states().parts_of(state));
         let action: u8 = st
             .query_row(
                 rusqlite::params![
@@ -290,7 +290,7 @@ fn run_with_rows(house: &House, template: &Run, n: usize) -> Run {
     // SQLite stores a REAL that is an integer as one, but -0.0 and from 2^47 on.
     let kinds =
         [0.0, -0.0, 1.0, -1.0, 0.5, -0.123_456_79, 3.0e38, 1.0e-38, 7.0, -300.25, 1.407_374_9e14, -1.407_374_9e14];
-    let live = (0..house.states().count() as u32).filter(|&s| house.is_live(house.states().parts_of(s)));
+    let live = (0..house.states().count() as u32).filter(|&s| house.situations().is_live(house.states().parts_of(s)));
     let visited: Vec<u32> = live.take(n).collect();
     assert_eq!(visited.len(), n, "the house has fewer live states");
     let mut rows = vec![[0.0f32; 4]; house.states().count()];
@@ -310,7 +310,8 @@ fn every_row_count_gives_a_valid_tree_that_reads_back_bit_for_bit() {
     // the counts up to 700 fill one leaf exactly, overflow it by a row, and end levels
     // of one to seven interior pages in every way; 1500 and every live state make trees
     // of four levels.
-    let live = (0..house.states().count() as u32).filter(|&s| house.is_live(house.states().parts_of(s))).count();
+    let live =
+        (0..house.states().count() as u32).filter(|&s| house.situations().is_live(house.states().parts_of(s))).count();
     let counts: Vec<usize> = (0..=700).chain([1500, live]).collect();
     // Each count is a file of its own, written and flushed to disk (twice: the file and
     // its folder): four threads take every fourth count, so that the flushes' waits
@@ -527,7 +528,7 @@ fn a_model_run_on_a_heading_house_reads_back_and_plain_sql_looks_headings_up() {
     let (mut checked, mut by_heading) = (0, std::collections::HashMap::new());
     for state in runs[0].q.visited_states() {
         let p = house.states().parts_of(state);
-        let s = house.situation(p);
+        let s = house.situations().situation(p);
         let heading = s.obstacles.headings()[0].map_or(-1, |a| i64::from(a.id()));
         let action: u8 = st
             .query_row(

@@ -418,7 +418,7 @@ impl<'a> RunRecord<'a> {
 }
 
 /// One phase of a (human, ball) slice planned on demand: (human, ball) and its Q rows,
-/// slice-local ([`House::slice_index`]).
+/// slice-local ([`StateIndex::slice_index`]).
 pub(crate) type Phase = ((u32, u32), SliceRows);
 
 /// What a run planned on demand adds to the file: its planner's stopping rule and the
@@ -431,7 +431,7 @@ pub(crate) struct OnDemandRow<'a> {
 
 /// The `q_values` rows of `phases`: their live states.
 pub(crate) fn live_rows(house: &House, phases: &[Phase]) -> u64 {
-    phases.iter().map(|&((human, ball), _)| house.phase_live_states(human, ball)).sum()
+    phases.iter().map(|&((human, ball), _)| house.situations().phase_live_states(human, ball)).sum()
 }
 
 fn write_run(tx: &rusqlite::Transaction<'_>, house: &House, r: &RunRow<'_>) -> rusqlite::Result<()> {
@@ -660,7 +660,7 @@ pub(crate) fn insert_phase(
 ) -> rusqlite::Result<()> {
     let [hx, hy, holding, key] = phase_key(house, phase);
     let cell = house.grid().ball_cells().get(phase.1 as usize).map(|b| (b.x, b.y));
-    let live = house.phase_live_states(phase.0, phase.1) as i64;
+    let live = house.situations().phase_live_states(phase.0, phase.1) as i64;
     insert(
         slice,
         named_params! {
@@ -767,8 +767,12 @@ impl KeyOrder {
         let width = i64::from(house.grid().width());
         let headings = house.walk().has_headings();
         let set_key = |set: u32| -> Vec<i64> {
-            let seen =
-                house.situation(Parts { robot: 0, obstacle: u64::from(set), human: 0, ball: house.grid().held() });
+            let seen = house.situations().situation(Parts {
+                robot: 0,
+                obstacle: u64::from(set),
+                human: 0,
+                ball: house.grid().held(),
+            });
             let o = &seen.obstacles;
             o.cells()
                 .iter()

@@ -55,7 +55,7 @@ fn read_all(path: &Path) -> Result<bool, TestCaseError> {
             Ok(q) => {
                 prop_assert_eq!(q.visited() as u64, run.visited_states);
                 for state in q.visited_states() {
-                    prop_assert!(file.house().is_live(file.house().states().parts_of(state)));
+                    prop_assert!(file.house().situations().is_live(file.house().states().parts_of(state)));
                     prop_assert!(q.row(state).iter().all(|v| v.is_finite()));
                 }
             }

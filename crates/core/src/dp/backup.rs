@@ -65,7 +65,7 @@ pub(crate) fn prepare<V: Value>(
         for (t, (v, &holding)) in row.iter_mut().zip(holds).enumerate() {
             *v = next(holding, base + t);
         }
-        house.each_covered(o as u64, |c| row[c] = collision);
+        house.bodies().each_covered(o as u64, |c| row[c] = collision);
     }
 }
 
@@ -112,7 +112,7 @@ pub(crate) fn obstacles_half<V: Value>(
         }
     }
     after[human as usize] = V::ZERO;
-    house.each_covered(set, |c| after[c] = V::ZERO);
+    house.bodies().each_covered(set, |c| after[c] = V::ZERO);
 }
 
 /// What a step of the discounted task earns before its end is known (value iteration's
@@ -158,7 +158,7 @@ pub(crate) fn discounted_obstacles_half(
         *a = d.step * mass + d.gamma * *a;
     }
     for &(o, share) in next_sets {
-        house.each_covered(o, |t| {
+        house.bodies().each_covered(o, |t| {
             after[t] += share * (d.collision - d.step - d.gamma * old_same[o as usize * free + t]);
         });
     }
@@ -175,7 +175,7 @@ pub(crate) fn discounted_obstacles_half(
         let mut sum = 0.0;
         for &(o, share) in next_sets {
             sum += share
-                * if house.set_has(o, t as u32) {
+                * if house.bodies().set_has(o, t as u32) {
                     d.collision
                 } else {
                     d.step + d.gamma * old_held[o as usize * free + t]
@@ -223,7 +223,7 @@ pub(crate) struct Slice<'a> {
 
 /// The obstacles' law from every set of one human's slices, computed once for all the
 /// backups of that human (every step or sweep, the held phase and every ball's):
-/// `entries[offsets[set]..offsets[set + 1]]`, as [`House::obstacles_law`] gives them.
+/// `entries[offsets[set]..offsets[set + 1]]`, as [`Turns::obstacles_law`] gives them.
 ///
 /// With a pace above 1 (SPEC §11), also where bodies pass over cells on the way
 /// (`passes[pass_offsets[set]..pass_offsets[set + 1]]`, [`ObstacleLaw::law_passing`]).
@@ -329,7 +329,7 @@ impl Leads {
         for set in 0..house.sets().set_count() as u64 {
             for robot in 0..free {
                 let p = Parts { robot, obstacle: set, human, ball };
-                if !house.is_live(p) {
+                if !house.situations().is_live(p) {
                     to.push([Leads::DEAD; 4]);
                     continue;
                 }

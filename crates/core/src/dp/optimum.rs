@@ -315,13 +315,8 @@ mod tests {
         // grasping on the way) succeeds.
         let house = House::default();
         let solution = Solver::new(&house).solve(1);
-        let s = crate::Situation {
-            robot: (4, 2).into(),
-            obstacles: crate::Obstacles::one((0, 0).into()),
-            human: (4, 3).into(),
-            ball: None,
-        };
-        let state = house.encode(&s).unwrap();
+        let s = crate::Situation::at((4, 2), (0, 0), (4, 3), None);
+        let state = house.situations().encode(&s).unwrap();
         assert_eq!(solution.value(state), 1.0);
         assert_eq!(solution.action(state), Action::Down);
         assert_eq!(solution.success_start(), Some(0.0));
@@ -334,7 +329,7 @@ mod tests {
         for _ in 0..max_steps {
             let mut next = vec![0.0; n];
             for s in 0..n as State {
-                if !house.is_live(house.states().parts_of(s)) {
+                if !house.situations().is_live(house.states().parts_of(s)) {
                     continue;
                 }
                 next[s as usize] = Action::ALL

@@ -55,9 +55,9 @@ pub fn exact_evaluate_kept(
 }
 
 /// One human's share of an exact evaluation: for each of its balls' slices, in
-/// [`House::slice_balls`] order, the valid starts' summed success, collision and
+/// [`Situations::slice_balls`](crate::Situations::slice_balls) order, the valid starts' summed success, collision and
 /// empty-handed probabilities and their weight; and the ends at each layout start in
-/// these slices (by its index in [`House::layout_starts`]).
+/// these slices (by its index in [`Starts::layout_starts`](crate::Starts::layout_starts)).
 #[derive(Debug, Clone, PartialEq)]
 pub struct HumanEnds {
     /// `[success, collision, empty-handed, weight]` summed over each slice's valid starts.
@@ -99,7 +99,7 @@ impl HumanEnds {
         }
         let count = |at: usize| Some(u32::from_le_bytes(bytes.get(at..at + 4)?.try_into().ok()?) as usize);
         let (balls, starts) = (count(0)?, count(4)?);
-        if balls != house.slice_balls(human).count() || bytes.len() != 8 + 32 * (balls + starts) {
+        if balls != house.situations().slice_balls(human).count() || bytes.len() != 8 + 32 * (balls + starts) {
             return None;
         }
         let number = |k: usize| f64::from_le_bytes(bytes[8 + 8 * k..16 + 8 * k].try_into().expect("8 bytes"));
@@ -270,7 +270,11 @@ fn human_chain(
         (0..slice)
             .map(|i| {
                 let p = Parts { robot: (i % free) as u32, obstacle: (i / free) as u64, human, ball };
-                if house.is_live(p) { code(controller.markov(house, first + i as State, p, max_steps)) } else { 0 }
+                if house.situations().is_live(p) {
+                    code(controller.markov(house, first + i as State, p, max_steps))
+                } else {
+                    0
+                }
             })
             .collect()
     };
@@ -298,7 +302,7 @@ fn human_chain(
     let (mut sums, mut at_layout) = (Vec::new(), Vec::new());
     let mut old = vec![[0.0f64; 3]; slice];
     let mut next = vec![[0.0f64; 3]; slice];
-    for ball in house.slice_balls(human) {
+    for ball in house.situations().slice_balls(human) {
         let actions = actions_of(ball);
         old.fill([0.0; 3]);
         for k in 1..=max_steps as usize {
@@ -329,7 +333,7 @@ fn human_chain(
 }
 
 /// The mean of `ends`, the ends from each of the layout's equally likely starts
-/// ([`House::layout_starts`]), if it has a start.
+/// ([`Starts::layout_starts`]), if it has a start.
 fn layout_mean(ends: &[[f64; 3]]) -> Option<Rates> {
     if ends.is_empty() {
         return None;
@@ -387,7 +391,7 @@ fn chain_slice(
         for robot in 0..free {
             let i = obstacle * free + robot;
             let p = Parts { robot: robot as u32, obstacle: set, human, ball };
-            if !house.is_live(p) {
+            if !house.situations().is_live(p) {
                 out[i] = [0.0; 3];
                 continue;
             }
@@ -476,7 +480,7 @@ fn carry(house: &House, controller: &Controller<'_>, start: Parts, mass: &mut [f
     // The mass of the sets holding the robot's cell collides.
     let collide = |mass: &mut [f64], robot: usize, ends: &mut [f64; 3]| {
         for (set, m) in mass.iter_mut().enumerate() {
-            if *m != 0.0 && house.set_has(set as u64, robot as u32) {
+            if *m != 0.0 && house.bodies().set_has(set as u64, robot as u32) {
                 ends[1] += *m;
                 *m = 0.0;
             }

@@ -11,7 +11,7 @@ use crate::dp::slice_plan::{HeldPlan, PhasePlan, SlicePlanner};
 use crate::{Action, Criterion, Error, House, Parts, PlanLaw, Result, Until, best_lowest};
 
 /// One phase of a slice as a greedy policy needs it, slice-local
-/// ([`House::slice_index`]): in each state its greedy action (ties to the lowest id)
+/// ([`StateIndex::slice_index`](crate::StateIndex::slice_index)): in each state its greedy action (ties to the lowest id)
 /// and that action's Q value, or [`PhaseRows::NO_STEP`] where no step starts. Five
 /// bytes a state, in memory and in a policy file alike.
 #[derive(Debug, Clone, PartialEq)]
@@ -21,7 +21,7 @@ pub struct PhaseRows {
 }
 
 impl PhaseRows {
-    /// The action code of a state no step starts from ([`House::is_live`] false).
+    /// The action code of a state no step starts from ([`Situations::is_live`](crate::Situations::is_live) false).
     pub const NO_STEP: u8 = u8::MAX;
 
     /// The rows of the phase of `human` and `ball` whose Q rows are `q` (one a state,
@@ -32,7 +32,7 @@ impl PhaseRows {
         let mut values = Vec::with_capacity(q.len());
         for (i, row) in q.iter().enumerate() {
             let p = Parts { robot: (i % free) as u32, obstacle: (i / free) as u64, human, ball };
-            if house.is_live(p) {
+            if house.situations().is_live(p) {
                 let best = best_lowest(row);
                 actions.push(best.id());
                 values.push(row[usize::from(best.id())]);
@@ -133,7 +133,7 @@ pub trait SliceSink: Send + Sync {
 /// let law = EstimatedLaw::of(house.walk().random().unwrap());
 /// let policy =
 ///     SlicePolicy::new(&house, law, Criterion::discounted(&Rewards::SPEC, 0.95), Until::MODEL, 1 << 26).unwrap();
-/// let start = house.parts(&house.situation(househelper_core::Parts { robot: 0, obstacle: 5, human: 11, ball: 3 })).unwrap();
+/// let start = house.situations().parts(&house.situations().situation(househelper_core::Parts { robot: 0, obstacle: 5, human: 11, ball: 3 })).unwrap();
 /// let first = policy.best_action(start); // plans the slice of human 11 and ball 3
 /// assert_eq!(policy.best_action(start), first); // a lookup
 /// assert_eq!(policy.planned(), 2); // its fetch phase and its human's held phase
@@ -570,7 +570,7 @@ impl SlicePolicy {
 
     /// Puts the rows of the phase of `human` and `ball` in the cache (as read from a
     /// policy file, which holds the rows this policy plans); `rows` must have
-    /// [`House::slice_states`] states.
+    /// [`StateIndex::slice_states`](crate::StateIndex::slice_states) states.
     pub fn insert(&self, human: u32, ball: u32, rows: PhaseRows) {
         assert_eq!(rows.len(), self.house.states().slice_states(), "one row a state of the phase");
         let cell = self.entry_rows(human, ball);
@@ -719,7 +719,7 @@ mod tests {
         for (i, q) in fetch.iter().enumerate() {
             let p = Parts { robot: (i % free) as u32, obstacle: (i / free) as u64, human: 3, ball: 7 };
             assert_eq!(tight.q_values(p), *q, "state {i}");
-            if house.is_live(p) {
+            if house.situations().is_live(p) {
                 assert_eq!(one.best_action(p), best_lowest(q));
                 assert_eq!(one.value(p), q[usize::from(best_lowest(q).id())]);
             }

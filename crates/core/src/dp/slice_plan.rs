@@ -20,7 +20,7 @@ use crate::{Criterion, House, ObstacleLaw, Until};
 /// let planner = SlicePlanner::new(&house, house.walk(), Criterion::discounted(&Rewards::SPEC, 0.95), Until::MODEL);
 /// let held = planner.held(0);
 /// let slice = planner.fetch(&held, 5);
-/// assert_eq!(slice.q.len(), house.slice_states());
+/// assert_eq!(slice.q.len(), house.states().slice_states());
 /// assert!(slice.values.iter().any(|&v| v > 0.5));
 /// ```
 pub struct SlicePlanner<'h, W: ObstacleLaw + ?Sized> {

@@ -152,6 +152,7 @@ impl<'h> SliceSolver<'h> {
             .map(|human| {
                 let held = self.held(human);
                 house
+                    .situations()
                     .slice_balls(human)
                     .map(|ball| valid_start_sum(house, human, ball, &self.fetch(&held, ball)))
                     .collect()
@@ -166,7 +167,7 @@ impl<'h> SliceSolver<'h> {
 
     /// The best success from uniform starts estimated from `draws` (human, ball) slices
     /// drawn with replacement from the generator of `seed`, each with the probability
-    /// that a uniform start falls in it ([`House::slice_start_count`]); every distinct
+    /// that a uniform start falls in it ([`Starts::slice_start_count`](crate::Starts::slice_start_count)); every distinct
     /// slice solved once, the humans in parallel.
     pub fn sample(&self, draws: u64, seed: u64) -> SampledOptimum {
         let house = self.house;

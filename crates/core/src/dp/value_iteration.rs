@@ -291,7 +291,7 @@ fn value_iteration<L: ObstacleLaw + ?Sized>(
         .unwrap_or(&all)
         .indices()
         .flat_map(|h| (h as usize * part) as State..((h as usize + 1) * part) as State)
-        .filter(|&s| house.is_live(house.states().parts_of(s)));
+        .filter(|&s| house.situations().is_live(house.states().parts_of(s)));
     let q = QTable::from_rows(rows, live);
     let sweeps = per_human.iter().map(|h| h.0).max().unwrap_or(0);
     let change = per_human.iter().map(|h| h.1).fold(0.0, f64::max);
@@ -429,7 +429,7 @@ mod tests {
         let planned = PlanQuery::new(Criterion::discounted(&Rewards::SPEC, gamma)).run(&house, house.walk(), None);
         assert!(planned.change <= Until::MODEL.tolerance);
         for s in 0..house.states().count() as State {
-            let live = house.is_live(house.states().parts_of(s));
+            let live = house.situations().is_live(house.states().parts_of(s));
             assert_eq!(planned.q.is_visited(s), live);
             if !live {
                 continue;

@@ -6,5 +6,6 @@ pub(crate) mod robot;
 pub(crate) mod seeding;
 pub(crate) mod step;
 pub(crate) mod transitions;
+pub(crate) mod turns;
 pub(crate) mod walk;
 pub(crate) mod walks;

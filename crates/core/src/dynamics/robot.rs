@@ -17,7 +17,7 @@ impl House {
     #[inline]
     pub fn robot_half(&self, p: Parts, action: Action) -> Result<Parts, Outcome> {
         let robot = self.grid().robot_target(p.robot, action);
-        if self.set_has(p.obstacle, robot) {
+        if self.bodies().set_has(p.obstacle, robot) {
             return Err(Outcome::Collision);
         }
         self.robot_arrives(Parts { robot, ..p })

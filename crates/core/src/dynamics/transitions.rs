@@ -76,7 +76,7 @@ impl House {
         let mut t =
             Transitions { success: 0.0, collision: 0.0, empty_handed: 0.0, next: Vec::with_capacity(law.len()) };
         for (obstacle, share) in law {
-            if self.set_has(obstacle, p.robot) {
+            if self.bodies().set_has(obstacle, p.robot) {
                 t.collision += share;
                 continue;
             }
@@ -189,7 +189,7 @@ mod tests {
         while checked < 600 {
             let state = rng.random_range(0..house.states().count() as State);
             let p = house.states().parts_of(state);
-            if !house.is_live(p) {
+            if !house.situations().is_live(p) {
                 continue;
             }
             checked += 1;

@@ -551,7 +551,7 @@ fn turns_of(house: &House, before: Parts, after: Parts) -> Result<u32, Unexplain
     }
     // The step ended at SPEC §3 step 4 (the human reached) or step 2 (the robot
     // stepped onto an obstacle): the obstacles did not move.
-    if after.robot == after.human || house.set_has(before.obstacle, after.robot) {
+    if after.robot == after.human || house.bodies().set_has(before.obstacle, after.robot) {
         if after.obstacle != before.obstacle {
             return Err(Unexplained("the obstacles moved in a step that ended before they move".into()));
         }
@@ -632,7 +632,7 @@ pub fn seen_headings(house: &House, before: Parts, after: Parts) -> Option<Parts
 type EachReading<'a> = dyn FnMut(&[(u8, u8, u8, u32)]) + 'a;
 
 /// Calls `each` with every reading of the obstacles' move from `before` to `after`: one
-/// `(picture, outcome, heading before)` per obstacle, in their order of moving ([`House::obstacle_turns`]:
+/// `(picture, outcome, heading before)` per obstacle, in their order of moving ([`Turns::obstacle_turns`]:
 /// SPEC §9's reading order of their cells before the step, each seeing the others where
 /// they are then).
 fn readings_each(house: &House, before: Parts, after: Parts, each: &mut EachReading<'_>) {
@@ -811,7 +811,7 @@ mod tests {
                 human: (4, 4).into(),
                 ball: ball.map(Into::into),
             };
-            house.parts(&s).unwrap()
+            house.situations().parts(&s).unwrap()
         };
         let mut e = Estimate::new();
         // Onto the obstacle (step 2), onto the human (step 4): no turn.

@@ -109,7 +109,7 @@ impl ExperienceLog {
 /// The line of one frame (without its newline): keys in the order of the format,
 /// obstacles in reading order (by `y`, then `x`).
 pub fn frame_line(house: &House, episode: u64, step: u32, p: Parts) -> String {
-    let s = house.situation(p);
+    let s = house.situations().situation(p);
     let mut out = String::with_capacity(96);
     // Writing to a String cannot fail.
     let _ = write!(
@@ -333,7 +333,7 @@ impl Checker<'_> {
         let (episode, step) = (raw.episode, raw.step);
         let parts = self.parts_of(&raw)?;
         let continues = self.order(episode, step)?;
-        let s = self.house.situation(parts);
+        let s = self.house.situations().situation(parts);
         if step == 0 {
             check_start(self.house, &s, parts).map_err(|e| format!("step 0 is not a valid start: {e}"))?;
         } else {
@@ -370,7 +370,7 @@ impl Checker<'_> {
         // A log's frames hold cells only: every heading none (the model learner reads
         // them from consecutive frames: `observe_segments`), and with the goal walk every
         // destination 0 (no camera sees one).
-        house.parts_with(&s, None).map_err(|e| e.to_string())
+        house.situations().parts_with(&s, None).map_err(|e| e.to_string())
     }
 
     /// Whether a frame of `episode` at `step` may come now, and whether it continues
@@ -428,7 +428,7 @@ fn json_reason(e: &serde_json::Error) -> String {
 fn end_of(house: &House, p: Parts) -> Option<&'static str> {
     if p.robot == p.human {
         Some("the robot reached the human")
-    } else if house.set_has(p.obstacle, p.robot) {
+    } else if house.bodies().set_has(p.obstacle, p.robot) {
         Some("the robot and an obstacle collided")
     } else {
         None
@@ -438,7 +438,7 @@ fn end_of(house: &House, p: Parts) -> Option<&'static str> {
 /// A valid start (SPEC §2, §9): robot, human and obstacles apart, the ball not held
 /// and on none of their cells.
 fn check_start(house: &House, s: &Situation, p: Parts) -> Result<()> {
-    house.check_live(s)?;
+    house.situations().check_live(s)?;
     let Some(ball) = s.ball else { return Err(Error::StartHeld) };
     if s.obstacles.contains(ball) {
         return Err(Error::Overlap { first: "ball", second: "obstacle", cell: ball });
@@ -488,7 +488,7 @@ fn check_step(house: &House, before: Parts, after: Parts) -> std::result::Result
     }
     let ball = house.grid().ball_cells()[before.ball as usize];
     // A robot that walks into an obstacle (step 2) stops before it could grasp (step 3).
-    let walked_in = house.set_has(before.obstacle, after.robot);
+    let walked_in = house.bodies().set_has(before.obstacle, after.robot);
     let grasps = !walked_in && to.manhattan(ball) <= 1;
     let holds = after.ball == house.grid().held();
     match (grasps, holds) {
@@ -574,7 +574,7 @@ mod tests {
             human: Cell::new(3, 2),
             ball: None,
         };
-        let line = frame_line(&house, 7, 3, house.parts(&s).unwrap());
+        let line = frame_line(&house, 7, 3, house.situations().parts(&s).unwrap());
         assert_eq!(
             line,
             r#"{"episode": 7, "step": 3, "robot": [0, 0], "obstacles": [[3, 1], [1, 2]], "human": [3, 2], "ball": null}"#

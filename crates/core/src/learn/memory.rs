@@ -124,7 +124,7 @@ pub fn eval_episodes_that_fit(house: &House, runs: u32) -> u64 {
 
 /// Refuses `bytes` of `what`, a whole table of `house`'s states, when they pass
 /// `limit`, naming the bytes, the house's states and what would help; and refuses it
-/// for a house the dense state index does not cover ([`House::check_dense`]).
+/// for a house the dense state index does not cover ([`StateIndex::check_dense`](crate::StateIndex::check_dense)).
 pub fn check_memory(what: &str, bytes: u64, house: &House, limit: u64) -> Result<()> {
     house.states().check_dense(what)?;
     check_bytes(what, bytes, house, limit)

@@ -385,7 +385,7 @@ mod tests {
         let q = &runs[0].q;
         let mut headings = [0u32; 5];
         for state in q.visited_states() {
-            let s = house.situation(house.states().parts_of(state));
+            let s = house.situations().situation(house.states().parts_of(state));
             headings[s.obstacles.headings()[0].map_or(0, |a| 1 + usize::from(a.id()))] += 1;
         }
         assert!(headings.iter().all(|&n| n > 1000), "visited states by heading: {headings:?}");

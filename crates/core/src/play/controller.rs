@@ -309,13 +309,8 @@ mod tests {
         // success is 0 whatever it does; walking into the human would end the episode
         // soonest, and the kept policy waits out the clock instead.
         let house = House::from_toml("width = 6\nheight = 1\n").unwrap();
-        let s = Situation {
-            robot: (2, 0).into(),
-            obstacles: crate::Obstacles::one((0, 0).into()),
-            human: (3, 0).into(),
-            ball: Some((5, 0).into()),
-        };
-        let p = house.parts(&s).unwrap();
+        let s = Situation::at((2, 0), (0, 0), (3, 0), Some((5, 0)));
+        let p = house.situations().parts(&s).unwrap();
         let optimal = Controller::baseline(&house, Baseline::Optimal, 10).unwrap();
         let Controller::Optimal(solution) = &optimal else { unreachable!() };
         assert_eq!(solution.value(house.states().index(p)), 0.0);
@@ -330,29 +325,19 @@ mod tests {
     fn replan_goes_around_the_obstacle_and_waits_when_cut_off() {
         let house = House::from_toml("width = 5\nheight = 2\n").unwrap();
         // Ball right of the robot, human far left; the obstacle sits on the straight way.
-        let s = Situation {
-            robot: (3, 0).into(),
-            obstacles: crate::Obstacles::one((1, 0).into()),
-            human: (0, 0).into(),
-            ball: None,
-        };
-        let p = house.parts(&s).unwrap();
+        let s = Situation::at((3, 0), (1, 0), (0, 0), None);
+        let p = house.situations().parts(&s).unwrap();
         // Blocked: (1,0) and its moves (2,0), (1,1); (0,0) is the human. No path: the
         // robot's cell (3,0) is safe and `up` bumps, so it waits in place.
         assert_eq!(replan(&house, p), Action::Up);
         let s = Situation { obstacles: crate::Obstacles::one((2, 1).into()), ..s };
-        let p = house.parts(&s).unwrap();
+        let p = house.situations().parts(&s).unwrap();
         // Blocked: (2,1), (1,1), (3,1), (2,0): no way left through row 0 or row 1.
         assert_eq!(house.paths().first_move(p, &[]).map(|m| m.0), Some(Action::Left));
         assert_eq!(replan(&house, p), Action::Up);
         // Next to the obstacle but with a safe way round: it takes the way.
-        let s = Situation {
-            robot: (3, 0).into(),
-            obstacles: crate::Obstacles::one((3, 1).into()),
-            human: (0, 0).into(),
-            ball: None,
-        };
-        let p = house.parts(&s).unwrap();
+        let s = Situation::at((3, 0), (3, 1), (0, 0), None);
+        let p = house.situations().parts(&s).unwrap();
         assert_eq!(replan(&house, p), Action::Left);
     }
 }

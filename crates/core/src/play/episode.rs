@@ -111,7 +111,6 @@ impl House {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::Cell;
     use crate::Situation;
     use rand::SeedableRng;
     use rand_pcg::Pcg64Mcg;
@@ -121,13 +120,8 @@ mod tests {
         // A corridor where the obstacle is boxed in by the human: the robot grasps
         // the ball and then bumps against the wall forever.
         let house = House::from_toml("width = 5\nheight = 1\n").unwrap();
-        let s = Situation {
-            robot: Cell::new(4, 0),
-            obstacles: crate::Obstacles::one(Cell::new(0, 0)),
-            human: Cell::new(1, 0),
-            ball: Some(Cell::new(3, 0)),
-        };
-        let start = house.parts(&s).unwrap();
+        let s = Situation::at((4, 0), (0, 0), (1, 0), Some((3, 0)));
+        let start = house.situations().parts(&s).unwrap();
         let mut rng = Pcg64Mcg::seed_from_u64(3);
         struct Recorder(Vec<(State, Action, Next)>);
         impl Agent<Pcg64Mcg> for Recorder {
@@ -144,7 +138,7 @@ mod tests {
         assert_eq!(episode, Episode { end: End::Timeout, steps: 7 });
         assert_eq!(seen.len(), 7);
         let held = Situation { ball: None, ..s };
-        assert_eq!(seen[6].2, Next::State(house.encode(&held).unwrap()));
+        assert_eq!(seen[6].2, Next::State(house.situations().encode(&held).unwrap()));
         let episode = house.play(start, 1, &mut rng, &mut Policy(|_: &mut Pcg64Mcg, _, _| Action::Right));
         assert_eq!(episode, Episode { end: End::Timeout, steps: 1 });
     }
@@ -152,12 +146,7 @@ mod tests {
     #[test]
     fn a_terminal_step_ends_before_max_steps() {
         let house = House::from_toml("width = 5\nheight = 1\n").unwrap();
-        let s = Situation {
-            robot: Cell::new(3, 0),
-            obstacles: crate::Obstacles::one(Cell::new(0, 0)),
-            human: Cell::new(1, 0),
-            ball: Some(Cell::new(4, 0)),
-        };
+        let s = Situation::at((3, 0), (0, 0), (1, 0), Some((4, 0)));
         let mut rng = Pcg64Mcg::seed_from_u64(3);
         // Right grasps the ball at (4,0); three lefts reach the human at (1,0).
         let plan = [Action::Right, Action::Left, Action::Left, Action::Left];
@@ -166,7 +155,7 @@ mod tests {
             i += 1;
             plan[i - 1]
         });
-        let episode = house.play(house.parts(&s).unwrap(), 100, &mut rng, &mut agent);
+        let episode = house.play(house.situations().parts(&s).unwrap(), 100, &mut rng, &mut agent);
         assert_eq!(episode, Episode { end: End::Outcome(Outcome::Success), steps: 4 });
     }
 }

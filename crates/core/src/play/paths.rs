@@ -42,6 +42,26 @@ impl House {
 }
 
 impl Paths<'_> {
+    /// The length of a shortest path over free cells from every free cell to free cell
+    /// `to` (furniture blocks; `u32::MAX` where none leads), by free-cell index. With
+    /// bodies (SPEC §11) the path goes over the cells where a body fits (`u32::MAX` from
+    /// the others).
+    pub(crate) fn distances_from(&self, to: u32) -> Vec<u32> {
+        let mut distance = vec![u32::MAX; self.house.grid.free_cells().len()];
+        let mut queue = std::collections::VecDeque::from([to]);
+        distance[to as usize] = 0;
+        while let Some(c) = queue.pop_front() {
+            for &n in self.house.grid.robot_moves(c) {
+                let n = u32::from(n);
+                if distance[n as usize] == u32::MAX && self.house.body().fits(n) {
+                    distance[n as usize] = distance[c as usize] + 1;
+                    queue.push_back(n);
+                }
+            }
+        }
+        distance
+    }
+
     /// The actions of a shortest path from `p` that grasps the ball (unless held) and
     /// then enters the human's cell, never entering one of the `blocked` free cells
     /// nor the human's cell without the ball. `None` when no such path exists.
@@ -50,7 +70,7 @@ impl Paths<'_> {
         self.search(p, blocked, Some(&mut path)).map(|_| path)
     }
 
-    /// The first action of [`House::shortest_path`], and the path's length.
+    /// The first action of [`Paths::shortest_path`], and the path's length.
     pub fn first_move(&self, p: Parts, blocked: &[u32]) -> Option<(Action, u32)> {
         self.search(p, blocked, None).map(|(len, first)| (first, len))
     }
@@ -183,7 +203,7 @@ impl Paths<'_> {
         longest
     }
 
-    /// A horizon that fits the house: twice [`House::longest_fetch`], and at least the
+    /// A horizon that fits the house: twice [`Paths::longest_fetch`], and at least the
     /// project's default of 100 steps (the default house's, SPEC §4).
     pub fn fitting_max_steps(&self) -> u32 {
         (2 * self.longest_fetch()).max(crate::Settings::DEFAULT.max_steps)
@@ -260,13 +280,8 @@ mod tests {
         // Exhaustive check on a small house: breadth-first over every action sequence
         // of the robot's deterministic moves up to the path's length.
         let house = House::from_toml("width = 4\nheight = 3\n[[furniture]]\nname='t'\ncells=[[1,1],[2,1]]\n").unwrap();
-        let s = Situation {
-            robot: (0, 0).into(),
-            obstacles: crate::Obstacles::one((3, 0).into()),
-            human: (1, 2).into(),
-            ball: Some((3, 2).into()),
-        };
-        let p = house.parts(&s).unwrap();
+        let s = Situation::at((0, 0), (3, 0), (1, 2), Some((3, 2)));
+        let p = house.situations().parts(&s).unwrap();
         let len = house.paths().shortest_success(p).unwrap();
         let mut frontier = vec![p];
         for depth in 1..=len {
@@ -287,24 +302,14 @@ mod tests {
     #[test]
     fn blocked_cells_are_avoided_or_there_is_no_path() {
         let house = House::from_toml("width = 5\nheight = 1\n").unwrap();
-        let s = Situation {
-            robot: (4, 0).into(),
-            obstacles: crate::Obstacles::one((0, 0).into()),
-            human: (1, 0).into(),
-            ball: Some((3, 0).into()),
-        };
-        let p = house.parts(&s).unwrap();
+        let s = Situation::at((4, 0), (0, 0), (1, 0), Some((3, 0)));
+        let p = house.situations().parts(&s).unwrap();
         assert_eq!(house.paths().shortest_path(p, &[]).unwrap(), vec![Action::Left, Action::Left, Action::Left]);
         let blocked = [house.grid().free_index((2, 0).into()).unwrap()];
         assert_eq!(house.paths().shortest_path(p, &blocked), None);
         // Stepping onto the ball's cell grasps it (distance 0), then the human is next.
-        let s = Situation {
-            robot: (4, 0).into(),
-            obstacles: crate::Obstacles::one((0, 0).into()),
-            human: (2, 0).into(),
-            ball: Some((3, 0).into()),
-        };
-        let p = house.parts(&s).unwrap();
+        let s = Situation::at((4, 0), (0, 0), (2, 0), Some((3, 0)));
+        let p = house.situations().parts(&s).unwrap();
         assert_eq!(house.paths().first_move(p, &[]), Some((Action::Left, 2)));
     }
 }

@@ -17,7 +17,7 @@
 //!
 //! A success `k` steps ahead is worth `discount^(k-1)`; a collision, an empty-handed
 //! meeting and the end of the horizon 0; a leaf `discount^d` when the obstacle-free
-//! shortest success from it takes `d <= steps left` steps ([`House::shortest_success`]'s
+//! shortest success from it takes `d <= steps left` steps ([`Paths::shortest_success`]'s
 //! rules, for every robot cell of the decision's (human, ball) at once), else 0. With a
 //! discount near 1 the search maximises the chance of success within the horizon, as
 //! the table policies do, and of two equally safe ways takes the shorter.
@@ -446,7 +446,7 @@ impl Search<'_> {
             let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(derived_seed(seed, u64::from(i)));
             let (obstacle, passed) =
                 self.house.turns().sample_obstacles(moved.human, moved.obstacle, moved.robot, &mut rng);
-            if passed || self.house.set_has(obstacle, moved.robot) {
+            if passed || self.house.bodies().set_has(obstacle, moved.robot) {
                 continue;
             }
             total += self.value(Parts { obstacle, ..moved }, depth - 1, left - 1, ext);

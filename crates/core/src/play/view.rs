@@ -101,7 +101,7 @@ impl PolicyView {
     }
 
     /// The policy's dense state of the chain's state `p`, counted from the first state
-    /// of its human ([`House::index_within_human`] in the policy's house).
+    /// of its human ([`StateIndex::index_within_human`](crate::StateIndex::index_within_human) in the policy's house).
     #[inline]
     pub fn state_within_human(&self, p: Parts) -> u32 {
         let p = self.parts(p);
@@ -124,7 +124,7 @@ impl PolicyView {
     }
 
     /// The policy's dense state of the chain's state `p` (its house's
-    /// [`House::index`] layout: human and ball outermost, then the configuration, then
+    /// [`StateIndex::index`](crate::StateIndex::index) layout: human and ball outermost, then the configuration, then
     /// the robot).
     #[inline]
     pub fn state(&self, p: Parts) -> State {
@@ -346,7 +346,7 @@ mod tests {
         let mut q = QTable::new(view.state_count());
         for s in 0..heading.states().count() as State {
             let p = heading.states().parts_of(s);
-            let left = heading.situation(p).obstacles.headings()[0] == Some(Action::Left);
+            let left = heading.situations().situation(p).obstacles.headings()[0] == Some(Action::Left);
             q.row_mut(s)[if left { Action::Right } else { Action::Down } as usize] = 1.0;
         }
         let greedy = Controller::Greedy(&q);
@@ -363,8 +363,8 @@ mod tests {
             for (h, want) in
                 [(Some(Action::Left), Action::Right), (None, Action::Down), (Some(Action::Up), Action::Down)]
             {
-                let destinations = vec![1; chain.destinations(chain.start_parts().unwrap()).len()];
-                let p = chain.chain_parts(&situation(h), &destinations).unwrap();
+                let destinations = vec![1; chain.situations().destinations(chain.start_parts().unwrap()).len()];
+                let p = chain.situations().chain_parts(&situation(h), &destinations).unwrap();
                 let mut memory = seen.begin(chain, p);
                 let mut rng = crate::RunRng::seed_from_u64(0);
                 let got = seen.choose(chain, &mut memory, chain.states().index(p), p, 5, &mut rng);
@@ -423,7 +423,7 @@ mod tests {
         assert!(!view.is_identity() && view.state_count() == index.states().count());
         // Within a human, the view is the policy house's own index.
         let start = goal.start_parts().unwrap();
-        let seen = index.parts(&goal.situation(start)).unwrap();
+        let seen = index.situations().parts(&goal.situations().situation(start)).unwrap();
         assert_eq!(view.state(start), index.states().index(seen));
         assert_eq!(view.state_within_human(start), index.states().index_within_human(seen));
         for walk in ["", "walk = 'heading'\nkeep = 0.4\n"] {
@@ -450,14 +450,22 @@ mod tests {
         let mut seen = 0;
         for s in (0..goal.states().count() as State).step_by(13) {
             let p = goal.states().parts_of(s);
-            if !goal.is_live(p) {
+            if !goal.situations().is_live(p) {
                 continue;
             }
-            let situation = goal.situation(p);
-            assert_eq!(headings.state(p), heading.states().index(heading.parts(&situation).unwrap()), "{situation:?}");
+            let situation = goal.situations().situation(p);
+            assert_eq!(
+                headings.state(p),
+                heading.states().index(heading.situations().parts(&situation).unwrap()),
+                "{situation:?}"
+            );
             let plain =
                 Situation { obstacles: crate::Obstacles::new(situation.obstacles.cells()).unwrap(), ..situation };
-            assert_eq!(cells.state(p), random.states().index(random.parts(&plain).unwrap()), "{situation:?}");
+            assert_eq!(
+                cells.state(p),
+                random.states().index(random.situations().parts(&plain).unwrap()),
+                "{situation:?}"
+            );
             seen += 1;
         }
         assert!(seen > 1000, "{seen} live states looked at");

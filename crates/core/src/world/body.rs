@@ -348,8 +348,8 @@ mod tests {
         assert_eq!(house.body().cells_count(), 14);
         let at = |x, y| house.grid().free_index(Cell::new(x, y)).unwrap();
         let set = |x, y| u64::from(at(x, y));
-        assert!(house.set_has(set(2, 2), at(3, 3)) && house.set_has(set(2, 2), at(1, 1)));
-        assert!(!house.set_has(set(2, 2), at(4, 2)));
+        assert!(house.bodies().set_has(set(2, 2), at(3, 3)) && house.bodies().set_has(set(2, 2), at(1, 1)));
+        assert!(!house.bodies().set_has(set(2, 2), at(4, 2)));
         // Every valid start counted once: the count against a walk over every state.
         let mut valid = 0u64;
         for human in 0..house.grid().free_cells().len() as u32 {

@@ -18,13 +18,7 @@ pub const MAX_SIDE: u32 = 256;
 
 pub use crate::world::grid::MAX_FREE_CELLS;
 
-/// Most obstacle sets a house indexes (its table of the sets' cells holds 8 bytes a
-/// set: 32 MiB at most). One phase of a slice holds `sets * free` states.
-pub const MAX_SETS: u64 = 1 << 22;
-
-/// Most obstacle configurations a house ranks (a situation's [`crate::Parts`] holds the
-/// rank in 64 bits).
-pub const MAX_CONFIGS: u64 = 1 << 62;
+use crate::world::sets::MAX_CONFIGS;
 
 /// The obstacle's possible moves from one cell with the human at another: `to[..len]`,
 /// in direction order, `open` their directions' bits (the obstacle's local picture when
@@ -147,18 +141,18 @@ impl House {
             start: None,
             start_fixed: true,
         };
-        let obstacles = house.check_obstacles()?;
+        let obstacles = check_obstacles(&house)?;
         let spec = house.layout.obstacles.clone().unwrap_or_default();
         // The walk's kind and numbers first: its courses count in the index's size.
         house.walk = HouseWalk::from_spec(&spec)?;
         let (size, pace) = check_body(&spec)?;
         let heading_radix = if house.walk.has_headings() { 5 } else { 1 };
         let per_set = courses_per_set(heading_radix, house.walk.destination_count(), obstacles);
-        house.check_cells(obstacles, u64::from(per_set))?;
+        check_cells(&house, obstacles, u64::from(per_set))?;
         house.body = Body::new(&house.grid, size, pace);
-        house.build_tables();
+        build_tables(&mut house);
         if house.walk.has_destinations() {
-            let destinations = house.check_destinations(&spec)?;
+            let destinations = check_destinations(&house, &spec)?;
             house.walk = house.walk.with_destinations(&house, destinations);
         }
         let free = house.grid.free_cells().len();
@@ -178,239 +172,9 @@ impl House {
             });
         }
         if let Some(spec) = house.layout.start.clone() {
-            house.start = Some(house.check_start(&spec)?);
+            house.start = Some(check_start(&mut house, &spec)?);
         }
         Ok(house)
-    }
-
-    /// The goal walk's destinations (SPEC §10) as free cells: 2 to 8 distinct free
-    /// cells, each reachable from every free cell.
-    fn check_destinations(&self, spec: &ObstaclesSpec) -> Result<Vec<u32>> {
-        let list = spec.destinations.as_deref().unwrap_or_default();
-        let key = |xy: Xy| format!("[obstacles] destinations: cell `{xy}`");
-        if !(2..=8).contains(&list.len()) {
-            return Err(Error::WalkKey {
-                key: "[obstacles] destinations".to_owned(),
-                reason: format!("the goal walk needs 2 to 8 destinations, not {}", list.len()),
-            });
-        }
-        let mut cells = Vec::with_capacity(list.len());
-        for &xy in list {
-            let Xy([x, y]) = xy;
-            let cell = check_cell("destination", x, y, self.grid.width(), self.grid.height())?;
-            let Some(free) = self.grid().free_index(cell) else {
-                let furniture = self.grid().furniture_at(cell).unwrap_or_default();
-                return Err(Error::WalkKey { key: key(xy), reason: format!("is on furniture `{furniture}`") });
-            };
-            if cells.contains(&free) {
-                return Err(Error::WalkKey { key: key(xy), reason: "is listed twice".to_owned() });
-            }
-            if !self.body().fits(free) {
-                let size = self.body.size();
-                return Err(Error::WalkKey {
-                    key: key(xy),
-                    reason: format!("a body of {size} x {size} cells there does not lie on free cells (SPEC §11)"),
-                });
-            }
-            let distances = self.distances_from(free);
-            if let Some(far) = (0..distances.len()).position(|c| distances[c] == u32::MAX && self.body().fits(c as u32))
-            {
-                let from = self.grid.free_cells()[far];
-                return Err(Error::WalkKey {
-                    key: key(xy),
-                    reason: format!("cannot be reached from free cell {from} (furniture walls it off)"),
-                });
-            }
-            cells.push(free);
-        }
-        Ok(cells)
-    }
-
-    /// The length of a shortest path over free cells from every free cell to free cell
-    /// `to` (furniture blocks; `u32::MAX` where none leads), by free-cell index. With
-    /// bodies (SPEC §11) the path goes over the cells where a body fits (`u32::MAX` from
-    /// the others).
-    pub(crate) fn distances_from(&self, to: u32) -> Vec<u32> {
-        let mut distance = vec![u32::MAX; self.grid.free_cells().len()];
-        let mut queue = std::collections::VecDeque::from([to]);
-        distance[to as usize] = 0;
-        while let Some(c) = queue.pop_front() {
-            for &n in self.grid.robot_moves(c) {
-                let n = u32::from(n);
-                if distance[n as usize] == u32::MAX && self.body().fits(n) {
-                    distance[n as usize] = distance[c as usize] + 1;
-                    queue.push_back(n);
-                }
-            }
-        }
-        distance
-    }
-
-    /// The number of obstacles: `[obstacles] count`, else the start's, else 1, checked
-    /// against each other.
-    fn check_obstacles(&self) -> Result<u32> {
-        let start = match &self.layout.start {
-            Some(s) => match (&s.obstacle, &s.obstacles) {
-                (Some(_), Some(_)) => return Err(Error::StartObstacleKeys { found: ", not both" }),
-                (None, None) => return Err(Error::StartObstacleKeys { found: ", and it gives neither" }),
-                (Some(_), None) => Some(1),
-                (None, Some(list)) => Some(list.len()),
-            },
-            None => None,
-        };
-        let given = self.layout.obstacles.as_ref().and_then(|o| o.count);
-        let count = given.unwrap_or(start.map_or(1, |n| n as i64));
-        if !(1..=4).contains(&count) {
-            return Err(Error::ObstacleCount { count });
-        }
-        if let (Some(count), Some(start)) = (given, start)
-            && count != start as i64
-        {
-            return Err(Error::StartObstacleCount { count, start });
-        }
-        Ok(count as u32)
-    }
-
-    /// The house's cells against its obstacles: enough for a start, not too many for
-    /// the tables and the ranks.
-    fn check_cells(&self, obstacles: u32, per_set: u64) -> Result<()> {
-        let (free, ball) = (self.grid.free_cells().len(), self.grid.ball_cells().len());
-        // Every free cell is a ball cell, so a start exists iff there are K + 2 free
-        // cells and one more ball cell.
-        let needed = obstacles as usize + 2;
-        if free < needed || ball < needed + 1 {
-            return Err(Error::TooFewCells { free, ball, needed });
-        }
-        if free > MAX_FREE_CELLS {
-            return Err(Error::TooManyFreeCells { free, max: MAX_FREE_CELLS });
-        }
-        // Past MAX_SETS the house loads without a table of its sets, whose ranks stay
-        // below 2^63 (4 obstacles of the goal walk on 4,096 cells would not).
-        let sets = (0..u64::from(obstacles)).fold(1u128, |c, i| c * (free as u128 - u128::from(i)) / u128::from(i + 1))
-            * u128::from(per_set);
-        if sets > u128::from(MAX_CONFIGS) {
-            return Err(Error::TooManySets { obstacles, free, sets, max: MAX_CONFIGS });
-        }
-        Ok(())
-    }
-
-    fn build_tables(&mut self) {
-        let free = self.grid.free_cells().len();
-        self.obstacle_moves = vec![ObstacleMoves::default(); free * free];
-        for h in 0..free {
-            for o in 0..free {
-                let mut moves = ObstacleMoves { len: 0, open: 0, to: [o as u16; 4], dir: [0; 4] };
-                for a in Action::ALL {
-                    if let Some(t) = self.grid().offset(self.grid.free_cells()[o], a) {
-                        let idx = self.grid.free_index(t).unwrap_or(u32::MAX);
-                        if idx != u32::MAX && self.body().may_stand(idx, h as u32) {
-                            moves.to[moves.len as usize] = idx as u16;
-                            moves.dir[moves.len as usize] = a as u8;
-                            moves.open |= 1 << a as u8;
-                            moves.len += 1;
-                        }
-                    }
-                }
-                self.obstacle_moves[h * free + o] = moves;
-            }
-        }
-    }
-
-    fn check_start(&mut self, spec: &StartSpec) -> Result<Parts> {
-        let at = |what: &str, Xy([x, y]): Xy| check_cell(what, x, y, self.grid.width(), self.grid.height());
-        let cells = spec.obstacle_cells().into_iter().map(|xy| at("obstacle", xy)).collect::<Result<Vec<Cell>>>()?;
-        for (i, &c) in cells.iter().enumerate() {
-            if cells[..i].contains(&c) {
-                return Err(Error::Overlap { first: "obstacle", second: "obstacle", cell: c });
-            }
-        }
-        let obstacles = Obstacles::new(&cells).ok_or(Error::StartObstacleKeys { found: "" })?;
-        let situation = Situation {
-            robot: at("robot", spec.robot)?,
-            obstacles,
-            human: at("human", spec.human)?,
-            ball: Some(at("ball", spec.ball)?),
-        };
-        let count = self.walk.destination_count();
-        let key = |list: &[i64]| {
-            let list: Vec<String> = list.iter().map(i64::to_string).collect();
-            format!("[start] destinations = `[{}]`", list.join(", "))
-        };
-        let goal = self.walk.has_destinations();
-        let destinations = match &spec.destinations {
-            None if goal => {
-                // The first of the equally likely destinations; see `layout_starts`.
-                self.start_fixed = false;
-                let human = self.grid().free_index(situation.human).unwrap_or(u32::MAX);
-                let first = self.walk.open_destinations(human).first().copied().unwrap_or(0);
-                vec![first; cells.len()]
-            }
-            None => Vec::new(),
-            Some(list) if goal => {
-                if list.len() != cells.len() {
-                    let reason = format!("gives {} destinations for {} start obstacles", list.len(), cells.len());
-                    return Err(Error::WalkKey { key: key(list), reason });
-                }
-                // Each in the order the start lists its obstacle; the parts want them
-                // in the reading order of the cells.
-                let mut order: Vec<usize> = (0..cells.len()).collect();
-                order.sort_by_key(|&i| (cells[i].y, cells[i].x));
-                let mut out = Vec::with_capacity(list.len());
-                for &i in &order {
-                    let d = list[i];
-                    if !(0..i64::from(count)).contains(&d) {
-                        let reason = format!("index `{d}` is not one of the {count} destinations (0 to {})", count - 1);
-                        return Err(Error::WalkKey { key: key(list), reason });
-                    }
-                    out.push(d as u32);
-                }
-                out
-            }
-            Some(list) => {
-                let reason =
-                    format!("only the goal walk has destinations, and this house's walk is `{}`", self.walk.name());
-                return Err(Error::WalkKey { key: key(list), reason });
-            }
-        };
-        self.parts_with(&situation, None)?;
-        self.body.check(&self.grid, &situation, true)?;
-        self.check_live(&situation)?;
-        self.chain_parts(&situation, &destinations)
-    }
-
-    /// Checks that a situation can occur before a step: robot, obstacle and human on
-    /// distinct free cells, an unheld ball on a ball cell apart from the robot and the
-    /// human. Errors name the object and the cell.
-    pub fn check_live(&self, s: &Situation) -> Result<()> {
-        self.parts_with(s, None)?;
-        for &o in s.obstacles.cells() {
-            if o == s.robot {
-                return Err(Error::Overlap { first: "robot", second: "obstacle", cell: o });
-            }
-        }
-        if s.robot == s.human {
-            return Err(Error::Overlap { first: "robot", second: "human", cell: s.robot });
-        }
-        for &o in s.obstacles.cells() {
-            if o == s.human {
-                return Err(Error::Overlap { first: "obstacle", second: "human", cell: o });
-            }
-        }
-        if let Some(ball) = s.ball {
-            for (other, cell) in [("robot", s.robot), ("human", s.human)] {
-                if ball == cell {
-                    return Err(Error::Overlap { first: "ball", second: other, cell });
-                }
-            }
-        }
-        self.body.check(&self.grid, s, false)
-    }
-
-    /// The indices of a situation that can occur before a step (see
-    /// [`House::check_live`]): the checked form a policy lookup starts from.
-    pub fn live_parts(&self, s: &Situation) -> Result<Parts> {
-        self.check_live(s)?;
-        self.parts(s)
     }
 
     /// The house's cells: the grid, its furniture, the free and ball cells, the robot's
@@ -456,11 +220,11 @@ impl House {
 
     /// The layout's start situation, if the layout has one.
     pub fn start(&self) -> Option<Situation> {
-        self.start.map(|p| self.situation(p))
+        self.start.map(|p| self.situations().situation(p))
     }
 
     /// The layout's start as indices. With the goal walk and a start that does not fix
-    /// the destinations, the first of its equally likely starts ([`House::layout_starts`]).
+    /// the destinations, the first of its equally likely starts ([`Starts::layout_starts`](crate::Starts::layout_starts)).
     pub fn start_parts(&self) -> Option<Parts> {
         self.start
     }
@@ -512,6 +276,180 @@ fn expand_rects(layout: &mut Layout, width: u32, height: u32) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// The number of obstacles: `[obstacles] count`, else the start's, else 1, checked
+/// against each other.
+fn check_obstacles(house: &House) -> Result<u32> {
+    let start = match &house.layout.start {
+        Some(s) => match (&s.obstacle, &s.obstacles) {
+            (Some(_), Some(_)) => return Err(Error::StartObstacleKeys { found: ", not both" }),
+            (None, None) => return Err(Error::StartObstacleKeys { found: ", and it gives neither" }),
+            (Some(_), None) => Some(1),
+            (None, Some(list)) => Some(list.len()),
+        },
+        None => None,
+    };
+    let given = house.layout.obstacles.as_ref().and_then(|o| o.count);
+    let count = given.unwrap_or(start.map_or(1, |n| n as i64));
+    if !(1..=4).contains(&count) {
+        return Err(Error::ObstacleCount { count });
+    }
+    if let (Some(count), Some(start)) = (given, start)
+        && count != start as i64
+    {
+        return Err(Error::StartObstacleCount { count, start });
+    }
+    Ok(count as u32)
+}
+
+/// The house's cells against its obstacles: enough for a start, not too many for
+/// the tables and the ranks.
+fn check_cells(house: &House, obstacles: u32, per_set: u64) -> Result<()> {
+    let (free, ball) = (house.grid.free_cells().len(), house.grid.ball_cells().len());
+    // Every free cell is a ball cell, so a start exists iff there are K + 2 free
+    // cells and one more ball cell.
+    let needed = obstacles as usize + 2;
+    if free < needed || ball < needed + 1 {
+        return Err(Error::TooFewCells { free, ball, needed });
+    }
+    if free > MAX_FREE_CELLS {
+        return Err(Error::TooManyFreeCells { free, max: MAX_FREE_CELLS });
+    }
+    // Past MAX_SETS the house loads without a table of its sets, whose ranks stay
+    // below 2^63 (4 obstacles of the goal walk on 4,096 cells would not).
+    let sets = (0..u64::from(obstacles)).fold(1u128, |c, i| c * (free as u128 - u128::from(i)) / u128::from(i + 1))
+        * u128::from(per_set);
+    if sets > u128::from(MAX_CONFIGS) {
+        return Err(Error::TooManySets { obstacles, free, sets, max: MAX_CONFIGS });
+    }
+    Ok(())
+}
+
+fn build_tables(house: &mut House) {
+    let free = house.grid.free_cells().len();
+    house.obstacle_moves = vec![ObstacleMoves::default(); free * free];
+    for h in 0..free {
+        for o in 0..free {
+            let mut moves = ObstacleMoves { len: 0, open: 0, to: [o as u16; 4], dir: [0; 4] };
+            for a in Action::ALL {
+                if let Some(t) = house.grid().offset(house.grid.free_cells()[o], a) {
+                    let idx = house.grid.free_index(t).unwrap_or(u32::MAX);
+                    if idx != u32::MAX && house.body().may_stand(idx, h as u32) {
+                        moves.to[moves.len as usize] = idx as u16;
+                        moves.dir[moves.len as usize] = a as u8;
+                        moves.open |= 1 << a as u8;
+                        moves.len += 1;
+                    }
+                }
+            }
+            house.obstacle_moves[h * free + o] = moves;
+        }
+    }
+}
+
+/// The goal walk's destinations (SPEC §10) as free cells: 2 to 8 distinct free
+/// cells, each reachable from every free cell.
+fn check_destinations(house: &House, spec: &ObstaclesSpec) -> Result<Vec<u32>> {
+    let list = spec.destinations.as_deref().unwrap_or_default();
+    let key = |xy: Xy| format!("[obstacles] destinations: cell `{xy}`");
+    if !(2..=8).contains(&list.len()) {
+        return Err(Error::WalkKey {
+            key: "[obstacles] destinations".to_owned(),
+            reason: format!("the goal walk needs 2 to 8 destinations, not {}", list.len()),
+        });
+    }
+    let mut cells = Vec::with_capacity(list.len());
+    for &xy in list {
+        let Xy([x, y]) = xy;
+        let cell = check_cell("destination", x, y, house.grid.width(), house.grid.height())?;
+        let Some(free) = house.grid().free_index(cell) else {
+            let furniture = house.grid().furniture_at(cell).unwrap_or_default();
+            return Err(Error::WalkKey { key: key(xy), reason: format!("is on furniture `{furniture}`") });
+        };
+        if cells.contains(&free) {
+            return Err(Error::WalkKey { key: key(xy), reason: "is listed twice".to_owned() });
+        }
+        if !house.body().fits(free) {
+            let size = house.body.size();
+            return Err(Error::WalkKey {
+                key: key(xy),
+                reason: format!("a body of {size} x {size} cells there does not lie on free cells (SPEC §11)"),
+            });
+        }
+        let distances = house.paths().distances_from(free);
+        if let Some(far) = (0..distances.len()).position(|c| distances[c] == u32::MAX && house.body().fits(c as u32)) {
+            let from = house.grid.free_cells()[far];
+            return Err(Error::WalkKey {
+                key: key(xy),
+                reason: format!("cannot be reached from free cell {from} (furniture walls it off)"),
+            });
+        }
+        cells.push(free);
+    }
+    Ok(cells)
+}
+
+fn check_start(house: &mut House, spec: &StartSpec) -> Result<Parts> {
+    let at = |what: &str, Xy([x, y]): Xy| check_cell(what, x, y, house.grid.width(), house.grid.height());
+    let cells = spec.obstacle_cells().into_iter().map(|xy| at("obstacle", xy)).collect::<Result<Vec<Cell>>>()?;
+    for (i, &c) in cells.iter().enumerate() {
+        if cells[..i].contains(&c) {
+            return Err(Error::Overlap { first: "obstacle", second: "obstacle", cell: c });
+        }
+    }
+    let obstacles = Obstacles::new(&cells).ok_or(Error::StartObstacleKeys { found: "" })?;
+    let situation = Situation {
+        robot: at("robot", spec.robot)?,
+        obstacles,
+        human: at("human", spec.human)?,
+        ball: Some(at("ball", spec.ball)?),
+    };
+    let count = house.walk.destination_count();
+    let key = |list: &[i64]| {
+        let list: Vec<String> = list.iter().map(i64::to_string).collect();
+        format!("[start] destinations = `[{}]`", list.join(", "))
+    };
+    let goal = house.walk.has_destinations();
+    let destinations = match &spec.destinations {
+        None if goal => {
+            // The first of the equally likely destinations; see `layout_starts`.
+            house.start_fixed = false;
+            let human = house.grid().free_index(situation.human).unwrap_or(u32::MAX);
+            let first = house.walk.open_destinations(human).first().copied().unwrap_or(0);
+            vec![first; cells.len()]
+        }
+        None => Vec::new(),
+        Some(list) if goal => {
+            if list.len() != cells.len() {
+                let reason = format!("gives {} destinations for {} start obstacles", list.len(), cells.len());
+                return Err(Error::WalkKey { key: key(list), reason });
+            }
+            // Each in the order the start lists its obstacle; the parts want them
+            // in the reading order of the cells.
+            let mut order: Vec<usize> = (0..cells.len()).collect();
+            order.sort_by_key(|&i| (cells[i].y, cells[i].x));
+            let mut out = Vec::with_capacity(list.len());
+            for &i in &order {
+                let d = list[i];
+                if !(0..i64::from(count)).contains(&d) {
+                    let reason = format!("index `{d}` is not one of the {count} destinations (0 to {})", count - 1);
+                    return Err(Error::WalkKey { key: key(list), reason });
+                }
+                out.push(d as u32);
+            }
+            out
+        }
+        Some(list) => {
+            let reason =
+                format!("only the goal walk has destinations, and this house's walk is `{}`", house.walk.name());
+            return Err(Error::WalkKey { key: key(list), reason });
+        }
+    };
+    house.situations().parts_with(&situation, None)?;
+    house.body.check(&house.grid, &situation, true)?;
+    house.situations().check_live(&situation)?;
+    house.situations().chain_parts(&situation, &destinations)
 }
 
 #[cfg(test)]
@@ -571,12 +509,12 @@ mod tests {
     fn encode_decode_round_trip() {
         let h = House::default();
         for state in (0..h.states().count() as State).step_by(7) {
-            let s = h.decode(u64::from(state)).unwrap();
-            assert_eq!(h.encode(&s).unwrap(), state);
+            let s = h.situations().decode(u64::from(state)).unwrap();
+            assert_eq!(h.situations().encode(&s).unwrap(), state);
         }
         let last = h.states().count() as u64 - 1;
-        assert_eq!(u64::from(h.encode(&h.decode(last).unwrap()).unwrap()), last);
-        assert!(matches!(h.decode(last + 1), Err(Error::StateOutOfRange { .. })));
+        assert_eq!(u64::from(h.situations().encode(&h.situations().decode(last).unwrap()).unwrap()), last);
+        assert!(matches!(h.situations().decode(last + 1), Err(Error::StateOutOfRange { .. })));
     }
 
     #[test]
@@ -663,7 +601,11 @@ mod tests {
             ),
             "{err}"
         );
-        assert!(big.encode(&big.situation(Parts { robot: 0, obstacle: 1, human: 2, ball: 3 })).is_err());
+        assert!(
+            big.situations()
+                .encode(&big.situations().situation(Parts { robot: 0, obstacle: 1, human: 2, ball: 3 }))
+                .is_err()
+        );
         assert!(crate::check_memory("a Q table", 1, &big, u64::MAX).is_err());
         assert!(matches!(house("width = 2\nheight = 1\n"), Err(Error::TooFewCells { .. })));
         assert!(matches!(house("width = 3\nheight = 1\n"), Err(Error::TooFewCells { .. })));
@@ -733,43 +675,42 @@ mod tests {
         let err = |keys: &str| with(keys).unwrap_err().to_string();
         assert_eq!(with("walk = 'heading'\nkeep = 0.6\n").unwrap().walk().name(), "heading");
         assert_eq!(with("walk = 'random'\nstay = 0.5\n").unwrap().walk().to_string(), "random (stay 0.5)");
-        assert_eq!(
-            err("walk = 'drunk'\n"),
-            "[obstacles] walk = `drunk`: the walk is one of `random`, `heading`, `goal`"
-        );
-        assert_eq!(err("keep = 0.5\n"), "[obstacles] keep: is not a key of the `random` walk");
-        assert_eq!(
-            err("walk = 'heading'\nrationality = 1.0\n"),
-            "[obstacles] rationality: is not a key of the `heading` walk (its keys: `keep`)"
-        );
-        assert_eq!(
-            err("walk = 'goal'\ndestinations = [[0,0],[3,2]]\nkeep = 0.1\n"),
-            "[obstacles] keep: is not a key of the `goal` walk (its keys: `destinations`, `rationality`)"
-        );
-        assert_eq!(err("walk = 'heading'\nkeep = 1.0\n"), "[obstacles] keep = `1`: must be a number in [0, 1)");
-        assert_eq!(err("walk = 'heading'\nkeep = -0.1\n"), "[obstacles] keep = `-0.1`: must be a number in [0, 1)");
         let goal = |rest: &str| format!("walk = 'goal'\n{rest}");
-        assert_eq!(
-            err(&goal("destinations = [[0,0],[3,2]]\nrationality = -1.0\n")),
-            "[obstacles] rationality = `-1`: must be a finite number at least 0"
-        );
-        assert_eq!(
-            err(&goal("destinations = [[0,0],[3,2]]\nrationality = nan\n")),
-            "[obstacles] rationality = `NaN`: must be a finite number at least 0"
-        );
-        assert_eq!(
-            err(&goal("destinations = [[0,0]]\n")),
-            "[obstacles] destinations: the goal walk needs 2 to 8 destinations, not 1"
-        );
-        assert_eq!(
-            err(&goal("destinations = [[0,0],[1,1]]\n")),
-            "[obstacles] destinations: cell `[1, 1]`: is on furniture `wall`"
-        );
-        assert_eq!(
-            err(&goal("destinations = [[0,0],[3,2],[0,0]]\n")),
-            "[obstacles] destinations: cell `[0, 0]`: is listed twice"
-        );
-        assert_eq!(err(&goal("destinations = [[0,0],[4,0]]\n")), "destination cell `(4,0)` is outside the 4x3 house");
+        let two = "walk = 'goal'\ndestinations = [[0,0],[3,2]]\n";
+        for (keys, message) in [
+            ("walk = 'drunk'\n", "[obstacles] walk = `drunk`: the walk is one of `random`, `heading`, `goal`"),
+            ("keep = 0.5\n", "[obstacles] keep: is not a key of the `random` walk"),
+            (
+                "walk = 'heading'\nrationality = 1.0\n",
+                "[obstacles] rationality: is not a key of the `heading` walk (its keys: `keep`)",
+            ),
+            (
+                &format!("{two}keep = 0.1\n"),
+                "[obstacles] keep: is not a key of the `goal` walk (its keys: `destinations`, `rationality`)",
+            ),
+            ("walk = 'heading'\nkeep = 1.0\n", "[obstacles] keep = `1`: must be a number in [0, 1)"),
+            ("walk = 'heading'\nkeep = -0.1\n", "[obstacles] keep = `-0.1`: must be a number in [0, 1)"),
+            (
+                &format!("{two}rationality = -1.0\n"),
+                "[obstacles] rationality = `-1`: must be a finite number at least 0",
+            ),
+            (
+                &format!("{two}rationality = nan\n"),
+                "[obstacles] rationality = `NaN`: must be a finite number at least 0",
+            ),
+            (
+                &goal("destinations = [[0,0]]\n"),
+                "[obstacles] destinations: the goal walk needs 2 to 8 destinations, not 1",
+            ),
+            (
+                &goal("destinations = [[0,0],[1,1]]\n"),
+                "[obstacles] destinations: cell `[1, 1]`: is on furniture `wall`",
+            ),
+            (&goal("destinations = [[0,0],[3,2],[0,0]]\n"), "[obstacles] destinations: cell `[0, 0]`: is listed twice"),
+            (&goal("destinations = [[0,0],[4,0]]\n"), "destination cell `(4,0)` is outside the 4x3 house"),
+        ] {
+            assert_eq!(err(keys), message, "{keys}");
+        }
         // A wall across the house: (0,0) is cut off from the cells right of it.
         let walled = "width = 3\nheight = 2\n[[furniture]]\nname='wall'\ncells=[[1,0],[1,1]]\n[obstacles]\nwalk = 'goal'\ndestinations = [[0,0],[2,1]]\n";
         assert_eq!(
@@ -785,7 +726,7 @@ mod tests {
             )
         };
         let fixed = with(&start("destinations = [1]\n")).unwrap();
-        assert_eq!(fixed.destinations(fixed.start_parts().unwrap()), [1]);
+        assert_eq!(fixed.situations().destinations(fixed.start_parts().unwrap()), [1]);
         assert_eq!(fixed.starts().layout_starts().len(), 1);
         let drawn = with(&start("")).unwrap();
         assert_eq!(drawn.starts().layout_starts().len(), 2, "either destination, neither on the human's cell");
@@ -804,8 +745,8 @@ mod tests {
         );
         let two = house(&two).unwrap();
         let start = two.start_parts().unwrap();
-        assert_eq!(two.situation(start).obstacles.cells(), [Cell::new(2, 0), Cell::new(2, 2)]);
-        assert_eq!(two.destinations(start), [1, 2], "(2,0) bound for 1, (2,2) for 2");
+        assert_eq!(two.situations().situation(start).obstacles.cells(), [Cell::new(2, 0), Cell::new(2, 2)]);
+        assert_eq!(two.situations().destinations(start), [1, 2], "(2,0) bound for 1, (2,2) for 2");
         let random = "[start]\nrobot=[3,0]\nobstacle=[2,0]\nhuman=[3,2]\nball=[2,2]\ndestinations = [0]\n";
         assert_eq!(
             err(random),
@@ -829,13 +770,16 @@ mod tests {
         for house in [&heading, &goal] {
             for set in (0..house.sets().set_count() as u64).step_by(7) {
                 let p = Parts { robot: 0, obstacle: set, human: 1, ball: 2 };
-                let back = house.chain_parts(&house.situation(p), &house.destinations(p)).unwrap();
+                let back = house
+                    .situations()
+                    .chain_parts(&house.situations().situation(p), &house.situations().destinations(p))
+                    .unwrap();
                 assert_eq!(back, p);
             }
         }
         let s = goal.start().unwrap();
         assert_eq!(
-            goal.parts(&s).unwrap_err().to_string(),
+            goal.situations().parts(&s).unwrap_err().to_string(),
             "the `goal` walk's state holds 1 destination(s), and 0 were given"
         );
         assert_eq!(goal.starts().layout_starts().len(), 3);
@@ -848,8 +792,8 @@ mod tests {
         assert_eq!(err.to_string(), "robot cell `(-1,2)` is outside the 9x5 house");
         assert_eq!(h.grid().cell_at("ball", 8, 4), Ok(Cell::new(8, 4)));
         let s = h.start().unwrap();
-        assert_eq!(h.live_parts(&s), Ok(h.start_parts().unwrap()));
-        let err = h.live_parts(&Situation { ball: Some(s.robot), ..s }).unwrap_err();
+        assert_eq!(h.situations().live_parts(&s), Ok(h.start_parts().unwrap()));
+        let err = h.situations().live_parts(&Situation { ball: Some(s.robot), ..s }).unwrap_err();
         assert_eq!(err.to_string(), "ball and robot are both at cell `(0,0)`");
     }
 
@@ -871,9 +815,9 @@ mod tests {
         assert!(Obstacles::new(&[]).is_none() && Obstacles::new(&[a; 5]).is_none());
         let two = House::from_toml(include_str!("../../layouts/two-obstacles.toml")).unwrap();
         let s = two.start().unwrap();
-        assert_eq!(two.situation(two.parts(&s).unwrap()), s);
+        assert_eq!(two.situations().situation(two.situations().parts(&s).unwrap()), s);
         let swapped = Situation { obstacles: Obstacles::new(&[a, b]).unwrap(), ..s };
-        assert_eq!(two.encode(&swapped).unwrap(), two.encode(&s).unwrap());
+        assert_eq!(two.situations().encode(&swapped).unwrap(), two.situations().encode(&s).unwrap());
     }
 
     #[test]

@@ -1,5 +1,5 @@
-//! The dense state index (SPEC §2): `((human * (balls + 1) + ball) * sets + obstacles)
-//! * free + robot`, and the (human, ball) slices it is cut into. The house owns one
+//! The dense state index (SPEC §2), `((human * (balls + 1) + ball) * sets + obstacles) *
+//! free + robot`, and the (human, ball) slices it is cut into. The house owns one
 //! [`StateIndex`]; what a state means (its situation, whether it is live) is the
 //! house's.
 

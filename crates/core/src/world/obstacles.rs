@@ -79,59 +79,6 @@ impl Obstacles {
     }
 }
 
-impl House {
-    /// Whether free cell `cell` is in an obstacle's body of set `set` (SPEC §11; with
-    /// one-cell bodies, whether it is one of the set's cells).
-    #[allow(clippy::inline_always)] // measured: the training loop is 1.35x slower out of line
-    #[inline(always)]
-    pub fn set_has(&self, set: u64, cell: u32) -> bool {
-        if self.body.reach() != 0 {
-            self.bodies_have(set, cell)
-        } else if self.sets.count() == 1 && self.sets.per_set() == 1 {
-            set == u64::from(cell)
-        } else {
-            self.sets().set_cells(set).contains(&(cell as u16))
-        }
-    }
-
-    /// [`House::set_has`] with bodies (SPEC §11), out of the one-cell hot path.
-    #[inline(never)]
-    fn bodies_have(&self, set: u64, cell: u32) -> bool {
-        self.sets().set_cells(set).iter().any(|&c| self.body().covers(u32::from(c), cell))
-    }
-
-    /// Calls `f` with each free cell the obstacles' bodies of set `set` cover, body by
-    /// body (SPEC §11; with one-cell bodies, the set's cells). Bodies that overlap (in no
-    /// live state) repeat their shared cells.
-    #[allow(clippy::inline_always)] // measured: the training loop is 1.35x slower out of line
-    #[inline(always)]
-    pub(crate) fn each_covered(&self, set: u64, mut f: impl FnMut(usize)) {
-        let cells = self.sets().set_cells(set);
-        if self.body.reach() == 0 {
-            for &c in &cells {
-                f(usize::from(c));
-            }
-        } else {
-            for &c in &cells {
-                for &b in self.body().of(u32::from(c)) {
-                    f(usize::from(b));
-                }
-            }
-        }
-    }
-
-    /// Whether the bodies of set `set` stand where SPEC §11 lets them with the human at
-    /// free cell `human` (always with one-cell bodies, whose checks are the live ones).
-    #[inline]
-    pub(crate) fn set_stands(&self, set: u64, human: u32) -> bool {
-        if self.body.reach() == 0 {
-            return true;
-        }
-        let cells = self.turns().cells_of_set(set);
-        self.body().stand(&cells[..self.sets.count() as usize], human)
-    }
-}
-
 /// The free cells (indices, increasing) of one configuration of the obstacles.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct SetCells {
@@ -152,5 +99,71 @@ impl<'a> IntoIterator for &'a SetCells {
     type IntoIter = std::slice::Iter<'a, u16>;
     fn into_iter(self) -> Self::IntoIter {
         self.iter()
+    }
+}
+
+/// What the obstacles' bodies of a configuration cover and where they may stand (SPEC §11).
+#[derive(Clone, Copy)]
+pub struct Bodies<'a> {
+    house: &'a House,
+}
+
+impl House {
+    /// What the obstacles' bodies of a configuration cover and where they may stand (SPEC §11).
+    pub fn bodies(&self) -> Bodies<'_> {
+        Bodies { house: self }
+    }
+}
+
+impl Bodies<'_> {
+    /// Whether free cell `cell` is in an obstacle's body of set `set` (SPEC §11; with
+    /// one-cell bodies, whether it is one of the set's cells).
+    #[allow(clippy::inline_always)] // measured: the training loop is 1.35x slower out of line
+    #[inline(always)]
+    pub fn set_has(&self, set: u64, cell: u32) -> bool {
+        if self.house.body.reach() != 0 {
+            self.bodies_have(set, cell)
+        } else if self.house.sets.count() == 1 && self.house.sets.per_set() == 1 {
+            set == u64::from(cell)
+        } else {
+            self.house.sets().set_cells(set).contains(&(cell as u16))
+        }
+    }
+
+    /// [`Bodies::set_has`] with bodies (SPEC §11), out of the one-cell hot path.
+    #[inline(never)]
+    fn bodies_have(&self, set: u64, cell: u32) -> bool {
+        self.house.sets().set_cells(set).iter().any(|&c| self.house.body().covers(u32::from(c), cell))
+    }
+
+    /// Calls `f` with each free cell the obstacles' bodies of set `set` cover, body by
+    /// body (SPEC §11; with one-cell bodies, the set's cells). Bodies that overlap (in no
+    /// live state) repeat their shared cells.
+    #[allow(clippy::inline_always)] // measured: the training loop is 1.35x slower out of line
+    #[inline(always)]
+    pub(crate) fn each_covered(&self, set: u64, mut f: impl FnMut(usize)) {
+        let cells = self.house.sets().set_cells(set);
+        if self.house.body.reach() == 0 {
+            for &c in &cells {
+                f(usize::from(c));
+            }
+        } else {
+            for &c in &cells {
+                for &b in self.house.body().of(u32::from(c)) {
+                    f(usize::from(b));
+                }
+            }
+        }
+    }
+
+    /// Whether the bodies of set `set` stand where SPEC §11 lets them with the human at
+    /// free cell `human` (always with one-cell bodies, whose checks are the live ones).
+    #[inline]
+    pub(crate) fn set_stands(&self, set: u64, human: u32) -> bool {
+        if self.house.body.reach() == 0 {
+            return true;
+        }
+        let cells = self.house.turns().cells_of_set(set);
+        self.house.body().stand(&cells[..self.house.sets.count() as usize], human)
     }
 }

@@ -3,8 +3,15 @@
 //! the table of their cells where it fits. The house owns one [`Sets`].
 
 use crate::dynamics::walk::Course;
-use crate::world::house::MAX_SETS;
 use crate::world::obstacles::SetCells;
+
+/// Most obstacle sets a house indexes (its table of the sets' cells holds 8 bytes a
+/// set: 32 MiB at most). One phase of a slice holds `sets * free` states.
+pub const MAX_SETS: u64 = 1 << 22;
+
+/// Most obstacle configurations a house ranks (a situation's [`crate::Parts`] holds the
+/// rank in 64 bits).
+pub const MAX_CONFIGS: u64 = 1 << 62;
 
 /// The ranks of the obstacles' configurations and their cells.
 #[derive(Debug, Clone)]
@@ -40,7 +47,7 @@ pub(crate) fn courses_per_set(heading_radix: u32, destination_radix: u32, k: u32
 impl Sets {
     /// The configurations of `obstacles` obstacles on `free` free cells, with headings
     /// (`headings`) and `destinations` destinations each (1 without them). The caller
-    /// has checked that their number stays below [`crate::world::house::MAX_CONFIGS`].
+    /// has checked that their number stays below [`MAX_CONFIGS`].
     pub(crate) fn new(obstacles: u32, free: usize, headings: bool, destinations: u32) -> Sets {
         let heading_radix = if headings { 5 } else { 1 };
         let per_set = u64::from(courses_per_set(heading_radix, destinations, obstacles));
@@ -76,9 +83,6 @@ impl Sets {
     pub(crate) fn id(&self) -> u64 {
         self.id
     }
-
-    /// The number of configurations in the table of their cells (0 without one).
-    #[inline]
 
     /// The configuration ranks: every set of `K` free cells in the combinatorial number
     /// system's order (colex), rank `sum C(c_i, i + 1)` of its cells `c_0 < c_1 < ...`,

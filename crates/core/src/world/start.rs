@@ -30,7 +30,7 @@ impl StartDistribution {
         self.from_word(house, rng.next_u64())
     }
 
-    /// One start from one uniformly random 64-bit `word` ([`House::uniform_start_from`]
+    /// One start from one uniformly random 64-bit `word` ([`Starts::uniform_start_from`]
     /// for `Uniform`; the trainer hashes one word per episode). `Layout` on a house
     /// without a start falls back to `Uniform`; check [`House::start`] first where that
     /// matters.
@@ -129,7 +129,7 @@ impl Starts<'_> {
     /// Number of valid starts in the slice of the human at free cell `human` and the
     /// ball at ball cell `ball`: none when the ball is held or on the human's cell; else
     /// a robot on another free cell than the human's and the ball's, and `K` obstacles
-    /// on the free cells left. They sum to [`House::valid_start_count`].
+    /// on the free cells left. They sum to [`Starts::valid_start_count`].
     pub fn slice_start_count(&self, human: u32, ball: u32) -> u64 {
         if ball == self.house.grid().held() || self.house.grid().free_to_ball(human) == ball {
             return 0;
@@ -143,7 +143,8 @@ impl Starts<'_> {
             let covered = k * (self.house.body.size() as usize).pow(2);
             let per = robots.saturating_sub(covered) as u64;
             let sets = (0..self.house.sets().set_count() as u64).step_by(self.house.sets.per_set() as usize);
-            return sets.filter(|&s| self.house.set_stands(s, human) && self.ball_uncovered(s, ball)).count() as u64
+            return sets.filter(|&s| self.house.bodies().set_stands(s, human) && self.ball_uncovered(s, ball)).count()
+                as u64
                 * per;
         }
         robots as u64 * self.house.sets.subset_count(robots - 1, k)
@@ -152,7 +153,7 @@ impl Starts<'_> {
     /// Whether `p` is a valid start (SPEC §2, §9, §10: every heading none, no
     /// destination on the human's cell).
     pub fn is_valid_start(&self, p: Parts) -> bool {
-        self.house.is_live(p)
+        self.house.situations().is_live(p)
             && p.ball != self.house.grid().held()
             && self.ball_uncovered(p.obstacle, p.ball)
             && self.is_start_course(p.obstacle, p.human)
@@ -163,7 +164,7 @@ impl Starts<'_> {
     #[inline]
     fn ball_uncovered(&self, set: u64, ball: u32) -> bool {
         match self.house.grid().free_index(self.house.grid.ball_cells()[ball as usize]) {
-            Some(b) => !self.house.set_has(set, b),
+            Some(b) => !self.house.bodies().set_has(set, b),
             None => true,
         }
     }
@@ -183,7 +184,7 @@ impl Starts<'_> {
     }
 
     /// The mean of `value` over the layout's equally likely starts
-    /// ([`House::layout_starts`]), if it has a start. With one start, its value.
+    /// ([`Starts::layout_starts`]), if it has a start. With one start, its value.
     pub fn layout_start_value(&self, value: impl Fn(Parts) -> f64) -> Option<f64> {
         let starts = self.layout_starts();
         match starts.len() {
@@ -202,7 +203,7 @@ impl Starts<'_> {
     }
 
     /// The valid start numbered `floor(word * N / 2^64)` among the `N` valid starts
-    /// ([`House::valid_start_count`]), each number hit by `floor(2^64 / N)` or one more
+    /// ([`Starts::valid_start_count`]), each number hit by `floor(2^64 / N)` or one more
     /// words: for a uniform `word`, uniform over all valid starts to within `N / 2^64`
     /// (7e-14 in the default house), with no rejection loop.
     ///
@@ -393,7 +394,7 @@ mod tests {
         for _ in 0..3000 {
             let p = StartDistribution::Layout.sample(&house, &mut rng);
             assert!(house.starts().is_valid_start(p));
-            drawn[house.destinations(p)[0] as usize] += 1;
+            drawn[house.situations().destinations(p)[0] as usize] += 1;
             let u = StartDistribution::Uniform.sample(&house, &mut rng);
             assert!(house.starts().is_valid_start(u), "{u:?}");
         }
@@ -414,10 +415,10 @@ mod tests {
         };
         let mut rng = Pcg64Mcg::seed_from_u64(1);
         for _ in 0..100 {
-            assert_eq!(h.situation(StartDistribution::Layout.sample(&h, &mut rng)), table_1);
+            assert_eq!(h.situations().situation(StartDistribution::Layout.sample(&h, &mut rng)), table_1);
         }
         for word in [0, u64::MAX] {
-            assert_eq!(h.situation(StartDistribution::Layout.from_word(&h, word)), table_1);
+            assert_eq!(h.situations().situation(StartDistribution::Layout.from_word(&h, word)), table_1);
         }
     }
 }

@@ -12,12 +12,12 @@
 
 use crate::{Cell, Error, House, Obstacles, Result};
 
-/// A dense state index, `0..house.state_count()`.
+/// A dense state index, `0..house.states().count()`.
 pub type State = u32;
 
 /// Most states a whole table holds: the dense state index is 32 bits. A house with more
 /// is planned by slices; every whole table is refused for it where it would be
-/// allocated ([`crate::check_memory`], [`House::check_dense`]).
+/// allocated ([`crate::check_memory`], [`StateIndex::check_dense`]).
 pub const MAX_STATES: u64 = u32::MAX as u64;
 
 /// A situation in the task's own words, as a policy sees it: where everything is,
@@ -33,6 +33,24 @@ pub struct Situation {
     pub human: Cell,
     /// The ball's cell (a ball cell), or `None` when the robot holds it.
     pub ball: Option<Cell>,
+}
+
+#[cfg(test)]
+impl Situation {
+    /// One obstacle's situation from `(x, y)` pairs: the tests' shorthand.
+    pub(crate) fn at(
+        robot: (u32, u32),
+        obstacle: (u32, u32),
+        human: (u32, u32),
+        ball: Option<(u32, u32)>,
+    ) -> Situation {
+        Situation {
+            robot: robot.into(),
+            obstacles: Obstacles::one(obstacle.into()),
+            human: human.into(),
+            ball: ball.map(Cell::from),
+        }
+    }
 }
 
 /// A state of the exact chain as indices: free-cell indices for the robot and the
@@ -52,26 +70,75 @@ pub struct Parts {
     pub ball: u32,
 }
 
+/// The house's situations: their checks, their indices, the (human, ball) slices they
+/// fall in; [`House::situations`].
+#[derive(Clone, Copy)]
+pub struct Situations<'a> {
+    house: &'a House,
+}
+
 impl House {
-    /// Whether `p` can occur before a step (the index form of [`House::check_live`]):
+    /// The house's situations: their checks, their indices and the (human, ball) slices they fall in.
+    pub fn situations(&self) -> Situations<'_> {
+        Situations { house: self }
+    }
+}
+
+impl Situations<'_> {
+    /// Checks that a situation can occur before a step: robot, obstacle and human on
+    /// distinct free cells, an unheld ball on a ball cell apart from the robot and the
+    /// human. Errors name the object and the cell.
+    pub fn check_live(&self, s: &Situation) -> Result<()> {
+        self.parts_with(s, None)?;
+        for &o in s.obstacles.cells() {
+            if o == s.robot {
+                return Err(Error::Overlap { first: "robot", second: "obstacle", cell: o });
+            }
+        }
+        if s.robot == s.human {
+            return Err(Error::Overlap { first: "robot", second: "human", cell: s.robot });
+        }
+        for &o in s.obstacles.cells() {
+            if o == s.human {
+                return Err(Error::Overlap { first: "obstacle", second: "human", cell: o });
+            }
+        }
+        if let Some(ball) = s.ball {
+            for (other, cell) in [("robot", s.robot), ("human", s.human)] {
+                if ball == cell {
+                    return Err(Error::Overlap { first: "ball", second: other, cell });
+                }
+            }
+        }
+        self.house.body().check(self.house.grid(), s, false)
+    }
+
+    /// The indices of a situation that can occur before a step (see
+    /// [`Situations::check_live`]): the checked form a policy lookup starts from.
+    pub fn live_parts(&self, s: &Situation) -> Result<Parts> {
+        self.check_live(s)?;
+        self.parts(s)
+    }
+
+    /// Whether `p` can occur before a step (the index form of [`Situations::check_live`]):
     /// robot, obstacles and human apart, an unheld ball apart from the robot and the
     /// human. No step leads from a live situation to another kind.
     #[inline]
     pub fn is_live(&self, p: Parts) -> bool {
-        let ball_on = |c: u32| p.ball != self.grid().held() && self.grid().free_to_ball(c) == p.ball;
-        !self.set_has(p.obstacle, p.robot)
+        let ball_on = |c: u32| p.ball != self.house.grid().held() && self.house.grid().free_to_ball(c) == p.ball;
+        !self.house.bodies().set_has(p.obstacle, p.robot)
             && p.robot != p.human
-            && !self.set_has(p.obstacle, p.human)
+            && !self.house.bodies().set_has(p.obstacle, p.human)
             && !ball_on(p.robot)
             && !ball_on(p.human)
-            && self.set_stands(p.obstacle, p.human)
+            && self.house.bodies().set_stands(p.obstacle, p.human)
     }
 
     /// The indices of a situation. Positions must be free cells (a ball cell for the
-    /// ball); overlaps are allowed here: see [`House::check_live`]. The headings are the
+    /// ball); overlaps are allowed here: see [`Situations::check_live`]. The headings are the
     /// situation's with the walks that have them (the random walk's state holds none:
     /// they are not read). The goal walk's state holds destinations as well, which a
-    /// situation does not: [`House::chain_parts`], and [`Error::DestinationsNeeded`]
+    /// situation does not: [`Situations::chain_parts`], and [`Error::DestinationsNeeded`]
     /// here.
     pub fn parts(&self, s: &Situation) -> Result<Parts> {
         self.chain_parts(s, &[])
@@ -84,40 +151,40 @@ impl House {
         self.parts_with(s, Some(destinations))
     }
 
-    /// [`House::chain_parts`]; with `None`, destinations 0 wherever the walk has them
+    /// [`Situations::chain_parts`]; with `None`, destinations 0 wherever the walk has them
     /// (for checks of the cells alone).
     pub(crate) fn parts_with(&self, s: &Situation, destinations: Option<&[u32]>) -> Result<Parts> {
         let free = |object: &'static str, cell: Cell| {
-            if !self.grid().contains(cell) {
-                return Err(self.grid().outside(object, cell));
+            if !self.house.grid().contains(cell) {
+                return Err(self.house.grid().outside(object, cell));
             }
-            match self.grid().furniture_at(cell) {
+            match self.house.grid().furniture_at(cell) {
                 Some(f) => Err(Error::OnFurniture { object, cell, furniture: f.to_owned() }),
-                None => Ok(self.grid.free_index(cell).unwrap_or(u32::MAX)),
+                None => Ok(self.house.grid.free_index(cell).unwrap_or(u32::MAX)),
             }
         };
         let ball = match s.ball {
-            None => self.grid().held(),
+            None => self.house.grid().held(),
             Some(cell) => {
-                if !self.grid().contains(cell) {
-                    return Err(self.grid().outside("ball", cell));
+                if !self.house.grid().contains(cell) {
+                    return Err(self.house.grid().outside("ball", cell));
                 }
-                self.grid().ball_index(cell).ok_or_else(|| Error::BallUnreachable {
+                self.house.grid().ball_index(cell).ok_or_else(|| Error::BallUnreachable {
                     cell,
-                    furniture: self.grid().furniture_at(cell).unwrap_or_default().to_owned(),
+                    furniture: self.house.grid().furniture_at(cell).unwrap_or_default().to_owned(),
                 })?
             }
         };
-        if s.obstacles.len() != self.sets.count() as usize {
-            return Err(Error::ObstacleNumber { given: s.obstacles.len(), house: self.sets.count() });
+        if s.obstacles.len() != self.house.sets.count() as usize {
+            return Err(Error::ObstacleNumber { given: s.obstacles.len(), house: self.house.sets.count() });
         }
-        let wanted = if self.walk.has_destinations() { s.obstacles.len() } else { 0 };
+        let wanted = if self.house.walk.has_destinations() { s.obstacles.len() } else { 0 };
         let zeros = [0u32; 4];
         let destinations = destinations.unwrap_or(&zeros[..wanted]);
         if destinations.len() != wanted {
-            return Err(Error::DestinationsNeeded { walk: self.walk.name(), given: destinations.len(), wanted });
+            return Err(Error::DestinationsNeeded { walk: self.house.walk.name(), given: destinations.len(), wanted });
         }
-        let count = self.walk.destination_count();
+        let count = self.house.walk.destination_count();
         if let Some(&d) = destinations.iter().find(|&&d| d >= count) {
             return Err(Error::DestinationIndex { index: d, count });
         }
@@ -131,7 +198,7 @@ impl House {
                 return Err(Error::Overlap {
                     first: "obstacle",
                     second: "obstacle",
-                    cell: self.grid.free_cells()[c as usize],
+                    cell: self.house.grid.free_cells()[c as usize],
                 });
             }
         }
@@ -142,7 +209,7 @@ impl House {
         }
         Ok(Parts {
             robot: free("robot", s.robot)?,
-            obstacle: self.sets().config_rank(cells, &courses[..cells.len()]),
+            obstacle: self.house.sets().config_rank(cells, &courses[..cells.len()]),
             human: free("human", s.human)?,
             ball,
         })
@@ -153,28 +220,28 @@ impl House {
     pub fn situation(&self, p: Parts) -> Situation {
         let mut cells = [Cell::new(0, 0); 4];
         let mut headings = [None; 4];
-        let set = self.sets().set_cells(p.obstacle);
-        let courses = self.sets().courses_of(p.obstacle);
+        let set = self.house.sets().set_cells(p.obstacle);
+        let courses = self.house.sets().courses_of(p.obstacle);
         for (i, &f) in set.iter().enumerate() {
-            cells[i] = self.grid.free_cells()[usize::from(f)];
+            cells[i] = self.house.grid.free_cells()[usize::from(f)];
             headings[i] = courses[i].heading.checked_sub(1).and_then(crate::Action::from_id);
         }
         Situation {
-            robot: self.grid.free_cells()[p.robot as usize],
+            robot: self.house.grid.free_cells()[p.robot as usize],
             obstacles: Obstacles::with_headings(&cells[..set.len()], &headings[..set.len()])
                 .expect("one to four obstacles"),
-            human: self.grid.free_cells()[p.human as usize],
-            ball: (p.ball != self.grid().held()).then(|| self.grid.ball_cells()[p.ball as usize]),
+            human: self.house.grid.free_cells()[p.human as usize],
+            ball: (p.ball != self.house.grid().held()).then(|| self.house.grid.ball_cells()[p.ball as usize]),
         }
     }
 
     /// The goal walk's destinations of some indices (one index into its list per
     /// obstacle, in the reading order of their cells); none with the other walks.
     pub fn destinations(&self, p: Parts) -> Vec<u32> {
-        if !self.walk.has_destinations() {
+        if !self.house.walk.has_destinations() {
             return Vec::new();
         }
-        self.sets().courses_of(p.obstacle)[..self.sets.count() as usize]
+        self.house.sets().courses_of(p.obstacle)[..self.house.sets.count() as usize]
             .iter()
             .map(|c| u32::from(c.destination))
             .collect()
@@ -183,25 +250,25 @@ impl House {
     /// The dense state of a situation.
     pub fn encode(&self, s: &Situation) -> Result<State> {
         let parts = self.parts(s)?;
-        self.states().check_dense("a dense state")?;
-        Ok(self.states().index(parts))
+        self.house.states().check_dense("a dense state")?;
+        Ok(self.house.states().index(parts))
     }
 
     /// The situation of a dense state.
     pub fn decode(&self, state: u64) -> Result<Situation> {
-        self.states().check_dense("a dense state")?;
-        let states = self.states().count() as u64;
+        self.house.states().check_dense("a dense state")?;
+        let states = self.house.states().count() as u64;
         if state >= states {
             return Err(Error::StateOutOfRange { state, states });
         }
-        Ok(self.situation(self.states().parts_of(state as State)))
+        Ok(self.situation(self.house.states().parts_of(state as State)))
     }
 
     /// The balls of the slices of the human at free cell `human`, in order: every ball
-    /// cell but the human's own ([`House::slice_count`] counts them over the humans).
-    pub fn slice_balls(&self, human: u32) -> impl Iterator<Item = u32> + use<'_> {
-        let own = self.grid().free_to_ball(human);
-        (0..self.grid().held()).filter(move |&ball| ball != own)
+    /// cell but the human's own ([`StateIndex::slice_count`](crate::StateIndex::slice_count) counts them over the humans).
+    pub fn slice_balls(&self, human: u32) -> impl Iterator<Item = u32> + use<> {
+        let own = self.house.grid().free_to_ball(human);
+        (0..self.house.grid().held()).filter(move |&ball| ball != own)
     }
 
     /// The (human, ball) slices (free-cell index of the human, ball-cell index of the
@@ -219,13 +286,14 @@ impl House {
         let (humans_arg, balls_arg) = arguments;
         let chosen = |message: String| Error::SliceChoice(message);
         let humans: Vec<u32> = match humans {
-            None => (0..self.grid.free_cells().len() as u32).collect(),
+            None => (0..self.house.grid.free_cells().len() as u32).collect(),
             Some(cells) => cells
                 .iter()
                 .map(|&(x, y)| {
-                    let cell = self.grid().cell_at("human", x, y).map_err(|e| chosen(format!("{humans_arg}: {e}")))?;
-                    self.grid().free_index(cell).ok_or_else(|| {
-                        let on = self.grid().furniture_at(cell).unwrap_or("?");
+                    let cell =
+                        self.house.grid().cell_at("human", x, y).map_err(|e| chosen(format!("{humans_arg}: {e}")))?;
+                    self.house.grid().free_index(cell).ok_or_else(|| {
+                        let on = self.house.grid().furniture_at(cell).unwrap_or("?");
                         chosen(format!("{humans_arg}: cell ({x},{y}) is on furniture `{on}`, not a free cell"))
                     })
                 })
@@ -237,9 +305,9 @@ impl House {
         let balls: Vec<u32> = cells
             .iter()
             .map(|&(x, y)| {
-                let cell = self.grid().cell_at("ball", x, y).map_err(|e| chosen(format!("{balls_arg}: {e}")))?;
-                self.grid().ball_index(cell).ok_or_else(|| {
-                    let on = self.grid().furniture_at(cell).unwrap_or("?");
+                let cell = self.house.grid().cell_at("ball", x, y).map_err(|e| chosen(format!("{balls_arg}: {e}")))?;
+                self.house.grid().ball_index(cell).ok_or_else(|| {
+                    let on = self.house.grid().furniture_at(cell).unwrap_or("?");
                     chosen(format!(
                         "{balls_arg}: cell ({x},{y}) is not a ball cell (furniture `{on}` with no free neighbour)"
                     ))
@@ -249,8 +317,8 @@ impl House {
         let mut slices = Vec::with_capacity(humans.len() * balls.len());
         for &h in &humans {
             for &b in &balls {
-                if b == self.grid().free_to_ball(h) {
-                    let c = self.grid.ball_cells()[b as usize];
+                if b == self.house.grid().free_to_ball(h) {
+                    let c = self.house.grid.ball_cells()[b as usize];
                     return Err(chosen(format!(
                         "{balls_arg}: the ball at ({},{}) is on the human's cell: no episode has that slice",
                         c.x, c.y
@@ -263,12 +331,12 @@ impl House {
     }
 
     /// The states of the phase of the human at free cell `human` and ball `ball` (a
-    /// ball cell, or [`crate::Grid::held`]) from which a step starts ([`House::is_live`]):
+    /// ball cell, or [`crate::Grid::held`]) from which a step starts ([`Situations::is_live`]):
     /// the rows that phase has in a policy file.
     pub fn phase_live_states(&self, human: u32, ball: u32) -> u64 {
-        let free = self.grid.free_cells().len() as u32;
+        let free = self.house.grid.free_cells().len() as u32;
         let mut n = 0u64;
-        for obstacle in 0..self.sets().set_count() as u64 {
+        for obstacle in 0..self.house.sets().set_count() as u64 {
             n += (0..free).filter(|&robot| self.is_live(Parts { robot, obstacle, human, ball })).count() as u64;
         }
         n

@@ -18,7 +18,7 @@ impl House {
             for x in 0..self.grid.width() {
                 let cell = Cell::new(x, y);
                 let piece = self.grid.piece_at(cell);
-                let mut ch = piece.map_or('.', |i| letters[i as usize]);
+                let mut ch = piece.map_or('.', |i| letters[i]);
                 if let Some(s) = situation {
                     if self.body.reach() != 0 && self.in_body(s, cell) {
                         ch = '+';

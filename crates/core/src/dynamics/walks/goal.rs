@@ -2,7 +2,7 @@
 
 use rand::Rng;
 
-use crate::dynamics::walk::{Course, Follow, Turn, below};
+use crate::dynamics::walk::{Follow, Turn, TurnAt, below, possible};
 use crate::dynamics::walks::WalkKind;
 use crate::{Cell, Error, House, ObstaclesSpec, Result};
 
@@ -32,7 +32,7 @@ impl GoalWalk {
     /// The walk to the free cells `destinations` of `house` (each reachable from every
     /// free cell, checked by the layout); the distances are computed here, once.
     pub(crate) fn new(house: &House, stay: f64, rationality: f64, destinations: Vec<u32>) -> GoalWalk {
-        let distances = destinations.iter().flat_map(|&d| house.distances_from(d)).collect();
+        let distances = destinations.iter().flat_map(|&d| house.paths().distances_from(d)).collect();
         let free = house.grid().free_cells().len() as u32;
         let covering = destinations.iter().flat_map(|&d| (0..free).map(move |h| house.body().covers(d, h))).collect();
         GoalWalk { stay, rationality, destinations, distances, covering, stay_below: below(stay) }
@@ -181,29 +181,22 @@ impl WalkKind for GoalWalk {
     }
 
     #[inline]
-    fn follow_exact(&self, human: u32, from: u32, turn: &Turn, course: Course, mass: f64) -> Follow<f64> {
+    fn follow_exact(&self, at: TurnAt<'_>, mass: f64) -> Follow<f64> {
         let mut shares = [0.0f64; 5];
-        let (choices, n) = self.choices(human, from, course.destination);
+        let (choices, n) = self.choices(at.human, at.from, at.course.destination);
         let mut each = [[None; 5]; 8];
         for (slot, &to) in each.iter_mut().zip(&choices[..n]) {
-            self.split(turn, to, mass / n as f64, &mut shares);
-            *slot = shares.map(|share| (share > 0.0).then_some(share));
+            self.split(at.turn, to, mass / n as f64, &mut shares);
+            *slot = possible(shares);
         }
         Follow::EachTo(choices, each)
     }
 
     #[inline]
-    fn follow_sampled<R: Rng + ?Sized>(
-        &self,
-        human: u32,
-        from: u32,
-        turn: &Turn,
-        course: Course,
-        rng: &mut R,
-    ) -> Follow<()> {
-        let (choices, n) = self.choices(human, from, course.destination);
+    fn follow_sampled<R: Rng + ?Sized>(&self, at: TurnAt<'_>, rng: &mut R) -> Follow<()> {
+        let (choices, n) = self.choices(at.human, at.from, at.course.destination);
         let to = if n == 1 { choices[0] } else { choices[((u128::from(rng.next_u64()) * n as u128) >> 64) as usize] };
-        Follow::OneTo(to, self.sample(turn, to, rng), ())
+        Follow::OneTo(to, self.sample(at.turn, to, rng), ())
     }
 
     fn numbers(&self) -> String {

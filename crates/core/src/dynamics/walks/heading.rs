@@ -2,7 +2,7 @@
 
 use rand::Rng;
 
-use crate::dynamics::walk::{Course, Follow, Turn, below, nth_open};
+use crate::dynamics::walk::{Follow, TurnAt, below, nth_open, possible};
 use crate::dynamics::walks::WalkKind;
 use crate::{Cell, Error, ObstaclesSpec, Result};
 
@@ -92,22 +92,15 @@ impl WalkKind for HeadingWalk {
     }
 
     #[inline]
-    fn follow_exact(&self, _human: u32, _from: u32, turn: &Turn, course: Course, mass: f64) -> Follow<f64> {
+    fn follow_exact(&self, at: TurnAt<'_>, mass: f64) -> Follow<f64> {
         let mut shares = [0.0f64; 5];
-        self.split(turn.open, course.heading, mass, &mut shares);
-        Follow::Each(shares.map(|share| (share > 0.0).then_some(share)))
+        self.split(at.turn.open, at.course.heading, mass, &mut shares);
+        Follow::Each(possible(shares))
     }
 
     #[inline]
-    fn follow_sampled<R: Rng + ?Sized>(
-        &self,
-        _human: u32,
-        _from: u32,
-        turn: &Turn,
-        course: Course,
-        rng: &mut R,
-    ) -> Follow<()> {
-        Follow::One(self.sample(turn.open, course.heading, rng), ())
+    fn follow_sampled<R: Rng + ?Sized>(&self, at: TurnAt<'_>, rng: &mut R) -> Follow<()> {
+        Follow::One(self.sample(at.turn.open, at.course.heading, rng), ())
     }
 
     fn numbers(&self) -> String {

@@ -16,7 +16,7 @@ pub use goal::GoalWalk;
 pub use heading::HeadingWalk;
 pub use random::RandomWalk;
 
-use crate::dynamics::walk::{Course, Follow, ObstacleLaw, Pass, Turn};
+use crate::dynamics::walk::{Follow, ObstacleLaw, Pass, TurnAt};
 use crate::{Cell, Error, House, ObstaclesSpec, Result};
 
 /// One walk of the house: what the layout, the step, the exact law and the policy
@@ -44,19 +44,11 @@ pub(crate) trait WalkKind: Sized {
         1
     }
 
-    /// The exact outcomes of one turn of the obstacle at free cell `from` on course
-    /// `course`, with the human at free cell `human`, `mass` split among them.
-    fn follow_exact(&self, human: u32, from: u32, turn: &Turn, course: Course, mass: f64) -> Follow<f64>;
+    /// The exact outcomes of the turn `at`, `mass` split among them.
+    fn follow_exact(&self, at: TurnAt<'_>, mass: f64) -> Follow<f64>;
 
-    /// One turn drawn from `rng` (see [`WalkKind::follow_exact`]).
-    fn follow_sampled<R: Rng + ?Sized>(
-        &self,
-        human: u32,
-        from: u32,
-        turn: &Turn,
-        course: Course,
-        rng: &mut R,
-    ) -> Follow<()>;
+    /// The turn `at` drawn from `rng` (see [`WalkKind::follow_exact`]).
+    fn follow_sampled<R: Rng + ?Sized>(&self, at: TurnAt<'_>, rng: &mut R) -> Follow<()>;
 
     /// Its numbers in words, after its name: `keep 0.7, stay 0`.
     fn numbers(&self) -> String;
@@ -143,24 +135,17 @@ macro_rules! walks {
 
             /// See [`WalkKind::follow_exact`].
             #[inline]
-            pub(crate) fn follow_exact(&self, human: u32, from: u32, turn: &Turn, course: Course, mass: f64) -> Follow<f64> {
+            pub(crate) fn follow_exact(&self, at: TurnAt<'_>, mass: f64) -> Follow<f64> {
                 match self {
-                    $(HouseWalk::$variant(w) => w.follow_exact(human, from, turn, course, mass),)+
+                    $(HouseWalk::$variant(w) => w.follow_exact(at, mass),)+
                 }
             }
 
             /// See [`WalkKind::follow_sampled`].
             #[inline]
-            pub(crate) fn follow_sampled<R: Rng + ?Sized>(
-                &self,
-                human: u32,
-                from: u32,
-                turn: &Turn,
-                course: Course,
-                rng: &mut R,
-            ) -> Follow<()> {
+            pub(crate) fn follow_sampled<R: Rng + ?Sized>(&self, at: TurnAt<'_>, rng: &mut R) -> Follow<()> {
                 match self {
-                    $(HouseWalk::$variant(w) => w.follow_sampled(human, from, turn, course, rng),)+
+                    $(HouseWalk::$variant(w) => w.follow_sampled(at, rng),)+
                 }
             }
         }

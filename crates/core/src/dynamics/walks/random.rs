@@ -3,7 +3,7 @@
 use rand::Rng;
 
 use crate::ObstaclesSpec;
-use crate::dynamics::walk::{Course, Follow, Turn, Walk};
+use crate::dynamics::walk::{Follow, Turn, TurnAt, Walk, possible};
 use crate::dynamics::walks::WalkKind;
 
 /// The walk of SPEC §9: stay with probability `stay`, else move to an open neighbour
@@ -28,7 +28,7 @@ impl RandomWalk {
 }
 
 impl RandomWalk {
-    /// One turn drawn from `rng` as [`House::obstacle_turns`] follows it.
+    /// One turn drawn from `rng` as [`Turns::obstacle_turns`] follows it.
     #[inline]
     pub(crate) fn sample_turn<R: Rng + ?Sized>(&self, turn: &Turn, rng: &mut R) -> Follow<()> {
         // No open side (`Some(0)` with `n == 0`): the obstacle stays too.
@@ -85,22 +85,15 @@ impl WalkKind for RandomWalk {
     }
 
     #[inline]
-    fn follow_exact(&self, _human: u32, _from: u32, turn: &Turn, _course: Course, mass: f64) -> Follow<f64> {
+    fn follow_exact(&self, at: TurnAt<'_>, mass: f64) -> Follow<f64> {
         let mut shares = [0.0f64; 5];
-        self.split(turn.open, mass, &mut shares);
-        Follow::Each(shares.map(|share| (share > 0.0).then_some(share)))
+        self.split(at.turn.open, mass, &mut shares);
+        Follow::Each(possible(shares))
     }
 
     #[inline]
-    fn follow_sampled<R: Rng + ?Sized>(
-        &self,
-        _human: u32,
-        _from: u32,
-        turn: &Turn,
-        _course: Course,
-        rng: &mut R,
-    ) -> Follow<()> {
-        self.sample_turn(turn, rng)
+    fn follow_sampled<R: Rng + ?Sized>(&self, at: TurnAt<'_>, rng: &mut R) -> Follow<()> {
+        self.sample_turn(at.turn, rng)
     }
 
     fn numbers(&self) -> String {
