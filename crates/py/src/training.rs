@@ -93,194 +93,186 @@ fn train_error(e: &TrainError) -> PyErr {
     }
 }
 
-/// Trains ``seeds`` runs (default 1) of ``episodes`` Q-learning episodes each, in parallel, through
-/// the pipeline of ``househelper train``: the same settings, defaults and limits, then a
-/// greedy evaluation of each run on ``eval_episodes`` episodes (default 100,000; for a
-/// policy planned on demand as many as plan a bounded amount: ``househelper layout
-/// --plan`` gives the number) and the choice of the default run (most successes, then
-/// fewest collisions). ``house`` is a ``House`` or
-/// the path of a layout file (the default house when ``None``).
-///
-/// ``**config`` takes the command line's settings in Python spelling (``learner``:
-/// ``"q"`` or ``"model"``, ``alpha``,
-/// ``gamma``, ``exploration``, ``epsilon_start``, ``epsilon_end``, ``epsilon_decay``,
-/// ``epsilon_episodes``, ``explore_floor`` (a number, or ``None`` for none), ``start``,
-/// ``max_steps``, ``block``, ``reward_success``, ``reward_collision``,
-/// ``reward_empty_handed``, ``reward_step``, ``on_demand``: the model learner plans each
-/// (human, ball) slice when an evaluation first meets it, as a house whose whole table
-/// does not fit always is, and the policy plans the others when a lookup needs them;
-/// a ``ValueError`` with the Q learner) with its defaults (``househelper train
-/// --help`` lists them). Run ``i`` is seeded from ``(seed, i)``: the same arguments give
-/// the same bits whatever ``threads`` is. With ``out``, writes the policy file there (an
-/// existing file only with ``force=True`` and only if it is a policy file; checked
-/// before training). A value out of range raises ``ValueError`` naming it, and so do
-/// tables larger than ``max_memory`` bytes (default: half of this machine's memory, at most 2 GiB).
-///
-/// ``learner="model"`` estimates how the obstacles move from the episodes it plays
-/// (random actions) and plans on its estimate; with ``experience`` (the path of an
-/// experience log, as :func:`simulate` writes it) it learns from the log's episodes
-/// instead (``episodes`` and ``seeds`` may not be given then), skipping bad
-/// lines (counted in ``Training.bad_lines``), or with ``strict=True`` raising
-/// ``ValueError`` at the first; a missing log raises ``FileNotFoundError`` (as
-/// :func:`read_experience` does), and a file that is not a log (a binary file such as
-/// a policy file) or a log with no step of the house ``ValueError``.
-///
-/// ``humans`` (indices of ``House.free_cells`` as ints, cells ``(x, y)``, or a string of
-/// ranges like ``"0-15,20"``) learns only those humans' parts of the table, as
-/// ``househelper train --humans`` does: episodes whose start has another human are
-/// skipped, so each part is the same bits as in a whole training, in memory for those
-/// parts only; ``out`` is then a part of the training, which :func:`merge` makes whole,
-/// and each run's evaluation and curves count its humans' episodes only.
-///
-/// ``resume`` (a policy file) continues every run of the file for ``episodes`` more
-/// episodes, as ``househelper train --resume`` does (N then M episodes are the same bits
-/// as N + M in one go), written to ``out`` or back to the file; the settings, house and
-/// seeds are the file's, so they may not be given.
-///
-/// The GIL is released while Rust works; Ctrl-C stops the training and raises
-/// ``KeyboardInterrupt`` without writing anything.
-#[pyfunction]
-#[pyo3(signature = (episodes=None, seeds=None, *, seed=None, house=None, threads=None, eval_episodes=None, max_memory=None, out=None, force=false, experience=None, strict=false, humans=None, resume=None, **config))]
-#[allow(clippy::too_many_arguments)]
-#[allow(clippy::result_large_err)] // the pipeline's one result, moved once
-pub fn train(
-    py: Python<'_>,
-    episodes: Option<&Bound<'_, PyAny>>,
-    seeds: Option<&Bound<'_, PyAny>>,
-    seed: Option<&Bound<'_, PyAny>>,
-    house: Option<&Bound<'_, PyAny>>,
-    threads: Option<&Bound<'_, PyAny>>,
-    eval_episodes: Option<&Bound<'_, PyAny>>,
-    max_memory: Option<&Bound<'_, PyAny>>,
+/// The arguments of :func:`train` and :func:`check_training` as Python gave them, the
+/// keyword settings in `config`: what [`TrainArgs::request`] makes a request of.
+struct TrainArgs<'a, 'py> {
+    episodes: Option<&'a Bound<'py, PyAny>>,
+    seeds: Option<&'a Bound<'py, PyAny>>,
+    seed: Option<&'a Bound<'py, PyAny>>,
+    house: Option<&'a Bound<'py, PyAny>>,
+    threads: Option<&'a Bound<'py, PyAny>>,
+    eval_episodes: Option<&'a Bound<'py, PyAny>>,
+    max_memory: Option<&'a Bound<'py, PyAny>>,
     out: Option<PathBuf>,
     force: bool,
     experience: Option<PathBuf>,
     strict: bool,
-    humans: Option<&Bound<'_, PyAny>>,
+    humans: Option<&'a Bound<'py, PyAny>>,
     resume: Option<PathBuf>,
-    config: Option<&Bound<'_, PyDict>>,
-) -> PyResult<Training> {
-    let request = request_of(
-        episodes,
-        seeds,
-        seed,
-        house,
-        threads,
-        eval_episodes,
-        max_memory,
-        out,
-        force,
-        experience,
-        strict,
-        humans,
-        resume,
-        config,
-    )?;
-    let pipeline = py.detach(|| request.check()).map_err(|e| train_error(&e))?;
-    run_pipeline(py, pipeline)
+    config: Option<&'a Bound<'py, PyDict>>,
 }
 
-/// Checks a training as :func:`train` would, without training: the same arguments, the
-/// same refusals (the arguments that do not go together, every value, the memory of
-/// the tables, ``out`` as the writer will check it, the file to resume and the log to
-/// learn from), and ``None`` when all of them pass. The Ray layer checks a training with
-/// it before Ray starts.
-#[pyfunction]
-#[pyo3(signature = (episodes=None, seeds=None, *, seed=None, house=None, threads=None, eval_episodes=None, max_memory=None, out=None, force=false, experience=None, strict=false, humans=None, resume=None, **config))]
-#[allow(clippy::too_many_arguments)]
-#[allow(clippy::result_large_err)] // the pipeline's one result, dropped at once
-pub fn check_training(
-    py: Python<'_>,
-    episodes: Option<&Bound<'_, PyAny>>,
-    seeds: Option<&Bound<'_, PyAny>>,
-    seed: Option<&Bound<'_, PyAny>>,
-    house: Option<&Bound<'_, PyAny>>,
-    threads: Option<&Bound<'_, PyAny>>,
-    eval_episodes: Option<&Bound<'_, PyAny>>,
-    max_memory: Option<&Bound<'_, PyAny>>,
-    out: Option<PathBuf>,
-    force: bool,
-    experience: Option<PathBuf>,
-    strict: bool,
-    humans: Option<&Bound<'_, PyAny>>,
-    resume: Option<PathBuf>,
-    config: Option<&Bound<'_, PyDict>>,
-) -> PyResult<()> {
-    let request = request_of(
-        episodes,
-        seeds,
-        seed,
-        house,
-        threads,
-        eval_episodes,
-        max_memory,
-        out,
-        force,
-        experience,
-        strict,
-        humans,
-        resume,
-        config,
-    )?;
-    // The pipeline's tables are allocated zeroed and never touched: making it and
-    // dropping it costs no memory to speak of.
-    py.detach(|| request.check().map(drop)).map_err(|e| train_error(&e))
-}
-
-/// The request of :func:`train`'s arguments.
-#[allow(clippy::too_many_arguments)]
-fn request_of(
-    episodes: Option<&Bound<'_, PyAny>>,
-    seeds: Option<&Bound<'_, PyAny>>,
-    seed: Option<&Bound<'_, PyAny>>,
-    house: Option<&Bound<'_, PyAny>>,
-    threads: Option<&Bound<'_, PyAny>>,
-    eval_episodes: Option<&Bound<'_, PyAny>>,
-    max_memory: Option<&Bound<'_, PyAny>>,
-    out: Option<PathBuf>,
-    force: bool,
-    experience: Option<PathBuf>,
-    strict: bool,
-    humans: Option<&Bound<'_, PyAny>>,
-    resume: Option<PathBuf>,
-    config: Option<&Bound<'_, PyDict>>,
-) -> PyResult<TrainRequest> {
-    // Python's `train` has no default episode count (a call that forgot it would train
-    // for minutes): the one rule of its own. Which arguments go together is the
-    // request's to check.
-    if episodes.is_none_or(PyAnyMethods::is_none) && experience.is_none() {
-        let needs = if resume.is_some() {
-            "train(resume=...) needs episodes: how many more"
-        } else {
-            "train() needs episodes, or an experience log"
-        };
-        return Err(PyTypeError::new_err(needs));
-    }
-    let house = crate::house::house_opt(house, "house")?;
-    let default = House::default();
-    let humans = match humans {
-        Some(h) if resume.is_none() => Some(crate::args::humans_arg(house.as_deref().unwrap_or(&default), h)?),
-        // A resumed training refuses them, whatever they are (its house is the file's,
-        // not known yet to read them in).
-        Some(_) => Some(househelper_core::Humans::all(default.grid().free_cells().len())),
-        None => None,
+/// A `#[pyfunction]` taking the arguments of :func:`train`: its Python signature, written
+/// here once for the two functions that take them (`train` and `check_training`, which
+/// checks the same request), the body seeing them as `$args` ([`TrainArgs`]).
+macro_rules! train_function {
+    ($(#[$attr:meta])* pub fn $name:ident($py:ident, $args:ident) -> $ret:ty $body:block) => {
+        $(#[$attr])*
+        #[pyfunction]
+        #[pyo3(signature = (episodes=None, seeds=None, *, seed=None, house=None, threads=None, eval_episodes=None, max_memory=None, out=None, force=false, experience=None, strict=false, humans=None, resume=None, **config))]
+        #[allow(clippy::too_many_arguments)]
+        pub fn $name(
+            $py: Python<'_>,
+            episodes: Option<&Bound<'_, PyAny>>,
+            seeds: Option<&Bound<'_, PyAny>>,
+            seed: Option<&Bound<'_, PyAny>>,
+            house: Option<&Bound<'_, PyAny>>,
+            threads: Option<&Bound<'_, PyAny>>,
+            eval_episodes: Option<&Bound<'_, PyAny>>,
+            max_memory: Option<&Bound<'_, PyAny>>,
+            out: Option<PathBuf>,
+            force: bool,
+            experience: Option<PathBuf>,
+            strict: bool,
+            humans: Option<&Bound<'_, PyAny>>,
+            resume: Option<PathBuf>,
+            config: Option<&Bound<'_, PyDict>>,
+        ) -> $ret {
+            let $args = TrainArgs {
+                episodes,
+                seeds,
+                seed,
+                house,
+                threads,
+                eval_episodes,
+                max_memory,
+                out,
+                force,
+                experience,
+                strict,
+                humans,
+                resume,
+                config,
+            };
+            $body
+        }
     };
-    Ok(TrainRequest {
-        episodes: episodes.filter(|e| !e.is_none()).map(|e| count(e, "episodes", limits::EPISODES)).transpose()?,
-        seeds: seeds.filter(|s| !s.is_none()).map(|s| count_u32(s, "seeds", limits::SEEDS)).transpose()?,
-        seed: seed.map(|s| count(s, "seed", limits::SEED)).transpose()?,
-        house: house.map(|h| House::clone(&h)),
-        settings: config.filter(|c| !c.is_empty()).map(|c| settings_of(Some(c))).transpose()?,
-        threads: threads.map(|t| count_u32(t, "threads", limits::THREADS)).transpose()?,
-        eval_episodes: eval_episodes.map(|e| count(e, "eval_episodes", limits::EVAL_EPISODES)).transpose()?,
-        max_memory: max_memory.map(max_memory_arg).transpose()?,
-        humans,
-        resume,
-        experience,
-        strict,
-        out,
-        force,
-    })
+}
+
+train_function! {
+    /// Trains ``seeds`` runs (default 1) of ``episodes`` Q-learning episodes each, in parallel, through
+    /// the pipeline of ``househelper train``: the same settings, defaults and limits, then a
+    /// greedy evaluation of each run on ``eval_episodes`` episodes (default 100,000; for a
+    /// policy planned on demand as many as plan a bounded amount: ``househelper layout
+    /// --plan`` gives the number) and the choice of the default run (most successes, then
+    /// fewest collisions). ``house`` is a ``House`` or
+    /// the path of a layout file (the default house when ``None``).
+    ///
+    /// ``**config`` takes the command line's settings in Python spelling (``learner``:
+    /// ``"q"`` or ``"model"``, ``alpha``,
+    /// ``gamma``, ``exploration``, ``epsilon_start``, ``epsilon_end``, ``epsilon_decay``,
+    /// ``epsilon_episodes``, ``explore_floor`` (a number, or ``None`` for none), ``start``,
+    /// ``max_steps``, ``block``, ``reward_success``, ``reward_collision``,
+    /// ``reward_empty_handed``, ``reward_step``, ``on_demand``: the model learner plans each
+    /// (human, ball) slice when an evaluation first meets it, as a house whose whole table
+    /// does not fit always is, and the policy plans the others when a lookup needs them;
+    /// a ``ValueError`` with the Q learner) with its defaults (``househelper train
+    /// --help`` lists them). Run ``i`` is seeded from ``(seed, i)``: the same arguments give
+    /// the same bits whatever ``threads`` is. With ``out``, writes the policy file there (an
+    /// existing file only with ``force=True`` and only if it is a policy file; checked
+    /// before training). A value out of range raises ``ValueError`` naming it, and so do
+    /// tables larger than ``max_memory`` bytes (default: half of this machine's memory, at most 2 GiB).
+    ///
+    /// ``learner="model"`` estimates how the obstacles move from the episodes it plays
+    /// (random actions) and plans on its estimate; with ``experience`` (the path of an
+    /// experience log, as :func:`simulate` writes it) it learns from the log's episodes
+    /// instead (``episodes`` and ``seeds`` may not be given then), skipping bad
+    /// lines (counted in ``Training.bad_lines``), or with ``strict=True`` raising
+    /// ``ValueError`` at the first; a missing log raises ``FileNotFoundError`` (as
+    /// :func:`read_experience` does), and a file that is not a log (a binary file such as
+    /// a policy file) or a log with no step of the house ``ValueError``.
+    ///
+    /// ``humans`` (indices of ``House.free_cells`` as ints, cells ``(x, y)``, or a string of
+    /// ranges like ``"0-15,20"``) learns only those humans' parts of the table, as
+    /// ``househelper train --humans`` does: episodes whose start has another human are
+    /// skipped, so each part is the same bits as in a whole training, in memory for those
+    /// parts only; ``out`` is then a part of the training, which :func:`merge` makes whole,
+    /// and each run's evaluation and curves count its humans' episodes only.
+    ///
+    /// ``resume`` (a policy file) continues every run of the file for ``episodes`` more
+    /// episodes, as ``househelper train --resume`` does (N then M episodes are the same bits
+    /// as N + M in one go), written to ``out`` or back to the file; the settings, house and
+    /// seeds are the file's, so they may not be given.
+    ///
+    /// The GIL is released while Rust works; Ctrl-C stops the training and raises
+    /// ``KeyboardInterrupt`` without writing anything.
+    #[allow(clippy::result_large_err)] // the pipeline's one result, moved once
+    pub fn train(py, args) -> PyResult<Training> {
+        let request = args.request()?;
+        let pipeline = py.detach(|| request.check()).map_err(|e| train_error(&e))?;
+        run_pipeline(py, pipeline)
+    }
+}
+
+train_function! {
+    /// Checks a training as :func:`train` would, without training: the same arguments, the
+    /// same refusals (the arguments that do not go together, every value, the memory of
+    /// the tables, ``out`` as the writer will check it, the file to resume and the log to
+    /// learn from), and ``None`` when all of them pass. The Ray layer checks a training with
+    /// it before Ray starts.
+    #[allow(clippy::result_large_err)] // the pipeline's one result, dropped at once
+    pub fn check_training(py, args) -> PyResult<()> {
+        let request = args.request()?;
+        // The pipeline's tables are allocated zeroed and never touched: making it and
+        // dropping it costs no memory to speak of.
+        py.detach(|| request.check().map(drop)).map_err(|e| train_error(&e))
+    }
+}
+
+impl TrainArgs<'_, '_> {
+    /// The request of :func:`train`'s arguments.
+    fn request(self) -> PyResult<TrainRequest> {
+        // Python's `train` has no default episode count (a call that forgot it would train
+        // for minutes): the one rule of its own. Which arguments go together is the
+        // request's to check.
+        if self.episodes.is_none_or(PyAnyMethods::is_none) && self.experience.is_none() {
+            let needs = if self.resume.is_some() {
+                "train(resume=...) needs episodes: how many more"
+            } else {
+                "train() needs episodes, or an experience log"
+            };
+            return Err(PyTypeError::new_err(needs));
+        }
+        let house = crate::house::house_opt(self.house, "house")?;
+        let default = House::default();
+        let humans = match self.humans {
+            Some(h) if self.resume.is_none() => Some(crate::args::humans_arg(house.as_deref().unwrap_or(&default), h)?),
+            // A resumed training refuses them, whatever they are (its house is the file's,
+            // not known yet to read them in).
+            Some(_) => Some(househelper_core::Humans::all(default.grid().free_cells().len())),
+            None => None,
+        };
+        Ok(TrainRequest {
+            episodes: self
+                .episodes
+                .filter(|e| !e.is_none())
+                .map(|e| count(e, "episodes", limits::EPISODES))
+                .transpose()?,
+            seeds: self.seeds.filter(|s| !s.is_none()).map(|s| count_u32(s, "seeds", limits::SEEDS)).transpose()?,
+            seed: self.seed.map(|s| count(s, "seed", limits::SEED)).transpose()?,
+            house: house.map(|h| House::clone(&h)),
+            settings: self.config.filter(|c| !c.is_empty()).map(|c| settings_of(Some(c))).transpose()?,
+            threads: self.threads.map(|t| count_u32(t, "threads", limits::THREADS)).transpose()?,
+            eval_episodes: self.eval_episodes.map(|e| count(e, "eval_episodes", limits::EVAL_EPISODES)).transpose()?,
+            max_memory: self.max_memory.map(max_memory_arg).transpose()?,
+            humans,
+            resume: self.resume,
+            experience: self.experience,
+            strict: self.strict,
+            out: self.out,
+            force: self.force,
+        })
+    }
 }
 
 /// Runs a training's pipeline with the GIL released (Ctrl-C stops it) and makes its
