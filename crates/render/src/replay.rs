@@ -159,13 +159,9 @@ mod tests {
     use househelper_core::{Cell, Policy, RunRng};
     use rand::SeedableRng;
 
-    /// A corridor whose obstacle is boxed in by the human: left, left, left succeeds.
-    const CORRIDOR: &str =
-        "width = 5\nheight = 1\n[start]\nrobot = [4, 0]\nobstacle = [0, 0]\nhuman = [1, 0]\nball = [3, 0]\n";
-
     #[test]
     fn a_replay_records_each_step_and_the_terminal_one() {
-        let house = House::from_toml(CORRIDOR).unwrap();
+        let house = House::from_toml(include_str!("../../core/tests/data/corridor.toml")).unwrap();
         let mut rng = RunRng::seed_from_u64(1);
         let mut agent = Policy(|_: &mut RunRng, _, _| Action::Left);
         let replay = Replay::play(&house, house.start_parts().unwrap(), 100, &mut rng, &mut agent);

@@ -293,9 +293,7 @@ mod tests {
         // The obstacle is boxed in by the human: every action sequence that reaches the
         // ball and then the human succeeds, so success alone does not pick one. Bumping
         // (up, down) ties with moving on; the kept policy must not dawdle.
-        let corridor =
-            "width = 5\nheight = 1\n[start]\nrobot = [4, 0]\nobstacle = [0, 0]\nhuman = [1, 0]\nball = [3, 0]\n";
-        let house = House::from_toml(corridor).unwrap();
+        let house = House::from_toml(include_str!("../../tests/data/corridor.toml")).unwrap();
         let optimal = Controller::baseline(&house, Baseline::Optimal, 100).unwrap();
         let query =
             crate::EvalQuery { episodes: 10, seed: 1, start: crate::StartDistribution::Layout, ..Default::default() };

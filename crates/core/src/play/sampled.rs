@@ -352,8 +352,7 @@ mod tests {
 
     /// A corridor where the obstacle is boxed in by the human: always moving left
     /// grasps the ball and delivers it in 3 steps, every time.
-    const CORRIDOR: &str =
-        "width = 5\nheight = 1\n[start]\nrobot = [4, 0]\nobstacle = [0, 0]\nhuman = [1, 0]\nball = [3, 0]\n";
+    const CORRIDOR: &str = include_str!("../../tests/data/corridor.toml");
 
     #[test]
     fn a_sure_policy_always_succeeds() {
