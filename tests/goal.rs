@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use househelper_core::{Controller, Sees, exact_evaluate_elsewhere};
 use househelper_store::PolicyFile;
 
-use crate::common::{assert_fails, househelper, json, layout_file, stdout, succeeds};
+use crate::common::{assert_fails, eval_baseline, househelper, json, layout_file, stdout, succeeds};
 
 /// A 4x3 room, one person walking between three places, a start.
 const ROOM: &str = "width = 4\nheight = 3\n[[furniture]]\nname = 'table'\ncells = [[1, 1]]\n\
@@ -85,18 +85,7 @@ fn q_learning_on_a_goal_house_writes_a_policy_that_beats_the_random_baseline() {
     let out = trained(dir.path(), "q", "100000", "q.sqlite");
     let learned = json(&["eval", out.to_str().unwrap(), "--episodes", "2000", "--max-steps", "30", "--json"]);
     let layout = room(dir.path());
-    let random = json(&[
-        "eval",
-        "--policy",
-        "random",
-        "--layout",
-        layout.to_str().unwrap(),
-        "--episodes",
-        "2000",
-        "--max-steps",
-        "30",
-        "--json",
-    ]);
+    let random = eval_baseline("random", layout.to_str().unwrap(), &["--episodes", "2000", "--max-steps", "30"]);
     let (learned, random) =
         (learned["exact"]["success"].as_f64().unwrap(), random["exact"]["success"].as_f64().unwrap());
     assert!(learned > 0.8 && learned > random + 0.5, "{learned} against {random}");

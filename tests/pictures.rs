@@ -7,7 +7,7 @@ use std::process::Output;
 use househelper_core::{Cell, House, Situation};
 use househelper_render::{ARROWS, PlanGeometry};
 
-use crate::common::{assert_fails, househelper};
+use crate::common::{assert_fails, househelper, in_new_folder};
 
 fn ok(o: &Output) -> String {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -110,34 +110,32 @@ fn render_refuses_impossible_situations() {
 
 #[test]
 fn plot_and_replay_a_policy_file() {
-    let dir = tempfile::tempdir().unwrap();
-    let policy = small_policy(dir.path());
-    let policy = policy.to_str().unwrap();
+    let (dir, policy) = in_new_folder(small_policy);
 
     let curves = dir.path().join("curves.png");
-    let out = ok(&househelper(&["plot", policy, "--out", curves.to_str().unwrap(), "--size", "900x600"]));
+    let out = ok(&househelper(&["plot", &policy, "--out", curves.to_str().unwrap(), "--size", "900x600"]));
     assert!(out.contains("2 run(s) in 1 configuration(s), 10 blocks"), "{out}");
     assert_eq!(png_size(&curves), (900, 600));
     let svg = dir.path().join("curves.svg");
-    ok(&househelper(&["plot", policy, "--out", svg.to_str().unwrap()]));
+    ok(&househelper(&["plot", &policy, "--out", svg.to_str().unwrap()]));
     let svg = std::fs::read_to_string(svg).unwrap();
     assert!(svg.contains("optimum success") && svg.contains("paper: 80% success"), "legend");
 
     let gif = dir.path().join("replay.gif");
-    let out = ok(&househelper(&["replay", policy, "--seed", "5", "--out", gif.to_str().unwrap(), "--cell-px", "30"]));
+    let out = ok(&househelper(&["replay", &policy, "--seed", "5", "--out", gif.to_str().unwrap(), "--cell-px", "30"]));
     let frames: usize = out.split(" (").nth(1).and_then(|s| s.split(' ').next()).unwrap().parse().unwrap();
     let (size, n) = gif_frames(&gif);
     assert_eq!(n, frames, "{out}");
     assert_eq!(size, PlanGeometry::new(&House::default(), 30, true).size());
     assert!((2..=31).contains(&frames), "at most 30 steps: {out}");
 
-    let text = ok(&househelper(&["replay", policy, "--seed", "5"]));
+    let text = ok(&househelper(&["replay", &policy, "--seed", "5"]));
     assert!(!text.contains('\x1b'), "piped output is plain");
     assert_eq!(text.matches("\n   0 1 2 3 4 5 6 7 8\n").count(), frames, "a grid per frame: {text}");
-    assert_eq!(text, ok(&househelper(&["replay", policy, "--seed", "5"])), "same seed, same episode");
+    assert_eq!(text, ok(&househelper(&["replay", &policy, "--seed", "5"])), "same seed, same episode");
     let last = text.lines().last().unwrap();
     assert!(out.ends_with(&format!("{last}\n")), "the picture and the text tell the same outcome: {out} / {last}");
-    let other = ok(&househelper(&["replay", policy, "--seed", "5", "--run", "1", "--start", "layout"]));
+    let other = ok(&househelper(&["replay", &policy, "--seed", "5", "--run", "1", "--start", "layout"]));
     assert!(other.starts_with("run 1, seed 5, layout start\nstart (at most 30 steps)\nrobot (0,0)  obstacle (5,1)"));
 }
 
@@ -185,11 +183,9 @@ fn plot_and_replay_refuse_bad_arguments() {
 
 #[test]
 fn the_policy_map_shows_the_runs_best_action_in_every_robot_cell() {
-    let dir = tempfile::tempdir().unwrap();
-    let policy = small_policy(dir.path());
-    let path = policy.to_str().unwrap();
-    let text = ok(&househelper(&["render", path, "--policy-map", "--obstacle", "5,1", "--human", "4,4", "--held"]));
-    let file = househelper_store::PolicyFile::open(&policy).unwrap();
+    let (dir, path) = in_new_folder(small_policy);
+    let text = ok(&househelper(&["render", &path, "--policy-map", "--obstacle", "5,1", "--human", "4,4", "--held"]));
+    let file = househelper_store::PolicyFile::open(Path::new(&path)).unwrap();
     let house = file.house().clone();
     let run = file.run(None).unwrap();
     let q = file.q_table(run.run_id).unwrap();
@@ -230,12 +226,12 @@ fn the_policy_map_shows_the_runs_best_action_in_every_robot_cell() {
     assert_eq!(text.lines().last(), Some("the robot holds the ball"), "{text}");
     // The picture and the text file.
     let png = dir.path().join("map.png");
-    ok(&househelper(&["render", path, "--policy-map", "--out", png.to_str().unwrap(), "--cell-px", "40"]));
+    ok(&househelper(&["render", &path, "--policy-map", "--out", png.to_str().unwrap(), "--cell-px", "40"]));
     assert_eq!(png_size(&png), PlanGeometry::new(&house, 40, true).size());
     let txt = dir.path().join("map.txt");
     ok(&househelper(&[
         "render",
-        path,
+        &path,
         "--policy-map",
         "--obstacle",
         "5,1",
@@ -250,10 +246,8 @@ fn the_policy_map_shows_the_runs_best_action_in_every_robot_cell() {
 
 #[test]
 fn a_bad_policy_map_situation_is_refused_naming_it() {
-    let dir = tempfile::tempdir().unwrap();
-    let policy = small_policy(dir.path());
-    let path = policy.to_str().unwrap();
-    let map = |extra: &[&str]| househelper(&[&["render", path, "--policy-map"], extra].concat());
+    let (_dir, path) = in_new_folder(small_policy);
+    let map = |extra: &[&str]| househelper(&[&["render", &path, "--policy-map"], extra].concat());
     assert_fails(&map(&["--human", "2,2"]), "human cell `(2,2)` is on furniture `sofa`");
     assert_fails(&map(&["--obstacle", "9,0"]), "obstacle cell `(9,0)` is outside the 9x5 house");
     assert_fails(&map(&["--obstacle", "1,1", "--obstacle", "2,1"]), "give --obstacle once for each of the house's 1");
@@ -262,5 +256,5 @@ fn a_bad_policy_map_situation_is_refused_naming_it() {
     assert_fails(&map(&["--robot", "0,0"]), "'--policy-map' cannot be used with '--robot");
     assert_fails(&map(&["--ball", "held", "--held"]), "'--ball <X,Y|held>' cannot be used with '--held'");
     assert_fails(&map(&["--out", "map.gif"]), "must end in `.png`, `.svg` or `.txt`");
-    assert_fails(&househelper(&["render", path]), "--policy-map");
+    assert_fails(&househelper(&["render", &path]), "--policy-map");
 }

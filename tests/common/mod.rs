@@ -54,3 +54,17 @@ pub fn layout_file(dir: &Path, name: &str, text: &str) -> PathBuf {
     std::fs::write(&path, text).unwrap();
     path
 }
+
+/// A test's own folder and the file `make` writes into it, the file's path as the
+/// binary takes it; the folder is removed when the first value is dropped.
+pub fn in_new_folder(make: impl FnOnce(&Path) -> PathBuf) -> (tempfile::TempDir, String) {
+    let dir = tempfile::tempdir().unwrap();
+    let path = make(dir.path()).to_str().unwrap().to_owned();
+    (dir, path)
+}
+
+/// `eval --policy <baseline> --layout <layout> <options> --json`: a baseline's
+/// evaluation in the house of `layout`.
+pub fn eval_baseline(baseline: &str, layout: &str, options: &[&str]) -> Value {
+    json(&[&["eval", "--policy", baseline, "--layout", layout], options, &["--json"]].concat())
+}
