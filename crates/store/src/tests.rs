@@ -21,6 +21,33 @@ fn saved(dir: &Path, name: &str, house: &House, config: &TrainConfig, seeds: u32
     (path, runs)
 }
 
+/// A policy file of one run, in a folder of its own ([`one_run`]).
+struct OneRun {
+    /// The folder, removed when dropped: bind it (`dir: _dir`) for as long as the file
+    /// is used.
+    dir: tempfile::TempDir,
+    /// The house trained in.
+    house: House,
+    /// The file, `p.sqlite` in the folder.
+    path: PathBuf,
+    /// The run.
+    runs: Vec<Run>,
+}
+
+/// One run trained with `config` in the house of `layout`, saved in a folder of its
+/// own.
+fn one_run(layout: &str, config: &TrainConfig) -> OneRun {
+    let house = House::from_toml(layout).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let (path, runs) = saved(dir.path(), "p.sqlite", &house, config, 1);
+    OneRun { dir, house, path, runs }
+}
+
+/// The settings of the model learner, `episodes` of them, the others the defaults.
+fn model_config(episodes: u64) -> TrainConfig {
+    househelper_core::Settings { learner: househelper_core::LearnerKind::Model, ..Default::default() }.config(episodes)
+}
+
 fn records<'a>(house: &House, runs: &'a [Run], config: &'a TrainConfig) -> Vec<RunRecord<'a>> {
     runs.iter()
         .map(|run| RunRecord {
@@ -100,34 +127,38 @@ fn plain_sql_picks_a_move_in_one_select() {
     let conn = Connection::open(&path).unwrap();
     let default = &runs[1];
     let mut checked = 0;
-    let mut st = conn
-        .prepare(
-            "SELECT action FROM policy WHERE robot_x = ?1 AND robot_y = ?2 AND obstacle_x = ?3 AND obstacle_y = ?4
-             AND human_x = ?5 AND human_y = ?6 AND holding = ?7 AND ball_x IS ?8 AND ball_y IS ?9",
-        )
-        .unwrap();
     for state in default.q.visited_states().step_by(101) {
         let s = house.situation(house.states().parts_of(state));
-        let action: u8 = st
-            .query_row(
-                rusqlite::params![
-                    s.robot.x,
-                    s.robot.y,
-                    s.obstacles.first().x,
-                    s.obstacles.first().y,
-                    s.human.x,
-                    s.human.y,
-                    s.ball.is_none(),
-                    s.ball.map(|b| b.x),
-                    s.ball.map(|b| b.y)
-                ],
-                |r| r.get(0),
-            )
-            .unwrap();
+        let action = policy_action(&conn, &s, None);
         assert_eq!(action, default.q.best_action(state).id(), "state {state}");
         checked += 1;
     }
     assert!(checked > 100);
+}
+
+/// The action plain SQL's `policy` view gives situation `s` of a house of one
+/// obstacle, looked up by its cells and, on a heading house, by the obstacle's
+/// `heading` (the action id of its last move, `-1` for none).
+fn policy_action(conn: &Connection, s: &househelper_core::Situation, heading: Option<i64>) -> u8 {
+    let by_heading = if heading.is_some() { " AND obstacle_heading = ?10" } else { "" };
+    let sql = format!(
+        "SELECT action FROM policy WHERE robot_x = ?1 AND robot_y = ?2 AND obstacle_x = ?3 AND obstacle_y = ?4
+         AND human_x = ?5 AND human_y = ?6 AND holding = ?7 AND ball_x IS ?8 AND ball_y IS ?9{by_heading}"
+    );
+    let (obstacle, ball) = (s.obstacles.first(), s.ball);
+    let cells: [rusqlite::types::Value; 9] = [
+        s.robot.x.into(),
+        s.robot.y.into(),
+        obstacle.x.into(),
+        obstacle.y.into(),
+        s.human.x.into(),
+        s.human.y.into(),
+        ball.is_none().into(),
+        ball.map(|b| b.x).into(),
+        ball.map(|b| b.y).into(),
+    ];
+    let values = cells.into_iter().chain(heading.map(rusqlite::types::Value::from));
+    conn.prepare_cached(&sql).unwrap().query_row(rusqlite::params_from_iter(values), |r| r.get(0)).unwrap()
 }
 
 #[test]
@@ -373,14 +404,9 @@ fn a_nan_q_value_is_refused_and_nothing_is_left_behind() {
 
 #[test]
 fn a_model_run_reads_back_with_its_estimate_and_plans() {
-    let house = House::from_toml("width = 4\nheight = 3\n[obstacles]\nstay = 0.25\n").unwrap();
-    let config =
-        househelper_core::Settings { learner: househelper_core::LearnerKind::Model, ..Default::default() }.config(700);
-    let runs = trained(&house, &config, 1);
+    let OneRun { dir: _dir, path, runs, .. } =
+        one_run("width = 4\nheight = 3\n[obstacles]\nstay = 0.25\n", &model_config(700));
     assert!(runs[0].state.estimate().is_some() && runs[0].state.plans().len() == 6, "plans at 100 ... 2000, 3000");
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("m.sqlite");
-    save(&path, &house, &records(&house, &runs, &config), false).unwrap();
     let file = PolicyFile::open(&path).unwrap();
     let back = file.load_run(0).unwrap();
     assert_eq!((&back.q, &back.state), (&runs[0].q, &runs[0].state));
@@ -407,17 +433,11 @@ fn the_steps_two_readings_explain_are_kept_in_the_file_and_read_back_to_the_same
     // A 3x2 house: its 22,500 visited states make each of the ten reads below quick
     // (4x3's 1.6 million took a second each), and its 3000 episodes still see 28 such
     // steps, 223 times in all.
-    let house =
-        House::from_toml("width = 3\nheight = 2\n[obstacles]\ncount = 2\nwalk = \"heading\"\nkeep = 0.6\n").unwrap();
-    let config =
-        househelper_core::Settings { learner: househelper_core::LearnerKind::Model, ..Default::default() }.config(400);
-    let runs = trained(&house, &config, 1);
+    let layout = "width = 3\nheight = 2\n[obstacles]\ncount = 2\nwalk = \"heading\"\nkeep = 0.6\n";
+    let OneRun { dir, path, runs, .. } = one_run(layout, &model_config(400));
     let estimate = runs[0].state.estimate().unwrap();
     let steps: u64 = estimate.ambiguous().iter().map(|(_, times)| times).sum();
     assert!(estimate.ambiguous().len() > 5 && steps > estimate.ambiguous().len() as u64, "{steps}");
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("two.sqlite");
-    save(&path, &house, &records(&house, &runs, &config), false).unwrap();
     let file = PolicyFile::open(&path).unwrap();
     let back = file.load_run(0).unwrap();
     assert_eq!(back.state.estimate(), Some(estimate));
@@ -486,15 +506,10 @@ fn a_model_run_on_a_heading_house_reads_back_and_plain_sql_looks_headings_up() {
     // SPEC §10's heading walk on a small house: the obstacle keeps going with 0.8. In
     // 3x3 every state is looked up below (20,160 of them; 4x3's 72,600 took 2 s), and
     // the heading test still finds headings (G = 3,719 on 48 degrees of freedom).
-    let house = House::from_toml("width = 3\nheight = 3\n[obstacles]\nwalk = \"heading\"\nkeep = 0.8\n").unwrap();
-    let config =
-        househelper_core::Settings { learner: househelper_core::LearnerKind::Model, ..Default::default() }.config(700);
-    let runs = trained(&house, &config, 1);
+    let layout = "width = 3\nheight = 3\n[obstacles]\nwalk = \"heading\"\nkeep = 0.8\n";
+    let OneRun { dir: _dir, house, path, runs } = one_run(layout, &model_config(700));
     let test = runs[0].state.estimate().and_then(househelper_core::Estimate::heading_test).unwrap();
     assert!(test.headings_matter(), "{test}");
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("h.sqlite");
-    save(&path, &house, &records(&house, &runs, &config), false).unwrap();
     let file = PolicyFile::open(&path).unwrap();
     let back = file.load_run(0).unwrap();
     assert_eq!((&back.q, &back.state), (&runs[0].q, &runs[0].state));
@@ -517,35 +532,12 @@ fn a_model_run_on_a_heading_house_reads_back_and_plain_sql_looks_headings_up() {
     // obstacle's last move (-1 for none): the table's greedy move, and moves that
     // differ by heading alone.
     let conn = Connection::open(&path).unwrap();
-    let mut st = conn
-        .prepare(
-            "SELECT action FROM policy WHERE robot_x = ?1 AND robot_y = ?2 AND obstacle_x = ?3 AND obstacle_y = ?4
-             AND obstacle_heading = ?5 AND human_x = ?6 AND human_y = ?7 AND holding = ?8 AND ball_x IS ?9
-             AND ball_y IS ?10",
-        )
-        .unwrap();
     let (mut checked, mut by_heading) = (0, std::collections::HashMap::new());
     for state in runs[0].q.visited_states() {
         let p = house.states().parts_of(state);
         let s = house.situation(p);
         let heading = s.obstacles.headings()[0].map_or(-1, |a| i64::from(a.id()));
-        let action: u8 = st
-            .query_row(
-                rusqlite::params![
-                    s.robot.x,
-                    s.robot.y,
-                    s.obstacles.first().x,
-                    s.obstacles.first().y,
-                    heading,
-                    s.human.x,
-                    s.human.y,
-                    s.ball.is_none(),
-                    s.ball.map(|b| b.x),
-                    s.ball.map(|b| b.y)
-                ],
-                |r| r.get(0),
-            )
-            .unwrap();
+        let action = policy_action(&conn, &s, Some(heading));
         assert_eq!(action, runs[0].q.best_action(state).id(), "state {state}");
         assert_eq!(file.q_row(0, p).unwrap(), Some(*runs[0].q.row(state)));
         let cells = (s.robot, s.obstacles.first(), s.human, s.ball);
@@ -563,13 +555,9 @@ fn a_model_run_on_a_heading_house_reads_back_and_plain_sql_looks_headings_up() {
 fn a_q_run_on_a_goal_house_reads_back_over_the_heading_index_of_its_map() {
     // SPEC §10's goal walk: the file's table is the policy house's (headings, no
     // destination), read back bit for bit and looked up through that index.
-    let house = House::from_toml(
-        "width = 4\nheight = 3\n[obstacles]\nwalk = \"goal\"\ndestinations = [[0, 0], [3, 2]]\nrationality = 2.0\n",
-    )
-    .unwrap();
-    let config = TrainConfig::default();
-    let dir = tempfile::tempdir().unwrap();
-    let (path, runs) = saved(dir.path(), "g.sqlite", &house, &config, 1);
+    let layout =
+        "width = 4\nheight = 3\n[obstacles]\nwalk = \"goal\"\ndestinations = [[0, 0], [3, 2]]\nrationality = 2.0\n";
+    let OneRun { dir: _dir, house, path, runs } = one_run(layout, &TrainConfig::default());
     let file = PolicyFile::open(&path).unwrap();
     let index = file.index_house();
     assert_eq!(index.layout(), house.policy_house().layout());
