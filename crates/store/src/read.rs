@@ -407,17 +407,12 @@ impl PolicyFile {
                     wall_seconds: r.get("wall_seconds")?,
                     visited_states: r.get("visited_states")?,
                     eval_episodes: r.get("eval_episodes")?,
-                    eval_rates: [
-                        r.get("eval_success")?,
-                        r.get("eval_collision")?,
-                        r.get("eval_empty_handed")?,
-                        r.get("eval_timeout")?,
-                    ],
+                    eval_rates: columns(r, ["eval_success", "eval_collision", "eval_empty_handed", "eval_timeout"])?,
                     eval_mean_steps: r.get("eval_mean_steps")?,
                 };
                 Ok((
                     r.get::<_, i64>("run_id")?,
-                    [r.get::<_, i64>("seed")?, r.get::<_, i64>("master_seed")?, r.get::<_, i64>("eval_seed")?],
+                    columns::<i64, 3>(r, ["seed", "master_seed", "eval_seed"])?,
                     r.get::<_, String>("config")?,
                     numbers,
                     r.get::<_, bool>("interrupted")?,
@@ -486,13 +481,7 @@ impl PolicyFile {
             .query_map([id], |r| {
                 Ok(BlockRow {
                     block: r.get("block")?,
-                    counts: [
-                        r.get("episodes")?,
-                        r.get("success")?,
-                        r.get("collision")?,
-                        r.get("empty_handed")?,
-                        r.get("timeout")?,
-                    ],
+                    counts: columns(r, ["episodes", "success", "collision", "empty_handed", "timeout"])?,
                     steps: r.get("steps")?,
                 })
             })
@@ -622,7 +611,7 @@ impl PolicyFile {
         let mut st = self.conn.prepare_cached(&sql).map_err(|e| self.table_error("q_values", &e))?;
         let row = st
             .query_row(rusqlite::params_from_iter(values), |r| {
-                Ok([r.get::<_, f64>("q_up")?, r.get("q_down")?, r.get("q_left")?, r.get("q_right")?].map(|v| v as f32))
+                Ok(columns::<f64, 4>(r, ["q_up", "q_down", "q_left", "q_right"])?.map(|v| v as f32))
             })
             .optional()
             .map_err(|e| self.table_error("q_values", &e))?;
@@ -755,9 +744,7 @@ impl PolicyFile {
         let bad = |reason: String| corrupt(&self.path, &format!("run {id} (table `model_cell_counts`): {reason}"));
         let mut st = self.select(&MODEL_CELL_COUNTS, "WHERE run_id = ?1")?;
         let rows = st
-            .query_map([id], |r| {
-                Ok(([r.get::<_, i64>("cell_x")?, r.get("cell_y")?, r.get("picture")?, r.get("heading")?], moves(r)?))
-            })
+            .query_map([id], |r| Ok((columns::<i64, 4>(r, ["cell_x", "cell_y", "picture", "heading"])?, moves(r)?)))
             .map_err(|e| self.table_error("model_cell_counts", &e))?;
         let (pictures, headings) = (PICTURES, househelper_core::HEADINGS);
         let mut celled = vec![[0.0f64; 5]; house.grid().free_cells().len() * pictures * headings];
@@ -1060,7 +1047,20 @@ impl QColumns {
 
 /// The moves of a row of a table of counts (`stay, up, down, left, right`).
 fn moves(r: &rusqlite::Row<'_>) -> rusqlite::Result<[f64; 5]> {
-    Ok([r.get("stay")?, r.get("up")?, r.get("down")?, r.get("left")?, r.get("right")?])
+    columns(r, ["stay", "up", "down", "left", "right"])
+}
+
+/// The values of the columns `names` of row `r`, in their order (the first that
+/// cannot be read is the error).
+fn columns<T: rusqlite::types::FromSql + Default + Copy, const N: usize>(
+    r: &rusqlite::Row<'_>,
+    names: [&str; N],
+) -> rusqlite::Result<[T; N]> {
+    let mut values = [T::default(); N];
+    for (value, name) in values.iter_mut().zip(names) {
+        *value = r.get(name)?;
+    }
+    Ok(values)
 }
 
 fn corrupt(path: &Path, reason: &str) -> Error {
