@@ -163,35 +163,74 @@ fn same_file(a: &Path, b: &Path) -> bool {
 /// Refuses `f` unless its runs are those of `first`'s training: the same ids, seeds,
 /// settings, episodes, evaluation and model estimate.
 fn same_training(first: &PolicyFile, f: &PolicyFile) -> Result<()> {
-    let other = |what: &str| {
-        Error::Merge(format!(
-            "`{}` is a part of another training than `{}` ({what} differ)",
-            f.path().display(),
-            first.path().display()
-        ))
-    };
-    if first.runs().len() != f.runs().len() {
-        return Err(other("the numbers of runs"));
-    }
-    for (a, b) in first.runs().iter().zip(f.runs()) {
-        if a.run_id != b.run_id || a.seed != b.seed || a.master_seed != b.master_seed {
-            return Err(other("the seeds"));
-        }
+    let Some(difference) = first_difference(first, f)? else { return Ok(()) };
+    let what = match difference {
+        RunsDiffer::Count => "the numbers of runs".to_owned(),
+        RunsDiffer::Seeds(_) => "the seeds".to_owned(),
         // The episodes first: the default epsilon schedule follows them.
-        if a.episodes != b.episodes {
-            return Err(other(&format!("the episodes, {} and {},", a.episodes, b.episodes)));
-        }
-        if a.config != b.config {
-            return Err(other("the settings"));
-        }
-        if a.eval_seed != b.eval_seed || a.eval_episodes != b.eval_episodes {
-            return Err(other("the evaluations"));
-        }
-        if first.estimate(a.run_id)? != f.estimate(b.run_id)? {
-            return Err(other("the model estimates"));
+        RunsDiffer::Episodes { episodes: [a, b], .. } => format!("the episodes, {a} and {b},"),
+        RunsDiffer::Settings(_) => "the settings".to_owned(),
+        RunsDiffer::Evaluations(_) => "the evaluations".to_owned(),
+        RunsDiffer::Estimates(_) => "the model estimates".to_owned(),
+    };
+    Err(Error::Merge(format!(
+        "`{}` is a part of another training than `{}` ({what} differ)",
+        f.path().display(),
+        first.path().display()
+    )))
+}
+
+/// What first differs between the runs of two policy files, run by run in their
+/// order; a run's number is that of the first file.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum RunsDiffer {
+    /// They have different numbers of runs.
+    Count,
+    /// A run's id, seed or master seed.
+    Seeds(u32),
+    /// A run's episodes.
+    Episodes {
+        /// The run.
+        run: u32,
+        /// Its episodes in the first file and in the second.
+        episodes: [u64; 2],
+    },
+    /// A run's settings.
+    Settings(u32),
+    /// A run's evaluation: its seed or its episodes.
+    Evaluations(u32),
+    /// A run's model estimate.
+    Estimates(u32),
+}
+
+/// The first difference of the runs of `a` and `b` ([`RunsDiffer`]): the numbers of
+/// runs, then run by run the seeds, the episodes, the settings, the evaluation and
+/// the model estimate (read only where all else is the same); `None` when they are
+/// the same.
+pub(crate) fn first_difference(a: &PolicyFile, b: &PolicyFile) -> Result<Option<RunsDiffer>> {
+    if a.runs().len() != b.runs().len() {
+        return Ok(Some(RunsDiffer::Count));
+    }
+    for (x, y) in a.runs().iter().zip(b.runs()) {
+        let run = x.run_id;
+        let differs = if x.run_id != y.run_id || x.seed != y.seed || x.master_seed != y.master_seed {
+            Some(RunsDiffer::Seeds(run))
+        } else if x.episodes != y.episodes {
+            Some(RunsDiffer::Episodes { run, episodes: [x.episodes, y.episodes] })
+        } else if x.config != y.config {
+            Some(RunsDiffer::Settings(run))
+        } else if x.eval_seed != y.eval_seed || x.eval_episodes != y.eval_episodes {
+            Some(RunsDiffer::Evaluations(run))
+        } else if a.estimate(x.run_id)? != b.estimate(y.run_id)? {
+            Some(RunsDiffer::Estimates(run))
+        } else {
+            None
+        };
+        if differs.is_some() {
+            return Ok(differs);
         }
     }
-    Ok(())
+    Ok(None)
 }
 
 /// A run's figures summed over the parts.

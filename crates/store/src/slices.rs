@@ -12,6 +12,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use househelper_core::{PhaseRows, SlicePolicy};
 use rayon::prelude::*;
 
+use crate::merge::{RunsDiffer, first_difference};
 use crate::read::PolicyFile;
 use crate::slice_writer::{Claim, SliceWriter, WAIT};
 use crate::write::Phase;
@@ -276,40 +277,31 @@ pub fn add_slices(path: &Path, run: Option<i64>, sources: &[std::path::PathBuf])
 
 /// Refuses `other` unless it is a copy of the policy of `file` (slices aside).
 fn same_policy(file: &PolicyFile, other: &PolicyFile) -> Result<()> {
-    let differ = |what: &str| {
-        Error::Merge(format!(
-            "`{}` is not a copy of the policy `{}`: {what} differ",
-            other.path().display(),
-            file.path().display()
-        ))
-    };
     if other.on_demand().is_none() {
         return Err(Error::NotOnDemand(other.path().to_owned()));
     }
     // Every key but the time each was written.
     let keys = file.meta().keys().chain(other.meta().keys()).filter(|k| *k != "created_at");
-    if let Some(key) = keys.into_iter().find(|k| file.meta().get(*k) != other.meta().get(*k)) {
-        return Err(differ(&format!("their `meta.{key}`")));
-    }
-    if file.runs().len() != other.runs().len() {
-        return Err(differ("their numbers of runs"));
-    }
-    for (a, b) in file.runs().iter().zip(other.runs()) {
-        let same = a.run_id == b.run_id
-            && a.seed == b.seed
-            && a.master_seed == b.master_seed
-            && a.episodes == b.episodes
-            && a.config == b.config
-            && a.eval_seed == b.eval_seed
-            && a.eval_episodes == b.eval_episodes;
-        if !same {
-            return Err(differ(&format!("their runs {}", a.run_id)));
+    let what = if let Some(key) = keys.into_iter().find(|k| file.meta().get(*k) != other.meta().get(*k)) {
+        format!("their `meta.{key}`")
+    } else {
+        match first_difference(file, other)? {
+            None => return Ok(()),
+            Some(RunsDiffer::Count) => "their numbers of runs".to_owned(),
+            Some(RunsDiffer::Estimates(run)) => format!("the laws of their runs {run}"),
+            Some(
+                RunsDiffer::Seeds(run)
+                | RunsDiffer::Episodes { run, .. }
+                | RunsDiffer::Settings(run)
+                | RunsDiffer::Evaluations(run),
+            ) => format!("their runs {run}"),
         }
-        if file.estimate(a.run_id)? != other.estimate(b.run_id)? {
-            return Err(differ(&format!("the laws of their runs {}", a.run_id)));
-        }
-    }
-    Ok(())
+    };
+    Err(Error::Merge(format!(
+        "`{}` is not a copy of the policy `{}`: {what} differ",
+        other.path().display(),
+        file.path().display()
+    )))
 }
 
 #[cfg(test)]
@@ -352,6 +344,15 @@ mod tests {
         let out = dir.join("p.sqlite");
         crate::save(&out, house, &[record], false).unwrap();
         out
+    }
+
+    /// [`small`] and, in a folder of its own, its file [`with_slices`] of the one slice
+    /// (3, 7).
+    fn small_file() -> (House, tempfile::TempDir, PathBuf) {
+        let house = small();
+        let dir = tempfile::tempdir().unwrap();
+        let path = with_slices(&house, dir.path(), &[(3, 7)]);
+        (house, dir, path)
     }
 
     #[test]
@@ -429,9 +430,7 @@ mod tests {
 
     #[test]
     fn a_file_whose_law_or_settings_are_missing_is_refused_and_a_bad_plan_changes_nothing() {
-        let house = small();
-        let dir = tempfile::tempdir().unwrap();
-        let path = with_slices(&house, dir.path(), &[(3, 7)]);
+        let (house, dir, path) = small_file();
         let before = std::fs::read(&path).unwrap();
         let file = PolicyFile::open(&path).unwrap();
         let too_small = SlicePolicy::slice_bytes(&house) - 1;
@@ -676,9 +675,7 @@ mod tests {
 
     #[test]
     fn slices_planned_in_copies_and_added_give_the_file_one_plan_gives() {
-        let house = small();
-        let dir = tempfile::tempdir().unwrap();
-        let path = with_slices(&house, dir.path(), &[(3, 7)]);
+        let (house, dir, path) = small_file();
         let copy = |name: &str| {
             let to = dir.path().join(name);
             std::fs::copy(&path, &to).unwrap();
@@ -727,9 +724,7 @@ mod tests {
 
     #[test]
     fn planners_side_by_side_on_one_file_lose_nothing_and_plan_no_phase_twice() {
-        let house = small();
-        let dir = tempfile::tempdir().unwrap();
-        let path = with_slices(&house, dir.path(), &[(3, 7)]);
+        let (house, dir, path) = small_file();
         let humans = |r: std::ops::Range<u32>| phases_of(&house, r);
         // Two planners at once, overlapping in humans 3 to 5, each on two threads: the
         // file ends with every phase asked, each committed by one of them.
@@ -763,9 +758,7 @@ mod tests {
 
     #[test]
     fn a_claim_of_a_live_planner_is_waited_for_and_a_dead_ones_taken_over() {
-        let house = small();
-        let dir = tempfile::tempdir().unwrap();
-        let path = with_slices(&house, dir.path(), &[(3, 7)]);
+        let (house, _dir, path) = small_file();
         let file = PolicyFile::open(&path).unwrap();
         let mut writer = SliceWriter::open(file.path(), file.index_house(), 0).unwrap();
         let held = house.grid().held();
@@ -797,9 +790,7 @@ mod tests {
     #[test]
     fn a_read_only_file_or_folder_is_refused_before_planning_and_left_as_it_was() {
         use std::os::unix::fs::PermissionsExt as _;
-        let house = small();
-        let dir = tempfile::tempdir().unwrap();
-        let path = with_slices(&house, dir.path(), &[(3, 7)]);
+        let (_house, dir, path) = small_file();
         let before = std::fs::read(&path).unwrap();
         let mode = |p: &Path, m: u32| std::fs::set_permissions(p, std::fs::Permissions::from_mode(m)).unwrap();
         mode(&path, 0o444);
