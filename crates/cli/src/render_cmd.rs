@@ -85,34 +85,93 @@ fn policy_map(args: &RenderArgs) -> anyhow::Result<()> {
 /// The others of a policy map (obstacles, human, ball) from the flags; each one
 /// missing is taken from the layout's start, if it has one.
 fn others_of(house: &House, args: &RenderArgs) -> anyhow::Result<(Obstacles, Cell, Option<Cell>)> {
-    let start = house.start();
-    let missing: Vec<&str> = [
-        ("--obstacle", args.obstacle.is_empty()),
-        ("--human", args.human.is_none()),
-        ("--ball or --held", args.ball.is_none() && !args.held),
-    ]
-    .into_iter()
-    .filter_map(|(flag, absent)| absent.then_some(flag))
-    .collect();
-    if start.is_none() && !missing.is_empty() {
-        bail!("the layout has no [start] table to take positions from: give {}", missing.join(", "));
+    let flags = Flags::new(
+        house,
+        args,
+        [
+            ("--obstacle", args.obstacle.is_empty()),
+            ("--human", args.human.is_none()),
+            ("--ball or --held", args.ball.is_none() && !args.held),
+        ],
+    )?;
+    Ok((flags.obstacles()?, flags.cell("human", args.human, flags.start.human)?, flags.ball()?))
+}
+
+/// The situation of the flags, each object defaulting to the layout's start, checked
+/// by the core: on the grid, off furniture, apart.
+fn situation_of(house: &House, args: &RenderArgs) -> anyhow::Result<Situation> {
+    let flags = Flags::new(
+        house,
+        args,
+        [
+            ("--robot", args.robot.is_none()),
+            ("--obstacle", args.obstacle.is_empty()),
+            ("--human", args.human.is_none()),
+            ("--ball", args.ball.is_none() && !args.held),
+        ],
+    )?;
+    let obstacles = flags.obstacles()?;
+    let situation = Situation {
+        robot: flags.cell("robot", args.robot, flags.start.robot)?,
+        obstacles,
+        human: flags.cell("human", args.human, flags.start.human)?,
+        ball: flags.ball()?,
+    };
+    house.check_live(&situation).context("cannot draw this situation")?;
+    Ok(situation)
+}
+
+/// The objects of `render`'s flags, each one the flags leave out taken from the
+/// layout's start.
+struct Flags<'a> {
+    house: &'a House,
+    args: &'a RenderArgs,
+    /// The layout's start; with no start and no flag missing, a placeholder whose every
+    /// object the flags replace.
+    start: Situation,
+}
+
+impl<'a> Flags<'a> {
+    /// The flags of `args` in `house`; refused, naming the `missing` flags (each with
+    /// whether it is absent), when some are absent and the layout has no start.
+    fn new<const N: usize>(house: &'a House, args: &'a RenderArgs, missing: [(&str, bool); N]) -> anyhow::Result<Self> {
+        let missing: Vec<&str> = missing.into_iter().filter_map(|(flag, absent)| absent.then_some(flag)).collect();
+        let Some(start) = house.start().or_else(|| {
+            missing.is_empty().then_some(Situation {
+                robot: Cell::new(0, 0),
+                obstacles: Obstacles::one(Cell::new(0, 0)),
+                human: Cell::new(0, 0),
+                ball: None,
+            })
+        }) else {
+            bail!("the layout has no [start] table to take positions from: give {}", missing.join(", "));
+        };
+        Ok(Flags { house, args, start })
     }
-    let obstacles = match start {
-        Some(s) if args.obstacle.is_empty() => s.obstacles,
-        _ => obstacles_of(house, &args.obstacle)?,
-    };
-    let human = match (args.human, start) {
-        (Some(xy), _) => cell_of(house, "human", xy)?,
-        (None, Some(s)) => s.human,
-        (None, None) => unreachable!("checked above"),
-    };
-    let ball = match (args.ball, args.held, start) {
-        (_, true, _) | (Some(BallAt::Held), _, _) => None,
-        (Some(BallAt::Cell(x, y)), _, _) => Some(cell_of(house, "ball", (x, y))?),
-        (None, false, Some(s)) => s.ball,
-        (None, false, None) => unreachable!("checked above"),
-    };
-    Ok((obstacles, human, ball))
+
+    /// The cell `xy` of object `what`, `default` when it is not given.
+    fn cell(&self, what: &str, xy: Option<(i64, i64)>, default: Cell) -> anyhow::Result<Cell> {
+        xy.map_or(Ok(default), |xy| cell_of(self.house, what, xy))
+    }
+
+    /// The obstacles of `--obstacle`, else the start's.
+    fn obstacles(&self) -> anyhow::Result<Obstacles> {
+        if self.args.obstacle.is_empty() {
+            Ok(self.start.obstacles)
+        } else {
+            obstacles_of(self.house, &self.args.obstacle)
+        }
+    }
+
+    /// The ball of `--ball` or `--held`, else the start's.
+    fn ball(&self) -> anyhow::Result<Option<Cell>> {
+        Ok(match self.args.ball {
+            None if self.args.held => None,
+            None => self.start.ball,
+            Some(BallAt::Held) => None,
+            Some(BallAt::Cell(x, y)) => Some(cell_of(self.house, "ball", (x, y))?),
+        })
+    }
 }
 
 /// The obstacles of `--obstacle`, once for each of the house's obstacles.
@@ -126,49 +185,6 @@ fn obstacles_of(house: &House, given: &[(i64, i64)]) -> anyhow::Result<Obstacles
         );
     }
     Obstacles::new(&cells).context("at most 4 obstacles")
-}
-
-/// The situation of the flags, each object defaulting to the layout's start, checked
-/// by the core: on the grid, off furniture, apart.
-fn situation_of(house: &House, args: &RenderArgs) -> anyhow::Result<Situation> {
-    let start = house.start();
-    let missing: Vec<&str> = [
-        ("--robot", args.robot.is_none()),
-        ("--obstacle", args.obstacle.is_empty()),
-        ("--human", args.human.is_none()),
-        ("--ball", args.ball.is_none() && !args.held),
-    ]
-    .into_iter()
-    .filter_map(|(flag, absent)| absent.then_some(flag))
-    .collect();
-    let Some(start) = start.or_else(|| {
-        missing.is_empty().then_some(Situation {
-            robot: Cell::new(0, 0),
-            obstacles: Obstacles::one(Cell::new(0, 0)),
-            human: Cell::new(0, 0),
-            ball: None,
-        })
-    }) else {
-        bail!("the layout has no [start] table to take positions from: give {}", missing.join(", "));
-    };
-    let cell = |what: &str, xy: Option<(i64, i64)>, default: Cell| match xy {
-        None => Ok(default),
-        Some(xy) => cell_of(house, what, xy),
-    };
-    let obstacles = if args.obstacle.is_empty() { start.obstacles } else { obstacles_of(house, &args.obstacle)? };
-    let situation = Situation {
-        robot: cell("robot", args.robot, start.robot)?,
-        obstacles,
-        human: cell("human", args.human, start.human)?,
-        ball: match args.ball {
-            None if args.held => None,
-            None => start.ball,
-            Some(BallAt::Held) => None,
-            Some(BallAt::Cell(x, y)) => Some(cell_of(house, "ball", (x, y))?),
-        },
-    };
-    house.check_live(&situation).context("cannot draw this situation")?;
-    Ok(situation)
 }
 
 /// A cell of the house from coordinates as typed; outside the grid is an error.
