@@ -163,12 +163,18 @@ mod tests {
     const CORRIDOR: &str =
         "width = 5\nheight = 1\n[start]\nrobot = [4, 0]\nobstacle = [0, 0]\nhuman = [1, 0]\nball = [3, 0]\n";
 
+    /// The replay of an episode from the start of `layout` whose robot always moves
+    /// `action` (seed 1, at most 100 steps).
+    fn always(layout: &str, action: Action) -> Replay {
+        let house = House::from_toml(layout).unwrap();
+        let mut rng = RunRng::seed_from_u64(1);
+        let mut agent = Policy(|_: &mut RunRng, _, _| action);
+        Replay::play(&house, house.start_parts().unwrap(), 100, &mut rng, &mut agent)
+    }
+
     #[test]
     fn a_replay_records_each_step_and_the_terminal_one() {
-        let house = House::from_toml(CORRIDOR).unwrap();
-        let mut rng = RunRng::seed_from_u64(1);
-        let mut agent = Policy(|_: &mut RunRng, _, _| Action::Left);
-        let replay = Replay::play(&house, house.start_parts().unwrap(), 100, &mut rng, &mut agent);
+        let replay = always(CORRIDOR, Action::Left);
         assert_eq!(replay.end, End::Outcome(Outcome::Success));
         assert_eq!(replay.steps(), 3);
         let robots: Vec<u32> = replay.frames.iter().map(|f| f.situation.robot.x).collect();
@@ -181,16 +187,10 @@ mod tests {
 
     #[test]
     fn a_collision_puts_both_on_one_cell() {
-        let house = House::from_toml("width = 5\nheight = 1\n").unwrap();
-        let s = Situation {
-            robot: Cell::new(2, 0),
-            obstacles: househelper_core::Obstacles::one(Cell::new(3, 0)),
-            human: Cell::new(0, 0),
-            ball: Some(Cell::new(4, 0)),
-        };
-        let mut rng = RunRng::seed_from_u64(1);
-        let mut agent = Policy(|_: &mut RunRng, _, _| Action::Right);
-        let replay = Replay::play(&house, house.parts(&s).unwrap(), 100, &mut rng, &mut agent);
+        // The robot at (2,0) moves right onto the obstacle at (3,0).
+        let layout =
+            "width = 5\nheight = 1\n[start]\nrobot = [2, 0]\nobstacle = [3, 0]\nhuman = [0, 0]\nball = [4, 0]\n";
+        let replay = always(layout, Action::Right);
         assert_eq!(replay.end, End::Outcome(Outcome::Collision));
         let last = replay.frames.last().unwrap().situation;
         assert_eq!(last.robot, last.obstacles.first());
