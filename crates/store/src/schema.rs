@@ -594,8 +594,6 @@ SELECT * FROM best_actions WHERE run_id = (SELECT run_id FROM runs WHERE is_defa
 
 #[cfg(test)]
 mod tests {
-    use std::fmt::Write as _;
-
     use super::*;
 
     /// Every declared table: those of every file, of a heading house, and `q_values`
@@ -615,18 +613,44 @@ mod tests {
         FIXED.into_iter().chain(optional).cloned().chain([q_values(1, true)]).collect()
     }
 
+    /// The schema texts every earlier file stores, by the FNV-1a hash of each: the text
+    /// of [`schema_sql_with`] for each (obstacles, headings), and of each table a file
+    /// makes only when it needs it. They are the texts of the build before column
+    /// declarations, which every file keeps in `sqlite_master`, so that a change is a
+    /// new schema version (the texts themselves: `git show
+    /// 2ca1676:crates/store/tests/data/schema.sql`).
+    const STORED: [(&str, u64); 8] = [
+        ("k=1 headings=false", 0x1e93_02d2_d49a_dada),
+        ("k=2 headings=false", 0x43e7_774c_e991_5171),
+        ("k=2 headings=true", 0x216b_e51a_a7fc_fcc1),
+        ("k=4 headings=true", 0x70bc_166d_0a04_8476),
+        ("model_heading_counts", 0x3fb4_3ed8_27da_9cae),
+        ("model_cell_counts", 0xc4b9_8935_29bb_d9ce),
+        ("model_ambiguous_moves", 0x506b_c730_819a_ad01),
+        ("slices", 0x2d9c_0904_a2f9_5a6d),
+    ];
+
+    /// The 64-bit FNV-1a hash of `text`.
+    fn fnv1a(text: &str) -> u64 {
+        text.bytes().fold(0xcbf2_9ce4_8422_2325, |hash, byte| (hash ^ u64::from(byte)).wrapping_mul(0x0100_0000_01b3))
+    }
+
     #[test]
     fn the_schema_text_is_what_every_earlier_file_stores() {
-        let mut text = String::new();
-        for (k, headings) in [(1, false), (2, false), (2, true), (4, true)] {
-            write!(text, "-- k={k} headings={headings}\n{}", schema_sql_with(k, headings)).unwrap();
+        let cases = [(1, false), (2, false), (2, true), (4, true)];
+        let schemas = cases.map(|(k, headings)| (format!("k={k} headings={headings}"), schema_sql_with(k, headings)));
+        let tables = [&MODEL_HEADING_COUNTS, &MODEL_CELL_COUNTS, &MODEL_AMBIGUOUS_MOVES, &SLICES]
+            .map(|table| (table.name.to_owned(), table.create_sql()));
+        let made: Vec<(String, String)> = schemas.into_iter().chain(tables).collect();
+        let names: Vec<&str> = made.iter().map(|(name, _)| name.as_str()).collect();
+        assert_eq!(names, STORED.map(|(name, _)| name));
+        for ((name, text), (_, stored)) in made.iter().zip(STORED) {
+            assert_eq!(
+                fnv1a(text),
+                stored,
+                "the schema text `{name}` is not what earlier files store; it reads:\n{text}"
+            );
         }
-        for table in [&MODEL_HEADING_COUNTS, &MODEL_CELL_COUNTS, &MODEL_AMBIGUOUS_MOVES, &SLICES] {
-            write!(text, "\n{}", table.create_sql()).unwrap();
-        }
-        let golden = include_str!("../tests/data/schema.sql");
-        let golden = golden.split_once('\n').expect("a first line says what it is").1;
-        assert_eq!(text, golden);
     }
 
     #[test]
