@@ -1,7 +1,7 @@
 //! A policy planned on demand end to end: `train --on-demand`, `plan` of slices it
 //! lacks, `eval` of it, and bad input that changes nothing.
 
-use crate::common::{assert_fails, househelper, layout_file, succeeds, train_into};
+use crate::common::{assert_fails, files_in, househelper, layout_file, succeeds, train_into};
 
 #[test]
 fn plan_adds_slices_and_bad_cells_leave_the_file_byte_for_byte() {
@@ -165,14 +165,6 @@ fn slices_in(path: &std::path::Path) -> u64 {
     let conn = rusqlite::Connection::open_with_flags(path, rusqlite::OpenFlags::SQLITE_OPEN_READ_ONLY).unwrap();
     conn.busy_timeout(std::time::Duration::from_secs(10)).unwrap();
     conn.query_row("SELECT count(*) FROM slices", [], |r| r.get::<_, i64>(0)).unwrap().cast_unsigned()
-}
-
-/// The names of the files in `dir`, sorted.
-fn files_in(dir: &std::path::Path) -> Vec<String> {
-    let mut names: Vec<String> =
-        std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
-    names.sort();
-    names
 }
 
 #[test]

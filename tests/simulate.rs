@@ -5,7 +5,7 @@ use std::path::Path;
 
 use househelper_core::{Baseline, Controller, House, StartDistribution, frame_line, read_experience, simulate};
 
-use crate::common::{assert_fails, househelper, succeeds};
+use crate::common::{assert_fails, files_in, househelper, succeeds};
 
 fn run(args: &[&str]) -> String {
     let o = succeeds(args);
@@ -116,8 +116,7 @@ fn an_existing_log_is_replaced_only_with_force() {
     let second = std::fs::read_to_string(&out).unwrap();
     assert_ne!(second.as_bytes(), first);
     assert_eq!(second.lines().filter(|l| l.contains("\"step\": 0,")).count(), 5);
-    let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
-    assert_eq!(names, ["log.jsonl"], "no temporary file is left");
+    assert_eq!(files_in(dir.path()), ["log.jsonl"], "no temporary file is left");
 }
 
 #[test]

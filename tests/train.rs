@@ -4,7 +4,7 @@ use std::path::Path;
 
 use rusqlite::Connection;
 
-use crate::common::{assert_fails, househelper, layout_file, succeeds, train_args, train_into};
+use crate::common::{assert_fails, files_in, househelper, layout_file, succeeds, train_args, train_into};
 
 fn train(out: &Path, extra: &[&str]) -> serde_json::Value {
     let mut args =
@@ -195,7 +195,7 @@ fn existing_files_are_never_lost() {
     let o = househelper(&["train", "--episodes", "1000", "--force", "--out", notes.to_str().unwrap()]);
     assert_fails(&o, "is not a househelper policy file");
     assert_eq!(std::fs::read_to_string(&notes).unwrap(), "not a policy");
-    let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+    let names = files_in(dir.path());
     assert_eq!(names.len(), 2, "no temporary files left: {names:?}");
 }
 

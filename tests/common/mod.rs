@@ -48,6 +48,14 @@ pub fn train_into(out: &Path, options: &[&str]) -> Output {
     succeeds(&train_args(out, options))
 }
 
+/// The names of the files in `dir`, sorted.
+pub fn files_in(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> =
+        std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    names.sort();
+    names
+}
+
 /// The layout `text` written as `name` in `dir`.
 pub fn layout_file(dir: &Path, name: &str, text: &str) -> PathBuf {
     let path = dir.join(name);

@@ -155,8 +155,7 @@ mod tests {
         assert_eq!(std::fs::read_to_string(&path).unwrap(), text, "left as it was");
         let again = write_experience(&path, &sim, 0..1, true).unwrap();
         assert_eq!(std::fs::read_to_string(&path).unwrap().lines().count() as u64, again.frames);
-        let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
-        assert_eq!(names, ["log.jsonl"], "no temporary file is left");
+        assert_eq!(crate::tests::files_in(dir.path()), ["log.jsonl"], "no temporary file is left");
     }
 
     #[test]

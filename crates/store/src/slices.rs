@@ -714,14 +714,6 @@ mod tests {
         assert_eq!(std::fs::read(&path).unwrap(), before, "nothing written");
     }
 
-    /// The files in `dir`, by name.
-    fn names(dir: &Path) -> Vec<String> {
-        let mut out: Vec<String> =
-            std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
-        out.sort();
-        out
-    }
-
     #[test]
     fn planners_side_by_side_on_one_file_lose_nothing_and_plan_no_phase_twice() {
         let (house, dir, path) = small_file();
@@ -753,7 +745,7 @@ mod tests {
         let mode: String = conn.query_row("PRAGMA journal_mode", [], |r| r.get(0)).unwrap();
         assert_eq!((claims, mode.as_str()), (0, "delete"), "no claim left, the file back in rollback mode");
         drop((conn, file));
-        assert_eq!(names(dir.path()), ["p.sqlite"], "no file beside it");
+        assert_eq!(crate::tests::files_in(dir.path()), ["p.sqlite"], "no file beside it");
     }
 
     #[test]
@@ -806,6 +798,6 @@ mod tests {
         mode(dir.path(), 0o755);
         assert!(err.contains("is read-only: SQLite writes its journal beside the file"), "{err}");
         assert_eq!(std::fs::read(&path).unwrap(), before);
-        assert_eq!(names(dir.path()), ["p.sqlite"]);
+        assert_eq!(crate::tests::files_in(dir.path()), ["p.sqlite"]);
     }
 }

@@ -182,7 +182,7 @@ fn existing_files_are_protected() {
     save(&path, &house, &recs, true).unwrap();
     PolicyFile::open(&path).unwrap();
     // No temporary files are left behind.
-    let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+    let names = files_in(dir.path());
     assert_eq!(names.len(), 2, "{names:?}");
 }
 
@@ -221,6 +221,14 @@ fn damaged_q_values_are_refused() {
         .unwrap();
     let err = PolicyFile::open(&path).unwrap().q_table(0).unwrap_err().to_string();
     assert!(err.contains("outside the house"), "{err}");
+}
+
+/// The names of the files in `dir`, sorted.
+pub(crate) fn files_in(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> =
+        std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    names.sort();
+    names
 }
 
 /// A 3x3 house with a table: a few thousand states, a file of a few pages.
