@@ -48,9 +48,31 @@ pub fn train_into(out: &Path, options: &[&str]) -> Output {
     succeeds(&train_args(out, options))
 }
 
+/// The names of the files in `dir`, sorted.
+pub fn files_in(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> =
+        std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    names.sort();
+    names
+}
+
 /// The layout `text` written as `name` in `dir`.
 pub fn layout_file(dir: &Path, name: &str, text: &str) -> PathBuf {
     let path = dir.join(name);
     std::fs::write(&path, text).unwrap();
     path
+}
+
+/// A test's own folder and the file `make` writes into it, the file's path as the
+/// binary takes it; the folder is removed when the first value is dropped.
+pub fn in_new_folder(make: impl FnOnce(&Path) -> PathBuf) -> (tempfile::TempDir, String) {
+    let dir = tempfile::tempdir().unwrap();
+    let path = make(dir.path()).to_str().unwrap().to_owned();
+    (dir, path)
+}
+
+/// `eval --policy <baseline> --layout <layout> <options> --json`: a baseline's
+/// evaluation in the house of `layout`.
+pub fn eval_baseline(baseline: &str, layout: &str, options: &[&str]) -> Value {
+    json(&[&["eval", "--policy", baseline, "--layout", layout], options, &["--json"]].concat())
 }
