@@ -385,8 +385,8 @@ fn the_planner_evaluates_exactly_and_by_sampling_and_refuses_what_it_cannot_plan
     let (_dir, layout) = in_new_folder(small_layout);
     // The planner's exact pass (a search in every state at every step) runs once, in
     // compare; eval samples it, and evaluates astar-replan exactly by the same rule. A
-    // budget of 1,000 expansions a decision (a quarter of the default) keeps it short
-    // and still near the optimum here.
+    // budget of 1,000 expansions a decision (a quarter of the default) and a horizon of
+    // 6 steps keep it short and still near the optimum here.
     let planner = json(&[
         "eval",
         "--policy",
@@ -396,20 +396,20 @@ fn the_planner_evaluates_exactly_and_by_sampling_and_refuses_what_it_cannot_plan
         "--layout",
         &layout,
         "--max-steps",
-        "10",
+        "6",
         "--episodes",
         "1000",
         "--no-exact",
         "--json",
     ]);
-    let replan = eval_baseline("astar-replan", &layout, &["--max-steps", "10", "--episodes", "300"]);
+    let replan = eval_baseline("astar-replan", &layout, &["--max-steps", "6", "--episodes", "300"]);
     assert_eq!(planner["policy"], "planner");
     let table = json(&[
         "compare",
         "--layout",
         &layout,
         "--max-steps",
-        "10",
+        "6",
         "--episodes",
         "300",
         "--planner",

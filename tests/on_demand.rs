@@ -203,10 +203,10 @@ fn two_plans_at_once_on_one_file_keep_every_slice_and_plan_none_twice() {
 
 #[test]
 fn a_killed_plan_keeps_every_slice_it_committed_and_the_next_plan_ends_it_within_its_cap() {
-    // 35 free cells, two obstacles: 1,190 slices and 35 held phases of 20,825 states,
-    // 104 KB each, 128 MB in all.
+    // 30 free cells, two obstacles: 870 slices and 30 held phases of 13,050 states,
+    // 64 KB each, 58 MB in all.
     let dir = tempfile::tempdir().unwrap();
-    let path = trained_on_demand(dir.path(), "width = 7\nheight = 5\n[obstacles]\ncount = 2\n");
+    let path = trained_on_demand(dir.path(), "width = 6\nheight = 5\n[obstacles]\ncount = 2\n");
     let before = slices_in(&path);
     let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_househelper"))
         .args(["plan", path.to_str().unwrap(), "--all"])
@@ -226,7 +226,7 @@ fn a_killed_plan_keeps_every_slice_it_committed_and_the_next_plan_ends_it_within
     std::process::Command::new("kill").args(["-s", "KILL", &child.id().to_string()]).status().unwrap();
     child.wait().unwrap();
     let kept = slices_in(&path);
-    assert!(kept >= seen && kept < 1225, "{before} {seen} {kept}: the plan had not ended");
+    assert!(kept >= seen && kept < 900, "{before} {seen} {kept}: the plan had not ended");
     // Every slice committed reads back whole; no temporary file is left.
     let file = househelper_store::PolicyFile::open(&path).unwrap();
     let listed = file.slices(0).unwrap();
@@ -239,7 +239,7 @@ fn a_killed_plan_keeps_every_slice_it_committed_and_the_next_plan_ends_it_within
     drop(file);
     assert!(files_in(dir.path()).iter().all(|f| !f.contains(".tmp")), "{:?}", files_in(dir.path()));
     // The next plan takes over the dead planner's claims and adds the rest, within a
-    // cap of 100 MiB at the process's peak (its resident set, as the kernel counts it
+    // cap of 30 MiB at the process's peak (its resident set, as the kernel counts it
     // for a waited child) although the phases it plans take more.
     let o = std::process::Command::new("python3")
         .args([
@@ -253,31 +253,31 @@ fn a_killed_plan_keeps_every_slice_it_committed_and_the_next_plan_ends_it_within
             "--all",
             "--json",
             "--max-memory",
-            "100M",
+            "30M",
         ])
         .output()
         .expect("python3 runs");
     let err = String::from_utf8_lossy(&o.stderr).into_owned();
     assert!(o.status.success(), "{err}");
     let done: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    assert_eq!((done["phases"].as_u64(), done["phases_added"].as_u64()), (Some(1225), Some(1225 - kept)), "{done}");
+    assert_eq!((done["phases"].as_u64(), done["phases_added"].as_u64()), (Some(900), Some(900 - kept)), "{done}");
     assert_eq!(files_in(dir.path()), ["house.toml", "p.sqlite"]);
     // What the plan announced it would write, and the peak it kept to.
     let planned: u64 =
         err.split(" bytes) in all").next().unwrap().rsplit('(').next().unwrap().replace(',', "").parse().unwrap();
     let peak_kib: u64 = err.lines().last().unwrap().trim().parse().unwrap();
-    assert!(planned > 100 << 20, "the phases planned ({planned} bytes) pass the cap: {err}");
-    assert!(peak_kib << 10 <= 100 << 20, "peak {peak_kib} KiB over the cap of 100 MiB");
+    assert!(planned > 30 << 20, "the phases planned ({planned} bytes) pass the cap: {err}");
+    assert!(peak_kib << 10 <= 30 << 20, "peak {peak_kib} KiB over the cap of 30 MiB");
 }
 
 #[test]
 fn a_model_training_that_turns_on_demand_says_so_and_its_summary_counts_the_evaluation() {
-    // The default house's whole model plan (about 63 MB) passes a 20 MiB limit: the
+    // The default house's whole model plan (about 63 MB) passes a 32 MiB limit: the
     // policy is planned on demand, and the command says why.
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("p.sqlite");
     let o =
-        train_into(&out, &["--learner", "model", "--episodes", "200", "--eval-episodes", "10", "--max-memory", "20M"]);
+        train_into(&out, &["--learner", "model", "--episodes", "200", "--eval-episodes", "10", "--max-memory", "32M"]);
     let (err, text) = (String::from_utf8_lossy(&o.stderr), String::from_utf8_lossy(&o.stdout));
     assert!(err.contains("does not fit the memory limit: its policy is planned on demand"), "{err}");
     assert!(text.contains("evaluated in") && text.contains("(planning the slices its episodes met)"), "{text}");

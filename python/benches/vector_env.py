@@ -3,7 +3,7 @@ not a test): the bare ``HouseEnv``, ``gymnasium.make`` (its wrappers) and
 ``gymnasium.make_vec`` in ``sync`` mode with 1 and 8 environments. A vector env
 batches the info key by key, so what the info holds shows here.
 
-    python benches/vector_env.py [--seconds 3] [--seed 0] [--tuple-info] [--policy FILE]
+    python benches/vector_env.py [--seconds 3] [--seed 0] [--tuple-info] [--policy FILE] [--layout FILE]
 
 ``--tuple-info`` measures an env whose info is the situation's dict (cells as
 ``(x, y)`` tuples, ``ball`` ``None`` when held, ``outcome`` a name or ``None``, which
@@ -11,6 +11,8 @@ vector envs batch into object arrays) with everything else the installed env's: 
 comparison of the two info layouts on one machine at one time. ``--policy FILE`` adds
 the vector cases again with a policy file's moves, ``envs.step(policy.act(obs))``,
 instead of random actions: the cost of running a trained policy in the env.
+``--layout FILE`` steps that house instead of the default one (the env's
+``house=``; a house past every table, such as ``flat-60x40.toml``, too).
 
 Prints the machine's load average (other work slows every figure), then one line per
 case: env-steps a second and microseconds an env-step.
@@ -82,10 +84,10 @@ def single(env: gym.Env[int, int], seed: int) -> Callable[[int], int]:
     return run
 
 
-def vector(env_id: str, num_envs: int, seed: int) -> Callable[[int], int]:
+def vector(env_id: str, num_envs: int, seed: int, **kwargs: Any) -> Callable[[int], int]:
     """Random actions in ``make_vec(..., vectorization_mode="sync")``, which resets
-    ended environments itself."""
-    envs = gym.make_vec(env_id, num_envs=num_envs, vectorization_mode="sync")
+    ended environments itself; ``kwargs`` go to each env."""
+    envs = gym.make_vec(env_id, num_envs=num_envs, vectorization_mode="sync", **kwargs)
     rng = np.random.default_rng(seed)
     envs.reset(seed=seed)
 
@@ -120,17 +122,19 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--tuple-info", action="store_true", help="the tuple info (tuples, None, names)")
     parser.add_argument("--policy", help="a policy file of the default house: also step the vector envs with its moves")
+    parser.add_argument("--layout", help="a layout file: step that house instead of the default one")
     args = parser.parse_args()
+    kw: dict[str, Any] = {} if args.layout is None else {"house": args.layout}
     env_id, bare = hh.ENV_ID, hh.HouseEnv
     if args.tuple_info:
         # Registered as househelper/House-v0 is, so that only the info differs.
         gym.register(id=TUPLE_INFO_ID, entry_point=lambda **kw: TupleInfoEnv(**kw), max_episode_steps=100)
         env_id, bare = TUPLE_INFO_ID, TupleInfoEnv
     cases: list[tuple[str, Callable[[], Callable[[int], int]]]] = [
-        ("HouseEnv() (bare)", lambda: single(bare(), args.seed)),
-        ("gym.make", lambda: single(gym.make(env_id), args.seed)),
-        ("make_vec sync, 1 env", lambda: vector(env_id, 1, args.seed)),
-        ("make_vec sync, 8 envs", lambda: vector(env_id, 8, args.seed)),
+        ("HouseEnv() (bare)", lambda: single(bare(**kw), args.seed)),
+        ("gym.make", lambda: single(gym.make(env_id, **kw), args.seed)),
+        ("make_vec sync, 1 env", lambda: vector(env_id, 1, args.seed, **kw)),
+        ("make_vec sync, 8 envs", lambda: vector(env_id, 8, args.seed, **kw)),
     ]
     if args.policy:
         policy = hh.Policy.load(args.policy)
@@ -139,7 +143,8 @@ def main() -> None:
             ("make_vec 8 envs, act(obs)", lambda: vector_policy(env_id, 8, args.seed, policy)),
         ]
     load = ", ".join(f"{x:.2f}" for x in os.getloadavg())
-    print(f"info: {'tuple info (--tuple-info)' if args.tuple_info else 'as installed'}; load average {load}")
+    house = args.layout or "the default house"
+    print(f"{house}; info: {'tuple info (--tuple-info)' if args.tuple_info else 'as installed'}; load average {load}")
     print(f"{'case':<26} {'env-steps/s':>12} {'us/env-step':>12}")
     for name, make in cases:
         rate = timed(args.seconds, make())

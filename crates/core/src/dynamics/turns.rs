@@ -9,6 +9,7 @@ use rand::Rng;
 use crate::House;
 use crate::dynamics::walk::{Course, Courses, Follow, NoCourses, ObstacleLaw, Pass, Turn, TurnAt, Walk};
 use crate::dynamics::walks::HouseWalk;
+use crate::world::moves::ObstacleMoves;
 
 /// Where [`Turns::turns_from`] is in a step: round `number` of rounds `0..=last` (SPEC
 /// §11's pace), obstacle `first` next, and the cells obstacles moved to in the rounds
@@ -86,7 +87,8 @@ impl Turns<'_> {
     /// and the obstacles at `cells` (where they are at that moment).
     #[inline]
     pub(crate) fn turn(&self, human: u32, from: u32, cells: &[u32]) -> Turn {
-        let moves = &self.house.obstacle_moves[human as usize * self.house.grid.free_cells().len() + from as usize];
+        let mut scratch = ObstacleMoves::default();
+        let moves = self.house.obstacle_moves.of(&self.house.body, human, from, &mut scratch);
         let (mut open, mut to) = (0u8, [0u32; 4]);
         // SPEC §11: no other body overlaps its body at `t` (one-cell bodies: no other
         // obstacle is on the cell).
@@ -439,7 +441,8 @@ impl Turns<'_> {
             && self.house.sets.count() == 1
             && self.house.body.pace() == 1
         {
-            let moves = &self.house.obstacle_moves[human as usize * self.house.grid.free_cells().len() + set as usize];
+            let mut scratch = ObstacleMoves::default();
+            let moves = self.house.obstacle_moves.of(&self.house.body, human, set as u32, &mut scratch);
             return match walk.sample(moves.open, u32::from(moves.len), rng) {
                 None => (set, false),
                 Some(j) => (u64::from(moves.to[j & 3]), false),

@@ -24,16 +24,22 @@ pub fn default_max_memory() -> u64 {
         .min(DEFAULT_MAX_MEMORY_CAP)
 }
 
+/// The least of a process's memory set aside beside a slice cache: `plan` on a small
+/// house of two obstacles (6 x 5, two threads writing the file) peaked 13 to 16 MiB
+/// above its cache's bound, whatever the bound (`docs/benchmarks.md`).
+pub const PROCESS_RESERVE: u64 = 20 << 20;
+
 /// The bytes a slice cache may keep in a process held to `limit` bytes: what is left
 /// once a reserve is set aside for the rest of the process (the program, the memory
 /// its allocator keeps after freeing planners' buffers, SQLite's pages while a file is
-/// written): a quarter of the limit, at least half of it up to 64 MiB. Measured with
-/// the 2 GiB default: processes peaked 0.22 GiB (the default house refined by 3) and
-/// 0.36 GiB (two obstacles refined by 2) above their caches' bound
+/// written): a quarter of the limit, at least half of it up to 64 MiB, and at least
+/// [`PROCESS_RESERVE`] (0 left for a limit below it, which no cache fits). Measured
+/// with the 2 GiB default: processes peaked 0.22 GiB (the default house refined by 3)
+/// and 0.36 GiB (two obstacles refined by 2) above their caches' bound
 /// (`docs/benchmarks.md`).
 pub fn cache_budget(limit: u64) -> u64 {
-    let reserve = (limit / 4).max((limit / 2).min(64 << 20));
-    limit - reserve
+    let reserve = (limit / 4).max((limit / 2).min(64 << 20)).max(PROCESS_RESERVE);
+    limit.saturating_sub(reserve)
 }
 
 /// Seconds of one core a unit of planning takes ([`phase_units`]), as measured on the

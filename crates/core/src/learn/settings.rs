@@ -795,13 +795,14 @@ mod tests {
 
     #[test]
     fn the_walks_with_headings_are_planned_on_demand_when_asked_and_when_they_do_not_fit() {
-        let walk = |keys: &str| House::from_toml(&format!("width = 4\nheight = 3\n[obstacles]\n{keys}\n")).unwrap();
+        let walk = |keys: &str| House::from_toml(&format!("width = 8\nheight = 6\n[obstacles]\n{keys}\n")).unwrap();
         let heading = walk("walk = \"heading\"\nkeep = 0.6");
         let goal = walk("walk = \"goal\"\ndestinations = [[0, 0], [3, 2]]\nrationality = 1.0");
         let model = Settings { learner: LearnerKind::Model, ..Settings::DEFAULT };
         let asked = TrainSpec { settings: Settings { on_demand: true, ..model }, ..TrainSpec::DEFAULT };
-        // A table above the memory limit: the model learner plans on demand untold.
-        let tight = TrainSpec { settings: model, max_memory: Some(1 << 20), ..TrainSpec::DEFAULT };
+        // A table above the memory limit (27 M states or more, hundreds of MiB, against 32 MiB):
+        // the model learner plans on demand untold.
+        let tight = TrainSpec { settings: model, max_memory: Some(32 << 20), ..TrainSpec::DEFAULT };
         for house in [&heading, &goal] {
             assert!(asked.check(house, None).unwrap().on_demand, "{}", house.walk());
             assert!(tight.check(house, None).unwrap().on_demand, "{}", house.walk());

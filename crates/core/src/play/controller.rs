@@ -8,6 +8,7 @@ use crate::Action;
 use crate::Agent;
 use crate::QTable;
 use crate::SlicePolicy;
+use crate::world::moves::ObstacleMoves;
 use crate::{Error, PolicyView, Result, Sees};
 use crate::{House, Parts, State};
 use crate::{Planner, PlannerSettings, Solution, Solver};
@@ -250,12 +251,12 @@ impl<R: Rng + ?Sized> Agent<R> for Player<'_, '_> {
 ///
 /// With bodies (SPEC §11) the cells blocked are those the bodies cover there.
 pub(crate) fn replan(house: &House, p: Parts) -> Action {
-    let free = house.grid().free_cells().len();
     // Every obstacle's cell and every cell each could move to next: at most 4 x 5, or
     // with bodies the cells they cover there.
     let mut cells = Vec::with_capacity(20);
     for &o in &house.sets().set_cells(p.obstacle) {
-        let moves = &house.obstacle_moves[p.human as usize * free + usize::from(o)];
+        let mut scratch = ObstacleMoves::default();
+        let moves = house.obstacle_moves.of(house.body(), p.human, u32::from(o), &mut scratch);
         for at in std::iter::once(o).chain(moves.to[..moves.len as usize].iter().copied()) {
             cells.extend(house.body().of(u32::from(at)).iter().map(|&c| u32::from(c)));
         }

@@ -3,13 +3,13 @@
 //! `obstacles.rs`, situations and the dense state index in `state.rs`, the house as
 //! text in `text.rs`.
 
+use crate::Cell;
 use crate::ObstaclesSpec;
 use crate::dynamics::walks::HouseWalk;
 use crate::world::body::{Body, check_body};
 use crate::world::grid::{Grid, check_cell};
 use crate::world::index::StateIndex;
 use crate::world::sets::{Sets, courses_per_set};
-use crate::{Action, Cell};
 use crate::{DEFAULT_LAYOUT_TOML, Layout, MapSpec, StartSpec, Xy};
 use crate::{Error, Obstacles, Parts, Result, Situation};
 
@@ -18,21 +18,8 @@ pub const MAX_SIDE: u32 = 256;
 
 pub use crate::world::grid::MAX_FREE_CELLS;
 
+use crate::world::moves::MoveTable;
 use crate::world::sets::MAX_CONFIGS;
-
-/// The obstacle's possible moves from one cell with the human at another: `to[..len]`,
-/// in direction order, `open` their directions' bits (the obstacle's local picture when
-/// no other obstacle is next to it). When there is none, `to[0]` is the cell itself
-/// (where the obstacle stays), so that a sampled step can always read `to[k]` with
-/// `k < len.max(1)`.
-#[derive(Debug, Clone, Copy, Default)]
-pub(crate) struct ObstacleMoves {
-    pub(crate) len: u8,
-    pub(crate) open: u8,
-    pub(crate) to: [u16; 4],
-    /// The direction (an [`Action`] id) of each move in `to[..len]`.
-    pub(crate) dir: [u8; 4],
-}
 
 /// A checked house with its precomputed tables. Build it once; it is immutable.
 #[derive(Debug, Clone)]
@@ -41,7 +28,7 @@ pub struct House {
     /// The cells, their indices and the robot's moves.
     pub(crate) grid: Grid,
     /// Per `human * free + obstacle`: the obstacle's moves.
-    pub(crate) obstacle_moves: Vec<ObstacleMoves>,
+    pub(crate) obstacle_moves: MoveTable,
     /// The obstacles' number `K` and the ranks of their configurations (SPEC §9, §10).
     pub(crate) sets: Sets,
     /// The dense state index and its slices (SPEC §2).
@@ -133,7 +120,7 @@ impl House {
         let mut house = House {
             layout,
             grid: Grid::new(width, height, furniture_at, names),
-            obstacle_moves: Vec::new(),
+            obstacle_moves: MoveTable::default(),
             sets: Sets::new(1, 0, false, 1),
             states: StateIndex::new(0, 0, 0),
             walk: HouseWalk::default(),
@@ -150,7 +137,7 @@ impl House {
         let per_set = courses_per_set(heading_radix, house.walk.destination_count(), obstacles);
         check_cells(&house, obstacles, u64::from(per_set))?;
         house.body = Body::new(&house.grid, size, pace);
-        build_tables(&mut house);
+        house.obstacle_moves = MoveTable::new(&house.grid, &house.body);
         if house.walk.has_destinations() {
             let destinations = check_destinations(&house, &spec)?;
             house.walk = house.walk.with_destinations(&house, destinations);
@@ -324,28 +311,6 @@ fn check_cells(house: &House, obstacles: u32, per_set: u64) -> Result<()> {
         return Err(Error::TooManySets { obstacles, free, sets, max: MAX_CONFIGS });
     }
     Ok(())
-}
-
-fn build_tables(house: &mut House) {
-    let free = house.grid.free_cells().len();
-    house.obstacle_moves = vec![ObstacleMoves::default(); free * free];
-    for h in 0..free {
-        for o in 0..free {
-            let mut moves = ObstacleMoves { len: 0, open: 0, to: [o as u16; 4], dir: [0; 4] };
-            for a in Action::ALL {
-                if let Some(t) = house.grid().offset(house.grid.free_cells()[o], a) {
-                    let idx = house.grid.free_index(t).unwrap_or(u32::MAX);
-                    if idx != u32::MAX && house.body().may_stand(idx, h as u32) {
-                        moves.to[moves.len as usize] = idx as u16;
-                        moves.dir[moves.len as usize] = a as u8;
-                        moves.open |= 1 << a as u8;
-                        moves.len += 1;
-                    }
-                }
-            }
-            house.obstacle_moves[h * free + o] = moves;
-        }
-    }
 }
 
 /// The goal walk's destinations (SPEC §10) as free cells: 2 to 8 distinct free

@@ -9,6 +9,7 @@ pub(crate) mod house;
 pub(crate) mod humans;
 pub(crate) mod index;
 pub(crate) mod layout;
+pub(crate) mod moves;
 pub(crate) mod obstacles;
 pub(crate) mod sets;
 pub(crate) mod start;
