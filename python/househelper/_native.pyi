@@ -557,18 +557,20 @@ class Simulator:
         empty_handed: float = -1.0,
         step: float = 0.0,
         seed: int = 0,
+        observation: str | None = None,
     ) -> Simulator:
         """Create and return a new object.  See help(type) for accurate signature."""
     def seed(self, seed: int) -> None:
         """Seeds the generator (``Pcg64Mcg`` from a 64-bit seed): the same seed gives the
         same episodes for the same actions."""
-    def reset(self) -> int:
-        """Starts an episode and returns its dense state. After a terminal step the start is
-        the one drawn then (``info()["situation"]`` showed it), unless ``seed`` came
-        between: the generator's draws are the same either way."""
-    def step(self, action: int) -> tuple[int, float, bool, bool, str | None]:
+    def reset(self) -> int | npt.NDArray[np.int64]:
+        """Starts an episode and returns its observation (see ``observation``). After a
+        terminal step the start is the one drawn then (``info()["situation"]`` showed it),
+        unless ``seed`` came between: the generator's draws are the same either way."""
+    def step(self, action: int) -> tuple[int | npt.NDArray[np.int64], float, bool, bool, str | None]:
         """One step with action id ``action`` (0 up, 1 down, 2 left, 3 right). Returns
-        ``(state, reward, terminated, truncated, outcome)``: ``outcome`` is ``"success"``,
+        ``(observation, reward, terminated, truncated, outcome)`` (the observation as
+        ``reset``'s): ``outcome`` is ``"success"``,
         ``"collision"`` or ``"empty_handed"`` on a terminal step, else ``None``. A terminal
         step's state is the situation it ended in (``House::step_to``): the robot on the
         human's cell (success, holding the ball; empty-handed, the ball where it lies),
@@ -588,12 +590,17 @@ class Simulator:
         terminal (or a reset), 1 success, 2 collision, 3 empty-handed (the index in
         ``househelper.env.OUTCOMES``)."""
     @property
+    def observation(self) -> str:
+        """What ``reset`` and ``step`` return of a situation: ``"state"`` (its dense state
+        index) or ``"situation"`` (its row of numbers, as ``info()["situation"]``)."""
+    @property
     def house(self) -> House:
         """The house it simulates."""
     @property
     def state(self) -> int:
         """The dense state of the current situation (``House.encode`` of it: on a goal
-        house, without the destinations)."""
+        house, without the destinations); ``ValueError`` for a house without a dense
+        index."""
     @property
     def steps(self) -> int:
         """Steps taken in the current episode."""

@@ -7,6 +7,8 @@ from collections.abc import Callable, Mapping
 from typing import Any, SupportsInt, cast
 
 import gymnasium as gym
+import numpy as np
+import numpy.typing as npt
 from gymnasium import spaces
 from gymnasium.error import ResetNeeded
 
@@ -21,6 +23,10 @@ _REWARD_KEYS = tuple(SPEC_REWARDS)
 
 #: ``info["outcome"]`` is an index into this: how the step ended (``None``: it did not).
 OUTCOMES: tuple[str | None, ...] = (None, "success", "collision", "empty_handed")
+
+#: An observation: a dense state index, or a situation's row of numbers (a house
+#: without a dense index, or ``observation="situation"``).
+Observation = int | npt.NDArray[np.int64]
 
 #: SPEC §3.7's default horizon: ``househelper/House-v0`` is truncated after this many
 #: steps by Gymnasium's ``TimeLimit``.
@@ -45,7 +51,7 @@ def _render_rgb(env: HouseEnv) -> Any:
 _RENDERERS: dict[str, Callable[[HouseEnv], Any]] = {"ansi": _render_ansi, "rgb_array": _render_rgb}
 
 
-class HouseEnv(gym.Env[int, int]):
+class HouseEnv(gym.Env[Observation, int]):
     """The house task of SPEC §3 as a Gymnasium environment, stepped by the Rust core.
 
     ## Description
@@ -77,6 +83,13 @@ class HouseEnv(gym.Env[int, int]):
     With the goal walk the observation is the same heading index: the obstacles'
     destinations are in no observation and no ``info`` (no policy sees them), so
     ``house.state_count`` is that index's.
+
+    A house past 2**32 - 1 states has no dense index (``flat-60x40.toml``, 10 cm cells
+    and three walkers of SPEC §11): its observation is the situation's row of numbers
+    instead, ``Box(-1, max(width, height) - 1, (n,), int64)`` with the ``n`` numbers of
+    ``info["situation"]`` (see Information) for the situation the observation is of.
+    ``observation="situation"`` asks for that row in any house, ``observation="state"``
+    for the dense index (refused where there is none).
 
     The observation of a terminal step is the situation the step ended in:
 
@@ -146,7 +159,7 @@ class HouseEnv(gym.Env[int, int]):
     ## Arguments
     ```python
     gymnasium.make("househelper/House-v0", house=None, max_steps=None,
-                   start="uniform", rewards=None, render_mode=None)
+                   start="uniform", rewards=None, render_mode=None, observation=None)
     ```
 
     - ``house``: a ``House``, or the path of a layout file (a ``str`` or an
@@ -159,6 +172,8 @@ class HouseEnv(gym.Env[int, int]):
       ANSI colours, a letter per object and per furniture piece, with a legend line) or
       ``"rgb_array"`` (an RGB ``uint8`` array ``(height, width, 3)``, 40 pixels a cell),
       both drawn by the command line's renderer.
+    - ``observation``: ``None`` (the dense state index where the house has one, else
+      the situation's row), ``"state"`` or ``"situation"`` (see Observation Space).
 
     ``reset(seed=s)`` seeds the Rust ``Pcg64Mcg`` generator with ``s`` (modulo 2**64):
     the same seed and actions give the same episode. Without a seed the first reset
@@ -175,6 +190,7 @@ class HouseEnv(gym.Env[int, int]):
         start: str = "uniform",
         rewards: Mapping[str, float] | None = None,
         render_mode: str | None = None,
+        observation: str | None = None,
     ) -> None:
         """An environment for ``house`` (a ``House`` or a layout file's path; the default
         house when ``None``); see the class's Arguments."""
@@ -197,15 +213,23 @@ class HouseEnv(gym.Env[int, int]):
             collision=r["collision"],
             empty_handed=r["empty_handed"],
             step=r["step"],
+            observation=observation,
         )
-        # Observations and actions are plain ints (as in Gymnasium's toy-text envs).
-        self.observation_space = cast("spaces.Space[int]", spaces.Discrete(self.house.state_count))
+        if self._sim.observation == "state":
+            # Plain ints (as in Gymnasium's toy-text envs).
+            space: spaces.Space[Any] = spaces.Discrete(self.house.state_count)
+        else:
+            n = len(self._sim.info()["situation"])
+            space = spaces.Box(-1, max(self.house.width, self.house.height) - 1, (n,), np.int64)
+        self.observation_space = cast("spaces.Space[Observation]", space)
         self.action_space = cast("spaces.Space[int]", spaces.Discrete(4))
         self.render_mode = render_mode
         self._seeded = False
         self._running = False
 
-    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[int, dict[str, Any]]:
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[Observation, dict[str, Any]]:
         """Starts an episode; returns its state and ``info``."""
         super().reset(seed=seed)
         if seed is not None:
@@ -217,7 +241,7 @@ class HouseEnv(gym.Env[int, int]):
         self._running = True
         return state, self._sim.info()
 
-    def step(self, action: SupportsInt) -> tuple[int, float, bool, bool, dict[str, Any]]:
+    def step(self, action: SupportsInt) -> tuple[Observation, float, bool, bool, dict[str, Any]]:
         """One step of SPEC §3; returns ``(state, reward, terminated, truncated, info)``.
         A terminal step's ``state`` is the situation it ended in, and its
         ``info["situation"]`` the next episode's start (see Information)."""

@@ -354,6 +354,40 @@ def test_the_env_follows_a_house_of_two_obstacles() -> None:
     env.close()
 
 
+def test_a_house_without_a_dense_index_is_observed_by_its_situations_rows() -> None:
+    # 400 free cells and two obstacles: 5.1e12 states, past the 32-bit index.
+    house = hh.House.from_toml_text("width = 20\nheight = 20\n[obstacles]\ncount = 2\n")
+    assert house.state_count > 2**32 - 1
+    env = hh.HouseEnv(house)
+    assert env.observation_space == gym.spaces.Box(-1, 19, (10,), np.int64)
+    obs, info = env.reset(seed=3)
+    assert obs.tolist() == info["situation"].tolist(), "a live observation is the row the policy acts in"
+    rng = np.random.default_rng(1)
+    ends = 0
+    while ends < 3:
+        obs, _, terminated, truncated, info = env.step(int(rng.integers(4)))
+        assert env.observation_space.contains(obs)
+        s = env.situation
+        cells = [s["robot"], *s["obstacles"], s["human"]]  # type: ignore[misc]
+        row = [v for c in cells for v in c] + list(s["ball"] or (-1, -1))
+        assert obs.tolist() == row, "the observation is the situation the step ended in"
+        if terminated or truncated:
+            ends += 1
+            assert env.reset()[0].tolist() == info["situation"].tolist(), "reset begins from the info's start"
+    # The same seed and actions, the same rows; the dense index is refused by name.
+    again = hh.HouseEnv(house)
+    assert again.reset(seed=3)[0].tolist() == hh.HouseEnv(house).reset(seed=3)[0].tolist()
+    with pytest.raises(ValueError, match='observation="state" \\(dense state indices'):
+        hh.HouseEnv(house, observation="state")
+    with pytest.raises(ValueError, match="observation `pixels` must be"):
+        hh.HouseEnv(observation="pixels")
+    # Any house may be observed so; the default house's row is its info's.
+    rows = hh.HouseEnv(observation="situation")
+    assert rows.observation_space == gym.spaces.Box(-1, 8, (8,), np.int64)
+    first, info = rows.reset(seed=0)
+    assert first.tolist() == info["situation"].tolist()
+
+
 def test_after_a_terminal_step_the_info_is_the_start_reset_begins_from() -> None:
     env = hh.HouseEnv()
     env.reset(seed=5)

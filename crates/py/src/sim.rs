@@ -28,6 +28,8 @@ pub struct Simulator {
     /// The observation of a state: the dense state of what a policy sees of it (the
     /// identity but on a goal house, whose destinations it drops: SPEC §10).
     view: PolicyView,
+    /// What `reset` and `step` return: the dense state, or the situation's row.
+    observation: Observation,
     rng: RunRng,
     start: StartDistribution,
     rewards: Rewards,
@@ -42,6 +44,25 @@ pub struct Simulator {
     outcome: Option<Outcome>,
     /// Whether an episode is under way (reset and not ended).
     running: bool,
+}
+
+/// What a simulator's `reset` and `step` return of the situation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Observation {
+    /// Its dense state index (a house with one: SPEC §2).
+    State,
+    /// Its row of numbers, as ``info()["situation"]`` (any house).
+    Situation,
+}
+
+impl Observation {
+    /// Its name, as the ``observation`` argument gives it.
+    fn name(self) -> &'static str {
+        match self {
+            Observation::State => "state",
+            Observation::Situation => "situation",
+        }
+    }
 }
 
 /// The code of an outcome in ``info["outcome"]``, the index of its name in
@@ -61,10 +82,15 @@ impl Simulator {
     /// starting ``"uniform"`` (over all valid starts) or at the ``"layout"``'s start,
     /// truncated after ``max_steps`` steps (SPEC §3.7; ``None``: never), with rewards of
     /// SPEC §4 unless given (``success``, ``collision``, ``empty_handed``, ``step``).
+    /// ``observation`` is what ``reset`` and ``step`` return of a situation: ``"state"``,
+    /// its dense state index (refused for a house past 2**32 - 1 states, which has
+    /// none), or ``"situation"``, its row of numbers as ``info()["situation"]`` gives
+    /// it (any house); ``None``: ``"state"`` where the house has a dense index, else
+    /// ``"situation"``.
     #[new]
-    #[pyo3(signature = (house, *, max_steps=Some(i64::from(Settings::DEFAULT.max_steps)), start="uniform", success=Rewards::SPEC.success, collision=Rewards::SPEC.collision, empty_handed=Rewards::SPEC.empty_handed, step=Rewards::SPEC.step, seed=0))]
+    #[pyo3(signature = (house, *, max_steps=Some(i64::from(Settings::DEFAULT.max_steps)), start="uniform", success=Rewards::SPEC.success, collision=Rewards::SPEC.collision, empty_handed=Rewards::SPEC.empty_handed, step=Rewards::SPEC.step, seed=0, observation=None))]
     #[pyo3(
-        text_signature = "(house, *, max_steps=100, start='uniform', success=1.0, collision=-1.0, empty_handed=-1.0, step=0.0, seed=0)"
+        text_signature = "(house, *, max_steps=100, start='uniform', success=1.0, collision=-1.0, empty_handed=-1.0, step=0.0, seed=0, observation=None)"
     )]
     #[allow(clippy::too_many_arguments)]
     fn new(
@@ -76,12 +102,27 @@ impl Simulator {
         empty_handed: f32,
         step: f32,
         seed: u64,
+        observation: Option<&str>,
     ) -> PyResult<Self> {
         let house = crate::house::house_arg(house, "house")?;
-        house
-            .states()
-            .check_dense("an environment (its observations are dense state indices)")
-            .map_err(|e| errors::config(&e))?;
+        let observation = match observation {
+            None if house.states().is_dense() => Observation::State,
+            None | Some("situation") => Observation::Situation,
+            Some("state") => {
+                house
+                    .states()
+                    .check_dense(
+                        "observation=\"state\" (dense state indices; observation=\"situation\" observes any house)",
+                    )
+                    .map_err(|e| errors::config(&e))?;
+                Observation::State
+            }
+            Some(other) => {
+                return Err(PyValueError::new_err(format!(
+                    "observation `{other}` must be \"state\" (the dense state index), \"situation\" (the situation's row of numbers) or None (the state where the house has a dense index)"
+                )));
+            }
+        };
         let start = StartDistribution::parse(start).map_err(|e| errors::config(&e))?;
         if start == StartDistribution::Layout && house.start().is_none() {
             return Err(PyValueError::new_err("start `layout` needs a layout with a [start] table"));
@@ -106,6 +147,7 @@ impl Simulator {
         let parts = house.start_parts().unwrap_or_else(|| house.starts().uniform_start_from(0));
         Ok(Self {
             view: house.policy_view(),
+            observation,
             house,
             rng: RunRng::seed_from_u64(seed),
             start,
@@ -127,10 +169,10 @@ impl Simulator {
         self.next = None;
     }
 
-    /// Starts an episode and returns its dense state. After a terminal step the start is
-    /// the one drawn then (``info()["situation"]`` showed it), unless ``seed`` came
-    /// between: the generator's draws are the same either way.
-    fn reset(&mut self) -> State {
+    /// Starts an episode and returns its observation (see ``observation``). After a
+    /// terminal step the start is the one drawn then (``info()["situation"]`` showed it),
+    /// unless ``seed`` came between: the generator's draws are the same either way.
+    fn reset<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         self.parts = match self.next.take() {
             Some(p) => p,
             None => self.start.sample(&self.house, &mut self.rng),
@@ -138,11 +180,12 @@ impl Simulator {
         self.steps = 0;
         self.outcome = None;
         self.running = true;
-        self.view.state(self.parts)
+        self.observe(py, self.parts)
     }
 
     /// One step with action id ``action`` (0 up, 1 down, 2 left, 3 right). Returns
-    /// ``(state, reward, terminated, truncated, outcome)``: ``outcome`` is ``"success"``,
+    /// ``(observation, reward, terminated, truncated, outcome)`` (the observation as
+    /// ``reset``'s): ``outcome`` is ``"success"``,
     /// ``"collision"`` or ``"empty_handed"`` on a terminal step, else ``None``. A terminal
     /// step's state is the situation it ended in (``House::step_to``): the robot on the
     /// human's cell (success, holding the ball; empty-handed, the ball where it lies),
@@ -150,7 +193,12 @@ impl Simulator {
     /// robot's (it moved onto the robot). No step starts from such a state. A terminal
     /// step also draws the next episode's start (see ``info``). ``truncated`` is true on
     /// step ``max_steps`` of an episode that did not end.
-    fn step(&mut self, action: i64) -> PyResult<(State, f32, bool, bool, Option<&'static str>)> {
+    #[allow(clippy::type_complexity)]
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        action: i64,
+    ) -> PyResult<(Bound<'py, PyAny>, f32, bool, bool, Option<&'static str>)> {
         let a = u8::try_from(action).ok().and_then(Action::from_id).ok_or_else(|| {
             PyValueError::new_err(format!("action `{action}` must be 0 (up), 1 (down), 2 (left) or 3 (right)"))
         })?;
@@ -166,13 +214,13 @@ impl Simulator {
                 self.running = false;
                 // The next episode's start, drawn now as reset() would draw it next.
                 self.next = Some(self.start.sample(&self.house, &mut self.rng));
-                Ok((self.view.state(end), self.rewards.of(outcome), true, false, Some(outcome.name())))
+                Ok((self.observe(py, end)?, self.rewards.of(outcome), true, false, Some(outcome.name())))
             }
             Step::Continue(_) => {
                 self.outcome = None;
                 let truncated = self.max_steps.is_some_and(|n| self.steps >= n);
                 self.running = !truncated;
-                Ok((self.view.state(end), self.rewards.step, false, truncated, None))
+                Ok((self.observe(py, end)?, self.rewards.step, false, truncated, None))
             }
         }
     }
@@ -188,33 +236,19 @@ impl Simulator {
     /// terminal (or a reset), 1 success, 2 collision, 3 empty-handed (the index in
     /// ``househelper.env.OUTCOMES``).
     fn info<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let s = self.house.situations().situation(self.next.unwrap_or(self.parts));
-        let xy = |c: Cell| [i64::from(c.x), i64::from(c.y)];
-        let mut row: Vec<i64> = Vec::with_capacity(6 + 2 * s.obstacles.len());
-        row.extend(xy(s.robot));
-        for &o in s.obstacles.cells() {
-            row.extend(xy(o));
-        }
-        row.extend(xy(s.human));
-        row.extend(s.ball.map_or([-1, -1], xy));
+        let row = self.row(self.next.unwrap_or(self.parts));
         let d = PyDict::new(py);
-        if self.house.walk().has_headings() {
-            // SPEC §10: each obstacle's heading code after its cell, as a batch row.
-            let codes: Vec<i64> = s.obstacles.headings().iter().map(|h| h.map_or(-1, |a| i64::from(a.id()))).collect();
-            let k = codes.len();
-            let mut headed = Vec::with_capacity(row.len() + k);
-            headed.extend_from_slice(&row[..2]);
-            for (i, code) in codes.iter().enumerate() {
-                headed.extend_from_slice(&row[2 + 2 * i..4 + 2 * i]);
-                headed.push(*code);
-            }
-            headed.extend_from_slice(&row[2 + 2 * k..]);
-            row = headed;
-        }
         d.set_item(intern!(py, "situation"), PyArray1::from_vec(py, row))?;
         d.set_item(intern!(py, "steps"), self.steps)?;
         d.set_item(intern!(py, "outcome"), outcome_code(self.outcome))?;
         Ok(d)
+    }
+
+    /// What ``reset`` and ``step`` return of a situation: ``"state"`` (its dense state
+    /// index) or ``"situation"`` (its row of numbers, as ``info()["situation"]``).
+    #[getter]
+    fn observation(&self) -> &'static str {
+        self.observation.name()
     }
 
     /// The house it simulates.
@@ -224,10 +258,12 @@ impl Simulator {
     }
 
     /// The dense state of the current situation (``House.encode`` of it: on a goal
-    /// house, without the destinations).
+    /// house, without the destinations); ``ValueError`` for a house without a dense
+    /// index.
     #[getter]
-    fn state(&self) -> State {
-        self.view.state(self.parts)
+    fn state(&self) -> PyResult<State> {
+        self.house.states().check_dense("a dense state").map_err(|e| errors::config(&e))?;
+        Ok(self.view.state(self.parts))
     }
 
     /// Steps taken in the current episode.
@@ -268,6 +304,37 @@ impl Simulator {
     /// on destinations no state holds (SPEC §10).
     fn transitions(&self, state: u64, action: i64) -> PyResult<PyTransitions> {
         transitions(&self.house, state, action)
+    }
+}
+
+impl Simulator {
+    /// The observation of `p`: its dense state, or its row.
+    fn observe<'py>(&self, py: Python<'py>, p: Parts) -> PyResult<Bound<'py, PyAny>> {
+        Ok(match self.observation {
+            Observation::State => self.view.state(p).into_pyobject(py)?.into_any(),
+            Observation::Situation => PyArray1::from_vec(py, self.row(p)).into_any(),
+        })
+    }
+
+    /// The row of numbers of `p`'s situation: ``robot x, y``, each obstacle's ``x, y``
+    /// in reading order (with its heading's code after it, SPEC §10, where the walk
+    /// has headings: -1 none, else the action id of its last move), ``human x, y, ball
+    /// x, y`` (ball ``-1, -1`` when held).
+    fn row(&self, p: Parts) -> Vec<i64> {
+        let s = self.house.situations().situation(p);
+        let xy = |c: Cell| [i64::from(c.x), i64::from(c.y)];
+        let headings = self.house.walk().has_headings();
+        let mut row: Vec<i64> = Vec::with_capacity(6 + 3 * s.obstacles.len());
+        row.extend(xy(s.robot));
+        for (&o, h) in s.obstacles.cells().iter().zip(s.obstacles.headings()) {
+            row.extend(xy(o));
+            if headings {
+                row.push(h.map_or(-1, |a| i64::from(a.id())));
+            }
+        }
+        row.extend(xy(s.human));
+        row.extend(s.ball.map_or([-1, -1], xy));
+        row
     }
 }
 
