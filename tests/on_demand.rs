@@ -44,7 +44,10 @@ fn plan_adds_slices_and_bad_cells_leave_the_file_byte_for_byte() {
         (&["--humans", "0,0", "--balls", "9,1"], "--balls: ball cell `(9,1)` is outside the 5x3 house"),
         (&["--humans", "4,2", "--balls", "3,1"], "--humans: cell (4,2) is on furniture `table`, not a free cell"),
         (&["--humans", "3,1", "--balls", "3,1"], "is on the human's cell"),
-        (&["--humans", "0,0", "--balls", "3,1", "--max-memory", "1K"], "the slice cache of a policy planned on demand"),
+        (
+            &["--humans", "0,0", "--balls", "3,1", "--max-memory", "1K"],
+            "leaves 0 bytes for a slice cache beside what the process keeps for itself",
+        ),
     ] {
         let mut all = vec!["plan", out_s];
         all.extend_from_slice(args);

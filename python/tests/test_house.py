@@ -156,7 +156,7 @@ def test_heading_and_goal_houses_are_read_with_headings_and_no_destination(tmp_p
         goal_house.encode(**where, headings=["up"], destinations=[0])  # type: ignore[call-arg]
 
 
-def test_a_house_past_the_dense_index_is_counted_and_refused_a_whole_table() -> None:
+def test_a_house_past_the_dense_index_is_counted_and_refused_dense_states() -> None:
     # The default house refined by 3: 8,907,344,820 states, more than a 32-bit index.
     fine = hh.House.default().refine(3)
     assert (fine.state_count, fine.slice_states) == (8_907_344_820, 297 * 297)
@@ -166,7 +166,7 @@ def test_a_house_past_the_dense_index_is_counted_and_refused_a_whole_table() -> 
     with pytest.raises(hh.SituationError, match=dense):
         fine.decode(5)
     with pytest.raises(ValueError, match=dense):
-        hh.HouseEnv(house=fine)
+        hh.HouseEnv(house=fine, observation="state")
     with pytest.raises(ValueError, match=dense):
         hh.train(10, house=fine)
 

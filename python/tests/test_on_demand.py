@@ -71,7 +71,8 @@ def test_a_lookup_in_a_missing_slice_plans_it_once_and_answers_as_the_file_did(
 
 
 def test_a_cache_too_small_or_humans_are_refused(trained: Path) -> None:
-    with pytest.raises(ValueError, match="the slice cache of a policy planned on demand"):
+    no_room = "leaves 0 bytes for a slice cache beside what the process keeps for itself"
+    with pytest.raises(ValueError, match=no_room):
         hh.Policy.load(trained, max_memory=1000)
     with pytest.raises(ValueError, match="planned on demand, by \\(human, ball\\) slices"):
         hh.Policy.load(trained, humans=[(0, 0)])

@@ -56,8 +56,11 @@ pub(crate) fn run(args: &PlanArgs) -> anyhow::Result<()> {
             bar.set_position(p.added);
         }
     };
-    let done = plan_slices_watched(path, args.run, &slices, limit, &watch)
-        .with_context(|| format!("cannot plan slices of `{}`", path.display()))?;
+    let done = plan_slices_watched(path, args.run, &slices, limit, &watch).map_err(|e| match e {
+        // It names the file and what the slices cannot be planned for.
+        e @ househelper_store::Error::Cache { .. } => anyhow::Error::new(e),
+        e => anyhow::Error::new(e).context(format!("cannot plan slices of `{}`", path.display())),
+    })?;
     if let Some(Some(bar)) = bar.get() {
         bar.finish_and_clear();
     }

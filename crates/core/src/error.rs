@@ -310,6 +310,25 @@ pub enum Error {
         /// The furniture on it.
         furniture: String,
     },
+    /// A memory limit that leaves a slice cache no room for one slice beside what the
+    /// rest of the process keeps ([`crate::cache_budget`]).
+    #[error(
+        "a memory limit of {} leaves {} for a slice cache beside what the process keeps for itself, less than one (human, ball) slice of {}: give a limit of at least {}",
+        crate::bytes_text(*limit),
+        crate::bytes_text(*budget),
+        crate::bytes_text(*slice),
+        crate::bytes_text(*least)
+    )]
+    CacheRoom {
+        /// The limit.
+        limit: u64,
+        /// What it leaves for the cache.
+        budget: u64,
+        /// Bytes of one slice in the cache.
+        slice: u64,
+        /// The least limit that holds one.
+        least: u64,
+    },
     /// A table larger than the memory limit, refused before it is allocated.
     #[error(
         "{what} needs {} for the house's {states} states, more than the memory limit of {}: use fewer seeds, fewer humans a part (--humans), fewer obstacles or a coarser grid, or raise the limit (--max-memory)",

@@ -58,8 +58,8 @@ pub use learn::heading::{
 pub use learn::learner::{Curve, Learner, Lesson};
 pub use learn::memory::{
     DEFAULT_MAX_MEMORY_CAP, EVAL_PLAN_UNITS, EVAL_SECONDS_MOST, PLAN_SECONDS_PER_UNIT, bytes_text, cache_budget,
-    check_bytes, check_memory, default_eval_episodes, default_max_memory, eval_episodes_that_fit, eval_planning,
-    parse_bytes, phase_units, plan_bytes, policy_bytes, run_bytes, solver_bytes, thousands, units_of,
+    check_bytes, check_cache_room, check_memory, default_eval_episodes, default_max_memory, eval_episodes_that_fit,
+    eval_planning, parse_bytes, phase_units, plan_bytes, policy_bytes, run_bytes, solver_bytes, thousands, units_of,
 };
 pub use learn::model_learner::{ModelLearner, PLAN_EVAL_EPISODES, observe_segments, plan_schedule};
 pub use learn::model_state::{ModelState, PlanPoint};

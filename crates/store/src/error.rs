@@ -99,12 +99,12 @@ pub enum Error {
     #[error("`{0}` is a whole-table policy, not one planned on demand: it has no slices to plan")]
     NotOnDemand(PathBuf),
     /// A slice cache that cannot hold one slice.
-    #[error("cannot plan the slices of `{path}`: {source}")]
+    #[error("cannot plan the slices of `{path}`: {cause}")]
     Cache {
         /// The file.
         path: PathBuf,
-        /// The cause.
-        source: househelper_core::Error,
+        /// The cause (in the message, not a source of its own: said once).
+        cause: househelper_core::Error,
     },
     /// SQLite failed.
     #[error("sqlite error on `{path}`: {source}")]

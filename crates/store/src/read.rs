@@ -342,7 +342,9 @@ impl PolicyFile {
     /// needed, none read from the file.
     pub fn slice_planner(&self, id: u32, limit: u64) -> Result<SlicePolicy> {
         // The cache's bound: the process's `limit`, the rest of the process set aside.
-        let budget = househelper_core::cache_budget(limit);
+        let slice = SlicePolicy::slice_bytes(&self.index);
+        let budget = househelper_core::check_cache_room(limit, slice)
+            .map_err(|cause| Error::Cache { path: self.path.clone(), cause })?;
         let info = self.run(Some(i64::from(id)))?;
         let until = self.on_demand.ok_or_else(|| Error::NotOnDemand(self.path.clone()))?;
         let estimate = self.estimate(id)?.ok_or_else(|| {
@@ -352,7 +354,7 @@ impl PolicyFile {
         // Its slices are of the policy's index (a goal house's without destinations,
         // SPEC §10), played on the house through its view.
         SlicePolicy::new(&self.index, estimate.plan_law(), criterion, until, budget)
-            .map_err(|source| Error::Cache { path: self.path.clone(), source })
+            .map_err(|cause| Error::Cache { path: self.path.clone(), cause })
     }
 
     /// The path it was opened from.

@@ -435,9 +435,16 @@ mod tests {
         let (house, dir, path) = small_file();
         let before = std::fs::read(&path).unwrap();
         let file = PolicyFile::open(&path).unwrap();
-        let too_small = SlicePolicy::slice_bytes(&house) - 1;
+        // A limit that leaves no room for one slice beside the process's reserve.
+        let slice = SlicePolicy::slice_bytes(&house);
+        let Err(househelper_core::Error::CacheRoom { least, .. }) = househelper_core::check_cache_room(0, slice) else {
+            panic!("a limit of 0 holds no slice");
+        };
+        let too_small = least - 1;
         let err = file.slice_policy(0, too_small).unwrap_err().to_string();
-        assert!(err.contains("the slice cache of a policy planned on demand"), "{err}");
+        let least_text = househelper_core::bytes_text(least);
+        assert!(err.contains("for a slice cache beside what the process keeps") && err.contains(&least_text), "{err}");
+        assert!(file.slice_policy(0, least).is_ok(), "the least limit it names holds a slice");
         drop(file);
         assert!(plan_slices(&path, None, &[(0, 5)], too_small).is_err());
         assert!(plan_slices(&path, Some(7), &[(0, 5)], u64::MAX).unwrap_err().to_string().contains("no run 7"));

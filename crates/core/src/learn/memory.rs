@@ -42,6 +42,23 @@ pub fn cache_budget(limit: u64) -> u64 {
     limit.saturating_sub(reserve)
 }
 
+/// The bytes [`cache_budget`] leaves a slice cache within `limit`, refused when that
+/// is less than `slice`, one slice's bytes ([`crate::SlicePolicy::slice_bytes`]): the
+/// error names the least limit that holds one.
+pub fn check_cache_room(limit: u64, slice: u64) -> Result<u64> {
+    let budget = cache_budget(limit);
+    if budget >= slice {
+        return Ok(budget);
+    }
+    // cache_budget never falls as the limit grows: the least limit by bisection.
+    let (mut lo, mut hi) = (limit, slice.saturating_mul(4).saturating_add(PROCESS_RESERVE + (64 << 20)));
+    while lo + 1 < hi {
+        let mid = lo + (hi - lo) / 2;
+        if cache_budget(mid) >= slice { hi = mid } else { lo = mid }
+    }
+    Err(Error::CacheRoom { limit, budget, slice, least: hi })
+}
+
 /// Seconds of one core a unit of planning takes ([`phase_units`]), as measured on the
 /// reference machine of `docs/benchmarks.md` (the default house refined by 3: 20 to 23
 /// ms a phase of 88,209 states): what the estimates printed before planning use.
