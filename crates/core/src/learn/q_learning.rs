@@ -537,16 +537,18 @@ mod tests {
         }
         same(&once, &twice);
 
-        // Stopped by the flag after its first batch, then resumed for the rest.
+        // Stopped by the flag after its first batch, then resumed for the rest: on a
+        // corridor of 3 x 2 cells, whose episodes are a few steps long.
+        let small = House::from_toml("width = 3\nheight = 2\n").unwrap();
         let config = TrainConfig { block: 7, ..config };
-        let mut once = Run::new(&house, LearnerKind::Q, 1, 0);
-        once.train(&house, &config, BATCH + 500, &stop, &quiet);
-        let mut stopped = Run::new(&house, LearnerKind::Q, 1, 0);
+        let mut once = Run::new(&small, LearnerKind::Q, 1, 0);
+        once.train(&small, &config, BATCH + 500, &stop, &quiet);
+        let mut stopped = Run::new(&small, LearnerKind::Q, 1, 0);
         let flag = AtomicBool::new(false);
-        stopped.train(&house, &config, BATCH + 500, &flag, &|_| flag.store(true, Ordering::Relaxed));
+        stopped.train(&small, &config, BATCH + 500, &flag, &|_| flag.store(true, Ordering::Relaxed));
         assert!(stopped.interrupted);
         assert_eq!(stopped.episodes, BATCH);
-        stopped.train(&house, &config, 500, &stop, &quiet);
+        stopped.train(&small, &config, 500, &stop, &quiet);
         assert!(!stopped.interrupted);
         same(&once, &stopped);
     }

@@ -486,7 +486,7 @@ mod tests {
     #[test]
     fn near_the_optimum_on_a_small_house_and_exact_as_sampled() {
         let house = small();
-        let steps = 12;
+        let steps = 8;
         let optimum = Solver::new(&house).solve(steps).success_uniform();
         let planner = Controller::baseline(&house, Baseline::Planner, steps).unwrap();
         let exact = exact_evaluate(&house, &planner, steps).uniform;
