@@ -656,14 +656,20 @@ impl TrainSpec {
             ));
         }
         // Each run's cache, the rest of the process's memory set aside.
-        let per_run = crate::cache_budget(limit / u64::from(self.seeds.max(1)));
-        let what = format!(
-            "the slice cache of each of {} run(s) planned on demand (one (human, ball) slice of {} states a phase, \
-             planned)",
-            self.seeds,
-            house.states().slice_states()
-        );
-        crate::check_bytes(&what, crate::SlicePolicy::slice_bytes(house), house, per_run)?;
+        let seeds = u64::from(self.seeds.max(1));
+        let slice = crate::SlicePolicy::slice_bytes(house);
+        let per_run = crate::check_cache_room(limit / seeds, slice).map_err(|e| match e {
+            Error::CacheRoom { least, .. } if seeds > 1 => Error::Config(format!(
+                "{seeds} runs planned on demand share the memory limit of {}, {} each, which leaves no room for a \
+                 slice cache of one slice ({}) beside what the process keeps: give a limit of at least {} or train \
+                 fewer seeds",
+                crate::bytes_text(limit),
+                crate::bytes_text(limit / seeds),
+                crate::bytes_text(slice),
+                crate::bytes_text(least.saturating_mul(seeds))
+            )),
+            e => e,
+        })?;
         config.cache_memory = Some(per_run);
         Ok(config)
     }
@@ -807,5 +813,15 @@ mod tests {
             assert!(asked.check(house, None).unwrap().on_demand, "{}", house.walk());
             assert!(tight.check(house, None).unwrap().on_demand, "{}", house.walk());
         }
+        // Runs that share a limit too small for a slice cache each: the least limit
+        // that holds them, said for all of them.
+        let three = TrainSpec { seeds: 3, max_memory: Some(10 << 20), ..asked };
+        let err = three.check(&heading, None).unwrap_err().to_string();
+        assert!(err.contains("3 runs planned on demand share the memory limit of 10.00 MiB"), "{err}");
+        let least = err.split("give a limit of at least ").nth(1).unwrap().split(" bytes)").next().unwrap();
+        let least: u64 = least.rsplit('(').next().unwrap().replace(',', "").parse().unwrap();
+        let enough = TrainSpec { max_memory: Some(least), ..three };
+        assert!(enough.check(&heading, None).unwrap().on_demand, "{least} bytes hold them");
+        assert!(TrainSpec { max_memory: Some(least - 3), ..three }.check(&heading, None).is_err(), "{least}");
     }
 }
